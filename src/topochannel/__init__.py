@@ -1,0 +1,45 @@
+"""topochannel: spatial constraints for motion planning in dynamic environments.
+
+Triangulate the scene's nodes, predict when the triangulation's connectivity changes as they move, and return a
+sequence of connected channels, each valid for its own time window, with a funnel path through them.
+"""
+
+from .boundary import add_boundaries, boundary_nodes, boundary_spacing
+from .channel import PlanStatus, Segment
+from .config import PlannerConfig
+from .errors import (
+    InvalidConfigError,
+    InvalidSceneError,
+    NoPathError,
+    PlanningError,
+    SearchLimitError,
+    TopochannelError,
+)
+from .mesh import Mesh, MeshError
+from .planner import Plan, plan
+from .scene import Ego, LinearMotion, MotionModel, Scene
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Scene",
+    "Ego",
+    "MotionModel",
+    "LinearMotion",
+    "PlannerConfig",
+    "plan",
+    "Plan",
+    "PlanStatus",
+    "Segment",
+    "Mesh",
+    "boundary_nodes",
+    "boundary_spacing",
+    "add_boundaries",
+    "TopochannelError",
+    "InvalidSceneError",
+    "InvalidConfigError",
+    "PlanningError",
+    "NoPathError",
+    "SearchLimitError",
+    "MeshError",
+]

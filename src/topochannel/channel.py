@@ -1,0 +1,343 @@
+"""Channel sequence: segments of channels on predicted meshes, each valid for its own time window.
+
+From the present mesh a Timed A* channel is searched; Algorithm 1 finds the first channel triangle ``m`` whose
+Delaunay condition breaks before the ego arrives, at ``tau_{t+1}``; the channel is cut at ``k`` (``k = e`` if
+``e < m``, else ``m - 1``, with ``e`` the channel triangle holding the ego's estimated position at ``tau_{t+1}``);
+the subgoal is the clear point of triangle ``k`` nearest that estimate; and the next segment is searched on the mesh
+of the positions predicted at ``tau_{t+1}``, starting from triangle ``k`` again (the anchor). Every stop is a status.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+
+from .config import PlannerConfig
+from .errors import NoPathError, SearchLimitError
+from .events import Event, predict_event
+from .geometry import in_triangles, nearest_clear_points
+from .mesh import Mesh
+from .search import Channel, DistanceStrategy, Strategy, TimedStrategy, astar, find_channel
+
+__all__ = [
+    "PlanStatus",
+    "Segment",
+    "SequenceResult",
+    "cut_index",
+    "polyline_point",
+    "arrival_times",
+    "ego_channel_index",
+    "channel_sequence",
+    "single_channel",
+]
+
+
+class PlanStatus(str, Enum):
+    """How a plan ended. :attr:`ok` plans carry a path the ego can drive now."""
+
+    SUCCESS = "success"
+    """Every segment found; the last one reaches the goal."""
+    MAX_SEGMENTS = "max_segments"
+    """Partial: stopped after ``max_segments`` segments; the path ends at the last subgoal."""
+    HORIZON = "horizon"
+    """Partial: the next event falls after the horizon; the path ends at the last subgoal."""
+    STALLED = "stalled"
+    """Partial: an event did not move time forward (co-circular nodes); the last channel is kept whole."""
+    ANCHOR_LOST = "anchor_lost"
+    """Partial: no triangle of the cut channel survives into the predicted mesh."""
+    SEGMENT_FAILED = "segment_failed"
+    """Partial: no channel from a later subgoal on its predicted mesh."""
+    FUNNEL_PARTIAL = "funnel_partial"
+    """Partial: a later segment's portals are too narrow for the funnel; the path ends before it."""
+    NO_CHANNEL = "no_channel"
+    """Failure: no channel of passable portals reaches the goal now."""
+    UNREACHABLE = "unreachable"
+    """Failure: the goal is sealed off by walls whatever the nodes do."""
+    SEARCH_LIMIT = "search_limit"
+    """Failure: the search reached ``max_expansions``."""
+    FUNNEL_FAILED = "funnel_failed"
+    """Failure: a portal of the first segment is too narrow for the ego at the present positions."""
+
+    @property
+    def ok(self) -> bool:
+        return self not in _FAILURES
+
+    @property
+    def partial(self) -> bool:
+        return self.ok and self is not PlanStatus.SUCCESS
+
+
+_FAILURES = {PlanStatus.NO_CHANNEL, PlanStatus.UNREACHABLE, PlanStatus.SEARCH_LIMIT, PlanStatus.FUNNEL_FAILED}
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One channel segment, valid from ``t_start`` to ``t_end``.
+
+    Attributes
+    ----------
+    triangles : (K, 3) int ndarray
+        Node ids of the segment's triangles, from the one holding ``start``.
+    t_start, t_end : float, s after the present
+    start : (2,) ndarray, m
+        Where the segment begins (the ego, or the previous segment's subgoal).
+    subgoal : (2,) ndarray, m
+        Where it ends: the goal for the last segment of a successful plan.
+    mesh : Mesh
+        The mesh the segment was found in, at positions predicted for ``mesh_time``.
+    mesh_time : float, s
+    channel : Channel
+        The full channel searched in that mesh (the segment is its first K triangles).
+    event : Event or None
+        The event that cut the segment (time relative to ``mesh_time``).
+    cut : (e, m, k) tuple of int, or None
+    """
+
+    triangles: np.ndarray
+    t_start: float
+    t_end: float
+    start: np.ndarray
+    subgoal: np.ndarray
+    mesh: Mesh = field(repr=False)
+    mesh_time: float
+    channel: Channel = field(repr=False)
+    event: Event | None = None
+    cut: tuple[int, int, int] | None = None
+
+    @property
+    def mesh_triangles(self) -> np.ndarray:
+        """The segment's triangles as indices into :attr:`mesh`."""
+        return self.channel.triangles[: len(self.triangles)]
+
+    @property
+    def exit_sides(self) -> np.ndarray:
+        """Edge of each triangle (but the last) through which the segment leaves it."""
+        return self.channel.sides[: len(self.triangles) - 1]
+
+
+@dataclass
+class SequenceResult:
+    segments: list[Segment]
+    status: PlanStatus
+    reason: str
+    expansions: int = 0
+    meshes: int = 0
+    timings: dict = field(default_factory=dict)
+
+
+def cut_index(e: int, m: int) -> int:
+    """The k rule: the segment's last triangle is ``e`` if ``e < m``, else ``m - 1``."""
+    return int(e) if e < m else int(m) - 1
+
+
+def arrival_times(waypoints: np.ndarray, speed: float, n_triangles: int) -> np.ndarray:
+    """Ego arrival time at each channel triangle's dual node along the waypoint polyline, (K,) in s."""
+    if n_triangles == 1:
+        return np.zeros(1)
+    seg = np.hypot(*np.diff(waypoints, axis=0).T)
+    return np.concatenate([[0.0], np.cumsum(seg)]) / speed
+
+
+def polyline_point(waypoints: np.ndarray, distance: float) -> tuple[np.ndarray, int]:
+    """The point ``distance`` m along a polyline, and the index of the leg it lies on (the end if past it)."""
+    seg = np.hypot(*np.diff(waypoints, axis=0).T)
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    if distance >= cum[-1]:
+        return waypoints[-1].copy(), len(waypoints) - 1
+    leg = int(np.searchsorted(cum, distance, side="right") - 1)
+    leg = max(leg, 0)
+    s = (distance - cum[leg]) / seg[leg] if seg[leg] > 0 else 0.0
+    return waypoints[leg] + s * (waypoints[leg + 1] - waypoints[leg]), leg
+
+
+def ego_channel_index(tri_pts: np.ndarray, point: np.ndarray, leg: int) -> int:
+    """``e``: the channel position of the triangle holding ``point``.
+
+    ``tri_pts`` (K, 3, 2) are the channel triangles at the time of the estimate. The point lies on leg ``leg`` of
+    the dual-node polyline, between triangles ``leg`` and ``leg + 1``; of the triangles that hold it, the one
+    nearest that leg (the later on a tie) is taken, and ``leg`` itself where none does.
+    """
+    k = len(tri_pts)
+    leg = min(leg, k - 1)
+    inside = np.flatnonzero(in_triangles(tri_pts, point))
+    if len(inside) == 0:
+        return leg
+    dist = np.abs(inside - (leg + 0.5))
+    return int(inside[np.flatnonzero(dist == dist.min())[-1]])
+
+
+class _Clock:
+    def __init__(self, timings: dict):
+        self.t = timings
+
+    def add(self, stage: str, since: float) -> float:
+        now = time.perf_counter()
+        self.t[stage] = self.t.get(stage, 0.0) + now - since
+        return now
+
+
+def _reachable(mesh: Mesh, start_tri: int, goal_tri: int) -> bool:
+    """Whether the goal triangle can be reached through edges that are not walls, whatever their width."""
+    try:
+        astar(int(start_tri), lambda t: t == goal_tri,
+              lambda t: ((int(n), s) for s, n in enumerate(mesh.neighbors[t]) if n >= 0 and not mesh.blocked[t, s]),
+              lambda a, b, s, g: 1.0, lambda t: 0.0, max_expansions=mesh.n_triangles + 1)
+        return True
+    except NoPathError:
+        return False
+
+
+def _search(mesh, start, goal, start_tri, goal_tri, strategy, cfg, extra, clock, res: SequenceResult):
+    t0 = time.perf_counter()
+    duals = mesh.dual_positions(goal, extra)
+    try:
+        ch = find_channel(mesh, start, goal, start_tri, goal_tri, duals, strategy, cfg.max_expansions)
+    except SearchLimitError as exc:
+        clock.add("search", t0)
+        return None, PlanStatus.SEARCH_LIMIT, str(exc)
+    except NoPathError:
+        clock.add("search", t0)
+        if not _reachable(mesh, start_tri, goal_tri):
+            return None, PlanStatus.UNREACHABLE, "the goal is sealed off from the start by walls"
+        return None, PlanStatus.NO_CHANNEL, "no channel of passable portals reaches the goal"
+    res.expansions += ch.expansions
+    clock.add("search", t0)
+    return ch, None, ""
+
+
+def single_channel(mesh: Mesh, start: np.ndarray, goal: np.ndarray, speed: float, ego_radius: float,
+                   strategy: Strategy, cfg: PlannerConfig, timings: dict | None = None) -> SequenceResult:
+    """One channel on the present mesh, as the A* and Timed A* baselines plan: a single segment."""
+    res = SequenceResult([], PlanStatus.SUCCESS, "", meshes=1, timings={} if timings is None else timings)
+    clock = _Clock(res.timings)
+    start_tri, goal_tri = (int(v) for v in mesh.locate(np.vstack([start, goal])))
+    ch, fail, why = _search(mesh, start, goal, start_tri, goal_tri, strategy, cfg, ego_radius + cfg.padding,
+                            clock, res)
+    if ch is None:
+        res.status, res.reason = fail, why
+        return res
+    etas = arrival_times(ch.waypoints, speed, len(ch.triangles))
+    res.segments.append(Segment(mesh.simplices[ch.triangles], 0.0, float(etas[-1]), np.array(start, float),
+                                np.array(goal, float), mesh, 0.0, ch))
+    return res
+
+
+def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarray, walls: np.ndarray,
+                     start: np.ndarray, goal: np.ndarray, speed: float, ego_radius: float, cfg: PlannerConfig,
+                     mesh0: Mesh | None = None, timings: dict | None = None) -> SequenceResult:
+    """Build the channel sequence from ``start`` to ``goal``.
+
+    Parameters
+    ----------
+    points : (M, 2) array, m
+        Present node positions (helper nodes included).
+    velocities : (M, 2) array, m/s
+        Velocities for prediction (after motion transmission); positions at time t are ``points + velocities t``.
+    radii : (M,) array, m
+    walls : (W, 2) int array
+    start, goal : (2,) array, m
+    speed : float, m/s
+    ego_radius : float, m
+    cfg : PlannerConfig
+    mesh0 : Mesh, optional
+        The present mesh, if already built.
+    timings : dict, optional
+        Seconds per stage are added to it.
+    """
+    res = SequenceResult([], PlanStatus.SUCCESS, "", timings={} if timings is None else timings)
+    clock = _Clock(res.timings)
+    extra = ego_radius + cfg.padding
+    min_width = 2.0 * extra
+    strategy = TimedStrategy(min_width, speed, velocities)
+
+    def build(t: float) -> Mesh:
+        t0 = time.perf_counter()
+        m = Mesh(points + velocities * t, radii, walls, backend=cfg.mesh_backend)
+        res.meshes += 1
+        clock.add("mesh", t0)
+        return m
+
+    t_seg = 0.0  # tau_t
+    mesh_time = 0.0
+    if mesh0 is None:
+        mesh = build(0.0)
+    else:
+        mesh, res.meshes = mesh0, 1
+    start = np.array(start, dtype=float)
+    goal = np.asarray(goal, dtype=float)
+    anchor: np.ndarray | None = None
+    retried = False
+    while True:
+        start_tri = int(mesh.locate(start)) if anchor is None else mesh.find_triangle(anchor)
+        goal_tri = int(mesh.locate(goal))
+        ch, fail, why = _search(mesh, start, goal, start_tri, goal_tri, strategy, cfg, extra, clock, res)
+        if ch is None:
+            if res.segments:
+                res.status = PlanStatus.SEGMENT_FAILED
+                res.reason = f"segment {len(res.segments)} at t={t_seg:.3f} s: {why}"
+            else:
+                res.status, res.reason = fail, why
+            return res
+        etas = arrival_times(ch.waypoints, speed, len(ch.triangles))
+        t0 = time.perf_counter()
+        ev = predict_event(mesh, ch.triangles, etas, velocities, cfg.event_mode, cfg.event_resolution)
+        clock.add("events", t0)
+        ids = mesh.simplices[ch.triangles]
+
+        def emit(k: int, t_end: float, subgoal: np.ndarray, event=None, cut=None) -> None:
+            res.segments.append(Segment(ids[: k + 1], t_seg, t_end, start, np.asarray(subgoal, dtype=float),
+                                        mesh, mesh_time, ch, event, cut))
+
+        if ev is None:
+            emit(len(ids) - 1, mesh_time + float(etas[-1]), goal)
+            res.status, res.reason = PlanStatus.SUCCESS, f"{len(res.segments)} segment(s) to the goal"
+            return res
+        if ev.time <= cfg.min_event_gap:
+            if not retried:
+                # A flip due right now (co-circular nodes): look again just after it.
+                retried = True
+                later = build(mesh_time + cfg.rebuild_delay)
+                if anchor is None or later.find_triangle(anchor) >= 0:
+                    mesh_time += cfg.rebuild_delay
+                    mesh = later
+                    continue
+            emit(len(ids) - 1, mesh_time + float(etas[-1]), goal, ev)
+            res.status = PlanStatus.STALLED
+            res.reason = f"event at t={mesh_time + ev.time:.6f} s does not move time forward"
+            return res
+        retried = False
+        tau = mesh_time + ev.time
+        est, leg = polyline_point(ch.waypoints, speed * (tau - mesh_time))
+        pos_tau = points + velocities * tau
+        e = ego_channel_index(pos_tau[ids], est, leg)
+        k = cut_index(e, ev.index)
+        last = len(res.segments) + 1 >= cfg.max_segments or tau >= cfg.horizon
+        nxt = None if last else build(tau + cfg.rebuild_delay)
+        subgoal = None
+        while k >= 0:
+            if nxt is None or nxt.find_triangle(ids[k]) >= 0:
+                clr = radii[ids[k]] + extra
+                subgoal = nearest_clear_points(pos_tau[ids[k]][None], clr[None], est)[0]
+                if np.isfinite(subgoal).all():
+                    break
+            k -= 1
+        if k < 0:
+            res.status = PlanStatus.ANCHOR_LOST
+            res.reason = f"no triangle of segment {len(res.segments)} survives into the mesh at t={tau:.3f} s"
+            if not res.segments:
+                emit(len(ids) - 1, tau, ch.waypoints[-1], ev)
+            return res
+        emit(k, tau, subgoal, ev, (e, ev.index, k))
+        if last:
+            if len(res.segments) >= cfg.max_segments:
+                res.status = PlanStatus.MAX_SEGMENTS
+                res.reason = f"stopped after {cfg.max_segments} segment(s)"
+            else:
+                res.status = PlanStatus.HORIZON
+                res.reason = f"next event at t={tau:.3f} s is past the {cfg.horizon} s horizon"
+            return res
+        t_seg, mesh_time, mesh = tau, tau + cfg.rebuild_delay, nxt
+        start, anchor = subgoal, ids[k]

@@ -1,0 +1,92 @@
+"""Planner configuration: every parameter with its unit and default."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields, replace
+
+from .errors import InvalidConfigError, check_option
+
+__all__ = ["PlannerConfig", "EVENT_MODES", "MESH_BACKENDS", "METHODS"]
+
+EVENT_MODES = ("exact", "sampled")
+MESH_BACKENDS = ("scipy",)
+METHODS = ("channel-sequence", "timed-astar", "astar")
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """Parameters of the planners.
+
+    Every field has a unit (or is dimensionless) and a default that reproduces the documented behaviour. Instances
+    are immutable; use :meth:`replace` to derive a variant.
+    """
+
+    padding: float = 0.2
+    """Safety padding on each side of the ego, m. A portal is passable when its width is at least
+    ``2 * (ego.radius + padding)``."""
+    alpha: float = 1.0
+    """Proximity constant of motion transmission, m (equation (1): ``alpha / (|p_ij| + alpha)``)."""
+    beta: float = 1.0
+    """Heading exponent of motion transmission, dimensionless (equation (1): ``(pi/2 - theta) ** beta``)."""
+    hops: int = 1
+    """Rounds of motion transmission along mesh edges; 0 disables it."""
+    event_mode: str = "exact"
+    """Topological event prediction: ``"exact"`` (first root of the in-circle polynomial) or ``"sampled"``."""
+    event_resolution: float = 0.1
+    """Time step of the sampled event mode, s."""
+    max_segments: int = 8
+    """Channel segments per plan at most; the plan stops with status ``max_segments`` after that many."""
+    horizon: float = 30.0
+    """Planning horizon, s: the plan stops with status ``horizon`` when an event falls after it."""
+    max_expansions: int = 100_000
+    """Search expansions per graph search at most."""
+    mesh_backend: str = "scipy"
+    """Triangulation backend: ``"scipy"`` (Qhull)."""
+    rebuild_delay: float = 1e-4
+    """The predicted mesh after an event is built this long after the event time, s, so that the flip that the
+    event announces has happened (at the event time itself the four points are co-circular)."""
+    min_event_gap: float = 1e-6
+    """An event less than this after the segment start does not move time forward, s: the plan stops with status
+    ``stalled``."""
+    corner_margin: float = 5.0
+    """Distance of the four helper corner nodes outside the working area, m (at least; more for large areas)."""
+
+    def __post_init__(self) -> None:
+        check_option("event_mode", self.event_mode, EVENT_MODES)
+        check_option("mesh_backend", self.mesh_backend, MESH_BACKENDS)
+        positive = ("event_resolution", "horizon", "corner_margin")
+        non_negative = ("padding", "alpha", "beta", "rebuild_delay", "min_event_gap")
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.name in ("event_mode", "mesh_backend"):
+                continue
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise InvalidConfigError(f"{f.name}={v!r} must be a finite number")
+            if f.name in positive and v <= 0:
+                raise InvalidConfigError(f"{f.name}={v!r} must be > 0")
+            if f.name in non_negative and v < 0:
+                raise InvalidConfigError(f"{f.name}={v!r} must be >= 0")
+        for name in ("hops", "max_segments", "max_expansions"):
+            v = getattr(self, name)
+            if int(v) != v:
+                raise InvalidConfigError(f"{name}={v!r} must be a whole number")
+        if self.hops < 0:
+            raise InvalidConfigError(f"hops={self.hops!r} must be >= 0")
+        if self.max_segments < 1:
+            raise InvalidConfigError(f"max_segments={self.max_segments!r} must be >= 1")
+        if self.max_expansions < 1:
+            raise InvalidConfigError(f"max_expansions={self.max_expansions!r} must be >= 1")
+
+    def replace(self, **changes) -> "PlannerConfig":
+        """Return a copy with ``changes`` applied (validated again)."""
+        unknown = set(changes) - {f.name for f in fields(self)}
+        if unknown:
+            raise InvalidConfigError(
+                f"unknown PlannerConfig field(s) {sorted(unknown)}; valid: {[f.name for f in fields(self)]}"
+            )
+        return replace(self, **changes)
+
+    def to_dict(self) -> dict:
+        """The configuration as a plain dictionary."""
+        return asdict(self)

@@ -1,0 +1,74 @@
+"""Exception hierarchy of topochannel.
+
+Every exception the library raises on purpose derives from :class:`TopochannelError`, so a caller can catch the
+library's own failures without catching unrelated ones.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+__all__ = [
+    "TopochannelError",
+    "InvalidSceneError",
+    "InvalidConfigError",
+    "PlanningError",
+    "NoPathError",
+    "SearchLimitError",
+    "check_option",
+]
+
+
+class TopochannelError(Exception):
+    """Base class of every exception raised by topochannel."""
+
+
+class InvalidSceneError(TopochannelError, ValueError):
+    """Bad input: a scene, an ego or a goal that cannot be planned on.
+
+    Parameters
+    ----------
+    field : str
+        Name of the offending field (for example ``"positions"``).
+    message : str
+        What is wrong with it.
+    index : int, optional
+        Index of the offending element, where one element is to blame.
+    """
+
+    def __init__(self, field: str, message: str, index: int | None = None):
+        self.field = field
+        self.index = index
+        where = field if index is None else f"{field}[{index}]"
+        super().__init__(f"{where}: {message}")
+
+
+class InvalidConfigError(TopochannelError, ValueError):
+    """A planner or component configuration value is out of range or not one of the valid options."""
+
+
+class PlanningError(TopochannelError):
+    """A plan ended without a usable result; raised by :meth:`topochannel.Plan.raise_for_status`."""
+
+    def __init__(self, status: str, reason: str):
+        self.status = status
+        self.reason = reason
+        super().__init__(f"{status}: {reason}")
+
+
+class NoPathError(TopochannelError):
+    """The search exhausted the graph without reaching the goal."""
+
+
+class SearchLimitError(NoPathError):
+    """The search stopped at its expansion limit before reaching the goal."""
+
+
+def check_option(name: str, value: str, valid: Iterable[str]) -> str:
+    """Return ``value`` if it is one of ``valid``; otherwise raise an error listing the valid options."""
+    valid = tuple(valid)
+    if value not in valid:
+        raise InvalidConfigError(
+            f"{name}={value!r} is not valid; choose one of: {', '.join(repr(v) for v in valid)}"
+        )
+    return value

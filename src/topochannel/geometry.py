@@ -1,0 +1,137 @@
+"""Vectorised planar geometry on triangles and segments: containment, nearest clear points, crossings."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .predicates import orient2d, orient2d_float
+
+__all__ = ["in_triangles", "nearest_clear_points", "segments_cross", "closest_on_segments"]
+
+
+def in_triangles(tri: np.ndarray, p: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+    """Whether each point lies in its counter-clockwise triangle (boundary included, within ``tol`` m).
+
+    Parameters
+    ----------
+    tri : (T, 3, 2) array, m
+    p : (T, 2) or (2,) array, m
+    tol : float, m
+        Signed distance outside an edge line still counted as inside.
+    """
+    tri = np.asarray(tri, dtype=float)
+    p = np.broadcast_to(np.asarray(p, dtype=float), (tri.shape[0], 2))
+    inside = np.ones(tri.shape[0], dtype=bool)
+    for i in range(3):
+        a, b = tri[:, i], tri[:, (i + 1) % 3]
+        length = np.maximum(np.hypot(*(b - a).T), 1e-300)
+        with np.errstate(invalid="ignore"):
+            inside &= orient2d_float(a, b, p) / length >= -tol
+    return inside
+
+
+def closest_on_segments(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Closest point to ``q`` on each segment ``a``-``b``; all (..., 2) arrays in m."""
+    d = b - a
+    dd = np.einsum("...i,...i->...", d, d)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        s = np.where(dd > 0, np.einsum("...i,...i->...", q - a, d) / dd, 0.0)
+    return a + np.clip(s, 0.0, 1.0)[..., None] * d
+
+
+def nearest_clear_points(tri: np.ndarray, clearance: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """Point of each triangle nearest to a target and at least a clearance away from each vertex.
+
+    The feasible region of a triangle is the triangle minus the open discs of radius ``clearance[:, i]`` around its
+    vertices. Its point nearest to the target is the target itself, the foot of the target on a piece of the
+    region's boundary (an edge or an arc), or a corner of the region (an edge-arc or arc-arc crossing); all of these
+    are generated and the nearest feasible one kept.
+
+    Parameters
+    ----------
+    tri : (T, 3, 2) array, m
+        Counter-clockwise triangles.
+    clearance : (T, 3) array, m
+        Required distance from each vertex.
+    target : (T, 2) or (2,) array, m
+
+    Returns
+    -------
+    (T, 2) ndarray, m; a row of NaN where the feasible region is empty.
+    """
+    tri = np.asarray(tri, dtype=float)
+    t = tri.shape[0]
+    q = np.broadcast_to(np.asarray(target, dtype=float), (t, 2))
+    c = np.asarray(clearance, dtype=float)
+    scale = 1.0 + np.abs(tri).max(axis=(1, 2)) if t else np.ones(0)
+    ci = c * (1 + 1e-9) + 1e-12 * scale[:, None]  # candidates a hair outside the discs
+    cands = [q[:, None, :]]
+    for j in range(3):
+        a, b = tri[:, j], tri[:, (j + 1) % 3]
+        cands.append(closest_on_segments(a, b, q)[:, None, :])
+        d = b - a
+        dd = np.einsum("ij,ij->i", d, d)
+        for i in range(3):
+            f = a - tri[:, i]
+            bb = 2 * np.einsum("ij,ij->i", d, f)
+            cc = np.einsum("ij,ij->i", f, f) - ci[:, i] ** 2
+            disc = bb * bb - 4 * dd * cc
+            with np.errstate(invalid="ignore", divide="ignore"):
+                r = np.sqrt(disc)
+                for sgn in (-1.0, 1.0):
+                    s = (-bb + sgn * r) / (2 * dd)
+                    cands.append((a + s[:, None] * d)[:, None, :])
+    for i in range(3):
+        v = tri[:, i]
+        w = q - v
+        n = np.hypot(w[:, 0], w[:, 1])
+        centroid_dir = tri.mean(axis=1) - v
+        w = np.where((n > 0)[:, None], w, centroid_dir)
+        n = np.maximum(np.hypot(w[:, 0], w[:, 1]), 1e-300)
+        cands.append((v + w * (ci[:, i] / n)[:, None])[:, None, :])
+        j = (i + 1) % 3
+        vj = tri[:, j]
+        dv = vj - v
+        dist = np.hypot(dv[:, 0], dv[:, 1])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            aa = (ci[:, i] ** 2 - ci[:, j] ** 2 + dist**2) / (2 * dist)
+            h = np.sqrt(ci[:, i] ** 2 - aa**2)
+            u = dv / dist[:, None]
+            mid = v + aa[:, None] * u
+            perp = np.stack([-u[:, 1], u[:, 0]], axis=1)
+            cands.append((mid + h[:, None] * perp)[:, None, :])
+            cands.append((mid - h[:, None] * perp)[:, None, :])
+    cand = np.concatenate(cands, axis=1)  # (T, K, 2)
+    k = cand.shape[1]
+    flat_tri = np.repeat(tri, k, axis=0)
+    flat = cand.reshape(-1, 2)
+    ok = in_triangles(flat_tri, flat, tol=1e-9 * np.repeat(scale, k)).reshape(t, k)
+    for i in range(3):
+        dv = cand - tri[:, None, i, :]
+        with np.errstate(invalid="ignore"):
+            ok &= np.hypot(dv[..., 0], dv[..., 1]) >= c[:, None, i]
+    ok &= np.all(np.isfinite(cand), axis=2)
+    dq = cand - q[:, None, :]
+    d2 = np.where(ok, np.einsum("tki,tki->tk", np.nan_to_num(dq), np.nan_to_num(dq)), np.inf)
+    best = np.argmin(d2, axis=1) if k else np.zeros(t, dtype=int)
+    out = cand[np.arange(t), best].copy()
+    out[~np.isfinite(d2[np.arange(t), best])] = np.nan
+    return out
+
+
+def segments_cross(p1, p2, q1, q2) -> np.ndarray:
+    """Whether closed segments p1-p2 and q1-q2 share a point (touching and collinear overlap included).
+
+    All arguments are (..., 2) arrays in m, broadcast together.
+    """
+    o1 = np.sign(orient2d(p1, p2, q1))
+    o2 = np.sign(orient2d(p1, p2, q2))
+    o3 = np.sign(orient2d(q1, q2, p1))
+    o4 = np.sign(orient2d(q1, q2, p2))
+    proper = (o1 * o2 <= 0) & (o3 * o4 <= 0)
+    collinear = (o1 == 0) & (o2 == 0)
+    p1, p2, q1, q2 = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (p1, p2, q1, q2)))
+    lo_p, hi_p = np.minimum(p1, p2), np.maximum(p1, p2)
+    lo_q, hi_q = np.minimum(q1, q2), np.maximum(q1, q2)
+    overlap = np.all((lo_p <= hi_q) & (lo_q <= hi_p), axis=-1)
+    return np.where(collinear, overlap, proper)

@@ -1,0 +1,218 @@
+"""Mesh: the Delaunay triangulation of node positions at one time, as flat index arrays.
+
+Modelled on :class:`scipy.spatial.Delaunay`: ``simplices`` (T, 3) holds node indices of counter-clockwise
+triangles, ``neighbors`` (T, 3) the triangle across the edge opposite each vertex (-1 at the hull). Everything else
+(edges, portal widths, blocked portals, opposite vertices) is derived on first use and cached.
+
+Edge ``i`` of a triangle is the edge opposite its vertex ``i``: from vertex ``(i + 1) % 3`` to ``(i + 2) % 3``,
+with the triangle on its left.
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+
+import numpy as np
+from scipy.spatial import Delaunay, QhullError
+
+from .errors import TopochannelError, check_option
+from .geometry import nearest_clear_points, segments_cross
+from .predicates import orient2d_float
+
+__all__ = ["Mesh", "MeshError", "corner_nodes", "BACKENDS"]
+
+BACKENDS = ("scipy",)
+_NEXT = np.array([1, 2, 0])
+_PREV = np.array([2, 0, 1])
+
+
+class MeshError(TopochannelError):
+    """The triangulation backend could not triangulate the points."""
+
+
+def corner_nodes(area: np.ndarray, margin: float) -> np.ndarray:
+    """Four static helper nodes outside the working area, (4, 2) in m.
+
+    They keep the long collinear rows of boundary nodes off the convex hull, where they are degenerate for Qhull,
+    and make every point of the area lie inside the mesh. They stand ``max(margin, 25% of the area's larger side)``
+    outside each side of the area.
+    """
+    xmin, ymin, xmax, ymax = area
+    m = max(float(margin), 0.25 * max(xmax - xmin, ymax - ymin))
+    return np.array([[xmin - m, ymin - m], [xmax + m, ymin - m], [xmax + m, ymax + m], [xmin - m, ymax + m]])
+
+
+class Mesh:
+    """A Delaunay triangulation with the portal data a channel search needs.
+
+    Parameters
+    ----------
+    points : (M, 2) array, m
+        All node positions, helper nodes included.
+    radii : (M,) array, m
+    walls : (W, 2) int array, optional
+        Node pairs joined by a boundary segment; every mesh edge that is such a pair, or that crosses one, is
+        blocked.
+    backend : str
+        ``"scipy"`` (Qhull through :class:`scipy.spatial.Delaunay`).
+    """
+
+    def __init__(self, points: np.ndarray, radii: np.ndarray, walls: np.ndarray | None = None,
+                 backend: str = "scipy"):
+        check_option("backend", backend, BACKENDS)
+        self.points = np.asarray(points, dtype=float)
+        self.radii = np.asarray(radii, dtype=float)
+        self.walls = np.empty((0, 2), dtype=np.intp) if walls is None else np.asarray(walls, dtype=np.intp)
+        try:
+            self._delaunay = Delaunay(self.points)
+        except QhullError as exc:
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else "QhullError"
+            raise MeshError(f"triangulation of {len(self.points)} points failed: {first}") from None
+        simp = self._delaunay.simplices.astype(np.intp)
+        nbr = self._delaunay.neighbors.astype(np.intp)
+        p = self.points[simp]
+        cw = orient2d_float(p[:, 0], p[:, 1], p[:, 2]) < 0
+        simp[cw] = simp[cw][:, [0, 2, 1]]
+        nbr[cw] = nbr[cw][:, [0, 2, 1]]
+        self.simplices = simp
+        self.neighbors = nbr
+
+    @property
+    def n_triangles(self) -> int:
+        return self.simplices.shape[0]
+
+    def locate(self, points) -> np.ndarray:
+        """Index of the triangle holding each point, -1 outside the mesh. ``points`` (P, 2) or (2,), m."""
+        pts = np.asarray(points, dtype=float)
+        return np.asarray(self._delaunay.find_simplex(pts), dtype=np.intp)
+
+    @cached_property
+    def _sorted_simplices(self) -> np.ndarray:
+        return np.sort(self.simplices, axis=1)
+
+    def find_triangle(self, nodes) -> int:
+        """Index of the triangle whose vertices are the three node ids ``nodes`` (any order); -1 if none."""
+        key = np.sort(np.asarray(nodes, dtype=np.intp))
+        hit = np.flatnonzero((self._sorted_simplices == key).all(axis=1))
+        return int(hit[0]) if len(hit) else -1
+
+    def triangle_points(self, tris=None, points: np.ndarray | None = None) -> np.ndarray:
+        """Vertex positions (T, 3, 2) of triangles ``tris`` (default all), at ``points`` (default the mesh's)."""
+        pts = self.points if points is None else points
+        simp = self.simplices if tris is None else self.simplices[np.asarray(tris, dtype=np.intp)]
+        return pts[simp]
+
+    @cached_property
+    def edges(self) -> np.ndarray:
+        """Unique undirected edges (E, 2), lower node index first."""
+        return self._edge_data[0]
+
+    @cached_property
+    def triangle_edges(self) -> np.ndarray:
+        """Edge id (into :attr:`edges`) of edge ``i`` of each triangle, (T, 3)."""
+        return self._edge_data[1]
+
+    @cached_property
+    def _edge_data(self):
+        simp = self.simplices
+        a = simp[:, _NEXT].ravel()
+        b = simp[:, _PREV].ravel()
+        lo, hi = np.minimum(a, b), np.maximum(a, b)
+        key = lo * len(self.points) + hi
+        uniq, inv = np.unique(key, return_inverse=True)
+        edges = np.stack([uniq // len(self.points), uniq % len(self.points)], axis=1)
+        return edges, inv.reshape(simp.shape)
+
+    @cached_property
+    def opposite(self) -> np.ndarray:
+        """Vertex of the neighbouring triangle across edge ``i`` that is not on that edge, (T, 3); -1 at the hull."""
+        t = np.arange(self.n_triangles)[:, None]
+        nbr = self.neighbors
+        safe = np.where(nbr >= 0, nbr, 0)
+        back = self.neighbors[safe] == t[:, :, None]  # (T, 3, 3): which slot of the neighbour points back
+        slot = np.argmax(back, axis=2)
+        opp = self.simplices[safe, slot]
+        return np.where(nbr >= 0, opp, -1)
+
+    def portal_ends(self, tris, sides) -> tuple[np.ndarray, np.ndarray]:
+        """Node indices (left, right) of the exit portal through edge ``sides`` of triangles ``tris``.
+
+        Left and right are as seen by someone leaving the triangle through that edge.
+        """
+        tris = np.asarray(tris, dtype=np.intp)
+        sides = np.asarray(sides, dtype=np.intp)
+        return self.simplices[tris, _PREV[sides]], self.simplices[tris, _NEXT[sides]]
+
+    @cached_property
+    def portal_widths(self) -> np.ndarray:
+        """Clear width of edge ``i`` of each triangle, ``|p_a - p_b| - r_a - r_b``, (T, 3) in m."""
+        a = self.simplices[:, _NEXT]
+        b = self.simplices[:, _PREV]
+        d = self.points[a] - self.points[b]
+        return np.hypot(d[..., 0], d[..., 1]) - self.radii[a] - self.radii[b]
+
+    @cached_property
+    def blocked_edges(self) -> np.ndarray:
+        """Whether each edge of :attr:`edges` is a wall or crosses one, (E,) bool."""
+        edges = self.edges
+        blocked = np.zeros(len(edges), dtype=bool)
+        if len(self.walls) == 0:
+            return blocked
+        m = len(self.points)
+        wl = np.sort(self.walls, axis=1)
+        wkey = wl[:, 0] * m + wl[:, 1]
+        ekey = edges[:, 0] * m + edges[:, 1]
+        present = np.isin(wkey, ekey)
+        blocked |= np.isin(ekey, wkey)
+        missing = wl[~present]
+        if len(missing):
+            pe = self.points[edges]  # (E, 2, 2)
+            pw = self.points[missing]  # (Wm, 2, 2)
+            cross = segments_cross(pe[None, :, 0], pe[None, :, 1], pw[:, None, 0], pw[:, None, 1])  # (Wm, E)
+            shares = (edges[None, :, :, None] == missing[:, None, None, :]).any(axis=(2, 3))
+            # An edge that only touches a missing wall at a shared node does not cross it, unless it runs along it.
+            if shares.any():
+                wi, ei = np.nonzero(shares & cross)
+                for w, e in zip(wi, ei):
+                    cross[w, e] = _overlaps_along(self.points, edges[e], missing[w])
+            blocked |= cross.any(axis=0)
+        return blocked
+
+    @cached_property
+    def blocked(self) -> np.ndarray:
+        """Whether edge ``i`` of each triangle is blocked by a wall, (T, 3) bool."""
+        return self.blocked_edges[self.triangle_edges]
+
+    def clear_points(self, tris, target, clearance_extra: float, points: np.ndarray | None = None) -> np.ndarray:
+        """Nearest points of triangles ``tris`` to ``target`` kept clear of each vertex's disc.
+
+        The clearance from vertex ``v`` is ``radii[v] + clearance_extra``. See
+        :func:`topochannel.geometry.nearest_clear_points`; NaN rows where no clear point exists.
+        """
+        tris = np.asarray(tris, dtype=np.intp)
+        clr = self.radii[self.simplices[tris]] + clearance_extra
+        return nearest_clear_points(self.triangle_points(tris, points), clr, target)
+
+    def dual_positions(self, goal, clearance_extra: float) -> np.ndarray:
+        """Dual-node positions by the Target Attraction Principle, (T, 2) in m.
+
+        Each triangle's dual node is its point nearest to ``goal`` that keeps ``radius + clearance_extra`` from every
+        vertex (the goal itself when it lies inside and clear); the centroid where no such point exists.
+        """
+        pts = self.clear_points(np.arange(self.n_triangles), goal, clearance_extra)
+        empty = ~np.isfinite(pts[:, 0])
+        if empty.any():
+            pts[empty] = self.triangle_points(np.flatnonzero(empty)).mean(axis=1)
+        return pts
+
+
+def _overlaps_along(points: np.ndarray, edge: np.ndarray, wall: np.ndarray) -> bool:
+    """Whether an edge that shares a node with a wall also runs along it (collinear, overlapping)."""
+    shared = set(edge.tolist()) & set(wall.tolist())
+    s = shared.pop()
+    e_other = edge[0] if edge[1] == s else edge[1]
+    w_other = wall[0] if wall[1] == s else wall[1]
+    ps, pe, pw = points[s], points[e_other], points[w_other]
+    if orient2d_float(ps, pe, pw) != 0:
+        return False
+    return float(np.dot(pe - ps, pw - ps)) > 0

@@ -1,0 +1,193 @@
+"""``plan()``: the three planners behind one call, and the :class:`Plan` they return."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .channel import PlanStatus, Segment, SequenceResult, channel_sequence, single_channel
+from .config import METHODS, PlannerConfig
+from .errors import InvalidConfigError, PlanningError, check_option
+from .funnel import funnel_path
+from .mesh import Mesh, corner_nodes
+from .scene import Ego, Scene
+from .search import DistanceStrategy, TimedStrategy
+from .transmission import Transmission, transmit
+
+__all__ = ["Plan", "plan", "segment_portals"]
+
+
+@dataclass
+class Plan:
+    """What a planner returns.
+
+    Attributes
+    ----------
+    method : str
+    status : PlanStatus
+        ``success``, a partial result (``max_segments``, ``horizon``, ...) or a failure (``no_channel``, ...).
+    reason : str
+        Human-readable detail of the status.
+    segments : list of Segment
+        Channel segments in time order; one for the baselines.
+    path : (P, 2) ndarray or None, m
+        The funnel path start → subgoals → goal (or to the last usable subgoal); None on failure.
+    timings : dict of str to float, s
+        Time spent per stage: ``mesh``, ``transmission``, ``search``, ``events``, ``funnel``, ``total``.
+    points : (M, 2) ndarray, m
+        Present positions of all nodes, the scene's first and helper nodes after them.
+    velocities : (M, 2) ndarray, m/s
+        Velocities the planner predicted with (after motion transmission for ``channel-sequence``).
+    transmission : Transmission or None
+    n_scene_nodes : int
+    expansions : int
+        Search expansions over all segments.
+    """
+
+    method: str
+    status: PlanStatus
+    reason: str
+    segments: list[Segment]
+    path: np.ndarray | None
+    timings: dict
+    points: np.ndarray = field(repr=False)
+    velocities: np.ndarray = field(repr=False)
+    transmission: Transmission | None = field(default=None, repr=False)
+    n_scene_nodes: int = 0
+    expansions: int = 0
+
+    @property
+    def ok(self) -> bool:
+        """Whether the plan has a path the ego can drive now."""
+        return self.status.ok
+
+    def raise_for_status(self) -> "Plan":
+        """Return the plan if it is usable, else raise :class:`PlanningError` with its status and reason."""
+        if not self.ok:
+            raise PlanningError(self.status.value, self.reason)
+        return self
+
+    def positions_at(self, t: float) -> np.ndarray:
+        """Node positions (M, 2) in m predicted for ``t`` s after the present."""
+        return self.points + self.velocities * float(t)
+
+    def summary(self) -> dict:
+        """A JSON-ready digest: status, segments with time windows and subgoals, path, timings."""
+        return {
+            "method": self.method,
+            "status": self.status.value,
+            "reason": self.reason,
+            "segments": [
+                {
+                    "t_start": round(s.t_start, 6),
+                    "t_end": round(s.t_end, 6),
+                    "triangles": len(s.triangles),
+                    "subgoal": [round(float(v), 4) for v in s.subgoal],
+                }
+                for s in self.segments
+            ],
+            "path": None if self.path is None else np.round(self.path, 4).tolist(),
+            "path_length_m": None if self.path is None else round(_length(self.path), 4),
+            "expansions": self.expansions,
+            "timings_ms": {k: round(v * 1e3, 3) for k, v in self.timings.items()},
+        }
+
+
+def _length(path: np.ndarray) -> float:
+    return float(np.hypot(*np.diff(path, axis=0).T).sum()) if len(path) > 1 else 0.0
+
+
+def segment_portals(seg: Segment) -> tuple[np.ndarray, np.ndarray]:
+    """Node ids (left, right) of the portals a segment crosses, in order, each (K - 1,)."""
+    return seg.mesh.portal_ends(seg.mesh_triangles[:-1], seg.exit_sides)
+
+
+def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config: PlannerConfig | None = None) -> Plan:
+    """Plan from the ego's position to ``goal`` through the scene.
+
+    Parameters
+    ----------
+    scene : Scene
+    ego : Ego
+    goal : (2,) array_like, m
+    method : {"channel-sequence", "timed-astar", "astar"}
+        ``channel-sequence``: the paper's method (motion transmission, Timed A* per segment, event prediction,
+        segment cuts on predicted meshes). ``timed-astar``: one channel, portals checked at the ego's arrival under
+        the nodes' own velocities. ``astar``: one channel, portals checked at the present.
+    config : PlannerConfig, optional
+
+    Returns
+    -------
+    Plan
+        Failures are reported in :attr:`Plan.status`, not raised; see :meth:`Plan.raise_for_status`.
+
+    Raises
+    ------
+    InvalidSceneError
+        When the ego or the goal is invalid or outside the working area.
+    InvalidConfigError
+        For an unknown method or a config of the wrong type.
+    """
+    t_total = time.perf_counter()
+    check_option("method", method, METHODS)
+    cfg = PlannerConfig() if config is None else config
+    if not isinstance(cfg, PlannerConfig):
+        raise InvalidConfigError(f"config must be a PlannerConfig, got {type(cfg).__name__}")
+    if not isinstance(scene, Scene):
+        raise InvalidConfigError(f"scene must be a Scene, got {type(scene).__name__}")
+    if not isinstance(ego, Ego):
+        raise InvalidConfigError(f"ego must be an Ego, got {type(ego).__name__}")
+    start = scene.check_point(ego.position, "ego.position")
+    goal = scene.check_point(goal, "goal")
+    timings: dict = {}
+
+    t0 = time.perf_counter()
+    n = scene.n
+    corners = corner_nodes(scene.area, cfg.corner_margin)
+    points = np.vstack([scene.positions, corners])
+    radii = np.concatenate([scene.radii, np.zeros(4)])
+    lin = scene.motion.linear_velocities
+    own = np.vstack([scene.velocities if lin is None else lin, np.zeros((4, 2))])
+    mesh = Mesh(points, radii, scene.walls, backend=cfg.mesh_backend)
+    timings["mesh"] = time.perf_counter() - t0
+    extra = ego.radius + cfg.padding
+    trans = None
+    if method == "channel-sequence":
+        t0 = time.perf_counter()
+        receive = np.arange(len(points)) < n
+        trans = transmit(points, own, mesh.edges, cfg.alpha, cfg.beta, cfg.hops, can_receive=receive)
+        velocities = trans.velocities
+        timings["transmission"] = time.perf_counter() - t0
+        res = channel_sequence(points, velocities, radii, scene.walls, start, goal, ego.speed, ego.radius, cfg,
+                               mesh0=mesh, timings=timings)
+    else:
+        velocities = own
+        strategy = (DistanceStrategy(2 * extra) if method == "astar"
+                    else TimedStrategy(2 * extra, ego.speed, velocities))
+        res = single_channel(mesh, start, goal, ego.speed, ego.radius, strategy, cfg, timings)
+    t0 = time.perf_counter()
+    path, status, reason = _funnel(res, ego.radius, cfg.padding)
+    timings["funnel"] = time.perf_counter() - t0
+    timings["total"] = time.perf_counter() - t_total
+    return Plan(method, status, reason, res.segments, path, timings, points, velocities, trans, n, res.expansions)
+
+
+def _funnel(res: SequenceResult, ego_radius: float, padding: float):
+    if not res.status.ok or not res.segments:
+        return None, res.status, res.reason
+    pieces = []
+    for j, seg in enumerate(res.segments):
+        left, right = segment_portals(seg)
+        pts, rad = seg.mesh.points, seg.mesh.radii
+        extra = ego_radius + padding
+        fr = funnel_path(seg.start, seg.subgoal, pts[left], pts[right], rad[left] + extra, rad[right] + extra)
+        if not fr.ok:
+            where = (f"portal {fr.narrow} of segment {j} (nodes {int(left[fr.narrow])}-{int(right[fr.narrow])}) "
+                     f"is too narrow for the ego at t={seg.mesh_time:.3f} s")
+            if j == 0:
+                return None, PlanStatus.FUNNEL_FAILED, where
+            return np.vstack(pieces), PlanStatus.FUNNEL_PARTIAL, where
+        pieces.append(fr.path if j == 0 else fr.path[1:])
+    return np.vstack(pieces), res.status, res.reason

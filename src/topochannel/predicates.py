@@ -1,0 +1,114 @@
+"""Geometric predicates: orientation and in-circle, vectorised, with an exact fallback.
+
+Each predicate evaluates its determinant in floating point; where the result lies within the forward error bound
+of Shewchuk ("Adaptive precision floating-point arithmetic and fast robust geometric predicates", 1997) the sign
+is not trusted and the determinant is evaluated again exactly in rational arithmetic. The sign returned is
+therefore exact for finite double inputs.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+
+__all__ = ["orient2d", "incircle", "orient2d_sign", "incircle_sign", "orient2d_float"]
+
+_EPS = np.finfo(float).eps / 2.0
+_CCW_BOUND = (3.0 + 16.0 * _EPS) * _EPS
+_ICC_BOUND = (10.0 + 96.0 * _EPS) * _EPS
+
+
+def _broadcast(*pts):
+    arrs = np.broadcast_arrays(*[np.asarray(p, dtype=float) for p in pts])
+    return [a.reshape(-1, 2) for a in arrs], arrs[0].shape[:-1]
+
+
+def orient2d(a, b, c) -> np.ndarray:
+    """Twice the signed area of triangle (a, b, c): > 0 counter-clockwise, < 0 clockwise, 0 collinear.
+
+    Parameters
+    ----------
+    a, b, c : (..., 2) array_like, m
+
+    Returns
+    -------
+    (...) ndarray, m^2. Its sign is exact (see module notes); its magnitude is the floating-point value.
+    """
+    (a, b, c), shape = _broadcast(a, b, c)
+    acx, acy = a[:, 0] - c[:, 0], a[:, 1] - c[:, 1]
+    bcx, bcy = b[:, 0] - c[:, 0], b[:, 1] - c[:, 1]
+    left, right = acx * bcy, acy * bcx
+    det = left - right
+    bound = _CCW_BOUND * (np.abs(left) + np.abs(right))
+    unsure = np.flatnonzero(np.abs(det) <= bound)
+    for i in unsure:
+        exact = _exact_orient(a[i], b[i], c[i])
+        det[i] = 0.0 if exact == 0 else (np.copysign(max(abs(det[i]), np.finfo(float).tiny), exact))
+    return det.reshape(shape)
+
+
+def orient2d_float(a, b, c) -> np.ndarray:
+    """:func:`orient2d` in plain floating point, without the exact fallback: for tests with a tolerance."""
+    a, b, c = (np.asarray(v, dtype=float) for v in (a, b, c))
+    return (a[..., 0] - c[..., 0]) * (b[..., 1] - c[..., 1]) - (a[..., 1] - c[..., 1]) * (b[..., 0] - c[..., 0])
+
+
+def incircle(a, b, c, d) -> np.ndarray:
+    """In-circle determinant: > 0 when d lies inside the circle through counter-clockwise a, b, c.
+
+    For a clockwise (a, b, c) the sign is reversed; 0 means the four points are co-circular (or a, b, c collinear
+    with d on their line).
+
+    Parameters
+    ----------
+    a, b, c, d : (..., 2) array_like, m
+
+    Returns
+    -------
+    (...) ndarray, m^4, with an exact sign.
+    """
+    (a, b, c, d), shape = _broadcast(a, b, c, d)
+    adx, ady = a[:, 0] - d[:, 0], a[:, 1] - d[:, 1]
+    bdx, bdy = b[:, 0] - d[:, 0], b[:, 1] - d[:, 1]
+    cdx, cdy = c[:, 0] - d[:, 0], c[:, 1] - d[:, 1]
+    alift, blift, clift = adx * adx + ady * ady, bdx * bdx + bdy * bdy, cdx * cdx + cdy * cdy
+    bc = bdx * cdy - cdx * bdy
+    ca = cdx * ady - adx * cdy
+    ab = adx * bdy - bdx * ady
+    det = alift * bc + blift * ca + clift * ab
+    perm = (
+        (np.abs(bdx * cdy) + np.abs(cdx * bdy)) * alift
+        + (np.abs(cdx * ady) + np.abs(adx * cdy)) * blift
+        + (np.abs(adx * bdy) + np.abs(bdx * ady)) * clift
+    )
+    unsure = np.flatnonzero(np.abs(det) <= _ICC_BOUND * perm)
+    for i in unsure:
+        exact = _exact_incircle(a[i], b[i], c[i], d[i])
+        det[i] = 0.0 if exact == 0 else (np.copysign(max(abs(det[i]), np.finfo(float).tiny), exact))
+    return det.reshape(shape)
+
+
+def orient2d_sign(a, b, c) -> np.ndarray:
+    """Sign (-1, 0, 1) of :func:`orient2d`."""
+    return np.sign(orient2d(a, b, c)).astype(np.int8)
+
+
+def incircle_sign(a, b, c, d) -> np.ndarray:
+    """Sign (-1, 0, 1) of :func:`incircle`."""
+    return np.sign(incircle(a, b, c, d)).astype(np.int8)
+
+
+def _exact_orient(a, b, c) -> Fraction:
+    ax, ay, bx, by, cx, cy = (Fraction(float(v)) for v in (*a, *b, *c))
+    return (ax - cx) * (by - cy) - (ay - cy) * (bx - cx)
+
+
+def _exact_incircle(a, b, c, d) -> Fraction:
+    ax, ay, bx, by, cx, cy, dx, dy = (Fraction(float(v)) for v in (*a, *b, *c, *d))
+    adx, ady, bdx, bdy, cdx, cdy = ax - dx, ay - dy, bx - dx, by - dy, cx - dx, cy - dy
+    return (
+        (adx * adx + ady * ady) * (bdx * cdy - cdx * bdy)
+        + (bdx * bdx + bdy * bdy) * (cdx * ady - adx * cdy)
+        + (cdx * cdx + cdy * cdy) * (adx * bdy - bdx * ady)
+    )

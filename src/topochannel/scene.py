@@ -1,0 +1,299 @@
+"""Scene: the nodes a planner sees at one moment, their motion, and the ego.
+
+Nodes are held as flat arrays (one row a node), validated on construction. Node indices are the ones every later
+stage reports; helper nodes that a stage adds (the mesh's corner nodes) are numbered after them.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+
+import numpy as np
+
+from .errors import InvalidSceneError
+
+__all__ = [
+    "KINDS",
+    "STATIC",
+    "DYNAMIC",
+    "VIRTUAL",
+    "MotionModel",
+    "LinearMotion",
+    "Scene",
+    "Ego",
+    "as_points",
+    "as_point",
+]
+
+KINDS = ("static", "dynamic", "virtual")
+STATIC, DYNAMIC, VIRTUAL = 0, 1, 2
+
+
+def as_points(value, field: str, n: int | None = None) -> np.ndarray:
+    """Return ``value`` as a finite float array of shape (n, 2), or raise :class:`InvalidSceneError`."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidSceneError(field, f"cannot be read as numbers ({exc})") from None
+    if arr.ndim == 1 and arr.size == 0 and n in (None, 0):
+        arr = arr.reshape(0, 2)
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise InvalidSceneError(field, f"must have shape (N, 2), got {arr.shape}")
+    if n is not None and arr.shape[0] != n:
+        raise InvalidSceneError(field, f"must have {n} rows (one per node), got {arr.shape[0]}")
+    _check_finite(arr, field)
+    return arr
+
+
+def as_point(value, field: str) -> np.ndarray:
+    """Return ``value`` as a finite float array of shape (2,), or raise :class:`InvalidSceneError`."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidSceneError(field, f"cannot be read as numbers ({exc})") from None
+    if arr.shape != (2,):
+        raise InvalidSceneError(field, f"must be a point (x, y), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InvalidSceneError(field, f"must be finite, got {arr.tolist()}")
+    return arr
+
+
+def _check_finite(arr: np.ndarray, field: str) -> None:
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        row = int(np.argwhere(bad)[0][0])
+        raise InvalidSceneError(field, f"must be finite, got {arr[row].tolist()}", index=row)
+
+
+class MotionModel(ABC):
+    """How node positions evolve with time, relative to the scene's present (t = 0).
+
+    A planner asks only for positions at given times; models that are linear also expose their velocities, which
+    lets the planner compute event times and portal intervals in closed form.
+    """
+
+    @abstractmethod
+    def positions_at(self, t: float) -> np.ndarray:
+        """Positions (N, 2) in m at time ``t`` in s after the present."""
+
+    @property
+    def linear_velocities(self) -> np.ndarray | None:
+        """Velocities (N, 2) in m/s if the motion is linear in time, else None."""
+        return None
+
+
+class LinearMotion(MotionModel):
+    """Constant-velocity motion: ``p(t) = p0 + v * t``.
+
+    Parameters
+    ----------
+    positions : (N, 2) array, m
+    velocities : (N, 2) array, m/s
+    """
+
+    def __init__(self, positions: np.ndarray, velocities: np.ndarray):
+        self.positions = np.asarray(positions, dtype=float)
+        self.velocities = np.asarray(velocities, dtype=float)
+
+    def positions_at(self, t: float) -> np.ndarray:
+        return self.positions + self.velocities * float(t)
+
+    @property
+    def linear_velocities(self) -> np.ndarray:
+        return self.velocities
+
+
+class Scene:
+    """The nodes of an environment at the present time.
+
+    Parameters
+    ----------
+    positions : (N, 2) array_like, m
+        Node centres.
+    velocities : (N, 2) array_like, m/s
+        Node velocities; zero for static and virtual nodes.
+    radii : (N,) array_like, m
+        Node radii, >= 0.
+    kinds : sequence of str, length N
+        Each ``"static"``, ``"dynamic"`` or ``"virtual"`` (a node placed on a drivable-area boundary).
+    area : (xmin, ymin, xmax, ymax), m, optional
+        The working area: start and goal must lie in it. Default: the bounding box of the nodes grown by 5% of its
+        size (at least 1 m) on every side.
+    walls : (W, 2) int array_like, optional
+        Pairs of node indices joined by a boundary segment that no channel or path may cross (consecutive virtual
+        nodes of one boundary, as :func:`topochannel.boundary.boundary_nodes` returns them).
+    motion : MotionModel, optional
+        How the nodes move; default :class:`LinearMotion` with ``velocities``.
+
+    Raises
+    ------
+    InvalidSceneError
+        For NaN or infinite values, mismatched shapes, negative radii, unknown kinds, duplicate positions, moving
+        static or virtual nodes, an empty scene, or walls that name missing nodes.
+    """
+
+    def __init__(
+        self,
+        positions,
+        velocities,
+        radii,
+        kinds: Sequence[str],
+        *,
+        area: Sequence[float] | None = None,
+        walls=None,
+        motion: MotionModel | None = None,
+    ):
+        pos = as_points(positions, "positions")
+        n = pos.shape[0]
+        if n < 1:
+            raise InvalidSceneError("positions", "a scene needs at least 1 node")
+        vel = as_points(velocities, "velocities", n)
+        try:
+            rad = np.asarray(radii, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise InvalidSceneError("radii", f"cannot be read as numbers ({exc})") from None
+        if rad.shape != (n,):
+            raise InvalidSceneError("radii", f"must have shape ({n},), got {rad.shape}")
+        if not np.all(np.isfinite(rad)):
+            i = int(np.argwhere(~np.isfinite(rad))[0][0])
+            raise InvalidSceneError("radii", f"must be finite, got {rad[i]}", index=i)
+        if np.any(rad < 0):
+            i = int(np.argwhere(rad < 0)[0][0])
+            raise InvalidSceneError("radii", f"must be >= 0, got {rad[i]}", index=i)
+        if isinstance(kinds, str):
+            raise InvalidSceneError("kinds", "must be a sequence of kind names, not one string")
+        kinds = list(kinds)
+        if len(kinds) != n:
+            raise InvalidSceneError("kinds", f"must have {n} entries (one per node), got {len(kinds)}")
+        codes = np.empty(n, dtype=np.int8)
+        for i, k in enumerate(kinds):
+            if k not in KINDS:
+                raise InvalidSceneError("kinds", f"{k!r} is not one of {', '.join(KINDS)}", index=i)
+            codes[i] = KINDS.index(k)
+        moving = np.any(vel != 0.0, axis=1) & (codes != DYNAMIC)
+        if moving.any():
+            i = int(np.argmax(moving))
+            raise InvalidSceneError(
+                "velocities", f"a {KINDS[codes[i]]} node must have zero velocity, got {vel[i].tolist()}", index=i
+            )
+        order = np.lexsort((pos[:, 1], pos[:, 0]))
+        same = np.all(pos[order[1:]] == pos[order[:-1]], axis=1)
+        if same.any():
+            j = int(np.argmax(same))
+            a, b = sorted((int(order[j]), int(order[j + 1])))
+            raise InvalidSceneError("positions", f"duplicates the position of node {a}: {pos[b].tolist()}", index=b)
+
+        self.positions = pos
+        self.velocities = vel
+        self.radii = rad
+        self.kind_codes = codes
+        self.area = self._check_area(area, pos)
+        self.walls = self._check_walls(walls, n)
+        self.motion = motion if motion is not None else LinearMotion(pos, vel)
+        for arr in (self.positions, self.velocities, self.radii, self.kind_codes, self.area, self.walls):
+            arr.flags.writeable = False
+
+    @staticmethod
+    def _check_area(area, pos: np.ndarray) -> np.ndarray:
+        if area is None:
+            lo, hi = pos.min(axis=0), pos.max(axis=0)
+            grow = np.maximum(0.05 * (hi - lo), 1.0)
+            return np.concatenate([lo - grow, hi + grow])
+        try:
+            arr = np.asarray(area, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise InvalidSceneError("area", f"cannot be read as numbers ({exc})") from None
+        if arr.shape != (4,):
+            raise InvalidSceneError("area", f"must be (xmin, ymin, xmax, ymax), got shape {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise InvalidSceneError("area", f"must be finite, got {arr.tolist()}")
+        if not (arr[0] < arr[2] and arr[1] < arr[3]):
+            raise InvalidSceneError("area", f"needs xmin < xmax and ymin < ymax, got {arr.tolist()}")
+        return arr
+
+    @staticmethod
+    def _check_walls(walls, n: int) -> np.ndarray:
+        if walls is None:
+            return np.empty((0, 2), dtype=np.intp)
+        arr = np.asarray(walls)
+        if arr.size == 0:
+            return np.empty((0, 2), dtype=np.intp)
+        if arr.ndim != 2 or arr.shape[1] != 2 or not np.issubdtype(arr.dtype, np.integer):
+            raise InvalidSceneError("walls", f"must be an integer array of shape (W, 2), got {arr.dtype} {arr.shape}")
+        bad = (arr < 0) | (arr >= n)
+        if bad.any():
+            i = int(np.argwhere(bad)[0][0])
+            raise InvalidSceneError("walls", f"names node {arr[i].tolist()} outside 0..{n - 1}", index=i)
+        loops = arr[:, 0] == arr[:, 1]
+        if loops.any():
+            i = int(np.argmax(loops))
+            raise InvalidSceneError("walls", f"joins node {arr[i, 0]} to itself", index=i)
+        return arr.astype(np.intp)
+
+    @property
+    def n(self) -> int:
+        """Number of nodes."""
+        return self.positions.shape[0]
+
+    @property
+    def kinds(self) -> tuple[str, ...]:
+        """Kind name of each node."""
+        return tuple(KINDS[c] for c in self.kind_codes)
+
+    def positions_at(self, t: float) -> np.ndarray:
+        """Node positions (N, 2), m, at ``t`` s after the present, by the scene's motion model."""
+        return self.motion.positions_at(t)
+
+    def contains(self, point) -> bool:
+        """Whether ``point`` lies in the working area (boundary included)."""
+        x, y = point
+        a = self.area
+        return bool(a[0] <= x <= a[2] and a[1] <= y <= a[3])
+
+    def check_point(self, point, field: str) -> np.ndarray:
+        """Validate a start or goal point: finite and inside the working area."""
+        p = as_point(point, field)
+        if not self.contains(p):
+            raise InvalidSceneError(field, f"{p.tolist()} lies outside the working area {self.area.tolist()}")
+        return p
+
+    def __repr__(self) -> str:
+        counts = np.bincount(self.kind_codes, minlength=3)
+        return (
+            f"Scene(n={self.n}: {counts[STATIC]} static, {counts[DYNAMIC]} dynamic, {counts[VIRTUAL]} virtual; "
+            f"{len(self.walls)} walls; area={self.area.tolist()})"
+        )
+
+
+class Ego:
+    """The vehicle or robot being planned for.
+
+    Parameters
+    ----------
+    position : (2,) array_like, m
+    speed : float, m/s
+        Constant travel speed, > 0.
+    radius : float, m
+        Radius of the ego's disc, >= 0.
+    """
+
+    def __init__(self, position, speed: float, radius: float):
+        self.position = as_point(position, "ego.position")
+        self.speed = _positive(speed, "ego.speed", strict=True)
+        self.radius = _positive(radius, "ego.radius", strict=False)
+
+    def __repr__(self) -> str:
+        return f"Ego(position={self.position.tolist()}, speed={self.speed}, radius={self.radius})"
+
+
+def _positive(value, field: str, strict: bool) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise InvalidSceneError(field, f"must be a number, got {value!r}") from None
+    if not np.isfinite(v):
+        raise InvalidSceneError(field, f"must be finite, got {v}")
+    if (strict and v <= 0) or v < 0:
+        raise InvalidSceneError(field, f"must be {'>' if strict else '>='} 0, got {v}")
+    return v
