@@ -17,7 +17,7 @@ import numpy as np
 
 from .config import PlannerConfig
 from .errors import NoPathError, SearchLimitError
-from .events import Event, predict_event
+from .events import Event, predict_event, triangle_event_time
 from .geometry import in_triangles, nearest_clear_points
 from .mesh import Mesh
 from .search import Channel, DistanceStrategy, Strategy, TimedStrategy, astar, find_channel
@@ -169,6 +169,23 @@ def ego_channel_index(tri_pts: np.ndarray, point: np.ndarray, leg: int) -> int:
     return int(inside[np.flatnonzero(dist == dist.min())[-1]])
 
 
+def _cut(ch: Channel, ids: np.ndarray, ev: Event, tau: float, mesh_time: float, points, velocities, radii,
+         extra: float, speed: float, nxt: Mesh | None):
+    """Cut a channel at ``tau``: returns e, k (-1 if no anchor survives into ``nxt``), the k the rule gave, the
+    subgoal and ``nxt``."""
+    est, leg = polyline_point(ch.waypoints, speed * (tau - mesh_time))
+    pos_tau = points + velocities * tau
+    e = ego_channel_index(pos_tau[ids], est, leg)
+    k = k0 = cut_index(e, ev.index)
+    while k >= 0:
+        if nxt is None or nxt.find_triangle(ids[k]) >= 0:
+            subgoal = nearest_clear_points(pos_tau[ids[k]][None], radii[ids[k]][None] + extra, est)[0]
+            if np.isfinite(subgoal).all():
+                return e, k, k0, subgoal, nxt
+        k -= 1
+    return e, -1, k0, None, nxt
+
+
 class _Clock:
     def __init__(self, timings: dict):
         self.t = timings
@@ -310,20 +327,19 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
             return res
         retried = False
         tau = mesh_time + ev.time
-        est, leg = polyline_point(ch.waypoints, speed * (tau - mesh_time))
-        pos_tau = points + velocities * tau
-        e = ego_channel_index(pos_tau[ids], est, leg)
-        k = cut_index(e, ev.index)
-        last = len(res.segments) + 1 >= cfg.max_segments or tau >= cfg.horizon
-        nxt = None if last else build(tau + cfg.rebuild_delay)
-        subgoal = None
-        while k >= 0:
-            if nxt is None or nxt.find_triangle(ids[k]) >= 0:
-                clr = radii[ids[k]] + extra
-                subgoal = nearest_clear_points(pos_tau[ids[k]][None], clr[None], est)[0]
-                if np.isfinite(subgoal).all():
-                    break
-            k -= 1
+        for _attempt in range(4):
+            last = len(res.segments) + 1 >= cfg.max_segments or tau >= cfg.horizon
+            e, k, k0, subgoal, nxt = _cut(ch, ids, ev, tau, mesh_time, points, velocities, radii, extra, speed,
+                                          None if last else build(tau + cfg.rebuild_delay))
+            if k >= 0:
+                break
+            # The anchor flips before tau: end the segment just before it does, and cut again there.
+            t_flip = triangle_event_time(mesh, int(ch.triangles[k0]), tau - mesh_time, velocities,
+                                         cfg.event_mode, cfg.event_resolution)
+            earlier = mesh_time + t_flip - 2 * cfg.rebuild_delay
+            if not np.isfinite(t_flip) or earlier - mesh_time <= cfg.min_event_gap or earlier >= tau:
+                break
+            tau = earlier
         if k < 0:
             res.status = PlanStatus.ANCHOR_LOST
             res.reason = f"no triangle of segment {len(res.segments)} survives into the mesh at t={tau:.3f} s"

@@ -23,7 +23,7 @@ from .mesh import Mesh
 from .predicates import incircle
 
 __all__ = ["Event", "incircle_polynomial", "first_inside_exact", "first_inside_sampled", "predict_event",
-           "channel_quads"]
+           "channel_quads", "quad_event_times", "triangle_event_time"]
 
 
 @dataclass(frozen=True)
@@ -212,6 +212,55 @@ def channel_quads(mesh: Mesh, triangles: np.ndarray):
     return idx[keep], v[keep]
 
 
+def quad_event_times(mesh: Mesh, tri: np.ndarray, opp: np.ndarray, t_end: np.ndarray,
+                     velocities: np.ndarray | None, mode: str = "exact", resolution: float = 0.1,
+                     positions_at=None) -> np.ndarray:
+    """First time in [0, t_end] at which each vertex ``opp`` enters the circumcircle of triangle ``tri``; inf if
+    never.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        Supplies the positions at time 0.
+    tri : (Q, 3) int array
+        Counter-clockwise triangles (node ids).
+    opp : (Q,) int array
+    t_end : (Q,) array, s
+    velocities : (M, 2) array, m/s, or None
+        Linear velocities; required for the exact mode.
+    mode : {"exact", "sampled"}
+    resolution : float, s
+    positions_at : callable(t) -> (M, 2), optional
+        Positions for the sampled mode; default linear motion with ``velocities``.
+    """
+    check_option("event_mode", mode, EVENT_MODES)
+    if mode == "exact":
+        if velocities is None:
+            raise ValueError("the exact event mode needs linear velocities")
+        p, v = mesh.points, np.asarray(velocities, dtype=float)
+        coef = incircle_polynomial(p[tri[:, 0]], v[tri[:, 0]], p[tri[:, 1]], v[tri[:, 1]],
+                                   p[tri[:, 2]], v[tri[:, 2]], p[opp], v[opp])
+        return first_inside_exact(coef, t_end)
+    if positions_at is None:
+        vel = np.asarray(velocities, dtype=float)
+
+        def positions_at(t, _p=mesh.points, _v=vel):
+            return _p + _v * t
+    return first_inside_sampled(tri, opp, positions_at, t_end, resolution)
+
+
+def triangle_event_time(mesh: Mesh, triangle: int, t_end: float, velocities: np.ndarray | None,
+                        mode: str = "exact", resolution: float = 0.1) -> float:
+    """First event time of one mesh triangle in [0, t_end] over its opposite vertices, s; inf if none."""
+    opp = mesh.opposite[triangle]
+    opp = opp[opp >= 0]
+    if len(opp) == 0:
+        return float("inf")
+    tri = np.repeat(mesh.simplices[triangle][None], len(opp), axis=0)
+    times = quad_event_times(mesh, tri, opp, np.full(len(opp), float(t_end)), velocities, mode, resolution)
+    return float(times.min())
+
+
 def predict_event(mesh: Mesh, triangles: np.ndarray, etas: np.ndarray, velocities: np.ndarray | None,
                   mode: str = "exact", resolution: float = 0.1, positions_at=None) -> Event | None:
     """The paper's Algorithm 1: the first channel triangle, in channel order, that sees an event before the ego
@@ -237,27 +286,12 @@ def predict_event(mesh: Mesh, triangles: np.ndarray, etas: np.ndarray, velocitie
     -------
     Event or None when no channel triangle sees an event in its window.
     """
-    check_option("event_mode", mode, EVENT_MODES)
     triangles = np.asarray(triangles, dtype=np.intp)
     idx, opp = channel_quads(mesh, triangles)
     if len(idx) == 0:
         return None
-    tri = mesh.simplices[triangles[idx]]
-    t_end = np.asarray(etas, dtype=float)[idx]
-    if mode == "exact":
-        if velocities is None:
-            raise ValueError("the exact event mode needs linear velocities")
-        p, v = mesh.points, np.asarray(velocities, dtype=float)
-        coef = incircle_polynomial(p[tri[:, 0]], v[tri[:, 0]], p[tri[:, 1]], v[tri[:, 1]],
-                                   p[tri[:, 2]], v[tri[:, 2]], p[opp], v[opp])
-        times = first_inside_exact(coef, t_end)
-    else:
-        if positions_at is None:
-            vel = np.asarray(velocities, dtype=float)
-
-            def positions_at(t, _p=mesh.points, _v=vel):
-                return _p + _v * t
-        times = first_inside_sampled(tri, opp, positions_at, t_end, resolution)
+    times = quad_event_times(mesh, mesh.simplices[triangles[idx]], opp, np.asarray(etas, dtype=float)[idx],
+                             velocities, mode, resolution, positions_at)
     hit = np.isfinite(times)
     if not hit.any():
         return None

@@ -1,8 +1,8 @@
 """Built-in scenes: a straight road crossed by pedestrians, after the paper's synthetic experiment.
 
-Layout (all in m, m/s): the road runs along x from 0 to ``length`` with edges at y = 0 and y = ``width``; its two
-edges are boundary polylines from x = -2 to ``length + 2`` carrying virtual nodes; the working area is
-``[-2, -5, length + 2, width + 5]``. The ego (radius 1.0, speed 2.0) starts at (1, width / 2) and drives to
+Layout (all in m, m/s): the road runs along x from 0 to ``length`` with edges at y = 0 and y = ``width``; its
+boundary is the closed rectangle from x = -2 to ``length + 2`` between those edges, carrying virtual nodes (the
+ends are closed so no channel leaves the road round them); the working area is ``[-2, -5, length + 2, width + 5]``. The ego (radius 1.0, speed 2.0) starts at (1, width / 2) and drives to
 (length - 1, width / 2). Pedestrians (radius 0.3) stand at x uniform in [5, length - 2] and y uniform in
 [-4, width + 4], and walk across the road (along +y or -y, chosen at random) at a speed uniform in [0.25, 1].
 """
@@ -51,7 +51,8 @@ def road_scene(seed: int, n_pedestrians: int | None = None, length: float = 30.0
     speed = rng.uniform(0.25, 1.0, n)
     if spacing is None:
         spacing = boundary_spacing(EGO_RADIUS, padding)
-    lines = [np.array([[-2.0, 0.0], [length + 2.0, 0.0]]), np.array([[-2.0, width], [length + 2.0, width]])]
+    x0, x1 = -2.0, length + 2.0
+    lines = [np.array([[x0, 0.0], [x1, 0.0], [x1, width], [x0, width], [x0, 0.0]])]
     bpos, walls = boundary_nodes(lines, spacing)
     pos = np.vstack([np.column_stack([x, y]), bpos])
     vel = np.vstack([np.column_stack([np.zeros(n), direction * speed]), np.zeros_like(bpos)])

@@ -1,0 +1,79 @@
+"""Command-line interface: ``topochannel COMMAND ...``.
+
+Errors the library raises on purpose print one line on stderr and exit with status 2; no traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from .config import EVENT_MODES, METHODS, PlannerConfig
+from .errors import TopochannelError
+
+__all__ = ["main", "build_parser"]
+
+
+def _demo(args: argparse.Namespace) -> int:
+    from .examples import road_scene
+    from .planner import plan
+
+    scene, ego, goal = road_scene(args.seed)
+    cfg = PlannerConfig(event_mode=args.event_mode)
+    methods = METHODS if args.method == "all" else (args.method,)
+    report = {"scene": {"seed": args.seed, "nodes": scene.n, "ego": ego.position.tolist(), "goal": goal.tolist()},
+              "plans": []}
+    for m in methods:
+        report["plans"].append(plan(scene, ego, goal, method=m, config=cfg).summary())
+    text = json.dumps(report, indent=2)
+    if args.out:
+        with open(args.out, "w", encoding="utf-8") as fh:
+            fh.write(text + "\n")
+        print(f"wrote {args.out}")
+    if not args.out or args.verbose:
+        for p in report["plans"]:
+            segs = ", ".join(f"[{s['t_start']:.2f}, {s['t_end']:.2f}] s" for s in p["segments"])
+            length = "-" if p["path_length_m"] is None else f"{p['path_length_m']:.2f} m"
+            print(f"{p['method']:>16}: {p['status']:<14} path {length:>9}  "
+                  f"{p['timings_ms']['total']:7.2f} ms  segments {segs}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``topochannel`` command."""
+    parser = argparse.ArgumentParser(prog="topochannel", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    demo = sub.add_parser("demo", help="plan once on the built-in synthetic road scene and print the result")
+    demo.add_argument("--seed", type=int, default=0, help="scene seed (default 0)")
+    demo.add_argument("--method", choices=(*METHODS, "all"), default="all")
+    demo.add_argument("--event-mode", choices=EVENT_MODES, default="exact")
+    demo.add_argument("--out", help="write the plans as JSON to this file")
+    demo.add_argument("--verbose", action="store_true", help="print the table even with --out")
+    demo.set_defaults(func=_demo)
+    return parser
+
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit status."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse already printed its one-line usage error
+        return int(exc.code or 0)
+    try:
+        return int(args.func(args) or 0)
+    except TopochannelError as exc:
+        print(f"topochannel: error: {exc}", file=sys.stderr)
+        return 2
+    except (OSError, ValueError) as exc:
+        print(f"topochannel: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("topochannel: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
