@@ -17,7 +17,7 @@ from scipy.spatial import Delaunay, QhullError
 
 from .errors import TopochannelError, check_option
 from .geometry import nearest_clear_points, segments_cross
-from .predicates import orient2d_float
+from .predicates import orient2d, orient2d_float
 
 __all__ = ["Mesh", "MeshError", "corner_nodes", "BACKENDS"]
 
@@ -152,36 +152,63 @@ class Mesh:
         return np.hypot(d[..., 0], d[..., 1]) - self.radii[a] - self.radii[b]
 
     @cached_property
-    def blocked_edges(self) -> np.ndarray:
-        """Whether each edge of :attr:`edges` is a wall or crosses one, (E,) bool."""
+    def _wall_data(self) -> tuple[np.ndarray, np.ndarray]:
+        """Blocked edges (E,), and for the walls that are not mesh edges: which edges cross each (Wm, E) and which
+        nodes lie strictly inside each (Wm, M)."""
         edges = self.edges
         blocked = np.zeros(len(edges), dtype=bool)
+        none = np.zeros((0, len(edges)), dtype=bool), np.zeros((0, len(self.points)), dtype=bool)
         if len(self.walls) == 0:
-            return blocked
+            return (blocked, *none)
         m = len(self.points)
         wl = np.sort(self.walls, axis=1)
         wkey = wl[:, 0] * m + wl[:, 1]
         ekey = edges[:, 0] * m + edges[:, 1]
-        present = np.isin(wkey, ekey)
         blocked |= np.isin(ekey, wkey)
-        missing = wl[~present]
-        if len(missing):
-            pe = self.points[edges]  # (E, 2, 2)
-            pw = self.points[missing]  # (Wm, 2, 2)
-            cross = segments_cross(pe[None, :, 0], pe[None, :, 1], pw[:, None, 0], pw[:, None, 1])  # (Wm, E)
-            shares = (edges[None, :, :, None] == missing[:, None, None, :]).any(axis=(2, 3))
-            # An edge that only touches a missing wall at a shared node does not cross it, unless it runs along it.
-            if shares.any():
-                wi, ei = np.nonzero(shares & cross)
-                for w, e in zip(wi, ei):
-                    cross[w, e] = _overlaps_along(self.points, edges[e], missing[w])
-            blocked |= cross.any(axis=0)
-        return blocked
+        missing = wl[~np.isin(wkey, ekey)]
+        if len(missing) == 0:
+            return (blocked, *none)
+        pts = self.points
+        w0, w1 = pts[missing[:, 0]][:, None], pts[missing[:, 1]][:, None]  # (Wm, 1, 2)
+        e0, e1 = pts[edges[:, 0]][None], pts[edges[:, 1]][None]  # (1, E, 2)
+        cross = segments_cross(e0, e1, w0, w1)  # (Wm, E), touching included
+        o0 = np.sign(orient2d(w0, w1, e0))
+        o1 = np.sign(orient2d(w0, w1, e1))
+        # An edge that merely ends on a wall (one end on its line, the other off it) does not cross it.
+        cross &= ~((o0 == 0) ^ (o1 == 0))
+        shares = (edges[None, :, :, None] == missing[:, None, None, :]).any(axis=(2, 3))
+        # An edge that shares a node with a missing wall crosses it only by running along it.
+        for w, e in zip(*np.nonzero(shares & cross)):
+            cross[w, e] = _overlaps_along(pts, edges[e], missing[w])
+        blocked |= cross.any(axis=0)
+        # Nodes strictly inside a missing wall segment.
+        p = pts[None]
+        on_line = orient2d(w0, w1, p) == 0  # (Wm, M)
+        d = (w1 - w0)
+        s = np.einsum("wmi,wmi->wm", p - w0, np.broadcast_to(d, p.shape[:0] + (len(missing), m, 2)))
+        dd = np.einsum("wmi,wmi->wm", d, d)
+        return blocked, cross, on_line & (s > 0) & (s < dd)
+
+    @property
+    def blocked_edges(self) -> np.ndarray:
+        """Whether each edge of :attr:`edges` is a wall or crosses one, (E,) bool."""
+        return self._wall_data[0]
 
     @cached_property
     def blocked(self) -> np.ndarray:
-        """Whether edge ``i`` of each triangle is blocked by a wall, (T, 3) bool."""
-        return self.blocked_edges[self.triangle_edges]
+        """Whether edge ``i`` of each triangle is blocked by a wall, (T, 3) bool.
+
+        A triangle that a wall enters through a vertex lying on it and leaves through the opposite edge is split
+        by it: all three of its edges are blocked.
+        """
+        blocked_edges, cross, inside = self._wall_data
+        tri = blocked_edges[self.triangle_edges]
+        if inside.any():
+            for w, p in zip(*np.nonzero(inside)):
+                for t, i in zip(*np.nonzero(self.simplices == p)):
+                    if cross[w, self.triangle_edges[t, i]]:
+                        tri[t] = True
+        return tri
 
     def clear_points(self, tris, target, clearance_extra: float, points: np.ndarray | None = None) -> np.ndarray:
         """Nearest points of triangles ``tris`` to ``target`` kept clear of each vertex's disc.

@@ -1,0 +1,276 @@
+"""Scenario: a world that moves by itself, from which a scene is taken at any time.
+
+A scenario holds the working area, drivable-area boundaries, objects with tracks, and the ego's task (start, goal,
+speed, radius), plus the simulation's time step and limit. Object tracks are interpolated linearly between samples
+and extrapolated past their ends with their end velocity; an object with one sample stands still. An object with a
+``length`` and ``width`` is a box (yaw per sample) represented in the scene by nodes on its footprint; otherwise it
+is a disc of ``radius`` represented by one node at its centre.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from .boundary import boundary_nodes, boundary_spacing
+from .errors import InvalidSceneError
+from .scene import Ego, Scene
+
+__all__ = ["Track", "Scenario", "SceneView", "FOOTPRINT_NODE_RADIUS"]
+
+FOOTPRINT_NODE_RADIUS = 0.1  # m, radius of each node on a box's footprint
+OBJECT_KINDS = ("static", "dynamic")
+
+
+@dataclass(frozen=True)
+class Track:
+    """One object's motion.
+
+    Attributes
+    ----------
+    id : str
+    kind : {"static", "dynamic"}
+    radius : float, m
+        Disc radius (for a box: used only where no footprint is given).
+    t : (S,) ndarray, s, strictly increasing
+    xy : (S, 2) ndarray, m
+    length, width : float or None, m
+        Box size along and across its heading.
+    yaw : (S,) ndarray or None, rad
+    """
+
+    id: str
+    kind: str
+    radius: float
+    t: np.ndarray
+    xy: np.ndarray
+    length: float | None = None
+    width: float | None = None
+    yaw: np.ndarray | None = None
+
+    def __post_init__(self):
+        where = f"objects[{self.id!r}]"
+        if self.kind not in OBJECT_KINDS:
+            raise InvalidSceneError(f"{where}.kind", f"{self.kind!r} is not one of {', '.join(OBJECT_KINDS)}")
+        t = np.asarray(self.t, dtype=float)
+        xy = np.asarray(self.xy, dtype=float)
+        if t.ndim != 1 or len(t) == 0:
+            raise InvalidSceneError(f"{where}.t", "needs at least one sample")
+        if xy.shape != (len(t), 2):
+            raise InvalidSceneError(f"{where}.xy", f"must have shape ({len(t)}, 2), got {xy.shape}")
+        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(xy))):
+            raise InvalidSceneError(where, "track has NaN or infinite values")
+        if np.any(np.diff(t) <= 0):
+            raise InvalidSceneError(f"{where}.t", "times must increase strictly")
+        if not (np.isfinite(self.radius) and self.radius >= 0):
+            raise InvalidSceneError(f"{where}.radius", f"must be >= 0, got {self.radius}")
+        if (self.length is None) != (self.width is None):
+            raise InvalidSceneError(where, "length and width go together")
+        if self.length is not None and not (self.length > 0 and self.width > 0
+                                            and np.isfinite(self.length) and np.isfinite(self.width)):
+            raise InvalidSceneError(where, f"length and width must be > 0, got {self.length}, {self.width}")
+        yaw = None
+        if self.yaw is not None:
+            yaw = np.asarray(self.yaw, dtype=float)
+            if yaw.shape != t.shape or not np.all(np.isfinite(yaw)):
+                raise InvalidSceneError(f"{where}.yaw", f"must be {len(t)} finite values")
+        object.__setattr__(self, "t", t)
+        object.__setattr__(self, "xy", xy)
+        object.__setattr__(self, "yaw", yaw)
+
+    @property
+    def is_box(self) -> bool:
+        return self.length is not None
+
+    def state(self, t: float) -> tuple[np.ndarray, np.ndarray, float]:
+        """Position (2,) m, velocity (2,) m/s and yaw (rad) at time ``t`` s."""
+        ts, xy = self.t, self.xy
+        if len(ts) == 1 or self.kind == "static":
+            return xy[0].copy(), np.zeros(2), float(self.yaw[0]) if self.yaw is not None else 0.0
+        i = int(np.clip(np.searchsorted(ts, t, side="right") - 1, 0, len(ts) - 2))
+        vel = (xy[i + 1] - xy[i]) / (ts[i + 1] - ts[i])
+        pos = xy[i] + vel * (t - ts[i])
+        if self.yaw is None:
+            yaw = float(np.arctan2(vel[1], vel[0])) if np.any(vel) else 0.0
+        else:
+            s = np.clip((t - ts[i]) / (ts[i + 1] - ts[i]), 0.0, 1.0)
+            dyaw = np.angle(np.exp(1j * (self.yaw[i + 1] - self.yaw[i])))
+            yaw = float(self.yaw[i] + s * dyaw)
+        return pos, vel, yaw
+
+    def footprint(self, pos: np.ndarray, yaw: float) -> np.ndarray:
+        """Corners (4, 2) of the box at ``pos`` and ``yaw``, counter-clockwise, m."""
+        c, s = np.cos(yaw), np.sin(yaw)
+        hl, hw = self.length / 2, self.width / 2
+        local = np.array([[hl, hw], [-hl, hw], [-hl, -hw], [hl, -hw]])
+        return pos + local @ np.array([[c, s], [-s, c]])
+
+
+@dataclass(frozen=True)
+class SceneView:
+    """A scenario's scene at one time, with the map from nodes back to objects.
+
+    Attributes
+    ----------
+    scene : Scene
+    ego : Ego
+    time : float, s
+    node_object : (N,) int ndarray
+        Index into ``Scenario.objects`` of each node's object, -1 for virtual nodes.
+    """
+
+    scene: Scene
+    ego: Ego
+    time: float
+    node_object: np.ndarray
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A planning task in a moving world.
+
+    Attributes
+    ----------
+    name : str
+    dt : float, s
+        Simulation time step.
+    time_limit : float, s
+    start, goal : (2,) ndarray, m
+    speed : float, m/s
+        Ego speed.
+    radius : float, m
+        Ego radius.
+    area : (4,) ndarray, m
+        Working area (xmin, ymin, xmax, ymax).
+    boundaries : list of (K, 2) ndarray, m
+        Polylines that carry virtual nodes (a repeated first point closes a ring).
+    objects : list of Track
+    padding : float, m
+        Safety padding used to space the virtual nodes.
+    meta : dict
+        Free-form provenance (data set, scene token, seed, ...).
+    """
+
+    name: str
+    dt: float
+    time_limit: float
+    start: np.ndarray
+    goal: np.ndarray
+    speed: float
+    radius: float
+    area: np.ndarray
+    boundaries: list
+    objects: list
+    padding: float = 0.2
+    meta: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        for name in ("dt", "time_limit"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v > 0):
+                raise InvalidSceneError(name, f"must be > 0, got {v}")
+        Ego(self.start, self.speed, self.radius)  # validates the ego fields
+        area = np.asarray(self.area, dtype=float)
+        if area.shape != (4,) or not np.all(np.isfinite(area)) or not (area[0] < area[2] and area[1] < area[3]):
+            raise InvalidSceneError("area", f"must be finite (xmin, ymin, xmax, ymax) with min < max, got {self.area}")
+        object.__setattr__(self, "area", area)
+        object.__setattr__(self, "start", np.asarray(self.start, dtype=float))
+        object.__setattr__(self, "goal", np.asarray(self.goal, dtype=float))
+        for field_name, p in (("start", self.start), ("goal", self.goal)):
+            if not (area[0] <= p[0] <= area[2] and area[1] <= p[1] <= area[3]):
+                raise InvalidSceneError(f"ego.{field_name}", f"{p.tolist()} lies outside the area {area.tolist()}")
+        ids = [o.id for o in self.objects]
+        if len(set(ids)) != len(ids):
+            dup = next(i for i in ids if ids.count(i) > 1)
+            raise InvalidSceneError("objects", f"id {dup!r} is used twice")
+
+    @cached_property
+    def _virtual(self) -> tuple[np.ndarray, np.ndarray]:
+        if not self.boundaries:
+            return np.empty((0, 2)), np.empty((0, 2), dtype=np.intp)
+        return boundary_nodes(self.boundaries, boundary_spacing(self.radius, self.padding))
+
+    @cached_property
+    def _footprint_offsets(self) -> list:
+        """Per box object, node offsets along its outline in its own frame (m)."""
+        spacing = boundary_spacing(self.radius, self.padding, FOOTPRINT_NODE_RADIUS)
+        out = []
+        for o in self.objects:
+            if not o.is_box:
+                out.append(None)
+                continue
+            hl, hw = o.length / 2, o.width / 2
+            corners = np.array([[hl, hw], [-hl, hw], [-hl, -hw], [hl, -hw], [hl, hw]])
+            pts = []
+            for a, b in zip(corners[:-1], corners[1:]):
+                n = max(1, int(np.ceil(np.hypot(*(b - a)) / spacing)))
+                pts.extend(a + (b - a) * s for s in np.arange(n) / n)
+            out.append(np.array(pts))
+        return out
+
+    def object_states(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Positions (O, 2) m, velocities (O, 2) m/s and yaws (O,) rad of all objects at ``t`` s."""
+        n = len(self.objects)
+        pos, vel, yaw = np.zeros((n, 2)), np.zeros((n, 2)), np.zeros(n)
+        for i, o in enumerate(self.objects):
+            pos[i], vel[i], yaw[i] = o.state(t)
+        return pos, vel, yaw
+
+    def scene_at(self, t: float, ego_position=None) -> SceneView:
+        """The scene the planner sees at ``t`` s: object nodes (discs at their centres, boxes on their footprints)
+        with their present velocities, then the virtual nodes, joined by walls.
+
+        Nodes that would coincide exactly (two objects at one spot) are moved apart by 1e-6 m so the scene stays
+        valid; nothing is dropped.
+        """
+        pos, vel, yaw = self.object_states(t)
+        node_pos, node_vel, node_rad, node_kind, node_obj, walls = [], [], [], [], [], []
+        count = 0
+        for i, o in enumerate(self.objects):
+            kind = "dynamic" if o.kind == "dynamic" else "static"
+            v = vel[i] if kind == "dynamic" else np.zeros(2)
+            if o.is_box:
+                c, s = np.cos(yaw[i]), np.sin(yaw[i])
+                off = self._footprint_offsets[i] @ np.array([[c, s], [-s, c]])
+                k = len(off)
+                node_pos.append(pos[i] + off)
+                node_vel.append(np.repeat(v[None], k, axis=0))
+                node_rad.append(np.full(k, FOOTPRINT_NODE_RADIUS))
+                walls.append(count + np.column_stack([np.arange(k), (np.arange(k) + 1) % k]))
+            else:
+                k = 1
+                node_pos.append(pos[i][None])
+                node_vel.append(v[None])
+                node_rad.append(np.array([o.radius]))
+            node_kind += [kind] * k
+            node_obj.append(np.full(k, i))
+            count += k
+        vpos, vwalls = self._virtual
+        node_pos.append(vpos)
+        node_vel.append(np.zeros_like(vpos))
+        node_rad.append(np.zeros(len(vpos)))
+        node_kind += ["virtual"] * len(vpos)
+        node_obj.append(np.full(len(vpos), -1))
+        walls.append(vwalls + count)
+        P = np.vstack(node_pos) if node_pos else np.empty((0, 2))
+        P = _separate(P)
+        scene = Scene(P, np.vstack(node_vel), np.concatenate(node_rad), node_kind, area=self.area,
+                      walls=np.vstack(walls).astype(np.intp) if walls else None)
+        ego = Ego(self.start if ego_position is None else ego_position, self.speed, self.radius)
+        return SceneView(scene, ego, float(t), np.concatenate(node_obj).astype(np.intp))
+
+
+def _separate(p: np.ndarray) -> np.ndarray:
+    """Move exactly coincident points apart by 1e-6 m (in x), deterministically."""
+    if len(p) < 2:
+        return p
+    p = p.copy()
+    for _ in range(8):
+        order = np.lexsort((p[:, 1], p[:, 0]))
+        same = np.all(p[order[1:]] == p[order[:-1]], axis=1)
+        if not same.any():
+            break
+        p[order[1:][same], 0] += 1e-6
+    return p
