@@ -1,0 +1,47 @@
+"""End-to-end: every method plans on the built-in road scene and reports a known status."""
+
+import numpy as np
+import pytest
+
+import topochannel as tc
+from topochannel.examples import road_scene
+
+
+@pytest.mark.parametrize("method", ["channel-sequence", "timed-astar", "astar"])
+def test_plan_on_road_scene_reports_status(method):
+    scene, ego, goal = road_scene(3)
+    p = tc.plan(scene, ego, goal, method=method)
+    assert isinstance(p.status, tc.PlanStatus)
+    if p.ok:
+        assert np.allclose(p.path[0], ego.position)
+        assert len(p.segments) >= 1
+    else:
+        assert p.path is None
+        with pytest.raises(tc.PlanningError):
+            p.raise_for_status()
+
+
+def test_astar_on_empty_road_drives_straight():
+    scene, ego, goal = road_scene(0, n_pedestrians=0)
+    p = tc.plan(scene, ego, goal, method="astar")
+    assert p.status is tc.PlanStatus.SUCCESS
+    # Nothing on the road: the funnel path is the straight segment from start to goal.
+    assert p.path.shape == (2, 2)
+    assert np.allclose(p.path, [ego.position, goal])
+
+
+def test_unknown_method_lists_valid_ones():
+    scene, ego, goal = road_scene(0)
+    with pytest.raises(tc.InvalidConfigError, match="channel-sequence.*timed-astar.*astar"):
+        tc.plan(scene, ego, goal, method="dijkstra")
+
+
+def test_cli_demo_writes_json(tmp_path):
+    from topochannel.cli import main
+
+    out = tmp_path / "plans.json"
+    assert main(["demo", "--seed", "1", "--out", str(out)]) == 0
+    import json
+
+    data = json.loads(out.read_text())
+    assert [p["method"] for p in data["plans"]] == ["channel-sequence", "timed-astar", "astar"]
