@@ -1,0 +1,227 @@
+"""Scenario files: JSON, versioned, validated field by field.
+
+A malformed file raises :class:`ScenarioFormatError` naming the JSON path of the first bad field, for example
+``objects[3].x[7]: must be a finite number, got "NaN"``. The format is documented in ``docs/scenario-format.md``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InvalidSceneError, TopochannelError
+from ..scenario import Scenario, Track
+
+__all__ = ["FORMAT", "VERSION", "ScenarioFormatError", "load_scenario", "save_scenario", "scenario_from_dict",
+           "scenario_to_dict"]
+
+FORMAT = "topochannel.scenario"
+VERSION = 1
+MAX_SAMPLES = 1_000_000  # per track; a larger file is refused rather than read into memory
+MAX_OBJECTS = 100_000
+
+
+class ScenarioFormatError(TopochannelError, ValueError):
+    """A scenario file or dictionary that does not follow the format; ``path`` is the JSON path of the bad field."""
+
+    def __init__(self, path: str, message: str, source: str | None = None):
+        self.path = path
+        prefix = f"{source}: " if source else ""
+        super().__init__(f"{prefix}{path}: {message}")
+
+
+def _num(v, path: str, positive: bool = False, non_negative: bool = False) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise ScenarioFormatError(path, f"must be a finite number, got {json.dumps(v)}")
+    f = float(v)
+    if not math.isfinite(f):
+        raise ScenarioFormatError(path, f"must be a finite number, got {v}")
+    if positive and f <= 0:
+        raise ScenarioFormatError(path, f"must be > 0, got {v}")
+    if non_negative and f < 0:
+        raise ScenarioFormatError(path, f"must be >= 0, got {v}")
+    return f
+
+
+def _list(v, path: str, min_len: int = 0, max_len: int | None = None) -> list:
+    if not isinstance(v, list):
+        raise ScenarioFormatError(path, f"must be a list, got {type(v).__name__}")
+    if len(v) < min_len:
+        raise ScenarioFormatError(path, f"needs at least {min_len} entries, got {len(v)}")
+    if max_len is not None and len(v) > max_len:
+        raise ScenarioFormatError(path, f"has {len(v)} entries, more than the {max_len} allowed")
+    return v
+
+
+def _numbers(v, path: str, n: int | None = None) -> np.ndarray:
+    v = _list(v, path, max_len=MAX_SAMPLES)
+    if n is not None and len(v) != n:
+        raise ScenarioFormatError(path, f"must have {n} entries (one per time sample), got {len(v)}")
+    return np.array([_num(x, f"{path}[{i}]") for i, x in enumerate(v)], dtype=float)
+
+
+def _point(v, path: str) -> np.ndarray:
+    v = _list(v, path)
+    if len(v) != 2:
+        raise ScenarioFormatError(path, f"must be a point [x, y], got {len(v)} values")
+    return np.array([_num(v[0], f"{path}[0]"), _num(v[1], f"{path}[1]")])
+
+
+def _get(d: dict, key: str, path: str):
+    if key not in d:
+        raise ScenarioFormatError(f"{path}.{key}" if path else key, "is missing")
+    return d[key]
+
+
+def _str(v, path: str) -> str:
+    if not isinstance(v, str):
+        raise ScenarioFormatError(path, f"must be a string, got {json.dumps(v)}")
+    return v
+
+
+def scenario_from_dict(d: dict, source: str | None = None) -> Scenario:
+    """Build a :class:`Scenario` from the parsed JSON of a scenario file.
+
+    Raises
+    ------
+    ScenarioFormatError
+        Naming the JSON path of the first field that is missing, of the wrong type, out of range, or inconsistent.
+    """
+    try:
+        return _from_dict(d)
+    except ScenarioFormatError as exc:
+        if source:
+            raise ScenarioFormatError(exc.path, str(exc).split(": ", 1)[1], source) from None
+        raise
+
+
+def _from_dict(d) -> Scenario:
+    if not isinstance(d, dict):
+        raise ScenarioFormatError("$", f"must be a JSON object, got {type(d).__name__}")
+    fmt = _get(d, "format", "")
+    if fmt != FORMAT:
+        raise ScenarioFormatError("format", f"must be {FORMAT!r}, got {json.dumps(fmt)}")
+    version = _get(d, "version", "")
+    if isinstance(version, bool) or version != VERSION:
+        raise ScenarioFormatError("version", f"version {json.dumps(version)} is not supported (this reads {VERSION})")
+    name = _str(_get(d, "name", ""), "name")
+    dt = _num(_get(d, "dt", ""), "dt", positive=True)
+    limit = _num(_get(d, "time_limit", ""), "time_limit", positive=True)
+    if limit / dt > 10_000_000:
+        raise ScenarioFormatError("time_limit", f"{limit} s at dt={dt} s is more than 10 million steps")
+    ego = _get(d, "ego", "")
+    if not isinstance(ego, dict):
+        raise ScenarioFormatError("ego", "must be an object")
+    start = _point(_get(ego, "start", "ego"), "ego.start")
+    goal = _point(_get(ego, "goal", "ego"), "ego.goal")
+    speed = _num(_get(ego, "speed", "ego"), "ego.speed", positive=True)
+    radius = _num(_get(ego, "radius", "ego"), "ego.radius", non_negative=True)
+    area_v = _list(_get(d, "area", ""), "area")
+    if len(area_v) != 4:
+        raise ScenarioFormatError("area", f"must be [xmin, ymin, xmax, ymax], got {len(area_v)} values")
+    area = np.array([_num(v, f"area[{i}]") for i, v in enumerate(area_v)])
+    if not (area[0] < area[2] and area[1] < area[3]):
+        raise ScenarioFormatError("area", f"needs xmin < xmax and ymin < ymax, got {area.tolist()}")
+    bounds = []
+    for i, line in enumerate(_list(d.get("boundaries", []), "boundaries")):
+        pts = _list(line, f"boundaries[{i}]", min_len=2, max_len=MAX_SAMPLES)
+        bounds.append(np.array([_point(p, f"boundaries[{i}][{j}]") for j, p in enumerate(pts)]))
+    objects = []
+    for i, o in enumerate(_list(d.get("objects", []), "objects", max_len=MAX_OBJECTS)):
+        p = f"objects[{i}]"
+        if not isinstance(o, dict):
+            raise ScenarioFormatError(p, "must be an object")
+        oid = _str(_get(o, "id", p), f"{p}.id")
+        kind = _str(o.get("kind", "dynamic"), f"{p}.kind")
+        if kind not in ("static", "dynamic"):
+            raise ScenarioFormatError(f"{p}.kind", f"must be 'static' or 'dynamic', got {kind!r}")
+        r = _num(o.get("radius", 0.3), f"{p}.radius", non_negative=True)
+        t = _numbers(_get(o, "t", p), f"{p}.t")
+        if len(t) == 0:
+            raise ScenarioFormatError(f"{p}.t", "needs at least one sample")
+        bad = np.flatnonzero(np.diff(t) <= 0)
+        if len(bad):
+            raise ScenarioFormatError(f"{p}.t[{bad[0] + 1}]", "times must increase strictly")
+        x = _numbers(_get(o, "x", p), f"{p}.x", len(t))
+        y = _numbers(_get(o, "y", p), f"{p}.y", len(t))
+        has_box = "length" in o or "width" in o
+        length = width = yaw = None
+        if has_box:
+            length = _num(_get(o, "length", p), f"{p}.length", positive=True)
+            width = _num(_get(o, "width", p), f"{p}.width", positive=True)
+        if "yaw" in o:
+            yaw = _numbers(o["yaw"], f"{p}.yaw", len(t))
+        try:
+            objects.append(Track(oid, kind, r, t, np.column_stack([x, y]), length, width, yaw))
+        except InvalidSceneError as exc:
+            raise ScenarioFormatError(p, str(exc)) from None
+    ids = [o.id for o in objects]
+    if len(set(ids)) != len(ids):
+        j = next(k for k, v in enumerate(ids) if ids.index(v) != k)
+        raise ScenarioFormatError(f"objects[{j}].id", f"{ids[j]!r} is used by an earlier object too")
+    meta = d.get("meta", {})
+    if not isinstance(meta, dict):
+        raise ScenarioFormatError("meta", "must be an object")
+    padding = _num(d.get("padding", 0.2), "padding", non_negative=True)
+    try:
+        return Scenario(name, dt, limit, start, goal, speed, radius, area, bounds, objects, padding, meta)
+    except InvalidSceneError as exc:
+        raise ScenarioFormatError(exc.field, str(exc).split(": ", 1)[-1]) from None
+
+
+def scenario_to_dict(s: Scenario) -> dict:
+    """The JSON-ready dictionary of a scenario (the inverse of :func:`scenario_from_dict`)."""
+    objects = []
+    for o in s.objects:
+        od = {"id": o.id, "kind": o.kind, "radius": float(o.radius), "t": o.t.tolist(),
+              "x": o.xy[:, 0].tolist(), "y": o.xy[:, 1].tolist()}
+        if o.is_box:
+            od["length"], od["width"] = float(o.length), float(o.width)
+        if o.yaw is not None:
+            od["yaw"] = o.yaw.tolist()
+        objects.append(od)
+    return {
+        "format": FORMAT,
+        "version": VERSION,
+        "name": s.name,
+        "dt": float(s.dt),
+        "time_limit": float(s.time_limit),
+        "ego": {"start": s.start.tolist(), "goal": s.goal.tolist(), "speed": float(s.speed),
+                "radius": float(s.radius)},
+        "area": s.area.tolist(),
+        "padding": float(s.padding),
+        "boundaries": [np.asarray(b, dtype=float).tolist() for b in s.boundaries],
+        "objects": objects,
+        "meta": dict(s.meta),
+    }
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario file.
+
+    Raises
+    ------
+    ScenarioFormatError
+        For invalid JSON or an invalid field (the message names the file and the JSON path).
+    FileNotFoundError
+        When the file does not exist.
+    """
+    path = Path(path)
+    text = path.read_text(encoding="utf-8")
+    try:
+        d = json.loads(text, parse_constant=lambda c: c)  # NaN/Infinity stay strings and are refused by field
+    except json.JSONDecodeError as exc:
+        raise ScenarioFormatError("$", f"not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})",
+                                  str(path)) from None
+    return scenario_from_dict(d, source=str(path))
+
+
+def save_scenario(scenario: Scenario, path: str | Path) -> Path:
+    """Write a scenario file (UTF-8 JSON); returns the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(scenario_to_dict(scenario), indent=1, allow_nan=False) + "\n", encoding="utf-8")
+    return path
