@@ -39,13 +39,25 @@ def closest_on_segments(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarr
     return a + np.clip(s, 0.0, 1.0)[..., None] * d
 
 
+def _closest_in_triangles(tri: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Closest point of each counter-clockwise triangle (T, 3, 2) to its target (T, 2)."""
+    best = q.copy()
+    outside = ~in_triangles(tri, q, tol=0.0)
+    if outside.any():
+        t, qq = tri[outside], q[outside]
+        cands = np.stack([closest_on_segments(t[:, j], t[:, (j + 1) % 3], qq) for j in range(3)], axis=1)
+        d2 = np.einsum("tki,tki->tk", cands - qq[:, None], cands - qq[:, None])
+        best[outside] = cands[np.arange(len(t)), np.argmin(d2, axis=1)]
+    return best
+
+
 def nearest_clear_points(tri: np.ndarray, clearance: np.ndarray, target: np.ndarray) -> np.ndarray:
     """Point of each triangle nearest to a target and at least a clearance away from each vertex.
 
     The feasible region of a triangle is the triangle minus the open discs of radius ``clearance[:, i]`` around its
-    vertices. Its point nearest to the target is the target itself, the foot of the target on a piece of the
-    region's boundary (an edge or an arc), or a corner of the region (an edge-arc or arc-arc crossing); all of these
-    are generated and the nearest feasible one kept.
+    vertices. If the triangle's point nearest the target is feasible it is the answer. Otherwise the answer is the
+    foot of the target on a piece of the region's boundary (an edge or an arc), or a corner of the region (an
+    edge-arc or arc-arc crossing); all of these are generated and the nearest feasible one kept.
 
     Parameters
     ----------
@@ -63,7 +75,19 @@ def nearest_clear_points(tri: np.ndarray, clearance: np.ndarray, target: np.ndar
     t = tri.shape[0]
     q = np.broadcast_to(np.asarray(target, dtype=float), (t, 2))
     c = np.asarray(clearance, dtype=float)
-    scale = 1.0 + np.abs(tri).max(axis=(1, 2)) if t else np.ones(0)
+    out = _closest_in_triangles(tri, np.array(q))
+    dv = out[:, None, :] - tri
+    clear = np.all(np.hypot(dv[..., 0], dv[..., 1]) >= c, axis=1)
+    hard = np.flatnonzero(~clear)
+    if len(hard):
+        out[hard] = _nearest_clear_hard(tri[hard], c[hard], q[hard])
+    return out
+
+
+def _nearest_clear_hard(tri: np.ndarray, c: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """:func:`nearest_clear_points` for triangles whose nearest point is not clear: every candidate."""
+    t = tri.shape[0]
+    scale = 1.0 + np.abs(tri).max(axis=(1, 2))
     ci = c * (1 + 1e-9) + 1e-12 * scale[:, None]  # candidates a hair outside the discs
     cands = [q[:, None, :]]
     for j in range(3):
@@ -102,18 +126,19 @@ def nearest_clear_points(tri: np.ndarray, clearance: np.ndarray, target: np.ndar
             cands.append((mid + h[:, None] * perp)[:, None, :])
             cands.append((mid - h[:, None] * perp)[:, None, :])
     cand = np.concatenate(cands, axis=1)  # (T, K, 2)
-    k = cand.shape[1]
-    flat_tri = np.repeat(tri, k, axis=0)
-    flat = cand.reshape(-1, 2)
-    ok = in_triangles(flat_tri, flat, tol=1e-9 * np.repeat(scale, k)).reshape(t, k)
+    ok = np.all(np.isfinite(cand), axis=2)
+    for j in range(3):
+        a, b = tri[:, None, j], tri[:, None, (j + 1) % 3]
+        length = np.maximum(np.hypot(*(b - a)[..., 0:2].transpose(2, 0, 1)), 1e-300)
+        with np.errstate(invalid="ignore"):
+            ok &= orient2d_float(a, b, cand) / length >= -1e-9 * scale[:, None]
     for i in range(3):
         dv = cand - tri[:, None, i, :]
         with np.errstate(invalid="ignore"):
             ok &= np.hypot(dv[..., 0], dv[..., 1]) >= c[:, None, i]
-    ok &= np.all(np.isfinite(cand), axis=2)
-    dq = cand - q[:, None, :]
-    d2 = np.where(ok, np.einsum("tki,tki->tk", np.nan_to_num(dq), np.nan_to_num(dq)), np.inf)
-    best = np.argmin(d2, axis=1) if k else np.zeros(t, dtype=int)
+    dq = np.nan_to_num(cand - q[:, None, :])
+    d2 = np.where(ok, np.einsum("tki,tki->tk", dq, dq), np.inf)
+    best = np.argmin(d2, axis=1)
     out = cand[np.arange(t), best].copy()
     out[~np.isfinite(d2[np.arange(t), best])] = np.nan
     return out

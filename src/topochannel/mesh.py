@@ -82,9 +82,21 @@ class Mesh:
         return self.simplices.shape[0]
 
     def locate(self, points) -> np.ndarray:
-        """Index of the triangle holding each point, -1 outside the mesh. ``points`` (P, 2) or (2,), m."""
+        """Index of the triangle holding each point, -1 outside the mesh. ``points`` (P, 2) or (2,), m.
+
+        A point on an edge or vertex shared by several triangles gets the lowest index among them.
+        """
         pts = np.asarray(points, dtype=float)
-        return np.asarray(self._delaunay.find_simplex(pts), dtype=np.intp)
+        flat = pts.reshape(-1, 2)
+        tri = self.points[self.simplices]  # (T, 3, 2)
+        inside = np.ones((len(flat), len(tri)), dtype=bool)
+        for i in range(3):
+            a, b = tri[:, i], tri[:, (i + 1) % 3]
+            o = orient2d_float(a[None], b[None], flat[:, None])
+            inside &= o >= 0
+        found = inside.any(axis=1)
+        out = np.where(found, np.argmax(inside, axis=1), -1).astype(np.intp)
+        return out.reshape(pts.shape[:-1])
 
     @cached_property
     def _sorted_simplices(self) -> np.ndarray:
@@ -169,25 +181,34 @@ class Mesh:
         if len(missing) == 0:
             return (blocked, *none)
         pts = self.points
-        w0, w1 = pts[missing[:, 0]][:, None], pts[missing[:, 1]][:, None]  # (Wm, 1, 2)
-        e0, e1 = pts[edges[:, 0]][None], pts[edges[:, 1]][None]  # (1, E, 2)
-        cross = segments_cross(e0, e1, w0, w1)  # (Wm, E), touching included
-        o0 = np.sign(orient2d(w0, w1, e0))
-        o1 = np.sign(orient2d(w0, w1, e1))
-        # An edge that merely ends on a wall (one end on its line, the other off it) does not cross it.
-        cross &= ~((o0 == 0) ^ (o1 == 0))
+        w0, w1 = pts[missing[:, 0]], pts[missing[:, 1]]  # (Wm, 2)
+        e0, e1 = pts[edges[:, 0]], pts[edges[:, 1]]  # (E, 2)
+        wlo, whi = np.minimum(w0, w1), np.maximum(w0, w1)
+        elo, ehi = np.minimum(e0, e1), np.maximum(e0, e1)
+        # Only pairs whose bounding boxes meet can cross; the exact predicates run on those alone.
+        wi, ei = np.nonzero(np.all((wlo[:, None] <= ehi[None]) & (elo[None] <= whi[:, None]), axis=2))
+        cross = np.zeros((len(missing), len(edges)), dtype=bool)
+        if len(wi):
+            c = segments_cross(e0[ei], e1[ei], w0[wi], w1[wi])
+            o0 = np.sign(orient2d(w0[wi], w1[wi], e0[ei]))
+            o1 = np.sign(orient2d(w0[wi], w1[wi], e1[ei]))
+            # An edge that merely ends on a wall (one end on its line, the other off it) does not cross it.
+            c &= ~((o0 == 0) ^ (o1 == 0))
+            cross[wi, ei] = c
         shares = (edges[None, :, :, None] == missing[:, None, None, :]).any(axis=(2, 3))
         # An edge that shares a node with a missing wall crosses it only by running along it.
         for w, e in zip(*np.nonzero(shares & cross)):
             cross[w, e] = _overlaps_along(pts, edges[e], missing[w])
         blocked |= cross.any(axis=0)
-        # Nodes strictly inside a missing wall segment.
-        p = pts[None]
-        on_line = orient2d(w0, w1, p) == 0  # (Wm, M)
-        d = (w1 - w0)
-        s = np.einsum("wmi,wmi->wm", p - w0, np.broadcast_to(d, p.shape[:0] + (len(missing), m, 2)))
-        dd = np.einsum("wmi,wmi->wm", d, d)
-        return blocked, cross, on_line & (s > 0) & (s < dd)
+        # Nodes strictly inside a missing wall segment (bounding-box candidates first).
+        inside = np.zeros((len(missing), m), dtype=bool)
+        wj, pj = np.nonzero(np.all((wlo[:, None] <= pts[None]) & (pts[None] <= whi[:, None]), axis=2))
+        if len(wj):
+            on_line = orient2d(w0[wj], w1[wj], pts[pj]) == 0
+            d = w1[wj] - w0[wj]
+            t = np.einsum("ij,ij->i", pts[pj] - w0[wj], d)
+            inside[wj, pj] = on_line & (t > 0) & (t < np.einsum("ij,ij->i", d, d))
+        return blocked, cross, inside
 
     @property
     def blocked_edges(self) -> np.ndarray:

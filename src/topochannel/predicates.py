@@ -2,13 +2,12 @@
 
 Each predicate evaluates its determinant in floating point; where the result lies within the forward error bound
 of Shewchuk ("Adaptive precision floating-point arithmetic and fast robust geometric predicates", 1997) the sign
-is not trusted and the determinant is evaluated again exactly in rational arithmetic. The sign returned is
+is not trusted and the determinant is evaluated again exactly in integer arithmetic (every double is an integer
+times a power of two, so one common scale makes all inputs integers). The sign returned is
 therefore exact for finite double inputs.
 """
 
 from __future__ import annotations
-
-from fractions import Fraction
 
 import numpy as np
 
@@ -99,13 +98,20 @@ def incircle_sign(a, b, c, d) -> np.ndarray:
     return np.sign(incircle(a, b, c, d)).astype(np.int8)
 
 
-def _exact_orient(a, b, c) -> Fraction:
-    ax, ay, bx, by, cx, cy = (Fraction(float(v)) for v in (*a, *b, *c))
+def _ints(*values: float) -> list[int]:
+    """Exact integers proportional to the given doubles (one common power-of-two scale)."""
+    ratios = [float(v).as_integer_ratio() for v in values]
+    shift = max(d.bit_length() for _, d in ratios) - 1
+    return [n << (shift - (d.bit_length() - 1)) for n, d in ratios]
+
+
+def _exact_orient(a, b, c) -> int:
+    ax, ay, bx, by, cx, cy = _ints(*a, *b, *c)
     return (ax - cx) * (by - cy) - (ay - cy) * (bx - cx)
 
 
-def _exact_incircle(a, b, c, d) -> Fraction:
-    ax, ay, bx, by, cx, cy, dx, dy = (Fraction(float(v)) for v in (*a, *b, *c, *d))
+def _exact_incircle(a, b, c, d) -> int:
+    ax, ay, bx, by, cx, cy, dx, dy = _ints(*a, *b, *c, *d)
     adx, ady, bdx, bdy, cdx, cdy = ax - dx, ay - dy, bx - dx, by - dy, cx - dx, cy - dy
     return (
         (adx * adx + ady * ady) * (bdx * cdy - cdx * bdy)
