@@ -188,6 +188,11 @@ class Mesh:
         # Only pairs whose bounding boxes meet can cross; the exact predicates run on those alone.
         wi, ei = np.nonzero(np.all((wlo[:, None] <= ehi[None]) & (elo[None] <= whi[:, None]), axis=2))
         cross = np.zeros((len(missing), len(edges)), dtype=bool)
+        shares = (edges[ei][:, :, None] == missing[wi][:, None, :]).any(axis=(1, 2))
+        # An edge that shares a node with a missing wall crosses it only by running along it.
+        for w, e in zip(wi[shares], ei[shares]):
+            cross[w, e] = _overlaps_along(pts, edges[e], missing[w])
+        wi, ei = wi[~shares], ei[~shares]
         if len(wi):
             c = segments_cross(e0[ei], e1[ei], w0[wi], w1[wi])
             o0 = np.sign(orient2d(w0[wi], w1[wi], e0[ei]))
@@ -195,10 +200,6 @@ class Mesh:
             # An edge that merely ends on a wall (one end on its line, the other off it) does not cross it.
             c &= ~((o0 == 0) ^ (o1 == 0))
             cross[wi, ei] = c
-        shares = (edges[None, :, :, None] == missing[:, None, None, :]).any(axis=(2, 3))
-        # An edge that shares a node with a missing wall crosses it only by running along it.
-        for w, e in zip(*np.nonzero(shares & cross)):
-            cross[w, e] = _overlaps_along(pts, edges[e], missing[w])
         blocked |= cross.any(axis=0)
         # Nodes strictly inside a missing wall segment (bounding-box candidates first).
         inside = np.zeros((len(missing), m), dtype=bool)
@@ -261,6 +262,6 @@ def _overlaps_along(points: np.ndarray, edge: np.ndarray, wall: np.ndarray) -> b
     e_other = edge[0] if edge[1] == s else edge[1]
     w_other = wall[0] if wall[1] == s else wall[1]
     ps, pe, pw = points[s], points[e_other], points[w_other]
-    if orient2d_float(ps, pe, pw) != 0:
+    if orient2d(ps, pe, pw) != 0:
         return False
     return float(np.dot(pe - ps, pw - ps)) > 0
