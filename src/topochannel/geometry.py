@@ -6,7 +6,7 @@ import numpy as np
 
 from .predicates import orient2d, orient2d_float
 
-__all__ = ["in_triangles", "nearest_clear_points", "segments_cross", "closest_on_segments"]
+__all__ = ["in_triangles", "nearest_clear_points", "segments_cross", "closest_on_segments", "covering_radius"]
 
 
 def in_triangles(tri: np.ndarray, p: np.ndarray, tol: float = 1e-9) -> np.ndarray:
@@ -80,8 +80,29 @@ def nearest_clear_points(tri: np.ndarray, clearance: np.ndarray, target: np.ndar
     clear = np.all(np.hypot(dv[..., 0], dv[..., 1]) >= c, axis=1)
     hard = np.flatnonzero(~clear)
     if len(hard):
-        out[hard] = _nearest_clear_hard(tri[hard], c[hard], q[hard])
+        # Every point of a triangle lies within its covering radius of some vertex: when that is less than the
+        # smallest clearance, the clear region is empty.
+        empty = covering_radius(tri[hard]) < c[hard].min(axis=1)
+        out[hard[empty]] = np.nan
+        hard = hard[~empty]
+        if len(hard):
+            out[hard] = _nearest_clear_hard(tri[hard], c[hard], q[hard])
     return out
+
+
+def covering_radius(tri: np.ndarray) -> np.ndarray:
+    """Largest distance from a point of each triangle (T, 3, 2) to its nearest vertex, (T,) in m.
+
+    It is the circumradius for a triangle with no obtuse angle, else half its longest edge.
+    """
+    e = np.stack([tri[:, (i + 2) % 3] - tri[:, (i + 1) % 3] for i in range(3)], axis=1)  # edge opposite vertex i
+    sq = np.einsum("tki,tki->tk", e, e)
+    longest = sq.max(axis=1)
+    obtuse = 2 * longest > sq.sum(axis=1)
+    area2 = np.abs(orient2d_float(tri[:, 0], tri[:, 1], tri[:, 2]))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        circum = np.sqrt(sq.prod(axis=1)) / (2 * area2)
+    return np.where(obtuse | ~np.isfinite(circum), 0.5 * np.sqrt(longest), circum)
 
 
 def _nearest_clear_hard(tri: np.ndarray, c: np.ndarray, q: np.ndarray) -> np.ndarray:

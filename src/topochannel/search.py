@@ -9,6 +9,7 @@ neighbour function, a weight and a heuristic, breaks heap ties with a counter, a
 from __future__ import annotations
 
 import heapq
+import math
 from collections.abc import Callable, Hashable, Iterable
 from dataclasses import dataclass
 from itertools import count
@@ -166,7 +167,7 @@ def passable_intervals(dp, dv, radii_sum: float, min_width: float, t0: float = 0
 class Strategy:
     """Cost, heuristic and portal passability of a channel search.
 
-    Subclasses set :attr:`min_width` (m) and implement :meth:`step` and :meth:`passable`.
+    Subclasses set :attr:`min_width` (m) and implement :meth:`step` and :meth:`prepare`.
     """
 
     min_width: float
@@ -175,10 +176,14 @@ class Strategy:
         """Cost of moving ``distance`` m between dual nodes."""
         raise NotImplementedError
 
+    def prepare(self, mesh: Mesh) -> Callable[[int, int, float, float], bool]:
+        """A fast test ``passable(tri, side, cost_so_far, step_cost)`` for one mesh (plain Python floats inside)."""
+        raise NotImplementedError
+
     def passable(self, mesh: Mesh, tri: int, side: int, cost_so_far: float, step_cost: float) -> bool:
         """Whether edge ``side`` of triangle ``tri`` may be crossed after ``cost_so_far`` (and a step of
         ``step_cost``)."""
-        raise NotImplementedError
+        return bool(self.prepare(mesh)(int(tri), int(side), float(cost_so_far), float(step_cost)))
 
 
 class DistanceStrategy(Strategy):
@@ -196,8 +201,9 @@ class DistanceStrategy(Strategy):
     def step(self, distance: float) -> float:
         return distance
 
-    def passable(self, mesh, tri, side, cost_so_far, step_cost) -> bool:
-        return bool(mesh.portal_widths[tri, side] >= self.min_width)
+    def prepare(self, mesh):
+        ok = (mesh.portal_widths >= self.min_width).tolist()
+        return lambda tri, side, g, step: ok[tri][side]
 
 
 class TimedStrategy(Strategy):
@@ -223,12 +229,20 @@ class TimedStrategy(Strategy):
     def step(self, distance: float) -> float:
         return distance / self.speed
 
-    def passable(self, mesh, tri, side, cost_so_far, step_cost) -> bool:
-        left, right = mesh.portal_ends(tri, side)
+    def prepare(self, mesh):
+        left = mesh.simplices[:, [2, 0, 1]]
+        right = mesh.simplices[:, [1, 2, 0]]
         dp = mesh.points[left] - mesh.points[right]
         dv = self.velocities[left] - self.velocities[right]
-        w = portal_width_at(dp, dv, mesh.radii[left] + mesh.radii[right], cost_so_far + 0.5 * step_cost)
-        return bool(w >= self.min_width)
+        need = (self.min_width + mesh.radii[left] + mesh.radii[right]).tolist()
+        px, py, vx, vy = dp[..., 0].tolist(), dp[..., 1].tolist(), dv[..., 0].tolist(), dv[..., 1].tolist()
+        hypot = math.hypot
+
+        def passable(tri: int, side: int, g: float, step: float) -> bool:
+            t = g + 0.5 * step
+            return hypot(px[tri][side] + vx[tri][side] * t, py[tri][side] + vy[tri][side] * t) >= need[tri][side]
+
+        return passable
 
 
 @dataclass(frozen=True)
@@ -276,41 +290,41 @@ def find_channel(mesh: Mesh, start, goal, start_tri: int, goal_tri: int, duals: 
     """
     start = np.asarray(start, dtype=float)
     goal = np.asarray(goal, dtype=float)
-    nbrs = mesh.neighbors
-    blocked = mesh.blocked
+    nbrs = mesh.neighbors.tolist()
+    blocked = mesh.blocked.tolist()
+    dual = [tuple(p) for p in np.asarray(duals, dtype=float).tolist()]
+    dual[start_tri] = (float(start[0]), float(start[1]))
+    if goal_tri != start_tri:
+        dual[goal_tri] = (float(goal[0]), float(goal[1]))
+    gx, gy = float(goal[0]), float(goal[1])
+    passable = strategy.prepare(mesh)
+    step_of = strategy.step
+    hypot = math.hypot
     pos = {}
 
-    def where(t: int) -> np.ndarray:
-        if t == start_tri:
-            return start
-        if t == goal_tri:
-            return goal
-        return duals[t]
-
-    def dist(a: np.ndarray, b: np.ndarray) -> float:
-        return float(np.hypot(a[0] - b[0], a[1] - b[1]))
-
     def neighbors(t: int):
-        row = nbrs[t]
+        row, blk = nbrs[t], blocked[t]
         for side in range(3):
-            n = int(row[side])
-            if n >= 0 and not blocked[t, side]:
+            n = row[side]
+            if n >= 0 and not blk[side]:
                 yield n, side
 
     def weight(t: int, n: int, side: int, g: float):
-        step = strategy.step(dist(where(t), where(n)))
-        if not strategy.passable(mesh, t, side, g, step):
+        a, b = dual[t], dual[n]
+        step = step_of(hypot(a[0] - b[0], a[1] - b[1]))
+        if not passable(t, side, g, step):
             return None
         pos[(t, n)] = side
         return step
 
     def heuristic(t: int) -> float:
-        return strategy.step(dist(where(t), goal))
+        a = dual[t]
+        return step_of(hypot(a[0] - gx, a[1] - gy))
 
     res = astar(int(start_tri), lambda t: t == goal_tri, neighbors, weight, heuristic, max_expansions)
     tris = np.array(res.path, dtype=np.intp)
     sides = np.array([pos[(a, b)] for a, b in zip(res.path[:-1], res.path[1:])], dtype=np.intp)
-    way = np.array([where(int(t)) for t in tris]).reshape(-1, 2)
+    way = np.array([dual[int(t)] for t in tris]).reshape(-1, 2)
     if len(tris) == 1:
         way = np.vstack([start, goal])
     return Channel(tris, sides, np.array(res.costs), way, res.expansions)
