@@ -12,12 +12,12 @@ and the mean time per stage.
 from __future__ import annotations
 
 import argparse
-import time
-
 import numpy as np
 
 import topochannel as tc
 from topochannel.examples import road_scene
+
+from _timing import stage_text, time_plans
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -46,18 +46,9 @@ def main() -> None:
         items = list(scenes(kind, seeds))
         nodes = int(np.mean([s.n for s, _, _ in items]))
         for method in tc.config.METHODS:
-            times, segs, stages = [], [], {}
-            for scene, ego, goal in items:
-                tc.plan(scene, ego, goal, method=method, config=cfg)  # warm-up
-                for _ in range(args.repeat):
-                    t0 = time.perf_counter()
-                    p = tc.plan(scene, ego, goal, method=method, config=cfg)
-                    times.append(time.perf_counter() - t0)
-                    segs.append(len(p.segments))
-                    for k, v in p.timings.items():
-                        stages.setdefault(k, []).append(v)
-            t = np.array(times) * 1e3
-            st = " ".join(f"{k}={np.mean(v) * 1e3:.2f}" for k, v in stages.items() if k != "total")
+            t, segs, stages = time_plans(items, method, cfg, args.repeat)
+            t = t * 1e3
+            st = stage_text(stages)
             print(f"{kind:<10} {nodes:>6} {method:<17} {np.percentile(t, 50):8.2f} {np.percentile(t, 99):8.2f} "
                   f"{np.mean(segs):5.1f}  {st}")
 

@@ -24,6 +24,8 @@ import topochannel as tc
 from topochannel.examples import road_scene
 from topochannel.mesh import corner_nodes
 
+from _timing import stage_text, time_plans
+
 
 def scaled_scene(n_nodes: int, seed: int):
     """A road scene with about ``n_nodes`` nodes: 14% pedestrians, the rest on the two road edges."""
@@ -60,19 +62,9 @@ def main() -> None:
         floor = np.mean([floor_time(s, args.repeat) for s, _, _ in items])
         nodes = int(np.mean([s.n for s, _, _ in items]))
         for m in methods:
-            times, segs, stages = [], [], {}
-            for scene, ego, goal in items:
-                tc.plan(scene, ego, goal, method=m, config=cfg)
-                for _ in range(args.repeat):
-                    t0 = time.perf_counter()
-                    p = tc.plan(scene, ego, goal, method=m, config=cfg)
-                    times.append(time.perf_counter() - t0)
-                    segs.append(len(p.segments))
-                    for k, v in p.timings.items():
-                        stages.setdefault(k, []).append(v)
-            t = np.array(times)
+            t, segs, stages = time_plans(items, m, cfg, args.repeat)
             p50s[(m, nodes)] = np.percentile(t, 50)
-            st = " ".join(f"{k}={np.mean(v) * 1e3:.2f}" for k, v in stages.items() if k != "total")
+            st = stage_text(stages)
             print(f"{nodes:>6} {m:<17} {np.percentile(t, 50) * 1e3:8.2f} {np.percentile(t, 99) * 1e3:8.2f} "
                   f"{floor * 1e3:8.2f} {np.percentile(t, 50) / floor:6.1f} {np.mean(segs):5.1f}  {st}")
     for m in methods:
