@@ -149,7 +149,11 @@ def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config:
     points = np.vstack([scene.positions, corners])
     radii = np.concatenate([scene.radii, np.zeros(4)])
     lin = scene.motion.linear_velocities
-    own = np.vstack([scene.velocities if lin is None else lin, np.zeros((4, 2))])
+    if lin is None:
+        raise InvalidConfigError(
+            f"the planners predict under linear motion; scene.motion is a {type(scene.motion).__name__} without "
+            "linear_velocities (give the scene a LinearMotion, or a model that exposes its linear velocities)")
+    own = np.vstack([lin, np.zeros((4, 2))])
     mesh = Mesh(points, radii, scene.walls, backend=cfg.mesh_backend)
     timings["mesh"] = time.perf_counter() - t0
     extra = ego.radius + cfg.padding
