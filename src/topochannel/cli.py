@@ -11,6 +11,7 @@ import sys
 
 from .config import EVENT_MODES, METHODS, PlannerConfig
 from .errors import TopochannelError
+from .plot.commands import register as register_pictures
 
 __all__ = ["main", "build_parser"]
 
@@ -51,6 +52,7 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--out", help="write the plans as JSON to this file")
     demo.add_argument("--verbose", action="store_true", help="print the table even with --out")
     demo.set_defaults(func=_demo)
+    register_pictures(sub)
     return parser
 
 

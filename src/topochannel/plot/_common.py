@@ -1,0 +1,87 @@
+"""Shared pieces of the pictures: styles, figure creation on an Agg canvas, checked saving."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from ..errors import TopochannelError
+
+__all__ = ["PlotError", "METHOD_STYLES", "KIND_COLOURS", "new_figure", "save_figure", "check_output",
+           "method_style", "FIGURE_FORMATS"]
+
+FIGURE_FORMATS = ("png", "svg", "pdf")
+
+# The paper's convention for the three methods.
+METHOD_STYLES = {
+    "channel-sequence": {"color": "tab:red", "linestyle": "-", "label": "ours (channel sequence)"},
+    "timed-astar": {"color": "tab:green", "linestyle": ":", "label": "Timed A*"},
+    "astar": {"color": "tab:blue", "linestyle": "--", "label": "A*"},
+}
+KIND_COLOURS = {"static": "0.3", "dynamic": "tab:orange", "virtual": "tab:purple"}
+TRANSMITTED_COLOUR = "tab:cyan"
+
+
+class PlotError(TopochannelError, ValueError):
+    """A picture cannot be made: bad input data, an output path that cannot be written, a missing encoder."""
+
+
+def method_style(method: str) -> dict:
+    """Line style (color, linestyle, label) of a method; an unknown method gets black solid under its own name."""
+    return dict(METHOD_STYLES.get(method, {"color": "black", "linestyle": "-", "label": method}))
+
+
+def new_figure(size_px: tuple[int, int] = (900, 500), dpi: float = 100.0) -> Figure:
+    """A figure of ``size_px`` (width, height) pixels at ``dpi``, on an Agg canvas, with constrained layout.
+
+    The saved image has exactly that many pixels (no tight bounding box)."""
+    w, h = (int(v) for v in size_px)
+    if w < 16 or h < 16 or w > 10_000 or h > 10_000:
+        raise PlotError(f"size must be between 16x16 and 10000x10000 pixels, got {w}x{h}")
+    if not (dpi > 0):
+        raise PlotError(f"dpi must be > 0, got {dpi}")
+    fig = Figure(figsize=(w / dpi, h / dpi), dpi=dpi, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def check_output(path: str | os.PathLike, formats: tuple[str, ...]) -> Path:
+    """Check that ``path`` has one of ``formats`` as extension and lies in an existing, writable directory.
+
+    Raises
+    ------
+    PlotError
+        Naming the path and what is wrong with it.
+    """
+    path = Path(path)
+    ext = path.suffix.lower().lstrip(".")
+    if ext not in formats:
+        raise PlotError(f"{path}: unknown picture format {ext or '(none)'!r}; use one of: "
+                        + ", ".join("." + f for f in formats))
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise PlotError(f"{path}: directory {parent} does not exist")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise PlotError(f"{path}: directory {parent} is not writable")
+    if path.is_dir():
+        raise PlotError(f"{path}: is a directory")
+    return path
+
+
+def save_figure(fig: Figure, path: str | os.PathLike) -> Path:
+    """Write ``fig`` to ``path`` (.png, .svg or .pdf) at the figure's own size and dpi; returns the path.
+
+    Raises
+    ------
+    PlotError
+        For an unknown format or a path that cannot be written.
+    """
+    path = check_output(path, FIGURE_FORMATS)
+    try:
+        fig.savefig(path, dpi=fig.dpi)
+    except OSError as exc:
+        raise PlotError(f"{path}: cannot write ({exc.strerror or exc})") from None
+    return path

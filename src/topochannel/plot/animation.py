@@ -1,0 +1,333 @@
+"""Closed-loop animations: several methods driving the same scenario, overlaid, written as GIF or MP4.
+
+The renderer reads a sequence of :class:`Frame` objects, one per simulation step: the time, and per method the
+ego's position, the plan of that cycle (or None) and whether the ego collides, plus the scenario itself for the
+objects' states. Any closed-loop simulator can produce them. :func:`closed_loop_frames` is this module's own small
+driver (plan each step, move along the path at constant speed for one step); it exists so that the animation works
+end to end and is meant to be replaced by the simulator's log.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+
+import numpy as np
+from matplotlib import animation as mpl_animation
+from matplotlib.axes import Axes
+from matplotlib.lines import Line2D
+from matplotlib.patches import Circle, Polygon
+from tqdm.auto import tqdm
+
+from ..channel import polyline_point
+from ..config import METHODS, PlannerConfig
+from ..errors import InvalidConfigError, TopochannelError, check_option
+from ..planner import Plan, plan
+from ..scenario import Scenario
+from ._common import PlotError, check_output, method_style, new_figure
+from .plan_figure import draw_mesh, draw_path, draw_segments
+
+__all__ = ["Frame", "MethodState", "closed_loop_frames", "colliding_objects", "draw_frame", "render_animation",
+           "check_methods", "ANIMATION_FORMATS", "GOAL_TOLERANCE", "MAX_STEPS"]
+
+ANIMATION_FORMATS = ("gif", "mp4")
+GOAL_TOLERANCE = 0.25  # m, the ego has arrived when this close to the goal
+MAX_STEPS = 100_000  # simulation steps of one run at most
+OBJECT_COLOUR = "0.6"  # grey of the objects
+COLLISION_COLOUR = "red"  # outline of an object the ego collides with
+
+
+@dataclass(frozen=True)
+class MethodState:
+    """One method's ego in one frame.
+
+    Attributes
+    ----------
+    position : (2,) ndarray, m
+        The ego's centre at the frame's time.
+    plan : Plan or None
+        The plan made at this time (None: no plan, see ``note``).
+    collision : bool
+        Whether the ego's disc overlaps an object's footprint at this time.
+    colliding : tuple of int
+        Indices into ``scenario.objects`` of the objects it overlaps (outlined in red); may be empty even when
+        ``collision`` is set, if the source does not say which.
+    reached : bool
+        Whether the ego has arrived at the goal (it no longer plans).
+    note : str
+        Why there is no plan, when ``plan`` is None and the ego has not arrived.
+    """
+
+    position: np.ndarray
+    plan: Plan | None
+    collision: bool
+    colliding: tuple[int, ...] = ()
+    reached: bool = False
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class Frame:
+    """The world at time ``t`` s of a closed-loop run: one :class:`MethodState` per method, in drawing order."""
+
+    t: float
+    methods: dict[str, MethodState] = field(default_factory=dict)
+
+
+def check_methods(methods: Sequence[str] | str) -> tuple[str, ...]:
+    """Methods from a sequence or a comma-separated string, each checked; raises for unknown, empty or repeated."""
+    if isinstance(methods, str):
+        methods = [m.strip() for m in methods.split(",") if m.strip()]
+    methods = tuple(methods)
+    if not methods:
+        raise InvalidConfigError(f"methods: give at least one of: {', '.join(METHODS)}")
+    for m in methods:
+        check_option("method", m, METHODS)
+    if len(set(methods)) != len(methods):
+        raise InvalidConfigError(f"methods: each method once, got {', '.join(methods)}")
+    return methods
+
+
+def _point_polygon_distance(p: np.ndarray, poly: np.ndarray) -> float:
+    """Distance (m) from point ``p`` to the convex polygon ``poly`` (V, 2), 0 inside."""
+    a, b = poly, np.roll(poly, -1, axis=0)
+    ab, ap = b - a, p - a
+    cross = ab[:, 0] * ap[:, 1] - ab[:, 1] * ap[:, 0]
+    if np.all(cross >= 0) or np.all(cross <= 0):
+        return 0.0
+    s = np.clip(np.einsum("ij,ij->i", ap, ab) / np.einsum("ij,ij->i", ab, ab), 0.0, 1.0)
+    return float(np.min(np.hypot(*(a + s[:, None] * ab - p).T)))
+
+
+def colliding_objects(scenario: Scenario, t: float, position, radius: float | None = None) -> tuple[int, ...]:
+    """Indices of the scenario's objects whose footprint (disc or box) the ego's disc overlaps at ``t`` s.
+
+    Boundaries do not count. ``radius`` defaults to the scenario's ego radius (m)."""
+    r = scenario.radius if radius is None else float(radius)
+    p = np.asarray(position, dtype=float)
+    pos, _, yaw = scenario.object_states(t)
+    hits = []
+    for i, o in enumerate(scenario.objects):
+        if o.is_box:
+            d = _point_polygon_distance(p, o.footprint(pos[i], yaw[i]))
+            if d < r:
+                hits.append(i)
+        elif math.hypot(*(p - pos[i])) < r + o.radius:
+            hits.append(i)
+    return tuple(hits)
+
+
+def closed_loop_frames(scenario: Scenario, methods: Sequence[str] | str = METHODS,
+                       config: PlannerConfig | None = None, duration: float | None = None,
+                       progress: bool = False) -> list[Frame]:
+    """Run every method in closed loop on ``scenario`` and return one :class:`Frame` per step.
+
+    This is the animation's own driver, to be replaced by the closed-loop simulator's log: every ``scenario.dt``
+    s each method that has not arrived plans on ``scenario.scene_at(t, ego)`` and its ego moves ``speed * dt`` m
+    along the plan's path (it stays where it is when the plan has no path). Collisions are recorded and the run
+    goes on. The run ends at ``duration`` s (default the scenario's time limit) or when every ego has arrived.
+
+    Returns
+    -------
+    list of Frame
+        Frames at t = 0, dt, 2 dt, ...; at most ``ceil(duration / dt) + 1``.
+    """
+    methods = check_methods(methods)
+    cfg = PlannerConfig() if config is None else config
+    duration = scenario.time_limit if duration is None else float(duration)
+    if not (np.isfinite(duration) and duration >= 0):
+        raise InvalidConfigError(f"duration must be >= 0 s, got {duration}")
+    n_steps = int(math.ceil(duration / scenario.dt - 1e-9))
+    if n_steps > MAX_STEPS:
+        raise InvalidConfigError(f"duration {duration} s is {n_steps} steps of {scenario.dt} s; at most {MAX_STEPS}")
+    step = scenario.speed * scenario.dt
+    goal = scenario.goal
+    pos = {m: scenario.start.astype(float).copy() for m in methods}
+    reached = {m: False for m in methods}
+    frames = []
+    for k in tqdm(range(n_steps + 1), desc="simulating", unit="step", disable=not progress, leave=False):
+        t = k * scenario.dt
+        states = {}
+        for m in methods:
+            p, pl, note = pos[m], None, ""
+            reached[m] = reached[m] or math.hypot(*(p - goal)) <= GOAL_TOLERANCE
+            if not reached[m]:
+                view = scenario.scene_at(t, ego_position=p)
+                try:
+                    pl = plan(view.scene, view.ego, goal, method=m, config=cfg)
+                except TopochannelError as exc:
+                    note = f"planner error: {exc}"
+                else:
+                    note = "" if pl.path is not None else f"{pl.status.value}: {pl.reason}"
+            hits = colliding_objects(scenario, t, p)
+            states[m] = MethodState(p.copy(), pl, bool(hits), hits, reached[m], note)
+            if pl is not None and pl.path is not None:
+                pos[m], _ = polyline_point(pl.path, step)
+        frames.append(Frame(t, states))
+        if all(reached.values()):
+            break
+    return frames
+
+
+def _object_patches(ax: Axes, scenario: Scenario, t: float, colliding: set[int]) -> list:
+    pos, _, yaw = scenario.object_states(t)
+    patches = []
+    for i, o in enumerate(scenario.objects):
+        hit = i in colliding
+        style = {"facecolor": OBJECT_COLOUR, "alpha": 0.9, "zorder": 4,
+                 "edgecolor": COLLISION_COLOUR if hit else "0.35", "linewidth": 2.0 if hit else 0.6,
+                 "gid": f"object-{i}{'-colliding' if hit else ''}"}
+        patch = Polygon(o.footprint(pos[i], yaw[i]), closed=True, **style) if o.is_box \
+            else Circle(pos[i], o.radius, **style)
+        ax.add_patch(patch)
+        patches.append(patch)
+    return patches
+
+
+def draw_frame(ax: Axes, scenario: Scenario, frame: Frame, selected: str | None = None,
+               show_mesh: bool = True) -> dict:
+    """Draw one frame into ``ax``: boundaries, objects (grey; red outline when an ego collides with them), each
+    method's ego and current path in its style, the selected method's current channel segments, and a clock.
+
+    Returns
+    -------
+    dict
+        ``objects`` (patches, in scenario order), ``egos`` and ``paths`` (per method), ``segments`` (the selected
+        method's PolyCollections) and ``clock`` (the Text).
+    """
+    if selected is not None and selected not in frame.methods:
+        raise PlotError(f"selected method {selected!r} is not in the frame (has {', '.join(frame.methods)})")
+    for line in scenario.boundaries:
+        ax.plot(*np.asarray(line).T, color="0.2", linewidth=1.2, zorder=1)
+    sel = frame.methods.get(selected) if selected else None
+    segs = []
+    if sel is not None and sel.plan is not None and sel.plan.segments:
+        if show_mesh:
+            draw_mesh(ax, sel.plan.segments[0].mesh, color="0.85", linewidth=0.4)
+        segs, _ = draw_segments(ax, sel.plan.segments, label=False)
+    colliding = {i for s in frame.methods.values() for i in s.colliding}
+    objects = _object_patches(ax, scenario, frame.t, colliding)
+    egos, paths, handles = {}, {}, []
+    for m, s in frame.methods.items():
+        st = method_style(m)
+        egos[m] = Circle(s.position, scenario.radius, facecolor="none", edgecolor=st["color"],
+                         linestyle=st["linestyle"], linewidth=2.0, zorder=8, gid=f"ego-{m}")
+        ax.add_patch(egos[m])
+        paths[m] = draw_path(ax, s.plan.path if s.plan is not None else None, m)
+        tag = "arrived" if s.reached else (s.plan.status.value if s.plan is not None else "no plan")
+        if s.collision:
+            tag += ", collision"
+        handles.append(Line2D([], [], color=st["color"], linestyle=st["linestyle"], linewidth=2.0,
+                              label=f"{st['label']}: {tag}"))
+    ax.scatter(*scenario.goal, marker="X", s=60, color="black", zorder=9)
+    clock = ax.text(0.01, 0.98, f"t = {frame.t:5.1f} s", transform=ax.transAxes, ha="left", va="top",
+                    fontsize=10, family="monospace", zorder=10,
+                    bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none"})
+    ax.legend(handles=handles, loc="upper right", fontsize=7, framealpha=0.85)
+    x0, y0, x1, y1 = scenario.area
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    return {"objects": objects, "egos": egos, "paths": paths, "segments": segs, "clock": clock}
+
+
+class _GifWriter:
+    """GIF frames on an adaptive palette of ``colors`` colours without dithering (flat figures stay small)."""
+
+    def __init__(self, fps: float, colors: int = 64):
+        self.duration_ms = max(int(round(1000.0 / fps)), 20)
+        self.colors = colors
+        self.images: list = []
+
+    @contextmanager
+    def saving(self, fig, path, dpi):
+        self.fig, self.path = fig, path
+        yield self
+        if self.images:
+            first, *rest = self.images
+            first.save(path, save_all=True, append_images=rest, duration=self.duration_ms, loop=0,
+                       optimize=True, disposal=1)
+
+    def grab_frame(self):
+        from PIL import Image
+
+        self.fig.canvas.draw()
+        rgb = Image.fromarray(np.asarray(self.fig.canvas.buffer_rgba())[..., :3])
+        # One palette for all frames (the first's), so that unchanged pixels keep their index and the GIF
+        # encoder stores only the changed part of each frame.
+        palette = self.images[0] if self.images else None
+        self.images.append(rgb.quantize(colors=self.colors, palette=palette, dither=Image.Dither.NONE))
+
+
+def _writer(path, fps: float):
+    ext = os.path.splitext(str(path))[1].lower()
+    if ext == ".gif":
+        return _GifWriter(fps)
+    if not mpl_animation.writers.is_available("ffmpeg"):
+        raise PlotError(f"{path}: writing .mp4 needs ffmpeg, which is not installed; write a .gif instead")
+    return mpl_animation.FFMpegWriter(fps=fps)
+
+
+def render_animation(scenario: Scenario, frames: Sequence[Frame], out, selected: str | None = None, *,
+                     every: int = 1, size_px: tuple[int, int] = (800, 400), dpi: float = 80.0,
+                     fps: float | None = None, show_mesh: bool = True, progress: bool = True) -> int:
+    """Write frames as an animation (.gif, or .mp4 where ffmpeg is present).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        For the objects' states, the boundaries, the area and the ego radius.
+    frames : sequence of Frame
+    out : path
+    selected : str, optional
+        The method whose channel segments are drawn; default ``channel-sequence`` if present, else the first.
+    every : int
+        Draw every ``every``-th frame (the first always).
+    size_px : (int, int)
+        Width and height of the animation in pixels.
+    fps : float, optional
+        Frames per second of the file; default real time (``1 / (dt * every)``).
+    progress : bool
+        Show a progress bar on stderr while rendering.
+
+    Returns
+    -------
+    int
+        The number of frames written: ``len(frames[::every])``.
+
+    Raises
+    ------
+    PlotError
+        For no frames, an unknown format, an unwritable path, or .mp4 without ffmpeg (checked before rendering).
+    """
+    path = check_output(out, ANIMATION_FORMATS)
+    if not frames:
+        raise PlotError("no frames to render")
+    if int(every) < 1:
+        raise PlotError(f"every must be >= 1, got {every}")
+    methods = list(frames[0].methods)
+    if selected is None:
+        selected = "channel-sequence" if "channel-sequence" in methods else (methods[0] if methods else None)
+    elif selected not in methods:
+        raise PlotError(f"selected method {selected!r} is not one of the frames' methods: {', '.join(methods)}")
+    shown = list(frames[:: int(every)])
+    fps = 1.0 / (scenario.dt * int(every)) if fps is None else float(fps)
+    if not (fps > 0):
+        raise PlotError(f"fps must be > 0, got {fps}")
+    writer = _writer(path, fps)
+    fig = new_figure(size_px, dpi)
+    ax = fig.add_subplot()
+    try:
+        with writer.saving(fig, str(path), dpi):
+            for fr in tqdm(shown, desc=f"rendering {path.name}", unit="frame", disable=not progress):
+                ax.clear()
+                draw_frame(ax, scenario, fr, selected, show_mesh)
+                writer.grab_frame()
+    except OSError as exc:
+        raise PlotError(f"{path}: cannot write ({exc.strerror or exc})") from None
+    return len(shown)

@@ -1,0 +1,135 @@
+"""``topochannel show`` and ``topochannel animate``: pictures from the command line.
+
+Importing this module does not import matplotlib; the handlers do, when they run.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+__all__ = ["register", "synthetic_scenario", "parse_size"]
+
+SYNTHETIC_DT = 0.1  # s, simulation step of the synthetic road
+SYNTHETIC_TIME_LIMIT = 25.0  # s
+SYNTHETIC_ROAD = (30.0, 7.0)  # m, length and width of examples.road_scene's road (its defaults)
+
+
+def synthetic_scenario(seed: int):
+    """The synthetic road scenario of ``seed``: :func:`topochannel.examples.road_scene` with its pedestrians as
+    straight-line tracks, so that ``scenario_at(0)`` is that scene.
+
+    This is the one place to switch to the synthetic scenario generator when it exists.
+    """
+    from ..examples import road_scene
+    from ..scenario import Scenario, Track
+
+    scene, ego, goal = road_scene(int(seed))
+    length, width = SYNTHETIC_ROAD
+    moving = np.flatnonzero(scene.kind_codes != 2)
+    T = SYNTHETIC_TIME_LIMIT
+    objects = [Track(f"ped{i}", "dynamic", float(scene.radii[i]), np.array([0.0, T]),
+                     np.array([scene.positions[i], scene.positions[i] + T * scene.velocities[i]])) for i in moving]
+    road = np.array([[-2.0, 0.0], [length + 2.0, 0.0], [length + 2.0, width], [-2.0, width], [-2.0, 0.0]])
+    return Scenario(f"road-{int(seed)}", SYNTHETIC_DT, T, ego.position, goal, ego.speed, ego.radius, scene.area,
+                    [road], objects, meta={"source": "topochannel.examples.road_scene", "seed": int(seed)})
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """``"WIDTHxHEIGHT"`` in pixels, for example ``"900x500"``."""
+    from ._common import PlotError
+
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise PlotError(f"--size must be WIDTHxHEIGHT in pixels (for example 900x500), got {text!r}") from None
+    return w, h
+
+
+def _scenario(args: argparse.Namespace):
+    if args.synthetic is not None:
+        return synthetic_scenario(args.synthetic)
+    from ..formats import load_scenario
+
+    return load_scenario(args.scenario)
+
+
+def _show(args: argparse.Namespace) -> int:
+    from ..config import METHODS, PlannerConfig
+    from ..errors import check_option
+    from ..planner import plan
+    from ._common import FIGURE_FORMATS, check_output, save_figure
+    from .plan_figure import plot_plan
+
+    check_option("method", args.method, METHODS)
+    size = parse_size(args.size)
+    check_output(args.out, FIGURE_FORMATS)
+    scenario = _scenario(args)
+    view = scenario.scene_at(args.time)
+    p = plan(view.scene, view.ego, scenario.goal, method=args.method, config=PlannerConfig(event_mode=args.event_mode))
+    fig = plot_plan(p, view.scene, ego=view.ego, goal=scenario.goal, size_px=size, dpi=args.dpi,
+                    title=f"{scenario.name} at t = {view.time:g} s: {args.method}, {p.status.value}, "
+                          f"{len(p.segments)} segment(s)")
+    save_figure(fig, args.out)
+    print(f"wrote {args.out} ({args.method}: {p.status.value}, {len(p.segments)} segment(s))")
+    return 0
+
+
+def _animate(args: argparse.Namespace) -> int:
+    from ..config import PlannerConfig
+    from ._common import PlotError, check_output
+    from .animation import ANIMATION_FORMATS, check_methods, closed_loop_frames, render_animation
+
+    methods = check_methods(args.methods)
+    if args.select is not None and args.select not in methods:
+        raise PlotError(f"--select {args.select!r} is not one of --methods: {', '.join(methods)}")
+    size = parse_size(args.size)
+    check_output(args.out, ANIMATION_FORMATS)
+    if args.every < 1:
+        raise PlotError(f"--every must be >= 1, got {args.every}")
+    scenario = _scenario(args)
+    progress = not args.no_progress
+    frames = closed_loop_frames(scenario, methods, PlannerConfig(event_mode=args.event_mode), args.duration,
+                                progress=progress)
+    n = render_animation(scenario, frames, args.out, args.select, every=args.every, size_px=size, dpi=args.dpi,
+                         fps=args.fps, show_mesh=not args.no_mesh, progress=progress)
+    last = frames[-1]
+    summary = ", ".join(
+        f"{m}: {'arrived' if s.reached else 'not arrived'}, "
+        f"{sum(f.methods[m].collision for f in frames)} colliding step(s)" for m, s in last.methods.items())
+    print(f"wrote {args.out}: {n} frames, t = 0 to {last.t:g} s ({summary})")
+    return 0
+
+
+def _source(p: argparse.ArgumentParser) -> None:
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("scenario", nargs="?", help="scenario file (JSON, see topochannel.formats)")
+    src.add_argument("--synthetic", type=int, metavar="SEED", help="the built-in synthetic road of this seed")
+    p.add_argument("--event-mode", default="exact", help="topological event prediction: exact or sampled")
+    p.add_argument("--dpi", type=float, default=100.0, help="dots per inch (default 100)")
+
+
+def register(subparsers) -> None:
+    """Add the ``show`` and ``animate`` subcommands."""
+    show = subparsers.add_parser("show", help="draw one plan: mesh, nodes, channel segments, anchors, path")
+    _source(show)
+    show.add_argument("--method", default="channel-sequence", help="channel-sequence (default), timed-astar or astar")
+    show.add_argument("--time", type=float, default=0.0, help="scenario time to plan at, s (default 0)")
+    show.add_argument("--size", default="900x500", help="picture size WIDTHxHEIGHT in pixels (default 900x500)")
+    show.add_argument("--out", required=True, help="picture file: .png, .svg or .pdf")
+    show.set_defaults(func=_show)
+
+    anim = subparsers.add_parser("animate", help="animate a closed-loop run of several methods, overlaid")
+    _source(anim)
+    anim.add_argument("--methods", default="channel-sequence,timed-astar,astar",
+                      help="comma-separated methods to run (default all three)")
+    anim.add_argument("--select", help="method whose channel segments are drawn (default channel-sequence)")
+    anim.add_argument("--duration", type=float, help="seconds to simulate (default the scenario's time limit)")
+    anim.add_argument("--every", type=int, default=1, help="draw every N-th simulation step (default 1)")
+    anim.add_argument("--fps", type=float, help="frames per second of the file (default real time)")
+    anim.add_argument("--size", default="800x400", help="frame size WIDTHxHEIGHT in pixels (default 800x400)")
+    anim.add_argument("--no-mesh", action="store_true", help="do not draw the selected method's mesh")
+    anim.add_argument("--no-progress", action="store_true", help="no progress bars")
+    anim.add_argument("--out", required=True, help="animation file: .gif, or .mp4 where ffmpeg is installed")
+    anim.set_defaults(func=_animate)

@@ -1,0 +1,196 @@
+"""A plan on its mesh: nodes by kind with velocities, channel segments with their time windows, anchors, subgoals
+and the path."""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.collections import LineCollection, PolyCollection
+from matplotlib.figure import Figure
+
+from ..mesh import Mesh
+from ..planner import Plan
+from ..scene import KINDS, Ego, Scene
+from ._common import KIND_COLOURS, TRANSMITTED_COLOUR, PlotError, method_style, new_figure
+
+__all__ = ["plot_plan", "channel_collections", "draw_mesh", "draw_segments", "draw_nodes", "draw_path",
+           "SEGMENT_GID", "ANCHOR_GID"]
+
+SEGMENT_GID = "channel-segment-{}"
+ANCHOR_GID = "anchor-{}"
+SEGMENT_ALPHA = 0.35  # face opacity of a channel segment
+
+
+def _segment_colours(n: int) -> list:
+    from matplotlib import colormaps
+
+    cmap = colormaps["tab10"]
+    return [cmap(j % 10) for j in range(n)]
+
+
+def plan_mesh(plan: Plan) -> Mesh:
+    """The mesh of the plan's first segment, or (for a plan without segments) a triangulation of its points."""
+    if plan.segments:
+        return plan.segments[0].mesh
+    return Mesh(plan.points, np.zeros(len(plan.points)))
+
+
+def draw_mesh(ax: Axes, mesh: Mesh, color: str = "0.75", linewidth: float = 0.5) -> LineCollection:
+    """Draw the mesh edges as light lines; returns the collection (gid ``mesh``)."""
+    lines = LineCollection(mesh.points[mesh.edges], colors=color, linewidths=linewidth, zorder=1, gid="mesh")
+    ax.add_collection(lines)
+    return lines
+
+
+def draw_segments(ax: Axes, segments, colours=None, label: bool = True) -> tuple[list, list]:
+    """Fill each segment's triangles (at its own mesh time) in its own colour and outline the anchor triangles.
+
+    Returns
+    -------
+    segments : list of PolyCollection
+        One per segment, gid ``channel-segment-J``, vertices ``segment.mesh.points[segment.triangles]``.
+    anchors : list of PolyCollection
+        For each segment J >= 1 its first triangle (shared with segment J - 1), gid ``anchor-J``.
+    """
+    colours = _segment_colours(len(segments)) if colours is None else colours
+    polys, anchors = [], []
+    for j, seg in enumerate(segments):
+        verts = seg.mesh.points[np.asarray(seg.triangles, dtype=np.intp)]
+        lab = f"segment {j}: [{seg.t_start:.2f}, {seg.t_end:.2f}] s" if label else None
+        pc = PolyCollection(verts, facecolors=[colours[j]], edgecolors=[colours[j]], alpha=SEGMENT_ALPHA,
+                            linewidths=0.8, zorder=2, gid=SEGMENT_GID.format(j), label=lab)
+        ax.add_collection(pc)
+        polys.append(pc)
+        if j > 0:
+            a = PolyCollection(verts[:1], facecolors="none", edgecolors="black", linewidths=1.4, hatch="/",
+                               zorder=3, gid=ANCHOR_GID.format(j),
+                               label="anchor triangle" if (label and j == 1) else None)
+            ax.add_collection(a)
+            anchors.append(a)
+    return polys, anchors
+
+
+def draw_nodes(ax: Axes, plan: Plan, scene: Scene | None = None, arrow_scale: float = 1.0) -> None:
+    """Nodes at their present positions coloured by kind, own velocities as dark arrows and transmitted velocities
+    (those the planner took from a neighbour) as light arrows. Helper corner nodes are not drawn."""
+    n = plan.n_scene_nodes or len(plan.points)
+    pts = plan.points[:n]
+    received = (plan.transmission.received[:n] if plan.transmission is not None else np.zeros(n, dtype=bool))
+    if scene is not None:
+        own = scene.velocities
+        codes = scene.kind_codes
+        for c, kind in enumerate(KINDS):
+            sel = codes == c
+            if sel.any():
+                ax.scatter(*pts[sel].T, s=10, color=KIND_COLOURS[kind], zorder=5, label=f"{kind} node",
+                           gid=f"nodes-{kind}")
+    else:
+        own = np.where(received[:, None], 0.0, plan.velocities[:n])
+        ax.scatter(*pts.T, s=10, color="0.3", zorder=5, label="node", gid="nodes")
+    moving = np.any(own != 0, axis=1)
+    if moving.any():
+        ax.quiver(*pts[moving].T, *own[moving].T, color="black", angles="xy", scale_units="xy",
+                  scale=1.0 / arrow_scale, width=0.003, zorder=6, label="velocity", gid="velocity")
+    if received.any():
+        v = plan.velocities[:n][received]
+        ax.quiver(*pts[received].T, *v.T, color=TRANSMITTED_COLOUR, angles="xy", scale_units="xy",
+                  scale=1.0 / arrow_scale, width=0.0025, alpha=0.9, zorder=6, label="transmitted velocity",
+                  gid="transmitted")
+
+
+def draw_path(ax: Axes, path: np.ndarray | None, method: str, label: str | None = None, **kw):
+    """The funnel path in the method's style; returns the line or None."""
+    if path is None:
+        return None
+    st = method_style(method)
+    st.update(kw)
+    st["label"] = label or st["label"]
+    (line,) = ax.plot(*np.asarray(path).T, linewidth=2.0, zorder=7, gid=f"path-{method}", **st)
+    return line
+
+
+def _view(ax: Axes, plan: Plan, scene: Scene | None) -> None:
+    if scene is not None:
+        x0, y0, x1, y1 = scene.area
+    else:
+        p = plan.points[: plan.n_scene_nodes or len(plan.points)]
+        (x0, y0), (x1, y1) = p.min(axis=0) - 1.0, p.max(axis=0) + 1.0
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+
+
+def plot_plan(plan: Plan, scene: Scene | None = None, ax: Axes | None = None, *, ego: Ego | None = None,
+              goal=None, size_px: tuple[int, int] = (900, 500), dpi: float = 100.0, show_mesh: bool = True,
+              legend: bool = True, title: str | None = None, arrow_scale: float = 1.0) -> Figure:
+    """Draw one plan.
+
+    Parameters
+    ----------
+    plan : Plan
+    scene : Scene, optional
+        The scene that was planned on: colours nodes by kind, draws their own velocities and sets the view to its
+        working area. Without it all nodes share one colour and the view fits the nodes.
+    ax : matplotlib Axes, optional
+        Draw into these axes; default a new figure of ``size_px`` pixels at ``dpi``.
+    ego : Ego, optional
+        Drawn as a disc of its radius at its position.
+    goal : (2,) array_like, m, optional
+    show_mesh : bool
+        Draw the first segment's mesh (present positions) as light lines.
+    arrow_scale : float, s
+        An arrow shows where a node would be after this long.
+
+    Returns
+    -------
+    Figure
+        Channel segments are :class:`~matplotlib.collections.PolyCollection` artists with gid
+        ``channel-segment-J`` (see :func:`channel_collections`); nodes are at present positions, each segment's
+        triangles at its own mesh time (``segment.mesh.points``).
+    """
+    if not isinstance(plan, Plan):
+        raise PlotError(f"plan must be a topochannel Plan, got {type(plan).__name__}")
+    if scene is not None and scene.n != (plan.n_scene_nodes or scene.n):
+        raise PlotError(f"scene has {scene.n} nodes but the plan was made on {plan.n_scene_nodes}")
+    if ax is None:
+        fig = new_figure(size_px, dpi)
+        ax = fig.add_subplot()
+    else:
+        fig = ax.figure
+    if show_mesh:
+        draw_mesh(ax, plan_mesh(plan))
+    draw_segments(ax, plan.segments)
+    draw_nodes(ax, plan, scene, arrow_scale)
+    if plan.segments:
+        sub = np.array([s.subgoal for s in plan.segments])
+        ax.scatter(*sub.T, marker="*", s=90, color="gold", edgecolors="black", linewidths=0.6, zorder=8,
+                   label="subgoals", gid="subgoals")
+    draw_path(ax, plan.path, plan.method, label=f"path ({method_style(plan.method)['label']})")
+    if ego is not None:
+        from matplotlib.patches import Circle
+
+        ax.add_patch(Circle(ego.position, ego.radius, facecolor="none", edgecolor="black", linewidth=1.5,
+                            zorder=9, label="ego", gid="ego"))
+    if goal is not None:
+        ax.scatter(*np.asarray(goal, dtype=float), marker="X", s=80, color="black", zorder=9, label="goal",
+                   gid="goal")
+    _view(ax, plan, scene)
+    ax.set_title(title or f"{plan.method}: {plan.status.value}, {len(plan.segments)} segment(s)", fontsize=10)
+    if legend:
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
+    return fig
+
+
+def channel_collections(fig_or_ax) -> list[PolyCollection]:
+    """The channel-segment collections drawn by :func:`plot_plan` / :func:`draw_segments`, in segment order."""
+    axes = fig_or_ax.axes if isinstance(fig_or_ax, Figure) else [fig_or_ax]
+    found = {}
+    prefix = SEGMENT_GID.format("")
+    for ax in axes:
+        for c in ax.collections:
+            gid = c.get_gid() or ""
+            if gid.startswith(prefix):
+                found[int(gid[len(prefix):])] = c
+    return [found[k] for k in sorted(found)]
