@@ -1,0 +1,287 @@
+"""Pictures: plan figures, latency plots, closed-loop animations and the show / animate commands."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import topochannel as tc
+from topochannel.examples import road_scene
+from topochannel.formats import save_scenario
+from topochannel.plot import (
+    Frame,
+    MethodState,
+    PlotError,
+    channel_collections,
+    closed_loop_frames,
+    colliding_objects,
+    draw_frame,
+    new_figure,
+    plot_latency,
+    plot_plan,
+    render_animation,
+    save_figure,
+)
+from topochannel.plot.commands import synthetic_scenario
+from topochannel.scenario import Scenario, Track
+
+ROAD = np.array([[-1.0, 0.0], [11.0, 0.0], [11.0, 4.0], [-1.0, 4.0], [-1.0, 0.0]])
+
+
+def tiny_scenario(objects=None, start=(1.0, 2.0), goal=(9.0, 2.0)) -> Scenario:
+    """A 12 m by 4 m closed road: one pedestrian crossing and one parked car unless told otherwise."""
+    if objects is None:
+        objects = [
+            Track("ped", "dynamic", 0.3, [0.0, 10.0], [[5.0, -2.0], [5.0, 8.0]]),
+            Track("car", "static", 0.3, [0.0], [[8.0, 5.5]], length=2.0, width=1.0, yaw=[0.0]),
+        ]
+    return Scenario("tiny", 0.1, 10.0, np.array(start), np.array(goal), 2.0, 0.5, np.array([-1.0, -3.0, 11.0, 7.0]),
+                    [ROAD], objects)
+
+
+def image_stats(path):
+    im = Image.open(path)
+    a = np.asarray(im.convert("RGB"), dtype=float)
+    return im.size, a.std(), len(np.unique(a.reshape(-1, 3), axis=0))
+
+
+@pytest.fixture(scope="module")
+def multi_segment():
+    scene, ego, goal = road_scene(3)
+    p = tc.plan(scene, ego, goal, method="channel-sequence")
+    assert len(p.segments) >= 2, "the fixture needs a plan with several segments"
+    return scene, ego, goal, p
+
+
+def test_plan_figure_has_requested_size_and_is_not_blank(multi_segment, tmp_path):
+    scene, ego, goal, p = multi_segment
+    fig = plot_plan(p, scene, ego=ego, goal=goal, size_px=(640, 360), dpi=80)
+    out = save_figure(fig, tmp_path / "plan.png")
+    size, std, colours = image_stats(out)
+    assert size == (640, 360)
+    assert std > 10 and colours > 20
+
+
+def test_drawn_channel_polygons_are_the_plans_triangles(multi_segment):
+    scene, ego, goal, p = multi_segment
+    fig = plot_plan(p, scene)
+    colls = channel_collections(fig)
+    assert len(colls) == len(p.segments)
+    for seg, coll in zip(p.segments, colls):
+        expected = seg.mesh.points[seg.triangles]
+        drawn = np.array([path.vertices[:3] for path in coll.get_paths()])
+        np.testing.assert_array_equal(drawn, expected)
+        assert f"[{seg.t_start:.2f}, {seg.t_end:.2f}] s" in coll.get_label()
+    anchors = {c.get_gid(): c for c in fig.axes[0].collections if (c.get_gid() or "").startswith("anchor-")}
+    assert len(anchors) == len(p.segments) - 1
+    for j in range(1, len(p.segments)):
+        prev, seg = p.segments[j - 1], p.segments[j]
+        # The anchor is the triangle both segments share: the same three node ids.
+        assert sorted(prev.triangles[-1]) == sorted(seg.triangles[0])
+        drawn = anchors[f"anchor-{j}"].get_paths()[0].vertices[:3]
+        np.testing.assert_array_equal(drawn, seg.mesh.points[seg.triangles[0]])
+
+
+def test_transmitted_velocities_are_drawn_at_the_receiving_nodes(multi_segment):
+    scene, ego, goal, p = multi_segment
+    received = p.transmission.received[: p.n_scene_nodes]
+    assert received.any()
+    ax = plot_plan(p, scene).axes[0]
+    q = next(c for c in ax.collections if c.get_gid() == "transmitted")
+    np.testing.assert_array_equal(q.get_offsets(), p.points[: p.n_scene_nodes][received])
+    np.testing.assert_allclose(np.column_stack([q.U, q.V]), p.velocities[: p.n_scene_nodes][received])
+    own = next(c for c in ax.collections if c.get_gid() == "velocity")
+    assert len(own.get_offsets()) == int(np.any(scene.velocities != 0, axis=1).sum())
+
+
+def test_plan_without_segments_still_draws():
+    scene, ego, goal = road_scene(0)
+    p = tc.plan(scene, ego, goal, method="channel-sequence")
+    assert not p.segments  # seed 0 has no channel now
+    fig = plot_plan(p, scene)
+    assert channel_collections(fig) == []
+    mesh = next(c for c in fig.axes[0].collections if c.get_gid() == "mesh")
+    assert len(mesh.get_segments()) > len(p.points)
+
+
+def test_save_rejects_bad_paths(tmp_path):
+    fig = new_figure((100, 100))
+    with pytest.raises(PlotError, match="does not exist"):
+        save_figure(fig, tmp_path / "missing" / "plan.png")
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(PlotError, match="does not exist"):
+        save_figure(fig, tmp_path / "file" / "plan.png")
+    with pytest.raises(PlotError, match=r"\.png, \.svg, \.pdf"):
+        save_figure(fig, tmp_path / "plan.jpg")
+    with pytest.raises(PlotError, match="10000x10000"):
+        new_figure((5, 100))
+
+
+def test_latency_plot_draws_milliseconds_and_percentiles(tmp_path):
+    lat = {"astar": [0.001, 0.002, 0.004], "channel-sequence": np.full(100, 0.01)}
+    fig = plot_latency(lat, size_px=(400, 300), dpi=50)
+    lines = {ln.get_gid(): ln for ln in fig.axes[0].lines}
+    np.testing.assert_allclose(lines["latency-astar"].get_ydata(), [1.0, 2.0, 4.0])
+    assert "p50 2.00 ms" in lines["latency-astar"].get_label()
+    assert "p99 10.00 ms" in lines["latency-channel-sequence"].get_label()
+    assert lines["latency-channel-sequence"].get_color() == "tab:red"
+    size, std, _ = image_stats(save_figure(fig, tmp_path / "lat.png"))
+    assert size == (400, 300) and std > 5
+
+
+@pytest.mark.parametrize("bad, match", [({}, "at least one"), ({"astar": []}, "no cycles"),
+                                        ({"astar": [0.1, -1.0]}, r"\['astar'\]\[1\]"),
+                                        ({"astar": [np.nan]}, r"\['astar'\]\[0\]")])
+def test_latency_plot_rejects_bad_input(bad, match):
+    with pytest.raises(PlotError, match=match):
+        plot_latency(bad)
+
+
+def test_colliding_objects_hand_checked():
+    car = Track("car", "static", 0.3, [0.0], [[1.9, 0.0]], length=2.0, width=1.0, yaw=[0.0])
+    turned = Track("turned", "static", 0.3, [0.0], [[0.0, 1.4]], length=2.0, width=1.0, yaw=[0.0])
+    ped = Track("ped", "dynamic", 0.3, [0.0, 1.0], [[-1.2, 0.0], [-1.2, 10.0]])
+    sc = Scenario("c", 0.1, 5.0, np.zeros(2), np.array([3.0, 3.0]), 1.0, 1.0, np.array([-5.0, -5.0, 5.0, 5.0]),
+                  [], [car, turned, ped])
+    # Ego disc of radius 1 at the origin: the car's near edge is at x = 0.9, the turned car's at y = 0.9 (its
+    # half width 0.5 along y), the pedestrian's disc edge at 1.2 - 0.3 = 0.9 until it walks away.
+    assert colliding_objects(sc, 0.0, [0.0, 0.0]) == (0, 1, 2)
+    assert colliding_objects(sc, 0.0, [0.0, 0.0], radius=0.85) == ()
+    assert colliding_objects(sc, 1.0, [0.0, 0.0]) == (0, 1)
+    assert colliding_objects(sc, 0.0, [-0.2, -0.2]) == (2,)
+    assert colliding_objects(sc, 0.0, [1.9, 0.0]) == (0,)  # inside the box
+
+
+def test_driver_moves_at_speed_and_stops_at_the_goal():
+    sc = tiny_scenario(objects=[])
+    frames = closed_loop_frames(sc, ["astar"], duration=10.0)
+    # 8 m at 2 m/s in steps of 0.2 m: 0.25 m from the goal after 39 steps, where the run ends.
+    assert len(frames) == 40
+    np.testing.assert_allclose([f.t for f in frames], 0.1 * np.arange(40))
+    pos = np.array([f.methods["astar"].position for f in frames])
+    np.testing.assert_allclose(pos[:, 0], 1.0 + 0.2 * np.arange(40), atol=1e-9)
+    np.testing.assert_allclose(pos[:, 1], 2.0)
+    assert frames[-1].methods["astar"].reached and not frames[-2].methods["astar"].reached
+    assert frames[-1].methods["astar"].plan is None
+
+
+def test_driver_records_collisions_and_frame_count():
+    # A pedestrian standing on the ego's start: collision at t = 0 for every method, and the run goes on.
+    ped = Track("ped", "static", 0.3, [0.0], [[1.5, 2.0]])
+    sc = tiny_scenario(objects=[ped])
+    frames = closed_loop_frames(sc, "astar,timed-astar", duration=0.45)
+    assert len(frames) == 6  # t = 0 .. 0.5 s in steps of 0.1 s
+    assert list(frames[0].methods) == ["astar", "timed-astar"]
+    for s in frames[0].methods.values():
+        assert s.collision and s.colliding == (0,)
+
+
+def test_animation_has_expected_frames_and_size(tmp_path):
+    sc = tiny_scenario()
+    frames = closed_loop_frames(sc, ["channel-sequence", "astar"], duration=0.5)
+    assert len(frames) == 6
+    n = render_animation(sc, frames, tmp_path / "run.gif", every=2, size_px=(320, 160), dpi=40, progress=False)
+    assert n == 3
+    im = Image.open(tmp_path / "run.gif")
+    assert im.n_frames == 3 and im.size == (320, 160)
+    pixels = []
+    for k in range(im.n_frames):
+        im.seek(k)
+        pixels.append(np.asarray(im.convert("RGB"), dtype=float))
+    assert all(p.std() > 10 for p in pixels)
+    assert not np.array_equal(pixels[0], pixels[1])  # the clock and the egos move
+
+
+def test_frame_outlines_the_colliding_object_in_red():
+    sc = tiny_scenario()
+    fig = new_figure((300, 150), 50)
+    ax = fig.add_subplot()
+    state = MethodState(np.array([5.0, 2.0]), None, True, (0,))
+    art = draw_frame(ax, sc, Frame(1.0, {"astar": state}), "astar")
+    from matplotlib.colors import to_rgba
+
+    assert art["objects"][0].get_edgecolor()[:3] == to_rgba("red")[:3]
+    assert art["objects"][1].get_edgecolor()[:3] != to_rgba("red")[:3]
+    assert art["clock"].get_text().strip() == "t =   1.0 s"
+    assert art["egos"]["astar"].get_linestyle() == "--"
+
+
+def test_animation_rejects_bad_input(tmp_path):
+    sc = tiny_scenario()
+    frames = [Frame(0.0, {"astar": MethodState(sc.start, None, False)})]
+    with pytest.raises(PlotError, match="does not exist"):
+        render_animation(sc, frames, tmp_path / "nope" / "run.gif", progress=False)
+    with pytest.raises(PlotError, match=r"\.gif, \.mp4"):
+        render_animation(sc, frames, tmp_path / "run.avi", progress=False)
+    with pytest.raises(PlotError, match="no frames"):
+        render_animation(sc, [], tmp_path / "run.gif", progress=False)
+    with pytest.raises(PlotError, match="'channel-sequence' is not one of"):
+        render_animation(sc, frames, tmp_path / "run.gif", "channel-sequence", progress=False)
+    with pytest.raises(tc.InvalidConfigError, match="'dijkstra' is not valid"):
+        closed_loop_frames(sc, "astar,dijkstra", duration=0.1)
+    with pytest.raises(tc.InvalidConfigError, match="each method once"):
+        closed_loop_frames(sc, "astar,astar", duration=0.1)
+
+
+def test_synthetic_scenario_reproduces_the_road_scene():
+    scene, ego, goal = road_scene(5)
+    view = synthetic_scenario(5).scene_at(0.0)
+    np.testing.assert_allclose(view.scene.positions, scene.positions)
+    np.testing.assert_allclose(view.scene.velocities, scene.velocities)
+    np.testing.assert_allclose(view.scene.radii, scene.radii)
+    assert view.scene.kinds == scene.kinds
+    np.testing.assert_array_equal(view.scene.walls, scene.walls)
+    np.testing.assert_allclose(view.ego.position, ego.position)
+
+
+def run_cli(capsys, *argv):
+    from topochannel.cli import main
+
+    rc = main(list(argv))
+    out, err = capsys.readouterr()
+    return rc, out, err
+
+
+def test_cli_show_writes_requested_size(tmp_path, capsys):
+    out = tmp_path / "plan.png"
+    rc, stdout, err = run_cli(capsys, "show", "--synthetic", "1", "--method", "astar", "--size", "500x300",
+                              "--dpi", "60", "--out", str(out))
+    assert rc == 0, err
+    assert "astar" in stdout
+    size, std, _ = image_stats(out)
+    assert size == (500, 300) and std > 10
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["show", "--synthetic", "0", "--method", "dijkstra", "--out", "{tmp}/p.png"], "'dijkstra' is not valid"),
+    (["show", "--synthetic", "0", "--out", "{tmp}/missing/p.png"], "does not exist"),
+    (["show", "--synthetic", "0", "--size", "big", "--out", "{tmp}/p.png"], "WIDTHxHEIGHT"),
+    (["show", "{tmp}/none.json", "--out", "{tmp}/p.png"], "none.json"),
+    (["animate", "--synthetic", "0", "--methods", "astar,rrt", "--out", "{tmp}/r.gif"], "'rrt' is not valid"),
+    (["animate", "--synthetic", "0", "--out", "{tmp}/missing/r.gif"], "does not exist"),
+    (["animate", "--synthetic", "0", "--methods", "astar", "--select", "timed-astar", "--out", "{tmp}/r.gif"],
+     "not one of --methods"),
+])
+def test_cli_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, match):
+    rc, _, err = run_cli(capsys, *[a.format(tmp=tmp_path) for a in argv])
+    assert rc == 2
+    assert len(err.strip().splitlines()) == 1
+    assert err.startswith("topochannel: error:") and __import__("re").search(match, err)
+
+
+def test_cli_animate_scenario_file_end_to_end(tmp_path, capsys):
+    path = save_scenario(tiny_scenario(), tmp_path / "tiny.json")
+    out = tmp_path / "run.gif"
+    rc, stdout, err = run_cli(capsys, "animate", str(path), "--methods", "astar,timed-astar", "--duration", "0.3",
+                              "--size", "240x120", "--dpi", "40", "--no-progress", "--out", str(out))
+    assert rc == 0, err
+    assert "4 frames" in stdout
+    im = Image.open(out)
+    assert im.n_frames == 4 and im.size == (240, 120)
+
+
+def test_core_and_cli_do_not_import_matplotlib():
+    code = "import sys, topochannel, topochannel.cli, topochannel.plot; assert 'matplotlib' not in sys.modules"
+    subprocess.run([sys.executable, "-c", code], check=True)
