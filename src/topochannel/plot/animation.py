@@ -236,12 +236,32 @@ def draw_frame(ax: Axes, scenario: Scenario, frame: Frame, selected: str | None 
     return {"objects": objects, "egos": egos, "paths": paths, "segments": segs, "clock": clock}
 
 
-class _GifWriter:
-    """GIF frames on an adaptive palette of ``colors`` colours without dithering (flat figures stay small)."""
+def _swatch() -> np.ndarray:
+    """RGB (0-255) of the colours the frames are made of: segment colours filled over white and over the objects'
+    grey, the methods' colours, greys, black and white."""
+    from matplotlib import colormaps
+    from matplotlib.colors import to_rgb
 
-    def __init__(self, fps: float, colors: int = 64):
+    from ._common import METHOD_STYLES
+    from .plan_figure import SEGMENT_ALPHA
+
+    seg = np.array([colormaps["tab10"](j)[:3] for j in range(10)])
+    grey = np.array(to_rgb(OBJECT_COLOUR))
+    fills = [SEGMENT_ALPHA * seg + (1 - SEGMENT_ALPHA) * base for base in (np.ones(3), grey)]
+    lines = [to_rgb(s["color"]) for s in METHOD_STYLES.values()] + [to_rgb(COLLISION_COLOUR)]
+    greys = np.linspace(0.0, 1.0, 12)[:, None].repeat(3, axis=1)
+    return np.round(255 * np.vstack([seg, *fills, lines, greys])).astype(np.uint8)
+
+
+class _GifWriter:
+    """GIF frames on one palette: the frames' own colours (:func:`_swatch`) plus an adaptive palette of the first
+    frame, without dithering, so that flat figures stay small and unchanged pixels keep their index (the encoder
+    then stores only the changed part of each frame)."""
+
+    def __init__(self, fps: float, colors: int = 96):
         self.duration_ms = max(int(round(1000.0 / fps)), 20)
         self.colors = colors
+        self.palette = None
         self.images: list = []
 
     @contextmanager
@@ -251,17 +271,20 @@ class _GifWriter:
         if self.images:
             first, *rest = self.images
             first.save(path, save_all=True, append_images=rest, duration=self.duration_ms, loop=0,
-                       optimize=True, disposal=1)
+                       optimize=False, disposal=1)
 
     def grab_frame(self):
         from PIL import Image
 
         self.fig.canvas.draw()
         rgb = Image.fromarray(np.asarray(self.fig.canvas.buffer_rgba())[..., :3])
-        # One palette for all frames (the first's), so that unchanged pixels keep their index and the GIF
-        # encoder stores only the changed part of each frame.
-        palette = self.images[0] if self.images else None
-        self.images.append(rgb.quantize(colors=self.colors, palette=palette, dither=Image.Dither.NONE))
+        if self.palette is None:
+            fixed = _swatch()
+            own = rgb.quantize(colors=min(self.colors, 256 - len(fixed)), dither=Image.Dither.NONE)
+            colours = np.vstack([fixed, np.asarray(own.getpalette()[: 3 * len(own.getcolors())]).reshape(-1, 3)])
+            self.palette = Image.new("P", (1, 1))
+            self.palette.putpalette(colours.astype(np.uint8).ravel().tolist())
+        self.images.append(rgb.quantize(palette=self.palette, dither=Image.Dither.NONE))
 
 
 def _writer(path, fps: float):

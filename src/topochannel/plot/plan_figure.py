@@ -61,8 +61,10 @@ def draw_segments(ax: Axes, segments, colours=None, label: bool = True) -> tuple
                             linewidths=0.8, zorder=2, gid=SEGMENT_GID.format(j), label=lab)
         ax.add_collection(pc)
         polys.append(pc)
+    for j, seg in enumerate(segments):
         if j > 0:
-            a = PolyCollection(verts[:1], facecolors="none", edgecolors="black", linewidths=1.4, hatch="/",
+            verts = seg.mesh.points[np.asarray(seg.triangles[:1], dtype=np.intp)]
+            a = PolyCollection(verts, facecolors="none", edgecolors="black", linewidths=1.4, hatch="/",
                                zorder=3, gid=ANCHOR_GID.format(j),
                                label="anchor triangle" if (label and j == 1) else None)
             ax.add_collection(a)
@@ -93,6 +95,8 @@ def draw_nodes(ax: Axes, plan: Plan, scene: Scene | None = None, arrow_scale: fl
                   scale=1.0 / arrow_scale, width=0.003, zorder=6, label="velocity", gid="velocity")
     if received.any():
         v = plan.velocities[:n][received]
+        ax.scatter(*pts[received].T, s=40, facecolors="none", edgecolors=TRANSMITTED_COLOUR, linewidths=1.2,
+                   zorder=6, gid="received")
         ax.quiver(*pts[received].T, *v.T, color=TRANSMITTED_COLOUR, angles="xy", scale_units="xy",
                   scale=1.0 / arrow_scale, width=0.0025, alpha=0.9, zorder=6, label="transmitted velocity",
                   gid="transmitted")
