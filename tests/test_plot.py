@@ -285,3 +285,11 @@ def test_cli_animate_scenario_file_end_to_end(tmp_path, capsys):
 def test_core_and_cli_do_not_import_matplotlib():
     code = "import sys, topochannel, topochannel.cli, topochannel.plot; assert 'matplotlib' not in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_mp4_without_ffmpeg_fails_before_simulating(tmp_path, capsys, monkeypatch):
+    from matplotlib import animation
+
+    monkeypatch.setattr(animation.writers, "is_available", lambda name: False)
+    rc, _, err = run_cli(capsys, "animate", "--synthetic", "0", "--out", str(tmp_path / "run.mp4"))
+    assert rc == 2 and "needs ffmpeg" in err and len(err.strip().splitlines()) == 1

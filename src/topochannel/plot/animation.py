@@ -14,6 +14,7 @@ import os
 from collections.abc import Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 from matplotlib import animation as mpl_animation
@@ -31,7 +32,7 @@ from ._common import PlotError, check_output, method_style, new_figure
 from .plan_figure import draw_mesh, draw_path, draw_segments
 
 __all__ = ["Frame", "MethodState", "closed_loop_frames", "colliding_objects", "draw_frame", "render_animation",
-           "check_methods", "ANIMATION_FORMATS", "GOAL_TOLERANCE", "MAX_STEPS"]
+           "check_methods", "check_animation_output", "ANIMATION_FORMATS", "GOAL_TOLERANCE", "MAX_STEPS"]
 
 ANIMATION_FORMATS = ("gif", "mp4")
 GOAL_TOLERANCE = 0.25  # m, the ego has arrived when this close to the goal
@@ -296,6 +297,18 @@ def _writer(path, fps: float):
     return mpl_animation.FFMpegWriter(fps=fps)
 
 
+def check_animation_output(path) -> Path:
+    """Check an animation path before any work: format .gif or .mp4, writable directory, ffmpeg for .mp4.
+
+    Raises
+    ------
+    PlotError
+    """
+    path = check_output(path, ANIMATION_FORMATS)
+    _writer(path, 10.0)
+    return path
+
+
 def render_animation(scenario: Scenario, frames: Sequence[Frame], out, selected: str | None = None, *,
                      every: int = 1, size_px: tuple[int, int] = (800, 400), dpi: float = 80.0,
                      fps: float | None = None, show_mesh: bool = True, progress: bool = True) -> int:
@@ -328,7 +341,7 @@ def render_animation(scenario: Scenario, frames: Sequence[Frame], out, selected:
     PlotError
         For no frames, an unknown format, an unwritable path, or .mp4 without ffmpeg (checked before rendering).
     """
-    path = check_output(out, ANIMATION_FORMATS)
+    path = check_animation_output(out)
     if not frames:
         raise PlotError("no frames to render")
     if int(every) < 1:

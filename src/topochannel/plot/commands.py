@@ -78,14 +78,14 @@ def _show(args: argparse.Namespace) -> int:
 
 def _animate(args: argparse.Namespace) -> int:
     from ..config import PlannerConfig
-    from ._common import PlotError, check_output
-    from .animation import ANIMATION_FORMATS, check_methods, closed_loop_frames, render_animation
+    from ._common import PlotError
+    from .animation import check_animation_output, check_methods, closed_loop_frames, render_animation
 
     methods = check_methods(args.methods)
     if args.select is not None and args.select not in methods:
         raise PlotError(f"--select {args.select!r} is not one of --methods: {', '.join(methods)}")
     size = parse_size(args.size)
-    check_output(args.out, ANIMATION_FORMATS)
+    check_animation_output(args.out)
     if args.every < 1:
         raise PlotError(f"--every must be >= 1, got {args.every}")
     scenario = _scenario(args)
