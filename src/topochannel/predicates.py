@@ -44,7 +44,8 @@ def orient2d(a, b, c) -> np.ndarray:
     unsure = np.flatnonzero(np.abs(det) <= bound)
     for i in unsure:
         exact = _exact_orient(a[i], b[i], c[i])
-        det[i] = 0.0 if exact == 0 else (np.copysign(max(abs(det[i]), np.finfo(float).tiny), exact))
+        # the sign of the exact value, as a float: np.copysign does not take a Fraction
+        det[i] = 0.0 if exact == 0 else (1.0 if exact > 0 else -1.0) * max(abs(det[i]), np.finfo(float).tiny)
     return det.reshape(shape)
 
 
@@ -85,7 +86,8 @@ def incircle(a, b, c, d) -> np.ndarray:
     unsure = np.flatnonzero(np.abs(det) <= _ICC_BOUND * perm)
     for i in unsure:
         exact = _exact_incircle(a[i], b[i], c[i], d[i])
-        det[i] = 0.0 if exact == 0 else (np.copysign(max(abs(det[i]), np.finfo(float).tiny), exact))
+        # the sign of the exact value, as a float: np.copysign does not take a Fraction
+        det[i] = 0.0 if exact == 0 else (1.0 if exact > 0 else -1.0) * max(abs(det[i]), np.finfo(float).tiny)
     return det.reshape(shape)
 
 
