@@ -1,0 +1,209 @@
+"""CITR (and DUT-format) vehicle-crowd clips as scenarios: each recorded vehicle in turn is the ego.
+
+Under ``<data root>/citr`` (any depth), every ``<clip>_traj_ped_filtered.csv`` with its
+``<clip>_traj_veh_filtered.csv`` is a clip, named by its folder below that root and the clip prefix
+(``vci_front/front_interaction_01``). Pedestrian rows are ``id,frame,label,x_est,y_est,vx_est,vy_est``, vehicle rows
+``id,frame,label,x_est,y_est,psi_est,vel_est``; metres, ``t = frame / fps`` (CITR 29.97 fps, DUT 23.98 fps). The
+files use image axes (y down); y and the heading are mirrored (``y -> -y``, ``psi -> -psi``) for a right-handed
+frame. Clips without a vehicle file (``p2p_*``) give no task.
+
+Per vehicle of a clip: time 0 is its first frame; it drives from its first to its last recorded position at its
+average speed (path length over duration), as a disc of ``ego_radius`` (0.6 m: half the golf cart's 1.2 m width).
+The other vehicles are boxes of the cart's footprint (2.2 m x 1.2 m, centred 0.1 m behind the tracked point
+P_c, which lies 1.0 m from the front and 1.2 m from the rear bumper), the pedestrians discs of 0.3 m. The working
+area is the extent of all the clip's tracks grown by ``margin``; by default its rectangle carries virtual nodes
+(``area_boundary``: no one is observed outside it).
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+from dataclasses import asdict, dataclass, fields, replace
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InvalidConfigError
+from ..scenario import Scenario, Track
+from .common import grow_box, path_length, safe_name
+from .root import DatasetError, DataNotFoundError, ScenarioList, dataset_dir, select_scenes
+
+__all__ = ["CitrConfig", "clip_files", "read_tracks", "load_citr", "clip_scenarios"]
+
+FOLDER = "citr"
+PED_SUFFIX = "_traj_ped_filtered.csv"
+VEH_SUFFIX = "_traj_veh_filtered.csv"
+PED_COLUMNS = ("id", "frame", "x_est", "y_est")
+VEH_COLUMNS = ("id", "frame", "x_est", "y_est", "psi_est")
+CART_LENGTH, CART_WIDTH, CART_CENTRE_OFFSET = 2.2, 1.2, 0.1  # m: footprint, box centre behind P_c
+
+
+@dataclass(frozen=True)
+class CitrConfig:
+    """How a CITR/DUT clip becomes scenarios; every value with its unit."""
+
+    fps: float = 29.97  # frames per second of the video the frame numbers count (DUT: 23.98), 1/s
+    ego_radius: float = 0.6  # m, half the golf cart's width
+    pedestrian_radius: float = 0.3  # m
+    padding: float = 0.2  # m, safety padding (spaces the virtual nodes)
+    margin: float = 2.0  # m, the working area is the clip's track extent grown by this
+    time_limit: float = 30.0  # s (the carts' recorded runs last 5.5-14 s)
+    dt: float = 0.1  # s, simulation step
+    min_travel: float = 2.0  # m, a vehicle travelling less gives no task
+    area_boundary: bool = True  # virtual nodes on the working area's rectangle
+
+    def __post_init__(self):
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.name == "area_boundary":
+                if not isinstance(v, bool):
+                    raise InvalidConfigError(f"citr option area_boundary={v!r} must be true or false")
+                continue
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v < 0:
+                raise InvalidConfigError(f"citr option {f.name}={v!r} must be a finite number >= 0")
+        for name in ("fps", "time_limit", "dt"):
+            if getattr(self, name) <= 0:
+                raise InvalidConfigError(f"citr option {name}={getattr(self, name)!r} must be > 0")
+
+    @classmethod
+    def from_options(cls, **options) -> "CitrConfig":
+        """The default config with ``options`` applied; an unknown option raises an error listing the valid ones."""
+        valid = [f.name for f in fields(cls)]
+        unknown = sorted(set(options) - set(valid))
+        if unknown:
+            raise InvalidConfigError(f"unknown citr option(s) {unknown}; valid: {valid}")
+        return replace(cls(), **options)
+
+
+def clip_files(data_root: str | os.PathLike | None = None) -> dict[str, tuple[Path, Path | None]]:
+    """Clip name -> (pedestrian CSV, vehicle CSV or None), for every clip under ``<data root>/citr``."""
+    root = dataset_dir(data_root, FOLDER)
+    clips = {}
+    for ped in sorted(root.rglob("*" + PED_SUFFIX)):
+        prefix = ped.name[: -len(PED_SUFFIX)]
+        veh = ped.with_name(prefix + VEH_SUFFIX)
+        rel = ped.parent.relative_to(root)
+        name = (rel / prefix).as_posix()
+        clips[name] = (ped, veh if veh.is_file() else None)
+    for veh in sorted(root.rglob("*" + VEH_SUFFIX)):
+        if not veh.with_name(veh.name[: -len(VEH_SUFFIX)] + PED_SUFFIX).is_file():
+            raise DataNotFoundError(f"CITR vehicle file {str(veh)!r} has no pedestrian file "
+                                    f"{veh.name[: -len(VEH_SUFFIX)] + PED_SUFFIX!r} beside it")
+    if not clips:
+        raise DataNotFoundError(f"CITR folder {str(root)!r} holds no *{PED_SUFFIX} file")
+    return clips
+
+
+def read_tracks(path: str | os.PathLike, columns: tuple[str, ...], fps: float) -> dict[str, dict]:
+    """Per object id: ``t`` (S,) s, ``xy`` (S, 2) m with y mirrored, and ``yaw`` (S,) rad (mirrored) if read.
+
+    Raises
+    ------
+    DataNotFoundError
+        If the file does not exist.
+    DatasetError
+        Naming the file and the missing column, or the line of a value that is not a finite number.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise DataNotFoundError(f"CITR file {str(path)!r} does not exist")
+    rows: dict[str, list] = {}
+    with path.open(newline="", encoding="utf-8") as fh:
+        reader = csv.DictReader(fh)
+        missing = [c for c in columns if c not in (reader.fieldnames or [])]
+        if missing:
+            raise DatasetError(f"{path}: missing column(s) {missing}; header is {reader.fieldnames}")
+        for lineno, row in enumerate(reader, 2):
+            try:
+                vals = [float(row[c]) for c in columns[1:]]
+            except (TypeError, ValueError):
+                raise DatasetError(f"{path}:{lineno}: {', '.join(columns[1:])} must be numbers, got "
+                                   f"{[row[c] for c in columns[1:]]}") from None
+            if not all(np.isfinite(vals)):
+                raise DatasetError(f"{path}:{lineno}: values must be finite, got {vals}")
+            rows.setdefault(row["id"].strip(), []).append(vals)
+    out = {}
+    for oid, r in rows.items():
+        a = np.array(r)
+        a = a[np.argsort(a[:, 0], kind="stable")]
+        if np.any(np.diff(a[:, 0]) == 0):
+            raise DatasetError(f"{path}: object {oid} appears twice in frame {a[1:][np.diff(a[:, 0]) == 0][0, 0]:g}")
+        rec = {"t": a[:, 0] / fps, "xy": a[:, 1:3] * np.array([1.0, -1.0])}
+        if a.shape[1] > 3:
+            rec["yaw"] = -np.unwrap(a[:, 3])
+        out[oid] = rec
+    return out
+
+
+def _cart_centre(rec: dict) -> np.ndarray:
+    heading = np.column_stack([np.cos(rec["yaw"]), np.sin(rec["yaw"])])
+    return rec["xy"] - CART_CENTRE_OFFSET * heading
+
+
+def clip_scenarios(name: str, peds: dict, vehs: dict, config: CitrConfig) -> tuple[list[Scenario], dict]:
+    """Scenarios of one clip, one per vehicle, and ``{vehicle: reason}`` for vehicles that give none."""
+    out, skipped = [], {}
+    every = np.vstack([r["xy"] for r in (*peds.values(), *vehs.values())])
+    area = grow_box(every, config.margin)
+    boundaries = []
+    if config.area_boundary:
+        a = area
+        boundaries = [np.array([[a[0], a[1]], [a[2], a[1]], [a[2], a[3]], [a[0], a[3]], [a[0], a[1]]])]
+    for vid in sorted(vehs, key=lambda k: (len(k), k)):
+        ego = vehs[vid]
+        t0, duration = float(ego["t"][0]), float(ego["t"][-1] - ego["t"][0])
+        travel = path_length(ego["xy"])
+        if duration <= 0 or travel < config.min_travel:
+            skipped[f"{name}:veh{vid}"] = (f"vehicle {vid} travels {travel:.1f} m in {duration:.1f} s, less than "
+                                           f"min_travel={config.min_travel:g} m")
+            continue
+        objects = []
+        for oid in sorted(vehs, key=lambda k: (len(k), k)):
+            if oid == vid:
+                continue
+            r = vehs[oid]
+            objects.append(Track(f"veh:{oid}", "dynamic", 0.5 * CART_WIDTH, r["t"] - t0, _cart_centre(r),
+                                 length=CART_LENGTH, width=CART_WIDTH, yaw=r["yaw"]))
+        for oid in sorted(peds, key=lambda k: (len(k), k)):
+            r = peds[oid]
+            objects.append(Track(f"ped:{oid}", "dynamic", config.pedestrian_radius, r["t"] - t0, r["xy"]))
+        meta = {"dataset": "citr", "clip": name, "vehicle": vid, "start_frame_s": t0,
+                "recorded_duration_s": duration, "recorded_path_m": travel, "config": asdict(config)}
+        out.append(Scenario(name=f"citr-{safe_name(name.replace('/', '-'))}-veh{safe_name(vid)}", dt=config.dt,
+                            time_limit=config.time_limit, start=ego["xy"][0], goal=ego["xy"][-1],
+                            speed=travel / duration, radius=config.ego_radius, area=area, boundaries=boundaries,
+                            objects=objects, padding=config.padding, meta=meta))
+    return out, skipped
+
+
+def load_citr(data_root: str | os.PathLike | None = None, scenes=None, **options) -> ScenarioList:
+    """One scenario per recorded vehicle of every CITR clip (or of the named ``scenes``, i.e. clips).
+
+    Parameters
+    ----------
+    data_root : path, optional
+        Data root holding ``citr/``.
+    scenes : str or list of str, optional
+        Clip names (``"vci_front/front_interaction_01"``); default all. Clips without vehicles are listed in
+        ``.skipped``.
+    **options
+        Fields of :class:`CitrConfig`.
+    """
+    config = CitrConfig.from_options(**options)
+    clips = clip_files(data_root)
+    out = ScenarioList()
+    for name in select_scenes(list(clips), scenes, "citr"):
+        ped_file, veh_file = clips[name]
+        if veh_file is None:
+            out.skipped[name] = "no vehicle file (pedestrians only)"
+            continue
+        peds = read_tracks(ped_file, PED_COLUMNS, config.fps)
+        vehs = read_tracks(veh_file, VEH_COLUMNS, config.fps)
+        if not vehs:
+            out.skipped[name] = f"{veh_file.name} holds no vehicle row"
+            continue
+        scenarios, skipped = clip_scenarios(name, peds, vehs, config)
+        out.extend(scenarios)
+        out.skipped.update(skipped)
+    return out

@@ -1,0 +1,53 @@
+"""Helpers the data-set loaders share: travelled length, node counts, file-safe names."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+from ..scenario import Scenario
+from ..scene import DYNAMIC, STATIC, VIRTUAL
+
+__all__ = ["path_length", "node_counts", "safe_name", "grow_box"]
+
+
+def path_length(xy: np.ndarray) -> float:
+    """Length of the polyline through ``xy`` (K, 2), m."""
+    xy = np.asarray(xy, dtype=float)
+    if len(xy) < 2:
+        return 0.0
+    return float(np.sum(np.hypot(*np.diff(xy, axis=0).T)))
+
+
+def grow_box(points: np.ndarray, margin: float) -> np.ndarray:
+    """The bounding box (xmin, ymin, xmax, ymax) of ``points`` (K, 2), grown by ``margin`` m on every side."""
+    p = np.asarray(points, dtype=float).reshape(-1, 2)
+    return np.concatenate([p.min(axis=0) - margin, p.max(axis=0) + margin])
+
+
+def node_counts(scenario: Scenario, t: float = 0.0) -> dict:
+    """How many nodes the planner sees in ``scenario`` at ``t`` s.
+
+    Returns
+    -------
+    dict
+        ``nodes`` (all scene nodes), ``objects`` (objects in the scenario), ``object_nodes`` (nodes on objects:
+        one per disc, the footprint's nodes per box), ``static``, ``dynamic`` and ``virtual`` node counts.
+    """
+    view = scenario.scene_at(t)
+    counts = np.bincount(view.scene.kind_codes, minlength=3)
+    return {
+        "scenario": scenario.name,
+        "nodes": int(view.scene.n),
+        "objects": len(scenario.objects),
+        "object_nodes": int(counts[STATIC] + counts[DYNAMIC]),
+        "static": int(counts[STATIC]),
+        "dynamic": int(counts[DYNAMIC]),
+        "virtual": int(counts[VIRTUAL]),
+    }
+
+
+def safe_name(text: str) -> str:
+    """``text`` with every run of characters other than letters, digits, ``.``, ``_`` and ``-`` replaced by ``-``."""
+    return re.sub(r"[^A-Za-z0-9._-]+", "-", text).strip("-")

@@ -1,0 +1,233 @@
+"""ETH/UCY pedestrian recordings (sgan text format) as crowd-navigation tasks.
+
+Every ``*.txt`` file under ``<data root>/ethucy`` (any depth; files named ``LICENSE*`` or ``README*`` are
+documentation) is a scene, named by its path below that folder without the suffix (``eth/biwi_eth``). Each line is
+``frame ped_id x y`` (tab or space separated; metres), at ``t = frame / fps`` with ``fps = 25`` (the files step 10
+frames = 0.4 s, i.e. 2.5 Hz).
+
+Tasks (``docs/datasets.md`` explains the rule): a robot-sized ego (radius 0.3 m, 1.0 m/s) crosses the working area,
+the scene's extent grown by ``margin``. Task ``k`` of ``n`` per scene draws from ``numpy.random.default_rng((seed,
+crc32(scene), k))``: a direction ``2 pi (k + u) / n`` (so the n tasks point round the compass), a line in that
+direction through the area's centre shifted sideways by up to ``offset`` of the area's smaller side, whose
+crossing of the area shrunk by ``inset`` gives start and goal; and a start time in the k-th of n equal slices of
+the recording. A start time with fewer than ``min_pedestrians`` pedestrians present, or whose start point lies within
+``ego radius + pedestrian radius + padding`` of one, is drawn again (at most ``tries`` times; otherwise the best
+draw is kept, and its clearance is recorded in the scenario's meta).
+Time 0 of the task is its start time; the pedestrians are those with a sample within the task's time limit
+(plus one sample interval either side), each a disc with its whole recorded track, so their velocities come from
+the tracks. The time limit is twice the straight crossing time.
+
+Boundaries: the data has no map of walls or obstacles. By default the working area's rectangle carries virtual
+nodes (``area_boundary``): outside it no pedestrian is observed, so a path there would leave the crowd the task is
+about.
+"""
+
+from __future__ import annotations
+
+import os
+import zlib
+from dataclasses import asdict, dataclass, fields, replace
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InvalidConfigError
+from ..scenario import Scenario, Track
+from .common import grow_box, safe_name
+from .root import DatasetError, DataNotFoundError, ScenarioList, dataset_dir, select_scenes
+
+__all__ = ["EthUcyConfig", "scene_files", "read_recording", "load_ethucy", "recording_tasks"]
+
+FOLDER = "ethucy"
+
+
+@dataclass(frozen=True)
+class EthUcyConfig:
+    """How an ETH/UCY recording becomes crowd-navigation tasks; every value with its unit."""
+
+    fps: float = 25.0  # frames per second of the frame numbers (t = frame / fps), 1/s
+    tasks: int = 4  # tasks per scene
+    seed: int = 0  # seed of the task rule
+    ego_radius: float = 0.3  # m, a small mobile robot
+    ego_speed: float = 1.0  # m/s, a little below walking speed
+    pedestrian_radius: float = 0.3  # m
+    padding: float = 0.2  # m, safety padding (spaces the virtual nodes; start clearance)
+    margin: float = 1.0  # m, the working area is the scene's extent grown by this
+    inset: float = 1.0  # m, start and goal lie this far inside the working area
+    offset: float = 0.25  # of the area's smaller side, largest sideways shift of a task's line from the centre
+    time_factor: float = 2.0  # time limit = this times the straight crossing time at ego_speed
+    dt: float = 0.1  # s, simulation step
+    tries: int = 20  # start-time draws per task at most
+    min_pedestrians: int = 1  # pedestrians present at the start time for a draw to count
+    area_boundary: bool = True  # virtual nodes on the working area's rectangle
+
+    def __post_init__(self):
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.name == "area_boundary":
+                if not isinstance(v, bool):
+                    raise InvalidConfigError(f"ethucy option area_boundary={v!r} must be true or false")
+                continue
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v < 0:
+                raise InvalidConfigError(f"ethucy option {f.name}={v!r} must be a finite number >= 0")
+        for name in ("fps", "tasks", "ego_speed", "time_factor", "dt", "tries"):
+            if getattr(self, name) <= 0:
+                raise InvalidConfigError(f"ethucy option {name}={getattr(self, name)!r} must be > 0")
+        for name in ("tasks", "seed", "tries", "min_pedestrians"):
+            if int(getattr(self, name)) != getattr(self, name):
+                raise InvalidConfigError(f"ethucy option {name}={getattr(self, name)!r} must be a whole number")
+
+    @classmethod
+    def from_options(cls, **options) -> "EthUcyConfig":
+        """The default config with ``options`` applied; an unknown option raises an error listing the valid ones."""
+        valid = [f.name for f in fields(cls)]
+        unknown = sorted(set(options) - set(valid))
+        if unknown:
+            raise InvalidConfigError(f"unknown ethucy option(s) {unknown}; valid: {valid}")
+        return replace(cls(), **options)
+
+
+def scene_files(data_root: str | os.PathLike | None = None) -> dict[str, Path]:
+    """Scene name -> file, for every recording under ``<data root>/ethucy``, sorted by name."""
+    root = dataset_dir(data_root, FOLDER)
+    files = {}
+    for p in sorted(root.rglob("*.txt")):
+        if p.name.upper().startswith(("LICENSE", "README")) or not p.is_file():
+            continue
+        files[p.relative_to(root).with_suffix("").as_posix()] = p
+    if not files:
+        raise DataNotFoundError(f"ETH/UCY folder {str(root)!r} holds no *.txt recording")
+    return files
+
+
+def read_recording(path: str | os.PathLike, fps: float = 25.0) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Pedestrian id -> (times (S,) s, positions (S, 2) m) from one sgan-format file.
+
+    Raises
+    ------
+    DataNotFoundError
+        If the file does not exist.
+    DatasetError
+        Naming the file and line of the first line that is not four numbers, or a pedestrian seen twice in a frame.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise DataNotFoundError(f"ETH/UCY file {str(path)!r} does not exist")
+    rows = []
+    with path.open(encoding="utf-8") as fh:
+        for lineno, line in enumerate(fh, 1):
+            parts = line.split()
+            if not parts:
+                continue
+            try:
+                if len(parts) != 4:
+                    raise ValueError(f"{len(parts)} fields")
+                vals = [float(v) for v in parts]
+            except ValueError as exc:
+                raise DatasetError(f"{path}:{lineno}: expected 'frame ped_id x y' as 4 numbers, got "
+                                   f"{line.strip()[:60]!r} ({exc})") from None
+            if not all(np.isfinite(vals)):
+                raise DatasetError(f"{path}:{lineno}: values must be finite, got {line.strip()[:60]!r}")
+            rows.append(vals)
+    if not rows:
+        raise DatasetError(f"{path}: holds no trajectory line")
+    a = np.array(rows)
+    out = {}
+    ids = a[:, 1]
+    for pid in np.unique(ids):
+        r = a[ids == pid]
+        r = r[np.argsort(r[:, 0], kind="stable")]
+        if np.any(np.diff(r[:, 0]) == 0):
+            raise DatasetError(f"{path}: pedestrian {pid:g} appears twice in frame {r[np.diff(r[:, 0]) == 0][0, 0]:g}")
+        out[f"{pid:g}"] = (r[:, 0] / fps, r[:, 2:4].copy())
+    return out
+
+
+def _crossing(area: np.ndarray, centre: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Where the line ``centre + s d`` enters and leaves the box ``area``: (start, goal)."""
+    lo, hi = area[:2], area[2:]
+    with np.errstate(divide="ignore"):
+        s1, s2 = (lo - centre) / d, (hi - centre) / d
+    smin = np.max(np.where(d != 0, np.minimum(s1, s2), -np.inf))
+    smax = np.min(np.where(d != 0, np.maximum(s1, s2), np.inf))
+    return centre + smin * d, centre + smax * d
+
+
+def recording_tasks(name: str, tracks: dict, config: EthUcyConfig) -> list[Scenario]:
+    """The ``config.tasks`` crowd-navigation tasks of one recording (see the module notes for the rule)."""
+    all_t = np.concatenate([t for t, _ in tracks.values()])
+    all_xy = np.vstack([xy for _, xy in tracks.values()])
+    area = grow_box(all_xy, config.margin)
+    inner = area + np.array([1, 1, -1, -1]) * (config.margin + config.inset)
+    if not (inner[0] < inner[2] and inner[1] < inner[3]):
+        raise DatasetError(f"ETH/UCY scene {name!r} is too small for tasks: extent {area.tolist()}")
+    centre = 0.5 * (inner[:2] + inner[2:])
+    t_first, t_last = float(all_t.min()), float(all_t.max())
+    step = float(np.median(np.diff(np.unique(all_t)))) if len(np.unique(all_t)) > 1 else 1.0 / config.fps
+    ids = sorted(tracks, key=lambda k: (len(k), k))
+    out = []
+    for k in range(int(config.tasks)):
+        rng = np.random.default_rng((int(config.seed), zlib.crc32(name.encode()), k))
+        phi = 2.0 * np.pi * (k + rng.uniform()) / config.tasks
+        d = np.array([np.cos(phi), np.sin(phi)])
+        side = rng.uniform(-1.0, 1.0) * config.offset * float(min(inner[2] - inner[0], inner[3] - inner[1]))
+        start, goal = _crossing(inner, centre + side * np.array([-d[1], d[0]]), d)
+        dist = float(np.hypot(*(goal - start)))
+        limit = config.time_factor * dist / config.ego_speed
+        span = max(t_last - t_first - limit, 0.0)
+        best = None
+        for attempt in range(int(config.tries)):
+            t0 = t_first + span * (k + rng.uniform()) / config.tasks
+            clearance, present = np.inf, 0
+            for pid in ids:
+                t, xy = tracks[pid]
+                if t[0] - step <= t0 <= t[-1] + step:
+                    present += 1
+                    p = np.array([np.interp(t0, t, xy[:, 0]), np.interp(t0, t, xy[:, 1])])
+                    clearance = min(clearance, float(np.hypot(*(p - start))) - config.ego_radius
+                                    - config.pedestrian_radius)
+            score = (present >= config.min_pedestrians, min(clearance, 1e9))
+            if best is None or score > best[3]:
+                best = (t0, clearance, attempt + 1, score)
+            if score[0] and clearance >= config.padding:
+                break
+        t0, clearance, draws, _ = best
+        objects = []
+        for pid in ids:
+            t, xy = tracks[pid]
+            if t[-1] >= t0 - step and t[0] <= t0 + limit + step:
+                objects.append(Track(f"ped:{pid}", "dynamic", config.pedestrian_radius, t - t0, xy))
+        boundaries = []
+        if config.area_boundary:
+            a = area
+            boundaries = [np.array([[a[0], a[1]], [a[2], a[1]], [a[2], a[3]], [a[0], a[3]], [a[0], a[1]]])]
+        meta = {"dataset": "ethucy", "scene": name, "task": k, "seed": int(config.seed),
+                "start_time_s": t0, "direction_rad": float(phi), "start_clearance_m": float(clearance),
+                "start_draws": draws, "clear_start": bool(clearance >= config.padding),
+                "pedestrians": len(objects),
+                "config": asdict(config)}
+        out.append(Scenario(name=f"ethucy-{safe_name(name.replace('/', '-'))}-task{k}", dt=config.dt,
+                            time_limit=limit, start=start, goal=goal, speed=config.ego_speed,
+                            radius=config.ego_radius, area=area, boundaries=boundaries, objects=objects,
+                            padding=config.padding, meta=meta))
+    return out
+
+
+def load_ethucy(data_root: str | os.PathLike | None = None, scenes=None, **options) -> ScenarioList:
+    """Crowd-navigation tasks on every ETH/UCY recording (or the named ``scenes``).
+
+    Parameters
+    ----------
+    data_root : path, optional
+        Data root holding ``ethucy/``.
+    scenes : str or list of str, optional
+        Scene names (``"eth/biwi_eth"``); default all.
+    **options
+        Fields of :class:`EthUcyConfig`.
+    """
+    config = EthUcyConfig.from_options(**options)
+    files = scene_files(data_root)
+    out = ScenarioList()
+    for name in select_scenes(list(files), scenes, "ethucy"):
+        out.extend(recording_tasks(name, read_recording(files[name], config.fps), config))
+    return out
