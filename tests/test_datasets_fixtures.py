@@ -1,0 +1,137 @@
+"""Each loader on its hand-made fixture (tests/fixtures/make_fixtures.py documents the made-up worlds)."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from topochannel.cli import main
+from topochannel.datasets import (DataNotFoundError, DatasetError, UnknownSceneError, load_dataset, node_counts,
+                                  resolve_data_root)
+from topochannel.errors import InvalidConfigError
+from topochannel.formats import load_scenario
+
+FIX = Path(__file__).parent / "fixtures" / "data"
+
+
+@pytest.fixture(scope="module")
+def nusc():
+    return load_dataset("nuscenes", FIX)
+
+
+def test_nuscenes_protocol_on_fixture(nusc):
+    assert [s.name for s in nusc] == ["nuscenes-scene-a"]
+    assert "scene-b" in nusc.skipped and "min_travel" in nusc.skipped["scene-b"]
+    s = nusc[0]
+    # 6 s recording, shorter than 20 s: the goal is the last pose; 30 m in 6 s.
+    assert np.allclose(s.start, [0, 0]) and np.allclose(s.goal, [30, 0]) and s.speed == pytest.approx(5.0)
+    assert s.time_limit == 30.0 and s.dt == pytest.approx(0.1)
+    assert np.allclose(s.area, [-10, -10, 40, 10])  # start-goal box grown by the 10 m margin
+    ids = sorted(o.id.split(":")[0] for o in s.objects)  # the far car never enters the area
+    assert ids == ["human.pedestrian.adult", "movable_object.trafficcone", "vehicle.car"]
+    rings = sorted(s.boundaries, key=lambda r: -np.ptp(r[:, 0]))
+    assert np.allclose([rings[0][:, 0].min(), rings[0][:, 1].min(), rings[0][:, 0].max(), rings[0][:, 1].max()],
+                       [-10, -5, 40, 5])  # road clipped to the rectangle
+    assert np.allclose([rings[1][:, 0].min(), rings[1][:, 1].max()], [20, 4])  # the island hole
+
+
+def test_nuscenes_tracks_interpolate_and_extrapolate(nusc):
+    s = nusc[0]
+    car = next(o for o in s.objects if o.id.startswith("vehicle.car"))
+    assert car.is_box and (car.length, car.width) == (4.0, 2.0) and car.kind == "dynamic"
+    pos, vel, _ = car.state(0.25)  # between 2 Hz samples
+    assert np.allclose(pos, [10.5, -3]) and np.allclose(vel, [2, 0])
+    pos, _, _ = car.state(3.0)  # after its last annotation (t = 2 s): extrapolated
+    assert np.allclose(pos, [16, -3])
+    ped = next(o for o in s.objects if o.id.startswith("human"))
+    assert not ped.is_box and ped.radius == pytest.approx(0.45)
+    cone = next(o for o in s.objects if o.id.startswith("movable"))
+    assert cone.kind == "static"
+    c = node_counts(s)
+    assert c["objects"] == 3 and c["nodes"] == c["object_nodes"] + c["virtual"]
+    assert c["static"] == 4 and c["dynamic"] == 7  # cone: 4 footprint nodes; car: 6, pedestrian: 1
+    assert s.meta["start_on_drivable_area"] and s.meta["goal_on_drivable_area"]
+
+
+def test_nuscenes_goal_time_option():
+    s = load_dataset("nuscenes", FIX, goal_time=4.0)[0]
+    assert np.allclose(s.goal, [20, 0]) and s.speed == pytest.approx(5.0)
+
+
+def test_ethucy_every_file_is_a_scene_with_seeded_tasks():
+    a = load_dataset("ethucy", FIX)
+    names = sorted({s.meta["scene"] for s in a})
+    assert names == ["corridor/corridor", "nested/deep/two"]  # LICENSE.txt is not a scene
+    assert len(a) == 8
+    assert [s.start.tolist() for s in a] == [s.start.tolist() for s in load_dataset("ethucy", FIX)]
+    other = load_dataset("ethucy", FIX, seed=1)
+    assert [s.start.tolist() for s in a] != [s.start.tolist() for s in other]
+    for s in (x for x in a if x.meta["scene"] == "corridor/corridor"):
+        k = s.meta["task"]
+        assert 2 * np.pi * k / 4 <= s.meta["direction_rad"] < 2 * np.pi * (k + 1) / 4
+        d = s.goal - s.start
+        assert np.isclose(np.arctan2(d[1], d[0]) % (2 * np.pi), s.meta["direction_rad"])
+        assert s.time_limit == pytest.approx(2 * np.hypot(*d) / 1.0)
+        for p in (s.start, s.goal):  # on the area shrunk by the 1 m inset
+            assert min(p[0] - s.area[0], s.area[2] - p[0], p[1] - s.area[1], s.area[3] - p[1]) == pytest.approx(2.0)
+        ped1 = next(o for o in s.objects if o.id == "ped:1")
+        _, vel, _ = ped1.state(0.3)
+        assert np.allclose(vel, [1.0, 0.0])  # 0.4 m per 10 frames at 25 fps
+        pos, _, _ = ped1.state(0.0)
+        assert np.allclose(pos, [s.meta["start_time_s"], 2.0])  # time 0 is the task's start time
+
+
+def test_ethucy_bad_line_names_file_and_line(tmp_path):
+    (tmp_path / "ethucy").mkdir()
+    (tmp_path / "ethucy" / "bad.txt").write_text("0\t1\t0.0\t0.0\n10\t1\tx\t0.0\n")
+    with pytest.raises(DatasetError, match=r"bad.txt:2: expected 'frame ped_id x y'"):
+        load_dataset("ethucy", tmp_path)
+
+
+def test_citr_each_vehicle_is_the_ego_in_turn():
+    c = load_dataset("citr", FIX, fps=10.0)
+    assert [s.name for s in c] == ["citr-vci_test-clip_01-veh1", "citr-vci_test-clip_01-veh2"]
+    assert c.skipped == {"p2p/walk": "no vehicle file (pedestrians only)"}
+    v1, v2 = c
+    assert np.allclose(v1.start, [1, -5]) and np.allclose(v1.goal, [5.9, -5])  # y mirrored
+    assert v1.speed == pytest.approx(1.0) and v2.speed == pytest.approx(2.0)  # 0.1 and 0.2 m per frame at 10 fps
+    other = next(o for o in v1.objects if o.id == "veh:2")
+    assert other.is_box and (other.length, other.width) == (2.2, 1.2)
+    pos, vel, yaw = other.state(1.0 + 0.5)  # vehicle 2 starts at frame 10 = 1 s after vehicle 1
+    assert yaw == pytest.approx(-np.pi / 2) and np.allclose(vel, [0, -2])
+    assert np.allclose(pos, [12, -1 - 0.2 * 5 + 0.1])  # box centre 0.1 m behind the tracked point
+    assert sorted(o.id for o in v2.objects) == ["ped:1", "ped:2", "veh:1"]
+    assert load_dataset("citr", FIX)[0].speed == pytest.approx(0.1 * 29.97)  # default frame rate
+
+
+def test_missing_root_file_and_scene_give_clear_errors(tmp_path, monkeypatch):
+    with pytest.raises(DataNotFoundError, match="is not a folder"):
+        load_dataset("citr", tmp_path / "nope")
+    with pytest.raises(DataNotFoundError, match="has no ethucy/ folder"):
+        load_dataset("ethucy", tmp_path)
+    (tmp_path / "nuscenes").mkdir()
+    with pytest.raises(DataNotFoundError, match="no v1.0-mini/ table folder"):
+        load_dataset("nuscenes", tmp_path)
+    with pytest.raises(UnknownSceneError, match="no scene 'scene-zzz'.*scene-a, scene-b"):
+        load_dataset("nuscenes", FIX, scenes=["scene-zzz"])
+    with pytest.raises(UnknownSceneError, match="corridor/corridor"):
+        load_dataset("ethucy", FIX, scenes="corridor")
+    with pytest.raises(InvalidConfigError, match="'nuscenes', 'ethucy', 'citr'"):
+        load_dataset("kitti", FIX)
+    with pytest.raises(InvalidConfigError, match="valid: .*margin"):
+        load_dataset("nuscenes", FIX, margn=3)
+    monkeypatch.setenv("TOPOCHANNEL_DATA_ROOT", str(FIX))
+    assert resolve_data_root() == FIX
+    monkeypatch.setenv("TOPOCHANNEL_DATA_ROOT", str(tmp_path / "gone"))
+    with pytest.raises(DataNotFoundError, match="TOPOCHANNEL_DATA_ROOT"):
+        resolve_data_root()
+
+
+def test_cli_writes_scenario_files_and_node_counts(tmp_path, capsys):
+    assert main(["scenarios", "nuscenes", "--data-root", str(FIX), "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "skipped scene-b" in out and "nuscenes-scene-a" in out
+    loaded = load_scenario(tmp_path / "nuscenes-scene-a.json")
+    assert np.allclose(loaded.goal, [30, 0]) and len(loaded.objects) == 3
+    assert main(["scenarios", "citr", "--data-root", str(tmp_path / "none"), "--out", str(tmp_path)]) == 2
+    assert "is not a folder" in capsys.readouterr().err

@@ -1,0 +1,89 @@
+"""The loaders on the real data in ../shared/data (skipped where it is absent), with a planning smoke check."""
+
+import numpy as np
+import pytest
+
+import topochannel as tc
+from topochannel.config import METHODS
+from topochannel.datasets import DataNotFoundError, load_dataset, resolve_data_root
+
+try:
+    ROOT = resolve_data_root()
+except DataNotFoundError as exc:
+    ROOT = None
+    REASON = f"real data not found ({exc})"
+else:
+    REASON = ""
+
+pytestmark = pytest.mark.skipif(ROOT is None, reason=REASON or "real data not found")
+
+
+@pytest.fixture(scope="module")
+def nuscenes():
+    return load_dataset("nuscenes", ROOT)
+
+
+@pytest.fixture(scope="module")
+def ethucy():
+    return load_dataset("ethucy", ROOT)
+
+
+@pytest.fixture(scope="module")
+def citr():
+    return load_dataset("citr", ROOT)
+
+
+def _speeds(scenario):
+    return np.concatenate([np.hypot(*np.diff(o.xy, axis=0).T) / np.diff(o.t) for o in scenario.objects
+                           if len(o.t) > 1] or [np.zeros(1)])
+
+
+def test_nuscenes_every_scene_loads(nuscenes):
+    names = [s.meta["scene"] for s in nuscenes] + list(nuscenes.skipped)
+    assert sorted(names) == ["scene-0103", "scene-0553", "scene-0655", "scene-0757", "scene-0796", "scene-1100"]
+    assert set(nuscenes.skipped) == {"scene-0553", "scene-1100"}  # the recording vehicle stands (nearly) still
+    for s in nuscenes:
+        assert s.meta["start_on_drivable_area"] and s.meta["goal_on_drivable_area"]
+        assert 1.0 < s.speed < 20.0  # m/s, a car in town
+        assert len(s.boundaries) >= 1 and len(s.objects) >= 5
+        assert np.percentile(_speeds(s), 99) < 25.0  # m/s: metres and seconds, not centimetres or microseconds
+
+
+def test_ethucy_every_file_loads_with_walking_speeds(ethucy):
+    scenes = sorted({s.meta["scene"] for s in ethucy})
+    assert scenes == ["eth/biwi_eth", "hotel/biwi_hotel", "univ_students001/students001",
+                      "univ_students003/students003", "zara1/crowds_zara01"]
+    assert len(ethucy) == 4 * len(scenes)
+    for s in ethucy:
+        assert s.meta["pedestrians"] >= 1
+        # eth reads faster than walking (about 2.4 m/s median) under the documented 0.4 s per 10 frames
+        assert 0.0 <= np.median(_speeds(s)) < 3.0
+
+
+def test_citr_every_vehicle_clip_loads(citr):
+    assert len(citr) == 26 and len(citr.skipped) == 12  # 26 vci clips with the cart; 12 pedestrian-only runs
+    for s in citr:
+        assert 0.5 < s.speed < 6.0  # m/s, the golf cart
+        assert 0.5 < np.median(_speeds(s)) < 2.0  # m/s, walking pedestrians
+        assert s.start[1] < 0 and s.goal[1] < 0  # image y (down, positive) mirrored
+
+
+def _smoke(scenarios):
+    for s in scenarios:
+        for t in (0.0, 1.0):
+            view = s.scene_at(t)
+            for m in METHODS:
+                p = tc.plan(view.scene, view.ego, s.goal, method=m)
+                assert isinstance(p.status, tc.PlanStatus)
+
+
+def test_planning_smoke_nuscenes(nuscenes):
+    _smoke(nuscenes)
+
+
+def test_planning_smoke_ethucy(ethucy):
+    _smoke(ethucy[::4])  # one task per scene keeps the run short
+
+
+def test_planning_smoke_citr(citr):
+    _smoke(citr[::5])
