@@ -53,6 +53,9 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--verbose", action="store_true", help="print the table even with --out")
     demo.set_defaults(func=_demo)
     register_pictures(sub)
+    from .datasets.cli import register as register_scenarios
+
+    register_scenarios(sub)
     return parser
 
 
