@@ -85,7 +85,10 @@ def open_nuscenes(data_root: str | os.PathLike | None = None, version: str = "v1
     if not tables.is_dir():
         have = sorted(p.name for p in root.iterdir() if p.is_dir() and p.name.startswith("v"))
         raise DataNotFoundError(f"nuScenes root {str(root)!r} has no {version}/ table folder (found: {have or 'none'})")
-    from nuscenes.nuscenes import NuScenes
+    try:
+        from nuscenes.nuscenes import NuScenes
+    except ImportError:
+        raise DatasetError("reading nuScenes needs the official nuscenes-devkit: pip install 'topochannel[nuscenes]'") from None
 
     for table in ("scene", "sample", "sample_annotation", "instance", "category", "log", "ego_pose",
                   "sample_data"):
