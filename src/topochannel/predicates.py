@@ -44,7 +44,7 @@ def orient2d(a, b, c) -> np.ndarray:
     unsure = np.flatnonzero(np.abs(det) <= bound)
     for i in unsure:
         exact = _exact_orient(a[i], b[i], c[i])
-        det[i] = 0.0 if exact == 0 else (np.copysign(max(abs(det[i]), np.finfo(float).tiny), exact))
+        det[i] = 0.0 if exact == 0 else max(abs(det[i]), np.finfo(float).tiny) * (1.0 if exact > 0 else -1.0)
     return det.reshape(shape)
 
 
@@ -85,7 +85,7 @@ def incircle(a, b, c, d) -> np.ndarray:
     unsure = np.flatnonzero(np.abs(det) <= _ICC_BOUND * perm)
     for i in unsure:
         exact = _exact_incircle(a[i], b[i], c[i], d[i])
-        det[i] = 0.0 if exact == 0 else (np.copysign(max(abs(det[i]), np.finfo(float).tiny), exact))
+        det[i] = 0.0 if exact == 0 else max(abs(det[i]), np.finfo(float).tiny) * (1.0 if exact > 0 else -1.0)
     return det.reshape(shape)
 
 

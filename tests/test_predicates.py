@@ -1,0 +1,148 @@
+"""Orientation and in-circle predicates: hand-computed values in both vertex orders, and near-degenerate inputs
+where only the exact fallback gets the sign right (checked against rational arithmetic computed here)."""
+
+from fractions import Fraction
+
+import numpy as np
+import pytest
+
+from topochannel.predicates import incircle, incircle_sign, orient2d, orient2d_float, orient2d_sign
+
+
+def exact_orient(a, b, c) -> int:
+    """Sign of the 3x3 orientation determinant [[ax, ay, 1], [bx, by, 1], [cx, cy, 1]] in rationals."""
+    (ax, ay), (bx, by), (cx, cy) = ((Fraction(float(u)), Fraction(float(v))) for u, v in (a, b, c))
+    det = ax * (by - cy) - ay * (bx - cx) + (bx * cy - by * cx)
+    return (det > 0) - (det < 0)
+
+
+def _det(m):
+    if len(m) == 1:
+        return m[0][0]
+    return sum((-1) ** j * m[0][j] * _det([row[:j] + row[j + 1:] for row in m[1:]]) for j in range(len(m)))
+
+
+def exact_incircle(a, b, c, d) -> int:
+    """Sign of the 4x4 lifted determinant [x, y, x^2 + y^2, 1] in rationals (positive: d inside ccw abc)."""
+    rows = []
+    for p in (a, b, c, d):
+        x, y = Fraction(float(p[0])), Fraction(float(p[1]))
+        rows.append([x, y, x * x + y * y, Fraction(1)])
+    det = _det(rows)
+    return (det > 0) - (det < 0)
+
+
+# --- hand-computed cases ------------------------------------------------------------------------------------------
+
+def test_orient2d_unit_triangle_both_orders():
+    a, b, c = (0.0, 0.0), (1.0, 0.0), (0.0, 1.0)
+    assert orient2d(a, b, c) == pytest.approx(1.0)  # twice the area 1/2
+    assert orient2d(a, c, b) == pytest.approx(-1.0)
+    assert orient2d(b, c, a) == pytest.approx(1.0)  # cyclic shift keeps the sign
+
+
+def test_orient2d_value_is_twice_signed_area():
+    a, b, c = (1.0, 1.0), (4.0, 2.0), (2.0, 5.0)
+    # (b - a) x (c - a) = (3, 1) x (1, 4) = 12 - 1 = 11
+    assert orient2d(a, b, c) == pytest.approx(11.0)
+    assert orient2d(c, b, a) == pytest.approx(-11.0)
+
+
+def test_orient2d_collinear_is_zero():
+    assert orient2d((0, 0), (1, 1), (3, 3)) == 0.0
+    assert orient2d((3, 3), (1, 1), (0, 0)) == 0.0
+    # Decimal inputs are not exactly collinear in binary: the sign must be the rational one, whatever it is.
+    a, b, c = (0.1, 0.2), (0.3, 0.6), (0.7, 1.4)
+    assert orient2d_sign(a, b, c) == exact_orient(a, b, c)
+
+
+def test_incircle_unit_circle_both_orders():
+    a, b, c = (1.0, 0.0), (0.0, 1.0), (-1.0, 0.0)  # counter-clockwise on the unit circle centred at 0
+    # For ccw abc the determinant is orient2d(a, b, c) * (r^2 - |d - o|^2) = 2 * (1 - |d|^2).
+    assert incircle(a, b, c, (0.0, 0.0)) == pytest.approx(2.0)
+    assert incircle(a, b, c, (2.0, 0.0)) == pytest.approx(-6.0)
+    assert incircle(a, b, c, (0.0, 0.5)) == pytest.approx(1.5)
+    # Clockwise order reverses the sign.
+    assert incircle(a, c, b, (0.0, 0.0)) == pytest.approx(-2.0)
+    assert incircle(a, c, b, (2.0, 0.0)) == pytest.approx(6.0)
+
+
+def test_incircle_cocircular_is_zero():
+    # Pythagorean points on the circle of radius 5 about the origin.
+    a, b, c, d = (5.0, 0.0), (3.0, 4.0), (-4.0, 3.0), (0.0, -5.0)
+    assert incircle(a, b, c, d) == 0.0
+    assert incircle(c, b, a, d) == 0.0
+
+
+def test_vectorised_shapes_and_signs():
+    a = np.array([[0.0, 0.0], [0.0, 0.0]])
+    b = np.array([[1.0, 0.0], [0.0, 1.0]])
+    c = np.array([[0.0, 1.0], [1.0, 0.0]])
+    assert orient2d_sign(a, b, c).tolist() == [1, -1]
+    assert orient2d(a, b, c).shape == (2,)
+
+
+# --- near-degenerate inputs ---------------------------------------------------------------------------------------
+
+def test_orient2d_classic_grid_near_diagonal():
+    """Kettner et al.'s example: p = (0.5 + i u, 0.5 + j u), u = 2^-53, against q = (12, 12), r = (24, 24)."""
+    u = 2.0 ** -53
+    i, j = np.meshgrid(np.arange(48), np.arange(48), indexing="ij")
+    p = np.stack([0.5 + i.ravel() * u, 0.5 + j.ravel() * u], axis=1)
+    q, r = np.array([12.0, 12.0]), np.array([24.0, 24.0])
+    want = np.array([exact_orient(pp, q, r) for pp in p])
+    got = orient2d_sign(p, q, r)
+    assert np.array_equal(got, want)
+    # The test is only meaningful if plain floating point gets some of these wrong.
+    naive = np.sign(orient2d_float(p, q, r))
+    assert np.any(naive != want)
+    assert {-1, 0, 1} <= set(want.tolist())
+
+
+def test_orient2d_nearly_collinear_at_large_offset():
+    big = 1e15  # spacing of doubles here is 0.125
+    a, b = (big, big), (big + 1.0, big + 1.0)
+    for dy, sign in ((0.125, 1), (0.0, 0), (-0.125, -1)):
+        c = (big + 2.0, big + 2.0 + dy)
+        assert exact_orient(a, b, c) == sign
+        assert orient2d_sign(a, b, c) == sign
+        assert orient2d_sign(b, a, c) == -sign
+
+
+def test_incircle_cocircular_at_large_offset_and_one_ulp_off():
+    base = np.array([[5.0, 0.0], [3.0, 4.0], [-4.0, 3.0], [0.0, -5.0]])
+    for off in (1e6, 3.0e8, 1e10):
+        pts = base + off  # all sums exact, so the four points stay exactly co-circular
+        a, b, c, d = pts
+        assert exact_incircle(a, b, c, d) == 0
+        assert incircle_sign(a, b, c, d) == 0
+        for step in (np.nextafter(d[1], np.inf), np.nextafter(d[1], -np.inf)):
+            dd = np.array([d[0], step])
+            want = exact_incircle(a, b, c, dd)
+            assert want != 0
+            assert incircle_sign(a, b, c, dd) == want
+            assert incircle_sign(c, b, a, dd) == -want
+
+
+def test_incircle_random_near_cocircular_matches_rationals():
+    rng = np.random.default_rng(7)
+    ang = rng.uniform(0, 2 * np.pi, (200, 4))
+    ang[:, :3].sort(axis=1)  # a, b, c counter-clockwise
+    centre = rng.uniform(-1e3, 1e3, (200, 1, 2))
+    pts = centre + 10.0 * np.stack([np.cos(ang), np.sin(ang)], axis=2)  # d rounded onto or near the circle
+    a, b, c, d = (pts[:, k] for k in range(4))
+    got = incircle_sign(a, b, c, d)
+    assert got.shape == (200,)
+    want = np.array([exact_incircle(*(pts[i, k] for k in range(4))) for i in range(len(pts))])
+    assert np.array_equal(got, want)
+
+
+def test_fallback_sign_survives_when_float_is_unsure():
+    """Regression: an unsure float result with a non-zero exact sign used to crash (np.copysign of a Fraction)."""
+    u = 2.0 ** -53
+    a, b, c = (0.5 + u, 0.5), (12.0, 12.0), (24.0, 24.0)
+    assert exact_orient(a, b, c) != 0
+    assert orient2d_sign(a, b, c) == exact_orient(a, b, c)
+    a, b, c = (5.0 + 1e8, 1e8), (3.0 + 1e8, 4.0 + 1e8), (-4.0 + 1e8, 3.0 + 1e8)
+    d = (1e8, np.nextafter(-5.0 + 1e8, np.inf))
+    assert incircle_sign(a, b, c, d) == exact_incircle(a, b, c, d) == 1
