@@ -1,0 +1,186 @@
+"""Topological event prediction: closed-form event times in both modes, the polynomial root finder, and the
+loop order of Algorithm 1 on a hand-built strip of triangles."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from topochannel.events import (
+    first_inside_exact,
+    incircle_polynomial,
+    predict_event,
+    quad_event_times,
+    triangle_event_time,
+)
+from topochannel.mesh import Mesh
+from topochannel.predicates import incircle
+
+# --- one triangle, one node moving into its circumcircle ------------------------------------------------------------
+# Triangle a = (-1, 0), b = (1, 0), c = (0, 1): circumcentre (0, 0), radius 1. Node d starts at (2, -2) and moves at
+# (-0.5, 0.3) m/s: |d(t)|^2 = 1 gives 0.34 t^2 - 3.2 t + 7 = 0, entering at t = (3.2 - sqrt(0.72)) / 0.68 and
+# leaving at t = (3.2 + sqrt(0.72)) / 0.68. A common drift of all four nodes changes nothing.
+T_IN = (3.2 - math.sqrt(0.72)) / 0.68
+T_OUT = (3.2 + math.sqrt(0.72)) / 0.68
+DRIFT = np.array([0.3, -0.7])
+
+
+def _one_triangle(drift=DRIFT):
+    pts = np.array([[-1.0, 0.0], [1.0, 0.0], [0.0, 1.0], [2.0, -2.0]])
+    vel = np.array([[0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [-0.5, 0.3]]) + drift
+    mesh = Mesh(pts, np.zeros(4))
+    t = mesh.find_triangle([0, 1, 2])
+    assert t >= 0 and 3 in mesh.opposite[t]  # precondition: d lies across edge ab
+    return mesh, vel, mesh.simplices[t][None], np.array([3])
+
+
+def test_closed_form_entry_time_exact():
+    assert 3.45 < T_IN < 3.46
+    mesh, vel, tri, opp = _one_triangle()
+    got = quad_event_times(mesh, tri, opp, np.array([10.0]), vel, mode="exact")
+    assert got[0] == pytest.approx(T_IN, abs=1e-9)
+    # Without the drift too.
+    mesh, vel, tri, opp = _one_triangle(np.zeros(2))
+    assert quad_event_times(mesh, tri, opp, np.array([10.0]), vel, "exact")[0] == pytest.approx(T_IN, abs=1e-9)
+
+
+@pytest.mark.parametrize("resolution", [0.1, 0.07, 0.25, 0.3, 0.5])
+def test_closed_form_entry_time_sampled(resolution):
+    mesh, vel, tri, opp = _one_triangle()
+    got = quad_event_times(mesh, tri, opp, np.array([10.0]), vel, mode="sampled", resolution=resolution)[0]
+    assert T_IN - 1e-12 <= got <= T_IN + resolution
+    j = round(got / resolution)
+    assert got == pytest.approx(j * resolution)  # a grid time
+
+
+@pytest.mark.parametrize("mode", ["exact", "sampled"])
+def test_event_outside_window_is_not_reported(mode):
+    mesh, vel, tri, opp = _one_triangle()
+    assert np.isinf(quad_event_times(mesh, tri, opp, np.array([T_IN - 0.05]), vel, mode, 0.01)[0])
+    # Node d passing fully through the circle before the window ends is still an event at its entry.
+    got = quad_event_times(mesh, tri, opp, np.array([T_OUT + 5]), vel, mode, 0.01)[0]
+    assert T_IN - 1e-9 <= got <= T_IN + 0.01
+
+
+def test_triangle_event_time_takes_first_over_opposites():
+    mesh, vel, tri, opp = _one_triangle()
+    t = mesh.find_triangle([0, 1, 2])
+    assert triangle_event_time(mesh, t, 10.0, vel, "exact") == pytest.approx(T_IN, abs=1e-9)
+    assert np.isinf(triangle_event_time(mesh, t, 3.0, vel, "exact"))
+
+
+# --- first_inside_exact on polynomials with known roots ------------------------------------------------------------
+
+def _poly_from_roots(roots, lead=1.0, n=5):
+    c = np.polynomial.polynomial.polyfromroots(roots) * lead
+    return np.pad(c, (0, n - len(c)))[None]
+
+
+@pytest.mark.parametrize(
+    "coef, t_end, want",
+    [
+        (_poly_from_roots([1.0, 3.0], -1.0), 10.0, 1.0),  # -(t-1)(t-3): positive on (1, 3)
+        (_poly_from_roots([1.0, 3.0], -1.0), 0.5, np.inf),  # root after the window
+        (_poly_from_roots([2.0, 2.0], -1.0), 10.0, np.inf),  # tangency from below: double root, no event
+        (_poly_from_roots([1.0, 1.0, 3.0]), 10.0, 3.0),  # (t-1)^2 (t-3): touches 0 at 1, positive after 3
+        (_poly_from_roots([0.5, 1.5, 2.5, 4.0], -1.0), 10.0, 0.5),  # quartic, negative at 0
+        (_poly_from_roots([0.5, 1.5, 2.5, 4.0], -1.0), 1.0, 0.5),
+        (_poly_from_roots([0.5, 1.5, 2.5, 4.0]), 10.0, 0.0),  # positive from the start
+        (np.array([[1.0, 1.0, 0, 0, 0]]), 10.0, 0.0),  # 1 + t
+        (np.array([[0.0, 1.0, 0, 0, 0]]), 10.0, 0.0),  # t: zero at 0, positive after
+        (np.array([[-2.0, 1.0, 0, 0, 0]]), 10.0, 2.0),  # degree 1 in a degree-4 slot
+        (np.array([[-2.0, 1.0, 0, 0, 1e-30]]), 10.0, 2.0),  # negligible top coefficient dropped
+        (np.array([[-6.0, 1.0, 1.0, 0, 0]]), 10.0, 2.0),  # t^2 + t - 6 = (t-2)(t+3)
+        (np.array([[-1.0, 0, 0, 0, 0]]), 10.0, np.inf),  # negative constant
+        (np.zeros((1, 5)), 10.0, np.inf),  # identically zero: co-circular throughout, no "inside"
+        (np.array([[-1.0, 0, 0, 0, 1.0]]), 10.0, 1.0),  # t^4 - 1
+    ],
+)
+def test_first_inside_exact_known_roots(coef, t_end, want):
+    got = first_inside_exact(coef, np.array([t_end]))[0]
+    if np.isinf(want):
+        assert np.isinf(got)
+    else:
+        assert got == pytest.approx(want, abs=1e-9)
+
+
+def test_first_inside_exact_is_vectorised_rowwise():
+    coef = np.vstack([_poly_from_roots([1.0, 3.0], -1.0), _poly_from_roots([2.0, 2.0], -1.0),
+                      np.array([[-2.0, 1.0, 0, 0, 0]])])
+    got = first_inside_exact(coef, np.array([10.0, 10.0, 1.0]))
+    assert got[0] == pytest.approx(1.0) and np.isinf(got[1]) and np.isinf(got[2])
+
+
+@settings(derandomize=True, max_examples=60, deadline=None)
+@given(st.lists(st.floats(-5, 5, allow_nan=False), min_size=16, max_size=16), st.floats(0, 4))
+def test_incircle_polynomial_matches_direct_evaluation(vals, t):
+    v = np.array(vals).reshape(8, 2)
+    p, vel = v[:4], v[4:]
+    coef = incircle_polynomial(p[[0]], vel[[0]], p[[1]], vel[[1]], p[[2]], vel[[2]], p[[3]], vel[[3]])
+    at = p + vel * t
+    direct = incircle(at[0], at[1], at[2], at[3])
+    poly = np.polynomial.polynomial.polyval(t, coef[0])
+    scale = (1 + np.abs(at).max()) ** 4
+    assert poly == pytest.approx(float(direct), abs=1e-9 * scale)
+
+
+# --- Algorithm 1 on a hand-built strip ------------------------------------------------------------------------------
+# Bottom row B_k = (2k, 0), k = 0..4 (nodes 0-4); top row T_k = (2k + 1, 2), k = 0..3 (nodes 5-8). The strip
+# triangles, in channel order, are (B0 B1 T0), (B1 T1 T0), (B1 B2 T1), (B2 T2 T1), (B2 B3 T2), (B3 T3 T2),
+# (B3 B4 T3). Each "upright" triangle (B_k B_k+1 T_k) has circumcentre (2k + 1, 0.75) and radius 1.25.
+# Q (node 9) at (3, -3) lies across B1 B2 from channel triangle 2; Q2 (node 10) at (7, -3) lies across B3 B4 from
+# channel triangle 6. Q moving up at 1 m/s enters triangle 2's circle at y = -0.5, t = 2.5 s; Q2 at 2.5 m/s enters
+# triangle 6's at t = 1.0 s. Each moves on a vertical line that stays 2 m or more from every other circumcentre.
+STRIP_IDS = [(0, 1, 5), (1, 6, 5), (1, 2, 6), (2, 7, 6), (2, 3, 7), (3, 8, 7), (3, 4, 8)]
+
+
+def _strip(q_speed=1.0, q2_speed=2.5):
+    pts = np.array([(2.0 * k, 0.0) for k in range(5)] + [(2.0 * k + 1, 2.0) for k in range(4)]
+                   + [(3.0, -3.0), (7.0, -3.0)])
+    mesh = Mesh(pts, np.zeros(len(pts)))
+    channel = np.array([mesh.find_triangle(ids) for ids in STRIP_IDS])
+    assert np.all(channel >= 0)
+    assert 9 in mesh.opposite[channel[2]] and 10 in mesh.opposite[channel[6]]
+    vel = np.zeros_like(pts)
+    vel[9] = (0.0, q_speed)
+    vel[10] = (0.0, q2_speed)
+    return mesh, channel, vel
+
+
+@pytest.mark.parametrize("mode", ["exact", "sampled"])
+def test_first_triangle_in_channel_order_wins_over_earlier_event(mode):
+    mesh, channel, vel = _strip()
+    etas = np.arange(7) * 2.0  # windows long enough for both events
+    ev = predict_event(mesh, channel, etas, vel, mode, 0.1)
+    assert ev.index == 2 and ev.triangle == channel[2] and ev.vertex == 9
+    assert 2.5 - 1e-9 <= ev.time <= 2.5 + (1e-9 if mode == "exact" else 0.1)
+
+
+@pytest.mark.parametrize("mode", ["exact", "sampled"])
+def test_window_closing_before_event_passes_to_later_triangle(mode):
+    mesh, channel, vel = _strip()
+    etas = np.arange(7) * 1.0  # triangle 2 is reached at 2 s, before its 2.5 s event
+    ev = predict_event(mesh, channel, etas, vel, mode, 0.1)
+    assert ev.index == 6 and ev.vertex == 10
+    assert 1.0 - 1e-9 <= ev.time <= 1.0 + (1e-9 if mode == "exact" else 0.1)
+
+
+@pytest.mark.parametrize("mode", ["exact", "sampled"])
+def test_ego_triangle_is_skipped(mode):
+    mesh, channel, vel = _strip(q2_speed=0.0)
+    sub = channel[2:]  # the ego starts in the triangle that Q enters
+    assert predict_event(mesh, sub, np.arange(5) * 2.0, vel, mode, 0.1) is None
+    # The same triangle later in the channel does see the event.
+    assert predict_event(mesh, channel[1:], np.arange(6) * 3.0, vel, mode, 0.1).index == 1
+    # With Q2 moving, the event found is Q2's, in the triangle at position 4 of the shortened channel.
+    mesh, channel, vel = _strip()
+    ev = predict_event(mesh, channel[2:], np.arange(5) * 2.0, vel, mode, 0.1)
+    assert ev.index == 4 and ev.vertex == 10
+
+
+def test_no_motion_no_event():
+    mesh, channel, vel = _strip(0.0, 0.0)
+    assert predict_event(mesh, channel, np.arange(7) * 5.0, vel, "exact") is None
+    assert predict_event(mesh, channel[:1], np.zeros(1), vel, "exact") is None
