@@ -12,6 +12,8 @@ from topochannel.errors import NoPathError, SearchLimitError
 from topochannel.planner import segment_portals
 from topochannel.search import astar, passable_intervals, portal_width_at
 
+from helpers import gate_scene
+
 # --- the A* core ----------------------------------------------------------------------------------------------------
 
 
@@ -122,20 +124,6 @@ def test_passable_intervals_match_direct_width(dx, dy, vx, vy, radii, min_width,
 # opening: gate A is 1 m wide, opening at 0.5 m/s: width 1 + 0.5 t >= 1.4 from t = 0.8 s.
 
 
-def _gate_scene(opening: bool):
-    lo_top, up_bot, s = (-0.5, 0.5, 0.25) if opening else (-1.5, 1.5, -0.25)
-    lower = [(10.0, y) for y in np.arange(lo_top, -12.01, -1.0)]
-    upper = [(10.0, y) for y in np.arange(up_bot, 6.01, 1.0)]
-    top = [(10.0, y) for y in np.arange(9.0, 12.01, 1.0)]
-    pos = np.array(lower + upper + top)
-    vel = np.zeros_like(pos)
-    vel[: len(lower), 1] = -s
-    vel[len(lower): len(lower) + len(upper), 1] = s
-    kinds = ["dynamic"] * (len(lower) + len(upper)) + ["static"] * len(top)
-    scene = tc.Scene(pos, vel, np.zeros(len(pos)), kinds, area=[-2, -15, 22, 15])
-    return scene, tc.Ego([0.0, 0.0], 2.0, 0.5), np.array([20.0, 0.0])
-
-
 def _gate_used(p):
     """The y of the two post ends of the portal the first segment crosses on x = 10."""
     seg = p.segments[0]
@@ -147,7 +135,7 @@ def _gate_used(p):
 
 
 def test_timed_astar_refuses_gate_that_closes_before_arrival():
-    scene, ego, goal = _gate_scene(opening=False)
+    scene, ego, goal = gate_scene(opening=False)
     a = tc.plan(scene, ego, goal, method="astar")
     t = tc.plan(scene, ego, goal, method="timed-astar")
     assert a.status is tc.PlanStatus.SUCCESS and t.status is tc.PlanStatus.SUCCESS
@@ -158,7 +146,7 @@ def test_timed_astar_refuses_gate_that_closes_before_arrival():
 
 
 def test_timed_astar_takes_gate_that_opens_in_time():
-    scene, ego, goal = _gate_scene(opening=True)
+    scene, ego, goal = gate_scene(opening=True)
     a = tc.plan(scene, ego, goal, method="astar")
     t = tc.plan(scene, ego, goal, method="timed-astar")
     assert a.status is tc.PlanStatus.SUCCESS
@@ -172,7 +160,7 @@ def test_timed_astar_takes_gate_that_opens_in_time():
 
 
 def test_channel_sides_lead_to_next_triangle():
-    scene, ego, goal = _gate_scene(opening=False)
+    scene, ego, goal = gate_scene(opening=False)
     for method in ("astar", "timed-astar"):
         seg = tc.plan(scene, ego, goal, method=method).segments[0]
         tris, sides = seg.mesh_triangles, seg.exit_sides

@@ -1,0 +1,89 @@
+"""Funnel: known shortest paths through hand-built L-shaped corridors, shrunk portals, and failure statuses."""
+
+import numpy as np
+import pytest
+
+import topochannel as tc
+from topochannel.funnel import funnel_path, shrink_portals, string_pull
+from topochannel.geometry import segments_cross
+
+from helpers import gate_scene
+
+# An L-shaped corridor: east along 0 <= y <= 2 for 0 <= x <= 4, then north along 2 <= x <= 4 up to y = 6.
+# Its inner corner is (2, 2). Portals (left, right as seen moving through), in order.
+L_LEFT = np.array([[1.0, 2.0], [2.0, 2.0], [2.0, 2.0], [2.0, 2.0], [2.0, 4.0]])
+L_RIGHT = np.array([[1.0, 0.0], [2.0, 0.0], [4.0, 0.0], [4.0, 2.0], [4.0, 4.0]])
+START, GOAL = np.array([0.5, 1.0]), np.array([3.0, 5.5])
+
+
+def test_l_corridor_left_turn_bends_at_inner_corner():
+    path = string_pull(START, GOAL, L_LEFT, L_RIGHT)
+    # The straight line start-goal reaches x = 2 at y = 3.7, outside the corridor: the path bends at (2, 2).
+    assert np.allclose(path, [START, [2.0, 2.0], GOAL])
+
+
+def _mirror(p):
+    return np.asarray(p) * [1.0, -1.0]
+
+
+def test_l_corridor_right_turn_mirrored():
+    # Mirroring in y swaps left and right.
+    path = string_pull(_mirror(START), _mirror(GOAL), _mirror(L_RIGHT), _mirror(L_LEFT))
+    assert np.allclose(path, [_mirror(START), [2.0, -2.0], _mirror(GOAL)])
+
+
+def test_straight_corridor_is_a_straight_line():
+    left = np.array([[1.0, 1.0], [2.0, 1.0], [3.0, 1.0]])
+    right = np.array([[1.0, -1.0], [2.0, -1.0], [3.0, -1.0]])
+    assert np.allclose(string_pull([0, 0], [4, 0.5], left, right), [[0, 0], [4, 0.5]])
+    assert np.allclose(string_pull([0, 0], [4, 0.5], np.empty((0, 2)), np.empty((0, 2))), [[0, 0], [4, 0.5]])
+
+
+def test_zigzag_bends_on_both_sides():
+    # Through x = 2 at 2 <= y <= 3, then through x = 4 at -1 <= y <= 1, to (6, 2): the path bends round the right
+    # end (2, 2) of portal 0 and the left end (4, 1) of portal 1.
+    left = np.array([[2.0, 3.0], [4.0, 1.0]])
+    right = np.array([[2.0, 2.0], [4.0, -1.0]])
+    path = string_pull([0.0, 0.0], [6.0, 2.0], left, right)
+    assert np.allclose(path, [[0, 0], [2, 2], [4, 1], [6, 2]])
+
+
+def test_shrunk_l_corridor_known_bends():
+    clear = np.full(5, 0.5)
+    res = funnel_path(START, GOAL, L_LEFT, L_RIGHT, clear, np.zeros(5))
+    assert res.ok and res.narrow == -1
+    s = 0.5 / np.sqrt(2)
+    # Hand-computed: the taut string keeps the shrunk left ends (1, 1.5), (2, 1.5), (2 + s, 2 - s), (2.5, 2),
+    # (2.5, 4) on its left; it bends at the second, third and fourth.
+    assert np.allclose(res.path, [START, [2.0, 1.5], [2 + s, 2 - s], [2.5, 2.0], GOAL])
+    sl, sr, _ = shrink_portals(L_LEFT, L_RIGHT, clear, np.zeros(5))
+    # The path crosses every shrunk portal.
+    for a, b in zip(sl, sr):
+        assert segments_cross(res.path[:-1], res.path[1:], a, b).any()
+
+
+def test_shrink_portals_by_hand():
+    left, right, slack = shrink_portals(np.array([[0.0, 2.0]]), np.array([[0.0, -2.0]]), np.array([0.5]),
+                                        np.array([1.0]))
+    assert np.allclose(left, [[0.0, 1.5]]) and np.allclose(right, [[0.0, -1.0]])
+    assert slack[0] == pytest.approx(2.5)
+
+
+def test_too_narrow_portal_fails_at_first_one():
+    clear = np.array([0.2, 0.2, 0.2, 1.1, 1.1])  # portal 3 is 2 m long: 2 - 2.2 < 0, as is portal 4
+    res = funnel_path(START, GOAL, L_LEFT, L_RIGHT, clear, clear)
+    assert not res.ok and res.path is None and res.narrow == 3
+    # Exactly as wide as needed is still passable.
+    ok = funnel_path(START, GOAL, L_LEFT, L_RIGHT, np.full(5, 0.2), np.array([0.2, 0.2, 0.2, 1.8, 1.8]))
+    assert ok.ok
+
+
+@pytest.mark.parametrize("method", ["timed-astar", "channel-sequence"])
+def test_plan_reports_funnel_failed_for_a_portal_too_narrow_now(method):
+    # Gate A is 1 m wide now (the ego needs 1.4 m) but opens before the ego gets there, so the channel uses it;
+    # the first segment is funnelled at the present positions, where it is too narrow.
+    scene, ego, goal = gate_scene(opening=True)
+    p = tc.plan(scene, ego, goal, method=method)
+    assert p.status is tc.PlanStatus.FUNNEL_FAILED
+    assert p.path is None and not p.ok
+    assert "too narrow" in p.reason
