@@ -1,0 +1,184 @@
+"""Mesh: orientation and adjacency of the triangulation, portals by hand, point location, corner nodes, dual
+positions by the Target Attraction Principle, and walls."""
+
+import numpy as np
+import pytest
+
+from topochannel.examples import road_scene
+from topochannel.geometry import in_triangles, nearest_clear_points
+from topochannel.mesh import Mesh, corner_nodes
+from topochannel.predicates import orient2d
+
+
+def _random_mesh(seed=3, n=60):
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform(0, 20, (n, 2))
+    return Mesh(pts, rng.uniform(0, 0.5, n))
+
+
+def test_simplices_counter_clockwise():
+    mesh = _random_mesh()
+    p = mesh.triangle_points()
+    assert np.all(orient2d(p[:, 0], p[:, 1], p[:, 2]) > 0)
+
+
+def test_neighbors_share_edge_i_and_opposite_vertices():
+    mesh = _random_mesh()
+    simp, nbr, opp = mesh.simplices, mesh.neighbors, mesh.opposite
+    hull = 0
+    for t in range(mesh.n_triangles):
+        for i in range(3):
+            n = nbr[t, i]
+            edge = {simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]}
+            if n < 0:
+                hull += 1
+                assert opp[t, i] == -1
+                continue
+            assert edge <= set(simp[n])
+            j = int(np.flatnonzero(nbr[n] == t)[0])
+            assert {simp[n, (j + 1) % 3], simp[n, (j + 2) % 3]} == edge  # n's edge j is the same edge
+            assert opp[t, i] == simp[n, j] and opp[t, i] not in simp[t]
+    assert hull >= 3
+    # Each interior edge appears twice, each hull edge once.
+    assert 2 * len(mesh.edges) == 3 * mesh.n_triangles + hull
+
+
+def test_portal_widths_ends_and_locate_by_hand():
+    # Right triangle with legs 3 and 4; radii 0.1, 0.2, 0.3.
+    pts = np.array([[0.0, 0.0], [3.0, 0.0], [0.0, 4.0]])
+    mesh = Mesh(pts, np.array([0.1, 0.2, 0.3]))
+    assert mesh.n_triangles == 1
+    t = 0
+    want = {0: 5 - 0.5, 1: 4 - 0.4, 2: 3 - 0.3}  # edge opposite node v: hypotenuse, vertical leg, bottom leg
+    for i in range(3):
+        assert mesh.portal_widths[t, i] == pytest.approx(want[int(mesh.simplices[t, i])])
+    # Leaving through the hypotenuse (towards +x+y), the node at (0, 4) is on the left, (3, 0) on the right.
+    side = int(np.flatnonzero(mesh.simplices[t] == 0)[0])
+    left, right = mesh.portal_ends([t], [side])
+    assert (int(left[0]), int(right[0])) == (2, 1)
+    assert mesh.locate([0.5, 0.5]) == 0
+    assert mesh.locate([3.0, 3.0]) == -1
+    assert mesh.locate(np.array([[0.5, 0.5], [10.0, 0.0]])).tolist() == [0, -1]
+    assert mesh.find_triangle([2, 0, 1]) == 0 and mesh.find_triangle([0, 1, 1]) == -1
+
+
+def test_corner_nodes_by_hand_and_outside_area():
+    area = np.array([0.0, 0.0, 40.0, 10.0])
+    c = corner_nodes(area, 5.0)  # 25% of the larger side is 10 m > 5 m
+    assert np.allclose(c, [[-10, -10], [50, -10], [50, 20], [-10, 20]])
+    c = corner_nodes(np.array([0.0, 0.0, 4.0, 4.0]), 5.0)
+    assert np.allclose(c, [[-5, -5], [9, -5], [9, 9], [-5, 9]])
+
+
+def test_corner_nodes_put_every_area_point_in_the_mesh():
+    scene, ego, goal = road_scene(2)
+    pts = np.vstack([scene.positions, corner_nodes(scene.area, 5.0)])
+    mesh = Mesh(pts, np.zeros(len(pts)))
+    a = scene.area
+    gx, gy = np.meshgrid(np.linspace(a[0], a[2], 15), np.linspace(a[1], a[3], 9))
+    assert np.all(mesh.locate(np.column_stack([gx.ravel(), gy.ravel()])) >= 0)
+    c = pts[-4:]
+    assert np.all((c[:, 0] < a[0]) | (c[:, 0] > a[2])) and np.all((c[:, 1] < a[1]) | (c[:, 1] > a[3]))
+
+
+def test_nearest_clear_point_by_hand():
+    tri = np.array([[[0.0, 0.0], [4.0, 0.0], [0.0, 4.0]]])
+    clr = np.full((1, 3), 0.5)
+    # Goal inside and clear: the goal itself.
+    assert np.allclose(nearest_clear_points(tri, clr, np.array([1.0, 1.0])), [[1.0, 1.0]])
+    # Goal beyond the vertex (4, 0): the disc of 0.5 around it pushes the point to (3.5, 0) on the bottom edge.
+    assert np.allclose(nearest_clear_points(tri, clr, np.array([5.0, -1.0])), [[3.5, 0.0]], atol=1e-9)
+    # Goal straight below the bottom edge: its foot.
+    assert np.allclose(nearest_clear_points(tri, clr, np.array([2.0, -3.0])), [[2.0, 0.0]])
+    # A triangle too small for the clearance has no clear point.
+    assert np.all(np.isnan(nearest_clear_points(tri * 0.1, clr, np.array([0.1, 0.1]))))
+
+
+def test_dual_positions_inside_clear_and_goal_in_goal_triangle():
+    scene, ego, goal = road_scene(4)
+    pts = np.vstack([scene.positions, corner_nodes(scene.area, 5.0)])
+    radii = np.concatenate([scene.radii, np.zeros(4)])
+    mesh = Mesh(pts, radii, scene.walls)
+    extra = ego.radius + 0.2
+    duals = mesh.dual_positions(goal, extra)
+    tp = mesh.triangle_points()
+    assert np.all(in_triangles(tp, duals, tol=1e-7))
+    clear = np.isfinite(mesh.clear_points(np.arange(mesh.n_triangles), goal, extra)[:, 0])
+    assert clear.sum() > 10
+    d = np.linalg.norm(tp - duals[:, None, :], axis=2)
+    need = radii[mesh.simplices] + extra
+    assert np.all(d[clear] >= need[clear] - 1e-9)
+    g = int(mesh.locate(goal))
+    assert np.allclose(duals[g], goal)
+    # No clear point of any triangle is nearer the goal than its dual node (brute force on a grid of each).
+    for t in np.flatnonzero(clear)[:20]:
+        w = np.random.default_rng(int(t)).dirichlet(np.ones(3), 400)
+        cand = w @ tp[t]
+        ok = np.all(np.linalg.norm(cand[:, None] - tp[t][None], axis=2) >= need[t], axis=1)
+        if ok.any():
+            assert np.linalg.norm(duals[t] - goal) <= np.linalg.norm(cand[ok] - goal, axis=1).min() + 1e-9
+
+
+# --- walls ------------------------------------------------------------------------------------------------------------
+
+
+def test_edge_crossing_a_wall_is_blocked():
+    # Rhombus a(0,0) b(1,-0.5) c(2,0) d(1,0.5): the Delaunay diagonal is b-d; the wall a-c crosses it.
+    pts = np.array([[0.0, 0.0], [1.0, -0.5], [2.0, 0.0], [1.0, 0.5]])
+    mesh = Mesh(pts, np.zeros(4), walls=np.array([[0, 2]]))
+    edges = [tuple(e) for e in mesh.edges.tolist()]
+    assert (1, 3) in edges and (0, 2) not in edges
+    blocked = {e: bool(b) for e, b in zip(edges, mesh.blocked_edges)}
+    assert blocked[(1, 3)]
+    assert not any(v for e, v in blocked.items() if e != (1, 3))  # edges that end on the wall do not cross it
+    # Per triangle, edge i blocked exactly where it is b-d.
+    for t in range(mesh.n_triangles):
+        for i in range(3):
+            e = {int(mesh.simplices[t, (i + 1) % 3]), int(mesh.simplices[t, (i + 2) % 3])}
+            assert mesh.blocked[t, i] == (e == {1, 3})
+    # Without the wall nothing is blocked.
+    assert not Mesh(pts, np.zeros(4)).blocked.any()
+
+
+def test_wall_that_is_a_mesh_edge_is_blocked():
+    pts = np.array([[0.0, 0.0], [1.0, -0.5], [2.0, 0.0], [1.0, 0.5]])
+    mesh = Mesh(pts, np.zeros(4), walls=np.array([[3, 1]]))
+    edges = [tuple(e) for e in mesh.edges.tolist()]
+    assert mesh.blocked_edges[edges.index((1, 3))] and mesh.blocked_edges.sum() == 1
+
+
+def _steps_across(mesh, pts, x0, x1):
+    """Unblocked steps between triangles on opposite sides of the segment y = 0, x0 < x < x1."""
+    cen = mesh.triangle_points().mean(axis=1)
+    bad = 0
+    for t in range(mesh.n_triangles):
+        for i in range(3):
+            n = mesh.neighbors[t, i]
+            if n < 0 or mesh.blocked[t, i]:
+                continue
+            a, b = pts[mesh.simplices[t, (i + 1) % 3]], pts[mesh.simplices[t, (i + 2) % 3]]
+            if min(a[0], b[0]) < x1 and max(a[0], b[0]) > x0 and np.sign(cen[t, 1]) != np.sign(cen[n, 1]):
+                bad += 1
+    return bad
+
+
+def test_wall_through_a_node_blocks_every_step_across():
+    # Wall from (0, 0) to (4, 0) passing through node 4 at (2, 0): the edges along it are blocked.
+    pts = np.array([[0.0, 0.0], [4.0, 0.0], [2.0, 3.0], [2.0, -3.0], [2.0, 0.0], [1.0, 1.0]])
+    assert _steps_across(Mesh(pts, np.zeros(len(pts))), pts, 0, 4) > 0
+    assert _steps_across(Mesh(pts, np.zeros(len(pts)), walls=np.array([[0, 1]])), pts, 0, 4) == 0
+
+
+def test_road_walls_are_blocked_and_never_passable():
+    scene, ego, goal = road_scene(5)
+    pts = np.vstack([scene.positions, corner_nodes(scene.area, 5.0)])
+    radii = np.concatenate([scene.radii, np.zeros(4)])
+    mesh = Mesh(pts, radii, scene.walls)
+    n = len(pts)
+    wkey = set((np.sort(scene.walls, axis=1) @ [n, 1]).tolist())
+    ekey = mesh.edges @ [n, 1]
+    is_wall = np.isin(ekey, list(wkey))
+    assert is_wall.sum() > 0.8 * len(scene.walls)  # most walls are mesh edges
+    assert np.all(mesh.blocked_edges[is_wall])
+    d = np.linalg.norm(pts[mesh.edges[is_wall, 0]] - pts[mesh.edges[is_wall, 1]], axis=1)
+    assert np.all(d - radii[mesh.edges[is_wall, 0]] - radii[mesh.edges[is_wall, 1]] < 2 * (ego.radius + 0.2))
