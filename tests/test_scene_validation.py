@@ -1,0 +1,206 @@
+"""Bad input raises the library's own errors, naming the field (and the index where one element is to blame)."""
+
+import math
+
+import numpy as np
+import pytest
+
+import topochannel as tc
+from topochannel.boundary import add_boundaries
+
+POS = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]
+VEL = [[0.0, 0.0], [0.5, 0.0], [0.0, 0.0]]
+RAD = [0.1, 0.2, 0.3]
+KINDS = ["static", "dynamic", "virtual"]
+
+
+def _scene(**over):
+    args = dict(positions=POS, velocities=VEL, radii=RAD, kinds=KINDS)
+    kw = {k: over.pop(k) for k in ("area", "walls") if k in over}
+    args.update(over)
+    return tc.Scene(args["positions"], args["velocities"], args["radii"], args["kinds"], **kw)
+
+
+def _with(arr, i, j, v):
+    out = np.array(arr, dtype=float)
+    out[i, j] = v
+    return out
+
+
+def test_valid_scene_is_read_only_and_complete():
+    s = _scene()
+    assert s.n == 3 and s.kinds == tuple(KINDS)
+    with pytest.raises(ValueError):
+        s.positions[0, 0] = 5.0
+
+
+@pytest.mark.parametrize("over, field, index", [
+    (dict(positions=_with(POS, 1, 0, math.nan)), "positions", 1),
+    (dict(positions=_with(POS, 2, 1, math.inf)), "positions", 2),
+    (dict(velocities=_with(VEL, 1, 1, -math.inf)), "velocities", 1),
+    (dict(velocities=_with(VEL, 1, 0, math.nan)), "velocities", 1),
+    (dict(radii=[0.1, math.nan, 0.3]), "radii", 1),
+    (dict(radii=[0.1, 0.2, math.inf]), "radii", 2),
+    (dict(radii=[0.1, 0.2, -0.01]), "radii", 2),
+    (dict(kinds=["static", "dynamic", "car"]), "kinds", 2),
+    (dict(velocities=_with(VEL, 0, 0, 0.1)), "velocities", 0),  # a moving static node
+    (dict(velocities=_with(VEL, 2, 1, -0.2)), "velocities", 2),  # a moving virtual node
+    (dict(positions=[[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]]), "positions", 2),  # duplicate of node 0
+    (dict(walls=[[0, 3]]), "walls", 0),
+    (dict(walls=[[0, 1], [2, 2]]), "walls", 1),
+    (dict(walls=[[0, 1], [-1, 2]]), "walls", 1),
+])
+def test_bad_element_names_field_and_index(over, field, index):
+    with pytest.raises(tc.InvalidSceneError) as info:
+        _scene(**over)
+    err = info.value
+    assert isinstance(err, ValueError) and isinstance(err, tc.TopochannelError)
+    assert err.field == field and err.index == index
+    assert str(err).startswith(f"{field}[{index}]")
+
+
+@pytest.mark.parametrize("over, field", [
+    (dict(positions=[[0.0, 0.0], [1.0, 0.0]]), "velocities"),  # 2 positions, 3 velocities
+    (dict(positions=[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]]), "positions"),
+    (dict(velocities=[[0.0, 0.0], [0.0, 0.0]]), "velocities"),
+    (dict(radii=[0.1, 0.2]), "radii"),
+    (dict(radii=[[0.1, 0.2, 0.3]]), "radii"),
+    (dict(kinds=["static", "dynamic"]), "kinds"),
+    (dict(kinds="static"), "kinds"),
+    (dict(positions=np.empty((0, 2)), velocities=np.empty((0, 2)), radii=[], kinds=[]), "positions"),
+    (dict(positions=[], velocities=[], radii=[], kinds=[]), "positions"),
+    (dict(positions=[["a", "b"], [1, 0], [0, 1]]), "positions"),
+    (dict(walls=[[0.0, 1.0]]), "walls"),
+    (dict(walls=[0, 1]), "walls"),
+    (dict(area=[0, 0, 1]), "area"),
+    (dict(area=[0, 0, -1, 1]), "area"),
+    (dict(area=[0, 0, math.nan, 1]), "area"),
+])
+def test_bad_shape_or_value_names_field(over, field):
+    with pytest.raises(tc.InvalidSceneError) as info:
+        _scene(**over)
+    assert info.value.field == field
+    assert field in str(info.value)
+
+
+@pytest.mark.parametrize("args, field", [
+    (([0.0, math.nan], 1.0, 0.5), "ego.position"),
+    (([0.0, 0.0, 0.0], 1.0, 0.5), "ego.position"),
+    (([0.0, 0.0], 0.0, 0.5), "ego.speed"),
+    (([0.0, 0.0], -1.0, 0.5), "ego.speed"),
+    (([0.0, 0.0], math.inf, 0.5), "ego.speed"),
+    (([0.0, 0.0], "fast", 0.5), "ego.speed"),
+    (([0.0, 0.0], 1.0, -0.5), "ego.radius"),
+])
+def test_bad_ego(args, field):
+    with pytest.raises(tc.InvalidSceneError) as info:
+        tc.Ego(*args)
+    assert info.value.field == field
+
+
+def _road():
+    from topochannel.examples import road_scene
+    return road_scene(1)
+
+
+@pytest.mark.parametrize("which", ["start", "goal"])
+def test_start_or_goal_outside_area(which):
+    scene, ego, goal = _road()
+    outside = [scene.area[2] + 1.0, 0.0]
+    if which == "start":
+        ego, field = tc.Ego(outside, 2.0, 1.0), "ego.position"
+    else:
+        goal, field = outside, "goal"
+    with pytest.raises(tc.InvalidSceneError) as info:
+        tc.plan(scene, ego, goal)
+    assert info.value.field == field and "outside the working area" in str(info.value)
+
+
+def test_non_finite_goal():
+    scene, ego, goal = _road()
+    with pytest.raises(tc.InvalidSceneError, match="goal"):
+        tc.plan(scene, ego, [math.nan, 1.0])
+
+
+@pytest.mark.parametrize("kwargs, word", [
+    (dict(padding=-0.1), "padding"),
+    (dict(alpha=math.nan), "alpha"),
+    (dict(beta=-1.0), "beta"),
+    (dict(hops=1.5), "hops"),
+    (dict(hops=-1), "hops"),
+    (dict(hops=True), "hops"),
+    (dict(event_resolution=0.0), "event_resolution"),
+    (dict(horizon=-5.0), "horizon"),
+    (dict(max_segments=0), "max_segments"),
+    (dict(max_expansions=0), "max_expansions"),
+    (dict(corner_margin=0.0), "corner_margin"),
+    (dict(min_event_gap=math.inf), "min_event_gap"),
+    (dict(event_mode="fast"), "exact"),
+    (dict(mesh_backend="triangle"), "scipy"),
+])
+def test_bad_config_values(kwargs, word):
+    with pytest.raises(tc.InvalidConfigError, match=word):
+        tc.PlannerConfig(**kwargs)
+
+
+def test_config_replace_validates_and_rejects_unknown_fields():
+    cfg = tc.PlannerConfig()
+    assert cfg.replace(hops=2).hops == 2 and cfg.hops == 1
+    with pytest.raises(tc.InvalidConfigError, match="hop"):
+        cfg.replace(hop=2)
+    with pytest.raises(tc.InvalidConfigError, match="padding"):
+        cfg.replace(padding=-1.0)
+
+
+def test_bad_event_mode_lists_valid_ones():
+    with pytest.raises(tc.InvalidConfigError, match="'exact', 'sampled'"):
+        tc.PlannerConfig(event_mode="Exact")
+
+
+def test_unknown_method_lists_valid_ones():
+    scene, ego, goal = _road()
+    with pytest.raises(tc.InvalidConfigError) as info:
+        tc.plan(scene, ego, goal, method="rrt")
+    for name in ("channel-sequence", "timed-astar", "astar"):
+        assert repr(name) in str(info.value)
+
+
+def test_wrong_argument_types():
+    scene, ego, goal = _road()
+    with pytest.raises(tc.InvalidConfigError, match="PlannerConfig"):
+        tc.plan(scene, ego, goal, config={"padding": 0.2})
+    with pytest.raises(tc.InvalidConfigError, match="Ego"):
+        tc.plan(scene, (1.0, 3.5), goal)
+
+
+# --- unreachable and blocked goals ----------------------------------------------------------------------------------
+
+
+def _sealed(walls: bool):
+    """A goal at (10, 0) inside a ring of radius 3 of virtual nodes; start at (0, 0)."""
+    base = tc.Scene([[-5.0, -5.0]], [[0.0, 0.0]], [0.3], ["static"], area=[-8, -8, 16, 8])
+    ang = np.linspace(0, 2 * np.pi, 41)
+    ring = np.column_stack([10 + 3 * np.cos(ang), 3 * np.sin(ang)])
+    ring[-1] = ring[0]
+    scene = add_boundaries(base, [ring], spacing=0.5)
+    if not walls:
+        scene = tc.Scene(scene.positions, scene.velocities, scene.radii, scene.kinds, area=scene.area)
+    return scene, tc.Ego([0.0, 0.0], 1.0, 0.5), np.array([10.0, 0.0])
+
+
+@pytest.mark.parametrize("method", ["channel-sequence", "timed-astar", "astar"])
+def test_sealed_off_goal_is_unreachable(method):
+    scene, ego, goal = _sealed(walls=True)
+    p = tc.plan(scene, ego, goal, method=method)
+    assert p.status is tc.PlanStatus.UNREACHABLE
+    assert p.path is None and p.segments == []
+    with pytest.raises(tc.PlanningError) as info:
+        p.raise_for_status()
+    assert info.value.status == "unreachable"
+
+
+def test_ring_without_walls_is_no_channel_not_unreachable():
+    # The same ring as plain nodes: its gaps are too narrow, but no wall seals it, so the failure is no_channel.
+    scene, ego, goal = _sealed(walls=False)
+    p = tc.plan(scene, ego, goal, method="astar")
+    assert p.status is tc.PlanStatus.NO_CHANNEL and p.path is None
