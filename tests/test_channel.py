@@ -1,0 +1,104 @@
+"""Channel sequence: the k rule, the ego's estimated position, arrival times, and the termination statuses."""
+
+import numpy as np
+import pytest
+
+import topochannel as tc
+from topochannel.channel import arrival_times, cut_index, ego_channel_index, polyline_point
+from topochannel.examples import road_scene
+
+
+@pytest.mark.parametrize("e, m, k", [
+    (0, 3, 0), (2, 3, 2),  # e < m: the segment ends at the ego's triangle
+    (3, 3, 2),  # e = m: one before the affected triangle
+    (4, 3, 2), (9, 3, 2),  # e > m: the same
+    (1, 1, 0),
+])
+def test_k_rule(e, m, k):
+    assert cut_index(e, m) == k
+
+
+def test_polyline_point_and_arrival_times_by_hand():
+    way = np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 4.0]])
+    p, leg = polyline_point(way, 1.5)
+    assert np.allclose(p, [1.5, 0.0]) and leg == 0
+    p, leg = polyline_point(way, 5.0)
+    assert np.allclose(p, [3.0, 2.0]) and leg == 1
+    p, leg = polyline_point(way, 10.0)
+    assert np.allclose(p, [3.0, 4.0]) and leg == 2
+    assert np.allclose(arrival_times(way, 2.0, 3), [0.0, 1.5, 3.5])
+    assert np.allclose(arrival_times(np.array([[0.0, 0.0], [1.0, 0.0]]), 2.0, 1), [0.0])
+
+
+def test_ego_channel_index_by_hand():
+    # Three triangles in a row along x: [0, 2], [2, 4], [4, 6] (as two-triangle strips, one per cell here).
+    tri = np.array([
+        [[0.0, 0.0], [2.0, 0.0], [1.0, 2.0]],
+        [[2.0, 0.0], [3.0, 2.0], [1.0, 2.0]],
+        [[2.0, 0.0], [4.0, 0.0], [3.0, 2.0]],
+    ])
+    assert ego_channel_index(tri, np.array([1.0, 0.5]), leg=0) == 0
+    assert ego_channel_index(tri, np.array([2.0, 1.5]), leg=0) == 1
+    assert ego_channel_index(tri, np.array([3.0, 0.5]), leg=1) == 2
+    # On the shared edge of 1 and 2, on leg 1 (between them): the later one.
+    assert ego_channel_index(tri, np.array([2.5, 1.0]), leg=1) == 2
+    # Outside every triangle: the leg.
+    assert ego_channel_index(tri, np.array([9.0, 9.0]), leg=1) == 1
+
+
+def _event_plan(seed=3, **cfg):
+    scene, ego, goal = road_scene(seed)
+    return tc.plan(scene, ego, goal, config=tc.PlannerConfig(**cfg))
+
+
+def test_max_segments_stops_with_status():
+    full = _event_plan()
+    assert len(full.segments) >= 3 and full.segments[0].event is not None  # precondition: events happen
+    p = _event_plan(max_segments=2)
+    assert p.status is tc.PlanStatus.MAX_SEGMENTS and len(p.segments) == 2
+    assert p.ok and p.status.partial
+    assert np.allclose(p.path[0], road_scene(3)[1].position)
+    assert np.allclose(p.path[-1], p.segments[-1].subgoal)
+    one = _event_plan(max_segments=1)
+    assert one.status is tc.PlanStatus.MAX_SEGMENTS and len(one.segments) == 1
+
+
+def test_horizon_stops_with_status():
+    full = _event_plan()
+    t_first = full.segments[0].t_end
+    p = _event_plan(horizon=t_first / 2)
+    assert p.status is tc.PlanStatus.HORIZON and len(p.segments) == 1
+    assert p.segments[0].t_end == pytest.approx(t_first)
+
+
+def test_segments_carry_their_cut():
+    p = _event_plan()
+    for seg in p.segments:
+        if seg.cut is None:
+            continue
+        e, m, k = seg.cut
+        assert seg.event is not None and seg.event.index == m
+        assert len(seg.triangles) == k + 1
+        assert 0 <= k <= cut_index(e, m)  # the anchor may step back from the rule's k, never forward
+        assert seg.t_end == pytest.approx(seg.mesh_time + seg.event.time) or seg.t_end < seg.mesh_time + seg.event.time
+
+
+def test_baselines_give_one_segment_over_the_whole_channel():
+    scene, ego, goal = road_scene(1, n_pedestrians=0)
+    for method in ("astar", "timed-astar"):
+        p = tc.plan(scene, ego, goal, method=method)
+        assert p.status is tc.PlanStatus.SUCCESS and len(p.segments) == 1
+        seg = p.segments[0]
+        # The ego's time along the dual-node polyline: at least the straight-line time.
+        length = np.hypot(*np.diff(seg.channel.waypoints, axis=0).T).sum()
+        assert seg.t_start == 0.0 and seg.t_end == pytest.approx(length / ego.speed)
+        assert seg.t_end >= np.linalg.norm(goal - ego.position) / ego.speed
+        assert np.allclose(seg.subgoal, goal)
+
+
+def test_event_modes_agree_on_a_road_scene():
+    exact = _event_plan(event_mode="exact")
+    sampled = _event_plan(event_mode="sampled", event_resolution=0.05)
+    assert exact.segments[0].event is not None and sampled.segments[0].event is not None
+    te, ts = exact.segments[0].t_end, sampled.segments[0].t_end
+    assert te - 1e-9 <= ts  # sampling never sees an event earlier than it happens
