@@ -103,9 +103,9 @@ def test_random_scenes_exercise_the_interesting_cases():
     """The property tests above are only as good as the plans they see: several segments and successes occur."""
     seen = set()
     multi = 0
-    for seed in range(30):
-        p = tc.plan(random_scene(seed, 8, 1.0), EGO, GOAL, config=tc.PlannerConfig(padding=PADDING))
+    for seed in range(12):
+        p = tc.plan(random_scene(seed, seed % 8, 1.0), EGO, GOAL, config=tc.PlannerConfig(padding=PADDING))
         seen.add(p.status)
         multi += len(p.segments) > 1
-    assert tc.PlanStatus.SUCCESS in seen
-    assert multi >= 3
+    assert tc.PlanStatus.SUCCESS in seen and len(seen) >= 3
+    assert multi >= 4
