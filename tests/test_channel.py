@@ -80,7 +80,8 @@ def test_segments_carry_their_cut():
         assert seg.event is not None and seg.event.index == m
         assert len(seg.triangles) == k + 1
         assert 0 <= k <= cut_index(e, m)  # the anchor may step back from the rule's k, never forward
-        assert seg.t_end == pytest.approx(seg.mesh_time + seg.event.time) or seg.t_end < seg.mesh_time + seg.event.time
+        # At the event, or earlier where the anchor flips first.
+        assert seg.t_end <= seg.mesh_time + seg.event.time + 1e-9
 
 
 def test_baselines_give_one_segment_over_the_whole_channel():

@@ -18,10 +18,10 @@ from topochannel.events import (
 from topochannel.mesh import Mesh
 from topochannel.predicates import incircle
 
-# --- one triangle, one node moving into its circumcircle ------------------------------------------------------------
-# Triangle a = (-1, 0), b = (1, 0), c = (0, 1): circumcentre (0, 0), radius 1. Node d starts at (2, -2) and moves at
-# (-0.5, 0.3) m/s: |d(t)|^2 = 1 gives 0.34 t^2 - 3.2 t + 7 = 0, entering at t = (3.2 - sqrt(0.72)) / 0.68 and
-# leaving at t = (3.2 + sqrt(0.72)) / 0.68. A common drift of all four nodes changes nothing.
+# --- one triangle, one node moving into its circumcircle ----------------------------------------------------
+# Triangle a = (-1, 0), b = (1, 0), c = (0, 1): circumcentre (0, 0), radius 1. Node d starts at (2, -2) and
+# moves at (-0.5, 0.3) m/s: |d(t)|^2 = 1 gives 0.34 t^2 - 3.2 t + 7 = 0, entering at t = (3.2 - sqrt(0.72)) /
+# 0.68 and leaving at t = (3.2 + sqrt(0.72)) / 0.68. A common drift of all four nodes changes nothing.
 T_IN = (3.2 - math.sqrt(0.72)) / 0.68
 T_OUT = (3.2 + math.sqrt(0.72)) / 0.68
 DRIFT = np.array([0.3, -0.7])
@@ -43,7 +43,8 @@ def test_closed_form_entry_time_exact():
     assert got[0] == pytest.approx(T_IN, abs=1e-9)
     # Without the drift too.
     mesh, vel, tri, opp = _one_triangle(np.zeros(2))
-    assert quad_event_times(mesh, tri, opp, np.array([10.0]), vel, "exact")[0] == pytest.approx(T_IN, abs=1e-9)
+    got = quad_event_times(mesh, tri, opp, np.array([10.0]), vel, "exact")[0]
+    assert got == pytest.approx(T_IN, abs=1e-9)
 
 
 @pytest.mark.parametrize("resolution", [0.1, 0.07, 0.25, 0.3, 0.5])
@@ -71,7 +72,7 @@ def test_triangle_event_time_takes_first_over_opposites():
     assert np.isinf(triangle_event_time(mesh, t, 3.0, vel, "exact"))
 
 
-# --- first_inside_exact on polynomials with known roots ------------------------------------------------------------
+# --- first_inside_exact on polynomials with known roots -----------------------------------------------------
 
 def _poly_from_roots(roots, lead=1.0, n=5):
     c = np.polynomial.polynomial.polyfromroots(roots) * lead
@@ -126,13 +127,14 @@ def test_incircle_polynomial_matches_direct_evaluation(vals, t):
     assert poly == pytest.approx(float(direct), abs=1e-9 * scale)
 
 
-# --- Algorithm 1 on a hand-built strip ------------------------------------------------------------------------------
+# --- Algorithm 1 on a hand-built strip ----------------------------------------------------------------------
 # Bottom row B_k = (2k, 0), k = 0..4 (nodes 0-4); top row T_k = (2k + 1, 2), k = 0..3 (nodes 5-8). The strip
-# triangles, in channel order, are (B0 B1 T0), (B1 T1 T0), (B1 B2 T1), (B2 T2 T1), (B2 B3 T2), (B3 T3 T2),
-# (B3 B4 T3). Each "upright" triangle (B_k B_k+1 T_k) has circumcentre (2k + 1, 0.75) and radius 1.25.
-# Q (node 9) at (3, -3) lies across B1 B2 from channel triangle 2; Q2 (node 10) at (7, -3) lies across B3 B4 from
-# channel triangle 6. Q moving up at 1 m/s enters triangle 2's circle at y = -0.5, t = 2.5 s; Q2 at 2.5 m/s enters
-# triangle 6's at t = 1.0 s. Each moves on a vertical line that stays 2 m or more from every other circumcentre.
+# triangles, in channel order, are (B0 B1 T0), (B1 T1 T0), (B1 B2 T1), (B2 T2 T1), (B2 B3 T2), (B3 T3 T2), (B3
+# B4 T3). Each "upright" triangle (B_k B_k+1 T_k) has circumcentre (2k + 1, 0.75) and radius 1.25. Q (node 9)
+# at (3, -3) lies across B1 B2 from channel triangle 2; Q2 (node 10) at (7, -3) lies across B3 B4 from channel
+# triangle 6. Q moving up at 1 m/s enters triangle 2's circle at y = -0.5, t = 2.5 s; Q2 at 2.5 m/s enters
+# triangle 6's at t = 1.0 s. Each moves on a vertical line that stays 2 m or more from every other
+# circumcentre.
 STRIP_IDS = [(0, 1, 5), (1, 6, 5), (1, 2, 6), (2, 7, 6), (2, 3, 7), (3, 8, 7), (3, 4, 8)]
 
 

@@ -1,4 +1,4 @@
-"""Funnel: known shortest paths through hand-built L-shaped corridors, shrunk portals, and failure statuses."""
+"""Funnel: known shortest paths through hand-built L-shaped corridors, shrunk portals, failure statuses."""
 
 import numpy as np
 import pytest
@@ -40,8 +40,8 @@ def test_straight_corridor_is_a_straight_line():
 
 
 def test_zigzag_bends_on_both_sides():
-    # Through x = 2 at 2 <= y <= 3, then through x = 4 at -1 <= y <= 1, to (6, 2): the path bends round the right
-    # end (2, 2) of portal 0 and the left end (4, 1) of portal 1.
+    # Through x = 2 at 2 <= y <= 3, then through x = 4 at -1 <= y <= 1, to (6, 2): the path bends round the
+    # right end (2, 2) of portal 0 and the left end (4, 1) of portal 1.
     left = np.array([[2.0, 3.0], [4.0, 1.0]])
     right = np.array([[2.0, 2.0], [4.0, -1.0]])
     path = string_pull([0.0, 0.0], [6.0, 2.0], left, right)
@@ -80,8 +80,8 @@ def test_too_narrow_portal_fails_at_first_one():
 
 @pytest.mark.parametrize("method", ["timed-astar", "channel-sequence"])
 def test_plan_reports_funnel_failed_for_a_portal_too_narrow_now(method):
-    # Gate A is 1 m wide now (the ego needs 1.4 m) but opens before the ego gets there, so the channel uses it;
-    # the first segment is funnelled at the present positions, where it is too narrow.
+    # Gate A is 1 m wide now (the ego needs 1.4 m) but opens before the ego gets there, so the channel uses
+    # it; the first segment is funnelled at the present positions, where it is too narrow.
     scene, ego, goal = gate_scene(opening=True)
     p = tc.plan(scene, ego, goal, method=method)
     assert p.status is tc.PlanStatus.FUNNEL_FAILED

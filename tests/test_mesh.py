@@ -86,7 +86,8 @@ def test_nearest_clear_point_by_hand():
     clr = np.full((1, 3), 0.5)
     # Goal inside and clear: the goal itself.
     assert np.allclose(nearest_clear_points(tri, clr, np.array([1.0, 1.0])), [[1.0, 1.0]])
-    # Goal beyond the vertex (4, 0): the disc of 0.5 around it pushes the point to (3.5, 0) on the bottom edge.
+    # Goal beyond the vertex (4, 0): the disc of 0.5 around it pushes the point to (3.5, 0) on the bottom
+    # edge.
     assert np.allclose(nearest_clear_points(tri, clr, np.array([5.0, -1.0])), [[3.5, 0.0]], atol=1e-9)
     # Goal straight below the bottom edge: its foot.
     assert np.allclose(nearest_clear_points(tri, clr, np.array([2.0, -3.0])), [[2.0, 0.0]])
@@ -119,7 +120,7 @@ def test_dual_positions_inside_clear_and_goal_in_goal_triangle():
             assert np.linalg.norm(duals[t] - goal) <= np.linalg.norm(cand[ok] - goal, axis=1).min() + 1e-9
 
 
-# --- walls ------------------------------------------------------------------------------------------------------------
+# --- walls --------------------------------------------------------------------------------------------------
 
 
 def test_edge_crossing_a_wall_is_blocked():

@@ -1,5 +1,5 @@
-"""Orientation and in-circle predicates: hand-computed values in both vertex orders, and near-degenerate inputs
-where only the exact fallback gets the sign right (checked against rational arithmetic computed here)."""
+"""Orientation and in-circle predicates: hand-computed values in both vertex orders, and near-degenerate
+inputs where only the exact fallback gets the sign right (checked against rationals computed here)."""
 
 from fractions import Fraction
 
@@ -32,7 +32,7 @@ def exact_incircle(a, b, c, d) -> int:
     return (det > 0) - (det < 0)
 
 
-# --- hand-computed cases ------------------------------------------------------------------------------------------
+# --- hand-computed cases ------------------------------------------------------------------------------------
 
 def test_orient2d_unit_triangle_both_orders():
     a, b, c = (0.0, 0.0), (1.0, 0.0), (0.0, 1.0)
@@ -82,7 +82,7 @@ def test_vectorised_shapes_and_signs():
     assert orient2d(a, b, c).shape == (2,)
 
 
-# --- near-degenerate inputs ---------------------------------------------------------------------------------------
+# --- near-degenerate inputs ---------------------------------------------------------------------------------
 
 def test_orient2d_classic_grid_near_diagonal():
     """Kettner et al.'s example: p = (0.5 + i u, 0.5 + j u), u = 2^-53, against q = (12, 12), r = (24, 24)."""
@@ -138,7 +138,7 @@ def test_incircle_random_near_cocircular_matches_rationals():
 
 
 def test_fallback_sign_survives_when_float_is_unsure():
-    """Regression: an unsure float result with a non-zero exact sign used to crash (np.copysign of a Fraction)."""
+    """Regression: an unsure float sign with a non-zero exact sign raised (np.copysign of a Fraction)."""
     u = 2.0 ** -53
     a, b, c = (0.5 + u, 0.5), (12.0, 12.0), (24.0, 24.0)
     assert exact_orient(a, b, c) != 0

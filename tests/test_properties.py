@@ -100,7 +100,7 @@ def test_invariants_with_more_hops_and_few_segments(seed, n, hops):
 
 
 def test_random_scenes_exercise_the_interesting_cases():
-    """The property tests above are only as good as the plans they see: several segments and successes occur."""
+    """The property tests are only as good as the plans they see: successes and several segments occur."""
     seen = set()
     multi = 0
     for seed in range(12):

@@ -1,4 +1,4 @@
-"""Bad input raises the library's own errors, naming the field (and the index where one element is to blame)."""
+"""Bad input raises the library's own errors, naming the field (and the index where one element is wrong)."""
 
 import math
 
@@ -173,7 +173,7 @@ def test_wrong_argument_types():
         tc.plan(scene, (1.0, 3.5), goal)
 
 
-# --- unreachable and blocked goals ----------------------------------------------------------------------------------
+# --- unreachable and blocked goals --------------------------------------------------------------------------
 
 
 def _sealed(walls: bool):
@@ -200,7 +200,8 @@ def test_sealed_off_goal_is_unreachable(method):
 
 
 def test_ring_without_walls_is_no_channel_not_unreachable():
-    # The same ring as plain nodes: its gaps are too narrow, but no wall seals it, so the failure is no_channel.
+    # The same ring as plain nodes: its gaps are too narrow, but no wall seals it, so the failure is
+    # no_channel.
     scene, ego, goal = _sealed(walls=False)
     p = tc.plan(scene, ego, goal, method="astar")
     assert p.status is tc.PlanStatus.NO_CHANNEL and p.path is None

@@ -1,4 +1,4 @@
-"""Search: the A* core, the exact passable intervals of a moving portal, and Timed A* against A* on hand-built gates."""
+"""Search: the A* core, exact passable intervals of a moving portal, Timed A* against A* on built gates."""
 
 import math
 
@@ -14,7 +14,7 @@ from topochannel.search import astar, passable_intervals, portal_width_at
 
 from helpers import gate_scene
 
-# --- the A* core ----------------------------------------------------------------------------------------------------
+# --- the A* core --------------------------------------------------------------------------------------------
 
 
 def _graph_search(graph, source, goal, h=None, max_expansions=100):
@@ -70,7 +70,7 @@ def test_counter_breaks_ties_deterministically():
         assert res.path == [s, first, g]
 
 
-# --- passable intervals -----------------------------------------------------------------------------------------------
+# --- passable intervals -------------------------------------------------------------------------------------
 
 
 def test_passable_intervals_by_hand():
@@ -112,16 +112,17 @@ def test_passable_intervals_match_direct_width(dx, dy, vx, vy, radii, min_width,
         for t in (s, e):
             if t0 < t < t1:
                 wt = portal_width_at(dp, dv, radii, t)
-                assert wt == pytest.approx(min_width, abs=1e-6 * (1 + np.hypot(dx, dy) + np.hypot(vx, vy) * t))
+                tol = 1e-6 * (1 + np.hypot(dx, dy) + np.hypot(vx, vy) * t)
+                assert wt == pytest.approx(min_width, abs=tol)
 
 
-# --- Timed A* against A* on hand-built gates ---------------------------------------------------------------------------
-# A column of posts (radius 0) on x = 10, 1 m apart (gaps too narrow for an ego of radius 0.5 with 0.2 m padding,
-# which needs 1.4 m). Gate A near y = 0 between a lower group (L) and an upper group (U) of posts that move
-# vertically; gate B, 3.5 m wide, between U's top post (y = 5.5) and a static group T from y = 9. Start (0, 0),
-# goal (20, 0), ego speed 2 m/s: the ego reaches x = 10 after about 5 s.
-# closing: gate A is 3 m wide, closing at 0.5 m/s: width 3 - 0.5 t < 1.4 from t = 3.2 s.
-# opening: gate A is 1 m wide, opening at 0.5 m/s: width 1 + 0.5 t >= 1.4 from t = 0.8 s.
+# --- Timed A* against A* on hand-built gates ----------------------------------------------------------------
+# A column of posts (radius 0) on x = 10, 1 m apart (gaps too narrow for an ego of radius 0.5 with 0.2 m
+# padding, which needs 1.4 m). Gate A near y = 0 between a lower group (L) and an upper group (U) of posts
+# that move vertically; gate B, 3.5 m wide, between U's top post (y = 5.5) and a static group T from y = 9.
+# Start (0, 0), goal (20, 0), ego speed 2 m/s: the ego reaches x = 10 after about 5 s. closing: gate A is 3 m
+# wide, closing at 0.5 m/s: width 3 - 0.5 t < 1.4 from t = 3.2 s. opening: gate A is 1 m wide, opening at 0.5
+# m/s: width 1 + 0.5 t >= 1.4 from t = 0.8 s.
 
 
 def _gate_used(p):
