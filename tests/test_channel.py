@@ -97,9 +97,26 @@ def test_baselines_give_one_segment_over_the_whole_channel():
         assert np.allclose(seg.subgoal, goal)
 
 
-def test_event_modes_agree_on_a_road_scene():
-    exact = _event_plan(event_mode="exact")
-    sampled = _event_plan(event_mode="sampled", event_resolution=0.05)
-    assert exact.segments[0].event is not None and sampled.segments[0].event is not None
-    te, ts = exact.segments[0].t_end, sampled.segments[0].t_end
-    assert te - 1e-9 <= ts  # sampling never sees an event earlier than it happens
+@pytest.mark.parametrize("seed", [1, 3, 4])
+def test_event_modes_agree_on_a_road_scene(seed):
+    # On one channel, Algorithm 1 in both modes. Sampling can miss an event whose inside-window is shorter than a
+    # step (then it reports a later triangle, or none), but never one that does not happen: its triangle is never
+    # before the exact one, and for the same triangle its time lies in [exact, exact + step].
+    from topochannel.channel import arrival_times
+    from topochannel.events import predict_event
+
+    h = 0.05
+    p = _event_plan(seed=seed)
+    checked = 0
+    for seg in p.segments:
+        ch = seg.channel
+        etas = arrival_times(ch.waypoints, road_scene(seed)[1].speed, len(ch.triangles))
+        ex = predict_event(seg.mesh, ch.triangles, etas, p.velocities, "exact")
+        sa = predict_event(seg.mesh, ch.triangles, etas, p.velocities, "sampled", h)
+        if ex is None:
+            continue
+        checked += 1
+        assert sa is None or sa.index >= ex.index
+        if sa is not None and sa.index == ex.index:
+            assert ex.time - 1e-9 <= sa.time <= ex.time + h + 1e-9
+    assert checked >= 1
