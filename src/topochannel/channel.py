@@ -17,7 +17,7 @@ import numpy as np
 
 from .config import PlannerConfig
 from .errors import NoPathError, SearchLimitError
-from .events import Event, predict_event, triangle_event_time
+from .events import Event, predict_event
 from .geometry import in_triangles, nearest_clear_points
 from .mesh import Mesh
 from .search import Channel, DistanceStrategy, Strategy, TimedStrategy, astar, find_channel
@@ -333,11 +333,17 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
                                           None if last else build(tau + cfg.rebuild_delay))
             if k >= 0:
                 break
-            # The anchor flips before tau: end the segment just before it does, and cut again there.
-            t_flip = triangle_event_time(mesh, int(ch.triangles[k0]), tau - mesh_time, velocities,
-                                         cfg.event_mode, cfg.event_resolution)
-            earlier = mesh_time + t_flip - 2 * cfg.rebuild_delay
-            if not np.isfinite(t_flip) or earlier - mesh_time <= cfg.min_event_gap or earlier >= tau:
+            # Triangle k is gone from the mesh at tau (it flipped, or its neighbourhood did): end the segment at the
+            # last time it still exists, found by bisection on predicted meshes, and cut again there.
+            lo, hi = mesh_time, tau + cfg.rebuild_delay
+            for _ in range(cfg.anchor_bisections):
+                mid = 0.5 * (lo + hi)
+                if build(mid).find_triangle(ids[k0]) >= 0:
+                    lo = mid
+                else:
+                    hi = mid
+            earlier = lo - cfg.rebuild_delay
+            if earlier - mesh_time <= cfg.min_event_gap or earlier >= tau:
                 break
             tau = earlier
         if k < 0:

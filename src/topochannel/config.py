@@ -49,6 +49,8 @@ class PlannerConfig:
     min_event_gap: float = 1e-6
     """An event less than this after the segment start does not move time forward, s: the plan stops with status
     ``stalled``."""
+    anchor_bisections: int = 10
+    """Predicted meshes built at most to find when a lost anchor triangle last exists (each halves the interval)."""
     corner_margin: float = 5.0
     """Distance of the four helper corner nodes outside the working area, m (at least; more for large areas)."""
 
@@ -67,7 +69,7 @@ class PlannerConfig:
                 raise InvalidConfigError(f"{f.name}={v!r} must be > 0")
             if f.name in non_negative and v < 0:
                 raise InvalidConfigError(f"{f.name}={v!r} must be >= 0")
-        for name in ("hops", "max_segments", "max_expansions"):
+        for name in ("hops", "max_segments", "max_expansions", "anchor_bisections"):
             v = getattr(self, name)
             if int(v) != v:
                 raise InvalidConfigError(f"{name}={v!r} must be a whole number")
@@ -75,6 +77,8 @@ class PlannerConfig:
             raise InvalidConfigError(f"hops={self.hops!r} must be >= 0")
         if self.max_segments < 1:
             raise InvalidConfigError(f"max_segments={self.max_segments!r} must be >= 1")
+        if self.anchor_bisections < 0:
+            raise InvalidConfigError(f"anchor_bisections={self.anchor_bisections!r} must be >= 0")
         if self.max_expansions < 1:
             raise InvalidConfigError(f"max_expansions={self.max_expansions!r} must be >= 1")
 
