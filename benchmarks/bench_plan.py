@@ -12,6 +12,7 @@ and the mean time per stage.
 from __future__ import annotations
 
 import argparse
+
 import numpy as np
 
 import topochannel as tc

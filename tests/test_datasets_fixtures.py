@@ -6,8 +6,14 @@ import numpy as np
 import pytest
 
 from topochannel.cli import main
-from topochannel.datasets import (DataNotFoundError, DatasetError, UnknownSceneError, load_dataset, node_counts,
-                                  resolve_data_root)
+from topochannel.datasets import (
+    DataNotFoundError,
+    DatasetError,
+    UnknownSceneError,
+    load_dataset,
+    node_counts,
+    resolve_data_root,
+)
 from topochannel.errors import InvalidConfigError
 from topochannel.formats import load_scenario
 

@@ -20,7 +20,7 @@ from .errors import NoPathError, SearchLimitError
 from .events import Event, predict_event
 from .geometry import in_triangles, nearest_clear_points
 from .mesh import Mesh
-from .search import Channel, DistanceStrategy, Strategy, TimedStrategy, astar, find_channel
+from .search import Channel, Strategy, TimedStrategy, astar, find_channel
 
 __all__ = [
     "PlanStatus",

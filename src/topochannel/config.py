@@ -82,7 +82,7 @@ class PlannerConfig:
         if self.max_expansions < 1:
             raise InvalidConfigError(f"max_expansions={self.max_expansions!r} must be >= 1")
 
-    def replace(self, **changes) -> "PlannerConfig":
+    def replace(self, **changes) -> PlannerConfig:
         """Return a copy with ``changes`` applied (validated again)."""
         unknown = set(changes) - {f.name for f in fields(self)}
         if unknown:

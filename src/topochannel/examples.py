@@ -2,7 +2,8 @@
 
 Layout (all in m, m/s): the road runs along x from 0 to ``length`` with edges at y = 0 and y = ``width``; its
 boundary is the closed rectangle from x = -2 to ``length + 2`` between those edges, carrying virtual nodes (the
-ends are closed so no channel leaves the road round them); the working area is ``[-2, -5, length + 2, width + 5]``. The ego (radius 1.0, speed 2.0) starts at (1, width / 2) and drives to
+ends are closed so no channel leaves the road round them); the working area is ``[-2, -5, length + 2, width + 5]``.
+The ego (radius 1.0, speed 2.0) starts at (1, width / 2) and drives to
 (length - 1, width / 2). Pedestrians (radius 0.3) stand at x uniform in [5, length - 2] and y uniform in
 [-4, width + 4], and walk across the road (along +y or -y, chosen at random) at a speed uniform in [0.25, 1].
 """

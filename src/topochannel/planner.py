@@ -63,7 +63,7 @@ class Plan:
         """Whether the plan has a path the ego can drive now."""
         return self.status.ok
 
-    def raise_for_status(self) -> "Plan":
+    def raise_for_status(self) -> Plan:
         """Return the plan if it is usable, else raise :class:`PlanningError` with its status and reason."""
         if not self.ok:
             raise PlanningError(self.status.value, self.reason)

@@ -27,7 +27,7 @@ import numpy as np
 from ..errors import InvalidConfigError
 from ..scenario import Scenario, Track
 from .common import grow_box, path_length, safe_name
-from .root import DatasetError, DataNotFoundError, ScenarioList, dataset_dir, select_scenes
+from .root import DataNotFoundError, DatasetError, ScenarioList, dataset_dir, select_scenes
 
 __all__ = ["CitrConfig", "clip_files", "read_tracks", "load_citr", "clip_scenarios"]
 
@@ -67,7 +67,7 @@ class CitrConfig:
                 raise InvalidConfigError(f"citr option {name}={getattr(self, name)!r} must be > 0")
 
     @classmethod
-    def from_options(cls, **options) -> "CitrConfig":
+    def from_options(cls, **options) -> CitrConfig:
         """The default config with ``options`` applied; an unknown option raises an error listing the valid ones."""
         valid = [f.name for f in fields(cls)]
         unknown = sorted(set(options) - set(valid))

@@ -34,7 +34,7 @@ import numpy as np
 from ..errors import InvalidConfigError
 from ..scenario import Scenario, Track
 from .common import grow_box, safe_name
-from .root import DatasetError, DataNotFoundError, ScenarioList, dataset_dir, select_scenes
+from .root import DataNotFoundError, DatasetError, ScenarioList, dataset_dir, select_scenes
 
 __all__ = ["EthUcyConfig", "scene_files", "read_recording", "load_ethucy", "recording_tasks"]
 
@@ -78,7 +78,7 @@ class EthUcyConfig:
                 raise InvalidConfigError(f"ethucy option {name}={getattr(self, name)!r} must be a whole number")
 
     @classmethod
-    def from_options(cls, **options) -> "EthUcyConfig":
+    def from_options(cls, **options) -> EthUcyConfig:
         """The default config with ``options`` applied; an unknown option raises an error listing the valid ones."""
         valid = [f.name for f in fields(cls)]
         unknown = sorted(set(options) - set(valid))

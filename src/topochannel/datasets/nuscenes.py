@@ -63,7 +63,7 @@ class NuScenesConfig:
                 raise InvalidConfigError(f"nuscenes option {name}={getattr(self, name)!r} must be > 0")
 
     @classmethod
-    def from_options(cls, **options) -> "NuScenesConfig":
+    def from_options(cls, **options) -> NuScenesConfig:
         """The default config with ``options`` applied; an unknown option raises an error listing the valid ones."""
         valid = [f.name for f in fields(cls)]
         unknown = sorted(set(options) - set(valid))
@@ -88,7 +88,8 @@ def open_nuscenes(data_root: str | os.PathLike | None = None, version: str = "v1
     try:
         from nuscenes.nuscenes import NuScenes
     except ImportError:
-        raise DatasetError("reading nuScenes needs the official nuscenes-devkit: pip install 'topochannel[nuscenes]'") from None
+        raise DatasetError(
+            "reading nuScenes needs the official nuscenes-devkit: pip install 'topochannel[nuscenes]'") from None
 
     for table in ("scene", "sample", "sample_annotation", "instance", "category", "log", "ego_pose",
                   "sample_data"):
