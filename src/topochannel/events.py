@@ -106,10 +106,21 @@ def first_inside_exact(coef: np.ndarray, t_end: np.ndarray) -> np.ndarray:
     """
     coef = np.asarray(coef, dtype=float)
     t_end = np.broadcast_to(np.asarray(t_end, dtype=float), coef.shape[:1])
+    out = np.full(coef.shape[0], np.inf)
+    # On [0, T] a polynomial is at most c0 + sum of its positive higher terms at T: where that bound is negative it
+    # never turns positive, and most quads are settled here without root finding.
+    span = np.maximum(t_end, 0.0)[:, None] ** np.arange(1, coef.shape[1])
+    bound = coef[:, 0] + (np.maximum(coef[:, 1:], 0.0) * span).sum(axis=1)
+    live = np.flatnonzero(bound >= 0)
+    if len(live):
+        out[live] = _first_inside_roots(coef[live], t_end[live])
+    return out
+
+
+def _first_inside_roots(coef: np.ndarray, t_end: np.ndarray) -> np.ndarray:
+    """:func:`first_inside_exact` by root finding, for polynomials the cheap bound could not settle."""
     k, n = coef.shape
     out = np.full(k, np.inf)
-    if k == 0:
-        return out
     span = np.maximum(t_end, 1e-12)
     # Significance of each term over the window; terms below 1e-13 of the largest are dropped.
     mag = np.abs(coef) * span[:, None] ** np.arange(n)

@@ -106,57 +106,53 @@ def covering_radius(tri: np.ndarray) -> np.ndarray:
 
 
 def _nearest_clear_hard(tri: np.ndarray, c: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """:func:`nearest_clear_points` for triangles whose nearest point is not clear: every candidate."""
+    """:func:`nearest_clear_points` for triangles whose nearest point is not clear: every candidate, broadcast over
+    edges, circles and signs at once."""
     t = tri.shape[0]
     scale = 1.0 + np.abs(tri).max(axis=(1, 2))
     ci = c * (1 + 1e-9) + 1e-12 * scale[:, None]  # candidates a hair outside the discs
-    cands = [q[:, None, :]]
-    for j in range(3):
-        a, b = tri[:, j], tri[:, (j + 1) % 3]
-        cands.append(closest_on_segments(a, b, q)[:, None, :])
-        d = b - a
-        dd = np.einsum("ij,ij->i", d, d)
-        for i in range(3):
-            f = a - tri[:, i]
-            bb = 2 * np.einsum("ij,ij->i", d, f)
-            cc = np.einsum("ij,ij->i", f, f) - ci[:, i] ** 2
-            disc = bb * bb - 4 * dd * cc
-            with np.errstate(invalid="ignore", divide="ignore"):
-                r = np.sqrt(disc)
-                for sgn in (-1.0, 1.0):
-                    s = (-bb + sgn * r) / (2 * dd)
-                    cands.append((a + s[:, None] * d)[:, None, :])
-    for i in range(3):
-        v = tri[:, i]
-        w = q - v
-        n = np.hypot(w[:, 0], w[:, 1])
-        centroid_dir = tri.mean(axis=1) - v
-        w = np.where((n > 0)[:, None], w, centroid_dir)
-        n = np.maximum(np.hypot(w[:, 0], w[:, 1]), 1e-300)
-        cands.append((v + w * (ci[:, i] / n)[:, None])[:, None, :])
-        j = (i + 1) % 3
-        vj = tri[:, j]
-        dv = vj - v
-        dist = np.hypot(dv[:, 0], dv[:, 1])
-        with np.errstate(invalid="ignore", divide="ignore"):
-            aa = (ci[:, i] ** 2 - ci[:, j] ** 2 + dist**2) / (2 * dist)
-            h = np.sqrt(ci[:, i] ** 2 - aa**2)
-            u = dv / dist[:, None]
-            mid = v + aa[:, None] * u
-            perp = np.stack([-u[:, 1], u[:, 0]], axis=1)
-            cands.append((mid + h[:, None] * perp)[:, None, :])
-            cands.append((mid - h[:, None] * perp)[:, None, :])
-    cand = np.concatenate(cands, axis=1)  # (T, K, 2)
+    a = tri  # (T, 3, 2): edge j runs from vertex j to vertex j + 1
+    b = tri[:, [1, 2, 0]]
+    d = b - a
+    dd = np.einsum("tji,tji->tj", d, d)  # (T, 3)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        # Feet of the target on the edges.
+        s_foot = np.clip(np.einsum("tji,tji->tj", q[:, None] - a, d) / dd, 0.0, 1.0)
+        feet = a + s_foot[..., None] * d  # (T, 3, 2)
+        # Edge j against circle i: |a_j + s d_j - v_i| = c_i.
+        f = a[:, :, None] - tri[:, None, :]  # (T, 3 edges, 3 circles, 2)
+        bb = 2 * np.einsum("tji,tjki->tjk", d, f)
+        cc = np.einsum("tjki,tjki->tjk", f, f) - ci[:, None, :] ** 2
+        root = np.sqrt(bb * bb - 4 * dd[..., None] * cc)
+        sgn = np.array([-1.0, 1.0])
+        s_cut = (-bb[..., None] + sgn * root[..., None]) / (2 * dd[..., None, None])  # (T, 3, 3, 2)
+        cuts = a[:, :, None, None] + s_cut[..., None] * d[:, :, None, None]  # (T, 3, 3, 2, 2)
+        # The target pushed radially out of each disc (towards the centroid when it sits on the vertex).
+        w = q[:, None] - tri
+        n = np.hypot(w[..., 0], w[..., 1])
+        w = np.where((n > 0)[..., None], w, tri.mean(axis=1, keepdims=True) - tri)
+        n = np.maximum(np.hypot(w[..., 0], w[..., 1]), 1e-300)
+        radial = tri + w * (ci / n)[..., None]  # (T, 3, 2)
+        # Circle i against circle i + 1.
+        vj = tri[:, [1, 2, 0]]
+        cj = ci[:, [1, 2, 0]]
+        dv = vj - tri
+        dist = np.hypot(dv[..., 0], dv[..., 1])
+        aa = (ci**2 - cj**2 + dist**2) / (2 * dist)
+        h = np.sqrt(ci**2 - aa**2)
+        u = dv / dist[..., None]
+        mid = tri + aa[..., None] * u
+        perp = np.stack([-u[..., 1], u[..., 0]], axis=-1)
+        pair = mid[:, :, None] + sgn[:, None] * h[..., None, None] * perp[:, :, None]  # (T, 3, 2, 2)
+    cand = np.concatenate([q[:, None], feet, cuts.reshape(t, 18, 2), radial, pair.reshape(t, 6, 2)], axis=1)
     ok = np.all(np.isfinite(cand), axis=2)
-    for j in range(3):
-        a, b = tri[:, None, j], tri[:, None, (j + 1) % 3]
-        length = np.maximum(np.hypot(*(b - a)[..., 0:2].transpose(2, 0, 1)), 1e-300)
-        with np.errstate(invalid="ignore"):
-            ok &= orient2d_float(a, b, cand) / length >= -1e-9 * scale[:, None]
-    for i in range(3):
-        dv = cand - tri[:, None, i, :]
-        with np.errstate(invalid="ignore"):
-            ok &= np.hypot(dv[..., 0], dv[..., 1]) >= c[:, None, i]
+    length = np.sqrt(dd)
+    with np.errstate(invalid="ignore"):
+        for j in range(3):
+            ok &= orient2d_float(a[:, None, j], b[:, None, j], cand) / np.maximum(length[:, None, j], 1e-300) \
+                >= -1e-9 * scale[:, None]
+        gap = cand[:, :, None, :] - tri[:, None]  # (T, K, 3, 2)
+        ok &= np.all(np.hypot(gap[..., 0], gap[..., 1]) >= c[:, None, :], axis=2)
     dq = np.nan_to_num(cand - q[:, None, :])
     d2 = np.where(ok, np.einsum("tki,tki->tk", dq, dq), np.inf)
     best = np.argmin(d2, axis=1)
