@@ -17,7 +17,7 @@ from scipy.spatial import Delaunay, QhullError
 
 from .errors import TopochannelError, check_option
 from .geometry import nearest_clear_points, segments_cross
-from .predicates import orient2d, orient2d_float
+from .predicates import orient2d, orient2d_exact, orient2d_float
 
 __all__ = ["Mesh", "MeshError", "corner_nodes", "BACKENDS"]
 
@@ -179,8 +179,11 @@ class Mesh:
         wl = np.sort(self.walls, axis=1)
         wkey = wl[:, 0] * m + wl[:, 1]
         ekey = edges[:, 0] * m + edges[:, 1]
-        blocked |= np.isin(ekey, wkey)
-        missing = wl[~np.isin(wkey, ekey)]
+        # ekey is sorted (np.unique made it): membership by binary search.
+        pos = np.minimum(np.searchsorted(ekey, wkey), len(ekey) - 1)
+        present = ekey[pos] == wkey
+        blocked[pos[present]] = True
+        missing = wl[~present]
         if len(missing) == 0:
             return (blocked, *none)
         pts = self.points
@@ -265,6 +268,6 @@ def _overlaps_along(points: np.ndarray, edge: np.ndarray, wall: np.ndarray) -> b
     e_other = edge[0] if edge[1] == s else edge[1]
     w_other = wall[0] if wall[1] == s else wall[1]
     ps, pe, pw = points[s], points[e_other], points[w_other]
-    if orient2d(ps, pe, pw) != 0:
+    if orient2d_exact(ps, pe, pw) != 0:
         return False
     return float(np.dot(pe - ps, pw - ps)) > 0

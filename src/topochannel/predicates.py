@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["orient2d", "incircle", "orient2d_sign", "incircle_sign", "orient2d_float"]
+__all__ = ["orient2d", "incircle", "orient2d_sign", "incircle_sign", "orient2d_float", "orient2d_exact"]
 
 _EPS = np.finfo(float).eps / 2.0
 _CCW_BOUND = (3.0 + 16.0 * _EPS) * _EPS
@@ -96,6 +96,13 @@ def orient2d_sign(a, b, c) -> np.ndarray:
 def incircle_sign(a, b, c, d) -> np.ndarray:
     """Sign (-1, 0, 1) of :func:`incircle`."""
     return np.sign(incircle(a, b, c, d)).astype(np.int8)
+
+
+def orient2d_exact(a, b, c) -> int:
+    """Exact sign (-1, 0, 1) of the orientation of three points given as pairs of floats; plain Python, for one
+    triple at a time."""
+    v = _exact_orient(a, b, c)
+    return (v > 0) - (v < 0)
 
 
 def _ints(*values: float) -> list[int]:
