@@ -1,0 +1,83 @@
+"""Metrics of closed-loop runs, after the paper's evaluation: per method over a set of runs.
+
+All rates are fractions in [0, 1]. Runs are taken in the order given; :func:`summarize` sorts them by scenario
+name first so that the figures do not depend on the order in which runs finished.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from .simulator import RunLog
+
+__all__ = ["completion_rate", "mean_time_to_complete", "planning_success_rate", "collision_rate",
+           "latency_percentiles", "summarize", "METRIC_KEYS", "PAPER_KEYS"]
+
+PAPER_KEYS = ("completion_rate", "mean_time_to_complete_s", "planning_success_rate", "collision_rate")
+"""The four metrics the paper reports, in its order."""
+
+METRIC_KEYS = ("runs", *PAPER_KEYS, "cycles", "min_gap_m", "mean_min_gap_m", "mean_driven_length_m",
+               "mean_segments_per_plan", "latency_p50_s", "latency_p99_s")
+
+
+def completion_rate(logs: Sequence[RunLog]) -> float:
+    """Fraction of runs that reached the goal within the time limit (NaN for no runs)."""
+    return float(np.mean([g.completed for g in logs])) if len(logs) else math.nan
+
+
+def mean_time_to_complete(logs: Sequence[RunLog]) -> float:
+    """Mean time to reach the goal over the completed runs, s (NaN if none completed)."""
+    done = [g.time_to_complete for g in logs if g.completed]
+    return float(np.mean(done)) if done else math.nan
+
+
+def planning_success_rate(logs: Sequence[RunLog]) -> float:
+    """Fraction of all planning cycles, over all runs, whose plan gave a path to drive (NaN for no cycles)."""
+    ok = sum(int(np.count_nonzero(g.cycle_ok)) for g in logs)
+    n = sum(len(g.cycle_ok) for g in logs)
+    return ok / n if n else math.nan
+
+
+def collision_rate(logs: Sequence[RunLog]) -> float:
+    """Fraction of runs with at least one collision (NaN for no runs)."""
+    return float(np.mean([g.collision for g in logs])) if len(logs) else math.nan
+
+
+def latency_percentiles(logs: Sequence[RunLog], q=(50, 99)) -> tuple[float, ...]:
+    """Percentiles of the planning latency over all cycles of all runs, s (NaN for no timed cycles)."""
+    lat = np.concatenate([g.latency for g in logs]) if len(logs) else np.empty(0)
+    lat = lat[np.isfinite(lat)]
+    return tuple(float(np.percentile(lat, v)) if len(lat) else math.nan for v in q)
+
+
+def summarize(logs: Sequence[RunLog]) -> dict:
+    """Per-method metrics: ``{method: {key: value}}`` with the keys of :data:`METRIC_KEYS`.
+
+    ``min_gap_m`` is the smallest ego-to-footprint gap over all runs (negative: overlap), ``mean_min_gap_m`` the
+    mean of each run's smallest gap (runs without objects left out), ``mean_driven_length_m`` the mean distance
+    driven per run, ``mean_segments_per_plan`` the mean number of channel segments over successful cycles.
+    """
+    out = {}
+    for method in sorted({g.method for g in logs}):
+        runs = sorted((g for g in logs if g.method == method), key=lambda g: g.scenario)
+        gaps = [g.min_gap for g in runs if math.isfinite(g.min_gap)]
+        segs = np.concatenate([g.segments[g.cycle_ok] for g in runs]) if runs else np.empty(0)
+        p50, p99 = latency_percentiles(runs)
+        out[method] = {
+            "runs": len(runs),
+            "completion_rate": completion_rate(runs),
+            "mean_time_to_complete_s": mean_time_to_complete(runs),
+            "planning_success_rate": planning_success_rate(runs),
+            "collision_rate": collision_rate(runs),
+            "cycles": int(sum(len(g.cycle_ok) for g in runs)),
+            "min_gap_m": float(min(gaps)) if gaps else math.nan,
+            "mean_min_gap_m": float(np.mean(gaps)) if gaps else math.nan,
+            "mean_driven_length_m": float(np.mean([g.driven_length for g in runs])) if runs else math.nan,
+            "mean_segments_per_plan": float(np.mean(segs)) if len(segs) else math.nan,
+            "latency_p50_s": p50,
+            "latency_p99_s": p99,
+        }
+    return out

@@ -1,0 +1,268 @@
+"""Closed-loop simulation: replan every step from the true present, drive one step, record everything.
+
+Each cycle k at ``t_k = k * dt`` (``dt`` from the scenario, 0.1 s for the paper's 10 Hz):
+
+1. the planner sees the scenario's true present positions and velocities, ``scenario.scene_at(t_k, ego)``;
+2. if the plan is ok (:attr:`topochannel.Plan.ok`), the ego moves ``speed * dt`` along ``plan.path`` (less if the
+   path is shorter); otherwise it stands still for this cycle;
+3. at ``t_{k+1}`` the gap between the ego's disc and every object's footprint (its disc, or its box polygon;
+   virtual boundary nodes do not count) is measured; a negative gap is a collision, recorded, and the run goes on;
+4. the run ends ``reached`` when the ego is within ``goal_tolerance`` of the goal, or ``timeout`` after
+   ``ceil(time_limit / dt)`` cycles.
+
+Collisions are checked at the step times only (the ego moves 0.2 m per step at 2 m/s and 10 Hz).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from enum import Enum
+
+import numpy as np
+
+from ..config import PlannerConfig
+from ..errors import InvalidConfigError, TopochannelError
+from ..planner import plan
+from ..scenario import Scenario
+
+__all__ = ["SimConfig", "RunLog", "RunStatus", "CycleStatus", "simulate", "follow_path", "footprint_gaps"]
+
+
+class RunStatus(str, Enum):
+    """How a closed-loop run ended."""
+
+    REACHED = "reached"
+    """The ego came within ``goal_tolerance`` of the goal within the time limit."""
+    TIMEOUT = "timeout"
+    """The time limit passed first."""
+
+
+class CycleStatus(str, Enum):
+    """Cycle outcomes that are not a plan status (a plan's own status, e.g. ``success``, is used otherwise)."""
+
+    ERROR = "error"
+    """The planner raised one of the library's errors for this cycle's scene; the ego stood still."""
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Parameters of the closed loop."""
+
+    goal_tolerance: float = 0.5
+    """The run is complete when the ego's centre is within this distance of the goal, m."""
+    max_cycles: int | None = None
+    """Cycles at most; default ``ceil(time_limit / dt)`` of the scenario (the time limit decides)."""
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.goal_tolerance, (int, float)) and math.isfinite(self.goal_tolerance)
+                and self.goal_tolerance >= 0):
+            raise InvalidConfigError(f"goal_tolerance={self.goal_tolerance!r} must be a finite number >= 0")
+        if self.max_cycles is not None and (int(self.max_cycles) != self.max_cycles or self.max_cycles < 1):
+            raise InvalidConfigError(f"max_cycles={self.max_cycles!r} must be a whole number >= 1")
+
+
+@dataclass
+class RunLog:
+    """Everything one closed-loop run did.
+
+    Attributes
+    ----------
+    scenario, method : str
+    status : str
+        A :class:`RunStatus` value.
+    time_to_complete : float, s
+        Time at which the goal was reached; NaN unless ``status == "reached"``.
+    dt : float, s
+    times : (K + 1,) ndarray, s
+        ``t_0 = 0`` and the time after each of the K cycles.
+    ego : (K + 1, 2) ndarray, m
+        Ego position at each of ``times``.
+    cycle_status : list of str, (K,)
+        The plan status of each cycle (``success``, ``no_channel``, ...) or ``error``.
+    cycle_ok : (K,) bool ndarray
+        Whether the cycle's plan gave a path the ego drove.
+    latency : (K,) ndarray, s
+        Wall time of each cycle's ``plan()`` call.
+    segments : (K,) int ndarray
+        Channel segments of each cycle's plan (0 on failure).
+    plan_length : (K,) ndarray, m
+        Length of each cycle's planned path (NaN on failure).
+    gap : (K + 1,) ndarray, m
+        Smallest distance between the ego's disc and any object's footprint at each of ``times`` (inf without
+        objects); negative while they overlap.
+    collided : list of str
+        Ids of the objects the ego overlapped at some step, in order of first contact.
+    errors : list of str
+        Messages of the cycles with status ``error``.
+    """
+
+    scenario: str
+    method: str
+    status: str
+    time_to_complete: float
+    dt: float
+    times: np.ndarray
+    ego: np.ndarray
+    cycle_status: list
+    cycle_ok: np.ndarray
+    latency: np.ndarray
+    segments: np.ndarray
+    plan_length: np.ndarray
+    gap: np.ndarray
+    collided: list = field(default_factory=list)
+    errors: list = field(default_factory=list)
+
+    @property
+    def completed(self) -> bool:
+        return self.status == RunStatus.REACHED.value
+
+    @property
+    def collision(self) -> bool:
+        """Whether the ego overlapped an object at any step."""
+        return bool(len(self.collided))
+
+    @property
+    def min_gap(self) -> float:
+        """Smallest gap over the run, m (inf without objects)."""
+        return float(np.min(self.gap)) if len(self.gap) else math.inf
+
+    @property
+    def driven_length(self) -> float:
+        """Distance the ego drove, m."""
+        return float(np.hypot(*np.diff(self.ego, axis=0).T).sum()) if len(self.ego) > 1 else 0.0
+
+    def to_record(self) -> dict:
+        """A JSON-ready dictionary (floats kept exact; inf and NaN as strings)."""
+        d = asdict(self)
+        for k, v in d.items():
+            if isinstance(v, np.ndarray):
+                d[k] = v.tolist()
+        d["time_to_complete"] = _float_out(self.time_to_complete)
+        d["gap"] = [_float_out(g) for g in self.gap.tolist()]
+        d["plan_length"] = [_float_out(g) for g in self.plan_length.tolist()]
+        return d
+
+    @classmethod
+    def from_record(cls, d: dict) -> "RunLog":
+        """The inverse of :meth:`to_record`."""
+        return cls(
+            scenario=d["scenario"], method=d["method"], status=d["status"],
+            time_to_complete=float(d["time_to_complete"]), dt=float(d["dt"]),
+            times=np.asarray(d["times"], dtype=float), ego=np.asarray(d["ego"], dtype=float).reshape(-1, 2),
+            cycle_status=list(d["cycle_status"]), cycle_ok=np.asarray(d["cycle_ok"], dtype=bool),
+            latency=np.asarray(d["latency"], dtype=float), segments=np.asarray(d["segments"], dtype=np.int64),
+            plan_length=np.asarray([float(v) for v in d["plan_length"]], dtype=float),
+            gap=np.asarray([float(v) for v in d["gap"]], dtype=float),
+            collided=list(d["collided"]), errors=list(d["errors"]),
+        )
+
+
+def _float_out(v: float):
+    return v if math.isfinite(v) else str(v)
+
+
+def follow_path(path: np.ndarray, distance: float) -> np.ndarray:
+    """The point ``distance`` m along the polyline ``path`` (P, 2) from its first point; its end if shorter."""
+    path = np.asarray(path, dtype=float)
+    seg = np.hypot(*np.diff(path, axis=0).T)
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    if distance >= cum[-1]:
+        return path[-1].copy()
+    i = int(np.searchsorted(cum, distance, side="right") - 1)
+    s = (distance - cum[i]) / seg[i]
+    return path[i] + s * (path[i + 1] - path[i])
+
+
+def footprint_gaps(scenario: Scenario, t: float, point: np.ndarray, radius: float) -> np.ndarray:
+    """Distance (O,) m from a disc at ``point`` of ``radius`` to each object's footprint at ``t`` s.
+
+    A disc object's footprint is its disc; a box's is its rectangle (length along its yaw, width across); the value
+    is the signed distance from the footprint to the disc's centre minus ``radius``, so negative values mean
+    overlap. Virtual nodes are not objects.
+    """
+    if not scenario.objects:
+        return np.empty(0)
+    pos, _, yaw = scenario.object_states(t)
+    d = np.asarray(point, dtype=float) - pos
+    radii = np.array([o.radius for o in scenario.objects])
+    half = np.array([[o.length / 2, o.width / 2] if o.is_box else [np.nan, np.nan] for o in scenario.objects])
+    box = ~np.isnan(half[:, 0])
+    gap = np.hypot(d[:, 0], d[:, 1]) - radii - radius
+    if box.any():
+        c, s = np.cos(yaw[box]), np.sin(yaw[box])
+        local = np.abs(np.column_stack([c * d[box, 0] + s * d[box, 1], -s * d[box, 0] + c * d[box, 1]]))
+        q = local - half[box]
+        outside = np.hypot(*np.maximum(q, 0.0).T)
+        inside = np.minimum(q.max(axis=1), 0.0)
+        gap[box] = outside + inside - radius
+    return gap
+
+
+def simulate(scenario: Scenario, method: str = "channel-sequence", config: PlannerConfig | None = None,
+             sim: SimConfig | None = None) -> RunLog:
+    """Run one method in closed loop on a scenario.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    method : {"channel-sequence", "timed-astar", "astar"}
+    config : PlannerConfig, optional
+    sim : SimConfig, optional
+
+    Returns
+    -------
+    RunLog
+        Planning failures and collisions are recorded in it, never raised.
+    """
+    cfg = PlannerConfig() if config is None else config
+    sim = SimConfig() if sim is None else sim
+    if not isinstance(scenario, Scenario):
+        raise InvalidConfigError(f"scenario must be a Scenario, got {type(scenario).__name__}")
+    dt = float(scenario.dt)
+    n_cycles = int(math.ceil(scenario.time_limit / dt - 1e-9)) if sim.max_cycles is None else int(sim.max_cycles)
+    step = scenario.speed * dt
+    ego = scenario.start.astype(float).copy()
+    goal = scenario.goal
+    ids = [o.id for o in scenario.objects]
+    times, traj, gaps = [0.0], [ego.copy()], []
+    statuses, oks, lat, segs, lengths, collided, errors = [], [], [], [], [], [], []
+
+    def check(t: float, p: np.ndarray) -> None:
+        g = footprint_gaps(scenario, t, p, scenario.radius)
+        gaps.append(float(g.min()) if len(g) else math.inf)
+        for j in np.flatnonzero(g < 0):
+            if ids[j] not in collided:
+                collided.append(ids[j])
+
+    check(0.0, ego)
+    status, t_done = RunStatus.TIMEOUT, math.nan
+    if np.hypot(*(ego - goal)) <= sim.goal_tolerance:
+        status, t_done, n_cycles = RunStatus.REACHED, 0.0, 0
+    for k in range(n_cycles):
+        t = k * dt
+        view = scenario.scene_at(t, ego)
+        try:
+            p = plan(view.scene, view.ego, goal, method=method, config=cfg)
+        except TopochannelError as exc:  # a scene the planner refuses: the ego stands still, the run goes on
+            statuses.append(CycleStatus.ERROR.value)
+            errors.append(f"t={t:.3f} s: {exc}")
+            oks.append(False), lat.append(math.nan), segs.append(0), lengths.append(math.nan)
+        else:
+            statuses.append(p.status.value)
+            oks.append(bool(p.ok))
+            lat.append(float(p.timings.get("total", math.nan)))
+            segs.append(len(p.segments) if p.ok else 0)
+            lengths.append(float(np.hypot(*np.diff(p.path, axis=0).T).sum()) if p.ok else math.nan)
+            if p.ok:
+                ego = follow_path(p.path, step)
+        t_next = round((k + 1) * dt, 9)
+        times.append(t_next)
+        traj.append(ego.copy())
+        check(t_next, ego)
+        if np.hypot(*(ego - goal)) <= sim.goal_tolerance:
+            status, t_done = RunStatus.REACHED, t_next
+            break
+    return RunLog(scenario.name, method, status.value, t_done, dt, np.array(times), np.array(traj),
+                  statuses, np.array(oks, dtype=bool), np.array(lat, dtype=float), np.array(segs, dtype=np.int64),
+                  np.array(lengths, dtype=float), np.array(gaps, dtype=float), collided, errors)

@@ -1,0 +1,139 @@
+"""The paper's synthetic experiment: a straight road crossed by pedestrians, scenario i from seed i.
+
+Layout (m, m/s, s), :class:`SyntheticConfig` defaults:
+
+- **Road**: 30 m long along +x (from x = 0 to x = ``length``), 7 m wide (edges at y = 0 and y = ``width``). Its
+  boundary, which carries the virtual nodes, is the closed rectangle from x = -2 to ``length + 2`` between the two
+  edges: the ends are closed too, so no channel leaves the road round them.
+- **Working area**: ``[-2, -5, length + 2, width + 5]``.
+- **Ego**: a disc of radius 1.0 m at 2.0 m/s from (1, width / 2) to (length - 1, width / 2), "the end of the road";
+  time step 0.1 s (10 Hz), time limit 25 s. Planner padding 0.2 m (:class:`topochannel.PlannerConfig`), also used to
+  space the virtual nodes (:func:`topochannel.boundary_spacing`).
+- **Pedestrians**: 10 to 20 (uniform integer), discs of radius 0.3 m. Spawn region: x uniform in [5, length - 2],
+  y uniform in [-4, width + 4] (on the road or up to 4 m beside it). Each walks in a straight line perpendicular to
+  the road, along +y or -y (even odds), at a speed uniform in [0.25, 1] m/s, for the whole run.
+
+The draws come from ``numpy.random.default_rng(seed)`` in this order: count, x, y, direction, speed. The
+scenario's scene at t = 0 is the built-in scene :func:`topochannel.examples.road_scene`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .scenario import Scenario, Track
+
+__all__ = ["SyntheticConfig", "synthetic_scenario", "synthetic_scenarios", "parse_seeds"]
+
+
+@dataclass(frozen=True)
+class SyntheticConfig:
+    """Parameters of the synthetic road scenarios, with units."""
+
+    length: float = 30.0
+    """Road length, m."""
+    width: float = 7.0
+    """Road width, m."""
+    ego_radius: float = 1.0
+    """Ego disc radius, m."""
+    ego_speed: float = 2.0
+    """Ego speed, m/s."""
+    padding: float = 0.2
+    """Safety padding used to space the boundary's virtual nodes, m."""
+    pedestrian_radius: float = 0.3
+    """Pedestrian disc radius, m."""
+    min_pedestrians: int = 10
+    """Fewest pedestrians."""
+    max_pedestrians: int = 20
+    """Most pedestrians (inclusive)."""
+    min_speed: float = 0.25
+    """Slowest pedestrian, m/s."""
+    max_speed: float = 1.0
+    """Fastest pedestrian, m/s."""
+    spawn_x_start: float = 5.0
+    """Spawn region starts this far along the road, m."""
+    spawn_x_end_margin: float = 2.0
+    """Spawn region ends this far before the end of the road, m."""
+    spawn_y_margin: float = 4.0
+    """Spawn region reaches this far beside each road edge, m."""
+    dt: float = 0.1
+    """Simulation time step, s."""
+    time_limit: float = 25.0
+    """Time limit of a run, s."""
+
+
+def synthetic_scenario(seed: int, n_pedestrians: int | None = None,
+                       config: SyntheticConfig | None = None) -> Scenario:
+    """Synthetic scenario number ``seed``.
+
+    Parameters
+    ----------
+    seed : int
+        Seed of ``numpy.random.default_rng``; scenario i comes from seed i.
+    n_pedestrians : int, optional
+        Override the drawn count (the count is still drawn, so the other draws do not change).
+    config : SyntheticConfig, optional
+
+    Returns
+    -------
+    Scenario
+        Named ``synthetic-{seed}``, pedestrians ``p0``, ``p1``, ... with straight tracks sampled at 0 and the time
+        limit (extrapolated beyond).
+    """
+    c = SyntheticConfig() if config is None else config
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(c.min_pedestrians, c.max_pedestrians + 1))
+    if n_pedestrians is not None:
+        n = int(n_pedestrians)
+    x = rng.uniform(c.spawn_x_start, c.length - c.spawn_x_end_margin, n)
+    y = rng.uniform(-c.spawn_y_margin, c.width + c.spawn_y_margin, n)
+    direction = rng.choice([-1.0, 1.0], n)
+    speed = rng.uniform(c.min_speed, c.max_speed, n)
+    t = np.array([0.0, c.time_limit])
+    objects = [Track(f"p{i}", "dynamic", c.pedestrian_radius, t,
+                     np.array([[x[i], y[i]], [x[i], y[i] + direction[i] * speed[i] * c.time_limit]]))
+               for i in range(n)]
+    x0, x1 = -2.0, c.length + 2.0
+    boundary = np.array([[x0, 0.0], [x1, 0.0], [x1, c.width], [x0, c.width], [x0, 0.0]])
+    return Scenario(f"synthetic-{seed}", c.dt, c.time_limit, np.array([1.0, c.width / 2]),
+                    np.array([c.length - 1.0, c.width / 2]), c.ego_speed, c.ego_radius,
+                    np.array([x0, -5.0, x1, c.width + 5.0]), [boundary], objects, c.padding,
+                    {"generator": "topochannel.synthetic", "seed": int(seed)})
+
+
+def synthetic_scenarios(seeds, config: SyntheticConfig | None = None) -> list[Scenario]:
+    """The synthetic scenarios of ``seeds`` (an iterable of ints), in order."""
+    return [synthetic_scenario(int(s), config=config) for s in seeds]
+
+
+def parse_seeds(text: str) -> list[int]:
+    """Seeds from ``"0-199"``, ``"3,5,10-12"`` or ``"7"``: ranges inclusive, order kept, duplicates refused.
+
+    Raises
+    ------
+    InvalidConfigError
+        For anything else, naming the bad part.
+    """
+    from .errors import InvalidConfigError
+
+    out: list[int] = []
+    for part in str(text).split(","):
+        part = part.strip()
+        try:
+            if "-" in part[1:]:
+                a, b = part.split("-", 1) if not part.startswith("-") else (part, "")
+                lo, hi = int(a), int(b)
+                if hi < lo:
+                    raise ValueError
+                out.extend(range(lo, hi + 1))
+            else:
+                out.append(int(part))
+        except ValueError:
+            raise InvalidConfigError(f"seeds: {part!r} is not a seed or a range like 0-199") from None
+    if len(set(out)) != len(out):
+        raise InvalidConfigError(f"seeds: {text!r} names a seed twice")
+    if any(s < 0 for s in out):
+        raise InvalidConfigError(f"seeds: {text!r} has a negative seed")
+    return out

@@ -1,0 +1,73 @@
+"""Scenario files: an exact round trip, and malformed files refused with the JSON path of the bad field."""
+
+import json
+
+import numpy as np
+import pytest
+
+from topochannel.formats import ScenarioFormatError, load_scenario, save_scenario, scenario_to_dict
+from topochannel.scenario import Scenario, Track
+from topochannel.synthetic import synthetic_scenario
+
+
+def mixed_scenario():
+    ped = Track("p1", "dynamic", 0.3, [0.0, 0.4, 0.8], [[1.0, 2.0], [1.2, 2.1], [1.5, 2.1]])
+    car = Track("c1", "dynamic", 1.0, [0.0, 0.5], [[10.0, 3.0], [11.0, 3.0]], length=4.5, width=1.9,
+                yaw=[0.0, 0.1])
+    post = Track("s1", "static", 0.2, [0.0], [[5.0, 5.0]])
+    return Scenario("mixed", 0.1, 20.0, [0, 0], [20, 5], 1.5, 0.8, [-5, -5, 25, 10],
+                    [np.array([[-5.0, -1], [25, -1]])], [ped, car, post], 0.25, {"source": "test"})
+
+
+@pytest.mark.parametrize("make", [mixed_scenario, lambda: synthetic_scenario(3)])
+def test_round_trip_is_exact(tmp_path, make):
+    s = make()
+    back = load_scenario(save_scenario(s, tmp_path / "s.json"))
+    assert scenario_to_dict(back) == scenario_to_dict(s)
+    for t in (0.0, 0.33, 7.0, 30.0):  # past the tracks' ends too
+        a, b = s.scene_at(t, [1.0, 1.0]), back.scene_at(t, [1.0, 1.0])
+        assert np.array_equal(a.scene.positions, b.scene.positions)
+        assert np.array_equal(a.scene.velocities, b.scene.velocities)
+        assert np.array_equal(a.node_object, b.node_object)
+
+
+def write(tmp_path, d):
+    p = tmp_path / "bad.json"
+    p.write_text(json.dumps(d) if isinstance(d, dict) else d)
+    return p
+
+
+def good():
+    return scenario_to_dict(mixed_scenario())
+
+
+@pytest.mark.parametrize("edit, where", [
+    (lambda d: d["ego"].pop("speed"), r"ego\.speed: is missing"),
+    (lambda d: d["objects"][1].pop("x"), r"objects\[1\]\.x: is missing"),
+    (lambda d: d.update(dt="fast"), r"dt: must be a finite number"),
+    (lambda d: d["objects"][0].update(t=5), r"objects\[0\]\.t: must be a list"),
+    (lambda d: d["ego"].update(start=[1, 2, 3]), r"ego\.start: must be a point"),
+    (lambda d: d.update(version=2), r"version: version 2 is not supported"),
+    (lambda d: d.update(format="other"), r"format: must be 'topochannel\.scenario'"),
+    (lambda d: d["objects"][0].update(t=[]), r"objects\[0\]\.t: needs at least one sample"),
+    (lambda d: d["objects"][0].update(x=[1.0, 2.0]), r"objects\[0\]\.x: must have 3 entries"),
+    (lambda d: d["objects"][0]["t"].__setitem__(2, 0.1), r"objects\[0\]\.t\[2\]: times must increase"),
+])
+def test_malformed_file_names_the_field(tmp_path, edit, where):
+    d = good()
+    edit(d)
+    with pytest.raises(ScenarioFormatError, match=where) as exc:
+        load_scenario(write(tmp_path, d))
+    assert "bad.json" in str(exc.value)
+
+
+def test_nan_is_refused_with_its_path(tmp_path):
+    text = json.dumps(good()).replace('"x": [1.0, 1.2, 1.5]', '"x": [1.0, NaN, 1.5]')
+    assert "NaN" in text
+    with pytest.raises(ScenarioFormatError, match=r"objects\[0\]\.x\[1\]: must be a finite number, got \"NaN\""):
+        load_scenario(write(tmp_path, text))
+
+
+def test_not_json_is_refused(tmp_path):
+    with pytest.raises(ScenarioFormatError, match=r"\$: not valid JSON"):
+        load_scenario(write(tmp_path, "{"))

@@ -1,0 +1,137 @@
+"""Closed-loop simulator: path following, footprint gaps, runs with known event times, and the metrics."""
+
+import math
+
+import numpy as np
+import pytest
+
+from topochannel import InvalidConfigError
+from topochannel.scenario import Scenario, Track
+from topochannel.sim import RunLog, SimConfig, follow_path, footprint_gaps, simulate, summarize
+from topochannel.sim.metrics import (
+    collision_rate,
+    completion_rate,
+    latency_percentiles,
+    mean_time_to_complete,
+    planning_success_rate,
+)
+
+ROAD = [np.array([[-2.0, 0], [32, 0], [32, 7], [-2, 7], [-2, 0]])]
+
+
+def road(objects, **kw):
+    return Scenario("road", 0.1, kw.pop("time_limit", 25.0), [1, 3.5], [29, 3.5], 2.0, 1.0, [-2, -5, 32, 12],
+                    ROAD, objects, **kw)
+
+
+def test_follow_path_walks_the_polyline():
+    path = np.array([[0.0, 0], [3, 0], [3, 4]])
+    assert np.allclose(follow_path(path, 2.0), [2, 0])
+    assert np.allclose(follow_path(path, 3.0), [3, 0])
+    assert np.allclose(follow_path(path, 5.5), [3, 2.5])
+    assert np.allclose(follow_path(path, 100.0), [3, 4])  # past the end: stop at the end
+    assert np.allclose(follow_path(np.array([[1.0, 1.0]]), 1.0), [1, 1])
+
+
+def test_footprint_gaps_disc_and_rotated_box():
+    disc = Track("d", "static", 0.5, [0.0], [[10.0, 0.0]])
+    # A 4 m x 2 m box at (0, 0) turned by 90 degrees: it spans x in [-1, 1], y in [-2, 2].
+    box = Track("b", "static", 0.1, [0.0], [[0.0, 0.0]], length=4.0, width=2.0, yaw=[np.pi / 2])
+    s = Scenario("g", 0.1, 1.0, [5, 5], [6, 6], 1.0, 1.0, [-20, -20, 20, 20], [], [disc, box])
+    g = footprint_gaps(s, 0.0, np.array([13.0, 4.0]), 1.0)
+    assert g[0] == pytest.approx(5.0 - 0.5 - 1.0)
+    assert g[1] == pytest.approx(np.hypot(12.0, 2.0) - 1.0)  # nearest point of the box: corner (1, 2)
+    g = footprint_gaps(s, 0.0, np.array([0.0, 3.5]), 1.0)
+    assert g[1] == pytest.approx(1.5 - 1.0)  # above the box's short side (y = 2)
+    g = footprint_gaps(s, 0.0, np.array([0.5, 0.0]), 1.0)
+    assert g[1] == pytest.approx(-0.5 - 1.0)  # centre inside the box, 0.5 m from its long side
+
+
+def test_empty_road_reaches_goal_at_the_known_time():
+    log = simulate(road([]), "astar")
+    # 28 m at 2 m/s in 0.2 m steps; within 0.5 m of the goal after 138 steps (0.4 m left).
+    assert log.status == "reached"
+    assert log.time_to_complete == pytest.approx(13.8)
+    assert len(log.cycle_status) == 138 and set(log.cycle_status) == {"success"}
+    assert np.allclose(log.ego[:, 1], 3.5) and np.allclose(np.diff(log.ego[:, 0]), 0.2)
+    assert log.driven_length == pytest.approx(27.6)
+    assert np.all(np.isinf(log.gap)) and not log.collision
+
+
+def test_collision_is_recorded_and_the_run_goes_on():
+    # A pedestrian runs up from behind at 3 m/s along the ego's line: the gap closes at 1 m/s from 1.2 m.
+    chaser = Track("p0", "dynamic", 0.3, [0.0, 1.0], [[-1.5, 3.5], [1.5, 3.5]])
+    log = simulate(road([chaser]), "astar")
+    assert np.allclose(log.gap[:12], 1.2 - 0.1 * np.arange(12))
+    assert np.all(log.gap[13:16] < 0)
+    assert log.collided == ["p0"] and log.collision
+    assert log.status == "reached"  # the collision did not end the run
+
+
+def test_failed_cycles_stop_the_ego_and_timeout_is_reported():
+    # A static wall of pedestrians closes the road: no plan, the ego stands still until the time limit.
+    wall = [Track(f"w{i}", "static", 0.3, [0.0], [[15.0, 0.5 + i]]) for i in range(7)]
+    log = simulate(road(wall, time_limit=1.0), "astar")
+    assert log.status == "timeout" and math.isnan(log.time_to_complete)
+    assert len(log.cycle_status) == 10 and not log.cycle_ok.any()
+    assert np.allclose(log.ego, [1, 3.5])
+
+
+def test_sim_config_is_validated():
+    with pytest.raises(InvalidConfigError, match="goal_tolerance"):
+        SimConfig(goal_tolerance=-1)
+    with pytest.raises(InvalidConfigError, match="max_cycles"):
+        SimConfig(max_cycles=0)
+    assert len(simulate(road([]), "astar", sim=SimConfig(max_cycles=3)).cycle_status) == 3
+
+
+def hand_log(name, method, reached_at, ok, collided=(), gap=(1.0,), latency=None, segments=None):
+    k = len(ok)
+    return RunLog(name, method, "reached" if reached_at is not None else "timeout",
+                  math.nan if reached_at is None else reached_at, 0.1, np.arange(k + 1) * 0.1,
+                  np.zeros((k + 1, 2)), ["success" if o else "no_channel" for o in ok], np.array(ok, dtype=bool),
+                  np.array(latency if latency is not None else [0.01] * k, dtype=float),
+                  np.array(segments if segments is not None else [1] * k), np.full(k, 1.0),
+                  np.array(gap, dtype=float), list(collided))
+
+
+def test_metrics_on_hand_made_logs():
+    logs = [
+        hand_log("a", "m", 10.0, [True, True, False, True], gap=[2.0, -0.1], collided=["p1"],
+                 latency=[0.1, 0.2, 0.3, 0.4], segments=[2, 4, 0, 3]),
+        hand_log("b", "m", 20.0, [True, False], gap=[0.5], latency=[0.5, 0.6], segments=[1, 0]),
+        hand_log("c", "m", None, [False, False, False, True], gap=[3.0], latency=[0.7, 0.8, 0.9, 1.0],
+                 segments=[0, 0, 0, 5]),
+    ]
+    assert completion_rate(logs) == pytest.approx(2 / 3)
+    assert mean_time_to_complete(logs) == pytest.approx(15.0)  # completed runs only
+    assert planning_success_rate(logs) == pytest.approx(5 / 10)  # over all cycles, not per run
+    assert collision_rate(logs) == pytest.approx(1 / 3)
+    p50, p99 = latency_percentiles(logs)
+    assert p50 == pytest.approx(0.55) and p99 == pytest.approx(0.991)
+    s = summarize(logs + [hand_log("a", "other", None, [False])])["m"]
+    assert s["runs"] == 3 and s["cycles"] == 10
+    assert s["min_gap_m"] == pytest.approx(-0.1)
+    assert s["mean_min_gap_m"] == pytest.approx((-0.1 + 0.5 + 3.0) / 3)
+    assert s["mean_segments_per_plan"] == pytest.approx((2 + 4 + 3 + 1 + 5) / 5)
+
+
+def test_metrics_of_no_runs_are_nan_and_nothing_completed():
+    assert math.isnan(completion_rate([]))
+    assert math.isnan(mean_time_to_complete([hand_log("a", "m", None, [False])]))
+
+
+def test_run_log_record_round_trip_is_exact():
+    log = simulate(road([Track("p0", "dynamic", 0.3, [0.0, 1.0], [[10.0, -3.0], [10.0, -2.3]])],
+                        time_limit=2.0), "channel-sequence")
+    import json
+
+    back = RunLog.from_record(json.loads(json.dumps(log.to_record())))
+    for k, v in vars(log).items():
+        w = getattr(back, k)
+        if isinstance(v, np.ndarray):
+            assert np.array_equal(v, w) and v.dtype.kind == w.dtype.kind, k
+        elif isinstance(v, float) and math.isnan(v):
+            assert math.isnan(w)
+        else:
+            assert v == w, k

@@ -1,0 +1,59 @@
+"""The synthetic road scenarios: seeded, inside the documented spawn region, and the built-in scene at t = 0."""
+
+import numpy as np
+import pytest
+
+from topochannel import InvalidConfigError
+from topochannel.examples import road_scene
+from topochannel.synthetic import SyntheticConfig, parse_seeds, synthetic_scenario
+
+
+def test_same_seed_same_scenario_other_seed_other_scenario():
+    a, b, c = synthetic_scenario(5), synthetic_scenario(5), synthetic_scenario(6)
+    assert a.name == "synthetic-5" and a.meta["seed"] == 5
+    assert [o.id for o in a.objects] == [o.id for o in b.objects]
+    assert all(np.array_equal(o.xy, p.xy) for o, p in zip(a.objects, b.objects))
+    assert len(a.objects) != len(c.objects) or any(not np.array_equal(o.xy, p.xy) for o, p in zip(a.objects, c.objects))
+
+
+@pytest.mark.parametrize("seed", range(0, 200, 13))
+def test_pedestrians_follow_the_documented_layout(seed):
+    c = SyntheticConfig()
+    s = synthetic_scenario(seed)
+    assert c.min_pedestrians <= len(s.objects) <= c.max_pedestrians
+    pos, vel, _ = s.object_states(0.0)
+    assert np.all((pos[:, 0] >= 5.0) & (pos[:, 0] <= c.length - 2.0))
+    assert np.all((pos[:, 1] >= -4.0) & (pos[:, 1] <= c.width + 4.0))
+    assert np.allclose(vel[:, 0], 0.0)  # perpendicular to the road
+    speed = np.abs(vel[:, 1])
+    assert np.all((speed >= 0.25 - 1e-12) & (speed <= 1.0 + 1e-12))
+    # Straight lines at constant speed: the position at 10 s is 10 s of that velocity on.
+    pos10, vel10, _ = s.object_states(10.0)
+    assert np.allclose(pos10, pos + 10.0 * vel) and np.allclose(vel10, vel)
+    assert s.speed == 2.0 and s.radius == 1.0 and s.time_limit == 25.0 and s.dt == 0.1
+    assert np.allclose(s.start, [1.0, 3.5]) and np.allclose(s.goal, [29.0, 3.5])
+
+
+def test_pedestrian_counts_cover_the_range():
+    counts = {len(synthetic_scenario(i).objects) for i in range(200)}
+    assert counts == set(range(10, 21))
+
+
+def test_road_scene_is_the_scenario_at_time_zero():
+    scene, ego, goal = road_scene(7)
+    view = synthetic_scenario(7).scene_at(0.0)
+    assert np.array_equal(scene.positions, view.scene.positions)
+    assert np.array_equal(scene.walls, view.scene.walls)
+    n = len(synthetic_scenario(7).objects)
+    assert np.all(scene.kind_codes[:n] == view.scene.kind_codes[0]) and scene.n > n
+    assert np.allclose(ego.position, [1, 3.5]) and np.allclose(goal, [29, 3.5])
+    assert road_scene(7, n_pedestrians=0)[0].n == scene.n - n
+
+
+def test_parse_seeds():
+    assert parse_seeds("0-3") == [0, 1, 2, 3]
+    assert parse_seeds("7") == [7]
+    assert parse_seeds("3,10-11, 5") == [3, 10, 11, 5]
+    for bad in ("a", "5-2", "1,1", "-3", "1-", ""):
+        with pytest.raises(InvalidConfigError, match="seeds"):
+            parse_seeds(bad)
