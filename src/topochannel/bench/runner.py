@@ -1,0 +1,291 @@
+"""The benchmark runner: every (scenario, method) pair in closed loop, in parallel, written as it finishes.
+
+Outputs in ``out``:
+
+- ``runs.jsonl``: one line per finished run, the full :class:`topochannel.sim.RunLog` record, appended as each run
+  finishes. An interrupted benchmark keeps them; the same call again skips the pairs found there.
+- ``runs.csv``: one row per run (:data:`topochannel.bench.report.CSV_FIELDS`), sorted by method and scenario.
+- ``summary.json``: ``{"methods": {method: metrics}, "config": ..., "sim": ..., ...}``; metrics per
+  :func:`topochannel.sim.summarize`, rates as fractions.
+- ``results.md``: a Markdown table, with the paper's figures beside ours when ``paper`` is given.
+- ``chart.png``: the four paper metrics per method, the paper's values marked beside ours.
+- ``bench.json``: the planner and simulator configuration of the runs; a later call on the same ``out`` with
+  another configuration is refused rather than mixing results.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import time
+from contextlib import contextmanager
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass
+from multiprocessing import get_context
+from pathlib import Path
+
+from tqdm import tqdm
+
+from ..config import METHODS, PlannerConfig
+from ..errors import InvalidConfigError, TopochannelError, check_option
+from ..formats import load_scenario
+from ..scenario import Scenario
+from ..sim import RunLog, SimConfig, simulate, summarize
+from .report import CSV_FIELDS, csv_row, json_safe, markdown_table
+
+__all__ = ["run_benchmark", "BenchResult", "BenchOutputError"]
+
+
+class BenchOutputError(TopochannelError):
+    """An output directory that holds runs of another configuration, or a damaged run record."""
+
+
+@dataclass
+class BenchResult:
+    """What :func:`run_benchmark` produced.
+
+    Attributes
+    ----------
+    logs : list of RunLog
+        Every run, sorted by method and scenario (resumed ones included).
+    summary : dict
+        The content of ``summary.json``.
+    out : Path
+    ran, resumed : int
+        Runs done by this call, and runs found already done.
+    wall_time_s : float
+        Wall time of this call, s.
+    """
+
+    logs: list
+    summary: dict
+    out: Path
+    ran: int
+    resumed: int
+    wall_time_s: float
+
+
+_BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+@contextmanager
+def _single_thread_blas():
+    """Start worker processes with one BLAS thread each (unless the caller set these variables).
+
+    The planner's arrays are small; a threaded BLAS spends more time waking its threads than computing, and on a
+    busy machine a plan becomes ten times slower. Workers are spawned (not forked) so they read this at start.
+    """
+    saved = {k: os.environ.get(k) for k in _BLAS_THREADS}
+    for k in _BLAS_THREADS:
+        os.environ.setdefault(k, "1")
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+def _run_one(scenario: Scenario, method: str, config: PlannerConfig, sim: SimConfig) -> dict:
+    return simulate(scenario, method, config, sim).to_record()
+
+
+def _load_done(path: Path) -> dict:
+    """Finished records by (scenario, method); a torn last line (an interrupted write) is cut off."""
+    done: dict = {}
+    if not path.exists():
+        return done
+    raw = path.read_bytes()
+    good_end = 0
+    for number, line in enumerate(raw.splitlines(keepends=True), 1):
+        try:
+            rec = json.loads(line)
+            done[(rec["scenario"], rec["method"])] = rec
+        except (json.JSONDecodeError, KeyError, TypeError):
+            if line.endswith(b"\n"):  # a complete line that is not a record: refuse rather than drop it
+                raise BenchOutputError(f"{path}: line {number} is not a run record") from None
+            break
+        good_end += len(line)
+    if good_end < len(raw):
+        with open(path, "r+b") as fh:
+            fh.truncate(good_end)
+    return done
+
+
+def _check_settings(out: Path, settings: dict) -> None:
+    f = out / "bench.json"
+    if f.exists():
+        old = json.loads(f.read_text(encoding="utf-8"))
+        if old != settings:
+            flat_old, flat_new = _flatten(old), _flatten(settings)
+            diff = sorted(k for k in set(flat_old) | set(flat_new) if flat_old.get(k) != flat_new.get(k))
+            raise BenchOutputError(f"{out} holds runs made with other settings ({', '.join(diff)}); "
+                                   f"use another --out or delete it")
+    else:
+        f.write_text(json.dumps(settings, indent=1) + "\n", encoding="utf-8")
+
+
+def _flatten(d: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.update(_flatten(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+def run_benchmark(scenarios: Sequence, methods: Sequence[str] = METHODS, config: PlannerConfig | None = None,
+                  out: str | Path = "bench-out", jobs: int | None = None, sim: SimConfig | None = None,
+                  scheduler: str | None = None, paper: dict | None = None, paper_name: str = "paper",
+                  progress: bool = True, chart: bool = True) -> BenchResult:
+    """Run every method on every scenario in closed loop and write the outputs.
+
+    Parameters
+    ----------
+    scenarios : sequence of Scenario or path
+        Scenario objects, or scenario files (read and validated before any run starts). Names must be unique.
+    methods : sequence of str
+        Each one of ``"channel-sequence"``, ``"timed-astar"``, ``"astar"``.
+    config : PlannerConfig, optional
+    out : path
+        Output directory (created). Pairs already recorded there are not run again.
+    jobs : int, optional
+        Worker processes (spawned, one BLAS thread each); default all cores.
+    sim : SimConfig, optional
+    scheduler : str, optional
+        Address of a Dask scheduler (``tcp://HOST:PORT``): the runs go to its cluster instead of local processes
+        (needs the ``dask`` extra).
+    paper : dict, optional
+        ``{method: {metric: value}}`` of reference figures for the table and the chart, e.g.
+        ``PAPER_RESULTS["synthetic"]``.
+    paper_name : str
+        Label of the reference figures.
+    progress : bool
+        Show a progress bar (on stderr).
+    chart : bool
+        Write ``chart.png``.
+
+    Returns
+    -------
+    BenchResult
+
+    Raises
+    ------
+    InvalidConfigError
+        For an unknown method, no scenarios, duplicate scenario names or a bad ``jobs``.
+    ScenarioFormatError
+        For a malformed scenario file.
+    BenchOutputError
+        When ``out`` holds runs made with another configuration.
+    """
+    t_start = time.perf_counter()
+    cfg = PlannerConfig() if config is None else config
+    sim = SimConfig() if sim is None else sim
+    methods = list(dict.fromkeys(methods))
+    if not methods:
+        raise InvalidConfigError("methods: give at least one")
+    for m in methods:
+        check_option("method", m, METHODS)
+    items = [s if isinstance(s, Scenario) else load_scenario(s) for s in scenarios]
+    if not items:
+        raise InvalidConfigError("scenarios: give at least one")
+    names = [s.name for s in items]
+    if len(set(names)) != len(names):
+        dup = next(n for n in names if names.count(n) > 1)
+        raise InvalidConfigError(f"scenarios: the name {dup!r} is used twice; runs are keyed by scenario name")
+    jobs = os.cpu_count() or 1 if jobs is None else int(jobs)
+    if jobs < 1:
+        raise InvalidConfigError(f"jobs={jobs} must be >= 1")
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    _check_settings(out, {"config": cfg.to_dict(), "sim": asdict(sim)})
+    runs_path = out / "runs.jsonl"
+    done = _load_done(runs_path)
+    wanted = {(s.name, m) for s in items for m in methods}
+    resumed = len(wanted & set(done))
+    # Longest runs first (channel-sequence plans cost most) so the pool's tail is short.
+    order = sorted(methods, key=lambda m: METHODS.index(m))
+    todo = [(s, m) for m in order for s in items if (s.name, m) not in done]
+
+    ran = 0
+    with open(runs_path, "a", encoding="utf-8") as fh, \
+            tqdm(total=len(wanted), initial=resumed, desc="runs", unit="run", disable=not progress,
+                 dynamic_ncols=True) as bar:
+        def keep(rec: dict) -> None:
+            nonlocal ran
+            fh.write(json.dumps(rec) + "\n")
+            fh.flush()
+            done[(rec["scenario"], rec["method"])] = rec
+            ran += 1
+            bar.update(1)
+
+        if not todo:
+            pass
+        elif scheduler:
+            _run_dask(scheduler, todo, cfg, sim, keep)
+        else:
+            with _single_thread_blas(), ProcessPoolExecutor(max_workers=min(jobs, len(todo)),
+                                                            mp_context=get_context("spawn")) as pool:
+                futures = [pool.submit(_run_one, s, m, cfg, sim) for s, m in todo]
+                try:
+                    for f in as_completed(futures):
+                        keep(f.result())
+                except BaseException:
+                    for f in futures:
+                        f.cancel()
+                    raise
+
+    logs = sorted((RunLog.from_record(done[k]) for k in wanted), key=lambda g: (g.method, g.scenario))
+    wall = time.perf_counter() - t_start
+    summary = write_outputs(logs, out, cfg, sim, paper, paper_name, chart,
+                            {"ran": ran, "resumed": resumed, "wall_time_s": wall, "jobs": jobs,
+                             "scheduler": scheduler})
+    return BenchResult(logs, summary, out, ran, resumed, wall)
+
+
+def _run_dask(address: str, todo: list, cfg: PlannerConfig, sim: SimConfig, keep) -> None:
+    try:
+        from distributed import Client, as_completed as dask_completed
+    except ImportError:
+        raise InvalidConfigError("--scheduler needs dask.distributed: pip install 'topochannel[dask]'") from None
+    try:
+        client = Client(address, timeout=30)
+    except (OSError, TimeoutError) as exc:
+        raise InvalidConfigError(f"scheduler {address!r}: cannot connect ({exc})") from None
+    with client:
+        futures = [client.submit(_run_one, s, m, cfg, sim, pure=False) for s, m in todo]
+        try:
+            for f in dask_completed(futures):
+                keep(f.result())
+        except BaseException:
+            client.cancel(futures)
+            raise
+
+
+def write_outputs(logs: list, out: Path, cfg: PlannerConfig, sim: SimConfig, paper: dict | None = None,
+                  paper_name: str = "paper", chart: bool = True, run_info: dict | None = None) -> dict:
+    """Write ``runs.csv``, ``summary.json``, ``results.md`` (and ``chart.png``) for ``logs``; returns the summary."""
+    out = Path(out)
+    with open(out / "runs.csv", "w", newline="", encoding="utf-8") as fh:
+        w = csv.DictWriter(fh, fieldnames=CSV_FIELDS)
+        w.writeheader()
+        for g in logs:
+            w.writerow(csv_row(g))
+    methods = summarize(logs)
+    summary = {"methods": methods, "scenarios": len({g.scenario for g in logs}),
+               "config": cfg.to_dict(), "sim": asdict(sim), "run": run_info or {}}
+    if paper:
+        summary["paper"] = {"name": paper_name, "methods": paper}
+    (out / "summary.json").write_text(json.dumps(json_safe(summary), indent=1) + "\n", encoding="utf-8")
+    (out / "results.md").write_text(markdown_table(methods, paper, paper_name), encoding="utf-8")
+    if chart:
+        from ..plot.bench_chart import bench_chart
+
+        bench_chart(methods, out / "chart.png", paper, paper_name)
+    return summary

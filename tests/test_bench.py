@@ -1,0 +1,111 @@
+"""Benchmark runner: identical figures whatever the number of processes, resuming, outputs, Dask."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from topochannel.bench import PAPER_RESULTS, run_benchmark
+from topochannel.bench.runner import BenchOutputError
+from topochannel.config import METHODS, PlannerConfig
+from topochannel.errors import InvalidConfigError
+from topochannel.formats import save_scenario
+from topochannel.sim import SimConfig
+from topochannel.synthetic import synthetic_scenarios
+
+SIM = SimConfig(max_cycles=8)  # 0.8 s of each run: enough to exercise every path, short enough for CI
+
+
+def without_timing(logs):
+    out = []
+    for g in logs:
+        rec = g.to_record()
+        rec.pop("latency")
+        out.append(rec)
+    return out
+
+
+def drop_latency(summary):
+    return {m: {k: v for k, v in s.items() if not k.startswith("latency")} for m, s in summary["methods"].items()}
+
+
+@pytest.fixture(scope="module")
+def scenarios():
+    return synthetic_scenarios([10002, 10006])  # cheap first cycles for every method
+
+
+@pytest.fixture(scope="module")
+def serial(tmp_path_factory, scenarios):
+    return run_benchmark(scenarios, METHODS, out=tmp_path_factory.mktemp("serial"), jobs=1, sim=SIM,
+                         paper=PAPER_RESULTS["synthetic"], progress=False)
+
+
+def test_same_figures_bit_for_bit_with_one_or_two_processes(tmp_path, scenarios, serial):
+    two = run_benchmark(scenarios, METHODS, out=tmp_path, jobs=2, sim=SIM, progress=False, chart=False)
+    assert without_timing(two.logs) == without_timing(serial.logs)
+    assert drop_latency(two.summary) == drop_latency(serial.summary)
+    assert two.ran == 6 and two.resumed == 0
+
+
+def test_outputs_are_written_and_readable(serial):
+    out = serial.out
+    summary = json.loads((out / "summary.json").read_text())
+    assert set(summary["methods"]) == set(METHODS)
+    for m, s in summary["methods"].items():
+        assert s["runs"] == 2 and s["cycles"] == 16  # 2 scenarios x 8 cycles
+        for key in ("completion_rate", "planning_success_rate", "collision_rate"):
+            assert 0.0 <= s[key] <= 1.0
+        assert s["latency_p50_s"] > 0 and s["latency_p99_s"] >= s["latency_p50_s"]
+        assert s["completion_rate"] == 0.0 and s["mean_time_to_complete_s"] is None  # 0.8 s cannot reach 28 m
+    rows = list(csv.DictReader(open(out / "runs.csv")))
+    assert {(r["scenario"], r["method"]) for r in rows} == {(f"synthetic-{s}", m) for s in (10002, 10006)
+                                                            for m in METHODS}
+    assert all(int(r["cycles"]) == 8 for r in rows)
+    table = (out / "results.md").read_text()
+    assert "| channel-sequence | paper | - | 96.3% | 17.00 | 98.7% | 14.8% |" in table
+    png = (out / "chart.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
+    assert len((out / "runs.jsonl").read_text().splitlines()) == 6
+
+
+def test_interrupted_run_resumes_without_redoing_finished_pairs(tmp_path, scenarios, serial):
+    lines = (serial.out / "runs.jsonl").read_text().splitlines(keepends=True)
+    (tmp_path / "bench.json").write_text((serial.out / "bench.json").read_text())
+    # Two runs finished, then the process died in the middle of writing the third.
+    (tmp_path / "runs.jsonl").write_text("".join(lines[:2]) + lines[2][:50])
+    res = run_benchmark(scenarios, METHODS, out=tmp_path, jobs=1, sim=SIM, progress=False, chart=False)
+    assert res.resumed == 2 and res.ran == 4
+    assert without_timing(res.logs) == without_timing(serial.logs)
+    assert len((tmp_path / "runs.jsonl").read_text().splitlines()) == 6
+    again = run_benchmark(scenarios, METHODS, out=tmp_path, jobs=1, sim=SIM, progress=False, chart=False)
+    assert again.ran == 0 and again.resumed == 6
+
+
+def test_other_settings_in_the_same_directory_are_refused(tmp_path, scenarios, serial):
+    (tmp_path / "bench.json").write_text((serial.out / "bench.json").read_text())
+    with pytest.raises(BenchOutputError, match="alpha"):
+        run_benchmark(scenarios[:1], ["astar"], PlannerConfig(alpha=2.0), out=tmp_path, jobs=1, sim=SIM,
+                      progress=False)
+
+
+def test_scenario_files_are_accepted_and_bad_arguments_refused(tmp_path, scenarios, serial):
+    files = [save_scenario(s, tmp_path / f"{s.name}.json") for s in scenarios]
+    res = run_benchmark(files, ["astar"], out=tmp_path / "out", jobs=1, sim=SIM, progress=False, chart=False)
+    assert without_timing(res.logs) == [r for r in without_timing(serial.logs) if r["method"] == "astar"]
+    with pytest.raises(InvalidConfigError, match="dijkstra"):
+        run_benchmark(files, ["dijkstra"], out=tmp_path / "x", progress=False)
+    with pytest.raises(InvalidConfigError, match="used twice"):
+        run_benchmark([scenarios[0], scenarios[0]], ["astar"], out=tmp_path / "x", progress=False)
+    with pytest.raises(InvalidConfigError, match="jobs"):
+        run_benchmark(files, ["astar"], out=tmp_path / "x", jobs=0, progress=False)
+
+
+def test_dask_local_cluster_gives_the_same_figures(tmp_path, scenarios, serial):
+    distributed = pytest.importorskip("distributed", reason="dask.distributed is not installed (extra 'dask')")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as c:
+        res = run_benchmark(scenarios, ["astar", "timed-astar"], out=tmp_path, scheduler=c.scheduler_address,
+                            sim=SIM, progress=False, chart=False)
+    assert res.ran == 4
+    assert without_timing(res.logs) == [r for r in without_timing(serial.logs) if r["method"] != "channel-sequence"]
+    assert np.all([g.latency.size == 8 for g in res.logs])
