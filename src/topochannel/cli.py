@@ -51,6 +51,9 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--out", help="write the plans as JSON to this file")
     demo.add_argument("--verbose", action="store_true", help="print the table even with --out")
     demo.set_defaults(func=_demo)
+    from .cli_closed_loop import register as register_closed_loop
+
+    register_closed_loop(sub)
     return parser
 
 

@@ -1,0 +1,115 @@
+"""Command-line part of the closed loop: ``topochannel scenarios ...`` and ``topochannel bench ...``."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+from pathlib import Path
+
+from .config import METHODS, PlannerConfig
+from .errors import InvalidConfigError, check_option
+
+__all__ = ["register"]
+
+PAPER_SETS = ("none", "synthetic", "nuscenes")
+
+
+def _methods(text: str) -> list[str]:
+    names = [m.strip() for m in text.split(",") if m.strip()]
+    if not names:
+        raise InvalidConfigError(f"--methods: give one or more of {', '.join(METHODS)}")
+    return [check_option("method", m, METHODS) for m in names]
+
+
+def _planner_config(items: list[str]) -> PlannerConfig:
+    """A PlannerConfig from ``KEY=VALUE`` strings (numbers, or strings for the option fields)."""
+    types = {f.name: f.type for f in dataclasses.fields(PlannerConfig)}
+    changes = {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        if not sep:
+            raise InvalidConfigError(f"--planner {item!r}: write KEY=VALUE, KEY one of {', '.join(types)}")
+        key = key.strip().replace("-", "_")
+        if key not in types:
+            raise InvalidConfigError(f"--planner {key!r} is not a planner field; valid: {', '.join(types)}")
+        kind = types[key] if isinstance(types[key], str) else types[key].__name__
+        try:
+            changes[key] = value if kind == "str" else (int(value) if kind == "int" else float(value))
+        except ValueError:
+            raise InvalidConfigError(f"--planner {key}={value!r}: must be a {kind}") from None
+    return PlannerConfig().replace(**changes)
+
+
+def _sim_config(args):
+    from .sim import SimConfig
+
+    return SimConfig(goal_tolerance=args.goal_tolerance, max_cycles=args.max_cycles)
+
+
+def _scenarios_synthetic(args) -> int:
+    from .formats import save_scenario
+    from .synthetic import parse_seeds, synthetic_scenario
+
+    out = Path(args.out)
+    seeds = parse_seeds(args.seeds)
+    for s in seeds:
+        save_scenario(synthetic_scenario(s), out / f"synthetic-{s:04d}.json")
+    print(f"wrote {len(seeds)} scenario files to {out}")
+    return 0
+
+
+def _bench(args, scenarios, paper_set: str) -> int:
+    from .bench import PAPER_RESULTS, run_benchmark
+
+    check_option("--paper", paper_set, PAPER_SETS)
+    paper = None if paper_set == "none" else PAPER_RESULTS[paper_set]
+    res = run_benchmark(scenarios, _methods(args.methods), _planner_config(args.planner), out=args.out,
+                        jobs=args.jobs, sim=_sim_config(args), scheduler=args.scheduler, paper=paper,
+                        paper_name=f"paper ({paper_set})", progress=not args.no_progress)
+    print((Path(args.out) / "results.md").read_text(encoding="utf-8"), end="")
+    print(f"{res.ran} run(s) done, {res.resumed} found done, in {res.wall_time_s:.1f} s; outputs in {res.out}")
+    return 0
+
+
+def _bench_synthetic(args) -> int:
+    from .synthetic import parse_seeds, synthetic_scenarios
+
+    return _bench(args, synthetic_scenarios(parse_seeds(args.seeds)), "synthetic")
+
+
+def _bench_run(args) -> int:
+    return _bench(args, [Path(f) for f in args.files], args.paper)
+
+
+def _bench_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--methods", default=",".join(METHODS), help=f"comma-separated (default {','.join(METHODS)})")
+    p.add_argument("--out", required=True, help="output directory; runs already recorded there are skipped")
+    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    p.add_argument("--scheduler", help="run on a Dask cluster at this address, e.g. tcp://HOST:8786")
+    p.add_argument("--planner", action="append", metavar="KEY=VALUE",
+                   help="a PlannerConfig field, e.g. --planner alpha=0.5 (repeatable)")
+    p.add_argument("--max-cycles", type=int, default=None, help="cycles per run at most (default: time limit)")
+    p.add_argument("--goal-tolerance", type=float, default=0.5, help="goal reached within this distance, m")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def register(subparsers) -> None:
+    """Add the ``scenarios`` and ``bench`` commands to the ``topochannel`` parser."""
+    sc = subparsers.add_parser("scenarios", help="write scenario files")
+    sc_sub = sc.add_subparsers(dest="scenarios_command", required=True)
+    syn = sc_sub.add_parser("synthetic", help="the paper's synthetic road scenarios, one file per seed")
+    syn.add_argument("--seeds", default="0-199", help="seeds, e.g. 0-199 or 3,5,10-12 (default 0-199)")
+    syn.add_argument("--out", required=True, help="output directory")
+    syn.set_defaults(func=_scenarios_synthetic)
+
+    b = subparsers.add_parser("bench", help="run methods in closed loop over scenarios and report metrics")
+    b_sub = b.add_subparsers(dest="bench_command", required=True)
+    bs = b_sub.add_parser("synthetic", help="the paper's synthetic experiment")
+    bs.add_argument("--seeds", default="0-199", help="seeds, e.g. 0-199 (default 0-199)")
+    _bench_options(bs)
+    bs.set_defaults(func=_bench_synthetic)
+    br = b_sub.add_parser("run", help="scenario files")
+    br.add_argument("files", nargs="+", metavar="FILE", help="scenario JSON files (docs/scenario-format.md)")
+    br.add_argument("--paper", default="none", help=f"paper figures to show beside ours: {', '.join(PAPER_SETS)}")
+    _bench_options(br)
+    br.set_defaults(func=_bench_run)
