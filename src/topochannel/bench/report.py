@@ -53,7 +53,7 @@ def _fmt(key: str, v) -> str:
         return f"{100 * v:.1f}%"
     if key.startswith("latency"):
         return f"{1e3 * v:.1f} ms"
-    if key.endswith("_s") or key.endswith("_m"):
+    if isinstance(v, float):
         return f"{v:.2f}"
     return str(v)
 
