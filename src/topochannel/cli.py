@@ -56,6 +56,9 @@ def build_parser() -> argparse.ArgumentParser:
     from .datasets.cli import register as register_scenarios
 
     register_scenarios(sub)
+    from .cli_closed_loop import register as register_closed_loop
+
+    register_closed_loop(sub)
     return parser
 
 
