@@ -53,9 +53,6 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--verbose", action="store_true", help="print the table even with --out")
     demo.set_defaults(func=_demo)
     register_pictures(sub)
-    from .datasets.cli import register as register_scenarios
-
-    register_scenarios(sub)
     from .cli_closed_loop import register as register_closed_loop
 
     register_closed_loop(sub)

@@ -1,4 +1,5 @@
-"""Command-line part of the closed loop: ``topochannel scenarios ...`` and ``topochannel bench ...``."""
+"""Command-line part of the closed loop: ``topochannel scenarios ...`` and ``topochannel bench ...`` for the
+synthetic scenarios, scenario files and the data sets."""
 
 from __future__ import annotations
 
@@ -113,3 +114,6 @@ def register(subparsers) -> None:
     br.add_argument("--paper", default="none", help=f"paper figures to show beside ours: {', '.join(PAPER_SETS)}")
     _bench_options(br)
     br.set_defaults(func=_bench_run)
+    from .datasets.cli import register as register_datasets
+
+    register_datasets(sc_sub, b_sub, _bench_options, _bench)

@@ -1,11 +1,10 @@
-"""``topochannel scenarios nuscenes|ethucy|citr``: turn a data set into scenario files."""
+"""``topochannel scenarios|bench nuscenes|ethucy|citr``: a data set as scenario files, or benchmarked."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-from ..errors import InvalidConfigError
 from . import DATASETS, load_dataset, node_counts
 
 __all__ = ["register", "dataset_options"]
@@ -27,10 +26,6 @@ def _scenarios(args: argparse.Namespace) -> int:
     from ..formats import save_scenario
 
     opts = dataset_options(args)
-    if args.dataset != "ethucy" and ("seed" in opts or "tasks" in opts):
-        raise InvalidConfigError("--seed and --tasks apply to ethucy only")
-    if args.dataset == "nuscenes" and "fps" in opts:
-        raise InvalidConfigError("--fps applies to ethucy and citr only")
     scenarios = load_dataset(args.dataset, args.data_root, **opts)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -51,16 +46,40 @@ def _scenarios(args: argparse.Namespace) -> int:
     return 0
 
 
-def register(subparsers) -> None:
-    """Add the ``scenarios`` command to the ``topochannel`` parser's subparsers."""
-    p = subparsers.add_parser("scenarios", help="write a real data set's scenarios as scenario files")
-    p.add_argument("dataset", choices=DATASETS)
+def _dataset_arguments(p: argparse.ArgumentParser, dataset: str) -> None:
     p.add_argument("--data-root", help="folder holding nuscenes/, ethucy/, citr/ (default: $TOPOCHANNEL_DATA_ROOT, "
                                        "else ../shared/data)")
-    p.add_argument("--out", required=True, help="folder to write <scenario>.json files into")
     p.add_argument("--scene", action="append", help="load only this scene (repeatable)")
-    p.add_argument("--seed", type=int, help="ethucy: seed of the task rule (default 0)")
-    p.add_argument("--tasks", type=int, help="ethucy: tasks per scene (default 4)")
-    p.add_argument("--fps", type=float, help="frame rate of the frame numbers (ethucy 25, citr 29.97)")
-    p.add_argument("--node-counts", action="store_true", help="print node counts (always for nuscenes)")
-    p.set_defaults(func=_scenarios)
+    if dataset == "ethucy":
+        p.add_argument("--seed", type=int, help="seed of the task rule (default 0)")
+        p.add_argument("--tasks", type=int, help="tasks per scene (default 4)")
+    if dataset in ("ethucy", "citr"):
+        p.add_argument("--fps", type=float, help="frame rate of the frame numbers (ethucy 25, citr 29.97)")
+
+
+def _bench_dataset(args: argparse.Namespace) -> int:
+    scenarios = load_dataset(args.dataset, args.data_root, **dataset_options(args))
+    for name, why in scenarios.skipped.items():
+        print(f"skipped {name}: {why}")
+    return args.run_bench(args, list(scenarios), "nuscenes" if args.dataset == "nuscenes" else "none")
+
+
+def register(scenarios_sub, bench_sub, bench_options, run_bench) -> None:
+    """Add ``scenarios DATASET`` and ``bench DATASET`` for every data set.
+
+    Parameters
+    ----------
+    scenarios_sub, bench_sub : argparse sub-parser actions of the ``scenarios`` and ``bench`` commands
+    bench_options : callable(parser) adding the benchmark options
+    run_bench : callable(args, scenarios, paper_set) -> int running the benchmark
+    """
+    for name in DATASETS:
+        p = scenarios_sub.add_parser(name, help=f"write the {name} scenarios as scenario files")
+        _dataset_arguments(p, name)
+        p.add_argument("--out", required=True, help="folder to write <scenario>.json files into")
+        p.add_argument("--node-counts", action="store_true", help="print node counts (always for nuscenes)")
+        p.set_defaults(func=_scenarios, dataset=name)
+        b = bench_sub.add_parser(name, help=f"run the methods in closed loop on the {name} scenarios")
+        _dataset_arguments(b, name)
+        bench_options(b)
+        b.set_defaults(func=_bench_dataset, dataset=name, run_bench=run_bench)
