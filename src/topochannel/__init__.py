@@ -4,6 +4,15 @@ Triangulate the scene's nodes, predict when the triangulation's connectivity cha
 sequence of connected channels, each valid for its own time window, with a funnel path through them.
 """
 
+import os as _os
+import sys as _sys
+
+if "numpy" not in _sys.modules:
+    # The planners call LAPACK only on tiny matrices; OpenBLAS's spinning threads then cost far more than they give,
+    # 10-30 times on a loaded machine. Where topochannel is imported first (its CLI, the benchmark workers) one
+    # thread is the default; a value the user set wins.
+    _os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 from .boundary import add_boundaries, boundary_nodes, boundary_spacing
 from .channel import PlanStatus, Segment
 from .config import PlannerConfig
