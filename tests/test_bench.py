@@ -52,7 +52,7 @@ def test_outputs_are_written_and_readable(serial):
     out = serial.out
     summary = json.loads((out / "summary.json").read_text())
     assert set(summary["methods"]) == set(METHODS)
-    for m, s in summary["methods"].items():
+    for s in summary["methods"].values():
         assert s["runs"] == 2 and s["cycles"] == 16  # 2 scenarios x 8 cycles
         for key in ("completion_rate", "planning_success_rate", "collision_rate"):
             assert 0.0 <= s[key] <= 1.0

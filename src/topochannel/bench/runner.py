@@ -19,9 +19,9 @@ import csv
 import json
 import os
 import time
-from contextlib import contextmanager
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from multiprocessing import get_context
 from pathlib import Path
@@ -251,7 +251,8 @@ def run_benchmark(scenarios: Sequence, methods: Sequence[str] = METHODS, config:
 
 def _run_dask(address: str, todo: list, cfg: PlannerConfig, sim: SimConfig, keep) -> None:
     try:
-        from distributed import Client, as_completed as dask_completed
+        from distributed import Client
+        from distributed import as_completed as dask_completed
     except ImportError:
         raise InvalidConfigError("--scheduler needs dask.distributed: pip install 'topochannel[dask]'") from None
     try:

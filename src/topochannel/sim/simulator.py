@@ -144,7 +144,7 @@ class RunLog:
         return d
 
     @classmethod
-    def from_record(cls, d: dict) -> "RunLog":
+    def from_record(cls, d: dict) -> RunLog:
         """The inverse of :meth:`to_record`."""
         return cls(
             scenario=d["scenario"], method=d["method"], status=d["status"],
