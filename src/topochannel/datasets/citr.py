@@ -19,14 +19,13 @@ from __future__ import annotations
 
 import csv
 import os
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import InvalidConfigError
 from ..scenario import Scenario, Track
-from .common import grow_box, path_length, safe_name
+from .common import LoaderConfig, grow_box, path_length, safe_name
 from .root import DataNotFoundError, DatasetError, ScenarioList, dataset_dir, select_scenes
 
 __all__ = ["CitrConfig", "clip_files", "read_tracks", "load_citr", "clip_scenarios"]
@@ -40,8 +39,12 @@ CART_LENGTH, CART_WIDTH, CART_CENTRE_OFFSET = 2.2, 1.2, 0.1  # m: footprint, box
 
 
 @dataclass(frozen=True)
-class CitrConfig:
+class CitrConfig(LoaderConfig):
     """How a CITR/DUT clip becomes scenarios; every value with its unit."""
+
+    NAME = "citr"
+    POSITIVE = ("fps", "time_limit", "dt")
+    WHOLE = ()
 
     fps: float = 29.97  # frames per second of the video the frame numbers count (DUT: 23.98), 1/s
     ego_radius: float = 0.6  # m, half the golf cart's width
@@ -53,27 +56,6 @@ class CitrConfig:
     min_travel: float = 2.0  # m, a vehicle travelling less gives no task
     area_boundary: bool = True  # virtual nodes on the working area's rectangle
 
-    def __post_init__(self):
-        for f in fields(self):
-            v = getattr(self, f.name)
-            if f.name == "area_boundary":
-                if not isinstance(v, bool):
-                    raise InvalidConfigError(f"citr option area_boundary={v!r} must be true or false")
-                continue
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v < 0:
-                raise InvalidConfigError(f"citr option {f.name}={v!r} must be a finite number >= 0")
-        for name in ("fps", "time_limit", "dt"):
-            if getattr(self, name) <= 0:
-                raise InvalidConfigError(f"citr option {name}={getattr(self, name)!r} must be > 0")
-
-    @classmethod
-    def from_options(cls, **options) -> CitrConfig:
-        """The default config with ``options`` applied; an unknown option raises an error listing the valid ones."""
-        valid = [f.name for f in fields(cls)]
-        unknown = sorted(set(options) - set(valid))
-        if unknown:
-            raise InvalidConfigError(f"unknown citr option(s) {unknown}; valid: {valid}")
-        return replace(cls(), **options)
 
 
 def clip_files(data_root: str | os.PathLike | None = None) -> dict[str, tuple[Path, Path | None]]:

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import re
+from dataclasses import fields, replace
 
 import numpy as np
 
+from ..errors import InvalidConfigError
 from ..scenario import Scenario
 from ..scene import DYNAMIC, STATIC, VIRTUAL
 
@@ -51,3 +53,45 @@ def node_counts(scenario: Scenario, t: float = 0.0) -> dict:
 def safe_name(text: str) -> str:
     """``text`` with every run of characters other than letters, digits, ``.``, ``_`` and ``-`` replaced by ``-``."""
     return re.sub(r"[^A-Za-z0-9._-]+", "-", text).strip("-")
+
+
+class LoaderConfig:
+    """Shared checks of the loaders' option dataclasses.
+
+    A subclass is a frozen dataclass that sets ``NAME`` (the data set), ``POSITIVE`` (fields that must be > 0) and
+    ``WHOLE`` (fields that must be whole numbers). A bool field must be a bool and a str field a str; every other
+    field must be a finite number >= 0.
+    """
+
+    NAME = ""
+    POSITIVE: tuple = ()
+    WHOLE: tuple = ()
+
+    def __post_init__(self):
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if isinstance(f.default, bool):
+                if not isinstance(v, bool):
+                    raise InvalidConfigError(f"{self.NAME} option {f.name}={v!r} must be true or false")
+                continue
+            if isinstance(f.default, str):
+                if not isinstance(v, str):
+                    raise InvalidConfigError(f"{self.NAME} option {f.name}={v!r} must be a string")
+                continue
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v < 0:
+                raise InvalidConfigError(f"{self.NAME} option {f.name}={v!r} must be a finite number >= 0")
+        for name in self.POSITIVE:
+            if getattr(self, name) <= 0:
+                raise InvalidConfigError(f"{self.NAME} option {name}={getattr(self, name)!r} must be > 0")
+        for name in self.WHOLE:
+            if int(getattr(self, name)) != getattr(self, name):
+                raise InvalidConfigError(f"{self.NAME} option {name}={getattr(self, name)!r} must be a whole number")
+
+    @classmethod
+    def from_options(cls, **options):
+        """The default config with ``options`` applied; an unknown option raises an error listing the valid ones."""
+        valid = [f.name for f in fields(cls)]
+        unknown = sorted(set(options) - set(valid))
+        if unknown:
+            raise InvalidConfigError(f"unknown {cls.NAME} option(s) {unknown}; valid: {valid}")
+        return replace(cls(), **options)

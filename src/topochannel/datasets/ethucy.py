@@ -26,14 +26,13 @@ from __future__ import annotations
 
 import os
 import zlib
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import InvalidConfigError
 from ..scenario import Scenario, Track
-from .common import grow_box, safe_name
+from .common import LoaderConfig, grow_box, safe_name
 from .root import DataNotFoundError, DatasetError, ScenarioList, dataset_dir, select_scenes
 
 __all__ = ["EthUcyConfig", "scene_files", "read_recording", "load_ethucy", "recording_tasks"]
@@ -42,8 +41,12 @@ FOLDER = "ethucy"
 
 
 @dataclass(frozen=True)
-class EthUcyConfig:
+class EthUcyConfig(LoaderConfig):
     """How an ETH/UCY recording becomes crowd-navigation tasks; every value with its unit."""
+
+    NAME = "ethucy"
+    POSITIVE = ("fps", "tasks", "ego_speed", "time_factor", "dt", "tries")
+    WHOLE = ("tasks", "seed", "tries", "min_pedestrians")
 
     fps: float = 25.0  # frames per second of the frame numbers (t = frame / fps), 1/s
     tasks: int = 4  # tasks per scene
@@ -61,30 +64,6 @@ class EthUcyConfig:
     min_pedestrians: int = 1  # pedestrians present at the start time for a draw to count
     area_boundary: bool = True  # virtual nodes on the working area's rectangle
 
-    def __post_init__(self):
-        for f in fields(self):
-            v = getattr(self, f.name)
-            if f.name == "area_boundary":
-                if not isinstance(v, bool):
-                    raise InvalidConfigError(f"ethucy option area_boundary={v!r} must be true or false")
-                continue
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v < 0:
-                raise InvalidConfigError(f"ethucy option {f.name}={v!r} must be a finite number >= 0")
-        for name in ("fps", "tasks", "ego_speed", "time_factor", "dt", "tries"):
-            if getattr(self, name) <= 0:
-                raise InvalidConfigError(f"ethucy option {name}={getattr(self, name)!r} must be > 0")
-        for name in ("tasks", "seed", "tries", "min_pedestrians"):
-            if int(getattr(self, name)) != getattr(self, name):
-                raise InvalidConfigError(f"ethucy option {name}={getattr(self, name)!r} must be a whole number")
-
-    @classmethod
-    def from_options(cls, **options) -> EthUcyConfig:
-        """The default config with ``options`` applied; an unknown option raises an error listing the valid ones."""
-        valid = [f.name for f in fields(cls)]
-        unknown = sorted(set(options) - set(valid))
-        if unknown:
-            raise InvalidConfigError(f"unknown ethucy option(s) {unknown}; valid: {valid}")
-        return replace(cls(), **options)
 
 
 def scene_files(data_root: str | os.PathLike | None = None) -> dict[str, Path]:

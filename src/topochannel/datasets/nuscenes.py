@@ -22,13 +22,12 @@ Per scene (``docs/datasets.md`` has the reasoning behind each choice):
 from __future__ import annotations
 
 import os
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..errors import InvalidConfigError
 from ..scenario import Scenario, Track
-from .common import grow_box, path_length
+from .common import LoaderConfig, grow_box, path_length
 from .root import DataNotFoundError, DatasetError, ScenarioList, dataset_dir, select_scenes
 
 __all__ = ["NuScenesConfig", "open_nuscenes", "scene_names", "load_nuscenes", "drivable_area", "scene_scenario"]
@@ -37,8 +36,12 @@ FOLDER = "nuscenes"
 
 
 @dataclass(frozen=True)
-class NuScenesConfig:
+class NuScenesConfig(LoaderConfig):
     """How a nuScenes scene becomes a scenario; every value with its unit."""
+
+    NAME = "nuscenes"
+    POSITIVE = ("goal_time", "time_limit", "dt")
+    WHOLE = ()
 
     version: str = "v1.0-mini"  # devkit table version (folder under the nuScenes root)
     goal_time: float = 20.0  # s, the ego's goal is the recording vehicle's pose at this time (or its last)
@@ -51,25 +54,6 @@ class NuScenesConfig:
     static_threshold: float = 0.5  # m, an instance moving less than this from its first position is static
     min_travel: float = 5.0  # m, a recording vehicle travelling less (start to goal) gives no task
 
-    def __post_init__(self):
-        for f in fields(self):
-            if f.name == "version":
-                continue
-            v = getattr(self, f.name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v < 0:
-                raise InvalidConfigError(f"nuscenes option {f.name}={v!r} must be a finite number >= 0")
-        for name in ("goal_time", "time_limit", "dt"):
-            if getattr(self, name) <= 0:
-                raise InvalidConfigError(f"nuscenes option {name}={getattr(self, name)!r} must be > 0")
-
-    @classmethod
-    def from_options(cls, **options) -> NuScenesConfig:
-        """The default config with ``options`` applied; an unknown option raises an error listing the valid ones."""
-        valid = [f.name for f in fields(cls)]
-        unknown = sorted(set(options) - set(valid))
-        if unknown:
-            raise InvalidConfigError(f"unknown nuscenes option(s) {unknown}; valid: {valid}")
-        return replace(cls(), **options)
 
 
 def open_nuscenes(data_root: str | os.PathLike | None = None, version: str = "v1.0-mini"):
