@@ -157,11 +157,12 @@ def test_colliding_objects_hand_checked():
 def test_driver_moves_at_speed_and_stops_at_the_goal():
     sc = tiny_scenario(objects=[])
     frames = closed_loop_frames(sc, ["astar"], duration=10.0)
-    # 8 m at 2 m/s in steps of 0.2 m: 0.25 m from the goal after 39 steps, where the run ends.
-    assert len(frames) == 40
-    np.testing.assert_allclose([f.t for f in frames], 0.1 * np.arange(40))
+    # 8 m at 2 m/s in steps of 0.2 m: 0.4 m from the goal after 38 steps, inside the simulator's 0.5 m goal
+    # tolerance, where the run ends.
+    assert len(frames) == 39
+    np.testing.assert_allclose([f.t for f in frames], 0.1 * np.arange(39))
     pos = np.array([f.methods["astar"].position for f in frames])
-    np.testing.assert_allclose(pos[:, 0], 1.0 + 0.2 * np.arange(40), atol=1e-9)
+    np.testing.assert_allclose(pos[:, 0], 1.0 + 0.2 * np.arange(39), atol=1e-9)
     np.testing.assert_allclose(pos[:, 1], 2.0)
     assert frames[-1].methods["astar"].reached and not frames[-2].methods["astar"].reached
     assert frames[-1].methods["astar"].plan is None

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from topochannel import InvalidConfigError
+from topochannel.channel import polyline_point
 from topochannel.scenario import Scenario, Track
-from topochannel.sim import RunLog, SimConfig, follow_path, footprint_gaps, simulate, summarize
+from topochannel.sim import RunLog, SimConfig, footprint_gaps, simulate, summarize
 from topochannel.sim.metrics import (
     collision_rate,
     completion_rate,
@@ -24,7 +25,10 @@ def road(objects, **kw):
                     ROAD, objects, **kw)
 
 
-def test_follow_path_walks_the_polyline():
+def test_the_ego_walks_the_path_polyline():
+    def follow_path(path, d):
+        return polyline_point(path, d)[0]
+
     path = np.array([[0.0, 0], [3, 0], [3, 4]])
     assert np.allclose(follow_path(path, 2.0), [2, 0])
     assert np.allclose(follow_path(path, 3.0), [3, 0])

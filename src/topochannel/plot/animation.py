@@ -2,9 +2,8 @@
 
 The renderer reads a sequence of :class:`Frame` objects, one per simulation step: the time, and per method the
 ego's position, the plan of that cycle (or None) and whether the ego collides, plus the scenario itself for the
-objects' states. Any closed-loop simulator can produce them. :func:`closed_loop_frames` is this module's own small
-driver (plan each step, move along the path at constant speed for one step); it exists so that the animation works
-end to end and is meant to be replaced by the simulator's log.
+objects' states. :func:`closed_loop_frames` makes them with the closed-loop simulator
+(:func:`topochannel.sim.simulate`), whose observer hands over each cycle's plan.
 """
 
 from __future__ import annotations
@@ -13,7 +12,7 @@ import math
 import os
 from collections.abc import Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -23,19 +22,18 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Polygon
 from tqdm.auto import tqdm
 
-from ..channel import polyline_point
 from ..config import METHODS, PlannerConfig
-from ..errors import InvalidConfigError, TopochannelError, check_option
-from ..planner import Plan, plan
+from ..errors import InvalidConfigError, check_option
+from ..planner import Plan
 from ..scenario import Scenario
+from ..sim import SimConfig, footprint_gaps, simulate
 from ._common import PlotError, check_output, method_style, new_figure
 from .plan_figure import draw_mesh, draw_path, draw_segments
 
 __all__ = ["Frame", "MethodState", "closed_loop_frames", "colliding_objects", "draw_frame", "render_animation",
-           "check_methods", "check_animation_output", "ANIMATION_FORMATS", "GOAL_TOLERANCE", "MAX_STEPS"]
+           "check_methods", "check_animation_output", "ANIMATION_FORMATS", "MAX_STEPS"]
 
 ANIMATION_FORMATS = ("gif", "mp4")
-GOAL_TOLERANCE = 0.25  # m, the ego has arrived when this close to the goal
 MAX_STEPS = 100_000  # simulation steps of one run at most
 OBJECT_COLOUR = "0.6"  # grey of the objects
 COLLISION_COLOUR = "red"  # outline of an object the ego collides with
@@ -92,44 +90,23 @@ def check_methods(methods: Sequence[str] | str) -> tuple[str, ...]:
     return methods
 
 
-def _point_polygon_distance(p: np.ndarray, poly: np.ndarray) -> float:
-    """Distance (m) from point ``p`` to the convex polygon ``poly`` (V, 2), 0 inside."""
-    a, b = poly, np.roll(poly, -1, axis=0)
-    ab, ap = b - a, p - a
-    cross = ab[:, 0] * ap[:, 1] - ab[:, 1] * ap[:, 0]
-    if np.all(cross >= 0) or np.all(cross <= 0):
-        return 0.0
-    s = np.clip(np.einsum("ij,ij->i", ap, ab) / np.einsum("ij,ij->i", ab, ab), 0.0, 1.0)
-    return float(np.min(np.hypot(*(a + s[:, None] * ab - p).T)))
-
-
 def colliding_objects(scenario: Scenario, t: float, position, radius: float | None = None) -> tuple[int, ...]:
     """Indices of the scenario's objects whose footprint (disc or box) the ego's disc overlaps at ``t`` s.
 
-    Boundaries do not count. ``radius`` defaults to the scenario's ego radius (m)."""
+    Boundaries do not count. ``radius`` defaults to the scenario's ego radius (m). The same test as the
+    simulator's (:func:`topochannel.sim.footprint_gaps`)."""
     r = scenario.radius if radius is None else float(radius)
-    p = np.asarray(position, dtype=float)
-    pos, _, yaw = scenario.object_states(t)
-    hits = []
-    for i, o in enumerate(scenario.objects):
-        if o.is_box:
-            d = _point_polygon_distance(p, o.footprint(pos[i], yaw[i]))
-            if d < r:
-                hits.append(i)
-        elif math.hypot(*(p - pos[i])) < r + o.radius:
-            hits.append(i)
-    return tuple(hits)
+    return tuple(int(i) for i in np.flatnonzero(footprint_gaps(scenario, t, np.asarray(position, float), r) < 0))
 
 
 def closed_loop_frames(scenario: Scenario, methods: Sequence[str] | str = METHODS,
                        config: PlannerConfig | None = None, duration: float | None = None,
-                       progress: bool = False) -> list[Frame]:
-    """Run every method in closed loop on ``scenario`` and return one :class:`Frame` per step.
+                       progress: bool = False, sim: SimConfig | None = None) -> list[Frame]:
+    """Run every method in closed loop on ``scenario`` with the simulator and return one :class:`Frame` per step.
 
-    This is the animation's own driver, to be replaced by the closed-loop simulator's log: every ``scenario.dt``
-    s each method that has not arrived plans on ``scenario.scene_at(t, ego)`` and its ego moves ``speed * dt`` m
-    along the plan's path (it stays where it is when the plan has no path). Collisions are recorded and the run
-    goes on. The run ends at ``duration`` s (default the scenario's time limit) or when every ego has arrived.
+    Each method runs through :func:`topochannel.sim.simulate` (so the pictures show the benchmark's runs), which
+    hands every cycle's plan to the frames. The run ends at ``duration`` s (default the scenario's time limit) or
+    when every ego has arrived (within ``sim.goal_tolerance``).
 
     Returns
     -------
@@ -144,32 +121,30 @@ def closed_loop_frames(scenario: Scenario, methods: Sequence[str] | str = METHOD
     n_steps = int(math.ceil(duration / scenario.dt - 1e-9))
     if n_steps > MAX_STEPS:
         raise InvalidConfigError(f"duration {duration} s is {n_steps} steps of {scenario.dt} s; at most {MAX_STEPS}")
-    step = scenario.speed * scenario.dt
-    goal = scenario.goal
-    pos = {m: scenario.start.astype(float).copy() for m in methods}
-    reached = {m: False for m in methods}
+    sim = SimConfig(max_cycles=n_steps) if sim is None else replace(sim, max_cycles=n_steps)
+    logs, plans = {}, {}
+    for m in tqdm(methods, desc="simulating", unit="method", disable=not progress, leave=False):
+        plans[m] = {}
+        logs[m] = simulate(scenario, m, cfg, sim, observer=lambda k, t, ego, p, _d=plans[m]: _d.__setitem__(k, p))
+    n_frames = max(len(log.times) for log in logs.values())
     frames = []
-    for k in tqdm(range(n_steps + 1), desc="simulating", unit="step", disable=not progress, leave=False):
+    for k in range(n_frames):
         t = k * scenario.dt
         states = {}
-        for m in methods:
-            p, pl, note = pos[m], None, ""
-            reached[m] = reached[m] or math.hypot(*(p - goal)) <= GOAL_TOLERANCE
-            if not reached[m]:
-                view = scenario.scene_at(t, ego_position=p)
-                try:
-                    pl = plan(view.scene, view.ego, goal, method=m, config=cfg)
-                except TopochannelError as exc:
-                    note = f"planner error: {exc}"
-                else:
-                    note = "" if pl.path is not None else f"{pl.status.value}: {pl.reason}"
+        for m, log in logs.items():
+            i = min(k, len(log.times) - 1)
+            p = log.ego[i]
+            reached = log.status == "reached" and k >= len(log.times) - 1
+            pl = None if reached else plans[m].get(k)
+            note = ""
+            if not reached:
+                if k in plans[m] and pl is None:
+                    note = "planner error"
+                elif pl is not None and pl.path is None:
+                    note = f"{pl.status.value}: {pl.reason}"
             hits = colliding_objects(scenario, t, p)
-            states[m] = MethodState(p.copy(), pl, bool(hits), hits, reached[m], note)
-            if pl is not None and pl.path is not None:
-                pos[m], _ = polyline_point(pl.path, step)
+            states[m] = MethodState(p.copy(), pl, bool(hits), hits, reached, note)
         frames.append(Frame(t, states))
-        if all(reached.values()):
-            break
     return frames
 
 

@@ -16,17 +16,19 @@ Collisions are checked at the step times only (the ego moves 0.2 m per step at 2
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from enum import Enum
 
 import numpy as np
 
+from ..channel import polyline_point
 from ..config import PlannerConfig
 from ..errors import InvalidConfigError, TopochannelError
-from ..planner import plan
+from ..planner import Plan, plan
 from ..scenario import Scenario
 
-__all__ = ["SimConfig", "RunLog", "RunStatus", "CycleStatus", "simulate", "follow_path", "footprint_gaps"]
+__all__ = ["SimConfig", "RunLog", "RunStatus", "CycleStatus", "simulate", "footprint_gaps"]
 
 
 class RunStatus(str, Enum):
@@ -162,18 +164,6 @@ def _float_out(v: float):
     return v if math.isfinite(v) else str(v)
 
 
-def follow_path(path: np.ndarray, distance: float) -> np.ndarray:
-    """The point ``distance`` m along the polyline ``path`` (P, 2) from its first point; its end if shorter."""
-    path = np.asarray(path, dtype=float)
-    seg = np.hypot(*np.diff(path, axis=0).T)
-    cum = np.concatenate([[0.0], np.cumsum(seg)])
-    if distance >= cum[-1]:
-        return path[-1].copy()
-    i = int(np.searchsorted(cum, distance, side="right") - 1)
-    s = (distance - cum[i]) / seg[i]
-    return path[i] + s * (path[i + 1] - path[i])
-
-
 def footprint_gaps(scenario: Scenario, t: float, point: np.ndarray, radius: float) -> np.ndarray:
     """Distance (O,) m from a disc at ``point`` of ``radius`` to each object's footprint at ``t`` s.
 
@@ -200,7 +190,8 @@ def footprint_gaps(scenario: Scenario, t: float, point: np.ndarray, radius: floa
 
 
 def simulate(scenario: Scenario, method: str = "channel-sequence", config: PlannerConfig | None = None,
-             sim: SimConfig | None = None) -> RunLog:
+             sim: SimConfig | None = None, observer: Callable[[int, float, np.ndarray, Plan | None], None] | None = None
+             ) -> RunLog:
     """Run one method in closed loop on a scenario.
 
     Parameters
@@ -209,6 +200,9 @@ def simulate(scenario: Scenario, method: str = "channel-sequence", config: Plann
     method : {"channel-sequence", "timed-astar", "astar"}
     config : PlannerConfig, optional
     sim : SimConfig, optional
+    observer : callable(cycle, t, ego_position, plan), optional
+        Called after every cycle's planning, before the ego moves, with the plan (None where the planner raised):
+        for pictures and diagnostics that need more than the log keeps.
 
     Returns
     -------
@@ -245,6 +239,7 @@ def simulate(scenario: Scenario, method: str = "channel-sequence", config: Plann
         try:
             p = plan(view.scene, view.ego, goal, method=method, config=cfg)
         except TopochannelError as exc:  # a scene the planner refuses: the ego stands still, the run goes on
+            p = None
             statuses.append(CycleStatus.ERROR.value)
             errors.append(f"t={t:.3f} s: {exc}")
             oks.append(False), lat.append(math.nan), segs.append(0), lengths.append(math.nan)
@@ -254,8 +249,10 @@ def simulate(scenario: Scenario, method: str = "channel-sequence", config: Plann
             lat.append(float(p.timings.get("total", math.nan)))
             segs.append(len(p.segments) if p.ok else 0)
             lengths.append(float(np.hypot(*np.diff(p.path, axis=0).T).sum()) if p.ok else math.nan)
-            if p.ok:
-                ego = follow_path(p.path, step)
+        if observer is not None:
+            observer(k, t, ego.copy(), p)
+        if p is not None and p.ok:
+            ego = polyline_point(p.path, step)[0]
         t_next = round((k + 1) * dt, 9)
         times.append(t_next)
         traj.append(ego.copy())
