@@ -24,7 +24,6 @@ from topochannel.plot import (
     render_animation,
     save_figure,
 )
-from topochannel.plot.commands import synthetic_scenario
 from topochannel.scenario import Scenario, Track
 
 ROAD = np.array([[-1.0, 0.0], [11.0, 0.0], [11.0, 4.0], [-1.0, 4.0], [-1.0, 0.0]])
@@ -224,17 +223,6 @@ def test_animation_rejects_bad_input(tmp_path):
         closed_loop_frames(sc, "astar,dijkstra", duration=0.1)
     with pytest.raises(tc.InvalidConfigError, match="each method once"):
         closed_loop_frames(sc, "astar,astar", duration=0.1)
-
-
-def test_synthetic_scenario_reproduces_the_road_scene():
-    scene, ego, goal = road_scene(5)
-    view = synthetic_scenario(5).scene_at(0.0)
-    np.testing.assert_allclose(view.scene.positions, scene.positions)
-    np.testing.assert_allclose(view.scene.velocities, scene.velocities)
-    np.testing.assert_allclose(view.scene.radii, scene.radii)
-    assert view.scene.kinds == scene.kinds
-    np.testing.assert_array_equal(view.scene.walls, scene.walls)
-    np.testing.assert_allclose(view.ego.position, ego.position)
 
 
 def run_cli(capsys, *argv):

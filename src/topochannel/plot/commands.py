@@ -7,34 +7,7 @@ from __future__ import annotations
 
 import argparse
 
-import numpy as np
-
-__all__ = ["register", "synthetic_scenario", "parse_size"]
-
-SYNTHETIC_DT = 0.1  # s, simulation step of the synthetic road
-SYNTHETIC_TIME_LIMIT = 25.0  # s
-SYNTHETIC_ROAD = (30.0, 7.0)  # m, length and width of examples.road_scene's road (its defaults)
-
-
-def synthetic_scenario(seed: int):
-    """The synthetic road scenario of ``seed``: :func:`topochannel.examples.road_scene` with its pedestrians as
-    straight-line tracks, so that ``scenario_at(0)`` is that scene.
-
-    This is the one place to switch to the synthetic scenario generator when it exists.
-    """
-    from ..examples import road_scene
-    from ..scenario import Scenario, Track
-
-    scene, ego, goal = road_scene(int(seed))
-    length, width = SYNTHETIC_ROAD
-    moving = np.flatnonzero(scene.kind_codes != 2)
-    T = SYNTHETIC_TIME_LIMIT
-    objects = [Track(f"ped{i}", "dynamic", float(scene.radii[i]), np.array([0.0, T]),
-                     np.array([scene.positions[i], scene.positions[i] + T * scene.velocities[i]])) for i in moving]
-    road = np.array([[-2.0, 0.0], [length + 2.0, 0.0], [length + 2.0, width], [-2.0, width], [-2.0, 0.0]])
-    return Scenario(f"road-{int(seed)}", SYNTHETIC_DT, T, ego.position, goal, ego.speed, ego.radius, scene.area,
-                    [road], objects, meta={"source": "topochannel.examples.road_scene", "seed": int(seed)})
-
+__all__ = ["register", "parse_size"]
 
 def parse_size(text: str) -> tuple[int, int]:
     """``"WIDTHxHEIGHT"`` in pixels, for example ``"900x500"``."""
@@ -49,6 +22,8 @@ def parse_size(text: str) -> tuple[int, int]:
 
 def _scenario(args: argparse.Namespace):
     if args.synthetic is not None:
+        from ..synthetic import synthetic_scenario
+
         return synthetic_scenario(args.synthetic)
     from ..formats import load_scenario
 
