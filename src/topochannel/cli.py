@@ -76,7 +76,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"topochannel: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("topochannel: interrupted", file=sys.stderr)
+        print("topochannel: interrupted; finished benchmark runs are kept, and the same command resumes",
+              file=sys.stderr)
         return 130
 
 

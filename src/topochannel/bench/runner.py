@@ -18,6 +18,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import signal
 import time
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -88,6 +89,11 @@ def _single_thread_blas():
                 os.environ.pop(k, None)
             else:
                 os.environ[k] = v
+
+
+def _ignore_interrupts() -> None:
+    """Workers leave Ctrl-C to the parent, which keeps the finished runs and stops them."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _run_one(scenario: Scenario, method: str, config: PlannerConfig, sim: SimConfig) -> dict:
@@ -230,16 +236,21 @@ def run_benchmark(scenarios: Sequence, methods: Sequence[str] = METHODS, config:
         elif scheduler:
             _run_dask(scheduler, todo, cfg, sim, keep)
         else:
-            with _single_thread_blas(), ProcessPoolExecutor(max_workers=min(jobs, len(todo)),
-                                                            mp_context=get_context("spawn")) as pool:
+            with _single_thread_blas():
+                pool = ProcessPoolExecutor(max_workers=min(jobs, len(todo)), mp_context=get_context("spawn"),
+                                           initializer=_ignore_interrupts)
+            try:
                 futures = [pool.submit(_run_one, s, m, cfg, sim) for s, m in todo]
-                try:
-                    for f in as_completed(futures):
-                        keep(f.result())
-                except BaseException:
-                    for f in futures:
-                        f.cancel()
-                    raise
+                for f in as_completed(futures):
+                    keep(f.result())
+            except BaseException:
+                # Ctrl-C (or an error): what finished is on disk already; drop the rest at once.
+                workers = list(getattr(pool, "_processes", {}).values())
+                pool.shutdown(wait=False, cancel_futures=True)
+                for w in workers:
+                    w.terminate()
+                raise
+            pool.shutdown(wait=True)
 
     logs = sorted((RunLog.from_record(done[k]) for k in wanted), key=lambda g: (g.method, g.scenario))
     wall = time.perf_counter() - t_start

@@ -1,0 +1,41 @@
+"""Ctrl-C during a benchmark: the finished runs stay on disk, the command exits with one line, and the same command
+resumes where it stopped."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+CMD = [sys.executable, "-m", "topochannel.cli", "bench", "synthetic", "--seeds", "0-5", "--methods", "astar",
+       "--jobs", "1", "--max-cycles", "30", "--no-progress"]
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="SIGINT to a child process is POSIX")
+def test_ctrl_c_keeps_finished_runs_and_the_command_resumes(tmp_path):
+    out = tmp_path / "bench"
+    runs = out / "runs.jsonl"
+    proc = subprocess.Popen(CMD + ["--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env={**os.environ, "PYTHONUNBUFFERED": "1"})
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        if runs.exists() and runs.read_text().count("\n") >= 1:
+            break
+        time.sleep(0.05)
+    assert proc.poll() is None, "the run finished before it could be interrupted"
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    lines = [ln for ln in err.strip().splitlines() if ln.strip()]
+    assert len(lines) == 1 and "interrupted" in lines[0] and "Traceback" not in err
+    kept = [json.loads(ln) for ln in runs.read_text().splitlines()]
+    assert 1 <= len(kept) < 6
+    # The same command finishes the rest without redoing what was kept.
+    done = subprocess.run(CMD + ["--out", str(out)], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert f"{6 - len(kept)} run(s) done, {len(kept)} found done" in done.stdout
+    final = [json.loads(ln) for ln in runs.read_text().splitlines()]
+    assert sorted(r["scenario"] for r in final) == [f"synthetic-{i}" for i in range(6)]
