@@ -327,7 +327,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
             return res
         retried = False
         tau = mesh_time + ev.time
-        for _attempt in range(4):
+        for _attempt in range(2):
             last = len(res.segments) + 1 >= cfg.max_segments or tau >= cfg.horizon
             e, k, k0, subgoal, nxt = _cut(ch, ids, ev, tau, mesh_time, points, velocities, radii, extra, speed,
                                           None if last else build(tau + cfg.rebuild_delay))

@@ -49,7 +49,7 @@ class PlannerConfig:
     min_event_gap: float = 1e-6
     """An event less than this after the segment start does not move time forward, s: the plan stops with status
     ``stalled``."""
-    anchor_bisections: int = 10
+    anchor_bisections: int = 4
     """Predicted meshes built at most to find when a lost anchor triangle last exists (each halves the interval)."""
     corner_margin: float = 5.0
     """Distance of the four helper corner nodes outside the working area, m (at least; more for large areas)."""
