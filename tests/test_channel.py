@@ -66,9 +66,20 @@ def test_max_segments_stops_with_status():
 def test_horizon_stops_with_status():
     full = _event_plan()
     t_first = full.segments[0].t_end
-    p = _event_plan(horizon=t_first / 2)
+    # Events are predicted up to the horizon only: the first one, after it, is not seen; the segment ends at the
+    # horizon, at the ego's estimated position then (the ego drives at 2 m/s from x = 1 along the road's middle).
+    h = t_first / 2
+    p = _event_plan(horizon=h)
     assert p.status is tc.PlanStatus.HORIZON and len(p.segments) == 1
-    assert p.segments[0].t_end == pytest.approx(t_first)
+    seg = p.segments[0]
+    assert seg.t_end == h and seg.event is None
+    assert np.allclose(p.path[-1], seg.subgoal)
+    est_dist = np.hypot(*(seg.subgoal - road_scene(3)[1].position))
+    assert est_dist <= 2.0 * h + 1e-9
+    # A horizon past the first event: that event cuts the first segment as before.
+    q = _event_plan(horizon=t_first * 1.01, max_segments=20)
+    assert q.segments[0].t_end == pytest.approx(t_first) and q.segments[0].event is not None
+    assert q.status is tc.PlanStatus.HORIZON and q.segments[-1].t_end <= t_first * 1.01
 
 
 def test_segments_carry_their_cut():

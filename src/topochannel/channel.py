@@ -43,7 +43,8 @@ class PlanStatus(str, Enum):
     MAX_SEGMENTS = "max_segments"
     """Partial: stopped after ``max_segments`` segments; the path ends at the last subgoal."""
     HORIZON = "horizon"
-    """Partial: the next event falls after the horizon; the path ends at the last subgoal."""
+    """Partial: the plan reaches the horizon (events are predicted up to it only); the last segment ends there, at
+    the ego's estimated position then (or at an event exactly at the horizon); the path ends at its subgoal."""
     STALLED = "stalled"
     """Partial: an event did not move time forward (co-circular nodes); the last channel is kept whole."""
     ANCHOR_LOST = "anchor_lost"
@@ -299,8 +300,11 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
                 res.status, res.reason = fail, why
             return res
         etas = arrival_times(ch.waypoints, speed, len(ch.triangles))
+        # Events are predicted up to the horizon only: this bounds the sampled mode's work whatever the ego's speed.
+        window = max(cfg.horizon - mesh_time, 0.0)
         t0 = time.perf_counter()
-        ev = predict_event(mesh, ch.triangles, etas, velocities, cfg.event_mode, cfg.event_resolution)
+        ev = predict_event(mesh, ch.triangles, np.minimum(etas, window), velocities, cfg.event_mode,
+                           cfg.event_resolution)
         clock.add("events", t0)
         ids = mesh.simplices[ch.triangles]
 
@@ -309,6 +313,18 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
                                         mesh, mesh_time, ch, event, cut))
 
         if ev is None:
+            if etas[-1] > window:
+                # No event before the horizon, but the goal lies past it: cut where the ego is at the horizon.
+                _, k, _, subgoal, _ = _cut(ch, ids, Event(window, len(ids), -1, -1), cfg.horizon, mesh_time,
+                                           points, velocities, radii, extra, speed, None)
+                if k >= 0:
+                    emit(k, cfg.horizon, subgoal)
+                else:
+                    emit(len(ids) - 1, cfg.horizon, goal)
+                res.status = PlanStatus.HORIZON
+                res.reason = (f"the goal is reached at t={mesh_time + float(etas[-1]):.3f} s, past the "
+                              f"{cfg.horizon} s horizon; no event is predicted before it")
+                return res
             emit(len(ids) - 1, mesh_time + float(etas[-1]), goal)
             res.status, res.reason = PlanStatus.SUCCESS, f"{len(res.segments)} segment(s) to the goal"
             return res
@@ -359,7 +375,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
                 res.reason = f"stopped after {cfg.max_segments} segment(s)"
             else:
                 res.status = PlanStatus.HORIZON
-                res.reason = f"next event at t={tau:.3f} s is past the {cfg.horizon} s horizon"
+                res.reason = f"next event at t={tau:.3f} s reaches the {cfg.horizon} s horizon"
             return res
         t_seg, mesh_time, mesh = tau, tau + cfg.rebuild_delay, nxt
         start, anchor = subgoal, ids[k]

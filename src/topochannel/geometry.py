@@ -73,7 +73,11 @@ def nearest_clear_points(tri: np.ndarray, clearance: np.ndarray, target: np.ndar
     """
     tri = np.asarray(tri, dtype=float)
     t = tri.shape[0]
-    q = np.broadcast_to(np.asarray(target, dtype=float), (t, 2))
+    # Work relative to each triangle's first vertex: the tolerances below scale with the coordinates' size, which
+    # in a map frame (UTM, 1e6 m and more) would otherwise be millimetres.
+    origin = tri[:, 0].copy()
+    tri = tri - origin[:, None]
+    q = np.broadcast_to(np.asarray(target, dtype=float), (t, 2)) - origin
     c = np.asarray(clearance, dtype=float)
     out = _closest_in_triangles(tri, np.array(q))
     dv = out[:, None, :] - tri
@@ -87,7 +91,7 @@ def nearest_clear_points(tri: np.ndarray, clearance: np.ndarray, target: np.ndar
         hard = hard[~empty]
         if len(hard):
             out[hard] = _nearest_clear_hard(tri[hard], c[hard], q[hard])
-    return out
+    return out + origin
 
 
 def covering_radius(tri: np.ndarray) -> np.ndarray:
