@@ -9,7 +9,9 @@ import numpy as np
 from .errors import InvalidSceneError
 from .scene import KINDS, Scene, as_points
 
-__all__ = ["boundary_spacing", "boundary_nodes", "add_boundaries"]
+__all__ = ["boundary_spacing", "boundary_nodes", "add_boundaries", "MAX_BOUNDARY_NODES"]
+
+MAX_BOUNDARY_NODES = 1_000_000  # virtual nodes at most; longer boundaries are refused before any is placed
 
 
 def boundary_spacing(ego_radius: float, padding: float, node_radius: float = 0.0, factor: float = 0.9) -> float:
@@ -49,6 +51,7 @@ def boundary_nodes(lines: Sequence, spacing: float, closed: bool | Sequence[bool
     Returns
     -------
     positions : (B, 2) ndarray, m
+        At most :data:`MAX_BOUNDARY_NODES`; more raise :class:`InvalidSceneError`.
     walls : (W, 2) ndarray of int
         Index pairs (into ``positions``) of consecutive nodes on a line.
     """
@@ -81,6 +84,11 @@ def boundary_nodes(lines: Sequence, spacing: float, closed: bool | Sequence[bool
         pts = pts[keep]
         if len(pts) < 2:
             raise InvalidSceneError(f"lines[{li}]", "needs at least 2 distinct points")
+        lengths = np.hypot(*np.diff(pts, axis=0).T)
+        total = len(points) + np.ceil(lengths / spacing - 1e-9).sum()
+        if not total <= MAX_BOUNDARY_NODES:
+            raise InvalidSceneError(f"lines[{li}]", f"needs {total:.3g} boundary nodes at {spacing:.3g} m spacing, "
+                                                    f"more than the {MAX_BOUNDARY_NODES} allowed")
         prev = node(pts[0])
         for a, b in zip(pts[:-1], pts[1:]):
             pieces = max(1, int(np.ceil(np.hypot(*(b - a)) / spacing - 1e-9)))

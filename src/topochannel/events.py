@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .config import EVENT_MODES
-from .errors import check_option
+from .errors import InvalidSceneError, check_option
 from .mesh import Mesh
 from .predicates import incircle
 
@@ -160,6 +160,14 @@ def first_inside_exact(coef: np.ndarray, t_end: np.ndarray) -> np.ndarray:
     return out
 
 
+def _check_finite(values: np.ndarray) -> None:
+    """Refuse in-circle values that overflowed: an event cannot be predicted from them, and reading NaN as
+    "outside" would silently report no event."""
+    if not np.isfinite(values).all():
+        raise InvalidSceneError("velocities", "the in-circle determinant overflows: positions and velocities this "
+                                              "large (or far apart) cannot be predicted")
+
+
 def first_inside_sampled(tri: np.ndarray, opp: np.ndarray, positions_at, t_end: np.ndarray,
                          resolution: float) -> np.ndarray:
     """First grid time ``j * resolution < t_end`` at which the opposite vertex is inside; inf where never.
@@ -187,7 +195,9 @@ def first_inside_sampled(tri: np.ndarray, opp: np.ndarray, positions_at, t_end: 
             break
         p = positions_at(j * resolution)
         t = tri[live]
-        inside = incircle(p[t[:, 0]], p[t[:, 1]], p[t[:, 2]], p[opp[live]]) > 0
+        det = incircle(p[t[:, 0]], p[t[:, 1]], p[t[:, 2]], p[opp[live]])
+        _check_finite(det)
+        inside = det > 0
         out[live[inside]] = j * resolution
     return out
 
@@ -238,8 +248,10 @@ def quad_event_times(mesh: Mesh, tri: np.ndarray, opp: np.ndarray, t_end: np.nda
         if velocities is None:
             raise ValueError("the exact event mode needs linear velocities")
         p, v = mesh.points, np.asarray(velocities, dtype=float)
-        coef = incircle_polynomial(p[tri[:, 0]], v[tri[:, 0]], p[tri[:, 1]], v[tri[:, 1]],
-                                   p[tri[:, 2]], v[tri[:, 2]], p[opp], v[opp])
+        with np.errstate(over="ignore", invalid="ignore"):
+            coef = incircle_polynomial(p[tri[:, 0]], v[tri[:, 0]], p[tri[:, 1]], v[tri[:, 1]],
+                                       p[tri[:, 2]], v[tri[:, 2]], p[opp], v[opp])
+        _check_finite(coef)
         return first_inside_exact(coef, t_end)
     if positions_at is None:
         vel = np.asarray(velocities, dtype=float)

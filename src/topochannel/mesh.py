@@ -63,12 +63,17 @@ class Mesh:
         self.points = np.asarray(points, dtype=float)
         self.radii = np.asarray(radii, dtype=float)
         self.walls = np.empty((0, 2), dtype=np.intp) if walls is None else np.asarray(walls, dtype=np.intp)
+        bad = ~np.isfinite(self.points).all(axis=1)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise MeshError(f"point {i} is not finite ({self.points[i].tolist()}): coordinates or predicted "
+                            "positions overflow")
         # Qhull works on coordinates relative to the points' bounding-box centre: map frames (UTM, 1e6 m and more)
         # keep their precision.
         lo, hi = self.points.min(axis=0), self.points.max(axis=0)
         try:
             self._delaunay = Delaunay(self.points - 0.5 * (lo + hi))
-        except QhullError as exc:
+        except (QhullError, ValueError) as exc:
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else "QhullError"
             raise MeshError(f"triangulation of {len(self.points)} points failed: {first}") from None
         simp = self._delaunay.simplices.astype(np.intp)

@@ -14,7 +14,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .boundary import boundary_nodes, boundary_spacing
+from .boundary import MAX_BOUNDARY_NODES, boundary_nodes, boundary_spacing
 from .errors import InvalidSceneError
 from .scene import Ego, Scene
 
@@ -202,6 +202,9 @@ class Scenario:
                 out.append(None)
                 continue
             hl, hw = o.length / 2, o.width / 2
+            if not 2 * (o.length + o.width) / spacing <= MAX_BOUNDARY_NODES:
+                raise InvalidSceneError(f"objects[{o.id!r}]", f"a {o.length} x {o.width} m box needs more than "
+                                                              f"{MAX_BOUNDARY_NODES} footprint nodes")
             corners = np.array([[hl, hw], [-hl, hw], [-hl, -hw], [hl, -hw], [hl, hw]])
             pts = []
             for a, b in zip(corners[:-1], corners[1:]):
