@@ -10,7 +10,7 @@ import json
 import sys
 
 from .config import EVENT_MODES, METHODS, PlannerConfig
-from .errors import TopochannelError
+from .errors import InvalidConfigError, TopochannelError
 from .plot.commands import register as register_pictures
 
 __all__ = ["main", "build_parser"]
@@ -20,6 +20,8 @@ def _demo(args: argparse.Namespace) -> int:
     from .examples import road_scene
     from .planner import plan
 
+    if args.seed < 0:
+        raise InvalidConfigError(f"--seed must be >= 0, got {args.seed}")
     scene, ego, goal = road_scene(args.seed)
     cfg = PlannerConfig(event_mode=args.event_mode)
     methods = METHODS if args.method == "all" else (args.method,)
@@ -41,9 +43,16 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line on stderr (exit status 2); ``--help`` shows the usage."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``topochannel`` command."""
-    parser = argparse.ArgumentParser(prog="topochannel", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="topochannel", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="plan once on the built-in synthetic road scene and print the result")
     demo.add_argument("--seed", type=int, default=0, help="scene seed (default 0)")

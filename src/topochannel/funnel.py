@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import TopochannelError
+
 __all__ = ["FunnelResult", "shrink_portals", "string_pull", "funnel_path"]
 
 
@@ -85,7 +87,7 @@ def string_pull(start, goal, left: np.ndarray, right: np.ndarray) -> np.ndarray:
     while i < n:
         guard += 1
         if guard > 4 * n * n + 16:  # each restart moves the apex forward, so this bound is never reached
-            raise RuntimeError("funnel did not terminate")
+            raise TopochannelError(f"funnel did not terminate within {4 * n * n + 16} steps")
         pl, pr = lefts[i], rights[i]
         # Right side: tighten when the new right point lies left of (or on) the apex-right ray.
         if _cross(apex, fr, pr) >= 0:

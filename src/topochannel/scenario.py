@@ -228,6 +228,8 @@ class Scenario:
         Nodes that would coincide exactly (two objects at one spot) are moved apart by 1e-6 m so the scene stays
         valid; nothing is dropped.
         """
+        if not np.isfinite(t):
+            raise InvalidSceneError("time", f"must be finite, got {t}")
         pos, vel, yaw = self.object_states(t)
         node_pos, node_vel, node_rad, node_kind, node_obj, walls = [], [], [], [], [], []
         count = 0

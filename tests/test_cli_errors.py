@@ -1,0 +1,60 @@
+"""The command line: malformed input gives one line on stderr and exit status 2, never a traceback."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from topochannel.cli import main
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["demo", "--seed", "abc"], "invalid int value: 'abc'"),
+    (["demo", "--seed", "-5"], "--seed must be >= 0"),
+    (["demo", "--method", "bogus"], "invalid choice: 'bogus'"),
+    (["demo", "--event-mode", "fast"], "invalid choice: 'fast'"),
+    (["bogus"], "invalid choice: 'bogus'"),
+    (["show", "NOFILE.json", "--out", "x.png"], "No such file or directory"),
+    (["show", "--synthetic", "0", "--time", "nan", "--out", "x.png"], "time: must be finite"),
+    (["show", "--synthetic", "0", "--method", "nope", "--out", "x.png"], "method='nope' is not valid"),
+    (["scenarios", "ethucy", "--data-root", "/nonexistent", "--out", "out"], "/nonexistent"),
+])
+def test_bad_arguments_give_one_line_and_status_2(argv, words, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "error" in err and words in err
+    assert "Traceback" not in err
+    assert not (tmp_path / "x.png").exists()
+
+
+@pytest.mark.parametrize("content, words", [
+    ("{", "not valid JSON"),
+    ("[]", "$: must be a JSON object"),
+    ('{"format": "topochannel.scenario", "version": 9}', "version 9 is not supported"),
+])
+def test_bad_scenario_files_give_one_line_naming_the_file(content, words, capsys, tmp_path):
+    f = tmp_path / "BADFILE.json"
+    f.write_text(content)
+    assert main(["show", str(f), "--out", str(tmp_path / "x.png")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "BADFILE.json" in err and words in err
+
+
+def test_nan_field_in_a_scenario_file_names_its_json_path(capsys, tmp_path):
+    from topochannel.formats import scenario_to_dict
+    from topochannel.plot.commands import synthetic_scenario
+
+    d = scenario_to_dict(synthetic_scenario(0))
+    f = tmp_path / "nan.json"
+    f.write_text(json.dumps(d).replace('"radius": 1.0', '"radius": NaN', 1))
+    assert main(["show", str(f), "--out", str(tmp_path / "x.png")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "ego.radius: must be a finite number" in err
+
+
+def test_the_installed_command_prints_no_traceback(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "topochannel.cli", "demo", "--seed", "x"], capture_output=True,
+                       text=True, cwd=tmp_path, timeout=120)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "Traceback" not in r.stderr

@@ -1,0 +1,155 @@
+"""Bounded work and determinism: every plan stops within its configured limits and says why; the same inputs give
+bit-identical outputs. Also the event polynomial on exactly co-circular quads."""
+
+import numpy as np
+import pytest
+from helpers import gate_scene
+
+import topochannel as tc
+from topochannel.events import first_inside_exact, incircle_polynomial
+from topochannel.examples import road_scene
+from topochannel.predicates import incircle_sign
+
+
+# --- limits -----------------------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("method", ["channel-sequence", "timed-astar", "astar"])
+def test_search_limit_is_hit_and_reported(method):
+    scene, ego, goal = gate_scene(opening=False)
+    p = tc.plan(scene, ego, goal, method=method, config=tc.PlannerConfig(max_expansions=3))
+    assert p.status is tc.PlanStatus.SEARCH_LIMIT and not p.ok and p.path is None
+    assert "after 3 expansions" in p.reason
+    with pytest.raises(tc.PlanningError, match="search_limit"):
+        p.raise_for_status()
+
+
+def test_max_segments_is_hit_on_the_closing_gate():
+    """The closing gate: the first event (a flip at the gate) is at 8 s, so the full plan has two segments."""
+    scene, ego, goal = gate_scene(opening=False)
+    full = tc.plan(scene, ego, goal)
+    assert full.status is tc.PlanStatus.SUCCESS and len(full.segments) == 2
+    p = tc.plan(scene, ego, goal, config=tc.PlannerConfig(max_segments=1))
+    assert p.status is tc.PlanStatus.MAX_SEGMENTS and len(p.segments) == 1 and p.ok
+    assert p.segments[0].t_end == full.segments[0].t_end
+    assert np.array_equal(p.path[-1], p.segments[0].subgoal)
+
+
+@pytest.mark.parametrize("horizon, n_segments", [(0.5, 1), (10.0, 2)])
+def test_horizon_is_hit_before_and_after_the_first_event(horizon, n_segments):
+    scene, ego, goal = gate_scene(opening=False)
+    t_event = tc.plan(scene, ego, goal).segments[0].t_end
+    assert t_event < 10.0
+    p = tc.plan(scene, ego, goal, config=tc.PlannerConfig(horizon=horizon))
+    assert p.status is tc.PlanStatus.HORIZON and p.ok and len(p.segments) == n_segments
+    assert p.segments[-1].t_end == horizon
+    assert p.segments[0].t_end == min(horizon, t_event)
+    # The ego drives at 2 m/s: it cannot be further from the start than 2 m/s x horizon.
+    assert np.hypot(*(p.path[-1] - ego.position)) <= 2.0 * horizon + 1e-9
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_every_plan_stays_within_its_limits(seed):
+    scene, ego, goal = road_scene(seed)
+    for cfg in (tc.PlannerConfig(max_segments=2, max_expansions=200, horizon=4.0),
+                tc.PlannerConfig(max_segments=3, max_expansions=50, horizon=30.0, event_mode="sampled")):
+        p = tc.plan(scene, ego, goal, config=cfg)
+        assert isinstance(p.status, tc.PlanStatus) and p.reason
+        assert len(p.segments) <= cfg.max_segments
+        assert all(s.t_end <= cfg.horizon for s in p.segments if p.status is not tc.PlanStatus.STALLED)
+        # Each segment is one search; with the lost-anchor retries a segment needs no more than one more.
+        assert p.expansions <= 2 * cfg.max_segments * cfg.max_expansions
+
+
+# --- determinism ----------------------------------------------------------------------------------------------
+
+def _digest(p: tc.Plan) -> list:
+    out = [p.status.value, p.reason, p.expansions, p.points.tobytes(), p.velocities.tobytes(),
+           None if p.path is None else p.path.tobytes()]
+    for s in p.segments:
+        out += [s.triangles.tobytes(), s.t_start, s.t_end, s.start.tobytes(), s.subgoal.tobytes(), s.mesh_time,
+                s.channel.triangles.tobytes(), s.channel.waypoints.tobytes(), s.mesh.simplices.tobytes(), s.cut,
+                None if s.event is None else (s.event.time, s.event.index, s.event.vertex)]
+    return out
+
+
+@pytest.mark.parametrize("method", ["channel-sequence", "timed-astar", "astar"])
+@pytest.mark.parametrize("mode", ["exact", "sampled"])
+def test_the_same_inputs_give_bit_identical_plans(method, mode):
+    cfg = tc.PlannerConfig(event_mode=mode)
+    for seed in (0, 3, 5):
+        scene, ego, goal = road_scene(seed)
+        first = _digest(tc.plan(scene, ego, goal, method=method, config=cfg))
+        again = _digest(tc.plan(*road_scene(seed), method=method, config=cfg))  # rebuilt from the seed
+        assert first == again
+        assert json_equal(tc.plan(scene, ego, goal, method=method, config=cfg).summary(),
+                          tc.plan(scene, ego, goal, method=method, config=cfg).summary())
+
+
+def json_equal(a: dict, b: dict) -> bool:
+    a, b = dict(a), dict(b)
+    a.pop("timings_ms"), b.pop("timings_ms")  # wall-clock times are the one thing that may differ
+    return a == b
+
+
+# --- the event polynomial on exactly co-circular quads ----------------------------------------------------------
+
+SQUARE = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])  # on the unit circle, counter-clockwise
+
+
+def _poly(vd, d=SQUARE[3]):
+    a, b, c = (SQUARE[i][None] for i in range(3))
+    z = np.zeros((1, 2))
+    return incircle_polynomial(a, z, b, z, c, z, np.asarray(d, dtype=float)[None], np.asarray(vd, dtype=float)[None])
+
+
+def test_cocircular_and_still_is_never_inside():
+    coef = _poly([0.0, 0.0])
+    assert incircle_sign(*SQUARE) == 0
+    assert np.all(coef == 0.0)  # exactly zero: every coefficient cancels
+    assert first_inside_exact(coef, np.array([5.0]))[0] == np.inf
+
+
+def test_cocircular_moving_inwards_is_an_event_at_zero():
+    # d = (0, -1) moving up enters the unit circle at once: D(t) = 2t - t^2 ... > 0 for small t.
+    coef = _poly([0.0, 1.0])
+    assert coef[0, 0] == 0.0 and coef[0, 1] > 0
+    assert first_inside_exact(coef, np.array([5.0]))[0] == 0.0
+
+
+def test_cocircular_moving_outwards_then_back_in():
+    # d = (0, -1) moving down leaves the circle; it never comes back in on a straight line.
+    assert first_inside_exact(_poly([0.0, -1.0]), np.array([5.0]))[0] == np.inf
+    # Moving along the tangent (x direction) it leaves the circle too: D = -t^2 < 0, a double root at 0.
+    coef = _poly([1.0, 0.0])
+    assert coef[0, 1] == 0.0 and coef[0, 2] < 0
+    assert first_inside_exact(coef, np.array([5.0]))[0] == np.inf
+
+
+def test_cocircular_moving_across_the_circle_exits_and_the_event_is_at_zero():
+    # From (0, -1) at velocity (0, 1) it crosses the disc and leaves at (0, 1) at t = 2: inside on (0, 2).
+    coef = _poly([0.0, 1.0])
+    t = np.array([1.0, 2.0, 3.0])
+    vals = np.polynomial.polynomial.polyval(t, coef[0])
+    assert vals[0] > 0 and vals[1] == 0.0 and vals[2] < 0
+    # Starting on the circle at (0, 1) and leaving it upwards: no event.
+    assert first_inside_exact(_poly([0.0, 1.0], d=[0.0, 1.0]), np.array([5.0]))[0] == np.inf
+
+
+def test_incircle_on_the_classic_grid_near_a_circle():
+    """Near-co-circular points in the style of Kettner et al.'s orientation grids: d on a grid of spacing 2^-52
+    round (1, 1), which lies exactly on the circle through (0, 0), (1, 0), (0, 1); the exact sign changes inside
+    the grid and is checked against rational arithmetic."""
+    u = 2.0 ** -53
+    a, b, c = np.array([0.0, 0.0]), np.array([1.0, 0.0]), np.array([0.0, 1.0])
+    i, j = np.meshgrid(np.arange(-8, 8), np.arange(-8, 8), indexing="ij")
+    d = np.stack([1.0 + i.ravel() * 2 * u, 1.0 + j.ravel() * 2 * u], axis=1)
+    got = incircle_sign(a, b, c, d)
+    # The circle is (x - 1/2)^2 + (y - 1/2)^2 = 1/2; exact sign of 1/2 - that, in rationals.
+    from fractions import Fraction
+    want = []
+    for x, y in d:
+        fx, fy = Fraction(x) - Fraction(1, 2), Fraction(y) - Fraction(1, 2)
+        v = Fraction(1, 2) - fx * fx - fy * fy
+        want.append((v > 0) - (v < 0))
+    assert got.tolist() == want
+    assert {-1, 0, 1} <= set(want)
