@@ -345,3 +345,13 @@ def test_nan_strings_in_a_file_and_invalid_json(tmp_path):
     f.write_text("{\"format\": ")
     with pytest.raises(tc.TopochannelError, match="not valid JSON"):
         load_scenario(f)
+
+
+def test_more_nodes_than_max_nodes_is_a_clear_error():
+    """Found by the long fuzz run: a boundary running 2e6 m past the working area made 925 970 virtual nodes and
+    a plan that ran for minutes (the wall check then tried to allocate 866 GiB); scenes are capped by max_nodes."""
+    scene, ego, goal = road_scene(0)
+    with pytest.raises(tc.InvalidSceneError, match=f"has {scene.n} nodes, more than PlannerConfig.max_nodes = 50"):
+        tc.plan(scene, ego, goal, config=tc.PlannerConfig(max_nodes=50))
+    at_limit = tc.plan(scene, ego, goal, config=tc.PlannerConfig(max_nodes=scene.n))
+    assert at_limit.status is tc.plan(scene, ego, goal).status

@@ -41,6 +41,9 @@ class PlannerConfig:
     """Planning horizon, s: the plan stops with status ``horizon`` when an event falls after it."""
     max_expansions: int = 100_000
     """Search expansions per graph search at most."""
+    max_nodes: int = 200_000
+    """Scene nodes at most; a larger scene raises :class:`InvalidSceneError` (100 000 nodes plan in about 15 s and
+    0.7 GB, see docs/reliability.md)."""
     mesh_backend: str = "scipy"
     """Triangulation backend: ``"scipy"`` (Qhull)."""
     rebuild_delay: float = 1e-4
@@ -69,7 +72,7 @@ class PlannerConfig:
                 raise InvalidConfigError(f"{f.name}={v!r} must be > 0")
             if f.name in non_negative and v < 0:
                 raise InvalidConfigError(f"{f.name}={v!r} must be >= 0")
-        for name in ("hops", "max_segments", "max_expansions", "anchor_bisections"):
+        for name in ("hops", "max_segments", "max_expansions", "anchor_bisections", "max_nodes"):
             v = getattr(self, name)
             if int(v) != v:
                 raise InvalidConfigError(f"{name}={v!r} must be a whole number")
@@ -79,6 +82,8 @@ class PlannerConfig:
             raise InvalidConfigError(f"max_segments={self.max_segments!r} must be >= 1")
         if self.anchor_bisections < 0:
             raise InvalidConfigError(f"anchor_bisections={self.anchor_bisections!r} must be >= 0")
+        if self.max_nodes < 1:
+            raise InvalidConfigError(f"max_nodes={self.max_nodes!r} must be >= 1")
         if self.max_expansions < 1:
             raise InvalidConfigError(f"max_expansions={self.max_expansions!r} must be >= 1")
 

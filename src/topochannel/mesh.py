@@ -24,6 +24,7 @@ __all__ = ["Mesh", "MeshError", "corner_nodes", "BACKENDS"]
 BACKENDS = ("scipy",)
 _NEXT = np.array([1, 2, 0])
 _PREV = np.array([2, 0, 1])
+_MAX_WALL_PAIRS = 50_000_000  # (wall, edge) pairs tested at most for walls that are not mesh edges
 
 
 class MeshError(TopochannelError):
@@ -188,6 +189,9 @@ class Mesh:
         missing = wl[~np.isin(wkey, ekey)]
         if len(missing) == 0:
             return (blocked, *none)
+        if len(missing) * len(edges) > _MAX_WALL_PAIRS:
+            raise MeshError(f"{len(missing)} walls are not mesh edges (of {len(wl)}); checking them against "
+                            f"{len(edges)} edges is more than {_MAX_WALL_PAIRS} pairs")
         pts = self.points
         w0, w1 = pts[missing[:, 0]], pts[missing[:, 1]]  # (Wm, 2)
         e0, e1 = pts[edges[:, 0]], pts[edges[:, 1]]  # (E, 2)

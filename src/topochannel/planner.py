@@ -9,7 +9,7 @@ import numpy as np
 
 from .channel import PlanStatus, Segment, SequenceResult, channel_sequence, single_channel
 from .config import METHODS, PlannerConfig
-from .errors import InvalidConfigError, PlanningError, check_option
+from .errors import InvalidConfigError, InvalidSceneError, PlanningError, check_option
 from .funnel import funnel_path
 from .mesh import Mesh, corner_nodes
 from .scene import Ego, Scene
@@ -139,13 +139,20 @@ def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config:
         raise InvalidConfigError(f"scene must be a Scene, got {type(scene).__name__}")
     if not isinstance(ego, Ego):
         raise InvalidConfigError(f"ego must be an Ego, got {type(ego).__name__}")
+    if scene.n > cfg.max_nodes:
+        raise InvalidSceneError("positions", f"the scene has {scene.n} nodes, more than PlannerConfig.max_nodes = "
+                                             f"{cfg.max_nodes}")
     start = scene.check_point(ego.position, "ego.position")
     goal = scene.check_point(goal, "goal")
     timings: dict = {}
 
     t0 = time.perf_counter()
     n = scene.n
-    corners = corner_nodes(scene.area, cfg.corner_margin)
+    # The helper corners enclose the nodes too: nodes outside the area (a boundary running past it) must not form
+    # long collinear rows on the convex hull, which Qhull drops.
+    lo = np.minimum(scene.area[:2], scene.positions.min(axis=0))
+    hi = np.maximum(scene.area[2:], scene.positions.max(axis=0))
+    corners = corner_nodes(np.concatenate([lo, hi]), cfg.corner_margin)
     points = np.vstack([scene.positions, corners])
     radii = np.concatenate([scene.radii, np.zeros(4)])
     lin = scene.motion.linear_velocities
