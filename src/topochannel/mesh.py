@@ -24,6 +24,7 @@ __all__ = ["Mesh", "MeshError", "corner_nodes", "BACKENDS"]
 BACKENDS = ("scipy",)
 _NEXT = np.array([1, 2, 0])
 _PREV = np.array([2, 0, 1])
+_MAX_WALL_PAIRS = 50_000_000  # (wall, edge) pairs tested at most for walls that are not mesh edges
 
 
 class MeshError(TopochannelError):
@@ -63,12 +64,17 @@ class Mesh:
         self.points = np.asarray(points, dtype=float)
         self.radii = np.asarray(radii, dtype=float)
         self.walls = np.empty((0, 2), dtype=np.intp) if walls is None else np.asarray(walls, dtype=np.intp)
+        bad = ~np.isfinite(self.points).all(axis=1)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise MeshError(f"point {i} is not finite ({self.points[i].tolist()}): coordinates or predicted "
+                            "positions overflow")
         # Qhull works on coordinates relative to the points' bounding-box centre: map frames (UTM, 1e6 m and more)
         # keep their precision.
         lo, hi = self.points.min(axis=0), self.points.max(axis=0)
         try:
             self._delaunay = Delaunay(self.points - 0.5 * (lo + hi))
-        except QhullError as exc:
+        except (QhullError, ValueError) as exc:
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else "QhullError"
             raise MeshError(f"triangulation of {len(self.points)} points failed: {first}") from None
         simp = self._delaunay.simplices.astype(np.intp)
@@ -186,6 +192,9 @@ class Mesh:
         missing = wl[~present]
         if len(missing) == 0:
             return (blocked, *none)
+        if len(missing) * len(edges) > _MAX_WALL_PAIRS:
+            raise MeshError(f"{len(missing)} walls are not mesh edges (of {len(wl)}); checking them against "
+                            f"{len(edges)} edges is more than {_MAX_WALL_PAIRS} pairs")
         pts = self.points
         w0, w1 = pts[missing[:, 0]], pts[missing[:, 1]]  # (Wm, 2)
         e0, e1 = pts[edges[:, 0]], pts[edges[:, 1]]  # (E, 2)
