@@ -44,7 +44,7 @@ def test_bad_scenario_files_give_one_line_naming_the_file(content, words, capsys
 
 def test_nan_field_in_a_scenario_file_names_its_json_path(capsys, tmp_path):
     from topochannel.formats import scenario_to_dict
-    from topochannel.plot.commands import synthetic_scenario
+    from topochannel.synthetic import synthetic_scenario
 
     d = scenario_to_dict(synthetic_scenario(0))
     f = tmp_path / "nan.json"

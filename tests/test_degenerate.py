@@ -12,7 +12,7 @@ from topochannel.boundary import MAX_BOUNDARY_NODES, boundary_nodes
 from topochannel.examples import road_scene
 from topochannel.formats import load_scenario, scenario_from_dict, scenario_to_dict
 from topochannel.mesh import Mesh, MeshError
-from topochannel.plot.commands import synthetic_scenario
+from topochannel.synthetic import synthetic_scenario
 
 METHODS = ("channel-sequence", "timed-astar", "astar")
 AREA = [-1.0, -5.0, 11.0, 5.0]

@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 
 import topochannel as tc
 from topochannel.formats import scenario_from_dict, scenario_to_dict
-from topochannel.plot.commands import synthetic_scenario
+from topochannel.synthetic import synthetic_scenario
 
 _LONG = os.environ.get("TOPOCHANNEL_FUZZ_EXAMPLES")
 FUZZ = settings(max_examples=int(_LONG) if _LONG else 60, derandomize=not _LONG, deadline=None, database=None,

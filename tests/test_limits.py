@@ -3,13 +3,13 @@ bit-identical outputs. Also the event polynomial on exactly co-circular quads.""
 
 import numpy as np
 import pytest
-from helpers import gate_scene
 
 import topochannel as tc
 from topochannel.events import first_inside_exact, incircle_polynomial
 from topochannel.examples import road_scene
 from topochannel.predicates import incircle_sign
 
+from helpers import gate_scene
 
 # --- limits -----------------------------------------------------------------------------------------------------
 
