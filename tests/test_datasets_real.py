@@ -69,12 +69,17 @@ def test_citr_every_vehicle_clip_loads(citr):
 
 
 def _smoke(scenarios):
+    # A short closed loop per scenario and method: three 10 Hz cycles, the ego moving along its plans. Every cycle
+    # plans (no error), and the ego never leaves the working area.
+    from topochannel.sim import SimConfig, simulate
+
     for s in scenarios:
-        for t in (0.0, 1.0):
-            view = s.scene_at(t)
-            for m in METHODS:
-                p = tc.plan(view.scene, view.ego, s.goal, method=m)
-                assert isinstance(p.status, tc.PlanStatus)
+        for m in METHODS:
+            log = simulate(s, m, sim=SimConfig(max_cycles=3))
+            assert log.errors == [] and len(log.cycle_status) == 3
+            assert all(st in {v.value for v in tc.PlanStatus} for st in log.cycle_status)
+            lo, hi = s.area[:2], s.area[2:]
+            assert np.all((log.ego >= lo - 1e-9) & (log.ego <= hi + 1e-9))
 
 
 def test_planning_smoke_nuscenes(nuscenes):
