@@ -18,6 +18,7 @@ def test_search_limit_is_hit_and_reported(method):
     scene, ego, goal = gate_scene(opening=False)
     p = tc.plan(scene, ego, goal, method=method, config=tc.PlannerConfig(max_expansions=3))
     assert p.status is tc.PlanStatus.SEARCH_LIMIT and not p.ok and p.path is None
+    assert p.expansions == 3  # the failed search's work is counted
     assert "after 3 expansions" in p.reason
     with pytest.raises(tc.PlanningError, match="search_limit"):
         p.raise_for_status()

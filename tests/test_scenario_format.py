@@ -48,6 +48,8 @@ def good():
     (lambda d: d["objects"][0].update(t=5), r"objects\[0\]\.t: must be a list"),
     (lambda d: d["ego"].update(start=[1, 2, 3]), r"ego\.start: must be a point"),
     (lambda d: d.update(version=2), r"version: version 2 is not supported"),
+    (lambda d: d.update(version=1.0), r"version: version 1\.0 is not supported"),
+    (lambda d: d.update(version="1"), r"version: version \"1\" is not supported"),
     (lambda d: d.update(format="other"), r"format: must be 'topochannel\.scenario'"),
     (lambda d: d["objects"][0].update(t=[]), r"objects\[0\]\.t: needs at least one sample"),
     (lambda d: d["objects"][0].update(x=[1.0, 2.0]), r"objects\[0\]\.x: must have 3 entries"),

@@ -214,9 +214,11 @@ def _search(mesh, start, goal, start_tri, goal_tri, strategy, cfg, extra, clock,
     try:
         ch = find_channel(mesh, start, goal, start_tri, goal_tri, duals, strategy, cfg.max_expansions)
     except SearchLimitError as exc:
+        res.expansions += exc.expansions
         clock.add("search", t0)
         return None, PlanStatus.SEARCH_LIMIT, str(exc)
-    except NoPathError:
+    except NoPathError as exc:
+        res.expansions += exc.expansions
         clock.add("search", t0)
         if not _reachable(mesh, start_tri, goal_tri):
             return None, PlanStatus.UNREACHABLE, "the goal is sealed off from the start by walls"

@@ -57,7 +57,11 @@ class PlanningError(TopochannelError):
 
 
 class NoPathError(TopochannelError):
-    """The search exhausted the graph without reaching the goal."""
+    """The search exhausted the graph without reaching the goal; ``expansions`` is the work it did."""
+
+    def __init__(self, message: str, expansions: int = 0):
+        self.expansions = int(expansions)
+        super().__init__(message)
 
 
 class SearchLimitError(NoPathError):

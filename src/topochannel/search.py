@@ -91,7 +91,8 @@ def astar(
                 cur = parent[cur]
             return SearchResult(path[::-1], costs[::-1], expansions)
         if expansions >= max_expansions:
-            raise SearchLimitError(f"search stopped after {expansions} expansions without reaching the goal")
+            raise SearchLimitError(f"search stopped after {expansions} expansions without reaching the goal",
+                                   expansions)
         closed.add(node)
         expansions += 1
         for nbr, data in neighbors(node):
@@ -105,7 +106,7 @@ def astar(
                 g_best[nbr] = ng
                 parent[nbr] = node
                 heapq.heappush(heap, (ng + heuristic(nbr), next(tie), nbr, ng))
-    raise NoPathError(f"no path: the goal is unreachable after {expansions} expansions")
+    raise NoPathError(f"no path: the goal is unreachable after {expansions} expansions", expansions)
 
 
 def portal_width_at(dp: np.ndarray, dv: np.ndarray, radii_sum: np.ndarray, t) -> np.ndarray:

@@ -105,7 +105,7 @@ def _from_dict(d) -> Scenario:
     if fmt != FORMAT:
         raise ScenarioFormatError("format", f"must be {FORMAT!r}, got {json.dumps(fmt)}")
     version = _get(d, "version", "")
-    if isinstance(version, bool) or version != VERSION:
+    if type(version) is not int or version != VERSION:
         raise ScenarioFormatError("version", f"version {json.dumps(version)} is not supported (this reads {VERSION})")
     name = _str(_get(d, "name", ""), "name")
     dt = _num(_get(d, "dt", ""), "dt", positive=True)
