@@ -155,8 +155,9 @@ def _nearest_clear_hard(tri: np.ndarray, c: np.ndarray, q: np.ndarray) -> np.nda
         for j in range(3):
             ok &= orient2d_float(a[:, None, j], b[:, None, j], cand) / np.maximum(length[:, None, j], 1e-300) \
                 >= -1e-9 * scale[:, None]
-        gap = cand[:, :, None, :] - tri[:, None]  # (T, K, 3, 2)
-        ok &= np.all(np.hypot(gap[..., 0], gap[..., 1]) >= c[:, None, :], axis=2)
+        gx = cand[:, :, None, 0] - tri[:, None, :, 0]  # (T, K, 3)
+        gy = cand[:, :, None, 1] - tri[:, None, :, 1]
+        ok &= np.all(gx * gx + gy * gy >= (c * c)[:, None, :], axis=2)
     dq = np.nan_to_num(cand - q[:, None, :])
     d2 = np.where(ok, np.einsum("tki,tki->tk", dq, dq), np.inf)
     best = np.argmin(d2, axis=1)
