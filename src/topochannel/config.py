@@ -25,8 +25,9 @@ class PlannerConfig:
     padding: float = 0.2
     """Safety padding on each side of the ego, m. A portal is passable when its width is at least
     ``2 * (ego.radius + padding)``."""
-    alpha: float = 1.0
-    """Proximity constant of motion transmission, m (equation (1): ``alpha / (|p_ij| + alpha)``)."""
+    alpha: float = 0.3
+    """Proximity constant of motion transmission, m (equation (1): ``alpha / (|p_ij| + alpha)``). Tuned on the
+    synthetic seeds 10000-10099 (see docs/results.md): 0.3 planned successfully in more cycles than 1.0."""
     beta: float = 1.0
     """Heading exponent of motion transmission, dimensionless (equation (1): ``(pi/2 - theta) ** beta``)."""
     hops: int = 1
