@@ -155,14 +155,20 @@ class Mesh:
         opp = self.simplices[safe, slot]
         return np.where(nbr >= 0, opp, -1)
 
-    def portal_ends(self, tris, sides) -> tuple[np.ndarray, np.ndarray]:
-        """Node indices (left, right) of the exit portal through edge ``sides`` of triangles ``tris``.
+    @cached_property
+    def portal_nodes(self) -> tuple[np.ndarray, np.ndarray]:
+        """Node indices (left, right) of the exit portal through every edge of every triangle, each (T, 3).
 
         Left and right are as seen by someone leaving the triangle through that edge.
         """
+        return self.simplices[:, _PREV], self.simplices[:, _NEXT]
+
+    def portal_ends(self, tris, sides) -> tuple[np.ndarray, np.ndarray]:
+        """Node indices (left, right) of the exit portal through edge ``sides`` of triangles ``tris``."""
         tris = np.asarray(tris, dtype=np.intp)
         sides = np.asarray(sides, dtype=np.intp)
-        return self.simplices[tris, _PREV[sides]], self.simplices[tris, _NEXT[sides]]
+        left, right = self.portal_nodes
+        return left[tris, sides], right[tris, sides]
 
     @cached_property
     def portal_widths(self) -> np.ndarray:

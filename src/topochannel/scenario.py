@@ -201,16 +201,11 @@ class Scenario:
             if not o.is_box:
                 out.append(None)
                 continue
-            hl, hw = o.length / 2, o.width / 2
             if not 2 * (o.length + o.width) / spacing <= MAX_BOUNDARY_NODES:
                 raise InvalidSceneError(f"objects[{o.id!r}]", f"a {o.length} x {o.width} m box needs more than "
                                                               f"{MAX_BOUNDARY_NODES} footprint nodes")
-            corners = np.array([[hl, hw], [-hl, hw], [-hl, -hw], [hl, -hw], [hl, hw]])
-            pts = []
-            for a, b in zip(corners[:-1], corners[1:]):
-                n = max(1, int(np.ceil(np.hypot(*(b - a)) / spacing)))
-                pts.extend(a + (b - a) * s for s in np.arange(n) / n)
-            out.append(np.array(pts))
+            # The outline's nodes are virtual-node placement on the box's ring, in its own frame.
+            out.append(boundary_nodes([o.footprint(np.zeros(2), 0.0)], spacing, closed=True)[0])
         return out
 
     def object_states(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -231,8 +231,7 @@ class TimedStrategy(Strategy):
         return distance / self.speed
 
     def prepare(self, mesh):
-        left = mesh.simplices[:, [2, 0, 1]]
-        right = mesh.simplices[:, [1, 2, 0]]
+        left, right = mesh.portal_nodes
         dp = mesh.points[left] - mesh.points[right]
         dv = self.velocities[left] - self.velocities[right]
         need = (self.min_width + mesh.radii[left] + mesh.radii[right]).tolist()
