@@ -3,11 +3,13 @@ positions by the Target Attraction Principle, and walls."""
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 from topochannel.examples import road_scene
 from topochannel.geometry import in_triangles, nearest_clear_points
 from topochannel.mesh import Mesh, corner_nodes
-from topochannel.predicates import orient2d
+from topochannel.predicates import orient2d, orient2d_float
 
 
 def _random_mesh(seed=3, n=60):
@@ -93,6 +95,32 @@ def test_nearest_clear_point_by_hand():
     assert np.allclose(nearest_clear_points(tri, clr, np.array([2.0, -3.0])), [[2.0, 0.0]])
     # A triangle too small for the clearance has no clear point.
     assert np.all(np.isnan(nearest_clear_points(tri * 0.1, clr, np.array([0.1, 0.1]))))
+
+
+@settings(derandomize=True, max_examples=120, deadline=None)
+@given(st.lists(st.floats(-3, 3), min_size=6, max_size=6), st.lists(st.floats(0, 1.5), min_size=3, max_size=3),
+       st.floats(-5, 5), st.floats(-5, 5))
+def test_nearest_clear_point_beats_every_clear_sample(coords, clearance, qx, qy):
+    tri = np.array(coords).reshape(1, 3, 2)
+    area = orient2d_float(tri[:, 0], tri[:, 1], tri[:, 2])[0]
+    assume(abs(area) > 0.5)
+    if area < 0:
+        tri = tri[:, [0, 2, 1]]
+    clr, q = np.array([clearance]), np.array([qx, qy])
+    got = nearest_clear_points(tri, clr, q)[0]
+    # Clear samples of the triangle on a barycentric grid.
+    u, v = np.meshgrid(np.linspace(0, 1, 61), np.linspace(0, 1, 61))
+    keep = u + v <= 1
+    w = np.stack([1 - u[keep] - v[keep], u[keep], v[keep]], axis=1)
+    pts = w @ tri[0]
+    ok = np.all(np.linalg.norm(pts[:, None] - tri[0][None], axis=2) >= clr[0] + 1e-9, axis=1)
+    if np.isnan(got).any():
+        assert not ok.any()
+        return
+    assert in_triangles(tri, got, tol=1e-7)[0]
+    assert np.all(np.linalg.norm(tri[0] - got, axis=1) >= clr[0] - 1e-7)
+    if ok.any():
+        assert np.linalg.norm(got - q) <= np.linalg.norm(pts[ok] - q, axis=1).min() + 1e-9
 
 
 def test_dual_positions_inside_clear_and_goal_in_goal_triangle():

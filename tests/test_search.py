@@ -17,57 +17,81 @@ from helpers import gate_scene
 # --- the A* core --------------------------------------------------------------------------------------------
 
 
-def _graph_search(graph, source, goal, h=None, max_expansions=100):
-    return astar(source, lambda n: n == goal, lambda n: ((m, w) for m, w in graph.get(n, [])),
-                 lambda n, m, w, g: w, h or (lambda n: 0.0), max_expansions)
+# Graphs of bounded degree with node positions: step costs are the distances between positions.
+_S, _A, _B, _C, _G = range(5)
+_POS = np.array([[0.0, 0.0], [3.0, 0.0], [0.0, 4.0], [1.5, 2.0], [3.0, 4.0]])
+_NBRS = np.array([[_A, _B, _C], [_S, _G, -1], [_S, _G, -1], [_S, _G, -1], [_A, _B, _C]])
 
 
 def test_astar_finds_cheapest_path_and_costs():
-    graph = {"s": [("a", 1.0), ("b", 4.0)], "a": [("b", 1.0), ("g", 5.0)], "b": [("g", 1.0)]}
-    res = _graph_search(graph, "s", "g")
-    assert res.path == ["s", "a", "b", "g"]
-    assert res.costs == [0.0, 1.0, 2.0, 3.0]
+    # s-a-g and s-b-g are 3 + 4 = 7 m; s-c-g is 2.5 + 2.5 = 5 m.
+    res = astar(_NBRS, _POS, _S, _G, 100)
+    assert res.path.tolist() == [_S, _C, _G]
+    assert np.allclose(res.costs, [0.0, 2.5, 5.0])
+    assert res.arcs.tolist() == [2, 1]  # slot of c in s's row, of g in c's row
+    # In s at 2 m/s.
+    assert np.allclose(astar(_NBRS, _POS, _S, _G, 100, speed=2.0).costs, [0.0, 1.25, 2.5])
 
 
 def test_astar_raises_no_path():
-    graph = {"s": [("a", 1.0)], "a": [("s", 1.0)], "g": []}
+    nbrs = np.array([[1, -1], [0, -1], [-1, -1]])
     with pytest.raises(NoPathError) as info:
-        _graph_search(graph, "s", "g")
+        astar(nbrs, np.zeros((3, 2)), 0, 2, 100)
     assert not isinstance(info.value, SearchLimitError)
     assert isinstance(info.value, tc.TopochannelError)
+    assert info.value.expansions == 2
 
 
 def test_astar_raises_search_limit():
-    chain = {i: [(i + 1, 1.0)] for i in range(50)}
+    chain = np.array([[i + 1 if i < 50 else -1] for i in range(51)])
+    pos = np.stack([np.arange(51.0), np.zeros(51)], axis=1)
     with pytest.raises(SearchLimitError):
-        _graph_search(chain, 0, 50, max_expansions=10)
-    assert _graph_search(chain, 0, 50, max_expansions=50).path == list(range(51))
+        astar(chain, pos, 0, 50, 10)
+    assert astar(chain, pos, 0, 50, 50).path.tolist() == list(range(51))
 
 
-def test_weight_none_forbids_a_step():
-    graph = {"s": [("a", 1.0), ("b", 2.0)], "a": [("g", 1.0)], "b": [("g", 1.0)]}
-    res = astar("s", lambda n: n == "g", lambda n: graph.get(n, []),
-                lambda n, m, w, g: None if m == "a" else w, lambda n: 0.0, 100)
-    assert res.path == ["s", "b", "g"]
-
-
-class _Node:
-    """A hashable node without an order: a heap that compared nodes on ties would raise TypeError."""
-
-    def __init__(self, name):
-        self.name = name
-
-    def __repr__(self):
-        return self.name
+def test_allowed_forbids_a_step():
+    allowed = np.ones_like(_NBRS, dtype=bool)
+    allowed[_S, 2] = False  # s -> c closed: the 7 m detours remain
+    res = astar(_NBRS, _POS, _S, _G, 100, allowed=allowed)
+    assert res.path.tolist() in ([_S, _A, _G], [_S, _B, _G])
+    assert res.costs[-1] == pytest.approx(7.0)
 
 
 def test_counter_breaks_ties_deterministically():
-    s, a, b, g = (_Node(x) for x in "sabg")
-    for first, second in ((a, b), (b, a)):
-        graph = {s: [(first, 1.0), (second, 1.0)], a: [(g, 1.0)], b: [(g, 1.0)]}
-        res = _graph_search(graph, s, g)
+    pos = np.array([[0.0, 0.0], [1.0, 1.0], [1.0, -1.0], [2.0, 0.0]])
+    for first, second in ((1, 2), (2, 1)):
+        nbrs = np.array([[first, second], [3, -1], [3, -1], [-1, -1]])
         # Equal f everywhere: the node pushed first is expanded first and keeps the goal.
-        assert res.path == [s, first, g]
+        assert astar(nbrs, pos, 0, 3, 100).path.tolist() == [0, first, 3]
+
+
+def test_gate_closes_before_arrival():
+    # s -> c crosses a gate 2 m wide closing at 1 m/s (open while t <= 1 s for need 1 m); at 1 m/s the search reaches
+    # it halfway along the 2.5 m step, at 1.25 s: closed. At 4 m/s it gets there at 0.3125 s: open.
+    dp = np.zeros((5, 3, 2))
+    dv = np.zeros((5, 3, 2))
+    need = np.zeros((5, 3))
+    dp[_S, 2], dv[_S, 2], need[_S, 2] = (2.0, 0.0), (-1.0, 0.0), 1.0
+    slow = astar(_NBRS, _POS, _S, _G, 100, speed=1.0, gate=(dp, dv, need))
+    assert slow.path.tolist() != [_S, _C, _G] and slow.costs[-1] == pytest.approx(7.0)
+    fast = astar(_NBRS, _POS, _S, _G, 100, speed=4.0, gate=(dp, dv, need))
+    assert fast.path.tolist() == [_S, _C, _G]
+
+
+def test_lazy_positions_are_nearest_clear_points():
+    from topochannel.geometry import nearest_clear_points
+
+    tri = np.array([[[0.0, 0.0], [2.0, 0.0], [0.0, 2.0]], [[2.0, 0.0], [2.0, 2.0], [0.0, 2.0]]])
+    clr = np.full((2, 3), 0.5)
+    goal = np.array([3.0, 3.0])
+    nbrs = np.array([[-1, 1, -1], [-1, -1, 0]])
+    pos = np.full((2, 2), np.nan)
+    pos[1] = goal
+    res = astar(nbrs, pos, 0, 1, 10, lazy=(np.array([True, False]), tri, clr, goal))
+    assert res.path.tolist() == [0, 1]
+    assert np.allclose(res.positions[0], nearest_clear_points(tri[:1], clr[:1], goal)[0])
+    assert res.costs[1] == pytest.approx(np.hypot(*(res.positions[0] - goal)))
 
 
 # --- passable intervals -------------------------------------------------------------------------------------

@@ -14,13 +14,15 @@ from dataclasses import dataclass, field
 from enum import Enum
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
 from .config import PlannerConfig
 from .errors import NoPathError, SearchLimitError
 from .events import Event, predict_event
 from .geometry import in_triangles, nearest_clear_points
 from .mesh import Mesh
-from .search import Channel, Strategy, TimedStrategy, astar, find_channel
+from .search import Channel, Strategy, TimedStrategy, find_channel
 
 __all__ = [
     "PlanStatus",
@@ -199,20 +201,17 @@ class _Clock:
 
 def _reachable(mesh: Mesh, start_tri: int, goal_tri: int) -> bool:
     """Whether the goal triangle can be reached through edges that are not walls, whatever their width."""
-    try:
-        astar(int(start_tri), lambda t: t == goal_tri,
-              lambda t: ((int(n), s) for s, n in enumerate(mesh.neighbors[t]) if n >= 0 and not mesh.blocked[t, s]),
-              lambda a, b, s, g: 1.0, lambda t: 0.0, max_expansions=mesh.n_triangles + 1)
-        return True
-    except NoPathError:
-        return False
+    open_ = (mesh.neighbors >= 0) & ~mesh.blocked
+    rows = np.repeat(np.arange(mesh.n_triangles), 3)[open_.ravel()]
+    graph = coo_matrix((np.ones(len(rows)), (rows, mesh.neighbors[open_])), shape=(mesh.n_triangles,) * 2)
+    _, label = connected_components(graph, directed=False)
+    return bool(label[start_tri] == label[goal_tri])
 
 
 def _search(mesh, start, goal, start_tri, goal_tri, strategy, cfg, extra, clock, res: SequenceResult):
     t0 = time.perf_counter()
-    duals = mesh.dual_positions(goal, extra)
     try:
-        ch = find_channel(mesh, start, goal, start_tri, goal_tri, duals, strategy, cfg.max_expansions)
+        ch = find_channel(mesh, start, goal, start_tri, goal_tri, strategy, cfg.max_expansions, extra)
     except SearchLimitError as exc:
         res.expansions += exc.expansions
         clock.add("search", t0)

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._jit import jit
 from .predicates import orient2d, orient2d_float
 
-__all__ = ["in_triangles", "nearest_clear_points", "segments_cross", "closest_on_segments", "covering_radius"]
+__all__ = ["in_triangles", "nearest_clear_points", "segments_cross", "covering_radius"]
 
 
 def in_triangles(tri: np.ndarray, p: np.ndarray, tol: float = 1e-9) -> np.ndarray:
@@ -30,27 +31,6 @@ def in_triangles(tri: np.ndarray, p: np.ndarray, tol: float = 1e-9) -> np.ndarra
     return inside
 
 
-def closest_on_segments(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Closest point to ``q`` on each segment ``a``-``b``; all (..., 2) arrays in m."""
-    d = b - a
-    dd = np.einsum("...i,...i->...", d, d)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        s = np.where(dd > 0, np.einsum("...i,...i->...", q - a, d) / dd, 0.0)
-    return a + np.clip(s, 0.0, 1.0)[..., None] * d
-
-
-def _closest_in_triangles(tri: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Closest point of each counter-clockwise triangle (T, 3, 2) to its target (T, 2)."""
-    best = q.copy()
-    outside = ~in_triangles(tri, q, tol=0.0)
-    if outside.any():
-        t, qq = tri[outside], q[outside]
-        cands = np.stack([closest_on_segments(t[:, j], t[:, (j + 1) % 3], qq) for j in range(3)], axis=1)
-        d2 = np.einsum("tki,tki->tk", cands - qq[:, None], cands - qq[:, None])
-        best[outside] = cands[np.arange(len(t)), np.argmin(d2, axis=1)]
-    return best
-
-
 def nearest_clear_points(tri: np.ndarray, clearance: np.ndarray, target: np.ndarray) -> np.ndarray:
     """Point of each triangle nearest to a target and at least a clearance away from each vertex.
 
@@ -71,27 +51,168 @@ def nearest_clear_points(tri: np.ndarray, clearance: np.ndarray, target: np.ndar
     -------
     (T, 2) ndarray, m; a row of NaN where the feasible region is empty.
     """
-    tri = np.asarray(tri, dtype=float)
+    tri = np.ascontiguousarray(tri, dtype=float).reshape(-1, 3, 2)
     t = tri.shape[0]
-    # Work relative to each triangle's first vertex: the tolerances below scale with the coordinates' size, which
-    # in a map frame (UTM, 1e6 m and more) would otherwise be millimetres.
-    origin = tri[:, 0].copy()
-    tri = tri - origin[:, None]
-    q = np.broadcast_to(np.asarray(target, dtype=float), (t, 2)) - origin
-    c = np.asarray(clearance, dtype=float)
-    out = _closest_in_triangles(tri, np.array(q))
-    dv = out[:, None, :] - tri
-    clear = np.all(np.hypot(dv[..., 0], dv[..., 1]) >= c, axis=1)
-    hard = np.flatnonzero(~clear)
-    if len(hard):
-        # Every point of a triangle lies within its covering radius of some vertex: when that is less than the
-        # smallest clearance, the clear region is empty.
-        empty = covering_radius(tri[hard]) < c[hard].min(axis=1)
-        out[hard[empty]] = np.nan
-        hard = hard[~empty]
-        if len(hard):
-            out[hard] = _nearest_clear_hard(tri[hard], c[hard], q[hard])
-    return out + origin
+    c = np.ascontiguousarray(np.broadcast_to(np.asarray(clearance, dtype=float), (t, 3)))
+    q = np.ascontiguousarray(np.broadcast_to(np.asarray(target, dtype=float), (t, 2)))
+    return _nearest_clear_many(tri, c, q)
+
+
+@jit
+def _nearest_clear_many(tri, c, q):
+    out = np.empty((tri.shape[0], 2))
+    for i in range(tri.shape[0]):
+        out[i, 0], out[i, 1] = nearest_clear_point(tri[i], c[i], q[i, 0], q[i, 1])
+    return out
+
+
+@jit
+def _orient(ax, ay, bx, by, cx, cy):
+    return (ax - cx) * (by - cy) - (ay - cy) * (bx - cx)
+
+
+@jit
+def _covering_radius(x, y):
+    sq = np.empty(3)
+    for i in range(3):
+        ex = x[(i + 2) % 3] - x[(i + 1) % 3]
+        ey = y[(i + 2) % 3] - y[(i + 1) % 3]
+        sq[i] = ex * ex + ey * ey
+    longest = max(sq[0], sq[1], sq[2])
+    obtuse = 2 * longest > sq[0] + sq[1] + sq[2]
+    area2 = abs(_orient(x[0], y[0], x[1], y[1], x[2], y[2]))
+    circum = np.sqrt(sq[0] * sq[1] * sq[2]) / (2 * area2) if area2 > 0 else np.inf
+    if obtuse or not np.isfinite(circum):
+        return 0.5 * np.sqrt(longest)
+    return circum
+
+
+@jit
+def nearest_clear_point(tri, c, qx, qy):
+    """:func:`nearest_clear_points` for one triangle (3, 2), clearances (3,) and target ``(qx, qy)``, compiled.
+
+    Returns the point as two floats (NaN, NaN where the clear region is empty).
+    """
+    # Work relative to the first vertex: the tolerances below scale with the coordinates' size, which in a map
+    # frame (UTM, 1e6 m and more) would otherwise be millimetres.
+    ox, oy = tri[0, 0], tri[0, 1]
+    x = np.empty(3)
+    y = np.empty(3)
+    for i in range(3):
+        x[i] = tri[i, 0] - ox
+        y[i] = tri[i, 1] - oy
+    qx -= ox
+    qy -= oy
+    # The triangle's point nearest the target.
+    px, py = qx, qy
+    inside = True
+    for j in range(3):
+        k = (j + 1) % 3
+        length = max(np.hypot(x[k] - x[j], y[k] - y[j]), 1e-300)
+        if not _orient(x[j], y[j], x[k], y[k], qx, qy) / length >= 0.0:
+            inside = False
+    if not inside:
+        best = np.inf
+        for j in range(3):
+            k = (j + 1) % 3
+            dx, dy = x[k] - x[j], y[k] - y[j]
+            dd = dx * dx + dy * dy
+            s = ((qx - x[j]) * dx + (qy - y[j]) * dy) / dd if dd > 0 else 0.0
+            s = min(max(s, 0.0), 1.0)
+            cx, cy = x[j] + s * dx, y[j] + s * dy
+            d2 = (cx - qx) * (cx - qx) + (cy - qy) * (cy - qy)
+            if j == 0 or d2 < best:
+                best, px, py = d2, cx, cy
+    clear = True
+    for i in range(3):
+        if not np.hypot(px - x[i], py - y[i]) >= c[i]:
+            clear = False
+    if clear:
+        return px + ox, py + oy
+    if _covering_radius(x, y) < min(c[0], c[1], c[2]):
+        # Every point of a triangle lies within its covering radius of some vertex.
+        return np.nan, np.nan
+    bx, by = _nearest_clear_hard(x, y, c, qx, qy)
+    return bx + ox, by + oy
+
+
+@jit
+def _nearest_clear_hard(x, y, c, qx, qy):
+    """The nearest clear point when the triangle's nearest point is not clear: every candidate (the target, the
+    feet on the edges, edge-circle and circle-circle crossings, the target pushed out of each disc) is generated and
+    the nearest feasible one kept."""
+    scale = 1.0
+    for i in range(3):
+        scale = max(scale, 1.0 + abs(x[i]), 1.0 + abs(y[i]))
+    ci = np.empty(3)
+    for i in range(3):
+        ci[i] = c[i] * (1 + 1e-9) + 1e-12 * scale  # candidates a hair outside the discs
+    cand = np.full((31, 2), np.nan)
+    cand[0, 0], cand[0, 1] = qx, qy
+    n = 1
+    dxs, dys, dds = np.empty(3), np.empty(3), np.empty(3)
+    for j in range(3):
+        k = (j + 1) % 3
+        dxs[j], dys[j] = x[k] - x[j], y[k] - y[j]
+        dds[j] = dxs[j] * dxs[j] + dys[j] * dys[j]
+    for j in range(3):  # feet of the target on the edges
+        s = min(max(((qx - x[j]) * dxs[j] + (qy - y[j]) * dys[j]) / dds[j], 0.0), 1.0) if dds[j] > 0 else np.nan
+        cand[n, 0], cand[n, 1] = x[j] + s * dxs[j], y[j] + s * dys[j]
+        n += 1
+    for j in range(3):  # edge j against circle i: |a_j + s d_j - v_i| = c_i
+        for i in range(3):
+            fx, fy = x[j] - x[i], y[j] - y[i]
+            bb = 2 * (dxs[j] * fx + dys[j] * fy)
+            cc = (fx * fx + fy * fy) - ci[i] * ci[i]
+            disc = bb * bb - 4 * dds[j] * cc
+            root = np.sqrt(disc) if disc >= 0 else np.nan
+            for sgn in (-1.0, 1.0):
+                s = (-bb + sgn * root) / (2 * dds[j]) if dds[j] > 0 else np.nan
+                cand[n, 0], cand[n, 1] = x[j] + s * dxs[j], y[j] + s * dys[j]
+                n += 1
+    mx, my = (x[0] + x[1] + x[2]) / 3, (y[0] + y[1] + y[2]) / 3
+    for i in range(3):  # the target pushed radially out of each disc (towards the centroid from the vertex)
+        wx, wy = qx - x[i], qy - y[i]
+        if not np.hypot(wx, wy) > 0:
+            wx, wy = mx - x[i], my - y[i]
+        r = max(np.hypot(wx, wy), 1e-300)
+        cand[n, 0], cand[n, 1] = x[i] + wx * (ci[i] / r), y[i] + wy * (ci[i] / r)
+        n += 1
+    for i in range(3):  # circle i against circle i + 1
+        k = (i + 1) % 3
+        vx, vy = x[k] - x[i], y[k] - y[i]
+        dist = np.hypot(vx, vy)
+        if dist > 0:
+            aa = (ci[i] * ci[i] - ci[k] * ci[k] + dist * dist) / (2 * dist)
+            h2 = ci[i] * ci[i] - aa * aa
+            h = np.sqrt(h2) if h2 >= 0 else np.nan
+            ux, uy = vx / dist, vy / dist
+            midx, midy = x[i] + aa * ux, y[i] + aa * uy
+            for sgn in (-1.0, 1.0):
+                cand[n, 0], cand[n, 1] = midx + sgn * h * -uy, midy + sgn * h * ux
+                n += 1
+        else:
+            n += 2
+    best = np.inf
+    bx, by = np.nan, np.nan
+    for m in range(31):
+        px, py = cand[m, 0], cand[m, 1]
+        if not (np.isfinite(px) and np.isfinite(py)):
+            continue
+        ok = True
+        for j in range(3):
+            k = (j + 1) % 3
+            if not _orient(x[j], y[j], x[k], y[k], px, py) / max(np.sqrt(dds[j]), 1e-300) >= -1e-9 * scale:
+                ok = False
+        for i in range(3):
+            gx, gy = px - x[i], py - y[i]
+            if not gx * gx + gy * gy >= c[i] * c[i]:
+                ok = False
+        if ok:
+            d2 = (px - qx) * (px - qx) + (py - qy) * (py - qy)
+            if d2 < best:
+                best, bx, by = d2, px, py
+    return bx, by
 
 
 def covering_radius(tri: np.ndarray) -> np.ndarray:
@@ -99,71 +220,8 @@ def covering_radius(tri: np.ndarray) -> np.ndarray:
 
     It is the circumradius for a triangle with no obtuse angle, else half its longest edge.
     """
-    e = np.stack([tri[:, (i + 2) % 3] - tri[:, (i + 1) % 3] for i in range(3)], axis=1)  # edge opposite vertex i
-    sq = np.einsum("tki,tki->tk", e, e)
-    longest = sq.max(axis=1)
-    obtuse = 2 * longest > sq.sum(axis=1)
-    area2 = np.abs(orient2d_float(tri[:, 0], tri[:, 1], tri[:, 2]))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        circum = np.sqrt(sq.prod(axis=1)) / (2 * area2)
-    return np.where(obtuse | ~np.isfinite(circum), 0.5 * np.sqrt(longest), circum)
-
-
-def _nearest_clear_hard(tri: np.ndarray, c: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """:func:`nearest_clear_points` for triangles whose nearest point is not clear: every candidate, broadcast over
-    edges, circles and signs at once."""
-    t = tri.shape[0]
-    scale = 1.0 + np.abs(tri).max(axis=(1, 2))
-    ci = c * (1 + 1e-9) + 1e-12 * scale[:, None]  # candidates a hair outside the discs
-    a = tri  # (T, 3, 2): edge j runs from vertex j to vertex j + 1
-    b = tri[:, [1, 2, 0]]
-    d = b - a
-    dd = np.einsum("tji,tji->tj", d, d)  # (T, 3)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        # Feet of the target on the edges.
-        s_foot = np.clip(np.einsum("tji,tji->tj", q[:, None] - a, d) / dd, 0.0, 1.0)
-        feet = a + s_foot[..., None] * d  # (T, 3, 2)
-        # Edge j against circle i: |a_j + s d_j - v_i| = c_i.
-        f = a[:, :, None] - tri[:, None, :]  # (T, 3 edges, 3 circles, 2)
-        bb = 2 * np.einsum("tji,tjki->tjk", d, f)
-        cc = np.einsum("tjki,tjki->tjk", f, f) - ci[:, None, :] ** 2
-        root = np.sqrt(bb * bb - 4 * dd[..., None] * cc)
-        sgn = np.array([-1.0, 1.0])
-        s_cut = (-bb[..., None] + sgn * root[..., None]) / (2 * dd[..., None, None])  # (T, 3, 3, 2)
-        cuts = a[:, :, None, None] + s_cut[..., None] * d[:, :, None, None]  # (T, 3, 3, 2, 2)
-        # The target pushed radially out of each disc (towards the centroid when it sits on the vertex).
-        w = q[:, None] - tri
-        n = np.hypot(w[..., 0], w[..., 1])
-        w = np.where((n > 0)[..., None], w, tri.mean(axis=1, keepdims=True) - tri)
-        n = np.maximum(np.hypot(w[..., 0], w[..., 1]), 1e-300)
-        radial = tri + w * (ci / n)[..., None]  # (T, 3, 2)
-        # Circle i against circle i + 1.
-        vj = tri[:, [1, 2, 0]]
-        cj = ci[:, [1, 2, 0]]
-        dv = vj - tri
-        dist = np.hypot(dv[..., 0], dv[..., 1])
-        aa = (ci**2 - cj**2 + dist**2) / (2 * dist)
-        h = np.sqrt(ci**2 - aa**2)
-        u = dv / dist[..., None]
-        mid = tri + aa[..., None] * u
-        perp = np.stack([-u[..., 1], u[..., 0]], axis=-1)
-        pair = mid[:, :, None] + sgn[:, None] * h[..., None, None] * perp[:, :, None]  # (T, 3, 2, 2)
-    cand = np.concatenate([q[:, None], feet, cuts.reshape(t, 18, 2), radial, pair.reshape(t, 6, 2)], axis=1)
-    ok = np.all(np.isfinite(cand), axis=2)
-    length = np.sqrt(dd)
-    with np.errstate(invalid="ignore"):
-        for j in range(3):
-            ok &= orient2d_float(a[:, None, j], b[:, None, j], cand) / np.maximum(length[:, None, j], 1e-300) \
-                >= -1e-9 * scale[:, None]
-        gx = cand[:, :, None, 0] - tri[:, None, :, 0]  # (T, K, 3)
-        gy = cand[:, :, None, 1] - tri[:, None, :, 1]
-        ok &= np.all(gx * gx + gy * gy >= (c * c)[:, None, :], axis=2)
-    dq = np.nan_to_num(cand - q[:, None, :])
-    d2 = np.where(ok, np.einsum("tki,tki->tk", dq, dq), np.inf)
-    best = np.argmin(d2, axis=1)
-    out = cand[np.arange(t), best].copy()
-    out[~np.isfinite(d2[np.arange(t), best])] = np.nan
-    return out
+    tri = np.asarray(tri, dtype=float)
+    return np.array([_covering_radius(t[:, 0].copy(), t[:, 1].copy()) for t in tri.reshape(-1, 3, 2)])
 
 
 def segments_cross(p1, p2, q1, q2) -> np.ndarray:

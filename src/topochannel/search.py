@@ -1,22 +1,22 @@
 """Graph search on the mesh's dual graph: one best-first core, with A* and Timed A* as strategies on it.
 
-The core, :func:`astar`, knows nothing of meshes: like ``networkx.astar_path`` it takes a source, a goal test, a
-neighbour function, a weight and a heuristic, breaks heap ties with a counter, and raises :class:`NoPathError`
-(or :class:`SearchLimitError` at its expansion limit). :func:`find_channel` runs it on a mesh with a
-:class:`Strategy` that supplies cost, heuristic and portal passability.
+The core, :func:`astar`, is compiled and knows nothing of meshes: it searches a graph of bounded degree whose nodes
+have positions (costs and heuristic are distances, in m or in s at a speed), with arcs that may be closed for good
+or open only while a moving gate is wide enough; like ``networkx.astar_path`` it breaks heap ties with a counter and
+raises :class:`NoPathError` (or :class:`SearchLimitError` at its expansion limit). :func:`find_channel` runs it on
+a mesh's dual graph with a :class:`Strategy` that supplies the cost unit and the portal passability.
 """
 
 from __future__ import annotations
 
 import heapq
-import math
-from collections.abc import Callable, Hashable, Iterable
 from dataclasses import dataclass
-from itertools import count
 
 import numpy as np
 
+from ._jit import jit
 from .errors import NoPathError, SearchLimitError
+from .geometry import nearest_clear_point
 from .mesh import Mesh
 
 __all__ = [
@@ -34,79 +34,161 @@ __all__ = [
 
 @dataclass(frozen=True)
 class SearchResult:
-    """A path found by :func:`astar`: the nodes from source to goal, their costs from the source, and the work done."""
+    """A path found by :func:`astar`: the nodes from source to target, their costs from the source, the arc (slot of
+    ``neighbors``) taken into each node after the first, and the work done."""
 
-    path: list
-    costs: list[float]
+    path: np.ndarray
+    costs: np.ndarray
+    arcs: np.ndarray
     expansions: int
+    positions: np.ndarray
+
+
+_FOUND, _NO_PATH, _LIMIT = 0, 1, 2
 
 
 def astar(
-    source: Hashable,
-    is_goal: Callable[[Hashable], bool],
-    neighbors: Callable[[Hashable], Iterable[tuple[Hashable, object]]],
-    weight: Callable[[Hashable, Hashable, object, float], float | None],
-    heuristic: Callable[[Hashable], float],
+    neighbors: np.ndarray,
+    positions: np.ndarray,
+    source: int,
+    target: int,
     max_expansions: int,
+    allowed: np.ndarray | None = None,
+    speed: float | None = None,
+    gate: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+    lazy: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None,
 ) -> SearchResult:
-    """Best-first (A*) search.
+    """A* on a graph of bounded degree whose nodes have positions in the plane (compiled).
+
+    The step cost between nodes is the distance of their positions (in m, or in s at ``speed``), the heuristic the
+    distance to the target's position; heap ties are broken by a counter, so the result is deterministic.
 
     Parameters
     ----------
-    source : hashable
-        Start node.
-    is_goal : callable(node) -> bool
-    neighbors : callable(node) -> iterable of (neighbour, edge data)
-    weight : callable(node, neighbour, edge data, cost so far) -> float or None
-        Cost of the step, or None where the step is not allowed. The cost so far lets time-dependent strategies
-        decide passability at the arrival time.
-    heuristic : callable(node) -> float
-        Estimate of the remaining cost (admissible for an optimal result).
+    neighbors : (N, D) int array
+        Neighbour of each node through each of its D slots, -1 for none (a mesh's ``neighbors``).
+    positions : (N, 2) array, m
+        Node positions; rows marked in ``lazy`` are computed on first use.
+    source, target : int
     max_expansions : int
         Nodes expanded at most.
+    allowed : (N, D) bool array, optional
+        Arcs that may be taken (default: every arc with a neighbour).
+    speed : float, optional, m/s
+        Costs in s at this speed (Timed A*); default costs in m.
+    gate : (dp (N, D, 2), dv (N, D, 2), need (N, D)) arrays, optional
+        Arc ``(u, i)`` is open only while ``|dp + dv t| >= need`` at the time ``t`` (s) the search reaches the arc,
+        halfway between the two nodes: a portal whose end nodes move linearly.
+    lazy : (missing (N,) bool, triangles (N, 3, 2), clearance (N, 3), goal (2,)), optional
+        Dual nodes computed when first reached: the nearest clear point of the node's triangle to ``goal``
+        (:func:`topochannel.geometry.nearest_clear_point`), the centroid where there is none.
 
     Raises
     ------
     NoPathError
-        When no goal node is reachable.
+        When the target is not reachable.
     SearchLimitError
         When ``max_expansions`` is reached first.
     """
-    tie = count()
-    g_best = {source: 0.0}
-    parent: dict = {source: None}
-    heap = [(heuristic(source), next(tie), source, 0.0)]
-    closed: set = set()
+    nbrs = np.ascontiguousarray(neighbors, dtype=np.int64)
+    n, deg = nbrs.shape
+    pos = np.array(positions, dtype=float)
+    ok = (nbrs >= 0) if allowed is None else np.ascontiguousarray(allowed, dtype=np.bool_) & (nbrs >= 0)
+    if gate is None:
+        dp = dv = np.zeros((1, 1, 2))
+        need = np.zeros((1, 1))
+    else:
+        dp, dv, need = (np.ascontiguousarray(g, dtype=float) for g in gate)
+    if lazy is None:
+        missing = np.zeros(n, dtype=np.bool_)
+        tri, clr, goal = np.zeros((1, 3, 2)), np.zeros((1, 3)), np.zeros(2)
+    else:
+        missing, tri, clr, goal = (np.ascontiguousarray(v) for v in lazy)
+        missing = missing.astype(np.bool_)
+    status, path, costs, arcs, expansions = _astar_kernel(
+        nbrs, ok, pos, missing, tri, clr, float(goal[0]), float(goal[1]), int(source), int(target),
+        -1.0 if speed is None else float(speed), gate is not None, dp, dv, need, int(max_expansions))
+    if status == _LIMIT:
+        raise SearchLimitError(f"search stopped after {expansions} expansions without reaching the goal",
+                               expansions)
+    if status == _NO_PATH:
+        raise NoPathError(f"no path: the goal is unreachable after {expansions} expansions", expansions)
+    return SearchResult(path, costs, arcs, expansions, pos)
+
+
+@jit
+def _position(pos, missing, tri, clr, gx, gy, u):
+    if missing[u]:
+        x, y = nearest_clear_point(tri[u], clr[u], gx, gy)
+        if not np.isfinite(x):
+            x = (tri[u, 0, 0] + tri[u, 1, 0] + tri[u, 2, 0]) / 3
+            y = (tri[u, 0, 1] + tri[u, 1, 1] + tri[u, 2, 1]) / 3
+        pos[u, 0], pos[u, 1] = x, y
+        missing[u] = False
+    return pos[u, 0], pos[u, 1]
+
+
+@jit
+def _astar_kernel(nbrs, ok, pos, missing, tri, clr, gx, gy, source, target, speed, gated, dp, dv, need,
+                  max_expansions):
+    n, deg = nbrs.shape
+    g_best = np.full(n, np.inf)
+    parent = np.full(n, -1, dtype=np.int64)
+    arc = np.full(n, -1, dtype=np.int64)
+    closed = np.zeros(n, dtype=np.bool_)
+    tx, ty = _position(pos, missing, tri, clr, gx, gy, target)
+    sx, sy = _position(pos, missing, tri, clr, gx, gy, source)
+    h = np.hypot(sx - tx, sy - ty)
+    if speed > 0:
+        h = h / speed
+    g_best[source] = 0.0
+    heap = [(h, 0, source, 0.0)]
+    tie = 1
     expansions = 0
-    while heap:
-        _, _, node, g = heapq.heappop(heap)
-        if node in closed:
+    while len(heap) > 0:
+        _, _, u, g = heapq.heappop(heap)
+        if closed[u]:
             continue
-        if is_goal(node):
-            path, costs = [], []
-            cur = node
-            while cur is not None:
-                path.append(cur)
-                costs.append(g_best[cur])
-                cur = parent[cur]
-            return SearchResult(path[::-1], costs[::-1], expansions)
+        if u == target:
+            k = 0
+            v = u
+            while v >= 0:
+                k += 1
+                v = parent[v]
+            path = np.empty(k, dtype=np.int64)
+            v = u
+            for i in range(k - 1, -1, -1):
+                path[i] = v
+                v = parent[v]
+            return _FOUND, path, g_best[path], arc[path[1:]], expansions
         if expansions >= max_expansions:
-            raise SearchLimitError(f"search stopped after {expansions} expansions without reaching the goal",
-                                   expansions)
-        closed.add(node)
+            return _LIMIT, np.empty(0, dtype=np.int64), np.empty(0), np.empty(0, dtype=np.int64), expansions
+        closed[u] = True
         expansions += 1
-        for nbr, data in neighbors(node):
-            if nbr in closed:
+        ux, uy = pos[u, 0], pos[u, 1]
+        for i in range(deg):
+            v = nbrs[u, i]
+            if not ok[u, i] or closed[v]:
                 continue
-            w = weight(node, nbr, data, g)
-            if w is None:
-                continue
-            ng = g + w
-            if ng < g_best.get(nbr, np.inf):
-                g_best[nbr] = ng
-                parent[nbr] = node
-                heapq.heappush(heap, (ng + heuristic(nbr), next(tie), nbr, ng))
-    raise NoPathError(f"no path: the goal is unreachable after {expansions} expansions", expansions)
+            vx, vy = _position(pos, missing, tri, clr, gx, gy, v)
+            step = np.hypot(ux - vx, uy - vy)
+            if speed > 0:
+                step = step / speed
+            if gated:
+                t = g + 0.5 * step
+                if not np.hypot(dp[u, i, 0] + dv[u, i, 0] * t, dp[u, i, 1] + dv[u, i, 1] * t) >= need[u, i]:
+                    continue
+            ng = g + step
+            if ng < g_best[v]:
+                g_best[v] = ng
+                parent[v] = u
+                arc[v] = i
+                hv = np.hypot(vx - tx, vy - ty)
+                if speed > 0:
+                    hv = hv / speed
+                heapq.heappush(heap, (ng + hv, tie, v, ng))
+                tie += 1
+    return _NO_PATH, np.empty(0, dtype=np.int64), np.empty(0), np.empty(0, dtype=np.int64), expansions
 
 
 def portal_width_at(dp: np.ndarray, dv: np.ndarray, radii_sum: np.ndarray, t) -> np.ndarray:
@@ -166,9 +248,9 @@ def passable_intervals(dp, dv, radii_sum: float, min_width: float, t0: float = 0
 
 
 class Strategy:
-    """Cost, heuristic and portal passability of a channel search.
+    """Cost, heuristic and portal passability of a channel search, as the arrays :func:`astar` takes.
 
-    Subclasses set :attr:`min_width` (m) and implement :meth:`step` and :meth:`prepare`.
+    Subclasses set :attr:`min_width` (m) and implement :meth:`search_args`.
     """
 
     min_width: float
@@ -177,14 +259,9 @@ class Strategy:
         """Cost of moving ``distance`` m between dual nodes."""
         raise NotImplementedError
 
-    def prepare(self, mesh: Mesh) -> Callable[[int, int, float, float], bool]:
-        """A fast test ``passable(tri, side, cost_so_far, step_cost)`` for one mesh (plain Python floats inside)."""
+    def search_args(self, mesh: Mesh) -> dict:
+        """Keyword arguments of :func:`astar` (``allowed``, ``speed``, ``gate``) for a search on ``mesh``."""
         raise NotImplementedError
-
-    def passable(self, mesh: Mesh, tri: int, side: int, cost_so_far: float, step_cost: float) -> bool:
-        """Whether edge ``side`` of triangle ``tri`` may be crossed after ``cost_so_far`` (and a step of
-        ``step_cost``)."""
-        return bool(self.prepare(mesh)(int(tri), int(side), float(cost_so_far), float(step_cost)))
 
 
 class DistanceStrategy(Strategy):
@@ -202,9 +279,8 @@ class DistanceStrategy(Strategy):
     def step(self, distance: float) -> float:
         return distance
 
-    def prepare(self, mesh):
-        ok = (mesh.portal_widths >= self.min_width).tolist()
-        return lambda tri, side, g, step: ok[tri][side]
+    def search_args(self, mesh):
+        return {"allowed": ~mesh.blocked & (mesh.portal_widths >= self.min_width)}
 
 
 class TimedStrategy(Strategy):
@@ -230,19 +306,12 @@ class TimedStrategy(Strategy):
     def step(self, distance: float) -> float:
         return distance / self.speed
 
-    def prepare(self, mesh):
+    def search_args(self, mesh):
         left, right = mesh.portal_nodes
         dp = mesh.points[left] - mesh.points[right]
         dv = self.velocities[left] - self.velocities[right]
-        need = (self.min_width + mesh.radii[left] + mesh.radii[right]).tolist()
-        px, py, vx, vy = dp[..., 0].tolist(), dp[..., 1].tolist(), dv[..., 0].tolist(), dv[..., 1].tolist()
-        hypot = math.hypot
-
-        def passable(tri: int, side: int, g: float, step: float) -> bool:
-            t = g + 0.5 * step
-            return hypot(px[tri][side] + vx[tri][side] * t, py[tri][side] + vy[tri][side] * t) >= need[tri][side]
-
-        return passable
+        need = self.min_width + mesh.radii[left] + mesh.radii[right]
+        return {"allowed": ~mesh.blocked, "speed": self.speed, "gate": (dp, dv, need)}
 
 
 @dataclass(frozen=True)
@@ -269,9 +338,12 @@ class Channel:
     expansions: int
 
 
-def find_channel(mesh: Mesh, start, goal, start_tri: int, goal_tri: int, duals: np.ndarray,
-                 strategy: Strategy, max_expansions: int) -> Channel:
+def find_channel(mesh: Mesh, start, goal, start_tri: int, goal_tri: int, strategy: Strategy,
+                 max_expansions: int, clearance_extra: float) -> Channel:
     """Search the dual graph of ``mesh`` for a channel from ``start`` to ``goal``.
+
+    Dual nodes follow the Target Attraction Principle (see :meth:`Mesh.dual_positions`), computed only for the
+    triangles the search reaches; the start and goal triangles use the start and goal.
 
     Parameters
     ----------
@@ -279,10 +351,10 @@ def find_channel(mesh: Mesh, start, goal, start_tri: int, goal_tri: int, duals: 
     start, goal : (2,) array, m
     start_tri, goal_tri : int
         Triangles holding start and goal.
-    duals : (T, 2) array, m
-        Dual-node positions (see :meth:`Mesh.dual_positions`); the start and goal triangles use the start and goal.
     strategy : Strategy
     max_expansions : int
+    clearance_extra : float, m
+        Clearance of a dual node from a vertex beyond the vertex's radius (the ego's radius plus padding).
 
     Raises
     ------
@@ -290,41 +362,16 @@ def find_channel(mesh: Mesh, start, goal, start_tri: int, goal_tri: int, duals: 
     """
     start = np.asarray(start, dtype=float)
     goal = np.asarray(goal, dtype=float)
-    nbrs = mesh.neighbors.tolist()
-    blocked = mesh.blocked.tolist()
-    dual = [tuple(p) for p in np.asarray(duals, dtype=float).tolist()]
-    dual[start_tri] = (float(start[0]), float(start[1]))
+    pos = np.full((mesh.n_triangles, 2), np.nan)
+    missing = np.ones(mesh.n_triangles, dtype=bool)
+    pos[start_tri] = start
     if goal_tri != start_tri:
-        dual[goal_tri] = (float(goal[0]), float(goal[1]))
-    gx, gy = float(goal[0]), float(goal[1])
-    passable = strategy.prepare(mesh)
-    step_of = strategy.step
-    hypot = math.hypot
-    pos = {}
-
-    def neighbors(t: int):
-        row, blk = nbrs[t], blocked[t]
-        for side in range(3):
-            n = row[side]
-            if n >= 0 and not blk[side]:
-                yield n, side
-
-    def weight(t: int, n: int, side: int, g: float):
-        a, b = dual[t], dual[n]
-        step = step_of(hypot(a[0] - b[0], a[1] - b[1]))
-        if not passable(t, side, g, step):
-            return None
-        pos[(t, n)] = side
-        return step
-
-    def heuristic(t: int) -> float:
-        a = dual[t]
-        return step_of(hypot(a[0] - gx, a[1] - gy))
-
-    res = astar(int(start_tri), lambda t: t == goal_tri, neighbors, weight, heuristic, max_expansions)
-    tris = np.array(res.path, dtype=np.intp)
-    sides = np.array([pos[(a, b)] for a, b in zip(res.path[:-1], res.path[1:])], dtype=np.intp)
-    way = np.array([dual[int(t)] for t in tris]).reshape(-1, 2)
+        pos[goal_tri] = goal
+    missing[[start_tri, goal_tri]] = False
+    lazy = (missing, mesh.triangle_points(), mesh.radii[mesh.simplices] + clearance_extra, goal)
+    res = astar(mesh.neighbors, pos, start_tri, goal_tri, max_expansions, lazy=lazy, **strategy.search_args(mesh))
+    tris = res.path.astype(np.intp)
+    way = res.positions[tris]
     if len(tris) == 1:
         way = np.vstack([start, goal])
-    return Channel(tris, sides, np.array(res.costs), way, res.expansions)
+    return Channel(tris, res.arcs.astype(np.intp), res.costs, way, res.expansions)

@@ -1,0 +1,13 @@
+"""The compiler behind the hot loops: numba's ``njit`` with an on-disk cache.
+
+The first call of a kernel in a fresh install compiles it (a few seconds, reported apart by
+``benchmarks/bench_compile.py``); later processes load it from the cache next to the module.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+__all__ = ["jit"]
+
+jit = njit(cache=True, nogil=True)
