@@ -21,7 +21,7 @@ from .config import PlannerConfig
 from .errors import NoPathError, SearchLimitError
 from .events import Event, predict_event
 from .geometry import in_triangles, nearest_clear_points
-from .mesh import Mesh
+from .mesh import Mesh, delaunay_contains
 from .search import Channel, Strategy, TimedStrategy, find_channel
 
 __all__ = [
@@ -173,20 +173,20 @@ def ego_channel_index(tri_pts: np.ndarray, point: np.ndarray, leg: int) -> int:
 
 
 def _cut(ch: Channel, ids: np.ndarray, ev: Event, tau: float, mesh_time: float, points, velocities, radii,
-         extra: float, speed: float, nxt: Mesh | None):
-    """Cut a channel at ``tau``: returns e, k (-1 if no anchor survives into ``nxt``), the k the rule gave, the
-    subgoal and ``nxt``."""
+         extra: float, speed: float, exists):
+    """Cut a channel at ``tau``: returns e, k (-1 if no anchor survives, by ``exists(nodes)``; any k survives when
+    ``exists`` is None), the k the rule gave, and the subgoal."""
     est, leg = polyline_point(ch.waypoints, speed * (tau - mesh_time))
     pos_tau = points + velocities * tau
     e = ego_channel_index(pos_tau[ids], est, leg)
     k = k0 = cut_index(e, ev.index)
     while k >= 0:
-        if nxt is None or nxt.find_triangle(ids[k]) >= 0:
+        if exists is None or exists(ids[k]):
             subgoal = nearest_clear_points(pos_tau[ids[k]][None], radii[ids[k]][None] + extra, est)[0]
             if np.isfinite(subgoal).all():
-                return e, k, k0, subgoal, nxt
+                return e, k, k0, subgoal
         k -= 1
-    return e, -1, k0, None, nxt
+    return e, -1, k0, None
 
 
 class _Clock:
@@ -279,6 +279,19 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         clock.add("mesh", t0)
         return m
 
+    built: dict[float, Mesh] = {}
+
+    def exists(t: float, nodes: np.ndarray) -> bool:
+        """Whether triangle ``nodes`` is in the mesh predicted for ``t``; built only where the test is ambiguous."""
+        t0 = time.perf_counter()
+        has = delaunay_contains(points + velocities * t, nodes)
+        clock.add("mesh", t0)
+        if has is None:
+            if t not in built:
+                built[t] = build(t)
+            has = built[t].find_triangle(nodes) >= 0
+        return has
+
     t_seg = 0.0  # tau_t
     mesh_time = 0.0
     if mesh0 is None:
@@ -316,8 +329,8 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         if ev is None:
             if etas[-1] > window:
                 # No event before the horizon, but the goal lies past it: cut where the ego is at the horizon.
-                _, k, _, subgoal, _ = _cut(ch, ids, Event(window, len(ids), -1, -1), cfg.horizon, mesh_time,
-                                           points, velocities, radii, extra, speed, None)
+                _, k, _, subgoal = _cut(ch, ids, Event(window, len(ids), -1, -1), cfg.horizon, mesh_time,
+                                        points, velocities, radii, extra, speed, None)
                 if k >= 0:
                     emit(k, cfg.horizon, subgoal)
                 else:
@@ -346,16 +359,17 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         tau = mesh_time + ev.time
         for _attempt in range(2):
             last = len(res.segments) + 1 >= cfg.max_segments or tau >= cfg.horizon
-            e, k, k0, subgoal, nxt = _cut(ch, ids, ev, tau, mesh_time, points, velocities, radii, extra, speed,
-                                          None if last else build(tau + cfg.rebuild_delay))
+            t_next = tau + cfg.rebuild_delay
+            e, k, k0, subgoal = _cut(ch, ids, ev, tau, mesh_time, points, velocities, radii, extra, speed,
+                                     None if last else (lambda nodes, t=t_next: exists(t, nodes)))
             if k >= 0:
                 break
             # Triangle k is gone from the mesh at tau (it flipped, or its neighbourhood did): end the segment at the
-            # last time it still exists, found by bisection on predicted meshes, and cut again there.
-            lo, hi = mesh_time, tau + cfg.rebuild_delay
+            # last time it still exists, found by bisection, and cut again there.
+            lo, hi = mesh_time, t_next
             for _ in range(cfg.anchor_bisections):
                 mid = 0.5 * (lo + hi)
-                if build(mid).find_triangle(ids[k0]) >= 0:
+                if exists(mid, ids[k0]):
                     lo = mid
                 else:
                     hi = mid
@@ -378,5 +392,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
                 res.status = PlanStatus.HORIZON
                 res.reason = f"next event at t={tau:.3f} s reaches the {cfg.horizon} s horizon"
             return res
-        t_seg, mesh_time, mesh = tau, tau + cfg.rebuild_delay, nxt
+        t_seg, mesh_time = tau, tau + cfg.rebuild_delay
+        mesh = built.pop(mesh_time, None) or build(mesh_time)
+        built.clear()
         start, anchor = subgoal, ids[k]

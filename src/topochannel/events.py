@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._jit import jit
 from .config import EVENT_MODES
 from .errors import InvalidSceneError, check_option
 from .mesh import Mesh
@@ -47,15 +48,6 @@ class Event:
     vertex: int
 
 
-def _pmul(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Product of batches of polynomials, coefficients in ascending powers on the last axis."""
-    out = np.zeros(p.shape[:-1] + (p.shape[-1] + q.shape[-1] - 1,))
-    for i in range(p.shape[-1]):
-        for j in range(q.shape[-1]):
-            out[..., i + j] += p[..., i] * q[..., j]
-    return out
-
-
 def incircle_polynomial(a, va, b, vb, c, vc, d, vd) -> np.ndarray:
     """Coefficients (K, 5), ascending powers of t, of the in-circle determinant of linearly moving points.
 
@@ -67,108 +59,138 @@ def incircle_polynomial(a, va, b, vb, c, vc, d, vd) -> np.ndarray:
     a, b, c, d : (K, 2) arrays, m
     va, vb, vc, vd : (K, 2) arrays, m/s
     """
-    d = np.asarray(d, dtype=float)
-    vd = np.asarray(vd, dtype=float)
-    parts = []
-    for p, v in ((a, va), (b, vb), (c, vc)):
-        rel = np.asarray(p, dtype=float) - d
-        rv = np.asarray(v, dtype=float) - vd
-        x = np.stack([rel[:, 0], rv[:, 0]], axis=1)
-        y = np.stack([rel[:, 1], rv[:, 1]], axis=1)
-        s = _pmul(x, x) + _pmul(y, y)
-        parts.append((x, y, s))
-    (xa, ya, sa), (xb, yb, sb), (xc, yc, sc) = parts
-    return (
-        _pmul(sa, _pmul(xb, yc) - _pmul(xc, yb))
-        + _pmul(sb, _pmul(xc, ya) - _pmul(xa, yc))
-        + _pmul(sc, _pmul(xa, yb) - _pmul(xb, ya))
-    )
+    args = [np.ascontiguousarray(np.asarray(v, dtype=float).reshape(-1, 2)) for v in (a, va, b, vb, c, vc, d, vd)]
+    k = max(len(v) for v in args)
+    return _incircle_polys(*(np.ascontiguousarray(np.broadcast_to(v, (k, 2))) for v in args))
 
 
-def _polyval(coef: np.ndarray, t: np.ndarray) -> np.ndarray:
-    out = np.zeros(np.broadcast(coef[..., 0], t).shape)
-    for k in range(coef.shape[-1] - 1, -1, -1):
-        out = out * t + coef[..., k]
+@jit
+def _incircle_poly(ax, ay, avx, avy, bx, by, bvx, bvy, cx, cy, cvx, cvy, dx, dy, dvx, dvy, out):
+    # Each point relative to d is (x0 + x1 t, y0 + y1 t); its squared length is s0 + s1 t + s2 t^2.
+    xa0, xa1, ya0, ya1 = ax - dx, avx - dvx, ay - dy, avy - dvy
+    xb0, xb1, yb0, yb1 = bx - dx, bvx - dvx, by - dy, bvy - dvy
+    xc0, xc1, yc0, yc1 = cx - dx, cvx - dvx, cy - dy, cvy - dvy
+    sa0, sa1, sa2 = xa0 * xa0 + ya0 * ya0, 2 * (xa0 * xa1 + ya0 * ya1), xa1 * xa1 + ya1 * ya1
+    sb0, sb1, sb2 = xb0 * xb0 + yb0 * yb0, 2 * (xb0 * xb1 + yb0 * yb1), xb1 * xb1 + yb1 * yb1
+    sc0, sc1, sc2 = xc0 * xc0 + yc0 * yc0, 2 * (xc0 * xc1 + yc0 * yc1), xc1 * xc1 + yc1 * yc1
+    # Cross products x_p y_q - x_q y_p as polynomials of degree 2.
+    bc0, bc1, bc2 = xb0 * yc0 - xc0 * yb0, (xb0 * yc1 + xb1 * yc0) - (xc0 * yb1 + xc1 * yb0), xb1 * yc1 - xc1 * yb1
+    ca0, ca1, ca2 = xc0 * ya0 - xa0 * yc0, (xc0 * ya1 + xc1 * ya0) - (xa0 * yc1 + xa1 * yc0), xc1 * ya1 - xa1 * yc1
+    ab0, ab1, ab2 = xa0 * yb0 - xb0 * ya0, (xa0 * yb1 + xa1 * yb0) - (xb0 * ya1 + xb1 * ya0), xa1 * yb1 - xb1 * ya1
+    out[0] = sa0 * bc0 + sb0 * ca0 + sc0 * ab0
+    out[1] = (sa0 * bc1 + sa1 * bc0) + (sb0 * ca1 + sb1 * ca0) + (sc0 * ab1 + sc1 * ab0)
+    out[2] = (sa0 * bc2 + sa1 * bc1 + sa2 * bc0) + (sb0 * ca2 + sb1 * ca1 + sb2 * ca0) \
+        + (sc0 * ab2 + sc1 * ab1 + sc2 * ab0)
+    out[3] = (sa1 * bc2 + sa2 * bc1) + (sb1 * ca2 + sb2 * ca1) + (sc1 * ab2 + sc2 * ab1)
+    out[4] = sa2 * bc2 + sb2 * ca2 + sc2 * ab2
+
+
+@jit
+def _incircle_polys(a, va, b, vb, c, vc, d, vd):
+    out = np.empty((a.shape[0], 5))
+    for i in range(a.shape[0]):
+        _incircle_poly(a[i, 0], a[i, 1], va[i, 0], va[i, 1], b[i, 0], b[i, 1], vb[i, 0], vb[i, 1],
+                       c[i, 0], c[i, 1], vc[i, 0], vc[i, 1], d[i, 0], d[i, 1], vd[i, 0], vd[i, 1], out[i])
+    return out
+
+
+@jit
+def _polyval(coef, t):
+    out = 0.0
+    for k in range(len(coef) - 1, -1, -1):
+        out = out * t + coef[k]
     return out
 
 
 def first_inside_exact(coef: np.ndarray, t_end: np.ndarray) -> np.ndarray:
     """First time in [0, t_end] from which each polynomial is positive; inf where it never turns positive there.
 
-    Candidates are the real roots of each polynomial (companion-matrix eigenvalues, polished by Newton steps); the
-    sign on each interval between consecutive candidates is read at its midpoint, so tangencies and spurious roots
-    do not count. A polynomial positive right from 0 gives 0.
+    The real roots of the polynomial's derivatives, from the highest down, cut the window into pieces on which the
+    polynomial is monotone; the first piece on which it turns positive holds the answer, found by bisection to the
+    last bit. Tangencies that do not turn positive do not count. A polynomial positive right from 0 gives 0.
 
     Parameters
     ----------
     coef : (K, n) array, ascending powers
     t_end : (K,) array, s
     """
-    coef = np.asarray(coef, dtype=float)
-    t_end = np.broadcast_to(np.asarray(t_end, dtype=float), coef.shape[:1])
+    coef = np.ascontiguousarray(coef, dtype=float)
+    t_end = np.ascontiguousarray(np.broadcast_to(np.asarray(t_end, dtype=float), coef.shape[:1]))
+    return _first_inside_many(coef, t_end)
+
+
+@jit
+def _first_inside_many(coef, t_end):
     out = np.full(coef.shape[0], np.inf)
+    for i in range(coef.shape[0]):
+        out[i] = _first_inside(coef[i], t_end[i])
+    return out
+
+
+@jit
+def _first_inside(coef, t_end):
+    n = len(coef)
+    if not t_end > 0:
+        return 0.0 if _polyval(coef, 0.0) > 0 else np.inf  # a zero-length window: only the sign at 0 counts
     # On [0, T] a polynomial is at most c0 + sum of its positive higher terms at T: where that bound is negative it
     # never turns positive, and most quads are settled here without root finding.
-    span = np.maximum(t_end, 0.0)[:, None] ** np.arange(1, coef.shape[1])
-    bound = coef[:, 0] + (np.maximum(coef[:, 1:], 0.0) * span).sum(axis=1)
-    live = np.flatnonzero(bound >= 0)
-    if len(live):
-        out[live] = _first_inside_roots(coef[live], t_end[live])
-    return out
+    bound = coef[0]
+    for j in range(1, n):
+        bound += max(coef[j], 0.0) * t_end ** j
+    if not bound >= 0:
+        return np.inf
+    # Terms below 1e-13 of the largest over the window are dropped.
+    top = 0.0
+    for j in range(n):
+        top = max(top, abs(coef[j]) * t_end ** j)
+    deg = 0
+    for j in range(n):
+        if abs(coef[j]) * t_end ** j > 1e-13 * top:
+            deg = j
+    # Derivatives of every order: row r holds the r-th derivative's coefficients.
+    der = np.zeros((deg + 1, deg + 1))
+    der[0, : deg + 1] = coef[: deg + 1]
+    for r in range(1, deg + 1):
+        for j in range(deg + 1 - r):
+            der[r, j] = der[r - 1, j + 1] * (j + 1)
+    # Breakpoints of monotone pieces, from the highest derivative down: the roots of derivative r split [0, T] into
+    # pieces on which derivative r - 1 is monotone, so each holds at most one root of it.
+    cuts = np.empty(deg + 2)
+    cuts[0], cuts[1] = 0.0, t_end
+    m = 2
+    for r in range(deg - 1, -1, -1):
+        nxt = np.empty(deg + 2)
+        nxt[0] = 0.0
+        k = 1
+        for p in range(m - 1):
+            lo, hi = cuts[p], cuts[p + 1]
+            flo, fhi = _polyval(der[r], lo), _polyval(der[r], hi)
+            if r == 0:
+                if flo > 0 or (fhi > 0 and hi > lo):
+                    # The first piece on which the polynomial is positive: from lo if it is there already.
+                    return lo if flo >= 0 else _bisect(der[r], lo, hi, flo)
+                continue
+            if (flo < 0 < fhi) or (fhi < 0 < flo):
+                nxt[k] = _bisect(der[r], lo, hi, flo)
+                k += 1
+        nxt[k] = t_end
+        cuts, m = nxt, k + 1
+    return np.inf
 
 
-def _first_inside_roots(coef: np.ndarray, t_end: np.ndarray) -> np.ndarray:
-    """:func:`first_inside_exact` by root finding, for polynomials the cheap bound could not settle."""
-    k, n = coef.shape
-    out = np.full(k, np.inf)
-    span = np.maximum(t_end, 1e-12)
-    # Significance of each term over the window; terms below 1e-13 of the largest are dropped.
-    mag = np.abs(coef) * span[:, None] ** np.arange(n)
-    top = mag.max(axis=1)
-    sig = mag > 1e-13 * top[:, None]
-    deg = np.where(sig.any(axis=1), n - 1 - np.argmax(sig[:, ::-1], axis=1), 0)
-    roots = np.full((k, n - 1), np.nan)
-    for d in range(1, n):
-        rows = np.flatnonzero(deg == d)
-        if len(rows) == 0:
-            continue
-        # Work in the scaled variable u = t / span so the companion matrix is well balanced.
-        c = coef[rows, : d + 1] * span[rows, None] ** np.arange(d + 1)
-        c = c / c[:, d : d + 1]
-        comp = np.zeros((len(rows), d, d))
-        comp[:, 0, :] = -c[:, d - 1 :: -1][:, :d]
-        if d > 1:
-            comp[:, np.arange(1, d), np.arange(d - 1)] = 1.0
-        ev = np.linalg.eigvals(comp)
-        real = np.abs(ev.imag) <= 1e-6 * (1 + np.abs(ev.real))
-        r = np.where(real, ev.real, np.nan) * span[rows, None]
-        roots[rows, :d] = r
-    # Newton polish on the original polynomial.
-    dcoef = coef[:, 1:] * np.arange(1, n)
-    for _ in range(3):
-        f = _polyval(coef[:, None, :], roots)
-        fp = _polyval(dcoef[:, None, :], roots)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            step = np.where(fp != 0, f / fp, 0.0)
-        new = roots - step
-        roots = np.where(np.isfinite(new) & (np.abs(new - roots) < 0.1 * span[:, None]), new, roots)
-    inside = (roots > 0) & (roots < t_end[:, None])
-    cand = np.where(inside, roots, np.nan)
-    pts = np.concatenate([np.zeros((k, 1)), np.sort(cand, axis=1), t_end[:, None]], axis=1)
-    pts = np.where(np.isnan(pts), t_end[:, None], pts)
-    pts = np.sort(pts, axis=1)
-    mids = 0.5 * (pts[:, :-1] + pts[:, 1:])
-    vals = _polyval(coef[:, None, :], mids)
-    nonempty = pts[:, 1:] > pts[:, :-1]
-    pos = (vals > 0) & nonempty
-    # A zero-length window: only the sign at 0 counts.
-    at0 = _polyval(coef, np.zeros(k)) > 0
-    hit = pos.any(axis=1)
-    first = np.argmax(pos, axis=1)
-    out[hit] = pts[hit, first[hit]]
-    zero_window = ~nonempty.any(axis=1)
-    out[zero_window & at0] = 0.0
-    return out
+@jit
+def _bisect(coef, lo, hi, flo):
+    """The root of a polynomial monotone on [lo, hi] with a sign change there, to the last bit."""
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if mid <= lo or mid >= hi:
+            break
+        f = _polyval(coef, mid)
+        if (f > 0) == (flo > 0) and f != 0:
+            lo, flo = mid, f
+        else:
+            hi = mid
+    return hi
 
 
 def _check_finite(values: np.ndarray) -> None:
@@ -310,6 +332,22 @@ def predict_event(mesh: Mesh, triangles: np.ndarray, etas: np.ndarray, velocitie
     Event or None when no channel triangle sees an event in its window.
     """
     triangles = np.asarray(triangles, dtype=np.intp)
+    check_option("event_mode", mode, EVENT_MODES)
+    if mode == "exact" and positions_at is None:
+        if velocities is None:
+            raise ValueError("the exact event mode needs linear velocities")
+        if len(triangles) < 2:
+            return None
+        tri = mesh.simplices[triangles]
+        opp = mesh.opposite[triangles]
+        v = np.ascontiguousarray(velocities, dtype=float)
+        with np.errstate(over="ignore", invalid="ignore"):
+            m, slot, t, finite = _first_channel_event(mesh.points, v, tri, opp, np.asarray(etas, dtype=float))
+        if not finite:
+            _check_finite(np.array([np.nan]))
+        if m < 0:
+            return None
+        return Event(float(t), int(m), int(triangles[m]), int(opp[m, slot]))
     idx, opp = channel_quads(mesh, triangles)
     if len(idx) == 0:
         return None
@@ -322,3 +360,30 @@ def predict_event(mesh: Mesh, triangles: np.ndarray, etas: np.ndarray, velocitie
     sel = np.flatnonzero(hit & (idx == m))
     best = sel[np.argmin(times[sel])]
     return Event(float(times[best]), m, int(triangles[m]), int(opp[best]))
+
+
+@jit
+def _first_channel_event(p, v, tri, opp, etas):
+    """Algorithm 1 in the exact mode, compiled: channel triangles in order, stopping at the first with an event.
+
+    Returns (m, slot of the opposite vertex, time, whether every polynomial was finite); m = -1 for no event.
+    """
+    coef = np.empty(5)
+    for m in range(1, tri.shape[0]):
+        a, b, c = tri[m, 0], tri[m, 1], tri[m, 2]
+        best, slot = np.inf, -1
+        for i in range(3):
+            d = opp[m, i]
+            if d < 0:
+                continue
+            _incircle_poly(p[a, 0], p[a, 1], v[a, 0], v[a, 1], p[b, 0], p[b, 1], v[b, 0], v[b, 1],
+                           p[c, 0], p[c, 1], v[c, 0], v[c, 1], p[d, 0], p[d, 1], v[d, 0], v[d, 1], coef)
+            for j in range(5):
+                if not np.isfinite(coef[j]):
+                    return -1, -1, np.inf, False
+            t = _first_inside(coef, etas[m])
+            if t < best:
+                best, slot = t, i
+        if slot >= 0:
+            return m, slot, best, True
+    return -1, -1, np.inf, True

@@ -17,9 +17,9 @@ from scipy.spatial import Delaunay, QhullError
 
 from .errors import TopochannelError, check_option
 from .geometry import nearest_clear_points, segments_cross
-from .predicates import orient2d, orient2d_exact, orient2d_float
+from .predicates import incircle, orient2d, orient2d_exact, orient2d_float
 
-__all__ = ["Mesh", "MeshError", "corner_nodes", "BACKENDS"]
+__all__ = ["Mesh", "MeshError", "corner_nodes", "delaunay_contains", "BACKENDS"]
 
 BACKENDS = ("scipy",)
 _NEXT = np.array([1, 2, 0])
@@ -41,6 +41,27 @@ def corner_nodes(area: np.ndarray, margin: float) -> np.ndarray:
     xmin, ymin, xmax, ymax = area
     m = max(float(margin), 0.25 * max(xmax - xmin, ymax - ymin))
     return np.array([[xmin - m, ymin - m], [xmax + m, ymin - m], [xmax + m, ymax + m], [xmin - m, ymax + m]])
+
+
+def delaunay_contains(points: np.ndarray, nodes) -> bool | None:
+    """Whether the Delaunay triangulation of ``points`` (M, 2) has the triangle of node ids ``nodes``, without
+    triangulating: the three points are not collinear and their circumcircle holds none of the others (exact signs).
+
+    Returns None when another point lies exactly on the circle: the triangulation is not unique there, and only
+    the backend's own choice says.
+    """
+    nodes = np.asarray(nodes, dtype=np.intp)
+    a, b, c = points[nodes]
+    o = orient2d_exact(a, b, c)
+    if o == 0:
+        return False
+    if o < 0:
+        b, c = c, b
+    others = np.delete(points, nodes, axis=0)
+    ins = incircle(a, b, c, others)
+    if (ins > 0).any():
+        return False
+    return None if (ins == 0).any() else True
 
 
 class Mesh:
