@@ -1,7 +1,7 @@
 """Mesh: the Delaunay triangulation of node positions at one time, as flat index arrays.
 
 Modelled on :class:`scipy.spatial.Delaunay`: ``simplices`` (T, 3) holds node indices of counter-clockwise
-triangles, ``neighbors`` (T, 3) the triangle across the edge opposite each vertex (-1 at the hull). Everything else
+triangles, each starting at its lowest node id, ``neighbors`` (T, 3) the triangle across the edge opposite each vertex (-1 at the hull). Everything else
 (edges, portal widths, blocked portals, opposite vertices) is derived on first use and cached.
 
 Edge ``i`` of a triangle is the edge opposite its vertex ``i``: from vertex ``(i + 1) % 3`` to ``(i + 2) % 3``,
@@ -17,7 +17,7 @@ from scipy.spatial import Delaunay, QhullError
 
 from .errors import TopochannelError, check_option
 from .geometry import nearest_clear_points, segments_cross
-from .predicates import incircle, orient2d, orient2d_exact, orient2d_float
+from .predicates import incircle_of_circle, orient2d, orient2d_exact, orient2d_float
 
 __all__ = ["Mesh", "MeshError", "corner_nodes", "delaunay_contains", "BACKENDS"]
 
@@ -58,7 +58,7 @@ def delaunay_contains(points: np.ndarray, nodes) -> bool | None:
     if o < 0:
         b, c = c, b
     others = np.delete(points, nodes, axis=0)
-    ins = incircle(a, b, c, others)
+    ins = incircle_of_circle(a, b, c, others)
     if (ins > 0).any():
         return False
     return None if (ins == 0).any() else True
@@ -104,8 +104,7 @@ class Mesh:
         cw = orient2d_float(p[:, 0], p[:, 1], p[:, 2]) < 0
         simp[cw] = simp[cw][:, [0, 2, 1]]
         nbr[cw] = nbr[cw][:, [0, 2, 1]]
-        self.simplices = simp
-        self.neighbors = nbr
+        self.simplices, self.neighbors = _canonical(simp, nbr)
 
     @property
     def n_triangles(self) -> int:
@@ -295,6 +294,14 @@ class Mesh:
         if empty.any():
             pts[empty] = self.triangle_points(np.flatnonzero(empty)).mean(axis=1)
         return pts
+
+
+def _canonical(simplices: np.ndarray, neighbors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rotate each counter-clockwise triangle to start at its lowest node id (neighbours alongside), so that the
+    same triangle reads the same whichever way the mesh was made."""
+    cols = (np.argmin(simplices, axis=1)[:, None] + np.arange(3)) % 3
+    rows = np.arange(len(simplices))[:, None]
+    return simplices[rows, cols], neighbors[rows, cols]
 
 
 def _overlaps_along(points: np.ndarray, edge: np.ndarray, wall: np.ndarray) -> bool:

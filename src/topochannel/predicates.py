@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["orient2d", "incircle", "orient2d_sign", "incircle_sign", "orient2d_float", "orient2d_exact"]
+from ._jit import jit
+
+__all__ = ["orient2d", "incircle", "incircle_of_circle", "orient2d_sign", "incircle_sign", "orient2d_float", "orient2d_exact"]
 
 _EPS = np.finfo(float).eps / 2.0
 _CCW_BOUND = (3.0 + 16.0 * _EPS) * _EPS
@@ -86,6 +88,36 @@ def incircle(a, b, c, d) -> np.ndarray:
         exact = _exact_incircle(a[i], b[i], c[i], d[i])
         det[i] = 0.0 if exact == 0 else (1.0 if exact > 0 else -1.0) * max(abs(det[i]), np.finfo(float).tiny)
     return det.reshape(shape)
+
+
+def incircle_of_circle(a, b, c, d: np.ndarray) -> np.ndarray:
+    """:func:`incircle` of many points ``d`` (N, 2) against one circle through ``a``, ``b``, ``c`` (each (2,)), with
+    exact signs; compiled, for the emptiness test of one circumcircle."""
+    d = np.ascontiguousarray(d, dtype=float).reshape(-1, 2)
+    a, b, c = (np.asarray(v, dtype=float) for v in (a, b, c))
+    det, unsure = _incircle_one_circle(a[0], a[1], b[0], b[1], c[0], c[1], d)
+    for i in np.flatnonzero(unsure):
+        exact = _exact_incircle(a, b, c, d[i])
+        det[i] = 0.0 if exact == 0 else (1.0 if exact > 0 else -1.0) * max(abs(det[i]), np.finfo(float).tiny)
+    return det
+
+
+@jit
+def _incircle_one_circle(ax, ay, bx, by, cx, cy, d):
+    n = d.shape[0]
+    det = np.empty(n)
+    unsure = np.zeros(n, dtype=np.bool_)
+    for i in range(n):
+        adx, ady = ax - d[i, 0], ay - d[i, 1]
+        bdx, bdy = bx - d[i, 0], by - d[i, 1]
+        cdx, cdy = cx - d[i, 0], cy - d[i, 1]
+        alift, blift, clift = adx * adx + ady * ady, bdx * bdx + bdy * bdy, cdx * cdx + cdy * cdy
+        v = alift * (bdx * cdy - cdx * bdy) + blift * (cdx * ady - adx * cdy) + clift * (adx * bdy - bdx * ady)
+        perm = ((abs(bdx * cdy) + abs(cdx * bdy)) * alift + (abs(cdx * ady) + abs(adx * cdy)) * blift
+                + (abs(adx * bdy) + abs(bdx * ady)) * clift)
+        det[i] = v
+        unsure[i] = abs(v) <= _ICC_BOUND * perm
+    return det, unsure
 
 
 def orient2d_sign(a, b, c) -> np.ndarray:
