@@ -273,8 +273,11 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
     strategy = TimedStrategy(min_width, speed, velocities)
 
     def build(t: float) -> Mesh:
+        """The mesh predicted for ``t``: by flips from the current mesh where they apply, else triangulated."""
         t0 = time.perf_counter()
-        m = Mesh(points + velocities * t, radii, walls, backend=cfg.mesh_backend)
+        m = mesh.moved(points, velocities, mesh_time, t) if mesh is not None and t >= mesh_time else None
+        if m is None:
+            m = Mesh(points + velocities * t, radii, walls, backend=cfg.mesh_backend)
         res.meshes += 1
         clock.add("mesh", t0)
         return m
@@ -294,6 +297,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
 
     t_seg = 0.0  # tau_t
     mesh_time = 0.0
+    mesh = None
     if mesh0 is None:
         mesh = build(0.0)
     else:
@@ -392,7 +396,9 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
                 res.status = PlanStatus.HORIZON
                 res.reason = f"next event at t={tau:.3f} s reaches the {cfg.horizon} s horizon"
             return res
-        t_seg, mesh_time = tau, tau + cfg.rebuild_delay
-        mesh = built.pop(mesh_time, None) or build(mesh_time)
+        t_next = tau + cfg.rebuild_delay
+        nxt = built.pop(t_next, None)
+        mesh = build(t_next) if nxt is None else nxt
+        t_seg, mesh_time = tau, t_next
         built.clear()
         start, anchor = subgoal, ids[k]

@@ -13,7 +13,8 @@ import numpy as np
 
 from ._jit import jit
 
-__all__ = ["orient2d", "incircle", "incircle_of_circle", "orient2d_sign", "incircle_sign", "orient2d_float", "orient2d_exact"]
+__all__ = ["orient2d", "incircle", "incircle_of_circle", "orient2d_sign", "incircle_sign", "orient2d_float",
+           "orient2d_exact"]
 
 _EPS = np.finfo(float).eps / 2.0
 _CCW_BOUND = (3.0 + 16.0 * _EPS) * _EPS

@@ -1,0 +1,173 @@
+"""In-circle certificates of linearly moving points: the in-circle determinant as a polynomial in time, and the
+first time it turns positive.
+
+Four points moving linearly, ``a + va t`` and so on, have an in-circle determinant that is a polynomial of degree
+at most 4 in t. It is positive while d lies inside the circle through counter-clockwise a, b, c: the moment it turns
+positive, the Delaunay edge between the triangle and d must flip. Both the kinetic mesh update and the event
+prediction of Algorithm 1 are built on these two kernels.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._jit import jit
+
+__all__ = ["incircle_polynomial", "first_inside_exact"]
+
+
+def incircle_polynomial(a, va, b, vb, c, vc, d, vd) -> np.ndarray:
+    """Coefficients (K, 5), ascending powers of t, of the in-circle determinant of linearly moving points.
+
+    ``D(t) = incircle(a + va t, b + vb t, c + vc t, d + vd t)``, positive when d is inside the circle through
+    counter-clockwise a, b, c (see :func:`topochannel.predicates.incircle`).
+
+    Parameters
+    ----------
+    a, b, c, d : (K, 2) arrays, m
+    va, vb, vc, vd : (K, 2) arrays, m/s
+    """
+    args = [np.ascontiguousarray(np.asarray(v, dtype=float).reshape(-1, 2)) for v in (a, va, b, vb, c, vc, d, vd)]
+    k = max(len(v) for v in args)
+    return _incircle_polys(*(np.ascontiguousarray(np.broadcast_to(v, (k, 2))) for v in args))
+
+
+@jit
+def _incircle_poly(ax, ay, avx, avy, bx, by, bvx, bvy, cx, cy, cvx, cvy, dx, dy, dvx, dvy, out):
+    # Each point relative to d is (x0 + x1 t, y0 + y1 t); its squared length is s0 + s1 t + s2 t^2.
+    xa0, xa1, ya0, ya1 = ax - dx, avx - dvx, ay - dy, avy - dvy
+    xb0, xb1, yb0, yb1 = bx - dx, bvx - dvx, by - dy, bvy - dvy
+    xc0, xc1, yc0, yc1 = cx - dx, cvx - dvx, cy - dy, cvy - dvy
+    sa0, sa1, sa2 = xa0 * xa0 + ya0 * ya0, 2 * (xa0 * xa1 + ya0 * ya1), xa1 * xa1 + ya1 * ya1
+    sb0, sb1, sb2 = xb0 * xb0 + yb0 * yb0, 2 * (xb0 * xb1 + yb0 * yb1), xb1 * xb1 + yb1 * yb1
+    sc0, sc1, sc2 = xc0 * xc0 + yc0 * yc0, 2 * (xc0 * xc1 + yc0 * yc1), xc1 * xc1 + yc1 * yc1
+    # Cross products x_p y_q - x_q y_p as polynomials of degree 2.
+    bc0, bc1, bc2 = xb0 * yc0 - xc0 * yb0, (xb0 * yc1 + xb1 * yc0) - (xc0 * yb1 + xc1 * yb0), xb1 * yc1 - xc1 * yb1
+    ca0, ca1, ca2 = xc0 * ya0 - xa0 * yc0, (xc0 * ya1 + xc1 * ya0) - (xa0 * yc1 + xa1 * yc0), xc1 * ya1 - xa1 * yc1
+    ab0, ab1, ab2 = xa0 * yb0 - xb0 * ya0, (xa0 * yb1 + xa1 * yb0) - (xb0 * ya1 + xb1 * ya0), xa1 * yb1 - xb1 * ya1
+    out[0] = sa0 * bc0 + sb0 * ca0 + sc0 * ab0
+    out[1] = (sa0 * bc1 + sa1 * bc0) + (sb0 * ca1 + sb1 * ca0) + (sc0 * ab1 + sc1 * ab0)
+    out[2] = (sa0 * bc2 + sa1 * bc1 + sa2 * bc0) + (sb0 * ca2 + sb1 * ca1 + sb2 * ca0) \
+        + (sc0 * ab2 + sc1 * ab1 + sc2 * ab0)
+    out[3] = (sa1 * bc2 + sa2 * bc1) + (sb1 * ca2 + sb2 * ca1) + (sc1 * ab2 + sc2 * ab1)
+    out[4] = sa2 * bc2 + sb2 * ca2 + sc2 * ab2
+
+
+@jit
+def _incircle_polys(a, va, b, vb, c, vc, d, vd):
+    out = np.empty((a.shape[0], 5))
+    for i in range(a.shape[0]):
+        _incircle_poly(a[i, 0], a[i, 1], va[i, 0], va[i, 1], b[i, 0], b[i, 1], vb[i, 0], vb[i, 1],
+                       c[i, 0], c[i, 1], vc[i, 0], vc[i, 1], d[i, 0], d[i, 1], vd[i, 0], vd[i, 1], out[i])
+    return out
+
+
+@jit
+def _polyval(coef, t):
+    out = 0.0
+    for k in range(len(coef) - 1, -1, -1):
+        out = out * t + coef[k]
+    return out
+
+
+def first_inside_exact(coef: np.ndarray, t_end: np.ndarray) -> np.ndarray:
+    """First time in [0, t_end] from which each polynomial is positive; inf where it never turns positive there.
+
+    The real roots of the polynomial's derivatives, from the highest down, cut the window into pieces on which the
+    polynomial is monotone; the first piece on which it turns positive holds the answer, found by bisection to the
+    last bit. Tangencies that do not turn positive do not count. A polynomial positive right from 0 gives 0.
+
+    Parameters
+    ----------
+    coef : (K, n) array, ascending powers
+    t_end : (K,) array, s
+    """
+    coef = np.ascontiguousarray(coef, dtype=float)
+    t_end = np.ascontiguousarray(np.broadcast_to(np.asarray(t_end, dtype=float), coef.shape[:1]))
+    return _first_inside_many(coef, t_end)
+
+
+@jit
+def _first_inside_many(coef, t_end):
+    out = np.full(coef.shape[0], np.inf)
+    for i in range(coef.shape[0]):
+        out[i] = _first_inside(coef[i], t_end[i])
+    return out
+
+
+@jit
+def _first_inside(coef, t_end):
+    n = len(coef)
+    if not t_end > 0:
+        return 0.0 if _polyval(coef, 0.0) > 0 else np.inf  # a zero-length window: only the sign at 0 counts
+    # On [0, T] a polynomial is at most c0 + sum of its positive higher terms at T: where that bound is negative it
+    # never turns positive, and most quads are settled here without root finding.
+    bound = coef[0]
+    for j in range(1, n):
+        bound += max(coef[j], 0.0) * t_end ** j
+    if not bound >= 0:
+        return np.inf
+    # Terms below 1e-13 of the largest over the window are dropped.
+    top = 0.0
+    for j in range(n):
+        top = max(top, abs(coef[j]) * t_end ** j)
+    deg = 0
+    for j in range(n):
+        if abs(coef[j]) * t_end ** j > 1e-13 * top:
+            deg = j
+    # Derivatives of every order: row r holds the r-th derivative's coefficients.
+    der = np.zeros((deg + 1, deg + 1))
+    der[0, : deg + 1] = coef[: deg + 1]
+    for r in range(1, deg + 1):
+        for j in range(deg + 1 - r):
+            der[r, j] = der[r - 1, j + 1] * (j + 1)
+    # Breakpoints of monotone pieces, from the highest derivative down: the roots of derivative r split [0, T] into
+    # pieces on which derivative r - 1 is monotone, so each holds at most one root of it.
+    cuts = np.empty(deg + 2)
+    cuts[0], cuts[1] = 0.0, t_end
+    m = 2
+    for r in range(deg - 1, -1, -1):
+        nxt = np.empty(deg + 2)
+        nxt[0] = 0.0
+        k = 1
+        for p in range(m - 1):
+            lo, hi = cuts[p], cuts[p + 1]
+            flo, fhi = _polyval(der[r], lo), _polyval(der[r], hi)
+            if r == 0:
+                if flo > 0 or (fhi > 0 and hi > lo):
+                    # The first piece on which the polynomial is positive: from lo if it is there already.
+                    return lo if flo >= 0 else _root(der[r], der[r + 1], lo, hi, flo)
+                continue
+            if (flo < 0 < fhi) or (fhi < 0 < flo):
+                nxt[k] = _root(der[r], der[r + 1], lo, hi, flo)
+                k += 1
+        nxt[k] = t_end
+        cuts, m = nxt, k + 1
+    return np.inf
+
+
+@jit
+def _root(coef, dcoef, lo, hi, flo):
+    """The root of a polynomial monotone on [lo, hi] with a sign change there (``flo`` its value at ``lo``), to
+    about the last bit: Newton steps (``dcoef`` is the derivative) from the bracket's midpoint, bisection wherever a
+    step would leave the bracket."""
+    rising = flo < 0
+    x = 0.5 * (lo + hi)
+    for _ in range(100):
+        f = _polyval(coef, x)
+        if f == 0:
+            return x
+        if (f < 0) == rising:
+            lo = x
+        else:
+            hi = x
+        fp = _polyval(dcoef, x)
+        nx = x - f / fp if fp != 0 else lo
+        if not (lo < nx < hi):
+            nx = 0.5 * (lo + hi)
+            if nx <= lo or nx >= hi:
+                return nx
+        if abs(nx - x) <= 4e-16 * abs(x):
+            return nx
+        x = nx
+    return x

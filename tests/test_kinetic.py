@@ -1,0 +1,112 @@
+"""Kinetic mesh updates: flips in time order give the Delaunay mesh a new triangulation gives."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import topochannel as tc
+from topochannel.examples import road_scene
+from topochannel.mesh import Mesh, corner_nodes
+from topochannel.predicates import incircle, orient2d
+
+
+def _triangles(mesh: Mesh) -> set:
+    return set(map(tuple, np.sort(mesh.simplices, axis=1).tolist()))
+
+
+def _check_valid(mesh: Mesh) -> None:
+    """Counter-clockwise, lowest node first, neighbours symmetric, and every interior edge Delaunay (exact sign)."""
+    s, n, p = mesh.simplices, mesh.neighbors, mesh.points
+    assert np.all(orient2d(p[s[:, 0]], p[s[:, 1]], p[s[:, 2]]) > 0)
+    assert np.all(s[:, 0] == s.min(axis=1))
+    for t, i in zip(*np.nonzero(n >= 0)):
+        assert t in n[n[t, i]]
+    opp = mesh.opposite
+    t, i = np.nonzero(opp >= 0)
+    assert np.all(incircle(p[s[t, 0]], p[s[t, 1]], p[s[t, 2]], p[opp[t, i]]) <= 0)
+
+
+def test_one_flip_by_hand():
+    # Static helper corners far out and four nodes; node 2 moves down at 1 m/s. At t = 0 the quad (0, 1, 2, 3) =
+    # (0,0), (2,0), (2,2.1), (0,2) has diagonal 1-3 (node 2 is outside the circle through 0, 1, 3, centre (1, 1),
+    # radius sqrt 2); node 2 reaches that circle at (2, 2) at t = 0.1 s, and the diagonal becomes 0-2.
+    inner = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.1], [0.0, 2.0]])
+    pts = np.vstack([inner, corner_nodes(np.array([0.0, 0.0, 2.0, 2.0]), 5.0)])
+    vel = np.zeros_like(pts)
+    vel[2] = (0.0, -1.0)
+    mesh = Mesh(pts, np.zeros(len(pts)))
+    assert mesh.find_triangle([0, 1, 3]) >= 0 and mesh.find_triangle([0, 1, 2]) < 0
+    before = mesh.moved(pts, vel, 0.0, 0.09)
+    assert before.find_triangle([0, 1, 3]) >= 0
+    after = mesh.moved(pts, vel, 0.0, 0.11)
+    assert after.find_triangle([0, 1, 2]) >= 0 and after.find_triangle([0, 2, 3]) >= 0
+    assert after.find_triangle([0, 1, 3]) < 0
+    assert np.allclose(after.points, pts + vel * 0.11)
+    _check_valid(after)
+
+
+def test_moving_hull_or_leaving_it_falls_back():
+    pts = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0], [2.0, 2.0]])
+    mesh = Mesh(pts, np.zeros(5))
+    vel = np.zeros_like(pts)
+    vel[4] = (5.0, 0.0)  # leaves the square before t = 1
+    assert mesh.moved(pts, vel, 0.0, 1.0) is None
+    assert mesh.moved(pts, vel, 0.0, 0.1) is not None
+    vel = np.zeros_like(pts)
+    vel[0] = (0.1, 0.0)  # a hull node moves
+    assert mesh.moved(pts, vel, 0.0, 0.1) is None
+
+
+@settings(derandomize=True, max_examples=80, deadline=None)
+@given(st.integers(0, 10_000), st.integers(5, 60), st.floats(0.05, 4.0))
+def test_kinetic_update_equals_a_new_triangulation(seed, n, t):
+    rng = np.random.default_rng(seed)
+    inner = rng.uniform(0.0, 10.0, (n, 2))
+    pts = np.vstack([inner, corner_nodes(np.array([0.0, 0.0, 10.0, 10.0]), 5.0)])
+    vel = np.vstack([rng.normal(0.0, 1.0, (n, 2)), np.zeros((4, 2))])
+    mesh = Mesh(pts, np.zeros(len(pts)))
+    moved = mesh.moved(pts, vel, 0.0, t)
+    fresh = Mesh(pts + vel * t, np.zeros(len(pts)))
+    box = corner_nodes(np.array([0.0, 0.0, 10.0, 10.0]), 5.0)
+    inside = np.all((pts[:n] + vel[:n] * t > box.min(axis=0)) & (pts[:n] + vel[:n] * t < box.max(axis=0)))
+    if not inside:
+        assert moved is None  # a node leaves the hull of static corners: triangulate anew
+        return
+    # Random positions are in general position: the Delaunay mesh is unique, and the update finds it.
+    assert moved is not None
+    _check_valid(moved)
+    assert _triangles(moved) == _triangles(fresh)
+
+
+def test_road_scenes_update_without_fallback_and_stay_delaunay():
+    # Motion transmission moves every scene node, boundary nodes included; the boundary's rectangles are exactly
+    # co-circular, where the update and Qhull may pick different diagonals (both Delaunay).
+    for seed in range(3):
+        scene, ego, goal = road_scene(seed, n_pedestrians=55, length=100.0, width=10.0, spacing=0.6)
+        p = tc.plan(scene, ego, goal)
+        mesh = Mesh(p.points, np.concatenate([scene.radii, np.zeros(4)]), scene.walls)
+        for t in (0.5, 2.0):
+            moved = mesh.moved(p.points, p.velocities, 0.0, t)
+            assert moved is not None
+            _check_valid(moved)
+            fresh = Mesh(p.points + p.velocities * t, mesh.radii, mesh.walls)
+            assert len(_triangles(moved) ^ _triangles(fresh)) <= 0.05 * mesh.n_triangles
+
+
+def test_chained_updates_match_one_update():
+    scene, ego, goal = road_scene(1)
+    p = tc.plan(scene, ego, goal)
+    mesh = p.segments[0].mesh
+    one = mesh.moved(p.points, p.velocities, 0.0, 2.0)
+    two = mesh.moved(p.points, p.velocities, 0.0, 0.7).moved(p.points, p.velocities, 0.7, 2.0)
+    assert _triangles(one) == _triangles(two)
+    assert np.allclose(one.points, two.points)
+
+
+@pytest.mark.parametrize("t", [0.0, 1e-12])
+def test_no_time_no_change(t):
+    scene, ego, goal = road_scene(2)
+    p = tc.plan(scene, ego, goal)
+    mesh = p.segments[0].mesh
+    assert _triangles(mesh.moved(p.points, p.velocities, 0.0, t)) == _triangles(mesh)
