@@ -4,8 +4,8 @@ Usage::
 
     python benchmarks/bench_scaling.py [--sizes 390,1000,5000,20000] [--repeat 5] [--methods ...]
 
-For each size a road scene is built with about 55 objects per 400 nodes and the rest boundary nodes (road length
-grows with the size). Prints, per method: p50 and p99 of the time per plan, mean time per stage, segments per plan,
+For each size the ~440-node road of ``bench_plan.py`` is set in a district of that many nodes (the ego's route does
+not grow with the size, see :func:`scaled_scene`). Prints, per method: p50 and p99 of the time per plan, mean time per stage, segments per plan,
 the floor (one scipy Delaunay triangulation of the same points, measured in the same run) and the ratio
 plan / floor; then the exponent of a power-law fit of channel-sequence p50 from 1 000 nodes up, and peak memory
 (tracemalloc) of one plan at the largest size.
@@ -28,11 +28,30 @@ from _timing import stage_text, time_plans
 
 
 def scaled_scene(n_nodes: int, seed: int):
-    """A road scene with about ``n_nodes`` nodes: 14% pedestrians, the rest on the two road edges."""
-    n_ped = max(10, int(round(0.14 * n_nodes)))
-    spacing = 0.6
-    length = max(30.0, (n_nodes - n_ped) * spacing / 2.0 - 4.0)
-    return road_scene(seed, n_pedestrians=n_ped, length=length, width=10.0, spacing=spacing)
+    """The ~440-node road of ``bench_plan.py`` (100 m, 10 m wide, 55 pedestrians, boundary nodes every 0.6 m) in a
+    district of about ``n_nodes`` nodes: the rest are scattered beside the road at about 4 m^2 each, 14% of them
+    walking (0.5 m/s standard deviation per axis), the others static. The ego's route stays the same 98 m, so what
+    grows with N is the mesh, not the search."""
+    scene, ego, goal = road_scene(seed, n_pedestrians=55, length=100.0, width=10.0, spacing=0.6)
+    extra = n_nodes - scene.n
+    if extra <= 0:
+        return scene, ego, goal
+    rng = np.random.default_rng(10_000 + seed)
+    side = max(130.0, float(np.sqrt(4.0 * (extra + scene.n) + 130.0 * 40.0)))
+    cx, cy = 50.0, 5.0
+    pos = np.empty((0, 2))
+    while len(pos) < extra:
+        cand = rng.uniform([cx - side / 2, cy - side / 2], [cx + side / 2, cy + side / 2], (2 * extra, 2))
+        off_road = (cand[:, 1] < -3.0) | (cand[:, 1] > 13.0) | (cand[:, 0] < -5.0) | (cand[:, 0] > 105.0)
+        pos = np.vstack([pos, cand[off_road]])
+    pos = pos[:extra]
+    vel = np.where(rng.random((extra, 1)) < 0.14, rng.normal(0.0, 0.5, (extra, 2)), 0.0)
+    lo = np.minimum(scene.area[:2], pos.min(axis=0))
+    hi = np.maximum(scene.area[2:], pos.max(axis=0))
+    big = tc.Scene(np.vstack([scene.positions, pos]), np.vstack([scene.velocities, vel]),
+                   np.concatenate([scene.radii, np.full(extra, 0.3)]),
+                   list(scene.kinds) + ["dynamic"] * extra, area=np.concatenate([lo, hi]), walls=scene.walls)
+    return big, ego, goal
 
 
 def floor_time(scene, repeat: int) -> float:
@@ -47,7 +66,7 @@ def floor_time(scene, repeat: int) -> float:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--sizes", default="390,1000,5000,20000")
+    ap.add_argument("--sizes", default="440,1000,5000,20000")
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--seeds", type=int, default=3, help="scenes per size")
     ap.add_argument("--methods", default=",".join(tc.config.METHODS))

@@ -264,62 +264,78 @@ class Mesh:
 
     @cached_property
     def _wall_data(self) -> tuple[np.ndarray, np.ndarray]:
-        """Blocked edges (E,), and for the walls that are not mesh edges: which edges cross each (Wm, E) and which
-        nodes lie strictly inside each (Wm, M)."""
-        edges = self.edges
-        blocked = np.zeros(len(edges), dtype=bool)
-        none = np.zeros((0, len(edges)), dtype=bool), np.zeros((0, len(self.points)), dtype=bool)
+        """Edge ``i`` of each triangle that is a wall or crosses one (T, 3), and each triangle split by a wall that
+        runs through one of its vertices and out through the opposite edge (T,)."""
+        t_count = self.n_triangles
+        half = np.zeros((t_count, 3), dtype=bool)
+        split = np.zeros(t_count, dtype=bool)
         if len(self.walls) == 0:
-            return (blocked, *none)
+            return half, split
         m = len(self.points)
-        wl = np.sort(self.walls, axis=1)
-        wkey = wl[:, 0] * m + wl[:, 1]
-        ekey = edges[:, 0] * m + edges[:, 1]
-        # ekey is sorted (np.unique made it): membership by binary search.
-        pos = np.minimum(np.searchsorted(ekey, wkey), len(ekey) - 1)
-        present = ekey[pos] == wkey
-        blocked[pos[present]] = True
-        missing = wl[~present]
+        wl = np.unique(np.sort(self.walls, axis=1), axis=0)
+        keys = np.ascontiguousarray(wl[:, 0] * m + wl[:, 1], dtype=np.int64)
+        simp = self.simplices.astype(np.int64)
+        found = np.zeros(len(keys), dtype=np.bool_)
+        _mark_wall_edges(simp, keys, m, half, found)
+        missing = wl[~found]
         if len(missing) == 0:
-            return (blocked, *none)
-        if len(missing) * len(edges) > _MAX_WALL_PAIRS:
-            raise MeshError(f"{len(missing)} walls are not mesh edges (of {len(wl)}); checking them against "
-                            f"{len(edges)} edges is more than {_MAX_WALL_PAIRS} pairs")
+            return half, split
+        # Walls that are not mesh edges: the edges that cross them (each undirected edge once, by its first
+        # half), found by bounding boxes first, then exact predicates.
         pts = self.points
-        w0, w1 = pts[missing[:, 0]], pts[missing[:, 1]]  # (Wm, 2)
-        e0, e1 = pts[edges[:, 0]], pts[edges[:, 1]]  # (E, 2)
-        wlo, whi = np.minimum(w0, w1), np.maximum(w0, w1)
-        elo, ehi = np.minimum(e0, e1), np.maximum(e0, e1)
-        # Only pairs whose bounding boxes meet can cross; the exact predicates run on those alone.
-        wi, ei = np.nonzero(np.all((wlo[:, None] <= ehi[None]) & (elo[None] <= whi[:, None]), axis=2))
-        cross = np.zeros((len(missing), len(edges)), dtype=bool)
-        shares = (edges[ei][:, :, None] == missing[wi][:, None, :]).any(axis=(1, 2))
+        nbr = self.neighbors
+        ti, si = np.nonzero((nbr < 0) | (nbr > np.arange(t_count)[:, None]))
+        ea, eb = simp[ti, (si + 1) % 3], simp[ti, (si + 2) % 3]
+        if len(missing) * len(ti) > _MAX_WALL_PAIRS:
+            raise MeshError(f"{len(missing)} walls are not mesh edges (of {len(wl)}); checking them against "
+                            f"{len(ti)} edges is more than {_MAX_WALL_PAIRS} pairs")
+        w0, w1 = pts[missing[:, 0]], pts[missing[:, 1]]
+        wi, ei = _box_pairs(np.minimum(w0, w1), np.maximum(w0, w1), np.minimum(pts[ea], pts[eb]),
+                            np.maximum(pts[ea], pts[eb]))
+        cross = np.zeros(len(wi), dtype=bool)
+        edge_nodes = np.stack([ea[ei], eb[ei]], axis=1)
+        wall_nodes = missing[wi]
+        shares = (edge_nodes[:, :, None] == wall_nodes[:, None, :]).any(axis=(1, 2))
         # An edge that shares a node with a missing wall crosses it only by running along it.
-        for w, e in zip(wi[shares], ei[shares]):
-            cross[w, e] = _overlaps_along(pts, edges[e], missing[w])
-        wi, ei = wi[~shares], ei[~shares]
-        if len(wi):
-            c = segments_cross(e0[ei], e1[ei], w0[wi], w1[wi])
-            o0 = np.sign(orient2d(w0[wi], w1[wi], e0[ei]))
-            o1 = np.sign(orient2d(w0[wi], w1[wi], e1[ei]))
+        for k in np.flatnonzero(shares):
+            cross[k] = _overlaps_along(pts, edge_nodes[k], wall_nodes[k])
+        k = np.flatnonzero(~shares)
+        if len(k):
+            e0, e1, a0, a1 = pts[edge_nodes[k, 0]], pts[edge_nodes[k, 1]], w0[wi[k]], w1[wi[k]]
+            c = segments_cross(e0, e1, a0, a1)
+            o0 = np.sign(orient2d(a0, a1, e0))
+            o1 = np.sign(orient2d(a0, a1, e1))
             # An edge that merely ends on a wall (one end on its line, the other off it) does not cross it.
-            c &= ~((o0 == 0) ^ (o1 == 0))
-            cross[wi, ei] = c
-        blocked |= cross.any(axis=0)
-        # Nodes strictly inside a missing wall segment (bounding-box candidates first).
-        inside = np.zeros((len(missing), m), dtype=bool)
-        wj, pj = np.nonzero(np.all((wlo[:, None] <= pts[None]) & (pts[None] <= whi[:, None]), axis=2))
+            cross[k] = c & ~((o0 == 0) ^ (o1 == 0))
+        hit_t, hit_s = ti[ei[cross]], si[ei[cross]]
+        half[hit_t, hit_s] = True
+        twin = nbr[hit_t, hit_s]
+        inner = twin >= 0
+        half[twin[inner], _twin_slot(nbr, hit_t[inner], twin[inner])] = True
+        # A node strictly inside a missing wall, whose triangle's opposite edge that wall crosses: the wall splits
+        # the triangle (bounding-box candidates first).
+        crossing = {(int(w), int(t), int(i)) for w, t, i in zip(wi[cross], hit_t, hit_s)}
+        crossing |= {(int(w), int(t), int(i)) for w, t, i in zip(wi[cross][inner], twin[inner],
+                                                                  _twin_slot(nbr, hit_t[inner], twin[inner]))}
+        lo, hi = np.minimum(w0, w1), np.maximum(w0, w1)
+        wj, pj = np.nonzero(np.all((lo[:, None] <= pts[None]) & (pts[None] <= hi[:, None]), axis=2))
         if len(wj):
             on_line = orient2d(w0[wj], w1[wj], pts[pj]) == 0
             d = w1[wj] - w0[wj]
-            t = np.einsum("ij,ij->i", pts[pj] - w0[wj], d)
-            inside[wj, pj] = on_line & (t > 0) & (t < np.einsum("ij,ij->i", d, d))
-        return blocked, cross, inside
+            along = np.einsum("ij,ij->i", pts[pj] - w0[wj], d)
+            strictly = on_line & (along > 0) & (along < np.einsum("ij,ij->i", d, d))
+            for w, p in zip(wj[strictly], pj[strictly]):
+                for t, i in zip(*np.nonzero(self.simplices == p)):
+                    if (int(w), int(t), int(i)) in crossing:
+                        split[t] = True
+        return half, split
 
     @property
     def blocked_edges(self) -> np.ndarray:
         """Whether each edge of :attr:`edges` is a wall or crosses one, (E,) bool."""
-        return self._wall_data[0]
+        out = np.zeros(len(self.edges), dtype=bool)
+        out[self.triangle_edges[self._wall_data[0]]] = True
+        return out
 
     @cached_property
     def blocked(self) -> np.ndarray:
@@ -328,14 +344,8 @@ class Mesh:
         A triangle that a wall enters through a vertex lying on it and leaves through the opposite edge is split
         by it: all three of its edges are blocked.
         """
-        blocked_edges, cross, inside = self._wall_data
-        tri = blocked_edges[self.triangle_edges]
-        if inside.any():
-            for w, p in zip(*np.nonzero(inside)):
-                for t, i in zip(*np.nonzero(self.simplices == p)):
-                    if cross[w, self.triangle_edges[t, i]]:
-                        tri[t] = True
-        return tri
+        half, split = self._wall_data
+        return half | split[:, None]
 
     def clear_points(self, tris, target, clearance_extra: float, points: np.ndarray | None = None) -> np.ndarray:
         """Nearest points of triangles ``tris`` to ``target`` kept clear of each vertex's disc.
@@ -563,6 +573,29 @@ def _canonical(simplices: np.ndarray, neighbors: np.ndarray) -> tuple[np.ndarray
     cols = (np.argmin(simplices, axis=1)[:, None] + np.arange(3)) % 3
     rows = np.arange(len(simplices))[:, None]
     return simplices[rows, cols], neighbors[rows, cols]
+
+
+@jit
+def _mark_wall_edges(simp, keys, m, half, found):
+    """Mark the triangle edges whose node pair is a wall (``keys`` sorted ``lo * m + hi``), and the walls found."""
+    for t in range(simp.shape[0]):
+        for i in range(3):
+            u, v = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
+            key = min(u, v) * m + max(u, v)
+            k = np.searchsorted(keys, key)
+            if k < len(keys) and keys[k] == key:
+                half[t, i] = True
+                found[k] = True
+
+
+def _box_pairs(alo, ahi, blo, bhi) -> tuple[np.ndarray, np.ndarray]:
+    """Index pairs (i, j) of boxes ``a[i]`` and ``b[j]`` that meet; boxes as (N, 2) low and high corners."""
+    return np.nonzero(np.all((alo[:, None] <= bhi[None]) & (blo[None] <= ahi[:, None]), axis=2))
+
+
+def _twin_slot(nbr: np.ndarray, tris: np.ndarray, twins: np.ndarray) -> np.ndarray:
+    """Slot of each triangle ``tris[k]`` in the neighbour row of ``twins[k]``."""
+    return np.argmax(nbr[twins] == tris[:, None], axis=1)
 
 
 def _overlaps_along(points: np.ndarray, edge: np.ndarray, wall: np.ndarray) -> bool:
