@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 import topochannel as tc
 from topochannel.errors import NoPathError, SearchLimitError
 from topochannel.planner import segment_portals
-from topochannel.search import astar, passable_intervals, portal_width_at
+from topochannel.search import Portals, astar, passable_intervals, portal_width_at
 
 from helpers import gate_scene
 
@@ -66,32 +66,50 @@ def test_counter_breaks_ties_deterministically():
         assert astar(nbrs, pos, 0, 3, 100).path.tolist() == [0, first, 3]
 
 
+def _gate_portals(velocity: float) -> Portals:
+    # Every arc crosses a portal between two of the far-apart discs 2, 3, 4, except s -> c (slot 2 of s), which
+    # crosses the portal from disc 1 (left) at (2, 0), moving at ``velocity`` along x, to disc 0 (right) at the
+    # origin: 2 m wide, at least 1 m needed.
+    points = np.array([[0.0, 0.0], [2.0, 0.0], [-100.0, 50.0], [100.0, 50.0], [0.0, -100.0]])
+    velocities = np.zeros_like(points)
+    velocities[1] = (velocity, 0.0)
+    triangles = np.array([[0, 1, 4], [2, 3, 4], [2, 3, 4], [2, 3, 4], [2, 3, 4]])
+    return Portals(triangles, points, np.zeros(5), 1.0, velocities)
+
+
 def test_gate_closes_before_arrival():
-    # s -> c crosses a gate 2 m wide closing at 1 m/s (open while t <= 1 s for need 1 m); at 1 m/s the search reaches
-    # it halfway along the 2.5 m step, at 1.25 s: closed. At 4 m/s it gets there at 0.3125 s: open.
-    dp = np.zeros((5, 3, 2))
-    dv = np.zeros((5, 3, 2))
-    need = np.zeros((5, 3))
-    dp[_S, 2], dv[_S, 2], need[_S, 2] = (2.0, 0.0), (-1.0, 0.0), 1.0
-    slow = astar(_NBRS, _POS, _S, _G, 100, speed=1.0, gate=(dp, dv, need))
+    # The s -> c portal closes at 1 m/s (open while 2 - t >= 1, t <= 1 s). At 1 m/s the search reaches it halfway
+    # along the 2.5 m step, at 1.25 s: closed, so the 7 m detour. At 4 m/s it gets there at 0.3125 s: open.
+    slow = astar(_NBRS, _POS, _S, _G, 100, speed=1.0, portals=_gate_portals(-1.0))
     assert slow.path.tolist() != [_S, _C, _G] and slow.costs[-1] == pytest.approx(7.0)
-    fast = astar(_NBRS, _POS, _S, _G, 100, speed=4.0, gate=(dp, dv, need))
+    fast = astar(_NBRS, _POS, _S, _G, 100, speed=4.0, portals=_gate_portals(-1.0))
     assert fast.path.tolist() == [_S, _C, _G]
+    # Without velocities the portal is read as it is now, 2 m wide: open whatever the speed.
+    static = _gate_portals(-1.0)
+    static = Portals(static.triangles, static.points, static.radii, static.min_width)
+    assert astar(_NBRS, _POS, _S, _G, 100, speed=1.0, portals=static).path.tolist() == [_S, _C, _G]
+    # A portal narrower than min_width is closed even now.
+    narrow = Portals(static.triangles, static.points, static.radii, 2.5)
+    assert astar(_NBRS, _POS, _S, _G, 100, portals=narrow).path.tolist() != [_S, _C, _G]
 
 
 def test_lazy_positions_are_nearest_clear_points():
     from topochannel.geometry import nearest_clear_points
 
-    tri = np.array([[[0.0, 0.0], [2.0, 0.0], [0.0, 2.0]], [[2.0, 0.0], [2.0, 2.0], [0.0, 2.0]]])
-    clr = np.full((2, 3), 0.5)
+    points = np.array([[0.0, 0.0], [2.0, 0.0], [0.0, 2.0], [2.0, 2.0]])
+    radii = np.full(4, 0.25)
+    triangles = np.array([[0, 1, 2], [1, 3, 2]])
     goal = np.array([3.0, 3.0])
     nbrs = np.array([[-1, 1, -1], [-1, -1, 0]])
     pos = np.full((2, 2), np.nan)
     pos[1] = goal
-    res = astar(nbrs, pos, 0, 1, 10, lazy=(np.array([True, False]), tri, clr, goal))
+    res = astar(nbrs, pos, 0, 1, 10, portals=Portals(triangles, points, radii, 0.0), lazy=(goal, 0.25))
     assert res.path.tolist() == [0, 1]
-    assert np.allclose(res.positions[0], nearest_clear_points(tri[:1], clr[:1], goal)[0])
-    assert res.costs[1] == pytest.approx(np.hypot(*(res.positions[0] - goal)))
+    want = nearest_clear_points(points[triangles[:1]], np.full((1, 3), 0.5), goal)[0]
+    assert np.allclose(res.positions[0], want)
+    assert res.costs[1] == pytest.approx(np.hypot(*(want - goal)))
+    with pytest.raises(ValueError, match="NaN"):
+        astar(nbrs, pos, 0, 1, 10)
 
 
 # --- passable intervals -------------------------------------------------------------------------------------

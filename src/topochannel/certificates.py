@@ -103,17 +103,22 @@ def _first_inside(coef, t_end):
     # On [0, T] a polynomial is at most c0 + sum of its positive higher terms at T: where that bound is negative it
     # never turns positive, and most quads are settled here without root finding.
     bound = coef[0]
+    power = 1.0
     for j in range(1, n):
-        bound += max(coef[j], 0.0) * t_end ** j
+        power *= t_end
+        bound += max(coef[j], 0.0) * power
     if not bound >= 0:
         return np.inf
     # Terms below 1e-13 of the largest over the window are dropped.
-    top = 0.0
+    mag = np.empty(n)
+    power = 1.0
     for j in range(n):
-        top = max(top, abs(coef[j]) * t_end ** j)
+        mag[j] = abs(coef[j]) * power
+        power *= t_end
+    top = mag.max()
     deg = 0
     for j in range(n):
-        if abs(coef[j]) * t_end ** j > 1e-13 * top:
+        if mag[j] > 1e-13 * top:
             deg = j
     # Derivatives of every order: row r holds the r-th derivative's coefficients.
     der = np.zeros((deg + 1, deg + 1))

@@ -272,8 +272,8 @@ class Mesh:
         if len(self.walls) == 0:
             return half, split
         m = len(self.points)
-        wl = np.unique(np.sort(self.walls, axis=1), axis=0)
-        keys = np.ascontiguousarray(wl[:, 0] * m + wl[:, 1], dtype=np.int64)
+        keys = np.unique(self.walls.min(axis=1).astype(np.int64) * m + self.walls.max(axis=1))
+        wl = np.stack([keys // m, keys % m], axis=1)
         simp = self.simplices.astype(np.int64)
         found = np.zeros(len(keys), dtype=np.bool_)
         _mark_wall_edges(simp, keys, m, half, found)
@@ -296,9 +296,17 @@ class Mesh:
         edge_nodes = np.stack([ea[ei], eb[ei]], axis=1)
         wall_nodes = missing[wi]
         shares = (edge_nodes[:, :, None] == wall_nodes[:, None, :]).any(axis=(1, 2))
-        # An edge that shares a node with a missing wall crosses it only by running along it.
-        for k in np.flatnonzero(shares):
-            cross[k] = _overlaps_along(pts, edge_nodes[k], wall_nodes[k])
+        # An edge that shares a node with a missing wall crosses it only by running along it: collinear, and on
+        # the same side of the shared node.
+        k = np.flatnonzero(shares)
+        if len(k):
+            e, w = edge_nodes[k], wall_nodes[k]
+            first = (e[:, :1] == w).any(axis=1)  # the shared node is the edge's first
+            s_node = np.where(first, e[:, 0], e[:, 1])
+            e_other = np.where(first, e[:, 1], e[:, 0])
+            w_other = np.where(w[:, 0] == s_node, w[:, 1], w[:, 0])
+            ps, pe, pw = pts[s_node], pts[e_other], pts[w_other]
+            cross[k] = (orient2d(ps, pe, pw) == 0) & (np.einsum("ij,ij->i", pe - ps, pw - ps) > 0)
         k = np.flatnonzero(~shares)
         if len(k):
             e0, e1, a0, a1 = pts[edge_nodes[k, 0]], pts[edge_nodes[k, 1]], w0[wi[k]], w1[wi[k]]
@@ -596,15 +604,3 @@ def _box_pairs(alo, ahi, blo, bhi) -> tuple[np.ndarray, np.ndarray]:
 def _twin_slot(nbr: np.ndarray, tris: np.ndarray, twins: np.ndarray) -> np.ndarray:
     """Slot of each triangle ``tris[k]`` in the neighbour row of ``twins[k]``."""
     return np.argmax(nbr[twins] == tris[:, None], axis=1)
-
-
-def _overlaps_along(points: np.ndarray, edge: np.ndarray, wall: np.ndarray) -> bool:
-    """Whether an edge that shares a node with a wall also runs along it (collinear, overlapping)."""
-    shared = set(edge.tolist()) & set(wall.tolist())
-    s = shared.pop()
-    e_other = edge[0] if edge[1] == s else edge[1]
-    w_other = wall[0] if wall[1] == s else wall[1]
-    ps, pe, pw = points[s], points[e_other], points[w_other]
-    if orient2d_exact(ps, pe, pw) != 0:
-        return False
-    return float(np.dot(pe - ps, pw - ps)) > 0

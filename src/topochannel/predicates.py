@@ -44,10 +44,49 @@ def orient2d(a, b, c) -> np.ndarray:
     det = left - right
     bound = _CCW_BOUND * (np.abs(left) + np.abs(right))
     unsure = np.flatnonzero(np.abs(det) <= bound)
+    if len(unsure):
+        # Where no step of the float evaluation rounded (collinear nodes on an axis-aligned line, small integers),
+        # its result is exact already; only the rest go to integer arithmetic.
+        rounded = _orient_rounded(a[unsure], b[unsure], c[unsure])
+        unsure = unsure[rounded]
     for i in unsure:
         exact = _exact_orient(a[i], b[i], c[i])
         det[i] = 0.0 if exact == 0 else (1.0 if exact > 0 else -1.0) * max(abs(det[i]), np.finfo(float).tiny)
     return det.reshape(shape)
+
+
+_SPLIT = 134217729.0  # 2^27 + 1, Veltkamp's splitter for doubles
+
+
+def _sub_error(x: np.ndarray, y: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Rounding error of ``s = x - y`` (Knuth's TwoSum, error-free)."""
+    yy = -y
+    bv = s - x
+    return (x - (s - bv)) + (yy - bv)
+
+
+def _mul_error(x: np.ndarray, y: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Rounding error of ``p = x * y`` (Dekker's TwoProduct with Veltkamp's split, error-free)."""
+    cx, cy = _SPLIT * x, _SPLIT * y
+    xh = cx - (cx - x)
+    yh = cy - (cy - y)
+    xl, yl = x - xh, y - yh
+    return ((xh * yh - p) + xh * yl + xl * yh) + xl * yl
+
+
+def _orient_rounded(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Whether any step of orient2d's float evaluation of (a, b, c), each (K, 2), rounded (or could overflow)."""
+    acx, acy = a[:, 0] - c[:, 0], a[:, 1] - c[:, 1]
+    bcx, bcy = b[:, 0] - c[:, 0], b[:, 1] - c[:, 1]
+    left, right = acx * bcy, acy * bcx
+    det = left - right
+    with np.errstate(all="ignore"):
+        err = (np.abs(_sub_error(a[:, 0], c[:, 0], acx)) + np.abs(_sub_error(a[:, 1], c[:, 1], acy))
+               + np.abs(_sub_error(b[:, 0], c[:, 0], bcx)) + np.abs(_sub_error(b[:, 1], c[:, 1], bcy))
+               + np.abs(_mul_error(acx, bcy, left)) + np.abs(_mul_error(acy, bcx, right))
+               + np.abs(_sub_error(left, right, det)))
+    big = np.maximum(np.abs(a).max(axis=1), np.maximum(np.abs(b).max(axis=1), np.abs(c).max(axis=1))) > 1e150
+    return ~(err == 0) | big
 
 
 def orient2d_float(a, b, c) -> np.ndarray:

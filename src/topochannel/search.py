@@ -26,6 +26,7 @@ __all__ = [
     "DistanceStrategy",
     "TimedStrategy",
     "Channel",
+    "Portals",
     "find_channel",
     "passable_intervals",
     "portal_width_at",
@@ -47,6 +48,32 @@ class SearchResult:
 _FOUND, _NO_PATH, _LIMIT = 0, 1, 2
 
 
+@dataclass(frozen=True)
+class Portals:
+    """The arcs of a triangulation's dual graph as portals between discs.
+
+    Arc ``i`` of triangle ``u`` (its edge opposite vertex ``i``) crosses the portal from disc
+    ``triangles[u, (i + 2) % 3]`` (left) to disc ``triangles[u, (i + 1) % 3]`` (right). It is open while the gap
+    between the two discs is at least ``min_width``: at the positions given, or, with ``velocities``, at the time the
+    search reaches the arc (halfway between the two dual nodes, the discs moving linearly from ``points``).
+
+    Attributes
+    ----------
+    triangles : (N, 3) int array
+        Node ids of each graph node's triangle.
+    points : (M, 2) array, m
+    radii : (M,) array, m
+    min_width : float, m
+    velocities : (M, 2) array, m/s, or None
+    """
+
+    triangles: np.ndarray
+    points: np.ndarray
+    radii: np.ndarray
+    min_width: float
+    velocities: np.ndarray | None = None
+
+
 def astar(
     neighbors: np.ndarray,
     positions: np.ndarray,
@@ -55,8 +82,8 @@ def astar(
     max_expansions: int,
     allowed: np.ndarray | None = None,
     speed: float | None = None,
-    gate: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
-    lazy: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None,
+    portals: Portals | None = None,
+    lazy: tuple[np.ndarray, float] | None = None,
 ) -> SearchResult:
     """A* on a graph of bounded degree whose nodes have positions in the plane (compiled).
 
@@ -68,7 +95,7 @@ def astar(
     neighbors : (N, D) int array
         Neighbour of each node through each of its D slots, -1 for none (a mesh's ``neighbors``).
     positions : (N, 2) array, m
-        Node positions; rows marked in ``lazy`` are computed on first use.
+        Node positions; rows of NaN are computed on first use (see ``lazy``).
     source, target : int
     max_expansions : int
         Nodes expanded at most.
@@ -76,12 +103,12 @@ def astar(
         Arcs that may be taken (default: every arc with a neighbour).
     speed : float, optional, m/s
         Costs in s at this speed (Timed A*); default costs in m.
-    gate : (dp (N, D, 2), dv (N, D, 2), need (N, D)) arrays, optional
-        Arc ``(u, i)`` is open only while ``|dp + dv t| >= need`` at the time ``t`` (s) the search reaches the arc,
-        halfway between the two nodes: a portal whose end nodes move linearly.
-    lazy : (missing (N,) bool, triangles (N, 3, 2), clearance (N, 3), goal (2,)), optional
-        Dual nodes computed when first reached: the nearest clear point of the node's triangle to ``goal``
-        (:func:`topochannel.geometry.nearest_clear_point`), the centroid where there is none.
+    portals : Portals, optional
+        Arcs are portals between discs, open only while wide enough (D must be 3).
+    lazy : (goal (2,), clearance_extra), optional
+        With ``portals``: a NaN position is the dual node of the node's triangle, its point nearest ``goal`` that
+        keeps ``radius + clearance_extra`` from each vertex (:func:`topochannel.geometry.nearest_clear_point`), the
+        centroid where there is none.
 
     Raises
     ------
@@ -91,23 +118,25 @@ def astar(
         When ``max_expansions`` is reached first.
     """
     nbrs = np.ascontiguousarray(neighbors, dtype=np.int64)
-    n, deg = nbrs.shape
     pos = np.array(positions, dtype=float)
     ok = (nbrs >= 0) if allowed is None else np.ascontiguousarray(allowed, dtype=np.bool_) & (nbrs >= 0)
-    if gate is None:
-        dp = dv = np.zeros((1, 1, 2))
-        need = np.zeros((1, 1))
+    if portals is None:
+        mode, simp, pts, radii, vel, min_width = _OPEN, np.zeros((1, 3), np.int64), np.zeros((1, 2)), \
+            np.zeros(1), np.zeros((1, 2)), 0.0
     else:
-        dp, dv, need = (np.ascontiguousarray(g, dtype=float) for g in gate)
-    if lazy is None:
-        missing = np.zeros(n, dtype=np.bool_)
-        tri, clr, goal = np.zeros((1, 3, 2)), np.zeros((1, 3)), np.zeros(2)
-    else:
-        missing, tri, clr, goal = (np.ascontiguousarray(v) for v in lazy)
-        missing = missing.astype(np.bool_)
+        mode = _STATIC if portals.velocities is None else _MOVING
+        simp = np.ascontiguousarray(portals.triangles, dtype=np.int64)
+        pts = np.ascontiguousarray(portals.points, dtype=float)
+        radii = np.ascontiguousarray(portals.radii, dtype=float)
+        vel = pts if portals.velocities is None else np.ascontiguousarray(portals.velocities, dtype=float)
+        min_width = float(portals.min_width)
+    missing = np.isnan(pos[:, 0])
+    if missing.any() and (lazy is None or portals is None):
+        raise ValueError("positions has NaN rows but no portals and lazy goal to compute them from")
+    goal, extra = (np.zeros(2), 0.0) if lazy is None else (np.asarray(lazy[0], dtype=float), float(lazy[1]))
     status, path, costs, arcs, expansions = _astar_kernel(
-        nbrs, ok, pos, missing, tri, clr, float(goal[0]), float(goal[1]), int(source), int(target),
-        -1.0 if speed is None else float(speed), gate is not None, dp, dv, need, int(max_expansions))
+        nbrs, ok, pos, missing, simp, pts, radii, vel, mode, min_width, extra, float(goal[0]), float(goal[1]),
+        int(source), int(target), -1.0 if speed is None else float(speed), int(max_expansions))
     if status == _LIMIT:
         raise SearchLimitError(f"search stopped after {expansions} expansions without reaching the goal",
                                expansions)
@@ -116,28 +145,52 @@ def astar(
     return SearchResult(path, costs, arcs, expansions, pos)
 
 
+_OPEN, _STATIC, _MOVING = 0, 1, 2
+
+
 @jit
-def _position(pos, missing, tri, clr, gx, gy, u):
+def _position(pos, missing, simp, pts, radii, extra, gx, gy, u):
     if missing[u]:
-        x, y = nearest_clear_point(tri[u], clr[u], gx, gy)
+        tri = np.empty((3, 2))
+        clr = np.empty(3)
+        for k in range(3):
+            v = simp[u, k]
+            tri[k, 0], tri[k, 1] = pts[v, 0], pts[v, 1]
+            clr[k] = radii[v] + extra
+        x, y = nearest_clear_point(tri, clr, gx, gy)
         if not np.isfinite(x):
-            x = (tri[u, 0, 0] + tri[u, 1, 0] + tri[u, 2, 0]) / 3
-            y = (tri[u, 0, 1] + tri[u, 1, 1] + tri[u, 2, 1]) / 3
+            x = (tri[0, 0] + tri[1, 0] + tri[2, 0]) / 3
+            y = (tri[0, 1] + tri[1, 1] + tri[2, 1]) / 3
         pos[u, 0], pos[u, 1] = x, y
         missing[u] = False
     return pos[u, 0], pos[u, 1]
 
 
 @jit
-def _astar_kernel(nbrs, ok, pos, missing, tri, clr, gx, gy, source, target, speed, gated, dp, dv, need,
-                  max_expansions):
+def _open(mode, simp, pts, radii, vel, min_width, u, i, t):
+    """Whether arc ``i`` of node ``u`` is open, ``t`` s after the positions' time (see :class:`Portals`)."""
+    if mode == _OPEN:
+        return True
+    a, b = simp[u, (i + 1) % 3], simp[u, (i + 2) % 3]
+    if mode == _STATIC:
+        return np.hypot(pts[a, 0] - pts[b, 0], pts[a, 1] - pts[b, 1]) - radii[a] - radii[b] >= min_width
+    # Left end b, right end a, as Timed A* reads them.
+    need = min_width + radii[b] + radii[a]
+    dx = (pts[b, 0] - pts[a, 0]) + (vel[b, 0] - vel[a, 0]) * t
+    dy = (pts[b, 1] - pts[a, 1]) + (vel[b, 1] - vel[a, 1]) * t
+    return np.hypot(dx, dy) >= need
+
+
+@jit
+def _astar_kernel(nbrs, ok, pos, missing, simp, pts, radii, vel, mode, min_width, extra, gx, gy, source, target,
+                  speed, max_expansions):
     n, deg = nbrs.shape
     g_best = np.full(n, np.inf)
     parent = np.full(n, -1, dtype=np.int64)
     arc = np.full(n, -1, dtype=np.int64)
     closed = np.zeros(n, dtype=np.bool_)
-    tx, ty = _position(pos, missing, tri, clr, gx, gy, target)
-    sx, sy = _position(pos, missing, tri, clr, gx, gy, source)
+    tx, ty = _position(pos, missing, simp, pts, radii, extra, gx, gy, target)
+    sx, sy = _position(pos, missing, simp, pts, radii, extra, gx, gy, source)
     h = np.hypot(sx - tx, sy - ty)
     if speed > 0:
         h = h / speed
@@ -170,14 +223,12 @@ def _astar_kernel(nbrs, ok, pos, missing, tri, clr, gx, gy, source, target, spee
             v = nbrs[u, i]
             if not ok[u, i] or closed[v]:
                 continue
-            vx, vy = _position(pos, missing, tri, clr, gx, gy, v)
+            vx, vy = _position(pos, missing, simp, pts, radii, extra, gx, gy, v)
             step = np.hypot(ux - vx, uy - vy)
             if speed > 0:
                 step = step / speed
-            if gated:
-                t = g + 0.5 * step
-                if not np.hypot(dp[u, i, 0] + dv[u, i, 0] * t, dp[u, i, 1] + dv[u, i, 1] * t) >= need[u, i]:
-                    continue
+            if not _open(mode, simp, pts, radii, vel, min_width, u, i, g + 0.5 * step):
+                continue
             ng = g + step
             if ng < g_best[v]:
                 g_best[v] = ng
@@ -260,7 +311,7 @@ class Strategy:
         raise NotImplementedError
 
     def search_args(self, mesh: Mesh) -> dict:
-        """Keyword arguments of :func:`astar` (``allowed``, ``speed``, ``gate``) for a search on ``mesh``."""
+        """Keyword arguments of :func:`astar` (``allowed``, ``speed``, ``portals``) for a search on ``mesh``."""
         raise NotImplementedError
 
 
@@ -280,7 +331,8 @@ class DistanceStrategy(Strategy):
         return distance
 
     def search_args(self, mesh):
-        return {"allowed": ~mesh.blocked & (mesh.portal_widths >= self.min_width)}
+        return {"allowed": ~mesh.blocked,
+                "portals": Portals(mesh.simplices, mesh.points, mesh.radii, self.min_width)}
 
 
 class TimedStrategy(Strategy):
@@ -307,11 +359,8 @@ class TimedStrategy(Strategy):
         return distance / self.speed
 
     def search_args(self, mesh):
-        left, right = mesh.portal_nodes
-        dp = mesh.points[left] - mesh.points[right]
-        dv = self.velocities[left] - self.velocities[right]
-        need = self.min_width + mesh.radii[left] + mesh.radii[right]
-        return {"allowed": ~mesh.blocked, "speed": self.speed, "gate": (dp, dv, need)}
+        return {"allowed": ~mesh.blocked, "speed": self.speed,
+                "portals": Portals(mesh.simplices, mesh.points, mesh.radii, self.min_width, self.velocities)}
 
 
 @dataclass(frozen=True)
@@ -363,13 +412,11 @@ def find_channel(mesh: Mesh, start, goal, start_tri: int, goal_tri: int, strateg
     start = np.asarray(start, dtype=float)
     goal = np.asarray(goal, dtype=float)
     pos = np.full((mesh.n_triangles, 2), np.nan)
-    missing = np.ones(mesh.n_triangles, dtype=bool)
     pos[start_tri] = start
     if goal_tri != start_tri:
         pos[goal_tri] = goal
-    missing[[start_tri, goal_tri]] = False
-    lazy = (missing, mesh.triangle_points(), mesh.radii[mesh.simplices] + clearance_extra, goal)
-    res = astar(mesh.neighbors, pos, start_tri, goal_tri, max_expansions, lazy=lazy, **strategy.search_args(mesh))
+    res = astar(mesh.neighbors, pos, start_tri, goal_tri, max_expansions, lazy=(goal, clearance_extra),
+                **strategy.search_args(mesh))
     tris = res.path.astype(np.intp)
     way = res.positions[tris]
     if len(tris) == 1:
