@@ -20,7 +20,7 @@ from scipy.spatial import Delaunay, QhullError
 from ._jit import jit
 from .certificates import _first_inside, _incircle_poly
 from .errors import TopochannelError, check_option
-from .geometry import nearest_clear_points, segments_cross
+from .geometry import nearest_clear_points
 from .predicates import (
     _CCW_BOUND,
     _ICC_BOUND,
@@ -29,6 +29,7 @@ from .predicates import (
     orient2d,
     orient2d_exact,
     orient2d_float,
+    orient_sign,
 )
 
 __all__ = ["Mesh", "MeshError", "corner_nodes", "delaunay_contains", "BACKENDS"]
@@ -280,62 +281,40 @@ class Mesh:
         missing = wl[~found]
         if len(missing) == 0:
             return half, split
-        # Walls that are not mesh edges: the edges that cross them (each undirected edge once, by its first
-        # half), found by bounding boxes first, then exact predicates.
-        pts = self.points
-        nbr = self.neighbors
-        ti, si = np.nonzero((nbr < 0) | (nbr > np.arange(t_count)[:, None]))
-        ea, eb = simp[ti, (si + 1) % 3], simp[ti, (si + 2) % 3]
-        if len(missing) * len(ti) > _MAX_WALL_PAIRS:
+        # Walls that are not mesh edges: the edges that cross them, each undirected edge tested once (by its first
+        # half), bounding boxes first, then orientation signs; the few signs floats cannot decide are settled with
+        # exact integers.
+        if len(missing) * 3 * t_count > _MAX_WALL_PAIRS:
             raise MeshError(f"{len(missing)} walls are not mesh edges (of {len(wl)}); checking them against "
-                            f"{len(ti)} edges is more than {_MAX_WALL_PAIRS} pairs")
-        w0, w1 = pts[missing[:, 0]], pts[missing[:, 1]]
-        wi, ei = _box_pairs(np.minimum(w0, w1), np.maximum(w0, w1), np.minimum(pts[ea], pts[eb]),
-                            np.maximum(pts[ea], pts[eb]))
-        cross = np.zeros(len(wi), dtype=bool)
-        edge_nodes = np.stack([ea[ei], eb[ei]], axis=1)
-        wall_nodes = missing[wi]
-        shares = (edge_nodes[:, :, None] == wall_nodes[:, None, :]).any(axis=(1, 2))
-        # An edge that shares a node with a missing wall crosses it only by running along it: collinear, and on
-        # the same side of the shared node.
-        k = np.flatnonzero(shares)
-        if len(k):
-            e, w = edge_nodes[k], wall_nodes[k]
-            first = (e[:, :1] == w).any(axis=1)  # the shared node is the edge's first
-            s_node = np.where(first, e[:, 0], e[:, 1])
-            e_other = np.where(first, e[:, 1], e[:, 0])
-            w_other = np.where(w[:, 0] == s_node, w[:, 1], w[:, 0])
-            ps, pe, pw = pts[s_node], pts[e_other], pts[w_other]
-            cross[k] = (orient2d(ps, pe, pw) == 0) & (np.einsum("ij,ij->i", pe - ps, pw - ps) > 0)
-        k = np.flatnonzero(~shares)
-        if len(k):
-            e0, e1, a0, a1 = pts[edge_nodes[k, 0]], pts[edge_nodes[k, 1]], w0[wi[k]], w1[wi[k]]
-            c = segments_cross(e0, e1, a0, a1)
-            o0 = np.sign(orient2d(a0, a1, e0))
-            o1 = np.sign(orient2d(a0, a1, e1))
-            # An edge that merely ends on a wall (one end on its line, the other off it) does not cross it.
-            cross[k] = c & ~((o0 == 0) ^ (o1 == 0))
-        hit_t, hit_s = ti[ei[cross]], si[ei[cross]]
+                            f"{3 * t_count} triangle edges is more than {_MAX_WALL_PAIRS} pairs")
+        pts = self.points
+        nbr = self.neighbors.astype(np.int64)
+        missing = np.ascontiguousarray(missing, dtype=np.int64)
+        wi, ti, si, status = _missing_wall_crossings(pts, simp, nbr, missing)
+        for k in np.flatnonzero(status == _UNDECIDED):
+            ids = _pair_triples(simp[ti[k], (si[k] + 1) % 3], simp[ti[k], (si[k] + 2) % 3], *missing[wi[k]])
+            signs = [int(np.sign(orient2d(pts[x], pts[y], pts[z]))) if x >= 0 else 0 for x, y, z in ids]
+            status[k] = _pair_verdict(pts, simp[ti[k], (si[k] + 1) % 3], simp[ti[k], (si[k] + 2) % 3],
+                                      missing[wi[k], 0], missing[wi[k], 1], *signs)
+        cross = status == 1
+        hit_w, hit_t, hit_s = wi[cross], ti[cross], si[cross]
         half[hit_t, hit_s] = True
         twin = nbr[hit_t, hit_s]
         inner = twin >= 0
-        half[twin[inner], _twin_slot(nbr, hit_t[inner], twin[inner])] = True
+        twin_slot = _twin_slot(nbr, hit_t[inner], twin[inner])
+        half[twin[inner], twin_slot] = True
         # A node strictly inside a missing wall, whose triangle's opposite edge that wall crosses: the wall splits
-        # the triangle (bounding-box candidates first).
-        crossing = {(int(w), int(t), int(i)) for w, t, i in zip(wi[cross], hit_t, hit_s)}
-        crossing |= {(int(w), int(t), int(i)) for w, t, i in zip(wi[cross][inner], twin[inner],
-                                                                  _twin_slot(nbr, hit_t[inner], twin[inner]))}
-        lo, hi = np.minimum(w0, w1), np.maximum(w0, w1)
-        wj, pj = np.nonzero(np.all((lo[:, None] <= pts[None]) & (pts[None] <= hi[:, None]), axis=2))
-        if len(wj):
-            on_line = orient2d(w0[wj], w1[wj], pts[pj]) == 0
-            d = w1[wj] - w0[wj]
-            along = np.einsum("ij,ij->i", pts[pj] - w0[wj], d)
-            strictly = on_line & (along > 0) & (along < np.einsum("ij,ij->i", d, d))
-            for w, p in zip(wj[strictly], pj[strictly]):
-                for t, i in zip(*np.nonzero(self.simplices == p)):
-                    if (int(w), int(t), int(i)) in crossing:
-                        split[t] = True
+        # the triangle.
+        crossing = set(zip(hit_w.tolist(), hit_t.tolist(), hit_s.tolist()))
+        crossing |= set(zip(hit_w[inner].tolist(), twin[inner].tolist(), twin_slot.tolist()))
+        wj, pj, on = _nodes_on_walls(pts, missing)
+        for k in np.flatnonzero(on == _UNDECIDED):
+            w0, w1 = pts[missing[wj[k], 0]], pts[missing[wj[k], 1]]
+            on[k] = int(orient2d(w0, w1, pts[pj[k]]) == 0)
+        for w, p in zip(wj[on == 1], pj[on == 1]):
+            for t, i in zip(*np.nonzero(self.simplices == p)):
+                if (int(w), int(t), int(i)) in crossing:
+                    split[t] = True
         return half, split
 
     @property
@@ -596,9 +575,115 @@ def _mark_wall_edges(simp, keys, m, half, found):
                 found[k] = True
 
 
-def _box_pairs(alo, ahi, blo, bhi) -> tuple[np.ndarray, np.ndarray]:
-    """Index pairs (i, j) of boxes ``a[i]`` and ``b[j]`` that meet; boxes as (N, 2) low and high corners."""
-    return np.nonzero(np.all((alo[:, None] <= bhi[None]) & (blo[None] <= ahi[:, None]), axis=2))
+_UNDECIDED = 2  # an orientation sign the float tests cannot decide: settled with exact integers
+
+
+@jit
+def _pair_triples(ea, eb, p, q):
+    """Node-id triples whose orientations decide whether edge (ea, eb) crosses wall (p, q): for an edge sharing a
+    node with the wall, (shared, edge's other, wall's other) then unused (-1) rows; else (ea, eb, p), (ea, eb, q),
+    (p, q, ea), (p, q, eb)."""
+    out = np.full((4, 3), -1, dtype=np.int64)
+    if ea == p or ea == q or eb == p or eb == q:
+        s = ea if (ea == p or ea == q) else eb
+        out[0, 0], out[0, 1], out[0, 2] = s, (eb if s == ea else ea), (q if s == p else p)
+    else:
+        out[0, 0], out[0, 1], out[0, 2] = ea, eb, p
+        out[1, 0], out[1, 1], out[1, 2] = ea, eb, q
+        out[2, 0], out[2, 1], out[2, 2] = p, q, ea
+        out[3, 0], out[3, 1], out[3, 2] = p, q, eb
+    return out
+
+
+@jit
+def _pair_verdict(pts, ea, eb, p, q, o1, o2, o3, o4):
+    """Whether edge (ea, eb) crosses wall (p, q), from the orientation signs of :func:`_pair_triples`: an edge that
+    shares a node with the wall crosses it only by running along it (collinear, same side of the shared node); an
+    edge that merely ends on the wall's line (one end on it, the other off it) does not cross it; otherwise the
+    closed segments must meet (collinear overlap included)."""
+    if ea == p or ea == q or eb == p or eb == q:
+        s = ea if (ea == p or ea == q) else eb
+        e_other = eb if s == ea else ea
+        w_other = q if s == p else p
+        dot = ((pts[e_other, 0] - pts[s, 0]) * (pts[w_other, 0] - pts[s, 0])
+               + (pts[e_other, 1] - pts[s, 1]) * (pts[w_other, 1] - pts[s, 1]))
+        return 1 if (o1 == 0 and dot > 0) else 0
+    if (o3 == 0) != (o4 == 0):
+        return 0
+    if o1 == 0 and o2 == 0:
+        overlap = True
+        for k in range(2):
+            if max(pts[ea, k], pts[eb, k]) < min(pts[p, k], pts[q, k]) or \
+                    max(pts[p, k], pts[q, k]) < min(pts[ea, k], pts[eb, k]):
+                overlap = False
+        return 1 if overlap else 0
+    return 1 if (o1 * o2 <= 0 and o3 * o4 <= 0) else 0
+
+
+@jit
+def _sign_of(pts, x, y, z):
+    return orient_sign(pts[x, 0], pts[x, 1], pts[y, 0], pts[y, 1], pts[z, 0], pts[z, 1])
+
+
+@jit
+def _missing_wall_crossings(pts, simp, nbr, missing):
+    """Every (wall, triangle, edge) whose edge's first half meets a missing wall's bounding box and crosses it (1)
+    or needs exact signs to tell (:data:`_UNDECIDED`)."""
+    rows = [(0, 0, 0, 0)]
+    rows.pop()
+    for w in range(missing.shape[0]):
+        p, q = missing[w, 0], missing[w, 1]
+        lo0, hi0 = min(pts[p, 0], pts[q, 0]), max(pts[p, 0], pts[q, 0])
+        lo1, hi1 = min(pts[p, 1], pts[q, 1]), max(pts[p, 1], pts[q, 1])
+        for t in range(simp.shape[0]):
+            for i in range(3):
+                n = nbr[t, i]
+                if 0 <= n < t:
+                    continue
+                ea, eb = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
+                if max(pts[ea, 0], pts[eb, 0]) < lo0 or min(pts[ea, 0], pts[eb, 0]) > hi0 or \
+                        max(pts[ea, 1], pts[eb, 1]) < lo1 or min(pts[ea, 1], pts[eb, 1]) > hi1:
+                    continue
+                ids = _pair_triples(ea, eb, p, q)
+                o = np.zeros(4, dtype=np.int64)
+                undecided = False
+                for k in range(4):
+                    if ids[k, 0] >= 0:
+                        o[k] = _sign_of(pts, ids[k, 0], ids[k, 1], ids[k, 2])
+                        undecided |= o[k] == _UNDECIDED
+                verdict = _UNDECIDED if undecided else _pair_verdict(pts, ea, eb, p, q, o[0], o[1], o[2], o[3])
+                if verdict != 0:
+                    rows.append((w, t, i, verdict))
+    out = np.empty((len(rows), 4), dtype=np.int64)
+    for k in range(len(rows)):
+        out[k, 0], out[k, 1], out[k, 2], out[k, 3] = rows[k]
+    return out[:, 0].copy(), out[:, 1].copy(), out[:, 2].copy(), out[:, 3].copy()
+
+
+@jit
+def _nodes_on_walls(pts, missing):
+    """Nodes strictly inside each missing wall segment: (wall, node, 1 or :data:`_UNDECIDED`) triples."""
+    rows = [(0, 0, 0)]
+    rows.pop()
+    for w in range(missing.shape[0]):
+        p, q = missing[w, 0], missing[w, 1]
+        dx, dy = pts[q, 0] - pts[p, 0], pts[q, 1] - pts[p, 1]
+        for r in range(pts.shape[0]):
+            if r == p or r == q:
+                continue
+            if not (min(pts[p, 0], pts[q, 0]) <= pts[r, 0] <= max(pts[p, 0], pts[q, 0])
+                    and min(pts[p, 1], pts[q, 1]) <= pts[r, 1] <= max(pts[p, 1], pts[q, 1])):
+                continue
+            along = (pts[r, 0] - pts[p, 0]) * dx + (pts[r, 1] - pts[p, 1]) * dy
+            if not (0 < along < dx * dx + dy * dy):
+                continue
+            sign = _sign_of(pts, p, q, r)
+            if sign == 0 or sign == _UNDECIDED:
+                rows.append((w, r, 1 if sign == 0 else _UNDECIDED))
+    out = np.empty((len(rows), 3), dtype=np.int64)
+    for k in range(len(rows)):
+        out[k, 0], out[k, 1], out[k, 2] = rows[k]
+    return out[:, 0].copy(), out[:, 1].copy(), out[:, 2].copy()
 
 
 def _twin_slot(nbr: np.ndarray, tris: np.ndarray, twins: np.ndarray) -> np.ndarray:

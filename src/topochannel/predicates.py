@@ -13,8 +13,8 @@ import numpy as np
 
 from ._jit import jit
 
-__all__ = ["orient2d", "incircle", "incircle_of_circle", "orient2d_sign", "incircle_sign", "orient2d_float",
-           "orient2d_exact"]
+__all__ = ["orient2d", "orient_sign", "incircle", "incircle_of_circle", "orient2d_sign", "incircle_sign",
+           "orient2d_float", "orient2d_exact"]
 
 _EPS = np.finfo(float).eps / 2.0
 _CCW_BOUND = (3.0 + 16.0 * _EPS) * _EPS
@@ -47,8 +47,9 @@ def orient2d(a, b, c) -> np.ndarray:
     if len(unsure):
         # Where no step of the float evaluation rounded (collinear nodes on an axis-aligned line, small integers),
         # its result is exact already; only the rest go to integer arithmetic.
-        rounded = _orient_rounded(a[unsure], b[unsure], c[unsure])
-        unsure = unsure[rounded]
+        signs = _orient_signs(a[unsure], b[unsure], c[unsure])
+        det[unsure] = np.where(signs == 2, det[unsure], signs * np.maximum(np.abs(det[unsure]), np.finfo(float).tiny))
+        unsure = unsure[signs == 2]
     for i in unsure:
         exact = _exact_orient(a[i], b[i], c[i])
         det[i] = 0.0 if exact == 0 else (1.0 if exact > 0 else -1.0) * max(abs(det[i]), np.finfo(float).tiny)
@@ -58,15 +59,18 @@ def orient2d(a, b, c) -> np.ndarray:
 _SPLIT = 134217729.0  # 2^27 + 1, Veltkamp's splitter for doubles
 
 
-def _sub_error(x: np.ndarray, y: np.ndarray, s: np.ndarray) -> np.ndarray:
+@jit
+def _sub_error(x, y, s):
     """Rounding error of ``s = x - y`` (Knuth's TwoSum, error-free)."""
     yy = -y
     bv = s - x
     return (x - (s - bv)) + (yy - bv)
 
 
-def _mul_error(x: np.ndarray, y: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """Rounding error of ``p = x * y`` (Dekker's TwoProduct with Veltkamp's split, error-free)."""
+@jit
+def _mul_error(x, y, p):
+    """Rounding error of ``p = x * y`` (Dekker's TwoProduct with Veltkamp's split; error-free away from overflow
+    and underflow)."""
     cx, cy = _SPLIT * x, _SPLIT * y
     xh = cx - (cx - x)
     yh = cy - (cy - y)
@@ -74,19 +78,38 @@ def _mul_error(x: np.ndarray, y: np.ndarray, p: np.ndarray) -> np.ndarray:
     return ((xh * yh - p) + xh * yl + xl * yh) + xl * yl
 
 
-def _orient_rounded(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """Whether any step of orient2d's float evaluation of (a, b, c), each (K, 2), rounded (or could overflow)."""
-    acx, acy = a[:, 0] - c[:, 0], a[:, 1] - c[:, 1]
-    bcx, bcy = b[:, 0] - c[:, 0], b[:, 1] - c[:, 1]
+@jit
+def orient_sign(ax, ay, bx, by, cx, cy):
+    """Sign of :func:`orient2d` as -1, 0 or 1, decided by the float filter or, where no step of the float
+    evaluation rounded, by the float result itself; 2 where neither decides (the integer path must). Compiled."""
+    acx, acy = ax - cx, ay - cy
+    bcx, bcy = bx - cx, by - cy
     left, right = acx * bcy, acy * bcx
     det = left - right
-    with np.errstate(all="ignore"):
-        err = (np.abs(_sub_error(a[:, 0], c[:, 0], acx)) + np.abs(_sub_error(a[:, 1], c[:, 1], acy))
-               + np.abs(_sub_error(b[:, 0], c[:, 0], bcx)) + np.abs(_sub_error(b[:, 1], c[:, 1], bcy))
-               + np.abs(_mul_error(acx, bcy, left)) + np.abs(_mul_error(acy, bcx, right))
-               + np.abs(_sub_error(left, right, det)))
-    big = np.maximum(np.abs(a).max(axis=1), np.maximum(np.abs(b).max(axis=1), np.abs(c).max(axis=1))) > 1e150
-    return ~(err == 0) | big
+    bound = _CCW_BOUND * (abs(left) + abs(right))
+    if det > bound:
+        return 1
+    if det < -bound:
+        return -1
+    if max(abs(ax), abs(ay), abs(bx), abs(by), abs(cx), abs(cy)) > 1e150:
+        return 2
+    for v in (left, right):
+        if v != 0 and abs(v) < 1e-290:
+            return 2  # an underflowing product loses its rounding error
+    err = (abs(_sub_error(ax, cx, acx)) + abs(_sub_error(ay, cy, acy)) + abs(_sub_error(bx, cx, bcx))
+           + abs(_sub_error(by, cy, bcy)) + abs(_mul_error(acx, bcy, left)) + abs(_mul_error(acy, bcx, right))
+           + abs(_sub_error(left, right, det)))
+    if err == 0:
+        return 1 if det > 0 else (-1 if det < 0 else 0)
+    return 2
+
+
+@jit
+def _orient_signs(a, b, c):
+    out = np.empty(a.shape[0], dtype=np.int64)
+    for i in range(a.shape[0]):
+        out[i] = orient_sign(a[i, 0], a[i, 1], b[i, 0], b[i, 1], c[i, 0], c[i, 1])
+    return out
 
 
 def orient2d_float(a, b, c) -> np.ndarray:
