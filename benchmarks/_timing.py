@@ -5,8 +5,10 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from scipy.spatial import Delaunay
 
 import topochannel as tc
+from topochannel.mesh import corner_nodes
 
 
 def time_plans(items, method: str, cfg: tc.PlannerConfig, repeat: int) -> tuple[np.ndarray, list[int], dict]:
@@ -25,6 +27,20 @@ def time_plans(items, method: str, cfg: tc.PlannerConfig, repeat: int) -> tuple[
             for k, v in p.timings.items():
                 stages.setdefault(k, []).append(v)
     return np.array(times), segs, stages
+
+
+def floor_time(scene: tc.Scene, cfg: tc.PlannerConfig, repeat: int) -> float:
+    """Median time (s) of one scipy Delaunay triangulation of the points a plan triangulates (scene and helper
+    corners)."""
+    lo = np.minimum(scene.area[:2], scene.positions.min(axis=0))
+    hi = np.maximum(scene.area[2:], scene.positions.max(axis=0))
+    pts = np.vstack([scene.positions, corner_nodes(np.concatenate([lo, hi]), cfg.corner_margin)])
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        Delaunay(pts)
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times))
 
 
 def stage_text(stages: dict) -> str:

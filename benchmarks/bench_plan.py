@@ -1,24 +1,29 @@
-"""Time per plan for each method on built-in road scenes.
+"""Time per plan for each method, beside the triangulation floor, from the synthetic road to 20 000 nodes.
 
 Usage::
 
-    python benchmarks/bench_plan.py [--repeat 20] [--seeds 0-9] [--event-mode exact]
+    python benchmarks/bench_plan.py [--scenes synthetic,road,district-1000,district-5000,district-20000]
+                                    [--seeds 0-4] [--repeat 5] [--event-mode exact]
 
-Scenes: the synthetic road (30 m, 10-20 pedestrians, ~40 nodes) and a ~400-node road (100 m long, 55 pedestrians,
-boundary nodes every 0.6 m, about the paper's nuScenes scene size). Prints p50 and p99 of the wall time per plan
-and the mean time per stage.
+Scenes are described in ``benchmarks/scenes.py``. For each scene and method it prints p50 and p99 of the wall time
+per plan, the ratio of channel-sequence's p50 to A*'s, the floor (the median time of one scipy Delaunay
+triangulation of the same points, measured in the same run) and the ratio p50 / floor, the segments per plan and
+the mean time per stage. Then, per method, the exponent of a power-law fit of p50 against the node count over the
+district scenes, and the peak memory (tracemalloc) of one channel-sequence plan on the largest scene. Compile time
+of the kernels is measured apart, by ``benchmarks/bench_compile.py``.
 """
 
 from __future__ import annotations
 
 import argparse
+import tracemalloc
 
 import numpy as np
 
 import topochannel as tc
-from topochannel.examples import road_scene
 
-from _timing import stage_text, time_plans
+from _timing import floor_time, stage_text, time_plans
+from scenes import make
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -26,32 +31,46 @@ def parse_seeds(text: str) -> list[int]:
     return list(range(int(lo), int(hi or lo) + 1))
 
 
-def scenes(kind: str, seeds: list[int]):
-    for s in seeds:
-        if kind == "synthetic":
-            yield road_scene(s)
-        else:
-            yield road_scene(s, n_pedestrians=55, length=100.0, width=10.0, spacing=0.6)
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=10, help="plans per scene and method")
-    ap.add_argument("--seeds", default="0-9")
+    ap.add_argument("--scenes", default="synthetic,road,district-1000,district-5000,district-20000")
+    ap.add_argument("--seeds", default="0-4")
+    ap.add_argument("--repeat", type=int, default=5, help="plans per scene and method")
     ap.add_argument("--event-mode", default="exact", choices=tc.config.EVENT_MODES)
     args = ap.parse_args()
     cfg = tc.PlannerConfig(event_mode=args.event_mode)
     seeds = parse_seeds(args.seeds)
-    print(f"{'scene':<10} {'nodes':>6} {'method':<17} {'p50 ms':>8} {'p99 ms':>8} {'segs':>5}  stages (mean ms)")
-    for kind in ("synthetic", "road-400"):
-        items = list(scenes(kind, seeds))
+    print(f"{'scene':<15} {'nodes':>6} {'method':<17} {'p50 ms':>8} {'p99 ms':>8} {'vs A*':>6} {'floor ms':>8} "
+          f"{'ratio':>6} {'segs':>5}  stages (mean ms)")
+    p50s: dict[str, list[tuple[int, float]]] = {}
+    largest = None
+    for name in args.scenes.split(","):
+        items = [make(name, s) for s in seeds]
         nodes = int(np.mean([s.n for s, _, _ in items]))
+        floor = float(np.mean([floor_time(s, cfg, args.repeat) for s, _, _ in items]))
+        rows = {}
         for method in tc.config.METHODS:
-            t, segs, stages = time_plans(items, method, cfg, args.repeat)
-            t = t * 1e3
-            st = stage_text(stages)
-            print(f"{kind:<10} {nodes:>6} {method:<17} {np.percentile(t, 50):8.2f} {np.percentile(t, 99):8.2f} "
-                  f"{np.mean(segs):5.1f}  {st}")
+            rows[method] = time_plans(items, method, cfg, args.repeat)
+        base = np.percentile(rows["astar"][0], 50)
+        for method, (t, segs, stages) in rows.items():
+            p50 = np.percentile(t, 50)
+            if name.startswith("district-"):
+                p50s.setdefault(method, []).append((nodes, p50))
+            print(f"{name:<15} {nodes:>6} {method:<17} {p50 * 1e3:8.2f} {np.percentile(t, 99) * 1e3:8.2f} "
+                  f"{p50 / base:6.2f} {floor * 1e3:8.2f} {p50 / floor:6.1f} {np.mean(segs):5.1f}  "
+                  f"{stage_text(stages)}")
+        if largest is None or nodes > largest[0]:
+            largest = (nodes, items[0])
+    for method, pts in p50s.items():
+        if len(pts) >= 2:
+            x, y = np.log([p[0] for p in pts]), np.log([p[1] for p in pts])
+            print(f"{method}: p50 grows as N^{np.polyfit(x, y, 1)[0]:.2f} from {pts[0][0]} to {pts[-1][0]} nodes")
+    nodes, (scene, ego, goal) = largest
+    tracemalloc.start()
+    tc.plan(scene, ego, goal, config=cfg)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    print(f"peak memory of one channel-sequence plan at {scene.n} nodes: {peak / 2**20:.1f} MiB (tracemalloc)")
 
 
 if __name__ == "__main__":

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._jit import jit
-from .predicates import orient2d, orient2d_float
+from .predicates import orient2d
 
 __all__ = ["in_triangles", "nearest_clear_points", "segments_cross", "covering_radius"]
 
@@ -20,15 +20,24 @@ def in_triangles(tri: np.ndarray, p: np.ndarray, tol: float = 1e-9) -> np.ndarra
     tol : float, m
         Signed distance outside an edge line still counted as inside.
     """
-    tri = np.asarray(tri, dtype=float)
-    p = np.broadcast_to(np.asarray(p, dtype=float), (tri.shape[0], 2))
-    inside = np.ones(tri.shape[0], dtype=bool)
-    for i in range(3):
-        a, b = tri[:, i], tri[:, (i + 1) % 3]
-        length = np.maximum(np.hypot(*(b - a).T), 1e-300)
-        with np.errstate(invalid="ignore"):
-            inside &= orient2d_float(a, b, p) / length >= -tol
-    return inside
+    tri = np.ascontiguousarray(tri, dtype=float).reshape(-1, 3, 2)
+    p = np.ascontiguousarray(np.broadcast_to(np.asarray(p, dtype=float), (tri.shape[0], 2)))
+    return _in_triangles(tri, p, float(tol))
+
+
+@jit
+def _in_triangles(tri, p, tol):
+    out = np.empty(tri.shape[0], dtype=np.bool_)
+    for t in range(tri.shape[0]):
+        inside = True
+        for i in range(3):
+            k = (i + 1) % 3
+            length = max(np.hypot(tri[t, k, 0] - tri[t, i, 0], tri[t, k, 1] - tri[t, i, 1]), 1e-300)
+            o = _orient(tri[t, i, 0], tri[t, i, 1], tri[t, k, 0], tri[t, k, 1], p[t, 0], p[t, 1])
+            if not o / length >= -tol:
+                inside = False
+        out[t] = inside
+    return out
 
 
 def nearest_clear_points(tri: np.ndarray, clearance: np.ndarray, target: np.ndarray) -> np.ndarray:

@@ -20,7 +20,7 @@ from scipy.spatial import Delaunay, QhullError
 from ._jit import jit
 from .certificates import _first_inside, _incircle_poly
 from .errors import TopochannelError, check_option
-from .geometry import nearest_clear_points
+from .geometry import _orient, nearest_clear_points
 from .predicates import (
     _CCW_BOUND,
     _ICC_BOUND,
@@ -181,15 +181,8 @@ class Mesh:
         A point on an edge or vertex shared by several triangles gets the lowest index among them.
         """
         pts = np.asarray(points, dtype=float)
-        flat = pts.reshape(-1, 2)
-        tri = self.points[self.simplices]  # (T, 3, 2)
-        inside = np.ones((len(flat), len(tri)), dtype=bool)
-        for i in range(3):
-            a, b = tri[:, i], tri[:, (i + 1) % 3]
-            o = orient2d_float(a[None], b[None], flat[:, None])
-            inside &= o >= 0
-        found = inside.any(axis=1)
-        out = np.where(found, np.argmax(inside, axis=1), -1).astype(np.intp)
+        flat = np.ascontiguousarray(pts.reshape(-1, 2))
+        out = _locate(self.points, self.simplices.astype(np.int64), flat).astype(np.intp)
         return out.reshape(pts.shape[:-1])
 
     @cached_property
@@ -560,6 +553,24 @@ def _canonical(simplices: np.ndarray, neighbors: np.ndarray) -> tuple[np.ndarray
     cols = (np.argmin(simplices, axis=1)[:, None] + np.arange(3)) % 3
     rows = np.arange(len(simplices))[:, None]
     return simplices[rows, cols], neighbors[rows, cols]
+
+
+@jit
+def _locate(points, simp, q):
+    """First triangle (counter-clockwise) holding each point of ``q``, boundary included; -1 where none does."""
+    out = np.full(q.shape[0], -1, dtype=np.int64)
+    for j in range(q.shape[0]):
+        for t in range(simp.shape[0]):
+            inside = True
+            for i in range(3):
+                a, b = simp[t, i], simp[t, (i + 1) % 3]
+                if not _orient(points[a, 0], points[a, 1], points[b, 0], points[b, 1], q[j, 0], q[j, 1]) >= 0:
+                    inside = False
+                    break
+            if inside:
+                out[j] = t
+                break
+    return out
 
 
 @jit

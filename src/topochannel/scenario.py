@@ -9,6 +9,7 @@ is a disc of ``radius`` represented by one node at its centre.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -89,11 +90,12 @@ class Track:
         ts, xy = self.t, self.xy
         if len(ts) == 1 or self.kind == "static":
             return xy[0].copy(), np.zeros(2), float(self.yaw[0]) if self.yaw is not None else 0.0
-        i = int(np.clip(np.searchsorted(ts, t, side="right") - 1, 0, len(ts) - 2))
+        i = min(max(int(ts.searchsorted(t, side="right")) - 1, 0), len(ts) - 2)
         vel = (xy[i + 1] - xy[i]) / (ts[i + 1] - ts[i])
         pos = xy[i] + vel * (t - ts[i])
         if self.yaw is None:
-            yaw = float(np.arctan2(vel[1], vel[0])) if np.any(vel) else 0.0
+            vx, vy = float(vel[0]), float(vel[1])
+            yaw = math.atan2(vy, vx) if (vx != 0 or vy != 0) else 0.0
         else:
             s = np.clip((t - ts[i]) / (ts[i + 1] - ts[i]), 0.0, 1.0)
             dyaw = np.angle(np.exp(1j * (self.yaw[i + 1] - self.yaw[i])))
