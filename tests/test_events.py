@@ -95,6 +95,8 @@ def _poly_from_roots(roots, lead=1.0, n=5):
         (np.array([[-2.0, 1.0, 0, 0, 1e-30]]), 10.0, 2.0),  # negligible top coefficient dropped
         (np.array([[-6.0, 1.0, 1.0, 0, 0]]), 10.0, 2.0),  # t^2 + t - 6 = (t-2)(t+3)
         (np.array([[-1.0, 0, 0, 0, 0]]), 10.0, np.inf),  # negative constant
+        (np.array([[2.0, 0, 0, 0, 0]]), 10.0, 0.0),  # positive constant: inside from the start
+        (np.array([[2.0, 0, 0, 0, 1e-30]]), 10.0, 0.0),  # positive once the negligible top term is dropped
         (np.zeros((1, 5)), 10.0, np.inf),  # identically zero: co-circular throughout, no "inside"
         (np.array([[-1.0, 0, 0, 0, 1.0]]), 10.0, 1.0),  # t^4 - 1
     ],

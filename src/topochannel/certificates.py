@@ -90,13 +90,20 @@ def first_inside_exact(coef: np.ndarray, t_end: np.ndarray) -> np.ndarray:
 @jit
 def _first_inside_many(coef, t_end):
     out = np.full(coef.shape[0], np.inf)
+    ws = workspace()
     for i in range(coef.shape[0]):
-        out[i] = _first_inside(coef[i], t_end[i])
+        out[i] = _first_inside(coef[i], t_end[i], ws)
     return out
 
 
 @jit
-def _first_inside(coef, t_end):
+def workspace():
+    """Scratch space of :func:`_first_inside` (rows 0-4: derivatives, 5 and 6: breakpoints), reused across calls."""
+    return np.empty((7, 6))
+
+
+@jit
+def _first_inside(coef, t_end, ws):
     n = len(coef)
     if not t_end > 0:
         return 0.0 if _polyval(coef, 0.0) > 0 else np.inf  # a zero-length window: only the sign at 0 counts
@@ -110,44 +117,52 @@ def _first_inside(coef, t_end):
     if not bound >= 0:
         return np.inf
     # Terms below 1e-13 of the largest over the window are dropped.
-    mag = np.empty(n)
+    top = 0.0
     power = 1.0
     for j in range(n):
-        mag[j] = abs(coef[j]) * power
+        top = max(top, abs(coef[j]) * power)
         power *= t_end
-    top = mag.max()
     deg = 0
+    power = 1.0
     for j in range(n):
-        if mag[j] > 1e-13 * top:
+        if abs(coef[j]) * power > 1e-13 * top:
             deg = j
+        power *= t_end
+    if deg == 0:
+        return 0.0 if coef[0] > 0 else np.inf
     # Derivatives of every order: row r holds the r-th derivative's coefficients.
-    der = np.zeros((deg + 1, deg + 1))
-    der[0, : deg + 1] = coef[: deg + 1]
+    der = ws[:5]
+    for j in range(deg + 1):
+        der[0, j] = coef[j]
+    for j in range(deg + 1, 6):
+        der[0, j] = 0.0
     for r in range(1, deg + 1):
-        for j in range(deg + 1 - r):
-            der[r, j] = der[r - 1, j + 1] * (j + 1)
+        for j in range(6):
+            der[r, j] = der[r - 1, j + 1] * (j + 1) if j + 1 <= deg else 0.0
     # Breakpoints of monotone pieces, from the highest derivative down: the roots of derivative r split [0, T] into
     # pieces on which derivative r - 1 is monotone, so each holds at most one root of it.
-    cuts = np.empty(deg + 2)
+    cuts, nxt = ws[5], ws[6]
     cuts[0], cuts[1] = 0.0, t_end
     m = 2
     for r in range(deg - 1, -1, -1):
-        nxt = np.empty(deg + 2)
+        p_r, d_r = der[r, : deg + 1], der[r + 1, : deg + 1]
         nxt[0] = 0.0
         k = 1
         for p in range(m - 1):
             lo, hi = cuts[p], cuts[p + 1]
-            flo, fhi = _polyval(der[r], lo), _polyval(der[r], hi)
+            flo, fhi = _polyval(p_r, lo), _polyval(p_r, hi)
             if r == 0:
                 if flo > 0 or (fhi > 0 and hi > lo):
                     # The first piece on which the polynomial is positive: from lo if it is there already.
-                    return lo if flo >= 0 else _root(der[r], der[r + 1], lo, hi, flo)
+                    return lo if flo >= 0 else _root(p_r, d_r, lo, hi, flo)
                 continue
             if (flo < 0 < fhi) or (fhi < 0 < flo):
-                nxt[k] = _root(der[r], der[r + 1], lo, hi, flo)
+                nxt[k] = _root(p_r, d_r, lo, hi, flo)
                 k += 1
         nxt[k] = t_end
-        cuts, m = nxt, k + 1
+        for j in range(k + 1):
+            cuts[j] = nxt[j]
+        m = k + 1
     return np.inf
 
 

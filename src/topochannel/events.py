@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._jit import jit
-from .certificates import _first_inside, _incircle_poly, first_inside_exact, incircle_polynomial
+from .certificates import _first_inside, _incircle_poly, first_inside_exact, incircle_polynomial, workspace
 from .config import EVENT_MODES
 from .errors import InvalidSceneError, check_option
 from .mesh import Mesh
@@ -225,6 +225,7 @@ def _first_channel_event(p, v, tri, opp, etas):
     Returns (m, slot of the opposite vertex, time, whether every polynomial was finite); m = -1 for no event.
     """
     coef = np.empty(5)
+    ws = workspace()
     for m in range(1, tri.shape[0]):
         a, b, c = tri[m, 0], tri[m, 1], tri[m, 2]
         best, slot = np.inf, -1
@@ -237,7 +238,7 @@ def _first_channel_event(p, v, tri, opp, etas):
             for j in range(5):
                 if not np.isfinite(coef[j]):
                     return -1, -1, np.inf, False
-            t = _first_inside(coef, etas[m])
+            t = _first_inside(coef, etas[m], ws)
             if t < best:
                 best, slot = t, i
         if slot >= 0:

@@ -18,7 +18,7 @@ import numpy as np
 from scipy.spatial import Delaunay, QhullError
 
 from ._jit import jit
-from .certificates import _first_inside, _incircle_poly
+from .certificates import _first_inside, _incircle_poly, workspace
 from .errors import TopochannelError, check_option
 from .geometry import _orient, nearest_clear_points
 from .predicates import (
@@ -483,7 +483,7 @@ def _inside_hull(simp, nbr, p, vel):
 
 
 @jit
-def _certificate(simp, nbr, base, vel, moving, t, i, start, t_to, coef):
+def _certificate(simp, nbr, base, vel, moving, t, i, start, t_to, coef, ws):
     """Time in [start, t_to] at which edge ``i`` of triangle ``t`` stops being Delaunay (its opposite vertex
     enters the triangle's circumcircle); inf if it does not, or if none of the four nodes moves."""
     a, b, c = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
@@ -494,7 +494,7 @@ def _certificate(simp, nbr, base, vel, moving, t, i, start, t_to, coef):
                    base[b, 0] + vel[b, 0] * start, base[b, 1] + vel[b, 1] * start, vel[b, 0], vel[b, 1],
                    base[c, 0] + vel[c, 0] * start, base[c, 1] + vel[c, 1] * start, vel[c, 0], vel[c, 1],
                    base[d, 0] + vel[d, 0] * start, base[d, 1] + vel[d, 1] * start, vel[d, 0], vel[d, 1], coef)
-    return start + _first_inside(coef, t_to - start)
+    return start + _first_inside(coef, t_to - start, ws)
 
 
 @jit
@@ -509,12 +509,13 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard):
     moving = (vel[:, 0] != 0) | (vel[:, 1] != 0)
     stamp = np.zeros(simp.shape[0], dtype=np.int64)
     coef = np.empty(5)
+    ws = workspace()
     heap = [(0.0, 0, 0, 0, 0, 0)]
     heap.pop()
     for t in range(simp.shape[0]):
         for i in range(3):
             if nbr[t, i] > t:
-                tm = _certificate(simp, nbr, base, vel, moving, t, i, t_from, t_to, coef)
+                tm = _certificate(simp, nbr, base, vel, moving, t, i, t_from, t_to, coef, ws)
                 if tm <= t_to:
                     heap.append((tm, t, i, nbr[t, i], 0, 0))
     heapq.heapify(heap)
@@ -538,7 +539,7 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard):
             start = tm + guard if k == 4 else tm
             if start >= t_to:
                 continue
-            tm2 = _certificate(simp, nbr, base, vel, moving, tt, ii, start, t_to, coef)
+            tm2 = _certificate(simp, nbr, base, vel, moving, tt, ii, start, t_to, coef, ws)
             if tm2 <= t_to:
                 heapq.heappush(heap, (tm2, tt, ii, m, stamp[tt], stamp[m]))
     # A certificate missed by rounding shows as a triangle turned over, or as an edge Lawson's flips still fix.
