@@ -306,10 +306,6 @@ class Strategy:
 
     min_width: float
 
-    def step(self, distance: float) -> float:
-        """Cost of moving ``distance`` m between dual nodes."""
-        raise NotImplementedError
-
     def search_args(self, mesh: Mesh) -> dict:
         """Keyword arguments of :func:`astar` (``allowed``, ``speed``, ``portals``) for a search on ``mesh``."""
         raise NotImplementedError
@@ -326,9 +322,6 @@ class DistanceStrategy(Strategy):
 
     def __init__(self, min_width: float):
         self.min_width = float(min_width)
-
-    def step(self, distance: float) -> float:
-        return distance
 
     def search_args(self, mesh):
         return {"allowed": ~mesh.blocked,
@@ -354,9 +347,6 @@ class TimedStrategy(Strategy):
         self.min_width = float(min_width)
         self.speed = float(speed)
         self.velocities = np.asarray(velocities, dtype=float)
-
-    def step(self, distance: float) -> float:
-        return distance / self.speed
 
     def search_args(self, mesh):
         return {"allowed": ~mesh.blocked, "speed": self.speed,
