@@ -104,7 +104,7 @@ def channel_quads(mesh: Mesh, triangles: np.ndarray):
     triangles = np.asarray(triangles, dtype=np.intp)
     if len(triangles) < 2:
         return np.empty(0, dtype=np.intp), np.empty(0, dtype=np.intp)
-    opp = mesh.opposite[triangles[1:]]  # (K-1, 3)
+    opp = mesh.opposite_of(triangles[1:])  # (K-1, 3)
     idx = np.repeat(np.arange(1, len(triangles)), 3)
     v = opp.ravel()
     keep = v >= 0
@@ -195,7 +195,7 @@ def predict_event(mesh: Mesh, triangles: np.ndarray, etas: np.ndarray, velocitie
         if len(triangles) < 2:
             return None
         tri = mesh.simplices[triangles]
-        opp = mesh.opposite[triangles]
+        opp = mesh.opposite_of(triangles)
         v = np.ascontiguousarray(velocities, dtype=float)
         with np.errstate(over="ignore", invalid="ignore"):
             m, slot, t, finite = _first_channel_event(mesh.points, v, tri, opp, np.asarray(etas, dtype=float))

@@ -185,15 +185,10 @@ class Mesh:
         out = _locate(self.points, self.simplices.astype(np.int64), flat).astype(np.intp)
         return out.reshape(pts.shape[:-1])
 
-    @cached_property
-    def _sorted_simplices(self) -> np.ndarray:
-        return np.sort(self.simplices, axis=1)
-
     def find_triangle(self, nodes) -> int:
         """Index of the triangle whose vertices are the three node ids ``nodes`` (any order); -1 if none."""
-        key = np.sort(np.asarray(nodes, dtype=np.intp))
-        hit = np.flatnonzero((self._sorted_simplices == key).all(axis=1))
-        return int(hit[0]) if len(hit) else -1
+        a, b, c = sorted(int(v) for v in np.asarray(nodes, dtype=np.intp).ravel()[:3])
+        return int(_find_triangle(self.simplices.astype(np.int64, copy=False), a, b, c))
 
     def triangle_points(self, tris=None, points: np.ndarray | None = None) -> np.ndarray:
         """Vertex positions (T, 3, 2) of triangles ``tris`` (default all), at ``points`` (default the mesh's)."""
@@ -225,10 +220,19 @@ class Mesh:
     @cached_property
     def opposite(self) -> np.ndarray:
         """Vertex of the neighbouring triangle across edge ``i`` that is not on that edge, (T, 3); -1 at the hull."""
-        t = np.arange(self.n_triangles)[:, None]
-        nbr = self.neighbors
+        return self._opposite_rows(np.arange(self.n_triangles))
+
+    def opposite_of(self, tris) -> np.ndarray:
+        """The rows of :attr:`opposite` for triangles ``tris`` only, (K, 3): work in K, not in the mesh's size."""
+        tris = np.asarray(tris, dtype=np.intp)
+        if "opposite" in self.__dict__:
+            return self.opposite[tris]
+        return self._opposite_rows(tris)
+
+    def _opposite_rows(self, tris: np.ndarray) -> np.ndarray:
+        nbr = self.neighbors[tris]
         safe = np.where(nbr >= 0, nbr, 0)
-        back = self.neighbors[safe] == t[:, :, None]  # (T, 3, 3): which slot of the neighbour points back
+        back = self.neighbors[safe] == tris[:, None, None]  # (K, 3, 3): which slot of the neighbour points back
         slot = np.argmax(back, axis=2)
         opp = self.simplices[safe, slot]
         return np.where(nbr >= 0, opp, -1)
@@ -554,6 +558,17 @@ def _canonical(simplices: np.ndarray, neighbors: np.ndarray) -> tuple[np.ndarray
     cols = (np.argmin(simplices, axis=1)[:, None] + np.arange(3)) % 3
     rows = np.arange(len(simplices))[:, None]
     return simplices[rows, cols], neighbors[rows, cols]
+
+
+@jit
+def _find_triangle(simp, a, b, c):
+    """First triangle whose sorted node ids are ``a <= b <= c``; -1 if none."""
+    for t in range(simp.shape[0]):
+        x, y, z = simp[t, 0], simp[t, 1], simp[t, 2]
+        lo, hi = min(x, y, z), max(x, y, z)
+        if lo == a and hi == c and x + y + z - lo - hi == b:
+            return t
+    return -1
 
 
 @jit
