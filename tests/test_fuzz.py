@@ -142,7 +142,8 @@ def mutated_scenarios(draw):
         if op == "remove":
             del parent[key]
         elif op == "replace":
-            parent[key] = draw(JUNK)
+            # A copy: sampled_from hands out the same list object each time, and a later mutation would change it.
+            parent[key] = copy.deepcopy(draw(JUNK))
         elif op == "truncate" and isinstance(parent[key], list):
             parent[key] = parent[key][: draw(st.integers(0, max(0, len(parent[key]) - 1)))]
         elif op == "scale" and isinstance(parent[key], (int, float)) and not isinstance(parent[key], bool):
