@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 
 import topochannel as tc
 from topochannel.examples import road_scene
-from topochannel.mesh import Mesh, corner_nodes
+from topochannel.mesh import Mesh, corner_nodes, delaunay_contains
 from topochannel.predicates import incircle, orient2d
 
 
@@ -110,3 +110,29 @@ def test_no_time_no_change(t):
     p = tc.plan(scene, ego, goal)
     mesh = p.segments[0].mesh
     assert _triangles(mesh.moved(p.points, p.velocities, 0.0, t)) == _triangles(mesh)
+
+
+@settings(derandomize=True, max_examples=40, deadline=None)
+@given(st.integers(0, 10_000), st.integers(4, 40))
+def test_delaunay_contains_agrees_with_a_triangulation(seed, n):
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform(0.0, 10.0, (n, 2))
+    mesh = Mesh(pts, np.zeros(n))
+    for tri in mesh.simplices[:10]:
+        assert delaunay_contains(pts, tri[::-1]) is True  # any vertex order
+    # Three points whose triangle is not in the mesh: a vertex and two nodes of a far triangle.
+    far = mesh.simplices[-1]
+    other = next(v for v in range(n) if v not in far)
+    cand = np.array([other, far[0], far[1]])
+    assert delaunay_contains(pts, cand) == (mesh.find_triangle(cand) >= 0)
+
+
+def test_delaunay_contains_by_hand():
+    square = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0], [1.0, 5.0]])
+    # The square's corners are co-circular: either diagonal is Delaunay, so the test cannot tell.
+    assert delaunay_contains(square, [0, 1, 2]) is None
+    assert delaunay_contains(square, [2, 1, 0]) is None
+    # Collinear nodes make no triangle; a circle holding node 4 is not empty.
+    assert delaunay_contains(np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]), [0, 1, 2]) is False
+    assert delaunay_contains(np.array([[0.0, 0.0], [4.0, 0.0], [2.0, 3.0], [2.0, 1.0]]), [0, 1, 2]) is False
+    assert delaunay_contains(np.array([[0.0, 0.0], [4.0, 0.0], [2.0, 3.0], [2.0, -5.0]]), [0, 1, 2]) is True

@@ -67,13 +67,15 @@ def delaunay_contains(points: np.ndarray, nodes) -> bool | None:
     """
     nodes = np.asarray(nodes, dtype=np.intp)
     a, b, c = points[nodes]
-    o = orient2d_exact(a, b, c)
+    o = orient_sign(a[0], a[1], b[0], b[1], c[0], c[1])
+    if o == _UNDECIDED:
+        o = orient2d_exact(a, b, c)
     if o == 0:
         return False
     if o < 0:
         b, c = c, b
-    others = np.delete(points, nodes, axis=0)
-    ins = incircle_of_circle(a, b, c, others)
+    ins = incircle_of_circle(a, b, c, points)
+    ins[nodes] = -1.0  # the triangle's own vertices lie on its circle
     if (ins > 0).any():
         return False
     return None if (ins == 0).any() else True
