@@ -167,7 +167,10 @@ class Mesh:
                     flip = (int(t), int(i))
                     break
             if flip is None:
-                return Mesh(points, self.radii, self.walls, self.backend, triangulation=(simp, nbr))
+                moved = Mesh(points, self.radii, self.walls, self.backend, triangulation=(simp, nbr))
+                if len(self.walls):
+                    moved.__dict__["_wall_keys"] = self._wall_keys  # same nodes, same walls
+                return moved
             _flip(simp, nbr, *flip)
             if _lawson(simp, nbr, points, 20 * len(simp) + 100) < 0:
                 return None
@@ -263,6 +266,13 @@ class Mesh:
         return np.hypot(d[..., 0], d[..., 1]) - self.radii[a] - self.radii[b]
 
     @cached_property
+    def _wall_keys(self) -> tuple[np.ndarray, np.ndarray]:
+        """The walls without repeats, as sorted keys ``lo * M + hi`` and as node pairs (W, 2)."""
+        m = len(self.points)
+        keys = np.unique(self.walls.min(axis=1).astype(np.int64) * m + self.walls.max(axis=1))
+        return keys, np.stack([keys // m, keys % m], axis=1)
+
+    @cached_property
     def _wall_data(self) -> tuple[np.ndarray, np.ndarray]:
         """Edge ``i`` of each triangle that is a wall or crosses one (T, 3), and each triangle split by a wall that
         runs through one of its vertices and out through the opposite edge (T,)."""
@@ -272,8 +282,7 @@ class Mesh:
         if len(self.walls) == 0:
             return half, split
         m = len(self.points)
-        keys = np.unique(self.walls.min(axis=1).astype(np.int64) * m + self.walls.max(axis=1))
-        wl = np.stack([keys // m, keys % m], axis=1)
+        keys, wl = self._wall_keys
         simp = self.simplices.astype(np.int64)
         found = np.zeros(len(keys), dtype=np.bool_)
         _mark_wall_edges(simp, keys, m, half, found)
