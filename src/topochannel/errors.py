@@ -12,6 +12,7 @@ __all__ = [
     "TopochannelError",
     "InvalidSceneError",
     "InvalidConfigError",
+    "MeshError",
     "PlanningError",
     "NoPathError",
     "SearchLimitError",
@@ -45,6 +46,10 @@ class InvalidSceneError(TopochannelError, ValueError):
 
 class InvalidConfigError(TopochannelError, ValueError):
     """A planner or component configuration value is out of range or not one of the valid options."""
+
+
+class MeshError(TopochannelError):
+    """The triangulation backend could not triangulate the points, or a mesh check passed its size bound."""
 
 
 class PlanningError(TopochannelError):

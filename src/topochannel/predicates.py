@@ -48,8 +48,9 @@ def orient2d(a, b, c) -> np.ndarray:
         # Where no step of the float evaluation rounded (collinear nodes on an axis-aligned line, small integers),
         # its result is exact already; only the rest go to integer arithmetic.
         signs = _orient_signs(a[unsure], b[unsure], c[unsure])
-        det[unsure] = np.where(signs == 2, det[unsure], signs * np.maximum(np.abs(det[unsure]), np.finfo(float).tiny))
-        unsure = unsure[signs == 2]
+        det[unsure] = np.where(signs == UNDECIDED, det[unsure],
+                               signs * np.maximum(np.abs(det[unsure]), np.finfo(float).tiny))
+        unsure = unsure[signs == UNDECIDED]
     for i in unsure:
         exact = _exact_orient(a[i], b[i], c[i])
         det[i] = 0.0 if exact == 0 else (1.0 if exact > 0 else -1.0) * max(abs(det[i]), np.finfo(float).tiny)
@@ -57,6 +58,7 @@ def orient2d(a, b, c) -> np.ndarray:
 
 
 _SPLIT = 134217729.0  # 2^27 + 1, Veltkamp's splitter for doubles
+UNDECIDED = 2  # what orient_sign returns where neither the float filter nor the error-free check decides
 
 
 @jit
@@ -92,16 +94,16 @@ def orient_sign(ax, ay, bx, by, cx, cy):
     if det < -bound:
         return -1
     if max(abs(ax), abs(ay), abs(bx), abs(by), abs(cx), abs(cy)) > 1e150:
-        return 2
+        return UNDECIDED
     for v in (left, right):
         if v != 0 and abs(v) < 1e-290:
-            return 2  # an underflowing product loses its rounding error
+            return UNDECIDED  # an underflowing product loses its rounding error
     err = (abs(_sub_error(ax, cx, acx)) + abs(_sub_error(ay, cy, acy)) + abs(_sub_error(bx, cx, bcx))
            + abs(_sub_error(by, cy, bcy)) + abs(_mul_error(acx, bcy, left)) + abs(_mul_error(acy, bcx, right))
            + abs(_sub_error(left, right, det)))
     if err == 0:
         return 1 if det > 0 else (-1 if det < 0 else 0)
-    return 2
+    return UNDECIDED
 
 
 @jit

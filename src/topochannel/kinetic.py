@@ -1,0 +1,266 @@
+"""Kinetic Delaunay update: a mesh carried from one time to a later one by edge flips in time order.
+
+Works on flat index arrays (``simplices`` and ``neighbors`` as in :class:`topochannel.mesh.Mesh`, counter-clockwise,
+neighbour ``i`` across the edge opposite vertex ``i``) and linear motion ``base + velocities * t``. Each edge with a
+moving node gets the first time its in-circle certificate fails (:mod:`topochannel.certificates`); a heap gives the
+earliest; that edge is flipped and the edges around it get new certificates, up to the target time. Lawson's flips
+then settle what rounding left, and the edges the float filter cannot decide get the exact sign.
+"""
+
+from __future__ import annotations
+
+import heapq
+
+import numpy as np
+
+from ._jit import jit
+from .certificates import _first_inside, _incircle_poly, workspace
+from .predicates import _CCW_BOUND, _ICC_BOUND, _exact_incircle
+
+__all__ = ["kinetic_update"]
+
+FLIP_GUARD = 1e-9  # s per s of time: a flipped edge's next certificate is sought from this long after the flip
+EXACT_ROUNDS = 32  # flips decided by the exact in-circle sign, at most, per update
+
+
+def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, velocities: np.ndarray,
+                   t_from: float, t_to: float) -> tuple[np.ndarray, np.ndarray] | None:
+    """The Delaunay triangulation at ``t_to`` from the one at ``t_from``, by flips; None where it cannot be had so.
+
+    Parameters
+    ----------
+    simplices, neighbors : (T, 3) int arrays
+        The triangulation of ``base + velocities * t_from``.
+    base : (M, 2) array, m
+        Positions at time 0.
+    velocities : (M, 2) array, m/s
+    t_from, t_to : float, s
+
+    Returns
+    -------
+    (simplices, neighbors) at ``t_to`` (same triangle count, rows rewritten in place of copies), or None where the
+    hull's nodes move, a node would leave the hull, a triangle turns over at ``t_to`` (a certificate lost to
+    rounding), or the flips pass their bound (20 per triangle).
+    """
+    base = np.ascontiguousarray(base, dtype=float)
+    vel = np.ascontiguousarray(velocities, dtype=float)
+    simp = np.array(simplices, dtype=np.int64)
+    nbr = np.array(neighbors, dtype=np.int64)
+    max_flips = 20 * len(simp) + 100
+    if not _kinetic_update(simp, nbr, base, vel, float(t_from), float(t_to), max_flips,
+                           FLIP_GUARD * max(1.0, abs(float(t_to)))):
+        return None
+    points = base + vel * t_to
+    # Edges the float filter could not decide were kept: the exact sign decides them, one flip at a time, each
+    # followed by Lawson's flips again.
+    for _ in range(EXACT_ROUNDS):
+        flip = None
+        for t, i in zip(*np.nonzero(_undecided_edges(simp, nbr, points))):
+            a, b, c, d = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3], _opposite_one(simp, nbr, t, i)
+            if _exact_incircle(points[a], points[b], points[c], points[d]) > 0:
+                flip = (int(t), int(i))
+                break
+        if flip is None:
+            return simp, nbr
+        _flip(simp, nbr, *flip)
+        if _lawson(simp, nbr, points, max_flips) < 0:
+            return None
+    return None
+
+
+@jit
+def _orient_sign(ax, ay, bx, by, cx, cy):
+    """Sign of orient2d in floating point, 0 where the error bound cannot decide."""
+    left, right = (ax - cx) * (by - cy), (ay - cy) * (bx - cx)
+    det = left - right
+    bound = _CCW_BOUND * (abs(left) + abs(right))
+    return 1 if det > bound else (-1 if det < -bound else 0)
+
+
+@jit
+def _incircle_sign(p, a, b, c, d):
+    """Sign of incircle(p[a], p[b], p[c], p[d]) in floating point, 0 where the error bound cannot decide."""
+    adx, ady = p[a, 0] - p[d, 0], p[a, 1] - p[d, 1]
+    bdx, bdy = p[b, 0] - p[d, 0], p[b, 1] - p[d, 1]
+    cdx, cdy = p[c, 0] - p[d, 0], p[c, 1] - p[d, 1]
+    alift, blift, clift = adx * adx + ady * ady, bdx * bdx + bdy * bdy, cdx * cdx + cdy * cdy
+    det = alift * (bdx * cdy - cdx * bdy) + blift * (cdx * ady - adx * cdy) + clift * (adx * bdy - bdx * ady)
+    perm = ((abs(bdx * cdy) + abs(cdx * bdy)) * alift + (abs(cdx * ady) + abs(adx * cdy)) * blift
+            + (abs(adx * bdy) + abs(bdx * ady)) * clift)
+    bound = _ICC_BOUND * perm
+    return 1 if det > bound else (-1 if det < -bound else 0)
+
+
+@jit
+def _all_upright(simp, p):
+    for t in range(simp.shape[0]):
+        a, b, c = simp[t, 0], simp[t, 1], simp[t, 2]
+        if _orient_sign(p[a, 0], p[a, 1], p[b, 0], p[b, 1], p[c, 0], p[c, 1]) <= 0:
+            return False
+    return True
+
+
+@jit
+def _flip(simp, nbr, t, i):
+    """Flip edge ``i`` of triangle ``t`` in place: triangles (a, b, c) and (d, c, b) become (a, b, d) and
+    (a, d, c), keeping their indices."""
+    n = nbr[t, i]
+    a, b, c = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
+    j = 0
+    for k in range(3):
+        if nbr[n, k] == t:
+            j = k
+    d = simp[n, j]
+    n_ca, n_ab = nbr[t, (i + 1) % 3], nbr[t, (i + 2) % 3]
+    n_bd, n_dc = nbr[n, (j + 1) % 3], nbr[n, (j + 2) % 3]
+    simp[t, 0], simp[t, 1], simp[t, 2] = a, b, d
+    nbr[t, 0], nbr[t, 1], nbr[t, 2] = n_bd, n, n_ab
+    simp[n, 0], simp[n, 1], simp[n, 2] = a, d, c
+    nbr[n, 0], nbr[n, 1], nbr[n, 2] = n_dc, n_ca, t
+    if n_bd >= 0:
+        for k in range(3):
+            if nbr[n_bd, k] == n:
+                nbr[n_bd, k] = t
+    if n_ca >= 0:
+        for k in range(3):
+            if nbr[n_ca, k] == t:
+                nbr[n_ca, k] = n
+
+
+@jit
+def _lawson(simp, nbr, p, max_flips):
+    """Flip edges of a valid triangulation (in place) until every edge is locally Delaunay; the number of flips, or
+    -1 where a sign is too close to call or ``max_flips`` is passed."""
+    stack = []
+    for t in range(simp.shape[0]):
+        for i in range(3):
+            if nbr[t, i] > t:
+                stack.append((t, i))
+    flips = 0
+    while len(stack) > 0:
+        t, i = stack.pop()
+        n = nbr[t, i]
+        if n < 0:
+            continue
+        a, b, c = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
+        j = -1
+        for k in range(3):
+            if nbr[n, k] == t:
+                j = k
+        if j < 0 or simp[n, (j + 1) % 3] != c or simp[n, (j + 2) % 3] != b:
+            return -1
+        if _incircle_sign(p, a, b, c, simp[n, j]) <= 0:
+            continue
+        _flip(simp, nbr, t, i)
+        stack.append((t, 0))
+        stack.append((t, 2))
+        stack.append((n, 0))
+        stack.append((n, 1))
+        flips += 1
+        if flips > max_flips:
+            return -1
+    return flips
+
+
+@jit
+def _undecided_edges(simp, nbr, p):
+    """Interior edges (T, 3) whose in-circle sign the float filter cannot decide."""
+    out = np.zeros(simp.shape, dtype=np.bool_)
+    for t in range(simp.shape[0]):
+        for i in range(3):
+            n = nbr[t, i]
+            if n > t:
+                d = _opposite_one(simp, nbr, t, i)
+                out[t, i] = _incircle_sign(p, simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3], d) == 0
+    return out
+
+
+@jit
+def _opposite_one(simp, nbr, t, i):
+    n = nbr[t, i]
+    for k in range(3):
+        if nbr[n, k] == t:
+            return simp[n, k]
+    return -1
+
+
+@jit
+def _inside_hull(simp, nbr, p, vel):
+    """Whether the hull's nodes are static and every other node lies strictly inside each hull edge."""
+    for t in range(simp.shape[0]):
+        for i in range(3):
+            if nbr[t, i] >= 0:
+                continue
+            b, c = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
+            if vel[b, 0] != 0 or vel[b, 1] != 0 or vel[c, 0] != 0 or vel[c, 1] != 0:
+                return False
+            for q in range(p.shape[0]):
+                if q != b and q != c and _orient_sign(p[b, 0], p[b, 1], p[c, 0], p[c, 1], p[q, 0], p[q, 1]) <= 0:
+                    return False
+    return True
+
+
+@jit
+def _certificate(simp, nbr, base, vel, moving, t, i, start, t_to, coef, ws):
+    """Time in [start, t_to] at which edge ``i`` of triangle ``t`` stops being Delaunay (its opposite vertex
+    enters the triangle's circumcircle); inf if it does not, or if none of the four nodes moves."""
+    a, b, c = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
+    d = _opposite_one(simp, nbr, t, i)
+    if not (moving[a] or moving[b] or moving[c] or moving[d]):
+        return np.inf
+    _incircle_poly(base[a, 0] + vel[a, 0] * start, base[a, 1] + vel[a, 1] * start, vel[a, 0], vel[a, 1],
+                   base[b, 0] + vel[b, 0] * start, base[b, 1] + vel[b, 1] * start, vel[b, 0], vel[b, 1],
+                   base[c, 0] + vel[c, 0] * start, base[c, 1] + vel[c, 1] * start, vel[c, 0], vel[c, 1],
+                   base[d, 0] + vel[d, 0] * start, base[d, 1] + vel[d, 1] * start, vel[d, 0], vel[d, 1], coef)
+    return start + _first_inside(coef, t_to - start, ws)
+
+
+@jit
+def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard):
+    """Kinetic Delaunay update in place: every edge's certificate failure time in (t_from, t_to] goes into a
+    heap; the earliest edge is flipped and the four edges around it get new certificates (the new diagonal's from
+    ``guard`` s after the flip, past the root it was made at). False where the result is not a valid Delaunay
+    triangulation at ``t_to`` (then the caller triangulates anew)."""
+    p_to = base + vel * t_to
+    if not _inside_hull(simp, nbr, p_to, vel):
+        return False
+    moving = (vel[:, 0] != 0) | (vel[:, 1] != 0)
+    stamp = np.zeros(simp.shape[0], dtype=np.int64)
+    coef = np.empty(5)
+    ws = workspace()
+    heap = [(0.0, 0, 0, 0, 0, 0)]
+    heap.pop()
+    for t in range(simp.shape[0]):
+        for i in range(3):
+            if nbr[t, i] > t:
+                tm = _certificate(simp, nbr, base, vel, moving, t, i, t_from, t_to, coef, ws)
+                if tm <= t_to:
+                    heap.append((tm, t, i, nbr[t, i], 0, 0))
+    heapq.heapify(heap)
+    flips = 0
+    while len(heap) > 0:
+        tm, t, i, n, st, sn = heapq.heappop(heap)
+        if nbr[t, i] != n or stamp[t] != st or stamp[n] != sn:
+            continue
+        _flip(simp, nbr, t, i)
+        stamp[t] += 1
+        stamp[n] += 1
+        flips += 1
+        if flips > max_flips:
+            return False
+        # After the flip t = (a, b, d) and n = (a, d, c); edge 1 of t is the new diagonal.
+        for k in range(5):
+            tt, ii = ((t, 0), (t, 2), (n, 0), (n, 1), (t, 1))[k]
+            m = nbr[tt, ii]
+            if m < 0:
+                continue
+            start = tm + guard if k == 4 else tm
+            if start >= t_to:
+                continue
+            tm2 = _certificate(simp, nbr, base, vel, moving, tt, ii, start, t_to, coef, ws)
+            if tm2 <= t_to:
+                heapq.heappush(heap, (tm2, tt, ii, m, stamp[tt], stamp[m]))
+    # A certificate missed by rounding shows as a triangle turned over, or as an edge Lawson's flips still fix.
+    if not _all_upright(simp, p_to):
+        return False
+    return _lawson(simp, nbr, p_to, max_flips) >= 0

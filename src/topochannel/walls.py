@@ -1,0 +1,209 @@
+"""Walls in a mesh: which triangle edges are boundary segments, or cross one that is not a mesh edge.
+
+A wall is a node pair joined by a boundary segment. A triangle edge is blocked when it is a wall, or when it crosses a
+wall that is not itself a mesh edge; a triangle that such a wall enters through a vertex lying on it and leaves
+through the opposite edge is split by it. Orientation signs come from the float filter or an error-free check
+(:func:`topochannel.predicates.orient_sign`); the few it cannot decide are computed with exact integers.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._jit import jit
+from .errors import MeshError
+from .predicates import UNDECIDED, orient2d, orient_sign
+
+__all__ = ["wall_blocking", "MAX_WALL_PAIRS"]
+
+MAX_WALL_PAIRS = 50_000_000  # (wall, triangle edge) pairs tested at most for walls that are not mesh edges
+
+
+def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarray, walls: np.ndarray,
+                  keys: np.ndarray, pairs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Edge ``i`` of each triangle that is a wall or crosses one (T, 3), and each triangle split by a wall (T,).
+
+    Parameters
+    ----------
+    points : (M, 2) array, m
+    simplices, neighbors : (T, 3) int arrays
+    walls : (W, 2) int array
+    keys, pairs : the walls without repeats, as sorted ``lo * M + hi`` keys and as node pairs
+
+    Raises
+    ------
+    MeshError
+        When more than :data:`MAX_WALL_PAIRS` (wall, edge) pairs would be tested.
+    """
+    t_count = len(simplices)
+    half = np.zeros((t_count, 3), dtype=bool)
+    split = np.zeros(t_count, dtype=bool)
+    if len(walls) == 0:
+        return half, split
+    m = len(points)
+    simp = simplices.astype(np.int64)
+    found = np.zeros(len(keys), dtype=np.bool_)
+    _mark_wall_edges(simp, keys, m, half, found)
+    missing = pairs[~found]
+    if len(missing) == 0:
+        return half, split
+    # Walls that are not mesh edges: the edges that cross them, each undirected edge tested once (by its first
+    # half), bounding boxes first, then orientation signs.
+    if len(missing) * 3 * t_count > MAX_WALL_PAIRS:
+        raise MeshError(f"{len(missing)} walls are not mesh edges (of {len(pairs)}); checking them against "
+                        f"{3 * t_count} triangle edges is more than {MAX_WALL_PAIRS} pairs")
+    pts = points
+    nbr = neighbors.astype(np.int64)
+    missing = np.ascontiguousarray(missing, dtype=np.int64)
+    wi, ti, si, status = _missing_wall_crossings(pts, simp, nbr, missing)
+    for k in np.flatnonzero(status == UNDECIDED):
+        ids = _pair_triples(simp[ti[k], (si[k] + 1) % 3], simp[ti[k], (si[k] + 2) % 3], *missing[wi[k]])
+        signs = [int(np.sign(orient2d(pts[x], pts[y], pts[z]))) if x >= 0 else 0 for x, y, z in ids]
+        status[k] = _pair_verdict(pts, simp[ti[k], (si[k] + 1) % 3], simp[ti[k], (si[k] + 2) % 3],
+                                  missing[wi[k], 0], missing[wi[k], 1], *signs)
+    cross = status == 1
+    hit_w, hit_t, hit_s = wi[cross], ti[cross], si[cross]
+    half[hit_t, hit_s] = True
+    twin = nbr[hit_t, hit_s]
+    inner = twin >= 0
+    twin_slot = _twin_slot(nbr, hit_t[inner], twin[inner])
+    half[twin[inner], twin_slot] = True
+    # A node strictly inside a missing wall, whose triangle's opposite edge that wall crosses: the wall splits the
+    # triangle.
+    crossing = set(zip(hit_w.tolist(), hit_t.tolist(), hit_s.tolist()))
+    crossing |= set(zip(hit_w[inner].tolist(), twin[inner].tolist(), twin_slot.tolist()))
+    wj, pj, on = _nodes_on_walls(pts, missing)
+    for k in np.flatnonzero(on == UNDECIDED):
+        w0, w1 = pts[missing[wj[k], 0]], pts[missing[wj[k], 1]]
+        on[k] = int(orient2d(w0, w1, pts[pj[k]]) == 0)
+    for w, p in zip(wj[on == 1], pj[on == 1]):
+        for t, i in zip(*np.nonzero(simplices == p)):
+            if (int(w), int(t), int(i)) in crossing:
+                split[t] = True
+    return half, split
+
+
+@jit
+def _mark_wall_edges(simp, keys, m, half, found):
+    """Mark the triangle edges whose node pair is a wall (``keys`` sorted ``lo * m + hi``), and the walls found."""
+    for t in range(simp.shape[0]):
+        for i in range(3):
+            u, v = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
+            key = min(u, v) * m + max(u, v)
+            k = np.searchsorted(keys, key)
+            if k < len(keys) and keys[k] == key:
+                half[t, i] = True
+                found[k] = True
+
+
+@jit
+def _pair_triples(ea, eb, p, q):
+    """Node-id triples whose orientations decide whether edge (ea, eb) crosses wall (p, q): for an edge sharing a
+    node with the wall, (shared, edge's other, wall's other) then unused (-1) rows; else (ea, eb, p), (ea, eb, q),
+    (p, q, ea), (p, q, eb)."""
+    out = np.full((4, 3), -1, dtype=np.int64)
+    if ea == p or ea == q or eb == p or eb == q:
+        s = ea if (ea == p or ea == q) else eb
+        out[0, 0], out[0, 1], out[0, 2] = s, (eb if s == ea else ea), (q if s == p else p)
+    else:
+        out[0, 0], out[0, 1], out[0, 2] = ea, eb, p
+        out[1, 0], out[1, 1], out[1, 2] = ea, eb, q
+        out[2, 0], out[2, 1], out[2, 2] = p, q, ea
+        out[3, 0], out[3, 1], out[3, 2] = p, q, eb
+    return out
+
+
+@jit
+def _pair_verdict(pts, ea, eb, p, q, o1, o2, o3, o4):
+    """Whether edge (ea, eb) crosses wall (p, q), from the orientation signs of :func:`_pair_triples`: an edge that
+    shares a node with the wall crosses it only by running along it (collinear, same side of the shared node); an
+    edge that merely ends on the wall's line (one end on it, the other off it) does not cross it; otherwise the
+    closed segments must meet (collinear overlap included)."""
+    if ea == p or ea == q or eb == p or eb == q:
+        s = ea if (ea == p or ea == q) else eb
+        e_other = eb if s == ea else ea
+        w_other = q if s == p else p
+        dot = ((pts[e_other, 0] - pts[s, 0]) * (pts[w_other, 0] - pts[s, 0])
+               + (pts[e_other, 1] - pts[s, 1]) * (pts[w_other, 1] - pts[s, 1]))
+        return 1 if (o1 == 0 and dot > 0) else 0
+    if (o3 == 0) != (o4 == 0):
+        return 0
+    if o1 == 0 and o2 == 0:
+        overlap = True
+        for k in range(2):
+            if max(pts[ea, k], pts[eb, k]) < min(pts[p, k], pts[q, k]) or \
+                    max(pts[p, k], pts[q, k]) < min(pts[ea, k], pts[eb, k]):
+                overlap = False
+        return 1 if overlap else 0
+    return 1 if (o1 * o2 <= 0 and o3 * o4 <= 0) else 0
+
+
+@jit
+def _sign_of(pts, x, y, z):
+    return orient_sign(pts[x, 0], pts[x, 1], pts[y, 0], pts[y, 1], pts[z, 0], pts[z, 1])
+
+
+@jit
+def _missing_wall_crossings(pts, simp, nbr, missing):
+    """Every (wall, triangle, edge) whose edge's first half meets a missing wall's bounding box and crosses it (1)
+    or needs exact signs to tell (:data:`UNDECIDED`)."""
+    rows = [(0, 0, 0, 0)]
+    rows.pop()
+    for w in range(missing.shape[0]):
+        p, q = missing[w, 0], missing[w, 1]
+        lo0, hi0 = min(pts[p, 0], pts[q, 0]), max(pts[p, 0], pts[q, 0])
+        lo1, hi1 = min(pts[p, 1], pts[q, 1]), max(pts[p, 1], pts[q, 1])
+        for t in range(simp.shape[0]):
+            for i in range(3):
+                n = nbr[t, i]
+                if 0 <= n < t:
+                    continue
+                ea, eb = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
+                if max(pts[ea, 0], pts[eb, 0]) < lo0 or min(pts[ea, 0], pts[eb, 0]) > hi0 or \
+                        max(pts[ea, 1], pts[eb, 1]) < lo1 or min(pts[ea, 1], pts[eb, 1]) > hi1:
+                    continue
+                ids = _pair_triples(ea, eb, p, q)
+                o = np.zeros(4, dtype=np.int64)
+                undecided = False
+                for k in range(4):
+                    if ids[k, 0] >= 0:
+                        o[k] = _sign_of(pts, ids[k, 0], ids[k, 1], ids[k, 2])
+                        undecided |= o[k] == UNDECIDED
+                verdict = UNDECIDED if undecided else _pair_verdict(pts, ea, eb, p, q, o[0], o[1], o[2], o[3])
+                if verdict != 0:
+                    rows.append((w, t, i, verdict))
+    out = np.empty((len(rows), 4), dtype=np.int64)
+    for k in range(len(rows)):
+        out[k, 0], out[k, 1], out[k, 2], out[k, 3] = rows[k]
+    return out[:, 0].copy(), out[:, 1].copy(), out[:, 2].copy(), out[:, 3].copy()
+
+
+@jit
+def _nodes_on_walls(pts, missing):
+    """Nodes strictly inside each missing wall segment: (wall, node, 1 or :data:`UNDECIDED`) triples."""
+    rows = [(0, 0, 0)]
+    rows.pop()
+    for w in range(missing.shape[0]):
+        p, q = missing[w, 0], missing[w, 1]
+        dx, dy = pts[q, 0] - pts[p, 0], pts[q, 1] - pts[p, 1]
+        for r in range(pts.shape[0]):
+            if r == p or r == q:
+                continue
+            if not (min(pts[p, 0], pts[q, 0]) <= pts[r, 0] <= max(pts[p, 0], pts[q, 0])
+                    and min(pts[p, 1], pts[q, 1]) <= pts[r, 1] <= max(pts[p, 1], pts[q, 1])):
+                continue
+            along = (pts[r, 0] - pts[p, 0]) * dx + (pts[r, 1] - pts[p, 1]) * dy
+            if not (0 < along < dx * dx + dy * dy):
+                continue
+            sign = _sign_of(pts, p, q, r)
+            if sign == 0 or sign == UNDECIDED:
+                rows.append((w, r, 1 if sign == 0 else UNDECIDED))
+    out = np.empty((len(rows), 3), dtype=np.int64)
+    for k in range(len(rows)):
+        out[k, 0], out[k, 1], out[k, 2] = rows[k]
+    return out[:, 0].copy(), out[:, 1].copy(), out[:, 2].copy()
+
+
+def _twin_slot(nbr: np.ndarray, tris: np.ndarray, twins: np.ndarray) -> np.ndarray:
+    """Slot of each triangle ``tris[k]`` in the neighbour row of ``twins[k]``."""
+    return np.argmax(nbr[twins] == tris[:, None], axis=1)
