@@ -131,3 +131,21 @@ def test_event_modes_agree_on_a_road_scene(seed):
         if sa is not None and sa.index == ex.index:
             assert ex.time - 1e-9 <= sa.time <= ex.time + h + 1e-9
     assert checked >= 1
+
+
+def test_reachability_follows_arcs_one_way():
+    # A triangle split by a wall blocks its own edges but not its neighbours' edges into it: entering it does not
+    # lead through it. Here every arc is closed except the two into a middle triangle t from its neighbours s and g.
+    from topochannel.channel import _reachable
+    from topochannel.mesh import Mesh
+
+    rng = np.random.default_rng(3)
+    mesh = Mesh(rng.uniform(0, 10, (30, 2)), np.zeros(30))
+    t = next(k for k in range(mesh.n_triangles) if (mesh.neighbors[k] >= 0).sum() >= 2)
+    s, g = [int(n) for n in mesh.neighbors[t] if n >= 0][:2]
+    blocked = np.ones((mesh.n_triangles, 3), dtype=bool)
+    for u in (s, g):
+        blocked[u, list(mesh.neighbors[u]).index(t)] = False
+    mesh.__dict__["blocked"] = blocked
+    assert _reachable(mesh, s, t) and _reachable(mesh, g, t)
+    assert not _reachable(mesh, s, g) and not _reachable(mesh, t, s)

@@ -188,3 +188,8 @@ def test_no_motion_no_event():
     mesh, channel, vel = _strip(0.0, 0.0)
     assert predict_event(mesh, channel, np.arange(7) * 5.0, vel, "exact") is None
     assert predict_event(mesh, channel[:1], np.zeros(1), vel, "exact") is None
+
+
+def test_first_inside_exact_refuses_degrees_above_four():
+    with pytest.raises(ValueError, match="degree 4"):
+        first_inside_exact(np.array([[-1.0, 0, 0, 0, 0, 0, 1.0]]), np.array([5.0]))

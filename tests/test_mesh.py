@@ -211,3 +211,15 @@ def test_road_walls_are_blocked_and_never_passable():
     assert np.all(mesh.blocked_edges[is_wall])
     d = np.linalg.norm(pts[mesh.edges[is_wall, 0]] - pts[mesh.edges[is_wall, 1]], axis=1)
     assert np.all(d - radii[mesh.edges[is_wall, 0]] - radii[mesh.edges[is_wall, 1]] < 2 * (ego.radius + 0.2))
+
+
+def test_covering_radius_by_hand():
+    from topochannel.geometry import covering_radius
+
+    tri = np.array([
+        [[0.0, 0.0], [2.0, 0.0], [0.0, 2.0]],  # right angle: half the hypotenuse, sqrt 2
+        [[0.0, 0.0], [1.0, 0.0], [0.5, np.sqrt(3) / 2]],  # equilateral, side 1: circumradius 1 / sqrt 3
+        [[0.0, 0.0], [4.0, 0.0], [2.0, 0.5]],  # obtuse at (2, 0.5): half the longest edge, 2
+        [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]],  # degenerate: half the longest edge, 1
+    ])
+    assert np.allclose(covering_radius(tri), [np.sqrt(2), 1 / np.sqrt(3), 2.0, 1.0])

@@ -20,3 +20,11 @@ def test_incircle_nearly_cocircular_uses_exact_sign():
     outside = [0.0, np.nextafter(-1.0, -2.0)]
     assert incircle(a, b, c, inside) > 0
     assert incircle(a, b, c, outside) < 0
+
+
+def test_tiny_coordinates_keep_their_exact_sign():
+    # Products of 1e-200 underflow to 0 in floats; the sign must still be the exact one.
+    from topochannel.predicates import orient2d
+
+    assert orient2d([1e-200, 0.0], [0.0, 1e-200], [0.0, 0.0]) > 0
+    assert orient2d([0.0, 1e-200], [1e-200, 0.0], [0.0, 0.0]) < 0

@@ -211,3 +211,12 @@ def test_channel_sides_lead_to_next_triangle():
         assert seg.mesh.locate(ego.position) == tris[0] and seg.mesh.locate(goal) == tris[-1]
         assert math.isclose(seg.channel.costs[0], 0.0)
         assert np.all(np.diff(seg.channel.costs) > 0)
+
+
+def test_astar_refuses_bad_indices_and_moving_portals_without_speed():
+    with pytest.raises(ValueError, match="source"):
+        astar(_NBRS, _POS, -1, _G, 10)
+    with pytest.raises(ValueError, match="source"):
+        astar(_NBRS, _POS, _S, 5, 10)
+    with pytest.raises(ValueError, match="speed"):
+        astar(_NBRS, _POS, _S, _G, 10, portals=_gate_portals(-1.0))

@@ -8,7 +8,7 @@ import os as _os
 import sys as _sys
 
 if "numpy" not in _sys.modules:
-    # The planners call LAPACK only on tiny matrices; OpenBLAS's spinning threads then cost far more than they give,
+    # The planners' numpy work is on small arrays; OpenBLAS's spinning threads then cost far more than they give,
     # 10-30 times on a loaded machine. Where topochannel is imported first (its CLI, the benchmark workers) one
     # thread is the default; a value the user set wins.
     _os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")

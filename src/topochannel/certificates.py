@@ -79,10 +79,12 @@ def first_inside_exact(coef: np.ndarray, t_end: np.ndarray) -> np.ndarray:
 
     Parameters
     ----------
-    coef : (K, n) array, ascending powers
+    coef : (K, n) array, ascending powers, n <= 5 (the in-circle polynomials are of degree 4 at most)
     t_end : (K,) array, s
     """
     coef = np.ascontiguousarray(coef, dtype=float)
+    if coef.ndim != 2 or not 1 <= coef.shape[1] <= 5:
+        raise ValueError(f"coef must be (K, n) with n <= 5 coefficients (degree 4 at most), got {coef.shape}")
     t_end = np.ascontiguousarray(np.broadcast_to(np.asarray(t_end, dtype=float), coef.shape[:1]))
     return _first_inside_many(coef, t_end)
 

@@ -15,7 +15,7 @@ from enum import Enum
 
 import numpy as np
 from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
+from scipy.sparse.csgraph import breadth_first_order
 
 from .config import PlannerConfig
 from .errors import NoPathError, SearchLimitError
@@ -201,11 +201,12 @@ class _Clock:
 
 def _reachable(mesh: Mesh, start_tri: int, goal_tri: int) -> bool:
     """Whether the goal triangle can be reached through edges that are not walls, whatever their width."""
+    # Directed: a triangle split by a wall blocks its own edges, not its neighbours' edges into it.
     open_ = (mesh.neighbors >= 0) & ~mesh.blocked
     rows = np.repeat(np.arange(mesh.n_triangles), 3)[open_.ravel()]
     graph = coo_matrix((np.ones(len(rows)), (rows, mesh.neighbors[open_])), shape=(mesh.n_triangles,) * 2)
-    _, label = connected_components(graph, directed=False)
-    return bool(label[start_tri] == label[goal_tri])
+    reached = breadth_first_order(graph.tocsr(), int(start_tri), directed=True, return_predecessors=False)
+    return bool(np.isin(goal_tri, reached))
 
 
 def _search(mesh, start, goal, start_tri, goal_tri, strategy, cfg, extra, clock, res: SequenceResult):
@@ -308,6 +309,11 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
     retried = False
     while True:
         start_tri = int(mesh.locate(start)) if anchor is None else mesh.find_triangle(anchor)
+        if start_tri < 0:
+            # The empty-circle test said the anchor survives, a mesh made by Qhull (not exact) says not.
+            res.status = PlanStatus.ANCHOR_LOST
+            res.reason = f"the anchor of segment {len(res.segments)} is not in the mesh at t={mesh_time:.3f} s"
+            return res
         goal_tri = int(mesh.locate(goal))
         ch, fail, why = _search(mesh, start, goal, start_tri, goal_tri, strategy, cfg, extra, clock, res)
         if ch is None:

@@ -197,8 +197,7 @@ def predict_event(mesh: Mesh, triangles: np.ndarray, etas: np.ndarray, velocitie
         tri = mesh.simplices[triangles]
         opp = mesh.opposite_of(triangles)
         v = np.ascontiguousarray(velocities, dtype=float)
-        with np.errstate(over="ignore", invalid="ignore"):
-            m, slot, t, finite = _first_channel_event(mesh.points, v, tri, opp, np.asarray(etas, dtype=float))
+        m, slot, t, finite = _first_channel_event(mesh.points, v, tri, opp, np.asarray(etas, dtype=float))
         if not finite:
             _check_finite(np.array([np.nan]))
         if m < 0:

@@ -15,7 +15,7 @@ import numpy as np
 
 from ._jit import jit
 from .certificates import _first_inside, _incircle_poly, workspace
-from .predicates import _CCW_BOUND, _ICC_BOUND, _exact_incircle
+from .predicates import UNDECIDED, _exact_incircle, incircle_filter, orient_sign
 
 __all__ = ["kinetic_update"]
 
@@ -40,7 +40,7 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     -------
     (simplices, neighbors) at ``t_to`` (same triangle count, rows rewritten in place of copies), or None where the
     hull's nodes move, a node would leave the hull, a triangle turns over at ``t_to`` (a certificate lost to
-    rounding), or the flips pass their bound (20 per triangle).
+    rounding), the flips pass their bound (20 per triangle), or the exact rounds (:data:`EXACT_ROUNDS`) run out.
     """
     base = np.ascontiguousarray(base, dtype=float)
     vel = np.ascontiguousarray(velocities, dtype=float)
@@ -69,33 +69,10 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
 
 
 @jit
-def _orient_sign(ax, ay, bx, by, cx, cy):
-    """Sign of orient2d in floating point, 0 where the error bound cannot decide."""
-    left, right = (ax - cx) * (by - cy), (ay - cy) * (bx - cx)
-    det = left - right
-    bound = _CCW_BOUND * (abs(left) + abs(right))
-    return 1 if det > bound else (-1 if det < -bound else 0)
-
-
-@jit
-def _incircle_sign(p, a, b, c, d):
-    """Sign of incircle(p[a], p[b], p[c], p[d]) in floating point, 0 where the error bound cannot decide."""
-    adx, ady = p[a, 0] - p[d, 0], p[a, 1] - p[d, 1]
-    bdx, bdy = p[b, 0] - p[d, 0], p[b, 1] - p[d, 1]
-    cdx, cdy = p[c, 0] - p[d, 0], p[c, 1] - p[d, 1]
-    alift, blift, clift = adx * adx + ady * ady, bdx * bdx + bdy * bdy, cdx * cdx + cdy * cdy
-    det = alift * (bdx * cdy - cdx * bdy) + blift * (cdx * ady - adx * cdy) + clift * (adx * bdy - bdx * ady)
-    perm = ((abs(bdx * cdy) + abs(cdx * bdy)) * alift + (abs(cdx * ady) + abs(adx * cdy)) * blift
-            + (abs(adx * bdy) + abs(bdx * ady)) * clift)
-    bound = _ICC_BOUND * perm
-    return 1 if det > bound else (-1 if det < -bound else 0)
-
-
-@jit
 def _all_upright(simp, p):
     for t in range(simp.shape[0]):
         a, b, c = simp[t, 0], simp[t, 1], simp[t, 2]
-        if _orient_sign(p[a, 0], p[a, 1], p[b, 0], p[b, 1], p[c, 0], p[c, 1]) <= 0:
+        if orient_sign(p[a, 0], p[a, 1], p[b, 0], p[b, 1], p[c, 0], p[c, 1]) != 1:
             return False
     return True
 
@@ -129,8 +106,9 @@ def _flip(simp, nbr, t, i):
 
 @jit
 def _lawson(simp, nbr, p, max_flips):
-    """Flip edges of a valid triangulation (in place) until every edge is locally Delaunay; the number of flips, or
-    -1 where a sign is too close to call or ``max_flips`` is passed."""
+    """Flip edges of a valid triangulation (in place) until every edge is locally Delaunay by the float filter (an
+    edge whose sign it cannot decide is kept); the number of flips, or -1 where the adjacency is inconsistent or
+    ``max_flips`` is passed."""
     stack = []
     for t in range(simp.shape[0]):
         for i in range(3):
@@ -149,7 +127,7 @@ def _lawson(simp, nbr, p, max_flips):
                 j = k
         if j < 0 or simp[n, (j + 1) % 3] != c or simp[n, (j + 2) % 3] != b:
             return -1
-        if _incircle_sign(p, a, b, c, simp[n, j]) <= 0:
+        if incircle_filter(p, a, b, c, simp[n, j]) != 1:
             continue
         _flip(simp, nbr, t, i)
         stack.append((t, 0))
@@ -171,7 +149,7 @@ def _undecided_edges(simp, nbr, p):
             n = nbr[t, i]
             if n > t:
                 d = _opposite_one(simp, nbr, t, i)
-                out[t, i] = _incircle_sign(p, simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3], d) == 0
+                out[t, i] = incircle_filter(p, simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3], d) == UNDECIDED
     return out
 
 
@@ -195,7 +173,7 @@ def _inside_hull(simp, nbr, p, vel):
             if vel[b, 0] != 0 or vel[b, 1] != 0 or vel[c, 0] != 0 or vel[c, 1] != 0:
                 return False
             for q in range(p.shape[0]):
-                if q != b and q != c and _orient_sign(p[b, 0], p[b, 1], p[c, 0], p[c, 1], p[q, 0], p[q, 1]) <= 0:
+                if q != b and q != c and orient_sign(p[b, 0], p[b, 1], p[c, 0], p[c, 1], p[q, 0], p[q, 1]) != 1:
                     return False
     return True
 

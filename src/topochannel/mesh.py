@@ -78,6 +78,9 @@ class Mesh:
         blocked.
     backend : str
         ``"scipy"`` (Qhull through :class:`scipy.spatial.Delaunay`).
+    triangulation : (simplices (T, 3), neighbors (T, 3)) int arrays, optional
+        A Delaunay triangulation of ``points`` made elsewhere (:meth:`moved` passes its own): taken as it is,
+        counter-clockwise, without calling the backend.
     """
 
     def __init__(self, points: np.ndarray, radii: np.ndarray, walls: np.ndarray | None = None,
@@ -87,15 +90,15 @@ class Mesh:
         self.radii = np.asarray(radii, dtype=float)
         self.walls = np.empty((0, 2), dtype=np.intp) if walls is None else np.asarray(walls, dtype=np.intp)
         self.backend = backend
-        if triangulation is not None:
-            simp, nbr = (np.asarray(a, dtype=np.intp) for a in triangulation)
-            self.simplices, self.neighbors = _canonical(simp, nbr)
-            return
         bad = ~np.isfinite(self.points).all(axis=1)
         if bad.any():
             i = int(np.argmax(bad))
             raise MeshError(f"point {i} is not finite ({self.points[i].tolist()}): coordinates or predicted "
                             "positions overflow")
+        if triangulation is not None:
+            simp, nbr = (np.asarray(a, dtype=np.intp) for a in triangulation)
+            self.simplices, self.neighbors = _canonical(simp, nbr)
+            return
         # Qhull works on coordinates relative to the points' bounding-box centre: map frames (UTM, 1e6 m and more)
         # keep their precision.
         lo, hi = self.points.min(axis=0), self.points.max(axis=0)

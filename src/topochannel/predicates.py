@@ -95,9 +95,9 @@ def orient_sign(ax, ay, bx, by, cx, cy):
         return -1
     if max(abs(ax), abs(ay), abs(bx), abs(by), abs(cx), abs(cy)) > 1e150:
         return UNDECIDED
-    for v in (left, right):
-        if v != 0 and abs(v) < 1e-290:
-            return UNDECIDED  # an underflowing product loses its rounding error
+    for v in (acx, acy, bcx, bcy):
+        if v != 0 and abs(v) < 1e-145:
+            return UNDECIDED  # a product of such factors can underflow, and lose its rounding error
     err = (abs(_sub_error(ax, cx, acx)) + abs(_sub_error(ay, cy, acy)) + abs(_sub_error(bx, cx, bcx))
            + abs(_sub_error(by, cy, bcy)) + abs(_mul_error(acx, bcy, left)) + abs(_mul_error(acy, bcx, right))
            + abs(_sub_error(left, right, det)))
@@ -168,21 +168,37 @@ def incircle_of_circle(a, b, c, d: np.ndarray) -> np.ndarray:
 
 
 @jit
+def _incircle_float(ax, ay, bx, by, cx, cy, dx, dy):
+    """The in-circle determinant in floating point, and the permanent its error bound scales with."""
+    adx, ady = ax - dx, ay - dy
+    bdx, bdy = bx - dx, by - dy
+    cdx, cdy = cx - dx, cy - dy
+    alift, blift, clift = adx * adx + ady * ady, bdx * bdx + bdy * bdy, cdx * cdx + cdy * cdy
+    det = alift * (bdx * cdy - cdx * bdy) + blift * (cdx * ady - adx * cdy) + clift * (adx * bdy - bdx * ady)
+    perm = ((abs(bdx * cdy) + abs(cdx * bdy)) * alift + (abs(cdx * ady) + abs(adx * cdy)) * blift
+            + (abs(adx * bdy) + abs(bdx * ady)) * clift)
+    return det, perm
+
+
+@jit
 def _incircle_one_circle(ax, ay, bx, by, cx, cy, d):
     n = d.shape[0]
     det = np.empty(n)
     unsure = np.zeros(n, dtype=np.bool_)
     for i in range(n):
-        adx, ady = ax - d[i, 0], ay - d[i, 1]
-        bdx, bdy = bx - d[i, 0], by - d[i, 1]
-        cdx, cdy = cx - d[i, 0], cy - d[i, 1]
-        alift, blift, clift = adx * adx + ady * ady, bdx * bdx + bdy * bdy, cdx * cdx + cdy * cdy
-        v = alift * (bdx * cdy - cdx * bdy) + blift * (cdx * ady - adx * cdy) + clift * (adx * bdy - bdx * ady)
-        perm = ((abs(bdx * cdy) + abs(cdx * bdy)) * alift + (abs(cdx * ady) + abs(adx * cdy)) * blift
-                + (abs(adx * bdy) + abs(bdx * ady)) * clift)
+        v, perm = _incircle_float(ax, ay, bx, by, cx, cy, d[i, 0], d[i, 1])
         det[i] = v
         unsure[i] = abs(v) <= _ICC_BOUND * perm
     return det, unsure
+
+
+@jit
+def incircle_filter(p, a, b, c, d):
+    """Sign of :func:`incircle` of ``p[a], p[b], p[c], p[d]`` as 1 or -1 where the float filter decides it, else
+    :data:`UNDECIDED`. Compiled."""
+    det, perm = _incircle_float(p[a, 0], p[a, 1], p[b, 0], p[b, 1], p[c, 0], p[c, 1], p[d, 0], p[d, 1])
+    bound = _ICC_BOUND * perm
+    return 1 if det > bound else (-1 if det < -bound else UNDECIDED)
 
 
 def orient2d_sign(a, b, c) -> np.ndarray:

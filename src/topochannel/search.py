@@ -36,7 +36,8 @@ __all__ = [
 @dataclass(frozen=True)
 class SearchResult:
     """A path found by :func:`astar`: the nodes from source to target, their costs from the source, the arc (slot of
-    ``neighbors``) taken into each node after the first, and the work done."""
+    ``neighbors``) taken into each node after the first, the work done, and the node positions (N, 2), with those
+    computed on demand filled in (NaN where the search never reached a node)."""
 
     path: np.ndarray
     costs: np.ndarray
@@ -119,6 +120,16 @@ def astar(
     """
     nbrs = np.ascontiguousarray(neighbors, dtype=np.int64)
     pos = np.array(positions, dtype=float)
+    n = len(nbrs)
+    if nbrs.ndim != 2 or pos.shape != (n, 2):
+        raise ValueError(f"neighbors must be (N, D) and positions (N, 2); got {nbrs.shape} and {pos.shape}")
+    if not (0 <= int(source) < n and 0 <= int(target) < n):
+        raise ValueError(f"source {source} and target {target} must be node indices in [0, {n})")
+    if portals is not None:
+        if nbrs.shape[1] != 3 or len(portals.triangles) != n:
+            raise ValueError("portals need a triangulation's dual graph: neighbors (N, 3) and triangles (N, 3)")
+        if portals.velocities is not None and speed is None:
+            raise ValueError("moving portals need a speed: the time a portal is reached is cost / speed")
     ok = (nbrs >= 0) if allowed is None else np.ascontiguousarray(allowed, dtype=np.bool_) & (nbrs >= 0)
     if portals is None:
         mode, simp, pts, radii, vel, min_width = _OPEN, np.zeros((1, 3), np.int64), np.zeros((1, 2)), \

@@ -49,11 +49,12 @@ def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarr
         return half, split
     # Walls that are not mesh edges: the edges that cross them, each undirected edge tested once (by its first
     # half), bounding boxes first, then orientation signs.
-    if len(missing) * 3 * t_count > MAX_WALL_PAIRS:
-        raise MeshError(f"{len(missing)} walls are not mesh edges (of {len(pairs)}); checking them against "
-                        f"{3 * t_count} triangle edges is more than {MAX_WALL_PAIRS} pairs")
     pts = points
     nbr = neighbors.astype(np.int64)
+    n_edges = int(((nbr < 0) | (nbr > np.arange(t_count)[:, None])).sum())
+    if len(missing) * n_edges > MAX_WALL_PAIRS:
+        raise MeshError(f"{len(missing)} walls are not mesh edges (of {len(pairs)}); checking them against "
+                        f"{n_edges} edges is more than {MAX_WALL_PAIRS} pairs")
     missing = np.ascontiguousarray(missing, dtype=np.int64)
     wi, ti, si, status = _missing_wall_crossings(pts, simp, nbr, missing)
     for k in np.flatnonzero(status == UNDECIDED):
