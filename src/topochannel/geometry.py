@@ -7,7 +7,7 @@ import numpy as np
 from ._jit import jit
 from .predicates import orient2d
 
-__all__ = ["in_triangles", "nearest_clear_points", "segments_cross", "covering_radius"]
+__all__ = ["in_triangles", "nearest_clear_points", "dual_points", "segments_cross", "covering_radius"]
 
 
 def in_triangles(tri: np.ndarray, p: np.ndarray, tol: float = 1e-9) -> np.ndarray:
@@ -65,6 +65,34 @@ def nearest_clear_points(tri: np.ndarray, clearance: np.ndarray, target: np.ndar
     c = np.ascontiguousarray(np.broadcast_to(np.asarray(clearance, dtype=float), (t, 3)))
     q = np.ascontiguousarray(np.broadcast_to(np.asarray(target, dtype=float), (t, 2)))
     return _nearest_clear_many(tri, c, q)
+
+
+def dual_points(tri: np.ndarray, clearance: np.ndarray, target) -> np.ndarray:
+    """Dual node of each triangle by the Target Attraction Principle: its nearest clear point to ``target`` (see
+    :func:`nearest_clear_points`), its centroid where it has none. (T, 3, 2), (T, 3) and (2,) arrays in m; (T, 2).
+    """
+    tri = np.ascontiguousarray(tri, dtype=float).reshape(-1, 3, 2)
+    c = np.ascontiguousarray(np.broadcast_to(np.asarray(clearance, dtype=float), (tri.shape[0], 3)))
+    q = np.asarray(target, dtype=float)
+    return _dual_points_many(tri, c, float(q[0]), float(q[1]))
+
+
+@jit
+def _dual_points_many(tri, c, qx, qy):
+    out = np.empty((tri.shape[0], 2))
+    for i in range(tri.shape[0]):
+        out[i, 0], out[i, 1] = dual_point(tri[i], c[i], qx, qy)
+    return out
+
+
+@jit
+def dual_point(tri, c, qx, qy):
+    """:func:`dual_points` for one triangle (3, 2) and clearances (3,), compiled; returns two floats."""
+    x, y = nearest_clear_point(tri, c, qx, qy)
+    if not np.isfinite(x):
+        x = (tri[0, 0] + tri[1, 0] + tri[2, 0]) / 3
+        y = (tri[0, 1] + tri[1, 1] + tri[2, 1]) / 3
+    return x, y
 
 
 @jit

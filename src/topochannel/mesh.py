@@ -18,7 +18,7 @@ from scipy.spatial import Delaunay, QhullError
 
 from ._jit import jit
 from .errors import MeshError, check_option
-from .geometry import _orient, nearest_clear_points
+from .geometry import _orient, dual_points, nearest_clear_points
 from .kinetic import kinetic_update
 from .predicates import UNDECIDED, incircle_of_circle, orient2d_exact, orient2d_float, orient_sign
 from .walls import wall_blocking
@@ -278,11 +278,7 @@ class Mesh:
         Each triangle's dual node is its point nearest to ``goal`` that keeps ``radius + clearance_extra`` from every
         vertex (the goal itself when it lies inside and clear); the centroid where no such point exists.
         """
-        pts = self.clear_points(np.arange(self.n_triangles), goal, clearance_extra)
-        empty = ~np.isfinite(pts[:, 0])
-        if empty.any():
-            pts[empty] = self.triangle_points(np.flatnonzero(empty)).mean(axis=1)
-        return pts
+        return dual_points(self.triangle_points(), self.radii[self.simplices] + clearance_extra, goal)
 
 
 def _canonical(simplices: np.ndarray, neighbors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

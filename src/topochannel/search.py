@@ -16,7 +16,7 @@ import numpy as np
 
 from ._jit import jit
 from .errors import NoPathError, SearchLimitError
-from .geometry import nearest_clear_point
+from .geometry import dual_point
 from .mesh import Mesh
 
 __all__ = [
@@ -108,8 +108,8 @@ def astar(
         Arcs are portals between discs, open only while wide enough (D must be 3).
     lazy : (goal (2,), clearance_extra), optional
         With ``portals``: a NaN position is the dual node of the node's triangle, its point nearest ``goal`` that
-        keeps ``radius + clearance_extra`` from each vertex (:func:`topochannel.geometry.nearest_clear_point`), the
-        centroid where there is none.
+        keeps ``radius + clearance_extra`` from each vertex, the centroid where there is none
+        (:func:`topochannel.geometry.dual_point`).
 
     Raises
     ------
@@ -168,11 +168,7 @@ def _position(pos, missing, simp, pts, radii, extra, gx, gy, u):
             v = simp[u, k]
             tri[k, 0], tri[k, 1] = pts[v, 0], pts[v, 1]
             clr[k] = radii[v] + extra
-        x, y = nearest_clear_point(tri, clr, gx, gy)
-        if not np.isfinite(x):
-            x = (tri[0, 0] + tri[1, 0] + tri[2, 0]) / 3
-            y = (tri[0, 1] + tri[1, 1] + tri[2, 1]) / 3
-        pos[u, 0], pos[u, 1] = x, y
+        pos[u, 0], pos[u, 1] = dual_point(tri, clr, gx, gy)
         missing[u] = False
     return pos[u, 0], pos[u, 1]
 
