@@ -5,6 +5,8 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from topochannel.predicates import incircle, incircle_sign, orient2d, orient2d_float, orient2d_sign
 
@@ -146,3 +148,52 @@ def test_fallback_sign_survives_when_float_is_unsure():
     a, b, c = (5.0 + 1e8, 1e8), (3.0 + 1e8, 4.0 + 1e8), (-4.0 + 1e8, 3.0 + 1e8)
     d = (1e8, np.nextafter(-5.0 + 1e8, np.inf))
     assert incircle_sign(a, b, c, d) == exact_incircle(a, b, c, d) == 1
+
+
+# --- the compiled expansion arithmetic, against rationals ---------------------------------------------------
+
+def _near_degenerate(draw_seed: int, scale_exp: float, kind: int) -> np.ndarray:
+    """Four points: on a circle (rounded), on a grid of a non-binary step, or three collinear and one off."""
+    rng = np.random.default_rng(draw_seed)
+    scale = 10.0 ** scale_exp
+    if kind == 0:
+        centre = rng.uniform(-1e3, 1e3, 2) * scale
+        ang = np.sort(rng.uniform(0, 2 * np.pi, 4))
+        return centre + scale * np.stack([np.cos(ang), np.sin(ang)], axis=1)
+    if kind == 1:
+        return np.round(rng.uniform(0, 10, (4, 2)) / 0.6) * 0.6 * scale + rng.uniform(-1e4, 1e4)
+    p = rng.normal(size=(4, 2)) * scale
+    p[2] = p[0] + rng.uniform(-2, 2) * (p[1] - p[0])
+    return p
+
+
+@given(seed=st.integers(0, 2**32 - 1), scale_exp=st.floats(-30, 30), kind=st.integers(0, 2))
+@settings(max_examples=400, deadline=None, derandomize=True)
+def test_expansion_signs_match_rationals(seed, scale_exp, kind):
+    from topochannel.predicates import incircle_exact, orient_exact, scratch
+
+    p = _near_degenerate(seed, scale_exp, kind)
+    w = scratch()
+    assert incircle_exact(*p.ravel(), w) == exact_incircle(*p)
+    assert orient_exact(*p[0], *p[1], *p[2], w) == exact_orient(p[0], p[1], p[2])
+    assert orient_exact(*p[0], *p[1], *p[3], w) == exact_orient(p[0], p[1], p[3])
+
+
+def test_expansion_signs_by_hand():
+    from topochannel.predicates import EXACT_RANGE, UNDECIDED, incircle_exact, orient_exact, scratch
+
+    w = scratch()
+    # A rectangle of a non-binary step is exactly co-circular only if its rounded corners still are: these are.
+    x0, x1, y0, y1 = 0.3, 0.3 + 0.6, 0.3, 0.3 + 10.2
+    assert incircle_exact(x0, y0, x1, y0, x1, y1, x0, y1, w) == exact_incircle((x0, y0), (x1, y0), (x1, y1),
+                                                                               (x0, y1))
+    assert incircle_exact(1.0, 0.0, 0.0, 1.0, -1.0, 0.0, 0.0, -1.0, w) == 0
+    assert incircle_exact(1.0, 0.0, 0.0, 1.0, -1.0, 0.0, 0.0, np.nextafter(-1.0, 0.0), w) == 1
+    assert incircle_exact(1.0, 0.0, -1.0, 0.0, 0.0, 1.0, 0.0, np.nextafter(-1.0, 0.0), w) == -1
+    assert orient_exact(0.0, 0.0, 3.0, 1.0, 0.3, np.nextafter(0.1, 1.0), w) == 1
+    assert orient_exact(0.0, 0.0, 3.0, 1.0, 0.3, np.nextafter(0.1, 0.0), w) == -1
+    assert orient_exact(0.0, 0.0, 1.0, 1.0, 2.0, 2.0, w) == 0
+    # Outside the range products could underflow: the integer path must decide.
+    tiny = EXACT_RANGE[0] / 10
+    assert orient_exact(tiny, 0.0, 0.0, tiny, 0.0, 0.0, w) == UNDECIDED
+    assert incircle_exact(1e60, 0.0, 0.0, 1.0, -1.0, 0.0, 0.0, -1.0, w) == UNDECIDED

@@ -15,7 +15,7 @@ import numpy as np
 
 from ._jit import jit
 from .certificates import _first_inside, _incircle_poly, workspace
-from .predicates import UNDECIDED, _exact_incircle, incircle_filter, orient_sign
+from .predicates import UNDECIDED, incircle_exact, incircle_filter, orient_sign, scratch
 
 __all__ = ["kinetic_update"]
 
@@ -51,21 +51,42 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
                            FLIP_GUARD * max(1.0, abs(float(t_to)))):
         return None
     points = base + vel * t_to
-    # Edges the float filter could not decide were kept: the exact sign decides them, one flip at a time, each
-    # followed by Lawson's flips again.
-    for _ in range(EXACT_ROUNDS):
-        flip = None
-        for t, i in zip(*np.nonzero(_undecided_edges(simp, nbr, points))):
-            a, b, c, d = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3], _opposite_one(simp, nbr, t, i)
-            if _exact_incircle(points[a], points[b], points[c], points[d]) > 0:
-                flip = (int(t), int(i))
+    if _exact_rounds(simp, nbr, points, max_flips, EXACT_ROUNDS, scratch()) != 1:
+        return None
+    return simp, nbr
+
+
+@jit
+def _exact_rounds(simp, nbr, p, max_flips, rounds, w):
+    """Settle the edges the float filter left undecided, by the exact in-circle sign: the first such edge (in row
+    order) that is not Delaunay is flipped, then Lawson's flips run again; at most ``rounds`` times. 1 when every
+    edge is Delaunay, 0 where the rounds run out or the flips fail, 2 where an exact sign cannot be had in floats
+    (:data:`topochannel.predicates.EXACT_RANGE`)."""
+    for _ in range(rounds):
+        flip_t = -1
+        flip_i = -1
+        for t in range(simp.shape[0]):
+            for i in range(3):
+                if nbr[t, i] <= t:
+                    continue
+                a, b, c = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
+                d = _opposite_one(simp, nbr, t, i)
+                if incircle_filter(p, a, b, c, d) != UNDECIDED:
+                    continue
+                sign = incircle_exact(p[a, 0], p[a, 1], p[b, 0], p[b, 1], p[c, 0], p[c, 1], p[d, 0], p[d, 1], w)
+                if sign == UNDECIDED:
+                    return 2
+                if sign > 0:
+                    flip_t, flip_i = t, i
+                    break
+            if flip_t >= 0:
                 break
-        if flip is None:
-            return simp, nbr
-        _flip(simp, nbr, *flip)
-        if _lawson(simp, nbr, points, max_flips) < 0:
-            return None
-    return None
+        if flip_t < 0:
+            return 1
+        _flip(simp, nbr, flip_t, flip_i)
+        if _lawson(simp, nbr, p, max_flips) < 0:
+            return 0
+    return 0
 
 
 @jit
@@ -138,19 +159,6 @@ def _lawson(simp, nbr, p, max_flips):
         if flips > max_flips:
             return -1
     return flips
-
-
-@jit
-def _undecided_edges(simp, nbr, p):
-    """Interior edges (T, 3) whose in-circle sign the float filter cannot decide."""
-    out = np.zeros(simp.shape, dtype=np.bool_)
-    for t in range(simp.shape[0]):
-        for i in range(3):
-            n = nbr[t, i]
-            if n > t:
-                d = _opposite_one(simp, nbr, t, i)
-                out[t, i] = incircle_filter(p, simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3], d) == UNDECIDED
-    return out
 
 
 @jit

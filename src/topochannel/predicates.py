@@ -2,9 +2,11 @@
 
 Each predicate evaluates its determinant in floating point; where the result lies within the forward error bound
 of Shewchuk ("Adaptive precision floating-point arithmetic and fast robust geometric predicates", 1997) the sign
-is not trusted and the determinant is evaluated again exactly in integer arithmetic (every double is an integer
-times a power of two, so one common scale makes all inputs integers). The sign returned is
-therefore exact for finite double inputs.
+is not trusted and is decided exactly: by an error-free check where no float step rounded (orientation), else in
+Shewchuk's expansion arithmetic (compiled: :func:`orient_exact`, :func:`incircle_exact`), and for inputs outside
+:data:`EXACT_RANGE`, where products could overflow or underflow, in integer arithmetic (every double is an integer
+times a power of two, so one common scale makes all inputs integers). The sign returned is therefore exact for
+finite double inputs.
 """
 
 from __future__ import annotations
@@ -14,11 +16,12 @@ import numpy as np
 from ._jit import jit
 
 __all__ = ["orient2d", "orient_sign", "incircle", "incircle_of_circle", "orient2d_sign", "incircle_sign",
-           "orient2d_float", "orient2d_exact"]
+           "orient2d_float", "orient2d_exact", "orient_exact", "incircle_exact", "scratch", "EXACT_RANGE"]
 
 _EPS = np.finfo(float).eps / 2.0
 _CCW_BOUND = (3.0 + 16.0 * _EPS) * _EPS
 _ICC_BOUND = (10.0 + 96.0 * _EPS) * _EPS
+_TINY = np.finfo(float).tiny
 
 
 def _broadcast(*pts):
@@ -45,8 +48,7 @@ def orient2d(a, b, c) -> np.ndarray:
     bound = _CCW_BOUND * (np.abs(left) + np.abs(right))
     unsure = np.flatnonzero(np.abs(det) <= bound)
     if len(unsure):
-        # Where no step of the float evaluation rounded (collinear nodes on an axis-aligned line, small integers),
-        # its result is exact already; only the rest go to integer arithmetic.
+        # The error-free check, then expansions; only inputs outside EXACT_RANGE go to integer arithmetic.
         signs = _orient_signs(a[unsure], b[unsure], c[unsure])
         det[unsure] = np.where(signs == UNDECIDED, det[unsure],
                                signs * np.maximum(np.abs(det[unsure]), np.finfo(float).tiny))
@@ -106,11 +108,177 @@ def orient_sign(ax, ay, bx, by, cx, cy):
     return UNDECIDED
 
 
+# Exact signs in floating point: Shewchuk's expansions (a sum of non-overlapping doubles, smallest first, zeros
+# dropped), held in scratch rows. Valid while no product overflows or underflows: inputs within EXACT_RANGE.
+EXACT_RANGE = (1e-40, 1e40)  # m: nonzero coordinates of magnitude outside it go to integer arithmetic
+_EXP_ROWS = 24  # scratch expansions of one in-circle evaluation
+_EXP_LEN = 1600  # doubles per scratch expansion: the longest term, three lifted 2x2 products of 2-term differences
+
+
+@jit
+def _two_sum(a, b):
+    x = a + b
+    bv = x - a
+    av = x - bv
+    return x, (a - av) + (b - bv)
+
+
+@jit
+def _push(w, h, k, v):
+    """Append ``v`` to row h (length k) unless it is zero; the new length."""
+    if v != 0.0:
+        w[h, k] = v
+        return k + 1
+    return k
+
+
+@jit
+def _close(w, h, k, q):
+    """Append the leading term ``q`` (kept where it is the only one, zero or not); the final length."""
+    if q != 0.0 or k == 0:
+        w[h, k] = q
+        return k + 1
+    return k
+
+
+@jit
+def _grow_sum(w, e, ne, f, nf, h):
+    """Row h = row e + row f of ``w`` (Shewchuk's fast expansion sum with zero elimination); the length of h.
+    Rows are passed by index, not as views: views would cost a reference count each."""
+    i = j = k = 0
+    q = 0.0
+    first = True
+    while i < ne or j < nf:
+        if j >= nf or (i < ne and abs(w[e, i]) < abs(w[f, j])):
+            v = w[e, i]
+            i += 1
+        else:
+            v = w[f, j]
+            j += 1
+        if first:
+            q = v
+            first = False
+            continue
+        q, hh = _two_sum(q, v)
+        k = _push(w, h, k, hh)
+    return _close(w, h, k, q)
+
+
+@jit
+def _scale(w, e, ne, b, h):
+    """Row h = row e * b (Shewchuk's scale expansion with zero elimination); the length of h."""
+    q = w[e, 0] * b
+    hh = _mul_error(w[e, 0], b, q)
+    k = _push(w, h, 0, hh)
+    for i in range(1, ne):
+        p1 = w[e, i] * b
+        p0 = _mul_error(w[e, i], b, p1)
+        s, hh = _two_sum(q, p0)
+        k = _push(w, h, k, hh)
+        q, hh = _two_sum(p1, s)
+        k = _push(w, h, k, hh)
+    return _close(w, h, k, q)
+
+
+@jit
+def _product(w, e, ne, f, nf, h, tmp, acc):
+    """Row h = row e * row f, exactly; rows ``tmp`` and ``acc`` are scratch. The length of h."""
+    nh = _scale(w, e, ne, w[f, 0], h)
+    for j in range(1, nf):
+        nt = _scale(w, e, ne, w[f, j], tmp)
+        nh = _grow_sum(w, h, nh, tmp, nt, acc)
+        for k in range(nh):
+            w[h, k] = w[acc, k]
+    return nh
+
+
+@jit
+def _negate(w, row, n):
+    for i in range(n):
+        w[row, i] = -w[row, i]
+
+
+@jit
+def _diff(x, y, w, row):
+    """Row ``row`` = x - y as an expansion of one or two doubles; its length."""
+    s = x - y
+    err = _sub_error(x, y, s)
+    if err == 0.0:
+        w[row, 0] = s
+        return 1
+    w[row, 0], w[row, 1] = err, s
+    return 2
+
+
+@jit
+def _in_exact_range(*values):
+    lo, hi = EXACT_RANGE
+    for v in values:
+        if v != 0.0 and not lo <= abs(v) <= hi:
+            return False
+    return True
+
+
+@jit
+def _sign_of(w, row, n):
+    v = w[row, n - 1]
+    return 1 if v > 0 else (-1 if v < 0 else 0)
+
+
+@jit
+def scratch():
+    """Scratch expansions for :func:`incircle_exact` and :func:`orient_exact`, reused across calls."""
+    return np.empty((_EXP_ROWS, _EXP_LEN))
+
+
+@jit
+def orient_exact(ax, ay, bx, by, cx, cy, w):
+    """Exact sign (-1, 0, 1) of :func:`orient2d`, in expansions (``w`` from :func:`scratch`); 2 where an input lies
+    outside :data:`EXACT_RANGE` (then the integer path must decide). Compiled."""
+    if not _in_exact_range(ax, ay, bx, by, cx, cy):
+        return UNDECIDED
+    nl = _product(w, 0, _diff(ax, cx, w, 0), 1, _diff(by, cy, w, 1), 4, 6, 7)
+    nr = _product(w, 2, _diff(ay, cy, w, 2), 3, _diff(bx, cx, w, 3), 5, 6, 7)
+    _negate(w, 5, nr)
+    return _sign_of(w, 8, _grow_sum(w, 4, nl, 5, nr, 8))
+
+
+@jit
+def incircle_exact(ax, ay, bx, by, cx, cy, dx, dy, w):
+    """Exact sign (-1, 0, 1) of :func:`incircle`, in expansions (``w`` from :func:`scratch`); 2 where an input lies
+    outside :data:`EXACT_RANGE` (then the integer path must decide). Compiled."""
+    if not _in_exact_range(ax, ay, bx, by, cx, cy, dx, dy):
+        return UNDECIDED
+    # Rows 0-5: the differences adx, ady, bdx, bdy, cdx, cdy, of lengths n0-n5.
+    lens = (_diff(ax, dx, w, 0), _diff(ay, dy, w, 1), _diff(bx, dx, w, 2), _diff(by, dy, w, 3),
+            _diff(cx, dx, w, 4), _diff(cy, dy, w, 5))
+    total = 1
+    w[23, 0] = 0.0
+    for k in range(3):
+        # Term k: lift(p) * cross(q, r) for (p, q, r) = (a, b, c), (b, c, a), (c, a, b).
+        p, q, r = 2 * k, 2 * ((k + 1) % 3), 2 * ((k + 2) % 3)
+        n1 = _product(w, q, lens[q], r + 1, lens[r + 1], 7, 9, 10)  # qx * ry
+        n2 = _product(w, r, lens[r], q + 1, lens[q + 1], 8, 9, 10)  # rx * qy
+        _negate(w, 8, n2)
+        nc = _grow_sum(w, 7, n1, 8, n2, 6)
+        nx = _product(w, p, lens[p], p, lens[p], 11, 13, 14)
+        ny = _product(w, p + 1, lens[p + 1], p + 1, lens[p + 1], 12, 13, 14)
+        nl = _grow_sum(w, 11, nx, 12, ny, 15)  # the lift, in row 15
+        nt = _product(w, 15, nl, 6, nc, 16, 13, 14)
+        total = _grow_sum(w, 23, total, 16, nt, 22)
+        for j in range(total):
+            w[23, j] = w[22, j]
+    return _sign_of(w, 23, total)
+
+
 @jit
 def _orient_signs(a, b, c):
     out = np.empty(a.shape[0], dtype=np.int64)
+    w = scratch()
     for i in range(a.shape[0]):
         out[i] = orient_sign(a[i, 0], a[i, 1], b[i, 0], b[i, 1], c[i, 0], c[i, 1])
+        if out[i] == UNDECIDED:
+            out[i] = orient_exact(a[i, 0], a[i, 1], b[i, 0], b[i, 1], c[i, 0], c[i, 1], w)
     return out
 
 
@@ -149,6 +317,11 @@ def incircle(a, b, c, d) -> np.ndarray:
         + (np.abs(adx * bdy) + np.abs(bdx * ady)) * clift
     )
     unsure = np.flatnonzero(np.abs(det) <= _ICC_BOUND * perm)
+    if len(unsure):
+        signs = _incircle_signs(a[unsure], b[unsure], c[unsure], d[unsure])
+        det[unsure] = np.where(signs == UNDECIDED, det[unsure],
+                               signs * np.maximum(np.abs(det[unsure]), np.finfo(float).tiny))
+        unsure = unsure[signs == UNDECIDED]
     for i in unsure:
         exact = _exact_incircle(a[i], b[i], c[i], d[i])
         det[i] = 0.0 if exact == 0 else (1.0 if exact > 0 else -1.0) * max(abs(det[i]), np.finfo(float).tiny)
@@ -182,14 +355,32 @@ def _incircle_float(ax, ay, bx, by, cx, cy, dx, dy):
 
 @jit
 def _incircle_one_circle(ax, ay, bx, by, cx, cy, d):
+    """Determinants with exact signs (magnitude kept), and where the sign needs integer arithmetic."""
     n = d.shape[0]
     det = np.empty(n)
     unsure = np.zeros(n, dtype=np.bool_)
+    w = np.empty((0, 0))
     for i in range(n):
         v, perm = _incircle_float(ax, ay, bx, by, cx, cy, d[i, 0], d[i, 1])
         det[i] = v
-        unsure[i] = abs(v) <= _ICC_BOUND * perm
+        if abs(v) <= _ICC_BOUND * perm:
+            if w.shape[0] == 0:
+                w = scratch()
+            sign = incircle_exact(ax, ay, bx, by, cx, cy, d[i, 0], d[i, 1], w)
+            if sign == UNDECIDED:
+                unsure[i] = True
+            else:
+                det[i] = sign * max(abs(v), _TINY)
     return det, unsure
+
+
+@jit
+def _incircle_signs(a, b, c, d):
+    out = np.empty(a.shape[0], dtype=np.int64)
+    w = scratch()
+    for i in range(a.shape[0]):
+        out[i] = incircle_exact(a[i, 0], a[i, 1], b[i, 0], b[i, 1], c[i, 0], c[i, 1], d[i, 0], d[i, 1], w)
+    return out
 
 
 @jit
