@@ -283,10 +283,27 @@ class Mesh:
 
 def _canonical(simplices: np.ndarray, neighbors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Rotate each counter-clockwise triangle to start at its lowest node id (neighbours alongside), so that the
-    same triangle reads the same whichever way the mesh was made."""
-    cols = (np.argmin(simplices, axis=1)[:, None] + np.arange(3)) % 3
-    rows = np.arange(len(simplices))[:, None]
-    return simplices[rows, cols], neighbors[rows, cols]
+    same triangle reads the same whichever way the mesh was made. Returns new arrays."""
+    simp = np.array(simplices, dtype=np.int64)
+    nbr = np.array(neighbors, dtype=np.int64)
+    _canonical_rows(simp, nbr)
+    return simp, nbr
+
+
+@jit
+def _canonical_rows(simp, nbr):
+    """Rotate each triangle to start at its lowest node id, neighbours alongside, in place."""
+    for t in range(simp.shape[0]):
+        r = 0
+        if simp[t, 1] < simp[t, r]:
+            r = 1
+        if simp[t, 2] < simp[t, r]:
+            r = 2
+        if r:
+            a, b, c = simp[t, r], simp[t, (r + 1) % 3], simp[t, (r + 2) % 3]
+            na, nb, nc = nbr[t, r], nbr[t, (r + 1) % 3], nbr[t, (r + 2) % 3]
+            simp[t, 0], simp[t, 1], simp[t, 2] = a, b, c
+            nbr[t, 0], nbr[t, 1], nbr[t, 2] = na, nb, nc
 
 
 @jit
