@@ -223,3 +223,29 @@ def test_covering_radius_by_hand():
         [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]],  # degenerate: half the longest edge, 1
     ])
     assert np.allclose(covering_radius(tri), [np.sqrt(2), 1 / np.sqrt(3), 2.0, 1.0])
+
+
+def test_oblique_wall_through_a_node_that_floats_cannot_place():
+    # Node r lies exactly on the wall p-q (checked in rationals), but the float filter cannot tell its side: the
+    # exact sign decides that r is on the wall, so each triangle at r whose opposite edge the wall crosses is split.
+    from fractions import Fraction
+
+    from topochannel.predicates import UNDECIDED, orient_sign
+
+    p, q, r = (1.9, 8.0), (-1.9, 3.0), (0.0, 5.5)
+    det = ((Fraction(q[0]) - Fraction(p[0])) * (Fraction(r[1]) - Fraction(p[1]))
+           - (Fraction(q[1]) - Fraction(p[1])) * (Fraction(r[0]) - Fraction(p[0])))
+    assert det == 0 and orient_sign(*p, *q, *r) == UNDECIDED
+    normal = np.array([5.0, -3.8]) / np.hypot(5.0, -3.8)
+    along = np.array([3.8, 5.0]) / np.hypot(3.8, 5.0)
+    pts = np.array([p, q, r, *(np.add(r, s * normal + d * along) for s in (-1, 1) for d in (-1.2, 1.2))])
+    line = np.array(q) - np.array(p)
+    side = np.sign(line[0] * (pts[:, 1] - p[1]) - line[1] * (pts[:, 0] - p[0]))
+    walled = Mesh(pts, np.zeros(len(pts)), walls=np.array([[0, 1]]))
+    free = Mesh(pts, np.zeros(len(pts)))
+    at_r = [t for t in range(walled.n_triangles) if 2 in walled.simplices[t]]
+    straddling = [t for t in at_r if side[[v for v in walled.simplices[t] if v != 2]].prod() < 0]
+    assert len(straddling) == 2  # the wall leaves r through two triangles, one towards p and one towards q
+    for t in at_r:
+        assert walled.blocked[t].all() == (t in straddling)
+    assert not free.blocked.any()

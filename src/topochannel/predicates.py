@@ -16,7 +16,8 @@ import numpy as np
 from ._jit import jit
 
 __all__ = ["orient2d", "orient_sign", "incircle", "incircle_of_circle", "orient2d_sign", "incircle_sign",
-           "orient2d_float", "orient2d_exact", "orient_exact", "incircle_exact", "scratch", "EXACT_RANGE"]
+           "orient2d_float", "orient2d_exact", "orient_exact", "incircle_exact", "scratch", "orient_scratch",
+           "EXACT_RANGE"]
 
 _EPS = np.finfo(float).eps / 2.0
 _CCW_BOUND = (3.0 + 16.0 * _EPS) * _EPS
@@ -232,6 +233,12 @@ def scratch():
 
 
 @jit
+def orient_scratch():
+    """The smaller scratch that :func:`orient_exact` alone needs (9 expansions of at most 16 doubles)."""
+    return np.empty((9, 16))
+
+
+@jit
 def orient_exact(ax, ay, bx, by, cx, cy, w):
     """Exact sign (-1, 0, 1) of :func:`orient2d`, in expansions (``w`` from :func:`scratch`); 2 where an input lies
     outside :data:`EXACT_RANGE` (then the integer path must decide). Compiled."""
@@ -274,7 +281,7 @@ def incircle_exact(ax, ay, bx, by, cx, cy, dx, dy, w):
 @jit
 def _orient_signs(a, b, c):
     out = np.empty(a.shape[0], dtype=np.int64)
-    w = scratch()
+    w = orient_scratch()
     for i in range(a.shape[0]):
         out[i] = orient_sign(a[i, 0], a[i, 1], b[i, 0], b[i, 1], c[i, 0], c[i, 1])
         if out[i] == UNDECIDED:

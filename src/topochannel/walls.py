@@ -12,7 +12,7 @@ import numpy as np
 
 from ._jit import jit
 from .errors import MeshError
-from .predicates import UNDECIDED, orient2d, orient_sign
+from .predicates import UNDECIDED, orient2d, orient_exact, orient_scratch, orient_sign
 
 __all__ = ["wall_blocking", "MAX_WALL_PAIRS"]
 
@@ -57,31 +57,45 @@ def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarr
                         f"{n_edges} edges is more than {MAX_WALL_PAIRS} pairs")
     missing = np.ascontiguousarray(missing, dtype=np.int64)
     wi, ti, si, status = _missing_wall_crossings(pts, simp, nbr, missing)
+    # Signs the compiled exact path cannot give (inputs outside EXACT_RANGE) are computed with integers.
     for k in np.flatnonzero(status == UNDECIDED):
         ids = _pair_triples(simp[ti[k], (si[k] + 1) % 3], simp[ti[k], (si[k] + 2) % 3], *missing[wi[k]])
         signs = [int(np.sign(orient2d(pts[x], pts[y], pts[z]))) if x >= 0 else 0 for x, y, z in ids]
         status[k] = _pair_verdict(pts, simp[ti[k], (si[k] + 1) % 3], simp[ti[k], (si[k] + 2) % 3],
                                   missing[wi[k], 0], missing[wi[k], 1], *signs)
-    cross = status == 1
-    hit_w, hit_t, hit_s = wi[cross], ti[cross], si[cross]
-    half[hit_t, hit_s] = True
-    twin = nbr[hit_t, hit_s]
-    inner = twin >= 0
-    twin_slot = _twin_slot(nbr, hit_t[inner], twin[inner])
-    half[twin[inner], twin_slot] = True
-    # A node strictly inside a missing wall, whose triangle's opposite edge that wall crosses: the wall splits the
-    # triangle.
-    crossing = set(zip(hit_w.tolist(), hit_t.tolist(), hit_s.tolist()))
-    crossing |= set(zip(hit_w[inner].tolist(), twin[inner].tolist(), twin_slot.tolist()))
     wj, pj, on = _nodes_on_walls(pts, missing)
     for k in np.flatnonzero(on == UNDECIDED):
         w0, w1 = pts[missing[wj[k], 0]], pts[missing[wj[k], 1]]
         on[k] = int(orient2d(w0, w1, pts[pj[k]]) == 0)
-    for w, p in zip(wj[on == 1], pj[on == 1]):
-        for t, i in zip(*np.nonzero(simplices == p)):
-            if (int(w), int(t), int(i)) in crossing:
-                split[t] = True
+    _apply_crossings(simp, nbr, wi, ti, si, status, wj, pj, on, half, split)
     return half, split
+
+
+@jit
+def _apply_crossings(simp, nbr, wi, ti, si, status, wj, pj, on, half, split):
+    """Block both halves of every edge that crosses a missing wall (``status`` 1), and split the triangles that a
+    missing wall enters through a node lying on it (``on`` 1) and leaves through the opposite edge."""
+    t_count = simp.shape[0]
+    crossing = set()
+    for k in range(wi.shape[0]):
+        if status[k] != 1:
+            continue
+        t, i = ti[k], si[k]
+        half[t, i] = True
+        crossing.add((wi[k] * t_count + t) * 3 + i)
+        n = nbr[t, i]
+        if n >= 0:
+            for j in range(3):
+                if nbr[n, j] == t:
+                    half[n, j] = True
+                    crossing.add((wi[k] * t_count + n) * 3 + j)
+    for k in range(wj.shape[0]):
+        if on[k] != 1:
+            continue
+        for t in range(t_count):
+            for i in range(3):
+                if simp[t, i] == pj[k] and (wj[k] * t_count + t) * 3 + i in crossing:
+                    split[t] = True
 
 
 @jit
@@ -140,8 +154,12 @@ def _pair_verdict(pts, ea, eb, p, q, o1, o2, o3, o4):
 
 
 @jit
-def _sign_of(pts, x, y, z):
-    return orient_sign(pts[x, 0], pts[x, 1], pts[y, 0], pts[y, 1], pts[z, 0], pts[z, 1])
+def _sign_of(pts, x, y, z, w):
+    """Exact orientation sign of nodes x, y, z; :data:`UNDECIDED` only outside the expansions' range."""
+    sign = orient_sign(pts[x, 0], pts[x, 1], pts[y, 0], pts[y, 1], pts[z, 0], pts[z, 1])
+    if sign == UNDECIDED:
+        sign = orient_exact(pts[x, 0], pts[x, 1], pts[y, 0], pts[y, 1], pts[z, 0], pts[z, 1], w)
+    return sign
 
 
 @jit
@@ -150,8 +168,9 @@ def _missing_wall_crossings(pts, simp, nbr, missing):
     or needs exact signs to tell (:data:`UNDECIDED`)."""
     rows = [(0, 0, 0, 0)]
     rows.pop()
-    for w in range(missing.shape[0]):
-        p, q = missing[w, 0], missing[w, 1]
+    w = orient_scratch()
+    for wall in range(missing.shape[0]):
+        p, q = missing[wall, 0], missing[wall, 1]
         lo0, hi0 = min(pts[p, 0], pts[q, 0]), max(pts[p, 0], pts[q, 0])
         lo1, hi1 = min(pts[p, 1], pts[q, 1]), max(pts[p, 1], pts[q, 1])
         for t in range(simp.shape[0]):
@@ -168,11 +187,11 @@ def _missing_wall_crossings(pts, simp, nbr, missing):
                 undecided = False
                 for k in range(4):
                     if ids[k, 0] >= 0:
-                        o[k] = _sign_of(pts, ids[k, 0], ids[k, 1], ids[k, 2])
+                        o[k] = _sign_of(pts, ids[k, 0], ids[k, 1], ids[k, 2], w)
                         undecided |= o[k] == UNDECIDED
                 verdict = UNDECIDED if undecided else _pair_verdict(pts, ea, eb, p, q, o[0], o[1], o[2], o[3])
                 if verdict != 0:
-                    rows.append((w, t, i, verdict))
+                    rows.append((wall, t, i, verdict))
     out = np.empty((len(rows), 4), dtype=np.int64)
     for k in range(len(rows)):
         out[k, 0], out[k, 1], out[k, 2], out[k, 3] = rows[k]
@@ -184,8 +203,9 @@ def _nodes_on_walls(pts, missing):
     """Nodes strictly inside each missing wall segment: (wall, node, 1 or :data:`UNDECIDED`) triples."""
     rows = [(0, 0, 0)]
     rows.pop()
-    for w in range(missing.shape[0]):
-        p, q = missing[w, 0], missing[w, 1]
+    w = orient_scratch()
+    for wall in range(missing.shape[0]):
+        p, q = missing[wall, 0], missing[wall, 1]
         dx, dy = pts[q, 0] - pts[p, 0], pts[q, 1] - pts[p, 1]
         for r in range(pts.shape[0]):
             if r == p or r == q:
@@ -196,15 +216,10 @@ def _nodes_on_walls(pts, missing):
             along = (pts[r, 0] - pts[p, 0]) * dx + (pts[r, 1] - pts[p, 1]) * dy
             if not (0 < along < dx * dx + dy * dy):
                 continue
-            sign = _sign_of(pts, p, q, r)
+            sign = _sign_of(pts, p, q, r, w)
             if sign == 0 or sign == UNDECIDED:
-                rows.append((w, r, 1 if sign == 0 else UNDECIDED))
+                rows.append((wall, r, 1 if sign == 0 else UNDECIDED))
     out = np.empty((len(rows), 3), dtype=np.int64)
     for k in range(len(rows)):
         out[k, 0], out[k, 1], out[k, 2] = rows[k]
     return out[:, 0].copy(), out[:, 1].copy(), out[:, 2].copy()
-
-
-def _twin_slot(nbr: np.ndarray, tris: np.ndarray, twins: np.ndarray) -> np.ndarray:
-    """Slot of each triangle ``tris[k]`` in the neighbour row of ``twins[k]``."""
-    return np.argmax(nbr[twins] == tris[:, None], axis=1)
