@@ -88,10 +88,17 @@ def _dual_points_many(tri, c, qx, qy):
 @jit
 def dual_point(tri, c, qx, qy):
     """:func:`dual_points` for one triangle (3, 2) and clearances (3,), compiled; returns two floats."""
-    x, y = nearest_clear_point(tri, c, qx, qy)
+    return dual_point_xy((tri[0, 0], tri[1, 0], tri[2, 0]), (tri[0, 1], tri[1, 1], tri[2, 1]), (c[0], c[1], c[2]),
+                         qx, qy)
+
+
+@jit
+def dual_point_xy(xs, ys, c, qx, qy):
+    """:func:`dual_point` of vertex coordinates and clearances given as 3-tuples (see :func:`nearest_clear_xy`)."""
+    x, y = nearest_clear_xy(xs, ys, c, qx, qy)
     if not np.isfinite(x):
-        x = (tri[0, 0] + tri[1, 0] + tri[2, 0]) / 3
-        y = (tri[0, 1] + tri[1, 1] + tri[2, 1]) / 3
+        x = (xs[0] + xs[1] + xs[2]) / 3
+        y = (ys[0] + ys[1] + ys[2]) / 3
     return x, y
 
 
@@ -110,11 +117,8 @@ def _orient(ax, ay, bx, by, cx, cy):
 
 @jit
 def _covering_radius(x, y):
-    sq = np.empty(3)
-    for i in range(3):
-        ex = x[(i + 2) % 3] - x[(i + 1) % 3]
-        ey = y[(i + 2) % 3] - y[(i + 1) % 3]
-        sq[i] = ex * ex + ey * ey
+    sq = ((x[2] - x[1]) ** 2 + (y[2] - y[1]) ** 2, (x[0] - x[2]) ** 2 + (y[0] - y[2]) ** 2,
+          (x[1] - x[0]) ** 2 + (y[1] - y[0]) ** 2)
     longest = max(sq[0], sq[1], sq[2])
     obtuse = 2 * longest > sq[0] + sq[1] + sq[2]
     area2 = abs(_orient(x[0], y[0], x[1], y[1], x[2], y[2]))
@@ -130,14 +134,19 @@ def nearest_clear_point(tri, c, qx, qy):
 
     Returns the point as two floats (NaN, NaN where the clear region is empty).
     """
+    return nearest_clear_xy((tri[0, 0], tri[1, 0], tri[2, 0]), (tri[0, 1], tri[1, 1], tri[2, 1]),
+                            (c[0], c[1], c[2]), qx, qy)
+
+
+@jit
+def nearest_clear_xy(xs, ys, c, qx, qy):
+    """:func:`nearest_clear_point` of the triangle with vertex coordinates ``xs``, ``ys`` and clearances ``c`` (each
+    a 3-tuple), compiled: tuples live on the stack, so the search's inner loop allocates nothing."""
     # Work relative to the first vertex: the tolerances below scale with the coordinates' size, which in a map
     # frame (UTM, 1e6 m and more) would otherwise be millimetres.
-    ox, oy = tri[0, 0], tri[0, 1]
-    x = np.empty(3)
-    y = np.empty(3)
-    for i in range(3):
-        x[i] = tri[i, 0] - ox
-        y[i] = tri[i, 1] - oy
+    ox, oy = xs[0], ys[0]
+    x = (0.0, xs[1] - ox, xs[2] - ox)
+    y = (0.0, ys[1] - oy, ys[2] - oy)
     qx -= ox
     qy -= oy
     # The triangle's point nearest the target.

@@ -16,7 +16,7 @@ import numpy as np
 
 from ._jit import jit
 from .errors import NoPathError, SearchLimitError
-from .geometry import dual_point
+from .geometry import dual_point_xy
 from .mesh import Mesh
 
 __all__ = [
@@ -162,13 +162,9 @@ _OPEN, _STATIC, _MOVING = 0, 1, 2
 @jit
 def _position(pos, missing, simp, pts, radii, extra, gx, gy, u):
     if missing[u]:
-        tri = np.empty((3, 2))
-        clr = np.empty(3)
-        for k in range(3):
-            v = simp[u, k]
-            tri[k, 0], tri[k, 1] = pts[v, 0], pts[v, 1]
-            clr[k] = radii[v] + extra
-        pos[u, 0], pos[u, 1] = dual_point(tri, clr, gx, gy)
+        a, b, c = simp[u, 0], simp[u, 1], simp[u, 2]
+        pos[u, 0], pos[u, 1] = dual_point_xy((pts[a, 0], pts[b, 0], pts[c, 0]), (pts[a, 1], pts[b, 1], pts[c, 1]),
+                                             (radii[a] + extra, radii[b] + extra, radii[c] + extra), gx, gy)
         missing[u] = False
     return pos[u, 0], pos[u, 1]
 
