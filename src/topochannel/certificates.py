@@ -132,58 +132,66 @@ def _first_inside(coef, t_end, ws):
         power *= t_end
     if deg == 0:
         return 0.0 if coef[0] > 0 else np.inf
-    # Derivatives of every order: row r holds the r-th derivative's coefficients.
-    der = ws[:5]
+    # Derivatives of every order: row r holds the r-th derivative's coefficients. Rows are read by index, not as
+    # views: a view costs a reference count each.
     for j in range(deg + 1):
-        der[0, j] = coef[j]
+        ws[0, j] = coef[j]
     for j in range(deg + 1, 6):
-        der[0, j] = 0.0
+        ws[0, j] = 0.0
     for r in range(1, deg + 1):
         for j in range(6):
-            der[r, j] = der[r - 1, j + 1] * (j + 1) if j + 1 <= deg else 0.0
+            ws[r, j] = ws[r - 1, j + 1] * (j + 1) if j + 1 <= deg else 0.0
     # Breakpoints of monotone pieces, from the highest derivative down: the roots of derivative r split [0, T] into
-    # pieces on which derivative r - 1 is monotone, so each holds at most one root of it.
-    cuts, nxt = ws[5], ws[6]
-    cuts[0], cuts[1] = 0.0, t_end
+    # pieces on which derivative r - 1 is monotone, so each holds at most one root of it. Row 5 holds the current
+    # breakpoints, row 6 the next.
+    ws[5, 0], ws[5, 1] = 0.0, t_end
     m = 2
     for r in range(deg - 1, -1, -1):
-        p_r, d_r = der[r, : deg + 1], der[r + 1, : deg + 1]
-        nxt[0] = 0.0
+        ws[6, 0] = 0.0
         k = 1
         for p in range(m - 1):
-            lo, hi = cuts[p], cuts[p + 1]
-            flo, fhi = _polyval(p_r, lo), _polyval(p_r, hi)
+            lo, hi = ws[5, p], ws[5, p + 1]
+            flo, fhi = _polyval_row(ws, r, deg, lo), _polyval_row(ws, r, deg, hi)
             if r == 0:
                 if flo > 0 or (fhi > 0 and hi > lo):
                     # The first piece on which the polynomial is positive: from lo if it is there already.
-                    return lo if flo >= 0 else _root(p_r, d_r, lo, hi, flo)
+                    return lo if flo >= 0 else _root(ws, r, deg, lo, hi, flo)
                 continue
             if (flo < 0 < fhi) or (fhi < 0 < flo):
-                nxt[k] = _root(p_r, d_r, lo, hi, flo)
+                ws[6, k] = _root(ws, r, deg, lo, hi, flo)
                 k += 1
-        nxt[k] = t_end
+        ws[6, k] = t_end
         for j in range(k + 1):
-            cuts[j] = nxt[j]
+            ws[5, j] = ws[6, j]
         m = k + 1
     return np.inf
 
 
 @jit
-def _root(coef, dcoef, lo, hi, flo):
-    """The root of a polynomial monotone on [lo, hi] with a sign change there (``flo`` its value at ``lo``), to
-    about the last bit: Newton steps (``dcoef`` is the derivative) from the bracket's midpoint, bisection wherever a
-    step would leave the bracket."""
+def _polyval_row(ws, r, deg, t):
+    """Row ``r`` of ``ws`` (coefficients up to degree ``deg``) at ``t``."""
+    out = 0.0
+    for k in range(deg, -1, -1):
+        out = out * t + ws[r, k]
+    return out
+
+
+@jit
+def _root(ws, r, deg, lo, hi, flo):
+    """The root of row ``r`` of ``ws`` (a polynomial monotone on [lo, hi] with a sign change there, ``flo`` its value
+    at ``lo``), to about the last bit: Newton steps (row ``r + 1`` is the derivative) from the bracket's midpoint,
+    bisection wherever a step would leave the bracket."""
     rising = flo < 0
     x = 0.5 * (lo + hi)
     for _ in range(100):
-        f = _polyval(coef, x)
+        f = _polyval_row(ws, r, deg, x)
         if f == 0:
             return x
         if (f < 0) == rising:
             lo = x
         else:
             hi = x
-        fp = _polyval(dcoef, x)
+        fp = _polyval_row(ws, r + 1, deg, x)
         nx = x - f / fp if fp != 0 else lo
         if not (lo < nx < hi):
             nx = 0.5 * (lo + hi)
