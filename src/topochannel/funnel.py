@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._jit import jit
 from .errors import TopochannelError
 
 __all__ = ["FunnelResult", "shrink_portals", "string_pull", "funnel_path"]
@@ -33,8 +34,10 @@ class FunnelResult:
     narrow: int = -1
 
 
-def _cross(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
-    return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
+@jit
+def _cross(ox, oy, a, b):
+    """Cross product of (a - o) and (b - o), for rows ``a`` and ``b`` given as 2-arrays."""
+    return (a[0] - ox) * (b[1] - oy) - (a[1] - oy) * (b[0] - ox)
 
 
 def shrink_portals(left: np.ndarray, right: np.ndarray, clear_left: np.ndarray, clear_right: np.ndarray):
@@ -76,47 +79,66 @@ def string_pull(start, goal, left: np.ndarray, right: np.ndarray) -> np.ndarray:
     """
     start = np.asarray(start, dtype=float)
     goal = np.asarray(goal, dtype=float)
-    lefts = [start] + [np.asarray(p, float) for p in left] + [goal]
-    rights = [start] + [np.asarray(p, float) for p in right] + [goal]
-    n = len(lefts)
-    path = [start]
-    apex, fl, fr = start, lefts[0], rights[0]
+    lefts = np.vstack([start, np.asarray(left, dtype=float).reshape(-1, 2), goal])
+    rights = np.vstack([start, np.asarray(right, dtype=float).reshape(-1, 2), goal])
+    out, count = _pull(lefts, rights)
+    if count < 0:
+        n = len(lefts)
+        raise TopochannelError(f"funnel did not terminate within {4 * n * n + 16} steps")
+    out = out[:count]
+    keep = np.concatenate([[True], np.any(np.diff(out, axis=0) != 0, axis=1)])
+    return out[keep]
+
+
+@jit
+def _pull(lefts, rights):
+    """String pulling over portal ends with the start as row 0 and the goal as the last row of both; returns the
+    path's points and their count (-1 where the step bound is passed)."""
+    n = lefts.shape[0]
+    path = np.empty((n + 1, 2))
+    path[0] = lefts[0]
+    count = 1
+    ax, ay = lefts[0, 0], lefts[0, 1]
     apex_i = li = ri = 0
     i = 1
     guard = 0
     while i < n:
         guard += 1
-        if guard > 4 * n * n + 16:  # each restart moves the apex forward, so this bound is never reached
-            raise TopochannelError(f"funnel did not terminate within {4 * n * n + 16} steps")
-        pl, pr = lefts[i], rights[i]
+        if guard > 4 * n * n + 16 or count >= n:  # each restart moves the apex forward: never reached
+            return path, -1
+        pl, pr, fl, fr = lefts[i], rights[i], lefts[li], rights[ri]
+        if apex_i == li:
+            fl = path[count - 1]
+        if apex_i == ri:
+            fr = path[count - 1]
         # Right side: tighten when the new right point lies left of (or on) the apex-right ray.
-        if _cross(apex, fr, pr) >= 0:
-            if np.array_equal(apex, fr) or _cross(apex, fl, pr) < 0:
-                fr, ri = pr, i
+        if _cross(ax, ay, fr, pr) >= 0:
+            if (ax == fr[0] and ay == fr[1]) or _cross(ax, ay, fl, pr) < 0:
+                ri = i
             else:
-                path.append(fl)
-                apex, apex_i = fl, li
-                fl = fr = apex
+                path[count] = fl
+                count += 1
+                ax, ay, apex_i = fl[0], fl[1], li
                 li = ri = apex_i
                 i = apex_i + 1
                 continue
         # Left side: tighten when the new left point lies right of (or on) the apex-left ray.
-        if _cross(apex, fl, pl) <= 0:
-            if np.array_equal(apex, fl) or _cross(apex, fr, pl) > 0:
-                fl, li = pl, i
+        if _cross(ax, ay, fl, pl) <= 0:
+            if (ax == fl[0] and ay == fl[1]) or _cross(ax, ay, fr, pl) > 0:
+                li = i
             else:
-                path.append(fr)
-                apex, apex_i = fr, ri
-                fl = fr = apex
+                path[count] = fr
+                count += 1
+                ax, ay, apex_i = fr[0], fr[1], ri
                 li = ri = apex_i
                 i = apex_i + 1
                 continue
         i += 1
-    if not np.array_equal(path[-1], goal):
-        path.append(goal)
-    out = np.array(path)
-    keep = np.concatenate([[True], np.any(np.diff(out, axis=0) != 0, axis=1)])
-    return out[keep]
+    last = lefts[n - 1]
+    if not (path[count - 1, 0] == last[0] and path[count - 1, 1] == last[1]):
+        path[count] = last
+        count += 1
+    return path, count
 
 
 def funnel_path(start, goal, left: np.ndarray, right: np.ndarray, clear_left: np.ndarray,
