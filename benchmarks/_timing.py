@@ -30,15 +30,23 @@ def time_plans(items, method: str, cfg: tc.PlannerConfig, repeat: int) -> tuple[
 
 
 def floor_time(scene: tc.Scene, cfg: tc.PlannerConfig, repeat: int) -> float:
-    """Median time (s) of one scipy Delaunay triangulation of the points a plan triangulates (scene and helper
-    corners)."""
+    """Median time (s) of one triangulation, by the configured backend (``cfg.mesh_backend``), of the points a plan
+    triangulates (scene and helper corners)."""
     lo = np.minimum(scene.area[:2], scene.positions.min(axis=0))
     hi = np.maximum(scene.area[2:], scene.positions.max(axis=0))
     pts = np.vstack([scene.positions, corner_nodes(np.concatenate([lo, hi]), cfg.corner_margin)])
+    if cfg.mesh_backend == "triangle":
+        import triangle
+
+        def triangulate():
+            triangle.triangulate({"vertices": pts}, "Qz")
+    else:
+        def triangulate():
+            Delaunay(pts)
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
-        Delaunay(pts)
+        triangulate()
         times.append(time.perf_counter() - t0)
     return float(np.median(times))
 

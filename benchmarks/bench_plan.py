@@ -3,11 +3,11 @@
 Usage::
 
     python benchmarks/bench_plan.py [--scenes synthetic,road,district-1000,district-5000,district-20000]
-                                    [--seeds 0-4] [--repeat 5] [--event-mode exact]
+                                    [--seeds 0-4] [--repeat 5] [--event-mode exact] [--backend scipy]
 
 Scenes are described in ``benchmarks/scenes.py``. For each scene and method it prints p50 and p99 of the wall time
-per plan, the ratio of channel-sequence's p50 to A*'s, the floor (the median time of one scipy Delaunay
-triangulation of the same points, measured in the same run) and the ratio p50 / floor, the segments per plan and
+per plan, the ratio of channel-sequence's p50 to A*'s, the floor (the median time of one Delaunay triangulation
+of the same points by the same backend, measured in the same run) and the ratio p50 / floor, the segments per plan and
 the mean time per stage. Then, per method, the exponent of a power-law fit of p50 against the node count over the
 district scenes, and the peak memory (tracemalloc) of one channel-sequence plan on the largest scene. Compile time
 of the kernels is measured apart, by ``benchmarks/bench_compile.py``.
@@ -37,8 +37,10 @@ def main() -> None:
     ap.add_argument("--seeds", default="0-4")
     ap.add_argument("--repeat", type=int, default=5, help="plans per scene and method")
     ap.add_argument("--event-mode", default="exact", choices=tc.config.EVENT_MODES)
+    ap.add_argument("--backend", default="scipy", choices=tc.config.MESH_BACKENDS,
+                    help="triangulation backend of every method and of the floor (triangle: optional package)")
     args = ap.parse_args()
-    cfg = tc.PlannerConfig(event_mode=args.event_mode)
+    cfg = tc.PlannerConfig(event_mode=args.event_mode, mesh_backend=args.backend)
     seeds = parse_seeds(args.seeds)
     print(f"{'scene':<15} {'nodes':>6} {'method':<17} {'p50 ms':>8} {'p99 ms':>8} {'vs A*':>6} {'floor ms':>8} "
           f"{'ratio':>6} {'segs':>5}  stages (mean ms)")

@@ -3,6 +3,7 @@
 import numpy as np
 
 import topochannel as tc
+from topochannel.predicates import incircle, orient2d
 
 
 def gate_scene(opening: bool):
@@ -21,3 +22,22 @@ def gate_scene(opening: bool):
     kinds = ["dynamic"] * (len(lower) + len(upper)) + ["static"] * len(top)
     scene = tc.Scene(pos, vel, np.zeros(len(pos)), kinds, area=[-2, -15, 22, 15])
     return scene, tc.Ego([0.0, 0.0], 2.0, 0.5), np.array([20.0, 0.0])
+
+
+def mesh_triangles(mesh) -> set:
+    """The mesh's triangles as sorted node-id triples."""
+    return set(map(tuple, np.sort(mesh.simplices, axis=1).tolist()))
+
+
+def check_valid_mesh(mesh, points=None) -> None:
+    """Counter-clockwise, lowest node first, neighbours symmetric and across the right edge, every interior edge
+    Delaunay (exact sign) at ``points`` (default the mesh's)."""
+    s, n, p = mesh.simplices, mesh.neighbors, mesh.points if points is None else points
+    assert np.all(orient2d(p[s[:, 0]], p[s[:, 1]], p[s[:, 2]]) > 0)
+    assert np.all(s[:, 0] == s.min(axis=1))
+    for t, i in zip(*np.nonzero(n >= 0)):
+        assert t in n[n[t, i]]
+        assert {s[t, (i + 1) % 3], s[t, (i + 2) % 3]} <= set(s[n[t, i]])  # neighbour i is across edge i
+    opp = mesh.opposite
+    t, i = np.nonzero(opp >= 0)
+    assert np.all(incircle(p[s[t, 0]], p[s[t, 1]], p[s[t, 2]], p[opp[t, i]]) <= 0)

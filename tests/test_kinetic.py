@@ -8,23 +8,9 @@ from hypothesis import strategies as st
 import topochannel as tc
 from topochannel.examples import road_scene
 from topochannel.mesh import Mesh, corner_nodes, delaunay_contains
-from topochannel.predicates import incircle, orient2d
 
-
-def _triangles(mesh: Mesh) -> set:
-    return set(map(tuple, np.sort(mesh.simplices, axis=1).tolist()))
-
-
-def _check_valid(mesh: Mesh) -> None:
-    """Counter-clockwise, lowest node first, neighbours symmetric, and every interior edge Delaunay (exact sign)."""
-    s, n, p = mesh.simplices, mesh.neighbors, mesh.points
-    assert np.all(orient2d(p[s[:, 0]], p[s[:, 1]], p[s[:, 2]]) > 0)
-    assert np.all(s[:, 0] == s.min(axis=1))
-    for t, i in zip(*np.nonzero(n >= 0)):
-        assert t in n[n[t, i]]
-    opp = mesh.opposite
-    t, i = np.nonzero(opp >= 0)
-    assert np.all(incircle(p[s[t, 0]], p[s[t, 1]], p[s[t, 2]], p[opp[t, i]]) <= 0)
+from helpers import check_valid_mesh as _check_valid
+from helpers import mesh_triangles as _triangles
 
 
 def test_one_flip_by_hand():

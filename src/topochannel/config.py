@@ -10,7 +10,7 @@ from .errors import InvalidConfigError, check_option
 __all__ = ["PlannerConfig", "EVENT_MODES", "MESH_BACKENDS", "METHODS"]
 
 EVENT_MODES = ("exact", "sampled")
-MESH_BACKENDS = ("scipy",)
+MESH_BACKENDS = ("scipy", "triangle")
 METHODS = ("channel-sequence", "timed-astar", "astar")
 
 
@@ -46,7 +46,8 @@ class PlannerConfig:
     """Scene nodes at most; a larger scene raises :class:`InvalidSceneError` (100 000 nodes plan in about 15 s and
     0.7 GB, see docs/reliability.md)."""
     mesh_backend: str = "scipy"
-    """Triangulation backend: ``"scipy"`` (Qhull)."""
+    """Triangulation backend: ``"scipy"`` (Qhull) or ``"triangle"`` (Shewchuk's Triangle: faster, an optional
+    dependency free for non-commercial use only, see :class:`topochannel.mesh.Mesh`)."""
     rebuild_delay: float = 1e-4
     """The predicted mesh after an event is built this long after the event time, s, so that the flip that the
     event announces has happened (at the event time itself the four points are co-circular)."""

@@ -17,6 +17,7 @@ import numpy as np
 from scipy.spatial import Delaunay, QhullError
 
 from ._jit import jit
+from .config import MESH_BACKENDS
 from .errors import MeshError, check_option
 from .geometry import _orient, dual_points, nearest_clear_points
 from .kinetic import kinetic_update
@@ -25,7 +26,7 @@ from .walls import wall_blocking
 
 __all__ = ["Mesh", "MeshError", "corner_nodes", "delaunay_contains", "BACKENDS"]
 
-BACKENDS = ("scipy",)
+BACKENDS = MESH_BACKENDS
 _NEXT = np.array([1, 2, 0])
 _PREV = np.array([2, 0, 1])
 
@@ -77,7 +78,9 @@ class Mesh:
         Node pairs joined by a boundary segment; every mesh edge that is such a pair, or that crosses one, is
         blocked.
     backend : str
-        ``"scipy"`` (Qhull through :class:`scipy.spatial.Delaunay`).
+        ``"scipy"`` (Qhull through :class:`scipy.spatial.Delaunay`, the default) or ``"triangle"`` (Shewchuk's
+        Triangle, 5-7 times faster here; an optional dependency, free for non-commercial use only). Where four
+        nodes are co-circular the two may choose different diagonals: both are Delaunay.
     triangulation : (simplices (T, 3), neighbors (T, 3)) int arrays, optional
         A Delaunay triangulation of ``points`` made elsewhere (:meth:`moved` passes its own): taken as it is,
         counter-clockwise, without calling the backend.
@@ -99,16 +102,11 @@ class Mesh:
             simp, nbr = (np.asarray(a, dtype=np.intp) for a in triangulation)
             self.simplices, self.neighbors = _canonical(simp, nbr)
             return
-        # Qhull works on coordinates relative to the points' bounding-box centre: map frames (UTM, 1e6 m and more)
-        # keep their precision.
+        # The backend works on coordinates relative to the points' bounding-box centre: map frames (UTM, 1e6 m and
+        # more) keep their precision.
         lo, hi = self.points.min(axis=0), self.points.max(axis=0)
-        try:
-            tri = Delaunay(self.points - 0.5 * (lo + hi))
-        except (QhullError, ValueError) as exc:
-            first = str(exc).strip().splitlines()[0] if str(exc).strip() else "QhullError"
-            raise MeshError(f"triangulation of {len(self.points)} points failed: {first}") from None
-        simp = tri.simplices.astype(np.intp)
-        nbr = tri.neighbors.astype(np.intp)
+        centred = self.points - 0.5 * (lo + hi)
+        simp, nbr = _triangle_backend(centred) if backend == "triangle" else _qhull_backend(centred)
         p = self.points[simp]
         cw = orient2d_float(p[:, 0], p[:, 1], p[:, 2]) < 0
         simp[cw] = simp[cw][:, [0, 2, 1]]
@@ -279,6 +277,35 @@ class Mesh:
         vertex (the goal itself when it lies inside and clear); the centroid where no such point exists.
         """
         return dual_points(self.triangle_points(), self.radii[self.simplices] + clearance_extra, goal)
+
+
+def _qhull_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    try:
+        tri = Delaunay(points)
+    except (QhullError, ValueError) as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else "QhullError"
+        raise MeshError(f"triangulation of {len(points)} points failed: {first}") from None
+    return tri.simplices.astype(np.intp), tri.neighbors.astype(np.intp)
+
+
+def _triangle_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Shewchuk's Triangle (the ``triangle`` package, an optional dependency under a non-commercial licence)."""
+    try:
+        import triangle
+    except ImportError:
+        raise MeshError("mesh backend 'triangle' needs the optional package triangle (Shewchuk's Triangle, free for "
+                        "non-commercial use only): pip install 'topochannel[triangle]'") from None
+    if len(points) < 3:
+        raise MeshError(f"triangulation of {len(points)} points failed: at least 3 are needed")
+    out = triangle.triangulate({"vertices": points}, "Qzn")  # quiet, indices from 0, with neighbours
+    if "triangles" not in out or len(out["triangles"]) == 0:
+        raise MeshError(f"triangulation of {len(points)} points failed: they are collinear")
+    simp = np.asarray(out["triangles"], dtype=np.intp)
+    unused = np.flatnonzero(np.bincount(simp.ravel(), minlength=len(points)) == 0)
+    if len(unused):
+        raise MeshError(f"triangulation of {len(points)} points left point {int(unused[0])} out (a duplicate); "
+                        f"{len(unused)} point(s) in all")
+    return simp, np.asarray(out["neighbors"], dtype=np.intp)
 
 
 def _canonical(simplices: np.ndarray, neighbors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

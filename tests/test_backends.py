@@ -1,0 +1,82 @@
+"""The optional Triangle backend gives the Delaunay mesh Qhull gives, in the same form, and fails clearly."""
+
+import sys
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import topochannel as tc
+from topochannel.errors import InvalidConfigError, MeshError
+from topochannel.examples import road_scene
+from topochannel.mesh import Mesh, corner_nodes
+
+from helpers import check_valid_mesh, mesh_triangles
+
+triangle = pytest.importorskip("triangle", reason="the optional backend's package triangle is not installed")
+
+
+def test_hand_checked_square_with_a_centre():
+    # A unit square with its centre: four triangles around the centre, whatever the backend.
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5]])
+    mesh = Mesh(pts, np.zeros(5), backend="triangle")
+    check_valid_mesh(mesh)
+    assert mesh_triangles(mesh) == {(0, 1, 4), (1, 2, 4), (2, 3, 4), (0, 3, 4)}
+    assert (mesh.neighbors == -1).sum() == 4  # the square's four sides are the hull
+
+
+@settings(derandomize=True, max_examples=60, deadline=None)
+@given(st.integers(0, 10_000), st.integers(3, 200), st.sampled_from([1.0, 1e-3, 1e6]))
+def test_same_mesh_as_qhull_on_points_in_general_position(seed, n, scale):
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform(0.0, 10.0, (n, 2)) * scale + (5e5 if scale == 1e6 else 0.0)
+    ours = Mesh(pts, np.zeros(n), backend="triangle")
+    check_valid_mesh(ours)
+    assert mesh_triangles(ours) == mesh_triangles(Mesh(pts, np.zeros(n)))
+
+
+def test_road_scene_is_exactly_delaunay_and_nearly_qhulls():
+    scene, ego, goal = road_scene(3, n_pedestrians=55, length=100.0, width=10.0, spacing=0.6)
+    pts = np.vstack([scene.positions, corner_nodes(scene.area, 5.0)])
+    ours = Mesh(pts, np.zeros(len(pts)), backend="triangle")
+    qhull = Mesh(pts, np.zeros(len(pts)))
+    # Exactly Delaunay on the coordinates the backend was given: relative to the bounding-box centre.
+    check_valid_mesh(ours, points=pts - 0.5 * (pts.min(axis=0) + pts.max(axis=0)))
+    # Where they differ, the four nodes are co-circular (or nearly: Qhull rounds, Triangle does not): a few quads
+    # of the regular boundary rows.
+    differ = mesh_triangles(ours) ^ mesh_triangles(qhull)
+    assert len(differ) <= 0.05 * qhull.n_triangles  # 28 of 876 here
+
+
+def test_plans_match_the_default_backend_on_the_synthetic_road():
+    # The synthetic road's meshes have no co-circular choices that differ: the plans are the same, segment by segment.
+    cfg = tc.PlannerConfig(mesh_backend="triangle")
+    succeeded = 0
+    for seed in range(1, 7):
+        scene, ego, goal = road_scene(seed)
+        ours, default = tc.plan(scene, ego, goal, config=cfg), tc.plan(scene, ego, goal)
+        assert ours.status == default.status
+        assert len(ours.segments) == len(default.segments)
+        for a, b in zip(ours.segments, default.segments):
+            assert np.array_equal(a.triangles, b.triangles)
+            assert a.t_end == pytest.approx(b.t_end, abs=1e-9)
+        succeeded += ours.ok
+    assert succeeded >= 3
+
+
+def test_bad_inputs_raise_mesh_errors():
+    with pytest.raises(MeshError, match="at least 3"):
+        Mesh(np.zeros((2, 2)) + [[0, 0], [1, 0]], np.zeros(2), backend="triangle")
+    with pytest.raises(MeshError, match="collinear"):
+        Mesh(np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]), np.zeros(3), backend="triangle")
+    with pytest.raises(MeshError, match="point 2 out"):
+        Mesh(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.0, 1.0]]), np.zeros(4), backend="triangle")
+
+
+def test_missing_package_and_unknown_backend_are_named(monkeypatch):
+    monkeypatch.setitem(sys.modules, "triangle", None)  # import triangle now raises ImportError
+    with pytest.raises(MeshError, match=r"pip install 'topochannel\[triangle\]'"):
+        Mesh(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]), np.zeros(3), backend="triangle")
+    with pytest.raises(InvalidConfigError, match="scipy.*triangle"):
+        tc.PlannerConfig(mesh_backend="cgal")
