@@ -80,3 +80,28 @@ def test_missing_package_and_unknown_backend_are_named(monkeypatch):
         Mesh(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]), np.zeros(3), backend="triangle")
     with pytest.raises(InvalidConfigError, match="scipy.*triangle"):
         tc.PlannerConfig(mesh_backend="cgal")
+
+
+@pytest.mark.parametrize("backend, updates, kinetic", [
+    ("scipy", "auto", True), ("triangle", "auto", False), ("scipy", "rebuild", False), ("triangle", "kinetic", True),
+])
+def test_mesh_updates_choose_how_predicted_meshes_are_made(monkeypatch, backend, updates, kinetic):
+    calls = []
+    moved = Mesh.moved
+
+    def counting(self, *args):
+        calls.append(args)
+        return moved(self, *args)
+
+    monkeypatch.setattr(Mesh, "moved", counting)
+    cfg = tc.PlannerConfig(mesh_backend=backend, mesh_updates=updates)
+    assert cfg.kinetic_updates == kinetic
+    scene, ego, goal = road_scene(2)
+    plan = tc.plan(scene, ego, goal, config=cfg)
+    assert len(plan.segments) >= 2  # at least one predicted mesh was made
+    assert bool(calls) == kinetic
+
+
+def test_unknown_mesh_updates_lists_the_valid_ones():
+    with pytest.raises(InvalidConfigError, match="'auto', 'kinetic', 'rebuild'"):
+        tc.PlannerConfig(mesh_updates="lazy")

@@ -7,9 +7,10 @@ from dataclasses import asdict, dataclass, fields, replace
 
 from .errors import InvalidConfigError, check_option
 
-__all__ = ["PlannerConfig", "EVENT_MODES", "MESH_BACKENDS", "METHODS"]
+__all__ = ["PlannerConfig", "EVENT_MODES", "MESH_BACKENDS", "MESH_UPDATES", "METHODS"]
 
 EVENT_MODES = ("exact", "sampled")
+MESH_UPDATES = ("auto", "kinetic", "rebuild")
 MESH_BACKENDS = ("scipy", "triangle")
 METHODS = ("channel-sequence", "timed-astar", "astar")
 
@@ -48,6 +49,11 @@ class PlannerConfig:
     mesh_backend: str = "scipy"
     """Triangulation backend: ``"scipy"`` (Qhull) or ``"triangle"`` (Shewchuk's Triangle: faster, an optional
     dependency free for non-commercial use only, see :class:`topochannel.mesh.Mesh`)."""
+    mesh_updates: str = "auto"
+    """How each predicted mesh is made: ``"kinetic"`` (edge flips from the previous mesh, :meth:`Mesh.moved`),
+    ``"rebuild"`` (triangulated anew by the backend), or ``"auto"``: kinetic with scipy, rebuild with Triangle,
+    whichever is faster there (docs/performance.md). Both give a Delaunay mesh; where four nodes are co-circular
+    they may keep different diagonals."""
     rebuild_delay: float = 1e-4
     """The predicted mesh after an event is built this long after the event time, s, so that the flip that the
     event announces has happened (at the event time itself the four points are co-circular)."""
@@ -59,14 +65,22 @@ class PlannerConfig:
     corner_margin: float = 5.0
     """Distance of the four helper corner nodes outside the working area, m (at least; more for large areas)."""
 
+    @property
+    def kinetic_updates(self) -> bool:
+        """Whether predicted meshes are made by kinetic updates (see :attr:`mesh_updates`)."""
+        if self.mesh_updates == "auto":
+            return self.mesh_backend == "scipy"
+        return self.mesh_updates == "kinetic"
+
     def __post_init__(self) -> None:
         check_option("event_mode", self.event_mode, EVENT_MODES)
         check_option("mesh_backend", self.mesh_backend, MESH_BACKENDS)
+        check_option("mesh_updates", self.mesh_updates, MESH_UPDATES)
         positive = ("event_resolution", "horizon", "corner_margin")
         non_negative = ("padding", "alpha", "beta", "rebuild_delay", "min_event_gap")
         for f in fields(self):
             v = getattr(self, f.name)
-            if f.name in ("event_mode", "mesh_backend"):
+            if f.name in ("event_mode", "mesh_backend", "mesh_updates"):
                 continue
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
                 raise InvalidConfigError(f"{f.name}={v!r} must be a finite number")
