@@ -47,27 +47,34 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     simp = np.array(simplices, dtype=np.int64)
     nbr = np.array(neighbors, dtype=np.int64)
     max_flips = 20 * len(simp) + 100
-    if not _kinetic_update(simp, nbr, base, vel, float(t_from), float(t_to), max_flips,
-                           FLIP_GUARD * max(1.0, abs(float(t_to)))):
-        return None
-    points = base + vel * t_to
-    if _exact_rounds(simp, nbr, points, max_flips, EXACT_ROUNDS, scratch()) != 1:
+    if _kinetic_update(simp, nbr, base, vel, float(t_from), float(t_to), max_flips,
+                       FLIP_GUARD * max(1.0, abs(float(t_to))), scratch()) != 1:
         return None
     return simp, nbr
 
 
 @jit
-def _exact_rounds(simp, nbr, p, max_flips, rounds, w):
+def _exact_rounds(simp, nbr, p, max_flips, rounds, w, unsure):
     """Settle the edges the float filter left undecided, by the exact in-circle sign: the first such edge (in row
-    order) that is not Delaunay is flipped, then Lawson's flips run again; at most ``rounds`` times. 1 when every
-    edge is Delaunay, 0 where the rounds run out or the flips fail, 2 where an exact sign cannot be had in floats
-    (:data:`topochannel.predicates.EXACT_RANGE`)."""
+    order) that is not Delaunay is flipped, then Lawson's flips run again; at most ``rounds`` times. ``unsure``
+    (T, 3) marks the slots Lawson's flips found undecided (the only candidates: every edge's final state was
+    evaluated there). 1 when every edge is Delaunay, 0 where the rounds run out or the flips fail, 2 where an exact
+    sign cannot be had in floats (:data:`topochannel.predicates.EXACT_RANGE`)."""
     for _ in range(rounds):
+        # Each edge is read from its slot in the lower-numbered triangle, as a scan in row order would.
+        for t in range(simp.shape[0]):
+            for i in range(3):
+                n = nbr[t, i]
+                if unsure[t, i] and 0 <= n < t:
+                    unsure[t, i] = False
+                    for k in range(3):
+                        if nbr[n, k] == t:
+                            unsure[n, k] = True
         flip_t = -1
         flip_i = -1
         for t in range(simp.shape[0]):
             for i in range(3):
-                if nbr[t, i] <= t:
+                if not unsure[t, i] or nbr[t, i] <= t:
                     continue
                 a, b, c = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
                 d = _opposite_one(simp, nbr, t, i)
@@ -84,7 +91,8 @@ def _exact_rounds(simp, nbr, p, max_flips, rounds, w):
         if flip_t < 0:
             return 1
         _flip(simp, nbr, flip_t, flip_i)
-        if _lawson(simp, nbr, p, max_flips) < 0:
+        unsure[:] = False
+        if _lawson(simp, nbr, p, max_flips, unsure) < 0:
             return 0
     return 0
 
@@ -126,10 +134,10 @@ def _flip(simp, nbr, t, i):
 
 
 @jit
-def _lawson(simp, nbr, p, max_flips):
+def _lawson(simp, nbr, p, max_flips, unsure):
     """Flip edges of a valid triangulation (in place) until every edge is locally Delaunay by the float filter (an
-    edge whose sign it cannot decide is kept); the number of flips, or -1 where the adjacency is inconsistent or
-    ``max_flips`` is passed."""
+    edge whose sign it cannot decide is kept, and its slot marked in ``unsure`` (T, 3)); the number of flips, or -1
+    where the adjacency is inconsistent or ``max_flips`` is passed."""
     stack = []
     for t in range(simp.shape[0]):
         for i in range(3):
@@ -148,7 +156,10 @@ def _lawson(simp, nbr, p, max_flips):
                 j = k
         if j < 0 or simp[n, (j + 1) % 3] != c or simp[n, (j + 2) % 3] != b:
             return -1
-        if incircle_filter(p, a, b, c, simp[n, j]) != 1:
+        verdict = incircle_filter(p, a, b, c, simp[n, j])
+        if verdict != 1:
+            if verdict == UNDECIDED:
+                unsure[t, i] = True
             continue
         _flip(simp, nbr, t, i)
         stack.append((t, 0))
@@ -202,14 +213,15 @@ def _certificate(simp, nbr, base, vel, moving, t, i, start, t_to, coef, ws):
 
 
 @jit
-def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard):
+def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard, w):
     """Kinetic Delaunay update in place: every edge's certificate failure time in (t_from, t_to] goes into a
     heap; the earliest edge is flipped and the four edges around it get new certificates (the new diagonal's from
-    ``guard`` s after the flip, past the root it was made at). False where the result is not a valid Delaunay
-    triangulation at ``t_to`` (then the caller triangulates anew)."""
+    ``guard`` s after the flip, past the root it was made at). Then Lawson's flips and the exact rounds
+    (:func:`_exact_rounds`, ``w`` their scratch) settle what rounding left. Returns 1 for a Delaunay triangulation
+    at ``t_to``, else 0 or 2 (then the caller triangulates anew)."""
     p_to = base + vel * t_to
     if not _inside_hull(simp, nbr, p_to, vel):
-        return False
+        return 0
     moving = (vel[:, 0] != 0) | (vel[:, 1] != 0)
     stamp = np.zeros(simp.shape[0], dtype=np.int64)
     coef = np.empty(5)
@@ -233,7 +245,7 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard):
         stamp[n] += 1
         flips += 1
         if flips > max_flips:
-            return False
+            return 0
         # After the flip t = (a, b, d) and n = (a, d, c); edge 1 of t is the new diagonal.
         for k in range(5):
             tt, ii = ((t, 0), (t, 2), (n, 0), (n, 1), (t, 1))[k]
@@ -248,5 +260,8 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard):
                 heapq.heappush(heap, (tm2, tt, ii, m, stamp[tt], stamp[m]))
     # A certificate missed by rounding shows as a triangle turned over, or as an edge Lawson's flips still fix.
     if not _all_upright(simp, p_to):
-        return False
-    return _lawson(simp, nbr, p_to, max_flips) >= 0
+        return 0
+    unsure = np.zeros(simp.shape, dtype=np.bool_)
+    if _lawson(simp, nbr, p_to, max_flips, unsure) < 0:
+        return 0
+    return _exact_rounds(simp, nbr, p_to, max_flips, EXACT_ROUNDS, w, unsure)
