@@ -249,3 +249,20 @@ def test_oblique_wall_through_a_node_that_floats_cannot_place():
     for t in at_r:
         assert walled.blocked[t].all() == (t in straddling)
     assert not free.blocked.any()
+
+
+def test_portal_ends_are_the_rows_of_portal_nodes():
+    rng = np.random.default_rng(5)
+    pts = rng.uniform(0, 10, (40, 2))
+    mesh = Mesh(pts, np.zeros(40))
+    tris = rng.integers(0, mesh.n_triangles, 25)
+    sides = rng.integers(0, 3, 25)
+    left, right = mesh.portal_ends(tris, sides)
+    all_left, all_right = mesh.portal_nodes
+    assert np.array_equal(left, all_left[tris, sides]) and np.array_equal(right, all_right[tris, sides])
+    # Seen leaving through the edge, the triangle is behind: its third vertex lies left of the line from the right
+    # end to the left end.
+    from topochannel.predicates import orient2d
+
+    third = mesh.simplices[tris, sides]
+    assert np.all(orient2d(pts[right], pts[left], pts[third]) > 0)

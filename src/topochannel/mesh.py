@@ -219,8 +219,7 @@ class Mesh:
         """Node indices (left, right) of the exit portal through edge ``sides`` of triangles ``tris``."""
         tris = np.asarray(tris, dtype=np.intp)
         sides = np.asarray(sides, dtype=np.intp)
-        left, right = self.portal_nodes
-        return left[tris, sides], right[tris, sides]
+        return self.simplices[tris, _PREV[sides]], self.simplices[tris, _NEXT[sides]]
 
     @cached_property
     def portal_widths(self) -> np.ndarray:
