@@ -101,14 +101,16 @@ def _apply_crossings(simp, nbr, wi, ti, si, status, wj, pj, on, half, split):
 @jit
 def _mark_wall_edges(simp, keys, m, half, found):
     """Mark the triangle edges whose node pair is a wall (``keys`` sorted ``lo * m + hi``), and the walls found."""
+    # The keys of each lower node form one run: first[u] is where node u's run starts.
+    first = np.searchsorted(keys, np.arange(m + 1) * m)
     for t in range(simp.shape[0]):
         for i in range(3):
             u, v = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
-            key = min(u, v) * m + max(u, v)
-            k = np.searchsorted(keys, key)
-            if k < len(keys) and keys[k] == key:
-                half[t, i] = True
-                found[k] = True
+            lo, hi = min(u, v), max(u, v)
+            for k in range(first[lo], first[lo + 1]):
+                if keys[k] == lo * m + hi:
+                    half[t, i] = True
+                    found[k] = True
 
 
 @jit
