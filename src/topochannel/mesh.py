@@ -21,7 +21,7 @@ from .config import MESH_BACKENDS
 from .errors import MeshError, check_option
 from .geometry import _orient, dual_points, nearest_clear_points
 from .kinetic import kinetic_update
-from .predicates import UNDECIDED, incircle_of_circle, orient2d_exact, orient2d_float, orient_sign
+from .predicates import UNDECIDED, incircle_of_circle, orient2d_exact, orient_sign
 from .walls import wall_blocking
 
 __all__ = ["Mesh", "MeshError", "corner_nodes", "delaunay_contains", "BACKENDS"]
@@ -107,11 +107,11 @@ class Mesh:
         lo, hi = self.points.min(axis=0), self.points.max(axis=0)
         centred = self.points - 0.5 * (lo + hi)
         simp, nbr = _triangle_backend(centred) if backend == "triangle" else _qhull_backend(centred)
-        p = self.points[simp]
-        cw = orient2d_float(p[:, 0], p[:, 1], p[:, 2]) < 0
-        simp[cw] = simp[cw][:, [0, 2, 1]]
-        nbr[cw] = nbr[cw][:, [0, 2, 1]]
-        self.simplices, self.neighbors = _canonical(simp, nbr)
+        simp = np.array(simp, dtype=np.int64)
+        nbr = np.array(nbr, dtype=np.int64)
+        _counter_clockwise_rows(self.points, simp, nbr)
+        _canonical_rows(simp, nbr)
+        self.simplices, self.neighbors = simp, nbr
 
     def moved(self, base: np.ndarray, velocities: np.ndarray, t_from: float, t_to: float) -> Mesh | None:
         """The Delaunay mesh of the points ``base + velocities * t_to``, from this one (the mesh at ``t_from``) by
@@ -314,6 +314,16 @@ def _canonical(simplices: np.ndarray, neighbors: np.ndarray) -> tuple[np.ndarray
     nbr = np.array(neighbors, dtype=np.int64)
     _canonical_rows(simp, nbr)
     return simp, nbr
+
+
+@jit
+def _counter_clockwise_rows(points, simp, nbr):
+    """Turn each clockwise triangle (float orientation) counter-clockwise, neighbours alongside, in place."""
+    for t in range(simp.shape[0]):
+        a, b, c = simp[t, 0], simp[t, 1], simp[t, 2]
+        if _orient(points[a, 0], points[a, 1], points[b, 0], points[b, 1], points[c, 0], points[c, 1]) < 0:
+            simp[t, 1], simp[t, 2] = c, b
+            nbr[t, 1], nbr[t, 2] = nbr[t, 2], nbr[t, 1]
 
 
 @jit
