@@ -4,6 +4,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from topochannel.transmission import projected_velocities, transmit
 
@@ -99,3 +101,56 @@ def test_can_receive_mask():
     mask = np.array([True, False, True, True, True])
     out = transmit(PTS, vel, EDGES, 1.0, 1.0, hops=1, can_receive=mask)
     assert np.all(out.velocities[1] == 0)
+
+
+def _transmit_by_sorting(points, velocities, edges, alpha, beta, hops):
+    """Equation (2) written with a sort: each receiver's entries ordered by speed, the last (on a tie, the later
+    pair) taken. The oracle for the compiled selection."""
+    vel = np.array(velocities, dtype=float)
+    senders = np.concatenate([edges[:, 0], edges[:, 1]])
+    receivers = np.concatenate([edges[:, 1], edges[:, 0]])
+    for _ in range(hops):
+        moving = np.any(vel[senders] != 0, axis=1)
+        s, r = senders[moving], receivers[moving]
+        if len(s) == 0:
+            break
+        vp = projected_velocities(points[s], points[r], vel[s], alpha, beta)
+        norm = np.hypot(vp[:, 0], vp[:, 1])
+        order = np.lexsort((norm, r))
+        cand = order[np.flatnonzero(np.append(r[order][1:] != r[order][:-1], True))]
+        idx = r[cand]
+        take = np.hypot(vel[idx, 0], vel[idx, 1]) < norm[cand]
+        new = vel.copy()
+        new[idx[take]] = vp[cand[take]]
+        vel = new
+    return vel
+
+
+@given(st.integers(0, 10_000), st.integers(4, 60), st.integers(1, 3))
+@settings(derandomize=True, max_examples=60, deadline=None)
+def test_selection_matches_a_sort_ties_included(seed, n, hops):
+    from topochannel.mesh import Mesh
+
+    rng = np.random.default_rng(seed)
+    # A grid with repeated velocities: many exact ties between the speeds two senders give one receiver.
+    side = int(np.ceil(np.sqrt(n)))
+    pts = np.stack(np.meshgrid(np.arange(side), np.arange(side)), axis=-1).reshape(-1, 2)[:n].astype(float)
+    pts += rng.normal(0, 1e-3, pts.shape) * (rng.random() < 0.5)
+    vel = rng.choice([-1.0, 0.0, 1.0], (n, 2)) * (rng.random((n, 1)) < 0.5)
+    edges = Mesh(pts, np.zeros(n)).edges
+    got = transmit(pts, vel, edges, 1.5, 0.5, hops).velocities
+    assert np.array_equal(got, _transmit_by_sorting(pts, vel, edges, 1.5, 0.5, hops))
+
+
+@given(st.integers(0, 10_000), st.integers(3, 80))
+@settings(derandomize=True, max_examples=40, deadline=None)
+def test_mesh_edges_are_the_unique_half_edges(seed, n):
+    from topochannel.mesh import Mesh
+
+    pts = np.random.default_rng(seed).uniform(0, 10, (n, 2))
+    mesh = Mesh(pts, np.zeros(n))
+    a, b = mesh.simplices[:, [1, 2, 0]], mesh.simplices[:, [2, 0, 1]]
+    key = np.minimum(a, b) * n + np.maximum(a, b)
+    uniq, inv = np.unique(key, return_inverse=True)
+    assert np.array_equal(mesh.edges, np.stack([uniq // n, uniq % n], axis=1))
+    assert np.array_equal(mesh.triangle_edges, inv.reshape(key.shape))

@@ -168,24 +168,20 @@ class Mesh:
 
     @cached_property
     def edges(self) -> np.ndarray:
-        """Unique undirected edges (E, 2), lower node index first."""
-        return self._edge_data[0]
+        """Unique undirected edges (E, 2), lower node index first, in increasing order of (lower, higher)."""
+        nbr = self.neighbors
+        once = (nbr < 0) | (nbr > np.arange(self.n_triangles)[:, None])  # each interior edge from its lower triangle
+        a, b = self.simplices[:, _NEXT][once], self.simplices[:, _PREV][once]
+        m = len(self.points)
+        key = np.sort(np.minimum(a, b) * m + np.maximum(a, b))
+        return np.stack([key // m, key % m], axis=1)
 
     @cached_property
     def triangle_edges(self) -> np.ndarray:
         """Edge id (into :attr:`edges`) of edge ``i`` of each triangle, (T, 3)."""
-        return self._edge_data[1]
-
-    @cached_property
-    def _edge_data(self):
-        simp = self.simplices
-        a = simp[:, _NEXT].ravel()
-        b = simp[:, _PREV].ravel()
-        lo, hi = np.minimum(a, b), np.maximum(a, b)
-        key = lo * len(self.points) + hi
-        uniq, inv = np.unique(key, return_inverse=True)
-        edges = np.stack([uniq // len(self.points), uniq % len(self.points)], axis=1)
-        return edges, inv.reshape(simp.shape)
+        m = len(self.points)
+        a, b = self.simplices[:, _NEXT], self.simplices[:, _PREV]
+        return np.searchsorted(self.edges[:, 0] * m + self.edges[:, 1], np.minimum(a, b) * m + np.maximum(a, b))
 
     @cached_property
     def opposite(self) -> np.ndarray:

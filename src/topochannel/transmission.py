@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._jit import jit
+
 __all__ = ["Transmission", "transmit", "projected_velocities"]
 
 
@@ -89,16 +91,14 @@ def transmit(points: np.ndarray, velocities: np.ndarray, edges: np.ndarray, alph
         keep = np.asarray(can_receive, dtype=bool)[receivers]
         senders, receivers = senders[keep], receivers[keep]
     for _ in range(int(hops)):
-        moving = np.any(vel[senders] != 0, axis=1)
+        moving = _moving(vel, senders)
         s, r = senders[moving], receivers[moving]
         if len(s) == 0:
             break
         vp = projected_velocities(pts[s], pts[r], vel[s], alpha, beta)
         norm = np.hypot(vp[:, 0], vp[:, 1])
-        # Largest incoming per receiver: sort by (receiver, norm) and keep each receiver's last entry.
-        order = np.lexsort((norm, r))
-        last = np.flatnonzero(np.append(r[order][1:] != r[order][:-1], True))
-        cand = order[last]
+        # Largest incoming per receiver (on a tie, the later pair), receivers in increasing order.
+        cand = _largest_incoming(r, norm, m)
         idx = r[cand]
         own = np.hypot(vel[idx, 0], vel[idx, 1])
         take = own < norm[cand]
@@ -110,3 +110,24 @@ def transmit(points: np.ndarray, velocities: np.ndarray, edges: np.ndarray, alph
         new_src[idx[take]] = source[s[cand[take]]]
         vel, source = new_vel, new_src
     return Transmission(vel, source)
+
+
+@jit
+def _moving(vel, senders):
+    """Whether each sender's velocity is non-zero."""
+    out = np.empty(senders.shape[0], dtype=np.bool_)
+    for k in range(senders.shape[0]):
+        out[k] = vel[senders[k], 0] != 0 or vel[senders[k], 1] != 0
+    return out
+
+
+@jit
+def _largest_incoming(receivers, norm, m):
+    """Index of the largest ``norm`` into each receiver (the later index on a tie), for the receivers present, in
+    increasing receiver order."""
+    best = np.full(m, -1, dtype=np.int64)
+    for k in range(receivers.shape[0]):
+        r = receivers[k]
+        if best[r] < 0 or norm[k] >= norm[best[r]]:
+            best[r] = k
+    return best[best >= 0]
