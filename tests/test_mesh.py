@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 from topochannel.examples import road_scene
 from topochannel.geometry import in_triangles, nearest_clear_points
-from topochannel.mesh import Mesh, corner_nodes
+from topochannel.mesh import Mesh, MeshError, corner_nodes
 from topochannel.predicates import orient2d, orient2d_float
 
 
@@ -266,3 +266,13 @@ def test_portal_ends_are_the_rows_of_portal_nodes():
 
     third = mesh.simplices[tris, sides]
     assert np.all(orient2d(pts[right], pts[left], pts[third]) > 0)
+
+
+def test_wall_pair_bound_is_a_mesh_error(monkeypatch):
+    from topochannel import walls
+
+    pts = np.array([[0.0, 0.0], [1.0, -0.5], [2.0, 0.0], [1.0, 0.5]])
+    assert Mesh(pts, np.zeros(4), walls=np.array([[0, 2]])).blocked.any()  # the wall 0-2 crosses edge 1-3
+    monkeypatch.setattr(walls, "MAX_WALL_PAIRS", 2)
+    with pytest.raises(MeshError, match="more than 2 \\(wall, edge\\) pairs"):
+        _ = Mesh(pts, np.zeros(4), walls=np.array([[0, 2]])).blocked

@@ -16,7 +16,7 @@ from .predicates import UNDECIDED, orient2d, orient_exact, orient_scratch, orien
 
 __all__ = ["wall_blocking", "MAX_WALL_PAIRS"]
 
-MAX_WALL_PAIRS = 50_000_000  # (wall, triangle edge) pairs tested at most for walls that are not mesh edges
+MAX_WALL_PAIRS = 50_000_000  # (wall, edge) pairs whose bounding boxes meet, at most, for walls not mesh edges
 
 
 def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarray, walls: np.ndarray,
@@ -33,7 +33,7 @@ def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarr
     Raises
     ------
     MeshError
-        When more than :data:`MAX_WALL_PAIRS` (wall, edge) pairs would be tested.
+        When more than :data:`MAX_WALL_PAIRS` (wall, edge) pairs meet in their bounding boxes.
     """
     t_count = len(simplices)
     half = np.zeros((t_count, 3), dtype=bool)
@@ -48,22 +48,23 @@ def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarr
     if len(missing) == 0:
         return half, split
     # Walls that are not mesh edges: the edges that cross them, each undirected edge tested once (by its first
-    # half), bounding boxes first, then orientation signs.
+    # half). Edges and walls are paired by their bounding boxes first (a sweep over the walls sorted by x), then
+    # decided by orientation signs.
     pts = points
     nbr = neighbors.astype(np.int64)
-    n_edges = int(((nbr < 0) | (nbr > np.arange(t_count)[:, None])).sum())
-    if len(missing) * n_edges > MAX_WALL_PAIRS:
-        raise MeshError(f"{len(missing)} walls are not mesh edges (of {len(pairs)}); checking them against "
-                        f"{n_edges} edges is more than {MAX_WALL_PAIRS} pairs")
     missing = np.ascontiguousarray(missing, dtype=np.int64)
-    wi, ti, si, status = _missing_wall_crossings(pts, simp, nbr, missing)
+    pairs_found = _wall_edge_pairs(pts, simp, nbr, missing, MAX_WALL_PAIRS)
+    if pairs_found is None:
+        raise MeshError(f"{len(missing)} walls are not mesh edges (of {len(pairs)}); more than {MAX_WALL_PAIRS} "
+                        "(wall, edge) pairs meet in their bounding boxes")
+    wi, ti, si, status = _missing_wall_crossings(pts, simp, missing, pairs_found)
     # Signs the compiled exact path cannot give (inputs outside EXACT_RANGE) are computed with integers.
     for k in np.flatnonzero(status == UNDECIDED):
         ids = _pair_triples(simp[ti[k], (si[k] + 1) % 3], simp[ti[k], (si[k] + 2) % 3], *missing[wi[k]])
         signs = [int(np.sign(orient2d(pts[x], pts[y], pts[z]))) if x >= 0 else 0 for x, y, z in ids]
         status[k] = _pair_verdict(pts, simp[ti[k], (si[k] + 1) % 3], simp[ti[k], (si[k] + 2) % 3],
                                   missing[wi[k], 0], missing[wi[k], 1], *signs)
-    wj, pj, on = _nodes_on_walls(pts, missing)
+    wj, pj, on = _nodes_on_walls(pts, simp, missing, pairs_found)
     for k in np.flatnonzero(on == UNDECIDED):
         w0, w1 = pts[missing[wj[k], 0]], pts[missing[wj[k], 1]]
         on[k] = int(orient2d(w0, w1, pts[pj[k]]) == 0)
@@ -165,35 +166,65 @@ def _sign_of(pts, x, y, z, w):
 
 
 @jit
-def _missing_wall_crossings(pts, simp, nbr, missing):
-    """Every (wall, triangle, edge) whose edge's first half meets a missing wall's bounding box and crosses it (1)
-    or needs exact signs to tell (:data:`UNDECIDED`)."""
+def _wall_edge_pairs(pts, simp, nbr, missing, limit):
+    """(wall, triangle, edge) rows, (K, 3), of every undirected edge (its first half) whose bounding box meets a
+    missing wall's; None past ``limit`` rows."""
+    nw = missing.shape[0]
+    lo0, hi0, lo1, hi1 = np.empty(nw), np.empty(nw), np.empty(nw), np.empty(nw)
+    for k in range(nw):
+        p, q = missing[k, 0], missing[k, 1]
+        lo0[k], hi0[k] = min(pts[p, 0], pts[q, 0]), max(pts[p, 0], pts[q, 0])
+        lo1[k], hi1[k] = min(pts[p, 1], pts[q, 1]), max(pts[p, 1], pts[q, 1])
+    order = np.argsort(lo0)
+    starts = lo0[order]
+    widest = np.max(hi0 - lo0)
+    rows = [(0, 0, 0)]
+    rows.pop()
+    for t in range(simp.shape[0]):
+        for i in range(3):
+            n = nbr[t, i]
+            if 0 <= n < t:
+                continue
+            ea, eb = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
+            ex0, ex1 = min(pts[ea, 0], pts[eb, 0]), max(pts[ea, 0], pts[eb, 0])
+            ey0, ey1 = min(pts[ea, 1], pts[eb, 1]), max(pts[ea, 1], pts[eb, 1])
+            # A wall reaching x >= ex0 starts at or after ex0 - widest; a margin covers that subtraction's rounding.
+            k = np.searchsorted(starts, ex0 - widest - 1e-9 * (abs(ex0) + widest))
+            while k < nw and starts[k] <= ex1:
+                wall = order[k]
+                if hi0[wall] >= ex0 and lo1[wall] <= ey1 and hi1[wall] >= ey0:
+                    rows.append((wall, t, i))
+                    if len(rows) > limit:
+                        return None
+                k += 1
+    out = np.empty((len(rows), 3), dtype=np.int64)
+    for k in range(len(rows)):
+        out[k, 0], out[k, 1], out[k, 2] = rows[k]
+    return out
+
+
+@jit
+def _missing_wall_crossings(pts, simp, missing, pairs):
+    """Of the (wall, triangle, edge) ``pairs``, those whose edge crosses the wall (1) or needs exact signs to tell
+    (:data:`UNDECIDED`), as arrays wall, triangle, edge, verdict."""
     rows = [(0, 0, 0, 0)]
     rows.pop()
     w = orient_scratch()
-    for wall in range(missing.shape[0]):
+    o = np.zeros(4, dtype=np.int64)
+    for r in range(pairs.shape[0]):
+        wall, t, i = pairs[r, 0], pairs[r, 1], pairs[r, 2]
         p, q = missing[wall, 0], missing[wall, 1]
-        lo0, hi0 = min(pts[p, 0], pts[q, 0]), max(pts[p, 0], pts[q, 0])
-        lo1, hi1 = min(pts[p, 1], pts[q, 1]), max(pts[p, 1], pts[q, 1])
-        for t in range(simp.shape[0]):
-            for i in range(3):
-                n = nbr[t, i]
-                if 0 <= n < t:
-                    continue
-                ea, eb = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
-                if max(pts[ea, 0], pts[eb, 0]) < lo0 or min(pts[ea, 0], pts[eb, 0]) > hi0 or \
-                        max(pts[ea, 1], pts[eb, 1]) < lo1 or min(pts[ea, 1], pts[eb, 1]) > hi1:
-                    continue
-                ids = _pair_triples(ea, eb, p, q)
-                o = np.zeros(4, dtype=np.int64)
-                undecided = False
-                for k in range(4):
-                    if ids[k, 0] >= 0:
-                        o[k] = _sign_of(pts, ids[k, 0], ids[k, 1], ids[k, 2], w)
-                        undecided |= o[k] == UNDECIDED
-                verdict = UNDECIDED if undecided else _pair_verdict(pts, ea, eb, p, q, o[0], o[1], o[2], o[3])
-                if verdict != 0:
-                    rows.append((wall, t, i, verdict))
+        ea, eb = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
+        ids = _pair_triples(ea, eb, p, q)
+        undecided = False
+        for k in range(4):
+            o[k] = 0
+            if ids[k, 0] >= 0:
+                o[k] = _sign_of(pts, ids[k, 0], ids[k, 1], ids[k, 2], w)
+                undecided |= o[k] == UNDECIDED
+        verdict = UNDECIDED if undecided else _pair_verdict(pts, ea, eb, p, q, o[0], o[1], o[2], o[3])
+        if verdict != 0:
+            rows.append((wall, t, i, verdict))
     out = np.empty((len(rows), 4), dtype=np.int64)
     for k in range(len(rows)):
         out[k, 0], out[k, 1], out[k, 2], out[k, 3] = rows[k]
@@ -201,17 +232,23 @@ def _missing_wall_crossings(pts, simp, nbr, missing):
 
 
 @jit
-def _nodes_on_walls(pts, missing):
-    """Nodes strictly inside each missing wall segment: (wall, node, 1 or :data:`UNDECIDED`) triples."""
+def _nodes_on_walls(pts, simp, missing, pairs):
+    """Nodes strictly inside each missing wall segment: (wall, node, 1 or :data:`UNDECIDED`) triples. Every such
+    node ends an edge whose bounding box meets the wall's, so the ends of the ``pairs`` edges are the candidates."""
     rows = [(0, 0, 0)]
     rows.pop()
+    seen = set()
+    seen.add(-1)
     w = orient_scratch()
-    for wall in range(missing.shape[0]):
+    m = pts.shape[0]
+    for row in range(pairs.shape[0]):
+        wall, t, i = pairs[row, 0], pairs[row, 1], pairs[row, 2]
         p, q = missing[wall, 0], missing[wall, 1]
         dx, dy = pts[q, 0] - pts[p, 0], pts[q, 1] - pts[p, 1]
-        for r in range(pts.shape[0]):
-            if r == p or r == q:
+        for r in (simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]):
+            if r == p or r == q or wall * m + r in seen:
                 continue
+            seen.add(wall * m + r)
             if not (min(pts[p, 0], pts[q, 0]) <= pts[r, 0] <= max(pts[p, 0], pts[q, 0])
                     and min(pts[p, 1], pts[q, 1]) <= pts[r, 1] <= max(pts[p, 1], pts[q, 1])):
                 continue
