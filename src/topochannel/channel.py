@@ -14,9 +14,8 @@ from dataclasses import dataclass, field
 from enum import Enum
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import breadth_first_order
 
+from ._jit import jit
 from .config import PlannerConfig
 from .errors import NoPathError, SearchLimitError
 from .events import Event, predict_event
@@ -202,11 +201,28 @@ class _Clock:
 def _reachable(mesh: Mesh, start_tri: int, goal_tri: int) -> bool:
     """Whether the goal triangle can be reached through edges that are not walls, whatever their width."""
     # Directed: a triangle split by a wall blocks its own edges, not its neighbours' edges into it.
-    open_ = (mesh.neighbors >= 0) & ~mesh.blocked
-    rows = np.repeat(np.arange(mesh.n_triangles), 3)[open_.ravel()]
-    graph = coo_matrix((np.ones(len(rows)), (rows, mesh.neighbors[open_])), shape=(mesh.n_triangles,) * 2)
-    reached = breadth_first_order(graph.tocsr(), int(start_tri), directed=True, return_predecessors=False)
-    return bool(np.isin(goal_tri, reached))
+    return bool(_flood(mesh.neighbors.astype(np.int64), mesh.blocked, int(start_tri), int(goal_tri)))
+
+
+@jit
+def _flood(nbr, blocked, source, target):
+    seen = np.zeros(nbr.shape[0], dtype=np.bool_)
+    stack = np.empty(nbr.shape[0], dtype=np.int64)
+    stack[0] = source
+    seen[source] = True
+    top = 1
+    while top > 0:
+        top -= 1
+        u = stack[top]
+        if u == target:
+            return True
+        for i in range(3):
+            v = nbr[u, i]
+            if v >= 0 and not blocked[u, i] and not seen[v]:
+                seen[v] = True
+                stack[top] = v
+                top += 1
+    return False
 
 
 def _search(mesh, start, goal, start_tri, goal_tri, strategy, cfg, extra, clock, res: SequenceResult):

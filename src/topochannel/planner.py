@@ -99,6 +99,9 @@ def _length(path: np.ndarray) -> float:
     return float(np.hypot(*np.diff(path, axis=0).T).sum()) if len(path) > 1 else 0.0
 
 
+_DEFAULT_CONFIG = PlannerConfig()  # frozen: shared by every plan that passes no config
+
+
 def segment_portals(seg: Segment) -> tuple[np.ndarray, np.ndarray]:
     """Node ids (left, right) of the portals a segment crosses, in order, each (K - 1,)."""
     return seg.mesh.portal_ends(seg.mesh_triangles[:-1], seg.exit_sides)
@@ -132,7 +135,7 @@ def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config:
     """
     t_total = time.perf_counter()
     check_option("method", method, METHODS)
-    cfg = PlannerConfig() if config is None else config
+    cfg = _DEFAULT_CONFIG if config is None else config
     if not isinstance(cfg, PlannerConfig):
         raise InvalidConfigError(f"config must be a PlannerConfig, got {type(cfg).__name__}")
     if not isinstance(scene, Scene):
