@@ -185,26 +185,20 @@ def nearest_clear_xy(xs, ys, c, qx, qy):
 @jit
 def _nearest_clear_hard(x, y, c, qx, qy):
     """The nearest clear point when the triangle's nearest point is not clear: every candidate (the target, the
-    feet on the edges, edge-circle and circle-circle crossings, the target pushed out of each disc) is generated and
-    the nearest feasible one kept."""
-    scale = 1.0
-    for i in range(3):
-        scale = max(scale, 1.0 + abs(x[i]), 1.0 + abs(y[i]))
-    ci = np.empty(3)
-    for i in range(3):
-        ci[i] = c[i] * (1 + 1e-9) + 1e-12 * scale  # candidates a hair outside the discs
-    cand = np.full((31, 2), np.nan)
-    cand[0, 0], cand[0, 1] = qx, qy
-    n = 1
-    dxs, dys, dds = np.empty(3), np.empty(3), np.empty(3)
-    for j in range(3):
-        k = (j + 1) % 3
-        dxs[j], dys[j] = x[k] - x[j], y[k] - y[j]
-        dds[j] = dxs[j] * dxs[j] + dys[j] * dys[j]
+    feet on the edges, edge-circle and circle-circle crossings, the target pushed out of each disc) is tried in turn
+    and the nearest feasible one kept (the first of equals). Tuples and scalars only: nothing is allocated."""
+    scale = max(1.0, 1.0 + abs(x[0]), 1.0 + abs(y[0]), 1.0 + abs(x[1]), 1.0 + abs(y[1]), 1.0 + abs(x[2]),
+                1.0 + abs(y[2]))
+    ci = (c[0] * (1 + 1e-9) + 1e-12 * scale, c[1] * (1 + 1e-9) + 1e-12 * scale,
+          c[2] * (1 + 1e-9) + 1e-12 * scale)  # candidates a hair outside the discs
+    dxs = (x[1] - x[0], x[2] - x[1], x[0] - x[2])
+    dys = (y[1] - y[0], y[2] - y[1], y[0] - y[2])
+    dds = (dxs[0] * dxs[0] + dys[0] * dys[0], dxs[1] * dxs[1] + dys[1] * dys[1], dxs[2] * dxs[2] + dys[2] * dys[2])
+    lens = (max(np.sqrt(dds[0]), 1e-300), max(np.sqrt(dds[1]), 1e-300), max(np.sqrt(dds[2]), 1e-300))
+    best, bx, by = _take(qx, qy, np.inf, np.nan, np.nan, x, y, c, lens, scale, qx, qy)
     for j in range(3):  # feet of the target on the edges
         s = min(max(((qx - x[j]) * dxs[j] + (qy - y[j]) * dys[j]) / dds[j], 0.0), 1.0) if dds[j] > 0 else np.nan
-        cand[n, 0], cand[n, 1] = x[j] + s * dxs[j], y[j] + s * dys[j]
-        n += 1
+        best, bx, by = _take(x[j] + s * dxs[j], y[j] + s * dys[j], best, bx, by, x, y, c, lens, scale, qx, qy)
     for j in range(3):  # edge j against circle i: |a_j + s d_j - v_i| = c_i
         for i in range(3):
             fx, fy = x[j] - x[i], y[j] - y[i]
@@ -214,16 +208,16 @@ def _nearest_clear_hard(x, y, c, qx, qy):
             root = np.sqrt(disc) if disc >= 0 else np.nan
             for sgn in (-1.0, 1.0):
                 s = (-bb + sgn * root) / (2 * dds[j]) if dds[j] > 0 else np.nan
-                cand[n, 0], cand[n, 1] = x[j] + s * dxs[j], y[j] + s * dys[j]
-                n += 1
+                best, bx, by = _take(x[j] + s * dxs[j], y[j] + s * dys[j], best, bx, by, x, y, c, lens, scale, qx,
+                                     qy)
     mx, my = (x[0] + x[1] + x[2]) / 3, (y[0] + y[1] + y[2]) / 3
     for i in range(3):  # the target pushed radially out of each disc (towards the centroid from the vertex)
         wx, wy = qx - x[i], qy - y[i]
         if not np.hypot(wx, wy) > 0:
             wx, wy = mx - x[i], my - y[i]
         r = max(np.hypot(wx, wy), 1e-300)
-        cand[n, 0], cand[n, 1] = x[i] + wx * (ci[i] / r), y[i] + wy * (ci[i] / r)
-        n += 1
+        best, bx, by = _take(x[i] + wx * (ci[i] / r), y[i] + wy * (ci[i] / r), best, bx, by, x, y, c, lens, scale,
+                             qx, qy)
     for i in range(3):  # circle i against circle i + 1
         k = (i + 1) % 3
         vx, vy = x[k] - x[i], y[k] - y[i]
@@ -235,30 +229,27 @@ def _nearest_clear_hard(x, y, c, qx, qy):
             ux, uy = vx / dist, vy / dist
             midx, midy = x[i] + aa * ux, y[i] + aa * uy
             for sgn in (-1.0, 1.0):
-                cand[n, 0], cand[n, 1] = midx + sgn * h * -uy, midy + sgn * h * ux
-                n += 1
-        else:
-            n += 2
-    best = np.inf
-    bx, by = np.nan, np.nan
-    for m in range(31):
-        px, py = cand[m, 0], cand[m, 1]
-        if not (np.isfinite(px) and np.isfinite(py)):
-            continue
-        ok = True
-        for j in range(3):
-            k = (j + 1) % 3
-            if not _orient(x[j], y[j], x[k], y[k], px, py) / max(np.sqrt(dds[j]), 1e-300) >= -1e-9 * scale:
-                ok = False
-        for i in range(3):
-            gx, gy = px - x[i], py - y[i]
-            if not gx * gx + gy * gy >= c[i] * c[i]:
-                ok = False
-        if ok:
-            d2 = (px - qx) * (px - qx) + (py - qy) * (py - qy)
-            if d2 < best:
-                best, bx, by = d2, px, py
+                best, bx, by = _take(midx + sgn * h * -uy, midy + sgn * h * ux, best, bx, by, x, y, c, lens, scale,
+                                     qx, qy)
     return bx, by
+
+
+@jit
+def _take(px, py, best, bx, by, x, y, c, lens, scale, qx, qy):
+    """The nearer of the best point so far and candidate (px, py), if that is finite, inside the triangle (to a
+    tolerance) and clear of every disc."""
+    d2 = (px - qx) * (px - qx) + (py - qy) * (py - qy)
+    if not d2 < best:  # not nearer (or not finite): its feasibility does not matter
+        return best, bx, by
+    for j in range(3):
+        k = (j + 1) % 3
+        if not _orient(x[j], y[j], x[k], y[k], px, py) / lens[j] >= -1e-9 * scale:
+            return best, bx, by
+    for i in range(3):
+        gx, gy = px - x[i], py - y[i]
+        if not gx * gx + gy * gy >= c[i] * c[i]:
+            return best, bx, by
+    return d2, px, py
 
 
 def covering_radius(tri: np.ndarray) -> np.ndarray:
