@@ -35,9 +35,9 @@ class FunnelResult:
 
 
 @jit
-def _cross(ox, oy, a, b):
-    """Cross product of (a - o) and (b - o), for rows ``a`` and ``b`` given as 2-arrays."""
-    return (a[0] - ox) * (b[1] - oy) - (a[1] - oy) * (b[0] - ox)
+def _cross(ox, oy, ax, ay, bx, by):
+    """Cross product of (a - o) and (b - o)."""
+    return (ax - ox) * (by - oy) - (ay - oy) * (bx - ox)
 
 
 def shrink_portals(left: np.ndarray, right: np.ndarray, clear_left: np.ndarray, clear_right: np.ndarray):
@@ -93,10 +93,10 @@ def string_pull(start, goal, left: np.ndarray, right: np.ndarray) -> np.ndarray:
 @jit
 def _pull(lefts, rights):
     """String pulling over portal ends with the start as row 0 and the goal as the last row of both; returns the
-    path's points and their count (-1 where the step bound is passed)."""
+    path's points and their count (-1 where the step bound is passed). Scalars and indices only."""
     n = lefts.shape[0]
     path = np.empty((n + 1, 2))
-    path[0] = lefts[0]
+    path[0, 0], path[0, 1] = lefts[0, 0], lefts[0, 1]
     count = 1
     ax, ay = lefts[0, 0], lefts[0, 1]
     apex_i = li = ri = 0
@@ -106,37 +106,36 @@ def _pull(lefts, rights):
         guard += 1
         if guard > 4 * n * n + 16 or count >= n:  # each restart moves the apex forward: never reached
             return path, -1
-        pl, pr, fl, fr = lefts[i], rights[i], lefts[li], rights[ri]
-        if apex_i == li:
-            fl = path[count - 1]
-        if apex_i == ri:
-            fr = path[count - 1]
+        plx, ply, prx, pry = lefts[i, 0], lefts[i, 1], rights[i, 0], rights[i, 1]
+        # The funnel's sides: the apex itself until a side is tightened past it.
+        flx, fly = (ax, ay) if apex_i == li else (lefts[li, 0], lefts[li, 1])
+        frx, fry = (ax, ay) if apex_i == ri else (rights[ri, 0], rights[ri, 1])
         # Right side: tighten when the new right point lies left of (or on) the apex-right ray.
-        if _cross(ax, ay, fr, pr) >= 0:
-            if (ax == fr[0] and ay == fr[1]) or _cross(ax, ay, fl, pr) < 0:
+        if _cross(ax, ay, frx, fry, prx, pry) >= 0:
+            if (ax == frx and ay == fry) or _cross(ax, ay, flx, fly, prx, pry) < 0:
                 ri = i
             else:
-                path[count] = fl
+                path[count, 0], path[count, 1] = flx, fly
                 count += 1
-                ax, ay, apex_i = fl[0], fl[1], li
+                ax, ay, apex_i = flx, fly, li
                 li = ri = apex_i
                 i = apex_i + 1
                 continue
         # Left side: tighten when the new left point lies right of (or on) the apex-left ray.
-        if _cross(ax, ay, fl, pl) <= 0:
-            if (ax == fl[0] and ay == fl[1]) or _cross(ax, ay, fr, pl) > 0:
+        if _cross(ax, ay, flx, fly, plx, ply) <= 0:
+            if (ax == flx and ay == fly) or _cross(ax, ay, frx, fry, plx, ply) > 0:
                 li = i
             else:
-                path[count] = fr
+                path[count, 0], path[count, 1] = frx, fry
                 count += 1
-                ax, ay, apex_i = fr[0], fr[1], ri
+                ax, ay, apex_i = frx, fry, ri
                 li = ri = apex_i
                 i = apex_i + 1
                 continue
         i += 1
-    last = lefts[n - 1]
-    if not (path[count - 1, 0] == last[0] and path[count - 1, 1] == last[1]):
-        path[count] = last
+    gx, gy = lefts[n - 1, 0], lefts[n - 1, 1]
+    if not (path[count - 1, 0] == gx and path[count - 1, 1] == gy):
+        path[count, 0], path[count, 1] = gx, gy
         count += 1
     return path, count
 

@@ -43,7 +43,9 @@ def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarr
     m = len(points)
     simp = simplices.astype(np.int64)
     found = np.zeros(len(keys), dtype=np.bool_)
-    _mark_wall_edges(simp, keys, m, half, found)
+    # The keys of each lower node form one run: first[u] is where node u's run starts.
+    first = np.searchsorted(keys, np.arange(m + 1, dtype=np.int64) * m)
+    _mark_wall_edges(simp, keys, first, m, half, found)
     missing = pairs[~found]
     if len(missing) == 0:
         return half, split
@@ -100,10 +102,9 @@ def _apply_crossings(simp, nbr, wi, ti, si, status, wj, pj, on, half, split):
 
 
 @jit
-def _mark_wall_edges(simp, keys, m, half, found):
-    """Mark the triangle edges whose node pair is a wall (``keys`` sorted ``lo * m + hi``), and the walls found."""
-    # The keys of each lower node form one run: first[u] is where node u's run starts.
-    first = np.searchsorted(keys, np.arange(m + 1) * m)
+def _mark_wall_edges(simp, keys, first, m, half, found):
+    """Mark the triangle edges whose node pair is a wall (``keys`` sorted ``lo * m + hi``, node u's run of them
+    from ``first[u]``), and the walls found."""
     for t in range(simp.shape[0]):
         for i in range(3):
             u, v = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
