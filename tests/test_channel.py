@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import topochannel as tc
 from topochannel.channel import arrival_times, cut_index, ego_channel_index, polyline_point
@@ -149,3 +151,45 @@ def test_reachability_follows_arcs_one_way():
     mesh.__dict__["blocked"] = blocked
     assert _reachable(mesh, s, t) and _reachable(mesh, g, t)
     assert not _reachable(mesh, s, g) and not _reachable(mesh, t, s)
+
+
+def _polyline_point_by_cumsum(waypoints, distance):
+    """The oracle: cumulative lengths and a sorted search."""
+    seg = np.hypot(*np.diff(waypoints, axis=0).T)
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    if distance >= cum[-1]:
+        return waypoints[-1], len(waypoints) - 1
+    leg = max(int(np.searchsorted(cum, distance, side="right") - 1), 0)
+    s = (distance - cum[leg]) / seg[leg] if seg[leg] > 0 else 0.0
+    return waypoints[leg] + s * (waypoints[leg + 1] - waypoints[leg]), leg
+
+
+@given(st.integers(0, 10_000), st.integers(2, 12), st.floats(-1.0, 40.0))
+@settings(derandomize=True, max_examples=200, deadline=None)
+def test_polyline_point_matches_cumulative_lengths(seed, n, distance):
+    rng = np.random.default_rng(seed)
+    way = np.cumsum(rng.normal(0, 2, (n, 2)), axis=0)
+    way[rng.random(n) < 0.2] = way[0]  # some legs of zero length, some repeated points
+    p, leg = polyline_point(way, distance)
+    q, want = _polyline_point_by_cumsum(way, distance)
+    assert leg == want and np.array_equal(p, q)
+
+
+@given(st.integers(0, 10_000), st.integers(1, 8))
+@settings(derandomize=True, max_examples=100, deadline=None)
+def test_ego_channel_index_takes_the_holder_nearest_the_leg(seed, k):
+    from topochannel.geometry import in_triangles
+
+    rng = np.random.default_rng(seed)
+    tri = rng.uniform(0, 3, (k, 3, 2))
+    ccw = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]) > 0
+    tri[~ccw] = tri[~ccw][:, [0, 2, 1]]
+    point = rng.uniform(0, 3, 2)
+    leg = int(rng.integers(0, k + 2))
+    inside = np.flatnonzero(in_triangles(tri, point))
+    got = ego_channel_index(tri, point, leg)
+    if len(inside) == 0:
+        assert got == min(leg, k - 1)
+    else:
+        dist = np.abs(inside - (min(leg, k - 1) + 0.5))
+        assert got == inside[np.flatnonzero(dist == dist.min())[-1]]

@@ -19,7 +19,7 @@ from ._jit import jit
 from .config import PlannerConfig
 from .errors import NoPathError, SearchLimitError
 from .events import Event, predict_event
-from .geometry import in_triangles, nearest_clear_points
+from .geometry import _in_triangle, nearest_clear_xy
 from .mesh import Mesh, delaunay_contains
 from .search import Channel, Strategy, TimedStrategy, find_channel
 
@@ -145,14 +145,26 @@ def arrival_times(waypoints: np.ndarray, speed: float, n_triangles: int) -> np.n
 
 def polyline_point(waypoints: np.ndarray, distance: float) -> tuple[np.ndarray, int]:
     """The point ``distance`` m along a polyline, and the index of the leg it lies on (the end if past it)."""
-    seg = np.hypot(*np.diff(waypoints, axis=0).T)
-    cum = np.concatenate([[0.0], np.cumsum(seg)])
-    if distance >= cum[-1]:
-        return waypoints[-1].copy(), len(waypoints) - 1
-    leg = int(np.searchsorted(cum, distance, side="right") - 1)
-    leg = max(leg, 0)
-    s = (distance - cum[leg]) / seg[leg] if seg[leg] > 0 else 0.0
-    return waypoints[leg] + s * (waypoints[leg + 1] - waypoints[leg]), leg
+    w = np.ascontiguousarray(waypoints, dtype=float)
+    x, y, leg = _polyline_point(w, float(distance))
+    return np.array([x, y]), int(leg)
+
+
+@jit
+def _polyline_point(w, distance):
+    n = w.shape[0]
+    cum = np.empty(n)
+    cum[0] = 0.0
+    for j in range(1, n):
+        cum[j] = cum[j - 1] + np.hypot(w[j, 0] - w[j - 1, 0], w[j, 1] - w[j - 1, 1])
+    if n == 1 or distance >= cum[n - 1]:
+        return w[n - 1, 0], w[n - 1, 1], n - 1
+    leg = 0  # the last leg starting at or before ``distance``
+    while leg + 1 < n and cum[leg + 1] <= distance:
+        leg += 1
+    seg = np.hypot(w[leg + 1, 0] - w[leg, 0], w[leg + 1, 1] - w[leg, 1])
+    s = (distance - cum[leg]) / seg if seg > 0 else 0.0
+    return w[leg, 0] + s * (w[leg + 1, 0] - w[leg, 0]), w[leg, 1] + s * (w[leg + 1, 1] - w[leg, 1]), leg
 
 
 def ego_channel_index(tri_pts: np.ndarray, point: np.ndarray, leg: int) -> int:
@@ -162,30 +174,44 @@ def ego_channel_index(tri_pts: np.ndarray, point: np.ndarray, leg: int) -> int:
     the dual-node polyline, between triangles ``leg`` and ``leg + 1``; of the triangles that hold it, the one
     nearest that leg (the later on a tie) is taken, and ``leg`` itself where none does.
     """
-    k = len(tri_pts)
-    leg = min(leg, k - 1)
-    inside = np.flatnonzero(in_triangles(tri_pts, point))
-    if len(inside) == 0:
-        return leg
-    dist = np.abs(inside - (leg + 0.5))
-    return int(inside[np.flatnonzero(dist == dist.min())[-1]])
+    tri = np.ascontiguousarray(tri_pts, dtype=float).reshape(-1, 3, 2)
+    return int(_ego_index(tri, float(point[0]), float(point[1]), int(leg)))
+
+
+@jit
+def _ego_index(tri, px, py, leg):
+    leg = min(leg, tri.shape[0] - 1)
+    best, where = np.inf, -1
+    for t in range(tri.shape[0]):
+        if _in_triangle(tri, t, px, py, 1e-9):
+            d = abs(t - (leg + 0.5))
+            if d <= best:  # the later on a tie
+                best, where = d, t
+    return leg if where < 0 else where
 
 
 def _cut(ch: Channel, ids: np.ndarray, ev: Event, tau: float, mesh_time: float, points, velocities, radii,
          extra: float, speed: float, exists):
     """Cut a channel at ``tau``: returns e, k (-1 if no anchor survives, by ``exists(nodes)``; any k survives when
     ``exists`` is None), the k the rule gave, and the subgoal."""
-    est, leg = polyline_point(ch.waypoints, speed * (tau - mesh_time))
-    pos_tau = points + velocities * tau
-    e = ego_channel_index(pos_tau[ids], est, leg)
+    ex, ey, leg = _polyline_point(ch.waypoints, speed * (tau - mesh_time))
+    pos_tau = points[ids] + velocities[ids] * tau  # (K, 3, 2): the channel's triangles at tau
+    e = int(_ego_index(pos_tau, ex, ey, leg))
     k = k0 = cut_index(e, ev.index)
     while k >= 0:
         if exists is None or exists(ids[k]):
-            subgoal = nearest_clear_points(pos_tau[ids[k]][None], radii[ids[k]][None] + extra, est)[0]
-            if np.isfinite(subgoal).all():
-                return e, k, k0, subgoal
+            sx, sy = _clear_point_of(pos_tau, radii[ids[k]], k, extra, ex, ey)
+            if np.isfinite(sx) and np.isfinite(sy):
+                return e, k, k0, np.array([sx, sy])
         k -= 1
     return e, -1, k0, None
+
+
+@jit
+def _clear_point_of(tri, radii, k, extra, qx, qy):
+    """The nearest clear point of triangle ``k`` of ``tri`` (K, 3, 2) to (qx, qy), its vertices' radii ``radii``."""
+    return nearest_clear_xy((tri[k, 0, 0], tri[k, 1, 0], tri[k, 2, 0]), (tri[k, 0, 1], tri[k, 1, 1], tri[k, 2, 1]),
+                            (radii[0] + extra, radii[1] + extra, radii[2] + extra), qx, qy)
 
 
 class _Clock:

@@ -29,15 +29,20 @@ def in_triangles(tri: np.ndarray, p: np.ndarray, tol: float = 1e-9) -> np.ndarra
 def _in_triangles(tri, p, tol):
     out = np.empty(tri.shape[0], dtype=np.bool_)
     for t in range(tri.shape[0]):
-        inside = True
-        for i in range(3):
-            k = (i + 1) % 3
-            length = max(np.hypot(tri[t, k, 0] - tri[t, i, 0], tri[t, k, 1] - tri[t, i, 1]), 1e-300)
-            o = _orient(tri[t, i, 0], tri[t, i, 1], tri[t, k, 0], tri[t, k, 1], p[t, 0], p[t, 1])
-            if not o / length >= -tol:
-                inside = False
-        out[t] = inside
+        out[t] = _in_triangle(tri, t, p[t, 0], p[t, 1], tol)
     return out
+
+
+@jit
+def _in_triangle(tri, t, px, py, tol):
+    """Whether (px, py) lies in triangle ``t`` of ``tri`` (T, 3, 2), counter-clockwise, within ``tol`` m."""
+    for i in range(3):
+        k = (i + 1) % 3
+        length = max(np.hypot(tri[t, k, 0] - tri[t, i, 0], tri[t, k, 1] - tri[t, i, 1]), 1e-300)
+        o = _orient(tri[t, i, 0], tri[t, i, 1], tri[t, k, 0], tri[t, k, 1], px, py)
+        if not o / length >= -tol:
+            return False
+    return True
 
 
 def nearest_clear_points(tri: np.ndarray, clearance: np.ndarray, target: np.ndarray) -> np.ndarray:
