@@ -139,8 +139,17 @@ def arrival_times(waypoints: np.ndarray, speed: float, n_triangles: int) -> np.n
     """Ego arrival time at each channel triangle's dual node along the waypoint polyline, (K,) in s."""
     if n_triangles == 1:
         return np.zeros(1)
-    seg = np.hypot(*np.diff(waypoints, axis=0).T)
-    return np.concatenate([[0.0], np.cumsum(seg)]) / speed
+    return _cumulative_lengths(np.ascontiguousarray(waypoints, dtype=float)) / speed
+
+
+@jit
+def _cumulative_lengths(w):
+    """Length along the polyline ``w`` (n, 2) up to each of its points, (n,) in m."""
+    cum = np.empty(w.shape[0])
+    cum[0] = 0.0
+    for j in range(1, w.shape[0]):
+        cum[j] = cum[j - 1] + np.hypot(w[j, 0] - w[j - 1, 0], w[j, 1] - w[j - 1, 1])
+    return cum
 
 
 def polyline_point(waypoints: np.ndarray, distance: float) -> tuple[np.ndarray, int]:
@@ -153,10 +162,7 @@ def polyline_point(waypoints: np.ndarray, distance: float) -> tuple[np.ndarray, 
 @jit
 def _polyline_point(w, distance):
     n = w.shape[0]
-    cum = np.empty(n)
-    cum[0] = 0.0
-    for j in range(1, n):
-        cum[j] = cum[j - 1] + np.hypot(w[j, 0] - w[j - 1, 0], w[j, 1] - w[j - 1, 1])
+    cum = _cumulative_lengths(w)
     if n == 1 or distance >= cum[n - 1]:
         return w[n - 1, 0], w[n - 1, 1], n - 1
     leg = 0  # the last leg starting at or before ``distance``

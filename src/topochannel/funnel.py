@@ -55,14 +55,25 @@ def shrink_portals(left: np.ndarray, right: np.ndarray, clear_left: np.ndarray, 
     slack : (P,) ndarray, m
         Portal length minus both clearances; negative where the portal is too narrow.
     """
-    left = np.asarray(left, dtype=float)
-    right = np.asarray(right, dtype=float)
-    d = right - left
-    length = np.hypot(d[:, 0], d[:, 1])
-    slack = length - clear_left - clear_right
-    with np.errstate(invalid="ignore", divide="ignore"):
-        u = np.where(length[:, None] > 0, d / length[:, None], 0.0)
-    return left + u * clear_left[:, None], right - u * clear_right[:, None], slack
+    left = np.ascontiguousarray(left, dtype=float).reshape(-1, 2)
+    right = np.ascontiguousarray(right, dtype=float).reshape(-1, 2)
+    cl = np.ascontiguousarray(clear_left, dtype=float).reshape(-1)
+    cr = np.ascontiguousarray(clear_right, dtype=float).reshape(-1)
+    sl, sr, slack = np.empty_like(left), np.empty_like(right), np.empty(len(left))
+    for k in range(len(left)):
+        slack[k] = _shrink(left, right, cl, cr, k, sl, sr)
+    return sl, sr, slack
+
+
+@jit
+def _shrink(left, right, cl, cr, k, sl, sr):
+    """Portal ``k`` shrunk by its clearances into rows ``k`` of ``sl`` and ``sr``; its slack, m."""
+    dx, dy = right[k, 0] - left[k, 0], right[k, 1] - left[k, 1]
+    length = np.hypot(dx, dy)
+    ux, uy = (dx / length, dy / length) if length > 0 else (0.0, 0.0)
+    sl[k, 0], sl[k, 1] = left[k, 0] + ux * cl[k], left[k, 1] + uy * cl[k]
+    sr[k, 0], sr[k, 1] = right[k, 0] - ux * cr[k], right[k, 1] - uy * cr[k]
+    return length - cl[k] - cr[k]
 
 
 def string_pull(start, goal, left: np.ndarray, right: np.ndarray) -> np.ndarray:
@@ -81,13 +92,15 @@ def string_pull(start, goal, left: np.ndarray, right: np.ndarray) -> np.ndarray:
     goal = np.asarray(goal, dtype=float)
     lefts = np.vstack([start, np.asarray(left, dtype=float).reshape(-1, 2), goal])
     rights = np.vstack([start, np.asarray(right, dtype=float).reshape(-1, 2), goal])
+    return _pulled(lefts, rights)
+
+
+def _pulled(lefts: np.ndarray, rights: np.ndarray) -> np.ndarray:
     out, count = _pull(lefts, rights)
     if count < 0:
         n = len(lefts)
         raise TopochannelError(f"funnel did not terminate within {4 * n * n + 16} steps")
-    out = out[:count]
-    keep = np.concatenate([[True], np.any(np.diff(out, axis=0) != 0, axis=1)])
-    return out[keep]
+    return out[:count]
 
 
 @jit
@@ -137,7 +150,13 @@ def _pull(lefts, rights):
     if not (path[count - 1, 0] == gx and path[count - 1, 1] == gy):
         path[count, 0], path[count, 1] = gx, gy
         count += 1
-    return path, count
+    # Consecutive equal points (a portal end that coincides with the start, say) are kept once.
+    kept = 1
+    for j in range(1, count):
+        if path[j, 0] != path[kept - 1, 0] or path[j, 1] != path[kept - 1, 1]:
+            path[kept, 0], path[kept, 1] = path[j, 0], path[j, 1]
+            kept += 1
+    return path, kept
 
 
 def funnel_path(start, goal, left: np.ndarray, right: np.ndarray, clear_left: np.ndarray,
@@ -151,10 +170,29 @@ def funnel_path(start, goal, left: np.ndarray, right: np.ndarray, clear_left: np
     clear_left, clear_right : (P,) array, m
         Node radius plus ego radius plus padding at each end.
     """
-    left = np.asarray(left, dtype=float).reshape(-1, 2)
-    right = np.asarray(right, dtype=float).reshape(-1, 2)
-    sl, sr, slack = shrink_portals(left, right, np.asarray(clear_left, float), np.asarray(clear_right, float))
-    bad = np.flatnonzero(slack < 0)
-    if len(bad):
-        return FunnelResult(False, None, int(bad[0]))
-    return FunnelResult(True, string_pull(start, goal, sl, sr))
+    left = np.ascontiguousarray(left, dtype=float).reshape(-1, 2)
+    right = np.ascontiguousarray(right, dtype=float).reshape(-1, 2)
+    cl = np.ascontiguousarray(clear_left, dtype=float).reshape(-1)
+    cr = np.ascontiguousarray(clear_right, dtype=float).reshape(-1)
+    lefts, rights, narrow = _shrunk_ends(np.asarray(start, dtype=float), np.asarray(goal, dtype=float), left, right,
+                                         cl, cr)
+    if narrow >= 0:
+        return FunnelResult(False, None, int(narrow))
+    return FunnelResult(True, _pulled(lefts, rights))
+
+
+@jit
+def _shrunk_ends(start, goal, left, right, cl, cr):
+    """The shrunk portal ends with the start before and the goal after them, (P + 2, 2) each, and the first portal
+    too narrow (-1 when none)."""
+    p = left.shape[0]
+    lefts, rights = np.empty((p + 2, 2)), np.empty((p + 2, 2))
+    lefts[0, 0], lefts[0, 1] = start[0], start[1]
+    rights[0, 0], rights[0, 1] = start[0], start[1]
+    lefts[p + 1, 0], lefts[p + 1, 1] = goal[0], goal[1]
+    rights[p + 1, 0], rights[p + 1, 1] = goal[0], goal[1]
+    sl, sr = lefts[1:p + 1], rights[1:p + 1]
+    for k in range(p):
+        if _shrink(left, right, cl, cr, k, sl, sr) < 0:
+            return lefts, rights, k
+    return lefts, rights, -1

@@ -196,12 +196,7 @@ class Mesh:
         return self._opposite_rows(tris)
 
     def _opposite_rows(self, tris: np.ndarray) -> np.ndarray:
-        nbr = self.neighbors[tris]
-        safe = np.where(nbr >= 0, nbr, 0)
-        back = self.neighbors[safe] == tris[:, None, None]  # (K, 3, 3): which slot of the neighbour points back
-        slot = np.argmax(back, axis=2)
-        opp = self.simplices[safe, slot]
-        return np.where(nbr >= 0, opp, -1)
+        return _opposite_rows(self.simplices, self.neighbors, np.ascontiguousarray(tris, dtype=np.int64))
 
     @cached_property
     def portal_nodes(self) -> tuple[np.ndarray, np.ndarray]:
@@ -310,6 +305,25 @@ def _canonical(simplices: np.ndarray, neighbors: np.ndarray) -> tuple[np.ndarray
     nbr = np.array(neighbors, dtype=np.int64)
     _canonical_rows(simp, nbr)
     return simp, nbr
+
+
+@jit
+def _opposite_rows(simp, nbr, tris):
+    """For each of ``tris``, the vertex across each edge (-1 at the hull), (K, 3)."""
+    out = np.full((tris.shape[0], 3), -1, dtype=simp.dtype)
+    for r in range(tris.shape[0]):
+        t = tris[r]
+        for i in range(3):
+            n = nbr[t, i]
+            if n < 0:
+                continue
+            slot = 0  # the neighbour's slot that points back (the first; 0 if none does)
+            for k in range(3):
+                if nbr[n, k] == t:
+                    slot = k
+                    break
+            out[r, i] = simp[n, slot]
+    return out
 
 
 @jit
