@@ -2,8 +2,11 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import topochannel as tc
+from topochannel.errors import TopochannelError
 from topochannel.funnel import funnel_path, shrink_portals, string_pull
 from topochannel.geometry import segments_cross
 
@@ -87,3 +90,70 @@ def test_plan_reports_funnel_failed_for_a_portal_too_narrow_now(method):
     assert p.status is tc.PlanStatus.FUNNEL_FAILED
     assert p.path is None and not p.ok
     assert "too narrow" in p.reason
+
+
+def _string_pull_by_lists(start, goal, left, right):
+    """The oracle: the simple stupid funnel on Python lists, one side tightened at a time."""
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lefts = [tuple(start)] + [tuple(p) for p in left] + [tuple(goal)]
+    rights = [tuple(start)] + [tuple(p) for p in right] + [tuple(goal)]
+    path, apex, fl, fr = [tuple(start)], tuple(start), lefts[0], rights[0]
+    apex_i = li = ri = 0
+    i, steps = 1, 0
+    while i < len(lefts):
+        steps += 1
+        if steps > 4 * len(lefts) ** 2 + 16:
+            return None  # does not terminate
+        pl, pr = lefts[i], rights[i]
+        if cross(apex, fr, pr) >= 0:
+            if apex == fr or cross(apex, fl, pr) < 0:
+                fr, ri = pr, i
+            else:
+                path.append(fl)
+                apex, apex_i = fl, li
+                fl = fr = apex
+                li = ri = apex_i
+                i = apex_i + 1
+                continue
+        if cross(apex, fl, pl) <= 0:
+            if apex == fl or cross(apex, fr, pl) > 0:
+                fl, li = pl, i
+            else:
+                path.append(fr)
+                apex, apex_i = fr, ri
+                fl = fr = apex
+                li = ri = apex_i
+                i = apex_i + 1
+                continue
+        i += 1
+    if path[-1] != tuple(goal):
+        path.append(tuple(goal))
+    kept = [path[0]] + [q for p, q in zip(path, path[1:]) if q != p]
+    return np.array(kept, dtype=float)
+
+
+def test_a_side_tightened_and_crossed_in_one_step():
+    # Portal 2 shrinks to the single point (2, 0) (slack exactly 0): the path must bend through it.
+    fr = funnel_path([0.0, -2.0], [10.0, 0.0], np.array([[1.0, 0.0], [2.0, 1.0]]), np.array([[1.0, -1.0], [2.0, -1.0]]),
+                     np.array([0.0, 1.0]), np.array([0.0, 1.0]))
+    assert fr.ok and np.array_equal(fr.path, [[0.0, -2.0], [2.0, 0.0], [10.0, 0.0]])
+    # The right side tightens to (0, 2), then the left end (2, 1) lies right of it: the path goes straight on.
+    assert np.array_equal(string_pull([1.0, 1.0], [2.0, 0.0], np.array([[2.0, 1.0]]), np.array([[0.0, 2.0]])),
+                          [[1.0, 1.0], [2.0, 0.0]])
+
+
+@given(st.integers(0, 10_000), st.integers(0, 6))
+@settings(derandomize=True, max_examples=500, deadline=None)
+def test_string_pull_matches_the_list_oracle_on_grids(seed, n):
+    # Small integer grids make collinear and coincident ends common: the degenerate branches are all taken.
+    rng = np.random.default_rng(seed)
+    start, goal = rng.integers(-3, 4, 2).astype(float), rng.integers(-3, 4, 2).astype(float)
+    left, right = rng.integers(-3, 4, (n, 2)).astype(float), rng.integers(-3, 4, (n, 2)).astype(float)
+    want = _string_pull_by_lists(start, goal, left, right)
+    if want is None:
+        with pytest.raises(TopochannelError, match="did not terminate"):
+            string_pull(start, goal, left, right)
+    else:
+        assert np.array_equal(string_pull(start, goal, left, right), want)

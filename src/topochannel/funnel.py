@@ -127,6 +127,7 @@ def _pull(lefts, rights):
         if _cross(ax, ay, frx, fry, prx, pry) >= 0:
             if (ax == frx and ay == fry) or _cross(ax, ay, flx, fly, prx, pry) < 0:
                 ri = i
+                frx, fry = prx, pry  # the left-side test below sees the tightened side
             else:
                 path[count, 0], path[count, 1] = flx, fly
                 count += 1
@@ -138,6 +139,7 @@ def _pull(lefts, rights):
         if _cross(ax, ay, flx, fly, plx, ply) <= 0:
             if (ax == flx and ay == fly) or _cross(ax, ay, frx, fry, plx, ply) > 0:
                 li = i
+                flx, fly = plx, ply
             else:
                 path[count, 0], path[count, 1] = frx, fry
                 count += 1
