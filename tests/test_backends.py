@@ -105,3 +105,16 @@ def test_mesh_updates_choose_how_predicted_meshes_are_made(monkeypatch, backend,
 def test_unknown_mesh_updates_lists_the_valid_ones():
     with pytest.raises(InvalidConfigError, match="'auto', 'kinetic', 'rebuild'"):
         tc.PlannerConfig(mesh_updates="lazy")
+
+
+def test_inputs_triangle_cannot_take_are_refused_before_it_runs():
+    rng = np.random.default_rng(3)
+    with pytest.raises(MeshError, match="beyond the 1e\\+70 m"):
+        Mesh(rng.random((30, 2)) * 1e80, np.zeros(30), backend="triangle")
+    with pytest.raises(MeshError, match="collinear"):
+        Mesh(np.zeros((3, 2)), np.zeros(3), backend="triangle")  # Triangle itself would crash on these
+    with pytest.raises(MeshError, match="collinear"):
+        Mesh(np.array([[1.0, 0.0], [1.0, 2.0], [1.0, 5.0]]), np.zeros(3), backend="triangle")
+    # Far from the origin but small in extent is fine: coordinates are taken relative to their centre.
+    pts = rng.random((30, 2)) * 10 + 4e6  # a map frame (UTM northing)
+    assert Mesh(pts, np.zeros(30), backend="triangle").n_triangles > 0

@@ -27,6 +27,7 @@ from .walls import wall_blocking
 __all__ = ["Mesh", "MeshError", "corner_nodes", "delaunay_contains", "BACKENDS"]
 
 BACKENDS = MESH_BACKENDS
+TRIANGLE_MAX_COORDINATE = 1e70  # m from the points' centre: the triangle backend refuses points farther out
 _NEXT = np.array([1, 2, 0])
 _PREV = np.array([2, 0, 1])
 
@@ -285,17 +286,31 @@ def _triangle_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     except ImportError:
         raise MeshError("mesh backend 'triangle' needs the optional package triangle (Shewchuk's Triangle, free for "
                         "non-commercial use only): pip install 'topochannel[triangle]'") from None
-    if len(points) < 3:
-        raise MeshError(f"triangulation of {len(points)} points failed: at least 3 are needed")
+    n = len(points)
+    if n < 3:
+        raise MeshError(f"triangulation of {n} points failed: at least 3 are needed")
+    # Triangle crashes on points that all coincide and returns broken meshes for coordinates near the float range's
+    # end; both are refused before it is called.
+    size = float(np.abs(points).max())
+    if not size <= TRIANGLE_MAX_COORDINATE:
+        raise MeshError(f"triangulation of {n} points failed: coordinates reach {size:.3g} m from their centre, "
+                        f"beyond the {TRIANGLE_MAX_COORDINATE:.0e} m the triangle backend accepts")
+    if np.ptp(points, axis=0).min() == 0:
+        raise MeshError(f"triangulation of {n} points failed: they are collinear (all on one axis-parallel line)")
     out = triangle.triangulate({"vertices": points}, "Qzn")  # quiet, indices from 0, with neighbours
     if "triangles" not in out or len(out["triangles"]) == 0:
-        raise MeshError(f"triangulation of {len(points)} points failed: they are collinear")
+        raise MeshError(f"triangulation of {n} points failed: they are collinear")
     simp = np.asarray(out["triangles"], dtype=np.intp)
-    unused = np.flatnonzero(np.bincount(simp.ravel(), minlength=len(points)) == 0)
+    nbr = np.asarray(out["neighbors"], dtype=np.intp)
+    unused = np.flatnonzero(np.bincount(simp.ravel(), minlength=n) == 0)
     if len(unused):
-        raise MeshError(f"triangulation of {len(points)} points left point {int(unused[0])} out (a duplicate); "
+        raise MeshError(f"triangulation of {n} points left point {int(unused[0])} out (a duplicate); "
                         f"{len(unused)} point(s) in all")
-    return simp, np.asarray(out["neighbors"], dtype=np.intp)
+    hull = int((nbr < 0).sum())
+    if len(simp) != 2 * n - 2 - hull:
+        raise MeshError(f"triangulation of {n} points failed: the backend returned {len(simp)} triangles for "
+                        f"{hull} hull edges, not {2 * n - 2 - hull}")
+    return simp, nbr
 
 
 def _canonical(simplices: np.ndarray, neighbors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
