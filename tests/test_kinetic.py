@@ -122,3 +122,22 @@ def test_delaunay_contains_by_hand():
     assert delaunay_contains(np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]), [0, 1, 2]) is False
     assert delaunay_contains(np.array([[0.0, 0.0], [4.0, 0.0], [2.0, 3.0], [2.0, 1.0]]), [0, 1, 2]) is False
     assert delaunay_contains(np.array([[0.0, 0.0], [4.0, 0.0], [2.0, 3.0], [2.0, -5.0]]), [0, 1, 2]) is True
+
+
+def test_exact_signs_outside_the_expansions_range_are_decided_with_integers():
+    # A grid's squares are co-circular; one column sits at x = 1e-41, below EXACT_RANGE, so the expansions cannot
+    # decide those quads and the integers must: the update still succeeds and stays Delaunay.
+    from topochannel.kinetic import kinetic_update
+    from topochannel.predicates import EXACT_RANGE
+
+    xs = np.array([1e-41, 1.0, 2.0, 3.0])
+    assert xs[0] < EXACT_RANGE[0]
+    grid = np.stack(np.meshgrid(xs, np.arange(4.0)), axis=-1).reshape(-1, 2)
+    pts = np.vstack([grid, corner_nodes(np.array([0.0, 0.0, 3.0, 3.0]), 5.0)])
+    mesh = Mesh(pts, np.zeros(len(pts)))
+    vel = np.zeros_like(pts)
+    vel[5] = [0.01, 0.0]  # one inner node moves a little
+    result = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0)
+    assert result is not None
+    moved = mesh.moved(pts, vel, 0.0, 1.0)
+    _check_valid(moved)

@@ -15,7 +15,7 @@ import numpy as np
 
 from ._jit import jit
 from .certificates import _first_inside, _incircle_poly, workspace
-from .predicates import UNDECIDED, incircle_exact, incircle_filter, orient_sign, scratch
+from .predicates import UNDECIDED, _exact_incircle, incircle_exact, incircle_filter, orient_sign, scratch
 
 __all__ = ["kinetic_update"]
 
@@ -47,20 +47,38 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     simp = np.array(simplices, dtype=np.int64)
     nbr = np.array(neighbors, dtype=np.int64)
     max_flips = 20 * len(simp) + 100
-    if _kinetic_update(simp, nbr, base, vel, float(t_from), float(t_to), max_flips,
-                       FLIP_GUARD * max(1.0, abs(float(t_to))), scratch()) != 1:
+    unsure = np.zeros(simp.shape, dtype=np.bool_)
+    if not _kinetic_update(simp, nbr, base, vel, float(t_from), float(t_to), max_flips,
+                           FLIP_GUARD * max(1.0, abs(float(t_to))), unsure):
         return None
-    return simp, nbr
+    points = base + vel * float(t_to)
+    # Signs the expansions cannot give (coordinates outside EXACT_RANGE) are computed with integers here, and the
+    # rounds go on with them.
+    known = np.zeros(simp.shape, dtype=np.int8)
+    w = scratch()
+    rounds = EXACT_ROUNDS
+    while True:
+        status, slot, used = _exact_rounds(simp, nbr, points, max_flips, rounds, w, unsure, known)
+        rounds -= used
+        if status != 2:
+            return (simp, nbr) if status == 1 else None
+        t, i = divmod(int(slot), 3)
+        a, b, c, d = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3], _opposite_one(simp, nbr, t, i)
+        known[t, i] = 1 if _exact_incircle(points[a], points[b], points[c], points[d]) > 0 else -1
 
 
 @jit
-def _exact_rounds(simp, nbr, p, max_flips, rounds, w, unsure):
+def _exact_rounds(simp, nbr, p, max_flips, rounds, w, unsure, known):
     """Settle the edges the float filter left undecided, by the exact in-circle sign: the first such edge (in row
     order) that is not Delaunay is flipped, then Lawson's flips run again; at most ``rounds`` times. ``unsure``
     (T, 3) marks the slots Lawson's flips found undecided (the only candidates: every edge's final state was
-    evaluated there). 1 when every edge is Delaunay, 0 where the rounds run out or the flips fail, 2 where an exact
-    sign cannot be had in floats (:data:`topochannel.predicates.EXACT_RANGE`)."""
-    for _ in range(rounds):
+    evaluated there); ``known`` (T, 3) holds signs decided elsewhere (1, -1; 0 for none), cleared at each flip.
+
+    Returns (status, slot, rounds used): status 1 when every edge is Delaunay, 0 where the rounds run out or the
+    flips fail, 2 where the sign at ``slot`` (``3 t + i``) cannot be had in floats (outside
+    :data:`topochannel.predicates.EXACT_RANGE`): decide it, put it in ``known`` and call again.
+    """
+    for used in range(rounds):
         # Each edge is read from its slot in the lower-numbered triangle, as a scan in row order would.
         for t in range(simp.shape[0]):
             for i in range(3):
@@ -80,21 +98,25 @@ def _exact_rounds(simp, nbr, p, max_flips, rounds, w, unsure):
                 d = _opposite_one(simp, nbr, t, i)
                 if incircle_filter(p, a, b, c, d) != UNDECIDED:
                     continue
-                sign = incircle_exact(p[a, 0], p[a, 1], p[b, 0], p[b, 1], p[c, 0], p[c, 1], p[d, 0], p[d, 1], w)
-                if sign == UNDECIDED:
-                    return 2
+                sign = known[t, i]
+                if sign == 0:
+                    sign = incircle_exact(p[a, 0], p[a, 1], p[b, 0], p[b, 1], p[c, 0], p[c, 1], p[d, 0], p[d, 1],
+                                          w)
+                    if sign == UNDECIDED:
+                        return 2, 3 * t + i, used
                 if sign > 0:
                     flip_t, flip_i = t, i
                     break
             if flip_t >= 0:
                 break
         if flip_t < 0:
-            return 1
+            return 1, -1, used
         _flip(simp, nbr, flip_t, flip_i)
         unsure[:] = False
+        known[:] = 0
         if _lawson(simp, nbr, p, max_flips, unsure) < 0:
-            return 0
-    return 0
+            return 0, -1, used + 1
+    return 0, -1, rounds
 
 
 @jit
@@ -213,15 +235,15 @@ def _certificate(simp, nbr, base, vel, moving, t, i, start, t_to, coef, ws):
 
 
 @jit
-def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard, w):
+def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard, unsure):
     """Kinetic Delaunay update in place: every edge's certificate failure time in (t_from, t_to] goes into a
     heap; the earliest edge is flipped and the four edges around it get new certificates (the new diagonal's from
-    ``guard`` s after the flip, past the root it was made at). Then Lawson's flips and the exact rounds
-    (:func:`_exact_rounds`, ``w`` their scratch) settle what rounding left. Returns 1 for a Delaunay triangulation
-    at ``t_to``, else 0 or 2 (then the caller triangulates anew)."""
+    ``guard`` s after the flip, past the root it was made at). Then Lawson's flips settle what rounding left, marking
+    in ``unsure`` the edges the float filter cannot decide (for :func:`_exact_rounds`). False where the result is
+    not a valid triangulation at ``t_to`` (then the caller triangulates anew)."""
     p_to = base + vel * t_to
     if not _inside_hull(simp, nbr, p_to, vel):
-        return 0
+        return False
     moving = (vel[:, 0] != 0) | (vel[:, 1] != 0)
     stamp = np.zeros(simp.shape[0], dtype=np.int64)
     coef = np.empty(5)
@@ -245,7 +267,7 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard, w):
         stamp[n] += 1
         flips += 1
         if flips > max_flips:
-            return 0
+            return False
         # After the flip t = (a, b, d) and n = (a, d, c); edge 1 of t is the new diagonal.
         for k in range(5):
             tt, ii = ((t, 0), (t, 2), (n, 0), (n, 1), (t, 1))[k]
@@ -260,8 +282,5 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard, w):
                 heapq.heappush(heap, (tm2, tt, ii, m, stamp[tt], stamp[m]))
     # A certificate missed by rounding shows as a triangle turned over, or as an edge Lawson's flips still fix.
     if not _all_upright(simp, p_to):
-        return 0
-    unsure = np.zeros(simp.shape, dtype=np.bool_)
-    if _lawson(simp, nbr, p_to, max_flips, unsure) < 0:
-        return 0
-    return _exact_rounds(simp, nbr, p_to, max_flips, EXACT_ROUNDS, w, unsure)
+        return False
+    return _lawson(simp, nbr, p_to, max_flips, unsure) >= 0
