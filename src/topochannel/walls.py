@@ -55,18 +55,18 @@ def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarr
     pts = points
     nbr = neighbors.astype(np.int64)
     missing = np.ascontiguousarray(missing, dtype=np.int64)
-    pairs_found = _wall_edge_pairs(pts, simp, nbr, missing, MAX_WALL_PAIRS)
-    if pairs_found is None:
+    ok, crossings, on_walls = _sweep_walls(pts, simp, nbr, missing, MAX_WALL_PAIRS)
+    if not ok:
         raise MeshError(f"{len(missing)} walls are not mesh edges (of {len(pairs)}); more than {MAX_WALL_PAIRS} "
                         "(wall, edge) pairs meet in their bounding boxes")
-    wi, ti, si, status = _missing_wall_crossings(pts, simp, missing, pairs_found)
+    wi, ti, si, status = (crossings[:, k].copy() for k in range(4))
     # Signs the compiled exact path cannot give (inputs outside EXACT_RANGE) are computed with integers.
     for k in np.flatnonzero(status == UNDECIDED):
         ids = _pair_triples(simp[ti[k], (si[k] + 1) % 3], simp[ti[k], (si[k] + 2) % 3], *missing[wi[k]])
         signs = [int(np.sign(orient2d(pts[x], pts[y], pts[z]))) if x >= 0 else 0 for x, y, z in ids]
         status[k] = _pair_verdict(pts, simp[ti[k], (si[k] + 1) % 3], simp[ti[k], (si[k] + 2) % 3],
                                   missing[wi[k], 0], missing[wi[k], 1], *signs)
-    wj, pj, on = _nodes_on_walls(pts, simp, missing, pairs_found)
+    wj, pj, on = (on_walls[:, k].copy() for k in range(3))
     for k in np.flatnonzero(on == UNDECIDED):
         w0, w1 = pts[missing[wj[k], 0]], pts[missing[wj[k], 1]]
         on[k] = int(orient2d(w0, w1, pts[pj[k]]) == 0)
@@ -167,9 +167,12 @@ def _sign_of(pts, x, y, z, w):
 
 
 @jit
-def _wall_edge_pairs(pts, simp, nbr, missing, limit):
-    """(wall, triangle, edge) rows, (K, 3), of every undirected edge (its first half) whose bounding box meets a
-    missing wall's; None past ``limit`` rows."""
+def _sweep_walls(pts, simp, nbr, missing, limit):
+    """Every undirected edge (its first half) against the missing walls whose bounding boxes meet its own, by a
+    sweep over the walls sorted by x. Returns (False, ...) past ``limit`` such pairs; else True, the (wall, triangle,
+    edge, verdict) rows whose edge crosses the wall (1) or needs integer signs to tell (:data:`UNDECIDED`), and the
+    (wall, node, 1 or :data:`UNDECIDED`) rows of nodes strictly inside a wall. Every such node ends an edge whose
+    box meets the wall's, so the edges' ends are the candidates. Nothing is stored per pair."""
     nw = missing.shape[0]
     lo0, hi0, lo1, hi1 = np.empty(nw), np.empty(nw), np.empty(nw), np.empty(nw)
     for k in range(nw):
@@ -179,8 +182,16 @@ def _wall_edge_pairs(pts, simp, nbr, missing, limit):
     order = np.argsort(lo0)
     starts = lo0[order]
     widest = np.max(hi0 - lo0)
-    rows = [(0, 0, 0)]
-    rows.pop()
+    crossings = [(0, 0, 0, 0)]
+    crossings.pop()
+    on_walls = [(0, 0, 0)]
+    on_walls.pop()
+    seen = set()
+    seen.add(-1)
+    w = orient_scratch()
+    o = np.zeros(4, dtype=np.int64)
+    m = pts.shape[0]
+    count = 0
     for t in range(simp.shape[0]):
         for i in range(3):
             n = nbr[t, i]
@@ -193,73 +204,54 @@ def _wall_edge_pairs(pts, simp, nbr, missing, limit):
             k = np.searchsorted(starts, ex0 - widest - 1e-9 * (abs(ex0) + widest))
             while k < nw and starts[k] <= ex1:
                 wall = order[k]
-                if hi0[wall] >= ex0 and lo1[wall] <= ey1 and hi1[wall] >= ey0:
-                    rows.append((wall, t, i))
-                    if len(rows) > limit:
-                        return None
                 k += 1
-    out = np.empty((len(rows), 3), dtype=np.int64)
-    for k in range(len(rows)):
-        out[k, 0], out[k, 1], out[k, 2] = rows[k]
-    return out
+                if not (hi0[wall] >= ex0 and lo1[wall] <= ey1 and hi1[wall] >= ey0):
+                    continue
+                count += 1
+                if count > limit:
+                    return False, np.empty((0, 4), dtype=np.int64), np.empty((0, 3), dtype=np.int64)
+                p, q = missing[wall, 0], missing[wall, 1]
+                verdict = _crossing(pts, ea, eb, p, q, w, o)
+                if verdict != 0:
+                    crossings.append((wall, t, i, verdict))
+                for r in (ea, eb):
+                    on = _inside_wall(pts, p, q, r, w)
+                    if on != 0 and wall * m + r not in seen:
+                        seen.add(wall * m + r)
+                        on_walls.append((wall, r, on))
+    out_c = np.empty((len(crossings), 4), dtype=np.int64)
+    for k in range(len(crossings)):
+        out_c[k, 0], out_c[k, 1], out_c[k, 2], out_c[k, 3] = crossings[k]
+    out_n = np.empty((len(on_walls), 3), dtype=np.int64)
+    for k in range(len(on_walls)):
+        out_n[k, 0], out_n[k, 1], out_n[k, 2] = on_walls[k]
+    return True, out_c, out_n
 
 
 @jit
-def _missing_wall_crossings(pts, simp, missing, pairs):
-    """Of the (wall, triangle, edge) ``pairs``, those whose edge crosses the wall (1) or needs exact signs to tell
-    (:data:`UNDECIDED`), as arrays wall, triangle, edge, verdict."""
-    rows = [(0, 0, 0, 0)]
-    rows.pop()
-    w = orient_scratch()
-    o = np.zeros(4, dtype=np.int64)
-    for r in range(pairs.shape[0]):
-        wall, t, i = pairs[r, 0], pairs[r, 1], pairs[r, 2]
-        p, q = missing[wall, 0], missing[wall, 1]
-        ea, eb = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
-        ids = _pair_triples(ea, eb, p, q)
-        undecided = False
-        for k in range(4):
-            o[k] = 0
-            if ids[k, 0] >= 0:
-                o[k] = _sign_of(pts, ids[k, 0], ids[k, 1], ids[k, 2], w)
-                undecided |= o[k] == UNDECIDED
-        verdict = UNDECIDED if undecided else _pair_verdict(pts, ea, eb, p, q, o[0], o[1], o[2], o[3])
-        if verdict != 0:
-            rows.append((wall, t, i, verdict))
-    out = np.empty((len(rows), 4), dtype=np.int64)
-    for k in range(len(rows)):
-        out[k, 0], out[k, 1], out[k, 2], out[k, 3] = rows[k]
-    return out[:, 0].copy(), out[:, 1].copy(), out[:, 2].copy(), out[:, 3].copy()
+def _crossing(pts, ea, eb, p, q, w, o):
+    """Whether edge (ea, eb) crosses wall (p, q): 1, 0, or :data:`UNDECIDED` (integer signs needed)."""
+    ids = _pair_triples(ea, eb, p, q)
+    for k in range(4):
+        o[k] = 0
+        if ids[k, 0] >= 0:
+            o[k] = _sign_of(pts, ids[k, 0], ids[k, 1], ids[k, 2], w)
+            if o[k] == UNDECIDED:
+                return UNDECIDED
+    return _pair_verdict(pts, ea, eb, p, q, o[0], o[1], o[2], o[3])
 
 
 @jit
-def _nodes_on_walls(pts, simp, missing, pairs):
-    """Nodes strictly inside each missing wall segment: (wall, node, 1 or :data:`UNDECIDED`) triples. Every such
-    node ends an edge whose bounding box meets the wall's, so the ends of the ``pairs`` edges are the candidates."""
-    rows = [(0, 0, 0)]
-    rows.pop()
-    seen = set()
-    seen.add(-1)
-    w = orient_scratch()
-    m = pts.shape[0]
-    for row in range(pairs.shape[0]):
-        wall, t, i = pairs[row, 0], pairs[row, 1], pairs[row, 2]
-        p, q = missing[wall, 0], missing[wall, 1]
-        dx, dy = pts[q, 0] - pts[p, 0], pts[q, 1] - pts[p, 1]
-        for r in (simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]):
-            if r == p or r == q or wall * m + r in seen:
-                continue
-            seen.add(wall * m + r)
-            if not (min(pts[p, 0], pts[q, 0]) <= pts[r, 0] <= max(pts[p, 0], pts[q, 0])
-                    and min(pts[p, 1], pts[q, 1]) <= pts[r, 1] <= max(pts[p, 1], pts[q, 1])):
-                continue
-            along = (pts[r, 0] - pts[p, 0]) * dx + (pts[r, 1] - pts[p, 1]) * dy
-            if not (0 < along < dx * dx + dy * dy):
-                continue
-            sign = _sign_of(pts, p, q, r, w)
-            if sign == 0 or sign == UNDECIDED:
-                rows.append((wall, r, 1 if sign == 0 else UNDECIDED))
-    out = np.empty((len(rows), 3), dtype=np.int64)
-    for k in range(len(rows)):
-        out[k, 0], out[k, 1], out[k, 2] = rows[k]
-    return out[:, 0].copy(), out[:, 1].copy(), out[:, 2].copy()
+def _inside_wall(pts, p, q, r, w):
+    """Whether node r lies strictly inside wall segment (p, q): 1, 0, or :data:`UNDECIDED`."""
+    if r == p or r == q:
+        return 0
+    if not (min(pts[p, 0], pts[q, 0]) <= pts[r, 0] <= max(pts[p, 0], pts[q, 0])
+            and min(pts[p, 1], pts[q, 1]) <= pts[r, 1] <= max(pts[p, 1], pts[q, 1])):
+        return 0
+    dx, dy = pts[q, 0] - pts[p, 0], pts[q, 1] - pts[p, 1]
+    along = (pts[r, 0] - pts[p, 0]) * dx + (pts[r, 1] - pts[p, 1]) * dy
+    if not (0 < along < dx * dx + dy * dy):
+        return 0
+    sign = _sign_of(pts, p, q, r, w)
+    return 1 if sign == 0 else (UNDECIDED if sign == UNDECIDED else 0)
