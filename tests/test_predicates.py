@@ -197,3 +197,13 @@ def test_expansion_signs_by_hand():
     tiny = EXACT_RANGE[0] / 10
     assert orient_exact(tiny, 0.0, 0.0, tiny, 0.0, 0.0, w) == UNDECIDED
     assert incircle_exact(1e60, 0.0, 0.0, 1.0, -1.0, 0.0, 0.0, -1.0, w) == UNDECIDED
+
+
+def test_exact_signs_refuse_a_scratch_too_small():
+    from topochannel.predicates import incircle_exact, orient_exact, orient_scratch
+
+    with pytest.raises(ValueError, match="scratch"):
+        incircle_exact(1.0, 0.0, 0.0, 1.0, -1.0, 0.0, 0.0, -1.0, orient_scratch())
+    with pytest.raises(ValueError, match="9 x 16"):
+        orient_exact(0.0, 0.0, 1.0, 0.0, 0.0, 1.0, np.empty((4, 4)))
+    assert orient_exact(0.0, 0.0, 1.0, 0.0, 0.0, 1.0, orient_scratch()) == 1

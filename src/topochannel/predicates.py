@@ -242,6 +242,8 @@ def orient_scratch():
 def orient_exact(ax, ay, bx, by, cx, cy, w):
     """Exact sign (-1, 0, 1) of :func:`orient2d`, in expansions (``w`` from :func:`scratch`); 2 where an input lies
     outside :data:`EXACT_RANGE` (then the integer path must decide). Compiled."""
+    if w.shape[0] < 9 or w.shape[1] < 16:
+        raise ValueError("orient_exact needs a scratch of at least 9 x 16 (orient_scratch or scratch)")
     if not _in_exact_range(ax, ay, bx, by, cx, cy):
         return UNDECIDED
     nl = _product(w, 0, _diff(ax, cx, w, 0), 1, _diff(by, cy, w, 1), 4, 6, 7)
@@ -254,6 +256,8 @@ def orient_exact(ax, ay, bx, by, cx, cy, w):
 def incircle_exact(ax, ay, bx, by, cx, cy, dx, dy, w):
     """Exact sign (-1, 0, 1) of :func:`incircle`, in expansions (``w`` from :func:`scratch`); 2 where an input lies
     outside :data:`EXACT_RANGE` (then the integer path must decide). Compiled."""
+    if w.shape[0] < _EXP_ROWS or w.shape[1] < _EXP_LEN:
+        raise ValueError("incircle_exact needs the scratch of scratch()")
     if not _in_exact_range(ax, ay, bx, by, cx, cy, dx, dy):
         return UNDECIDED
     # Rows 0-5: the differences adx, ady, bdx, bdy, cdx, cdy, of lengths n0-n5.
