@@ -60,9 +60,14 @@ def shrink_portals(left: np.ndarray, right: np.ndarray, clear_left: np.ndarray, 
     cl = np.ascontiguousarray(clear_left, dtype=float).reshape(-1)
     cr = np.ascontiguousarray(clear_right, dtype=float).reshape(-1)
     sl, sr, slack = np.empty_like(left), np.empty_like(right), np.empty(len(left))
-    for k in range(len(left)):
-        slack[k] = _shrink(left, right, cl, cr, k, sl, sr)
+    _shrink_all(left, right, cl, cr, sl, sr, slack)
     return sl, sr, slack
+
+
+@jit
+def _shrink_all(left, right, cl, cr, sl, sr, slack):
+    for k in range(left.shape[0]):
+        slack[k] = _shrink(left, right, cl, cr, k, sl, sr)
 
 
 @jit
