@@ -10,8 +10,11 @@ import time
 
 import pytest
 
-CMD = [sys.executable, "-m", "topochannel.cli", "bench", "synthetic", "--seeds", "0-5", "--methods", "astar",
-       "--jobs", "1", "--max-cycles", "30", "--no-progress"]
+# Enough work (about 4 s here) that the signal lands while runs remain, however fast one run is or however loaded
+# the machine.
+RUNS = 30
+CMD = [sys.executable, "-m", "topochannel.cli", "bench", "synthetic", "--seeds", f"0-{RUNS - 1}", "--methods",
+       "astar", "--jobs", "1", "--max-cycles", "100", "--no-progress"]
 
 
 @pytest.mark.skipif(sys.platform == "win32", reason="SIGINT to a child process is POSIX")
@@ -32,10 +35,10 @@ def test_ctrl_c_keeps_finished_runs_and_the_command_resumes(tmp_path):
     lines = [ln for ln in err.strip().splitlines() if ln.strip()]
     assert len(lines) == 1 and "interrupted" in lines[0] and "Traceback" not in err
     kept = [json.loads(ln) for ln in runs.read_text().splitlines()]
-    assert 1 <= len(kept) < 6
+    assert 1 <= len(kept) < RUNS
     # The same command finishes the rest without redoing what was kept.
     done = subprocess.run(CMD + ["--out", str(out)], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
-    assert f"{6 - len(kept)} run(s) done, {len(kept)} found done" in done.stdout
+    assert f"{RUNS - len(kept)} run(s) done, {len(kept)} found done" in done.stdout
     final = [json.loads(ln) for ln in runs.read_text().splitlines()]
-    assert sorted(r["scenario"] for r in final) == [f"synthetic-{i}" for i in range(6)]
+    assert sorted(r["scenario"] for r in final) == sorted(f"synthetic-{i}" for i in range(RUNS))
