@@ -13,6 +13,7 @@ import numpy as np
 
 from ._jit import jit
 from .errors import TopochannelError
+from .geometry import _orient
 
 __all__ = ["FunnelResult", "shrink_portals", "string_pull", "funnel_path"]
 
@@ -32,12 +33,6 @@ class FunnelResult:
     ok: bool
     path: np.ndarray | None
     narrow: int = -1
-
-
-@jit
-def _cross(ox, oy, ax, ay, bx, by):
-    """Cross product of (a - o) and (b - o)."""
-    return (ax - ox) * (by - oy) - (ay - oy) * (bx - ox)
 
 
 def shrink_portals(left: np.ndarray, right: np.ndarray, clear_left: np.ndarray, clear_right: np.ndarray):
@@ -129,8 +124,8 @@ def _pull(lefts, rights):
         flx, fly = (ax, ay) if apex_i == li else (lefts[li, 0], lefts[li, 1])
         frx, fry = (ax, ay) if apex_i == ri else (rights[ri, 0], rights[ri, 1])
         # Right side: tighten when the new right point lies left of (or on) the apex-right ray.
-        if _cross(ax, ay, frx, fry, prx, pry) >= 0:
-            if (ax == frx and ay == fry) or _cross(ax, ay, flx, fly, prx, pry) < 0:
+        if _orient(frx, fry, prx, pry, ax, ay) >= 0:
+            if (ax == frx and ay == fry) or _orient(flx, fly, prx, pry, ax, ay) < 0:
                 ri = i
                 frx, fry = prx, pry  # the left-side test below sees the tightened side
             else:
@@ -141,8 +136,8 @@ def _pull(lefts, rights):
                 i = apex_i + 1
                 continue
         # Left side: tighten when the new left point lies right of (or on) the apex-left ray.
-        if _cross(ax, ay, flx, fly, plx, ply) <= 0:
-            if (ax == flx and ay == fly) or _cross(ax, ay, frx, fry, plx, ply) > 0:
+        if _orient(flx, fly, plx, ply, ax, ay) <= 0:
+            if (ax == flx and ay == fly) or _orient(frx, fry, plx, ply, ax, ay) > 0:
                 li = i
                 flx, fly = plx, ply
             else:

@@ -20,7 +20,7 @@ from ._jit import jit
 from .config import MESH_BACKENDS
 from .errors import MeshError, check_option
 from .geometry import _orient, dual_points, nearest_clear_points
-from .kinetic import kinetic_update
+from .kinetic import _opposite_one, kinetic_update
 from .predicates import UNDECIDED, incircle_of_circle, orient2d_exact, orient_sign
 from .walls import wall_blocking
 
@@ -108,11 +108,7 @@ class Mesh:
         lo, hi = self.points.min(axis=0), self.points.max(axis=0)
         centred = self.points - 0.5 * (lo + hi)
         simp, nbr = _triangle_backend(centred) if backend == "triangle" else _qhull_backend(centred)
-        simp = np.array(simp, dtype=np.int64)
-        nbr = np.array(nbr, dtype=np.int64)
-        _counter_clockwise_rows(self.points, simp, nbr)
-        _canonical_rows(simp, nbr)
-        self.simplices, self.neighbors = simp, nbr
+        self.simplices, self.neighbors = _canonical(simp, nbr, self.points)
 
     def moved(self, base: np.ndarray, velocities: np.ndarray, t_from: float, t_to: float) -> Mesh | None:
         """The Delaunay mesh of the points ``base + velocities * t_to``, from this one (the mesh at ``t_from``) by
@@ -313,11 +309,15 @@ def _triangle_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return simp, nbr
 
 
-def _canonical(simplices: np.ndarray, neighbors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _canonical(simplices: np.ndarray, neighbors: np.ndarray,
+               points: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Rotate each counter-clockwise triangle to start at its lowest node id (neighbours alongside), so that the
-    same triangle reads the same whichever way the mesh was made. Returns new arrays."""
+    same triangle reads the same whichever way the mesh was made; with ``points``, first turn the clockwise ones
+    (a backend's output) counter-clockwise. Returns new arrays."""
     simp = np.array(simplices, dtype=np.int64)
     nbr = np.array(neighbors, dtype=np.int64)
+    if points is not None:
+        _counter_clockwise_rows(points, simp, nbr)
     _canonical_rows(simp, nbr)
     return simp, nbr
 
@@ -327,17 +327,9 @@ def _opposite_rows(simp, nbr, tris):
     """For each of ``tris``, the vertex across each edge (-1 at the hull), (K, 3)."""
     out = np.full((tris.shape[0], 3), -1, dtype=simp.dtype)
     for r in range(tris.shape[0]):
-        t = tris[r]
         for i in range(3):
-            n = nbr[t, i]
-            if n < 0:
-                continue
-            slot = 0  # the neighbour's slot that points back (the first; 0 if none does)
-            for k in range(3):
-                if nbr[n, k] == t:
-                    slot = k
-                    break
-            out[r, i] = simp[n, slot]
+            if nbr[tris[r], i] >= 0:
+                out[r, i] = _opposite_one(simp, nbr, tris[r], i)
     return out
 
 
