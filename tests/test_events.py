@@ -193,3 +193,17 @@ def test_no_motion_no_event():
 def test_first_inside_exact_refuses_degrees_above_four():
     with pytest.raises(ValueError, match="degree 4"):
         first_inside_exact(np.array([[-1.0, 0, 0, 0, 0, 0, 1.0]]), np.array([5.0]))
+
+
+@settings(derandomize=True, max_examples=300, deadline=None)
+@given(st.lists(st.one_of(st.floats(-1e3, 1e3, allow_nan=False), st.sampled_from([0.0, 1e-30, -1e-30])),
+                min_size=5, max_size=5),
+       st.one_of(st.floats(0, 20), st.sampled_from([0.0, 1.0])))
+def test_scalar_certificate_entry_gives_the_array_kernels_time(coef, t_end):
+    # The kinetic update's bound test on five scalars must never settle a polynomial the array kernel would root.
+    from topochannel.certificates import _first_inside, _first_inside_of, workspace
+
+    c = np.array(coef)
+    want = _first_inside(c.copy(), t_end, workspace())
+    got = _first_inside_of(*coef, t_end, np.empty(5), workspace())
+    assert got == want or (np.isinf(got) and np.isinf(want))

@@ -33,7 +33,8 @@ def incircle_polynomial(a, va, b, vb, c, vc, d, vd) -> np.ndarray:
 
 
 @jit
-def _incircle_poly(ax, ay, avx, avy, bx, by, bvx, bvy, cx, cy, cvx, cvy, dx, dy, dvx, dvy, out):
+def _incircle_poly(ax, ay, avx, avy, bx, by, bvx, bvy, cx, cy, cvx, cvy, dx, dy, dvx, dvy):
+    """The five coefficients, ascending, as a tuple: scalars in and out, so a hot loop passes no arrays."""
     # Each point relative to d is (x0 + x1 t, y0 + y1 t); its squared length is s0 + s1 t + s2 t^2.
     xa0, xa1, ya0, ya1 = ax - dx, avx - dvx, ay - dy, avy - dvy
     xb0, xb1, yb0, yb1 = bx - dx, bvx - dvx, by - dy, bvy - dvy
@@ -45,20 +46,35 @@ def _incircle_poly(ax, ay, avx, avy, bx, by, bvx, bvy, cx, cy, cvx, cvy, dx, dy,
     bc0, bc1, bc2 = xb0 * yc0 - xc0 * yb0, (xb0 * yc1 + xb1 * yc0) - (xc0 * yb1 + xc1 * yb0), xb1 * yc1 - xc1 * yb1
     ca0, ca1, ca2 = xc0 * ya0 - xa0 * yc0, (xc0 * ya1 + xc1 * ya0) - (xa0 * yc1 + xa1 * yc0), xc1 * ya1 - xa1 * yc1
     ab0, ab1, ab2 = xa0 * yb0 - xb0 * ya0, (xa0 * yb1 + xa1 * yb0) - (xb0 * ya1 + xb1 * ya0), xa1 * yb1 - xb1 * ya1
-    out[0] = sa0 * bc0 + sb0 * ca0 + sc0 * ab0
-    out[1] = (sa0 * bc1 + sa1 * bc0) + (sb0 * ca1 + sb1 * ca0) + (sc0 * ab1 + sc1 * ab0)
-    out[2] = (sa0 * bc2 + sa1 * bc1 + sa2 * bc0) + (sb0 * ca2 + sb1 * ca1 + sb2 * ca0) \
-        + (sc0 * ab2 + sc1 * ab1 + sc2 * ab0)
-    out[3] = (sa1 * bc2 + sa2 * bc1) + (sb1 * ca2 + sb2 * ca1) + (sc1 * ab2 + sc2 * ab1)
-    out[4] = sa2 * bc2 + sb2 * ca2 + sc2 * ab2
+    return (sa0 * bc0 + sb0 * ca0 + sc0 * ab0,
+            (sa0 * bc1 + sa1 * bc0) + (sb0 * ca1 + sb1 * ca0) + (sc0 * ab1 + sc1 * ab0),
+            (sa0 * bc2 + sa1 * bc1 + sa2 * bc0) + (sb0 * ca2 + sb1 * ca1 + sb2 * ca0)
+            + (sc0 * ab2 + sc1 * ab1 + sc2 * ab0),
+            (sa1 * bc2 + sa2 * bc1) + (sb1 * ca2 + sb2 * ca1) + (sc1 * ab2 + sc2 * ab1),
+            sa2 * bc2 + sb2 * ca2 + sc2 * ab2)
+
+
+@jit
+def _first_inside_of(c0, c1, c2, c3, c4, t_end, coef, ws):
+    """:func:`_first_inside` of the degree-4 polynomial ``c0 + c1 t + ... + c4 t^4``: the bound test on the
+    scalars first, and ``coef`` (5,) filled only for the root finding that test cannot spare."""
+    if t_end > 0:
+        t2 = t_end * t_end
+        bound = c0 + max(c1, 0.0) * t_end + max(c2, 0.0) * t2 + max(c3, 0.0) * (t2 * t_end) \
+            + max(c4, 0.0) * (t2 * t_end * t_end)
+        if not bound >= 0:
+            return np.inf
+    coef[0], coef[1], coef[2], coef[3], coef[4] = c0, c1, c2, c3, c4
+    return _first_inside(coef, t_end, ws)
 
 
 @jit
 def _incircle_polys(a, va, b, vb, c, vc, d, vd):
     out = np.empty((a.shape[0], 5))
     for i in range(a.shape[0]):
-        _incircle_poly(a[i, 0], a[i, 1], va[i, 0], va[i, 1], b[i, 0], b[i, 1], vb[i, 0], vb[i, 1],
-                       c[i, 0], c[i, 1], vc[i, 0], vc[i, 1], d[i, 0], d[i, 1], vd[i, 0], vd[i, 1], out[i])
+        out[i, 0], out[i, 1], out[i, 2], out[i, 3], out[i, 4] = _incircle_poly(
+            a[i, 0], a[i, 1], va[i, 0], va[i, 1], b[i, 0], b[i, 1], vb[i, 0], vb[i, 1],
+            c[i, 0], c[i, 1], vc[i, 0], vc[i, 1], d[i, 0], d[i, 1], vd[i, 0], vd[i, 1])
     return out
 
 

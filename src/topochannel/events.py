@@ -232,8 +232,9 @@ def _first_channel_event(p, v, tri, opp, etas):
             d = opp[m, i]
             if d < 0:
                 continue
-            _incircle_poly(p[a, 0], p[a, 1], v[a, 0], v[a, 1], p[b, 0], p[b, 1], v[b, 0], v[b, 1],
-                           p[c, 0], p[c, 1], v[c, 0], v[c, 1], p[d, 0], p[d, 1], v[d, 0], v[d, 1], coef)
+            coef[0], coef[1], coef[2], coef[3], coef[4] = _incircle_poly(
+                p[a, 0], p[a, 1], v[a, 0], v[a, 1], p[b, 0], p[b, 1], v[b, 0], v[b, 1],
+                p[c, 0], p[c, 1], v[c, 0], v[c, 1], p[d, 0], p[d, 1], v[d, 0], v[d, 1])
             for j in range(5):
                 if not np.isfinite(coef[j]):
                     return -1, -1, np.inf, False

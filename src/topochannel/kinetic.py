@@ -14,7 +14,7 @@ import heapq
 import numpy as np
 
 from ._jit import jit
-from .certificates import _first_inside, _incircle_poly, workspace
+from .certificates import _first_inside_of, _incircle_poly, workspace
 from .predicates import UNDECIDED, _exact_incircle, incircle_exact, incircle_filter, orient_sign, scratch
 
 __all__ = ["kinetic_update"]
@@ -159,15 +159,28 @@ def _flip(simp, nbr, t, i):
 def _lawson(simp, nbr, p, max_flips, unsure):
     """Flip edges of a valid triangulation (in place) until every edge is locally Delaunay by the float filter (an
     edge whose sign it cannot decide is kept, and its slot marked in ``unsure`` (T, 3)); the number of flips, or -1
-    where the adjacency is inconsistent or ``max_flips`` is passed."""
-    stack = []
+    where the adjacency is inconsistent or ``max_flips`` is passed.
+
+    Every interior edge is visited from its lower-numbered triangle, in reverse row order; the four edges around
+    each flip are visited next, the last pushed first: as one stack of all edges popped from the top would."""
+    first = np.empty(simp.shape, dtype=np.bool_)
     for t in range(simp.shape[0]):
         for i in range(3):
-            if nbr[t, i] > t:
-                stack.append((t, i))
+            first[t, i] = nbr[t, i] > t
+    stack = [(0, 0)]
+    stack.pop()
     flips = 0
-    while len(stack) > 0:
-        t, i = stack.pop()
+    slot = 3 * simp.shape[0]
+    while True:
+        if len(stack) > 0:
+            t, i = stack.pop()
+        else:
+            slot -= 1
+            while slot >= 0 and not first[slot // 3, slot % 3]:
+                slot -= 1
+            if slot < 0:
+                return flips
+            t, i = slot // 3, slot % 3
         n = nbr[t, i]
         if n < 0:
             continue
@@ -191,7 +204,6 @@ def _lawson(simp, nbr, p, max_flips, unsure):
         flips += 1
         if flips > max_flips:
             return -1
-    return flips
 
 
 @jit
@@ -220,18 +232,19 @@ def _inside_hull(simp, nbr, p, vel):
 
 
 @jit
-def _certificate(simp, nbr, base, vel, moving, t, i, start, t_to, coef, ws):
-    """Time in [start, t_to] at which edge ``i`` of triangle ``t`` stops being Delaunay (its opposite vertex
-    enters the triangle's circumcircle); inf if it does not, or if none of the four nodes moves."""
-    a, b, c = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
-    d = _opposite_one(simp, nbr, t, i)
-    if not (moving[a] or moving[b] or moving[c] or moving[d]):
+def _certificate(bv, a, b, c, d, start, t_to, coef, ws):
+    """Time in [start, t_to] at which the edge between triangle (a, b, c) and its opposite vertex d stops being
+    Delaunay (d enters the circumcircle); inf if it does not, or if none of the four nodes moves. ``bv`` (M, 5)
+    holds each node's x, y at time 0, velocity and whether it moves: one array where five would cost a
+    reference count each per call."""
+    if bv[a, 4] == 0 and bv[b, 4] == 0 and bv[c, 4] == 0 and bv[d, 4] == 0:
         return np.inf
-    _incircle_poly(base[a, 0] + vel[a, 0] * start, base[a, 1] + vel[a, 1] * start, vel[a, 0], vel[a, 1],
-                   base[b, 0] + vel[b, 0] * start, base[b, 1] + vel[b, 1] * start, vel[b, 0], vel[b, 1],
-                   base[c, 0] + vel[c, 0] * start, base[c, 1] + vel[c, 1] * start, vel[c, 0], vel[c, 1],
-                   base[d, 0] + vel[d, 0] * start, base[d, 1] + vel[d, 1] * start, vel[d, 0], vel[d, 1], coef)
-    return start + _first_inside(coef, t_to - start, ws)
+    c0, c1, c2, c3, c4 = _incircle_poly(
+        bv[a, 0] + bv[a, 2] * start, bv[a, 1] + bv[a, 3] * start, bv[a, 2], bv[a, 3],
+        bv[b, 0] + bv[b, 2] * start, bv[b, 1] + bv[b, 3] * start, bv[b, 2], bv[b, 3],
+        bv[c, 0] + bv[c, 2] * start, bv[c, 1] + bv[c, 3] * start, bv[c, 2], bv[c, 3],
+        bv[d, 0] + bv[d, 2] * start, bv[d, 1] + bv[d, 3] * start, bv[d, 2], bv[d, 3])
+    return start + _first_inside_of(c0, c1, c2, c3, c4, t_to - start, coef, ws)
 
 
 @jit
@@ -244,7 +257,10 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard, unsure
     p_to = base + vel * t_to
     if not _inside_hull(simp, nbr, p_to, vel):
         return False
-    moving = (vel[:, 0] != 0) | (vel[:, 1] != 0)
+    bv = np.empty((base.shape[0], 5))
+    bv[:, :2] = base
+    bv[:, 2:4] = vel
+    bv[:, 4] = (vel[:, 0] != 0) | (vel[:, 1] != 0)
     stamp = np.zeros(simp.shape[0], dtype=np.int64)
     coef = np.empty(5)
     ws = workspace()
@@ -252,10 +268,19 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard, unsure
     heap.pop()
     for t in range(simp.shape[0]):
         for i in range(3):
-            if nbr[t, i] > t:
-                tm = _certificate(simp, nbr, base, vel, moving, t, i, t_from, t_to, coef, ws)
-                if tm <= t_to:
-                    heap.append((tm, t, i, nbr[t, i], 0, 0))
+            n = nbr[t, i]
+            if n <= t:
+                continue
+            a, b, c, d = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3], -1
+            for k in range(3):
+                if nbr[n, k] == t:
+                    d = simp[n, k]
+            # A quad of four static nodes keeps its sign.
+            if bv[a, 4] == 0 and bv[b, 4] == 0 and bv[c, 4] == 0 and bv[d, 4] == 0:
+                continue
+            tm = _certificate(bv, a, b, c, d, t_from, t_to, coef, ws)
+            if tm <= t_to:
+                heap.append((tm, t, i, n, 0, 0))
     heapq.heapify(heap)
     flips = 0
     while len(heap) > 0:
@@ -277,7 +302,8 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard, unsure
             start = tm + guard if k == 4 else tm
             if start >= t_to:
                 continue
-            tm2 = _certificate(simp, nbr, base, vel, moving, tt, ii, start, t_to, coef, ws)
+            tm2 = _certificate(bv, simp[tt, ii], simp[tt, (ii + 1) % 3], simp[tt, (ii + 2) % 3],
+                               _opposite_one(simp, nbr, tt, ii), start, t_to, coef, ws)
             if tm2 <= t_to:
                 heapq.heappush(heap, (tm2, tt, ii, m, stamp[tt], stamp[m]))
     # A certificate missed by rounding shows as a triangle turned over, or as an edge Lawson's flips still fix.

@@ -170,17 +170,14 @@ def _position(pos, missing, simp, pts, radii, extra, gx, gy, u):
 
 
 @jit
-def _open(mode, simp, pts, radii, vel, min_width, u, i, t):
-    """Whether arc ``i`` of node ``u`` is open, ``t`` s after the positions' time (see :class:`Portals`)."""
-    if mode == _OPEN:
-        return True
-    a, b = simp[u, (i + 1) % 3], simp[u, (i + 2) % 3]
+def _open(mode, ax, ay, bx, by, avx, avy, bvx, bvy, ra, rb, min_width, t):
+    """Whether the portal from disc b (left end, radius ``rb``) to disc a (right end) is open ``t`` s after the
+    positions' time (see :class:`Portals`); scalars only, so the search loop passes no arrays."""
     if mode == _STATIC:
-        return np.hypot(pts[a, 0] - pts[b, 0], pts[a, 1] - pts[b, 1]) - radii[a] - radii[b] >= min_width
-    # Left end b, right end a, as Timed A* reads them.
-    need = min_width + radii[b] + radii[a]
-    dx = (pts[b, 0] - pts[a, 0]) + (vel[b, 0] - vel[a, 0]) * t
-    dy = (pts[b, 1] - pts[a, 1]) + (vel[b, 1] - vel[a, 1]) * t
+        return np.hypot(ax - bx, ay - by) - ra - rb >= min_width
+    need = min_width + rb + ra
+    dx = (bx - ax) + (bvx - avx) * t
+    dy = (by - ay) + (bvy - avy) * t
     return np.hypot(dx, dy) >= need
 
 
@@ -226,12 +223,21 @@ def _astar_kernel(nbrs, ok, pos, missing, simp, pts, radii, vel, mode, min_width
             v = nbrs[u, i]
             if not ok[u, i] or closed[v]:
                 continue
-            vx, vy = _position(pos, missing, simp, pts, radii, extra, gx, gy, v)
+            if missing[v]:  # _position, written out: a call here would cost a reference count per array
+                a, b, c = simp[v, 0], simp[v, 1], simp[v, 2]
+                pos[v, 0], pos[v, 1] = dual_point_xy((pts[a, 0], pts[b, 0], pts[c, 0]),
+                                                     (pts[a, 1], pts[b, 1], pts[c, 1]),
+                                                     (radii[a] + extra, radii[b] + extra, radii[c] + extra), gx, gy)
+                missing[v] = False
+            vx, vy = pos[v, 0], pos[v, 1]
             step = np.hypot(ux - vx, uy - vy)
             if speed > 0:
                 step = step / speed
-            if not _open(mode, simp, pts, radii, vel, min_width, u, i, g + 0.5 * step):
-                continue
+            if mode != _OPEN:
+                a, b = simp[u, (i + 1) % 3], simp[u, (i + 2) % 3]
+                if not _open(mode, pts[a, 0], pts[a, 1], pts[b, 0], pts[b, 1], vel[a, 0], vel[a, 1], vel[b, 0],
+                             vel[b, 1], radii[a], radii[b], min_width, g + 0.5 * step):
+                    continue
             ng = g + step
             if ng < g_best[v]:
                 g_best[v] = ng
