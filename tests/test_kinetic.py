@@ -124,6 +124,28 @@ def test_delaunay_contains_by_hand():
     assert delaunay_contains(np.array([[0.0, 0.0], [4.0, 0.0], [2.0, 3.0], [2.0, -5.0]]), [0, 1, 2]) is True
 
 
+def test_delaunay_contains_of_moving_points_by_hand():
+    # The circle through (-5, 0), (5, 0), (3, 4) is centred at the origin, radius 5. Node 3 starts at (0, -8) and
+    # moves up at 1 m/s: on the circle at t = 3, inside until t = 13, on it again then, outside after.
+    pts = np.array([[-5.0, 0.0], [5.0, 0.0], [3.0, 4.0], [0.0, -8.0]])
+    vel = np.array([[0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 1.0]])
+    want = {2.0: True, 3.0: None, 4.0: False, 12.5: False, 13.0: None, 14.0: True}
+    assert {t: delaunay_contains(pts, [0, 1, 2], vel, t) for t in want} == want
+
+
+@settings(derandomize=True, max_examples=60, deadline=None)
+@given(st.integers(0, 10_000), st.integers(4, 30), st.floats(0.0, 5.0))
+def test_delaunay_contains_of_moving_points_is_that_of_their_positions(seed, n, t):
+    # Integer grid positions and half-integer velocities make co-circular and collinear cases common.
+    rng = np.random.default_rng(seed)
+    pts = rng.integers(0, 6, (n, 2)).astype(float)
+    vel = rng.integers(-2, 3, (n, 2)) * 0.5
+    t = round(t * 2) / 2
+    for tri in rng.integers(0, n, (8, 3)):
+        if len(set(tri.tolist())) == 3:
+            assert delaunay_contains(pts, tri, vel, t) == delaunay_contains(pts + vel * t, tri)
+
+
 def test_exact_signs_outside_the_expansions_range_are_decided_with_integers():
     # A grid's squares are co-circular; one column sits at x = 1e-41, below EXACT_RANGE, so the expansions cannot
     # decide those quads and the integers must: the update still succeeds and stays Delaunay.

@@ -339,7 +339,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
     def exists(t: float, nodes: np.ndarray) -> bool:
         """Whether triangle ``nodes`` is in the mesh predicted for ``t``; built only where the test is ambiguous."""
         t0 = time.perf_counter()
-        has = delaunay_contains(points + velocities * t, nodes)
+        has = delaunay_contains(points, nodes, velocities, t)
         clock.add("mesh", t0)
         if has is None:
             if t not in built:

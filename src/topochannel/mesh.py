@@ -21,7 +21,8 @@ from .config import MESH_BACKENDS
 from .errors import MeshError, check_option
 from .geometry import _orient, dual_points, nearest_clear_points
 from .kinetic import _opposite_one, kinetic_update
-from .predicates import UNDECIDED, incircle_of_circle, orient2d_exact, orient_sign
+from .predicates import (_ICC_BOUND, UNDECIDED, _incircle_float, incircle_exact, incircle_of_circle,
+                         orient2d_exact, orient_sign, scratch)
 from .walls import wall_blocking
 
 __all__ = ["Mesh", "MeshError", "corner_nodes", "delaunay_contains", "BACKENDS"]
@@ -44,15 +45,23 @@ def corner_nodes(area: np.ndarray, margin: float) -> np.ndarray:
     return np.array([[xmin - m, ymin - m], [xmax + m, ymin - m], [xmax + m, ymax + m], [xmin - m, ymax + m]])
 
 
-def delaunay_contains(points: np.ndarray, nodes) -> bool | None:
+def delaunay_contains(points: np.ndarray, nodes, velocities: np.ndarray | None = None,
+                      t: float = 0.0) -> bool | None:
     """Whether the Delaunay triangulation of ``points`` (M, 2) has the triangle of node ids ``nodes``, without
     triangulating: the three points are not collinear and their circumcircle holds none of the others (exact signs).
+
+    With ``velocities`` (M, 2) in m/s, the test is of the positions ``points + velocities * t`` (t in s), computed
+    point by point; the test stops at the first point inside the circle.
 
     Returns None when another point lies exactly on the circle: the triangulation is not unique there, and only
     the backend's own choice says.
     """
     nodes = np.asarray(nodes, dtype=np.intp)
-    a, b, c = points[nodes]
+    base = np.ascontiguousarray(points, dtype=float)
+    vel = np.zeros((1, 2)) if velocities is None else np.ascontiguousarray(velocities, dtype=float)
+    t = float(t) if velocities is not None else 0.0
+    at = base[nodes] if velocities is None else base[nodes] + vel[nodes] * t
+    a, b, c = at
     o = orient_sign(a[0], a[1], b[0], b[1], c[0], c[1])
     if o == UNDECIDED:
         o = orient2d_exact(a, b, c)
@@ -60,11 +69,51 @@ def delaunay_contains(points: np.ndarray, nodes) -> bool | None:
         return False
     if o < 0:
         b, c = c, b
-    ins = incircle_of_circle(a, b, c, points)
+    verdict = _circle_verdict(base, vel, velocities is not None, t, a[0], a[1], b[0], b[1], c[0], c[1],
+                              int(nodes[0]), int(nodes[1]), int(nodes[2]))
+    if verdict == 1:
+        return True
+    if verdict == 0:
+        return False
+    if verdict == -1:
+        return None
+    # A sign only integers can give (coordinates outside EXACT_RANGE): every point's exact sign.
+    pts = base if velocities is None else base + vel * t
+    ins = incircle_of_circle(a, b, c, pts)
     ins[nodes] = -1.0  # the triangle's own vertices lie on its circle
     if (ins > 0).any():
         return False
     return None if (ins == 0).any() else True
+
+
+@jit
+def _circle_verdict(base, vel, moving, t, ax, ay, bx, by, cx, cy, i0, i1, i2):
+    """Whether the circle through counter-clockwise a, b, c holds a point of ``base + vel * t`` (``vel`` read only
+    when ``moving``) other than i0, i1, i2: 0 at the first strictly inside, else -1 if one lies on it, else 1; 2
+    where a sign needs integers."""
+    w = np.empty((0, 0))
+    on = False
+    for q in range(base.shape[0]):
+        if q == i0 or q == i1 or q == i2:
+            continue
+        dx, dy = base[q, 0], base[q, 1]
+        if moving:
+            dx, dy = dx + vel[q, 0] * t, dy + vel[q, 1] * t
+        v, perm = _incircle_float(ax, ay, bx, by, cx, cy, dx, dy)
+        bound = _ICC_BOUND * perm
+        if v > bound:
+            return 0
+        if v >= -bound:
+            if w.shape[0] == 0:
+                w = scratch()
+            sign = incircle_exact(ax, ay, bx, by, cx, cy, dx, dy, w)
+            if sign == UNDECIDED:
+                return 2
+            if sign > 0:
+                return 0
+            if sign == 0:
+                on = True
+    return -1 if on else 1
 
 
 class Mesh:
@@ -166,12 +215,7 @@ class Mesh:
     @cached_property
     def edges(self) -> np.ndarray:
         """Unique undirected edges (E, 2), lower node index first, in increasing order of (lower, higher)."""
-        nbr = self.neighbors
-        once = (nbr < 0) | (nbr > np.arange(self.n_triangles)[:, None])  # each interior edge from its lower triangle
-        a, b = self.simplices[:, _NEXT][once], self.simplices[:, _PREV][once]
-        m = len(self.points)
-        key = np.sort(np.minimum(a, b) * m + np.maximum(a, b))
-        return np.stack([key // m, key % m], axis=1)
+        return _sorted_edges(self.simplices, self.neighbors, len(self.points))
 
     @cached_property
     def triangle_edges(self) -> np.ndarray:
@@ -320,6 +364,38 @@ def _canonical(simplices: np.ndarray, neighbors: np.ndarray,
         _counter_clockwise_rows(points, simp, nbr)
     _canonical_rows(simp, nbr)
     return simp, nbr
+
+
+@jit
+def _sorted_edges(simp, nbr, m):
+    """Each edge once (from its lower-numbered triangle, or its only one at the hull) as (lower, higher) node ids,
+    sorted: a counting sort on the lower id, then an insertion sort of each node's few higher ids. (E, 2)."""
+    count = np.zeros(m + 1, dtype=np.int64)
+    for t in range(simp.shape[0]):
+        for i in range(3):
+            if nbr[t, i] < 0 or nbr[t, i] > t:
+                count[min(simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]) + 1] += 1
+    for v in range(m):
+        count[v + 1] += count[v]
+    out = np.empty((count[m], 2), dtype=np.int64)
+    fill = count[:m].copy()
+    for t in range(simp.shape[0]):
+        for i in range(3):
+            if nbr[t, i] < 0 or nbr[t, i] > t:
+                a, b = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
+                lo, hi = min(a, b), max(a, b)
+                out[fill[lo], 0] = lo
+                out[fill[lo], 1] = hi
+                fill[lo] += 1
+    for v in range(m):
+        for j in range(count[v] + 1, count[v + 1]):
+            hi = out[j, 1]
+            k = j
+            while k > count[v] and out[k - 1, 1] > hi:
+                out[k, 1] = out[k - 1, 1]
+                k -= 1
+            out[k, 1] = hi
+    return out
 
 
 @jit
