@@ -51,6 +51,8 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     if not _kinetic_update(simp, nbr, base, vel, float(t_from), float(t_to), max_flips,
                            FLIP_GUARD * max(1.0, abs(float(t_to))), unsure):
         return None
+    if not unsure.any():  # every edge decided by the float filter: nothing for the exact rounds
+        return simp, nbr
     points = base + vel * float(t_to)
     # Signs the expansions cannot give (coordinates outside EXACT_RANGE) are computed with integers here, and the
     # rounds go on with them.
