@@ -205,6 +205,8 @@ def _nearest_clear_hard(x, y, c, qx, qy):
         s = min(max(((qx - x[j]) * dxs[j] + (qy - y[j]) * dys[j]) / dds[j], 0.0), 1.0) if dds[j] > 0 else np.nan
         best, bx, by = _take(x[j] + s * dxs[j], y[j] + s * dys[j], best, bx, by, x, y, c, lens, scale, qx, qy)
     for j in range(3):  # edge j against circle i: |a_j + s d_j - v_i| = c_i
+        if _beyond(abs(_orient(x[j], y[j], x[(j + 1) % 3], y[(j + 1) % 3], qx, qy)) / lens[j], best, scale):
+            continue  # every crossing lies on edge j's line, no nearer than it
         for i in range(3):
             fx, fy = x[j] - x[i], y[j] - y[i]
             bb = 2 * (dxs[j] * fx + dys[j] * fy)
@@ -216,7 +218,12 @@ def _nearest_clear_hard(x, y, c, qx, qy):
                 best, bx, by = _take(x[j] + s * dxs[j], y[j] + s * dys[j], best, bx, by, x, y, c, lens, scale, qx,
                                      qy)
     mx, my = (x[0] + x[1] + x[2]) / 3, (y[0] + y[1] + y[2]) / 3
+    # Candidates on circle i (pushed targets, circle crossings) are no nearer than |q - v_i| - ci[i].
+    gap = (np.hypot(qx - x[0], qy - y[0]) - ci[0], np.hypot(qx - x[1], qy - y[1]) - ci[1],
+           np.hypot(qx - x[2], qy - y[2]) - ci[2])
     for i in range(3):  # the target pushed radially out of each disc (towards the centroid from the vertex)
+        if _beyond(gap[i], best, scale):
+            continue
         wx, wy = qx - x[i], qy - y[i]
         if not np.hypot(wx, wy) > 0:
             wx, wy = mx - x[i], my - y[i]
@@ -225,6 +232,8 @@ def _nearest_clear_hard(x, y, c, qx, qy):
                              qx, qy)
     for i in range(3):  # circle i against circle i + 1
         k = (i + 1) % 3
+        if _beyond(max(gap[i], gap[k]), best, scale):
+            continue
         vx, vy = x[k] - x[i], y[k] - y[i]
         dist = np.hypot(vx, vy)
         if dist > 0:
@@ -237,6 +246,14 @@ def _nearest_clear_hard(x, y, c, qx, qy):
                 best, bx, by = _take(midx + sgn * h * -uy, midy + sgn * h * ux, best, bx, by, x, y, c, lens, scale,
                                      qx, qy)
     return bx, by
+
+
+@jit
+def _beyond(lower, best, scale):
+    """Whether candidates at least ``lower`` m from the target (up to rounding) cannot beat ``best`` (a squared
+    distance): skipping them keeps the result to the bit. The margin is far above the rounding of a candidate."""
+    lower -= 1e-9 * scale
+    return lower > 0 and lower * lower > best * (1 + 1e-6)
 
 
 @jit
