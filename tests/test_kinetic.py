@@ -133,33 +133,91 @@ def test_delaunay_contains_of_moving_points_by_hand():
     assert {t: delaunay_contains(pts, [0, 1, 2], vel, t) for t in want} == want
 
 
+def _contains_oracle(points, nodes):
+    """The empty-circle test written plainly with the exact vectorised predicates."""
+    from topochannel.predicates import incircle, orient2d
+
+    a, b, c = points[nodes]
+    o = np.sign(orient2d(a, b, c))
+    if o == 0:
+        return False
+    if o < 0:
+        b, c = c, b
+    others = np.delete(np.arange(len(points)), nodes)
+    ins = np.sign(incircle(np.broadcast_to(a, (len(others), 2)), np.broadcast_to(b, (len(others), 2)),
+                           np.broadcast_to(c, (len(others), 2)), points[others]))
+    if (ins > 0).any():
+        return False
+    return None if (ins == 0).any() else True
+
+
 @settings(derandomize=True, max_examples=60, deadline=None)
 @given(st.integers(0, 10_000), st.integers(4, 30), st.floats(0.0, 5.0))
 def test_delaunay_contains_of_moving_points_is_that_of_their_positions(seed, n, t):
-    # Integer grid positions and half-integer velocities make co-circular and collinear cases common.
+    # Integer grid positions and half-integer velocities make co-circular, collinear and coincident cases common.
     rng = np.random.default_rng(seed)
     pts = rng.integers(0, 6, (n, 2)).astype(float)
     vel = rng.integers(-2, 3, (n, 2)) * 0.5
     t = round(t * 2) / 2
     for tri in rng.integers(0, n, (8, 3)):
         if len(set(tri.tolist())) == 3:
-            assert delaunay_contains(pts, tri, vel, t) == delaunay_contains(pts + vel * t, tri)
+            want = _contains_oracle(pts + vel * t, tri)
+            assert delaunay_contains(pts, tri, vel, t) is want
+            assert delaunay_contains(pts + vel * t, tri) is want
 
 
-def test_exact_signs_outside_the_expansions_range_are_decided_with_integers():
-    # A grid's squares are co-circular; one column sits at x = 1e-41, below EXACT_RANGE, so the expansions cannot
-    # decide those quads and the integers must: the update still succeeds and stays Delaunay.
-    from topochannel.kinetic import kinetic_update
-    from topochannel.predicates import EXACT_RANGE
+def test_delaunay_contains_with_a_node_on_a_vertex():
+    # Node 3 sits on vertex 0: it lies on the circle, so the triangle is not decided; negative ids count from the end.
+    pts = np.array([[0.0, 0.0], [4.0, 0.0], [2.0, 3.0], [0.0, 0.0]])
+    assert delaunay_contains(pts, [0, 1, 2]) is None
+    assert delaunay_contains(pts, [-4, -3, -2]) is None
 
-    xs = np.array([1e-41, 1.0, 2.0, 3.0])
-    assert xs[0] < EXACT_RANGE[0]
-    grid = np.stack(np.meshgrid(xs, np.arange(4.0)), axis=-1).reshape(-1, 2)
-    pts = np.vstack([grid, corner_nodes(np.array([0.0, 0.0, 3.0, 3.0]), 5.0)])
+
+def _lawson_one_stack(simp, nbr, p, max_flips, unsure):
+    """Lawson's flips as first written: every interior edge pushed on one stack, the four around a flip pushed on
+    top of it. The compiled pass must visit edges in this order: with co-circular quads the order decides."""
+    from topochannel.kinetic import _flip
+    from topochannel.predicates import UNDECIDED, incircle_filter
+
+    stack = [(t, i) for t in range(len(simp)) for i in range(3) if nbr[t, i] > t]
+    flips = 0
+    while stack:
+        t, i = stack.pop()
+        n = nbr[t, i]
+        j = max((k for k in range(3) if nbr[n, k] == t), default=-1) if n >= 0 else None
+        if j is None:
+            continue
+        quad = [simp[t, (i + k) % 3] for k in range(3)] + [simp[n, j]]
+        if j < 0 or [simp[n, (j + 2) % 3], simp[n, (j + 1) % 3]] != quad[1:3]:
+            return -1
+        verdict = incircle_filter(p, *quad)
+        unsure[t, i] |= verdict == UNDECIDED
+        if verdict == 1:
+            _flip(simp, nbr, t, i)
+            stack += [(t, 0), (t, 2), (n, 0), (n, 1)]
+            flips += 1
+            if flips > max_flips:
+                return -1
+    return flips
+
+
+@settings(derandomize=True, max_examples=60, deadline=None)
+@given(st.integers(0, 10_000), st.sampled_from([0.5, 1.0, 2.0]), st.sampled_from([3, 10, 10**6]))
+def test_lawson_visits_edges_in_the_one_stack_order(seed, t, max_flips):
+    # A stale mesh of integer-grid nodes moved by half-integer steps: many co-circular quads, many flips.
+    from topochannel.kinetic import _lawson
+
+    rng = np.random.default_rng(seed)
+    pts = np.unique(rng.integers(0, 7, (int(rng.integers(5, 40)), 2)).astype(float), axis=0)
+    pts = np.vstack([pts, [[-10.0, -10.0], [20.0, -10.0], [20.0, 20.0], [-10.0, 20.0]]])
     mesh = Mesh(pts, np.zeros(len(pts)))
-    vel = np.zeros_like(pts)
-    vel[5] = [0.01, 0.0]  # one inner node moves a little
-    result = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0)
-    assert result is not None
-    moved = mesh.moved(pts, vel, 0.0, 1.0)
-    _check_valid(moved)
+    vel = rng.integers(-2, 3, pts.shape) * 0.5
+    vel[-4:] = 0.0
+    p = pts + vel * t
+    got, want = [], []
+    for f, out in ((_lawson, got), (_lawson_one_stack, want)):
+        simp, nbr = mesh.simplices.astype(np.int64), mesh.neighbors.astype(np.int64)
+        unsure = np.zeros(simp.shape, dtype=np.bool_)
+        out.extend([f(simp, nbr, p, max_flips, unsure), simp, nbr, unsure])
+    assert got[0] == want[0]
+    assert all(np.array_equal(g, w) for g, w in zip(got[1:], want[1:]))

@@ -276,3 +276,39 @@ def test_wall_pair_bound_is_a_mesh_error(monkeypatch):
     monkeypatch.setattr(walls, "MAX_WALL_PAIRS", 2)
     with pytest.raises(MeshError, match="more than 2 \\(wall, edge\\) pairs"):
         _ = Mesh(pts, np.zeros(4), walls=np.array([[0, 2]])).blocked
+
+
+def _hard_both(coords, clearance, q):
+    from topochannel.geometry import _nearest_clear_hard
+
+    x = (0.0, coords[2] - coords[0], coords[4] - coords[0])
+    y = (0.0, coords[3] - coords[1], coords[5] - coords[1])
+    c = tuple(clearance)
+    args = (x, y, c, q[0] - coords[0], q[1] - coords[1])
+    return _nearest_clear_hard(*args, True), _nearest_clear_hard(*args, False)
+
+
+def _same_bits(a, b):
+    return all(u == v or (np.isnan(u) and np.isnan(v)) for u, v in zip(a, b))
+
+
+def test_pruned_candidates_keep_the_point_on_a_short_edge_with_a_far_target():
+    # An edge of 1e-9 m and a target 100 m away: a bound through both ends of the short edge lost enough digits to
+    # skip the group holding the nearest candidate.
+    coords = [0.0, 0.0, 0.8, 0.0, -5e-10, -8e-10]
+    pruned, full = _hard_both(coords, [9.1e-10, 0.8, 6.6e-10], (85.0, -53.0))
+    assert _same_bits(pruned, full) and np.isfinite(pruned).all()
+
+
+@settings(derandomize=True, max_examples=400, deadline=None)
+@given(st.lists(st.floats(-3, 3), min_size=6, max_size=6), st.lists(st.floats(0, 1.5), min_size=3, max_size=3),
+       st.sampled_from([0.0, 1e-12, 1e-9, 1e-6]), st.integers(0, 2), st.floats(-1, 1), st.floats(-1, 1),
+       st.sampled_from([1.0, 10.0, 1e3, 1e5, 1e7]))
+def test_pruning_nearest_clear_candidates_changes_no_bit(coords, clearance, short, j, ux, uy, far):
+    # Needle triangles (one edge shortened to ``short``) and targets up to 1e7 m away, where bounds lose digits.
+    coords = list(coords)
+    if short:
+        k = (j + 1) % 3
+        coords[2 * k], coords[2 * k + 1] = coords[2 * j] + short * 0.6, coords[2 * j + 1] - short * 0.8
+    pruned, full = _hard_both(coords, clearance, (ux * far, uy * far))
+    assert _same_bits(pruned, full)

@@ -188,10 +188,11 @@ def nearest_clear_xy(xs, ys, c, qx, qy):
 
 
 @jit
-def _nearest_clear_hard(x, y, c, qx, qy):
+def _nearest_clear_hard(x, y, c, qx, qy, prune=True):
     """The nearest clear point when the triangle's nearest point is not clear: every candidate (the target, the
     feet on the edges, edge-circle and circle-circle crossings, the target pushed out of each disc) is tried in turn
-    and the nearest feasible one kept (the first of equals). Tuples and scalars only: nothing is allocated."""
+    and the nearest feasible one kept (the first of equals). Tuples and scalars only: nothing is allocated. With
+    ``prune``, groups of candidates that cannot beat the best so far are not computed (the same result)."""
     scale = max(1.0, 1.0 + abs(x[0]), 1.0 + abs(y[0]), 1.0 + abs(x[1]), 1.0 + abs(y[1]), 1.0 + abs(x[2]),
                 1.0 + abs(y[2]))
     ci = (c[0] * (1 + 1e-9) + 1e-12 * scale, c[1] * (1 + 1e-9) + 1e-12 * scale,
@@ -205,8 +206,10 @@ def _nearest_clear_hard(x, y, c, qx, qy):
         s = min(max(((qx - x[j]) * dxs[j] + (qy - y[j]) * dys[j]) / dds[j], 0.0), 1.0) if dds[j] > 0 else np.nan
         best, bx, by = _take(x[j] + s * dxs[j], y[j] + s * dys[j], best, bx, by, x, y, c, lens, scale, qx, qy)
     for j in range(3):  # edge j against circle i: |a_j + s d_j - v_i| = c_i
-        if _beyond(abs(_orient(x[j], y[j], x[(j + 1) % 3], y[(j + 1) % 3], qx, qy)) / lens[j], best, scale):
-            continue  # every crossing lies on edge j's line, no nearer than it
+        # Every crossing lies on the line a_j + s d_j, no nearer than it; its distance from the same d_j and a_j the
+        # candidates are built from (an orientation through both ends loses digits on a short edge).
+        if prune and _beyond(abs(dxs[j] * (qy - y[j]) - dys[j] * (qx - x[j])) / lens[j], best, scale):
+            continue
         for i in range(3):
             fx, fy = x[j] - x[i], y[j] - y[i]
             bb = 2 * (dxs[j] * fx + dys[j] * fy)
@@ -222,7 +225,7 @@ def _nearest_clear_hard(x, y, c, qx, qy):
     gap = (np.hypot(qx - x[0], qy - y[0]) - ci[0], np.hypot(qx - x[1], qy - y[1]) - ci[1],
            np.hypot(qx - x[2], qy - y[2]) - ci[2])
     for i in range(3):  # the target pushed radially out of each disc (towards the centroid from the vertex)
-        if _beyond(gap[i], best, scale):
+        if prune and _beyond(gap[i], best, scale):
             continue
         wx, wy = qx - x[i], qy - y[i]
         if not np.hypot(wx, wy) > 0:
@@ -232,7 +235,7 @@ def _nearest_clear_hard(x, y, c, qx, qy):
                              qx, qy)
     for i in range(3):  # circle i against circle i + 1
         k = (i + 1) % 3
-        if _beyond(max(gap[i], gap[k]), best, scale):
+        if prune and _beyond(max(gap[i], gap[k]), best, scale):
             continue
         vx, vy = x[k] - x[i], y[k] - y[i]
         dist = np.hypot(vx, vy)

@@ -277,6 +277,7 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard, unsure
             for k in range(3):
                 if nbr[n, k] == t:
                     d = simp[n, k]
+                    break
             # A quad of four static nodes keeps its sign.
             if bv[a, 4] == 0 and bv[b, 4] == 0 and bv[c, 4] == 0 and bv[d, 4] == 0:
                 continue

@@ -56,8 +56,8 @@ def delaunay_contains(points: np.ndarray, nodes, velocities: np.ndarray | None =
     Returns None when another point lies exactly on the circle: the triangulation is not unique there, and only
     the backend's own choice says.
     """
-    nodes = np.asarray(nodes, dtype=np.intp)
     base = np.ascontiguousarray(points, dtype=float)
+    nodes = np.arange(len(base))[np.asarray(nodes, dtype=np.intp)]  # negative ids count from the end
     vel = np.zeros((1, 2)) if velocities is None else np.ascontiguousarray(velocities, dtype=float)
     t = float(t) if velocities is not None else 0.0
     at = base[nodes] if velocities is None else base[nodes] + vel[nodes] * t
