@@ -55,15 +55,23 @@ def _incircle_poly(ax, ay, avx, avy, bx, by, bvx, bvy, cx, cy, cvx, cvy, dx, dy,
 
 
 @jit
+def _settled(c0, c1, c2, c3, c4, t_end):
+    """Whether the bound of :func:`_first_inside` proves ``c0 + c1 t + ... + c4 t^4`` never positive on
+    [0, t_end] (t_end > 0): scalars only, so a hot loop can ask before it passes any array."""
+    if not t_end > 0:
+        return False
+    t2 = t_end * t_end
+    bound = c0 + max(c1, 0.0) * t_end + max(c2, 0.0) * t2 + max(c3, 0.0) * (t2 * t_end) \
+        + max(c4, 0.0) * (t2 * t_end * t_end)
+    return not bound >= 0
+
+
+@jit
 def _first_inside_of(c0, c1, c2, c3, c4, t_end, coef, ws):
     """:func:`_first_inside` of the degree-4 polynomial ``c0 + c1 t + ... + c4 t^4``: the bound test on the
     scalars first, and ``coef`` (5,) filled only for the root finding that test cannot spare."""
-    if t_end > 0:
-        t2 = t_end * t_end
-        bound = c0 + max(c1, 0.0) * t_end + max(c2, 0.0) * t2 + max(c3, 0.0) * (t2 * t_end) \
-            + max(c4, 0.0) * (t2 * t_end * t_end)
-        if not bound >= 0:
-            return np.inf
+    if _settled(c0, c1, c2, c3, c4, t_end):
+        return np.inf
     coef[0], coef[1], coef[2], coef[3], coef[4] = c0, c1, c2, c3, c4
     return _first_inside(coef, t_end, ws)
 

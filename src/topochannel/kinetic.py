@@ -14,7 +14,7 @@ import heapq
 import numpy as np
 
 from ._jit import jit
-from .certificates import _first_inside_of, _incircle_poly, workspace
+from .certificates import _first_inside_of, _incircle_poly, _settled, workspace
 from .predicates import UNDECIDED, _exact_incircle, incircle_exact, incircle_filter, orient_sign, scratch
 
 __all__ = ["kinetic_update"]
@@ -234,19 +234,20 @@ def _inside_hull(simp, nbr, p, vel):
 
 
 @jit
-def _certificate(bv, a, b, c, d, start, t_to, coef, ws):
-    """Time in [start, t_to] at which the edge between triangle (a, b, c) and its opposite vertex d stops being
-    Delaunay (d enters the circumcircle); inf if it does not, or if none of the four nodes moves. ``bv`` (M, 5)
-    holds each node's x, y at time 0, velocity and whether it moves: one array where five would cost a
-    reference count each per call."""
+def _open_certificate(bv, a, b, c, d, start, t_to):
+    """The in-circle polynomial of triangle (a, b, c) and its opposite vertex d (five coefficients, ascending, in s
+    after ``start``), and whether it may turn positive before ``t_to``: False for a quad of four static nodes (it
+    keeps its sign) and where the bound settles it. ``bv`` (M, 5) holds each node's x, y at time 0, velocity and
+    whether it moves: one array where five would cost a reference count each per call, and none passed for the
+    root finding (:func:`topochannel.certificates._first_inside_of`) that most edges are spared."""
     if bv[a, 4] == 0 and bv[b, 4] == 0 and bv[c, 4] == 0 and bv[d, 4] == 0:
-        return np.inf
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0
     c0, c1, c2, c3, c4 = _incircle_poly(
         bv[a, 0] + bv[a, 2] * start, bv[a, 1] + bv[a, 3] * start, bv[a, 2], bv[a, 3],
         bv[b, 0] + bv[b, 2] * start, bv[b, 1] + bv[b, 3] * start, bv[b, 2], bv[b, 3],
         bv[c, 0] + bv[c, 2] * start, bv[c, 1] + bv[c, 3] * start, bv[c, 2], bv[c, 3],
         bv[d, 0] + bv[d, 2] * start, bv[d, 1] + bv[d, 3] * start, bv[d, 2], bv[d, 3])
-    return start + _first_inside_of(c0, c1, c2, c3, c4, t_to - start, coef, ws)
+    return not _settled(c0, c1, c2, c3, c4, t_to - start), c0, c1, c2, c3, c4
 
 
 @jit
@@ -278,12 +279,11 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard, unsure
                 if nbr[n, k] == t:
                     d = simp[n, k]
                     break
-            # A quad of four static nodes keeps its sign.
-            if bv[a, 4] == 0 and bv[b, 4] == 0 and bv[c, 4] == 0 and bv[d, 4] == 0:
-                continue
-            tm = _certificate(bv, a, b, c, d, t_from, t_to, coef, ws)
-            if tm <= t_to:
-                heap.append((tm, t, i, n, 0, 0))
+            due, c0, c1, c2, c3, c4 = _open_certificate(bv, a, b, c, d, t_from, t_to)
+            if due:
+                tm = t_from + _first_inside_of(c0, c1, c2, c3, c4, t_to - t_from, coef, ws)
+                if tm <= t_to:
+                    heap.append((tm, t, i, n, 0, 0))
     heapq.heapify(heap)
     flips = 0
     while len(heap) > 0:
@@ -305,10 +305,13 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard, unsure
             start = tm + guard if k == 4 else tm
             if start >= t_to:
                 continue
-            tm2 = _certificate(bv, simp[tt, ii], simp[tt, (ii + 1) % 3], simp[tt, (ii + 2) % 3],
-                               _opposite_one(simp, nbr, tt, ii), start, t_to, coef, ws)
-            if tm2 <= t_to:
-                heapq.heappush(heap, (tm2, tt, ii, m, stamp[tt], stamp[m]))
+            due, c0, c1, c2, c3, c4 = _open_certificate(bv, simp[tt, ii], simp[tt, (ii + 1) % 3],
+                                                        simp[tt, (ii + 2) % 3], _opposite_one(simp, nbr, tt, ii),
+                                                        start, t_to)
+            if due:
+                tm2 = start + _first_inside_of(c0, c1, c2, c3, c4, t_to - start, coef, ws)
+                if tm2 <= t_to:
+                    heapq.heappush(heap, (tm2, tt, ii, m, stamp[tt], stamp[m]))
     # A certificate missed by rounding shows as a triangle turned over, or as an edge Lawson's flips still fix.
     if not _all_upright(simp, p_to):
         return False
