@@ -190,7 +190,7 @@ def _lawson_one_stack(simp, nbr, p, max_flips, unsure):
         quad = [simp[t, (i + k) % 3] for k in range(3)] + [simp[n, j]]
         if j < 0 or [simp[n, (j + 2) % 3], simp[n, (j + 1) % 3]] != quad[1:3]:
             return -1
-        verdict = incircle_filter(p, *quad)
+        verdict = incircle_filter(*p[quad].ravel())
         unsure[t, i] |= verdict == UNDECIDED
         if verdict == 1:
             _flip(simp, nbr, t, i)

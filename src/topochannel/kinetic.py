@@ -98,7 +98,8 @@ def _exact_rounds(simp, nbr, p, max_flips, rounds, w, unsure, known):
                     continue
                 a, b, c = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
                 d = _opposite_one(simp, nbr, t, i)
-                if incircle_filter(p, a, b, c, d) != UNDECIDED:
+                verdict = incircle_filter(p[a, 0], p[a, 1], p[b, 0], p[b, 1], p[c, 0], p[c, 1], p[d, 0], p[d, 1])
+                if verdict != UNDECIDED:
                     continue
                 sign = known[t, i]
                 if sign == 0:
@@ -193,7 +194,8 @@ def _lawson(simp, nbr, p, max_flips, unsure):
                 j = k
         if j < 0 or simp[n, (j + 1) % 3] != c or simp[n, (j + 2) % 3] != b:
             return -1
-        verdict = incircle_filter(p, a, b, c, simp[n, j])
+        d = simp[n, j]
+        verdict = incircle_filter(p[a, 0], p[a, 1], p[b, 0], p[b, 1], p[c, 0], p[c, 1], p[d, 0], p[d, 1])
         if verdict != 1:
             if verdict == UNDECIDED:
                 unsure[t, i] = True

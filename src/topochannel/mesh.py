@@ -21,8 +21,16 @@ from .config import MESH_BACKENDS
 from .errors import MeshError, check_option
 from .geometry import _orient, dual_points, nearest_clear_points
 from .kinetic import _opposite_one, kinetic_update
-from .predicates import (_ICC_BOUND, UNDECIDED, _incircle_float, incircle_exact, incircle_of_circle,
-                         orient2d_exact, orient_sign, scratch)
+from .predicates import (
+    _ICC_BOUND,
+    UNDECIDED,
+    _incircle_float,
+    incircle_exact,
+    incircle_of_circle,
+    orient2d_exact,
+    orient_sign,
+    scratch,
+)
 from .walls import wall_blocking
 
 __all__ = ["Mesh", "MeshError", "corner_nodes", "delaunay_contains", "BACKENDS"]

@@ -395,10 +395,10 @@ def _incircle_signs(a, b, c, d):
 
 
 @jit
-def incircle_filter(p, a, b, c, d):
-    """Sign of :func:`incircle` of ``p[a], p[b], p[c], p[d]`` as 1 or -1 where the float filter decides it, else
-    :data:`UNDECIDED`. Compiled."""
-    det, perm = _incircle_float(p[a, 0], p[a, 1], p[b, 0], p[b, 1], p[c, 0], p[c, 1], p[d, 0], p[d, 1])
+def incircle_filter(ax, ay, bx, by, cx, cy, dx, dy):
+    """Sign of :func:`incircle` of points a, b, c, d (given by their coordinates) as 1 or -1 where the float filter
+    decides it, else :data:`UNDECIDED`. Compiled; scalars only, so a loop over edges passes no array per call."""
+    det, perm = _incircle_float(ax, ay, bx, by, cx, cy, dx, dy)
     bound = _ICC_BOUND * perm
     return 1 if det > bound else (-1 if det < -bound else UNDECIDED)
 
