@@ -182,6 +182,9 @@ def _sweep_walls(pts, simp, nbr, missing, limit):
     order = np.argsort(lo0)
     starts = lo0[order]
     widest = np.max(hi0 - lo0)
+    # The box of all the walls: an edge whose box misses it meets none of them (most edges, where few walls are
+    # missing), and is passed over without the search.
+    all0, all1, all2, all3 = np.min(lo0), np.max(hi0), np.min(lo1), np.max(hi1)
     crossings = [(0, 0, 0, 0)]
     crossings.pop()
     on_walls = [(0, 0, 0)]
@@ -200,6 +203,8 @@ def _sweep_walls(pts, simp, nbr, missing, limit):
             ea, eb = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
             ex0, ex1 = min(pts[ea, 0], pts[eb, 0]), max(pts[ea, 0], pts[eb, 0])
             ey0, ey1 = min(pts[ea, 1], pts[eb, 1]), max(pts[ea, 1], pts[eb, 1])
+            if not (ex1 >= all0 and ex0 <= all1 and ey1 >= all2 and ey0 <= all3):
+                continue
             # A wall reaching x >= ex0 starts at or after ex0 - widest; a margin covers that subtraction's rounding.
             k = np.searchsorted(starts, ex0 - widest - 1e-9 * (abs(ex0) + widest))
             while k < nw and starts[k] <= ex1:
