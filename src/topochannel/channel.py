@@ -233,7 +233,7 @@ class _Clock:
 def _reachable(mesh: Mesh, start_tri: int, goal_tri: int) -> bool:
     """Whether the goal triangle can be reached through edges that are not walls, whatever their width."""
     # Directed: a triangle split by a wall blocks its own edges, not its neighbours' edges into it.
-    return bool(_flood(mesh.neighbors.astype(np.int64), mesh.blocked, int(start_tri), int(goal_tri)))
+    return bool(_flood(np.asarray(mesh.neighbors, dtype=np.int64), mesh.blocked, int(start_tri), int(goal_tri)))
 
 
 @jit

@@ -206,7 +206,7 @@ class Mesh:
         """
         pts = np.asarray(points, dtype=float)
         flat = np.ascontiguousarray(pts.reshape(-1, 2))
-        out = _locate(self.points, self.simplices.astype(np.int64), flat).astype(np.intp)
+        out = _locate(self.points, np.asarray(self.simplices, dtype=np.int64), flat).astype(np.intp)
         return out.reshape(pts.shape[:-1])
 
     def find_triangle(self, nodes) -> int:

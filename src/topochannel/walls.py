@@ -41,7 +41,7 @@ def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarr
     if len(walls) == 0:
         return half, split
     m = len(points)
-    simp = simplices.astype(np.int64)
+    simp = np.asarray(simplices, dtype=np.int64)
     found = np.zeros(len(keys), dtype=np.bool_)
     # The keys of each lower node form one run: first[u] is where node u's run starts.
     first = np.searchsorted(keys, np.arange(m + 1, dtype=np.int64) * m)
@@ -53,7 +53,7 @@ def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarr
     # half). Edges and walls are paired by their bounding boxes first (a sweep over the walls sorted by x), then
     # decided by orientation signs.
     pts = points
-    nbr = neighbors.astype(np.int64)
+    nbr = np.asarray(neighbors, dtype=np.int64)
     missing = np.ascontiguousarray(missing, dtype=np.int64)
     ok, crossings, on_walls = _sweep_walls(pts, simp, nbr, missing, MAX_WALL_PAIRS)
     if not ok:
