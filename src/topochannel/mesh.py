@@ -145,7 +145,8 @@ class Mesh:
     """
 
     def __init__(self, points: np.ndarray, radii: np.ndarray, walls: np.ndarray | None = None,
-                 backend: str = "scipy", triangulation: tuple[np.ndarray, np.ndarray] | None = None):
+                 backend: str = "scipy", triangulation: tuple[np.ndarray, np.ndarray] | None = None,
+                 *, _own: bool = False):
         check_option("backend", backend, BACKENDS)
         self.points = np.asarray(points, dtype=float)
         self.radii = np.asarray(radii, dtype=float)
@@ -157,8 +158,9 @@ class Mesh:
             raise MeshError(f"point {i} is not finite ({self.points[i].tolist()}): coordinates or predicted "
                             "positions overflow")
         if triangulation is not None:
+            # ``_own``: the arrays were made for this mesh (by :meth:`moved`) and are rotated in place, not copied.
             simp, nbr = (np.asarray(a, dtype=np.intp) for a in triangulation)
-            self.simplices, self.neighbors = _canonical(simp, nbr)
+            self.simplices, self.neighbors = _canonical(simp, nbr, copy=not _own)
             return
         # The backend works on coordinates relative to the points' bounding-box centre: map frames (UTM, 1e6 m and
         # more) keep their precision.
@@ -190,7 +192,7 @@ class Mesh:
         result = kinetic_update(self.simplices, self.neighbors, base, velocities, t_from, t_to)
         if result is None:
             return None
-        moved = Mesh(base + velocities * t_to, self.radii, self.walls, self.backend, triangulation=result)
+        moved = Mesh(base + velocities * t_to, self.radii, self.walls, self.backend, triangulation=result, _own=True)
         if len(self.walls):
             moved.__dict__["_wall_keys"] = self._wall_keys  # same nodes, same walls
         return moved
@@ -361,13 +363,15 @@ def _triangle_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return simp, nbr
 
 
-def _canonical(simplices: np.ndarray, neighbors: np.ndarray,
-               points: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+def _canonical(simplices: np.ndarray, neighbors: np.ndarray, points: np.ndarray | None = None,
+               copy: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """Rotate each counter-clockwise triangle to start at its lowest node id (neighbours alongside), so that the
     same triangle reads the same whichever way the mesh was made; with ``points``, first turn the clockwise ones
-    (a backend's output) counter-clockwise. Returns new arrays."""
-    simp = np.array(simplices, dtype=np.int64)
-    nbr = np.array(neighbors, dtype=np.int64)
+    (a backend's output) counter-clockwise. Returns new arrays, or with ``copy=False`` the int64 inputs rotated in
+    place."""
+    as_array = np.array if copy else np.asarray
+    simp = as_array(simplices, dtype=np.int64)
+    nbr = as_array(neighbors, dtype=np.int64)
     if points is not None:
         _counter_clockwise_rows(points, simp, nbr)
     _canonical_rows(simp, nbr)
