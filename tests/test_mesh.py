@@ -284,7 +284,8 @@ def _hard_both(coords, clearance, q):
     x = (0.0, coords[2] - coords[0], coords[4] - coords[0])
     y = (0.0, coords[3] - coords[1], coords[5] - coords[1])
     c = tuple(clearance)
-    args = (x, y, c, q[0] - coords[0], q[1] - coords[1])
+    edge = (np.hypot(x[1] - x[0], y[1] - y[0]), np.hypot(x[2] - x[1], y[2] - y[1]), np.hypot(x[0] - x[2], y[0] - y[2]))
+    args = (x, y, c, q[0] - coords[0], q[1] - coords[1], edge)
     return _nearest_clear_hard(*args, True), _nearest_clear_hard(*args, False)
 
 

@@ -157,10 +157,10 @@ def nearest_clear_xy(xs, ys, c, qx, qy):
     # The triangle's point nearest the target.
     px, py = qx, qy
     inside = True
+    edge = (np.hypot(x[1] - x[0], y[1] - y[0]), np.hypot(x[2] - x[1], y[2] - y[1]), np.hypot(x[0] - x[2], y[0] - y[2]))
     for j in range(3):
         k = (j + 1) % 3
-        length = max(np.hypot(x[k] - x[j], y[k] - y[j]), 1e-300)
-        if not _orient(x[j], y[j], x[k], y[k], qx, qy) / length >= 0.0:
+        if not _orient(x[j], y[j], x[k], y[k], qx, qy) / max(edge[j], 1e-300) >= 0.0:
             inside = False
     if not inside:
         best = np.inf
@@ -183,16 +183,17 @@ def nearest_clear_xy(xs, ys, c, qx, qy):
     if _covering_radius(x, y) < min(c[0], c[1], c[2]):
         # Every point of a triangle lies within its covering radius of some vertex.
         return np.nan, np.nan
-    bx, by = _nearest_clear_hard(x, y, c, qx, qy)
+    bx, by = _nearest_clear_hard(x, y, c, qx, qy, edge)
     return bx + ox, by + oy
 
 
 @jit
-def _nearest_clear_hard(x, y, c, qx, qy, prune=True):
+def _nearest_clear_hard(x, y, c, qx, qy, edge, prune=True):
     """The nearest clear point when the triangle's nearest point is not clear: every candidate (the target, the
     feet on the edges, edge-circle and circle-circle crossings, the target pushed out of each disc) is tried in turn
-    and the nearest feasible one kept (the first of equals). Tuples and scalars only: nothing is allocated. With
-    ``prune``, groups of candidates that cannot beat the best so far are not computed (the same result)."""
+    and the nearest feasible one kept (the first of equals). ``edge`` holds the lengths (``np.hypot``) of the edges
+    from vertex j to j + 1. Tuples and scalars only: nothing is allocated. With ``prune``, groups of candidates that
+    cannot beat the best so far are not computed (the same result)."""
     scale = max(1.0, 1.0 + abs(x[0]), 1.0 + abs(y[0]), 1.0 + abs(x[1]), 1.0 + abs(y[1]), 1.0 + abs(x[2]),
                 1.0 + abs(y[2]))
     ci = (c[0] * (1 + 1e-9) + 1e-12 * scale, c[1] * (1 + 1e-9) + 1e-12 * scale,
@@ -222,15 +223,16 @@ def _nearest_clear_hard(x, y, c, qx, qy, prune=True):
                                      qy)
     mx, my = (x[0] + x[1] + x[2]) / 3, (y[0] + y[1] + y[2]) / 3
     # Candidates on circle i (pushed targets, circle crossings) are no nearer than |q - v_i| - ci[i].
-    gap = (np.hypot(qx - x[0], qy - y[0]) - ci[0], np.hypot(qx - x[1], qy - y[1]) - ci[1],
-           np.hypot(qx - x[2], qy - y[2]) - ci[2])
+    dq = (np.hypot(qx - x[0], qy - y[0]), np.hypot(qx - x[1], qy - y[1]), np.hypot(qx - x[2], qy - y[2]))
+    gap = (dq[0] - ci[0], dq[1] - ci[1], dq[2] - ci[2])
     for i in range(3):  # the target pushed radially out of each disc (towards the centroid from the vertex)
         if prune and _beyond(gap[i], best, scale):
             continue
-        wx, wy = qx - x[i], qy - y[i]
-        if not np.hypot(wx, wy) > 0:
+        wx, wy, r = qx - x[i], qy - y[i], dq[i]
+        if not r > 0:
             wx, wy = mx - x[i], my - y[i]
-        r = max(np.hypot(wx, wy), 1e-300)
+            r = np.hypot(wx, wy)
+        r = max(r, 1e-300)
         best, bx, by = _take(x[i] + wx * (ci[i] / r), y[i] + wy * (ci[i] / r), best, bx, by, x, y, c, lens, scale,
                              qx, qy)
     for i in range(3):  # circle i against circle i + 1
@@ -238,7 +240,7 @@ def _nearest_clear_hard(x, y, c, qx, qy, prune=True):
         if prune and _beyond(max(gap[i], gap[k]), best, scale):
             continue
         vx, vy = x[k] - x[i], y[k] - y[i]
-        dist = np.hypot(vx, vy)
+        dist = edge[i]
         if dist > 0:
             aa = (ci[i] * ci[i] - ci[k] * ci[k] + dist * dist) / (2 * dist)
             h2 = ci[i] * ci[i] - aa * aa
