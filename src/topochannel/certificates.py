@@ -56,8 +56,9 @@ def _incircle_poly(ax, ay, avx, avy, bx, by, bvx, bvy, cx, cy, cvx, cvy, dx, dy,
 
 @jit
 def _settled(c0, c1, c2, c3, c4, t_end):
-    """Whether the bound of :func:`_first_inside` proves ``c0 + c1 t + ... + c4 t^4`` never positive on
-    [0, t_end] (t_end > 0): scalars only, so a hot loop can ask before it passes any array."""
+    """Whether ``c0`` plus the positive higher terms at ``t_end`` is negative, so that ``c0 + c1 t + ... + c4 t^4``
+    is never positive on [0, t_end] (t_end > 0): the bound of :func:`_first_inside`, on scalars only, so a hot loop
+    can ask before it passes any array."""
     if not t_end > 0:
         return False
     t2 = t_end * t_end
@@ -134,14 +135,19 @@ def _first_inside(coef, t_end, ws):
     if not t_end > 0:
         return 0.0 if _polyval(coef, 0.0) > 0 else np.inf  # a zero-length window: only the sign at 0 counts
     # On [0, T] a polynomial is at most c0 + sum of its positive higher terms at T: where that bound is negative it
-    # never turns positive, and most quads are settled here without root finding.
-    bound = coef[0]
-    power = 1.0
-    for j in range(1, n):
-        power *= t_end
-        bound += max(coef[j], 0.0) * power
-    if not bound >= 0:
-        return np.inf
+    # never turns positive, and most quads are settled here without root finding. Degree 4 (every in-circle
+    # certificate) goes through _settled, the one test the kinetic update asks on scalars.
+    if n == 5:
+        if _settled(coef[0], coef[1], coef[2], coef[3], coef[4], t_end):
+            return np.inf
+    else:
+        bound = coef[0]
+        power = 1.0
+        for j in range(1, n):
+            power *= t_end
+            bound += max(coef[j], 0.0) * power
+        if not bound >= 0:
+            return np.inf
     # Terms below 1e-13 of the largest over the window are dropped.
     top = 0.0
     power = 1.0
