@@ -50,13 +50,18 @@ def shrink_portals(left: np.ndarray, right: np.ndarray, clear_left: np.ndarray, 
     slack : (P,) ndarray, m
         Portal length minus both clearances; negative where the portal is too narrow.
     """
-    left = np.ascontiguousarray(left, dtype=float).reshape(-1, 2)
-    right = np.ascontiguousarray(right, dtype=float).reshape(-1, 2)
-    cl = np.ascontiguousarray(clear_left, dtype=float).reshape(-1)
-    cr = np.ascontiguousarray(clear_right, dtype=float).reshape(-1)
+    left, right, cl, cr = _portal_arrays(left, right, clear_left, clear_right)
     sl, sr, slack = np.empty_like(left), np.empty_like(right), np.empty(len(left))
     _shrink_all(left, right, cl, cr, sl, sr, slack)
     return sl, sr, slack
+
+
+def _portal_arrays(left, right, clear_left, clear_right):
+    """Portal ends (P, 2) and clearances (P,) as contiguous float arrays, the compiled kernels' input."""
+    return (np.ascontiguousarray(left, dtype=float).reshape(-1, 2),
+            np.ascontiguousarray(right, dtype=float).reshape(-1, 2),
+            np.ascontiguousarray(clear_left, dtype=float).reshape(-1),
+            np.ascontiguousarray(clear_right, dtype=float).reshape(-1))
 
 
 @jit
@@ -172,10 +177,7 @@ def funnel_path(start, goal, left: np.ndarray, right: np.ndarray, clear_left: np
     clear_left, clear_right : (P,) array, m
         Node radius plus ego radius plus padding at each end.
     """
-    left = np.ascontiguousarray(left, dtype=float).reshape(-1, 2)
-    right = np.ascontiguousarray(right, dtype=float).reshape(-1, 2)
-    cl = np.ascontiguousarray(clear_left, dtype=float).reshape(-1)
-    cr = np.ascontiguousarray(clear_right, dtype=float).reshape(-1)
+    left, right, cl, cr = _portal_arrays(left, right, clear_left, clear_right)
     lefts, rights, narrow = _shrunk_ends(np.asarray(start, dtype=float), np.asarray(goal, dtype=float), left, right,
                                          cl, cr)
     if narrow >= 0:
