@@ -207,3 +207,34 @@ def test_scalar_certificate_entry_gives_the_array_kernels_time(coef, t_end):
     want = _first_inside(c.copy(), t_end, workspace())
     got = _first_inside_of(*coef, t_end, np.empty(5), workspace())
     assert got == want or (np.isinf(got) and np.isinf(want))
+
+
+def test_bernstein_bound_settles_a_polynomial_the_crude_bound_cannot():
+    # p(t) = -1 + 2t - 2t^2 = -(1/2 + 2 (t - 1/2)^2) <= -1/2 on [0, 1]. The crude bound, c0 plus the positive
+    # terms at t = 1, is -1 + 2 = 1: no verdict. Its Bernstein coefficients on [0, 1] are -1, -1/2, -1/3, -1/2, -1.
+    from topochannel.certificates import _first_positive, _settled, workspace
+
+    assert _settled(-1.0, 2.0, -2.0, 0.0, 0.0, 1.0)
+    assert _first_positive(np.array([-1.0, 2.0, -2.0, 0.0, 0.0]), 1.0, workspace()) == np.inf
+    # On [0, 2] the same polynomial stays negative but its coefficients no longer show it (b_1 = -1 + 1 = 0).
+    assert not _settled(-1.0, 2.0, -2.0, 0.0, 0.0, 2.0)
+    # A polynomial that does turn positive is never settled: -(t - 1)^2 + 1e-6 has roots near 0.999 and 1.001.
+    assert not _settled(-1.0 + 1e-6, 2.0, -1.0, 0.0, 0.0, 2.0)
+
+
+@settings(derandomize=True, max_examples=400, deadline=None)
+@given(st.lists(st.floats(-3, 3, allow_nan=False), min_size=4, max_size=4), st.floats(-1e3, 1e3, allow_nan=False),
+       st.sampled_from([0.0, 1e-12, 1e-9, 1e-6, 1e-3, 1.0]), st.floats(0.01, 20))
+def test_settled_polynomials_have_no_positive_time(factor, lead, gap, t_end):
+    # Near-tangent quartics: lead * (q(t)^2 + gap) with q quadratic, negated, so they come within ``gap`` of zero.
+    # Wherever _settled says "never positive", the root finding without it must say inf too (the kinetic update
+    # skips it there, so the two must agree for the meshes to stay the same), and the polynomial is negative on a
+    # fine grid.
+    from topochannel.certificates import _first_positive, _settled, workspace
+
+    q = np.polynomial.polynomial.Polynomial(factor[:3])
+    p = -(q * q + gap) * abs(lead) + np.polynomial.polynomial.Polynomial([0.0, factor[3] * 1e-3])
+    coef = np.pad(p.coef, (0, 5 - len(p.coef)))
+    if _settled(*coef, t_end):
+        assert _first_positive(coef.copy(), t_end, workspace()) == np.inf
+        assert np.all(np.polynomial.polynomial.polyval(np.linspace(0, t_end, 2001), coef) < 0)

@@ -54,17 +54,42 @@ def _incircle_poly(ax, ay, avx, avy, bx, by, bvx, bvy, cx, cy, cvx, cvy, dx, dy,
             sa2 * bc2 + sb2 * ca2 + sc2 * ab2)
 
 
+BERNSTEIN_MARGIN = 1e-9  # of sum |c_j| T^j: far above the rounding of the coefficients and of the root finding
+
+
 @jit
 def _settled(c0, c1, c2, c3, c4, t_end):
-    """Whether ``c0`` plus the positive higher terms at ``t_end`` is negative, so that ``c0 + c1 t + ... + c4 t^4``
-    is never positive on [0, t_end] (t_end > 0): the bound of :func:`_first_inside`, on scalars only, so a hot loop
-    can ask before it passes any array."""
+    """Whether ``c0 + c1 t + ... + c4 t^4`` is never positive on [0, t_end] (t_end > 0), by two sufficient tests on
+    scalars only, so a hot loop can ask before it passes any array; the bound of :func:`_first_inside`.
+
+    First: ``c0`` plus the positive higher terms at ``t_end`` is negative. Then: every Bernstein coefficient of the
+    polynomial on [0, t_end] is below ``-BERNSTEIN_MARGIN`` times ``sum |c_j| t_end^j`` (the polynomial lies
+    below the largest of them). The margin is far above every rounding error of the root finding, which would then
+    find no positive value either: a polynomial settled here gets the same answer (inf) as without the test.
+    """
     if not t_end > 0:
         return False
     t2 = t_end * t_end
-    bound = c0 + max(c1, 0.0) * t_end + max(c2, 0.0) * t2 + max(c3, 0.0) * (t2 * t_end) \
-        + max(c4, 0.0) * (t2 * t_end * t_end)
-    return not bound >= 0
+    t3 = t2 * t_end
+    t4 = t3 * t_end
+    bound = c0 + max(c1, 0.0) * t_end + max(c2, 0.0) * t2 + max(c3, 0.0) * t3 + max(c4, 0.0) * t4
+    if not bound >= 0:
+        return True
+    # Bernstein coefficients of degree 4 on [0, 1] in s = t / t_end: b_k = sum_j C(k, j) / C(4, j) a_j, with
+    # a_j = c_j t_end^j.
+    if not c0 < 0:
+        return False
+    a1, a2, a3, a4 = c1 * t_end, c2 * t2, c3 * t3, c4 * t4
+    b = c0 + 0.25 * a1
+    if not b < 0:
+        return False
+    b_2 = c0 + 0.5 * a1 + a2 / 6.0
+    b_3 = c0 + 0.75 * a1 + 0.5 * a2 + 0.25 * a3
+    b_4 = c0 + a1 + a2 + a3 + a4
+    scale = abs(c0) + abs(a1) + abs(a2) + abs(a3) + abs(a4)
+    if not 1e-280 < scale < 1e280:  # where the margin would underflow or the terms overflow: no verdict
+        return False
+    return max(c0, b, b_2, b_3, b_4) < -BERNSTEIN_MARGIN * scale
 
 
 @jit
@@ -136,7 +161,8 @@ def _first_inside(coef, t_end, ws):
         return 0.0 if _polyval(coef, 0.0) > 0 else np.inf  # a zero-length window: only the sign at 0 counts
     # On [0, T] a polynomial is at most c0 + sum of its positive higher terms at T: where that bound is negative it
     # never turns positive, and most quads are settled here without root finding. Degree 4 (every in-circle
-    # certificate) goes through _settled, the one test the kinetic update asks on scalars.
+    # certificate) goes through _settled, the one test the kinetic update asks on scalars, which adds the Bernstein
+    # bound.
     if n == 5:
         if _settled(coef[0], coef[1], coef[2], coef[3], coef[4], t_end):
             return np.inf
@@ -148,6 +174,13 @@ def _first_inside(coef, t_end, ws):
             bound += max(coef[j], 0.0) * power
         if not bound >= 0:
             return np.inf
+    return _first_positive(coef, t_end, ws)
+
+
+@jit
+def _first_positive(coef, t_end, ws):
+    """:func:`_first_inside` past its bound tests (``t_end`` > 0): the derivative chain and its roots."""
+    n = len(coef)
     # Terms below 1e-13 of the largest over the window are dropped.
     top = 0.0
     power = 1.0
