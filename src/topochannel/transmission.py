@@ -45,20 +45,19 @@ def projected_velocities(p_i: np.ndarray, p_j: np.ndarray, v_i: np.ndarray, alph
     alpha : float, m
     beta : float
     """
-    p = np.asarray(p_j, dtype=float) - np.asarray(p_i, dtype=float)
-    v = np.asarray(v_i, dtype=float)
-    dist = np.hypot(p[:, 0], p[:, 1])
-    speed = np.hypot(v[:, 0], v[:, 1])
-    denom = dist * speed
-    with np.errstate(invalid="ignore", divide="ignore"):
-        cos = np.where(denom > 0, np.einsum("ij,ij->i", p, v) / denom, -1.0)
-    cos = np.clip(cos, -1.0, 1.0)
-    theta = np.arccos(cos)
-    ahead = cos >= 0
-    with np.errstate(invalid="ignore", divide="ignore"):
-        gain = np.where(ahead, alpha / (dist + alpha) * np.power(np.maximum(np.pi / 2 - theta, 0.0), beta) * cos, 0.0)
-    gain = np.where(np.isfinite(gain), gain, 0.0)
-    return gain[:, None] * v
+    p_i = np.asarray(p_i, dtype=float).reshape(-1, 2)
+    k = len(p_i)
+    pts = np.vstack([p_i, np.asarray(p_j, dtype=float).reshape(-1, 2)])
+    vel = np.vstack([np.asarray(v_i, dtype=float).reshape(-1, 2), np.zeros((k, 2))])
+    s, r = np.arange(k), np.arange(k, 2 * k)
+    dist, cos = _cosines(pts, vel, s, r)
+    return _projected(vel, s, dist, cos, _heading(cos, beta), float(alpha))
+
+
+def _heading(cos: np.ndarray, beta: float) -> np.ndarray:
+    """``max(pi/2 - theta, 0) ** beta`` with theta = arccos(cos), by numpy: its arccos, not the compiled one, whose
+    last bits differ on some machines."""
+    return np.power(np.maximum(np.pi / 2 - np.arccos(cos), 0.0), beta)
 
 
 def transmit(points: np.ndarray, velocities: np.ndarray, edges: np.ndarray, alpha: float, beta: float,
@@ -79,55 +78,87 @@ def transmit(points: np.ndarray, velocities: np.ndarray, edges: np.ndarray, alph
     can_receive : (M,) bool array, optional
         Nodes allowed to take a velocity (default all).
     """
-    pts = np.asarray(points, dtype=float)
+    pts = np.ascontiguousarray(points, dtype=float)
     vel = np.array(velocities, dtype=float, copy=True)
     m = len(pts)
     source = np.arange(m)
     if len(edges) == 0 or hops <= 0:
         return Transmission(vel, source)
-    senders = np.concatenate([edges[:, 0], edges[:, 1]])
-    receivers = np.concatenate([edges[:, 1], edges[:, 0]])
-    if can_receive is not None:
-        keep = np.asarray(can_receive, dtype=bool)[receivers]
-        senders, receivers = senders[keep], receivers[keep]
+    edges = np.asarray(edges, dtype=np.int64)
+    receive = np.ones(m, dtype=np.bool_) if can_receive is None else np.asarray(can_receive, dtype=np.bool_)
     for _ in range(int(hops)):
-        moving = _moving(vel, senders)
-        s, r = senders[moving], receivers[moving]
+        s, r = _moving_pairs(vel, edges, receive)
         if len(s) == 0:
             break
-        vp = projected_velocities(pts[s], pts[r], vel[s], alpha, beta)
-        norm = np.hypot(vp[:, 0], vp[:, 1])
-        # Largest incoming per receiver (on a tie, the later pair), receivers in increasing order.
-        cand = _largest_incoming(r, norm, m)
-        idx = r[cand]
-        own = np.hypot(vel[idx, 0], vel[idx, 1])
-        take = own < norm[cand]
-        if not take.any():
+        dist, cos = _cosines(pts, vel, s, r)
+        new_vel, new_src = vel.copy(), source.copy()
+        if not _take_largest(vel, source, s, r, _projected(vel, s, dist, cos, _heading(cos, beta), float(alpha)),
+                             new_vel, new_src):
             break
-        new_vel = vel.copy()
-        new_src = source.copy()
-        new_vel[idx[take]] = vp[cand[take]]
-        new_src[idx[take]] = source[s[cand[take]]]
         vel, source = new_vel, new_src
     return Transmission(vel, source)
 
 
 @jit
-def _moving(vel, senders):
-    """Whether each sender's velocity is non-zero."""
-    out = np.empty(senders.shape[0], dtype=np.bool_)
-    for k in range(senders.shape[0]):
-        out[k] = vel[senders[k], 0] != 0 or vel[senders[k], 1] != 0
+def _moving_pairs(vel, edges, receive):
+    """(sender, receiver) pairs along the mesh edges, first each edge forwards and then each backwards, whose sender
+    moves and whose receiver may receive."""
+    e = edges.shape[0]
+    s = np.empty(2 * e, dtype=np.int64)
+    r = np.empty(2 * e, dtype=np.int64)
+    k = 0
+    for d in range(2):
+        for j in range(e):
+            a, b = edges[j, d], edges[j, 1 - d]
+            if receive[b] and (vel[a, 0] != 0 or vel[a, 1] != 0):
+                s[k], r[k] = a, b
+                k += 1
+    return s[:k], r[:k]
+
+
+@jit
+def _cosines(pts, vel, s, r):
+    """Per pair k: ``|p_ij|`` and cos(theta) between ``v_i`` and ``p_ij`` (i = s[k], j = r[k]), -1 where either
+    vector is zero."""
+    dist = np.empty(s.shape[0])
+    cos = np.empty(s.shape[0])
+    for k in range(s.shape[0]):
+        i, j = s[k], r[k]
+        px, py = pts[j, 0] - pts[i, 0], pts[j, 1] - pts[i, 1]
+        dist[k] = np.hypot(px, py)
+        denom = dist[k] * np.hypot(vel[i, 0], vel[i, 1])
+        c = (px * vel[i, 0] + py * vel[i, 1]) / denom if denom > 0 else -1.0
+        cos[k] = min(max(c, -1.0), 1.0)
+    return dist, cos
+
+
+@jit
+def _projected(vel, s, dist, cos, heading, alpha):
+    """Equation (1) per pair from its distance, cosine and heading term, (K, 2) in m/s."""
+    out = np.zeros((s.shape[0], 2))
+    for k in range(s.shape[0]):
+        if cos[k] >= 0:
+            gain = alpha / (dist[k] + alpha) * heading[k] * cos[k]
+            if np.isfinite(gain):
+                out[k, 0], out[k, 1] = gain * vel[s[k], 0], gain * vel[s[k], 1]
     return out
 
 
 @jit
-def _largest_incoming(receivers, norm, m):
-    """Index of the largest ``norm`` into each receiver (the later index on a tie), for the receivers present, in
-    increasing receiver order."""
-    best = np.full(m, -1, dtype=np.int64)
-    for k in range(receivers.shape[0]):
-        r = receivers[k]
-        if best[r] < 0 or norm[k] >= norm[best[r]]:
-            best[r] = k
-    return best[best >= 0]
+def _take_largest(vel, source, s, r, vp, new_vel, new_src):
+    """Equation (2): each receiver takes the largest incoming ``vp`` (the later pair on a tie) where it is faster
+    than its own velocity in ``vel``; written into ``new_vel`` and ``new_src``. Whether any receiver took one."""
+    best = np.full(vel.shape[0], -1, dtype=np.int64)
+    norm = np.empty(s.shape[0])
+    for k in range(s.shape[0]):
+        norm[k] = np.hypot(vp[k, 0], vp[k, 1])
+        if best[r[k]] < 0 or norm[k] >= norm[best[r[k]]]:
+            best[r[k]] = k
+    took = False
+    for j in range(vel.shape[0]):
+        k = best[j]
+        if k >= 0 and np.hypot(vel[j, 0], vel[j, 1]) < norm[k]:
+            new_vel[j, 0], new_vel[j, 1] = vp[k, 0], vp[k, 1]
+            new_src[j] = source[s[k]]
+            took = True
+    return took
