@@ -272,11 +272,13 @@ class Mesh:
         return np.hypot(d[..., 0], d[..., 1]) - self.radii[a] - self.radii[b]
 
     @cached_property
-    def _wall_keys(self) -> tuple[np.ndarray, np.ndarray]:
-        """The walls without repeats, as sorted keys ``lo * M + hi`` and as node pairs (W, 2)."""
+    def _wall_keys(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The walls without repeats, as sorted keys ``lo * M + hi`` and as node pairs (W, 2), and where each node's
+        run of keys starts (M + 1,)."""
         m = len(self.points)
         keys = np.unique(self.walls.min(axis=1).astype(np.int64) * m + self.walls.max(axis=1))
-        return keys, np.stack([keys // m, keys % m], axis=1)
+        first = np.searchsorted(keys, np.arange(m + 1, dtype=np.int64) * m)
+        return keys, np.stack([keys // m, keys % m], axis=1), first
 
     @cached_property
     def _wall_data(self) -> tuple[np.ndarray, np.ndarray]:
@@ -300,6 +302,11 @@ class Mesh:
         """
         half, split = self._wall_data
         return half | split[:, None]
+
+    @cached_property
+    def open_arcs(self) -> np.ndarray:
+        """Whether the search may cross edge ``i`` of each triangle, (T, 3) bool: a neighbour there and no wall."""
+        return ~self.blocked & (self.neighbors >= 0)
 
     def clear_points(self, tris, target, clearance_extra: float, points: np.ndarray | None = None) -> np.ndarray:
         """Nearest points of triangles ``tris`` to ``target`` kept clear of each vertex's disc.

@@ -131,6 +131,15 @@ def astar(
         if portals.velocities is not None and speed is None:
             raise ValueError("moving portals need a speed: the time a portal is reached is cost / speed")
     ok = (nbrs >= 0) if allowed is None else np.ascontiguousarray(allowed, dtype=np.bool_) & (nbrs >= 0)
+    missing = np.isnan(pos[:, 0])
+    if missing.any() and (lazy is None or portals is None):
+        raise ValueError("positions has NaN rows but no portals and lazy goal to compute them from")
+    return _search(nbrs, ok, pos, missing, source, target, max_expansions, speed, portals, lazy)
+
+
+def _search(nbrs, ok, pos, missing, source, target, max_expansions, speed, portals, lazy) -> SearchResult:
+    """:func:`astar` on checked arrays it may write to: ``pos`` (N, 2) gets the positions computed on demand,
+    ``missing`` (N,) bool marks the rows still to compute; ``ok`` (N, D) bool the arcs that may be taken."""
     if portals is None:
         mode, simp, pts, radii, vel, min_width = _OPEN, np.zeros((1, 3), np.int64), np.zeros((1, 2)), \
             np.zeros(1), np.zeros((1, 2)), 0.0
@@ -141,9 +150,6 @@ def astar(
         radii = np.ascontiguousarray(portals.radii, dtype=float)
         vel = pts if portals.velocities is None else np.ascontiguousarray(portals.velocities, dtype=float)
         min_width = float(portals.min_width)
-    missing = np.isnan(pos[:, 0])
-    if missing.any() and (lazy is None or portals is None):
-        raise ValueError("positions has NaN rows but no portals and lazy goal to compute them from")
     goal, extra = (np.zeros(2), 0.0) if lazy is None else (np.asarray(lazy[0], dtype=float), float(lazy[1]))
     status, path, costs, arcs, expansions = _astar_kernel(
         nbrs, ok, pos, missing, simp, pts, radii, vel, mode, min_width, extra, float(goal[0]), float(goal[1]),
@@ -333,8 +339,7 @@ class DistanceStrategy(Strategy):
         self.min_width = float(min_width)
 
     def search_args(self, mesh):
-        return {"allowed": ~mesh.blocked,
-                "portals": Portals(mesh.simplices, mesh.points, mesh.radii, self.min_width)}
+        return {"allowed": mesh.open_arcs, "portals": Portals(mesh.simplices, mesh.points, mesh.radii, self.min_width)}
 
 
 class TimedStrategy(Strategy):
@@ -358,7 +363,7 @@ class TimedStrategy(Strategy):
         self.velocities = np.asarray(velocities, dtype=float)
 
     def search_args(self, mesh):
-        return {"allowed": ~mesh.blocked, "speed": self.speed,
+        return {"allowed": mesh.open_arcs, "speed": self.speed,
                 "portals": Portals(mesh.simplices, mesh.points, mesh.radii, self.min_width, self.velocities)}
 
 
@@ -410,12 +415,18 @@ def find_channel(mesh: Mesh, start, goal, start_tri: int, goal_tri: int, strateg
     """
     start = np.asarray(start, dtype=float)
     goal = np.asarray(goal, dtype=float)
-    pos = np.full((mesh.n_triangles, 2), np.nan)
-    pos[start_tri] = start
+    n = mesh.n_triangles
+    pos = np.full((n, 2), np.nan)
+    missing = np.ones(n, dtype=np.bool_)
     if goal_tri != start_tri:
         pos[goal_tri] = goal
-    res = astar(mesh.neighbors, pos, start_tri, goal_tri, max_expansions, lazy=(goal, clearance_extra),
-                **strategy.search_args(mesh))
+    pos[start_tri] = start
+    missing[start_tri] = missing[goal_tri] = False
+    args = strategy.search_args(mesh)
+    nbrs = np.asarray(mesh.neighbors, dtype=np.int64)
+    ok = nbrs >= 0 if args.get("allowed") is None else np.asarray(args["allowed"], dtype=np.bool_) & (nbrs >= 0)
+    res = _search(nbrs, ok, pos, missing, int(start_tri), int(goal_tri), int(max_expansions), args.get("speed"),
+                  args.get("portals"), (goal, clearance_extra))
     tris = res.path.astype(np.intp)
     way = res.positions[tris]
     if len(tris) == 1:
