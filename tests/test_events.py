@@ -238,3 +238,15 @@ def test_settled_polynomials_have_no_positive_time(factor, lead, gap, t_end):
     if _settled(*coef, t_end):
         assert _first_positive(coef.copy(), t_end, workspace()) == np.inf
         assert np.all(np.polynomial.polynomial.polyval(np.linspace(0, t_end, 2001), coef) < 0)
+
+
+def test_bernstein_bound_gives_no_verdict_where_the_powers_of_the_window_are_subnormal():
+    # On a window of 1e-80 s, t^4 is subnormal and too coarse for the margin: this polynomial turns positive just
+    # before the window ends (p(T) is about +1e-256), and only the root finding may say so.
+    from topochannel.certificates import _first_positive, _settled, workspace
+
+    t_end, u = 1e-80, 1e-250
+    coef = np.array([-u, 2 * u * 1e80, -2 * u * 1e160, 0.0, (1 + 1e-6) * u * 1e160 * 1e160])
+    assert not _settled(*coef, t_end)
+    got = first_inside_exact(coef[None], np.array([t_end]))[0]
+    assert np.isfinite(got) and got == _first_positive(coef.copy(), t_end, workspace())

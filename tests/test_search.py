@@ -220,3 +220,37 @@ def test_astar_refuses_bad_indices_and_moving_portals_without_speed():
         astar(_NBRS, _POS, _S, 5, 10)
     with pytest.raises(ValueError, match="speed"):
         astar(_NBRS, _POS, _S, _G, 10, portals=_gate_portals(-1.0))
+
+
+def test_find_channel_refuses_bad_triangles_and_strategies_without_portals():
+    from topochannel.mesh import Mesh
+    from topochannel.search import DistanceStrategy, Strategy, find_channel
+
+    pts = np.array([[0.0, 0.0], [4.0, 0.0], [0.0, 4.0], [4.0, 4.0], [2.0, 1.0]])
+    mesh = Mesh(pts, np.zeros(len(pts)))
+    start, goal = np.array([0.5, 0.5]), np.array([3.5, 3.5])
+    s, g = (int(v) for v in mesh.locate(np.vstack([start, goal])))
+    ch = find_channel(mesh, start, goal, s, g, DistanceStrategy(0.1), 100, 0.0)
+    assert ch.triangles[0] == s and ch.triangles[-1] == g
+    with pytest.raises(ValueError, match="triangle indices"):
+        find_channel(mesh, start, goal, s, -1, DistanceStrategy(0.1), 100, 0.0)
+    with pytest.raises(ValueError, match="triangle indices"):
+        find_channel(mesh, start, goal, mesh.n_triangles, g, DistanceStrategy(0.1), 100, 0.0)
+
+    class NoPortals(Strategy):
+        min_width = 0.1
+
+        def search_args(self, mesh):
+            return {}
+
+    class Misspelt(DistanceStrategy):
+        def search_args(self, mesh):
+            return {**super().search_args(mesh), "portal": None}
+
+    with pytest.raises(ValueError, match="no portals"):
+        find_channel(mesh, start, goal, s, g, NoPortals(), 100, 0.0)
+    with pytest.raises(TypeError, match="portal"):
+        find_channel(mesh, start, goal, s, g, Misspelt(0.1), 100, 0.0)
+    # The open arcs are shared by every search on the mesh: read-only.
+    with pytest.raises(ValueError):
+        mesh.open_arcs[0, 0] = True

@@ -154,3 +154,23 @@ def test_mesh_edges_are_the_unique_half_edges(seed, n):
     uniq, inv = np.unique(key, return_inverse=True)
     assert np.array_equal(mesh.edges, np.stack([uniq // n, uniq % n], axis=1))
     assert np.array_equal(mesh.triangle_edges, inv.reshape(key.shape))
+
+
+def test_one_sender_broadcasts_to_many_targets():
+    # p_i and v_i given once, three targets: each row is that pair's own transmission.
+    targets = np.array([[1.0, 0.0], [1.0, 1.0], [-1.0, 0.0]])
+    got = projected_velocities(np.array([[0.0, 0.0]]), targets, np.array([[1.0, 0.0]]), 1.0, 1.0)
+    assert got.shape == (3, 2)
+    for row, target in zip(got, targets):
+        assert np.array_equal(row, _one((0, 0), target, (1, 0)))
+    assert got[0] == pytest.approx([math.pi / 4, 0]) and np.all(got[2] == 0)
+
+
+def test_bad_edges_or_receive_mask_are_refused():
+    vel = np.array([[1.0, 0.0], [0, 0], [0, 0], [0, 0], [-2.0, 0.0]])
+    with pytest.raises(ValueError, match="outside"):
+        transmit(PTS, vel, np.array([[0, 5]]), 1.0, 1.0)
+    with pytest.raises(ValueError, match="int array"):
+        transmit(PTS, vel, np.array([[0.0, 1.0]]), 1.0, 1.0)
+    with pytest.raises(ValueError, match="can_receive"):
+        transmit(PTS, vel, EDGES, 1.0, 1.0, can_receive=np.ones(3, dtype=bool))

@@ -77,7 +77,7 @@ def _settled(c0, c1, c2, c3, c4, t_end):
         return True
     # Bernstein coefficients of degree 4 on [0, 1] in s = t / t_end: b_k = sum_j C(k, j) / C(4, j) a_j, with
     # a_j = c_j t_end^j.
-    if not c0 < 0:
+    if not (c0 < 0 and t4 >= 2.3e-308):  # below, the powers of t_end are subnormal: too coarse for the margin
         return False
     a1, a2, a3, a4 = c1 * t_end, c2 * t2, c3 * t3, c4 * t4
     b = c0 + 0.25 * a1

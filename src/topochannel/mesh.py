@@ -306,7 +306,9 @@ class Mesh:
     @cached_property
     def open_arcs(self) -> np.ndarray:
         """Whether the search may cross edge ``i`` of each triangle, (T, 3) bool: a neighbour there and no wall."""
-        return ~self.blocked & (self.neighbors >= 0)
+        arcs = ~self.blocked & (self.neighbors >= 0)
+        arcs.flags.writeable = False  # shared by every search on this mesh
+        return arcs
 
     def clear_points(self, tris, target, clearance_extra: float, points: np.ndarray | None = None) -> np.ndarray:
         """Nearest points of triangles ``tris`` to ``target`` kept clear of each vertex's disc.

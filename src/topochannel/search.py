@@ -131,15 +131,14 @@ def astar(
         if portals.velocities is not None and speed is None:
             raise ValueError("moving portals need a speed: the time a portal is reached is cost / speed")
     ok = (nbrs >= 0) if allowed is None else np.ascontiguousarray(allowed, dtype=np.bool_) & (nbrs >= 0)
-    missing = np.isnan(pos[:, 0])
-    if missing.any() and (lazy is None or portals is None):
-        raise ValueError("positions has NaN rows but no portals and lazy goal to compute them from")
-    return _search(nbrs, ok, pos, missing, source, target, max_expansions, speed, portals, lazy)
+    return _search(nbrs, ok, pos, np.isnan(pos[:, 0]), source, target, max_expansions, speed, portals, lazy)
 
 
 def _search(nbrs, ok, pos, missing, source, target, max_expansions, speed, portals, lazy) -> SearchResult:
     """:func:`astar` on checked arrays it may write to: ``pos`` (N, 2) gets the positions computed on demand,
     ``missing`` (N,) bool marks the rows still to compute; ``ok`` (N, D) bool the arcs that may be taken."""
+    if (lazy is None or portals is None) and missing.any():
+        raise ValueError("positions has NaN rows but no portals and lazy goal to compute them from")
     if portals is None:
         mode, simp, pts, radii, vel, min_width = _OPEN, np.zeros((1, 3), np.int64), np.zeros((1, 2)), \
             np.zeros(1), np.zeros((1, 2)), 0.0
@@ -416,6 +415,8 @@ def find_channel(mesh: Mesh, start, goal, start_tri: int, goal_tri: int, strateg
     start = np.asarray(start, dtype=float)
     goal = np.asarray(goal, dtype=float)
     n = mesh.n_triangles
+    if not (0 <= int(start_tri) < n and 0 <= int(goal_tri) < n):
+        raise ValueError(f"start_tri {start_tri} and goal_tri {goal_tri} must be triangle indices in [0, {n})")
     pos = np.full((n, 2), np.nan)
     missing = np.ones(n, dtype=np.bool_)
     if goal_tri != start_tri:
@@ -423,8 +424,15 @@ def find_channel(mesh: Mesh, start, goal, start_tri: int, goal_tri: int, strateg
     pos[start_tri] = start
     missing[start_tri] = missing[goal_tri] = False
     args = strategy.search_args(mesh)
+    unknown = set(args) - {"allowed", "speed", "portals"}
+    if unknown:
+        raise TypeError(f"search_args gave arguments astar does not take: {sorted(unknown)}")
     nbrs = np.asarray(mesh.neighbors, dtype=np.int64)
-    ok = nbrs >= 0 if args.get("allowed") is None else np.asarray(args["allowed"], dtype=np.bool_) & (nbrs >= 0)
+    allowed = args.get("allowed")
+    if allowed is mesh.open_arcs:  # neighbours there already
+        ok = allowed
+    else:
+        ok = nbrs >= 0 if allowed is None else np.asarray(allowed, dtype=np.bool_) & (nbrs >= 0)
     res = _search(nbrs, ok, pos, missing, int(start_tri), int(goal_tri), int(max_expansions), args.get("speed"),
                   args.get("portals"), (goal, clearance_extra))
     tris = res.path.astype(np.intp)

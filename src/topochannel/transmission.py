@@ -45,10 +45,10 @@ def projected_velocities(p_i: np.ndarray, p_j: np.ndarray, v_i: np.ndarray, alph
     alpha : float, m
     beta : float
     """
-    p_i = np.asarray(p_i, dtype=float).reshape(-1, 2)
+    p_i, p_j, v_i = np.broadcast_arrays(*(np.asarray(a, dtype=float).reshape(-1, 2) for a in (p_i, p_j, v_i)))
     k = len(p_i)
-    pts = np.vstack([p_i, np.asarray(p_j, dtype=float).reshape(-1, 2)])
-    vel = np.vstack([np.asarray(v_i, dtype=float).reshape(-1, 2), np.zeros((k, 2))])
+    pts = np.vstack([p_i, p_j])
+    vel = np.vstack([v_i, np.zeros((k, 2))])
     s, r = np.arange(k), np.arange(k, 2 * k)
     dist, cos = _cosines(pts, vel, s, r)
     return _projected(vel, s, dist, cos, _heading(cos, beta), float(alpha))
@@ -57,7 +57,8 @@ def projected_velocities(p_i: np.ndarray, p_j: np.ndarray, v_i: np.ndarray, alph
 def _heading(cos: np.ndarray, beta: float) -> np.ndarray:
     """``max(pi/2 - theta, 0) ** beta`` with theta = arccos(cos), by numpy: its arccos, not the compiled one, whose
     last bits differ on some machines."""
-    return np.power(np.maximum(np.pi / 2 - np.arccos(cos), 0.0), beta)
+    with np.errstate(divide="ignore", invalid="ignore"):  # beta < 0 at theta = pi/2: inf, and no gain there
+        return np.power(np.maximum(np.pi / 2 - np.arccos(cos), 0.0), beta)
 
 
 def transmit(points: np.ndarray, velocities: np.ndarray, edges: np.ndarray, alpha: float, beta: float,
@@ -84,8 +85,15 @@ def transmit(points: np.ndarray, velocities: np.ndarray, edges: np.ndarray, alph
     source = np.arange(m)
     if len(edges) == 0 or hops <= 0:
         return Transmission(vel, source)
-    edges = np.asarray(edges, dtype=np.int64)
+    edges = np.asarray(edges)
+    if edges.ndim != 2 or edges.shape[1] != 2 or not np.issubdtype(edges.dtype, np.integer):
+        raise ValueError(f"edges must be an (E, 2) int array, got shape {edges.shape} of {edges.dtype}")
+    if edges.min() < 0 or edges.max() >= m:
+        raise ValueError(f"edges hold node ids outside [0, {m})")
+    edges = edges.astype(np.int64, copy=False)
     receive = np.ones(m, dtype=np.bool_) if can_receive is None else np.asarray(can_receive, dtype=np.bool_)
+    if receive.shape != (m,):
+        raise ValueError(f"can_receive must be ({m},), got {receive.shape}")
     for _ in range(int(hops)):
         s, r = _moving_pairs(vel, edges, receive)
         if len(s) == 0:
@@ -135,12 +143,15 @@ def _cosines(pts, vel, s, r):
 @jit
 def _projected(vel, s, dist, cos, heading, alpha):
     """Equation (1) per pair from its distance, cosine and heading term, (K, 2) in m/s."""
-    out = np.zeros((s.shape[0], 2))
+    out = np.empty((s.shape[0], 2))
     for k in range(s.shape[0]):
-        if cos[k] >= 0:
-            gain = alpha / (dist[k] + alpha) * heading[k] * cos[k]
-            if np.isfinite(gain):
-                out[k, 0], out[k, 1] = gain * vel[s[k], 0], gain * vel[s[k], 1]
+        gain = 0.0  # behind, sideways, or not finite (a zero denominator included)
+        den = dist[k] + alpha
+        if cos[k] >= 0 and den != 0:
+            g = alpha / den * heading[k] * cos[k]
+            if np.isfinite(g):
+                gain = g
+        out[k, 0], out[k, 1] = gain * vel[s[k], 0], gain * vel[s[k], 1]
     return out
 
 

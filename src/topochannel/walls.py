@@ -20,7 +20,8 @@ MAX_WALL_PAIRS = 50_000_000  # (wall, edge) pairs whose bounding boxes meet, at 
 
 
 def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarray, walls: np.ndarray,
-                  keys: np.ndarray, pairs: np.ndarray, first: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                  keys: np.ndarray, pairs: np.ndarray, first: np.ndarray | None = None
+                  ) -> tuple[np.ndarray, np.ndarray]:
     """Edge ``i`` of each triangle that is a wall or crosses one (T, 3), and each triangle split by a wall (T,).
 
     Parameters
@@ -29,8 +30,9 @@ def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarr
     simplices, neighbors : (T, 3) int arrays
     walls : (W, 2) int array
     keys, pairs : the walls without repeats, as sorted ``lo * M + hi`` keys and as node pairs
-    first : (M + 1,) int array
+    first : (M + 1,) int array, optional
         Where node u's run of keys (those with ``lo = u``) starts in ``keys``: ``searchsorted(keys, arange(M + 1) * M)``
+        (computed here if not given).
 
     Raises
     ------
@@ -45,6 +47,8 @@ def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarr
     m = len(points)
     simp = np.asarray(simplices, dtype=np.int64)
     found = np.zeros(len(keys), dtype=np.bool_)
+    if first is None:
+        first = np.searchsorted(keys, np.arange(m + 1, dtype=np.int64) * m)
     _mark_wall_edges(simp, keys, first, m, half, found)
     missing = pairs[~found]
     if len(missing) == 0:
