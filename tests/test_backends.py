@@ -83,7 +83,8 @@ def test_missing_package_and_unknown_backend_are_named(monkeypatch):
 
 
 @pytest.mark.parametrize("backend, updates, kinetic", [
-    ("scipy", "auto", True), ("triangle", "auto", False), ("scipy", "rebuild", False), ("triangle", "kinetic", True),
+    ("scipy", "auto", True), ("triangle", "auto", True), ("scipy", "rebuild", False), ("triangle", "rebuild", False),
+    ("triangle", "kinetic", True),
 ])
 def test_mesh_updates_choose_how_predicted_meshes_are_made(monkeypatch, backend, updates, kinetic):
     calls = []

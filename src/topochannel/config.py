@@ -51,9 +51,9 @@ class PlannerConfig:
     dependency free for non-commercial use only, see :class:`topochannel.mesh.Mesh`)."""
     mesh_updates: str = "auto"
     """How each predicted mesh is made: ``"kinetic"`` (edge flips from the previous mesh, :meth:`Mesh.moved`),
-    ``"rebuild"`` (triangulated anew by the backend), or ``"auto"``: kinetic with scipy, rebuild with Triangle,
-    whichever is faster there (docs/performance.md). Both give a Delaunay mesh; where four nodes are co-circular
-    they may keep different diagonals."""
+    ``"rebuild"`` (triangulated anew by the backend), or ``"auto"``: whichever is faster with the backend, now
+    kinetic with both (docs/performance.md). Both give a Delaunay mesh; where four nodes are co-circular they may
+    keep different diagonals."""
     rebuild_delay: float = 1e-4
     """The predicted mesh after an event is built this long after the event time, s, so that the flip that the
     event announces has happened (at the event time itself the four points are co-circular)."""
@@ -68,9 +68,7 @@ class PlannerConfig:
     @property
     def kinetic_updates(self) -> bool:
         """Whether predicted meshes are made by kinetic updates (see :attr:`mesh_updates`)."""
-        if self.mesh_updates == "auto":
-            return self.mesh_backend == "scipy"
-        return self.mesh_updates == "kinetic"
+        return self.mesh_updates in ("auto", "kinetic")
 
     def __post_init__(self) -> None:
         check_option("event_mode", self.event_mode, EVENT_MODES)
