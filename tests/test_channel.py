@@ -193,3 +193,14 @@ def test_ego_channel_index_takes_the_holder_nearest_the_leg(seed, k):
     else:
         dist = np.abs(inside - (min(leg, k - 1) + 0.5))
         assert got == inside[np.flatnonzero(dist == dist.min())[-1]]
+
+
+def test_polyline_length_by_hand():
+    from topochannel.geometry import polyline_length
+
+    assert polyline_length([[0.0, 0.0], [3.0, 4.0], [3.0, 6.0]]) == 7.0  # 5 + 2
+    assert polyline_length([[1.0, 1.0]]) == 0.0
+    assert polyline_length(np.empty((0, 2))) == 0.0
+    # The plan summary and the simulator's metrics measure paths with it.
+    p = next(q for q in (tc.plan(*road_scene(seed)) for seed in range(8)) if q.path is not None and len(q.path) > 2)
+    assert p.summary()["path_length_m"] == round(float(np.hypot(*np.diff(p.path, axis=0).T).sum()), 4)

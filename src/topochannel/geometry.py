@@ -7,7 +7,14 @@ import numpy as np
 from ._jit import jit
 from .predicates import orient2d
 
-__all__ = ["in_triangles", "nearest_clear_points", "dual_points", "segments_cross", "covering_radius"]
+__all__ = ["in_triangles", "nearest_clear_points", "dual_points", "segments_cross", "covering_radius",
+           "polyline_length"]
+
+
+def polyline_length(xy) -> float:
+    """Length of the polyline through ``xy`` (K, 2), m; 0 for fewer than two points."""
+    xy = np.asarray(xy, dtype=float)
+    return float(np.hypot(*np.diff(xy, axis=0).T).sum()) if len(xy) > 1 else 0.0
 
 
 def in_triangles(tri: np.ndarray, p: np.ndarray, tol: float = 1e-9) -> np.ndarray:

@@ -11,6 +11,7 @@ from .channel import PlanStatus, Segment, SequenceResult, channel_sequence, sing
 from .config import METHODS, PlannerConfig
 from .errors import InvalidConfigError, InvalidSceneError, PlanningError, check_option
 from .funnel import funnel_path
+from .geometry import polyline_length
 from .mesh import Mesh, corner_nodes
 from .scene import Ego, Scene
 from .search import DistanceStrategy, TimedStrategy
@@ -89,14 +90,10 @@ class Plan:
                 for s in self.segments
             ],
             "path": None if self.path is None else np.round(self.path, 4).tolist(),
-            "path_length_m": None if self.path is None else round(_length(self.path), 4),
+            "path_length_m": None if self.path is None else round(polyline_length(self.path), 4),
             "expansions": self.expansions,
             "timings_ms": {k: round(v * 1e3, 3) for k, v in self.timings.items()},
         }
-
-
-def _length(path: np.ndarray) -> float:
-    return float(np.hypot(*np.diff(path, axis=0).T).sum()) if len(path) > 1 else 0.0
 
 
 _DEFAULT_CONFIG = PlannerConfig()  # frozen: shared by every plan that passes no config

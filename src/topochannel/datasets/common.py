@@ -8,18 +8,11 @@ from dataclasses import fields, replace
 import numpy as np
 
 from ..errors import InvalidConfigError
+from ..geometry import polyline_length as path_length
 from ..scenario import Scenario
 from ..scene import DYNAMIC, STATIC, VIRTUAL
 
 __all__ = ["path_length", "node_counts", "safe_name", "grow_box"]
-
-
-def path_length(xy: np.ndarray) -> float:
-    """Length of the polyline through ``xy`` (K, 2), m."""
-    xy = np.asarray(xy, dtype=float)
-    if len(xy) < 2:
-        return 0.0
-    return float(np.sum(np.hypot(*np.diff(xy, axis=0).T)))
 
 
 def grow_box(points: np.ndarray, margin: float) -> np.ndarray:

@@ -25,6 +25,7 @@ import numpy as np
 from ..channel import polyline_point
 from ..config import PlannerConfig
 from ..errors import InvalidConfigError, TopochannelError
+from ..geometry import polyline_length
 from ..planner import Plan, plan
 from ..scenario import Scenario
 
@@ -132,7 +133,7 @@ class RunLog:
     @property
     def driven_length(self) -> float:
         """Distance the ego drove, m."""
-        return float(np.hypot(*np.diff(self.ego, axis=0).T).sum()) if len(self.ego) > 1 else 0.0
+        return polyline_length(self.ego)
 
     def to_record(self) -> dict:
         """A JSON-ready dictionary (floats kept exact; inf and NaN as strings)."""
@@ -248,7 +249,7 @@ def simulate(scenario: Scenario, method: str = "channel-sequence", config: Plann
             oks.append(bool(p.ok))
             lat.append(float(p.timings.get("total", math.nan)))
             segs.append(len(p.segments) if p.ok else 0)
-            lengths.append(float(np.hypot(*np.diff(p.path, axis=0).T).sum()) if p.ok else math.nan)
+            lengths.append(polyline_length(p.path) if p.ok else math.nan)
         if observer is not None:
             observer(k, t, ego.copy(), p)
         if p is not None and p.ok:
