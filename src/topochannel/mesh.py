@@ -31,7 +31,7 @@ from .predicates import (
     orient_sign,
     scratch,
 )
-from .walls import wall_blocking
+from .walls import wall_blocking, wall_keys
 
 __all__ = ["Mesh", "MeshError", "corner_nodes", "delaunay_contains", "BACKENDS"]
 
@@ -273,12 +273,8 @@ class Mesh:
 
     @cached_property
     def _wall_keys(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The walls without repeats, as sorted keys ``lo * M + hi`` and as node pairs (W, 2), and where each node's
-        run of keys starts (M + 1,)."""
-        m = len(self.points)
-        keys = np.unique(self.walls.min(axis=1).astype(np.int64) * m + self.walls.max(axis=1))
-        first = np.searchsorted(keys, np.arange(m + 1, dtype=np.int64) * m)
-        return keys, np.stack([keys // m, keys % m], axis=1), first
+        """The walls without repeats (:func:`topochannel.walls.wall_keys`)."""
+        return wall_keys(self.walls, len(self.points))
 
     @cached_property
     def _wall_data(self) -> tuple[np.ndarray, np.ndarray]:

@@ -14,9 +14,22 @@ from ._jit import jit
 from .errors import MeshError
 from .predicates import UNDECIDED, orient2d, orient_exact, orient_scratch, orient_sign
 
-__all__ = ["wall_blocking", "MAX_WALL_PAIRS"]
+__all__ = ["wall_blocking", "wall_keys", "MAX_WALL_PAIRS"]
 
 MAX_WALL_PAIRS = 50_000_000  # (wall, edge) pairs whose bounding boxes meet, at most, for walls not mesh edges
+
+
+def wall_keys(walls: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The walls (W, 2) among ``m`` nodes without repeats: as sorted keys ``lo * m + hi``, as node pairs (W', 2),
+    and where each node's run of keys starts (m + 1,), the three inputs :func:`wall_blocking` takes."""
+    w = np.asarray(walls)
+    keys = np.unique(w.min(axis=1).astype(np.int64) * m + w.max(axis=1))
+    return keys, np.stack([keys // m, keys % m], axis=1), _key_runs(keys, m)
+
+
+def _key_runs(keys: np.ndarray, m: int) -> np.ndarray:
+    """Where node u's run of ``keys`` (those with ``lo = u``) starts, for u in 0..m, (m + 1,)."""
+    return np.searchsorted(keys, np.arange(m + 1, dtype=np.int64) * m)
 
 
 def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarray, walls: np.ndarray,
@@ -29,10 +42,8 @@ def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarr
     points : (M, 2) array, m
     simplices, neighbors : (T, 3) int arrays
     walls : (W, 2) int array
-    keys, pairs : the walls without repeats, as sorted ``lo * M + hi`` keys and as node pairs
-    first : (M + 1,) int array, optional
-        Where node u's run of keys (those with ``lo = u``) starts in ``keys``: ``searchsorted(keys, arange(M + 1) * M)``
-        (computed here if not given).
+    keys, pairs, first : the walls without repeats, from :func:`wall_keys` (``first`` is computed here if not
+        given)
 
     Raises
     ------
@@ -48,7 +59,7 @@ def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarr
     simp = np.asarray(simplices, dtype=np.int64)
     found = np.zeros(len(keys), dtype=np.bool_)
     if first is None:
-        first = np.searchsorted(keys, np.arange(m + 1, dtype=np.int64) * m)
+        first = _key_runs(keys, m)
     _mark_wall_edges(simp, keys, first, m, half, found)
     missing = pairs[~found]
     if len(missing) == 0:
