@@ -8,6 +8,10 @@ from __future__ import annotations
 
 from numba import njit
 
-__all__ = ["jit"]
+__all__ = ["jit", "jit_inline"]
 
 jit = njit(cache=True, nogil=True)
+
+jit_inline = njit(cache=True, nogil=True, inline="always")
+"""For small helpers that take arrays, in loops: inlined into the caller, which saves a reference count per array
+per call."""

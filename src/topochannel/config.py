@@ -11,7 +11,7 @@ __all__ = ["PlannerConfig", "EVENT_MODES", "MESH_BACKENDS", "MESH_UPDATES", "MET
 
 EVENT_MODES = ("exact", "sampled")
 MESH_UPDATES = ("auto", "kinetic", "rebuild")
-MESH_BACKENDS = ("scipy", "triangle")
+MESH_BACKENDS = ("scipy", "incremental", "triangle")
 METHODS = ("channel-sequence", "timed-astar", "astar")
 
 

@@ -17,6 +17,7 @@ import numpy as np
 from scipy.spatial import Delaunay, QhullError
 
 from ._jit import jit
+from . import delaunay
 from .config import MESH_BACKENDS
 from .errors import MeshError, check_option
 from .geometry import _orient, dual_points, nearest_clear_points
@@ -166,8 +167,13 @@ class Mesh:
         # more) keep their precision.
         lo, hi = self.points.min(axis=0), self.points.max(axis=0)
         centred = self.points - 0.5 * (lo + hi)
-        simp, nbr = _triangle_backend(centred) if backend == "triangle" else _qhull_backend(centred)
-        self.simplices, self.neighbors = _canonical(simp, nbr, self.points)
+        if backend == "incremental":
+            simp, nbr, exact = _incremental_backend(centred)
+        else:
+            simp, nbr = _triangle_backend(centred) if backend == "triangle" else _qhull_backend(centred)
+            exact = False
+        # Exact output is counter-clockwise as it is; the others' rows are turned by the float orientation.
+        self.simplices, self.neighbors = _canonical(simp, nbr, None if exact else self.points)
 
     def moved(self, base: np.ndarray, velocities: np.ndarray, t_from: float, t_to: float) -> Mesh | None:
         """The Delaunay mesh of the points ``base + velocities * t_to``, from this one (the mesh at ``t_from``) by
@@ -332,6 +338,25 @@ def _qhull_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else "QhullError"
         raise MeshError(f"triangulation of {len(points)} points failed: {first}") from None
     return tri.simplices.astype(np.intp), tri.neighbors.astype(np.intp)
+
+
+def _incremental_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
+    """:mod:`topochannel.delaunay` (Bowyer-Watson, exact predicates); Qhull where a sign cannot be had in its
+    expansions (coordinates beyond :data:`topochannel.predicates.EXACT_RANGE`). The flag: exactly
+    counter-clockwise (not Qhull's rows)."""
+    n = len(points)
+    status, simp, nbr, (i, j) = delaunay.triangulate(points)
+    if status == delaunay.OK:
+        return simp, nbr, True
+    if status == delaunay.COLLINEAR:
+        raise MeshError(f"triangulation of {n} points failed: " + ("at least 3 are needed" if n < 3 else
+                                                                   "they are collinear"))
+    if status == delaunay.DUPLICATE:
+        raise MeshError(f"triangulation of {n} points failed: points {i} and {j} coincide")
+    if status == delaunay.UNDECIDABLE:
+        return (*_qhull_backend(points), False)
+    raise MeshError(f"triangulation of {n} points failed: the incremental backend passed its bound (a bug: please "
+                    "report the points)")
 
 
 def _triangle_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
