@@ -8,6 +8,7 @@ import numpy as np
 from scipy.spatial import Delaunay
 
 import topochannel as tc
+from topochannel import delaunay
 from topochannel.mesh import corner_nodes
 
 
@@ -40,6 +41,9 @@ def floor_time(scene: tc.Scene, cfg: tc.PlannerConfig, repeat: int) -> float:
 
         def triangulate():
             triangle.triangulate({"vertices": pts}, "Qz")
+    elif cfg.mesh_backend == "incremental":
+        def triangulate():
+            delaunay.triangulate(pts)
     else:
         def triangulate():
             Delaunay(pts)

@@ -47,8 +47,11 @@ class PlannerConfig:
     """Scene nodes at most; a larger scene raises :class:`InvalidSceneError` (100 000 nodes plan in about 15 s and
     0.7 GB, see docs/reliability.md)."""
     mesh_backend: str = "scipy"
-    """Triangulation backend: ``"scipy"`` (Qhull) or ``"triangle"`` (Shewchuk's Triangle: faster, an optional
-    dependency free for non-commercial use only, see :class:`topochannel.mesh.Mesh`)."""
+    """Triangulation backend: ``"scipy"`` (Qhull), ``"incremental"`` (topochannel's own Bowyer-Watson with exact
+    predicates, :mod:`topochannel.delaunay`: 4-6 times faster than Qhull from 1 000 nodes up, exactly Delaunay) or
+    ``"triangle"`` (Shewchuk's Triangle: an optional dependency free for non-commercial use only), see
+    :class:`topochannel.mesh.Mesh`. Qhull rounds: where four nodes are co-circular or nearly so, the backends may
+    choose different diagonals, and plans may differ there."""
     mesh_updates: str = "auto"
     """How each predicted mesh is made: ``"kinetic"`` (edge flips from the previous mesh, :meth:`Mesh.moved`),
     ``"rebuild"`` (triangulated anew by the backend), or ``"auto"``: whichever is faster with the backend, now

@@ -3,7 +3,8 @@
 Modelled on :class:`scipy.spatial.Delaunay`: ``simplices`` (T, 3) holds node indices of counter-clockwise
 triangles, each starting at its lowest node id; ``neighbors`` (T, 3) the triangle across the edge opposite each
 vertex (-1 at the hull). Everything else (edges, portal widths, blocked portals, opposite vertices) is derived on
-first use and cached. A mesh is made by Qhull, or from another mesh by a kinetic update (:meth:`Mesh.moved`).
+first use and cached. A mesh is made by a backend (Qhull by default), or from another mesh by a kinetic update
+(:meth:`Mesh.moved`).
 
 Edge ``i`` of a triangle is the edge opposite its vertex ``i``: from vertex ``(i + 1) % 3`` to ``(i + 2) % 3``,
 with the triangle on its left.
@@ -137,9 +138,12 @@ class Mesh:
         Node pairs joined by a boundary segment; every mesh edge that is such a pair, or that crosses one, is
         blocked.
     backend : str
-        ``"scipy"`` (Qhull through :class:`scipy.spatial.Delaunay`, the default) or ``"triangle"`` (Shewchuk's
-        Triangle, 5-7 times faster here; an optional dependency, free for non-commercial use only). Where four
-        nodes are co-circular the two may choose different diagonals: both are Delaunay.
+        ``"scipy"`` (Qhull through :class:`scipy.spatial.Delaunay`, the default), ``"incremental"``
+        (:mod:`topochannel.delaunay`, Bowyer-Watson with exact predicates: 3-6 times faster than Qhull here and
+        exactly Delaunay; it refuses coinciding points, which Qhull leaves out, and hands coordinates beyond
+        :data:`topochannel.predicates.EXACT_RANGE` to Qhull) or ``"triangle"`` (Shewchuk's Triangle, 5-7 times
+        faster than Qhull; an optional dependency, free for non-commercial use only). Where four nodes are
+        co-circular (or, for Qhull, which rounds, nearly so) they may choose different diagonals.
     triangulation : (simplices (T, 3), neighbors (T, 3)) int arrays, optional
         A Delaunay triangulation of ``points`` made elsewhere (:meth:`moved` passes its own): taken as it is,
         counter-clockwise, without calling the backend.

@@ -1,0 +1,141 @@
+"""The incremental backend (Bowyer-Watson, exact predicates): exactly Delaunay, every point kept, Qhull's mesh in
+general position, clear failures."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import topochannel as tc
+from topochannel import delaunay
+from topochannel.errors import MeshError
+from topochannel.examples import road_scene
+from topochannel.mesh import Mesh, corner_nodes
+from topochannel.predicates import orient2d
+
+from helpers import check_valid_mesh, mesh_triangles
+
+
+def incremental(points) -> Mesh:
+    mesh = Mesh(np.asarray(points, dtype=float), np.zeros(len(points)), backend="incremental")
+    centred = mesh.points - 0.5 * (mesh.points.min(axis=0) + mesh.points.max(axis=0))
+    check_valid_mesh(mesh, points=centred)  # exactly Delaunay on the coordinates the backend was given
+    return mesh
+
+
+def hull_vertices(points) -> int:
+    """Points on the convex hull's boundary, those inside its edges included (Andrew's monotone chain, exact for
+    small integers)."""
+    pts = sorted(map(tuple, np.asarray(points, dtype=float)))
+
+    def chain(seq):
+        out = []
+        for p in seq:
+            while len(out) >= 2 and orient2d(np.array(out[-2]), np.array(out[-1]), np.array(p)) < 0:
+                out.pop()
+            out.append(p)
+        return out
+
+    return len(chain(pts)) + len(chain(pts[::-1])) - 2
+
+
+def test_hand_checked_square_with_a_centre():
+    mesh = incremental([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5]])
+    assert mesh_triangles(mesh) == {(0, 1, 4), (1, 2, 4), (2, 3, 4), (0, 3, 4)}
+    assert (mesh.neighbors == -1).sum() == 4
+
+
+def test_co_circular_square_gets_one_diagonal():
+    mesh = incremental([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    assert mesh_triangles(mesh) in ({(0, 1, 2), (0, 2, 3)}, {(0, 1, 3), (1, 2, 3)})
+
+
+def test_grid_keeps_the_points_on_its_hull_edges():
+    # 7 x 5 unit grid: 35 points, 20 of them on the hull (collinear runs), 2 n - 2 - h = 48 triangles.
+    pts = np.array([[x, y] for x in range(7) for y in range(5)], dtype=float)
+    mesh = incremental(pts)
+    assert mesh.n_triangles == 48
+    assert (mesh.neighbors == -1).sum() == 20
+    assert np.array_equal(np.unique(mesh.simplices), np.arange(35))
+
+
+def test_hilbert_order_steps_one_cell_at_a_time_on_a_16_by_16_grid():
+    # Each grid coordinate falls in its own cell of the curve at every level, so the order is the level-4 Hilbert
+    # curve: consecutive points one grid step apart, every point once.
+    pts = np.array([[x, y] for x in range(16) for y in range(16)], dtype=float)
+    order = delaunay.hilbert_order(pts)
+    assert sorted(order.tolist()) == list(range(256))
+    steps = np.abs(np.diff(pts[order], axis=0)).sum(axis=1)
+    assert np.all(steps == 1.0)
+    assert pts[order[0]].tolist() == [0.0, 0.0]
+
+
+@settings(derandomize=True, max_examples=60, deadline=None)
+@given(st.integers(0, 10_000), st.integers(3, 300), st.sampled_from([1.0, 1e-3, 1e6]))
+def test_same_mesh_as_qhull_in_general_position(seed, n, scale):
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform(0.0, 10.0, (n, 2)) * scale + (5e5 if scale == 1e6 else 0.0)
+    assert mesh_triangles(incremental(pts)) == mesh_triangles(Mesh(pts, np.zeros(n)))
+
+
+@settings(derandomize=True, max_examples=150, deadline=None)
+@given(st.lists(st.tuples(st.integers(-4, 4), st.integers(-4, 4)), min_size=3, max_size=60, unique=True))
+def test_integer_points_are_exactly_delaunay_with_every_point_kept(cells):
+    # Small integer sets: collinear runs, co-circular quads, points on hull edges, all common.
+    pts = np.array(cells, dtype=float)
+    status, simp, _, _ = delaunay.triangulate(pts)
+    if np.all(orient2d(pts[0], pts[1], pts[2:]) == 0):
+        assert status == delaunay.COLLINEAR
+        return
+    assert status == delaunay.OK
+    mesh = incremental(pts)
+    assert np.array_equal(np.unique(mesh.simplices), np.arange(len(pts)))
+    h = hull_vertices(pts)
+    assert mesh.n_triangles == 2 * len(pts) - 2 - h
+    assert (mesh.neighbors == -1).sum() == h
+
+
+def test_scene_meshes_match_qhull_where_no_four_nodes_are_co_circular():
+    # The road's regular boundary rows make quads Qhull rounds one way and the exact sign another; elsewhere the
+    # triangles are the same.
+    scene, _, _ = road_scene(3, n_pedestrians=55, length=100.0, width=10.0, spacing=0.6)
+    pts = np.vstack([scene.positions, corner_nodes(scene.area, 5.0)])
+    ours, qhull = incremental(pts), Mesh(pts, np.zeros(len(pts)))
+    assert ours.n_triangles == qhull.n_triangles
+    assert len(mesh_triangles(ours) ^ mesh_triangles(qhull)) <= 0.05 * qhull.n_triangles
+
+
+def test_bad_inputs_raise_mesh_errors_naming_what_is_wrong():
+    with pytest.raises(MeshError, match="at least 3"):
+        Mesh(np.array([[0.0, 0.0], [1.0, 0.0]]), np.zeros(2), backend="incremental")
+    with pytest.raises(MeshError, match="collinear"):
+        Mesh(np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0], [5.0, 5.0]]), np.zeros(4), backend="incremental")
+    with pytest.raises(MeshError, match="points 1 and 3 coincide"):
+        Mesh(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 0.0]]), np.zeros(4), backend="incremental")
+    with pytest.raises(MeshError, match="points 0 and 2 coincide"):  # on a line: the duplicate is named first
+        Mesh(np.array([[0.0, 0.0], [1.0, 1.0], [0.0, 0.0]]), np.zeros(3), backend="incremental")
+
+
+def test_signs_beyond_the_expansions_hand_over_to_qhull():
+    # A grid of 1e45 m steps: its collinear and co-circular signs are too close for the float filter and its
+    # coordinates lie outside predicates.EXACT_RANGE, so the backend cannot give exact signs there, and hands the
+    # points to Qhull instead of guessing.
+    pts = np.array([[x, y] for x in range(5) for y in range(4)], dtype=float) * 1e45
+    status, *_ = delaunay.triangulate(pts)
+    assert status == delaunay.UNDECIDABLE
+    ours, qhull = Mesh(pts, np.zeros(20), backend="incremental"), Mesh(pts, np.zeros(20))
+    assert np.array_equal(ours.simplices, qhull.simplices)
+    assert np.array_equal(ours.neighbors, qhull.neighbors)
+
+
+def test_plans_with_the_incremental_backend_are_valid_and_mostly_the_defaults():
+    cfg = tc.PlannerConfig(mesh_backend="incremental")
+    same = 0
+    for seed in range(6):
+        scene, ego, goal = road_scene(seed)
+        ours, default = tc.plan(scene, ego, goal, config=cfg), tc.plan(scene, ego, goal)
+        for seg in ours.segments:
+            if seg.mesh_time > 0:  # made by kinetic updates: Delaunay at its own points
+                check_valid_mesh(seg.mesh)
+        same += ours.status == default.status and len(ours.segments) == len(default.segments)
+    assert same >= 4
