@@ -38,7 +38,8 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=5, help="plans per scene and method")
     ap.add_argument("--event-mode", default="exact", choices=tc.config.EVENT_MODES)
     ap.add_argument("--backend", default="scipy", choices=tc.config.MESH_BACKENDS,
-                    help="triangulation backend of every method and of the floor (incremental: the built-in Bowyer-Watson; triangle: optional package)")
+                    help="triangulation backend of every method and of the floor (incremental: the built-in "
+                         "Bowyer-Watson; triangle: optional package)")
     args = ap.parse_args()
     cfg = tc.PlannerConfig(event_mode=args.event_mode, mesh_backend=args.backend)
     seeds = parse_seeds(args.seeds)

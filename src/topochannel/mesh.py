@@ -17,8 +17,8 @@ from functools import cached_property
 import numpy as np
 from scipy.spatial import Delaunay, QhullError
 
-from ._jit import jit
 from . import delaunay
+from ._jit import jit
 from .config import MESH_BACKENDS
 from .errors import MeshError, check_option
 from .geometry import _orient, dual_points, nearest_clear_points
