@@ -89,11 +89,12 @@ def scenes(draw):
 
 @FUZZ
 @given(scenes(), METHODS, st.sampled_from(["exact", "sampled"]), st.integers(1, 400), st.integers(1, 4),
-       st.sampled_from([0.5, 5.0, 30.0]))
-def test_random_scenes_plan_or_raise_library_errors(params, method, mode, max_expansions, max_segments, horizon):
+       st.sampled_from([0.5, 5.0, 30.0]), st.sampled_from(["scipy", "incremental"]))
+def test_random_scenes_plan_or_raise_library_errors(params, method, mode, max_expansions, max_segments, horizon,
+                                                    backend):
     pos, vel, radii, kinds, walls, ego_pos, goal, speed, eradius = params
     cfg = tc.PlannerConfig(event_mode=mode, max_expansions=max_expansions, max_segments=max_segments,
-                           horizon=horizon)
+                           horizon=horizon, mesh_backend=backend)
     try:
         scene = tc.Scene(pos, vel, radii, kinds, walls=walls)
         ego = tc.Ego(ego_pos, speed, eradius)
