@@ -136,7 +136,7 @@ def test_non_finite_goal():
     (dict(corner_margin=0.0), "corner_margin"),
     (dict(min_event_gap=math.inf), "min_event_gap"),
     (dict(event_mode="fast"), "exact"),
-    (dict(mesh_backend="cgal"), "'scipy', 'triangle'"),
+    (dict(mesh_backend="cgal"), "'scipy', 'incremental', 'triangle'"),
 ])
 def test_bad_config_values(kwargs, word):
     with pytest.raises(tc.InvalidConfigError, match=word):
