@@ -18,8 +18,7 @@ from helpers import check_valid_mesh, mesh_triangles
 
 def incremental(points) -> Mesh:
     mesh = Mesh(np.asarray(points, dtype=float), np.zeros(len(points)), backend="incremental")
-    centred = mesh.points - 0.5 * (mesh.points.min(axis=0) + mesh.points.max(axis=0))
-    check_valid_mesh(mesh, points=centred)  # exactly Delaunay on the coordinates the backend was given
+    check_valid_mesh(mesh)  # exactly Delaunay on the points themselves
     return mesh
 
 
@@ -105,6 +104,19 @@ def test_scene_meshes_match_qhull_where_no_four_nodes_are_co_circular():
     assert len(mesh_triangles(ours) ^ mesh_triangles(qhull)) <= 0.05 * qhull.n_triangles
 
 
+def test_points_a_last_bit_apart_are_both_kept():
+    # 3e-17 and the next double: distinct nodes 6e-33 m apart. Centred on (5, 5), as the rounding backends see
+    # them, they are one point, and Qhull leaves one out: a node would go missing, so that is an error. The
+    # incremental backend works on the points as given and keeps both.
+    x = 3e-17
+    pts = np.array([[0, 0], [10, 0], [0, 10], [10, 10], [x, 5], [np.nextafter(x, 1.0), 5], [5, 5]], dtype=float)
+    mesh = incremental(pts)
+    assert np.array_equal(np.unique(mesh.simplices), np.arange(7))
+    assert mesh.n_triangles == 2 * 7 - 2 - 4
+    with pytest.raises(MeshError, match="left point 5 out: Qhull cannot tell it from point 4"):
+        Mesh(pts, np.zeros(7))
+
+
 def test_bad_inputs_raise_mesh_errors_naming_what_is_wrong():
     with pytest.raises(MeshError, match="at least 3"):
         Mesh(np.array([[0.0, 0.0], [1.0, 0.0]]), np.zeros(2), backend="incremental")
@@ -135,7 +147,6 @@ def test_plans_with_the_incremental_backend_are_valid_and_mostly_the_defaults():
         scene, ego, goal = road_scene(seed)
         ours, default = tc.plan(scene, ego, goal, config=cfg), tc.plan(scene, ego, goal)
         for seg in ours.segments:
-            if seg.mesh_time > 0:  # made by kinetic updates: Delaunay at its own points
-                check_valid_mesh(seg.mesh)
+            check_valid_mesh(seg.mesh)
         same += ours.status == default.status and len(ours.segments) == len(default.segments)
     assert same >= 4

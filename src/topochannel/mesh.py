@@ -167,16 +167,14 @@ class Mesh:
             simp, nbr = (np.asarray(a, dtype=np.intp) for a in triangulation)
             self.simplices, self.neighbors = _canonical(simp, nbr, copy=not _own)
             return
-        # The backend works on coordinates relative to the points' bounding-box centre: map frames (UTM, 1e6 m and
-        # more) keep their precision.
-        lo, hi = self.points.min(axis=0), self.points.max(axis=0)
-        centred = self.points - 0.5 * (lo + hi)
         if backend == "incremental":
-            simp, nbr, exact = _incremental_backend(centred)
+            # Exact on the points as they are (centring them could round two close points into one), and
+            # counter-clockwise as it comes.
+            simp, nbr, exact = _incremental_backend(self.points)
         else:
-            simp, nbr = _triangle_backend(centred) if backend == "triangle" else _qhull_backend(centred)
+            simp, nbr = _rounding_backend(self.points, backend)
             exact = False
-        # Exact output is counter-clockwise as it is; the others' rows are turned by the float orientation.
+        # The rounding backends' rows are turned by the float orientation.
         self.simplices, self.neighbors = _canonical(simp, nbr, None if exact else self.points)
 
     def moved(self, base: np.ndarray, velocities: np.ndarray, t_from: float, t_to: float) -> Mesh | None:
@@ -341,7 +339,20 @@ def _qhull_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     except (QhullError, ValueError) as exc:
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else "QhullError"
         raise MeshError(f"triangulation of {len(points)} points failed: {first}") from None
+    if len(tri.coplanar):
+        # Qhull leaves out a point it cannot tell from another (within its rounding): a node would go missing.
+        i, _, j = (int(v) for v in tri.coplanar[0])
+        raise MeshError(f"triangulation of {len(points)} points left point {i} out: Qhull cannot tell it from point "
+                        f"{j} ({len(tri.coplanar)} point(s) in all); mesh_backend='incremental' keeps both")
     return tri.simplices.astype(np.intp), tri.neighbors.astype(np.intp)
+
+
+def _rounding_backend(points: np.ndarray, backend: str) -> tuple[np.ndarray, np.ndarray]:
+    """Qhull or Triangle, on coordinates relative to the points' bounding-box centre: map frames (UTM, 1e6 m and
+    more) keep their precision."""
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    centred = points - 0.5 * (lo + hi)
+    return _triangle_backend(centred) if backend == "triangle" else _qhull_backend(centred)
 
 
 def _incremental_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
@@ -358,7 +369,7 @@ def _incremental_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, bo
     if status == delaunay.DUPLICATE:
         raise MeshError(f"triangulation of {n} points failed: points {i} and {j} coincide")
     if status == delaunay.UNDECIDABLE:
-        return (*_qhull_backend(points), False)
+        return (*_rounding_backend(points, "scipy"), False)
     raise MeshError(f"triangulation of {n} points failed: the incremental backend passed its bound (a bug: please "
                     "report the points)")
 
