@@ -14,6 +14,7 @@ from topochannel.cli import main
     (["demo", "--seed", "-5"], "--seed must be >= 0"),
     (["demo", "--method", "bogus"], "invalid choice: 'bogus'"),
     (["demo", "--event-mode", "fast"], "invalid choice: 'fast'"),
+    (["demo", "--backend", "cgal"], "invalid choice: 'cgal'"),
     (["bogus"], "invalid choice: 'bogus'"),
     (["show", "NOFILE.json", "--out", "x.png"], "No such file or directory"),
     (["show", "--synthetic", "0", "--time", "nan", "--out", "x.png"], "time: must be finite"),

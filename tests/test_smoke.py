@@ -45,3 +45,22 @@ def test_cli_demo_writes_json(tmp_path):
 
     data = json.loads(out.read_text())
     assert [p["method"] for p in data["plans"]] == ["channel-sequence", "timed-astar", "astar"]
+
+
+def test_cli_demo_backend_option_reaches_the_planner(tmp_path, monkeypatch):
+    import topochannel.mesh as mesh_module
+    from topochannel.cli import main
+
+    calls = []
+    real = mesh_module._incremental_backend
+
+    def spy(points):
+        calls.append(len(points))
+        return real(points)
+
+    monkeypatch.setattr(mesh_module, "_incremental_backend", spy)
+    out = tmp_path / "plans.json"
+    assert main(["demo", "--seed", "1", "--method", "astar", "--out", str(out)]) == 0
+    assert calls == []  # scipy by default
+    assert main(["demo", "--seed", "1", "--method", "astar", "--backend", "incremental", "--out", str(out)]) == 0
+    assert calls == [road_scene(1)[0].n + 4]  # one mesh of the scene's nodes and the four corners

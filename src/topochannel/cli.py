@@ -9,7 +9,7 @@ import argparse
 import json
 import sys
 
-from .config import EVENT_MODES, METHODS, PlannerConfig
+from .config import EVENT_MODES, MESH_BACKENDS, METHODS, PlannerConfig
 from .errors import InvalidConfigError, TopochannelError
 from .plot.commands import register as register_pictures
 
@@ -23,7 +23,7 @@ def _demo(args: argparse.Namespace) -> int:
     if args.seed < 0:
         raise InvalidConfigError(f"--seed must be >= 0, got {args.seed}")
     scene, ego, goal = road_scene(args.seed)
-    cfg = PlannerConfig(event_mode=args.event_mode)
+    cfg = PlannerConfig(event_mode=args.event_mode, mesh_backend=args.backend)
     methods = METHODS if args.method == "all" else (args.method,)
     report = {"scene": {"seed": args.seed, "nodes": scene.n, "ego": ego.position.tolist(), "goal": goal.tolist()},
               "plans": []}
@@ -58,6 +58,9 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--seed", type=int, default=0, help="scene seed (default 0)")
     demo.add_argument("--method", choices=(*METHODS, "all"), default="all")
     demo.add_argument("--event-mode", choices=EVENT_MODES, default="exact")
+    demo.add_argument("--backend", choices=MESH_BACKENDS, default="scipy",
+                      help="triangulation backend (default scipy; incremental: the built-in one, faster; triangle: "
+                           "optional package)")
     demo.add_argument("--out", help="write the plans as JSON to this file")
     demo.add_argument("--verbose", action="store_true", help="print the table even with --out")
     demo.set_defaults(func=_demo)
