@@ -30,29 +30,38 @@ def time_plans(items, method: str, cfg: tc.PlannerConfig, repeat: int) -> tuple[
     return np.array(times), segs, stages
 
 
-def floor_time(scene: tc.Scene, cfg: tc.PlannerConfig, repeat: int) -> float:
-    """Median time (s) of one triangulation, by the configured backend (``cfg.mesh_backend``), of the points a plan
-    triangulates (scene and helper corners)."""
+def plan_points(scene: tc.Scene, cfg: tc.PlannerConfig) -> np.ndarray:
+    """The points a plan triangulates: the scene's nodes and the helper corners."""
     lo = np.minimum(scene.area[:2], scene.positions.min(axis=0))
     hi = np.maximum(scene.area[2:], scene.positions.max(axis=0))
-    pts = np.vstack([scene.positions, corner_nodes(np.concatenate([lo, hi]), cfg.corner_margin)])
-    if cfg.mesh_backend == "triangle":
+    return np.vstack([scene.positions, corner_nodes(np.concatenate([lo, hi]), cfg.corner_margin)])
+
+
+def triangulator(pts: np.ndarray, backend: str):
+    """A function of no arguments that triangulates ``pts`` once with ``backend``'s own call (no Mesh wrapper)."""
+    if backend == "triangle":
         import triangle
 
-        def triangulate():
-            triangle.triangulate({"vertices": pts}, "Qz")
-    elif cfg.mesh_backend == "incremental":
-        def triangulate():
-            delaunay.triangulate(pts)
-    else:
-        def triangulate():
-            Delaunay(pts)
+        return lambda: triangle.triangulate({"vertices": pts}, "Qz")
+    if backend == "incremental":
+        return lambda: delaunay.triangulate(pts)
+    return lambda: Delaunay(pts)
+
+
+def run_times(fn, repeat: int) -> np.ndarray:
+    """Wall times (s) of ``repeat`` calls of ``fn``."""
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
-        triangulate()
+        fn()
         times.append(time.perf_counter() - t0)
-    return float(np.median(times))
+    return np.array(times)
+
+
+def floor_time(scene: tc.Scene, cfg: tc.PlannerConfig, repeat: int) -> float:
+    """Median time (s) of one triangulation, by the configured backend (``cfg.mesh_backend``), of the points a plan
+    triangulates (scene and helper corners)."""
+    return float(np.median(run_times(triangulator(plan_points(scene, cfg), cfg.mesh_backend), repeat)))
 
 
 def stage_text(stages: dict) -> str:

@@ -21,14 +21,10 @@ import tracemalloc
 import numpy as np
 
 import topochannel as tc
+from topochannel.synthetic import parse_seeds
 
 from _timing import floor_time, stage_text, time_plans
 from scenes import make
-
-
-def parse_seeds(text: str) -> list[int]:
-    lo, _, hi = text.partition("-")
-    return list(range(int(lo), int(hi or lo) + 1))
 
 
 def main() -> None:

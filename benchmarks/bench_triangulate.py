@@ -1,0 +1,68 @@
+"""Time of one triangulation by each backend, from the synthetic road to 100 000 nodes.
+
+Usage::
+
+    python benchmarks/bench_triangulate.py [--seeds 0-2] [--repeat 7]
+        [--scenes synthetic,road,district-1000,district-5000,district-20000,random-100000]
+
+For each scene (``benchmarks/scenes.py``; ``random-N`` is N points uniform in a square of 4 m^2 per point) and
+backend it prints the minimum and the median time of the backend's own call on the points a plan triangulates
+(the scene's nodes and the four helper corners; no ``Mesh`` wrapper), the speed-up over scipy's Qhull at the
+median, and how many triangles differ from Qhull's (where Qhull rounds: co-circular or nearly co-circular quads).
+The triangle backend is left out when its optional package is not installed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+
+import numpy as np
+
+import topochannel as tc
+from topochannel.mesh import Mesh
+from topochannel.synthetic import parse_seeds
+
+from _timing import plan_points, run_times, triangulator
+from scenes import make
+
+
+def points_of(name: str, seed: int, cfg: tc.PlannerConfig) -> np.ndarray:
+    if name.startswith("random-"):
+        n = int(name.split("-", 1)[1])
+        side = float(np.sqrt(4.0 * n))
+        return np.random.default_rng(seed).uniform(0.0, side, (n, 2))
+    return plan_points(make(name, seed)[0], cfg)
+
+
+def triangles(mesh: Mesh) -> set:
+    return set(map(tuple, np.sort(mesh.simplices, axis=1).tolist()))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scenes", default="synthetic,road,district-1000,district-5000,district-20000,random-100000")
+    ap.add_argument("--seeds", default="0-2")
+    ap.add_argument("--repeat", type=int, default=7, help="triangulations per scene, seed and backend")
+    args = ap.parse_args()
+    cfg = tc.PlannerConfig()
+    backends = [b for b in tc.config.MESH_BACKENDS if b != "triangle" or importlib.util.find_spec("triangle")]
+    for b in backends:  # warm-up: compile and load
+        triangulator(points_of("synthetic", 0, cfg), b)()
+    print(f"{'scene':<15} {'nodes':>7} {'backend':<12} {'min ms':>9} {'median ms':>10} {'vs scipy':>9} "
+          f"{'differ from Qhull':>18}")
+    for name in args.scenes.split(","):
+        sets = [points_of(name, s, cfg) for s in parse_seeds(args.seeds)]
+        qhull = [triangles(Mesh(p, np.zeros(len(p)))) for p in sets]
+        medians = {}
+        for b in backends:
+            times = np.array([run_times(triangulator(p, b), args.repeat) for p in sets])
+            medians[b] = float(np.median(times, axis=1).mean())
+            differ = [len(triangles(Mesh(p, np.zeros(len(p)), backend=b)) ^ q) // 2 for p, q in zip(sets, qhull)]
+            print(f"{name:<15} {len(sets[0]):>7} {b:<12} {times.min(axis=1).mean() * 1e3:9.2f} "
+                  f"{medians[b] * 1e3:10.2f} {medians['scipy'] / medians[b]:9.2f} "
+                  f"{np.mean(differ):8.1f} of {len(qhull[0]):<7}")
+
+
+if __name__ == "__main__":
+    main()
