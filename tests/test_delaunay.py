@@ -69,6 +69,30 @@ def test_hilbert_order_steps_one_cell_at_a_time_on_a_16_by_16_grid():
     assert pts[order[0]].tolist() == [0.0, 0.0]
 
 
+def test_insertion_order_is_one_hilbert_round_for_small_sets_and_spread_rounds_for_large_ones():
+    rng = np.random.default_rng(7)
+    small = rng.uniform(0.0, 10.0, (400, 2))
+    assert np.array_equal(delaunay.insertion_order(small), delaunay.hilbert_order(small))
+    big = rng.uniform(0.0, 10.0, (4096, 2))
+    order = delaunay.insertion_order(big)
+    assert sorted(order.tolist()) == list(range(4096))
+    assert np.array_equal(order, delaunay.insertion_order(big))  # a fixed seed: one order, one mesh
+    # The first round is about 4096 / 16 points spread over the box: its first 100 along the curve cover about
+    # 40% of the curve, half the box or more on each side. Along the curve alone the first 100 of all 4096 points
+    # (2.4% of it) fill one corner.
+    assert np.ptp(big[order[:100]], axis=0).min() > 4.0
+    assert np.ptp(big[delaunay.hilbert_order(big)[:100]], axis=0).max() < 3.0
+
+
+def test_points_in_convex_position():
+    # All on a parabola: every point is on the hull, the case that makes cavities large in plain Hilbert order.
+    x = np.random.default_rng(3).uniform(-1.0, 1.0, 3000)
+    pts = np.column_stack([x, x * x])
+    mesh = incremental(pts)
+    assert (mesh.neighbors == -1).sum() == 3000
+    assert mesh_triangles(mesh) == mesh_triangles(Mesh(pts, np.zeros(3000)))
+
+
 @settings(derandomize=True, max_examples=60, deadline=None)
 @given(st.integers(0, 10_000), st.integers(3, 300), st.sampled_from([1.0, 1e-3, 1e6]))
 def test_same_mesh_as_qhull_in_general_position(seed, n, scale):
