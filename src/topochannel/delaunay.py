@@ -51,11 +51,13 @@ def insertion_order(points: np.ndarray) -> np.ndarray:
     points (the random rounds keep cavities small, the curve keeps walks short)."""
     pts = np.ascontiguousarray(points, dtype=float)
     n = len(pts)
-    u = np.random.default_rng(BRIO_SEED).random(n)
-    last = int(np.log2(max(n / BRIO_FIRST, 1.0)))  # rounds after the first
-    from_last = np.minimum(np.floor(-np.log2(np.maximum(u, 1e-300))), last).astype(np.int64)
-    rounds = from_last.max(initial=0) - from_last
     keys = _hilbert_keys(pts, HILBERT_LEVELS)  # unique, below 4**HILBERT_LEVELS * n
+    last = int(np.log2(max(n / BRIO_FIRST, 1.0)))  # rounds after the first
+    if last == 0:
+        return np.argsort(keys)
+    u = np.random.default_rng(BRIO_SEED).random(n)
+    from_last = np.minimum(np.floor(-np.log2(np.maximum(u, 1e-300))), last).astype(np.int64)
+    rounds = from_last.max() - from_last
     return np.argsort(rounds * (4**HILBERT_LEVELS * n) + keys)
 
 
