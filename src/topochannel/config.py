@@ -48,7 +48,7 @@ class PlannerConfig:
     0.7 GB, see docs/reliability.md)."""
     mesh_backend: str = "scipy"
     """Triangulation backend: ``"scipy"`` (Qhull), ``"incremental"`` (topochannel's own Bowyer-Watson with exact
-    predicates, :mod:`topochannel.delaunay`: 4-6 times faster than Qhull from 1 000 nodes up, exactly Delaunay) or
+    predicates, :mod:`topochannel.delaunay`: 3-6 times faster than Qhull, exactly Delaunay) or
     ``"triangle"`` (Shewchuk's Triangle: an optional dependency free for non-commercial use only), see
     :class:`topochannel.mesh.Mesh`. Qhull rounds: where four nodes are co-circular or nearly so, the backends may
     choose different diagonals, and plans may differ there."""
