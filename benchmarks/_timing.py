@@ -64,6 +64,10 @@ def floor_time(scene: tc.Scene, cfg: tc.PlannerConfig, repeat: int) -> float:
     return float(np.median(run_times(triangulator(plan_points(scene, cfg), cfg.mesh_backend), repeat)))
 
 
+STAGES = ("triangulation", "transmission", "search", "events", "anchors", "prediction", "funnel")
+
+
 def stage_text(stages: dict) -> str:
-    """Mean time per stage in ms, as ``name=value`` pairs."""
-    return " ".join(f"{k}={np.mean(v) * 1e3:.2f}" for k, v in stages.items() if k != "total")
+    """Mean time per stage in ms, as ``name=value`` pairs, in the order of the pipeline."""
+    names = [k for k in STAGES if k in stages] + sorted(k for k in stages if k not in STAGES and k != "total")
+    return " ".join(f"{k}={np.mean(stages[k]) * 1e3:.2f}" for k in names)

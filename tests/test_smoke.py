@@ -64,3 +64,16 @@ def test_cli_demo_backend_option_reaches_the_planner(tmp_path, monkeypatch):
     assert calls == []  # scipy by default
     assert main(["demo", "--seed", "1", "--method", "astar", "--backend", "incremental", "--out", str(out)]) == 0
     assert calls == [road_scene(1)[0].n + 4]  # one mesh of the scene's nodes and the four corners
+
+
+def test_timings_name_each_stage_once_and_add_up_to_at_most_the_total():
+    scene, ego, goal = road_scene(2)
+    plan = tc.plan(scene, ego, goal)
+    assert len(plan.segments) >= 2  # predicted meshes were made
+    assert {"triangulation", "transmission", "search", "events", "prediction", "funnel", "total"} <= set(plan.timings)
+    assert set(plan.timings) <= {"triangulation", "transmission", "search", "events", "prediction", "anchors",
+                                 "funnel", "total"}
+    stages = [v for k, v in plan.timings.items() if k != "total"]
+    assert min(stages) >= 0.0 and sum(stages) <= plan.timings["total"]  # the stages' intervals do not overlap
+    base = tc.plan(scene, ego, goal, method="astar")
+    assert set(base.timings) == {"triangulation", "search", "funnel", "total"}

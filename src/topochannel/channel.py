@@ -331,7 +331,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         if m is None:
             m = Mesh(points + velocities * t, radii, walls, backend=cfg.mesh_backend)
         res.meshes += 1
-        clock.add("mesh", t0)
+        clock.add("triangulation" if mesh is None else "prediction", t0)
         return m
 
     built: dict[float, Mesh] = {}
@@ -340,7 +340,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         """Whether triangle ``nodes`` is in the mesh predicted for ``t``; built only where the test is ambiguous."""
         t0 = time.perf_counter()
         has = delaunay_contains(points, nodes, velocities, t)
-        clock.add("mesh", t0)
+        clock.add("anchors", t0)
         if has is None:
             if t not in built:
                 built[t] = build(t)

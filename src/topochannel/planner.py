@@ -36,7 +36,10 @@ class Plan:
     path : (P, 2) ndarray or None, m
         The funnel path start → subgoals → goal (or to the last usable subgoal); None on failure.
     timings : dict of str to float, s
-        Time spent per stage: ``mesh``, ``transmission``, ``search``, ``events``, ``funnel``, ``total``.
+        Time spent per stage: ``triangulation`` (the present mesh, by the backend), ``transmission``, ``search``
+        (the wall tests of each mesh included), ``events``, ``prediction`` (the predicted meshes: kinetic updates or
+        new triangulations), ``anchors`` (whether an anchor triangle exists at a time: empty-circle tests),
+        ``funnel``, ``total``; a stage with no work is absent.
     points : (M, 2) ndarray, m
         Present positions of all nodes, the scene's first and helper nodes after them.
     velocities : (M, 2) ndarray, m/s
@@ -162,7 +165,7 @@ def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config:
             "linear_velocities (give the scene a LinearMotion, or a model that exposes its linear velocities)")
     own = np.vstack([lin, np.zeros((4, 2))])
     mesh = Mesh(points, radii, scene.walls, backend=cfg.mesh_backend)
-    timings["mesh"] = time.perf_counter() - t0
+    timings["triangulation"] = time.perf_counter() - t0
     extra = ego.radius + cfg.padding
     trans = None
     if method == "channel-sequence":
