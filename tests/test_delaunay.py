@@ -129,16 +129,26 @@ def test_scene_meshes_match_qhull_where_no_four_nodes_are_co_circular():
 
 
 def test_points_a_last_bit_apart_are_both_kept():
-    # 3e-17 and the next double: distinct nodes 6e-33 m apart. Centred on (5, 5), as the rounding backends see
-    # them, they are one point, and Qhull leaves one out: a node would go missing, so that is an error. The
-    # incremental backend works on the points as given and keeps both.
+    # 3e-17 and the next double: distinct nodes 6e-33 m apart. Centred on (5, 5), as Qhull sees them, they are one
+    # point, and Qhull leaves one out (a node would go missing): the default backend then hands the points to the
+    # exact one, which works on them as given and keeps both.
     x = 3e-17
     pts = np.array([[0, 0], [10, 0], [0, 10], [10, 10], [x, 5], [np.nextafter(x, 1.0), 5], [5, 5]], dtype=float)
     mesh = incremental(pts)
     assert np.array_equal(np.unique(mesh.simplices), np.arange(7))
     assert mesh.n_triangles == 2 * 7 - 2 - 4
-    with pytest.raises(MeshError, match="left point 5 out: Qhull cannot tell it from point 4"):
-        Mesh(pts, np.zeros(7))
+    default = Mesh(pts, np.zeros(7))
+    assert np.array_equal(default.simplices, mesh.simplices)
+    check_valid_mesh(default)
+
+
+def test_points_neither_backend_can_separate_are_an_error():
+    # Beyond the expansions' range (1e45 m) the exact backend cannot help where Qhull merges two points.
+    pts = np.array([[x, y] for x in range(4) for y in range(3)] + [[1.0, 1.0]], dtype=float) * 1e45
+    pts[-1, 0] = np.nextafter(pts[-1, 0], np.inf)
+    with pytest.raises(MeshError, match="left point 4 out: neither Qhull nor the exact backend can separate it "
+                                        "from point 12"):
+        Mesh(pts, np.zeros(13))
 
 
 def test_bad_inputs_raise_mesh_errors_naming_what_is_wrong():

@@ -172,8 +172,7 @@ class Mesh:
             # counter-clockwise as it comes.
             simp, nbr, exact = _incremental_backend(self.points)
         else:
-            simp, nbr = _rounding_backend(self.points, backend)
-            exact = False
+            simp, nbr, exact = _rounding_backend(self.points, backend)
         # The rounding backends' rows are turned by the float orientation.
         self.simplices, self.neighbors = _canonical(simp, nbr, None if exact else self.points)
 
@@ -333,32 +332,43 @@ class Mesh:
         return dual_points(self.triangle_points(), self.radii[self.simplices] + clearance_extra, goal)
 
 
-def _qhull_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _qhull_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     try:
         tri = Delaunay(points)
     except (QhullError, ValueError) as exc:
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else "QhullError"
         raise MeshError(f"triangulation of {len(points)} points failed: {first}") from None
-    if len(tri.coplanar):
-        # Qhull leaves out a point it cannot tell from another (within its rounding): a node would go missing.
-        i, _, j = (int(v) for v in tri.coplanar[0])
-        raise MeshError(f"triangulation of {len(points)} points left point {i} out: Qhull cannot tell it from point "
-                        f"{j} ({len(tri.coplanar)} point(s) in all); mesh_backend='incremental' keeps both")
-    return tri.simplices.astype(np.intp), tri.neighbors.astype(np.intp)
+    # ``coplanar``: (point, facet, nearest vertex) for each point Qhull left out, unable to tell it from another
+    # within its rounding; a node would go missing.
+    return tri.simplices.astype(np.intp), tri.neighbors.astype(np.intp), tri.coplanar
 
 
-def _rounding_backend(points: np.ndarray, backend: str) -> tuple[np.ndarray, np.ndarray]:
+def _rounding_backend(points: np.ndarray, backend: str, exact_fallback: bool = True
+                      ) -> tuple[np.ndarray, np.ndarray, bool]:
     """Qhull or Triangle, on coordinates relative to the points' bounding-box centre: map frames (UTM, 1e6 m and
-    more) keep their precision."""
+    more) keep their precision. Where Qhull leaves a point out (it cannot tell it from another within its rounding)
+    the incremental backend triangulates the points instead, with ``exact_fallback``; without it that is a
+    MeshError. The flag: the rows came from the exact backend."""
     lo, hi = points.min(axis=0), points.max(axis=0)
     centred = points - 0.5 * (lo + hi)
-    return _triangle_backend(centred) if backend == "triangle" else _qhull_backend(centred)
+    if backend == "triangle":
+        return (*_triangle_backend(centred), False)
+    simp, nbr, left_out = _qhull_backend(centred)
+    if not len(left_out):
+        return simp, nbr, False
+    exact = _incremental_backend(points, qhull_fallback=False) if exact_fallback else None
+    if exact is not None:
+        return exact
+    i, _, j = (int(v) for v in left_out[0])
+    raise MeshError(f"triangulation of {len(points)} points left point {i} out: neither Qhull nor the exact "
+                    f"backend can separate it from point {j} ({len(left_out)} point(s) in all)")
 
 
-def _incremental_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
-    """:mod:`topochannel.delaunay` (Bowyer-Watson, exact predicates); Qhull where a sign cannot be had in its
-    expansions (coordinates beyond :data:`topochannel.predicates.EXACT_RANGE`). The flag: exactly
-    counter-clockwise (not Qhull's rows)."""
+def _incremental_backend(points: np.ndarray, qhull_fallback: bool = True
+                         ) -> tuple[np.ndarray, np.ndarray, bool] | None:
+    """:mod:`topochannel.delaunay` (Bowyer-Watson, exact predicates); where a sign cannot be had in its expansions
+    (coordinates beyond :data:`topochannel.predicates.EXACT_RANGE`), Qhull with ``qhull_fallback``, else None. The
+    flag: exactly counter-clockwise (not Qhull's rows)."""
     n = len(points)
     status, simp, nbr, (i, j) = delaunay.triangulate(points)
     if status == delaunay.OK:
@@ -369,7 +379,7 @@ def _incremental_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, bo
     if status == delaunay.DUPLICATE:
         raise MeshError(f"triangulation of {n} points failed: points {i} and {j} coincide")
     if status == delaunay.UNDECIDABLE:
-        return (*_rounding_backend(points, "scipy"), False)
+        return _rounding_backend(points, "scipy", exact_fallback=False) if qhull_fallback else None
     raise MeshError(f"triangulation of {n} points failed: the incremental backend passed its bound (a bug: please "
                     "report the points)")
 
