@@ -38,7 +38,8 @@ BRIO_FIRST = 256  # points in the first round, about: fewer than 2 * BRIO_FIRST 
 def hilbert_order(points: np.ndarray) -> np.ndarray:
     """Indices of ``points`` (N, 2) sorted along a Hilbert curve over their bounding box; points in one cell of
     the curve's grid keep their order."""
-    return np.argsort(_hilbert_keys(np.ascontiguousarray(points, dtype=float), HILBERT_LEVELS))
+    pts = np.ascontiguousarray(points, dtype=float)
+    return np.argsort(_hilbert_keys(pts, HILBERT_LEVELS)) if len(pts) else np.empty(0, dtype=np.intp)
 
 
 def insertion_order(points: np.ndarray) -> np.ndarray:
@@ -51,10 +52,10 @@ def insertion_order(points: np.ndarray) -> np.ndarray:
     points (the random rounds keep cavities small, the curve keeps walks short)."""
     pts = np.ascontiguousarray(points, dtype=float)
     n = len(pts)
-    keys = _hilbert_keys(pts, HILBERT_LEVELS)  # unique, below 4**HILBERT_LEVELS * n
     last = int(np.log2(max(n / BRIO_FIRST, 1.0)))  # rounds after the first
     if last == 0:
-        return np.argsort(keys)
+        return hilbert_order(pts)
+    keys = _hilbert_keys(pts, HILBERT_LEVELS)  # unique, below 4**HILBERT_LEVELS * n
     u = np.random.default_rng(BRIO_SEED).random(n)
     from_last = np.minimum(np.floor(-np.log2(np.maximum(u, 1e-300))), last).astype(np.int64)
     rounds = from_last.max() - from_last
