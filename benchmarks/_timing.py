@@ -15,9 +15,10 @@ from topochannel.mesh import corner_nodes
 def time_plans(items, method: str, cfg: tc.PlannerConfig, repeat: int) -> tuple[np.ndarray, list[int], dict]:
     """Plan ``repeat`` times on each (scene, ego, goal) after one warm-up plan.
 
-    Returns the wall times (s), the segment counts and the per-stage times (s) of every plan.
+    Returns the wall times (s), the segment counts and the per-stage times (s) of every plan: a stage a plan did
+    not reach (no predicted mesh, no anchor check) counts 0 there, so that the means add up to the mean plan.
     """
-    times, segs, stages = [], [], {}
+    times, segs, timings = [], [], []
     for scene, ego, goal in items:
         tc.plan(scene, ego, goal, method=method, config=cfg)
         for _ in range(repeat):
@@ -25,9 +26,9 @@ def time_plans(items, method: str, cfg: tc.PlannerConfig, repeat: int) -> tuple[
             p = tc.plan(scene, ego, goal, method=method, config=cfg)
             times.append(time.perf_counter() - t0)
             segs.append(len(p.segments))
-            for k, v in p.timings.items():
-                stages.setdefault(k, []).append(v)
-    return np.array(times), segs, stages
+            timings.append(p.timings)
+    names = {k for t in timings for k in t}
+    return np.array(times), segs, {k: [t.get(k, 0.0) for t in timings] for k in names}
 
 
 def plan_points(scene: tc.Scene, cfg: tc.PlannerConfig) -> np.ndarray:

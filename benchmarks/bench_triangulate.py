@@ -3,9 +3,10 @@
 Usage::
 
     python benchmarks/bench_triangulate.py [--seeds 0-2] [--repeat 7]
-        [--scenes synthetic,road,district-1000,district-5000,district-20000,random-100000]
+        [--scenes synthetic,road,district-1000,district-5000,district-20000,random-100000,parabola-20000]
 
-For each scene (``benchmarks/scenes.py``; ``random-N`` is N points uniform in a square of 4 m^2 per point) and
+For each scene (``benchmarks/scenes.py``; ``random-N`` is N points uniform in a square of 4 m^2 per point,
+``parabola-N`` N points on y = x^2 / 100 for x uniform in [-100, 100] m, all on the hull) and
 backend it prints the minimum and the median time of the backend's own call on the points a plan triangulates
 (the scene's nodes and the four helper corners; no ``Mesh`` wrapper), the speed-up over scipy's Qhull at the
 median, and how many triangles differ from Qhull's (where Qhull rounds: co-circular or nearly co-circular quads).
@@ -32,6 +33,9 @@ def points_of(name: str, seed: int, cfg: tc.PlannerConfig) -> np.ndarray:
         n = int(name.split("-", 1)[1])
         side = float(np.sqrt(4.0 * n))
         return np.random.default_rng(seed).uniform(0.0, side, (n, 2))
+    if name.startswith("parabola-"):
+        x = np.random.default_rng(seed).uniform(-100.0, 100.0, int(name.split("-", 1)[1]))
+        return np.column_stack([x, x * x / 100.0])
     return plan_points(make(name, seed)[0], cfg)
 
 
@@ -41,7 +45,8 @@ def triangles(mesh: Mesh) -> set:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--scenes", default="synthetic,road,district-1000,district-5000,district-20000,random-100000")
+    ap.add_argument("--scenes", default="synthetic,road,district-1000,district-5000,district-20000,random-100000,"
+                                        "parabola-20000")
     ap.add_argument("--seeds", default="0-2")
     ap.add_argument("--repeat", type=int, default=7, help="triangulations per scene, seed and backend")
     args = ap.parse_args()

@@ -70,8 +70,18 @@ def test_bad_inputs_raise_mesh_errors():
         Mesh(np.zeros((2, 2)) + [[0, 0], [1, 0]], np.zeros(2), backend="triangle")
     with pytest.raises(MeshError, match="collinear"):
         Mesh(np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]), np.zeros(3), backend="triangle")
-    with pytest.raises(MeshError, match="point 2 out"):
+    with pytest.raises(MeshError, match="points 2 and 3 coincide"):  # Triangle leaves one out; the exact backend
         Mesh(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.0, 1.0]]), np.zeros(4), backend="triangle")
+
+
+def test_points_centring_merges_go_to_the_exact_backend():
+    # Centred on (5, 5), 3e-17 and the next double are one point to Triangle, which leaves one out: the mesh is then
+    # the incremental backend's, on the points as given, with every point.
+    x = 3e-17
+    pts = np.array([[0, 0], [10, 0], [0, 10], [10, 10], [x, 5], [np.nextafter(x, 1.0), 5], [5, 5]], dtype=float)
+    mesh = Mesh(pts, np.zeros(7), backend="triangle")
+    check_valid_mesh(mesh)
+    assert np.array_equal(mesh.simplices, Mesh(pts, np.zeros(7), backend="incremental").simplices)
 
 
 def test_missing_package_and_unknown_backend_are_named(monkeypatch):

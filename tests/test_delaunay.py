@@ -142,13 +142,29 @@ def test_points_a_last_bit_apart_are_both_kept():
     check_valid_mesh(default)
 
 
-def test_points_neither_backend_can_separate_are_an_error():
-    # Beyond the expansions' range (1e45 m) the exact backend cannot help where Qhull merges two points.
+def test_exact_rows_are_not_turned_by_the_float_orientation():
+    # Qhull leaves point 5 out, so the exact backend makes the mesh; its rows are counter-clockwise exactly, and
+    # the near-collinear points along y = x / 10 make triangles that the float orientation would misjudge and turn.
+    pts = np.array([[0, 0], [10, 1], [0, 10], [10, 10], [3e-17, 5], [3.0000000000000007e-17, 5],
+                    [1.5127642046524108, 0.1512764204652411], [3.1559482297027577, 0.3155948229702759],
+                    [9.396764581944991, 0.9396764581944992], [9.414544223994167, 0.9414544223994166]])
+    mesh = Mesh(pts, np.zeros(10))
+    check_valid_mesh(mesh)
+    assert np.array_equal(np.unique(mesh.simplices), np.arange(10))
+
+
+def test_points_neither_backend_can_separate_are_an_error(monkeypatch):
+    # Beyond the expansions' range (1e45 m) the exact backend, which is asked, cannot help where Qhull merges two
+    # points.
     pts = np.array([[x, y] for x in range(4) for y in range(3)] + [[1.0, 1.0]], dtype=float) * 1e45
     pts[-1, 0] = np.nextafter(pts[-1, 0], np.inf)
+    asked = []
+    real = delaunay.triangulate
+    monkeypatch.setattr(delaunay, "triangulate", lambda p: asked.append(len(p)) or real(p))
     with pytest.raises(MeshError, match="left point 4 out: neither Qhull nor the exact backend can separate it "
                                         "from point 12"):
         Mesh(pts, np.zeros(13))
+    assert asked == [13]
 
 
 def test_bad_inputs_raise_mesh_errors_naming_what_is_wrong():

@@ -31,7 +31,8 @@ UNDECIDABLE = 3  # a sign the expansions cannot give (coordinates outside predic
 LIMIT = 4  # a walk or a cavity passed its bound (a triangulation that is not Delaunay: a bug)
 
 HILBERT_LEVELS = 12  # bits per axis of the Hilbert curve the points are sorted along (a 4096 x 4096 grid)
-BRIO_SEED = 0  # of the random rounds of the insertion order: fixed, so that a point set always gives one mesh
+BRIO_SEED = 7_340_993  # of the random rounds of the insertion order: fixed, so that a point set always gives one
+# mesh; not a small number, which points drawn for a test could share (the rounds would follow the points)
 BRIO_FIRST = 256  # points in the first round, about: fewer than 2 * BRIO_FIRST points make one round
 
 

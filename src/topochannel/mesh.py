@@ -140,10 +140,13 @@ class Mesh:
     backend : str
         ``"scipy"`` (Qhull through :class:`scipy.spatial.Delaunay`, the default), ``"incremental"``
         (:mod:`topochannel.delaunay`, Bowyer-Watson with exact predicates: 3-6 times faster than Qhull here and
-        exactly Delaunay; it refuses coinciding points, which Qhull leaves out, and hands coordinates beyond
+        exactly Delaunay on the points as given; it hands coordinates beyond
         :data:`topochannel.predicates.EXACT_RANGE` to Qhull) or ``"triangle"`` (Shewchuk's Triangle, 5-7 times
         faster than Qhull; an optional dependency, free for non-commercial use only). Where four nodes are
-        co-circular (or, for Qhull, which rounds, nearly so) they may choose different diagonals.
+        co-circular (or, for Qhull, which rounds, nearly so) they may choose different diagonals. Where Qhull or
+        Triangle would leave a point out (two nodes it cannot tell apart, on the centred coordinates it works
+        on), the mesh is made by the incremental backend instead; coinciding points are a MeshError on every
+        backend.
     triangulation : (simplices (T, 3), neighbors (T, 3)) int arrays, optional
         A Delaunay triangulation of ``points`` made elsewhere (:meth:`moved` passes its own): taken as it is,
         counter-clockwise, without calling the backend.
@@ -346,14 +349,12 @@ def _qhull_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarr
 def _rounding_backend(points: np.ndarray, backend: str, exact_fallback: bool = True
                       ) -> tuple[np.ndarray, np.ndarray, bool]:
     """Qhull or Triangle, on coordinates relative to the points' bounding-box centre: map frames (UTM, 1e6 m and
-    more) keep their precision. Where Qhull leaves a point out (it cannot tell it from another within its rounding)
-    the incremental backend triangulates the points instead, with ``exact_fallback``; without it that is a
-    MeshError. The flag: the rows came from the exact backend."""
+    more) keep their precision. Where the backend leaves a point out (centred, or within Qhull's rounding, it is
+    not told from another) the incremental backend triangulates the points as given instead, with
+    ``exact_fallback``; without it that is a MeshError. The flag: the rows came from the exact backend."""
     lo, hi = points.min(axis=0), points.max(axis=0)
     centred = points - 0.5 * (lo + hi)
-    if backend == "triangle":
-        return (*_triangle_backend(centred), False)
-    simp, nbr, left_out = _qhull_backend(centred)
+    simp, nbr, left_out = _triangle_backend(centred) if backend == "triangle" else _qhull_backend(centred)
     if not len(left_out):
         return simp, nbr, False
     exact = _incremental_backend(points, qhull_fallback=False) if exact_fallback else None
@@ -384,8 +385,9 @@ def _incremental_backend(points: np.ndarray, qhull_fallback: bool = True
                     "report the points)")
 
 
-def _triangle_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Shewchuk's Triangle (the ``triangle`` package, an optional dependency under a non-commercial licence)."""
+def _triangle_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Shewchuk's Triangle (the ``triangle`` package, an optional dependency under a non-commercial licence), and
+    the points it left out (coinciding with another), as rows (point, -1, nearest other point)."""
     try:
         import triangle
     except ImportError:
@@ -408,14 +410,15 @@ def _triangle_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     simp = np.asarray(out["triangles"], dtype=np.intp)
     nbr = np.asarray(out["neighbors"], dtype=np.intp)
     unused = np.flatnonzero(np.bincount(simp.ravel(), minlength=n) == 0)
-    if len(unused):
-        raise MeshError(f"triangulation of {n} points left point {int(unused[0])} out (a duplicate); "
-                        f"{len(unused)} point(s) in all")
+    if len(unused):  # (point, -1, nearest other point), as Qhull's coplanar rows
+        near = [int(np.argmin(np.where(np.arange(n) == u, np.inf, np.abs(points - points[u]).sum(axis=1))))
+                for u in unused]
+        return simp, nbr, np.column_stack([unused, np.full(len(unused), -1), near])
     hull = int((nbr < 0).sum())
     if len(simp) != 2 * n - 2 - hull:
         raise MeshError(f"triangulation of {n} points failed: the backend returned {len(simp)} triangles for "
                         f"{hull} hull edges, not {2 * n - 2 - hull}")
-    return simp, nbr
+    return simp, nbr, np.empty((0, 3), dtype=np.intp)
 
 
 def _canonical(simplices: np.ndarray, neighbors: np.ndarray, points: np.ndarray | None = None,
