@@ -4,6 +4,7 @@ Usage::
 
     python benchmarks/bench_plan.py [--scenes synthetic,road,district-1000,district-5000,district-20000]
                                     [--seeds 0-4] [--repeat 5] [--event-mode exact] [--backend scipy]
+                                    [--planner KEY=VALUE ...]
 
 Scenes are described in ``benchmarks/scenes.py``. For each scene and method it prints p50 and p99 of the wall time
 per plan, the ratio of channel-sequence's p50 to A*'s, the floor (the median time of one Delaunay triangulation
@@ -36,8 +37,10 @@ def main() -> None:
     ap.add_argument("--backend", default="scipy", choices=tc.config.MESH_BACKENDS,
                     help="triangulation backend of every method and of the floor (incremental: the built-in "
                          "Bowyer-Watson; triangle: optional package)")
+    ap.add_argument("--planner", action="append", metavar="KEY=VALUE",
+                    help="another PlannerConfig field, e.g. --planner max_segments=4 (repeatable)")
     args = ap.parse_args()
-    cfg = tc.PlannerConfig(event_mode=args.event_mode, mesh_backend=args.backend)
+    cfg = tc.PlannerConfig.from_strings(args.planner).replace(event_mode=args.event_mode, mesh_backend=args.backend)
     seeds = parse_seeds(args.seeds)
     print(f"{'scene':<15} {'nodes':>6} {'method':<17} {'p50 ms':>8} {'p99 ms':>8} {'vs A*':>6} {'floor ms':>8} "
           f"{'ratio':>6} {'segs':>5}  stages (mean ms)")
@@ -73,4 +76,7 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except tc.TopochannelError as exc:
+        raise SystemExit(f"bench_plan.py: {exc}") from None

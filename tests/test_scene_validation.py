@@ -152,6 +152,20 @@ def test_config_replace_validates_and_rejects_unknown_fields():
         cfg.replace(padding=-1.0)
 
 
+def test_config_from_key_value_strings():
+    cfg = tc.PlannerConfig.from_strings(["max_segments=4", "alpha=0.5", "mesh-backend=incremental"])
+    assert (cfg.max_segments, cfg.alpha, cfg.mesh_backend) == (4, 0.5, "incremental")
+    assert isinstance(cfg.max_segments, int) and cfg.horizon == tc.PlannerConfig().horizon
+    assert tc.PlannerConfig.from_strings(None) == tc.PlannerConfig()
+    for items, words in [(["alpha"], "write KEY=VALUE"),
+                         (["gamma=1"], "'gamma' is not a planner field; valid: padding"),
+                         (["max_segments=2.5"], "max_segments='2.5': must be a int"),
+                         (["alpha=-1"], "must be >= 0"),
+                         (["mesh_backend=cgal"], "'scipy', 'incremental', 'triangle'")]:
+        with pytest.raises(tc.InvalidConfigError, match=words):
+            tc.PlannerConfig.from_strings(items, flag="--planner")
+
+
 def test_bad_event_mode_lists_valid_ones():
     with pytest.raises(tc.InvalidConfigError, match="'exact', 'sampled'"):
         tc.PlannerConfig(event_mode="Exact")

@@ -4,7 +4,6 @@ synthetic scenarios, scenario files and the data sets."""
 from __future__ import annotations
 
 import argparse
-import dataclasses
 from pathlib import Path
 
 from .config import METHODS, PlannerConfig
@@ -20,25 +19,6 @@ def _methods(text: str) -> list[str]:
     if not names:
         raise InvalidConfigError(f"--methods: give one or more of {', '.join(METHODS)}")
     return [check_option("method", m, METHODS) for m in names]
-
-
-def _planner_config(items: list[str]) -> PlannerConfig:
-    """A PlannerConfig from ``KEY=VALUE`` strings (numbers, or strings for the option fields)."""
-    types = {f.name: f.type for f in dataclasses.fields(PlannerConfig)}
-    changes = {}
-    for item in items or []:
-        key, sep, value = item.partition("=")
-        if not sep:
-            raise InvalidConfigError(f"--planner {item!r}: write KEY=VALUE, KEY one of {', '.join(types)}")
-        key = key.strip().replace("-", "_")
-        if key not in types:
-            raise InvalidConfigError(f"--planner {key!r} is not a planner field; valid: {', '.join(types)}")
-        kind = types[key] if isinstance(types[key], str) else types[key].__name__
-        try:
-            changes[key] = value if kind == "str" else (int(value) if kind == "int" else float(value))
-        except ValueError:
-            raise InvalidConfigError(f"--planner {key}={value!r}: must be a {kind}") from None
-    return PlannerConfig().replace(**changes)
 
 
 def _sim_config(args):
@@ -64,7 +44,7 @@ def _bench(args, scenarios, paper_set: str) -> int:
 
     check_option("--paper", paper_set, PAPER_SETS)
     paper = None if paper_set == "none" else PAPER_RESULTS[paper_set]
-    res = run_benchmark(scenarios, _methods(args.methods), _planner_config(args.planner), out=args.out,
+    res = run_benchmark(scenarios, _methods(args.methods), PlannerConfig.from_strings(args.planner), out=args.out,
                         jobs=args.jobs, sim=_sim_config(args), scheduler=args.scheduler, paper=paper,
                         paper_name=f"paper ({paper_set})", progress=not args.no_progress)
     print((Path(args.out) / "results.md").read_text(encoding="utf-8"), end="")

@@ -68,6 +68,33 @@ class PlannerConfig:
     corner_margin: float = 5.0
     """Distance of the four helper corner nodes outside the working area, m (at least; more for large areas)."""
 
+    @classmethod
+    def from_strings(cls, items, flag: str = "--planner") -> PlannerConfig:
+        """The default configuration with fields set from ``KEY=VALUE`` strings (numbers, or strings for the option
+        fields), as command lines give them; ``flag`` names the option in error messages.
+
+        Raises
+        ------
+        InvalidConfigError
+            Naming the bad item: no ``=``, an unknown field (the valid ones listed), a value of the wrong kind, or
+            one the field refuses.
+        """
+        types = {f.name: f.type for f in fields(cls)}
+        changes = {}
+        for item in items or []:
+            key, sep, value = str(item).partition("=")
+            if not sep:
+                raise InvalidConfigError(f"{flag} {item!r}: write KEY=VALUE, KEY one of {', '.join(types)}")
+            key = key.strip().replace("-", "_")
+            if key not in types:
+                raise InvalidConfigError(f"{flag} {key!r} is not a planner field; valid: {', '.join(types)}")
+            kind = types[key] if isinstance(types[key], str) else types[key].__name__
+            try:
+                changes[key] = value if kind == "str" else (int(value) if kind == "int" else float(value))
+            except ValueError:
+                raise InvalidConfigError(f"{flag} {key}={value!r}: must be a {kind}") from None
+        return cls().replace(**changes)
+
     @property
     def kinetic_updates(self) -> bool:
         """Whether predicted meshes are made by kinetic updates (see :attr:`mesh_updates`)."""
