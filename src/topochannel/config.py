@@ -55,7 +55,7 @@ class PlannerConfig:
     mesh_updates: str = "auto"
     """How each predicted mesh is made: ``"kinetic"`` (edge flips from the previous mesh, :meth:`Mesh.moved`),
     ``"rebuild"`` (triangulated anew by the backend), or ``"auto"``: whichever is faster with the backend, now
-    kinetic with both (docs/performance.md). Both give a Delaunay mesh; where four nodes are co-circular they may
+    kinetic with all three (docs/performance.md). Both give a Delaunay mesh; where four nodes are co-circular they may
     keep different diagonals."""
     rebuild_delay: float = 1e-4
     """The predicted mesh after an event is built this long after the event time, s, so that the flip that the
