@@ -361,7 +361,8 @@ def _rounding_backend(points: np.ndarray, backend: str, exact_fallback: bool = T
     if exact is not None:
         return exact
     i, _, j = (int(v) for v in left_out[0])
-    raise MeshError(f"triangulation of {len(points)} points left point {i} out: neither Qhull nor the exact "
+    name = "Triangle" if backend == "triangle" else "Qhull"
+    raise MeshError(f"triangulation of {len(points)} points left point {i} out: neither {name} nor the exact "
                     f"backend can separate it from point {j} ({len(left_out)} point(s) in all)")
 
 
