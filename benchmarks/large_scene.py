@@ -1,6 +1,6 @@
 """Time and peak memory of one plan per method on a large random scene (default 100 000 moving nodes).
 
-    python benchmarks/large_scene.py [N] [--max-expansions K]
+    python benchmarks/large_scene.py [N] [--max-expansions K] [--backend scipy]
 
 Prints one line per method: status, segments, expansions, seconds per stage, and the process's peak resident
 memory. Figures depend on the machine and its load.
@@ -22,14 +22,15 @@ def main() -> None:
     ap.add_argument("n", type=int, nargs="?", default=100_000, help="number of nodes (default 100000)")
     ap.add_argument("--max-expansions", type=int, default=tc.PlannerConfig().max_expansions)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--backend", default="scipy", choices=tc.config.MESH_BACKENDS, help="triangulation backend")
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
     side = np.sqrt(args.n) * 3.0  # about 9 m^2 per node
     scene = tc.Scene(rng.uniform(0, side, (args.n, 2)), rng.normal(0, 0.5, (args.n, 2)), np.full(args.n, 0.3),
                      ["dynamic"] * args.n, area=[0, 0, side, side])
     ego, goal = tc.Ego([1.0, 1.0], 2.0, 0.5), [side - 1, side - 1]
-    cfg = tc.PlannerConfig(max_expansions=args.max_expansions)
-    print(f"{args.n} nodes, {side:.0f} m square, max_expansions={args.max_expansions}")
+    cfg = tc.PlannerConfig(max_expansions=args.max_expansions, mesh_backend=args.backend)
+    print(f"{args.n} nodes, {side:.0f} m square, max_expansions={args.max_expansions}, backend {args.backend}")
     for method in tc.config.METHODS:
         t0 = time.perf_counter()
         p = tc.plan(scene, ego, goal, method=method, config=cfg)
