@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._jit import jit, jit_inline
-from .predicates import UNDECIDED, incircle_exact, incircle_filter, orient_exact, orient_sign, scratch
+from .predicates import UNDECIDED, incircle_exact, incircle_filter, orient_sign_of, scratch
 
 __all__ = ["triangulate", "insertion_order", "hilbert_order", "OK", "COLLINEAR", "DUPLICATE", "UNDECIDABLE", "LIMIT"]
 
@@ -111,20 +111,12 @@ def _hilbert_keys(p, levels):
 
 
 @jit_inline
-def _orient(p, a, b, c, w):
-    s = orient_sign(p[a, 0], p[a, 1], p[b, 0], p[b, 1], p[c, 0], p[c, 1])
-    if s == UNDECIDED:
-        s = orient_exact(p[a, 0], p[a, 1], p[b, 0], p[b, 1], p[c, 0], p[c, 1], w)
-    return s
-
-
-@jit_inline
 def _in_circle(p, v, t, q, ghost, w):
     """Whether point ``q`` is strictly inside triangle ``t``'s circle: 1 or 0, :data:`UNDECIDED` where no sign can
     be had. A ghost triangle (a, b, ghost) holds the open half-plane left of a -> b and the open segment a-b."""
     a, b, c = v[t, 0], v[t, 1], v[t, 2]
     if c == ghost:
-        s = _orient(p, a, b, q, w)
+        s = orient_sign_of(p, a, b, q, w)
         if s == UNDECIDED:
             return UNDECIDED
         if s != 0:
@@ -148,7 +140,7 @@ def _walk(p, v, nbr, t, q, ghost, w, max_steps):
     for _ in range(max_steps):
         nxt = -1
         for k in range(3):
-            s = _orient(p, v[t, (k + 1) % 3], v[t, (k + 2) % 3], q, w)
+            s = orient_sign_of(p, v[t, (k + 1) % 3], v[t, (k + 2) % 3], q, w)
             if s == UNDECIDED:
                 return -2
             if s < 0:
@@ -178,7 +170,7 @@ def _bowyer_watson(p, order):
         return DUPLICATE, none, none, min(i0, i1), max(i0, i1)
     third = -1
     for k in range(2, n):
-        s = _orient(p, i0, i1, order[k], w)
+        s = orient_sign_of(p, i0, i1, order[k], w)
         if s == UNDECIDED:
             return UNDECIDABLE, none, none, -1, -1
         if s != 0:
@@ -192,7 +184,7 @@ def _bowyer_watson(p, order):
                     return DUPLICATE, none, none, min(a, b), max(a, b)
         return COLLINEAR, none, none, -1, -1
     a, b, c = i0, i1, order[third]
-    if _orient(p, a, b, c, w) < 0:
+    if orient_sign_of(p, a, b, c, w) < 0:
         a, b = b, a
     # Triangle 0 = (a, b, c) and the ghosts across its edges: 1 across b-c, 2 across c-a, 3 across a-b.
     v[0, 0], v[0, 1], v[0, 2] = a, b, c

@@ -13,11 +13,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._jit import jit
+from ._jit import jit, jit_inline
 
-__all__ = ["orient2d", "orient_sign", "incircle", "incircle_of_circle", "orient2d_sign", "incircle_sign",
-           "orient2d_float", "orient2d_exact", "orient_exact", "incircle_exact", "scratch", "orient_scratch",
-           "EXACT_RANGE"]
+__all__ = ["orient2d", "orient_sign", "orient_sign_of", "incircle", "incircle_of_circle", "orient2d_sign",
+           "incircle_sign", "orient2d_float", "orient2d_exact", "orient_exact", "incircle_exact", "scratch",
+           "orient_scratch", "EXACT_RANGE"]
 
 _EPS = np.finfo(float).eps / 2.0
 _CCW_BOUND = (3.0 + 16.0 * _EPS) * _EPS
@@ -250,6 +250,17 @@ def orient_exact(ax, ay, bx, by, cx, cy, w):
     nr = _product(w, 2, _diff(ay, cy, w, 2), 3, _diff(bx, cx, w, 3), 5, 6, 7)
     _negate(w, 5, nr)
     return _sign_of(w, 8, _grow_sum(w, 4, nl, 5, nr, 8))
+
+
+@jit_inline
+def orient_sign_of(pts, a, b, c, w):
+    """Exact orientation sign (-1, 0, 1) of the points ``pts[a]``, ``pts[b]``, ``pts[c]``: the float filter, then
+    the expansions (``w`` from :func:`orient_scratch` or :func:`scratch`); :data:`UNDECIDED` only outside
+    :data:`EXACT_RANGE`. Compiled, and inlined into compiled callers (it is called in their inner loops)."""
+    s = orient_sign(pts[a, 0], pts[a, 1], pts[b, 0], pts[b, 1], pts[c, 0], pts[c, 1])
+    if s == UNDECIDED:
+        s = orient_exact(pts[a, 0], pts[a, 1], pts[b, 0], pts[b, 1], pts[c, 0], pts[c, 1], w)
+    return s
 
 
 @jit

@@ -12,7 +12,7 @@ import numpy as np
 
 from ._jit import jit
 from .errors import MeshError
-from .predicates import UNDECIDED, orient2d, orient_exact, orient_scratch, orient_sign
+from .predicates import UNDECIDED, orient2d, orient_scratch, orient_sign_of
 
 __all__ = ["wall_blocking", "wall_keys", "MAX_WALL_PAIRS"]
 
@@ -173,15 +173,6 @@ def _pair_verdict(pts, ea, eb, p, q, o1, o2, o3, o4):
 
 
 @jit
-def _sign_of(pts, x, y, z, w):
-    """Exact orientation sign of nodes x, y, z; :data:`UNDECIDED` only outside the expansions' range."""
-    sign = orient_sign(pts[x, 0], pts[x, 1], pts[y, 0], pts[y, 1], pts[z, 0], pts[z, 1])
-    if sign == UNDECIDED:
-        sign = orient_exact(pts[x, 0], pts[x, 1], pts[y, 0], pts[y, 1], pts[z, 0], pts[z, 1], w)
-    return sign
-
-
-@jit
 def _sweep_walls(pts, simp, nbr, missing, limit):
     """Every undirected edge (its first half) against the missing walls whose bounding boxes meet its own, by a
     sweep over the walls sorted by x. Returns (False, ...) past ``limit`` such pairs; else True, the (wall, triangle,
@@ -255,7 +246,7 @@ def _crossing(pts, ea, eb, p, q, w, o):
     for k in range(4):
         o[k] = 0
         if ids[k, 0] >= 0:
-            o[k] = _sign_of(pts, ids[k, 0], ids[k, 1], ids[k, 2], w)
+            o[k] = orient_sign_of(pts, ids[k, 0], ids[k, 1], ids[k, 2], w)
             if o[k] == UNDECIDED:
                 return UNDECIDED
     return _pair_verdict(pts, ea, eb, p, q, o[0], o[1], o[2], o[3])
@@ -273,5 +264,5 @@ def _inside_wall(pts, p, q, r, w):
     along = (pts[r, 0] - pts[p, 0]) * dx + (pts[r, 1] - pts[p, 1]) * dy
     if not (0 < along < dx * dx + dy * dy):
         return 0
-    sign = _sign_of(pts, p, q, r, w)
+    sign = orient_sign_of(pts, p, q, r, w)
     return 1 if sign == 0 else (UNDECIDED if sign == UNDECIDED else 0)
