@@ -9,7 +9,7 @@ from scipy.spatial import Delaunay
 
 import topochannel as tc
 from topochannel import delaunay
-from topochannel.mesh import corner_nodes
+from topochannel.planner import plan_points
 
 
 def time_plans(items, method: str, cfg: tc.PlannerConfig, repeat: int) -> tuple[np.ndarray, list[int], dict]:
@@ -29,13 +29,6 @@ def time_plans(items, method: str, cfg: tc.PlannerConfig, repeat: int) -> tuple[
             timings.append(p.timings)
     names = {k for t in timings for k in t}
     return np.array(times), segs, {k: [t.get(k, 0.0) for t in timings] for k in names}
-
-
-def plan_points(scene: tc.Scene, cfg: tc.PlannerConfig) -> np.ndarray:
-    """The points a plan triangulates: the scene's nodes and the helper corners."""
-    lo = np.minimum(scene.area[:2], scene.positions.min(axis=0))
-    hi = np.maximum(scene.area[2:], scene.positions.max(axis=0))
-    return np.vstack([scene.positions, corner_nodes(np.concatenate([lo, hi]), cfg.corner_margin)])
 
 
 def triangulator(pts: np.ndarray, backend: str):

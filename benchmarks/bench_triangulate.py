@@ -22,9 +22,10 @@ import numpy as np
 
 import topochannel as tc
 from topochannel.mesh import Mesh
+from topochannel.planner import plan_points
 from topochannel.synthetic import parse_seeds
 
-from _timing import plan_points, run_times, triangulator
+from _timing import run_times, triangulator
 from scenes import make
 
 

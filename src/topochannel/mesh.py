@@ -170,13 +170,8 @@ class Mesh:
             simp, nbr = (np.asarray(a, dtype=np.intp) for a in triangulation)
             self.simplices, self.neighbors = _canonical(simp, nbr, copy=not _own)
             return
-        if backend == "incremental":
-            # Exact on the points as they are (centring them could round two close points into one), and
-            # counter-clockwise as it comes.
-            simp, nbr, exact = _incremental_backend(self.points)
-        else:
-            simp, nbr, exact = _rounding_backend(self.points, backend)
-        # The rounding backends' rows are turned by the float orientation.
+        simp, nbr, exact = _backend_mesh(self.points, backend)
+        # The rounding backends' rows are turned by the float orientation; the exact backend's are right as they come.
         self.simplices, self.neighbors = _canonical(simp, nbr, None if exact else self.points)
 
     def moved(self, base: np.ndarray, velocities: np.ndarray, t_from: float, t_to: float) -> Mesh | None:
@@ -346,42 +341,48 @@ def _qhull_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return tri.simplices.astype(np.intp), tri.neighbors.astype(np.intp), tri.coplanar
 
 
-def _rounding_backend(points: np.ndarray, backend: str, exact_fallback: bool = True
-                      ) -> tuple[np.ndarray, np.ndarray, bool]:
-    """Qhull or Triangle, on coordinates relative to the points' bounding-box centre: map frames (UTM, 1e6 m and
-    more) keep their precision. Where the backend leaves a point out (centred, or within Qhull's rounding, it is
-    not told from another) the incremental backend triangulates the points as given instead, with
-    ``exact_fallback``; without it that is a MeshError. The flag: the rows came from the exact backend."""
+def _backend_mesh(points: np.ndarray, backend: str) -> tuple[np.ndarray, np.ndarray, bool]:
+    """The backend's triangulation of ``points`` and whether it came from the exact (incremental) backend.
+
+    The exact backend works on the points as given, Qhull and Triangle on coordinates relative to the points'
+    bounding-box centre (map frames, UTM 1e6 m and more, keep their precision). Where the exact backend cannot give
+    a sign (coordinates beyond :data:`topochannel.predicates.EXACT_RANGE`) Qhull triangulates; where Qhull or
+    Triangle leaves a point out (centred, or within Qhull's rounding, it is not told from another) the exact
+    backend does; where neither can, a MeshError names the points.
+    """
+    if backend == "incremental":
+        exact = _incremental_backend(points)
+        if exact is not None:
+            return (*exact, True)
+    rounding = "scipy" if backend == "incremental" else backend
     lo, hi = points.min(axis=0), points.max(axis=0)
     centred = points - 0.5 * (lo + hi)
-    simp, nbr, left_out = _triangle_backend(centred) if backend == "triangle" else _qhull_backend(centred)
+    simp, nbr, left_out = _triangle_backend(centred) if rounding == "triangle" else _qhull_backend(centred)
     if not len(left_out):
         return simp, nbr, False
-    exact = _incremental_backend(points, qhull_fallback=False) if exact_fallback else None
+    exact = None if backend == "incremental" else _incremental_backend(points)
     if exact is not None:
-        return exact
+        return (*exact, True)
     i, _, j = (int(v) for v in left_out[0])
-    name = "Triangle" if backend == "triangle" else "Qhull"
+    name = "Triangle" if rounding == "triangle" else "Qhull"
     raise MeshError(f"triangulation of {len(points)} points left point {i} out: neither {name} nor the exact "
                     f"backend can separate it from point {j} ({len(left_out)} point(s) in all)")
 
 
-def _incremental_backend(points: np.ndarray, qhull_fallback: bool = True
-                         ) -> tuple[np.ndarray, np.ndarray, bool] | None:
-    """:mod:`topochannel.delaunay` (Bowyer-Watson, exact predicates); where a sign cannot be had in its expansions
-    (coordinates beyond :data:`topochannel.predicates.EXACT_RANGE`), Qhull with ``qhull_fallback``, else None. The
-    flag: exactly counter-clockwise (not Qhull's rows)."""
+def _incremental_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """:mod:`topochannel.delaunay` (Bowyer-Watson, exact predicates; counter-clockwise rows); None where a sign
+    cannot be had in its expansions (coordinates beyond :data:`topochannel.predicates.EXACT_RANGE`)."""
     n = len(points)
     status, simp, nbr, (i, j) = delaunay.triangulate(points)
     if status == delaunay.OK:
-        return simp, nbr, True
+        return simp, nbr
+    if status == delaunay.UNDECIDABLE:
+        return None
     if status == delaunay.COLLINEAR:
         raise MeshError(f"triangulation of {n} points failed: " + ("at least 3 are needed" if n < 3 else
                                                                    "they are collinear"))
     if status == delaunay.DUPLICATE:
         raise MeshError(f"triangulation of {n} points failed: points {i} and {j} coincide")
-    if status == delaunay.UNDECIDABLE:
-        return _rounding_backend(points, "scipy", exact_fallback=False) if qhull_fallback else None
     raise MeshError(f"triangulation of {n} points failed: the incremental backend passed its bound (a bug: please "
                     "report the points)")
 

@@ -17,7 +17,7 @@ from .scene import Ego, Scene
 from .search import DistanceStrategy, TimedStrategy
 from .transmission import Transmission, transmit
 
-__all__ = ["Plan", "plan", "segment_portals"]
+__all__ = ["Plan", "plan", "plan_points", "segment_portals"]
 
 
 @dataclass
@@ -107,6 +107,16 @@ def segment_portals(seg: Segment) -> tuple[np.ndarray, np.ndarray]:
     return seg.mesh.portal_ends(seg.mesh_triangles[:-1], seg.exit_sides)
 
 
+def plan_points(scene: Scene, config: PlannerConfig) -> np.ndarray:
+    """The points a plan triangulates, (N + 4, 2) in m: the scene's nodes, then the four helper corner nodes
+    (:func:`topochannel.mesh.corner_nodes`) around the working area and every node."""
+    # The corners enclose the nodes too: nodes outside the area (a boundary running past it) must not form long
+    # collinear rows on the convex hull, which Qhull drops.
+    lo = np.minimum(scene.area[:2], scene.positions.min(axis=0))
+    hi = np.maximum(scene.area[2:], scene.positions.max(axis=0))
+    return np.vstack([scene.positions, corner_nodes(np.concatenate([lo, hi]), config.corner_margin)])
+
+
 def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config: PlannerConfig | None = None) -> Plan:
     """Plan from the ego's position to ``goal`` through the scene.
 
@@ -151,12 +161,7 @@ def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config:
 
     t0 = time.perf_counter()
     n = scene.n
-    # The helper corners enclose the nodes too: nodes outside the area (a boundary running past it) must not form
-    # long collinear rows on the convex hull, which Qhull drops.
-    lo = np.minimum(scene.area[:2], scene.positions.min(axis=0))
-    hi = np.maximum(scene.area[2:], scene.positions.max(axis=0))
-    corners = corner_nodes(np.concatenate([lo, hi]), cfg.corner_margin)
-    points = np.vstack([scene.positions, corners])
+    points = plan_points(scene, cfg)
     radii = np.concatenate([scene.radii, np.zeros(4)])
     lin = scene.motion.linear_velocities
     if lin is None:
