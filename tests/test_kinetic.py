@@ -166,6 +166,50 @@ def test_delaunay_contains_of_moving_points_is_that_of_their_positions(seed, n, 
             assert delaunay_contains(pts + vel * t, tri) is want
 
 
+def test_delaunay_contains_near_a_mesh_by_hand():
+    # The circle through (-5, 0), (5, 0), (3, 4): centre the origin, radius 5. Node 3 starts 40 m below it and
+    # rises at 10 m/s: on the circle at t = 3.5 s, inside at t = 4 s. The mesh at t0 = 0 has the triangle (node 3
+    # is far outside); with the nodes' top speed the walk out from it reaches node 3, 35 m off; with a top speed of
+    # 0 (a wrong bound) node 3 is out of reach and the test says the triangle survives: the nodes tested are those
+    # in reach, not all.
+    pts = np.array([[-5.0, 0.0], [5.0, 0.0], [3.0, 4.0], [0.0, -40.0], [-20.0, 10.0], [20.0, 10.0]])
+    pts = np.vstack([pts, corner_nodes(np.array([-20.0, -40.0, 20.0, 10.0]), 5.0)])
+    vel = np.zeros_like(pts)
+    vel[3] = (0.0, 10.0)
+    mesh = Mesh(pts, np.zeros(len(pts)), backend="incremental")
+    k = mesh.find_triangle([0, 1, 2])
+    assert k >= 0
+    for t, want in ((3.0, True), (3.5, None), (4.0, False)):
+        assert delaunay_contains(pts, [0, 1, 2], vel, t) is want
+        assert delaunay_contains(pts, [0, 1, 2], vel, t, near=(mesh, k, 0.0, 10.0)) is want
+    assert delaunay_contains(pts, [0, 1, 2], vel, 4.0, near=(mesh, k, 0.0, 0.0)) is True
+
+
+@settings(derandomize=True, max_examples=80, deadline=None)
+@given(st.integers(0, 10_000), st.integers(4, 40), st.sampled_from([8, 24]), st.integers(0, 2), st.integers(0, 10))
+def test_delaunay_contains_near_a_mesh_is_the_full_test(seed, n, side, t0_half, t_half):
+    # Distinct nodes of a side x side grid with half-integer velocities: co-circular and collinear quads, and nodes
+    # meeting, are common at the half-second times; on the larger grid the walk leaves most nodes out of reach.
+    # Every triangle of the mesh at t0, tested at t (before or after t0) with and without the walk, and against the
+    # plain oracle.
+    rng = np.random.default_rng(seed)
+    cells = rng.choice(side * side, n, replace=False)
+    pts = np.stack([cells % side, cells // side], axis=1).astype(float)
+    vel = rng.integers(-2, 3, (n, 2)) * 0.5
+    t0, t = t0_half / 2, t_half / 2
+    if len(np.unique(pts + vel * t0, axis=0)) < n:
+        t0 = 0.0
+    try:
+        mesh = Mesh(pts + vel * t0, np.zeros(n), backend="incremental")
+    except tc.MeshError:
+        return  # all on one line: no mesh to walk
+    top = float(np.hypot(vel[:, 0], vel[:, 1]).max())
+    for k, tri in enumerate(mesh.simplices):
+        want = _contains_oracle(pts + vel * t, tri)
+        assert delaunay_contains(pts, tri, vel, t, near=(mesh, k, t0, top)) is want
+        assert delaunay_contains(pts, tri, vel, t) is want
+
+
 def test_delaunay_contains_with_a_node_on_a_vertex():
     # Node 3 sits on vertex 0: it lies on the circle, so the triangle is not decided; negative ids count from the end.
     pts = np.array([[0.0, 0.0], [4.0, 0.0], [2.0, 3.0], [0.0, 0.0]])

@@ -198,14 +198,14 @@ def _ego_index(tri, px, py, leg):
 
 def _cut(ch: Channel, ids: np.ndarray, ev: Event, tau: float, mesh_time: float, points, velocities, radii,
          extra: float, speed: float, exists):
-    """Cut a channel at ``tau``: returns e, k (-1 if no anchor survives, by ``exists(nodes)``; any k survives when
-    ``exists`` is None), the k the rule gave, and the subgoal."""
+    """Cut a channel at ``tau``: returns e, k (-1 if no anchor survives, by ``exists(k)`` of the channel position;
+    any k survives when ``exists`` is None), the k the rule gave, and the subgoal."""
     ex, ey, leg = _polyline_point(ch.waypoints, speed * (tau - mesh_time))
     pos_tau = points[ids] + velocities[ids] * tau  # (K, 3, 2): the channel's triangles at tau
     e = int(_ego_index(pos_tau, ex, ey, leg))
     k = k0 = cut_index(e, ev.index)
     while k >= 0:
-        if exists is None or exists(ids[k]):
+        if exists is None or exists(k):
             sx, sy = _clear_point_of(pos_tau, radii[ids[k]], k, extra, ex, ey)
             if np.isfinite(sx) and np.isfinite(sy):
                 return e, k, k0, np.array([sx, sy])
@@ -336,10 +336,14 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
 
     built: dict[float, Mesh] = {}
 
-    def exists(t: float, nodes: np.ndarray) -> bool:
-        """Whether triangle ``nodes`` is in the mesh predicted for ``t``; built only where the test is ambiguous."""
+    top_speed = float(np.hypot(velocities[:, 0], velocities[:, 1]).max()) if len(velocities) else 0.0
+
+    def exists(t: float, k: int) -> bool:
+        """Whether channel triangle ``k`` of the current segment is in the mesh predicted for ``t``; built only where
+        the test is ambiguous."""
         t0 = time.perf_counter()
-        has = delaunay_contains(points, nodes, velocities, t)
+        nodes = ids[k]
+        has = delaunay_contains(points, nodes, velocities, t, near=(mesh, ch.triangles[k], mesh_time, top_speed))
         clock.add("anchors", t0)
         if has is None:
             if t not in built:
@@ -422,7 +426,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
             last = len(res.segments) + 1 >= cfg.max_segments or tau >= cfg.horizon
             t_next = tau + cfg.rebuild_delay
             e, k, k0, subgoal = _cut(ch, ids, ev, tau, mesh_time, points, velocities, radii, extra, speed,
-                                     None if last else (lambda nodes, t=t_next: exists(t, nodes)))
+                                     None if last else (lambda k, t=t_next: exists(t, k)))
             if k >= 0:
                 break
             # Triangle k is gone from the mesh at tau (it flipped, or its neighbourhood did): end the segment at the
@@ -430,7 +434,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
             lo, hi = mesh_time, t_next
             for _ in range(cfg.anchor_bisections):
                 mid = 0.5 * (lo + hi)
-                if exists(mid, ids[k0]):
+                if exists(mid, k0):
                     lo = mid
                 else:
                     hi = mid

@@ -56,7 +56,7 @@ def corner_nodes(area: np.ndarray, margin: float) -> np.ndarray:
 
 
 def delaunay_contains(points: np.ndarray, nodes, velocities: np.ndarray | None = None,
-                      t: float = 0.0) -> bool | None:
+                      t: float = 0.0, *, near: tuple[Mesh, int, float, float] | None = None) -> bool | None:
     """Whether the Delaunay triangulation of ``points`` (M, 2) has the triangle of node ids ``nodes``, without
     triangulating: the three points are not collinear and their circumcircle holds none of the others (exact signs).
 
@@ -65,9 +65,22 @@ def delaunay_contains(points: np.ndarray, nodes, velocities: np.ndarray | None =
 
     Returns None when another point lies exactly on the circle: the triangulation is not unique there, and only
     the backend's own choice says.
+
+    Parameters
+    ----------
+    near : (mesh, triangle, t0, top_speed), optional
+        A mesh of the same nodes at time ``t0`` (s) whose triangle ``triangle`` has the vertices ``nodes``, and a
+        bound on every node's speed (m/s, at least the largest of ``velocities``): only the nodes within reach of
+        the circle are tested, those within ``top_speed * |t - t0|`` of it (and a margin) in the mesh at ``t0``,
+        found by walking the mesh out from the triangle. The answer is the same as without it, in time that follows
+        the circle's neighbourhood instead of the node count; a circle too thin to bound (three nearly collinear
+        nodes) tests every node.
     """
     base = np.ascontiguousarray(points, dtype=float)
-    nodes = np.arange(len(base))[np.asarray(nodes, dtype=np.intp)]  # negative ids count from the end
+    nodes = np.asarray(nodes, dtype=np.intp)
+    nodes = nodes + len(base) * (nodes < 0)  # negative ids count from the end
+    if nodes.shape != (3,) or not ((nodes >= 0) & (nodes < len(base))).all():
+        raise IndexError(f"nodes must be 3 node ids of the {len(base)} points, got {nodes.tolist()}")
     vel = np.zeros((1, 2)) if velocities is None else np.ascontiguousarray(velocities, dtype=float)
     t = float(t) if velocities is not None else 0.0
     at = base[nodes] if velocities is None else base[nodes] + vel[nodes] * t
@@ -79,8 +92,13 @@ def delaunay_contains(points: np.ndarray, nodes, velocities: np.ndarray | None =
         return False
     if o < 0:
         b, c = c, b
+    ids = _NO_IDS
+    if near is not None:
+        mesh, tri, t0, top_speed = near
+        ids = _nodes_in_reach(mesh.points, mesh.simplices, mesh.neighbors, int(tri), a[0], a[1], b[0], b[1], c[0],
+                              c[1], float(top_speed) * abs(t - float(t0)))
     verdict = _circle_verdict(base, vel, velocities is not None, t, a[0], a[1], b[0], b[1], c[0], c[1],
-                              int(nodes[0]), int(nodes[1]), int(nodes[2]))
+                              int(nodes[0]), int(nodes[1]), int(nodes[2]), ids, near is not None and len(ids) > 0)
     if verdict == 1:
         return True
     if verdict == 0:
@@ -96,14 +114,63 @@ def delaunay_contains(points: np.ndarray, nodes, velocities: np.ndarray | None =
     return None if (ins == 0).any() else True
 
 
+_NO_IDS = np.empty(0, dtype=np.int64)
+
+
 @jit
-def _circle_verdict(base, vel, moving, t, ax, ay, bx, by, cx, cy, i0, i1, i2):
+def _nodes_in_reach(pts, simp, nbr, tri, ax, ay, bx, by, cx, cy, travel):
+    """Ids, increasing, of the nodes of a mesh (points ``pts``) within ``travel`` m of the circle through a, b, c
+    (plus a margin far above the rounding of the circle), found by walking out from triangle ``tri`` through the
+    triangles whose bounding box meets that reach (a convex set: the triangles meeting it are connected). An empty
+    array where the circle cannot be bounded (a, b, c nearly collinear): then every node is to be tested."""
+    bx0, by0, cx0, cy0 = bx - ax, by - ay, cx - ax, cy - ay
+    det = bx0 * cy0 - by0 * cx0
+    if not abs(det) > 1e-3 * (abs(bx0 * cy0) + abs(by0 * cx0)):
+        return np.empty(0, dtype=np.int64)
+    sb, sc = bx0 * bx0 + by0 * by0, cx0 * cx0 + cy0 * cy0
+    ux, uy = (cy0 * sb - by0 * sc) / (2 * det), (bx0 * sc - cx0 * sb) / (2 * det)
+    ox, oy = ax + ux, ay + uy
+    radius = np.hypot(ux, uy)
+    reach = (radius + travel) * (1 + 1e-6) + 1e-6 * (np.sqrt(max(sb, sc)) + abs(ox) + abs(oy) + 1.0)
+    if not np.isfinite(reach):
+        return np.empty(0, dtype=np.int64)
+    seen = np.zeros(simp.shape[0], dtype=np.bool_)
+    taken = np.zeros(pts.shape[0], dtype=np.bool_)
+    stack = [tri]
+    seen[tri] = True
+    found = [tri]
+    found.pop()
+    while len(stack) > 0:
+        u = stack.pop()
+        for k in range(3):
+            v = simp[u, k]
+            if not taken[v] and np.hypot(pts[v, 0] - ox, pts[v, 1] - oy) <= reach:
+                taken[v] = True
+                found.append(v)
+            w = nbr[u, k]
+            if w < 0 or seen[w]:
+                continue
+            seen[w] = True
+            xa, xb, xc = pts[simp[w, 0], 0], pts[simp[w, 1], 0], pts[simp[w, 2], 0]
+            ya, yb, yc = pts[simp[w, 0], 1], pts[simp[w, 1], 1], pts[simp[w, 2], 1]
+            gx = max(min(xa, xb, xc) - ox, 0.0, ox - max(xa, xb, xc))
+            gy = max(min(ya, yb, yc) - oy, 0.0, oy - max(ya, yb, yc))
+            if gx * gx + gy * gy <= reach * reach:
+                stack.append(w)
+    out = np.array(found, dtype=np.int64)
+    out.sort()
+    return out
+
+
+@jit
+def _circle_verdict(base, vel, moving, t, ax, ay, bx, by, cx, cy, i0, i1, i2, ids, subset):
     """Whether the circle through counter-clockwise a, b, c holds a point of ``base + vel * t`` (``vel`` read only
     when ``moving``) other than i0, i1, i2: 0 at the first strictly inside, else -1 if one lies on it, else 1; 2
-    where a sign needs integers."""
+    where a sign needs integers. With ``subset``, only the points ``ids`` (increasing) are tested."""
     w = np.empty((0, 0))
     on = False
-    for q in range(base.shape[0]):
+    for j in range(ids.shape[0] if subset else base.shape[0]):
+        q = ids[j] if subset else j
         if q == i0 or q == i1 or q == i2:
             continue
         dx, dy = base[q, 0], base[q, 1]
