@@ -215,6 +215,9 @@ def test_delaunay_contains_with_a_node_on_a_vertex():
     pts = np.array([[0.0, 0.0], [4.0, 0.0], [2.0, 3.0], [0.0, 0.0]])
     assert delaunay_contains(pts, [0, 1, 2]) is None
     assert delaunay_contains(pts, [-4, -3, -2]) is None
+    for bad in ([0, 1, 4], [0, -5, 1], [0, 1]):
+        with pytest.raises(IndexError, match="3 ids of the 4 points"):
+            delaunay_contains(pts, bad)
 
 
 def _lawson_one_stack(simp, nbr, p, max_flips, unsure):

@@ -36,6 +36,10 @@ __all__ = [
 ]
 
 
+WALK_MIN_NODES = 1500  # nodes: from here the anchor checks test the nodes in reach (a walk), below it every node,
+# which is as fast there (about 25 us per check at 1 000 nodes either way)
+
+
 class PlanStatus(str, Enum):
     """How a plan ended. :attr:`ok` plans carry a path the ego can drive now."""
 
@@ -343,7 +347,8 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         the test is ambiguous."""
         t0 = time.perf_counter()
         nodes = ids[k]
-        has = delaunay_contains(points, nodes, velocities, t, near=(mesh, ch.triangles[k], mesh_time, top_speed))
+        near = (mesh, ch.triangles[k], mesh_time, top_speed) if len(points) >= WALK_MIN_NODES else None
+        has = delaunay_contains(points, nodes, velocities, t, near=near)
         clock.add("anchors", t0)
         if has is None:
             if t not in built:
