@@ -109,6 +109,30 @@ def test_first_inside_exact_known_roots(coef, t_end, want):
         assert got == pytest.approx(want, abs=1e-9)
 
 
+@settings(derandomize=True, max_examples=300, deadline=None)
+@given(st.lists(st.floats(-6, 16), min_size=1, max_size=4, unique=True), st.sampled_from([-1.0, 1.0]),
+       st.floats(0.1, 10))
+def test_first_inside_exact_agrees_with_the_roots(roots, lead, t_end):
+    # Distinct real roots, most of them outside the window in many examples: then the derivative often keeps one
+    # sign on the window, where the derivative chain is skipped. The oracle: the polynomial's sign between its
+    # sorted roots, read at the middle of each piece of [0, t_end].
+    roots = sorted(roots)
+    if min(np.diff([-1e9, *roots, 1e9])) < 1e-2:
+        return  # roots closer than this are the tangency cases of the table above
+    coef = _poly_from_roots(roots, lead)
+    cuts = [0.0, *[r for r in roots if 0.0 < r < t_end], t_end]
+    want = np.inf
+    for lo, hi in zip(cuts[:-1], cuts[1:]):
+        if np.polynomial.polynomial.polyval(0.5 * (lo + hi), coef[0]) > 0:
+            want = lo
+            break
+    got = first_inside_exact(coef, np.array([t_end]))[0]
+    if np.isinf(want):
+        assert np.isinf(got)
+    else:
+        assert got == pytest.approx(want, abs=1e-9 * (1 + abs(want)))
+
+
 def test_first_inside_exact_is_vectorised_rowwise():
     coef = np.vstack([_poly_from_roots([1.0, 3.0], -1.0), _poly_from_roots([2.0, 2.0], -1.0),
                       np.array([[-2.0, 1.0, 0, 0, 0]])])

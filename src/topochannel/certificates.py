@@ -99,7 +99,9 @@ def _first_inside_of(c0, c1, c2, c3, c4, t_end, coef, ws):
     if _settled(c0, c1, c2, c3, c4, t_end):
         return np.inf
     coef[0], coef[1], coef[2], coef[3], coef[4] = c0, c1, c2, c3, c4
-    return _first_inside(coef, t_end, ws)
+    if not t_end > 0:
+        return _first_inside(coef, t_end, ws)
+    return _first_positive(coef, t_end, ws)  # _first_inside past the bound, which would be tested again
 
 
 @jit
@@ -206,10 +208,11 @@ def _first_positive(coef, t_end, ws):
             ws[r, j] = ws[r - 1, j + 1] * (j + 1) if j + 1 <= deg else 0.0
     # Breakpoints of monotone pieces, from the highest derivative down: the roots of derivative r split [0, T] into
     # pieces on which derivative r - 1 is monotone, so each holds at most one root of it. Row 5 holds the current
-    # breakpoints, row 6 the next.
+    # breakpoints, row 6 the next. Where the first derivative keeps its sign on the whole window, every level above
+    # would leave the one piece [0, T]: the chain is skipped, with the same answer.
     ws[5, 0], ws[5, 1] = 0.0, t_end
     m = 2
-    for r in range(deg - 1, -1, -1):
+    for r in range(deg - 1 if deg < 2 or not _one_sign(ws, deg - 1, t_end) else 0, -1, -1):
         ws[6, 0] = 0.0
         k = 1
         for p in range(m - 1):
@@ -228,6 +231,30 @@ def _first_positive(coef, t_end, ws):
             ws[5, j] = ws[6, j]
         m = k + 1
     return np.inf
+
+
+@jit
+def _one_sign(ws, d, t_end):
+    """Whether row 1 of ``ws`` (the derivative, degree ``d`` <= 3) is of one strict sign on [0, ``t_end``]: all its
+    Bernstein coefficients there beyond ``BERNSTEIN_MARGIN`` times ``sum |c_j| t_end^j`` on the same side of 0 (the
+    polynomial lies between the least and the largest), a margin far above the rounding of any evaluation of it."""
+    a0 = ws[1, 0]
+    a1 = ws[1, 1] * t_end
+    a2 = ws[1, 2] * t_end * t_end
+    a3 = ws[1, 3] * t_end * t_end * t_end
+    scale = abs(a0) + abs(a1) + abs(a2) + abs(a3)
+    if not 1e-280 < scale < 1e280:
+        return False
+    if d == 1:
+        lo, hi = min(a0, a0 + a1), max(a0, a0 + a1)
+    elif d == 2:
+        b1, b2 = a0 + 0.5 * a1, a0 + a1 + a2
+        lo, hi = min(a0, b1, b2), max(a0, b1, b2)
+    else:
+        b1, b2, b3 = a0 + a1 / 3.0, a0 + 2.0 * a1 / 3.0 + a2 / 3.0, a0 + a1 + a2 + a3
+        lo, hi = min(a0, b1, b2, b3), max(a0, b1, b2, b3)
+    margin = BERNSTEIN_MARGIN * scale
+    return lo > margin or hi < -margin
 
 
 @jit
