@@ -185,9 +185,37 @@ def test_delaunay_contains_near_a_mesh_by_hand():
     assert delaunay_contains(pts, [0, 1, 2], vel, 4.0, near=(mesh, k, 0.0, 0.0)) is True
 
 
+@pytest.mark.parametrize("backend", ["scipy", "incremental"])
+def test_delaunay_contains_near_a_mesh_keeps_a_node_on_the_circle(backend):
+    # (0, 0), (4, 1), (6, 6) and (5, 2) lie on one circle (centre (5/6, 31/6), radius^2 493/18); in float the fourth
+    # lies 9e-16 m outside the rounded radius, so a walk without its margin would leave it out and call the
+    # triangle certain, where it is not decided (None).
+    pts = np.vstack([[[0.0, 0.0], [4.0, 1.0], [6.0, 6.0], [5.0, 2.0]], corner_nodes(np.array([0, 0, 6, 6.0]), 5.0)])
+    vel = np.zeros_like(pts)
+    mesh = Mesh(pts, np.zeros(len(pts)), backend=backend)
+    tried = 0
+    for k, tri in enumerate(mesh.simplices):
+        if set(tri.tolist()) <= {0, 1, 2, 3}:
+            tried += 1
+            assert delaunay_contains(pts, tri, vel, 0.0) is None
+            assert delaunay_contains(pts, tri, vel, 0.0, near=(mesh, k, 0.0, 0.0)) is None
+    assert tried == 2
+
+
+def test_delaunay_contains_near_a_mesh_refuses_another_triangle():
+    pts = np.vstack([[[0.0, 0.0], [4.0, 1.0], [6.0, 6.0]], corner_nodes(np.array([0, 0, 6, 6.0]), 5.0)])
+    mesh = Mesh(pts, np.zeros(len(pts)))
+    k = mesh.find_triangle([0, 1, 2])
+    other = (k + 1) % mesh.n_triangles
+    for near in ((mesh, other, 0.0, 1.0), (mesh, -1, 0.0, 1.0), (Mesh(pts[1:], np.zeros(6)), 0, 0.0, 1.0)):
+        with pytest.raises(ValueError, match="near: the mesh's triangle"):
+            delaunay_contains(pts, [0, 1, 2], np.zeros_like(pts), 1.0, near=near)
+
+
 @settings(derandomize=True, max_examples=80, deadline=None)
-@given(st.integers(0, 10_000), st.integers(4, 40), st.sampled_from([8, 24]), st.integers(0, 2), st.integers(0, 10))
-def test_delaunay_contains_near_a_mesh_is_the_full_test(seed, n, side, t0_half, t_half):
+@given(st.integers(0, 10_000), st.integers(4, 40), st.sampled_from([8, 24]), st.integers(0, 2), st.integers(0, 10),
+       st.sampled_from(["scipy", "incremental"]))
+def test_delaunay_contains_near_a_mesh_is_the_full_test(seed, n, side, t0_half, t_half, backend):
     # Distinct nodes of a side x side grid with half-integer velocities: co-circular and collinear quads, and nodes
     # meeting, are common at the half-second times; on the larger grid the walk leaves most nodes out of reach.
     # Every triangle of the mesh at t0, tested at t (before or after t0) with and without the walk, and against the
@@ -200,7 +228,7 @@ def test_delaunay_contains_near_a_mesh_is_the_full_test(seed, n, side, t0_half, 
     if len(np.unique(pts + vel * t0, axis=0)) < n:
         t0 = 0.0
     try:
-        mesh = Mesh(pts + vel * t0, np.zeros(n), backend="incremental")
+        mesh = Mesh(pts + vel * t0, np.zeros(n), backend=backend)
     except tc.MeshError:
         return  # all on one line: no mesh to walk
     top = float(np.hypot(vel[:, 0], vel[:, 1]).max())

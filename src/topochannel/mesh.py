@@ -57,24 +57,39 @@ def corner_nodes(area: np.ndarray, margin: float) -> np.ndarray:
 
 def delaunay_contains(points: np.ndarray, nodes, velocities: np.ndarray | None = None,
                       t: float = 0.0, *, near: tuple[Mesh, int, float, float] | None = None) -> bool | None:
-    """Whether the Delaunay triangulation of ``points`` (M, 2) has the triangle of node ids ``nodes``, without
+    """Whether the Delaunay triangulation of ``points`` has the triangle of node ids ``nodes``, without
     triangulating: the three points are not collinear and their circumcircle holds none of the others (exact signs).
-
-    With ``velocities`` (M, 2) in m/s, the test is of the positions ``points + velocities * t`` (t in s), computed
-    point by point; the test stops at the first point inside the circle.
-
-    Returns None when another point lies exactly on the circle: the triangulation is not unique there, and only
-    the backend's own choice says.
 
     Parameters
     ----------
+    points : (M, 2) array, m
+        Positions at time 0.
+    nodes : 3 ints
+        Node ids, any order; negative ids count from the end.
+    velocities : (M, 2) array, m/s, optional
+        With it, the test is of the positions ``points + velocities * t``, computed point by point.
+    t : float, s
     near : (mesh, triangle, t0, top_speed), optional
-        A mesh of the same nodes at time ``t0`` (s) whose triangle ``triangle`` has the vertices ``nodes``, and a
-        bound on every node's speed (m/s, at least the largest of ``velocities``): only the nodes within reach of
-        the circle are tested, those within ``top_speed * |t - t0|`` of it (and a margin) in the mesh at ``t0``,
-        found by walking the mesh out from the triangle. The answer is the same as without it, in time that follows
-        the circle's neighbourhood instead of the node count; a circle too thin to bound (three nearly collinear
-        nodes) tests every node.
+        A mesh of the same nodes at time ``t0`` (s; its points are ``points + velocities * t0``) whose triangle
+        ``triangle`` has the vertices ``nodes``, and a bound on every node's speed (m/s, at least the largest of
+        ``velocities``): only the nodes within ``top_speed * |t - t0|`` of the circle's disc (and a margin far
+        above rounding) in the mesh at ``t0`` can be in it at ``t``, and only they are tested, found by walking the
+        mesh out from the triangle. The answer is the same as without it; the test's work follows the disc's
+        neighbourhood (two arrays as long as the mesh are still zeroed). Three nearly collinear nodes, whose circle
+        cannot be bounded, are tested against every node.
+
+    Returns
+    -------
+    bool or None
+        None when another point lies exactly on the circle: the triangulation is not unique there, and only the
+        backend's own choice says. The test stops at the first point inside the circle.
+
+    Raises
+    ------
+    IndexError
+        Where ``nodes`` is not 3 ids of the points.
+    ValueError
+        Where ``near``'s mesh is not of the same nodes or its triangle is not ``nodes``.
     """
     base = np.ascontiguousarray(points, dtype=float)
     n = len(base)
@@ -96,8 +111,15 @@ def delaunay_contains(points: np.ndarray, nodes, velocities: np.ndarray | None =
     ids = _NO_IDS
     if near is not None:
         mesh, tri, t0, top_speed = near
-        ids = _nodes_in_reach(mesh.points, mesh.simplices, mesh.neighbors, int(tri), a[0], a[1], b[0], b[1], c[0],
-                              c[1], float(top_speed) * abs(t - float(t0)))
+        tri, t0, top_speed = int(tri), float(t0), float(top_speed)
+        if mesh.points.shape != base.shape or not 0 <= tri < mesh.n_triangles or \
+                sorted(mesh.simplices[tri].tolist()) != sorted(nodes.tolist()):
+            raise ValueError(f"near: the mesh's triangle {tri} is not nodes {nodes.tolist()} of the same "
+                             f"{n} points")
+        # The travel bound, and the rounding of velocities * t in either position.
+        travel = top_speed * abs(t - t0) + 4e-16 * top_speed * (abs(t) + abs(t0))
+        ids = _nodes_in_reach(mesh.points, mesh.simplices, mesh.neighbors, tri, a[0], a[1], b[0], b[1], c[0], c[1],
+                              travel, int(nodes[0]), int(nodes[1]), int(nodes[2]))
     verdict = _circle_verdict(base, vel, velocities is not None, t, a[0], a[1], b[0], b[1], c[0], c[1],
                               int(nodes[0]), int(nodes[1]), int(nodes[2]), ids, near is not None and len(ids) > 0)
     if verdict == 1:
@@ -119,11 +141,12 @@ _NO_IDS = np.empty(0, dtype=np.int64)
 
 
 @jit
-def _nodes_in_reach(pts, simp, nbr, tri, ax, ay, bx, by, cx, cy, travel):
-    """Ids, increasing, of the nodes of a mesh (points ``pts``) within ``travel`` m of the circle through a, b, c
-    (plus a margin far above the rounding of the circle), found by walking out from triangle ``tri`` through the
-    triangles whose bounding box meets that reach (a convex set: the triangles meeting it are connected). An empty
-    array where the circle cannot be bounded (a, b, c nearly collinear): then every node is to be tested."""
+def _nodes_in_reach(pts, simp, nbr, tri, ax, ay, bx, by, cx, cy, travel, i0, i1, i2):
+    """Ids, increasing, of the nodes of a mesh (points ``pts``) within ``travel`` m of the disc through a, b, c (plus
+    a margin far above the rounding of its centre and radius), found by walking out from triangle ``tri`` through
+    the triangles whose bounding box meets that reach (a convex set cut by the convex hull: the triangles meeting it
+    are connected). An empty array, to test every node, where the circle cannot be bounded (a, b, c nearly
+    collinear) or the triangle's own vertices i0, i1, i2 are not all in reach (a top speed too low)."""
     bx0, by0, cx0, cy0 = bx - ax, by - ay, cx - ax, cy - ay
     det = bx0 * cy0 - by0 * cx0
     if not abs(det) > 1e-3 * (abs(bx0 * cy0) + abs(by0 * cx0)):
@@ -132,14 +155,15 @@ def _nodes_in_reach(pts, simp, nbr, tri, ax, ay, bx, by, cx, cy, travel):
     ux, uy = (cy0 * sb - by0 * sc) / (2 * det), (bx0 * sc - cx0 * sb) / (2 * det)
     ox, oy = ax + ux, ay + uy
     radius = np.hypot(ux, uy)
-    reach = (radius + travel) * (1 + 1e-6) + 1e-6 * (np.sqrt(max(sb, sc)) + abs(ox) + abs(oy) + 1.0)
+    # The centre's and radius's rounding is below 1e-10 of these lengths where det passes the test above.
+    reach = radius + travel + 1e-8 * (radius + travel + np.sqrt(max(sb, sc)) + abs(ox) + abs(oy))
     if not np.isfinite(reach):
         return np.empty(0, dtype=np.int64)
     seen = np.zeros(simp.shape[0], dtype=np.bool_)
     taken = np.zeros(pts.shape[0], dtype=np.bool_)
     stack = [tri]
     seen[tri] = True
-    found = [tri]
+    found = [tri]  # a typed empty list of ids
     found.pop()
     while len(stack) > 0:
         u = stack.pop()
@@ -158,6 +182,8 @@ def _nodes_in_reach(pts, simp, nbr, tri, ax, ay, bx, by, cx, cy, travel):
             gy = max(min(ya, yb, yc) - oy, 0.0, oy - max(ya, yb, yc))
             if gx * gx + gy * gy <= reach * reach:
                 stack.append(w)
+    if not (taken[i0] and taken[i1] and taken[i2]):
+        return np.empty(0, dtype=np.int64)
     out = np.array(found, dtype=np.int64)
     out.sort()
     return out
