@@ -109,3 +109,41 @@ def test_dask_local_cluster_gives_the_same_figures(tmp_path, scenarios, serial):
     assert res.ran == 4
     assert without_timing(res.logs) == [r for r in without_timing(serial.logs) if r["method"] != "channel-sequence"]
     assert np.all([g.latency.size == 8 for g in res.logs])
+
+
+def test_each_process_warms_up_once_per_method_before_its_first_timed_cycle(monkeypatch):
+    from topochannel.bench import runner
+
+    runs = []
+    monkeypatch.setattr(runner, "_WARM", set())
+    monkeypatch.setattr(runner, "simulate", lambda sc, method, cfg, sim: runs.append((sc.name, method, sim)) or
+                        type("Log", (), {"to_record": lambda self: {"ran": sc.name}})())
+    scenario = synthetic_scenarios([3])[0]
+    cfg = PlannerConfig()
+    for method in ("channel-sequence", "channel-sequence", "astar"):
+        assert runner._run_one(scenario, method, cfg, SimConfig()) == {"ran": scenario.name}
+    runner._run_one(scenario, "astar", cfg.replace(hops=0), SimConfig())
+    warm = [(name, m) for name, m, sim in runs if sim.max_cycles == runner.WARM_UP_CYCLES]
+    assert warm == [(f"synthetic-{runner.WARM_UP_SEED}", "channel-sequence"),
+                    (f"synthetic-{runner.WARM_UP_SEED}", "astar"), (f"synthetic-{runner.WARM_UP_SEED}", "astar")]
+    assert [name for name, _, sim in runs if sim.max_cycles is None] == [scenario.name] * 4
+
+
+def test_the_warm_up_scenario_reaches_the_kinetic_update_and_its_exact_rounds(monkeypatch):
+    # The warm-up is there to load every kernel a run's first cycle would: its cycles must go through the kinetic
+    # update and the exact rounds after it (the last kernels a plan reaches, only where four nodes are co-circular).
+    from topochannel import kinetic
+    from topochannel.bench import runner
+
+    calls = {"_kinetic_update": 0, "_exact_rounds": 0}
+    for name in calls:
+        real = getattr(kinetic, name)
+
+        def spy(*args, _real=real, _name=name):
+            calls[_name] += 1
+            return _real(*args)
+
+        monkeypatch.setattr(kinetic, name, spy)
+    monkeypatch.setattr(runner, "_WARM", set())
+    runner._warm_up("channel-sequence", PlannerConfig())
+    assert calls["_kinetic_update"] > 0 and calls["_exact_rounds"] > 0

@@ -34,6 +34,7 @@ from ..errors import InvalidConfigError, TopochannelError, check_option
 from ..formats import load_scenario
 from ..scenario import Scenario
 from ..sim import RunLog, SimConfig, simulate, summarize
+from ..synthetic import synthetic_scenario
 from .report import CSV_FIELDS, csv_row, json_safe, markdown_table
 
 __all__ = ["run_benchmark", "BenchResult", "BenchOutputError"]
@@ -96,7 +97,27 @@ def _ignore_interrupts() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+_WARM: set = set()  # (method, config) pairs this process has run: their kernels are loaded
+WARM_UP_SEED = 9  # a synthetic scenario whose first cycles go through every stage and kernel (the exact rounds too)
+WARM_UP_CYCLES = 3
+
+
+def _warm_up(method: str, config: PlannerConfig) -> None:
+    """A few closed-loop cycles of synthetic scenario :data:`WARM_UP_SEED`, once per process, method and
+    configuration, so that the compiled kernels are loaded (from numba's cache: 0.2-0.4 s) before a run's first
+    cycle is timed, not in it."""
+    key = (method, config)
+    if key in _WARM:
+        return
+    _WARM.add(key)
+    try:
+        simulate(synthetic_scenario(WARM_UP_SEED), method, config, SimConfig(max_cycles=WARM_UP_CYCLES))
+    except TopochannelError:
+        pass  # the run itself reports what is wrong with the configuration
+
+
 def _run_one(scenario: Scenario, method: str, config: PlannerConfig, sim: SimConfig) -> dict:
+    _warm_up(method, config)
     return simulate(scenario, method, config, sim).to_record()
 
 
