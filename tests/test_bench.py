@@ -115,18 +115,24 @@ def test_each_process_warms_up_once_per_method_before_its_first_timed_cycle(monk
     from topochannel.bench import runner
 
     runs = []
+
+    def fake_simulate(sc, method, cfg, sim):
+        runs.append((sc.name, method, cfg, sim.max_cycles))
+        if sim.max_cycles is not None and method == "astar":
+            raise RuntimeError("a warm-up that fails must not stop the benchmark")
+        return type("Log", (), {"to_record": lambda self: {"ran": sc.name}})()
+
     monkeypatch.setattr(runner, "_WARM", set())
-    monkeypatch.setattr(runner, "simulate", lambda sc, method, cfg, sim: runs.append((sc.name, method, sim)) or
-                        type("Log", (), {"to_record": lambda self: {"ran": sc.name}})())
+    monkeypatch.setattr(runner, "simulate", fake_simulate)
     scenario = synthetic_scenarios([3])[0]
-    cfg = PlannerConfig()
-    for method in ("channel-sequence", "channel-sequence", "astar"):
-        assert runner._run_one(scenario, method, cfg, SimConfig()) == {"ran": scenario.name}
-    runner._run_one(scenario, "astar", cfg.replace(hops=0), SimConfig())
-    warm = [(name, m) for name, m, sim in runs if sim.max_cycles == runner.WARM_UP_CYCLES]
-    assert warm == [(f"synthetic-{runner.WARM_UP_SEED}", "channel-sequence"),
-                    (f"synthetic-{runner.WARM_UP_SEED}", "astar"), (f"synthetic-{runner.WARM_UP_SEED}", "astar")]
-    assert [name for name, _, sim in runs if sim.max_cycles is None] == [scenario.name] * 4
+    cfg, other = PlannerConfig(), PlannerConfig(hops=0)
+    for method, c in (("channel-sequence", cfg), ("channel-sequence", cfg), ("astar", cfg), ("astar", other)):
+        assert runner._run_one(scenario, method, c, SimConfig()) == {"ran": scenario.name}
+    warm = f"synthetic-{runner.WARM_UP_SEED}"
+    assert runs == [(warm, "channel-sequence", cfg, runner.WARM_UP_CYCLES),
+                    (scenario.name, "channel-sequence", cfg, None), (scenario.name, "channel-sequence", cfg, None),
+                    (warm, "astar", cfg, runner.WARM_UP_CYCLES), (scenario.name, "astar", cfg, None),
+                    (warm, "astar", other, runner.WARM_UP_CYCLES), (scenario.name, "astar", other, None)]
 
 
 def test_the_warm_up_scenario_reaches_the_kinetic_update_and_its_exact_rounds(monkeypatch):

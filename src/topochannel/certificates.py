@@ -55,6 +55,7 @@ def _incircle_poly(ax, ay, avx, avy, bx, by, bvx, bvy, cx, cy, cvx, cvy, dx, dy,
 
 
 BERNSTEIN_MARGIN = 1e-9  # of sum |c_j| T^j: far above the rounding of the coefficients and of the root finding
+SCALE_RANGE = (1e-280, 1e280)  # sum |c_j| T^j within which the Bernstein tests give a verdict
 
 
 @jit
@@ -87,7 +88,7 @@ def _settled(c0, c1, c2, c3, c4, t_end):
     b_3 = c0 + 0.75 * a1 + 0.5 * a2 + 0.25 * a3
     b_4 = c0 + a1 + a2 + a3 + a4
     scale = abs(c0) + abs(a1) + abs(a2) + abs(a3) + abs(a4)
-    if not 1e-280 < scale < 1e280:  # where the margin would underflow or the terms overflow: no verdict
+    if not SCALE_RANGE[0] < scale < SCALE_RANGE[1]:  # where the margin would underflow or the terms overflow
         return False
     return max(c0, b, b_2, b_3, b_4) < -BERNSTEIN_MARGIN * scale
 
@@ -101,7 +102,7 @@ def _first_inside_of(c0, c1, c2, c3, c4, t_end, coef, ws):
     coef[0], coef[1], coef[2], coef[3], coef[4] = c0, c1, c2, c3, c4
     if not t_end > 0:
         return _first_inside(coef, t_end, ws)
-    return _first_positive(coef, t_end, ws)  # _first_inside past the bound, which would be tested again
+    return _first_positive(coef, t_end, ws)  # _settled said no already: _first_inside would only repeat it
 
 
 @jit
@@ -212,7 +213,10 @@ def _first_positive(coef, t_end, ws):
     # would leave the one piece [0, T]: the chain is skipped, with the same answer.
     ws[5, 0], ws[5, 1] = 0.0, t_end
     m = 2
-    for r in range(deg - 1 if deg < 2 or not _one_sign(ws, deg - 1, t_end) else 0, -1, -1):
+    top_level = deg - 1
+    if top_level >= 1 and _one_sign(ws, top_level, t_end):
+        top_level = 0
+    for r in range(top_level, -1, -1):
         ws[6, 0] = 0.0
         k = 1
         for p in range(m - 1):
@@ -235,15 +239,16 @@ def _first_positive(coef, t_end, ws):
 
 @jit
 def _one_sign(ws, d, t_end):
-    """Whether row 1 of ``ws`` (the derivative, degree ``d`` <= 3) is of one strict sign on [0, ``t_end``]: all its
+    """Whether row 1 of ``ws`` (the derivative, degree ``d`` in 1..3) is of one strict sign on [0, ``t_end``]: all its
     Bernstein coefficients there beyond ``BERNSTEIN_MARGIN`` times ``sum |c_j| t_end^j`` on the same side of 0 (the
-    polynomial lies between the least and the largest), a margin far above the rounding of any evaluation of it."""
+    polynomial lies between the least and the largest), a margin far above the rounding of any evaluation of it.
+    Entries 0-3 of the row are read: those above ``d`` must be 0, as the derivative chain leaves them."""
     a0 = ws[1, 0]
     a1 = ws[1, 1] * t_end
     a2 = ws[1, 2] * t_end * t_end
     a3 = ws[1, 3] * t_end * t_end * t_end
     scale = abs(a0) + abs(a1) + abs(a2) + abs(a3)
-    if not 1e-280 < scale < 1e280:
+    if not SCALE_RANGE[0] < scale < SCALE_RANGE[1]:  # where the margin would underflow or the terms overflow
         return False
     if d == 1:
         lo, hi = min(a0, a0 + a1), max(a0, a0 + a1)

@@ -19,6 +19,7 @@ import csv
 import json
 import os
 import signal
+import threading
 import time
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -97,23 +98,24 @@ def _ignore_interrupts() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-_WARM: set = set()  # (method, config) pairs this process has run: their kernels are loaded
-WARM_UP_SEED = 9  # a synthetic scenario whose first cycles go through every stage and kernel (the exact rounds too)
+_WARM: set = set()  # (method, config) pairs this process has warmed up with (or tried to)
+_WARM_LOCK = threading.Lock()  # a dask worker may run several tasks at once in threads
+WARM_UP_SEED = 9  # a synthetic scenario whose first cycles reach the kinetic update and its exact rounds
 WARM_UP_CYCLES = 3
 
 
 def _warm_up(method: str, config: PlannerConfig) -> None:
     """A few closed-loop cycles of synthetic scenario :data:`WARM_UP_SEED`, once per process, method and
     configuration, so that the compiled kernels are loaded (from numba's cache: 0.2-0.4 s) before a run's first
-    cycle is timed, not in it."""
-    key = (method, config)
-    if key in _WARM:
-        return
-    _WARM.add(key)
-    try:
-        simulate(synthetic_scenario(WARM_UP_SEED), method, config, SimConfig(max_cycles=WARM_UP_CYCLES))
-    except TopochannelError:
-        pass  # the run itself reports what is wrong with the configuration
+    cycle is timed, not in it. Whatever goes wrong in it is left to the runs themselves to meet and report."""
+    with _WARM_LOCK:
+        if (method, config) in _WARM:
+            return
+        try:
+            simulate(synthetic_scenario(WARM_UP_SEED), method, config, SimConfig(max_cycles=WARM_UP_CYCLES))
+        except Exception:  # noqa: BLE001 - a warm-up must not stop a benchmark; its runs report their own errors
+            pass
+        _WARM.add((method, config))
 
 
 def _run_one(scenario: Scenario, method: str, config: PlannerConfig, sim: SimConfig) -> dict:
