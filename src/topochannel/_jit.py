@@ -8,10 +8,17 @@ from __future__ import annotations
 
 from numba import njit
 
-__all__ = ["jit", "jit_inline"]
+__all__ = ["jit", "jit_inline", "jit_typed"]
 
 jit = njit(cache=True, nogil=True)
 
 jit_inline = njit(cache=True, nogil=True, inline="always")
 """For small helpers that take arrays, in loops: inlined into the caller, which saves a reference count per array
 per call."""
+
+
+def jit_typed(signature: str):
+    """For helpers called with constant arguments (row numbers of a scratch array): compiled once for
+    ``signature``, where a plain ``jit`` helper would be compiled anew for every literal value it is called with (a
+    second or more of compile time per literal in a fresh install)."""
+    return njit(signature, cache=True, nogil=True)

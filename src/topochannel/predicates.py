@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._jit import jit, jit_inline
+from ._jit import jit, jit_inline, jit_typed
 
 __all__ = ["orient2d", "orient_sign", "orient_sign_of", "incircle", "incircle_of_circle", "orient2d_sign",
            "incircle_sign", "orient2d_float", "orient2d_exact", "orient_exact", "incircle_exact", "scratch",
@@ -124,7 +124,7 @@ def _two_sum(a, b):
     return x, (a - av) + (b - bv)
 
 
-@jit
+@jit_typed("int64(float64[:, ::1], int64, int64, float64)")
 def _push(w, h, k, v):
     """Append ``v`` to row h (length k) unless it is zero; the new length."""
     if v != 0.0:
@@ -133,7 +133,7 @@ def _push(w, h, k, v):
     return k
 
 
-@jit
+@jit_typed("int64(float64[:, ::1], int64, int64, float64)")
 def _close(w, h, k, q):
     """Append the leading term ``q`` (kept where it is the only one, zero or not); the final length."""
     if q != 0.0 or k == 0:
@@ -142,7 +142,7 @@ def _close(w, h, k, q):
     return k
 
 
-@jit
+@jit_typed("int64(float64[:, ::1], int64, int64, int64, int64, int64)")
 def _grow_sum(w, e, ne, f, nf, h):
     """Row h = row e + row f of ``w`` (Shewchuk's fast expansion sum with zero elimination); the length of h.
     Rows are passed by index, not as views: views would cost a reference count each."""
@@ -165,7 +165,7 @@ def _grow_sum(w, e, ne, f, nf, h):
     return _close(w, h, k, q)
 
 
-@jit
+@jit_typed("int64(float64[:, ::1], int64, int64, float64, int64)")
 def _scale(w, e, ne, b, h):
     """Row h = row e * b (Shewchuk's scale expansion with zero elimination); the length of h."""
     q = w[e, 0] * b
@@ -181,7 +181,7 @@ def _scale(w, e, ne, b, h):
     return _close(w, h, k, q)
 
 
-@jit
+@jit_typed("int64(float64[:, ::1], int64, int64, int64, int64, int64, int64, int64)")
 def _product(w, e, ne, f, nf, h, tmp, acc):
     """Row h = row e * row f, exactly; rows ``tmp`` and ``acc`` are scratch. The length of h."""
     nh = _scale(w, e, ne, w[f, 0], h)
@@ -193,13 +193,13 @@ def _product(w, e, ne, f, nf, h, tmp, acc):
     return nh
 
 
-@jit
+@jit_typed("void(float64[:, ::1], int64, int64)")
 def _negate(w, row, n):
     for i in range(n):
         w[row, i] = -w[row, i]
 
 
-@jit
+@jit_typed("int64(float64, float64, float64[:, ::1], int64)")
 def _diff(x, y, w, row):
     """Row ``row`` = x - y as an expansion of one or two doubles; its length."""
     s = x - y
@@ -220,7 +220,7 @@ def _in_exact_range(*values):
     return True
 
 
-@jit
+@jit_typed("int64(float64[:, ::1], int64, int64)")
 def _sign_of(w, row, n):
     v = w[row, n - 1]
     return 1 if v > 0 else (-1 if v < 0 else 0)
