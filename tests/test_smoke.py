@@ -47,6 +47,27 @@ def test_cli_demo_writes_json(tmp_path):
     assert [p["method"] for p in data["plans"]] == ["channel-sequence", "timed-astar", "astar"]
 
 
+def test_cli_demo_reports_the_second_plan_of_each_method(tmp_path, monkeypatch, capsys):
+    import topochannel.planner as planner_module
+    from topochannel.cli import main
+
+    calls = []
+    real = planner_module.plan
+
+    def spy(scene, ego, goal, method, config):
+        calls.append(method)
+        p = real(scene, ego, goal, method=method, config=config)
+        p.timings["total"] = 1e-3 * calls.count(method)  # 1 ms for the first plan, 2 ms for the second
+        return p
+
+    monkeypatch.setattr(planner_module, "plan", spy)
+    assert main(["demo"]) == 0
+    assert calls == ["channel-sequence"] * 2 + ["timed-astar"] * 2 + ["astar"] * 2
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == 3 and all("   2.00 ms" in line for line in lines)
+    assert lines[0].split()[1] != "no_channel"  # the default scene plans a channel
+
+
 def test_cli_demo_backend_option_reaches_the_planner(tmp_path, monkeypatch):
     import topochannel.mesh as mesh_module
     from topochannel.cli import main
@@ -63,7 +84,7 @@ def test_cli_demo_backend_option_reaches_the_planner(tmp_path, monkeypatch):
     assert main(["demo", "--seed", "1", "--method", "astar", "--out", str(out)]) == 0
     assert calls == []  # scipy by default
     assert main(["demo", "--seed", "1", "--method", "astar", "--backend", "incremental", "--out", str(out)]) == 0
-    assert calls == [road_scene(1)[0].n + 4]  # one mesh of the scene's nodes and the four corners
+    assert calls == [road_scene(1)[0].n + 4] * 2  # the scene's nodes and the four corners, for the warm plan too
 
 
 def test_timings_name_each_stage_once_and_add_up_to_at_most_the_total():

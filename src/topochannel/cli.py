@@ -28,6 +28,7 @@ def _demo(args: argparse.Namespace) -> int:
     report = {"scene": {"seed": args.seed, "nodes": scene.n, "ego": ego.position.tolist(), "goal": goal.tolist()},
               "plans": []}
     for m in methods:
+        plan(scene, ego, goal, method=m, config=cfg)  # untimed: a process's first plan loads the compiled kernels
         report["plans"].append(plan(scene, ego, goal, method=m, config=cfg).summary())
     text = json.dumps(report, indent=2)
     if args.out:
@@ -54,8 +55,10 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``topochannel`` command."""
     parser = _Parser(prog="topochannel", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
-    demo = sub.add_parser("demo", help="plan once on the built-in synthetic road scene and print the result")
-    demo.add_argument("--seed", type=int, default=0, help="scene seed (default 0)")
+    demo = sub.add_parser("demo", help="plan on the built-in synthetic road scene and print the result, with the "
+                          "time of a warm plan (each method plans twice: a process's first plan loads the kernels)")
+    demo.add_argument("--seed", type=int, default=1,
+                      help="scene seed (default 1, whose plans reach every stage; on seed 0 no channel is found)")
     demo.add_argument("--method", choices=(*METHODS, "all"), default="all")
     demo.add_argument("--event-mode", choices=EVENT_MODES, default="exact")
     demo.add_argument("--backend", choices=MESH_BACKENDS, default="scipy",
