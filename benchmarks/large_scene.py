@@ -15,6 +15,7 @@ import time
 import numpy as np
 
 import topochannel as tc
+from topochannel.examples import road_scene
 
 
 def main() -> None:
@@ -31,6 +32,8 @@ def main() -> None:
     ego, goal = tc.Ego([1.0, 1.0], 2.0, 0.5), [side - 1, side - 1]
     cfg = tc.PlannerConfig(max_expansions=args.max_expansions, mesh_backend=args.backend)
     print(f"{args.n} nodes, {side:.0f} m square, max_expansions={args.max_expansions}, backend {args.backend}")
+    for method in tc.config.METHODS:  # untimed, on a small scene: a process's first plan loads the kernels
+        tc.plan(*road_scene(1), method=method, config=cfg)
     for method in tc.config.METHODS:
         t0 = time.perf_counter()
         p = tc.plan(scene, ego, goal, method=method, config=cfg)
