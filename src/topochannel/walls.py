@@ -50,32 +50,22 @@ def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarr
     MeshError
         When more than :data:`MAX_WALL_PAIRS` (wall, edge) pairs meet in their bounding boxes.
     """
-    t_count = len(simplices)
-    half = np.zeros((t_count, 3), dtype=bool)
-    split = np.zeros(t_count, dtype=bool)
     if len(walls) == 0:
-        return half, split
-    m = len(points)
+        return np.zeros((len(simplices), 3), dtype=bool), np.zeros(len(simplices), dtype=bool)
     simp = np.asarray(simplices, dtype=np.int64)
-    found = np.zeros(len(keys), dtype=np.bool_)
-    if first is None:
-        first = _key_runs(keys, m)
-    _mark_wall_edges(simp, keys, first, m, half, found)
-    missing = pairs[~found]
-    if len(missing) == 0:
-        return half, split
-    # Walls that are not mesh edges: the edges that cross them, each undirected edge tested once (by its first
-    # half). Edges and walls are paired by their bounding boxes first (a sweep over the walls sorted by x), then
-    # decided by orientation signs.
-    pts = points
     nbr = np.asarray(neighbors, dtype=np.int64)
-    missing = np.ascontiguousarray(missing, dtype=np.int64)
-    ok, crossings, on_walls = _sweep_walls(pts, simp, nbr, missing, MAX_WALL_PAIRS)
-    if not ok:
+    pts = np.ascontiguousarray(points, dtype=float)
+    if first is None:
+        first = _key_runs(keys, len(pts))
+    state, half, split, missing, crossings, on_walls = _wall_pass(pts, simp, nbr, keys, first, pairs,
+                                                                  MAX_WALL_PAIRS)
+    if state == _DONE:
+        return half, split
+    if state == _TOO_MANY:
         raise MeshError(f"{len(missing)} walls are not mesh edges (of {len(pairs)}); more than {MAX_WALL_PAIRS} "
                         "(wall, edge) pairs meet in their bounding boxes")
-    wi, ti, si, status = (crossings[:, k].copy() for k in range(4))
     # Signs the compiled exact path cannot give (inputs outside EXACT_RANGE) are computed with integers.
+    wi, ti, si, status = (crossings[:, k].copy() for k in range(4))
     for k in np.flatnonzero(status == UNDECIDED):
         ids = _pair_triples(simp[ti[k], (si[k] + 1) % 3], simp[ti[k], (si[k] + 2) % 3], *missing[wi[k]])
         signs = [int(np.sign(orient2d(pts[x], pts[y], pts[z]))) if x >= 0 else 0 for x, y, z in ids]
@@ -87,6 +77,41 @@ def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarr
         on[k] = int(orient2d(w0, w1, pts[pj[k]]) == 0)
     _apply_crossings(simp, nbr, wi, ti, si, status, wj, pj, on, half, split)
     return half, split
+
+
+_DONE, _TOO_MANY, _UNDECIDED_LEFT = 0, 1, 2
+
+
+@jit
+def _wall_pass(pts, simp, nbr, keys, first, pairs, limit):
+    """:func:`wall_blocking` in compiled code: the wall edges, then the walls that are not mesh edges (``missing``)
+    against the edges by :func:`_sweep_walls`, and their crossings applied. Returns (state, half, split, missing,
+    crossings, on_walls): state :data:`_DONE` (half and split final), :data:`_TOO_MANY` (past ``limit`` pairs), or
+    :data:`_UNDECIDED_LEFT` (some signs need integers: the caller decides them and applies the crossings)."""
+    half = np.zeros((simp.shape[0], 3), dtype=np.bool_)
+    split = np.zeros(simp.shape[0], dtype=np.bool_)
+    found = np.zeros(keys.shape[0], dtype=np.bool_)
+    _mark_wall_edges(simp, keys, first, pts.shape[0], half, found)
+    missing = pairs[~found]
+    no_c, no_n = np.empty((0, 4), dtype=np.int64), np.empty((0, 3), dtype=np.int64)
+    if missing.shape[0] == 0:
+        return _DONE, half, split, missing, no_c, no_n
+    # Walls that are not mesh edges: the edges that cross them, each undirected edge tested once (by its first
+    # half). Edges and walls are paired by their bounding boxes first (a sweep over the walls sorted by x), then
+    # decided by orientation signs.
+    ok, crossings, on_walls = _sweep_walls(pts, simp, nbr, missing, limit)
+    if not ok:
+        return _TOO_MANY, half, split, missing, no_c, no_n
+    for k in range(crossings.shape[0]):
+        if crossings[k, 3] == UNDECIDED:
+            return _UNDECIDED_LEFT, half, split, missing, crossings, on_walls
+    for k in range(on_walls.shape[0]):
+        if on_walls[k, 2] == UNDECIDED:
+            return _UNDECIDED_LEFT, half, split, missing, crossings, on_walls
+    _apply_crossings(simp, nbr, crossings[:, 0].copy(), crossings[:, 1].copy(), crossings[:, 2].copy(),
+                     crossings[:, 3].copy(), on_walls[:, 0].copy(), on_walls[:, 1].copy(), on_walls[:, 2].copy(),
+                     half, split)
+    return _DONE, half, split, missing, crossings, on_walls
 
 
 @jit
