@@ -145,27 +145,38 @@ def test_first_inside_is_found_where_the_derivative_nearly_vanishes_at_the_windo
     assert 0.0 < got <= t_end
 
 
-@settings(derandomize=True, max_examples=200, deadline=None)
-@given(st.integers(1, 3), st.floats(1e-13, 1e-5), st.sampled_from([-1.0, 1.0]), st.floats(-200, 200),
-       st.floats(0.01, 100), st.integers(0, 2))
-def test_one_sign_only_where_every_bernstein_coefficient_has_that_sign(d, delta, lead, log_scale, t_end, where):
-    # Derivatives of degree d with a root just outside the window, at its start or its end (or just inside), where
-    # a sign decided without its margin would be wrong: wherever the test says "one sign", the exact Bernstein
-    # coefficients of the float coefficients (fractions) all have that sign.
-    from topochannel.certificates import _one_sign, workspace
+def _bernstein_exact(coef, t_end):
+    """Exact Bernstein coefficients on [0, t_end] of the float polynomial ``coef`` (ascending), in fractions."""
+    d = len(coef) - 1
+    a = [Fraction(float(c)) * Fraction(t_end) ** j for j, c in enumerate(coef)]
+    return [sum(Fraction(math.comb(k, j), math.comb(d, j)) * a[j] for j in range(k + 1)) for k in range(d + 1)], \
+        sum(abs(v) for v in a)
 
-    root = (-delta * t_end, t_end * (1 + delta), t_end * (1 - delta))[where]
-    coef = np.polynomial.polynomial.polyfromroots([root] + [-1.0 - k for k in range(d - 1)]) * lead * 2.0 ** (
-        log_scale / 10)
+
+@settings(derandomize=True, max_examples=300, deadline=None)
+@given(st.integers(1, 3), st.lists(st.floats(-1, 1), min_size=4, max_size=4), st.floats(-30, 30),
+       st.floats(0.01, 100), st.floats(1e-12, 1e-6))
+def test_one_sign_is_the_sign_of_every_bernstein_coefficient(d, bern, log_scale, t_end, nudge):
+    # Derivatives of degree d built from Bernstein coefficients on [0, t_end] of random signs (some within a nudge
+    # of 0): "one sign" must hold exactly when every coefficient of the float polynomial, in fractions, lies beyond
+    # the margin on one side of 0 (and the scale is within SCALE_RANGE); near the margin either answer is right.
+    from topochannel.certificates import BERNSTEIN_MARGIN, SCALE_RANGE, _one_sign, workspace
+
+    b = np.array(bern[: d + 1]) * 10.0 ** log_scale
+    b[np.abs(b) < 0.05 * 10.0 ** log_scale] *= nudge
+    power = np.array([math.comb(d, j) * sum((-1) ** (j - k) * math.comb(j, k) * b[k] for k in range(j + 1))
+                      for j in range(d + 1)])
+    coef = power / t_end ** np.arange(d + 1)
     ws = workspace()
     ws[1, :] = 0.0
     ws[1, : d + 1] = coef
-    if not _one_sign(ws, d, t_end):
-        return
-    a = [Fraction(float(ws[1, j])) * Fraction(t_end) ** j for j in range(d + 1)]
-    bern = [sum(Fraction(math.comb(k, j), math.comb(d, j)) * a[j] for j in range(k + 1)) for k in range(d + 1)]
-    assert all(b > 0 for b in bern) or all(b < 0 for b in bern)
-    assert where != 2  # a root inside the window is never of one sign
+    exact, scale = _bernstein_exact(coef, t_end)
+    said = _one_sign(ws, d, t_end)
+    if said:
+        assert all(v > 0 for v in exact) or all(v < 0 for v in exact)
+    margin = 2 * BERNSTEIN_MARGIN * scale
+    if SCALE_RANGE[0] < scale < SCALE_RANGE[1] and (all(v > margin for v in exact) or all(v < -margin for v in exact)):
+        assert said
 
 
 def test_first_inside_exact_is_vectorised_rowwise():

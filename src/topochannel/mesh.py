@@ -93,10 +93,10 @@ def delaunay_contains(points: np.ndarray, nodes, velocities: np.ndarray | None =
     """
     base = np.ascontiguousarray(points, dtype=float)
     n = len(base)
-    ids = np.asarray(nodes, dtype=np.intp).tolist()
-    if not isinstance(ids, list) or len(ids) != 3 or not all(-n <= v < n for v in ids):
-        raise IndexError(f"nodes must be 3 ids of the {n} points, got {ids}")
-    nodes = np.array([v % n for v in ids], dtype=np.intp)  # negative ids count from the end
+    given = np.asarray(nodes, dtype=np.intp).tolist()
+    if not isinstance(given, list) or len(given) != 3 or not all(-n <= v < n for v in given):
+        raise IndexError(f"nodes must be 3 ids of the {n} points, got {given}")
+    nodes = np.array([v % n for v in given], dtype=np.intp)  # negative ids count from the end
     vel = np.zeros((1, 2)) if velocities is None else np.ascontiguousarray(velocities, dtype=float)
     t = float(t) if velocities is not None else 0.0
     at = base[nodes] if velocities is None else base[nodes] + vel[nodes] * t
