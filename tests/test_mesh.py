@@ -251,6 +251,32 @@ def test_oblique_wall_through_a_node_that_floats_cannot_place():
     assert not free.blocked.any()
 
 
+def test_oblique_wall_beyond_the_expansions_range_is_decided_in_integers(monkeypatch):
+    # The oblique wall through node r above, scaled by 2^150 (about 1.4e45 m: exactly, so r stays on the wall):
+    # the float filter still cannot tell r's side, and the expansions stop at 1e40, so the sweep leaves those signs
+    # to the integer path, which blocks the same triangles.
+    import topochannel.walls as walls_module
+
+    calls = []
+    real = walls_module.orient2d
+
+    def spy(*args):
+        calls.append(1)
+        return real(*args)
+
+    p, q, r = (1.9, 8.0), (-1.9, 3.0), (0.0, 5.5)
+    normal = np.array([5.0, -3.8]) / np.hypot(5.0, -3.8)
+    along = np.array([3.8, 5.0]) / np.hypot(3.8, 5.0)
+    pts = np.array([p, q, r, *(np.add(r, s * normal + d * along) for s in (-1, 1) for d in (-1.2, 1.2))])
+    here = Mesh(pts, np.zeros(len(pts)), walls=np.array([[0, 1]]))
+    monkeypatch.setattr(walls_module, "orient2d", spy)
+    far = Mesh(pts * 2.0 ** 150, np.zeros(len(pts)), walls=np.array([[0, 1]]))
+    blocked_here = {tuple(sorted(here.simplices[t].tolist())): here.blocked[t].all() for t in range(here.n_triangles)}
+    blocked_far = {tuple(sorted(far.simplices[t].tolist())): far.blocked[t].all() for t in range(far.n_triangles)}
+    assert calls  # the integer path decided some sign
+    assert blocked_far == blocked_here and sum(blocked_here.values()) == 2
+
+
 def test_portal_ends_are_the_rows_of_portal_nodes():
     rng = np.random.default_rng(5)
     pts = rng.uniform(0, 10, (40, 2))
