@@ -64,18 +64,17 @@ def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarr
     if state == _TOO_MANY:
         raise MeshError(f"{len(missing)} walls are not mesh edges (of {len(pairs)}); more than {MAX_WALL_PAIRS} "
                         "(wall, edge) pairs meet in their bounding boxes")
-    # Signs the compiled exact path cannot give (inputs outside EXACT_RANGE) are computed with integers.
-    wi, ti, si, status = (crossings[:, k].copy() for k in range(4))
-    for k in np.flatnonzero(status == UNDECIDED):
-        ids = _pair_triples(simp[ti[k], (si[k] + 1) % 3], simp[ti[k], (si[k] + 2) % 3], *missing[wi[k]])
-        signs = [int(np.sign(orient2d(pts[x], pts[y], pts[z]))) if x >= 0 else 0 for x, y, z in ids]
-        status[k] = _pair_verdict(pts, simp[ti[k], (si[k] + 1) % 3], simp[ti[k], (si[k] + 2) % 3],
-                                  missing[wi[k], 0], missing[wi[k], 1], *signs)
-    wj, pj, on = (on_walls[:, k].copy() for k in range(3))
-    for k in np.flatnonzero(on == UNDECIDED):
-        w0, w1 = pts[missing[wj[k], 0]], pts[missing[wj[k], 1]]
-        on[k] = int(orient2d(w0, w1, pts[pj[k]]) == 0)
-    _apply_crossings(simp, nbr, wi, ti, si, status, wj, pj, on, half, split)
+    # Signs the compiled exact path cannot give (inputs outside EXACT_RANGE) are computed with integers, in place.
+    for k in np.flatnonzero(crossings[:, 3] == UNDECIDED):
+        w, t, i = crossings[k, :3]
+        ea, eb = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
+        signs = [int(np.sign(orient2d(pts[x], pts[y], pts[z]))) if x >= 0 else 0
+                 for x, y, z in _pair_triples(ea, eb, *missing[w])]
+        crossings[k, 3] = _pair_verdict(pts, ea, eb, missing[w, 0], missing[w, 1], *signs)
+    for k in np.flatnonzero(on_walls[:, 2] == UNDECIDED):
+        w, r = on_walls[k, :2]
+        on_walls[k, 2] = int(orient2d(pts[missing[w, 0]], pts[missing[w, 1]], pts[r]) == 0)
+    _apply_crossings(simp, nbr, crossings, on_walls, half, split)
     return half, split
 
 
@@ -108,36 +107,36 @@ def _wall_pass(pts, simp, nbr, keys, first, pairs, limit):
     for k in range(on_walls.shape[0]):
         if on_walls[k, 2] == UNDECIDED:
             return _UNDECIDED_LEFT, half, split, missing, crossings, on_walls
-    _apply_crossings(simp, nbr, crossings[:, 0].copy(), crossings[:, 1].copy(), crossings[:, 2].copy(),
-                     crossings[:, 3].copy(), on_walls[:, 0].copy(), on_walls[:, 1].copy(), on_walls[:, 2].copy(),
-                     half, split)
+    _apply_crossings(simp, nbr, crossings, on_walls, half, split)
     return _DONE, half, split, missing, crossings, on_walls
 
 
 @jit
-def _apply_crossings(simp, nbr, wi, ti, si, status, wj, pj, on, half, split):
-    """Block both halves of every edge that crosses a missing wall (``status`` 1), and split the triangles that a
-    missing wall enters through a node lying on it (``on`` 1) and leaves through the opposite edge."""
+def _apply_crossings(simp, nbr, crossings, on_walls, half, split):
+    """Block both halves of every edge that crosses a missing wall (``crossings`` rows (wall, triangle, edge,
+    verdict) with verdict 1), and split the triangles that a missing wall enters through a node lying on it
+    (``on_walls`` rows (wall, node, 1)) and leaves through the opposite edge."""
     t_count = simp.shape[0]
     crossing = set()
-    for k in range(wi.shape[0]):
-        if status[k] != 1:
+    for k in range(crossings.shape[0]):
+        if crossings[k, 3] != 1:
             continue
-        t, i = ti[k], si[k]
+        wall, t, i = crossings[k, 0], crossings[k, 1], crossings[k, 2]
         half[t, i] = True
-        crossing.add((wi[k] * t_count + t) * 3 + i)
+        crossing.add((wall * t_count + t) * 3 + i)
         n = nbr[t, i]
         if n >= 0:
             for j in range(3):
                 if nbr[n, j] == t:
                     half[n, j] = True
-                    crossing.add((wi[k] * t_count + n) * 3 + j)
-    for k in range(wj.shape[0]):
-        if on[k] != 1:
+                    crossing.add((wall * t_count + n) * 3 + j)
+    for k in range(on_walls.shape[0]):
+        if on_walls[k, 2] != 1:
             continue
+        wall, r = on_walls[k, 0], on_walls[k, 1]
         for t in range(t_count):
             for i in range(3):
-                if simp[t, i] == pj[k] and (wj[k] * t_count + t) * 3 + i in crossing:
+                if simp[t, i] == r and (wall * t_count + t) * 3 + i in crossing:
                     split[t] = True
 
 
