@@ -56,9 +56,13 @@ def projected_velocities(p_i: np.ndarray, p_j: np.ndarray, v_i: np.ndarray, alph
 
 def _heading(cos: np.ndarray, beta: float) -> np.ndarray:
     """``max(pi/2 - theta, 0) ** beta`` with theta = arccos(cos), by numpy: its arccos, not the compiled one, whose
-    last bits differ on some machines."""
+    last bits differ on some machines. For ``beta = 1`` (the default) the power is skipped: ``pow(x, 1)`` is ``x``
+    exactly, and ``np.power`` costs about 50 ns per pair."""
+    gap = np.maximum(np.pi / 2 - np.arccos(cos), 0.0)
+    if beta == 1.0:
+        return gap
     with np.errstate(divide="ignore", invalid="ignore"):  # beta < 0 at theta = pi/2: inf, and no gain there
-        return np.power(np.maximum(np.pi / 2 - np.arccos(cos), 0.0), beta)
+        return np.power(gap, beta)
 
 
 def transmit(points: np.ndarray, velocities: np.ndarray, edges: np.ndarray, alpha: float, beta: float,
