@@ -67,6 +67,7 @@ def test_a_creeping_ego_plans_in_bounded_work(method, mode):
         assert all(s.t_end <= 30.0 for s in p.segments)
 
 
+@pytest.mark.filterwarnings("error")  # refused by name, without a RuntimeWarning on the way
 def test_overflowing_predicted_positions_are_a_mesh_error():
     scene, ego, goal = road_scene(0)
     fast = tc.Scene(scene.positions, scene.velocities * 1e307, scene.radii, scene.kinds, area=scene.area,
@@ -78,6 +79,7 @@ def test_overflowing_predicted_positions_are_a_mesh_error():
         Mesh(np.array([[0.0, 0.0], [np.inf, 0.0], [0.0, 1.0]]), np.zeros(3))
 
 
+@pytest.mark.filterwarnings("error")
 def test_area_so_large_that_the_helper_corners_overflow():
     scene = _static([[5.0, 1.0]], area=[-1e308, -1e308, 1e308, 1e308])
     with pytest.raises(MeshError, match="not finite"):

@@ -84,7 +84,8 @@ def first_inside_sampled(tri: np.ndarray, opp: np.ndarray, positions_at, t_end: 
             break
         p = positions_at(j * resolution)
         t = tri[live]
-        det = incircle(p[t[:, 0]], p[t[:, 1]], p[t[:, 2]], p[opp[live]])
+        with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused by name just below
+            det = incircle(p[t[:, 0]], p[t[:, 1]], p[t[:, 2]], p[opp[live]])
         _check_finite(det)
         inside = det > 0
         out[live[inside]] = j * resolution

@@ -50,7 +50,8 @@ def corner_nodes(area: np.ndarray, margin: float) -> np.ndarray:
     and make every point of the area lie inside the mesh. They stand ``max(margin, 25% of the area's larger side)``
     outside each side of the area.
     """
-    xmin, ymin, xmax, ymax = area
+    xmin, ymin, xmax, ymax = (float(v) for v in area)  # Python floats: an area near 1e308 overflows to inf
+    # quietly here, and the mesh refuses the corners by name
     m = max(float(margin), 0.25 * max(xmax - xmin, ymax - ymin))
     return np.array([[xmin - m, ymin - m], [xmax + m, ymin - m], [xmax + m, ymax + m], [xmin - m, ymax + m]])
 
