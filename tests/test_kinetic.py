@@ -290,7 +290,8 @@ def test_lawson_visits_edges_in_the_one_stack_order(seed, t, max_flips):
     vel[-4:] = 0.0
     p = pts + vel * t
     got, want = [], []
-    for f, out in ((_lawson, got), (_lawson_one_stack, want)):
+    every = np.ones(len(mesh.simplices), dtype=np.bool_)
+    for f, out in ((lambda *a: _lawson(*a, every), got), (_lawson_one_stack, want)):
         simp, nbr = mesh.simplices.astype(np.int64), mesh.neighbors.astype(np.int64)
         unsure = np.zeros(simp.shape, dtype=np.bool_)
         out.extend([f(simp, nbr, p, max_flips, unsure), simp, nbr, unsure])

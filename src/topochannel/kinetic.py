@@ -24,7 +24,8 @@ EXACT_ROUNDS = 32  # flips decided by the exact in-circle sign, at most, per upd
 
 
 def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, velocities: np.ndarray,
-                   t_from: float, t_to: float) -> tuple[np.ndarray, np.ndarray] | None:
+                   t_from: float, t_to: float, rows: np.ndarray | None = None
+                   ) -> tuple[np.ndarray, np.ndarray] | None:
     """The Delaunay triangulation at ``t_to`` from the one at ``t_from``, by flips; None where it cannot be had so.
 
     Parameters
@@ -35,12 +36,19 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
         Positions at time 0.
     velocities : (M, 2) array, m/s
     t_from, t_to : float, s
+    rows : (T,) bool array, optional
+        Update only the edges between these triangles (a restricted update): an edge with a triangle outside on
+        either side is held, and the triangles outside are returned as they came. Where every held edge keeps its
+        diametral circle empty of nodes through the window, the update of the whole mesh never flips it (both
+        opposite angles stay below 90 degrees, whatever the opposite nodes), and the rows given come out as they
+        would from it, bit for bit (:func:`topochannel.region.region_rows` finds such a set). Default: every row.
 
     Returns
     -------
     (simplices, neighbors) at ``t_to`` (same triangle count, rows rewritten in place of copies), or None where the
-    hull's nodes move, a node would leave the hull, a triangle turns over at ``t_to`` (a certificate lost to
-    rounding), the flips pass their bound (20 per triangle), or the exact rounds (:data:`EXACT_ROUNDS`) run out.
+    hull's nodes move, a node would leave the hull, a triangle (of ``rows``) turns over at ``t_to`` (a certificate
+    lost to rounding, or a held edge crossed), the flips pass their bound (20 per triangle), or the exact rounds
+    (:data:`EXACT_ROUNDS`) run out.
     """
     base = np.ascontiguousarray(base, dtype=float)
     vel = np.ascontiguousarray(velocities, dtype=float)
@@ -48,8 +56,14 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     nbr = np.array(neighbors, dtype=np.int64)
     max_flips = 20 * len(simp) + 100
     unsure = np.zeros(simp.shape, dtype=np.bool_)
+    if rows is None:
+        valid = np.ones(len(simp), dtype=np.bool_)
+    else:
+        valid = np.asarray(rows, dtype=np.bool_)
+        if valid.shape != (len(simp),):
+            raise ValueError(f"rows must be a ({len(simp)},) bool mask of the triangles, got shape {valid.shape}")
     if not _kinetic_update(simp, nbr, base, vel, float(t_from), float(t_to), max_flips,
-                           FLIP_GUARD * max(1.0, abs(float(t_to))), unsure):
+                           FLIP_GUARD * max(1.0, abs(float(t_to))), unsure, valid):
         return None
     if not unsure.any():  # every edge decided by the float filter: nothing for the exact rounds
         return simp, nbr
@@ -60,7 +74,7 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     w = scratch()
     rounds = EXACT_ROUNDS
     while True:
-        status, slot, used = _exact_rounds(simp, nbr, points, max_flips, rounds, w, unsure, known)
+        status, slot, used = _exact_rounds(simp, nbr, points, max_flips, rounds, w, unsure, known, valid)
         rounds -= used
         if status != 2:
             return (simp, nbr) if status == 1 else None
@@ -70,7 +84,7 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
 
 
 @jit
-def _exact_rounds(simp, nbr, p, max_flips, rounds, w, unsure, known):
+def _exact_rounds(simp, nbr, p, max_flips, rounds, w, unsure, known, valid):
     """Settle the edges the float filter left undecided, by the exact in-circle sign: the first such edge (in row
     order) that is not Delaunay is flipped, then Lawson's flips run again; at most ``rounds`` times. ``unsure``
     (T, 3) marks the slots Lawson's flips found undecided (the only candidates: every edge's final state was
@@ -78,7 +92,8 @@ def _exact_rounds(simp, nbr, p, max_flips, rounds, w, unsure, known):
 
     Returns (status, slot, rounds used): status 1 when every edge is Delaunay, 0 where the rounds run out or the
     flips fail, 2 where the sign at ``slot`` (``3 t + i``) cannot be had in floats (outside
-    :data:`topochannel.predicates.EXACT_RANGE`): decide it, put it in ``known`` and call again.
+    :data:`topochannel.predicates.EXACT_RANGE`): decide it, put it in ``known`` and call again. Only edges between
+    ``valid`` (T,) rows are candidates (a restricted update).
     """
     for used in range(rounds):
         # Each edge is read from its slot in the lower-numbered triangle, as a scan in row order would.
@@ -94,7 +109,7 @@ def _exact_rounds(simp, nbr, p, max_flips, rounds, w, unsure, known):
         flip_i = -1
         for t in range(simp.shape[0]):
             for i in range(3):
-                if not unsure[t, i] or nbr[t, i] <= t:
+                if not unsure[t, i] or nbr[t, i] <= t or not (valid[t] and valid[nbr[t, i]]):
                     continue
                 a, b, c = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
                 d = _opposite_one(simp, nbr, t, i)
@@ -117,14 +132,16 @@ def _exact_rounds(simp, nbr, p, max_flips, rounds, w, unsure, known):
         _flip(simp, nbr, flip_t, flip_i)
         unsure[:] = False
         known[:] = 0
-        if _lawson(simp, nbr, p, max_flips, unsure) < 0:
+        if _lawson(simp, nbr, p, max_flips, unsure, valid) < 0:
             return 0, -1, used + 1
     return 0, -1, rounds
 
 
 @jit
-def _all_upright(simp, p):
+def _all_upright(simp, p, valid):
     for t in range(simp.shape[0]):
+        if not valid[t]:
+            continue
         a, b, c = simp[t, 0], simp[t, 1], simp[t, 2]
         if orient_sign(p[a, 0], p[a, 1], p[b, 0], p[b, 1], p[c, 0], p[c, 1]) != 1:
             return False
@@ -159,17 +176,18 @@ def _flip(simp, nbr, t, i):
 
 
 @jit
-def _lawson(simp, nbr, p, max_flips, unsure):
+def _lawson(simp, nbr, p, max_flips, unsure, valid):
     """Flip edges of a valid triangulation (in place) until every edge is locally Delaunay by the float filter (an
     edge whose sign it cannot decide is kept, and its slot marked in ``unsure`` (T, 3)); the number of flips, or -1
-    where the adjacency is inconsistent or ``max_flips`` is passed.
+    where the adjacency is inconsistent or ``max_flips`` is passed. Only edges between ``valid`` (T,) rows are
+    visited (a restricted update).
 
     Every interior edge is visited from its lower-numbered triangle, in reverse row order; the four edges around
     each flip are visited next, the last pushed first: as one stack of all edges popped from the top would."""
     first = np.empty(simp.shape, dtype=np.bool_)
     for t in range(simp.shape[0]):
         for i in range(3):
-            first[t, i] = nbr[t, i] > t
+            first[t, i] = nbr[t, i] > t and valid[t] and valid[nbr[t, i]]
     stack = [(0, 0)]
     stack.pop()
     flips = 0
@@ -185,7 +203,7 @@ def _lawson(simp, nbr, p, max_flips, unsure):
                 return flips
             t, i = slot // 3, slot % 3
         n = nbr[t, i]
-        if n < 0:
+        if n < 0 or not valid[n]:
             continue
         a, b, c = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
         j = -1
@@ -253,12 +271,13 @@ def _open_certificate(bv, a, b, c, d, start, t_to):
 
 
 @jit
-def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard, unsure):
+def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard, unsure, valid):
     """Kinetic Delaunay update in place: every edge's certificate failure time in (t_from, t_to] goes into a
     heap; the earliest edge is flipped and the four edges around it get new certificates (the new diagonal's from
     ``guard`` s after the flip, past the root it was made at). Then Lawson's flips settle what rounding left, marking
     in ``unsure`` the edges the float filter cannot decide (for :func:`_exact_rounds`). False where the result is
-    not a valid triangulation at ``t_to`` (then the caller triangulates anew)."""
+    not a valid triangulation at ``t_to`` (then the caller triangulates anew). Only edges between ``valid`` (T,)
+    rows get certificates and flips (a restricted update)."""
     p_to = base + vel * t_to
     if not _inside_hull(simp, nbr, p_to, vel):
         return False
@@ -272,9 +291,11 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard, unsure
     heap = [(0.0, 0, 0, 0, 0, 0)]
     heap.pop()
     for t in range(simp.shape[0]):
+        if not valid[t]:
+            continue
         for i in range(3):
             n = nbr[t, i]
-            if n <= t:
+            if n <= t or not valid[n]:
                 continue
             a, b, c, d = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3], -1
             for k in range(3):
@@ -302,7 +323,7 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard, unsure
         for k in range(5):
             tt, ii = ((t, 0), (t, 2), (n, 0), (n, 1), (t, 1))[k]
             m = nbr[tt, ii]
-            if m < 0:
+            if m < 0 or not valid[m]:
                 continue
             start = tm + guard if k == 4 else tm
             if start >= t_to:
@@ -315,6 +336,6 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard, unsure
                 if tm2 <= t_to:
                     heapq.heappush(heap, (tm2, tt, ii, m, stamp[tt], stamp[m]))
     # A certificate missed by rounding shows as a triangle turned over, or as an edge Lawson's flips still fix.
-    if not _all_upright(simp, p_to):
+    if not _all_upright(simp, p_to, valid):
         return False
-    return _lawson(simp, nbr, p_to, max_flips, unsure) >= 0
+    return _lawson(simp, nbr, p_to, max_flips, unsure, valid) >= 0

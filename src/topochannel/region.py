@@ -1,0 +1,196 @@
+"""Regions of a mesh that a kinetic update can carry alone: the frontier edges stay Gabriel through the window.
+
+An edge (b, c) whose diametral circle holds no node at any time of a window is locally Delaunay whatever the nodes
+across it are (both opposite angles stay below 90 degrees, so their sum stays below 180), so the kinetic update of
+the whole mesh never flips it. A set of triangles whose frontier edges (those with a triangle outside on the other
+side) are all such edges therefore evolves under the whole update as it would alone: an update restricted to it
+(:func:`topochannel.kinetic.kinetic_update` with ``rows``) gives its rows bit for bit as the whole update would.
+:func:`region_rows` grows a set of triangles across every frontier edge that does not stay so.
+
+Nodes move linearly, ``base + velocities * t``. The test asks ``(p - b) . (p - c) > GABRIEL_MARGIN |b - c|^2`` of
+every other node p at every time of the window (a quadratic in t per node), for the nodes a uniform grid of the
+positions at the window's start puts in reach.
+"""
+
+from __future__ import annotations
+
+from enum import IntEnum
+
+import numpy as np
+
+from ._jit import jit
+
+__all__ = ["RegionStatus", "region_rows", "stays_gabriel", "GABRIEL_MARGIN"]
+
+GABRIEL_MARGIN = 1e-6  # of |b - c|^2: nodes kept this far outside the diametral circle, far above any rounding of
+# the whole update's certificates (an apex angle of at most 90 degrees less about 1e-6 rad)
+_CELL_NODES = 2.0  # nodes per grid cell, on average
+WORK_PER_NODE = 40  # node tests per node of the mesh that a region may take (long windows reach far)
+
+
+class RegionStatus(IntEnum):
+    """How :func:`region_rows` ended."""
+
+    OK = 0
+    """Every frontier edge stays Gabriel through the window."""
+    BLOCKED = 1
+    """The region would have to take a triangle it may not (``allowed``)."""
+    TOO_LARGE = 2
+    """The region passed ``max_rows`` triangles, or its tests passed :data:`WORK_PER_NODE` node tests per node:
+    an update of the whole mesh costs about as much."""
+
+
+def region_rows(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, velocities: np.ndarray,
+                t_from: float, t_to: float, seed: np.ndarray, allowed: np.ndarray | None = None,
+                max_rows: int | None = None) -> tuple[np.ndarray, RegionStatus]:
+    """``seed`` grown across every frontier edge whose diametral circle does not stay empty in [t_from, t_to].
+
+    Parameters
+    ----------
+    simplices, neighbors : (T, 3) int arrays
+        A triangulation of ``base + velocities * t_from`` (neighbour ``i`` across the edge opposite vertex ``i``).
+    base : (M, 2) array, m
+    velocities : (M, 2) array, m/s
+    t_from, t_to : float, s
+    seed : (T,) bool array
+        The triangles to start from.
+    allowed : (T,) bool array, optional
+        The triangles the region may take (default every one).
+    max_rows : int, optional
+        Stop with :attr:`RegionStatus.TOO_LARGE` past this many triangles (default: no limit).
+
+    Returns
+    -------
+    rows : (T,) bool array
+        The region (as far as it grew where the status is not OK).
+    status : RegionStatus
+    """
+    simp = np.ascontiguousarray(simplices, dtype=np.int64)
+    nbr = np.ascontiguousarray(neighbors, dtype=np.int64)
+    t = len(simp)
+    rows = np.array(seed, dtype=np.bool_)
+    ok = np.ones(t, dtype=np.bool_) if allowed is None else np.ascontiguousarray(allowed, dtype=np.bool_)
+    if rows.shape != (t,) or ok.shape != (t,) or nbr.shape != simp.shape or simp.ndim != 2 or simp.shape[1] != 3:
+        raise ValueError(f"simplices and neighbors must be (T, 3) and seed, allowed (T,); got {simp.shape}, "
+                         f"{nbr.shape}, {rows.shape} and {ok.shape}")
+    if not t_to >= t_from:
+        raise ValueError(f"t_to ({t_to}) must not precede t_from ({t_from})")
+    vel = np.ascontiguousarray(velocities, dtype=float)
+    pos = np.ascontiguousarray(base, dtype=float) + vel * float(t_from)
+    status = _grow(simp, nbr, pos, vel, float(t_to) - float(t_from), rows, ok, t if max_rows is None else
+                   int(max_rows), GABRIEL_MARGIN, _CELL_NODES, WORK_PER_NODE * len(pos))
+    return rows, RegionStatus(status)
+
+
+def stays_gabriel(p: np.ndarray, velocities: np.ndarray, b: int, c: int, span: float) -> bool:
+    """Whether the diametral circle of nodes ``b``, ``c`` keeps every other node of ``p + velocities * s`` more
+    than ``GABRIEL_MARGIN |b - c|^2`` outside for s in [0, ``span``] (the test :func:`region_rows` makes, here
+    against every node)."""
+    pos = np.ascontiguousarray(p, dtype=float)
+    vel = np.ascontiguousarray(velocities, dtype=float)
+    every = np.arange(len(pos), dtype=np.int64)
+    return bool(_stays(pos, vel, int(b), int(c), float(span), every, GABRIEL_MARGIN))
+
+
+@jit
+def _stays(pos, vel, b, c, span, candidates, margin):
+    bx, by, cx, cy = pos[b, 0], pos[b, 1], pos[c, 0], pos[c, 1]
+    ex, ey = vel[b, 0] - vel[c, 0], vel[b, 1] - vel[c, 1]
+    reach2 = np.hypot(bx - cx, by - cy) + np.hypot(ex, ey) * span
+    need = margin * reach2 * reach2  # margin times the largest |b - c|^2 in the window
+    for k in range(candidates.shape[0]):
+        q = candidates[k]
+        if q == b or q == c:
+            continue
+        # (p - b) . (p - c) as a0 + a1 s + a2 s^2
+        ux, uy = pos[q, 0] - bx, pos[q, 1] - by
+        wx, wy = pos[q, 0] - cx, pos[q, 1] - cy
+        uvx, uvy = vel[q, 0] - vel[b, 0], vel[q, 1] - vel[b, 1]
+        wvx, wvy = vel[q, 0] - vel[c, 0], vel[q, 1] - vel[c, 1]
+        a0 = ux * wx + uy * wy
+        a1 = ux * wvx + uy * wvy + uvx * wx + uvy * wy
+        a2 = uvx * wvx + uvy * wvy
+        low = min(a0, a0 + a1 * span + a2 * span * span)
+        if a2 > 0:
+            s = -a1 / (2 * a2)
+            if 0 < s < span:
+                low = min(low, a0 + a1 * s + a2 * s * s)
+        if not low > need:
+            return False
+    return True
+
+
+@jit
+def _grow(simp, nbr, pos, vel, span, rows, allowed, max_rows, margin, cell_nodes, max_work):
+    n = pos.shape[0]
+    lox, loy = pos[:, 0].min(), pos[:, 1].min()
+    width = max(pos[:, 0].max() - lox, pos[:, 1].max() - loy, 1e-300)
+    side = max(1, min(int(np.sqrt(n / cell_nodes)), 4096))
+    size = width / side
+    cell = np.empty(n, dtype=np.int64)
+    start = np.zeros(side * side + 1, dtype=np.int64)
+    for q in range(n):
+        i = min(int((pos[q, 0] - lox) / size), side - 1)
+        j = min(int((pos[q, 1] - loy) / size), side - 1)
+        cell[q] = i * side + j
+        start[cell[q] + 1] += 1
+    for k in range(side * side):
+        start[k + 1] += start[k]
+    order = np.empty(n, dtype=np.int64)
+    fill = start[:-1].copy()
+    for q in range(n):
+        order[fill[cell[q]]] = q
+        fill[cell[q]] += 1
+    vmax = 0.0
+    for q in range(n):
+        vmax = max(vmax, np.hypot(vel[q, 0], vel[q, 1]))
+    # Tested edges, per slot: 0 not yet, 1 stays, -1 does not.
+    verdict = np.zeros(simp.shape, dtype=np.int8)
+    stack = np.empty(simp.shape[0], dtype=np.int64)
+    top = 0
+    count = 0
+    for t in range(simp.shape[0]):
+        if rows[t]:
+            stack[top] = t
+            top += 1
+            count += 1
+    near = np.empty(n, dtype=np.int64)
+    work = 0
+    while top > 0:
+        top -= 1
+        t = stack[top]
+        for i in range(3):
+            m = nbr[t, i]
+            if m < 0 or rows[m]:
+                continue
+            if verdict[t, i] == 0:
+                b, c = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
+                mx, my = 0.5 * (pos[b, 0] + pos[c, 0]), 0.5 * (pos[b, 1] + pos[c, 1])
+                # A node q enters the circle only if |q - mid| <= r (1 + 2 margin) at some time: within this of the
+                # midpoint at the start (the midpoint, q and the radius move at most vmax, 2 vmax and vmax).
+                r = (0.5 * np.hypot(pos[b, 0] - pos[c, 0], pos[b, 1] - pos[c, 1]) + vmax * span) * (1 + 4 * margin)
+                reach = r + 3 * vmax * span + 1e-12 * (1.0 + abs(mx) + abs(my))
+                i0 = max(int((mx - reach - lox) / size), 0)
+                i1 = min(int((mx + reach - lox) / size), side - 1)
+                j0 = max(int((my - reach - loy) / size), 0)
+                j1 = min(int((my + reach - loy) / size), side - 1)
+                k = 0
+                for ci in range(i0, i1 + 1):
+                    for cj in range(j0, j1 + 1):
+                        for s in range(start[ci * side + cj], start[ci * side + cj + 1]):
+                            near[k] = order[s]
+                            k += 1
+                work += k
+                if work > max_work:
+                    return 2
+                verdict[t, i] = 1 if _stays(pos, vel, b, c, span, near[:k], margin) else -1
+            if verdict[t, i] < 0:
+                if not allowed[m]:
+                    return 1
+                rows[m] = True
+                count += 1
+                if count > max_rows:
+                    return 2
+                stack[top] = m
+                top += 1
+    return 0

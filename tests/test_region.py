@@ -1,0 +1,136 @@
+"""Regions whose frontier edges stay Gabriel, and kinetic updates restricted to them: their rows come out as the
+update of the whole mesh gives them, bit for bit."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from topochannel.kinetic import kinetic_update
+from topochannel.mesh import Mesh, _canonical
+from topochannel.region import GABRIEL_MARGIN, RegionStatus, region_rows, stays_gabriel
+
+CORNERS = [[-30.0, -30.0], [60.0, -30.0], [60.0, 60.0], [-30.0, 60.0]]
+
+
+def test_a_node_crossing_the_diametral_circle_is_seen_when_the_window_reaches_it():
+    # b, c 2 m apart on the x axis: the diametral circle has radius 1 about the origin. Node 2 starts at (0, 3) and
+    # falls at 1 m/s: it is at distance 1 (on the circle) at t = 2 s.
+    p = np.array([[-1.0, 0.0], [1.0, 0.0], [0.0, 3.0]])
+    v = np.array([[0.0, 0.0], [0.0, 0.0], [0.0, -1.0]])
+    assert stays_gabriel(p, v, 0, 1, 1.9)
+    assert not stays_gabriel(p, v, 0, 1, 2.1)
+    # (p - b).(p - c) = y^2 - 1 at y = 3 - t: the margin 1e-6 |b - c|^2 = 4e-6 is lost just before the circle.
+    s = 2.0 - 2.5e-6 / 2
+    assert not stays_gabriel(p, v, 0, 1, s)
+    assert stays_gabriel(p, v, 0, 1, 2.0 - 1e-3)
+    # Moving away, or a node that passes the circle between the window's ends (the quadratic's minimum inside).
+    assert stays_gabriel(p, -v, 0, 1, 100.0)
+    q = np.array([[-1.0, 0.0], [1.0, 0.0], [-5.0, 0.5]])
+    w = np.array([[0.0, 0.0], [0.0, 0.0], [1.0, 0.0]])
+    assert not stays_gabriel(q, w, 0, 1, 10.0)  # inside from t = 4.13 to 5.87 s
+    assert stays_gabriel(q, w, 0, 1, 4.0)
+    assert GABRIEL_MARGIN == pytest.approx(1e-6)
+
+
+def _moving_mesh(seed: int, n: int):
+    rng = np.random.default_rng(seed)
+    pts = np.vstack([rng.uniform(0.0, 30.0, (n, 2)), CORNERS])
+    vel = np.vstack([np.where(rng.random((n, 1)) < 0.5, rng.normal(0.0, 0.3, (n, 2)), 0.0), np.zeros((4, 2))])
+    return pts, vel, Mesh(pts, np.zeros(len(pts)))
+
+
+@settings(derandomize=True, max_examples=80, deadline=None)
+@given(st.integers(0, 10_000), st.integers(20, 200), st.sampled_from([0.05, 0.3, 1.0, 3.0]),
+       st.floats(2.0, 12.0))
+def test_a_restricted_update_gives_the_rows_of_the_whole_update(seed, n, t, radius):
+    pts, vel, mesh = _moving_mesh(seed, n)
+    centre = pts[:n][seed % n]
+    middle = pts[mesh.simplices].mean(axis=1)
+    start = np.hypot(*(middle - centre).T) < radius
+    rows, status = region_rows(mesh.simplices, mesh.neighbors, pts, vel, 0.0, t, start)
+    assert rows[start].all()
+    if status is not RegionStatus.OK:  # reached far enough to cost as much as the whole (counted below)
+        assert status is RegionStatus.TOO_LARGE
+        return
+    whole = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, t)
+    part = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, t, rows=rows)
+    if whole is None:  # the whole update gave up (a node left the hull): nothing to compare
+        return
+    assert part is not None
+    ws, wn = _canonical(*whole)
+    ps, pn = _canonical(*part)
+    assert np.array_equal(ps[rows], ws[rows])
+    inner = rows[:, None] & (wn >= 0) & rows[np.maximum(wn, 0)]
+    assert np.array_equal(pn[inner], wn[inner])
+    # Outside the region nothing moved: the rows are the mesh's as given.
+    outside = ~rows
+    assert np.array_equal(ps[outside], _canonical(mesh.simplices, mesh.neighbors)[0][outside])
+
+
+def test_the_property_above_is_not_vacuous():
+    # Over a few seeds the regions grow past their start, the whole update flips inside them, and the restricted
+    # one flips the same: the comparison has something to compare.
+    grew = flipped = 0
+    for seed in range(12):
+        pts, vel, mesh = _moving_mesh(seed, 150)
+        middle = pts[mesh.simplices].mean(axis=1)
+        start = np.hypot(*(middle - pts[0]).T) < 6.0
+        rows, status = region_rows(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, start)
+        assert status is RegionStatus.OK
+        grew += rows.sum() > start.sum()
+        whole = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0)
+        ws = _canonical(*whole)[0]
+        flipped += (ws[rows] != mesh.simplices[rows]).any(axis=1).sum() > 0
+    assert grew >= 10 and flipped >= 10
+
+
+def test_without_growth_the_restricted_update_differs():
+    # Held edges that do not stay Gabriel: the restricted update is then not the whole one (the test above needs
+    # the growth). A ring of nodes turning fast around the start region forces flips across its frontier.
+    differ = 0
+    for seed in range(12):
+        pts, vel, mesh = _moving_mesh(seed, 150)
+        middle = pts[mesh.simplices].mean(axis=1)
+        start = np.hypot(*(middle - pts[0]).T) < 6.0
+        whole = _canonical(*kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0))[0]
+        part = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, rows=start)
+        if part is None:
+            differ += 1
+            continue
+        differ += not np.array_equal(_canonical(*part)[0][start], whole[start])
+    assert differ >= 6
+
+
+def test_growth_stops_at_rows_it_may_not_take_and_at_its_size_bound():
+    pts, vel, mesh = _moving_mesh(3, 150)
+    middle = pts[mesh.simplices].mean(axis=1)
+    start = np.hypot(*(middle - pts[0]).T) < 6.0
+    rows, status = region_rows(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, start)
+    assert status is RegionStatus.OK and rows.sum() > start.sum()
+    _, status = region_rows(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, start, allowed=start)
+    assert status is RegionStatus.BLOCKED
+    _, status = region_rows(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, start,
+                            max_rows=int(start.sum()))
+    assert status is RegionStatus.TOO_LARGE
+    # A window of no length: every edge of a Delaunay mesh in general position is Gabriel or not, as at t_from.
+    rows0, status = region_rows(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 0.0, start)
+    assert status is RegionStatus.OK and rows0.sum() <= rows.sum()
+
+
+def test_bad_region_inputs_are_refused():
+    pts, vel, mesh = _moving_mesh(0, 30)
+    with pytest.raises(ValueError, match="seed, allowed"):
+        region_rows(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, np.ones(3, dtype=bool))
+    with pytest.raises(ValueError, match="must not precede"):
+        region_rows(mesh.simplices, mesh.neighbors, pts, vel, 1.0, 0.0, np.ones(len(mesh.simplices), bool))
+    with pytest.raises(ValueError, match="bool mask of the triangles"):
+        kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, rows=np.ones(3, dtype=bool))
+
+
+def test_a_restricted_update_of_every_row_is_the_whole_update():
+    pts, vel, mesh = _moving_mesh(5, 120)
+    whole = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 2.0)
+    every = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 2.0,
+                           rows=np.ones(len(mesh.simplices), dtype=bool))
+    assert all(np.array_equal(a, b) for a, b in zip(whole, every))
