@@ -108,7 +108,8 @@ def test_growth_stops_at_rows_it_may_not_take_and_at_its_size_bound():
     start = np.hypot(*(middle - pts[0]).T) < 6.0
     rows, status = region_rows(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, start)
     assert status is RegionStatus.OK and rows.sum() > start.sum()
-    _, status = region_rows(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, start, allowed=start)
+    _, status = region_rows(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, start,
+                            known=np.where(start, 0.0, -20.0))
     assert status is RegionStatus.BLOCKED
     _, status = region_rows(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, start,
                             max_rows=int(start.sum()))
@@ -120,7 +121,7 @@ def test_growth_stops_at_rows_it_may_not_take_and_at_its_size_bound():
 
 def test_bad_region_inputs_are_refused():
     pts, vel, mesh = _moving_mesh(0, 30)
-    with pytest.raises(ValueError, match="seed, allowed"):
+    with pytest.raises(ValueError, match="seed, known"):
         region_rows(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, np.ones(3, dtype=bool))
     with pytest.raises(ValueError, match="must not precede"):
         region_rows(mesh.simplices, mesh.neighbors, pts, vel, 1.0, 0.0, np.ones(len(mesh.simplices), bool))

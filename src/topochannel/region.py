@@ -34,14 +34,15 @@ class RegionStatus(IntEnum):
     OK = 0
     """Every frontier edge stays Gabriel through the window."""
     BLOCKED = 1
-    """The region would have to take a triangle it may not (``allowed``)."""
+    """The region would have to take a triangle known only at an earlier time, one of whose edges may have flipped
+    since (``known``)."""
     TOO_LARGE = 2
     """The region passed ``max_rows`` triangles, or its tests passed :data:`WORK_PER_NODE` node tests per node:
     an update of the whole mesh costs about as much."""
 
 
 def region_rows(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, velocities: np.ndarray,
-                t_from: float, t_to: float, seed: np.ndarray, allowed: np.ndarray | None = None,
+                t_from: float, t_to: float, seed: np.ndarray, known: np.ndarray | None = None,
                 max_rows: int | None = None) -> tuple[np.ndarray, RegionStatus]:
     """``seed`` grown across every frontier edge whose diametral circle does not stay empty in [t_from, t_to].
 
@@ -53,9 +54,11 @@ def region_rows(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, 
     velocities : (M, 2) array, m/s
     t_from, t_to : float, s
     seed : (T,) bool array
-        The triangles to start from.
-    allowed : (T,) bool array, optional
-        The triangles the region may take (default every one).
+        The triangles to start from (their rows must be the whole mesh's at ``t_from``).
+    known : (T,) float array, s, optional
+        When each row was last known to be the whole mesh's (default: every row at ``t_from``). A row known at an
+        earlier time is taken only if each of its edges stayed Gabriel from then to ``t_from`` (so none flipped,
+        and the row still is the whole mesh's); else the growth stops with :attr:`RegionStatus.BLOCKED`.
     max_rows : int, optional
         Stop with :attr:`RegionStatus.TOO_LARGE` past this many triangles (default: no limit).
 
@@ -69,16 +72,16 @@ def region_rows(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, 
     nbr = np.ascontiguousarray(neighbors, dtype=np.int64)
     t = len(simp)
     rows = np.array(seed, dtype=np.bool_)
-    ok = np.ones(t, dtype=np.bool_) if allowed is None else np.ascontiguousarray(allowed, dtype=np.bool_)
-    if rows.shape != (t,) or ok.shape != (t,) or nbr.shape != simp.shape or simp.ndim != 2 or simp.shape[1] != 3:
-        raise ValueError(f"simplices and neighbors must be (T, 3) and seed, allowed (T,); got {simp.shape}, "
-                         f"{nbr.shape}, {rows.shape} and {ok.shape}")
+    when = np.full(t, float(t_from)) if known is None else np.array(known, dtype=float)
+    if rows.shape != (t,) or when.shape != (t,) or nbr.shape != simp.shape or simp.ndim != 2 or simp.shape[1] != 3:
+        raise ValueError(f"simplices and neighbors must be (T, 3) and seed, known (T,); got {simp.shape}, "
+                         f"{nbr.shape}, {rows.shape} and {when.shape}")
     if not t_to >= t_from:
         raise ValueError(f"t_to ({t_to}) must not precede t_from ({t_from})")
     vel = np.ascontiguousarray(velocities, dtype=float)
     pos = np.ascontiguousarray(base, dtype=float) + vel * float(t_from)
-    status = _grow(simp, nbr, pos, vel, float(t_to) - float(t_from), rows, ok, t if max_rows is None else
-                   int(max_rows), GABRIEL_MARGIN, _CELL_NODES, WORK_PER_NODE * len(pos))
+    status = _grow(simp, nbr, pos, vel, float(t_to) - float(t_from), rows, when, float(t_from),
+                   t if max_rows is None else int(max_rows), GABRIEL_MARGIN, _CELL_NODES, WORK_PER_NODE * len(pos))
     return rows, RegionStatus(status)
 
 
@@ -121,7 +124,28 @@ def _stays(pos, vel, b, c, span, candidates, margin):
 
 
 @jit
-def _grow(simp, nbr, pos, vel, span, rows, allowed, max_rows, margin, cell_nodes, max_work):
+def _edge_stays(pos, vel, b, c, span, vmax, lox, loy, size, side, start, order, near, margin):
+    """:func:`_stays` of edge (b, c) against the nodes the grid puts in reach; (verdict, nodes tested)."""
+    mx, my = 0.5 * (pos[b, 0] + pos[c, 0]), 0.5 * (pos[b, 1] + pos[c, 1])
+    # A node q enters the circle only if |q - mid| <= r (1 + 2 margin) at some time: within this of the midpoint at
+    # the start (the midpoint, q and the radius move at most vmax, 2 vmax and vmax).
+    r = (0.5 * np.hypot(pos[b, 0] - pos[c, 0], pos[b, 1] - pos[c, 1]) + vmax * span) * (1 + 4 * margin)
+    reach = r + 3 * vmax * span + 1e-12 * (1.0 + abs(mx) + abs(my))
+    i0 = max(int((mx - reach - lox) / size), 0)
+    i1 = min(int((mx + reach - lox) / size), side - 1)
+    j0 = max(int((my - reach - loy) / size), 0)
+    j1 = min(int((my + reach - loy) / size), side - 1)
+    k = 0
+    for ci in range(i0, i1 + 1):
+        for cj in range(j0, j1 + 1):
+            for s in range(start[ci * side + cj], start[ci * side + cj + 1]):
+                near[k] = order[s]
+                k += 1
+    return _stays(pos, vel, b, c, span, near[:k], margin), k
+
+
+@jit
+def _grow(simp, nbr, pos, vel, span, rows, known, t_from, max_rows, margin, cell_nodes, max_work):
     n = pos.shape[0]
     lox, loy = pos[:, 0].min(), pos[:, 1].min()
     width = max(pos[:, 0].max() - lox, pos[:, 1].max() - loy, 1e-300)
@@ -144,6 +168,7 @@ def _grow(simp, nbr, pos, vel, span, rows, allowed, max_rows, margin, cell_nodes
     vmax = 0.0
     for q in range(n):
         vmax = max(vmax, np.hypot(vel[q, 0], vel[q, 1]))
+    back = -vel  # motion backwards from t_from: a row known at an earlier time is unchanged if its edges stayed
     # Tested edges, per slot: 0 not yet, 1 stays, -1 does not.
     verdict = np.zeros(simp.shape, dtype=np.int8)
     stack = np.empty(simp.shape[0], dtype=np.int64)
@@ -164,33 +189,31 @@ def _grow(simp, nbr, pos, vel, span, rows, allowed, max_rows, margin, cell_nodes
             if m < 0 or rows[m]:
                 continue
             if verdict[t, i] == 0:
-                b, c = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
-                mx, my = 0.5 * (pos[b, 0] + pos[c, 0]), 0.5 * (pos[b, 1] + pos[c, 1])
-                # A node q enters the circle only if |q - mid| <= r (1 + 2 margin) at some time: within this of the
-                # midpoint at the start (the midpoint, q and the radius move at most vmax, 2 vmax and vmax).
-                r = (0.5 * np.hypot(pos[b, 0] - pos[c, 0], pos[b, 1] - pos[c, 1]) + vmax * span) * (1 + 4 * margin)
-                reach = r + 3 * vmax * span + 1e-12 * (1.0 + abs(mx) + abs(my))
-                i0 = max(int((mx - reach - lox) / size), 0)
-                i1 = min(int((mx + reach - lox) / size), side - 1)
-                j0 = max(int((my - reach - loy) / size), 0)
-                j1 = min(int((my + reach - loy) / size), side - 1)
-                k = 0
-                for ci in range(i0, i1 + 1):
-                    for cj in range(j0, j1 + 1):
-                        for s in range(start[ci * side + cj], start[ci * side + cj + 1]):
-                            near[k] = order[s]
-                            k += 1
+                stays, k = _edge_stays(pos, vel, simp[t, (i + 1) % 3], simp[t, (i + 2) % 3], span, vmax, lox, loy,
+                                       size, side, start, order, near, margin)
                 work += k
                 if work > max_work:
                     return 2
-                verdict[t, i] = 1 if _stays(pos, vel, b, c, span, near[:k], margin) else -1
-            if verdict[t, i] < 0:
-                if not allowed[m]:
-                    return 1
-                rows[m] = True
-                count += 1
-                if count > max_rows:
-                    return 2
-                stack[top] = m
-                top += 1
+                verdict[t, i] = 1 if stays else -1
+            if verdict[t, i] > 0:
+                continue
+            if known[m] < t_from:
+                # Known at an earlier time only: taken if none of its edges can have flipped since (each stayed
+                # Gabriel from then to t_from), so that it still is the whole mesh's row.
+                for j in range(3):
+                    stays, k = _edge_stays(pos, back, simp[m, (j + 1) % 3], simp[m, (j + 2) % 3],
+                                           t_from - known[m], vmax, lox, loy, size, side, start, order, near,
+                                           margin)
+                    work += k
+                    if work > max_work:
+                        return 2
+                    if not stays:
+                        return 1
+                known[m] = t_from
+            rows[m] = True
+            count += 1
+            if count > max_rows:
+                return 2
+            stack[top] = m
+            top += 1
     return 0
