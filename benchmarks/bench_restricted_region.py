@@ -1,80 +1,42 @@
-"""How much of each predicted mesh a kinetic update restricted to the plan's neighbourhood would have to process.
+"""What a kinetic update restricted to the plan's neighbourhood would save, one update at a time and over a plan.
 
 Usage::
 
-    python benchmarks/bench_restricted_region.py [--scenes district-5000] [--seeds 0-4] [--rings 2]
+    python benchmarks/bench_restricted_region.py [--scenes district-5000,district-20000] [--seeds 0-4] [--rings 4]
 
-A design measurement for a restricted mesh update; the planner does not use one. An edge whose diametral circle
-holds no node at any time of an update's window is Delaunay whatever its neighbours do (both opposite angles stay
-below 90 degrees), so the update of the whole mesh never flips it. A set of triangles whose frontier edges are all
-such edges evolves under the whole update exactly as it would alone: the rows inside would come out the same, bit
-for bit, from an update of those rows only.
+A design measurement: the planner updates the whole mesh. For every kinetic update of every channel-sequence plan
+(default configuration) the script takes the triangles the search on the update's source mesh reached, with
+``--rings`` rings of neighbours, grows that set until every frontier edge stays Gabriel through the window
+(:func:`topochannel.region.region_rows`), and updates those rows only (``kinetic_update(rows=...)``). It checks
+that they come out as the whole update gives them, and prints the region's share of the mesh, the time of the
+growth and of the restricted update against the whole one (min of 3), and whether the search on the updated mesh
+stayed inside (``inside``).
 
-For every kinetic update of every channel-sequence plan (default configuration) this script takes the triangles the
-search on the update's source mesh reached, with ``--rings`` rings of neighbours around them, and grows that set
-across every frontier edge that does not stay Gabriel through the window. It prints the rows before and after the
-growth against the mesh's, and whether the search on the updated mesh stays inside the grown set (``inside``): the
-share of the mesh a restricted update would touch, and how often the next search would need more. The Gabriel test
-here is in floats with a margin of 1e-9 m^2 (a measurement, not a certificate).
+Then the chain (``chain``): a planner would update the next mesh from the restricted one, whose rows outside the
+region are stale. The next region may take such a row only if none of its edges can have flipped since it was
+last updated (``known``); the column says whether the update could be restricted in the chain (``yes``), or the
+whole mesh would be needed (``left``: the next search left the region; ``blocked``: the region needs a stale row;
+``large``: the region passes a third of the mesh).
 """
 
 from __future__ import annotations
 
 import argparse
+import time
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 import topochannel as tc
 from topochannel import mesh as mesh_module
 from topochannel import search as search_module
+from topochannel.kinetic import kinetic_update
+from topochannel.mesh import _canonical
+from topochannel.region import RegionStatus, region_rows
 from topochannel.synthetic import parse_seeds
 
 from scenes import make
 
-
-def stays_gabriel(b: int, c: int, base, vel, t0: float, t1: float, tree: cKDTree, reach: float) -> bool:
-    """Whether no node enters the diametral circle of nodes b, c at any time in [t0, t1] (positions
-    ``base + vel * t``): ``(p - b) . (p - c) > 0`` for every other node p, a quadratic in t per node."""
-    pb, pc = base[b] + vel[b] * t0, base[c] + vel[c] * t0
-    span = t1 - t0
-    near = np.array([q for q in tree.query_ball_point(0.5 * (pb + pc), 0.5 * np.hypot(*(pb - pc)) + reach)
-                     if q != b and q != c], dtype=int)
-    if len(near) == 0:
-        return True
-    p0, vp = base[near] + vel[near] * t0, vel[near]
-    u0, uv, w0, wv = p0 - pb, vp - vel[b], p0 - pc, vp - vel[c]
-    a2, a1, a0 = (uv * wv).sum(1), (u0 * wv + uv * w0).sum(1), (u0 * w0).sum(1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = np.where(a2 > 0, -a1 / (2 * a2), -1.0)
-    low = np.minimum(a0, a2 * span * span + a1 * span + a0)
-    inner = (s > 0) & (s < span)
-    low[inner] = np.minimum(low[inner], (a2 * s * s + a1 * s + a0)[inner])
-    return bool((low > 1e-9).all())
-
-
-def grown_region(simp, nbr, seed_rows, base, vel, t0: float, t1: float, max_rounds: int = 1000):
-    """``seed_rows`` (T,) bool grown across every frontier edge that does not stay Gabriel in [t0, t1]; the rows
-    and the number of rounds it took."""
-    pos = base + vel * t0
-    tree = cKDTree(pos)
-    reach = 2.0 * float(np.hypot(vel[:, 0], vel[:, 1]).max()) * (t1 - t0) + 1e-6
-    rows = seed_rows.copy()
-    verdict: dict[tuple[int, int], bool] = {}
-    for rounds in range(1, max_rounds + 1):
-        ts, sides = np.nonzero(rows[:, None] & (nbr >= 0) & ~rows[np.maximum(nbr, 0)])
-        grow = []
-        for t, i in zip(ts, sides):
-            b, c = int(simp[t, (i + 1) % 3]), int(simp[t, (i + 2) % 3])
-            key = (min(b, c), max(b, c))
-            if key not in verdict:
-                verdict[key] = stays_gabriel(b, c, base, vel, t0, t1, tree, reach)
-            if not verdict[key]:
-                grow.append(nbr[t, i])
-        if not grow:
-            return rows, rounds
-        rows[np.array(grow)] = True
-    return rows, max_rounds
+MAX_SHARE = 1 / 3  # of the triangles: a larger region costs about what the whole update does
 
 
 def with_rings(nbr, rows, rings: int):
@@ -85,18 +47,28 @@ def with_rings(nbr, rows, rings: int):
     return out
 
 
+def best_of(f, n: int = 3) -> float:
+    times = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--scenes", default="district-5000")
+    ap.add_argument("--scenes", default="district-5000,district-20000")
     ap.add_argument("--seeds", default="0-4")
-    ap.add_argument("--rings", type=int, default=2, help="rings of neighbours added around the searched triangles")
+    ap.add_argument("--rings", type=int, default=4, help="rings of neighbours added around the searched triangles")
     args = ap.parse_args()
     updates, searches = [], []
     kinetic, kernel = mesh_module.kinetic_update, search_module._astar_kernel
 
     def record_update(simp, nbr, base, vel, t0, t1):
         out = kinetic(simp, nbr, base, vel, t0, t1)
-        updates.append((np.array(simp), np.array(nbr), base, vel, t0, t1, out))
+        updates.append((np.array(simp), np.array(nbr), base, vel, t0, t1, None if out is None else
+                        (out[0].copy(), out[1].copy())))
         return out
 
     def record_search(nbrs, ok, pos, missing, simp, *rest):
@@ -105,35 +77,77 @@ def main() -> None:
         return out
 
     mesh_module.kinetic_update, search_module._astar_kernel = record_update, record_search
-    print(f"{'scene':<15} {'seed':>4} {'window s':>13} {'rows':>6} {'searched':>8} {'region':>7} {'share':>6} "
-          f"{'rounds':>6}  inside")
+    print(f"{'scene':<15} {'seed':>4} {'window s':>13} {'share':>6} {'region ms':>9} {'restricted':>10} "
+          f"{'whole ms':>8}  inside  chain")
     try:
         for name in args.scenes.split(","):
-            shares, inside_count, total = [], 0, 0
+            summary = {"updates": 0, "ok": 0, "inside": 0, "same": 0, "region": 0.0, "part": 0.0, "whole": 0.0,
+                       "whole_ok": 0.0, "chain": 0, "share": []}
             for seed in parse_seeds(args.seeds):
                 scene, ego, goal = make(name, seed)
                 updates.clear()
                 searches.clear()
                 tc.plan(scene, ego, goal)
+                chain = None  # (simplices, neighbors, known) of the restricted mesh the next update starts from
                 for simp, nbr, base, vel, t0, t1, out in updates:
-                    key = np.sort(simp, axis=1)
-                    source = [touched for rows, touched in searches if np.array_equal(rows, key)]
+                    source = [touched for rows, touched in searches if np.array_equal(rows, np.sort(simp, axis=1))]
                     if out is None or not source:
+                        chain = None
                         continue
                     seed_rows = with_rings(nbr, source[-1], args.rings)
-                    region, rounds = grown_region(simp, nbr, seed_rows, base, vel, t0, t1)
-                    after = np.sort(out[0], axis=1)
-                    later = [touched for rows, touched in searches if np.array_equal(rows, after)]
-                    inside = "-" if not later else ("yes" if not (later[0] & ~region).any() else "no")
-                    inside_count += inside == "yes"
-                    total += inside != "-"
-                    shares.append(region.mean())
-                    print(f"{name:<15} {seed:>4} {t0:>6.2f}-{t1:<6.2f} {len(simp):>6} {int(seed_rows.sum()):>8} "
-                          f"{int(region.sum()):>7} {region.mean():>6.1%} {rounds:>6}  {inside}")
-            if shares:
-                print(f"{name}: {len(shares)} updates, region {np.mean(shares):.1%} of the mesh on average "
-                      f"({np.min(shares):.1%}-{np.max(shares):.1%}); the next search stayed inside in "
-                      f"{inside_count} of {total}")
+                    limit = int(MAX_SHARE * len(simp))
+                    rows, status = region_rows(simp, nbr, base, vel, t0, t1, seed_rows, max_rows=limit)
+                    t_region = best_of(lambda: region_rows(simp, nbr, base, vel, t0, t1, seed_rows, max_rows=limit))
+                    t_whole = best_of(lambda: kinetic_update(simp, nbr, base, vel, t0, t1))
+                    summary["updates"] += 1
+                    summary["whole"] += t_whole
+                    whole_rows = np.sort(_canonical(*out)[0], axis=1)
+                    later = [touched for r, touched in searches if np.array_equal(r, whole_rows)]
+                    inside = "-" if not later else ("yes" if not (later[0] & ~rows).any() else "no")
+                    part_ms = "-"
+                    if status is RegionStatus.OK:
+                        part = kinetic_update(simp, nbr, base, vel, t0, t1, rows=rows)
+                        t_part = best_of(lambda: kinetic_update(simp, nbr, base, vel, t0, t1, rows=rows))
+                        same = part is not None and np.array_equal(_canonical(*part)[0][rows],
+                                                                   _canonical(*out)[0][rows])
+                        summary["ok"] += 1
+                        summary["whole_ok"] += t_whole
+                        summary["same"] += same
+                        summary["region"] += t_region
+                        summary["part"] += t_part
+                        summary["share"].append(rows.mean())
+                        summary["inside"] += inside == "yes"
+                        part_ms = f"{t_part * 1e3:.2f}" + ("" if same else " DIFFERENT")
+                    # The chain: from the previous restricted mesh where there is one, its stale rows as known.
+                    verdict = "large" if status is RegionStatus.TOO_LARGE else "yes"
+                    c_simp, c_nbr, c_rows = simp, nbr, rows
+                    if chain is not None:
+                        c_simp, c_nbr, known = chain
+                        fresh = known >= t0
+                        if (source[-1] & ~fresh).any():
+                            verdict = "left"  # the search on the restricted mesh would have left its region
+                        else:
+                            c_rows, c_status = region_rows(c_simp, c_nbr, base, vel, t0, t1, seed_rows & fresh,
+                                                           known=known, max_rows=limit)
+                            verdict = {RegionStatus.OK: "yes", RegionStatus.BLOCKED: "blocked",
+                                       RegionStatus.TOO_LARGE: "large"}[c_status]
+                    chain = None
+                    if verdict == "yes":
+                        part = kinetic_update(c_simp, c_nbr, base, vel, t0, t1, rows=c_rows)
+                        if part is not None:
+                            before = np.full(len(c_rows), t0) if c_simp is simp else known
+                            chain = (*_canonical(*part), np.where(c_rows, t1, before))
+                            summary["chain"] += 1
+                    print(f"{name:<15} {seed:>4} {t0:>6.2f}-{t1:<6.2f} {rows.mean():>6.1%} {t_region * 1e3:>9.2f} "
+                          f"{part_ms:>10} {t_whole * 1e3:>8.2f}  {inside:<6}  {verdict}")
+            s = summary
+            if s["updates"]:
+                print(f"{name}: {s['updates']} updates; {s['ok']} regions found (mean share "
+                      f"{np.mean(s['share']) if s['share'] else 0:.1%}), {s['same']} of them the whole update's rows "
+                      f"bit for bit, the next search inside {s['inside']}; for those, growth "
+                      f"{s['region'] * 1e3:.1f} ms and restricted updates {s['part'] * 1e3:.1f} ms against "
+                      f"{s['whole_ok'] * 1e3:.1f} ms whole "
+                      f"({s['whole'] * 1e3:.1f} ms for all); {s['chain']} of {s['updates']} restricted in a chain")
     finally:
         mesh_module.kinetic_update, search_module._astar_kernel = kinetic, kernel
 
