@@ -135,3 +135,64 @@ def test_a_restricted_update_of_every_row_is_the_whole_update():
     every = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 2.0,
                            rows=np.ones(len(mesh.simplices), dtype=bool))
     assert all(np.array_equal(a, b) for a, b in zip(whole, every))
+
+
+def test_a_chain_of_restricted_updates_gives_the_rows_of_the_chain_of_whole_updates():
+    # Each update starts from the last restricted mesh, whose rows outside its region are stale; rows known only at
+    # an earlier time join the next region only where none of their edges can have flipped since. Where the chain
+    # goes on, its region rows are those of the chain of whole updates, bit for bit.
+    compared = adopted = 0
+    for seed in range(10):
+        pts, vel, mesh = _moving_mesh(seed, 150)
+        vel[pts[:, 0] > 12.0] = 0.0  # the right part static: its stale rows stay the whole mesh's
+        middle = pts[mesh.simplices].mean(axis=1)
+        simp, nbr = mesh.simplices, mesh.neighbors
+        whole = (simp, nbr)
+        known = np.zeros(len(simp))
+        times = [0.0, 0.4, 0.9, 1.3]
+        for k, (t0, t1) in enumerate(zip(times, times[1:])):
+            start = np.hypot(*(middle - [8.0, 15.0]).T) < 5.0 + 3.0 * k  # a seed that grows each time
+            start &= known >= t0
+            rows, status = region_rows(simp, nbr, pts, vel, t0, t1, start, known=known)
+            whole = _canonical(*kinetic_update(*whole, pts, vel, t0, t1))
+            if status is not RegionStatus.OK:
+                break
+            adopted += int((rows & (known < t0)).sum())
+            part = kinetic_update(simp, nbr, pts, vel, t0, t1, rows=rows)
+            assert part is not None
+            simp, nbr = _canonical(*part)
+            known = np.where(rows, t1, known)
+            assert np.array_equal(simp[rows], whole[0][rows])
+            inner = rows[:, None] & (whole[1] >= 0) & rows[np.maximum(whole[1], 0)]
+            assert np.array_equal(nbr[inner], whole[1][inner])
+            compared += 1
+    assert compared >= 15 and adopted > 0
+
+
+def test_stale_rows_that_may_have_changed_stop_the_growth():
+    # Everything moves: a region updated from 0 to 0.5 s leaves rows outside it stale, many of them flipped in the
+    # whole update. Grown again from its own rows for 0.5 to 1 s, it must stop (blocked) rather than take such a row;
+    # where it does go on, its rows are still the whole chain's. (Taking stale rows unchecked fails this.)
+    blocked = ok = 0
+    for seed in range(16):
+        pts, vel, mesh = _moving_mesh(seed, 150)
+        vel[:-4] = np.random.default_rng(seed).normal(0.0, 0.3, (len(pts) - 4, 2))
+        middle = pts[mesh.simplices].mean(axis=1)
+        start = np.hypot(*(middle - pts[0]).T) < 6.0
+        rows, status = region_rows(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 0.5, start)
+        if status is not RegionStatus.OK:
+            continue
+        simp, nbr = _canonical(*kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 0.5, rows=rows))
+        whole = _canonical(*kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 0.5))
+        whole = _canonical(*kinetic_update(*whole, pts, vel, 0.5, 1.0))
+        known = np.where(rows, 0.5, 0.0)
+        again, status = region_rows(simp, nbr, pts, vel, 0.5, 1.0, rows, known=known)
+        if status is RegionStatus.BLOCKED:
+            blocked += 1
+            continue
+        if status is RegionStatus.TOO_LARGE:
+            continue
+        part = _canonical(*kinetic_update(simp, nbr, pts, vel, 0.5, 1.0, rows=again))
+        assert np.array_equal(part[0][again], whole[0][again])
+        ok += 1
+    assert blocked >= 4 and ok >= 2
