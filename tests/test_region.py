@@ -123,8 +123,16 @@ def test_bad_region_inputs_are_refused():
     pts, vel, mesh = _moving_mesh(0, 30)
     with pytest.raises(ValueError, match="seed, known"):
         region_rows(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, np.ones(3, dtype=bool))
-    with pytest.raises(ValueError, match="must not precede"):
-        region_rows(mesh.simplices, mesh.neighbors, pts, vel, 1.0, 0.0, np.ones(len(mesh.simplices), bool))
+    every = np.ones(len(mesh.simplices), bool)
+    for t0, t1 in ((1.0, 0.0), (0.0, np.inf), (np.nan, 1.0)):
+        with pytest.raises(ValueError, match="must be finite, t_to"):
+            region_rows(mesh.simplices, mesh.neighbors, pts, vel, t0, t1, every)
+    bad = vel.copy()
+    bad[3] = np.nan
+    with pytest.raises(ValueError, match="finite .M, 2. arrays"):
+        region_rows(mesh.simplices, mesh.neighbors, pts, bad, 0.0, 1.0, every)
+    with pytest.raises(ValueError, match="no later than t_from"):
+        region_rows(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, every, known=np.full(len(every), 0.5))
     with pytest.raises(ValueError, match="bool mask of the triangles"):
         kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, rows=np.ones(3, dtype=bool))
 

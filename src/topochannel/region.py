@@ -76,10 +76,15 @@ def region_rows(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, 
     if rows.shape != (t,) or when.shape != (t,) or nbr.shape != simp.shape or simp.ndim != 2 or simp.shape[1] != 3:
         raise ValueError(f"simplices and neighbors must be (T, 3) and seed, known (T,); got {simp.shape}, "
                          f"{nbr.shape}, {rows.shape} and {when.shape}")
-    if not t_to >= t_from:
-        raise ValueError(f"t_to ({t_to}) must not precede t_from ({t_from})")
+    if not (np.isfinite(t_from) and np.isfinite(t_to) and t_to >= t_from):
+        raise ValueError(f"t_from and t_to must be finite, t_to ({t_to}) not before t_from ({t_from})")
     vel = np.ascontiguousarray(velocities, dtype=float)
     pos = np.ascontiguousarray(base, dtype=float) + vel * float(t_from)
+    if pos.ndim != 2 or pos.shape[1] != 2 or vel.shape != pos.shape or not np.isfinite(pos).all() \
+            or not np.isfinite(vel).all():
+        raise ValueError(f"base and velocities must be finite (M, 2) arrays, got {np.shape(base)} and {vel.shape}")
+    if (known is not None and not (when <= t_from).all()) or not np.isfinite(when).all():
+        raise ValueError("known must hold finite times no later than t_from")
     status = _grow(simp, nbr, pos, vel, float(t_to) - float(t_from), rows, when, float(t_from),
                    t if max_rows is None else int(max_rows), GABRIEL_MARGIN, _CELL_NODES, WORK_PER_NODE * len(pos))
     return rows, RegionStatus(status)
