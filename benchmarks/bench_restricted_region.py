@@ -8,9 +8,9 @@ A design measurement: the planner updates the whole mesh. For every kinetic upda
 (default configuration) the script takes the triangles the search on the update's source mesh reached, with
 ``--rings`` rings of neighbours, grows that set until every frontier edge stays Gabriel through the window
 (:func:`topochannel.region.region_rows`), and updates those rows only (``kinetic_update(rows=...)``). It checks
-that they come out as the whole update gives them, and prints the region's share of the mesh, the time of the
-growth and of the restricted update against the whole one (min of 3), and whether the search on the updated mesh
-stayed inside (``inside``).
+that they come out as the whole update gives them (nodes, and neighbours inside the region), and prints the
+region's share of the mesh, the time of the growth and of the restricted update against the whole one (min of 3),
+and whether the search on the updated mesh stayed inside (``inside``).
 
 Then the chain (``chain``): a planner would update the next mesh from the restricted one, whose rows outside the
 region are stale. The next region may take such a row only if none of its edges can have flipped since it was
@@ -108,8 +108,11 @@ def main() -> None:
                     if status is RegionStatus.OK:
                         part = kinetic_update(simp, nbr, base, vel, t0, t1, rows=rows)
                         t_part = best_of(lambda: kinetic_update(simp, nbr, base, vel, t0, t1, rows=rows))
-                        same = part is not None and np.array_equal(_canonical(*part)[0][rows],
-                                                                   _canonical(*out)[0][rows])
+                        same = part is not None
+                        if same:
+                            (ps, pn), (ws, wn) = _canonical(*part), _canonical(*out)
+                            inner = rows[:, None] & (wn >= 0) & rows[np.maximum(wn, 0)]
+                            same = np.array_equal(ps[rows], ws[rows]) and np.array_equal(pn[inner], wn[inner])
                         summary["ok"] += 1
                         summary["whole_ok"] += t_whole
                         summary["same"] += same

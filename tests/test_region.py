@@ -50,7 +50,7 @@ def test_a_restricted_update_gives_the_rows_of_the_whole_update(seed, n, t, radi
     start = np.hypot(*(middle - centre).T) < radius
     rows, status = region_rows(mesh.simplices, mesh.neighbors, pts, vel, 0.0, t, start)
     assert rows[start].all()
-    if status is not RegionStatus.OK:  # reached far enough to cost as much as the whole (counted below)
+    if status is not RegionStatus.OK:  # reached far enough to cost as much as the whole (see the next test)
         assert status is RegionStatus.TOO_LARGE
         return
     whole = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, t)
@@ -87,7 +87,7 @@ def test_the_property_above_is_not_vacuous():
 
 def test_without_growth_the_restricted_update_differs():
     # Held edges that do not stay Gabriel: the restricted update is then not the whole one (the test above needs
-    # the growth). A ring of nodes turning fast around the start region forces flips across its frontier.
+    # the growth). The start region alone, ungrown, has such edges in most of these meshes.
     differ = 0
     for seed in range(12):
         pts, vel, mesh = _moving_mesh(seed, 150)
@@ -180,7 +180,7 @@ def test_a_chain_of_restricted_updates_gives_the_rows_of_the_chain_of_whole_upda
 def test_stale_rows_that_may_have_changed_stop_the_growth():
     # Everything moves: a region updated from 0 to 0.5 s leaves rows outside it stale, many of them flipped in the
     # whole update. Grown again from its own rows for 0.5 to 1 s, it must stop (blocked) rather than take such a row;
-    # where it does go on, its rows are still the whole chain's. (Taking stale rows unchecked fails this.)
+    # where it does go on, its rows are still the whole chain's. (Taking stale rows unchecked fails the count.)
     blocked = ok = 0
     for seed in range(16):
         pts, vel, mesh = _moving_mesh(seed, 150)
@@ -204,3 +204,97 @@ def test_stale_rows_that_may_have_changed_stop_the_growth():
         assert np.array_equal(part[0][again], whole[0][again])
         ok += 1
     assert blocked >= 4 and ok >= 2
+
+
+def test_the_grid_finds_every_node_that_can_reach_the_circle():
+    # Nodes aimed at the edge's diametral circle so as to reach it (grown by the ends flying apart, or carried off
+    # with a moving midpoint) just before the window ends, from just inside the grid's reach: the grid's answer must
+    # be the answer over every node. A reach without the motion terms misses most of them.
+    from topochannel.region import _edge_stays, _grid, _stays
+
+    rng = np.random.default_rng(1)
+    refused = 0
+    for it in range(1500):
+        n = 200
+        pos = rng.uniform(0.0, 100.0, (n, 2))
+        vel = np.zeros((n, 2))
+        speed, span, length = 10 ** rng.uniform(-2, 2), 10 ** rng.uniform(-3, 2), 10 ** rng.uniform(-3, 1)
+        mid = rng.uniform(20.0, 80.0, 2)
+        ang = rng.uniform(0.0, 2 * np.pi)
+        d = np.array([np.cos(ang), np.sin(ang)]) * length / 2
+        pos[0], pos[1] = mid - d, mid + d
+        u = rng.normal(size=2)
+        u /= np.linalg.norm(u)
+        if it % 3 == 0:
+            vel[0], vel[1] = -d / np.linalg.norm(d) * speed, d / np.linalg.norm(d) * speed
+        elif it % 3 == 1:
+            vel[0] = vel[1] = -u * speed
+        radius_end = np.linalg.norm(pos[1] + vel[1] * span - pos[0] - vel[0] * span) / 2
+        mid_end = (pos[0] + pos[1]) / 2 + (vel[0] + vel[1]) / 2 * span
+        pos[2] = mid_end + u * (radius_end * 0.999 + speed * span * rng.uniform(0.99, 1.0))
+        vel[2] = -u * speed
+        lox, loy, size, side, start, order, vmax = _grid(pos, vel, 2.0)
+        near = np.empty(n, dtype=np.int64)
+        got, _ = _edge_stays(pos, vel, 0, 1, span, vmax, lox, loy, size, side, start, order, near, GABRIEL_MARGIN)
+        want = _stays(pos, vel, 0, 1, span, np.arange(n, dtype=np.int64), GABRIEL_MARGIN)
+        assert got == want, it
+        refused += not want
+    assert refused > 1000
+
+
+def test_windows_too_long_for_the_grid_do_not_pass_as_gabriel():
+    # A window so long that the reach in cell units overflows an integer: the query covers the whole grid (the
+    # region grows until its bound) instead of no cell at all (which passed every edge).
+    pts, vel, mesh = _moving_mesh(0, 100)
+    start = np.zeros(len(mesh.simplices), dtype=bool)
+    start[0] = True
+    for t in (1e3, 1e20, 1e30):
+        rows, status = region_rows(mesh.simplices, mesh.neighbors, pts, vel, 0.0, t, start)
+        assert status is RegionStatus.TOO_LARGE and rows.sum() > 1
+    far = np.array([[-1e308, -1e308], [1e308, -1e308], [0.0, 1e308], [0.0, 0.0]])
+    simp = np.array([[0, 1, 3], [1, 2, 3], [2, 0, 3]])
+    nbr = np.array([[1, 2, -1], [2, 0, -1], [0, 1, -1]])
+    with pytest.raises(ValueError, match="span more than a double"):
+        region_rows(simp, nbr, far, np.zeros((4, 2)), 0.0, 1.0, np.ones(3, dtype=bool))
+
+
+def test_chains_of_restricted_updates_from_random_regions_and_windows():
+    # Random centres, radii and windows, most nodes moving: every chain step that goes on gives the whole chain's
+    # rows, and rows known only earlier are taken along the way. Taking them without the check (or checking the
+    # wrong span back) gives other rows here.
+    rng = np.random.default_rng(5)
+    compared = adopted = 0
+    for _ in range(60):
+        n = 150
+        pts = np.vstack([rng.uniform(0.0, 30.0, (n, 2)), CORNERS])
+        vel = np.vstack([rng.normal(0.0, 0.5, (n, 2)) * (rng.random((n, 1)) < 0.7), np.zeros((4, 2))])
+        mesh = Mesh(pts, np.zeros(len(pts)))
+        simp, nbr = mesh.simplices, mesh.neighbors
+        whole = (simp, nbr)
+        known = np.zeros(len(simp))
+        times = np.cumsum([0.0, *rng.uniform(0.1, 0.6, 5)])
+        centre = rng.uniform(5.0, 25.0, 2)
+        for t0, t1 in zip(times, times[1:]):
+            middle = (pts + vel * t0)[simp].mean(axis=1)
+            start = (np.hypot(*(middle - centre).T) < rng.uniform(3.0, 8.0)) & (known >= t0)
+            if not start.any():
+                break
+            rows, status = region_rows(simp, nbr, pts, vel, t0, t1, start, known=known)
+            step = kinetic_update(*whole, pts, vel, t0, t1)
+            if step is None or status is not RegionStatus.OK:
+                break
+            whole = _canonical(*step)
+            taken = np.flatnonzero(rows & (known < t0))
+            adopted += len(taken)
+            for m in taken:  # each edge of a row taken stayed Gabriel back to when it was known, over every node
+                for j in range(3):
+                    b, c = simp[m, (j + 1) % 3], simp[m, (j + 2) % 3]
+                    assert stays_gabriel(pts + vel * t0, -vel, b, c, t0 - known[m])
+            part = kinetic_update(simp, nbr, pts, vel, t0, t1, rows=rows)
+            assert part is not None
+            simp, nbr = _canonical(*part)
+            known = np.where(rows, t1, known)
+            inner = rows[:, None] & (whole[1] >= 0) & rows[np.maximum(whole[1], 0)]
+            assert np.array_equal(simp[rows], whole[0][rows]) and np.array_equal(nbr[inner], whole[1][inner])
+            compared += 1
+    assert compared >= 100 and adopted >= 10

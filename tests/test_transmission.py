@@ -178,21 +178,20 @@ def test_bad_edges_or_receive_mask_are_refused():
 
 @pytest.mark.parametrize("beta", [1.0, 2.0, 0.5, 0.0, -1.0])
 def test_heading_term_is_the_power_of_the_angle_gap(beta):
-    # max(pi/2 - arccos(cos), 0) ** beta. The default beta = 1 skips np.power and must match libm's pow(x, 1), which
-    # is x exactly (np.power's SIMD loop is not: it moves the last bit of about 0.5% of these); other betas are
-    # np.power's, bit for bit.
+    # max(pi/2 - arccos(cos), 0) ** beta against libm's pow: bit for bit for the default beta = 1, which skips
+    # np.power (pow(x, 1) is x; np.power's SIMD loop moves the last bit of about 0.5% of these), and to a few ulps
+    # for the others, which go through np.power.
     from topochannel.transmission import _heading
 
     rng = np.random.default_rng(7)
     cos = np.concatenate([rng.uniform(-1, 1, 4000), rng.uniform(-1e-9, 1e-9, 500), [-1.0, -0.0, 0.0, 1e-300, 1.0]])
     gap = np.maximum(np.pi / 2 - np.arccos(cos), 0.0)
-    if beta == 1.0:
-        want = np.array([math.pow(float(g), beta) for g in gap])
-    else:
-        with np.errstate(divide="ignore", invalid="ignore"):
-            want = np.power(gap, beta)
+    want = np.array([math.inf if g == 0 and beta < 0 else math.pow(float(g), beta) for g in gap])
     got = _heading(cos, beta)
     assert got.dtype == want.dtype and got.shape == want.shape
-    assert np.array_equal(got, want, equal_nan=True)
+    if beta == 1.0:
+        assert np.array_equal(got, want)
+    else:
+        assert np.allclose(got, want, rtol=1e-14, atol=0.0)
     assert np.all(got[cos < 0] == (np.inf if beta < 0 else 0.0 if beta > 0 else 1.0))
     assert np.all(got[cos > 1e-6] > 0)

@@ -7,9 +7,9 @@ side) are all such edges therefore evolves under the whole update as it would al
 (:func:`topochannel.kinetic.kinetic_update` with ``rows``) gives its rows bit for bit as the whole update would.
 :func:`region_rows` grows a set of triangles across every frontier edge that does not stay so.
 
-Nodes move linearly, ``base + velocities * t``. The test asks ``(p - b) . (p - c) > GABRIEL_MARGIN |b - c|^2`` of
-every other node p at every time of the window (a quadratic in t per node), for the nodes a uniform grid of the
-positions at the window's start puts in reach.
+Nodes move linearly, ``base + velocities * t``. The test asks ``(p - b) . (p - c) > GABRIEL_MARGIN L^2`` of every
+other node p at every time of the window (a quadratic in t per node; L is the largest length the edge can have in the
+window, a bound on ``|b - c|``), for the nodes a uniform grid of the positions at the window's start puts in reach.
 """
 
 from __future__ import annotations
@@ -26,6 +26,7 @@ GABRIEL_MARGIN = 1e-6  # of |b - c|^2: nodes kept this far outside the diametral
 # the whole update's certificates (an apex angle of at most 90 degrees less about 1e-6 rad)
 _CELL_NODES = 2.0  # nodes per grid cell, on average
 WORK_PER_NODE = 40  # node tests per node of the mesh that a region may take (long windows reach far)
+_TOO_WIDE = 3  # _grow's status where the positions' extent overflows
 
 
 class RegionStatus(IntEnum):
@@ -87,13 +88,15 @@ def region_rows(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, 
         raise ValueError("known must hold finite times no later than t_from")
     status = _grow(simp, nbr, pos, vel, float(t_to) - float(t_from), rows, when, float(t_from),
                    t if max_rows is None else int(max_rows), GABRIEL_MARGIN, _CELL_NODES, WORK_PER_NODE * len(pos))
+    if status == _TOO_WIDE:
+        raise ValueError("the positions at t_from span more than a double can hold: no grid can be laid over them")
     return rows, RegionStatus(status)
 
 
 def stays_gabriel(p: np.ndarray, velocities: np.ndarray, b: int, c: int, span: float) -> bool:
     """Whether the diametral circle of nodes ``b``, ``c`` keeps every other node of ``p + velocities * s`` more
-    than ``GABRIEL_MARGIN |b - c|^2`` outside for s in [0, ``span``] (the test :func:`region_rows` makes, here
-    against every node)."""
+    than ``GABRIEL_MARGIN L^2`` outside for s in [0, ``span``], L the largest length the edge can reach in that time
+    (the test :func:`region_rows` makes, here against every node)."""
     pos = np.ascontiguousarray(p, dtype=float)
     vel = np.ascontiguousarray(velocities, dtype=float)
     every = np.arange(len(pos), dtype=np.int64)
@@ -129,17 +132,56 @@ def _stays(pos, vel, b, c, span, candidates, margin):
 
 
 @jit
+def _cell(x, side, upper):
+    """Grid column (or row) of the coordinate ``x`` in cell units, clamped to [0, side - 1] before it becomes an
+    integer; a NaN gives the end that widens a query (the last cell for its ``upper`` bound, else the first)."""
+    if x != x:
+        return side - 1 if upper else 0
+    if not x > 0:
+        return 0
+    return int(min(x, side - 1))
+
+
+@jit
+def _grid(pos, vel, cell_nodes):
+    """A uniform grid of the positions (M, 2): (lox, loy, cell size, cells per side, start (side^2 + 1,), order (M,),
+    the largest speed); the nodes of cell ``i * side + j`` are ``order[start[k]:start[k + 1]]``."""
+    n = pos.shape[0]
+    lox, loy = pos[:, 0].min(), pos[:, 1].min()
+    width = max(pos[:, 0].max() - lox, pos[:, 1].max() - loy, 1e-300)
+    side = max(1, min(int(np.sqrt(n / cell_nodes)), 4096))
+    size = width / side
+    cell = np.empty(n, dtype=np.int64)
+    start = np.zeros(side * side + 1, dtype=np.int64)
+    for q in range(n):
+        cell[q] = _cell((pos[q, 0] - lox) / size, side, False) * side + _cell((pos[q, 1] - loy) / size, side, False)
+        start[cell[q] + 1] += 1
+    for k in range(side * side):
+        start[k + 1] += start[k]
+    order = np.empty(n, dtype=np.int64)
+    fill = start[:-1].copy()
+    for q in range(n):
+        order[fill[cell[q]]] = q
+        fill[cell[q]] += 1
+    vmax = 0.0
+    for q in range(n):
+        vmax = max(vmax, np.hypot(vel[q, 0], vel[q, 1]))
+    return lox, loy, size, side, start, order, vmax
+
+
+@jit
 def _edge_stays(pos, vel, b, c, span, vmax, lox, loy, size, side, start, order, near, margin):
     """:func:`_stays` of edge (b, c) against the nodes the grid puts in reach; (verdict, nodes tested)."""
     mx, my = 0.5 * (pos[b, 0] + pos[c, 0]), 0.5 * (pos[b, 1] + pos[c, 1])
-    # A node q enters the circle only if |q - mid| <= r (1 + 2 margin) at some time: within this of the midpoint at
-    # the start (the midpoint, q and the radius move at most vmax, 2 vmax and vmax).
+    # A node q fails the test only while |q - mid| <= R (1 + 2 margin), R the largest radius in the window
+    # (at most the first one plus vmax span); q relative to the midpoint moves at most 2 vmax, so it starts within
+    # R (1 + 2 margin) + 2 vmax span of the midpoint. Taken here with room: (1 + 4 margin) and 3 vmax span.
     r = (0.5 * np.hypot(pos[b, 0] - pos[c, 0], pos[b, 1] - pos[c, 1]) + vmax * span) * (1 + 4 * margin)
     reach = r + 3 * vmax * span + 1e-12 * (1.0 + abs(mx) + abs(my))
-    i0 = max(int((mx - reach - lox) / size), 0)
-    i1 = min(int((mx + reach - lox) / size), side - 1)
-    j0 = max(int((my - reach - loy) / size), 0)
-    j1 = min(int((my + reach - loy) / size), side - 1)
+    i0 = _cell((mx - reach - lox) / size, side, False)
+    i1 = _cell((mx + reach - lox) / size, side, True)
+    j0 = _cell((my - reach - loy) / size, side, False)
+    j1 = _cell((my + reach - loy) / size, side, True)
     k = 0
     for ci in range(i0, i1 + 1):
         for cj in range(j0, j1 + 1):
@@ -152,27 +194,9 @@ def _edge_stays(pos, vel, b, c, span, vmax, lox, loy, size, side, start, order, 
 @jit
 def _grow(simp, nbr, pos, vel, span, rows, known, t_from, max_rows, margin, cell_nodes, max_work):
     n = pos.shape[0]
-    lox, loy = pos[:, 0].min(), pos[:, 1].min()
-    width = max(pos[:, 0].max() - lox, pos[:, 1].max() - loy, 1e-300)
-    side = max(1, min(int(np.sqrt(n / cell_nodes)), 4096))
-    size = width / side
-    cell = np.empty(n, dtype=np.int64)
-    start = np.zeros(side * side + 1, dtype=np.int64)
-    for q in range(n):
-        i = min(int((pos[q, 0] - lox) / size), side - 1)
-        j = min(int((pos[q, 1] - loy) / size), side - 1)
-        cell[q] = i * side + j
-        start[cell[q] + 1] += 1
-    for k in range(side * side):
-        start[k + 1] += start[k]
-    order = np.empty(n, dtype=np.int64)
-    fill = start[:-1].copy()
-    for q in range(n):
-        order[fill[cell[q]]] = q
-        fill[cell[q]] += 1
-    vmax = 0.0
-    for q in range(n):
-        vmax = max(vmax, np.hypot(vel[q, 0], vel[q, 1]))
+    lox, loy, size, side, start, order, vmax = _grid(pos, vel, cell_nodes)
+    if not np.isfinite(size):
+        return 3
     back = -vel  # motion backwards from t_from: a row known at an earlier time is unchanged if its edges stayed
     # Tested edges, per slot: 0 not yet, 1 stays, -1 does not.
     verdict = np.zeros(simp.shape, dtype=np.int8)
