@@ -133,6 +133,8 @@ def test_bad_region_inputs_are_refused():
         region_rows(mesh.simplices, mesh.neighbors, pts, bad, 0.0, 1.0, every)
     with pytest.raises(ValueError, match="no later than t_from"):
         region_rows(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, every, known=np.full(len(every), 0.5))
+    with pytest.raises(ValueError, match="seed rows must be known at t_from"):
+        region_rows(mesh.simplices, mesh.neighbors, pts, vel, 1.0, 2.0, every, known=np.full(len(every), 0.5))
     with pytest.raises(ValueError, match="bool mask of the triangles"):
         kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, rows=np.ones(3, dtype=bool))
 

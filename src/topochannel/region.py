@@ -86,6 +86,8 @@ def region_rows(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, 
         raise ValueError(f"base and velocities must be finite (M, 2) arrays, got {np.shape(base)} and {vel.shape}")
     if (known is not None and not (when <= t_from).all()) or not np.isfinite(when).all():
         raise ValueError("known must hold finite times no later than t_from")
+    if (rows & (when < t_from)).any():
+        raise ValueError("seed rows must be known at t_from (known[seed] == t_from)")
     status = _grow(simp, nbr, pos, vel, float(t_to) - float(t_from), rows, when, float(t_from),
                    t if max_rows is None else int(max_rows), GABRIEL_MARGIN, _CELL_NODES, WORK_PER_NODE * len(pos))
     if status == _TOO_WIDE:
