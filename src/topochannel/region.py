@@ -109,8 +109,8 @@ def stays_gabriel(p: np.ndarray, velocities: np.ndarray, b: int, c: int, span: f
 def _stays(pos, vel, b, c, span, candidates, margin):
     bx, by, cx, cy = pos[b, 0], pos[b, 1], pos[c, 0], pos[c, 1]
     ex, ey = vel[b, 0] - vel[c, 0], vel[b, 1] - vel[c, 1]
-    reach2 = np.hypot(bx - cx, by - cy) + np.hypot(ex, ey) * span
-    need = margin * reach2 * reach2  # margin times the largest |b - c|^2 in the window
+    longest = np.hypot(bx - cx, by - cy) + np.hypot(ex, ey) * span  # |b - c| at most, in the window
+    need = margin * longest * longest
     for k in range(candidates.shape[0]):
         q = candidates[k]
         if q == b or q == c:
