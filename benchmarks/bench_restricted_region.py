@@ -22,7 +22,6 @@ whole mesh would be needed (``left``: the next search left the region; ``blocked
 from __future__ import annotations
 
 import argparse
-import time
 
 import numpy as np
 
@@ -34,6 +33,7 @@ from topochannel.mesh import _canonical
 from topochannel.region import RegionStatus, region_rows
 from topochannel.synthetic import parse_seeds
 
+from _timing import run_times
 from scenes import make
 
 MAX_SHARE = 1 / 3  # of the triangles: a larger region costs about what the whole update does
@@ -47,13 +47,8 @@ def with_rings(nbr, rows, rings: int):
     return out
 
 
-def best_of(f, n: int = 3) -> float:
-    times = []
-    for _ in range(n):
-        t0 = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+def best_of(f) -> float:
+    return float(run_times(f, 3).min())
 
 
 def main() -> None:

@@ -198,7 +198,7 @@ def _grow(simp, nbr, pos, vel, span, rows, known, t_from, max_rows, margin, cell
     n = pos.shape[0]
     lox, loy, size, side, start, order, vmax = _grid(pos, vel, cell_nodes)
     if not np.isfinite(size):
-        return 3
+        return _TOO_WIDE
     back = -vel  # motion backwards from t_from: a row known at an earlier time is unchanged if its edges stayed
     # Tested edges, per slot: 0 not yet, 1 stays, -1 does not.
     verdict = np.zeros(simp.shape, dtype=np.int8)
