@@ -309,9 +309,7 @@ def _hard_both(coords, clearance, q):
 
     x = (0.0, coords[2] - coords[0], coords[4] - coords[0])
     y = (0.0, coords[3] - coords[1], coords[5] - coords[1])
-    c = tuple(clearance)
-    edge = (np.hypot(x[1] - x[0], y[1] - y[0]), np.hypot(x[2] - x[1], y[2] - y[1]), np.hypot(x[0] - x[2], y[0] - y[2]))
-    args = (x, y, c, q[0] - coords[0], q[1] - coords[1], edge)
+    args = (x, y, tuple(clearance), q[0] - coords[0], q[1] - coords[1])
     return _nearest_clear_hard(*args, True), _nearest_clear_hard(*args, False)
 
 
@@ -339,3 +337,102 @@ def test_pruning_nearest_clear_candidates_changes_no_bit(coords, clearance, shor
         coords[2 * k], coords[2 * k + 1] = coords[2 * j] + short * 0.6, coords[2 * j + 1] - short * 0.8
     pruned, full = _hard_both(coords, clearance, (ux * far, uy * far))
     assert _same_bits(pruned, full)
+
+
+@settings(derandomize=True, max_examples=300, deadline=None)
+@given(st.lists(st.floats(-3, 3), min_size=6, max_size=6), st.floats(0.3, 1.3), st.lists(st.floats(0.98, 1.02),
+       min_size=3, max_size=3), st.floats(-1, 1), st.floats(-1, 1), st.sampled_from([0.5, 3.0, 50.0, 1e4]))
+def test_covered_triangles_and_their_neighbours_keep_every_bit(coords, factor, jitter, ux, uy, far):
+    # Clearances around the size at which the discs start to cover the triangle (its covering radius), where the
+    # covered-triangle shortcut says yes or no: either way the answer is the full enumeration's.
+    from topochannel.geometry import _covering_radius
+
+    x = (0.0, coords[2] - coords[0], coords[4] - coords[0])
+    y = (0.0, coords[3] - coords[1], coords[5] - coords[1])
+    if x[1] * y[2] - x[2] * y[1] < 0:
+        coords = coords[:2] + coords[4:] + coords[2:4]
+        x, y = (x[0], x[2], x[1]), (y[0], y[2], y[1])
+    size = _covering_radius(x, y)
+    assume(np.isfinite(size) and size > 1e-3)
+    pruned, full = _hard_both(coords, [factor * size * j for j in jitter], (ux * far, uy * far))
+    assert _same_bits(pruned, full)
+
+
+def test_covered_by_hand():
+    from topochannel.geometry import _covered, _nearest_clear_hard
+
+    # An equilateral triangle of side 1: its centre is 1/sqrt(3) = 0.577 m from each vertex.
+    x, y = (0.0, 1.0, 0.5), (0.0, 0.0, np.sqrt(3) / 2)
+    lens = (1.0, 1.0, 1.0)
+    assert _covered(x, y, (0.6, 0.6, 0.6), lens, 1.0)
+    # The edges are covered at 0.55, the centre is not: a clear point is there, and the full enumeration finds it.
+    assert not _covered(x, y, (0.55, 0.55, 0.55), lens, 1.0)
+    assert np.isfinite(_nearest_clear_hard(x, y, (0.55, 0.55, 0.55), 0.5, 0.3, False)).all()
+    # An edge the end discs do not cover (0.4 + 0.55 < 1), though the third disc is large.
+    assert not _covered(x, y, (0.4, 0.55, 2.0), lens, 1.0)
+    # 0.57737 m covers the centre by 2e-5 m: more than the slack at scale 1 (1e-5 m per m of scale), less at 3.
+    assert _covered(x, y, (0.57737, 0.57737, 0.57737), lens, 1.0)
+    assert not _covered(x, y, (0.57737, 0.57737, 0.57737), lens, 3.0)
+    # A sliver (smallest angle's sine 2e-4) is left to the enumeration, however large the discs.
+    assert not _covered((0.0, 1.0, 0.5), (0.0, 0.0, 1e-4), (5.0, 5.0, 5.0), (1.0, 0.5, 0.5), 1.0)
+
+
+def test_equal_candidates_go_to_the_lower_number():
+    from topochannel.geometry import _take
+
+    x, y, c = (0.0, 4.0, 0.0), (0.0, 0.0, 4.0), (0.5, 0.5, 0.5)
+    lens = (4.0, np.hypot(4.0, 4.0), 4.0)
+    args = (x, y, c, lens, 5.0, 1.0, 1.0)  # the target at (1, 1)
+    best = _take(2.0, 1.0, 7, np.inf, np.nan, np.nan, -1, *args)
+    assert best == (1.0, 2.0, 1.0, 7)
+    # (1, 2) is as near: taken with a lower number, not with a higher one.
+    assert _take(1.0, 2.0, 3, *best, *args) == (1.0, 1.0, 2.0, 3)
+    assert _take(1.0, 2.0, 9, *best, *args) == best
+    # Nearer wins whatever its number; a nearer point inside a disc or outside the triangle does not.
+    assert _take(1.5, 1.0, 20, *best, *args) == (0.25, 1.5, 1.0, 20)
+    assert _take(0.3, 0.3, 1, *best, *args) == best
+    assert _take(1.0, -0.5, 1, *best, *args) == best
+    assert _take(np.nan, 1.0, 1, *best, *args) == best
+
+
+@settings(derandomize=True, max_examples=400, deadline=None)
+@given(st.floats(allow_nan=True, allow_infinity=True, width=64), st.floats(allow_nan=True, allow_infinity=True),
+       st.sampled_from([None, -3, -1, 0, 1, 3]), st.floats(-1e3, 1e3), st.sampled_from([1.0, 1e-160, 1e-300, 1e150,
+                                                                                         1e200]))
+def test_hypot_shortcut_is_np_hypot(gx, gy, ulps, r, size):
+    # Against ``np.hypot(gx, gy) >= r`` itself: radii a few ulps either side of the length, radii of any size, and
+    # lengths that overflow or underflow their squares.
+    from topochannel.geometry import _hypot_at_least
+
+    gx, gy = gx * size if np.isfinite(gx) else gx, gy
+    if ulps is not None:
+        r = float(np.hypot(gx, gy))
+        with np.errstate(over="ignore"):
+            for _ in range(abs(ulps)):
+                r = float(np.nextafter(r, np.inf if ulps > 0 else -np.inf))
+    assert _hypot_at_least(gx, gy, r) == bool(np.hypot(gx, gy) >= r)
+
+
+@settings(derandomize=True, max_examples=400, deadline=None)
+@given(st.floats(allow_nan=True, allow_infinity=True), st.floats(allow_nan=True, allow_infinity=True),
+       st.floats(allow_nan=True, allow_infinity=True), st.sampled_from([1.0, 1e-300, 1e-320, 1e300]))
+def test_inside_line_shortcut_is_the_quotient(o, dx, dy, size):
+    # Against ``o / max(np.hypot(dx, dy), 1e-300) >= 0``: orientations that underflow the quotient to -0, edges
+    # that overflow, NaN.
+    from topochannel.geometry import _inside_line
+
+    o = o * size if np.isfinite(o) else o
+    with np.errstate(all="ignore"):
+        want = bool(np.float64(o) / max(np.hypot(dx, dy), 1e-300) >= 0.0)
+    assert _inside_line(o, dx, dy) == want
+
+
+def test_hypot_shortcut_one_ulp_from_the_circle():
+    # A radius one ulp above or below the length: the squares alone would get about 1% of these wrong.
+    from topochannel.geometry import _hypot_at_least
+
+    g = np.random.default_rng(5).uniform(-10, 10, (20_000, 2))
+    h = np.hypot(g[:, 0], g[:, 1])
+    for r in (np.nextafter(h, np.inf), np.nextafter(h, -np.inf), h):
+        got = [_hypot_at_least(a, b, s) for (a, b), s in zip(g.tolist(), r.tolist())]
+        assert got == (h >= r).tolist()

@@ -164,10 +164,9 @@ def nearest_clear_xy(xs, ys, c, qx, qy):
     # The triangle's point nearest the target.
     px, py = qx, qy
     inside = True
-    edge = (np.hypot(x[1] - x[0], y[1] - y[0]), np.hypot(x[2] - x[1], y[2] - y[1]), np.hypot(x[0] - x[2], y[0] - y[2]))
     for j in range(3):
         k = (j + 1) % 3
-        if not _orient(x[j], y[j], x[k], y[k], qx, qy) / max(edge[j], 1e-300) >= 0.0:
+        if not _inside_line(_orient(x[j], y[j], x[k], y[k], qx, qy), x[k] - x[j], y[k] - y[j]):
             inside = False
     if not inside:
         best = np.inf
@@ -183,24 +182,56 @@ def nearest_clear_xy(xs, ys, c, qx, qy):
                 best, px, py = d2, cx, cy
     clear = True
     for i in range(3):
-        if not np.hypot(px - x[i], py - y[i]) >= c[i]:
+        if not _hypot_at_least(px - x[i], py - y[i], c[i]):
             clear = False
     if clear:
         return px + ox, py + oy
     if _covering_radius(x, y) < min(c[0], c[1], c[2]):
         # Every point of a triangle lies within its covering radius of some vertex.
         return np.nan, np.nan
-    bx, by = _nearest_clear_hard(x, y, c, qx, qy, edge)
+    bx, by = _nearest_clear_hard(x, y, c, qx, qy)
     return bx + ox, by + oy
 
 
 @jit
-def _nearest_clear_hard(x, y, c, qx, qy, edge, prune=True):
+def _inside_line(o, dx, dy):
+    """``o / max(np.hypot(dx, dy), 1e-300) >= 0`` for an orientation ``o`` against an edge (dx, dy): the sign of
+    ``o`` decides, and the length (``np.hypot``, the slowest step here) is computed only where the quotient could
+    round to zero or the edge overflow."""
+    span = abs(dx) + abs(dy)  # at least the length
+    if span < 1e300:
+        if o >= 0.0:
+            return True
+        if -o >= 2e-300 * max(span, 1e-300):
+            return False
+    return o / max(np.hypot(dx, dy), 1e-300) >= 0.0
+
+
+@jit
+def _hypot_at_least(gx, gy, r):
+    """``np.hypot(gx, gy) >= r``, by the squares where they are more than rounding apart (and neither overflows
+    nor underflows), by ``np.hypot`` itself only near the circle."""
+    if 1e-140 <= r <= 1e140 and abs(gx) <= 1e150 and abs(gy) <= 1e150:
+        d2 = gx * gx + gy * gy
+        r2 = r * r
+        if d2 >= r2 * (1 + 1e-12):
+            return True
+        if d2 <= r2 * (1 - 1e-12):
+            return False
+    return np.hypot(gx, gy) >= r
+
+
+@jit
+def _nearest_clear_hard(x, y, c, qx, qy, prune=True):
     """The nearest clear point when the triangle's nearest point is not clear: every candidate (the target, the
-    feet on the edges, edge-circle and circle-circle crossings, the target pushed out of each disc) is tried in turn
-    and the nearest feasible one kept (the first of equals). ``edge`` holds the lengths (``np.hypot``) of the edges
-    from vertex j to j + 1. Tuples and scalars only: nothing is allocated. With ``prune``, groups of candidates that
-    cannot beat the best so far are not computed (the same result)."""
+    feet on the edges, edge-circle and circle-circle crossings, the target pushed out of each disc) is tried and
+    the nearest feasible one kept, the first of equals in the order just given (each candidate has its number in
+    that order, so the answer does not depend on the order they are tried in). Tuples and scalars only: nothing
+    is allocated.
+
+    With ``prune`` (the same result): a triangle its discs cover with room to spare has no clear point
+    (:func:`_covered`); the circles are tried nearest the target first, and groups of candidates that cannot beat
+    the best so far are not computed. Without it every candidate is computed."""
     scale = max(1.0, 1.0 + abs(x[0]), 1.0 + abs(y[0]), 1.0 + abs(x[1]), 1.0 + abs(y[1]), 1.0 + abs(x[2]),
                 1.0 + abs(y[2]))
     ci = (c[0] * (1 + 1e-9) + 1e-12 * scale, c[1] * (1 + 1e-9) + 1e-12 * scale,
@@ -209,55 +240,122 @@ def _nearest_clear_hard(x, y, c, qx, qy, edge, prune=True):
     dys = (y[1] - y[0], y[2] - y[1], y[0] - y[2])
     dds = (dxs[0] * dxs[0] + dys[0] * dys[0], dxs[1] * dxs[1] + dys[1] * dys[1], dxs[2] * dxs[2] + dys[2] * dys[2])
     lens = (max(np.sqrt(dds[0]), 1e-300), max(np.sqrt(dds[1]), 1e-300), max(np.sqrt(dds[2]), 1e-300))
-    best, bx, by = _take(qx, qy, np.inf, np.nan, np.nan, x, y, c, lens, scale, qx, qy)
-    for j in range(3):  # feet of the target on the edges
+    if prune and _covered(x, y, c, lens, scale):
+        return np.nan, np.nan
+    best, bx, by, bk = _take(qx, qy, 0, np.inf, np.nan, np.nan, -1, x, y, c, lens, scale, qx, qy)
+    for j in range(3):  # feet of the target on the edges: candidates 1-3
         s = min(max(((qx - x[j]) * dxs[j] + (qy - y[j]) * dys[j]) / dds[j], 0.0), 1.0) if dds[j] > 0 else np.nan
-        best, bx, by = _take(x[j] + s * dxs[j], y[j] + s * dys[j], best, bx, by, x, y, c, lens, scale, qx, qy)
-    for j in range(3):  # edge j against circle i: |a_j + s d_j - v_i| = c_i
-        # Every crossing lies on the line a_j + s d_j, no nearer than it; its distance from the same d_j and a_j the
-        # candidates are built from (an orientation through both ends loses digits on a short edge).
-        if prune and _beyond(abs(dxs[j] * (qy - y[j]) - dys[j] * (qx - x[j])) / lens[j], best, scale):
+        best, bx, by, bk = _take(x[j] + s * dxs[j], y[j] + s * dys[j], 1 + j, best, bx, by, bk, x, y, c, lens,
+                                 scale, qx, qy)
+    # Every crossing with edge j lies on the line a_j + s d_j, no nearer than it: its distance from the same d_j
+    # and a_j the candidates are built from (an orientation through both ends loses digits on a short edge).
+    # Candidates on circle i (crossings, the pushed target) are no nearer than |q - v_i| - ci[i].
+    line = (abs(dxs[0] * (qy - y[0]) - dys[0] * (qx - x[0])) / lens[0],
+            abs(dxs[1] * (qy - y[1]) - dys[1] * (qx - x[1])) / lens[1],
+            abs(dxs[2] * (qy - y[2]) - dys[2] * (qx - x[2])) / lens[2])
+    # (Bounds only: the square root is enough there, np.hypot is kept for the candidates' own coordinates.)
+    wq = (qx - x[0], qx - x[1], qx - x[2], qy - y[0], qy - y[1], qy - y[2])
+    gap = (np.sqrt(wq[0] * wq[0] + wq[3] * wq[3]) - ci[0], np.sqrt(wq[1] * wq[1] + wq[4] * wq[4]) - ci[1],
+           np.sqrt(wq[2] * wq[2] + wq[5] * wq[5]) - ci[2])
+    mx, my = (x[0] + x[1] + x[2]) / 3, (y[0] + y[1] + y[2]) / 3
+    order = _nearest_first(gap) if prune else (0, 1, 2)
+    for i in order:
+        if prune and _beyond(gap[i], best, scale):
             continue
-        for i in range(3):
+        for j in range(3):  # edge j against circle i, |a_j + s d_j - v_i| = c_i: candidates 4 + 6 j + 2 i (+ 1)
+            if prune and _beyond(line[j], best, scale):
+                continue
             fx, fy = x[j] - x[i], y[j] - y[i]
             bb = 2 * (dxs[j] * fx + dys[j] * fy)
             cc = (fx * fx + fy * fy) - ci[i] * ci[i]
             disc = bb * bb - 4 * dds[j] * cc
             root = np.sqrt(disc) if disc >= 0 else np.nan
-            for sgn in (-1.0, 1.0):
-                s = (-bb + sgn * root) / (2 * dds[j]) if dds[j] > 0 else np.nan
-                best, bx, by = _take(x[j] + s * dxs[j], y[j] + s * dys[j], best, bx, by, x, y, c, lens, scale, qx,
-                                     qy)
-    mx, my = (x[0] + x[1] + x[2]) / 3, (y[0] + y[1] + y[2]) / 3
-    # Candidates on circle i (pushed targets, circle crossings) are no nearer than |q - v_i| - ci[i].
-    dq = (np.hypot(qx - x[0], qy - y[0]), np.hypot(qx - x[1], qy - y[1]), np.hypot(qx - x[2], qy - y[2]))
-    gap = (dq[0] - ci[0], dq[1] - ci[1], dq[2] - ci[2])
-    for i in range(3):  # the target pushed radially out of each disc (towards the centroid from the vertex)
-        if prune and _beyond(gap[i], best, scale):
-            continue
-        wx, wy, r = qx - x[i], qy - y[i], dq[i]
+            for h in range(2):
+                s = (-bb + (2 * h - 1) * root) / (2 * dds[j]) if dds[j] > 0 else np.nan
+                best, bx, by, bk = _take(x[j] + s * dxs[j], y[j] + s * dys[j], 4 + 6 * j + 2 * i + h, best, bx, by,
+                                         bk, x, y, c, lens, scale, qx, qy)
+        # The target pushed radially out of disc i (towards the centroid from the vertex): candidate 22 + i.
+        wx, wy = qx - x[i], qy - y[i]
+        r = np.hypot(wx, wy)
         if not r > 0:
             wx, wy = mx - x[i], my - y[i]
             r = np.hypot(wx, wy)
         r = max(r, 1e-300)
-        best, bx, by = _take(x[i] + wx * (ci[i] / r), y[i] + wy * (ci[i] / r), best, bx, by, x, y, c, lens, scale,
-                             qx, qy)
-    for i in range(3):  # circle i against circle i + 1
+        best, bx, by, bk = _take(x[i] + wx * (ci[i] / r), y[i] + wy * (ci[i] / r), 22 + i, best, bx, by, bk, x, y,
+                                 c, lens, scale, qx, qy)
+    for i in range(3):  # circle i against circle i + 1: candidates 25 + 2 i (+ 1)
         k = (i + 1) % 3
         if prune and _beyond(max(gap[i], gap[k]), best, scale):
             continue
         vx, vy = x[k] - x[i], y[k] - y[i]
-        dist = edge[i]
+        dist = np.hypot(vx, vy)
         if dist > 0:
             aa = (ci[i] * ci[i] - ci[k] * ci[k] + dist * dist) / (2 * dist)
             h2 = ci[i] * ci[i] - aa * aa
-            h = np.sqrt(h2) if h2 >= 0 else np.nan
+            hh = np.sqrt(h2) if h2 >= 0 else np.nan
             ux, uy = vx / dist, vy / dist
             midx, midy = x[i] + aa * ux, y[i] + aa * uy
-            for sgn in (-1.0, 1.0):
-                best, bx, by = _take(midx + sgn * h * -uy, midy + sgn * h * ux, best, bx, by, x, y, c, lens, scale,
-                                     qx, qy)
+            for h in range(2):
+                sgn = 2.0 * h - 1.0
+                best, bx, by, bk = _take(midx + sgn * hh * -uy, midy + sgn * hh * ux, 25 + 2 * i + h, best, bx, by,
+                                         bk, x, y, c, lens, scale, qx, qy)
     return bx, by
+
+
+@jit
+def _nearest_first(gap):
+    """Indices 0, 1, 2 in increasing order of ``gap`` (a 3-tuple), the lower index first among equals."""
+    a, b, c = 0, 1, 2
+    if gap[b] < gap[a]:
+        a, b = b, a
+    if gap[c] < gap[b]:
+        b, c = c, b
+        if gap[b] < gap[a]:
+            a, b = b, a
+    return a, b, c
+
+
+COVER_SINE = 1e-3
+"""Sine of a triangle's smallest angle, at least, for :func:`_covered` to answer (thinner ones take every
+candidate)."""
+COVER_SLACK = 1e-5
+"""How far inside its discs a triangle must lie for :func:`_covered`, m per m of the candidates' scale."""
+
+
+@jit
+def _covered(x, y, c, lens, scale):
+    """Whether the triangle (x, y 3-tuples, x[0] = y[0] = 0, counter-clockwise, edge j of length ``lens[j]`` from
+    vertex j to j + 1) lies inside the discs of its vertices (radii ``c``) shrunk by ``COVER_SLACK * scale``: then no
+    candidate of :func:`_nearest_clear_hard` is feasible, not even one within the tolerance it gives the edges.
+    False where that cannot be told with room to spare.
+
+    On each edge the two end discs must meet (every point of the edge lies in one of them); then the only point of
+    the triangle that may lie outside all three is the radical centre (where the three power distances are equal,
+    the one vertex of their power diagram), so the triangle is covered if that centre is outside it or covered.
+    (Each power distance is convex, so over its cell it is largest at the cell's corners: on the edges, or at the
+    radical centre.) The smallest angle's sine must be at least ``COVER_SINE``: then the candidates' tolerance
+    (1e-9 * scale outside an edge line) reaches at most ``2e-6 * scale`` beyond the triangle, less than half the
+    slack."""
+    slack = COVER_SLACK * scale
+    r0, r1, r2 = c[0] - slack, c[1] - slack, c[2] - slack
+    if not (min(r0, r1, r2) > 0 and max(c[0], c[1], c[2]) <= 1e6 * scale):
+        return False
+    area2 = x[1] * y[2] - x[2] * y[1]
+    if not area2 >= 2 * COVER_SINE * max(lens[0] * lens[2], lens[0] * lens[1], lens[1] * lens[2]):
+        return False
+    tol = 1e-12 * scale
+    if not (lens[0] <= r0 + r1 - tol and lens[1] <= r1 + r2 - tol and lens[2] <= r2 + r0 - tol):
+        return False
+    # The radical centre p: 2 v_k . p = |v_k|^2 - r_k^2 + r_0^2 for k = 1, 2 (v_0 is the origin).
+    b1 = x[1] * x[1] + y[1] * y[1] - r1 * r1 + r0 * r0
+    b2 = x[2] * x[2] + y[2] * y[2] - r2 * r2 + r0 * r0
+    px = (y[2] * b1 - y[1] * b2) / (2 * area2)
+    py = (x[1] * b2 - x[2] * b1) / (2 * area2)
+    for j in range(3):
+        k = (j + 1) % 3
+        if _orient(x[j], y[j], x[k], y[k], px, py) / lens[j] < -1e-6 * scale:
+            return True  # outside the triangle
+    return px * px + py * py - r0 * r0 <= -1e-9 * scale * scale
 
 
 @jit
@@ -269,21 +367,22 @@ def _beyond(lower, best, scale):
 
 
 @jit
-def _take(px, py, best, bx, by, x, y, c, lens, scale, qx, qy):
-    """The nearer of the best point so far and candidate (px, py), if that is finite, inside the triangle (to a
-    tolerance) and clear of every disc."""
+def _take(px, py, k, best, bx, by, bk, x, y, c, lens, scale, qx, qy):
+    """Candidate number ``k`` at (px, py) against the best so far (squared distance ``best`` to the target, at
+    (bx, by), number ``bk``, -1 for none): the nearer of the two, the lower number among equals, if the candidate is
+    finite, inside the triangle (to a tolerance) and clear of every disc."""
     d2 = (px - qx) * (px - qx) + (py - qy) * (py - qy)
-    if not d2 < best:  # not nearer (or not finite): its feasibility does not matter
-        return best, bx, by
+    if not (d2 < best or (d2 == best and k < bk)):  # not nearer (or not finite): its feasibility does not matter
+        return best, bx, by, bk
     for j in range(3):
-        k = (j + 1) % 3
-        if not _orient(x[j], y[j], x[k], y[k], px, py) / lens[j] >= -1e-9 * scale:
-            return best, bx, by
+        m = (j + 1) % 3
+        if not _orient(x[j], y[j], x[m], y[m], px, py) / lens[j] >= -1e-9 * scale:
+            return best, bx, by, bk
     for i in range(3):
         gx, gy = px - x[i], py - y[i]
         if not gx * gx + gy * gy >= c[i] * c[i]:
-            return best, bx, by
-    return d2, px, py
+            return best, bx, by, bk
+    return d2, px, py, k
 
 
 def covering_radius(tri: np.ndarray) -> np.ndarray:
