@@ -402,7 +402,7 @@ def test_equal_candidates_go_to_the_lower_number():
 def test_hypot_shortcut_is_np_hypot(gx, gy, ulps, r, size):
     # Against ``np.hypot(gx, gy) >= r`` itself: radii a few ulps either side of the length, radii of any size, and
     # lengths that overflow or underflow their squares.
-    from topochannel.geometry import _hypot_at_least
+    from topochannel.geometry import hypot_at_least
 
     gx, gy = gx * size if np.isfinite(gx) else gx, gy
     if ulps is not None:
@@ -410,7 +410,7 @@ def test_hypot_shortcut_is_np_hypot(gx, gy, ulps, r, size):
         with np.errstate(over="ignore"):
             for _ in range(abs(ulps)):
                 r = float(np.nextafter(r, np.inf if ulps > 0 else -np.inf))
-    assert _hypot_at_least(gx, gy, r) == bool(np.hypot(gx, gy) >= r)
+    assert hypot_at_least(gx, gy, r) == bool(np.hypot(gx, gy) >= r)
 
 
 @settings(derandomize=True, max_examples=400, deadline=None)
@@ -429,10 +429,27 @@ def test_inside_line_shortcut_is_the_quotient(o, dx, dy, size):
 
 def test_hypot_shortcut_one_ulp_from_the_circle():
     # A radius one ulp above or below the length: the squares alone would get about 1% of these wrong.
-    from topochannel.geometry import _hypot_at_least
+    from topochannel.geometry import hypot_at_least
 
     g = np.random.default_rng(5).uniform(-10, 10, (20_000, 2))
     h = np.hypot(g[:, 0], g[:, 1])
     for r in (np.nextafter(h, np.inf), np.nextafter(h, -np.inf), h):
-        got = [_hypot_at_least(a, b, s) for (a, b), s in zip(g.tolist(), r.tolist())]
+        got = [hypot_at_least(a, b, s) for (a, b), s in zip(g.tolist(), r.tolist())]
         assert got == (h >= r).tolist()
+
+
+def test_gap_shortcut_is_the_hypot_expression():
+    # Against ``np.hypot(dx, dy) - ra - rb >= w`` itself, with ``w`` at that width and one or two ulps either side,
+    # radii of any sign, lengths that overflow their squares, and NaN.
+    from topochannel.geometry import gap_at_least
+
+    rng = np.random.default_rng(11)
+    d = rng.uniform(-10, 10, (6_000, 2)) * rng.choice([1.0, 1e-160, 1e160, 1e300], (6_000, 1))
+    r = rng.uniform(-1, 3, (6_000, 2)) * rng.choice([1.0, 1e-3, 1e3], (6_000, 1))
+    d[::997] = np.nan
+    with np.errstate(all="ignore"):
+        width = np.hypot(d[:, 0], d[:, 1]) - r[:, 0] - r[:, 1]
+        for w in (width, np.nextafter(width, np.inf), np.nextafter(width, -np.inf),
+                  np.nextafter(np.nextafter(width, np.inf), np.inf), width + rng.normal(0, 1, len(width))):
+            got = [gap_at_least(a, b, ra, rb, v) for (a, b), (ra, rb), v in zip(d.tolist(), r.tolist(), w.tolist())]
+            assert got == (width >= w).tolist()

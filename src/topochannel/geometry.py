@@ -182,7 +182,7 @@ def nearest_clear_xy(xs, ys, c, qx, qy):
                 best, px, py = d2, cx, cy
     clear = True
     for i in range(3):
-        if not _hypot_at_least(px - x[i], py - y[i], c[i]):
+        if not hypot_at_least(px - x[i], py - y[i], c[i]):
             clear = False
     if clear:
         return px + ox, py + oy
@@ -208,7 +208,7 @@ def _inside_line(o, dx, dy):
 
 
 @jit
-def _hypot_at_least(gx, gy, r):
+def hypot_at_least(gx, gy, r):
     """``np.hypot(gx, gy) >= r``, by the squares where they are more than rounding apart (and neither overflows
     nor underflows), by ``np.hypot`` itself only near the circle."""
     if 1e-140 <= r <= 1e140 and abs(gx) <= 1e150 and abs(gy) <= 1e150:
@@ -219,6 +219,21 @@ def _hypot_at_least(gx, gy, r):
         if d2 <= r2 * (1 - 1e-12):
             return False
     return np.hypot(gx, gy) >= r
+
+
+@jit
+def gap_at_least(dx, dy, ra, rb, w):
+    """``np.hypot(dx, dy) - ra - rb >= w`` (the clear width between two discs against ``w``), by the square root
+    where the two sides are more than rounding apart, by ``np.hypot`` itself only near equality."""
+    if abs(dx) <= 1e150 and abs(dy) <= 1e150:
+        d = np.sqrt(dx * dx + dy * dy)
+        e = d - ra - rb
+        m = 1e-12 * (d + abs(ra) + abs(rb) + abs(w)) + 1e-300
+        if e >= w + m:
+            return True
+        if e <= w - m:
+            return False
+    return np.hypot(dx, dy) - ra - rb >= w
 
 
 @jit

@@ -16,7 +16,7 @@ import numpy as np
 
 from ._jit import jit
 from .errors import NoPathError, SearchLimitError
-from .geometry import dual_point_xy
+from .geometry import dual_point_xy, gap_at_least, hypot_at_least
 from .mesh import Mesh
 
 __all__ = [
@@ -179,11 +179,11 @@ def _open(mode, ax, ay, bx, by, avx, avy, bvx, bvy, ra, rb, min_width, t):
     """Whether the portal from disc b (left end, radius ``rb``) to disc a (right end) is open ``t`` s after the
     positions' time (see :class:`Portals`); scalars only, so the search loop passes no arrays."""
     if mode == _STATIC:
-        return np.hypot(ax - bx, ay - by) - ra - rb >= min_width
+        return gap_at_least(ax - bx, ay - by, ra, rb, min_width)
     need = min_width + rb + ra
     dx = (bx - ax) + (bvx - avx) * t
     dy = (by - ay) + (bvy - avy) * t
-    return np.hypot(dx, dy) >= need
+    return hypot_at_least(dx, dy, need)
 
 
 @jit
