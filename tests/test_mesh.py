@@ -339,6 +339,17 @@ def test_pruning_nearest_clear_candidates_changes_no_bit(coords, clearance, shor
     assert _same_bits(pruned, full)
 
 
+@settings(derandomize=True, max_examples=400, deadline=None)
+@given(st.lists(st.floats(-3, 3), min_size=6, max_size=6), st.lists(st.floats(-1.5, 1.5), min_size=3, max_size=3),
+       st.sampled_from([1.0, 1e-4, 1e-8, 1e-10]), st.floats(-1, 1), st.floats(-1, 1),
+       st.sampled_from([1.0, 1.0001, 10.0, 1e4]))
+def test_pruning_with_negative_and_tiny_clearances_changes_no_bit(coords, clearance, size, ux, uy, far):
+    # Clearances below zero, and discs down to 1e-10 of the triangle, whose edge-circle crossings are mostly
+    # rounding: the bounds must hold for the candidates as computed.
+    pruned, full = _hard_both(coords, [v * size for v in clearance], (ux * far, uy * far))
+    assert _same_bits(pruned, full)
+
+
 @settings(derandomize=True, max_examples=300, deadline=None)
 @given(st.lists(st.floats(-3, 3), min_size=6, max_size=6), st.floats(0.3, 1.3), st.lists(st.floats(0.98, 1.02),
        min_size=3, max_size=3), st.floats(-1, 1), st.floats(-1, 1), st.sampled_from([0.5, 3.0, 50.0, 1e4]))
@@ -368,7 +379,8 @@ def test_covered_by_hand():
     # The edges are covered at 0.55, the centre is not: a clear point is there, and the full enumeration finds it.
     assert not _covered(x, y, (0.55, 0.55, 0.55), lens, 1.0)
     assert np.isfinite(_nearest_clear_hard(x, y, (0.55, 0.55, 0.55), 0.5, 0.3, False)).all()
-    # An edge the end discs do not cover (0.4 + 0.55 < 1), though the third disc is large.
+    # An edge its end discs do not cover (0.4 + 0.55 < 1) is left to the enumeration, though here the third disc
+    # covers the triangle.
     assert not _covered(x, y, (0.4, 0.55, 2.0), lens, 1.0)
     # 0.57737 m covers the centre by 2e-5 m: more than the slack at scale 1 (1e-5 m per m of scale), less at 3.
     assert _covered(x, y, (0.57737, 0.57737, 0.57737), lens, 1.0)
@@ -377,22 +389,32 @@ def test_covered_by_hand():
     assert not _covered((0.0, 1.0, 0.5), (0.0, 0.0, 1e-4), (5.0, 5.0, 5.0), (1.0, 0.5, 0.5), 1.0)
 
 
-def test_equal_candidates_go_to_the_lower_number():
-    from topochannel.geometry import _take
+def test_equal_candidates_go_to_the_first_in_order():
+    # The circle of 2.5 m around the apex (3, 4) cuts the two sloping edges at their midpoints, (4.5, 2) and
+    # (1.5, 2), as near the target (3, 10) as each other: the first in the enumeration's order wins (edge 1, from
+    # (6, 0) to the apex, before edge 2), pruned or not. The clearances are a hair below 2.5, so that the
+    # candidates, pushed out to 2.5 m, are clear.
+    coords = [0.0, 0.0, 6.0, 0.0, 3.0, 4.0]
+    pruned, full = _hard_both(coords, [2.4999999974929996] * 3, (3.0, 10.0))
+    assert pruned == full == (4.5, 2.0)
 
-    x, y, c = (0.0, 4.0, 0.0), (0.0, 0.0, 4.0), (0.5, 0.5, 0.5)
-    lens = (4.0, np.hypot(4.0, 4.0), 4.0)
-    args = (x, y, c, lens, 5.0, 1.0, 1.0)  # the target at (1, 1)
-    best = _take(2.0, 1.0, 7, np.inf, np.nan, np.nan, -1, *args)
-    assert best == (1.0, 2.0, 1.0, 7)
-    # (1, 2) is as near: taken with a lower number, not with a higher one.
-    assert _take(1.0, 2.0, 3, *best, *args) == (1.0, 1.0, 2.0, 3)
-    assert _take(1.0, 2.0, 9, *best, *args) == best
-    # Nearer wins whatever its number; a nearer point inside a disc or outside the triangle does not.
-    assert _take(1.5, 1.0, 20, *best, *args) == (0.25, 1.5, 1.0, 20)
-    assert _take(0.3, 0.3, 1, *best, *args) == best
-    assert _take(1.0, -0.5, 1, *best, *args) == best
-    assert _take(np.nan, 1.0, 1, *best, *args) == best
+
+def test_pruning_keeps_badly_conditioned_and_negative_clearances():
+    # A tiny disc at the end of a long edge (its crossings are mostly rounding, well off its circle), and a negative
+    # clearance (crossings at |c|): a bound through the circle would skip the winner in both.
+    pruned, full = _hard_both([0.0, 0.0, 1.0, 0.0, 0.3, 0.02], [1.0000000085513256, 7.4493256102850155e-09, 0.0],
+                              (1.0001, 0.0))
+    assert _same_bits(pruned, full) and np.isfinite(full).all()
+    coords = [1.8008278870611165, 2.103131286097438, 0.9982550730392412, 0.4569350945708029, 2.0588150580811186,
+              0.4533281535836518]
+    pruned, full = _hard_both(coords, [0.10707725562762158, 0.33308887476272525, -1.0],
+                              (0.9982550713755152, 0.45693509988553493))
+    assert _same_bits(pruned, full) and np.isfinite(full).all()
+    # A radical centre just inside an edge of a small triangle: not covered, a clear point exists.
+    coords = [0.0, 0.0, 0.00027317257643272037, -0.0005681499468695456, 0.0006422090740420006, 8.60987840905085e-05]
+    clearance = [0.0004036875349827247, 0.00035232765680345753, 0.00042505639759690575]
+    pruned, full = _hard_both(coords, clearance, (0.0002719120794981008, -0.0005668855995277948))
+    assert _same_bits(pruned, full) and np.isfinite(full).all()
 
 
 @settings(derandomize=True, max_examples=400, deadline=None)
@@ -440,13 +462,17 @@ def test_hypot_shortcut_one_ulp_from_the_circle():
 
 def test_gap_shortcut_is_the_hypot_expression():
     # Against ``np.hypot(dx, dy) - ra - rb >= w`` itself, with ``w`` at that width and one or two ulps either side,
-    # radii of any sign, lengths that overflow their squares, and NaN.
+    # radii of any sign, zero and infinite, lengths whose squares overflow or underflow, and NaN.
     from topochannel.geometry import gap_at_least
 
     rng = np.random.default_rng(11)
     d = rng.uniform(-10, 10, (6_000, 2)) * rng.choice([1.0, 1e-160, 1e160, 1e300], (6_000, 1))
     r = rng.uniform(-1, 3, (6_000, 2)) * rng.choice([1.0, 1e-3, 1e3], (6_000, 1))
     d[::997] = np.nan
+    d[1::50] *= 1e-200  # squares that underflow
+    r[2::61] = np.inf
+    r[3::67] = -np.inf
+    r[1::100] = 0.0  # with the underflowing lengths above: widths of 1e-200 m
     with np.errstate(all="ignore"):
         width = np.hypot(d[:, 0], d[:, 1]) - r[:, 0] - r[:, 1]
         for w in (width, np.nextafter(width, np.inf), np.nextafter(width, -np.inf),

@@ -224,8 +224,9 @@ def hypot_at_least(gx, gy, r):
 @jit
 def gap_at_least(dx, dy, ra, rb, w):
     """``np.hypot(dx, dy) - ra - rb >= w`` (the clear width between two discs against ``w``), by the square root
-    where the two sides are more than rounding apart, by ``np.hypot`` itself only near equality."""
-    if abs(dx) <= 1e150 and abs(dy) <= 1e150:
+    where the two sides are more than rounding apart (and the squares neither overflow nor underflow, and the radii
+    and ``w`` are finite), by ``np.hypot`` itself otherwise."""
+    if 1e-140 <= abs(dx) + abs(dy) and abs(dx) <= 1e150 and abs(dy) <= 1e150 and abs(ra) + abs(rb) + abs(w) < 1e300:
         d = np.sqrt(dx * dx + dy * dy)
         e = d - ra - rb
         m = 1e-12 * (d + abs(ra) + abs(rb) + abs(w)) + 1e-300
@@ -239,14 +240,10 @@ def gap_at_least(dx, dy, ra, rb, w):
 @jit
 def _nearest_clear_hard(x, y, c, qx, qy, prune=True):
     """The nearest clear point when the triangle's nearest point is not clear: every candidate (the target, the
-    feet on the edges, edge-circle and circle-circle crossings, the target pushed out of each disc) is tried and
-    the nearest feasible one kept, the first of equals in the order just given (each candidate has its number in
-    that order, so the answer does not depend on the order they are tried in). Tuples and scalars only: nothing
-    is allocated.
-
-    With ``prune`` (the same result): a triangle its discs cover with room to spare has no clear point
-    (:func:`_covered`); the circles are tried nearest the target first, and groups of candidates that cannot beat
-    the best so far are not computed. Without it every candidate is computed."""
+    feet on the edges, edge-circle and circle-circle crossings, the target pushed out of each disc) is tried in turn
+    and the nearest feasible one kept (the first of equals). Tuples and scalars only: nothing is allocated. With
+    ``prune`` (the same result): a triangle its discs cover with room to spare has no clear point
+    (:func:`_covered`), and groups of candidates that cannot beat the best so far are not computed."""
     scale = max(1.0, 1.0 + abs(x[0]), 1.0 + abs(y[0]), 1.0 + abs(x[1]), 1.0 + abs(y[1]), 1.0 + abs(x[2]),
                 1.0 + abs(y[2]))
     ci = (c[0] * (1 + 1e-9) + 1e-12 * scale, c[1] * (1 + 1e-9) + 1e-12 * scale,
@@ -257,48 +254,43 @@ def _nearest_clear_hard(x, y, c, qx, qy, prune=True):
     lens = (max(np.sqrt(dds[0]), 1e-300), max(np.sqrt(dds[1]), 1e-300), max(np.sqrt(dds[2]), 1e-300))
     if prune and _covered(x, y, c, lens, scale):
         return np.nan, np.nan
-    best, bx, by, bk = _take(qx, qy, 0, np.inf, np.nan, np.nan, -1, x, y, c, lens, scale, qx, qy)
-    for j in range(3):  # feet of the target on the edges: candidates 1-3
+    best, bx, by = _take(qx, qy, np.inf, np.nan, np.nan, x, y, c, lens, scale, qx, qy)
+    for j in range(3):  # feet of the target on the edges
         s = min(max(((qx - x[j]) * dxs[j] + (qy - y[j]) * dys[j]) / dds[j], 0.0), 1.0) if dds[j] > 0 else np.nan
-        best, bx, by, bk = _take(x[j] + s * dxs[j], y[j] + s * dys[j], 1 + j, best, bx, by, bk, x, y, c, lens,
-                                 scale, qx, qy)
-    # Every crossing with edge j lies on the line a_j + s d_j, no nearer than it: its distance from the same d_j
-    # and a_j the candidates are built from (an orientation through both ends loses digits on a short edge).
-    # Candidates on circle i (crossings, the pushed target) are no nearer than |q - v_i| - ci[i].
-    line = (abs(dxs[0] * (qy - y[0]) - dys[0] * (qx - x[0])) / lens[0],
-            abs(dxs[1] * (qy - y[1]) - dys[1] * (qx - x[1])) / lens[1],
-            abs(dxs[2] * (qy - y[2]) - dys[2] * (qx - x[2])) / lens[2])
-    # (Bounds only: the square root is enough there, np.hypot is kept for the candidates' own coordinates.)
-    wq = (qx - x[0], qx - x[1], qx - x[2], qy - y[0], qy - y[1], qy - y[2])
-    gap = (np.sqrt(wq[0] * wq[0] + wq[3] * wq[3]) - ci[0], np.sqrt(wq[1] * wq[1] + wq[4] * wq[4]) - ci[1],
-           np.sqrt(wq[2] * wq[2] + wq[5] * wq[5]) - ci[2])
-    mx, my = (x[0] + x[1] + x[2]) / 3, (y[0] + y[1] + y[2]) / 3
-    order = _nearest_first(gap) if prune else (0, 1, 2)
-    for i in order:
-        if prune and _beyond(gap[i], best, scale):
+        best, bx, by = _take(x[j] + s * dxs[j], y[j] + s * dys[j], best, bx, by, x, y, c, lens, scale, qx, qy)
+    for j in range(3):  # edge j against circle i: |a_j + s d_j - v_i| = c_i
+        # Every crossing lies on the line a_j + s d_j, no nearer than it; its distance from the same d_j and a_j the
+        # candidates are built from (an orientation through both ends loses digits on a short edge).
+        if prune and _beyond(abs(dxs[j] * (qy - y[j]) - dys[j] * (qx - x[j])) / lens[j], best, scale):
             continue
-        for j in range(3):  # edge j against circle i, |a_j + s d_j - v_i| = c_i: candidates 4 + 6 j + 2 i (+ 1)
-            if prune and _beyond(line[j], best, scale):
-                continue
+        for i in range(3):
             fx, fy = x[j] - x[i], y[j] - y[i]
             bb = 2 * (dxs[j] * fx + dys[j] * fy)
             cc = (fx * fx + fy * fy) - ci[i] * ci[i]
             disc = bb * bb - 4 * dds[j] * cc
             root = np.sqrt(disc) if disc >= 0 else np.nan
-            for h in range(2):
-                s = (-bb + (2 * h - 1) * root) / (2 * dds[j]) if dds[j] > 0 else np.nan
-                best, bx, by, bk = _take(x[j] + s * dxs[j], y[j] + s * dys[j], 4 + 6 * j + 2 * i + h, best, bx, by,
-                                         bk, x, y, c, lens, scale, qx, qy)
-        # The target pushed radially out of disc i (towards the centroid from the vertex): candidate 22 + i.
+            for sgn in (-1.0, 1.0):
+                s = (-bb + sgn * root) / (2 * dds[j]) if dds[j] > 0 else np.nan
+                best, bx, by = _take(x[j] + s * dxs[j], y[j] + s * dys[j], best, bx, by, x, y, c, lens, scale, qx,
+                                     qy)
+    mx, my = (x[0] + x[1] + x[2]) / 3, (y[0] + y[1] + y[2]) / 3
+    # Candidates on circle i (pushed targets, circle crossings) are no nearer than |q - v_i| - ci[i]. (Bounds only:
+    # a square root is enough there; np.hypot, slower, is kept where a candidate's coordinates use its bits.)
+    wq = (qx - x[0], qx - x[1], qx - x[2], qy - y[0], qy - y[1], qy - y[2])
+    gap = (np.sqrt(wq[0] * wq[0] + wq[3] * wq[3]) - ci[0], np.sqrt(wq[1] * wq[1] + wq[4] * wq[4]) - ci[1],
+           np.sqrt(wq[2] * wq[2] + wq[5] * wq[5]) - ci[2])
+    for i in range(3):  # the target pushed radially out of each disc (towards the centroid from the vertex)
+        if prune and _beyond(gap[i], best, scale):
+            continue
         wx, wy = qx - x[i], qy - y[i]
         r = np.hypot(wx, wy)
         if not r > 0:
             wx, wy = mx - x[i], my - y[i]
             r = np.hypot(wx, wy)
         r = max(r, 1e-300)
-        best, bx, by, bk = _take(x[i] + wx * (ci[i] / r), y[i] + wy * (ci[i] / r), 22 + i, best, bx, by, bk, x, y,
-                                 c, lens, scale, qx, qy)
-    for i in range(3):  # circle i against circle i + 1: candidates 25 + 2 i (+ 1)
+        best, bx, by = _take(x[i] + wx * (ci[i] / r), y[i] + wy * (ci[i] / r), best, bx, by, x, y, c, lens, scale,
+                             qx, qy)
+    for i in range(3):  # circle i against circle i + 1
         k = (i + 1) % 3
         if prune and _beyond(max(gap[i], gap[k]), best, scale):
             continue
@@ -307,27 +299,13 @@ def _nearest_clear_hard(x, y, c, qx, qy, prune=True):
         if dist > 0:
             aa = (ci[i] * ci[i] - ci[k] * ci[k] + dist * dist) / (2 * dist)
             h2 = ci[i] * ci[i] - aa * aa
-            hh = np.sqrt(h2) if h2 >= 0 else np.nan
+            h = np.sqrt(h2) if h2 >= 0 else np.nan
             ux, uy = vx / dist, vy / dist
             midx, midy = x[i] + aa * ux, y[i] + aa * uy
-            for h in range(2):
-                sgn = 2.0 * h - 1.0
-                best, bx, by, bk = _take(midx + sgn * hh * -uy, midy + sgn * hh * ux, 25 + 2 * i + h, best, bx, by,
-                                         bk, x, y, c, lens, scale, qx, qy)
+            for sgn in (-1.0, 1.0):
+                best, bx, by = _take(midx + sgn * h * -uy, midy + sgn * h * ux, best, bx, by, x, y, c, lens, scale,
+                                     qx, qy)
     return bx, by
-
-
-@jit
-def _nearest_first(gap):
-    """Indices 0, 1, 2 in increasing order of ``gap`` (a 3-tuple), the lower index first among equals."""
-    a, b, c = 0, 1, 2
-    if gap[b] < gap[a]:
-        a, b = b, a
-    if gap[c] < gap[b]:
-        b, c = c, b
-        if gap[b] < gap[a]:
-            a, b = b, a
-    return a, b, c
 
 
 COVER_SINE = 1e-3
@@ -349,14 +327,14 @@ def _covered(x, y, c, lens, scale):
     the one vertex of their power diagram), so the triangle is covered if that centre is outside it or covered.
     (Each power distance is convex, so over its cell it is largest at the cell's corners: on the edges, or at the
     radical centre.) The smallest angle's sine must be at least ``COVER_SINE``: then the candidates' tolerance
-    (1e-9 * scale outside an edge line) reaches at most ``2e-6 * scale`` beyond the triangle, less than half the
-    slack."""
+    (1e-9 * scale outside an edge line, the inside test's own rounding far smaller) reaches at most about
+    ``2e-6 * scale`` beyond the triangle, less than half the slack."""
     slack = COVER_SLACK * scale
     r0, r1, r2 = c[0] - slack, c[1] - slack, c[2] - slack
     if not (min(r0, r1, r2) > 0 and max(c[0], c[1], c[2]) <= 1e6 * scale):
         return False
     area2 = x[1] * y[2] - x[2] * y[1]
-    if not area2 >= 2 * COVER_SINE * max(lens[0] * lens[2], lens[0] * lens[1], lens[1] * lens[2]):
+    if not area2 >= COVER_SINE * max(lens[0] * lens[2], lens[0] * lens[1], lens[1] * lens[2]):
         return False
     tol = 1e-12 * scale
     if not (lens[0] <= r0 + r1 - tol and lens[1] <= r1 + r2 - tol and lens[2] <= r2 + r0 - tol):
@@ -382,22 +360,21 @@ def _beyond(lower, best, scale):
 
 
 @jit
-def _take(px, py, k, best, bx, by, bk, x, y, c, lens, scale, qx, qy):
-    """Candidate number ``k`` at (px, py) against the best so far (squared distance ``best`` to the target, at
-    (bx, by), number ``bk``, -1 for none): the nearer of the two, the lower number among equals, if the candidate is
-    finite, inside the triangle (to a tolerance) and clear of every disc."""
+def _take(px, py, best, bx, by, x, y, c, lens, scale, qx, qy):
+    """The nearer of the best point so far and candidate (px, py), if that is finite, inside the triangle (to a
+    tolerance) and clear of every disc."""
     d2 = (px - qx) * (px - qx) + (py - qy) * (py - qy)
-    if not (d2 < best or (d2 == best and k < bk)):  # not nearer (or not finite): its feasibility does not matter
-        return best, bx, by, bk
+    if not d2 < best:  # not nearer (or not finite): its feasibility does not matter
+        return best, bx, by
     for j in range(3):
-        m = (j + 1) % 3
-        if not _orient(x[j], y[j], x[m], y[m], px, py) / lens[j] >= -1e-9 * scale:
-            return best, bx, by, bk
+        k = (j + 1) % 3
+        if not _orient(x[j], y[j], x[k], y[k], px, py) / lens[j] >= -1e-9 * scale:
+            return best, bx, by
     for i in range(3):
         gx, gy = px - x[i], py - y[i]
         if not gx * gx + gy * gy >= c[i] * c[i]:
-            return best, bx, by, bk
-    return d2, px, py, k
+            return best, bx, by
+    return d2, px, py
 
 
 def covering_radius(tri: np.ndarray) -> np.ndarray:
