@@ -7,11 +7,12 @@ Usage::
                                     [--planner KEY=VALUE ...]
 
 Scenes are described in ``benchmarks/scenes.py``. For each scene and method it prints p50 and p99 of the wall time
-per plan, the ratio of channel-sequence's p50 to A*'s, the floor (the median time of one Delaunay triangulation
-of the same points by the same backend, measured in the same run) and the ratio p50 / floor, the segments per plan and
-the mean time per stage. Then, per method, the exponent of a power-law fit of p50 against the node count over the
-district scenes, and the peak memory (tracemalloc) of one channel-sequence plan on the largest scene. Compile time
-of the kernels is measured apart, by ``benchmarks/bench_compile.py``.
+per plan, ``min`` (each seed's fastest plan, averaged over the seeds: the figure a busy host moves least, for
+comparing two versions of the code), the ratio of channel-sequence's p50 to A*'s, the floor (the median time of one
+Delaunay triangulation of the same points by the same backend, measured in the same run) and the ratio p50 / floor,
+the segments per plan and the mean time per stage. Then, per method, the exponent of a power-law fit of p50 against
+the node count over the district scenes, and the peak memory (tracemalloc) of one channel-sequence plan on the
+largest scene. Compile time of the kernels is measured apart, by ``benchmarks/bench_compile.py``.
 """
 
 from __future__ import annotations
@@ -42,8 +43,8 @@ def main() -> None:
     args = ap.parse_args()
     cfg = tc.PlannerConfig.from_strings(args.planner).replace(event_mode=args.event_mode, mesh_backend=args.backend)
     seeds = parse_seeds(args.seeds)
-    print(f"{'scene':<15} {'nodes':>6} {'method':<17} {'p50 ms':>8} {'p99 ms':>8} {'vs A*':>6} {'floor ms':>8} "
-          f"{'ratio':>6} {'segs':>5}  stages (mean ms)")
+    print(f"{'scene':<15} {'nodes':>6} {'method':<17} {'p50 ms':>8} {'p99 ms':>8} {'min ms':>8} {'vs A*':>6} "
+          f"{'floor ms':>8} {'ratio':>6} {'segs':>5}  stages (mean ms)")
     p50s: dict[str, list[tuple[int, float]]] = {}
     largest = None
     for name in args.scenes.split(","):
@@ -58,9 +59,10 @@ def main() -> None:
             p50 = np.percentile(t, 50)
             if name.startswith("district-"):
                 p50s.setdefault(method, []).append((nodes, p50))
+            fastest = t.reshape(len(items), args.repeat).min(axis=1).mean()
             print(f"{name:<15} {nodes:>6} {method:<17} {p50 * 1e3:8.2f} {np.percentile(t, 99) * 1e3:8.2f} "
-                  f"{p50 / base:6.2f} {floor * 1e3:8.2f} {p50 / floor:6.1f} {np.mean(segs):5.1f}  "
-                  f"{stage_text(stages)}")
+                  f"{fastest * 1e3:8.2f} {p50 / base:6.2f} {floor * 1e3:8.2f} {p50 / floor:6.1f} "
+                  f"{np.mean(segs):5.1f}  {stage_text(stages)}")
         if largest is None or nodes > largest[0]:
             largest = (nodes, items[0])
     for method, pts in p50s.items():
