@@ -40,10 +40,10 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
         Update only the edges between these triangles (a restricted update): an edge with a triangle outside on
         either side is held, and the triangles outside keep their nodes (their neighbour entries across the
         frontier follow the flips inside, so that they point at the rows that now hold those edges). Where every
-        held edge keeps its
-        diametral circle empty of nodes through the window, the update of the whole mesh never flips it (both
-        opposite angles stay below 90 degrees, whatever the opposite nodes), and the rows given come out as they
-        would from it, bit for bit (:func:`topochannel.region.region_rows` finds such a set). Default: every row.
+        held edge keeps its diametral circle empty of nodes through the window, the update of the whole mesh never
+        flips it (both opposite angles stay below 90 degrees, whatever the opposite nodes), and the rows given come
+        out as they would from it, bit for bit (:func:`topochannel.region.region_rows` finds such a set). Default:
+        every row.
 
     Returns
     -------

@@ -42,6 +42,9 @@ class RegionStatus(IntEnum):
     an update of the whole mesh costs about as much."""
 
 
+_OK, _BLOCKED, _TOO_LARGE = int(RegionStatus.OK), int(RegionStatus.BLOCKED), int(RegionStatus.TOO_LARGE)  # for _grow
+
+
 def region_rows(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, velocities: np.ndarray,
                 t_from: float, t_to: float, seed: np.ndarray, known: np.ndarray | None = None,
                 max_rows: int | None = None) -> tuple[np.ndarray, RegionStatus]:
@@ -224,7 +227,7 @@ def _grow(simp, nbr, pos, vel, span, rows, known, t_from, max_rows, margin, cell
                                        size, side, start, order, near, margin)
                 work += k
                 if work > max_work:
-                    return 2
+                    return _TOO_LARGE
                 verdict[t, i] = 1 if stays else -1
             if verdict[t, i] > 0:
                 continue
@@ -237,14 +240,14 @@ def _grow(simp, nbr, pos, vel, span, rows, known, t_from, max_rows, margin, cell
                                            margin)
                     work += k
                     if work > max_work:
-                        return 2
+                        return _TOO_LARGE
                     if not stays:
-                        return 1
+                        return _BLOCKED
                 known[m] = t_from
             rows[m] = True
             count += 1
             if count > max_rows:
-                return 2
+                return _TOO_LARGE
             stack[top] = m
             top += 1
-    return 0
+    return _OK
