@@ -210,13 +210,29 @@ class Scenario:
             out.append(boundary_nodes([o.footprint(np.zeros(2), 0.0)], spacing, closed=True)[0])
         return out
 
+    @cached_property
+    def object_shapes(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each object's radius (O,) m, and its half length and half width (O, 2) m, NaN for a disc."""
+        radii = np.array([o.radius for o in self.objects], dtype=float)
+        half = np.array([[o.length / 2, o.width / 2] if o.is_box else [np.nan, np.nan] for o in self.objects],
+                        dtype=float).reshape(-1, 2)
+        radii.flags.writeable = half.flags.writeable = False
+        return radii, half
+
+    @cached_property
+    def _tracks(self) -> _Tracks:
+        return _Tracks.of(self.objects)
+
+    @cached_property
+    def _layout(self) -> _NodeLayout:
+        return _NodeLayout.of(self.objects, self._footprint_offsets, self._virtual)
+
     def object_states(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Positions (O, 2) m, velocities (O, 2) m/s and yaws (O,) rad of all objects at ``t`` s."""
-        n = len(self.objects)
-        pos, vel, yaw = np.zeros((n, 2)), np.zeros((n, 2)), np.zeros(n)
-        for i, o in enumerate(self.objects):
-            pos[i], vel[i], yaw[i] = o.state(t)
-        return pos, vel, yaw
+        """Positions (O, 2) m, velocities (O, 2) m/s and yaws (O,) rad of all objects at ``t`` s: for each object
+        what :meth:`Track.state` gives, computed for all at once."""
+        if not np.isfinite(t):
+            raise InvalidSceneError("time", f"must be finite, got {t}")
+        return self._tracks.states(float(t))
 
     def scene_at(self, t: float, ego_position=None) -> SceneView:
         """The scene the planner sees at ``t`` s: object nodes (discs at their centres, boxes on their footprints)
@@ -225,43 +241,135 @@ class Scenario:
         Nodes that would coincide exactly (two objects at one spot) are moved apart by 1e-6 m so the scene stays
         valid; nothing is dropped.
         """
-        if not np.isfinite(t):
-            raise InvalidSceneError("time", f"must be finite, got {t}")
         pos, vel, yaw = self.object_states(t)
-        node_pos, node_vel, node_rad, node_kind, node_obj, walls = [], [], [], [], [], []
+        lay = self._layout
+        P = np.empty((lay.n, 2))
+        P[lay.disc_rows] = pos[lay.discs]
+        if len(lay.boxes):
+            c, s = np.cos(yaw[lay.boxes]), np.sin(yaw[lay.boxes])
+            turn = np.stack([c, s, -s, c], axis=1).reshape(-1, 2, 2)  # each box's [[c, s], [-s, c]]
+            for j, (i, lo, hi) in enumerate(lay.box_rows):
+                P[lo:hi] = pos[i] + self._footprint_offsets[i] @ turn[j]
+        P[lay.n_objects:] = self._virtual[0]
+        V = np.zeros((lay.n, 2))
+        V[:lay.n_objects] = vel[lay.node_object[:lay.n_objects]]  # static objects' velocities are zero
+        scene = Scene(_separate(P), V, lay.radii, lay.kinds, area=self.area, walls=lay.walls)
+        ego = Ego(self.start if ego_position is None else ego_position, self.speed, self.radius)
+        return SceneView(scene, ego, float(t), lay.node_object.copy())
+
+
+@dataclass(frozen=True)
+class _Tracks:
+    """All objects' tracks in flat arrays, for :meth:`Scenario.object_states`.
+
+    ``t`` (S,), ``xy`` (S, 2) and ``yaw`` (S,) (NaN for objects without yaws) hold every sample, object after
+    object; ``first`` (O,) and ``count`` (O,) where each object's samples lie. ``moving`` are the objects that
+    move (dynamic, two samples or more), split into ``headed`` (a yaw per sample) and ``unheaded`` (yaw along the
+    velocity); ``yaw0`` (O,) is the yaw of an object that does not move (its first, or 0).
+    """
+
+    t: np.ndarray
+    xy: np.ndarray
+    yaw: np.ndarray
+    first: np.ndarray
+    count: np.ndarray
+    moving: np.ndarray
+    headed: np.ndarray
+    unheaded: np.ndarray
+    yaw0: np.ndarray
+
+    @classmethod
+    def of(cls, objects: list) -> _Tracks:
+        count = np.array([len(o.t) for o in objects], dtype=np.intp)
+        first = np.cumsum(count) - count
+        t = np.concatenate([np.empty(0)] + [o.t for o in objects])
+        xy = np.concatenate([np.empty((0, 2))] + [o.xy for o in objects])
+        yaw = np.concatenate([np.empty(0)] + [o.yaw if o.yaw is not None else np.full(len(o.t), np.nan)
+                                              for o in objects])
+        moves = np.array([o.kind != "static" and len(o.t) > 1 for o in objects], dtype=bool)
+        has_yaw = np.array([o.yaw is not None for o in objects], dtype=bool)
+        yaw0 = np.array([float(o.yaw[0]) if o.yaw is not None else 0.0 for o in objects])
+        return cls(t, xy, yaw, first, count, np.flatnonzero(moves), np.flatnonzero(moves[moves] & has_yaw[moves]),
+                   np.flatnonzero(moves[moves] & ~has_yaw[moves]), yaw0)
+
+    def states(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Positions (O, 2), velocities (O, 2) and yaws (O,) at ``t`` s, each computed as :meth:`Track.state`
+        computes it, operation for operation."""
+        pos = self.xy[self.first]
+        vel = np.zeros_like(pos)
+        yaw = self.yaw0.copy()
+        m = self.moving
+        if not len(m):
+            return pos, vel, yaw
+        # The last sample at or before t (the count of samples <= t, less one), kept off each track's last sample.
+        seen = np.add.reduceat((self.t <= t).astype(np.intp), self.first)[m]
+        i = self.first[m] + np.clip(seen - 1, 0, self.count[m] - 2)
+        span = self.t[i + 1] - self.t[i]
+        v = (self.xy[i + 1] - self.xy[i]) / span[:, None]
+        pos[m] = self.xy[i] + v * (t - self.t[i])[:, None]
+        vel[m] = v
+        u = self.unheaded
+        if len(u):
+            # math.atan2, as Track.state: numpy's arctan2 may round otherwise (SIMD).
+            yaw[m[u]] = [math.atan2(vy, vx) if (vx != 0 or vy != 0) else 0.0 for vx, vy in v[u].tolist()]
+        h = self.headed
+        if len(h):
+            j = i[h]
+            s = np.clip((t - self.t[j]) / span[h], 0.0, 1.0)
+            dyaw = np.angle(np.exp(1j * (self.yaw[j + 1] - self.yaw[j])))
+            yaw[m[h]] = self.yaw[j] + s * dyaw
+        return pos, vel, yaw
+
+
+@dataclass(frozen=True)
+class _NodeLayout:
+    """Where each object's nodes go in :meth:`Scenario.scene_at`'s scene, which does not change with time.
+
+    Object nodes come first, object after object (a disc's one node, a box's footprint nodes), then the virtual
+    nodes: ``n`` in all, ``n_objects`` of objects. ``discs`` are the disc objects and ``disc_rows`` their nodes;
+    ``boxes`` are the box objects, and ``box_rows`` gives for each its index and the rows its nodes fill (from,
+    to). ``radii``, ``kinds``, ``walls`` and ``node_object``
+    (index into the objects, -1 for virtual nodes) are the scene's, as built once.
+    """
+
+    n: int
+    n_objects: int
+    discs: np.ndarray
+    disc_rows: np.ndarray
+    boxes: np.ndarray
+    box_rows: tuple
+    radii: np.ndarray
+    kinds: tuple
+    walls: np.ndarray | None
+    node_object: np.ndarray
+
+    @classmethod
+    def of(cls, objects: list, offsets: list, virtual: tuple[np.ndarray, np.ndarray]) -> _NodeLayout:
+        vpos, vwalls = virtual
+        discs, disc_rows, box_rows, radii, kinds, node_obj, walls = [], [], [], [], [], [], []
         count = 0
-        for i, o in enumerate(self.objects):
+        for i, o in enumerate(objects):
             kind = "dynamic" if o.kind == "dynamic" else "static"
-            v = vel[i] if kind == "dynamic" else np.zeros(2)
             if o.is_box:
-                c, s = np.cos(yaw[i]), np.sin(yaw[i])
-                off = self._footprint_offsets[i] @ np.array([[c, s], [-s, c]])
-                k = len(off)
-                node_pos.append(pos[i] + off)
-                node_vel.append(np.repeat(v[None], k, axis=0))
-                node_rad.append(np.full(k, FOOTPRINT_NODE_RADIUS))
+                k = len(offsets[i])
+                box_rows.append((i, count, count + k))
+                radii.append(np.full(k, FOOTPRINT_NODE_RADIUS))
                 walls.append(count + np.column_stack([np.arange(k), (np.arange(k) + 1) % k]))
             else:
                 k = 1
-                node_pos.append(pos[i][None])
-                node_vel.append(v[None])
-                node_rad.append(np.array([o.radius]))
-            node_kind += [kind] * k
+                discs.append(i)
+                disc_rows.append(count)
+                radii.append(np.array([o.radius]))
+            kinds += [kind] * k
             node_obj.append(np.full(k, i))
             count += k
-        vpos, vwalls = self._virtual
-        node_pos.append(vpos)
-        node_vel.append(np.zeros_like(vpos))
-        node_rad.append(np.zeros(len(vpos)))
-        node_kind += ["virtual"] * len(vpos)
+        radii.append(np.zeros(len(vpos)))
+        kinds += ["virtual"] * len(vpos)
         node_obj.append(np.full(len(vpos), -1))
         walls.append(vwalls + count)
-        P = np.vstack(node_pos) if node_pos else np.empty((0, 2))
-        P = _separate(P)
-        scene = Scene(P, np.vstack(node_vel), np.concatenate(node_rad), node_kind, area=self.area,
-                      walls=np.vstack(walls).astype(np.intp) if walls else None)
-        ego = Ego(self.start if ego_position is None else ego_position, self.speed, self.radius)
-        return SceneView(scene, ego, float(t), np.concatenate(node_obj).astype(np.intp))
+        return cls(count + len(vpos), count, np.array(discs, dtype=np.intp), np.array(disc_rows, dtype=np.intp),
+                   np.array([b[0] for b in box_rows], dtype=np.intp), tuple(box_rows), np.concatenate(radii),
+                   tuple(kinds), np.vstack(walls).astype(np.intp), np.concatenate(node_obj).astype(np.intp))
 
 
 def _separate(p: np.ndarray) -> np.ndarray:

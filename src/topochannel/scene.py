@@ -28,6 +28,7 @@ __all__ = [
 
 KINDS = ("static", "dynamic", "virtual")
 STATIC, DYNAMIC, VIRTUAL = 0, 1, 2
+_KIND_CODES = {k: i for i, k in enumerate(KINDS)}
 
 
 def as_points(value, field: str, n: int | None = None) -> np.ndarray:
@@ -166,11 +167,10 @@ class Scene:
         kinds = list(kinds)
         if len(kinds) != n:
             raise InvalidSceneError("kinds", f"must have {n} entries (one per node), got {len(kinds)}")
-        codes = np.empty(n, dtype=np.int8)
-        for i, k in enumerate(kinds):
-            if k not in KINDS:
-                raise InvalidSceneError("kinds", f"{k!r} is not one of {', '.join(KINDS)}", index=i)
-            codes[i] = KINDS.index(k)
+        codes = np.array([_KIND_CODES.get(k, -1) if isinstance(k, str) else -1 for k in kinds], dtype=np.int8)
+        if codes.min() < 0:
+            i = int(np.argmax(codes < 0))
+            raise InvalidSceneError("kinds", f"{kinds[i]!r} is not one of {', '.join(KINDS)}", index=i)
         moving = np.any(vel != 0.0, axis=1) & (codes != DYNAMIC)
         if moving.any():
             i = int(np.argmax(moving))

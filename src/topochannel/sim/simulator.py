@@ -176,8 +176,7 @@ def footprint_gaps(scenario: Scenario, t: float, point: np.ndarray, radius: floa
         return np.empty(0)
     pos, _, yaw = scenario.object_states(t)
     d = np.asarray(point, dtype=float) - pos
-    radii = np.array([o.radius for o in scenario.objects])
-    half = np.array([[o.length / 2, o.width / 2] if o.is_box else [np.nan, np.nan] for o in scenario.objects])
+    radii, half = scenario.object_shapes
     box = ~np.isnan(half[:, 0])
     gap = np.hypot(d[:, 0], d[:, 1]) - radii - radius
     if box.any():
