@@ -1,0 +1,100 @@
+"""Scenario.object_states and scene_at: every object at once, as each Track gives it alone."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from topochannel import InvalidSceneError
+from topochannel.scenario import FOOTPRINT_NODE_RADIUS, Scenario, Track
+from topochannel.scene import DYNAMIC, STATIC, VIRTUAL
+
+ROAD = [np.array([[-2.0, 0], [32, 0], [32, 7], [-2, 7], [-2, 0]])]
+
+
+def scenario(objects):
+    return Scenario("s", 0.1, 25.0, [1, 3.5], [29, 3.5], 2.0, 1.0, [-2, -5, 32, 12], ROAD, objects)
+
+
+@st.composite
+def tracks(draw):
+    """Objects of every sort: static or dynamic, one sample or many, discs or boxes, with or without yaws. The
+    structure is drawn, the values come from a seeded generator (generic values, not the round ones hypothesis
+    prefers, on which every way of rounding agrees)."""
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    objects = []
+    for k in range(draw(st.integers(0, 6))):
+        n = draw(st.integers(1, 5))
+        t = np.cumsum(rng.uniform(0.05, 3.0, n)) - rng.uniform(0, 4)
+        xy = rng.uniform([-20, -5], [40, 12], (n, 2))
+        kind = draw(st.sampled_from(["static", "dynamic"]))
+        box = draw(st.booleans())
+        yaw = rng.uniform(-7, 7, n) if box and draw(st.booleans()) else None
+        size = dict(length=rng.uniform(0.5, 5), width=rng.uniform(0.5, 2.5)) if box else {}
+        objects.append(Track(f"o{k}", kind, rng.uniform(0, 1), t, xy, yaw=yaw, **size))
+    return objects
+
+
+@settings(derandomize=True, max_examples=200, deadline=None)
+@given(tracks(), st.lists(st.floats(-6, 30), min_size=1, max_size=4), st.floats(0, 1))
+def test_object_states_are_each_tracks_state_bit_for_bit(objects, times, frac):
+    sc = scenario(objects)
+    extra = [float(objects[0].t[-1]), float(objects[0].t[0]) + frac] if objects else []  # at a sample, between
+    for t in times + extra:
+        pos, vel, yaw = sc.object_states(t)
+        assert pos.shape == vel.shape == (len(objects), 2) and yaw.shape == (len(objects),)
+        for i, o in enumerate(objects):
+            p, v, y = o.state(t)
+            assert pos[i].tobytes() == np.asarray(p, float).tobytes(), (i, t)
+            assert vel[i].tobytes() == np.asarray(v, float).tobytes(), (i, t)
+            assert np.float64(yaw[i]).tobytes() == np.float64(y).tobytes(), (i, t)
+
+
+def test_object_states_by_hand_and_a_bad_time():
+    walker = Track("w", "dynamic", 0.3, [0.0, 2.0, 4.0], [[0.0, 0.0], [4.0, 0.0], [4.0, 3.0]])
+    parked = Track("p", "static", 0.5, [0.0, 9.0], [[5.0, 5.0], [6.0, 5.0]])  # static: its first sample, always
+    sc = scenario([walker, parked])
+    pos, vel, yaw = sc.object_states(3.0)  # on the second leg, 1.5 m/s north
+    assert pos.tolist() == [[4.0, 1.5], [5.0, 5.0]] and vel.tolist() == [[0.0, 1.5], [0.0, 0.0]]
+    assert yaw.tolist() == [math.pi / 2, 0.0]
+    pos, vel, _ = sc.object_states(-1.0)  # before the track: its first leg extrapolated back
+    assert pos[0].tolist() == [-2.0, 0.0] and vel[0].tolist() == [2.0, 0.0]
+    pos, _, _ = sc.object_states(6.0)  # after it: its last leg extrapolated on
+    assert pos[0].tolist() == [4.0, 6.0]
+    for bad in (math.nan, math.inf):
+        with pytest.raises(InvalidSceneError, match="time"):
+            sc.object_states(bad)
+    empty = scenario([])
+    assert [a.shape for a in empty.object_states(1.0)] == [(0, 2), (0, 2), (0,)]
+
+
+def test_scene_at_places_each_objects_nodes_in_its_rows():
+    # A box between two discs: its nodes sit between theirs, and the second disc's row comes after them.
+    first = Track("a", "dynamic", 0.3, [0.0, 1.0], [[2.0, 1.0], [3.0, 1.0]])
+    car = Track("car", "dynamic", 0.1, [0.0, 1.0], [[10.0, 3.0], [10.0, 5.0]], length=4.0, width=2.0,
+                yaw=[np.pi / 2, np.pi / 2])
+    last = Track("b", "static", 0.4, [0.0], [[20.0, 2.0]])
+    sc = scenario([first, car, last])
+    view = sc.scene_at(0.5)
+    s, owner = view.scene, view.node_object
+    k = int((owner == 1).sum())
+    assert k >= 4 and owner[:k + 2].tolist() == [0] + [1] * k + [2] and (owner[k + 2:] == -1).all()
+    assert s.positions[0].tolist() == [2.5, 1.0] and s.positions[k + 1].tolist() == [20.0, 2.0]
+    # The car stands at (10, 4) heading north: its 4 m lie along y, its 2 m along x, its nodes on that outline.
+    box = s.positions[1:k + 1] - [10.0, 4.0]
+    on_outline = np.isclose(np.abs(box[:, 0]), 1.0) | np.isclose(np.abs(box[:, 1]), 2.0)
+    assert on_outline.all() and np.all(np.abs(box) <= [1.0 + 1e-9, 2.0 + 1e-9])
+    corners = car.footprint(np.array([10.0, 4.0]), np.pi / 2)
+    assert all(np.isclose(np.hypot(*(s.positions[1:k + 1] - c).T), 0, atol=1e-9).any() for c in corners)
+    assert s.radii[:k + 2].tolist() == [0.3] + [FOOTPRINT_NODE_RADIUS] * k + [0.4]
+    assert s.kind_codes[:k + 2].tolist() == [DYNAMIC] * (k + 1) + [STATIC]
+    assert (s.kind_codes[k + 2:] == VIRTUAL).all()
+    assert s.velocities[:k + 1].tolist() == [[1.0, 0.0]] + [[0.0, 2.0]] * k and not s.velocities[k + 1:].any()
+    ring = [sorted(w) for w in s.walls.tolist() if max(w) <= k]
+    assert sorted(ring) == sorted(sorted([1 + j, 1 + (j + 1) % k]) for j in range(k))  # the car's outline
+    # The same layout at another time; only positions and velocities move.
+    later = sc.scene_at(1.5)
+    assert (later.node_object == owner).all() and (later.scene.walls == s.walls).all()
+    assert later.scene.positions[0].tolist() == [3.5, 1.0]
