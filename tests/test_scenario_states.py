@@ -98,3 +98,17 @@ def test_scene_at_places_each_objects_nodes_in_its_rows():
     later = sc.scene_at(1.5)
     assert (later.node_object == owner).all() and (later.scene.walls == s.walls).all()
     assert later.scene.positions[0].tolist() == [3.5, 1.0]
+
+
+def test_a_scenario_keeps_its_own_tracks():
+    xy = np.array([[0.0, 0.0], [4.0, 0.0]])
+    objects = [Track("w", "dynamic", 0.3, [0.0, 2.0], xy)]
+    sc = scenario(objects)
+    before = sc.object_states(1.0)[0].copy()
+    xy[1] = [40.0, 0.0]  # the caller's arrays and list change; the scenario's tracks do not
+    objects.append(Track("x", "static", 0.3, [0.0], [[9.0, 9.0]]))
+    assert (sc.object_states(1.0)[0] == before).all() and len(sc.objects) == 1
+    with pytest.raises(ValueError, match="read-only"):
+        sc.objects[0].xy[0, 0] = 1.0
+    with pytest.raises(AttributeError):
+        sc.objects.append(objects[1])

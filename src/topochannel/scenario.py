@@ -77,9 +77,11 @@ class Track:
             yaw = np.asarray(self.yaw, dtype=float)
             if yaw.shape != t.shape or not np.all(np.isfinite(yaw)):
                 raise InvalidSceneError(f"{where}.yaw", f"must be {len(t)} finite values")
-        object.__setattr__(self, "t", t)
-        object.__setattr__(self, "xy", xy)
-        object.__setattr__(self, "yaw", yaw)
+        for name, arr in (("t", t), ("xy", xy), ("yaw", yaw)):
+            if arr is not None:
+                arr = arr.copy()  # the track's own, read-only: a scenario reads its tracks once
+                arr.flags.writeable = False
+            object.__setattr__(self, name, arr)
 
     @property
     def is_box(self) -> bool:
@@ -146,9 +148,10 @@ class Scenario:
         Ego radius.
     area : (4,) ndarray, m
         Working area (xmin, ymin, xmax, ymax).
-    boundaries : list of (K, 2) ndarray, m
-        Polylines that carry virtual nodes (a repeated first point closes a ring).
-    objects : list of Track
+    boundaries : sequence of (K, 2) array_like, m
+        Polylines that carry virtual nodes (a repeated first point closes a ring); kept as a tuple.
+    objects : sequence of Track
+        Kept as a tuple: a scenario reads its objects once (for its node layout and packed tracks).
     padding : float, m
         Safety padding used to space the virtual nodes.
     meta : dict
@@ -163,8 +166,8 @@ class Scenario:
     speed: float
     radius: float
     area: np.ndarray
-    boundaries: list
-    objects: list
+    boundaries: tuple
+    objects: tuple
     padding: float = 0.2
     meta: dict = field(default_factory=dict)
 
@@ -183,6 +186,8 @@ class Scenario:
         for field_name, p in (("start", self.start), ("goal", self.goal)):
             if not (area[0] <= p[0] <= area[2] and area[1] <= p[1] <= area[3]):
                 raise InvalidSceneError(f"ego.{field_name}", f"{p.tolist()} lies outside the area {area.tolist()}")
+        object.__setattr__(self, "objects", tuple(self.objects))
+        object.__setattr__(self, "boundaries", tuple(self.boundaries))
         ids = [o.id for o in self.objects]
         if len(set(ids)) != len(ids):
             dup = next(i for i in ids if ids.count(i) > 1)
