@@ -1,6 +1,8 @@
 """Scenario.object_states and scene_at: every object at once, as each Track gives it alone."""
 
 import math
+import pickle
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -31,25 +33,36 @@ def tracks(draw):
         xy = rng.uniform([-20, -5], [40, 12], (n, 2))
         kind = draw(st.sampled_from(["static", "dynamic"]))
         box = draw(st.booleans())
-        yaw = rng.uniform(-7, 7, n) if box and draw(st.booleans()) else None
+        yaw = rng.uniform(-7, 7, n) if draw(st.booleans()) else None  # a disc may carry yaws too
         size = dict(length=rng.uniform(0.5, 5), width=rng.uniform(0.5, 2.5)) if box else {}
         objects.append(Track(f"o{k}", kind, rng.uniform(0, 1), t, xy, yaw=yaw, **size))
     return objects
 
 
 @settings(derandomize=True, max_examples=200, deadline=None)
-@given(tracks(), st.lists(st.floats(-6, 30), min_size=1, max_size=4), st.floats(0, 1))
-def test_object_states_are_each_tracks_state_bit_for_bit(objects, times, frac):
+@given(tracks(), st.lists(st.floats(-6, 30), min_size=1, max_size=4), st.floats(0, 1), st.integers(0, 10**6))
+def test_object_states_are_each_tracks_state_bit_for_bit(objects, times, frac, pick):
     sc = scenario(objects)
-    extra = [float(objects[0].t[-1]), float(objects[0].t[0]) + frac] if objects else []  # at a sample, between
+    extra = []
+    if objects:  # a sample's own time (the first, one inside, the last) and a time between two
+        o = objects[pick % len(objects)]
+        extra = [float(o.t[0]), float(o.t[pick % len(o.t)]), float(o.t[-1]), float(o.t[0]) + frac]
     for t in times + extra:
         pos, vel, yaw = sc.object_states(t)
         assert pos.shape == vel.shape == (len(objects), 2) and yaw.shape == (len(objects),)
+        rows = []
         for i, o in enumerate(objects):
             p, v, y = o.state(t)
             assert pos[i].tobytes() == np.asarray(p, float).tobytes(), (i, t)
             assert vel[i].tobytes() == np.asarray(v, float).tobytes(), (i, t)
             assert np.float64(yaw[i]).tobytes() == np.float64(y).tobytes(), (i, t)
+            if o.is_box:  # the footprint's nodes turned by the yaw, as the scene's own rows
+                c, s = np.cos(y), np.sin(y)
+                rows.append(p + sc._footprint_offsets[i] @ np.array([[c, s], [-s, c]]))
+            else:
+                rows.append(np.asarray(p, float)[None])
+        view = sc.scene_at(t)
+        assert view.scene.positions.tobytes() == np.vstack(rows + [sc._virtual[0]]).tobytes(), t
 
 
 def test_object_states_by_hand_and_a_bad_time():
@@ -95,8 +108,10 @@ def test_scene_at_places_each_objects_nodes_in_its_rows():
     ring = [sorted(w) for w in s.walls.tolist() if max(w) <= k]
     assert sorted(ring) == sorted(sorted([1 + j, 1 + (j + 1) % k]) for j in range(k))  # the car's outline
     # The same layout at another time; only positions and velocities move.
+    owner[0] = 7  # each view has its own
     later = sc.scene_at(1.5)
-    assert (later.node_object == owner).all() and (later.scene.walls == s.walls).all()
+    assert later.node_object[0] == 0 and (later.node_object[1:] == owner[1:]).all()
+    assert (later.scene.walls == s.walls).all()
     assert later.scene.positions[0].tolist() == [3.5, 1.0]
 
 
@@ -112,3 +127,21 @@ def test_a_scenario_keeps_its_own_tracks():
         sc.objects[0].xy[0, 0] = 1.0
     with pytest.raises(AttributeError):
         sc.objects.append(objects[1])
+
+
+def test_times_of_other_types_and_a_pickled_scenario():
+    walker = Track("w", "dynamic", 0.3, [0.0, 1.0, 2.0], [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
+    sc = Scenario("s", 0.1, 25.0, [1, 3.5], [29, 3.5], 2.0, 1.0, [-2, -5, 32, 12], None, [walker])
+    assert sc.boundaries == () and sc.scene_at(0.5).scene.n == 1
+    # A long double just below a sample keeps to the leg before it, as Track.state does.
+    t = np.nextafter(np.longdouble(1), np.longdouble(0))
+    if t < 1:  # where long double is wider than double
+        assert sc.object_states(t)[1].tolist() == [[1.0, 0.0]] == [walker.state(t)[1].tolist()]
+    assert sc.object_states(Fraction(1, 2))[0].tolist() == [[0.5, 0.0]]
+    assert sc.object_states(np.float32(1.5))[0].tolist() == [[1.0, 0.5]]
+    for bad in (None, "1", 1j, math.nan):
+        with pytest.raises(InvalidSceneError, match="time"):
+            sc.object_states(bad)
+    copy = pickle.loads(pickle.dumps(sc))
+    assert "_tracks" not in copy.__dict__ and not copy.objects[0].xy.flags.writeable
+    assert copy.object_states(1.5)[0].tobytes() == sc.object_states(1.5)[0].tobytes()

@@ -46,6 +46,8 @@ def test_valid_scene_is_read_only_and_complete():
     (dict(kinds=["static", ["dynamic"], "virtual"]), "kinds", 1),  # not a name (unhashable)
     (dict(kinds=[None, "dynamic", "virtual"]), "kinds", 0),
     (dict(kinds=["static", "dynamic", b"virtual"]), "kinds", 2),  # bytes, not str
+    (dict(kinds=["static", "car", "bike"]), "kinds", 1),  # the first of two
+    (dict(kinds=["static", "dynamic", np.str_("lorry")]), "kinds", 2),
     (dict(velocities=_with(VEL, 0, 0, 0.1)), "velocities", 0),  # a moving static node
     (dict(velocities=_with(VEL, 2, 1, -0.2)), "velocities", 2),  # a moving virtual node
     (dict(positions=[[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]]), "positions", 2),  # duplicate of node 0

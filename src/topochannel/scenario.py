@@ -23,6 +23,8 @@ __all__ = ["Track", "Scenario", "SceneView", "FOOTPRINT_NODE_RADIUS"]
 
 FOOTPRINT_NODE_RADIUS = 0.1  # m, radius of each node on a box's footprint
 OBJECT_KINDS = ("static", "dynamic")
+_DOUBLE_EPS = np.finfo(np.float64).eps
+_DERIVED = ("_virtual", "_footprint_offsets", "object_shapes", "_tracks", "_layout")  # Scenario's cached properties
 
 
 @dataclass(frozen=True)
@@ -82,6 +84,12 @@ class Track:
                 arr = arr.copy()  # the track's own, read-only: a scenario reads its tracks once
                 arr.flags.writeable = False
             object.__setattr__(self, name, arr)
+
+    def __setstate__(self, state: dict) -> None:
+        for name in ("t", "xy", "yaw"):  # arrays come out of a pickle writeable
+            if state.get(name) is not None:
+                state[name].flags.writeable = False
+        self.__dict__.update(state)
 
     @property
     def is_box(self) -> bool:
@@ -187,11 +195,15 @@ class Scenario:
             if not (area[0] <= p[0] <= area[2] and area[1] <= p[1] <= area[3]):
                 raise InvalidSceneError(f"ego.{field_name}", f"{p.tolist()} lies outside the area {area.tolist()}")
         object.__setattr__(self, "objects", tuple(self.objects))
-        object.__setattr__(self, "boundaries", tuple(self.boundaries))
+        object.__setattr__(self, "boundaries", tuple(self.boundaries or ()))
         ids = [o.id for o in self.objects]
         if len(set(ids)) != len(ids):
             dup = next(i for i in ids if ids.count(i) > 1)
             raise InvalidSceneError("objects", f"id {dup!r} is used twice")
+
+    def __getstate__(self) -> dict:
+        # What is derived from the objects and boundaries is made again after unpickling, not carried along.
+        return {k: v for k, v in self.__dict__.items() if k not in _DERIVED}
 
     @cached_property
     def _virtual(self) -> tuple[np.ndarray, np.ndarray]:
@@ -234,10 +246,22 @@ class Scenario:
 
     def object_states(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Positions (O, 2) m, velocities (O, 2) m/s and yaws (O,) rad of all objects at ``t`` s: for each object
-        what :meth:`Track.state` gives, computed for all at once."""
-        if not np.isfinite(t):
-            raise InvalidSceneError("time", f"must be finite, got {t}")
-        return self._tracks.states(float(t))
+        what :meth:`Track.state` gives, computed for all at once.
+
+        Raises
+        ------
+        InvalidSceneError
+            For a time that is not a finite real number.
+        """
+        t = _time(t)
+        if isinstance(t, np.floating) and np.finfo(type(t)).eps < _DOUBLE_EPS:
+            # Wider than a double (long double): numpy would round it to the arrays' float64; each track alone
+            # keeps its precision.
+            states = [o.state(t) for o in self.objects]
+            return (np.array([p for p, _, _ in states], dtype=float).reshape(-1, 2),
+                    np.array([v for _, v, _ in states], dtype=float).reshape(-1, 2),
+                    np.array([y for _, _, y in states], dtype=float))
+        return self._tracks.states(t)
 
     def scene_at(self, t: float, ego_position=None) -> SceneView:
         """The scene the planner sees at ``t`` s: object nodes (discs at their centres, boxes on their footprints)
@@ -298,8 +322,8 @@ class _Tracks:
                    np.flatnonzero(moves[moves] & ~has_yaw[moves]), yaw0)
 
     def states(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Positions (O, 2), velocities (O, 2) and yaws (O,) at ``t`` s, each computed as :meth:`Track.state`
-        computes it, operation for operation."""
+        """Positions (O, 2), velocities (O, 2) and yaws (O,) at ``t`` s (a float, or a numpy float no wider than a
+        double), each computed as :meth:`Track.state` computes it, operation for operation."""
         pos = self.xy[self.first]
         vel = np.zeros_like(pos)
         yaw = self.yaw0.copy()
@@ -345,7 +369,7 @@ class _NodeLayout:
     box_rows: tuple
     radii: np.ndarray
     kinds: tuple
-    walls: np.ndarray | None
+    walls: np.ndarray
     node_object: np.ndarray
 
     @classmethod
@@ -375,6 +399,21 @@ class _NodeLayout:
         return cls(count + len(vpos), count, np.array(discs, dtype=np.intp), np.array(disc_rows, dtype=np.intp),
                    np.array([b[0] for b in box_rows], dtype=np.intp), tuple(box_rows), np.concatenate(radii),
                    tuple(kinds), np.vstack(walls).astype(np.intp), np.concatenate(node_obj).astype(np.intp))
+
+
+def _time(t) -> float:
+    """``t`` as a time: numpy floats as they are (a long double keeps its precision), other reals as a float;
+    InvalidSceneError unless finite."""
+    if not isinstance(t, np.floating):
+        try:
+            if isinstance(t, (str, bytes)):
+                raise TypeError
+            t = float(t)
+        except (TypeError, ValueError, OverflowError):
+            raise InvalidSceneError("time", f"must be a real number, got {t!r}") from None
+    if not np.isfinite(t):
+        raise InvalidSceneError("time", f"must be finite, got {t}")
+    return t
 
 
 def _separate(p: np.ndarray) -> np.ndarray:

@@ -31,6 +31,11 @@ STATIC, DYNAMIC, VIRTUAL = 0, 1, 2
 _KIND_CODES = {k: i for i, k in enumerate(KINDS)}
 
 
+def _kind_code(k) -> int:
+    """The code of a kind given as anything but a plain str (a numpy string, say), by equality; -1 for none."""
+    return KINDS.index(k) if k in KINDS else -1
+
+
 def as_points(value, field: str, n: int | None = None) -> np.ndarray:
     """Return ``value`` as a finite float array of shape (n, 2), or raise :class:`InvalidSceneError`."""
     try:
@@ -167,7 +172,7 @@ class Scene:
         kinds = list(kinds)
         if len(kinds) != n:
             raise InvalidSceneError("kinds", f"must have {n} entries (one per node), got {len(kinds)}")
-        codes = np.array([_KIND_CODES.get(k, -1) if isinstance(k, str) else -1 for k in kinds], dtype=np.int8)
+        codes = np.array([_KIND_CODES.get(k, -1) if type(k) is str else _kind_code(k) for k in kinds], dtype=np.int8)
         if codes.min() < 0:
             i = int(np.argmax(codes < 0))
             raise InvalidSceneError("kinds", f"{kinds[i]!r} is not one of {', '.join(KINDS)}", index=i)

@@ -171,6 +171,11 @@ def footprint_gaps(scenario: Scenario, t: float, point: np.ndarray, radius: floa
     A disc object's footprint is its disc; a box's is its rectangle (length along its yaw, width across); the value
     is the signed distance from the footprint to the disc's centre minus ``radius``, so negative values mean
     overlap. Virtual nodes are not objects.
+
+    Raises
+    ------
+    InvalidSceneError
+        For a time that is not a finite real number (:meth:`Scenario.object_states`).
     """
     if not scenario.objects:
         return np.empty(0)
