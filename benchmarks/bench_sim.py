@@ -20,7 +20,7 @@ import time
 import numpy as np
 
 import topochannel as tc
-from topochannel.datasets import DATASETS, DataNotFoundError, load_dataset
+from topochannel.datasets import DATASETS, DatasetError, load_dataset
 from topochannel.sim import footprint_gaps
 from topochannel.synthetic import parse_seeds, synthetic_scenarios
 
@@ -64,7 +64,7 @@ def main() -> None:
     for name in DATASETS:
         try:
             sources.append((name, list(load_dataset(name, args.data_root))))
-        except DataNotFoundError as exc:
+        except DatasetError as exc:  # no data root, no such folder, or no nuscenes-devkit
             print(f"{name}: skipped ({exc})")
     warm = sources[0][1][0].scene_at(0.0)
     tc.plan(warm.scene, warm.ego, sources[0][1][0].goal)  # kernels loaded before any timing
