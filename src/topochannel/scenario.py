@@ -308,7 +308,7 @@ class _Tracks:
     yaw0: np.ndarray
 
     @classmethod
-    def of(cls, objects: list) -> _Tracks:
+    def of(cls, objects: tuple) -> _Tracks:
         count = np.array([len(o.t) for o in objects], dtype=np.intp)
         first = np.cumsum(count) - count
         t = np.concatenate([np.empty(0)] + [o.t for o in objects])
@@ -357,8 +357,8 @@ class _NodeLayout:
     Object nodes come first, object after object (a disc's one node, a box's footprint nodes), then the virtual
     nodes: ``n`` in all, ``n_objects`` of objects. ``discs`` are the disc objects and ``disc_rows`` their nodes;
     ``boxes`` are the box objects, and ``box_rows`` gives for each its index and the rows its nodes fill (from,
-    to). ``radii``, ``kinds``, ``walls`` and ``node_object``
-    (index into the objects, -1 for virtual nodes) are the scene's, as built once.
+    to). ``radii``, ``kinds``, ``walls`` and ``node_object`` (index into the objects, -1 for virtual nodes) are the
+    scene's, as built once.
     """
 
     n: int
@@ -373,7 +373,7 @@ class _NodeLayout:
     node_object: np.ndarray
 
     @classmethod
-    def of(cls, objects: list, offsets: list, virtual: tuple[np.ndarray, np.ndarray]) -> _NodeLayout:
+    def of(cls, objects: tuple, offsets: list, virtual: tuple[np.ndarray, np.ndarray]) -> _NodeLayout:
         vpos, vwalls = virtual
         discs, disc_rows, box_rows, radii, kinds, node_obj, walls = [], [], [], [], [], [], []
         count = 0

@@ -175,7 +175,8 @@ def footprint_gaps(scenario: Scenario, t: float, point: np.ndarray, radius: floa
     Raises
     ------
     InvalidSceneError
-        For a time that is not a finite real number (:meth:`Scenario.object_states`).
+        For a time that is not a finite real number, where the scenario has objects
+        (:meth:`Scenario.object_states`).
     """
     if not scenario.objects:
         return np.empty(0)
