@@ -479,3 +479,19 @@ def test_gap_shortcut_is_the_hypot_expression():
                   np.nextafter(np.nextafter(width, np.inf), np.inf), width + rng.normal(0, 1, len(width))):
             got = [gap_at_least(a, b, ra, rb, v) for (a, b), (ra, rb), v in zip(d.tolist(), r.tolist(), w.tolist())]
             assert got == (width >= w).tolist()
+
+
+@settings(derandomize=True, max_examples=300, deadline=None)
+@given(st.integers(1, 60), st.lists(st.tuples(st.integers(0, 59), st.integers(0, 59)), max_size=40), st.booleans())
+def test_wall_keys_are_the_distinct_sorted_pairs_and_their_runs(m, pairs, doubled):
+    from topochannel.walls import wall_keys
+
+    w = np.array([(a % m, b % m) for a, b in pairs], dtype=np.intp).reshape(-1, 2)
+    if doubled:  # each wall again, the other way round: the same walls
+        w = np.vstack([w, w[:, ::-1]]).astype(np.int32)
+    keys, pair, runs = wall_keys(w, m)
+    want = sorted({(min(a, b), max(a, b)) for a, b in w.tolist()})
+    assert pair.tolist() == [list(p) for p in want] and keys.tolist() == [a * m + b for a, b in want]
+    assert keys.dtype == pair.dtype == runs.dtype == np.int64 and runs.shape == (m + 1,)
+    for v in range(m + 1):  # where node v's run of keys (those with lower node v) starts
+        assert runs[v] == sum(1 for a, _ in want if a < v)

@@ -22,9 +22,33 @@ MAX_WALL_PAIRS = 50_000_000  # (wall, edge) pairs whose bounding boxes meet, at 
 def wall_keys(walls: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The walls (W, 2) among ``m`` nodes without repeats: as sorted keys ``lo * m + hi``, as node pairs (W', 2),
     and where each node's run of keys starts (m + 1,), the three inputs :func:`wall_blocking` takes."""
-    w = np.asarray(walls)
-    keys = np.unique(w.min(axis=1).astype(np.int64) * m + w.max(axis=1))
-    return keys, np.stack([keys // m, keys % m], axis=1), _key_runs(keys, m)
+    w = np.asarray(walls).reshape(-1, 2).astype(np.int64, copy=False)
+    # numpy's sort: walls along boundary rings come nearly sorted, on which numba's quicksort is slow.
+    return _unique_keys(np.sort(np.minimum(w[:, 0], w[:, 1]) * m + np.maximum(w[:, 0], w[:, 1])), int(m))
+
+
+@jit
+def _unique_keys(k, m):
+    """:func:`wall_keys` from the sorted keys ``k``: without repeats, as pairs, and each node's run start."""
+    n = k.shape[0]
+    keep = np.empty(n, dtype=np.int64)
+    u = 0
+    for r in range(n):
+        if r == 0 or k[r] != k[r - 1]:
+            keep[u] = k[r]
+            u += 1
+    keys = keep[:u].copy()
+    pairs = np.empty((u, 2), dtype=np.int64)
+    for r in range(u):
+        pairs[r, 0] = keys[r] // m
+        pairs[r, 1] = keys[r] % m
+    runs = np.empty(m + 1, dtype=np.int64)  # as _key_runs: the first key at or past v * m, for each node v
+    j = 0
+    for v in range(m + 1):
+        while j < u and keys[j] < v * m:
+            j += 1
+        runs[v] = j
+    return keys, pairs, runs
 
 
 def _key_runs(keys: np.ndarray, m: int) -> np.ndarray:
