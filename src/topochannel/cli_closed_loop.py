@@ -24,7 +24,7 @@ def _methods(text: str) -> list[str]:
 def _sim_config(args):
     from .sim import SimConfig
 
-    return SimConfig(goal_tolerance=args.goal_tolerance, max_cycles=args.max_cycles)
+    return SimConfig(goal_tolerance=args.goal_tolerance, max_cycles=args.max_cycles, warm_start=args.warm_start)
 
 
 def _scenarios_synthetic(args) -> int:
@@ -71,6 +71,9 @@ def _bench_options(p: argparse.ArgumentParser) -> None:
                    help="a PlannerConfig field, e.g. --planner alpha=0.5 (repeatable)")
     p.add_argument("--max-cycles", type=int, default=None, help="cycles per run at most (default: time limit)")
     p.add_argument("--goal-tolerance", type=float, default=0.5, help="goal reached within this distance, m")
+    p.add_argument("--warm-start", action="store_true",
+                   help="give each cycle's plan to the next, which carries its mesh on by flips (faster; plans can "
+                        "differ where four nodes are co-circular)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 

@@ -297,6 +297,36 @@ class Mesh:
             moved.__dict__["_wall_keys"] = self._wall_keys  # same nodes, same walls
         return moved
 
+    def carried_to(self, points: np.ndarray, radii: np.ndarray | None = None) -> Mesh | None:
+        """This mesh's nodes at other positions ``points`` (M, 2) in m, by flips from this mesh instead of a new
+        triangulation: the kinetic update of the straight motion from this mesh's points to ``points``.
+
+        For a planner in a loop, whose nodes moved a little since its last cycle. The result is exactly Delaunay on
+        ``points`` (the update's last flips take exact signs there); where four nodes are co-circular it keeps the
+        diagonal it has, which a new triangulation may choose otherwise (Qhull rounds, and may even choose so for
+        nodes nearly co-circular). None where the update does not apply (see :meth:`moved`: a hull node moved, a
+        node would leave the hull, the flips passed their bound) or ``points`` is not of this mesh's shape.
+
+        Parameters
+        ----------
+        points : (M, 2) array, m
+        radii : (M,) array, m, optional
+            The nodes' radii there (default: this mesh's).
+        """
+        points = np.asarray(points, dtype=float)
+        if points.shape != self.points.shape or not np.isfinite(points).all():
+            return None
+        # The motion runs from t = -1 (about this mesh's points) to t = 0, where the positions are ``points`` bit for
+        # bit: ``points + velocities * 0``.
+        result = kinetic_update(self.simplices, self.neighbors, points, points - self.points, -1.0, 0.0)
+        if result is None:
+            return None
+        carried = Mesh(points, self.radii if radii is None else radii, self.walls, self.backend, triangulation=result,
+                       _own=True)
+        if len(self.walls):
+            carried.__dict__["_wall_keys"] = self._wall_keys  # same nodes, same walls
+        return carried
+
     @property
     def n_triangles(self) -> int:
         return self.simplices.shape[0]

@@ -48,6 +48,10 @@ class Plan:
     n_scene_nodes : int
     expansions : int
         Search expansions over all segments.
+    mesh : Mesh or None
+        The present mesh (of ``points``), which the next cycle's plan can carry on (``plan(..., previous=...)``).
+    carried : bool
+        Whether the present mesh was carried from the previous plan's rather than triangulated anew.
     """
 
     method: str
@@ -61,6 +65,8 @@ class Plan:
     transmission: Transmission | None = field(default=None, repr=False)
     n_scene_nodes: int = 0
     expansions: int = 0
+    mesh: Mesh | None = field(default=None, repr=False)
+    carried: bool = False
 
     @property
     def ok(self) -> bool:
@@ -117,7 +123,8 @@ def plan_points(scene: Scene, config: PlannerConfig) -> np.ndarray:
     return np.vstack([scene.positions, corner_nodes(np.concatenate([lo, hi]), config.corner_margin)])
 
 
-def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config: PlannerConfig | None = None) -> Plan:
+def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config: PlannerConfig | None = None,
+         previous: Plan | None = None) -> Plan:
     """Plan from the ego's position to ``goal`` through the scene.
 
     Parameters
@@ -130,6 +137,13 @@ def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config:
         segment cuts on predicted meshes). ``timed-astar``: one channel, portals checked at the ego's arrival under
         the nodes' own velocities. ``astar``: one channel, portals checked at the present.
     config : PlannerConfig, optional
+    previous : Plan, optional
+        The last cycle's plan, for a planner in a loop. Where the scene has the same nodes (count, walls and helper
+        corners; they may have moved), its present mesh is carried to the new positions by flips
+        (:meth:`Mesh.carried_to`), much cheaper than a new triangulation; else, and where the flips do not apply,
+        the mesh is triangulated anew (see :attr:`Plan.carried`). A carried mesh is exactly Delaunay on the new
+        positions, but where four nodes are co-circular it may keep another diagonal than the backend would choose,
+        so plans can differ there from plans made without ``previous``.
 
     Returns
     -------
@@ -169,7 +183,10 @@ def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config:
             f"the planners predict under linear motion; scene.motion is a {type(scene.motion).__name__} without "
             "linear_velocities (give the scene a LinearMotion, or a model that exposes its linear velocities)")
     own = np.vstack([lin, np.zeros((4, 2))])
-    mesh = Mesh(points, radii, scene.walls, backend=cfg.mesh_backend)
+    mesh = None if previous is None else _carried(previous, points, radii, scene.walls, cfg)
+    carried = mesh is not None
+    if mesh is None:
+        mesh = Mesh(points, radii, scene.walls, backend=cfg.mesh_backend)
     timings["triangulation"] = time.perf_counter() - t0
     extra = ego.radius + cfg.padding
     trans = None
@@ -190,7 +207,20 @@ def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config:
     path, status, reason = _funnel(res, ego.radius, cfg.padding)
     timings["funnel"] = time.perf_counter() - t0
     timings["total"] = time.perf_counter() - t_total
-    return Plan(method, status, reason, res.segments, path, timings, points, velocities, trans, n, res.expansions)
+    return Plan(method, status, reason, res.segments, path, timings, points, velocities, trans, n, res.expansions,
+                mesh, carried)
+
+
+def _carried(previous: Plan, points: np.ndarray, radii: np.ndarray, walls: np.ndarray, cfg: PlannerConfig
+             ) -> Mesh | None:
+    """The previous plan's present mesh carried to ``points``, where it is of the same nodes; else None."""
+    if not isinstance(previous, Plan):
+        raise InvalidConfigError(f"previous must be a Plan, got {type(previous).__name__}")
+    old = previous.mesh
+    if old is None or old.backend != cfg.mesh_backend or old.points.shape != points.shape \
+            or not np.array_equal(old.walls, walls) or not (old.points[-4:] == points[-4:]).all():
+        return None  # other nodes, another backend, or the helper corners moved (the hull must stay)
+    return old.carried_to(points, radii)
 
 
 def _funnel(res: SequenceResult, ego_radius: float, padding: float):

@@ -56,6 +56,9 @@ class SimConfig:
     """The run is complete when the ego's centre is within this distance of the goal, m."""
     max_cycles: int | None = None
     """Cycles at most; default ``ceil(time_limit / dt)`` of the scenario (the time limit decides)."""
+    warm_start: bool = False
+    """Each cycle's plan is given to the next (``plan(..., previous=...)``), whose present mesh is then carried on
+    by flips instead of triangulated anew where the nodes allow (:attr:`Plan.carried`)."""
 
     def __post_init__(self) -> None:
         if not (isinstance(self.goal_tolerance, (int, float)) and math.isfinite(self.goal_tolerance)
@@ -63,6 +66,8 @@ class SimConfig:
             raise InvalidConfigError(f"goal_tolerance={self.goal_tolerance!r} must be a finite number >= 0")
         if self.max_cycles is not None and (int(self.max_cycles) != self.max_cycles or self.max_cycles < 1):
             raise InvalidConfigError(f"max_cycles={self.max_cycles!r} must be a whole number >= 1")
+        if not isinstance(self.warm_start, bool):
+            raise InvalidConfigError(f"warm_start={self.warm_start!r} must be True or False")
 
 
 @dataclass
@@ -239,11 +244,12 @@ def simulate(scenario: Scenario, method: str = "channel-sequence", config: Plann
     status, t_done = RunStatus.TIMEOUT, math.nan
     if np.hypot(*(ego - goal)) <= sim.goal_tolerance:
         status, t_done, n_cycles = RunStatus.REACHED, 0.0, 0
+    last = None  # the previous cycle's plan, for a warm start
     for k in range(n_cycles):
         t = k * dt
         view = scenario.scene_at(t, ego)
         try:
-            p = plan(view.scene, view.ego, goal, method=method, config=cfg)
+            p = plan(view.scene, view.ego, goal, method=method, config=cfg, previous=last)
         except TopochannelError as exc:  # a scene the planner refuses: the ego stands still, the run goes on
             p = None
             statuses.append(CycleStatus.ERROR.value)
@@ -257,6 +263,8 @@ def simulate(scenario: Scenario, method: str = "channel-sequence", config: Plann
             lengths.append(polyline_length(p.path) if p.ok else math.nan)
         if observer is not None:
             observer(k, t, ego.copy(), p)
+        if sim.warm_start:
+            last = p
         if p is not None and p.ok:
             ego = polyline_point(p.path, step)[0]
         t_next = round((k + 1) * dt, 9)
