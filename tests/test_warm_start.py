@@ -1,0 +1,109 @@
+"""A planner in a loop: the present mesh carried from the last cycle by flips (Mesh.carried_to, plan(previous=...))."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import topochannel as tc
+from topochannel.mesh import Mesh, corner_nodes
+from topochannel.sim import SimConfig, simulate
+from topochannel.synthetic import synthetic_scenario
+
+from helpers import check_valid_mesh, mesh_triangles
+
+
+@settings(derandomize=True, max_examples=80, deadline=None)
+@given(st.integers(0, 10_000), st.integers(5, 60), st.floats(0.01, 1.5))
+def test_a_carried_mesh_is_the_new_positions_delaunay_mesh(seed, n, step):
+    rng = np.random.default_rng(seed)
+    box = corner_nodes(np.array([0.0, 0.0, 10.0, 10.0]), 5.0)
+    old = np.vstack([rng.uniform(0.0, 10.0, (n, 2)), box])
+    new = old.copy()
+    new[:n] += rng.normal(0.0, step, (n, 2))  # the corners stay
+    carried = Mesh(old, np.zeros(len(old))).carried_to(new)
+    inside = np.all((new[:n] > box.min(axis=0)) & (new[:n] < box.max(axis=0)))
+    if not inside:
+        assert carried is None  # a node left the hull of the corners
+        return
+    assert carried is not None
+    assert carried.points.tobytes() == new.tobytes()  # the new positions themselves, not old + (new - old)
+    check_valid_mesh(carried)
+    # Random positions are in general position: the Delaunay mesh is unique.
+    assert mesh_triangles(carried) == mesh_triangles(Mesh(new, np.zeros(len(new)), backend="incremental"))
+
+
+def test_carried_to_refuses_what_it_cannot_carry():
+    pts = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0], [2.0, 2.0]])
+    mesh = Mesh(pts, np.zeros(5), walls=np.array([[0, 4]]))
+    moved = pts.copy()
+    moved[4] = [2.5, 0.3]
+    assert 2.0 + (0.3 - 2.0) != 0.3  # old + (new - old) rounds off the new position: it must not be used
+    carried = mesh.carried_to(moved, radii=np.full(5, 0.1))
+    assert carried is not None and carried.radii.tolist() == [0.1] * 5 and carried.walls.tolist() == [[0, 4]]
+    assert carried.points.tobytes() == moved.tobytes()
+    assert mesh_triangles(carried) == mesh_triangles(Mesh(moved, np.zeros(5)))
+    hull = pts.copy()
+    hull[0] = [0.1, 0.0]  # a hull node moved
+    assert mesh.carried_to(hull) is None
+    assert mesh.carried_to(pts[:4]) is None  # other nodes
+    bad = moved.copy()
+    bad[4, 0] = np.nan
+    assert mesh.carried_to(bad) is None
+
+
+def _views(seed, times):
+    sc = synthetic_scenario(seed)
+    return sc, [sc.scene_at(t, sc.start) for t in times]
+
+
+def test_plan_carries_the_last_cycles_mesh_and_plans_as_without_it():
+    sc, views = _views(3, [0.0, 0.1, 0.2, 0.3])
+    prev = None
+    for k, v in enumerate(views):
+        warm = tc.plan(v.scene, v.ego, sc.goal, previous=prev)
+        cold = tc.plan(v.scene, v.ego, sc.goal)
+        assert warm.carried == (k > 0) and not cold.carried and cold.mesh is not None
+        assert warm.mesh.points.tobytes() == cold.mesh.points.tobytes()
+        check_valid_mesh(warm.mesh)
+        assert mesh_triangles(warm.mesh) == mesh_triangles(cold.mesh)  # no co-circular nodes here
+        assert warm.status == cold.status and len(warm.segments) == len(cold.segments)
+        for a, b in zip(warm.segments, cold.segments):
+            assert a.triangles.tolist() == b.triangles.tolist() and a.t_end == b.t_end
+        assert np.array_equal(warm.path, cold.path)
+        prev = warm
+
+
+def test_plan_triangulates_anew_where_the_nodes_are_not_the_last_cycles():
+    sc, (v0, v1) = _views(3, [0.0, 0.1])
+    first = tc.plan(v0.scene, v0.ego, sc.goal)
+    s = v1.scene
+    fewer = tc.Scene(s.positions[1:], s.velocities[1:], s.radii[1:], s.kinds[1:], area=s.area,
+                     walls=s.walls - 1)  # the first node is a pedestrian; walls join boundary nodes after it
+    assert not tc.plan(fewer, v1.ego, sc.goal, previous=first).carried
+    wider = tc.Scene(s.positions, s.velocities, s.radii, s.kinds, area=s.area + [-1, 0, 0, 0], walls=s.walls)
+    assert not tc.plan(wider, v1.ego, sc.goal, previous=first).carried  # the helper corners moved
+    unwalled = tc.Scene(s.positions, s.velocities, s.radii, s.kinds, area=s.area)
+    assert not tc.plan(unwalled, v1.ego, sc.goal, previous=first).carried
+    other = tc.PlannerConfig(mesh_backend="incremental")
+    assert not tc.plan(s, v1.ego, sc.goal, config=other, previous=first).carried
+    assert tc.plan(s, v1.ego, sc.goal, previous=first).carried
+    with pytest.raises(tc.InvalidConfigError, match="previous must be a Plan"):
+        tc.plan(s, v1.ego, sc.goal, previous=first.mesh)
+
+
+def test_a_warm_started_run_carries_every_cycle_and_stays_delaunay():
+    seen = []
+
+    def observe(k, t, ego, p):
+        if p is not None:
+            check_valid_mesh(p.mesh)
+            seen.append(p.carried)
+
+    sc = synthetic_scenario(5)
+    warm = simulate(sc, "astar", sim=SimConfig(max_cycles=15, warm_start=True), observer=observe)
+    cold = simulate(sc, "astar", sim=SimConfig(max_cycles=15))
+    assert seen[0] is False and all(seen[1:]) and len(seen) == 15
+    assert warm.cycle_status == cold.cycle_status and np.array_equal(warm.ego, cold.ego)
+    with pytest.raises(tc.InvalidConfigError, match="warm_start"):
+        SimConfig(warm_start="yes")
