@@ -7,6 +7,7 @@ from hypothesis import strategies as st
 
 import topochannel as tc
 from topochannel.mesh import Mesh, corner_nodes
+from topochannel.predicates import orient2d
 from topochannel.sim import SimConfig, simulate
 from topochannel.synthetic import synthetic_scenario
 
@@ -14,20 +15,24 @@ from helpers import check_valid_mesh, mesh_triangles
 
 
 @settings(derandomize=True, max_examples=80, deadline=None)
-@given(st.integers(0, 10_000), st.integers(5, 60), st.floats(0.01, 1.5))
-def test_a_carried_mesh_is_the_new_positions_delaunay_mesh(seed, n, step):
+@given(st.integers(0, 10_000), st.integers(5, 60), st.floats(0.01, 1.5), st.booleans())
+def test_a_carried_mesh_is_the_new_positions_delaunay_mesh(seed, n, step, corners_move):
     rng = np.random.default_rng(seed)
     box = corner_nodes(np.array([0.0, 0.0, 10.0, 10.0]), 5.0)
     old = np.vstack([rng.uniform(0.0, 10.0, (n, 2)), box])
     new = old.copy()
-    new[:n] += rng.normal(0.0, step, (n, 2))  # the corners stay
-    carried = Mesh(old, np.zeros(len(old))).carried_to(new)
-    inside = np.all((new[:n] > box.min(axis=0)) & (new[:n] < box.max(axis=0)))
-    if not inside:
-        assert carried is None  # a node left the hull of the corners
+    new[:n] += rng.normal(0.0, step, (n, 2))
+    if corners_move:  # the helper corners follow a node past the area: the hull moves, and stays the hull
+        new[n:] += rng.uniform(-1.0, 1.0, (4, 2))
+    mesh = Mesh(old, np.zeros(len(old)))
+    carried = mesh.carried_to(new)
+    s = mesh.simplices
+    upright = np.all(orient2d(new[s[:, 0]], new[s[:, 1]], new[s[:, 2]]) > 0)
+    if not upright:
+        assert carried is None  # a triangle turned over: the old triangles are no triangulation there
         return
     assert carried is not None
-    assert carried.points.tobytes() == new.tobytes()  # the new positions themselves, not old + (new - old)
+    assert carried.points.tobytes() == new.tobytes()
     check_valid_mesh(carried)
     # Random positions are in general position: the Delaunay mesh is unique.
     assert mesh_triangles(carried) == mesh_triangles(Mesh(new, np.zeros(len(new)), backend="incremental"))
@@ -44,8 +49,11 @@ def test_carried_to_refuses_what_it_cannot_carry():
     assert carried.points.tobytes() == moved.tobytes()
     assert mesh_triangles(carried) == mesh_triangles(Mesh(moved, np.zeros(5)))
     hull = pts.copy()
-    hull[0] = [0.1, 0.0]  # a hull node moved
-    assert mesh.carried_to(hull) is None
+    hull[0] = [-0.5, -0.2]  # a hull node moved, and the hull is still the four corners
+    assert mesh_triangles(mesh.carried_to(hull)) == mesh_triangles(Mesh(hull, np.zeros(5)))
+    out = pts.copy()
+    out[4] = [5.0, 2.0]  # a node left the hull: the old triangles turn over
+    assert mesh.carried_to(out) is None
     assert mesh.carried_to(pts[:4]) is None  # other nodes
     bad = moved.copy()
     bad[4, 0] = np.nan
@@ -82,7 +90,8 @@ def test_plan_triangulates_anew_where_the_nodes_are_not_the_last_cycles():
                      walls=s.walls - 1)  # the first node is a pedestrian; walls join boundary nodes after it
     assert not tc.plan(fewer, v1.ego, sc.goal, previous=first).carried
     wider = tc.Scene(s.positions, s.velocities, s.radii, s.kinds, area=s.area + [-1, 0, 0, 0], walls=s.walls)
-    assert not tc.plan(wider, v1.ego, sc.goal, previous=first).carried  # the helper corners moved
+    warm = tc.plan(wider, v1.ego, sc.goal, previous=first)  # the helper corners moved: still carried
+    assert warm.carried and mesh_triangles(warm.mesh) == mesh_triangles(tc.plan(wider, v1.ego, sc.goal).mesh)
     unwalled = tc.Scene(s.positions, s.velocities, s.radii, s.kinds, area=s.area)
     assert not tc.plan(unwalled, v1.ego, sc.goal, previous=first).carried
     other = tc.PlannerConfig(mesh_backend="incremental")

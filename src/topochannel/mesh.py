@@ -299,13 +299,15 @@ class Mesh:
 
     def carried_to(self, points: np.ndarray, radii: np.ndarray | None = None) -> Mesh | None:
         """This mesh's nodes at other positions ``points`` (M, 2) in m, by flips from this mesh instead of a new
-        triangulation: the kinetic update of the straight motion from this mesh's points to ``points``.
+        triangulation.
 
-        For a planner in a loop, whose nodes moved a little since its last cycle. The result is exactly Delaunay on
-        ``points`` (the update's last flips take exact signs there); where four nodes are co-circular it keeps the
-        diagonal it has, which a new triangulation may choose otherwise (Qhull rounds, and may even choose so for
-        nodes nearly co-circular). None where the update does not apply (see :meth:`moved`: a hull node moved, a
-        node would leave the hull, the flips passed their bound) or ``points`` is not of this mesh's shape.
+        For a planner in a loop, whose nodes moved a little since its last cycle: this mesh's triangles, taken at
+        ``points``, are still a triangulation there where none turned over and every node stays inside the hull's
+        edges; Lawson's flips (exact signs) then make it Delaunay. The result is exactly Delaunay on ``points``;
+        where four nodes are co-circular it keeps the diagonal it has, which a new triangulation may choose
+        otherwise (Qhull rounds, and may even choose so for nodes nearly co-circular). None where a triangle turned
+        over, a node left the hull, the flips passed their bound (see :func:`topochannel.kinetic.kinetic_update`),
+        or ``points`` is not of this mesh's shape.
 
         Parameters
         ----------
@@ -316,9 +318,9 @@ class Mesh:
         points = np.asarray(points, dtype=float)
         if points.shape != self.points.shape or not np.isfinite(points).all():
             return None
-        # The motion runs from t = -1 (about this mesh's points) to t = 0, where the positions are ``points`` bit for
-        # bit: ``points + velocities * 0``.
-        result = kinetic_update(self.simplices, self.neighbors, points, points - self.points, -1.0, 0.0)
+        # An update over no time at ``points``: no node moves within it, so what it does is the check that every
+        # triangle is upright and inside the hull, and Lawson's flips.
+        result = kinetic_update(self.simplices, self.neighbors, points, np.zeros_like(points), 0.0, 0.0)
         if result is None:
             return None
         carried = Mesh(points, self.radii if radii is None else radii, self.walls, self.backend, triangulation=result,

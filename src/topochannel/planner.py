@@ -138,8 +138,8 @@ def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config:
         the nodes' own velocities. ``astar``: one channel, portals checked at the present.
     config : PlannerConfig, optional
     previous : Plan, optional
-        The last cycle's plan, for a planner in a loop. Where the scene has the same nodes (count, walls and helper
-        corners; they may have moved), its present mesh is carried to the new positions by flips
+        The last cycle's plan, for a planner in a loop. Where the scene has the same nodes (count and walls; they
+        may have moved), its present mesh is carried to the new positions by flips
         (:meth:`Mesh.carried_to`), much cheaper than a new triangulation; else, and where the flips do not apply,
         the mesh is triangulated anew (see :attr:`Plan.carried`). A carried mesh is exactly Delaunay on the new
         positions, but where four nodes are co-circular it may keep another diagonal than the backend would choose,
@@ -218,8 +218,8 @@ def _carried(previous: Plan, points: np.ndarray, radii: np.ndarray, walls: np.nd
         raise InvalidConfigError(f"previous must be a Plan, got {type(previous).__name__}")
     old = previous.mesh
     if old is None or old.backend != cfg.mesh_backend or old.points.shape != points.shape \
-            or not np.array_equal(old.walls, walls) or not (old.points[-4:] == points[-4:]).all():
-        return None  # other nodes, another backend, or the helper corners moved (the hull must stay)
+            or not np.array_equal(old.walls, walls):
+        return None  # other nodes, or another backend
     return old.carried_to(points, radii)
 
 
