@@ -12,23 +12,36 @@ from topochannel import delaunay
 from topochannel.planner import plan_points
 
 
-def time_plans(items, method: str, cfg: tc.PlannerConfig, repeat: int) -> tuple[np.ndarray, list[int], dict]:
+def time_plans(items, method: str, cfg: tc.PlannerConfig, repeat: int, loop: float | None = None,
+               warm: bool = False) -> tuple[np.ndarray, list[int], dict]:
     """Plan ``repeat`` times on each (scene, ego, goal) after one warm-up plan.
+
+    With ``loop`` (s), plan k is on the scene advanced by ``k * loop`` s (each node at its position plus its velocity
+    times that): a planner in a loop at that period; with ``warm`` too, each plan is given the last as ``previous``.
 
     Returns the wall times (s), the segment counts and the per-stage times (s) of every plan: a stage a plan did
     not reach (no predicted mesh, no anchor check) counts 0 there, so that the means add up to the mean plan.
     """
     times, segs, timings = [], [], []
     for scene, ego, goal in items:
-        tc.plan(scene, ego, goal, method=method, config=cfg)
-        for _ in range(repeat):
+        last = tc.plan(scene, ego, goal, method=method, config=cfg)
+        for k in range(1, repeat + 1):
+            here = scene if loop is None else advanced(scene, k * loop)
+            previous = last if warm else None
             t0 = time.perf_counter()
-            p = tc.plan(scene, ego, goal, method=method, config=cfg)
+            p = tc.plan(here, ego, goal, method=method, config=cfg, previous=previous)
             times.append(time.perf_counter() - t0)
             segs.append(len(p.segments))
             timings.append(p.timings)
+            last = p
     names = {k for t in timings for k in t}
     return np.array(times), segs, {k: [t.get(k, 0.0) for t in timings] for k in names}
+
+
+def advanced(scene: tc.Scene, t: float) -> tc.Scene:
+    """The scene ``t`` s on: every node at its position plus its velocity times ``t``, velocities kept."""
+    return tc.Scene(scene.positions + scene.velocities * t, scene.velocities, scene.radii, scene.kinds,
+                    area=scene.area, walls=scene.walls)
 
 
 def triangulator(pts: np.ndarray, backend: str):

@@ -4,7 +4,7 @@ Usage::
 
     python benchmarks/bench_plan.py [--scenes synthetic,road,district-1000,district-5000,district-20000]
                                     [--seeds 0-4] [--repeat 5] [--event-mode exact] [--backend scipy]
-                                    [--planner KEY=VALUE ...]
+                                    [--planner KEY=VALUE ...] [--loop PERIOD] [--warm-start]
 
 Scenes are described in ``benchmarks/scenes.py``. For each scene and method it prints p50 and p99 of the wall time
 per plan, ``min`` (each seed's fastest plan, averaged over the seeds: the figure a busy host moves least, for
@@ -13,6 +13,10 @@ Delaunay triangulation of the same points by the same backend, measured in the s
 the segments per plan and the mean time per stage. Then, per method, the exponent of a power-law fit of p50 against
 the node count over the district scenes, and the peak memory (tracemalloc) of one channel-sequence plan on the
 largest scene. Compile time of the kernels is measured apart, by ``benchmarks/bench_compile.py``.
+
+``--loop 0.1`` times a planner in a 10 Hz loop instead: plan k is on the scene advanced by k periods (each node
+moved by its velocity); ``--warm-start`` gives each plan the last one (``plan(..., previous=...)``), so that the
+present mesh is carried on by flips where it can be. The floor stays one triangulation of the first scene's points.
 """
 
 from __future__ import annotations
@@ -40,6 +44,11 @@ def main() -> None:
                          "Bowyer-Watson; triangle: optional package)")
     ap.add_argument("--planner", action="append", metavar="KEY=VALUE",
                     help="another PlannerConfig field, e.g. --planner max_segments=4 (repeatable)")
+    ap.add_argument("--loop", type=float, metavar="PERIOD", default=None,
+                    help="plan as a loop at this period (s): each plan on the scene advanced by one more period, "
+                         "e.g. 0.1 for 10 Hz")
+    ap.add_argument("--warm-start", action="store_true",
+                    help="give each plan the last one (plan(..., previous=...)): with --loop, a warm-started loop")
     args = ap.parse_args()
     cfg = tc.PlannerConfig.from_strings(args.planner).replace(event_mode=args.event_mode, mesh_backend=args.backend)
     seeds = parse_seeds(args.seeds)
@@ -53,7 +62,7 @@ def main() -> None:
         floor = float(np.mean([floor_time(s, cfg, args.repeat) for s, _, _ in items]))
         rows = {}
         for method in tc.config.METHODS:
-            rows[method] = time_plans(items, method, cfg, args.repeat)
+            rows[method] = time_plans(items, method, cfg, args.repeat, args.loop, args.warm_start)
         base = np.percentile(rows["astar"][0], 50)
         for method, (t, segs, stages) in rows.items():
             p50 = np.percentile(t, 50)

@@ -28,10 +28,10 @@ def test_a_carried_mesh_is_the_new_positions_delaunay_mesh(seed, n, step, corner
     carried = mesh.carried_to(new)
     s = mesh.simplices
     upright = np.all(orient2d(new[s[:, 0]], new[s[:, 1]], new[s[:, 2]]) > 0)
-    if not upright:
-        assert carried is None  # a triangle turned over: the old triangles are no triangulation there
+    if carried is None:
+        # Only where an old triangle turned over (then the motion is followed by flips, which can still fail).
+        assert not upright
         return
-    assert carried is not None
     assert carried.points.tobytes() == new.tobytes()
     check_valid_mesh(carried)
     # Random positions are in general position: the Delaunay mesh is unique.
@@ -52,12 +52,27 @@ def test_carried_to_refuses_what_it_cannot_carry():
     hull[0] = [-0.5, -0.2]  # a hull node moved, and the hull is still the four corners
     assert mesh_triangles(mesh.carried_to(hull)) == mesh_triangles(Mesh(hull, np.zeros(5)))
     out = pts.copy()
-    out[4] = [5.0, 2.0]  # a node left the hull: the old triangles turn over
+    out[4] = [5.0, 2.0]  # a node left the hull
     assert mesh.carried_to(out) is None
     assert mesh.carried_to(pts[:4]) is None  # other nodes
     bad = moved.copy()
     bad[4, 0] = np.nan
     assert mesh.carried_to(bad) is None
+
+
+def test_a_node_past_an_edge_is_followed_by_flips():
+    # Node 4 crosses the diagonal between nodes 1 and 5: triangle (1, 5, 4) turns over, so the old triangles are no
+    # triangulation at the new positions; the straight motion there is followed by certificate flips instead.
+    pts = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0], [1.0, 1.2], [3.0, 2.9]])
+    mesh = Mesh(pts, np.zeros(6))
+    new = pts.copy()
+    new[4] = [3.8, 1.3]
+    s = mesh.simplices
+    assert np.any(orient2d(new[s[:, 0]], new[s[:, 1]], new[s[:, 2]]) <= 0)
+    carried = mesh.carried_to(new)
+    assert carried is not None and carried.points.tobytes() == new.tobytes()
+    check_valid_mesh(carried)
+    assert mesh_triangles(carried) == mesh_triangles(Mesh(new, np.zeros(6), backend="incremental"))
 
 
 def _views(seed, times):

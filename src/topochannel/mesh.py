@@ -301,13 +301,15 @@ class Mesh:
         """This mesh's nodes at other positions ``points`` (M, 2) in m, by flips from this mesh instead of a new
         triangulation.
 
-        For a planner in a loop, whose nodes moved a little since its last cycle: this mesh's triangles, taken at
-        ``points``, are still a triangulation there where none turned over and every node stays inside the hull's
-        edges; Lawson's flips (exact signs) then make it Delaunay. The result is exactly Delaunay on ``points``;
-        where four nodes are co-circular it keeps the diagonal it has, which a new triangulation may choose
-        otherwise (Qhull rounds, and may even choose so for nodes nearly co-circular). None where a triangle turned
-        over, a node left the hull, the flips passed their bound (see :func:`topochannel.kinetic.kinetic_update`),
-        or ``points`` is not of this mesh's shape.
+        For a planner in a loop, whose nodes moved a little since its last cycle. First this mesh's triangles are
+        taken at ``points``: where none turned over and every node stays inside the hull's edges they are a
+        triangulation there, and Lawson's flips (exact signs) make it Delaunay. Where a triangle turned over, the hull
+        nodes are moved first the same way, the others staying, and then the others' straight motion to ``points`` is
+        followed by certificate flips (:meth:`moved`, with the hull now still). The result is exactly Delaunay on
+        ``points``; where four nodes are co-circular it keeps the diagonal it has, which a new triangulation may
+        choose otherwise (Qhull rounds, and may even choose so for nodes nearly co-circular). None where neither
+        applies (a node left the hull, a triangle turned over in the hull's move, the flips passed their bound: see
+        :func:`topochannel.kinetic.kinetic_update`) or ``points`` is not of this mesh's shape.
 
         Parameters
         ----------
@@ -318,9 +320,21 @@ class Mesh:
         points = np.asarray(points, dtype=float)
         if points.shape != self.points.shape or not np.isfinite(points).all():
             return None
-        # An update over no time at ``points``: no node moves within it, so what it does is the check that every
-        # triangle is upright and inside the hull, and Lawson's flips.
-        result = kinetic_update(self.simplices, self.neighbors, points, np.zeros_like(points), 0.0, 0.0)
+        still = np.zeros_like(points)
+        # An update over no time at ``points``: its upright and hull checks, then Lawson's flips.
+        result = kinetic_update(self.simplices, self.neighbors, points, still, 0.0, 0.0)
+        if result is None:
+            t, i = np.nonzero(self.neighbors < 0)  # the hull's edges: edge i of triangle t, opposite its vertex i
+            hull = np.concatenate([self.simplices[t, (i + 1) % 3], self.simplices[t, (i + 2) % 3]])
+            mid = self.points.copy()
+            mid[hull] = points[hull]
+            result = (self.simplices, self.neighbors)
+            if not np.array_equal(mid, self.points):
+                result = kinetic_update(*result, mid, still, 0.0, 0.0)
+            if result is not None:
+                # From t = -1 (about ``mid``) to t = 0, where the positions are ``points`` bit for bit; the hull
+                # nodes' velocities are 0 exactly.
+                result = kinetic_update(*result, points, points - mid, -1.0, 0.0)
         if result is None:
             return None
         carried = Mesh(points, self.radii if radii is None else radii, self.walls, self.backend, triangulation=result,
