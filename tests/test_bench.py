@@ -135,14 +135,15 @@ def test_each_process_warms_up_once_per_method_before_its_first_timed_cycle(monk
                     (warm, "astar", other, runner.WARM_UP_CYCLES), (scenario.name, "astar", other, None)]
 
 
-def test_the_warm_up_scenario_reaches_the_kinetic_update_and_its_exact_rounds(monkeypatch):
+def test_the_warm_up_scenario_reaches_the_kinetic_update_its_exact_rounds_and_a_carried_mesh(monkeypatch):
     # The warm-up is there to load every kernel a run's first cycle would: its cycles must go through the kinetic
     # update and the exact rounds after it (the last kernels a plan reaches, only where four nodes are co-circular).
     from topochannel import kinetic
     from topochannel.bench import runner
+    from topochannel.mesh import Mesh
 
-    calls = {"_kinetic_update": 0, "_exact_rounds": 0}
-    for name in calls:
+    calls = {"_kinetic_update": 0, "_exact_rounds": 0, "carried": 0}
+    for name in ("_kinetic_update", "_exact_rounds"):
         real = getattr(kinetic, name)
 
         def spy(*args, _real=real, _name=name):
@@ -150,6 +151,14 @@ def test_the_warm_up_scenario_reaches_the_kinetic_update_and_its_exact_rounds(mo
             return _real(*args)
 
         monkeypatch.setattr(kinetic, name, spy)
+    real_carry = Mesh.carried_to
+
+    def carry(self, *args, **kw):  # the warm start's path (a --warm-start run's cycles after the first)
+        out = real_carry(self, *args, **kw)
+        calls["carried"] += out is not None
+        return out
+
+    monkeypatch.setattr(Mesh, "carried_to", carry)
     monkeypatch.setattr(runner, "_WARM", set())
     runner._warm_up("channel-sequence", PlannerConfig())
-    assert calls["_kinetic_update"] > 0 and calls["_exact_rounds"] > 0
+    assert calls["_kinetic_update"] > 0 and calls["_exact_rounds"] > 0 and calls["carried"] > 0

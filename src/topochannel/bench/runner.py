@@ -107,12 +107,14 @@ WARM_UP_CYCLES = 3
 def _warm_up(method: str, config: PlannerConfig) -> None:
     """A few closed-loop cycles of synthetic scenario :data:`WARM_UP_SEED`, once per process, method and
     configuration, so that the compiled kernels are loaded (from numba's cache: 0.2-0.4 s) before a run's first
-    cycle is timed, not in it. Whatever goes wrong in it is left to the runs themselves to meet and report."""
+    cycle is timed, not in it: warm-started, so that the cycles after the first load the kernels of a carried mesh
+    too. Whatever goes wrong in it is left to the runs themselves to meet and report."""
     with _WARM_LOCK:
         if (method, config) in _WARM:
             return
         try:
-            simulate(synthetic_scenario(WARM_UP_SEED), method, config, SimConfig(max_cycles=WARM_UP_CYCLES))
+            simulate(synthetic_scenario(WARM_UP_SEED), method, config,
+                     SimConfig(max_cycles=WARM_UP_CYCLES, warm_start=True))  # its later cycles carry the mesh on
         except Exception:  # noqa: BLE001 - a warm-up must not stop a benchmark; its runs report their own errors
             pass
         _WARM.add((method, config))
