@@ -75,6 +75,33 @@ def test_a_node_past_an_edge_is_followed_by_flips():
     assert mesh_triangles(carried) == mesh_triangles(Mesh(new, np.zeros(6), backend="incremental"))
 
 
+def test_a_node_past_an_edge_with_the_hull_moving_too():
+    pts = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0], [1.0, 1.2], [3.0, 2.9]])
+    new = pts.copy()
+    new[4] = [3.8, 1.3]  # past the edge between nodes 1 and 5, as above
+    new[2] = [4.5, 4.3]  # and a hull node moves: moved first, then the others' motion is followed
+    carried = Mesh(pts, np.zeros(6)).carried_to(new)
+    assert carried is not None
+    check_valid_mesh(carried)
+    assert mesh_triangles(carried) == mesh_triangles(Mesh(new, np.zeros(6), backend="incremental"))
+
+
+@pytest.mark.parametrize("backend, old_xy, new_xy", [
+    ("scipy", [[0.9, 2.1], [1.5, 1.9]], [[2.1, 1.7], [1.5, 1.9]]),  # node 0 passes right through node 1
+    ("incremental", [[2.7, 6.1], [4.2, 6.1]], [[4.2, 6.1], [2.7, 6.1]]),  # the two swap places exactly
+])
+def test_nodes_meeting_on_one_spot_give_no_broken_mesh(backend, old_xy, new_xy):
+    # Where two nodes meet, a certificate fails with its four nodes not in convex position; its flip left the
+    # neighbour entries out of step. The update now refuses such a result (and the plan triangulates anew).
+    box = [[-5.0, -5.0], [15.0, -5.0], [15.0, 15.0], [-5.0, 15.0]]
+    old, new = np.array(old_xy + box), np.array(new_xy + box)
+    mesh = Mesh(old, np.zeros(6), backend=backend)
+    for out in (mesh.carried_to(new), mesh.moved(old, new - old, 0.0, 1.0)):
+        if out is not None:
+            check_valid_mesh(out)
+            assert mesh_triangles(out) == mesh_triangles(Mesh(new, np.zeros(6), backend="incremental"))
+
+
 def _views(seed, times):
     sc = synthetic_scenario(seed)
     return sc, [sc.scene_at(t, sc.start) for t in times]
@@ -109,6 +136,13 @@ def test_plan_triangulates_anew_where_the_nodes_are_not_the_last_cycles():
     assert warm.carried and mesh_triangles(warm.mesh) == mesh_triangles(tc.plan(wider, v1.ego, sc.goal).mesh)
     unwalled = tc.Scene(s.positions, s.velocities, s.radii, s.kinds, area=s.area)
     assert not tc.plan(unwalled, v1.ego, sc.goal, previous=first).carried
+    other_walls = s.walls.copy()
+    other_walls[0] = [other_walls[0, 0], other_walls[2, 1]]  # as many walls, one of them another pair
+    rewalled = tc.Scene(s.positions, s.velocities, s.radii, s.kinds, area=s.area, walls=other_walls)
+    assert not tc.plan(rewalled, v1.ego, sc.goal, previous=first).carried
+    wider_peds = tc.Scene(s.positions, s.velocities, s.radii + 0.1, s.kinds, area=s.area, walls=s.walls)
+    warm = tc.plan(wider_peds, v1.ego, sc.goal, previous=first)  # other radii: carried, with the new radii
+    assert warm.carried and warm.mesh.radii.tolist() == (s.radii + 0.1).tolist() + [0.0] * 4
     other = tc.PlannerConfig(mesh_backend="incremental")
     assert not tc.plan(s, v1.ego, sc.goal, config=other, previous=first).carried
     assert tc.plan(s, v1.ego, sc.goal, previous=first).carried
@@ -126,8 +160,10 @@ def test_a_warm_started_run_carries_every_cycle_and_stays_delaunay():
 
     sc = synthetic_scenario(5)
     warm = simulate(sc, "astar", sim=SimConfig(max_cycles=15, warm_start=True), observer=observe)
-    cold = simulate(sc, "astar", sim=SimConfig(max_cycles=15))
     assert seen[0] is False and all(seen[1:]) and len(seen) == 15
+    seen.clear()
+    cold = simulate(sc, "astar", sim=SimConfig(max_cycles=15), observer=observe)
+    assert seen == [False] * 15  # by default every cycle triangulates anew
     assert warm.cycle_status == cold.cycle_status and np.array_equal(warm.ego, cold.ego)
     with pytest.raises(tc.InvalidConfigError, match="warm_start"):
         SimConfig(warm_start="yes")

@@ -24,7 +24,7 @@ EXACT_ROUNDS = 32  # flips decided by the exact in-circle sign, at most, per upd
 
 
 def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, velocities: np.ndarray,
-                   t_from: float, t_to: float, rows: np.ndarray | None = None
+                   t_from: float, t_to: float, rows: np.ndarray | None = None, max_flips: int | None = None
                    ) -> tuple[np.ndarray, np.ndarray] | None:
     """The Delaunay triangulation at ``t_to`` from the one at ``t_from``, by flips; None where it cannot be had so.
 
@@ -44,19 +44,21 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
         flips it (both opposite angles stay below 90 degrees, whatever the opposite nodes), and the rows given come
         out as they would from it, bit for bit (:func:`topochannel.region.region_rows` finds such a set). Default:
         every row.
+    max_flips : int, optional
+        Flips at most, in the certificate pass and in Lawson's (default 20 per triangle, and 100).
 
     Returns
     -------
     (simplices, neighbors) at ``t_to`` (same triangle count, rows rewritten in place of copies), or None where the
     hull's nodes move, a node would leave the hull, a triangle (of ``rows``) turns over at ``t_to`` (a certificate
-    lost to rounding, or a held edge crossed), the flips pass their bound (20 per triangle), or the exact rounds
-    (:data:`EXACT_ROUNDS`) run out.
+    lost to rounding, or a held edge crossed), the flips pass their bound (``max_flips``), the neighbour entries
+    come out of step (a flip where two nodes met on one spot), or the exact rounds (:data:`EXACT_ROUNDS`) run out.
     """
     base = np.ascontiguousarray(base, dtype=float)
     vel = np.ascontiguousarray(velocities, dtype=float)
     simp = np.array(simplices, dtype=np.int64)
     nbr = np.array(neighbors, dtype=np.int64)
-    max_flips = 20 * len(simp) + 100
+    max_flips = 20 * len(simp) + 100 if max_flips is None else int(max_flips)
     unsure = np.zeros(simp.shape, dtype=np.bool_)
     if rows is None:
         valid = np.ones(len(simp), dtype=np.bool_)
@@ -137,6 +139,26 @@ def _exact_rounds(simp, nbr, p, max_flips, rounds, w, unsure, known, valid):
         if _lawson(simp, nbr, p, max_flips, unsure, valid) < 0:
             return 0, -1, used + 1
     return 0, -1, rounds
+
+
+@jit
+def _consistent(simp, nbr):
+    """Whether every neighbour entry is answered by its neighbour across the same edge, reversed: a certificate
+    flipped where its four nodes were not in convex position (two nodes meeting on one spot) leaves them out of
+    step, which no orientation shows."""
+    for t in range(simp.shape[0]):
+        for i in range(3):
+            n = nbr[t, i]
+            if n < 0:
+                continue
+            b, c = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
+            back = 0
+            for j in range(3):
+                if nbr[n, j] == t and simp[n, (j + 1) % 3] == c and simp[n, (j + 2) % 3] == b:
+                    back += 1
+            if back != 1:
+                return False
+    return True
 
 
 @jit
@@ -338,6 +360,8 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard, unsure
                 if tm2 <= t_to:
                     heapq.heappush(heap, (tm2, tt, ii, m, stamp[tt], stamp[m]))
     # A certificate missed by rounding shows as a triangle turned over, or as an edge Lawson's flips still fix.
+    if flips > 0 and not _consistent(simp, nbr):
+        return False
     if not _all_upright(simp, p_to, valid):
         return False
     return _lawson(simp, nbr, p_to, max_flips, unsure, valid) >= 0

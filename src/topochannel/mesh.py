@@ -334,7 +334,8 @@ class Mesh:
             if result is not None:
                 # From t = -1 (about ``mid``) to t = 0, where the positions are ``points`` bit for bit; the hull
                 # nodes' velocities are 0 exactly.
-                result = kinetic_update(*result, points, points - mid, -1.0, 0.0)
+                # At most a flip per triangle: past that a new triangulation is the cheaper way.
+                result = kinetic_update(*result, points, points - mid, -1.0, 0.0, max_flips=len(self.simplices))
         if result is None:
             return None
         carried = Mesh(points, self.radii if radii is None else radii, self.walls, self.backend, triangulation=result,
