@@ -48,7 +48,8 @@ def main() -> None:
                     help="plan as a loop at this period (s): each plan on the scene advanced by one more period, "
                          "e.g. 0.1 for 10 Hz")
     ap.add_argument("--warm-start", action="store_true",
-                    help="give each plan the last one (plan(..., previous=...)): with --loop, a warm-started loop")
+                    help="give each plan the last one (plan(..., previous=...)): with --loop, a warm-started loop; "
+                         "alone, the same scene again, with nothing to flip")
     args = ap.parse_args()
     cfg = tc.PlannerConfig.from_strings(args.planner).replace(event_mode=args.event_mode, mesh_backend=args.backend)
     seeds = parse_seeds(args.seeds)

@@ -308,8 +308,10 @@ class Mesh:
         followed by certificate flips (:meth:`moved`, with the hull now still). The result is exactly Delaunay on
         ``points``; where four nodes are co-circular it keeps the diagonal it has, which a new triangulation may
         choose otherwise (Qhull rounds, and may even choose so for nodes nearly co-circular). None where neither
-        applies (a node left the hull, a triangle turned over in the hull's move, the flips passed their bound: see
-        :func:`topochannel.kinetic.kinetic_update`) or ``points`` is not of this mesh's shape.
+        applies (a node left the hull, a triangle turned over in the hull's move, two nodes met on one spot, the
+        flips passed their bound, one per triangle for the motion: see :func:`topochannel.kinetic.kinetic_update`)
+        or ``points`` is not of this mesh's shape. Worth it for small motions: past about the nodes' spacing a new
+        triangulation is cheaper, and a reshuffled scene costs up to a few triangulations before it gives up.
 
         Parameters
         ----------

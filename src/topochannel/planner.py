@@ -140,7 +140,8 @@ def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config:
     previous : Plan, optional
         The last cycle's plan, for a planner in a loop. Where the scene has the same nodes (count and walls; they
         may have moved), its present mesh is carried to the new positions by flips
-        (:meth:`Mesh.carried_to`), much cheaper than a new triangulation; else, and where the flips do not apply,
+        (:meth:`Mesh.carried_to`), much cheaper than a new triangulation for the small motions of a loop's period;
+        else, and where the flips do not apply,
         the mesh is triangulated anew (see :attr:`Plan.carried`). A carried mesh is exactly Delaunay on the new
         positions, but where four nodes are co-circular it may keep another diagonal than the backend would choose,
         so plans can differ there from plans made without ``previous``.
