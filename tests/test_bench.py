@@ -2,6 +2,7 @@
 
 import csv
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -87,6 +88,17 @@ def test_other_settings_in_the_same_directory_are_refused(tmp_path, scenarios, s
     with pytest.raises(BenchOutputError, match="alpha"):
         run_benchmark(scenarios[:1], ["astar"], PlannerConfig(alpha=2.0), out=tmp_path, jobs=1, sim=SIM,
                       progress=False)
+
+
+def test_a_folder_from_before_a_new_setting_resumes_at_its_default(tmp_path, scenarios, serial):
+    settings = json.loads((serial.out / "bench.json").read_text())
+    del settings["sim"]["warm_start"]  # written before the setting existed: its runs used the default
+    (tmp_path / "bench.json").write_text(json.dumps(settings))
+    res = run_benchmark(scenarios[:1], ["astar"], out=tmp_path, jobs=1, sim=SIM, progress=False, chart=False)
+    assert res.ran == 1
+    with pytest.raises(BenchOutputError, match="sim.warm_start"):
+        run_benchmark(scenarios[:1], ["astar"], out=tmp_path, jobs=1, sim=replace(SIM, warm_start=True),
+                      progress=False, chart=False)
 
 
 def test_scenario_files_are_accepted_and_bad_arguments_refused(tmp_path, scenarios, serial):

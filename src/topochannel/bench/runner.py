@@ -152,10 +152,15 @@ def _check_settings(out: Path, settings: dict) -> None:
     if f.exists():
         old = json.loads(f.read_text(encoding="utf-8"))
         if old != settings:
+            # A setting the folder's runs predate counts as its default value (what those runs used).
             flat_old, flat_new = _flatten(old), _flatten(settings)
-            diff = sorted(k for k in set(flat_old) | set(flat_new) if flat_old.get(k) != flat_new.get(k))
-            raise BenchOutputError(f"{out} holds runs made with other settings ({', '.join(diff)}); "
-                                   f"use another --out or delete it")
+            default = {"config": PlannerConfig().to_dict(), "sim": asdict(SimConfig())}
+            defaults = _flatten(json.loads(json.dumps(default)))
+            diff = sorted(k for k in set(flat_old) | set(flat_new)
+                          if flat_old.get(k, defaults.get(k)) != flat_new.get(k, defaults.get(k)))
+            if diff:
+                raise BenchOutputError(f"{out} holds runs made with other settings ({', '.join(diff)}); "
+                                       f"use another --out or delete it")
     else:
         f.write_text(json.dumps(settings, indent=1) + "\n", encoding="utf-8")
 
