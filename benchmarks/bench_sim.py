@@ -18,7 +18,6 @@ cycle on), with the objects and nodes per scenario. The closed-loop benchmark's 
 from __future__ import annotations
 
 import argparse
-import time
 
 import numpy as np
 
@@ -27,15 +26,12 @@ from topochannel.datasets import DATASETS, DatasetError, load_dataset
 from topochannel.sim import footprint_gaps
 from topochannel.synthetic import parse_seeds, synthetic_scenarios
 
+from _timing import run_times
+
 
 def fastest(fn, repeat: int) -> float:
     """The fastest of ``repeat`` calls of ``fn``, s."""
-    best = np.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
+    return float(run_times(fn, repeat).min())
 
 
 def measure(scenarios, cycles: int, repeat: int) -> dict:
@@ -53,8 +49,10 @@ def measure(scenarios, cycles: int, repeat: int) -> dict:
                 plan_s.append(fastest(lambda: tc.plan(view.scene, view.ego, sc.goal), repeat))
                 if last is not None:
                     warm_s.append(fastest(lambda: tc.plan(view.scene, view.ego, sc.goal, previous=last), repeat))
-                    carried.append(tc.plan(view.scene, view.ego, sc.goal, previous=last).carried)
-                last = tc.plan(view.scene, view.ego, sc.goal, previous=last)
+                p = tc.plan(view.scene, view.ego, sc.goal, previous=last)
+                if last is not None:
+                    carried.append(p.carried)
+                last = p
             except tc.TopochannelError:  # a scene the planner refuses: the simulator logs it, so does this
                 last = None
     return {"scenarios": len(scenarios), "objects": np.mean(objects), "nodes": np.mean(nodes),

@@ -292,10 +292,15 @@ class Mesh:
         result = kinetic_update(self.simplices, self.neighbors, base, velocities, t_from, t_to)
         if result is None:
             return None
-        moved = Mesh(base + velocities * t_to, self.radii, self.walls, self.backend, triangulation=result, _own=True)
+        return self._same_nodes(base + velocities * t_to, self.radii, result)
+
+    def _same_nodes(self, points: np.ndarray, radii: np.ndarray, triangulation: tuple[np.ndarray, np.ndarray]
+                    ) -> Mesh:
+        """A mesh of this one's nodes at ``points``, its rows ``triangulation`` made for it (rotated in place)."""
+        mesh = Mesh(points, radii, self.walls, self.backend, triangulation=triangulation, _own=True)
         if len(self.walls):
-            moved.__dict__["_wall_keys"] = self._wall_keys  # same nodes, same walls
-        return moved
+            mesh.__dict__["_wall_keys"] = self._wall_keys  # same nodes, same walls
+        return mesh
 
     def carried_to(self, points: np.ndarray, radii: np.ndarray | None = None) -> Mesh | None:
         """This mesh's nodes at other positions ``points`` (M, 2) in m, by flips from this mesh instead of a new
@@ -340,11 +345,7 @@ class Mesh:
                 result = kinetic_update(*result, points, points - mid, -1.0, 0.0, max_flips=len(self.simplices))
         if result is None:
             return None
-        carried = Mesh(points, self.radii if radii is None else radii, self.walls, self.backend, triangulation=result,
-                       _own=True)
-        if len(self.walls):
-            carried.__dict__["_wall_keys"] = self._wall_keys  # same nodes, same walls
-        return carried
+        return self._same_nodes(points, self.radii if radii is None else radii, result)
 
     @property
     def n_triangles(self) -> int:
