@@ -31,7 +31,8 @@ def mesh_triangles(mesh) -> set:
 
 def check_valid_mesh(mesh, points=None) -> None:
     """Counter-clockwise, lowest node first, neighbours symmetric and across the right edge, every interior edge
-    Delaunay (exact sign) at ``points`` (default the mesh's)."""
+    Delaunay (exact sign) at ``points`` (default the mesh's), and where its four nodes are co-circular, the diagonal
+    that avoids the highest node id of the four."""
     s, n, p = mesh.simplices, mesh.neighbors, mesh.points if points is None else points
     assert np.all(orient2d(p[s[:, 0]], p[s[:, 1]], p[s[:, 2]]) > 0)
     assert np.all(s[:, 0] == s.min(axis=1))
@@ -40,4 +41,7 @@ def check_valid_mesh(mesh, points=None) -> None:
         assert {s[t, (i + 1) % 3], s[t, (i + 2) % 3]} <= set(s[n[t, i]])  # neighbour i is across edge i
     opp = mesh.opposite
     t, i = np.nonzero(opp >= 0)
-    assert np.all(incircle(p[s[t, 0]], p[s[t, 1]], p[s[t, 2]], p[opp[t, i]]) <= 0)
+    sign = incircle(p[s[t, 0]], p[s[t, 1]], p[s[t, 2]], p[opp[t, i]])
+    assert np.all(sign <= 0)
+    ends = np.maximum(s[t, (i + 1) % 3], s[t, (i + 2) % 3])
+    assert np.all(ends[sign == 0] < np.maximum(s[t, i], opp[t, i])[sign == 0])

@@ -36,21 +36,19 @@ def test_same_mesh_as_qhull_on_points_in_general_position(seed, n, scale):
     assert mesh_triangles(ours) == mesh_triangles(Mesh(pts, np.zeros(n)))
 
 
-def test_road_scene_is_exactly_delaunay_and_nearly_qhulls():
+def test_road_scene_is_exactly_delaunay_and_qhulls():
     scene, ego, goal = road_scene(3, n_pedestrians=55, length=100.0, width=10.0, spacing=0.6)
     pts = np.vstack([scene.positions, corner_nodes(scene.area, 5.0)])
     ours = Mesh(pts, np.zeros(len(pts)), backend="triangle")
     qhull = Mesh(pts, np.zeros(len(pts)))
-    # Exactly Delaunay on the coordinates the backend was given: relative to the bounding-box centre.
-    check_valid_mesh(ours, points=pts - 0.5 * (pts.min(axis=0) + pts.max(axis=0)))
-    # Where they differ, the four nodes are co-circular (or nearly: Qhull rounds, Triangle does not): a few quads
-    # of the regular boundary rows.
-    differ = mesh_triangles(ours) ^ mesh_triangles(qhull)
-    assert len(differ) <= 0.05 * qhull.n_triangles  # 28 of 876 here
+    check_valid_mesh(ours)
+    # The boundary rows' rectangles are co-circular, where Triangle and Qhull each choose their own diagonal (28 of
+    # 876 triangles differed here); both meshes are settled by the tie rule.
+    assert mesh_triangles(ours) == mesh_triangles(qhull)
 
 
 def test_plans_match_the_default_backend_on_the_synthetic_road():
-    # The synthetic road's meshes have no co-circular choices that differ: the plans are the same, segment by segment.
+    # The meshes are the same (the tie rule settles co-circular nodes): so are the plans, segment by segment.
     cfg = tc.PlannerConfig(mesh_backend="triangle")
     succeeded = 0
     for seed in range(1, 7):

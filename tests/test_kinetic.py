@@ -67,7 +67,7 @@ def test_kinetic_update_equals_a_new_triangulation(seed, n, t):
 
 def test_road_scenes_update_without_fallback_and_stay_delaunay():
     # Motion transmission moves every scene node, boundary nodes included; the boundary's rectangles are exactly
-    # co-circular, where the update and Qhull may pick different diagonals (both Delaunay).
+    # co-circular, where the update and Qhull take the tie rule's diagonal.
     for seed in range(3):
         scene, ego, goal = road_scene(seed, n_pedestrians=55, length=100.0, width=10.0, spacing=0.6)
         p = tc.plan(scene, ego, goal)
@@ -77,7 +77,7 @@ def test_road_scenes_update_without_fallback_and_stay_delaunay():
             assert moved is not None
             _check_valid(moved)
             fresh = Mesh(p.points + p.velocities * t, mesh.radii, mesh.walls)
-            assert len(_triangles(moved) ^ _triangles(fresh)) <= 0.05 * mesh.n_triangles
+            assert _triangles(moved) == _triangles(fresh)
 
 
 def test_chained_updates_match_one_update():
@@ -115,7 +115,8 @@ def test_delaunay_contains_agrees_with_a_triangulation(seed, n):
 
 def test_delaunay_contains_by_hand():
     square = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0], [1.0, 5.0]])
-    # The square's corners are co-circular: either diagonal is Delaunay, so the test cannot tell.
+    # The square's corners are co-circular: either diagonal is Delaunay, so the test leaves it to the tie rule (of a
+    # mesh: see tests/test_ties.py).
     assert delaunay_contains(square, [0, 1, 2]) is None
     assert delaunay_contains(square, [2, 1, 0]) is None
     # Collinear nodes make no triangle; a circle holding node 4 is not empty.

@@ -72,8 +72,8 @@ def _bench_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--max-cycles", type=int, default=None, help="cycles per run at most (default: time limit)")
     p.add_argument("--goal-tolerance", type=float, default=0.5, help="goal reached within this distance, m")
     p.add_argument("--warm-start", action="store_true",
-                   help="give each cycle's plan to the next, which carries its mesh on by flips (faster; plans can "
-                        "differ where four nodes are co-circular)")
+                   help="give each cycle's plan to the next, which carries its mesh on by flips (faster, the same "
+                        "plans)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 

@@ -50,13 +50,13 @@ class PlannerConfig:
     """Triangulation backend: ``"scipy"`` (Qhull), ``"incremental"`` (topochannel's own Bowyer-Watson with exact
     predicates, :mod:`topochannel.delaunay`: 3-6 times faster than Qhull, exactly Delaunay) or
     ``"triangle"`` (Shewchuk's Triangle: an optional dependency free for non-commercial use only), see
-    :class:`topochannel.mesh.Mesh`. Qhull rounds: where four nodes are co-circular or nearly so, the backends may
-    choose different diagonals, and plans may differ there."""
+    :class:`topochannel.mesh.Mesh`. Every backend's mesh is brought to the exactly Delaunay one with co-circular
+    ties broken by one rule (:func:`topochannel.kinetic.tie_flips`), so the backends give the same plans."""
     mesh_updates: str = "auto"
     """How each predicted mesh is made: ``"kinetic"`` (edge flips from the previous mesh, :meth:`Mesh.moved`),
     ``"rebuild"`` (triangulated anew by the backend), or ``"auto"``: whichever is faster with the backend, now
-    kinetic with all three (docs/performance.md). Both give a Delaunay mesh; where four nodes are co-circular they may
-    keep different diagonals."""
+    kinetic with all three (docs/performance.md). Both give the same mesh: exactly Delaunay, co-circular ties
+    broken by one rule."""
     rebuild_delay: float = 1e-4
     """The predicted mesh after an event is built this long after the event time, s, so that the flip that the
     event announces has happened (at the event time itself the four points are co-circular)."""

@@ -10,9 +10,10 @@ circle, so points outside the hull are inserted as points inside are.
 
 Every sign comes from the float filter and, where it cannot decide, from Shewchuk's expansions
 (:mod:`topochannel.predicates`): the result is exactly Delaunay on the coordinates given. Where four points are
-exactly co-circular, the diagonal is the one the insertion order leaves; points on the hull's edges are kept as
-vertices. Output in the form of :class:`scipy.spatial.Delaunay`: counter-clockwise ``simplices`` and
-``neighbors`` (the triangle across the edge opposite each vertex, -1 at the hull).
+exactly co-circular, the diagonal is the one the insertion order leaves (:class:`topochannel.mesh.Mesh` then
+settles it by its tie rule); points on the hull's edges are kept as vertices. Output in the form of
+:class:`scipy.spatial.Delaunay`: counter-clockwise ``simplices`` and ``neighbors`` (the triangle across the edge
+opposite each vertex, -1 at the hull).
 """
 
 from __future__ import annotations

@@ -5,6 +5,11 @@ neighbour ``i`` across the edge opposite vertex ``i``) and linear motion ``base 
 moving node gets the first time its in-circle certificate fails (:mod:`topochannel.certificates`); a heap gives the
 earliest; that edge is flipped and the edges around it get new certificates, up to the target time. Lawson's flips
 then settle what rounding left, and the edges the float filter cannot decide get the exact sign.
+
+Where four nodes are exactly co-circular both diagonals are Delaunay; every mesh takes the one that avoids the
+highest-numbered of the four (:func:`tie_flips`), so that a triangulation depends on the node positions and their
+numbering only, not on the backend that made it or the flips that carried it (:func:`settle` brings a backend's
+triangulation to that form).
 """
 
 from __future__ import annotations
@@ -17,7 +22,7 @@ from ._jit import jit
 from .certificates import _first_inside_of, _incircle_poly, _settled, workspace
 from .predicates import UNDECIDED, _exact_incircle, incircle_exact, incircle_filter, orient_sign, scratch
 
-__all__ = ["kinetic_update"]
+__all__ = ["kinetic_update", "settle", "tie_flips"]
 
 FLIP_GUARD = 1e-9  # s per s of time: a flipped edge's next certificate is sought from this long after the flip
 EXACT_ROUNDS = 32  # flips decided by the exact in-circle sign, at most, per update
@@ -84,7 +89,7 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
             return (simp, nbr) if status == 1 else None
         t, i = divmod(int(slot), 3)
         a, b, c, d = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3], _opposite_one(simp, nbr, t, i)
-        known[t, i] = 1 if _exact_incircle(points[a], points[b], points[c], points[d]) > 0 else -1
+        known[t, i] = _decided(_integer_sign(points[a], points[b], points[c], points[d]), a, b, c, d)
 
 
 @jit
@@ -93,6 +98,7 @@ def _exact_rounds(simp, nbr, p, max_flips, rounds, w, unsure, known, valid):
     order) that is not Delaunay is flipped, then Lawson's flips run again; at most ``rounds`` times. ``unsure``
     (T, 3) marks the slots Lawson's flips found undecided (the only candidates: every edge's final state was
     evaluated there); ``known`` (T, 3) holds signs decided elsewhere (1, -1; 0 for none), cleared at each flip.
+    Exact ties count as :func:`tie_flips` says.
 
     Returns (status, slot, rounds used): status 1 when every edge is Delaunay, 0 where the rounds run out or the
     flips fail, 2 where the sign at ``slot`` (``3 t + i``) cannot be had in floats (outside
@@ -126,6 +132,7 @@ def _exact_rounds(simp, nbr, p, max_flips, rounds, w, unsure, known, valid):
                                           w)
                     if sign == UNDECIDED:
                         return 2, 3 * t + i, used
+                    sign = _decided(sign, a, b, c, d)
                 if sign > 0:
                     flip_t, flip_i = t, i
                     break
@@ -229,27 +236,159 @@ def _lawson(simp, nbr, p, max_flips, unsure, valid):
         n = nbr[t, i]
         if n < 0 or not valid[n]:
             continue
-        a, b, c = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
-        j = -1
-        for k in range(3):
-            if nbr[n, k] == t:
-                j = k
-        if j < 0 or simp[n, (j + 1) % 3] != c or simp[n, (j + 2) % 3] != b:
+        a, b, c, d = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3], _across(simp, nbr, t, i)
+        if d < 0:
             return -1
-        d = simp[n, j]
         verdict = incircle_filter(p[a, 0], p[a, 1], p[b, 0], p[b, 1], p[c, 0], p[c, 1], p[d, 0], p[d, 1])
         if verdict != 1:
             if verdict == UNDECIDED:
                 unsure[t, i] = True
             continue
-        _flip(simp, nbr, t, i)
-        stack.append((t, 0))
-        stack.append((t, 2))
-        stack.append((n, 0))
-        stack.append((n, 1))
+        _flip_pushing(simp, nbr, t, i, stack)
         flips += 1
         if flips > max_flips:
             return -1
+
+
+@jit
+def tie_flips(a: int, b: int, c: int, d: int) -> bool:
+    """Whether edge b-c, between triangles (a, b, c) and (d, c, b) whose four nodes are exactly co-circular, gives
+    way to the diagonal a-d: where the highest node id of the four is b or c.
+
+    Both diagonals are Delaunay there. This choice is the Delaunay triangulation of the nodes lifted onto the
+    paraboloid and then each raised by an infinitesimal that grows with its id (a symbolic perturbation): one
+    consistent rule, so that Lawson's flips under it reach one triangulation from any start, the highest-numbered
+    node of a co-circular polygon getting no diagonal. Compiled."""
+    return max(b, c) > max(a, d)
+
+
+@jit
+def _decided(sign, a, b, c, d):
+    """The in-circle sign of d against triangle (a, b, c) with exact ties broken by :func:`tie_flips`: 1 (flip
+    edge b-c) or -1 (keep it)."""
+    if sign == 0:
+        return 1 if tie_flips(a, b, c, d) else -1
+    return 1 if sign > 0 else -1
+
+
+def settle(simplices: np.ndarray, neighbors: np.ndarray, points: np.ndarray, max_flips: int | None = None) -> int:
+    """Bring a Delaunay triangulation, or one close to it (a rounding backend's), to the exactly Delaunay one with
+    co-circular ties broken by :func:`tie_flips`, by Lawson's flips with exact signs, in place.
+
+    Parameters
+    ----------
+    simplices, neighbors : (T, 3) int64 arrays
+        Counter-clockwise triangles (neighbour ``i`` across the edge opposite vertex ``i``), rewritten in place; the
+        flipped rows are no longer rotated to their lowest node id.
+    points : (M, 2) array, m
+    max_flips : int, optional
+        Flips at most (default 20 per triangle, and 100).
+
+    Returns
+    -------
+    int
+        The number of flips, or -1 where the neighbour entries are out of step or the flips pass their bound.
+    """
+    p = np.ascontiguousarray(points, dtype=float)
+    max_flips = 20 * len(simplices) + 100 if max_flips is None else int(max_flips)
+    flips = _settle(simplices, neighbors, p, max_flips, scratch())
+    if flips == -2:  # a sign outside EXACT_RANGE: the same flips with integer signs, in Python
+        flips = _settle_integers(simplices, neighbors, p, max_flips)
+    return int(flips)
+
+
+@jit
+def _settle(simp, nbr, p, max_flips, w):
+    """:func:`settle`'s flips: every interior edge is visited once, and the four around each flip after it; -2 at
+    the first sign the expansions cannot give (the triangulation is then partly settled, and still valid)."""
+    stack = [(0, 0)]
+    stack.pop()
+    flips = 0
+    slot = -1
+    last = 3 * simp.shape[0]
+    while True:
+        if len(stack) > 0:
+            t, i = stack.pop()
+        else:
+            # The next edge in row order, read from its lower-numbered triangle (a slot flipped since is read
+            # afresh: it may hold another edge now).
+            slot += 1
+            while slot < last and not nbr[slot // 3, slot % 3] > slot // 3:
+                slot += 1
+            if slot >= last:
+                return flips
+            t, i = slot // 3, slot % 3
+        if nbr[t, i] < 0:
+            continue
+        a, b, c, d = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3], _across(simp, nbr, t, i)
+        if d < 0:
+            return -1
+        sign = incircle_filter(p[a, 0], p[a, 1], p[b, 0], p[b, 1], p[c, 0], p[c, 1], p[d, 0], p[d, 1])
+        if sign == UNDECIDED:
+            sign = incircle_exact(p[a, 0], p[a, 1], p[b, 0], p[b, 1], p[c, 0], p[c, 1], p[d, 0], p[d, 1], w)
+            if sign == UNDECIDED:
+                return -2
+            sign = _decided(sign, a, b, c, d)
+        if sign != 1:
+            continue
+        _flip_pushing(simp, nbr, t, i, stack)
+        flips += 1
+        if flips > max_flips:
+            return -1
+
+
+def _integer_sign(a, b, c, d) -> int:
+    """The exact in-circle sign (-1, 0, 1) in integer arithmetic, for any finite coordinates."""
+    v = _exact_incircle(a, b, c, d)
+    return (v > 0) - (v < 0)
+
+
+def _settle_integers(simp: np.ndarray, nbr: np.ndarray, p: np.ndarray, max_flips: int) -> int:
+    """:func:`_settle` with every sign in integer arithmetic (coordinates outside EXACT_RANGE), in Python."""
+    stack = [(t, i) for t in range(len(simp) - 1, -1, -1) for i in (2, 1, 0) if nbr[t, i] > t]
+    flips = 0
+    while stack:
+        t, i = stack.pop()
+        if nbr[t, i] < 0:
+            continue
+        a, b, c, d = (int(v) for v in (simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3],
+                                       _across(simp, nbr, t, i)))
+        if d < 0:
+            return -1
+        if _decided(_integer_sign(p[a], p[b], p[c], p[d]), a, b, c, d) == 1:
+            n = int(nbr[t, i])
+            _flip(simp, nbr, t, i)
+            stack += [(t, 0), (t, 2), (n, 0), (n, 1)]  # as _flip_pushing
+            flips += 1
+            if flips > max_flips:
+                return -1
+    return flips
+
+
+@jit
+def _across(simp, nbr, t, i):
+    """The node across edge ``i`` of triangle ``t`` (which has a neighbour there), read from the neighbour; -1 where
+    the neighbour's entries do not answer with the same edge, reversed."""
+    n = nbr[t, i]
+    j = -1
+    for k in range(3):
+        if nbr[n, k] == t:
+            j = k
+    if j < 0 or simp[n, (j + 1) % 3] != simp[t, (i + 2) % 3] or simp[n, (j + 2) % 3] != simp[t, (i + 1) % 3]:
+        return -1
+    return simp[n, j]
+
+
+@jit
+def _flip_pushing(simp, nbr, t, i, stack):
+    """Flip edge ``i`` of triangle ``t`` and push the four edges around the new diagonal on ``stack``, the last to
+    be visited first."""
+    n = nbr[t, i]
+    _flip(simp, nbr, t, i)
+    stack.append((t, 0))
+    stack.append((t, 2))
+    stack.append((n, 0))
+    stack.append((n, 1))
 
 
 @jit

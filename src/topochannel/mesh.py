@@ -4,7 +4,9 @@ Modelled on :class:`scipy.spatial.Delaunay`: ``simplices`` (T, 3) holds node ind
 triangles, each starting at its lowest node id; ``neighbors`` (T, 3) the triangle across the edge opposite each
 vertex (-1 at the hull). Everything else (edges, portal widths, blocked portals, opposite vertices) is derived on
 first use and cached. A mesh is made by a backend (Qhull by default), or from another mesh by a kinetic update
-(:meth:`Mesh.moved`).
+(:meth:`Mesh.moved`, :meth:`Mesh.carried_to`). Whichever way it is made, it is the exactly Delaunay triangulation
+of its points with co-circular ties broken by one rule (:func:`topochannel.kinetic.tie_flips`): its triangles
+depend on the points and their numbering only.
 
 Edge ``i`` of a triangle is the edge opposite its vertex ``i``: from vertex ``(i + 1) % 3`` to ``(i + 2) % 3``,
 with the triangle on its left.
@@ -22,7 +24,7 @@ from ._jit import jit
 from .config import MESH_BACKENDS
 from .errors import MeshError, check_option
 from .geometry import _orient, dual_points, nearest_clear_points
-from .kinetic import _opposite_one, kinetic_update
+from .kinetic import _opposite_one, kinetic_update, settle
 from .predicates import (
     _ICC_BOUND,
     UNDECIDED,
@@ -82,8 +84,9 @@ def delaunay_contains(points: np.ndarray, nodes, velocities: np.ndarray | None =
     Returns
     -------
     bool or None
-        None when another point lies exactly on the circle: the triangulation is not unique there, and only the
-        backend's own choice says. The test stops at the first point inside the circle.
+        None when another point lies exactly on the circle: the Delaunay triangulation is not unique there, and
+        the mesh's tie rule (:func:`topochannel.kinetic.tie_flips`) decides. The test stops at the first point
+        inside the circle.
 
     Raises
     ------
@@ -237,14 +240,16 @@ class Mesh:
         (:mod:`topochannel.delaunay`, Bowyer-Watson with exact predicates: 3-6 times faster than Qhull here and
         exactly Delaunay on the points as given; it hands coordinates beyond
         :data:`topochannel.predicates.EXACT_RANGE` to Qhull) or ``"triangle"`` (Shewchuk's Triangle, 5-7 times
-        faster than Qhull; an optional dependency, free for non-commercial use only). Where four nodes are
-        co-circular (or, for Qhull, which rounds, nearly so) they may choose different diagonals. Where Qhull or
+        faster than Qhull; an optional dependency, free for non-commercial use only). Each backend's triangulation
+        is then settled by Lawson's flips with exact signs (:func:`topochannel.kinetic.settle`): exactly Delaunay on
+        the points as given, and where four nodes are co-circular, the diagonal that avoids the highest node id of
+        the four (:func:`topochannel.kinetic.tie_flips`), so every backend gives the same mesh. Where Qhull or
         Triangle would leave a point out (two nodes it cannot tell apart, on the centred coordinates it works
         on), the mesh is made by the incremental backend instead; coinciding points are a MeshError on every
         backend.
     triangulation : (simplices (T, 3), neighbors (T, 3)) int arrays, optional
-        A Delaunay triangulation of ``points`` made elsewhere (:meth:`moved` passes its own): taken as it is,
-        counter-clockwise, without calling the backend.
+        A Delaunay triangulation of ``points`` made elsewhere (:meth:`moved` passes its own), counter-clockwise:
+        settled as a backend's is, without calling the backend.
     """
 
     def __init__(self, points: np.ndarray, radii: np.ndarray, walls: np.ndarray | None = None,
@@ -261,13 +266,27 @@ class Mesh:
             raise MeshError(f"point {i} is not finite ({self.points[i].tolist()}): coordinates or predicted "
                             "positions overflow")
         if triangulation is not None:
-            # ``_own``: the arrays were made for this mesh (by :meth:`moved`) and are rotated in place, not copied.
+            # ``_own``: the arrays were made for this mesh by a kinetic update (:meth:`moved`, :meth:`carried_to`),
+            # whose flips settle co-circular ties as :func:`settle` does; they are rotated in place, not copied.
             simp, nbr = (np.asarray(a, dtype=np.intp) for a in triangulation)
             self.simplices, self.neighbors = _canonical(simp, nbr, copy=not _own)
+            if not _own:
+                self._settle()
             return
         simp, nbr, exact = _backend_mesh(self.points, backend)
         # The rounding backends' rows are turned by the float orientation; the exact backend's are right as they come.
         self.simplices, self.neighbors = _canonical(simp, nbr, None if exact else self.points)
+        self._settle()
+
+    def _settle(self) -> None:
+        """Make the triangulation exactly Delaunay with co-circular ties broken by
+        :func:`topochannel.kinetic.tie_flips`, whichever backend made it (:func:`topochannel.kinetic.settle`)."""
+        flips = settle(self.simplices, self.neighbors, self.points)
+        if flips < 0:
+            raise MeshError(f"the triangulation of {len(self.points)} points is not a valid one (its neighbour "
+                            "entries are out of step, or it is far from Delaunay)")
+        if flips:
+            _canonical_rows(self.simplices, self.neighbors)
 
     def moved(self, base: np.ndarray, velocities: np.ndarray, t_from: float, t_to: float) -> Mesh | None:
         """The Delaunay mesh of the points ``base + velocities * t_to``, from this one (the mesh at ``t_from``) by
@@ -276,8 +295,8 @@ class Mesh:
         Each edge with a moving node gets the first time its in-circle certificate fails (the exact root of its
         degree-4 polynomial, see :mod:`topochannel.certificates`); the earliest edge is flipped, the edges around it
         get new certificates, and so on up to ``t_to``; Lawson's flips at ``t_to`` then settle any edge the float
-        filter left undecided, with the exact sign. Where four nodes are exactly co-circular the update keeps the
-        diagonal it has, which a new triangulation may choose otherwise: both are Delaunay.
+        filter left undecided, with the exact sign, and co-circular ties by the tie rule: the mesh a new
+        triangulation of those points gives.
 
         Returns None (triangulate anew) where the hull's nodes move or a node would leave the hull, where a
         triangle turns over at ``t_to`` (a certificate lost to rounding), or where the flips pass their bound.
@@ -311,8 +330,7 @@ class Mesh:
         triangulation there, and Lawson's flips (exact signs) make it Delaunay. Where a triangle turned over, the hull
         nodes are moved first the same way, the others staying, and then the others' straight motion to ``points`` is
         followed by certificate flips (:meth:`moved`, with the hull now still). The result is exactly Delaunay on
-        ``points``; where four nodes are co-circular it keeps the diagonal it has, which a new triangulation may
-        choose otherwise (Qhull rounds, and may even choose so for nodes nearly co-circular). None where neither
+        ``points``, with co-circular ties broken by the tie rule: the mesh a new triangulation gives. None where neither
         applies (a node left the hull, a triangle turned over in the hull's move, two nodes met on one spot, the
         flips passed their bound, one per triangle for the motion: see :func:`topochannel.kinetic.kinetic_update`)
         or ``points`` is not of this mesh's shape. Worth it for small motions: past about the nodes' spacing a new
@@ -354,7 +372,8 @@ class Mesh:
     def locate(self, points) -> np.ndarray:
         """Index of the triangle holding each point, -1 outside the mesh. ``points`` (P, 2) or (2,), m.
 
-        A point on an edge or vertex shared by several triangles gets the lowest index among them.
+        A point on an edge or vertex shared by several triangles gets the one of lowest node ids among them (its
+        ``simplices`` row first in order), whatever the order of the rows.
         """
         pts = np.asarray(points, dtype=float)
         flat = np.ascontiguousarray(pts.reshape(-1, 2))
@@ -665,17 +684,28 @@ def _find_triangle(simp, a, b, c):
 
 @jit
 def _locate(points, simp, q):
-    """First triangle (counter-clockwise) holding each point of ``q``, boundary included; -1 where none does."""
+    """The triangle (counter-clockwise, rotated to its lowest node id) holding each point of ``q``, boundary
+    included; -1 where none does. A point on an edge or a vertex gets the triangle of the lowest node ids, in order,
+    of those holding it, so that the answer does not depend on the order of the rows."""
     out = np.full(q.shape[0], -1, dtype=np.int64)
     for j in range(q.shape[0]):
         for t in range(simp.shape[0]):
+            strict = True
             inside = True
             for i in range(3):
                 a, b = simp[t, i], simp[t, (i + 1) % 3]
-                if not _orient(points[a, 0], points[a, 1], points[b, 0], points[b, 1], q[j, 0], q[j, 1]) >= 0:
+                o = _orient(points[a, 0], points[a, 1], points[b, 0], points[b, 1], q[j, 0], q[j, 1])
+                if not o >= 0:
                     inside = False
                     break
-            if inside:
+                if o == 0:
+                    strict = False
+            if not inside:
+                continue
+            if strict:  # inside no other triangle: each edge's float orientation is the negation of its twin's
                 out[j] = t
                 break
+            best = out[j]
+            if best < 0 or (simp[t, 0], simp[t, 1], simp[t, 2]) < (simp[best, 0], simp[best, 1], simp[best, 2]):
+                out[j] = t
     return out

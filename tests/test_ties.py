@@ -1,0 +1,196 @@
+"""Co-circular ties: every way of making a mesh (each backend, a given triangulation, a kinetic update, a carried
+mesh) takes the diagonal that avoids the highest node id of four co-circular nodes, so that the mesh, and the plan,
+depend on the node positions and their numbering only."""
+
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import topochannel as tc
+from topochannel.errors import MeshError
+from topochannel.examples import road_scene
+from topochannel.kinetic import settle, tie_flips
+from topochannel.mesh import Mesh
+
+from helpers import check_valid_mesh, mesh_triangles
+from regression import digest
+
+try:
+    import triangle  # noqa: F401
+
+    BACKENDS = ("scipy", "incremental", "triangle")
+except ImportError:
+    BACKENDS = ("scipy", "incremental")
+
+# The twelve integer points on the circle of radius 5 about the origin: exactly co-circular in floats, in order
+# around it.
+CIRCLE = np.array([[5, 0], [4, 3], [3, 4], [0, 5], [-3, 4], [-4, 3], [-5, 0], [-4, -3], [-3, -4], [0, -5], [3, -4],
+                   [4, -3]], dtype=float)
+
+
+def _ear_clipped(ids: list[int]) -> set:
+    """The tie rule's triangulation of a convex co-circular polygon whose nodes are ``ids`` in order around it, by
+    hand: the highest id gets no diagonal, so its triangle with its two neighbours is cut off, and so on."""
+    ring = list(ids)
+    out = set()
+    while len(ring) > 3:
+        k = ring.index(max(ring))
+        out.add(tuple(sorted((ring[k - 1], ring[k], ring[(k + 1) % len(ring)]))))
+        ring.pop(k)
+    out.add(tuple(sorted(ring)))
+    return out
+
+
+def test_tie_rule_by_hand():
+    # Edge b-c between (a, b, c) and (d, c, b) gives way where b or c holds the highest id.
+    assert tie_flips(0, 3, 1, 2) and tie_flips(0, 1, 3, 2)
+    assert not tie_flips(3, 1, 2, 0) and not tie_flips(0, 1, 2, 3)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("labels", list(itertools.permutations(range(4))))
+def test_a_square_takes_the_diagonal_away_from_its_highest_node(backend, labels):
+    # Corners (0, 0), (2, 0), (2, 2), (0, 2) carry the ids ``labels``: id 3 and the corner across from it are not
+    # joined, so no triangle holds both.
+    corners = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]])
+    pts = np.empty((4, 2))
+    pts[list(labels)] = corners
+    mesh = Mesh(pts, np.zeros(4), backend=backend)
+    check_valid_mesh(mesh)
+    top = labels.index(3)  # the corner holding id 3
+    across = labels[(top + 2) % 4]
+    assert mesh_triangles(mesh) == _ear_clipped(list(labels))
+    assert not any({3, across} <= set(t) for t in mesh_triangles(mesh))
+
+
+@settings(derandomize=True, max_examples=60, deadline=None)
+@given(st.integers(0, 10_000), st.integers(4, 12), st.sampled_from([1.0, 2.0**-30, 2.0**150]))
+def test_a_cocircular_polygon_is_cut_from_its_highest_node_down(seed, k, scale):
+    # 2**150 puts the coordinates past EXACT_RANGE: the signs then come from integers.
+    rng = np.random.default_rng(seed)
+    around = np.sort(rng.choice(len(CIRCLE), k, replace=False))  # k corners, in order around the circle
+    ids = rng.permutation(k)  # the node id of each corner
+    pts = np.empty((k, 2))
+    pts[ids] = CIRCLE[around] * scale
+    want = _ear_clipped(ids.tolist())
+    for backend in BACKENDS:
+        if backend == "triangle" and scale > 1e40:
+            continue  # the triangle backend refuses coordinates past 1e70 from the centre's rounding, and rounds
+        mesh = Mesh(pts, np.zeros(k), backend=backend)
+        check_valid_mesh(mesh)
+        assert mesh_triangles(mesh) == want, backend
+
+
+def _lattice(seed: int) -> np.ndarray:
+    """Distinct nodes of a 7 x 7 integer grid in a random order, with four corner nodes last: co-circular quads
+    everywhere."""
+    rng = np.random.default_rng(seed)
+    grid = np.stack(np.meshgrid(np.arange(7.0), np.arange(7.0)), -1).reshape(-1, 2)
+    pts = grid[rng.choice(len(grid), int(rng.integers(6, len(grid) + 1)), replace=False)]
+    return np.vstack([pts, [[-20.0, -20.0], [30.0, -20.0], [30.0, 30.0], [-20.0, 30.0]]])
+
+
+@settings(derandomize=True, max_examples=40, deadline=None)
+@given(st.integers(0, 10_000))
+def test_every_backend_and_a_given_triangulation_give_one_mesh(seed):
+    pts = _lattice(seed)
+    meshes = [Mesh(pts, np.zeros(len(pts)), backend=b) for b in BACKENDS]
+    for m in meshes:
+        check_valid_mesh(m)
+    assert all(mesh_triangles(m) == mesh_triangles(meshes[0]) for m in meshes[1:])
+    # Any triangulation given as Delaunay is settled the same way: here Qhull's rows, unsettled.
+    from scipy.spatial import Delaunay
+
+    q = Delaunay(pts)
+    given_mesh = Mesh(pts, np.zeros(len(pts)), triangulation=(q.simplices, q.neighbors))
+    check_valid_mesh(given_mesh)
+    assert mesh_triangles(given_mesh) == mesh_triangles(meshes[0])
+
+
+@settings(derandomize=True, max_examples=40, deadline=None)
+@given(st.integers(0, 10_000), st.sampled_from([0.5, 1.0]))
+def test_a_kinetic_update_onto_a_lattice_gives_the_fresh_mesh(seed, t):
+    # Nodes that reach integer-grid positions at ``t`` from half-integer ones, at half-integer velocities: the
+    # update meets co-circular quads on the way and at its end.
+    rng = np.random.default_rng(seed)
+    end = _lattice(seed)
+    vel = rng.integers(-2, 3, end.shape) * 0.5
+    vel[-4:] = 0.0
+    base = end - vel * t  # exact: small multiples of 1/4
+    for _ in range(len(end)):  # nodes that would start on one spot stay still (every node still: no clash)
+        _, inverse, counts = np.unique(base, axis=0, return_inverse=True, return_counts=True)
+        clash = counts[inverse.ravel()] > 1
+        if not clash.any():
+            break
+        vel[clash] = 0.0
+        base = end - vel * t
+    start = Mesh(base, np.zeros(len(base)))
+    moved = start.moved(base, vel, 0.0, t)
+    fresh = Mesh(end, np.zeros(len(end)))
+    if moved is not None:
+        check_valid_mesh(moved)
+        assert mesh_triangles(moved) == mesh_triangles(fresh)
+    carried = start.carried_to(end)
+    if carried is not None:
+        check_valid_mesh(carried)
+        assert mesh_triangles(carried) == mesh_triangles(fresh)
+
+
+def test_a_small_jitter_carried_onto_a_lattice_needs_tie_flips():
+    # The jittered grid's mesh takes either diagonal of each square as its jitter says; carried back onto the grid,
+    # every square must take the tie rule's diagonal, which needs flips of exact ties.
+    rng = np.random.default_rng(5)
+    grid = np.stack(np.meshgrid(np.arange(4.0), np.arange(4.0)), -1).reshape(-1, 2)
+    grid = np.vstack([grid, [[-20.0, -20.0], [30.0, -20.0], [30.0, 30.0], [-20.0, 30.0]]])
+    jitter = grid + np.vstack([rng.uniform(-1e-3, 1e-3, (16, 2)), np.zeros((4, 2))])
+    old = Mesh(jitter, np.zeros(len(grid)))
+    fresh = Mesh(grid, np.zeros(len(grid)))
+    assert mesh_triangles(old) != mesh_triangles(fresh)
+    carried = old.carried_to(grid)
+    assert carried is not None
+    check_valid_mesh(carried)
+    assert mesh_triangles(carried) == mesh_triangles(fresh)
+
+
+def test_plans_do_not_depend_on_the_backend():
+    # The built-in road's boundary rows make co-circular rectangles, where Qhull, the incremental backend and
+    # Triangle each had their own diagonal before the tie rule.
+    for seed in range(4):
+        scene, ego, goal = road_scene(seed)
+        want = digest(tc.plan(scene, ego, goal))
+        for backend in BACKENDS[1:]:
+            assert digest(tc.plan(scene, ego, goal, config=tc.PlannerConfig(mesh_backend=backend))) == want
+
+
+def test_locate_on_an_edge_does_not_depend_on_the_row_order():
+    pts = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0], [1.0, 5.0]])
+    mesh = Mesh(pts, np.zeros(5))
+    on_edge = np.array([[1.0, 1.0], [1.0, 2.0], [2.0, 2.0]])  # the diagonal's midpoint, the top side, a corner
+    want = [tuple(mesh.simplices[t]) for t in mesh.locate(on_edge)]
+    flipped = Mesh(pts, np.zeros(5), triangulation=(mesh.simplices[::-1], _reversed_neighbours(mesh.neighbors)))
+    assert [tuple(flipped.simplices[t]) for t in flipped.locate(on_edge)] == want
+    # Of the triangles holding each point, the one of lowest node ids in order.
+    for q, tri in zip(on_edge, want):
+        holders = [tuple(s) for s in mesh.simplices if _holds(pts[s], q)]
+        assert len(holders) >= 2 and tri == min(holders)
+
+
+def _reversed_neighbours(nbr: np.ndarray) -> np.ndarray:
+    n = len(nbr)
+    return np.where(nbr >= 0, n - 1 - nbr, -1)[::-1]
+
+
+def _holds(tri: np.ndarray, q: np.ndarray) -> bool:
+    return all(np.cross(tri[(i + 1) % 3] - tri[i], q - tri[i]) >= 0 for i in range(3))
+
+
+def test_settle_refuses_neighbours_out_of_step():
+    pts = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]])
+    simp = np.array([[0, 1, 2], [0, 2, 3]])
+    nbr = np.array([[-1, 1, -1], [-1, -1, -1]])  # triangle 1 does not name triangle 0 back
+    assert settle(simp.copy(), nbr.copy(), pts) == -1
+    with pytest.raises(MeshError, match="not a valid one"):
+        Mesh(pts, np.zeros(4), triangulation=(simp, nbr))
