@@ -3,7 +3,7 @@
 Usage::
 
     python benchmarks/bench_plan.py [--scenes synthetic,road,district-1000,district-5000,district-20000]
-                                    [--seeds 0-4] [--repeat 5] [--event-mode exact] [--backend scipy]
+                                    [--seeds 0-4] [--repeat 5] [--event-mode exact] [--backend incremental]
                                     [--planner KEY=VALUE ...] [--loop PERIOD] [--warm-start]
 
 Scenes are described in ``benchmarks/scenes.py``. For each scene and method it prints p50 and p99 of the wall time
@@ -39,9 +39,9 @@ def main() -> None:
     ap.add_argument("--seeds", default="0-4")
     ap.add_argument("--repeat", type=int, default=5, help="plans per scene and method")
     ap.add_argument("--event-mode", default="exact", choices=tc.config.EVENT_MODES)
-    ap.add_argument("--backend", default="scipy", choices=tc.config.MESH_BACKENDS,
-                    help="triangulation backend of every method and of the floor (incremental: the built-in "
-                         "Bowyer-Watson; triangle: optional package)")
+    ap.add_argument("--backend", default=tc.PlannerConfig().mesh_backend, choices=tc.config.MESH_BACKENDS,
+                    help="triangulation backend of every method and of the floor (default incremental, the built-in "
+                         "Bowyer-Watson; scipy: Qhull; triangle: optional package)")
     ap.add_argument("--planner", action="append", metavar="KEY=VALUE",
                     help="another PlannerConfig field, e.g. --planner max_segments=4 (repeatable)")
     ap.add_argument("--loop", type=float, metavar="PERIOD", default=None,

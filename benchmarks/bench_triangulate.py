@@ -9,7 +9,9 @@ For each scene (``benchmarks/scenes.py``; ``random-N`` is N points uniform in a 
 ``parabola-N`` N points on y = x^2 / 100 for x uniform in [-100, 100] m, all on the hull) and
 backend it prints the minimum and the median time of the backend's own call on the points a plan triangulates
 (the scene's nodes and the four helper corners; no ``Mesh`` wrapper), the speed-up over scipy's Qhull at the
-median, and how many triangles differ from Qhull's (where Qhull rounds: co-circular or nearly co-circular quads).
+median, and how many of the backend's own triangles differ from Qhull's (co-circular quads, where each backend has
+its own diagonal, and nearly co-circular ones, where Qhull rounds); a ``Mesh`` settles both, so that its triangles
+are the same whichever backend made them.
 The triangle backend is left out when its optional package is not installed.
 """
 
@@ -21,7 +23,7 @@ import importlib.util
 import numpy as np
 
 import topochannel as tc
-from topochannel.mesh import Mesh
+from topochannel.mesh import _backend_mesh
 from topochannel.planner import plan_points
 from topochannel.synthetic import parse_seeds
 
@@ -40,8 +42,9 @@ def points_of(name: str, seed: int, cfg: tc.PlannerConfig) -> np.ndarray:
     return plan_points(make(name, seed)[0], cfg)
 
 
-def triangles(mesh: Mesh) -> set:
-    return set(map(tuple, np.sort(mesh.simplices, axis=1).tolist()))
+def triangles(points: np.ndarray, backend: str) -> set:
+    """The backend's own triangles (before a ``Mesh`` settles them), as sorted node-id triples."""
+    return set(map(tuple, np.sort(_backend_mesh(points, backend)[0], axis=1).tolist()))
 
 
 def main() -> None:
@@ -59,12 +62,12 @@ def main() -> None:
           f"{'differ from Qhull':>18}")
     for name in args.scenes.split(","):
         sets = [points_of(name, s, cfg) for s in parse_seeds(args.seeds)]
-        qhull = [triangles(Mesh(p, np.zeros(len(p)))) for p in sets]
+        qhull = [triangles(p, "scipy") for p in sets]
         medians = {}
         for b in backends:
             times = np.array([run_times(triangulator(p, b), args.repeat) for p in sets])
             medians[b] = float(np.median(times, axis=1).mean())
-            differ = [len(triangles(Mesh(p, np.zeros(len(p)), backend=b)) ^ q) // 2 for p, q in zip(sets, qhull)]
+            differ = [len(triangles(p, b) ^ q) // 2 for p, q in zip(sets, qhull)]
             print(f"{name:<15} {len(sets[0]):>7} {b:<12} {times.min(axis=1).mean() * 1e3:9.2f} "
                   f"{medians[b] * 1e3:10.2f} {medians['scipy'] / medians[b]:9.2f} "
                   f"{np.mean(differ):8.1f} of {len(qhull[0]):<7}")

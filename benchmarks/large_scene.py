@@ -1,6 +1,6 @@
 """Time and peak memory of one plan per method on a large random scene (default 100 000 moving nodes).
 
-    python benchmarks/large_scene.py [N] [--max-expansions K] [--backend scipy]
+    python benchmarks/large_scene.py [N] [--max-expansions K] [--backend incremental]
 
 Prints one line per method: status, segments, expansions, seconds per stage, and the process's peak resident
 memory. Figures depend on the machine and its load.
@@ -23,7 +23,8 @@ def main() -> None:
     ap.add_argument("n", type=int, nargs="?", default=100_000, help="number of nodes (default 100000)")
     ap.add_argument("--max-expansions", type=int, default=tc.PlannerConfig().max_expansions)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--backend", default="scipy", choices=tc.config.MESH_BACKENDS, help="triangulation backend")
+    ap.add_argument("--backend", default=tc.PlannerConfig().mesh_backend, choices=tc.config.MESH_BACKENDS,
+                    help="triangulation backend")
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
     side = np.sqrt(args.n) * 3.0  # about 9 m^2 per node

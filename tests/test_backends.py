@@ -33,14 +33,14 @@ def test_same_mesh_as_qhull_on_points_in_general_position(seed, n, scale):
     pts = rng.uniform(0.0, 10.0, (n, 2)) * scale + (5e5 if scale == 1e6 else 0.0)
     ours = Mesh(pts, np.zeros(n), backend="triangle")
     check_valid_mesh(ours)
-    assert mesh_triangles(ours) == mesh_triangles(Mesh(pts, np.zeros(n)))
+    assert mesh_triangles(ours) == mesh_triangles(Mesh(pts, np.zeros(n), backend="scipy"))
 
 
 def test_road_scene_is_exactly_delaunay_and_qhulls():
     scene, ego, goal = road_scene(3, n_pedestrians=55, length=100.0, width=10.0, spacing=0.6)
     pts = np.vstack([scene.positions, corner_nodes(scene.area, 5.0)])
     ours = Mesh(pts, np.zeros(len(pts)), backend="triangle")
-    qhull = Mesh(pts, np.zeros(len(pts)))
+    qhull = Mesh(pts, np.zeros(len(pts)), backend="scipy")
     check_valid_mesh(ours)
     # The boundary rows' rectangles are co-circular, where Triangle and Qhull each choose their own diagonal (28 of
     # 876 triangles differed here); both meshes are settled by the tie rule.

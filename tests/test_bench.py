@@ -92,13 +92,22 @@ def test_other_settings_in_the_same_directory_are_refused(tmp_path, scenarios, s
 
 def test_a_folder_from_before_a_new_setting_resumes_at_its_default(tmp_path, scenarios, serial):
     settings = json.loads((serial.out / "bench.json").read_text())
-    del settings["sim"]["warm_start"]  # written before the setting existed: its runs used the default
+    del settings["sim"]["goal_tolerance"]  # as if written before the setting existed: its runs used the default
     (tmp_path / "bench.json").write_text(json.dumps(settings))
     res = run_benchmark(scenarios[:1], ["astar"], out=tmp_path, jobs=1, sim=SIM, progress=False, chart=False)
     assert res.ran == 1
-    with pytest.raises(BenchOutputError, match="sim.warm_start"):
-        run_benchmark(scenarios[:1], ["astar"], out=tmp_path, jobs=1, sim=replace(SIM, warm_start=True),
+    with pytest.raises(BenchOutputError, match="sim.goal_tolerance"):
+        run_benchmark(scenarios[:1], ["astar"], out=tmp_path, jobs=1, sim=replace(SIM, goal_tolerance=0.25),
                       progress=False, chart=False)
+
+
+def test_a_warm_start_changes_no_figure_and_a_folder_resumes_either_way(tmp_path, scenarios, serial):
+    # ``serial`` is warm-started (the default); every cycle triangulated anew gives the same runs.
+    cold = run_benchmark(scenarios, METHODS, out=tmp_path, jobs=1, sim=replace(SIM, warm_start=False),
+                         progress=False, chart=False)
+    assert without_timing(cold.logs) == without_timing(serial.logs)
+    again = run_benchmark(scenarios, METHODS, out=tmp_path, jobs=1, sim=SIM, progress=False, chart=False)
+    assert again.ran == 0 and again.resumed == 6
 
 
 def test_scenario_files_are_accepted_and_bad_arguments_refused(tmp_path, scenarios, serial):

@@ -30,6 +30,14 @@ def test_bench_synthetic_with_planner_option(tmp_path):
     assert json.loads((out / "summary.json").read_text())["config"]["alpha"] == 0.5
 
 
+@pytest.mark.parametrize("flag, warm", [([], True), (["--warm-start"], True), (["--no-warm-start"], False)])
+def test_bench_warm_starts_by_default(tmp_path, flag, warm):
+    out = tmp_path / "b"
+    assert main(["bench", "synthetic", "--seeds", "10006", "--methods", "astar", "--out", str(out), "--jobs", "1",
+                 "--max-cycles", "3", "--no-progress", *flag]) == 0
+    assert json.loads((out / "bench.json").read_text())["sim"]["warm_start"] is warm
+
+
 @pytest.mark.parametrize("argv, message", [
     (["bench", "synthetic", "--seeds", "3-1"], "seeds: '3-1'"),
     (["bench", "synthetic", "--seeds", "1", "--methods", "dijkstra"], "method='dijkstra' is not valid"),

@@ -98,7 +98,7 @@ def test_points_in_convex_position():
 def test_same_mesh_as_qhull_in_general_position(seed, n, scale):
     rng = np.random.default_rng(seed)
     pts = rng.uniform(0.0, 10.0, (n, 2)) * scale + (5e5 if scale == 1e6 else 0.0)
-    assert mesh_triangles(incremental(pts)) == mesh_triangles(Mesh(pts, np.zeros(n)))
+    assert mesh_triangles(incremental(pts)) == mesh_triangles(Mesh(pts, np.zeros(n), backend="scipy"))
 
 
 @settings(derandomize=True, max_examples=150, deadline=None)
@@ -118,28 +118,31 @@ def test_integer_points_are_exactly_delaunay_with_every_point_kept(cells):
     assert (mesh.neighbors == -1).sum() == h
 
 
-def test_scene_meshes_match_qhull_where_no_four_nodes_are_co_circular():
-    # The road's regular boundary rows make quads Qhull rounds one way and the exact sign another; elsewhere the
-    # triangles are the same.
+def test_scene_meshes_match_qhull_once_settled():
+    # The road's regular boundary rows make quads Qhull rounds one way and the exact sign another, and co-circular
+    # ones where the insertion order decides; settled by the tie rule, the triangles are the same.
+    from topochannel.mesh import _backend_mesh
+
     scene, _, _ = road_scene(3, n_pedestrians=55, length=100.0, width=10.0, spacing=0.6)
     pts = np.vstack([scene.positions, corner_nodes(scene.area, 5.0)])
-    ours, qhull = incremental(pts), Mesh(pts, np.zeros(len(pts)))
-    assert ours.n_triangles == qhull.n_triangles
-    assert len(mesh_triangles(ours) ^ mesh_triangles(qhull)) <= 0.05 * qhull.n_triangles
+    ours, qhull = incremental(pts), Mesh(pts, np.zeros(len(pts)), backend="scipy")
+    raw = [_backend_mesh(pts, b)[0] for b in ("incremental", "scipy")]
+    assert len(set(map(tuple, np.sort(raw[0], axis=1).tolist())) ^ set(map(tuple, np.sort(raw[1], axis=1).tolist())))
+    assert mesh_triangles(ours) == mesh_triangles(qhull)
 
 
 def test_points_a_last_bit_apart_are_both_kept():
     # 3e-17 and the next double: distinct nodes 6e-33 m apart. Centred on (5, 5), as Qhull sees them, they are one
-    # point, and Qhull leaves one out (a node would go missing): the default backend then hands the points to the
+    # point, and Qhull leaves one out (a node would go missing): the scipy backend then hands the points to the
     # exact one, which works on them as given and keeps both.
     x = 3e-17
     pts = np.array([[0, 0], [10, 0], [0, 10], [10, 10], [x, 5], [np.nextafter(x, 1.0), 5], [5, 5]], dtype=float)
     mesh = incremental(pts)
     assert np.array_equal(np.unique(mesh.simplices), np.arange(7))
     assert mesh.n_triangles == 2 * 7 - 2 - 4
-    default = Mesh(pts, np.zeros(7))
-    assert np.array_equal(default.simplices, mesh.simplices)
-    check_valid_mesh(default)
+    qhull = Mesh(pts, np.zeros(7), backend="scipy")
+    assert np.array_equal(qhull.simplices, mesh.simplices)
+    check_valid_mesh(qhull)
 
 
 def test_exact_rows_are_not_turned_by_the_float_orientation():
@@ -148,7 +151,7 @@ def test_exact_rows_are_not_turned_by_the_float_orientation():
     pts = np.array([[0, 0], [10, 1], [0, 10], [10, 10], [3e-17, 5], [3.0000000000000007e-17, 5],
                     [1.5127642046524108, 0.1512764204652411], [3.1559482297027577, 0.3155948229702759],
                     [9.396764581944991, 0.9396764581944992], [9.414544223994167, 0.9414544223994166]])
-    mesh = Mesh(pts, np.zeros(10))
+    mesh = Mesh(pts, np.zeros(10), backend="scipy")
     check_valid_mesh(mesh)
     assert np.array_equal(np.unique(mesh.simplices), np.arange(10))
 
@@ -163,7 +166,7 @@ def test_points_neither_backend_can_separate_are_an_error(monkeypatch):
     monkeypatch.setattr(delaunay, "triangulate", lambda p: asked.append(len(p)) or real(p))
     with pytest.raises(MeshError, match="left point 4 out: neither Qhull nor the exact backend can separate it "
                                         "from point 12"):
-        Mesh(pts, np.zeros(13))
+        Mesh(pts, np.zeros(13), backend="scipy")
     assert asked == [13]
 
 
@@ -185,18 +188,17 @@ def test_signs_beyond_the_expansions_hand_over_to_qhull():
     pts = np.array([[x, y] for x in range(5) for y in range(4)], dtype=float) * 1e45
     status, *_ = delaunay.triangulate(pts)
     assert status == delaunay.UNDECIDABLE
-    ours, qhull = Mesh(pts, np.zeros(20), backend="incremental"), Mesh(pts, np.zeros(20))
+    ours, qhull = Mesh(pts, np.zeros(20), backend="incremental"), Mesh(pts, np.zeros(20), backend="scipy")
     assert np.array_equal(ours.simplices, qhull.simplices)
     assert np.array_equal(ours.neighbors, qhull.neighbors)
 
 
-def test_plans_with_the_incremental_backend_are_valid_and_mostly_the_defaults():
-    cfg = tc.PlannerConfig(mesh_backend="incremental")
-    same = 0
+def test_plans_with_the_incremental_backend_are_valid_and_qhulls():
+    cfg = tc.PlannerConfig(mesh_backend="scipy")
     for seed in range(6):
         scene, ego, goal = road_scene(seed)
-        ours, default = tc.plan(scene, ego, goal, config=cfg), tc.plan(scene, ego, goal)
+        ours, qhull = tc.plan(scene, ego, goal), tc.plan(scene, ego, goal, config=cfg)
         for seg in ours.segments:
             check_valid_mesh(seg.mesh)
-        same += ours.status == default.status and len(ours.segments) == len(default.segments)
-    assert same >= 4
+        assert ours.status == qhull.status and len(ours.segments) == len(qhull.segments)
+        assert np.array_equal(ours.path, qhull.path) if ours.path is not None else qhull.path is None

@@ -73,17 +73,17 @@ def test_cli_demo_backend_option_reaches_the_planner(tmp_path, monkeypatch):
     from topochannel.cli import main
 
     calls = []
-    real = mesh_module._incremental_backend
+    real = mesh_module._qhull_backend
 
     def spy(points):
         calls.append(len(points))
         return real(points)
 
-    monkeypatch.setattr(mesh_module, "_incremental_backend", spy)
+    monkeypatch.setattr(mesh_module, "_qhull_backend", spy)
     out = tmp_path / "plans.json"
     assert main(["demo", "--seed", "1", "--method", "astar", "--out", str(out)]) == 0
-    assert calls == []  # scipy by default
-    assert main(["demo", "--seed", "1", "--method", "astar", "--backend", "incremental", "--out", str(out)]) == 0
+    assert calls == []  # the incremental backend by default
+    assert main(["demo", "--seed", "1", "--method", "astar", "--backend", "scipy", "--out", str(out)]) == 0
     assert calls == [road_scene(1)[0].n + 4] * 2  # the scene's nodes and the four corners, for the warm plan too
 
 

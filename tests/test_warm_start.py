@@ -107,8 +107,11 @@ def _views(seed, times):
     return sc, [sc.scene_at(t, sc.start) for t in times]
 
 
-def test_plan_carries_the_last_cycles_mesh_and_plans_as_without_it():
-    sc, views = _views(3, [0.0, 0.1, 0.2, 0.3])
+@pytest.mark.parametrize("seed", [1, 3, 6])
+def test_plan_carries_the_last_cycles_mesh_and_plans_as_without_it(seed):
+    # Seeds 1 and 6 have co-circular boundary rectangles in their meshes where Qhull and the flips took different
+    # diagonals before the tie rule.
+    sc, views = _views(seed, [0.0, 0.1, 0.2, 0.3])
     prev = None
     for k, v in enumerate(views):
         warm = tc.plan(v.scene, v.ego, sc.goal, previous=prev)
@@ -116,7 +119,7 @@ def test_plan_carries_the_last_cycles_mesh_and_plans_as_without_it():
         assert warm.carried == (k > 0) and not cold.carried and cold.mesh is not None
         assert warm.mesh.points.tobytes() == cold.mesh.points.tobytes()
         check_valid_mesh(warm.mesh)
-        assert mesh_triangles(warm.mesh) == mesh_triangles(cold.mesh)  # no co-circular nodes here
+        assert mesh_triangles(warm.mesh) == mesh_triangles(cold.mesh)
         assert warm.status == cold.status and len(warm.segments) == len(cold.segments)
         for a, b in zip(warm.segments, cold.segments):
             assert a.triangles.tolist() == b.triangles.tolist() and a.t_end == b.t_end
@@ -143,7 +146,7 @@ def test_plan_triangulates_anew_where_the_nodes_are_not_the_last_cycles():
     wider_peds = tc.Scene(s.positions, s.velocities, s.radii + 0.1, s.kinds, area=s.area, walls=s.walls)
     warm = tc.plan(wider_peds, v1.ego, sc.goal, previous=first)  # other radii: carried, with the new radii
     assert warm.carried and warm.mesh.radii.tolist() == (s.radii + 0.1).tolist() + [0.0] * 4
-    other = tc.PlannerConfig(mesh_backend="incremental")
+    other = tc.PlannerConfig(mesh_backend="scipy")
     assert not tc.plan(s, v1.ego, sc.goal, config=other, previous=first).carried
     assert tc.plan(s, v1.ego, sc.goal, previous=first).carried
     with pytest.raises(tc.InvalidConfigError, match="previous must be a Plan"):
@@ -159,11 +162,13 @@ def test_a_warm_started_run_carries_every_cycle_and_stays_delaunay():
             seen.append(p.carried)
 
     sc = synthetic_scenario(5)
-    warm = simulate(sc, "astar", sim=SimConfig(max_cycles=15, warm_start=True), observer=observe)
-    assert seen[0] is False and all(seen[1:]) and len(seen) == 15
-    seen.clear()
-    cold = simulate(sc, "astar", sim=SimConfig(max_cycles=15), observer=observe)
-    assert seen == [False] * 15  # by default every cycle triangulates anew
-    assert warm.cycle_status == cold.cycle_status and np.array_equal(warm.ego, cold.ego)
+    for method in ("astar", "channel-sequence"):
+        seen.clear()
+        warm = simulate(sc, method, sim=SimConfig(max_cycles=15), observer=observe)  # the default: warm-started
+        assert seen[0] is False and all(seen[1:]) and len(seen) == 15
+        seen.clear()
+        cold = simulate(sc, method, sim=SimConfig(max_cycles=15, warm_start=False), observer=observe)
+        assert seen == [False] * 15  # every cycle triangulated anew
+        assert warm.cycle_status == cold.cycle_status and np.array_equal(warm.ego, cold.ego)
     with pytest.raises(tc.InvalidConfigError, match="warm_start"):
         SimConfig(warm_start="yes")

@@ -61,9 +61,9 @@ def build_parser() -> argparse.ArgumentParser:
                       help="scene seed (default 1, whose plans reach every stage; on seed 0 no channel is found)")
     demo.add_argument("--method", choices=(*METHODS, "all"), default="all")
     demo.add_argument("--event-mode", choices=EVENT_MODES, default="exact")
-    demo.add_argument("--backend", choices=MESH_BACKENDS, default="scipy",
-                      help="triangulation backend (default scipy; incremental: the built-in one, faster; triangle: "
-                           "optional package)")
+    demo.add_argument("--backend", choices=MESH_BACKENDS, default=PlannerConfig().mesh_backend,
+                      help="triangulation backend (default incremental, the built-in one; scipy: Qhull; triangle: "
+                           "optional package); the plans are the same with each")
     demo.add_argument("--out", help="write the plans as JSON to this file")
     demo.add_argument("--verbose", action="store_true", help="print the table even with --out")
     demo.set_defaults(func=_demo)

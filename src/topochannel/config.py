@@ -46,9 +46,9 @@ class PlannerConfig:
     max_nodes: int = 200_000
     """Scene nodes at most; a larger scene raises :class:`InvalidSceneError` (100 000 nodes plan in about 15 s and
     0.7 GB, see docs/reliability.md)."""
-    mesh_backend: str = "scipy"
-    """Triangulation backend: ``"scipy"`` (Qhull), ``"incremental"`` (topochannel's own Bowyer-Watson with exact
-    predicates, :mod:`topochannel.delaunay`: 3-6 times faster than Qhull, exactly Delaunay) or
+    mesh_backend: str = "incremental"
+    """Triangulation backend: ``"incremental"`` (topochannel's own Bowyer-Watson with exact predicates,
+    :mod:`topochannel.delaunay`: 3-6 times faster than Qhull), ``"scipy"`` (Qhull) or
     ``"triangle"`` (Shewchuk's Triangle: an optional dependency free for non-commercial use only), see
     :class:`topochannel.mesh.Mesh`. Every backend's mesh is brought to the exactly Delaunay one with co-circular
     ties broken by one rule (:func:`topochannel.kinetic.tie_flips`), so the backends give the same plans."""

@@ -3,10 +3,10 @@
 Modelled on :class:`scipy.spatial.Delaunay`: ``simplices`` (T, 3) holds node indices of counter-clockwise
 triangles, each starting at its lowest node id; ``neighbors`` (T, 3) the triangle across the edge opposite each
 vertex (-1 at the hull). Everything else (edges, portal widths, blocked portals, opposite vertices) is derived on
-first use and cached. A mesh is made by a backend (Qhull by default), or from another mesh by a kinetic update
-(:meth:`Mesh.moved`, :meth:`Mesh.carried_to`). Whichever way it is made, it is the exactly Delaunay triangulation
-of its points with co-circular ties broken by one rule (:func:`topochannel.kinetic.tie_flips`): its triangles
-depend on the points and their numbering only.
+first use and cached. A mesh is made by a backend (the built-in incremental one by default, or Qhull, or Triangle),
+or from another mesh by a kinetic update (:meth:`Mesh.moved`, :meth:`Mesh.carried_to`). Whichever way it is made, it
+is the exactly Delaunay triangulation of its points with co-circular ties broken by one rule
+(:func:`topochannel.kinetic.tie_flips`): its triangles depend on the points and their numbering only.
 
 Edge ``i`` of a triangle is the edge opposite its vertex ``i``: from vertex ``(i + 1) % 3`` to ``(i + 2) % 3``,
 with the triangle on its left.
@@ -236,10 +236,9 @@ class Mesh:
         Node pairs joined by a boundary segment; every mesh edge that is such a pair, or that crosses one, is
         blocked.
     backend : str
-        ``"scipy"`` (Qhull through :class:`scipy.spatial.Delaunay`, the default), ``"incremental"``
-        (:mod:`topochannel.delaunay`, Bowyer-Watson with exact predicates: 3-6 times faster than Qhull here and
-        exactly Delaunay on the points as given; it hands coordinates beyond
-        :data:`topochannel.predicates.EXACT_RANGE` to Qhull) or ``"triangle"`` (Shewchuk's Triangle, 5-7 times
+        ``"incremental"`` (the default: :mod:`topochannel.delaunay`, Bowyer-Watson with exact predicates, 3-6 times
+        faster than Qhull here; it hands coordinates beyond :data:`topochannel.predicates.EXACT_RANGE` to Qhull),
+        ``"scipy"`` (Qhull through :class:`scipy.spatial.Delaunay`) or ``"triangle"`` (Shewchuk's Triangle, 5-7 times
         faster than Qhull; an optional dependency, free for non-commercial use only). Each backend's triangulation
         is then settled by Lawson's flips with exact signs (:func:`topochannel.kinetic.settle`): exactly Delaunay on
         the points as given, and where four nodes are co-circular, the diagonal that avoids the highest node id of
@@ -253,7 +252,7 @@ class Mesh:
     """
 
     def __init__(self, points: np.ndarray, radii: np.ndarray, walls: np.ndarray | None = None,
-                 backend: str = "scipy", triangulation: tuple[np.ndarray, np.ndarray] | None = None,
+                 backend: str = "incremental", triangulation: tuple[np.ndarray, np.ndarray] | None = None,
                  *, _own: bool = False):
         check_option("backend", backend, BACKENDS)
         self.points = np.asarray(points, dtype=float)

@@ -102,6 +102,8 @@ _WARM: set = set()  # (method, config) pairs this process has warmed up with (or
 _WARM_LOCK = threading.Lock()  # a dask worker may run several tasks at once in threads
 WARM_UP_SEED = 9  # a synthetic scenario whose first cycles reach the kinetic update and its exact rounds
 WARM_UP_CYCLES = 3
+TIME_ONLY_SETTINGS = frozenset({"sim.warm_start"})  # settings that change the time of the runs, not their results:
+# a folder resumes whatever they are
 
 
 def _warm_up(method: str, config: PlannerConfig) -> None:
@@ -156,8 +158,8 @@ def _check_settings(out: Path, settings: dict) -> None:
             flat_old, flat_new = _flatten(old), _flatten(settings)
             default = {"config": PlannerConfig().to_dict(), "sim": asdict(SimConfig())}
             defaults = _flatten(json.loads(json.dumps(default)))
-            diff = sorted(k for k in set(flat_old) | set(flat_new)
-                          if flat_old.get(k, defaults.get(k)) != flat_new.get(k, defaults.get(k)))
+            diff = sorted(k for k in set(flat_old) | set(flat_new) if k not in TIME_ONLY_SETTINGS
+                          and flat_old.get(k, defaults.get(k)) != flat_new.get(k, defaults.get(k)))
             if diff:
                 raise BenchOutputError(f"{out} holds runs made with other settings ({', '.join(diff)}); "
                                        f"use another --out or delete it")

@@ -56,9 +56,11 @@ class SimConfig:
     """The run is complete when the ego's centre is within this distance of the goal, m."""
     max_cycles: int | None = None
     """Cycles at most; default ``ceil(time_limit / dt)`` of the scenario (the time limit decides)."""
-    warm_start: bool = False
+    warm_start: bool = True
     """Each cycle's plan is given to the next (``plan(..., previous=...)``), whose present mesh is then carried on
-    by flips instead of triangulated anew where the nodes allow (:attr:`Plan.carried`)."""
+    by flips instead of triangulated anew where the nodes allow (:attr:`Plan.carried`). The plans are the same
+    either way (a carried mesh is the one a new triangulation gives), so this decides the time only: False
+    triangulates every cycle anew, as a planner without a loop does."""
 
     def __post_init__(self) -> None:
         if not (isinstance(self.goal_tolerance, (int, float)) and math.isfinite(self.goal_tolerance)
