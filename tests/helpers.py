@@ -30,11 +30,18 @@ def mesh_triangles(mesh) -> set:
 
 
 def check_valid_mesh(mesh, points=None) -> None:
-    """Counter-clockwise, lowest node first, neighbours symmetric and across the right edge, every interior edge
-    Delaunay (exact sign) at ``points`` (default the mesh's), and where its four nodes are co-circular, the diagonal
-    that avoids the highest node id of the four."""
+    """Counter-clockwise, lowest node first, neighbours symmetric and across the right edge, every node in a
+    triangle, the boundary edges the convex hull's (every node on or left of each) and as many triangles as a
+    triangulation of the hull has, every interior edge Delaunay (exact sign) at ``points`` (default the mesh's),
+    and where its four nodes are co-circular, the diagonal that avoids the highest node id of the four."""
     s, n, p = mesh.simplices, mesh.neighbors, mesh.points if points is None else points
     assert np.all(orient2d(p[s[:, 0]], p[s[:, 1]], p[s[:, 2]]) > 0)
+    assert np.array_equal(np.unique(s), np.arange(len(p)))
+    t, i = np.nonzero(n < 0)
+    hull_b, hull_c = s[t, (i + 1) % 3], s[t, (i + 2) % 3]
+    assert len(s) == 2 * len(p) - 2 - len(t)
+    for b, c in zip(hull_b, hull_c):
+        assert np.all(orient2d(p[b], p[c], p) >= 0)
     assert np.all(s[:, 0] == s.min(axis=1))
     for t, i in zip(*np.nonzero(n >= 0)):
         assert t in n[n[t, i]]

@@ -101,13 +101,27 @@ def test_a_folder_from_before_a_new_setting_resumes_at_its_default(tmp_path, sce
                       progress=False, chart=False)
 
 
-def test_a_warm_start_changes_no_figure_and_a_folder_resumes_either_way(tmp_path, scenarios, serial):
-    # ``serial`` is warm-started (the default); every cycle triangulated anew gives the same runs.
+def test_a_folder_from_before_the_warm_start_resumes_cold_only(tmp_path, scenarios, serial):
+    # Written before ``sim.warm_start`` existed, its runs triangulated every cycle anew: the setting's first
+    # default, not today's.
+    settings = json.loads((serial.out / "bench.json").read_text())
+    del settings["sim"]["warm_start"]
+    (tmp_path / "bench.json").write_text(json.dumps(settings))
+    with pytest.raises(BenchOutputError, match="sim.warm_start"):
+        run_benchmark(scenarios[:1], ["astar"], out=tmp_path, jobs=1, sim=SIM, progress=False, chart=False)
+    res = run_benchmark(scenarios[:1], ["astar"], out=tmp_path, jobs=1, sim=replace(SIM, warm_start=False),
+                        progress=False, chart=False)
+    assert res.ran == 1
+
+
+def test_a_warm_start_changes_no_figure_but_its_folder_is_its_own(tmp_path, scenarios, serial):
+    # ``serial`` is warm-started (the default); every cycle triangulated anew gives the same runs. Their latencies
+    # differ, so a folder of one is not resumed with the other.
     cold = run_benchmark(scenarios, METHODS, out=tmp_path, jobs=1, sim=replace(SIM, warm_start=False),
                          progress=False, chart=False)
     assert without_timing(cold.logs) == without_timing(serial.logs)
-    again = run_benchmark(scenarios, METHODS, out=tmp_path, jobs=1, sim=SIM, progress=False, chart=False)
-    assert again.ran == 0 and again.resumed == 6
+    with pytest.raises(BenchOutputError, match="sim.warm_start"):
+        run_benchmark(scenarios, METHODS, out=tmp_path, jobs=1, sim=SIM, progress=False, chart=False)
 
 
 def test_scenario_files_are_accepted_and_bad_arguments_refused(tmp_path, scenarios, serial):

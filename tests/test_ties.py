@@ -67,9 +67,10 @@ def test_a_square_takes_the_diagonal_away_from_its_highest_node(backend, labels)
 
 
 @settings(derandomize=True, max_examples=60, deadline=None)
-@given(st.integers(0, 10_000), st.integers(4, 12), st.sampled_from([1.0, 2.0**-30, 2.0**150]))
+@given(st.integers(0, 10_000), st.integers(4, 12), st.sampled_from([1.0, 2.0**-30, 2.0**150, 2.0**-150, 2.0**-270]))
 def test_a_cocircular_polygon_is_cut_from_its_highest_node_down(seed, k, scale):
-    # 2**150 puts the coordinates past EXACT_RANGE: the signs then come from integers.
+    # 2**150 and 2**-150 put the coordinates past EXACT_RANGE: the signs then come from integers; at 2**-270 the
+    # float filter's products underflow.
     rng = np.random.default_rng(seed)
     around = np.sort(rng.choice(len(CIRCLE), k, replace=False))  # k corners, in order around the circle
     ids = rng.permutation(k)  # the node id of each corner
@@ -77,8 +78,8 @@ def test_a_cocircular_polygon_is_cut_from_its_highest_node_down(seed, k, scale):
     pts[ids] = CIRCLE[around] * scale
     want = _ear_clipped(ids.tolist())
     for backend in BACKENDS:
-        if backend == "triangle" and scale > 1e40:
-            continue  # the triangle backend refuses coordinates past 1e70 from the centre's rounding, and rounds
+        if backend == "triangle" and scale < 1e-75:
+            continue  # Triangle's own mesh is broken there, and the exact backend cannot take over: a MeshError
         mesh = Mesh(pts, np.zeros(k), backend=backend)
         check_valid_mesh(mesh)
         assert mesh_triangles(mesh) == want, backend
@@ -113,8 +114,20 @@ def test_every_backend_and_a_given_triangulation_give_one_mesh(seed):
 @settings(derandomize=True, max_examples=40, deadline=None)
 @given(st.integers(0, 10_000), st.sampled_from([0.5, 1.0]))
 def test_a_kinetic_update_onto_a_lattice_gives_the_fresh_mesh(seed, t):
-    # Nodes that reach integer-grid positions at ``t`` from half-integer ones, at half-integer velocities: the
-    # update meets co-circular quads on the way and at its end.
+    _onto_a_lattice(seed, t)
+
+
+def test_kinetic_updates_and_carries_onto_lattices_mostly_apply():
+    # The test above accepts None (triangulate anew); here such cases must mostly be carried by flips: all 30 over
+    # half a step, 14 of 30 over a whole one (where more nodes pass each other on one spot).
+    half = np.array([_onto_a_lattice(seed, 0.5) for seed in range(30)])
+    whole = np.array([_onto_a_lattice(seed, 1.0) for seed in range(30)])
+    assert half.sum(axis=0).min() >= 25 and whole.sum(axis=0).min() >= 10
+
+
+def _onto_a_lattice(seed: int, t: float) -> tuple[bool, bool]:
+    """Nodes that reach integer-grid positions at ``t`` from half-integer ones, at half-integer velocities: the
+    update meets co-circular quads on the way and at its end. Whether the update and the carry applied."""
     rng = np.random.default_rng(seed)
     end = _lattice(seed)
     vel = rng.integers(-2, 3, end.shape) * 0.5
@@ -137,6 +150,7 @@ def test_a_kinetic_update_onto_a_lattice_gives_the_fresh_mesh(seed, t):
     if carried is not None:
         check_valid_mesh(carried)
         assert mesh_triangles(carried) == mesh_triangles(fresh)
+    return moved is not None, carried is not None
 
 
 def test_a_small_jitter_carried_onto_a_lattice_needs_tie_flips():
@@ -155,14 +169,19 @@ def test_a_small_jitter_carried_onto_a_lattice_needs_tie_flips():
     assert mesh_triangles(carried) == mesh_triangles(fresh)
 
 
-def test_plans_do_not_depend_on_the_backend():
+@pytest.mark.parametrize("mode", ["exact", "sampled"])
+def test_plans_do_not_depend_on_the_backend(mode):
     # The built-in road's boundary rows make co-circular rectangles, where Qhull, the incremental backend and
-    # Triangle each had their own diagonal before the tie rule.
-    for seed in range(4):
+    # Triangle each had their own diagonal before the tie rule (seeds 1 and 6 planned otherwise with Qhull).
+    found = 0
+    for seed in range(1, 9):
         scene, ego, goal = road_scene(seed)
-        want = digest(tc.plan(scene, ego, goal))
-        for backend in BACKENDS[1:]:
-            assert digest(tc.plan(scene, ego, goal, config=tc.PlannerConfig(mesh_backend=backend))) == want
+        want = digest(tc.plan(scene, ego, goal, config=tc.PlannerConfig(event_mode=mode)))
+        found += bool(want["segments"])
+        for backend in ("scipy", "triangle") if "triangle" in BACKENDS else ("scipy",):
+            cfg = tc.PlannerConfig(event_mode=mode, mesh_backend=backend)
+            assert digest(tc.plan(scene, ego, goal, config=cfg)) == want
+    assert found >= 6
 
 
 def test_locate_on_an_edge_does_not_depend_on_the_row_order():
@@ -192,5 +211,76 @@ def test_settle_refuses_neighbours_out_of_step():
     simp = np.array([[0, 1, 2], [0, 2, 3]])
     nbr = np.array([[-1, 1, -1], [-1, -1, -1]])  # triangle 1 does not name triangle 0 back
     assert settle(simp.copy(), nbr.copy(), pts) == -1
-    with pytest.raises(MeshError, match="not a valid one"):
+    with pytest.raises(MeshError, match="neighbour entries do not answer each other"):
         Mesh(pts, np.zeros(4), triangulation=(simp, nbr))
+
+
+SQUARE = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]])
+
+
+@pytest.mark.parametrize("simp, nbr, message", [
+    ([[0, 1, 2], [0, 2, 3]], [[-1, 10**6, -1], [-1, -1, 0]], r"neighbors must hold triangle ids in \[0, 2\)"),
+    ([[0, 1, 2], [0, 2, 9]], [[-1, 1, -1], [-1, -1, 0]], r"simplices must hold node ids in \[0, 4\), got 0..9"),
+    ([[0, 2, 1], [0, 3, 2]], [[-1, -1, 1], [-1, 0, -1]], "triangle \\[0, 2, 1\\] is clockwise"),
+    ([[0, 1, 2]], [[-1, -1, -1]], "node 3 is in no triangle"),
+    ([[0, 1, 2], [0, 2, 3]], [[-1, 1, -1]], "two \\(T, 3\\) int arrays of one shape"),
+    ([[0.0, 1, 2], [0, 2, 3]], [[-1, 1, -1], [-1, -1, 0]], "must be int arrays"),
+])
+def test_a_given_triangulation_is_checked_before_it_is_read(simp, nbr, message):
+    with pytest.raises(MeshError, match=message):
+        Mesh(SQUARE, np.zeros(4), triangulation=(np.array(simp), np.array(nbr)))
+
+
+def _without(mesh: Mesh, tri: int) -> tuple[np.ndarray, np.ndarray]:
+    """The mesh's rows without triangle ``tri``, its neighbours there made boundary edges."""
+    keep = np.arange(mesh.n_triangles) != tri
+    remap = np.cumsum(keep) - 1
+    nbr = np.where(mesh.neighbors >= 0, remap[np.maximum(mesh.neighbors, 0)], -1)
+    nbr[mesh.neighbors == tri] = -1
+    return mesh.simplices[keep], nbr[keep]
+
+
+def test_a_given_triangulation_with_a_hole_or_a_dent_is_refused():
+    # A square with its centre: four triangles round the centre; without one of them the boundary dents in to the
+    # centre.
+    pts = np.vstack([SQUARE, [[1.0, 1.0]]])
+    mesh = Mesh(pts, np.zeros(5))
+    with pytest.raises(MeshError, match="hull is not convex at node 4"):
+        Mesh(pts, np.zeros(5), triangulation=_without(mesh, 1))
+    # A jittered grid without a triangle that touches no hull edge: a hole, a second boundary loop.
+    rng = np.random.default_rng(3)
+    grid = np.stack(np.meshgrid(np.arange(5.0), np.arange(5.0)), -1).reshape(-1, 2) + rng.uniform(-0.1, 0.1, (25, 2))
+    mesh = Mesh(grid, np.zeros(25))
+    inner = int(np.flatnonzero((mesh.neighbors >= 0).all(axis=1) & (mesh.simplices.min(axis=1) > 5))[0])
+    with pytest.raises(MeshError, match="boundary is not one loop"):
+        Mesh(grid, np.zeros(25), triangulation=_without(mesh, inner))
+    line = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [1.0, 1.0]])
+    with pytest.raises(MeshError, match="triangle \\[0, 1, 2\\] is flat"):
+        Mesh(line, np.zeros(4), triangulation=(np.array([[0, 1, 2], [0, 2, 3]]), np.array([[-1, 1, -1],
+                                                                                            [-1, -1, 0]])))
+
+
+@pytest.mark.parametrize("pts", [
+    [[0, 0], [0.1, 1e-17], [0.2, 0], [0, 1]],  # a node 1e-17 m inside the hull: Qhull and Triangle drop its sliver
+    [[0, 0], [0.1, 0.1], [0.2, 0.2], [0.30000000000000004, 0.30000000000000004], [0, 1]],  # nearly collinear
+])
+def test_rounding_backends_meshes_of_nearly_collinear_hull_nodes_are_checked(pts):
+    # Their own meshes are not triangulations of the points as given (a dent in the hull, a flat triangle); the
+    # exact backend makes the mesh instead.
+    pts = np.array(pts, dtype=float)
+    want = Mesh(pts, np.zeros(len(pts)), backend="incremental")
+    check_valid_mesh(want)
+    for backend in BACKENDS:
+        mesh = Mesh(pts, np.zeros(len(pts)), backend=backend)
+        check_valid_mesh(mesh)
+        assert mesh_triangles(mesh) == mesh_triangles(want)
+
+
+def test_the_float_filter_leaves_underflowing_signs_to_the_exact_path():
+    from topochannel.predicates import UNDECIDED, incircle, incircle_filter
+
+    # At 2**-274 m the in-circle products underflow; the float determinant has the wrong sign.
+    quad = np.array([[-60, 25], [60, 25], [63, -16], [56, -32]], dtype=float) * 2.0**-274
+    assert incircle_filter(*quad.ravel()) == UNDECIDED
+    assert incircle(quad[0], quad[1], quad[2], quad[3]) < 0
+    assert incircle(*(quad * 2.0**274)) < 0

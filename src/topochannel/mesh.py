@@ -24,13 +24,14 @@ from ._jit import jit
 from .config import MESH_BACKENDS
 from .errors import MeshError, check_option
 from .geometry import _orient, dual_points, nearest_clear_points
-from .kinetic import _opposite_one, kinetic_update, settle
+from .kinetic import _consistent, _opposite_one, kinetic_update, settle
 from .predicates import (
     _ICC_BOUND,
     UNDECIDED,
     _incircle_float,
     incircle_exact,
     incircle_of_circle,
+    orient2d,
     orient2d_exact,
     orient_sign,
     scratch,
@@ -265,16 +266,19 @@ class Mesh:
             raise MeshError(f"point {i} is not finite ({self.points[i].tolist()}): coordinates or predicted "
                             "positions overflow")
         if triangulation is not None:
-            # ``_own``: the arrays were made for this mesh by a kinetic update (:meth:`moved`, :meth:`carried_to`),
-            # whose flips settle co-circular ties as :func:`settle` does; they are rotated in place, not copied.
-            simp, nbr = (np.asarray(a, dtype=np.intp) for a in triangulation)
-            self.simplices, self.neighbors = _canonical(simp, nbr, copy=not _own)
-            if not _own:
-                self._settle()
+            if _own:
+                # Made for this mesh by a kinetic update (:meth:`moved`, :meth:`carried_to`), whose flips settle
+                # co-circular ties as :func:`settle` does: rotated in place, not copied.
+                self.simplices, self.neighbors = _canonical(*triangulation, copy=False)
+                return
+            simp, nbr = _given_rows(triangulation, len(self.points))
+            fault = _triangulation_fault(self.points, simp, nbr)
+            if fault is not None:
+                raise MeshError(f"the triangulation given for {len(self.points)} points is not one: {fault}")
+            self.simplices, self.neighbors = _canonical(simp, nbr, copy=False)
+            self._settle()
             return
-        simp, nbr, exact = _backend_mesh(self.points, backend)
-        # The rounding backends' rows are turned by the float orientation; the exact backend's are right as they come.
-        self.simplices, self.neighbors = _canonical(simp, nbr, None if exact else self.points)
+        self.simplices, self.neighbors = _canonical(*_backend_mesh(self.points, backend), copy=False)
         self._settle()
 
     def _settle(self) -> None:
@@ -504,30 +508,40 @@ def _qhull_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return tri.simplices.astype(np.intp), tri.neighbors.astype(np.intp), tri.coplanar
 
 
-def _backend_mesh(points: np.ndarray, backend: str) -> tuple[np.ndarray, np.ndarray, bool]:
-    """The backend's triangulation of ``points`` and whether it came from the exact (incremental) backend.
+def _backend_mesh(points: np.ndarray, backend: str) -> tuple[np.ndarray, np.ndarray]:
+    """The backend's triangulation of ``points``, its rows counter-clockwise (int64 arrays).
 
     The exact backend works on the points as given, Qhull and Triangle on coordinates relative to the points'
-    bounding-box centre (map frames, UTM 1e6 m and more, keep their precision). Where the exact backend cannot give
-    a sign (coordinates beyond :data:`topochannel.predicates.EXACT_RANGE`) Qhull triangulates; where Qhull or
-    Triangle leaves a point out (centred, or within Qhull's rounding, it is not told from another) the exact
-    backend does; where neither can, a MeshError names the points.
+    bounding-box centre (map frames, UTM 1e6 m and more, keep their precision); their rows are then turned by the
+    exact orientation on the points as given, and their output checked (:func:`_triangulation_fault`: no flat
+    triangle, a convex hull, every point used). Where the exact backend cannot give a sign (coordinates beyond
+    :data:`topochannel.predicates.EXACT_RANGE`) Qhull triangulates; where Qhull or Triangle leaves a point out
+    (centred, or within Qhull's rounding, it is not told from another) or returns a mesh that fails the check (nearly
+    collinear points on the hull), the exact backend does; where neither can, a MeshError names the points or the
+    fault.
     """
     if backend == "incremental":
         exact = _incremental_backend(points)
         if exact is not None:
-            return (*exact, True)
+            return exact
     rounding = "scipy" if backend == "incremental" else backend
     lo, hi = points.min(axis=0), points.max(axis=0)
     centred = points - 0.5 * (lo + hi)
     simp, nbr, left_out = _triangle_backend(centred) if rounding == "triangle" else _qhull_backend(centred)
+    name = "Triangle" if rounding == "triangle" else "Qhull"
+    fault = None
     if not len(left_out):
-        return simp, nbr, False
+        simp, nbr = np.array(simp, dtype=np.int64), np.array(nbr, dtype=np.int64)
+        fault = _turned_counter_clockwise(points, simp, nbr) or _triangulation_fault(points, simp, nbr)
+        if fault is None:
+            return simp, nbr
     exact = None if backend == "incremental" else _incremental_backend(points)
     if exact is not None:
-        return (*exact, True)
+        return exact
+    if fault is not None:
+        raise MeshError(f"triangulation of {len(points)} points failed: {name}'s mesh is not a triangulation of "
+                        f"them ({fault}), and the exact backend cannot decide their signs")
     i, _, j = (int(v) for v in left_out[0])
-    name = "Triangle" if rounding == "triangle" else "Qhull"
     raise MeshError(f"triangulation of {len(points)} points left point {i} out: neither {name} nor the exact "
                     f"backend can separate it from point {j} ({len(left_out)} point(s) in all)")
 
@@ -586,19 +600,98 @@ def _triangle_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nd
     return simp, nbr, np.empty((0, 3), dtype=np.intp)
 
 
-def _canonical(simplices: np.ndarray, neighbors: np.ndarray, points: np.ndarray | None = None,
-               copy: bool = True) -> tuple[np.ndarray, np.ndarray]:
+def _canonical(simplices: np.ndarray, neighbors: np.ndarray, copy: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """Rotate each counter-clockwise triangle to start at its lowest node id (neighbours alongside), so that the
-    same triangle reads the same whichever way the mesh was made; with ``points``, first turn the clockwise ones
-    (a backend's output) counter-clockwise. Returns new arrays, or with ``copy=False`` the int64 inputs rotated in
-    place."""
+    same triangle reads the same whichever way the mesh was made. Returns new arrays, or with ``copy=False`` the
+    int64 inputs rotated in place."""
     as_array = np.array if copy else np.asarray
     simp = as_array(simplices, dtype=np.int64)
     nbr = as_array(neighbors, dtype=np.int64)
-    if points is not None:
-        _counter_clockwise_rows(points, simp, nbr)
     _canonical_rows(simp, nbr)
     return simp, nbr
+
+
+def _given_rows(triangulation, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """A triangulation given to :class:`Mesh` as int64 copies, its shapes and indices checked (no compiled code
+    reads an index out of range)."""
+    try:
+        simp, nbr = (np.array(a) for a in triangulation)
+    except (TypeError, ValueError):
+        raise MeshError("triangulation must be (simplices, neighbors), two (T, 3) int arrays") from None
+    if simp.ndim != 2 or simp.shape[1:] != (3,) or nbr.shape != simp.shape or len(simp) == 0:
+        raise MeshError(f"triangulation: simplices and neighbors must be two (T, 3) int arrays of one shape, got "
+                        f"{simp.shape} and {nbr.shape}")
+    if not (np.issubdtype(simp.dtype, np.integer) and np.issubdtype(nbr.dtype, np.integer)):
+        raise MeshError(f"triangulation: simplices and neighbors must be int arrays, got {simp.dtype} and "
+                        f"{nbr.dtype}")
+    if simp.min() < 0 or simp.max() >= m:
+        raise MeshError(f"triangulation: simplices must hold node ids in [0, {m}), got {simp.min()}..{simp.max()}")
+    if nbr.min() < -1 or nbr.max() >= len(simp):
+        raise MeshError(f"triangulation: neighbors must hold triangle ids in [0, {len(simp)}) or -1, got "
+                        f"{nbr.min()}..{nbr.max()}")
+    return simp.astype(np.int64), nbr.astype(np.int64)
+
+
+def _turned_counter_clockwise(points: np.ndarray, simp: np.ndarray, nbr: np.ndarray) -> str | None:
+    """Turn each clockwise row counter-clockwise by the exact orientation, neighbours alongside, in place; the
+    fault where a row is flat (three collinear nodes), else None."""
+    o = orient2d(points[simp[:, 0]], points[simp[:, 1]], points[simp[:, 2]])
+    if not (o != 0).all():
+        t = int(np.argmax(o == 0))
+        return f"triangle {simp[t].tolist()} is flat (its nodes are collinear)"
+    cw = o < 0
+    simp[cw, 1], simp[cw, 2] = simp[cw, 2].copy(), simp[cw, 1].copy()
+    nbr[cw, 1], nbr[cw, 2] = nbr[cw, 2].copy(), nbr[cw, 1].copy()
+    return None
+
+
+def _triangulation_fault(points: np.ndarray, simp: np.ndarray, nbr: np.ndarray) -> str | None:
+    """What keeps counter-clockwise rows (T, 3) and their neighbours from being a triangulation of all of
+    ``points`` (M, 2): a row not counter-clockwise (exact sign), neighbour entries that do not answer each other, a
+    node in no triangle, a hull that is not one convex loop (a hole, or a dent where Qhull rounded nearly
+    collinear hull nodes). None where it is one."""
+    m = len(points)
+    o = orient2d(points[simp[:, 0]], points[simp[:, 1]], points[simp[:, 2]])
+    if not (o > 0).all():
+        t = int(np.argmax(~(o > 0)))
+        return f"triangle {simp[t].tolist()} is {'flat' if o[t] == 0 else 'clockwise'}"
+    if not _consistent(simp, nbr):
+        return "its neighbour entries do not answer each other"
+    used = np.zeros(m, dtype=bool)
+    used[simp.ravel()] = True
+    if not used.all():
+        return f"node {int(np.argmin(used))} is in no triangle"
+    t, i = np.nonzero(nbr < 0)
+    b, c = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]  # hull edges b -> c, the mesh on their left
+    after = np.full(m, -1, dtype=np.int64)
+    after[b] = c
+    loop = _boundary_loop(after, int(b[0]), len(b)) if len(b) else np.empty(0, dtype=np.int64)
+    if len(np.unique(b)) != len(b) or len(loop) != len(b) or len(simp) != 2 * m - 2 - len(b):
+        return "its boundary is not one loop around all the triangles (a hole, or a node on it twice)"
+    turn = orient2d(points[loop], points[after[loop]], points[after[after[loop]]])
+    if (turn < 0).any():
+        return f"its hull is not convex at node {int(after[loop[int(np.argmax(turn < 0))]])}"
+    # Left turns only, and the edge directions go round once (one run of upward ones): a convex loop.
+    d = points[after[loop]] - points[loop]  # the sign of a difference of doubles is exact
+    up = (d[:, 1] > 0) | ((d[:, 1] == 0) & (d[:, 0] > 0))
+    if int((up & ~np.roll(up, 1)).sum()) != 1:
+        return "its boundary winds round more than once"
+    return None
+
+
+@jit
+def _boundary_loop(after, start, h):
+    """The nodes met following ``after`` from ``start``, back to it: empty unless that takes exactly ``h`` steps."""
+    out = np.empty(h, dtype=np.int64)
+    v = start
+    for k in range(h):
+        out[k] = v
+        v = after[v]
+        if v < 0:
+            return out[:0]
+        if v == start:
+            return out[: k + 1] if k + 1 == h else out[:0]
+    return out[:0]
 
 
 @jit
@@ -642,16 +735,6 @@ def _opposite_rows(simp, nbr, tris):
             if nbr[tris[r], i] >= 0:
                 out[r, i] = _opposite_one(simp, nbr, tris[r], i)
     return out
-
-
-@jit
-def _counter_clockwise_rows(points, simp, nbr):
-    """Turn each clockwise triangle (float orientation) counter-clockwise, neighbours alongside, in place."""
-    for t in range(simp.shape[0]):
-        a, b, c = simp[t, 0], simp[t, 1], simp[t, 2]
-        if _orient(points[a, 0], points[a, 1], points[b, 0], points[b, 1], points[c, 0], points[c, 1]) < 0:
-            simp[t, 1], simp[t, 2] = c, b
-            nbr[t, 1], nbr[t, 2] = nbr[t, 2], nbr[t, 1]
 
 
 @jit

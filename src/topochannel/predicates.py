@@ -23,6 +23,9 @@ _EPS = np.finfo(float).eps / 2.0
 _CCW_BOUND = (3.0 + 16.0 * _EPS) * _EPS
 _ICC_BOUND = (10.0 + 96.0 * _EPS) * _EPS
 _TINY = np.finfo(float).tiny
+_PERM_FLOOR = 1e-250  # m^4: below it an in-circle permanent may hold products that underflowed and lost their
+# rounding error (coordinate differences below about 1e-62 m), so the float filter decides nothing
+_ORIENT_FLOOR = 1e-290  # m^2: the same for the two products of an orientation
 
 
 def _broadcast(*pts):
@@ -47,7 +50,7 @@ def orient2d(a, b, c) -> np.ndarray:
     left, right = acx * bcy, acy * bcx
     det = left - right
     bound = _CCW_BOUND * (np.abs(left) + np.abs(right))
-    unsure = np.flatnonzero(np.abs(det) <= bound)
+    unsure = np.flatnonzero((np.abs(det) <= bound) | (np.abs(left) + np.abs(right) < _ORIENT_FLOOR))
     if len(unsure):
         # The error-free check, then expansions; only inputs outside EXACT_RANGE go to integer arithmetic.
         signs = _orient_signs(a[unsure], b[unsure], c[unsure])
@@ -338,7 +341,7 @@ def incircle(a, b, c, d) -> np.ndarray:
         + (np.abs(cdx * ady) + np.abs(adx * cdy)) * blift
         + (np.abs(adx * bdy) + np.abs(bdx * ady)) * clift
     )
-    unsure = np.flatnonzero(np.abs(det) <= _ICC_BOUND * perm)
+    unsure = np.flatnonzero((np.abs(det) <= _ICC_BOUND * perm) | (perm < _PERM_FLOOR))
     if len(unsure):
         signs = _incircle_signs(a[unsure], b[unsure], c[unsure], d[unsure])
         det[unsure] = np.where(signs == UNDECIDED, det[unsure],
@@ -372,6 +375,8 @@ def _incircle_float(ax, ay, bx, by, cx, cy, dx, dy):
     det = alift * (bdx * cdy - cdx * bdy) + blift * (cdx * ady - adx * cdy) + clift * (adx * bdy - bdx * ady)
     perm = ((abs(bdx * cdy) + abs(cdx * bdy)) * alift + (abs(cdx * ady) + abs(adx * cdy)) * blift
             + (abs(adx * bdy) + abs(bdx * ady)) * clift)
+    if perm < _PERM_FLOOR:
+        perm = np.inf  # no sign from the filter: the exact path decides
     return det, perm
 
 

@@ -102,8 +102,7 @@ _WARM: set = set()  # (method, config) pairs this process has warmed up with (or
 _WARM_LOCK = threading.Lock()  # a dask worker may run several tasks at once in threads
 WARM_UP_SEED = 9  # a synthetic scenario whose first cycles reach the kinetic update and its exact rounds
 WARM_UP_CYCLES = 3
-TIME_ONLY_SETTINGS = frozenset({"sim.warm_start"})  # settings that change the time of the runs, not their results:
-# a folder resumes whatever they are
+FIRST_DEFAULTS = {"sim.warm_start": False}  # settings whose default has changed since they were added: the first
 
 
 def _warm_up(method: str, config: PlannerConfig) -> None:
@@ -154,12 +153,14 @@ def _check_settings(out: Path, settings: dict) -> None:
     if f.exists():
         old = json.loads(f.read_text(encoding="utf-8"))
         if old != settings:
-            # A setting the folder's runs predate counts as its default value (what those runs used).
+            # A setting the folder's runs predate counts as the value those runs used: its first default.
             flat_old, flat_new = _flatten(old), _flatten(settings)
             default = {"config": PlannerConfig().to_dict(), "sim": asdict(SimConfig())}
-            defaults = _flatten(json.loads(json.dumps(default)))
-            diff = sorted(k for k in set(flat_old) | set(flat_new) if k not in TIME_ONLY_SETTINGS
-                          and flat_old.get(k, defaults.get(k)) != flat_new.get(k, defaults.get(k)))
+            defaults = {**_flatten(json.loads(json.dumps(default))), **FIRST_DEFAULTS}
+            # Settings that change only the time (the backend, the warm start) count too: a folder's latencies
+            # are of one setting.
+            diff = sorted(k for k in set(flat_old) | set(flat_new)
+                          if flat_old.get(k, defaults.get(k)) != flat_new.get(k, defaults.get(k)))
             if diff:
                 raise BenchOutputError(f"{out} holds runs made with other settings ({', '.join(diff)}); "
                                        f"use another --out or delete it")
