@@ -249,7 +249,8 @@ class Mesh:
         backend.
     triangulation : (simplices (T, 3), neighbors (T, 3)) int arrays, optional
         A Delaunay triangulation of ``points`` made elsewhere (:meth:`moved` passes its own), counter-clockwise:
-        settled as a backend's is, without calling the backend.
+        checked (a MeshError says what keeps it from being a triangulation of all the points) and settled as a
+        backend's is, without calling the backend.
     """
 
     def __init__(self, points: np.ndarray, radii: np.ndarray, walls: np.ndarray | None = None,
@@ -532,7 +533,7 @@ def _backend_mesh(points: np.ndarray, backend: str) -> tuple[np.ndarray, np.ndar
     fault = None
     if not len(left_out):
         simp, nbr = np.array(simp, dtype=np.int64), np.array(nbr, dtype=np.int64)
-        fault = _turned_counter_clockwise(points, simp, nbr) or _triangulation_fault(points, simp, nbr)
+        fault = _triangulation_fault(points, simp, nbr, turn=True)
         if fault is None:
             return simp, nbr
     exact = None if backend == "incremental" else _incremental_backend(points)
@@ -632,26 +633,19 @@ def _given_rows(triangulation, m: int) -> tuple[np.ndarray, np.ndarray]:
     return simp.astype(np.int64), nbr.astype(np.int64)
 
 
-def _turned_counter_clockwise(points: np.ndarray, simp: np.ndarray, nbr: np.ndarray) -> str | None:
-    """Turn each clockwise row counter-clockwise by the exact orientation, neighbours alongside, in place; the
-    fault where a row is flat (three collinear nodes), else None."""
-    o = orient2d(points[simp[:, 0]], points[simp[:, 1]], points[simp[:, 2]])
-    if not (o != 0).all():
-        t = int(np.argmax(o == 0))
-        return f"triangle {simp[t].tolist()} is flat (its nodes are collinear)"
-    cw = o < 0
-    simp[cw, 1], simp[cw, 2] = simp[cw, 2].copy(), simp[cw, 1].copy()
-    nbr[cw, 1], nbr[cw, 2] = nbr[cw, 2].copy(), nbr[cw, 1].copy()
-    return None
-
-
-def _triangulation_fault(points: np.ndarray, simp: np.ndarray, nbr: np.ndarray) -> str | None:
+def _triangulation_fault(points: np.ndarray, simp: np.ndarray, nbr: np.ndarray, turn: bool = False) -> str | None:
     """What keeps counter-clockwise rows (T, 3) and their neighbours from being a triangulation of all of
     ``points`` (M, 2): a row not counter-clockwise (exact sign), neighbour entries that do not answer each other, a
     node in no triangle, a hull that is not one convex loop (a hole, or a dent where Qhull rounded nearly
-    collinear hull nodes). None where it is one."""
+    collinear hull nodes). None where it is one. With ``turn``, clockwise rows (a rounding backend's) are first
+    turned counter-clockwise by the exact orientation, neighbours alongside, in place."""
     m = len(points)
     o = orient2d(points[simp[:, 0]], points[simp[:, 1]], points[simp[:, 2]])
+    if turn:
+        cw = o < 0
+        simp[cw, 1], simp[cw, 2] = simp[cw, 2].copy(), simp[cw, 1].copy()
+        nbr[cw, 1], nbr[cw, 2] = nbr[cw, 2].copy(), nbr[cw, 1].copy()
+        o = np.abs(o)
     if not (o > 0).all():
         t = int(np.argmax(~(o > 0)))
         return f"triangle {simp[t].tolist()} is {'flat' if o[t] == 0 else 'clockwise'}"
