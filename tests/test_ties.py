@@ -284,3 +284,40 @@ def test_the_float_filter_leaves_underflowing_signs_to_the_exact_path():
     assert incircle_filter(*quad.ravel()) == UNDECIDED
     assert incircle(quad[0], quad[1], quad[2], quad[3]) < 0
     assert incircle(*(quad * 2.0**274)) < 0
+    # Mixed magnitudes: one product is subnormal and a lift of 1e74 m^2 carries its error (the exact sign is +1).
+    mixed = [(1e37, 0.0), (1.7503831484265465e-228, 5.9444256594734305e-96), (0.0, 3.6693985552305124e-96),
+             (0.0, 0.0)]
+    assert incircle_filter(*np.ravel(mixed)) == UNDECIDED
+    assert incircle(*mixed) > 0
+
+
+def test_products_that_underflow_harmlessly_still_decide():
+    # y offsets of 1e-300 m: their squares underflow, but beside lifts of about 1 m^2 that changes no sign; the
+    # default backend decides every sign and keeps the sliver triangles (before the allowance it gave up).
+    pts = np.array([[0, 0], [1, 1e-300], [2, 0], [3, -1e-300], [1.5, 1]])
+    from topochannel import delaunay
+
+    assert delaunay.triangulate(pts)[0] == delaunay.OK
+    mesh = Mesh(pts, np.zeros(5))
+    check_valid_mesh(mesh)
+    assert mesh.n_triangles == 5
+
+
+def test_overflowing_signs_are_exact_and_finite():
+    from topochannel.predicates import incircle, orient2d
+
+    o = orient2d((-1e300, -1e300), (1e300, 5e299), (0.0, 0.0))
+    assert np.isfinite(o) and o > 0
+    i = incircle((0.0, 0.0), (1e300, 1e300), (-1e300, 1e300), (0.0, 1e300))
+    assert np.isfinite(i) and i > 0
+    # A valid triangulation of points near the float range's end is accepted as given.
+    pts = np.random.default_rng(0).random((50, 2)) - 0.5
+    mesh = Mesh(pts, np.zeros(50))
+    big = Mesh(pts * 2.0**520, np.zeros(50), triangulation=(mesh.simplices, mesh.neighbors))
+    assert mesh_triangles(big) == mesh_triangles(mesh)
+
+
+@pytest.mark.parametrize("shape", [(4, 3), (4, 1), (4,)])
+def test_points_of_another_shape_are_a_mesh_error(shape):
+    with pytest.raises(MeshError, match=r"points must be an \(M, 2\) array"):
+        Mesh(np.zeros(shape), np.zeros(4), triangulation=(np.array([[0, 1, 2]]), np.array([[-1, -1, -1]])))

@@ -84,9 +84,11 @@ def first_inside_sampled(tri: np.ndarray, opp: np.ndarray, positions_at, t_end: 
             break
         p = positions_at(j * resolution)
         t = tri[live]
+        a, b, c, d = p[t[:, 0]], p[t[:, 1]], p[t[:, 2]], p[opp[live]]
         with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused by name just below
-            det = incircle(p[t[:, 0]], p[t[:, 1]], p[t[:, 2]], p[opp[live]])
-        _check_finite(det)
+            span = np.abs(np.concatenate([a - d, b - d, c - d])).max(initial=0.0)
+            _check_finite(np.array([(span * span) * (span * span)]))  # the determinant's scale, m^4
+        det = incircle(a, b, c, d)
         inside = det > 0
         out[live[inside]] = j * resolution
     return out

@@ -261,6 +261,8 @@ class Mesh:
         self.radii = np.asarray(radii, dtype=float)
         self.walls = np.empty((0, 2), dtype=np.intp) if walls is None else np.asarray(walls, dtype=np.intp)
         self.backend = backend
+        if self.points.ndim != 2 or self.points.shape[1] != 2:
+            raise MeshError(f"points must be an (M, 2) array, got shape {self.points.shape}")
         bad = ~np.isfinite(self.points).all(axis=1)
         if bad.any():
             i = int(np.argmax(bad))

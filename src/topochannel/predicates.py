@@ -23,9 +23,8 @@ _EPS = np.finfo(float).eps / 2.0
 _CCW_BOUND = (3.0 + 16.0 * _EPS) * _EPS
 _ICC_BOUND = (10.0 + 96.0 * _EPS) * _EPS
 _TINY = np.finfo(float).tiny
-_PERM_FLOOR = 1e-250  # m^4: below it an in-circle permanent may hold products that underflowed and lost their
-# rounding error (coordinate differences below about 1e-62 m), so the float filter decides nothing
-_ORIENT_FLOOR = 1e-290  # m^2: the same for the two products of an orientation
+_ETA = 2.0**-1074  # the smallest subnormal: a product that underflows is off by up to this, whatever its size,
+# which the filters' relative bounds do not cover; they add it, times the factors it is carried by
 
 
 def _broadcast(*pts):
@@ -45,22 +44,33 @@ def orient2d(a, b, c) -> np.ndarray:
     (...) ndarray, m^2. Its sign is exact (see module notes); its magnitude is the floating-point value.
     """
     (a, b, c), shape = _broadcast(a, b, c)
-    acx, acy = a[:, 0] - c[:, 0], a[:, 1] - c[:, 1]
-    bcx, bcy = b[:, 0] - c[:, 0], b[:, 1] - c[:, 1]
-    left, right = acx * bcy, acy * bcx
-    det = left - right
-    bound = _CCW_BOUND * (np.abs(left) + np.abs(right))
-    unsure = np.flatnonzero((np.abs(det) <= bound) | (np.abs(left) + np.abs(right) < _ORIENT_FLOOR))
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow goes to the exact path
+        acx, acy = a[:, 0] - c[:, 0], a[:, 1] - c[:, 1]
+        bcx, bcy = b[:, 0] - c[:, 0], b[:, 1] - c[:, 1]
+        left, right = acx * bcy, acy * bcx
+        det = left - right
+        bound = _CCW_BOUND * (np.abs(left) + np.abs(right))
+        unsure = np.flatnonzero((np.abs(det) <= bound + 4.0 * _ETA) | ~np.isfinite(det))
+    # The error-free check, then expansions; only inputs outside EXACT_RANGE go to integer arithmetic.
+    return _with_exact_signs(det, unsure, _orient_signs, _exact_orient, (a, b, c)).reshape(shape)
+
+
+def _with_exact_signs(det: np.ndarray, unsure: np.ndarray, compiled, integer, pts: tuple) -> np.ndarray:
+    """``det`` with its rows ``unsure`` given their exact sign, by the compiled expansions (``compiled`` on the rows
+    of ``pts``) or, outside EXACT_RANGE, by integers (``integer`` on one row); the float magnitude is kept where it
+    is finite and nonzero."""
+    def magnitude(v):
+        return np.where(np.isfinite(v), np.maximum(np.abs(v), _TINY), _TINY)
+
     if len(unsure):
-        # The error-free check, then expansions; only inputs outside EXACT_RANGE go to integer arithmetic.
-        signs = _orient_signs(a[unsure], b[unsure], c[unsure])
-        det[unsure] = np.where(signs == UNDECIDED, det[unsure],
-                               signs * np.maximum(np.abs(det[unsure]), np.finfo(float).tiny))
-        unsure = unsure[signs == UNDECIDED]
+        signs = compiled(*(p[unsure] for p in pts))
+        done = signs != UNDECIDED
+        det[unsure[done]] = signs[done] * magnitude(det[unsure[done]])
+        unsure = unsure[~done]
     for i in unsure:
-        exact = _exact_orient(a[i], b[i], c[i])
-        det[i] = 0.0 if exact == 0 else (1.0 if exact > 0 else -1.0) * max(abs(det[i]), np.finfo(float).tiny)
-    return det.reshape(shape)
+        exact = integer(*(p[i] for p in pts))
+        det[i] = 0.0 if exact == 0 else (1.0 if exact > 0 else -1.0) * magnitude(det[i])
+    return det
 
 
 _SPLIT = 134217729.0  # 2^27 + 1, Veltkamp's splitter for doubles
@@ -328,29 +338,24 @@ def incircle(a, b, c, d) -> np.ndarray:
     (...) ndarray, m^4, with an exact sign.
     """
     (a, b, c, d), shape = _broadcast(a, b, c, d)
-    adx, ady = a[:, 0] - d[:, 0], a[:, 1] - d[:, 1]
-    bdx, bdy = b[:, 0] - d[:, 0], b[:, 1] - d[:, 1]
-    cdx, cdy = c[:, 0] - d[:, 0], c[:, 1] - d[:, 1]
-    alift, blift, clift = adx * adx + ady * ady, bdx * bdx + bdy * bdy, cdx * cdx + cdy * cdy
-    bc = bdx * cdy - cdx * bdy
-    ca = cdx * ady - adx * cdy
-    ab = adx * bdy - bdx * ady
-    det = alift * bc + blift * ca + clift * ab
-    perm = (
-        (np.abs(bdx * cdy) + np.abs(cdx * bdy)) * alift
-        + (np.abs(cdx * ady) + np.abs(adx * cdy)) * blift
-        + (np.abs(adx * bdy) + np.abs(bdx * ady)) * clift
-    )
-    unsure = np.flatnonzero((np.abs(det) <= _ICC_BOUND * perm) | (perm < _PERM_FLOOR))
-    if len(unsure):
-        signs = _incircle_signs(a[unsure], b[unsure], c[unsure], d[unsure])
-        det[unsure] = np.where(signs == UNDECIDED, det[unsure],
-                               signs * np.maximum(np.abs(det[unsure]), np.finfo(float).tiny))
-        unsure = unsure[signs == UNDECIDED]
-    for i in unsure:
-        exact = _exact_incircle(a[i], b[i], c[i], d[i])
-        det[i] = 0.0 if exact == 0 else (1.0 if exact > 0 else -1.0) * max(abs(det[i]), np.finfo(float).tiny)
-    return det.reshape(shape)
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow goes to the exact path
+        adx, ady = a[:, 0] - d[:, 0], a[:, 1] - d[:, 1]
+        bdx, bdy = b[:, 0] - d[:, 0], b[:, 1] - d[:, 1]
+        cdx, cdy = c[:, 0] - d[:, 0], c[:, 1] - d[:, 1]
+        alift, blift, clift = adx * adx + ady * ady, bdx * bdx + bdy * bdy, cdx * cdx + cdy * cdy
+        bc = bdx * cdy - cdx * bdy
+        ca = cdx * ady - adx * cdy
+        ab = adx * bdy - bdx * ady
+        det = alift * bc + blift * ca + clift * ab
+        perm = (
+            (np.abs(bdx * cdy) + np.abs(cdx * bdy)) * alift
+            + (np.abs(cdx * ady) + np.abs(adx * cdy)) * blift
+            + (np.abs(adx * bdy) + np.abs(bdx * ady)) * clift
+        )
+        # What _underflow_allowance adds, for products that underflowed.
+        perm = perm + 8.0 * _ETA * (1.0 + alift + blift + clift + np.abs(bc) + np.abs(ca) + np.abs(ab)) / _ICC_BOUND
+        unsure = np.flatnonzero((np.abs(det) <= _ICC_BOUND * perm) | ~np.isfinite(det) | ~np.isfinite(perm))
+    return _with_exact_signs(det, unsure, _incircle_signs, _exact_incircle, (a, b, c, d)).reshape(shape)
 
 
 def incircle_of_circle(a, b, c, d: np.ndarray) -> np.ndarray:
@@ -372,12 +377,22 @@ def _incircle_float(ax, ay, bx, by, cx, cy, dx, dy):
     bdx, bdy = bx - dx, by - dy
     cdx, cdy = cx - dx, cy - dy
     alift, blift, clift = adx * adx + ady * ady, bdx * bdx + bdy * bdy, cdx * cdx + cdy * cdy
-    det = alift * (bdx * cdy - cdx * bdy) + blift * (cdx * ady - adx * cdy) + clift * (adx * bdy - bdx * ady)
+    bc, ca, ab = bdx * cdy - cdx * bdy, cdx * ady - adx * cdy, adx * bdy - bdx * ady
+    det = alift * bc + blift * ca + clift * ab
     perm = ((abs(bdx * cdy) + abs(cdx * bdy)) * alift + (abs(cdx * ady) + abs(adx * cdy)) * blift
             + (abs(adx * bdy) + abs(bdx * ady)) * clift)
-    if perm < _PERM_FLOOR:
-        perm = np.inf  # no sign from the filter: the exact path decides
+    perm += _underflow_allowance(alift, blift, clift, bc, ca, ab)
+    if not (np.isfinite(det) and np.isfinite(perm)):
+        return 0.0, np.inf  # overflow: no sign from the filter, the exact path decides
     return det, perm
+
+
+@jit
+def _underflow_allowance(alift, blift, clift, bc, ca, ab):
+    """What to add to the in-circle permanent so that the filter's bound also covers products that underflowed:
+    each is off by up to _ETA, carried by a lift or a cross product into the determinant (8 times that, over the
+    ratio of the bound to the permanent). Negligible unless coordinate differences are below about 1e-70 m."""
+    return 8.0 * _ETA * (1.0 + alift + blift + clift + abs(bc) + abs(ca) + abs(ab)) / _ICC_BOUND
 
 
 @jit

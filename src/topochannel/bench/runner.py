@@ -102,7 +102,8 @@ _WARM: set = set()  # (method, config) pairs this process has warmed up with (or
 _WARM_LOCK = threading.Lock()  # a dask worker may run several tasks at once in threads
 WARM_UP_SEED = 9  # a synthetic scenario whose first cycles reach the kinetic update and its exact rounds
 WARM_UP_CYCLES = 3
-FIRST_DEFAULTS = {"sim.warm_start": False}  # settings whose default has changed since they were added: the first
+FIRST_DEFAULTS = {"sim.warm_start": False}  # each setting whose default changed after it was added, and its first
+# default: what a folder's runs used if its bench.json predates the setting
 
 
 def _warm_up(method: str, config: PlannerConfig) -> None:
