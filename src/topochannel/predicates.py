@@ -25,6 +25,7 @@ _ICC_BOUND = (10.0 + 96.0 * _EPS) * _EPS
 _TINY = np.finfo(float).tiny
 _ETA = 2.0**-1074  # the smallest subnormal: a product that underflows is off by up to this, whatever its size,
 # which the filters' relative bounds do not cover; they add it, times the factors it is carried by
+_UNDERFLOW = 8.0 * _ETA / _ICC_BOUND  # m^-0: what the in-circle permanent gains per unit of lift or cross product
 
 
 def _broadcast(*pts):
@@ -352,8 +353,7 @@ def incircle(a, b, c, d) -> np.ndarray:
             + (np.abs(cdx * ady) + np.abs(adx * cdy)) * blift
             + (np.abs(adx * bdy) + np.abs(bdx * ady)) * clift
         )
-        # What _underflow_allowance adds, for products that underflowed.
-        perm = perm + 8.0 * _ETA * (1.0 + alift + blift + clift + np.abs(bc) + np.abs(ca) + np.abs(ab)) / _ICC_BOUND
+        perm = perm + _UNDERFLOW * (1.0 + alift + blift + clift + np.abs(bc) + np.abs(ca) + np.abs(ab))  # as below
         unsure = np.flatnonzero((np.abs(det) <= _ICC_BOUND * perm) | ~np.isfinite(det) | ~np.isfinite(perm))
     return _with_exact_signs(det, unsure, _incircle_signs, _exact_incircle, (a, b, c, d)).reshape(shape)
 
@@ -381,18 +381,12 @@ def _incircle_float(ax, ay, bx, by, cx, cy, dx, dy):
     det = alift * bc + blift * ca + clift * ab
     perm = ((abs(bdx * cdy) + abs(cdx * bdy)) * alift + (abs(cdx * ady) + abs(adx * cdy)) * blift
             + (abs(adx * bdy) + abs(bdx * ady)) * clift)
-    perm += _underflow_allowance(alift, blift, clift, bc, ca, ab)
-    if not (np.isfinite(det) and np.isfinite(perm)):
-        return 0.0, np.inf  # overflow: no sign from the filter, the exact path decides
+    # So that the bound covers products that underflowed too: each is off by up to _ETA, carried by a lift or a
+    # cross product into the determinant (negligible unless coordinate differences are below about 1e-70 m).
+    perm += _UNDERFLOW * (1.0 + alift + blift + clift + abs(bc) + abs(ca) + abs(ab))
+    if not (abs(det) < np.inf and perm < np.inf):
+        return 0.0, np.inf  # overflow (or NaN): no sign from the filter, the exact path decides
     return det, perm
-
-
-@jit
-def _underflow_allowance(alift, blift, clift, bc, ca, ab):
-    """What to add to the in-circle permanent so that the filter's bound also covers products that underflowed:
-    each is off by up to _ETA, carried by a lift or a cross product into the determinant (8 times that, over the
-    ratio of the bound to the permanent). Negligible unless coordinate differences are below about 1e-70 m."""
-    return 8.0 * _ETA * (1.0 + alift + blift + clift + abs(bc) + abs(ca) + abs(ab)) / _ICC_BOUND
 
 
 @jit
