@@ -78,8 +78,6 @@ def test_a_cocircular_polygon_is_cut_from_its_highest_node_down(seed, k, scale):
     pts[ids] = CIRCLE[around] * scale
     want = _ear_clipped(ids.tolist())
     for backend in BACKENDS:
-        if backend == "triangle" and scale < 1e-75:
-            continue  # Triangle's own mesh is broken there, and the exact backend cannot take over: a MeshError
         mesh = Mesh(pts, np.zeros(k), backend=backend)
         check_valid_mesh(mesh)
         assert mesh_triangles(mesh) == want, backend
@@ -289,6 +287,16 @@ def test_the_float_filter_leaves_underflowing_signs_to_the_exact_path():
              (0.0, 0.0)]
     assert incircle_filter(*np.ravel(mixed)) == UNDECIDED
     assert incircle(*mixed) > 0
+
+
+@pytest.mark.skipif("triangle" not in BACKENDS, reason="the optional backend's package triangle is not installed")
+def test_triangles_broken_meshes_of_tiny_coordinates_go_to_qhull():
+    # Near 1e-80 m Triangle's own mesh is broken (a boundary that winds twice) and the exact backend cannot decide
+    # the signs: Qhull makes the mesh, settled by integer signs.
+    pts = np.random.default_rng(4).random((40, 2)) * 1e-80
+    mesh = Mesh(pts, np.zeros(40), backend="triangle")
+    check_valid_mesh(mesh)
+    assert mesh_triangles(mesh) == mesh_triangles(Mesh(pts, np.zeros(40), backend="scipy"))
 
 
 def test_products_that_underflow_harmlessly_still_decide():

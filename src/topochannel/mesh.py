@@ -520,8 +520,8 @@ def _backend_mesh(points: np.ndarray, backend: str) -> tuple[np.ndarray, np.ndar
     triangle, a convex hull, every point used). Where the exact backend cannot give a sign (coordinates beyond
     :data:`topochannel.predicates.EXACT_RANGE`) Qhull triangulates; where Qhull or Triangle leaves a point out
     (centred, or within Qhull's rounding, it is not told from another) or returns a mesh that fails the check (nearly
-    collinear points on the hull), the exact backend does; where neither can, a MeshError names the points or the
-    fault.
+    collinear points on the hull), the exact backend does, and where it cannot, after Triangle, Qhull; where none
+    can, a MeshError names the points or the fault.
     """
     if backend == "incremental":
         exact = _incremental_backend(points)
@@ -541,6 +541,8 @@ def _backend_mesh(points: np.ndarray, backend: str) -> tuple[np.ndarray, np.ndar
     exact = None if backend == "incremental" else _incremental_backend(points)
     if exact is not None:
         return exact
+    if rounding == "triangle":
+        return _backend_mesh(points, "scipy")  # Qhull may manage what Triangle rounds wrong (coordinates near 1e-80)
     if fault is not None:
         raise MeshError(f"triangulation of {len(points)} points failed: {name}'s mesh is not a triangulation of "
                         f"them ({fault}), and the exact backend cannot decide their signs")
