@@ -25,7 +25,7 @@ _ICC_BOUND = (10.0 + 96.0 * _EPS) * _EPS
 _TINY = np.finfo(float).tiny
 _ETA = 2.0**-1074  # the smallest subnormal: a product that underflows is off by up to this, whatever its size,
 # which the filters' relative bounds do not cover; they add it, times the factors it is carried by
-_UNDERFLOW = 8.0 * _ETA / _ICC_BOUND  # m^-0: what the in-circle permanent gains per unit of lift or cross product
+_UNDERFLOW = 8.0 * _ETA / _ICC_BOUND  # what the in-circle permanent gains per unit of its lifts and cross products
 
 
 def _broadcast(*pts):
