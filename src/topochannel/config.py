@@ -12,6 +12,7 @@ __all__ = ["PlannerConfig", "EVENT_MODES", "MESH_BACKENDS", "MESH_UPDATES", "MET
 EVENT_MODES = ("exact", "sampled")
 MESH_UPDATES = ("auto", "kinetic", "rebuild")
 MESH_BACKENDS = ("scipy", "incremental", "triangle")
+DEFAULT_MESH_BACKEND = "incremental"  # of PlannerConfig and of Mesh
 METHODS = ("channel-sequence", "timed-astar", "astar")
 
 
@@ -46,7 +47,7 @@ class PlannerConfig:
     max_nodes: int = 200_000
     """Scene nodes at most; a larger scene raises :class:`InvalidSceneError` (100 000 nodes plan in about 15 s and
     0.7 GB, see docs/reliability.md)."""
-    mesh_backend: str = "incremental"
+    mesh_backend: str = DEFAULT_MESH_BACKEND
     """Triangulation backend: ``"incremental"`` (topochannel's own Bowyer-Watson with exact predicates,
     :mod:`topochannel.delaunay`: 3-6 times faster than Qhull), ``"scipy"`` (Qhull) or
     ``"triangle"`` (Shewchuk's Triangle: an optional dependency free for non-commercial use only), see

@@ -21,7 +21,7 @@ from scipy.spatial import Delaunay, QhullError
 
 from . import delaunay
 from ._jit import jit
-from .config import MESH_BACKENDS
+from .config import DEFAULT_MESH_BACKEND, MESH_BACKENDS
 from .errors import MeshError, check_option
 from .geometry import _orient, dual_points, nearest_clear_points
 from .kinetic import _consistent, _opposite_one, kinetic_update, settle
@@ -254,7 +254,7 @@ class Mesh:
     """
 
     def __init__(self, points: np.ndarray, radii: np.ndarray, walls: np.ndarray | None = None,
-                 backend: str = "incremental", triangulation: tuple[np.ndarray, np.ndarray] | None = None,
+                 backend: str = DEFAULT_MESH_BACKEND, triangulation: tuple[np.ndarray, np.ndarray] | None = None,
                  *, _own: bool = False):
         check_option("backend", backend, BACKENDS)
         self.points = np.asarray(points, dtype=float)
