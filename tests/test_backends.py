@@ -98,9 +98,9 @@ def test_mesh_updates_choose_how_predicted_meshes_are_made(monkeypatch, backend,
     calls = []
     moved = Mesh.moved
 
-    def counting(self, *args):
+    def counting(self, *args, **kwargs):
         calls.append(args)
-        return moved(self, *args)
+        return moved(self, *args, **kwargs)
 
     monkeypatch.setattr(Mesh, "moved", counting)
     cfg = tc.PlannerConfig(mesh_backend=backend, mesh_updates=updates)

@@ -7,10 +7,12 @@ from hypothesis import strategies as st
 
 import topochannel as tc
 from topochannel.examples import road_scene
+from topochannel.certificates import first_inside_exact, incircle_polynomial
 from topochannel.mesh import Mesh, corner_nodes, delaunay_contains
 
 from helpers import check_valid_mesh as _check_valid
 from helpers import mesh_triangles as _triangles
+from regression import digest
 
 
 def test_one_flip_by_hand():
@@ -30,6 +32,91 @@ def test_one_flip_by_hand():
     assert after.find_triangle([0, 1, 3]) < 0
     assert np.allclose(after.points, pts + vel * 0.11)
     _check_valid(after)
+
+
+def test_max_due_counts_the_certificates_failing_in_the_window_by_hand():
+    # The quad of test_one_flip_by_hand, its corners 6 m out on each side of its centre (1, 1). Node 2 reaches
+    # (2, 2) at t = 0.1 s, and there lies on three circles at once: through 0, 1, 3 (centre (1, 1), r^2 = 2),
+    # through 6, 7, 3 = (7, 7), (-5, 7), (0, 2) (centre (1, 8), r^2 = 37: 1 + 36) and through 1, 6, 5 = (2, 0),
+    # (7, 7), (7, -5) (centre (8, 1), r^2 = 37: 36 + 1). So three certificates fail at 0.1 s, none before.
+    inner = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.1], [0.0, 2.0]])
+    pts = np.vstack([inner, corner_nodes(np.array([0.0, 0.0, 2.0, 2.0]), 5.0)])
+    assert np.array_equal(pts[4:], [[-5.0, -5.0], [7.0, -5.0], [7.0, 7.0], [-5.0, 7.0]])
+    vel = np.zeros_like(pts)
+    vel[2] = (0.0, -1.0)
+    mesh = Mesh(pts, np.zeros(len(pts)))
+    assert mesh.moved(pts, vel, 0.0, 0.11, max_due=2) is None
+    three = mesh.moved(pts, vel, 0.0, 0.11, max_due=3)
+    assert three is not None and _triangles(three) == _triangles(mesh.moved(pts, vel, 0.0, 0.11))
+    assert three.find_triangle([0, 1, 2]) >= 0
+    assert mesh.moved(pts, vel, 0.0, 0.09, max_due=0) is not None  # none before the event
+
+
+def _due_edges(mesh, vel, t_from, t_to):
+    """Interior edges whose in-circle certificate fails in (t_from, t_to], by the public kernels."""
+    quads = []
+    for t, tri in enumerate(mesh.simplices):
+        for i in range(3):
+            n = mesh.neighbors[t, i]
+            if n > t:
+                d = mesh.simplices[n][list(mesh.neighbors[n]).index(t)]
+                quads.append((tri[i], tri[(i + 1) % 3], tri[(i + 2) % 3], d))
+    q = np.array(quads)
+    p = mesh.points
+    coef = incircle_polynomial(*(x for k in range(4) for x in (p[q[:, k]], vel[q[:, k]])))
+    return int((first_inside_exact(coef, np.full(len(q), t_to - t_from)) <= t_to - t_from).sum())
+
+
+@settings(derandomize=True, max_examples=40, deadline=None)
+@given(st.integers(0, 10_000), st.integers(5, 40), st.floats(0.05, 2.0))
+def test_max_due_is_the_count_of_certificates_failing_in_the_window(seed, n, t):
+    rng = np.random.default_rng(seed)
+    pts = np.vstack([rng.uniform(0.0, 10.0, (n, 2)), corner_nodes(np.array([0.0, 0.0, 10.0, 10.0]), 30.0)])
+    vel = np.vstack([rng.normal(0.0, 1.0, (n, 2)), np.zeros((4, 2))])
+    mesh = Mesh(pts, np.zeros(len(pts)))
+    full = mesh.moved(pts, vel, 0.0, t)
+    assert full is not None  # 30 m of margin: no node leaves the hull within 2 s at these speeds
+    due = _due_edges(mesh, vel, 0.0, t)
+    kept = mesh.moved(pts, vel, 0.0, t, max_due=due)
+    assert kept is not None and _triangles(kept) == _triangles(full)
+    if due:
+        assert mesh.moved(pts, vel, 0.0, t, max_due=due - 1) is None
+
+
+def test_max_due_of_each_setting():
+    assert tc.PlannerConfig().max_due(441) == 220  # the incremental backend: 0.5 per node
+    assert tc.PlannerConfig(mesh_backend="scipy").max_due(441) == 882  # Qhull triangulates slower: 2 per node
+    assert tc.PlannerConfig(mesh_updates="kinetic").max_due(441) is None
+    assert tc.PlannerConfig(mesh_updates="rebuild").max_due(441) is None
+
+
+def test_auto_triangulates_anew_where_many_certificates_fall_due(monkeypatch):
+    # Whichever way each predicted mesh is made, it is the same mesh, and the plans are the same; "auto" takes a new
+    # triangulation where more than half a certificate per node falls due (the synthetic road's long windows).
+    calls = []
+    moved = Mesh.moved
+
+    def recording(self, *args, **kwargs):
+        out = moved(self, *args, **kwargs)
+        calls.append((len(self.points), kwargs.get("max_due"), out is None, moved(self, *args) is None))
+        return out
+
+    monkeypatch.setattr(Mesh, "moved", recording)
+    plans = {}
+    for updates in ("auto", "kinetic", "rebuild"):
+        calls.clear()
+        plans[updates] = [digest(tc.plan(*road_scene(seed), config=tc.PlannerConfig(mesh_updates=updates)))
+                          for seed in (2, 3, 4, 5, 8, 9)]
+        if updates == "auto":
+            assert calls and all(due == int(0.5 * m) for m, due, _, _ in calls)
+            rebuilt = sum(short and not unbounded for _, _, short, unbounded in calls)
+            assert rebuilt >= 4
+            assert rebuilt < len(calls)  # the short windows stay kinetic
+        else:
+            assert all(due is None for _, due, _, _ in calls)
+            assert bool(calls) == (updates == "kinetic")
+    assert plans["auto"] == plans["kinetic"] == plans["rebuild"]
+    assert sum(len(p["segments"]) for p in plans["auto"]) >= 20
 
 
 def test_moving_hull_or_leaving_it_falls_back():

@@ -326,12 +326,12 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
     strategy = TimedStrategy(min_width, speed, velocities)
 
     def build(t: float) -> Mesh:
-        """The mesh predicted for ``t``: by flips from the current mesh where they apply and are asked for, else
-        triangulated."""
+        """The mesh predicted for ``t``: by flips from the current mesh where they apply, are asked for and cost
+        less than a new triangulation (:meth:`PlannerConfig.max_due`), else triangulated."""
         t0 = time.perf_counter()
         m = None
         if cfg.kinetic_updates and mesh is not None and t >= mesh_time:
-            m = mesh.moved(points, velocities, mesh_time, t)
+            m = mesh.moved(points, velocities, mesh_time, t, max_due=cfg.max_due(len(points)))
         if m is None:
             m = Mesh(points + velocities * t, radii, walls, backend=cfg.mesh_backend)
         res.meshes += 1

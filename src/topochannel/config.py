@@ -13,6 +13,9 @@ EVENT_MODES = ("exact", "sampled")
 MESH_UPDATES = ("auto", "kinetic", "rebuild")
 MESH_BACKENDS = ("scipy", "incremental", "triangle")
 DEFAULT_MESH_BACKEND = "incremental"  # of PlannerConfig and of Mesh
+# With mesh_updates="auto": certificates due in a kinetic update's window, per node, past which the predicted mesh
+# is triangulated anew instead (the flips would cost more than the backend's triangulation; docs/performance.md).
+AUTO_REBUILD_DUE = {"incremental": 0.5, "triangle": 0.6, "scipy": 2.0}
 METHODS = ("channel-sequence", "timed-astar", "astar")
 
 
@@ -55,9 +58,10 @@ class PlannerConfig:
     ties broken by one rule (:func:`topochannel.kinetic.tie_flips`), so the backends give the same plans."""
     mesh_updates: str = "auto"
     """How each predicted mesh is made: ``"kinetic"`` (edge flips from the previous mesh, :meth:`Mesh.moved`),
-    ``"rebuild"`` (triangulated anew by the backend), or ``"auto"``: whichever is faster with the backend, now
-    kinetic with all three (docs/performance.md). Both give the same mesh: exactly Delaunay, co-circular ties
-    broken by one rule."""
+    ``"rebuild"`` (triangulated anew by the backend), or ``"auto"``: kinetic, except where so many certificates
+    fall due in the window that the flips would cost more than a new triangulation (:data:`AUTO_REBUILD_DUE` per
+    node, by backend; see :meth:`max_due`). All give the same mesh: exactly Delaunay, co-circular ties broken by
+    one rule."""
     rebuild_delay: float = 1e-4
     """The predicted mesh after an event is built this long after the event time, s, so that the flip that the
     event announces has happened (at the event time itself the four points are co-circular)."""
@@ -100,6 +104,14 @@ class PlannerConfig:
     def kinetic_updates(self) -> bool:
         """Whether predicted meshes are made by kinetic updates (see :attr:`mesh_updates`)."""
         return self.mesh_updates in ("auto", "kinetic")
+
+    def max_due(self, n_nodes: int) -> int | None:
+        """Certificates due in a kinetic update's window at most, for a mesh of ``n_nodes`` nodes, before the
+        predicted mesh is triangulated anew instead (:meth:`topochannel.mesh.Mesh.moved`): with ``"auto"``
+        :data:`AUTO_REBUILD_DUE` of the backend per node, with ``"kinetic"`` None (no bound)."""
+        if self.mesh_updates != "auto":
+            return None
+        return int(AUTO_REBUILD_DUE[self.mesh_backend] * n_nodes)
 
     def __post_init__(self) -> None:
         check_option("event_mode", self.event_mode, EVENT_MODES)

@@ -29,8 +29,8 @@ EXACT_ROUNDS = 32  # flips decided by the exact in-circle sign, at most, per upd
 
 
 def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, velocities: np.ndarray,
-                   t_from: float, t_to: float, rows: np.ndarray | None = None, max_flips: int | None = None
-                   ) -> tuple[np.ndarray, np.ndarray] | None:
+                   t_from: float, t_to: float, rows: np.ndarray | None = None, max_flips: int | None = None,
+                   max_due: int | None = None) -> tuple[np.ndarray, np.ndarray] | None:
     """The Delaunay triangulation at ``t_to`` from the one at ``t_from``, by flips; None where it cannot be had so.
 
     Parameters
@@ -51,12 +51,17 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
         every row.
     max_flips : int, optional
         Flips at most, in the certificate pass and in Lawson's (default 20 per triangle, and 100).
+    max_due : int, optional
+        Edges whose certificate fails in the window at most, counted after the first pass over every edge (before
+        any flip): past it None at once. The flips that follow are about 1.2-1.4 times that count, so a caller can
+        tell from it, for the cost of that pass, where a new triangulation is the cheaper way (default: no bound).
 
     Returns
     -------
     (simplices, neighbors) at ``t_to`` (same triangle count, rows rewritten in place of copies), or None where the
     hull's nodes move, a node would leave the hull, a triangle (of ``rows``) turns over at ``t_to`` (a certificate
-    lost to rounding, or a held edge crossed), the flips pass their bound (``max_flips``), the neighbour entries
+    lost to rounding, or a held edge crossed), more certificates fall due than ``max_due``, the flips pass their
+    bound (``max_flips``), the neighbour entries
     come out of step (a flip where two nodes met on one spot), or the exact rounds (:data:`EXACT_ROUNDS`) run out.
     """
     base = np.ascontiguousarray(base, dtype=float)
@@ -64,6 +69,7 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     simp = np.array(simplices, dtype=np.int64)
     nbr = np.array(neighbors, dtype=np.int64)
     max_flips = 20 * len(simp) + 100 if max_flips is None else int(max_flips)
+    max_due = 3 * len(simp) if max_due is None else int(max_due)  # an edge is due once in the first pass at most
     unsure = np.zeros(simp.shape, dtype=np.bool_)
     if rows is None:
         valid = np.ones(len(simp), dtype=np.bool_)
@@ -71,7 +77,7 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
         valid = np.asarray(rows, dtype=np.bool_)
         if valid.shape != (len(simp),):
             raise ValueError(f"rows must be a ({len(simp)},) bool mask of the triangles, got shape {valid.shape}")
-    if not _kinetic_update(simp, nbr, base, vel, float(t_from), float(t_to), max_flips,
+    if not _kinetic_update(simp, nbr, base, vel, float(t_from), float(t_to), max_flips, max_due,
                            FLIP_GUARD * max(1.0, abs(float(t_to))), unsure, valid):
         return None
     if not unsure.any():  # every edge decided by the float filter: nothing for the exact rounds
@@ -434,13 +440,14 @@ def _open_certificate(bv, a, b, c, d, start, t_to):
 
 
 @jit
-def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard, unsure, valid):
+def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guard, unsure, valid):
     """Kinetic Delaunay update in place: every edge's certificate failure time in (t_from, t_to] goes into a
     heap; the earliest edge is flipped and the four edges around it get new certificates (the new diagonal's from
     ``guard`` s after the flip, past the root it was made at). Then Lawson's flips settle what rounding left, marking
     in ``unsure`` the edges the float filter cannot decide (for :func:`_exact_rounds`). False where the result is
-    not a valid triangulation at ``t_to`` (then the caller triangulates anew). Only edges between ``valid`` (T,)
-    rows get certificates and flips (a restricted update)."""
+    not a valid triangulation at ``t_to``, and where more than ``max_due`` edges fall due in the first pass (then
+    the caller triangulates anew). Only edges between ``valid`` (T,) rows get certificates and flips (a restricted
+    update)."""
     p_to = base + vel * t_to
     if not _inside_hull(simp, nbr, p_to, vel):
         return False
@@ -470,6 +477,8 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, guard, unsure
                 tm = t_from + _first_inside_of(c0, c1, c2, c3, c4, t_to - t_from, coef, ws)
                 if tm <= t_to:
                     heap.append((tm, t, i, n, 0, 0))
+    if len(heap) > max_due:
+        return False
     heapq.heapify(heap)
     flips = 0
     while len(heap) > 0:

@@ -294,7 +294,8 @@ class Mesh:
         if flips:
             _canonical_rows(self.simplices, self.neighbors)
 
-    def moved(self, base: np.ndarray, velocities: np.ndarray, t_from: float, t_to: float) -> Mesh | None:
+    def moved(self, base: np.ndarray, velocities: np.ndarray, t_from: float, t_to: float,
+              max_due: int | None = None) -> Mesh | None:
         """The Delaunay mesh of the points ``base + velocities * t_to``, from this one (the mesh at ``t_from``) by
         edge flips in time order instead of a new triangulation: a kinetic update.
 
@@ -305,7 +306,8 @@ class Mesh:
         triangulation of those points gives.
 
         Returns None (triangulate anew) where the hull's nodes move or a node would leave the hull, where a
-        triangle turns over at ``t_to`` (a certificate lost to rounding), or where the flips pass their bound.
+        triangle turns over at ``t_to`` (a certificate lost to rounding), where the flips pass their bound, or where
+        more than ``max_due`` certificates fall due in the window.
 
         Parameters
         ----------
@@ -313,8 +315,11 @@ class Mesh:
             Positions at time 0; this mesh's points are ``base + velocities * t_from``.
         velocities : (M, 2) array, m/s
         t_from, t_to : float, s
+        max_due : int, optional
+            Certificates failing in the window at most, counted before the first flip (see
+            :func:`topochannel.kinetic.kinetic_update`): past it a new triangulation is the cheaper way.
         """
-        result = kinetic_update(self.simplices, self.neighbors, base, velocities, t_from, t_to)
+        result = kinetic_update(self.simplices, self.neighbors, base, velocities, t_from, t_to, max_due=max_due)
         if result is None:
             return None
         return self._same_nodes(base + velocities * t_to, self.radii, result)
