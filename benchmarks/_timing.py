@@ -13,16 +13,17 @@ from topochannel.planner import plan_points
 
 
 def time_plans(items, method: str, cfg: tc.PlannerConfig, repeat: int, loop: float | None = None,
-               warm: bool = False) -> tuple[np.ndarray, list[int], dict]:
+               warm: bool = False) -> tuple[np.ndarray, list[int], dict, list[bool]]:
     """Plan ``repeat`` times on each (scene, ego, goal) after one warm-up plan.
 
     With ``loop`` (s), plan k is on the scene advanced by ``k * loop`` s (each node at its position plus its velocity
     times that): a planner in a loop at that period; with ``warm`` too, each plan is given the last as ``previous``.
 
-    Returns the wall times (s), the segment counts and the per-stage times (s) of every plan: a stage a plan did
-    not reach (no predicted mesh, no anchor check) counts 0 there, so that the means add up to the mean plan.
+    Returns the wall times (s), the segment counts and the per-stage times (s) of every plan (a stage a plan did
+    not reach, no predicted mesh or no anchor check, counts 0 there, so that the means add up to the mean plan), and
+    whether each plan has a path the ego can drive (:attr:`topochannel.Plan.ok`).
     """
-    times, segs, timings = [], [], []
+    times, segs, timings, usable = [], [], [], []
     for scene, ego, goal in items:
         last = tc.plan(scene, ego, goal, method=method, config=cfg)
         for k in range(1, repeat + 1):
@@ -33,9 +34,10 @@ def time_plans(items, method: str, cfg: tc.PlannerConfig, repeat: int, loop: flo
             times.append(time.perf_counter() - t0)
             segs.append(len(p.segments))
             timings.append(p.timings)
+            usable.append(p.ok)
             last = p
     names = {k for t in timings for k in t}
-    return np.array(times), segs, {k: [t.get(k, 0.0) for t in timings] for k in names}
+    return np.array(times), segs, {k: [t.get(k, 0.0) for t in timings] for k in names}, usable
 
 
 def advanced(scene: tc.Scene, t: float) -> tc.Scene:

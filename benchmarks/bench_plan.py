@@ -10,7 +10,8 @@ Scenes are described in ``benchmarks/scenes.py``. For each scene and method it p
 per plan, ``min`` (each seed's fastest plan, averaged over the seeds: the figure a busy host moves least, for
 comparing two versions of the code), the ratio of channel-sequence's p50 to A*'s, the floor (the median time of one
 Delaunay triangulation of the same points by the same backend, measured in the same run) and the ratio p50 / floor,
-the segments per plan and the mean time per stage. Then, per method, the exponent of a power-law fit of p50 against
+the segments per plan, the share of plans with a path the ego can drive (``ok``: a plan that finds no channel
+is fast and fails) and the mean time per stage. Then, per method, the exponent of a power-law fit of p50 against
 the node count over the district scenes, and the peak memory (tracemalloc) of one channel-sequence plan on the
 largest scene. Compile time of the kernels is measured apart, by ``benchmarks/bench_compile.py``.
 
@@ -54,7 +55,7 @@ def main() -> None:
     cfg = tc.PlannerConfig.from_strings(args.planner).replace(event_mode=args.event_mode, mesh_backend=args.backend)
     seeds = parse_seeds(args.seeds)
     print(f"{'scene':<15} {'nodes':>6} {'method':<17} {'p50 ms':>8} {'p99 ms':>8} {'min ms':>8} {'vs A*':>6} "
-          f"{'floor ms':>8} {'ratio':>6} {'segs':>5}  stages (mean ms)")
+          f"{'floor ms':>8} {'ratio':>6} {'segs':>5} {'ok':>5}  stages (mean ms)")
     p50s: dict[str, list[tuple[int, float]]] = {}
     largest = None
     for name in args.scenes.split(","):
@@ -65,14 +66,14 @@ def main() -> None:
         for method in tc.config.METHODS:
             rows[method] = time_plans(items, method, cfg, args.repeat, args.loop, args.warm_start)
         base = np.percentile(rows["astar"][0], 50)
-        for method, (t, segs, stages) in rows.items():
+        for method, (t, segs, stages, usable) in rows.items():
             p50 = np.percentile(t, 50)
             if name.startswith("district-"):
                 p50s.setdefault(method, []).append((nodes, p50))
             fastest = t.reshape(len(items), args.repeat).min(axis=1).mean()
             print(f"{name:<15} {nodes:>6} {method:<17} {p50 * 1e3:8.2f} {np.percentile(t, 99) * 1e3:8.2f} "
                   f"{fastest * 1e3:8.2f} {p50 / base:6.2f} {floor * 1e3:8.2f} {p50 / floor:6.1f} "
-                  f"{np.mean(segs):5.1f}  {stage_text(stages)}")
+                  f"{np.mean(segs):5.1f} {np.mean(usable):5.0%}  {stage_text(stages)}")
         if largest is None or nodes > largest[0]:
             largest = (nodes, items[0])
     for method, pts in p50s.items():
