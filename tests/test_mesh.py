@@ -299,9 +299,60 @@ def test_wall_pair_bound_is_a_mesh_error(monkeypatch):
 
     pts = np.array([[0.0, 0.0], [1.0, -0.5], [2.0, 0.0], [1.0, 0.5]])
     assert Mesh(pts, np.zeros(4), walls=np.array([[0, 2]])).blocked.any()  # the wall 0-2 crosses edge 1-3
+    # The walk from node 0 examines two pairs: the triangle (0, 1, 3) at node 0, whose edge 1-3 the wall crosses,
+    # and the step across it into (1, 2, 3), whose third node is the wall's far end.
     monkeypatch.setattr(walls, "MAX_WALL_PAIRS", 2)
-    with pytest.raises(MeshError, match="more than 2 \\(wall, edge\\) pairs"):
+    assert Mesh(pts, np.zeros(4), walls=np.array([[0, 2]])).blocked.any()
+    monkeypatch.setattr(walls, "MAX_WALL_PAIRS", 1)
+    with pytest.raises(MeshError, match="more than 1 \\(wall, edge\\) pairs"):
         _ = Mesh(pts, np.zeros(4), walls=np.array([[0, 2]])).blocked
+
+
+def test_wall_sweep_counts_the_pairs_whose_boxes_meet():
+    # The sweep (the walk's fallback) pairs wall 0-2, the box [0, 2] x [0, 0], with the five edges of the rhombus:
+    # every edge's box reaches y = 0.
+    from topochannel.walls import _sweep_walls
+
+    pts = np.array([[0.0, 0.0], [1.0, -0.5], [2.0, 0.0], [1.0, 0.5]])
+    mesh = Mesh(pts, np.zeros(4))
+    wall = np.array([[0, 2]])
+    assert not _sweep_walls(mesh.points, mesh.simplices, mesh.neighbors, wall, 4)[0]
+    ok, crossings, on_walls = _sweep_walls(mesh.points, mesh.simplices, mesh.neighbors, wall, 5)
+    assert ok and len(crossings) == 1 and len(on_walls) == 0
+    t, i = crossings[0, 1:3]
+    assert {int(v) for v in mesh.simplices[t, [(i + 1) % 3, (i + 2) % 3]]} == {1, 3}
+
+
+@settings(derandomize=True, max_examples=150, deadline=None)
+@given(st.integers(0, 10_000), st.integers(4, 40), st.sampled_from(["lattice", "uniform", "rows"]),
+       st.integers(1, 12))
+def test_wall_walk_finds_the_rows_the_sweep_finds(seed, n, layout, n_walls):
+    # The walk along each wall against the sweep over every edge, on layouts full of walls through nodes and along
+    # edges (lattice points, collinear rows).
+    from topochannel.walls import _DONE, _sweep_walls, _walk_walls
+
+    rng = np.random.default_rng(seed)
+    if layout == "lattice":
+        pts = np.unique(rng.integers(0, 6, (n, 2)), axis=0).astype(float)
+    elif layout == "rows":
+        pts = np.unique(np.column_stack([rng.integers(0, 12, n), rng.integers(0, 3, n) * 2.0]), axis=0).astype(float)
+    else:
+        pts = rng.uniform(0.0, 10.0, (n, 2))
+    pts = np.vstack([pts, corner_nodes(np.array([-1.0, -1.0, 12.0, 12.0]), 3.0)])
+    mesh = Mesh(pts, np.zeros(len(pts)))
+    m = len(pts) - 4
+    walls = rng.integers(0, m, (n_walls, 2))
+    walls = walls[walls[:, 0] != walls[:, 1]]
+    edges = {tuple(e) for e in mesh.edges.tolist()}
+    missing = np.array([w for w in walls if tuple(sorted(w)) not in edges], dtype=np.int64).reshape(-1, 2)
+    if len(missing) == 0:
+        return
+    ok, c_sweep, n_sweep = _sweep_walls(mesh.points, mesh.simplices, mesh.neighbors, missing, 10**9)
+    state, c_walk, n_walk = _walk_walls(mesh.points, mesh.simplices, mesh.neighbors, missing, 10**9)
+    assert ok and state == _DONE
+    assert sorted(map(tuple, c_walk.tolist())) == sorted(map(tuple, c_sweep.tolist()))
+    assert sorted(map(tuple, n_walk.tolist())) == sorted(map(tuple, n_sweep.tolist()))
+    assert len(c_walk) >= len(missing)  # a wall that is not a mesh edge crosses an edge or runs along one
 
 
 def _hard_both(coords, clearance, q):

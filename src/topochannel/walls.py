@@ -16,7 +16,7 @@ from .predicates import UNDECIDED, orient2d, orient_scratch, orient_sign_of
 
 __all__ = ["wall_blocking", "wall_keys", "MAX_WALL_PAIRS"]
 
-MAX_WALL_PAIRS = 50_000_000  # (wall, edge) pairs whose bounding boxes meet, at most, for walls not mesh edges
+MAX_WALL_PAIRS = 50_000_000  # (wall, edge) pairs examined, at most, for walls not mesh edges
 
 
 def wall_keys(walls: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -87,7 +87,7 @@ def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarr
         return half, split
     if state == _TOO_MANY:
         raise MeshError(f"{len(missing)} walls are not mesh edges (of {len(pairs)}); more than {MAX_WALL_PAIRS} "
-                        "(wall, edge) pairs meet in their bounding boxes")
+                        "(wall, edge) pairs to examine")
     # Signs the compiled exact path cannot give (inputs outside EXACT_RANGE) are computed with integers, in place.
     for k in np.flatnonzero(crossings[:, 3] == UNDECIDED):
         w, t, i = crossings[k, :3]
@@ -102,7 +102,7 @@ def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarr
     return half, split
 
 
-_DONE, _TOO_MANY, _UNDECIDED_LEFT = 0, 1, 2
+_DONE, _TOO_MANY, _UNDECIDED_LEFT, _WALK_LOST = 0, 1, 2, 3
 
 
 @jit
@@ -119,11 +119,14 @@ def _wall_pass(pts, simp, nbr, keys, first, pairs, limit):
     no_c, no_n = np.empty((0, 4), dtype=np.int64), np.empty((0, 3), dtype=np.int64)
     if missing.shape[0] == 0:
         return _DONE, half, split, missing, no_c, no_n
-    # Walls that are not mesh edges: the edges that cross them, each undirected edge tested once (by its first
-    # half). Edges and walls are paired by their bounding boxes first (a sweep over the walls sorted by x), then
-    # decided by orientation signs.
-    ok, crossings, on_walls = _sweep_walls(pts, simp, nbr, missing, limit)
-    if not ok:
+    # Walls that are not mesh edges: the edges that cross them, found by walking the mesh along each wall. Where
+    # the walk cannot go on (a sign the expansions cannot give, or a mesh it cannot walk), every edge is paired
+    # with the walls by bounding boxes (a sweep over the walls sorted by x) and decided by orientation signs.
+    state, crossings, on_walls = _walk_walls(pts, simp, nbr, missing, limit)
+    if state == _WALK_LOST:
+        ok, crossings, on_walls = _sweep_walls(pts, simp, nbr, missing, limit)
+        state = _DONE if ok else _TOO_MANY
+    if state == _TOO_MANY:
         return _TOO_MANY, half, split, missing, no_c, no_n
     for k in range(crossings.shape[0]):
         if crossings[k, 3] == UNDECIDED:
@@ -221,6 +224,134 @@ def _pair_verdict(pts, ea, eb, p, q, o1, o2, o3, o4):
 
 
 @jit
+def _walk_walls(pts, simp, nbr, missing, limit):
+    """The rows of :func:`_sweep_walls`, by walking the mesh from one end of each missing wall to the other: the
+    edges the wall crosses (their first half, verdict 1) and the nodes strictly inside it, in time proportional to
+    them instead of to the mesh.
+
+    From a node s on the wall (its first end, then each node it passes through), the triangles around s are turned
+    until one holds the wall's direction: an edge (s, r) running along the wall (r on it, ahead), or a triangle
+    (s, a, b) with a right of the wall and b left of it, whose edge a-b the wall crosses. From there it crosses edge
+    after edge, each leaving the triangle on the side its third node does not take, until that node is the far end
+    or lies on the wall (the walk goes on from it). The signs are the exact orientations of the sweep, and every
+    edge the sweep finds crossing (a transversal crossing, or a run along the wall) and every node strictly inside
+    the wall lies on this path, so the rows are the sweep's (their order aside). Returns (state, crossings,
+    on_walls): state :data:`_DONE`, :data:`_TOO_MANY` (past ``limit`` pairs examined), or :data:`_WALK_LOST`
+    where a sign needs integers or the walk leaves the mesh (then the caller sweeps)."""
+    no_c, no_n = np.empty((0, 4), dtype=np.int64), np.empty((0, 3), dtype=np.int64)
+    m = pts.shape[0]
+    t_count = simp.shape[0]
+    around = np.full(m, -1, dtype=np.int64)  # a triangle at each node
+    for t in range(t_count):
+        for j in range(3):
+            around[simp[t, j]] = t
+    w = orient_scratch()
+    crossings = [(0, 0, 0, 0)]
+    crossings.pop()
+    on_walls = [(0, 0, 0)]
+    on_walls.pop()
+    count = 0
+    for k in range(missing.shape[0]):
+        p, q = missing[k, 0], missing[k, 1]
+        dx, dy = pts[q, 0] - pts[p, 0], pts[q, 1] - pts[p, 1]
+        s = p
+        steps = 0
+        while s != q:
+            # Turn around s: counter-clockwise from a triangle at it, then clockwise where the hull stops the turn.
+            t0 = around[s]
+            t = t0
+            turn = 0
+            found = -1  # 0: an edge (s, r) along the wall; 1: triangle t, the wall leaving it through edge a-b
+            r, e, right, left = -1, -1, -1, -1
+            while True:
+                count += 1
+                steps += 1
+                if count > limit:
+                    return _TOO_MANY, no_c, no_n
+                if steps > 2 * t_count + 2:
+                    return _WALK_LOST, no_c, no_n
+                j = 0 if simp[t, 0] == s else (1 if simp[t, 1] == s else 2)
+                a, b = simp[t, (j + 1) % 3], simp[t, (j + 2) % 3]
+                oa = orient_sign_of(pts, p, q, a, w)
+                ob = orient_sign_of(pts, p, q, b, w)
+                if oa == UNDECIDED or ob == UNDECIDED:
+                    return _WALK_LOST, no_c, no_n
+                for v, ov, opp in ((a, oa, (j + 2) % 3), (b, ob, (j + 1) % 3)):
+                    if ov == 0 and found < 0:
+                        ahead = (pts[v, 0] - pts[s, 0]) * dx + (pts[v, 1] - pts[s, 1]) * dy
+                        if ahead == 0:  # underflow: the sweep tells
+                            return _WALK_LOST, no_c, no_n
+                        if ahead > 0:
+                            found, r, e = 0, v, opp
+                if found < 0 and oa < 0 and ob > 0:
+                    found, e, right, left = 1, j, a, b
+                if found >= 0:
+                    break
+                nt = nbr[t, (j + 1) % 3] if turn == 0 else nbr[t, (j + 2) % 3]
+                if nt < 0 and turn == 0:
+                    turn = 1
+                    j0 = 0 if simp[t0, 0] == s else (1 if simp[t0, 1] == s else 2)
+                    nt = nbr[t0, (j0 + 2) % 3]
+                if nt < 0 or nt == t0:
+                    return _WALK_LOST, no_c, no_n
+                t = nt
+            if found == 0:
+                crossings.append(_first_half(nbr, k, t, e))
+                s = r
+            else:
+                while True:  # across edge e of t, which runs from ``right`` (right of the wall) to ``left``
+                    crossings.append(_first_half(nbr, k, t, e))
+                    n = nbr[t, e]
+                    count += 1
+                    steps += 1
+                    if n < 0 or count > limit or steps > 2 * t_count + 2:
+                        return (_TOO_MANY if count > limit else _WALK_LOST), no_c, no_n
+                    jn = 0 if nbr[n, 0] == t else (1 if nbr[n, 1] == t else 2)
+                    c = simp[n, jn]
+                    if c == q:
+                        s = q
+                        break
+                    oc = orient_sign_of(pts, p, q, c, w)
+                    if oc == UNDECIDED:
+                        return _WALK_LOST, no_c, no_n
+                    if oc == 0:
+                        s = c
+                        break
+                    if oc > 0:
+                        e = 0 if simp[n, 0] == left else (1 if simp[n, 1] == left else 2)  # out through right-c
+                        left = c
+                    else:
+                        e = 0 if simp[n, 0] == right else (1 if simp[n, 1] == right else 2)  # through c-left
+                        right = c
+                    t = n
+            if s != q:
+                on = _inside_wall(pts, p, q, s, w)
+                if on == UNDECIDED:
+                    return _WALK_LOST, no_c, no_n
+                if on == 1:
+                    on_walls.append((k, s, 1))
+    out_c = np.empty((len(crossings), 4), dtype=np.int64)
+    for i in range(len(crossings)):
+        out_c[i, 0], out_c[i, 1], out_c[i, 2], out_c[i, 3] = crossings[i]
+    out_n = np.empty((len(on_walls), 3), dtype=np.int64)
+    for i in range(len(on_walls)):
+        out_n[i, 0], out_n[i, 1], out_n[i, 2] = on_walls[i]
+    return _DONE, out_c, out_n
+
+
+@jit
+def _first_half(nbr, wall, t, i):
+    """The crossing row (wall, triangle, edge, 1) of edge i of triangle t, by the edge's first half (the one of the
+    lower triangle index, as the sweep tests it)."""
+    n = nbr[t, i]
+    if 0 <= n < t:
+        for j in range(3):
+            if nbr[n, j] == t:
+                return wall, n, j, 1
+    return wall, t, i, 1
+
+
+@jit
 def _sweep_walls(pts, simp, nbr, missing, limit):
     """Every undirected edge (its first half) against the missing walls whose bounding boxes meet its own, by a
     sweep over the walls sorted by x. Returns (False, ...) past ``limit`` such pairs; else True, the (wall, triangle,
@@ -289,14 +420,29 @@ def _sweep_walls(pts, simp, nbr, missing, limit):
 
 @jit
 def _crossing(pts, ea, eb, p, q, w, o):
-    """Whether edge (ea, eb) crosses wall (p, q): 1, 0, or :data:`UNDECIDED` (integer signs needed)."""
-    ids = _pair_triples(ea, eb, p, q)
-    for k in range(4):
-        o[k] = 0
-        if ids[k, 0] >= 0:
-            o[k] = orient_sign_of(pts, ids[k, 0], ids[k, 1], ids[k, 2], w)
-            if o[k] == UNDECIDED:
-                return UNDECIDED
+    """Whether edge (ea, eb) crosses wall (p, q): 1, 0, or :data:`UNDECIDED` (integer signs needed). The signs of
+    :func:`_pair_triples`, without its array: where the wall's two ends lie strictly on one side of the edge's line
+    (most pairs whose boxes meet) the answer is 0 whatever the other two signs, and they are not computed."""
+    if ea == p or ea == q or eb == p or eb == q:
+        s = ea if (ea == p or ea == q) else eb
+        o[0] = orient_sign_of(pts, s, eb if s == ea else ea, q if s == p else p, w)
+        if o[0] == UNDECIDED:
+            return UNDECIDED
+        return _pair_verdict(pts, ea, eb, p, q, o[0], 0, 0, 0)
+    o[0] = orient_sign_of(pts, ea, eb, p, w)
+    if o[0] == UNDECIDED:
+        return UNDECIDED
+    o[1] = orient_sign_of(pts, ea, eb, q, w)
+    if o[1] == UNDECIDED:
+        return UNDECIDED
+    if o[0] * o[1] > 0:
+        return 0  # _pair_verdict's answer for any o3, o4: it needs o1 * o2 <= 0, or o1 = o2 = 0
+    o[2] = orient_sign_of(pts, p, q, ea, w)
+    if o[2] == UNDECIDED:
+        return UNDECIDED
+    o[3] = orient_sign_of(pts, p, q, eb, w)
+    if o[3] == UNDECIDED:
+        return UNDECIDED
     return _pair_verdict(pts, ea, eb, p, q, o[0], o[1], o[2], o[3])
 
 
