@@ -2,8 +2,11 @@
 
 A wall is a node pair joined by a boundary segment. A triangle edge is blocked when it is a wall, or when it crosses a
 wall that is not itself a mesh edge; a triangle that such a wall enters through a vertex lying on it and leaves
-through the opposite edge is split by it. Orientation signs come from the float filter or an error-free check
-(:func:`topochannel.predicates.orient_sign`); the few it cannot decide are computed with exact integers.
+through the opposite edge is split by it. The edges a missing wall crosses are found by walking the mesh along the
+wall from one end to the other; where the walk cannot go on, by a sweep pairing every edge with the walls by their
+bounding boxes. Orientation signs come from the float filter or the expansions
+(:func:`topochannel.predicates.orient_sign_of`); the few these cannot decide (coordinates beyond
+:data:`topochannel.predicates.EXACT_RANGE`) are computed with exact integers, after the sweep.
 """
 
 from __future__ import annotations
@@ -330,13 +333,21 @@ def _walk_walls(pts, simp, nbr, missing, limit):
                     return _WALK_LOST, no_c, no_n
                 if on == 1:
                     on_walls.append((k, s, 1))
-    out_c = np.empty((len(crossings), 4), dtype=np.int64)
-    for i in range(len(crossings)):
-        out_c[i, 0], out_c[i, 1], out_c[i, 2], out_c[i, 3] = crossings[i]
-    out_n = np.empty((len(on_walls), 3), dtype=np.int64)
-    for i in range(len(on_walls)):
-        out_n[i, 0], out_n[i, 1], out_n[i, 2] = on_walls[i]
+    out_c, out_n = _row_arrays(crossings, on_walls)
     return _DONE, out_c, out_n
+
+
+@jit
+def _row_arrays(crossings, on_walls):
+    """The crossing rows (wall, triangle, edge, verdict) and on-wall rows (wall, node, verdict), lists of tuples, as
+    two int arrays."""
+    out_c = np.empty((len(crossings), 4), dtype=np.int64)
+    for k in range(len(crossings)):
+        out_c[k, 0], out_c[k, 1], out_c[k, 2], out_c[k, 3] = crossings[k]
+    out_n = np.empty((len(on_walls), 3), dtype=np.int64)
+    for k in range(len(on_walls)):
+        out_n[k, 0], out_n[k, 1], out_n[k, 2] = on_walls[k]
+    return out_c, out_n
 
 
 @jit
@@ -409,12 +420,7 @@ def _sweep_walls(pts, simp, nbr, missing, limit):
                     if on != 0 and wall * m + r not in seen:
                         seen.add(wall * m + r)
                         on_walls.append((wall, r, on))
-    out_c = np.empty((len(crossings), 4), dtype=np.int64)
-    for k in range(len(crossings)):
-        out_c[k, 0], out_c[k, 1], out_c[k, 2], out_c[k, 3] = crossings[k]
-    out_n = np.empty((len(on_walls), 3), dtype=np.int64)
-    for k in range(len(on_walls)):
-        out_n[k, 0], out_n[k, 1], out_n[k, 2] = on_walls[k]
+    out_c, out_n = _row_arrays(crossings, on_walls)
     return True, out_c, out_n
 
 
