@@ -83,6 +83,12 @@ def test_max_due_is_the_count_of_certificates_failing_in_the_window(seed, n, t):
         assert mesh.moved(pts, vel, 0.0, t, max_due=due - 1) is None
 
 
+def test_negative_max_due_is_refused():
+    mesh = Mesh(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.2]]), np.zeros(4))
+    with pytest.raises(ValueError, match="max_due must be >= 0, got -1"):
+        mesh.moved(mesh.points, np.zeros((4, 2)), 0.0, 1.0, max_due=-1)
+
+
 def test_max_due_of_each_setting():
     assert tc.PlannerConfig().max_due(441) == 220  # the incremental backend: 0.5 per node
     assert tc.PlannerConfig(mesh_backend="scipy").max_due(441) == 882  # Qhull triangulates slower: 2 per node

@@ -169,6 +169,20 @@ def test_edge_crossing_a_wall_is_blocked():
     assert not Mesh(pts, np.zeros(4)).blocked.any()
 
 
+@pytest.mark.parametrize("walls, message", [
+    ([[0, 10**6]], r"wall 0 names node \[0, 1000000\] outside 0..3"),
+    ([[0, 2], [-1, 2]], r"wall 1 names node \[-1, 2\] outside 0..3"),
+    ([[1, 1]], "wall 0 joins node 1 to itself"),
+    ([[0.0, 2.0]], r"walls must be a \(W, 2\) int array"),
+    ([0, 2], r"walls must be a \(W, 2\) int array"),
+])
+def test_walls_that_name_no_nodes_are_a_mesh_error(walls, message):
+    # Compiled code indexes the nodes with the wall ids: an id out of range read past the arrays.
+    pts = np.array([[0.0, 0.0], [1.0, -0.5], [2.0, 0.0], [1.0, 0.5]])
+    with pytest.raises(MeshError, match=message):
+        Mesh(pts, np.zeros(4), walls=np.array(walls))
+
+
 def test_wall_that_is_a_mesh_edge_is_blocked():
     pts = np.array([[0.0, 0.0], [1.0, -0.5], [2.0, 0.0], [1.0, 0.5]])
     mesh = Mesh(pts, np.zeros(4), walls=np.array([[3, 1]]))

@@ -70,6 +70,8 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     nbr = np.array(neighbors, dtype=np.int64)
     max_flips = 20 * len(simp) + 100 if max_flips is None else int(max_flips)
     max_due = 3 * len(simp) if max_due is None else int(max_due)  # an edge is due once in the first pass at most
+    if max_due < 0:
+        raise ValueError(f"max_due must be >= 0, got {max_due}")
     unsure = np.zeros(simp.shape, dtype=np.bool_)
     if rows is None:
         valid = np.ones(len(simp), dtype=np.bool_)

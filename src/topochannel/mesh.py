@@ -235,7 +235,7 @@ class Mesh:
     radii : (M,) array, m
     walls : (W, 2) int array, optional
         Node pairs joined by a boundary segment; every mesh edge that is such a pair, or that crosses one, is
-        blocked.
+        blocked. A MeshError names a wall whose ids are not nodes, or that joins a node to itself.
     backend : str
         ``"incremental"`` (the default: :mod:`topochannel.delaunay`, Bowyer-Watson with exact predicates, 3-6 times
         faster than Qhull here; it hands coordinates beyond :data:`topochannel.predicates.EXACT_RANGE` to Qhull),
@@ -259,10 +259,10 @@ class Mesh:
         check_option("backend", backend, BACKENDS)
         self.points = np.asarray(points, dtype=float)
         self.radii = np.asarray(radii, dtype=float)
-        self.walls = np.empty((0, 2), dtype=np.intp) if walls is None else np.asarray(walls, dtype=np.intp)
         self.backend = backend
         if self.points.ndim != 2 or self.points.shape[1] != 2:
             raise MeshError(f"points must be an (M, 2) array, got shape {self.points.shape}")
+        self.walls = _checked_walls(walls, len(self.points)) if not _own else walls
         bad = ~np.isfinite(self.points).all(axis=1)
         if bad.any():
             i = int(np.argmax(bad))
@@ -619,6 +619,26 @@ def _canonical(simplices: np.ndarray, neighbors: np.ndarray, copy: bool = True) 
     nbr = as_array(neighbors, dtype=np.int64)
     _canonical_rows(simp, nbr)
     return simp, nbr
+
+
+def _checked_walls(walls, m: int) -> np.ndarray:
+    """The walls given to :class:`Mesh` as a (W, 2) intp array of node pairs, checked: compiled code indexes the
+    nodes with them."""
+    if walls is None:
+        return np.empty((0, 2), dtype=np.intp)
+    w = np.asarray(walls)
+    if w.size == 0:
+        return np.empty((0, 2), dtype=np.intp)
+    if w.ndim != 2 or w.shape[1] != 2 or not np.issubdtype(w.dtype, np.integer):
+        raise MeshError(f"walls must be a (W, 2) int array of node pairs, got {w.dtype} {w.shape}")
+    if w.min() < 0 or w.max() >= m:
+        i = int(np.argmax(((w < 0) | (w >= m)).any(axis=1)))
+        raise MeshError(f"wall {i} names node {w[i].tolist()} outside 0..{m - 1}")
+    loops = w[:, 0] == w[:, 1]
+    if loops.any():
+        i = int(np.argmax(loops))
+        raise MeshError(f"wall {i} joins node {int(w[i, 0])} to itself")
+    return w.astype(np.intp, copy=False)
 
 
 def _given_rows(triangulation, m: int) -> tuple[np.ndarray, np.ndarray]:

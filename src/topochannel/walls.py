@@ -68,14 +68,18 @@ def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarr
     ----------
     points : (M, 2) array, m
     simplices, neighbors : (T, 3) int arrays
+        A valid triangulation of the points, counter-clockwise, as :class:`topochannel.mesh.Mesh` holds (the
+        walk along a wall relies on it; the sweep it falls back on where the walk cannot go on does not).
     walls : (W, 2) int array
+        Node pairs, ids in 0..M-1 (not checked here: :class:`topochannel.mesh.Mesh` checks them).
     keys, pairs, first : the walls without repeats, from :func:`wall_keys` (``first`` is computed here if not
         given)
 
     Raises
     ------
     MeshError
-        When more than :data:`MAX_WALL_PAIRS` (wall, edge) pairs meet in their bounding boxes.
+        When more than :data:`MAX_WALL_PAIRS` (wall, edge) pairs are to be examined: by the walk along the walls
+        that are not mesh edges, or by the sweep where the walk cannot go on (each has that budget).
     """
     if len(walls) == 0:
         return np.zeros((len(simplices), 3), dtype=bool), np.zeros(len(simplices), dtype=bool)
@@ -111,7 +115,8 @@ _DONE, _TOO_MANY, _UNDECIDED_LEFT, _WALK_LOST = 0, 1, 2, 3
 @jit
 def _wall_pass(pts, simp, nbr, keys, first, pairs, limit):
     """:func:`wall_blocking` in compiled code: the wall edges, then the walls that are not mesh edges (``missing``)
-    against the edges by :func:`_sweep_walls`, and their crossings applied. Returns (state, half, split, missing,
+    against the edges by :func:`_walk_walls` (by :func:`_sweep_walls` where the walk cannot go on), and their
+    crossings applied. Returns (state, half, split, missing,
     crossings, on_walls): state :data:`_DONE` (half and split final), :data:`_TOO_MANY` (past ``limit`` pairs), or
     :data:`_UNDECIDED_LEFT` (some signs need integers: the caller decides them and applies the crossings)."""
     half = np.zeros((simp.shape[0], 3), dtype=np.bool_)
@@ -238,7 +243,9 @@ def _walk_walls(pts, simp, nbr, missing, limit):
     after edge, each leaving the triangle on the side its third node does not take, until that node is the far end
     or lies on the wall (the walk goes on from it). The signs are the exact orientations of the sweep, and every
     edge the sweep finds crossing (a transversal crossing, or a run along the wall) and every node strictly inside
-    the wall lies on this path, so the rows are the sweep's (their order aside). Returns (state, crossings,
+    the wall lies on this path, so the rows are the sweep's (their order aside; the walk has no undecided rows,
+    since it gives way where a sign needs integers). It relies on what :class:`topochannel.mesh.Mesh` holds: a
+    valid counter-clockwise triangulation covering the hull, no node inside an edge. Returns (state, crossings,
     on_walls): state :data:`_DONE`, :data:`_TOO_MANY` (past ``limit`` pairs examined), or :data:`_WALK_LOST`
     where a sign needs integers or the walk leaves the mesh (then the caller sweeps)."""
     no_c, no_n = np.empty((0, 4), dtype=np.int64), np.empty((0, 3), dtype=np.int64)
