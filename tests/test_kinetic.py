@@ -6,8 +6,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import topochannel as tc
-from topochannel.examples import road_scene
 from topochannel.certificates import first_inside_exact, incircle_polynomial
+from topochannel.examples import road_scene
 from topochannel.mesh import Mesh, corner_nodes, delaunay_contains
 
 from helpers import check_valid_mesh as _check_valid

@@ -173,8 +173,8 @@ def test_edge_crossing_a_wall_is_blocked():
     ([[0, 10**6]], r"wall 0 names node \[0, 1000000\] outside 0..3"),
     ([[0, 2], [-1, 2]], r"wall 1 names node \[-1, 2\] outside 0..3"),
     ([[1, 1]], "wall 0 joins node 1 to itself"),
-    ([[0.0, 2.0]], r"walls must be a \(W, 2\) int array"),
-    ([0, 2], r"walls must be a \(W, 2\) int array"),
+    ([[0.0, 2.0]], r"walls must be an integer array of shape \(W, 2\), got float64 \(1, 2\)"),
+    ([0, 2], r"walls must be an integer array of shape \(W, 2\), got int64 \(2,\)"),
 ])
 def test_walls_that_name_no_nodes_are_a_mesh_error(walls, message):
     # Compiled code indexes the nodes with the wall ids: an id out of range read past the arrays.

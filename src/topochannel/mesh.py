@@ -36,6 +36,7 @@ from .predicates import (
     orient_sign,
     scratch,
 )
+from .scene import wall_pairs
 from .walls import wall_blocking, wall_keys
 
 __all__ = ["Mesh", "MeshError", "corner_nodes", "delaunay_contains", "BACKENDS"]
@@ -622,23 +623,12 @@ def _canonical(simplices: np.ndarray, neighbors: np.ndarray, copy: bool = True) 
 
 
 def _checked_walls(walls, m: int) -> np.ndarray:
-    """The walls given to :class:`Mesh` as a (W, 2) intp array of node pairs, checked: compiled code indexes the
+    """The walls given to :class:`Mesh`, checked (:func:`topochannel.scene.wall_pairs`): compiled code indexes the
     nodes with them."""
-    if walls is None:
-        return np.empty((0, 2), dtype=np.intp)
-    w = np.asarray(walls)
-    if w.size == 0:
-        return np.empty((0, 2), dtype=np.intp)
-    if w.ndim != 2 or w.shape[1] != 2 or not np.issubdtype(w.dtype, np.integer):
-        raise MeshError(f"walls must be a (W, 2) int array of node pairs, got {w.dtype} {w.shape}")
-    if w.min() < 0 or w.max() >= m:
-        i = int(np.argmax(((w < 0) | (w >= m)).any(axis=1)))
-        raise MeshError(f"wall {i} names node {w[i].tolist()} outside 0..{m - 1}")
-    loops = w[:, 0] == w[:, 1]
-    if loops.any():
-        i = int(np.argmax(loops))
-        raise MeshError(f"wall {i} joins node {int(w[i, 0])} to itself")
-    return w.astype(np.intp, copy=False)
+    arr, why, i = wall_pairs(walls, m)
+    if arr is None:
+        raise MeshError(f"walls {why}" if i is None else f"wall {i} {why}")
+    return arr
 
 
 def _given_rows(triangulation, m: int) -> tuple[np.ndarray, np.ndarray]:

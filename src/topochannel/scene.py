@@ -22,6 +22,7 @@ __all__ = [
     "LinearMotion",
     "Scene",
     "Ego",
+    "wall_pairs",
     "as_points",
     "as_point",
 ]
@@ -108,6 +109,28 @@ class LinearMotion(MotionModel):
     @property
     def linear_velocities(self) -> np.ndarray:
         return self.velocities
+
+
+def wall_pairs(walls, n: int) -> tuple[np.ndarray | None, str, int | None]:
+    """Walls (node pairs) among ``n`` nodes as a (W, 2) intp array, ``(array, "", None)``; or ``(None, what is
+    wrong, the index of the wall at fault or None)`` for another shape or type, an id outside 0..n-1, or a wall
+    from a node to itself. Shared by :class:`Scene` and :class:`topochannel.mesh.Mesh`, each with its own error."""
+    if walls is None:
+        return np.empty((0, 2), dtype=np.intp), "", None
+    arr = np.asarray(walls)
+    if arr.size == 0:
+        return np.empty((0, 2), dtype=np.intp), "", None
+    if arr.ndim != 2 or arr.shape[1] != 2 or not np.issubdtype(arr.dtype, np.integer):
+        return None, f"must be an integer array of shape (W, 2), got {arr.dtype} {arr.shape}", None
+    bad = (arr < 0) | (arr >= n)
+    if bad.any():
+        i = int(np.argwhere(bad)[0][0])
+        return None, f"names node {arr[i].tolist()} outside 0..{n - 1}", i
+    loops = arr[:, 0] == arr[:, 1]
+    if loops.any():
+        i = int(np.argmax(loops))
+        return None, f"joins node {arr[i, 0]} to itself", i
+    return arr.astype(np.intp, copy=False), "", None
 
 
 class Scene:
@@ -219,22 +242,10 @@ class Scene:
 
     @staticmethod
     def _check_walls(walls, n: int) -> np.ndarray:
-        if walls is None:
-            return np.empty((0, 2), dtype=np.intp)
-        arr = np.asarray(walls)
-        if arr.size == 0:
-            return np.empty((0, 2), dtype=np.intp)
-        if arr.ndim != 2 or arr.shape[1] != 2 or not np.issubdtype(arr.dtype, np.integer):
-            raise InvalidSceneError("walls", f"must be an integer array of shape (W, 2), got {arr.dtype} {arr.shape}")
-        bad = (arr < 0) | (arr >= n)
-        if bad.any():
-            i = int(np.argwhere(bad)[0][0])
-            raise InvalidSceneError("walls", f"names node {arr[i].tolist()} outside 0..{n - 1}", index=i)
-        loops = arr[:, 0] == arr[:, 1]
-        if loops.any():
-            i = int(np.argmax(loops))
-            raise InvalidSceneError("walls", f"joins node {arr[i, 0]} to itself", index=i)
-        return arr.astype(np.intp)
+        arr, why, i = wall_pairs(walls, n)
+        if arr is None:
+            raise InvalidSceneError("walls", why, index=i)
+        return arr
 
     @property
     def n(self) -> int:
