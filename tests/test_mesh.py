@@ -265,6 +265,22 @@ def test_oblique_wall_through_a_node_that_floats_cannot_place():
     assert not free.blocked.any()
 
 
+def test_wall_through_a_node_next_to_its_end_splits_the_triangle():
+    # The wall runs down x = 1 from (1, 4) to (1, 1 - 2^-53); node 2 at (1, 1) lies on it, one ulp of y inside its
+    # end. The triangle (2, 3, 4) has 2 as a vertex and the wall leaves it through edge 3-4 at y = 2.5: split.
+    # (A float test along the wall, (r - p).(q - p) < |q - p|^2, rounds to equality there and missed the node.)
+    pts = np.array([[1, 4], [1, 0.9999999999999999], [1, 1], [0, 2.5], [2, 2.5], [-1, 0], [3, 0], [-1, 5],
+                    [3, 5]], dtype=float)
+    mesh = Mesh(pts, np.zeros(9), walls=np.array([[0, 1]]))
+    t = mesh.find_triangle([2, 3, 4])
+    assert t >= 0 and mesh.blocked[t].all()
+    # Without node 2's closeness to the end, the same: the wall's end a little lower.
+    lower = pts.copy()
+    lower[1, 1] = 0.5
+    mesh = Mesh(lower, np.zeros(9), walls=np.array([[0, 1]]))
+    assert mesh.blocked[mesh.find_triangle([2, 3, 4])].all()
+
+
 def test_oblique_wall_beyond_the_expansions_range_is_decided_in_integers(monkeypatch):
     # The oblique wall through node r above, scaled by 2^150 (about 1.4e45 m: exactly, so r stays on the wall):
     # the float filter still cannot tell r's side, and the expansions stop at 1e40, so the sweep leaves those signs

@@ -461,15 +461,13 @@ def _crossing(pts, ea, eb, p, q, w, o):
 
 @jit
 def _inside_wall(pts, p, q, r, w):
-    """Whether node r lies strictly inside wall segment (p, q): 1, 0, or :data:`UNDECIDED`."""
+    """Whether node r lies strictly inside wall segment (p, q): 1, 0, or :data:`UNDECIDED`. Exact: a point on the
+    wall's line lies between its ends exactly where it lies in their bounding box (and is neither end; nodes of a
+    mesh do not coincide). A float test along the wall, as this once had, misses nodes within rounding of an end."""
     if r == p or r == q:
         return 0
     if not (min(pts[p, 0], pts[q, 0]) <= pts[r, 0] <= max(pts[p, 0], pts[q, 0])
             and min(pts[p, 1], pts[q, 1]) <= pts[r, 1] <= max(pts[p, 1], pts[q, 1])):
-        return 0
-    dx, dy = pts[q, 0] - pts[p, 0], pts[q, 1] - pts[p, 1]
-    along = (pts[r, 0] - pts[p, 0]) * dx + (pts[r, 1] - pts[p, 1]) * dy
-    if not (0 < along < dx * dx + dy * dy):
         return 0
     sign = orient_sign_of(pts, p, q, r, w)
     return 1 if sign == 0 else (UNDECIDED if sign == UNDECIDED else 0)
