@@ -442,20 +442,13 @@ def _crossing(pts, ea, eb, p, q, w, o):
         if o[0] == UNDECIDED:
             return UNDECIDED
         return _pair_verdict(pts, ea, eb, p, q, o[0], 0, 0, 0)
-    o[0] = orient_sign_of(pts, ea, eb, p, w)
-    if o[0] == UNDECIDED:
-        return UNDECIDED
-    o[1] = orient_sign_of(pts, ea, eb, q, w)
-    if o[1] == UNDECIDED:
-        return UNDECIDED
-    if o[0] * o[1] > 0:
-        return 0  # _pair_verdict's answer for any o3, o4: it needs o1 * o2 <= 0, or o1 = o2 = 0
-    o[2] = orient_sign_of(pts, p, q, ea, w)
-    if o[2] == UNDECIDED:
-        return UNDECIDED
-    o[3] = orient_sign_of(pts, p, q, eb, w)
-    if o[3] == UNDECIDED:
-        return UNDECIDED
+    for k in range(4):  # (ea, eb, p), (ea, eb, q), (p, q, ea), (p, q, eb)
+        if k == 2 and o[0] * o[1] > 0:
+            return 0  # _pair_verdict's answer for any o3, o4: it needs o1 * o2 <= 0, or o1 = o2 = 0
+        x, y, z = (ea, eb, p) if k == 0 else ((ea, eb, q) if k == 1 else ((p, q, ea) if k == 2 else (p, q, eb)))
+        o[k] = orient_sign_of(pts, x, y, z, w)
+        if o[k] == UNDECIDED:
+            return UNDECIDED
     return _pair_verdict(pts, ea, eb, p, q, o[0], o[1], o[2], o[3])
 
 
