@@ -61,8 +61,13 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     (simplices, neighbors) at ``t_to`` (same triangle count, rows rewritten in place of copies), or None where the
     hull's nodes move, a node would leave the hull, a triangle (of ``rows``) turns over at ``t_to`` (a certificate
     lost to rounding, or a held edge crossed), more certificates fall due than ``max_due``, the flips pass their
-    bound (``max_flips``), the neighbour entries
-    come out of step (a flip where two nodes met on one spot), or the exact rounds (:data:`EXACT_ROUNDS`) run out.
+    bound (``max_flips``), the neighbour entries come out of step (a flip where two nodes met on one spot), or the
+    exact rounds (:data:`EXACT_ROUNDS`) run out.
+
+    Raises
+    ------
+    ValueError
+        Where ``rows`` is not a (T,) mask or ``max_due`` is negative.
     """
     base = np.ascontiguousarray(base, dtype=float)
     vel = np.ascontiguousarray(velocities, dtype=float)

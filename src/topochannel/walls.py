@@ -116,9 +116,9 @@ _DONE, _TOO_MANY, _UNDECIDED_LEFT, _WALK_LOST = 0, 1, 2, 3
 def _wall_pass(pts, simp, nbr, keys, first, pairs, limit):
     """:func:`wall_blocking` in compiled code: the wall edges, then the walls that are not mesh edges (``missing``)
     against the edges by :func:`_walk_walls` (by :func:`_sweep_walls` where the walk cannot go on), and their
-    crossings applied. Returns (state, half, split, missing,
-    crossings, on_walls): state :data:`_DONE` (half and split final), :data:`_TOO_MANY` (past ``limit`` pairs), or
-    :data:`_UNDECIDED_LEFT` (some signs need integers: the caller decides them and applies the crossings)."""
+    crossings applied. Returns (state, half, split, missing, crossings, on_walls): state :data:`_DONE` (half and
+    split final), :data:`_TOO_MANY` (past ``limit`` pairs), or :data:`_UNDECIDED_LEFT` (some signs need integers:
+    the caller decides them and applies the crossings)."""
     half = np.zeros((simp.shape[0], 3), dtype=np.bool_)
     split = np.zeros(simp.shape[0], dtype=np.bool_)
     found = np.zeros(keys.shape[0], dtype=np.bool_)
