@@ -60,8 +60,8 @@ def main() -> None:
     updates, searches = [], []
     kinetic, kernel = mesh_module.kinetic_update, search_module._astar_kernel
 
-    def record_update(simp, nbr, base, vel, t0, t1):
-        out = kinetic(simp, nbr, base, vel, t0, t1)
+    def record_update(simp, nbr, base, vel, t0, t1, **bounds):
+        out = kinetic(simp, nbr, base, vel, t0, t1, **bounds)
         updates.append((np.array(simp), np.array(nbr), base, vel, t0, t1, None if out is None else
                         (out[0].copy(), out[1].copy())))
         return out
@@ -82,7 +82,8 @@ def main() -> None:
                 scene, ego, goal = make(name, seed)
                 updates.clear()
                 searches.clear()
-                tc.plan(scene, ego, goal)
+                # Every predicted mesh by flips, the long windows too ("auto" rebuilds those): the updates studied.
+                tc.plan(scene, ego, goal, config=tc.PlannerConfig(mesh_updates="kinetic"))
                 chain = None  # (simplices, neighbors, known) of the restricted mesh the next update starts from
                 for simp, nbr, base, vel, t0, t1, out in updates:
                     source = [touched for rows, touched in searches if np.array_equal(rows, np.sort(simp, axis=1))]
