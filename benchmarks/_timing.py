@@ -18,14 +18,21 @@ def time_plans(items, method: str, cfg: tc.PlannerConfig, repeat: int, loop: flo
 
     With ``loop`` (s), plan k is on the scene advanced by ``k * loop`` s (each node at its position plus its velocity
     times that): a planner in a loop at that period; with ``warm`` too, each plan is given the last as ``previous``.
+    Before any timing, every scene is planned once as the timed plans will be (given a plan, where ``warm``), so that
+    each compiled kernel they use is loaded from its cache outside the timed plans (a first use costs 10-30 ms: a
+    warm-up plan that finds no channel runs no kinetic update, and the first carried mesh would load it).
 
     Returns the wall times (s), the segment counts and the per-stage times (s) of every plan (a stage a plan did
     not reach, no predicted mesh or no anchor check, counts 0 there, so that the means add up to the mean plan), and
     whether each plan has a path the ego can drive (:attr:`topochannel.Plan.ok`).
     """
     times, segs, timings, usable = [], [], [], []
-    for scene, ego, goal in items:
-        last = tc.plan(scene, ego, goal, method=method, config=cfg)
+    firsts = [tc.plan(scene, ego, goal, method=method, config=cfg) for scene, ego, goal in items]
+    if warm:
+        for (scene, ego, goal), first in zip(items, firsts):
+            tc.plan(scene if loop is None else advanced(scene, loop), ego, goal, method=method, config=cfg,
+                    previous=first)
+    for (scene, ego, goal), last in zip(items, firsts):
         for k in range(1, repeat + 1):
             here = scene if loop is None else advanced(scene, k * loop)
             previous = last if warm else None
