@@ -49,8 +49,8 @@ def time_plans(items, method: str, cfg: tc.PlannerConfig, repeat: int, loop: flo
 
 def advanced(scene: tc.Scene, t: float) -> tc.Scene:
     """The scene ``t`` s on: every node at its position plus its velocity times ``t``, velocities kept."""
-    return tc.Scene(scene.positions + scene.velocities * t, scene.velocities, scene.radii, scene.kinds,
-                    area=scene.area, walls=scene.walls)
+    return tc.Scene(scene.positions_at(t), scene.velocities, scene.radii, scene.kinds, area=scene.area,
+                    walls=scene.walls)
 
 
 def triangulator(pts: np.ndarray, backend: str):

@@ -681,9 +681,9 @@ def _triangulation_fault(points: np.ndarray, simp: np.ndarray, nbr: np.ndarray, 
     loop = _boundary_loop(after, int(b[0]), len(b)) if len(b) else np.empty(0, dtype=np.int64)
     if len(np.unique(b)) != len(b) or len(loop) != len(b) or len(simp) != 2 * m - 2 - len(b):
         return "its boundary is not one loop around all the triangles (a hole, or a node on it twice)"
-    turn = orient2d(points[loop], points[after[loop]], points[after[after[loop]]])
-    if (turn < 0).any():
-        return f"its hull is not convex at node {int(after[loop[int(np.argmax(turn < 0))]])}"
+    bends = orient2d(points[loop], points[after[loop]], points[after[after[loop]]])
+    if (bends < 0).any():
+        return f"its hull is not convex at node {int(after[loop[int(np.argmax(bends < 0))]])}"
     # Left turns only, and the edge directions go round once (one run of upward ones): a convex loop.
     d = points[after[loop]] - points[loop]  # the sign of a difference of doubles is exact
     up = (d[:, 1] > 0) | ((d[:, 1] == 0) & (d[:, 0] > 0))

@@ -141,10 +141,9 @@ def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config:
         The last cycle's plan, for a planner in a loop. Where the scene has the same nodes (count and walls; they
         may have moved), its present mesh is carried to the new positions by flips
         (:meth:`Mesh.carried_to`), much cheaper than a new triangulation for the small motions of a loop's period;
-        else, and where the flips do not apply,
-        the mesh is triangulated anew (see :attr:`Plan.carried`). A carried mesh is the one a new triangulation
-        gives (exactly Delaunay, co-circular ties broken by one rule), so the plan is the one made without
-        ``previous``.
+        else, and where the flips do not apply, the mesh is triangulated anew (see :attr:`Plan.carried`). A carried
+        mesh is the one a new triangulation gives (exactly Delaunay, co-circular ties broken by one rule), so the
+        plan is the one made without ``previous``.
 
     Returns
     -------
