@@ -20,7 +20,7 @@ from .config import PlannerConfig
 from .errors import NoPathError, SearchLimitError
 from .events import Event, predict_event
 from .geometry import _in_triangle, nearest_clear_xy
-from .mesh import Mesh, delaunay_contains
+from .mesh import Mesh, _contains
 from .search import Channel, Strategy, TimedStrategy, find_channel
 
 __all__ = [
@@ -204,13 +204,11 @@ def _cut(ch: Channel, ids: np.ndarray, ev: Event, tau: float, mesh_time: float, 
          extra: float, speed: float, exists):
     """Cut a channel at ``tau``: returns e, k (-1 if no anchor survives, by ``exists(k)`` of the channel position;
     any k survives when ``exists`` is None), the k the rule gave, and the subgoal."""
-    ex, ey, leg = _polyline_point(ch.waypoints, speed * (tau - mesh_time))
-    pos_tau = points[ids] + velocities[ids] * tau  # (K, 3, 2): the channel's triangles at tau
-    e = int(_ego_index(pos_tau, ex, ey, leg))
+    ex, ey, e = _ego_at(points, velocities, ids, tau, ch.waypoints, speed * (tau - mesh_time))
     k = k0 = cut_index(e, ev.index)
     while k >= 0:
         if exists is None or exists(k):
-            sx, sy = _clear_point_of(pos_tau, radii[ids[k]], k, extra, ex, ey)
+            sx, sy = _clear_point_at(points, velocities, radii, ids, k, tau, extra, ex, ey)
             if np.isfinite(sx) and np.isfinite(sy):
                 return e, k, k0, np.array([sx, sy])
         k -= 1
@@ -218,10 +216,29 @@ def _cut(ch: Channel, ids: np.ndarray, ev: Event, tau: float, mesh_time: float, 
 
 
 @jit
-def _clear_point_of(tri, radii, k, extra, qx, qy):
-    """The nearest clear point of triangle ``k`` of ``tri`` (K, 3, 2) to (qx, qy), its vertices' radii ``radii``."""
-    return nearest_clear_xy((tri[k, 0, 0], tri[k, 1, 0], tri[k, 2, 0]), (tri[k, 0, 1], tri[k, 1, 1], tri[k, 2, 1]),
-                            (radii[0] + extra, radii[1] + extra, radii[2] + extra), qx, qy)
+def _ego_at(points, velocities, ids, tau, waypoints, distance):
+    """The ego's estimated position ``distance`` m along ``waypoints``, and ``e``, the position in the channel
+    (node ids ``ids`` (K, 3)) of the triangle holding it, at ``tau`` s (:func:`ego_channel_index`)."""
+    ex, ey, leg = _polyline_point(waypoints, distance)
+    tri = np.empty((ids.shape[0], 3, 2))
+    for r in range(ids.shape[0]):
+        for j in range(3):
+            v = ids[r, j]
+            tri[r, j, 0] = points[v, 0] + velocities[v, 0] * tau
+            tri[r, j, 1] = points[v, 1] + velocities[v, 1] * tau
+    return ex, ey, _ego_index(tri, ex, ey, leg)
+
+
+@jit
+def _clear_point_at(points, velocities, radii, ids, k, tau, extra, qx, qy):
+    """The nearest clear point to (qx, qy) of channel triangle ``k`` (node ids ``ids[k]``) at ``tau`` s, keeping
+    ``radius + extra`` m from each vertex."""
+    a, b, c = ids[k, 0], ids[k, 1], ids[k, 2]
+    return nearest_clear_xy((points[a, 0] + velocities[a, 0] * tau, points[b, 0] + velocities[b, 0] * tau,
+                             points[c, 0] + velocities[c, 0] * tau),
+                            (points[a, 1] + velocities[a, 1] * tau, points[b, 1] + velocities[b, 1] * tau,
+                             points[c, 1] + velocities[c, 1] * tau),
+                            (radii[a] + extra, radii[b] + extra, radii[c] + extra), qx, qy)
 
 
 class _Clock:
@@ -321,6 +338,9 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
     """
     res = SequenceResult([], PlanStatus.SUCCESS, "", timings={} if timings is None else timings)
     clock = _Clock(res.timings)
+    points = np.ascontiguousarray(points, dtype=float)
+    velocities = np.ascontiguousarray(velocities, dtype=float)
+    radii = np.ascontiguousarray(radii, dtype=float)
     extra = ego_radius + cfg.padding
     min_width = 2.0 * extra
     strategy = TimedStrategy(min_width, speed, velocities)
@@ -332,8 +352,10 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         m = None
         if cfg.kinetic_updates and mesh is not None and t >= mesh_time:
             m = mesh.moved(points, velocities, mesh_time, t, max_due=cfg.max_due(len(points)))
-        if m is None:
+        if m is None and mesh is None:
             m = Mesh(points + velocities * t, radii, walls, backend=cfg.mesh_backend)
+        elif m is None:  # the same nodes and walls, triangulated anew
+            m = mesh._same_nodes(points + velocities * t, radii, None, cfg.mesh_backend)
         res.meshes += 1
         clock.add("triangulation" if mesh is None else "prediction", t0)
         return m
@@ -348,7 +370,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         t0 = time.perf_counter()
         nodes = ids[k]
         near = (mesh, ch.triangles[k], mesh_time, top_speed) if len(points) >= WALK_MIN_NODES else None
-        has = delaunay_contains(points, nodes, velocities, t, near=near)
+        has = _contains(points, velocities, t, int(nodes[0]), int(nodes[1]), int(nodes[2]), near)
         clock.add("anchors", t0)
         if has is None:
             if t not in built:

@@ -84,10 +84,11 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
         valid = np.asarray(rows, dtype=np.bool_)
         if valid.shape != (len(simp),):
             raise ValueError(f"rows must be a ({len(simp)},) bool mask of the triangles, got shape {valid.shape}")
-    if not _kinetic_update(simp, nbr, base, vel, float(t_from), float(t_to), max_flips, max_due,
-                           FLIP_GUARD * max(1.0, abs(float(t_to))), unsure, valid):
+    state = _kinetic_update(simp, nbr, base, vel, float(t_from), float(t_to), max_flips, max_due,
+                            FLIP_GUARD * max(1.0, abs(float(t_to))), unsure, valid)
+    if state == _FAILED:
         return None
-    if not unsure.any():  # every edge decided by the float filter: nothing for the exact rounds
+    if state == _SETTLED:  # every edge decided by the float filter: nothing for the exact rounds
         return simp, nbr
     points = base + vel * float(t_to)
     # Signs the expansions cannot give (coordinates outside EXACT_RANGE) are computed with integers here, and the
@@ -446,18 +447,21 @@ def _open_certificate(bv, a, b, c, d, start, t_to):
     return not _settled(c0, c1, c2, c3, c4, t_to - start), c0, c1, c2, c3, c4
 
 
+_FAILED, _SETTLED, _UNSURE = 0, 1, 2  # what _kinetic_update returns
+
+
 @jit
 def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guard, unsure, valid):
     """Kinetic Delaunay update in place: every edge's certificate failure time in (t_from, t_to] goes into a
     heap; the earliest edge is flipped and the four edges around it get new certificates (the new diagonal's from
     ``guard`` s after the flip, past the root it was made at). Then Lawson's flips settle what rounding left, marking
-    in ``unsure`` the edges the float filter cannot decide (for :func:`_exact_rounds`). False where the result is
-    not a valid triangulation at ``t_to``, and where more than ``max_due`` edges fall due in the first pass (then
-    the caller triangulates anew). Only edges between ``valid`` (T,) rows get certificates and flips (a restricted
-    update)."""
+    in ``unsure`` the edges the float filter cannot decide (for :func:`_exact_rounds`). Returns :data:`_SETTLED`,
+    or :data:`_UNSURE` where some edge is so marked; :data:`_FAILED` where the result is not a valid triangulation
+    at ``t_to``, and where more than ``max_due`` edges fall due in the first pass (then the caller triangulates
+    anew). Only edges between ``valid`` (T,) rows get certificates and flips (a restricted update)."""
     p_to = base + vel * t_to
     if not _inside_hull(simp, nbr, p_to, vel):
-        return False
+        return _FAILED
     bv = np.empty((base.shape[0], 5))
     bv[:, :2] = base
     bv[:, 2:4] = vel
@@ -485,7 +489,7 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
                 if tm <= t_to:
                     heap.append((tm, t, i, n, 0, 0))
     if len(heap) > max_due:
-        return False
+        return _FAILED
     heapq.heapify(heap)
     flips = 0
     while len(heap) > 0:
@@ -497,7 +501,7 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
         stamp[n] += 1
         flips += 1
         if flips > max_flips:
-            return False
+            return _FAILED
         # After the flip t = (a, b, d) and n = (a, d, c); edge 1 of t is the new diagonal.
         for k in range(5):
             tt, ii = ((t, 0), (t, 2), (n, 0), (n, 1), (t, 1))[k]
@@ -516,7 +520,9 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
                     heapq.heappush(heap, (tm2, tt, ii, m, stamp[tt], stamp[m]))
     # A certificate missed by rounding shows as a triangle turned over, or as an edge Lawson's flips still fix.
     if flips > 0 and not _consistent(simp, nbr):
-        return False
+        return _FAILED
     if not _all_upright(simp, p_to, valid):
-        return False
-    return _lawson(simp, nbr, p_to, max_flips, unsure, valid) >= 0
+        return _FAILED
+    if _lawson(simp, nbr, p_to, max_flips, unsure, valid) < 0:
+        return _FAILED
+    return _UNSURE if unsure.any() else _SETTLED

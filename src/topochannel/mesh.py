@@ -102,32 +102,36 @@ def delaunay_contains(points: np.ndarray, nodes, velocities: np.ndarray | None =
     given = np.asarray(nodes, dtype=np.intp).tolist()
     if not isinstance(given, list) or len(given) != 3 or not all(-n <= v < n for v in given):
         raise IndexError(f"nodes must be 3 ids of the {n} points, got {given}")
-    nodes = np.array([v % n for v in given], dtype=np.intp)  # negative ids count from the end
-    vel = np.zeros((1, 2)) if velocities is None else np.ascontiguousarray(velocities, dtype=float)
-    t = float(t) if velocities is not None else 0.0
-    at = base[nodes] if velocities is None else base[nodes] + vel[nodes] * t
-    a, b, c = at
-    o = orient_sign(a[0], a[1], b[0], b[1], c[0], c[1])
-    if o == UNDECIDED:
-        o = orient2d_exact(a, b, c)
-    if o == 0:
-        return False
-    if o < 0:
-        b, c = c, b
-    ids = _NO_IDS
+    ids = [v % n for v in given]  # negative ids count from the end
+    vel = None if velocities is None else np.ascontiguousarray(velocities, dtype=float)
     if near is not None:
-        mesh, tri, t0, top_speed = near
-        tri, t0, top_speed = int(tri), float(t0), float(top_speed)
+        mesh, tri = near[0], int(near[1])
         if mesh.points.shape != base.shape or not 0 <= tri < mesh.n_triangles or \
-                sorted(mesh.simplices[tri].tolist()) != sorted(nodes.tolist()):
-            raise ValueError(f"near: the mesh's triangle {tri} is not nodes {nodes.tolist()} of the same "
-                             f"{n} points")
+                sorted(mesh.simplices[tri].tolist()) != sorted(ids):
+            raise ValueError(f"near: the mesh's triangle {tri} is not nodes {ids} of the same {n} points")
+    return _contains(base, vel, float(t) if vel is not None else 0.0, ids[0], ids[1], ids[2], near)
+
+
+def _contains(base: np.ndarray, vel: np.ndarray | None, t: float, i0: int, i1: int, i2: int,
+              near: tuple[Mesh, int, float, float] | None) -> bool | None:
+    """:func:`delaunay_contains` of checked input (float64 arrays, node ids in range, ``near``'s triangle the nodes
+    ``i0, i1, i2``): one compiled call, Python only where a sign needs more than the expansions."""
+    moving = vel is not None
+    vel = _NO_VEL if vel is None else vel
+    if near is None:
+        pts, simp, nbr, tri, travel = _NO_VEL, _NO_ROWS, _NO_ROWS, -1, 0.0
+    else:
+        mesh, tri, t0, top_speed = near
+        pts, simp, nbr, tri, t0, top_speed = mesh.points, mesh.simplices, mesh.neighbors, int(tri), float(t0), \
+            float(top_speed)
         # The travel bound, and the rounding of velocities * t in either position.
         travel = top_speed * abs(t - t0) + 4e-16 * top_speed * (abs(t) + abs(t0))
-        ids = _nodes_in_reach(mesh.points, mesh.simplices, mesh.neighbors, tri, a[0], a[1], b[0], b[1], c[0], c[1],
-                              travel, int(nodes[0]), int(nodes[1]), int(nodes[2]))
-    verdict = _circle_verdict(base, vel, velocities is not None, t, a[0], a[1], b[0], b[1], c[0], c[1],
-                              int(nodes[0]), int(nodes[1]), int(nodes[2]), ids, near is not None and len(ids) > 0)
+    verdict = _contains_kernel(base, vel, moving, t, i0, i1, i2, 0, pts, simp, nbr, tri, travel)
+    if verdict == _ORIENT_UNDECIDED:
+        o = orient2d_exact(*_at(base, vel, moving, t, [i0, i1, i2]))
+        if o == 0:
+            return False
+        verdict = _contains_kernel(base, vel, moving, t, i0, i1, i2, o, pts, simp, nbr, tri, travel)
     if verdict == 1:
         return True
     if verdict == 0:
@@ -135,15 +139,50 @@ def delaunay_contains(points: np.ndarray, nodes, velocities: np.ndarray | None =
     if verdict == -1:
         return None
     # A sign only integers can give (coordinates outside EXACT_RANGE): every point's exact sign.
-    pts = base if velocities is None else base + vel * t
-    ins = incircle_of_circle(a, b, c, pts)
-    ins[nodes] = -1.0  # the triangle's own vertices lie on its circle
+    a, b, c = _at(base, vel, moving, t, [i0, i1, i2])
+    if orient2d_exact(a, b, c) < 0:
+        b, c = c, b
+    ins = incircle_of_circle(a, b, c, base + vel * t if moving else base)
+    ins[[i0, i1, i2]] = -1.0  # the triangle's own vertices lie on its circle
     if (ins > 0).any():
         return False
     return None if (ins == 0).any() else True
 
 
-_NO_IDS = np.empty(0, dtype=np.int64)
+def _at(base: np.ndarray, vel: np.ndarray, moving: bool, t: float, ids: list[int]) -> np.ndarray:
+    """Positions (3, 2) of nodes ``ids`` at ``t``, as the compiled test computes them."""
+    return base[ids] + vel[ids] * t if moving else base[ids]
+
+
+_NO_VEL = np.zeros((1, 2))
+_NO_ROWS = np.zeros((1, 3), dtype=np.int64)
+_ORIENT_UNDECIDED = 3
+
+
+@jit
+def _contains_kernel(base, vel, moving, t, i0, i1, i2, orient, pts, simp, nbr, tri, travel):
+    """:func:`_contains` in compiled code: 1 (the Delaunay triangulation has the triangle), 0 (not), -1 (a node on
+    its circle), 2 (a sign needs integers), or :data:`_ORIENT_UNDECIDED` where the orientation of the three nodes
+    needs the exact test (its sign is then passed back as ``orient``, else 0). With ``tri >= 0``, only the nodes in
+    reach of the circle in the mesh ``pts, simp, nbr`` are tested (:func:`_nodes_in_reach`)."""
+    ax, ay, bx, by, cx, cy = base[i0, 0], base[i0, 1], base[i1, 0], base[i1, 1], base[i2, 0], base[i2, 1]
+    if moving:
+        ax, ay = ax + vel[i0, 0] * t, ay + vel[i0, 1] * t
+        bx, by = bx + vel[i1, 0] * t, by + vel[i1, 1] * t
+        cx, cy = cx + vel[i2, 0] * t, cy + vel[i2, 1] * t
+    o = orient
+    if o == 0:
+        o = orient_sign(ax, ay, bx, by, cx, cy)
+        if o == UNDECIDED:
+            return _ORIENT_UNDECIDED
+    if o == 0:
+        return 0
+    if o < 0:
+        bx, by, cx, cy = cx, cy, bx, by
+    ids = np.empty(0, dtype=np.int64)
+    if tri >= 0:
+        ids = _nodes_in_reach(pts, simp, nbr, tri, ax, ay, bx, by, cx, cy, travel, i0, i1, i2)
+    return _circle_verdict(base, vel, moving, t, ax, ay, bx, by, cx, cy, i0, i1, i2, ids, ids.shape[0] > 0)
 
 
 @jit
@@ -264,9 +303,8 @@ class Mesh:
         if self.points.ndim != 2 or self.points.shape[1] != 2:
             raise MeshError(f"points must be an (M, 2) array, got shape {self.points.shape}")
         self.walls = _checked_walls(walls, len(self.points)) if not _own else walls
-        bad = ~np.isfinite(self.points).all(axis=1)
-        if bad.any():
-            i = int(np.argmax(bad))
+        if not np.isfinite(self.points).all():
+            i = int(np.argmax(~np.isfinite(self.points).all(axis=1)))
             raise MeshError(f"point {i} is not finite ({self.points[i].tolist()}): coordinates or predicted "
                             "positions overflow")
         if triangulation is not None:
@@ -325,10 +363,12 @@ class Mesh:
             return None
         return self._same_nodes(base + velocities * t_to, self.radii, result)
 
-    def _same_nodes(self, points: np.ndarray, radii: np.ndarray, triangulation: tuple[np.ndarray, np.ndarray]
-                    ) -> Mesh:
-        """A mesh of this one's nodes at ``points``, its rows ``triangulation`` made for it (rotated in place)."""
-        mesh = Mesh(points, radii, self.walls, self.backend, triangulation=triangulation, _own=True)
+    def _same_nodes(self, points: np.ndarray, radii: np.ndarray,
+                    triangulation: tuple[np.ndarray, np.ndarray] | None, backend: str | None = None) -> Mesh:
+        """A mesh of this one's nodes (its walls, checked) at ``points``: its rows ``triangulation`` made for it
+        (rotated in place), or with None triangulated anew by ``backend`` (default this mesh's)."""
+        mesh = Mesh(points, radii, self.walls, self.backend if backend is None else backend,
+                    triangulation=triangulation, _own=True)
         if len(self.walls):
             mesh.__dict__["_wall_keys"] = self._wall_keys  # same nodes, same walls
         return mesh
@@ -477,15 +517,19 @@ class Mesh:
         A triangle that a wall enters through a vertex lying on it and leaves through the opposite edge is split
         by it: all three of its edges are blocked.
         """
-        half, split = self._wall_data
-        return half | split[:, None]
+        return self._arcs[0]
 
     @cached_property
     def open_arcs(self) -> np.ndarray:
         """Whether the search may cross edge ``i`` of each triangle, (T, 3) bool: a neighbour there and no wall."""
-        arcs = ~self.blocked & (self.neighbors >= 0)
+        arcs = self._arcs[1]
         arcs.flags.writeable = False  # shared by every search on this mesh
         return arcs
+
+    @cached_property
+    def _arcs(self) -> tuple[np.ndarray, np.ndarray]:
+        """:attr:`blocked` and :attr:`open_arcs`, in one compiled pass."""
+        return _blocked_open(self.neighbors, *self._wall_data)
 
     def clear_points(self, tris, target, clearance_extra: float, points: np.ndarray | None = None) -> np.ndarray:
         """Nearest points of triangles ``tris`` to ``target`` kept clear of each vertex's disc.
@@ -748,6 +792,19 @@ def _opposite_rows(simp, nbr, tris):
             if nbr[tris[r], i] >= 0:
                 out[r, i] = _opposite_one(simp, nbr, tris[r], i)
     return out
+
+
+@jit
+def _blocked_open(nbr, half, split):
+    """Edges blocked by a wall (``half``, or all three of a triangle ``split`` by one), and the arcs open to the
+    search (a neighbour and no wall), each (T, 3) bool."""
+    blocked = np.empty(nbr.shape, dtype=np.bool_)
+    arcs = np.empty(nbr.shape, dtype=np.bool_)
+    for t in range(nbr.shape[0]):
+        for i in range(3):
+            blocked[t, i] = half[t, i] or split[t]
+            arcs[t, i] = not blocked[t, i] and nbr[t, i] >= 0
+    return blocked, arcs
 
 
 @jit
