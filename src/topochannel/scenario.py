@@ -277,8 +277,10 @@ class Scenario:
         if len(lay.boxes):
             c, s = np.cos(yaw[lay.boxes]), np.sin(yaw[lay.boxes])
             turn = np.stack([c, s, -s, c], axis=1).reshape(-1, 2, 2)  # each box's [[c, s], [-s, c]]
-            for j, (i, lo, hi) in enumerate(lay.box_rows):
-                P[lo:hi] = pos[i] + self._footprint_offsets[i] @ turn[j]
+            # Boxes of one node count at once: each slice of the stacked product is the box's own (k, 2) @ (2, 2),
+            # the same kernel as one box at a time, to the bit.
+            for js, objs, rows, offsets in lay.box_groups:
+                P[rows] = pos[objs][:, None, :] + np.matmul(offsets, turn[js])
         P[lay.n_objects:] = self._virtual[0]
         V = np.zeros((lay.n, 2))
         V[:lay.n_objects] = vel[lay.node_object[:lay.n_objects]]  # static objects' velocities are zero
@@ -357,8 +359,9 @@ class _NodeLayout:
     Object nodes come first, object after object (a disc's one node, a box's footprint nodes), then the virtual
     nodes: ``n`` in all, ``n_objects`` of objects. ``discs`` are the disc objects and ``disc_rows`` their nodes;
     ``boxes`` are the box objects, and ``box_rows`` gives for each its index and the rows its nodes fill (from,
-    to). ``radii``, ``kinds``, ``walls`` and ``node_object`` (index into the objects, -1 for virtual nodes) are the
-    scene's, as built once.
+    to); ``box_groups`` holds the boxes of each node count k, as (their positions in ``boxes`` (G,), their object
+    indices (G,), their rows (G, k), their footprint offsets (G, k, 2)). ``radii``, ``kinds``, ``walls`` and
+    ``node_object`` (index into the objects, -1 for virtual nodes) are the scene's, as built once.
     """
 
     n: int
@@ -367,6 +370,7 @@ class _NodeLayout:
     disc_rows: np.ndarray
     boxes: np.ndarray
     box_rows: tuple
+    box_groups: tuple
     radii: np.ndarray
     kinds: tuple
     walls: np.ndarray
@@ -396,8 +400,15 @@ class _NodeLayout:
         kinds += ["virtual"] * len(vpos)
         node_obj.append(np.full(len(vpos), -1))
         walls.append(vwalls + count)
+        groups = []
+        for k in sorted({hi - lo for _, lo, hi in box_rows}):
+            js = [j for j, (_, lo, hi) in enumerate(box_rows) if hi - lo == k]
+            groups.append((np.array(js, dtype=np.intp), np.array([box_rows[j][0] for j in js], dtype=np.intp),
+                           np.array([np.arange(box_rows[j][1], box_rows[j][2]) for j in js], dtype=np.intp),
+                           np.ascontiguousarray([offsets[box_rows[j][0]] for j in js], dtype=float)))
         return cls(count + len(vpos), count, np.array(discs, dtype=np.intp), np.array(disc_rows, dtype=np.intp),
-                   np.array([b[0] for b in box_rows], dtype=np.intp), tuple(box_rows), np.concatenate(radii),
+                   np.array([b[0] for b in box_rows], dtype=np.intp), tuple(box_rows), tuple(groups),
+                   np.concatenate(radii),
                    tuple(kinds), np.vstack(walls).astype(np.intp), np.concatenate(node_obj).astype(np.intp))
 
 
