@@ -8,6 +8,7 @@ from hypothesis import strategies as st
 import topochannel as tc
 from topochannel.certificates import first_inside_exact, incircle_polynomial
 from topochannel.examples import road_scene
+from topochannel.kinetic import kinetic_update
 from topochannel.mesh import Mesh, corner_nodes, delaunay_contains
 
 from helpers import check_valid_mesh as _check_valid
@@ -156,6 +157,66 @@ def test_kinetic_update_equals_a_new_triangulation(seed, n, t):
     assert moved is not None
     _check_valid(moved)
     assert _triangles(moved) == _triangles(fresh)
+
+
+@settings(derandomize=True, max_examples=80, deadline=None)
+@given(st.integers(0, 10_000), st.integers(5, 60), st.sampled_from([0.0, 0.3, 0.8]), st.sampled_from([0.5, 1.0, 3.0]))
+def test_an_update_from_a_delaunay_mesh_skips_nothing_it_needs(seed, n, moving, t):
+    # Integer-grid nodes, some still and some moving by half-integer steps: co-circular quads of still nodes
+    # (skipped), of moving ones, and flips next to still ones; the rows, the neighbours and the None where the update
+    # gives up (a node leaving the hull, nodes meeting) are those of the update that tests every edge.
+    rng = np.random.default_rng(seed)
+    pts = np.unique(rng.integers(0, 8, (n, 2)).astype(float), axis=0)
+    k = len(pts)
+    pts = np.vstack([pts, corner_nodes(np.array([0.0, 0.0, 7.0, 7.0]), 3.0)])
+    vel = np.where(rng.random((len(pts), 1)) < moving, rng.integers(-2, 3, pts.shape) * 0.5, 0.0)
+    vel[k:] = 0.0
+    mesh = Mesh(pts, np.zeros(len(pts)))
+    every = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, t)
+    skip = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, t, delaunay_from=True)
+    assert (every is None) == (skip is None)
+    if every is not None:
+        assert np.array_equal(every[0], skip[0]) and np.array_equal(every[1], skip[1])
+
+
+def test_entries_out_of_step_after_flips_lie_in_the_rows_marked():
+    # Flips of random interior edges, convex quads or not (a flip where the quad is not convex, as where two nodes
+    # meet, leaves entries out of step): the rows marked are checked alone, and find what the full check finds.
+    from topochannel.kinetic import _consistent, _consistent_rows, _flip, _mark_flip
+
+    outcomes = []
+    for seed in range(120):
+        rng = np.random.default_rng(seed)
+        pts = np.vstack([rng.uniform(0.0, 10.0, (int(rng.integers(4, 30)), 2)),
+                         corner_nodes(np.array([0.0, 0.0, 10.0, 10.0]), 2.0)])
+        mesh = Mesh(pts, np.zeros(len(pts)))
+        simp, nbr = mesh.simplices.copy(), mesh.neighbors.copy()
+        moved = np.zeros(len(simp), dtype=np.bool_)
+        for _ in range(int(rng.integers(1, 6))):
+            t, i = int(rng.integers(len(simp))), int(rng.integers(3))
+            if nbr[t, i] < 0 or not _consistent(simp, nbr):
+                continue
+            _flip(simp, nbr, t, i)
+            _mark_flip(nbr, t, int(nbr[t, 1]), moved)  # after the flip, row t's edge 1 is the new diagonal
+            outcomes.append(bool(_consistent(simp, nbr)))
+            assert _consistent_rows(simp, nbr, moved) == outcomes[-1], seed
+    assert True in outcomes and False in outcomes
+
+
+def test_an_update_from_a_delaunay_mesh_trusts_its_still_quads():
+    # A square's corners and a node outside, triangulated with the wrong diagonal (not Delaunay) and nothing
+    # moving: the update that tests every edge flips the diagonal; told the rows are Delaunay, it leaves it.
+    pts = np.array([[0.0, 0.0], [2.0, 0.0], [2.1, 2.0], [0.0, 2.1]])
+    simp = np.array([[0, 1, 2], [0, 2, 3]])  # diagonal 0-2: node 3 lies inside the circle through 0, 1, 2
+    nbr = np.array([[-1, 1, -1], [-1, -1, 0]])
+    from topochannel.predicates import incircle
+
+    assert incircle(pts[0], pts[1], pts[2], pts[3]) > 0
+    still = np.zeros_like(pts)
+    every = kinetic_update(simp, nbr, pts, still, 0.0, 1.0)
+    trusted = kinetic_update(simp, nbr, pts, still, 0.0, 1.0, delaunay_from=True)
+    assert sorted(map(sorted, every[0].tolist())) == [[0, 1, 3], [1, 2, 3]]
+    assert np.array_equal(trusted[0], simp)
 
 
 def test_road_scenes_update_without_fallback_and_stay_delaunay():
@@ -419,7 +480,8 @@ def test_lawson_visits_edges_in_the_one_stack_order(seed, t, max_flips):
     p = pts + vel * t
     got, want = [], []
     every = np.ones(len(mesh.simplices), dtype=np.bool_)
-    for f, out in ((lambda *a: _lawson(*a, every), got), (_lawson_one_stack, want)):
+    none = np.zeros(len(mesh.simplices), dtype=np.bool_)
+    for f, out in ((lambda *a: _lawson(*a, every, none), got), (_lawson_one_stack, want)):
         simp, nbr = mesh.simplices.astype(np.int64), mesh.neighbors.astype(np.int64)
         unsure = np.zeros(simp.shape, dtype=np.bool_)
         out.extend([f(simp, nbr, p, max_flips, unsure), simp, nbr, unsure])

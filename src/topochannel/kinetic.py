@@ -30,7 +30,7 @@ EXACT_ROUNDS = 32  # flips decided by the exact in-circle sign, at most, per upd
 
 def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, velocities: np.ndarray,
                    t_from: float, t_to: float, rows: np.ndarray | None = None, max_flips: int | None = None,
-                   max_due: int | None = None) -> tuple[np.ndarray, np.ndarray] | None:
+                   max_due: int | None = None, delaunay_from: bool = False) -> tuple[np.ndarray, np.ndarray] | None:
     """The Delaunay triangulation at ``t_to`` from the one at ``t_from``, by flips; None where it cannot be had so.
 
     Parameters
@@ -55,6 +55,12 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
         Edges whose certificate fails in the window at most, counted after the first pass over every edge (before
         any flip): past it None at once. The flips that follow are about 1.2-1.4 times that count, so a caller can
         tell from it, for the cost of that pass, where a new triangulation is the cheaper way (default: no bound).
+    delaunay_from : bool
+        The rows are the exactly Delaunay triangulation at ``t_from`` with co-circular ties broken by
+        :func:`tie_flips`, their neighbour entries in step (every :class:`topochannel.mesh.Mesh` is so): then the
+        edges between triangles of static nodes that no flip touches are not tested again at ``t_to`` (their nodes
+        have not moved), and the neighbour entries are checked where flips were only. The result is the same; with
+        rows that are not so, it may not be Delaunay (default False: every edge is tested).
 
     Returns
     -------
@@ -85,7 +91,7 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
         if valid.shape != (len(simp),):
             raise ValueError(f"rows must be a ({len(simp)},) bool mask of the triangles, got shape {valid.shape}")
     state = _kinetic_update(simp, nbr, base, vel, float(t_from), float(t_to), max_flips, max_due,
-                            FLIP_GUARD * max(1.0, abs(float(t_to))), unsure, valid)
+                            FLIP_GUARD * max(1.0, abs(float(t_to))), unsure, valid, bool(delaunay_from))
     if state == _FAILED:
         return None
     if state == _SETTLED:  # every edge decided by the float filter: nothing for the exact rounds
@@ -157,7 +163,7 @@ def _exact_rounds(simp, nbr, p, max_flips, rounds, w, unsure, known, valid):
         _flip(simp, nbr, flip_t, flip_i)
         unsure[:] = False
         known[:] = 0
-        if _lawson(simp, nbr, p, max_flips, unsure, valid) < 0:
+        if _lawson(simp, nbr, p, max_flips, unsure, valid, np.zeros(simp.shape[0], dtype=np.bool_)) < 0:
             return 0, -1, used + 1
     return 0, -1, rounds
 
@@ -167,7 +173,15 @@ def _consistent(simp, nbr):
     """Whether every neighbour entry is answered by its neighbour across the same edge, reversed: a certificate
     flipped where its four nodes were not in convex position (two nodes meeting on one spot) leaves them out of
     step, which no orientation shows."""
+    return _consistent_rows(simp, nbr, np.ones(simp.shape[0], dtype=np.bool_))
+
+
+@jit
+def _consistent_rows(simp, nbr, rows):
+    """:func:`_consistent` of the entries of ``rows`` (T,) only."""
     for t in range(simp.shape[0]):
+        if not rows[t]:
+            continue
         for i in range(3):
             n = nbr[t, i]
             if n < 0:
@@ -180,6 +194,19 @@ def _consistent(simp, nbr):
             if back != 1:
                 return False
     return True
+
+
+@jit
+def _mark_flip(nbr, t, n, moved):
+    """Mark in ``moved`` (T,) the rows that the flip of the edge between rows ``t`` and ``n`` (just made) may have put
+    out of step: the two rows and the four around them, whose entries :func:`_flip` rewrote or which point at
+    them. Every other row and the rows its entries name are as they were."""
+    moved[t] = moved[n] = True
+    for k in range(3):
+        if nbr[t, k] >= 0:
+            moved[nbr[t, k]] = True
+        if nbr[n, k] >= 0:
+            moved[nbr[n, k]] = True
 
 
 @jit
@@ -221,18 +248,21 @@ def _flip(simp, nbr, t, i):
 
 
 @jit
-def _lawson(simp, nbr, p, max_flips, unsure, valid):
+def _lawson(simp, nbr, p, max_flips, unsure, valid, keep):
     """Flip edges of a valid triangulation (in place) until every edge is locally Delaunay by the float filter (an
     edge whose sign it cannot decide is kept, and its slot marked in ``unsure`` (T, 3)); the number of flips, or -1
     where the adjacency is inconsistent or ``max_flips`` is passed. Only edges between ``valid`` (T,) rows are
     visited (a restricted update).
 
     Every interior edge is visited from its lower-numbered triangle, in reverse row order; the four edges around
-    each flip are visited next, the last pushed first: as one stack of all edges popped from the top would."""
+    each flip are visited next, the last pushed first: as one stack of all edges popped from the top would. An edge
+    between two ``keep`` (T,) rows is known to be Delaunay (see :func:`_kinetic_update`) and left out of the
+    visits in row order: no flip would come of its visit, so the flips are the same."""
     first = np.empty(simp.shape, dtype=np.bool_)
     for t in range(simp.shape[0]):
         for i in range(3):
-            first[t, i] = nbr[t, i] > t and valid[t] and valid[nbr[t, i]]
+            n = nbr[t, i]
+            first[t, i] = n > t and valid[t] and valid[n] and not (keep[t] and keep[n])
     stack = [(0, 0)]
     stack.pop()
     flips = 0
@@ -451,14 +481,19 @@ _FAILED, _SETTLED, _UNSURE = 0, 1, 2  # what _kinetic_update returns
 
 
 @jit
-def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guard, unsure, valid):
+def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guard, unsure, valid, delaunay_from):
     """Kinetic Delaunay update in place: every edge's certificate failure time in (t_from, t_to] goes into a
     heap; the earliest edge is flipped and the four edges around it get new certificates (the new diagonal's from
     ``guard`` s after the flip, past the root it was made at). Then Lawson's flips settle what rounding left, marking
     in ``unsure`` the edges the float filter cannot decide (for :func:`_exact_rounds`). Returns :data:`_SETTLED`,
     or :data:`_UNSURE` where some edge is so marked; :data:`_FAILED` where the result is not a valid triangulation
     at ``t_to``, and where more than ``max_due`` edges fall due in the first pass (then the caller triangulates
-    anew). Only edges between ``valid`` (T,) rows get certificates and flips (a restricted update)."""
+    anew). Only edges between ``valid`` (T,) rows get certificates and flips (a restricted update).
+
+    With ``delaunay_from`` (the rows are exactly Delaunay at ``t_from``, ties by the rule, and their neighbour
+    entries in step, as in every Mesh), an edge between two triangles of static nodes that no flip touched keeps
+    its four nodes where they were, bit for bit, and so its verdict: Lawson's flips do not visit it in row order;
+    and the neighbour entries are checked in the rows the flips changed and those around them only."""
     p_to = base + vel * t_to
     if not _inside_hull(simp, nbr, p_to, vel):
         return _FAILED
@@ -467,6 +502,7 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     bv[:, 2:4] = vel
     bv[:, 4] = (vel[:, 0] != 0) | (vel[:, 1] != 0)
     stamp = np.zeros(simp.shape[0], dtype=np.int64)
+    moved = np.zeros(simp.shape[0], dtype=np.bool_)  # rows whose entries, or whose neighbours' rows, flips changed
     coef = np.empty(5)
     ws = workspace()
     heap = [(0.0, 0, 0, 0, 0, 0)]
@@ -499,6 +535,7 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
         _flip(simp, nbr, t, i)
         stamp[t] += 1
         stamp[n] += 1
+        _mark_flip(nbr, t, n, moved)
         flips += 1
         if flips > max_flips:
             return _FAILED
@@ -519,10 +556,15 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
                 if tm2 <= t_to:
                     heapq.heappush(heap, (tm2, tt, ii, m, stamp[tt], stamp[m]))
     # A certificate missed by rounding shows as a triangle turned over, or as an edge Lawson's flips still fix.
-    if flips > 0 and not _consistent(simp, nbr):
+    # Entries out of step can only be where flips were, in rows that were in step (``delaunay_from``).
+    if flips > 0 and not (_consistent_rows(simp, nbr, moved) if delaunay_from else _consistent(simp, nbr)):
         return _FAILED
     if not _all_upright(simp, p_to, valid):
         return _FAILED
-    if _lawson(simp, nbr, p_to, max_flips, unsure, valid) < 0:
+    keep = np.zeros(simp.shape[0], dtype=np.bool_)
+    if delaunay_from:
+        for t in range(simp.shape[0]):
+            keep[t] = stamp[t] == 0 and bv[simp[t, 0], 4] == 0 and bv[simp[t, 1], 4] == 0 and bv[simp[t, 2], 4] == 0
+    if _lawson(simp, nbr, p_to, max_flips, unsure, valid, keep) < 0:
         return _FAILED
     return _UNSURE if unsure.any() else _SETTLED

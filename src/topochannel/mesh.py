@@ -358,7 +358,8 @@ class Mesh:
             Certificates failing in the window at most, counted before the first flip (see
             :func:`topochannel.kinetic.kinetic_update`): past it a new triangulation is the cheaper way.
         """
-        result = kinetic_update(self.simplices, self.neighbors, base, velocities, t_from, t_to, max_due=max_due)
+        result = kinetic_update(self.simplices, self.neighbors, base, velocities, t_from, t_to, max_due=max_due,
+                                delaunay_from=True)
         if result is None:
             return None
         return self._same_nodes(base + velocities * t_to, self.radii, result)
