@@ -172,11 +172,16 @@ def test_an_update_from_a_delaunay_mesh_skips_nothing_it_needs(seed, n, moving, 
     vel = np.where(rng.random((len(pts), 1)) < moving, rng.integers(-2, 3, pts.shape) * 0.5, 0.0)
     vel[k:] = 0.0
     mesh = Mesh(pts, np.zeros(len(pts)))
-    every = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, t)
-    skip = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, t, delaunay_from=True)
-    assert (every is None) == (skip is None)
-    if every is not None:
+    for t_from, t_to in ((0.0, t), (t, 1.5 * t)):  # the second from the first's mesh, as a plan chains them
+        every = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, t_from, t_to)
+        skip = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, t_from, t_to, delaunay_on=mesh.points)
+        assert (every is None) == (skip is None)
+        if every is None:
+            return
         assert np.array_equal(every[0], skip[0]) and np.array_equal(every[1], skip[1])
+        mesh = mesh.moved(pts, vel, t_from, t_to)
+        assert mesh is not None  # its rows rotated in place: the same triangles, row for row
+        assert np.array_equal(np.sort(mesh.simplices, axis=1), np.sort(skip[0], axis=1))
 
 
 def test_entries_out_of_step_after_flips_lie_in_the_rows_marked():
@@ -214,9 +219,15 @@ def test_an_update_from_a_delaunay_mesh_trusts_its_still_quads():
     assert incircle(pts[0], pts[1], pts[2], pts[3]) > 0
     still = np.zeros_like(pts)
     every = kinetic_update(simp, nbr, pts, still, 0.0, 1.0)
-    trusted = kinetic_update(simp, nbr, pts, still, 0.0, 1.0, delaunay_from=True)
+    trusted = kinetic_update(simp, nbr, pts, still, 0.0, 1.0, delaunay_on=pts)
     assert sorted(map(sorted, every[0].tolist())) == [[0, 1, 3], [1, 2, 3]]
     assert np.array_equal(trusted[0], simp)
+    # A still node that is not where the rows are Delaunay (a caller's base out of step with its mesh) is tested.
+    elsewhere = pts.copy()
+    elsewhere[3, 0] += 1e-9
+    assert np.array_equal(kinetic_update(simp, nbr, pts, still, 0.0, 1.0, delaunay_on=elsewhere)[0], every[0])
+    with pytest.raises(ValueError, match="delaunay_on"):
+        kinetic_update(simp, nbr, pts, still, 0.0, 1.0, delaunay_on=pts[:3])
 
 
 def test_road_scenes_update_without_fallback_and_stay_delaunay():

@@ -30,7 +30,8 @@ EXACT_ROUNDS = 32  # flips decided by the exact in-circle sign, at most, per upd
 
 def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, velocities: np.ndarray,
                    t_from: float, t_to: float, rows: np.ndarray | None = None, max_flips: int | None = None,
-                   max_due: int | None = None, delaunay_from: bool = False) -> tuple[np.ndarray, np.ndarray] | None:
+                   max_due: int | None = None,
+                   delaunay_on: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray] | None:
     """The Delaunay triangulation at ``t_to`` from the one at ``t_from``, by flips; None where it cannot be had so.
 
     Parameters
@@ -55,12 +56,13 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
         Edges whose certificate fails in the window at most, counted after the first pass over every edge (before
         any flip): past it None at once. The flips that follow are about 1.2-1.4 times that count, so a caller can
         tell from it, for the cost of that pass, where a new triangulation is the cheaper way (default: no bound).
-    delaunay_from : bool
-        The rows are the exactly Delaunay triangulation at ``t_from`` with co-circular ties broken by
-        :func:`tie_flips`, their neighbour entries in step (every :class:`topochannel.mesh.Mesh` is so): then the
-        edges between triangles of static nodes that no flip touches are not tested again at ``t_to`` (their nodes
-        have not moved), and the neighbour entries are checked where flips were only. The result is the same; with
-        rows that are not so, it may not be Delaunay (default False: every edge is tested).
+    delaunay_on : (M, 2) array, m, optional
+        Points on which the rows are the exactly Delaunay triangulation with co-circular ties broken by
+        :func:`tie_flips`, their neighbour entries in step (every :class:`topochannel.mesh.Mesh` is so on its
+        ``points``): then an edge between two triangles that no flip touches, whose four nodes are static and at
+        their ``delaunay_on`` positions in ``base`` to the bit, is not tested again at ``t_to``, and the neighbour
+        entries are checked where flips were only. The result is the same; with rows that are not so, it may not be
+        Delaunay (default None: every edge is tested).
 
     Returns
     -------
@@ -73,7 +75,7 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     Raises
     ------
     ValueError
-        Where ``rows`` is not a (T,) mask or ``max_due`` is negative.
+        Where ``rows`` is not a (T,) mask, ``delaunay_on`` is not of ``base``'s shape or ``max_due`` is negative.
     """
     base = np.ascontiguousarray(base, dtype=float)
     vel = np.ascontiguousarray(velocities, dtype=float)
@@ -90,8 +92,14 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
         valid = np.asarray(rows, dtype=np.bool_)
         if valid.shape != (len(simp),):
             raise ValueError(f"rows must be a ({len(simp)},) bool mask of the triangles, got shape {valid.shape}")
+    if delaunay_on is None:
+        trusted = np.empty((0, 2))
+    else:
+        trusted = np.ascontiguousarray(delaunay_on, dtype=float)
+        if trusted.shape != base.shape:
+            raise ValueError(f"delaunay_on must be of base's shape {base.shape}, got {trusted.shape}")
     state = _kinetic_update(simp, nbr, base, vel, float(t_from), float(t_to), max_flips, max_due,
-                            FLIP_GUARD * max(1.0, abs(float(t_to))), unsure, valid, bool(delaunay_from))
+                            FLIP_GUARD * max(1.0, abs(float(t_to))), unsure, valid, trusted)
     if state == _FAILED:
         return None
     if state == _SETTLED:  # every edge decided by the float filter: nothing for the exact rounds
@@ -481,7 +489,7 @@ _FAILED, _SETTLED, _UNSURE = 0, 1, 2  # what _kinetic_update returns
 
 
 @jit
-def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guard, unsure, valid, delaunay_from):
+def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guard, unsure, valid, trusted):
     """Kinetic Delaunay update in place: every edge's certificate failure time in (t_from, t_to] goes into a
     heap; the earliest edge is flipped and the four edges around it get new certificates (the new diagonal's from
     ``guard`` s after the flip, past the root it was made at). Then Lawson's flips settle what rounding left, marking
@@ -490,10 +498,10 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     at ``t_to``, and where more than ``max_due`` edges fall due in the first pass (then the caller triangulates
     anew). Only edges between ``valid`` (T,) rows get certificates and flips (a restricted update).
 
-    With ``delaunay_from`` (the rows are exactly Delaunay at ``t_from``, ties by the rule, and their neighbour
-    entries in step, as in every Mesh), an edge between two triangles of static nodes that no flip touched keeps
-    its four nodes where they were, bit for bit, and so its verdict: Lawson's flips do not visit it in row order;
-    and the neighbour entries are checked in the rows the flips changed and those around them only."""
+    With ``trusted`` (M, 2) points (the rows are exactly Delaunay on them, ties by the rule, and their neighbour
+    entries in step, as in every Mesh; (0, 2) for none), an edge between two triangles that no flip touched, of
+    static nodes at their ``trusted`` positions to the bit, keeps its verdict: Lawson's flips do not visit it in row
+    order; and the neighbour entries are checked in the rows the flips changed and those around them only."""
     p_to = base + vel * t_to
     if not _inside_hull(simp, nbr, p_to, vel):
         return _FAILED
@@ -556,15 +564,19 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
                 if tm2 <= t_to:
                     heapq.heappush(heap, (tm2, tt, ii, m, stamp[tt], stamp[m]))
     # A certificate missed by rounding shows as a triangle turned over, or as an edge Lawson's flips still fix.
-    # Entries out of step can only be where flips were, in rows that were in step (``delaunay_from``).
-    if flips > 0 and not (_consistent_rows(simp, nbr, moved) if delaunay_from else _consistent(simp, nbr)):
+    # Entries out of step can only be where flips were, in rows that were in step (``trusted``).
+    from_mesh = trusted.shape[0] > 0
+    if flips > 0 and not (_consistent_rows(simp, nbr, moved) if from_mesh else _consistent(simp, nbr)):
         return _FAILED
     if not _all_upright(simp, p_to, valid):
         return _FAILED
     keep = np.zeros(simp.shape[0], dtype=np.bool_)
-    if delaunay_from:
+    if from_mesh:
+        still = np.empty(base.shape[0], dtype=np.bool_)
+        for v in range(base.shape[0]):
+            still[v] = bv[v, 4] == 0 and base[v, 0] == trusted[v, 0] and base[v, 1] == trusted[v, 1]
         for t in range(simp.shape[0]):
-            keep[t] = stamp[t] == 0 and bv[simp[t, 0], 4] == 0 and bv[simp[t, 1], 4] == 0 and bv[simp[t, 2], 4] == 0
+            keep[t] = stamp[t] == 0 and still[simp[t, 0]] and still[simp[t, 1]] and still[simp[t, 2]]
     if _lawson(simp, nbr, p_to, max_flips, unsure, valid, keep) < 0:
         return _FAILED
     return _UNSURE if unsure.any() else _SETTLED

@@ -359,7 +359,7 @@ class Mesh:
             :func:`topochannel.kinetic.kinetic_update`): past it a new triangulation is the cheaper way.
         """
         result = kinetic_update(self.simplices, self.neighbors, base, velocities, t_from, t_to, max_due=max_due,
-                                delaunay_from=True)
+                                delaunay_on=self.points)
         if result is None:
             return None
         return self._same_nodes(base + velocities * t_to, self.radii, result)
