@@ -358,9 +358,9 @@ class _NodeLayout:
 
     Object nodes come first, object after object (a disc's one node, a box's footprint nodes), then the virtual
     nodes: ``n`` in all, ``n_objects`` of objects. ``discs`` are the disc objects and ``disc_rows`` their nodes;
-    ``boxes`` are the box objects, and ``box_rows`` gives for each its index and the rows its nodes fill (from,
-    to); ``box_groups`` holds the boxes of each node count k, as (their positions in ``boxes`` (G,), their object
-    indices (G,), their rows (G, k), their footprint offsets (G, k, 2)). ``radii``, ``kinds``, ``walls`` and
+    ``boxes`` are the box objects, and ``box_groups`` holds those of each node count k, as (their positions in
+    ``boxes`` (G,), their object indices (G,), the rows their nodes fill (G, k), their footprint offsets
+    (G, k, 2)). ``radii``, ``kinds``, ``walls`` and
     ``node_object`` (index into the objects, -1 for virtual nodes) are the scene's, as built once.
     """
 
@@ -369,7 +369,6 @@ class _NodeLayout:
     discs: np.ndarray
     disc_rows: np.ndarray
     boxes: np.ndarray
-    box_rows: tuple
     box_groups: tuple
     radii: np.ndarray
     kinds: tuple
@@ -407,8 +406,7 @@ class _NodeLayout:
                            np.array([np.arange(box_rows[j][1], box_rows[j][2]) for j in js], dtype=np.intp),
                            np.ascontiguousarray([offsets[box_rows[j][0]] for j in js], dtype=float)))
         return cls(count + len(vpos), count, np.array(discs, dtype=np.intp), np.array(disc_rows, dtype=np.intp),
-                   np.array([b[0] for b in box_rows], dtype=np.intp), tuple(box_rows), tuple(groups),
-                   np.concatenate(radii),
+                   np.array([b[0] for b in box_rows], dtype=np.intp), tuple(groups), np.concatenate(radii),
                    tuple(kinds), np.vstack(walls).astype(np.intp), np.concatenate(node_obj).astype(np.intp))
 
 
