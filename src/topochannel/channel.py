@@ -332,7 +332,8 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
     ego_radius : float, m
     cfg : PlannerConfig
     mesh0 : Mesh, optional
-        The present mesh, if already built.
+        The present mesh, if already built: of these ``points`` and ``walls``. Every predicted mesh then takes its
+        walls (``walls`` is read only where ``mesh0`` is None).
     timings : dict, optional
         Seconds per stage are added to it.
     """
