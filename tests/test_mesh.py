@@ -45,6 +45,22 @@ def test_neighbors_share_edge_i_and_opposite_vertices():
     assert 2 * len(mesh.edges) == 3 * mesh.n_triangles + hull
 
 
+@settings(derandomize=True, max_examples=60, deadline=None)
+@given(st.integers(0, 10_000), st.integers(3, 300), st.booleans())
+def test_edges_are_every_triangle_side_once_in_order(seed, n, lattice):
+    # Against numpy's own derivation: each triangle's three sides as (lower, higher) ids, made unique and sorted.
+    # Random node ids (a permutation), so that row order and id order have nothing to do with each other; lattices
+    # give nodes of high degree (many higher ids to order) and co-circular quads.
+    rng = np.random.default_rng(seed)
+    pts = rng.integers(0, 12, (n, 2)).astype(float) if lattice else rng.uniform(0, 10, (n, 2))
+    pts = rng.permutation(np.unique(pts, axis=0))
+    mesh = Mesh(np.vstack([pts, corner_nodes(np.array([0.0, 0.0, 12.0, 12.0]), 2.0)]), np.zeros(len(pts) + 4))
+    s = mesh.simplices
+    sides = np.concatenate([s[:, [1, 2]], s[:, [2, 0]], s[:, [0, 1]]])
+    expected = np.unique(np.sort(sides, axis=1), axis=0)
+    assert mesh.edges.dtype == np.int64 and np.array_equal(mesh.edges, expected)
+
+
 def test_portal_widths_ends_and_locate_by_hand():
     # Right triangle with legs 3 and 4; radii 0.1, 0.2, 0.3.
     pts = np.array([[0.0, 0.0], [3.0, 0.0], [0.0, 4.0]])

@@ -756,31 +756,38 @@ def _boundary_loop(after, start, h):
 def _sorted_edges(simp, nbr, m):
     """Each edge once (from its lower-numbered triangle, or its only one at the hull) as (lower, higher) node ids,
     sorted: a counting sort on the lower id, then an insertion sort of each node's few higher ids. (E, 2)."""
+    # Every slot's ends are gathered and its edge counted without a branch on whether it is taken: which slots are
+    # is as good as random in row order, and a mispredicted branch per slot was most of the time.
+    lo_of = np.empty(3 * simp.shape[0], dtype=np.int64)
+    hi_of = np.empty(3 * simp.shape[0], dtype=np.int64)
     count = np.zeros(m + 1, dtype=np.int64)
+    k = 0
     for t in range(simp.shape[0]):
         for i in range(3):
-            if nbr[t, i] < 0 or nbr[t, i] > t:
-                count[min(simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]) + 1] += 1
+            a, b = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
+            lo = min(a, b)
+            lo_of[k] = lo
+            hi_of[k] = max(a, b)
+            take = (nbr[t, i] < 0) | (nbr[t, i] > t)
+            count[lo + 1] += take
+            k += take
     for v in range(m):
         count[v + 1] += count[v]
-    out = np.empty((count[m], 2), dtype=np.int64)
+    out = np.empty((k, 2), dtype=np.int64)
     fill = count[:m].copy()
-    for t in range(simp.shape[0]):
-        for i in range(3):
-            if nbr[t, i] < 0 or nbr[t, i] > t:
-                a, b = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
-                lo, hi = min(a, b), max(a, b)
-                out[fill[lo], 0] = lo
-                out[fill[lo], 1] = hi
-                fill[lo] += 1
+    for j in range(k):
+        lo = lo_of[j]
+        out[fill[lo], 0] = lo
+        out[fill[lo], 1] = hi_of[j]
+        fill[lo] += 1
     for v in range(m):
         for j in range(count[v] + 1, count[v + 1]):
             hi = out[j, 1]
-            k = j
-            while k > count[v] and out[k - 1, 1] > hi:
-                out[k, 1] = out[k - 1, 1]
-                k -= 1
-            out[k, 1] = hi
+            q = j
+            while q > count[v] and out[q - 1, 1] > hi:
+                out[q, 1] = out[q - 1, 1]
+                q -= 1
+            out[q, 1] = hi
     return out
 
 

@@ -134,11 +134,14 @@ def _cosines(pts, vel, s, r):
     vector is zero."""
     dist = np.empty(s.shape[0])
     cos = np.empty(s.shape[0])
+    speed = np.full(vel.shape[0], -1.0)  # each sender's |v_i|, computed at its first pair
     for k in range(s.shape[0]):
         i, j = s[k], r[k]
         px, py = pts[j, 0] - pts[i, 0], pts[j, 1] - pts[i, 1]
         dist[k] = np.hypot(px, py)
-        denom = dist[k] * np.hypot(vel[i, 0], vel[i, 1])
+        if speed[i] < 0:
+            speed[i] = np.hypot(vel[i, 0], vel[i, 1])
+        denom = dist[k] * speed[i]
         c = (px * vel[i, 0] + py * vel[i, 1]) / denom if denom > 0 else -1.0
         cos[k] = min(max(c, -1.0), 1.0)
     return dist, cos
