@@ -10,10 +10,13 @@ Scenes are described in ``benchmarks/scenes.py``. For each scene and method it p
 per plan, ``min`` (each seed's fastest plan, averaged over the seeds: the figure a busy host moves least, for
 comparing two versions of the code), the ratio of channel-sequence's p50 to A*'s, the floor (the median time of one
 Delaunay triangulation of the same points by the same backend, measured in the same run) and the ratio p50 / floor,
-the segments per plan, the share of plans with a path the ego can drive (``ok``: a plan that finds no channel
-is fast and fails) and the mean time per stage. Then, per method, the exponent of a power-law fit of p50 against
-the node count over the district scenes, and the peak memory (tracemalloc) of one channel-sequence plan on the
-largest scene. Compile time of the kernels is measured apart, by ``benchmarks/bench_compile.py``.
+the segments per plan, the share of plans with a path the ego can drive (``ok``: a plan that finds no channel is
+fast and fails) and the mean time per stage. Under each scene, channel-sequence's present mesh and searches (a
+search per segment, each mesh's wall tests included) over A*'s mean plan: the ratio to A* it would have if its
+transmission, events, predicted meshes, anchors and funnel cost nothing. Then, per method, the exponent of a power-
+law fit of p50 against the node count over the district scenes, and the peak memory (tracemalloc) of one channel-
+sequence plan on the largest scene. Compile time of the kernels is measured apart, by
+``benchmarks/bench_compile.py``.
 
 ``--loop 0.1`` times a planner in a 10 Hz loop instead: plan k is on the scene advanced by k periods (each node
 moved by its velocity); ``--warm-start`` gives each plan the last one (``plan(..., previous=...)``), so that the
@@ -74,6 +77,9 @@ def main() -> None:
             print(f"{name:<15} {nodes:>6} {method:<17} {p50 * 1e3:8.2f} {np.percentile(t, 99) * 1e3:8.2f} "
                   f"{fastest * 1e3:8.2f} {p50 / base:6.2f} {floor * 1e3:8.2f} {p50 / floor:6.1f} "
                   f"{np.mean(segs):5.1f} {np.mean(usable):5.0%}  {stage_text(stages)}")
+        cs, astar = rows["channel-sequence"][2], rows["astar"][2]
+        searched = (np.mean(cs["triangulation"]) + np.mean(cs.get("search", 0.0))) / np.mean(astar["total"])
+        print(f"{'':<22} channel-sequence's present mesh and searches alone: {searched:.2f} times A*'s mean plan")
         if largest is None or nodes > largest[0]:
             largest = (nodes, items[0])
     for method, pts in p50s.items():
