@@ -13,9 +13,9 @@ Delaunay triangulation of the same points by the same backend, measured in the s
 the segments per plan, the share of plans with a path the ego can drive (``ok``: a plan that finds no channel is
 fast and fails) and the mean time per stage. Under each scene, channel-sequence's present mesh and searches (a
 search per segment, each mesh's wall tests included) over A*'s mean plan: the ratio to A* it would have if its
-transmission, events, predicted meshes, anchors and funnel cost nothing. Then, per method, the exponent of a power-
-law fit of p50 against the node count over the district scenes, and the peak memory (tracemalloc) of one channel-
-sequence plan on the largest scene. Compile time of the kernels is measured apart, by
+transmission, events, predicted meshes, anchors and funnel cost nothing. Then, per method, the exponent of a
+power-law fit of p50 against the node count over the district scenes, and the peak memory (tracemalloc) of one
+channel-sequence plan on the largest scene. Compile time of the kernels is measured apart, by
 ``benchmarks/bench_compile.py``.
 
 ``--loop 0.1`` times a planner in a 10 Hz loop instead: plan k is on the scene advanced by k periods (each node
