@@ -422,6 +422,14 @@ def test_pruned_candidates_keep_the_point_on_a_short_edge_with_a_far_target():
     assert _same_bits(pruned, full) and np.isfinite(pruned).all()
 
 
+def test_pruned_candidates_keep_a_point_pushed_through_a_vertex_by_a_negative_clearance():
+    # Clearances -1.25 and -0.75 m: a candidate on such a circle lies 1.25 m from its vertex on the far side, so the
+    # bound on its distance from the target must take the clearance's size, not its sign (it skipped this one).
+    pruned, full = _hard_both([1.0, 0.0, 0.0, 1.0, 0.0, 0.0], [0.0, -1.25, -0.75], (0.0, 0.0))
+    assert _same_bits(pruned, full)
+    assert full == pytest.approx((-0.25, 0.0), abs=1e-8)
+
+
 @settings(derandomize=True, max_examples=400, deadline=None)
 @given(st.lists(st.floats(-3, 3), min_size=6, max_size=6), st.lists(st.floats(0, 1.5), min_size=3, max_size=3),
        st.sampled_from([0.0, 1e-12, 1e-9, 1e-6]), st.integers(0, 2), st.floats(-1, 1), st.floats(-1, 1),

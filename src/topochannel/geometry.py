@@ -274,11 +274,12 @@ def _nearest_clear_hard(x, y, c, qx, qy, prune=True):
                 best, bx, by = _take(x[j] + s * dxs[j], y[j] + s * dys[j], best, bx, by, x, y, c, lens, scale, qx,
                                      qy)
     mx, my = (x[0] + x[1] + x[2]) / 3, (y[0] + y[1] + y[2]) / 3
-    # Candidates on circle i (pushed targets, circle crossings) are no nearer than |q - v_i| - ci[i]. (Bounds only:
-    # a square root is enough there; np.hypot, slower, is kept where a candidate's coordinates use its bits.)
+    # Candidates on circle i (pushed targets, circle crossings) lie |ci[i]| from v_i (a negative clearance pushes
+    # through the vertex), so no nearer than |q - v_i| - |ci[i]|. (Bounds only: a square root is enough there;
+    # np.hypot, slower, is kept where a candidate's coordinates use its bits.)
     wq = (qx - x[0], qx - x[1], qx - x[2], qy - y[0], qy - y[1], qy - y[2])
-    gap = (np.sqrt(wq[0] * wq[0] + wq[3] * wq[3]) - ci[0], np.sqrt(wq[1] * wq[1] + wq[4] * wq[4]) - ci[1],
-           np.sqrt(wq[2] * wq[2] + wq[5] * wq[5]) - ci[2])
+    gap = (np.sqrt(wq[0] * wq[0] + wq[3] * wq[3]) - abs(ci[0]), np.sqrt(wq[1] * wq[1] + wq[4] * wq[4]) - abs(ci[1]),
+           np.sqrt(wq[2] * wq[2] + wq[5] * wq[5]) - abs(ci[2]))
     for i in range(3):  # the target pushed radially out of each disc (towards the centroid from the vertex)
         if prune and _beyond(gap[i], best, scale):
             continue
