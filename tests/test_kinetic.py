@@ -480,7 +480,7 @@ def _lawson_one_stack(simp, nbr, p, max_flips, unsure):
 @given(st.integers(0, 10_000), st.sampled_from([0.5, 1.0, 2.0]), st.sampled_from([3, 10, 10**6]))
 def test_lawson_visits_edges_in_the_one_stack_order(seed, t, max_flips):
     # A stale mesh of integer-grid nodes moved by half-integer steps: many co-circular quads, many flips.
-    from topochannel.kinetic import _lawson
+    from topochannel.kinetic import _every_slot, _lawson
 
     rng = np.random.default_rng(seed)
     pts = np.unique(rng.integers(0, 7, (int(rng.integers(5, 40)), 2)).astype(float), axis=0)
@@ -491,10 +491,67 @@ def test_lawson_visits_edges_in_the_one_stack_order(seed, t, max_flips):
     p = pts + vel * t
     got, want = [], []
     every = np.ones(len(mesh.simplices), dtype=np.bool_)
-    none = np.zeros(len(mesh.simplices), dtype=np.bool_)
-    for f, out in ((lambda *a: _lawson(*a, every, none), got), (_lawson_one_stack, want)):
+    for f, out in ((lambda *a: _lawson(*a, every, _every_slot(a[1], every)), got), (_lawson_one_stack, want)):
         simp, nbr = mesh.simplices.astype(np.int64), mesh.neighbors.astype(np.int64)
         unsure = np.zeros(simp.shape, dtype=np.bool_)
         out.extend([f(simp, nbr, p, max_flips, unsure), simp, nbr, unsure])
     assert got[0] == want[0]
     assert all(np.array_equal(g, w) for g, w in zip(got[1:], want[1:]))
+
+
+def _sure_at(pts, vel, quad, t_from, t_to):
+    """What the kinetic update's first pass finds of edge b-c of (a, b, c) against d: (due, sure)."""
+    from topochannel.kinetic import _open_certificate, _sure_delaunay
+
+    bv = np.zeros((len(pts), 5))
+    bv[:, :2], bv[:, 2:4] = pts, vel
+    bv[:, 4] = (vel != 0).any(axis=1)
+    due, c0, c1, c2, c3, c4, s0, s2 = _open_certificate(bv, *quad, t_from, t_to)
+    big = np.abs(pts).max() + np.abs(vel).max() * max(abs(t_from), abs(t_to))
+    return due, (not due) and _sure_delaunay(c0, c1, c2, c3, c4, t_to - t_from, s0, s2, big)
+
+
+def test_sure_certificates_by_hand():
+    # The quad of test_one_flip_by_hand: (a, b, c) = (0, 1, 3) = (0,0), (2,0), (0,2) and d = node 2 at (2, 2.1),
+    # moving down at 1 m/s onto their circle (centre (1, 1), radius sqrt 2), which it reaches at t = 0.1 s.
+    pts = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.1], [0.0, 2.0]])
+    vel = np.zeros_like(pts)
+    vel[2] = (0.0, -1.0)
+    quad = (0, 1, 3, 2)
+    assert _sure_at(pts, vel, quad, 0.0, 0.05) == (False, True)  # 0.05 m outside the circle at the end: sure
+    assert _sure_at(pts, vel, quad, 0.0, 0.1)[1] is False  # on the circle at the end: never sure
+    assert _sure_at(pts, vel, quad, 0.0, 0.1 - 1e-12)[1] is False  # 1e-12 m outside: within the margin
+    assert _sure_at(pts, vel, quad, 0.0, 0.2)[0] is True  # inside by the end: due
+    # The same 1e6 m off (a map frame): 0.05 m is still far beyond every rounding; 1e-7 m is not.
+    far = pts + 1e6
+    assert _sure_at(far, vel, quad, 0.0, 0.05)[1] is True
+    assert _sure_at(far, vel, quad, 0.0, 0.1 - 1e-7)[1] is False
+
+
+@settings(derandomize=True, max_examples=400, deadline=None)
+@given(st.integers(0, 10**6), st.sampled_from([0.0, 1e-12, 1e-9, 1e-6, 1e-3, 0.1]), st.sampled_from([-1.0, 1.0]),
+       st.sampled_from([0.0, 1e3, 1e6]), st.sampled_from([1e-3, 1.0, 1e3]), st.floats(0.0, 3.0),
+       st.floats(1e-3, 3.0))
+def test_a_sure_certificate_is_one_the_filter_decides_outside(seed, gap, side, offset, size, t_from, window):
+    # Four nodes near one circle at the end of the window (the fourth off it by `gap` of the radius, either side),
+    # moving: wherever the first pass calls the edge sure, the float filter finds it Delaunay there (-1), and so
+    # does the exact sign: Lawson's flips may pass it by.
+    from topochannel.predicates import incircle_exact, incircle_filter, scratch
+
+    rng = np.random.default_rng(seed)
+    t_to = t_from + window
+    ang = np.sort(rng.uniform(0, 2 * np.pi, 4))
+    rad = size * np.array([1.0, 1.0, 1.0, 1.0 + side * gap])
+    end = offset + rad[:, None] * np.column_stack([np.cos(ang), np.sin(ang)])
+    vel = rng.normal(0.0, 0.5, (4, 2)) * size
+    vel[rng.random(4) < 0.3] = 0.0
+    pts = end - vel * t_to
+    # (a, b, c) counter-clockwise on the circle, d between c and a: edge c-a... as the first pass reads a slot.
+    a, b, c, d = 0, 1, 2, 3
+    quad = (b, c, a, d)  # edge c-a of (b, c, a), opposite d
+    due, sure = _sure_at(pts, vel, quad, t_from, t_to)
+    if sure:
+        p = pts + vel * t_to
+        args = (*p[b], *p[c], *p[a], *p[d])
+        assert incircle_filter(*args) == -1
+        assert incircle_exact(*args, scratch()) < 0

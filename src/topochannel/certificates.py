@@ -35,6 +35,15 @@ def incircle_polynomial(a, va, b, vb, c, vc, d, vd) -> np.ndarray:
 @jit
 def _incircle_poly(ax, ay, avx, avy, bx, by, bvx, bvy, cx, cy, cvx, cvy, dx, dy, dvx, dvy):
     """The five coefficients, ascending, as a tuple: scalars in and out, so a hot loop passes no arrays."""
+    c0, c1, c2, c3, c4, _, _ = _incircle_poly_reach(ax, ay, avx, avy, bx, by, bvx, bvy, cx, cy, cvx, cvy,
+                                                    dx, dy, dvx, dvy)
+    return c0, c1, c2, c3, c4
+
+
+@jit
+def _incircle_poly_reach(ax, ay, avx, avy, bx, by, bvx, bvy, cx, cy, cvx, cvy, dx, dy, dvx, dvy):
+    """:func:`_incircle_poly`'s five coefficients, then the largest squared distance of a, b and c from d at t = 0
+    and the largest squared speed of the three relative to d (what bounds the polynomial's terms over a window)."""
     # Each point relative to d is (x0 + x1 t, y0 + y1 t); its squared length is s0 + s1 t + s2 t^2.
     xa0, xa1, ya0, ya1 = ax - dx, avx - dvx, ay - dy, avy - dvy
     xb0, xb1, yb0, yb1 = bx - dx, bvx - dvx, by - dy, bvy - dvy
@@ -51,7 +60,7 @@ def _incircle_poly(ax, ay, avx, avy, bx, by, bvx, bvy, cx, cy, cvx, cvy, dx, dy,
             (sa0 * bc2 + sa1 * bc1 + sa2 * bc0) + (sb0 * ca2 + sb1 * ca1 + sb2 * ca0)
             + (sc0 * ab2 + sc1 * ab1 + sc2 * ab0),
             (sa1 * bc2 + sa2 * bc1) + (sb1 * ca2 + sb2 * ca1) + (sc1 * ab2 + sc2 * ab1),
-            sa2 * bc2 + sb2 * ca2 + sc2 * ab2)
+            sa2 * bc2 + sb2 * ca2 + sc2 * ab2, max(sa0, sb0, sc0), max(sa2, sb2, sc2))
 
 
 BERNSTEIN_MARGIN = 1e-9  # of sum |c_j| T^j: far above the rounding of the coefficients and of the root finding
@@ -91,6 +100,23 @@ def _settled(c0, c1, c2, c3, c4, t_end):
     if not SCALE_RANGE[0] < scale < SCALE_RANGE[1]:  # where the margin would underflow or the terms overflow
         return False
     return max(c0, b, b_2, b_3, b_4) < -BERNSTEIN_MARGIN * scale
+
+
+@jit
+def _below(c0, c1, c2, c3, c4, t_end, margin):
+    """Whether ``c0 + c1 t + ... + c4 t^4`` stays below ``-margin`` on [0, t_end] (t_end > 0, margin >= 0), by the
+    two bounds of :func:`_settled` (``c0`` plus the positive higher terms at ``t_end``; the largest Bernstein
+    coefficient on [0, t_end]), each an upper bound of the polynomial there. Compiled, scalars only."""
+    if not (t_end > 0 and margin >= 0):
+        return False
+    t2 = t_end * t_end
+    t3 = t2 * t_end
+    t4 = t3 * t_end
+    if c0 + max(c1, 0.0) * t_end + max(c2, 0.0) * t2 + max(c3, 0.0) * t3 + max(c4, 0.0) * t4 < -margin:
+        return True
+    a1, a2, a3, a4 = c1 * t_end, c2 * t2, c3 * t3, c4 * t4
+    return max(c0, c0 + 0.25 * a1, c0 + 0.5 * a1 + a2 / 6.0, c0 + 0.75 * a1 + 0.5 * a2 + 0.25 * a3,
+               c0 + a1 + a2 + a3 + a4) < -margin
 
 
 @jit

@@ -19,13 +19,16 @@ import heapq
 import numpy as np
 
 from ._jit import jit
-from .certificates import _first_inside_of, _incircle_poly, _settled, workspace
+from .certificates import _below, _first_inside_of, _incircle_poly_reach, _settled, workspace
 from .predicates import UNDECIDED, _exact_incircle, incircle_exact, incircle_filter, orient_sign, scratch
 
 __all__ = ["kinetic_update", "settle", "tie_flips"]
 
 FLIP_GUARD = 1e-9  # s per s of time: a flipped edge's next certificate is sought from this long after the flip
 EXACT_ROUNDS = 32  # flips decided by the exact in-circle sign, at most, per update
+# Of a quad's scale (see _sure_delaunay), about 4 500 eps: a certificate below it through its window is decided at the
+# end by some 100 times every rounding between the two (positions, coefficients, the float filter's bound)
+SURE_MARGIN = 1e-12
 
 
 def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, velocities: np.ndarray,
@@ -171,7 +174,7 @@ def _exact_rounds(simp, nbr, p, max_flips, rounds, w, unsure, known, valid):
         _flip(simp, nbr, flip_t, flip_i)
         unsure[:] = False
         known[:] = 0
-        if _lawson(simp, nbr, p, max_flips, unsure, valid, np.zeros(simp.shape[0], dtype=np.bool_)) < 0:
+        if _lawson(simp, nbr, p, max_flips, unsure, valid, _every_slot(nbr, valid)) < 0:
             return 0, -1, used + 1
     return 0, -1, rounds
 
@@ -218,6 +221,23 @@ def _mark_flip(nbr, t, n, moved):
 
 
 @jit
+def _mark_visits(nbr, t, n, valid, visit):
+    """Mark in ``visit`` (T, 3) the slots of the edges of rows ``t`` and ``n`` (just flipped), each in its
+    lower-numbered row, for Lawson's visits in row order."""
+    for r in (t, n):
+        for k in range(3):
+            m = nbr[r, k]
+            if m < 0 or not valid[m]:
+                continue
+            if m > r:
+                visit[r, k] = True
+            else:
+                for j in range(3):
+                    if nbr[m, j] == r:
+                        visit[m, j] = True
+
+
+@jit
 def _all_upright(simp, p, valid):
     for t in range(simp.shape[0]):
         if not valid[t]:
@@ -256,21 +276,29 @@ def _flip(simp, nbr, t, i):
 
 
 @jit
-def _lawson(simp, nbr, p, max_flips, unsure, valid, keep):
+def _every_slot(nbr, valid):
+    """The slots (T, 3) Lawson's flips visit in row order when nothing is known: each edge between two ``valid``
+    (T,) rows, in its lower-numbered row."""
+    first = np.empty(nbr.shape, dtype=np.bool_)
+    for t in range(nbr.shape[0]):
+        for i in range(3):
+            n = nbr[t, i]
+            first[t, i] = n > t and valid[t] and valid[n]
+    return first
+
+
+@jit
+def _lawson(simp, nbr, p, max_flips, unsure, valid, first):
     """Flip edges of a valid triangulation (in place) until every edge is locally Delaunay by the float filter (an
     edge whose sign it cannot decide is kept, and its slot marked in ``unsure`` (T, 3)); the number of flips, or -1
     where the adjacency is inconsistent or ``max_flips`` is passed. Only edges between ``valid`` (T,) rows are
     visited (a restricted update).
 
-    Every interior edge is visited from its lower-numbered triangle, in reverse row order; the four edges around
-    each flip are visited next, the last pushed first: as one stack of all edges popped from the top would. An edge
-    between two ``keep`` (T,) rows is known to be Delaunay (see :func:`_kinetic_update`) and left out of the
-    visits in row order: no flip would come of its visit, so the flips are the same."""
-    first = np.empty(simp.shape, dtype=np.bool_)
-    for t in range(simp.shape[0]):
-        for i in range(3):
-            n = nbr[t, i]
-            first[t, i] = n > t and valid[t] and valid[n] and not (keep[t] and keep[n])
+    The slots marked in ``first`` (T, 3) are visited in reverse row order (:func:`_every_slot` marks every interior
+    edge once, in its lower-numbered row); the four edges around each flip are visited next, the last pushed
+    first: as one stack of all edges popped from the top would. A caller may leave out of ``first`` an edge the
+    filter surely finds Delaunay (see :func:`_kinetic_update`): no flip and no ``unsure`` mark would come of its
+    visit, so the flips are the same."""
     stack = [(0, 0)]
     stack.pop()
     flips = 0
@@ -471,18 +499,38 @@ def _inside_hull(simp, nbr, p, vel):
 @jit
 def _open_certificate(bv, a, b, c, d, start, t_to):
     """The in-circle polynomial of triangle (a, b, c) and its opposite vertex d (five coefficients, ascending, in s
-    after ``start``), and whether it may turn positive before ``t_to``: False for a quad of four static nodes (it
-    keeps its sign) and where the bound settles it. ``bv`` (M, 5) holds each node's x, y at time 0, velocity and
+    after ``start``; then the two reaches of :func:`topochannel.certificates._incircle_poly_reach`), and whether it
+    may turn positive before ``t_to``: False for a quad of four static nodes (it keeps its sign; all zeros) and where
+    the bound settles it. ``bv`` (M, 5) holds each node's x, y at time 0, velocity and
     whether it moves: one array where five would cost a reference count each per call, and none passed for the
     root finding (:func:`topochannel.certificates._first_inside_of`) that most edges are spared."""
     if bv[a, 4] == 0 and bv[b, 4] == 0 and bv[c, 4] == 0 and bv[d, 4] == 0:
-        return False, 0.0, 0.0, 0.0, 0.0, 0.0
-    c0, c1, c2, c3, c4 = _incircle_poly(
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    c0, c1, c2, c3, c4, s0, s2 = _incircle_poly_reach(
         bv[a, 0] + bv[a, 2] * start, bv[a, 1] + bv[a, 3] * start, bv[a, 2], bv[a, 3],
         bv[b, 0] + bv[b, 2] * start, bv[b, 1] + bv[b, 3] * start, bv[b, 2], bv[b, 3],
         bv[c, 0] + bv[c, 2] * start, bv[c, 1] + bv[c, 3] * start, bv[c, 2], bv[c, 3],
         bv[d, 0] + bv[d, 2] * start, bv[d, 1] + bv[d, 3] * start, bv[d, 2], bv[d, 3])
-    return not _settled(c0, c1, c2, c3, c4, t_to - start), c0, c1, c2, c3, c4
+    return not _settled(c0, c1, c2, c3, c4, t_to - start), c0, c1, c2, c3, c4, s0, s2
+
+
+@jit
+def _sure_delaunay(c0, c1, c2, c3, c4, w, s0, s2, big):
+    """Whether the float filter surely finds an edge Delaunay at the end of its window (it returns -1 there, on the
+    points ``base + vel * t_to``), from the quad's in-circle polynomial (``c0``..``c4`` over ``w`` s) and the reaches
+    ``s0``, ``s2`` of :func:`_open_certificate`: where the polynomial stays below ``-SURE_MARGIN * (12 L4 + 24 C
+    max(L2, L4))`` through the window. L2 = 2 (s0 + s2 w^2) bounds the square of every coordinate of a, b, c
+    relative to d over it, L4 = L2^2, and C (``big``) every node's coordinate. 12 L4 bounds the polynomial's terms
+    and the filter's permanent, whose roundings come to some 30 eps of it; a position is rounded by up to 2 eps C
+    (in the certificate's start and in the filter's end), which moves the determinant by up to some 600 eps C L^3.
+    So the margin is 100 times what rounding can take between the certificate and the filter's verdict."""
+    if not w > 0:
+        return False
+    l2 = 2.0 * (s0 + s2 * w * w)
+    if not (1e-60 < l2 < 1e60 and big < 1e60):  # where the terms would underflow, or the margin overflow: no claim
+        return False
+    l4 = l2 * l2
+    return _below(c0, c1, c2, c3, c4, w, SURE_MARGIN * (12.0 * l4 + 24.0 * big * max(l2, l4)))
 
 
 _FAILED, _SETTLED, _UNSURE = 0, 1, 2  # what _kinetic_update returns
@@ -501,7 +549,9 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     With ``trusted`` (M, 2) points (the rows are exactly Delaunay on them, ties by the rule, and their neighbour
     entries in step, as in every Mesh; (0, 2) for none), an edge between two triangles that no flip touched, of
     static nodes at their ``trusted`` positions to the bit, keeps its verdict: Lawson's flips do not visit it in row
-    order; and the neighbour entries are checked in the rows the flips changed and those around them only."""
+    order; and the neighbour entries are checked in the rows the flips changed and those around them only. Nor do
+    they visit an edge between two rows no flip touched whose certificate stayed below zero by a wide margin through
+    the window (:func:`_sure_delaunay`): the filter would find it Delaunay at ``t_to``."""
     p_to = base + vel * t_to
     if not _inside_hull(simp, nbr, p_to, vel):
         return _FAILED
@@ -509,7 +559,17 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     bv[:, :2] = base
     bv[:, 2:4] = vel
     bv[:, 4] = (vel[:, 0] != 0) | (vel[:, 1] != 0)
+    big = np.abs(base).max() + np.abs(vel).max() * max(abs(t_from), abs(t_to))  # of every coordinate in the window
     stamp = np.zeros(simp.shape[0], dtype=np.int64)
+    # Lawson's visits in row order: every edge of the first pass but those known to be Delaunay at t_to (a sure
+    # certificate; on a mesh's points, four static nodes there to the bit), and every edge of a row as each flip
+    # leaves it. An edge between unflipped rows at the end is the one the first pass saw: a flip points the entries
+    # of the rows around it at the flipped rows.
+    visit = np.zeros(simp.shape, dtype=np.bool_)
+    from_mesh = trusted.shape[0] > 0
+    still = np.empty(base.shape[0] if from_mesh else 0, dtype=np.bool_)
+    for v in range(still.shape[0]):
+        still[v] = bv[v, 4] == 0 and base[v, 0] == trusted[v, 0] and base[v, 1] == trusted[v, 1]
     moved = np.zeros(simp.shape[0], dtype=np.bool_)  # rows whose entries, or whose neighbours' rows, flips changed
     coef = np.empty(5)
     ws = workspace()
@@ -527,11 +587,19 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
                 if nbr[n, k] == t:
                     d = simp[n, k]
                     break
-            due, c0, c1, c2, c3, c4 = _open_certificate(bv, a, b, c, d, t_from, t_to)
+            if d < 0:  # entries out of step: Lawson's visit tells
+                visit[t, i] = True
+                continue
+            due, c0, c1, c2, c3, c4, s0, s2 = _open_certificate(bv, a, b, c, d, t_from, t_to)
             if due:
                 tm = t_from + _first_inside_of(c0, c1, c2, c3, c4, t_to - t_from, coef, ws)
                 if tm <= t_to:
                     heap.append((tm, t, i, n, 0, 0))
+                visit[t, i] = True
+            elif bv[a, 4] + bv[b, 4] + bv[c, 4] + bv[d, 4] > 0:
+                visit[t, i] = not _sure_delaunay(c0, c1, c2, c3, c4, t_to - t_from, s0, s2, big)
+            else:
+                visit[t, i] = not (from_mesh and still[a] and still[b] and still[c] and still[d])
     if len(heap) > max_due:
         return _FAILED
     heapq.heapify(heap)
@@ -544,6 +612,7 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
         stamp[t] += 1
         stamp[n] += 1
         _mark_flip(nbr, t, n, moved)
+        _mark_visits(nbr, t, n, valid, visit)
         flips += 1
         if flips > max_flips:
             return _FAILED
@@ -556,7 +625,7 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
             start = tm + guard if k == 4 else tm
             if start >= t_to:
                 continue
-            due, c0, c1, c2, c3, c4 = _open_certificate(bv, simp[tt, ii], simp[tt, (ii + 1) % 3],
+            due, c0, c1, c2, c3, c4, _, _ = _open_certificate(bv, simp[tt, ii], simp[tt, (ii + 1) % 3],
                                                         simp[tt, (ii + 2) % 3], _opposite_one(simp, nbr, tt, ii),
                                                         start, t_to)
             if due:
@@ -565,18 +634,10 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
                     heapq.heappush(heap, (tm2, tt, ii, m, stamp[tt], stamp[m]))
     # A certificate missed by rounding shows as a triangle turned over, or as an edge Lawson's flips still fix.
     # Entries out of step can only be where flips were, in rows that were in step (``trusted``).
-    from_mesh = trusted.shape[0] > 0
     if flips > 0 and not (_consistent_rows(simp, nbr, moved) if from_mesh else _consistent(simp, nbr)):
         return _FAILED
     if not _all_upright(simp, p_to, valid):
         return _FAILED
-    keep = np.zeros(simp.shape[0], dtype=np.bool_)
-    if from_mesh:
-        still = np.empty(base.shape[0], dtype=np.bool_)
-        for v in range(base.shape[0]):
-            still[v] = bv[v, 4] == 0 and base[v, 0] == trusted[v, 0] and base[v, 1] == trusted[v, 1]
-        for t in range(simp.shape[0]):
-            keep[t] = stamp[t] == 0 and still[simp[t, 0]] and still[simp[t, 1]] and still[simp[t, 2]]
-    if _lawson(simp, nbr, p_to, max_flips, unsure, valid, keep) < 0:
+    if _lawson(simp, nbr, p_to, max_flips, unsure, valid, visit) < 0:
         return _FAILED
     return _UNSURE if unsure.any() else _SETTLED
