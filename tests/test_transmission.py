@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from topochannel.transmission import projected_velocities, transmit
+from topochannel.transmission import projected_velocities, transmit, transmit_mesh
 
 
 def _one(p_i, p_j, v_i, alpha=1.0, beta=1.0):
@@ -104,8 +104,8 @@ def test_can_receive_mask():
 
 
 def _transmit_by_sorting(points, velocities, edges, alpha, beta, hops):
-    """Equation (2) written with a sort: each receiver's entries ordered by speed, the last (on a tie, the later
-    pair) taken. The oracle for the compiled selection."""
+    """Equation (2) written with a sort: each receiver's entries ordered by speed and then by sender id, the last
+    taken (on a tie, the higher sender's). The oracle for the compiled selection."""
     vel = np.array(velocities, dtype=float)
     senders = np.concatenate([edges[:, 0], edges[:, 1]])
     receivers = np.concatenate([edges[:, 1], edges[:, 0]])
@@ -116,7 +116,7 @@ def _transmit_by_sorting(points, velocities, edges, alpha, beta, hops):
             break
         vp = projected_velocities(points[s], points[r], vel[s], alpha, beta)
         norm = np.hypot(vp[:, 0], vp[:, 1])
-        order = np.lexsort((norm, r))
+        order = np.lexsort((s, norm, r))
         cand = order[np.flatnonzero(np.append(r[order][1:] != r[order][:-1], True))]
         idx = r[cand]
         take = np.hypot(vel[idx, 0], vel[idx, 1]) < norm[cand]
@@ -140,6 +140,47 @@ def test_selection_matches_a_sort_ties_included(seed, n, hops):
     edges = Mesh(pts, np.zeros(n)).edges
     got = transmit(pts, vel, edges, 1.5, 0.5, hops).velocities
     assert np.array_equal(got, _transmit_by_sorting(pts, vel, edges, 1.5, 0.5, hops))
+
+
+@given(st.integers(0, 10_000), st.integers(4, 60), st.integers(1, 3))
+@settings(derandomize=True, max_examples=60, deadline=None)
+def test_the_order_of_the_edges_and_of_their_ends_changes_nothing(seed, n, hops):
+    # The grid of test_selection_matches_a_sort_ties_included, its exact ties included: the edges shuffled and
+    # half of them turned round give the same velocities and sources, and so do the mesh's rows (transmit_mesh).
+    from topochannel.mesh import Mesh
+
+    rng = np.random.default_rng(seed)
+    side = int(np.ceil(np.sqrt(n)))
+    pts = np.stack(np.meshgrid(np.arange(side), np.arange(side)), axis=-1).reshape(-1, 2)[:n].astype(float)
+    vel = rng.choice([-1.0, 0.0, 1.0], (n, 2)) * (rng.random((n, 1)) < 0.5)
+    receive = rng.random(n) < 0.8
+    mesh = Mesh(pts, np.zeros(n))
+    want = transmit(pts, vel, mesh.edges, 1.5, 0.5, hops, can_receive=receive)
+    mixed = mesh.edges[rng.permutation(len(mesh.edges))]
+    turn = rng.random(len(mixed)) < 0.5
+    mixed[turn] = mixed[turn][:, ::-1]
+    for got in (transmit(pts, vel, mixed, 1.5, 0.5, hops, can_receive=receive),
+                transmit_mesh(pts, vel, mesh.simplices, mesh.neighbors, 1.5, 0.5, hops, can_receive=receive)):
+        assert np.array_equal(got.velocities, want.velocities)
+        assert np.array_equal(got.source, want.source)
+
+
+def test_a_tie_goes_to_the_higher_sender_by_hand():
+    # Receiver 0 at the origin; senders 1 at (-1, 0) and 2 at (0, -1), each 1 m away, moving towards it at 1 m/s:
+    # each transmits pi/4 m/s (test_equation_one_by_hand), exactly. Node 2 wins, in either edge order.
+    pts = np.array([[0.0, 0.0], [-1.0, 0.0], [0.0, -1.0]])
+    vel = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    for edges in ([[0, 1], [0, 2]], [[2, 0], [1, 0]]):
+        out = transmit(pts, vel, np.array(edges), 1.0, 1.0)
+        assert out.source[0] == 2 and out.velocities[0] == pytest.approx([0.0, math.pi / 4])
+
+
+def test_transmit_mesh_refuses_rows_that_are_not_a_triangulation():
+    vel = np.zeros((3, 2))
+    with pytest.raises(ValueError, match="alike"):
+        transmit_mesh(np.zeros((3, 2)), vel, np.array([[0, 1, 2]]), np.array([[-1, -1]]), 1.0, 1.0)
+    with pytest.raises(ValueError, match="outside"):
+        transmit_mesh(np.zeros((3, 2)), vel, np.array([[0, 1, 3]]), np.array([[-1, -1, -1]]), 1.0, 1.0)
 
 
 @given(st.integers(0, 10_000), st.integers(3, 80))

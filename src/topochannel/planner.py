@@ -15,7 +15,7 @@ from .geometry import polyline_length
 from .mesh import Mesh, corner_nodes
 from .scene import Ego, Scene
 from .search import DistanceStrategy, TimedStrategy
-from .transmission import Transmission, transmit
+from .transmission import Transmission, transmit_mesh
 
 __all__ = ["Plan", "plan", "plan_points", "segment_portals"]
 
@@ -193,7 +193,8 @@ def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config:
     if method == "channel-sequence":
         t0 = time.perf_counter()
         receive = np.arange(len(points)) < n
-        trans = transmit(points, own, mesh.edges, cfg.alpha, cfg.beta, cfg.hops, can_receive=receive)
+        trans = transmit_mesh(points, own, mesh.simplices, mesh.neighbors, cfg.alpha, cfg.beta, cfg.hops,
+                              can_receive=receive)
         velocities = trans.velocities
         timings["transmission"] = time.perf_counter() - t0
         res = channel_sequence(points, velocities, radii, scene.walls, start, goal, ego.speed, ego.radius, cfg,

@@ -8,7 +8,7 @@ import numpy as np
 
 from ._jit import jit
 
-__all__ = ["Transmission", "transmit", "projected_velocities"]
+__all__ = ["Transmission", "transmit", "transmit_mesh", "projected_velocities"]
 
 
 @dataclass(frozen=True)
@@ -69,6 +69,9 @@ def transmit(points: np.ndarray, velocities: np.ndarray, edges: np.ndarray, alph
              hops: int = 1, can_receive: np.ndarray | None = None) -> Transmission:
     """Equation (2): each node takes the largest transmitted velocity that exceeds its own, over ``hops`` rounds.
 
+    Of two equal largest ones, a receiver takes the one of the higher sender id, so the result does not depend on
+    the order of the edges or of their ends.
+
     Parameters
     ----------
     points : (M, 2) array, m
@@ -83,67 +86,130 @@ def transmit(points: np.ndarray, velocities: np.ndarray, edges: np.ndarray, alph
     can_receive : (M,) bool array, optional
         Nodes allowed to take a velocity (default all).
     """
+    m = len(points)
+    edges = np.asarray(edges)
+    if len(edges) and (edges.ndim != 2 or edges.shape[1] != 2 or not np.issubdtype(edges.dtype, np.integer)):
+        raise ValueError(f"edges must be an (E, 2) int array, got shape {edges.shape} of {edges.dtype}")
+    if len(edges) and (edges.min() < 0 or edges.max() >= m):
+        raise ValueError(f"edges hold node ids outside [0, {m})")
+    return _rounds(points, velocities, edges.reshape(-1, 2).astype(np.int64, copy=False), alpha, beta, hops,
+                   can_receive)
+
+
+def transmit_mesh(points: np.ndarray, velocities: np.ndarray, simplices: np.ndarray, neighbors: np.ndarray,
+                  alpha: float, beta: float, hops: int = 1, can_receive: np.ndarray | None = None) -> Transmission:
+    """:func:`transmit` along the edges of a triangulation, read from its rows: the result of ``transmit`` with its
+    edges (:attr:`topochannel.mesh.Mesh.edges`), bit for bit, without sorting them.
+
+    Parameters
+    ----------
+    points, velocities, alpha, beta, hops, can_receive
+        As for :func:`transmit`.
+    simplices, neighbors : (T, 3) int arrays
+        The triangulation, as in :class:`topochannel.mesh.Mesh` (neighbour ``i`` across the edge opposite vertex
+        ``i``, -1 on the hull).
+    """
+    simp = np.ascontiguousarray(simplices, dtype=np.int64)
+    nbr = np.ascontiguousarray(neighbors, dtype=np.int64)
+    if simp.ndim != 2 or simp.shape[1] != 3 or nbr.shape != simp.shape:
+        raise ValueError(f"simplices and neighbors must be (T, 3) arrays alike, got {simp.shape} and {nbr.shape}")
+    if len(simp) and (simp.min() < 0 or simp.max() >= len(points)):
+        raise ValueError(f"simplices hold node ids outside [0, {len(points)})")
+    return _rounds(points, velocities, _row_edges(simp, nbr), alpha, beta, hops, can_receive)
+
+
+def _rounds(points, velocities, edges, alpha, beta, hops, can_receive) -> Transmission:
+    """The rounds of :func:`transmit` along checked edges (E, 2) int64."""
     pts = np.ascontiguousarray(points, dtype=float)
     vel = np.array(velocities, dtype=float, copy=True)
     m = len(pts)
     source = np.arange(m)
     if len(edges) == 0 or hops <= 0:
         return Transmission(vel, source)
-    edges = np.asarray(edges)
-    if edges.ndim != 2 or edges.shape[1] != 2 or not np.issubdtype(edges.dtype, np.integer):
-        raise ValueError(f"edges must be an (E, 2) int array, got shape {edges.shape} of {edges.dtype}")
-    if edges.min() < 0 or edges.max() >= m:
-        raise ValueError(f"edges hold node ids outside [0, {m})")
-    edges = edges.astype(np.int64, copy=False)
     receive = np.ones(m, dtype=np.bool_) if can_receive is None else np.asarray(can_receive, dtype=np.bool_)
     if receive.shape != (m,):
         raise ValueError(f"can_receive must be ({m},), got {receive.shape}")
     for _ in range(int(hops)):
-        s, r = _moving_pairs(vel, edges, receive)
+        s, r, dist, cos = _edge_pairs(pts, vel, edges, receive)
         if len(s) == 0:
             break
-        dist, cos = _cosines(pts, vel, s, r)
         new_vel, new_src = vel.copy(), source.copy()
-        if not _take_largest(vel, source, s, r, _projected(vel, s, dist, cos, _heading(cos, beta), float(alpha)),
-                             new_vel, new_src):
+        if not _take_largest(vel, source, s, r, dist, cos, _heading(cos, beta), float(alpha), new_vel, new_src):
             break
         vel, source = new_vel, new_src
     return Transmission(vel, source)
 
 
 @jit
-def _moving_pairs(vel, edges, receive):
-    """(sender, receiver) pairs along the mesh edges, first each edge forwards and then each backwards, whose sender
-    moves and whose receiver may receive."""
+def _cosine(pts, vel, i, j, speed):
+    """``|p_ij|`` and cos(theta) between ``v_i`` and ``p_ij`` (``speed`` = ``|v_i|``), -1 where either is zero."""
+    px, py = pts[j, 0] - pts[i, 0], pts[j, 1] - pts[i, 1]
+    dist = np.hypot(px, py)
+    denom = dist * speed
+    c = (px * vel[i, 0] + py * vel[i, 1]) / denom if denom > 0 else -1.0
+    return dist, min(max(c, -1.0), 1.0)
+
+
+@jit
+def _gain(dist, cos, heading, alpha):
+    """Equation (1)'s factor on ``v_i`` from a pair's distance, cosine and heading term: 0 behind, sideways, or
+    where it is not finite (a zero denominator included)."""
+    den = dist + alpha
+    if cos >= 0 and den != 0:
+        g = alpha / den * heading * cos
+        if np.isfinite(g):
+            return g
+    return 0.0
+
+
+@jit
+def _row_edges(simp, nbr):
+    """Each edge of a triangulation once, (E, 2), as its rows give it: a shared edge in its lower-numbered row, a
+    hull edge in its row."""
+    out = np.empty((3 * simp.shape[0], 2), dtype=np.int64)
+    k = 0
+    for t in range(simp.shape[0]):
+        for i in range(3):
+            n = nbr[t, i]
+            if n > t or n < 0:
+                out[k, 0], out[k, 1] = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
+                k += 1
+    return out[:k]
+
+
+@jit
+def _edge_pairs(pts, vel, edges, receive):
+    """(sender, receiver) pairs along the edges (E, 2), each both ways, whose sender moves towards a receiver that
+    may receive (cos(theta) >= 0: the others transmit nothing, which no receiver takes), with each pair's
+    ``|p_ij|`` and cos(theta) (:func:`_cosine`)."""
     e = edges.shape[0]
     s = np.empty(2 * e, dtype=np.int64)
     r = np.empty(2 * e, dtype=np.int64)
+    dist = np.empty(2 * e)
+    cos = np.empty(2 * e)
+    moving = (vel[:, 0] != 0) | (vel[:, 1] != 0)
+    speed = np.full(vel.shape[0], -1.0)  # each sender's |v_i|, computed at its first pair
     k = 0
-    for d in range(2):
-        for j in range(e):
+    for j in range(e):
+        for d in range(2):
             a, b = edges[j, d], edges[j, 1 - d]
-            if receive[b] and (vel[a, 0] != 0 or vel[a, 1] != 0):
-                s[k], r[k] = a, b
-                k += 1
-    return s[:k], r[:k]
+            if receive[b] and moving[a]:
+                if speed[a] < 0:
+                    speed[a] = np.hypot(vel[a, 0], vel[a, 1])
+                dist[k], cos[k] = _cosine(pts, vel, a, b, speed[a])
+                if cos[k] >= 0:
+                    s[k], r[k] = a, b
+                    k += 1
+    return s[:k], r[:k], dist[:k], cos[:k]
 
 
 @jit
 def _cosines(pts, vel, s, r):
-    """Per pair k: ``|p_ij|`` and cos(theta) between ``v_i`` and ``p_ij`` (i = s[k], j = r[k]), -1 where either
-    vector is zero."""
+    """:func:`_cosine` of each pair (s[k], r[k])."""
     dist = np.empty(s.shape[0])
     cos = np.empty(s.shape[0])
-    speed = np.full(vel.shape[0], -1.0)  # each sender's |v_i|, computed at its first pair
     for k in range(s.shape[0]):
-        i, j = s[k], r[k]
-        px, py = pts[j, 0] - pts[i, 0], pts[j, 1] - pts[i, 1]
-        dist[k] = np.hypot(px, py)
-        if speed[i] < 0:
-            speed[i] = np.hypot(vel[i, 0], vel[i, 1])
-        denom = dist[k] * speed[i]
-        c = (px * vel[i, 0] + py * vel[i, 1]) / denom if denom > 0 else -1.0
-        cos[k] = min(max(c, -1.0), 1.0)
+        dist[k], cos[k] = _cosine(pts, vel, s[k], r[k], np.hypot(vel[s[k], 0], vel[s[k], 1]))
     return dist, cos
 
 
@@ -152,31 +218,34 @@ def _projected(vel, s, dist, cos, heading, alpha):
     """Equation (1) per pair from its distance, cosine and heading term, (K, 2) in m/s."""
     out = np.empty((s.shape[0], 2))
     for k in range(s.shape[0]):
-        gain = 0.0  # behind, sideways, or not finite (a zero denominator included)
-        den = dist[k] + alpha
-        if cos[k] >= 0 and den != 0:
-            g = alpha / den * heading[k] * cos[k]
-            if np.isfinite(g):
-                gain = g
+        gain = _gain(dist[k], cos[k], heading[k], alpha)
         out[k, 0], out[k, 1] = gain * vel[s[k], 0], gain * vel[s[k], 1]
     return out
 
 
 @jit
-def _take_largest(vel, source, s, r, vp, new_vel, new_src):
-    """Equation (2): each receiver takes the largest incoming ``vp`` (the later pair on a tie) where it is faster
-    than its own velocity in ``vel``; written into ``new_vel`` and ``new_src``. Whether any receiver took one."""
-    best = np.full(vel.shape[0], -1, dtype=np.int64)
-    norm = np.empty(s.shape[0])
+def _take_largest(vel, source, s, r, dist, cos, heading, alpha, new_vel, new_src):
+    """Equation (2): each receiver takes the largest incoming velocity (equation (1) of each pair; of equal ones,
+    the higher sender's) where it is faster than its own velocity in ``vel``; written into ``new_vel`` and
+    ``new_src``. Whether any receiver took one."""
+    m = vel.shape[0]
+    best = np.full(m, -1, dtype=np.int64)
+    best_x = np.empty(m)
+    best_y = np.empty(m)
+    best_norm = np.empty(m)
     for k in range(s.shape[0]):
-        norm[k] = np.hypot(vp[k, 0], vp[k, 1])
-        if best[r[k]] < 0 or norm[k] >= norm[best[r[k]]]:
-            best[r[k]] = k
+        gain = _gain(dist[k], cos[k], heading[k], alpha)
+        vx, vy = gain * vel[s[k], 0], gain * vel[s[k], 1]
+        norm = np.hypot(vx, vy)
+        j = r[k]
+        if best[j] < 0 or norm > best_norm[j] or (norm == best_norm[j] and s[k] > s[best[j]]):
+            best[j] = k
+            best_x[j], best_y[j], best_norm[j] = vx, vy, norm
     took = False
-    for j in range(vel.shape[0]):
+    for j in range(m):
         k = best[j]
-        if k >= 0 and np.hypot(vel[j, 0], vel[j, 1]) < norm[k]:
-            new_vel[j, 0], new_vel[j, 1] = vp[k, 0], vp[k, 1]
+        if k >= 0 and np.hypot(vel[j, 0], vel[j, 1]) < best_norm[j]:
+            new_vel[j, 0], new_vel[j, 1] = best_x[j], best_y[j]
             new_src[j] = source[s[k]]
             took = True
     return took
