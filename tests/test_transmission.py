@@ -126,17 +126,21 @@ def _transmit_by_sorting(points, velocities, edges, alpha, beta, hops):
     return vel
 
 
+def _grid_case(rng, n):
+    """n nodes of a unit grid, half the time jittered by 1e-3 m, half of them moving by -1, 0 or 1 m/s per axis:
+    many exact ties between the speeds two senders give one receiver."""
+    side = int(np.ceil(np.sqrt(n)))
+    pts = np.stack(np.meshgrid(np.arange(side), np.arange(side)), axis=-1).reshape(-1, 2)[:n].astype(float)
+    pts += rng.normal(0, 1e-3, pts.shape) * (rng.random() < 0.5)
+    return pts, rng.choice([-1.0, 0.0, 1.0], (n, 2)) * (rng.random((n, 1)) < 0.5)
+
+
 @given(st.integers(0, 10_000), st.integers(4, 60), st.integers(1, 3))
 @settings(derandomize=True, max_examples=60, deadline=None)
 def test_selection_matches_a_sort_ties_included(seed, n, hops):
     from topochannel.mesh import Mesh
 
-    rng = np.random.default_rng(seed)
-    # A grid with repeated velocities: many exact ties between the speeds two senders give one receiver.
-    side = int(np.ceil(np.sqrt(n)))
-    pts = np.stack(np.meshgrid(np.arange(side), np.arange(side)), axis=-1).reshape(-1, 2)[:n].astype(float)
-    pts += rng.normal(0, 1e-3, pts.shape) * (rng.random() < 0.5)
-    vel = rng.choice([-1.0, 0.0, 1.0], (n, 2)) * (rng.random((n, 1)) < 0.5)
+    pts, vel = _grid_case(np.random.default_rng(seed), n)
     edges = Mesh(pts, np.zeros(n)).edges
     got = transmit(pts, vel, edges, 1.5, 0.5, hops).velocities
     assert np.array_equal(got, _transmit_by_sorting(pts, vel, edges, 1.5, 0.5, hops))
@@ -145,14 +149,12 @@ def test_selection_matches_a_sort_ties_included(seed, n, hops):
 @given(st.integers(0, 10_000), st.integers(4, 60), st.integers(1, 3))
 @settings(derandomize=True, max_examples=60, deadline=None)
 def test_the_order_of_the_edges_and_of_their_ends_changes_nothing(seed, n, hops):
-    # The grid of test_selection_matches_a_sort_ties_included, its exact ties included: the edges shuffled and
-    # half of them turned round give the same velocities and sources, and so do the mesh's rows (transmit_mesh).
+    # The grid's exact ties included (_grid_case): the edges shuffled and half of them turned round give the same
+    # velocities and sources, and so do the mesh's rows (transmit_mesh).
     from topochannel.mesh import Mesh
 
     rng = np.random.default_rng(seed)
-    side = int(np.ceil(np.sqrt(n)))
-    pts = np.stack(np.meshgrid(np.arange(side), np.arange(side)), axis=-1).reshape(-1, 2)[:n].astype(float)
-    vel = rng.choice([-1.0, 0.0, 1.0], (n, 2)) * (rng.random((n, 1)) < 0.5)
+    pts, vel = _grid_case(rng, n)
     receive = rng.random(n) < 0.8
     mesh = Mesh(pts, np.zeros(n))
     want = transmit(pts, vel, mesh.edges, 1.5, 0.5, hops, can_receive=receive)
