@@ -501,14 +501,14 @@ def test_lawson_visits_edges_in_the_one_stack_order(seed, t, max_flips):
 
 def _sure_at(pts, vel, quad, t_from, t_to):
     """What the kinetic update's first pass finds of edge b-c of (a, b, c) against d: (due, sure)."""
-    from topochannel.kinetic import _open_certificate, _sure_delaunay
+    from topochannel.kinetic import SURE_MARGIN, _open_certificate, _sure_delaunay
 
     bv = np.zeros((len(pts), 5))
     bv[:, :2], bv[:, 2:4] = pts, vel
     bv[:, 4] = (vel != 0).any(axis=1)
     due, c0, c1, c2, c3, c4, s0, s2 = _open_certificate(bv, *quad, t_from, t_to)
     big = np.abs(pts).max() + np.abs(vel).max() * max(abs(t_from), abs(t_to))
-    return due, (not due) and _sure_delaunay(c0, c1, c2, c3, c4, t_to - t_from, s0, s2, big)
+    return due, (not due) and _sure_delaunay(c0, c1, c2, c3, c4, t_to - t_from, s0, s2, big, SURE_MARGIN)
 
 
 def test_sure_certificates_by_hand():
@@ -528,14 +528,15 @@ def test_sure_certificates_by_hand():
     assert _sure_at(far, vel, quad, 0.0, 0.1 - 1e-7)[1] is False
 
 
-@settings(derandomize=True, max_examples=400, deadline=None)
-@given(st.integers(0, 10**6), st.sampled_from([0.0, 1e-12, 1e-9, 1e-6, 1e-3, 0.1]), st.sampled_from([-1.0, 1.0]),
-       st.sampled_from([0.0, 1e3, 1e6]), st.sampled_from([1e-3, 1.0, 1e3]), st.floats(0.0, 3.0),
-       st.floats(1e-3, 3.0))
-def test_a_sure_certificate_is_one_the_filter_decides_outside(seed, gap, side, offset, size, t_from, window):
+@settings(derandomize=True, max_examples=600, deadline=None)
+@given(st.integers(0, 10**6), st.sampled_from([0.0, 1e-16, 1e-15, 3e-15, 1e-14, 1e-13, 1e-12, 1e-9, 1e-6, 0.1]),
+       st.sampled_from([-1.0, 1.0]), st.sampled_from([0.0, 1e3, 1e6]), st.sampled_from([1e-3, 1.0, 1e3]),
+       st.sampled_from([1e-6, 1.0]), st.floats(0.0, 3.0), st.floats(1e-3, 3.0))
+def test_a_sure_certificate_is_one_the_filter_decides_outside(seed, gap, side, offset, size, pace, t_from, window):
     # Four nodes near one circle at the end of the window (the fourth off it by `gap` of the radius, either side),
-    # moving: wherever the first pass calls the edge sure, the float filter finds it Delaunay there (-1), and so
-    # does the exact sign: Lawson's flips may pass it by.
+    # moving (`pace` 1e-6: hardly, so that the certificate is sure right up to the circle): wherever the first pass
+    # calls the edge sure, the float filter finds it Delaunay there (-1), and so does the exact sign: Lawson's flips
+    # may pass it by.
     from topochannel.predicates import incircle_exact, incircle_filter, scratch
 
     rng = np.random.default_rng(seed)
@@ -543,7 +544,7 @@ def test_a_sure_certificate_is_one_the_filter_decides_outside(seed, gap, side, o
     ang = np.sort(rng.uniform(0, 2 * np.pi, 4))
     rad = size * np.array([1.0, 1.0, 1.0, 1.0 + side * gap])
     end = offset + rad[:, None] * np.column_stack([np.cos(ang), np.sin(ang)])
-    vel = rng.normal(0.0, 0.5, (4, 2)) * size
+    vel = rng.normal(0.0, 0.5, (4, 2)) * size * pace
     vel[rng.random(4) < 0.3] = 0.0
     pts = end - vel * t_to
     # (a, b, c) counter-clockwise on the circle, d between c and a: edge c-a... as the first pass reads a slot.
@@ -555,3 +556,61 @@ def test_a_sure_certificate_is_one_the_filter_decides_outside(seed, gap, side, o
         args = (*p[b], *p[c], *p[a], *p[d])
         assert incircle_filter(*args) == -1
         assert incircle_exact(*args, scratch()) < 0
+
+
+def test_no_claim_of_a_certificate_whose_coefficients_overflow():
+    # The quad of test_one_flip_by_hand in static corners, three nodes moving well under a metre in a window of
+    # 1e-79 s (speeds near 1e79 m/s): the quartic coefficient is inf - inf = NaN, which `max` passes by, so the
+    # bound alone would call an edge sure that is not Delaunay at the end. The update gives the mesh a new
+    # triangulation gives.
+    from topochannel.certificates import _below
+
+    assert not _below(-1.0, 0.0, 0.0, 0.0, np.nan, 1.0, 0.0) and not _below(-1.0, np.inf, 0.0, 0.0, 0.0, 1.0, 0.0)
+    assert _below(-1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.5) and not _below(-1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0)
+    inner = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.1], [0.0, 2.0]])
+    base = np.vstack([inner, corner_nodes(np.array([0.0, 0.0, 2.0, 2.0]), 6.0)])
+    w = 1e-79
+    vel = np.zeros_like(base)
+    vel[:3] = np.array([[-0.5866634883537357, -0.6634159164631348], [0.15194500374349937, 0.6739034886529983],
+                        [-0.1820673801823607, -0.6342798082951565]]) / w
+    mesh = Mesh(base, np.zeros(len(base)))
+    got = mesh.moved(base, vel, 0.0, w)
+    want = Mesh(base + vel * w, np.zeros(len(base)))
+    assert got is not None and _triangles(got) == _triangles(want)
+
+
+def _lattice_case(rng, scale, offset):
+    """Up to 90 nodes of a lattice of ``scale`` m (4 to 11 on a side), a fifth to all of them moving by half steps,
+    in four static corners, ``offset`` m off the origin: many co-circular quads at the window's end, and rounding."""
+    side = int(rng.integers(4, 12))
+    pts = np.unique(rng.integers(0, side, (int(rng.integers(8, 90)), 2)).astype(float), axis=0)
+    k = len(pts)
+    pts = np.vstack([pts, corner_nodes(np.array([0.0, 0.0, side - 1.0, side - 1.0]), 3.0)])
+    vel = np.where(rng.random((len(pts), 1)) < rng.choice([0.2, 0.5, 1.0]), rng.integers(-2, 3, pts.shape) * 0.5, 0.0)
+    vel[k:] = 0.0
+    return pts * scale + offset, vel * scale
+
+
+@settings(derandomize=True, max_examples=400, deadline=None)
+@given(st.integers(0, 10**6), st.sampled_from([1e-4, 1e-3, 1e-2, 1.0]), st.sampled_from([0.0, 1e2, 1e3, 1e4, 1e5]),
+       st.sampled_from([0.5, 1.0, 1.5, 2.0]), st.booleans())
+def test_passing_by_sure_edges_changes_no_bit(seed, scale, offset, t_to, on_mesh):
+    # Lawson's pass with and without passing by the sure edges (sure_margin=inf visits every edge): the same rows,
+    # rotations and neighbour entries, bit for bit. (A mark left from a flip on a slot since read from its other row
+    # once made Lawson visit an edge from the higher row, and rotate rows differently.)
+    base, vel = _lattice_case(np.random.default_rng(seed), scale, offset)
+    mesh = Mesh(base, np.zeros(len(base)))
+    on = mesh.points if on_mesh else None
+    got = kinetic_update(mesh.simplices, mesh.neighbors, base, vel, 0.0, t_to, delaunay_on=on)
+    want = kinetic_update(mesh.simplices, mesh.neighbors, base, vel, 0.0, t_to, delaunay_on=on, sure_margin=np.inf)
+    assert (got is None) == (want is None)
+    if got is not None:
+        assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
+
+
+def test_sure_margin_below_the_rounding_is_refused():
+    mesh = Mesh(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.2]]), np.zeros(4))
+    still = np.zeros((4, 2))
+    for bad in (0.0, 1e-13, np.nan):
+        with pytest.raises(ValueError, match="sure_margin"):
+            kinetic_update(mesh.simplices, mesh.neighbors, mesh.points, still, 0.0, 1.0, sure_margin=bad)

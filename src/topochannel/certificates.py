@@ -106,8 +106,9 @@ def _settled(c0, c1, c2, c3, c4, t_end):
 def _below(c0, c1, c2, c3, c4, t_end, margin):
     """Whether ``c0 + c1 t + ... + c4 t^4`` stays below ``-margin`` on [0, t_end] (t_end > 0, margin >= 0), by the
     two bounds of :func:`_settled` (``c0`` plus the positive higher terms at ``t_end``; the largest Bernstein
-    coefficient on [0, t_end]), each an upper bound of the polynomial there. Compiled, scalars only."""
-    if not (t_end > 0 and margin >= 0):
+    coefficient on [0, t_end]), each an upper bound of the polynomial there; False for a coefficient that is not
+    finite (``max`` passes a NaN by). Compiled, scalars only."""
+    if not (t_end > 0 and margin >= 0 and abs(c0) + abs(c1) + abs(c2) + abs(c3) + abs(c4) < np.inf):
         return False
     t2 = t_end * t_end
     t3 = t2 * t_end

@@ -33,8 +33,8 @@ SURE_MARGIN = 1e-12
 
 def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, velocities: np.ndarray,
                    t_from: float, t_to: float, rows: np.ndarray | None = None, max_flips: int | None = None,
-                   max_due: int | None = None,
-                   delaunay_on: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray] | None:
+                   max_due: int | None = None, delaunay_on: np.ndarray | None = None,
+                   sure_margin: float = SURE_MARGIN) -> tuple[np.ndarray, np.ndarray] | None:
     """The Delaunay triangulation at ``t_to`` from the one at ``t_from``, by flips; None where it cannot be had so.
 
     Parameters
@@ -66,6 +66,10 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
         their ``delaunay_on`` positions in ``base`` to the bit, is not tested again at ``t_to``, and the neighbour
         entries are checked where flips were only. The result is the same; with rows that are not so, it may not be
         Delaunay (default None: every edge is tested).
+    sure_margin : float
+        Of a quad's scale: after the flips, Lawson's pass goes by the edges whose certificate stayed this far below
+        zero through the window, between rows no flip touched (the float filter surely finds them Delaunay; see
+        :data:`SURE_MARGIN`, the default). ``np.inf`` visits every edge; the result is the same either way.
 
     Returns
     -------
@@ -78,7 +82,8 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     Raises
     ------
     ValueError
-        Where ``rows`` is not a (T,) mask, ``delaunay_on`` is not of ``base``'s shape or ``max_due`` is negative.
+        Where ``rows`` is not a (T,) mask, ``delaunay_on`` is not of ``base``'s shape, ``max_due`` is negative or
+        ``sure_margin`` is below :data:`SURE_MARGIN` (or NaN).
     """
     base = np.ascontiguousarray(base, dtype=float)
     vel = np.ascontiguousarray(velocities, dtype=float)
@@ -101,8 +106,11 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
         trusted = np.ascontiguousarray(delaunay_on, dtype=float)
         if trusted.shape != base.shape:
             raise ValueError(f"delaunay_on must be of base's shape {base.shape}, got {trusted.shape}")
+    sure_margin = float(sure_margin)
+    if not sure_margin >= SURE_MARGIN:
+        raise ValueError(f"sure_margin must be >= SURE_MARGIN = {SURE_MARGIN} (rounding needs it), got {sure_margin}")
     state = _kinetic_update(simp, nbr, base, vel, float(t_from), float(t_to), max_flips, max_due,
-                            FLIP_GUARD * max(1.0, abs(float(t_to))), unsure, valid, trusted)
+                            FLIP_GUARD * max(1.0, abs(float(t_to))), unsure, valid, trusted, sure_margin)
     if state == _FAILED:
         return None
     if state == _SETTLED:  # every edge decided by the float filter: nothing for the exact rounds
@@ -515,29 +523,30 @@ def _open_certificate(bv, a, b, c, d, start, t_to):
 
 
 @jit
-def _sure_delaunay(c0, c1, c2, c3, c4, w, s0, s2, big):
+def _sure_delaunay(c0, c1, c2, c3, c4, w, s0, s2, big, margin):
     """Whether the float filter surely finds an edge Delaunay at the end of its window (it returns -1 there, on the
     points ``base + vel * t_to``), from the quad's in-circle polynomial (``c0``..``c4`` over ``w`` s) and the reaches
-    ``s0``, ``s2`` of :func:`_open_certificate`: where the polynomial stays below ``-SURE_MARGIN * (12 L4 + 24 C
+    ``s0``, ``s2`` of :func:`_open_certificate`: where the polynomial stays below ``-margin * (12 L4 + 24 C
     max(L2, L4))`` through the window. L2 = 2 (s0 + s2 w^2) bounds the square of every coordinate of a, b, c
     relative to d over it, L4 = L2^2, and C (``big``) every node's coordinate. 12 L4 bounds the polynomial's terms
     and the filter's permanent, whose roundings come to some 30 eps of it; a position is rounded by up to 2 eps C
     (in the certificate's start and in the filter's end), which moves the determinant by up to some 600 eps C L^3.
-    So the margin is 100 times what rounding can take between the certificate and the filter's verdict."""
+    So :data:`SURE_MARGIN` is 100 times what rounding can take between the certificate and the filter's verdict."""
     if not w > 0:
         return False
     l2 = 2.0 * (s0 + s2 * w * w)
     if not (1e-60 < l2 < 1e60 and big < 1e60):  # where the terms would underflow, or the margin overflow: no claim
         return False
     l4 = l2 * l2
-    return _below(c0, c1, c2, c3, c4, w, SURE_MARGIN * (12.0 * l4 + 24.0 * big * max(l2, l4)))
+    return _below(c0, c1, c2, c3, c4, w, margin * (12.0 * l4 + 24.0 * big * max(l2, l4)))
 
 
 _FAILED, _SETTLED, _UNSURE = 0, 1, 2  # what _kinetic_update returns
 
 
 @jit
-def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guard, unsure, valid, trusted):
+def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guard, unsure, valid, trusted,
+                    sure_margin):
     """Kinetic Delaunay update in place: every edge's certificate failure time in (t_from, t_to] goes into a
     heap; the earliest edge is flipped and the four edges around it get new certificates (the new diagonal's from
     ``guard`` s after the flip, past the root it was made at). Then Lawson's flips settle what rounding left, marking
@@ -597,7 +606,7 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
                     heap.append((tm, t, i, n, 0, 0))
                 visit[t, i] = True
             elif bv[a, 4] + bv[b, 4] + bv[c, 4] + bv[d, 4] > 0:
-                visit[t, i] = not _sure_delaunay(c0, c1, c2, c3, c4, t_to - t_from, s0, s2, big)
+                visit[t, i] = not _sure_delaunay(c0, c1, c2, c3, c4, t_to - t_from, s0, s2, big, sure_margin)
             else:
                 visit[t, i] = not (from_mesh and still[a] and still[b] and still[c] and still[d])
     if len(heap) > max_due:
@@ -638,6 +647,10 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
         return _FAILED
     if not _all_upright(simp, p_to, valid):
         return _FAILED
+    # A slot marked at a flip may since hold an edge read from its other row: as every edge, from its lower one.
+    for t in range(simp.shape[0]):
+        for i in range(3):
+            visit[t, i] = visit[t, i] and nbr[t, i] > t
     if _lawson(simp, nbr, p_to, max_flips, unsure, valid, visit) < 0:
         return _FAILED
     return _UNSURE if unsure.any() else _SETTLED
