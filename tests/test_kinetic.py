@@ -614,3 +614,19 @@ def test_sure_margin_below_the_rounding_is_refused():
     for bad in (0.0, 1e-13, np.nan):
         with pytest.raises(ValueError, match="sure_margin"):
             kinetic_update(mesh.simplices, mesh.neighbors, mesh.points, still, 0.0, 1.0, sure_margin=bad)
+
+
+def test_a_node_on_a_hull_edge_line_fails_the_hull_check_from_a_mesh_too():
+    # Corners of a square, the midpoint of its bottom side (a hull node in line with two others) and a node inside
+    # moving: the update gives up (the caller triangulates), with the mesh's points given or not.
+    pts = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0], [1.0, 0.0], [1.0, 1.0], [0.5, 1.5]])
+    mesh = Mesh(pts, np.zeros(len(pts)))
+    vel = np.zeros_like(pts)
+    vel[5] = (0.1, 0.0)
+    for on in (None, mesh.points):
+        assert kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, delaunay_on=on) is None
+    # Without the midpoint the same motion goes through, and gives the mesh a new triangulation gives.
+    keep = [0, 1, 2, 3, 5, 6]
+    mesh = Mesh(pts[keep], np.zeros(len(keep)))
+    got = mesh.moved(pts[keep], vel[keep], 0.0, 1.0)
+    assert got is not None and _triangles(got) == _triangles(Mesh(pts[keep] + vel[keep], np.zeros(len(keep))))
