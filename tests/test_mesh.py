@@ -600,3 +600,18 @@ def test_wall_keys_are_the_distinct_sorted_pairs_and_their_runs(m, pairs, double
     assert keys.dtype == pair.dtype == runs.dtype == np.int64 and runs.shape == (m + 1,)
     for v in range(m + 1):  # where node v's run of keys (those with lower node v) starts
         assert runs[v] == sum(1 for a, _ in want if a < v)
+
+
+def test_negative_or_nan_clearances_are_refused():
+    # A distance to keep from a vertex cannot be negative: the public functions say so rather than answer.
+    from topochannel.geometry import dual_points, nearest_clear_points
+
+    tri = np.array([[[0.0, 0.0], [4.0, 0.0], [0.0, 4.0]]])
+    for bad in ([1.0, -3.5, 0.0], [np.nan, 0.0, 0.0]):
+        for f in (nearest_clear_points, dual_points):
+            with pytest.raises(ValueError, match="clearances must be >= 0"):
+                f(tri, np.array([bad]), np.array([0.5, 0.0]))
+    mesh = Mesh(np.array([[0.0, 0.0], [4.0, 0.0], [0.0, 4.0]]), np.array([0.1, 0.2, 0.3]))
+    with pytest.raises(ValueError, match="clearances must be >= 0"):
+        mesh.dual_positions([0.5, 0.0], -0.15)
+    assert np.isfinite(mesh.dual_positions([0.5, 0.0], 0.0)).all()

@@ -16,7 +16,7 @@ KINDS = ["static", "dynamic", "virtual"]
 
 def _scene(**over):
     args = dict(positions=POS, velocities=VEL, radii=RAD, kinds=KINDS)
-    kw = {k: over.pop(k) for k in ("area", "walls") if k in over}
+    kw = {k: over.pop(k) for k in ("area", "walls", "motion") if k in over}
     args.update(over)
     return tc.Scene(args["positions"], args["velocities"], args["radii"], args["kinds"], **kw)
 
@@ -54,6 +54,9 @@ def test_valid_scene_is_read_only_and_complete():
     (dict(walls=[[0, 3]]), "walls", 0),
     (dict(walls=[[0, 1], [2, 2]]), "walls", 1),
     (dict(walls=[[0, 1], [-1, 2]]), "walls", 1),
+    # A motion model's velocities are what the planner predicts with: held to the same rules.
+    (dict(motion=tc.LinearMotion(POS, _with(VEL, 1, 0, math.nan))), "motion.linear_velocities", 1),
+    (dict(motion=tc.LinearMotion(POS, _with(VEL, 0, 0, 0.1))), "motion.linear_velocities", 0),
 ])
 def test_bad_element_names_field_and_index(over, field, index):
     with pytest.raises(tc.InvalidSceneError) as info:
@@ -80,6 +83,8 @@ def test_bad_element_names_field_and_index(over, field, index):
     (dict(area=[0, 0, 1]), "area"),
     (dict(area=[0, 0, -1, 1]), "area"),
     (dict(area=[0, 0, math.nan, 1]), "area"),
+    (dict(motion=tc.LinearMotion(POS, [[0.0, 0.0], [0.0, 0.0]])), "motion.linear_velocities"),
+    (dict(motion="linear"), "motion"),
 ])
 def test_bad_shape_or_value_names_field(over, field):
     with pytest.raises(tc.InvalidSceneError) as info:

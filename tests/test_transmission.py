@@ -103,14 +103,16 @@ def test_can_receive_mask():
     assert np.all(out.velocities[1] == 0)
 
 
-def _transmit_by_sorting(points, velocities, edges, alpha, beta, hops):
-    """Equation (2) written with a sort: each receiver's entries ordered by speed and then by sender id, the last
-    taken (on a tie, the higher sender's). The oracle for the compiled selection."""
+def _transmit_by_sorting(points, velocities, edges, alpha, beta, hops, receive):
+    """Equation (2) written with a sort: each receiver's entries (every pair along an edge whose sender moves and
+    whose receiver may receive) ordered by speed and then by sender id, the last taken (on a tie, the higher
+    sender's). The oracle for the compiled selection: velocities and sources."""
     vel = np.array(velocities, dtype=float)
+    source = np.arange(len(vel))
     senders = np.concatenate([edges[:, 0], edges[:, 1]])
     receivers = np.concatenate([edges[:, 1], edges[:, 0]])
     for _ in range(hops):
-        moving = np.any(vel[senders] != 0, axis=1)
+        moving = np.any(vel[senders] != 0, axis=1) & receive[receivers]
         s, r = senders[moving], receivers[moving]
         if len(s) == 0:
             break
@@ -120,18 +122,20 @@ def _transmit_by_sorting(points, velocities, edges, alpha, beta, hops):
         cand = order[np.flatnonzero(np.append(r[order][1:] != r[order][:-1], True))]
         idx = r[cand]
         take = np.hypot(vel[idx, 0], vel[idx, 1]) < norm[cand]
-        new = vel.copy()
+        new, new_src = vel.copy(), source.copy()
         new[idx[take]] = vp[cand[take]]
-        vel = new
-    return vel
+        new_src[idx[take]] = source[s[cand[take]]]
+        vel, source = new, new_src
+    return vel, source
 
 
-def _grid_case(rng, n):
-    """n nodes of a unit grid, half the time jittered by 1e-3 m, half of them moving by -1, 0 or 1 m/s per axis:
-    many exact ties between the speeds two senders give one receiver."""
+def _grid_case(rng, n, jitter=True):
+    """n nodes of a unit grid (with ``jitter``, half the time moved by 1e-3 m), half of them moving by -1, 0 or 1
+    m/s per axis: on the grid, many exact ties between the speeds two senders give one receiver."""
     side = int(np.ceil(np.sqrt(n)))
     pts = np.stack(np.meshgrid(np.arange(side), np.arange(side)), axis=-1).reshape(-1, 2)[:n].astype(float)
-    pts += rng.normal(0, 1e-3, pts.shape) * (rng.random() < 0.5)
+    if jitter:
+        pts += rng.normal(0, 1e-3, pts.shape) * (rng.random() < 0.5)
     return pts, rng.choice([-1.0, 0.0, 1.0], (n, 2)) * (rng.random((n, 1)) < 0.5)
 
 
@@ -140,10 +144,13 @@ def _grid_case(rng, n):
 def test_selection_matches_a_sort_ties_included(seed, n, hops):
     from topochannel.mesh import Mesh
 
-    pts, vel = _grid_case(np.random.default_rng(seed), n)
+    rng = np.random.default_rng(seed)
+    pts, vel = _grid_case(rng, n)
+    receive = rng.random(n) < 0.8
     edges = Mesh(pts, np.zeros(n)).edges
-    got = transmit(pts, vel, edges, 1.5, 0.5, hops).velocities
-    assert np.array_equal(got, _transmit_by_sorting(pts, vel, edges, 1.5, 0.5, hops))
+    got = transmit(pts, vel, edges, 1.5, 0.5, hops, can_receive=receive)
+    want_vel, want_src = _transmit_by_sorting(pts, vel, edges, 1.5, 0.5, hops, receive)
+    assert np.array_equal(got.velocities, want_vel) and np.array_equal(got.source, want_src)
 
 
 @given(st.integers(0, 10_000), st.integers(4, 60), st.integers(1, 3))
@@ -154,7 +161,7 @@ def test_the_order_of_the_edges_and_of_their_ends_changes_nothing(seed, n, hops)
     from topochannel.mesh import Mesh
 
     rng = np.random.default_rng(seed)
-    pts, vel = _grid_case(rng, n)
+    pts, vel = _grid_case(rng, n, jitter=False)
     receive = rng.random(n) < 0.8
     mesh = Mesh(pts, np.zeros(n))
     want = transmit(pts, vel, mesh.edges, 1.5, 0.5, hops, can_receive=receive)
@@ -177,12 +184,23 @@ def test_a_tie_goes_to_the_higher_sender_by_hand():
         assert out.source[0] == 2 and out.velocities[0] == pytest.approx([0.0, math.pi / 4])
 
 
-def test_transmit_mesh_refuses_rows_that_are_not_a_triangulation():
-    vel = np.zeros((3, 2))
-    with pytest.raises(ValueError, match="alike"):
-        transmit_mesh(np.zeros((3, 2)), vel, np.array([[0, 1, 2]]), np.array([[-1, -1]]), 1.0, 1.0)
-    with pytest.raises(ValueError, match="outside"):
-        transmit_mesh(np.zeros((3, 2)), vel, np.array([[0, 1, 3]]), np.array([[-1, -1, -1]]), 1.0, 1.0)
+def test_bad_rows_or_motion_are_refused():
+    # Rows of another shape or type, node or triangle ids out of range; points and velocities not alike or not
+    # finite (an id past the velocities would read beyond them).
+    pts, vel = np.zeros((3, 2)), np.zeros((3, 2))
+    tri, hull = np.array([[0, 1, 2]]), np.array([[-1, -1, -1]])
+    for simp, nbr, word in ((tri, np.array([[-1, -1]]), "alike"), (np.array([[0, 1, 3]]), hull, "node ids"),
+                            (tri, np.array([[-1, 1, -1]]), "triangle ids"),
+                            (tri, np.array([[-2, -1, -1]]), "triangle ids"),
+                            (tri + 0.5, hull, "int"), (tri, hull * 1.0, "int")):
+        with pytest.raises(ValueError, match=word):
+            transmit_mesh(pts, vel, simp, nbr, 1.0, 1.0)
+    for p, v in ((pts, vel[:2]), (pts, np.zeros((3, 3))), (pts, np.array([[np.nan, 0.0], [0, 0], [0, 0]])),
+                 (np.array([[0.0, np.inf], [1, 0], [0, 1]]), vel)):
+        with pytest.raises(ValueError, match="points and velocities"):
+            transmit_mesh(p, v, tri, hull, 1.0, 1.0)
+        with pytest.raises(ValueError, match="points and velocities"):
+            transmit(p, v, np.array([[0, 1], [1, 2]]), 1.0, 1.0)
 
 
 @given(st.integers(0, 10_000), st.integers(3, 80))

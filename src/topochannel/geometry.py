@@ -65,18 +65,33 @@ def nearest_clear_points(tri: np.ndarray, clearance: np.ndarray, target: np.ndar
     tri : (T, 3, 2) array, m
         Counter-clockwise triangles.
     clearance : (T, 3) array, m
-        Required distance from each vertex.
+        Required distance from each vertex, >= 0.
     target : (T, 2) or (2,) array, m
 
     Returns
     -------
     (T, 2) ndarray, m; a row of NaN where the feasible region is empty.
+
+    Raises
+    ------
+    ValueError
+        For a negative or NaN clearance.
     """
     tri = np.ascontiguousarray(tri, dtype=float).reshape(-1, 3, 2)
     t = tri.shape[0]
-    c = np.ascontiguousarray(np.broadcast_to(np.asarray(clearance, dtype=float), (t, 3)))
+    c = _clearances(clearance, t)
     q = np.ascontiguousarray(np.broadcast_to(np.asarray(target, dtype=float), (t, 2)))
     return _nearest_clear_many(tri, c, q)
+
+
+def _clearances(clearance, t: int) -> np.ndarray:
+    """``clearance`` as a (T, 3) float array, every entry at least 0; else ValueError (a distance to keep cannot be
+    negative, and the compiled search takes none)."""
+    c = np.ascontiguousarray(np.broadcast_to(np.asarray(clearance, dtype=float), (t, 3)))
+    if not (c >= 0).all():
+        bad = c[~(c >= 0)][0]
+        raise ValueError(f"clearances must be >= 0 (and not NaN), got {bad}")
+    return c
 
 
 def dual_points(tri: np.ndarray, clearance: np.ndarray, target) -> np.ndarray:
@@ -84,7 +99,7 @@ def dual_points(tri: np.ndarray, clearance: np.ndarray, target) -> np.ndarray:
     :func:`nearest_clear_points`), its centroid where it has none. (T, 3, 2), (T, 3) and (2,) arrays in m; (T, 2).
     """
     tri = np.ascontiguousarray(tri, dtype=float).reshape(-1, 3, 2)
-    c = np.ascontiguousarray(np.broadcast_to(np.asarray(clearance, dtype=float), (tri.shape[0], 3)))
+    c = _clearances(clearance, tri.shape[0])
     q = np.asarray(target, dtype=float)
     return _dual_points_many(tri, c, float(q[0]), float(q[1]))
 

@@ -159,7 +159,8 @@ class Scene:
     ------
     InvalidSceneError
         For NaN or infinite values, mismatched shapes, negative radii, unknown kinds, duplicate positions, moving
-        static or virtual nodes, an empty scene, or walls that name missing nodes.
+        static or virtual nodes, an empty scene, or walls that name missing nodes; the same of a linear ``motion``'s
+        velocities.
     """
 
     def __init__(
@@ -199,12 +200,19 @@ class Scene:
         if codes.min() < 0:
             i = int(np.argmax(codes < 0))
             raise InvalidSceneError("kinds", f"{kinds[i]!r} is not one of {', '.join(KINDS)}", index=i)
-        moving = np.any(vel != 0.0, axis=1) & (codes != DYNAMIC)
-        if moving.any():
-            i = int(np.argmax(moving))
-            raise InvalidSceneError(
-                "velocities", f"a {KINDS[codes[i]]} node must have zero velocity, got {vel[i].tolist()}", index=i
-            )
+        lin = None
+        if motion is not None:
+            if not isinstance(motion, MotionModel):
+                raise InvalidSceneError("motion", f"must be a MotionModel, got {type(motion).__name__}")
+            if motion.linear_velocities is not None:
+                lin = as_points(motion.linear_velocities, "motion.linear_velocities", n)
+        for field, v in (("velocities", vel), ("motion.linear_velocities", lin)):
+            moving = np.zeros(n, dtype=bool) if v is None else np.any(v != 0.0, axis=1) & (codes != DYNAMIC)
+            if moving.any():
+                i = int(np.argmax(moving))
+                raise InvalidSceneError(
+                    field, f"a {KINDS[codes[i]]} node must have zero velocity, got {v[i].tolist()}", index=i
+                )
         order = np.lexsort((pos[:, 1], pos[:, 0]))
         same = np.all(pos[order[1:]] == pos[order[:-1]], axis=1)
         if same.any():

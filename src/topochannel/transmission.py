@@ -85,15 +85,21 @@ def transmit(points: np.ndarray, velocities: np.ndarray, edges: np.ndarray, alph
         Rounds; in round h the velocities after round h - 1 are the sources.
     can_receive : (M,) bool array, optional
         Nodes allowed to take a velocity (default all).
+
+    Raises
+    ------
+    ValueError
+        Where ``points`` and ``velocities`` are not (M, 2) alike and finite, or ``edges`` is not an (E, 2) int
+        array of node ids.
     """
-    m = len(points)
+    pts, vel = _checked_motion(points, velocities)
+    m = len(pts)
     edges = np.asarray(edges)
     if len(edges) and (edges.ndim != 2 or edges.shape[1] != 2 or not np.issubdtype(edges.dtype, np.integer)):
         raise ValueError(f"edges must be an (E, 2) int array, got shape {edges.shape} of {edges.dtype}")
     if len(edges) and (edges.min() < 0 or edges.max() >= m):
         raise ValueError(f"edges hold node ids outside [0, {m})")
-    return _rounds(points, velocities, edges.reshape(-1, 2).astype(np.int64, copy=False), alpha, beta, hops,
-                   can_receive)
+    return _rounds(pts, vel, edges.reshape(-1, 2).astype(np.int64, copy=False), alpha, beta, hops, can_receive)
 
 
 def transmit_mesh(points: np.ndarray, velocities: np.ndarray, simplices: np.ndarray, neighbors: np.ndarray,
@@ -108,20 +114,43 @@ def transmit_mesh(points: np.ndarray, velocities: np.ndarray, simplices: np.ndar
     simplices, neighbors : (T, 3) int arrays
         The triangulation, as in :class:`topochannel.mesh.Mesh` (neighbour ``i`` across the edge opposite vertex
         ``i``, -1 on the hull).
+
+    Raises
+    ------
+    ValueError
+        As :func:`transmit`, and where ``simplices`` and ``neighbors`` are not (T, 3) int arrays of node ids and of
+        triangle ids or -1.
     """
-    simp = np.ascontiguousarray(simplices, dtype=np.int64)
-    nbr = np.ascontiguousarray(neighbors, dtype=np.int64)
+    pts, vel = _checked_motion(points, velocities)
+    m = len(pts)
+    simp, nbr = np.asarray(simplices), np.asarray(neighbors)
     if simp.ndim != 2 or simp.shape[1] != 3 or nbr.shape != simp.shape:
         raise ValueError(f"simplices and neighbors must be (T, 3) arrays alike, got {simp.shape} and {nbr.shape}")
-    if len(simp) and (simp.min() < 0 or simp.max() >= len(points)):
-        raise ValueError(f"simplices hold node ids outside [0, {len(points)})")
-    return _rounds(points, velocities, _row_edges(simp, nbr), alpha, beta, hops, can_receive)
+    if len(simp) and not (np.issubdtype(simp.dtype, np.integer) and np.issubdtype(nbr.dtype, np.integer)):
+        raise ValueError(f"simplices and neighbors must be int arrays, got {simp.dtype} and {nbr.dtype}")
+    if len(simp) and (simp.min() < 0 or simp.max() >= m):
+        raise ValueError(f"simplices hold node ids outside [0, {m})")
+    if len(simp) and (nbr.min() < -1 or nbr.max() >= len(simp)):
+        raise ValueError(f"neighbors hold triangle ids outside [-1, {len(simp)})")
+    simp = np.ascontiguousarray(simp, dtype=np.int64)
+    nbr = np.ascontiguousarray(nbr, dtype=np.int64)
+    return _rounds(pts, vel, _row_edges(simp, nbr), alpha, beta, hops, can_receive)
 
 
-def _rounds(points, velocities, edges, alpha, beta, hops, can_receive) -> Transmission:
-    """The rounds of :func:`transmit` along checked edges (E, 2) int64."""
+def _checked_motion(points, velocities) -> tuple[np.ndarray, np.ndarray]:
+    """``points`` and a copy of ``velocities``, both (M, 2) finite float arrays; else ValueError."""
     pts = np.ascontiguousarray(points, dtype=float)
     vel = np.array(velocities, dtype=float, copy=True)
+    if pts.ndim != 2 or pts.shape[1] != 2 or vel.shape != pts.shape:
+        raise ValueError(f"points and velocities must be (M, 2) arrays alike, got {pts.shape} and {vel.shape}")
+    if not (np.isfinite(pts).all() and np.isfinite(vel).all()):
+        raise ValueError("points and velocities must be finite")
+    return pts, vel
+
+
+def _rounds(pts, vel, edges, alpha, beta, hops, can_receive) -> Transmission:
+    """The rounds of :func:`transmit` from checked points and velocities (:func:`_checked_motion`, which copies
+    the velocities) along checked edges (E, 2) int64."""
     m = len(pts)
     source = np.arange(m)
     if len(edges) == 0 or hops <= 0:
