@@ -56,9 +56,10 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     max_flips : int, optional
         Flips at most, in the certificate pass and in Lawson's (default 20 per triangle, and 100).
     max_due : int, optional
-        Edges whose certificate fails in the window at most, counted after the first pass over every edge (before
-        any flip): past it None at once. The flips that follow are about 1.2-1.4 times that count, so a caller can
-        tell from it, for the cost of that pass, where a new triangulation is the cheaper way (default: no bound).
+        Edges whose certificate fails in the window at most, counted in the first pass over every edge (before any
+        flip): past it None at once, the pass left unfinished. The flips that follow are about 1.2-1.4 times that
+        count, so a caller can tell from it, for at most the cost of that pass, where a new triangulation is the
+        cheaper way (default: no bound).
     delaunay_on : (M, 2) array, m, optional
         Points on which the rows are the exactly Delaunay triangulation with co-circular ties broken by
         :func:`tie_flips`, their neighbour entries in step (every :class:`topochannel.mesh.Mesh` is so on its
@@ -552,8 +553,8 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     ``guard`` s after the flip, past the root it was made at). Then Lawson's flips settle what rounding left, marking
     in ``unsure`` the edges the float filter cannot decide (for :func:`_exact_rounds`). Returns :data:`_SETTLED`,
     or :data:`_UNSURE` where some edge is so marked; :data:`_FAILED` where the result is not a valid triangulation
-    at ``t_to``, and where more than ``max_due`` edges fall due in the first pass (then the caller triangulates
-    anew). Only edges between ``valid`` (T,) rows get certificates and flips (a restricted update).
+    at ``t_to``, and as soon as more than ``max_due`` edges fall due in the first pass (then the caller
+    triangulates anew). Only edges between ``valid`` (T,) rows get certificates and flips (a restricted update).
 
     With ``trusted`` (M, 2) points (the rows are exactly Delaunay on them, ties by the rule, and their neighbour
     entries in step, as in every Mesh; (0, 2) for none), an edge between two triangles that no flip touched, of
@@ -604,13 +605,13 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
                 tm = t_from + _first_inside_of(c0, c1, c2, c3, c4, t_to - t_from, coef, ws)
                 if tm <= t_to:
                     heap.append((tm, t, i, n, 0, 0))
+                    if len(heap) > max_due:  # the caller triangulates anew: the rest of the pass would not count
+                        return _FAILED
                 visit[t, i] = True
             elif bv[a, 4] + bv[b, 4] + bv[c, 4] + bv[d, 4] > 0:
                 visit[t, i] = not _sure_delaunay(c0, c1, c2, c3, c4, t_to - t_from, s0, s2, big, sure_margin)
             else:
                 visit[t, i] = not (from_mesh and still[a] and still[b] and still[c] and still[d])
-    if len(heap) > max_due:
-        return _FAILED
     heapq.heapify(heap)
     flips = 0
     while len(heap) > 0:
