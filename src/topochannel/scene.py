@@ -207,7 +207,9 @@ class Scene:
             if motion.linear_velocities is not None:
                 lin = as_points(motion.linear_velocities, "motion.linear_velocities", n)
         for field, v in (("velocities", vel), ("motion.linear_velocities", lin)):
-            moving = np.zeros(n, dtype=bool) if v is None else np.any(v != 0.0, axis=1) & (codes != DYNAMIC)
+            if v is None:
+                continue
+            moving = np.any(v != 0.0, axis=1) & (codes != DYNAMIC)
             if moving.any():
                 i = int(np.argmax(moving))
                 raise InvalidSceneError(
