@@ -630,3 +630,206 @@ def test_a_node_on_a_hull_edge_line_fails_the_hull_check_from_a_mesh_too():
     mesh = Mesh(pts[keep], np.zeros(len(keep)))
     got = mesh.moved(pts[keep], vel[keep], 0.0, 1.0)
     assert got is not None and _triangles(got) == _triangles(Mesh(pts[keep] + vel[keep], np.zeros(len(keep))))
+
+
+# Claims on sure edges carried along a chain of moves (Mesh.moved, SureEdges)
+
+
+def _chain(base, vel, times, carry: bool):
+    """The meshes of a chain of moves from the mesh of ``base`` through ``times``, with claims carried (from any
+    size) or none; a move that gives up ends the chain."""
+    from unittest import mock
+
+    import topochannel.mesh as mesh_module
+
+    out = []
+    with mock.patch.object(mesh_module, "SURE_CARRY_MIN_NODES", 0 if carry else 10**9):
+        mesh, t_from = Mesh(base, np.zeros(len(base))), 0.0
+        for t in times:
+            mesh = mesh.moved(base, vel, t_from, t)
+            if mesh is None:
+                break
+            out.append(mesh)
+            t_from = t
+    return out
+
+
+@settings(derandomize=True, max_examples=250, deadline=None)
+@given(st.integers(0, 10**6), st.sampled_from([1e-3, 1e-2, 1.0]), st.sampled_from([0.0, 1e3, 1e5]),
+       st.lists(st.sampled_from([1e-4, 0.01, 0.3, 0.9, 1.2, 2.5]), min_size=2, max_size=5), st.booleans())
+def test_claims_carried_along_a_chain_change_no_bit(seed, scale, offset, gaps, lattice):
+    # A chain of moves with each mesh's claims handed to the next and without them: the same rows, rotations and
+    # neighbour entries at every step, bit for bit, on lattices (co-circular quads, Lawson's flips after the
+    # certificates') and on scattered nodes.
+    rng = np.random.default_rng(seed)
+    if lattice:
+        base, vel = _lattice_case(rng, scale, offset)
+    else:
+        k = int(rng.integers(10, 80))
+        inner = rng.uniform(0.0, 10.0, (k, 2))
+        base = np.vstack([inner, corner_nodes(np.array([0.0, 0.0, 10.0, 10.0]), 4.0)]) * scale + offset
+        vel = np.where(rng.random((len(base), 1)) < 0.5, rng.normal(0.0, 0.4, base.shape), 0.0) * scale
+        vel[k:] = 0.0
+    times = np.cumsum(gaps) / max(scale, 1e-2) * scale
+    got, want = _chain(base, vel, times, True), _chain(base, vel, times, False)
+    assert len(got) == len(want)
+    for a, b in zip(got, want):
+        assert np.array_equal(a.simplices, b.simplices) and np.array_equal(a.neighbors, b.neighbors)
+
+
+def test_chain_claims_are_used_unread_and_held_to_their_motion():
+    # The quad of test_one_flip_by_hand: under `slow` node 0 creeps (every quad with it moves, and stays Delaunay
+    # for seconds), under `fast` node 2 also moves down at 1 m/s and edge 1-3 gives way to 0-2 at 0.1 s.
+    from unittest import mock
+
+    import topochannel.mesh as mesh_module
+    from topochannel.kinetic import SureEdges
+
+    inner = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.1], [0.0, 2.0]])
+    base = np.vstack([inner, corner_nodes(np.array([0.0, 0.0, 2.0, 2.0]), 5.0)])
+    slow = np.zeros_like(base)
+    slow[0] = (1e-3, 0.0)
+    with mock.patch.object(mesh_module, "SURE_CARRY_MIN_NODES", 0):
+        mesh = Mesh(base, np.zeros(len(base)))
+        first = mesh.moved(base, slow, 0.0, 0.05)
+        (_, _), t_mesh, sure = first.__dict__["_sure"]
+        edge = first.find_triangle([0, 1, 3])
+        assert t_mesh == 0.05 and edge >= 0
+        # Edge 1-3 is claimed sure for the second after the move (its slot in the lower of its two rows).
+        slot = [(t, i) for t in range(len(first.simplices)) for i in range(3)
+                if set(first.simplices[t]) - {first.simplices[t, i]} == {1, 3} and first.neighbors[t, i] > t]
+        (t13, i13), = slot
+        assert sure.times[t13, i13] == 0.05 + tc.kinetic.SURE_AHEAD
+        assert sure.rows[t13] and sure.rows[first.neighbors[t13, i13]]
+        # A claim is taken unread: a false one keeps edge 1-3 past the time it gives way (not Delaunay).
+        fast = slow.copy()
+        fast[2] = (0.0, -1.0)
+        lie = SureEdges(np.full(first.simplices.shape, 10.0), np.ones(len(first.simplices), dtype=np.bool_))
+        shifted = first.points - fast * 0.05  # positions at time 0 under `fast`, so that `first` is at 0.05
+        held = kinetic_update(first.simplices, first.neighbors, shifted, fast, 0.05, 0.2, sure_in=lie)
+        assert held is not None and (0, 1, 3) in {tuple(sorted(r)) for r in held[0]}
+        # Through Mesh.moved the claims are held to the motion that made them: under `fast` they are not read, nor
+        # under `slow` changed in place since.
+        want = Mesh(shifted + fast * 0.2, np.zeros(len(base)))
+        got = first.moved(shifted, fast, 0.05, 0.2)
+        assert got is not None and _triangles(got) == _triangles(want) and got.find_triangle([0, 1, 2]) >= 0
+        slow[2] = (0.0, -1.0)  # in place: now `fast`
+        got = first.moved(shifted, slow, 0.05, 0.2)
+        assert got is not None and _triangles(got) == _triangles(want)
+        # Nor from another time than the mesh's own.
+        assert first.moved(base, np.where(np.arange(len(base))[:, None] == 0, slow, 0.0), 0.05, 0.06) is not None
+        first.end_chain()
+        assert "_sure" not in first.__dict__
+        assert _triangles(first.moved(shifted, fast, 0.05, 0.2)) == _triangles(want)
+
+
+def test_sure_edges_of_the_wrong_shape_are_refused_and_a_restricted_update_claims_nothing():
+    from topochannel.kinetic import SureEdges
+
+    pts = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0], [1.0, 1.1]])
+    mesh = Mesh(pts, np.zeros(len(pts)))
+    vel = np.zeros_like(pts)
+    vel[4] = (0.1, 0.0)
+    t = len(mesh.simplices)
+    bad = [SureEdges(np.zeros((t + 1, 3)), np.zeros(t + 1, dtype=np.bool_)),
+           SureEdges(np.zeros((t, 3), dtype=np.float32), np.zeros(t, dtype=np.bool_)),
+           SureEdges(np.zeros((t, 3)), np.zeros(t, dtype=np.int8))]
+    for sure in bad:
+        for key in ("sure_in", "sure_out"):
+            with pytest.raises(ValueError, match=key):
+                kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, **{key: sure})
+    out = SureEdges(np.zeros((t, 3)), np.ones(t, dtype=np.bool_))
+    full = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, sure_out=out)
+    assert full is not None and np.isfinite(out.times).any()
+    part = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, rows=np.ones(t, dtype=np.bool_),
+                          sure_out=out)
+    assert part is not None and np.all(out.times == -np.inf) and not out.rows.any()
+
+
+def test_a_plan_is_the_same_with_and_without_chain_claims():
+    # A road among scattered nodes, past the size from which plans carry claims: the same channels, events and path
+    # either way (the regression tests' scenes are below that size).
+    from unittest import mock
+
+    import topochannel.mesh as mesh_module
+
+    scene, ego, goal = road_scene(3, n_pedestrians=55, length=100.0, width=10.0, spacing=0.6)
+    rng = np.random.default_rng(7)
+    extra = rng.uniform([-20.0, -30.0], [120.0, -4.0], (700, 2))
+    extra = np.vstack([extra, extra[:300] * [1.0, -1.0] + [0.0, 10.0]])
+    vel = np.where(rng.random((len(extra), 1)) < 0.2, rng.normal(0.0, 0.5, extra.shape), 0.0)
+    big = tc.Scene(np.vstack([scene.positions, extra]), np.vstack([scene.velocities, vel]),
+                   np.concatenate([scene.radii, np.full(len(extra), 0.3)]),
+                   list(scene.kinds) + ["dynamic"] * len(extra), area=np.array([-25.0, -35.0, 125.0, 45.0]),
+                   walls=scene.walls)
+    assert big.n >= mesh_module.SURE_CARRY_MIN_NODES
+    with_claims = tc.plan(big, ego, goal)
+    with mock.patch.object(mesh_module, "SURE_CARRY_MIN_NODES", 10**9):
+        without = tc.plan(big, ego, goal)
+    assert len(with_claims.segments) >= 2
+    assert digest(with_claims) == digest(without)
+
+
+@settings(derandomize=True, max_examples=200, deadline=None)
+@given(st.integers(0, 10**6), st.sampled_from([1e-3, 1.0]), st.sampled_from([0.0, 1e4]),
+       st.lists(st.sampled_from([1e-4, 0.3, 1.0, 1.5]), min_size=2, max_size=4), st.booleans())
+def test_every_claim_holds_through_its_time_between_rows_as_they_were(seed, scale, offset, gaps, from_mesh):
+    # Along a chain of kinetic updates handing on their claims: a row marked as no flip's is the row the update
+    # started from, and every claimed edge (between two marked rows) is found Delaunay by the float filter at the
+    # update's end, at its claimed time and halfway, on lattices (many co-circular quads: Lawson's and the
+    # exact rounds' flips after the certificates').
+    from topochannel.kinetic import SureEdges
+    from topochannel.predicates import incircle_filter
+
+    base, vel = _lattice_case(np.random.default_rng(seed), scale, offset)
+    mesh = Mesh(base, np.zeros(len(base)))
+    simp, nbr = mesh.simplices.copy(), mesh.neighbors.copy()
+    sure, t_from = None, 0.0
+    for t_to in np.cumsum(gaps):
+        out = SureEdges.empty(len(simp))
+        on = base + vel * t_from if from_mesh else None
+        res = kinetic_update(simp, nbr, base, vel, t_from, t_to, delaunay_on=on, sure_in=sure, sure_out=out)
+        if res is None:
+            break
+        assert np.array_equal(res[0][out.rows], simp[out.rows])
+        claimed = 0
+        for t, i in zip(*np.nonzero(out.times >= t_to)):
+            n = res[1][t, i]
+            if not (out.rows[t] and out.rows[n]):
+                continue  # a claim of an edge a flip changed: out of force
+            claimed += 1
+            assert n > t
+            a, b, c = res[0][t, i], res[0][t, (i + 1) % 3], res[0][t, (i + 2) % 3]
+            d = (set(res[0][n]) - {b, c}).pop()
+            for when in (t_to, 0.5 * (t_to + out.times[t, i]), out.times[t, i]):
+                p = base + vel * when
+                assert incircle_filter(*p[a], *p[b], *p[c], *p[d]) == -1
+        simp, nbr, sure, t_from = res[0], res[1], out, t_to
+
+
+def test_rows_lawson_rewrites_lose_their_claims():
+    # A triangulation with one static edge turned the wrong way (not Delaunay) and a node moving elsewhere: no
+    # certificate flips that edge (four static nodes), Lawson's pass does. Its two rows are not marked, the rows
+    # around the moving node are, and the claims in force are on rows as they were.
+    from topochannel.kinetic import SureEdges, _flip
+
+    rng = np.random.default_rng(3)
+    inner = rng.uniform(0.0, 10.0, (40, 2))
+    pts = np.vstack([inner, corner_nodes(np.array([0.0, 0.0, 10.0, 10.0]), 4.0)])
+    mesh = Mesh(pts, np.zeros(len(pts)))
+    vel = np.zeros_like(pts)
+    vel[0] = (0.05, 0.0)
+    simp, nbr = mesh.simplices.copy(), mesh.neighbors.copy()
+    moving = int((simp == 0).any(axis=1).sum())  # rows of node 0
+    far = [(t, i) for t in range(len(simp)) for i in range(3)
+           if nbr[t, i] > t and not np.isin(simp[[t, nbr[t, i]]], [0, 40, 41, 42, 43]).any()]
+    t, i = far[0]
+    n = int(nbr[t, i])
+    _flip(simp, nbr, t, i)
+    out = SureEdges.empty(len(simp))
+    res = kinetic_update(simp, nbr, pts, vel, 0.0, 0.5, sure_out=out)
+    assert res is not None and _triangles(Mesh(pts + vel * 0.5, np.zeros(len(pts)))) == {
+        tuple(sorted(r)) for r in res[0]}
+    assert not out.rows[t] and not out.rows[n]
+    assert np.array_equal(res[0][out.rows], simp[out.rows]) and out.rows.sum() >= len(simp) - 2 - moving
+    assert np.isfinite(out.times[out.rows]).any()

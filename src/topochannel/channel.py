@@ -442,6 +442,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
                 later = build(mesh_time + cfg.rebuild_delay)
                 if anchor is None or later.find_triangle(anchor) >= 0:
                     mesh_time += cfg.rebuild_delay
+                    mesh.end_chain()
                     mesh = later
                     continue
             emit(len(ids) - 1, mesh_time + float(etas[-1]), goal, ev)
@@ -487,7 +488,9 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
             return res
         t_next = tau + cfg.rebuild_delay
         nxt = built.pop(t_next, None)
-        mesh = build(t_next) if nxt is None else nxt
+        nxt = build(t_next) if nxt is None else nxt
+        mesh.end_chain()  # no more moves from it: what it kept for them would only hold memory in the plan
+        mesh = nxt
         t_seg, mesh_time = tau, t_next
         built.clear()
         start, anchor = subgoal, ids[k]

@@ -15,26 +15,31 @@ triangulation to that form).
 from __future__ import annotations
 
 import heapq
+from dataclasses import dataclass
 
 import numpy as np
 
-from ._jit import jit
+from ._jit import jit, jit_inline
 from .certificates import _below, _first_inside_of, _incircle_poly_reach, _settled, workspace
 from .predicates import UNDECIDED, _exact_incircle, incircle_exact, incircle_filter, orient_sign, scratch
 
-__all__ = ["kinetic_update", "settle", "tie_flips"]
+__all__ = ["SureEdges", "kinetic_update", "settle", "tie_flips"]
 
 FLIP_GUARD = 1e-9  # s per s of time: a flipped edge's next certificate is sought from this long after the flip
 EXACT_ROUNDS = 32  # flips decided by the exact in-circle sign, at most, per update
 # Of a quad's scale (see _sure_delaunay), about 4 500 eps: a certificate below it through its window is decided at the
 # end by some 100 times every rounding between the two (positions, coefficients, the float filter's bound)
 SURE_MARGIN = 1e-12
+# s past an update's end: how far ahead a sure edge is claimed so for the next update of the same motion
+# (:meth:`topochannel.mesh.Mesh.moved` carries the claims along a chain of predicted meshes)
+SURE_AHEAD = 1.0
 
 
 def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, velocities: np.ndarray,
                    t_from: float, t_to: float, rows: np.ndarray | None = None, max_flips: int | None = None,
                    max_due: int | None = None, delaunay_on: np.ndarray | None = None,
-                   sure_margin: float = SURE_MARGIN) -> tuple[np.ndarray, np.ndarray] | None:
+                   sure_margin: float = SURE_MARGIN, sure_in: SureEdges | None = None,
+                   sure_out: SureEdges | None = None) -> tuple[np.ndarray, np.ndarray] | None:
     """The Delaunay triangulation at ``t_to`` from the one at ``t_from``, by flips; None where it cannot be had so.
 
     Parameters
@@ -71,6 +76,15 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
         Of a quad's scale: after the flips, Lawson's pass goes by the edges whose certificate stayed this far below
         zero through the window, between rows no flip touched (the float filter surely finds them Delaunay; see
         :data:`SURE_MARGIN`, the default). ``np.inf`` visits every edge; the result is the same either way.
+    sure_in : SureEdges, optional
+        Claims on these rows, as ``sure_out`` of the update that made them gave them, under the same ``base``,
+        ``velocities`` and ``sure_margin``, ending at ``t_from``: an edge claimed through ``t_to`` or later is
+        passed by unread (neither due nor visited by Lawson's pass). The result is the same as without it; with
+        claims not so made, it may not be Delaunay.
+    sure_out : SureEdges, optional
+        Written where the update succeeds (:meth:`SureEdges.empty` of the triangle count): its claims on the
+        result, each edge found sure through the window's end or :data:`SURE_AHEAD` past it, or carried
+        from ``sure_in``; nothing where the update is restricted by ``rows``.
 
     Returns
     -------
@@ -83,8 +97,9 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     Raises
     ------
     ValueError
-        Where ``rows`` is not a (T,) mask, ``delaunay_on`` is not of ``base``'s shape, ``max_due`` is negative or
-        ``sure_margin`` is below :data:`SURE_MARGIN` (or NaN).
+        Where ``rows`` is not a (T,) mask, ``delaunay_on`` is not of ``base``'s shape, ``sure_in`` or ``sure_out``
+        is not of the rows' shape, ``max_due`` is negative or ``sure_margin`` is below :data:`SURE_MARGIN` (or
+        NaN).
     """
     base = np.ascontiguousarray(base, dtype=float)
     vel = np.ascontiguousarray(velocities, dtype=float)
@@ -110,8 +125,64 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     sure_margin = float(sure_margin)
     if not sure_margin >= SURE_MARGIN:
         raise ValueError(f"sure_margin must be >= SURE_MARGIN = {SURE_MARGIN} (rounding needs it), got {sure_margin}")
+    before = np.ascontiguousarray(simplices, dtype=np.int64)  # not written: ``simp`` is a copy
+    no_times, no_rows = np.empty((0, 3)), np.empty(0, dtype=np.bool_)
+    t_in, r_in = (no_times, no_rows) if sure_in is None else sure_in._checked(simp.shape, "sure_in")
+    t_out, r_out = (no_times, no_rows) if sure_out is None else sure_out._checked(simp.shape, "sure_out")
+    if rows is not None:  # a restricted update takes and claims nothing ahead
+        if sure_out is not None:
+            sure_out.clear()
+        t_in, r_in, t_out, r_out = no_times, no_rows, no_times, no_rows
     state = _kinetic_update(simp, nbr, base, vel, float(t_from), float(t_to), max_flips, max_due,
-                            FLIP_GUARD * max(1.0, abs(float(t_to))), unsure, valid, trusted, sure_margin)
+                            FLIP_GUARD * max(1.0, abs(float(t_to))), unsure, valid, trusted, sure_margin, t_in, r_in,
+                            t_out, r_out, before)
+    return _settled_rows(state, simp, nbr, base, vel, float(t_to), max_flips, unsure, valid, before, r_out)
+
+
+@dataclass
+class SureEdges:
+    """Edges of a triangulation known to stay Delaunay ahead, under one motion: what a kinetic update hands to the
+    next one of the same motion (:func:`kinetic_update`'s ``sure_in`` and ``sure_out``), so that a chain of
+    updates reads again only the edges that flips changed or whose claim ran out.
+
+    Attributes
+    ----------
+    times : (T, 3) float array, s
+        Per slot, the time through which the float filter surely finds that edge Delaunay (held at each edge's
+        slot in its lower-numbered row; ``-inf`` for none).
+    rows : (T,) bool array
+        The rows no flip rewrote in the update that made the times: a time holds only between two such rows.
+    """
+
+    times: np.ndarray
+    rows: np.ndarray
+
+    @classmethod
+    def empty(cls, n_triangles: int) -> SureEdges:
+        """Room for an update's claims on ``n_triangles`` rows (nothing claimed)."""
+        out = cls(np.empty((n_triangles, 3)), np.empty(n_triangles, dtype=np.bool_))
+        out.clear()
+        return out
+
+    def clear(self) -> None:
+        """Claim nothing."""
+        self.times[:] = -np.inf
+        self.rows[:] = False
+
+    def _checked(self, shape: tuple, name: str) -> tuple[np.ndarray, np.ndarray]:
+        ok = (isinstance(self.times, np.ndarray) and self.times.dtype == np.float64 and self.times.shape == shape
+              and self.times.flags.c_contiguous and isinstance(self.rows, np.ndarray)
+              and self.rows.dtype == np.bool_ and self.rows.shape == shape[:1])
+        if not ok:
+            raise ValueError(f"{name} must hold a C-contiguous float64 {shape} array of times and a bool "
+                             f"({shape[0]},) array of rows (SureEdges.empty({shape[0]}))")
+        return self.times, self.rows
+
+
+def _settled_rows(state: int, simp, nbr, base, vel, t_to: float, max_flips: int, unsure, valid, before, sure_rows):
+    """The rows of a kinetic update after its kernel returned ``state``: None where it failed, else with the edges
+    the float filter left undecided settled by the exact rounds (None where those run out; the rows their flips
+    rewrote cleared in ``sure_rows``)."""
     if state == _FAILED:
         return None
     if state == _SETTLED:  # every edge decided by the float filter: nothing for the exact rounds
@@ -125,6 +196,8 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     while True:
         status, slot, used = _exact_rounds(simp, nbr, points, max_flips, rounds, w, unsure, known, valid)
         rounds -= used
+        if used and sure_rows.shape[0] > 0:
+            _rewritten(before, simp, sure_rows)
         if status != 2:
             return (simp, nbr) if status == 1 else None
         t, i = divmod(int(slot), 3)
@@ -523,7 +596,7 @@ def _open_certificate(bv, a, b, c, d, start, t_to):
     return not _settled(c0, c1, c2, c3, c4, t_to - start), c0, c1, c2, c3, c4, s0, s2
 
 
-@jit
+@jit_inline
 def _sure_delaunay(c0, c1, c2, c3, c4, w, s0, s2, big, margin):
     """Whether the float filter surely finds an edge Delaunay at the end of its window (it returns -1 there, on the
     points ``base + vel * t_to``), from the quad's in-circle polynomial (``c0``..``c4`` over ``w`` s) and the reaches
@@ -533,13 +606,51 @@ def _sure_delaunay(c0, c1, c2, c3, c4, w, s0, s2, big, margin):
     and the filter's permanent, whose roundings come to some 30 eps of it; a position is rounded by up to 2 eps C
     (in the certificate's start and in the filter's end), which moves the determinant by up to some 600 eps C L^3.
     So :data:`SURE_MARGIN` is 100 times what rounding can take between the certificate and the filter's verdict."""
+    bound = _sure_bound(w, s0, s2, big, margin)
+    return bound >= 0 and _below(c0, c1, c2, c3, c4, w, bound)
+
+
+@jit_inline
+def _sure_bound(w, s0, s2, big, margin):
+    """The bound of :func:`_sure_delaunay` (``margin * (12 L4 + 24 C max(L2, L4))``), -1 where it makes no claim
+    (no window; terms that would underflow, or a bound that would overflow)."""
     if not w > 0:
-        return False
+        return -1.0
     l2 = 2.0 * (s0 + s2 * w * w)
-    if not (1e-60 < l2 < 1e60 and big < 1e60):  # where the terms would underflow, or the margin overflow: no claim
-        return False
+    if not (1e-60 < l2 < 1e60 and big < 1e60):
+        return -1.0
     l4 = l2 * l2
-    return _below(c0, c1, c2, c3, c4, w, margin * (12.0 * l4 + 24.0 * big * max(l2, l4)))
+    return margin * (12.0 * l4 + 24.0 * big * max(l2, l4))
+
+
+@jit_inline
+def _sure_until(c0, c1, c2, c3, c4, w, s0, s2, big, margin, t_to, ahead):
+    """The latest time (s) through which the polynomial (``c0``..``c4`` over the window of ``w`` s that ends at
+    ``t_to``) is sure (:func:`_sure_delaunay`, with the coordinate bound ``big`` of its window): ``ahead[0]``
+    where the first of :func:`_below`'s two bounds (``c0`` plus the positive higher terms at the end) says so
+    through then (the cheap one: most sure edges pass it, and the others pay one test more than
+    :func:`_sure_delaunay` alone), else ``t_to`` where :func:`_sure_delaunay` says so through the window, else
+    ``-inf``. ``ahead`` holds that time, the length of the longer window from the same start and its powers 2 to 4,
+    and its coordinate bound: the same for every edge of a pass. The bound holds at every time of a window, so the
+    claim does too."""
+    bound = _sure_bound(ahead[1], s0, s2, ahead[5], margin)
+    if bound >= 0 and abs(c0) + abs(c1) + abs(c2) + abs(c3) + abs(c4) < np.inf:
+        if c0 + max(c1, 0.0) * ahead[1] + max(c2, 0.0) * ahead[2] + max(c3, 0.0) * ahead[3] \
+                + max(c4, 0.0) * ahead[4] < -bound:
+            return ahead[0]
+    if _sure_delaunay(c0, c1, c2, c3, c4, w, s0, s2, big, margin):
+        return t_to
+    return -np.inf
+
+
+@jit
+def _rewritten(before, simp, rows_ok):
+    """Clear in ``rows_ok`` (T,) each row that reads otherwise than in ``before`` (T, 3), the rows an update
+    started from: a row a flip rewrote gets other nodes or another order, and one that reads as before holds the
+    same triangle."""
+    for t in range(simp.shape[0]):
+        if not (simp[t, 0] == before[t, 0] and simp[t, 1] == before[t, 1] and simp[t, 2] == before[t, 2]):
+            rows_ok[t] = False
 
 
 _FAILED, _SETTLED, _UNSURE = 0, 1, 2  # what _kinetic_update returns
@@ -547,7 +658,7 @@ _FAILED, _SETTLED, _UNSURE = 0, 1, 2  # what _kinetic_update returns
 
 @jit
 def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guard, unsure, valid, trusted,
-                    sure_margin):
+                    sure_margin, sure_in, rows_in, sure_out, rows_out, before):
     """Kinetic Delaunay update in place: every edge's certificate failure time in (t_from, t_to] goes into a
     heap; the earliest edge is flipped and the four edges around it get new certificates (the new diagonal's from
     ``guard`` s after the flip, past the root it was made at). Then Lawson's flips settle what rounding left, marking
@@ -561,7 +672,13 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     static nodes at their ``trusted`` positions to the bit, keeps its verdict: Lawson's flips do not visit it in row
     order; and the neighbour entries are checked in the rows the flips changed and those around them only. Nor do
     they visit an edge between two rows no flip touched whose certificate stayed below zero by a wide margin through
-    the window (:func:`_sure_delaunay`): the filter would find it Delaunay at ``t_to``."""
+    the window (:func:`_sure_delaunay`): the filter would find it Delaunay at ``t_to``.
+
+    With ``sure_in`` (T, 3) and ``rows_in`` (T,) (a :class:`SureEdges`; (0, 3) and (0,) for none), an edge whose
+    slot holds a time at or past ``t_to``, between two rows marked in ``rows_in``, is taken as sure without its quad
+    being read. ``sure_out`` and ``rows_out`` ((0, 3) and (0,) for none) get, at the slot that reads each edge in
+    the first pass, the time through which it is so known (:func:`_sure_until`; ``-inf`` where not), and the rows
+    that no flip rewrote (``before`` (T, 3): the rows it started from, for Lawson's flips)."""
     p_to = base + vel * t_to
     if not _inside_hull(simp, nbr, p_to, vel):
         return _FAILED
@@ -569,7 +686,13 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     bv[:, :2] = base
     bv[:, 2:4] = vel
     bv[:, 4] = (vel[:, 0] != 0) | (vel[:, 1] != 0)
-    big = np.abs(base).max() + np.abs(vel).max() * max(abs(t_from), abs(t_to))  # of every coordinate in the window
+    big_base, big_vel = np.abs(base).max(), np.abs(vel).max()
+    big = big_base + big_vel * max(abs(t_from), abs(t_to))  # of every coordinate in the window
+    carry_in, carry_out = sure_in.shape[0] > 0, sure_out.shape[0] > 0
+    w = t_to - t_from + SURE_AHEAD  # the claims' window: its end, powers and coordinate bound, for every edge
+    ahead = (t_from + w, w, w * w, w * w * w, w * w * w * w, big_base + big_vel * max(abs(t_from), abs(t_from + w)))
+    if carry_out:
+        sure_out[:] = -np.inf
     stamp = np.zeros(simp.shape[0], dtype=np.int64)
     # Lawson's visits in row order: every edge of the first pass but those known to be Delaunay at t_to (a sure
     # certificate; on a mesh's points, four static nodes there to the bit), and every edge of a row as each flip
@@ -592,6 +715,10 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
             n = nbr[t, i]
             if n <= t or not valid[n]:
                 continue
+            if carry_in and sure_in[t, i] >= t_to and rows_in[t] and rows_in[n]:  # neither due nor visited
+                if carry_out:
+                    sure_out[t, i] = sure_in[t, i]
+                continue
             a, b, c, d = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3], -1
             for k in range(3):
                 if nbr[n, k] == t:
@@ -609,7 +736,12 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
                         return _FAILED
                 visit[t, i] = True
             elif bv[a, 4] + bv[b, 4] + bv[c, 4] + bv[d, 4] > 0:
-                visit[t, i] = not _sure_delaunay(c0, c1, c2, c3, c4, t_to - t_from, s0, s2, big, sure_margin)
+                if carry_out:
+                    until = _sure_until(c0, c1, c2, c3, c4, t_to - t_from, s0, s2, big, sure_margin, t_to, ahead)
+                    sure_out[t, i] = until
+                    visit[t, i] = not until >= t_to
+                else:
+                    visit[t, i] = not _sure_delaunay(c0, c1, c2, c3, c4, t_to - t_from, s0, s2, big, sure_margin)
             else:
                 visit[t, i] = not (from_mesh and still[a] and still[b] and still[c] and still[d])
     heapq.heapify(heap)
@@ -652,6 +784,12 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     for t in range(simp.shape[0]):
         for i in range(3):
             visit[t, i] = visit[t, i] and nbr[t, i] > t
-    if _lawson(simp, nbr, p_to, max_flips, unsure, valid, visit) < 0:
+    settled = _lawson(simp, nbr, p_to, max_flips, unsure, valid, visit)
+    if settled < 0:
         return _FAILED
+    if carry_out:
+        for t in range(simp.shape[0]):
+            rows_out[t] = stamp[t] == 0
+        if settled > 0:
+            _rewritten(before, simp, rows_out)
     return _UNSURE if unsure.any() else _SETTLED

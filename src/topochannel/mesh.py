@@ -24,7 +24,7 @@ from ._jit import jit
 from .config import DEFAULT_MESH_BACKEND, MESH_BACKENDS
 from .errors import MeshError, check_option
 from .geometry import _orient, dual_points, nearest_clear_points
-from .kinetic import _consistent, _opposite_one, kinetic_update, settle
+from .kinetic import SureEdges, _consistent, _opposite_one, kinetic_update, settle
 from .predicates import (
     _ICC_BOUND,
     UNDECIDED,
@@ -43,6 +43,9 @@ __all__ = ["Mesh", "MeshError", "corner_nodes", "delaunay_contains", "BACKENDS"]
 
 BACKENDS = MESH_BACKENDS
 TRIANGLE_MAX_COORDINATE = 1e70  # m from the points' centre: the triangle backend refuses points farther out
+# nodes: from here a chain of kinetic moves hands each mesh its claims on edges staying Delaunay (below, what they
+# save the next move costs less than keeping them; docs/performance.md)
+SURE_CARRY_MIN_NODES = 600
 _NEXT = np.array([1, 2, 0])
 _PREV = np.array([2, 0, 1])
 
@@ -348,6 +351,11 @@ class Mesh:
         triangle turns over at ``t_to`` (a certificate lost to rounding), where the flips pass their bound, or where
         more than ``max_due`` certificates fall due in the window.
 
+        A chain of moves under one motion (each from the mesh the last one gave, from its time on, as a plan's
+        predicted meshes are made) reads again only the edges whose quads flips changed or whose claim of staying
+        Delaunay ran out (:class:`topochannel.kinetic.SureEdges`, kept with each mesh moved to, from
+        :data:`SURE_CARRY_MIN_NODES` nodes); the meshes are the same.
+
         Parameters
         ----------
         base : (M, 2) array, m
@@ -358,11 +366,37 @@ class Mesh:
             Certificates failing in the window at most, counted before the first flip (see
             :func:`topochannel.kinetic.kinetic_update`): past it a new triangulation is the cheaper way.
         """
+        base = np.asarray(base, dtype=float)
+        velocities = np.asarray(velocities, dtype=float)
+        carry = len(self.points) >= SURE_CARRY_MIN_NODES
+        motion, sure_in = self._sure_ahead(base, velocities, t_from) if carry else (None, None)
+        sure_out = SureEdges(np.empty(self.simplices.shape), np.empty(len(self.simplices), dtype=np.bool_)) \
+            if carry else None
         result = kinetic_update(self.simplices, self.neighbors, base, velocities, t_from, t_to, max_due=max_due,
-                                delaunay_on=self.points)
+                                delaunay_on=self.points, sure_in=sure_in, sure_out=sure_out)
         if result is None:
             return None
-        return self._same_nodes(base + velocities * t_to, self.radii, result)
+        mesh = self._same_nodes(base + velocities * t_to, self.radii, result)
+        if carry:
+            mesh.__dict__["_sure"] = (motion, float(t_to), sure_out)
+        return mesh
+
+    def end_chain(self) -> None:
+        """Drop what this mesh keeps for a next move of its chain (:meth:`moved`: the claims on its edges, about 25
+        bytes per triangle, and the motion, shared along the chain): for a caller done moving from it. A later move
+        from it is the same, only without the claims."""
+        self.__dict__.pop("_sure", None)
+
+    def _sure_ahead(self, base: np.ndarray, velocities: np.ndarray, t_from: float):
+        """The motion (copies of ``base`` and ``velocities``, shared along a chain) to keep with a mesh this one is
+        moved to, and the claims on this one's edges (:class:`topochannel.kinetic.SureEdges`) that the move which
+        made it gave, where that was :meth:`moved` under the same motion to ``t_from`` (else None)."""
+        carry = self.__dict__.get("_sure")
+        if carry is not None:
+            (old_base, old_vel), t_mesh, sure = carry
+            if t_mesh == t_from and np.array_equal(old_base, base) and np.array_equal(old_vel, velocities):
+                return (old_base, old_vel), sure
+        return (base.copy(), velocities.copy()), None
 
     def _same_nodes(self, points: np.ndarray, radii: np.ndarray,
                     triangulation: tuple[np.ndarray, np.ndarray] | None, backend: str | None = None) -> Mesh:
