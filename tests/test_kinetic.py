@@ -739,6 +739,8 @@ def test_sure_edges_of_the_wrong_shape_are_refused_and_a_restricted_update_claim
             with pytest.raises(ValueError, match=key):
                 kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, **{key: sure})
     out = SureEdges(np.zeros((t, 3)), np.ones(t, dtype=np.bool_))
+    with pytest.raises(ValueError, match="share memory"):
+        kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, sure_in=out, sure_out=out)
     full = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, sure_out=out)
     assert full is not None and np.isfinite(out.times).any()
     part = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, rows=np.ones(t, dtype=np.bool_),
