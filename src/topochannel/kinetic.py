@@ -129,7 +129,8 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     no_times, no_rows = np.empty((0, 3)), np.empty(0, dtype=np.bool_)
     t_in, r_in = (no_times, no_rows) if sure_in is None else sure_in._checked(simp.shape, "sure_in")
     t_out, r_out = (no_times, no_rows) if sure_out is None else sure_out._checked(simp.shape, "sure_out")
-    if np.may_share_memory(t_in, t_out) or np.may_share_memory(r_in, r_out):
+    if sure_in is not None and sure_out is not None and (np.may_share_memory(t_in, t_out)
+                                                         or np.may_share_memory(r_in, r_out)):
         raise ValueError("sure_in and sure_out must not share memory: the update reads the one as it writes the other")
     if rows is not None:  # a restricted update takes and claims nothing ahead
         if sure_out is not None:
