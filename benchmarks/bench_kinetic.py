@@ -1,4 +1,5 @@
-"""Time of the kinetic updates that plans make, each timed alone: every edge tested, and from a Delaunay mesh.
+"""Time of the kinetic updates that plans make, each timed alone: every edge tested, from a Delaunay mesh, and as
+the plan's chain ran it (from a mesh, with the claims on sure edges the last update handed on).
 
 Usage::
 
@@ -11,11 +12,13 @@ update (``Mesh.moved``). Then each recorded update (at most ``--updates`` per sc
 ``--repeat`` times both ways, alternately: with every edge tested (``kinetic_update``'s default, as for rows of
 unknown quality) and from a Delaunay mesh (``delaunay_on=mesh.points``, as ``Mesh.moved`` runs it: Lawson's pass
 leaves out the edges between untouched triangles of static nodes, and the neighbour check reads the rows flips
-changed). Each update's fastest run counts, the figure a busy host moves least. It prints, per scene, the updates
-timed, the triangles per mesh, the share of moving nodes (after motion transmission), the mean time of an update
-both ways, and the mean time of the same update with no node moving, from the mesh's own points, both ways (every
-edge tested: the fixed passes over every edge; from a mesh: what is left of them), and checks that both ways give
-the same rows.
+changed), and then as ``Mesh.moved`` ran it in the plan: from a mesh, given the claims on sure edges that the
+update before it in the chain handed on (``sure_in``, from 600 nodes, where there was one) and making its own
+(``sure_out``). Each update's fastest run counts, the figure a busy host moves least. It prints, per scene, the
+updates timed, the triangles per mesh, the share of moving nodes (after motion transmission), the mean time of an
+update each way, the share of the updates given claims, and the mean time of the same update with no node moving,
+from the mesh's own points, the first two ways (every edge tested: the fixed passes over every edge; from a mesh:
+what is left of them), and checks that every way gives the same rows.
 """
 
 from __future__ import annotations
@@ -26,28 +29,31 @@ import time
 import numpy as np
 
 import topochannel as tc
+import topochannel.mesh as mesh_module
 from topochannel.datasets import DATASETS
-from topochannel.kinetic import kinetic_update
-from topochannel.mesh import Mesh
+from topochannel.kinetic import SureEdges, kinetic_update
 from topochannel.synthetic import parse_seeds
 
 from scenes import make
 
 
 def recorded_updates(name: str, seeds: list[int]) -> list[tuple]:
-    """The inputs (simplices, neighbors, the mesh's points, base, velocities, t_from, t_to, max_due) of every
-    kinetic update that channel-sequence plans on the scene's seeds make; for a data set (``nuscenes``, ``ethucy``,
-    ``citr``, found as ``topochannel bench`` finds it), those of the first :data:`CYCLES` closed-loop cycles of each
-    scenario."""
+    """The inputs (simplices, neighbors, the mesh's points, base, velocities, t_from, t_to, max_due, the claims
+    handed on or None) of every kinetic update that channel-sequence plans on the scene's seeds make; for a data set
+    (``nuscenes``, ``ethucy``, ``citr``, found as ``topochannel bench`` finds it), those of the first
+    :data:`CYCLES` closed-loop cycles of each scenario."""
     out = []
-    moved = Mesh.moved
+    update = mesh_module.kinetic_update
 
-    def record(mesh, base, velocities, t_from, t_to, max_due=None):
-        out.append((mesh.simplices.copy(), mesh.neighbors.copy(), mesh.points.copy(), np.array(base),
-                    np.array(velocities), t_from, t_to, max_due))
-        return moved(mesh, base, velocities, t_from, t_to, max_due)
+    def record(simp, nbr, base, velocities, t_from, t_to, **kw):
+        if "sure_out" in kw:  # Mesh.moved's call (a warm start's carried_to makes others)
+            sure_in = kw.get("sure_in")
+            claims = None if sure_in is None else SureEdges(sure_in.times.copy(), sure_in.rows.copy())
+            out.append((simp.copy(), nbr.copy(), kw["delaunay_on"].copy(), np.array(base), np.array(velocities),
+                        t_from, t_to, kw.get("max_due"), claims))
+        return update(simp, nbr, base, velocities, t_from, t_to, **kw)
 
-    Mesh.moved = record
+    mesh_module.kinetic_update = record
     try:
         if name in DATASETS:
             from topochannel.datasets import load_dataset
@@ -60,7 +66,7 @@ def recorded_updates(name: str, seeds: list[int]) -> list[tuple]:
                 scene, ego, goal = make(name, seed)
                 tc.plan(scene, ego, goal)
     finally:
-        Mesh.moved = moved
+        mesh_module.kinetic_update = update
     return out
 
 
@@ -85,7 +91,8 @@ def main() -> None:
     ap.add_argument("--updates", type=int, default=60, help="updates timed per scene at most")
     args = ap.parse_args()
     print(f"{'scene':<15} {'updates':>7} {'triangles':>9} {'moving':>6} {'every edge ms':>13} "
-          f"{'from a mesh ms':>14} {'less':>5} {'still, every edge':>17} {'still, from a mesh':>18}")
+          f"{'from a mesh ms':>14} {'less':>5} {'chained ms':>10} {'claims':>6} {'still, every edge':>17} "
+          f"{'still, from a mesh':>18}")
     for name in args.scenes.split(","):
         try:
             updates = recorded_updates(name, parse_seeds(args.seeds))
@@ -96,30 +103,36 @@ def main() -> None:
             print(f"{name:<15} no kinetic updates")
             continue
         updates = updates[:: max(1, -(-len(updates) // args.updates))]
-        every = trusted = still_every = still_trusted = 0.0
-        for simp, nbr, points, base, vel, t0, t1, max_due in updates:
-            def run(b=base, v=vel, on=None, m=max_due):
-                return kinetic_update(simp, nbr, b, v, t0, t1, max_due=m, delaunay_on=on)
+        every = trusted = chained = still_every = still_trusted = 0.0
+        for simp, nbr, points, base, vel, t0, t1, max_due, claims in updates:
+            def run(b=base, v=vel, on=None, m=max_due, sure_in=None):
+                out = None if sure_in is None else SureEdges.empty(len(simp))
+                return kinetic_update(simp, nbr, b, v, t0, t1, max_due=m, delaunay_on=on, sure_in=sure_in,
+                                      sure_out=out)
 
-            a, b = run(), run(on=points)
-            if (a is None) != (b is None) or (a is not None and not (np.array_equal(a[0], b[0])
-                                                                    and np.array_equal(a[1], b[1]))):
-                raise SystemExit(f"{name}: the two ways gave different rows (t {t0} -> {t1})")
-            best_every = best_trusted = np.inf
-            for _ in range(args.repeat):  # alternately, so that a slow spell of the host hits both
+            a, b, c = run(), run(on=points), run(on=points, sure_in=claims)
+            for other in (b, c):
+                if (a is None) != (other is None) or (a is not None and not (np.array_equal(a[0], other[0])
+                                                                            and np.array_equal(a[1], other[1]))):
+                    raise SystemExit(f"{name}: the ways gave different rows (t {t0} -> {t1})")
+            best_every = best_trusted = best_chained = np.inf
+            for _ in range(args.repeat):  # alternately, so that a slow spell of the host hits every way
                 best_every = min(best_every, fastest(run, 1))
                 best_trusted = min(best_trusted, fastest(lambda: run(on=points), 1))
+                best_chained = min(best_chained, fastest(lambda: run(on=points, sure_in=claims), 1))
             every += best_every
             trusted += best_trusted
+            chained += best_chained
             zero = np.zeros_like(vel)
             still_every += fastest(lambda: run(points, zero, m=None), args.repeat)
             still_trusted += fastest(lambda: run(points, zero, points, None), args.repeat)
         n = len(updates)
         moving = np.mean([(u[4] != 0).any(axis=1).mean() for u in updates])
         tris = np.mean([len(u[0]) for u in updates])
+        given = np.mean([u[8] is not None for u in updates])
         print(f"{name:<15} {n:>7} {tris:>9.0f} {moving:>6.0%} {every / n * 1e3:>13.3f} "
-              f"{trusted / n * 1e3:>14.3f} {1 - trusted / every:>5.0%} {still_every / n * 1e3:>17.3f} "
-              f"{still_trusted / n * 1e3:>18.3f}")
+              f"{trusted / n * 1e3:>14.3f} {1 - trusted / every:>5.0%} {chained / n * 1e3:>10.3f} {given:>6.0%} "
+              f"{still_every / n * 1e3:>17.3f} {still_trusted / n * 1e3:>18.3f}")
 
 
 if __name__ == "__main__":
