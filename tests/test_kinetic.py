@@ -635,6 +635,12 @@ def test_a_node_on_a_hull_edge_line_fails_the_hull_check_from_a_mesh_too():
 # Claims on sure edges carried along a chain of moves (Mesh.moved, SureEdges)
 
 
+def _flip_quad() -> np.ndarray:
+    """The nodes of test_one_flip_by_hand: the quad (0, 0), (2, 0), (2, 2.1), (0, 2) in static corners 5 m out."""
+    inner = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.1], [0.0, 2.0]])
+    return np.vstack([inner, corner_nodes(np.array([0.0, 0.0, 2.0, 2.0]), 5.0)])
+
+
 def _chain(base, vel, times, carry: bool):
     """The meshes of a chain of moves from the mesh of ``base`` through ``times``, with claims carried (from any
     size) or none; a move that gives up ends the chain."""
@@ -685,8 +691,7 @@ def test_chain_claims_are_used_unread_and_held_to_their_motion():
     import topochannel.mesh as mesh_module
     from topochannel.kinetic import SureEdges
 
-    inner = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.1], [0.0, 2.0]])
-    base = np.vstack([inner, corner_nodes(np.array([0.0, 0.0, 2.0, 2.0]), 5.0)])
+    base = _flip_quad()
     slow = np.zeros_like(base)
     slow[0] = (1e-3, 0.0)
     with mock.patch.object(mesh_module, "SURE_CARRY_MIN_NODES", 0):
@@ -716,8 +721,6 @@ def test_chain_claims_are_used_unread_and_held_to_their_motion():
         slow[2] = (0.0, -1.0)  # in place: now `fast`
         got = first.moved(shifted, slow, 0.05, 0.2)
         assert got is not None and _triangles(got) == _triangles(want)
-        # Nor from another time than the mesh's own.
-        assert first.moved(base, np.where(np.arange(len(base))[:, None] == 0, slow, 0.0), 0.05, 0.06) is not None
         first.end_chain()
         assert "_sure" not in first.__dict__
         assert _triangles(first.moved(shifted, fast, 0.05, 0.2)) == _triangles(want)
@@ -835,3 +838,75 @@ def test_rows_lawson_rewrites_lose_their_claims():
     assert not out.rows[t] and not out.rows[n]
     assert np.array_equal(res[0][out.rows], simp[out.rows]) and out.rows.sum() >= len(simp) - 2 - moving
     assert np.isfinite(out.times[out.rows]).any()
+
+
+def _planted(mesh):
+    """``mesh`` (made by a move) with every claim it keeps for the next move made false: every edge sure for ever."""
+    sure = mesh.__dict__["_sure"][2]
+    sure.times[:] = 1e9
+    sure.rows[:] = True
+    return mesh
+
+
+def test_claims_are_not_read_under_another_motion_time_or_direction():
+    # Claims planted false on a mesh made by a zero-length move (the mesh at 0 under either motion) of the quad of
+    # test_one_flip_by_hand: each move that must not read them still gives the mesh a new triangulation gives, and
+    # the one move that reads them (the same motion, from the mesh's own time on) keeps edge 1-3 past its flip.
+    from unittest import mock
+
+    import topochannel.mesh as mesh_module
+
+    base = _flip_quad()
+    slow = np.zeros_like(base)
+    slow[0] = (1e-3, 0.0)
+    fast = slow.copy()
+    fast[2] = (0.0, -1.0)  # edge 1-3 gives way to 0-2 at 0.1 s
+    with mock.patch.object(mesh_module, "SURE_CARRY_MIN_NODES", 0):
+        start = Mesh(base, np.zeros(len(base)))
+
+        def at(vel, t):
+            return _triangles(Mesh(base + vel * t, np.zeros(len(base))))
+
+        held = _planted(start.moved(base, fast, 0.0, 0.0)).moved(base, fast, 0.0, 0.2)
+        assert (0, 1, 3) in _triangles(held) and (0, 1, 3) not in at(fast, 0.2)  # read: the lie is kept
+        assert _triangles(_planted(start.moved(base, slow, 0.0, 0.0)).moved(base, fast, 0.0, 0.2)) == at(fast, 0.2)
+        vel = slow.copy()
+        first = _planted(start.moved(base, vel, 0.0, 0.0))
+        vel[2] = (0.0, -1.0)  # the caller's array changed in place since the move
+        assert _triangles(first.moved(base, vel, 0.0, 0.2)) == at(fast, 0.2)
+        # From another time than the mesh's own (a move whose start the caller misstates): as with no claims.
+        later = _planted(start.moved(base, fast, 0.0, 0.0))
+        plain = start.moved(base, fast, 0.0, 0.0)
+        plain.end_chain()
+        assert _triangles(later.moved(base, fast, 0.05, 0.2)) == _triangles(plain.moved(base, fast, 0.05, 0.2))
+        assert (0, 1, 3) not in _triangles(plain.moved(base, fast, 0.05, 0.2))
+        # Back in time: node 2 moving up from below the circle (edge 0-2 until 0.1 s, 1-3 after), the mesh at
+        # 0.2 s moved back to 0 (a claim holds from its update's start on).
+        up = np.zeros_like(base)
+        up[2] = (0.0, 1.0)
+        low = base.copy()
+        low[2] = (2.0, 1.9)
+        mid = _planted(Mesh(low, np.zeros(len(base))).moved(low, up, 0.0, 0.2))
+        assert (0, 1, 3) in _triangles(mid)
+        got = mid.moved(low, up, 0.2, 0.0)
+        assert got is not None and _triangles(got) == _triangles(Mesh(low, np.zeros(len(base))))
+        assert (0, 1, 2) in _triangles(got)
+
+
+def test_a_claims_buffer_comes_out_as_the_update_finds_it_whatever_it_held():
+    # sure_out given full of claims that are false for these rows: every slot the update does not claim comes out
+    # with none, and the rows mark only rows no flip rewrote.
+    from topochannel.kinetic import SureEdges
+
+    base = _flip_quad()
+    vel = np.zeros_like(base)
+    vel[2] = (0.0, -1.0)
+    mesh = Mesh(base, np.zeros(len(base)))
+    t = len(mesh.simplices)
+    clean = SureEdges.empty(t)
+    dirty = SureEdges(np.full((t, 3), np.inf), np.ones(t, dtype=np.bool_))
+    a = kinetic_update(mesh.simplices, mesh.neighbors, base, vel, 0.0, 0.2, sure_out=clean)
+    b = kinetic_update(mesh.simplices, mesh.neighbors, base, vel, 0.0, 0.2, sure_out=dirty)
+    assert a is not None and b is not None and np.array_equal(a[0], b[0])
+    assert np.array_equal(clean.times, dirty.times) and np.array_equal(clean.rows, dirty.rows)
+    assert not clean.rows.all() and not np.isinf(clean.times).all() and not (clean.times == np.inf).any()

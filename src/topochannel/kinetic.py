@@ -80,11 +80,12 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
         Claims on these rows, as ``sure_out`` of the update that made them gave them, under the same ``base``,
         ``velocities`` and ``sure_margin``, ending at ``t_from``: an edge claimed through ``t_to`` or later is
         passed by unread (neither due nor visited by Lawson's pass). The result is the same as without it; with
-        claims not so made, it may not be Delaunay.
+        claims not so made, it may not be Delaunay. Not read where ``t_to`` is before ``t_from`` (a claim holds
+        from the start of the update that made it on).
     sure_out : SureEdges, optional
         Written where the update succeeds (:meth:`SureEdges.empty` of the triangle count): its claims on the
         result, each edge found sure through the window's end or :data:`SURE_AHEAD` past it, or carried
-        from ``sure_in``; nothing where the update is restricted by ``rows``.
+        from ``sure_in``; nothing where the update is restricted by ``rows`` or goes back in time.
 
     Returns
     -------
@@ -132,7 +133,9 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     if sure_in is not None and sure_out is not None and (np.may_share_memory(t_in, t_out)
                                                          or np.may_share_memory(r_in, r_out)):
         raise ValueError("sure_in and sure_out must not share memory: the update reads the one as it writes the other")
-    if rows is not None:  # a restricted update takes and claims nothing ahead
+    if rows is not None or not float(t_to) >= float(t_from):
+        # A restricted update, or one back in time (a claim holds from its update's start on), takes and claims
+        # nothing ahead.
         if sure_out is not None:
             sure_out.clear()
         t_in, r_in, t_out, r_out = no_times, no_rows, no_times, no_rows
