@@ -855,6 +855,7 @@ def test_claims_are_not_read_under_another_motion_time_or_direction():
     from unittest import mock
 
     import topochannel.mesh as mesh_module
+    from topochannel.kinetic import SureEdges
 
     base = _flip_quad()
     slow = np.zeros_like(base)
@@ -891,6 +892,12 @@ def test_claims_are_not_read_under_another_motion_time_or_direction():
         got = mid.moved(low, up, 0.2, 0.0)
         assert got is not None and _triangles(got) == _triangles(Mesh(low, np.zeros(len(base))))
         assert (0, 1, 2) in _triangles(got)
+        # The same by kinetic_update itself, given the false claims: not read back in time, and none made.
+        out = SureEdges.empty(len(mid.simplices))
+        res = kinetic_update(mid.simplices, mid.neighbors, low, up, 0.2, 0.0, sure_in=mid.__dict__["_sure"][2],
+                             sure_out=out)
+        assert res is not None and {tuple(sorted(r)) for r in res[0]} == _triangles(got)
+        assert np.all(out.times == -np.inf) and not out.rows.any()
 
 
 def test_a_claims_buffer_comes_out_as_the_update_finds_it_whatever_it_held():

@@ -368,10 +368,9 @@ class Mesh:
         """
         base = np.asarray(base, dtype=float)
         velocities = np.asarray(velocities, dtype=float)
-        carry = len(self.points) >= SURE_CARRY_MIN_NODES
+        carry = len(self.points) >= SURE_CARRY_MIN_NODES and t_to >= t_from  # none back in time
         motion, sure_in = self._sure_ahead(base, velocities, t_from) if carry else (None, None)
-        sure_out = SureEdges(np.empty(self.simplices.shape), np.empty(len(self.simplices), dtype=np.bool_)) \
-            if carry else None
+        sure_out = SureEdges.empty(len(self.simplices)) if carry else None
         result = kinetic_update(self.simplices, self.neighbors, base, velocities, t_from, t_to, max_due=max_due,
                                 delaunay_on=self.points, sure_in=sure_in, sure_out=sure_out)
         if result is None:
