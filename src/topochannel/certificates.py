@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._jit import jit
+from ._jit import jit, jit_inline
 
 __all__ = ["incircle_polynomial", "first_inside_exact"]
 
@@ -67,6 +67,14 @@ BERNSTEIN_MARGIN = 1e-9  # of sum |c_j| T^j: far above the rounding of the coeff
 SCALE_RANGE = (1e-280, 1e280)  # sum |c_j| T^j within which the Bernstein tests give a verdict
 
 
+@jit_inline
+def _end_reach(c0, c1, c2, c3, c4, t, t2, t3, t4):
+    """``c0`` plus the positive higher terms at ``t`` (its powers ``t2``..``t4`` given): an upper bound of the
+    polynomial on [0, t], the first test of :func:`_settled` and :func:`_below`. A NaN coefficient past ``c0``
+    is passed by (``max``): callers that need it refuse coefficients that are not finite."""
+    return c0 + max(c1, 0.0) * t + max(c2, 0.0) * t2 + max(c3, 0.0) * t3 + max(c4, 0.0) * t4
+
+
 @jit
 def _settled(c0, c1, c2, c3, c4, t_end):
     """Whether ``c0 + c1 t + ... + c4 t^4`` is never positive on [0, t_end] (t_end > 0), by two sufficient tests on
@@ -82,8 +90,7 @@ def _settled(c0, c1, c2, c3, c4, t_end):
     t2 = t_end * t_end
     t3 = t2 * t_end
     t4 = t3 * t_end
-    bound = c0 + max(c1, 0.0) * t_end + max(c2, 0.0) * t2 + max(c3, 0.0) * t3 + max(c4, 0.0) * t4
-    if not bound >= 0:
+    if not _end_reach(c0, c1, c2, c3, c4, t_end, t2, t3, t4) >= 0:
         return True
     # Bernstein coefficients of degree 4 on [0, 1] in s = t / t_end: b_k = sum_j C(k, j) / C(4, j) a_j, with
     # a_j = c_j t_end^j.
@@ -113,7 +120,7 @@ def _below(c0, c1, c2, c3, c4, t_end, margin):
     t2 = t_end * t_end
     t3 = t2 * t_end
     t4 = t3 * t_end
-    if c0 + max(c1, 0.0) * t_end + max(c2, 0.0) * t2 + max(c3, 0.0) * t3 + max(c4, 0.0) * t4 < -margin:
+    if _end_reach(c0, c1, c2, c3, c4, t_end, t2, t3, t4) < -margin:
         return True
     a1, a2, a3, a4 = c1 * t_end, c2 * t2, c3 * t3, c4 * t4
     return max(c0, c0 + 0.25 * a1, c0 + 0.5 * a1 + a2 / 6.0, c0 + 0.75 * a1 + 0.5 * a2 + 0.25 * a3,

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._jit import jit, jit_inline
-from .certificates import _below, _first_inside_of, _incircle_poly_reach, _settled, workspace
+from .certificates import _below, _end_reach, _first_inside_of, _incircle_poly_reach, _settled, workspace
 from .predicates import UNDECIDED, _exact_incircle, incircle_exact, incircle_filter, orient_sign, scratch
 
 __all__ = ["SureEdges", "kinetic_update", "settle", "tie_flips"]
@@ -641,8 +641,7 @@ def _sure_until(c0, c1, c2, c3, c4, w, s0, s2, big, margin, t_to, ahead):
     claim does too."""
     bound = _sure_bound(ahead[1], s0, s2, ahead[5], margin)
     if bound >= 0 and abs(c0) + abs(c1) + abs(c2) + abs(c3) + abs(c4) < np.inf:
-        if c0 + max(c1, 0.0) * ahead[1] + max(c2, 0.0) * ahead[2] + max(c3, 0.0) * ahead[3] \
-                + max(c4, 0.0) * ahead[4] < -bound:
+        if _end_reach(c0, c1, c2, c3, c4, ahead[1], ahead[2], ahead[3], ahead[4]) < -bound:
             return ahead[0]
     if _sure_delaunay(c0, c1, c2, c3, c4, w, s0, s2, big, margin):
         return t_to
