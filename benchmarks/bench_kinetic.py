@@ -39,9 +39,9 @@ from scenes import make
 
 def recorded_updates(name: str, seeds: list[int]) -> list[tuple]:
     """The inputs (simplices, neighbors, the mesh's points, base, velocities, t_from, t_to, max_due, the claims
-    handed on or None) of every kinetic update that channel-sequence plans on the scene's seeds make; for a data set
-    (``nuscenes``, ``ethucy``, ``citr``, found as ``topochannel bench`` finds it), those of the first
-    :data:`CYCLES` closed-loop cycles of each scenario."""
+    handed on or None, whether it made claims) of every kinetic update that channel-sequence plans on the scene's
+    seeds make; for a data set (``nuscenes``, ``ethucy``, ``citr``, found as ``topochannel bench`` finds it), those
+    of the first :data:`CYCLES` closed-loop cycles of each scenario."""
     out = []
     update = mesh_module.kinetic_update
 
@@ -50,7 +50,7 @@ def recorded_updates(name: str, seeds: list[int]) -> list[tuple]:
             sure_in = kw.get("sure_in")
             claims = None if sure_in is None else SureEdges(sure_in.times.copy(), sure_in.rows.copy())
             out.append((simp.copy(), nbr.copy(), kw["delaunay_on"].copy(), np.array(base), np.array(velocities),
-                        t_from, t_to, kw.get("max_due"), claims))
+                        t_from, t_to, kw.get("max_due"), claims, kw["sure_out"] is not None))
         return update(simp, nbr, base, velocities, t_from, t_to, **kw)
 
     mesh_module.kinetic_update = record
@@ -104,13 +104,13 @@ def main() -> None:
             continue
         updates = updates[:: max(1, -(-len(updates) // args.updates))]
         every = trusted = chained = still_every = still_trusted = 0.0
-        for simp, nbr, points, base, vel, t0, t1, max_due, claims in updates:
-            def run(b=base, v=vel, on=None, m=max_due, sure_in=None):
-                out = None if sure_in is None else SureEdges.empty(len(simp))
+        for simp, nbr, points, base, vel, t0, t1, max_due, claims, makes in updates:
+            def run(b=base, v=vel, on=None, m=max_due, sure_in=None, make=False):
+                out = SureEdges.empty(len(simp)) if make else None
                 return kinetic_update(simp, nbr, b, v, t0, t1, max_due=m, delaunay_on=on, sure_in=sure_in,
                                       sure_out=out)
 
-            a, b, c = run(), run(on=points), run(on=points, sure_in=claims)
+            a, b, c = run(), run(on=points), run(on=points, sure_in=claims, make=makes)
             for other in (b, c):
                 if (a is None) != (other is None) or (a is not None and not (np.array_equal(a[0], other[0])
                                                                             and np.array_equal(a[1], other[1]))):
@@ -119,7 +119,7 @@ def main() -> None:
             for _ in range(args.repeat):  # alternately, so that a slow spell of the host hits every way
                 best_every = min(best_every, fastest(run, 1))
                 best_trusted = min(best_trusted, fastest(lambda: run(on=points), 1))
-                best_chained = min(best_chained, fastest(lambda: run(on=points, sure_in=claims), 1))
+                best_chained = min(best_chained, fastest(lambda: run(on=points, sure_in=claims, make=makes), 1))
             every += best_every
             trusted += best_trusted
             chained += best_chained

@@ -768,7 +768,17 @@ def test_a_plan_is_the_same_with_and_without_chain_claims():
                    list(scene.kinds) + ["dynamic"] * len(extra), area=np.array([-25.0, -35.0, 125.0, 45.0]),
                    walls=scene.walls)
     assert big.n >= mesh_module.SURE_CARRY_MIN_NODES
-    with_claims = tc.plan(big, ego, goal)
+    in_force = []  # per move, the claims it was given that reach its end (so the plan below does read some)
+    update = mesh_module.kinetic_update
+
+    def counted(*args, **kw):
+        sure = kw.get("sure_in")
+        in_force.append(0 if sure is None else int(((sure.times >= args[5]) & sure.rows[:, None]).sum()))
+        return update(*args, **kw)
+
+    with mock.patch.object(mesh_module, "kinetic_update", counted):
+        with_claims = tc.plan(big, ego, goal)
+    assert max(in_force) > 0
     with mock.patch.object(mesh_module, "SURE_CARRY_MIN_NODES", 10**9):
         without = tc.plan(big, ego, goal)
     assert len(with_claims.segments) >= 2
