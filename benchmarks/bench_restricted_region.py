@@ -94,7 +94,7 @@ def main() -> None:
                     limit = int(MAX_SHARE * len(simp))
                     rows, status = region_rows(simp, nbr, base, vel, t0, t1, seed_rows, max_rows=limit)
                     t_region = best_of(lambda: region_rows(simp, nbr, base, vel, t0, t1, seed_rows, max_rows=limit))
-                    t_whole = best_of(lambda: kinetic_update(simp, nbr, base, vel, t0, t1))
+                    t_whole = best_of(lambda: kinetic_update(simp, nbr, base, vel, t0, t1, collapse_from=-1))
                     summary["updates"] += 1
                     summary["whole"] += t_whole
                     whole_rows = np.sort(_canonical(*out)[0], axis=1)

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import topochannel as tc
@@ -601,11 +601,115 @@ def test_passing_by_sure_edges_changes_no_bit(seed, scale, offset, t_to, on_mesh
     base, vel = _lattice_case(np.random.default_rng(seed), scale, offset)
     mesh = Mesh(base, np.zeros(len(base)))
     on = mesh.points if on_mesh else None
-    got = kinetic_update(mesh.simplices, mesh.neighbors, base, vel, 0.0, t_to, delaunay_on=on)
-    want = kinetic_update(mesh.simplices, mesh.neighbors, base, vel, 0.0, t_to, delaunay_on=on, sure_margin=np.inf)
+    # The certificate way (collapse_from=-1): Lawson's pass then starts from a Delaunay mesh but for rounding. The
+    # collapse way's Lawson pass makes most of the flips, in an order the visits left out change, so it gives the
+    # same triangles in other rows (the test after this one).
+    got = kinetic_update(mesh.simplices, mesh.neighbors, base, vel, 0.0, t_to, delaunay_on=on, collapse_from=-1)
+    want = kinetic_update(mesh.simplices, mesh.neighbors, base, vel, 0.0, t_to, delaunay_on=on, sure_margin=np.inf,
+                          collapse_from=-1)
     assert (got is None) == (want is None)
     if got is not None:
         assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
+
+
+def _road_case(rng):
+    """Two rows of static nodes in line 0.6 m apart (a road's edges) and 5 to 40 nodes walking at 0.5-2 m/s in any
+    direction, across the rows too, in four static corners 20 m out."""
+    xs = np.arange(0.0, 30.0, 0.6)
+    rows = np.vstack([np.c_[xs, np.zeros_like(xs)], np.c_[xs, np.full_like(xs, 8.0)]])
+    k = int(rng.integers(5, 41))
+    walkers = np.c_[rng.uniform(0.0, 30.0, k), rng.uniform(-4.0, 12.0, k)]
+    pts = np.vstack([rows, walkers, corner_nodes(np.array([0.0, -4.0, 30.0, 12.0]), 20.0)])
+    heading = rng.uniform(0.0, 2 * np.pi, k)
+    vel = np.zeros_like(pts)
+    vel[len(rows):len(rows) + k] = np.c_[np.cos(heading), np.sin(heading)] * rng.uniform(0.5, 2.0, (k, 1))
+    return pts, vel
+
+
+def _collapse_only(mesh, base, vel, t_from, t_to):
+    """The collapse flips of a kinetic update alone, from ``mesh``: their count (-1 where they cannot follow a
+    collapse) and the rows."""
+    from topochannel.kinetic import FLIP_GUARD, _collapse_flips
+
+    simp, nbr = mesh.simplices.copy(), mesh.neighbors.copy()
+    bv = np.c_[base, vel, (vel != 0).any(axis=1)].astype(float)
+    n = len(simp)
+    flips = _collapse_flips(simp, nbr, bv, float(t_from), float(t_to), 20 * n + 100, FLIP_GUARD * max(1.0, t_to),
+                            np.zeros(n, dtype=np.int64), np.zeros(n, dtype=bool), np.ones(n, dtype=bool),
+                            np.zeros((n, 3), dtype=bool))
+    return flips, simp, nbr
+
+
+@settings(derandomize=True, max_examples=150, deadline=None)
+@given(st.integers(0, 10**6), st.sampled_from([0.5, 1.0, 2.0, 4.0]), st.booleans())
+def test_the_collapse_way_gives_the_triangles_of_the_certificate_way(seed, t_to, lattice):
+    # Every way of taking a mesh to t_to gives the one exactly Delaunay mesh (ties by the rule): the collapse way
+    # wherever a certificate falls due (collapse_from=0), the default, and the certificate way.
+    # Lattices: many co-circular quads at t_to, and nodes that meet on the way (then an update may refuse).
+    rng = np.random.default_rng(seed)
+    base, vel = _lattice_case(rng, 1.0, 0.0) if lattice else _road_case(rng)
+    mesh = Mesh(base, np.zeros(len(base)))
+    end = base + vel * t_to
+    assume(len(np.unique(end, axis=0)) == len(end))
+    want = _triangles(Mesh(end, np.zeros(len(base))))
+    for way in (0, None, -1):
+        got = kinetic_update(mesh.simplices, mesh.neighbors, base, vel, 0.0, t_to, delaunay_on=mesh.points,
+                             collapse_from=way)
+        assert got is not None or lattice
+        if got is not None:
+            assert _triangles(Mesh(end, np.zeros(len(base)), triangulation=got)) == want
+
+
+@settings(derandomize=True, max_examples=100, deadline=None)
+@given(st.integers(0, 10**6), st.sampled_from([0.5, 1.0, 2.0, 4.0]))
+def test_collapse_flips_keep_every_triangle_upright_where_walkers_cross_rows_in_line(seed, t_to):
+    # A node reaching a row of nodes in line flattens every triangle it has on that row at once; the flip of one
+    # waits for those beside it (COLLAPSE_TRIES). With 3 tries a fifth of these cases gave up (then the update
+    # goes the certificate way); each follows its collapses here, and leaves every triangle upright at t_to with
+    # its neighbour entries in step.
+    rng = np.random.default_rng(seed)
+    base, vel = _road_case(rng)
+    mesh = Mesh(base, np.zeros(len(base)))
+    flips, simp, nbr = _collapse_only(mesh, base, vel, 0.0, t_to)
+    assert flips >= 0
+    p = base + vel * t_to
+    a, b, c = p[simp[:, 0]], p[simp[:, 1]], p[simp[:, 2]]
+    assert (((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0]) > 0).all()
+    assert not np.array_equal(simp, mesh.simplices) or flips == 0
+    for t in range(len(simp)):
+        for i in range(3):
+            n = nbr[t, i]
+            if n >= 0:
+                assert list(nbr[n]).count(t) == 1
+
+
+def test_a_collapse_flips_the_edge_across_its_middle_node_by_hand():
+    # Nodes 0 = (0, 0) and 1 = (2, 0) static, 3 = (1, -1.5) static below, 2 = (1, 1) moving down at 1 m/s: it
+    # reaches edge 0-1 at t = 1 s, its middle. Triangle (0, 1, 2) collapses there and edge 0-1 gives way to 2-3.
+    # (The certificate way flips that edge at 1/3 s, where node 2 enters the circle through 0, 1, 3: centre
+    # (1, -5/12), radius 13/12, top at 2/3 m.)
+    inner = np.array([[0.0, 0.0], [2.0, 0.0], [1.0, 1.0], [1.0, -1.5]])
+    pts = np.vstack([inner, corner_nodes(np.array([0.0, -1.5, 2.0, 1.0]), 6.0)])
+    vel = np.zeros_like(pts)
+    vel[2] = (0.0, -1.0)
+    mesh = Mesh(pts, np.zeros(len(pts)))
+    assert mesh.find_triangle([0, 1, 2]) >= 0 and mesh.find_triangle([0, 1, 3]) >= 0
+    flips, simp, _ = _collapse_only(mesh, pts, vel, 0.0, 0.9)
+    assert flips == 0 and np.array_equal(simp, mesh.simplices)
+    flips, simp, _ = _collapse_only(mesh, pts, vel, 0.0, 1.2)
+    assert flips == 1
+    assert {tuple(sorted(r)) for r in simp} - {tuple(sorted(r)) for r in mesh.simplices} == {(0, 2, 3), (1, 2, 3)}
+    for way in (0, -1):  # both ways, the mesh at 0.5 s and at 1.2 s
+        for t in (0.5, 1.2):
+            rows = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, t, collapse_from=way)
+            got = Mesh(pts + vel * t, np.zeros(len(pts)), triangulation=rows)
+            assert got.find_triangle([0, 2, 3]) >= 0 and got.find_triangle([1, 2, 3]) >= 0
+
+
+def test_collapse_from_below_minus_one_is_refused():
+    mesh = Mesh(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.2]]), np.zeros(4))
+    with pytest.raises(ValueError, match="collapse_from must be >= -1"):
+        kinetic_update(mesh.simplices, mesh.neighbors, mesh.points, np.zeros((4, 2)), 0.0, 1.0, collapse_from=-2)
 
 
 def test_sure_margin_below_the_rounding_is_refused():

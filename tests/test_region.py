@@ -53,7 +53,7 @@ def test_a_restricted_update_gives_the_rows_of_the_whole_update(seed, n, t, radi
     if status is not RegionStatus.OK:  # reached far enough to cost as much as the whole (see the next test)
         assert status is RegionStatus.TOO_LARGE
         return
-    whole = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, t)
+    whole = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, t, collapse_from=-1)
     part = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, t, rows=rows)
     if whole is None:  # the whole update gave up (a node left the hull): nothing to compare
         return
@@ -79,7 +79,7 @@ def test_the_property_above_is_not_vacuous():
         rows, status = region_rows(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, start)
         assert status is RegionStatus.OK
         grew += rows.sum() > start.sum()
-        whole = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0)
+        whole = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, collapse_from=-1)
         ws = _canonical(*whole)[0]
         flipped += (ws[rows] != mesh.simplices[rows]).any(axis=1).sum() > 0
     assert grew >= 10 and flipped >= 10
@@ -93,7 +93,7 @@ def test_without_growth_the_restricted_update_differs():
         pts, vel, mesh = _moving_mesh(seed, 150)
         middle = pts[mesh.simplices].mean(axis=1)
         start = np.hypot(*(middle - pts[0]).T) < 6.0
-        whole = _canonical(*kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0))[0]
+        whole = _canonical(*kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, collapse_from=-1))[0]
         part = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, rows=start)
         if part is None:
             differ += 1
@@ -141,7 +141,7 @@ def test_bad_region_inputs_are_refused():
 
 def test_a_restricted_update_of_every_row_is_the_whole_update():
     pts, vel, mesh = _moving_mesh(5, 120)
-    whole = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 2.0)
+    whole = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 2.0, collapse_from=-1)
     every = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 2.0,
                            rows=np.ones(len(mesh.simplices), dtype=bool))
     assert all(np.array_equal(a, b) for a, b in zip(whole, every))
@@ -164,7 +164,7 @@ def test_a_chain_of_restricted_updates_gives_the_rows_of_the_chain_of_whole_upda
             start = np.hypot(*(middle - [8.0, 15.0]).T) < 5.0 + 3.0 * k  # a seed that grows each time
             start &= known >= t0
             rows, status = region_rows(simp, nbr, pts, vel, t0, t1, start, known=known)
-            whole = _canonical(*kinetic_update(*whole, pts, vel, t0, t1))
+            whole = _canonical(*kinetic_update(*whole, pts, vel, t0, t1, collapse_from=-1))
             if status is not RegionStatus.OK:
                 break
             adopted += int((rows & (known < t0)).sum())
@@ -193,8 +193,8 @@ def test_stale_rows_that_may_have_changed_stop_the_growth():
         if status is not RegionStatus.OK:
             continue
         simp, nbr = _canonical(*kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 0.5, rows=rows))
-        whole = _canonical(*kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 0.5))
-        whole = _canonical(*kinetic_update(*whole, pts, vel, 0.5, 1.0))
+        whole = _canonical(*kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 0.5, collapse_from=-1))
+        whole = _canonical(*kinetic_update(*whole, pts, vel, 0.5, 1.0, collapse_from=-1))
         known = np.where(rows, 0.5, 0.0)
         again, status = region_rows(simp, nbr, pts, vel, 0.5, 1.0, rows, known=known)
         if status is RegionStatus.BLOCKED:
@@ -282,7 +282,7 @@ def test_chains_of_restricted_updates_from_random_regions_and_windows():
             if not start.any():
                 break
             rows, status = region_rows(simp, nbr, pts, vel, t0, t1, start, known=known)
-            step = kinetic_update(*whole, pts, vel, t0, t1)
+            step = kinetic_update(*whole, pts, vel, t0, t1, collapse_from=-1)
             if step is None or status is not RegionStatus.OK:
                 break
             whole = _canonical(*step)

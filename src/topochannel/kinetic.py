@@ -6,6 +6,11 @@ moving node gets the first time its in-circle certificate fails (:mod:`topochann
 earliest; that edge is flipped and the edges around it get new certificates, up to the target time. Lawson's flips
 then settle what rounding left, and the edges the float filter cannot decide get the exact sign.
 
+Over a window in which many certificates fall due the update goes another way to the same mesh: it keeps the
+triangulation valid, not Delaunay, flipping an edge only where a triangle collapses (three nodes in line), and
+Lawson's flips at the target time make it Delaunay (:func:`_collapse_flips`). Most certificate flips of a long
+window are undone or redone within it; collapses are a fraction of them, each one triangle's quadratic.
+
 Where four nodes are exactly co-circular both diagonals are Delaunay; every mesh takes the one that avoids the
 highest-numbered of the four (:func:`tie_flips`), so that a triangulation depends on the node positions and their
 numbering only, not on the backend that made it or the flips that carried it (:func:`settle` brings a backend's
@@ -33,13 +38,19 @@ SURE_MARGIN = 1e-12
 # s past an update's end: how far ahead a sure edge is claimed so for the next update of the same motion
 # (:meth:`topochannel.mesh.Mesh.moved` carries the claims along a chain of predicted meshes)
 SURE_AHEAD = 1.0
+# Certificates due in an update's first pass, per triangle, past which it keeps the triangulation valid by collapse
+# flips and leaves the Delaunay flips to Lawson's pass at its end (fewer flips over a long window than one per
+# certificate; see _collapse_flips)
+COLLAPSE_FROM = 0.02
+COLLAPSE_TRIES = 16  # times a collapse whose flip cannot be made yet is put back, past the collapses beside it
 
 
 def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, velocities: np.ndarray,
                    t_from: float, t_to: float, rows: np.ndarray | None = None, max_flips: int | None = None,
                    max_due: int | None = None, delaunay_on: np.ndarray | None = None,
                    sure_margin: float = SURE_MARGIN, sure_in: SureEdges | None = None,
-                   sure_out: SureEdges | None = None) -> tuple[np.ndarray, np.ndarray] | None:
+                   sure_out: SureEdges | None = None, collapse_from: int | None = None
+                   ) -> tuple[np.ndarray, np.ndarray] | None:
     """The Delaunay triangulation at ``t_to`` from the one at ``t_from``, by flips; None where it cannot be had so.
 
     Parameters
@@ -56,8 +67,8 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
         frontier follow the flips inside, so that they point at the rows that now hold those edges). Where every
         held edge keeps its diametral circle empty of nodes through the window, the update of the whole mesh never
         flips it (both opposite angles stay below 90 degrees, whatever the opposite nodes), and the rows given come
-        out as they would from it, bit for bit (:func:`topochannel.region.region_rows` finds such a set). Default:
-        every row.
+        out as they would from it the certificate way (``collapse_from=-1``), bit for bit
+        (:func:`topochannel.region.region_rows` finds such a set). Default: every row.
     max_flips : int, optional
         Flips at most, in the certificate pass and in Lawson's (default 20 per triangle, and 100).
     max_due : int, optional
@@ -86,6 +97,16 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
         Written where the update succeeds (:meth:`SureEdges.empty` of the triangle count): its claims on the
         result, each edge found sure through the window's end or :data:`SURE_AHEAD` past it, or carried
         from ``sure_in``; nothing where the update is restricted by ``rows`` or goes back in time.
+    collapse_from : int, optional
+        Certificates due in the first pass past which the update takes the other way there: instead of a flip per
+        failing certificate in time order, the triangulation is kept valid by a flip wherever a triangle collapses
+        (its three nodes in line: the edge across its middle node is flipped), and Lawson's flips at ``t_to`` make
+        it Delaunay. Over a long window most certificate flips are undone or redone later in it; collapses are
+        fewer and a collapse's certificate is one triangle's, not a quad's. Where a collapse cannot be followed
+        (a node crossing the hull, several collapsing at once so that no flip keeps both triangles upright), the
+        update goes the certificate way from the start. The result is the same either way: -1 never takes it, 0
+        wherever a certificate falls due. Default :data:`COLLAPSE_FROM` per triangle; restricted updates (``rows``)
+        never take it.
 
     Returns
     -------
@@ -99,8 +120,8 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     ------
     ValueError
         Where ``rows`` is not a (T,) mask, ``delaunay_on`` is not of ``base``'s shape, ``sure_in`` or ``sure_out``
-        is not of the rows' shape or the two share memory, ``max_due`` is negative or ``sure_margin`` is below
-        :data:`SURE_MARGIN` (or NaN).
+        is not of the rows' shape or the two share memory, ``max_due`` is negative, ``collapse_from`` is below -1
+        or ``sure_margin`` is below :data:`SURE_MARGIN` (or NaN).
     """
     base = np.ascontiguousarray(base, dtype=float)
     vel = np.ascontiguousarray(velocities, dtype=float)
@@ -110,6 +131,11 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     max_due = 3 * len(simp) if max_due is None else int(max_due)  # an edge is due once in the first pass at most
     if max_due < 0:
         raise ValueError(f"max_due must be >= 0, got {max_due}")
+    collapse_from = int(COLLAPSE_FROM * len(simp)) if collapse_from is None else int(collapse_from)
+    if collapse_from < -1:
+        raise ValueError(f"collapse_from must be >= -1 (-1: never), got {collapse_from}")
+    if rows is not None:
+        collapse_from = -1
     unsure = np.zeros(simp.shape, dtype=np.bool_)
     if rows is None:
         valid = np.ones(len(simp), dtype=np.bool_)
@@ -139,9 +165,15 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
         if sure_out is not None:
             sure_out.clear()
         t_in, r_in, t_out, r_out = no_times, no_rows, no_times, no_rows
-    state = _kinetic_update(simp, nbr, base, vel, float(t_from), float(t_to), max_flips, max_due,
-                            FLIP_GUARD * max(1.0, abs(float(t_to))), unsure, valid, trusted, sure_margin, t_in, r_in,
-                            t_out, r_out, before)
+    guard = FLIP_GUARD * max(1.0, abs(float(t_to)))
+    state = _kinetic_update(simp, nbr, base, vel, float(t_from), float(t_to), max_flips, max_due, guard, unsure,
+                            valid, trusted, sure_margin, t_in, r_in, t_out, r_out, before, collapse_from)
+    if state == _RETRY:  # a collapse the flips could not follow: the certificate way, from the start
+        simp[:] = before
+        nbr[:] = neighbors
+        unsure[:] = False
+        state = _kinetic_update(simp, nbr, base, vel, float(t_from), float(t_to), max_flips, max_due, guard, unsure,
+                                valid, trusted, sure_margin, t_in, r_in, t_out, r_out, before, -1)
     return _settled_rows(state, simp, nbr, base, vel, float(t_to), max_flips, unsure, valid, before, r_out)
 
 
@@ -603,6 +635,114 @@ def _open_certificate(bv, a, b, c, d, start, t_to):
 
 
 @jit_inline
+def _collapse_time(bv, a, b, c, start, w):
+    """The first s in [0, ``w``] at which triangle (a, b, c) of :func:`_open_certificate`'s ``bv``, at ``start`` +
+    s, is not upright (its orientation, a quadratic in s, at or below 0); inf where it stays upright, 0 where it is
+    not upright at ``start``. Where the bound ``o0 + min(o1, 0) w + min(o2, 0) w^2`` is positive it is not solved."""
+    if bv[a, 4] == 0 and bv[b, 4] == 0 and bv[c, 4] == 0:
+        return np.inf
+    ax, ay = bv[a, 0] + bv[a, 2] * start, bv[a, 1] + bv[a, 3] * start
+    bx0, by0 = bv[b, 0] + bv[b, 2] * start - ax, bv[b, 1] + bv[b, 3] * start - ay
+    cx0, cy0 = bv[c, 0] + bv[c, 2] * start - ax, bv[c, 1] + bv[c, 3] * start - ay
+    bx1, by1 = bv[b, 2] - bv[a, 2], bv[b, 3] - bv[a, 3]
+    cx1, cy1 = bv[c, 2] - bv[a, 2], bv[c, 3] - bv[a, 3]
+    o0 = bx0 * cy0 - by0 * cx0
+    o1 = (bx0 * cy1 + bx1 * cy0) - (by0 * cx1 + by1 * cx0)
+    o2 = bx1 * cy1 - by1 * cx1
+    if not o0 > 0:
+        return 0.0
+    if o0 + min(o1, 0.0) * w + min(o2, 0.0) * w * w > 0:
+        return np.inf
+    if o2 == 0:
+        return -o0 / o1 if o1 < 0 else np.inf
+    disc = o1 * o1 - 4.0 * o2 * o0
+    if disc < 0:
+        return np.inf
+    q = -0.5 * (o1 + np.sqrt(disc)) if o1 >= 0 else -0.5 * (o1 - np.sqrt(disc))
+    r1, r2 = q / o2, (o0 / q if q != 0 else np.inf)
+    lo, hi = min(r1, r2), max(r1, r2)
+    if lo > 0:
+        return lo
+    return hi if hi > 0 else np.inf
+
+
+@jit_inline
+def _at(bv, v, t):
+    """Node ``v``'s position at ``t`` (s), from :func:`_open_certificate`'s ``bv``."""
+    return bv[v, 0] + bv[v, 2] * t, bv[v, 1] + bv[v, 3] * t
+
+
+@jit_inline
+def _flip_marking(simp, nbr, t, i, stamp, moved, valid, visit):
+    """:func:`_flip` edge ``i`` of row ``t``, the two rows' stamps raised and the marks of :func:`_mark_flip`
+    and :func:`_mark_visits` made."""
+    n = nbr[t, i]
+    _flip(simp, nbr, t, i)
+    stamp[t] += 1
+    stamp[n] += 1
+    _mark_flip(nbr, t, n, moved)
+    _mark_visits(nbr, t, n, valid, visit)
+
+
+@jit
+def _collapse_flips(simp, nbr, bv, t_from, t_to, max_flips, guard, stamp, moved, valid, visit):
+    """Carry a triangulation from ``t_from`` to ``t_to`` keeping it valid, not Delaunay: each triangle with a moving
+    node gets the first time its three nodes fall in line (:func:`_collapse_time`); at the earliest, the node
+    between the other two lies on the edge across from it, and flipping that edge gives two upright triangles in
+    place of the flat one and its neighbour. Their new collapse times go into the heap, and so on. A flip whose two
+    triangles would not be upright at that time (the neighbour collapsing too: a node reaching a row of nodes in
+    line) is put back ``guard`` s later, up to :data:`COLLAPSE_TRIES` times, so that the collapses beside it go
+    first. Marks ``stamp``, ``moved`` and ``visit`` as the certificate flips do. Returns the number of flips, or -1
+    where a collapse cannot be followed (an edge of the hull to flip, the tries or ``max_flips`` run out)."""
+    heap = [(0.0, 0, 0, 0)]
+    heap.pop()
+    for t in range(simp.shape[0]):
+        s = _collapse_time(bv, simp[t, 0], simp[t, 1], simp[t, 2], t_from, t_to - t_from)
+        if s <= t_to - t_from:
+            heap.append((t_from + s, 0, t, 0))
+    heapq.heapify(heap)
+    flips = 0
+    while len(heap) > 0:
+        tm, tries, t, st = heapq.heappop(heap)
+        if stamp[t] != st:
+            continue
+        i, longest = 0, -1.0
+        for k in range(3):
+            ux, uy = _at(bv, simp[t, (k + 1) % 3], tm)
+            vx, vy = _at(bv, simp[t, (k + 2) % 3], tm)
+            length = (ux - vx) * (ux - vx) + (uy - vy) * (uy - vy)
+            if length > longest:
+                i, longest = k, length
+        n = nbr[t, i]
+        if n < 0:
+            return -1
+        a, b, c, d = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3], _opposite_one(simp, nbr, t, i)
+        if d < 0:
+            return -1
+        ax, ay = _at(bv, a, tm)
+        bx, by = _at(bv, b, tm)
+        cx, cy = _at(bv, c, tm)
+        dx, dy = _at(bv, d, tm)
+        # (a, b, d) and (a, d, c), as _collapse_time reads them after the flip
+        abd = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
+        adc = (dx - ax) * (cy - ay) - (dy - ay) * (cx - ax)
+        if not (abd > 0 and adc > 0):
+            if tries >= COLLAPSE_TRIES:
+                return -1
+            heapq.heappush(heap, (tm + guard, tries + 1, t, st))
+            continue
+        _flip_marking(simp, nbr, t, i, stamp, moved, valid, visit)
+        flips += 1
+        if flips > max_flips:
+            return -1
+        for r in (t, n):
+            s = _collapse_time(bv, simp[r, 0], simp[r, 1], simp[r, 2], tm, t_to - tm)
+            if s <= t_to - tm:
+                heapq.heappush(heap, (tm + s, 0, r, stamp[r]))
+    return flips
+
+
+@jit_inline
 def _sure_delaunay(c0, c1, c2, c3, c4, w, s0, s2, big, margin):
     """Whether the float filter surely finds an edge Delaunay at the end of its window (it returns -1 there, on the
     points ``base + vel * t_to``), from the quad's in-circle polynomial (``c0``..``c4`` over ``w`` s) and the reaches
@@ -658,12 +798,12 @@ def _rewritten(before, simp, rows_ok):
             rows_ok[t] = False
 
 
-_FAILED, _SETTLED, _UNSURE = 0, 1, 2  # what _kinetic_update returns
+_FAILED, _SETTLED, _UNSURE, _RETRY = 0, 1, 2, 3  # what _kinetic_update returns
 
 
 @jit
 def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guard, unsure, valid, trusted,
-                    sure_margin, sure_in, rows_in, sure_out, rows_out, before):
+                    sure_margin, sure_in, rows_in, sure_out, rows_out, before, collapse_from):
     """Kinetic Delaunay update in place: every edge's certificate failure time in (t_from, t_to] goes into a
     heap; the earliest edge is flipped and the four edges around it get new certificates (the new diagonal's from
     ``guard`` s after the flip, past the root it was made at). Then Lawson's flips settle what rounding left, marking
@@ -683,7 +823,12 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     slot holds a time at or past ``t_to``, between two rows marked in ``rows_in``, is taken as sure without its quad
     being read. ``sure_out`` and ``rows_out`` ((0, 3) and (0,) for none) get, at the slot that reads each edge in
     the first pass, the time through which it is so known (:func:`_sure_until`; ``-inf`` where not), and the rows
-    that no flip rewrote (``before`` (T, 3): the rows it started from, for Lawson's flips)."""
+    that no flip rewrote (``before`` (T, 3): the rows it started from, for Lawson's flips).
+
+    Where more than ``collapse_from`` (>= 0) certificates fall due in the first pass (their roots then left
+    unsought), the flips are :func:`_collapse_flips` instead, and Lawson's pass visits the due edges too; where
+    those cannot follow a collapse, or their result fails a check, returns :data:`_RETRY` (the rows partly
+    rewritten: start again from the first rows with ``collapse_from`` -1)."""
     p_to = base + vel * t_to
     if not _inside_hull(simp, nbr, p_to, vel):
         return _FAILED
@@ -713,6 +858,12 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     ws = workspace()
     heap = [(0.0, 0, 0, 0, 0, 0)]
     heap.pop()
+    defer = collapse_from >= 0  # the roots wait until the count says which way
+    pending = [(0.0, 0.0, 0.0, 0.0, 0.0, 0, 0, 0)]
+    pending.pop()
+    roots = [0.0]  # of pending's first entries, once sought
+    roots.pop()
+    due_in = 0  # of those roots, the ones in the window
     for t in range(simp.shape[0]):
         if not valid[t]:
             continue
@@ -734,11 +885,18 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
                 continue
             due, c0, c1, c2, c3, c4, s0, s2 = _open_certificate(bv, a, b, c, d, t_from, t_to)
             if due:
-                tm = t_from + _first_inside_of(c0, c1, c2, c3, c4, t_to - t_from, coef, ws)
-                if tm <= t_to:
-                    heap.append((tm, t, i, n, 0, 0))
-                    if len(heap) > max_due:  # the caller triangulates anew: the rest of the pass would not count
-                        return _FAILED
+                if defer:
+                    pending.append((c0, c1, c2, c3, c4, t, i, n))
+                    if len(pending) > max_due:  # as many as the bound may fall due: count those that do
+                        due_in += _roots_of(pending, roots, t_from, t_to, coef, ws)
+                        if due_in > max_due:
+                            return _FAILED
+                else:
+                    tm = t_from + _first_inside_of(c0, c1, c2, c3, c4, t_to - t_from, coef, ws)
+                    if tm <= t_to:
+                        heap.append((tm, t, i, n, 0, 0))
+                        if len(heap) > max_due:  # the caller triangulates anew: the rest of the pass would not count
+                            return _FAILED
                 visit[t, i] = True
             elif bv[a, 4] + bv[b, 4] + bv[c, 4] + bv[d, 4] > 0:
                 if carry_out:
@@ -749,20 +907,69 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
                     visit[t, i] = not _sure_delaunay(c0, c1, c2, c3, c4, t_to - t_from, s0, s2, big, sure_margin)
             else:
                 visit[t, i] = not (from_mesh and still[a] and still[b] and still[c] and still[d])
+    collapse = defer and len(pending) > collapse_from
+    if collapse:
+        flips = _collapse_flips(simp, nbr, bv, t_from, t_to, max_flips, guard, stamp, moved, valid, visit)
+        if flips < 0:
+            return _RETRY
+    else:
+        _roots_of(pending, roots, t_from, t_to, coef, ws)
+        for k in range(len(pending)):  # in the order of the pass, as the roots would have gone in
+            if roots[k] <= t_to:
+                heap.append((roots[k], pending[k][5], pending[k][6], pending[k][7], 0, 0))
+        flips = _certificate_flips(simp, nbr, bv, heap, t_to, max_flips, guard, stamp, moved, valid, visit, coef, ws)
+        if flips < 0:
+            return _FAILED
+    failed = _RETRY if collapse else _FAILED
+    # A certificate missed by rounding shows as a triangle turned over, or as an edge Lawson's flips still fix.
+    # Entries out of step can only be where flips were, in rows that were in step (``trusted``).
+    if flips > 0 and not (_consistent_rows(simp, nbr, moved) if from_mesh else _consistent(simp, nbr)):
+        return failed
+    if not _all_upright(simp, p_to, valid):
+        return failed
+    # A slot marked at a flip may since hold an edge read from its other row: as every edge, from its lower one.
+    for t in range(simp.shape[0]):
+        for i in range(3):
+            visit[t, i] = visit[t, i] and nbr[t, i] > t
+    settled = _lawson(simp, nbr, p_to, max_flips, unsure, valid, visit)
+    if settled < 0:
+        return failed
+    if carry_out:
+        for t in range(simp.shape[0]):
+            rows_out[t] = stamp[t] == 0
+        if settled > 0:
+            _rewritten(before, simp, rows_out)
+    return _UNSURE if unsure.any() else _SETTLED
+
+
+@jit
+def _roots_of(pending, roots, t_from, t_to, coef, ws):
+    """Append to ``roots`` the failure time (s) of each certificate of ``pending`` past those it holds (inf where
+    none fails by ``t_to``); the number of them that fail in the window."""
+    due = 0
+    for k in range(len(roots), len(pending)):
+        c0, c1, c2, c3, c4, _, _, _ = pending[k]
+        tm = t_from + _first_inside_of(c0, c1, c2, c3, c4, t_to - t_from, coef, ws)
+        roots.append(tm)
+        due += tm <= t_to
+    return due
+
+
+@jit
+def _certificate_flips(simp, nbr, bv, heap, t_to, max_flips, guard, stamp, moved, valid, visit, coef, ws):
+    """The flips of :func:`_kinetic_update` from its first pass's ``heap`` of failing certificates: the earliest
+    edge is flipped, the four edges around it get new certificates (the new diagonal's from ``guard`` s after the
+    flip), up to ``t_to``. Returns the number of flips, or -1 past ``max_flips``."""
     heapq.heapify(heap)
     flips = 0
     while len(heap) > 0:
         tm, t, i, n, st, sn = heapq.heappop(heap)
         if nbr[t, i] != n or stamp[t] != st or stamp[n] != sn:
             continue
-        _flip(simp, nbr, t, i)
-        stamp[t] += 1
-        stamp[n] += 1
-        _mark_flip(nbr, t, n, moved)
-        _mark_visits(nbr, t, n, valid, visit)
+        _flip_marking(simp, nbr, t, i, stamp, moved, valid, visit)
         flips += 1
         if flips > max_flips:
-            return _FAILED
+            return -1
         # After the flip t = (a, b, d) and n = (a, d, c); edge 1 of t is the new diagonal.
         for k in range(5):
             tt, ii = ((t, 0), (t, 2), (n, 0), (n, 1), (t, 1))[k]
@@ -779,22 +986,4 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
                 tm2 = start + _first_inside_of(c0, c1, c2, c3, c4, t_to - start, coef, ws)
                 if tm2 <= t_to:
                     heapq.heappush(heap, (tm2, tt, ii, m, stamp[tt], stamp[m]))
-    # A certificate missed by rounding shows as a triangle turned over, or as an edge Lawson's flips still fix.
-    # Entries out of step can only be where flips were, in rows that were in step (``trusted``).
-    if flips > 0 and not (_consistent_rows(simp, nbr, moved) if from_mesh else _consistent(simp, nbr)):
-        return _FAILED
-    if not _all_upright(simp, p_to, valid):
-        return _FAILED
-    # A slot marked at a flip may since hold an edge read from its other row: as every edge, from its lower one.
-    for t in range(simp.shape[0]):
-        for i in range(3):
-            visit[t, i] = visit[t, i] and nbr[t, i] > t
-    settled = _lawson(simp, nbr, p_to, max_flips, unsure, valid, visit)
-    if settled < 0:
-        return _FAILED
-    if carry_out:
-        for t in range(simp.shape[0]):
-            rows_out[t] = stamp[t] == 0
-        if settled > 0:
-            _rewritten(before, simp, rows_out)
-    return _UNSURE if unsure.any() else _SETTLED
+    return flips
