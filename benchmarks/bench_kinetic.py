@@ -14,11 +14,13 @@ unknown quality) and from a Delaunay mesh (``delaunay_on=mesh.points``, as ``Mes
 leaves out the edges between untouched triangles of static nodes, and the neighbour check reads the rows flips
 changed), and then as ``Mesh.moved`` ran it in the plan: from a mesh, given the claims on sure edges that the
 update before it in the chain handed on (``sure_in``, from 600 nodes, where there was one) and making its own
-(``sure_out``). Each update's fastest run counts, the figure a busy host moves least. It prints, per scene, the
-updates timed, the triangles per mesh, the share of moving nodes (after motion transmission), the mean time of an
-update each way, the share of the updates given claims, and the mean time of the same update with no node moving,
-from the mesh's own points, the first two ways (every edge tested: the fixed passes over every edge; from a mesh:
-what is left of them), and checks that every way gives the same rows.
+(``sure_out``); and that last way again with every update going the certificate way (``collapse_from=-1``: a flip
+per failing certificate, where by default an update with many falling due follows the collapses instead). Each
+update's fastest run counts, the figure a busy host moves least. It prints, per scene, the updates timed, the
+triangles per mesh, the share of moving nodes (after motion transmission), the mean time of an update each way, the
+share of the updates given claims, and the mean time of the same update with no node moving, from the mesh's own
+points, the first two ways (every edge tested: the fixed passes over every edge; from a mesh: what is left of
+them), and checks that every way gives the same triangles.
 """
 
 from __future__ import annotations
@@ -73,6 +75,12 @@ def recorded_updates(name: str, seeds: list[int]) -> list[tuple]:
 CYCLES = 15  # closed-loop cycles per recorded scenario of a data set
 
 
+def triangles(rows: tuple[np.ndarray, np.ndarray] | None) -> set | None:
+    """The triangles of an update's rows as sets of node ids (None for none): the ways may store them in other
+    rows."""
+    return None if rows is None else {frozenset(r) for r in rows[0].tolist()}
+
+
 def fastest(fn, repeat: int) -> float:
     best = np.inf
     for _ in range(repeat):
@@ -91,8 +99,8 @@ def main() -> None:
     ap.add_argument("--updates", type=int, default=60, help="updates timed per scene at most")
     args = ap.parse_args()
     print(f"{'scene':<15} {'updates':>7} {'triangles':>9} {'moving':>6} {'every edge ms':>13} "
-          f"{'from a mesh ms':>14} {'less':>5} {'chained ms':>10} {'claims':>6} {'still, every edge':>17} "
-          f"{'still, from a mesh':>18}")
+          f"{'from a mesh ms':>14} {'less':>5} {'chained ms':>10} {'claims':>6} {'certificate way ms':>18} "
+          f"{'still, every edge':>17} {'still, from a mesh':>18}")
     for name in args.scenes.split(","):
         try:
             updates = recorded_updates(name, parse_seeds(args.seeds))
@@ -103,26 +111,28 @@ def main() -> None:
             print(f"{name:<15} no kinetic updates")
             continue
         updates = updates[:: max(1, -(-len(updates) // args.updates))]
-        every = trusted = chained = still_every = still_trusted = 0.0
+        every = trusted = chained = certificates = still_every = still_trusted = 0.0
         for simp, nbr, points, base, vel, t0, t1, max_due, claims, makes in updates:
-            def run(b=base, v=vel, on=None, m=max_due, sure_in=None, make=False):
+            def run(b=base, v=vel, on=None, m=max_due, sure_in=None, make=False, collapse_from=None):
                 out = SureEdges.empty(len(simp)) if make else None
                 return kinetic_update(simp, nbr, b, v, t0, t1, max_due=m, delaunay_on=on, sure_in=sure_in,
-                                      sure_out=out)
+                                      sure_out=out, collapse_from=collapse_from)
 
-            a, b, c = run(), run(on=points), run(on=points, sure_in=claims, make=makes)
-            for other in (b, c):
-                if (a is None) != (other is None) or (a is not None and not (np.array_equal(a[0], other[0])
-                                                                            and np.array_equal(a[1], other[1]))):
-                    raise SystemExit(f"{name}: the ways gave different rows (t {t0} -> {t1})")
-            best_every = best_trusted = best_chained = np.inf
+            def chain(collapse_from=None):
+                return run(on=points, sure_in=claims, make=makes, collapse_from=collapse_from)
+
+            a = triangles(run())
+            for other in (run(on=points), chain(), chain(-1)):
+                if a != triangles(other):
+                    raise SystemExit(f"{name}: the ways gave different triangles (t {t0} -> {t1})")
+            best = [np.inf] * 4
             for _ in range(args.repeat):  # alternately, so that a slow spell of the host hits every way
-                best_every = min(best_every, fastest(run, 1))
-                best_trusted = min(best_trusted, fastest(lambda: run(on=points), 1))
-                best_chained = min(best_chained, fastest(lambda: run(on=points, sure_in=claims, make=makes), 1))
-            every += best_every
-            trusted += best_trusted
-            chained += best_chained
+                for k, way in enumerate((run, lambda: run(on=points), chain, lambda: chain(-1))):
+                    best[k] = min(best[k], fastest(way, 1))
+            every += best[0]
+            trusted += best[1]
+            chained += best[2]
+            certificates += best[3]
             zero = np.zeros_like(vel)
             still_every += fastest(lambda: run(points, zero, m=None), args.repeat)
             still_trusted += fastest(lambda: run(points, zero, points, None), args.repeat)
@@ -132,7 +142,7 @@ def main() -> None:
         given = np.mean([u[8] is not None for u in updates])
         print(f"{name:<15} {n:>7} {tris:>9.0f} {moving:>6.0%} {every / n * 1e3:>13.3f} "
               f"{trusted / n * 1e3:>14.3f} {1 - trusted / every:>5.0%} {chained / n * 1e3:>10.3f} {given:>6.0%} "
-              f"{still_every / n * 1e3:>17.3f} {still_trusted / n * 1e3:>18.3f}")
+              f"{certificates / n * 1e3:>18.3f} {still_every / n * 1e3:>17.3f} {still_trusted / n * 1e3:>18.3f}")
 
 
 if __name__ == "__main__":
