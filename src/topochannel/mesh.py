@@ -345,7 +345,10 @@ class Mesh:
         degree-4 polynomial, see :mod:`topochannel.certificates`); the earliest edge is flipped, the edges around it
         get new certificates, and so on up to ``t_to``; Lawson's flips at ``t_to`` then settle any edge the float
         filter left undecided, with the exact sign, and co-circular ties by the tie rule: the mesh a new
-        triangulation of those points gives.
+        triangulation of those points gives. Over a window in which many certificates fall due
+        (:data:`topochannel.kinetic.COLLAPSE_FROM` per triangle) the update follows the triangles' collapses
+        instead, keeping the triangulation valid, and Lawson's flips at ``t_to`` make it Delaunay: the same mesh,
+        in fewer flips.
 
         Returns None (triangulate anew) where the hull's nodes move or a node would leave the hull, where a
         triangle turns over at ``t_to`` (a certificate lost to rounding), where the flips pass their bound, or where
