@@ -656,8 +656,55 @@ def test_the_collapse_way_gives_the_triangles_of_the_certificate_way(seed, t_to,
         got = kinetic_update(mesh.simplices, mesh.neighbors, base, vel, 0.0, t_to, delaunay_on=mesh.points,
                              collapse_from=way)
         assert got is not None or lattice
-        if got is not None:
-            assert _triangles(Mesh(end, np.zeros(len(base)), triangulation=got)) == want
+        if got is not None:  # the rows as they come (a Mesh made from them would settle them first)
+            assert _row_triangles(got[0]) == want
+
+
+def _row_triangles(simplices):
+    """The triangles of rows as a set of sorted node-id triples, as :func:`helpers.mesh_triangles` gives a mesh's."""
+    return set(map(tuple, np.sort(np.asarray(simplices), axis=1).tolist()))
+
+
+def _near_pairs_case(seed):
+    """5 to 59 nodes in 10 m, half of them 1e-15 to 1e-8 m from another node and moving as it does (to 1e-3 m/s),
+    in four static corners 30 m out."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(5, 60))
+    base = np.vstack([rng.uniform(0.0, 10.0, (n, 2)), corner_nodes(np.array([0.0, 0.0, 10.0, 10.0]), 30.0)])
+    vel = np.vstack([rng.normal(0.0, 1.0, (n, 2)), np.zeros((4, 2))])
+    k = n // 2
+    base[:k] = base[k:2 * k] + rng.normal(0.0, 1.0, (k, 2)) * float(rng.choice([1e-15, 1e-12, 1e-8]))
+    vel[:k] = vel[k:2 * k] + rng.normal(0.0, 1.0, (k, 2)) * float(rng.choice([0.0, 1e-12, 1e-3]))
+    return base, vel
+
+
+@settings(derandomize=True, max_examples=150, deadline=None)
+@given(st.integers(0, 10**6), st.sampled_from([0.5, 2.0, 8.0]))
+def test_updates_of_nearly_coinciding_nodes_give_the_triangles_of_a_new_triangulation(seed, t_to):
+    # Where two nodes nearly coincide the float filter may decide an edge read from one of its rows and not from
+    # the other; Lawson's pass may leave it undecided from the one, and the exact rounds read it from the other.
+    # Seed 2263 over 2 s was such a case: the exact rounds took the filter's decided "flip" for "keep", and the
+    # collapse way (whose Lawson pass makes most flips) returned a mesh that is not Delaunay.
+    base, vel = _near_pairs_case(seed)
+    end = base + vel * t_to
+    assume(len(np.unique(base, axis=0)) == len(base) and len(np.unique(end, axis=0)) == len(end))
+    mesh = Mesh(base, np.zeros(len(base)))
+    want = _triangles(Mesh(end, np.zeros(len(base))))
+    for way in (0, -1):
+        got = kinetic_update(mesh.simplices, mesh.neighbors, base, vel, 0.0, t_to, collapse_from=way)
+        assert got is None or _row_triangles(got[0]) == want
+    carried = mesh.carried_to(end)
+    assert carried is None or _row_triangles(carried.simplices) == want
+
+
+@pytest.mark.parametrize("seed, t_to", [(2263, 2.0)])
+def test_an_edge_the_filter_decides_from_its_lower_row_is_flipped_by_the_exact_rounds(seed, t_to):
+    base, vel = _near_pairs_case(seed)
+    mesh = Mesh(base, np.zeros(len(base)))
+    want = _triangles(Mesh(base + vel * t_to, np.zeros(len(base))))
+    for way in (0, None, -1):
+        got = kinetic_update(mesh.simplices, mesh.neighbors, base, vel, 0.0, t_to, collapse_from=way)
+        assert got is not None and _row_triangles(got[0]) == want
 
 
 @settings(derandomize=True, max_examples=100, deadline=None)
@@ -706,10 +753,25 @@ def test_a_collapse_flips_the_edge_across_its_middle_node_by_hand():
             assert got.find_triangle([0, 2, 3]) >= 0 and got.find_triangle([1, 2, 3]) >= 0
 
 
-def test_collapse_from_below_minus_one_is_refused():
+def test_collapse_from_not_an_integer_from_minus_one_is_refused():
     mesh = Mesh(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.2]]), np.zeros(4))
-    with pytest.raises(ValueError, match="collapse_from must be >= -1"):
-        kinetic_update(mesh.simplices, mesh.neighbors, mesh.points, np.zeros((4, 2)), 0.0, 1.0, collapse_from=-2)
+    for bad in (-2, 0.5, True):
+        with pytest.raises(ValueError, match="collapse_from must be an integer >= -1"):
+            kinetic_update(mesh.simplices, mesh.neighbors, mesh.points, np.zeros((4, 2)), 0.0, 1.0,
+                           collapse_from=bad)
+
+
+def test_exact_rounds_run_out_after_the_collapse_way_go_the_certificate_way():
+    # A road-like scene over 8 s: the collapse way leaves 39 undecided edges, more than the exact rounds take
+    # (EXACT_ROUNDS, 32); the certificate way settles in 15 rounds. The update then goes that way.
+    rng = np.random.default_rng(4261)
+    rng.choice([0.5, 1.0, 2.0, 4.0, 8.0])
+    base, vel = _road_case(rng)
+    mesh = Mesh(base, np.zeros(len(base)))
+    want = _triangles(Mesh(base + vel * 8.0, np.zeros(len(base))))
+    for way in (0, None, -1):
+        got = kinetic_update(mesh.simplices, mesh.neighbors, base, vel, 0.0, 8.0, collapse_from=way)
+        assert got is not None and _row_triangles(got[0]) == want
 
 
 def test_sure_margin_below_the_rounding_is_refused():

@@ -70,7 +70,7 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
         out as they would from it the certificate way (``collapse_from=-1``), bit for bit
         (:func:`topochannel.region.region_rows` finds such a set). Default: every row.
     max_flips : int, optional
-        Flips at most, in the certificate pass and in Lawson's (default 20 per triangle, and 100).
+        Flips at most, in the certificate (or collapse) pass and in Lawson's (default 20 per triangle, and 100).
     max_due : int, optional
         Edges whose certificate fails in the window at most, counted in the first pass over every edge (before any
         flip): past it None at once, the pass left unfinished. The flips that follow are about 1.2-1.4 times that
@@ -98,15 +98,17 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
         result, each edge found sure through the window's end or :data:`SURE_AHEAD` past it, or carried
         from ``sure_in``; nothing where the update is restricted by ``rows`` or goes back in time.
     collapse_from : int, optional
-        Certificates due in the first pass past which the update takes the other way there: instead of a flip per
-        failing certificate in time order, the triangulation is kept valid by a flip wherever a triangle collapses
-        (its three nodes in line: the edge across its middle node is flipped), and Lawson's flips at ``t_to`` make
-        it Delaunay. Over a long window most certificate flips are undone or redone later in it; collapses are
-        fewer and a collapse's certificate is one triangle's, not a quad's. Where a collapse cannot be followed
-        (a node crossing the hull, several collapsing at once so that no flip keeps both triangles upright), the
-        update goes the certificate way from the start. The result is the same either way: -1 never takes it, 0
-        wherever a certificate falls due. Default :data:`COLLAPSE_FROM` per triangle; restricted updates (``rows``)
-        never take it.
+        Certificates open after the first pass (its bounds do not settle them: nearly all fail in the window) past
+        which the update takes the other way there: instead of a flip per failing certificate in time order, the
+        triangulation is kept valid by a flip wherever a triangle collapses (its three nodes in line: the edge
+        across its middle node is flipped), and Lawson's flips at ``t_to`` make it Delaunay. Over a long window most
+        certificate flips are undone or redone later in it; collapses are fewer and a collapse's certificate is one
+        triangle's, not a quad's. Where a collapse cannot be followed (a node crossing the hull, several collapsing
+        at once so that no flip keeps both triangles upright), a check fails or the exact rounds run out, the update
+        goes the certificate way from the start. Either way gives the one Delaunay mesh; the collapse way can give
+        it where the certificate way gives None (a certificate lost to rounding). -1 never takes it, 0 wherever a
+        certificate is open. Default :data:`COLLAPSE_FROM` per triangle; restricted updates (``rows``) never take
+        it.
 
     Returns
     -------
@@ -131,9 +133,11 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     max_due = 3 * len(simp) if max_due is None else int(max_due)  # an edge is due once in the first pass at most
     if max_due < 0:
         raise ValueError(f"max_due must be >= 0, got {max_due}")
-    collapse_from = int(COLLAPSE_FROM * len(simp)) if collapse_from is None else int(collapse_from)
-    if collapse_from < -1:
-        raise ValueError(f"collapse_from must be >= -1 (-1: never), got {collapse_from}")
+    if collapse_from is None:
+        collapse_from = int(COLLAPSE_FROM * len(simp))
+    elif not isinstance(collapse_from, (int, np.integer)) or isinstance(collapse_from, bool) or collapse_from < -1:
+        raise ValueError(f"collapse_from must be an integer >= -1 (-1: never), got {collapse_from!r}")
+    collapse_from = int(collapse_from)
     if rows is not None:
         collapse_from = -1
     unsure = np.zeros(simp.shape, dtype=np.bool_)
@@ -166,15 +170,26 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
             sure_out.clear()
         t_in, r_in, t_out, r_out = no_times, no_rows, no_times, no_rows
     guard = FLIP_GUARD * max(1.0, abs(float(t_to)))
-    state = _kinetic_update(simp, nbr, base, vel, float(t_from), float(t_to), max_flips, max_due, guard, unsure,
-                            valid, trusted, sure_margin, t_in, r_in, t_out, r_out, before, collapse_from)
-    if state == _RETRY:  # a collapse the flips could not follow: the certificate way, from the start
+
+    def run(way: int) -> tuple[tuple[np.ndarray, np.ndarray] | None, bool]:
+        state = _kinetic_update(simp, nbr, base, vel, float(t_from), float(t_to), max_flips, max_due, guard, unsure,
+                                valid, trusted, sure_margin, t_in, r_in, t_out, r_out, before, way)
+        if state == _RETRY:
+            return None, True
+        collapsed = state >= _BY_COLLAPSES
+        state -= _BY_COLLAPSES if collapsed else 0
+        return _settled_rows(state, simp, nbr, base, vel, float(t_to), max_flips, unsure, valid, before,
+                             r_out), collapsed
+
+    result, collapsed = run(collapse_from)
+    if result is None and collapsed:
+        # A collapse the flips could not follow, a check failed, or more undecided edges were left to the exact
+        # rounds than they take: the certificate way, from the start.
         simp[:] = before
         nbr[:] = neighbors
         unsure[:] = False
-        state = _kinetic_update(simp, nbr, base, vel, float(t_from), float(t_to), max_flips, max_due, guard, unsure,
-                                valid, trusted, sure_margin, t_in, r_in, t_out, r_out, before, -1)
-    return _settled_rows(state, simp, nbr, base, vel, float(t_to), max_flips, unsure, valid, before, r_out)
+        result, _ = run(-1)
+    return result
 
 
 @dataclass
@@ -274,10 +289,12 @@ def _exact_rounds(simp, nbr, p, max_flips, rounds, w, unsure, known, valid):
                     continue
                 a, b, c = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
                 d = _opposite_one(simp, nbr, t, i)
+                # Read from this row the filter may decide an edge Lawson's pass found undecided from the other:
+                # a decided 1 is a flip like an exact one.
                 verdict = incircle_filter(p[a, 0], p[a, 1], p[b, 0], p[b, 1], p[c, 0], p[c, 1], p[d, 0], p[d, 1])
-                if verdict != UNDECIDED:
+                if verdict == -1:
                     continue
-                sign = known[t, i]
+                sign = 1 if verdict == 1 else known[t, i]
                 if sign == 0:
                     sign = incircle_exact(p[a, 0], p[a, 1], p[b, 0], p[b, 1], p[c, 0], p[c, 1], p[d, 0], p[d, 1],
                                           w)
@@ -727,7 +744,7 @@ def _collapse_flips(simp, nbr, bv, t_from, t_to, max_flips, guard, stamp, moved,
         abd = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
         adc = (dx - ax) * (cy - ay) - (dy - ay) * (cx - ax)
         if not (abd > 0 and adc > 0):
-            if tries >= COLLAPSE_TRIES:
+            if tries >= COLLAPSE_TRIES or tm + guard > t_to:
                 return -1
             heapq.heappush(heap, (tm + guard, tries + 1, t, st))
             continue
@@ -798,7 +815,8 @@ def _rewritten(before, simp, rows_ok):
             rows_ok[t] = False
 
 
-_FAILED, _SETTLED, _UNSURE, _RETRY = 0, 1, 2, 3  # what _kinetic_update returns
+# What _kinetic_update returns; _SETTLED and _UNSURE plus _BY_COLLAPSES where the update went the collapse way
+_FAILED, _SETTLED, _UNSURE, _RETRY, _BY_COLLAPSES = 0, 1, 2, 3, 4
 
 
 @jit
@@ -826,9 +844,10 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     that no flip rewrote (``before`` (T, 3): the rows it started from, for Lawson's flips).
 
     Where more than ``collapse_from`` (>= 0) certificates fall due in the first pass (their roots then left
-    unsought), the flips are :func:`_collapse_flips` instead, and Lawson's pass visits the due edges too; where
-    those cannot follow a collapse, or their result fails a check, returns :data:`_RETRY` (the rows partly
-    rewritten: start again from the first rows with ``collapse_from`` -1)."""
+    unsought), the flips are :func:`_collapse_flips` instead, and Lawson's pass visits the due edges too; then
+    :data:`_SETTLED` or :data:`_UNSURE` plus :data:`_BY_COLLAPSES`. Where those cannot follow a collapse, or their
+    result fails a check, returns :data:`_RETRY` (the rows partly rewritten: start again from the first rows with
+    ``collapse_from`` -1)."""
     p_to = base + vel * t_to
     if not _inside_hull(simp, nbr, p_to, vel):
         return _FAILED
@@ -939,7 +958,7 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
             rows_out[t] = stamp[t] == 0
         if settled > 0:
             _rewritten(before, simp, rows_out)
-    return _UNSURE if unsure.any() else _SETTLED
+    return (_UNSURE if unsure.any() else _SETTLED) + (_BY_COLLAPSES if collapse else 0)
 
 
 @jit
