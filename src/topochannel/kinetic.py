@@ -38,7 +38,7 @@ SURE_MARGIN = 1e-12
 # s past an update's end: how far ahead a sure edge is claimed so for the next update of the same motion
 # (:meth:`topochannel.mesh.Mesh.moved` carries the claims along a chain of predicted meshes)
 SURE_AHEAD = 1.0
-# Certificates due in an update's first pass, per triangle, past which it keeps the triangulation valid by collapse
+# Certificates open after an update's first pass, per triangle, past which it keeps the triangulation valid by collapse
 # flips and leaves the Delaunay flips to Lawson's pass at its end (fewer flips over a long window than one per
 # certificate; see _collapse_flips)
 COLLAPSE_FROM = 0.02
@@ -122,8 +122,8 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     ------
     ValueError
         Where ``rows`` is not a (T,) mask, ``delaunay_on`` is not of ``base``'s shape, ``sure_in`` or ``sure_out``
-        is not of the rows' shape or the two share memory, ``max_due`` is negative, ``collapse_from`` is below -1
-        or ``sure_margin`` is below :data:`SURE_MARGIN` (or NaN).
+        is not of the rows' shape or the two share memory, ``max_due`` is negative, ``collapse_from`` is not an
+        integer from -1 up or ``sure_margin`` is below :data:`SURE_MARGIN` (or NaN).
     """
     base = np.ascontiguousarray(base, dtype=float)
     vel = np.ascontiguousarray(velocities, dtype=float)
