@@ -8,7 +8,8 @@ A design measurement: the planner updates the whole mesh. For every kinetic upda
 (default configuration) the script takes the triangles the search on the update's source mesh reached, with
 ``--rings`` rings of neighbours, grows that set until every frontier edge stays Gabriel through the window
 (:func:`topochannel.region.region_rows`), and updates those rows only (``kinetic_update(rows=...)``). It checks
-that they come out as the whole update gives them (nodes, and neighbours inside the region), and prints the
+that they come out as the whole update gives them the certificate way (``collapse_from=-1``: nodes, and neighbours
+inside the region), and prints the
 region's share of the mesh, the time of the growth and of the restricted update against the whole one (min of 3),
 and whether the search on the updated mesh stayed inside (``inside``).
 
@@ -105,8 +106,12 @@ def main() -> None:
                         part = kinetic_update(simp, nbr, base, vel, t0, t1, rows=rows)
                         t_part = best_of(lambda: kinetic_update(simp, nbr, base, vel, t0, t1, rows=rows))
                         same = part is not None
+                        # Against the whole update the certificate way (the planner's may have followed the
+                        # collapses: the same triangles in other rows).
+                        whole = kinetic_update(simp, nbr, base, vel, t0, t1, collapse_from=-1)
+                        same = same and whole is not None
                         if same:
-                            (ps, pn), (ws, wn) = _canonical(*part), _canonical(*out)
+                            (ps, pn), (ws, wn) = _canonical(*part), _canonical(*whole)
                             inner = rows[:, None] & (wn >= 0) & rows[np.maximum(wn, 0)]
                             same = np.array_equal(ps[rows], ws[rows]) and np.array_equal(pn[inner], wn[inner])
                         summary["ok"] += 1
