@@ -95,6 +95,9 @@ def main() -> None:
                     limit = int(MAX_SHARE * len(simp))
                     rows, status = region_rows(simp, nbr, base, vel, t0, t1, seed_rows, max_rows=limit)
                     t_region = best_of(lambda: region_rows(simp, nbr, base, vel, t0, t1, seed_rows, max_rows=limit))
+                    # The whole update the certificate way (the planner's may have followed the collapses: the
+                    # same triangles in other rows), which the restricted rows are checked against.
+                    whole = kinetic_update(simp, nbr, base, vel, t0, t1, collapse_from=-1)
                     t_whole = best_of(lambda: kinetic_update(simp, nbr, base, vel, t0, t1, collapse_from=-1))
                     summary["updates"] += 1
                     summary["whole"] += t_whole
@@ -106,9 +109,6 @@ def main() -> None:
                         part = kinetic_update(simp, nbr, base, vel, t0, t1, rows=rows)
                         t_part = best_of(lambda: kinetic_update(simp, nbr, base, vel, t0, t1, rows=rows))
                         same = part is not None
-                        # Against the whole update the certificate way (the planner's may have followed the
-                        # collapses: the same triangles in other rows).
-                        whole = kinetic_update(simp, nbr, base, vel, t0, t1, collapse_from=-1)
                         same = same and whole is not None
                         if same:
                             (ps, pn), (ws, wn) = _canonical(*part), _canonical(*whole)

@@ -26,7 +26,12 @@ def gate_scene(opening: bool):
 
 def mesh_triangles(mesh) -> set:
     """The mesh's triangles as sorted node-id triples."""
-    return set(map(tuple, np.sort(mesh.simplices, axis=1).tolist()))
+    return row_triangles(mesh.simplices)
+
+
+def row_triangles(simplices) -> set:
+    """The triangles of (T, 3) rows as sorted node-id triples, whichever rows hold them."""
+    return set(map(tuple, np.sort(np.asarray(simplices), axis=1).tolist()))
 
 
 def check_valid_mesh(mesh, points=None) -> None:

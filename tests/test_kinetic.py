@@ -13,6 +13,7 @@ from topochannel.mesh import Mesh, corner_nodes, delaunay_contains
 
 from helpers import check_valid_mesh as _check_valid
 from helpers import mesh_triangles as _triangles
+from helpers import row_triangles as _row_triangles
 from regression import digest
 
 
@@ -629,10 +630,10 @@ def _road_case(rng):
 def _collapse_only(mesh, base, vel, t_from, t_to):
     """The collapse flips of a kinetic update alone, from ``mesh``: their count (-1 where they cannot follow a
     collapse) and the rows."""
-    from topochannel.kinetic import FLIP_GUARD, _collapse_flips
+    from topochannel.kinetic import FLIP_GUARD, _collapse_flips, _node_motion
 
     simp, nbr = mesh.simplices.copy(), mesh.neighbors.copy()
-    bv = np.c_[base, vel, (vel != 0).any(axis=1)].astype(float)
+    bv = _node_motion(np.ascontiguousarray(base, dtype=float), np.ascontiguousarray(vel, dtype=float))
     n = len(simp)
     flips = _collapse_flips(simp, nbr, bv, float(t_from), float(t_to), 20 * n + 100, FLIP_GUARD * max(1.0, t_to),
                             np.zeros(n, dtype=np.int64), np.zeros(n, dtype=bool), np.ones(n, dtype=bool),
@@ -658,11 +659,6 @@ def test_the_collapse_way_gives_the_triangles_of_the_certificate_way(seed, t_to,
         assert got is not None or lattice
         if got is not None:  # the rows as they come (a Mesh made from them would settle them first)
             assert _row_triangles(got[0]) == want
-
-
-def _row_triangles(simplices):
-    """The triangles of rows as a set of sorted node-id triples, as :func:`helpers.mesh_triangles` gives a mesh's."""
-    return set(map(tuple, np.sort(np.asarray(simplices), axis=1).tolist()))
 
 
 def _near_pairs_case(seed):
@@ -745,7 +741,7 @@ def test_a_collapse_flips_the_edge_across_its_middle_node_by_hand():
     assert flips == 0 and np.array_equal(simp, mesh.simplices)
     flips, simp, _ = _collapse_only(mesh, pts, vel, 0.0, 1.2)
     assert flips == 1
-    assert {tuple(sorted(r)) for r in simp} - {tuple(sorted(r)) for r in mesh.simplices} == {(0, 2, 3), (1, 2, 3)}
+    assert _row_triangles(simp) - _triangles(mesh) == {(0, 2, 3), (1, 2, 3)}
     for way in (0, -1):  # both ways, the mesh at 0.5 s and at 1.2 s
         for t in (0.5, 1.2):
             rows = kinetic_update(mesh.simplices, mesh.neighbors, pts, vel, 0.0, t, collapse_from=way)

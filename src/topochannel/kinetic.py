@@ -638,9 +638,9 @@ def _open_certificate(bv, a, b, c, d, start, t_to):
     """The in-circle polynomial of triangle (a, b, c) and its opposite vertex d (five coefficients, ascending, in s
     after ``start``; then the two reaches of :func:`topochannel.certificates._incircle_poly_reach`), and whether it
     may turn positive before ``t_to``: False for a quad of four static nodes (it keeps its sign; all zeros) and where
-    the bound settles it. ``bv`` (M, 5) holds each node's x, y at time 0, velocity and
-    whether it moves: one array where five would cost a reference count each per call, and none passed for the
-    root finding (:func:`topochannel.certificates._first_inside_of`) that most edges are spared."""
+    the bound settles it. ``bv`` (M, 5) holds each node's x, y at time 0, velocity and whether it moves
+    (:func:`_node_motion`): one array where five would cost a reference count each per call, and none passed for
+    the root finding (:func:`topochannel.certificates._first_inside_of`) that most edges are spared."""
     if bv[a, 4] == 0 and bv[b, 4] == 0 and bv[c, 4] == 0 and bv[d, 4] == 0:
         return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     c0, c1, c2, c3, c4, s0, s2 = _incircle_poly_reach(
@@ -651,16 +651,29 @@ def _open_certificate(bv, a, b, c, d, start, t_to):
     return not _settled(c0, c1, c2, c3, c4, t_to - start), c0, c1, c2, c3, c4, s0, s2
 
 
+@jit
+def _node_motion(base, vel):
+    """Each node's x, y at time 0, velocity (m/s) and whether it moves, (M, 5): the table the kernels read (one
+    array where five would cost a reference count each per call)."""
+    bv = np.empty((base.shape[0], 5))
+    bv[:, :2] = base
+    bv[:, 2:4] = vel
+    bv[:, 4] = (vel[:, 0] != 0) | (vel[:, 1] != 0)
+    return bv
+
+
 @jit_inline
 def _collapse_time(bv, a, b, c, start, w):
-    """The first s in [0, ``w``] at which triangle (a, b, c) of :func:`_open_certificate`'s ``bv``, at ``start`` +
-    s, is not upright (its orientation, a quadratic in s, at or below 0); inf where it stays upright, 0 where it is
-    not upright at ``start``. Where the bound ``o0 + min(o1, 0) w + min(o2, 0) w^2`` is positive it is not solved."""
+    """The first s in [0, ``w``] at which triangle (a, b, c) of the motion table ``bv`` (:func:`_node_motion`), at
+    ``start`` + s, is not upright (its orientation, a quadratic in s, at or below 0); inf where it stays upright, 0
+    where it is not upright at ``start``. Where the bound ``o0 + min(o1, 0) w + min(o2, 0) w^2`` is positive it is
+    not solved."""
     if bv[a, 4] == 0 and bv[b, 4] == 0 and bv[c, 4] == 0:
         return np.inf
-    ax, ay = bv[a, 0] + bv[a, 2] * start, bv[a, 1] + bv[a, 3] * start
-    bx0, by0 = bv[b, 0] + bv[b, 2] * start - ax, bv[b, 1] + bv[b, 3] * start - ay
-    cx0, cy0 = bv[c, 0] + bv[c, 2] * start - ax, bv[c, 1] + bv[c, 3] * start - ay
+    ax, ay = _at(bv, a, start)
+    bx, by = _at(bv, b, start)
+    cx, cy = _at(bv, c, start)
+    bx0, by0, cx0, cy0 = bx - ax, by - ay, cx - ax, cy - ay
     bx1, by1 = bv[b, 2] - bv[a, 2], bv[b, 3] - bv[a, 3]
     cx1, cy1 = bv[c, 2] - bv[a, 2], bv[c, 3] - bv[a, 3]
     o0 = bx0 * cy0 - by0 * cx0
@@ -685,7 +698,7 @@ def _collapse_time(bv, a, b, c, start, w):
 
 @jit_inline
 def _at(bv, v, t):
-    """Node ``v``'s position at ``t`` (s), from :func:`_open_certificate`'s ``bv``."""
+    """Node ``v``'s position at ``t`` (s), from the motion table ``bv`` (:func:`_node_motion`)."""
     return bv[v, 0] + bv[v, 2] * t, bv[v, 1] + bv[v, 3] * t
 
 
@@ -851,10 +864,7 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     p_to = base + vel * t_to
     if not _inside_hull(simp, nbr, p_to, vel):
         return _FAILED
-    bv = np.empty((base.shape[0], 5))
-    bv[:, :2] = base
-    bv[:, 2:4] = vel
-    bv[:, 4] = (vel[:, 0] != 0) | (vel[:, 1] != 0)
+    bv = _node_motion(base, vel)
     big_base, big_vel = np.abs(base).max(), np.abs(vel).max()
     big = big_base + big_vel * max(abs(t_from), abs(t_to))  # of every coordinate in the window
     carry_in, carry_out = sure_in.shape[0] > 0, sure_out.shape[0] > 0
