@@ -436,7 +436,7 @@ class Mesh:
             return None
         still = np.zeros_like(points)
         # An update over no time at ``points``: its upright and hull checks, then Lawson's flips.
-        result = kinetic_update(self.simplices, self.neighbors, points, still, 0.0, 0.0)
+        result = kinetic_update(self.simplices, self.neighbors, points, still, 0.0, 0.0, delaunay_on=self.points)
         if result is None:
             t, i = np.nonzero(self.neighbors < 0)  # the hull's edges: edge i of triangle t, opposite its vertex i
             hull = np.concatenate([self.simplices[t, (i + 1) % 3], self.simplices[t, (i + 2) % 3]])
@@ -444,12 +444,13 @@ class Mesh:
             mid[hull] = points[hull]
             result = (self.simplices, self.neighbors)
             if not np.array_equal(mid, self.points):
-                result = kinetic_update(*result, mid, still, 0.0, 0.0)
+                result = kinetic_update(*result, mid, still, 0.0, 0.0, delaunay_on=self.points)
             if result is not None:
                 # From t = -1 (about ``mid``) to t = 0, where the positions are ``points`` bit for bit; the hull
                 # nodes' velocities are 0 exactly.
                 # At most a flip per triangle: past that a new triangulation is the cheaper way.
-                result = kinetic_update(*result, points, points - mid, -1.0, 0.0, max_flips=len(self.simplices))
+                result = kinetic_update(*result, points, points - mid, -1.0, 0.0, max_flips=len(self.simplices),
+                                        delaunay_on=mid)
         if result is None:
             return None
         return self._same_nodes(points, self.radii if radii is None else radii, result)
