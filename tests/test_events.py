@@ -310,6 +310,36 @@ def test_settled_polynomials_have_no_positive_time(factor, lead, gap, t_end):
         assert np.all(np.polynomial.polynomial.polyval(np.linspace(0, t_end, 2001), coef) < 0)
 
 
+def test_a_polynomial_sure_to_end_positive_by_hand():
+    # p(t) = -1 + t: positive at 2 by 1, far above the margin of |c0| + |c1| 2 = 3; zero at 1, so no verdict there.
+    from topochannel.certificates import _ends_positive, _first_positive, workspace
+
+    assert _ends_positive(-1.0, 1.0, 0.0, 0.0, 0.0, 2.0)
+    assert _first_positive(np.array([-1.0, 1.0, 0.0, 0.0, 0.0]), 2.0, workspace()) == 1.0
+    assert not _ends_positive(-1.0, 1.0, 0.0, 0.0, 0.0, 1.0)
+    assert not _ends_positive(-1.0, 1.0, 0.0, 0.0, 0.0, 0.0)  # no window
+    # -(t - 1)^2 + 1e-6 turns positive near 0.999 and back near 1.001: negative at 2, so not sure either.
+    assert not _ends_positive(-1.0 + 1e-6, 2.0, -1.0, 0.0, 0.0, 2.0)
+
+
+@settings(derandomize=True, max_examples=400, deadline=None)
+@given(st.lists(st.floats(-3, 3, allow_nan=False), min_size=4, max_size=4), st.floats(-1e3, 1e3, allow_nan=False),
+       st.sampled_from([-1e-6, -1e-9, -1e-12, 0.0, 1e-12, 1e-6]), st.floats(0.01, 20))
+def test_polynomials_sure_to_end_positive_have_a_root_in_the_window(factor, lead, end, t_end):
+    # Quartics that end within ``end`` of zero at t_end: wherever _ends_positive says "positive at the end", the
+    # root finding finds a first positive time in the window (the kinetic update counts such a certificate as due
+    # without seeking its root, so the two must agree for max_due to stay a count of roots).
+    from topochannel.certificates import _ends_positive, _first_positive, workspace
+
+    poly = np.polynomial.polynomial.Polynomial
+    q = poly(factor[:3]) * poly([-t_end, 1.0])  # zero at t_end
+    p = q * poly([lead * 1e-3, factor[3]]) + poly([end * abs(lead)])
+    coef = np.pad(p.coef, (0, 5 - len(p.coef)))[:5]
+    if _ends_positive(*coef, t_end):
+        assert np.polynomial.polynomial.polyval(t_end, coef) > 0
+        assert _first_positive(coef.copy(), t_end, workspace()) <= t_end
+
+
 def test_bernstein_bound_gives_no_verdict_where_the_powers_of_the_window_are_subnormal():
     # On a window of 1e-80 s, t^4 is subnormal and too coarse for the margin: this polynomial turns positive just
     # before the window ends (p(T) is about +1e-256), and only the root finding may say so.

@@ -110,6 +110,24 @@ def _settled(c0, c1, c2, c3, c4, t_end):
 
 
 @jit
+def _ends_positive(c0, c1, c2, c3, c4, t_end):
+    """Whether ``c0 + c1 t + ... + c4 t^4`` is positive at ``t_end`` (> 0) by more than ``BERNSTEIN_MARGIN``
+    times ``sum |c_j| t_end^j``: then it turns positive in [0, t_end], and the root finding, whose roundings are far
+    below the margin, finds where (the mirror of :func:`_settled`: a certificate sure to fail in its window, known
+    without its root). Compiled, scalars only."""
+    if not t_end > 0:
+        return False
+    a1 = c1 * t_end
+    a2 = c2 * t_end * t_end
+    a3 = c3 * t_end * t_end * t_end
+    a4 = c4 * t_end * t_end * t_end * t_end
+    scale = abs(c0) + abs(a1) + abs(a2) + abs(a3) + abs(a4)
+    if not SCALE_RANGE[0] < scale < SCALE_RANGE[1]:
+        return False
+    return c0 + a1 + a2 + a3 + a4 > BERNSTEIN_MARGIN * scale
+
+
+@jit
 def _below(c0, c1, c2, c3, c4, t_end, margin):
     """Whether ``c0 + c1 t + ... + c4 t^4`` stays below ``-margin`` on [0, t_end] (t_end > 0, margin >= 0), by the
     two bounds of :func:`_settled` (``c0`` plus the positive higher terms at ``t_end``; the largest Bernstein

@@ -25,7 +25,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._jit import jit, jit_inline
-from .certificates import _below, _end_reach, _first_inside_of, _incircle_poly_reach, _settled, workspace
+from .certificates import (
+    _below,
+    _end_reach,
+    _ends_positive,
+    _first_inside_of,
+    _incircle_poly_reach,
+    _settled,
+    workspace,
+)
 from .predicates import UNDECIDED, _exact_incircle, incircle_exact, incircle_filter, orient_sign, scratch
 
 __all__ = ["SureEdges", "kinetic_update", "settle", "tie_flips"]
@@ -865,6 +873,8 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     if not _inside_hull(simp, nbr, p_to, vel):
         return _FAILED
     bv = _node_motion(base, vel)
+    if not bv[:, 4].any() and not _all_upright(simp, p_to, valid):  # no flips to come: fail before the pass
+        return _FAILED
     big_base, big_vel = np.abs(base).max(), np.abs(vel).max()
     big = big_base + big_vel * max(abs(t_from), abs(t_to))  # of every coordinate in the window
     carry_in, carry_out = sure_in.shape[0] > 0, sure_out.shape[0] > 0
@@ -888,9 +898,9 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     heap = [(0.0, 0, 0, 0, 0, 0)]
     heap.pop()
     defer = collapse_from >= 0  # the roots wait until the count says which way
-    pending = [(0.0, 0.0, 0.0, 0.0, 0.0, 0, 0, 0)]
+    pending = [(0.0, 0.0, 0.0, 0.0, 0.0, 0, 0, 0, 0)]  # the certificate, its edge, whether sure to fail in the window
     pending.pop()
-    roots = [0.0]  # of pending's first entries, once sought
+    roots = [0.0]  # of pending's first entries, once sought (NaN for one sure to fail, its root not sought)
     roots.pop()
     due_in = 0  # of those roots, the ones in the window
     for t in range(simp.shape[0]):
@@ -915,9 +925,10 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
             due, c0, c1, c2, c3, c4, s0, s2 = _open_certificate(bv, a, b, c, d, t_from, t_to)
             if due:
                 if defer:
-                    pending.append((c0, c1, c2, c3, c4, t, i, n))
+                    sure = int(_ends_positive(c0, c1, c2, c3, c4, t_to - t_from))
+                    pending.append((c0, c1, c2, c3, c4, t, i, n, sure))
                     if len(pending) > max_due:  # as many as the bound may fall due: count those that do
-                        due_in += _roots_of(pending, roots, t_from, t_to, coef, ws)
+                        due_in += _roots_of(pending, roots, t_from, t_to, coef, ws, True)
                         if due_in > max_due:
                             return _FAILED
                 else:
@@ -942,8 +953,10 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
         if flips < 0:
             return _RETRY
     else:
-        _roots_of(pending, roots, t_from, t_to, coef, ws)
+        _roots_of(pending, roots, t_from, t_to, coef, ws, False)
         for k in range(len(pending)):  # in the order of the pass, as the roots would have gone in
+            if np.isnan(roots[k]):
+                roots[k] = _root(pending[k], t_from, t_to, coef, ws)
             if roots[k] <= t_to:
                 heap.append((roots[k], pending[k][5], pending[k][6], pending[k][7], 0, 0))
         flips = _certificate_flips(simp, nbr, bv, heap, t_to, max_flips, guard, stamp, moved, valid, visit, coef, ws)
@@ -972,16 +985,27 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
 
 
 @jit
-def _roots_of(pending, roots, t_from, t_to, coef, ws):
+def _roots_of(pending, roots, t_from, t_to, coef, ws, spare_sure):
     """Append to ``roots`` the failure time (s) of each certificate of ``pending`` past those it holds (inf where
-    none fails by ``t_to``); the number of them that fail in the window."""
+    none fails by ``t_to``; with ``spare_sure``, NaN for one marked sure to fail in the window, its root left
+    unsought); the number of them that fail in the window."""
     due = 0
     for k in range(len(roots), len(pending)):
-        c0, c1, c2, c3, c4, _, _, _ = pending[k]
-        tm = t_from + _first_inside_of(c0, c1, c2, c3, c4, t_to - t_from, coef, ws)
+        if spare_sure and pending[k][8]:
+            roots.append(np.nan)
+            due += 1
+            continue
+        tm = _root(pending[k], t_from, t_to, coef, ws)
         roots.append(tm)
         due += tm <= t_to
     return due
+
+
+@jit
+def _root(entry, t_from, t_to, coef, ws):
+    """The failure time (s) of a certificate of :func:`_kinetic_update`'s ``pending`` (inf where none by ``t_to``)."""
+    c0, c1, c2, c3, c4 = entry[0], entry[1], entry[2], entry[3], entry[4]
+    return t_from + _first_inside_of(c0, c1, c2, c3, c4, t_to - t_from, coef, ws)
 
 
 @jit
