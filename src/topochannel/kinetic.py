@@ -873,7 +873,8 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     if not _inside_hull(simp, nbr, p_to, vel):
         return _FAILED
     bv = _node_motion(base, vel)
-    if not bv[:, 4].any() and not _all_upright(simp, p_to, valid):  # no flips to come: fail before the pass
+    upright = not bv[:, 4].any()  # no node moves, no flips to come: the triangles are checked before the pass
+    if upright and not _all_upright(simp, p_to, valid):
         return _FAILED
     big_base, big_vel = np.abs(base).max(), np.abs(vel).max()
     big = big_base + big_vel * max(abs(t_from), abs(t_to))  # of every coordinate in the window
@@ -967,7 +968,7 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     # Entries out of step can only be where flips were, in rows that were in step (``trusted``).
     if flips > 0 and not (_consistent_rows(simp, nbr, moved) if from_mesh else _consistent(simp, nbr)):
         return failed
-    if not _all_upright(simp, p_to, valid):
+    if not upright and not _all_upright(simp, p_to, valid):
         return failed
     # A slot marked at a flip may since hold an edge read from its other row: as every edge, from its lower one.
     for t in range(simp.shape[0]):
