@@ -4,6 +4,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import topochannel as tc
 from topochannel.boundary import add_boundaries
@@ -65,6 +67,28 @@ def test_bad_element_names_field_and_index(over, field, index):
     assert isinstance(err, ValueError) and isinstance(err, tc.TopochannelError)
     assert err.field == field and err.index == index
     assert str(err).startswith(f"{field}[{index}]")
+
+
+@settings(derandomize=True, max_examples=200, deadline=None)
+@given(st.lists(st.tuples(st.integers(-2, 2), st.integers(-2, 2), st.booleans()), min_size=1, max_size=30))
+def test_of_duplicate_positions_the_first_in_x_y_order_is_named(cells):
+    # A small grid: many nodes share an x (and -0.0 and 0.0 are one position). Of the positions held twice or more,
+    # the lowest in (x, y) order is named, by its two lowest node indices.
+    pos = np.array([[-0.0 if x == 0 and neg else 0.5 * x, 0.25 * y] for x, y, neg in cells])
+    n = len(pos)
+    held = {}
+    for i, p in enumerate(pos.tolist()):
+        held.setdefault((p[0] + 0.0, p[1] + 0.0), []).append(i)
+    twice = sorted(k for k, ids in held.items() if len(ids) > 1)
+    args = (pos, np.zeros((n, 2)), np.zeros(n), ["static"] * n)
+    if not twice:
+        assert tc.Scene(*args).n == n
+        return
+    a, b = held[twice[0]][:2]
+    with pytest.raises(tc.InvalidSceneError) as info:
+        tc.Scene(*args)
+    assert info.value.field == "positions" and info.value.index == b
+    assert f"duplicates the position of node {a}:" in str(info.value)
 
 
 @pytest.mark.parametrize("over, field", [

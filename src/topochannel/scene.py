@@ -37,6 +37,35 @@ def _kind_code(k) -> int:
     return KINDS.index(k) if k in KINDS else -1
 
 
+def _kind_codes(kinds: list) -> np.ndarray:
+    """The code of each kind name (int8), -1 for a name that is none of :data:`KINDS`."""
+    try:  # plain names: one dictionary look-up each
+        return np.fromiter(map(_KIND_CODES.__getitem__, kinds), dtype=np.int8, count=len(kinds))
+    except (KeyError, TypeError):
+        return np.array([_KIND_CODES.get(k, -1) if type(k) is str else _kind_code(k) for k in kinds], dtype=np.int8)
+
+
+def _first_duplicate(pos: np.ndarray) -> tuple[int, int] | None:
+    """The first two nodes, in the order of (x, y), at one position (the lower index first); None where all differ.
+    Only nodes that share their x with another can: those are sorted by (x, y), the rest by x alone."""
+    x = pos[:, 0]
+    by_x = np.argsort(x)
+    tied = x[by_x[1:]] == x[by_x[:-1]]
+    if not tied.any():
+        return None
+    keep = np.zeros(len(x), dtype=bool)
+    keep[1:] |= tied
+    keep[:-1] |= tied
+    cand = np.sort(by_x[keep])  # in index order, so that the sort below breaks ties as one over all nodes would
+    order = cand[np.lexsort((pos[cand, 1], pos[cand, 0]))]
+    same = np.all(pos[order[1:]] == pos[order[:-1]], axis=1)
+    if not same.any():
+        return None
+    j = int(np.argmax(same))
+    a, b = sorted((int(order[j]), int(order[j + 1])))
+    return a, b
+
+
 def as_points(value, field: str, n: int | None = None) -> np.ndarray:
     """Return ``value`` as a finite float array of shape (n, 2), or raise :class:`InvalidSceneError`."""
     try:
@@ -196,7 +225,7 @@ class Scene:
         kinds = list(kinds)
         if len(kinds) != n:
             raise InvalidSceneError("kinds", f"must have {n} entries (one per node), got {len(kinds)}")
-        codes = np.array([_KIND_CODES.get(k, -1) if type(k) is str else _kind_code(k) for k in kinds], dtype=np.int8)
+        codes = _kind_codes(kinds)
         if codes.min() < 0:
             i = int(np.argmax(codes < 0))
             raise InvalidSceneError("kinds", f"{kinds[i]!r} is not one of {', '.join(KINDS)}", index=i)
@@ -215,11 +244,9 @@ class Scene:
                 raise InvalidSceneError(
                     field, f"a {KINDS[codes[i]]} node must have zero velocity, got {v[i].tolist()}", index=i
                 )
-        order = np.lexsort((pos[:, 1], pos[:, 0]))
-        same = np.all(pos[order[1:]] == pos[order[:-1]], axis=1)
-        if same.any():
-            j = int(np.argmax(same))
-            a, b = sorted((int(order[j]), int(order[j + 1])))
+        pair = _first_duplicate(pos)
+        if pair is not None:
+            a, b = pair
             raise InvalidSceneError("positions", f"duplicates the position of node {a}: {pos[b].tolist()}", index=b)
 
         self.positions = pos
@@ -265,7 +292,7 @@ class Scene:
     @property
     def kinds(self) -> tuple[str, ...]:
         """Kind name of each node."""
-        return tuple(KINDS[c] for c in self.kind_codes)
+        return tuple(map(KINDS.__getitem__, self.kind_codes.tolist()))
 
     def positions_at(self, t: float) -> np.ndarray:
         """Node positions (N, 2), m, at ``t`` s after the present, by the scene's motion model."""
