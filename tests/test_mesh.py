@@ -80,6 +80,29 @@ def test_portal_widths_ends_and_locate_by_hand():
     assert mesh.find_triangle([2, 0, 1]) == 0 and mesh.find_triangle([0, 1, 1]) == -1
 
 
+@settings(derandomize=True, max_examples=60, deadline=None)
+@given(st.integers(0, 10_000), st.integers(3, 80), st.sampled_from([1e-3, 1.0, 1e4]))
+def test_locate_by_walking_gives_the_scan_of_every_row(seed, n, scale):
+    # Random nodes, some on a grid (rows in line, co-circular quads); points inside, on edges and nodes, a hair off
+    # them, and outside: the walk (or the scan it falls back to) gives what reading every row gives.
+    from topochannel.mesh import _locate_scan
+
+    rng = np.random.default_rng(seed)
+    pts = np.vstack([rng.uniform(0, 10, (n, 2)), rng.integers(0, 4, (n // 2, 2)) * 2.5])
+    pts = np.unique(pts, axis=0) * scale
+    assume(len(pts) >= 3 and abs(np.linalg.matrix_rank(pts - pts[0])) == 2)
+    mesh = Mesh(pts, np.zeros(len(pts)))
+    e = mesh.edges[rng.integers(0, len(mesh.edges), 20)]
+    w = rng.uniform(0, 1, (20, 1))
+    on_edges = pts[e[:, 0]] * w + pts[e[:, 1]] * (1 - w)
+    q = np.vstack([rng.uniform(-1, 11, (40, 2)) * scale, on_edges, on_edges + rng.normal(0, 1e-12 * scale, (20, 2)),
+                   pts[rng.integers(0, len(pts), 10)]])
+    got = mesh.locate(q)
+    want = [_locate_scan(mesh.points, mesh.simplices, x, y) for x, y in q]
+    assert got.tolist() == want
+    assert (got >= 0).sum() > 0
+
+
 def test_corner_nodes_by_hand_and_outside_area():
     area = np.array([0.0, 0.0, 40.0, 10.0])
     c = corner_nodes(area, 5.0)  # 25% of the larger side is 10 m > 5 m

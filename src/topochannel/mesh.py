@@ -46,6 +46,7 @@ TRIANGLE_MAX_COORDINATE = 1e70  # m from the points' centre: the triangle backen
 # nodes: from here a chain of kinetic moves hands each mesh its claims on edges staying Delaunay (below, what they
 # save the next move costs less than keeping them; docs/performance.md)
 SURE_CARRY_MIN_NODES = 600
+LOCATE_MARGIN = 1e-9  # of |a - q| |b - q| per edge (a, b): a walk's answer stands where q is this far inside each
 _NEXT = np.array([1, 2, 0])
 _PREV = np.array([2, 0, 1])
 
@@ -467,7 +468,8 @@ class Mesh:
         """
         pts = np.asarray(points, dtype=float)
         flat = np.ascontiguousarray(pts.reshape(-1, 2))
-        out = _locate(self.points, np.asarray(self.simplices, dtype=np.int64), flat).astype(np.intp)
+        out = _locate(self.points, np.asarray(self.simplices, dtype=np.int64),
+                      np.asarray(self.neighbors, dtype=np.int64), flat).astype(np.intp)
         return out.reshape(pts.shape[:-1])
 
     def find_triangle(self, nodes) -> int:
@@ -880,29 +882,61 @@ def _find_triangle(simp, a, b, c):
 
 
 @jit
-def _locate(points, simp, q):
+def _locate(points, simp, nbr, q):
     """The triangle (counter-clockwise, rotated to its lowest node id) holding each point of ``q``, boundary
     included; -1 where none does. A point on an edge or a vertex gets the triangle of the lowest node ids, in order,
-    of those holding it, so that the answer does not depend on the order of the rows."""
+    of those holding it, so that the answer does not depend on the order of the rows.
+
+    Each point is sought by a visibility walk from the first row (across an edge it lies beyond, up to one step per
+    triangle); where it ends in a triangle that holds the point inside each edge by more than
+    :data:`LOCATE_MARGIN` (no rounding can put it in another), that is the answer. Elsewhere (on or near an edge or
+    a node, outside the hull, a walk that runs out) every row is read (:func:`_locate_scan`)."""
     out = np.full(q.shape[0], -1, dtype=np.int64)
     for j in range(q.shape[0]):
-        for t in range(simp.shape[0]):
-            strict = True
-            inside = True
+        qx, qy = q[j, 0], q[j, 1]
+        t = 0
+        for _ in range(simp.shape[0]):
+            beyond = -1
+            clear = True
             for i in range(3):
                 a, b = simp[t, i], simp[t, (i + 1) % 3]
-                o = _orient(points[a, 0], points[a, 1], points[b, 0], points[b, 1], q[j, 0], q[j, 1])
+                ax, ay, bx, by = points[a, 0], points[a, 1], points[b, 0], points[b, 1]
+                o = _orient(ax, ay, bx, by, qx, qy)
                 if not o >= 0:
-                    inside = False
+                    beyond = i
                     break
-                if o == 0:
-                    strict = False
-            if not inside:
-                continue
-            if strict:  # inside no other triangle: each edge's float orientation is the negation of its twin's
-                out[j] = t
+                clear = clear and o > LOCATE_MARGIN * (abs(ax - qx) * abs(by - qy) + abs(ay - qy) * abs(bx - qx))
+            if beyond < 0:
+                if clear:
+                    out[j] = t
                 break
-            best = out[j]
-            if best < 0 or (simp[t, 0], simp[t, 1], simp[t, 2]) < (simp[best, 0], simp[best, 1], simp[best, 2]):
-                out[j] = t
+            t = nbr[t, (beyond + 2) % 3]  # across the edge opposite the third vertex
+            if t < 0:
+                break
+        if out[j] < 0:
+            out[j] = _locate_scan(points, simp, qx, qy)
     return out
+
+
+@jit
+def _locate_scan(points, simp, qx, qy):
+    """:func:`_locate` of one point by reading every row."""
+    best = -1
+    for t in range(simp.shape[0]):
+        strict = True
+        inside = True
+        for i in range(3):
+            a, b = simp[t, i], simp[t, (i + 1) % 3]
+            o = _orient(points[a, 0], points[a, 1], points[b, 0], points[b, 1], qx, qy)
+            if not o >= 0:
+                inside = False
+                break
+            if o == 0:
+                strict = False
+        if not inside:
+            continue
+        if strict:  # inside no other triangle: each edge's float orientation is the negation of its twin's
+            return t
+        if best < 0 or (simp[t, 0], simp[t, 1], simp[t, 2]) < (simp[best, 0], simp[best, 1], simp[best, 2]):
+            best = t
+    return best
