@@ -9,6 +9,7 @@ from scipy.spatial import Delaunay
 
 import topochannel as tc
 from topochannel import delaunay
+from topochannel.bench import warm_up
 from topochannel.planner import plan_points
 
 
@@ -18,15 +19,18 @@ def time_plans(items, method: str, cfg: tc.PlannerConfig, repeat: int, loop: flo
 
     With ``loop`` (s), plan k is on the scene advanced by ``k * loop`` s (each node at its position plus its velocity
     times that): a planner in a loop at that period; with ``warm`` too, each plan is given the last as ``previous``.
-    Before any timing, every scene is planned once as the timed plans will be (given a plan, where ``warm``), so that
-    each compiled kernel they use is loaded from its cache outside the timed plans (a first use costs 10-30 ms: a
-    warm-up plan that finds no channel runs no kinetic update, and the first carried mesh would load it).
+    Before any timing, the harness's warm-up runs (:func:`topochannel.bench.warm_up`: closed-loop cycles that reach
+    every kernel, the exact rounds included) and every scene is planned once as the timed plans will be (given a
+    plan, where ``warm``), so that each compiled kernel they use is loaded from its cache outside the timed plans (a
+    first use costs 10-30 ms: a warm-up plan that finds no channel runs no kinetic update, the first carried mesh
+    would load it, and a scene's exact rounds may first be needed in its fourth carry).
 
     Returns the wall times (s), the segment counts and the per-stage times (s) of every plan (a stage a plan did
     not reach, no predicted mesh or no anchor check, counts 0 there, so that the means add up to the mean plan), and
     whether each plan has a path the ego can drive (:attr:`topochannel.Plan.ok`).
     """
     times, segs, timings, usable = [], [], [], []
+    warm_up(method, cfg)  # kernels a scene's own plans may reach only in a timed one (the exact rounds, say)
     firsts = [tc.plan(scene, ego, goal, method=method, config=cfg) for scene, ego, goal in items]
     if warm:
         for (scene, ego, goal), first in zip(items, firsts):

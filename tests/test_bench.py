@@ -195,5 +195,5 @@ def test_the_warm_up_scenario_reaches_the_kinetic_update_its_exact_rounds_and_a_
 
     monkeypatch.setattr(Mesh, "carried_to", carry)
     monkeypatch.setattr(runner, "_WARM", set())
-    runner._warm_up("channel-sequence", PlannerConfig())
+    runner.warm_up("channel-sequence", PlannerConfig())
     assert calls["_kinetic_update"] > 0 and calls["_exact_rounds"] > 0 and calls["carried"] > 0

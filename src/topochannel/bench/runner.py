@@ -106,11 +106,12 @@ FIRST_DEFAULTS = {"sim.warm_start": False}  # each setting whose default changed
 # default: what a folder's runs used if its bench.json predates the setting
 
 
-def _warm_up(method: str, config: PlannerConfig) -> None:
+def warm_up(method: str, config: PlannerConfig) -> None:
     """A few closed-loop cycles of synthetic scenario :data:`WARM_UP_SEED`, once per process, method and
     configuration, so that the compiled kernels are loaded (from numba's cache: 0.2-0.4 s) before a run's first
-    cycle is timed, not in it: warm-started, so that the cycles after the first load the kernels of a carried mesh
-    too. Whatever goes wrong in it is left to the runs themselves to meet and report."""
+    cycle is timed, not in it; for a planner in a timed loop of one's own too. Warm-started, so that the cycles after
+    the first load the kernels of a carried mesh, and on a scene whose cycles reach the exact rounds, which a scene's
+    own first plans may not. Whatever goes wrong in it is left to the runs themselves to meet and report."""
     with _WARM_LOCK:
         if (method, config) in _WARM:
             return
@@ -123,7 +124,7 @@ def _warm_up(method: str, config: PlannerConfig) -> None:
 
 
 def _run_one(scenario: Scenario, method: str, config: PlannerConfig, sim: SimConfig) -> dict:
-    _warm_up(method, config)
+    warm_up(method, config)
     return simulate(scenario, method, config, sim).to_record()
 
 
