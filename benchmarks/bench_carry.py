@@ -12,7 +12,9 @@ there with it. Each carry runs ``--repeat`` times; its fastest run counts. It pr
 the triangles per mesh, the share of carries whose old triangles turned over at the new positions (then the
 motion is followed by certificate flips, the hull's nodes first: ``followed``), the mean and largest time of a
 carry, the mean time of a new mesh of the same points by the same backend (``Mesh``, its settling included) and the
-ratio of the two; and checks that every carry gives the new mesh's triangles.
+ratio of the two, and the carries that gave None (a node left the hull, a triangle turned over in the hull's move,
+the flips passed their bound: the planner then triangulates; their time is counted too); and checks that every other
+carry gives the new mesh's triangles.
 """
 
 from __future__ import annotations
@@ -40,9 +42,9 @@ def main() -> None:
     args = ap.parse_args()
     cfg = tc.PlannerConfig()
     print(f"{'scene':<15} {'carries':>7} {'triangles':>9} {'followed':>8} {'carry ms':>8} {'max ms':>7} "
-          f"{'new mesh ms':>11} {'carry / new':>11}")
+          f"{'new mesh ms':>11} {'carry / new':>11} {'gave None':>9}")
     for name in args.scenes.split(","):
-        carry, fresh, followed, tris = [], [], [], []
+        carry, fresh, followed, tris, none = [], [], [], [], 0
         for seed in parse_seeds(args.seeds):
             scene, ego, goal = make(name, seed)
             last = tc.plan(scene, ego, goal, config=cfg)
@@ -54,7 +56,8 @@ def main() -> None:
                 followed.append(not np.all(orient2d(points[s[:, 0]], points[s[:, 1]], points[s[:, 2]]) > 0))
                 carried = old.carried_to(points)
                 new = tc.Mesh(points, old.radii, old.walls, backend=cfg.mesh_backend)
-                if carried is None or mesh_triangles(carried) != mesh_triangles(new):
+                none += carried is None
+                if carried is not None and mesh_triangles(carried) != mesh_triangles(new):
                     raise SystemExit(f"{name} seed {seed} cycle {k}: the carry did not give the new mesh")
                 carry.append(run_times(lambda: old.carried_to(points), args.repeat).min())
                 fresh.append(run_times(lambda: tc.Mesh(points, old.radii, old.walls, backend=cfg.mesh_backend),
@@ -63,7 +66,7 @@ def main() -> None:
                 last = tc.plan(here, ego, goal, config=cfg, previous=last)
         c, f = np.array(carry), np.array(fresh)
         print(f"{name:<15} {len(c):>7} {np.mean(tris):>9.0f} {np.mean(followed):>8.0%} {c.mean() * 1e3:>8.2f} "
-              f"{c.max() * 1e3:>7.2f} {f.mean() * 1e3:>11.2f} {c.mean() / f.mean():>11.2f}")
+              f"{c.max() * 1e3:>7.2f} {f.mean() * 1e3:>11.2f} {c.mean() / f.mean():>11.2f} {none:>9}")
 
 
 def mesh_triangles(mesh: tc.Mesh) -> set:

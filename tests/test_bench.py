@@ -170,6 +170,15 @@ def test_each_process_warms_up_once_per_method_before_its_first_timed_cycle(monk
                     (warm, "astar", other, runner.WARM_UP_CYCLES), (scenario.name, "astar", other, None)]
 
 
+def test_warm_up_refuses_a_method_or_configuration_that_is_none():
+    from topochannel.bench import warm_up
+
+    with pytest.raises(InvalidConfigError, match="method='chanel-sequence' is not valid"):
+        warm_up("chanel-sequence", PlannerConfig())
+    with pytest.raises(InvalidConfigError, match="config must be a PlannerConfig, got NoneType"):
+        warm_up("astar", None)
+
+
 def test_the_warm_up_scenario_reaches_the_kinetic_update_its_exact_rounds_and_a_carried_mesh(monkeypatch):
     # The warm-up is there to load every kernel a run's first cycle would: its cycles must go through the kinetic
     # update and the exact rounds after it (the last kernels a plan reaches, only where four nodes are co-circular).

@@ -23,6 +23,13 @@ def _scene(**over):
     return tc.Scene(args["positions"], args["velocities"], args["radii"], args["kinds"], **kw)
 
 
+class _Unhashed:
+    """Not a kind name, and its hash fails with an error of its own."""
+
+    def __hash__(self):
+        raise ValueError("no hash")
+
+
 def _with(arr, i, j, v):
     out = np.array(arr, dtype=float)
     out[i, j] = v
@@ -50,6 +57,7 @@ def test_valid_scene_is_read_only_and_complete():
     (dict(kinds=["static", "dynamic", b"virtual"]), "kinds", 2),  # bytes, not str
     (dict(kinds=["static", "car", "bike"]), "kinds", 1),  # the first of two
     (dict(kinds=["static", "dynamic", np.str_("lorry")]), "kinds", 2),
+    (dict(kinds=["static", _Unhashed(), "virtual"]), "kinds", 1),  # read by equality, as every name not a str
     (dict(velocities=_with(VEL, 0, 0, 0.1)), "velocities", 0),  # a moving static node
     (dict(velocities=_with(VEL, 2, 1, -0.2)), "velocities", 2),  # a moving virtual node
     (dict(positions=[[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]]), "positions", 2),  # duplicate of node 0

@@ -873,7 +873,7 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     if not _inside_hull(simp, nbr, p_to, vel):
         return _FAILED
     bv = _node_motion(base, vel)
-    upright = not bv[:, 4].any()  # no node moves, no flips to come: the triangles are checked before the pass
+    upright = not bv[:, 4].any()  # no node moves, no certificate flips: the triangles are checked before the pass
     if upright and not _all_upright(simp, p_to, valid):
         return _FAILED
     big_base, big_vel = np.abs(base).max(), np.abs(vel).max()

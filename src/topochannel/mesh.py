@@ -46,7 +46,8 @@ TRIANGLE_MAX_COORDINATE = 1e70  # m from the points' centre: the triangle backen
 # nodes: from here a chain of kinetic moves hands each mesh its claims on edges staying Delaunay (below, what they
 # save the next move costs less than keeping them; docs/performance.md)
 SURE_CARRY_MIN_NODES = 600
-LOCATE_MARGIN = 1e-9  # of |a - q| |b - q| per edge (a, b): a walk's answer stands where q is this far inside each
+LOCATE_MARGIN = 1e-9  # of |ax - qx| |by - qy| + |ay - qy| |bx - qx| per edge (a, b): a walk's answer stands
+# where q is this far inside each
 _NEXT = np.array([1, 2, 0])
 _PREV = np.array([2, 0, 1])
 

@@ -30,6 +30,7 @@ __all__ = [
 KINDS = ("static", "dynamic", "virtual")
 STATIC, DYNAMIC, VIRTUAL = 0, 1, 2
 _KIND_CODES = {k: i for i, k in enumerate(KINDS)}
+_NAME_TYPES = {str, np.str_}  # of kind names a dictionary finds as equality would
 
 
 def _kind_code(k) -> int:
@@ -39,10 +40,12 @@ def _kind_code(k) -> int:
 
 def _kind_codes(kinds: list) -> np.ndarray:
     """The code of each kind name (int8), -1 for a name that is none of :data:`KINDS`."""
-    try:  # plain names: one dictionary look-up each
-        return np.fromiter(map(_KIND_CODES.__getitem__, kinds), dtype=np.int8, count=len(kinds))
-    except (KeyError, TypeError):
-        return np.array([_KIND_CODES.get(k, -1) if type(k) is str else _kind_code(k) for k in kinds], dtype=np.int8)
+    if set(map(type, kinds)) <= _NAME_TYPES:  # names: one dictionary look-up each, as equality would find them
+        try:
+            return np.fromiter(map(_KIND_CODES.__getitem__, kinds), dtype=np.int8, count=len(kinds))
+        except KeyError:
+            pass
+    return np.array([_KIND_CODES.get(k, -1) if type(k) is str else _kind_code(k) for k in kinds], dtype=np.int8)
 
 
 def _first_duplicate(pos: np.ndarray) -> tuple[int, int] | None:

@@ -111,7 +111,11 @@ def warm_up(method: str, config: PlannerConfig) -> None:
     configuration, so that the compiled kernels are loaded (from numba's cache: 0.2-0.4 s) before a run's first
     cycle is timed, not in it; for a planner in a timed loop of one's own too. Warm-started, so that the cycles after
     the first load the kernels of a carried mesh, and on a scene whose cycles reach the exact rounds, which a scene's
-    own first plans may not. Whatever goes wrong in it is left to the runs themselves to meet and report."""
+    own first plans may not. Whatever goes wrong in its cycles is left to the runs themselves to meet and report;
+    a method or configuration that is none is refused (:class:`topochannel.InvalidConfigError`)."""
+    check_option("method", method, METHODS)
+    if not isinstance(config, PlannerConfig):
+        raise InvalidConfigError(f"config must be a PlannerConfig, got {type(config).__name__}")
     with _WARM_LOCK:
         if (method, config) in _WARM:
             return
