@@ -30,8 +30,9 @@ def test_ctrl_c_keeps_finished_runs_and_the_command_resumes(tmp_path):
         time.sleep(0.05)
     assert proc.poll() is None, "the run finished before it could be interrupted"
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130
+    out_text, err = proc.communicate(timeout=60)
+    lines_kept = runs.read_text().count("\n")
+    assert proc.returncode == 130, f"exit {proc.returncode}, {lines_kept} run(s) kept; {out_text!r}, {err!r}"
     lines = [ln for ln in err.strip().splitlines() if ln.strip()]
     assert len(lines) == 1 and "interrupted" in lines[0] and "Traceback" not in err
     kept = [json.loads(ln) for ln in runs.read_text().splitlines()]
