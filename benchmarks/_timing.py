@@ -84,6 +84,11 @@ def floor_time(scene: tc.Scene, cfg: tc.PlannerConfig, repeat: int) -> float:
     return float(np.median(run_times(triangulator(plan_points(scene, cfg), cfg.mesh_backend), repeat)))
 
 
+def row_triangles(simplices: np.ndarray) -> set:
+    """The triangles of (T, 3) rows as sorted node-id triples, whichever rows hold them and in whatever order."""
+    return set(map(tuple, np.sort(np.asarray(simplices), axis=1).tolist()))
+
+
 STAGES = ("triangulation", "transmission", "search", "events", "anchors", "prediction", "funnel")
 
 

@@ -28,7 +28,7 @@ from topochannel.planner import plan_points
 from topochannel.predicates import orient2d
 from topochannel.synthetic import parse_seeds
 
-from _timing import advanced, run_times
+from _timing import advanced, row_triangles, run_times
 from scenes import make
 
 
@@ -57,7 +57,7 @@ def main() -> None:
                 carried = old.carried_to(points)
                 new = tc.Mesh(points, old.radii, old.walls, backend=cfg.mesh_backend)
                 none += carried is None
-                if carried is not None and mesh_triangles(carried) != mesh_triangles(new):
+                if carried is not None and row_triangles(carried.simplices) != row_triangles(new.simplices):
                     raise SystemExit(f"{name} seed {seed} cycle {k}: the carry did not give the new mesh")
                 carry.append(run_times(lambda: old.carried_to(points), args.repeat).min())
                 fresh.append(run_times(lambda: tc.Mesh(points, old.radii, old.walls, backend=cfg.mesh_backend),
@@ -67,11 +67,6 @@ def main() -> None:
         c, f = np.array(carry), np.array(fresh)
         print(f"{name:<15} {len(c):>7} {np.mean(tris):>9.0f} {np.mean(followed):>8.0%} {c.mean() * 1e3:>8.2f} "
               f"{c.max() * 1e3:>7.2f} {f.mean() * 1e3:>11.2f} {c.mean() / f.mean():>11.2f} {none:>9}")
-
-
-def mesh_triangles(mesh: tc.Mesh) -> set:
-    """The mesh's triangles as sorted node-id triples, whichever rows hold them."""
-    return set(map(tuple, np.sort(mesh.simplices, axis=1).tolist()))
 
 
 if __name__ == "__main__":

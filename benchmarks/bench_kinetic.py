@@ -36,6 +36,7 @@ from topochannel.datasets import DATASETS
 from topochannel.kinetic import SureEdges, kinetic_update
 from topochannel.synthetic import parse_seeds
 
+from _timing import row_triangles
 from scenes import make
 
 
@@ -78,7 +79,7 @@ CYCLES = 15  # closed-loop cycles per recorded scenario of a data set
 def triangles(rows: tuple[np.ndarray, np.ndarray] | None) -> set | None:
     """The triangles of an update's rows as sets of node ids (None for none): the ways may store them in other
     rows."""
-    return None if rows is None else {frozenset(r) for r in rows[0].tolist()}
+    return None if rows is None else row_triangles(rows[0])
 
 
 def fastest(fn, repeat: int) -> float:

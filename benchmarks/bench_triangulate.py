@@ -27,7 +27,7 @@ from topochannel.mesh import _backend_mesh
 from topochannel.planner import plan_points
 from topochannel.synthetic import parse_seeds
 
-from _timing import run_times, triangulator
+from _timing import row_triangles, run_times, triangulator
 from scenes import make
 
 
@@ -44,7 +44,7 @@ def points_of(name: str, seed: int, cfg: tc.PlannerConfig) -> np.ndarray:
 
 def triangles(points: np.ndarray, backend: str) -> set:
     """The backend's own triangles (before a ``Mesh`` settles them), as sorted node-id triples."""
-    return set(map(tuple, np.sort(_backend_mesh(points, backend)[0], axis=1).tolist()))
+    return row_triangles(_backend_mesh(points, backend)[0])
 
 
 def main() -> None:
