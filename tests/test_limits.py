@@ -1,10 +1,13 @@
 """Bounded work and determinism: every plan stops within its configured limits and says why; the same inputs give
 bit-identical outputs. Also the event polynomial on exactly co-circular quads."""
 
+import math
+
 import numpy as np
 import pytest
 
 import topochannel as tc
+from topochannel import channel as channel_module
 from topochannel.events import first_inside_exact, incircle_polynomial
 from topochannel.examples import road_scene
 from topochannel.predicates import incircle_sign
@@ -33,6 +36,49 @@ def test_max_segments_is_hit_on_the_closing_gate():
     assert p.status is tc.PlanStatus.MAX_SEGMENTS and len(p.segments) == 1 and p.ok
     assert p.segments[0].t_end == full.segments[0].t_end
     assert np.array_equal(p.path[-1], p.segments[0].subgoal)
+
+
+def _segments(p: tc.Plan) -> list:
+    return [(s.triangles.tobytes(), s.t_start, s.t_end, s.subgoal.tobytes(), s.cut) for s in p.segments]
+
+
+def test_time_budget_ends_the_plan_with_the_segment_in_progress(monkeypatch):
+    """A stand-in clock runs out after the k-th segment's check: the plan then is the one ``max_segments=k``
+    gives, segment for segment and path, with status ``time_budget``; and the clock is read once per segment."""
+    scene, ego, goal = road_scene(1)
+    full = tc.plan(scene, ego, goal)
+    assert full.status is tc.PlanStatus.MAX_SEGMENTS and len(full.segments) == 8
+    for k in range(1, 8):
+        reads = []
+
+        def clock(k=k, reads=reads):
+            reads.append(None)
+            return 0.0 if len(reads) < k else math.inf  # 0.0: before any deadline; inf: after every one
+
+        monkeypatch.setattr(channel_module, "_now", clock)
+        p = tc.plan(scene, ego, goal, config=tc.PlannerConfig(time_budget=0.05))
+        capped = tc.plan(scene, ego, goal, config=tc.PlannerConfig(max_segments=k))
+        assert p.status is tc.PlanStatus.TIME_BUDGET and p.ok and p.status.partial
+        assert len(reads) == k and len(p.segments) == k
+        assert f"after {k} segment(s)" in p.reason
+        assert _segments(p) == _segments(capped) and np.array_equal(p.path, capped.path)
+
+
+def test_time_budget_on_the_real_clock():
+    """A nanosecond's budget leaves the first segment only; a budget no plan reaches changes nothing; the
+    baselines, one channel each, ignore it."""
+    scene, ego, goal = road_scene(3)
+    full = tc.plan(scene, ego, goal)
+    first = tc.plan(scene, ego, goal, config=tc.PlannerConfig(max_segments=1))
+    short = tc.plan(scene, ego, goal, config=tc.PlannerConfig(time_budget=1e-9))
+    assert short.status is tc.PlanStatus.TIME_BUDGET and _segments(short) == _segments(first)
+    assert np.array_equal(short.path, first.path)
+    long = tc.plan(scene, ego, goal, config=tc.PlannerConfig(time_budget=1e6))
+    assert long.status is full.status and _segments(long) == _segments(full) and np.array_equal(long.path, full.path)
+    for method in ("timed-astar", "astar"):
+        a = tc.plan(scene, ego, goal, method=method)
+        b = tc.plan(scene, ego, goal, method=method, config=tc.PlannerConfig(time_budget=1e-9))
+        assert b.status is a.status and _segments(b) == _segments(a)
 
 
 @pytest.mark.parametrize("horizon, n_segments", [(0.5, 1), (10.0, 2)])

@@ -177,6 +177,9 @@ def test_non_finite_goal():
     (dict(max_expansions=0), "max_expansions"),
     (dict(corner_margin=0.0), "corner_margin"),
     (dict(min_event_gap=math.inf), "min_event_gap"),
+    (dict(time_budget=-0.05), "time_budget"),
+    (dict(time_budget=math.nan), "time_budget"),
+    (dict(time_budget=math.inf), "time_budget"),
     (dict(event_mode="fast"), "exact"),
     (dict(mesh_backend="cgal"), "'scipy', 'incremental', 'triangle'"),
 ])
@@ -195,8 +198,9 @@ def test_config_replace_validates_and_rejects_unknown_fields():
 
 
 def test_config_from_key_value_strings():
-    cfg = tc.PlannerConfig.from_strings(["max_segments=4", "alpha=0.5", "mesh-backend=incremental"])
-    assert (cfg.max_segments, cfg.alpha, cfg.mesh_backend) == (4, 0.5, "incremental")
+    cfg = tc.PlannerConfig.from_strings(["max_segments=4", "alpha=0.5", "mesh-backend=incremental",
+                                         "time_budget=0.05"])
+    assert (cfg.max_segments, cfg.alpha, cfg.mesh_backend, cfg.time_budget) == (4, 0.5, "incremental", 0.05)
     assert isinstance(cfg.max_segments, int) and cfg.horizon == tc.PlannerConfig().horizon
     assert tc.PlannerConfig.from_strings(None) == tc.PlannerConfig()
     for items, words in [(["alpha"], "write KEY=VALUE"),

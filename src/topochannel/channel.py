@@ -47,6 +47,8 @@ class PlanStatus(str, Enum):
     """Every segment found; the last one reaches the goal."""
     MAX_SEGMENTS = "max_segments"
     """Partial: stopped after ``max_segments`` segments; the path ends at the last subgoal."""
+    TIME_BUDGET = "time_budget"
+    """Partial: stopped after the segment in progress when ``time_budget`` ran out; the path ends at its subgoal."""
     HORIZON = "horizon"
     """Partial: the plan reaches the horizon (events are predicted up to it only); the last segment ends there, at
     the ego's estimated position then (or at an event exactly at the horizon); the path ends at its subgoal."""
@@ -77,6 +79,7 @@ class PlanStatus(str, Enum):
 
 
 _FAILURES = {PlanStatus.NO_CHANNEL, PlanStatus.UNREACHABLE, PlanStatus.SEARCH_LIMIT, PlanStatus.FUNNEL_FAILED}
+_now = time.perf_counter  # the time budget's clock, its own name so that a test can put a clock of its own there
 
 
 @dataclass(frozen=True)
@@ -316,7 +319,8 @@ def single_channel(mesh: Mesh, start: np.ndarray, goal: np.ndarray, speed: float
 
 def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarray, walls: np.ndarray,
                      start: np.ndarray, goal: np.ndarray, speed: float, ego_radius: float, cfg: PlannerConfig,
-                     mesh0: Mesh | None = None, timings: dict | None = None) -> SequenceResult:
+                     mesh0: Mesh | None = None, timings: dict | None = None, deadline: float | None = None
+                     ) -> SequenceResult:
     """Build the channel sequence from ``start`` to ``goal``.
 
     Parameters
@@ -336,6 +340,9 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         walls (``walls`` is read only where ``mesh0`` is None).
     timings : dict, optional
         Seconds per stage are added to it.
+    deadline : float, optional
+        A time on :func:`time.perf_counter`'s clock, s: a segment that ends after it is the last one (status
+        ``time_budget``). None sets none.
     """
     res = SequenceResult([], PlanStatus.SUCCESS, "", timings={} if timings is None else timings)
     clock = _Clock(res.timings)
@@ -451,8 +458,9 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
             return res
         retried = False
         tau = mesh_time + ev.time
+        out_of_time = deadline is not None and _now() >= deadline
         for _attempt in range(2):
-            last = len(res.segments) + 1 >= cfg.max_segments or tau >= cfg.horizon
+            last = len(res.segments) + 1 >= cfg.max_segments or tau >= cfg.horizon or out_of_time
             t_next = tau + cfg.rebuild_delay
             e, k, k0, subgoal = _cut(ch, ids, ev, tau, mesh_time, points, velocities, radii, extra, speed,
                                      None if last else (lambda k, t=t_next: exists(t, k)))
@@ -482,6 +490,10 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
             if len(res.segments) >= cfg.max_segments:
                 res.status = PlanStatus.MAX_SEGMENTS
                 res.reason = f"stopped after {cfg.max_segments} segment(s)"
+            elif tau < cfg.horizon:
+                res.status = PlanStatus.TIME_BUDGET
+                res.reason = (f"the {cfg.time_budget} s time budget ran out after {len(res.segments)} segment(s), "
+                              f"at t={tau:.3f} s")
             else:
                 res.status = PlanStatus.HORIZON
                 res.reason = f"next event at t={tau:.3f} s reaches the {cfg.horizon} s horizon"

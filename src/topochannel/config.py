@@ -45,6 +45,13 @@ class PlannerConfig:
     """Channel segments per plan at most; the plan stops with status ``max_segments`` after that many."""
     horizon: float = 30.0
     """Planning horizon, s: the plan stops with status ``horizon`` when an event falls after it."""
+    time_budget: float = 0.0
+    """Time a ``channel-sequence`` plan may take, s, from the call to :func:`topochannel.plan`; 0 sets no budget.
+    Once it has passed, no segment after the one in progress is started and the plan stops with status
+    ``time_budget`` (a partial result, as ``max_segments``). The first segment is always planned, so a plan can
+    overrun the budget by one segment's work (a predicted mesh, a search, an event prediction), and by the first
+    triangulation and search where those alone take longer. A budget makes the number of segments depend on the
+    machine's speed; the default keeps plans deterministic. The baselines plan one channel and ignore it."""
     max_expansions: int = 100_000
     """Search expansions per graph search at most."""
     max_nodes: int = 200_000
@@ -118,7 +125,7 @@ class PlannerConfig:
         check_option("mesh_backend", self.mesh_backend, MESH_BACKENDS)
         check_option("mesh_updates", self.mesh_updates, MESH_UPDATES)
         positive = ("event_resolution", "horizon", "corner_margin")
-        non_negative = ("padding", "alpha", "beta", "rebuild_delay", "min_event_gap")
+        non_negative = ("padding", "alpha", "beta", "rebuild_delay", "min_event_gap", "time_budget")
         for f in fields(self):
             v = getattr(self, f.name)
             if f.name in ("event_mode", "mesh_backend", "mesh_updates"):

@@ -197,8 +197,9 @@ def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config:
                               can_receive=receive)
         velocities = trans.velocities
         timings["transmission"] = time.perf_counter() - t0
+        deadline = t_total + cfg.time_budget if cfg.time_budget > 0 else None
         res = channel_sequence(points, velocities, radii, scene.walls, start, goal, ego.speed, ego.radius, cfg,
-                               mesh0=mesh, timings=timings)
+                               mesh0=mesh, timings=timings, deadline=deadline)
     else:
         velocities = own
         strategy = (DistanceStrategy(2 * extra) if method == "astar"
