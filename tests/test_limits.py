@@ -1,7 +1,7 @@
 """Bounded work and determinism: every plan stops within its configured limits and says why; the same inputs give
 bit-identical outputs. Also the event polynomial on exactly co-circular quads."""
 
-import math
+import time
 
 import numpy as np
 import pytest
@@ -42,24 +42,25 @@ def _segments(p: tc.Plan) -> list:
     return [(s.triangles.tobytes(), s.t_start, s.t_end, s.subgoal.tobytes(), s.cut) for s in p.segments]
 
 
-def test_time_budget_ends_the_plan_with_the_segment_in_progress(monkeypatch):
-    """A stand-in clock runs out after the k-th segment's check: the plan then is the one ``max_segments=k``
-    gives, segment for segment and path, with status ``time_budget``; and the clock is read once per segment."""
+def test_time_budget_ends_the_plan_where_the_next_segment_would_pass_it(monkeypatch):
+    """A stand-in clock on which each segment takes 10 s, and a budget of 10 k + 5 s: a k + 1-th segment would
+    end past it, so the plan stops after k, and is the one ``max_segments=k`` gives, segment for segment and
+    path, with status ``time_budget``. The clock is read at the start and once per segment."""
     scene, ego, goal = road_scene(1)
     full = tc.plan(scene, ego, goal)
     assert full.status is tc.PlanStatus.MAX_SEGMENTS and len(full.segments) == 8
     for k in range(1, 8):
-        reads = []
+        start, reads = time.perf_counter(), []
 
-        def clock(k=k, reads=reads):
+        def clock(start=start, reads=reads):
             reads.append(None)
-            return 0.0 if len(reads) < k else math.inf  # 0.0: before any deadline; inf: after every one
+            return start + 10.0 * (len(reads) - 1)
 
         monkeypatch.setattr(channel_module, "_now", clock)
-        p = tc.plan(scene, ego, goal, config=tc.PlannerConfig(time_budget=0.05))
+        p = tc.plan(scene, ego, goal, config=tc.PlannerConfig(time_budget=10.0 * k + 5.0))
         capped = tc.plan(scene, ego, goal, config=tc.PlannerConfig(max_segments=k))
         assert p.status is tc.PlanStatus.TIME_BUDGET and p.ok and p.status.partial
-        assert len(reads) == k and len(p.segments) == k
+        assert len(reads) == k + 1 and len(p.segments) == k
         assert f"after {k} segment(s)" in p.reason
         assert _segments(p) == _segments(capped) and np.array_equal(p.path, capped.path)
 

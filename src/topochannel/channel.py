@@ -341,11 +341,13 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
     timings : dict, optional
         Seconds per stage are added to it.
     deadline : float, optional
-        A time on :func:`time.perf_counter`'s clock, s: a segment that ends after it is the last one (status
-        ``time_budget``). None sets none.
+        A time on :func:`time.perf_counter`'s clock, s. After each segment, another is started only if it would
+        end before the deadline, taken to last as long as the segment just made (from this call for the first);
+        else that segment is the last one (status ``time_budget``). None sets no deadline.
     """
     res = SequenceResult([], PlanStatus.SUCCESS, "", timings={} if timings is None else timings)
     clock = _Clock(res.timings)
+    checked = _now() if deadline is not None else 0.0  # the budget's last look at the clock, s
     points = np.ascontiguousarray(points, dtype=float)
     velocities = np.ascontiguousarray(velocities, dtype=float)
     radii = np.ascontiguousarray(radii, dtype=float)
@@ -458,7 +460,11 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
             return res
         retried = False
         tau = mesh_time + ev.time
-        out_of_time = deadline is not None and _now() >= deadline
+        out_of_time = False
+        if deadline is not None:
+            # Another segment would take about as long as this one did: start it only if that ends in time.
+            now = _now()
+            out_of_time, checked = 2.0 * now - checked >= deadline, now
         for _attempt in range(2):
             last = len(res.segments) + 1 >= cfg.max_segments or tau >= cfg.horizon or out_of_time
             t_next = tau + cfg.rebuild_delay
