@@ -43,9 +43,10 @@ def _segments(p: tc.Plan) -> list:
 
 
 def test_time_budget_ends_the_plan_where_the_next_segment_would_pass_it(monkeypatch):
-    """A stand-in clock on which each segment takes 10 s, and a budget of 10 k + 5 s: a k + 1-th segment would
-    end past it, so the plan stops after k, and is the one ``max_segments=k`` gives, segment for segment and
-    path, with status ``time_budget``. The clock is read at the start and once per segment."""
+    """A stand-in clock on which the plan reaches its first segment's end 10 s after it starts and each later
+    segment takes 10 s, and a budget of 10 k + 5 s: a k + 1-th segment would end past it, so the plan stops after
+    k, and is the one ``max_segments=k`` gives, segment for segment and path, with status ``time_budget``. The
+    clock is read once per segment."""
     scene, ego, goal = road_scene(1)
     full = tc.plan(scene, ego, goal)
     assert full.status is tc.PlanStatus.MAX_SEGMENTS and len(full.segments) == 8
@@ -54,13 +55,13 @@ def test_time_budget_ends_the_plan_where_the_next_segment_would_pass_it(monkeypa
 
         def clock(start=start, reads=reads):
             reads.append(None)
-            return start + 10.0 * (len(reads) - 1)
+            return start + 10.0 * len(reads)
 
         monkeypatch.setattr(channel_module, "_now", clock)
         p = tc.plan(scene, ego, goal, config=tc.PlannerConfig(time_budget=10.0 * k + 5.0))
         capped = tc.plan(scene, ego, goal, config=tc.PlannerConfig(max_segments=k))
         assert p.status is tc.PlanStatus.TIME_BUDGET and p.ok and p.status.partial
-        assert len(reads) == k + 1 and len(p.segments) == k
+        assert len(reads) == k and len(p.segments) == k
         assert f"after {k} segment(s)" in p.reason
         assert _segments(p) == _segments(capped) and np.array_equal(p.path, capped.path)
 

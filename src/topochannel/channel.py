@@ -319,7 +319,8 @@ def single_channel(mesh: Mesh, start: np.ndarray, goal: np.ndarray, speed: float
 
 def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarray, walls: np.ndarray,
                      start: np.ndarray, goal: np.ndarray, speed: float, ego_radius: float, cfg: PlannerConfig,
-                     mesh0: Mesh | None = None, timings: dict | None = None, deadline: float | None = None
+                     mesh0: Mesh | None = None, timings: dict | None = None,
+                     budget: tuple[float, float] | None = None
                      ) -> SequenceResult:
     """Build the channel sequence from ``start`` to ``goal``.
 
@@ -340,14 +341,14 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         walls (``walls`` is read only where ``mesh0`` is None).
     timings : dict, optional
         Seconds per stage are added to it.
-    deadline : float, optional
-        A time on :func:`time.perf_counter`'s clock, s. After each segment, another is started only if it would
-        end before the deadline, taken to last as long as the segment just made (from this call for the first);
-        else that segment is the last one (status ``time_budget``). None sets no deadline.
+    budget : (float, float), optional
+        When the plan started and its deadline, s on :func:`time.perf_counter`'s clock. After each segment another
+        is started only if it would end by the deadline, taken to last as long as the segment just made (the
+        first: as long as the plan so far); else that segment is the last one (status ``time_budget``). None sets
+        no deadline.
     """
     res = SequenceResult([], PlanStatus.SUCCESS, "", timings={} if timings is None else timings)
     clock = _Clock(res.timings)
-    checked = _now() if deadline is not None else 0.0  # the budget's last look at the clock, s
     points = np.ascontiguousarray(points, dtype=float)
     velocities = np.ascontiguousarray(velocities, dtype=float)
     radii = np.ascontiguousarray(radii, dtype=float)
@@ -461,10 +462,11 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         retried = False
         tau = mesh_time + ev.time
         out_of_time = False
-        if deadline is not None:
+        if budget is not None:
             # Another segment would take about as long as this one did: start it only if that ends in time.
             now = _now()
-            out_of_time, checked = 2.0 * now - checked >= deadline, now
+            out_of_time = 2.0 * now - budget[0] >= budget[1]
+            budget = (now, budget[1])
         for _attempt in range(2):
             last = len(res.segments) + 1 >= cfg.max_segments or tau >= cfg.horizon or out_of_time
             t_next = tau + cfg.rebuild_delay

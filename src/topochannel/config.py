@@ -47,12 +47,12 @@ class PlannerConfig:
     """Planning horizon, s: the plan stops with status ``horizon`` when an event falls after it."""
     time_budget: float = 0.0
     """Time a ``channel-sequence`` plan may take, s, from the call to :func:`topochannel.plan`; 0 sets no budget.
-    After each segment the next one is started only if, taking as long as the segment just made, it would end
-    within the budget; else the plan stops there with status ``time_budget`` (a partial result, as
-    ``max_segments``). The first segment is always planned, and a segment can take longer than the one before it
-    (a longer window to predict, a longer search), so the budget is a target, not a bound. It makes the number of
-    segments depend on the machine's speed; the default keeps plans deterministic. The baselines plan one channel
-    and ignore it."""
+    After each segment the next one is started only if, taking as long as the segment just made (the first: as
+    long as the plan so far, its present mesh included), it would end within the budget; else the plan stops
+    there with status ``time_budget`` (a partial result, as ``max_segments``). The first segment is always
+    planned, and a segment can take longer than the one before it (a longer window to predict, a longer search),
+    so the budget is a target, not a bound. It makes the number of segments depend on the machine's speed; the
+    default keeps plans deterministic. The baselines plan one channel and ignore it."""
     max_expansions: int = 100_000
     """Search expansions per graph search at most."""
     max_nodes: int = 200_000

@@ -197,9 +197,9 @@ def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config:
                               can_receive=receive)
         velocities = trans.velocities
         timings["transmission"] = time.perf_counter() - t0
-        deadline = t_total + cfg.time_budget if cfg.time_budget > 0 else None
+        budget = (t_total, t_total + cfg.time_budget) if cfg.time_budget > 0 else None
         res = channel_sequence(points, velocities, radii, scene.walls, start, goal, ego.speed, ego.radius, cfg,
-                               mesh0=mesh, timings=timings, deadline=deadline)
+                               mesh0=mesh, timings=timings, budget=budget)
     else:
         velocities = own
         strategy = (DistanceStrategy(2 * extra) if method == "astar"
