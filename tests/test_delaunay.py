@@ -69,6 +69,40 @@ def test_hilbert_order_steps_one_cell_at_a_time_on_a_16_by_16_grid():
     assert pts[order[0]].tolist() == [0.0, 0.0]
 
 
+def _hilbert_index(x: int, y: int, levels: int) -> int:
+    """The Hilbert curve's index of cell (x, y) of a 2**levels grid, one level at a time (the curve's definition,
+    as a reference for the compiled keys, which read two levels at once from a table)."""
+    side = 1 << levels
+    d, s = 0, side >> 1
+    while s > 0:
+        rx, ry = int(bool(x & s)), int(bool(y & s))
+        d += s * s * ((3 * rx) ^ ry)
+        if ry == 0:
+            if rx == 1:
+                x, y = side - 1 - x, side - 1 - y
+            x, y = y, x
+        s >>= 1
+    return d
+
+
+@settings(derandomize=True, max_examples=80, deadline=None)
+@given(st.integers(0, 10_000), st.integers(1, 200), st.sampled_from([2, 4, 8, 12, 16]),
+       st.sampled_from(["uniform", "grid", "thin", "line"]))
+def test_hilbert_keys_are_the_curves_index_cell_by_cell(seed, n, levels, layout):
+    rng = np.random.default_rng(seed)
+    pts = {"uniform": lambda: rng.uniform(-1e3, 1e3, (n, 2)),
+           "grid": lambda: rng.integers(0, 6, (n, 2)).astype(float),
+           "thin": lambda: rng.normal(0.0, 1.0, (n, 2)) * [1.0, 1e-9],
+           "line": lambda: np.column_stack([rng.uniform(0.0, 1.0, n), np.full(n, 0.5)])}[layout]()
+    side = 1 << levels
+    lo = pts.min(axis=0)
+    span = float((pts.max(axis=0) - lo).max())
+    scale = (side - 1) / span if span > 0 else 0.0
+    cells = np.minimum(((pts - lo) * scale).astype(np.int64), side - 1)
+    expected = [_hilbert_index(int(x), int(y), levels) * n + k for k, (x, y) in enumerate(cells)]
+    assert delaunay._hilbert_keys(pts, levels).tolist() == expected
+
+
 def test_insertion_order_is_one_hilbert_round_for_small_sets_and_spread_rounds_for_large_ones():
     rng = np.random.default_rng(7)
     small = rng.uniform(0.0, 10.0, (400, 2))

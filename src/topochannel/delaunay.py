@@ -31,7 +31,7 @@ DUPLICATE = 2  # two points coincide: ``info`` holds both indices
 UNDECIDABLE = 3  # a sign the expansions cannot give (coordinates outside predicates.EXACT_RANGE)
 LIMIT = 4  # a walk or a cavity passed its bound (a triangulation that is not Delaunay: a bug)
 
-HILBERT_LEVELS = 12  # bits per axis of the Hilbert curve the points are sorted along (a 4096 x 4096 grid)
+HILBERT_LEVELS = 12  # bits per axis of the Hilbert curve the points are sorted along (a 4096 x 4096 grid; even)
 BRIO_SEED = 7_340_993  # of the random rounds of the insertion order: fixed, so that a point set always gives one
 # mesh; not a small number, which points drawn for a test could share (the rounds would follow the points)
 BRIO_FIRST = 256  # points in the first round, about: fewer than 2 * BRIO_FIRST points make one round
@@ -84,30 +84,55 @@ def triangulate(points: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, tuple[
     return int(status), simp, nbr, (int(i), int(j))
 
 
+def _hilbert_steps() -> np.ndarray:
+    """The Hilbert curve two levels at a time, as a table: entry ``16 * state + 4 * x + y`` for the next two bits
+    ``x`` and ``y`` of each coordinate (high bit first) is ``16 * state' + digits``.
+
+    At each level the curve reads the bits (rx, ry) of the coordinates as the levels above have turned them, takes
+    the digit (3 rx) xor ry, and where ry is 0 turns them again: swapped, and complemented where rx is 1. Those
+    turns make up a group of four (swap and complement commute), so the state is two bits: 1 for swapped, 2 for
+    complemented."""
+    table = np.empty(64, dtype=np.int64)
+    for state in range(4):
+        for x in range(4):
+            for y in range(4):
+                st, digits = state, 0
+                for shift in (1, 0):
+                    bx, by = (x >> shift) & 1, (y >> shift) & 1
+                    rx, ry = (by, bx) if st & 1 else (bx, by)
+                    if st & 2:
+                        rx, ry = rx ^ 1, ry ^ 1
+                    digits = 4 * digits + ((3 * rx) ^ ry)
+                    if ry == 0:
+                        st ^= 1 | (2 if rx == 1 else 0)
+                table[16 * state + 4 * x + y] = 16 * st + digits
+    return table
+
+
+_HILBERT_STEPS = _hilbert_steps()
+
+
 @jit
 def _hilbert_keys(p, levels):
+    """Each point's index along the Hilbert curve of ``levels`` (even) bits per axis over the points' bounding
+    box, times N plus the point's own index (so that the keys are unique)."""
     n = p.shape[0]
     side = 1 << levels
     lo_x, lo_y = p[:, 0].min(), p[:, 1].min()
     span = max(p[:, 0].max() - lo_x, p[:, 1].max() - lo_y)
     scale = (side - 1) / span if span > 0 else 0.0
+    steps = _HILBERT_STEPS
     keys = np.empty(n, dtype=np.int64)
     for k in range(n):
         x = min(int((p[k, 0] - lo_x) * scale), side - 1)
         y = min(int((p[k, 1] - lo_y) * scale), side - 1)
         d = 0
-        s = side >> 1
-        while s > 0:
-            rx = 1 if x & s else 0
-            ry = 1 if y & s else 0
-            d += s * s * ((3 * rx) ^ ry)
-            if ry == 0:
-                if rx == 1:
-                    x = side - 1 - x
-                    y = side - 1 - y
-                x, y = y, x
-            s >>= 1
-        keys[k] = d * n + k  # unique: the sort needs no stability
+        state = 0
+        for shift in range(levels - 2, -1, -2):
+            e = steps[16 * state + 4 * ((x >> shift) & 3) + ((y >> shift) & 3)]
+            d = 16 * d + (e & 15)
+            state = e >> 4
+        keys[k] = d * n + k
     return keys
 
 
