@@ -10,6 +10,7 @@ import topochannel as tc
 from topochannel import delaunay
 from topochannel.errors import MeshError
 from topochannel.examples import road_scene
+from topochannel.kinetic import settle
 from topochannel.mesh import Mesh, corner_nodes
 from topochannel.predicates import orient2d
 
@@ -150,6 +151,30 @@ def test_integer_points_are_exactly_delaunay_with_every_point_kept(cells):
     h = hull_vertices(pts)
     assert mesh.n_triangles == 2 * len(pts) - 2 - h
     assert (mesh.neighbors == -1).sum() == h
+
+
+CIRCLE_25 = [(5, 0), (4, 3), (3, 4), (0, 5), (-3, 4), (-4, 3), (-5, 0), (-4, -3), (-3, -4), (0, -5), (3, -4),
+             (4, -3)]  # every integer point of x^2 + y^2 = 25: all co-circular
+
+
+@settings(derandomize=True, max_examples=150, deadline=None)
+@given(st.lists(st.tuples(st.integers(-4, 4), st.integers(-4, 4)), min_size=3, max_size=60, unique=True),
+       st.integers(0, 2**32 - 1), st.booleans())
+def test_ties_come_out_broken_by_the_mesh_rule_whatever_the_insertion_order(cells, seed, circle):
+    # Integer grids (co-circular quads everywhere) and points all on one circle, inserted in any order: the tie
+    # rule leaves Lawson's flips nothing to do, so the mesh needs no settling.
+    pts = np.array(CIRCLE_25 if circle else cells, dtype=float)
+    rng = np.random.default_rng(seed)
+    pts = pts[rng.permutation(len(pts))]  # the ids the rule reads, shuffled
+    status, simp, nbr, _, _ = delaunay._bowyer_watson(pts, rng.permutation(len(pts)).astype(np.int64))
+    if status == delaunay.COLLINEAR:
+        assert np.all(orient2d(pts[0], pts[1], pts[2:]) == 0)
+        return
+    assert status == delaunay.OK
+    assert settle(simp.copy(), nbr.copy(), pts) == 0
+    mesh = Mesh(pts, np.zeros(len(pts)), triangulation=(simp, nbr))  # checked and settled as given
+    check_valid_mesh(mesh)
+    assert mesh_triangles(mesh) == {tuple(sorted(r)) for r in simp.tolist()}
 
 
 def test_scene_meshes_match_qhull_once_settled():

@@ -10,8 +10,10 @@ circle, so points outside the hull are inserted as points inside are.
 
 Every sign comes from the float filter and, where it cannot decide, from Shewchuk's expansions
 (:mod:`topochannel.predicates`): the result is exactly Delaunay on the coordinates given. Where four points are
-exactly co-circular, the diagonal is the one the insertion order leaves (:class:`topochannel.mesh.Mesh` then
-settles it by its tie rule); points on the hull's edges are kept as vertices. Output in the form of
+exactly co-circular, a point on a triangle's circle counts as inside it where the mesh's tie rule
+(:func:`topochannel.kinetic.tie_flips`) would flip the edge it lies beyond: a symbolic perturbation, which gives the
+one mesh :class:`topochannel.mesh.Mesh` settles every backend's to, whatever the insertion order; points on the
+hull's edges are kept as vertices. Output in the form of
 :class:`scipy.spatial.Delaunay`: counter-clockwise ``simplices`` and ``neighbors`` (the triangle across the edge
 opposite each vertex, -1 at the hull).
 """
@@ -21,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._jit import jit, jit_inline
+from .kinetic import tie_flips
 from .predicates import UNDECIDED, incircle_exact, incircle_filter, orient_sign_of, scratch
 
 __all__ = ["triangulate", "insertion_order", "hilbert_order", "OK", "COLLINEAR", "DUPLICATE", "UNDECIDABLE", "LIMIT"]
@@ -154,7 +157,28 @@ def _in_circle(p, v, t, q, ghost, w):
         s = incircle_exact(p[a, 0], p[a, 1], p[b, 0], p[b, 1], p[c, 0], p[c, 1], p[q, 0], p[q, 1], w)
         if s == UNDECIDED:
             return UNDECIDED
+    if s == 0:
+        return _tie_inside(p, a, b, c, q, w)
     return 1 if s > 0 else 0
+
+
+@jit_inline
+def _tie_inside(p, a, b, c, q, w):
+    """Whether ``q``, exactly on the circle of counter-clockwise triangle (a, b, c), counts as inside it: 1 or 0
+    (:data:`UNDECIDED` where no sign can be had). ``q`` lies beyond one edge of the triangle, and the triangle
+    gives way where :func:`topochannel.kinetic.tie_flips` would flip that edge, so that the mesh comes out with
+    every co-circular tie broken as :class:`topochannel.mesh.Mesh` breaks them."""
+    s = orient_sign_of(p, b, c, q, w)
+    if s == UNDECIDED:
+        return UNDECIDED
+    if s < 0:
+        return 1 if tie_flips(a, b, c, q) else 0
+    s = orient_sign_of(p, c, a, q, w)
+    if s == UNDECIDED:
+        return UNDECIDED
+    if s < 0:
+        return 1 if tie_flips(b, c, a, q) else 0
+    return 1 if tie_flips(c, a, b, q) else 0
 
 
 @jit_inline

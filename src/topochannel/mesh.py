@@ -325,8 +325,10 @@ class Mesh:
             self.simplices, self.neighbors = _canonical(simp, nbr, copy=False)
             self._settle()
             return
-        self.simplices, self.neighbors = _canonical(*_backend_mesh(self.points, backend), copy=False)
-        self._settle()
+        simp, nbr, settled = _backend_mesh(self.points, backend)
+        self.simplices, self.neighbors = _canonical(simp, nbr, copy=False)
+        if not settled:
+            self._settle()
 
     def _settle(self) -> None:
         """Make the triangulation exactly Delaunay with co-circular ties broken by
@@ -602,8 +604,9 @@ def _qhull_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return tri.simplices.astype(np.intp), tri.neighbors.astype(np.intp), tri.coplanar
 
 
-def _backend_mesh(points: np.ndarray, backend: str) -> tuple[np.ndarray, np.ndarray]:
-    """The backend's triangulation of ``points``, its rows counter-clockwise (int64 arrays).
+def _backend_mesh(points: np.ndarray, backend: str) -> tuple[np.ndarray, np.ndarray, bool]:
+    """The backend's triangulation of ``points``, its rows counter-clockwise (int64 arrays), and whether it is
+    settled already: made by the exact backend, whose ties are broken by the mesh's rule as it inserts.
 
     The exact backend works on the points as given, Qhull and Triangle on coordinates relative to the points'
     bounding-box centre (map frames, UTM 1e6 m and more, keep their precision); their rows are then turned by the
@@ -617,7 +620,7 @@ def _backend_mesh(points: np.ndarray, backend: str) -> tuple[np.ndarray, np.ndar
     if backend == "incremental":
         exact = _incremental_backend(points)
         if exact is not None:
-            return exact
+            return *exact, True
     rounding = "scipy" if backend == "incremental" else backend
     lo, hi = points.min(axis=0), points.max(axis=0)
     centred = points - 0.5 * (lo + hi)
@@ -628,10 +631,10 @@ def _backend_mesh(points: np.ndarray, backend: str) -> tuple[np.ndarray, np.ndar
         simp, nbr = np.array(simp, dtype=np.int64), np.array(nbr, dtype=np.int64)
         fault = _triangulation_fault(points, simp, nbr, turn=True)
         if fault is None:
-            return simp, nbr
+            return simp, nbr, False
     exact = None if backend == "incremental" else _incremental_backend(points)
     if exact is not None:
-        return exact
+        return *exact, True
     if rounding == "triangle":
         return _backend_mesh(points, "scipy")  # Qhull may manage what Triangle rounds wrong (coordinates near 1e-80)
     if fault is not None:
