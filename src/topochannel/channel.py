@@ -48,7 +48,8 @@ class PlanStatus(str, Enum):
     MAX_SEGMENTS = "max_segments"
     """Partial: stopped after ``max_segments`` segments; the path ends at the last subgoal."""
     TIME_BUDGET = "time_budget"
-    """Partial: stopped after the segment in progress when ``time_budget`` ran out; the path ends at its subgoal."""
+    """Partial: another segment would have taken the plan past ``time_budget``; the path ends at the last
+    subgoal."""
     HORIZON = "horizon"
     """Partial: the plan reaches the horizon (events are predicted up to it only); the last segment ends there, at
     the ego's estimated position then (or at an event exactly at the horizon); the path ends at its subgoal."""
@@ -500,8 +501,8 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
                 res.reason = f"stopped after {cfg.max_segments} segment(s)"
             elif tau < cfg.horizon:
                 res.status = PlanStatus.TIME_BUDGET
-                res.reason = (f"the {cfg.time_budget} s time budget ran out after {len(res.segments)} segment(s), "
-                              f"at t={tau:.3f} s")
+                res.reason = (f"stopped after {len(res.segments)} segment(s), at t={tau:.3f} s: another would pass "
+                              f"the {cfg.time_budget} s time budget")
             else:
                 res.status = PlanStatus.HORIZON
                 res.reason = f"next event at t={tau:.3f} s reaches the {cfg.horizon} s horizon"
