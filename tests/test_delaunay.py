@@ -87,7 +87,7 @@ def _hilbert_index(x: int, y: int, levels: int) -> int:
 
 
 @settings(derandomize=True, max_examples=80, deadline=None)
-@given(st.integers(0, 10_000), st.integers(1, 200), st.sampled_from([2, 4, 8, 12, 16]),
+@given(st.integers(0, 10_000), st.integers(1, 200), st.sampled_from([1, 2, 3, 4, 7, 8, 12, 16]),
        st.sampled_from(["uniform", "grid", "thin", "line"]))
 def test_hilbert_keys_are_the_curves_index_cell_by_cell(seed, n, levels, layout):
     rng = np.random.default_rng(seed)

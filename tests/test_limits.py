@@ -10,6 +10,7 @@ import topochannel as tc
 from topochannel import channel as channel_module
 from topochannel.events import first_inside_exact, incircle_polynomial
 from topochannel.examples import road_scene
+from topochannel.planner import plan_points
 from topochannel.predicates import incircle_sign
 
 from helpers import gate_scene
@@ -64,6 +65,63 @@ def test_time_budget_ends_the_plan_where_the_next_segment_would_pass_it(monkeypa
         assert len(reads) == k and len(p.segments) == k
         assert f"after {k} segment(s)" in p.reason
         assert _segments(p) == _segments(capped) and np.array_equal(p.path, capped.path)
+
+
+def _stop_after(monkeypatch, k: int) -> list:
+    """A stand-in clock as above, for a budget of 10 k + 5 s: the plan would stop after segment k. Returns the
+    list its reads go to."""
+    start, reads = time.perf_counter(), []
+
+    def clock():
+        reads.append(None)
+        return start + 10.0 * len(reads)
+
+    monkeypatch.setattr(channel_module, "_now", clock)
+    return reads
+
+
+@pytest.mark.parametrize("seed, cfg", [(1, dict(max_segments=3)), (3, dict(max_segments=5)), (1, dict(horizon=4.0)),
+                                       (6, dict(horizon=9.0)), (3, dict(horizon=2.0, event_mode="sampled"))])
+def test_a_budget_that_ends_where_the_plan_ends_changes_nothing(monkeypatch, seed, cfg):
+    """Where ``max_segments`` or the horizon ends the plan at the segment the budget would end it, they name the
+    status, and the plan is the one without a budget."""
+    scene, ego, goal = road_scene(seed)
+    plain = tc.plan(scene, ego, goal, config=tc.PlannerConfig(**cfg))
+    assert plain.status in (tc.PlanStatus.MAX_SEGMENTS, tc.PlanStatus.HORIZON)
+    k = len(plain.segments)
+    _stop_after(monkeypatch, k)
+    p = tc.plan(scene, ego, goal, config=tc.PlannerConfig(time_budget=10.0 * k + 5.0, **cfg))
+    assert p.status is plain.status and p.reason == plain.reason
+    assert _segments(p) == _segments(plain) and np.array_equal(p.path, plain.path)
+
+
+def test_time_budget_in_a_warm_started_loop_and_on_channel_sequence_itself(monkeypatch):
+    """A plan given the last one stops as a fresh one does; ``channel_sequence`` takes the budget as the plan's
+    start and deadline."""
+    scene, ego, goal = road_scene(1)
+    last = tc.plan(scene, ego, goal)
+    nxt = tc.Scene(scene.positions_at(0.1), scene.velocities, scene.radii, scene.kinds, area=scene.area,
+                   walls=scene.walls)
+    capped = tc.plan(nxt, ego, goal, config=tc.PlannerConfig(max_segments=3), previous=last)
+    reads = _stop_after(monkeypatch, 3)
+    p = tc.plan(nxt, ego, goal, config=tc.PlannerConfig(time_budget=35.0), previous=last)
+    assert p.carried and p.status is tc.PlanStatus.TIME_BUDGET and len(reads) == 3
+    assert _segments(p) == _segments(capped) and np.array_equal(p.path, capped.path)
+    monkeypatch.undo()
+
+    cfg = tc.PlannerConfig()
+    points = plan_points(scene, cfg)
+    velocities = np.vstack([scene.velocities, np.zeros((4, 2))])
+    radii = np.concatenate([scene.radii, np.zeros(4)])
+    args = (points, velocities, radii, scene.walls, ego.position, np.asarray(goal, float), ego.speed, ego.radius, cfg)
+    full = channel_module.channel_sequence(*args)
+    assert len(full.segments) > 1
+    now = time.perf_counter()
+    one = channel_module.channel_sequence(*args, budget=(now, now))  # already past: the first segment only
+    assert one.status is tc.PlanStatus.TIME_BUDGET and len(one.segments) == 1
+    assert one.segments[0].t_start == full.segments[0].t_start and one.segments[0].mesh_time == 0.0
+    late = channel_module.channel_sequence(*args, budget=(now, now + 1e6))
+    assert late.status is full.status and len(late.segments) == len(full.segments)
 
 
 def test_time_budget_on_the_real_clock():

@@ -2,8 +2,9 @@
 
 The mesh's ``incremental`` backend. Points are inserted in a biased randomised order (BRIO: rounds of doubling
 size, each along a Hilbert curve over the points' bounding box, from a fixed seed, so the result is reproducible);
-each is found by a visibility walk from the last triangle made, the triangles whose circumcircle holds it strictly
-(its cavity) are removed, and the cavity is filled by a fan of triangles from the point to the cavity's boundary.
+each is found by a visibility walk from the last triangle made, the triangles whose circumcircle holds it (its
+cavity: strictly, or on the circle where the tie rule below says so) are removed, and the cavity is filled by a
+fan of triangles from the point to the cavity's boundary.
 The hull needs no special case: each hull edge carries a "ghost" triangle, the edge and a vertex at infinity, which
 stands for the half-plane beyond the edge; a point in that half-plane (or on the edge itself) is in the ghost's
 circle, so points outside the hull are inserted as points inside are.
@@ -34,7 +35,7 @@ DUPLICATE = 2  # two points coincide: ``info`` holds both indices
 UNDECIDABLE = 3  # a sign the expansions cannot give (coordinates outside predicates.EXACT_RANGE)
 LIMIT = 4  # a walk or a cavity passed its bound (a triangulation that is not Delaunay: a bug)
 
-HILBERT_LEVELS = 12  # bits per axis of the Hilbert curve the points are sorted along (a 4096 x 4096 grid; even)
+HILBERT_LEVELS = 12  # bits per axis of the Hilbert curve the points are sorted along (a 4096 x 4096 grid)
 BRIO_SEED = 7_340_993  # of the random rounds of the insertion order: fixed, so that a point set always gives one
 # mesh; not a small number, which points drawn for a test could share (the rounds would follow the points)
 BRIO_FIRST = 256  # points in the first round, about: fewer than 2 * BRIO_FIRST points make one round
@@ -117,8 +118,8 @@ _HILBERT_STEPS = _hilbert_steps()
 
 @jit
 def _hilbert_keys(p, levels):
-    """Each point's index along the Hilbert curve of ``levels`` (even) bits per axis over the points' bounding
-    box, times N plus the point's own index (so that the keys are unique)."""
+    """Each point's index along the Hilbert curve of ``levels`` bits per axis over the points' bounding box, times
+    N plus the point's own index (so that the keys are unique)."""
     n = p.shape[0]
     side = 1 << levels
     lo_x, lo_y = p[:, 0].min(), p[:, 1].min()
@@ -130,8 +131,8 @@ def _hilbert_keys(p, levels):
         x = min(int((p[k, 0] - lo_x) * scale), side - 1)
         y = min(int((p[k, 1] - lo_y) * scale), side - 1)
         d = 0
-        state = 0
-        for shift in range(levels - 2, -1, -2):
+        state = levels & 1  # odd: a level of zero bits on top, which leaves the digits alone and the turn undone
+        for shift in range(levels - 2 + (levels & 1), -1, -2):
             e = steps[16 * state + 4 * ((x >> shift) & 3) + ((y >> shift) & 3)]
             d = 16 * d + (e & 15)
             state = e >> 4
@@ -141,8 +142,9 @@ def _hilbert_keys(p, levels):
 
 @jit_inline
 def _in_circle(p, v, t, q, ghost, w):
-    """Whether point ``q`` is strictly inside triangle ``t``'s circle: 1 or 0, :data:`UNDECIDED` where no sign can
-    be had. A ghost triangle (a, b, ghost) holds the open half-plane left of a -> b and the open segment a-b."""
+    """Whether point ``q`` is inside triangle ``t``'s circle: strictly, or on it where :func:`_tie_inside` says
+    so; 1 or 0, :data:`UNDECIDED` where no sign can be had. A ghost triangle (a, b, ghost) holds the open
+    half-plane left of a -> b and the open segment a-b."""
     a, b, c = v[t, 0], v[t, 1], v[t, 2]
     if c == ghost:
         s = orient_sign_of(p, a, b, q, w)

@@ -286,9 +286,10 @@ class Mesh:
         faster than Qhull here; it hands coordinates beyond :data:`topochannel.predicates.EXACT_RANGE` to Qhull),
         ``"scipy"`` (Qhull through :class:`scipy.spatial.Delaunay`) or ``"triangle"`` (Shewchuk's Triangle, 5-7 times
         faster than Qhull; an optional dependency, free for non-commercial use only). Each backend's triangulation
-        is then settled by Lawson's flips with exact signs (:func:`topochannel.kinetic.settle`): exactly Delaunay on
-        the points as given, and where four nodes are co-circular, the diagonal that avoids the highest node id of
-        the four (:func:`topochannel.kinetic.tie_flips`), so every backend gives the same mesh. Where Qhull or
+        is exactly Delaunay on the points as given, and where four nodes are co-circular has the diagonal that
+        avoids the highest node id of the four (:func:`topochannel.kinetic.tie_flips`), so every backend gives the
+        same mesh: the incremental backend breaks ties so as it inserts, Qhull's and Triangle's meshes are settled
+        by Lawson's flips with exact signs (:func:`topochannel.kinetic.settle`). Where Qhull or
         Triangle would leave a point out (two nodes it cannot tell apart, on the centred coordinates it works
         on), the mesh is made by the incremental backend instead; coinciding points are a MeshError on every
         backend.
