@@ -53,7 +53,7 @@ def time_plans(items, method: str, cfg: tc.PlannerConfig, repeat: int, loop: flo
 
 def advanced(scene: tc.Scene, t: float) -> tc.Scene:
     """The scene ``t`` s on: every node at its position plus its velocity times ``t``, velocities kept."""
-    return tc.Scene(scene.positions_at(t), scene.velocities, scene.radii, scene.kinds, area=scene.area,
+    return tc.Scene(scene.positions_at(t), scene.velocities, scene.radii, scene.kind_codes, area=scene.area,
                     walls=scene.walls)
 
 

@@ -58,6 +58,9 @@ def test_valid_scene_is_read_only_and_complete():
     (dict(kinds=["static", "car", "bike"]), "kinds", 1),  # the first of two
     (dict(kinds=["static", "dynamic", np.str_("lorry")]), "kinds", 2),
     (dict(kinds=["static", _Unhashed(), "virtual"]), "kinds", 1),  # read by equality, as every name not a str
+    (dict(kinds=np.array([0, 3, 2])), "kinds", 1),  # codes: an index into scene.KINDS
+    (dict(kinds=np.array([0, 1, -1], dtype=np.int64)), "kinds", 2),
+    (dict(kinds=np.array([0, 0, 2], dtype=np.uint8)), "velocities", 1),  # node 1 a moving static node, by code
     (dict(velocities=_with(VEL, 0, 0, 0.1)), "velocities", 0),  # a moving static node
     (dict(velocities=_with(VEL, 2, 1, -0.2)), "velocities", 2),  # a moving virtual node
     (dict(positions=[[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]]), "positions", 2),  # duplicate of node 0
@@ -186,6 +189,23 @@ def test_non_finite_goal():
 def test_bad_config_values(kwargs, word):
     with pytest.raises(tc.InvalidConfigError, match=word):
         tc.PlannerConfig(**kwargs)
+
+
+@pytest.mark.parametrize("codes", [np.array([0, 1, 2]), np.array([0, 1, 2], dtype=np.uint8),
+                                   np.array([0, 1, 2], dtype=np.int8)])
+def test_kinds_given_as_codes_make_the_scene_names_make(codes):
+    by_name, by_code = _scene(), _scene(kinds=codes)
+    assert by_code.kinds == by_name.kinds == tuple(KINDS)
+    assert by_code.kind_codes.dtype == np.int8 and np.array_equal(by_code.kind_codes, by_name.kind_codes)
+    assert by_name.kinds is by_name.kinds  # made once, then kept
+    codes[0] = 2  # the scene keeps its own copy
+    assert by_code.kinds[0] == "static"
+
+
+@pytest.mark.parametrize("codes", [np.array([0, 1]), np.array([[0], [1], [2]]), np.array([0, 1, 2, 1])])
+def test_kind_codes_of_the_wrong_shape(codes):
+    with pytest.raises(tc.InvalidSceneError, match=r"kinds.*shape \(3,\)"):
+        _scene(kinds=codes)
 
 
 def test_config_replace_validates_and_rejects_unknown_fields():

@@ -17,7 +17,7 @@ import numpy as np
 
 from .boundary import MAX_BOUNDARY_NODES, boundary_nodes, boundary_spacing
 from .errors import InvalidSceneError
-from .scene import Ego, Scene
+from .scene import KINDS, Ego, Scene
 
 __all__ = ["Track", "Scenario", "SceneView", "FOOTPRINT_NODE_RADIUS"]
 
@@ -284,7 +284,7 @@ class Scenario:
         P[lay.n_objects:] = self._virtual[0]
         V = np.zeros((lay.n, 2))
         V[:lay.n_objects] = vel[lay.node_object[:lay.n_objects]]  # static objects' velocities are zero
-        scene = Scene(_separate(P), V, lay.radii, lay.kinds, area=self.area, walls=lay.walls)
+        scene = Scene(_separate(P), V, lay.radii, lay.kind_codes, area=self.area, walls=lay.walls)
         ego = Ego(self.start if ego_position is None else ego_position, self.speed, self.radius)
         return SceneView(scene, ego, float(t), lay.node_object.copy())
 
@@ -360,7 +360,7 @@ class _NodeLayout:
     nodes: ``n`` in all, ``n_objects`` of objects. ``discs`` are the disc objects and ``disc_rows`` their nodes;
     ``boxes`` are the box objects, and ``box_groups`` holds those of each node count k, as (their positions in
     ``boxes`` (G,), their object indices (G,), the rows their nodes fill (G, k), their footprint offsets
-    (G, k, 2)). ``radii``, ``kinds``, ``walls`` and
+    (G, k, 2)). ``radii``, ``kind_codes`` (:attr:`topochannel.scene.Scene.kind_codes`), ``walls`` and
     ``node_object`` (index into the objects, -1 for virtual nodes) are the scene's, as built once.
     """
 
@@ -371,7 +371,7 @@ class _NodeLayout:
     boxes: np.ndarray
     box_groups: tuple
     radii: np.ndarray
-    kinds: tuple
+    kind_codes: np.ndarray
     walls: np.ndarray
     node_object: np.ndarray
 
@@ -407,7 +407,8 @@ class _NodeLayout:
                            np.ascontiguousarray([offsets[box_rows[j][0]] for j in js], dtype=float)))
         return cls(count + len(vpos), count, np.array(discs, dtype=np.intp), np.array(disc_rows, dtype=np.intp),
                    np.array([b[0] for b in box_rows], dtype=np.intp), tuple(groups), np.concatenate(radii),
-                   tuple(kinds), np.vstack(walls).astype(np.intp), np.concatenate(node_obj).astype(np.intp))
+                   np.array([KINDS.index(k) for k in kinds], dtype=np.int8), np.vstack(walls).astype(np.intp),
+                   np.concatenate(node_obj).astype(np.intp))
 
 
 def _time(t) -> float:

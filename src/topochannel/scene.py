@@ -48,6 +48,18 @@ def _kind_codes(kinds: list) -> np.ndarray:
     return np.array([_KIND_CODES.get(k, -1) if type(k) is str else _kind_code(k) for k in kinds], dtype=np.int8)
 
 
+def _given_codes(kinds: np.ndarray, n: int) -> np.ndarray:
+    """Kind codes given as an integer array, checked: shape (N,), each an index into :data:`KINDS`; int8."""
+    if kinds.shape != (n,):
+        raise InvalidSceneError("kinds", f"kind codes must have shape ({n},), got {kinds.shape}")
+    bad = (kinds < 0) | (kinds >= len(KINDS))
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise InvalidSceneError("kinds", f"code {int(kinds[i])} is not one of 0 ({KINDS[0]}), 1 ({KINDS[1]}), "
+                                         f"2 ({KINDS[2]})", index=i)
+    return kinds.astype(np.int8)
+
+
 def _first_duplicate(pos: np.ndarray) -> tuple[int, int] | None:
     """The first two nodes, in the order of (x, y), at one position (the lower index first); None where all differ.
     Only nodes that share their x with another can: those are sorted by (x, y), the rest by x alone."""
@@ -176,8 +188,11 @@ class Scene:
         Node velocities; zero for static and virtual nodes.
     radii : (N,) array_like, m
         Node radii, >= 0.
-    kinds : sequence of str, length N
-        Each ``"static"``, ``"dynamic"`` or ``"virtual"`` (a node placed on a drivable-area boundary).
+    kinds : sequence of str, length N, or (N,) integer array
+        Each ``"static"``, ``"dynamic"`` or ``"virtual"`` (a node placed on a drivable-area boundary); or their
+        codes, the index into :data:`KINDS` (0 static, 1 dynamic, 2 virtual), as :attr:`kind_codes` holds them:
+        what a perception stack's class ids map to, and cheaper to read than names (a loop that builds a scene
+        each cycle can pass the last scene's ``kind_codes``).
     area : (xmin, ymin, xmax, ymax), m, optional
         The working area: start and goal must lie in it. Default: the bounding box of the nodes grown by 5% of its
         size (at least 1 m) on every side.
@@ -225,13 +240,16 @@ class Scene:
             raise InvalidSceneError("radii", f"must be >= 0, got {rad[i]}", index=i)
         if isinstance(kinds, str):
             raise InvalidSceneError("kinds", "must be a sequence of kind names, not one string")
-        kinds = list(kinds)
-        if len(kinds) != n:
-            raise InvalidSceneError("kinds", f"must have {n} entries (one per node), got {len(kinds)}")
-        codes = _kind_codes(kinds)
-        if codes.min() < 0:
-            i = int(np.argmax(codes < 0))
-            raise InvalidSceneError("kinds", f"{kinds[i]!r} is not one of {', '.join(KINDS)}", index=i)
+        if isinstance(kinds, np.ndarray) and kinds.dtype.kind in "iu":
+            codes = _given_codes(kinds, n)
+        else:
+            kinds = list(kinds)
+            if len(kinds) != n:
+                raise InvalidSceneError("kinds", f"must have {n} entries (one per node), got {len(kinds)}")
+            codes = _kind_codes(kinds)
+            if codes.min() < 0:
+                i = int(np.argmax(codes < 0))
+                raise InvalidSceneError("kinds", f"{kinds[i]!r} is not one of {', '.join(KINDS)}", index=i)
         lin = None
         if motion is not None:
             if not isinstance(motion, MotionModel):
@@ -294,8 +312,11 @@ class Scene:
 
     @property
     def kinds(self) -> tuple[str, ...]:
-        """Kind name of each node."""
-        return tuple(map(KINDS.__getitem__, self.kind_codes.tolist()))
+        """Kind name of each node (made on first read, then kept)."""
+        names = self.__dict__.get("_kinds")
+        if names is None:
+            names = self.__dict__["_kinds"] = tuple(map(KINDS.__getitem__, self.kind_codes.tolist()))
+        return names
 
     def positions_at(self, t: float) -> np.ndarray:
         """Node positions (N, 2), m, at ``t`` s after the present, by the scene's motion model."""
