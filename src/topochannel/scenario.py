@@ -17,7 +17,7 @@ import numpy as np
 
 from .boundary import MAX_BOUNDARY_NODES, boundary_nodes, boundary_spacing
 from .errors import InvalidSceneError
-from .scene import KINDS, Ego, Scene
+from .scene import DYNAMIC, STATIC, VIRTUAL, Ego, Scene
 
 __all__ = ["Track", "Scenario", "SceneView", "FOOTPRINT_NODE_RADIUS"]
 
@@ -381,7 +381,7 @@ class _NodeLayout:
         discs, disc_rows, box_rows, radii, kinds, node_obj, walls = [], [], [], [], [], [], []
         count = 0
         for i, o in enumerate(objects):
-            kind = "dynamic" if o.kind == "dynamic" else "static"
+            kind = DYNAMIC if o.kind == "dynamic" else STATIC
             if o.is_box:
                 k = len(offsets[i])
                 box_rows.append((i, count, count + k))
@@ -396,7 +396,7 @@ class _NodeLayout:
             node_obj.append(np.full(k, i))
             count += k
         radii.append(np.zeros(len(vpos)))
-        kinds += ["virtual"] * len(vpos)
+        kinds += [VIRTUAL] * len(vpos)
         node_obj.append(np.full(len(vpos), -1))
         walls.append(vwalls + count)
         groups = []
@@ -407,7 +407,7 @@ class _NodeLayout:
                            np.ascontiguousarray([offsets[box_rows[j][0]] for j in js], dtype=float)))
         return cls(count + len(vpos), count, np.array(discs, dtype=np.intp), np.array(disc_rows, dtype=np.intp),
                    np.array([b[0] for b in box_rows], dtype=np.intp), tuple(groups), np.concatenate(radii),
-                   np.array([KINDS.index(k) for k in kinds], dtype=np.int8), np.vstack(walls).astype(np.intp),
+                   np.array(kinds, dtype=np.int8), np.vstack(walls).astype(np.intp),
                    np.concatenate(node_obj).astype(np.intp))
 
 
