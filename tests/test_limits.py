@@ -43,33 +43,10 @@ def _segments(p: tc.Plan) -> list:
     return [(s.triangles.tobytes(), s.t_start, s.t_end, s.subgoal.tobytes(), s.cut) for s in p.segments]
 
 
-def test_time_budget_ends_the_plan_where_the_next_segment_would_pass_it(monkeypatch):
-    """A stand-in clock on which the plan reaches its first segment's end 10 s after it starts and each later
-    segment takes 10 s, and a budget of 10 k + 5 s: a k + 1-th segment would end past it, so the plan stops after
-    k, and is the one ``max_segments=k`` gives, segment for segment and path, with status ``time_budget``. The
-    clock is read once per segment."""
-    scene, ego, goal = road_scene(1)
-    full = tc.plan(scene, ego, goal)
-    assert full.status is tc.PlanStatus.MAX_SEGMENTS and len(full.segments) == 8
-    for k in range(1, 8):
-        start, reads = time.perf_counter(), []
-
-        def clock(start=start, reads=reads):
-            reads.append(None)
-            return start + 10.0 * len(reads)
-
-        monkeypatch.setattr(channel_module, "_now", clock)
-        p = tc.plan(scene, ego, goal, config=tc.PlannerConfig(time_budget=10.0 * k + 5.0))
-        capped = tc.plan(scene, ego, goal, config=tc.PlannerConfig(max_segments=k))
-        assert p.status is tc.PlanStatus.TIME_BUDGET and p.ok and p.status.partial
-        assert len(reads) == k and len(p.segments) == k
-        assert f"after {k} segment(s)" in p.reason
-        assert _segments(p) == _segments(capped) and np.array_equal(p.path, capped.path)
-
-
 def _stop_after(monkeypatch, k: int) -> list:
-    """A stand-in clock as above, for a budget of 10 k + 5 s: the plan would stop after segment k. Returns the
-    list its reads go to."""
+    """A stand-in clock on which the plan reaches its first segment's end 10 s after it starts and each later
+    segment takes 10 s: with a budget of 10 k + 5 s, a k + 1-th segment would end past it. Returns the list its
+    reads go to."""
     start, reads = time.perf_counter(), []
 
     def clock():
@@ -78,6 +55,23 @@ def _stop_after(monkeypatch, k: int) -> list:
 
     monkeypatch.setattr(channel_module, "_now", clock)
     return reads
+
+
+def test_time_budget_ends_the_plan_where_the_next_segment_would_pass_it(monkeypatch):
+    """On the stand-in clock with a budget of 10 k + 5 s the plan stops after k segments, and is the one
+    ``max_segments=k`` gives, segment for segment and path, with status ``time_budget``. The clock is read once
+    per segment."""
+    scene, ego, goal = road_scene(1)
+    full = tc.plan(scene, ego, goal)
+    assert full.status is tc.PlanStatus.MAX_SEGMENTS and len(full.segments) == 8
+    for k in range(1, 8):
+        reads = _stop_after(monkeypatch, k)
+        p = tc.plan(scene, ego, goal, config=tc.PlannerConfig(time_budget=10.0 * k + 5.0))
+        capped = tc.plan(scene, ego, goal, config=tc.PlannerConfig(max_segments=k))
+        assert p.status is tc.PlanStatus.TIME_BUDGET and p.ok and p.status.partial
+        assert len(reads) == k and len(p.segments) == k
+        assert f"after {k} segment(s)" in p.reason
+        assert _segments(p) == _segments(capped) and np.array_equal(p.path, capped.path)
 
 
 @pytest.mark.parametrize("seed, cfg", [(1, dict(max_segments=3)), (3, dict(max_segments=5)), (1, dict(horizon=4.0)),
