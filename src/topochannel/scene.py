@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
+from functools import cached_property
 
 import numpy as np
 
@@ -55,8 +56,8 @@ def _given_codes(kinds: np.ndarray, n: int) -> np.ndarray:
     bad = (kinds < 0) | (kinds >= len(KINDS))
     if bad.any():
         i = int(np.argmax(bad))
-        raise InvalidSceneError("kinds", f"code {int(kinds[i])} is not one of 0 ({KINDS[0]}), 1 ({KINDS[1]}), "
-                                         f"2 ({KINDS[2]})", index=i)
+        valid = ", ".join(f"{c} ({k})" for c, k in enumerate(KINDS))
+        raise InvalidSceneError("kinds", f"code {int(kinds[i])} is not one of {valid}", index=i)
     return kinds.astype(np.int8)
 
 
@@ -310,13 +311,10 @@ class Scene:
         """Number of nodes."""
         return self.positions.shape[0]
 
-    @property
+    @cached_property
     def kinds(self) -> tuple[str, ...]:
         """Kind name of each node (made on first read, then kept)."""
-        names = self.__dict__.get("_kinds")
-        if names is None:
-            names = self.__dict__["_kinds"] = tuple(map(KINDS.__getitem__, self.kind_codes.tolist()))
-        return names
+        return tuple(map(KINDS.__getitem__, self.kind_codes.tolist()))
 
     def positions_at(self, t: float) -> np.ndarray:
         """Node positions (N, 2), m, at ``t`` s after the present, by the scene's motion model."""
