@@ -512,6 +512,85 @@ def _sure_at(pts, vel, quad, t_from, t_to):
     return due, (not due) and _sure_delaunay(c0, c1, c2, c3, c4, t_to - t_from, s0, s2, big, SURE_MARGIN)
 
 
+def _block_verdicts(pts, vel, quads, t_from, t_to, claims):
+    """The first pass's block of ``quads`` (K, 4: a, b, c, d as a slot reads them): its columns (``_gather_quad``),
+    polynomials (``_quad_polys``) and verdicts (``_quad_verdicts``), and each quad's scalar certificate
+    (``_open_certificate``) with the window's constants as the pass makes them."""
+    from topochannel.kinetic import (
+        SURE_AHEAD,
+        SURE_MARGIN,
+        _gather_quad,
+        _node_motion,
+        _open_certificate,
+        _quad_polys,
+        _quad_verdicts,
+    )
+
+    bv = _node_motion(pts, vel)
+    big_base, big_vel = np.abs(pts).max(), np.abs(vel).max()
+    big = big_base + big_vel * max(abs(t_from), abs(t_to))
+    w = t_to - t_from + SURE_AHEAD
+    ahead = (t_from + w, w, w * w, w * w * w, w * w * w * w, big_base + big_vel * max(abs(t_from), abs(t_from + w)))
+    cols, polys = np.empty((12, len(quads))), np.empty((7, len(quads)))
+    for k, q in enumerate(quads):
+        _gather_quad(bv, *q, t_from, cols, k)
+    _quad_polys(cols, polys, len(quads))
+    verdicts = np.empty(len(quads), dtype=np.int64)
+    _quad_verdicts(polys, len(quads), t_to - t_from, ahead, big, SURE_MARGIN, claims, verdicts)
+    scalar = [_open_certificate(bv, *q, t_from, t_to) for q in quads]
+    return polys, verdicts, scalar, (big, ahead)
+
+
+@settings(derandomize=True, max_examples=300, deadline=None)
+@given(st.integers(0, 10**6), st.sampled_from([1e-3, 1.0, 1e3]), st.sampled_from([0.0, 1e3, 1e6]),
+       st.floats(0.0, 3.0), st.floats(0.0, 3.0), st.booleans())
+def test_a_block_of_the_first_pass_gives_each_quad_its_scalar_verdict(seed, size, offset, t_from, window, claims):
+    # The first pass reads a block of quads, computes their polynomials in one loop and their first bounds in
+    # another: each polynomial is the scalar certificate's bit for bit, and where a verdict is set, the scalar
+    # test it stands for gives that answer (not due; sure through the claim's reach, or through the window).
+    from topochannel.certificates import _end_reach, _settled
+    from topochannel.kinetic import _NEVER_DUE, _SURE, SURE_MARGIN, _sure_delaunay, _sure_until
+
+    rng = np.random.default_rng(seed)
+    n = 40
+    ang = rng.uniform(0, 2 * np.pi, n)
+    pts = offset + size * np.column_stack([np.cos(ang), np.sin(ang)]) * rng.uniform(0.5, 1.5, (n, 1))
+    vel = rng.normal(0.0, 0.5, (n, 2)) * size * (rng.random((n, 1)) < 0.6)
+    quads = np.array([rng.choice(n, 4, replace=False) for _ in range(150)])
+    quads = quads[(vel[quads] != 0).any(axis=(1, 2))]  # the pass takes a quad with a moving node only
+    t_to = t_from + window
+    polys, verdicts, scalar, (big, ahead) = _block_verdicts(pts, vel, quads, t_from, t_to, claims)
+    w = t_to - t_from
+    for k, (due, *cert) in enumerate(scalar):
+        assert np.array_equal(polys[:, k], cert)
+        c0, c1, c2, c3, c4, s0, s2 = cert
+        assert bool(verdicts[k] & _NEVER_DUE) == (w > 0 and not _end_reach(c0, c1, c2, c3, c4, w, w * w, w ** 3,
+                                                                              w ** 4) >= 0)
+        if verdicts[k] & _NEVER_DUE:
+            assert not due and _settled(c0, c1, c2, c3, c4, w)
+        if verdicts[k] & _SURE and claims:
+            assert _sure_until(c0, c1, c2, c3, c4, w, s0, s2, big, SURE_MARGIN, t_to, ahead) == ahead[0]
+        elif verdicts[k] & _SURE:
+            assert _sure_delaunay(c0, c1, c2, c3, c4, w, s0, s2, big, SURE_MARGIN)
+
+
+def test_block_verdicts_by_hand():
+    # The quad of test_sure_certificates_by_hand: node 2 reaches the circle through 0, 1, 3 at t = 0.1 s. Over
+    # [0, 0.05] it stays 0.05 m outside: not due, and sure through the window; over [0, 0.2] it goes inside: neither.
+    # Claims reach a second past the window (to 1.05 s), and by then the node is inside: sure through no claim.
+    from topochannel.kinetic import _NEVER_DUE, _SURE
+
+    pts = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.1], [0.0, 2.0]])
+    vel = np.zeros_like(pts)
+    vel[2] = (0.0, -1.0)
+    quads = np.array([[0, 1, 3, 2]])
+    assert _block_verdicts(pts, vel, quads, 0.0, 0.05, False)[1][0] == _NEVER_DUE | _SURE
+    assert _block_verdicts(pts, vel, quads, 0.0, 0.05, True)[1][0] == _NEVER_DUE
+    assert _block_verdicts(pts, vel, quads, 0.0, 0.2, False)[1][0] == 0
+    vel[2] = (0.0, -0.01)  # 0.05 m outside at 1.05 s: sure through the claim too
+    assert _block_verdicts(pts, vel, quads, 0.0, 0.05, True)[1][0] == _NEVER_DUE | _SURE
+
+
 def test_sure_certificates_by_hand():
     # The quad of test_one_flip_by_hand: (a, b, c) = (0, 1, 3) = (0,0), (2,0), (0,2) and d = node 2 at (2, 2.1),
     # moving down at 1 m/s onto their circle (centre (1, 1), radius sqrt 2), which it reaches at t = 0.1 s.

@@ -111,6 +111,35 @@ def test_orient2d_nearly_collinear_at_large_offset():
         assert orient2d_sign(b, a, c) == -sign
 
 
+def test_ccw_sure_is_the_filters_counter_clockwise_on_the_kettner_grid():
+    # The branch-free filter the kinetic update's loops ask first (predicates.ccw_sure): it says counter-clockwise
+    # for a clear triangle, never for a clockwise or collinear one, and on this grid, all within its error bound, for
+    # none, where the exact sign finds some counter-clockwise: it leaves them to orient_sign.
+    from topochannel.predicates import ccw_sure
+
+    u = 2.0 ** -53
+    i, j = np.meshgrid(np.arange(48), np.arange(48), indexing="ij")
+    p = np.stack([0.5 + i.ravel() * u, 0.5 + j.ravel() * u], axis=1)
+    q, r = (12.0, 12.0), (24.0, 24.0)
+    sure = np.array([ccw_sure(*pp, *q, *r) for pp in p])
+    want = np.array([exact_orient(pp, q, r) for pp in p])
+    assert not sure.any() and (want == 1).any()
+    assert ccw_sure(0.0, 0.0, 1.0, 0.0, 0.0, 1.0) and not ccw_sure(0.0, 0.0, 0.0, 1.0, 1.0, 0.0)
+    assert not ccw_sure(0.0, 0.0, 1.0, 1.0, 2.0, 2.0)
+
+
+@settings(max_examples=400, deadline=None, derandomize=True)
+@given(st.integers(0, 2**32 - 1), st.sampled_from([0.0, 1.0, 1e6, 1e15]), st.sampled_from([1e-15, 1e-9, 1.0]))
+def test_ccw_sure_implies_the_exact_sign(seed, offset, spread):
+    from topochannel.predicates import ccw_sure, orient_sign
+
+    rng = np.random.default_rng(seed)
+    a, b = rng.normal(size=2) + offset, rng.normal(size=2) + offset
+    c = a + rng.uniform(-1, 2) * (b - a) + rng.normal(size=2) * spread  # near the line through a and b
+    if ccw_sure(*a, *b, *c):
+        assert orient_sign(*a, *b, *c) == 1 and exact_orient(a, b, c) == 1
+
+
 def test_incircle_cocircular_at_large_offset_and_one_ulp_off():
     base = np.array([[5.0, 0.0], [3.0, 4.0], [-4.0, 3.0], [0.0, -5.0]])
     for off in (1e6, 3.0e8, 1e10):

@@ -44,10 +44,15 @@ def _incircle_poly(ax, ay, avx, avy, bx, by, bvx, bvy, cx, cy, cvx, cvy, dx, dy,
 def _incircle_poly_reach(ax, ay, avx, avy, bx, by, bvx, bvy, cx, cy, cvx, cvy, dx, dy, dvx, dvy):
     """:func:`_incircle_poly`'s five coefficients, then the largest squared distance of a, b and c from d at t = 0
     and the largest squared speed of the three relative to d (what bounds the polynomial's terms over a window)."""
-    # Each point relative to d is (x0 + x1 t, y0 + y1 t); its squared length is s0 + s1 t + s2 t^2.
-    xa0, xa1, ya0, ya1 = ax - dx, avx - dvx, ay - dy, avy - dvy
-    xb0, xb1, yb0, yb1 = bx - dx, bvx - dvx, by - dy, bvy - dvy
-    xc0, xc1, yc0, yc1 = cx - dx, cvx - dvx, cy - dy, cvy - dvy
+    return _relative_poly_reach(ax - dx, avx - dvx, ay - dy, avy - dvy, bx - dx, bvx - dvx, by - dy, bvy - dvy,
+                                cx - dx, cvx - dvx, cy - dy, cvy - dvy)
+
+
+@jit_inline
+def _relative_poly_reach(xa0, xa1, ya0, ya1, xb0, xb1, yb0, yb1, xc0, xc1, yc0, yc1):
+    """:func:`_incircle_poly_reach` of a, b and c relative to d: each ``(x0 + x1 t, y0 + y1 t)``. Inlined, so that
+    a loop over many quads (:func:`topochannel.kinetic._quad_polys`) compiles to vector instructions."""
+    # Each point's squared length is s0 + s1 t + s2 t^2.
     sa0, sa1, sa2 = xa0 * xa0 + ya0 * ya0, 2 * (xa0 * xa1 + ya0 * ya1), xa1 * xa1 + ya1 * ya1
     sb0, sb1, sb2 = xb0 * xb0 + yb0 * yb0, 2 * (xb0 * xb1 + yb0 * yb1), xb1 * xb1 + yb1 * yb1
     sc0, sc1, sc2 = xc0 * xc0 + yc0 * yc0, 2 * (xc0 * xc1 + yc0 * yc1), xc1 * xc1 + yc1 * yc1

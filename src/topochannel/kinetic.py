@@ -31,10 +31,11 @@ from .certificates import (
     _ends_positive,
     _first_inside_of,
     _incircle_poly_reach,
+    _relative_poly_reach,
     _settled,
     workspace,
 )
-from .predicates import UNDECIDED, _exact_incircle, incircle_exact, incircle_filter, orient_sign, scratch
+from .predicates import UNDECIDED, _exact_incircle, ccw_sure, incircle_exact, incircle_filter, orient_sign, scratch
 
 __all__ = ["SureEdges", "kinetic_update", "settle", "tie_flips"]
 
@@ -50,6 +51,7 @@ SURE_AHEAD = 1.0
 # flips and leaves the Delaunay flips to Lawson's pass at its end (fewer flips over a long window than one per
 # certificate; see _collapse_flips)
 COLLAPSE_FROM = 0.02
+QUAD_BLOCK = 64  # rows whose quads the first pass reads before it computes their polynomials together
 COLLAPSE_TRIES = 16  # times a collapse whose flip cannot be made yet is put back, past the collapses beside it
 
 
@@ -384,6 +386,14 @@ def _mark_visits(nbr, t, n, valid, visit):
 
 @jit
 def _all_upright(simp, p, valid):
+    """Whether every ``valid`` triangle is counter-clockwise at ``p``: the float filter over all rows in one loop
+    first (:func:`topochannel.predicates.ccw_sure`), the signs row by row only where it leaves one undecided."""
+    upright = 0
+    for t in range(simp.shape[0]):
+        a, b, c = simp[t, 0], simp[t, 1], simp[t, 2]
+        upright += (not valid[t]) | ccw_sure(p[a, 0], p[a, 1], p[b, 0], p[b, 1], p[c, 0], p[c, 1])
+    if upright == simp.shape[0]:
+        return True
     for t in range(simp.shape[0]):
         if not valid[t]:
             continue
@@ -627,7 +637,9 @@ def _opposite_one(simp, nbr, t, i):
 
 @jit
 def _inside_hull(simp, nbr, p, vel):
-    """Whether the hull's nodes are static and every other node lies strictly inside each hull edge."""
+    """Whether the hull's nodes are static and every other node lies strictly inside each hull edge: the float
+    filter over all nodes in one loop first (:func:`topochannel.predicates.ccw_sure`), the signs one by one only for
+    an edge where it leaves some node undecided."""
     for t in range(simp.shape[0]):
         for i in range(3):
             if nbr[t, i] >= 0:
@@ -635,10 +647,71 @@ def _inside_hull(simp, nbr, p, vel):
             b, c = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
             if vel[b, 0] != 0 or vel[b, 1] != 0 or vel[c, 0] != 0 or vel[c, 1] != 0:
                 return False
+            bx, by, cx, cy = p[b, 0], p[b, 1], p[c, 0], p[c, 1]
+            inside = 0
             for q in range(p.shape[0]):
-                if q != b and q != c and orient_sign(p[b, 0], p[b, 1], p[c, 0], p[c, 1], p[q, 0], p[q, 1]) != 1:
+                inside += ccw_sure(bx, by, cx, cy, p[q, 0], p[q, 1]) | (q == b) | (q == c)
+            if inside == p.shape[0]:
+                continue
+            for q in range(p.shape[0]):
+                if q != b and q != c and orient_sign(bx, by, cx, cy, p[q, 0], p[q, 1]) != 1:
                     return False
     return True
+
+
+@jit_inline
+def _gather_quad(bv, a, b, c, d, start, quads, k):
+    """Column ``k`` of ``quads`` (12, K): nodes a, b and c of the motion table ``bv`` (:func:`_node_motion`)
+    relative to d at ``start``, each x0, x1, y0, y1 (position, velocity), as :func:`_open_certificate` computes
+    them."""
+    dx, dy, dvx, dvy = bv[d, 0] + bv[d, 2] * start, bv[d, 1] + bv[d, 3] * start, bv[d, 2], bv[d, 3]
+    quads[0, k], quads[1, k] = (bv[a, 0] + bv[a, 2] * start) - dx, bv[a, 2] - dvx
+    quads[2, k], quads[3, k] = (bv[a, 1] + bv[a, 3] * start) - dy, bv[a, 3] - dvy
+    quads[4, k], quads[5, k] = (bv[b, 0] + bv[b, 2] * start) - dx, bv[b, 2] - dvx
+    quads[6, k], quads[7, k] = (bv[b, 1] + bv[b, 3] * start) - dy, bv[b, 3] - dvy
+    quads[8, k], quads[9, k] = (bv[c, 0] + bv[c, 2] * start) - dx, bv[c, 2] - dvx
+    quads[10, k], quads[11, k] = (bv[c, 1] + bv[c, 3] * start) - dy, bv[c, 3] - dvy
+
+
+@jit_inline
+def _quad_polys(quads, polys, m):
+    """The in-circle polynomials and reaches (:func:`topochannel.certificates._incircle_poly_reach`) of the first
+    ``m`` columns of ``quads`` (:func:`_gather_quad`) into ``polys`` (7, K): one loop without branches, which
+    compiles to vector instructions, and the same arithmetic, so the same bits."""
+    xa0, xa1, ya0, ya1, xb0, xb1 = quads[0], quads[1], quads[2], quads[3], quads[4], quads[5]
+    yb0, yb1, xc0, xc1, yc0, yc1 = quads[6], quads[7], quads[8], quads[9], quads[10], quads[11]
+    p0, p1, p2, p3, p4, p5, p6 = polys[0], polys[1], polys[2], polys[3], polys[4], polys[5], polys[6]
+    for k in range(m):
+        p0[k], p1[k], p2[k], p3[k], p4[k], p5[k], p6[k] = _relative_poly_reach(
+            xa0[k], xa1[k], ya0[k], ya1[k], xb0[k], xb1[k], yb0[k], yb1[k], xc0[k], xc1[k], yc0[k], yc1[k])
+
+
+_NEVER_DUE, _SURE = 1, 2  # the verdicts of _quad_verdicts
+
+
+@jit_inline
+def _quad_verdicts(polys, m, w, ahead, big, margin, claims, verdicts):
+    """The first tests of the first pass on the polynomials of :func:`_quad_polys`, in one loop over the block:
+    ``verdicts[k]`` holds :data:`_NEVER_DUE` where the first bound of :func:`topochannel.certificates._settled`
+    (``c0`` plus the positive higher terms at the window's end ``w``) settles the certificate, and :data:`_SURE`
+    where the first bound of :func:`_sure_until` (with ``claims``: the window ``ahead``) or of
+    :func:`_sure_delaunay` (without: the window ``w``) says sure. Each is the same sum as there, so where a flag is
+    set that test gives the same answer; where not, the pass asks the test itself."""
+    w2 = w * w
+    w3 = w2 * w
+    w4 = w3 * w
+    if claims:
+        reach, reach2, reach3, reach4, coords = ahead[1], ahead[2], ahead[3], ahead[4], ahead[5]
+    else:
+        reach, reach2, reach3, reach4, coords = w, w2, w3, w4, big
+    p0, p1, p2, p3, p4, p5, p6 = polys[0], polys[1], polys[2], polys[3], polys[4], polys[5], polys[6]
+    for k in range(m):
+        c0, c1, c2, c3, c4 = p0[k], p1[k], p2[k], p3[k], p4[k]
+        never = (w > 0) & (not _end_reach(c0, c1, c2, c3, c4, w, w2, w3, w4) >= 0)
+        bound = _sure_bound(reach, p5[k], p6[k], coords, margin)
+        finite = abs(c0) + abs(c1) + abs(c2) + abs(c3) + abs(c4) < np.inf
+        sure = (bound >= 0) & finite & (_end_reach(c0, c1, c2, c3, c4, reach, reach2, reach3, reach4) < -bound)
+        verdicts[k] = _NEVER_DUE * never + _SURE * sure
 
 
 @jit
@@ -904,27 +977,46 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     roots = [0.0]  # of pending's first entries, once sought (NaN for one sure to fail, its root not sought)
     roots.pop()
     due_in = 0  # of those roots, the ones in the window
-    for t in range(simp.shape[0]):
-        if not valid[t]:
-            continue
-        for i in range(3):
-            n = nbr[t, i]
-            if n <= t or not valid[n]:
+    # The pass reads the rows a block at a time: their quads' coordinates first, then the polynomials of the whole
+    # block in one loop (vector instructions), then each certificate's verdict in the order of the rows.
+    quads = np.empty((12, 3 * QUAD_BLOCK))
+    polys = np.empty((7, 3 * QUAD_BLOCK))
+    slots = np.empty((3, 3 * QUAD_BLOCK), dtype=np.int64)
+    verdicts = np.empty(3 * QUAD_BLOCK, dtype=np.int64)
+    for first in range(0, simp.shape[0], QUAD_BLOCK):
+        m = 0
+        for t in range(first, min(first + QUAD_BLOCK, simp.shape[0])):
+            if not valid[t]:
                 continue
-            if carry_in and sure_in[t, i] >= t_to and rows_in[t] and rows_in[n]:  # neither due nor visited
-                if carry_out:
-                    sure_out[t, i] = sure_in[t, i]
-                continue
-            a, b, c, d = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3], -1
-            for k in range(3):
-                if nbr[n, k] == t:
-                    d = simp[n, k]
-                    break
-            if d < 0:  # entries out of step: Lawson's visit tells
-                visit[t, i] = True
-                continue
-            due, c0, c1, c2, c3, c4, s0, s2 = _open_certificate(bv, a, b, c, d, t_from, t_to)
-            if due:
+            for i in range(3):
+                n = nbr[t, i]
+                if n <= t or not valid[n]:
+                    continue
+                if carry_in and sure_in[t, i] >= t_to and rows_in[t] and rows_in[n]:  # neither due nor visited
+                    if carry_out:
+                        sure_out[t, i] = sure_in[t, i]
+                    continue
+                a, b, c, d = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3], -1
+                for k in range(3):
+                    if nbr[n, k] == t:
+                        d = simp[n, k]
+                        break
+                if d < 0:  # entries out of step: Lawson's visit tells
+                    visit[t, i] = True
+                elif bv[a, 4] == 0 and bv[b, 4] == 0 and bv[c, 4] == 0 and bv[d, 4] == 0:  # keeps its sign
+                    visit[t, i] = not (from_mesh and still[a] and still[b] and still[c] and still[d])
+                else:
+                    _gather_quad(bv, a, b, c, d, t_from, quads, m)
+                    slots[0, m], slots[1, m], slots[2, m] = t, i, n
+                    m += 1
+        _quad_polys(quads, polys, m)
+        _quad_verdicts(polys, m, t_to - t_from, ahead, big, sure_margin, carry_out, verdicts)
+        for k in range(m):
+            t, i, n = slots[0, k], slots[1, k], slots[2, k]
+            c0, c1, c2, c3, c4, s0, s2 = polys[0, k], polys[1, k], polys[2, k], polys[3, k], polys[4, k], \
+                polys[5, k], polys[6, k]
+            verdict = verdicts[k]
+            if not (verdict & _NEVER_DUE or _settled(c0, c1, c2, c3, c4, t_to - t_from)):  # may fail in the window
                 if defer:
                     sure = int(_ends_positive(c0, c1, c2, c3, c4, t_to - t_from))
                     pending.append((c0, c1, c2, c3, c4, t, i, n, sure))
@@ -939,15 +1031,14 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
                         if len(heap) > max_due:  # the caller triangulates anew: the rest of the pass would not count
                             return _FAILED
                 visit[t, i] = True
-            elif bv[a, 4] + bv[b, 4] + bv[c, 4] + bv[d, 4] > 0:
-                if carry_out:
-                    until = _sure_until(c0, c1, c2, c3, c4, t_to - t_from, s0, s2, big, sure_margin, t_to, ahead)
-                    sure_out[t, i] = until
-                    visit[t, i] = not until >= t_to
-                else:
-                    visit[t, i] = not _sure_delaunay(c0, c1, c2, c3, c4, t_to - t_from, s0, s2, big, sure_margin)
+            elif carry_out:
+                until = ahead[0] if verdict & _SURE else _sure_until(c0, c1, c2, c3, c4, t_to - t_from, s0, s2, big,
+                                                                     sure_margin, t_to, ahead)
+                sure_out[t, i] = until
+                visit[t, i] = not until >= t_to
             else:
-                visit[t, i] = not (from_mesh and still[a] and still[b] and still[c] and still[d])
+                visit[t, i] = not (verdict & _SURE
+                                   or _sure_delaunay(c0, c1, c2, c3, c4, t_to - t_from, s0, s2, big, sure_margin))
     collapse = defer and len(pending) > collapse_from
     if collapse:
         flips = _collapse_flips(simp, nbr, bv, t_from, t_to, max_flips, guard, stamp, moved, valid, visit)

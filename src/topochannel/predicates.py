@@ -97,6 +97,17 @@ def _mul_error(x, y, p):
     return ((xh * yh - p) + xh * yl + xl * yh) + xl * yl
 
 
+@jit_inline
+def ccw_sure(ax, ay, bx, by, cx, cy) -> bool:
+    """Whether the float filter of :func:`orient_sign` finds a, b, c counter-clockwise (its first test, where it
+    returns 1): branch-free, so that a loop of these compiles to vector instructions, and a caller asks
+    :func:`orient_sign` only where this says no. Compiled, inlined."""
+    acx, acy = ax - cx, ay - cy
+    bcx, bcy = bx - cx, by - cy
+    left, right = acx * bcy, acy * bcx
+    return left - right > _CCW_BOUND * (abs(left) + abs(right))
+
+
 @jit
 def orient_sign(ax, ay, bx, by, cx, cy):
     """Sign of :func:`orient2d` as -1, 0 or 1, decided by the float filter or, where no step of the float
