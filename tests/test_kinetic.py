@@ -4,9 +4,10 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+from numba import njit
 
 import topochannel as tc
-from topochannel.certificates import first_inside_exact, incircle_polynomial
+from topochannel.certificates import _end_reach, first_inside_exact, incircle_polynomial
 from topochannel.examples import road_scene
 from topochannel.kinetic import kinetic_update
 from topochannel.mesh import Mesh, corner_nodes, delaunay_contains
@@ -512,7 +513,7 @@ def _sure_at(pts, vel, quad, t_from, t_to):
     return due, (not due) and _sure_delaunay(c0, c1, c2, c3, c4, t_to - t_from, s0, s2, big, SURE_MARGIN)
 
 
-def _block_verdicts(pts, vel, quads, t_from, t_to, claims):
+def _block_verdicts(pts, vel, quads, t_from, t_to):
     """The first pass's block of ``quads`` (K, 4: a, b, c, d as a slot reads them): its columns (``_gather_quad``),
     polynomials (``_quad_polys``) and verdicts (``_quad_verdicts``), and each quad's scalar certificate
     (``_open_certificate``) with the window's constants as the pass makes them."""
@@ -536,20 +537,105 @@ def _block_verdicts(pts, vel, quads, t_from, t_to, claims):
         _gather_quad(bv, *q, t_from, cols, k)
     _quad_polys(cols, polys, len(quads))
     verdicts = np.empty(len(quads), dtype=np.int64)
-    _quad_verdicts(polys, len(quads), t_to - t_from, ahead, big, SURE_MARGIN, claims, verdicts)
+    _quad_verdicts(polys, len(quads), t_to - t_from, ahead, big, SURE_MARGIN, verdicts)
     scalar = [_open_certificate(bv, *q, t_from, t_to) for q in quads]
     return polys, verdicts, scalar, (big, ahead)
 
 
+# The first pass's tests as they were written with early returns, compiled alike: the branch-free forms the pass
+# uses (certificates._settles, _stays_below; kinetic._sure_bound, _claim_tests) must answer as these do.
+@njit
+def _ref_settled(c0, c1, c2, c3, c4, t_end):
+    if not t_end > 0:
+        return False
+    t2 = t_end * t_end
+    t3 = t2 * t_end
+    t4 = t3 * t_end
+    if not _end_reach(c0, c1, c2, c3, c4, t_end, t2, t3, t4) >= 0:
+        return True
+    if not (c0 < 0 and t4 >= 2.3e-308):
+        return False
+    a1, a2, a3, a4 = c1 * t_end, c2 * t2, c3 * t3, c4 * t4
+    b = c0 + 0.25 * a1
+    if not b < 0:
+        return False
+    b_2 = c0 + 0.5 * a1 + a2 / 6.0
+    b_3 = c0 + 0.75 * a1 + 0.5 * a2 + 0.25 * a3
+    b_4 = c0 + a1 + a2 + a3 + a4
+    scale = abs(c0) + abs(a1) + abs(a2) + abs(a3) + abs(a4)
+    if not 1e-280 < scale < 1e280:
+        return False
+    return max(c0, b, b_2, b_3, b_4) < -1e-9 * scale
+
+
+@njit
+def _ref_below(c0, c1, c2, c3, c4, t_end, margin):
+    if not (t_end > 0 and margin >= 0 and abs(c0) + abs(c1) + abs(c2) + abs(c3) + abs(c4) < np.inf):
+        return False
+    t2 = t_end * t_end
+    t3 = t2 * t_end
+    t4 = t3 * t_end
+    if _end_reach(c0, c1, c2, c3, c4, t_end, t2, t3, t4) < -margin:
+        return True
+    a1, a2, a3, a4 = c1 * t_end, c2 * t2, c3 * t3, c4 * t4
+    return max(c0, c0 + 0.25 * a1, c0 + 0.5 * a1 + a2 / 6.0, c0 + 0.75 * a1 + 0.5 * a2 + 0.25 * a3,
+               c0 + a1 + a2 + a3 + a4) < -margin
+
+
+@njit
+def _ref_sure_bound(w, s0, s2, big, margin):
+    if not w > 0:
+        return -1.0
+    l2 = 2.0 * (s0 + s2 * w * w)
+    if not (1e-60 < l2 < 1e60 and big < 1e60):
+        return -1.0
+    l4 = l2 * l2
+    return margin * (12.0 * l4 + 24.0 * big * max(l2, l4))
+
+
+@njit
+def _ref_claims(c0, c1, c2, c3, c4, w, s0, s2, big, margin, ahead):
+    far = False
+    bound = _ref_sure_bound(ahead[1], s0, s2, ahead[5], margin)
+    if bound >= 0 and abs(c0) + abs(c1) + abs(c2) + abs(c3) + abs(c4) < np.inf:
+        far = _end_reach(c0, c1, c2, c3, c4, ahead[1], ahead[2], ahead[3], ahead[4]) < -bound
+    bound = _ref_sure_bound(w, s0, s2, big, margin)
+    return far, bound >= 0 and _ref_below(c0, c1, c2, c3, c4, w, bound)
+
+
+_odd = st.sampled_from([0.0, -0.0, 1e-300, -1e-300, 1e-160, 1e300, -1e300, np.inf, -np.inf, np.nan])
+_coef = st.one_of(_odd, st.floats(-1e6, 1e6), st.floats(allow_nan=True, allow_infinity=True))
+_time = st.one_of(st.sampled_from([0.0, -1.0, 1e-80, 1e-77, 1e-300, np.nan, np.inf, 1e160]), st.floats(0.0, 10.0))
+
+
+@settings(derandomize=True, max_examples=2000, deadline=None)
+@given(st.tuples(_coef, _coef, _coef, _coef, _coef), _time, _time,
+       st.tuples(st.one_of(_odd, st.floats(0.0, 1e4)), st.one_of(_odd, st.floats(0.0, 1e2))),
+       st.sampled_from([1.0, 1e3, 1e6, 1e61, np.inf]), st.sampled_from([0.0, 1e-12, 1e-3, 1.0, np.nan]))
+def test_the_branch_free_first_tests_answer_as_the_early_return_ones(coef, w, later, reach, big, margin):
+    from topochannel.certificates import _settles, _stays_below
+    from topochannel.kinetic import _claim_tests, _sure_bound
+
+    s0, s2 = reach
+    assert _settles(*coef, w) == _ref_settled(*coef, w)
+    assert _stays_below(*coef, w, margin) == _ref_below(*coef, w, margin)
+    want, got = _ref_sure_bound(w, s0, s2, big, margin), _sure_bound(w, s0, s2, big, margin)
+    assert want == got or (np.isnan(want) and np.isnan(got))
+    with np.errstate(over="ignore", invalid="ignore"):
+        x = np.float64(later)
+        ahead = (later, later, float(x * x), float(x * x * x), float(x * x * x * x), big)
+    assert tuple(_claim_tests(*coef, w, s0, s2, big, margin, ahead)) == _ref_claims(*coef, w, s0, s2, big, margin,
+                                                                                    ahead)
+
+
 @settings(derandomize=True, max_examples=300, deadline=None)
 @given(st.integers(0, 10**6), st.sampled_from([1e-3, 1.0, 1e3]), st.sampled_from([0.0, 1e3, 1e6]),
-       st.floats(0.0, 3.0), st.floats(0.0, 3.0), st.booleans())
-def test_a_block_of_the_first_pass_gives_each_quad_its_scalar_verdict(seed, size, offset, t_from, window, claims):
-    # The first pass reads a block of quads, computes their polynomials in one loop and their first bounds in
-    # another: each polynomial is the scalar certificate's bit for bit, and where a verdict is set, the scalar
-    # test it stands for gives that answer (not due; sure through the claim's reach, or through the window).
-    from topochannel.certificates import _end_reach, _settled
-    from topochannel.kinetic import _NEVER_DUE, _SURE, SURE_MARGIN, _sure_delaunay, _sure_until
+       st.floats(0.0, 3.0), st.floats(0.0, 3.0))
+def test_a_block_of_the_first_pass_gives_each_quad_its_scalar_verdict(seed, size, offset, t_from, window):
+    # The first pass reads a block of quads, then computes their polynomials and tests in loops over the block:
+    # each polynomial is the scalar certificate's bit for bit, and each verdict is what the tests written with early
+    # returns answer (not due; sure through the claim's reach; sure through the window).
+    from topochannel.kinetic import _NEVER_DUE, _SURE_AHEAD, _SURE_WINDOW, SURE_MARGIN
 
     rng = np.random.default_rng(seed)
     n = 40
@@ -559,36 +645,30 @@ def test_a_block_of_the_first_pass_gives_each_quad_its_scalar_verdict(seed, size
     quads = np.array([rng.choice(n, 4, replace=False) for _ in range(150)])
     quads = quads[(vel[quads] != 0).any(axis=(1, 2))]  # the pass takes a quad with a moving node only
     t_to = t_from + window
-    polys, verdicts, scalar, (big, ahead) = _block_verdicts(pts, vel, quads, t_from, t_to, claims)
+    polys, verdicts, scalar, (big, ahead) = _block_verdicts(pts, vel, quads, t_from, t_to)
     w = t_to - t_from
     for k, (due, *cert) in enumerate(scalar):
         assert np.array_equal(polys[:, k], cert)
         c0, c1, c2, c3, c4, s0, s2 = cert
-        assert bool(verdicts[k] & _NEVER_DUE) == (w > 0 and not _end_reach(c0, c1, c2, c3, c4, w, w * w, w ** 3,
-                                                                              w ** 4) >= 0)
-        if verdicts[k] & _NEVER_DUE:
-            assert not due and _settled(c0, c1, c2, c3, c4, w)
-        if verdicts[k] & _SURE and claims:
-            assert _sure_until(c0, c1, c2, c3, c4, w, s0, s2, big, SURE_MARGIN, t_to, ahead) == ahead[0]
-        elif verdicts[k] & _SURE:
-            assert _sure_delaunay(c0, c1, c2, c3, c4, w, s0, s2, big, SURE_MARGIN)
+        assert bool(verdicts[k] & _NEVER_DUE) == _ref_settled(c0, c1, c2, c3, c4, w) == (not due)
+        far, near = _ref_claims(c0, c1, c2, c3, c4, w, s0, s2, big, SURE_MARGIN, ahead)
+        assert bool(verdicts[k] & _SURE_AHEAD) == far and bool(verdicts[k] & _SURE_WINDOW) == near
 
 
 def test_block_verdicts_by_hand():
     # The quad of test_sure_certificates_by_hand: node 2 reaches the circle through 0, 1, 3 at t = 0.1 s. Over
     # [0, 0.05] it stays 0.05 m outside: not due, and sure through the window; over [0, 0.2] it goes inside: neither.
     # Claims reach a second past the window (to 1.05 s), and by then the node is inside: sure through no claim.
-    from topochannel.kinetic import _NEVER_DUE, _SURE
+    from topochannel.kinetic import _NEVER_DUE, _SURE_AHEAD, _SURE_WINDOW
 
     pts = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.1], [0.0, 2.0]])
     vel = np.zeros_like(pts)
     vel[2] = (0.0, -1.0)
     quads = np.array([[0, 1, 3, 2]])
-    assert _block_verdicts(pts, vel, quads, 0.0, 0.05, False)[1][0] == _NEVER_DUE | _SURE
-    assert _block_verdicts(pts, vel, quads, 0.0, 0.05, True)[1][0] == _NEVER_DUE
-    assert _block_verdicts(pts, vel, quads, 0.0, 0.2, False)[1][0] == 0
-    vel[2] = (0.0, -0.01)  # 0.05 m outside at 1.05 s: sure through the claim too
-    assert _block_verdicts(pts, vel, quads, 0.0, 0.05, True)[1][0] == _NEVER_DUE | _SURE
+    assert _block_verdicts(pts, vel, quads, 0.0, 0.05)[1][0] == _NEVER_DUE | _SURE_WINDOW
+    assert _block_verdicts(pts, vel, quads, 0.0, 0.2)[1][0] == 0
+    vel[2] = (0.0, -0.01)  # 0.0895 m outside at 1.05 s: sure through the claim too
+    assert _block_verdicts(pts, vel, quads, 0.0, 0.05)[1][0] == _NEVER_DUE | _SURE_AHEAD | _SURE_WINDOW
 
 
 def test_sure_certificates_by_hand():

@@ -90,28 +90,32 @@ def _settled(c0, c1, c2, c3, c4, t_end):
     below the largest of them). The margin is far above every rounding error of the root finding, which would then
     find no positive value either: a polynomial settled here gets the same answer (inf) as without the test.
     """
-    if not t_end > 0:
-        return False
+    return _settles(c0, c1, c2, c3, c4, t_end)
+
+
+@jit_inline
+def _settles(c0, c1, c2, c3, c4, t_end):
+    """:func:`_settled` without branches: both tests computed, then combined, so that a loop of them over many
+    polynomials compiles to vector instructions (:func:`topochannel.kinetic._quad_verdicts`)."""
     t2 = t_end * t_end
     t3 = t2 * t_end
     t4 = t3 * t_end
-    if not _end_reach(c0, c1, c2, c3, c4, t_end, t2, t3, t4) >= 0:
-        return True
-    # Bernstein coefficients of degree 4 on [0, 1] in s = t / t_end: b_k = sum_j C(k, j) / C(4, j) a_j, with
-    # a_j = c_j t_end^j.
-    if not (c0 < 0 and t4 >= 2.3e-308):  # below, the powers of t_end are subnormal: too coarse for the margin
-        return False
+    first = not _end_reach(c0, c1, c2, c3, c4, t_end, t2, t3, t4) >= 0
+    # Bernstein coefficients of degree 4 on [0, 1] in s = t / t_end (:func:`_bernstein_max`), with a_j = c_j t_end^j.
+    # Below t4 = 2.3e-308 the powers of t_end are subnormal: too coarse for the margin.
     a1, a2, a3, a4 = c1 * t_end, c2 * t2, c3 * t3, c4 * t4
-    b = c0 + 0.25 * a1
-    if not b < 0:
-        return False
-    b_2 = c0 + 0.5 * a1 + a2 / 6.0
-    b_3 = c0 + 0.75 * a1 + 0.5 * a2 + 0.25 * a3
-    b_4 = c0 + a1 + a2 + a3 + a4
-    scale = abs(c0) + abs(a1) + abs(a2) + abs(a3) + abs(a4)
-    if not SCALE_RANGE[0] < scale < SCALE_RANGE[1]:  # where the margin would underflow or the terms overflow
-        return False
-    return max(c0, b, b_2, b_3, b_4) < -BERNSTEIN_MARGIN * scale
+    scale = abs(c0) + abs(a1) + abs(a2) + abs(a3) + abs(a4)  # in SCALE_RANGE: no margin underflows, no term overflows
+    bernstein = ((c0 < 0) & (t4 >= 2.3e-308) & (c0 + 0.25 * a1 < 0) & (SCALE_RANGE[0] < scale)
+                 & (scale < SCALE_RANGE[1]) & (_bernstein_max(c0, a1, a2, a3, a4) < -BERNSTEIN_MARGIN * scale))
+    return (t_end > 0) & (first | bernstein)
+
+
+@jit_inline
+def _bernstein_max(c0, a1, a2, a3, a4):
+    """The largest Bernstein coefficient of degree 4 on [0, 1] of ``c0 + a1 s + ... + a4 s^4``: ``b_k = sum_j C(k,
+    j) / C(4, j) a_j``. The polynomial lies below it there."""
+    return max(c0, c0 + 0.25 * a1, c0 + 0.5 * a1 + a2 / 6.0, c0 + 0.75 * a1 + 0.5 * a2 + 0.25 * a3,
+               c0 + a1 + a2 + a3 + a4)
 
 
 @jit
@@ -138,16 +142,19 @@ def _below(c0, c1, c2, c3, c4, t_end, margin):
     two bounds of :func:`_settled` (``c0`` plus the positive higher terms at ``t_end``; the largest Bernstein
     coefficient on [0, t_end]), each an upper bound of the polynomial there; False for a coefficient that is not
     finite (``max`` passes a NaN by). Compiled, scalars only."""
-    if not (t_end > 0 and margin >= 0 and abs(c0) + abs(c1) + abs(c2) + abs(c3) + abs(c4) < np.inf):
-        return False
+    return _stays_below(c0, c1, c2, c3, c4, t_end, margin)
+
+
+@jit_inline
+def _stays_below(c0, c1, c2, c3, c4, t_end, margin):
+    """:func:`_below` without branches (for loops over many polynomials, as :func:`_settles`)."""
     t2 = t_end * t_end
     t3 = t2 * t_end
     t4 = t3 * t_end
-    if _end_reach(c0, c1, c2, c3, c4, t_end, t2, t3, t4) < -margin:
-        return True
-    a1, a2, a3, a4 = c1 * t_end, c2 * t2, c3 * t3, c4 * t4
-    return max(c0, c0 + 0.25 * a1, c0 + 0.5 * a1 + a2 / 6.0, c0 + 0.75 * a1 + 0.5 * a2 + 0.25 * a3,
-               c0 + a1 + a2 + a3 + a4) < -margin
+    finite = abs(c0) + abs(c1) + abs(c2) + abs(c3) + abs(c4) < np.inf
+    reach = _end_reach(c0, c1, c2, c3, c4, t_end, t2, t3, t4)
+    top = _bernstein_max(c0, c1 * t_end, c2 * t2, c3 * t3, c4 * t4)
+    return (t_end > 0) & (margin >= 0) & finite & ((reach < -margin) | (top < -margin))
 
 
 @jit

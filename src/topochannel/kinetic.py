@@ -26,13 +26,14 @@ import numpy as np
 
 from ._jit import jit, jit_inline
 from .certificates import (
-    _below,
     _end_reach,
     _ends_positive,
     _first_inside_of,
     _incircle_poly_reach,
     _relative_poly_reach,
     _settled,
+    _settles,
+    _stays_below,
     workspace,
 )
 from .predicates import UNDECIDED, _exact_incircle, ccw_sure, incircle_exact, incircle_filter, orient_sign, scratch
@@ -686,32 +687,21 @@ def _quad_polys(quads, polys, m):
             xa0[k], xa1[k], ya0[k], ya1[k], xb0[k], xb1[k], yb0[k], yb1[k], xc0[k], xc1[k], yc0[k], yc1[k])
 
 
-_NEVER_DUE, _SURE = 1, 2  # the verdicts of _quad_verdicts
+_NEVER_DUE, _SURE_AHEAD, _SURE_WINDOW = 1, 2, 4  # the verdicts of _quad_verdicts
 
 
 @jit_inline
-def _quad_verdicts(polys, m, w, ahead, big, margin, claims, verdicts):
-    """The first tests of the first pass on the polynomials of :func:`_quad_polys`, in one loop over the block:
-    ``verdicts[k]`` holds :data:`_NEVER_DUE` where the first bound of :func:`topochannel.certificates._settled`
-    (``c0`` plus the positive higher terms at the window's end ``w``) settles the certificate, and :data:`_SURE`
-    where the first bound of :func:`_sure_until` (with ``claims``: the window ``ahead``) or of
-    :func:`_sure_delaunay` (without: the window ``w``) says sure. Each is the same sum as there, so where a flag is
-    set that test gives the same answer; where not, the pass asks the test itself."""
-    w2 = w * w
-    w3 = w2 * w
-    w4 = w3 * w
-    if claims:
-        reach, reach2, reach3, reach4, coords = ahead[1], ahead[2], ahead[3], ahead[4], ahead[5]
-    else:
-        reach, reach2, reach3, reach4, coords = w, w2, w3, w4, big
+def _quad_verdicts(polys, m, w, ahead, big, margin, verdicts):
+    """The first pass's tests on the polynomials of :func:`_quad_polys` over a window of ``w`` s, in one loop over
+    the block without branches: ``verdicts[k]`` holds :data:`_NEVER_DUE` where
+    :func:`topochannel.certificates._settled` settles the certificate, :data:`_SURE_AHEAD` and
+    :data:`_SURE_WINDOW` where the two tests of :func:`_sure_until` say sure (through ``ahead[0]``, through the
+    window)."""
     p0, p1, p2, p3, p4, p5, p6 = polys[0], polys[1], polys[2], polys[3], polys[4], polys[5], polys[6]
     for k in range(m):
         c0, c1, c2, c3, c4 = p0[k], p1[k], p2[k], p3[k], p4[k]
-        never = (w > 0) & (not _end_reach(c0, c1, c2, c3, c4, w, w2, w3, w4) >= 0)
-        bound = _sure_bound(reach, p5[k], p6[k], coords, margin)
-        finite = abs(c0) + abs(c1) + abs(c2) + abs(c3) + abs(c4) < np.inf
-        sure = (bound >= 0) & finite & (_end_reach(c0, c1, c2, c3, c4, reach, reach2, reach3, reach4) < -bound)
-        verdicts[k] = _NEVER_DUE * never + _SURE * sure
+        far, near = _claim_tests(c0, c1, c2, c3, c4, w, p5[k], p6[k], big, margin, ahead)
+        verdicts[k] = _NEVER_DUE * _settles(c0, c1, c2, c3, c4, w) + _SURE_AHEAD * far + _SURE_WINDOW * near
 
 
 @jit
@@ -864,39 +854,46 @@ def _sure_delaunay(c0, c1, c2, c3, c4, w, s0, s2, big, margin):
     (in the certificate's start and in the filter's end), which moves the determinant by up to some 600 eps C L^3.
     So :data:`SURE_MARGIN` is 100 times what rounding can take between the certificate and the filter's verdict."""
     bound = _sure_bound(w, s0, s2, big, margin)
-    return bound >= 0 and _below(c0, c1, c2, c3, c4, w, bound)
+    return (bound >= 0) & _stays_below(c0, c1, c2, c3, c4, w, bound)
 
 
 @jit_inline
 def _sure_bound(w, s0, s2, big, margin):
     """The bound of :func:`_sure_delaunay` (``margin * (12 L4 + 24 C max(L2, L4))``), -1 where it makes no claim
     (no window; terms that would underflow, or a bound that would overflow)."""
-    if not w > 0:
-        return -1.0
     l2 = 2.0 * (s0 + s2 * w * w)
-    if not (1e-60 < l2 < 1e60 and big < 1e60):
-        return -1.0
     l4 = l2 * l2
-    return margin * (12.0 * l4 + 24.0 * big * max(l2, l4))
+    bound = margin * (12.0 * l4 + 24.0 * big * max(l2, l4))
+    return bound if (w > 0) & (1e-60 < l2) & (l2 < 1e60) & (big < 1e60) else -1.0
 
 
 @jit_inline
 def _sure_until(c0, c1, c2, c3, c4, w, s0, s2, big, margin, t_to, ahead):
     """The latest time (s) through which the polynomial (``c0``..``c4`` over the window of ``w`` s that ends at
     ``t_to``) is sure (:func:`_sure_delaunay`, with the coordinate bound ``big`` of its window): ``ahead[0]``
-    where the first of :func:`_below`'s two bounds (``c0`` plus the positive higher terms at the end) says so
-    through then (the cheap one: most sure edges pass it, and the others pay one test more than
-    :func:`_sure_delaunay` alone), else ``t_to`` where :func:`_sure_delaunay` says so through the window, else
+    where the first of :func:`topochannel.certificates._below`'s two bounds (``c0`` plus the positive higher terms
+    at the end) says so through then, else ``t_to`` where :func:`_sure_delaunay` says so through the window, else
     ``-inf``. ``ahead`` holds that time, the length of the longer window from the same start and its powers 2 to 4,
     and its coordinate bound: the same for every edge of a pass. The bound holds at every time of a window, so the
     claim does too."""
+    far, near = _claim_tests(c0, c1, c2, c3, c4, w, s0, s2, big, margin, ahead)
+    return _claim_time(far, near, t_to, ahead)
+
+
+@jit_inline
+def _claim_tests(c0, c1, c2, c3, c4, w, s0, s2, big, margin, ahead):
+    """The two tests of :func:`_sure_until`, without branches: sure through ``ahead[0]`` by the cheap bound, and
+    sure through the window."""
     bound = _sure_bound(ahead[1], s0, s2, ahead[5], margin)
-    if bound >= 0 and abs(c0) + abs(c1) + abs(c2) + abs(c3) + abs(c4) < np.inf:
-        if _end_reach(c0, c1, c2, c3, c4, ahead[1], ahead[2], ahead[3], ahead[4]) < -bound:
-            return ahead[0]
-    if _sure_delaunay(c0, c1, c2, c3, c4, w, s0, s2, big, margin):
-        return t_to
-    return -np.inf
+    finite = abs(c0) + abs(c1) + abs(c2) + abs(c3) + abs(c4) < np.inf
+    far = (bound >= 0) & finite & (_end_reach(c0, c1, c2, c3, c4, ahead[1], ahead[2], ahead[3], ahead[4]) < -bound)
+    return far, _sure_delaunay(c0, c1, c2, c3, c4, w, s0, s2, big, margin)
+
+
+@jit_inline
+def _claim_time(far, near, t_to, ahead):
+    """:func:`_sure_until`'s time from its two tests (:func:`_claim_tests`)."""
+    return ahead[0] if far else (t_to if near else -np.inf)
 
 
 @jit
@@ -977,8 +974,8 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     roots = [0.0]  # of pending's first entries, once sought (NaN for one sure to fail, its root not sought)
     roots.pop()
     due_in = 0  # of those roots, the ones in the window
-    # The pass reads the rows a block at a time: their quads' coordinates first, then the polynomials of the whole
-    # block in one loop (vector instructions), then each certificate's verdict in the order of the rows.
+    # The pass reads the rows a block at a time: their quads' coordinates first, then the polynomials and the tests of
+    # the whole block in loops without branches (vector instructions), then each edge's verdict in the rows' order.
     quads = np.empty((12, 3 * QUAD_BLOCK))
     polys = np.empty((7, 3 * QUAD_BLOCK))
     slots = np.empty((3, 3 * QUAD_BLOCK), dtype=np.int64)
@@ -1010,13 +1007,12 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
                     slots[0, m], slots[1, m], slots[2, m] = t, i, n
                     m += 1
         _quad_polys(quads, polys, m)
-        _quad_verdicts(polys, m, t_to - t_from, ahead, big, sure_margin, carry_out, verdicts)
+        _quad_verdicts(polys, m, t_to - t_from, ahead, big, sure_margin, verdicts)
         for k in range(m):
             t, i, n = slots[0, k], slots[1, k], slots[2, k]
-            c0, c1, c2, c3, c4, s0, s2 = polys[0, k], polys[1, k], polys[2, k], polys[3, k], polys[4, k], \
-                polys[5, k], polys[6, k]
+            c0, c1, c2, c3, c4 = polys[0, k], polys[1, k], polys[2, k], polys[3, k], polys[4, k]
             verdict = verdicts[k]
-            if not (verdict & _NEVER_DUE or _settled(c0, c1, c2, c3, c4, t_to - t_from)):  # may fail in the window
+            if not verdict & _NEVER_DUE:  # may fail in the window
                 if defer:
                     sure = int(_ends_positive(c0, c1, c2, c3, c4, t_to - t_from))
                     pending.append((c0, c1, c2, c3, c4, t, i, n, sure))
@@ -1032,13 +1028,11 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
                             return _FAILED
                 visit[t, i] = True
             elif carry_out:
-                until = ahead[0] if verdict & _SURE else _sure_until(c0, c1, c2, c3, c4, t_to - t_from, s0, s2, big,
-                                                                     sure_margin, t_to, ahead)
+                until = _claim_time(verdict & _SURE_AHEAD, verdict & _SURE_WINDOW, t_to, ahead)
                 sure_out[t, i] = until
                 visit[t, i] = not until >= t_to
             else:
-                visit[t, i] = not (verdict & _SURE
-                                   or _sure_delaunay(c0, c1, c2, c3, c4, t_to - t_from, s0, s2, big, sure_margin))
+                visit[t, i] = not verdict & _SURE_WINDOW
     collapse = defer and len(pending) > collapse_from
     if collapse:
         flips = _collapse_flips(simp, nbr, bv, t_from, t_to, max_flips, guard, stamp, moved, valid, visit)
