@@ -7,7 +7,13 @@ from hypothesis import strategies as st
 from numba import njit
 
 import topochannel as tc
-from topochannel.certificates import _end_reach, first_inside_exact, incircle_polynomial
+from topochannel.certificates import (
+    BERNSTEIN_MARGIN,
+    SCALE_RANGE,
+    _end_reach,
+    first_inside_exact,
+    incircle_polynomial,
+)
 from topochannel.examples import road_scene
 from topochannel.kinetic import kinetic_update
 from topochannel.mesh import Mesh, corner_nodes, delaunay_contains
@@ -543,7 +549,7 @@ def _block_verdicts(pts, vel, quads, t_from, t_to):
 
 
 # The first pass's tests as they were written with early returns, compiled alike: the branch-free forms the pass
-# uses (certificates._settles, _stays_below; kinetic._sure_bound, _claim_tests) must answer as these do.
+# uses (certificates._settles, _below; kinetic._sure_bound, _claim_tests) must answer as these do.
 @njit
 def _ref_settled(c0, c1, c2, c3, c4, t_end):
     if not t_end > 0:
@@ -563,9 +569,9 @@ def _ref_settled(c0, c1, c2, c3, c4, t_end):
     b_3 = c0 + 0.75 * a1 + 0.5 * a2 + 0.25 * a3
     b_4 = c0 + a1 + a2 + a3 + a4
     scale = abs(c0) + abs(a1) + abs(a2) + abs(a3) + abs(a4)
-    if not 1e-280 < scale < 1e280:
+    if not SCALE_RANGE[0] < scale < SCALE_RANGE[1]:
         return False
-    return max(c0, b, b_2, b_3, b_4) < -1e-9 * scale
+    return max(c0, b, b_2, b_3, b_4) < -BERNSTEIN_MARGIN * scale
 
 
 @njit
@@ -613,12 +619,12 @@ _time = st.one_of(st.sampled_from([0.0, -1.0, 1e-80, 1e-77, 1e-300, np.nan, np.i
        st.tuples(st.one_of(_odd, st.floats(0.0, 1e4)), st.one_of(_odd, st.floats(0.0, 1e2))),
        st.sampled_from([1.0, 1e3, 1e6, 1e61, np.inf]), st.sampled_from([0.0, 1e-12, 1e-3, 1.0, np.nan]))
 def test_the_branch_free_first_tests_answer_as_the_early_return_ones(coef, w, later, reach, big, margin):
-    from topochannel.certificates import _settles, _stays_below
+    from topochannel.certificates import _below, _settles
     from topochannel.kinetic import _claim_tests, _sure_bound
 
     s0, s2 = reach
     assert _settles(*coef, w) == _ref_settled(*coef, w)
-    assert _stays_below(*coef, w, margin) == _ref_below(*coef, w, margin)
+    assert _below(*coef, w, margin) == _ref_below(*coef, w, margin)
     want, got = _ref_sure_bound(w, s0, s2, big, margin), _sure_bound(w, s0, s2, big, margin)
     assert want == got or (np.isnan(want) and np.isnan(got))
     with np.errstate(over="ignore", invalid="ignore"):
@@ -1248,3 +1254,33 @@ def test_a_claims_buffer_comes_out_as_the_update_finds_it_whatever_it_held():
     assert a is not None and b is not None and np.array_equal(a[0], b[0])
     assert np.array_equal(clean.times, dirty.times) and np.array_equal(clean.rows, dirty.rows)
     assert not clean.rows.all() and not np.isinf(clean.times).all() and not (clean.times == np.inf).any()
+
+
+@pytest.mark.parametrize("why", ["max_due", "hull"])
+def test_an_update_that_gives_up_claims_nothing(why):
+    # An update that returns None (more certificates fall due than max_due allows; a hull node moves) leaves
+    # sure_out claiming nothing, whatever it held and whatever claims it was given: no rows of a result to claim.
+    from topochannel.kinetic import SureEdges
+
+    rng = np.random.default_rng(3)
+    inner = rng.uniform(0.0, 10.0, (200, 2))
+    base = np.vstack([inner, corner_nodes(np.array([0.0, 0.0, 10.0, 10.0]), 3.0)])
+    vel = np.zeros_like(base)
+    vel[:200] = rng.normal(0.0, 1.0, (200, 2))
+    mesh = Mesh(base, np.zeros(len(base)))
+    t = len(mesh.simplices)
+    given = SureEdges(np.full((t, 3), np.inf), np.ones(t, dtype=np.bool_))  # every edge claimed: all read unread
+    given.rows[: t // 2] = False  # but the first half of the rows, whose edges the pass reads
+    out = SureEdges(np.full((t, 3), 7.0), np.ones(t, dtype=np.bool_))
+    if why == "hull":
+        vel[-1] = (0.1, 0.0)
+        got = kinetic_update(mesh.simplices, mesh.neighbors, base, vel, 0.0, 0.5, sure_in=given, sure_out=out)
+    else:
+        got = kinetic_update(mesh.simplices, mesh.neighbors, base, vel, 0.0, 0.5, max_due=0, collapse_from=-1,
+                             sure_in=given, sure_out=out)
+    assert got is None
+    assert np.all(out.times == -np.inf) and not out.rows.any()
+    # The same update allowed to go on claims edges (so the buffer is one it writes to).
+    assert kinetic_update(mesh.simplices, mesh.neighbors, base, vel * (why == "max_due"), 0.0, 0.5,
+                          sure_out=out) is not None
+    assert out.rows.any()

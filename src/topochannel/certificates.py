@@ -136,18 +136,13 @@ def _ends_positive(c0, c1, c2, c3, c4, t_end):
     return c0 + a1 + a2 + a3 + a4 > BERNSTEIN_MARGIN * scale
 
 
-@jit
+@jit_inline
 def _below(c0, c1, c2, c3, c4, t_end, margin):
     """Whether ``c0 + c1 t + ... + c4 t^4`` stays below ``-margin`` on [0, t_end] (t_end > 0, margin >= 0), by the
     two bounds of :func:`_settled` (``c0`` plus the positive higher terms at ``t_end``; the largest Bernstein
     coefficient on [0, t_end]), each an upper bound of the polynomial there; False for a coefficient that is not
-    finite (``max`` passes a NaN by). Compiled, scalars only."""
-    return _stays_below(c0, c1, c2, c3, c4, t_end, margin)
-
-
-@jit_inline
-def _stays_below(c0, c1, c2, c3, c4, t_end, margin):
-    """:func:`_below` without branches (for loops over many polynomials, as :func:`_settles`)."""
+    finite (``max`` passes a NaN by). Compiled, scalars only, without branches (both bounds computed, then
+    combined), so that a loop of them over many polynomials compiles to vector instructions."""
     t2 = t_end * t_end
     t3 = t2 * t_end
     t4 = t3 * t_end

@@ -26,6 +26,7 @@ import numpy as np
 
 from ._jit import jit, jit_inline
 from .certificates import (
+    _below,
     _end_reach,
     _ends_positive,
     _first_inside_of,
@@ -33,7 +34,6 @@ from .certificates import (
     _relative_poly_reach,
     _settled,
     _settles,
-    _stays_below,
     workspace,
 )
 from .predicates import UNDECIDED, _exact_incircle, ccw_sure, incircle_exact, incircle_filter, orient_sign, scratch
@@ -107,7 +107,7 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     sure_out : SureEdges, optional
         Written where the update succeeds (:meth:`SureEdges.empty` of the triangle count): its claims on the
         result, each edge found sure through the window's end or :data:`SURE_AHEAD` past it, or carried
-        from ``sure_in``; nothing where the update is restricted by ``rows`` or goes back in time.
+        from ``sure_in``; nothing where the update is restricted by ``rows``, goes back in time or returns None.
     collapse_from : int, optional
         Certificates open after the first pass (its bounds do not settle them: nearly all fail in the window) past
         which the update takes the other way there: instead of a flip per failing certificate in time order, the
@@ -200,6 +200,8 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
         nbr[:] = neighbors
         unsure[:] = False
         result, _ = run(-1)
+    if result is None and sure_out is not None:
+        sure_out.clear()  # a pass cut short leaves claims of the rows it read, on rows no result holds
     return result
 
 
@@ -388,7 +390,8 @@ def _mark_visits(nbr, t, n, valid, visit):
 @jit
 def _all_upright(simp, p, valid):
     """Whether every ``valid`` triangle is counter-clockwise at ``p``: the float filter over all rows in one loop
-    first (:func:`topochannel.predicates.ccw_sure`), the signs row by row only where it leaves one undecided."""
+    first (:func:`topochannel.predicates.ccw_sure`; rows outside ``valid`` are read too, so their node ids must be
+    in range, as every row of a triangulation's are), the signs row by row only where it leaves one undecided."""
     upright = 0
     for t in range(simp.shape[0]):
         a, b, c = simp[t, 0], simp[t, 1], simp[t, 2]
@@ -695,7 +698,7 @@ def _quad_verdicts(polys, m, w, ahead, big, margin, verdicts):
     """The first pass's tests on the polynomials of :func:`_quad_polys` over a window of ``w`` s, in one loop over
     the block without branches: ``verdicts[k]`` holds :data:`_NEVER_DUE` where
     :func:`topochannel.certificates._settled` settles the certificate, :data:`_SURE_AHEAD` and
-    :data:`_SURE_WINDOW` where the two tests of :func:`_sure_until` say sure (through ``ahead[0]``, through the
+    :data:`_SURE_WINDOW` where the two tests of :func:`_claim_tests` say sure (through ``ahead[0]``, through the
     window)."""
     p0, p1, p2, p3, p4, p5, p6 = polys[0], polys[1], polys[2], polys[3], polys[4], polys[5], polys[6]
     for k in range(m):
@@ -854,7 +857,7 @@ def _sure_delaunay(c0, c1, c2, c3, c4, w, s0, s2, big, margin):
     (in the certificate's start and in the filter's end), which moves the determinant by up to some 600 eps C L^3.
     So :data:`SURE_MARGIN` is 100 times what rounding can take between the certificate and the filter's verdict."""
     bound = _sure_bound(w, s0, s2, big, margin)
-    return (bound >= 0) & _stays_below(c0, c1, c2, c3, c4, w, bound)
+    return (bound >= 0) & _below(c0, c1, c2, c3, c4, w, bound)
 
 
 @jit_inline
@@ -868,22 +871,14 @@ def _sure_bound(w, s0, s2, big, margin):
 
 
 @jit_inline
-def _sure_until(c0, c1, c2, c3, c4, w, s0, s2, big, margin, t_to, ahead):
-    """The latest time (s) through which the polynomial (``c0``..``c4`` over the window of ``w`` s that ends at
-    ``t_to``) is sure (:func:`_sure_delaunay`, with the coordinate bound ``big`` of its window): ``ahead[0]``
-    where the first of :func:`topochannel.certificates._below`'s two bounds (``c0`` plus the positive higher terms
-    at the end) says so through then, else ``t_to`` where :func:`_sure_delaunay` says so through the window, else
-    ``-inf``. ``ahead`` holds that time, the length of the longer window from the same start and its powers 2 to 4,
-    and its coordinate bound: the same for every edge of a pass. The bound holds at every time of a window, so the
-    claim does too."""
-    far, near = _claim_tests(c0, c1, c2, c3, c4, w, s0, s2, big, margin, ahead)
-    return _claim_time(far, near, t_to, ahead)
-
-
-@jit_inline
 def _claim_tests(c0, c1, c2, c3, c4, w, s0, s2, big, margin, ahead):
-    """The two tests of :func:`_sure_until`, without branches: sure through ``ahead[0]`` by the cheap bound, and
-    sure through the window."""
+    """Whether the polynomial (``c0``..``c4`` over the window of ``w`` s) is sure (:func:`_sure_delaunay`) through a
+    longer window from the same start, and through its own (with the coordinate bound ``big`` of its window), without
+    branches. The first is asked of the cheap bound only, the first of
+    :func:`topochannel.certificates._below`'s two (``c0`` plus the positive higher terms at the end: most sure
+    edges pass it). ``ahead`` holds the longer window's end time, its length and that length's powers 2 to 4, and
+    its coordinate bound: the same for every edge of a pass. The bound holds at every time of a window, so a claim
+    through it does too."""
     bound = _sure_bound(ahead[1], s0, s2, ahead[5], margin)
     finite = abs(c0) + abs(c1) + abs(c2) + abs(c3) + abs(c4) < np.inf
     far = (bound >= 0) & finite & (_end_reach(c0, c1, c2, c3, c4, ahead[1], ahead[2], ahead[3], ahead[4]) < -bound)
@@ -892,7 +887,8 @@ def _claim_tests(c0, c1, c2, c3, c4, w, s0, s2, big, margin, ahead):
 
 @jit_inline
 def _claim_time(far, near, t_to, ahead):
-    """:func:`_sure_until`'s time from its two tests (:func:`_claim_tests`)."""
+    """The time (s) through which an edge is claimed sure, from the two tests of :func:`_claim_tests`: the longer
+    window's end ``ahead[0]``, else the window's end ``t_to``, else ``-inf``."""
     return ahead[0] if far else (t_to if near else -np.inf)
 
 
@@ -931,7 +927,7 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     With ``sure_in`` (T, 3) and ``rows_in`` (T,) (a :class:`SureEdges`; (0, 3) and (0,) for none), an edge whose
     slot holds a time at or past ``t_to``, between two rows marked in ``rows_in``, is taken as sure without its quad
     being read. ``sure_out`` and ``rows_out`` ((0, 3) and (0,) for none) get, at the slot that reads each edge in
-    the first pass, the time through which it is so known (:func:`_sure_until`; ``-inf`` where not), and the rows
+    the first pass, the time through which it is so known (:func:`_claim_time`; ``-inf`` where not), and the rows
     that no flip rewrote (``before`` (T, 3): the rows it started from, for Lawson's flips).
 
     Where more than ``collapse_from`` (>= 0) certificates fall due in the first pass (their roots then left
