@@ -1284,3 +1284,14 @@ def test_an_update_that_gives_up_claims_nothing(why):
     assert kinetic_update(mesh.simplices, mesh.neighbors, base, vel * (why == "max_due"), 0.0, 0.5,
                           sure_out=out) is not None
     assert out.rows.any()
+
+
+@settings(derandomize=True, max_examples=300, deadline=None)
+@given(st.lists(st.tuples(_coef, _coef), min_size=1, max_size=12))
+def test_the_coordinate_bound_is_numpys(rows):
+    # kinetic._abs_max stands for np.abs(a).max() in the update's coordinate bound: the same value, NaN included.
+    from topochannel.kinetic import _abs_max
+
+    a = np.array(rows, dtype=float)
+    want, got = np.abs(a).max(), _abs_max(a)
+    assert want == got or (np.isnan(want) and np.isnan(got))

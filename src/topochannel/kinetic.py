@@ -642,8 +642,10 @@ def _opposite_one(simp, nbr, t, i):
 @jit
 def _inside_hull(simp, nbr, p, vel):
     """Whether the hull's nodes are static and every other node lies strictly inside each hull edge: the float
-    filter over all nodes in one loop first (:func:`topochannel.predicates.ccw_sure`), the signs one by one only for
-    an edge where it leaves some node undecided."""
+    filter over all nodes in one loop first (:func:`topochannel.predicates.ccw_sure`, on the coordinates as two
+    columns), the signs one by one only for an edge where it leaves some node undecided."""
+    xs = np.empty(0)
+    ys = np.empty(0)
     for t in range(simp.shape[0]):
         for i in range(3):
             if nbr[t, i] >= 0:
@@ -651,10 +653,12 @@ def _inside_hull(simp, nbr, p, vel):
             b, c = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
             if vel[b, 0] != 0 or vel[b, 1] != 0 or vel[c, 0] != 0 or vel[c, 1] != 0:
                 return False
+            if xs.shape[0] == 0:
+                xs, ys = np.ascontiguousarray(p[:, 0]), np.ascontiguousarray(p[:, 1])
             bx, by, cx, cy = p[b, 0], p[b, 1], p[c, 0], p[c, 1]
             inside = 0
             for q in range(p.shape[0]):
-                inside += ccw_sure(bx, by, cx, cy, p[q, 0], p[q, 1]) | (q == b) | (q == c)
+                inside += ccw_sure(bx, by, cx, cy, xs[q], ys[q]) | (q == b) | (q == c)
             if inside == p.shape[0]:
                 continue
             for q in range(p.shape[0]):
@@ -725,14 +729,28 @@ def _open_certificate(bv, a, b, c, d, start, t_to):
     return not _settled(c0, c1, c2, c3, c4, t_to - start), c0, c1, c2, c3, c4, s0, s2
 
 
+@jit_inline
+def _abs_max(a):
+    """``np.abs(a).max()`` of an (M, 2) array, NaN where one is, without the array of absolute values."""
+    top = 0.0
+    for v in range(a.shape[0]):
+        for j in range(2):
+            x = abs(a[v, j])
+            if x > top or x != x:
+                top = x
+            if top != top:
+                return top
+    return top
+
+
 @jit
 def _node_motion(base, vel):
     """Each node's x, y at time 0, velocity (m/s) and whether it moves, (M, 5): the table the kernels read (one
     array where five would cost a reference count each per call)."""
     bv = np.empty((base.shape[0], 5))
-    bv[:, :2] = base
-    bv[:, 2:4] = vel
-    bv[:, 4] = (vel[:, 0] != 0) | (vel[:, 1] != 0)
+    for v in range(base.shape[0]):
+        bv[v, 0], bv[v, 1], bv[v, 2], bv[v, 3] = base[v, 0], base[v, 1], vel[v, 0], vel[v, 1]
+        bv[v, 4] = (vel[v, 0] != 0) | (vel[v, 1] != 0)
     return bv
 
 
@@ -942,13 +960,11 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     upright = not bv[:, 4].any()  # no node moves, no certificate flips: the triangles are checked before the pass
     if upright and not _all_upright(simp, p_to, valid):
         return _FAILED
-    big_base, big_vel = np.abs(base).max(), np.abs(vel).max()
+    big_base, big_vel = _abs_max(base), _abs_max(vel)
     big = big_base + big_vel * max(abs(t_from), abs(t_to))  # of every coordinate in the window
     carry_in, carry_out = sure_in.shape[0] > 0, sure_out.shape[0] > 0
     w = t_to - t_from + SURE_AHEAD  # the claims' window: its end, powers and coordinate bound, for every edge
     ahead = (t_from + w, w, w * w, w * w * w, w * w * w * w, big_base + big_vel * max(abs(t_from), abs(t_from + w)))
-    if carry_out:
-        sure_out[:] = -np.inf
     stamp = np.zeros(simp.shape[0], dtype=np.int64)
     # Lawson's visits in row order: every edge of the first pass but those known to be Delaunay at t_to (a sure
     # certificate; on a mesh's points, four static nodes there to the bit), and every edge of a row as each flip
@@ -979,6 +995,8 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     for first in range(0, simp.shape[0], QUAD_BLOCK):
         m = 0
         for t in range(first, min(first + QUAD_BLOCK, simp.shape[0])):
+            if carry_out:  # claims nothing but what the pass claims below (one pass over the rows, not two)
+                sure_out[t, 0] = sure_out[t, 1] = sure_out[t, 2] = -np.inf
             if not valid[t]:
                 continue
             for i in range(3):
