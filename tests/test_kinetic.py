@@ -216,6 +216,33 @@ def test_entries_out_of_step_after_flips_lie_in_the_rows_marked():
     assert True in outcomes and False in outcomes
 
 
+@settings(derandomize=True, max_examples=120, deadline=None)
+@given(st.integers(0, 10_000), st.integers(5, 60), st.sampled_from([0.05, 0.3, 1.0]), st.sampled_from([0.25, 0.5]),
+       st.booleans())
+def test_an_update_with_no_node_moving_from_a_mesh_visits_what_moved(seed, n, share, step, corners):
+    # As a warm start carries a mesh (Mesh.carried_to): no node moves in the window, but some nodes are given
+    # elsewhere than the mesh's points (a lattice's half and quarter steps: co-circular quads; with `corners`, the
+    # hull's corners too). From the mesh, the update reads no quad and visits the edges of the rows that hold a
+    # node given elsewhere: the rows, the neighbours and the None where it gives up are those of the update that
+    # tests every edge.
+    rng = np.random.default_rng(seed)
+    pts = np.unique(rng.integers(0, 8, (n, 2)).astype(float), axis=0)
+    k = len(pts)
+    pts = np.vstack([pts, corner_nodes(np.array([0.0, 0.0, 7.0, 7.0]), 3.0)])
+    mesh = Mesh(pts, np.zeros(len(pts)))
+    moved = pts.copy()
+    pick = rng.random(k) < share
+    moved[:k][pick] += rng.integers(-1, 2, (int(pick.sum()), 2)) * step
+    if corners:
+        moved[k:] += rng.integers(-1, 2, (4, 2)) * 0.5
+    still = np.zeros_like(pts)
+    every = kinetic_update(mesh.simplices, mesh.neighbors, moved, still, 0.0, 0.0)
+    skip = kinetic_update(mesh.simplices, mesh.neighbors, moved, still, 0.0, 0.0, delaunay_on=mesh.points)
+    assert (every is None) == (skip is None)
+    if every is not None:
+        assert np.array_equal(every[0], skip[0]) and np.array_equal(every[1], skip[1])
+
+
 def test_an_update_from_a_delaunay_mesh_trusts_its_still_quads():
     # A square's corners and a node outside, triangulated with the wrong diagonal (not Delaunay) and nothing
     # moving: the update that tests every edge flips the diagonal; told the rows are Delaunay, it leaves it.

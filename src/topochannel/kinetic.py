@@ -667,6 +667,22 @@ def _inside_hull(simp, nbr, p, vel):
     return True
 
 
+@jit
+def _still_visits(simp, nbr, valid, still, visit):
+    """The first pass's visits where no node moves, from a mesh: each edge between ``valid`` rows, in its lower row,
+    where a node of either row is not ``still`` (not at the mesh's point); the others keep the mesh's verdict."""
+    off = np.empty(simp.shape[0], dtype=np.bool_)
+    for t in range(simp.shape[0]):
+        off[t] = not (still[simp[t, 0]] and still[simp[t, 1]] and still[simp[t, 2]])
+    for t in range(simp.shape[0]):
+        if not valid[t]:
+            continue
+        for i in range(3):
+            n = nbr[t, i]
+            if n > t and valid[n]:
+                visit[t, i] = off[t] or off[n]
+
+
 @jit_inline
 def _gather_quad(bv, a, b, c, d, start, quads, k):
     """Column ``k`` of ``quads`` (12, K): nodes a, b and c of the motion table ``bv`` (:func:`_node_motion`)
@@ -992,7 +1008,14 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     polys = np.empty((7, 3 * QUAD_BLOCK))
     slots = np.empty((3, 3 * QUAD_BLOCK), dtype=np.int64)
     verdicts = np.empty(3 * QUAD_BLOCK, dtype=np.int64)
-    for first in range(0, simp.shape[0], QUAD_BLOCK):
+    # With no node moving, every quad keeps its sign: from a mesh, an edge is visited where one of its four nodes
+    # is not at the mesh's point (the nodes of its two rows), and the rows' quads are not read.
+    still_pass = upright and from_mesh and not carry_in
+    if still_pass:
+        _still_visits(simp, nbr, valid, still, visit)
+        if carry_out:
+            sure_out[:] = -np.inf
+    for first in range(0, 0 if still_pass else simp.shape[0], QUAD_BLOCK):
         m = 0
         for t in range(first, min(first + QUAD_BLOCK, simp.shape[0])):
             if carry_out:  # claims nothing but what the pass claims below (one pass over the rows, not two)
