@@ -30,7 +30,6 @@ from .certificates import (
     _end_reach,
     _ends_positive,
     _first_inside_of,
-    _incircle_poly_reach,
     _relative_poly_reach,
     _settled,
     _settles,
@@ -644,8 +643,7 @@ def _inside_hull(simp, nbr, p, vel):
     """Whether the hull's nodes are static and every other node lies strictly inside each hull edge: the float
     filter over all nodes in one loop first (:func:`topochannel.predicates.ccw_sure`, on the coordinates as two
     columns), the signs one by one only for an edge where it leaves some node undecided."""
-    xs = np.empty(0)
-    ys = np.empty(0)
+    xs, ys = np.ascontiguousarray(p[:, 0]), np.ascontiguousarray(p[:, 1])
     for t in range(simp.shape[0]):
         for i in range(3):
             if nbr[t, i] >= 0:
@@ -653,8 +651,6 @@ def _inside_hull(simp, nbr, p, vel):
             b, c = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
             if vel[b, 0] != 0 or vel[b, 1] != 0 or vel[c, 0] != 0 or vel[c, 1] != 0:
                 return False
-            if xs.shape[0] == 0:
-                xs, ys = np.ascontiguousarray(p[:, 0]), np.ascontiguousarray(p[:, 1])
             bx, by, cx, cy = p[b, 0], p[b, 1], p[c, 0], p[c, 1]
             inside = 0
             for q in range(p.shape[0]):
@@ -684,17 +680,20 @@ def _still_visits(simp, nbr, valid, still, visit):
 
 
 @jit_inline
+def _relative(bv, v, d, start):
+    """Node ``v`` of the motion table ``bv`` (:func:`_node_motion`) relative to node d at ``start``: x0, x1, y0, y1
+    (position, velocity), the arguments of :func:`topochannel.certificates._relative_poly_reach`."""
+    return ((bv[v, 0] + bv[v, 2] * start) - (bv[d, 0] + bv[d, 2] * start), bv[v, 2] - bv[d, 2],
+            (bv[v, 1] + bv[v, 3] * start) - (bv[d, 1] + bv[d, 3] * start), bv[v, 3] - bv[d, 3])
+
+
+@jit_inline
 def _gather_quad(bv, a, b, c, d, start, quads, k):
-    """Column ``k`` of ``quads`` (12, K): nodes a, b and c of the motion table ``bv`` (:func:`_node_motion`)
-    relative to d at ``start``, each x0, x1, y0, y1 (position, velocity), as :func:`_open_certificate` computes
-    them."""
-    dx, dy, dvx, dvy = bv[d, 0] + bv[d, 2] * start, bv[d, 1] + bv[d, 3] * start, bv[d, 2], bv[d, 3]
-    quads[0, k], quads[1, k] = (bv[a, 0] + bv[a, 2] * start) - dx, bv[a, 2] - dvx
-    quads[2, k], quads[3, k] = (bv[a, 1] + bv[a, 3] * start) - dy, bv[a, 3] - dvy
-    quads[4, k], quads[5, k] = (bv[b, 0] + bv[b, 2] * start) - dx, bv[b, 2] - dvx
-    quads[6, k], quads[7, k] = (bv[b, 1] + bv[b, 3] * start) - dy, bv[b, 3] - dvy
-    quads[8, k], quads[9, k] = (bv[c, 0] + bv[c, 2] * start) - dx, bv[c, 2] - dvx
-    quads[10, k], quads[11, k] = (bv[c, 1] + bv[c, 3] * start) - dy, bv[c, 3] - dvy
+    """Column ``k`` of ``quads`` (12, K): nodes a, b and c relative to d at ``start`` (:func:`_relative`), as
+    :func:`_open_certificate` takes them."""
+    quads[0, k], quads[1, k], quads[2, k], quads[3, k] = _relative(bv, a, d, start)
+    quads[4, k], quads[5, k], quads[6, k], quads[7, k] = _relative(bv, b, d, start)
+    quads[8, k], quads[9, k], quads[10, k], quads[11, k] = _relative(bv, c, d, start)
 
 
 @jit_inline
@@ -737,11 +736,10 @@ def _open_certificate(bv, a, b, c, d, start, t_to):
     the root finding (:func:`topochannel.certificates._first_inside_of`) that most edges are spared."""
     if bv[a, 4] == 0 and bv[b, 4] == 0 and bv[c, 4] == 0 and bv[d, 4] == 0:
         return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    c0, c1, c2, c3, c4, s0, s2 = _incircle_poly_reach(
-        bv[a, 0] + bv[a, 2] * start, bv[a, 1] + bv[a, 3] * start, bv[a, 2], bv[a, 3],
-        bv[b, 0] + bv[b, 2] * start, bv[b, 1] + bv[b, 3] * start, bv[b, 2], bv[b, 3],
-        bv[c, 0] + bv[c, 2] * start, bv[c, 1] + bv[c, 3] * start, bv[c, 2], bv[c, 3],
-        bv[d, 0] + bv[d, 2] * start, bv[d, 1] + bv[d, 3] * start, bv[d, 2], bv[d, 3])
+    xa0, xa1, ya0, ya1 = _relative(bv, a, d, start)
+    xb0, xb1, yb0, yb1 = _relative(bv, b, d, start)
+    xc0, xc1, yc0, yc1 = _relative(bv, c, d, start)
+    c0, c1, c2, c3, c4, s0, s2 = _relative_poly_reach(xa0, xa1, ya0, ya1, xb0, xb1, yb0, yb1, xc0, xc1, yc0, yc1)
     return not _settled(c0, c1, c2, c3, c4, t_to - start), c0, c1, c2, c3, c4, s0, s2
 
 
