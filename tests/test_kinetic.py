@@ -688,6 +688,87 @@ def test_a_block_of_the_first_pass_gives_each_quad_its_scalar_verdict(seed, size
         assert bool(verdicts[k] & _SURE_AHEAD) == far and bool(verdicts[k] & _SURE_WINDOW) == near
 
 
+def _ref_block_reading(simp, nbr, bv, valid, still, t_to, sure_in, rows_in, carry_out):
+    """The first pass's reading of the rows as it was written edge by edge, with a branch per test: the slots it
+    takes (row, slot, other row) with their quads (a, b, c, d), the visits it marks and the claims it carries."""
+    from_mesh, carry_in = len(still) > 0, len(sure_in) > 0
+    taken, visit = [], np.zeros(simp.shape, dtype=bool)
+    sure_out = np.full(simp.shape, -np.inf)
+    for t in range(len(simp)):
+        for i in range(3):
+            n = nbr[t, i]
+            if not valid[t] or n <= t or not valid[n]:
+                continue
+            if carry_in and sure_in[t, i] >= t_to and rows_in[t] and rows_in[n]:
+                sure_out[t, i] = sure_in[t, i]
+                continue
+            a, b, c = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
+            d = next((simp[n, k] for k in range(3) if nbr[n, k] == t), -1)
+            if d < 0:
+                visit[t, i] = True
+            elif not bv[[a, b, c, d], 4].any():
+                visit[t, i] = not (from_mesh and still[[a, b, c, d]].all())
+            else:
+                taken.append((t, i, n, a, b, c, d))
+    return taken, visit, (sure_out if carry_out else np.empty((0, 3)))
+
+
+@settings(derandomize=True, max_examples=200, deadline=None)
+@given(st.integers(0, 10**6), st.sampled_from([0.0, 0.2, 0.6, 1.0]), st.booleans(), st.booleans(), st.booleans(),
+       st.booleans(), st.sampled_from([0, 1, 5]))
+def test_the_first_pass_reads_a_block_as_edge_by_edge(seed, moving, from_mesh, carry_in, carry_out, some_invalid,
+                                                       broken):
+    # The pass reads each block of rows without branches on their contents (which edges have a moving node, from
+    # flags per row; a quad's fourth node only for those), then gathers their quads: the same slots in the same
+    # order, the same quads bit for bit, the same visits and carried claims as the reading edge by edge. Rows given
+    # as a mesh's (``still``) are in step; elsewhere some back entries are broken (the other row no longer names
+    # the row), which both readings leave to Lawson's visit.
+    from topochannel.kinetic import QUAD_BLOCK, _block_slots, _gather_block, _gather_quad, _node_motion, _row_flags
+
+    rng = np.random.default_rng(seed)
+    n = 150
+    pts = rng.uniform(0.0, 10.0, (n, 2))
+    mesh = Mesh(pts, np.zeros(n))
+    simp, nbr = mesh.simplices.astype(np.int64), mesh.neighbors.astype(np.int64)
+    vel = rng.normal(0.0, 1.0, (n, 2)) * (rng.random((n, 1)) < moving)
+    bv = _node_motion(pts, vel)
+    T = len(simp)
+    valid = rng.random(T) < 0.9 if some_invalid else np.ones(T, dtype=bool)
+    still = ((vel == 0).all(axis=1) & (rng.random(n) < 0.8)) if from_mesh else np.empty(0, dtype=bool)
+    if not from_mesh:
+        for t in rng.choice(T, broken, replace=False):
+            i = rng.integers(3)
+            other = nbr[t, i]
+            if other >= 0:
+                nbr[other, list(nbr[other]).index(t)] = -1
+    t_from, t_to = 0.5, 1.5
+    sure_in = np.where(rng.random((T, 3)) < 0.5, rng.uniform(1.0, 2.0, (T, 3)), -np.inf) if carry_in \
+        else np.empty((0, 3))
+    rows_in = rng.random(T) < 0.8 if carry_in else np.empty(0, dtype=bool)
+    want, want_visit, want_out = _ref_block_reading(simp, nbr, bv, valid, still, t_to, sure_in, rows_in, carry_out)
+
+    mov, stl = _row_flags(simp, bv, still)
+    visit = np.zeros(simp.shape, dtype=np.bool_)
+    sure_out = np.full((T, 3) if carry_out else (0, 3), 7.0)
+    slots = np.empty((3, 3 * QUAD_BLOCK), dtype=np.int64)
+    quads = np.empty((12, 3 * QUAD_BLOCK))
+    got = []
+    for first in range(0, T, QUAD_BLOCK):
+        m = _block_slots(simp, nbr, valid, first, min(first + QUAD_BLOCK, T), t_to, sure_in, rows_in, sure_out, mov,
+                         stl, visit, slots)
+        m = _gather_block(simp, nbr, bv, t_from, slots, m, quads, visit)
+        for k in range(m):
+            got.append((tuple(int(v) for v in slots[:, k]), quads[:, k].copy()))
+    assert [g[0] for g in got] == [w[:3] for w in want]
+    for (_, cols), (*_, a, b, c, d) in zip(got, want):
+        one = np.empty((12, 1))
+        _gather_quad(bv, a, b, c, d, t_from, one, 0)
+        assert np.array_equal(cols, one[:, 0])
+    assert np.array_equal(visit, want_visit)  # a taken slot's visit is its verdict's, later in the pass
+    assert np.array_equal(sure_out, want_out)
+    assert len(want) > 0 or moving == 0.0
+
+
 def test_block_verdicts_by_hand():
     # The quad of test_sure_certificates_by_hand: node 2 reaches the circle through 0, 1, 3 at t = 0.1 s. Over
     # [0, 0.05] it stays 0.05 m outside: not due, and sure through the window; over [0, 0.2] it goes inside: neither.

@@ -664,19 +664,72 @@ def _inside_hull(simp, nbr, p, vel):
 
 
 @jit
-def _still_visits(simp, nbr, valid, still, visit):
-    """The first pass's visits where no node moves, from a mesh: each edge between ``valid`` rows, in its lower row,
-    where a node of either row is not ``still`` (not at the mesh's point); the others keep the mesh's verdict."""
-    off = np.empty(simp.shape[0], dtype=np.bool_)
+def _row_flags(simp, bv, still):
+    """Per row of ``simp``: whether one of its nodes moves (``bv``'s flag, :func:`_node_motion`); and, where
+    ``still`` (M,) is given (else (0,)), whether all three nodes are still (static, at the mesh's point). The first
+    pass reads an edge's four nodes as those of its two rows."""
+    mov = np.empty(simp.shape[0], dtype=np.bool_)
+    stl = np.empty(simp.shape[0] if still.shape[0] > 0 else 0, dtype=np.bool_)
     for t in range(simp.shape[0]):
-        off[t] = not (still[simp[t, 0]] and still[simp[t, 1]] and still[simp[t, 2]])
-    for t in range(simp.shape[0]):
-        if not valid[t]:
-            continue
+        mov[t] = (bv[simp[t, 0], 4] != 0) | (bv[simp[t, 1], 4] != 0) | (bv[simp[t, 2], 4] != 0)
+    for t in range(stl.shape[0]):
+        stl[t] = still[simp[t, 0]] & still[simp[t, 1]] & still[simp[t, 2]]
+    return mov, stl
+
+
+@jit_inline
+def _block_slots(simp, nbr, valid, first, last, t_to, sure_in, rows_in, sure_out, mov, stl, visit, slots):
+    """The first pass's reading of rows ``first`` to ``last``, without branches on the rows' contents: each edge
+    between two ``valid`` rows, in its lower row, that is not claimed through ``t_to`` (``sure_in``, between rows
+    marked in ``rows_in``: its claim goes on to ``sure_out``, where the pass makes claims) and has a moving node
+    (``mov`` of either row, :func:`_row_flags`) goes into ``slots`` (row, slot, other row), in the rows' order; the
+    rest of those edges are visited by Lawson's pass unless all four nodes are still (``stl`` of both rows, from a
+    mesh). Returns the count put in ``slots``."""
+    carry_in, carry_out, from_mesh = sure_in.shape[0] > 0, sure_out.shape[0] > 0, stl.shape[0] > 0
+    m = 0
+    for t in range(first, last):
         for i in range(3):
             n = nbr[t, i]
-            if n > t and valid[n]:
-                visit[t, i] = off[t] or off[n]
+            up = (n > t) & valid[t]
+            u = n if up else t  # a row to read in place of the other where the edge is not this row's to read
+            up = up & valid[u]
+            claimed = False
+            if carry_in:
+                claimed = (sure_in[t, i] >= t_to) & rows_in[t] & rows_in[u] & up  # neither due nor visited
+            if carry_out:  # claims nothing but what the pass claims (one pass over the rows, not two)
+                sure_out[t, i] = sure_in[t, i] if claimed else -np.inf
+            live = up & ~claimed
+            moving = mov[t] | mov[u]
+            still = False
+            if from_mesh:
+                still = stl[t] & stl[u]
+            slots[0, m], slots[1, m], slots[2, m] = t, i, u
+            m += live & moving
+            visit[t, i] = live & ~moving & ~still
+    return m
+
+
+@jit_inline
+def _gather_block(simp, nbr, bv, start, slots, m, quads, visit):
+    """The quads of the first ``m`` ``slots`` (:func:`_block_slots`) into the columns of ``quads``
+    (:func:`_gather_quad`), each with its fourth node read from the other row; a slot whose other row does not
+    name its row (entries out of step) is dropped and visited by Lawson's pass, which tells. Returns the count
+    kept, ``slots`` compacted to them."""
+    kept = 0
+    for k in range(m):
+        t, i, n = slots[0, k], slots[1, k], slots[2, k]
+        d = -1
+        for j in range(3):
+            if nbr[n, j] == t:
+                d = simp[n, j]
+                break
+        if d < 0:
+            visit[t, i] = True
+            continue
+        slots[0, kept], slots[1, kept], slots[2, kept] = t, i, n
+        _gather_quad(bv, simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3], d, start, quads, kept)
+        kept += 1
+    return kept
 
 
 @jit_inline
@@ -976,7 +1029,7 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
         return _FAILED
     big_base, big_vel = _abs_max(base), _abs_max(vel)
     big = big_base + big_vel * max(abs(t_from), abs(t_to))  # of every coordinate in the window
-    carry_in, carry_out = sure_in.shape[0] > 0, sure_out.shape[0] > 0
+    carry_out = sure_out.shape[0] > 0
     w = t_to - t_from + SURE_AHEAD  # the claims' window: its end, powers and coordinate bound, for every edge
     ahead = (t_from + w, w, w * w, w * w * w, w * w * w * w, big_base + big_vel * max(abs(t_from), abs(t_from + w)))
     stamp = np.zeros(simp.shape[0], dtype=np.int64)
@@ -1000,47 +1053,18 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     roots = [0.0]  # of pending's first entries, once sought (NaN for one sure to fail, its root not sought)
     roots.pop()
     due_in = 0  # of those roots, the ones in the window
-    # The pass reads the rows a block at a time: their quads' coordinates first, then the polynomials and the tests of
-    # the whole block in loops without branches (vector instructions), then each edge's verdict in the rows' order.
+    # The pass reads the rows a block at a time: which of their edges have a moving node (from flags per row, without
+    # branches), those quads' coordinates, then the polynomials and the tests of the whole block in loops without
+    # branches (vector instructions), then each edge's verdict in the rows' order.
     quads = np.empty((12, 3 * QUAD_BLOCK))
     polys = np.empty((7, 3 * QUAD_BLOCK))
     slots = np.empty((3, 3 * QUAD_BLOCK), dtype=np.int64)
     verdicts = np.empty(3 * QUAD_BLOCK, dtype=np.int64)
-    # With no node moving, every quad keeps its sign: from a mesh, an edge is visited where one of its four nodes
-    # is not at the mesh's point (the nodes of its two rows), and the rows' quads are not read.
-    still_pass = upright and from_mesh and not carry_in
-    if still_pass:
-        _still_visits(simp, nbr, valid, still, visit)
-        if carry_out:
-            sure_out[:] = -np.inf
-    for first in range(0, 0 if still_pass else simp.shape[0], QUAD_BLOCK):
-        m = 0
-        for t in range(first, min(first + QUAD_BLOCK, simp.shape[0])):
-            if carry_out:  # claims nothing but what the pass claims below (one pass over the rows, not two)
-                sure_out[t, 0] = sure_out[t, 1] = sure_out[t, 2] = -np.inf
-            if not valid[t]:
-                continue
-            for i in range(3):
-                n = nbr[t, i]
-                if n <= t or not valid[n]:
-                    continue
-                if carry_in and sure_in[t, i] >= t_to and rows_in[t] and rows_in[n]:  # neither due nor visited
-                    if carry_out:
-                        sure_out[t, i] = sure_in[t, i]
-                    continue
-                a, b, c, d = simp[t, i], simp[t, (i + 1) % 3], simp[t, (i + 2) % 3], -1
-                for k in range(3):
-                    if nbr[n, k] == t:
-                        d = simp[n, k]
-                        break
-                if d < 0:  # entries out of step: Lawson's visit tells
-                    visit[t, i] = True
-                elif bv[a, 4] == 0 and bv[b, 4] == 0 and bv[c, 4] == 0 and bv[d, 4] == 0:  # keeps its sign
-                    visit[t, i] = not (from_mesh and still[a] and still[b] and still[c] and still[d])
-                else:
-                    _gather_quad(bv, a, b, c, d, t_from, quads, m)
-                    slots[0, m], slots[1, m], slots[2, m] = t, i, n
-                    m += 1
+    mov, stl = _row_flags(simp, bv, still)
+    for first in range(0, simp.shape[0], QUAD_BLOCK):
+        m = _block_slots(simp, nbr, valid, first, min(first + QUAD_BLOCK, simp.shape[0]), t_to, sure_in, rows_in,
+                         sure_out, mov, stl, visit, slots)
+        m = _gather_block(simp, nbr, bv, t_from, slots, m, quads, visit)
         _quad_polys(quads, polys, m)
         _quad_verdicts(polys, m, t_to - t_from, ahead, big, sure_margin, verdicts)
         for k in range(m):
