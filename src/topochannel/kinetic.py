@@ -457,20 +457,23 @@ def _lawson(simp, nbr, p, max_flips, unsure, valid, first):
     first: as one stack of all edges popped from the top would. A caller may leave out of ``first`` an edge the
     filter surely finds Delaunay (see :func:`_kinetic_update`): no flip and no ``unsure`` mark would come of its
     visit, so the flips are the same."""
-    stack = [(0, 0)]
-    stack.pop()
+    marked = np.empty(3 * simp.shape[0], dtype=np.int64)  # the slots of ``first``, ascending
+    left = 0
+    for slot in range(3 * simp.shape[0]):
+        marked[left] = slot
+        left += first[slot // 3, slot % 3]
+    stack = np.empty(64, dtype=np.int64)
+    top = 0
     flips = 0
-    slot = 3 * simp.shape[0]
     while True:
-        if len(stack) > 0:
-            t, i = stack.pop()
+        if top > 0:
+            top -= 1
+            t, i = stack[top] // 3, stack[top] % 3
+        elif left > 0:
+            left -= 1
+            t, i = marked[left] // 3, marked[left] % 3
         else:
-            slot -= 1
-            while slot >= 0 and not first[slot // 3, slot % 3]:
-                slot -= 1
-            if slot < 0:
-                return flips
-            t, i = slot // 3, slot % 3
+            return flips
         n = nbr[t, i]
         if n < 0 or not valid[n]:
             continue
@@ -482,7 +485,7 @@ def _lawson(simp, nbr, p, max_flips, unsure, valid, first):
             if verdict == UNDECIDED:
                 unsure[t, i] = True
             continue
-        _flip_pushing(simp, nbr, t, i, stack)
+        stack, top = _flip_pushing(simp, nbr, t, i, stack, top)
         flips += 1
         if flips > max_flips:
             return -1
@@ -539,14 +542,15 @@ def settle(simplices: np.ndarray, neighbors: np.ndarray, points: np.ndarray, max
 def _settle(simp, nbr, p, max_flips, w):
     """:func:`settle`'s flips: every interior edge is visited once, and the four around each flip after it; -2 at
     the first sign the expansions cannot give (the triangulation is then partly settled, and still valid)."""
-    stack = [(0, 0)]
-    stack.pop()
+    stack = np.empty(64, dtype=np.int64)
+    top = 0
     flips = 0
     slot = -1
     last = 3 * simp.shape[0]
     while True:
-        if len(stack) > 0:
-            t, i = stack.pop()
+        if top > 0:
+            top -= 1
+            t, i = stack[top] // 3, stack[top] % 3
         else:
             # The next edge in row order, read from its lower-numbered triangle (a slot flipped since is read
             # afresh: it may hold another edge now).
@@ -569,7 +573,7 @@ def _settle(simp, nbr, p, max_flips, w):
             sign = _decided(sign, a, b, c, d)
         if sign != 1:
             continue
-        _flip_pushing(simp, nbr, t, i, stack)
+        stack, top = _flip_pushing(simp, nbr, t, i, stack, top)
         flips += 1
         if flips > max_flips:
             return -1
@@ -617,16 +621,19 @@ def _across(simp, nbr, t, i):
     return simp[n, j]
 
 
-@jit
-def _flip_pushing(simp, nbr, t, i, stack):
-    """Flip edge ``i`` of triangle ``t`` and push the four edges around the new diagonal on ``stack``, the last to
-    be visited first."""
+@jit_inline
+def _flip_pushing(simp, nbr, t, i, stack, top):
+    """Flip edge ``i`` of triangle ``t`` and push the four edges around the new diagonal (slots ``3 t + i``) on
+    ``stack`` from ``top``, the last to be visited first. Returns the stack (a larger copy where it was full) and its
+    new top."""
     n = nbr[t, i]
     _flip(simp, nbr, t, i)
-    stack.append((t, 0))
-    stack.append((t, 2))
-    stack.append((n, 0))
-    stack.append((n, 1))
+    if top + 4 > stack.shape[0]:
+        bigger = np.empty(2 * stack.shape[0] + 4, dtype=np.int64)
+        bigger[:top] = stack[:top]
+        stack = bigger
+    stack[top], stack[top + 1], stack[top + 2], stack[top + 3] = 3 * t, 3 * t + 2, 3 * n, 3 * n + 1
+    return stack, top + 4
 
 
 @jit
