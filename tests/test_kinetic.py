@@ -769,6 +769,56 @@ def test_the_first_pass_reads_a_block_as_edge_by_edge(seed, moving, from_mesh, c
     assert len(want) > 0 or moving == 0.0
 
 
+@settings(derandomize=True, max_examples=200, deadline=None)
+@given(st.integers(0, 10**6), st.sampled_from([1e-3, 1.0, 1e3]), st.sampled_from([0.0, 1e6]),
+       st.sampled_from([0.0, 0.3, 1.0]), st.floats(0.0, 3.0), st.sampled_from([0.0, 1e-9, 0.1, 1.0, 5.0]))
+def test_the_collapse_prefilter_leaves_every_row_that_may_collapse(seed, size, offset, moving, start, window):
+    # Before the collapse flips seek roots, one loop over every row without branches (``_may_collapse``) sets aside
+    # the rows whose root finder (``_collapse_time``) would answer inf at once: no node moving, or upright by the
+    # bound through the window. Wherever it sets a row aside, the root finder says inf there; and it leaves rows
+    # that do collapse (a node crossing the line of the other two), and some that the bound cannot clear.
+    from topochannel.kinetic import _collapse_time, _may_collapse, _node_motion
+
+    rng = np.random.default_rng(seed)
+    n = 30
+    pts = offset + size * rng.uniform(0.0, 1.0, (n, 2))
+    vel = size * rng.normal(0.0, 1.0, (n, 2)) * (rng.random((n, 1)) < moving)
+    rows = np.array([rng.choice(n, 3, replace=False) for _ in range(300)], dtype=np.int64)
+    at = pts + vel * start
+    area = ((at[rows[:, 1], 0] - at[rows[:, 0], 0]) * (at[rows[:, 2], 1] - at[rows[:, 0], 1])
+            - (at[rows[:, 1], 1] - at[rows[:, 0], 1]) * (at[rows[:, 2], 0] - at[rows[:, 0], 0]))
+    rows[area < 0] = rows[area < 0][:, [0, 2, 1]]  # counter-clockwise at the start, as a triangulation's rows
+    bv = _node_motion(pts, vel)
+    may = _may_collapse(rows, bv, start, window)
+    times = np.array([_collapse_time(bv, *r, start, window) for r in rows])
+    assert np.all(times[~may] == np.inf)
+    static = ~(vel[rows] != 0).any(axis=(1, 2))
+    assert not may[static].any()
+    if moving > 0 and window >= 1.0:
+        assert (times[may] <= window).any()  # some row collapses in the window, and the filter kept it
+
+
+def test_the_collapse_prefilter_by_hand():
+    # Triangle (0, 1, 2) = (0, 0), (2, 0), (1, 1): node 2 moves down at 1 m/s and reaches the line of the other two
+    # at 1 s. Twice its area is 2 - 2 s, so the bound over a window of w s is 2 - 2 w: positive over 0.5 s (upright,
+    # set aside), not over 2 s (kept, and the collapse found at 1 s). With node 2 moving up, never.
+    from topochannel.kinetic import _collapse_time, _may_collapse, _node_motion
+
+    pts = np.array([[0.0, 0.0], [2.0, 0.0], [1.0, 1.0]])
+    rows = np.array([[0, 1, 2]], dtype=np.int64)
+    for vy, window, may, when in ((-1.0, 0.5, False, np.inf), (-1.0, 2.0, True, 1.0), (1.0, 2.0, False, np.inf)):
+        vel = np.array([[0.0, 0.0], [0.0, 0.0], [0.0, vy]])
+        bv = _node_motion(pts, vel)
+        assert bool(_may_collapse(rows, bv, 0.0, window)[0]) is may
+        assert _collapse_time(bv, 0, 1, 2, 0.0, window) == when
+    # A flat row of static nodes (node 3 on the line of 0 and 1): no node moves, so it is set aside as the root
+    # finder sets it aside, whatever its orientation.
+    pts = np.vstack([pts, [1.0, 0.0]])
+    bv = _node_motion(pts, np.zeros_like(pts))
+    assert not _may_collapse(np.array([[0, 1, 3]], dtype=np.int64), bv, 0.0, 2.0)[0]
+    assert _collapse_time(bv, 0, 1, 3, 0.0, 2.0) == np.inf
+
+
 def test_block_verdicts_by_hand():
     # The quad of test_sure_certificates_by_hand: node 2 reaches the circle through 0, 1, 3 at t = 0.1 s. Over
     # [0, 0.05] it stays 0.05 m outside: not due, and sure through the window; over [0, 0.2] it goes inside: neither.

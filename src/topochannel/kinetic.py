@@ -829,13 +829,9 @@ def _node_motion(base, vel):
 
 
 @jit_inline
-def _collapse_time(bv, a, b, c, start, w):
-    """The first s in [0, ``w``] at which triangle (a, b, c) of the motion table ``bv`` (:func:`_node_motion`), at
-    ``start`` + s, is not upright (its orientation, a quadratic in s, at or below 0); inf where it stays upright, 0
-    where it is not upright at ``start``. Where the bound ``o0 + min(o1, 0) w + min(o2, 0) w^2`` is positive it is
-    not solved."""
-    if bv[a, 4] == 0 and bv[b, 4] == 0 and bv[c, 4] == 0:
-        return np.inf
+def _orientation_poly(bv, a, b, c, start):
+    """Twice the signed area of triangle (a, b, c) of the motion table ``bv`` (:func:`_node_motion`) at ``start`` + s,
+    as a quadratic in s: its coefficients o0, o1, o2."""
     ax, ay = _at(bv, a, start)
     bx, by = _at(bv, b, start)
     cx, cy = _at(bv, c, start)
@@ -845,9 +841,27 @@ def _collapse_time(bv, a, b, c, start, w):
     o0 = bx0 * cy0 - by0 * cx0
     o1 = (bx0 * cy1 + bx1 * cy0) - (by0 * cx1 + by1 * cx0)
     o2 = bx1 * cy1 - by1 * cx1
+    return o0, o1, o2
+
+
+@jit_inline
+def _stays_upright(o0, o1, o2, w):
+    """Whether an orientation (:func:`_orientation_poly`) is positive at the start and its bound ``o0 + min(o1, 0) w
+    + min(o2, 0) w^2`` over [0, ``w``] too: upright throughout, no root sought. Without branches."""
+    return (o0 > 0) & (o0 + min(o1, 0.0) * w + min(o2, 0.0) * w * w > 0)
+
+
+@jit_inline
+def _collapse_time(bv, a, b, c, start, w):
+    """The first s in [0, ``w``] at which triangle (a, b, c) of the motion table ``bv`` (:func:`_node_motion`), at
+    ``start`` + s, is not upright (its orientation, a quadratic in s, at or below 0); inf where it stays upright, 0
+    where it is not upright at ``start``. Where the bound of :func:`_stays_upright` is positive it is not solved."""
+    if bv[a, 4] == 0 and bv[b, 4] == 0 and bv[c, 4] == 0:
+        return np.inf
+    o0, o1, o2 = _orientation_poly(bv, a, b, c, start)
     if not o0 > 0:
         return 0.0
-    if o0 + min(o1, 0.0) * w + min(o2, 0.0) * w * w > 0:
+    if _stays_upright(o0, o1, o2, w):
         return np.inf
     if o2 == 0:
         return -o0 / o1 if o1 < 0 else np.inf
@@ -860,6 +874,20 @@ def _collapse_time(bv, a, b, c, start, w):
     if lo > 0:
         return lo
     return hi if hi > 0 else np.inf
+
+
+@jit
+def _may_collapse(simp, bv, start, w):
+    """Per row of ``simp``, whether :func:`_collapse_time` over [0, ``w``] from ``start`` may find a collapse: False
+    where no node of the row moves or the bound of :func:`_stays_upright` keeps it upright (it returns inf there).
+    One loop without branches over every row, so that the roots are sought for the few rows it leaves only."""
+    out = np.empty(simp.shape[0], dtype=np.bool_)
+    for t in range(simp.shape[0]):
+        a, b, c = simp[t, 0], simp[t, 1], simp[t, 2]
+        o0, o1, o2 = _orientation_poly(bv, a, b, c, start)
+        moving = (bv[a, 4] != 0) | (bv[b, 4] != 0) | (bv[c, 4] != 0)
+        out[t] = moving & ~_stays_upright(o0, o1, o2, w)
+    return out
 
 
 @jit_inline
@@ -892,7 +920,10 @@ def _collapse_flips(simp, nbr, bv, t_from, t_to, max_flips, guard, stamp, moved,
     where a collapse cannot be followed (an edge of the hull to flip, the tries or ``max_flips`` run out)."""
     heap = [(0.0, 0, 0, 0)]
     heap.pop()
+    may = _may_collapse(simp, bv, t_from, t_to - t_from)
     for t in range(simp.shape[0]):
+        if not may[t]:
+            continue
         s = _collapse_time(bv, simp[t, 0], simp[t, 1], simp[t, 2], t_from, t_to - t_from)
         if s <= t_to - t_from:
             heap.append((t_from + s, 0, t, 0))
