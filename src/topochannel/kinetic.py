@@ -671,6 +671,22 @@ def _inside_hull(simp, nbr, p, vel):
 
 
 @jit
+def _still_visits(simp, nbr, valid, still, visit):
+    """The first pass's visits where no node moves, from a mesh: each edge between ``valid`` rows, in its lower row,
+    where a node of either row is not ``still`` (not at the mesh's point); the others keep the mesh's verdict."""
+    off = np.empty(simp.shape[0], dtype=np.bool_)
+    for t in range(simp.shape[0]):
+        off[t] = not (still[simp[t, 0]] and still[simp[t, 1]] and still[simp[t, 2]])
+    for t in range(simp.shape[0]):
+        if not valid[t]:
+            continue
+        for i in range(3):
+            n = nbr[t, i]
+            if n > t and valid[n]:
+                visit[t, i] = off[t] or off[n]
+
+
+@jit
 def _row_flags(simp, bv, still):
     """Per row of ``simp``: whether one of its nodes moves (``bv``'s flag, :func:`_node_motion`); and, where
     ``still`` (M,) is given (else (0,)), whether all three nodes are still (static, at the mesh's point). The first
@@ -1098,8 +1114,15 @@ def _kinetic_update(simp, nbr, base, vel, t_from, t_to, max_flips, max_due, guar
     polys = np.empty((7, 3 * QUAD_BLOCK))
     slots = np.empty((3, 3 * QUAD_BLOCK), dtype=np.int64)
     verdicts = np.empty(3 * QUAD_BLOCK, dtype=np.int64)
-    mov, stl = _row_flags(simp, bv, still)
-    for first in range(0, simp.shape[0], QUAD_BLOCK):
+    # With no node moving, every quad keeps its sign: from a mesh, an edge is visited where one of its four nodes
+    # is not at the mesh's point (the nodes of its two rows), and the rows' quads are not read.
+    still_pass = upright and from_mesh and sure_in.shape[0] == 0
+    if still_pass:
+        _still_visits(simp, nbr, valid, still, visit)
+        if carry_out:
+            sure_out[:] = -np.inf
+    mov, stl = _row_flags(simp, bv, still) if not still_pass else (np.empty(0, np.bool_), np.empty(0, np.bool_))
+    for first in range(0, 0 if still_pass else simp.shape[0], QUAD_BLOCK):
         m = _block_slots(simp, nbr, valid, first, min(first + QUAD_BLOCK, simp.shape[0]), t_to, sure_in, rows_in,
                          sure_out, mov, stl, visit, slots)
         m = _gather_block(simp, nbr, bv, t_from, slots, m, quads, visit)
