@@ -721,8 +721,10 @@ def test_the_first_pass_reads_a_block_as_edge_by_edge(seed, moving, from_mesh, c
     # The pass reads each block of rows without branches on their contents (which edges have a moving node, from
     # flags per row; a quad's fourth node only for those), then gathers their quads: the same slots in the same
     # order, the same quads bit for bit, the same visits and carried claims as the reading edge by edge. Rows given
-    # as a mesh's (``still``) are in step; elsewhere some back entries are broken (the other row no longer names
-    # the row), which both readings leave to Lawson's visit.
+    # as a mesh's (``still``) are in step; elsewhere some back entries are removed (the other row no longer names
+    # the row), which both readings leave to Lawson's visit. (A back entry pointing at a third row makes the rows'
+    # flags other than the quad's nodes', and the slots read may differ: the updates' results were the same in a
+    # review's 25 000 such cases without a mesh's points.)
     from topochannel.kinetic import QUAD_BLOCK, _block_slots, _gather_block, _gather_quad, _node_motion, _row_flags
 
     rng = np.random.default_rng(seed)

@@ -91,8 +91,8 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
         :func:`tie_flips`, their neighbour entries in step (every :class:`topochannel.mesh.Mesh` is so on its
         ``points``): then an edge between two triangles that no flip touches, whose four nodes are static and at
         their ``delaunay_on`` positions in ``base`` to the bit, is not tested again at ``t_to``, and the neighbour
-        entries are checked where flips were only. The result is the same; with rows that are not so, it may not be
-        Delaunay (default None: every edge is tested).
+        entries are checked where flips were only. The result is the same; with rows that are not so (not checked),
+        it may not be Delaunay, nor its entries in step (default None: every edge is tested).
     sure_margin : float
         Of a quad's scale: after the flips, Lawson's pass goes by the edges whose certificate stayed this far below
         zero through the window, between rows no flip touched (the float filter surely finds them Delaunay; see
@@ -736,8 +736,9 @@ def _block_slots(simp, nbr, valid, first, last, t_to, sure_in, rows_in, sure_out
 def _gather_block(simp, nbr, bv, start, slots, m, quads, visit):
     """The quads of the first ``m`` ``slots`` (:func:`_block_slots`) into the columns of ``quads``
     (:func:`_gather_quad`), each with its fourth node read from the other row; a slot whose other row does not
-    name its row (entries out of step) is dropped and visited by Lawson's pass, which tells. Returns the count
-    kept, ``slots`` compacted to them."""
+    name its row (entries out of step) is dropped and visited by Lawson's pass, which tells (an edge with no moving
+    node is visited too, unless from a mesh, whose entries are in step). Returns the count kept, ``slots``
+    compacted to them."""
     kept = 0
     for k in range(m):
         t, i, n = slots[0, k], slots[1, k], slots[2, k]
