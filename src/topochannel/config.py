@@ -14,7 +14,8 @@ MESH_UPDATES = ("auto", "kinetic", "rebuild")
 MESH_BACKENDS = ("scipy", "incremental", "triangle")
 DEFAULT_MESH_BACKEND = "incremental"  # of PlannerConfig and of Mesh
 # With mesh_updates="auto": certificates due in a kinetic update's window, per node, past which the predicted mesh
-# is triangulated anew instead (the flips would cost more than the backend's triangulation; docs/performance.md).
+# is triangulated anew instead (the flips would cost more than the backend's triangulation;
+# docs/performance-history.md, eleventh round).
 AUTO_REBUILD_DUE = {"incremental": 0.5, "triangle": 0.6, "scipy": 2.0}
 METHODS = ("channel-sequence", "timed-astar", "astar")
 

@@ -44,7 +44,7 @@ __all__ = ["Mesh", "MeshError", "corner_nodes", "delaunay_contains", "BACKENDS"]
 BACKENDS = MESH_BACKENDS
 TRIANGLE_MAX_COORDINATE = 1e70  # m from the points' centre: the triangle backend refuses points farther out
 # nodes: from here a chain of kinetic moves hands each mesh its claims on edges staying Delaunay (below, what they
-# save the next move costs less than keeping them; docs/performance.md)
+# save the next move costs less than keeping them; docs/performance-history.md, fifteenth round)
 SURE_CARRY_MIN_NODES = 600
 LOCATE_MARGIN = 1e-9  # of |ax - qx| |by - qy| + |ay - qy| |bx - qx| per edge (a, b): a walk's answer stands
 # where q is this far inside each
