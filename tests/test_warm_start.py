@@ -6,12 +6,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import topochannel as tc
+from topochannel import channel, planner
+from topochannel.examples import road_scene
 from topochannel.mesh import Mesh, corner_nodes
 from topochannel.predicates import orient2d
 from topochannel.sim import SimConfig, simulate
 from topochannel.synthetic import synthetic_scenario
 
 from helpers import check_valid_mesh, mesh_triangles
+from regression import digest
 
 
 @settings(derandomize=True, max_examples=80, deadline=None)
@@ -172,3 +175,77 @@ def test_a_warm_started_run_carries_every_cycle_and_stays_delaunay():
         assert warm.cycle_status == cold.cycle_status and np.array_equal(warm.ego, cold.ego)
     with pytest.raises(tc.InvalidConfigError, match="warm_start"):
         SimConfig(warm_start="yes")
+
+
+def _advanced(scene, t):
+    return tc.Scene(scene.positions_at(t), scene.velocities, scene.radii, scene.kind_codes, area=scene.area,
+                    walls=scene.walls)
+
+
+def test_a_loop_carries_the_last_cycles_predicted_mesh_where_an_update_gives_up(monkeypatch):
+    # On these synthetic roads some predicted meshes come after windows of 2.5-4.5 s, past the kinetic update's
+    # bound (PlannerConfig.max_due): the loop carries the last cycle's mesh of that time instead of triangulating.
+    carried = []
+    carry = channel._warm_carry
+
+    def spy(warm, t, at, radii):
+        m = carry(warm, t, at, radii)
+        carried.append(m)
+        return m
+
+    monkeypatch.setattr(channel, "_warm_carry", spy)
+    for seed in (1, 2, 3, 4):
+        scene, ego, goal = road_scene(seed)
+        last = tc.plan(scene, ego, goal)
+        for k in (1, 2, 3):
+            here = _advanced(scene, 0.1 * k)
+            warm = tc.plan(here, ego, goal, previous=last)
+            cold = tc.plan(here, ego, goal)
+            assert digest(warm) == digest(cold)
+            for a, b in zip(warm.segments, cold.segments):
+                assert a.mesh.points.tobytes() == b.mesh.points.tobytes()
+                assert mesh_triangles(a.mesh) == mesh_triangles(b.mesh)
+            last = warm
+    made = [m for m in carried if m is not None]
+    assert len(made) >= 6  # asked for where updates gave up, and carried
+    for m in made:
+        check_valid_mesh(m)
+        assert mesh_triangles(m) == mesh_triangles(Mesh(m.points, m.radii, backend="incremental"))
+
+
+def test_a_warm_mesh_is_carried_only_from_near_the_meshes_time(monkeypatch):
+    rng = np.random.default_rng(7)
+    box = corner_nodes(np.array([0.0, 0.0, 10.0, 10.0]), 5.0)
+    pts = np.vstack([rng.uniform(0.0, 10.0, (30, 2)), box])
+    a, b = Mesh(pts, np.zeros(len(pts))), Mesh(pts + [0.01, 0.0], np.zeros(len(pts)))
+    used = []
+    carried_to = Mesh.carried_to
+
+    def spy(self, points, radii=None):
+        used.append(self)
+        return carried_to(self, points, radii)
+
+    monkeypatch.setattr(Mesh, "carried_to", spy)
+    warm = ((1.0, a), (2.0, b))
+    at = pts.copy()
+    at[:30] += rng.normal(0.0, 0.05, (30, 2))
+    radii = np.full(len(pts), 0.2)
+    for t, source in ((1.3, a), (1.5, a), (1.6, b), (2.0 + channel.WARM_GAP, b), (0.5, a)):
+        used.clear()
+        m = channel._warm_carry(warm, t, at, radii)
+        assert used == [source] and m.points.tobytes() == at.tobytes() and m.radii.tolist() == radii.tolist()
+        assert mesh_triangles(m) == mesh_triangles(Mesh(at, radii))
+    for t in (2.51, 0.49, -3.0):
+        used.clear()
+        assert channel._warm_carry(warm, t, at, radii) is None and used == []
+
+
+def test_the_warm_meshes_are_the_last_plans_predicted_meshes_once_each():
+    scene, ego, goal = road_scene(3)
+    first = tc.plan(scene, ego, goal)
+    assert len(first.segments) > 2
+    warm = planner._warm_meshes(first)
+    meshes = {id(s.mesh) for s in first.segments} - {id(first.mesh)}
+    assert len(warm) == len(meshes) and {id(m) for _, m in warm} == meshes
+    assert [t for t, _ in warm] == sorted({s.mesh_time for s in first.segments if s.mesh is not first.mesh})
+    assert planner._warm_meshes(tc.plan(scene, ego, goal, method="astar")) == ()  # one segment, on the present mesh

@@ -38,6 +38,7 @@ __all__ = [
 
 WALK_MIN_NODES = 1500  # nodes: from here the anchor checks test the nodes in reach (a walk), below it every node,
 # which is as fast there (about 25 us per check at 1 000 nodes either way)
+WARM_GAP = 0.5  # s: a warm mesh (the last cycle's) is carried to a predicted mesh at most this far from its time
 
 
 class PlanStatus(str, Enum):
@@ -282,6 +283,15 @@ def _flood(nbr, blocked, source, target):
     return False
 
 
+def _warm_carry(warm: tuple[tuple[float, Mesh], ...], t: float, at: np.ndarray, radii: np.ndarray) -> Mesh | None:
+    """The warm mesh nearest ``t`` s (the first of those as near), carried to the positions ``at``; None where none
+    is within :data:`WARM_GAP` or the carry does not apply."""
+    when, src = min(warm, key=lambda w: abs(w[0] - t))
+    if not abs(when - t) <= WARM_GAP:
+        return None
+    return src.carried_to(at, radii)
+
+
 def _search(mesh, start, goal, start_tri, goal_tri, strategy, cfg, extra, clock, res: SequenceResult):
     t0 = time.perf_counter()
     try:
@@ -321,7 +331,7 @@ def single_channel(mesh: Mesh, start: np.ndarray, goal: np.ndarray, speed: float
 def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarray, walls: np.ndarray,
                      start: np.ndarray, goal: np.ndarray, speed: float, ego_radius: float, cfg: PlannerConfig,
                      mesh0: Mesh | None = None, timings: dict | None = None,
-                     budget: tuple[float, float] | None = None
+                     budget: tuple[float, float] | None = None, warm: tuple[tuple[float, Mesh], ...] = ()
                      ) -> SequenceResult:
     """Build the channel sequence from ``start`` to ``goal``.
 
@@ -347,6 +357,12 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         is started only if it would end by the deadline, taken to last as long as the segment just made (the
         first: as long as the plan so far); else that segment is the last one (status ``time_budget``). None sets
         no deadline.
+    warm : tuple of (float, Mesh), optional
+        Meshes of the same nodes, walls and backend from the last cycle's plan, each with its time in s after that
+        plan's present (its predicted meshes). Where a predicted mesh's kinetic update gives up, the warm mesh
+        nearest its time, if within :data:`WARM_GAP`, is carried to its positions by flips
+        (:meth:`Mesh.carried_to`) instead of a new triangulation: the same mesh, in less time for the small
+        motions between two cycles.
     """
     res = SequenceResult([], PlanStatus.SUCCESS, "", timings={} if timings is None else timings)
     clock = _Clock(res.timings)
@@ -366,8 +382,11 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
             m = mesh.moved(points, velocities, mesh_time, t, max_due=cfg.max_due(len(points)))
         if m is None and mesh is None:
             m = Mesh(points + velocities * t, radii, walls, backend=cfg.mesh_backend)
-        elif m is None:  # the same nodes and walls, triangulated anew
-            m = mesh._same_nodes(points + velocities * t, radii, None, cfg.mesh_backend)
+        elif m is None:  # the same nodes and walls: from the last cycle's mesh nearest in time, else anew
+            at = points + velocities * t
+            m = _warm_carry(warm, t, at, radii) if warm else None
+            if m is None:
+                m = mesh._same_nodes(at, radii, None, cfg.mesh_backend)
         res.meshes += 1
         clock.add("triangulation" if mesh is None else "prediction", t0)
         return m

@@ -141,9 +141,11 @@ def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config:
         The last cycle's plan, for a planner in a loop. Where the scene has the same nodes (count and walls; they
         may have moved), its present mesh is carried to the new positions by flips
         (:meth:`Mesh.carried_to`), much cheaper than a new triangulation for the small motions of a loop's period;
-        else, and where the flips do not apply, the mesh is triangulated anew (see :attr:`Plan.carried`). A carried
-        mesh is the one a new triangulation gives (exactly Delaunay, co-circular ties broken by one rule), so the
-        plan is the one made without ``previous``.
+        else, and where the flips do not apply, the mesh is triangulated anew (see :attr:`Plan.carried`). So too a
+        channel-sequence plan's predicted mesh whose kinetic update gives up (a long window): it is carried from the
+        previous plan's predicted mesh nearest in time, where one is within :data:`topochannel.channel.WARM_GAP`.
+        A carried mesh is the one a new triangulation gives (exactly Delaunay, co-circular ties broken by one rule),
+        so the plan is the one made without ``previous``.
 
     Returns
     -------
@@ -183,7 +185,8 @@ def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config:
             f"the planners predict under linear motion; scene.motion is a {type(scene.motion).__name__} without "
             "linear_velocities (give the scene a LinearMotion, or a model that exposes its linear velocities)")
     own = np.vstack([lin, np.zeros((4, 2))])
-    mesh = None if previous is None else _carried(previous, points, radii, scene.walls, cfg)
+    same = previous is not None and _same_nodes(previous, points, scene.walls, cfg)
+    mesh = previous.mesh.carried_to(points, radii) if same else None
     carried = mesh is not None
     if mesh is None:
         mesh = Mesh(points, radii, scene.walls, backend=cfg.mesh_backend)
@@ -199,7 +202,8 @@ def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config:
         timings["transmission"] = time.perf_counter() - t0
         budget = (t_total, t_total + cfg.time_budget) if cfg.time_budget > 0 else None
         res = channel_sequence(points, velocities, radii, scene.walls, start, goal, ego.speed, ego.radius, cfg,
-                               mesh0=mesh, timings=timings, budget=budget)
+                               mesh0=mesh, timings=timings, budget=budget,
+                               warm=_warm_meshes(previous) if same else ())
     else:
         velocities = own
         strategy = (DistanceStrategy(2 * extra) if method == "astar"
@@ -213,16 +217,23 @@ def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config:
                 mesh, carried)
 
 
-def _carried(previous: Plan, points: np.ndarray, radii: np.ndarray, walls: np.ndarray, cfg: PlannerConfig
-             ) -> Mesh | None:
-    """The previous plan's present mesh carried to ``points``, where it is of the same nodes; else None."""
+def _same_nodes(previous: Plan, points: np.ndarray, walls: np.ndarray, cfg: PlannerConfig) -> bool:
+    """Whether the previous plan's meshes are of the nodes ``points`` (they may have moved) and ``walls``, by the
+    configured backend."""
     if not isinstance(previous, Plan):
         raise InvalidConfigError(f"previous must be a Plan, got {type(previous).__name__}")
     old = previous.mesh
-    if old is None or old.backend != cfg.mesh_backend or old.points.shape != points.shape \
-            or not np.array_equal(old.walls, walls):
-        return None  # other nodes, or another backend
-    return old.carried_to(points, radii)
+    return old is not None and old.backend == cfg.mesh_backend and old.points.shape == points.shape \
+        and np.array_equal(old.walls, walls)
+
+
+def _warm_meshes(previous: Plan) -> tuple[tuple[float, Mesh], ...]:
+    """The previous plan's predicted meshes, each once, with their times (s after its present)."""
+    out: dict[int, tuple[float, Mesh]] = {}
+    for seg in previous.segments:
+        if seg.mesh is not previous.mesh:
+            out.setdefault(id(seg.mesh), (seg.mesh_time, seg.mesh))
+    return tuple(out.values())
 
 
 def _funnel(res: SequenceResult, ego_radius: float, padding: float):
