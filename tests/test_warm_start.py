@@ -182,35 +182,66 @@ def _advanced(scene, t):
                     walls=scene.walls)
 
 
-def test_a_loop_carries_the_last_cycles_predicted_mesh_where_an_update_gives_up(monkeypatch):
-    # On these synthetic roads some predicted meshes come after windows of 2.5-4.5 s, past the kinetic update's
-    # bound (PlannerConfig.max_due): the loop carries the last cycle's mesh of that time instead of triangulating.
-    carried = []
+def _spy_warm_carry(monkeypatch):
+    """Record each call of channel._warm_carry as (its positions, radii, the mesh it gave)."""
+    calls = []
     carry = channel._warm_carry
 
     def spy(warm, t, at, radii):
         m = carry(warm, t, at, radii)
-        carried.append(m)
+        calls.append((at.copy(), radii.copy(), m))
         return m
 
     monkeypatch.setattr(channel, "_warm_carry", spy)
+    return calls
+
+
+@pytest.mark.parametrize("backend", ["incremental", "scipy"])
+def test_a_loop_carries_the_last_cycles_predicted_mesh_where_an_update_gives_up(monkeypatch, backend):
+    # On these synthetic roads some predicted meshes come after windows of 2.5-4.5 s, past the kinetic update's
+    # bound (PlannerConfig.max_due): the loop carries the last cycle's mesh of that time instead of triangulating.
+    calls = _spy_warm_carry(monkeypatch)
+    cfg = tc.PlannerConfig(mesh_backend=backend)
+    made = []
     for seed in (1, 2, 3, 4):
         scene, ego, goal = road_scene(seed)
-        last = tc.plan(scene, ego, goal)
+        first = len(calls)
+        last = tc.plan(scene, ego, goal, config=cfg)
         for k in (1, 2, 3):
             here = _advanced(scene, 0.1 * k)
-            warm = tc.plan(here, ego, goal, previous=last)
-            cold = tc.plan(here, ego, goal)
+            if k == 2:  # other radii than the last cycle's: the carried meshes take this cycle's
+                here = tc.Scene(here.positions, here.velocities, here.radii + 0.05, here.kind_codes, area=here.area,
+                                walls=here.walls)
+            warm = tc.plan(here, ego, goal, config=cfg, previous=last)
+            cold = tc.plan(here, ego, goal, config=cfg)
             assert digest(warm) == digest(cold)
             for a, b in zip(warm.segments, cold.segments):
                 assert a.mesh.points.tobytes() == b.mesh.points.tobytes()
+                assert a.mesh.radii.tobytes() == b.mesh.radii.tobytes()
                 assert mesh_triangles(a.mesh) == mesh_triangles(b.mesh)
             last = warm
-    made = [m for m in carried if m is not None]
-    assert len(made) >= 6  # asked for where updates gave up, and carried
-    for m in made:
+        made += [(at, radii, m, scene.walls) for at, radii, m in calls[first:] if m is not None]
+    assert len(made) >= 4  # asked for where updates gave up, and carried (6 with the built-in backend, 5 with Qhull)
+    for at, radii, m, walls in made:
         check_valid_mesh(m)
-        assert mesh_triangles(m) == mesh_triangles(Mesh(m.points, m.radii, backend="incremental"))
+        assert m.points.tobytes() == at.tobytes() and m.radii.tobytes() == radii.tobytes()
+        assert m.backend == backend and np.array_equal(m.walls, walls)
+        new = Mesh(at, radii, walls, backend=backend)
+        assert mesh_triangles(m) == mesh_triangles(new)
+        assert np.array_equal(m.blocked_edges, new.blocked_edges) and np.array_equal(m.edges, new.edges)
+
+
+def test_no_warm_carry_where_the_plans_meshes_are_all_new_or_the_last_cycles_are_others(monkeypatch):
+    calls = _spy_warm_carry(monkeypatch)
+    scene, ego, goal = road_scene(3)
+    here = _advanced(scene, 0.1)
+    rebuild = tc.PlannerConfig(mesh_updates="rebuild")
+    warm = tc.plan(here, ego, goal, config=rebuild, previous=tc.plan(scene, ego, goal, config=rebuild))
+    assert len(warm.segments) > 2 and calls == []  # every predicted mesh triangulated anew, as asked
+    assert digest(warm) == digest(tc.plan(here, ego, goal))
+    other = tc.plan(scene, ego, goal, config=tc.PlannerConfig(mesh_backend="scipy"))
+    assert digest(tc.plan(here, ego, goal, previous=other)) == digest(warm) and calls == []  # another backend
+    assert len(tc.plan(here, ego, goal, previous=tc.plan(scene, ego, goal)).segments) > 2 and calls  # the same one
 
 
 def test_a_warm_mesh_is_carried_only_from_near_the_meshes_time(monkeypatch):

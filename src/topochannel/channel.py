@@ -359,10 +359,12 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         no deadline.
     warm : tuple of (float, Mesh), optional
         Meshes of the same nodes, walls and backend from the last cycle's plan, each with its time in s after that
-        plan's present (its predicted meshes). Where a predicted mesh's kinetic update gives up, the warm mesh
-        nearest its time, if within :data:`WARM_GAP`, is carried to its positions by flips
-        (:meth:`Mesh.carried_to`) instead of a new triangulation: the same mesh, in less time for the small
-        motions between two cycles.
+        plan's present (its predicted meshes). Where a predicted mesh's kinetic update does not apply (more
+        certificates due than :meth:`PlannerConfig.max_due`, a node leaving the hull, a triangle turned over, the
+        flips' bound), the warm mesh nearest its time, if within :data:`WARM_GAP`, is carried to its positions by
+        flips (:meth:`Mesh.carried_to`) instead of a new triangulation: the same mesh, in less time for the small
+        motions between two cycles. Not with ``mesh_updates="rebuild"``, whose predicted meshes are all
+        triangulated anew.
     """
     res = SequenceResult([], PlanStatus.SUCCESS, "", timings={} if timings is None else timings)
     clock = _Clock(res.timings)
@@ -384,7 +386,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
             m = Mesh(points + velocities * t, radii, walls, backend=cfg.mesh_backend)
         elif m is None:  # the same nodes and walls: from the last cycle's mesh nearest in time, else anew
             at = points + velocities * t
-            m = _warm_carry(warm, t, at, radii) if warm else None
+            m = _warm_carry(warm, t, at, radii) if warm and cfg.kinetic_updates else None
             if m is None:
                 m = mesh._same_nodes(at, radii, None, cfg.mesh_backend)
         res.meshes += 1
