@@ -443,12 +443,12 @@ def test_delaunay_contains_where_a_sign_needs_more_than_floats():
     # Three nodes on a line of decimal slope, rounded off it: the float orientation is undecided, the exact one
     # says clockwise; their circle is vast, and a fourth node beside the middle one lies inside it on one side of
     # the line, outside on the other.
-    from topochannel.mesh import _NO_ROWS, _NO_VEL, _ORIENT_UNDECIDED, _contains_kernel
+    from topochannel.mesh import _NO_BOX, _NO_ROWS, _NO_VEL, _ORIENT_UNDECIDED, _contains_kernel
 
     a, d = np.array([0.5, 0.9]), np.array([0.6, -1.0])
     line = np.array([a, a + 0.1 * d, a + 0.3 * d])
     assert _contains_kernel(line, _NO_VEL, False, 0.0, 0, 1, 2, 0, _NO_VEL, _NO_ROWS, _NO_ROWS, -1,
-                            0.0) == _ORIENT_UNDECIDED
+                            0.0, _NO_BOX) == _ORIENT_UNDECIDED
     normal = np.array([1.0, 0.6])  # across the line
     for side in (1.0, -1.0):
         pts = np.vstack([line, line[1] + side * 0.01 * normal])
@@ -458,13 +458,14 @@ def test_delaunay_contains_where_a_sign_needs_more_than_floats():
     # On the line y = x exactly, but with rounding in the float orientation: no triangle.
     on_line = np.array([[0.1, 0.1], [0.2, 0.2], [0.7, 0.7], [0.0, 1.0]])
     assert _contains_kernel(on_line, _NO_VEL, False, 0.0, 0, 1, 2, 0, _NO_VEL, _NO_ROWS, _NO_ROWS, -1,
-                            0.0) == _ORIENT_UNDECIDED
+                            0.0, _NO_BOX) == _ORIENT_UNDECIDED
     assert delaunay_contains(on_line, [0, 1, 2]) is False
     # Far outside EXACT_RANGE a sign too close for the float filter needs integers: a square's corners, and the
     # fourth one nudged by one ulp out of the circle through the other three (then the triangle is Delaunay) or in.
     for scale in (1e45, 1e-45):
         square = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]]) * scale
-        assert _contains_kernel(square, _NO_VEL, False, 0.0, 0, 1, 2, 0, _NO_VEL, _NO_ROWS, _NO_ROWS, -1, 0.0) == 2
+        assert _contains_kernel(square, _NO_VEL, False, 0.0, 0, 1, 2, 0, _NO_VEL, _NO_ROWS, _NO_ROWS, -1, 0.0,
+                                _NO_BOX) == 2
         assert delaunay_contains(square, [2, 1, 0]) is None
         for towards, want in ((np.inf, True), (-np.inf, False)):
             nudged = square.copy()

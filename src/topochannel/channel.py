@@ -20,7 +20,8 @@ from .config import PlannerConfig
 from .errors import NoPathError, SearchLimitError
 from .events import Event, predict_event
 from .geometry import _in_triangle, nearest_clear_xy
-from .mesh import Mesh, _contains
+from .mesh import LOCATE_MARGIN, Mesh, _contains
+from .partial import MARGIN, MAX_SHARE, MIN_NODES, SPAN, Neighbourhood, PartialMesh, neighbourhood
 from .search import Channel, Strategy, TimedStrategy, find_channel
 
 __all__ = [
@@ -39,6 +40,7 @@ __all__ = [
 WALK_MIN_NODES = 1500  # nodes: from here the anchor checks test the nodes in reach (a walk), below it every node,
 # which is as fast there (about 25 us per check at 1 000 nodes either way)
 WARM_GAP = 0.5  # s: a warm mesh (the last cycle's) is carried to a predicted mesh at most this far from its time
+MAX_GROWTHS = 2  # times a plan's neighbourhood grows around a search that left it, at most, before a whole mesh
 
 
 class PlanStatus(str, Enum):
@@ -292,23 +294,89 @@ def _warm_carry(warm: tuple[tuple[float, Mesh], ...], t: float, at: np.ndarray, 
     return src.carried_to(at, radii)
 
 
-def _search(mesh, start, goal, start_tri, goal_tri, strategy, cfg, extra, clock, res: SequenceResult):
+def _neighbourhood(mesh: Mesh, ch: Channel, start: np.ndarray, goal: np.ndarray, points: np.ndarray,
+                   velocities: np.ndarray, cfg: PlannerConfig) -> Neighbourhood | None:
+    """The neighbourhood of the route the first search found on the present mesh ``mesh``: a box
+    :data:`topochannel.partial.MARGIN` m around the triangles it reached, the start and the goal, for predicted
+    meshes up to :data:`topochannel.partial.SPAN` s (or the horizon), with the walls' nodes and the hull's; None in
+    scenes of fewer than :data:`topochannel.partial.MIN_NODES` nodes, or where it would hold more than
+    :data:`topochannel.partial.MAX_SHARE` of them."""
+    if len(points) < MIN_NODES or ch.reached is None:
+        return None
+    near = mesh.points[np.unique(mesh.simplices[ch.reached])]
+    lo = np.minimum(near.min(axis=0), np.minimum(start, goal)) - MARGIN
+    hi = np.maximum(near.max(axis=0), np.maximum(start, goal)) + MARGIN
+    keep = np.concatenate([mesh.walls.ravel(), mesh.simplices[(mesh.neighbors < 0).any(axis=1)].ravel()])
+    hood = neighbourhood(points, velocities, np.concatenate([lo, hi]), min(SPAN, cfg.horizon), keep)
+    return hood if len(hood.nodes) <= MAX_SHARE * len(points) else None
+
+
+def _grown(hood: Neighbourhood, mesh: PartialMesh, ch: Channel | None, points: np.ndarray,
+           velocities: np.ndarray) -> Neighbourhood | None:
+    """``hood`` grown where a search on its partial mesh ``mesh`` that found a channel read triangles the mesh does
+    not vouch for: each side of the box past which such a triangle's centroid lies moves out by twice
+    :data:`topochannel.partial.MARGIN`. None where the search found none, or where the neighbourhood would hold more
+    than :data:`topochannel.partial.MAX_SHARE` of the nodes."""
+    if ch is None or ch.reached is None:
+        return None
+    rows = np.concatenate([ch.reached, mesh.neighbors[ch.triangles].ravel()])
+    rows = rows[(rows >= 0)]
+    rows = rows[~mesh.certified[rows]]
+    if not len(rows):
+        return None
+    mid = mesh.points[mesh.simplices[rows]].mean(axis=1)
+    box = hood.box.copy()
+    step = 2.0 * MARGIN
+    box[:2] -= step * (mid.min(axis=0) < box[:2])
+    box[2:] += step * (mid.max(axis=0) > box[2:])
+    if np.array_equal(box, hood.box):  # every centroid inside: the circles poke out; grow every way
+        box += np.array([-step, -step, step, step])
+    grown = neighbourhood(points, velocities, box, hood.until, hood.nodes)
+    return grown if len(grown.nodes) <= MAX_SHARE * len(points) else None
+
+
+def _search(mesh, start, goal, start_tri, goal_tri, strategy, cfg, extra, clock):
+    """A channel (or None, the status and reason of its failure) and the search's expansions."""
     t0 = time.perf_counter()
     try:
         ch = find_channel(mesh, start, goal, start_tri, goal_tri, strategy, cfg.max_expansions, extra)
     except SearchLimitError as exc:
-        res.expansions += exc.expansions
         clock.add("search", t0)
-        return None, PlanStatus.SEARCH_LIMIT, str(exc)
+        return None, PlanStatus.SEARCH_LIMIT, str(exc), exc.expansions
     except NoPathError as exc:
-        res.expansions += exc.expansions
         clock.add("search", t0)
+        if isinstance(mesh, PartialMesh):  # the caller searches the whole mesh
+            return None, PlanStatus.NO_CHANNEL, "", exc.expansions
         if not _reachable(mesh, start_tri, goal_tri):
-            return None, PlanStatus.UNREACHABLE, "the goal is sealed off from the start by walls"
-        return None, PlanStatus.NO_CHANNEL, "no channel of passable portals reaches the goal"
-    res.expansions += ch.expansions
+            return None, PlanStatus.UNREACHABLE, "the goal is sealed off from the start by walls", exc.expansions
+        return None, PlanStatus.NO_CHANNEL, "no channel of passable portals reaches the goal", exc.expansions
     clock.add("search", t0)
-    return ch, None, ""
+    return ch, None, "", ch.expansions
+
+
+def _held(mesh: PartialMesh, ch: Channel | None, goal: np.ndarray, goal_tri: int, start: np.ndarray | None,
+          start_tri: int) -> bool:
+    """Whether a segment's search on a partial mesh read only triangles of the whole mesh: every triangle it
+    reached and every neighbour of its channel (the events read their opposite nodes) certified, and the goal (and
+    the start where it was located, not anchored) well inside its triangle, so that the whole mesh's point location
+    gives the same one."""
+    if ch is None or ch.reached is None or not mesh.certifies(ch.reached):
+        return False
+    if not mesh.certifies(mesh.neighbors[ch.triangles]):
+        return False
+    return _well_inside(mesh, goal_tri, goal) and (start is None or _well_inside(mesh, start_tri, start))
+
+
+def _well_inside(mesh: Mesh, tri: int, q: np.ndarray) -> bool:
+    """Whether ``q`` lies inside triangle ``tri`` farther from each edge than point location's margin."""
+    p = mesh.points[mesh.simplices[tri]]
+    for i in range(3):
+        a, b = p[(i + 1) % 3], p[(i + 2) % 3]
+        cross = (b[0] - a[0]) * (q[1] - a[1]) - (b[1] - a[1]) * (q[0] - a[0])
+        scale = abs(a[0] - q[0]) * abs(b[1] - q[1]) + abs(a[1] - q[1]) * abs(b[0] - q[0])
+        if not cross > 2.0 * LOCATE_MARGIN * scale:
+            return False
+    return True
 
 
 def single_channel(mesh: Mesh, start: np.ndarray, goal: np.ndarray, speed: float, ego_radius: float,
@@ -317,8 +385,8 @@ def single_channel(mesh: Mesh, start: np.ndarray, goal: np.ndarray, speed: float
     res = SequenceResult([], PlanStatus.SUCCESS, "", meshes=1, timings={} if timings is None else timings)
     clock = _Clock(res.timings)
     start_tri, goal_tri = (int(v) for v in mesh.locate(np.vstack([start, goal])))
-    ch, fail, why = _search(mesh, start, goal, start_tri, goal_tri, strategy, cfg, ego_radius + cfg.padding,
-                            clock, res)
+    ch, fail, why, res.expansions = _search(mesh, start, goal, start_tri, goal_tri, strategy, cfg,
+                                            ego_radius + cfg.padding, clock)
     if ch is None:
         res.status, res.reason = fail, why
         return res
@@ -375,25 +443,52 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
     min_width = 2.0 * extra
     strategy = TimedStrategy(min_width, speed, velocities)
 
-    def build(t: float) -> Mesh:
-        """The mesh predicted for ``t``: by flips from the current mesh where they apply, are asked for and cost
-        less than a new triangulation (:meth:`PlannerConfig.max_due`), else triangulated."""
+    def whole_at(t: float) -> Mesh:
+        """The whole mesh predicted for ``t``: by flips from the last whole mesh where they apply, are asked for and
+        cost less than a new triangulation (:meth:`PlannerConfig.max_due`), else triangulated."""
         t0 = time.perf_counter()
         m = None
-        if cfg.kinetic_updates and mesh is not None and t >= mesh_time:
-            m = mesh.moved(points, velocities, mesh_time, t, max_due=cfg.max_due(len(points)))
-        if m is None and mesh is None:
+        if cfg.kinetic_updates and whole is not None and t >= whole_time:
+            m = whole.moved(points, velocities, whole_time, t, max_due=cfg.max_due(len(points)))
+        if m is None and whole is None:
             m = Mesh(points + velocities * t, radii, walls, backend=cfg.mesh_backend)
         elif m is None:  # the same nodes and walls: from the last cycle's mesh nearest in time, else anew
             at = points + velocities * t
             m = _warm_carry(warm, t, at, radii) if warm and cfg.kinetic_updates else None
             if m is None:
-                m = mesh._same_nodes(at, radii, None, cfg.mesh_backend)
+                m = whole._same_nodes(at, radii, None, cfg.mesh_backend)
         res.meshes += 1
-        clock.add("triangulation" if mesh is None else "prediction", t0)
+        clock.add("triangulation" if whole is None else "prediction", t0)
+        return m
+
+    def build(t: float) -> Mesh:
+        """The mesh predicted for ``t``: the partial mesh of the route's neighbourhood where there is one for
+        ``t`` (by flips from the current one where they apply), else the whole mesh."""
+        if hood is None or not 0.0 < t <= hood.until:
+            return whole_at(t)
+        t0 = time.perf_counter()
+        m = None
+        if cfg.kinetic_updates and isinstance(mesh, PartialMesh) and mesh.neighbourhood is hood and t >= mesh_time:
+            m = mesh.moved(points, velocities, mesh_time, t, max_due=cfg.max_due(len(hood.nodes)))
+        if m is None:
+            m = hood.mesh_at(points, velocities, radii, whole.walls, t, cfg.mesh_backend)
+        res.meshes += 1
+        clock.add("prediction", t0)
         return m
 
     built: dict[float, Mesh] = {}
+
+    def decided(t: float, nodes: np.ndarray) -> tuple[Mesh, bool]:
+        """The mesh predicted for ``t`` (kept in ``built``) and whether it has the triangle of node ids ``nodes``,
+        from the whole mesh where a partial one cannot tell."""
+        m = built.get(t)
+        if m is None:
+            m = built[t] = build(t)
+        i = m.find_triangle(nodes)
+        if isinstance(m, PartialMesh) and not m.certifies([i]):
+            m = built[t] = whole_at(t)
+            i = m.find_triangle(nodes)
+        return m, i >= 0
 
     top_speed = float(np.hypot(velocities[:, 0], velocities[:, 1]).max()) if len(velocities) else 0.0
 
@@ -406,31 +501,51 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         has = _contains(points, velocities, t, int(nodes[0]), int(nodes[1]), int(nodes[2]), near)
         clock.add("anchors", t0)
         if has is None:
-            if t not in built:
-                built[t] = build(t)
-            has = built[t].find_triangle(nodes) >= 0
+            has = decided(t, nodes)[1]
         return has
 
     t_seg = 0.0  # tau_t
     mesh_time = 0.0
-    mesh = None
+    mesh = whole = hood = None
+    whole_time = 0.0  # of ``whole``, the last whole mesh: where a partial mesh cannot tell, the whole one is made
     if mesh0 is None:
-        mesh = build(0.0)
+        mesh = whole = whole_at(0.0)
     else:
-        mesh, res.meshes = mesh0, 1
+        mesh, whole, res.meshes = mesh0, mesh0, 1
     start = np.array(start, dtype=float)
     goal = np.asarray(goal, dtype=float)
     anchor: np.ndarray | None = None
     retried = False
+    growths = 0
     while True:
         start_tri = int(mesh.locate(start)) if anchor is None else mesh.find_triangle(anchor)
+        partial = isinstance(mesh, PartialMesh)
+        if start_tri < 0 and partial:
+            mesh = whole = whole_at(mesh_time)
+            whole_time = mesh_time
+            continue
         if start_tri < 0:
             # The empty-circle test said the anchor survives, a mesh made by Qhull (not exact) says not.
             res.status = PlanStatus.ANCHOR_LOST
             res.reason = f"the anchor of segment {len(res.segments)} is not in the mesh at t={mesh_time:.3f} s"
             return res
         goal_tri = int(mesh.locate(goal))
-        ch, fail, why = _search(mesh, start, goal, start_tri, goal_tri, strategy, cfg, extra, clock, res)
+        ch, fail, why, spent = _search(mesh, start, goal, start_tri, goal_tri, strategy, cfg, extra, clock)
+        if partial and not _held(mesh, ch, goal, goal_tri, start if anchor is None else None, start_tri):
+            # The search read triangles the partial mesh does not vouch for: again on the partial mesh of a
+            # neighbourhood grown around what it reached, else on the whole mesh.
+            t0 = time.perf_counter()
+            grown = _grown(hood, mesh, ch, points, velocities) if growths < MAX_GROWTHS else None
+            growths += 1
+            clock.add("prediction", t0)
+            if grown is not None:
+                hood = grown
+                mesh = build(mesh_time)
+                continue
+            mesh = whole = whole_at(mesh_time)
+            whole_time = mesh_time
+            continue
+        res.expansions += spent
         if ch is None:
             if res.segments:
                 res.status = PlanStatus.SEGMENT_FAILED
@@ -438,6 +553,10 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
             else:
                 res.status, res.reason = fail, why
             return res
+        if hood is None and not res.segments and cfg.predicted_meshes == "auto":
+            t0 = time.perf_counter()
+            hood = _neighbourhood(mesh, ch, start, goal, points, velocities, cfg)
+            clock.add("prediction", t0)
         etas = arrival_times(ch.waypoints, speed, len(ch.triangles))
         # Events are predicted up to the horizon only: this bounds the sampled mode's work whatever the ego's speed.
         window = max(cfg.horizon - mesh_time, 0.0)
@@ -471,11 +590,15 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
             if not retried:
                 # A flip due right now (co-circular nodes): look again just after it.
                 retried = True
-                later = build(mesh_time + cfg.rebuild_delay)
-                if anchor is None or later.find_triangle(anchor) >= 0:
-                    mesh_time += cfg.rebuild_delay
+                t_later = mesh_time + cfg.rebuild_delay
+                later, found = (build(t_later), True) if anchor is None else decided(t_later, anchor)
+                built.pop(t_later, None)
+                if found:
+                    mesh_time = t_later
                     mesh.end_chain()
                     mesh = later
+                    if not isinstance(mesh, PartialMesh):
+                        whole, whole_time = mesh, mesh_time
                     continue
             emit(len(ids) - 1, mesh_time + float(etas[-1]), goal, ev)
             res.status = PlanStatus.STALLED
@@ -534,5 +657,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         mesh.end_chain()  # no more moves from it: what it kept for them would only hold memory in the plan
         mesh = nxt
         t_seg, mesh_time = tau, t_next
+        if not isinstance(mesh, PartialMesh):
+            whole, whole_time = mesh, mesh_time
         built.clear()
         start, anchor = subgoal, ids[k]

@@ -7,10 +7,11 @@ from dataclasses import asdict, dataclass, fields, replace
 
 from .errors import InvalidConfigError, check_option
 
-__all__ = ["PlannerConfig", "EVENT_MODES", "MESH_BACKENDS", "MESH_UPDATES", "METHODS"]
+__all__ = ["PlannerConfig", "EVENT_MODES", "MESH_BACKENDS", "MESH_UPDATES", "METHODS", "PREDICTED_MESHES"]
 
 EVENT_MODES = ("exact", "sampled")
 MESH_UPDATES = ("auto", "kinetic", "rebuild")
+PREDICTED_MESHES = ("auto", "whole")
 MESH_BACKENDS = ("scipy", "incremental", "triangle")
 DEFAULT_MESH_BACKEND = "incremental"  # of PlannerConfig and of Mesh
 # With mesh_updates="auto": certificates due in a kinetic update's window, per node, past which the predicted mesh
@@ -71,6 +72,13 @@ class PlannerConfig:
     fall due in the window that the flips would cost more than a new triangulation (:data:`AUTO_REBUILD_DUE` per
     node, by backend; see :meth:`max_due`). All give the same mesh: exactly Delaunay, co-circular ties broken by
     one rule."""
+    predicted_meshes: str = "auto"
+    """What each predicted mesh covers: ``"whole"``, every node; or ``"auto"``: in scenes of
+    :data:`topochannel.partial.MIN_NODES` nodes or more, the nodes near the route the first search found (a
+    :class:`topochannel.partial.PartialMesh`, whose triangles there are the whole mesh's), where they are at most
+    :data:`topochannel.partial.MAX_SHARE` of the nodes and the mesh's time within
+    :data:`topochannel.partial.SPAN` s; a search that reads past what it vouches for is made again on the whole
+    mesh. Both give the same plans; a segment's ``mesh`` is then partial."""
     rebuild_delay: float = 1e-4
     """The predicted mesh after an event is built this long after the event time, s, so that the flip that the
     event announces has happened (at the event time itself the four points are co-circular)."""
@@ -126,11 +134,12 @@ class PlannerConfig:
         check_option("event_mode", self.event_mode, EVENT_MODES)
         check_option("mesh_backend", self.mesh_backend, MESH_BACKENDS)
         check_option("mesh_updates", self.mesh_updates, MESH_UPDATES)
+        check_option("predicted_meshes", self.predicted_meshes, PREDICTED_MESHES)
         positive = ("event_resolution", "horizon", "corner_margin")
         non_negative = ("padding", "alpha", "beta", "rebuild_delay", "min_event_gap", "time_budget")
         for f in fields(self):
             v = getattr(self, f.name)
-            if f.name in ("event_mode", "mesh_backend", "mesh_updates"):
+            if f.name in ("event_mode", "mesh_backend", "mesh_updates", "predicted_meshes"):
                 continue
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
                 raise InvalidConfigError(f"{f.name}={v!r} must be a finite number")

@@ -1,7 +1,8 @@
 """Built-in scenes: a straight road crossed by pedestrians, after the paper's synthetic experiment.
 
 The layout is that of :mod:`topochannel.synthetic` (documented there); :func:`road_scene` is the synthetic
-scenario's scene at t = 0.
+scenario's scene at t = 0, :func:`district_scene` a longer road of it among many more nodes (the benchmarks'
+large scenes).
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from .boundary import boundary_nodes
 from .scene import Ego, Scene
 from .synthetic import SyntheticConfig, synthetic_scenario
 
-__all__ = ["road_scene", "EGO_RADIUS", "EGO_SPEED", "PEDESTRIAN_RADIUS"]
+__all__ = ["road_scene", "district_scene", "EGO_RADIUS", "EGO_SPEED", "PEDESTRIAN_RADIUS"]
 
 EGO_RADIUS = SyntheticConfig.ego_radius  # m
 EGO_SPEED = SyntheticConfig.ego_speed  # m/s
@@ -59,3 +60,33 @@ def road_scene(seed: int, n_pedestrians: int | None = None, length: float = 30.0
                       [k for k, o in zip(scene.kinds, objects) if o] + ["virtual"] * len(bpos),
                       area=scene.area, walls=walls + n)
     return scene, view.ego, s.goal.copy()
+
+
+def district_scene(n_nodes: int, seed: int) -> tuple[Scene, Ego, np.ndarray]:
+    """A road 100 m long and 10 m wide, with 55 pedestrians and boundary nodes every 0.6 m on its two edges
+    (``road_scene(seed, 55, 100, 10, spacing=0.6)``, 437 nodes), among about ``n_nodes`` nodes in all: the rest
+    scattered beside the road at about 4 m^2 each (radius 0.3 m), 14% of them walking (0.5 m/s standard deviation
+    per axis), the others still. The ego's route is the same 98 m whatever ``n_nodes``: what grows is the mesh.
+
+    Returns the scene (the road's nodes first), the ego and the goal (m), as :func:`road_scene`.
+    """
+    scene, ego, goal = road_scene(seed, n_pedestrians=55, length=100.0, width=10.0, spacing=0.6)
+    extra = n_nodes - scene.n
+    if extra <= 0:
+        return scene, ego, goal
+    rng = np.random.default_rng(10_000 + seed)
+    side = max(130.0, float(np.sqrt(4.0 * (extra + scene.n) + 130.0 * 40.0)))
+    lo_box, hi_box = np.array([50.0 - side / 2, 5.0 - side / 2]), np.array([50.0 + side / 2, 5.0 + side / 2])
+    pos = np.empty((0, 2))
+    while len(pos) < extra:
+        cand = rng.uniform(lo_box, hi_box, (2 * extra, 2))
+        off_road = (cand[:, 1] < -3.0) | (cand[:, 1] > 13.0) | (cand[:, 0] < -5.0) | (cand[:, 0] > 105.0)
+        pos = np.vstack([pos, cand[off_road]])
+    pos = pos[:extra]
+    vel = np.where(rng.random((extra, 1)) < 0.14, rng.normal(0.0, 0.5, (extra, 2)), 0.0)
+    lo = np.minimum(scene.area[:2], pos.min(axis=0))
+    hi = np.maximum(scene.area[2:], pos.max(axis=0))
+    big = Scene(np.vstack([scene.positions, pos]), np.vstack([scene.velocities, vel]),
+                np.concatenate([scene.radii, np.full(extra, 0.3)]), list(scene.kinds) + ["dynamic"] * extra,
+                area=np.concatenate([lo, hi]), walls=scene.walls)
+    return big, ego, goal

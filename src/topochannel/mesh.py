@@ -123,6 +123,11 @@ def _contains(base: np.ndarray, vel: np.ndarray | None, t: float, i0: int, i1: i
     ``i0, i1, i2``): one compiled call, Python only where a sign needs more than the expansions."""
     moving = vel is not None
     vel = _NO_VEL if vel is None else vel
+    box = _NO_BOX
+    if near is not None:
+        box = near[0]._walk_box()
+        if box is None:
+            near = None
     if near is None:
         pts, simp, nbr, tri, travel = _NO_VEL, _NO_ROWS, _NO_ROWS, -1, 0.0
     else:
@@ -131,12 +136,12 @@ def _contains(base: np.ndarray, vel: np.ndarray | None, t: float, i0: int, i1: i
             float(top_speed)
         # The travel bound, and the rounding of velocities * t in either position.
         travel = top_speed * abs(t - t0) + 4e-16 * top_speed * (abs(t) + abs(t0))
-    verdict = _contains_kernel(base, vel, moving, t, i0, i1, i2, 0, pts, simp, nbr, tri, travel)
+    verdict = _contains_kernel(base, vel, moving, t, i0, i1, i2, 0, pts, simp, nbr, tri, travel, box)
     if verdict == _ORIENT_UNDECIDED:
         o = orient2d_exact(*_at(base, vel, moving, t, [i0, i1, i2]))
         if o == 0:
             return False
-        verdict = _contains_kernel(base, vel, moving, t, i0, i1, i2, o, pts, simp, nbr, tri, travel)
+        verdict = _contains_kernel(base, vel, moving, t, i0, i1, i2, o, pts, simp, nbr, tri, travel, box)
     if verdict == 1:
         return True
     if verdict == 0:
@@ -161,15 +166,16 @@ def _at(base: np.ndarray, vel: np.ndarray, moving: bool, t: float, ids: list[int
 
 _NO_VEL = np.zeros((1, 2))
 _NO_ROWS = np.zeros((1, 3), dtype=np.int64)
+_NO_BOX = np.array([-np.inf, -np.inf, np.inf, np.inf])  # a whole mesh's walk: every node is in it
 _ORIENT_UNDECIDED = 3
 
 
 @jit
-def _contains_kernel(base, vel, moving, t, i0, i1, i2, orient, pts, simp, nbr, tri, travel):
+def _contains_kernel(base, vel, moving, t, i0, i1, i2, orient, pts, simp, nbr, tri, travel, box):
     """:func:`_contains` in compiled code: 1 (the Delaunay triangulation has the triangle), 0 (not), -1 (a node on
     its circle), 2 (a sign needs integers), or :data:`_ORIENT_UNDECIDED` where the orientation of the three nodes
     needs the exact test (its sign is then passed back as ``orient``, else 0). With ``tri >= 0``, only the nodes in
-    reach of the circle in the mesh ``pts, simp, nbr`` are tested (:func:`_nodes_in_reach`)."""
+    reach of the circle in the mesh ``pts, simp, nbr`` are tested (:func:`_nodes_in_reach`, inside ``box``)."""
     ax, ay, bx, by, cx, cy = base[i0, 0], base[i0, 1], base[i1, 0], base[i1, 1], base[i2, 0], base[i2, 1]
     if moving:
         ax, ay = ax + vel[i0, 0] * t, ay + vel[i0, 1] * t
@@ -186,17 +192,19 @@ def _contains_kernel(base, vel, moving, t, i0, i1, i2, orient, pts, simp, nbr, t
         bx, by, cx, cy = cx, cy, bx, by
     ids = np.empty(0, dtype=np.int64)
     if tri >= 0:
-        ids = _nodes_in_reach(pts, simp, nbr, tri, ax, ay, bx, by, cx, cy, travel, i0, i1, i2)
+        ids = _nodes_in_reach(pts, simp, nbr, tri, ax, ay, bx, by, cx, cy, travel, i0, i1, i2, box)
     return _circle_verdict(base, vel, moving, t, ax, ay, bx, by, cx, cy, i0, i1, i2, ids, ids.shape[0] > 0)
 
 
 @jit
-def _nodes_in_reach(pts, simp, nbr, tri, ax, ay, bx, by, cx, cy, travel, i0, i1, i2):
+def _nodes_in_reach(pts, simp, nbr, tri, ax, ay, bx, by, cx, cy, travel, i0, i1, i2, box):
     """Ids, increasing, of the nodes of a mesh (points ``pts``) within ``travel`` m of the disc through a, b, c (plus
     a margin far above the rounding of its centre and radius), found by walking out from triangle ``tri`` through
     the triangles whose bounding box meets that reach (a convex set cut by the convex hull: the triangles meeting it
     are connected). An empty array, to test every node, where the circle cannot be bounded (a, b, c nearly
-    collinear) or the triangle's own vertices i0, i1, i2 are not all in reach (a top speed too low)."""
+    collinear), the reach does not lie inside ``box`` (xmin, ymin, xmax, ymax: the box of a partial mesh, whose
+    other nodes are outside it) or the triangle's own vertices i0, i1, i2 are not all in reach (a top speed too
+    low)."""
     bx0, by0, cx0, cy0 = bx - ax, by - ay, cx - ax, cy - ay
     det = bx0 * cy0 - by0 * cx0
     if not abs(det) > 1e-3 * (abs(bx0 * cy0) + abs(by0 * cx0)):
@@ -207,7 +215,8 @@ def _nodes_in_reach(pts, simp, nbr, tri, ax, ay, bx, by, cx, cy, travel, i0, i1,
     radius = np.hypot(ux, uy)
     # The centre's and radius's rounding is below 1e-10 of these lengths where det passes the test above.
     reach = radius + travel + 1e-8 * (radius + travel + np.sqrt(max(sb, sc)) + abs(ox) + abs(oy))
-    if not np.isfinite(reach):
+    if not np.isfinite(reach) or not (box[0] < ox - reach and ox + reach < box[2] and box[1] < oy - reach
+                                      and oy + reach < box[3]):
         return np.empty(0, dtype=np.int64)
     seen = np.zeros(simp.shape[0], dtype=np.bool_)
     taken = np.zeros(pts.shape[0], dtype=np.bool_)
@@ -459,6 +468,11 @@ class Mesh:
         if result is None:
             return None
         return self._same_nodes(points, self.radii if radii is None else radii, result)
+
+    def _walk_box(self) -> np.ndarray | None:
+        """The box (xmin, ymin, xmax, ymax, m) inside which a walk over this mesh finds every node near a point
+        (:func:`delaunay_contains`' ``near``); None where no walk may be trusted."""
+        return _NO_BOX
 
     @property
     def n_triangles(self) -> int:

@@ -13,6 +13,7 @@ from .errors import InvalidConfigError, InvalidSceneError, PlanningError, check_
 from .funnel import funnel_path
 from .geometry import polyline_length
 from .mesh import Mesh, corner_nodes
+from .partial import PartialMesh
 from .scene import Ego, Scene
 from .search import DistanceStrategy, TimedStrategy
 from .transmission import Transmission, transmit_mesh
@@ -228,10 +229,10 @@ def _same_nodes(previous: Plan, points: np.ndarray, walls: np.ndarray, cfg: Plan
 
 
 def _warm_meshes(previous: Plan) -> tuple[tuple[float, Mesh], ...]:
-    """The previous plan's predicted meshes, each once, with their times (s after its present)."""
+    """The previous plan's whole predicted meshes, each once, with their times (s after its present)."""
     out: dict[int, tuple[float, Mesh]] = {}
     for seg in previous.segments:
-        if seg.mesh is not previous.mesh:
+        if seg.mesh is not previous.mesh and not isinstance(seg.mesh, PartialMesh):
             out.setdefault(id(seg.mesh), (seg.mesh_time, seg.mesh))
     return tuple(out.values())
 

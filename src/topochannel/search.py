@@ -381,6 +381,8 @@ class Channel:
     waypoints : (K, 2) ndarray, m
         The start, the dual nodes between, the goal.
     expansions : int
+    reached : (R,) int ndarray or None
+        Triangles the search reached (their dual nodes computed, the start's and goal's with them), increasing.
     """
 
     triangles: np.ndarray
@@ -388,6 +390,7 @@ class Channel:
     costs: np.ndarray
     waypoints: np.ndarray
     expansions: int
+    reached: np.ndarray | None = None
 
 
 def find_channel(mesh: Mesh, start, goal, start_tri: int, goal_tri: int, strategy: Strategy,
@@ -439,4 +442,4 @@ def find_channel(mesh: Mesh, start, goal, start_tri: int, goal_tri: int, strateg
     way = res.positions[tris]
     if len(tris) == 1:
         way = np.vstack([start, goal])
-    return Channel(tris, res.arcs.astype(np.intp), res.costs, way, res.expansions)
+    return Channel(tris, res.arcs.astype(np.intp), res.costs, way, res.expansions, np.flatnonzero(~missing))

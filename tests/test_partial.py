@@ -1,0 +1,207 @@
+"""Partial meshes (:mod:`topochannel.partial`): their certified triangles are the whole mesh's, and plans made with
+them are the plans made with whole predicted meshes."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import topochannel as tc
+from topochannel import channel, partial
+from topochannel.examples import district_scene
+from topochannel.mesh import Mesh, corner_nodes, delaunay_contains
+from topochannel.partial import PartialMesh, neighbourhood
+
+SIDE = 30.0  # m: the nodes' square
+
+
+def _nodes(seed: int, n: int, lattice: bool):
+    """``n`` nodes in a square of SIDE m (on a 1.5 m lattice, full of co-circular fours, or scattered), a third of
+    them walking at up to about 1 m/s, and the four still corner nodes after them (the hull)."""
+    rng = np.random.default_rng(seed)
+    if lattice:
+        g = np.arange(0.0, SIDE, 1.5)
+        pts = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
+        pts = pts[rng.permutation(len(pts))[:n]]
+    else:
+        pts = rng.uniform(0.0, SIDE, (n, 2))
+    vel = np.where(rng.random((len(pts), 1)) < 1 / 3, rng.normal(0.0, 0.5, (len(pts), 2)), 0.0)
+    corners = corner_nodes(np.array([0.0, 0.0, SIDE, SIDE]), 5.0)
+    return np.vstack([pts, corners]), np.vstack([vel, np.zeros((4, 2))]), np.arange(len(pts), len(pts) + 4)
+
+
+def _rows(simplices) -> set:
+    return set(map(tuple, np.asarray(simplices).tolist()))
+
+
+def _circles_inside(points, simplices, box, margin):
+    """Whether each triangle's circumcircle lies inside ``box`` by ``margin`` m (a plain float test)."""
+    a, b, c = (points[simplices[:, i]] for i in range(3))
+    b, c = b - a, c - a
+    d = 2.0 * (b[:, 0] * c[:, 1] - b[:, 1] * c[:, 0])
+    ux = (c[:, 1] * (b * b).sum(1) - b[:, 1] * (c * c).sum(1)) / d
+    uy = (b[:, 0] * (c * c).sum(1) - c[:, 0] * (b * b).sum(1)) / d
+    r = np.hypot(ux, uy) + margin
+    ox, oy = a[:, 0] + ux, a[:, 1] + uy
+    return (ox - r > box[0]) & (ox + r < box[2]) & (oy - r > box[1]) & (oy + r < box[3])
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 10_000), lattice=st.booleans(), x0=st.floats(0.0, 15.0), y0=st.floats(0.0, 15.0),
+       w=st.floats(4.0, 15.0), h=st.floats(4.0, 15.0), t=st.floats(0.0, 3.0))
+def test_a_partial_meshs_certified_triangles_are_the_whole_meshs(seed, lattice, x0, y0, w, h, t):
+    base, vel, corners = _nodes(seed, 300, lattice)
+    radii = np.zeros(len(base))
+    box = np.array([x0, y0, x0 + w, y0 + h])
+    hood = neighbourhood(base, vel, box, 3.0, corners)
+    pm = hood.mesh_at(base, vel, radii, np.empty((0, 2), np.int64), t, "incremental")
+    at = base + vel * t
+    whole = Mesh(at, radii)
+    # Every node left out is outside the box at t; every certified row is a row of the whole mesh (the same
+    # rotation), and every whole triangle well inside the box is certified.
+    out = np.setdiff1d(np.arange(len(base)), hood.nodes)
+    assert not ((at[out, 0] >= box[0]) & (at[out, 0] <= box[2]) & (at[out, 1] >= box[1]) & (at[out, 1] <= box[3])).any()
+    assert _rows(pm.simplices[pm.certified]) <= _rows(whole.simplices)
+    inside = whole.simplices[_circles_inside(at, whole.simplices, box, 1e-6)]
+    assert _rows(inside) <= _rows(pm.simplices[pm.certified])
+    assert len(inside) > 0 or w * h < 100.0  # a box of some size holds some triangles
+
+
+@pytest.mark.parametrize("lattice", [False, True])
+def test_a_partial_mesh_moves_to_the_mesh_its_nodes_have_then(lattice):
+    base, vel, corners = _nodes(7, 200, lattice)
+    radii = np.full(len(base), 0.2)
+    hood = neighbourhood(base, vel, np.array([5.0, 5.0, 25.0, 25.0]), 4.0, corners)
+    pm = hood.mesh_at(base, vel, radii, np.empty((0, 2), np.int64), 0.5, "incremental")
+    moves = 0
+    for t_from, t_to in [(0.5, 0.6), (0.6, 1.8), (1.8, 1.8), (1.8, 3.9)]:
+        nxt = pm.moved(base, vel, t_from, t_to)
+        anew = hood.mesh_at(base, vel, radii, np.empty((0, 2), np.int64), t_to, "scipy")
+        if nxt is not None:
+            moves += 1
+            assert isinstance(nxt, PartialMesh) and nxt.time == t_to and nxt.neighbourhood is hood
+            assert _rows(nxt.simplices) == _rows(anew.simplices)
+            assert np.array_equal(nxt.certified, _certified_rows(nxt, anew))
+            pm = nxt
+        else:
+            pm = anew
+    assert moves >= 3
+    assert pm.carried_to(pm.points) is None  # a partial mesh is its neighbourhood's only
+
+
+def _certified_rows(mesh, other):
+    """``mesh``'s rows' certified flags as ``other`` (the same rows in another order) has them."""
+    flag = dict(zip(map(tuple, other.simplices.tolist()), other.certified.tolist()))
+    return np.array([flag[r] for r in map(tuple, mesh.simplices.tolist())])
+
+
+def test_nothing_is_certified_past_the_neighbourhoods_span():
+    base, vel, corners = _nodes(3, 150, False)
+    hood = neighbourhood(base, vel, np.array([0.0, 0.0, SIDE, SIDE]), 2.0, corners)
+    radii = np.zeros(len(base))
+    walls = np.empty((0, 2), np.int64)
+    assert hood.mesh_at(base, vel, radii, walls, 2.0, "incremental").certified.any()
+    late = hood.mesh_at(base, vel, radii, walls, 2.5, "incremental")
+    assert not late.certified.any() and late._walk_box() is None
+
+
+def test_a_walk_in_a_partial_mesh_answers_as_a_test_of_every_node():
+    # delaunay_contains with a partial mesh as ``near`` walks it only where the reach lies inside the box (the
+    # nodes left out are outside it): every row's answer, certified or not, at three later times, is the full one.
+    base, vel, corners = _nodes(11, 250, False)
+    radii = np.zeros(len(base))
+    hood = neighbourhood(base, vel, np.array([6.0, 6.0, 24.0, 24.0]), 3.0, corners)
+    pm = hood.mesh_at(base, vel, radii, np.empty((0, 2), np.int64), 1.0, "incremental")
+    top = float(np.hypot(vel[:, 0], vel[:, 1]).max())
+    walked = 0
+    for tri, nodes in enumerate(pm.simplices):
+        for t in (1.0, 1.3, 2.2):
+            full = delaunay_contains(base, nodes, vel, t)
+            assert delaunay_contains(base, nodes, vel, t, near=(pm, tri, 1.0, top)) is full
+        walked += pm.certified[tri]
+    assert walked > 50
+
+
+def _signature(p: tc.Plan):
+    return (p.status, p.reason, p.expansions, None if p.path is None else p.path.tolist(),
+            [(s.triangles.tolist(), s.t_start, s.t_end, s.start.tolist(), s.subgoal.tolist(), s.mesh_time,
+              s.channel.sides.tolist(), None if s.event is None else (s.event.time, s.event.index), s.cut)
+             for s in p.segments])
+
+
+def _plans(seed: int, mode: str, cycles: int):
+    """A fresh plan on a district of 5 000 nodes and ``cycles`` more of a 10 Hz loop, each given the last."""
+    scene, ego, goal = district_scene(5000, seed)
+    cfg = tc.PlannerConfig(predicted_meshes=mode)
+    out, last = [], None
+    for k in range(cycles + 1):
+        here = tc.Scene(scene.positions_at(0.1 * k), scene.velocities, scene.radii, scene.kind_codes,
+                        area=scene.area, walls=scene.walls)
+        last = tc.plan(here, ego, goal, method="channel-sequence", config=cfg, previous=last)
+        out.append(last)
+    return out
+
+
+@pytest.mark.parametrize("seed", [0, 3, 4])
+def test_plans_with_partial_meshes_are_the_plans_with_whole_ones(seed):
+    auto, whole = _plans(seed, "auto", 2), _plans(seed, "whole", 2)
+    assert [_signature(p) for p in auto] == [_signature(p) for p in whole]
+    assert not any(isinstance(s.mesh, PartialMesh) for p in whole for s in p.segments)
+    partial_segments = [s for p in auto for s in p.segments if isinstance(s.mesh, PartialMesh)]
+    assert partial_segments
+    for s in partial_segments:  # each segment's triangles and its channel's are certified rows of its mesh
+        assert s.mesh.certifies(s.channel.triangles) and s.mesh.certifies(s.mesh_triangles)
+
+
+def _spy(monkeypatch, name):
+    calls = []
+    real = getattr(channel, name)
+
+    def spy(*args):
+        out = real(*args)
+        calls.append(out)
+        return out
+
+    monkeypatch.setattr(channel, name, spy)
+    return calls
+
+
+@pytest.mark.parametrize("margin, growths", [(2.0, 2), (8.0, 0), (4.0, 1)])
+def test_searches_that_leave_the_box_are_made_again_and_give_the_same_plans(monkeypatch, margin, growths):
+    # A narrow box: later searches read past what their partial mesh vouches for, and are made again on a grown
+    # neighbourhood's mesh or on the whole mesh; the plans are still those of whole meshes.
+    monkeypatch.setattr(channel, "MARGIN", margin)
+    monkeypatch.setattr(channel, "MAX_GROWTHS", growths)
+    held = _spy(monkeypatch, "_held")
+    grown = _spy(monkeypatch, "_grown")
+    for seed in (0, 4):
+        auto = _plans(seed, "auto", 0)
+        assert [_signature(p) for p in auto] == [_signature(p) for p in _plans(seed, "whole", 0)]
+        for s in auto[0].segments:  # the events read the opposite nodes of the channel's neighbours
+            if isinstance(s.mesh, PartialMesh):
+                assert s.mesh.certifies(s.channel.reached) and s.mesh.certifies(s.mesh.neighbors[s.channel.triangles])
+    assert False in held and True in held
+    if growths:
+        assert any(g is not None for g in grown)
+    else:
+        assert not grown
+
+
+def test_small_scenes_and_the_whole_option_make_no_partial_mesh():
+    scene, ego, goal = district_scene(1000, 0)
+    p = tc.plan(scene, ego, goal, method="channel-sequence")
+    assert len(p.segments) > 1 and not any(isinstance(s.mesh, PartialMesh) for s in p.segments)
+    assert partial.MIN_NODES > scene.n + 4
+    with pytest.raises(tc.InvalidConfigError, match="'auto', 'whole'"):
+        tc.PlannerConfig(predicted_meshes="some")
+
+
+def test_a_point_well_inside_its_triangle_and_one_on_its_edge():
+    # Point location in a partial mesh stands where the point is inside its triangle by more than the margin the
+    # whole mesh's location leaves for rounding; on an edge or a vertex another triangle may hold it there.
+    pts = np.array([[0.0, 0.0], [4.0, 0.0], [0.0, 4.0], [4.0, 4.0]])
+    mesh = Mesh(pts, np.zeros(4))
+    tri = int(mesh.locate(np.array([1.0, 1.0])))
+    assert channel._well_inside(mesh, tri, np.array([1.0, 1.0]))
+    for q in ([2.0, 2.0], [1.0, 0.0], [0.0, 0.0], [5.0, 1.0]):  # the diagonal, an edge, a vertex, outside
+        assert not channel._well_inside(mesh, tri, np.array(q))
