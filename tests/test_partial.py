@@ -53,7 +53,7 @@ def test_a_partial_meshs_certified_triangles_are_the_whole_meshs(seed, lattice, 
     base, vel, corners = _nodes(seed, 300, lattice)
     radii = np.zeros(len(base))
     box = np.array([x0, y0, x0 + w, y0 + h])
-    hood = neighbourhood(base, vel, box, 3.0, corners)
+    hood = neighbourhood(base, vel, box, 0.0, 3.0, corners)
     pm = hood.mesh_at(base, vel, radii, np.empty((0, 2), np.int64), t, "incremental")
     at = base + vel * t
     whole = Mesh(at, radii)
@@ -71,7 +71,7 @@ def test_a_partial_meshs_certified_triangles_are_the_whole_meshs(seed, lattice, 
 def test_a_partial_mesh_moves_to_the_mesh_its_nodes_have_then(lattice):
     base, vel, corners = _nodes(7, 200, lattice)
     radii = np.full(len(base), 0.2)
-    hood = neighbourhood(base, vel, np.array([5.0, 5.0, 25.0, 25.0]), 4.0, corners)
+    hood = neighbourhood(base, vel, np.array([5.0, 5.0, 25.0, 25.0]), 0.0, 4.0, corners)
     pm = hood.mesh_at(base, vel, radii, np.empty((0, 2), np.int64), 0.5, "incremental")
     moves = 0
     for t_from, t_to in [(0.5, 0.6), (0.6, 1.8), (1.8, 1.8), (1.8, 3.9)]:
@@ -97,7 +97,7 @@ def _certified_rows(mesh, other):
 
 def test_nothing_is_certified_past_the_neighbourhoods_span():
     base, vel, corners = _nodes(3, 150, False)
-    hood = neighbourhood(base, vel, np.array([0.0, 0.0, SIDE, SIDE]), 2.0, corners)
+    hood = neighbourhood(base, vel, np.array([0.0, 0.0, SIDE, SIDE]), 0.0, 2.0, corners)
     radii = np.zeros(len(base))
     walls = np.empty((0, 2), np.int64)
     assert hood.mesh_at(base, vel, radii, walls, 2.0, "incremental").certified.any()
@@ -110,7 +110,7 @@ def test_a_walk_in_a_partial_mesh_answers_as_a_test_of_every_node():
     # nodes left out are outside it): every row's answer, certified or not, at three later times, is the full one.
     base, vel, corners = _nodes(11, 250, False)
     radii = np.zeros(len(base))
-    hood = neighbourhood(base, vel, np.array([6.0, 6.0, 24.0, 24.0]), 3.0, corners)
+    hood = neighbourhood(base, vel, np.array([6.0, 6.0, 24.0, 24.0]), 0.0, 3.0, corners)
     pm = hood.mesh_at(base, vel, radii, np.empty((0, 2), np.int64), 1.0, "incremental")
     top = float(np.hypot(vel[:, 0], vel[:, 1]).max())
     walked = 0
@@ -205,3 +205,60 @@ def test_a_point_well_inside_its_triangle_and_one_on_its_edge():
     assert channel._well_inside(mesh, tri, np.array([1.0, 1.0]))
     for q in ([2.0, 2.0], [1.0, 0.0], [0.0, 0.0], [5.0, 1.0]):  # the diagonal, an edge, a vertex, outside
         assert not channel._well_inside(mesh, tri, np.array(q))
+
+
+def test_entry_times_by_hand():
+    box = np.array([0.0, -1.0, 2.0, 1.0])
+    base = np.array([[-5.0, 0.0], [1.0, 0.5], [-5.0, 0.0], [1.0, 5.0]])
+    vel = np.array([[1.0, 0.0], [0.0, 0.0], [-1.0, 0.0], [0.0, -2.0]])
+    assert partial._entry_time(base[:1], vel[:1], box, 0.0) == 5.0  # reaches x = 0 at 5 s
+    assert partial._entry_time(base[1:2], vel[1:2], box, 0.5) == 0.5  # inside from the start
+    assert partial._entry_time(base[2:3], vel[2:3], box, 0.0) == np.inf  # moving away
+    assert partial._entry_time(base[3:], vel[3:], box, 0.0) == 2.0  # down to y = 1 at 2 s
+    assert partial._entry_time(base, vel, box, 1.0) == 1.0
+
+
+def test_the_last_cycles_neighbourhood_is_kept_only_where_it_holds():
+    base, vel, corners = _nodes(5, 250, False)
+    box = np.array([8.0, 8.0, 22.0, 22.0])
+    last = neighbourhood(base, vel, box, 0.0, 6.0, corners)
+    later = base + vel * 0.1  # the next cycle's positions, the same motion
+    kept = partial.reused(last, later, vel, 0.0, 6.0)
+    assert kept is not None and kept.nodes is last.nodes and 3.0 <= kept.until <= 6.0
+    direct = neighbourhood(later, vel, box, 0.0, kept.until, corners).nodes
+    assert np.isin(direct, last.nodes).all()  # every node that comes into the box by then is one of them
+    if kept.until < 6.0:  # cut short just before another node's path comes in
+        assert not np.isin(neighbourhood(later, vel, box, 0.0, 6.0, corners).nodes, last.nodes).all()
+    moved = later.copy()
+    moved[np.setdiff1d(np.arange(len(base) - 4), last.nodes)[0]] = [15.0, 15.0]  # another node, in the box now
+    assert partial.reused(last, moved, vel, 0.0, 6.0) is None
+    assert partial.reused(last, later[:-1], vel[:-1], 0.0, 6.0) is None  # other nodes
+
+
+def test_plans_past_the_neighbourhoods_span_take_a_later_one(monkeypatch):
+    monkeypatch.setattr(channel, "SPAN", 2.0)
+    for seed in (0, 4):
+        auto, whole = _plans(seed, "auto", 0), _plans(seed, "whole", 0)
+        assert [_signature(p) for p in auto] == [_signature(p) for p in whole]
+        spans = {(s.mesh.neighbourhood.since, s.mesh.neighbourhood.until) for s in auto[0].segments
+                 if isinstance(s.mesh, PartialMesh)}
+        assert any(since > 0 for since, _ in spans) and all(until - since <= 2.0 + 1e-9 for since, until in spans)
+
+
+def test_a_loop_carries_the_last_cycles_partial_meshes(monkeypatch):
+    carried = []
+    real = PartialMesh.carried
+
+    def spy(self, *args):
+        out = real(self, *args)
+        carried.append(out is not None)
+        return out
+
+    monkeypatch.setattr(PartialMesh, "carried", spy)
+    for seed in (0, 4):
+        auto = _plans(seed, "auto", 3)
+        assert [_signature(p) for p in auto] == [_signature(p) for p in _plans(seed, "whole", 3)]
+        for p in auto:  # every predicted mesh of a segment is one the plan hands on
+            made = {id(m) for _, m in p.predicted}
+            assert all(id(s.mesh) in made for s in p.segments if s.mesh is not p.mesh)
+    assert any(carried)

@@ -21,8 +21,8 @@ from .errors import NoPathError, SearchLimitError
 from .events import Event, predict_event
 from .geometry import _in_triangle, nearest_clear_xy
 from .mesh import LOCATE_MARGIN, Mesh, _contains
-from .partial import MARGIN, MAX_SHARE, MIN_NODES, SPAN, Neighbourhood, PartialMesh, neighbourhood
-from .search import Channel, Strategy, TimedStrategy, find_channel
+from .partial import MARGIN, MAX_SHARE, MIN_NODES, SPAN, Neighbourhood, PartialMesh, neighbourhood, reused
+from .search import Channel, SearchStopped, Strategy, TimedStrategy, find_channel
 
 __all__ = [
     "PlanStatus",
@@ -41,6 +41,7 @@ WALK_MIN_NODES = 1500  # nodes: from here the anchor checks test the nodes in re
 # which is as fast there (about 25 us per check at 1 000 nodes either way)
 WARM_GAP = 0.5  # s: a warm mesh (the last cycle's) is carried to a predicted mesh at most this far from its time
 MAX_GROWTHS = 2  # times a plan's neighbourhood grows around a search that left it, at most, before a whole mesh
+REUSE_SLACK = 1.0  # m: the last cycle's neighbourhood is kept where this one's box passes its box by at most this
 
 
 class PlanStatus(str, Enum):
@@ -139,6 +140,7 @@ class SequenceResult:
     expansions: int = 0
     meshes: int = 0
     timings: dict = field(default_factory=dict)
+    predicted: list = field(default_factory=list)  # (time in s, Mesh) of every predicted mesh made
 
 
 def cut_index(e: int, m: int) -> int:
@@ -258,14 +260,25 @@ class _Clock:
         return now
 
 
-def _reachable(mesh: Mesh, start_tri: int, goal_tri: int) -> bool:
-    """Whether the goal triangle can be reached through edges that are not walls, whatever their width."""
+def _reachable(mesh: Mesh, start_tri: int, goal_tri: int) -> bool | None:
+    """Whether the goal triangle can be reached through edges that are not walls, whatever their width; on a
+    partial mesh, None where the flood would pass a triangle the mesh does not vouch for before it can tell."""
     # Directed: a triangle split by a wall blocks its own edges, not its neighbours' edges into it.
-    return bool(_flood(np.asarray(mesh.neighbors, dtype=np.int64), mesh.blocked, int(start_tri), int(goal_tri)))
+    partial = isinstance(mesh, PartialMesh)
+    stop = ~mesh.certified if partial else _NO_STOP
+    found = _flood(np.asarray(mesh.neighbors, dtype=np.int64), mesh.blocked, int(start_tri), int(goal_tri), stop,
+                   partial)
+    return None if found == _FLOOD_STOPPED else bool(found)
+
+
+_FLOOD_STOPPED = 2
+_NO_STOP = np.zeros(1, dtype=np.bool_)
 
 
 @jit
-def _flood(nbr, blocked, source, target):
+def _flood(nbr, blocked, source, target, stop, stops):
+    """1 where ``target`` is reached from ``source`` through unblocked edges, else 0; with ``stops``,
+    :data:`_FLOOD_STOPPED` as soon as it would reach a triangle of ``stop``."""
     seen = np.zeros(nbr.shape[0], dtype=np.bool_)
     stack = np.empty(nbr.shape[0], dtype=np.int64)
     stack[0] = source
@@ -275,14 +288,16 @@ def _flood(nbr, blocked, source, target):
         top -= 1
         u = stack[top]
         if u == target:
-            return True
+            return 1
         for i in range(3):
             v = nbr[u, i]
             if v >= 0 and not blocked[u, i] and not seen[v]:
+                if stops and stop[v]:
+                    return _FLOOD_STOPPED
                 seen[v] = True
                 stack[top] = v
                 top += 1
-    return False
+    return 0
 
 
 def _warm_carry(warm: tuple[tuple[float, Mesh], ...], t: float, at: np.ndarray, radii: np.ndarray) -> Mesh | None:
@@ -295,32 +310,40 @@ def _warm_carry(warm: tuple[tuple[float, Mesh], ...], t: float, at: np.ndarray, 
 
 
 def _neighbourhood(mesh: Mesh, ch: Channel, start: np.ndarray, goal: np.ndarray, points: np.ndarray,
-                   velocities: np.ndarray, cfg: PlannerConfig) -> Neighbourhood | None:
+                   velocities: np.ndarray, cfg: PlannerConfig,
+                   warm: tuple[tuple[float, PartialMesh], ...] = ()) -> Neighbourhood | None:
     """The neighbourhood of the route the first search found on the present mesh ``mesh``: a box
     :data:`topochannel.partial.MARGIN` m around the triangles it reached, the start and the goal, for predicted
     meshes up to :data:`topochannel.partial.SPAN` s (or the horizon), with the walls' nodes and the hull's; None in
     scenes of fewer than :data:`topochannel.partial.MIN_NODES` nodes, or where it would hold more than
-    :data:`topochannel.partial.MAX_SHARE` of them."""
+    :data:`topochannel.partial.MAX_SHARE` of them. The last cycle's (of a partial mesh in ``warm``) where its box
+    holds this one but for :data:`REUSE_SLACK` and its nodes every node whose path meets it: its meshes can then be
+    carried to this cycle's (:meth:`topochannel.partial.PartialMesh.carried`)."""
     if len(points) < MIN_NODES or ch.reached is None:
         return None
+    until = min(SPAN, cfg.horizon)
     near = mesh.points[np.unique(mesh.simplices[ch.reached])]
     lo = np.minimum(near.min(axis=0), np.minimum(start, goal)) - MARGIN
     hi = np.maximum(near.max(axis=0), np.maximum(start, goal)) + MARGIN
+    if warm:
+        last = warm[0][1].neighbourhood
+        if (lo >= last.box[:2] - REUSE_SLACK).all() and (hi <= last.box[2:] + REUSE_SLACK).all():
+            again = reused(last, points, velocities, 0.0, until)
+            if again is not None:
+                return again
     keep = np.concatenate([mesh.walls.ravel(), mesh.simplices[(mesh.neighbors < 0).any(axis=1)].ravel()])
-    hood = neighbourhood(points, velocities, np.concatenate([lo, hi]), min(SPAN, cfg.horizon), keep)
+    hood = neighbourhood(points, velocities, np.concatenate([lo, hi]), 0.0, until, keep)
     return hood if len(hood.nodes) <= MAX_SHARE * len(points) else None
 
 
-def _grown(hood: Neighbourhood, mesh: PartialMesh, ch: Channel | None, points: np.ndarray,
+def _grown(hood: Neighbourhood, mesh: PartialMesh, rows: np.ndarray, points: np.ndarray,
            velocities: np.ndarray) -> Neighbourhood | None:
-    """``hood`` grown where a search on its partial mesh ``mesh`` that found a channel read triangles the mesh does
-    not vouch for: each side of the box past which such a triangle's centroid lies moves out by twice
-    :data:`topochannel.partial.MARGIN`. None where the search found none, or where the neighbourhood would hold more
-    than :data:`topochannel.partial.MAX_SHARE` of the nodes."""
-    if ch is None or ch.reached is None:
-        return None
-    rows = np.concatenate([ch.reached, mesh.neighbors[ch.triangles].ravel()])
-    rows = rows[(rows >= 0)]
+    """``hood`` grown toward the triangles ``rows`` of its partial mesh ``mesh`` (-1 for none) that a search would
+    have read and the mesh does not vouch for: each side of the box past which such a triangle's centroid lies
+    moves out by twice :data:`topochannel.partial.MARGIN` (every side, where none lies past one). None where no
+    row is such, or where the neighbourhood would hold more than :data:`topochannel.partial.MAX_SHARE` of the
+    nodes."""
+    rows = rows[rows >= 0]
     rows = rows[~mesh.certified[rows]]
     if not len(rows):
         return None
@@ -331,38 +354,72 @@ def _grown(hood: Neighbourhood, mesh: PartialMesh, ch: Channel | None, points: n
     box[2:] += step * (mid.max(axis=0) > box[2:])
     if np.array_equal(box, hood.box):  # every centroid inside: the circles poke out; grow every way
         box += np.array([-step, -step, step, step])
-    grown = neighbourhood(points, velocities, box, hood.until, hood.nodes)
+    grown = neighbourhood(points, velocities, box, hood.since, hood.until, hood.keep, hood.nodes)
     return grown if len(grown.nodes) <= MAX_SHARE * len(points) else None
 
 
+def _later(hood: Neighbourhood, t: float, points: np.ndarray, velocities: np.ndarray,
+           cfg: PlannerConfig) -> Neighbourhood | None:
+    """``hood``'s box and kept nodes for the span from ``t`` s on (:data:`topochannel.partial.SPAN` more, or to
+    the horizon), for the predicted meshes past its own; None where it would hold more than
+    :data:`topochannel.partial.MAX_SHARE` of the nodes."""
+    later = neighbourhood(points, velocities, hood.box, t, min(t + SPAN, cfg.horizon), hood.keep)
+    return later if len(later.nodes) <= MAX_SHARE * len(points) else None
+
+
+def _warm_partial(warm: tuple[tuple[float, PartialMesh], ...], hood: Neighbourhood, t: float, points: np.ndarray,
+                  velocities: np.ndarray, radii: np.ndarray) -> PartialMesh | None:
+    """The last cycle's partial mesh of ``hood``'s nodes nearest ``t`` s (the first of those as near), carried to
+    this plan's positions at ``t``; None where none is within :data:`WARM_GAP` or the carry does not apply."""
+    mine = [w for w in warm if w[1].neighbourhood.nodes is hood.nodes]
+    if not mine:
+        return None
+    when, src = min(mine, key=lambda w: abs(w[0] - t))
+    if not abs(when - t) <= WARM_GAP:
+        return None
+    return src.carried(points, velocities, radii, t, hood)
+
+
 def _search(mesh, start, goal, start_tri, goal_tri, strategy, cfg, extra, clock):
-    """A channel (or None, the status and reason of its failure) and the search's expansions."""
+    """A channel (or None, the status and reason of its failure) and the search's expansions; on a partial mesh,
+    the first triangle it would have read that the mesh does not vouch for (else -1), where it stops."""
     t0 = time.perf_counter()
+    partial = isinstance(mesh, PartialMesh)
     try:
-        ch = find_channel(mesh, start, goal, start_tri, goal_tri, strategy, cfg.max_expansions, extra)
+        if partial and not mesh.certifies([start_tri, goal_tri]):
+            raise SearchStopped(start_tri if not mesh.certifies([start_tri]) else goal_tri, 0)
+        ch = find_channel(mesh, start, goal, start_tri, goal_tri, strategy, cfg.max_expansions, extra,
+                          ~mesh.certified if partial else None)
+    except SearchStopped as exc:  # a partial mesh's search that would read past what the mesh vouches for
+        clock.add("search", t0)
+        return None, PlanStatus.NO_CHANNEL, "", exc.expansions, int(exc.node)
     except SearchLimitError as exc:
         clock.add("search", t0)
-        return None, PlanStatus.SEARCH_LIMIT, str(exc), exc.expansions
+        return None, PlanStatus.SEARCH_LIMIT, str(exc), exc.expansions, -1
     except NoPathError as exc:
+        # On a partial mesh the search read only triangles it vouches for, as the whole mesh's would have.
         clock.add("search", t0)
-        if isinstance(mesh, PartialMesh):  # the caller searches the whole mesh
-            return None, PlanStatus.NO_CHANNEL, "", exc.expansions
-        if not _reachable(mesh, start_tri, goal_tri):
-            return None, PlanStatus.UNREACHABLE, "the goal is sealed off from the start by walls", exc.expansions
-        return None, PlanStatus.NO_CHANNEL, "no channel of passable portals reaches the goal", exc.expansions
+        reachable = _reachable(mesh, start_tri, goal_tri)
+        if reachable is None:  # the caller searches the whole mesh
+            return None, PlanStatus.NO_CHANNEL, "", exc.expansions, -1
+        if not reachable:
+            return None, PlanStatus.UNREACHABLE, "the goal is sealed off from the start by walls", exc.expansions, -1
+        return None, PlanStatus.NO_CHANNEL, "no channel of passable portals reaches the goal", exc.expansions, -1
     clock.add("search", t0)
-    return ch, None, "", ch.expansions
+    return ch, None, "", ch.expansions, -1
 
 
-def _held(mesh: PartialMesh, ch: Channel | None, goal: np.ndarray, goal_tri: int, start: np.ndarray | None,
-          start_tri: int) -> bool:
-    """Whether a segment's search on a partial mesh read only triangles of the whole mesh: every triangle it
-    reached and every neighbour of its channel (the events read their opposite nodes) certified, and the goal (and
-    the start where it was located, not anchored) well inside its triangle, so that the whole mesh's point location
-    gives the same one."""
-    if ch is None or ch.reached is None or not mesh.certifies(ch.reached):
-        return False
-    if not mesh.certifies(mesh.neighbors[ch.triangles]):
+def _held(mesh: PartialMesh, ch: Channel | None, why: str, goal: np.ndarray, goal_tri: int,
+          start: np.ndarray | None, start_tri: int) -> bool:
+    """Whether a segment's search on a partial mesh read only triangles of the whole mesh, so that the whole mesh's
+    would have gone the same way: a channel whose reached triangles and neighbours (the events read their opposite
+    nodes) are all certified, or a failure with its reason (the search stops before it reads any other); and the
+    goal (and the start where it was located, not anchored) well inside its triangle, so that the whole mesh's
+    point location gives the same one."""
+    if ch is None:
+        if not why:  # stopped where the mesh does not vouch, or a failure whose reason it cannot tell
+            return False
+    elif ch.reached is None or not mesh.certifies(ch.reached) or not mesh.certifies(mesh.neighbors[ch.triangles]):
         return False
     return _well_inside(mesh, goal_tri, goal) and (start is None or _well_inside(mesh, start_tri, start))
 
@@ -385,8 +442,8 @@ def single_channel(mesh: Mesh, start: np.ndarray, goal: np.ndarray, speed: float
     res = SequenceResult([], PlanStatus.SUCCESS, "", meshes=1, timings={} if timings is None else timings)
     clock = _Clock(res.timings)
     start_tri, goal_tri = (int(v) for v in mesh.locate(np.vstack([start, goal])))
-    ch, fail, why, res.expansions = _search(mesh, start, goal, start_tri, goal_tri, strategy, cfg,
-                                            ego_radius + cfg.padding, clock)
+    ch, fail, why, res.expansions, _ = _search(mesh, start, goal, start_tri, goal_tri, strategy, cfg,
+                                               ego_radius + cfg.padding, clock)
     if ch is None:
         res.status, res.reason = fail, why
         return res
@@ -442,6 +499,8 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
     extra = ego_radius + cfg.padding
     min_width = 2.0 * extra
     strategy = TimedStrategy(min_width, speed, velocities)
+    warm_partial = tuple(w for w in warm if isinstance(w[1], PartialMesh))
+    warm_whole = tuple(w for w in warm if not isinstance(w[1], PartialMesh))
 
     def whole_at(t: float) -> Mesh:
         """The whole mesh predicted for ``t``: by flips from the last whole mesh where they apply, are asked for and
@@ -454,25 +513,36 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
             m = Mesh(points + velocities * t, radii, walls, backend=cfg.mesh_backend)
         elif m is None:  # the same nodes and walls: from the last cycle's mesh nearest in time, else anew
             at = points + velocities * t
-            m = _warm_carry(warm, t, at, radii) if warm and cfg.kinetic_updates else None
+            m = _warm_carry(warm_whole, t, at, radii) if warm_whole and cfg.kinetic_updates else None
             if m is None:
                 m = whole._same_nodes(at, radii, None, cfg.mesh_backend)
         res.meshes += 1
+        if whole is not None:
+            res.predicted.append((t, m))
         clock.add("triangulation" if whole is None else "prediction", t0)
         return m
 
     def build(t: float) -> Mesh:
         """The mesh predicted for ``t``: the partial mesh of the route's neighbourhood where there is one for
         ``t`` (by flips from the current one where they apply), else the whole mesh."""
-        if hood is None or not 0.0 < t <= hood.until:
+        nonlocal hood, spent_hoods
+        if hood is not None and t > hood.until and t <= cfg.horizon and not spent_hoods:
+            t0 = time.perf_counter()
+            later = _later(hood, t, points, velocities, cfg)
+            clock.add("prediction", t0)
+            hood, spent_hoods = (hood, True) if later is None else (later, False)
+        if hood is None or not (0.0 < t and hood.holds(t)):
             return whole_at(t)
         t0 = time.perf_counter()
         m = None
         if cfg.kinetic_updates and isinstance(mesh, PartialMesh) and mesh.neighbourhood is hood and t >= mesh_time:
             m = mesh.moved(points, velocities, mesh_time, t, max_due=cfg.max_due(len(hood.nodes)))
+        if m is None and warm_partial and cfg.kinetic_updates:
+            m = _warm_partial(warm_partial, hood, t, points, velocities, radii)
         if m is None:
             m = hood.mesh_at(points, velocities, radii, whole.walls, t, cfg.mesh_backend)
         res.meshes += 1
+        res.predicted.append((t, m))
         clock.add("prediction", t0)
         return m
 
@@ -484,11 +554,11 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         m = built.get(t)
         if m is None:
             m = built[t] = build(t)
-        i = m.find_triangle(nodes)
-        if isinstance(m, PartialMesh) and not m.certifies([i]):
+        has = m.has_triangle(nodes) if isinstance(m, PartialMesh) else m.find_triangle(nodes) >= 0
+        if has is None:
             m = built[t] = whole_at(t)
-            i = m.find_triangle(nodes)
-        return m, i >= 0
+            has = m.find_triangle(nodes) >= 0
+        return m, has
 
     top_speed = float(np.hypot(velocities[:, 0], velocities[:, 1]).max()) if len(velocities) else 0.0
 
@@ -507,6 +577,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
     t_seg = 0.0  # tau_t
     mesh_time = 0.0
     mesh = whole = hood = None
+    spent_hoods = False  # whether a neighbourhood for a later span would hold too many nodes
     whole_time = 0.0  # of ``whole``, the last whole mesh: where a partial mesh cannot tell, the whole one is made
     if mesh0 is None:
         mesh = whole = whole_at(0.0)
@@ -530,18 +601,21 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
             res.reason = f"the anchor of segment {len(res.segments)} is not in the mesh at t={mesh_time:.3f} s"
             return res
         goal_tri = int(mesh.locate(goal))
-        ch, fail, why, spent = _search(mesh, start, goal, start_tri, goal_tri, strategy, cfg, extra, clock)
-        if partial and not _held(mesh, ch, goal, goal_tri, start if anchor is None else None, start_tri):
-            # The search read triangles the partial mesh does not vouch for: again on the partial mesh of a
-            # neighbourhood grown around what it reached, else on the whole mesh.
+        ch, fail, why, spent, left = _search(mesh, start, goal, start_tri, goal_tri, strategy, cfg, extra, clock)
+        if partial and not _held(mesh, ch, why, goal, goal_tri, start if anchor is None else None, start_tri):
+            # The search would have read triangles the partial mesh does not vouch for: again on the partial mesh
+            # of a neighbourhood grown toward them, else on the whole mesh, as the rest of the plan.
             t0 = time.perf_counter()
-            grown = _grown(hood, mesh, ch, points, velocities) if growths < MAX_GROWTHS else None
+            unsure = np.array([left]) if left >= 0 else (mesh.neighbors[ch.triangles].ravel() if ch is not None
+                                                          else np.empty(0, dtype=np.intp))
+            grown = _grown(hood, mesh, unsure, points, velocities) if growths < MAX_GROWTHS else None
             growths += 1
             clock.add("prediction", t0)
             if grown is not None:
                 hood = grown
                 mesh = build(mesh_time)
                 continue
+            hood = None  # the route leaves every neighbourhood worth a partial mesh: whole meshes from here on
             mesh = whole = whole_at(mesh_time)
             whole_time = mesh_time
             continue
@@ -555,7 +629,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
             return res
         if hood is None and not res.segments and cfg.predicted_meshes == "auto":
             t0 = time.perf_counter()
-            hood = _neighbourhood(mesh, ch, start, goal, points, velocities, cfg)
+            hood = _neighbourhood(mesh, ch, start, goal, points, velocities, cfg, warm_partial)
             clock.add("prediction", t0)
         etas = arrival_times(ch.waypoints, speed, len(ch.triangles))
         # Events are predicted up to the horizon only: this bounds the sampled mode's work whatever the ego's speed.

@@ -18,9 +18,10 @@ from functools import cached_property
 
 import numpy as np
 
+from ._jit import jit
 from .mesh import Mesh
 
-__all__ = ["Neighbourhood", "PartialMesh", "neighbourhood"]
+__all__ = ["Neighbourhood", "PartialMesh", "neighbourhood", "reused"]
 
 MIN_NODES = 2000  # nodes: below it a plan's predicted meshes are whole meshes (a whole update costs little there)
 MAX_SHARE = 1 / 3  # of the nodes: a neighbourhood of more is not worth it (its mesh costs about the whole one)
@@ -31,24 +32,32 @@ _ROUNDING = 1e-9  # of a length's scale: what the box tests leave for rounding, 
 
 @dataclass(frozen=True)
 class Neighbourhood:
-    """A box and the nodes whose straight paths come into it by ``until``.
+    """A box and the nodes whose straight paths come into it over a span of time.
 
     Attributes
     ----------
     nodes : (K,) int array
         Node ids, increasing: every node whose position ``base + velocities t`` lies in the box (grown by a
-        rounding margin) at some ``t`` in [0, ``until``], and the nodes kept whatever their paths.
+        rounding margin) at some ``t`` in [``since``, ``until``], and the nodes kept whatever their paths.
     box : (4,) array, m
         ``xmin, ymin, xmax, ymax``.
-    until : float, s
+    since, until : float, s
     n_points : int
         Nodes of the scene.
+    keep : (J,) int array
+        The nodes kept whatever their paths (a neighbourhood made from this one for a later span keeps them too).
     """
 
     nodes: np.ndarray
     box: np.ndarray
+    since: float
     until: float
     n_points: int
+    keep: np.ndarray
+
+    def holds(self, t: float) -> bool:
+        """Whether ``t`` (s) lies in the span."""
+        return self.since <= t <= self.until
 
     def mesh_at(self, base: np.ndarray, velocities: np.ndarray, radii: np.ndarray, walls: np.ndarray, t: float,
                 backend: str) -> PartialMesh:
@@ -58,19 +67,57 @@ class Neighbourhood:
         return PartialMesh(at, radii, walls, backend, self, t, local)
 
 
-def neighbourhood(base: np.ndarray, velocities: np.ndarray, box: np.ndarray, until: float,
-                  keep: np.ndarray) -> Neighbourhood:
+def reused(last: Neighbourhood, base: np.ndarray, velocities: np.ndarray, since: float,
+           until: float) -> Neighbourhood | None:
+    """``last`` (another cycle's neighbourhood of the same nodes) for the motion ``base`` (M, 2) in m at
+    ``velocities`` (M, 2) in m/s over [``since``, ``until``] s, where it holds: every node whose path meets its box
+    then is one of its nodes; else over the span up to just before the first other node's path comes into the box,
+    where that is more than half of it. None where neither holds."""
+    if len(base) != last.n_points:
+        return None
+    end = until
+    for _ in range(2):  # the whole span, else up to just before a node of the others comes into the box
+        again = neighbourhood(base, velocities, last.box, since, until, np.empty(0, dtype=np.intp)).nodes
+        held = np.searchsorted(last.nodes, again)
+        out = last.nodes[np.minimum(held, len(last.nodes) - 1)] != again
+        if not out.any():
+            return Neighbourhood(last.nodes, last.box, float(since), float(until), last.n_points, last.keep)
+        until = since + 0.99 * (_entry_time(base[again[out]], velocities[again[out]], last.box, since) - since)
+        if not until >= since + 0.5 * (end - since):  # not worth it for half the span or less
+            return None
+    return None
+
+
+def _entry_time(base: np.ndarray, velocities: np.ndarray, box: np.ndarray, since: float) -> float:
+    """The first time (s, from ``since`` on) at which one of the paths ``base + velocities t`` (K, 2) comes into
+    ``box``; ``since`` where one is in it then."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1 = (box[:2] - base) / velocities
+        t2 = (box[2:] - base) / velocities
+    still = velocities == 0
+    inside = (base >= box[:2]) & (base <= box[2:])
+    lo = np.where(still, np.where(inside, -np.inf, np.inf), np.minimum(t1, t2)).max(axis=1)  # in each slab
+    hi = np.where(still, np.where(inside, np.inf, -np.inf), np.maximum(t1, t2)).min(axis=1)
+    enter = np.where((lo <= hi) & (hi >= since), np.maximum(lo, since), np.inf)
+    return float(enter.min())
+
+
+def neighbourhood(base: np.ndarray, velocities: np.ndarray, box: np.ndarray, since: float, until: float,
+                  keep: np.ndarray, also: np.ndarray | None = None) -> Neighbourhood:
     """The nodes whose paths from ``base`` (M, 2) in m at ``velocities`` (M, 2) in m/s meet ``box`` (4,) in m over
-    [0, ``until``] s, with the node ids ``keep``."""
+    [``since``, ``until``] s, with the node ids ``keep`` and ``also`` (kept for this neighbourhood only)."""
     box = np.asarray(box, dtype=float)
-    end = base + velocities * until
-    lo, hi = np.minimum(base, end), np.maximum(base, end)
+    keep = np.asarray(keep, dtype=np.intp)
+    begin, end = base + velocities * since, base + velocities * until
+    lo, hi = np.minimum(begin, end), np.maximum(begin, end)
     # Positions are computed as base + velocities * t, within a few units in the last place of the path.
-    grow = _ROUNDING * (1.0 + float(np.abs(base).max(initial=0.0)) + float(np.abs(end).max(initial=0.0)))
+    grow = _ROUNDING * (1.0 + float(np.abs(begin).max(initial=0.0)) + float(np.abs(end).max(initial=0.0)))
     inside = (hi[:, 0] >= box[0] - grow) & (lo[:, 0] <= box[2] + grow) & \
         (hi[:, 1] >= box[1] - grow) & (lo[:, 1] <= box[3] + grow)
-    inside[np.asarray(keep, dtype=np.intp)] = True
-    return Neighbourhood(np.flatnonzero(inside), box.copy(), float(until), len(base))
+    inside[keep] = True
+    if also is not None:
+        inside[np.asarray(also, dtype=np.intp)] = True
+    return Neighbourhood(np.flatnonzero(inside), box.copy(), float(since), float(until), len(base), keep)
 
 
 class PartialMesh(Mesh):
@@ -109,8 +156,23 @@ class PartialMesh(Mesh):
                            local)
 
     def carried_to(self, points: np.ndarray, radii: np.ndarray | None = None) -> None:
-        """None: a partial mesh is not carried to other positions (its neighbourhood holds for its paths only)."""
+        """None: a partial mesh is not carried to other positions as it is (its neighbourhood holds for its nodes'
+        paths only); :meth:`carried` carries it into another neighbourhood of the same nodes."""
         return None
+
+    def carried(self, base: np.ndarray, velocities: np.ndarray, radii: np.ndarray, t: float,
+                neighbourhood: Neighbourhood) -> PartialMesh | None:
+        """The partial mesh of ``neighbourhood`` (of this mesh's nodes, under another motion: the next cycle's) at
+        ``t`` s, by flips from this one (:meth:`Mesh.carried_to` of its nodes to ``base + velocities t``); None where
+        the nodes are not this mesh's or the carry does not apply."""
+        nodes = neighbourhood.nodes
+        if not np.array_equal(nodes, self.neighbourhood.nodes) or len(base) != len(self.points):
+            return None
+        at = base + velocities * t
+        local = self._local.carried_to(at[nodes], radii[nodes])
+        if local is None:
+            return None
+        return PartialMesh(at, radii, self.walls, self.backend, neighbourhood, t, local)
 
     def end_chain(self) -> None:
         self._local.end_chain()
@@ -120,26 +182,29 @@ class PartialMesh(Mesh):
     def certified(self) -> np.ndarray:
         """Whether each triangle is the whole mesh's, (T,) bool: its circumcircle, with a margin far above rounding,
         lies inside the box, at a time within the neighbourhood's span (and the triangle is not nearly flat)."""
+        return self._vouched(self.simplices)
+
+    def _vouched(self, rows: np.ndarray) -> np.ndarray:
+        """Whether the circumcircle of each counter-clockwise triple of node ids ``rows`` (K, 3) lies inside the box
+        as :attr:`certified` asks, (K,) bool: a triangle so is the whole mesh's if and only if it is this one's."""
         nb = self.neighbourhood
-        if not 0.0 <= self.time <= nb.until:
-            return np.zeros(self.n_triangles, dtype=bool)
-        p = self.points[self.simplices]
-        a = p[:, 0]
-        b, c = p[:, 1] - a, p[:, 2] - a
-        det = b[:, 0] * c[:, 1] - b[:, 1] * c[:, 0]
-        sb, sc = (b * b).sum(axis=1), (c * c).sum(axis=1)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ux = (c[:, 1] * sb - b[:, 1] * sc) / (2.0 * det)
-            uy = (b[:, 0] * sc - c[:, 0] * sb) / (2.0 * det)
-        ox, oy = a[:, 0] + ux, a[:, 1] + uy
-        # Counter-clockwise rows, det > 0; nearly flat ones (their centres unbounded) are not certified.
-        ok = det > 1e-6 * np.sqrt(sb * sc)
-        reach = np.hypot(ux, uy) + _ROUNDING * (1.0 + np.hypot(ux, uy) + np.abs(a).max(axis=1) + np.sqrt(
-            np.maximum(sb, sc)))
-        box = nb.box
-        with np.errstate(invalid="ignore"):
-            ok &= (ox - reach > box[0]) & (ox + reach < box[2]) & (oy - reach > box[1]) & (oy + reach < box[3])
-        return ok
+        out = np.zeros(len(rows), dtype=np.bool_)
+        if nb.holds(self.time):
+            _circles_inside(self.points, np.ascontiguousarray(rows, dtype=np.int64), nb.box, out)
+        return out
+
+    def has_triangle(self, nodes) -> bool | None:
+        """Whether the whole mesh has the triangle of node ids ``nodes`` (any order), where this mesh can tell: it
+        has it and vouches for it, or the triangle's circumcircle lies inside the box and this mesh has it not (nor
+        then has the whole mesh); None where it cannot tell."""
+        i = self.find_triangle(nodes)
+        if i >= 0:
+            return True if self.certified[i] else None
+        a, b, c = (int(v) for v in np.asarray(nodes).ravel()[:3])
+        p = self.points
+        if (p[b, 0] - p[a, 0]) * (p[c, 1] - p[a, 1]) - (p[b, 1] - p[a, 1]) * (p[c, 0] - p[a, 0]) < 0:
+            b, c = c, b
+        return False if self._vouched(np.array([[a, b, c]]))[0] else None
 
     def certifies(self, tris) -> bool:
         """Whether every triangle of ``tris`` (indices, -1 for none) is certified (none is -1)."""
@@ -148,4 +213,26 @@ class PartialMesh(Mesh):
 
     def _walk_box(self) -> np.ndarray | None:
         nb = self.neighbourhood
-        return nb.box if 0.0 <= self.time <= nb.until else None
+        return nb.box if nb.holds(self.time) else None
+
+
+@jit
+def _circles_inside(points, rows, box, out):
+    """Set ``out[k]`` where the circumcircle of row ``k`` (counter-clockwise node ids into ``points``) lies inside
+    ``box`` (xmin, ymin, xmax, ymax) with a margin of :data:`_ROUNDING` of its lengths; nearly flat triangles
+    (their centres unbounded) and clockwise ones are left out."""
+    for k in range(rows.shape[0]):
+        a, b, c = rows[k, 0], rows[k, 1], rows[k, 2]
+        ax, ay = points[a, 0], points[a, 1]
+        bx, by = points[b, 0] - ax, points[b, 1] - ay
+        cx, cy = points[c, 0] - ax, points[c, 1] - ay
+        det = bx * cy - by * cx
+        sb, sc = bx * bx + by * by, cx * cx + cy * cy
+        out[k] = False
+        if not det > 1e-6 * np.sqrt(sb * sc):
+            continue
+        ux, uy = (cy * sb - by * sc) / (2.0 * det), (bx * sc - cx * sb) / (2.0 * det)
+        r = np.hypot(ux, uy)
+        reach = r + _ROUNDING * (1.0 + r + max(abs(ax), abs(ay)) + np.sqrt(max(sb, sc)))
+        ox, oy = ax + ux, ay + uy
+        out[k] = (ox - reach > box[0]) and (ox + reach < box[2]) and (oy - reach > box[1]) and (oy + reach < box[3])

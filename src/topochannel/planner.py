@@ -13,7 +13,6 @@ from .errors import InvalidConfigError, InvalidSceneError, PlanningError, check_
 from .funnel import funnel_path
 from .geometry import polyline_length
 from .mesh import Mesh, corner_nodes
-from .partial import PartialMesh
 from .scene import Ego, Scene
 from .search import DistanceStrategy, TimedStrategy
 from .transmission import Transmission, transmit_mesh
@@ -53,6 +52,10 @@ class Plan:
         The present mesh (of ``points``), which the next cycle's plan can carry on (``plan(..., previous=...)``).
     carried : bool
         Whether the present mesh was carried from the previous plan's rather than triangulated anew.
+    predicted : tuple of (float, Mesh)
+        Every predicted mesh the plan made (its segments' and those it made to check anchors or that a search
+        could not use), with its time in s, in the order made: a next cycle's plan given this one carries them
+        (``plan(..., previous=...)``).
     """
 
     method: str
@@ -68,6 +71,7 @@ class Plan:
     expansions: int = 0
     mesh: Mesh | None = field(default=None, repr=False)
     carried: bool = False
+    predicted: tuple = field(default=(), repr=False)
 
     @property
     def ok(self) -> bool:
@@ -215,7 +219,7 @@ def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config:
     timings["funnel"] = time.perf_counter() - t0
     timings["total"] = time.perf_counter() - t_total
     return Plan(method, status, reason, res.segments, path, timings, points, velocities, trans, n, res.expansions,
-                mesh, carried)
+                mesh, carried, tuple(res.predicted) if method == "channel-sequence" else ())
 
 
 def _same_nodes(previous: Plan, points: np.ndarray, walls: np.ndarray, cfg: PlannerConfig) -> bool:
@@ -229,11 +233,11 @@ def _same_nodes(previous: Plan, points: np.ndarray, walls: np.ndarray, cfg: Plan
 
 
 def _warm_meshes(previous: Plan) -> tuple[tuple[float, Mesh], ...]:
-    """The previous plan's whole predicted meshes, each once, with their times (s after its present)."""
+    """The previous plan's predicted meshes (whole and partial), each once, with their times (s after its
+    present), in the order it made them."""
     out: dict[int, tuple[float, Mesh]] = {}
-    for seg in previous.segments:
-        if seg.mesh is not previous.mesh and not isinstance(seg.mesh, PartialMesh):
-            out.setdefault(id(seg.mesh), (seg.mesh_time, seg.mesh))
+    for when, m in previous.predicted:
+        out.setdefault(id(m), (when, m))
     return tuple(out.values())
 
 

@@ -46,7 +46,8 @@ class SearchResult:
     positions: np.ndarray
 
 
-_FOUND, _NO_PATH, _LIMIT = 0, 1, 2
+_FOUND, _NO_PATH, _LIMIT, _STOPPED = 0, 1, 2, 3
+_NO_STOP = np.zeros(1, dtype=np.bool_)
 
 
 @dataclass(frozen=True)
@@ -85,6 +86,7 @@ def astar(
     speed: float | None = None,
     portals: Portals | None = None,
     lazy: tuple[np.ndarray, float] | None = None,
+    stop: np.ndarray | None = None,
 ) -> SearchResult:
     """A* on a graph of bounded degree whose nodes have positions in the plane (compiled).
 
@@ -110,6 +112,8 @@ def astar(
         With ``portals``: a NaN position is the dual node of the node's triangle, its point nearest ``goal`` that
         keeps ``radius + clearance_extra`` from each vertex, the centroid where there is none
         (:func:`topochannel.geometry.dual_point`).
+    stop : (N,) bool array, optional
+        Nodes the search may not reach: it stops at the first it would (:class:`SearchStopped`).
 
     Raises
     ------
@@ -117,6 +121,8 @@ def astar(
         When the target is not reachable.
     SearchLimitError
         When ``max_expansions`` is reached first.
+    SearchStopped
+        When the search reaches a node of ``stop``.
     """
     nbrs = np.ascontiguousarray(neighbors, dtype=np.int64)
     pos = np.array(positions, dtype=float)
@@ -131,12 +137,24 @@ def astar(
         if portals.velocities is not None and speed is None:
             raise ValueError("moving portals need a speed: the time a portal is reached is cost / speed")
     ok = (nbrs >= 0) if allowed is None else np.ascontiguousarray(allowed, dtype=np.bool_) & (nbrs >= 0)
-    return _search(nbrs, ok, pos, np.isnan(pos[:, 0]), source, target, max_expansions, speed, portals, lazy)
+    if stop is not None and np.shape(stop) != (n,):
+        raise ValueError(f"stop must be (N,) = ({n},), got {np.shape(stop)}")
+    return _search(nbrs, ok, pos, np.isnan(pos[:, 0]), source, target, max_expansions, speed, portals, lazy, stop)
 
 
-def _search(nbrs, ok, pos, missing, source, target, max_expansions, speed, portals, lazy) -> SearchResult:
+class SearchStopped(Exception):
+    """A search reached a node it was told to stop at (:func:`astar`'s ``stop``), after ``expansions``."""
+
+    def __init__(self, node: int, expansions: int):
+        super().__init__(f"the search reached node {node}, where it was to stop, after {expansions} expansions")
+        self.node, self.expansions = node, expansions
+
+
+def _search(nbrs, ok, pos, missing, source, target, max_expansions, speed, portals, lazy,
+            stop=None) -> SearchResult:
     """:func:`astar` on checked arrays it may write to: ``pos`` (N, 2) gets the positions computed on demand,
-    ``missing`` (N,) bool marks the rows still to compute; ``ok`` (N, D) bool the arcs that may be taken."""
+    ``missing`` (N,) bool marks the rows still to compute; ``ok`` (N, D) bool the arcs that may be taken; ``stop``
+    (N,) bool or None the nodes at which it stops."""
     if (lazy is None or portals is None) and missing.any():
         raise ValueError("positions has NaN rows but no portals and lazy goal to compute them from")
     if portals is None:
@@ -150,9 +168,13 @@ def _search(nbrs, ok, pos, missing, source, target, max_expansions, speed, porta
         vel = pts if portals.velocities is None else np.ascontiguousarray(portals.velocities, dtype=float)
         min_width = float(portals.min_width)
     goal, extra = (np.zeros(2), 0.0) if lazy is None else (np.asarray(lazy[0], dtype=float), float(lazy[1]))
+    stops = _NO_STOP if stop is None else np.ascontiguousarray(stop, dtype=np.bool_)
     status, path, costs, arcs, expansions = _astar_kernel(
         nbrs, ok, pos, missing, simp, pts, radii, vel, mode, min_width, extra, float(goal[0]), float(goal[1]),
-        int(source), int(target), -1.0 if speed is None else float(speed), int(max_expansions))
+        int(source), int(target), -1.0 if speed is None else float(speed), int(max_expansions), stops,
+        stop is not None)
+    if status == _STOPPED:
+        raise SearchStopped(int(path[0]), expansions)
     if status == _LIMIT:
         raise SearchLimitError(f"search stopped after {expansions} expansions without reaching the goal",
                                expansions)
@@ -188,7 +210,7 @@ def _open(mode, ax, ay, bx, by, avx, avy, bvx, bvy, ra, rb, min_width, t):
 
 @jit
 def _astar_kernel(nbrs, ok, pos, missing, simp, pts, radii, vel, mode, min_width, extra, gx, gy, source, target,
-                  speed, max_expansions):
+                  speed, max_expansions, stop, stops):
     n, deg = nbrs.shape
     g_best = np.full(n, np.inf)
     parent = np.full(n, -1, dtype=np.int64)
@@ -228,6 +250,8 @@ def _astar_kernel(nbrs, ok, pos, missing, simp, pts, radii, vel, mode, min_width
             v = nbrs[u, i]
             if not ok[u, i] or closed[v]:
                 continue
+            if stops and stop[v]:
+                return _STOPPED, np.full(1, v, dtype=np.int64), np.empty(0), np.empty(0, dtype=np.int64), expansions
             if missing[v]:  # _position, written out: a call here would cost a reference count per array
                 a, b, c = simp[v, 0], simp[v, 1], simp[v, 2]
                 pos[v, 0], pos[v, 1] = dual_point_xy((pts[a, 0], pts[b, 0], pts[c, 0]),
@@ -394,7 +418,7 @@ class Channel:
 
 
 def find_channel(mesh: Mesh, start, goal, start_tri: int, goal_tri: int, strategy: Strategy,
-                 max_expansions: int, clearance_extra: float) -> Channel:
+                 max_expansions: int, clearance_extra: float, stop: np.ndarray | None = None) -> Channel:
     """Search the dual graph of ``mesh`` for a channel from ``start`` to ``goal``.
 
     Dual nodes follow the Target Attraction Principle (see :meth:`Mesh.dual_positions`), computed only for the
@@ -410,10 +434,12 @@ def find_channel(mesh: Mesh, start, goal, start_tri: int, goal_tri: int, strateg
     max_expansions : int
     clearance_extra : float, m
         Clearance of a dual node from a vertex beyond the vertex's radius (the ego's radius plus padding).
+    stop : (T,) bool array, optional
+        Triangles the search may not reach (it raises :class:`SearchStopped` at the first).
 
     Raises
     ------
-    NoPathError, SearchLimitError
+    NoPathError, SearchLimitError, SearchStopped
     """
     start = np.asarray(start, dtype=float)
     goal = np.asarray(goal, dtype=float)
@@ -437,7 +463,7 @@ def find_channel(mesh: Mesh, start, goal, start_tri: int, goal_tri: int, strateg
     else:
         ok = nbrs >= 0 if allowed is None else np.asarray(allowed, dtype=np.bool_) & (nbrs >= 0)
     res = _search(nbrs, ok, pos, missing, int(start_tri), int(goal_tri), int(max_expansions), args.get("speed"),
-                  args.get("portals"), (goal, clearance_extra))
+                  args.get("portals"), (goal, clearance_extra), stop)
     tris = res.path.astype(np.intp)
     way = res.positions[tris]
     if len(tris) == 1:
