@@ -340,19 +340,30 @@ def _grown(hood: Neighbourhood, mesh: PartialMesh, rows: np.ndarray, points: np.
            velocities: np.ndarray) -> Neighbourhood | None:
     """``hood`` grown toward the triangles ``rows`` of its partial mesh ``mesh`` (-1 for none) that a search would
     have read and the mesh does not vouch for: each side of the box past which such a triangle's centroid lies
-    moves out by twice :data:`topochannel.partial.MARGIN` (every side, where none lies past one). None where no
-    row is such, or where the neighbourhood would hold more than :data:`topochannel.partial.MAX_SHARE` of the
-    nodes."""
+    (its circumcircle, for a triangle inside the box) moves out by twice :data:`topochannel.partial.MARGIN` (every
+    side, where none lies past one). None where no row is such, or where the neighbourhood would hold more than
+    :data:`topochannel.partial.MAX_SHARE` of the nodes."""
     rows = rows[rows >= 0]
     rows = rows[~mesh.certified[rows]]
     if not len(rows):
         return None
-    mid = mesh.points[mesh.simplices[rows]].mean(axis=1)
+    tri = mesh.points[mesh.simplices[rows]]
+    mid = tri.mean(axis=1)
     box = hood.box.copy()
+    inside = ((mid >= box[:2]) & (mid <= box[2:])).all(axis=1)
+    # A triangle inside the box is not vouched for because its circumcircle pokes out: toward where it does.
+    a, b, c = tri[:, 0], tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        d = 2.0 * (b[:, 0] * c[:, 1] - b[:, 1] * c[:, 0])
+        centre = a + np.stack([c[:, 1] * (b * b).sum(1) - b[:, 1] * (c * c).sum(1),
+                               b[:, 0] * (c * c).sum(1) - c[:, 0] * (b * b).sum(1)], axis=1) / d[:, None]
+    r = np.hypot(*(centre - a).T)[:, None]
+    lo = np.where(inside[:, None], centre - r, mid)
+    hi = np.where(inside[:, None], centre + r, mid)
     step = 2.0 * MARGIN
-    box[:2] -= step * (mid.min(axis=0) < box[:2])
-    box[2:] += step * (mid.max(axis=0) > box[2:])
-    if np.array_equal(box, hood.box):  # every centroid inside: the circles poke out; grow every way
+    box[:2] -= step * (np.nanmin(lo, axis=0) < box[:2])
+    box[2:] += step * (np.nanmax(hi, axis=0) > box[2:])
+    if np.array_equal(box, hood.box):  # nothing past a side (flat triangles): grow every way
         box += np.array([-step, -step, step, step])
     grown = neighbourhood(points, velocities, box, hood.since, hood.until, hood.keep, hood.nodes)
     return grown if len(grown.nodes) <= MAX_SHARE * len(points) else None
