@@ -25,6 +25,7 @@ from .errors import (
     TopochannelError,
 )
 from .mesh import Mesh, MeshError
+from .partial import PartialMesh
 from .planner import Plan, plan
 from .scene import Ego, LinearMotion, MotionModel, Scene
 
@@ -41,6 +42,7 @@ __all__ = [
     "PlanStatus",
     "Segment",
     "Mesh",
+    "PartialMesh",
     "boundary_nodes",
     "boundary_spacing",
     "add_boundaries",

@@ -101,7 +101,9 @@ class Segment:
     subgoal : (2,) ndarray, m
         Where it ends: the goal for the last segment of a successful plan.
     mesh : Mesh
-        The mesh the segment was found in, at positions predicted for ``mesh_time``.
+        The mesh the segment was found in, at positions predicted for ``mesh_time``: for a later segment of a large
+        scene a :class:`topochannel.partial.PartialMesh`, of the nodes near the route (its certified triangles, the
+        segment's and its channel's among them, are the whole mesh's).
     mesh_time : float, s
     channel : Channel
         The full channel searched in that mesh (the segment is its first K triangles).
@@ -495,12 +497,22 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         no deadline.
     warm : tuple of (float, Mesh), optional
         Meshes of the same nodes, walls and backend from the last cycle's plan, each with its time in s after that
-        plan's present (its predicted meshes). Where a predicted mesh's kinetic update does not apply (more
-        certificates due than :meth:`PlannerConfig.max_due`, a node leaving the hull, a triangle turned over, the
-        flips' bound), the warm mesh nearest its time, if within :data:`WARM_GAP`, is carried to its positions by
-        flips (:meth:`Mesh.carried_to`) instead of a new triangulation: the same mesh, in less time for the small
-        motions between two cycles. Not with ``mesh_updates="rebuild"``, whose predicted meshes are all
-        triangulated anew.
+        plan's present (its predicted meshes, :attr:`topochannel.Plan.predicted`). Where a predicted mesh's kinetic
+        update does not apply (more certificates due than :meth:`PlannerConfig.max_due`, a node leaving the hull, a
+        triangle turned over, the flips' bound), the warm mesh nearest its time, if within :data:`WARM_GAP`, is
+        carried to its positions by flips (:meth:`Mesh.carried_to`) instead of a new triangulation: the same mesh,
+        in less time for the small motions between two cycles. The partial meshes among them give their
+        neighbourhood where it still holds (:func:`topochannel.partial.reused`), and are carried so into this
+        plan's (:meth:`topochannel.partial.PartialMesh.carried`). Not with ``mesh_updates="rebuild"``, whose
+        predicted meshes are all triangulated anew.
+
+    Notes
+    -----
+    With ``cfg.predicted_meshes="auto"``, in scenes of :data:`topochannel.partial.MIN_NODES` nodes or more, the
+    predicted meshes are partial meshes of the first route's neighbourhood (:mod:`topochannel.partial`); each
+    segment on one stands only where it read triangles the mesh vouches for, else it is made again on a grown
+    neighbourhood's or the whole mesh: the result is the one whole meshes give (docs/design.md, "Partial predicted
+    meshes").
     """
     res = SequenceResult([], PlanStatus.SUCCESS, "", timings={} if timings is None else timings)
     clock = _Clock(res.timings)

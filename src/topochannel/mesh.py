@@ -86,7 +86,9 @@ def delaunay_contains(points: np.ndarray, nodes, velocities: np.ndarray | None =
         above rounding) in the mesh at ``t0`` can be in it at ``t``, and only they are tested, found by walking the
         mesh out from the triangle. The answer is the same as without it; the test's work follows the disc's
         neighbourhood (two arrays as long as the mesh are still zeroed). Three nearly collinear nodes, whose circle
-        cannot be bounded, are tested against every node.
+        cannot be bounded, are tested against every node. The mesh may be a
+        :class:`topochannel.partial.PartialMesh`: then the walk is taken only where that reach lies inside its box
+        (the nodes it leaves out are outside it), and every node is tested otherwise.
 
     Returns
     -------
