@@ -209,13 +209,18 @@ def test_a_point_well_inside_its_triangle_and_one_on_its_edge():
 
 def test_entry_times_by_hand():
     box = np.array([0.0, -1.0, 2.0, 1.0])
-    base = np.array([[-5.0, 0.0], [1.0, 0.5], [-5.0, 0.0], [1.0, 5.0]])
-    vel = np.array([[1.0, 0.0], [0.0, 0.0], [-1.0, 0.0], [0.0, -2.0]])
-    assert partial._entry_time(base[:1], vel[:1], box, 0.0) == 5.0  # reaches x = 0 at 5 s
-    assert partial._entry_time(base[1:2], vel[1:2], box, 0.5) == 0.5  # inside from the start
-    assert partial._entry_time(base[2:3], vel[2:3], box, 0.0) == np.inf  # moving away
-    assert partial._entry_time(base[3:], vel[3:], box, 0.0) == 2.0  # down to y = 1 at 2 s
-    assert partial._entry_time(base, vel, box, 1.0) == 1.0
+    base = np.array([[-5.0, 0.0], [1.0, 0.5], [-5.0, 0.0], [1.0, 5.0], [-3.0, -2.0], [-3.0, -6.5]])
+    vel = np.array([[1.0, 0.0], [0.0, 0.0], [-1.0, 0.0], [0.0, -2.0], [1.0, 1.0], [1.0, 1.0]])
+    t = partial._entries(base, vel, box, 0.0, 10.0)
+    # x = 0 at 5 s; inside from the start; moving away; y = 1 at 2 s; by the corner (0, -1) at 3 s; past the corner,
+    # its path's bounding box over the box (x in the box from 3 s to 5 s, y only from 5.5 s to 7.5 s)
+    assert t[:4] == pytest.approx([5.0, 0.0, np.inf, 2.0]) and t[4] == pytest.approx(3.0) and t[5] == np.inf
+    assert partial._entries(base[:1], vel[:1], box, 0.0, 4.0)[0] == np.inf  # not by then
+    assert partial._entries(base[1:2], vel[1:2], box, 0.5, 1.0)[0] == 0.5
+    with pytest.raises(ValueError, match="finite"):
+        partial._entries(base, vel, box, 0.0, np.inf)
+    hood = neighbourhood(base, vel, box, 0.0, 10.0, np.empty(0, dtype=np.intp))
+    assert hood.nodes.tolist() == [0, 1, 3, 4]
 
 
 def test_the_last_cycles_neighbourhood_is_kept_only_where_it_holds():
@@ -262,3 +267,44 @@ def test_a_loop_carries_the_last_cycles_partial_meshes(monkeypatch):
             made = {id(m) for _, m in p.predicted}
             assert all(id(s.mesh) in made for s in p.segments if s.mesh is not p.mesh)
     assert any(carried)
+
+
+def test_a_kept_neighbourhood_holds_for_a_finite_span_only():
+    # A path past the box's corner, whose bounding box meets the box, and a node that comes in after the span: the
+    # last cycle's neighbourhood, without either, is kept for a finite span in which no other node is in the box.
+    # (A review found the corner's path read as an entry at an infinite time, and the span made endless.)
+    box = np.array([0.0, 0.0, 10.0, 10.0])
+    base = np.array([[5.0, 5.0], [-3.0, 8.0], [5.0, 40.0], [50.0, 50.0], [-50.0, -50.0]])
+    vel = np.array([[0.0, 0.0], [1.0, 5.0], [0.0, -2.0], [0.0, 0.0], [0.0, 0.0]])
+    last = partial.Neighbourhood(np.array([0, 3, 4]), box, 0.0, 10.0, len(base), np.array([3, 4]))
+    for end in (10.0, 20.0):
+        kept = partial.reused(last, base, vel, 0.0, end)
+        assert kept is not None and kept.nodes is last.nodes and np.isfinite(kept.until) and kept.until <= end
+        for t in np.linspace(0.0, kept.until, 50):
+            at = base + vel * t
+            inside = (at[:, 0] >= 0) & (at[:, 0] <= 10) & (at[:, 1] >= 0) & (at[:, 1] <= 10)
+            assert np.isin(np.flatnonzero(inside), kept.nodes).all()
+    assert 14.0 < partial.reused(last, base, vel, 0.0, 20.0).until < 15.0  # node 2 comes in at 15 s
+
+
+def test_a_triangle_on_the_partial_meshs_hull_is_not_vouched_for():
+    # The neighbourhood's nodes make a square whose bottom edge is a hull edge of their mesh; a node left out lies
+    # below it, outside the box, so the whole mesh goes on across that edge. The triangle on it, whose circle lies
+    # inside the box, is the whole mesh's, but not with the same neighbours: it is not certified.
+    pts = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0], [5.0, 5.0], [3.0, 8.0], [5.0, -30.0]])
+    vel = np.zeros_like(pts)
+    radii = np.zeros(len(pts))
+    hood = neighbourhood(pts, vel, np.array([-6.0, -6.0, 16.0, 16.0]), 0.0, 1.0, np.empty(0, dtype=np.intp))
+    assert hood.nodes.tolist() == [0, 1, 2, 3, 4, 5]
+    pm = hood.mesh_at(pts, vel, radii, np.empty((0, 2), np.int64), 0.5, "incremental")
+    whole = Mesh(pts, radii)
+    bottom = pm.find_triangle([0, 1, 4])
+    assert bottom >= 0 and whole.find_triangle([0, 1, 4]) >= 0 and not pm.certified[bottom]
+    rows = {tuple(r): i for i, r in enumerate(whole.simplices.tolist())}
+    for t in np.flatnonzero(pm.certified):  # a certified triangle's certified neighbours are the whole mesh's
+        w = rows[tuple(pm.simplices[t].tolist())]
+        for i in range(3):
+            n = pm.neighbors[t, i]
+            assert n >= 0 and whole.neighbors[w, i] >= 0
+            if pm.certified[n]:
+                assert whole.simplices[whole.neighbors[w, i]].tolist() == pm.simplices[n].tolist()

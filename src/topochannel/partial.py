@@ -79,41 +79,44 @@ def reused(last: Neighbourhood, base: np.ndarray, velocities: np.ndarray, since:
     for _ in range(2):  # the whole span, else up to just before a node of the others comes into the box
         again = neighbourhood(base, velocities, last.box, since, until, np.empty(0, dtype=np.intp)).nodes
         held = np.searchsorted(last.nodes, again)
-        out = last.nodes[np.minimum(held, len(last.nodes) - 1)] != again
-        if not out.any():
+        out = again[last.nodes[np.minimum(held, len(last.nodes) - 1)] != again]
+        if not len(out):
             return Neighbourhood(last.nodes, last.box, float(since), float(until), last.n_points, last.keep)
-        until = since + 0.99 * (_entry_time(base[again[out]], velocities[again[out]], last.box, since) - since)
+        first = float(_entries(base[out], velocities[out], last.box, since, until).min())  # finite: they come in
+        until = since + 0.99 * (first - since)
         if not until >= since + 0.5 * (end - since):  # not worth it for half the span or less
             return None
     return None
 
 
-def _entry_time(base: np.ndarray, velocities: np.ndarray, box: np.ndarray, since: float) -> float:
-    """The first time (s, from ``since`` on) at which one of the paths ``base + velocities t`` (K, 2) comes into
-    ``box``; ``since`` where one is in it then."""
+def _entries(base: np.ndarray, velocities: np.ndarray, box: np.ndarray, since: float, until: float) -> np.ndarray:
+    """The first time (s) in [``since``, ``until``] at which each path ``base + velocities t`` (K, 2) comes within a
+    rounding margin of ``box`` (inf where it does not), (K,): slab by slab."""
+    if not (np.isfinite(since) and np.isfinite(until) and since <= until):
+        raise ValueError(f"a neighbourhood's span must be finite and forward, got [{since}, {until}] s")
+    begin, end = base + velocities * since, base + velocities * until
+    # Positions are computed as base + velocities * t, within a few units in the last place of the path.
+    grow = _ROUNDING * (1.0 + float(np.abs(begin).max(initial=0.0)) + float(np.abs(end).max(initial=0.0)))
+    lo_box, hi_box = box[:2] - grow, box[2:] + grow
     with np.errstate(divide="ignore", invalid="ignore"):
-        t1 = (box[:2] - base) / velocities
-        t2 = (box[2:] - base) / velocities
+        t1 = (lo_box - base) / velocities
+        t2 = (hi_box - base) / velocities
     still = velocities == 0
-    inside = (base >= box[:2]) & (base <= box[2:])
-    lo = np.where(still, np.where(inside, -np.inf, np.inf), np.minimum(t1, t2)).max(axis=1)  # in each slab
-    hi = np.where(still, np.where(inside, np.inf, -np.inf), np.maximum(t1, t2)).min(axis=1)
-    enter = np.where((lo <= hi) & (hi >= since), np.maximum(lo, since), np.inf)
-    return float(enter.min())
+    within = (base >= lo_box) & (base <= hi_box)
+    enter = np.where(still, np.where(within, -np.inf, np.inf), np.minimum(t1, t2)).max(axis=1)
+    leave = np.where(still, np.where(within, np.inf, -np.inf), np.maximum(t1, t2)).min(axis=1)
+    enter = np.maximum(enter, since)
+    return np.where((enter <= leave) & (enter <= until), enter, np.inf)
 
 
 def neighbourhood(base: np.ndarray, velocities: np.ndarray, box: np.ndarray, since: float, until: float,
                   keep: np.ndarray, also: np.ndarray | None = None) -> Neighbourhood:
-    """The nodes whose paths from ``base`` (M, 2) in m at ``velocities`` (M, 2) in m/s meet ``box`` (4,) in m over
-    [``since``, ``until``] s, with the node ids ``keep`` and ``also`` (kept for this neighbourhood only)."""
+    """The nodes whose paths from ``base`` (M, 2) in m at ``velocities`` (M, 2) in m/s come within a rounding margin
+    of ``box`` (4,) in m over [``since``, ``until``] s, with the node ids ``keep`` and ``also`` (kept for this
+    neighbourhood only)."""
     box = np.asarray(box, dtype=float)
     keep = np.asarray(keep, dtype=np.intp)
-    begin, end = base + velocities * since, base + velocities * until
-    lo, hi = np.minimum(begin, end), np.maximum(begin, end)
-    # Positions are computed as base + velocities * t, within a few units in the last place of the path.
-    grow = _ROUNDING * (1.0 + float(np.abs(begin).max(initial=0.0)) + float(np.abs(end).max(initial=0.0)))
-    inside = (hi[:, 0] >= box[0] - grow) & (lo[:, 0] <= box[2] + grow) & \
-        (hi[:, 1] >= box[1] - grow) & (lo[:, 1] <= box[3] + grow)
+    inside = np.isfinite(_entries(base, velocities, box, since, until))
     inside[keep] = True
     if also is not None:
         inside[np.asarray(also, dtype=np.intp)] = True
@@ -180,9 +183,12 @@ class PartialMesh(Mesh):
 
     @cached_property
     def certified(self) -> np.ndarray:
-        """Whether each triangle is the whole mesh's, (T,) bool: its circumcircle, with a margin far above rounding,
-        lies inside the box, at a time within the neighbourhood's span (and the triangle is not nearly flat)."""
-        return self._vouched(self.simplices)
+        """Whether each triangle is the whole mesh's, with the same neighbours where they are certified too, (T,)
+        bool: its circumcircle, with a margin far above rounding, lies inside the box, at a time within the
+        neighbourhood's span, it is not nearly flat and none of its edges is on this mesh's hull."""
+        # Not a triangle on this mesh's hull: the whole mesh may go on across that edge (a node of the others past
+        # the hull of these).
+        return self._vouched(self.simplices) & (self.neighbors >= 0).all(axis=1)
 
     def _vouched(self, rows: np.ndarray) -> np.ndarray:
         """Whether the circumcircle of each counter-clockwise triple of node ids ``rows`` (K, 3) lies inside the box
