@@ -94,19 +94,31 @@ def _entries(base: np.ndarray, velocities: np.ndarray, box: np.ndarray, since: f
     rounding margin of ``box`` (inf where it does not), (K,): slab by slab."""
     if not (np.isfinite(since) and np.isfinite(until) and since <= until):
         raise ValueError(f"a neighbourhood's span must be finite and forward, got [{since}, {until}] s")
-    begin, end = base + velocities * since, base + velocities * until
-    # Positions are computed as base + velocities * t, within a few units in the last place of the path.
-    grow = _ROUNDING * (1.0 + float(np.abs(begin).max(initial=0.0)) + float(np.abs(end).max(initial=0.0)))
-    lo_box, hi_box = box[:2] - grow, box[2:] + grow
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t1 = (lo_box - base) / velocities
-        t2 = (hi_box - base) / velocities
-    still = velocities == 0
-    within = (base >= lo_box) & (base <= hi_box)
-    enter = np.where(still, np.where(within, -np.inf, np.inf), np.minimum(t1, t2)).max(axis=1)
-    leave = np.where(still, np.where(within, np.inf, -np.inf), np.maximum(t1, t2)).min(axis=1)
-    enter = np.maximum(enter, since)
-    return np.where((enter <= leave) & (enter <= until), enter, np.inf)
+    out = np.empty(len(base))
+    _entry_times(np.ascontiguousarray(base, dtype=float), np.ascontiguousarray(velocities, dtype=float),
+                 np.asarray(box, dtype=float), float(since), float(until), out)
+    return out
+
+
+@jit
+def _entry_times(base, vel, box, since, until, out):
+    """:func:`_entries` into ``out``."""
+    big = 0.0  # the largest coordinate along the paths: positions are computed as base + velocities * t, within a
+    for i in range(base.shape[0]):  # few units in the last place of it
+        for k in range(2):
+            big = max(big, abs(base[i, k] + vel[i, k] * since), abs(base[i, k] + vel[i, k] * until))
+    grow = _ROUNDING * (1.0 + 2.0 * big)
+    for i in range(base.shape[0]):
+        enter, leave = since, until
+        for k in range(2):
+            lo, hi, b, v = box[k] - grow, box[k + 2] + grow, base[i, k], vel[i, k]
+            if v == 0.0:
+                if not (lo <= b <= hi):
+                    enter = np.inf
+            else:
+                t1, t2 = (lo - b) / v, (hi - b) / v
+                enter, leave = max(enter, min(t1, t2)), min(leave, max(t1, t2))
+        out[i] = enter if enter <= leave else np.inf
 
 
 def neighbourhood(base: np.ndarray, velocities: np.ndarray, box: np.ndarray, since: float, until: float,
