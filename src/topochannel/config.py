@@ -58,8 +58,8 @@ class PlannerConfig:
     max_expansions: int = 100_000
     """Search expansions per graph search at most."""
     max_nodes: int = 200_000
-    """Scene nodes at most; a larger scene raises :class:`InvalidSceneError` (100 000 nodes plan in about 15 s and
-    0.7 GB, see docs/reliability.md)."""
+    """Scene nodes at most; a larger scene raises :class:`InvalidSceneError` (a plan of 100 000 nodes takes about
+    0.4 s and a process of 0.25 GB where its search stops at ``max_expansions``, see docs/reliability.md)."""
     mesh_backend: str = DEFAULT_MESH_BACKEND
     """Triangulation backend: ``"incremental"`` (topochannel's own Bowyer-Watson with exact predicates,
     :mod:`topochannel.delaunay`: 3-6 times faster than Qhull), ``"scipy"`` (Qhull) or
