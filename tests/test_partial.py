@@ -308,3 +308,32 @@ def test_a_triangle_on_the_partial_meshs_hull_is_not_vouched_for():
             assert n >= 0 and whole.neighbors[w, i] >= 0
             if pm.certified[n]:
                 assert whole.simplices[whole.neighbors[w, i]].tolist() == pm.simplices[n].tolist()
+
+
+def _coinciding_pair(y: float):
+    """A district of 2 000 nodes with two more nodes at ``y`` m that coincide (in floats) for t in about [1, 3] s:
+    the second starts one unit in the last place from the first and drifts back."""
+    scene, ego, goal = district_scene(2000, 3)
+    x = 50.0
+    u = np.spacing(x)
+    pos = np.vstack([scene.positions, [[x, y], [x + u, y]]])
+    vel = np.vstack([scene.velocities, [[0.0, 0.0], [-u / 2, 0.0]]])
+    n = scene.n
+    return tc.Scene(pos, vel, np.append(scene.radii, [0.3, 0.3]), list(scene.kinds) + ["dynamic"] * 2,
+                    area=scene.area, walls=scene.walls), ego, goal, n
+
+
+def test_nodes_that_coincide_in_a_predicted_mesh():
+    # Near the route both ways refuse the plan, naming the scene's nodes; far from it (outside every box) only a
+    # whole predicted mesh holds them, and a plan with partial meshes goes on: the one deliberate difference.
+    cfg = {"hops": 0, "max_segments": 30}
+    scene, ego, goal, n = _coinciding_pair(-8.0)
+    for mode in ("auto", "whole"):
+        with pytest.raises(tc.MeshError, match=f"{n} and {n + 1} coincide"):
+            tc.plan(scene, ego, goal, config=tc.PlannerConfig(predicted_meshes=mode, **cfg))
+    scene, ego, goal, n = _coinciding_pair(-45.0)
+    with pytest.raises(tc.MeshError, match=f"{n} and {n + 1} coincide"):
+        tc.plan(scene, ego, goal, config=tc.PlannerConfig(predicted_meshes="whole", **cfg))
+    p = tc.plan(scene, ego, goal, config=tc.PlannerConfig(predicted_meshes="auto", **cfg))
+    assert len(p.segments) > 1 and all(n not in s.mesh.neighbourhood.nodes for s in p.segments[1:]
+                                       if isinstance(s.mesh, PartialMesh))

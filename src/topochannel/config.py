@@ -78,7 +78,8 @@ class PlannerConfig:
     :class:`topochannel.partial.PartialMesh`, whose triangles there are the whole mesh's), where they are at most
     :data:`topochannel.partial.MAX_SHARE` of the nodes and the mesh's time within
     :data:`topochannel.partial.SPAN` s; a search that reads past what it vouches for is made again on the whole
-    mesh. Both give the same plans; a segment's ``mesh`` is then partial."""
+    mesh. Both give the same plans, a segment's ``mesh`` then partial, but in one case: two nodes on one spot at a
+    predicted time fail a whole mesh (:class:`MeshError`), and a partial one only near the route."""
     rebuild_delay: float = 1e-4
     """The predicted mesh after an event is built this long after the event time, s, so that the flip that the
     event announces has happened (at the event time itself the four points are co-circular)."""
