@@ -337,3 +337,11 @@ def test_nodes_that_coincide_in_a_predicted_mesh():
     p = tc.plan(scene, ego, goal, config=tc.PlannerConfig(predicted_meshes="auto", **cfg))
     assert len(p.segments) > 1 and all(n not in s.mesh.neighbourhood.nodes for s in p.segments[1:]
                                        if isinstance(s.mesh, PartialMesh))
+
+
+def test_circumcircles_by_hand():
+    pts = np.array([[0.0, 0.0], [2.0, 0.0], [0.0, 2.0], [4.0, 0.0], [1.0, 1.0]])
+    out = partial.circumcircles(pts, np.array([[0, 1, 2], [0, 2, 1], [0, 3, 1], [0, 1, 4]]))
+    assert out[0] == pytest.approx([1.0, 1.0, np.sqrt(2.0)])  # a right angle: the hypotenuse's midpoint
+    assert np.isnan(out[1]).all() and np.isnan(out[2]).all()  # clockwise; flat (three on the x axis)
+    assert out[3] == pytest.approx([1.0, 0.0, 1.0])  # the right angle at (1, 1)

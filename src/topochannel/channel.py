@@ -21,7 +21,17 @@ from .errors import NoPathError, SearchLimitError
 from .events import Event, predict_event
 from .geometry import _in_triangle, nearest_clear_xy
 from .mesh import LOCATE_MARGIN, Mesh, _contains
-from .partial import MARGIN, MAX_SHARE, MIN_NODES, SPAN, Neighbourhood, PartialMesh, neighbourhood, reused
+from .partial import (
+    MARGIN,
+    MAX_SHARE,
+    MIN_NODES,
+    SPAN,
+    Neighbourhood,
+    PartialMesh,
+    circumcircles,
+    neighbourhood,
+    reused,
+)
 from .search import Channel, SearchStopped, Strategy, TimedStrategy, find_channel
 
 __all__ = [
@@ -349,19 +359,13 @@ def _grown(hood: Neighbourhood, mesh: PartialMesh, rows: np.ndarray, points: np.
     rows = rows[~mesh.certified[rows]]
     if not len(rows):
         return None
-    tri = mesh.points[mesh.simplices[rows]]
-    mid = tri.mean(axis=1)
+    mid = mesh.points[mesh.simplices[rows]].mean(axis=1)
     box = hood.box.copy()
     inside = ((mid >= box[:2]) & (mid <= box[2:])).all(axis=1)
     # A triangle inside the box is not vouched for because its circumcircle pokes out: toward where it does.
-    a, b, c = tri[:, 0], tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        d = 2.0 * (b[:, 0] * c[:, 1] - b[:, 1] * c[:, 0])
-        centre = a + np.stack([c[:, 1] * (b * b).sum(1) - b[:, 1] * (c * c).sum(1),
-                               b[:, 0] * (c * c).sum(1) - c[:, 0] * (b * b).sum(1)], axis=1) / d[:, None]
-    r = np.hypot(*(centre - a).T)[:, None]
-    lo = np.where(inside[:, None], centre - r, mid)
-    hi = np.where(inside[:, None], centre + r, mid)
+    circle = circumcircles(mesh.points, mesh.simplices[rows])
+    lo = np.where(inside[:, None], circle[:, :2] - circle[:, 2:], mid)
+    hi = np.where(inside[:, None], circle[:, :2] + circle[:, 2:], mid)
     step = 2.0 * MARGIN
     box[:2] -= step * (np.nanmin(lo, axis=0) < box[:2])
     box[2:] += step * (np.nanmax(hi, axis=0) > box[2:])

@@ -18,11 +18,11 @@ from functools import cached_property
 
 import numpy as np
 
-from ._jit import jit
+from ._jit import jit, jit_inline
 from .errors import MeshError
 from .mesh import Mesh
 
-__all__ = ["Neighbourhood", "PartialMesh", "neighbourhood", "reused"]
+__all__ = ["Neighbourhood", "PartialMesh", "circumcircles", "neighbourhood", "reused"]
 
 MIN_NODES = 2000  # nodes: below it a plan's predicted meshes are whole meshes (a whole update costs little there)
 MAX_SHARE = 1 / 3  # of the nodes: a neighbourhood of more is not worth it (its mesh costs about the whole one)
@@ -253,23 +253,46 @@ class PartialMesh(Mesh):
         return nb.box if nb.holds(self.time) else None
 
 
+@jit_inline
+def _circle(points, a, b, c):
+    """The circumcircle of the counter-clockwise nodes a, b, c of ``points``: centre x, y, radius, and the reach
+    with the rounding margin of :data:`_ROUNDING` of its lengths; a radius of -1 where the triangle is nearly flat
+    (its centre unbounded) or clockwise."""
+    ax, ay = points[a, 0], points[a, 1]
+    bx, by = points[b, 0] - ax, points[b, 1] - ay
+    cx, cy = points[c, 0] - ax, points[c, 1] - ay
+    det = bx * cy - by * cx
+    sb, sc = bx * bx + by * by, cx * cx + cy * cy
+    if not det > 1e-6 * np.sqrt(sb * sc):
+        return 0.0, 0.0, -1.0, -1.0
+    ux, uy = (cy * sb - by * sc) / (2.0 * det), (bx * sc - cx * sb) / (2.0 * det)
+    r = np.hypot(ux, uy)
+    return ax + ux, ay + uy, r, r + _ROUNDING * (1.0 + r + max(abs(ax), abs(ay)) + np.sqrt(max(sb, sc)))
+
+
 @jit
 def _circles_inside(points, rows, box, out):
     """Set ``out[k]`` where the circumcircle of row ``k`` (counter-clockwise node ids into ``points``) lies inside
-    ``box`` (xmin, ymin, xmax, ymax) with a margin of :data:`_ROUNDING` of its lengths; nearly flat triangles
-    (their centres unbounded) and clockwise ones are left out."""
+    ``box`` (xmin, ymin, xmax, ymax) by its reach (:func:`_circle`); nearly flat triangles and clockwise ones are
+    left out."""
     for k in range(rows.shape[0]):
-        a, b, c = rows[k, 0], rows[k, 1], rows[k, 2]
-        ax, ay = points[a, 0], points[a, 1]
-        bx, by = points[b, 0] - ax, points[b, 1] - ay
-        cx, cy = points[c, 0] - ax, points[c, 1] - ay
-        det = bx * cy - by * cx
-        sb, sc = bx * bx + by * by, cx * cx + cy * cy
-        out[k] = False
-        if not det > 1e-6 * np.sqrt(sb * sc):
-            continue
-        ux, uy = (cy * sb - by * sc) / (2.0 * det), (bx * sc - cx * sb) / (2.0 * det)
-        r = np.hypot(ux, uy)
-        reach = r + _ROUNDING * (1.0 + r + max(abs(ax), abs(ay)) + np.sqrt(max(sb, sc)))
-        ox, oy = ax + ux, ay + uy
-        out[k] = (ox - reach > box[0]) and (ox + reach < box[2]) and (oy - reach > box[1]) and (oy + reach < box[3])
+        ox, oy, r, reach = _circle(points, rows[k, 0], rows[k, 1], rows[k, 2])
+        out[k] = r >= 0 and (ox - reach > box[0]) and (ox + reach < box[2]) and (oy - reach > box[1]) and \
+            (oy + reach < box[3])
+
+
+@jit
+def _circles(points, rows, out):
+    """Centre x, y and radius of the circumcircle of each row (:func:`_circle`) into ``out`` (K, 3); NaN where the
+    triangle is nearly flat or clockwise."""
+    for k in range(rows.shape[0]):
+        ox, oy, r, _ = _circle(points, rows[k, 0], rows[k, 1], rows[k, 2])
+        out[k, 0], out[k, 1], out[k, 2] = (ox, oy, r) if r >= 0 else (np.nan, np.nan, np.nan)
+
+
+def circumcircles(points: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """Centre (x, y) and radius of the circumcircle of each counter-clockwise row of node ids ``rows`` (K, 3) into
+    ``points`` (M, 2), (K, 3) in m; NaN for nearly flat or clockwise rows."""
+    out = np.empty((len(rows), 3))
+    _circles(np.ascontiguousarray(points, dtype=float), np.ascontiguousarray(rows, dtype=np.int64), out)
+    return out
