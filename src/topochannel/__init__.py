@@ -22,6 +22,7 @@ from .errors import (
     NoPathError,
     PlanningError,
     SearchLimitError,
+    SearchStopped,
     TopochannelError,
 )
 from .mesh import Mesh, MeshError
@@ -52,5 +53,6 @@ __all__ = [
     "PlanningError",
     "NoPathError",
     "SearchLimitError",
+    "SearchStopped",
     "MeshError",
 ]

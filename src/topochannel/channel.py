@@ -17,10 +17,10 @@ import numpy as np
 
 from ._jit import jit
 from .config import PlannerConfig
-from .errors import NoPathError, SearchLimitError
+from .errors import NoPathError, SearchLimitError, SearchStopped
 from .events import Event, predict_event
 from .geometry import _in_triangle, nearest_clear_xy
-from .mesh import LOCATE_MARGIN, Mesh, _contains
+from .mesh import Mesh, _contains, _inside_by
 from .partial import (
     MARGIN,
     MAX_SHARE,
@@ -32,7 +32,7 @@ from .partial import (
     neighbourhood,
     reused,
 )
-from .search import Channel, SearchStopped, Strategy, TimedStrategy, find_channel
+from .search import _NO_STOP, Channel, Strategy, TimedStrategy, find_channel
 
 __all__ = [
     "PlanStatus",
@@ -284,7 +284,6 @@ def _reachable(mesh: Mesh, start_tri: int, goal_tri: int) -> bool | None:
 
 
 _FLOOD_STOPPED = 2
-_NO_STOP = np.zeros(1, dtype=np.bool_)
 
 
 @jit
@@ -442,15 +441,8 @@ def _held(mesh: PartialMesh, ch: Channel | None, why: str, goal: np.ndarray, goa
 
 
 def _well_inside(mesh: Mesh, tri: int, q: np.ndarray) -> bool:
-    """Whether ``q`` lies inside triangle ``tri`` farther from each edge than point location's margin."""
-    p = mesh.points[mesh.simplices[tri]]
-    for i in range(3):
-        a, b = p[(i + 1) % 3], p[(i + 2) % 3]
-        cross = (b[0] - a[0]) * (q[1] - a[1]) - (b[1] - a[1]) * (q[0] - a[0])
-        scale = abs(a[0] - q[0]) * abs(b[1] - q[1]) + abs(a[1] - q[1]) * abs(b[0] - q[0])
-        if not cross > 2.0 * LOCATE_MARGIN * scale:
-            return False
-    return True
+    """Whether ``q`` lies inside triangle ``tri`` by more than twice point location's margin."""
+    return bool(_inside_by(mesh.points, mesh.simplices, int(tri), float(q[0]), float(q[1]), 2.0))
 
 
 def single_channel(mesh: Mesh, start: np.ndarray, goal: np.ndarray, speed: float, ego_radius: float,

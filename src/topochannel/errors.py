@@ -16,6 +16,7 @@ __all__ = [
     "PlanningError",
     "NoPathError",
     "SearchLimitError",
+    "SearchStopped",
     "check_option",
 ]
 
@@ -71,6 +72,15 @@ class NoPathError(TopochannelError):
 
 class SearchLimitError(NoPathError):
     """The search stopped at its expansion limit before reaching the goal."""
+
+
+class SearchStopped(TopochannelError):
+    """A search reached a node it was told to stop at (:func:`topochannel.search.astar`'s ``stop``), ``node``,
+    after ``expansions``: whether the goal can be reached is not known."""
+
+    def __init__(self, node: int, expansions: int):
+        super().__init__(f"the search reached node {node}, where it was to stop, after {expansions} expansions")
+        self.node, self.expansions = int(node), int(expansions)
 
 
 def check_option(name: str, value: str, valid: Iterable[str]) -> str:

@@ -918,17 +918,13 @@ def _locate(points, simp, nbr, q):
         t = 0
         for _ in range(simp.shape[0]):
             beyond = -1
-            clear = True
             for i in range(3):
                 a, b = simp[t, i], simp[t, (i + 1) % 3]
-                ax, ay, bx, by = points[a, 0], points[a, 1], points[b, 0], points[b, 1]
-                o = _orient(ax, ay, bx, by, qx, qy)
-                if not o >= 0:
+                if not _orient(points[a, 0], points[a, 1], points[b, 0], points[b, 1], qx, qy) >= 0:
                     beyond = i
                     break
-                clear = clear and o > LOCATE_MARGIN * (abs(ax - qx) * abs(by - qy) + abs(ay - qy) * abs(bx - qx))
             if beyond < 0:
-                if clear:
+                if _inside_by(points, simp, t, qx, qy, 1.0):
                     out[j] = t
                 break
             t = nbr[t, (beyond + 2) % 3]  # across the edge opposite the third vertex
@@ -937,6 +933,20 @@ def _locate(points, simp, nbr, q):
         if out[j] < 0:
             out[j] = _locate_scan(points, simp, qx, qy)
     return out
+
+
+@jit
+def _inside_by(points, simp, t, qx, qy, factor):
+    """Whether (qx, qy) lies inside triangle ``t`` by more than ``factor`` times :data:`LOCATE_MARGIN` of each
+    edge's scale (``|ax - qx| |by - qy| + |ay - qy| |bx - qx|`` for its ends a, b): no rounding can put it in
+    another triangle."""
+    for i in range(3):
+        a, b = simp[t, i], simp[t, (i + 1) % 3]
+        ax, ay, bx, by = points[a, 0], points[a, 1], points[b, 0], points[b, 1]
+        o = _orient(ax, ay, bx, by, qx, qy)
+        if not o > factor * LOCATE_MARGIN * (abs(ax - qx) * abs(by - qy) + abs(ay - qy) * abs(bx - qx)):
+            return False
+    return True
 
 
 @jit

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._jit import jit
-from .errors import NoPathError, SearchLimitError
+from .errors import NoPathError, SearchLimitError, SearchStopped
 from .geometry import dual_point_xy, gap_at_least, hypot_at_least
 from .mesh import Mesh
 
@@ -140,14 +140,6 @@ def astar(
     if stop is not None and np.shape(stop) != (n,):
         raise ValueError(f"stop must be (N,) = ({n},), got {np.shape(stop)}")
     return _search(nbrs, ok, pos, np.isnan(pos[:, 0]), source, target, max_expansions, speed, portals, lazy, stop)
-
-
-class SearchStopped(Exception):
-    """A search reached a node it was told to stop at (:func:`astar`'s ``stop``), after ``expansions``."""
-
-    def __init__(self, node: int, expansions: int):
-        super().__init__(f"the search reached node {node}, where it was to stop, after {expansions} expansions")
-        self.node, self.expansions = node, expansions
 
 
 def _search(nbrs, ok, pos, missing, source, target, max_expansions, speed, portals, lazy,
