@@ -697,7 +697,7 @@ def _triangle_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nd
     if not size <= TRIANGLE_MAX_COORDINATE:
         raise MeshError(f"triangulation of {n} points failed: coordinates reach {size:.3g} m from their centre, "
                         f"beyond the {TRIANGLE_MAX_COORDINATE:.0e} m the triangle backend accepts")
-    if np.ptp(points, axis=0).min() == 0:
+    if min(np.ptp(points[:, 0]), np.ptp(points[:, 1])) == 0:
         raise MeshError(f"triangulation of {n} points failed: they are collinear (all on one axis-parallel line)")
     out = triangle.triangulate({"vertices": points}, "Qzn")  # quiet, indices from 0, with neighbours
     if "triangles" not in out or len(out["triangles"]) == 0:

@@ -219,7 +219,8 @@ class PartialMesh(Mesh):
         neighbourhood's span, it is not nearly flat and none of its edges is on this mesh's hull."""
         # Not a triangle on this mesh's hull: the whole mesh may go on across that edge (a node of the others past
         # the hull of these).
-        return self._vouched(self.simplices) & (self.neighbors >= 0).all(axis=1)
+        nbr = self.neighbors
+        return self._vouched(self.simplices) & (nbr[:, 0] >= 0) & (nbr[:, 1] >= 0) & (nbr[:, 2] >= 0)
 
     def _vouched(self, rows: np.ndarray) -> np.ndarray:
         """Whether the circumcircle of each counter-clockwise triple of node ids ``rows`` (K, 3) lies inside the box

@@ -123,8 +123,11 @@ def plan_points(scene: Scene, config: PlannerConfig) -> np.ndarray:
     (:func:`topochannel.mesh.corner_nodes`) around the working area and every node."""
     # The corners enclose the nodes too: nodes outside the area (a boundary running past it) must not form long
     # collinear rows on the convex hull, which Qhull drops.
-    lo = np.minimum(scene.area[:2], scene.positions.min(axis=0))
-    hi = np.maximum(scene.area[2:], scene.positions.max(axis=0))
+    # Column by column: numpy reduces an (N, 2) array along its long axis some 30 times slower (1 ms at 20 000
+    # nodes for the two).
+    x, y = scene.positions[:, 0], scene.positions[:, 1]
+    lo = np.minimum(scene.area[:2], [x.min(), y.min()])
+    hi = np.maximum(scene.area[2:], [x.max(), y.max()])
     return np.vstack([scene.positions, corner_nodes(np.concatenate([lo, hi]), config.corner_margin)])
 
 

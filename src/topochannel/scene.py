@@ -260,7 +260,7 @@ class Scene:
         for field, v in (("velocities", vel), ("motion.linear_velocities", lin)):
             if v is None:
                 continue
-            moving = np.any(v != 0.0, axis=1) & (codes != DYNAMIC)
+            moving = ((v[:, 0] != 0.0) | (v[:, 1] != 0.0)) & (codes != DYNAMIC)  # by column: any(axis=1) is slower
             if moving.any():
                 i = int(np.argmax(moving))
                 raise InvalidSceneError(
