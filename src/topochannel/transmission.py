@@ -99,7 +99,8 @@ def transmit(points: np.ndarray, velocities: np.ndarray, edges: np.ndarray, alph
         raise ValueError(f"edges must be an (E, 2) int array, got shape {edges.shape} of {edges.dtype}")
     if len(edges) and (edges.min() < 0 or edges.max() >= m):
         raise ValueError(f"edges hold node ids outside [0, {m})")
-    return _rounds(pts, vel, edges.reshape(-1, 2).astype(np.int64, copy=False), alpha, beta, hops, can_receive)
+    return _rounds(pts, vel, (edges.reshape(-1, 2).astype(np.int64, copy=False), _NO_ROWS, _NO_ROWS), alpha, beta,
+                   hops, can_receive)
 
 
 def transmit_mesh(points: np.ndarray, velocities: np.ndarray, simplices: np.ndarray, neighbors: np.ndarray,
@@ -134,7 +135,11 @@ def transmit_mesh(points: np.ndarray, velocities: np.ndarray, simplices: np.ndar
         raise ValueError(f"neighbors hold triangle ids outside [-1, {len(simp)})")
     simp = np.ascontiguousarray(simp, dtype=np.int64)
     nbr = np.ascontiguousarray(nbr, dtype=np.int64)
-    return _rounds(pts, vel, _row_edges(simp, nbr), alpha, beta, hops, can_receive)
+    return _rounds(pts, vel, (_NO_EDGES, simp, nbr), alpha, beta, hops, can_receive)
+
+
+_NO_EDGES = np.empty((0, 2), dtype=np.int64)
+_NO_ROWS = np.empty((0, 3), dtype=np.int64)
 
 
 def _checked_motion(points, velocities) -> tuple[np.ndarray, np.ndarray]:
@@ -148,18 +153,19 @@ def _checked_motion(points, velocities) -> tuple[np.ndarray, np.ndarray]:
     return pts, vel
 
 
-def _rounds(pts, vel, edges, alpha, beta, hops, can_receive) -> Transmission:
+def _rounds(pts, vel, graph, alpha, beta, hops, can_receive) -> Transmission:
     """The rounds of :func:`transmit` from checked points and velocities (:func:`_checked_motion`, which copies
-    the velocities) along checked edges (E, 2) int64."""
+    the velocities) along the checked edges of ``graph``: (edges (E, 2), empty rows) or (no edges, simplices,
+    neighbours (T, 3)), all int64 (:func:`_edge_pairs`)."""
     m = len(pts)
     source = np.arange(m)
-    if len(edges) == 0 or hops <= 0:
+    if max(len(graph[0]), len(graph[1])) == 0 or hops <= 0:
         return Transmission(vel, source)
     receive = np.ones(m, dtype=np.bool_) if can_receive is None else np.asarray(can_receive, dtype=np.bool_)
     if receive.shape != (m,):
         raise ValueError(f"can_receive must be ({m},), got {receive.shape}")
     for _ in range(int(hops)):
-        s, r, dist, cos = _edge_pairs(pts, vel, edges, receive)
+        s, r, dist, cos = _edge_pairs(pts, vel, *graph, receive)
         if len(s) == 0:
             break
         new_vel, new_src = vel.copy(), source.copy()
@@ -192,43 +198,42 @@ def _gain(dist, cos, heading, alpha):
 
 
 @jit
-def _row_edges(simp, nbr):
-    """Each edge of a triangulation once, (E, 2), as its rows give it: a shared edge in its lower-numbered row, a
-    hull edge in its row."""
-    out = np.empty((3 * simp.shape[0], 2), dtype=np.int64)
-    k = 0
-    for t in range(simp.shape[0]):
-        for i in range(3):
-            n = nbr[t, i]
-            if n > t or n < 0:
-                out[k, 0], out[k, 1] = simp[t, (i + 1) % 3], simp[t, (i + 2) % 3]
-                k += 1
-    return out[:k]
-
-
-@jit
-def _edge_pairs(pts, vel, edges, receive):
-    """(sender, receiver) pairs along the edges (E, 2), each both ways, whose sender moves towards a receiver that
-    may receive (cos(theta) >= 0: the others transmit nothing, which no receiver takes), with each pair's
-    ``|p_ij|`` and cos(theta) (:func:`_cosine`)."""
-    e = edges.shape[0]
-    s = np.empty(2 * e, dtype=np.int64)
-    r = np.empty(2 * e, dtype=np.int64)
-    dist = np.empty(2 * e)
-    cos = np.empty(2 * e)
+def _edge_pairs(pts, vel, edges, simp, nbr, receive):
+    """(sender, receiver) pairs along the edges, each both ways, whose sender moves towards a receiver that may
+    receive (``p_ij . v_i > 0``, the numerator of cos(theta): the others transmit nothing), with each pair's
+    ``|p_ij|`` and cos(theta) (:func:`_cosine`). The edges are ``edges`` (E, 2), or where there are none those of
+    the triangulation ``simp``, ``nbr`` (T, 3): a shared edge from its lower-numbered row, a hull edge from its
+    row."""
+    rows = edges.shape[0] == 0
+    items, per = (simp.shape[0], 3) if rows else (edges.shape[0], 1)
+    size = 2 * items * per
+    s = np.empty(size, dtype=np.int64)
+    r = np.empty(size, dtype=np.int64)
+    dist = np.empty(size)
+    cos = np.empty(size)
     moving = (vel[:, 0] != 0) | (vel[:, 1] != 0)
     speed = np.full(vel.shape[0], -1.0)  # each sender's |v_i|, computed at its first pair
     k = 0
-    for j in range(e):
-        for d in range(2):
-            a, b = edges[j, d], edges[j, 1 - d]
-            if receive[b] and moving[a]:
-                if speed[a] < 0:
-                    speed[a] = np.hypot(vel[a, 0], vel[a, 1])
-                dist[k], cos[k] = _cosine(pts, vel, a, b, speed[a])
-                if cos[k] >= 0:
-                    s[k], r[k] = a, b
-                    k += 1
+    for j in range(items):
+        for i in range(per):
+            if rows:
+                n = nbr[j, i]
+                if not (n > j or n < 0):
+                    continue
+                e0, e1 = simp[j, (i + 1) % 3], simp[j, (i + 2) % 3]
+            else:
+                e0, e1 = edges[j, 0], edges[j, 1]
+            for d in range(2):
+                a = e0 if d == 0 else e1
+                b = e1 if d == 0 else e0
+                if receive[b] and moving[a] and \
+                        (pts[b, 0] - pts[a, 0]) * vel[a, 0] + (pts[b, 1] - pts[a, 1]) * vel[a, 1] > 0:
+                    if speed[a] < 0:
+                        speed[a] = np.hypot(vel[a, 0], vel[a, 1])
+                    dist[k], cos[k] = _cosine(pts, vel, a, b, speed[a])
+                    if cos[k] >= 0:
+                        s[k], r[k] = a, b
+                        k += 1
     return s[:k], r[:k], dist[:k], cos[:k]
 
 
