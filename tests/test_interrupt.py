@@ -24,8 +24,11 @@ CMD = [sys.executable, "-m", "topochannel.cli", "bench", "synthetic", "--seeds",
 def test_ctrl_c_keeps_finished_runs_and_the_command_resumes(tmp_path):
     out = tmp_path / "bench"
     runs = out / "runs.jsonl"
+    # The command starts with Ctrl-C's default action, as from a terminal: a shell without job control starts its
+    # background jobs with SIGINT ignored, and a Python started so keeps ignoring it (the test run from one did).
     proc = subprocess.Popen(CMD + ["--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env={**os.environ, "PYTHONUNBUFFERED": "1"})
+                            env={**os.environ, "PYTHONUNBUFFERED": "1"},
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and proc.poll() is None:
         if runs.exists() and runs.read_text().count("\n") >= 1:
