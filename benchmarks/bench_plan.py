@@ -13,9 +13,10 @@ Delaunay triangulation of the same points by the same backend, measured in the s
 the segments per plan, the share of plans with a path the ego can drive (``ok``: a plan that finds no channel is
 fast and fails) and the mean time per stage. Under each scene, channel-sequence's present mesh and searches (a
 search per segment, each mesh's wall tests included) over A*'s mean plan: the ratio to A* it would have if its
-transmission, events, predicted meshes, anchors and funnel cost nothing. Then, per method, the exponent of a
-power-law fit of p50 against the node count over the district scenes, and the peak memory (tracemalloc) of one
-channel-sequence plan on the largest scene. Compile time of the kernels is measured apart, by
+transmission, events, predicted meshes, anchors and funnel cost nothing; and its mean plan over its mean number of
+segments, against the same (a plan of K segments makes K searches where A* makes one). Then, per method, the
+exponent of a power-law fit of p50 against the node count over the district scenes, and the peak memory
+(tracemalloc) of one channel-sequence plan on the largest scene. Compile time of the kernels is measured apart, by
 ``benchmarks/bench_compile.py``.
 
 ``--loop 0.1`` times a planner in a 10 Hz loop instead: plan k is on the scene advanced by k periods (each node
@@ -79,7 +80,9 @@ def main() -> None:
                   f"{np.mean(segs):5.1f} {np.mean(usable):5.0%}  {stage_text(stages)}")
         cs, astar = rows["channel-sequence"][2], rows["astar"][2]
         searched = (np.mean(cs["triangulation"]) + np.mean(cs.get("search", 0.0))) / np.mean(astar["total"])
-        print(f"{'':<22} channel-sequence's present mesh and searches alone: {searched:.2f} times A*'s mean plan")
+        per_segment = np.mean(cs["total"]) / max(np.mean(rows["channel-sequence"][1]), 1.0) / np.mean(astar["total"])
+        print(f"{'':<22} channel-sequence's present mesh and searches alone: {searched:.2f} times A*'s mean plan; "
+              f"its mean plan per segment: {per_segment:.2f} times")
         if largest is None or nodes > largest[0]:
             largest = (nodes, items[0])
     for method, pts in p50s.items():
