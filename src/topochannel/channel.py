@@ -311,13 +311,24 @@ def _flood(nbr, blocked, source, target, stop, stops):
     return 0
 
 
-def _warm_carry(warm: tuple[tuple[float, Mesh], ...], t: float, at: np.ndarray, radii: np.ndarray) -> Mesh | None:
-    """The warm mesh nearest ``t`` s (the first of those as near), carried to the positions ``at``; None where none
-    is within :data:`WARM_GAP` or the carry does not apply."""
-    when, src = min(warm, key=lambda w: abs(w[0] - t))
-    if not abs(when - t) <= WARM_GAP:
+def _nearest_warm(warm: tuple[tuple[float, Mesh], ...], t: float) -> Mesh | None:
+    """The warm mesh nearest ``t`` s (the first of those as near); None where none is within :data:`WARM_GAP`."""
+    if not warm:
         return None
-    return src.carried_to(at, radii)
+    when, src = min(warm, key=lambda w: abs(w[0] - t))
+    return src if abs(when - t) <= WARM_GAP else None
+
+
+def _warm_carry(warm: tuple[tuple[float, Mesh], ...], t: float, at: np.ndarray, radii: np.ndarray) -> Mesh | None:
+    """The warm mesh nearest ``t`` s carried to the positions ``at``; None where none is within :data:`WARM_GAP` or
+    the carry does not apply."""
+    src = _nearest_warm(warm, t)
+    return None if src is None else src.carried_to(at, radii)
+
+
+def _worth(hood: Neighbourhood, n_points: int) -> Neighbourhood | None:
+    """``hood`` where it holds at most :data:`topochannel.partial.MAX_SHARE` of the ``n_points`` nodes, else None."""
+    return hood if len(hood.nodes) <= MAX_SHARE * n_points else None
 
 
 def _neighbourhood(mesh: Mesh, ch: Channel, start: np.ndarray, goal: np.ndarray, points: np.ndarray,
@@ -345,8 +356,7 @@ def _neighbourhood(mesh: Mesh, ch: Channel, start: np.ndarray, goal: np.ndarray,
     nbr = mesh.neighbors  # the hull's rows, column by column (``any(axis=1)`` on (T, 3) is 8 times slower)
     hull = (nbr[:, 0] < 0) | (nbr[:, 1] < 0) | (nbr[:, 2] < 0)
     keep = np.concatenate([mesh.walls.ravel(), mesh.simplices[hull].ravel()])
-    hood = neighbourhood(points, velocities, np.concatenate([lo, hi]), 0.0, until, keep)
-    return hood if len(hood.nodes) <= MAX_SHARE * len(points) else None
+    return _worth(neighbourhood(points, velocities, np.concatenate([lo, hi]), 0.0, until, keep), len(points))
 
 
 def _grown(hood: Neighbourhood, mesh: PartialMesh, rows: np.ndarray, points: np.ndarray,
@@ -372,8 +382,7 @@ def _grown(hood: Neighbourhood, mesh: PartialMesh, rows: np.ndarray, points: np.
     box[2:] += step * (np.nanmax(hi, axis=0) > box[2:])
     if np.array_equal(box, hood.box):  # nothing past a side (flat triangles): grow every way
         box += np.array([-step, -step, step, step])
-    grown = neighbourhood(points, velocities, box, hood.since, hood.until, hood.keep, hood.nodes)
-    return grown if len(grown.nodes) <= MAX_SHARE * len(points) else None
+    return _worth(neighbourhood(points, velocities, box, hood.since, hood.until, hood.keep, hood.nodes), len(points))
 
 
 def _later(hood: Neighbourhood, t: float, points: np.ndarray, velocities: np.ndarray,
@@ -381,21 +390,15 @@ def _later(hood: Neighbourhood, t: float, points: np.ndarray, velocities: np.nda
     """``hood``'s box and kept nodes for the span from ``t`` s on (:data:`topochannel.partial.SPAN` more, or to
     the horizon), for the predicted meshes past its own; None where it would hold more than
     :data:`topochannel.partial.MAX_SHARE` of the nodes."""
-    later = neighbourhood(points, velocities, hood.box, t, min(t + SPAN, cfg.horizon), hood.keep)
-    return later if len(later.nodes) <= MAX_SHARE * len(points) else None
+    return _worth(neighbourhood(points, velocities, hood.box, t, min(t + SPAN, cfg.horizon), hood.keep), len(points))
 
 
 def _warm_partial(warm: tuple[tuple[float, PartialMesh], ...], hood: Neighbourhood, t: float, points: np.ndarray,
                   velocities: np.ndarray, radii: np.ndarray) -> PartialMesh | None:
     """The last cycle's partial mesh of ``hood``'s nodes nearest ``t`` s (the first of those as near), carried to
     this plan's positions at ``t``; None where none is within :data:`WARM_GAP` or the carry does not apply."""
-    mine = [w for w in warm if w[1].neighbourhood.nodes is hood.nodes]
-    if not mine:
-        return None
-    when, src = min(mine, key=lambda w: abs(w[0] - t))
-    if not abs(when - t) <= WARM_GAP:
-        return None
-    return src.carried(points, velocities, radii, t, hood)
+    src = _nearest_warm(tuple(w for w in warm if w[1].neighbourhood.nodes is hood.nodes), t)
+    return None if src is None else src.carried(points, velocities, radii, t, hood)
 
 
 def _search(mesh, start, goal, start_tri, goal_tri, strategy, cfg, extra, clock):
@@ -567,6 +570,13 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         clock.add("prediction", t0)
         return m
 
+    def goes_on(m: Mesh, t: float) -> Mesh:
+        """``m``, predicted for ``t``, as the mesh the plan goes on in: the last whole mesh too where it is one."""
+        nonlocal whole, whole_time
+        if not isinstance(m, PartialMesh):
+            whole, whole_time = m, t
+        return m
+
     built: dict[float, Mesh] = {}
 
     def decided(t: float, nodes: np.ndarray) -> tuple[Mesh, bool]:
@@ -613,8 +623,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         start_tri = int(mesh.locate(start)) if anchor is None else mesh.find_triangle(anchor)
         partial = isinstance(mesh, PartialMesh)
         if start_tri < 0 and partial:
-            mesh = whole = whole_at(mesh_time)
-            whole_time = mesh_time
+            mesh = goes_on(whole_at(mesh_time), mesh_time)
             continue
         if start_tri < 0:
             # The empty-circle test said the anchor survives, a mesh made by Qhull (not exact) says not.
@@ -637,8 +646,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
                 mesh = build(mesh_time)
                 continue
             hood = None  # the route leaves every neighbourhood worth a partial mesh: whole meshes from here on
-            mesh = whole = whole_at(mesh_time)
-            whole_time = mesh_time
+            mesh = goes_on(whole_at(mesh_time), mesh_time)
             continue
         res.expansions += spent
         if ch is None:
@@ -691,9 +699,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
                 if found:
                     mesh_time = t_later
                     mesh.end_chain()
-                    mesh = later
-                    if not isinstance(mesh, PartialMesh):
-                        whole, whole_time = mesh, mesh_time
+                    mesh = goes_on(later, mesh_time)
                     continue
             emit(len(ids) - 1, mesh_time + float(etas[-1]), goal, ev)
             res.status = PlanStatus.STALLED
@@ -750,9 +756,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         nxt = built.pop(t_next, None)
         nxt = build(t_next) if nxt is None else nxt
         mesh.end_chain()  # no more moves from it: what it kept for them would only hold memory in the plan
-        mesh = nxt
+        mesh = goes_on(nxt, t_next)
         t_seg, mesh_time = tau, t_next
-        if not isinstance(mesh, PartialMesh):
-            whole, whole_time = mesh, mesh_time
         built.clear()
         start, anchor = subgoal, ids[k]

@@ -21,6 +21,7 @@ import numpy as np
 from ._jit import jit, jit_inline
 from .errors import MeshError
 from .mesh import Mesh
+from .scene import _first_duplicate
 
 __all__ = ["Neighbourhood", "PartialMesh", "circumcircles", "neighbourhood", "reused"]
 
@@ -67,23 +68,13 @@ class Neighbourhood:
         try:
             local = Mesh(at[self.nodes], radii[self.nodes], backend=backend)
         except MeshError as exc:  # its message numbers the neighbourhood's nodes: name the scene's
-            same = _coinciding(at[self.nodes])
+            same = _first_duplicate(at[self.nodes])
             if same is None:
                 raise MeshError(f"the predicted mesh at t={t:.6g} s of {len(self.nodes)} nodes near the route: "
                                 f"{exc}") from None
             raise MeshError(f"triangulation of the nodes near the route at t={t:.6g} s failed: nodes "
                             f"{int(self.nodes[same[0]])} and {int(self.nodes[same[1]])} coincide") from None
         return PartialMesh(at, radii, walls, backend, self, t, local)
-
-
-def _coinciding(points: np.ndarray) -> tuple[int, int] | None:
-    """Two rows of ``points`` (K, 2) that are equal, the lower first; None where none are."""
-    order = np.lexsort((points[:, 1], points[:, 0]))
-    same = np.flatnonzero((points[order[1:]] == points[order[:-1]]).all(axis=1))
-    if not len(same):
-        return None
-    a, b = sorted((int(order[same[0]]), int(order[same[0] + 1])))
-    return a, b
 
 
 def reused(last: Neighbourhood, base: np.ndarray, velocities: np.ndarray, since: float,
