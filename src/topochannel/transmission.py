@@ -206,15 +206,28 @@ def _edge_pairs(pts, vel, edges, simp, nbr, receive):
     row."""
     rows = edges.shape[0] == 0
     items, per = (simp.shape[0], 3) if rows else (edges.shape[0], 1)
-    size = 2 * items * per
+    moving = (vel[:, 0] != 0) | (vel[:, 1] != 0)
+    # The rows (or edges) with a moving node, first: most have none, and the pairs' arrays are sized by the rest
+    # (a bound of six per row; allocating them for every row cost more than the pairs).
+    keep = np.empty(items, dtype=np.int64)
+    count = 0
+    if rows:
+        for j in range(items):
+            keep[count] = j
+            count += moving[simp[j, 0]] | moving[simp[j, 1]] | moving[simp[j, 2]]
+    else:
+        for j in range(items):
+            keep[count] = j
+            count += moving[edges[j, 0]] | moving[edges[j, 1]]
+    size = 2 * count * per
     s = np.empty(size, dtype=np.int64)
     r = np.empty(size, dtype=np.int64)
     dist = np.empty(size)
     cos = np.empty(size)
-    moving = (vel[:, 0] != 0) | (vel[:, 1] != 0)
     speed = np.full(vel.shape[0], -1.0)  # each sender's |v_i|, computed at its first pair
     k = 0
-    for j in range(items):
+    for q in range(count):
+        j = keep[q]
         for i in range(per):
             if rows:
                 n = nbr[j, i]
