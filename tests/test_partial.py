@@ -345,3 +345,63 @@ def test_circumcircles_by_hand():
     assert out[0] == pytest.approx([1.0, 1.0, np.sqrt(2.0)])  # a right angle: the hypotenuse's midpoint
     assert np.isnan(out[1]).all() and np.isnan(out[2]).all()  # clockwise; flat (three on the x axis)
     assert out[3] == pytest.approx([1.0, 0.0, 1.0])  # the right angle at (1, 1)
+
+
+def test_a_warm_neighbourhood_is_taken_where_its_box_holds_the_new_one_and_a_mesh_is_near():
+    # Two neighbourhoods of the last cycle (a small box, then a large one, for [0, 1] s) of still nodes, each with
+    # a partial mesh at its time; one more node walks into the large box at 1.6 s. A box inside the large one only
+    # takes the large one, over [0, 1.2] s; over [0, 2] s cut short before that node comes in, and only where no
+    # time is asked for; where one is, only if a mesh of it lies within WARM_GAP of it. A box past both takes none.
+    base, _, corners = _nodes(7, 250, False)
+    base = np.vstack([base, [[3.4, 15.0]]])
+    vel = np.zeros_like(base)
+    vel[-1] = [1.0, 0.0]
+    radii, walls = np.zeros(len(base)), np.empty((0, 2), np.int64)
+    small = neighbourhood(base, vel, np.array([10.0, 10.0, 16.0, 16.0]), 0.0, 1.0, corners)
+    large = neighbourhood(base, vel, np.array([5.0, 5.0, 25.0, 25.0]), 0.0, 1.0, corners)
+    assert len(base) - 1 not in large.nodes
+    warm = ((0.2, small.mesh_at(base, vel, radii, walls, 0.2, "incremental")),
+            (0.9, large.mesh_at(base, vel, radii, walls, 0.9, "incremental")))
+    later = base + vel * 0.1  # the next cycle: the same motion; the node comes in 1.5 s after it
+    lo, hi = np.array([6.0, 6.0]), np.array([20.0, 20.0])
+    for at in (None, 1.1):
+        got = channel._warm_hood(warm, lo, hi, later, vel, 0.0, 1.2, at)
+        assert got is not None and got.nodes is large.nodes and got.until == 1.2
+    cut = channel._warm_hood(warm, lo, hi, later, vel, 0.0, 2.0)
+    assert cut is not None and cut.nodes is large.nodes and 1.4 < cut.until < 1.5
+    assert channel._warm_hood(warm, lo, hi, later, vel, 0.0, 2.0, 1.1) is None  # not over the whole span
+    assert channel._warm_hood(warm, lo, hi, later, vel, 0.0, 1.2, 0.2) is None  # no mesh of it near 0.2 s
+    inner = channel._warm_hood(warm, np.array([11.0, 11.0]), np.array([15.0, 15.0]), later, vel, 0.0, 1.0, 0.3)
+    assert inner is not None and inner.nodes is small.nodes
+    assert channel._warm_hood(warm, lo - 5.0, hi, later, vel, 0.0, 1.0) is None  # past both boxes
+    assert channel._warm_hood((), lo, hi, later, vel, 0.0, 1.0) is None
+
+
+@pytest.mark.parametrize("seed", [3, 4])
+def test_a_loop_takes_later_and_grown_neighbourhoods_from_the_last_cycle(monkeypatch, seed):
+    # On these districts a plan's later searches leave the first neighbourhood (grown ones) or its span (later
+    # ones); the next cycle's plan takes the last cycle's where it holds, and carries a mesh of it.
+    later, grown, carried = _spy(monkeypatch, "_later"), _spy(monkeypatch, "_grown"), []
+    real = PartialMesh.carried
+
+    def spy(self, base, velocities, radii, t, hood):
+        out = real(self, base, velocities, radii, t, hood)
+        if out is not None:
+            carried.append(hood)
+        return out
+
+    monkeypatch.setattr(PartialMesh, "carried", spy)
+    scene, ego, goal = district_scene(5000, seed)
+    last, taken = None, 0
+    for k in range(3):
+        del later[:], grown[:], carried[:]
+        here = tc.Scene(scene.positions_at(0.1 * k), scene.velocities, scene.radii, scene.kind_codes,
+                        area=scene.area, walls=scene.walls)
+        p = tc.plan(here, ego, goal, method="channel-sequence", previous=last)
+        if last is not None:
+            before = {id(m.neighbourhood.nodes) for _, m in last.predicted if isinstance(m, PartialMesh)}
+            for hood in (h for h in later + grown if h is not None and id(h.nodes) in before):
+                taken += 1
+                assert any(c is hood for c in carried)
+        last = p
+    assert taken > 0

@@ -326,6 +326,26 @@ def _warm_carry(warm: tuple[tuple[float, Mesh], ...], t: float, at: np.ndarray, 
     return None if src is None else src.carried_to(at, radii)
 
 
+def _warm_hood(warm: tuple[tuple[float, PartialMesh], ...], lo: np.ndarray, hi: np.ndarray, points: np.ndarray,
+               velocities: np.ndarray, since: float, until: float, at: float | None = None) -> Neighbourhood | None:
+    """The first of the last cycle's neighbourhoods (those of the partial meshes ``warm``, in the order it made
+    them) whose box holds the box from ``lo`` to ``hi`` (m) but for :data:`REUSE_SLACK` and whose nodes hold every
+    node whose path meets it over [``since``, ``until``] s (:func:`topochannel.partial.reused`), as one of this
+    plan's: its partial meshes can be carried into this plan's. With ``at`` (s), only those with a mesh within
+    :data:`WARM_GAP` of it, held over the whole span (not a shorter one). None where none does."""
+    tried: set[int] = set()
+    for when, m in warm:
+        last = m.neighbourhood
+        if id(last.nodes) in tried or (at is not None and abs(when - at) > WARM_GAP):
+            continue
+        tried.add(id(last.nodes))
+        if (lo >= last.box[:2] - REUSE_SLACK).all() and (hi <= last.box[2:] + REUSE_SLACK).all():
+            again = reused(last, points, velocities, since, until)
+            if again is not None and (at is None or again.until >= until):
+                return again
+    return None
+
+
 def _worth(hood: Neighbourhood, n_points: int) -> Neighbourhood | None:
     """``hood`` where it holds at most :data:`topochannel.partial.MAX_SHARE` of the ``n_points`` nodes, else None."""
     return hood if len(hood.nodes) <= MAX_SHARE * n_points else None
@@ -347,12 +367,9 @@ def _neighbourhood(mesh: Mesh, ch: Channel, start: np.ndarray, goal: np.ndarray,
     near = mesh.points[np.unique(mesh.simplices[ch.reached])]
     lo = np.minimum(near.min(axis=0), np.minimum(start, goal)) - MARGIN
     hi = np.maximum(near.max(axis=0), np.maximum(start, goal)) + MARGIN
-    if warm:
-        last = warm[0][1].neighbourhood
-        if (lo >= last.box[:2] - REUSE_SLACK).all() and (hi <= last.box[2:] + REUSE_SLACK).all():
-            again = reused(last, points, velocities, 0.0, until)
-            if again is not None:
-                return again
+    again = _warm_hood(warm, lo, hi, points, velocities, 0.0, until)
+    if again is not None:
+        return again
     nbr = mesh.neighbors  # the hull's rows, column by column (``any(axis=1)`` on (T, 3) is 8 times slower)
     hull = (nbr[:, 0] < 0) | (nbr[:, 1] < 0) | (nbr[:, 2] < 0)
     keep = np.concatenate([mesh.walls.ravel(), mesh.simplices[hull].ravel()])
@@ -360,11 +377,12 @@ def _neighbourhood(mesh: Mesh, ch: Channel, start: np.ndarray, goal: np.ndarray,
 
 
 def _grown(hood: Neighbourhood, mesh: PartialMesh, rows: np.ndarray, points: np.ndarray,
-           velocities: np.ndarray) -> Neighbourhood | None:
+           velocities: np.ndarray, warm: tuple[tuple[float, PartialMesh], ...] = ()) -> Neighbourhood | None:
     """``hood`` grown toward the triangles ``rows`` of its partial mesh ``mesh`` (-1 for none) that a search would
     have read and the mesh does not vouch for: each side of the box past which such a triangle's centroid lies
     (its circumcircle, for a triangle inside the box) moves out by twice :data:`topochannel.partial.MARGIN` (every
-    side, where none lies past one). None where no row is such, or where the neighbourhood would hold more than
+    side, where none lies past one): the last cycle's of those in ``warm`` that holds that box over the span, where
+    one does (:func:`_warm_hood`). None where no row is such, or where the neighbourhood would hold more than
     :data:`topochannel.partial.MAX_SHARE` of the nodes."""
     rows = rows[rows >= 0]
     rows = rows[~mesh.certified[rows]]
@@ -382,15 +400,23 @@ def _grown(hood: Neighbourhood, mesh: PartialMesh, rows: np.ndarray, points: np.
     box[2:] += step * (np.nanmax(hi, axis=0) > box[2:])
     if np.array_equal(box, hood.box):  # nothing past a side (flat triangles): grow every way
         box += np.array([-step, -step, step, step])
+    again = _warm_hood(warm, box[:2], box[2:], points, velocities, hood.since, hood.until, mesh.time)
+    if again is not None:
+        return again
     return _worth(neighbourhood(points, velocities, box, hood.since, hood.until, hood.keep, hood.nodes), len(points))
 
 
-def _later(hood: Neighbourhood, t: float, points: np.ndarray, velocities: np.ndarray,
-           cfg: PlannerConfig) -> Neighbourhood | None:
+def _later(hood: Neighbourhood, t: float, points: np.ndarray, velocities: np.ndarray, cfg: PlannerConfig,
+           warm: tuple[tuple[float, PartialMesh], ...] = ()) -> Neighbourhood | None:
     """``hood``'s box and kept nodes for the span from ``t`` s on (:data:`topochannel.partial.SPAN` more, or to
-    the horizon), for the predicted meshes past its own; None where it would hold more than
+    the horizon), for the predicted meshes past its own: the last cycle's of those in ``warm`` that holds that box
+    over that span, where one does (:func:`_warm_hood`). None where it would hold more than
     :data:`topochannel.partial.MAX_SHARE` of the nodes."""
-    return _worth(neighbourhood(points, velocities, hood.box, t, min(t + SPAN, cfg.horizon), hood.keep), len(points))
+    until = min(t + SPAN, cfg.horizon)
+    again = _warm_hood(warm, hood.box[:2], hood.box[2:], points, velocities, t, until, t)
+    if again is not None:
+        return again
+    return _worth(neighbourhood(points, velocities, hood.box, t, until, hood.keep), len(points))
 
 
 def _warm_partial(warm: tuple[tuple[float, PartialMesh], ...], hood: Neighbourhood, t: float, points: np.ndarray,
@@ -552,7 +578,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         nonlocal hood, spent_hoods
         if hood is not None and t > hood.until and t <= cfg.horizon and not spent_hoods:
             t0 = time.perf_counter()
-            later = _later(hood, t, points, velocities, cfg)
+            later = _later(hood, t, points, velocities, cfg, warm_partial)
             clock.add("prediction", t0)
             hood, spent_hoods = (hood, True) if later is None else (later, False)
         if hood is None or not (0.0 < t and hood.holds(t)):
@@ -638,7 +664,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
             t0 = time.perf_counter()
             unsure = np.array([left]) if left >= 0 else (mesh.neighbors[ch.triangles].ravel() if ch is not None
                                                           else np.empty(0, dtype=np.intp))
-            grown = _grown(hood, mesh, unsure, points, velocities) if growths < MAX_GROWTHS else None
+            grown = _grown(hood, mesh, unsure, points, velocities, warm_partial) if growths < MAX_GROWTHS else None
             growths += 1
             clock.add("prediction", t0)
             if grown is not None:
