@@ -13,11 +13,6 @@ from __future__ import annotations
 from topochannel.examples import district_scene, road_scene
 
 
-def district(n_nodes: int, seed: int):
-    """The ``road`` scene of ``seed`` set among about ``n_nodes`` nodes (see the module notes)."""
-    return district_scene(n_nodes, seed)
-
-
 def make(name: str, seed: int):
     """(scene, ego, goal) of the named scene for one seed."""
     if name == "synthetic":
@@ -25,5 +20,5 @@ def make(name: str, seed: int):
     if name == "road":
         return road_scene(seed, n_pedestrians=55, length=100.0, width=10.0, spacing=0.6)
     if name.startswith("district-"):
-        return district(int(name.split("-", 1)[1]), seed)
+        return district_scene(int(name.split("-", 1)[1]), seed)
     raise ValueError(f"unknown scene {name!r}: use synthetic, road or district-N")
