@@ -144,6 +144,20 @@ def test_four_cocircular_nodes_give_an_event_at_the_start_time():
             assert sorted(a.triangles[-1].tolist()) == sorted(b.triangles[0].tolist())
 
 
+def test_rows_of_still_boundary_nodes_give_no_event():
+    """The road's two rows of still boundary nodes make nearly co-circular rectangles wherever no pedestrian is
+    near (their x positions agree but for the last bits). Rounding once put the far corner of one inside the circle
+    of the other three, an event at t = 0 that never happens: this plan stopped ``stalled`` with its whole channel
+    as one segment, and its funnel failed. Every event of a plan now has a moving node among its four."""
+    scene, ego, goal = road_scene(2, n_pedestrians=55, length=100.0, width=10.0, spacing=0.6)
+    p = tc.plan(scene, ego, goal)
+    assert p.ok and p.status != tc.PlanStatus.STALLED and len(p.segments) > 1
+    for seg in p.segments:
+        if seg.event is not None:
+            tri = seg.mesh.simplices[seg.event.triangle]
+            assert p.velocities[np.append(tri, seg.event.vertex)].any()
+
+
 # --- the ego and the goal ---------------------------------------------------------------------------------------
 
 def _pedestrian_on_road(scene):

@@ -350,3 +350,84 @@ def test_bernstein_bound_gives_no_verdict_where_the_powers_of_the_window_are_sub
     assert not _settled(*coef, t_end)
     got = first_inside_exact(coef[None], np.array([t_end]))[0]
     assert np.isfinite(got) and got == _first_positive(coef.copy(), t_end, workspace())
+
+
+# --- nearly co-circular quads of still nodes ----------------------------------------------------------------
+# Two rows of still boundary nodes, 10 m apart, whose x positions agree but for the last bits (as the built-in
+# road's rows come out of np.linspace): the rectangle is nearly co-circular. The exact in-circle value of the quad
+# is -1.9e-14 (outside: the mesh is Delaunay), its float constant term +1.9e-14.
+ROWS = np.array([[3.3793103448275863, 0.0], [3.9770114942528734, 0.0], [3.379310344827587, 10.0],
+                 [3.977011494252878, 10.0]])
+
+
+def _exact_incircle(a, b, c, d) -> Fraction:
+    rows = [(Fraction(x) - Fraction(d[0]), Fraction(y) - Fraction(d[1])) for x, y in (a, b, c)]
+    (ax, ay), (bx, by), (cx, cy) = rows
+    la, lb, lc = ax * ax + ay * ay, bx * bx + by * by, cx * cx + cy * cy
+    return ax * (by * lc - lb * cy) - ay * (bx * lc - lb * cx) + la * (bx * cy - by * cx)
+
+
+def _quad_channel(pts):
+    """The mesh of four nodes, and the channel (the triangle opposite node 3 first, then the other) that tests
+    node 3 against the triangle of nodes 0, 1, 2 (or the pair the tie rule made)."""
+    mesh = Mesh(pts, np.zeros(len(pts)))
+    far = int(np.flatnonzero((mesh.simplices == 3).any(axis=1))[0])  # a triangle with node 3
+    other = int(mesh.neighbors[far][mesh.neighbors[far] >= 0][0])
+    return mesh, np.array([far, other])
+
+
+def test_a_still_quad_that_rounding_puts_inside_is_no_event():
+    mesh, channel = _quad_channel(ROWS)
+    tri = mesh.simplices[channel[1]]
+    d = int(np.setdiff1d(mesh.simplices[channel[0]], tri)[0])
+    a, b, c = (mesh.points[i] for i in tri)
+    assert _exact_incircle(a, b, c, mesh.points[d]) < 0  # Delaunay, exactly
+    zero = np.zeros((1, 2))
+    coef = incircle_polynomial(a[None], zero, b[None], zero, c[None], zero, mesh.points[d][None], zero)
+    assert coef[0, 0] > 0 and not coef[0, 1:].any()  # rounding says inside, for ever
+    vel = np.zeros_like(mesh.points)
+    for mode in ("exact", "sampled"):
+        assert predict_event(mesh, channel, np.array([0.0, 5.0]), vel, mode, 0.1) is None
+        assert np.isinf(triangle_event_time(mesh, channel[1], 5.0, vel, mode))
+    assert np.isinf(quad_event_times(mesh, tri[None], np.array([d]), np.array([5.0]), vel, mesh_quads=True)[0])
+
+
+@pytest.mark.parametrize("outward, due", [(1.0, False), (-1.0, True)])
+def test_a_nearly_cocircular_quad_moving_in_flips_at_once_and_moving_out_never(outward, due):
+    """Node 3 of the rounded rectangle moves away from the circle of the other three (no event) or into it (an
+    event at once: its exact in-circle value, -1.9e-14, is gone in femtoseconds)."""
+    mesh, channel = _quad_channel(ROWS)
+    vel = np.zeros_like(mesh.points)
+    vel[3] = (0.0, 0.5 * outward)  # up, out of the circle through nodes 0-2; down, into it
+    ev = predict_event(mesh, channel, np.array([0.0, 5.0]), vel, "exact")
+    if due:
+        assert ev is not None and ev.vertex in (0, 3) and 0.0 <= ev.time <= 1e-9
+    else:
+        assert ev is None
+
+
+@settings(derandomize=True, max_examples=150, deadline=None)
+@given(st.integers(2, 12), st.floats(0.2, 2.0), st.floats(2.0, 20.0), st.floats(-1e3, 1e3),
+       st.lists(st.integers(-3, 3), min_size=24, max_size=24), st.integers(0, 2**31 - 1))
+def test_a_mesh_of_still_nodes_has_no_event_on_any_channel(n, spacing, width, offset, ulps, seed):
+    """Two rows of still nodes whose x positions agree but for a few units in the last place (every quad across
+    the rows nearly or exactly co-circular), plus scattered still nodes: nothing moves, so no channel through the
+    mesh sees an event, in either mode."""
+    x = offset + spacing * np.arange(n)
+    rows = np.vstack([np.column_stack([x, np.zeros(n)]), np.column_stack([x, np.full(n, width)])])
+    for i, k in enumerate(ulps[: 2 * n]):
+        for _ in range(abs(k)):
+            rows[i, 0] = np.nextafter(rows[i, 0], math.copysign(math.inf, k))
+    rng = np.random.default_rng(seed)
+    inner = np.column_stack([rng.uniform(x[0], x[-1], 3), rng.uniform(0.5, width - 0.5, 3)])
+    mesh = Mesh(np.vstack([rows, inner]), np.zeros(2 * n + 3))
+    walk = [int(rng.integers(mesh.n_triangles))]
+    for _ in range(12):  # a channel: a walk through neighbouring triangles
+        nb = mesh.neighbors[walk[-1]]
+        nb = nb[(nb >= 0) & ~np.isin(nb, walk)]
+        if not len(nb):
+            break
+        walk.append(int(rng.choice(nb)))
+    vel = np.zeros_like(mesh.points)
+    for mode in ("exact", "sampled"):
+        assert predict_event(mesh, np.array(walk), np.linspace(0.0, 8.0, len(walk)), vel, mode, 0.5) is None

@@ -8,6 +8,11 @@ triangle's moving vertices. Two modes:
 - ``exact``: under linear motion the in-circle determinant is a polynomial of degree at most 4 in time; the event
   is its first root after which it is positive.
 
+A mesh is exactly Delaunay at its time, so a vertex opposite one of its triangles is never inside that triangle's
+circle at time 0. The float constant term of a nearly co-circular quad's polynomial can still come out above 0 (the
+road's rows of still boundary nodes make such quads: 1.9e-14 where the exact value is -1.9e-14), which would be an
+event at time 0 that never happens; for the mesh's own quads that term is taken as at most 0 (:func:`_at_most_zero`).
+
 Times here are relative to the mesh's time.
 """
 
@@ -116,7 +121,7 @@ def channel_quads(mesh: Mesh, triangles: np.ndarray):
 
 def quad_event_times(mesh: Mesh, tri: np.ndarray, opp: np.ndarray, t_end: np.ndarray,
                      velocities: np.ndarray | None, mode: str = "exact", resolution: float = 0.1,
-                     positions_at=None) -> np.ndarray:
+                     positions_at=None, mesh_quads: bool = False) -> np.ndarray:
     """First time in [0, t_end] at which each vertex ``opp`` enters the circumcircle of triangle ``tri``; inf if
     never.
 
@@ -134,6 +139,9 @@ def quad_event_times(mesh: Mesh, tri: np.ndarray, opp: np.ndarray, t_end: np.nda
     resolution : float, s
     positions_at : callable(t) -> (M, 2), optional
         Positions for the sampled mode; default linear motion with ``velocities``.
+    mesh_quads : bool
+        Whether each ``opp`` is opposite its triangle across an edge of ``mesh`` (and ``tri`` are mesh triangles):
+        the quads are then Delaunay at time 0, and in the exact mode a constant term rounded above 0 is taken as 0.
     """
     check_option("event_mode", mode, EVENT_MODES)
     if mode == "exact":
@@ -144,6 +152,8 @@ def quad_event_times(mesh: Mesh, tri: np.ndarray, opp: np.ndarray, t_end: np.nda
             coef = incircle_polynomial(p[tri[:, 0]], v[tri[:, 0]], p[tri[:, 1]], v[tri[:, 1]],
                                        p[tri[:, 2]], v[tri[:, 2]], p[opp], v[opp])
         _check_finite(coef)
+        if mesh_quads:
+            coef[:, 0] = np.minimum(coef[:, 0], 0.0)
         return first_inside_exact(coef, t_end)
     if positions_at is None:
         vel = np.asarray(velocities, dtype=float)
@@ -161,7 +171,8 @@ def triangle_event_time(mesh: Mesh, triangle: int, t_end: float, velocities: np.
     if len(opp) == 0:
         return float("inf")
     tri = np.repeat(mesh.simplices[triangle][None], len(opp), axis=0)
-    times = quad_event_times(mesh, tri, opp, np.full(len(opp), float(t_end)), velocities, mode, resolution)
+    times = quad_event_times(mesh, tri, opp, np.full(len(opp), float(t_end)), velocities, mode, resolution,
+                             mesh_quads=True)
     return float(times.min())
 
 
@@ -210,7 +221,7 @@ def predict_event(mesh: Mesh, triangles: np.ndarray, etas: np.ndarray, velocitie
     if len(idx) == 0:
         return None
     times = quad_event_times(mesh, mesh.simplices[triangles[idx]], opp, np.asarray(etas, dtype=float)[idx],
-                             velocities, mode, resolution, positions_at)
+                             velocities, mode, resolution, positions_at, mesh_quads=True)
     hit = np.isfinite(times)
     if not hit.any():
         return None
@@ -218,6 +229,13 @@ def predict_event(mesh: Mesh, triangles: np.ndarray, etas: np.ndarray, velocitie
     sel = np.flatnonzero(hit & (idx == m))
     best = sel[np.argmin(times[sel])]
     return Event(float(times[best]), m, int(triangles[m]), int(opp[best]))
+
+
+@jit
+def _at_most_zero(c0):
+    """A mesh quad's constant term (its in-circle value at the mesh's time): at most 0, the mesh being exactly
+    Delaunay then; a float value above 0 is rounding (see the module's notes)."""
+    return min(c0, 0.0)
 
 
 @jit
@@ -241,6 +259,7 @@ def _first_channel_event(p, v, tri, opp, etas):
             for j in range(5):
                 if not np.isfinite(coef[j]):
                     return -1, -1, np.inf, False
+            coef[0] = _at_most_zero(coef[0])
             t = _first_inside(coef, etas[m], ws)
             if t < best:
                 best, slot = t, i
