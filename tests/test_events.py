@@ -368,8 +368,8 @@ def _exact_incircle(a, b, c, d) -> Fraction:
 
 
 def _quad_channel(pts):
-    """The mesh of four nodes, and the channel (the triangle opposite node 3 first, then the other) that tests
-    node 3 against the triangle of nodes 0, 1, 2 (or the pair the tie rule made)."""
+    """The mesh of four nodes and a channel of its two triangles: first the one with node 3 (the ego's, skipped),
+    then the other, tested against the node across their shared edge."""
     mesh = Mesh(pts, np.zeros(len(pts)))
     far = int(np.flatnonzero((mesh.simplices == 3).any(axis=1))[0])  # a triangle with node 3
     other = int(mesh.neighbors[far][mesh.neighbors[far] >= 0][0])
@@ -381,6 +381,7 @@ def test_a_still_quad_that_rounding_puts_inside_is_no_event():
     tri = mesh.simplices[channel[1]]
     d = int(np.setdiff1d(mesh.simplices[channel[0]], tri)[0])
     a, b, c = (mesh.points[i] for i in tri)
+    assert d == 3 and sorted(tri.tolist()) == [0, 1, 2]  # the diagonal 1-2: node 3 outside the circle of 0, 1, 2
     assert _exact_incircle(a, b, c, mesh.points[d]) < 0  # Delaunay, exactly
     zero = np.zeros((1, 2))
     coef = incircle_polynomial(a[None], zero, b[None], zero, c[None], zero, mesh.points[d][None], zero)
@@ -401,7 +402,7 @@ def test_a_nearly_cocircular_quad_moving_in_flips_at_once_and_moving_out_never(o
     vel[3] = (0.0, 0.5 * outward)  # up, out of the circle through nodes 0-2; down, into it
     ev = predict_event(mesh, channel, np.array([0.0, 5.0]), vel, "exact")
     if due:
-        assert ev is not None and ev.vertex in (0, 3) and 0.0 <= ev.time <= 1e-9
+        assert ev is not None and ev.vertex == 3 and 0.0 <= ev.time <= 1e-9
     else:
         assert ev is None
 
