@@ -1,4 +1,6 @@
-"""Hand-built scenes shared by several test files."""
+"""Hand-built scenes and exact oracles shared by several test files."""
+
+from fractions import Fraction
 
 import numpy as np
 
@@ -57,3 +59,19 @@ def check_valid_mesh(mesh, points=None) -> None:
     assert np.all(sign <= 0)
     ends = np.maximum(s[t, (i + 1) % 3], s[t, (i + 2) % 3])
     assert np.all(ends[sign == 0] < np.maximum(s[t, i], opp[t, i])[sign == 0])
+
+
+def _det(m):
+    if len(m) == 1:
+        return m[0][0]
+    return sum((-1) ** j * m[0][j] * _det([row[:j] + row[j + 1:] for row in m[1:]]) for j in range(len(m)))
+
+
+def exact_incircle(a, b, c, d) -> int:
+    """Sign of the 4x4 lifted determinant [x, y, x^2 + y^2, 1] in rationals (positive: d inside ccw abc)."""
+    rows = []
+    for p in (a, b, c, d):
+        x, y = Fraction(float(p[0])), Fraction(float(p[1]))
+        rows.append([x, y, x * x + y * y, Fraction(1)])
+    det = _det(rows)
+    return (det > 0) - (det < 0)

@@ -19,6 +19,8 @@ from topochannel.events import (
 from topochannel.mesh import Mesh
 from topochannel.predicates import incircle
 
+from helpers import exact_incircle
+
 # --- one triangle, one node moving into its circumcircle ----------------------------------------------------
 # Triangle a = (-1, 0), b = (1, 0), c = (0, 1): circumcentre (0, 0), radius 1. Node d starts at (2, -2) and
 # moves at (-0.5, 0.3) m/s: |d(t)|^2 = 1 gives 0.34 t^2 - 3.2 t + 7 = 0, entering at t = (3.2 - sqrt(0.72)) /
@@ -360,13 +362,6 @@ ROWS = np.array([[3.3793103448275863, 0.0], [3.9770114942528734, 0.0], [3.379310
                  [3.977011494252878, 10.0]])
 
 
-def _exact_incircle(a, b, c, d) -> Fraction:
-    rows = [(Fraction(x) - Fraction(d[0]), Fraction(y) - Fraction(d[1])) for x, y in (a, b, c)]
-    (ax, ay), (bx, by), (cx, cy) = rows
-    la, lb, lc = ax * ax + ay * ay, bx * bx + by * by, cx * cx + cy * cy
-    return ax * (by * lc - lb * cy) - ay * (bx * lc - lb * cx) + la * (bx * cy - by * cx)
-
-
 def _quad_channel(pts):
     """The mesh of four nodes and a channel of its two triangles: first the one with node 3 (the ego's, skipped),
     then the other, tested against the node across their shared edge."""
@@ -382,7 +377,7 @@ def test_a_still_quad_that_rounding_puts_inside_is_no_event():
     d = int(np.setdiff1d(mesh.simplices[channel[0]], tri)[0])
     a, b, c = (mesh.points[i] for i in tri)
     assert d == 3 and sorted(tri.tolist()) == [0, 1, 2]  # the diagonal 1-2: node 3 outside the circle of 0, 1, 2
-    assert _exact_incircle(a, b, c, mesh.points[d]) < 0  # Delaunay, exactly
+    assert exact_incircle(a, b, c, mesh.points[d]) < 0  # Delaunay, exactly
     zero = np.zeros((1, 2))
     coef = incircle_polynomial(a[None], zero, b[None], zero, c[None], zero, mesh.points[d][None], zero)
     assert coef[0, 0] > 0 and not coef[0, 1:].any()  # rounding says inside, for ever

@@ -10,27 +10,13 @@ from hypothesis import strategies as st
 
 from topochannel.predicates import incircle, incircle_sign, orient2d, orient2d_float, orient2d_sign
 
+from helpers import exact_incircle
+
 
 def exact_orient(a, b, c) -> int:
     """Sign of the 3x3 orientation determinant [[ax, ay, 1], [bx, by, 1], [cx, cy, 1]] in rationals."""
     (ax, ay), (bx, by), (cx, cy) = ((Fraction(float(u)), Fraction(float(v))) for u, v in (a, b, c))
     det = ax * (by - cy) - ay * (bx - cx) + (bx * cy - by * cx)
-    return (det > 0) - (det < 0)
-
-
-def _det(m):
-    if len(m) == 1:
-        return m[0][0]
-    return sum((-1) ** j * m[0][j] * _det([row[:j] + row[j + 1:] for row in m[1:]]) for j in range(len(m)))
-
-
-def exact_incircle(a, b, c, d) -> int:
-    """Sign of the 4x4 lifted determinant [x, y, x^2 + y^2, 1] in rationals (positive: d inside ccw abc)."""
-    rows = []
-    for p in (a, b, c, d):
-        x, y = Fraction(float(p[0])), Fraction(float(p[1]))
-        rows.append([x, y, x * x + y * y, Fraction(1)])
-    det = _det(rows)
     return (det > 0) - (det < 0)
 
 
