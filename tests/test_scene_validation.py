@@ -185,10 +185,42 @@ def test_non_finite_goal():
     (dict(time_budget=math.inf), "time_budget"),
     (dict(event_mode="fast"), "exact"),
     (dict(mesh_backend="cgal"), "'scipy', 'incremental', 'triangle'"),
+    (dict(horizon=10**400), "horizon=1000.* must be a finite number"),  # too large for a float
+    (dict(max_expansions=10**100), "max_expansions=1000.* must be at most 2\\*\\*62"),
+    (dict(max_segments=np.bool_(True)), "max_segments"),
+    (dict(padding="0.2"), "padding='0.2' must be a finite number"),
+    (dict(event_mode="sampled", event_resolution=1e-4), "event_resolution=0.0001 s with horizon=30.0 s .* 100000"),
+    (dict(event_mode="sampled", event_resolution=1e-19), "event_resolution=1e-19"),
+    (dict(event_mode="sampled", horizon=1e6), "horizon=1000000.0 s"),
 ])
 def test_bad_config_values(kwargs, word):
     with pytest.raises(tc.InvalidConfigError, match=word):
         tc.PlannerConfig(**kwargs)
+
+
+def test_numpy_numbers_are_config_values_and_become_python_numbers():
+    cfg = tc.PlannerConfig(max_segments=np.int64(4), padding=np.float32(0.5), hops=2.0, horizon=20)
+    assert (cfg.max_segments, cfg.padding, cfg.hops, cfg.horizon) == (4, 0.5, 2, 20.0)
+    assert [type(v) for v in (cfg.max_segments, cfg.padding, cfg.hops, cfg.horizon)] == [int, float, int, float]
+    assert cfg == tc.PlannerConfig(max_segments=4, padding=0.5, hops=2, horizon=20.0)
+
+
+def test_the_sampled_mode_at_its_finest_grid_is_accepted():
+    # 30 s / 4e-4 s = 75 000 sample times, within the bound; the exact mode has no grid to bound
+    assert tc.PlannerConfig(event_mode="sampled", event_resolution=4e-4).event_resolution == 4e-4
+    assert tc.PlannerConfig(event_resolution=1e-19).event_mode == "exact"
+
+
+def test_the_sampled_event_search_refuses_a_grid_past_its_bound():
+    from topochannel.events import first_inside_sampled
+
+    tri, opp = np.array([[0, 1, 2]]), np.array([3])
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.5]])
+    walk = lambda t: pts + np.array([[0.0, 0.0]] * 3 + [[0.0, -1.0]]) * t  # noqa: E731
+    assert first_inside_sampled(tri, opp, walk, np.array([1.0]), 0.1)[0] == pytest.approx(0.6)
+    for t_end, res in [(1.0, 1e-6), (np.inf, 0.1), (1.0, 0.0)]:
+        with pytest.raises(tc.InvalidConfigError, match="sampled event mode"):
+            first_inside_sampled(tri, opp, walk, np.array([t_end]), res)
 
 
 @pytest.mark.parametrize("codes", [np.array([0, 1, 2]), np.array([0, 1, 2], dtype=np.uint8),

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import asdict, dataclass, fields, replace
+
+import numpy as np
 
 from .errors import InvalidConfigError, check_option
 
@@ -19,6 +22,11 @@ DEFAULT_MESH_BACKEND = "incremental"  # of PlannerConfig and of Mesh
 # docs/performance-history.md, eleventh round).
 AUTO_REBUILD_DUE = {"incremental": 0.5, "triangle": 0.6, "scipy": 2.0}
 METHODS = ("channel-sequence", "timed-astar", "astar")
+# The sampled event mode tests each channel quad at horizon / event_resolution grid times at most: past this many a
+# configuration is refused (the exact mode gives the event times that a finer grid would approach).
+MAX_EVENT_SAMPLES = 100_000
+# Whole-number fields at most (the search and the mesh keep them in 64-bit integers).
+MAX_COUNT = 2**62
 
 
 @dataclass(frozen=True)
@@ -138,20 +146,26 @@ class PlannerConfig:
         check_option("predicted_meshes", self.predicted_meshes, PREDICTED_MESHES)
         positive = ("event_resolution", "horizon", "corner_margin")
         non_negative = ("padding", "alpha", "beta", "rebuild_delay", "min_event_gap", "time_budget")
+        counts = ("hops", "max_segments", "max_expansions", "anchor_bisections", "max_nodes")
         for f in fields(self):
             v = getattr(self, f.name)
             if f.name in ("event_mode", "mesh_backend", "mesh_updates", "predicted_meshes"):
                 continue
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) or not _finite(v):
                 raise InvalidConfigError(f"{f.name}={v!r} must be a finite number")
+            if f.name in counts:
+                if int(v) != v:
+                    raise InvalidConfigError(f"{f.name}={v!r} must be a whole number")
+                if v > MAX_COUNT:
+                    raise InvalidConfigError(f"{f.name}={v!r} must be at most 2**62")
+                v = int(v)
+            else:
+                v = float(v)
+            object.__setattr__(self, f.name, v)  # numpy scalars become Python numbers
             if f.name in positive and v <= 0:
                 raise InvalidConfigError(f"{f.name}={v!r} must be > 0")
             if f.name in non_negative and v < 0:
                 raise InvalidConfigError(f"{f.name}={v!r} must be >= 0")
-        for name in ("hops", "max_segments", "max_expansions", "anchor_bisections", "max_nodes"):
-            v = getattr(self, name)
-            if int(v) != v:
-                raise InvalidConfigError(f"{name}={v!r} must be a whole number")
         if self.hops < 0:
             raise InvalidConfigError(f"hops={self.hops!r} must be >= 0")
         if self.max_segments < 1:
@@ -162,6 +176,11 @@ class PlannerConfig:
             raise InvalidConfigError(f"max_nodes={self.max_nodes!r} must be >= 1")
         if self.max_expansions < 1:
             raise InvalidConfigError(f"max_expansions={self.max_expansions!r} must be >= 1")
+        if self.event_mode == "sampled" and self.horizon / self.event_resolution > MAX_EVENT_SAMPLES:
+            raise InvalidConfigError(
+                f"event_resolution={self.event_resolution!r} s with horizon={self.horizon!r} s makes more than "
+                f"{MAX_EVENT_SAMPLES} sample times per event test; take a coarser resolution, a shorter horizon "
+                "or event_mode='exact'")
 
     def replace(self, **changes) -> PlannerConfig:
         """Return a copy with ``changes`` applied (validated again)."""
@@ -175,3 +194,11 @@ class PlannerConfig:
     def to_dict(self) -> dict:
         """The configuration as a plain dictionary."""
         return asdict(self)
+
+
+def _finite(v: numbers.Real) -> bool:
+    """Whether ``v`` is a finite number; an integer too large for a float is not."""
+    try:
+        return math.isfinite(v)
+    except OverflowError:
+        return False

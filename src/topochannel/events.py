@@ -24,8 +24,8 @@ import numpy as np
 
 from ._jit import jit
 from .certificates import _first_inside, _incircle_poly, first_inside_exact, incircle_polynomial, workspace
-from .config import EVENT_MODES
-from .errors import InvalidSceneError, check_option
+from .config import EVENT_MODES, MAX_EVENT_SAMPLES
+from .errors import InvalidConfigError, InvalidSceneError, check_option
 from .mesh import Mesh
 from .predicates import incircle
 
@@ -76,13 +76,23 @@ def first_inside_sampled(tri: np.ndarray, opp: np.ndarray, positions_at, t_end: 
         Node positions at time t (s after the mesh's time).
     t_end : (K,) array, s
     resolution : float, s
+
+    Raises
+    ------
+    InvalidConfigError
+        Where a window holds more than :data:`topochannel.config.MAX_EVENT_SAMPLES` grid times.
     """
     k = len(opp)
     out = np.full(k, np.inf)
     if k == 0:
         return out
-    steps = np.ceil(np.asarray(t_end) / resolution - 1e-12).astype(int)
-    steps = np.maximum(steps, 0)
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        grid = np.ceil(np.asarray(t_end, dtype=float) / resolution - 1e-12)
+    grid = np.where(grid > 0, grid, 0.0)  # NaN too: a window that is not there has no grid time
+    if not (resolution > 0) or grid.max(initial=0.0) > MAX_EVENT_SAMPLES:
+        raise InvalidConfigError(f"the sampled event mode at resolution {resolution!r} s would test more than "
+                                 f"{MAX_EVENT_SAMPLES} times in a window of up to {np.max(t_end)!r} s")
+    steps = grid.astype(int)
     for j in range(int(steps.max(initial=0))):
         live = np.flatnonzero((steps > j) & ~np.isfinite(out))
         if len(live) == 0:
