@@ -127,6 +127,17 @@ def test_duplicate_positions_are_refused_by_the_scene_and_separated_by_scenarios
     assert np.isclose(view.scene.positions[0, 0] + 1e-6, view.scene.positions[1, 0], atol=1e-9)
 
 
+@pytest.mark.parametrize("x, step", [(12.0, 1e-6), (1e11, 2 * np.spacing(1e11))])
+def test_many_objects_at_one_spot_are_separated_in_input_order(x, step):
+    d = scenario_to_dict(synthetic_scenario(0))
+    d["area"] = [-10.0, -10.0, 2e11, 20.0]
+    d["objects"] = [{"id": f"o{i}", "kind": "dynamic", "radius": 0.3, "t": [0.0], "x": [x], "y": [3.0]}
+                    for i in range(12)]
+    view = scenario_from_dict(d).scene_at(0.0)
+    xs = view.scene.positions[view.node_object >= 0, 0]
+    assert len(xs) == 12 and np.array_equal(xs, x + np.arange(12) * step)
+
+
 def test_four_cocircular_nodes_give_an_event_at_the_start_time():
     """A channel triangle whose opposite node is exactly on its circumcircle at t = 0 and moves inwards: the
     event is due at the start time. The plan does not loop; it looks again just after (rebuild_delay) and either

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from topochannel.formats import ScenarioFormatError, load_scenario, save_scenario, scenario_to_dict
+from topochannel.formats import ScenarioFormatError, load_scenario, save_scenario, scenario_from_dict, scenario_to_dict
 from topochannel.scenario import Scenario, Track
 from topochannel.synthetic import synthetic_scenario
 
@@ -54,6 +54,8 @@ def good():
     (lambda d: d["objects"][0].update(t=[]), r"objects\[0\]\.t: needs at least one sample"),
     (lambda d: d["objects"][0].update(x=[1.0, 2.0]), r"objects\[0\]\.x: must have 3 entries"),
     (lambda d: d["objects"][0]["t"].__setitem__(2, 0.1), r"objects\[0\]\.t\[2\]: times must increase"),
+    (lambda d: d["objects"][0].update(t=[0.0, 5e-324, 1.0]), r"objects\[0\].*samples 0 and 1 are too close in time"),
+    (lambda d: d.update(dt=10**400), r"dt: must be a finite number, got inf"),  # more digits than a float holds
 ])
 def test_malformed_file_names_the_field(tmp_path, edit, where):
     d = good()
@@ -68,6 +70,32 @@ def test_nan_is_refused_with_its_path(tmp_path):
     assert "NaN" in text
     with pytest.raises(ScenarioFormatError, match=r"objects\[0\]\.x\[1\]: must be a finite number, got \"NaN\""):
         load_scenario(write(tmp_path, text))
+
+
+def test_an_integer_of_more_digits_than_python_reads_is_refused(tmp_path):
+    text = json.dumps(good()).replace('"dt": 0.1', '"dt": 1' + "0" * 5000)
+    assert "0" * 5000 in text
+    with pytest.raises(ScenarioFormatError, match=r"dt: must be a finite number, got inf"):
+        load_scenario(write(tmp_path, text))
+
+
+def test_nesting_past_what_can_be_read_is_refused(tmp_path):
+    with pytest.raises(ScenarioFormatError, match=r"bad\.json: \$: nested too deeply to read"):
+        load_scenario(write(tmp_path, "[" * 100_000 + "]" * 100_000))
+
+
+def test_an_integer_too_large_for_a_float_in_a_dictionary_is_refused():
+    d = good()
+    d["ego"]["speed"] = 10**400
+    with pytest.raises(ScenarioFormatError, match=r"ego\.speed: must be a finite number, got an integer of 1329 bits"):
+        scenario_from_dict(d)
+
+
+def test_a_file_that_is_not_utf8_is_refused(tmp_path):
+    p = tmp_path / "bad.json"
+    p.write_text(json.dumps(good()), encoding="utf-16")
+    with pytest.raises(ScenarioFormatError, match=r"bad\.json.*not UTF-8 text \(byte 0"):
+        load_scenario(p)
 
 
 def test_not_json_is_refused(tmp_path):

@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 
 import topochannel as tc
 from topochannel.boundary import add_boundaries
+from topochannel.config import METHODS
 
 POS = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]
 VEL = [[0.0, 0.0], [0.5, 0.0], [0.0, 0.0]]
@@ -41,6 +42,30 @@ def test_valid_scene_is_read_only_and_complete():
     assert s.n == 3 and s.kinds == tuple(KINDS)
     with pytest.raises(ValueError):
         s.positions[0, 0] = 5.0
+
+
+def test_the_scene_copies_the_callers_arrays_and_leaves_them_writable():
+    given = dict(positions=np.array(POS), velocities=np.array(VEL), radii=np.array(RAD),
+                 area=np.array([-1.0, -1, 2, 2]), walls=np.array([[0, 2]], dtype=np.intp))
+    s = _scene(**given)
+    for name, arr in given.items():
+        assert arr.flags.writeable, name
+        arr[...] = 7  # the caller goes on with its arrays (the next cycle's positions, say)
+    assert np.array_equal(s.positions, POS) and np.array_equal(s.velocities, VEL) and np.array_equal(s.radii, RAD)
+    assert s.area.tolist() == [-1, -1, 2, 2] and s.walls.tolist() == [[0, 2]]
+
+
+def test_plans_read_the_motion_models_velocities_as_the_scene_checked_them():
+    scene, ego, goal = _road()
+    motion = tc.LinearMotion(np.array(scene.positions), np.array(scene.velocities))
+    moved = tc.Scene(scene.positions, scene.velocities, scene.radii, scene.kind_codes, area=scene.area,
+                     walls=scene.walls, motion=motion)
+    before = {m: tc.plan(moved, ego, goal, method=m) for m in METHODS}
+    motion.velocities[np.flatnonzero(scene.kind_codes == 1)[0]] = math.nan  # changed after the scene was made
+    assert np.all(np.isfinite(moved.linear_velocities))
+    for m in METHODS:
+        after = tc.plan(moved, ego, goal, method=m)
+        assert after.status is before[m].status and np.array_equal(after.path, before[m].path), m
 
 
 @pytest.mark.parametrize("over, field, index", [
@@ -120,6 +145,13 @@ def test_of_duplicate_positions_the_first_in_x_y_order_is_named(cells):
     (dict(area=[0, 0, math.nan, 1]), "area"),
     (dict(motion=tc.LinearMotion(POS, [[0.0, 0.0], [0.0, 0.0]])), "motion.linear_velocities"),
     (dict(motion="linear"), "motion"),
+    (dict(kinds=None), "kinds"),
+    (dict(kinds=3), "kinds"),
+    (dict(walls=[[0, 1], [2]]), "walls"),  # ragged
+    (dict(positions=[[10**400, 0.0], [1.0, 0.0], [0.0, 1.0]]), "positions"),  # too large for a float
+    (dict(velocities=[[0.0, 0.0], [10**400, 0.0], [0.0, 0.0]]), "velocities"),
+    (dict(radii=[10**400, 0.2, 0.3]), "radii"),
+    (dict(area=[0, 0, 10**400, 1]), "area"),
 ])
 def test_bad_shape_or_value_names_field(over, field):
     with pytest.raises(tc.InvalidSceneError) as info:
@@ -136,6 +168,8 @@ def test_bad_shape_or_value_names_field(over, field):
     (([0.0, 0.0], math.inf, 0.5), "ego.speed"),
     (([0.0, 0.0], "fast", 0.5), "ego.speed"),
     (([0.0, 0.0], 1.0, -0.5), "ego.radius"),
+    (([0.0, 0.0], 10**400, 0.5), "ego.speed"),
+    (([10**400, 0.0], 1.0, 0.5), "ego.position"),
 ])
 def test_bad_ego(args, field):
     with pytest.raises(tc.InvalidSceneError) as info:

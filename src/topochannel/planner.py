@@ -187,7 +187,7 @@ def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config:
     n = scene.n
     points = plan_points(scene, cfg)
     radii = np.concatenate([scene.radii, np.zeros(4)])
-    lin = scene.motion.linear_velocities
+    lin = scene.linear_velocities
     if lin is None:
         raise InvalidConfigError(
             f"the planners predict under linear motion; scene.motion is a {type(scene.motion).__name__} without "

@@ -67,6 +67,12 @@ class Track:
             raise InvalidSceneError(where, "track has NaN or infinite values")
         if np.any(np.diff(t) <= 0):
             raise InvalidSceneError(f"{where}.t", "times must increase strictly")
+        with np.errstate(over="ignore", invalid="ignore"):
+            fast = ~np.isfinite(np.diff(xy, axis=0) / np.diff(t)[:, None]).all(axis=1)
+        if fast.any():
+            i = int(np.argmax(fast))
+            raise InvalidSceneError(f"{where}.t", f"samples {i} and {i + 1} are too close in time: the speed between "
+                                    "them is not a finite number")
         if not (np.isfinite(self.radius) and self.radius >= 0):
             raise InvalidSceneError(f"{where}.radius", f"must be >= 0, got {self.radius}")
         if (self.length is None) != (self.width is None):
@@ -267,8 +273,8 @@ class Scenario:
         """The scene the planner sees at ``t`` s: object nodes (discs at their centres, boxes on their footprints)
         with their present velocities, then the virtual nodes, joined by walls.
 
-        Nodes that would coincide exactly (two objects at one spot) are moved apart by 1e-6 m so the scene stays
-        valid; nothing is dropped.
+        Nodes that would coincide exactly (objects at one spot) are moved apart in x, the k-th of them by k * 1e-6 m
+        (more where the coordinates are too large for 1e-6 m to show), so the scene stays valid; nothing is dropped.
         """
         pos, vel, yaw = self.object_states(t)
         lay = self._layout
@@ -427,9 +433,23 @@ def _time(t) -> float:
 
 
 def _separate(p: np.ndarray) -> np.ndarray:
-    """Move exactly coincident points apart by 1e-6 m (in x), deterministically."""
+    """Move exactly coincident points apart in x, deterministically: the k-th point of a group at one spot (in
+    input order) by k steps of 1e-6 m, or of two float steps where the coordinate is too large for 1e-6 m to show.
+
+    A moved point that lands on another one is moved on in the next of at most 8 rounds."""
     if len(p) < 2:
         return p
+    p = p.copy()
+    for _ in range(8):
+        order = np.lexsort((np.arange(len(p)), p[:, 1], p[:, 0]))
+        q = p[order]
+        new = np.r_[True, np.any(q[1:] != q[:-1], axis=1)]
+        if new.all():
+            break
+        rank = np.arange(len(p)) - np.flatnonzero(new)[np.cumsum(new) - 1]
+        step = np.maximum(1e-6, 2.0 * np.spacing(np.abs(q[:, 0])))
+        p[order, 0] = q[:, 0] + rank * step
+    return p
     p = p.copy()
     for _ in range(8):
         order = np.lexsort((p[:, 1], p[:, 0]))

@@ -83,10 +83,10 @@ def _first_duplicate(pos: np.ndarray) -> tuple[int, int] | None:
 
 
 def as_points(value, field: str, n: int | None = None) -> np.ndarray:
-    """Return ``value`` as a finite float array of shape (n, 2), or raise :class:`InvalidSceneError`."""
+    """Return ``value`` as a finite float array of shape (n, 2), a copy, or raise :class:`InvalidSceneError`."""
     try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError, OverflowError) as exc:
         raise InvalidSceneError(field, f"cannot be read as numbers ({exc})") from None
     if arr.ndim == 1 and arr.size == 0 and n in (None, 0):
         arr = arr.reshape(0, 2)
@@ -99,10 +99,10 @@ def as_points(value, field: str, n: int | None = None) -> np.ndarray:
 
 
 def as_point(value, field: str) -> np.ndarray:
-    """Return ``value`` as a finite float array of shape (2,), or raise :class:`InvalidSceneError`."""
+    """Return ``value`` as a finite float array of shape (2,), a copy, or raise :class:`InvalidSceneError`."""
     try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError, OverflowError) as exc:
         raise InvalidSceneError(field, f"cannot be read as numbers ({exc})") from None
     if arr.shape != (2,):
         raise InvalidSceneError(field, f"must be a point (x, y), got shape {arr.shape}")
@@ -162,7 +162,10 @@ def wall_pairs(walls, n: int) -> tuple[np.ndarray | None, str, int | None]:
     from a node to itself. Shared by :class:`Scene` and :class:`topochannel.mesh.Mesh`, each with its own error."""
     if walls is None:
         return np.empty((0, 2), dtype=np.intp), "", None
-    arr = np.asarray(walls)
+    try:
+        arr = np.asarray(walls)
+    except ValueError:  # ragged
+        return None, "must be an integer array of shape (W, 2), got rows of different lengths", None
     if arr.size == 0:
         return np.empty((0, 2), dtype=np.intp), "", None
     if arr.ndim != 2 or arr.shape[1] != 2 or not np.issubdtype(arr.dtype, np.integer):
@@ -203,6 +206,10 @@ class Scene:
     motion : MotionModel, optional
         How the nodes move; default :class:`LinearMotion` with ``velocities``.
 
+    The scene keeps read-only copies of what it was given and checked: ``positions``, ``velocities``, ``radii``,
+    ``kind_codes``, ``area``, ``walls``, and ``linear_velocities``, the motion model's velocities as they were when
+    the scene was made (None for a model that is not linear), which are what the planners predict with.
+
     Raises
     ------
     InvalidSceneError
@@ -228,8 +235,8 @@ class Scene:
             raise InvalidSceneError("positions", "a scene needs at least 1 node")
         vel = as_points(velocities, "velocities", n)
         try:
-            rad = np.asarray(radii, dtype=float)
-        except (TypeError, ValueError) as exc:
+            rad = np.array(radii, dtype=float)
+        except (TypeError, ValueError, OverflowError) as exc:
             raise InvalidSceneError("radii", f"cannot be read as numbers ({exc})") from None
         if rad.shape != (n,):
             raise InvalidSceneError("radii", f"must have shape ({n},), got {rad.shape}")
@@ -244,7 +251,11 @@ class Scene:
         if isinstance(kinds, np.ndarray) and kinds.dtype.kind in "iu":
             codes = _given_codes(kinds, n)
         else:
-            kinds = list(kinds)
+            try:
+                kinds = list(kinds)
+            except TypeError:
+                raise InvalidSceneError("kinds", f"must be a sequence of kind names, got {type(kinds).__name__}") \
+                    from None
             if len(kinds) != n:
                 raise InvalidSceneError("kinds", f"must have {n} entries (one per node), got {len(kinds)}")
             codes = _kind_codes(kinds)
@@ -278,8 +289,10 @@ class Scene:
         self.area = self._check_area(area, pos)
         self.walls = self._check_walls(walls, n)
         self.motion = motion if motion is not None else LinearMotion(pos, vel)
-        for arr in (self.positions, self.velocities, self.radii, self.kind_codes, self.area, self.walls):
-            arr.flags.writeable = False
+        self.linear_velocities = vel if motion is None else lin
+        for arr in (self.positions, self.velocities, self.radii, self.kind_codes, self.area, self.walls, lin):
+            if arr is not None:
+                arr.flags.writeable = False
 
     @staticmethod
     def _check_area(area, pos: np.ndarray) -> np.ndarray:
@@ -288,8 +301,8 @@ class Scene:
             grow = np.maximum(0.05 * (hi - lo), 1.0)
             return np.concatenate([lo - grow, hi + grow])
         try:
-            arr = np.asarray(area, dtype=float)
-        except (TypeError, ValueError) as exc:
+            arr = np.array(area, dtype=float)
+        except (TypeError, ValueError, OverflowError) as exc:
             raise InvalidSceneError("area", f"cannot be read as numbers ({exc})") from None
         if arr.shape != (4,):
             raise InvalidSceneError("area", f"must be (xmin, ymin, xmax, ymax), got shape {arr.shape}")
@@ -304,7 +317,7 @@ class Scene:
         arr, why, i = wall_pairs(walls, n)
         if arr is None:
             raise InvalidSceneError("walls", why, index=i)
-        return arr
+        return arr.copy() if np.shares_memory(arr, np.asarray(walls)) else arr
 
     @property
     def n(self) -> int:
@@ -365,8 +378,8 @@ class Ego:
 def _positive(value, field: str, strict: bool) -> float:
     try:
         v = float(value)
-    except (TypeError, ValueError):
-        raise InvalidSceneError(field, f"must be a number, got {value!r}") from None
+    except (TypeError, ValueError, OverflowError):
+        raise InvalidSceneError(field, f"must be a finite number, got {value!r}") from None
     if not np.isfinite(v):
         raise InvalidSceneError(field, f"must be finite, got {v}")
     if (strict and v <= 0) or v < 0:

@@ -36,7 +36,10 @@ class ScenarioFormatError(TopochannelError, ValueError):
 def _num(v, path: str, positive: bool = False, non_negative: bool = False) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise ScenarioFormatError(path, f"must be a finite number, got {json.dumps(v)}")
-    f = float(v)
+    try:
+        f = float(v)
+    except OverflowError:
+        raise ScenarioFormatError(path, f"must be a finite number, got an integer of {v.bit_length()} bits") from None
     if not math.isfinite(f):
         raise ScenarioFormatError(path, f"must be a finite number, got {v}")
     if positive and f <= 0:
@@ -199,6 +202,10 @@ def scenario_to_dict(s: Scenario) -> dict:
     }
 
 
+def _json_int(text: str) -> int | float:
+    return int(text) if len(text) <= 20 else float(text)
+
+
 def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario file.
 
@@ -210,12 +217,19 @@ def load_scenario(path: str | Path) -> Scenario:
         When the file does not exist.
     """
     path = Path(path)
-    text = path.read_text(encoding="utf-8")
     try:
-        d = json.loads(text, parse_constant=lambda c: c)  # NaN/Infinity stay strings and are refused by field
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise ScenarioFormatError("$", f"not UTF-8 text (byte {exc.start}: {exc.reason})", str(path)) from None
+    try:
+        # NaN/Infinity stay strings and are refused by field; an integer of more digits than a float holds is read
+        # as the float it rounds to (inf past 1e308), refused by field as well
+        d = json.loads(text, parse_constant=lambda c: c, parse_int=_json_int)
     except json.JSONDecodeError as exc:
         raise ScenarioFormatError("$", f"not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})",
                                   str(path)) from None
+    except RecursionError:
+        raise ScenarioFormatError("$", "nested too deeply to read", str(path)) from None
     return scenario_from_dict(d, source=str(path))
 
 
