@@ -22,11 +22,21 @@ def test_boundary_spacing_by_hand():
     (dict(ego_radius=1.0, padding=0.2, factor=0.0), "factor"),
     (dict(ego_radius=0.0, padding=0.0), "ego_radius"),
     (dict(ego_radius=float("nan"), padding=0.2), "ego_radius"),
+    (dict(ego_radius="one", padding=0.2), "ego_radius"),
+    (dict(ego_radius=None, padding=0.2), "ego_radius"),
+    (dict(ego_radius=1.0, padding=[0.2]), "padding"),
+    (dict(ego_radius=1.0, padding=0.2, node_radius=-5.0), "node_radius"),
+    (dict(ego_radius=1e308, padding=1e308), "ego_radius"),  # the sum overflows
 ])
 def test_boundary_spacing_bad_input(kwargs, field):
     with pytest.raises(tc.InvalidSceneError) as info:
         boundary_spacing(**kwargs)
     assert info.value.field == field
+
+
+def test_boundary_spacing_names_the_overflowing_sum():
+    with pytest.raises(tc.InvalidSceneError, match=r"2 \* \(ego_radius \+ padding \+ node_radius\) must be finite"):
+        boundary_spacing(1e308, 1e308)
 
 
 def test_polyline_nodes_and_walls_by_hand():
@@ -78,6 +88,42 @@ def test_bad_lines():
         boundary_nodes([np.array([[0.0, 0.0], [1.0, 0.0]])], 1.0, closed=[True, False])
     with pytest.raises(tc.InvalidSceneError, match=r"lines\[0\]"):
         boundary_nodes([np.array([[0.0, np.nan], [1.0, 0.0]])], 1.0)
+    line = np.array([[0.0, 0.0], [1.0, 0.0]])
+    for args, field in [(([line], "one"), "spacing"), (([line], None), "spacing"), (([line], [1.0]), "spacing"),
+                        ((None, 1.0), "lines"), (((x for x in [line]), 1.0), "lines"), (("abc", 1.0), "lines"),
+                        (([line], 1.0, "yes"), "closed")]:
+        with pytest.raises(tc.InvalidSceneError) as info:
+            boundary_nodes(*args)
+        assert info.value.field == field, args
+    assert np.array_equal(boundary_nodes([line], 0.5, closed=np.True_)[1], boundary_nodes([line], 0.5, True)[1])
+
+
+def test_add_boundaries_bad_input():
+    scene = tc.Scene([[1.0, 1.0]], [[0.5, 0.0]], [0.3], ["dynamic"], area=[-1, -1, 11, 3])
+    line = [np.array([[0.0, 0.0], [10.0, 0.0]])]
+    with pytest.raises(tc.InvalidSceneError, match="scene: must be a Scene, got str"):
+        add_boundaries("x", line, 3.0)
+    with pytest.raises(tc.InvalidSceneError, match="radius"):
+        add_boundaries(scene, line, 3.0, radius="a")
+
+
+class _Swerve(tc.MotionModel):
+    def positions_at(self, t):
+        return np.array([[1.0 + np.sin(t), 1.0]])
+
+
+def test_add_boundaries_keeps_the_scenes_motion():
+    pos, vel = np.array([[1.0, 1.0]]), np.array([[0.5, 0.0]])
+    line = [np.array([[0.0, 0.0], [10.0, 0.0]])]
+    # A linear motion model whose velocities are not the scene's: the planners read the model's, and so after.
+    scene = tc.Scene(pos, vel, [0.3], ["dynamic"], area=[-1, -1, 11, 3],
+                     motion=tc.LinearMotion(pos, [[0.0, 0.7]]))
+    out = add_boundaries(scene, line, spacing=3.0)
+    assert out.linear_velocities.tolist() == [[0.0, 0.7]] + [[0.0, 0.0]] * 5
+    assert np.array_equal(out.positions_at(2.0)[0], [1.0, 2.4])
+    curved = tc.Scene(pos, vel, [0.3], ["dynamic"], area=[-1, -1, 11, 3], motion=_Swerve())
+    with pytest.raises(tc.InvalidSceneError, match="scene.motion: a _Swerve is not linear"):
+        add_boundaries(curved, line, spacing=3.0)
 
 
 def test_add_boundaries_appends_virtual_nodes_and_offset_walls():

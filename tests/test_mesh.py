@@ -222,6 +222,20 @@ def test_walls_that_name_no_nodes_are_a_mesh_error(walls, message):
         Mesh(pts, np.zeros(4), walls=np.array(walls))
 
 
+def test_radii_and_motion_of_another_shape_are_a_mesh_error():
+    # Compiled code reads a radius and a velocity per point: a shorter array was read past its end (IndexError or
+    # garbage) when portals or a kinetic update needed it.
+    pts = np.array([[0.0, 0.0], [1.0, -0.5], [2.0, 0.0], [1.0, 0.5]])
+    for radii in (np.zeros(3), np.zeros((4, 1)), 0.0):
+        with pytest.raises(MeshError, match=r"radii must be an \(4,\) array, one per point"):
+            Mesh(pts, radii)
+    mesh = Mesh(pts, np.zeros(4))
+    with pytest.raises(MeshError, match=r"base and velocities must be \(4, 2\) arrays .* got \(4, 2\) and \(3, 2\)"):
+        mesh.moved(pts, np.zeros((3, 2)), 0.0, 1.0)
+    with pytest.raises(MeshError, match=r"got \(2, 2\) and \(4, 2\)"):
+        mesh.moved(pts[:2], np.zeros((4, 2)), 0.0, 1.0)
+
+
 def test_wall_that_is_a_mesh_edge_is_blocked():
     pts = np.array([[0.0, 0.0], [1.0, -0.5], [2.0, 0.0], [1.0, 0.5]])
     mesh = Mesh(pts, np.zeros(4), walls=np.array([[3, 1]]))

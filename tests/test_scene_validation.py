@@ -274,6 +274,15 @@ def test_kind_codes_of_the_wrong_shape(codes):
         _scene(kinds=codes)
 
 
+def test_config_rejects_unknown_fields_listing_the_valid_ones():
+    for make in (lambda: tc.PlannerConfig(hop=2), lambda: tc.PlannerConfig().replace(hop=2)):
+        with pytest.raises(tc.InvalidConfigError, match=r"unknown PlannerConfig field\(s\) \['hop'\]; valid: .*'hops'"):
+            make()
+    with pytest.raises(tc.InvalidConfigError, match="at most 18 fields, got 19"):
+        tc.PlannerConfig(*range(19))
+    assert tc.PlannerConfig(0.3, 0.5).alpha == 0.5  # by position, in the order of the fields
+
+
 def test_config_replace_validates_and_rejects_unknown_fields():
     cfg = tc.PlannerConfig()
     assert cfg.replace(hops=2).hops == 2 and cfg.hops == 1

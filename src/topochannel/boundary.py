@@ -7,7 +7,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .errors import InvalidSceneError
-from .scene import KINDS, Scene, as_points
+from .scene import KINDS, LinearMotion, Scene, as_points, as_positive
 
 __all__ = ["boundary_spacing", "boundary_nodes", "add_boundaries", "MAX_BOUNDARY_NODES"]
 
@@ -26,11 +26,15 @@ def boundary_spacing(ego_radius: float, padding: float, node_radius: float = 0.0
     ego_radius, padding, node_radius : float, m
     factor : float in (0, 1)
     """
-    if not 0 < factor < 1:
+    sizes = [as_positive(v, name, strict=False) for v, name in
+             ((ego_radius, "ego_radius"), (padding, "padding"), (node_radius, "node_radius"))]
+    factor = as_positive(factor, "factor", strict=True)
+    if not factor < 1:
         raise InvalidSceneError("factor", f"must lie in (0, 1), got {factor}")
-    limit = 2.0 * (ego_radius + padding + node_radius)
-    if not np.isfinite(limit) or limit <= 0:
-        raise InvalidSceneError("ego_radius", f"ego radius plus padding must be > 0, got {ego_radius} + {padding}")
+    limit = 2.0 * sum(sizes)
+    if not (np.isfinite(limit) and limit > 0):
+        raise InvalidSceneError("ego_radius", f"2 * (ego_radius + padding + node_radius) must be finite and > 0, got "
+                                              f"2 * ({' + '.join(map(str, sizes))})")
     return factor * limit
 
 
@@ -55,10 +59,13 @@ def boundary_nodes(lines: Sequence, spacing: float, closed: bool | Sequence[bool
     walls : (W, 2) ndarray of int
         Index pairs (into ``positions``) of consecutive nodes on a line.
     """
-    if not (np.isfinite(spacing) and spacing > 0):
-        raise InvalidSceneError("spacing", f"must be > 0, got {spacing}")
-    if isinstance(closed, bool) or closed is None:
-        closed = [closed] * len(lines)
+    spacing = as_positive(spacing, "spacing", strict=True)
+    if isinstance(lines, (str, bytes)) or not isinstance(lines, (Sequence, np.ndarray)):
+        raise InvalidSceneError("lines", f"must be a sequence of polylines, got {type(lines).__name__}")
+    if isinstance(closed, (bool, np.bool_)) or closed is None:
+        closed = [None if closed is None else bool(closed)] * len(lines)
+    if isinstance(closed, (str, bytes)) or not isinstance(closed, (Sequence, np.ndarray)):
+        raise InvalidSceneError("closed", f"must be a bool or one bool per line, got {type(closed).__name__}")
     if len(closed) != len(lines):
         raise InvalidSceneError("closed", f"must have one entry per line ({len(lines)}), got {len(closed)}")
     index: dict[tuple[float, float], int] = {}
@@ -113,14 +120,26 @@ def add_boundaries(scene: Scene, lines: Sequence, spacing: float, radius: float 
     radius : float, m
         Radius of each virtual node.
     closed : see :func:`boundary_nodes`
+
+    The new scene's motion is linear: ``scene``'s linear velocities (those of its motion model), the virtual nodes
+    still. A scene whose motion model is not linear cannot be extended and raises :class:`InvalidSceneError`.
     """
+    if not isinstance(scene, Scene):
+        raise InvalidSceneError("scene", f"must be a Scene, got {type(scene).__name__}")
+    radius = as_positive(radius, "radius", strict=False)
+    if scene.linear_velocities is None:
+        raise InvalidSceneError("scene.motion", f"a {type(scene.motion).__name__} is not linear: its nodes' motion "
+                                                "cannot be extended to the boundary nodes")
     pos, walls = boundary_nodes(lines, spacing, closed)
     n = scene.n
+    positions = np.vstack([scene.positions, pos])
+    still = np.zeros_like(pos)
     return Scene(
-        np.vstack([scene.positions, pos]),
-        np.vstack([scene.velocities, np.zeros_like(pos)]),
-        np.concatenate([scene.radii, np.full(len(pos), float(radius))]),
-        list(scene.kinds) + [KINDS[2]] * len(pos),
+        positions,
+        np.vstack([scene.velocities, still]),
+        np.concatenate([scene.radii, np.full(len(pos), radius)]),
+        np.concatenate([scene.kind_codes, np.full(len(pos), KINDS.index("virtual"), dtype=np.int8)]),
         area=scene.area,
         walls=np.vstack([scene.walls, walls + n]),
+        motion=LinearMotion(positions, np.vstack([scene.linear_velocities, still])),
     )

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 import numbers
 from dataclasses import asdict, dataclass, fields, replace
@@ -184,16 +185,30 @@ class PlannerConfig:
 
     def replace(self, **changes) -> PlannerConfig:
         """Return a copy with ``changes`` applied (validated again)."""
-        unknown = set(changes) - {f.name for f in fields(self)}
-        if unknown:
-            raise InvalidConfigError(
-                f"unknown PlannerConfig field(s) {sorted(unknown)}; valid: {[f.name for f in fields(self)]}"
-            )
         return replace(self, **changes)
 
     def to_dict(self) -> dict:
         """The configuration as a plain dictionary."""
         return asdict(self)
+
+
+def _checked_init(init):
+    """``PlannerConfig``'s generated ``__init__``, with unknown fields refused by name, the valid ones listed."""
+    names = [f.name for f in fields(PlannerConfig)]
+
+    @functools.wraps(init)
+    def __init__(self, *args, **changes):
+        unknown = set(changes) - set(names)
+        if unknown:
+            raise InvalidConfigError(f"unknown PlannerConfig field(s) {sorted(unknown)}; valid: {names}")
+        if len(args) > len(names):
+            raise InvalidConfigError(f"PlannerConfig takes at most {len(names)} fields, got {len(args)}")
+        init(self, *args, **changes)
+
+    return __init__
+
+
+PlannerConfig.__init__ = _checked_init(PlannerConfig.__init__)
 
 
 def _finite(v: numbers.Real) -> bool:

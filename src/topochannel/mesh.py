@@ -319,6 +319,9 @@ class Mesh:
         self.backend = backend
         if self.points.ndim != 2 or self.points.shape[1] != 2:
             raise MeshError(f"points must be an (M, 2) array, got shape {self.points.shape}")
+        if self.radii.shape != (len(self.points),):
+            raise MeshError(f"radii must be an ({len(self.points)},) array, one per point, got shape "
+                            f"{self.radii.shape}")
         self.walls = _checked_walls(walls, len(self.points)) if not _own else walls
         if not np.isfinite(self.points).all():
             i = int(np.argmax(~np.isfinite(self.points).all(axis=1)))
@@ -387,6 +390,9 @@ class Mesh:
         """
         base = np.asarray(base, dtype=float)
         velocities = np.asarray(velocities, dtype=float)
+        if base.shape != self.points.shape or velocities.shape != self.points.shape:
+            raise MeshError(f"base and velocities must be {self.points.shape} arrays like the mesh's points, got "
+                            f"{base.shape} and {velocities.shape}")
         carry = len(self.points) >= SURE_CARRY_MIN_NODES and t_to >= t_from  # none back in time
         motion, sure_in = self._sure_ahead(base, velocities, t_from) if carry else (None, None)
         sure_out = SureEdges.empty(len(self.simplices)) if carry else None

@@ -368,14 +368,16 @@ class Ego:
 
     def __init__(self, position, speed: float, radius: float):
         self.position = as_point(position, "ego.position")
-        self.speed = _positive(speed, "ego.speed", strict=True)
-        self.radius = _positive(radius, "ego.radius", strict=False)
+        self.speed = as_positive(speed, "ego.speed", strict=True)
+        self.radius = as_positive(radius, "ego.radius", strict=False)
 
     def __repr__(self) -> str:
         return f"Ego(position={self.position.tolist()}, speed={self.speed}, radius={self.radius})"
 
 
-def _positive(value, field: str, strict: bool) -> float:
+def as_positive(value, field: str, strict: bool) -> float:
+    """Return ``value`` as a finite float, > 0 where ``strict`` and >= 0 otherwise, or raise
+    :class:`InvalidSceneError` naming ``field``."""
     try:
         v = float(value)
     except (TypeError, ValueError, OverflowError):
