@@ -152,6 +152,9 @@ def test_of_duplicate_positions_the_first_in_x_y_order_is_named(cells):
     (dict(velocities=[[0.0, 0.0], [10**400, 0.0], [0.0, 0.0]]), "velocities"),
     (dict(radii=[10**400, 0.2, 0.3]), "radii"),
     (dict(area=[0, 0, 10**400, 1]), "area"),
+    (dict(positions=np.array(POS) + 1j), "positions"),  # complex: its imaginary part would be dropped
+    (dict(radii=np.array(RAD, dtype=complex)), "radii"),
+    (dict(area=np.array([-1, -1, 2, 2], dtype=np.complex64)), "area"),
 ])
 def test_bad_shape_or_value_names_field(over, field):
     with pytest.raises(tc.InvalidSceneError) as info:
@@ -170,6 +173,9 @@ def test_bad_shape_or_value_names_field(over, field):
     (([0.0, 0.0], 1.0, -0.5), "ego.radius"),
     (([0.0, 0.0], 10**400, 0.5), "ego.speed"),
     (([10**400, 0.0], 1.0, 0.5), "ego.position"),
+    ((np.array([0.0, 0.0]) + 1j, 1.0, 0.5), "ego.position"),
+    (([0.0, 0.0], np.complex128(1.0), 0.5), "ego.speed"),
+    (([0.0, 0.0], np.array([1.0]), 0.5), "ego.speed"),
 ])
 def test_bad_ego(args, field):
     with pytest.raises(tc.InvalidSceneError) as info:

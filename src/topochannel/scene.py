@@ -82,12 +82,20 @@ def _first_duplicate(pos: np.ndarray) -> tuple[int, int] | None:
     return a, b
 
 
-def as_points(value, field: str, n: int | None = None) -> np.ndarray:
-    """Return ``value`` as a finite float array of shape (n, 2), a copy, or raise :class:`InvalidSceneError`."""
+def as_floats(value, field: str) -> np.ndarray:
+    """Return ``value`` as a new float array, or raise :class:`InvalidSceneError` where it holds something that is
+    not a real number (text, a complex number, an integer too large for a float) or is ragged."""
+    if getattr(getattr(value, "dtype", None), "kind", "") == "c":
+        raise InvalidSceneError(field, f"must be real numbers, got a {value.dtype} array")
     try:
-        arr = np.array(value, dtype=float)
+        return np.array(value, dtype=float)
     except (TypeError, ValueError, OverflowError) as exc:
         raise InvalidSceneError(field, f"cannot be read as numbers ({exc})") from None
+
+
+def as_points(value, field: str, n: int | None = None) -> np.ndarray:
+    """Return ``value`` as a finite float array of shape (n, 2), a copy, or raise :class:`InvalidSceneError`."""
+    arr = as_floats(value, field)
     if arr.ndim == 1 and arr.size == 0 and n in (None, 0):
         arr = arr.reshape(0, 2)
     if arr.ndim != 2 or arr.shape[1] != 2:
@@ -100,10 +108,7 @@ def as_points(value, field: str, n: int | None = None) -> np.ndarray:
 
 def as_point(value, field: str) -> np.ndarray:
     """Return ``value`` as a finite float array of shape (2,), a copy, or raise :class:`InvalidSceneError`."""
-    try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError, OverflowError) as exc:
-        raise InvalidSceneError(field, f"cannot be read as numbers ({exc})") from None
+    arr = as_floats(value, field)
     if arr.shape != (2,):
         raise InvalidSceneError(field, f"must be a point (x, y), got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
@@ -234,10 +239,7 @@ class Scene:
         if n < 1:
             raise InvalidSceneError("positions", "a scene needs at least 1 node")
         vel = as_points(velocities, "velocities", n)
-        try:
-            rad = np.array(radii, dtype=float)
-        except (TypeError, ValueError, OverflowError) as exc:
-            raise InvalidSceneError("radii", f"cannot be read as numbers ({exc})") from None
+        rad = as_floats(radii, "radii")
         if rad.shape != (n,):
             raise InvalidSceneError("radii", f"must have shape ({n},), got {rad.shape}")
         if not np.all(np.isfinite(rad)):
@@ -300,10 +302,7 @@ class Scene:
             lo, hi = pos.min(axis=0), pos.max(axis=0)
             grow = np.maximum(0.05 * (hi - lo), 1.0)
             return np.concatenate([lo - grow, hi + grow])
-        try:
-            arr = np.array(area, dtype=float)
-        except (TypeError, ValueError, OverflowError) as exc:
-            raise InvalidSceneError("area", f"cannot be read as numbers ({exc})") from None
+        arr = as_floats(area, "area")
         if arr.shape != (4,):
             raise InvalidSceneError("area", f"must be (xmin, ymin, xmax, ymax), got shape {arr.shape}")
         if not np.all(np.isfinite(arr)):
@@ -379,6 +378,8 @@ def as_positive(value, field: str, strict: bool) -> float:
     """Return ``value`` as a finite float, > 0 where ``strict`` and >= 0 otherwise, or raise
     :class:`InvalidSceneError` naming ``field``."""
     try:
+        if isinstance(value, (complex, np.complexfloating)) or np.ndim(value) > 0:
+            raise TypeError  # float() would drop an imaginary part, or read a one-element array as its element
         v = float(value)
     except (TypeError, ValueError, OverflowError):
         raise InvalidSceneError(field, f"must be a finite number, got {value!r}") from None
