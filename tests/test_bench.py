@@ -2,13 +2,15 @@
 
 import csv
 import json
+import pickle
 from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from topochannel.bench import PAPER_RESULTS, run_benchmark
-from topochannel.bench.runner import BenchOutputError
+import topochannel as tc
+from topochannel.bench import PAPER_RESULTS, run_benchmark, runner
+from topochannel.bench.runner import BenchOutputError, BenchRunError
 from topochannel.config import METHODS, PlannerConfig
 from topochannel.errors import InvalidConfigError
 from topochannel.formats import save_scenario
@@ -81,6 +83,42 @@ def test_interrupted_run_resumes_without_redoing_finished_pairs(tmp_path, scenar
     assert len((tmp_path / "runs.jsonl").read_text().splitlines()) == 6
     again = run_benchmark(scenarios, METHODS, out=tmp_path, jobs=1, sim=SIM, progress=False, chart=False)
     assert again.ran == 0 and again.resumed == 6
+
+
+@pytest.mark.parametrize("damage, words", [
+    (lambda rec: json.dumps({"scenario": rec["scenario"], "method": rec["method"]}), r"line 2 is not a run record"),
+    (lambda rec: json.dumps(dict(rec, times="soon")), r"line 2 is not a run record"),
+    (lambda rec: "[1]", r"line 2 is not a run record"),
+])
+def test_a_damaged_run_record_is_refused_by_its_line(tmp_path, scenarios, serial, damage, words):
+    lines = (serial.out / "runs.jsonl").read_text().splitlines(keepends=True)
+    (tmp_path / "bench.json").write_text((serial.out / "bench.json").read_text())
+    (tmp_path / "runs.jsonl").write_text(lines[0] + damage(json.loads(lines[1])) + "\n" + lines[2])
+    with pytest.raises(BenchOutputError, match=f"runs.jsonl: {words}"):
+        run_benchmark(scenarios, METHODS, out=tmp_path, jobs=1, sim=SIM, progress=False, chart=False)
+    (tmp_path / "runs.jsonl").write_bytes(lines[0].encode() + "é\n".encode("latin-1"))
+    with pytest.raises(BenchOutputError, match=r"runs.jsonl: line 2 is not a run record"):
+        run_benchmark(scenarios, METHODS, out=tmp_path, jobs=1, sim=SIM, progress=False, chart=False)
+
+
+@pytest.mark.parametrize("text, words", [("[1]", r"a JSON list"), ("{1", r"Expecting property name"),
+                                         ("\udcff", r"can't decode byte 0xff")])
+def test_a_settings_file_that_is_not_one_is_refused_by_name(tmp_path, scenarios, text, words):
+    (tmp_path / "bench.json").write_bytes(text.encode("utf-8", "surrogateescape"))
+    with pytest.raises(BenchOutputError, match=rf"bench\.json: not a benchmark's settings .*{words}"):
+        run_benchmark(scenarios[:1], ["astar"], out=tmp_path, jobs=1, sim=SIM, progress=False, chart=False)
+
+
+def test_a_run_that_raises_names_its_scenario_and_reaches_the_parent_process(monkeypatch, scenarios):
+    def refuse(scenario, method, config, sim):
+        raise tc.InvalidSceneError("positions", "duplicates the position of node 0", index=3)
+
+    monkeypatch.setattr(runner, "simulate", refuse)
+    with pytest.raises(BenchRunError) as info:
+        runner._run_one(scenarios[0], "astar", PlannerConfig(), SIM)
+    back = pickle.loads(pickle.dumps(info.value))  # as a worker process hands it over
+    assert str(back) == f"scenario {scenarios[0].name!r}, astar: positions[3]: duplicates the position of node 0"
+    assert isinstance(info.value.__cause__, tc.InvalidSceneError)
 
 
 def test_other_settings_in_the_same_directory_are_refused(tmp_path, scenarios, serial):

@@ -352,15 +352,21 @@ def test_absurd_array_sizes_are_refused_without_reading_them():
 
 
 @pytest.mark.parametrize("change, where", [
-    (lambda d: d.update(boundaries=[[[0, 0], [1e9, 0]]], area=[-1, -1, 1e9, 10]), r"lines\[0\]: needs"),
-    (lambda d: d["objects"][0].update(length=1e9, width=1.0), "footprint nodes"),
+    (lambda d: d.update(boundaries=[[[0, 0], [1e9, 0]]], area=[-1, -1, 1e9, 10]),
+     r"boundaries\[0\]: needs 4\.63e\+08 boundary nodes"),
+    (lambda d: d.update(boundaries=[[[0, 0], [1e9, 0]], [[0, 0], [0, 0], [0, 0]]]),
+     r"boundaries\[0\]: needs 4\.63e\+08 boundary nodes"),
+    (lambda d: d.update(boundaries=[[[0, 0], [5, 0]], [[0, 0], [0, 0], [0, 0]]]),
+     r"boundaries\[1\]: needs at least 2 distinct points"),
+    (lambda d: d["objects"][0].update(length=1e9, width=1.0), r"objects\['p0'\]: .* footprint nodes"),
+    (lambda d: (d["ego"].update(radius=0.0), d.update(padding=0.0)), r"ego\.radius: with padding 0\.0 must be > 0"),
 ])
-def test_absurd_geometry_is_refused_when_the_scene_is_built(change, where):
+def test_absurd_geometry_is_refused_when_the_scenario_is_read(change, where):
+    # Refused with the scenario (a file's name in the message), not at its first scene in a benchmark's worker.
     d = _base()
     change(d)
-    sc = scenario_from_dict(d)
-    with pytest.raises(tc.InvalidSceneError, match=where):
-        sc.scene_at(0.0)
+    with pytest.raises(tc.TopochannelError, match=where):
+        scenario_from_dict(d)
 
 
 def test_nan_strings_in_a_file_and_invalid_json(tmp_path):

@@ -366,3 +366,31 @@ def test_ring_without_walls_is_no_channel_not_unreachable():
     scene, ego, goal = _sealed(walls=False)
     p = tc.plan(scene, ego, goal, method="astar")
     assert p.status is tc.PlanStatus.NO_CHANNEL and p.path is None
+
+
+def _all_subclasses(cls):
+    for sub in cls.__subclasses__():
+        yield sub
+        yield from _all_subclasses(sub)
+
+
+def test_every_library_error_pickles_with_its_message_and_attributes():
+    # A benchmark's worker process hands its error to the parent by pickling it; an error whose constructor takes
+    # other arguments than its message could not be rebuilt, and the pool broke with a traceback.
+    import pickle
+
+    import topochannel.bench.runner  # noqa: F401 - every module that defines an error
+    import topochannel.datasets.root  # noqa: F401
+    import topochannel.plot._common  # noqa: F401
+    from topochannel.formats import ScenarioFormatError
+
+    made = [tc.InvalidSceneError("positions", "must be finite", index=2), tc.PlanningError("no_channel", "why"),
+            tc.NoPathError("no path", expansions=7), tc.SearchLimitError("limit", 9), tc.SearchStopped(4, 5),
+            ScenarioFormatError("dt", "must be > 0", "a.json")]
+    made += [cls("a message") for cls in _all_subclasses(tc.TopochannelError)
+             if cls not in {type(e) for e in made}
+             and not any("__init__" in vars(k) for k in cls.__mro__ if issubclass(k, tc.TopochannelError))]
+    assert {type(e) for e in made} == set(_all_subclasses(tc.TopochannelError))  # every class is tried
+    for err in made:
+        back = pickle.loads(pickle.dumps(err))
+        assert type(back) is type(err) and str(back) == str(err) and vars(back) == vars(err)

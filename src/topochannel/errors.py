@@ -22,7 +22,20 @@ __all__ = [
 
 
 class TopochannelError(Exception):
-    """Base class of every exception raised by topochannel."""
+    """Base class of every exception raised by topochannel.
+
+    Every one pickles (a benchmark's worker process hands its error to the parent), whatever its own
+    constructor's arguments: it is rebuilt from its message and attributes, not by calling the constructor."""
+
+    def __reduce__(self):
+        return _rebuilt, (type(self), self.args, self.__dict__)
+
+
+def _rebuilt(cls: type, args: tuple, state: dict) -> TopochannelError:
+    err = cls.__new__(cls)
+    Exception.__init__(err, *args)
+    err.__dict__.update(state)
+    return err
 
 
 class InvalidSceneError(TopochannelError, ValueError):
@@ -36,11 +49,14 @@ class InvalidSceneError(TopochannelError, ValueError):
         What is wrong with it.
     index : int, optional
         Index of the offending element, where one element is to blame.
+
+    The three are kept as attributes of the same names.
     """
 
     def __init__(self, field: str, message: str, index: int | None = None):
         self.field = field
         self.index = index
+        self.message = message
         where = field if index is None else f"{field}[{index}]"
         super().__init__(f"{where}: {message}")
 

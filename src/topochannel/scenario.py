@@ -206,6 +206,10 @@ class Scenario:
         if len(set(ids)) != len(ids):
             dup = next(i for i in ids if ids.count(i) > 1)
             raise InvalidSceneError("objects", f"id {dup!r} is used twice")
+        # The virtual and footprint nodes are placed now, so that a boundary or a box that cannot have them is
+        # refused with the scenario (its file named) rather than at its first scene.
+        self._virtual  # noqa: B018
+        self._footprint_offsets  # noqa: B018
 
     def __getstate__(self) -> dict:
         # What is derived from the objects and boundaries is made again after unpickling, not carried along.
@@ -215,7 +219,15 @@ class Scenario:
     def _virtual(self) -> tuple[np.ndarray, np.ndarray]:
         if not self.boundaries:
             return np.empty((0, 2)), np.empty((0, 2), dtype=np.intp)
-        return boundary_nodes(self.boundaries, boundary_spacing(self.radius, self.padding))
+        if not self.radius + self.padding > 0:
+            raise InvalidSceneError("ego.radius", f"with padding {self.padding} must be > 0 where there are "
+                                                  "boundaries: their nodes are spaced by it")
+        try:
+            return boundary_nodes(self.boundaries, boundary_spacing(self.radius, self.padding))
+        except InvalidSceneError as exc:
+            if not exc.field.startswith("lines"):
+                raise
+            raise InvalidSceneError("boundaries" + exc.field.removeprefix("lines"), exc.message, exc.index) from None
 
     @cached_property
     def _footprint_offsets(self) -> list:

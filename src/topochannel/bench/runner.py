@@ -38,11 +38,16 @@ from ..sim import RunLog, SimConfig, simulate, summarize
 from ..synthetic import synthetic_scenario
 from .report import CSV_FIELDS, csv_row, json_safe, markdown_table
 
-__all__ = ["run_benchmark", "BenchResult", "BenchOutputError"]
+__all__ = ["run_benchmark", "BenchResult", "BenchOutputError", "BenchRunError"]
 
 
 class BenchOutputError(TopochannelError):
     """An output directory that holds runs of another configuration, or a damaged run record."""
+
+
+class BenchRunError(TopochannelError):
+    """A run that raised one of the library's errors (a scenario that cannot be simulated); the message names the
+    scenario and the method, ``__cause__`` is the error where the run was made in this process."""
 
 
 @dataclass
@@ -129,7 +134,10 @@ def warm_up(method: str, config: PlannerConfig) -> None:
 
 def _run_one(scenario: Scenario, method: str, config: PlannerConfig, sim: SimConfig) -> dict:
     warm_up(method, config)
-    return simulate(scenario, method, config, sim).to_record()
+    try:
+        return simulate(scenario, method, config, sim).to_record()
+    except TopochannelError as exc:
+        raise BenchRunError(f"scenario {scenario.name!r}, {method}: {exc}") from exc
 
 
 def _load_done(path: Path) -> dict:
@@ -142,8 +150,9 @@ def _load_done(path: Path) -> dict:
     for number, line in enumerate(raw.splitlines(keepends=True), 1):
         try:
             rec = json.loads(line)
+            RunLog.from_record(rec)  # every field a run record has, or refused below
             done[(rec["scenario"], rec["method"])] = rec
-        except (json.JSONDecodeError, KeyError, TypeError):
+        except (ValueError, KeyError, TypeError, AttributeError):  # ValueError: JSON's, or a decoding error
             if line.endswith(b"\n"):  # a complete line that is not a record: refuse rather than drop it
                 raise BenchOutputError(f"{path}: line {number} is not a run record") from None
             break
@@ -157,7 +166,13 @@ def _load_done(path: Path) -> dict:
 def _check_settings(out: Path, settings: dict) -> None:
     f = out / "bench.json"
     if f.exists():
-        old = json.loads(f.read_text(encoding="utf-8"))
+        try:
+            old = json.loads(f.read_bytes())
+        except ValueError as exc:  # JSON's, or a decoding error
+            raise BenchOutputError(f"{f}: not a benchmark's settings ({exc}); use another --out or delete it") from None
+        if not isinstance(old, dict):
+            raise BenchOutputError(f"{f}: not a benchmark's settings (a JSON {type(old).__name__}); use another --out "
+                                   "or delete it")
         if old != settings:
             # A setting the folder's runs predate counts as the value those runs used: its first default.
             flat_old, flat_new = _flatten(old), _flatten(settings)

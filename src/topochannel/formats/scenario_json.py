@@ -159,8 +159,9 @@ def _from_dict(d) -> Scenario:
             yaw = _numbers(o["yaw"], f"{p}.yaw", len(t))
         try:
             objects.append(Track(oid, kind, r, t, np.column_stack([x, y]), length, width, yaw))
-        except InvalidSceneError as exc:
-            raise ScenarioFormatError(p, str(exc)) from None
+        except InvalidSceneError as exc:  # its field is named by the object's id: objects['p0'].t
+            field = p + exc.field.removeprefix(f"objects[{oid!r}]")
+            raise ScenarioFormatError(field if exc.index is None else f"{field}[{exc.index}]", exc.message) from None
     ids = [o.id for o in objects]
     if len(set(ids)) != len(ids):
         j = next(k for k, v in enumerate(ids) if ids.index(v) != k)
@@ -172,7 +173,8 @@ def _from_dict(d) -> Scenario:
     try:
         return Scenario(name, dt, limit, start, goal, speed, radius, area, bounds, objects, padding, meta)
     except InvalidSceneError as exc:
-        raise ScenarioFormatError(exc.field, str(exc).split(": ", 1)[-1]) from None
+        field = exc.field if exc.index is None else f"{exc.field}[{exc.index}]"
+        raise ScenarioFormatError(field, exc.message) from None
 
 
 def scenario_to_dict(s: Scenario) -> dict:
