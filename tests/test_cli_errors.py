@@ -20,6 +20,15 @@ from topochannel.cli import main
     (["show", "--synthetic", "0", "--time", "nan", "--out", "x.png"], "time: must be finite"),
     (["show", "--synthetic", "0", "--method", "nope", "--out", "x.png"], "method='nope' is not valid"),
     (["scenarios", "ethucy", "--data-root", "/nonexistent", "--out", "out"], "/nonexistent"),
+    # Agg died of SIGFPE below about 1 dpi, fonts failed below 5 and memory ran out at 1e5
+    (["show", "--synthetic", "0", "--dpi", "0.5", "--out", "x.png"], "dpi must be between 20 and 2000, got 0.5"),
+    (["show", "--synthetic", "0", "--dpi", "1e5", "--out", "x.png"], "dpi must be between 20 and 2000"),
+    (["show", "--synthetic", "0", "--dpi", "inf", "--out", "x.png"], "dpi must be between 20 and 2000, got inf"),
+    # a GIF holds a frame's time in centiseconds, to 655 s: PIL's OverflowError past it
+    (["animate", "--synthetic", "0", "--duration", "0.2", "--fps", "0.001", "--no-progress", "--out", "x.gif"],
+     "fps must be between 1/600 and 1000 frames per second, got 0.001"),
+    (["animate", "--synthetic", "0", "--duration", "0.2", "--every", "7000", "--no-progress", "--out", "x.gif"],
+     "(real time: a frame every 7000 steps of 0.1 s)"),
 ])
 def test_bad_arguments_give_one_line_and_status_2(argv, words, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)

@@ -282,3 +282,16 @@ def test_mp4_without_ffmpeg_fails_before_simulating(tmp_path, capsys, monkeypatc
     monkeypatch.setattr(animation.writers, "is_available", lambda name: False)
     rc, _, err = run_cli(capsys, "animate", "--synthetic", "0", "--out", str(tmp_path / "run.mp4"))
     assert rc == 2 and "needs ffmpeg" in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_disc_far_larger_than_the_view_is_drawn_as_one_that_still_covers_it():
+    # Agg hung drawing a circle of 1e15 m; a disc that covers the view is drawn with the radius that just does.
+    from topochannel.plot._common import disc
+
+    view = (0.0, 0.0, 30.0, 40.0)  # 50 m across
+    assert disc((15.0, 20.0), 1e300, view).radius == 100.0  # at the view's centre: twice its size
+    assert disc((15.0, 60.0), 1e15, view).radius == 140.0  # 40 m off the centre
+    assert disc((15.0, 20.0), 3.0, view).radius == 3.0  # one the view shows is drawn as it is
+    c = disc((15.0, 20.0), 1e300, view)
+    for x, y in [(0, 0), (30, 0), (0, 40), (30, 40)]:  # the centre moved to a corner of the view still covers it
+        assert np.hypot(x - 30.0, y - 40.0) < c.radius

@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
@@ -29,9 +30,24 @@ class PlotError(TopochannelError, ValueError):
     """A picture cannot be made: bad input data, an output path that cannot be written, a missing encoder."""
 
 
+MIN_DPI, MAX_DPI = 20, 2000  # dots per inch: below, fonts have no pixel; above, a text's raster fills memory
+
+
 def method_style(method: str) -> dict:
     """Line style (color, linestyle, label) of a method; an unknown method gets black solid under its own name."""
     return dict(METHOD_STYLES.get(method, {"color": "black", "linestyle": "-", "label": method}))
+
+
+def disc(center, radius: float, view, **style):
+    """A matplotlib ``Circle`` patch of ``radius`` m at ``center``, its radius cut to what the ``view`` (xmin, ymin,
+    xmax, ymax) can show: a disc that covers the whole view by far is drawn as one that covers it still (Agg's
+    renderer hangs on a circle of 1e15 m and more). The centre may move by up to the view's size and stay covered."""
+    from matplotlib.patches import Circle
+
+    x0, y0, x1, y1 = (float(v) for v in view)
+    size = float(np.hypot(x1 - x0, y1 - y0))
+    off = float(np.hypot(center[0] - 0.5 * (x0 + x1), center[1] - 0.5 * (y0 + y1)))
+    return Circle(center, min(float(radius), off + 2.0 * size), **style)
 
 
 def new_figure(size_px: tuple[int, int] = (900, 500), dpi: float = 100.0) -> Figure:
@@ -41,8 +57,8 @@ def new_figure(size_px: tuple[int, int] = (900, 500), dpi: float = 100.0) -> Fig
     w, h = (int(v) for v in size_px)
     if w < 16 or h < 16 or w > 10_000 or h > 10_000:
         raise PlotError(f"size must be between 16x16 and 10000x10000 pixels, got {w}x{h}")
-    if not (dpi > 0):
-        raise PlotError(f"dpi must be > 0, got {dpi}")
+    if not (MIN_DPI <= dpi <= MAX_DPI):
+        raise PlotError(f"dpi must be between {MIN_DPI} and {MAX_DPI}, got {dpi}")
     fig = Figure(figsize=(w / dpi, h / dpi), dpi=dpi, layout="constrained")
     FigureCanvasAgg(fig)
     return fig

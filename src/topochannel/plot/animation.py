@@ -19,7 +19,7 @@ import numpy as np
 from matplotlib import animation as mpl_animation
 from matplotlib.axes import Axes
 from matplotlib.lines import Line2D
-from matplotlib.patches import Circle, Polygon
+from matplotlib.patches import Polygon
 from tqdm.auto import tqdm
 
 from ..config import METHODS, PlannerConfig
@@ -27,7 +27,7 @@ from ..errors import InvalidConfigError, check_option
 from ..planner import Plan
 from ..scenario import Scenario
 from ..sim import SimConfig, footprint_gaps, simulate
-from ._common import PlotError, check_output, method_style, new_figure
+from ._common import PlotError, check_output, disc, method_style, new_figure
 from .plan_figure import draw_mesh, draw_path, draw_segments
 
 __all__ = ["Frame", "MethodState", "closed_loop_frames", "colliding_objects", "draw_frame", "render_animation",
@@ -35,6 +35,7 @@ __all__ = ["Frame", "MethodState", "closed_loop_frames", "colliding_objects", "d
 
 ANIMATION_FORMATS = ("gif", "mp4")
 MAX_STEPS = 100_000  # simulation steps of one run at most
+MIN_FPS, MAX_FPS = 1 / 600, 1000.0  # frames per second: a GIF holds a frame's time in centiseconds, to 655 s
 OBJECT_COLOUR = "0.6"  # grey of the objects
 COLLISION_COLOUR = "red"  # outline of an object the ego collides with
 
@@ -157,7 +158,7 @@ def _object_patches(ax: Axes, scenario: Scenario, t: float, colliding: set[int])
                  "edgecolor": COLLISION_COLOUR if hit else "0.35", "linewidth": 2.0 if hit else 0.6,
                  "gid": f"object-{i}{'-colliding' if hit else ''}"}
         patch = Polygon(o.footprint(pos[i], yaw[i]), closed=True, **style) if o.is_box \
-            else Circle(pos[i], o.radius, **style)
+            else disc(pos[i], o.radius, scenario.area, **style)
         ax.add_patch(patch)
         patches.append(patch)
     return patches
@@ -189,8 +190,8 @@ def draw_frame(ax: Axes, scenario: Scenario, frame: Frame, selected: str | None 
     egos, paths, handles = {}, {}, []
     for m, s in frame.methods.items():
         st = method_style(m)
-        egos[m] = Circle(s.position, scenario.radius, facecolor="none", edgecolor=st["color"],
-                         linestyle=st["linestyle"], linewidth=2.0, zorder=8, gid=f"ego-{m}")
+        egos[m] = disc(s.position, scenario.radius, scenario.area, facecolor="none", edgecolor=st["color"],
+                       linestyle=st["linestyle"], linewidth=2.0, zorder=8, gid=f"ego-{m}")
         ax.add_patch(egos[m])
         paths[m] = draw_path(ax, s.plan.path if s.plan is not None else None, m)
         tag = "arrived" if s.reached else (s.plan.status.value if s.plan is not None else "no plan")
@@ -327,9 +328,11 @@ def render_animation(scenario: Scenario, frames: Sequence[Frame], out, selected:
     elif selected not in methods:
         raise PlotError(f"selected method {selected!r} is not one of the frames' methods: {', '.join(methods)}")
     shown = list(frames[:: int(every)])
-    fps = 1.0 / (scenario.dt * int(every)) if fps is None else float(fps)
-    if not (fps > 0):
-        raise PlotError(f"fps must be > 0, got {fps}")
+    real_time = fps is None
+    fps = 1.0 / (scenario.dt * int(every)) if real_time else float(fps)
+    if not (MIN_FPS <= fps <= MAX_FPS):
+        raise PlotError(f"fps must be between 1/{1 / MIN_FPS:g} and {MAX_FPS:g} frames per second, got {fps:g}"
+                        + (f" (real time: a frame every {every} steps of {scenario.dt:g} s)" if real_time else ""))
     writer = _writer(path, fps)
     fig = new_figure(size_px, dpi)
     ax = fig.add_subplot()

@@ -11,7 +11,7 @@ from matplotlib.figure import Figure
 from ..mesh import Mesh
 from ..planner import Plan
 from ..scene import KINDS, Ego, Scene
-from ._common import KIND_COLOURS, TRANSMITTED_COLOUR, PlotError, method_style, new_figure
+from ._common import KIND_COLOURS, TRANSMITTED_COLOUR, PlotError, disc, method_style, new_figure
 
 __all__ = ["plot_plan", "channel_collections", "draw_mesh", "draw_segments", "draw_nodes", "draw_path",
            "SEGMENT_GID", "ANCHOR_GID"]
@@ -113,12 +113,16 @@ def draw_path(ax: Axes, path: np.ndarray | None, method: str, label: str | None 
     return line
 
 
-def _view(ax: Axes, plan: Plan, scene: Scene | None) -> None:
+def _view_box(plan: Plan, scene: Scene | None) -> tuple[float, float, float, float]:
     if scene is not None:
-        x0, y0, x1, y1 = scene.area
-    else:
-        p = plan.points[: plan.n_scene_nodes or len(plan.points)]
-        (x0, y0), (x1, y1) = p.min(axis=0) - 1.0, p.max(axis=0) + 1.0
+        return tuple(scene.area)
+    p = plan.points[: plan.n_scene_nodes or len(plan.points)]
+    (x0, y0), (x1, y1) = p.min(axis=0) - 1.0, p.max(axis=0) + 1.0
+    return x0, y0, x1, y1
+
+
+def _view(ax: Axes, plan: Plan, scene: Scene | None) -> None:
+    x0, y0, x1, y1 = _view_box(plan, scene)
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     ax.set_aspect("equal", adjustable="box")
@@ -173,10 +177,8 @@ def plot_plan(plan: Plan, scene: Scene | None = None, ax: Axes | None = None, *,
                    label="subgoals", gid="subgoals")
     draw_path(ax, plan.path, plan.method, label=f"path ({method_style(plan.method)['label']})")
     if ego is not None:
-        from matplotlib.patches import Circle
-
-        ax.add_patch(Circle(ego.position, ego.radius, facecolor="none", edgecolor="black", linewidth=1.5,
-                            zorder=9, label="ego", gid="ego"))
+        ax.add_patch(disc(ego.position, ego.radius, _view_box(plan, scene), facecolor="none", edgecolor="black",
+                          linewidth=1.5, zorder=9, label="ego", gid="ego"))
     if goal is not None:
         ax.scatter(*np.asarray(goal, dtype=float), marker="X", s=80, color="black", zorder=9, label="goal",
                    gid="goal")
