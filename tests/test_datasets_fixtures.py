@@ -15,7 +15,7 @@ from topochannel.datasets import (
     resolve_data_root,
 )
 from topochannel.errors import InvalidConfigError
-from topochannel.formats import load_scenario
+from topochannel.formats import load_scenario, save_scenario
 
 FIX = Path(__file__).parent / "fixtures" / "data"
 
@@ -87,6 +87,21 @@ def test_ethucy_every_file_is_a_scene_with_seeded_tasks():
         assert np.allclose(pos, [s.meta["start_time_s"], 2.0])  # time 0 is the task's start time
 
 
+def test_ethucy_task_with_nobody_present_at_its_start_is_written(tmp_path):
+    # Two walkers, at the first and the last second of a 100 s recording: the middle tasks' start times find no one
+    # in any draw. Their start clearance was inf, which a scenario file cannot hold.
+    (tmp_path / "ethucy").mkdir()
+    lines = [f"{f}\t1\t{0.04 * f:.2f}\t2.0" for f in range(0, 210, 10)]  # 0-8 m in the first 8 s
+    lines += [f"{f}\t2\t{0.04 * (2700 - f):.2f}\t6.0" for f in range(2500, 2710, 10)]  # back, from 100 s on
+    (tmp_path / "ethucy" / "gap.txt").write_text("\n".join(lines) + "\n")
+    tasks = load_dataset("ethucy", tmp_path, tasks=4, time_factor=0.5)
+    nobody = [s for s in tasks if s.meta["start_clearance_m"] is None]
+    assert nobody and all(s.meta["clear_start"] for s in nobody)
+    for s in tasks:
+        back = load_scenario(save_scenario(s, tmp_path / f"{s.name}.json"))
+        assert back.meta["start_clearance_m"] == s.meta["start_clearance_m"]
+
+
 def test_ethucy_bad_line_names_file_and_line(tmp_path):
     (tmp_path / "ethucy").mkdir()
     (tmp_path / "ethucy" / "bad.txt").write_text("0\t1\t0.0\t0.0\n10\t1\tx\t0.0\n")
@@ -126,6 +141,13 @@ def test_missing_root_file_and_scene_give_clear_errors(tmp_path, monkeypatch):
         load_dataset("kitti", FIX)
     with pytest.raises(InvalidConfigError, match="valid: .*margin"):
         load_dataset("nuscenes", FIX, margn=3)
+    for opts, words in [(dict(seed=2**64), r"seed=18446744073709551616 must be at most 2\*\*62"),
+                        (dict(tasks=-1), "tasks=-1 must be a finite number > 0"),
+                        (dict(tasks=0), "tasks=0 must be a finite number > 0"),
+                        (dict(margin=-1.0), "margin=-1.0 must be a finite number >= 0"),
+                        (dict(tasks=10**400), "tasks=10* must be a finite number > 0")]:  # was: a TypeError
+        with pytest.raises(InvalidConfigError, match=f"ethucy option {words}"):
+            load_dataset("ethucy", FIX, **opts)
     monkeypatch.setenv("TOPOCHANNEL_DATA_ROOT", str(FIX))
     assert resolve_data_root() == FIX
     monkeypatch.setenv("TOPOCHANNEL_DATA_ROOT", str(tmp_path / "gone"))

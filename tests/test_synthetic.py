@@ -57,3 +57,7 @@ def test_parse_seeds():
     for bad in ("a", "5-2", "1,1", "-3", "1-", ""):
         with pytest.raises(InvalidConfigError, match="seeds"):
             parse_seeds(bad)
+    assert len(parse_seeds("0-999999")) == 1_000_000
+    for many in ("0-99999999999", "0-999998,5000000-5000001"):  # a list of 1e11 seeds ran out of memory
+        with pytest.raises(InvalidConfigError, match=f"seeds: '{many}' names more than 1000000 seeds"):
+            parse_seeds(many)

@@ -11,7 +11,8 @@ import numpy as np
 
 from .errors import InvalidConfigError, check_option
 
-__all__ = ["PlannerConfig", "EVENT_MODES", "MESH_BACKENDS", "MESH_UPDATES", "METHODS", "PREDICTED_MESHES"]
+__all__ = ["PlannerConfig", "is_finite_number", "EVENT_MODES", "MESH_BACKENDS", "MESH_UPDATES", "METHODS",
+           "PREDICTED_MESHES"]
 
 EVENT_MODES = ("exact", "sampled")
 MESH_UPDATES = ("auto", "kinetic", "rebuild")
@@ -152,7 +153,7 @@ class PlannerConfig:
             v = getattr(self, f.name)
             if f.name in ("event_mode", "mesh_backend", "mesh_updates", "predicted_meshes"):
                 continue
-            if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) or not _finite(v):
+            if not is_finite_number(v):
                 raise InvalidConfigError(f"{f.name}={v!r} must be a finite number")
             if f.name in counts:
                 if int(v) != v:
@@ -211,8 +212,10 @@ def _checked_init(init):
 PlannerConfig.__init__ = _checked_init(PlannerConfig.__init__)
 
 
-def _finite(v: numbers.Real) -> bool:
-    """Whether ``v`` is a finite number; an integer too large for a float is not."""
+def is_finite_number(v) -> bool:
+    """Whether ``v`` is a real, finite number (numpy's too), not a bool; an integer too large for a float is not."""
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real):
+        return False
     try:
         return math.isfinite(v)
     except OverflowError:

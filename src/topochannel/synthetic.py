@@ -108,8 +108,12 @@ def synthetic_scenarios(seeds, config: SyntheticConfig | None = None) -> list[Sc
     return [synthetic_scenario(int(s), config=config) for s in seeds]
 
 
+MAX_SEEDS = 1_000_000  # seeds of one list at most
+
+
 def parse_seeds(text: str) -> list[int]:
-    """Seeds from ``"0-199"``, ``"3,5,10-12"`` or ``"7"``: ranges inclusive, order kept, duplicates refused.
+    """Seeds from ``"0-199"``, ``"3,5,10-12"`` or ``"7"``: ranges inclusive, order kept, duplicates refused, at
+    most :data:`MAX_SEEDS`.
 
     Raises
     ------
@@ -127,11 +131,13 @@ def parse_seeds(text: str) -> list[int]:
                 lo, hi = int(a), int(b)
                 if hi < lo:
                     raise ValueError
-                out.extend(range(lo, hi + 1))
             else:
-                out.append(int(part))
+                lo = hi = int(part)
         except ValueError:
             raise InvalidConfigError(f"seeds: {part!r} is not a seed or a range like 0-199") from None
+        if len(out) + hi - lo + 1 > MAX_SEEDS:
+            raise InvalidConfigError(f"seeds: {text!r} names more than {MAX_SEEDS} seeds")
+        out.extend(range(lo, hi + 1))
     if len(set(out)) != len(out):
         raise InvalidConfigError(f"seeds: {text!r} names a seed twice")
     if any(s < 0 for s in out):

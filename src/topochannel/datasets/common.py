@@ -7,6 +7,7 @@ from dataclasses import fields, replace
 
 import numpy as np
 
+from ..config import MAX_COUNT, is_finite_number
 from ..errors import InvalidConfigError
 from ..geometry import polyline_length as path_length
 from ..scenario import Scenario
@@ -71,14 +72,14 @@ class LoaderConfig:
                 if not isinstance(v, str):
                     raise InvalidConfigError(f"{self.NAME} option {f.name}={v!r} must be a string")
                 continue
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v < 0:
-                raise InvalidConfigError(f"{self.NAME} option {f.name}={v!r} must be a finite number >= 0")
-        for name in self.POSITIVE:
-            if getattr(self, name) <= 0:
-                raise InvalidConfigError(f"{self.NAME} option {name}={getattr(self, name)!r} must be > 0")
-        for name in self.WHOLE:
-            if int(getattr(self, name)) != getattr(self, name):
-                raise InvalidConfigError(f"{self.NAME} option {name}={getattr(self, name)!r} must be a whole number")
+            positive = f.name in self.POSITIVE
+            if not is_finite_number(v) or v < 0 or (positive and v == 0):
+                raise InvalidConfigError(f"{self.NAME} option {f.name}={v!r} must be a finite number "
+                                         f"{'>' if positive else '>='} 0")
+            if f.name in self.WHOLE and int(v) != v:
+                raise InvalidConfigError(f"{self.NAME} option {f.name}={v!r} must be a whole number")
+            if f.name in self.WHOLE and v > MAX_COUNT:
+                raise InvalidConfigError(f"{self.NAME} option {f.name}={v!r} must be at most 2**62")
 
     @classmethod
     def from_options(cls, **options):

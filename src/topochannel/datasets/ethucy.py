@@ -181,7 +181,8 @@ def recording_tasks(name: str, tracks: dict, config: EthUcyConfig) -> list[Scena
             a = area
             boundaries = [np.array([[a[0], a[1]], [a[2], a[1]], [a[2], a[3]], [a[0], a[3]], [a[0], a[1]]])]
         meta = {"dataset": "ethucy", "scene": name, "task": k, "seed": int(config.seed),
-                "start_time_s": t0, "direction_rad": float(phi), "start_clearance_m": float(clearance),
+                "start_time_s": t0, "direction_rad": float(phi),
+                "start_clearance_m": float(clearance) if np.isfinite(clearance) else None,  # None: nobody present
                 "start_draws": draws, "clear_start": bool(clearance >= config.padding),
                 "pedestrians": len(objects),
                 "config": asdict(config)}
