@@ -168,6 +168,8 @@ def test_scenario_files_are_accepted_and_bad_arguments_refused(tmp_path, scenari
     assert without_timing(res.logs) == [r for r in without_timing(serial.logs) if r["method"] == "astar"]
     with pytest.raises(InvalidConfigError, match="dijkstra"):
         run_benchmark(files, ["dijkstra"], out=tmp_path / "x", progress=False)
+    with pytest.raises(InvalidConfigError, match="each method once, got astar, astar"):  # was: dropped silently
+        run_benchmark(files, "astar,astar", out=tmp_path / "x", progress=False)
     with pytest.raises(InvalidConfigError, match="used twice"):
         run_benchmark([scenarios[0], scenarios[0]], ["astar"], out=tmp_path / "x", progress=False)
     with pytest.raises(InvalidConfigError, match="jobs"):

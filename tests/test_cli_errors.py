@@ -20,6 +20,10 @@ from topochannel.cli import main
     (["show", "--synthetic", "0", "--time", "nan", "--out", "x.png"], "time: must be finite"),
     (["show", "--synthetic", "0", "--method", "nope", "--out", "x.png"], "method='nope' is not valid"),
     (["scenarios", "ethucy", "--data-root", "/nonexistent", "--out", "out"], "/nonexistent"),
+    (["bench", "synthetic", "--seeds", "0", "--methods", "astar,astar", "--out", "o"], "each method once"),
+    (["bench", "synthetic", "--seeds", "0", "--methods", ",", "--out", "o"], "methods: give at least one of"),
+    (["show", "--synthetic", "-1", "--out", "x.png"], "--synthetic must be a seed >= 0, got -1"),
+    (["animate", "--synthetic", "0", "--duration", "0", "--out", "x.gif"], "duration must be a finite number > 0 s"),
     # Agg died of SIGFPE below about 1 dpi, fonts failed below 5 and memory ran out at 1e5
     (["show", "--synthetic", "0", "--dpi", "0.5", "--out", "x.png"], "dpi must be between 20 and 2000, got 0.5"),
     (["show", "--synthetic", "0", "--dpi", "1e5", "--out", "x.png"], "dpi must be between 20 and 2000"),

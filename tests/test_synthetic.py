@@ -50,6 +50,12 @@ def test_road_scene_is_the_scenario_at_time_zero():
     assert road_scene(7, n_pedestrians=0)[0].n == scene.n - n
 
 
+@pytest.mark.parametrize("seed", [-1, 1.5, "3", True, None])
+def test_a_synthetic_seed_is_a_whole_number_of_at_least_0(seed):
+    with pytest.raises(InvalidConfigError, match=f"synthetic seed must be a whole number >= 0, got {seed!r}"):
+        synthetic_scenario(seed)
+
+
 def test_parse_seeds():
     assert parse_seeds("0-3") == [0, 1, 2, 3]
     assert parse_seeds("7") == [7]

@@ -6,19 +6,12 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .config import METHODS, PlannerConfig
-from .errors import InvalidConfigError, check_option
+from .config import METHODS, PlannerConfig, check_methods
+from .errors import check_option
 
 __all__ = ["register"]
 
 PAPER_SETS = ("none", "synthetic", "nuscenes")
-
-
-def _methods(text: str) -> list[str]:
-    names = [m.strip() for m in text.split(",") if m.strip()]
-    if not names:
-        raise InvalidConfigError(f"--methods: give one or more of {', '.join(METHODS)}")
-    return [check_option("method", m, METHODS) for m in names]
 
 
 def _sim_config(args):
@@ -44,7 +37,7 @@ def _bench(args, scenarios, paper_set: str) -> int:
 
     check_option("--paper", paper_set, PAPER_SETS)
     paper = None if paper_set == "none" else PAPER_RESULTS[paper_set]
-    res = run_benchmark(scenarios, _methods(args.methods), PlannerConfig.from_strings(args.planner), out=args.out,
+    res = run_benchmark(scenarios, check_methods(args.methods), PlannerConfig.from_strings(args.planner), out=args.out,
                         jobs=args.jobs, sim=_sim_config(args), scheduler=args.scheduler, paper=paper,
                         paper_name=f"paper ({paper_set})", progress=not args.no_progress)
     print((Path(args.out) / "results.md").read_text(encoding="utf-8"), end="")

@@ -11,8 +11,8 @@ import numpy as np
 
 from .errors import InvalidConfigError, check_option
 
-__all__ = ["PlannerConfig", "is_finite_number", "EVENT_MODES", "MESH_BACKENDS", "MESH_UPDATES", "METHODS",
-           "PREDICTED_MESHES"]
+__all__ = ["PlannerConfig", "check_methods", "is_finite_number", "EVENT_MODES", "MESH_BACKENDS", "MESH_UPDATES",
+           "METHODS", "PREDICTED_MESHES"]
 
 EVENT_MODES = ("exact", "sampled")
 MESH_UPDATES = ("auto", "kinetic", "rebuild")
@@ -191,6 +191,21 @@ class PlannerConfig:
     def to_dict(self) -> dict:
         """The configuration as a plain dictionary."""
         return asdict(self)
+
+
+def check_methods(methods) -> tuple[str, ...]:
+    """Methods from a sequence or a comma-separated string, each checked; raises :class:`InvalidConfigError` for an
+    unknown, a repeated or no method."""
+    if isinstance(methods, str):
+        methods = [m.strip() for m in methods.split(",") if m.strip()]
+    methods = tuple(methods)
+    if not methods:
+        raise InvalidConfigError(f"methods: give at least one of: {', '.join(METHODS)}")
+    for m in methods:
+        check_option("method", m, METHODS)
+    if len(set(methods)) != len(methods):
+        raise InvalidConfigError(f"methods: each method once, got {', '.join(methods)}")
+    return methods
 
 
 def _checked_init(init):

@@ -82,6 +82,10 @@ def synthetic_scenario(seed: int, n_pedestrians: int | None = None,
         Named ``synthetic-{seed}``, pedestrians ``p0``, ``p1``, ... with straight tracks sampled at 0 and the time
         limit (extrapolated beyond).
     """
+    from .errors import InvalidConfigError
+
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InvalidConfigError(f"synthetic seed must be a whole number >= 0, got {seed!r}")
     c = SyntheticConfig() if config is None else config
     rng = np.random.default_rng(seed)
     n = int(rng.integers(c.min_pedestrians, c.max_pedestrians + 1))

@@ -30,7 +30,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from ..config import METHODS, PlannerConfig
+from ..config import METHODS, PlannerConfig, check_methods
 from ..errors import InvalidConfigError, TopochannelError, check_option
 from ..formats import load_scenario
 from ..scenario import Scenario
@@ -246,11 +246,7 @@ def run_benchmark(scenarios: Sequence, methods: Sequence[str] = METHODS, config:
     t_start = time.perf_counter()
     cfg = PlannerConfig() if config is None else config
     sim = SimConfig() if sim is None else sim
-    methods = list(dict.fromkeys(methods))
-    if not methods:
-        raise InvalidConfigError("methods: give at least one")
-    for m in methods:
-        check_option("method", m, METHODS)
+    methods = list(check_methods(methods))
     items = [s if isinstance(s, Scenario) else load_scenario(s) for s in scenarios]
     if not items:
         raise InvalidConfigError("scenarios: give at least one")

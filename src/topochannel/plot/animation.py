@@ -22,8 +22,8 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Polygon
 from tqdm.auto import tqdm
 
-from ..config import METHODS, PlannerConfig
-from ..errors import InvalidConfigError, check_option
+from ..config import METHODS, PlannerConfig, check_methods
+from ..errors import InvalidConfigError
 from ..planner import Plan
 from ..scenario import Scenario
 from ..sim import SimConfig, footprint_gaps, simulate
@@ -31,7 +31,7 @@ from ._common import PlotError, check_output, disc, method_style, new_figure
 from .plan_figure import draw_mesh, draw_path, draw_segments
 
 __all__ = ["Frame", "MethodState", "closed_loop_frames", "colliding_objects", "draw_frame", "render_animation",
-           "check_methods", "check_animation_output", "ANIMATION_FORMATS", "MAX_STEPS"]
+           "check_animation_output", "ANIMATION_FORMATS", "MAX_STEPS"]
 
 ANIMATION_FORMATS = ("gif", "mp4")
 MAX_STEPS = 100_000  # simulation steps of one run at most
@@ -77,20 +77,6 @@ class Frame:
     methods: dict[str, MethodState] = field(default_factory=dict)
 
 
-def check_methods(methods: Sequence[str] | str) -> tuple[str, ...]:
-    """Methods from a sequence or a comma-separated string, each checked; raises for unknown, empty or repeated."""
-    if isinstance(methods, str):
-        methods = [m.strip() for m in methods.split(",") if m.strip()]
-    methods = tuple(methods)
-    if not methods:
-        raise InvalidConfigError(f"methods: give at least one of: {', '.join(METHODS)}")
-    for m in methods:
-        check_option("method", m, METHODS)
-    if len(set(methods)) != len(methods):
-        raise InvalidConfigError(f"methods: each method once, got {', '.join(methods)}")
-    return methods
-
-
 def colliding_objects(scenario: Scenario, t: float, position, radius: float | None = None) -> tuple[int, ...]:
     """Indices of the scenario's objects whose footprint (disc or box) the ego's disc overlaps at ``t`` s.
 
@@ -117,8 +103,8 @@ def closed_loop_frames(scenario: Scenario, methods: Sequence[str] | str = METHOD
     methods = check_methods(methods)
     cfg = PlannerConfig() if config is None else config
     duration = scenario.time_limit if duration is None else float(duration)
-    if not (np.isfinite(duration) and duration >= 0):
-        raise InvalidConfigError(f"duration must be >= 0 s, got {duration}")
+    if not (np.isfinite(duration) and duration > 0):
+        raise InvalidConfigError(f"duration must be a finite number > 0 s, got {duration}")
     n_steps = int(math.ceil(duration / scenario.dt - 1e-9))
     if n_steps > MAX_STEPS:
         raise InvalidConfigError(f"duration {duration} s is {n_steps} steps of {scenario.dt} s; at most {MAX_STEPS}")

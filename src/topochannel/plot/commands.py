@@ -23,7 +23,10 @@ def parse_size(text: str) -> tuple[int, int]:
 def _scenario(args: argparse.Namespace):
     if args.synthetic is not None:
         from ..synthetic import synthetic_scenario
+        from ._common import PlotError
 
+        if args.synthetic < 0:
+            raise PlotError(f"--synthetic must be a seed >= 0, got {args.synthetic}")
         return synthetic_scenario(args.synthetic)
     from ..formats import load_scenario
 
@@ -52,9 +55,9 @@ def _show(args: argparse.Namespace) -> int:
 
 
 def _animate(args: argparse.Namespace) -> int:
-    from ..config import PlannerConfig
+    from ..config import PlannerConfig, check_methods
     from ._common import PlotError
-    from .animation import check_animation_output, check_methods, closed_loop_frames, render_animation
+    from .animation import check_animation_output, closed_loop_frames, render_animation
 
     methods = check_methods(args.methods)
     if args.select is not None and args.select not in methods:
