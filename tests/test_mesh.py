@@ -652,3 +652,12 @@ def test_negative_or_nan_clearances_are_refused():
     with pytest.raises(ValueError, match="clearances must be >= 0"):
         mesh.dual_positions([0.5, 0.0], -0.15)
     assert np.isfinite(mesh.dual_positions([0.5, 0.0], 0.0)).all()
+
+
+def test_points_beyond_what_the_exact_backend_decides_name_their_size_when_qhull_fails():
+    # A node 1e300 m out among nodes near the origin: the exact backend cannot give a sign, Qhull cannot scale.
+    rng = np.random.default_rng(3)
+    pts = np.vstack([rng.uniform(0, 10, (20, 2)), [[1e300, 1e300]]])
+    with pytest.raises(MeshError, match=r"QH\d+ .*\(coordinates reach 1e\+300 m, where the exact backend cannot "
+                                        r"decide and Qhull is the last resort\)"):
+        Mesh(pts, np.zeros(len(pts)))

@@ -640,14 +640,22 @@ def _backend_mesh(points: np.ndarray, backend: str) -> tuple[np.ndarray, np.ndar
     collinear points on the hull), the exact backend does, and where it cannot, after Triangle, Qhull; where none
     can, a MeshError names the points or the fault.
     """
+    undecided = False
     if backend == "incremental":
         exact = _incremental_backend(points)
         if exact is not None:
             return *exact, True
+        undecided = True
     rounding = "scipy" if backend == "incremental" else backend
     lo, hi = points.min(axis=0), points.max(axis=0)
     centred = points - 0.5 * (lo + hi)
-    simp, nbr, left_out = _triangle_backend(centred) if rounding == "triangle" else _qhull_backend(centred)
+    try:
+        simp, nbr, left_out = _triangle_backend(centred) if rounding == "triangle" else _qhull_backend(centred)
+    except MeshError as exc:
+        if not undecided:
+            raise
+        raise MeshError(f"{exc} (coordinates reach {float(np.abs(points).max()):.3g} m, where the exact backend "
+                        "cannot decide and Qhull is the last resort)") from None
     name = "Triangle" if rounding == "triangle" else "Qhull"
     fault = None
     if not len(left_out):
