@@ -62,6 +62,16 @@ def test_empty_road_reaches_goal_at_the_known_time():
     assert np.all(np.isinf(log.gap)) and not log.collision
 
 
+@pytest.mark.parametrize("limit, status, cycles", [(13.8, "reached", 138), (13.85, "reached", 138),
+                                                   (13.79, "timeout", 137), (13.7, "timeout", 137)])
+def test_a_run_reaches_its_goal_within_the_time_limit_or_not_at_all(limit, status, cycles):
+    # The empty road's goal is reached at 13.8 s: the last cycle must end within the limit (a limit of 13.79 s ran
+    # a 138th cycle, to 13.8 s, and counted the goal reached after the limit).
+    log = simulate(road([], time_limit=limit), "astar")
+    assert log.status == status and len(log.cycle_status) == cycles
+    assert log.time_to_complete <= limit if status == "reached" else math.isnan(log.time_to_complete)
+
+
 def test_collision_is_recorded_and_the_run_goes_on():
     # A pedestrian runs up from behind at 3 m/s along the ego's line: the gap closes at 1 m/s from 1.2 m.
     chaser = Track("p0", "dynamic", 0.3, [0.0, 1.0], [[-1.5, 3.5], [1.5, 3.5]])

@@ -8,7 +8,7 @@ Each cycle k at ``t_k = k * dt`` (``dt`` from the scenario, 0.1 s for the paper'
 3. at ``t_{k+1}`` the gap between the ego's disc and every object's footprint (its disc, or its box polygon;
    virtual boundary nodes do not count) is measured; a negative gap is a collision, recorded, and the run goes on;
 4. the run ends ``reached`` when the ego is within ``goal_tolerance`` of the goal, or ``timeout`` after
-   ``ceil(time_limit / dt)`` cycles.
+   ``floor(time_limit / dt)`` cycles, the last of which ends within the time limit.
 
 Collisions are checked at the step times only (the ego moves 0.2 m per step at 2 m/s and 10 Hz).
 """
@@ -55,7 +55,8 @@ class SimConfig:
     goal_tolerance: float = 0.5
     """The run is complete when the ego's centre is within this distance of the goal, m."""
     max_cycles: int | None = None
-    """Cycles at most; default ``ceil(time_limit / dt)`` of the scenario (the time limit decides)."""
+    """Cycles at most; default ``floor(time_limit / dt)`` of the scenario, the cycles that end within its time limit
+    (the time limit decides)."""
     warm_start: bool = True
     """Each cycle's plan is given to the next (``plan(..., previous=...)``), whose present mesh is then carried on
     by flips instead of triangulated anew where the nodes allow (:attr:`Plan.carried`). The plans are the same
@@ -227,7 +228,7 @@ def simulate(scenario: Scenario, method: str = "channel-sequence", config: Plann
     if not isinstance(scenario, Scenario):
         raise InvalidConfigError(f"scenario must be a Scenario, got {type(scenario).__name__}")
     dt = float(scenario.dt)
-    n_cycles = int(math.ceil(scenario.time_limit / dt - 1e-9)) if sim.max_cycles is None else int(sim.max_cycles)
+    n_cycles = int(math.floor(scenario.time_limit / dt + 1e-9)) if sim.max_cycles is None else int(sim.max_cycles)
     step = scenario.speed * dt
     ego = scenario.start.astype(float).copy()
     goal = scenario.goal
