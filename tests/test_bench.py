@@ -67,6 +67,8 @@ def test_outputs_are_written_and_readable(serial):
     assert all(int(r["cycles"]) == 8 for r in rows)
     table = (out / "results.md").read_text()
     assert "| channel-sequence | paper | - | 96.3% | 17.00 | 98.7% | 14.8% |" in table
+    rows = [r for r in table.splitlines() if r.startswith("|")]
+    assert "| collision | path (m) | min gap (m) |" in rows[0] and len({r.count("|") for r in rows}) == 1
     png = (out / "chart.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
     assert len((out / "runs.jsonl").read_text().splitlines()) == 6

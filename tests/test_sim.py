@@ -99,11 +99,11 @@ def test_sim_config_is_validated():
     assert len(simulate(road([]), "astar", sim=SimConfig(max_cycles=3)).cycle_status) == 3
 
 
-def hand_log(name, method, reached_at, ok, collided=(), gap=(1.0,), latency=None, segments=None):
+def hand_log(name, method, reached_at, ok, collided=(), gap=(1.0,), latency=None, segments=None, step=0.0):
     k = len(ok)
     return RunLog(name, method, "reached" if reached_at is not None else "timeout",
                   math.nan if reached_at is None else reached_at, 0.1, np.arange(k + 1) * 0.1,
-                  np.zeros((k + 1, 2)), ["success" if o else "no_channel" for o in ok], np.array(ok, dtype=bool),
+                  np.column_stack([np.arange(k + 1) * step, np.zeros(k + 1)]), ["success" if o else "no_channel" for o in ok], np.array(ok, dtype=bool),
                   np.array(latency if latency is not None else [0.01] * k, dtype=float),
                   np.array(segments if segments is not None else [1] * k), np.full(k, 1.0),
                   np.array(gap, dtype=float), list(collided))
@@ -112,10 +112,10 @@ def hand_log(name, method, reached_at, ok, collided=(), gap=(1.0,), latency=None
 def test_metrics_on_hand_made_logs():
     logs = [
         hand_log("a", "m", 10.0, [True, True, False, True], gap=[2.0, -0.1], collided=["p1"],
-                 latency=[0.1, 0.2, 0.3, 0.4], segments=[2, 4, 0, 3]),
-        hand_log("b", "m", 20.0, [True, False], gap=[0.5], latency=[0.5, 0.6], segments=[1, 0]),
+                 latency=[0.1, 0.2, 0.3, 0.4], segments=[2, 4, 0, 3], step=0.5),
+        hand_log("b", "m", 20.0, [True, False], gap=[0.5], latency=[0.5, 0.6], segments=[1, 0], step=2.0),
         hand_log("c", "m", None, [False, False, False, True], gap=[3.0], latency=[0.7, 0.8, 0.9, 1.0],
-                 segments=[0, 0, 0, 5]),
+                 segments=[0, 0, 0, 5], step=9.0),
     ]
     assert completion_rate(logs) == pytest.approx(2 / 3)
     assert mean_time_to_complete(logs) == pytest.approx(15.0)  # completed runs only
@@ -128,6 +128,8 @@ def test_metrics_on_hand_made_logs():
     assert s["min_gap_m"] == pytest.approx(-0.1)
     assert s["mean_min_gap_m"] == pytest.approx((-0.1 + 0.5 + 3.0) / 3)
     assert s["mean_segments_per_plan"] == pytest.approx((2 + 4 + 3 + 1 + 5) / 5)
+    assert s["mean_driven_length_m"] == pytest.approx((4 * 0.5 + 2 * 2.0 + 4 * 9.0) / 3)  # every run
+    assert s["mean_path_length_m"] == pytest.approx((4 * 0.5 + 2 * 2.0) / 2)  # the completed runs only
 
 
 def test_metrics_of_no_runs_are_nan_and_nothing_completed():

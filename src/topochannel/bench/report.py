@@ -60,14 +60,15 @@ def _fmt(key: str, v) -> str:
 
 def markdown_table(methods: dict, paper: dict | None = None, paper_name: str = "paper") -> str:
     """A Markdown table of the per-method metrics, with the paper's four figures in rows beside ours."""
-    cols = ("runs", *PAPER_KEYS, "min_gap_m", "mean_segments_per_plan", "latency_p50_s", "latency_p99_s")
-    head = ["method", "source", "runs", *(_LABELS[k] for k in PAPER_KEYS), "min gap (m)", "segments/plan",
-            "latency p50", "latency p99"]
+    cols = ("runs", *PAPER_KEYS, "mean_path_length_m", "min_gap_m", "mean_segments_per_plan", "latency_p50_s",
+            "latency_p99_s")
+    head = ["method", "source", "runs", *(_LABELS[k] for k in PAPER_KEYS), "path (m)", "min gap (m)",
+            "segments/plan", "latency p50", "latency p99"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for m, s in methods.items():
         lines.append("| " + " | ".join([m, "ours", *(_fmt(k, s.get(k)) for k in cols)]) + " |")
         if paper and m in paper:
             p = paper[m]
             lines.append("| " + " | ".join([m, paper_name, "-", *(_fmt(k, p.get(k)) for k in PAPER_KEYS),
-                                            "-", "-", "-", "-"]) + " |")
+                                            *["-"] * (len(cols) - 1 - len(PAPER_KEYS))]) + " |")
     return "\n".join(lines) + "\n"

@@ -20,7 +20,7 @@ PAPER_KEYS = ("completion_rate", "mean_time_to_complete_s", "planning_success_ra
 """The four metrics the paper reports, in its order."""
 
 METRIC_KEYS = ("runs", *PAPER_KEYS, "cycles", "min_gap_m", "mean_min_gap_m", "mean_driven_length_m",
-               "mean_segments_per_plan", "latency_p50_s", "latency_p99_s")
+               "mean_path_length_m", "mean_segments_per_plan", "latency_p50_s", "latency_p99_s")
 
 
 def completion_rate(logs: Sequence[RunLog]) -> float:
@@ -58,7 +58,9 @@ def summarize(logs: Sequence[RunLog]) -> dict:
 
     ``min_gap_m`` is the smallest ego-to-footprint gap over all runs (negative: overlap), ``mean_min_gap_m`` the
     mean of each run's smallest gap (runs without objects left out), ``mean_driven_length_m`` the mean distance
-    driven per run, ``mean_segments_per_plan`` the mean number of channel segments over successful cycles.
+    driven per run, ``mean_path_length_m`` the mean distance driven to the goal over the completed runs (the path
+    length of method.md's metrics, beside the time to complete; NaN if none completed),
+    ``mean_segments_per_plan`` the mean number of channel segments over successful cycles.
     """
     out = {}
     for method in sorted({g.method for g in logs}):
@@ -76,6 +78,8 @@ def summarize(logs: Sequence[RunLog]) -> dict:
             "min_gap_m": float(min(gaps)) if gaps else math.nan,
             "mean_min_gap_m": float(np.mean(gaps)) if gaps else math.nan,
             "mean_driven_length_m": float(np.mean([g.driven_length for g in runs])) if runs else math.nan,
+            "mean_path_length_m": float(np.mean(done)) if (done := [g.driven_length for g in runs if g.completed])
+            else math.nan,
             "mean_segments_per_plan": float(np.mean(segs)) if len(segs) else math.nan,
             "latency_p50_s": p50,
             "latency_p99_s": p99,
