@@ -103,7 +103,8 @@ def hand_log(name, method, reached_at, ok, collided=(), gap=(1.0,), latency=None
     k = len(ok)
     return RunLog(name, method, "reached" if reached_at is not None else "timeout",
                   math.nan if reached_at is None else reached_at, 0.1, np.arange(k + 1) * 0.1,
-                  np.column_stack([np.arange(k + 1) * step, np.zeros(k + 1)]), ["success" if o else "no_channel" for o in ok], np.array(ok, dtype=bool),
+                  np.column_stack([np.arange(k + 1) * step, np.zeros(k + 1)]),
+                  ["success" if o else "no_channel" for o in ok], np.array(ok, dtype=bool),
                   np.array(latency if latency is not None else [0.01] * k, dtype=float),
                   np.array(segments if segments is not None else [1] * k), np.full(k, 1.0),
                   np.array(gap, dtype=float), list(collided))
