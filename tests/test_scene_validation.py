@@ -274,6 +274,18 @@ def test_kinds_given_as_codes_make_the_scene_names_make(codes):
     assert by_code.kinds[0] == "static"
 
 
+@pytest.mark.parametrize("codes", [[0, 1, 2], (0, 1, 2), [np.int64(0), 1, np.uint8(2)]])
+def test_kinds_given_as_a_list_of_codes_are_read_as_codes(codes):
+    # README: a loop "can give the kinds as integer codes"; a list of them was read as names and refused.
+    assert _scene(kinds=codes).kinds == tuple(KINDS)
+    with pytest.raises(tc.InvalidSceneError, match=r"kinds\[1\]: code 5 is not one of 0 \(static\)"):
+        _scene(kinds=[0, 5, 2])
+    with pytest.raises(tc.InvalidSceneError, match=r"kinds\[0\]: 0 is not one of .* \(codes 0-2 are read where"):
+        _scene(kinds=[0, True, 2])  # a bool is no code, so the list is read as names
+    with pytest.raises(tc.InvalidSceneError, match=r"kinds\[1\]: 1 is not one of .* \(codes 0-2 are read where"):
+        _scene(kinds=["static", 1, 2])
+
+
 @pytest.mark.parametrize("codes", [np.array([0, 1]), np.array([[0], [1], [2]]), np.array([0, 1, 2, 1])])
 def test_kind_codes_of_the_wrong_shape(codes):
     with pytest.raises(tc.InvalidSceneError, match=r"kinds.*shape \(3,\)"):

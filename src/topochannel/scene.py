@@ -260,10 +260,16 @@ class Scene:
                     from None
             if len(kinds) != n:
                 raise InvalidSceneError("kinds", f"must have {n} entries (one per node), got {len(kinds)}")
-            codes = _kind_codes(kinds)
+            if kinds and all(isinstance(k, (int, np.integer)) and not isinstance(k, (bool, np.bool_))
+                             for k in kinds):
+                codes = _given_codes(np.array(kinds), n)  # codes as a list of Python ints
+            else:
+                codes = _kind_codes(kinds)
             if codes.min() < 0:
                 i = int(np.argmax(codes < 0))
-                raise InvalidSceneError("kinds", f"{kinds[i]!r} is not one of {', '.join(KINDS)}", index=i)
+                code_like = isinstance(kinds[i], (int, np.integer))
+                codes_too = " (codes 0-2 are read where every entry is one)" if code_like else ""
+                raise InvalidSceneError("kinds", f"{kinds[i]!r} is not one of {', '.join(KINDS)}{codes_too}", index=i)
         lin = None
         if motion is not None:
             if not isinstance(motion, MotionModel):
