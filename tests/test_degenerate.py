@@ -2,7 +2,6 @@
 time. docs/reliability.md lists what the library does for each case."""
 
 import json
-import time
 
 import numpy as np
 import pytest
@@ -61,10 +60,17 @@ def test_a_creeping_ego_plans_in_bounded_work(method, mode):
     scene, ego, goal = road_scene(0)
     slow = tc.Ego(ego.position, 1e-9, ego.radius)
     p = tc.plan(scene, slow, goal, method=method, config=tc.PlannerConfig(event_mode=mode))
-    assert isinstance(p.status, tc.PlanStatus)
     if method == "channel-sequence":
         assert p.status is not tc.PlanStatus.SUCCESS  # the goal cannot be reached within the horizon
-        assert all(s.t_end <= 30.0 for s in p.segments)
+        assert p.segments and all(s.t_end <= 30.0 for s in p.segments)
+    else:
+        # One channel at the present positions (pinned: A*'s has a path, Timed A*'s first portal closes), its end
+        # time the length of its dual-node polyline at 1e-9 m/s: some 1e10 s, predicted by nobody.
+        assert p.status is {"astar": tc.PlanStatus.SUCCESS, "timed-astar": tc.PlanStatus.FUNNEL_FAILED}[method]
+        (seg,) = p.segments
+        w = seg.channel.waypoints
+        assert seg.t_end == pytest.approx(np.sum(np.hypot(*np.diff(w, axis=0).T)) / 1e-9, rel=1e-12)
+        assert np.array_equal(w[0], ego.position) and np.array_equal(w[-1], goal)
 
 
 @pytest.mark.filterwarnings("error")  # refused by name, without a RuntimeWarning on the way
@@ -184,18 +190,24 @@ def test_ego_on_a_node_or_inside_an_object_still_plans(method):
     close) or succeeds if a way out exists."""
     scene, ego, goal = road_scene(0)
     i = _pedestrian_on_road(scene)
-    for where in (scene.positions[i], scene.positions[i] + [0.1, 0.05]):  # on the node, inside its disc
+    # Pinned outcomes of road seed 0's pedestrian 4, 3.4 m before the goal: on its node no channel leaves the
+    # triangle the ego is put in; 0.1 m off it the baselines find a way out and the channel sequence loses its
+    # first anchor triangle at once.
+    inside = {"channel-sequence": tc.PlanStatus.ANCHOR_LOST, "timed-astar": tc.PlanStatus.SUCCESS,
+              "astar": tc.PlanStatus.SUCCESS}[method]
+    for where, status in ((scene.positions[i], tc.PlanStatus.NO_CHANNEL), (scene.positions[i] + [0.1, 0.05], inside)):
         p = tc.plan(scene, tc.Ego(where, ego.speed, ego.radius), goal, method=method)
-        assert isinstance(p.status, tc.PlanStatus)
+        assert p.status is status
         if p.ok:
-            assert np.allclose(p.path[0], where)
+            assert np.array_equal(p.path[0], where)
 
 
 def test_goal_on_a_node_plans_or_reports():
     scene, ego, _ = road_scene(0)
     i = _pedestrian_on_road(scene)
     p = tc.plan(scene, ego, scene.positions[i])
-    assert isinstance(p.status, tc.PlanStatus) and (p.path is None) == (not p.ok)
+    # Pinned: a goal on the pedestrian's centre, which the ego's disc cannot reach clear of the pedestrian's.
+    assert p.status is tc.PlanStatus.NO_CHANNEL and p.path is None
 
 
 @pytest.mark.parametrize("which", ["ego", "goal"])
@@ -294,12 +306,12 @@ def test_large_scene_is_bounded_by_the_expansion_limit():
     assert "500 expansions" in p.reason
 
 
-def test_absurdly_long_boundary_is_refused_before_placing_nodes():
-    t0 = time.perf_counter()
+def test_absurdly_long_boundary_is_refused_before_placing_nodes(monkeypatch):
+    placed = []
+    monkeypatch.setattr(np, "arange", lambda *a, **k: placed.append(a) or np.array([]))  # no node is placed
     with pytest.raises(tc.InvalidSceneError, match=r"lines\[0\]: needs 4.63e\+08 boundary nodes"):
         boundary_nodes([np.array([[0.0, 0.0], [1e9, 0.0]])], 2.16)
-    assert MAX_BOUNDARY_NODES == 1_000_000
-    assert time.perf_counter() - t0 < 60  # a sanity bound on a refusal, not a speed test
+    assert MAX_BOUNDARY_NODES == 1_000_000 and not placed
 
 
 # --- scenario files ---------------------------------------------------------------------------------------------

@@ -47,7 +47,10 @@ def test_hand_checked_square_with_a_centre():
 
 def test_co_circular_square_gets_one_diagonal():
     mesh = incremental([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
-    assert mesh_triangles(mesh) in ({(0, 1, 2), (0, 2, 3)}, {(0, 1, 3), (1, 2, 3)})
+    # Both diagonals are Delaunay; the tie rule (kinetic.tie_flips) leaves the highest node, 3, without one: 0-2.
+    assert mesh_triangles(mesh) == {(0, 1, 2), (0, 2, 3)}
+    turned = incremental([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])  # now node 3 is (1, 1): diagonal 1-2
+    assert mesh_triangles(turned) == {(0, 1, 2), (1, 2, 3)}
 
 
 def test_grid_keeps_the_points_on_its_hull_edges():

@@ -855,15 +855,11 @@ def test_sure_certificates_by_hand():
     assert _sure_at(far, vel, quad, 0.0, 0.1 - 1e-7)[1] is False
 
 
-@settings(derandomize=True, max_examples=600, deadline=None)
-@given(st.integers(0, 10**6), st.sampled_from([0.0, 1e-16, 1e-15, 3e-15, 1e-14, 1e-13, 1e-12, 1e-9, 1e-6, 0.1]),
-       st.sampled_from([-1.0, 1.0]), st.sampled_from([0.0, 1e3, 1e6]), st.sampled_from([1e-3, 1.0, 1e3]),
-       st.sampled_from([1e-6, 1.0]), st.floats(0.0, 3.0), st.floats(1e-3, 3.0))
-def test_a_sure_certificate_is_one_the_filter_decides_outside(seed, gap, side, offset, size, pace, t_from, window):
-    # Four nodes near one circle at the end of the window (the fourth off it by `gap` of the radius, either side),
-    # moving (`pace` 1e-6: hardly, so that the certificate is sure right up to the circle): wherever the first pass
-    # calls the edge sure, the float filter finds it Delaunay there (-1), and so does the exact sign: Lawson's flips
-    # may pass it by.
+def _check_sure_case(seed, gap, side, offset, size, pace, t_from, window) -> bool:
+    """Four nodes near one circle at the end of the window (the fourth off it by ``gap`` of the radius, either
+    side), moving (``pace`` 1e-6: hardly, so that the certificate is sure right up to the circle): wherever the first
+    pass calls the edge sure, the float filter finds it Delaunay there (-1), and so does the exact sign: Lawson's
+    flips may pass it by. Returns whether the edge was sure."""
     from topochannel.predicates import incircle_exact, incircle_filter, scratch
 
     rng = np.random.default_rng(seed)
@@ -883,6 +879,23 @@ def test_a_sure_certificate_is_one_the_filter_decides_outside(seed, gap, side, o
         args = (*p[b], *p[c], *p[a], *p[d])
         assert incircle_filter(*args) == -1
         assert incircle_exact(*args, scratch()) < 0
+    return bool(sure)
+
+
+@settings(derandomize=True, max_examples=600, deadline=None)
+@given(st.integers(0, 10**6), st.sampled_from([0.0, 1e-16, 1e-15, 3e-15, 1e-14, 1e-13, 1e-12, 1e-9, 1e-6, 0.1]),
+       st.sampled_from([-1.0, 1.0]), st.sampled_from([0.0, 1e3, 1e6]), st.sampled_from([1e-3, 1.0, 1e3]),
+       st.sampled_from([1e-6, 1.0]), st.floats(0.0, 3.0), st.floats(1e-3, 3.0))
+def test_a_sure_certificate_is_one_the_filter_decides_outside(seed, gap, side, offset, size, pace, t_from, window):
+    _check_sure_case(seed, gap, side, offset, size, pace, t_from, window)
+
+
+def test_the_sure_certificate_property_reaches_its_assertions():
+    # The property above reaches its assertions in few of its cases (13 of 600): these reach them in most. The
+    # fourth node outside its circle by 1e-6 to 0.1 of the radius, the nodes hardly moving.
+    cases = [(seed, gap, 1.0, offset, 1.0, 1e-6, 0.5, 1.0) for seed in range(10) for gap in (1e-6, 1e-3, 0.1)
+             for offset in (0.0, 1e3)]
+    assert sum(_check_sure_case(*case) for case in cases) >= 0.5 * len(cases)
 
 
 def test_no_claim_of_a_certificate_whose_coefficients_overflow():

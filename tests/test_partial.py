@@ -46,7 +46,7 @@ def _circles_inside(points, simplices, box, margin):
     return (ox - r > box[0]) & (ox + r < box[2]) & (oy - r > box[1]) & (oy + r < box[3])
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60, deadline=None, derandomize=True)
 @given(seed=st.integers(0, 10_000), lattice=st.booleans(), x0=st.floats(0.0, 15.0), y0=st.floats(0.0, 15.0),
        w=st.floats(4.0, 15.0), h=st.floats(4.0, 15.0), t=st.floats(0.0, 3.0))
 def test_a_partial_meshs_certified_triangles_are_the_whole_meshs(seed, lattice, x0, y0, w, h, t):

@@ -7,17 +7,24 @@ import topochannel as tc
 from topochannel.examples import road_scene
 
 
-@pytest.mark.parametrize("method", ["channel-sequence", "timed-astar", "astar"])
-def test_plan_on_road_scene_reports_status(method):
+# Road seed 3's statuses, pinned (the plans themselves are pinned in tests/regression.py): a crossing crowd lets
+# the channel sequence plan its 8 segments, closes the first segment's funnel for Timed A* and every channel for A*.
+@pytest.mark.parametrize("method, status, segments, reason", [
+    ("channel-sequence", tc.PlanStatus.MAX_SEGMENTS, 8, "stopped after 8 segment(s)"),
+    ("timed-astar", tc.PlanStatus.FUNNEL_FAILED, 1, "of segment 0 (nodes 49-6) is too narrow for the ego at t=0.000"),
+    ("astar", tc.PlanStatus.NO_CHANNEL, 0, "no channel of passable portals reaches the goal"),
+])
+def test_plan_on_road_scene_reports_status(method, status, segments, reason):
     scene, ego, goal = road_scene(3)
     p = tc.plan(scene, ego, goal, method=method)
-    assert isinstance(p.status, tc.PlanStatus)
-    if p.ok:
-        assert np.allclose(p.path[0], ego.position)
-        assert len(p.segments) >= 1
+    assert p.status is status and len(p.segments) == segments and reason in p.reason
+    if p.ok:  # a partial plan: the path runs from the ego through the subgoals to the last one
+        assert np.array_equal(p.path[0], ego.position)
+        assert np.allclose(p.path[-1], p.segments[-1].subgoal)
+        p.raise_for_status()  # partial is usable: no error
     else:
         assert p.path is None
-        with pytest.raises(tc.PlanningError):
+        with pytest.raises(tc.PlanningError, match=status.value):
             p.raise_for_status()
 
 

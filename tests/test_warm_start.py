@@ -89,17 +89,20 @@ def test_a_node_past_an_edge_with_the_hull_moving_too():
     assert mesh_triangles(carried) == mesh_triangles(Mesh(new, np.zeros(6), backend="incremental"))
 
 
-@pytest.mark.parametrize("backend, old_xy, new_xy", [
-    ("scipy", [[0.9, 2.1], [1.5, 1.9]], [[2.1, 1.7], [1.5, 1.9]]),  # node 0 passes right through node 1
-    ("incremental", [[2.7, 6.1], [4.2, 6.1]], [[4.2, 6.1], [2.7, 6.1]]),  # the two swap places exactly
+@pytest.mark.parametrize("backend, old_xy, new_xy, made", [
+    ("scipy", [[0.9, 2.1], [1.5, 1.9]], [[2.1, 1.7], [1.5, 1.9]], (False, True)),  # node 0 passes through node 1
+    ("incremental", [[2.7, 6.1], [4.2, 6.1]], [[4.2, 6.1], [2.7, 6.1]], (False, False)),  # they swap places exactly
 ])
-def test_nodes_meeting_on_one_spot_give_no_broken_mesh(backend, old_xy, new_xy):
+def test_nodes_meeting_on_one_spot_give_no_broken_mesh(backend, old_xy, new_xy, made):
     # Where two nodes meet, a certificate fails with its four nodes not in convex position; its flip left the
-    # neighbour entries out of step. The update now refuses such a result (and the plan triangulates anew).
+    # neighbour entries out of step. The update now refuses such a result (None: the plan triangulates anew) or
+    # gives the new triangulation's mesh; which of the two each way gives here is pinned (``made``).
     box = [[-5.0, -5.0], [15.0, -5.0], [15.0, 15.0], [-5.0, 15.0]]
     old, new = np.array(old_xy + box), np.array(new_xy + box)
     mesh = Mesh(old, np.zeros(6), backend=backend)
-    for out in (mesh.carried_to(new), mesh.moved(old, new - old, 0.0, 1.0)):
+    outs = (mesh.carried_to(new), mesh.moved(old, new - old, 0.0, 1.0))
+    assert tuple(out is not None for out in outs) == made
+    for out in outs:
         if out is not None:
             check_valid_mesh(out)
             assert mesh_triangles(out) == mesh_triangles(Mesh(new, np.zeros(6), backend="incremental"))
