@@ -1,4 +1,5 @@
-"""Funnel: known shortest paths through hand-built L-shaped corridors, shrunk portals, failure statuses."""
+"""Funnel: known shortest paths through hand-built L-shaped corridors, shrunk portals, failure statuses, and the
+shortest path through planned channels by an independent oracle."""
 
 import numpy as np
 import pytest
@@ -157,3 +158,68 @@ def test_string_pull_matches_the_list_oracle_on_grids(seed, n):
             string_pull(start, goal, left, right)
     else:
         assert np.array_equal(string_pull(start, goal, left, right), want)
+
+
+def _shortest_through(start, goal, left, right):
+    """The oracle: the length of the shortest polyline from start to goal that crosses the portals in order, by
+    Dijkstra over the start, the goal and the portals' ends (where a shortest such path bends), joining two of them
+    where the straight segment between them crosses every portal in between (closed segments, 1e-9 m slack)."""
+    import heapq
+
+    m = len(left)
+    nodes = [(0, start)] + [(i + 1, q) for i in range(m) for q in (left[i], right[i])] + [(m + 1, goal)]
+
+    def side(o, a, b):
+        return (a[..., 0] - o[..., 0]) * (b[..., 1] - o[..., 1]) - (a[..., 1] - o[..., 1]) * (b[..., 0] - o[..., 0])
+
+    def joins(u, v):
+        (i, p), (j, q) = nodes[u], nodes[v]
+        if j <= i:
+            return False
+        lo, hi = left[i:j - 1], right[i:j - 1]  # portals i+1 .. j-1 (1-based), strictly between
+        if len(lo) == 0:
+            return True
+        span = np.hypot(*(q - p)) + 1.0
+        tol = 1e-9 * span * (np.hypot(*(hi - lo).T) + span)
+        return bool(np.all(side(p, q, lo) * side(p, q, hi) <= tol * tol)
+                    and np.all((side(lo, hi, p) <= tol) & (side(lo, hi, q) >= -tol)
+                               | (side(lo, hi, p) >= -tol) & (side(lo, hi, q) <= tol)))
+
+    dist, heap = {0: 0.0}, [(0.0, 0)]
+    while heap:
+        d, u = heapq.heappop(heap)
+        if u == len(nodes) - 1:
+            return d
+        if d > dist[u]:
+            continue
+        for v in range(u + 1, len(nodes)):
+            if joins(u, v):
+                nd = d + float(np.hypot(*(nodes[v][1] - nodes[u][1])))
+                if nd < dist.get(v, np.inf):
+                    dist[v] = nd
+                    heapq.heappush(heap, (nd, v))
+    return np.inf
+
+
+@given(st.integers(0, 10_000))
+@settings(derandomize=True, max_examples=80, deadline=None)
+def test_string_pull_is_the_shortest_path_through_a_planned_channels_portals(seed):
+    # An independent oracle for the funnel (the list oracle above follows its branches): through the portals of a
+    # channel A* found among random posts, the string pulled is as long as the shortest polyline that crosses them
+    # in order, and bends at portal ends only.
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(5, 40))
+    posts = rng.uniform([0.0, 0.0], [20.0, 10.0], (n, 2))
+    scene = tc.Scene(posts, np.zeros((n, 2)), np.zeros(n), ["static"] * n, area=[-1.0, -1.0, 21.0, 11.0])
+    start, goal = rng.uniform([-0.5, 0.0], [1.0, 10.0]), rng.uniform([19.0, 0.0], [20.5, 10.0])
+    p = tc.plan(scene, tc.Ego(start, 1.0, 0.05), goal, method="astar", config=tc.PlannerConfig(padding=0.0))
+    assert p.segments  # posts of radius 0 and an ego of 0.05 m leave a channel open
+    seg = p.segments[0]
+    li, ri = tc.planner.segment_portals(seg)
+    left, right = seg.mesh.points[li], seg.mesh.points[ri]
+    path = string_pull(start, goal, left, right)
+    pulled = np.sum(np.hypot(*np.diff(path, axis=0).T))
+    assert pulled == pytest.approx(_shortest_through(start, goal, left, right), rel=1e-9, abs=1e-9)
+    ends = np.vstack([left, right])
+    for bend in path[1:-1]:
+        assert np.min(np.hypot(*(ends - bend).T)) == 0.0
