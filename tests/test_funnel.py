@@ -163,27 +163,16 @@ def test_string_pull_matches_the_list_oracle_on_grids(seed, n):
 def _shortest_through(start, goal, left, right):
     """The oracle: the length of the shortest polyline from start to goal that crosses the portals in order, by
     Dijkstra over the start, the goal and the portals' ends (where a shortest such path bends), joining two of them
-    where the straight segment between them crosses every portal in between (closed segments, 1e-9 m slack)."""
+    where the straight segment between them meets every portal in between (closed segments, exact signs)."""
     import heapq
 
     m = len(left)
     nodes = [(0, start)] + [(i + 1, q) for i in range(m) for q in (left[i], right[i])] + [(m + 1, goal)]
 
-    def side(o, a, b):
-        return (a[..., 0] - o[..., 0]) * (b[..., 1] - o[..., 1]) - (a[..., 1] - o[..., 1]) * (b[..., 0] - o[..., 0])
-
     def joins(u, v):
         (i, p), (j, q) = nodes[u], nodes[v]
-        if j <= i:
-            return False
-        lo, hi = left[i:j - 1], right[i:j - 1]  # portals i+1 .. j-1 (1-based), strictly between
-        if len(lo) == 0:
-            return True
-        span = np.hypot(*(q - p)) + 1.0
-        tol = 1e-9 * span * (np.hypot(*(hi - lo).T) + span)
-        return bool(np.all(side(p, q, lo) * side(p, q, hi) <= tol * tol)
-                    and np.all((side(lo, hi, p) <= tol) & (side(lo, hi, q) >= -tol)
-                               | (side(lo, hi, p) >= -tol) & (side(lo, hi, q) <= tol)))
+        # portals i+1 .. j-1 (1-based), strictly between
+        return j > i and bool(np.all(segments_cross(p, q, left[i:j - 1], right[i:j - 1])))
 
     dist, heap = {0: 0.0}, [(0.0, 0)]
     while heap:
