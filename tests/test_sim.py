@@ -96,6 +96,11 @@ def test_sim_config_is_validated():
         SimConfig(goal_tolerance=-1)
     with pytest.raises(InvalidConfigError, match="max_cycles"):
         SimConfig(max_cycles=0)
+    for bad in (dict(goal_tolerance=True), dict(goal_tolerance="0.5"), dict(max_cycles="ten"),
+                dict(max_cycles=math.nan), dict(max_cycles=2.5), dict(max_cycles=10**100)):
+        with pytest.raises(InvalidConfigError, match="must be a"):  # was: accepted, or Python's ValueError
+            SimConfig(**bad)
+    assert SimConfig(goal_tolerance=np.float32(0.25), max_cycles=np.int64(3)).max_cycles == 3
     assert len(simulate(road([]), "astar", sim=SimConfig(max_cycles=3)).cycle_status) == 3
 
 

@@ -23,7 +23,7 @@ from enum import Enum
 import numpy as np
 
 from ..channel import polyline_point
-from ..config import PlannerConfig
+from ..config import MAX_COUNT, PlannerConfig, is_finite_number
 from ..errors import InvalidConfigError, TopochannelError
 from ..geometry import polyline_length
 from ..planner import Plan, plan
@@ -64,11 +64,11 @@ class SimConfig:
     triangulates every cycle anew, as a planner without a loop does."""
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.goal_tolerance, (int, float)) and math.isfinite(self.goal_tolerance)
-                and self.goal_tolerance >= 0):
+        if not (is_finite_number(self.goal_tolerance) and self.goal_tolerance >= 0):
             raise InvalidConfigError(f"goal_tolerance={self.goal_tolerance!r} must be a finite number >= 0")
-        if self.max_cycles is not None and (int(self.max_cycles) != self.max_cycles or self.max_cycles < 1):
-            raise InvalidConfigError(f"max_cycles={self.max_cycles!r} must be a whole number >= 1")
+        m = self.max_cycles
+        if m is not None and not (is_finite_number(m) and int(m) == m and 1 <= m <= MAX_COUNT):
+            raise InvalidConfigError(f"max_cycles={m!r} must be a whole number from 1 to 2**62")
         if not isinstance(self.warm_start, bool):
             raise InvalidConfigError(f"warm_start={self.warm_start!r} must be True or False")
 
