@@ -100,6 +100,10 @@ def test_ethucy_task_with_nobody_present_at_its_start_is_written(tmp_path):
     for s in tasks:
         back = load_scenario(save_scenario(s, tmp_path / f"{s.name}.json"))
         assert back.meta["start_clearance_m"] == s.meta["start_clearance_m"]
+        # At time 0 the planner meets the walkers of the task's window on their tracks, extrapolated past their
+        # samples, whether or not they were recorded then.
+        gaps = [np.hypot(*(o.state(0.0)[0] - s.start)) - 0.3 - 0.3 for o in s.objects]
+        assert s.meta["scene_start_clearance_m"] == (pytest.approx(min(gaps), abs=1e-12) if gaps else None)
 
 
 def test_ethucy_bad_line_names_file_and_line(tmp_path):

@@ -60,6 +60,18 @@ def test_ethucy_every_file_loads_with_walking_speeds(ethucy):
         assert 0.0 <= np.median(_speeds(s)) < 3.0
 
 
+def test_ethucy_start_clearance_at_time_0_counts_the_pedestrians_not_yet_recorded():
+    # Seed 1, students001 task 2: its start is clear of the pedestrians recorded at the start time, but pedestrian
+    # 414, first recorded 21.9 s later, stands on its track extrapolated back and overlaps the ego at time 0.
+    task = load_dataset("ethucy", ROOT, seed=1, scenes=["univ_students001/students001"])[2]
+    pos = task.object_states(0.0)[0]
+    at_zero = np.hypot(*(pos - task.start).T) - 0.3 - 0.3
+    assert task.meta["clear_start"] and task.meta["start_clearance_m"] == pytest.approx(0.378, abs=1e-3)
+    assert task.meta["scene_start_clearance_m"] == pytest.approx(at_zero.min(), abs=1e-12)
+    assert at_zero.min() == pytest.approx(-0.347, abs=1e-3)
+    assert task.objects[int(np.argmin(at_zero))].id == "ped:414"
+
+
 def test_citr_every_vehicle_clip_loads(citr):
     assert len(citr) == 26 and len(citr.skipped) == 12  # 26 vci clips with the cart; 12 pedestrian-only runs
     for s in citr:

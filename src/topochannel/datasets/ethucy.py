@@ -8,14 +8,19 @@ frames = 0.4 s, i.e. 2.5 Hz).
 Tasks (``docs/datasets.md`` explains the rule): a robot-sized ego (radius 0.3 m, 1.0 m/s) crosses the working area,
 the scene's extent grown by ``margin``. Task ``k`` of ``n`` per scene draws from ``numpy.random.default_rng((seed,
 crc32(scene), k))``: a direction ``2 pi (k + u) / n`` (so the n tasks point round the compass), a line in that
-direction through the area's centre shifted sideways by up to ``offset`` of the area's smaller side, whose
-crossing of the area shrunk by ``inset`` gives start and goal; and a start time in the k-th of n equal slices of
+direction through the centre shifted sideways by up to ``offset`` of the smaller side of the scene's extent shrunk
+by ``inset``, whose crossing of that shrunk extent gives start and goal (``margin + inset`` inside the working
+area); and a start time in the k-th of n equal slices of
 the recording. A start time with fewer than ``min_pedestrians`` pedestrians present, or whose start point lies within
 ``ego radius + pedestrian radius + padding`` of one, is drawn again (at most ``tries`` times; otherwise the best
 draw is kept, and its clearance is recorded in the scenario's meta).
 Time 0 of the task is its start time; the pedestrians are those with a sample within the task's time limit
 (plus one sample interval either side), each a disc with its whole recorded track, so their velocities come from
-the tracks. The time limit is twice the straight crossing time.
+the tracks. Like every ``Track`` they are extrapolated with their end velocities before their first sample and
+after their last: a pedestrian first recorded later in the task walks in on its track extrapolated back. The
+redraws look only at the pedestrians recorded at the start time; ``meta["scene_start_clearance_m"]`` is the start's
+clearance among all of them at time 0, as the planner meets them. The time limit is twice the straight crossing
+time.
 
 Boundaries: the data has no map of walls or obstacles. By default the working area's rectangle carries virtual
 nodes (``area_boundary``): outside it no pedestrian is observed, so a path there would leave the crowd the task is
@@ -56,8 +61,8 @@ class EthUcyConfig(LoaderConfig):
     pedestrian_radius: float = 0.3  # m
     padding: float = 0.2  # m, safety padding (spaces the virtual nodes; start clearance)
     margin: float = 1.0  # m, the working area is the scene's extent grown by this
-    inset: float = 1.0  # m, start and goal lie this far inside the working area
-    offset: float = 0.25  # of the area's smaller side, largest sideways shift of a task's line from the centre
+    inset: float = 1.0  # m, start and goal lie this far inside the scene's extent (margin + inset inside the area)
+    offset: float = 0.25  # of the shrunk extent's smaller side, largest sideways shift of a task's line
     time_factor: float = 2.0  # time limit = this times the straight crossing time at ego_speed
     dt: float = 0.1  # s, simulation step
     tries: int = 20  # start-time draws per task at most
@@ -186,10 +191,15 @@ def recording_tasks(name: str, tracks: dict, config: EthUcyConfig) -> list[Scena
                 "start_draws": draws, "clear_start": bool(clearance >= config.padding),
                 "pedestrians": len(objects),
                 "config": asdict(config)}
-        out.append(Scenario(name=f"ethucy-{safe_name(name.replace('/', '-'))}-task{k}", dt=config.dt,
-                            time_limit=limit, start=start, goal=goal, speed=config.ego_speed,
-                            radius=config.ego_radius, area=area, boundaries=boundaries, objects=objects,
-                            padding=config.padding, meta=meta))
+        task = Scenario(name=f"ethucy-{safe_name(name.replace('/', '-'))}-task{k}", dt=config.dt,
+                        time_limit=limit, start=start, goal=goal, speed=config.ego_speed,
+                        radius=config.ego_radius, area=area, boundaries=boundaries, objects=objects,
+                        padding=config.padding, meta=meta)
+        # What the planner meets at time 0: pedestrians not yet recorded then stand on their tracks extrapolated
+        # back (Track.state), which the redraws above do not see.
+        at_start = np.hypot(*(task.object_states(0.0)[0] - start).T) - config.ego_radius - config.pedestrian_radius
+        meta["scene_start_clearance_m"] = float(at_start.min()) if len(at_start) else None
+        out.append(task)
     return out
 
 
