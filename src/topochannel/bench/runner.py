@@ -141,7 +141,7 @@ def _run_one(scenario: Scenario, method: str, config: PlannerConfig, sim: SimCon
 
 
 def _load_done(path: Path) -> dict:
-    """Finished records by (scenario, method); a torn last line (an interrupted write) is cut off."""
+    """Finished runs (RunLog) by (scenario, method); a torn last line (an interrupted write) is cut off."""
     done: dict = {}
     if not path.exists():
         return done
@@ -149,9 +149,8 @@ def _load_done(path: Path) -> dict:
     good_end = 0
     for number, line in enumerate(raw.splitlines(keepends=True), 1):
         try:
-            rec = json.loads(line)
-            RunLog.from_record(rec)  # every field a run record has, or refused below
-            done[(rec["scenario"], rec["method"])] = rec
+            log = RunLog.from_record(json.loads(line))  # every field a run record has, or refused below
+            done[(log.scenario, log.method)] = log
         except (ValueError, KeyError, TypeError, AttributeError):  # ValueError: JSON's, or a decoding error
             if line.endswith(b"\n"):  # a complete line that is not a record: refuse rather than drop it
                 raise BenchOutputError(f"{path}: line {number} is not a run record") from None
@@ -277,7 +276,7 @@ def run_benchmark(scenarios: Sequence, methods: Sequence[str] = METHODS, config:
             nonlocal ran
             fh.write(json.dumps(rec) + "\n")
             fh.flush()
-            done[(rec["scenario"], rec["method"])] = rec
+            done[(rec["scenario"], rec["method"])] = RunLog.from_record(rec)
             ran += 1
             bar.update(1)
 
@@ -302,7 +301,7 @@ def run_benchmark(scenarios: Sequence, methods: Sequence[str] = METHODS, config:
                 raise
             pool.shutdown(wait=True)
 
-    logs = sorted((RunLog.from_record(done[k]) for k in wanted), key=lambda g: (g.method, g.scenario))
+    logs = sorted((done[k] for k in wanted), key=lambda g: (g.method, g.scenario))
     wall = time.perf_counter() - t_start
     summary = write_outputs(logs, out, cfg, sim, paper, paper_name, chart,
                             {"ran": ran, "resumed": resumed, "wall_time_s": wall, "jobs": jobs,
