@@ -56,6 +56,7 @@ def good():
     (lambda d: d["objects"][0]["t"].__setitem__(2, 0.1), r"objects\[0\]\.t\[2\]: times must increase"),
     (lambda d: d["objects"][0].update(t=[0.0, 5e-324, 1.0]), r"objects\[0\].*samples 0 and 1 are too close in time"),
     (lambda d: d.update(dt=10**400), r"dt: must be a finite number, got inf"),  # more digits than a float holds
+    (lambda d: d.update(objects=[], boundaries=[]), r"objects: a scenario needs at least one object or boundary"),
 ])
 def test_malformed_file_names_the_field(tmp_path, edit, where):
     d = good()

@@ -210,6 +210,9 @@ class Scenario:
         # refused with the scenario (its file named) rather than at its first scene.
         self._virtual  # noqa: B018
         self._footprint_offsets  # noqa: B018
+        if not self.objects and not len(self._virtual[0]):
+            raise InvalidSceneError("objects", "a scenario needs at least one object or boundary: without nodes "
+                                               "there is nothing to triangulate")
 
     def __getstate__(self) -> dict:
         # What is derived from the objects and boundaries is made again after unpickling, not carried along.
