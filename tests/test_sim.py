@@ -72,6 +72,16 @@ def test_a_run_reaches_its_goal_within_the_time_limit_or_not_at_all(limit, statu
     assert log.time_to_complete <= limit if status == "reached" else math.isnan(log.time_to_complete)
 
 
+@pytest.mark.parametrize("tolerance, cycles", [(0.6, 137), (0.4, 138), (0.2, 139), (0.0, 140)])
+def test_a_goal_tolerance_met_exactly_ends_the_run(tolerance, cycles):
+    # 28 m in 0.2 m steps: 28 - 0.2 * k m are left after k steps. The ego's position is a sum of rounded steps, so
+    # after 138 steps 0.40000000000006963 m are left, not 0.4; the tolerance must still be met there.
+    log = simulate(road([]), "astar", sim=SimConfig(goal_tolerance=tolerance))
+    assert log.status == "reached" and len(log.cycle_status) == cycles
+    assert log.time_to_complete == pytest.approx(cycles * 0.1)
+    assert np.hypot(*(log.ego[-1] - [29, 3.5])) == pytest.approx(max(28 - 0.2 * cycles, 0.0), abs=1e-9)
+
+
 def test_collision_is_recorded_and_the_run_goes_on():
     # A pedestrian runs up from behind at 3 m/s along the ego's line: the gap closes at 1 m/s from 1.2 m.
     chaser = Track("p0", "dynamic", 0.3, [0.0, 1.0], [[-1.5, 3.5], [1.5, 3.5]])

@@ -7,8 +7,8 @@ Each cycle k at ``t_k = k * dt`` (``dt`` from the scenario, 0.1 s for the paper'
    path is shorter); otherwise it stands still for this cycle;
 3. at ``t_{k+1}`` the gap between the ego's disc and every object's footprint (its disc, or its box polygon;
    virtual boundary nodes do not count) is measured; a negative gap is a collision, recorded, and the run goes on;
-4. the run ends ``reached`` when the ego is within ``goal_tolerance`` of the goal, or ``timeout`` after
-   ``floor(time_limit / dt)`` cycles, the last of which ends within the time limit.
+4. the run ends ``reached`` when the ego is within ``goal_tolerance`` of the goal (to ``GOAL_SLACK``), or
+   ``timeout`` after ``floor(time_limit / dt)`` cycles, the last of which ends within the time limit.
 
 Collisions are checked at the step times only (the ego moves 0.2 m per step at 2 m/s and 10 Hz).
 """
@@ -28,6 +28,10 @@ from ..errors import InvalidConfigError, TopochannelError
 from ..geometry import polyline_length
 from ..planner import Plan, plan
 from ..scenario import Scenario
+
+GOAL_SLACK = 1e-6
+"""m: a goal tolerance is met to within this, for the ego's position is a sum of steps, rounded at each (28 m in
+0.2 m steps leave 0.40000000000006963 m of a 0.4 m tolerance after the 138 steps that leave 0.4 m exactly)."""
 
 __all__ = ["SimConfig", "RunLog", "RunStatus", "CycleStatus", "simulate", "footprint_gaps"]
 
@@ -53,7 +57,7 @@ class SimConfig:
     """Parameters of the closed loop."""
 
     goal_tolerance: float = 0.5
-    """The run is complete when the ego's centre is within this distance of the goal, m."""
+    """The run is complete when the ego's centre is within this distance of the goal (to ``GOAL_SLACK``), m."""
     max_cycles: int | None = None
     """Cycles at most; default ``floor(time_limit / dt)`` of the scenario, the cycles that end within its time limit
     (the time limit decides)."""
@@ -245,7 +249,7 @@ def simulate(scenario: Scenario, method: str = "channel-sequence", config: Plann
 
     check(0.0, ego)
     status, t_done = RunStatus.TIMEOUT, math.nan
-    if np.hypot(*(ego - goal)) <= sim.goal_tolerance:
+    if np.hypot(*(ego - goal)) <= sim.goal_tolerance + GOAL_SLACK:
         status, t_done, n_cycles = RunStatus.REACHED, 0.0, 0
     last = None  # the previous cycle's plan, for a warm start
     for k in range(n_cycles):
@@ -274,7 +278,7 @@ def simulate(scenario: Scenario, method: str = "channel-sequence", config: Plann
         times.append(t_next)
         traj.append(ego.copy())
         check(t_next, ego)
-        if np.hypot(*(ego - goal)) <= sim.goal_tolerance:
+        if np.hypot(*(ego - goal)) <= sim.goal_tolerance + GOAL_SLACK:
             status, t_done = RunStatus.REACHED, t_next
             break
     return RunLog(scenario.name, method, status.value, t_done, dt, np.array(times), np.array(traj),
