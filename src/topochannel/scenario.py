@@ -10,6 +10,7 @@ is a disc of ``radius`` represented by one node at its centre.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -24,7 +25,8 @@ __all__ = ["Track", "Scenario", "SceneView", "FOOTPRINT_NODE_RADIUS"]
 FOOTPRINT_NODE_RADIUS = 0.1  # m, radius of each node on a box's footprint
 OBJECT_KINDS = ("static", "dynamic")
 _DOUBLE_EPS = np.finfo(np.float64).eps
-_DERIVED = ("_virtual", "_footprint_offsets", "object_shapes", "_tracks", "_layout")  # Scenario's cached properties
+_DERIVED = ("_virtual", "_footprint_offsets", "object_shapes", "_tracks", "_layout", "_layouts")  # cached properties
+_LAYOUTS = 1024  # node layouts of sets of present objects kept by a scenario
 
 
 @dataclass(frozen=True)
@@ -42,6 +44,10 @@ class Track:
     length, width : float or None, m
         Box size along and across its heading.
     yaw : (S,) ndarray or None, rad
+    present_from, present_until : float, s
+        The object is in the scene only from ``present_from`` to ``present_until`` (both included): a tracked
+        object is there while it is recorded, ``Track(..., present_from=t[0], present_until=t[-1])``. Default
+        always (-inf, inf), its track extrapolated before its first sample and after its last.
     """
 
     id: str
@@ -52,6 +58,8 @@ class Track:
     length: float | None = None
     width: float | None = None
     yaw: np.ndarray | None = None
+    present_from: float = -math.inf
+    present_until: float = math.inf
 
     def __post_init__(self):
         where = f"objects[{self.id!r}]"
@@ -85,6 +93,18 @@ class Track:
             yaw = np.asarray(self.yaw, dtype=float)
             if yaw.shape != t.shape or not np.all(np.isfinite(yaw)):
                 raise InvalidSceneError(f"{where}.yaw", f"must be {len(t)} finite values")
+        for name in ("present_from", "present_until"):
+            v = getattr(self, name)
+            try:
+                ok = isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_)) and not math.isnan(float(v))
+            except OverflowError:  # an integer beyond a float
+                ok = False
+            if not ok:
+                raise InvalidSceneError(f"{where}.{name}", f"must be a number of seconds (or +-inf), got {v!r}")
+            object.__setattr__(self, name, float(v))
+        if not self.present_from <= self.present_until:
+            raise InvalidSceneError(f"{where}.present_from", f"{self.present_from} s is after present_until, "
+                                                             f"{self.present_until} s")
         for name, arr in (("t", t), ("xy", xy), ("yaw", yaw)):
             if arr is not None:
                 arr = arr.copy()  # the track's own, read-only: a scenario reads its tracks once
@@ -100,6 +120,10 @@ class Track:
     @property
     def is_box(self) -> bool:
         return self.length is not None
+
+    def present(self, t: float) -> bool:
+        """Whether the object is in the scene at ``t`` s (``present_from <= t <= present_until``)."""
+        return self.present_from <= t <= self.present_until
 
     def state(self, t: float) -> tuple[np.ndarray, np.ndarray, float]:
         """Position (2,) m, velocity (2,) m/s and yaw (rad) at time ``t`` s."""
@@ -265,6 +289,24 @@ class Scenario:
     def _layout(self) -> _NodeLayout:
         return _NodeLayout.of(self.objects, self._footprint_offsets, self._virtual)
 
+    @cached_property
+    def _layouts(self) -> dict:
+        """The layouts of the sets of present objects met so far, by the set's mask (at most ``_LAYOUTS``)."""
+        return {}
+
+    def _layout_at(self, t: float) -> _NodeLayout:
+        present = self._tracks.present(_time(t))
+        if present.all():
+            return self._layout
+        key = np.packbits(present).tobytes()
+        lay = self._layouts.get(key)
+        if lay is None:
+            if len(self._layouts) >= _LAYOUTS:
+                self._layouts.clear()
+            lay = self._layouts[key] = _NodeLayout.of(self.objects, self._footprint_offsets, self._virtual,
+                                                      np.flatnonzero(present))
+        return lay
+
     def object_states(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Positions (O, 2) m, velocities (O, 2) m/s and yaws (O,) rad of all objects at ``t`` s: for each object
         what :meth:`Track.state` gives, computed for all at once.
@@ -284,15 +326,32 @@ class Scenario:
                     np.array([y for _, _, y in states], dtype=float))
         return self._tracks.states(t)
 
+    def present(self, t: float) -> np.ndarray:
+        """Which objects (O,) bool are in the scene at ``t`` s (:attr:`Track.present_from` to
+        :attr:`Track.present_until`).
+
+        Raises
+        ------
+        InvalidSceneError
+            For a time that is not a finite real number.
+        """
+        return self._tracks.present(_time(t))
+
     def scene_at(self, t: float, ego_position=None) -> SceneView:
-        """The scene the planner sees at ``t`` s: object nodes (discs at their centres, boxes on their footprints)
-        with their present velocities, then the virtual nodes, joined by walls.
+        """The scene the planner sees at ``t`` s: the present objects' nodes (discs at their centres, boxes on their
+        footprints) with their present velocities, in the objects' order, then the virtual nodes, joined by walls.
 
         Nodes that would coincide exactly (objects at one spot) are moved apart in x, the k-th of them by k * 1e-6 m
         (more where the coordinates are too large for 1e-6 m to show), so the scene stays valid; nothing is dropped.
+
+        Raises
+        ------
+        InvalidSceneError
+            For a time that is not a finite real number, or where no object is present and there are no
+            boundaries (a scene needs a node).
         """
         pos, vel, yaw = self.object_states(t)
-        lay = self._layout
+        lay = self._layout_at(t)
         P = np.empty((lay.n, 2))
         P[lay.disc_rows] = pos[lay.discs]
         if len(lay.boxes):
@@ -317,7 +376,8 @@ class _Tracks:
     ``t`` (S,), ``xy`` (S, 2) and ``yaw`` (S,) (NaN for objects without yaws) hold every sample, object after
     object; ``first`` (O,) and ``count`` (O,) where each object's samples lie. ``moving`` are the objects that
     move (dynamic, two samples or more), split into ``headed`` (a yaw per sample) and ``unheaded`` (yaw along the
-    velocity); ``yaw0`` (O,) is the yaw of an object that does not move (its first, or 0).
+    velocity); ``yaw0`` (O,) is the yaw of an object that does not move (its first, or 0); ``present_from`` and
+    ``present_until`` (O,) bound each object's presence.
     """
 
     t: np.ndarray
@@ -329,6 +389,8 @@ class _Tracks:
     headed: np.ndarray
     unheaded: np.ndarray
     yaw0: np.ndarray
+    present_from: np.ndarray
+    present_until: np.ndarray
 
     @classmethod
     def of(cls, objects: tuple) -> _Tracks:
@@ -342,7 +404,13 @@ class _Tracks:
         has_yaw = np.array([o.yaw is not None for o in objects], dtype=bool)
         yaw0 = np.array([float(o.yaw[0]) if o.yaw is not None else 0.0 for o in objects])
         return cls(t, xy, yaw, first, count, np.flatnonzero(moves), np.flatnonzero(moves[moves] & has_yaw[moves]),
-                   np.flatnonzero(moves[moves] & ~has_yaw[moves]), yaw0)
+                   np.flatnonzero(moves[moves] & ~has_yaw[moves]), yaw0,
+                   np.array([o.present_from for o in objects], dtype=float),
+                   np.array([o.present_until for o in objects], dtype=float))
+
+    def present(self, t: float) -> np.ndarray:
+        """Which objects (O,) are in the scene at ``t`` s, as :meth:`Track.present` decides."""
+        return (self.present_from <= t) & (t <= self.present_until)
 
     def states(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Positions (O, 2), velocities (O, 2) and yaws (O,) at ``t`` s (a float, or a numpy float no wider than a
@@ -375,7 +443,8 @@ class _Tracks:
 
 @dataclass(frozen=True)
 class _NodeLayout:
-    """Where each object's nodes go in :meth:`Scenario.scene_at`'s scene, which does not change with time.
+    """Where each object's nodes go in :meth:`Scenario.scene_at`'s scene, which changes only with the objects
+    present.
 
     Object nodes come first, object after object (a disc's one node, a box's footprint nodes), then the virtual
     nodes: ``n`` in all, ``n_objects`` of objects. ``discs`` are the disc objects and ``disc_rows`` their nodes;
@@ -397,11 +466,14 @@ class _NodeLayout:
     node_object: np.ndarray
 
     @classmethod
-    def of(cls, objects: tuple, offsets: list, virtual: tuple[np.ndarray, np.ndarray]) -> _NodeLayout:
+    def of(cls, objects: tuple, offsets: list, virtual: tuple[np.ndarray, np.ndarray],
+           which: np.ndarray | None = None) -> _NodeLayout:
+        """The layout of ``objects[which]`` (default all), in the objects' order, then the virtual nodes."""
         vpos, vwalls = virtual
         discs, disc_rows, box_rows, radii, kinds, node_obj, walls = [], [], [], [], [], [], []
         count = 0
-        for i, o in enumerate(objects):
+        for i in range(len(objects)) if which is None else which.tolist():
+            o = objects[i]
             kind = DYNAMIC if o.kind == "dynamic" else STATIC
             if o.is_box:
                 k = len(offsets[i])
@@ -464,12 +536,4 @@ def _separate(p: np.ndarray) -> np.ndarray:
         rank = np.arange(len(p)) - np.flatnonzero(new)[np.cumsum(new) - 1]
         step = np.maximum(1e-6, 2.0 * np.spacing(np.abs(q[:, 0])))
         p[order, 0] = q[:, 0] + rank * step
-    return p
-    p = p.copy()
-    for _ in range(8):
-        order = np.lexsort((p[:, 1], p[:, 0]))
-        same = np.all(p[order[1:]] == p[order[:-1]], axis=1)
-        if not same.any():
-            break
-        p[order[1:][same], 0] += 1e-6
     return p

@@ -157,8 +157,10 @@ def _from_dict(d) -> Scenario:
             width = _num(_get(o, "width", p), f"{p}.width", positive=True)
         if "yaw" in o:
             yaw = _numbers(o["yaw"], f"{p}.yaw", len(t))
+        # Left out: unbounded (the object is there before, or after, whatever its samples say).
+        bounds_in_time = {k: _num(o[k], f"{p}.{k}") for k in ("present_from", "present_until") if k in o}
         try:
-            objects.append(Track(oid, kind, r, t, np.column_stack([x, y]), length, width, yaw))
+            objects.append(Track(oid, kind, r, t, np.column_stack([x, y]), length, width, yaw, **bounds_in_time))
         except InvalidSceneError as exc:  # its field is named by the object's id: objects['p0'].t
             field = p + exc.field.removeprefix(f"objects[{oid!r}]")
             raise ScenarioFormatError(field if exc.index is None else f"{field}[{exc.index}]", exc.message) from None
@@ -187,6 +189,9 @@ def scenario_to_dict(s: Scenario) -> dict:
             od["length"], od["width"] = float(o.length), float(o.width)
         if o.yaw is not None:
             od["yaw"] = o.yaw.tolist()
+        for k in ("present_from", "present_until"):
+            if math.isfinite(getattr(o, k)):
+                od[k] = getattr(o, k)
         objects.append(od)
     return {
         "format": FORMAT,

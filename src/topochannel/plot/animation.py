@@ -137,8 +137,11 @@ def closed_loop_frames(scenario: Scenario, methods: Sequence[str] | str = METHOD
 
 def _object_patches(ax: Axes, scenario: Scenario, t: float, colliding: set[int]) -> list:
     pos, _, yaw = scenario.object_states(t)
+    present = scenario.present(t) if scenario.objects else np.zeros(0, dtype=bool)
     patches = []
     for i, o in enumerate(scenario.objects):
+        if not present[i]:
+            continue
         hit = i in colliding
         style = {"facecolor": OBJECT_COLOUR, "alpha": 0.9, "zorder": 4,
                  "edgecolor": COLLISION_COLOUR if hit else "0.35", "linewidth": 2.0 if hit else 0.6,

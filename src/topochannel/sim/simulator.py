@@ -182,7 +182,7 @@ def footprint_gaps(scenario: Scenario, t: float, point: np.ndarray, radius: floa
 
     A disc object's footprint is its disc; a box's is its rectangle (length along its yaw, width across); the value
     is the signed distance from the footprint to the disc's centre minus ``radius``, so negative values mean
-    overlap. Virtual nodes are not objects.
+    overlap; inf for an object not present at ``t`` (:meth:`Scenario.present`). Virtual nodes are not objects.
 
     Raises
     ------
@@ -204,6 +204,7 @@ def footprint_gaps(scenario: Scenario, t: float, point: np.ndarray, radius: floa
         outside = np.hypot(*np.maximum(q, 0.0).T)
         inside = np.minimum(q.max(axis=1), 0.0)
         gap[box] = outside + inside - radius
+    gap[~scenario.present(t)] = math.inf
     return gap
 
 
@@ -251,12 +252,15 @@ def simulate(scenario: Scenario, method: str = "channel-sequence", config: Plann
     status, t_done = RunStatus.TIMEOUT, math.nan
     if np.hypot(*(ego - goal)) <= sim.goal_tolerance + GOAL_SLACK:
         status, t_done, n_cycles = RunStatus.REACHED, 0.0, 0
-    last = None  # the previous cycle's plan, for a warm start
+    last, last_nodes = None, None  # the previous cycle's plan, for a warm start, and its nodes' objects
     for k in range(n_cycles):
         t = k * dt
-        view = scenario.scene_at(t, ego)
         try:
-            p = plan(view.scene, view.ego, goal, method=method, config=cfg, previous=last)
+            view = scenario.scene_at(t, ego)
+            # A plan carries on from the last one only over the same objects (they come and go where
+            # Track.present_from / present_until bound them).
+            same = last is not None and np.array_equal(view.node_object, last_nodes)
+            p = plan(view.scene, view.ego, goal, method=method, config=cfg, previous=last if same else None)
         except TopochannelError as exc:  # a scene the planner refuses: the ego stands still, the run goes on
             p = None
             statuses.append(CycleStatus.ERROR.value)
@@ -271,7 +275,7 @@ def simulate(scenario: Scenario, method: str = "channel-sequence", config: Plann
         if observer is not None:
             observer(k, t, ego.copy(), p)
         if sim.warm_start:
-            last = p
+            last, last_nodes = p, (view.node_object if p is not None else None)
         if p is not None and p.ok:
             ego = polyline_point(p.path, step)[0]
         t_next = round((k + 1) * dt, 9)
