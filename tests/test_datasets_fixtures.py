@@ -1,5 +1,6 @@
 """Each loader on its hand-made fixture (tests/fixtures/make_fixtures.py documents the made-up worlds)."""
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -100,10 +101,31 @@ def test_ethucy_task_with_nobody_present_at_its_start_is_written(tmp_path):
     for s in tasks:
         back = load_scenario(save_scenario(s, tmp_path / f"{s.name}.json"))
         assert back.meta["start_clearance_m"] == s.meta["start_clearance_m"]
-        # At time 0 the planner meets the walkers of the task's window on their tracks, extrapolated past their
-        # samples, whether or not they were recorded then.
-        gaps = [np.hypot(*(o.state(0.0)[0] - s.start)) - 0.3 - 0.3 for o in s.objects]
+        # At time 0 the planner meets the walkers recorded then; each is in the scene while recorded, the whole
+        # of its window that it is recorded.
+        gaps = [np.hypot(*(o.state(0.0)[0] - s.start)) - 0.3 - 0.3 for o in s.objects if o.present(0.0)]
         assert s.meta["scene_start_clearance_m"] == (pytest.approx(min(gaps), abs=1e-12) if gaps else None)
+        assert all(o.present_from == o.t[0] and o.present_until == o.t[-1] for o in s.objects)
+        assert all(o.t[-1] >= 0 and o.t[0] <= s.time_limit for o in s.objects)
+
+
+def test_ethucy_pedestrians_are_in_the_scene_while_recorded(tmp_path):
+    # Walker 1 is recorded for the whole 40 s, walker 2 from 20 s to 30 s; one task, whose time limit (20 times the
+    # crossing time, at least 2 m at 1 m/s) covers the recording, so it starts at 0 s.
+    (tmp_path / "ethucy").mkdir()
+    lines = [f"{f}\t1\t{0.016 * f:.3f}\t2.0" for f in range(0, 1010, 10)]
+    lines += [f"{f}\t2\t{16 - 0.04 * (f - 500):.3f}\t6.0" for f in range(500, 760, 10)]
+    (tmp_path / "ethucy" / "late.txt").write_text("\n".join(sorted(lines, key=lambda r: int(r.split()[0]))) + "\n")
+    task = load_dataset("ethucy", tmp_path, tasks=1, time_factor=20.0)[0]
+    assert task.meta["start_time_s"] == 0.0 and task.time_limit >= 40.0
+    assert [(o.id, o.present_from, o.present_until) for o in task.objects] == [("ped:1", 0.0, 40.0),
+                                                                                ("ped:2", 20.0, 30.0)]
+    assert task.present(10.0).tolist() == [True, False] and task.present(25.0).tolist() == [True, True]
+    assert task.present(30.5).tolist() == [True, False] and task.scene_at(10.0).node_object[1] == -1
+    always = load_dataset("ethucy", tmp_path, tasks=1, time_factor=20.0, recorded_only=False)[0]
+    assert always.present(10.0).all() and always.present(45.0).all()
+    # Extrapolated back 10 s at its first 1 m/s westward.
+    assert always.scene_at(10.0).scene.positions[1] == pytest.approx([26.0, 6.0], abs=1e-9)
 
 
 def test_ethucy_bad_line_names_file_and_line(tmp_path):
@@ -126,6 +148,13 @@ def test_citr_each_vehicle_is_the_ego_in_turn():
     assert yaw == pytest.approx(-np.pi / 2) and np.allclose(vel, [0, -2])
     assert np.allclose(pos, [12, -1 - 0.2 * 5 + 0.1])  # box centre 0.1 m behind the tracked point
     assert sorted(o.id for o in v2.objects) == ["ped:1", "ped:2", "veh:1"]
+    # Each object is there while recorded: vehicle 2 from frame 10 to 39; the pedestrians, recorded to the clip's
+    # last frame (49), go on after it. With recorded_only=False every object is always there.
+    assert [(o.id, o.present_from, o.present_until) for o in v1.objects] == [
+        ("veh:2", 1.0, pytest.approx(3.9)), ("ped:1", 0.0, math.inf), ("ped:2", 0.0, math.inf)]
+    assert v1.present(0.5).tolist() == [False, True, True] and v1.present(100.0).tolist() == [False, True, True]
+    always = load_dataset("citr", FIX, fps=10.0, recorded_only=False)[0]
+    assert all((o.present_from, o.present_until) == (-math.inf, math.inf) for o in always.objects)
     assert load_dataset("citr", FIX)[0].speed == pytest.approx(0.1 * 29.97)  # default frame rate
 
 
@@ -167,3 +196,10 @@ def test_cli_writes_scenario_files_and_node_counts(tmp_path, capsys):
     assert np.allclose(loaded.goal, [30, 0]) and len(loaded.objects) == 3
     assert main(["scenarios", "citr", "--data-root", str(tmp_path / "none"), "--out", str(tmp_path)]) == 2
     assert "is not a folder" in capsys.readouterr().err
+    # Presence bounds go into the files; --always-present leaves every object unbounded.
+    for flag, bounded in (([], True), (["--always-present"], False)):
+        out = tmp_path / f"citr{len(flag)}"
+        assert main(["scenarios", "citr", "--data-root", str(FIX), "--fps", "10", "--out", str(out), *flag]) == 0
+        veh2 = next(o for o in load_scenario(out / "citr-vci_test-clip_01-veh1.json").objects if o.id == "veh:2")
+        assert (veh2.present_from, veh2.present_until) == ((1.0, pytest.approx(3.9)) if bounded
+                                                           else (-math.inf, math.inf))

@@ -1,5 +1,7 @@
 """The loaders on the real data in ../shared/data (skipped where it is absent), with a planning smoke check."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -60,16 +62,31 @@ def test_ethucy_every_file_loads_with_walking_speeds(ethucy):
         assert 0.0 <= np.median(_speeds(s)) < 3.0
 
 
-def test_ethucy_start_clearance_at_time_0_counts_the_pedestrians_not_yet_recorded():
-    # Seed 1, students001 task 2: its start is clear of the pedestrians recorded at the start time, but pedestrian
-    # 414, first recorded 21.9 s later, stands on its track extrapolated back and overlaps the ego at time 0.
-    task = load_dataset("ethucy", ROOT, seed=1, scenes=["univ_students001/students001"])[2]
-    pos = task.object_states(0.0)[0]
-    at_zero = np.hypot(*(pos - task.start).T) - 0.3 - 0.3
-    assert task.meta["clear_start"] and task.meta["start_clearance_m"] == pytest.approx(0.378, abs=1e-3)
-    assert task.meta["scene_start_clearance_m"] == pytest.approx(at_zero.min(), abs=1e-12)
-    assert at_zero.min() == pytest.approx(-0.347, abs=1e-3)
-    assert task.objects[int(np.argmin(at_zero))].id == "ped:414"
+def test_ethucy_pedestrians_are_there_while_recorded(ethucy):
+    # Seed 1, students001 task 2: its start is clear of the pedestrians recorded at the start time. Pedestrian 414,
+    # first recorded 21.9 s later, is not in the scene before then; with recorded_only=False it stands on its track
+    # extrapolated back, overlapping the ego at time 0.
+    def task(**options):
+        return load_dataset("ethucy", ROOT, seed=1, scenes=["univ_students001/students001"], **options)[2]
+
+    def clearance_at_0(s):
+        return np.hypot(*(s.object_states(0.0)[0] - s.start).T) - 0.3 - 0.3
+
+    recorded, always = task(), task(recorded_only=False)
+    assert recorded.meta["clear_start"] and recorded.meta["start_clearance_m"] == pytest.approx(0.378, abs=1e-3)
+    for s in (recorded, always):
+        assert s.meta["scene_start_clearance_m"] == pytest.approx(clearance_at_0(s)[s.present(0.0)].min(), abs=1e-12)
+    assert recorded.meta["scene_start_clearance_m"] == pytest.approx(recorded.meta["start_clearance_m"], abs=1e-12)
+    ped = next(o for o in recorded.objects if o.id == "ped:414")
+    assert ped.present_from == pytest.approx(21.9, abs=0.05) and ped.present_until == ped.t[-1]
+    assert not recorded.present(0.0)[recorded.objects.index(ped)]
+    assert always.meta["scene_start_clearance_m"] == pytest.approx(-0.347, abs=1e-3)
+    assert always.objects[int(np.argmin(clearance_at_0(always)))].id == "ped:414" and always.present(0.0).all()
+    # Every pedestrian of the default tasks is recorded within its task, and there only then.
+    for s in (recorded, *ethucy):
+        for o in s.objects:
+            assert o.present_from == o.t[0] and o.present_until == o.t[-1]
+            assert o.t[-1] >= 0 and o.t[0] <= s.time_limit
 
 
 def test_citr_every_vehicle_clip_loads(citr):
@@ -78,6 +95,13 @@ def test_citr_every_vehicle_clip_loads(citr):
         assert 0.5 < s.speed < 6.0  # m/s, the golf cart
         assert 0.5 < np.median(_speeds(s)) < 2.0  # m/s, walking pedestrians
         assert s.start[1] < 0 and s.goal[1] < 0  # image y (down, positive) mirrored
+        # There while recorded; a track that runs to the clip's end (its last frame, within half of one) goes on.
+        end = max([o.t[-1] for o in s.objects] + [s.meta["recorded_duration_s"]])
+        for o in s.objects:
+            assert o.present_from == o.t[0]
+            assert math.isinf(o.present_until) if o.t[-1] >= end - 0.5 / 29.97 else o.present_until == o.t[-1]
+    # The clips are cut to the cart's run: every track runs to its clip's end, and goes on past it.
+    assert all(math.isinf(o.present_until) and o.t[0] == 0.0 for s in citr for o in s.objects)
 
 
 def _smoke(scenarios):

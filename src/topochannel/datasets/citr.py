@@ -10,7 +10,10 @@ frame. Clips without a vehicle file (``p2p_*``) give no task.
 Per vehicle of a clip: time 0 is its first frame; it drives from its first to its last recorded position at its
 average speed (path length over duration), as a disc of ``ego_radius`` (0.6 m: half the golf cart's 1.2 m width).
 The other vehicles are boxes of the cart's footprint (2.2 m x 1.2 m, centred 0.1 m behind the tracked point
-P_c, which lies 1.0 m from the front and 1.2 m from the rear bumper), the pedestrians discs of 0.3 m. The working
+P_c, which lies 1.0 m from the front and 1.2 m from the rear bumper), the pedestrians discs of 0.3 m. Each is in
+the scene only while recorded (``Track.present_from`` / ``present_until``; the camera sees the whole working
+area), except that a track running to the clip's end goes on after it, extrapolated with its last velocity
+(``recorded_only=False``: every track always, extrapolated both ways). The working
 area is the extent of all the clip's tracks grown by ``margin``; by default its rectangle carries virtual nodes
 (``area_boundary``: no one is observed outside it).
 """
@@ -55,6 +58,7 @@ class CitrConfig(LoaderConfig):
     dt: float = 0.1  # s, simulation step
     min_travel: float = 2.0  # m, a vehicle travelling less gives no task
     area_boundary: bool = True  # virtual nodes on the working area's rectangle
+    recorded_only: bool = True  # an object is in the scene only while recorded, or on after the clip's end
 
 
 
@@ -132,6 +136,15 @@ def clip_scenarios(name: str, peds: dict, vehs: dict, config: CitrConfig) -> tup
     if config.area_boundary:
         a = area
         boundaries = [np.array([[a[0], a[1]], [a[2], a[1]], [a[2], a[3]], [a[0], a[3]], [a[0], a[1]]])]
+    # A track that runs to the clip's end (to within half a frame) goes on past it, extrapolated: the recording
+    # ended, not the object's presence.
+    clip_end = max(float(r["t"][-1]) for r in (*peds.values(), *vehs.values())) - 0.5 / config.fps
+
+    def presence(t: np.ndarray, t0: float) -> dict:
+        if not config.recorded_only:
+            return {}
+        return {"present_from": float(t[0] - t0), "present_until": float(t[-1] - t0) if t[-1] < clip_end else np.inf}
+
     for vid in sorted(vehs, key=lambda k: (len(k), k)):
         ego = vehs[vid]
         t0, duration = float(ego["t"][0]), float(ego["t"][-1] - ego["t"][0])
@@ -146,10 +159,11 @@ def clip_scenarios(name: str, peds: dict, vehs: dict, config: CitrConfig) -> tup
                 continue
             r = vehs[oid]
             objects.append(Track(f"veh:{oid}", "dynamic", 0.5 * CART_WIDTH, r["t"] - t0, _cart_centre(r),
-                                 length=CART_LENGTH, width=CART_WIDTH, yaw=r["yaw"]))
+                                 length=CART_LENGTH, width=CART_WIDTH, yaw=r["yaw"], **presence(r["t"], t0)))
         for oid in sorted(peds, key=lambda k: (len(k), k)):
             r = peds[oid]
-            objects.append(Track(f"ped:{oid}", "dynamic", config.pedestrian_radius, r["t"] - t0, r["xy"]))
+            objects.append(Track(f"ped:{oid}", "dynamic", config.pedestrian_radius, r["t"] - t0, r["xy"],
+                                 **presence(r["t"], t0)))
         meta = {"dataset": "citr", "clip": name, "vehicle": vid, "start_frame_s": t0,
                 "recorded_duration_s": duration, "recorded_path_m": travel, "config": asdict(config)}
         out.append(Scenario(name=f"citr-{safe_name(name.replace('/', '-'))}-veh{safe_name(vid)}", dt=config.dt,

@@ -19,6 +19,8 @@ def dataset_options(args: argparse.Namespace) -> dict:
         v = getattr(args, name, None)
         if v is not None:
             opts[name] = v
+    if getattr(args, "always_present", False):
+        opts["recorded_only"] = False
     return opts
 
 
@@ -55,6 +57,9 @@ def _dataset_arguments(p: argparse.ArgumentParser, dataset: str) -> None:
         p.add_argument("--tasks", type=int, help="tasks per scene (default 4)")
     if dataset in ("ethucy", "citr"):
         p.add_argument("--fps", type=float, help="frame rate of the frame numbers (ethucy 25, citr 29.97)")
+        p.add_argument("--always-present", action="store_true",
+                       help="every object in the scene for the whole task, its track extrapolated before its first "
+                            "sample and after its last (default: only while recorded)")
 
 
 def _bench_dataset(args: argparse.Namespace) -> int:

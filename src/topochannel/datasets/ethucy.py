@@ -14,13 +14,14 @@ area); and a start time in the k-th of n equal slices of
 the recording. A start time with fewer than ``min_pedestrians`` pedestrians present, or whose start point lies within
 ``ego radius + pedestrian radius + padding`` of one, is drawn again (at most ``tries`` times; otherwise the best
 draw is kept, and its clearance is recorded in the scenario's meta).
-Time 0 of the task is its start time; the pedestrians are those with a sample within the task's time limit
-(plus one sample interval either side), each a disc with its whole recorded track, so their velocities come from
-the tracks. Like every ``Track`` they are extrapolated with their end velocities before their first sample and
-after their last: a pedestrian first recorded later in the task walks in on its track extrapolated back. The
-redraws look only at the pedestrians recorded at the start time; ``meta["scene_start_clearance_m"]`` is the start's
-clearance among all of them at time 0, as the planner meets them. The time limit is twice the straight crossing
-time.
+Time 0 of the task is its start time; the pedestrians are those recorded within the task's time limit, each a
+disc with its whole recorded track (so their velocities come from the tracks), in the scene only while recorded
+(``Track.present_from`` and ``present_until`` at its first and last sample): the camera sees the whole working
+area, so a pedestrian not recorded is not in it. With ``recorded_only=False`` they are those with a sample within
+the time limit plus one sample interval either side, always in the scene, extrapolated with their end velocities
+before their first sample and after their last. ``meta["scene_start_clearance_m"]`` is the start's clearance at
+time 0 among the pedestrians present then, as the planner meets them. The time limit is twice the straight
+crossing time.
 
 Boundaries: the data has no map of walls or obstacles. By default the working area's rectangle carries virtual
 nodes (``area_boundary``): outside it no pedestrian is observed, so a path there would leave the crowd the task is
@@ -68,6 +69,7 @@ class EthUcyConfig(LoaderConfig):
     tries: int = 20  # start-time draws per task at most
     min_pedestrians: int = 1  # pedestrians present at the start time for a draw to count
     area_boundary: bool = True  # virtual nodes on the working area's rectangle
+    recorded_only: bool = True  # a pedestrian is in the scene only while recorded (False: always, extrapolated)
 
 
 
@@ -179,7 +181,11 @@ def recording_tasks(name: str, tracks: dict, config: EthUcyConfig) -> list[Scena
         objects = []
         for pid in ids:
             t, xy = tracks[pid]
-            if t[-1] >= t0 - step and t[0] <= t0 + limit + step:
+            if config.recorded_only:  # those recorded within the task, each there while recorded
+                if t[-1] >= t0 and t[0] <= t0 + limit:
+                    objects.append(Track(f"ped:{pid}", "dynamic", config.pedestrian_radius, t - t0, xy,
+                                         present_from=t[0] - t0, present_until=t[-1] - t0))
+            elif t[-1] >= t0 - step and t[0] <= t0 + limit + step:
                 objects.append(Track(f"ped:{pid}", "dynamic", config.pedestrian_radius, t - t0, xy))
         boundaries = []
         if config.area_boundary:
@@ -195,9 +201,11 @@ def recording_tasks(name: str, tracks: dict, config: EthUcyConfig) -> list[Scena
                         time_limit=limit, start=start, goal=goal, speed=config.ego_speed,
                         radius=config.ego_radius, area=area, boundaries=boundaries, objects=objects,
                         padding=config.padding, meta=meta)
-        # What the planner meets at time 0: pedestrians not yet recorded then stand on their tracks extrapolated
-        # back (Track.state), which the redraws above do not see.
+        # What the planner meets at time 0, among the pedestrians present then (all of them, on their tracks
+        # extrapolated back, where not recorded_only): the redraws above look at those recorded within a sample
+        # interval of the start time.
         at_start = np.hypot(*(task.object_states(0.0)[0] - start).T) - config.ego_radius - config.pedestrian_radius
+        at_start = at_start[task.present(0.0)]
         meta["scene_start_clearance_m"] = float(at_start.min()) if len(at_start) else None
         out.append(task)
     return out
