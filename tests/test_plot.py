@@ -295,3 +295,14 @@ def test_a_disc_far_larger_than_the_view_is_drawn_as_one_that_still_covers_it():
     c = disc((15.0, 20.0), 1e300, view)
     for x, y in [(0, 0), (30, 0), (0, 40), (30, 40)]:  # the centre moved to a corner of the view still covers it
         assert np.hypot(x - 30.0, y - 40.0) < c.radius
+
+
+def test_frame_draws_only_the_objects_present():
+    # The pedestrian is recorded from 2 s: at 1 s only the car is drawn, at 3 s both.
+    sc = tiny_scenario([Track("ped", "dynamic", 0.3, [2.0, 10.0], [[5.0, -2.0], [5.0, 8.0]], present_from=2.0),
+                        Track("car", "static", 0.3, [0.0], [[8.0, 5.5]], length=2.0, width=1.0, yaw=[0.0])])
+    for t, gids in ((1.0, ["object-1"]), (3.0, ["object-0", "object-1"])):
+        fig = new_figure((300, 150), 50)
+        state = MethodState(np.array([1.0, 2.0]), None, False, ())
+        art = draw_frame(fig.add_subplot(), sc, Frame(t, {"astar": state}), "astar")
+        assert [p.get_gid() for p in art["objects"]] == gids
