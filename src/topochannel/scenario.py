@@ -2,7 +2,8 @@
 
 A scenario holds the working area, drivable-area boundaries, objects with tracks, and the ego's task (start, goal,
 speed, radius), plus the simulation's time step and limit. Object tracks are interpolated linearly between samples
-and extrapolated past their ends with their end velocity; an object with one sample stands still. An object with a
+and extrapolated past their ends with their end velocity; an object with one sample stands still. An object with
+presence bounds (``Track.present_from``, ``present_until``) is in the scene only between them. An object with a
 ``length`` and ``width`` is a box (yaw per sample) represented in the scene by nodes on its footprint; otherwise it
 is a disc of ``radius`` represented by one node at its centre.
 """
