@@ -153,7 +153,9 @@ def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config:
         channel-sequence plan's predicted mesh whose kinetic update gives up (a long window): it is carried from the
         previous plan's predicted mesh nearest in time, where one is within :data:`topochannel.channel.WARM_GAP`.
         A carried mesh is the one a new triangulation gives (exactly Delaunay, co-circular ties broken by one rule),
-        so the plan is the one made without ``previous``.
+        so the plan is the one made without ``previous``. Give it only where each row is the same object as in the
+        last cycle (objects that come and go change the rows): the plan is still right otherwise, but a node that
+        jumps to another object's place makes the carry cost more than a new triangulation.
 
     Returns
     -------
