@@ -179,3 +179,19 @@ def test_presence_bounds_in_a_scenario_file(tmp_path):
 def save_json(path, d):
     path.write_text(json.dumps(d))
     return path
+
+
+def test_a_pickled_scenario_keeps_its_bounds_and_not_its_layouts():
+    import pickle
+
+    sc = scenario([Track("a", "dynamic", 0.3, [0.0, 1.0], [[5.0, 1.0], [6.0, 1.0]], present_from=0.5),
+                   Track("b", "static", 0.3, [0.0], [[9.0, 5.0]], present_until=2.0)])
+    views = [sc.scene_at(t) for t in (0.0, 1.0, 3.0)]
+    assert len(sc._layouts) == 2  # {b} and {a}; at 1 s both are there, the whole layout
+    copy = pickle.loads(pickle.dumps(sc))
+    assert "_layouts" not in copy.__dict__
+    for t, v in zip((0.0, 1.0, 3.0), views):
+        w = copy.scene_at(t)
+        assert w.node_object.tolist() == v.node_object.tolist()
+        assert w.scene.positions.tobytes() == v.scene.positions.tobytes()
+    assert [v.node_object[0] for v in views] == [1, 0, 0]
