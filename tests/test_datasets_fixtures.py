@@ -55,7 +55,7 @@ def test_nuscenes_tracks_interpolate_and_extrapolate(nusc):
     cone = next(o for o in s.objects if o.id.startswith("movable"))
     assert cone.kind == "static"
     c = node_counts(s)
-    assert c["objects"] == 3 and c["nodes"] == c["object_nodes"] + c["virtual"]
+    assert c["objects"] == c["present"] == 3 and c["nodes"] == c["object_nodes"] + c["virtual"]
     assert c["static"] == 4 and c["dynamic"] == 7  # cone: 4 footprint nodes; car: 6, pedestrian: 1
     assert s.meta["start_on_drivable_area"] and s.meta["goal_on_drivable_area"]
 
@@ -122,6 +122,9 @@ def test_ethucy_pedestrians_are_in_the_scene_while_recorded(tmp_path):
                                                                                 ("ped:2", 20.0, 30.0)]
     assert task.present(10.0).tolist() == [True, False] and task.present(25.0).tolist() == [True, True]
     assert task.present(30.5).tolist() == [True, False] and task.scene_at(10.0).node_object[1] == -1
+    c = node_counts(task, 10.0)
+    assert (c["objects"], c["present"], c["object_nodes"], c["dynamic"]) == (2, 1, 1, 1)
+    assert node_counts(task, 25.0)["present"] == 2
     always = load_dataset("ethucy", tmp_path, tasks=1, time_factor=20.0, recorded_only=False)[0]
     assert always.present(10.0).all() and always.present(45.0).all()
     # Extrapolated back 10 s at its first 1 m/s westward.

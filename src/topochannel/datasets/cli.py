@@ -38,13 +38,15 @@ def _scenarios(args: argparse.Namespace) -> int:
         print(f"skipped {name}: {why}")
     if args.dataset == "nuscenes" or args.node_counts:
         rows = [node_counts(sc) for sc in scenarios]
-        print(f"{'scenario':<40} {'nodes':>6} {'objects':>8} {'object nodes':>13} {'virtual':>8}")
+        print(f"{'scenario':<40} {'nodes':>6} {'objects':>8} {'present':>8} {'object nodes':>13} {'virtual':>8}")
         for r in rows:
-            print(f"{r['scenario']:<40} {r['nodes']:>6} {r['objects']:>8} {r['object_nodes']:>13} {r['virtual']:>8}")
+            print(f"{r['scenario']:<40} {r['nodes']:>6} {r['objects']:>8} {r['present']:>8} {r['object_nodes']:>13}"
+                  f" {r['virtual']:>8}")
         if rows:
             n = len(rows)
             print(f"{'mean':<40} {sum(r['nodes'] for r in rows) / n:>6.0f} {sum(r['objects'] for r in rows) / n:>8.1f}"
-                  f" {sum(r['object_nodes'] for r in rows) / n:>13.0f} {sum(r['virtual'] for r in rows) / n:>8.0f}")
+                  f" {sum(r['present'] for r in rows) / n:>8.1f} {sum(r['object_nodes'] for r in rows) / n:>13.0f}"
+                  f" {sum(r['virtual'] for r in rows) / n:>8.0f}")
     return 0
 
 

@@ -28,8 +28,9 @@ def node_counts(scenario: Scenario, t: float = 0.0) -> dict:
     Returns
     -------
     dict
-        ``nodes`` (all scene nodes), ``objects`` (objects in the scenario), ``object_nodes`` (nodes on objects:
-        one per disc, the footprint's nodes per box), ``static``, ``dynamic`` and ``virtual`` node counts.
+        ``nodes`` (all scene nodes), ``objects`` (objects in the scenario), ``present`` (those in the scene at
+        ``t``: :meth:`Scenario.present`), ``object_nodes`` (nodes on the present objects: one per disc, the
+        footprint's nodes per box), ``static``, ``dynamic`` and ``virtual`` node counts.
     """
     view = scenario.scene_at(t)
     counts = np.bincount(view.scene.kind_codes, minlength=3)
@@ -37,6 +38,7 @@ def node_counts(scenario: Scenario, t: float = 0.0) -> dict:
         "scenario": scenario.name,
         "nodes": int(view.scene.n),
         "objects": len(scenario.objects),
+        "present": int(scenario.present(t).sum()),
         "object_nodes": int(counts[STATIC] + counts[DYNAMIC]),
         "static": int(counts[STATIC]),
         "dynamic": int(counts[DYNAMIC]),
