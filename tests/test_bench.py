@@ -130,6 +130,29 @@ def test_other_settings_in_the_same_directory_are_refused(tmp_path, scenarios, s
                       progress=False)
 
 
+def test_other_scenarios_by_the_same_names_are_refused(tmp_path, scenarios):
+    first = run_benchmark(scenarios, ["astar"], out=tmp_path, jobs=1, sim=SIM, progress=False, chart=False)
+    digests = json.loads((tmp_path / "scenarios.json").read_text())
+    assert sorted(digests) == sorted(s.name for s in scenarios) and len(set(digests.values())) == 2
+    # The same name, another scenario: the post moved by a millimetre, or a presence bound added.
+    moved = replace(scenarios[1], objects=(replace(scenarios[1].objects[0],
+                                                   xy=scenarios[1].objects[0].xy + [0.001, 0.0]),
+                                           *scenarios[1].objects[1:]))
+    bounded = replace(scenarios[1], objects=(replace(scenarios[1].objects[0], present_until=100.0),
+                                             *scenarios[1].objects[1:]))
+    for other in (moved, bounded):
+        with pytest.raises(BenchOutputError, match=rf"holds runs of other scenarios by the names '{other.name}'"):
+            run_benchmark([scenarios[0], other], ["astar"], out=tmp_path, jobs=1, sim=SIM, progress=False)
+    # The same scenarios again resume; a new one is run and noted.
+    again = run_benchmark([*scenarios, replace(moved, name="moved")], ["astar"], out=tmp_path, jobs=1, sim=SIM,
+                          progress=False, chart=False)
+    assert (again.resumed, again.ran) == (2, 1) and first.ran == 2
+    assert set(json.loads((tmp_path / "scenarios.json").read_text())) == {*digests, "moved"}
+    (tmp_path / "scenarios.json").write_text("[1, 2]")
+    with pytest.raises(BenchOutputError, match="scenarios.json: not a benchmark's scenario digests"):
+        run_benchmark(scenarios, ["astar"], out=tmp_path, jobs=1, sim=SIM, progress=False)
+
+
 def test_a_folder_from_before_a_new_setting_resumes_at_its_default(tmp_path, scenarios, serial):
     settings = json.loads((serial.out / "bench.json").read_text())
     del settings["sim"]["goal_tolerance"]  # as if written before the setting existed: its runs used the default

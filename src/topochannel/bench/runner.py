@@ -16,6 +16,7 @@ Outputs in ``out``:
 from __future__ import annotations
 
 import csv
+import hashlib
 import json
 import os
 import signal
@@ -32,7 +33,7 @@ from tqdm import tqdm
 
 from ..config import METHODS, PlannerConfig, check_methods
 from ..errors import InvalidConfigError, TopochannelError, check_option
-from ..formats import load_scenario
+from ..formats import load_scenario, scenario_to_dict
 from ..scenario import Scenario
 from ..sim import RunLog, SimConfig, simulate, summarize
 from ..synthetic import synthetic_scenario
@@ -188,6 +189,36 @@ def _check_settings(out: Path, settings: dict) -> None:
         f.write_text(json.dumps(settings, indent=1) + "\n", encoding="utf-8")
 
 
+def scenario_digest(scenario: Scenario) -> str:
+    """A digest (hex) of everything a scenario file holds of ``scenario``: the same for the same scenario."""
+    text = json.dumps(scenario_to_dict(scenario), sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:32]
+
+
+def _check_scenarios(out: Path, items: list) -> None:
+    """Refuse scenarios whose name the folder's runs have for another scenario (other tracks, task or loader
+    options under one name), and note the new ones in ``scenarios.json``. A folder whose runs predate the file
+    takes its scenarios as they are now."""
+    f = out / "scenarios.json"
+    known = {}
+    if f.exists():
+        try:
+            known = json.loads(f.read_bytes())
+        except ValueError as exc:
+            raise BenchOutputError(f"{f}: not a benchmark's scenario digests ({exc}); use another --out or delete "
+                                   "it") from None
+        if not (isinstance(known, dict) and all(isinstance(v, str) for v in known.values())):
+            raise BenchOutputError(f"{f}: not a benchmark's scenario digests; use another --out or delete it")
+    new = {s.name: scenario_digest(s) for s in items}
+    other = sorted(n for n, d in new.items() if known.get(n, d) != d)
+    if other:
+        more = f" and {len(other) - 3} more" if len(other) > 3 else ""
+        raise BenchOutputError(f"{out} holds runs of other scenarios by the names {', '.join(map(repr, other[:3]))}"
+                               f"{more} (other tracks, task or loader options); use another --out or delete it")
+    if not set(new) <= set(known):
+        f.write_text(json.dumps({**known, **new}, indent=1, sort_keys=True) + "\n", encoding="utf-8")
+
+
 def _flatten(d: dict, prefix: str = "") -> dict:
     out = {}
     for k, v in d.items():
@@ -240,7 +271,7 @@ def run_benchmark(scenarios: Sequence, methods: Sequence[str] = METHODS, config:
     ScenarioFormatError
         For a malformed scenario file.
     BenchOutputError
-        When ``out`` holds runs made with another configuration.
+        When ``out`` holds runs made with another configuration, or of another scenario by one of these names.
     """
     t_start = time.perf_counter()
     cfg = PlannerConfig() if config is None else config
@@ -260,6 +291,7 @@ def run_benchmark(scenarios: Sequence, methods: Sequence[str] = METHODS, config:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     _check_settings(out, {"config": cfg.to_dict(), "sim": asdict(sim)})
+    _check_scenarios(out, items)
     runs_path = out / "runs.jsonl"
     done = _load_done(runs_path)
     wanted = {(s.name, m) for s in items for m in methods}
