@@ -71,7 +71,7 @@ def test_a_scene_is_that_of_the_present_objects_alone(objects, times):
     sc = scenario(objects)
     for t in times:
         present = [i for i, o in enumerate(objects) if o.present_from <= t <= o.present_until]
-        assert np.flatnonzero(sc.present(t)).tolist() == present
+        assert np.flatnonzero(sc.present(t)).tolist() == present == [i for i, o in enumerate(objects) if o.present(t)]
         alone = scenario([Track(o.id, o.kind, o.radius, o.t, o.xy, o.length, o.width, o.yaw)
                           for o in (objects[i] for i in present)])
         a, b = sc.scene_at(t), alone.scene_at(t)
@@ -82,6 +82,21 @@ def test_a_scene_is_that_of_the_present_objects_alone(objects, times):
         gaps = footprint_gaps(sc, t, np.array([5.0, 3.0]), 1.0)
         assert np.isinf(np.delete(gaps, present)).all()
         assert gaps[present].tobytes() == footprint_gaps(alone, t, np.array([5.0, 3.0]), 1.0).tobytes()
+
+
+def test_a_track_and_its_scenario_read_a_time_alike():
+    from fractions import Fraction
+
+    third = Track("w", "dynamic", 0.3, [0.0], [[1.0, 1.0]], present_until=1 / 3)
+    sc = scenario([third])
+    for t in (Fraction(1, 3), np.float32(1 / 3), np.longdouble(1) / 3, 1 / 3, np.nextafter(1 / 3, 1)):
+        assert third.present(t) == bool(sc.present(t)[0]), t
+    assert third.present(Fraction(1, 3)) and not third.present(np.nextafter(1 / 3, 1))
+    for bad in (math.nan, "0", None):
+        with pytest.raises(InvalidSceneError, match="time"):
+            third.present(bad)
+        with pytest.raises(InvalidSceneError, match="time"):
+            sc.present(bad)
 
 
 def test_an_object_gone_is_not_avoided_and_not_hit():
@@ -109,6 +124,18 @@ def test_an_object_gone_is_not_avoided_and_not_hit():
     assert log.gap[log.times == 3.0][0] == pytest.approx(-0.3) and log.collided == ["ped"]
 
 
+@pytest.mark.parametrize("until, cycles", [(0.3, 3), (0.6, 6), (0.7, 7), (0.5, 6)])
+def test_a_cycle_plans_among_the_objects_its_check_counted(until, cycles):
+    # 3 * 0.1 is 0.30000000000000004, past a bound of 0.3 (and 6 * 0.1, 7 * 0.1 past 0.6, 0.7; 5 * 0.1 is 0.5):
+    # the cycle that plans then does not see the post, so the check that ends the cycle before must not count it.
+    sc = scenario([Track("post", "static", 0.3, [0.0], [[6.0, 3.5]], present_until=until)])
+    seen = []
+    log = simulate(sc, "astar", observer=lambda k, t, ego, p: seen.append(bool(sc.present(t)[0])))
+    assert len(seen) == len(log.gap) - 1
+    assert [bool(np.isfinite(g)) for g in log.gap[:len(seen)]] == seen  # gap k: at the time cycle k plans
+    assert seen == [True] * cycles + [False] * (len(seen) - cycles)
+
+
 def test_warm_start_only_over_the_same_objects_and_the_same_runs_either_way():
     rng = np.random.default_rng(5)
     peds = []
@@ -118,6 +145,10 @@ def test_warm_start_only_over_the_same_objects_and_the_same_runs_either_way():
         v = rng.uniform(-1, 1, 2)
         peds.append(Track(f"p{k}", "dynamic", 0.3, [t0, t0 + 4.0], [[x0, y0], [x0 + 4 * v[0], y0 + 4 * v[1]]],
                           present_from=t0, present_until=t0 + 4.0))
+    # One leaves as another comes, between 0.9 s and 1 s: the same node count, so the rows are of other objects
+    # with nothing else to tell.
+    peds += [Track("gone", "dynamic", 0.3, [0.0, 1.0], [[10.0, 2.0], [10.0, 2.5]], present_until=0.95),
+             Track("come", "dynamic", 0.3, [0.0, 1.0], [[20.0, 5.0], [20.0, 4.5]], present_from=0.95)]
     sc = scenario(peds)
     seen = []
 
@@ -131,6 +162,7 @@ def test_warm_start_only_over_the_same_objects_and_the_same_runs_either_way():
     changed = [k for k in range(1, len(seen)) if seen[k][0] != seen[k - 1][0]]
     assert changed and all(seen[k][1] is False for k in changed)  # a new set of objects: meshes anew
     assert any(seen[k][1] for k in range(1, len(seen)) if k not in changed)  # otherwise carried
+    assert 10 in changed and len(seen[10][0]) == len(seen[9][0])  # the swap
 
 
 def test_nobody_present_and_no_boundaries_is_a_cycle_error_and_the_run_goes_on():
@@ -149,6 +181,8 @@ def test_nobody_present_and_no_boundaries_is_a_cycle_error_and_the_run_goes_on()
     ({"present_from": "0"}, r"present_from: must be a number of seconds"),
     ({"present_from": 10**400}, r"present_from: must be a number of seconds"),
     ({"present_from": 2.0, "present_until": 1.0}, r"present_from: 2\.0 s is after present_until, 1\.0 s"),
+    ({"present_from": math.inf}, r"present_from: inf leaves the object never present"),
+    ({"present_until": -math.inf}, r"present_until: -inf leaves the object never present"),
 ])
 def test_bad_presence_bounds_are_refused(bounds, where):
     with pytest.raises(InvalidSceneError, match=r"objects\['w'\]\." + where):

@@ -48,7 +48,8 @@ class Track:
     present_from, present_until : float, s
         The object is in the scene only from ``present_from`` to ``present_until`` (both included): a tracked
         object is there while it is recorded, ``Track(..., present_from=t[0], present_until=t[-1])``. Default
-        always (-inf, inf), its track extrapolated before its first sample and after its last.
+        always (-inf, inf), its track extrapolated before its first sample and after its last; ``present_from``
+        may be -inf and ``present_until`` inf, not the other way round.
     """
 
     id: str
@@ -103,6 +104,9 @@ class Track:
             if not ok:
                 raise InvalidSceneError(f"{where}.{name}", f"must be a number of seconds (or +-inf), got {v!r}")
             object.__setattr__(self, name, float(v))
+        if self.present_from == math.inf or self.present_until == -math.inf:
+            bad = "present_from" if self.present_from == math.inf else "present_until"
+            raise InvalidSceneError(f"{where}.{bad}", f"{getattr(self, bad)} leaves the object never present")
         if not self.present_from <= self.present_until:
             raise InvalidSceneError(f"{where}.present_from", f"{self.present_from} s is after present_until, "
                                                              f"{self.present_until} s")
@@ -123,8 +127,16 @@ class Track:
         return self.length is not None
 
     def present(self, t: float) -> bool:
-        """Whether the object is in the scene at ``t`` s (``present_from <= t <= present_until``)."""
-        return self.present_from <= t <= self.present_until
+        """Whether the object is in the scene at ``t`` s (``present_from <= t <= present_until``), ``t`` read as
+        :meth:`Scenario.present` reads it.
+
+        Raises
+        ------
+        InvalidSceneError
+            For a time that is not a finite real number.
+        """
+        t = _time(t)
+        return bool(self.present_from <= t <= self.present_until)
 
     def state(self, t: float) -> tuple[np.ndarray, np.ndarray, float]:
         """Position (2,) m, velocity (2,) m/s and yaw (rad) at time ``t`` s."""
@@ -411,7 +423,10 @@ class _Tracks:
 
     def present(self, t: float) -> np.ndarray:
         """Which objects (O,) are in the scene at ``t`` s, as :meth:`Track.present` decides."""
-        return (self.present_from <= t) & (t <= self.present_until)
+        lo, hi = self.present_from, self.present_until
+        if isinstance(t, np.floating) and np.finfo(type(t)).eps < _DOUBLE_EPS:
+            lo, hi = lo.astype(type(t)), hi.astype(type(t))  # numpy would round a wider time to the arrays' double
+        return (lo <= t) & (t <= hi)
 
     def states(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Positions (O, 2), velocities (O, 2) and yaws (O,) at ``t`` s (a float, or a numpy float no wider than a

@@ -31,6 +31,11 @@ def node_counts(scenario: Scenario, t: float = 0.0) -> dict:
         ``nodes`` (all scene nodes), ``objects`` (objects in the scenario), ``present`` (those in the scene at
         ``t``: :meth:`Scenario.present`), ``object_nodes`` (nodes on the present objects: one per disc, the
         footprint's nodes per box), ``static``, ``dynamic`` and ``virtual`` node counts.
+
+    Raises
+    ------
+    InvalidSceneError
+        Where the scene at ``t`` has no node (no object present, no boundaries), as :meth:`Scenario.scene_at`.
     """
     view = scenario.scene_at(t)
     counts = np.bincount(view.scene.kind_codes, minlength=3)

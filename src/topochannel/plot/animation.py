@@ -161,8 +161,9 @@ def draw_frame(ax: Axes, scenario: Scenario, frame: Frame, selected: str | None 
     Returns
     -------
     dict
-        ``objects`` (patches, in scenario order), ``egos`` and ``paths`` (per method), ``segments`` (the selected
-        method's PolyCollections) and ``clock`` (the Text).
+        ``objects`` (patches of the objects present, in scenario order; each patch's gid names its index),
+        ``egos`` and ``paths`` (per method), ``segments`` (the selected method's PolyCollections) and ``clock``
+        (the Text).
     """
     if selected is not None and selected not in frame.methods:
         raise PlotError(f"selected method {selected!r} is not in the frame (has {', '.join(frame.methods)})")

@@ -139,7 +139,7 @@ class RunLog:
 
     @property
     def min_gap(self) -> float:
-        """Smallest gap over the run, m (inf without objects)."""
+        """Smallest gap over the run, m (inf where no object was ever present)."""
         return float(np.min(self.gap)) if len(self.gap) else math.inf
 
     @property
@@ -281,7 +281,7 @@ def simulate(scenario: Scenario, method: str = "channel-sequence", config: Plann
         t_next = round((k + 1) * dt, 9)
         times.append(t_next)
         traj.append(ego.copy())
-        check(t_next, ego)
+        check((k + 1) * dt, ego)  # at the next cycle's own time, so that both see the same objects present
         if np.hypot(*(ego - goal)) <= sim.goal_tolerance + GOAL_SLACK:
             status, t_done = RunStatus.REACHED, t_next
             break
