@@ -15,6 +15,7 @@ from topochannel.datasets import (
     node_counts,
     resolve_data_root,
 )
+from topochannel.datasets.citr import CitrConfig, clip_scenarios
 from topochannel.errors import InvalidConfigError
 from topochannel.formats import load_scenario, save_scenario
 
@@ -206,3 +207,17 @@ def test_cli_writes_scenario_files_and_node_counts(tmp_path, capsys):
         veh2 = next(o for o in load_scenario(out / "citr-vci_test-clip_01-veh1.json").objects if o.id == "veh:2")
         assert (veh2.present_from, veh2.present_until) == ((1.0, pytest.approx(3.9)) if bounded
                                                            else (-math.inf, math.inf))
+
+
+def test_citr_a_track_within_half_a_frame_of_the_clip_end_goes_on():
+    # At 10 fps the clip ends at 5.0 s (the cart's last frame). A pedestrian last seen at 4.96 s (less than half a
+    # frame before) counts as recorded to the end and goes on; one last seen at 4.9 s (a frame before) is gone.
+    t = np.arange(0, 51) / 10.0
+    cart = {"t": t, "xy": np.column_stack([t, np.zeros_like(t)]), "yaw": np.zeros_like(t)}
+    late = np.r_[t[:-1], 4.96]
+    peds = {"1": {"t": late, "xy": np.column_stack([np.full_like(late, 3.0), late])},
+            "2": {"t": t[:-1], "xy": np.column_stack([np.full_like(t[:-1], 4.0), t[:-1]])}}
+    (task,), skipped = clip_scenarios("clip", peds, {"1": cart}, CitrConfig(fps=10.0))
+    assert not skipped
+    assert [(o.id, o.present_from, o.present_until) for o in task.objects] == [("ped:1", 0.0, math.inf),
+                                                                                ("ped:2", 0.0, 4.9)]
