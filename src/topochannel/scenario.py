@@ -11,13 +11,13 @@ is a disc of ``radius`` represented by one node at its centre.
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
 
 from .boundary import MAX_BOUNDARY_NODES, boundary_nodes, boundary_spacing
+from .config import is_finite_number
 from .errors import InvalidSceneError
 from .scene import DYNAMIC, STATIC, VIRTUAL, Ego, Scene
 
@@ -97,11 +97,7 @@ class Track:
                 raise InvalidSceneError(f"{where}.yaw", f"must be {len(t)} finite values")
         for name in ("present_from", "present_until"):
             v = getattr(self, name)
-            try:
-                ok = isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_)) and not math.isnan(float(v))
-            except OverflowError:  # an integer beyond a float
-                ok = False
-            if not ok:
+            if not (is_finite_number(v) or isinstance(v, (float, np.floating)) and math.isinf(v)):
                 raise InvalidSceneError(f"{where}.{name}", f"must be a number of seconds (or +-inf), got {v!r}")
             object.__setattr__(self, name, float(v))
         if self.present_from == math.inf or self.present_until == -math.inf:
