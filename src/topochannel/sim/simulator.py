@@ -248,9 +248,12 @@ def simulate(scenario: Scenario, method: str = "channel-sequence", config: Plann
             if ids[j] not in collided:
                 collided.append(ids[j])
 
+    def at_goal(p: np.ndarray) -> bool:
+        return bool(np.hypot(*(p - goal)) <= sim.goal_tolerance + GOAL_SLACK)
+
     check(0.0, ego)
     status, t_done = RunStatus.TIMEOUT, math.nan
-    if np.hypot(*(ego - goal)) <= sim.goal_tolerance + GOAL_SLACK:
+    if at_goal(ego):
         status, t_done, n_cycles = RunStatus.REACHED, 0.0, 0
     last, last_nodes = None, None  # the previous cycle's plan, for a warm start, and its nodes' objects
     for k in range(n_cycles):
@@ -282,7 +285,7 @@ def simulate(scenario: Scenario, method: str = "channel-sequence", config: Plann
         times.append(t_next)
         traj.append(ego.copy())
         check((k + 1) * dt, ego)  # at the next cycle's own time, so that both see the same objects present
-        if np.hypot(*(ego - goal)) <= sim.goal_tolerance + GOAL_SLACK:
+        if at_goal(ego):
             status, t_done = RunStatus.REACHED, t_next
             break
     return RunLog(scenario.name, method, status.value, t_done, dt, np.array(times), np.array(traj),
