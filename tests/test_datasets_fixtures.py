@@ -132,6 +132,23 @@ def test_ethucy_pedestrians_are_in_the_scene_while_recorded(tmp_path):
     assert always.scene_at(10.0).scene.positions[1] == pytest.approx([26.0, 6.0], abs=1e-9)
 
 
+def test_ethucy_start_draws_look_at_the_pedestrians_in_the_scene(tmp_path):
+    # Walker i is recorded for 0.8 s from 1.2 i s (three samples), so a third of the recording's moments have nobody
+    # in the scene, each within one sample interval (0.4 s) of a walker's first or last sample. A draw at such a
+    # moment meets nobody and is drawn again; the kept draw's clearance is the one the planner meets at time 0.
+    (tmp_path / "ethucy").mkdir()
+    lines = [f"{30 * i + 10 * j}\t{i}\t{10 * (i % 3) + 0.4 * j:.1f}\t{4 * (i % 4)}"
+             for i in range(100) for j in range(3)]
+    (tmp_path / "ethucy" / "blinks.txt").write_text("\n".join(lines) + "\n")
+    tasks = load_dataset("ethucy", tmp_path, tasks=8, time_factor=0.5)
+    for s in tasks:
+        assert s.meta["scene_start_clearance_m"] is not None, s.name
+        assert s.meta["start_clearance_m"] == pytest.approx(s.meta["scene_start_clearance_m"], abs=1e-12), s.name
+    # Always present, every walker recorded within a sample interval of the start time counts, at its nearest sample.
+    always = load_dataset("ethucy", tmp_path, tasks=8, time_factor=0.5, recorded_only=False)
+    assert all(s.meta["start_clearance_m"] is not None for s in always)
+
+
 def test_ethucy_bad_line_names_file_and_line(tmp_path):
     (tmp_path / "ethucy").mkdir()
     (tmp_path / "ethucy" / "bad.txt").write_text("0\t1\t0.0\t0.0\n10\t1\tx\t0.0\n")

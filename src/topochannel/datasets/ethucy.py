@@ -11,9 +11,10 @@ crc32(scene), k))``: a direction ``2 pi (k + u) / n`` (so the n tasks point roun
 direction through the centre shifted sideways by up to ``offset`` of the smaller side of the scene's extent shrunk
 by ``inset``, whose crossing of that shrunk extent gives start and goal (``margin + inset`` inside the working
 area); and a start time in the k-th of n equal slices of
-the recording. A start time with fewer than ``min_pedestrians`` pedestrians present, or whose start point lies within
-``ego radius + pedestrian radius + padding`` of one, is drawn again (at most ``tries`` times; otherwise the best
-draw is kept, and its clearance is recorded in the scenario's meta).
+the recording. A start time with fewer than ``min_pedestrians`` pedestrians present (recorded at that time; with
+``recorded_only=False``, recorded within one sample interval of it, at their nearest sample), or whose start point
+lies within ``ego radius + pedestrian radius + padding`` of one, is drawn again (at most ``tries`` times; otherwise
+the best draw is kept, and its clearance is recorded in the scenario's meta).
 Time 0 of the task is its start time; the pedestrians are those recorded within the task's time limit, each a
 disc with its whole recorded track (so their velocities come from the tracks), in the scene only while recorded
 (``Track.present_from`` and ``present_until`` at its first and last sample): the camera sees the whole working
@@ -162,12 +163,15 @@ def recording_tasks(name: str, tracks: dict, config: EthUcyConfig) -> list[Scena
         limit = config.time_factor * dist / config.ego_speed
         span = max(t_last - t_first - limit, 0.0)
         best = None
+        # The draws look at the pedestrians in the scene at the start time: those recorded then, or (always present)
+        # those recorded within a sample interval of it, at their nearest sample.
+        reach = 0.0 if config.recorded_only else step
         for attempt in range(int(config.tries)):
             t0 = t_first + span * (k + rng.uniform()) / config.tasks
             clearance, present = np.inf, 0
             for pid in ids:
                 t, xy = tracks[pid]
-                if t[0] - step <= t0 <= t[-1] + step:
+                if t[0] - reach <= t0 <= t[-1] + reach:
                     present += 1
                     p = np.array([np.interp(t0, t, xy[:, 0]), np.interp(t0, t, xy[:, 1])])
                     clearance = min(clearance, float(np.hypot(*(p - start))) - config.ego_radius
@@ -201,9 +205,8 @@ def recording_tasks(name: str, tracks: dict, config: EthUcyConfig) -> list[Scena
                         time_limit=limit, start=start, goal=goal, speed=config.ego_speed,
                         radius=config.ego_radius, area=area, boundaries=boundaries, objects=objects,
                         padding=config.padding, meta=meta)
-        # What the planner meets at time 0, among the pedestrians present then (all of them, on their tracks
-        # extrapolated back, where not recorded_only): the redraws above look at those recorded within a sample
-        # interval of the start time.
+        # What the planner meets at time 0, among the pedestrians present then: where recorded_only, those the draws
+        # looked at; else all of them, on their tracks extrapolated back.
         at_start = np.hypot(*(task.object_states(0.0)[0] - start).T) - config.ego_radius - config.pedestrian_radius
         at_start = at_start[task.present(0.0)]
         meta["scene_start_clearance_m"] = float(at_start.min()) if len(at_start) else None
