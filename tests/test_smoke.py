@@ -1,5 +1,7 @@
 """End-to-end: every method plans on the built-in road scene and reports a known status."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -105,3 +107,15 @@ def test_timings_name_each_stage_once_and_add_up_to_at_most_the_total():
     assert min(stages) >= 0.0 and sum(stages) <= plan.timings["total"]  # the stages' intervals do not overlap
     base = tc.plan(scene, ego, goal, method="astar")
     assert set(base.timings) == {"triangulation", "search", "funnel", "total"}
+
+
+def test_the_readme_python_example_runs(capsys):
+    # The README's "Using it from Python" block, run as written: it plans, and its corridor is the first segment's.
+    text = (Path(__file__).parents[1] / "README.md").read_text(encoding="utf-8")
+    block = text.split("```python\n", 1)[1].split("```", 1)[0]
+    space: dict = {}
+    exec(compile(block, "README.md", "exec"), space)
+    plan, corridor, A, b = space["plan"], space["corridor"], space["A"], space["b"]
+    assert plan.ok and plan.status.value in capsys.readouterr().out
+    assert A.shape == (len(plan.segments[0].triangles), 3, 2) and b.shape == A.shape[:2]
+    assert corridor.contains(plan.segments[0].start)[0] and space["free"].area > 0

@@ -16,6 +16,7 @@ if "numpy" not in _sys.modules:
 from .boundary import add_boundaries, boundary_nodes, boundary_spacing
 from .channel import PlanStatus, Segment
 from .config import PlannerConfig
+from .corridor import Corridor
 from .errors import (
     InvalidConfigError,
     InvalidSceneError,
@@ -42,6 +43,7 @@ __all__ = [
     "Plan",
     "PlanStatus",
     "Segment",
+    "Corridor",
     "Mesh",
     "PartialMesh",
     "boundary_nodes",

@@ -9,6 +9,7 @@ import numpy as np
 
 from .channel import PlanStatus, Segment, SequenceResult, channel_sequence, single_channel
 from .config import METHODS, PlannerConfig
+from .corridor import Corridor, segment_corridor, segment_portals
 from .errors import InvalidConfigError, InvalidSceneError, PlanningError, check_option
 from .funnel import funnel_path
 from .geometry import polyline_length
@@ -88,6 +89,32 @@ class Plan:
         """Node positions (M, 2) in m predicted for ``t`` s after the present."""
         return self.points + self.velocities * float(t)
 
+    def corridor(self, segment: int, t: float | None = None) -> Corridor:
+        """The free space of one channel segment at time ``t``, for a local planner: its triangles with their
+        nodes where the plan predicted them (:meth:`positions_at`), as half-planes, portals or shapely geometry.
+
+        Parameters
+        ----------
+        segment : int
+            Index into :attr:`segments`.
+        t : float, optional, s after the present
+            In the segment's window ``[t_start, t_end]``; default its ``mesh_time``, the time of the mesh it was
+            found in.
+
+        Raises
+        ------
+        InvalidConfigError
+            For a segment the plan does not have, or a time outside its window.
+        """
+        n = len(self.segments)
+        if isinstance(segment, (bool, np.bool_)) or not isinstance(segment, (int, np.integer)) or not 0 <= segment < n:
+            raise InvalidConfigError(f"segment={segment!r} must be an index from 0 to {n - 1} (the plan has {n} "
+                                     f"segment(s))" if n else f"segment={segment!r}: the plan has no segment "
+                                                             f"({self.status.value})")
+        seg = self.segments[segment]
+        return segment_corridor(seg, int(segment), self.points, self.velocities, self.mesh.radii,
+                                seg.mesh_time if t is None else t)
+
     def summary(self) -> dict:
         """A JSON-ready digest: status, segments with time windows and subgoals, path, timings."""
         return {
@@ -111,11 +138,6 @@ class Plan:
 
 
 _DEFAULT_CONFIG = PlannerConfig()  # frozen: shared by every plan that passes no config
-
-
-def segment_portals(seg: Segment) -> tuple[np.ndarray, np.ndarray]:
-    """Node ids (left, right) of the portals a segment crosses, in order, each (K - 1,)."""
-    return seg.mesh.portal_ends(seg.mesh_triangles[:-1], seg.exit_sides)
 
 
 def plan_points(scene: Scene, config: PlannerConfig) -> np.ndarray:
