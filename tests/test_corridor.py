@@ -1,5 +1,5 @@
 """Corridors: a segment's triangles at a time of its window, as half-planes, portals and shapely geometry; checked by
-hand on two triangles and against the plans of the synthetic road."""
+hand on a few triangles and against the plans of the synthetic road and a district."""
 
 import math
 
@@ -12,57 +12,84 @@ from hypothesis import strategies as st
 import topochannel as tc
 from topochannel.corridor import Corridor
 from topochannel.examples import district_scene
+from topochannel.predicates import orient2d_float
 from topochannel.synthetic import synthetic_scenario
 
-# Two triangles sharing the edge (4, 0)-(0, 3): a 3-4-5 right triangle and its mirror through that edge's midpoint.
+# Two triangles sharing the edge (4, 0)-(0, 3): a 3-4-5 right triangle and its mirror through that edge's midpoint;
+# node 4 (radius 0.5 m) stands outside them, 0.5 m beyond the rectangle's top edge.
 NODES = np.array([[0, 1, 2], [3, 2, 1]])
-POS = np.array([[0.0, 0.0], [4.0, 0.0], [0.0, 3.0], [4.0, 3.0]])
-RADII = np.array([0.5, 0.25, 0.25, 0.5])
+POS = np.array([[0.0, 0.0], [4.0, 0.0], [0.0, 3.0], [4.0, 3.0], [2.0, 3.5]])
+RADII = np.array([0.5, 0.25, 0.25, 0.5, 0.5])
 
 
-def _two_triangles(radii=RADII) -> Corridor:
-    ends = np.array([[2, 1]])  # left, right, moving from the first triangle to the second
-    return Corridor(0, 1.0, 0.0, 2.0, NODES, POS[NODES], radii[NODES], ends, POS[ends], radii[ends],
+def _corridor(nodes=NODES, pos=POS, radii=RADII, portals=((2, 1),)) -> Corridor:
+    return Corridor(0, 1.0, 0.0, 2.0, np.array(nodes), np.array(portals, dtype=int).reshape(-1, 2), pos, radii,
                     np.array([1.0, 1.0]), np.array([3.0, 2.0]))
 
 
 def test_halfplanes_of_a_right_triangle_by_hand():
-    A, b = _two_triangles().halfplanes()
+    A, b = _corridor().halfplanes()
     # Edges 0->1 (the x axis), 1->2 (the hypotenuse 3x + 4y = 12), 2->0 (the y axis); outward unit normals.
     assert np.allclose(A[0], [[0, -1], [0.6, 0.8], [-1, 0]]) and np.allclose(b[0], [0, 2.4, 0])
     # The mirror triangle (4, 3), (0, 3), (4, 0): the same normals turned round.
     assert np.allclose(A[1], [[0, 1], [-0.6, -0.8], [1, 0]]) and np.allclose(b[1], [3, -2.4, 4])
+    assert _corridor().upright.tolist() == [True, True]
+
+
+def test_a_triangle_turned_over_keeps_its_points_and_a_flat_one_has_none():
+    cw = _corridor(nodes=[[0, 2, 1]], portals=np.empty((0, 2)))  # the first triangle, listed clockwise
+    A, b = cw.halfplanes()
+    assert cw.upright.tolist() == [False]
+    assert np.allclose(A[0], [[-1, 0], [0.6, 0.8], [0, -1]]) and np.allclose(b[0], [0, 2.4, 0])
+    assert cw.contains([[1.0, 1.0], [0.0, 0.0]]).tolist() == [True, True]
+    assert not cw.contains([[3.0, 2.0], [-0.1, 1.0]]).any()
+    flat = _corridor(nodes=[[0, 1, 4]], pos=np.array([[0.0, 0], [2, 0], [9, 9], [9, 9], [1, 0]]),
+                     portals=np.empty((0, 2)))
+    A, b = flat.halfplanes()
+    assert flat.upright.tolist() == [False] and np.all(A == 0) and np.all(b == -1)
+    assert not flat.contains([[1.0, 0.0], [5.0, 0.0], [0.0, 0.0]]).any()
 
 
 def test_contains_the_rectangle_and_nothing_outside():
-    c = _two_triangles()
+    c = _corridor()
     inside = [[0.1, 0.1], [3.9, 2.9], [2.0, 1.5], [4.0, 3.0], [0.0, 0.0]]
     outside = [[-0.01, 1.0], [2.0, 3.01], [4.01, 1.0], [2.0, -1e-6]]
     assert c.contains(inside).all() and not c.contains(outside).any()
-    assert c.contains([2.0, -1e-10]).all()  # within the default tolerance of 1e-9 m
-    with pytest.raises(tc.InvalidConfigError, match="points must be"):
-        c.contains(np.zeros((3, 3)))
+    assert c.contains([2.0, -1e-10]).all()  # each half-plane loosened by the default 1e-9 m
+    assert c.contains([2.0, -0.05], tol=0.1).all() and not c.contains([2.0, -1e-10], tol=0.0).any()
+    for bad, what in [(np.zeros((3, 3)), "points must be"), ("ab", "points must be"), ([np.nan, 1.0], "finite")]:
+        with pytest.raises(tc.InvalidConfigError, match=what):
+            c.contains(bad)
+    for tol in (-1.0, math.nan, "a"):
+        with pytest.raises(tc.InvalidConfigError, match="tol="):
+            c.contains([1.0, 1.0], tol=tol)
 
 
 def test_polygon_and_free_space_areas_by_hand():
-    c = _two_triangles()
+    c = _corridor()
     poly = c.polygon()
     assert poly.geom_type == "Polygon" and poly.area == pytest.approx(12.0)
     assert poly.bounds == pytest.approx((0.0, 0.0, 4.0, 3.0))
-    # Each corner of the rectangle loses a quarter disc of its node's radius plus the clearance.
+    # Each corner of the rectangle loses a quarter disc of its node's radius plus the clearance; node 4, outside
+    # the corridor, a cap of its grown disc (radius 0.75, 0.5 m from the top edge).
     clearance = 0.25
     free = c.free_space(clearance, quad_segs=256)
-    quarter = sum(math.pi * (r + clearance) ** 2 / 4 for r in RADII)
-    assert free.area == pytest.approx(12.0 - quarter, abs=1e-4)
-    assert not free.contains(shapely.Point(0.7, 0.0 + 1e-3)) and free.contains(shapely.Point(2.0, 1.5))
-    with pytest.raises(tc.InvalidConfigError, match="clearance"):
-        c.free_space(-1.0)
-    with pytest.raises(tc.InvalidConfigError, match="clearance"):
-        c.free_space(math.nan)
+    quarters = sum(math.pi * (r + clearance) ** 2 / 4 for r in RADII[:4])
+    cap = 0.75**2 * math.acos(0.5 / 0.75) - 0.5 * math.sqrt(0.75**2 - 0.5**2)
+    assert free.area == pytest.approx(12.0 - quarters - cap, abs=1e-4)
+    assert not free.contains(shapely.Point(0.7, 1e-3)) and free.contains(shapely.Point(2.0, 1.5))
+    assert not free.contains(shapely.Point(2.0, 2.9)) and free.contains(shapely.Point(1.0, 2.9))
+    for bad in (-1.0, math.nan):
+        with pytest.raises(tc.InvalidConfigError, match="clearance"):
+            c.free_space(bad)
+    for bad in (0, -1, 2.5, "x", True):
+        with pytest.raises(tc.InvalidConfigError, match="quad_segs"):
+            c.free_space(0.1, quad_segs=bad)
 
 
 def test_portal_width_by_hand():
-    c = _two_triangles()
+    c = _corridor()
+    assert c.portal_points.tolist() == [[[0.0, 3.0], [4.0, 0.0]]]
     assert c.portal_widths() == pytest.approx([5.0 - 0.25 - 0.25])
 
 
@@ -76,12 +103,14 @@ def _plans(seed: int, t: float):
 @settings(derandomize=True, max_examples=12, deadline=None)
 @given(seed=st.integers(0, 199), t=st.sampled_from([0.0, 2.0, 4.0]), at=st.floats(0.0, 1.0))
 def test_corridors_of_planned_segments(seed, t, at):
+    rng = np.random.default_rng(seed)
     for p in _plans(seed, t):
         for j, seg in enumerate(p.segments):
             c = p.corridor(j)
             assert c.t == seg.mesh_time and np.array_equal(c.nodes, seg.triangles)
-            # At the mesh's time its triangles are the mesh's, bit for bit.
+            # At the mesh's time its triangles are the mesh's, bit for bit, and upright.
             assert np.array_equal(c.vertices, seg.mesh.points[seg.mesh.simplices[seg.mesh_triangles]])
+            assert c.upright.all()
             # Disjoint triangles, each sharing its portal with the next: one polygon of their summed area.
             v = c.vertices
             areas = 0.5 * np.abs(np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0]))
@@ -89,28 +118,73 @@ def test_corridors_of_planned_segments(seed, t, at):
             assert poly.geom_type == "Polygon" and poly.area == pytest.approx(areas.sum(), rel=1e-9)
             for q, (left, right) in enumerate(c.portals):
                 assert {left, right} == set(c.nodes[q]) & set(c.nodes[q + 1])
-                a, b = v[q].mean(axis=0), v[q + 1].mean(axis=0)
-                side = lambda x: (b[0] - a[0]) * (x[1] - a[1]) - (b[1] - a[1]) * (x[0] - a[0])  # noqa: E731
-                assert side(c.portal_points[q, 0]) > 0 > side(c.portal_points[q, 1])  # left, then right
+                # Crossing from triangle q into q + 1 with the left end on the left: q's third node lies left of
+                # the portal run from right to left, q + 1's right of it.
+                here, there = (v[k][~np.isin(c.nodes[k], (left, right))][0] for k in (q, q + 1))
+                lp, rp = c.portal_points[q]
+                assert orient2d_float(rp, lp, here) > 0 > orient2d_float(rp, lp, there)
             # The segment starts in its first triangle at its start; a cut segment ends in its last triangle (the
             # anchor the next segment starts from) at its end, the last segment at the goal its mesh holds.
             assert p.corridor(j, seg.t_start).contains(seg.start)[0]
             assert p.corridor(j, seg.t_end if seg.cut is not None else seg.mesh_time).contains(seg.subgoal)[0]
-            # Anywhere in the window the nodes are where the plan predicted them.
+            # Anywhere in the window: the nodes where the plan predicted them, the half-planes' points the
+            # polygon's, and no point of the free space inside a node's grown disc.
             when = seg.t_start + at * (seg.t_end - seg.t_start)
             c = p.corridor(j, when)
             assert np.array_equal(c.vertices, p.positions_at(when)[seg.triangles])
-            widths = np.hypot(*(c.portal_points[:, 0] - c.portal_points[:, 1]).T) - c.portal_radii.sum(axis=1)
-            assert np.allclose(c.portal_widths(), widths)
+            lo, hi = c.vertices.reshape(-1, 2).min(0), c.vertices.reshape(-1, 2).max(0)
+            probe = rng.uniform(lo - 1, hi + 1, size=(200, 2))
+            poly = c.polygon()
+            clear = shapely.distance(poly.boundary, shapely.points(probe)) > 1e-7
+            assert np.array_equal(c.contains(probe[clear], tol=0.0), shapely.covers(poly, shapely.points(probe[clear])))
+            free = c.free_space(1.2, quad_segs=8)
+            every = shapely.buffer(shapely.points(c.node_points), c.node_radii + 1.2, quad_segs=8)
+            assert free.symmetric_difference(poly.difference(shapely.union_all(every))).area < 1e-9
+            inner = shapely.buffer(shapely.points(c.node_points), (c.node_radii + 1.2) * math.cos(math.pi / 32)
+                                   - 1e-9, quad_segs=8)
+            assert free.intersection(shapely.union_all(inner)).area < 1e-9
+
+
+def test_the_baselines_triangles_may_turn_over_before_their_window_ends():
+    # A baseline's one segment spans the whole path on the present mesh: walking nodes turn some of its triangles
+    # over before the ego gets there.
+    turned = 0
+    for seed in range(6):
+        for p in _plans(seed, 0.0):
+            if p.method != "channel-sequence" and p.segments:
+                seg = p.segments[0]
+                assert seg.t_start == 0.0 and p.corridor(0).upright.all()
+                turned += int(not p.corridor(0, seg.t_end).upright.all())
+    assert turned >= 2
+
+
+def test_the_default_time_lies_in_a_window_the_horizon_cut_short():
+    sc = synthetic_scenario(1)
+    scene, ego = sc.scene_at(0.0).scene, tc.Ego(position=sc.start, speed=sc.speed, radius=sc.radius)
+    tau = tc.plan(scene, ego, sc.goal).segments[0].t_end
+    p = tc.plan(scene, ego, sc.goal, config=tc.PlannerConfig(horizon=tau + 1e-5))
+    seg = p.segments[-1]
+    assert p.status is tc.PlanStatus.HORIZON and seg.mesh_time > seg.t_end  # the mesh is made just past the event
+    assert p.corridor(len(p.segments) - 1).t == seg.t_end
+
+
+def test_a_corridor_is_read_only_and_its_own():
+    p = next(p for p in _plans(3, 0.0) if p.method == "channel-sequence")
+    c = p.corridor(1, np.array(p.segments[1].t_start))  # a 0-d array is a time too
+    for a in (c.nodes, c.portals, c.node_points, c.node_radii, c.start, c.subgoal, c.vertices, c.upright):
+        assert not a.flags.writeable
+    assert not np.shares_memory(c.nodes, p.segments[1].triangles) and c.start is not p.segments[1].start
+    assert c != p.corridor(1, p.segments[1].t_start) and c == c  # compared as objects, not array by array
 
 
 def test_corridor_errors_name_what_is_wrong():
     p = next(p for p in _plans(3, 0.0) if p.method == "channel-sequence")
     seg = p.segments[1]
-    with pytest.raises(tc.InvalidConfigError, match=r"segment 1's window"):
+    with pytest.raises(tc.InvalidConfigError, match=r"segment 1's window \[" + str(seg.t_start)):
         p.corridor(1, seg.t_end + 1e-6)
-    with pytest.raises(tc.InvalidConfigError, match=r"segment 1's window"):
-        p.corridor(1, math.nan)
+    for bad in (math.nan, "1", np.array([1.0])):
+        with pytest.raises(tc.InvalidConfigError, match="must be a finite number of seconds"):
+            p.corridor(1, bad)
     for bad in (len(p.segments), -1, 1.0, True, "0"):
         with pytest.raises(tc.InvalidConfigError, match="must be an index from 0"):
             p.corridor(bad)

@@ -15,21 +15,30 @@ EDGES = {"cli", "cli_closed_loop", "formats", "plot", "datasets", "examples", "b
 
 
 def _imports(path: Path) -> set:
-    """The top-level topochannel modules a file imports (relative or absolute, anywhere in the file)."""
+    """The top-level topochannel modules a file imports (relative or absolute, anywhere in the file); ``"*"`` for
+    the whole package (``import topochannel``) or a module named at run time (``importlib``)."""
     parts = path.relative_to(PACKAGE).with_suffix("").parts
     package = list(parts[:-1])  # the package the file is in, below topochannel
     out = set()
     for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-        if isinstance(node, ast.ImportFrom) and node.level:
-            base = package[: len(package) - (node.level - 1)]
+        if isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package[: len(package) - (node.level - 1)]
+            elif node.module == "topochannel" or (node.module or "").startswith("topochannel."):
+                names = node.module.split(".", 1)[1:] or [a.name for a in node.names]
+                out.update(name.split(".")[0] for name in names)
+                continue
+            else:
+                out.update("*" for a in node.names if node.module == "importlib" and a.name == "import_module")
+                continue
             names = [node.module] if node.module else [a.name for a in node.names]
-            for name in names:
-                target = base + name.split(".")
-                out.add(target[0])
-        elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("topochannel."):
-            out.add(node.module.split(".")[1])
+            out.update((base + name.split("."))[0] for name in names)
         elif isinstance(node, ast.Import):
-            out.update(a.name.split(".")[1] for a in node.names if a.name.startswith("topochannel."))
+            for a in node.names:
+                if a.name == "topochannel" or a.name == "importlib":
+                    out.add("*")
+                elif a.name.startswith("topochannel."):
+                    out.add(a.name.split(".")[1])
     return out
 
 

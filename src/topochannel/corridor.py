@@ -6,22 +6,36 @@ triangle as three half-planes (``A x <= b``, the convex pieces an MPC's constrai
 with their widths, or as shapely geometry, with the nodes' discs grown by the ego's clearance cut out. The funnel's
 path (:mod:`topochannel.funnel`) is one way through it; the corridor is separate from the string pulling, as in
 Recast/Detour.
+
+How long the triangles hold: a channel-sequence segment's triangles are checked for events from the segment's start
+to the ego's estimated arrival at each (method.md, Algorithm 1), so later in the window a triangle the ego has
+passed may have flipped. A baseline's one segment spans the whole path on the present mesh's triangles, which the
+nodes' motion may flip, or turn over, before its end. :attr:`Corridor.upright` says which triangles are still
+counter-clockwise at ``t``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
 from .channel import Segment
 from .config import is_finite_number
 from .errors import InvalidConfigError
+from .predicates import orient2d
 
 __all__ = ["Corridor", "segment_corridor", "segment_portals"]
 
 
-@dataclass(frozen=True)
+def _frozen(a) -> np.ndarray:
+    a = np.array(a)  # a copy: the corridor's arrays are its own, read-only
+    a.flags.writeable = False
+    return a
+
+
+@dataclass(frozen=True, eq=False)
 class Corridor:
     """One channel segment's triangles at time ``t``.
 
@@ -33,19 +47,18 @@ class Corridor:
     t_start, t_end : float, s after the present
         The segment's window; ``t`` lies in it.
     nodes : (K, 3) int ndarray
-        Node ids of the triangles, in channel order (the first holds the segment's start, the last its subgoal).
-    vertices : (K, 3, 2) ndarray, m
-        The nodes' positions at ``t``.
-    radii : (K, 3) ndarray, m
-        The nodes' radii.
+        Node ids of the triangles, in channel order (the first holds the segment's start at ``t_start``), each
+        counter-clockwise at the time of the mesh the segment was found in.
     portals : (P, 2) int ndarray
-        Node ids (left, right, as seen moving along the corridor) of the edge each triangle shares with the next,
-        P = K - 1.
-    portal_points : (P, 2, 2) ndarray, m
-        Their positions at ``t``: ``portal_points[p, 0]`` the left end.
-    portal_radii : (P, 2) ndarray, m
+        Node ids (left, right, as seen moving along the corridor at the mesh's time) of the edge each triangle
+        shares with the next, P = K - 1.
+    node_points : (M, 2) ndarray, m
+        Every node's position at ``t``, indexed by node id (the scene's nodes, then the plan's four corner nodes).
+    node_radii : (M,) ndarray, m
     start, subgoal : (2,) ndarray, m
         Where the segment begins and ends.
+
+    All arrays are read-only copies.
     """
 
     segment: int
@@ -53,13 +66,38 @@ class Corridor:
     t_start: float
     t_end: float
     nodes: np.ndarray = field(repr=False)
-    vertices: np.ndarray = field(repr=False)
-    radii: np.ndarray = field(repr=False)
     portals: np.ndarray = field(repr=False)
-    portal_points: np.ndarray = field(repr=False)
-    portal_radii: np.ndarray = field(repr=False)
+    node_points: np.ndarray = field(repr=False)
+    node_radii: np.ndarray = field(repr=False)
     start: np.ndarray = field(repr=False)
     subgoal: np.ndarray = field(repr=False)
+
+    @cached_property
+    def vertices(self) -> np.ndarray:
+        """The triangles' vertices at ``t``, (K, 3, 2) in m."""
+        return _frozen(self.node_points[self.nodes])
+
+    @cached_property
+    def radii(self) -> np.ndarray:
+        """The triangles' nodes' radii, (K, 3) in m."""
+        return _frozen(self.node_radii[self.nodes])
+
+    @cached_property
+    def portal_points(self) -> np.ndarray:
+        """The portals' ends at ``t``, (P, 2, 2) in m: ``portal_points[p, 0]`` the left one."""
+        return _frozen(self.node_points[self.portals])
+
+    @cached_property
+    def portal_radii(self) -> np.ndarray:
+        """The portals' nodes' radii, (P, 2) in m."""
+        return _frozen(self.node_radii[self.portals])
+
+    @cached_property
+    def upright(self) -> np.ndarray:
+        """Whether each triangle is still counter-clockwise at ``t`` (exact sign), (K,) bool. A triangle that is
+        not has turned over or is flat: the nodes' motion has carried it past the time its mesh holds."""
+        v = self.vertices
+        return _frozen(orient2d(v[:, 0], v[:, 1], v[:, 2]) > 0)
 
     def portal_widths(self) -> np.ndarray:
         """Width of each portal at ``t``, (P,) in m: the distance between its nodes less their radii (a portal is
@@ -70,68 +108,85 @@ class Corridor:
     def halfplanes(self) -> tuple[np.ndarray, np.ndarray]:
         """Each triangle as three half-planes: a point ``x`` is in triangle ``k`` where ``A[k] @ x <= b[k]``.
 
+        A triangle turned over at ``t`` gets the half-planes of the points it covers; a flat one (its three
+        vertices on a line, exact test) covers none: its rows are ``0 x <= -1``.
+
         Returns
         -------
         A : (K, 3, 2) ndarray
-            Outward unit normals of the triangles' edges (edge ``i`` runs from vertex ``i`` to vertex ``i + 1``);
-            zero for an edge of zero length.
+            Outward unit normals of the triangles' edges (edge ``i`` runs from vertex ``i`` to vertex ``i + 1``).
         b : (K, 3) ndarray, m
         """
         v = self.vertices
+        sign = np.sign(orient2d(v[:, 0], v[:, 1], v[:, 2]))
         e = np.roll(v, -1, axis=1) - v  # edge i: vertex i -> vertex i + 1
-        area2 = e[:, 0, 0] * e[:, 1, 1] - e[:, 0, 1] * e[:, 1, 0]
-        sign = np.where(area2 < 0, -1.0, 1.0)[:, None]  # counter-clockwise: outward is the edge turned clockwise
-        n = np.stack([e[..., 1], -e[..., 0]], axis=-1) * sign[..., None]
+        n = np.stack([e[..., 1], -e[..., 0]], axis=-1) * sign[:, None, None]  # outward: the edge turned clockwise
         length = np.hypot(n[..., 0], n[..., 1])
-        n = np.divide(n, length[..., None], out=np.zeros_like(n), where=length[..., None] > 0)
-        return n, np.einsum("kij,kij->ki", n, v)
+        flat = sign == 0
+        length[flat] = 1.0
+        n = n / length[..., None]
+        b = np.einsum("kij,kij->ki", n, v)
+        b[flat] = -1.0
+        return n, b
 
     def contains(self, points, tol: float = 1e-9) -> np.ndarray:
-        """Whether each point lies in one of the triangles (within ``tol`` m of it), (M,) bool.
+        """Whether each point lies in one of the triangles, each half-plane loosened by ``tol`` m, (M,) bool.
 
         Parameters
         ----------
         points : (M, 2) or (2,) array_like, m
         tol : float, m
         """
-        p = np.atleast_2d(np.asarray(points, dtype=float))
+        try:
+            p = np.atleast_2d(np.asarray(points, dtype=float))
+        except (TypeError, ValueError):
+            raise InvalidConfigError(f"points must be (M, 2) numbers in m, got {points!r:.60}") from None
         if p.ndim != 2 or p.shape[1] != 2:
             raise InvalidConfigError(f"points must be (M, 2), got shape {np.shape(points)}")
+        if not np.isfinite(p).all():
+            raise InvalidConfigError(f"points must be finite; row {int(np.flatnonzero(~np.isfinite(p).all(1))[0])} "
+                                     f"is {p[~np.isfinite(p).all(1)][0].tolist()}")
+        if not (is_finite_number(tol) and tol >= 0):
+            raise InvalidConfigError(f"tol={tol!r} must be a finite number >= 0 (m)")
         A, b = self.halfplanes()
         inside = (np.einsum("kij,mj->mki", A, p) - b[None] <= tol).all(axis=2)
         return inside.any(axis=1)
 
     def polygon(self):
-        """The union of the triangles as a shapely geometry (a Polygon for a corridor of triangles with positive
-        area, each sharing an edge with the next)."""
+        """The union of the triangles as a shapely geometry (a Polygon where the triangles are upright, each
+        sharing an edge with the next)."""
         import shapely
 
         return shapely.union_all(shapely.polygons(self.vertices))
 
     def free_space(self, clearance: float, quad_segs: int = 16):
-        """The corridor less each node's disc grown by ``clearance``: where the ego's centre may be at ``t``.
+        """Where the ego's centre may be at ``t``: the corridor less the disc of every node (the corridor's and any
+        other whose disc reaches into it) grown by ``clearance``.
 
         Parameters
         ----------
         clearance : float, m
             The ego's radius plus its safety padding.
         quad_segs : int
-            Segments per quarter circle of each disc.
+            Segments per quarter circle of each disc (the discs' polygons lie inside the circles).
         """
         import shapely
 
         if not (is_finite_number(clearance) and clearance >= 0):
             raise InvalidConfigError(f"clearance={clearance!r} must be a finite number >= 0 (m)")
-        ids, first = np.unique(self.nodes.ravel(), return_index=True)
-        centres = self.vertices.reshape(-1, 2)[first]
-        grown = self.radii.ravel()[first] + clearance
-        keep = grown > 0
-        discs = shapely.buffer(shapely.points(centres[keep]), grown[keep], quad_segs=int(quad_segs))
-        return shapely.difference(self.polygon(), shapely.union_all(discs))
+        if isinstance(quad_segs, (bool, np.bool_)) or not isinstance(quad_segs, (int, np.integer)) or quad_segs < 1:
+            raise InvalidConfigError(f"quad_segs={quad_segs!r} must be a whole number >= 1")
+        poly = self.polygon()
+        grown = self.node_radii + clearance
+        lo, hi = self.vertices.reshape(-1, 2).min(axis=0), self.vertices.reshape(-1, 2).max(axis=0)
+        gap = np.maximum(np.maximum(lo - self.node_points, self.node_points - hi), 0.0)
+        near = np.flatnonzero((grown > 0) & (np.hypot(gap[:, 0], gap[:, 1]) < grown))
+        discs = shapely.buffer(shapely.points(self.node_points[near]), grown[near], quad_segs=int(quad_segs))
+        return shapely.difference(poly, shapely.union_all(discs))
 
 
 def segment_corridor(segment: Segment, index: int, points: np.ndarray, velocities: np.ndarray, radii: np.ndarray,
-                     t: float) -> Corridor:
+                     t=None) -> Corridor:
     """The corridor of ``segment`` at time ``t``, its nodes moved linearly from the present.
 
     Parameters
@@ -144,23 +199,28 @@ def segment_corridor(segment: Segment, index: int, points: np.ndarray, velocitie
     velocities : (M, 2) ndarray, m/s
         The velocities the plan predicted with.
     radii : (M,) ndarray, m
-    t : float, s after the present
-        In the segment's window ``[t_start, t_end]``.
+    t : float, optional, s after the present
+        In the segment's window ``[t_start, t_end]``; default the time of the mesh the segment was found in (where
+        that lies past a window cut short by the horizon, the window's end).
 
     Raises
     ------
     InvalidConfigError
         If ``t`` is not a finite number in the window.
     """
-    if not (is_finite_number(t) and segment.t_start <= t <= segment.t_end):
-        raise InvalidConfigError(f"t={t!r} must be a time in segment {index}'s window [{segment.t_start:.6g}, "
-                                 f"{segment.t_end:.6g}] s")
+    if t is None:
+        t = min(max(segment.mesh_time, segment.t_start), segment.t_end)
+    if isinstance(t, np.ndarray) and t.shape == ():
+        t = t[()]
+    if not is_finite_number(t):
+        raise InvalidConfigError(f"t={t!r} must be a finite number of seconds after the present")
+    if not segment.t_start <= t <= segment.t_end:
+        raise InvalidConfigError(f"t={t!r} must be a time in segment {index}'s window [{segment.t_start!r}, "
+                                 f"{segment.t_end!r}] s")
     t = float(t)
-    nodes = np.asarray(segment.triangles)
-    ends = np.stack(segment_portals(segment), axis=1)
-    return Corridor(index, t, segment.t_start, segment.t_end, nodes, points[nodes] + velocities[nodes] * t,
-                    radii[nodes], ends, points[ends] + velocities[ends] * t, radii[ends], segment.start,
-                    segment.subgoal)
+    return Corridor(index, t, segment.t_start, segment.t_end, _frozen(segment.triangles),
+                    _frozen(np.stack(segment_portals(segment), axis=1)), _frozen(points + velocities * t),
+                    _frozen(radii), _frozen(segment.start), _frozen(segment.subgoal))
 
 
 def segment_portals(seg: Segment) -> tuple[np.ndarray, np.ndarray]:

@@ -99,7 +99,7 @@ class Plan:
             Index into :attr:`segments`.
         t : float, optional, s after the present
             In the segment's window ``[t_start, t_end]``; default its ``mesh_time``, the time of the mesh it was
-            found in.
+            found in, where its triangles are that mesh's (the window's end where the horizon cut it shorter).
 
         Raises
         ------
@@ -111,9 +111,8 @@ class Plan:
             raise InvalidConfigError(f"segment={segment!r} must be an index from 0 to {n - 1} (the plan has {n} "
                                      f"segment(s))" if n else f"segment={segment!r}: the plan has no segment "
                                                              f"({self.status.value})")
-        seg = self.segments[segment]
-        return segment_corridor(seg, int(segment), self.points, self.velocities, self.mesh.radii,
-                                seg.mesh_time if t is None else t)
+        return segment_corridor(self.segments[segment], int(segment), self.points, self.velocities, self.mesh.radii,
+                                t)
 
     def summary(self) -> dict:
         """A JSON-ready digest: status, segments with time windows and subgoals, path, timings."""
