@@ -1,7 +1,9 @@
 """Bounded work and determinism: every plan stops within its configured limits and says why; the same inputs give
 bit-identical outputs. Also the event polynomial on exactly co-circular quads."""
 
+import math
 import time
+import warnings
 
 import numpy as np
 import pytest
@@ -254,3 +256,16 @@ def test_incircle_on_the_classic_grid_near_a_circle():
         want.append((v > 0) - (v < 0))
     assert got.tolist() == want
     assert {-1, 0, 1} <= set(want)
+
+
+@pytest.mark.parametrize("speed", [1e-320, 1e-300, 1e300])
+def test_extreme_ego_speeds_plan_without_warnings(speed):
+    # At 1e-320 m/s the arrival times overflow to inf (an arrival past every horizon): a status, not a warning.
+    scene, ego, goal = road_scene(1)
+    fast = tc.Ego(position=ego.position, speed=speed, radius=ego.radius)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        plans = [tc.plan(scene, fast, goal, method=m) for m in tc.config.METHODS]
+    assert all(isinstance(p.status, tc.PlanStatus) and (p.path is None) != p.ok for p in plans)
+    times = channel_module.arrival_times(np.array([[0.0, 0.0], [1.0, 0.0], [3.0, 0.0]]), speed, 3)
+    assert times[0] == 0.0 and times[2] == (math.inf if speed < 1e-308 else pytest.approx(3.0 / speed))

@@ -164,7 +164,8 @@ def arrival_times(waypoints: np.ndarray, speed: float, n_triangles: int) -> np.n
     """Ego arrival time at each channel triangle's dual node along the waypoint polyline, (K,) in s."""
     if n_triangles == 1:
         return np.zeros(1)
-    return _cumulative_lengths(np.ascontiguousarray(waypoints, dtype=float)) / speed
+    with np.errstate(over="ignore"):  # a speed near the smallest float: inf, an arrival past every horizon
+        return _cumulative_lengths(np.ascontiguousarray(waypoints, dtype=float)) / speed
 
 
 @jit
