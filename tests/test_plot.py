@@ -19,6 +19,7 @@ from topochannel.plot import (
     colliding_objects,
     draw_frame,
     new_figure,
+    plot_corridor,
     plot_latency,
     plot_plan,
     render_animation,
@@ -248,6 +249,9 @@ def test_cli_show_writes_requested_size(tmp_path, capsys):
     (["show", "--synthetic", "0", "--out", "{tmp}/missing/p.png"], "does not exist"),
     (["show", "--synthetic", "0", "--size", "big", "--out", "{tmp}/p.png"], "WIDTHxHEIGHT"),
     (["show", "{tmp}/none.json", "--out", "{tmp}/p.png"], "none.json"),
+    (["show", "--synthetic", "3", "--corridor", "8", "--out", "{tmp}/p.png"], "segment=8 must be an index from 0 to 7"),
+    (["show", "--synthetic", "3", "--corridor", "1", "--at", "99", "--out", "{tmp}/p.png"], "segment 1's window"),
+    (["show", "--synthetic", "3", "--at", "1", "--out", "{tmp}/p.png"], "give --corridor"),
     (["animate", "--synthetic", "0", "--methods", "astar,rrt", "--out", "{tmp}/r.gif"], "'rrt' is not valid"),
     (["animate", "--synthetic", "0", "--out", "{tmp}/missing/r.gif"], "does not exist"),
     (["animate", "--synthetic", "0", "--methods", "astar", "--select", "timed-astar", "--out", "{tmp}/r.gif"],
@@ -258,6 +262,40 @@ def test_cli_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, match):
     assert rc == 2
     assert len(err.strip().splitlines()) == 1
     assert err.startswith("topochannel: error:") and __import__("re").search(match, err)
+
+
+def test_corridor_figure_draws_the_free_space_and_the_portals(multi_segment, tmp_path):
+    import shapely
+
+    _, ego, _, p = multi_segment
+    c = p.corridor(1)
+    fig = plot_corridor(c, ego.radius + 0.2, size_px=(600, 400), dpi=80)
+    ax = fig.axes[0]
+    by_gid = {a.get_gid(): a for a in ax.collections}
+    # Each patch is a piece of the free space: its outer ring, then its holes.
+    rings = [q.to_polygons() for q in by_gid["free-space"].get_paths()]
+    drawn = [shapely.Polygon(r[0], r[1:]) for r in rings]
+    free = c.free_space(ego.radius + 0.2)
+    assert len(drawn) == len(shapely.get_parts(free))
+    assert shapely.union_all(drawn).symmetric_difference(free).area < 1e-9
+    assert np.allclose(np.array([q.vertices[:3] for q in by_gid["corridor-triangles"].get_paths()]), c.vertices)
+    assert np.allclose(np.array(by_gid["portals"].get_segments()), c.portal_points)
+    assert [t.get_text() for t in ax.texts] == [f"{w:.2f}" for w in c.portal_widths()]
+    size, std, colours = image_stats(save_figure(fig, tmp_path / "corridor.png"))
+    assert size == (600, 400) and std > 10 and colours > 20
+    with pytest.raises(PlotError, match="Corridor"):
+        plot_corridor(p, 1.0)
+    with pytest.raises(PlotError, match="margin"):
+        plot_corridor(c, 1.0, margin=-1.0)
+
+
+def test_cli_show_draws_a_corridor(tmp_path, capsys):
+    out = tmp_path / "corridor.png"
+    rc, stdout, err = run_cli(capsys, "show", "--synthetic", "3", "--corridor", "1", "--at", "2.0", "--size",
+                              "500x300", "--dpi", "60", "--out", str(out))
+    assert rc == 0, err
+    assert "segment 1 of 8" in stdout and "t = 2.000 s after the plan" in stdout
+    assert image_stats(out)[0] == (500, 300)
 
 
 def test_cli_animate_scenario_file_end_to_end(tmp_path, capsys):

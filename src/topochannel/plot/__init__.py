@@ -5,6 +5,8 @@ Every function returns a :class:`matplotlib.figure.Figure` drawn on an Agg canva
 state), so it works the same in scripts, tests and notebooks (``display(fig)`` or ``fig`` as a cell's last line).
 
 - :func:`plot_plan`: one plan on its mesh, with its channel segments, anchors, subgoals and path.
+- :func:`plot_corridor`: one segment's corridor at a time of its window: its triangles, the free space, the nodes'
+  grown discs, the portals with their widths.
 - :func:`plot_latency`: planning latency per cycle for several methods.
 - :func:`closed_loop_frames`, :func:`render_animation`, :func:`draw_frame`: a closed-loop run of several methods
   overlaid, as a GIF or MP4.
@@ -23,6 +25,7 @@ _EXPORTS = {
     "save_figure": "._common",
     "plot_plan": ".plan_figure",
     "channel_collections": ".plan_figure",
+    "plot_corridor": ".corridor_figure",
     "plot_latency": ".latency",
     "Frame": ".animation",
     "MethodState": ".animation",

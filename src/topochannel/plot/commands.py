@@ -37,7 +37,7 @@ def _show(args: argparse.Namespace) -> int:
     from ..config import METHODS, PlannerConfig
     from ..errors import check_option
     from ..planner import plan
-    from ._common import FIGURE_FORMATS, check_output, save_figure
+    from ._common import FIGURE_FORMATS, PlotError, check_output, save_figure
     from .plan_figure import plot_plan
 
     check_option("method", args.method, METHODS)
@@ -46,6 +46,19 @@ def _show(args: argparse.Namespace) -> int:
     scenario = _scenario(args)
     view = scenario.scene_at(args.time)
     p = plan(view.scene, view.ego, scenario.goal, method=args.method, config=PlannerConfig(event_mode=args.event_mode))
+    if args.corridor is not None:
+        from .corridor_figure import plot_corridor
+
+        c = p.corridor(args.corridor, args.at)
+        fig = plot_corridor(c, view.ego.radius + scenario.padding, size_px=size, dpi=args.dpi,
+                            title=f"{scenario.name} at t = {view.time:g} s, {args.method}: segment {c.segment}, "
+                                  f"{c.t:.2f} s later (window [{c.t_start:.2f}, {c.t_end:.2f}] s)")
+        save_figure(fig, args.out)
+        print(f"wrote {args.out} ({args.method}: segment {c.segment} of {len(p.segments)}, {len(c.nodes)} "
+              f"triangle(s) at t = {c.t:.3f} s after the plan)")
+        return 0
+    if args.at is not None:
+        raise PlotError("--at is the time of a corridor: give --corridor SEGMENT too")
     fig = plot_plan(p, view.scene, ego=view.ego, goal=scenario.goal, size_px=size, dpi=args.dpi,
                     title=f"{scenario.name} at t = {view.time:g} s: {args.method}, {p.status.value}, "
                           f"{len(p.segments)} segment(s)")
@@ -90,11 +103,17 @@ def _source(p: argparse.ArgumentParser) -> None:
 
 def register(subparsers) -> None:
     """Add the ``show`` and ``animate`` subcommands."""
-    show = subparsers.add_parser("show", help="draw one plan: mesh, nodes, channel segments, anchors, path")
+    show = subparsers.add_parser("show", help="draw one plan (mesh, nodes, channel segments, anchors, path), or one "
+                                              "segment's corridor")
     _source(show)
     show.add_argument("--method", default="channel-sequence", help="channel-sequence (default), timed-astar or astar")
     show.add_argument("--time", type=float, default=0.0, help="scenario time to plan at, s (default 0)")
     show.add_argument("--size", default="900x500", help="picture size WIDTHxHEIGHT in pixels (default 900x500)")
+    show.add_argument("--corridor", type=int, metavar="SEGMENT",
+                      help="draw this channel segment's corridor (its triangles, free space and portals) instead")
+    show.add_argument("--at", type=float, metavar="SECONDS",
+                      help="with --corridor: the time after the plan, in the segment's window (default the time of "
+                           "the mesh it was found in)")
     show.add_argument("--out", required=True, help="picture file: .png, .svg or .pdf")
     show.set_defaults(func=_show)
 
