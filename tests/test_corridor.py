@@ -205,3 +205,20 @@ def test_corridors_in_partial_meshes_are_the_whole_meshs_triangles():
         assert np.array_equal(c.vertices, seg.mesh.points[seg.mesh.simplices[seg.mesh_triangles]])
         assert np.array_equal(c.vertices, p.positions_at(seg.mesh_time)[seg.triangles])
         assert p.corridor(j, seg.t_start).contains(seg.start)[0]
+
+
+def test_the_segment_in_force_at_a_time():
+    p = next(p for p in _plans(3, 0.0) if p.method == "channel-sequence")
+    segs = p.segments
+    assert p.segment_at(0.0) == 0 and p.segment_at(segs[-1].t_end) == len(segs) - 1
+    for j, seg in enumerate(segs):
+        assert p.segment_at(0.5 * (seg.t_start + seg.t_end)) == j
+        if j:
+            assert p.segment_at(seg.t_start) == j  # at a cut, the segment that begins there
+            assert p.segment_at(np.array(seg.t_start)) == j  # a 0-d array is a time too
+    for bad in (-1e-9, segs[-1].t_end + 1e-9, math.nan, "1"):
+        with pytest.raises(tc.InvalidConfigError, match="must be a time in the plan's segments' windows"):
+            p.segment_at(bad)
+    failed = next(p for p in _plans(0, 0.0) if p.method == "channel-sequence")
+    with pytest.raises(tc.InvalidConfigError, match="the plan has no segment"):
+        failed.segment_at(0.0)

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .channel import PlanStatus, Segment, SequenceResult, channel_sequence, single_channel
-from .config import METHODS, PlannerConfig
+from .config import METHODS, PlannerConfig, is_finite_number
 from .corridor import Corridor, segment_corridor, segment_portals
 from .errors import InvalidConfigError, InvalidSceneError, PlanningError, check_option
 from .funnel import funnel_path
@@ -88,6 +88,25 @@ class Plan:
     def positions_at(self, t: float) -> np.ndarray:
         """Node positions (M, 2) in m predicted for ``t`` s after the present."""
         return self.points + self.velocities * float(t)
+
+    def segment_at(self, t: float) -> int:
+        """The index of the segment in force at ``t`` s after the present: the last whose window starts at or before
+        ``t`` (at a cut, where one segment ends and the next begins, the next).
+
+        Raises
+        ------
+        InvalidConfigError
+            If ``t`` is not a finite number in ``[0, segments[-1].t_end]``, or the plan has no segment.
+        """
+        if isinstance(t, np.ndarray) and t.shape == ():
+            t = t[()]
+        if not self.segments:
+            raise InvalidConfigError(f"the plan has no segment ({self.status.value}) in force at t={t!r}")
+        end = self.segments[-1].t_end
+        if not (is_finite_number(t) and self.segments[0].t_start <= t <= end):
+            raise InvalidConfigError(f"t={t!r} must be a time in the plan's segments' windows [0, {end!r}] s")
+        starts = np.array([s.t_start for s in self.segments])
+        return int(np.searchsorted(starts, float(t), side="right")) - 1
 
     def corridor(self, segment: int, t: float | None = None) -> Corridor:
         """The free space of one channel segment at time ``t``, for a local planner: its triangles with their
