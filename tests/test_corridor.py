@@ -48,6 +48,7 @@ def test_a_triangle_turned_over_keeps_its_points_and_a_flat_one_has_none():
     A, b = flat.halfplanes()
     assert flat.upright.tolist() == [False] and np.all(A == 0) and np.all(b == -1)
     assert not flat.contains([[1.0, 0.0], [5.0, 0.0], [0.0, 0.0]]).any()
+    assert not flat.contains([[1.0, 0.0], [50.0, 50.0]], tol=2.0).any()  # whatever the tolerance
 
 
 def test_contains_the_rectangle_and_nothing_outside():

@@ -26,6 +26,7 @@ from topochannel.plot import (
     save_figure,
 )
 from topochannel.scenario import Scenario, Track
+from topochannel.synthetic import synthetic_scenario
 
 ROAD = np.array([[-1.0, 0.0], [11.0, 0.0], [11.0, 4.0], [-1.0, 4.0], [-1.0, 0.0]])
 
@@ -289,6 +290,28 @@ def test_corridor_figure_draws_the_free_space_and_the_portals(multi_segment, tmp
         plot_corridor(c, 1.0, margin=-1.0)
 
 
+def test_corridor_figure_with_holes_and_triangles_turned_over():
+    import shapely
+
+    # Synthetic road 4, A*: its one segment spans the whole path on the present mesh; 15 s on, walkers have turned
+    # 6 of its triangles over and their grown discs hold holes in the free space.
+    sc = synthetic_scenario(4)
+    view = sc.scene_at(0.0)
+    c = tc.plan(view.scene, view.ego, sc.goal, method="astar").corridor(0, 15.0)
+    free = c.free_space(1.2)
+    assert (~c.upright).sum() == 6 and sum(len(g.interiors) for g in shapely.get_parts(free)) == 3
+    ax = plot_corridor(c, 1.2).axes[0]
+    by_gid = {a.get_gid(): a for a in ax.collections}
+    rings = [q.to_polygons() for q in by_gid["free-space"].get_paths()]
+    drawn = shapely.union_all([shapely.Polygon(r[0], r[1:]) for r in rings])
+    assert drawn.symmetric_difference(free).area < 1e-9 and drawn.area < shapely.union_all(
+        [shapely.Polygon(r[0]) for r in rings]).area  # the holes are drawn as holes
+    turned = np.array([q.vertices[:3] for q in by_gid["turned-triangles"].get_paths()])
+    assert np.allclose(turned, c.vertices[~c.upright])
+    assert ax.get_title().endswith(", 6 turned over")
+    assert plot_corridor(c, 1.2, title="").axes[0].get_title() == ""
+
+
 def test_cli_show_draws_a_corridor(tmp_path, capsys):
     out = tmp_path / "corridor.png"
     rc, stdout, err = run_cli(capsys, "show", "--synthetic", "3", "--corridor", "1", "--at", "2.0", "--size",
@@ -296,6 +319,15 @@ def test_cli_show_draws_a_corridor(tmp_path, capsys):
     assert rc == 0, err
     assert "segment 1 of 8" in stdout and "t = 2.000 s after the plan" in stdout
     assert image_stats(out)[0] == (500, 300)
+    # The clearance drawn is the plan's: the ego's radius and the planner's padding (not the scenario's, which
+    # spaces its boundary nodes).
+    padded = tiny_scenario()
+    padded = Scenario(padded.name, padded.dt, padded.time_limit, padded.start, padded.goal, padded.speed,
+                      padded.radius, padded.area, padded.boundaries, padded.objects, padding=1.0)
+    path = save_scenario(padded, tmp_path / "padded.json")
+    rc, stdout, err = run_cli(capsys, "show", str(path), "--corridor", "0", "--out", str(tmp_path / "c.png"))
+    assert rc == 0, err
+    assert "free space at clearance 0.7 m" in stdout  # radius 0.5 m and the default padding 0.2
 
 
 def test_cli_animate_scenario_file_end_to_end(tmp_path, capsys):

@@ -130,7 +130,8 @@ class Corridor:
         return n, b
 
     def contains(self, points, tol: float = 1e-9) -> np.ndarray:
-        """Whether each point lies in one of the triangles, each half-plane loosened by ``tol`` m, (M,) bool.
+        """Whether each point lies in one of the triangles, each half-plane loosened by ``tol`` m, (M,) bool (a flat
+        triangle holds none).
 
         Parameters
         ----------
@@ -150,7 +151,8 @@ class Corridor:
             raise InvalidConfigError(f"tol={tol!r} must be a finite number >= 0 (m)")
         A, b = self.halfplanes()
         inside = (np.einsum("kij,mj->mki", A, p) - b[None] <= tol).all(axis=2)
-        return inside.any(axis=1)
+        flat = np.all(A == 0, axis=(1, 2))  # however loose the tolerance, a flat triangle holds no point
+        return (inside & ~flat[None]).any(axis=1)
 
     def polygon(self):
         """The union of the triangles as a shapely geometry (a Polygon where the triangles are upright, each

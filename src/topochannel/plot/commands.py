@@ -41,24 +41,28 @@ def _show(args: argparse.Namespace) -> int:
     from .plan_figure import plot_plan
 
     check_option("method", args.method, METHODS)
+    if args.at is not None and args.corridor is None:
+        raise PlotError("--at is the time of a corridor: give --corridor SEGMENT too")
     size = parse_size(args.size)
     check_output(args.out, FIGURE_FORMATS)
     scenario = _scenario(args)
     view = scenario.scene_at(args.time)
-    p = plan(view.scene, view.ego, scenario.goal, method=args.method, config=PlannerConfig(event_mode=args.event_mode))
+    cfg = PlannerConfig(event_mode=args.event_mode)
+    p = plan(view.scene, view.ego, scenario.goal, method=args.method, config=cfg)
     if args.corridor is not None:
         from .corridor_figure import plot_corridor
 
         c = p.corridor(args.corridor, args.at)
-        fig = plot_corridor(c, view.ego.radius + scenario.padding, size_px=size, dpi=args.dpi,
-                            title=f"{scenario.name} at t = {view.time:g} s, {args.method}: segment {c.segment}, "
-                                  f"{c.t:.2f} s later (window [{c.t_start:.2f}, {c.t_end:.2f}] s)")
+        clearance = view.ego.radius + cfg.padding
+        fig = plot_corridor(c, clearance, size_px=size, dpi=args.dpi,
+                            title=f"{scenario.name} at {view.time:g} s, {args.method}: segment {c.segment} "
+                                  f"{c.t:.2f} s on, of [{c.t_start:.2f}, {c.t_end:.2f}] s")
         save_figure(fig, args.out)
+        turned = int((~c.upright).sum())
         print(f"wrote {args.out} ({args.method}: segment {c.segment} of {len(p.segments)}, {len(c.nodes)} "
-              f"triangle(s) at t = {c.t:.3f} s after the plan)")
+              f"triangle(s) at t = {c.t:.3f} s after the plan" + (f", {turned} turned over" if turned else "")
+              + f"; free space at clearance {clearance:g} m)")
         return 0
-    if args.at is not None:
-        raise PlotError("--at is the time of a corridor: give --corridor SEGMENT too")
     fig = plot_plan(p, view.scene, ego=view.ego, goal=scenario.goal, size_px=size, dpi=args.dpi,
                     title=f"{scenario.name} at t = {view.time:g} s: {args.method}, {p.status.value}, "
                           f"{len(p.segments)} segment(s)")

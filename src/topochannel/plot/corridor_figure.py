@@ -12,12 +12,14 @@ from ..config import is_finite_number
 from ..corridor import Corridor
 from ._common import PlotError, new_figure
 
-__all__ = ["plot_corridor", "FREE_SPACE_GID", "TRIANGLES_GID", "PORTALS_GID"]
+__all__ = ["plot_corridor", "FREE_SPACE_GID", "TRIANGLES_GID", "TURNED_GID", "PORTALS_GID"]
 
 FREE_SPACE_GID = "free-space"
 TRIANGLES_GID = "corridor-triangles"
+TURNED_GID = "turned-triangles"
 PORTALS_GID = "portals"
 FREE_COLOUR = "tab:green"
+TURNED_COLOUR = "tab:red"
 
 
 def _patches(geometry) -> list:
@@ -50,12 +52,15 @@ def plot_corridor(corridor: Corridor, clearance: float, ax: Axes | None = None, 
         Draw into these axes; default a new figure of ``size_px`` pixels at ``dpi``.
     margin : float, m
         Room around the corridor's triangles in the view.
+    title : str, optional
+        Default the segment, its time and window; "" for none. A count of the triangles turned over is added.
 
     Returns
     -------
     Figure
         The free space is a :class:`~matplotlib.collections.PatchCollection` with gid ``free-space``, the triangles
-        a :class:`~matplotlib.collections.PolyCollection` with gid ``corridor-triangles``, the portals a
+        a :class:`~matplotlib.collections.PolyCollection` with gid ``corridor-triangles`` (those turned over or flat
+        at ``t`` hatched in red too, gid ``turned-triangles``), the portals a
         :class:`~matplotlib.collections.LineCollection` with gid ``portals``.
     """
     from matplotlib.collections import PatchCollection
@@ -75,6 +80,11 @@ def plot_corridor(corridor: Corridor, clearance: float, ax: Axes | None = None, 
     (x0, y0), (x1, y1) = v.reshape(-1, 2).min(axis=0) - margin, v.reshape(-1, 2).max(axis=0) + margin
     ax.add_collection(PolyCollection(v, facecolors="0.92", edgecolors="0.55", linewidths=0.8, zorder=1,
                                      gid=TRIANGLES_GID, label="corridor triangles"))
+    turned = ~corridor.upright
+    if turned.any():
+        ax.add_collection(PolyCollection(v[turned], facecolors="none", edgecolors=TURNED_COLOUR, linewidths=1.2,
+                                         hatch="xx", zorder=2.5, gid=TURNED_GID,
+                                         label="turned over or flat"))
     ax.add_collection(PatchCollection(_patches(free), facecolors=FREE_COLOUR, edgecolors=FREE_COLOUR, alpha=0.35,
                                       zorder=2, gid=FREE_SPACE_GID, label=f"free space (clearance {clearance:g} m)"))
     p, r = corridor.node_points, corridor.node_radii
@@ -97,10 +107,11 @@ def plot_corridor(corridor: Corridor, clearance: float, ax: Axes | None = None, 
     ax.set_aspect("equal", adjustable="box")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    turned = int((~corridor.upright).sum())
-    ax.set_title(title or (f"segment {corridor.segment} at t = {corridor.t:.2f} s (window [{corridor.t_start:.2f}, "
-                           f"{corridor.t_end:.2f}] s)" + (f", {turned} triangle(s) turned over" if turned else "")),
-                 fontsize=10)
+    if title is None:
+        title = (f"segment {corridor.segment} at t = {corridor.t:.2f} s (window [{corridor.t_start:.2f}, "
+                 f"{corridor.t_end:.2f}] s)")
+    n_turned = int(turned.sum())
+    ax.set_title(title + (f", {n_turned} turned over" if n_turned and title else ""), fontsize=10)
     if legend:
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
     return fig
