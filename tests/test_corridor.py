@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 import topochannel as tc
 from topochannel.corridor import Corridor
-from topochannel.examples import district_scene
+from topochannel.examples import district_scene, road_scene
 from topochannel.predicates import orient2d_float
 from topochannel.synthetic import synthetic_scenario
 
@@ -223,3 +223,30 @@ def test_the_segment_in_force_at_a_time():
     failed = next(p for p in _plans(0, 0.0) if p.method == "channel-sequence")
     with pytest.raises(tc.InvalidConfigError, match="the plan has no segment"):
         failed.segment_at(0.0)
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3, 4])
+def test_each_segment_has_its_piece_of_the_path(seed):
+    for p in _plans(seed, 0.0):
+        if p.path is None:
+            assert p.segment_paths == ()
+            continue
+        pieces = p.segment_paths
+        n = len(pieces)
+        assert n == len(p.segments) if p.status is not tc.PlanStatus.FUNNEL_PARTIAL else 1 <= n < len(p.segments)
+        joined = np.vstack([pieces[0]] + [q[1:] for q in pieces[1:]])
+        assert np.array_equal(joined, p.path)
+        for seg, piece in zip(p.segments, pieces):
+            assert np.array_equal(piece[0], seg.start) and np.array_equal(piece[-1], seg.subgoal)
+            assert not piece.flags.writeable
+        for a, b in zip(pieces, pieces[1:]):
+            assert np.array_equal(a[-1], b[0])  # a subgoal is where the next segment starts
+
+
+def test_a_partial_funnel_keeps_the_pieces_before_the_narrow_portal():
+    scene, ego, goal = road_scene(0, n_pedestrians=55, length=100.0, width=10.0, spacing=0.6)
+    p = tc.plan(scene, ego, goal)
+    assert p.status is tc.PlanStatus.FUNNEL_PARTIAL
+    narrow = int(p.reason.split("of segment ")[1].split()[0])
+    assert len(p.segment_paths) == narrow >= 1
+    assert np.array_equal(p.path[-1], p.segments[narrow - 1].subgoal)

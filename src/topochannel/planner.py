@@ -57,6 +57,10 @@ class Plan:
         Every predicted mesh the plan made (its segments' and those it made to check anchors or that a search
         could not use), with its time in s, in the order made: a next cycle's plan given this one carries them
         (``plan(..., previous=...)``).
+    segment_paths : tuple of (P_j, 2) ndarray, m
+        Each segment's piece of :attr:`path`, from its start to its subgoal (read-only), as a local planner
+        following segment ``j`` within :meth:`corridor` takes it; for a ``funnel_partial`` plan, those of the
+        segments before the one whose funnel failed; empty where there is no path.
     """
 
     method: str
@@ -73,6 +77,7 @@ class Plan:
     mesh: Mesh | None = field(default=None, repr=False)
     carried: bool = False
     predicted: tuple = field(default=(), repr=False)
+    segment_paths: tuple = field(default=(), repr=False)
 
     @property
     def ok(self) -> bool:
@@ -260,11 +265,11 @@ def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config:
                     else TimedStrategy(2 * extra, ego.speed, velocities))
         res = single_channel(mesh, start, goal, ego.speed, ego.radius, strategy, cfg, timings)
     t0 = time.perf_counter()
-    path, status, reason = _funnel(res, ego.radius, cfg.padding)
+    path, status, reason, pieces = _funnel(res, ego.radius, cfg.padding)
     timings["funnel"] = time.perf_counter() - t0
     timings["total"] = time.perf_counter() - t_total
     return Plan(method, status, reason, res.segments, path, timings, points, velocities, trans, n, res.expansions,
-                mesh, carried, tuple(res.predicted) if method == "channel-sequence" else ())
+                mesh, carried, tuple(res.predicted) if method == "channel-sequence" else (), pieces)
 
 
 def _same_nodes(previous: Plan, points: np.ndarray, walls: np.ndarray, cfg: PlannerConfig) -> bool:
@@ -287,8 +292,9 @@ def _warm_meshes(previous: Plan) -> tuple[tuple[float, Mesh], ...]:
 
 
 def _funnel(res: SequenceResult, ego_radius: float, padding: float):
+    """The path, the plan's status and reason, and each segment's piece of the path."""
     if not res.status.ok or not res.segments:
-        return None, res.status, res.reason
+        return None, res.status, res.reason, ()
     pieces = []
     for j, seg in enumerate(res.segments):
         left, right = segment_portals(seg)
@@ -299,7 +305,13 @@ def _funnel(res: SequenceResult, ego_radius: float, padding: float):
             where = (f"portal {fr.narrow} of segment {j} (nodes {int(left[fr.narrow])}-{int(right[fr.narrow])}) "
                      f"is too narrow for the ego at t={seg.mesh_time:.3f} s")
             if j == 0:
-                return None, PlanStatus.FUNNEL_FAILED, where
-            return np.vstack(pieces), PlanStatus.FUNNEL_PARTIAL, where
-        pieces.append(fr.path if j == 0 else fr.path[1:])
-    return np.vstack(pieces), res.status, res.reason
+                return None, PlanStatus.FUNNEL_FAILED, where, ()
+            return _joined(pieces), PlanStatus.FUNNEL_PARTIAL, where, tuple(pieces)
+        fr.path.flags.writeable = False
+        pieces.append(fr.path)
+    return _joined(pieces), res.status, res.reason, tuple(pieces)
+
+
+def _joined(pieces: list) -> np.ndarray:
+    """The segments' pieces as one path: each piece after the first starts where the one before ends."""
+    return np.vstack([pieces[0]] + [q[1:] for q in pieces[1:]])
