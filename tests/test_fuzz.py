@@ -42,6 +42,16 @@ def _check_plan(p: tc.Plan, ego: tc.Ego, cfg: tc.PlannerConfig) -> None:
         assert a.t_end == b.t_start and b.t_start > a.t_start
     for s in p.segments:
         assert s.t_end >= s.t_start and np.isfinite(s.t_start)
+    # Every segment's corridor, at its window's ends and its mesh's time, in each of its forms.
+    for j, s in enumerate(p.segments):
+        assert p.segment_at(s.t_start) <= j <= p.segment_at(s.t_end)
+        for t in (s.t_start, None, s.t_end):
+            c = p.corridor(j, t)
+            A, b = c.halfplanes()
+            assert np.isfinite(A).all() and A.shape == (len(s.triangles), 3, 2)
+            if t == s.t_start:
+                assert c.contains(s.start, tol=1e-6 * max(1.0, float(np.abs(s.start).max())))[0]
+            assert c.polygon().area >= 0 and c.free_space(ego.radius + cfg.padding).area >= 0
 
 
 @st.composite
