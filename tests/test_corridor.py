@@ -2,6 +2,7 @@
 hand on a few triangles and against the plans of the synthetic road and a district."""
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -86,6 +87,24 @@ def test_polygon_and_free_space_areas_by_hand():
     for bad in (0, -1, 2.5, "x", True):
         with pytest.raises(tc.InvalidConfigError, match="quad_segs"):
             c.free_space(0.1, quad_segs=bad)
+
+
+def test_a_disc_of_1e300_m_covers_the_corridor_without_overflow():
+    # Node 4's radius would overflow shapely's buffer; a disc that covers the corridor's box by far is drawn as one
+    # that still covers it, so the free space is empty, as it is for a radius of 10 m.
+    huge = RADII.copy()
+    huge[4] = 1e300
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert _corridor(radii=huge).free_space(1e308).is_empty
+        assert _corridor(radii=huge).free_space(0.25, quad_segs=1).is_empty
+    big = RADII.copy()
+    big[4] = 10.0
+    assert _corridor(radii=big).free_space(0.25).is_empty
+    # Just short of the farthest corner (4, 0), sqrt(4 + 12.25) m away: a sliver there stays free.
+    near = RADII.copy()
+    near[4] = math.hypot(2.0, 3.5) - 0.26
+    assert not _corridor(radii=near).free_space(0.0, quad_segs=64).is_empty
 
 
 def test_portal_width_by_hand():

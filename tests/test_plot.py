@@ -312,6 +312,17 @@ def test_corridor_figure_with_holes_and_triangles_turned_over():
     assert plot_corridor(c, 1.2, title="").axes[0].get_title() == ""
 
 
+def test_corridor_figure_of_a_node_of_1e300_m(tmp_path):
+    from topochannel.corridor import Corridor
+
+    nodes, pos = np.array([[0, 1, 2]]), np.array([[0.0, 0.0], [4.0, 0.0], [0.0, 3.0], [2.0, -1.0]])
+    c = Corridor(0, 0.0, 0.0, 1.0, nodes, np.empty((0, 2), int), pos, np.array([0.1, 0.1, 0.1, 1e300]),
+                 np.array([1.0, 1.0]), np.array([1.0, 1.0]))
+    fig = plot_corridor(c, 0.5)  # Agg's renderer hangs on a circle of 1e15 m and more: it gets one that covers
+    save_figure(fig, tmp_path / "huge.png")
+    assert not fig.axes[0].collections[1].get_paths()  # no free space to draw
+
+
 def test_cli_show_draws_a_corridor(tmp_path, capsys):
     out = tmp_path / "corridor.png"
     rc, stdout, err = run_cli(capsys, "show", "--synthetic", "3", "--corridor", "1", "--at", "2.0", "--size",

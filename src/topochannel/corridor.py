@@ -179,11 +179,17 @@ class Corridor:
         if isinstance(quad_segs, (bool, np.bool_)) or not isinstance(quad_segs, (int, np.integer)) or quad_segs < 1:
             raise InvalidConfigError(f"quad_segs={quad_segs!r} must be a whole number >= 1")
         poly = self.polygon()
-        grown = self.node_radii + clearance
+        with np.errstate(over="ignore"):
+            grown = self.node_radii + clearance
         lo, hi = self.vertices.reshape(-1, 2).min(axis=0), self.vertices.reshape(-1, 2).max(axis=0)
         gap = np.maximum(np.maximum(lo - self.node_points, self.node_points - hi), 0.0)
         near = np.flatnonzero((grown > 0) & (np.hypot(gap[:, 0], gap[:, 1]) < grown))
-        discs = shapely.buffer(shapely.points(self.node_points[near]), grown[near], quad_segs=int(quad_segs))
+        # A disc beyond twice the distance to the box's farthest corner covers the box, as one of that size does
+        # (its polygon's inner radius is at least cos(pi / 4) of it): so it is drawn, not one of 1e300 m.
+        c = self.node_points[near]
+        far = np.hypot(np.maximum(np.abs(c[:, 0] - lo[0]), np.abs(c[:, 0] - hi[0])),
+                       np.maximum(np.abs(c[:, 1] - lo[1]), np.abs(c[:, 1] - hi[1])))
+        discs = shapely.buffer(shapely.points(c), np.minimum(grown[near], 2.0 * far + 1.0), quad_segs=int(quad_segs))
         return shapely.difference(poly, shapely.union_all(discs))
 
 

@@ -10,7 +10,7 @@ from matplotlib.figure import Figure
 
 from ..config import is_finite_number
 from ..corridor import Corridor
-from ._common import PlotError, new_figure
+from ._common import PlotError, disc, new_figure
 
 __all__ = ["plot_corridor", "FREE_SPACE_GID", "TRIANGLES_GID", "TURNED_GID", "PORTALS_GID"]
 
@@ -64,7 +64,6 @@ def plot_corridor(corridor: Corridor, clearance: float, ax: Axes | None = None, 
         :class:`~matplotlib.collections.LineCollection` with gid ``portals``.
     """
     from matplotlib.collections import PatchCollection
-    from matplotlib.patches import Circle
 
     if not isinstance(corridor, Corridor):
         raise PlotError(f"corridor must be a topochannel Corridor, got {type(corridor).__name__}")
@@ -88,11 +87,12 @@ def plot_corridor(corridor: Corridor, clearance: float, ax: Axes | None = None, 
     ax.add_collection(PatchCollection(_patches(free), facecolors=FREE_COLOUR, edgecolors=FREE_COLOUR, alpha=0.35,
                                       zorder=2, gid=FREE_SPACE_GID, label=f"free space (clearance {clearance:g} m)"))
     p, r = corridor.node_points, corridor.node_radii
-    seen = (p[:, 0] + r + clearance > x0) & (p[:, 0] - r - clearance < x1) & \
-           (p[:, 1] + r + clearance > y0) & (p[:, 1] - r - clearance < y1)
+    with np.errstate(over="ignore"):
+        seen = (p[:, 0] + r + clearance > x0) & (p[:, 0] - r - clearance < x1) & \
+               (p[:, 1] + r + clearance > y0) & (p[:, 1] - r - clearance < y1)
     for k, i in enumerate(np.flatnonzero(seen)):
-        ax.add_patch(Circle(p[i], r[i] + clearance, facecolor="none", edgecolor="0.4", linestyle="--",
-                            linewidth=0.6, zorder=3, label="node disc + clearance" if k == 0 else None))
+        ax.add_patch(disc(p[i], r[i] + clearance, (x0, y0, x1, y1), facecolor="none", edgecolor="0.4",
+                          linestyle="--", linewidth=0.6, zorder=3, label="node disc + clearance" if k == 0 else None))
     ax.scatter(*p[seen].T, s=10, color="0.2", zorder=4)
     if len(corridor.portals):
         ax.add_collection(LineCollection(corridor.portal_points, colors="black", linewidths=1.4, zorder=5,
