@@ -63,7 +63,8 @@ def _bench_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--planner", action="append", metavar="KEY=VALUE",
                    help="a PlannerConfig field, e.g. --planner alpha=0.5 (repeatable)")
     p.add_argument("--max-cycles", type=int, default=None, help="cycles per run at most (default: time limit)")
-    p.add_argument("--goal-tolerance", type=float, default=0.5, help="goal reached within this distance, m")
+    p.add_argument("--goal-tolerance", type=float, default=0.5,
+                   help="goal reached within this distance, m (default 0.5)")
     p.add_argument("--warm-start", action=argparse.BooleanOptionalAction, default=True,
                    help="give each cycle's plan to the next, which carries its mesh on by flips: the same plans, "
                         "faster (default); --no-warm-start triangulates every cycle anew")

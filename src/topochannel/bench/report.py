@@ -15,7 +15,7 @@ CSV_FIELDS = ("scenario", "method", "status", "time_to_complete_s", "cycles", "c
               "collision", "collided", "min_gap_m", "driven_length_m", "mean_segments_per_plan", "latency_p50_s",
               "latency_max_s", "errors")
 
-_LABELS = {"completion_rate": "completion", "mean_time_to_complete_s": "time to complete",
+_LABELS = {"completion_rate": "completion", "mean_time_to_complete_s": "time to complete (s)",
            "planning_success_rate": "planning success", "collision_rate": "collision"}
 
 
