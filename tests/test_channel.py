@@ -29,7 +29,9 @@ def test_polyline_point_and_arrival_times_by_hand():
     p, leg = polyline_point(way, 10.0)
     assert np.allclose(p, [3.0, 4.0]) and leg == 2
     assert np.allclose(arrival_times(way, 2.0, 3), [0.0, 1.5, 3.5])
-    assert np.allclose(arrival_times(np.array([[0.0, 0.0], [1.0, 0.0]]), 2.0, 1), [0.0])
+    # One triangle holding start and goal: its one time is the arrival at the goal, 1 m at 2 m/s (it was 0, and a
+    # last segment of one triangle ended where it began).
+    assert np.allclose(arrival_times(np.array([[0.0, 0.0], [1.0, 0.0]]), 2.0, 1), [0.5])
 
 
 def test_ego_channel_index_by_hand():

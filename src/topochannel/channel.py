@@ -161,11 +161,12 @@ def cut_index(e: int, m: int) -> int:
 
 
 def arrival_times(waypoints: np.ndarray, speed: float, n_triangles: int) -> np.ndarray:
-    """Ego arrival time at each channel triangle's dual node along the waypoint polyline, (K,) in s."""
-    if n_triangles == 1:
-        return np.zeros(1)
+    """Ego arrival time at each channel triangle's dual node along the waypoint polyline, (K,) in s: 0 at the
+    start's triangle, and at the goal's, the goal's. A channel of one triangle, whose waypoints are the start and
+    the goal, arrives at the goal: its one time is the straight walk's."""
     with np.errstate(over="ignore"):  # a speed near the smallest float: inf, an arrival past every horizon
-        return _cumulative_lengths(np.ascontiguousarray(waypoints, dtype=float)) / speed
+        cum = _cumulative_lengths(np.ascontiguousarray(waypoints, dtype=float)) / speed
+    return cum[-1:] if n_triangles == 1 else cum
 
 
 @jit
