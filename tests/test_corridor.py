@@ -269,3 +269,27 @@ def test_a_partial_funnel_keeps_the_pieces_before_the_narrow_portal():
     narrow = int(p.reason.split("of segment ")[1].split()[0])
     assert len(p.segment_paths) == narrow >= 1
     assert np.array_equal(p.path[-1], p.segments[narrow - 1].subgoal)
+
+
+def test_a_node_predicted_past_the_floats():
+    # A* plans on the present mesh alone; a walker of 1e307 m/s is past the floats 18 s on, and the ego at 0.1 m/s
+    # takes 20 s across the one triangle (0, 1, 2). Where the walker is one of its nodes the corridor at the window's
+    # end is refused, naming it; elsewhere its disc is left out of the free space.
+    pos = np.array([[0.0, -5.0], [10.0, -5.0], [5.0, 5.0], [5.0, -60.0]])
+    for fast, in_corridor in ((2, True), (3, False)):
+        vel = np.zeros_like(pos)
+        vel[fast] = [1e307, 0.0]
+        scene = tc.Scene(pos, vel, np.full(4, 0.1), ["static", "static", "dynamic", "dynamic"], area=[-1, -70, 11, 9])
+        p = tc.plan(scene, tc.Ego([4.0, -2.0], 0.1, 0.2), [6.0, -2.0], method="astar")
+        seg = p.segments[0]
+        assert seg.triangles.tolist() == [[0, 1, 2]] and seg.t_end == pytest.approx(20.0)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            if in_corridor:
+                with pytest.raises(tc.InvalidConfigError, match=f"node {fast} of segment 0's corridor is predicted "
+                                                                 "past the floats"):
+                    p.corridor(0, seg.t_end)
+            else:
+                free = p.corridor(0, seg.t_end).free_space(0.3)
+                assert free.area == pytest.approx(p.corridor(0, 0.0).free_space(0.3).area, rel=1e-9)
+        assert p.corridor(0, 0.0).upright.all()

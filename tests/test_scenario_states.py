@@ -145,3 +145,19 @@ def test_times_of_other_types_and_a_pickled_scenario():
     copy = pickle.loads(pickle.dumps(sc))
     assert "_tracks" not in copy.__dict__ and not copy.objects[0].xy.flags.writeable
     assert copy.object_states(1.5)[0].tobytes() == sc.object_states(1.5)[0].tobytes()
+
+
+def test_a_track_extrapolated_past_the_floats_is_refused_without_a_warning():
+    # 6.6e306 m/s: 4 s on it is at 2.6e307 m, 30 s on past the floats, which the scene refuses by name.
+    fast = Track("p0", "dynamic", 0.3, [0.0, 25.0], [[11.2, -3.5], [1.65e308, 4.25]])
+    still = Track("p1", "static", 0.3, [0.0], [[5.0, 2.0]])
+    sc = Scenario("fast", 0.1, 40.0, np.array([1.0, 1.0]), np.array([9.0, 1.0]), 1.0, 0.3,
+                  np.array([0.0, -5.0, 10.0, 5.0]), [], [fast, still])
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert sc.object_states(4.0)[0][0, 0] == pytest.approx(11.2 + (1.65e308 - 11.2) / 25.0 * 4.0)
+        assert np.isinf(sc.object_states(30.0)[0][0, 0]) and np.isinf(fast.state(30.0)[0][0])
+        with pytest.raises(InvalidSceneError, match=r"positions\[0\]: must be finite"):
+            sc.scene_at(30.0)

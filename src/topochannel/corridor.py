@@ -179,11 +179,12 @@ class Corridor:
         if isinstance(quad_segs, (bool, np.bool_)) or not isinstance(quad_segs, (int, np.integer)) or quad_segs < 1:
             raise InvalidConfigError(f"quad_segs={quad_segs!r} must be a whole number >= 1")
         poly = self.polygon()
-        with np.errstate(over="ignore"):
+        with np.errstate(over="ignore", invalid="ignore"):
             grown = self.node_radii + clearance
-        lo, hi = self.vertices.reshape(-1, 2).min(axis=0), self.vertices.reshape(-1, 2).max(axis=0)
-        gap = np.maximum(np.maximum(lo - self.node_points, self.node_points - hi), 0.0)
-        near = np.flatnonzero((grown > 0) & (np.hypot(gap[:, 0], gap[:, 1]) < grown))
+            lo, hi = self.vertices.reshape(-1, 2).min(axis=0), self.vertices.reshape(-1, 2).max(axis=0)
+            gap = np.maximum(np.maximum(lo - self.node_points, self.node_points - hi), 0.0)
+            # A node predicted past the floats is no nearer than any: its gap is inf or NaN, and it is left out.
+            near = np.flatnonzero((grown > 0) & (np.hypot(gap[:, 0], gap[:, 1]) < grown))
         # A disc beyond twice the distance to the box's farthest corner covers the box, as one of that size does
         # (its polygon's inner radius is at least cos(pi / 4) of it): so it is drawn, not one of 1e300 m.
         c = self.node_points[near]
@@ -226,9 +227,17 @@ def segment_corridor(segment: Segment, index: int, points: np.ndarray, velocitie
         raise InvalidConfigError(f"t={t!r} must be a time in segment {index}'s window [{segment.t_start!r}, "
                                  f"{segment.t_end!r}] s")
     t = float(t)
-    return Corridor(index, t, segment.t_start, segment.t_end, _frozen(segment.triangles),
-                    _frozen(np.stack(segment_portals(segment), axis=1)), _frozen(points + velocities * t),
-                    _frozen(radii), _frozen(segment.start), _frozen(segment.subgoal))
+    with np.errstate(over="ignore", invalid="ignore"):
+        at = points + velocities * t
+    nodes = np.asarray(segment.triangles)
+    lost = ~np.isfinite(at[nodes]).all(axis=-1)
+    if lost.any():
+        k = int(nodes[lost][0])
+        raise InvalidConfigError(f"t={t!r}: node {k} of segment {index}'s corridor is predicted past the floats "
+                                 f"then (velocity {velocities[k].tolist()} m/s)")
+    return Corridor(index, t, segment.t_start, segment.t_end, _frozen(nodes),
+                    _frozen(np.stack(segment_portals(segment), axis=1)), _frozen(at), _frozen(radii),
+                    _frozen(segment.start), _frozen(segment.subgoal))
 
 
 def segment_portals(seg: Segment) -> tuple[np.ndarray, np.ndarray]:

@@ -140,8 +140,9 @@ class Track:
         if len(ts) == 1 or self.kind == "static":
             return xy[0].copy(), np.zeros(2), float(self.yaw[0]) if self.yaw is not None else 0.0
         i = min(max(int(ts.searchsorted(t, side="right")) - 1, 0), len(ts) - 2)
-        vel = (xy[i + 1] - xy[i]) / (ts[i + 1] - ts[i])
-        pos = xy[i] + vel * (t - ts[i])
+        with np.errstate(over="ignore", invalid="ignore"):  # past the floats: inf, which the scene then refuses
+            vel = (xy[i + 1] - xy[i]) / (ts[i + 1] - ts[i])
+            pos = xy[i] + vel * (t - ts[i])
         if self.yaw is None:
             vx, vy = float(vel[0]), float(vel[1])
             yaw = math.atan2(vy, vx) if (vx != 0 or vy != 0) else 0.0
@@ -437,8 +438,9 @@ class _Tracks:
         seen = np.add.reduceat((self.t <= t).astype(np.intp), self.first)[m]
         i = self.first[m] + np.clip(seen - 1, 0, self.count[m] - 2)
         span = self.t[i + 1] - self.t[i]
-        v = (self.xy[i + 1] - self.xy[i]) / span[:, None]
-        pos[m] = self.xy[i] + v * (t - self.t[i])[:, None]
+        with np.errstate(over="ignore", invalid="ignore"):  # as Track.state
+            v = (self.xy[i + 1] - self.xy[i]) / span[:, None]
+            pos[m] = self.xy[i] + v * (t - self.t[i])[:, None]
         vel[m] = v
         u = self.unheaded
         if len(u):
