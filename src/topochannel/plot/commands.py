@@ -55,8 +55,8 @@ def _show(args: argparse.Namespace) -> int:
         c = p.corridor(args.corridor, args.at)
         clearance = view.ego.radius + cfg.padding
         fig = plot_corridor(c, clearance, size_px=size, dpi=args.dpi,
-                            title=f"{scenario.name} at {view.time:g} s, {args.method}: segment {c.segment} "
-                                  f"{c.t:.2f} s on, of [{c.t_start:.2f}, {c.t_end:.2f}] s")
+                            title=f"{scenario.name} at {view.time:g} s, {args.method}: segment {c.segment} at "
+                                  f"+{c.t:.2f} s (window {c.t_start:.2f}-{c.t_end:.2f} s)")
         save_figure(fig, args.out)
         turned = int((~c.upright).sum())
         print(f"wrote {args.out} ({args.method}: segment {c.segment} of {len(p.segments)}, {len(c.nodes)} "
