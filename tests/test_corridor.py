@@ -236,8 +236,11 @@ def test_the_segment_in_force_at_a_time():
         if j:
             assert p.segment_at(seg.t_start) == j  # at a cut, the segment that begins there
             assert p.segment_at(np.array(seg.t_start)) == j  # a 0-d array is a time too
-    for bad in (-1e-9, segs[-1].t_end + 1e-9, math.nan, "1"):
+    for bad in (-1e-9, segs[-1].t_end + 1e-9):
         with pytest.raises(tc.InvalidConfigError, match="must be a time in the plan's segments' windows"):
+            p.segment_at(bad)
+    for bad in (math.nan, math.inf, "1"):
+        with pytest.raises(tc.InvalidConfigError, match="must be a finite number of seconds"):
             p.segment_at(bad)
     failed = next(p for p in _plans(0, 0.0) if p.method == "channel-sequence")
     with pytest.raises(tc.InvalidConfigError, match="the plan has no segment"):

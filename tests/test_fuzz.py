@@ -42,10 +42,12 @@ def _check_plan(p: tc.Plan, ego: tc.Ego, cfg: tc.PlannerConfig) -> None:
         assert a.t_end == b.t_start and b.t_start > a.t_start
     for s in p.segments:
         assert s.t_end >= s.t_start and np.isfinite(s.t_start)
-    # Every segment's corridor, at its window's ends and its mesh's time, in each of its forms.
+    # Every segment's corridor, at its window's ends and its mesh's time, in each of its forms (an ego too slow to
+    # arrive has windows that end at inf).
     for j, s in enumerate(p.segments):
-        assert p.segment_at(s.t_start) <= j <= p.segment_at(s.t_end)
-        for t in (s.t_start, None, s.t_end):
+        ends = (s.t_start, None) + ((s.t_end,) if np.isfinite(s.t_end) else ())
+        assert p.segment_at(s.t_start) <= j <= (p.segment_at(s.t_end) if np.isfinite(s.t_end) else j)
+        for t in ends:
             c = p.corridor(j, t)
             A, b = c.halfplanes()
             assert np.isfinite(A).all() and A.shape == (len(s.triangles), 3, 2)

@@ -101,14 +101,17 @@ class Plan:
         Raises
         ------
         InvalidConfigError
-            If ``t`` is not a finite number in ``[0, segments[-1].t_end]``, or the plan has no segment.
+            If ``t`` is not a finite number in ``[0, segments[-1].t_end]``, or the plan has no segment. (An ego
+            too slow to arrive, such as 1e-320 m/s, has windows that end at inf.)
         """
         if isinstance(t, np.ndarray) and t.shape == ():
             t = t[()]
         if not self.segments:
             raise InvalidConfigError(f"the plan has no segment ({self.status.value}) in force at t={t!r}")
         end = self.segments[-1].t_end
-        if not (is_finite_number(t) and self.segments[0].t_start <= t <= end):
+        if not is_finite_number(t):
+            raise InvalidConfigError(f"t={t!r} must be a finite number of seconds after the present")
+        if not self.segments[0].t_start <= t <= end:
             raise InvalidConfigError(f"t={t!r} must be a time in the plan's segments' windows [0, {end!r}] s")
         starts = np.array([s.t_start for s in self.segments])
         return int(np.searchsorted(starts, float(t), side="right")) - 1
