@@ -93,11 +93,16 @@ class Corridor:
         return _frozen(self.node_radii[self.portals])
 
     @cached_property
+    def _turn(self) -> np.ndarray:
+        """Each triangle's orientation at ``t``: 1 counter-clockwise, -1 clockwise, 0 flat (exact signs), (K,)."""
+        v = self.vertices
+        return _frozen(np.sign(orient2d(v[:, 0], v[:, 1], v[:, 2])))
+
+    @cached_property
     def upright(self) -> np.ndarray:
         """Whether each triangle is still counter-clockwise at ``t`` (exact sign), (K,) bool. A triangle that is
         not has turned over or is flat: the nodes' motion has carried it past the time its mesh holds."""
-        v = self.vertices
-        return _frozen(orient2d(v[:, 0], v[:, 1], v[:, 2]) > 0)
+        return _frozen(self._turn > 0)
 
     def portal_widths(self) -> np.ndarray:
         """Width of each portal at ``t``, (P,) in m: the distance between its nodes less their radii (a portal is
@@ -117,8 +122,7 @@ class Corridor:
             Outward unit normals of the triangles' edges (edge ``i`` runs from vertex ``i`` to vertex ``i + 1``).
         b : (K, 3) ndarray, m
         """
-        v = self.vertices
-        sign = np.sign(orient2d(v[:, 0], v[:, 1], v[:, 2]))
+        v, sign = self.vertices, self._turn
         e = np.roll(v, -1, axis=1) - v  # edge i: vertex i -> vertex i + 1
         n = np.stack([e[..., 1], -e[..., 0]], axis=-1) * sign[:, None, None]  # outward: the edge turned clockwise
         length = np.hypot(n[..., 0], n[..., 1])
@@ -151,8 +155,7 @@ class Corridor:
             raise InvalidConfigError(f"tol={tol!r} must be a finite number >= 0 (m)")
         A, b = self.halfplanes()
         inside = (np.einsum("kij,mj->mki", A, p) - b[None] <= tol).all(axis=2)
-        flat = np.all(A == 0, axis=(1, 2))  # however loose the tolerance, a flat triangle holds no point
-        return (inside & ~flat[None]).any(axis=1)
+        return (inside & (self._turn != 0)[None]).any(axis=1)  # however loose the tolerance, a flat one holds none
 
     def polygon(self):
         """The union of the triangles as a shapely geometry (a Polygon where the triangles are upright, each
