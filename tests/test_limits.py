@@ -269,3 +269,19 @@ def test_extreme_ego_speeds_plan_without_warnings(speed):
     assert all(isinstance(p.status, tc.PlanStatus) and (p.path is None) != p.ok for p in plans)
     times = channel_module.arrival_times(np.array([[0.0, 0.0], [1.0, 0.0], [3.0, 0.0]]), speed, 3)
     assert times[0] == 0.0 and times[2] == (math.inf if speed < 1e-308 else pytest.approx(3.0 / speed))
+
+
+def test_a_channel_of_one_triangle_meets_the_horizon_as_a_longer_one_does():
+    # Start and goal in one triangle, 2 m apart at 0.1 m/s: the goal is 20 s away. Within a 30 s horizon the one
+    # segment lasts the 20 s; a 5 s horizon cuts it where the ego is then, 0.5 m on.
+    pos = np.array([[0.0, -5.0], [10.0, -5.0], [5.0, 5.0], [5.0, -60.0]])
+    scene = tc.Scene(pos, np.zeros_like(pos), np.full(4, 0.1), ["static"] * 4, area=[-1, -70, 11, 9])
+    ego = tc.Ego([4.0, -2.0], 0.1, 0.2)
+    whole = tc.plan(scene, ego, [6.0, -2.0], config=tc.PlannerConfig(horizon=30.0))
+    assert whole.status is tc.PlanStatus.SUCCESS and len(whole.segments[0].triangles) == 1
+    assert (whole.segments[0].t_start, whole.segments[0].t_end) == (0.0, pytest.approx(20.0))
+    cut = tc.plan(scene, ego, [6.0, -2.0], config=tc.PlannerConfig(horizon=5.0))
+    assert cut.status is tc.PlanStatus.HORIZON and "reached at t=20.000 s" in cut.reason
+    assert cut.segments[0].t_end == 5.0 and cut.path[-1] == pytest.approx([4.5, -2.0])
+    for method in ("astar", "timed-astar"):
+        assert tc.plan(scene, ego, [6.0, -2.0], method=method).segments[0].t_end == pytest.approx(20.0)
