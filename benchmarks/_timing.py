@@ -78,6 +78,11 @@ def run_times(fn, repeat: int) -> np.ndarray:
     return np.array(times)
 
 
+def fastest(fn, repeat: int) -> float:
+    """The fastest of ``repeat`` calls of ``fn``, s."""
+    return float(run_times(fn, repeat).min())
+
+
 def floor_time(scene: tc.Scene, cfg: tc.PlannerConfig, repeat: int) -> float:
     """Median time (s) of one triangulation, by the configured backend (``cfg.mesh_backend``), of the points a plan
     triangulates (scene and helper corners)."""

@@ -26,7 +26,6 @@ them), and checks that every way gives the same triangles.
 from __future__ import annotations
 
 import argparse
-import time
 
 import numpy as np
 
@@ -36,7 +35,7 @@ from topochannel.datasets import DATASETS
 from topochannel.kinetic import SureEdges, kinetic_update
 from topochannel.synthetic import parse_seeds
 
-from _timing import row_triangles
+from _timing import fastest, row_triangles
 from scenes import make
 
 
@@ -80,15 +79,6 @@ def triangles(rows: tuple[np.ndarray, np.ndarray] | None) -> set | None:
     """The triangles of an update's rows as sets of node ids (None for none): the ways may store them in other
     rows."""
     return None if rows is None else row_triangles(rows[0])
-
-
-def fastest(fn, repeat: int) -> float:
-    best = np.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
 
 
 def main() -> None:

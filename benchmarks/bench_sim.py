@@ -26,12 +26,7 @@ from topochannel.datasets import DATASETS, DatasetError, load_dataset
 from topochannel.sim import footprint_gaps
 from topochannel.synthetic import parse_seeds, synthetic_scenarios
 
-from _timing import run_times
-
-
-def fastest(fn, repeat: int) -> float:
-    """The fastest of ``repeat`` calls of ``fn``, s."""
-    return float(run_times(fn, repeat).min())
+from _timing import fastest
 
 
 def measure(scenarios, cycles: int, repeat: int) -> dict:

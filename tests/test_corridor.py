@@ -89,6 +89,18 @@ def test_polygon_and_free_space_areas_by_hand():
             c.free_space(0.1, quad_segs=bad)
 
 
+def test_the_discs_that_reach_into_the_corridor_by_hand():
+    c = _corridor()
+    ids, centres, radii = c.discs(0.25)
+    # The four corners' discs, and node 4's (0.5 + 0.25 m, 0.5 m beyond the top edge).
+    assert ids.tolist() == [0, 1, 2, 3, 4] and np.array_equal(centres, POS) and np.allclose(radii, RADII + 0.25)
+    assert c.discs(0.0)[0].tolist() == [0, 1, 2, 3]  # node 4's bare disc only touches the edge
+    bare = _corridor(radii=np.zeros(5))
+    assert bare.discs(0.0)[0].tolist() == [] and bare.free_space(0.0).area == pytest.approx(12.0)
+    with pytest.raises(tc.InvalidConfigError, match="clearance"):
+        c.discs(-0.1)
+
+
 def test_a_disc_of_1e300_m_covers_the_corridor_without_overflow():
     # Node 4's radius would overflow shapely's buffer; a disc that covers the corridor's box by far is drawn as one
     # that still covers it, so the free space is empty, as it is for a radius of 10 m.
@@ -158,6 +170,8 @@ def test_corridors_of_planned_segments(seed, t, at):
             clear = shapely.distance(poly.boundary, shapely.points(probe)) > 1e-7
             assert np.array_equal(c.contains(probe[clear], tol=0.0), shapely.covers(poly, shapely.points(probe[clear])))
             free = c.free_space(1.2, quad_segs=8)
+            reach = shapely.distance(poly, shapely.points(c.node_points)) < c.node_radii + 1.2
+            assert c.discs(1.2)[0].tolist() == np.flatnonzero(reach).tolist()
             every = shapely.buffer(shapely.points(c.node_points), c.node_radii + 1.2, quad_segs=8)
             assert free.symmetric_difference(poly.difference(shapely.union_all(every))).area < 1e-9
             inner = shapely.buffer(shapely.points(c.node_points), (c.node_radii + 1.2) * math.cos(math.pi / 32)

@@ -160,13 +160,50 @@ class Corridor:
     def polygon(self):
         """The union of the triangles as a shapely geometry (a Polygon where the triangles are upright, each
         sharing an edge with the next)."""
+        return self._polygon
+
+    @cached_property
+    def _polygon(self):
         import shapely
 
         return shapely.union_all(shapely.polygons(self.vertices))
 
+    def discs(self, clearance: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The nodes whose disc, grown by ``clearance``, reaches into the corridor at ``t``: the circle constraints
+        ``|x - centre| >= radius`` that an MPC adds to the half-planes (:meth:`halfplanes`), the corridor's own
+        nodes and their neighbours alike.
+
+        Parameters
+        ----------
+        clearance : float, m
+            The ego's radius plus its safety padding.
+
+        Returns
+        -------
+        ids : (D,) int ndarray
+            Node ids, increasing.
+        centres : (D, 2) ndarray, m
+        radii : (D,) ndarray, m
+            Each node's radius plus ``clearance``.
+        """
+        import shapely
+
+        if not (is_finite_number(clearance) and clearance >= 0):
+            raise InvalidConfigError(f"clearance={clearance!r} must be a finite number >= 0 (m)")
+        lo, hi = self.vertices.reshape(-1, 2).min(axis=0), self.vertices.reshape(-1, 2).max(axis=0)
+        x, y = self.node_points[:, 0], self.node_points[:, 1]
+        with np.errstate(over="ignore", invalid="ignore"):
+            grown = self.node_radii + clearance
+            # The nodes in the corridor's box grown by their discs, then those whose disc meets the corridor. A node
+            # predicted past the floats is in no box (its comparisons are false), and is left out.
+            near = np.flatnonzero((grown > 0) & (x > lo[0] - grown) & (x < hi[0] + grown) & (y > lo[1] - grown)
+                                  & (y < hi[1] + grown))
+        near = near[shapely.distance(self._polygon, shapely.points(self.node_points[near])) < grown[near]]
+        return near, self.node_points[near], grown[near]
+
     def free_space(self, clearance: float, quad_segs: int = 16):
-        """Where the ego's centre may be at ``t``: the corridor less the disc of every node (the corridor's and any
-        other whose disc reaches into it) grown by ``clearance``.
+        """Where the ego's centre may be at ``t``: the corridor less the disc of every node that reaches into it
+        (:meth:`discs`), grown by ``clearance``.
 
         Parameters
         ----------
@@ -177,24 +214,16 @@ class Corridor:
         """
         import shapely
 
-        if not (is_finite_number(clearance) and clearance >= 0):
-            raise InvalidConfigError(f"clearance={clearance!r} must be a finite number >= 0 (m)")
         if isinstance(quad_segs, (bool, np.bool_)) or not isinstance(quad_segs, (int, np.integer)) or quad_segs < 1:
             raise InvalidConfigError(f"quad_segs={quad_segs!r} must be a whole number >= 1")
-        poly = self.polygon()
-        with np.errstate(over="ignore", invalid="ignore"):
-            grown = self.node_radii + clearance
-            lo, hi = self.vertices.reshape(-1, 2).min(axis=0), self.vertices.reshape(-1, 2).max(axis=0)
-            gap = np.maximum(np.maximum(lo - self.node_points, self.node_points - hi), 0.0)
-            # A node predicted past the floats is no nearer than any: its gap is inf or NaN, and it is left out.
-            near = np.flatnonzero((grown > 0) & (np.hypot(gap[:, 0], gap[:, 1]) < grown))
+        _, c, grown = self.discs(clearance)
         # A disc beyond twice the distance to the box's farthest corner covers the box, as one of that size does
-        # (its polygon's inner radius is at least cos(pi / 4) of it): so it is drawn, not one of 1e300 m.
-        c = self.node_points[near]
+        # (its polygon's inner radius is at least cos(pi / 4) of it): so it is cut, not one of 1e300 m.
+        lo, hi = self.vertices.reshape(-1, 2).min(axis=0), self.vertices.reshape(-1, 2).max(axis=0)
         far = np.hypot(np.maximum(np.abs(c[:, 0] - lo[0]), np.abs(c[:, 0] - hi[0])),
                        np.maximum(np.abs(c[:, 1] - lo[1]), np.abs(c[:, 1] - hi[1])))
-        discs = shapely.buffer(shapely.points(c), np.minimum(grown[near], 2.0 * far + 1.0), quad_segs=int(quad_segs))
-        return shapely.difference(poly, shapely.union_all(discs))
+        cut = shapely.buffer(shapely.points(c), np.minimum(grown, 2.0 * far + 1.0), quad_segs=int(quad_segs))
+        return shapely.difference(self._polygon, shapely.union_all(cut))
 
 
 def segment_corridor(segment: Segment, index: int, points: np.ndarray, velocities: np.ndarray, radii: np.ndarray,
