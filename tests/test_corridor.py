@@ -101,6 +101,15 @@ def test_the_discs_that_reach_into_the_corridor_by_hand():
         c.discs(-0.1)
 
 
+def test_a_disc_that_reaches_in_by_a_rounding_is_counted_as_shapely_counts_it():
+    # The bottom edge at y = 1 and a node at (2, 0.9) of radius 0.1: shapely's distance, 0.09999999999999998, is
+    # below the radius; a box test on 1 - 0.1 = 0.9 < 0.9 said it was not.
+    c = _corridor(nodes=[[0, 1, 2]], pos=np.array([[0.0, 1.0], [4.0, 1.0], [0.0, 4.0], [2.0, 0.9]]),
+                  radii=np.array([0.0, 0.0, 0.0, 0.1]), portals=np.empty((0, 2)))
+    assert shapely.distance(c.polygon(), shapely.Point(2.0, 0.9)) < 0.1
+    assert c.discs(0.0)[0].tolist() == [3]
+
+
 def test_a_disc_of_1e300_m_covers_the_corridor_without_overflow():
     # Node 4's radius would overflow shapely's buffer; a disc that covers the corridor's box by far is drawn as one
     # that still covers it, so the free space is empty, as it is for a radius of 10 m.
@@ -200,6 +209,8 @@ def test_the_default_time_lies_in_a_window_the_horizon_cut_short():
     seg = p.segments[-1]
     assert p.status is tc.PlanStatus.HORIZON and seg.mesh_time > seg.t_end  # the mesh is made just past the event
     assert p.corridor(len(p.segments) - 1).t == seg.t_end
+    # By the horizon the ego has not gone on from the segment's start (it was put 0.18 mm behind it).
+    assert np.array_equal(seg.subgoal, seg.start)
 
 
 def test_a_corridor_is_read_only_and_its_own():

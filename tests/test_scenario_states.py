@@ -161,3 +161,10 @@ def test_a_track_extrapolated_past_the_floats_is_refused_without_a_warning():
         assert np.isinf(sc.object_states(30.0)[0][0, 0]) and np.isinf(fast.state(30.0)[0][0])
         with pytest.raises(InvalidSceneError, match=r"positions\[0\]: must be finite"):
             sc.scene_at(30.0)
+        # A headed box whose two samples are 1e-200 s apart: 1e110 s on, its yaw's share of the turn overflows
+        # before it is held to 1, and its position stays finite (it does not move).
+        box = Track("b", "dynamic", 0.3, [0.0, 1e-200], [[5.0, 2.0], [5.0, 2.0]], length=2.0, width=1.0,
+                    yaw=[0.0, 1.0])
+        assert box.state(1e110)[2] == pytest.approx(1.0)
+        assert Scenario("box", 0.1, 40.0, np.array([1.0, 1.0]), np.array([9.0, 1.0]), 1.0, 0.3,
+                        np.array([0.0, -5.0, 10.0, 5.0]), [], [box]).object_states(1e110)[2] == pytest.approx([1.0])

@@ -227,7 +227,8 @@ def _cut(ch: Channel, ids: np.ndarray, ev: Event, tau: float, mesh_time: float, 
          extra: float, speed: float, exists):
     """Cut a channel at ``tau``: returns e, k (-1 if no anchor survives, by ``exists(k)`` of the channel position;
     any k survives when ``exists`` is None), the k the rule gave, and the subgoal."""
-    ex, ey, e = _ego_at(points, velocities, ids, tau, ch.waypoints, speed * (tau - mesh_time))
+    # Not before the segment's start: a horizon can fall between an event and the mesh just after it.
+    ex, ey, e = _ego_at(points, velocities, ids, tau, ch.waypoints, speed * max(tau - mesh_time, 0.0))
     k = k0 = cut_index(e, ev.index)
     while k >= 0:
         if exists is None or exists(k):

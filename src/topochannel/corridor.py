@@ -9,9 +9,10 @@ Recast/Detour.
 
 How long the triangles hold: a channel-sequence segment's triangles are checked for events from the segment's start
 to the ego's estimated arrival at each (method.md, Algorithm 1), so later in the window a triangle the ego has
-passed may have flipped. A baseline's one segment spans the whole path on the present mesh's triangles, which the
-nodes' motion may flip, or turn over, before its end. :attr:`Corridor.upright` says which triangles are still
-counter-clockwise at ``t``.
+passed may have flipped. The ego's own triangle is not checked (it leaves it at once); so a segment of one
+triangle, whose start and goal it holds, is not checked at all, though its window lasts the walk to the goal. A
+baseline's one segment spans the whole path on the present mesh's triangles, which the nodes' motion may flip, or
+turn over, before its end. :attr:`Corridor.upright` says which triangles are still counter-clockwise at ``t``.
 """
 
 from __future__ import annotations
@@ -196,8 +197,9 @@ class Corridor:
             grown = self.node_radii + clearance
             # The nodes in the corridor's box grown by their discs, then those whose disc meets the corridor. A node
             # predicted past the floats is in no box (its comparisons are false), and is left out.
-            near = np.flatnonzero((grown > 0) & (x > lo[0] - grown) & (x < hi[0] + grown) & (y > lo[1] - grown)
-                                  & (y < hi[1] + grown))
+            # The differences as shapely's distance takes them, so that the box keeps every disc it counts in.
+            near = np.flatnonzero((grown > 0) & (lo[0] - x < grown) & (x - hi[0] < grown) & (lo[1] - y < grown)
+                                  & (y - hi[1] < grown))
         near = near[shapely.distance(self._polygon, shapely.points(self.node_points[near])) < grown[near]]
         return near, self.node_points[near], grown[near]
 

@@ -143,13 +143,13 @@ class Track:
         with np.errstate(over="ignore", invalid="ignore"):  # past the floats: inf, which the scene then refuses
             vel = (xy[i + 1] - xy[i]) / (ts[i + 1] - ts[i])
             pos = xy[i] + vel * (t - ts[i])
-        if self.yaw is None:
-            vx, vy = float(vel[0]), float(vel[1])
-            yaw = math.atan2(vy, vx) if (vx != 0 or vy != 0) else 0.0
-        else:
-            s = np.clip((t - ts[i]) / (ts[i + 1] - ts[i]), 0.0, 1.0)
-            dyaw = np.angle(np.exp(1j * (self.yaw[i + 1] - self.yaw[i])))
-            yaw = float(self.yaw[i] + s * dyaw)
+            if self.yaw is None:
+                vx, vy = float(vel[0]), float(vel[1])
+                yaw = math.atan2(vy, vx) if (vx != 0 or vy != 0) else 0.0
+            else:
+                s = np.clip((t - ts[i]) / (ts[i + 1] - ts[i]), 0.0, 1.0)
+                dyaw = np.angle(np.exp(1j * (self.yaw[i + 1] - self.yaw[i])))
+                yaw = float(self.yaw[i] + s * dyaw)
         return pos, vel, yaw
 
     def footprint(self, pos: np.ndarray, yaw: float) -> np.ndarray:
@@ -437,21 +437,21 @@ class _Tracks:
         # The last sample at or before t (the count of samples <= t, less one), kept off each track's last sample.
         seen = np.add.reduceat((self.t <= t).astype(np.intp), self.first)[m]
         i = self.first[m] + np.clip(seen - 1, 0, self.count[m] - 2)
-        span = self.t[i + 1] - self.t[i]
         with np.errstate(over="ignore", invalid="ignore"):  # as Track.state
+            span = self.t[i + 1] - self.t[i]
             v = (self.xy[i + 1] - self.xy[i]) / span[:, None]
             pos[m] = self.xy[i] + v * (t - self.t[i])[:, None]
-        vel[m] = v
-        u = self.unheaded
-        if len(u):
-            # math.atan2, as Track.state: numpy's arctan2 may round otherwise (SIMD).
-            yaw[m[u]] = [math.atan2(vy, vx) if (vx != 0 or vy != 0) else 0.0 for vx, vy in v[u].tolist()]
-        h = self.headed
-        if len(h):
-            j = i[h]
-            s = np.clip((t - self.t[j]) / span[h], 0.0, 1.0)
-            dyaw = np.angle(np.exp(1j * (self.yaw[j + 1] - self.yaw[j])))
-            yaw[m[h]] = self.yaw[j] + s * dyaw
+            vel[m] = v
+            u = self.unheaded
+            if len(u):
+                # math.atan2, as Track.state: numpy's arctan2 may round otherwise (SIMD).
+                yaw[m[u]] = [math.atan2(vy, vx) if (vx != 0 or vy != 0) else 0.0 for vx, vy in v[u].tolist()]
+            h = self.headed
+            if len(h):
+                j = i[h]
+                s = np.clip((t - self.t[j]) / span[h], 0.0, 1.0)
+                dyaw = np.angle(np.exp(1j * (self.yaw[j + 1] - self.yaw[j])))
+                yaw[m[h]] = self.yaw[j] + s * dyaw
         return pos, vel, yaw
 
 
