@@ -50,6 +50,13 @@ def test_a_triangle_turned_over_keeps_its_points_and_a_flat_one_has_none():
     assert flat.upright.tolist() == [False] and np.all(A == 0) and np.all(b == -1)
     assert not flat.contains([[1.0, 0.0], [5.0, 0.0], [0.0, 0.0]]).any()
     assert not flat.contains([[1.0, 0.0], [50.0, 50.0]], tol=2.0).any()  # whatever the tolerance
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # shapely measured distances to the flat polygon as NaN, with a warning
+        assert flat.polygon().is_empty and flat.discs(0.5)[0].size == 0 and flat.free_space(0.5).is_empty
+    # Beside an upright triangle, a flat one adds nothing to the polygon.
+    both = _corridor(nodes=[[0, 1, 2], [0, 1, 4]], pos=np.array([[0.0, 0], [2, 0], [0, 2], [9, 9], [1, 0]]),
+                     portals=np.array([[0, 1]]))
+    assert both.polygon().area == pytest.approx(2.0) and both.upright.tolist() == [True, False]
 
 
 def test_contains_the_rectangle_and_nothing_outside():

@@ -160,14 +160,15 @@ class Corridor:
 
     def polygon(self):
         """The union of the triangles as a shapely geometry (a Polygon where the triangles are upright, each
-        sharing an edge with the next)."""
+        sharing an edge with the next; flat ones, which hold no point, are left out, and where all are, it is
+        empty)."""
         return self._polygon
 
     @cached_property
     def _polygon(self):
         import shapely
 
-        return shapely.union_all(shapely.polygons(self.vertices))
+        return shapely.union_all(shapely.polygons(self.vertices[self._turn != 0]))
 
     def discs(self, clearance: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The nodes whose disc, grown by ``clearance``, reaches into the corridor at ``t``: the circle constraints
@@ -200,6 +201,8 @@ class Corridor:
             # The differences as shapely's distance takes them, so that the box keeps every disc it counts in.
             near = np.flatnonzero((grown > 0) & (lo[0] - x < grown) & (x - hi[0] < grown) & (lo[1] - y < grown)
                                   & (y - hi[1] < grown))
+        if self._polygon.is_empty:  # every triangle flat at t: no disc reaches into no area
+            near = near[:0]
         near = near[shapely.distance(self._polygon, shapely.points(self.node_points[near])) < grown[near]]
         return near, self.node_points[near], grown[near]
 
