@@ -27,7 +27,17 @@ from .config import is_finite_number
 from .errors import InvalidConfigError
 from .predicates import orient2d
 
-__all__ = ["Corridor", "segment_corridor", "segment_portals"]
+__all__ = ["Corridor", "segment_corridor", "segment_portals", "check_time"]
+
+
+def check_time(t) -> float:
+    """``t`` (s after the present; a 0-d array too) as a float, or :class:`InvalidConfigError` where it is not a
+    finite number."""
+    if isinstance(t, np.ndarray) and t.shape == ():
+        t = t[()]
+    if not is_finite_number(t):
+        raise InvalidConfigError(f"t={t!r} must be a finite number of seconds after the present")
+    return float(t)
 
 
 def _frozen(a) -> np.ndarray:
@@ -92,6 +102,12 @@ class Corridor:
     def portal_radii(self) -> np.ndarray:
         """The portals' nodes' radii, (P, 2) in m."""
         return _frozen(self.node_radii[self.portals])
+
+    @cached_property
+    def _box(self) -> tuple[np.ndarray, np.ndarray]:
+        """The triangles' bounding box at ``t``: lower and upper corners, m."""
+        v = self.vertices.reshape(-1, 2)
+        return v.min(axis=0), v.max(axis=0)
 
     @cached_property
     def _turn(self) -> np.ndarray:
@@ -192,7 +208,7 @@ class Corridor:
 
         if not (is_finite_number(clearance) and clearance >= 0):
             raise InvalidConfigError(f"clearance={clearance!r} must be a finite number >= 0 (m)")
-        lo, hi = self.vertices.reshape(-1, 2).min(axis=0), self.vertices.reshape(-1, 2).max(axis=0)
+        lo, hi = self._box
         x, y = self.node_points[:, 0], self.node_points[:, 1]
         with np.errstate(over="ignore", invalid="ignore"):
             grown = self.node_radii + clearance
@@ -224,7 +240,7 @@ class Corridor:
         _, c, grown = self.discs(clearance)
         # A disc beyond twice the distance to the box's farthest corner covers the box, as one of that size does
         # (its polygon's inner radius is at least cos(pi / 4) of it): so it is cut, not one of 1e300 m.
-        lo, hi = self.vertices.reshape(-1, 2).min(axis=0), self.vertices.reshape(-1, 2).max(axis=0)
+        lo, hi = self._box
         far = np.hypot(np.maximum(np.abs(c[:, 0] - lo[0]), np.abs(c[:, 0] - hi[0])),
                        np.maximum(np.abs(c[:, 1] - lo[1]), np.abs(c[:, 1] - hi[1])))
         cut = shapely.buffer(shapely.points(c), np.minimum(grown, 2.0 * far + 1.0), quad_segs=int(quad_segs))
@@ -254,16 +270,10 @@ def segment_corridor(segment: Segment, index: int, points: np.ndarray, velocitie
     InvalidConfigError
         If ``t`` is not a finite number in the window.
     """
-    if t is None:
-        t = min(max(segment.mesh_time, segment.t_start), segment.t_end)
-    if isinstance(t, np.ndarray) and t.shape == ():
-        t = t[()]
-    if not is_finite_number(t):
-        raise InvalidConfigError(f"t={t!r} must be a finite number of seconds after the present")
+    t = check_time(min(max(segment.mesh_time, segment.t_start), segment.t_end) if t is None else t)
     if not segment.t_start <= t <= segment.t_end:
         raise InvalidConfigError(f"t={t!r} must be a time in segment {index}'s window [{segment.t_start!r}, "
                                  f"{segment.t_end!r}] s")
-    t = float(t)
     with np.errstate(over="ignore", invalid="ignore"):
         at = points + velocities * t
     nodes = np.asarray(segment.triangles)

@@ -8,8 +8,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .channel import PlanStatus, Segment, SequenceResult, channel_sequence, single_channel
-from .config import METHODS, PlannerConfig, is_finite_number
-from .corridor import Corridor, segment_corridor, segment_portals
+from .config import METHODS, PlannerConfig
+from .corridor import Corridor, check_time, segment_corridor, segment_portals
 from .errors import InvalidConfigError, InvalidSceneError, PlanningError, check_option
 from .funnel import funnel_path
 from .geometry import polyline_length
@@ -104,17 +104,14 @@ class Plan:
             If ``t`` is not a finite number in ``[0, segments[-1].t_end]``, or the plan has no segment. (An ego
             too slow to arrive, such as 1e-320 m/s, has windows that end at inf.)
         """
-        if isinstance(t, np.ndarray) and t.shape == ():
-            t = t[()]
         if not self.segments:
             raise InvalidConfigError(f"the plan has no segment ({self.status.value}) in force at t={t!r}")
+        t = check_time(t)
         end = self.segments[-1].t_end
-        if not is_finite_number(t):
-            raise InvalidConfigError(f"t={t!r} must be a finite number of seconds after the present")
         if not self.segments[0].t_start <= t <= end:
             raise InvalidConfigError(f"t={t!r} must be a time in the plan's segments' windows [0, {end!r}] s")
         starts = np.array([s.t_start for s in self.segments])
-        return int(np.searchsorted(starts, float(t), side="right")) - 1
+        return int(np.searchsorted(starts, t, side="right")) - 1
 
     def corridor(self, segment: int, t: float | None = None) -> Corridor:
         """The free space of one channel segment at time ``t``, for a local planner: its triangles with their
