@@ -168,3 +168,16 @@ def test_a_track_extrapolated_past_the_floats_is_refused_without_a_warning():
         assert box.state(1e110)[2] == pytest.approx(1.0)
         assert Scenario("box", 0.1, 40.0, np.array([1.0, 1.0]), np.array([9.0, 1.0]), 1.0, 0.3,
                         np.array([0.0, -5.0, 10.0, 5.0]), [], [box]).object_states(1e110)[2] == pytest.approx([1.0])
+
+
+def test_a_track_sampled_at_the_ends_of_the_floats_is_read_without_a_warning():
+    # From -1e308 s to 1e308 s the step of time overflows to inf s; the check of the times still reads it as
+    # increasing, the speed as 0 m/s, and says nothing.
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        track = Track("p0", "dynamic", 0.3, [-1e308, 1e308], [[1.0, 2.0], [3.0, 2.0]])
+        assert track.state(0.0)[1] == pytest.approx([0.0, 0.0])
+        with pytest.raises(InvalidSceneError, match="times must increase strictly"):
+            Track("p1", "dynamic", 0.3, [1e308, -1e308], [[1.0, 2.0], [3.0, 2.0]])

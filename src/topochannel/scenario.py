@@ -75,10 +75,11 @@ class Track:
             raise InvalidSceneError(f"{where}.xy", f"must have shape ({len(t)}, 2), got {xy.shape}")
         if not (np.all(np.isfinite(t)) and np.all(np.isfinite(xy))):
             raise InvalidSceneError(where, "track has NaN or infinite values")
-        if np.any(np.diff(t) <= 0):
-            raise InvalidSceneError(f"{where}.t", "times must increase strictly")
-        with np.errstate(over="ignore", invalid="ignore"):
-            fast = ~np.isfinite(np.diff(xy, axis=0) / np.diff(t)[:, None]).all(axis=1)
+        with np.errstate(over="ignore", invalid="ignore"):  # samples near +-1e308: a step of inf s or m
+            dt = np.diff(t)
+            if np.any(dt <= 0):
+                raise InvalidSceneError(f"{where}.t", "times must increase strictly")
+            fast = ~np.isfinite(np.diff(xy, axis=0) / dt[:, None]).all(axis=1)
         if fast.any():
             i = int(np.argmax(fast))
             raise InvalidSceneError(f"{where}.t", f"samples {i} and {i + 1} are too close in time: the speed between "
