@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from tqdm import tqdm
+
 from . import DATASETS, load_dataset, node_counts
 
 __all__ = ["register", "dataset_options"]
@@ -31,7 +33,8 @@ def _scenarios(args: argparse.Namespace) -> int:
     scenarios = load_dataset(args.dataset, args.data_root, **opts)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    for sc in scenarios:
+    # The bar shows on a terminal only (tqdm's disable=None), so piped output stays the summary alone.
+    for sc in tqdm(scenarios, desc="files", unit="file", disable=None, leave=False):
         save_scenario(sc, out / f"{sc.name}.json")
     print(f"wrote {len(scenarios)} scenario file(s) to {out}")
     for name, why in scenarios.skipped.items():
