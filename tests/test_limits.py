@@ -150,6 +150,29 @@ def test_horizon_is_hit_before_and_after_the_first_event(horizon, n_segments):
     assert np.hypot(*(p.path[-1] - ego.position)) <= 2.0 * horizon + 1e-9
 
 
+def test_a_stalled_plan_keeps_its_channel_up_to_the_horizon_only():
+    # An event within min_event_gap of its mesh's time does not move time forward: with 0.5 s, seed 1's second
+    # segment stalls and is kept whole, to the goal at 23.8 s. With a 4 s horizon it ends there, cut where the ego
+    # is then, as a plan that reaches the horizon does (its window once ran on to the goal's 23.8 s).
+    scene, ego, goal = road_scene(1)
+    whole = tc.plan(scene, ego, goal, config=tc.PlannerConfig(min_event_gap=0.5))
+    assert whole.status is tc.PlanStatus.STALLED and "horizon" not in whole.reason
+    assert whole.segments[-1].t_end > 20.0 and np.array_equal(whole.segments[-1].subgoal, goal)
+    cut = tc.plan(scene, ego, goal, config=tc.PlannerConfig(min_event_gap=0.5, horizon=4.0))
+    assert cut.status is tc.PlanStatus.STALLED and "past the 4.0 s horizon" in cut.reason
+    assert len(cut.segments) == len(whole.segments) and cut.segments[-1].t_end == 4.0
+    assert cut.segments[0].t_end == whole.segments[0].t_end
+    last = cut.segments[-1]
+    assert len(last.triangles) < len(whole.segments[-1].triangles)
+    assert np.array_equal(cut.path[-1], last.subgoal)
+    # The ego drives at 2 m/s: by the horizon it is at most 2 m/s x 4 s from the start.
+    assert np.hypot(*(last.subgoal - ego.position)) <= 2.0 * 4.0
+    # A funnel that fails in a later segment keeps the segments' own ending in its reason.
+    partial = tc.plan(*road_scene(4), config=tc.PlannerConfig(min_event_gap=0.5))
+    assert partial.status is tc.PlanStatus.FUNNEL_PARTIAL
+    assert partial.reason.endswith("the segments ended stalled: event at t=5.312767 s does not move time forward")
+
+
 @pytest.mark.parametrize("seed", range(6))
 def test_every_plan_stays_within_its_limits(seed):
     scene, ego, goal = road_scene(seed)
@@ -158,7 +181,7 @@ def test_every_plan_stays_within_its_limits(seed):
         p = tc.plan(scene, ego, goal, config=cfg)
         assert isinstance(p.status, tc.PlanStatus) and p.reason
         assert len(p.segments) <= cfg.max_segments
-        assert all(s.t_end <= cfg.horizon for s in p.segments if p.status is not tc.PlanStatus.STALLED)
+        assert all(s.t_end <= cfg.horizon for s in p.segments)
         # Each segment is one search; with the lost-anchor retries a segment needs no more than one more.
         assert p.expansions <= 2 * cfg.max_segments * cfg.max_expansions
 

@@ -68,7 +68,8 @@ class PlanStatus(str, Enum):
     """Partial: the plan reaches the horizon (events are predicted up to it only); the last segment ends there, at
     the ego's estimated position then (or at an event exactly at the horizon); the path ends at its subgoal."""
     STALLED = "stalled"
-    """Partial: an event did not move time forward (co-circular nodes); the last channel is kept whole."""
+    """Partial: an event did not move time forward (co-circular nodes); the last channel is kept whole, to the goal
+    or, where the goal lies past the horizon, to the ego's estimated position then (as for ``horizon``)."""
     ANCHOR_LOST = "anchor_lost"
     """Partial: no triangle of the cut channel survives into the predicted mesh."""
     SEGMENT_FAILED = "segment_failed"
@@ -702,21 +703,26 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
             res.segments.append(Segment(ids[: k + 1], t_seg, t_end, start, np.asarray(subgoal, dtype=float),
                                         mesh, mesh_time, ch, event, cut))
 
+        def last_segment(event=None) -> str:
+            """Emit the rest of the channel as the last segment, cut where the ego is at the horizon if the goal lies
+            past it (events are predicted up to the horizon only); what the cut says of it, else ''."""
+            if etas[-1] <= window:
+                emit(len(ids) - 1, mesh_time + float(etas[-1]), goal, event)
+                return ""
+            _, k, _, subgoal = _cut(ch, ids, Event(window, len(ids), -1, -1), cfg.horizon, mesh_time,
+                                    points, velocities, radii, extra, speed, None)
+            if k >= 0:
+                emit(k, cfg.horizon, subgoal, event)
+            else:
+                emit(len(ids) - 1, cfg.horizon, goal, event)
+            return f"the goal is reached at t={mesh_time + float(etas[-1]):.3f} s, past the {cfg.horizon} s horizon"
+
         if ev is None:
-            if etas[-1] > window:
-                # No event before the horizon, but the goal lies past it: cut where the ego is at the horizon.
-                _, k, _, subgoal = _cut(ch, ids, Event(window, len(ids), -1, -1), cfg.horizon, mesh_time,
-                                        points, velocities, radii, extra, speed, None)
-                if k >= 0:
-                    emit(k, cfg.horizon, subgoal)
-                else:
-                    emit(len(ids) - 1, cfg.horizon, goal)
-                res.status = PlanStatus.HORIZON
-                res.reason = (f"the goal is reached at t={mesh_time + float(etas[-1]):.3f} s, past the "
-                              f"{cfg.horizon} s horizon; no event is predicted before it")
-                return res
-            emit(len(ids) - 1, mesh_time + float(etas[-1]), goal)
-            res.status, res.reason = PlanStatus.SUCCESS, f"{len(res.segments)} segment(s) to the goal"
+            past = last_segment()
+            if past:
+                res.status, res.reason = PlanStatus.HORIZON, f"{past}; no event is predicted before it"
+            else:
+                res.status, res.reason = PlanStatus.SUCCESS, f"{len(res.segments)} segment(s) to the goal"
             return res
         if ev.time <= cfg.min_event_gap:
             if not retried:
@@ -730,9 +736,10 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
                     mesh.end_chain()
                     mesh = goes_on(later, mesh_time)
                     continue
-            emit(len(ids) - 1, mesh_time + float(etas[-1]), goal, ev)
+            past = last_segment(ev)
             res.status = PlanStatus.STALLED
-            res.reason = f"event at t={mesh_time + ev.time:.6f} s does not move time forward"
+            res.reason = f"event at t={mesh_time + ev.time:.6f} s does not move time forward" + (
+                f"; {past}, where the kept channel ends" if past else "")
             return res
         retried = False
         tau = mesh_time + ev.time

@@ -306,7 +306,9 @@ def _funnel(res: SequenceResult, ego_radius: float, padding: float):
                      f"is too narrow for the ego at t={seg.mesh_time:.3f} s")
             if j == 0:
                 return None, PlanStatus.FUNNEL_FAILED, where, ()
-            return _joined(pieces), PlanStatus.FUNNEL_PARTIAL, where, tuple(pieces)
+            # The channel sequence's own ending (stalled, horizon, ...) stays in the reason.
+            return (_joined(pieces), PlanStatus.FUNNEL_PARTIAL, f"{where}; the segments ended {res.status.value}: "
+                    f"{res.reason}", tuple(pieces))
         fr.path.flags.writeable = False
         pieces.append(fr.path)
     return _joined(pieces), res.status, res.reason, tuple(pieces)
