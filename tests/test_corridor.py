@@ -328,3 +328,16 @@ def test_a_node_predicted_past_the_floats():
                 free = p.corridor(0, seg.t_end).free_space(0.3)
                 assert free.area == pytest.approx(p.corridor(0, 0.0).free_space(0.3).area, rel=1e-9)
         assert p.corridor(0, 0.0).upright.all()
+
+
+def test_a_plan_is_read_only_where_its_corridors_read_it():
+    scene, ego, goal = road_scene(3)
+    goal = np.array(goal, dtype=float)
+    p = tc.plan(scene, ego, goal)
+    assert p.ok and len(p.segments) > 1
+    arrays = [p.points, p.velocities, p.path] + [a for s in p.segments for a in (s.triangles, s.start, s.subgoal)]
+    for a in arrays:
+        with pytest.raises(ValueError, match="read-only"):
+            a += 1
+    # The caller's goal is copied, not frozen.
+    assert goal.flags.writeable and p.segments[-1].subgoal is not goal

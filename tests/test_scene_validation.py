@@ -181,6 +181,26 @@ def test_bad_ego(args, field):
     with pytest.raises(tc.InvalidSceneError) as info:
         tc.Ego(*args)
     assert info.value.field == field
+    # The same values set on an ego that exists are refused at the update, and it keeps its values.
+    ego = tc.Ego([1.0, 2.0], 3.0, 0.5)
+    name = field.split(".")[1]
+    with pytest.raises(tc.InvalidSceneError) as info:
+        setattr(ego, name, args[("position", "speed", "radius").index(name)])
+    assert info.value.field == field
+    assert ego.position.tolist() == [1.0, 2.0] and (ego.speed, ego.radius) == (3.0, 0.5)
+
+
+def test_an_ego_keeps_a_copy_of_its_position_and_no_new_fields():
+    where = np.array([1.0, 2.0])
+    ego = tc.Ego(where, 3.0, 0.5)
+    where[0] = math.nan
+    assert ego.position.tolist() == [1.0, 2.0]
+    with pytest.raises(ValueError, match="read-only"):
+        ego.position[0] = math.nan
+    ego.speed = 0.5  # a valid update from odometry
+    assert ego.speed == 0.5
+    with pytest.raises(AttributeError):
+        ego.sped = 1.0  # a misspelt field would otherwise be set and ignored
 
 
 def _road():

@@ -134,6 +134,10 @@ class Segment:
     event: Event | None = None
     cut: tuple[int, int, int] | None = None
 
+    def __post_init__(self):
+        for a in (self.triangles, self.start, self.subgoal):  # arrays of the plan's own: read by its corridors
+            a.flags.writeable = False
+
     @property
     def mesh_triangles(self) -> np.ndarray:
         """The segment's triangles as indices into :attr:`mesh`."""
@@ -645,7 +649,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
     else:
         mesh, whole, res.meshes = mesh0, mesh0, 1
     start = np.array(start, dtype=float)
-    goal = np.asarray(goal, dtype=float)
+    goal = np.array(goal, dtype=float)  # a copy: the last segment's subgoal, which it makes read-only
     anchor: np.ndarray | None = None
     retried = False
     growths = 0

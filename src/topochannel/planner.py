@@ -79,6 +79,12 @@ class Plan:
     predicted: tuple = field(default=(), repr=False)
     segment_paths: tuple = field(default=(), repr=False)
 
+    def __post_init__(self):
+        # Its corridors read these arrays: an edit in place would move every corridor made after it.
+        for a in (self.points, self.velocities, self.path):
+            if a is not None:
+                a.flags.writeable = False
+
     @property
     def ok(self) -> bool:
         """Whether the plan has a path the ego can drive now."""

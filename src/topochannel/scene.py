@@ -371,10 +371,42 @@ class Ego:
         Radius of the ego's disc, >= 0.
     """
 
+    __slots__ = ("_position", "_speed", "_radius")
+
     def __init__(self, position, speed: float, radius: float):
-        self.position = as_point(position, "ego.position")
-        self.speed = as_positive(speed, "ego.speed", strict=True)
-        self.radius = as_positive(radius, "ego.radius", strict=False)
+        self.position = position
+        self.speed = speed
+        self.radius = radius
+
+    # Each field is checked when set, so an ego updated from odometry in a loop is refused at the update.
+    @property
+    def position(self) -> np.ndarray:
+        """(2,) read-only array, m."""
+        return self._position
+
+    @position.setter
+    def position(self, value) -> None:
+        p = as_point(value, "ego.position")
+        p.flags.writeable = False
+        self._position = p
+
+    @property
+    def speed(self) -> float:
+        """m/s, > 0."""
+        return self._speed
+
+    @speed.setter
+    def speed(self, value) -> None:
+        self._speed = as_positive(value, "ego.speed", strict=True)
+
+    @property
+    def radius(self) -> float:
+        """m, >= 0."""
+        return self._radius
+
+    @radius.setter
+    def radius(self, value) -> None:
+        self._radius = as_positive(value, "ego.radius", strict=False)
 
     def __repr__(self) -> str:
         return f"Ego(position={self.position.tolist()}, speed={self.speed}, radius={self.radius})"
