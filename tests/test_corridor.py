@@ -67,10 +67,10 @@ def test_contains_the_rectangle_and_nothing_outside():
     assert c.contains([2.0, -1e-10]).all()  # each half-plane loosened by the default 1e-9 m
     assert c.contains([2.0, -0.05], tol=0.1).all() and not c.contains([2.0, -1e-10], tol=0.0).any()
     for bad, what in [(np.zeros((3, 3)), "points must be"), ("ab", "points must be"), ([np.nan, 1.0], "finite")]:
-        with pytest.raises(tc.InvalidConfigError, match=what):
+        with pytest.raises(tc.QueryError, match=what):
             c.contains(bad)
     for tol in (-1.0, math.nan, "a"):
-        with pytest.raises(tc.InvalidConfigError, match="tol="):
+        with pytest.raises(tc.QueryError, match="tol="):
             c.contains([1.0, 1.0], tol=tol)
 
 
@@ -89,10 +89,10 @@ def test_polygon_and_free_space_areas_by_hand():
     assert not free.contains(shapely.Point(0.7, 1e-3)) and free.contains(shapely.Point(2.0, 1.5))
     assert not free.contains(shapely.Point(2.0, 2.9)) and free.contains(shapely.Point(1.0, 2.9))
     for bad in (-1.0, math.nan):
-        with pytest.raises(tc.InvalidConfigError, match="clearance"):
+        with pytest.raises(tc.QueryError, match="clearance"):
             c.free_space(bad)
     for bad in (0, -1, 2.5, "x", True):
-        with pytest.raises(tc.InvalidConfigError, match="quad_segs"):
+        with pytest.raises(tc.QueryError, match="quad_segs"):
             c.free_space(0.1, quad_segs=bad)
 
 
@@ -104,7 +104,7 @@ def test_the_discs_that_reach_into_the_corridor_by_hand():
     assert c.discs(0.0)[0].tolist() == [0, 1, 2, 3]  # node 4's bare disc only touches the edge
     bare = _corridor(radii=np.zeros(5))
     assert bare.discs(0.0)[0].tolist() == [] and bare.free_space(0.0).area == pytest.approx(12.0)
-    with pytest.raises(tc.InvalidConfigError, match="clearance"):
+    with pytest.raises(tc.QueryError, match="clearance"):
         c.discs(-0.1)
 
 
@@ -232,17 +232,17 @@ def test_a_corridor_is_read_only_and_its_own():
 def test_corridor_errors_name_what_is_wrong():
     p = next(p for p in _plans(3, 0.0) if p.method == "channel-sequence")
     seg = p.segments[1]
-    with pytest.raises(tc.InvalidConfigError, match=r"segment 1's window \[" + str(seg.t_start)):
+    with pytest.raises(tc.QueryError, match=r"segment 1's window \[" + str(seg.t_start)):
         p.corridor(1, seg.t_end + 1e-6)
     for bad in (math.nan, "1", np.array([1.0])):
-        with pytest.raises(tc.InvalidConfigError, match="must be a finite number of seconds"):
+        with pytest.raises(tc.QueryError, match="must be a finite number of seconds"):
             p.corridor(1, bad)
     for bad in (len(p.segments), -1, 1.0, True, "0"):
-        with pytest.raises(tc.InvalidConfigError, match="must be an index from 0"):
+        with pytest.raises(tc.QueryError, match="must be an index from 0"):
             p.corridor(bad)
     failed = next(p for p in _plans(0, 0.0) if p.method == "channel-sequence")
     assert not failed.segments
-    with pytest.raises(tc.InvalidConfigError, match="the plan has no segment"):
+    with pytest.raises(tc.QueryError, match="the plan has no segment"):
         failed.corridor(0)
 
 
@@ -269,13 +269,13 @@ def test_the_segment_in_force_at_a_time():
             assert p.segment_at(seg.t_start) == j  # at a cut, the segment that begins there
             assert p.segment_at(np.array(seg.t_start)) == j  # a 0-d array is a time too
     for bad in (-1e-9, segs[-1].t_end + 1e-9):
-        with pytest.raises(tc.InvalidConfigError, match="must be a time in the plan's segments' windows"):
+        with pytest.raises(tc.QueryError, match="must be a time in the plan's segments' windows"):
             p.segment_at(bad)
     for bad in (math.nan, math.inf, "1"):
-        with pytest.raises(tc.InvalidConfigError, match="must be a finite number of seconds"):
+        with pytest.raises(tc.QueryError, match="must be a finite number of seconds"):
             p.segment_at(bad)
     failed = next(p for p in _plans(0, 0.0) if p.method == "channel-sequence")
-    with pytest.raises(tc.InvalidConfigError, match="the plan has no segment"):
+    with pytest.raises(tc.QueryError, match="the plan has no segment"):
         failed.segment_at(0.0)
 
 
@@ -321,7 +321,7 @@ def test_a_node_predicted_past_the_floats():
         with warnings.catch_warnings():
             warnings.simplefilter("error")
             if in_corridor:
-                with pytest.raises(tc.InvalidConfigError, match=f"node {fast} of segment 0's corridor is predicted "
+                with pytest.raises(tc.QueryError, match=f"node {fast} of segment 0's corridor is predicted "
                                                                  "past the floats"):
                     p.corridor(0, seg.t_end)
             else:

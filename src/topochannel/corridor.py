@@ -24,19 +24,19 @@ import numpy as np
 
 from .channel import Segment
 from .config import is_finite_number
-from .errors import InvalidConfigError
+from .errors import QueryError
 from .predicates import orient2d
 
 __all__ = ["Corridor", "segment_corridor", "segment_portals", "check_time"]
 
 
 def check_time(t) -> float:
-    """``t`` (s after the present; a 0-d array too) as a float, or :class:`InvalidConfigError` where it is not a
+    """``t`` (s after the present; a 0-d array too) as a float, or :class:`QueryError` where it is not a
     finite number."""
     if isinstance(t, np.ndarray) and t.shape == ():
         t = t[()]
     if not is_finite_number(t):
-        raise InvalidConfigError(f"t={t!r} must be a finite number of seconds after the present")
+        raise QueryError(f"t={t!r} must be a finite number of seconds after the present")
     return float(t)
 
 
@@ -162,14 +162,14 @@ class Corridor:
         try:
             p = np.atleast_2d(np.asarray(points, dtype=float))
         except (TypeError, ValueError):
-            raise InvalidConfigError(f"points must be (M, 2) numbers in m, got {points!r:.60}") from None
+            raise QueryError(f"points must be (M, 2) numbers in m, got {points!r:.60}") from None
         if p.ndim != 2 or p.shape[1] != 2:
-            raise InvalidConfigError(f"points must be (M, 2), got shape {np.shape(points)}")
+            raise QueryError(f"points must be (M, 2), got shape {np.shape(points)}")
         if not np.isfinite(p).all():
-            raise InvalidConfigError(f"points must be finite; row {int(np.flatnonzero(~np.isfinite(p).all(1))[0])} "
+            raise QueryError(f"points must be finite; row {int(np.flatnonzero(~np.isfinite(p).all(1))[0])} "
                                      f"is {p[~np.isfinite(p).all(1)][0].tolist()}")
         if not (is_finite_number(tol) and tol >= 0):
-            raise InvalidConfigError(f"tol={tol!r} must be a finite number >= 0 (m)")
+            raise QueryError(f"tol={tol!r} must be a finite number >= 0 (m)")
         A, b = self.halfplanes()
         inside = (np.einsum("kij,mj->mki", A, p) - b[None] <= tol).all(axis=2)
         return (inside & (self._turn != 0)[None]).any(axis=1)  # however loose the tolerance, a flat one holds none
@@ -207,7 +207,7 @@ class Corridor:
         import shapely
 
         if not (is_finite_number(clearance) and clearance >= 0):
-            raise InvalidConfigError(f"clearance={clearance!r} must be a finite number >= 0 (m)")
+            raise QueryError(f"clearance={clearance!r} must be a finite number >= 0 (m)")
         lo, hi = self._box
         x, y = self.node_points[:, 0], self.node_points[:, 1]
         with np.errstate(over="ignore", invalid="ignore"):
@@ -236,7 +236,7 @@ class Corridor:
         import shapely
 
         if isinstance(quad_segs, (bool, np.bool_)) or not isinstance(quad_segs, (int, np.integer)) or quad_segs < 1:
-            raise InvalidConfigError(f"quad_segs={quad_segs!r} must be a whole number >= 1")
+            raise QueryError(f"quad_segs={quad_segs!r} must be a whole number >= 1")
         _, c, grown = self.discs(clearance)
         # A disc beyond twice the distance to the box's farthest corner covers the box, as one of that size does
         # (its polygon's inner radius is at least cos(pi / 4) of it): so it is cut, not one of 1e300 m.
@@ -267,12 +267,12 @@ def segment_corridor(segment: Segment, index: int, points: np.ndarray, velocitie
 
     Raises
     ------
-    InvalidConfigError
+    QueryError
         If ``t`` is not a finite number in the window.
     """
     t = check_time(min(max(segment.mesh_time, segment.t_start), segment.t_end) if t is None else t)
     if not segment.t_start <= t <= segment.t_end:
-        raise InvalidConfigError(f"t={t!r} must be a time in segment {index}'s window [{segment.t_start!r}, "
+        raise QueryError(f"t={t!r} must be a time in segment {index}'s window [{segment.t_start!r}, "
                                  f"{segment.t_end!r}] s")
     with np.errstate(over="ignore", invalid="ignore"):
         at = points + velocities * t
@@ -280,7 +280,7 @@ def segment_corridor(segment: Segment, index: int, points: np.ndarray, velocitie
     lost = ~np.isfinite(at[nodes]).all(axis=-1)
     if lost.any():
         k = int(nodes[lost][0])
-        raise InvalidConfigError(f"t={t!r}: node {k} of segment {index}'s corridor is predicted past the floats "
+        raise QueryError(f"t={t!r}: node {k} of segment {index}'s corridor is predicted past the floats "
                                  f"then (velocity {velocities[k].tolist()} m/s)")
     return Corridor(index, t, segment.t_start, segment.t_end, _frozen(nodes),
                     _frozen(np.stack(segment_portals(segment), axis=1)), _frozen(at), _frozen(radii),

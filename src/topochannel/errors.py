@@ -12,6 +12,7 @@ __all__ = [
     "TopochannelError",
     "InvalidSceneError",
     "InvalidConfigError",
+    "QueryError",
     "MeshError",
     "PlanningError",
     "NoPathError",
@@ -63,6 +64,12 @@ class InvalidSceneError(TopochannelError, ValueError):
 
 class InvalidConfigError(TopochannelError, ValueError):
     """A planner or component configuration value is out of range or not one of the valid options."""
+
+
+class QueryError(TopochannelError, ValueError):
+    """A question a result cannot answer: a plan's segment it does not have, a time outside its windows, points or
+    a clearance that are not numbers of the right shape and range (:meth:`topochannel.Plan.corridor`,
+    :meth:`topochannel.Plan.segment_at`, :class:`topochannel.Corridor`'s methods)."""
 
 
 class MeshError(TopochannelError):

@@ -10,7 +10,7 @@ import numpy as np
 from .channel import PlanStatus, Segment, SequenceResult, channel_sequence, single_channel
 from .config import METHODS, PlannerConfig
 from .corridor import Corridor, check_time, segment_corridor, segment_portals
-from .errors import InvalidConfigError, InvalidSceneError, PlanningError, check_option
+from .errors import InvalidConfigError, InvalidSceneError, PlanningError, QueryError, check_option
 from .funnel import funnel_path
 from .geometry import polyline_length
 from .mesh import Mesh, corner_nodes
@@ -106,16 +106,16 @@ class Plan:
 
         Raises
         ------
-        InvalidConfigError
+        QueryError
             If ``t`` is not a finite number in ``[0, segments[-1].t_end]``, or the plan has no segment. (An ego
             too slow to arrive, such as 1e-320 m/s, has windows that end at inf.)
         """
         if not self.segments:
-            raise InvalidConfigError(f"the plan has no segment ({self.status.value}) in force at t={t!r}")
+            raise QueryError(f"the plan has no segment ({self.status.value}) in force at t={t!r}")
         t = check_time(t)
         end = self.segments[-1].t_end
         if not self.segments[0].t_start <= t <= end:
-            raise InvalidConfigError(f"t={t!r} must be a time in the plan's segments' windows [0, {end!r}] s")
+            raise QueryError(f"t={t!r} must be a time in the plan's segments' windows [0, {end!r}] s")
         starts = np.array([s.t_start for s in self.segments])
         return int(np.searchsorted(starts, t, side="right")) - 1
 
@@ -133,12 +133,12 @@ class Plan:
 
         Raises
         ------
-        InvalidConfigError
+        QueryError
             For a segment the plan does not have, or a time outside its window.
         """
         n = len(self.segments)
         if isinstance(segment, (bool, np.bool_)) or not isinstance(segment, (int, np.integer)) or not 0 <= segment < n:
-            raise InvalidConfigError(f"segment={segment!r} must be an index from 0 to {n - 1} (the plan has {n} "
+            raise QueryError(f"segment={segment!r} must be an index from 0 to {n - 1} (the plan has {n} "
                                      f"segment(s))" if n else f"segment={segment!r}: the plan has no segment "
                                                              f"({self.status.value})")
         return segment_corridor(self.segments[segment], int(segment), self.points, self.velocities, self.mesh.radii,
