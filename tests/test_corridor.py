@@ -304,6 +304,45 @@ def test_a_partial_funnel_keeps_the_pieces_before_the_narrow_portal():
     narrow = int(p.reason.split("of segment ")[1].split()[0])
     assert len(p.segment_paths) == narrow >= 1
     assert np.array_equal(p.path[-1], p.segments[narrow - 1].subgoal)
+    # The reference ends where the path does, at that segment's t_end; the segment past it has none.
+    assert np.array_equal(p.reference_at(p.segments[narrow - 1].t_end), p.path[-1])
+    with pytest.raises(tc.QueryError, match=f"falls in segment {narrow}, past the path's end"):
+        p.reference_at(0.5 * (p.segments[narrow].t_start + p.segments[narrow].t_end))
+
+
+def test_the_reference_in_time_by_hand():
+    # Nothing between the start and the goal: A*'s one segment is the straight line from (2, 0) to (8, 0), its
+    # window the 3 s of the 6 m at 2 m/s (the dual nodes are the goal's nearest points, on the line too).
+    far = np.array([[0.0, -9.0], [10.0, -9.0], [10.0, 9.0], [0.0, 9.0]])
+    scene = tc.Scene(far, np.zeros((4, 2)), np.zeros(4), ["static"] * 4, area=[-1, -10, 11, 10])
+    p = tc.plan(scene, tc.Ego([2.0, 0.0], 2.0, 0.5), [8.0, 0.0], method="astar")
+    (seg,) = p.segments
+    assert p.ok and seg.t_end == pytest.approx(3.0)
+    assert np.allclose(p.reference_at([0.0, 0.75, 1.5, 3.0]), [[2.0, 0.0], [3.5, 0.0], [5.0, 0.0], [8.0, 0.0]])
+    assert p.reference_at(1.5).shape == (2,) and p.reference_at(np.zeros((2, 3))).shape == (2, 3, 2)
+    assert np.array_equal(p.reference_at(seg.t_end), seg.subgoal)
+    for bad, what in ((3.0 + 1e-9, "must be a time in the plan's segments' windows"), (math.nan, "finite number"),
+                      ("1", "finite number")):
+        with pytest.raises(tc.QueryError, match=what):
+            p.reference_at(bad)
+
+
+@pytest.mark.parametrize("seed", [1, 3, 4])
+def test_the_reference_keeps_to_each_segments_piece_and_window(seed):
+    for p in _plans(seed, 0.0):
+        if not p.segment_paths:
+            with pytest.raises(tc.QueryError, match="no path"):
+                p.reference_at(0.0)
+            continue
+        for seg, piece in zip(p.segments, p.segment_paths):
+            # At the window's ends the segment's start and subgoal (at a cut, t_start is the next segment's).
+            assert np.array_equal(p.reference_at(seg.t_end), seg.subgoal)
+            inside = np.linspace(seg.t_start, seg.t_end, 9)[1:-1]
+            ref = p.reference_at(inside)
+            along = [shapely.LineString(piece).project(shapely.Point(r)) for r in ref]
+            assert np.all(np.diff(along) > 0)  # forward along the piece, at a constant speed
+            assert np.allclose(np.diff(along), along[0], rtol=1e-6)  # the piece starts at the segment's start
+            assert shapely.LineString(piece).distance(shapely.MultiPoint(ref)) < 1e-9
 
 
 def test_a_node_predicted_past_the_floats():

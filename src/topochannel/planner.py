@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .channel import PlanStatus, Segment, SequenceResult, channel_sequence, single_channel
+from .channel import PlanStatus, Segment, SequenceResult, channel_sequence, polyline_point, single_channel
 from .config import METHODS, PlannerConfig
 from .corridor import Corridor, check_time, segment_corridor, segment_portals
 from .errors import InvalidConfigError, InvalidSceneError, PlanningError, QueryError, check_option
@@ -118,6 +118,52 @@ class Plan:
             raise QueryError(f"t={t!r} must be a time in the plan's segments' windows [0, {end!r}] s")
         starts = np.array([s.t_start for s in self.segments])
         return int(np.searchsorted(starts, t, side="right")) - 1
+
+    def reference_at(self, t) -> np.ndarray:
+        """Where the ego is to be at ``t`` s after the present, for a local planner that tracks the path in time.
+
+        Segment ``j`` holds from ``t_start`` to ``t_end``, the times the method estimates the ego along the channel's
+        dual-node polyline (method.md items 6-7); its piece of the funnel path (:attr:`segment_paths`), shorter, is
+        spread over that window at a constant speed, so the reference is at the segment's start at ``t_start`` and at
+        its subgoal at ``t_end``, and lies in the corridor in force then (:meth:`segment_at`) but where the nodes'
+        motion over the window moved the corridor off the piece, string-pulled at the segment's ``mesh_time``.
+        Driving :attr:`path` at the ego's own speed instead runs ahead of the windows: past a segment's subgoal
+        before its ``t_end``, outside every corridor then.
+
+        Parameters
+        ----------
+        t : float or (T,) array_like, s after the present
+            Times in the windows of the segments with a piece of path: ``[0, segments[-1].t_end]``, or for a
+            ``funnel_partial`` plan up to the end of the last segment before the narrow portal.
+
+        Returns
+        -------
+        (2,) or (T, 2) ndarray, m
+
+        Raises
+        ------
+        QueryError
+            For a time that is not a finite number or lies outside those windows, or a plan without a path.
+        """
+        times = np.asarray(t)
+        flat = times.reshape(-1)
+        if not self.segment_paths:
+            raise QueryError(f"the plan has no path ({self.status.value}) to give a reference on")
+        out = np.empty((len(flat), 2))
+        last = len(self.segment_paths) - 1
+        for i, ti in enumerate(flat):
+            j = self.segment_at(ti)
+            ti = float(ti)
+            if j > last and ti == self.segments[last].t_end:
+                j = last  # the subgoal before the narrow portal, at its time
+            if j > last:
+                raise QueryError(f"t={ti!r} falls in segment {j}, past the path's end at segment {last}'s t_end="
+                                 f"{self.segments[last].t_end!r} s ({self.status.value})")
+            seg, piece = self.segments[j], self.segment_paths[j]
+            span = seg.t_end - seg.t_start
+            share = 1.0 if not span > 0 else min(max((ti - seg.t_start) / span, 0.0), 1.0)
+            out[i] = piece[-1] if share == 1.0 else polyline_point(piece, share * polyline_length(piece))[0]
+        return out.reshape(times.shape + (2,))
 
     def corridor(self, segment: int, t: float | None = None) -> Corridor:
         """The free space of one channel segment at time ``t``, for a local planner: its triangles with their
