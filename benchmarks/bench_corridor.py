@@ -3,15 +3,15 @@
 Usage::
 
     python benchmarks/bench_corridor.py [--scenes synthetic,road,district-5000,district-20000] [--seeds 0-4]
-                                        [--steps 20] [--repeat 5]
+                                        [--steps 20] [--repeat 5] [--method channel-sequence]
 
-For each scene and seed the script makes one channel-sequence plan, then times, at ``--steps`` times spread over
-its segments' windows (as an MPC over the plan's horizon would ask, ``plan.corridor(plan.segment_at(t), t)``):
-the corridor itself, its half-planes, a point test of 100 points, the discs that reach into it, the shapely polygon
-and the free space (the ego's radius plus padding as clearance; a new corridor each time, so that nothing cached
-counts). Each is the fastest of ``--repeat`` calls; the table gives the mean over
-all the times in us (the discs, polygon and free space with the corridor's own time), with the triangles per
-corridor, and a plan's own time for comparison.
+For each scene and seed the script makes one plan (channel-sequence, or ``--method``), then times, at ``--steps``
+times spread over its segments' windows (as an MPC over the plan's horizon would ask,
+``plan.corridor(plan.segment_at(t), t)``): the corridor itself, its half-planes, a point test of 100 points, the
+discs that reach into it, the shapely polygon and the free space (the ego's radius plus padding as clearance; a new
+corridor each time, so that nothing cached counts). Each is the fastest of ``--repeat`` calls; the table gives the
+mean over all the times in us (the discs, polygon and free space with the corridor's own time), with the triangles
+per corridor, and a plan's own time for comparison.
 """
 
 from __future__ import annotations
@@ -33,6 +33,8 @@ def main() -> None:
     ap.add_argument("--seeds", default="0-4")
     ap.add_argument("--steps", type=int, default=20, help="times per plan, spread over its windows")
     ap.add_argument("--repeat", type=int, default=5, help="calls of each (the fastest counts)")
+    ap.add_argument("--method", default="channel-sequence", choices=tc.config.METHODS,
+                    help="the planner (astar: one segment along the whole route, the longest corridors)")
     args = ap.parse_args()
     cfg = tc.PlannerConfig()
     print(f"{'scene':<16} {'nodes':>6} {'corridors':>9} {'triangles':>9} {'corridor us':>11} {'halfplanes us':>13} "
@@ -42,9 +44,9 @@ def main() -> None:
         rows, plan_s = [], []
         for seed in parse_seeds(args.seeds):
             scene, ego, goal = make(name, seed)
-            tc.plan(scene, ego, goal, config=cfg)  # kernels loaded outside the timing
-            plan_s.append(fastest(lambda: tc.plan(scene, ego, goal, config=cfg), args.repeat))
-            p = tc.plan(scene, ego, goal, config=cfg)
+            tc.plan(scene, ego, goal, method=args.method, config=cfg)  # kernels loaded outside the timing
+            plan_s.append(fastest(lambda: tc.plan(scene, ego, goal, method=args.method, config=cfg), args.repeat))
+            p = tc.plan(scene, ego, goal, method=args.method, config=cfg)
             if not p.segments:
                 continue
             end = p.segments[-1].t_end if np.isfinite(p.segments[-1].t_end) else p.segments[-1].t_start

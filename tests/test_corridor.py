@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 import topochannel as tc
 from topochannel.corridor import Corridor
 from topochannel.examples import district_scene, road_scene
-from topochannel.predicates import orient2d_float
+from topochannel.predicates import orient2d, orient2d_float
 from topochannel.synthetic import synthetic_scenario
 
 # Two triangles sharing the edge (4, 0)-(0, 3): a 3-4-5 right triangle and its mirror through that edge's midpoint;
@@ -115,6 +115,37 @@ def test_a_disc_that_reaches_in_by_a_rounding_is_counted_as_shapely_counts_it():
                   radii=np.array([0.0, 0.0, 0.0, 0.1]), portals=np.empty((0, 2)))
     assert shapely.distance(c.polygon(), shapely.Point(2.0, 0.9)) < 0.1
     assert c.discs(0.0)[0].tolist() == [3]
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), near_edge=st.booleans())
+def test_the_discs_are_those_shapely_finds_within_their_radii(seed, near_edge):
+    # A strip of triangles, some turned over, slivers or flat, and nodes around it whose grown discs reach in or
+    # not; with ``near_edge`` each radius is the node's distance to the triangles within a few ulps, the cases the
+    # compiled distances leave to shapely. A disc reaches in where shapely's distance to the nearest triangle that
+    # is not flat is below its radius.
+    rng = np.random.default_rng(seed)
+    k = int(rng.integers(1, 12))
+    pos = np.vstack([rng.normal(0.0, 5.0, size=(k + 2, 2)), rng.uniform(-15.0, 15.0, size=(30, 2))])
+    if rng.uniform() < 0.3:
+        pos[2] = pos[0] + rng.choice([0.5, 1.0 / 3.0]) * (pos[1] - pos[0])  # flat, or a sliver of rounding
+    nodes = np.array([[i, i + 1, i + 2] for i in range(k)])
+    v = pos[nodes]
+    solid = orient2d(v[:, 0], v[:, 1], v[:, 2]) != 0
+    dist = np.full(len(pos), np.inf)
+    if solid.any():
+        dist = shapely.distance(shapely.polygons(v[solid])[None, :], shapely.points(pos)[:, None]).min(axis=1)
+    if near_edge:
+        radii = np.where(np.isfinite(dist), dist * (1.0 + rng.integers(-3, 4, size=len(pos)) * 2.0**-52), 1.0)
+        clearance = 0.0
+    else:
+        radii, clearance = rng.uniform(0.0, 4.0, size=len(pos)), 0.25
+    c = Corridor(0, 0.0, 0.0, 1.0, nodes, np.empty((0, 2), dtype=int), pos, radii, pos[0], pos[1])
+    grown = radii + clearance
+    want = np.flatnonzero((grown > 0) & (dist < grown))
+    ids, centres, r = c.discs(clearance)
+    assert ids.tolist() == want.tolist()
+    assert np.array_equal(centres, pos[want]) and np.array_equal(r, grown[want])
 
 
 def test_a_disc_of_1e300_m_covers_the_corridor_without_overflow():

@@ -22,6 +22,7 @@ from functools import cached_property
 
 import numpy as np
 
+from ._jit import jit
 from .channel import Segment
 from .config import is_finite_number
 from .errors import QueryError
@@ -217,9 +218,20 @@ class Corridor:
             # The differences as shapely's distance takes them, so that the box keeps every disc it counts in.
             near = np.flatnonzero((grown > 0) & (lo[0] - x < grown) & (x - hi[0] < grown) & (lo[1] - y < grown)
                                   & (y - hi[1] < grown))
-        if self._polygon.is_empty:  # every triangle flat at t: no disc reaches into no area
-            near = near[:0]
-        near = near[shapely.distance(self._polygon, shapely.points(self.node_points[near])) < grown[near]]
+        # A disc reaches in where its centre is nearer than its radius to a triangle that is not flat (the distance
+        # to the union of closed triangles is the least of theirs). The compiled distances decide where they are
+        # clear of the radius by far; the few within a rounding of it go to shapely's distances to the triangles.
+        # (Distances to the shapely union, which costs some 20 us a triangle, took 4 ms for a long corridor's
+        # discs; and the union drops slivers whose area rounds away, with the discs that reach only them.)
+        pts = self.node_points[near]
+        solid = self._turn != 0
+        sure = _reach(self.vertices, solid, pts[:, 0], pts[:, 1], grown[near], _REACH_TOL)
+        ask = np.flatnonzero(sure < 0)
+        if ask.size:
+            tris = shapely.polygons(self.vertices[solid])
+            d = shapely.distance(tris[None, :], shapely.points(pts[ask])[:, None]).min(axis=1)
+            sure[ask] = d < grown[near[ask]]
+        near = near[sure > 0]
         return near, self.node_points[near], grown[near]
 
     def free_space(self, clearance: float, quad_segs: int = 16):
@@ -245,6 +257,59 @@ class Corridor:
                        np.maximum(np.abs(c[:, 1] - lo[1]), np.abs(c[:, 1] - hi[1])))
         cut = shapely.buffer(shapely.points(c), np.minimum(grown, 2.0 * far + 1.0), quad_segs=int(quad_segs))
         return shapely.difference(self._polygon, shapely.union_all(cut))
+
+
+_REACH_TOL = 1e-9
+"""Relative distance from a disc's edge within which :func:`_reach` leaves the verdict to shapely."""
+
+
+@jit
+def _reach(v, use, px, py, grown, tol):
+    """Whether each disc (centre ``px, py``, radius ``grown``) reaches into the triangles ``v`` (K, 3, 2) with
+    ``use``: 1 where its centre is nearer than ``grown`` to one by more than ``tol`` of the coordinates' and the
+    radius's scale, 0 where it is farther from every one by more than that, -1 between (int8, (D,))."""
+    out = np.zeros(px.shape[0], dtype=np.int8)
+    for i in range(px.shape[0]):
+        x, y, r = px[i], py[i], grown[i]
+        best = np.inf
+        for k in range(v.shape[0]):
+            if not use[k]:
+                continue
+            ax, ay, bx, by, cx, cy = v[k, 0, 0], v[k, 0, 1], v[k, 1, 0], v[k, 1, 1], v[k, 2, 0], v[k, 2, 1]
+            scale = 1.0 + r + max(abs(x), abs(y), abs(ax), abs(ay), abs(bx), abs(by), abs(cx), abs(cy))
+            # Too far from the triangle's box to matter: the box's distance is at most the triangle's.
+            gx = max(min(ax, bx, cx) - x, x - max(ax, bx, cx), 0.0)
+            gy = max(min(ay, by, cy) - y, y - max(ay, by, cy), 0.0)
+            if gx > r + tol * scale or gy > r + tol * scale or np.hypot(gx, gy) >= best:
+                continue
+            d = _triangle_distance(x, y, ax, ay, bx, by, cx, cy)
+            best = min(best, d)
+            if best < r - tol * scale:
+                out[i] = 1
+                break
+            if best <= r + tol * scale:
+                out[i] = -1
+    return out
+
+
+@jit
+def _triangle_distance(x, y, ax, ay, bx, by, cx, cy):
+    """Distance from (x, y) to the closed triangle a b c of either orientation, m (0 inside)."""
+    d1 = (bx - ax) * (y - ay) - (by - ay) * (x - ax)
+    d2 = (cx - bx) * (y - by) - (cy - by) * (x - bx)
+    d3 = (ax - cx) * (y - cy) - (ay - cy) * (x - cx)
+    if (d1 >= 0 and d2 >= 0 and d3 >= 0) or (d1 <= 0 and d2 <= 0 and d3 <= 0):
+        return 0.0
+    return min(_segment_distance(x, y, ax, ay, bx, by), _segment_distance(x, y, bx, by, cx, cy),
+               _segment_distance(x, y, cx, cy, ax, ay))
+
+
+@jit
+def _segment_distance(x, y, ax, ay, bx, by):
+    dx, dy = bx - ax, by - ay
+    n = dx * dx + dy * dy
+    s = 0.0 if n == 0 else min(max(((x - ax) * dx + (y - ay) * dy) / n, 0.0), 1.0)
+    return np.hypot(x - (ax + s * dx), y - (ay + s * dy))
 
 
 def segment_corridor(segment: Segment, index: int, points: np.ndarray, velocities: np.ndarray, radii: np.ndarray,
