@@ -206,8 +206,10 @@ class Scene:
         The working area: start and goal must lie in it. Default: the bounding box of the nodes grown by 5% of its
         size (at least 1 m) on every side.
     walls : (W, 2) int array_like, optional
-        Pairs of node indices joined by a boundary segment that no channel or path may cross (consecutive virtual
-        nodes of one boundary, as :func:`topochannel.boundary.boundary_nodes` returns them).
+        Pairs of node indices joined by a boundary segment that no channel or path may cross: consecutive virtual
+        nodes of one boundary, as :func:`topochannel.boundary.boundary_nodes` returns them (its ids count from its
+        own first node: add the number of rows before the boundary's in ``positions``), or the outline of a box's
+        footprint nodes.
     motion : MotionModel, optional
         How the nodes move; default :class:`LinearMotion` with ``velocities``.
 
@@ -228,7 +230,7 @@ class Scene:
         positions,
         velocities,
         radii,
-        kinds: Sequence[str],
+        kinds: Sequence[str] | np.ndarray,
         *,
         area: Sequence[float] | None = None,
         walls=None,
