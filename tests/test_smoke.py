@@ -119,3 +119,28 @@ def test_the_readme_python_example_runs(capsys):
     assert plan.ok and plan.status.value in capsys.readouterr().out
     assert A.shape == (len(plan.segments[0].triangles), 3, 2) and b.shape == A.shape[:2]
     assert corridor.contains(plan.segments[0].start)[0] and space["free"].area > 0
+
+
+def test_every_configuration_field_is_described_in_its_help():
+    # help() shows a config's fields with their types, defaults and units, read from each field's docstring or the
+    # comment beside it; a field added without either would show a bare name.
+    import pydoc
+    import re
+    from dataclasses import fields
+
+    from topochannel.datasets.citr import CitrConfig
+    from topochannel.datasets.ethucy import EthUcyConfig
+    from topochannel.datasets.nuscenes import NuScenesConfig
+    from topochannel.sim.simulator import SimConfig
+    from topochannel.synthetic import SyntheticConfig
+
+    for cls in (tc.PlannerConfig, SimConfig, SyntheticConfig, EthUcyConfig, CitrConfig, NuScenesConfig):
+        doc = cls.__doc__
+        assert "\nAttributes\n----------\n" in doc and cls().__doc__ == doc
+        for f in fields(cls):
+            entry = re.search(rf"^{f.name} : (.+)\n((?:    .+\n)+)", doc, flags=re.M)
+            assert entry, f"{cls.__name__}.{f.name} has no description"
+            assert f"default {getattr(cls(), f.name)!r}" in entry.group(1)
+        first = fields(cls)[0]
+        assert f"{first.name} : " in pydoc.render_doc(cls, renderer=pydoc.plaintext)  # what help() prints
+    assert "m. A node i moving at ``v_i``" in tc.PlannerConfig.__doc__  # alpha's unit and formula

@@ -2,17 +2,20 @@
 
 from __future__ import annotations
 
+import ast
 import functools
+import inspect
 import math
 import numbers
-from dataclasses import asdict, dataclass, fields, replace
+import textwrap
+from dataclasses import MISSING, asdict, dataclass, fields, replace
 
 import numpy as np
 
 from .errors import InvalidConfigError, check_option
 
-__all__ = ["PlannerConfig", "check_methods", "is_finite_number", "EVENT_MODES", "MESH_BACKENDS", "MESH_UPDATES",
-           "METHODS", "PREDICTED_MESHES"]
+__all__ = ["PlannerConfig", "check_methods", "documented", "is_finite_number", "EVENT_MODES", "MESH_BACKENDS",
+           "MESH_UPDATES", "METHODS", "PREDICTED_MESHES"]
 
 EVENT_MODES = ("exact", "sampled")
 MESH_UPDATES = ("auto", "kinetic", "rebuild")
@@ -31,6 +34,54 @@ MAX_EVENT_SAMPLES = 100_000
 MAX_COUNT = 2**62
 
 
+def documented(cls: type) -> type:
+    """Give a configuration dataclass's docstring an ``Attributes`` section of its fields, each with its type, its
+    default and what its docstring, or the comment beside it, says (its unit among it), so that ``help()`` shows
+    them. The section is written on the first read of ``__doc__`` (reading the source costs some 5 ms a class);
+    where the source cannot be read (a frozen install), the docstring stays as it is."""
+    cls.__doc__ = _FieldDocs(cls.__doc__ or "")
+    return cls
+
+
+class _FieldDocs:
+    """A class's ``__doc__`` that adds its fields' section when first read (see :func:`documented`)."""
+
+    def __init__(self, doc: str):
+        self.doc, self.full = doc, None
+
+    def __get__(self, obj, owner) -> str:
+        if self.full is None:
+            self.full = _with_fields(owner, self.doc)
+        return self.full
+
+
+def _with_fields(cls: type, doc: str) -> str:
+    try:
+        source = inspect.getsource(cls)
+        tree = ast.parse(textwrap.dedent(source)).body[0]
+    except (OSError, TypeError, SyntaxError, IndexError):
+        return doc
+    lines = source.splitlines()
+    said: dict[str, tuple[str, str]] = {}
+    body = tree.body
+    for k, node in enumerate(body):
+        if not (isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name)):
+            continue
+        after = body[k + 1] if k + 1 < len(body) else None
+        if isinstance(after, ast.Expr) and isinstance(after.value, ast.Constant) and isinstance(after.value.value, str):
+            text = inspect.cleandoc(after.value.value)
+        else:
+            text = lines[node.lineno - 1].partition("#")[2].strip()
+        said[node.target.id] = (ast.unparse(node.annotation), text)
+    entries = []
+    for f in fields(cls):
+        kind, text = said.get(f.name, (str(f.type), ""))
+        default = "" if f.default is MISSING else f", default {f.default!r}"
+        entries.append(f"{f.name} : {kind}{default}" + (f"\n{textwrap.indent(text, '    ')}" if text else ""))
+    return f"{inspect.cleandoc(doc)}\n\nAttributes\n----------\n" + "\n".join(entries) + "\n"
+
+
+@documented
 @dataclass(frozen=True)
 class PlannerConfig:
     """Parameters of the planners.
@@ -43,10 +94,15 @@ class PlannerConfig:
     """Safety padding on each side of the ego, m. A portal is passable when its width is at least
     ``2 * (ego.radius + padding)``."""
     alpha: float = 0.3
-    """Proximity constant of motion transmission, m (equation (1): ``alpha / (|p_ij| + alpha)``). Tuned on the
-    synthetic seeds 10000-10099 (see docs/results.md): 0.3 planned successfully in more cycles than 1.0."""
+    """Proximity constant of motion transmission, m. A node i moving at ``v_i`` passes its neighbour j across a mesh
+    edge ``p_ij`` (m) the velocity ``alpha / (|p_ij| + alpha) * (pi/2 - theta) ** beta * cos(theta) * v_i``, theta
+    the angle between ``v_i`` and ``p_ij`` (none for theta > pi/2); j keeps the largest it is passed where that is
+    faster than its own (the paper's equation (1), :mod:`topochannel.transmission`). The share falls with the
+    edge's length: at ``|p_ij| = alpha`` it is half what it would be at 0. Tuned on the synthetic seeds
+    10000-10099 (see docs/results.md): 0.3 planned successfully in more cycles than 1.0."""
     beta: float = 1.0
-    """Heading exponent of motion transmission, dimensionless (equation (1): ``(pi/2 - theta) ** beta``)."""
+    """Heading exponent of motion transmission, dimensionless: the factor ``(pi/2 - theta) ** beta`` of
+    :attr:`alpha`'s formula, which narrows the cone of neighbours ahead that take a node's motion as it grows."""
     hops: int = 1
     """Rounds of motion transmission along mesh edges; 0 disables it."""
     event_mode: str = "exact"

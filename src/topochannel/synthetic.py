@@ -23,11 +23,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .config import documented
 from .scenario import Scenario, Track
 
 __all__ = ["SyntheticConfig", "synthetic_scenario", "synthetic_scenarios", "parse_seeds"]
 
 
+@documented
 @dataclass(frozen=True)
 class SyntheticConfig:
     """Parameters of the synthetic road scenarios, with units."""

@@ -23,7 +23,7 @@ from enum import Enum
 import numpy as np
 
 from ..channel import polyline_point
-from ..config import MAX_COUNT, PlannerConfig, is_finite_number
+from ..config import MAX_COUNT, PlannerConfig, documented, is_finite_number
 from ..errors import InvalidConfigError, TopochannelError
 from ..geometry import polyline_length
 from ..planner import Plan, plan
@@ -52,6 +52,7 @@ class CycleStatus(str, Enum):
     """The planner raised one of the library's errors for this cycle's scene; the ego stood still."""
 
 
+@documented
 @dataclass(frozen=True)
 class SimConfig:
     """Parameters of the closed loop."""
