@@ -148,6 +148,17 @@ def test_the_discs_are_those_shapely_finds_within_their_radii(seed, near_edge):
     assert np.array_equal(centres, pos[want]) and np.array_equal(r, grown[want])
 
 
+def test_the_discs_of_a_triangle_past_1e300_m_without_overflow():
+    # A vertex 1.6e301 m up: the edge from (4, 0) to it is x = 4 less 2.5e-301 y. GEOS measured (5, 3) 3.16 m from
+    # the triangle (its squares overflow) with a warning; it is 1 m, inside the 1.5 m disc, and (6, 3) 2 m, out.
+    pos = np.array([[0.0, 0.0], [4.0, 0.0], [0.0, 1.6e301], [2.0, 1e300], [5.0, 3.0], [6.0, 3.0]])
+    c = Corridor(0, 1.0, 0.0, 2.0, np.array([[0, 1, 2]]), np.empty((0, 2), dtype=int), pos, np.full(6, 0.3), pos[0],
+                 pos[1])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert c.discs(1.2)[0].tolist() == [0, 1, 2, 3, 4]
+
+
 def test_a_disc_of_1e300_m_covers_the_corridor_without_overflow():
     # Node 4's radius would overflow shapely's buffer; a disc that covers the corridor's box by far is drawn as one
     # that still covers it, so the free space is empty, as it is for a radius of 10 m.

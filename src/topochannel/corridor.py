@@ -225,12 +225,13 @@ class Corridor:
         # discs; and the union drops slivers whose area rounds away, with the discs that reach only them.)
         pts = self.node_points[near]
         solid = self._turn != 0
-        sure = _reach(self.vertices, solid, pts[:, 0], pts[:, 1], grown[near], _REACH_TOL)
+        sure, best = _reach(self.vertices, solid, pts[:, 0], pts[:, 1], grown[near], _REACH_TOL)
         ask = np.flatnonzero(sure < 0)
         if ask.size:
             tris = shapely.polygons(self.vertices[solid])
-            d = shapely.distance(tris[None, :], shapely.points(pts[ask])[:, None]).min(axis=1)
-            sure[ask] = d < grown[near[ask]]
+            with np.errstate(over="ignore", invalid="ignore"):  # far triangles of a near node: GEOS's squares
+                d = shapely.distance(tris[None, :], shapely.points(pts[ask])[:, None]).min(axis=1)
+            sure[ask] = np.where(np.isfinite(d), d, best[ask]) < grown[near[ask]]
         near = near[sure > 0]
         return near, self.node_points[near], grown[near]
 
@@ -267,8 +268,10 @@ _REACH_TOL = 1e-9
 def _reach(v, use, px, py, grown, tol):
     """Whether each disc (centre ``px, py``, radius ``grown``) reaches into the triangles ``v`` (K, 3, 2) with
     ``use``: 1 where its centre is nearer than ``grown`` to one by more than ``tol`` of the coordinates' and the
-    radius's scale, 0 where it is farther from every one by more than that, -1 between (int8, (D,))."""
+    radius's scale, 0 where it is farther from every one by more than that, -1 between (int8, (D,)); and the least
+    distance found, m (where the verdict is 1, the first below the radius)."""
     out = np.zeros(px.shape[0], dtype=np.int8)
+    dist = np.full(px.shape[0], np.inf)
     for i in range(px.shape[0]):
         x, y, r = px[i], py[i], grown[i]
         best = np.inf
@@ -284,12 +287,15 @@ def _reach(v, use, px, py, grown, tol):
                 continue
             d = _triangle_distance(x, y, ax, ay, bx, by, cx, cy)
             best = min(best, d)
-            if best < r - tol * scale:
+            # Past 1e150 m GEOS's squares overflow, and its distances with them: the verdict is this one's.
+            band = tol * scale if scale < 1e150 else 0.0
+            if best < r - band:
                 out[i] = 1
                 break
-            if best <= r + tol * scale:
-                out[i] = -1
-    return out
+            if best <= r + band:
+                out[i] = -1 if band > 0 else 0
+        dist[i] = best
+    return out, dist
 
 
 @jit
@@ -306,10 +312,13 @@ def _triangle_distance(x, y, ax, ay, bx, by, cx, cy):
 
 @jit
 def _segment_distance(x, y, ax, ay, bx, by):
-    dx, dy = bx - ax, by - ay
-    n = dx * dx + dy * dy
-    s = 0.0 if n == 0 else min(max(((x - ax) * dx + (y - ay) * dy) / n, 0.0), 1.0)
-    return np.hypot(x - (ax + s * dx), y - (ay + s * dy))
+    """Distance from (x, y) to the segment a b, m; by its unit direction, so no square overflows far out."""
+    length = np.hypot(bx - ax, by - ay)
+    if length == 0:
+        return np.hypot(x - ax, y - ay)
+    ux, uy = (bx - ax) / length, (by - ay) / length
+    s = min(max((x - ax) * ux + (y - ay) * uy, 0.0), length)
+    return np.hypot(x - (ax + s * ux), y - (ay + s * uy))
 
 
 def segment_corridor(segment: Segment, index: int, points: np.ndarray, velocities: np.ndarray, radii: np.ndarray,
