@@ -156,6 +156,14 @@ def test_ethucy_bad_line_names_file_and_line(tmp_path):
         load_dataset("ethucy", tmp_path)
 
 
+def test_ethucy_a_pedestrian_twice_in_a_frame_names_the_frame(tmp_path):
+    (tmp_path / "ethucy").mkdir()
+    (tmp_path / "ethucy" / "twice.txt").write_text("0\t1\t0.0\t0.0\n10\t1\t1.0\t0.0\n10\t1\t1.5\t0.0\n"
+                                                  "20\t1\t2.0\t0.0\n")
+    with pytest.raises(DatasetError, match=r"twice.txt: pedestrian 1 appears twice in frame 10$"):
+        load_dataset("ethucy", tmp_path)
+
+
 def test_citr_each_vehicle_is_the_ego_in_turn():
     c = load_dataset("citr", FIX, fps=10.0)
     assert [s.name for s in c] == ["citr-vci_test-clip_01-veh1", "citr-vci_test-clip_01-veh2"]

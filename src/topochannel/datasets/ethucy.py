@@ -126,8 +126,9 @@ def read_recording(path: str | os.PathLike, fps: float = 25.0) -> dict[str, tupl
     for pid in np.unique(ids):
         r = a[ids == pid]
         r = r[np.argsort(r[:, 0], kind="stable")]
-        if np.any(np.diff(r[:, 0]) == 0):
-            raise DatasetError(f"{path}: pedestrian {pid:g} appears twice in frame {r[np.diff(r[:, 0]) == 0][0, 0]:g}")
+        twice = np.diff(r[:, 0]) == 0
+        if twice.any():
+            raise DatasetError(f"{path}: pedestrian {pid:g} appears twice in frame {r[1:][twice][0, 0]:g}")
         out[f"{pid:g}"] = (r[:, 0] / fps, r[:, 2:4].copy())
     return out
 
