@@ -186,6 +186,17 @@ def test_every_plan_stays_within_its_limits(seed):
         assert p.expansions <= 2 * cfg.max_segments * cfg.max_expansions
 
 
+def test_anchor_bisections_stop_at_adjacent_floats():
+    # Seed 1 loses an anchor and bisects for the last time it exists: past some 1 100 halvings the interval is two
+    # adjacent floats, so 10**9 bisections plan as 2 000 do (the loop once halved on, 2.9 s for 10**6, for 2**62
+    # without end).
+    scene, ego, goal = road_scene(1)
+    few = tc.plan(scene, ego, goal, config=tc.PlannerConfig(anchor_bisections=2000))
+    many = tc.plan(scene, ego, goal, config=tc.PlannerConfig(anchor_bisections=10**9))
+    assert _digest(few) == _digest(many) and len(few.predicted) == len(many.predicted)
+    assert _digest(few) != _digest(tc.plan(scene, ego, goal))  # the default 4 bisect less far
+
+
 # --- determinism ----------------------------------------------------------------------------------------------
 
 def _digest(p: tc.Plan) -> list:

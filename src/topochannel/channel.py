@@ -765,6 +765,8 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
             lo, hi = mesh_time, t_next
             for _ in range(cfg.anchor_bisections):
                 mid = 0.5 * (lo + hi)
+                if mid in (lo, hi):  # adjacent floats: nothing left to halve (any count past some 1 100)
+                    break
                 if exists(mid, k0):
                     lo = mid
                 else:
