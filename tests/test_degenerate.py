@@ -346,8 +346,9 @@ def _set(d, path, value):
     (("ego", "radius"), "-Infinity", r"ego\.radius: must be a finite number"),
     (("objects", 0, "y"), [1.0], r"objects\[0\]\.y: must have 2 entries"),
     (("objects", 0, "t"), [5.0, 1.0], r"objects\[0\]\.t\[1\]: times must increase strictly"),
-    (("time_limit",), 1e300, "more than 10 million steps"),
-    (("dt",), 1e-300, "more than 10 million steps"),
+    (("time_limit",), 1e300, "more than 1000000 steps"),
+    (("dt",), 1e-300, "more than 1000000 steps"),
+    (("dt",), 30.0, r"time_limit: 25\.0 s is shorter than one step \(dt=30\.0 s\)"),
     (("ego", "speed"), -2.0, r"ego\.speed: must be > 0"),
     (("ego", "start"), [500.0, 0.0], "outside the area"),
 ])

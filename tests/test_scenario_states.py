@@ -181,3 +181,70 @@ def test_a_track_sampled_at_the_ends_of_the_floats_is_read_without_a_warning():
         assert track.state(0.0)[1] == pytest.approx([0.0, 0.0])
         with pytest.raises(InvalidSceneError, match="times must increase strictly"):
             Track("p1", "dynamic", 0.3, [1e308, -1e308], [[1.0, 2.0], [3.0, 2.0]])
+
+
+def _track(**over):
+    args = {"id": "p0", "kind": "dynamic", "radius": 0.3, "t": [0.0, 1.0], "xy": [[0.0, 0.0], [1.0, 0.0]]}
+    args.update(over)
+    return Track(**args)
+
+
+@pytest.mark.parametrize("over, field", [
+    ({"t": "abc"}, "objects['p0'].t"),
+    ({"t": [[0.0], [1.0, 2.0]]}, "objects['p0'].t"),
+    ({"t": np.array([0.0, 1j])}, "objects['p0'].t"),
+    ({"xy": "ab"}, "objects['p0'].xy"),
+    ({"radius": "x"}, "objects['p0'].radius"),
+    ({"radius": None}, "objects['p0'].radius"),
+    ({"radius": [1, 2]}, "objects['p0'].radius"),
+    ({"radius": 1j}, "objects['p0'].radius"),
+    ({"length": "a", "width": 1.0}, "objects['p0'].length"),
+    ({"length": 2.0, "width": 0.0}, "objects['p0'].width"),
+    ({"length": 2.0, "width": 1.0, "yaw": "ab"}, "objects['p0'].yaw"),
+    ({"id": 5}, "objects[5]"),
+    ({"kind": ["dynamic"]}, "objects['p0'].kind"),
+])
+def test_a_track_refuses_what_is_not_its_field_by_name(over, field):
+    # Each once let Python's own ValueError or TypeError through, or (a complex time) dropped a part with a warning.
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InvalidSceneError) as info:
+            _track(**over)
+    assert info.value.field == field
+
+
+def _scenario(**over):
+    args = {"name": "s", "dt": 0.1, "time_limit": 10.0, "start": np.array([1.0, 1.0]), "goal": np.array([9.0, 1.0]),
+            "speed": 1.0, "radius": 0.3, "area": np.array([0.0, -5.0, 10.0, 5.0]), "boundaries": [],
+            "objects": [_track()]}
+    args.update(over)
+    return Scenario(**args)
+
+
+@pytest.mark.parametrize("over, field", [
+    ({"dt": "x"}, "dt"),
+    ({"dt": None}, "dt"),
+    ({"time_limit": 0.05}, "time_limit"),
+    ({"dt": 1e-7, "time_limit": 0.5}, "time_limit"),
+    ({"area": "abcd"}, "area"),
+    ({"padding": "x"}, "padding"),
+    ({"goal": [9.0, 1.0, 5.0]}, "ego.goal"),
+    ({"goal": [9.0, float("nan")]}, "ego.goal"),
+    ({"objects": [{"id": "p0"}]}, "objects"),
+    ({"objects": None}, "objects"),
+    ({"meta": [1]}, "meta"),
+    ({"name": 5}, "name"),
+])
+def test_a_scenario_refuses_what_is_not_its_field_by_name(over, field):
+    with pytest.raises(InvalidSceneError) as info:
+        _scenario(**over)
+    assert info.value.field == field
+
+
+def test_a_scenario_takes_its_boundaries_as_an_array_too():
+    ring = np.array([[[0.5, -4.0], [9.5, -4.0], [9.5, 4.0], [0.5, 4.0], [0.5, -4.0]]])
+    sc = _scenario(boundaries=ring)  # numpy's truth value of the array once raised
+    assert len(sc.boundaries) == 1 and np.array_equal(sc.boundaries[0], ring[0])
+    assert _scenario().time_limit == 10.0 and _scenario(time_limit=0.1).time_limit == 0.1  # one step is a run

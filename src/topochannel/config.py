@@ -14,7 +14,7 @@ import numpy as np
 
 from .errors import InvalidConfigError, check_option
 
-__all__ = ["PlannerConfig", "check_methods", "documented", "is_finite_number", "EVENT_MODES", "MESH_BACKENDS",
+__all__ = ["PlannerConfig", "check_methods", "configuration", "is_finite_number", "EVENT_MODES", "MESH_BACKENDS",
            "MESH_UPDATES", "METHODS", "PREDICTED_MESHES"]
 
 EVENT_MODES = ("exact", "sampled")
@@ -34,17 +34,40 @@ MAX_EVENT_SAMPLES = 100_000
 MAX_COUNT = 2**62
 
 
-def documented(cls: type) -> type:
-    """Give a configuration dataclass's docstring an ``Attributes`` section of its fields, each with its type, its
-    default and what its docstring, or the comment beside it, says (its unit among it), so that ``help()`` shows
-    them. The section is written on the first read of ``__doc__`` (reading the source costs some 5 ms a class);
-    where the source cannot be read (a frozen install), the docstring stays as it is."""
+def configuration(cls: type) -> type:
+    """Make a configuration dataclass refuse unknown fields by name and document its fields.
+
+    Its ``__init__`` raises :class:`InvalidConfigError` for a field it does not have (listing the valid ones) or
+    more positional values than fields, where the generated one raises Python's ``TypeError``. Its docstring gets an
+    ``Attributes`` section of its fields, each with its type, its default and what its docstring, or the comment
+    beside it, says (its unit among it), so that ``help()`` shows them: written on the first read of ``__doc__``
+    (reading the source costs some 5 ms a class); where the source cannot be read (a frozen install), the
+    docstring stays as it is."""
+    cls.__init__ = _checked_init(cls, cls.__init__)
     cls.__doc__ = _FieldDocs(cls.__doc__ or "")
     return cls
 
 
+def _checked_init(cls: type, init):
+    """``cls``'s generated ``__init__``, with unknown fields refused by name, the valid ones listed."""
+    names = [f.name for f in fields(cls)]
+
+    @functools.wraps(init)
+    def __init__(self, *args, **changes):
+        unknown = set(changes) - set(names)
+        if unknown:
+            raise InvalidConfigError(f"unknown {cls.__name__} field(s) {sorted(unknown)}; valid: {names}")
+        if len(args) > len(names):
+            raise InvalidConfigError(f"{cls.__name__} takes at most {len(names)} fields, got {len(args)}")
+        init(self, *args, **changes)
+
+    return __init__
+
+
+
+
 class _FieldDocs:
-    """A class's ``__doc__`` that adds its fields' section when first read (see :func:`documented`)."""
+    """A class's ``__doc__`` that adds its fields' section when first read (see :func:`configuration`)."""
 
     def __init__(self, doc: str):
         self.doc, self.full = doc, None
@@ -81,7 +104,7 @@ def _with_fields(cls: type, doc: str) -> str:
     return f"{inspect.cleandoc(doc)}\n\nAttributes\n----------\n" + "\n".join(entries) + "\n"
 
 
-@documented
+@configuration
 @dataclass(frozen=True)
 class PlannerConfig:
     """Parameters of the planners.
@@ -262,25 +285,6 @@ def check_methods(methods) -> tuple[str, ...]:
     if len(set(methods)) != len(methods):
         raise InvalidConfigError(f"methods: each method once, got {', '.join(methods)}")
     return methods
-
-
-def _checked_init(init):
-    """``PlannerConfig``'s generated ``__init__``, with unknown fields refused by name, the valid ones listed."""
-    names = [f.name for f in fields(PlannerConfig)]
-
-    @functools.wraps(init)
-    def __init__(self, *args, **changes):
-        unknown = set(changes) - set(names)
-        if unknown:
-            raise InvalidConfigError(f"unknown PlannerConfig field(s) {sorted(unknown)}; valid: {names}")
-        if len(args) > len(names):
-            raise InvalidConfigError(f"PlannerConfig takes at most {len(names)} fields, got {len(args)}")
-        init(self, *args, **changes)
-
-    return __init__
-
-
-PlannerConfig.__init__ = _checked_init(PlannerConfig.__init__)
 
 
 def is_finite_number(v) -> bool:

@@ -109,7 +109,7 @@ class SearchStopped(TopochannelError):
 def check_option(name: str, value: str, valid: Iterable[str]) -> str:
     """Return ``value`` if it is one of ``valid``; otherwise raise an error listing the valid options."""
     valid = tuple(valid)
-    if value not in valid:
+    if not isinstance(value, str) or value not in valid:  # not in: an array would compare element-wise
         raise InvalidConfigError(
             f"{name}={value!r} is not valid; choose one of: {', '.join(repr(v) for v in valid)}"
         )

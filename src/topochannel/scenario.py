@@ -19,12 +19,13 @@ import numpy as np
 from .boundary import MAX_BOUNDARY_NODES, boundary_nodes, boundary_spacing
 from .config import is_finite_number
 from .errors import InvalidSceneError
-from .scene import DYNAMIC, STATIC, VIRTUAL, Ego, Scene
+from .scene import DYNAMIC, STATIC, VIRTUAL, Ego, Scene, as_floats, as_point, as_positive
 
 __all__ = ["Track", "Scenario", "SceneView", "FOOTPRINT_NODE_RADIUS"]
 
 FOOTPRINT_NODE_RADIUS = 0.1  # m, radius of each node on a box's footprint
 OBJECT_KINDS = ("static", "dynamic")
+MAX_STEPS = 1_000_000  # simulation steps of one scenario at most (time_limit / dt): some minutes of plans
 _DOUBLE_EPS = np.finfo(np.float64).eps
 _DERIVED = ("_virtual", "_footprint_offsets", "object_shapes", "_tracks", "_layout", "_layouts")  # cached properties
 _LAYOUTS = 1024  # node layouts of sets of present objects kept by a scenario
@@ -65,10 +66,12 @@ class Track:
 
     def __post_init__(self):
         where = f"objects[{self.id!r}]"
-        if self.kind not in OBJECT_KINDS:
+        if not isinstance(self.id, str):
+            raise InvalidSceneError(where, f"id must be a str, got {type(self.id).__name__}")
+        if not isinstance(self.kind, str) or self.kind not in OBJECT_KINDS:
             raise InvalidSceneError(f"{where}.kind", f"{self.kind!r} is not one of {', '.join(OBJECT_KINDS)}")
-        t = np.asarray(self.t, dtype=float)
-        xy = np.asarray(self.xy, dtype=float)
+        t = as_floats(self.t, f"{where}.t")
+        xy = as_floats(self.xy, f"{where}.xy")
         if t.ndim != 1 or len(t) == 0:
             raise InvalidSceneError(f"{where}.t", "needs at least one sample")
         if xy.shape != (len(t), 2):
@@ -84,16 +87,15 @@ class Track:
             i = int(np.argmax(fast))
             raise InvalidSceneError(f"{where}.t", f"samples {i} and {i + 1} are too close in time: the speed between "
                                     "them is not a finite number")
-        if not (np.isfinite(self.radius) and self.radius >= 0):
-            raise InvalidSceneError(f"{where}.radius", f"must be >= 0, got {self.radius}")
+        object.__setattr__(self, "radius", as_positive(self.radius, f"{where}.radius", strict=False))
         if (self.length is None) != (self.width is None):
             raise InvalidSceneError(where, "length and width go together")
-        if self.length is not None and not (self.length > 0 and self.width > 0
-                                            and np.isfinite(self.length) and np.isfinite(self.width)):
-            raise InvalidSceneError(where, f"length and width must be > 0, got {self.length}, {self.width}")
+        if self.length is not None:
+            object.__setattr__(self, "length", as_positive(self.length, f"{where}.length", strict=True))
+            object.__setattr__(self, "width", as_positive(self.width, f"{where}.width", strict=True))
         yaw = None
         if self.yaw is not None:
-            yaw = np.asarray(self.yaw, dtype=float)
+            yaw = as_floats(self.yaw, f"{where}.yaw")
             if yaw.shape != t.shape or not np.all(np.isfinite(yaw)):
                 raise InvalidSceneError(f"{where}.yaw", f"must be {len(t)} finite values")
         for name in ("present_from", "present_until"):
@@ -221,22 +223,36 @@ class Scenario:
     meta: dict = field(default_factory=dict)
 
     def __post_init__(self):
+        if not isinstance(self.name, str):
+            raise InvalidSceneError("name", f"must be a str, got {type(self.name).__name__}")
         for name in ("dt", "time_limit"):
-            v = getattr(self, name)
-            if not (np.isfinite(v) and v > 0):
-                raise InvalidSceneError(name, f"must be > 0, got {v}")
+            object.__setattr__(self, name, as_positive(getattr(self, name), name, strict=True))
+        if self.time_limit < self.dt:
+            raise InvalidSceneError("time_limit", f"{self.time_limit} s is shorter than one step (dt={self.dt} s): "
+                                                  "the run would have no cycle")
+        if self.time_limit / self.dt > MAX_STEPS:
+            raise InvalidSceneError("time_limit", f"{self.time_limit} s at dt={self.dt} s is more than {MAX_STEPS} "
+                                                  "steps")
         Ego(self.start, self.speed, self.radius)  # validates the ego fields
-        area = np.asarray(self.area, dtype=float)
+        object.__setattr__(self, "padding", as_positive(self.padding, "padding", strict=False))
+        area = as_floats(self.area, "area")
         if area.shape != (4,) or not np.all(np.isfinite(area)) or not (area[0] < area[2] and area[1] < area[3]):
             raise InvalidSceneError("area", f"must be finite (xmin, ymin, xmax, ymax) with min < max, got {self.area}")
         object.__setattr__(self, "area", area)
-        object.__setattr__(self, "start", np.asarray(self.start, dtype=float))
-        object.__setattr__(self, "goal", np.asarray(self.goal, dtype=float))
+        object.__setattr__(self, "start", as_point(self.start, "ego.start"))
+        object.__setattr__(self, "goal", as_point(self.goal, "ego.goal"))
+        if not isinstance(self.meta, dict):
+            raise InvalidSceneError("meta", f"must be a dict, got {type(self.meta).__name__}")
+        if self.objects is None or isinstance(self.objects, (str, bytes, dict)):
+            raise InvalidSceneError("objects", f"must be a sequence of Track, got {type(self.objects).__name__}")
+        bad = next((o for o in self.objects if not isinstance(o, Track)), None)
+        if bad is not None:
+            raise InvalidSceneError("objects", f"must be Track objects, got a {type(bad).__name__}")
         for field_name, p in (("start", self.start), ("goal", self.goal)):
             if not (area[0] <= p[0] <= area[2] and area[1] <= p[1] <= area[3]):
                 raise InvalidSceneError(f"ego.{field_name}", f"{p.tolist()} lies outside the area {area.tolist()}")
         object.__setattr__(self, "objects", tuple(self.objects))
-        object.__setattr__(self, "boundaries", tuple(self.boundaries or ()))
+        object.__setattr__(self, "boundaries", () if self.boundaries is None else tuple(self.boundaries))
         ids = [o.id for o in self.objects]
         if len(set(ids)) != len(ids):
             dup = next(i for i in ids if ids.count(i) > 1)

@@ -23,13 +23,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config import documented
+from .config import configuration
 from .scenario import Scenario, Track
 
 __all__ = ["SyntheticConfig", "synthetic_scenario", "synthetic_scenarios", "parse_seeds"]
 
 
-@documented
+@configuration
 @dataclass(frozen=True)
 class SyntheticConfig:
     """Parameters of the synthetic road scenarios, with units."""

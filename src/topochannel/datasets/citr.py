@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config import documented
+from ..config import configuration
 from ..scenario import Scenario, Track
 from .common import LoaderConfig, grow_box, path_length, safe_name
 from .root import DataNotFoundError, DatasetError, ScenarioList, dataset_dir, select_scenes
@@ -42,7 +42,7 @@ VEH_COLUMNS = ("id", "frame", "x_est", "y_est", "psi_est")
 CART_LENGTH, CART_WIDTH, CART_CENTRE_OFFSET = 2.2, 1.2, 0.1  # m: footprint, box centre behind P_c
 
 
-@documented
+@configuration
 @dataclass(frozen=True)
 class CitrConfig(LoaderConfig):
     """How a CITR/DUT clip becomes scenarios; every value with its unit."""

@@ -38,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config import documented
+from ..config import configuration
 from ..scenario import Scenario, Track
 from .common import LoaderConfig, grow_box, safe_name
 from .root import DataNotFoundError, DatasetError, ScenarioList, dataset_dir, select_scenes
@@ -48,7 +48,7 @@ __all__ = ["EthUcyConfig", "scene_files", "read_recording", "load_ethucy", "reco
 FOLDER = "ethucy"
 
 
-@documented
+@configuration
 @dataclass(frozen=True)
 class EthUcyConfig(LoaderConfig):
     """How an ETH/UCY recording becomes crowd-navigation tasks; every value with its unit."""

@@ -26,7 +26,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..config import documented
+from ..config import configuration
 from ..scenario import Scenario, Track
 from .common import LoaderConfig, grow_box, path_length
 from .root import DataNotFoundError, DatasetError, ScenarioList, dataset_dir, select_scenes
@@ -36,7 +36,7 @@ __all__ = ["NuScenesConfig", "open_nuscenes", "scene_names", "load_nuscenes", "d
 FOLDER = "nuscenes"
 
 
-@documented
+@configuration
 @dataclass(frozen=True)
 class NuScenesConfig(LoaderConfig):
     """How a nuScenes scene becomes a scenario; every value with its unit."""

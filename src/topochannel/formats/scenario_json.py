@@ -113,8 +113,6 @@ def _from_dict(d) -> Scenario:
     name = _str(_get(d, "name", ""), "name")
     dt = _num(_get(d, "dt", ""), "dt", positive=True)
     limit = _num(_get(d, "time_limit", ""), "time_limit", positive=True)
-    if limit / dt > 10_000_000:
-        raise ScenarioFormatError("time_limit", f"{limit} s at dt={dt} s is more than 10 million steps")
     ego = _get(d, "ego", "")
     if not isinstance(ego, dict):
         raise ScenarioFormatError("ego", "must be an object")

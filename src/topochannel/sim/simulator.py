@@ -23,8 +23,8 @@ from enum import Enum
 import numpy as np
 
 from ..channel import polyline_point
-from ..config import MAX_COUNT, PlannerConfig, documented, is_finite_number
-from ..errors import InvalidConfigError, TopochannelError
+from ..config import MAX_COUNT, METHODS, PlannerConfig, configuration, is_finite_number
+from ..errors import InvalidConfigError, TopochannelError, check_option
 from ..geometry import polyline_length
 from ..planner import Plan, plan
 from ..scenario import Scenario
@@ -52,7 +52,7 @@ class CycleStatus(str, Enum):
     """The planner raised one of the library's errors for this cycle's scene; the ego stood still."""
 
 
-@documented
+@configuration
 @dataclass(frozen=True)
 class SimConfig:
     """Parameters of the closed loop."""
@@ -233,6 +233,12 @@ def simulate(scenario: Scenario, method: str = "channel-sequence", config: Plann
     sim = SimConfig() if sim is None else sim
     if not isinstance(scenario, Scenario):
         raise InvalidConfigError(f"scenario must be a Scenario, got {type(scenario).__name__}")
+    # Checked here, not in each cycle's plan: a bad one there would be every cycle's error, and the run a timeout.
+    check_option("method", method, METHODS)
+    if not isinstance(cfg, PlannerConfig):
+        raise InvalidConfigError(f"config must be a PlannerConfig, got {type(cfg).__name__}")
+    if not isinstance(sim, SimConfig):
+        raise InvalidConfigError(f"sim must be a SimConfig, got {type(sim).__name__}")
     dt = float(scenario.dt)
     n_cycles = int(math.floor(scenario.time_limit / dt + 1e-9)) if sim.max_cycles is None else int(sim.max_cycles)
     step = scenario.speed * dt
