@@ -1,6 +1,7 @@
 """Closed-loop simulator: path following, footprint gaps, runs with known event times, and the metrics."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -16,6 +17,7 @@ from topochannel.sim.metrics import (
     mean_time_to_complete,
     planning_success_rate,
 )
+from topochannel.synthetic import synthetic_scenario
 
 ROAD = [np.array([[-2.0, 0], [32, 0], [32, 7], [-2, 7], [-2, 0]])]
 
@@ -167,3 +169,16 @@ def test_run_log_record_round_trip_is_exact():
             assert math.isnan(w)
         else:
             assert v == w, k
+
+
+def test_simulate_refuses_a_bad_method_or_configuration_before_its_loop():
+    # Each was once every cycle's error, and the run a 'timeout' of 250 cycles (or Python's AttributeError).
+    sc = synthetic_scenario(1)
+    for kwargs, what in (({"method": "foo"}, "method='foo' is not valid"),
+                         ({"method": np.array(["astar", "x"])}, "is not valid; choose one of"),
+                         ({"config": {"alpha": 1}}, "config must be a PlannerConfig, got dict"),
+                         ({"sim": {}}, "sim must be a SimConfig, got dict")):
+        with pytest.raises(InvalidConfigError, match=re.escape(what)):
+            simulate(sc, **{"method": "astar", **kwargs})
+    with pytest.raises(InvalidConfigError, match=r"unknown SimConfig field\(s\) \['foo'\]; valid: \['goal_tol"):
+        SimConfig(foo=1)
