@@ -57,6 +57,11 @@ def good():
     (lambda d: d["objects"][0].update(t=[0.0, 5e-324, 1.0]), r"objects\[0\].*samples 0 and 1 are too close in time"),
     (lambda d: d.update(dt=10**400), r"dt: must be a finite number, got inf"),  # more digits than a float holds
     (lambda d: d.update(objects=[], boundaries=[]), r"objects: a scenario needs at least one object or boundary"),
+    # A misspelt field was left out unread: the road's edges gone, an object there always, the ego's radius 1 m.
+    (lambda d: d.update(boundries=d.pop("boundaries")), r"bad.json: boundries: is not a field of the format; valid: "
+                                                         r"format, version, name, dt"),
+    (lambda d: d["ego"].update(radious=5), r"ego\.radious: is not a field of the format; valid: start, goal"),
+    (lambda d: d["objects"][1].update(present_untill=1.0), r"objects\[1\]\.present_untill: is not a field"),
 ])
 def test_malformed_file_names_the_field(tmp_path, edit, where):
     d = good()
@@ -64,6 +69,16 @@ def test_malformed_file_names_the_field(tmp_path, edit, where):
     with pytest.raises(ScenarioFormatError, match=where) as exc:
         load_scenario(write(tmp_path, d))
     assert "bad.json" in str(exc.value)
+
+
+def test_a_key_twice_in_one_object_is_refused(tmp_path):
+    text = json.dumps(good()).replace('"dt": 0.1', '"dt": 0.1, "dt": 0.5', 1)
+    assert text.count('"dt"') == 2
+    with pytest.raises(ScenarioFormatError, match=r"bad.json: \$: key \"dt\" appears twice in one object"):
+        load_scenario(write(tmp_path, text))
+    d = good()
+    d["meta"] = {"any": {"nested": [1, {"key": "of its own"}]}}  # meta is free-form: its keys are not checked
+    assert load_scenario(write(tmp_path, d)).meta == d["meta"]
 
 
 def test_nan_is_refused_with_its_path(tmp_path):

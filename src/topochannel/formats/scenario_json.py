@@ -79,6 +79,38 @@ def _get(d: dict, key: str, path: str):
     return d[key]
 
 
+_FIELDS = {
+    "": ("format", "version", "name", "dt", "time_limit", "ego", "area", "padding", "boundaries", "objects", "meta"),
+    "ego": ("start", "goal", "speed", "radius"),
+    "object": ("id", "kind", "radius", "t", "x", "y", "length", "width", "yaw", "present_from", "present_until"),
+}
+
+
+def _known(d: dict, kind: str, path: str) -> None:
+    """Refuse the first key of ``d`` that the format does not have (a misspelt one would be left out unread)."""
+    valid = _FIELDS[kind]
+    for key in d:
+        if key not in valid:
+            where = f"{path}.{key}" if path else str(key)
+            raise ScenarioFormatError(where, f"is not a field of the format; valid: {', '.join(valid)}")
+
+
+def _no_twice(pairs: list) -> dict:
+    """A JSON object as a dict, refusing a key it has twice (json keeps the last one, silently)."""
+    d = dict(pairs)
+    if len(d) != len(pairs):
+        seen = set()
+        for key, _ in pairs:
+            if key in seen:
+                raise _TwiceError(key)
+            seen.add(key)
+    return d
+
+
+class _TwiceError(ValueError):
+    pass
+
+
 def _str(v, path: str) -> str:
     if not isinstance(v, str):
         raise ScenarioFormatError(path, f"must be a string, got {json.dumps(v)}")
@@ -104,6 +136,7 @@ def scenario_from_dict(d: dict, source: str | None = None) -> Scenario:
 def _from_dict(d) -> Scenario:
     if not isinstance(d, dict):
         raise ScenarioFormatError("$", f"must be a JSON object, got {type(d).__name__}")
+    _known(d, "", "")
     fmt = _get(d, "format", "")
     if fmt != FORMAT:
         raise ScenarioFormatError("format", f"must be {FORMAT!r}, got {json.dumps(fmt)}")
@@ -116,6 +149,7 @@ def _from_dict(d) -> Scenario:
     ego = _get(d, "ego", "")
     if not isinstance(ego, dict):
         raise ScenarioFormatError("ego", "must be an object")
+    _known(ego, "ego", "ego")
     start = _point(_get(ego, "start", "ego"), "ego.start")
     goal = _point(_get(ego, "goal", "ego"), "ego.goal")
     speed = _num(_get(ego, "speed", "ego"), "ego.speed", positive=True)
@@ -135,6 +169,7 @@ def _from_dict(d) -> Scenario:
         p = f"objects[{i}]"
         if not isinstance(o, dict):
             raise ScenarioFormatError(p, "must be an object")
+        _known(o, "object", p)
         oid = _str(_get(o, "id", p), f"{p}.id")
         kind = _str(o.get("kind", "dynamic"), f"{p}.kind")
         if kind not in ("static", "dynamic"):
@@ -229,7 +264,10 @@ def load_scenario(path: str | Path) -> Scenario:
     try:
         # NaN/Infinity stay strings and are refused by field; an integer of more digits than a float holds is read
         # as the float it rounds to (inf past 1e308), refused by field as well
-        d = json.loads(text, parse_constant=lambda c: c, parse_int=_json_int)
+        d = json.loads(text, parse_constant=lambda c: c, parse_int=_json_int, object_pairs_hook=_no_twice)
+    except _TwiceError as exc:
+        raise ScenarioFormatError("$", f"key {json.dumps(exc.args[0])} appears twice in one object (JSON would keep "
+                                       "the last)", str(path)) from None
     except json.JSONDecodeError as exc:
         raise ScenarioFormatError("$", f"not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})",
                                   str(path)) from None
