@@ -91,9 +91,10 @@ def test_polygon_and_free_space_areas_by_hand():
     for bad in (-1.0, math.nan):
         with pytest.raises(tc.QueryError, match="clearance"):
             c.free_space(bad)
-    for bad in (0, -1, 2.5, "x", True):
-        with pytest.raises(tc.QueryError, match="quad_segs"):
+    for bad in (0, -1, 2.5, "x", True, 257, 2**70):  # 10**7 once took 45 s, 2**70 was shapely's OverflowError
+        with pytest.raises(tc.QueryError, match="quad_segs.*must be a whole number from 1 to 256"):
             c.free_space(0.1, quad_segs=bad)
+    assert c.free_space(0.1, quad_segs=256).area > 0
 
 
 def test_the_discs_that_reach_into_the_corridor_by_hand():

@@ -28,7 +28,9 @@ from .config import is_finite_number
 from .errors import QueryError
 from .predicates import orient2d
 
-__all__ = ["Corridor", "segment_corridor", "segment_portals", "check_time"]
+__all__ = ["Corridor", "segment_corridor", "segment_portals", "check_time", "MAX_QUAD_SEGS"]
+
+MAX_QUAD_SEGS = 256  # segments per quarter circle of free_space's discs at most (10**7 took 45 s)
 
 
 def check_time(t) -> float:
@@ -248,8 +250,9 @@ class Corridor:
         """
         import shapely
 
-        if isinstance(quad_segs, (bool, np.bool_)) or not isinstance(quad_segs, (int, np.integer)) or quad_segs < 1:
-            raise QueryError(f"quad_segs={quad_segs!r} must be a whole number >= 1")
+        if isinstance(quad_segs, (bool, np.bool_)) or not isinstance(quad_segs, (int, np.integer)) \
+                or not 1 <= quad_segs <= MAX_QUAD_SEGS:
+            raise QueryError(f"quad_segs={quad_segs!r} must be a whole number from 1 to {MAX_QUAD_SEGS}")
         _, c, grown = self.discs(clearance)
         # A disc beyond twice the distance to the box's farthest corner covers the box, as one of that size does
         # (its polygon's inner radius is at least cos(pi / 4) of it): so it is cut, not one of 1e300 m.
