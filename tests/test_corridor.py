@@ -412,6 +412,14 @@ def test_a_node_predicted_past_the_floats():
         assert p.corridor(0, 0.0).upright.all()
 
 
+def test_positions_at_a_time_that_is_not_a_number_is_a_query_error():
+    p = tc.plan(*road_scene(3))
+    assert np.array_equal(p.positions_at(2.0), p.points + 2.0 * p.velocities)
+    for bad in ("x", [1, 2], math.nan, math.inf):  # "x" and [1, 2] were numpy's errors, nan NaN positions
+        with pytest.raises(tc.QueryError, match="must be a finite number of seconds"):
+            p.positions_at(bad)
+
+
 def test_a_plan_is_read_only_where_its_corridors_read_it():
     scene, ego, goal = road_scene(3)
     goal = np.array(goal, dtype=float)

@@ -281,6 +281,16 @@ def _circle_verdict(base, vel, moving, t, ax, ay, bx, by, cx, cy, i0, i1, i2, id
     return -1 if on else 1
 
 
+def _floats(value, name: str) -> np.ndarray:
+    """``value`` as a float array, or :class:`MeshError` naming ``name`` where it holds no numbers."""
+    if getattr(getattr(value, "dtype", None), "kind", "") == "c":
+        raise MeshError(f"{name} must be real numbers, got a {value.dtype} array")
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise MeshError(f"{name} cannot be read as numbers ({exc})") from None
+
+
 class Mesh:
     """A Delaunay triangulation with the portal data a channel search needs.
 
@@ -314,8 +324,8 @@ class Mesh:
                  backend: str = DEFAULT_MESH_BACKEND, triangulation: tuple[np.ndarray, np.ndarray] | None = None,
                  *, _own: bool = False):
         check_option("backend", backend, BACKENDS)
-        self.points = np.asarray(points, dtype=float)
-        self.radii = np.asarray(radii, dtype=float)
+        self.points = _floats(points, "points")
+        self.radii = _floats(radii, "radii")
         self.backend = backend
         if self.points.ndim != 2 or self.points.shape[1] != 2:
             raise MeshError(f"points must be an (M, 2) array, got shape {self.points.shape}")
@@ -323,6 +333,10 @@ class Mesh:
             raise MeshError(f"radii must be an ({len(self.points)},) array, one per point, got shape "
                             f"{self.radii.shape}")
         self.walls = _checked_walls(walls, len(self.points)) if not _own else walls
+        if not _own and not (np.isfinite(self.radii) & (self.radii >= 0)).all():
+            i = int(np.argmax(~(np.isfinite(self.radii) & (self.radii >= 0))))
+            raise MeshError(f"radius {i} must be a finite number >= 0 m, got {self.radii[i]}: portal widths are "
+                            "measured between the discs")
         if not np.isfinite(self.points).all():
             i = int(np.argmax(~np.isfinite(self.points).all(axis=1)))
             raise MeshError(f"point {i} is not finite ({self.points[i].tolist()}): coordinates or predicted "
@@ -492,7 +506,9 @@ class Mesh:
         A point on an edge or vertex shared by several triangles gets the one of lowest node ids among them (its
         ``simplices`` row first in order), whatever the order of the rows.
         """
-        pts = np.asarray(points, dtype=float)
+        pts = _floats(points, "points")
+        if pts.ndim == 0 or pts.shape[-1] != 2:
+            raise MeshError(f"points must be (P, 2) or (2,), got shape {pts.shape}")
         flat = np.ascontiguousarray(pts.reshape(-1, 2))
         out = _locate(self.points, np.asarray(self.simplices, dtype=np.int64),
                       np.asarray(self.neighbors, dtype=np.int64), flat).astype(np.intp)

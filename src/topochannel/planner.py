@@ -97,8 +97,14 @@ class Plan:
         return self
 
     def positions_at(self, t: float) -> np.ndarray:
-        """Node positions (M, 2) in m predicted for ``t`` s after the present."""
-        return self.points + self.velocities * float(t)
+        """Node positions (M, 2) in m predicted for ``t`` s after the present.
+
+        Raises
+        ------
+        QueryError
+            If ``t`` is not a finite number.
+        """
+        return self.points + self.velocities * check_time(t)
 
     def segment_at(self, t: float) -> int:
         """The index of the segment in force at ``t`` s after the present: the last whose window starts at or before
