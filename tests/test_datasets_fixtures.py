@@ -207,9 +207,15 @@ def test_missing_root_file_and_scene_give_clear_errors(tmp_path, monkeypatch):
                         (dict(tasks=-1), "tasks=-1 must be a finite number > 0"),
                         (dict(tasks=0), "tasks=0 must be a finite number > 0"),
                         (dict(margin=-1.0), "margin=-1.0 must be a finite number >= 0"),
-                        (dict(tasks=10**400), "tasks=10* must be a finite number > 0")]:  # was: a TypeError
+                        (dict(tasks=10**400), "tasks=10* must be a finite number > 0"),  # was: a TypeError
+                        # 100 000 tasks of one scene ran for minutes; 1e300 fps made times of 1e300 s
+                        (dict(tasks=100_000), "tasks=100000 must be at most 10000"),
+                        (dict(fps=1e300), "fps=1e\\+300 must be at most 10000"),
+                        (dict(fps=1e-300), "fps=1e-300 must be at least 0.01 frames per second")]:
         with pytest.raises(InvalidConfigError, match=f"ethucy option {words}"):
             load_dataset("ethucy", FIX, **opts)
+    with pytest.raises(InvalidConfigError, match="citr option fps=1e-05 must be at least 0.01"):
+        load_dataset("citr", FIX, fps=1e-5)
     monkeypatch.setenv("TOPOCHANNEL_DATA_ROOT", str(FIX))
     assert resolve_data_root() == FIX
     monkeypatch.setenv("TOPOCHANNEL_DATA_ROOT", str(tmp_path / "gone"))

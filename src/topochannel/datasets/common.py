@@ -59,14 +59,15 @@ def safe_name(text: str) -> str:
 class LoaderConfig:
     """Shared checks of the loaders' option dataclasses.
 
-    A subclass is a frozen dataclass that sets ``NAME`` (the data set), ``POSITIVE`` (fields that must be > 0) and
-    ``WHOLE`` (fields that must be whole numbers). A bool field must be a bool and a str field a str; every other
-    field must be a finite number >= 0.
+    A subclass is a frozen dataclass that sets ``NAME`` (the data set), ``POSITIVE`` (fields that must be > 0),
+    ``WHOLE`` (fields that must be whole numbers) and ``AT_MOST`` (field: the largest value it may take). A bool
+    field must be a bool and a str field a str; every other field must be a finite number >= 0.
     """
 
     NAME = ""
     POSITIVE: tuple = ()
     WHOLE: tuple = ()
+    AT_MOST: dict = {"fps": 10_000.0}  # 1/s: past it, frame numbers read as times of nothing a recording holds
 
     def __post_init__(self):
         for f in fields(self):
@@ -87,6 +88,10 @@ class LoaderConfig:
                 raise InvalidConfigError(f"{self.NAME} option {f.name}={v!r} must be a whole number")
             if f.name in self.WHOLE and v > MAX_COUNT:
                 raise InvalidConfigError(f"{self.NAME} option {f.name}={v!r} must be at most 2**62")
+            if f.name in self.AT_MOST and v > self.AT_MOST[f.name]:
+                raise InvalidConfigError(f"{self.NAME} option {f.name}={v!r} must be at most {self.AT_MOST[f.name]:g}")
+            if f.name == "fps" and v < 0.01:
+                raise InvalidConfigError(f"{self.NAME} option fps={v!r} must be at least 0.01 frames per second")
 
     @classmethod
     def from_options(cls, **options):

@@ -56,6 +56,7 @@ class EthUcyConfig(LoaderConfig):
     NAME = "ethucy"
     POSITIVE = ("fps", "tasks", "ego_speed", "time_factor", "dt", "tries")
     WHOLE = ("tasks", "seed", "tries", "min_pedestrians")
+    AT_MOST = {**LoaderConfig.AT_MOST, "tasks": 10_000, "tries": 10_000}  # 1 000 tasks a scene take some 8 s
 
     fps: float = 25.0  # frames per second of the frame numbers (t = frame / fps), 1/s
     tasks: int = 4  # tasks per scene
