@@ -252,3 +252,41 @@ def test_citr_a_track_within_half_a_frame_of_the_clip_end_goes_on():
     assert not skipped
     assert [(o.id, o.present_from, o.present_until) for o in task.objects] == [("ped:1", 0.0, math.inf),
                                                                                 ("ped:2", 0.0, 4.9)]
+
+
+def _copy(tmp_path, name):
+    import shutil
+
+    shutil.copytree(FIX / name, tmp_path / name)
+    return tmp_path / name
+
+
+def test_unreadable_recordings_name_their_file(tmp_path):
+    # Each was Python's error naming no file (a codec's, or AttributeError for a header with a column twice).
+    (tmp_path / "ethucy").mkdir()
+    (tmp_path / "ethucy" / "bytes.txt").write_bytes(b"\x9b\x00\x01 1 2 3\n")
+    with pytest.raises(DatasetError, match=r"bytes.txt: not UTF-8 text \(byte 0"):
+        load_dataset("ethucy", tmp_path)
+    citr = _copy(tmp_path, "citr") / "vci_test" / "clip_01_traj_ped_filtered.csv"
+    header, *rest = citr.read_text().splitlines()
+    citr.write_text("\n".join([header + ",id"] + rest) + "\n")  # the rows one field short: id None
+    with pytest.raises(DatasetError, match=r"clip_01_traj_ped_filtered.csv:2: no id"):
+        load_dataset("citr", tmp_path)
+    citr.write_bytes(b"\xff\xfe" + citr.read_bytes())
+    with pytest.raises(DatasetError, match=r"clip_01_traj_ped_filtered.csv: not UTF-8 text"):
+        load_dataset("citr", tmp_path)
+
+
+@pytest.mark.parametrize("table, text, words", [
+    ("instance", "", "a table is not valid JSON"),
+    ("scene", "[{\"token\": ", "a table is not valid JSON"),
+    ("instance", "[1, 2]", "cannot load|tables do not join"),
+    ("ego_pose", "[]", "cannot load|tables do not join"),
+    ("category", "\udcff", "not UTF-8|not valid JSON"),
+])
+def test_malformed_nuscenes_tables_are_a_dataset_error(tmp_path, table, text, words):
+    pytest.importorskip("nuscenes", reason="the nuscenes-devkit is not installed (extra 'nuscenes')")
+    tables = _copy(tmp_path, "nuscenes") / "v1.0-mini"
+    (tables / f"{table}.json").write_bytes(text.encode("utf-8", "surrogateescape"))
+    with pytest.raises(DatasetError, match=words):
+        load_dataset("nuscenes", tmp_path)

@@ -29,7 +29,7 @@ import numpy as np
 
 from ..config import configuration
 from ..scenario import Scenario, Track
-from .common import LoaderConfig, grow_box, path_length, safe_name
+from .common import LoaderConfig, grow_box, not_text, path_length, safe_name
 from .root import DataNotFoundError, DatasetError, ScenarioList, dataset_dir, select_scenes
 
 __all__ = ["CitrConfig", "clip_files", "read_tracks", "load_citr", "clip_scenarios"]
@@ -97,7 +97,7 @@ def read_tracks(path: str | os.PathLike, columns: tuple[str, ...], fps: float) -
     if not path.is_file():
         raise DataNotFoundError(f"CITR file {str(path)!r} does not exist")
     rows: dict[str, list] = {}
-    with path.open(newline="", encoding="utf-8") as fh:
+    with path.open(newline="", encoding="utf-8") as fh, not_text(path):
         reader = csv.DictReader(fh)
         missing = [c for c in columns if c not in (reader.fieldnames or [])]
         if missing:
@@ -110,13 +110,16 @@ def read_tracks(path: str | os.PathLike, columns: tuple[str, ...], fps: float) -
                                    f"{[row[c] for c in columns[1:]]}") from None
             if not all(np.isfinite(vals)):
                 raise DatasetError(f"{path}:{lineno}: values must be finite, got {vals}")
+            if not isinstance(row["id"], str):  # a header with a column twice leaves a row's id None
+                raise DatasetError(f"{path}:{lineno}: no id (header {reader.fieldnames})")
             rows.setdefault(row["id"].strip(), []).append(vals)
     out = {}
     for oid, r in rows.items():
         a = np.array(r)
         a = a[np.argsort(a[:, 0], kind="stable")]
-        if np.any(np.diff(a[:, 0]) == 0):
-            raise DatasetError(f"{path}: object {oid} appears twice in frame {a[1:][np.diff(a[:, 0]) == 0][0, 0]:g}")
+        twice = np.diff(a[:, 0]) == 0
+        if twice.any():
+            raise DatasetError(f"{path}: object {oid} appears twice in frame {a[1:][twice][0, 0]:g}")
         rec = {"t": a[:, 0] / fps, "xy": a[:, 1:3] * np.array([1.0, -1.0])}
         if a.shape[1] > 3:
             rec["yaw"] = -np.unwrap(a[:, 3])

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import re
 from dataclasses import fields, replace
 
@@ -12,6 +13,7 @@ from ..errors import InvalidConfigError
 from ..geometry import polyline_length as path_length
 from ..scenario import Scenario
 from ..scene import DYNAMIC, STATIC, VIRTUAL
+from .root import DatasetError
 
 __all__ = ["path_length", "node_counts", "safe_name", "grow_box"]
 
@@ -54,6 +56,15 @@ def node_counts(scenario: Scenario, t: float = 0.0) -> dict:
 def safe_name(text: str) -> str:
     """``text`` with every run of characters other than letters, digits, ``.``, ``_`` and ``-`` replaced by ``-``."""
     return re.sub(r"[^A-Za-z0-9._-]+", "-", text).strip("-")
+
+
+@contextlib.contextmanager
+def not_text(path):
+    """Turn a file's undecodable bytes into a :class:`DatasetError` naming it (Python's error names no file)."""
+    try:
+        yield
+    except UnicodeDecodeError as exc:
+        raise DatasetError(f"{path}: not UTF-8 text (byte {exc.start}: {exc.reason})") from None
 
 
 class LoaderConfig:

@@ -40,7 +40,7 @@ import numpy as np
 
 from ..config import configuration
 from ..scenario import Scenario, Track
-from .common import LoaderConfig, grow_box, safe_name
+from .common import LoaderConfig, grow_box, not_text, safe_name
 from .root import DataNotFoundError, DatasetError, ScenarioList, dataset_dir, select_scenes
 
 __all__ = ["EthUcyConfig", "scene_files", "read_recording", "load_ethucy", "recording_tasks"]
@@ -104,7 +104,7 @@ def read_recording(path: str | os.PathLike, fps: float = 25.0) -> dict[str, tupl
     if not path.is_file():
         raise DataNotFoundError(f"ETH/UCY file {str(path)!r} does not exist")
     rows = []
-    with path.open(encoding="utf-8") as fh:
+    with path.open(encoding="utf-8") as fh, not_text(path):
         for lineno, line in enumerate(fh, 1):
             parts = line.split()
             if not parts:

@@ -21,6 +21,7 @@ Per scene (``docs/datasets.md`` has the reasoning behind each choice):
 
 from __future__ import annotations
 
+import json
 import os
 from dataclasses import asdict, dataclass
 
@@ -83,8 +84,15 @@ def open_nuscenes(data_root: str | os.PathLike | None = None, version: str = "v1
             raise DataNotFoundError(f"nuScenes table {str(tables / (table + '.json'))!r} is missing")
     try:
         return NuScenes(version=version, dataroot=str(root), verbose=False)
-    except (AssertionError, FileNotFoundError, KeyError) as exc:
-        raise DatasetError(f"nuscenes-devkit cannot load {str(tables)!r}: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise DatasetError(f"nuScenes tables {str(tables)!r}: a table is not UTF-8 text (byte {exc.start}: "
+                           f"{exc.reason})") from None
+    except json.JSONDecodeError as exc:
+        raise DatasetError(f"nuScenes tables {str(tables)!r}: a table is not valid JSON ({exc.msg} at line "
+                           f"{exc.lineno} column {exc.colno})") from None
+    except (AssertionError, FileNotFoundError, KeyError, TypeError, IndexError, ValueError) as exc:
+        # A table that is JSON but not the devkit's records (a list of numbers, a record without its keys).
+        raise DatasetError(f"nuscenes-devkit cannot load {str(tables)!r}: {type(exc).__name__}: {exc}") from None
 
 
 def scene_names(nusc) -> list[str]:
@@ -157,8 +165,9 @@ def drivable_area(data_root, location: str, rect: np.ndarray, cache: dict | None
 
         try:
             nmap = NuScenesMap(dataroot=str(root), map_name=location)
-        except (AssertionError, KeyError) as exc:
-            raise DatasetError(f"nuscenes-devkit cannot load the map {str(path)!r}: {exc}") from None
+        except Exception as exc:  # noqa: BLE001 - the devkit raises a bare Exception for an old map version
+            raise DatasetError(f"nuscenes-devkit cannot load the map {str(path)!r}: {type(exc).__name__}: "
+                               f"{exc}") from None
         polys = [nmap.extract_polygon(tok) for rec in nmap.drivable_area for tok in rec["polygon_tokens"]]
         cache[location] = [p.buffer(0) if not p.is_valid else p for p in polys]
     window = box(*rect)
@@ -282,7 +291,13 @@ def load_nuscenes(data_root: str | os.PathLike | None = None, scenes=None, nusc=
     out = ScenarioList()
     cache: dict = {}
     for name in names:
-        sc, why = scene_scenario(nusc, name, config, data_root, cache)
+        try:
+            sc, why = scene_scenario(nusc, name, config, data_root, cache)
+        except (KeyError, TypeError, IndexError, StopIteration) as exc:
+            # Tables the devkit loaded but whose records do not join (an ego pose or a sample a record names is
+            # not there): the scene's data, not the code, is at fault.
+            raise DatasetError(f"nuScenes scene {name!r}: its tables do not join ({type(exc).__name__}: "
+                               f"{exc})") from None
         if sc is None:
             out.skipped[name] = why
         else:
