@@ -1,6 +1,7 @@
 """Bad input raises the library's own errors, naming the field (and the index where one element is wrong)."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -343,6 +344,16 @@ def test_config_from_key_value_strings():
                          (["mesh_backend=cgal"], "'scipy', 'incremental', 'triangle'")]:
         with pytest.raises(tc.InvalidConfigError, match=words):
             tc.PlannerConfig.from_strings(items, flag="--planner")
+
+
+@pytest.mark.parametrize("field, value", [("beta", 400.0), ("beta", 1e300), ("rebuild_delay", 1e300),
+                                          ("min_event_gap", 2.0), ("corner_margin", 1e300)])
+def test_values_with_no_use_that_break_far_from_the_option_are_refused(field, value):
+    # beta=400 made transmitted speeds of 1e78 m/s and a Qhull error of coordinates past 1e73 m; 1e300 an overflow
+    # warning, or a triangulation of corner nodes past the floats.
+    with pytest.raises(tc.InvalidConfigError, match=re.escape(f"{field}={value!r} must be at most")):
+        tc.PlannerConfig(**{field: value})
+    assert getattr(tc.PlannerConfig(**{field: tc.config.AT_MOST[field]}), field) == tc.config.AT_MOST[field]
 
 
 def test_bad_event_mode_lists_valid_ones():

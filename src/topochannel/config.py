@@ -32,6 +32,10 @@ METHODS = ("channel-sequence", "timed-astar", "astar")
 MAX_EVENT_SAMPLES = 100_000
 # Whole-number fields at most (the search and the mesh keep them in 64-bit integers).
 MAX_COUNT = 2**62
+# Real fields at most, where more has no use and breaks something far from the option: (pi/2) ** beta scales the
+# transmitted speeds (beta=400: 1e78 m/s, and a mesh of points past 1e73 m); a rebuild delay or a corner margin of
+# 1e300 put the corner nodes or the predicted positions past what a triangulation can take.
+AT_MOST = {"beta": 10.0, "rebuild_delay": 1.0, "min_event_gap": 1.0, "corner_margin": 1e6}
 
 
 def configuration(cls: type) -> type:
@@ -124,7 +128,7 @@ class PlannerConfig:
     edge's length: at ``|p_ij| = alpha`` it is half what it would be at 0. Tuned on the synthetic seeds
     10000-10099 (see docs/results.md): 0.3 planned successfully in more cycles than 1.0."""
     beta: float = 1.0
-    """Heading exponent of motion transmission, dimensionless: the factor ``(pi/2 - theta) ** beta`` of
+    """Heading exponent of motion transmission, dimensionless, at most 10: the factor ``(pi/2 - theta) ** beta`` of
     :attr:`alpha`'s formula, which narrows the cone of neighbours ahead that take a node's motion as it grows."""
     hops: int = 1
     """Rounds of motion transmission along mesh edges; 0 disables it."""
@@ -171,14 +175,15 @@ class PlannerConfig:
     predicted time fail a whole mesh (:class:`MeshError`), and a partial one only near the route."""
     rebuild_delay: float = 1e-4
     """The predicted mesh after an event is built this long after the event time, s, so that the flip that the
-    event announces has happened (at the event time itself the four points are co-circular)."""
+    event announces has happened (at the event time itself the four points are co-circular); at most 1 s."""
     min_event_gap: float = 1e-6
-    """An event less than this after the segment start does not move time forward, s: the plan stops with status
-    ``stalled``."""
+    """An event less than this after the segment start does not move time forward, s (at most 1): the plan stops with
+    status ``stalled``."""
     anchor_bisections: int = 4
     """Predicted meshes built at most to find when a lost anchor triangle last exists (each halves the interval)."""
     corner_margin: float = 5.0
-    """Distance of the four helper corner nodes outside the working area, m (at least; more for large areas)."""
+    """Distance of the four helper corner nodes outside the working area, m (at least; more for large areas), at most
+    1e6."""
 
     @classmethod
     def from_strings(cls, items, flag: str = "--planner") -> PlannerConfig:
@@ -247,6 +252,8 @@ class PlannerConfig:
                 raise InvalidConfigError(f"{f.name}={v!r} must be > 0")
             if f.name in non_negative and v < 0:
                 raise InvalidConfigError(f"{f.name}={v!r} must be >= 0")
+            if f.name in AT_MOST and v > AT_MOST[f.name]:
+                raise InvalidConfigError(f"{f.name}={v!r} must be at most {AT_MOST[f.name]:g}")
         if self.hops < 0:
             raise InvalidConfigError(f"hops={self.hops!r} must be >= 0")
         if self.max_segments < 1:
