@@ -98,6 +98,16 @@ def test_bad_lines():
     assert np.array_equal(boundary_nodes([line], 0.5, closed=np.True_)[1], boundary_nodes([line], 0.5, True)[1])
 
 
+def test_lines_past_the_floats_are_refused_without_a_warning():
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # each once warned of an overflow before its error
+        for lines, spacing in (([[[-1e308, 0.0], [1e308, 0.0]]], 1.0), ([[[0.0, 0.0], [1.0, 0.0]]], 5e-324)):
+            with pytest.raises(tc.InvalidSceneError, match=r"lines\[0\]: needs inf boundary nodes"):
+                boundary_nodes(lines, spacing)
+
+
 def test_add_boundaries_bad_input():
     scene = tc.Scene([[1.0, 1.0]], [[0.5, 0.0]], [0.3], ["dynamic"], area=[-1, -1, 11, 3])
     line = [np.array([[0.0, 0.0], [10.0, 0.0]])]

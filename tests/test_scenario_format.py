@@ -71,6 +71,16 @@ def test_malformed_file_names_the_field(tmp_path, edit, where):
     assert "bad.json" in str(exc.value)
 
 
+def test_sample_times_at_the_ends_of_the_floats_are_read_without_a_warning(tmp_path):
+    import warnings
+
+    d = good()
+    d["objects"][0].update(t=[-1e308, 1e308, 1.5e308])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # np.diff of the times overflowed, with a warning on every command
+        assert load_scenario(write(tmp_path, d)).objects[0].t.tolist() == [-1e308, 1e308, 1.5e308]
+
+
 def test_a_key_twice_in_one_object_is_refused(tmp_path):
     text = json.dumps(good()).replace('"dt": 0.1', '"dt": 0.1, "dt": 0.5', 1)
     assert text.count('"dt"') == 2

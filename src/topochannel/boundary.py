@@ -87,12 +87,13 @@ def boundary_nodes(lines: Sequence, spacing: float, closed: bool | Sequence[bool
             pts = pts[:-1]
         if ring:
             pts = np.vstack([pts, pts[:1]])
-        keep = np.concatenate([[True], np.any(np.diff(pts, axis=0) != 0, axis=1)])
+        keep = np.concatenate([[True], np.any(pts[1:] != pts[:-1], axis=1)])
         pts = pts[keep]
         if len(pts) < 2:
             raise InvalidSceneError(f"lines[{li}]", "needs at least 2 distinct points")
-        lengths = np.hypot(*np.diff(pts, axis=0).T)
-        total = len(points) + np.ceil(lengths / spacing - 1e-9).sum()
+        with np.errstate(over="ignore"):  # a piece past the floats (from -1e308 to 1e308) or a spacing of 5e-324
+            lengths = np.hypot(*np.diff(pts, axis=0).T)
+            total = len(points) + np.ceil(lengths / spacing - 1e-9).sum()
         if not total <= MAX_BOUNDARY_NODES:
             raise InvalidSceneError(f"lines[{li}]", f"needs {total:.3g} boundary nodes at {spacing:.3g} m spacing, "
                                                     f"more than the {MAX_BOUNDARY_NODES} allowed")

@@ -178,7 +178,7 @@ def _from_dict(d) -> Scenario:
         t = _numbers(_get(o, "t", p), f"{p}.t")
         if len(t) == 0:
             raise ScenarioFormatError(f"{p}.t", "needs at least one sample")
-        bad = np.flatnonzero(np.diff(t) <= 0)
+        bad = np.flatnonzero(t[1:] <= t[:-1])  # not np.diff: from -1e308 to 1e308 s it overflows, with a warning
         if len(bad):
             raise ScenarioFormatError(f"{p}.t[{bad[0] + 1}]", "times must increase strictly")
         x = _numbers(_get(o, "x", p), f"{p}.x", len(t))
