@@ -277,6 +277,20 @@ def test_unreadable_recordings_name_their_file(tmp_path):
         load_dataset("citr", tmp_path)
 
 
+def test_recordings_past_any_street_name_their_line(tmp_path):
+    # An ETH/UCY position of 1e308 m once gave four overflow warnings and "time_limit: must be > 0, got nan".
+    (tmp_path / "ethucy").mkdir()
+    (tmp_path / "ethucy" / "far.txt").write_text("0\t1\t0.0\t0.0\n10\t1\t1e308\t0.0\n")
+    with pytest.raises(DatasetError, match=r"far.txt:2: a frame past 1e\+09 or a coordinate past 1e\+06 m"):
+        load_dataset("ethucy", tmp_path)
+    citr = _copy(tmp_path, "citr") / "vci_test" / "clip_01_traj_ped_filtered.csv"
+    lines = citr.read_text().splitlines()
+    lines[1] = "1,0,ped,3e7,2.000,0.0,1.0"
+    citr.write_text("\n".join(lines) + "\n")
+    with pytest.raises(DatasetError, match=r"clip_01_traj_ped_filtered.csv:2: a frame past 1e\+09 or a coordinate"):
+        load_dataset("citr", tmp_path)
+
+
 @pytest.mark.parametrize("table, text, words", [
     ("instance", "", "a table is not valid JSON"),
     ("scene", "[{\"token\": ", "a table is not valid JSON"),

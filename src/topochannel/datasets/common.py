@@ -58,6 +58,10 @@ def safe_name(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9._-]+", "-", text).strip("-")
 
 
+MAX_COORD = 1e6  # m: a recorded position past it is no scene of people or a street (ETH/UCY, CITR)
+MAX_FRAME = 1e9  # frame numbers at most (over a year at 25 fps)
+
+
 @contextlib.contextmanager
 def not_text(path):
     """Turn a file's undecodable bytes into a :class:`DatasetError` naming it (Python's error names no file)."""
