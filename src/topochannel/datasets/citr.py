@@ -29,7 +29,7 @@ import numpy as np
 
 from ..config import configuration
 from ..scenario import Scenario, Track
-from .common import MAX_COORD, MAX_FRAME, LoaderConfig, grow_box, not_text, path_length, safe_name
+from .common import LoaderConfig, check_frames, check_sample, grow_box, not_text, path_length, safe_name
 from .root import DataNotFoundError, DatasetError, ScenarioList, dataset_dir, select_scenes
 
 __all__ = ["CitrConfig", "clip_files", "read_tracks", "load_citr", "clip_scenarios"]
@@ -110,9 +110,7 @@ def read_tracks(path: str | os.PathLike, columns: tuple[str, ...], fps: float) -
                                    f"{[row[c] for c in columns[1:]]}") from None
             if not all(np.isfinite(vals)):
                 raise DatasetError(f"{path}:{lineno}: values must be finite, got {vals}")
-            if not (abs(vals[0]) <= MAX_FRAME and abs(vals[1]) <= MAX_COORD and abs(vals[2]) <= MAX_COORD):
-                raise DatasetError(f"{path}:{lineno}: a frame past {MAX_FRAME:g} or a coordinate past {MAX_COORD:g} m "
-                                   f"is no recording of a street, got {vals}")
+            check_sample(f"{path}:{lineno}", vals[0], vals[1], vals[2], vals)
             if not isinstance(row["id"], str):  # a header with a column twice leaves a row's id None
                 raise DatasetError(f"{path}:{lineno}: no id (header {reader.fieldnames})")
             rows.setdefault(row["id"].strip(), []).append(vals)
@@ -120,9 +118,7 @@ def read_tracks(path: str | os.PathLike, columns: tuple[str, ...], fps: float) -
     for oid, r in rows.items():
         a = np.array(r)
         a = a[np.argsort(a[:, 0], kind="stable")]
-        twice = np.diff(a[:, 0]) == 0
-        if twice.any():
-            raise DatasetError(f"{path}: object {oid} appears twice in frame {a[1:][twice][0, 0]:g}")
+        check_frames(path, f"object {oid}", a[:, 0])
         rec = {"t": a[:, 0] / fps, "xy": a[:, 1:3] * np.array([1.0, -1.0])}
         if a.shape[1] > 3:
             rec["yaw"] = -np.unwrap(a[:, 3])

@@ -62,6 +62,20 @@ MAX_COORD = 1e6  # m: a recorded position past it is no scene of people or a str
 MAX_FRAME = 1e9  # frame numbers at most (over a year at 25 fps)
 
 
+def check_sample(where: str, frame: float, x: float, y: float, text) -> None:
+    """Refuse a recorded sample (``where``: file and line) whose frame or position no recording has."""
+    if not (abs(frame) <= MAX_FRAME and abs(x) <= MAX_COORD and abs(y) <= MAX_COORD):
+        raise DatasetError(f"{where}: a frame past {MAX_FRAME:g} or a coordinate past {MAX_COORD:g} m is no "
+                           f"recording of a street, got {text}")
+
+
+def check_frames(path, who: str, frames: np.ndarray) -> None:
+    """Refuse a track whose sorted ``frames`` hold one frame twice, naming the file, ``who`` and the frame."""
+    twice = frames[1:] == frames[:-1]
+    if twice.any():
+        raise DatasetError(f"{path}: {who} appears twice in frame {frames[1:][twice][0]:g}")
+
+
 @contextlib.contextmanager
 def not_text(path):
     """Turn a file's undecodable bytes into a :class:`DatasetError` naming it (Python's error names no file)."""

@@ -40,7 +40,7 @@ import numpy as np
 
 from ..config import configuration
 from ..scenario import Scenario, Track
-from .common import MAX_COORD, MAX_FRAME, LoaderConfig, grow_box, not_text, safe_name
+from .common import LoaderConfig, check_frames, check_sample, grow_box, not_text, safe_name
 from .root import DataNotFoundError, DatasetError, ScenarioList, dataset_dir, select_scenes
 
 __all__ = ["EthUcyConfig", "scene_files", "read_recording", "load_ethucy", "recording_tasks"]
@@ -118,9 +118,7 @@ def read_recording(path: str | os.PathLike, fps: float = 25.0) -> dict[str, tupl
                                    f"{line.strip()[:60]!r} ({exc})") from None
             if not all(np.isfinite(vals)):
                 raise DatasetError(f"{path}:{lineno}: values must be finite, got {line.strip()[:60]!r}")
-            if not (abs(vals[0]) <= MAX_FRAME and abs(vals[2]) <= MAX_COORD and abs(vals[3]) <= MAX_COORD):
-                raise DatasetError(f"{path}:{lineno}: a frame past {MAX_FRAME:g} or a coordinate past {MAX_COORD:g} m "
-                                   f"is no recording of people, got {line.strip()[:60]!r}")
+            check_sample(f"{path}:{lineno}", vals[0], vals[2], vals[3], repr(line.strip()[:60]))
             rows.append(vals)
     if not rows:
         raise DatasetError(f"{path}: holds no trajectory line")
@@ -130,9 +128,7 @@ def read_recording(path: str | os.PathLike, fps: float = 25.0) -> dict[str, tupl
     for pid in np.unique(ids):
         r = a[ids == pid]
         r = r[np.argsort(r[:, 0], kind="stable")]
-        twice = np.diff(r[:, 0]) == 0
-        if twice.any():
-            raise DatasetError(f"{path}: pedestrian {pid:g} appears twice in frame {r[1:][twice][0, 0]:g}")
+        check_frames(path, f"pedestrian {pid:g}", r[:, 0])
         out[f"{pid:g}"] = (r[:, 0] / fps, r[:, 2:4].copy())
     return out
 
