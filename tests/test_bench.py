@@ -91,6 +91,12 @@ def test_interrupted_run_resumes_without_redoing_finished_pairs(tmp_path, scenar
     (lambda rec: json.dumps({"scenario": rec["scenario"], "method": rec["method"]}), r"line 2 is not a run record"),
     (lambda rec: json.dumps(dict(rec, times="soon")), r"line 2 is not a run record"),
     (lambda rec: "[1]", r"line 2 is not a run record"),
+    # Records no run makes, once read as runs and reported (completion 0 %, planning success 50 %).
+    (lambda rec: json.dumps(dict(rec, status="success", times=[], ego=[], gap=[])),
+     r"line 2 is not a run record \(method .* and status 'success' must be among"),
+    (lambda rec: json.dumps(dict(rec, method="foo")), r"line 2 is not a run record \(method 'foo'"),
+    (lambda rec: json.dumps(dict(rec, times=[], ego=[], gap=[])),
+     r"line 2 is not a run record \(\d+ cycles, but times, ego, gap of another length\)"),
 ])
 def test_a_damaged_run_record_is_refused_by_its_line(tmp_path, scenarios, serial, damage, words):
     lines = (serial.out / "runs.jsonl").read_text().splitlines(keepends=True)

@@ -36,6 +36,7 @@ from ..errors import InvalidConfigError, TopochannelError, check_option
 from ..formats import load_scenario, scenario_to_dict
 from ..scenario import Scenario
 from ..sim import RunLog, SimConfig, simulate, summarize
+from ..sim.simulator import RecordError
 from ..synthetic import synthetic_scenario
 from .report import CSV_FIELDS, csv_row, json_safe, markdown_table
 
@@ -152,9 +153,10 @@ def _load_done(path: Path) -> dict:
         try:
             log = RunLog.from_record(json.loads(line))  # every field a run record has, or refused below
             done[(log.scenario, log.method)] = log
-        except (ValueError, KeyError, TypeError, AttributeError):  # ValueError: JSON's, or a decoding error
+        except (ValueError, KeyError, TypeError, AttributeError) as exc:  # ValueError: JSON's, or a decoding error
             if line.endswith(b"\n"):  # a complete line that is not a record: refuse rather than drop it
-                raise BenchOutputError(f"{path}: line {number} is not a run record") from None
+                why = f" ({exc})" if isinstance(exc, RecordError) else ""
+                raise BenchOutputError(f"{path}: line {number} is not a run record{why}") from None
             break
         good_end += len(line)
     if good_end < len(raw):

@@ -36,6 +36,10 @@ GOAL_SLACK = 1e-6
 __all__ = ["SimConfig", "RunLog", "RunStatus", "CycleStatus", "simulate", "footprint_gaps"]
 
 
+class RecordError(ValueError):
+    """A run record (:meth:`RunLog.from_record`) that no run makes."""
+
+
 class RunStatus(str, Enum):
     """How a closed-loop run ended."""
 
@@ -161,8 +165,15 @@ class RunLog:
 
     @classmethod
     def from_record(cls, d: dict) -> RunLog:
-        """The inverse of :meth:`to_record`."""
-        return cls(
+        """The inverse of :meth:`to_record`.
+
+        Raises
+        ------
+        RecordError
+            For a record that no run makes: an unknown method or status, or arrays of lengths that do not go
+            together (a sample per cycle and one more for the start: times, ego, gap).
+        """
+        log = cls(
             scenario=d["scenario"], method=d["method"], status=d["status"],
             time_to_complete=float(d["time_to_complete"]), dt=float(d["dt"]),
             times=np.asarray(d["times"], dtype=float), ego=np.asarray(d["ego"], dtype=float).reshape(-1, 2),
@@ -172,6 +183,17 @@ class RunLog:
             gap=np.asarray([float(v) for v in d["gap"]], dtype=float),
             collided=list(d["collided"]), errors=list(d["errors"]),
         )
+        if log.method not in METHODS or log.status not in [v.value for v in RunStatus]:
+            raise RecordError(f"method {log.method!r} and status {log.status!r} must be among {METHODS} and "
+                              f"{[v.value for v in RunStatus]}")
+        cycles = len(log.cycle_status)
+        lengths = {"times": len(log.times), "ego": len(log.ego), "gap": len(log.gap),
+                   "cycle_ok": len(log.cycle_ok) + 1, "latency": len(log.latency) + 1,
+                   "segments": len(log.segments) + 1, "plan_length": len(log.plan_length) + 1}
+        wrong = [k for k, n in lengths.items() if n != cycles + 1]
+        if wrong:
+            raise RecordError(f"{cycles} cycles, but {', '.join(wrong)} of another length")
+        return log
 
 
 def _float_out(v: float):
