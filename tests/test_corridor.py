@@ -149,6 +149,18 @@ def test_the_discs_are_those_shapely_finds_within_their_radii(seed, near_edge):
     assert np.array_equal(centres, pos[want]) and np.array_equal(r, grown[want])
 
 
+def test_a_disc_far_along_a_slivers_line_does_not_reach_it():
+    # A sliver of area 1e-16 m^2 (exactly not flat) and a point 16.6 m past its end, on its line: the three rounded
+    # cross products once agreed in sign there, so the point was "inside" at distance 0 and its 14 m disc reached in.
+    tri = [[0.3147051902474736, -1.2439250847809251], [-0.8126122230827395, -2.8305858484420163],
+           [1.316063584418104, 0.1654526606578579]]
+    pos = np.array(tri + [[10.9493197396234, 13.723931742967354]])
+    c = Corridor(0, 0.0, 0.0, 1.0, np.array([[0, 1, 2]]), np.empty((0, 2), dtype=int), pos, np.zeros(4), pos[0],
+                 pos[1])
+    assert c._turn[0] != 0 and shapely.distance(shapely.Polygon(tri), shapely.Point(pos[3])) > 16.6
+    assert c.discs(14.0)[0].tolist() == [0, 1, 2] and c.discs(16.7)[0].tolist() == [0, 1, 2, 3]
+
+
 def test_the_discs_of_a_triangle_past_1e300_m_without_overflow():
     # A vertex 1.6e301 m up: the edge from (4, 0) to it is x = 4 less 2.5e-301 y. GEOS measured (5, 3) 3.16 m from
     # the triangle (its squares overflow) with a warning; it is 1 m, inside the 1.5 m disc, and (6, 3) 2 m, out.

@@ -227,13 +227,15 @@ class Corridor:
         # discs; and the union drops slivers whose area rounds away, with the discs that reach only them.)
         pts = self.node_points[near]
         solid = self._turn != 0
-        sure, best = _reach(self.vertices, solid, pts[:, 0], pts[:, 1], grown[near], _REACH_TOL)
+        sure = _reach(self.vertices, solid, pts[:, 0], pts[:, 1], grown[near], _REACH_TOL)
         ask = np.flatnonzero(sure < 0)
         if ask.size:
+            # A node is asked about only for a triangle of its own scale, whose distance GEOS measures; it may
+            # overflow, with a warning, on another triangle past 1e150 m, which then only counts for more.
             tris = shapely.polygons(self.vertices[solid])
-            with np.errstate(over="ignore", invalid="ignore"):  # far triangles of a near node: GEOS's squares
-                d = shapely.distance(tris[None, :], shapely.points(pts[ask])[:, None]).min(axis=1)
-            sure[ask] = np.where(np.isfinite(d), d, best[ask]) < grown[near[ask]]
+            with np.errstate(over="ignore", invalid="ignore"):
+                d = shapely.distance(tris[None, :], shapely.points(pts[ask])[:, None])
+            sure[ask] = np.fmin.reduce(d, axis=1) < grown[near[ask]]
         near = near[sure > 0]
         return near, self.node_points[near], grown[near]
 
@@ -271,10 +273,8 @@ _REACH_TOL = 1e-9
 def _reach(v, use, px, py, grown, tol):
     """Whether each disc (centre ``px, py``, radius ``grown``) reaches into the triangles ``v`` (K, 3, 2) with
     ``use``: 1 where its centre is nearer than ``grown`` to one by more than ``tol`` of the coordinates' and the
-    radius's scale, 0 where it is farther from every one by more than that, -1 between (int8, (D,)); and the least
-    distance found, m (where the verdict is 1, the first below the radius)."""
+    radius's scale, 0 where it is farther from every one by more than that, -1 between (int8, (D,))."""
     out = np.zeros(px.shape[0], dtype=np.int8)
-    dist = np.full(px.shape[0], np.inf)
     for i in range(px.shape[0]):
         x, y, r = px[i], py[i], grown[i]
         best = np.inf
@@ -296,21 +296,23 @@ def _reach(v, use, px, py, grown, tol):
                 out[i] = 1
                 break
             if best <= r + band:
-                out[i] = -1 if band > 0 else 0
-        dist[i] = best
-    return out, dist
+                out[i] = -1 if band > 0 else 0  # without a band, best == r: not nearer than the radius
+    return out
 
 
 @jit
 def _triangle_distance(x, y, ax, ay, bx, by, cx, cy):
     """Distance from (x, y) to the closed triangle a b c of either orientation, m (0 inside)."""
+    edges = min(_segment_distance(x, y, ax, ay, bx, by), _segment_distance(x, y, bx, by, cx, cy),
+                _segment_distance(x, y, cx, cy, ax, ay))
+    if not (min(ax, bx, cx) <= x <= max(ax, bx, cx) and min(ay, by, cy) <= y <= max(ay, by, cy)):
+        return edges  # outside the box: a sliver's rounded signs could agree far along its line
     d1 = (bx - ax) * (y - ay) - (by - ay) * (x - ax)
     d2 = (cx - bx) * (y - by) - (cy - by) * (x - bx)
     d3 = (ax - cx) * (y - cy) - (ay - cy) * (x - cx)
     if (d1 >= 0 and d2 >= 0 and d3 >= 0) or (d1 <= 0 and d2 <= 0 and d3 <= 0):
         return 0.0
-    return min(_segment_distance(x, y, ax, ay, bx, by), _segment_distance(x, y, bx, by, cx, cy),
-               _segment_distance(x, y, cx, cy, ax, ay))
+    return edges
 
 
 @jit
