@@ -375,6 +375,8 @@ def test_the_reference_in_time_by_hand():
     assert p.ok and seg.t_end == pytest.approx(3.0)
     assert np.allclose(p.reference_at([0.0, 0.75, 1.5, 3.0]), [[2.0, 0.0], [3.5, 0.0], [5.0, 0.0], [8.0, 0.0]])
     assert p.reference_at(1.5).shape == (2,) and p.reference_at(np.zeros((2, 3))).shape == (2, 3, 2)
+    with pytest.raises(tc.QueryError, match="must be a time or an array of times"):
+        p.reference_at([[0.0], [0.0, 1.0]])  # ragged: numpy's ValueError
     assert np.array_equal(p.reference_at(seg.t_end), seg.subgoal)
     for bad, what in ((3.0 + 1e-9, "must be a time in the plan's segments' windows"), (math.nan, "finite number"),
                       ("1", "finite number")):
@@ -441,5 +443,13 @@ def test_a_plan_is_read_only_where_its_corridors_read_it():
     for a in arrays:
         with pytest.raises(ValueError, match="read-only"):
             a += 1
-    # The caller's goal is copied, not frozen.
-    assert goal.flags.writeable and p.segments[-1].subgoal is not goal
+    # A pickle or a deep copy keeps them so, and a corridor and the scene too.
+    import copy
+    import pickle
+
+    for again in (copy.deepcopy(p), pickle.loads(pickle.dumps(p))):
+        for a in [again.points, again.velocities, again.path] + [s.start for s in again.segments]:
+            assert not a.flags.writeable
+        assert not copy.deepcopy(again.corridor(0)).node_points.flags.writeable
+    assert not pickle.loads(pickle.dumps(scene)).positions.flags.writeable
+    assert not copy.deepcopy(ego).position.flags.writeable and copy.deepcopy(ego).speed == ego.speed

@@ -265,7 +265,7 @@ def test_unreadable_recordings_name_their_file(tmp_path):
     # Each was Python's error naming no file (a codec's, or AttributeError for a header with a column twice).
     (tmp_path / "ethucy").mkdir()
     (tmp_path / "ethucy" / "bytes.txt").write_bytes(b"\x9b\x00\x01 1 2 3\n")
-    with pytest.raises(DatasetError, match=r"bytes.txt: not UTF-8 text \(byte 0"):
+    with pytest.raises(DatasetError, match=r"bytes.txt: not UTF-8 text \(invalid start byte\)"):
         load_dataset("ethucy", tmp_path)
     citr = _copy(tmp_path, "citr") / "vci_test" / "clip_01_traj_ped_filtered.csv"
     header, *rest = citr.read_text().splitlines()
@@ -280,9 +280,10 @@ def test_unreadable_recordings_name_their_file(tmp_path):
 def test_recordings_past_any_street_name_their_line(tmp_path):
     # An ETH/UCY position of 1e308 m once gave four overflow warnings and "time_limit: must be > 0, got nan".
     (tmp_path / "ethucy").mkdir()
-    (tmp_path / "ethucy" / "far.txt").write_text("0\t1\t0.0\t0.0\n10\t1\t1e308\t0.0\n")
-    with pytest.raises(DatasetError, match=r"far.txt:2: a frame past 1e\+09 or a coordinate past 1e\+06 m"):
-        load_dataset("ethucy", tmp_path)
+    for line in ("10\t1\t1e308\t0.0", "10\t1\t0.0\t-2e6", "2e9\t1\t1.0\t0.0"):  # x, y, the frame
+        (tmp_path / "ethucy" / "far.txt").write_text(f"0\t1\t0.0\t0.0\n{line}\n")
+        with pytest.raises(DatasetError, match=r"far.txt:2: a frame past 1e\+09 or a coordinate past 1e\+06 m"):
+            load_dataset("ethucy", tmp_path)
     citr = _copy(tmp_path, "citr") / "vci_test" / "clip_01_traj_ped_filtered.csv"
     lines = citr.read_text().splitlines()
     lines[1] = "1,0,ped,3e7,2.000,0.0,1.0"

@@ -203,6 +203,7 @@ def _track(**over):
     ({"length": 2.0, "width": 1.0, "yaw": "ab"}, "objects['p0'].yaw"),
     ({"id": 5}, "objects[5]"),
     ({"kind": ["dynamic"]}, "objects['p0'].kind"),
+    ({"kind": np.array("dynamic")}, "objects['p0'].kind"),  # compares equal to "dynamic", but is no str
 ])
 def test_a_track_refuses_what_is_not_its_field_by_name(over, field):
     # Each once let Python's own ValueError or TypeError through, or (a complex time) dropped a part with a warning.
@@ -245,6 +246,12 @@ def test_a_scenario_refuses_what_is_not_its_field_by_name(over, field):
 
 def test_a_scenario_takes_its_boundaries_as_an_array_too():
     ring = np.array([[[0.5, -4.0], [9.5, -4.0], [9.5, 4.0], [0.5, 4.0], [0.5, -4.0]]])
+    # Objects from a generator are kept (its check once used it up: no object), and a dict is refused even where
+    # the boundaries alone would make a scene.
+    tracks = [_track(), _track(id="p1")]
+    assert [o.id for o in _scenario(boundaries=ring, objects=(t for t in tracks)).objects] == ["p0", "p1"]
+    with pytest.raises(InvalidSceneError, match="objects: must be a sequence of Track, got dict"):
+        _scenario(boundaries=ring, objects={})
     sc = _scenario(boundaries=ring)  # numpy's truth value of the array once raised
     assert len(sc.boundaries) == 1 and np.array_equal(sc.boundaries[0], ring[0])
     assert _scenario().time_limit == 10.0 and _scenario(time_limit=0.1).time_limit == 0.1  # one step is a run

@@ -138,6 +138,10 @@ class Segment:
         for a in (self.triangles, self.start, self.subgoal):  # arrays of the plan's own: read by its corridors
             a.flags.writeable = False
 
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self.__post_init__()  # a pickle or a deep copy brings the arrays back writeable
+
     @property
     def mesh_triangles(self) -> np.ndarray:
         """The segment's triangles as indices into :attr:`mesh`."""

@@ -27,6 +27,7 @@ from .channel import Segment
 from .config import is_finite_number
 from .errors import QueryError
 from .predicates import orient2d
+from .scene import read_only_state
 
 __all__ = ["Corridor", "segment_corridor", "segment_portals", "check_time", "MAX_QUAD_SEGS"]
 
@@ -85,6 +86,8 @@ class Corridor:
     node_radii: np.ndarray = field(repr=False)
     start: np.ndarray = field(repr=False)
     subgoal: np.ndarray = field(repr=False)
+
+    __setstate__ = read_only_state
 
     @cached_property
     def vertices(self) -> np.ndarray:

@@ -85,6 +85,10 @@ class Plan:
             if a is not None:
                 a.flags.writeable = False
 
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self.__post_init__()  # a pickle or a deep copy brings the arrays back writeable
+
     @property
     def ok(self) -> bool:
         """Whether the plan has a path the ego can drive now."""
@@ -151,7 +155,10 @@ class Plan:
         QueryError
             For a time that is not a finite number or lies outside those windows, or a plan without a path.
         """
-        times = np.asarray(t)
+        try:
+            times = np.asarray(t)
+        except ValueError:  # ragged
+            raise QueryError(f"t={t!r:.60} must be a time or an array of times, s") from None
         flat = times.reshape(-1)
         if not self.segment_paths:
             raise QueryError(f"the plan has no path ({self.status.value}) to give a reference on")

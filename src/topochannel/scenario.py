@@ -245,13 +245,13 @@ class Scenario:
             raise InvalidSceneError("meta", f"must be a dict, got {type(self.meta).__name__}")
         if self.objects is None or isinstance(self.objects, (str, bytes, dict)):
             raise InvalidSceneError("objects", f"must be a sequence of Track, got {type(self.objects).__name__}")
+        object.__setattr__(self, "objects", tuple(self.objects))  # first: a generator is read once
         bad = next((o for o in self.objects if not isinstance(o, Track)), None)
         if bad is not None:
             raise InvalidSceneError("objects", f"must be Track objects, got a {type(bad).__name__}")
         for field_name, p in (("start", self.start), ("goal", self.goal)):
             if not (area[0] <= p[0] <= area[2] and area[1] <= p[1] <= area[3]):
                 raise InvalidSceneError(f"ego.{field_name}", f"{p.tolist()} lies outside the area {area.tolist()}")
-        object.__setattr__(self, "objects", tuple(self.objects))
         object.__setattr__(self, "boundaries", () if self.boundaries is None else tuple(self.boundaries))
         ids = [o.id for o in self.objects]
         if len(set(ids)) != len(ids):

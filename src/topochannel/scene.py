@@ -123,6 +123,14 @@ def _check_finite(arr: np.ndarray, field: str) -> None:
         raise InvalidSceneError(field, f"must be finite, got {arr[row].tolist()}", index=row)
 
 
+def read_only_state(obj, state: dict) -> None:
+    """``__setstate__`` of an object whose arrays are read-only: a pickle or a deep copy brings them back writeable."""
+    for v in state.values():
+        if isinstance(v, np.ndarray):
+            v.flags.writeable = False
+    obj.__dict__.update(state)
+
+
 class MotionModel(ABC):
     """How node positions evolve with time, relative to the scene's present (t = 0).
 
@@ -304,6 +312,8 @@ class Scene:
             if arr is not None:
                 arr.flags.writeable = False
 
+    __setstate__ = read_only_state
+
     @staticmethod
     def _check_area(area, pos: np.ndarray) -> np.ndarray:
         if area is None:
@@ -374,6 +384,13 @@ class Ego:
     """
 
     __slots__ = ("_position", "_speed", "_radius")
+
+    def __getstate__(self) -> dict:
+        return {"position": self._position, "speed": self._speed, "radius": self._radius}
+
+    def __setstate__(self, state: dict) -> None:
+        for name, value in state.items():  # through the setters: the position read-only again
+            setattr(self, name, value)
 
     def __init__(self, position, speed: float, radius: float):
         self.position = position

@@ -82,7 +82,8 @@ def not_text(path):
     try:
         yield
     except UnicodeDecodeError as exc:
-        raise DatasetError(f"{path}: not UTF-8 text (byte {exc.start}: {exc.reason})") from None
+        # The reader's offset counts from its last chunk, not the file's start: the reason alone.
+        raise DatasetError(f"{path}: not UTF-8 text ({exc.reason})") from None
 
 
 class LoaderConfig:
