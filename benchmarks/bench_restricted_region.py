@@ -83,8 +83,9 @@ def main() -> None:
                 scene, ego, goal = make(name, seed)
                 updates.clear()
                 searches.clear()
-                # Every predicted mesh by flips, the long windows too ("auto" rebuilds those): the updates studied.
-                tc.plan(scene, ego, goal, config=tc.PlannerConfig(mesh_updates="kinetic"))
+                # Every predicted mesh by flips of the whole mesh, the long windows too ("auto" rebuilds those, and
+                # makes partial meshes from 2 000 nodes, with no whole update to restrict): the updates studied.
+                tc.plan(scene, ego, goal, config=tc.PlannerConfig(mesh_updates="kinetic", predicted_meshes="whole"))
                 chain = None  # (simplices, neighbors, known) of the restricted mesh the next update starts from
                 for simp, nbr, base, vel, t0, t1, out in updates:
                     source = [touched for rows, touched in searches if np.array_equal(rows, np.sort(simp, axis=1))]
