@@ -291,7 +291,7 @@ def _reach(v, use, px, py, grown, tol):
             gy = max(min(ay, by, cy) - y, y - max(ay, by, cy), 0.0)
             if gx > r + tol * scale or gy > r + tol * scale or np.hypot(gx, gy) >= best:
                 continue
-            d = _triangle_distance(x, y, ax, ay, bx, by, cx, cy)
+            d = _triangle_distance(x, y, ax, ay, bx, by, cx, cy, gx == 0 and gy == 0)
             best = min(best, d)
             # Past 1e150 m GEOS's squares overflow, and its distances with them: the verdict is this one's.
             band = tol * scale if scale < 1e150 else 0.0
@@ -304,11 +304,12 @@ def _reach(v, use, px, py, grown, tol):
 
 
 @jit
-def _triangle_distance(x, y, ax, ay, bx, by, cx, cy):
-    """Distance from (x, y) to the closed triangle a b c of either orientation, m (0 inside)."""
+def _triangle_distance(x, y, ax, ay, bx, by, cx, cy, in_box):
+    """Distance from (x, y) to the closed triangle a b c of either orientation, m (0 inside); ``in_box``: whether the
+    point lies in the triangle's bounding box."""
     edges = min(_segment_distance(x, y, ax, ay, bx, by), _segment_distance(x, y, bx, by, cx, cy),
                 _segment_distance(x, y, cx, cy, ax, ay))
-    if not (min(ax, bx, cx) <= x <= max(ax, bx, cx) and min(ay, by, cy) <= y <= max(ay, by, cy)):
+    if not in_box:
         return edges  # outside the box: a sliver's rounded signs could agree far along its line
     d1 = (bx - ax) * (y - ay) - (by - ay) * (x - ax)
     d2 = (cx - bx) * (y - by) - (cy - by) * (x - bx)

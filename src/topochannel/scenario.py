@@ -19,7 +19,7 @@ import numpy as np
 from .boundary import MAX_BOUNDARY_NODES, boundary_nodes, boundary_spacing
 from .config import is_finite_number
 from .errors import InvalidSceneError
-from .scene import DYNAMIC, STATIC, VIRTUAL, Ego, Scene, as_floats, as_point, as_positive
+from .scene import DYNAMIC, STATIC, VIRTUAL, Ego, Scene, as_floats, as_point, as_positive, read_only_state
 
 __all__ = ["Track", "Scenario", "SceneView", "FOOTPRINT_NODE_RADIUS"]
 
@@ -115,11 +115,7 @@ class Track:
                 arr.flags.writeable = False
             object.__setattr__(self, name, arr)
 
-    def __setstate__(self, state: dict) -> None:
-        for name in ("t", "xy", "yaw"):  # arrays come out of a pickle writeable
-            if state.get(name) is not None:
-                state[name].flags.writeable = False
-        self.__dict__.update(state)
+    __setstate__ = read_only_state  # arrays come out of a pickle writeable
 
     @property
     def is_box(self) -> bool:
