@@ -16,6 +16,7 @@ from topochannel.events import (
     quad_event_times,
     triangle_event_time,
 )
+from topochannel.errors import InvalidConfigError
 from topochannel.mesh import Mesh
 from topochannel.predicates import incircle
 
@@ -207,8 +208,9 @@ def test_incircle_polynomial_matches_direct_evaluation(vals, t):
 # B4 T3). Each "upright" triangle (B_k B_k+1 T_k) has circumcentre (2k + 1, 0.75) and radius 1.25. Q (node 9)
 # at (3, -3) lies across B1 B2 from channel triangle 2; Q2 (node 10) at (7, -3) lies across B3 B4 from channel
 # triangle 6. Q moving up at 1 m/s enters triangle 2's circle at y = -0.5, t = 2.5 s; Q2 at 2.5 m/s enters
-# triangle 6's at t = 1.0 s. Each moves on a vertical line that stays 2 m or more from every other
-# circumcentre.
+# triangle 6's at t = 1.0 s. Each moves on a vertical line 1 m from the centres (y = 1.25, radius 1.25) of the
+# two inverted triangles beside its own, across whose edges it does not lie: it enters their circles at y = 0.5
+# (Q at 3.5 s, Q2 at 1.4 s), which Algorithm 1 does not test and the all-nodes mode does.
 STRIP_IDS = [(0, 1, 5), (1, 6, 5), (1, 2, 6), (2, 7, 6), (2, 3, 7), (3, 8, 7), (3, 4, 8)]
 
 
@@ -427,3 +429,119 @@ def test_a_mesh_of_still_nodes_has_no_event_on_any_channel(n, spacing, width, of
     vel = np.zeros_like(mesh.points)
     for mode in ("exact", "sampled"):
         assert predict_event(mesh, np.array(walk), np.linspace(0.0, 8.0, len(walk)), vel, mode, 0.5) is None
+
+
+# --- the all-nodes mode: every node against each channel triangle's circle -----------------------------------
+# The strip with Q and Q2 still and a ceiling row C_k = (2k, 5), k = 0..4 (nodes 11-15), above its top row, and F
+# (node 16) far above at (4.6, 20) coming straight down at 5 m/s. F is no channel triangle's opposite vertex: the
+# ceiling row stands between. Its line x = 4.6 meets two channel circles: triangle 3's (B2 T2 T1), centre (4, 1.25)
+# and radius 1.25, which F enters at y = 1.25 + sqrt(1.25^2 - 0.6^2), and triangle 4's (centre (5, 0.75)) lower down.
+F_ENTERS_3 = (20.0 - (1.25 + math.sqrt(1.25 ** 2 - 0.6 ** 2))) / 5.0
+
+
+def _strip_with_a_far_node(f_speed=5.0):
+    pts = np.array([(2.0 * k, 0.0) for k in range(5)] + [(2.0 * k + 1, 2.0) for k in range(4)]
+                   + [(3.0, -3.0), (7.0, -3.0)] + [(2.0 * k, 5.0) for k in range(5)] + [(4.6, 20.0)])
+    mesh = Mesh(pts, np.zeros(len(pts)))
+    channel = np.array([mesh.find_triangle(ids) for ids in STRIP_IDS])
+    assert np.all(channel >= 0)
+    assert not np.isin(16, mesh.opposite[channel]).any()  # precondition: F is no channel triangle's neighbour
+    vel = np.zeros_like(pts)
+    vel[16] = (0.0, -f_speed)
+    return mesh, channel, vel
+
+
+def test_all_nodes_mode_sees_a_far_node_that_algorithm_1_cannot():
+    mesh, channel, vel = _strip_with_a_far_node()
+    etas = np.full(len(channel), 10.0)
+    assert predict_event(mesh, channel, etas, vel, "exact") is None
+    assert predict_event(mesh, channel, etas, vel, "sampled", 0.1) is None
+    ev = predict_event(mesh, channel, etas, vel, "all-nodes")
+    assert 3.5 < F_ENTERS_3 < 3.6
+    assert ev.index == 3 and ev.triangle == channel[3] and ev.vertex == 16
+    assert ev.time == pytest.approx(F_ENTERS_3, abs=1e-9)
+    # A window that closes before F arrives hides it; a slower F arrives after every window.
+    assert predict_event(mesh, channel, np.full(len(channel), 3.5), vel, "all-nodes") is None
+    mesh, channel, vel = _strip_with_a_far_node(f_speed=1.0)
+    assert predict_event(mesh, channel, etas, vel, "all-nodes") is None
+
+
+@pytest.mark.parametrize("etas, want", [(np.arange(7) * 2.0, (2, 9, 2.5)), (np.arange(7) * 1.0, (5, 10, 1.4)),
+                                        (np.r_[0.0, 1.3, 2.0, 3.0, 3.0, 1.3, 1.3], (6, 10, 1.0))])
+def test_all_nodes_mode_tests_the_nodes_beside_the_opposite_vertices(etas, want):
+    """Q enters triangle 2's circle at 2.5 s, before triangles 1 and 3's at 3.5 s; with windows of 1 s a
+    triangle, Q2 enters triangle 5's at 1.4 s (not its neighbour: Algorithm 1 gives triangle 6 at 1.0 s), and with
+    triangle 5's window closing at 1.3 s the event is Algorithm 1's."""
+    mesh, channel, vel = _strip()
+    ev = predict_event(mesh, channel, etas, vel, "all-nodes")
+    assert (ev.index, ev.vertex) == want[:2] and ev.time == pytest.approx(want[2], abs=1e-9)
+    assert predict_event(mesh, channel[2:], np.arange(5) * 2.0, _strip(q2_speed=0.0)[2], "all-nodes") is None
+
+
+def _walk(mesh: Mesh, rng, steps: int) -> np.ndarray:
+    walk = [int(rng.integers(mesh.n_triangles))]
+    for _ in range(steps):
+        nb = mesh.neighbors[walk[-1]]
+        nb = nb[(nb >= 0) & ~np.isin(nb, walk)]
+        if not len(nb):
+            break
+        walk.append(int(rng.choice(nb)))
+    return np.array(walk)
+
+
+@settings(derandomize=True, max_examples=120, deadline=None)
+@given(st.integers(6, 30), st.floats(0.0, 3.0), st.integers(0, 2**31 - 1))
+def test_all_nodes_event_is_when_a_channel_triangle_stops_being_delaunay(n, speed, seed):
+    """Random moving nodes and a channel through their mesh: before the all-nodes event no node is inside the
+    circle of any channel triangle up to its window's end (sampled finely, the ego's own triangle aside), just
+    after it the event's node is inside its triangle's; and Algorithm 1's event comes no sooner in channel order."""
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform(0.0, 20.0, (n, 2))
+    vel = rng.normal(0.0, 1.0, (n, 2)) * speed
+    mesh = Mesh(pts, np.zeros(n))
+    channel = _walk(mesh, rng, 10)
+    etas = np.sort(rng.uniform(0.0, 4.0, len(channel)))
+    p, v = mesh.points, np.zeros_like(mesh.points)
+    v[:n] = vel  # the corner nodes stay
+    ev = predict_event(mesh, channel, etas, v, "all-nodes")
+    # Every (triangle, node) quad without the kernel's pruning by distance gives the same event, to the bit.
+    want = None
+    for i in range(1, len(channel)):
+        tri = mesh.simplices[channel[i]]
+        others = np.setdiff1d(np.arange(len(p)), tri)
+        times = quad_event_times(mesh, np.tile(tri, (len(others), 1)), others, np.full(len(others), etas[i]), v,
+                                 "exact", mesh_quads=True)
+        if np.isfinite(times).any():
+            want = (i, int(others[np.argmin(times)]), float(times.min()))
+            break
+    assert want == (None if ev is None else (ev.index, ev.vertex, ev.time))
+    last = len(channel) if ev is None else ev.index + 1
+    for i in range(1, last):
+        tri = mesh.simplices[channel[i]]
+        others = np.setdiff1d(np.arange(len(p)), tri)
+        end = etas[i] if ev is None or i < ev.index else ev.time
+        for t in np.linspace(0.0, end, 41)[:-1] if i == last - 1 and ev is not None else np.linspace(0.0, end, 41):
+            at = p + v * t
+            a, b, c = at[tri]
+            scale = np.abs(at - a).max() ** 4 + 1e-300
+            assert np.all(incircle(a, b, c, at[others]) <= 1e-9 * scale)
+    if ev is not None:
+        tri = mesh.simplices[ev.triangle]
+        at = p + v * (ev.time + 1e-7 * max(ev.time, 1.0))
+        assert incircle(*at[tri], at[ev.vertex]) > 0
+        alg1 = predict_event(mesh, channel, etas, v, "exact")
+        assert alg1 is None or alg1.index > ev.index or (alg1.index == ev.index and alg1.time >= ev.time - 1e-12)
+
+
+def test_all_nodes_mode_of_one_triangle_and_the_modes_each_function_takes():
+    mesh, channel, vel = _strip_with_a_far_node()
+    assert triangle_event_time(mesh, int(channel[3]), 10.0, vel, "exact") == np.inf
+    assert triangle_event_time(mesh, int(channel[3]), 10.0, vel, "all-nodes") == pytest.approx(F_ENTERS_3, abs=1e-9)
+    tri, opp = mesh.simplices[channel[3]][None], np.array([16])
+    with pytest.raises(InvalidConfigError, match="'exact', 'sampled'"):
+        quad_event_times(mesh, tri, opp, np.array([10.0]), vel, "all-nodes")  # given quads: no nodes to choose
+    assert quad_event_times(mesh, tri, opp, np.array([10.0]), vel, "exact")[0] == pytest.approx(F_ENTERS_3)
+    with pytest.raises(InvalidConfigError, match="linear velocities"):
+        predict_event(mesh, channel, np.full(7, 10.0), None, "all-nodes")
+    with pytest.raises(InvalidConfigError, match="'exact', 'sampled', 'all-nodes'"):
+        predict_event(mesh, channel, np.full(7, 10.0), vel, "kinetic")

@@ -17,7 +17,7 @@ from .errors import InvalidConfigError, check_option
 __all__ = ["PlannerConfig", "check_methods", "configuration", "is_finite_number", "EVENT_MODES", "MESH_BACKENDS",
            "MESH_UPDATES", "METHODS", "PREDICTED_MESHES"]
 
-EVENT_MODES = ("exact", "sampled")
+EVENT_MODES = ("exact", "sampled", "all-nodes")
 MESH_UPDATES = ("auto", "kinetic", "rebuild")
 PREDICTED_MESHES = ("auto", "whole")
 MESH_BACKENDS = ("scipy", "incremental", "triangle")
@@ -133,7 +133,10 @@ class PlannerConfig:
     hops: int = 1
     """Rounds of motion transmission along mesh edges; 0 disables it."""
     event_mode: str = "exact"
-    """Topological event prediction: ``"exact"`` (first root of the in-circle polynomial) or ``"sampled"``."""
+    """Topological event prediction: ``"exact"`` (first root of the in-circle polynomial of each vertex opposite a
+    channel triangle, the paper's Algorithm 1), ``"sampled"`` (Algorithm 1 on a grid of :attr:`event_resolution`) or
+    ``"all-nodes"`` (first root over every node, not only the opposite vertices: the first time the triangle stops
+    being Delaunay, whichever node comes into its circle)."""
     event_resolution: float = 0.1
     """Time step of the sampled event mode, s."""
     max_segments: int = 8

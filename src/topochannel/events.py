@@ -2,11 +2,16 @@
 
 For each channel triangle after the ego's own, and each vertex opposite it across one of its edges, the event time
 is the first time in the triangle's window ``[0, eta]`` at which that vertex lies inside the circumcircle of the
-triangle's moving vertices. Two modes:
+triangle's moving vertices. Three modes:
 
 - ``sampled``: the in-circle test at times ``0, h, 2h, ... < eta`` (Algorithm 1 at resolution ``h``);
 - ``exact``: under linear motion the in-circle determinant is a polynomial of degree at most 4 in time; the event
-  is its first root after which it is positive.
+  is its first root after which it is positive;
+- ``all-nodes``: ``exact`` over every node, not only the opposite vertices. A triangle of a Delaunay mesh stays in
+  it exactly as long as no node enters its circle, so this is the first time the triangle stops being Delaunay,
+  whichever node comes in: one that lay beyond its neighbours at the mesh's time (a car crossing the channel from
+  afar) included, which Algorithm 1 cannot see. Nodes that cannot come within twice a bound of the moving
+  circle's radius of the triangle over its window are passed by without a polynomial.
 
 A mesh is exactly Delaunay at its time, so a vertex opposite one of its triangles is never inside that triangle's
 circle at time 0. The float constant term of a nearly co-circular quad's polynomial can still come out above 0 (the
@@ -23,14 +28,23 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._jit import jit
-from .certificates import _first_inside, _incircle_poly, first_inside_exact, incircle_polynomial, workspace
+from .certificates import (
+    _first_inside,
+    _first_inside_of,
+    _incircle_poly,
+    first_inside_exact,
+    incircle_polynomial,
+    workspace,
+)
 from .config import EVENT_MODES, MAX_EVENT_SAMPLES
 from .errors import InvalidConfigError, InvalidSceneError, check_option
 from .mesh import Mesh
 from .predicates import incircle
 
-__all__ = ["Event", "incircle_polynomial", "first_inside_exact", "first_inside_sampled", "predict_event",
-           "channel_quads", "quad_event_times", "triangle_event_time"]
+QUAD_MODES = ("exact", "sampled")  # the modes of given (triangle, vertex) quads
+
+__all__ = ["Event", "QUAD_MODES", "incircle_polynomial", "first_inside_exact", "first_inside_sampled",
+           "predict_event", "channel_quads", "quad_event_times", "triangle_event_time"]
 
 
 @dataclass(frozen=True)
@@ -146,17 +160,25 @@ def quad_event_times(mesh: Mesh, tri: np.ndarray, opp: np.ndarray, t_end: np.nda
     velocities : (M, 2) array, m/s, or None
         Linear velocities; required for the exact mode.
     mode : {"exact", "sampled"}
+        The quads are given, so the ``"all-nodes"`` mode of :func:`predict_event` (which chooses them) is not one.
     resolution : float, s
     positions_at : callable(t) -> (M, 2), optional
-        Positions for the sampled mode; default linear motion with ``velocities``.
+        Positions (m) at ``t`` s for the sampled mode; default linear motion with ``velocities``.
     mesh_quads : bool
         Whether each ``opp`` is opposite its triangle across an edge of ``mesh`` (and ``tri`` are mesh triangles):
         the quads are then Delaunay at time 0, and in the exact mode a constant term rounded above 0 is taken as 0.
+
+    Raises
+    ------
+    InvalidConfigError
+        For a mode that is not one of these, or the exact mode without velocities.
+    InvalidSceneError
+        Where the in-circle polynomials overflow.
     """
-    check_option("event_mode", mode, EVENT_MODES)
+    check_option("event_mode", mode, QUAD_MODES)
     if mode == "exact":
         if velocities is None:
-            raise ValueError("the exact event mode needs linear velocities")
+            raise InvalidConfigError("the exact event mode needs linear velocities")
         p, v = mesh.points, np.asarray(velocities, dtype=float)
         with np.errstate(over="ignore", invalid="ignore"):
             coef = incircle_polynomial(p[tri[:, 0]], v[tri[:, 0]], p[tri[:, 1]], v[tri[:, 1]],
@@ -175,7 +197,11 @@ def quad_event_times(mesh: Mesh, tri: np.ndarray, opp: np.ndarray, t_end: np.nda
 
 def triangle_event_time(mesh: Mesh, triangle: int, t_end: float, velocities: np.ndarray | None,
                         mode: str = "exact", resolution: float = 0.1) -> float:
-    """First event time of one mesh triangle in [0, t_end] over its opposite vertices, s; inf if none."""
+    """First event time of one mesh triangle in [0, t_end] over its opposite vertices (over every node in the
+    ``"all-nodes"`` mode), s; inf if none."""
+    if mode == "all-nodes":
+        ev = predict_event(mesh, np.array([triangle, triangle]), np.array([0.0, float(t_end)]), velocities, mode)
+        return float("inf") if ev is None else ev.time
     opp = mesh.opposite[triangle]
     opp = opp[opp >= 0]
     if len(opp) == 0:
@@ -200,22 +226,42 @@ def predict_event(mesh: Mesh, triangles: np.ndarray, etas: np.ndarray, velocitie
     etas : (K,) array, s
         Ego arrival time at each triangle's dual node.
     velocities : (M, 2) array, m/s, or None
-        Node velocities under linear motion (required for the exact mode).
-    mode : {"exact", "sampled"}
+        Node velocities under linear motion (required for the exact and all-nodes modes).
+    mode : {"exact", "sampled", "all-nodes"}
+        ``"all-nodes"`` tests every node against each channel triangle's circle, not only the vertices opposite
+        it: its event is the first time the triangle stops being Delaunay (exact roots, as ``"exact"``).
     resolution : float, s
         Time step of the sampled mode.
     positions_at : callable(t) -> (M, 2), optional
-        Positions for the sampled mode; default linear motion with ``velocities``.
+        Positions (m) at ``t`` s for the sampled mode; default linear motion with ``velocities``.
 
     Returns
     -------
     Event or None when no channel triangle sees an event in its window.
+
+    Raises
+    ------
+    InvalidConfigError
+        For a mode that is not one of :data:`topochannel.config.EVENT_MODES`, or the exact or all-nodes mode
+        without velocities (or with ``positions_at``, which only the sampled mode reads).
+    InvalidSceneError
+        Where the in-circle polynomials overflow.
     """
     triangles = np.asarray(triangles, dtype=np.intp)
     check_option("event_mode", mode, EVENT_MODES)
+    if mode == "all-nodes":
+        if velocities is None or positions_at is not None:
+            raise InvalidConfigError("the all-nodes event mode needs linear velocities, not positions_at")
+        if len(triangles) < 2:
+            return None
+        m, node, t, finite = _first_channel_departure(mesh.points, np.ascontiguousarray(velocities, dtype=float),
+                                                      mesh.simplices[triangles], np.asarray(etas, dtype=float))
+        if not finite:
+            _check_finite(np.array([np.nan]))
+        return None if m < 0 else Event(float(t), int(m), int(triangles[m]), int(node))
     if mode == "exact" and positions_at is None:
         if velocities is None:
-            raise ValueError("the exact event mode needs linear velocities")
+            raise InvalidConfigError("the exact event mode needs linear velocities")
         if len(triangles) < 2:
             return None
         tri = mesh.simplices[triangles]
@@ -275,4 +321,77 @@ def _first_channel_event(p, v, tri, opp, etas):
                 best, slot = t, i
         if slot >= 0:
             return m, slot, best, True
+    return -1, -1, np.inf, True
+
+
+@jit
+def _circle_reach(ax, ay, avx, avy, bx, by, bvx, bvy, cx, cy, cvx, cvy, t_end):
+    """Twice an upper bound of the circumradius of the moving triangle abc (counter-clockwise at 0) over [0,
+    t_end], m: the product of its sides' longest lengths over twice its least doubled area (sides are linear in
+    time, so each is longest at an end; the doubled area is a quadratic); inf where the area may reach 0."""
+    uxa, uya, uxv, uyv = bx - ax, by - ay, bvx - avx, bvy - avy  # b - a
+    wxa, wya, wxv, wyv = cx - ax, cy - ay, cvx - avx, cvy - avy  # c - a
+    q0 = uxa * wya - uya * wxa
+    q1 = (uxa * wyv + uxv * wya) - (uya * wxv + uyv * wxa)
+    q2 = uxv * wyv - uyv * wxv
+    low = min(q0, q0 + q1 * t_end + q2 * t_end * t_end)
+    if q2 > 0:
+        s = -q1 / (2.0 * q2)
+        if 0.0 < s < t_end:
+            low = min(low, q0 + q1 * s + q2 * s * s)
+    if not low > 0:
+        return np.inf
+    ab = max(np.hypot(uxa, uya), np.hypot(uxa + uxv * t_end, uya + uyv * t_end))
+    ac = max(np.hypot(wxa, wya), np.hypot(wxa + wxv * t_end, wya + wyv * t_end))
+    bc = max(np.hypot(cx - bx, cy - by), np.hypot(cx - bx + (cvx - bvx) * t_end, cy - by + (cvy - bvy) * t_end))
+    return ab * ac * bc / low * (1.0 + 1e-9)  # R = ab ac bc / (2 doubled area); twice it, with room for rounding
+
+
+@jit
+def _closest_approach(x0, y0, vx, vy, t_end):
+    """The least length of ``(x0 + vx t, y0 + vy t)`` over [0, t_end], m."""
+    vv = vx * vx + vy * vy
+    t = 0.0 if vv == 0 else min(max(-(x0 * vx + y0 * vy) / vv, 0.0), t_end)
+    return np.hypot(x0 + vx * t, y0 + vy * t)
+
+
+@jit
+def _first_channel_departure(p, v, tri, etas):
+    """The all-nodes event mode, compiled: channel triangles in order (the ego's own skipped), each against every
+    node, stopping at the first triangle that some node enters before the ego arrives: the first time the
+    triangle stops being Delaunay, whichever node it is.
+
+    A node that stays farther from the triangle's first vertex than twice the bound of :func:`_circle_reach` over
+    the window cannot enter the circle and is passed by. Returns (m, node, time, whether every polynomial was
+    finite); m = -1 for no event.
+    """
+    coef = np.empty(5)
+    ws = workspace()
+    n = p.shape[0]
+    for m in range(1, tri.shape[0]):
+        t_end = etas[m]
+        if not t_end >= 0:
+            continue
+        a, b, c = tri[m, 0], tri[m, 1], tri[m, 2]
+        ax, ay, avx, avy = p[a, 0], p[a, 1], v[a, 0], v[a, 1]
+        bx, by, bvx, bvy = p[b, 0], p[b, 1], v[b, 0], v[b, 1]
+        cx, cy, cvx, cvy = p[c, 0], p[c, 1], v[c, 0], v[c, 1]
+        reach = _circle_reach(ax, ay, avx, avy, bx, by, bvx, bvy, cx, cy, cvx, cvy, t_end)
+        best, node = np.inf, -1
+        for d in range(n):
+            if d == a or d == b or d == c:
+                continue
+            dx, dy, dvx, dvy = p[d, 0], p[d, 1], v[d, 0], v[d, 1]
+            if _closest_approach(dx - ax, dy - ay, dvx - avx, dvy - avy, t_end) > reach:
+                continue
+            c0, c1, c2, c3, c4 = _incircle_poly(ax, ay, avx, avy, bx, by, bvx, bvy, cx, cy, cvx, cvy,
+                                                dx, dy, dvx, dvy)
+            if not (np.isfinite(c0) and np.isfinite(c1) and np.isfinite(c2) and np.isfinite(c3)
+                    and np.isfinite(c4)):
+                return -1, -1, np.inf, False
+            t = _first_inside_of(_at_most_zero(c0), c1, c2, c3, c4, t_end, coef, ws)
+            if t < best:
+                best, node = t, d
+        if node >= 0:
+            return m, node, best, True
     return -1, -1, np.inf, True
