@@ -217,6 +217,12 @@ def test_dask_local_cluster_gives_the_same_figures(tmp_path, scenarios, serial):
     assert np.all([g.latency.size == 8 for g in res.logs])
 
 
+def test_a_scheduler_address_that_is_none_is_refused_by_name(tmp_path, scenarios):
+    pytest.importorskip("distributed", reason="dask.distributed is not installed (extra 'dask')")
+    with pytest.raises(InvalidConfigError, match="scheduler 'bogus': cannot connect"):  # was dask's ValueError
+        run_benchmark(scenarios, ["astar"], out=tmp_path, scheduler="bogus", progress=False, chart=False)
+
+
 def test_each_process_warms_up_once_per_method_before_its_first_timed_cycle(monkeypatch):
     from topochannel.bench import runner
 

@@ -9,6 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from topochannel.errors import InvalidConfigError
 from topochannel.events import (
     first_inside_exact,
     incircle_polynomial,
@@ -16,7 +17,6 @@ from topochannel.events import (
     quad_event_times,
     triangle_event_time,
 )
-from topochannel.errors import InvalidConfigError
 from topochannel.mesh import Mesh
 from topochannel.predicates import incircle
 

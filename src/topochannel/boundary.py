@@ -25,6 +25,16 @@ def boundary_spacing(ego_radius: float, padding: float, node_radius: float = 0.0
     ----------
     ego_radius, padding, node_radius : float, m
     factor : float in (0, 1)
+
+    Returns
+    -------
+    float, m
+
+    Raises
+    ------
+    InvalidSceneError
+        Naming the argument: a size that is negative or not a finite number, a factor outside (0, 1), or sizes whose
+        sum is 0 (every portal would be passable) or overflows.
     """
     sizes = [as_positive(v, name, strict=False) for v, name in
              ((ego_radius, "ego_radius"), (padding, "padding"), (node_radius, "node_radius"))]
@@ -38,7 +48,8 @@ def boundary_spacing(ego_radius: float, padding: float, node_radius: float = 0.0
     return factor * limit
 
 
-def boundary_nodes(lines: Sequence, spacing: float, closed: bool | Sequence[bool] | None = None):
+def boundary_nodes(lines: Sequence, spacing: float, closed: bool | Sequence[bool] | None = None
+                   ) -> tuple[np.ndarray, np.ndarray]:
     """Place nodes along boundary polylines or polygon rings.
 
     Each segment of a line is divided into equal pieces no longer than ``spacing``. A line whose first and last
@@ -58,6 +69,13 @@ def boundary_nodes(lines: Sequence, spacing: float, closed: bool | Sequence[bool
         At most :data:`MAX_BOUNDARY_NODES`; more raise :class:`InvalidSceneError`.
     walls : (W, 2) ndarray of int
         Index pairs (into ``positions``) of consecutive nodes on a line.
+
+    Raises
+    ------
+    InvalidSceneError
+        Naming the argument: a spacing that is not a positive finite number, lines that are not a sequence of
+        polylines of finite points, ``closed`` not one bool per line, or more than :data:`MAX_BOUNDARY_NODES`
+        nodes.
     """
     spacing = as_positive(spacing, "spacing", strict=True)
     if isinstance(lines, (str, bytes)) or not isinstance(lines, (Sequence, np.ndarray)):
@@ -123,7 +141,17 @@ def add_boundaries(scene: Scene, lines: Sequence, spacing: float, radius: float 
     closed : see :func:`boundary_nodes`
 
     The new scene's motion is linear: ``scene``'s linear velocities (those of its motion model), the virtual nodes
-    still. A scene whose motion model is not linear cannot be extended and raises :class:`InvalidSceneError`.
+    still.
+
+    Returns
+    -------
+    Scene
+
+    Raises
+    ------
+    InvalidSceneError
+        For a ``scene`` that is not a Scene or whose motion model is not linear (it cannot be extended), a
+        negative radius, or any of :func:`boundary_nodes`' reasons.
     """
     if not isinstance(scene, Scene):
         raise InvalidSceneError("scene", f"must be a Scene, got {type(scene).__name__}")

@@ -87,10 +87,13 @@ class PlanStatus(str, Enum):
 
     @property
     def ok(self) -> bool:
+        """Whether a plan of this status has a path the ego can drive now: success or a partial result."""
         return self not in _FAILURES
 
     @property
     def partial(self) -> bool:
+        """Whether this is a partial result: a path to drive now that stops short of the goal or of the sequence
+        (``max_segments``, ``horizon``, ``stalled``, ...)."""
         return self.ok and self is not PlanStatus.SUCCESS
 
 
@@ -155,6 +158,25 @@ class Segment:
 
 @dataclass
 class SequenceResult:
+    """What :func:`channel_sequence` returns, before the funnel: the planner's :class:`~topochannel.Plan` is made
+    from it.
+
+    Attributes
+    ----------
+    segments : list of Segment
+        In time order; empty on failure.
+    status : PlanStatus
+    reason : str
+    expansions : int
+        Search expansions over every search made.
+    meshes : int
+        Predicted meshes made.
+    timings : dict of str to float, s
+        Time per stage, as :attr:`topochannel.Plan.timings`.
+    predicted : list of (float, Mesh)
+        Every predicted mesh made, with its time in s.
+    """
+
     segments: list[Segment]
     status: PlanStatus
     reason: str

@@ -8,7 +8,9 @@ import inspect
 import math
 import numbers
 import textwrap
+from collections.abc import Iterable
 from dataclasses import MISSING, asdict, dataclass, fields, replace
+from typing import Any
 
 import numpy as np
 
@@ -189,7 +191,7 @@ class PlannerConfig:
     1e6."""
 
     @classmethod
-    def from_strings(cls, items, flag: str = "--planner") -> PlannerConfig:
+    def from_strings(cls, items: Iterable[str] | None, flag: str = "--planner") -> PlannerConfig:
         """The default configuration with fields set from ``KEY=VALUE`` strings (numbers, or strings for the option
         fields), as command lines give them; ``flag`` names the option in error messages.
 
@@ -273,7 +275,7 @@ class PlannerConfig:
                 f"{MAX_EVENT_SAMPLES} sample times per event test; take a coarser resolution, a shorter horizon "
                 "or event_mode='exact'")
 
-    def replace(self, **changes) -> PlannerConfig:
+    def replace(self, **changes: Any) -> PlannerConfig:
         """Return a copy with ``changes`` applied (validated again)."""
         return replace(self, **changes)
 

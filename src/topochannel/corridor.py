@@ -19,8 +19,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._jit import jit
 from .channel import Segment
@@ -28,6 +30,9 @@ from .config import is_finite_number
 from .errors import QueryError
 from .predicates import orient2d
 from .scene import read_only_state
+
+if TYPE_CHECKING:  # imported where used: shapely costs an import a planner need not pay
+    import shapely
 
 __all__ = ["Corridor", "segment_corridor", "segment_portals", "check_time", "MAX_QUAD_SEGS"]
 
@@ -156,7 +161,7 @@ class Corridor:
         b[flat] = -1.0
         return n, b
 
-    def contains(self, points, tol: float = 1e-9) -> np.ndarray:
+    def contains(self, points: ArrayLike, tol: float = 1e-9) -> np.ndarray:
         """Whether each point lies in one of the triangles, each half-plane loosened by ``tol`` m, (M,) bool (a flat
         triangle holds none).
 
@@ -164,6 +169,11 @@ class Corridor:
         ----------
         points : (M, 2) or (2,) array_like, m
         tol : float, m
+
+        Raises
+        ------
+        QueryError
+            For points that are not (M, 2) finite numbers, or a tolerance that is not a finite number >= 0.
         """
         try:
             p = np.atleast_2d(np.asarray(points, dtype=float))
@@ -180,7 +190,7 @@ class Corridor:
         inside = (np.einsum("kij,mj->mki", A, p) - b[None] <= tol).all(axis=2)
         return (inside & (self._turn != 0)[None]).any(axis=1)  # however loose the tolerance, a flat one holds none
 
-    def polygon(self):
+    def polygon(self) -> shapely.Geometry:
         """The union of the triangles as a shapely geometry (a Polygon where the triangles are upright, each
         sharing an edge with the next; flat ones, which hold no point, are left out, and where all are, it is
         empty)."""
@@ -208,6 +218,11 @@ class Corridor:
             Node ids, increasing.
         centres : (D, 2) ndarray, m
         radii : (D,) ndarray, m
+
+        Raises
+        ------
+        QueryError
+            For a clearance that is not a finite number >= 0.
             Each node's radius plus ``clearance``.
         """
         import shapely
@@ -242,7 +257,7 @@ class Corridor:
         near = near[sure > 0]
         return near, self.node_points[near], grown[near]
 
-    def free_space(self, clearance: float, quad_segs: int = 16):
+    def free_space(self, clearance: float, quad_segs: int = 16) -> shapely.Geometry:
         """Where the ego's centre may be at ``t``: the corridor less the disc of every node that reaches into it
         (:meth:`discs`), grown by ``clearance``.
 
@@ -252,6 +267,16 @@ class Corridor:
             The ego's radius plus its safety padding.
         quad_segs : int
             Segments per quarter circle of each disc (the discs' polygons lie inside the circles).
+
+        Returns
+        -------
+        shapely Polygon or MultiPolygon (empty where nothing is left), m
+
+        Raises
+        ------
+        QueryError
+            For a clearance that is not a finite number >= 0, or ``quad_segs`` not a whole number from 1 to
+            :data:`MAX_QUAD_SEGS`.
         """
         import shapely
 

@@ -318,6 +318,15 @@ class Mesh:
         A Delaunay triangulation of ``points`` made elsewhere (:meth:`moved` passes its own), counter-clockwise:
         checked (a MeshError says what keeps it from being a triangulation of all the points) and settled as a
         backend's is, without calling the backend.
+
+    Raises
+    ------
+    MeshError
+        For points or radii that are not finite numbers of the right shapes, negative radii, fewer than three
+        points, coinciding points, walls that name no node, a triangulation that is not one of the points, or
+        the ``"triangle"`` backend without its package.
+    InvalidConfigError
+        For a backend that is none of :data:`topochannel.config.MESH_BACKENDS`.
     """
 
     def __init__(self, points: np.ndarray, radii: np.ndarray, walls: np.ndarray | None = None,
@@ -498,6 +507,7 @@ class Mesh:
 
     @property
     def n_triangles(self) -> int:
+        """The number of triangles, T."""
         return self.simplices.shape[0]
 
     def locate(self, points) -> np.ndarray:

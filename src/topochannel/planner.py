@@ -6,6 +6,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .channel import PlanStatus, Segment, SequenceResult, channel_sequence, polyline_point, single_channel
 from .config import METHODS, PlannerConfig
@@ -95,7 +96,13 @@ class Plan:
         return self.status.ok
 
     def raise_for_status(self) -> Plan:
-        """Return the plan if it is usable, else raise :class:`PlanningError` with its status and reason."""
+        """Return the plan if it is usable (:attr:`ok`).
+
+        Raises
+        ------
+        PlanningError
+            With the plan's status and reason, where it has no path to drive now.
+        """
         if not self.ok:
             raise PlanningError(self.status.value, self.reason)
         return self
@@ -129,7 +136,7 @@ class Plan:
         starts = np.array([s.t_start for s in self.segments])
         return int(np.searchsorted(starts, t, side="right")) - 1
 
-    def reference_at(self, t) -> np.ndarray:
+    def reference_at(self, t: float | ArrayLike) -> np.ndarray:
         """Where the ego is to be at ``t`` s after the present, for a local planner that tracks the path in time.
 
         Segment ``j`` holds from ``t_start`` to ``t_end``, the times the method estimates the ego along the channel's
@@ -241,7 +248,7 @@ def plan_points(scene: Scene, config: PlannerConfig) -> np.ndarray:
     return np.vstack([scene.positions, corner_nodes(np.concatenate([lo, hi]), config.corner_margin)])
 
 
-def plan(scene: Scene, ego: Ego, goal, method: str = "channel-sequence", config: PlannerConfig | None = None,
+def plan(scene: Scene, ego: Ego, goal: ArrayLike, method: str = "channel-sequence", config: PlannerConfig | None = None,
          previous: Plan | None = None) -> Plan:
     """Plan from the ego's position to ``goal`` through the scene.
 

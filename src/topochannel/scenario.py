@@ -119,6 +119,7 @@ class Track:
 
     @property
     def is_box(self) -> bool:
+        """Whether the object is a box (``length`` and ``width`` given) rather than a disc."""
         return self.length is not None
 
     def present(self, t: float) -> bool:

@@ -11,6 +11,7 @@ from collections.abc import Sequence
 from functools import cached_property
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import InvalidSceneError
 
@@ -235,15 +236,15 @@ class Scene:
 
     def __init__(
         self,
-        positions,
-        velocities,
-        radii,
+        positions: ArrayLike,
+        velocities: ArrayLike,
+        radii: ArrayLike,
         kinds: Sequence[str] | np.ndarray,
         *,
         area: Sequence[float] | None = None,
-        walls=None,
+        walls: ArrayLike | None = None,
         motion: MotionModel | None = None,
-    ):
+    ) -> None:
         pos = as_points(positions, "positions")
         n = pos.shape[0]
         if n < 1:
@@ -350,14 +351,20 @@ class Scene:
         """Node positions (N, 2), m, at ``t`` s after the present, by the scene's motion model."""
         return self.motion.positions_at(t)
 
-    def contains(self, point) -> bool:
-        """Whether ``point`` lies in the working area (boundary included)."""
+    def contains(self, point: ArrayLike) -> bool:
+        """Whether ``point`` (2,), m, lies in the working area (boundary included)."""
         x, y = point
         a = self.area
         return bool(a[0] <= x <= a[2] and a[1] <= y <= a[3])
 
-    def check_point(self, point, field: str) -> np.ndarray:
-        """Validate a start or goal point: finite and inside the working area."""
+    def check_point(self, point: ArrayLike, field: str) -> np.ndarray:
+        """Validate a start or goal point (2,), m: finite and inside the working area; returned as floats.
+
+        Raises
+        ------
+        InvalidSceneError
+            Naming ``field``, for a point that is not two finite numbers or lies outside the area.
+        """
         p = as_point(point, field)
         if not self.contains(p):
             raise InvalidSceneError(field, f"{p.tolist()} lies outside the working area {self.area.tolist()}")
@@ -392,7 +399,7 @@ class Ego:
         for name, value in state.items():  # through the setters: the position read-only again
             setattr(self, name, value)
 
-    def __init__(self, position, speed: float, radius: float):
+    def __init__(self, position: ArrayLike, speed: float, radius: float) -> None:
         self.position = position
         self.speed = speed
         self.radius = radius
@@ -404,7 +411,7 @@ class Ego:
         return self._position
 
     @position.setter
-    def position(self, value) -> None:
+    def position(self, value: ArrayLike) -> None:
         p = as_point(value, "ego.position")
         p.flags.writeable = False
         self._position = p
@@ -415,7 +422,7 @@ class Ego:
         return self._speed
 
     @speed.setter
-    def speed(self, value) -> None:
+    def speed(self, value: float) -> None:
         self._speed = as_positive(value, "ego.speed", strict=True)
 
     @property
@@ -424,7 +431,7 @@ class Ego:
         return self._radius
 
     @radius.setter
-    def radius(self, value) -> None:
+    def radius(self, value: float) -> None:
         self._radius = as_positive(value, "ego.radius", strict=False)
 
     def __repr__(self) -> str:

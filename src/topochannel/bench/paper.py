@@ -1,5 +1,5 @@
-"""The paper's reported results (its figure of results, as ``docs/method.md`` gives it in text); rates as
-fractions, times in s."""
+"""The paper's reported results (its figure of results, as the method notes, ``../shared/docs/method.md``, give
+it in text); rates as fractions, times in s."""
 
 from __future__ import annotations
 

@@ -40,7 +40,7 @@ from ..sim.simulator import RecordError
 from ..synthetic import synthetic_scenario
 from .report import CSV_FIELDS, csv_row, json_safe, markdown_table
 
-__all__ = ["run_benchmark", "BenchResult", "BenchOutputError", "BenchRunError"]
+__all__ = ["run_benchmark", "warm_up", "BenchResult", "BenchOutputError", "BenchRunError"]
 
 
 class BenchOutputError(TopochannelError):
@@ -351,7 +351,7 @@ def _run_dask(address: str, todo: list, cfg: PlannerConfig, sim: SimConfig, keep
         raise InvalidConfigError("--scheduler needs dask.distributed: pip install 'topochannel[dask]'") from None
     try:
         client = Client(address, timeout=30)
-    except (OSError, TimeoutError) as exc:
+    except (OSError, TimeoutError, ValueError) as exc:  # ValueError: an address that is none (no port, ...)
         raise InvalidConfigError(f"scheduler {address!r}: cannot connect ({exc})") from None
     with client:
         futures = [client.submit(_run_one, s, m, cfg, sim, pure=False) for s, m in todo]

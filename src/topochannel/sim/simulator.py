@@ -135,6 +135,7 @@ class RunLog:
 
     @property
     def completed(self) -> bool:
+        """Whether the ego reached the goal within the time limit."""
         return self.status == RunStatus.REACHED.value
 
     @property
