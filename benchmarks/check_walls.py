@@ -4,9 +4,11 @@ Usage::
 
     python benchmarks/check_walls.py [--seeds 0-39] [--methods channel-sequence,timed-astar,astar]
                                      [--data-root DIR] [--sets synthetic,nuscenes,ethucy,citr] [--samples 9]
+                                     [--planner KEY=VALUE ...]
 
 Every scenario of each set (the synthetic ones of ``--seeds``; nuScenes, ETH/UCY and CITR where the data root holds
-them) is run in closed loop by each method (``topochannel.sim.simulate``, default configurations). Three figures:
+them) is run in closed loop by each method (``topochannel.sim.simulate``, the default configuration but for
+``--planner``). Three figures:
 
 - ``scenes``: the cycles whose present scene has two walls that meet away from their nodes (not sharing a node,
   yet sharing a point: crossing, touching or overlapping). The planner takes walls as given and does not refuse
@@ -103,7 +105,7 @@ def reference_crosses(p: tc.Plan, samples: int) -> bool:
     return False
 
 
-def check(scenario: tc.Scenario, method: str, scenes: bool, samples: int) -> dict:
+def check(scenario: tc.Scenario, method: str, scenes: bool, samples: int, cfg: tc.PlannerConfig) -> dict:
     """The counts for one closed-loop run (``scenes`` only if asked), with its cycles and its plans with a path."""
     out = {"cycles": 0, "scenes": 0, "plans": 0, "paths": 0, "steps": 0}
 
@@ -117,7 +119,7 @@ def check(scenario: tc.Scenario, method: str, scenes: bool, samples: int) -> dic
         out["plans"] += 1
         out["paths"] += reference_crosses(p, samples)
 
-    log = simulate(scenario, method, observer=observer)
+    log = simulate(scenario, method, cfg, observer=observer)
     for t, p, q in zip(log.times[:-1], log.ego[:-1], log.ego[1:]):
         scene = scenario.scene_at(float(t), p).scene
         w = scene.walls
@@ -133,8 +135,11 @@ def main() -> None:
     ap.add_argument("--data-root", help="folder with nuscenes/, ethucy/, citr/ (default: as the CLI finds it)")
     ap.add_argument("--sets", default="synthetic," + ",".join(DATASETS))
     ap.add_argument("--samples", type=int, default=9, help="reference times per segment window")
+    ap.add_argument("--planner", action="append", metavar="KEY=VALUE",
+                    help="a PlannerConfig field, e.g. --planner event_mode=all-nodes (repeatable)")
     args = ap.parse_args()
     methods = check_methods(args.methods)
+    cfg = tc.PlannerConfig.from_strings(args.planner)
     sources = []
     for name in args.sets.split(","):
         if name == "synthetic":
@@ -151,7 +156,7 @@ def main() -> None:
             tot = {"cycles": 0, "scenes": 0, "plans": 0, "paths": 0, "steps": 0}
             first = method == methods[0]  # the scenes differ between methods only by the ego's position
             for sc in tqdm(scenarios, desc=f"{name} {method}", leave=False, disable=None):
-                for k, v in check(sc, method, first, args.samples).items():
+                for k, v in check(sc, method, first, args.samples, cfg).items():
                     tot[k] += v
             scenes = f"{tot['scenes']:>7}" if first else f"{'':>7}"
             print(f"{name:<10} {method:<17} {len(scenarios):>5} {tot['cycles']:>7} {scenes} {tot['plans']:>7} "

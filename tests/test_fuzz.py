@@ -103,7 +103,7 @@ def scenes(draw):
 
 
 @FUZZ
-@given(scenes(), METHODS, st.sampled_from(["exact", "sampled"]), st.integers(1, 400), st.integers(1, 4),
+@given(scenes(), METHODS, st.sampled_from(tc.config.EVENT_MODES), st.integers(1, 400), st.integers(1, 4),
        st.sampled_from([0.5, 5.0, 30.0]), st.sampled_from(["scipy", "incremental"]))
 def test_random_scenes_plan_or_raise_library_errors(params, method, mode, max_expansions, max_segments, horizon,
                                                     backend):

@@ -31,7 +31,7 @@ def random_scene(seed: int, n: int, max_speed: float) -> tc.Scene:
 
 scenes = st.tuples(st.integers(0, 10**6), st.integers(0, 16), st.sampled_from([0.5, 1.0, 1.5]))
 methods = st.sampled_from(["channel-sequence", "channel-sequence", "timed-astar", "astar"])
-modes = st.sampled_from(["exact", "sampled"])
+modes = st.sampled_from(tc.config.EVENT_MODES)
 SETTINGS = settings(derandomize=True, max_examples=40, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow])
 
