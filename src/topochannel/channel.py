@@ -512,7 +512,26 @@ def _well_inside(mesh: Mesh, tri: int, q: np.ndarray) -> bool:
 
 def single_channel(mesh: Mesh, start: np.ndarray, goal: np.ndarray, speed: float, ego_radius: float,
                    strategy: Strategy, cfg: PlannerConfig, timings: dict | None = None) -> SequenceResult:
-    """One channel on the present mesh, as the A* and Timed A* baselines plan: a single segment."""
+    """One channel on the present mesh, as the A* and Timed A* baselines plan: a single segment.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    start, goal : (2,) array, m
+    speed : float, m/s
+        The ego's, for the segment's window (its arrival at the goal along the dual nodes).
+    ego_radius : float, m
+    strategy : Strategy
+        Distance (A*) or time (Timed A*) costs and portal tests.
+    cfg : PlannerConfig
+    timings : dict, optional
+        Stage times in s are added to it.
+
+    Returns
+    -------
+    SequenceResult
+        One segment, or none with the failure's status and reason.
+    """
     res = SequenceResult([], PlanStatus.SUCCESS, "", meshes=1, timings={} if timings is None else timings)
     clock = _Clock(res.timings)
     start_tri, goal_tri = (int(v) for v in mesh.locate(np.vstack([start, goal])))

@@ -626,8 +626,21 @@ class Mesh:
     def clear_points(self, tris, target, clearance_extra: float, points: np.ndarray | None = None) -> np.ndarray:
         """Nearest points of triangles ``tris`` to ``target`` kept clear of each vertex's disc.
 
-        The clearance from vertex ``v`` is ``radii[v] + clearance_extra``. See
-        :func:`topochannel.geometry.nearest_clear_points`; NaN rows where no clear point exists.
+        The clearance from vertex ``v`` is ``radii[v] + clearance_extra`` (m). See
+        :func:`topochannel.geometry.nearest_clear_points`.
+
+        Parameters
+        ----------
+        tris : (K,) int array_like
+        target : (2,) or (K, 2) array_like, m
+        clearance_extra : float, m
+        points : (M, 2) array, m, optional
+            Vertex positions to use instead of the mesh's (a later time's).
+
+        Returns
+        -------
+        (K, 2) ndarray, m
+            NaN rows where no clear point exists.
         """
         tris = np.asarray(tris, dtype=np.intp)
         clr = self.radii[self.simplices[tris]] + clearance_extra
@@ -636,8 +649,9 @@ class Mesh:
     def dual_positions(self, goal, clearance_extra: float) -> np.ndarray:
         """Dual-node positions by the Target Attraction Principle, (T, 2) in m.
 
-        Each triangle's dual node is its point nearest to ``goal`` that keeps ``radius + clearance_extra`` from every
-        vertex (the goal itself when it lies inside and clear); the centroid where no such point exists.
+        Each triangle's dual node is its point nearest to ``goal`` (2,), m, that keeps ``radius + clearance_extra``
+        (m) from every vertex (the goal itself when it lies inside and clear); the centroid where no such point
+        exists.
         """
         return dual_points(self.triangle_points(), self.radii[self.simplices] + clearance_extra, goal)
 

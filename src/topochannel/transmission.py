@@ -43,7 +43,7 @@ def projected_velocities(p_i: np.ndarray, p_j: np.ndarray, v_i: np.ndarray, alph
     p_i, p_j : (K, 2) array, m
     v_i : (K, 2) array, m/s
     alpha : float, m
-    beta : float
+    beta : float, dimensionless
     """
     p_i, p_j, v_i = np.broadcast_arrays(*(np.asarray(a, dtype=float).reshape(-1, 2) for a in (p_i, p_j, v_i)))
     k = len(p_i)
@@ -80,7 +80,7 @@ def transmit(points: np.ndarray, velocities: np.ndarray, edges: np.ndarray, alph
     edges : (E, 2) int array
         Mesh edges; each carries motion both ways.
     alpha : float, m
-    beta : float
+    beta : float, dimensionless
     hops : int
         Rounds; in round h the velocities after round h - 1 are the sources.
     can_receive : (M,) bool array, optional

@@ -244,8 +244,9 @@ def simulate(scenario: Scenario, method: str = "channel-sequence", config: Plann
     config : PlannerConfig, optional
     sim : SimConfig, optional
     observer : callable(cycle, t, ego_position, plan), optional
-        Called after every cycle's planning, before the ego moves, with the plan (None where the planner raised):
-        for pictures and diagnostics that need more than the log keeps.
+        Called after every cycle's planning, before the ego moves, with the cycle's index, its time ``t`` in s, the
+        ego's position (2,) in m and the plan (None where the planner raised): for pictures and diagnostics that
+        need more than the log keeps.
 
     Returns
     -------
