@@ -489,15 +489,28 @@ def _walk(mesh: Mesh, rng, steps: int) -> np.ndarray:
     return np.array(walk)
 
 
+def _every_quad_event(mesh: Mesh, channel: np.ndarray, etas: np.ndarray, v: np.ndarray):
+    """The all-nodes event found by testing every (channel triangle, node) quad with the vectorised exact mode:
+    (index, node, time) of the first triangle in channel order with an entry, the lowest node of the earliest."""
+    for i in range(1, len(channel)):
+        tri = mesh.simplices[channel[i]]
+        others = np.setdiff1d(np.arange(len(mesh.points)), tri)
+        times = quad_event_times(mesh, np.tile(tri, (len(others), 1)), others, np.full(len(others), etas[i]), v,
+                                 "exact", mesh_quads=True)
+        if np.isfinite(times).any():
+            return i, int(others[np.argmin(times)]), float(times.min())
+    return None
+
+
 @settings(derandomize=True, max_examples=120, deadline=None)
 @given(st.integers(6, 30), st.floats(0.0, 3.0), st.integers(0, 2**31 - 1))
 def test_all_nodes_event_is_when_a_channel_triangle_stops_being_delaunay(n, speed, seed):
-    """Random moving nodes and a channel through their mesh: before the all-nodes event no node is inside the
+    """Random nodes, some still, and a channel through their mesh: before the all-nodes event no node is inside the
     circle of any channel triangle up to its window's end (sampled finely, the ego's own triangle aside), just
     after it the event's node is inside its triangle's; and Algorithm 1's event comes no sooner in channel order."""
     rng = np.random.default_rng(seed)
     pts = rng.uniform(0.0, 20.0, (n, 2))
-    vel = rng.normal(0.0, 1.0, (n, 2)) * speed
+    vel = rng.normal(0.0, 1.0, (n, 2)) * speed * (rng.uniform(size=(n, 1)) < 0.6)  # some nodes still
     mesh = Mesh(pts, np.zeros(n))
     channel = _walk(mesh, rng, 10)
     etas = np.sort(rng.uniform(0.0, 4.0, len(channel)))
@@ -505,16 +518,7 @@ def test_all_nodes_event_is_when_a_channel_triangle_stops_being_delaunay(n, spee
     v[:n] = vel  # the corner nodes stay
     ev = predict_event(mesh, channel, etas, v, "all-nodes")
     # Every (triangle, node) quad without the kernel's pruning by distance gives the same event, to the bit.
-    want = None
-    for i in range(1, len(channel)):
-        tri = mesh.simplices[channel[i]]
-        others = np.setdiff1d(np.arange(len(p)), tri)
-        times = quad_event_times(mesh, np.tile(tri, (len(others), 1)), others, np.full(len(others), etas[i]), v,
-                                 "exact", mesh_quads=True)
-        if np.isfinite(times).any():
-            want = (i, int(others[np.argmin(times)]), float(times.min()))
-            break
-    assert want == (None if ev is None else (ev.index, ev.vertex, ev.time))
+    assert _every_quad_event(mesh, channel, etas, v) == (None if ev is None else (ev.index, ev.vertex, ev.time))
     last = len(channel) if ev is None else ev.index + 1
     for i in range(1, last):
         tri = mesh.simplices[channel[i]]
@@ -545,3 +549,22 @@ def test_all_nodes_mode_of_one_triangle_and_the_modes_each_function_takes():
         predict_event(mesh, channel, np.full(7, 10.0), None, "all-nodes")
     with pytest.raises(InvalidConfigError, match="'exact', 'sampled', 'all-nodes'"):
         predict_event(mesh, channel, np.full(7, 10.0), vel, "kinetic")
+
+
+@settings(derandomize=True, max_examples=80, deadline=None)
+@given(st.integers(3, 60), st.sampled_from([1e-3, 1.0, 1e3]), st.floats(-1e6, 1e6), st.floats(0.0, 1.0),
+       st.integers(0, 2**31 - 1))
+def test_all_nodes_pruning_by_buckets_drops_no_node_that_enters(n, scale, offset, still_share, seed):
+    """The kernel looks only at the buckets of x that a node entering a triangle's circle can start in: at any
+    scale and offset, and whatever share of the nodes is still, it finds the event that testing every (triangle,
+    node) quad finds, to the bit."""
+    rng = np.random.default_rng(seed)
+    pts = offset + scale * rng.uniform(0.0, 20.0, (n, 2))
+    vel = scale * rng.normal(0.0, 1.0, (n, 2)) * (rng.uniform(size=(n, 1)) >= still_share)
+    mesh = Mesh(pts, np.zeros(n))
+    v = np.zeros_like(mesh.points)
+    v[:n] = vel
+    channel = _walk(mesh, rng, 12)
+    etas = np.sort(rng.uniform(0.0, 6.0, len(channel)))
+    ev = predict_event(mesh, channel, etas, v, "all-nodes")
+    assert _every_quad_event(mesh, channel, etas, v) == (None if ev is None else (ev.index, ev.vertex, ev.time))

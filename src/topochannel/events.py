@@ -11,7 +11,8 @@ triangle's moving vertices. Three modes:
   it exactly as long as no node enters its circle, so this is the first time the triangle stops being Delaunay,
   whichever node comes in: one that lay beyond its neighbours at the mesh's time (a car crossing the channel from
   afar) included, which Algorithm 1 cannot see. Nodes that cannot come within twice a bound of the moving
-  circle's radius of the triangle over its window are passed by without a polynomial.
+  circle's radius of the triangle over its window are passed by without a polynomial (the still ones by a binary
+  search over their x).
 
 A mesh is exactly Delaunay at its time, so a vertex opposite one of its triangles is never inside that triangle's
 circle at time 0. The float constant term of a nearly co-circular quad's polynomial can still come out above 0 (the
@@ -356,42 +357,115 @@ def _closest_approach(x0, y0, vx, vy, t_end):
 
 
 @jit
+def _entry_time(p, v, a, b, c, d, t_end, reach, coef, ws):
+    """When node ``d`` first comes into the circle of the moving triangle ``abc`` in [0, t_end], s: inf if never or
+    if it stays farther than ``reach`` from ``a`` (:func:`_circle_reach`), NaN if its polynomial is not finite."""
+    ax, ay, avx, avy = p[a, 0], p[a, 1], v[a, 0], v[a, 1]
+    dx, dy, dvx, dvy = p[d, 0], p[d, 1], v[d, 0], v[d, 1]
+    if _closest_approach(dx - ax, dy - ay, dvx - avx, dvy - avy, t_end) > reach:
+        return np.inf
+    c0, c1, c2, c3, c4 = _incircle_poly(ax, ay, avx, avy, p[b, 0], p[b, 1], v[b, 0], v[b, 1],
+                                        p[c, 0], p[c, 1], v[c, 0], v[c, 1], dx, dy, dvx, dvy)
+    if not (np.isfinite(c0) and np.isfinite(c1) and np.isfinite(c2) and np.isfinite(c3) and np.isfinite(c4)):
+        return np.nan
+    return _first_inside_of(_at_most_zero(c0), c1, c2, c3, c4, t_end, coef, ws)
+
+
+@jit
+def _x_buckets(p, v, moving):
+    """The nodes that move (``moving``) or stay in buckets of equal width by x at time 0: (start of each bucket's
+    run in ``ids`` (B + 1,), ``ids``, x of the first bucket's left side, bucket width), m."""
+    n = p.shape[0]
+    lo, hi = np.inf, -np.inf
+    count = 0
+    for d in range(n):
+        if (v[d, 0] != 0 or v[d, 1] != 0) == moving:
+            lo, hi = min(lo, p[d, 0]), max(hi, p[d, 0])
+            count += 1
+    nb = max(1, count // 4)
+    width = (hi - lo) / nb
+    if not (np.isfinite(width) and width > 0):  # one node, all at one x, or coordinates whose span overflows
+        nb, width = 1, 1.0
+    runs = np.zeros(nb + 1, dtype=np.int64)
+    for d in range(n):
+        if (v[d, 0] != 0 or v[d, 1] != 0) == moving:
+            runs[_bucket_of((p[d, 0] - lo) / width, nb) + 1] += 1
+    for b in range(nb):
+        runs[b + 1] += runs[b]
+    ids = np.empty(count, dtype=np.int64)
+    fill = runs[:-1].copy()
+    for d in range(n):
+        if (v[d, 0] != 0 or v[d, 1] != 0) == moving:
+            b = _bucket_of((p[d, 0] - lo) / width, nb)
+            ids[fill[b]] = d
+            fill[b] += 1
+    return runs, ids, lo, width
+
+
+@jit
+def _bucket_of(f, nb):
+    """The bucket of a node ``f`` bucket widths right of the first bucket's left side, of ``nb``: the whole part,
+    within [0, nb - 1] (0 for NaN, where coordinates this far apart overflow)."""
+    if not f > 0:
+        return 0
+    if not f < nb - 1:
+        return nb - 1
+    return int(f)
+
+
+@jit
+def _bucket_span(lo, hi, x0, width, nb):
+    """The buckets (first, last + 1) that a node with x in [lo, hi] can be in: all of them where that is NaN."""
+    fl, fh = (lo - x0) / width, (hi - x0) / width
+    if not fl <= fh:
+        return 0, nb
+    return _bucket_of(fl, nb), _bucket_of(fh, nb) + 1
+
+
+@jit
 def _first_channel_departure(p, v, tri, etas):
     """The all-nodes event mode, compiled: channel triangles in order (the ego's own skipped), each against every
     node, stopping at the first triangle that some node enters before the ego arrives: the first time the
-    triangle stops being Delaunay, whichever node it is.
+    triangle stops being Delaunay, whichever node it is (the lowest id of those entering first).
 
     A node that stays farther from the triangle's first vertex than twice the bound of :func:`_circle_reach` over
-    the window cannot enter the circle and is passed by. Returns (m, node, time, whether every polynomial was
-    finite); m = -1 for no event.
+    the window cannot enter the circle and is passed by. The still nodes and the moving ones are put in buckets by
+    their x at time 0 (:func:`_x_buckets`), and only the buckets within that reach of the vertex's x over the
+    window (for the moving ones, also within the fastest one's x speed times the window) are looked at. Returns
+    (m, node, time, whether every polynomial was finite); m = -1 for no event.
     """
     coef = np.empty(5)
     ws = workspace()
-    n = p.shape[0]
+    speed = 0.0
+    for d in range(p.shape[0]):
+        speed = max(speed, abs(v[d, 0]))
+    s_runs, s_ids, s_x0, s_width = _x_buckets(p, v, False)
+    m_runs, m_ids, m_x0, m_width = _x_buckets(p, v, True)
     for m in range(1, tri.shape[0]):
         t_end = etas[m]
         if not t_end >= 0:
             continue
         a, b, c = tri[m, 0], tri[m, 1], tri[m, 2]
-        ax, ay, avx, avy = p[a, 0], p[a, 1], v[a, 0], v[a, 1]
-        bx, by, bvx, bvy = p[b, 0], p[b, 1], v[b, 0], v[b, 1]
-        cx, cy, cvx, cvy = p[c, 0], p[c, 1], v[c, 0], v[c, 1]
-        reach = _circle_reach(ax, ay, avx, avy, bx, by, bvx, bvy, cx, cy, cvx, cvy, t_end)
+        reach = _circle_reach(p[a, 0], p[a, 1], v[a, 0], v[a, 1], p[b, 0], p[b, 1], v[b, 0], v[b, 1],
+                              p[c, 0], p[c, 1], v[c, 0], v[c, 1], t_end)
+        x0, x1 = p[a, 0], p[a, 0] + v[a, 0] * t_end
+        lo, hi = min(x0, x1) - reach, max(x0, x1) + reach
         best, node = np.inf, -1
-        for d in range(n):
-            if d == a or d == b or d == c:
-                continue
-            dx, dy, dvx, dvy = p[d, 0], p[d, 1], v[d, 0], v[d, 1]
-            if _closest_approach(dx - ax, dy - ay, dvx - avx, dvy - avy, t_end) > reach:
-                continue
-            c0, c1, c2, c3, c4 = _incircle_poly(ax, ay, avx, avy, bx, by, bvx, bvy, cx, cy, cvx, cvy,
-                                                dx, dy, dvx, dvy)
-            if not (np.isfinite(c0) and np.isfinite(c1) and np.isfinite(c2) and np.isfinite(c3)
-                    and np.isfinite(c4)):
-                return -1, -1, np.inf, False
-            t = _first_inside_of(_at_most_zero(c0), c1, c2, c3, c4, t_end, coef, ws)
-            if t < best:
-                best, node = t, d
+        for group in range(2):
+            if group == 0:
+                runs, ids, first_x, width, slack = s_runs, s_ids, s_x0, s_width, 0.0
+            else:
+                runs, ids, first_x, width, slack = m_runs, m_ids, m_x0, m_width, speed * t_end
+            b0, b1 = _bucket_span(lo - slack, hi + slack, first_x, width, runs.shape[0] - 1)
+            for k in range(runs[b0], runs[b1]):
+                d = ids[k]
+                if d == a or d == b or d == c:
+                    continue
+                t = _entry_time(p, v, a, b, c, d, t_end, reach, coef, ws)
+                if np.isnan(t):
+                    return -1, -1, np.inf, False
+                if t < best or (t == best and d < node):
+                    best, node = t, d
         if node >= 0:
             return m, node, best, True
     return -1, -1, np.inf, True
