@@ -117,6 +117,13 @@ class PlannerConfig:
 
     Every field has a unit (or is dimensionless) and a default that reproduces the documented behaviour. Instances
     are immutable; use :meth:`replace` to derive a variant.
+
+    Raises
+    ------
+    InvalidConfigError
+        Naming the field: a field the class does not have, an option string that is not one of its choices (the
+        message lists them), a number that is not finite or lies outside its range (:data:`AT_MOST` holds the
+        upper bounds), or a sampled event mode too fine for the horizon.
     """
 
     padding: float = 0.2

@@ -51,6 +51,13 @@ class Track:
         object is there while it is recorded, ``Track(..., present_from=t[0], present_until=t[-1])``. Default
         always (-inf, inf), its track extrapolated before its first sample and after its last; ``present_from``
         may be -inf and ``present_until`` inf, not the other way round.
+
+    Raises
+    ------
+    InvalidSceneError
+        Naming the object and the field: a kind that is neither, times that are not finite and strictly increasing,
+        samples whose shapes do not match, a size or radius that is negative or not a number, a length without a
+        width, or presence bounds out of order.
     """
 
     id: str
@@ -204,6 +211,14 @@ class Scenario:
         Safety padding used to space the virtual nodes.
     meta : dict
         Free-form provenance (data set, scene token, seed, ...).
+
+    Raises
+    ------
+    InvalidSceneError
+        Naming the field: a time step or limit that is not a positive finite number (or a limit under one step or
+        past :data:`MAX_STEPS` steps), a start or goal that is not two finite numbers or lies outside the area,
+        an area that is not (xmin, ymin, xmax, ymax) with min < max, boundaries that are not polylines, objects that
+        are not Tracks, two objects with one id, or neither an object nor a boundary.
     """
 
     name: str

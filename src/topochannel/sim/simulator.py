@@ -59,7 +59,13 @@ class CycleStatus(str, Enum):
 @configuration
 @dataclass(frozen=True)
 class SimConfig:
-    """Parameters of the closed loop."""
+    """Parameters of the closed loop.
+
+    Raises
+    ------
+    InvalidConfigError
+        Naming the field: one the class does not have, or a value outside its range.
+    """
 
     goal_tolerance: float = 0.5
     """The run is complete when the ego's centre is within this distance of the goal (to ``GOAL_SLACK``), m."""
@@ -252,6 +258,13 @@ def simulate(scenario: Scenario, method: str = "channel-sequence", config: Plann
     -------
     RunLog
         Planning failures and collisions are recorded in it, never raised.
+
+    Raises
+    ------
+    InvalidConfigError
+        Before the first cycle: a scenario that is not a Scenario, a method that is not one of
+        :data:`topochannel.config.METHODS`, or configurations of the wrong types. A library error that a cycle's
+        planner raises later is recorded in the log (status ``error``), not raised.
     """
     cfg = PlannerConfig() if config is None else config
     sim = SimConfig() if sim is None else sim
