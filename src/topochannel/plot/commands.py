@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import argparse
 
+from ..config import EVENT_MODES
+
 __all__ = ["register", "parse_size"]
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -101,7 +103,7 @@ def _source(p: argparse.ArgumentParser) -> None:
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("scenario", nargs="?", help="scenario file (JSON, see topochannel.formats)")
     src.add_argument("--synthetic", type=int, metavar="SEED", help="the built-in synthetic road of this seed")
-    p.add_argument("--event-mode", default="exact", help="topological event prediction: exact or sampled")
+    p.add_argument("--event-mode", default="exact", help=f"topological event prediction: {', '.join(EVENT_MODES)}")
     p.add_argument("--dpi", type=float, default=100.0, help="dots per inch (default 100)")
 
 
