@@ -22,7 +22,9 @@ them) is run in closed loop by each method (``topochannel.sim.simulate``, the de
   walls move with their nodes (a vehicle's footprint; boundary nodes that transmission set moving).
 - ``steps``: the ego's steps, from one cycle's position to the next, that cross or touch a boundary wall (one
   between virtual nodes) of the scene at the step's start: the ego leaving the road, which the collision count
-  does not see. Walls of objects' footprints are left to the collision count.
+  does not see. A step is the straight chord between the positions the log keeps, one a cycle; the ego drives
+  along its plan's path within it, so a crossing out and back within one step would not show. Walls of objects'
+  footprints are left to the collision count.
 
 No timing: the figures are geometry, the same on every machine.
 """

@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 from topochannel.errors import InvalidConfigError
 from topochannel.events import (
+    _circle_reach,
     first_inside_exact,
     incircle_polynomial,
     predict_event,
@@ -517,7 +518,9 @@ def test_all_nodes_event_is_when_a_channel_triangle_stops_being_delaunay(n, spee
     p, v = mesh.points, np.zeros_like(mesh.points)
     v[:n] = vel  # the corner nodes stay
     ev = predict_event(mesh, channel, etas, v, "all-nodes")
-    # Every (triangle, node) quad without the kernel's pruning by distance gives the same event, to the bit.
+    # Every (triangle, node) quad without the kernel's pruning by distance gives the same event, to the bit (on
+    # inputs this well conditioned; where the float in-circle value is noise, a quad far off may come out
+    # inside that never enters, and the pruning passes it by).
     assert _every_quad_event(mesh, channel, etas, v) == (None if ev is None else (ev.index, ev.vertex, ev.time))
     last = len(channel) if ev is None else ev.index + 1
     for i in range(1, last):
@@ -555,9 +558,11 @@ def test_all_nodes_mode_of_one_triangle_and_the_modes_each_function_takes():
 @given(st.integers(3, 60), st.sampled_from([1e-3, 1.0, 1e3]), st.floats(-1e6, 1e6), st.floats(0.0, 1.0),
        st.integers(0, 2**31 - 1))
 def test_all_nodes_pruning_by_buckets_drops_no_node_that_enters(n, scale, offset, still_share, seed):
-    """The kernel looks only at the buckets of x that a node entering a triangle's circle can start in: at any
-    scale and offset, and whatever share of the nodes is still, it finds the event that testing every (triangle,
-    node) quad finds, to the bit."""
+    """The kernel looks only at the buckets of x that a node entering a triangle's circle can start in: at these
+    scales and offsets, and whatever share of the nodes is still, it finds the event that testing every (triangle,
+    node) quad finds, to the bit. (Far more ill-conditioned inputs, a node 280 km off at 3.5 km/s against a 1 m
+    triangle, can give a quad whose float in-circle value is noise and comes out inside; the pruning then passes
+    by an entry that exact arithmetic shows never happens.)"""
     rng = np.random.default_rng(seed)
     pts = offset + scale * rng.uniform(0.0, 20.0, (n, 2))
     vel = scale * rng.normal(0.0, 1.0, (n, 2)) * (rng.uniform(size=(n, 1)) >= still_share)
@@ -568,3 +573,44 @@ def test_all_nodes_pruning_by_buckets_drops_no_node_that_enters(n, scale, offset
     etas = np.sort(rng.uniform(0.0, 6.0, len(channel)))
     ev = predict_event(mesh, channel, etas, v, "all-nodes")
     assert _every_quad_event(mesh, channel, etas, v) == (None if ev is None else (ev.index, ev.vertex, ev.time))
+
+
+def test_all_nodes_buckets_allow_for_rounding_far_from_the_origin():
+    """A unit triangle near x = 2^30 slides left at 1 m/s onto a still node; the node's bucket lies one rounding
+    of the bound (1.2e-7 m there) beyond the triangle's reach. It is the triangle's opposite vertex, so the exact
+    mode sees the entry, and the all-nodes mode must too (it once passed the bucket by)."""
+    x = 1073741823.5652207
+    pts = np.array([[1073741828.7055933, 0.0], [1073741827.7055922, 1.0000086203463197],
+                    [1073741827.705584, -0.9999953598760869], [1073741823.6277206, 6.630221923082811e-06]]
+                   + [[x + k * 0.0625 / 3, 3000.0 * (-1) ** (k + 1)] for k in range(7)])
+    v = np.zeros_like(pts)
+    v[:3, 0] = -1.0
+    mesh = Mesh(pts, np.zeros(len(pts)))
+    abc = mesh.find_triangle([0, 1, 2])
+    channel = np.array([next(i for i in range(mesh.n_triangles) if i != abc), abc])
+    etas = np.array([0.0, 3.077868815244374])
+    want = predict_event(mesh, channel, etas, v, "exact")
+    assert want is not None and want.vertex == 3
+    assert predict_event(mesh, channel, etas, v, "all-nodes") == want
+
+
+def test_circle_reach_bounds_a_slivers_circle_despite_the_cancelling_area():
+    """A sliver (sides 0.2-0.8 m, circumradius 7.9e7 m) moving rigidly: its doubled area cancels to far below its
+    terms, and the bound must still hold twice the circumradius, computed in rationals."""
+    a, b, c = (-0.11995032960797607, 0.01507195655566987), (0.09464830081397856, 0.11501897994728234), \
+        (-0.6593405416487389, -0.23614327854625447)
+    v = (-0.08596968216115954, -0.12711021803293673)
+    reach = _circle_reach(*a, *v, *b, *v, *c, *v, 3.7135207343949794)
+    (ax, ay), (bx, by), (cx, cy) = ((Fraction(x), Fraction(y)) for x, y in (a, b, c))
+    area2 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    sides2 = [(bx - ax) ** 2 + (by - ay) ** 2, (cx - ax) ** 2 + (cy - ay) ** 2, (cx - bx) ** 2 + (cy - by) ** 2]
+    diameter = math.sqrt(sides2[0] * sides2[1] * sides2[2] / area2 ** 2)  # 2R = abc / (doubled area)
+    assert 1.5e8 < diameter <= reach < diameter * (1 + 1e-5)
+
+
+def test_event_arrays_of_the_wrong_shapes_are_refused():
+    mesh, channel, vel = _strip()
+    with pytest.raises(InvalidConfigError, match="velocities must be one per mesh node"):
+        predict_event(mesh, channel, np.full(7, 3.0), vel[:5], "all-nodes")  # was read past its end
+    with pytest.raises(InvalidConfigError, match="etas must hold one time per channel triangle"):
+        predict_event(mesh, channel, np.zeros(1), vel, "exact")

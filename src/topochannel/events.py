@@ -43,6 +43,7 @@ from .mesh import Mesh
 from .predicates import incircle
 
 QUAD_MODES = ("exact", "sampled")  # the modes of given (triangle, vertex) quads
+_EPS = float(np.finfo(float).eps)  # a unit in the last place of 1.0, for the all-nodes mode's rounding bounds
 
 __all__ = ["Event", "QUAD_MODES", "incircle_polynomial", "first_inside_exact", "first_inside_sampled",
            "predict_event", "channel_quads", "quad_event_times", "triangle_event_time"]
@@ -243,13 +244,21 @@ def predict_event(mesh: Mesh, triangles: np.ndarray, etas: np.ndarray, velocitie
     Raises
     ------
     InvalidConfigError
-        For a mode that is not one of :data:`topochannel.config.EVENT_MODES`, or the exact or all-nodes mode
-        without velocities (or with ``positions_at``, which only the sampled mode reads).
+        For a mode that is not one of :data:`topochannel.config.EVENT_MODES`, the exact or all-nodes mode without
+        velocities (or with ``positions_at``, which only the sampled mode reads), or arrays whose shapes do not
+        go with the channel and the mesh.
     InvalidSceneError
         Where the in-circle polynomials overflow.
     """
     triangles = np.asarray(triangles, dtype=np.intp)
     check_option("event_mode", mode, EVENT_MODES)
+    # The compiled loops index these by node and by channel position: a short array would be read past its end.
+    if triangles.ndim != 1 or np.shape(etas) != triangles.shape:
+        raise InvalidConfigError(f"etas must hold one time per channel triangle, shape {triangles.shape}; got "
+                                 f"{np.shape(etas)}")
+    if velocities is not None and np.shape(velocities) != mesh.points.shape:
+        raise InvalidConfigError(f"velocities must be one per mesh node, shape {mesh.points.shape}; got "
+                                 f"{np.shape(velocities)}")
     if mode == "all-nodes":
         if velocities is None or positions_at is not None:
             raise InvalidConfigError("the all-nodes event mode needs linear velocities, not positions_at")
@@ -328,8 +337,9 @@ def _first_channel_event(p, v, tri, opp, etas):
 @jit
 def _circle_reach(ax, ay, avx, avy, bx, by, bvx, bvy, cx, cy, cvx, cvy, t_end):
     """Twice an upper bound of the circumradius of the moving triangle abc (counter-clockwise at 0) over [0,
-    t_end], m: the product of its sides' longest lengths over twice its least doubled area (sides are linear in
-    time, so each is longest at an end; the doubled area is a quadratic); inf where the area may reach 0."""
+    t_end], m: the product of its sides' longest lengths over its least doubled area (sides are linear in time, so
+    each is longest at an end; the doubled area is a quadratic, its least value lowered by a bound of its
+    rounding); inf where the area may reach 0."""
     uxa, uya, uxv, uyv = bx - ax, by - ay, bvx - avx, bvy - avy  # b - a
     wxa, wya, wxv, wyv = cx - ax, cy - ay, cvx - avx, cvy - avy  # c - a
     q0 = uxa * wya - uya * wxa
@@ -340,6 +350,11 @@ def _circle_reach(ax, ay, avx, avy, bx, by, bvx, bvy, cx, cy, cvx, cvy, t_end):
         s = -q1 / (2.0 * q2)
         if 0.0 < s < t_end:
             low = min(low, q0 + q1 * s + q2 * s * s)
+    # The differences, products and sums each round by at most one unit in the last place of their size: 16 of
+    # the terms' sizes covers them all (a sliver's doubled area cancels to far below its terms).
+    low -= 16.0 * _EPS * ((abs(uxa * wya) + abs(uya * wxa))
+                          + (abs(uxa * wyv) + abs(uxv * wya) + abs(uya * wxv) + abs(uyv * wxa)) * t_end
+                          + (abs(uxv * wyv) + abs(uyv * wxv)) * t_end * t_end)
     if not low > 0:
         return np.inf
     ab = max(np.hypot(uxa, uya), np.hypot(uxa + uxv * t_end, uya + uyv * t_end))
@@ -362,7 +377,10 @@ def _entry_time(p, v, a, b, c, d, t_end, reach, coef, ws):
     if it stays farther than ``reach`` from ``a`` (:func:`_circle_reach`), NaN if its polynomial is not finite."""
     ax, ay, avx, avy = p[a, 0], p[a, 1], v[a, 0], v[a, 1]
     dx, dy, dvx, dvy = p[d, 0], p[d, 1], v[d, 0], v[d, 1]
-    if _closest_approach(dx - ax, dy - ay, dvx - avx, dvy - avy, t_end) > reach:
+    x0, y0, vx, vy = dx - ax, dy - ay, dvx - avx, dvy - avy
+    # The closest approach is rounded by at most a few units in the last place of the offsets' sizes.
+    slack = 8.0 * _EPS * (abs(x0) + abs(y0) + (abs(vx) + abs(vy)) * t_end)
+    if _closest_approach(x0, y0, vx, vy, t_end) > reach + slack:
         return np.inf
     c0, c1, c2, c3, c4 = _incircle_poly(ax, ay, avx, avy, p[b, 0], p[b, 1], v[b, 0], v[b, 1],
                                         p[c, 0], p[c, 1], v[c, 0], v[c, 1], dx, dy, dvx, dvy)
@@ -450,13 +468,14 @@ def _first_channel_departure(p, v, tri, etas):
                               p[c, 0], p[c, 1], v[c, 0], v[c, 1], t_end)
         x0, x1 = p[a, 0], p[a, 0] + v[a, 0] * t_end
         lo, hi = min(x0, x1) - reach, max(x0, x1) + reach
+        pad = 8.0 * _EPS * (abs(x0) + abs(x1) + reach + speed * t_end)  # the rounding of these bounds, and of x
         best, node = np.inf, -1
         for group in range(2):
             if group == 0:
                 runs, ids, first_x, width, slack = s_runs, s_ids, s_x0, s_width, 0.0
             else:
                 runs, ids, first_x, width, slack = m_runs, m_ids, m_x0, m_width, speed * t_end
-            b0, b1 = _bucket_span(lo - slack, hi + slack, first_x, width, runs.shape[0] - 1)
+            b0, b1 = _bucket_span(lo - slack - pad, hi + slack + pad, first_x, width, runs.shape[0] - 1)
             for k in range(runs[b0], runs[b1]):
                 d = ids[k]
                 if d == a or d == b or d == c:
