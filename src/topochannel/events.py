@@ -11,8 +11,8 @@ triangle's moving vertices. Three modes:
   it exactly as long as no node enters its circle, so this is the first time the triangle stops being Delaunay,
   whichever node comes in: one that lay beyond its neighbours at the mesh's time (a car crossing the channel from
   afar) included, which Algorithm 1 cannot see. Nodes that cannot come within twice a bound of the moving
-  circle's radius of the triangle over its window are passed by without a polynomial (the still ones by a binary
-  search over their x).
+  circle's radius of the triangle over its window are passed by without a polynomial (most of them without a
+  look: the nodes are kept in buckets by x).
 
 A mesh is exactly Delaunay at its time, so a vertex opposite one of its triangles is never inside that triangle's
 circle at time 0. The float constant term of a nearly co-circular quad's polynomial can still come out above 0 (the
