@@ -97,6 +97,26 @@ def test_polygon_and_free_space_areas_by_hand():
     assert c.free_space(0.1, quad_segs=256).area > 0
 
 
+def test_geometry_past_the_range_shapely_holds_is_refused_by_name():
+    """Nodes predicted 1e160 m out (a track running off to 1e308 m): the half-planes and point tests work, the
+    shapely forms would overflow GEOS's products of coordinates (with numpy's overflow warning) and refuse."""
+    far = POS * 1e160
+    c = _corridor(pos=far)
+    assert c.contains(far[[0, 1, 2]].mean(axis=0))[0]
+    for form in (c.polygon, lambda: c.free_space(0.1)):
+        with pytest.raises(tc.QueryError, match="triangles reach 4e\\+160 m from the origin, past the 1e\\+150 m"):
+            form()
+    # A disc whose centre lies that far, of a radius that reaches in: free_space refuses, polygon does not.
+    pos = POS.copy()
+    pos[4] = (2.0, 1e160)
+    radii = RADII.copy()
+    radii[4] = 2e160
+    c = _corridor(pos=pos, radii=radii)
+    assert c.polygon().area == pytest.approx(12.0)
+    with pytest.raises(tc.QueryError, match="its discs reach"):
+        c.free_space(0.1)
+
+
 def test_the_discs_that_reach_into_the_corridor_by_hand():
     c = _corridor()
     ids, centres, radii = c.discs(0.25)

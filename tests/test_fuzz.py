@@ -18,6 +18,7 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 import topochannel as tc
+from topochannel.corridor import GEOMETRY_RANGE
 from topochannel.formats import scenario_from_dict, scenario_to_dict
 from topochannel.synthetic import synthetic_scenario
 
@@ -48,7 +49,15 @@ def _check_plan(p: tc.Plan, ego: tc.Ego, cfg: tc.PlannerConfig) -> None:
         ends = (s.t_start, None) + ((s.t_end,) if np.isfinite(s.t_end) else ())
         assert p.segment_at(s.t_start) <= j <= (p.segment_at(s.t_end) if np.isfinite(s.t_end) else j)
         for t in ends:
-            c = p.corridor(j, t)
+            # Nodes predicted past GEOMETRY_RANGE (a track running to 1e308 m) give no corridor, or no shapely one,
+            # then: a QueryError that says so, and only there.
+            with np.errstate(over="ignore", invalid="ignore"):
+                far = np.abs(p.positions_at(s.mesh_time if t is None else t)[np.asarray(s.triangles)]).max()
+            try:
+                c = p.corridor(j, t)
+            except tc.QueryError as exc:
+                assert not np.isfinite(far) and "predicted past the floats" in str(exc)
+                continue
             A, b = c.halfplanes()
             assert np.isfinite(A).all() and A.shape == (len(s.triangles), 3, 2)
             # (That the start lies in the first triangle is checked in general position, tests/test_corridor.py:
@@ -56,7 +65,12 @@ def _check_plan(p: tc.Plan, ego: tc.Ego, cfg: tc.PlannerConfig) -> None:
             assert c.contains(s.start).shape == (1,) and c.upright.shape == (len(s.triangles),)
             ids, centres, radii = c.discs(ego.radius + cfg.padding)
             assert len(ids) == len(centres) == len(radii) and np.isfinite(centres).all()
-            assert c.polygon().area >= 0 and c.free_space(ego.radius + cfg.padding).area >= 0
+            try:
+                assert c.polygon().area >= 0 and c.free_space(ego.radius + cfg.padding).area >= 0
+            except tc.QueryError as exc:
+                assert "that shapely's geometry holds" in str(exc)
+                _, centres, radii = c.discs(ego.radius + cfg.padding)
+                assert far > GEOMETRY_RANGE or (np.abs(centres).max(axis=1) + radii).max() > GEOMETRY_RANGE
 
 
 @st.composite

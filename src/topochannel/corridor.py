@@ -34,9 +34,10 @@ from .scene import read_only_state
 if TYPE_CHECKING:  # imported where used: shapely costs an import a planner need not pay
     import shapely
 
-__all__ = ["Corridor", "segment_corridor", "segment_portals", "check_time", "MAX_QUAD_SEGS"]
+__all__ = ["Corridor", "segment_corridor", "segment_portals", "check_time", "MAX_QUAD_SEGS", "GEOMETRY_RANGE"]
 
 MAX_QUAD_SEGS = 256  # segments per quarter circle of free_space's discs at most (10**7 took 45 s)
+GEOMETRY_RANGE = 1e150  # m: coordinates past which polygon() and free_space() refuse (GEOS's products overflow)
 
 
 def check_time(t) -> float:
@@ -193,13 +194,27 @@ class Corridor:
     def polygon(self) -> shapely.Geometry:
         """The union of the triangles as a shapely geometry (a Polygon where the triangles are upright, each
         sharing an edge with the next; flat ones, which hold no point, are left out, and where all are, it is
-        empty)."""
+        empty).
+
+        Raises
+        ------
+        QueryError
+            Where the triangles reach past :data:`GEOMETRY_RANGE` (nodes predicted that far): GEOS's products of
+            coordinates would overflow.
+        """
         return self._polygon
+
+    def _in_range(self, far: float, what: str) -> None:
+        if not far <= GEOMETRY_RANGE:
+            raise QueryError(f"segment {self.segment}'s corridor at t={self.t!r}: its {what} reach {far:.3g} m from "
+                             f"the origin, past the {GEOMETRY_RANGE:g} m that shapely's geometry holds without "
+                             "overflow")
 
     @cached_property
     def _polygon(self):
         import shapely
 
+        self._in_range(float(np.abs(self.vertices).max(initial=0.0)), "triangles")
         return shapely.union_all(shapely.polygons(self.vertices[self._turn != 0]))
 
     def discs(self, clearance: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -275,8 +290,8 @@ class Corridor:
         Raises
         ------
         QueryError
-            For a clearance that is not a finite number >= 0, or ``quad_segs`` not a whole number from 1 to
-            :data:`MAX_QUAD_SEGS`.
+            For a clearance that is not a finite number >= 0, ``quad_segs`` not a whole number from 1 to
+            :data:`MAX_QUAD_SEGS`, or triangles or discs that reach past :data:`GEOMETRY_RANGE`.
         """
         import shapely
 
@@ -289,8 +304,11 @@ class Corridor:
         lo, hi = self._box
         far = np.hypot(np.maximum(np.abs(c[:, 0] - lo[0]), np.abs(c[:, 0] - hi[0])),
                        np.maximum(np.abs(c[:, 1] - lo[1]), np.abs(c[:, 1] - hi[1])))
-        cut = shapely.buffer(shapely.points(c), np.minimum(grown, 2.0 * far + 1.0), quad_segs=int(quad_segs))
-        return shapely.difference(self._polygon, shapely.union_all(cut))
+        size = np.minimum(grown, 2.0 * far + 1.0)
+        polygon = self._polygon
+        self._in_range(float((np.abs(c).max(axis=1, initial=0.0) + size).max(initial=0.0)), "discs")
+        cut = shapely.buffer(shapely.points(c), size, quad_segs=int(quad_segs))
+        return shapely.difference(polygon, shapely.union_all(cut))
 
 
 _REACH_TOL = 1e-9
