@@ -17,6 +17,7 @@ from __future__ import annotations
 from functools import cached_property
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.spatial import Delaunay, QhullError
 
 from . import delaunay
@@ -510,7 +511,7 @@ class Mesh:
         """The number of triangles, T."""
         return self.simplices.shape[0]
 
-    def locate(self, points) -> np.ndarray:
+    def locate(self, points: ArrayLike) -> np.ndarray:
         """Index of the triangle holding each point, -1 outside the mesh. ``points`` (P, 2) or (2,), m.
 
         A point on an edge or vertex shared by several triangles gets the one of lowest node ids among them (its
@@ -524,12 +525,12 @@ class Mesh:
                       np.asarray(self.neighbors, dtype=np.int64), flat).astype(np.intp)
         return out.reshape(pts.shape[:-1])
 
-    def find_triangle(self, nodes) -> int:
+    def find_triangle(self, nodes: ArrayLike) -> int:
         """Index of the triangle whose vertices are the three node ids ``nodes`` (any order); -1 if none."""
         a, b, c = sorted(int(v) for v in np.asarray(nodes, dtype=np.intp).ravel()[:3])
         return int(_find_triangle(self.simplices.astype(np.int64, copy=False), a, b, c))
 
-    def triangle_points(self, tris=None, points: np.ndarray | None = None) -> np.ndarray:
+    def triangle_points(self, tris: ArrayLike | None = None, points: np.ndarray | None = None) -> np.ndarray:
         """Vertex positions (T, 3, 2) of triangles ``tris`` (default all), at ``points`` (default the mesh's)."""
         pts = self.points if points is None else points
         simp = self.simplices if tris is None else self.simplices[np.asarray(tris, dtype=np.intp)]
@@ -552,7 +553,7 @@ class Mesh:
         """Vertex of the neighbouring triangle across edge ``i`` that is not on that edge, (T, 3); -1 at the hull."""
         return self._opposite_rows(np.arange(self.n_triangles))
 
-    def opposite_of(self, tris) -> np.ndarray:
+    def opposite_of(self, tris: ArrayLike) -> np.ndarray:
         """The rows of :attr:`opposite` for triangles ``tris`` only, (K, 3): work in K, not in the mesh's size."""
         tris = np.asarray(tris, dtype=np.intp)
         if "opposite" in self.__dict__:
@@ -570,7 +571,7 @@ class Mesh:
         """
         return self.simplices[:, _PREV], self.simplices[:, _NEXT]
 
-    def portal_ends(self, tris, sides) -> tuple[np.ndarray, np.ndarray]:
+    def portal_ends(self, tris: ArrayLike, sides: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Node indices (left, right) of the exit portal through edge ``sides`` of triangles ``tris``."""
         tris = np.asarray(tris, dtype=np.intp)
         sides = np.asarray(sides, dtype=np.intp)
@@ -623,7 +624,8 @@ class Mesh:
         """:attr:`blocked` and :attr:`open_arcs`, in one compiled pass."""
         return _blocked_open(self.neighbors, *self._wall_data)
 
-    def clear_points(self, tris, target, clearance_extra: float, points: np.ndarray | None = None) -> np.ndarray:
+    def clear_points(self, tris: ArrayLike, target: ArrayLike, clearance_extra: float,
+                     points: np.ndarray | None = None) -> np.ndarray:
         """Nearest points of triangles ``tris`` to ``target`` kept clear of each vertex's disc.
 
         The clearance from vertex ``v`` is ``radii[v] + clearance_extra`` (m). See
@@ -646,7 +648,7 @@ class Mesh:
         clr = self.radii[self.simplices[tris]] + clearance_extra
         return nearest_clear_points(self.triangle_points(tris, points), clr, target)
 
-    def dual_positions(self, goal, clearance_extra: float) -> np.ndarray:
+    def dual_positions(self, goal: ArrayLike, clearance_extra: float) -> np.ndarray:
         """Dual-node positions by the Target Attraction Principle, (T, 2) in m.
 
         Each triangle's dual node is its point nearest to ``goal`` (2,), m, that keeps ``radius + clearance_extra``

@@ -197,10 +197,15 @@ class Plan:
             In the segment's window ``[t_start, t_end]``; default its ``mesh_time``, the time of the mesh it was
             found in, where its triangles are that mesh's (the window's end where the horizon cut it shorter).
 
+        Returns
+        -------
+        Corridor
+
         Raises
         ------
         QueryError
-            For a segment the plan does not have, or a time outside its window.
+            For a segment the plan does not have, a time outside its window, or nodes of its triangles predicted
+            past the floats at that time.
         """
         n = len(self.segments)
         if isinstance(segment, (bool, np.bool_)) or not isinstance(segment, (int, np.integer)) or not 0 <= segment < n:
