@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._jit import jit, jit_inline
 from .errors import MeshError
@@ -222,7 +223,7 @@ class PartialMesh(Mesh):
             _circles_inside(self.points, np.ascontiguousarray(rows, dtype=np.int64), nb.box, out)
         return out
 
-    def has_triangle(self, nodes) -> bool | None:
+    def has_triangle(self, nodes: ArrayLike) -> bool | None:
         """Whether the whole mesh has the triangle of node ids ``nodes`` (any order), where this mesh can tell: it
         has it and vouches for it, or the triangle's circumcircle lies inside the box and this mesh has it not (nor
         then has the whole mesh); None where it cannot tell."""
@@ -235,7 +236,7 @@ class PartialMesh(Mesh):
             b, c = c, b
         return False if self._vouched(np.array([[a, b, c]]))[0] else None
 
-    def certifies(self, tris) -> bool:
+    def certifies(self, tris: ArrayLike) -> bool:
         """Whether every triangle of ``tris`` (indices, -1 for none) is certified (none is -1)."""
         tris = np.asarray(tris, dtype=np.intp).ravel()
         return bool(((tris >= 0) & self.certified[np.maximum(tris, 0)]).all())

@@ -83,7 +83,7 @@ def _first_duplicate(pos: np.ndarray) -> tuple[int, int] | None:
     return a, b
 
 
-def as_floats(value, field: str) -> np.ndarray:
+def as_floats(value: ArrayLike, field: str) -> np.ndarray:
     """Return ``value`` as a new float array, or raise :class:`InvalidSceneError` where it holds something that is
     not a real number (text, a complex number, an integer too large for a float) or is ragged."""
     if getattr(getattr(value, "dtype", None), "kind", "") == "c":
@@ -94,7 +94,7 @@ def as_floats(value, field: str) -> np.ndarray:
         raise InvalidSceneError(field, f"cannot be read as numbers ({exc})") from None
 
 
-def as_points(value, field: str, n: int | None = None) -> np.ndarray:
+def as_points(value: ArrayLike, field: str, n: int | None = None) -> np.ndarray:
     """Return ``value`` as a finite float array of shape (n, 2), a copy, or raise :class:`InvalidSceneError`."""
     arr = as_floats(value, field)
     if arr.ndim == 1 and arr.size == 0 and n in (None, 0):
@@ -107,7 +107,7 @@ def as_points(value, field: str, n: int | None = None) -> np.ndarray:
     return arr
 
 
-def as_point(value, field: str) -> np.ndarray:
+def as_point(value: ArrayLike, field: str) -> np.ndarray:
     """Return ``value`` as a finite float array of shape (2,), a copy, or raise :class:`InvalidSceneError`."""
     arr = as_floats(value, field)
     if arr.shape != (2,):
@@ -170,7 +170,7 @@ class LinearMotion(MotionModel):
         return self.velocities
 
 
-def wall_pairs(walls, n: int) -> tuple[np.ndarray | None, str, int | None]:
+def wall_pairs(walls: ArrayLike | None, n: int) -> tuple[np.ndarray | None, str, int | None]:
     """Walls (node pairs) among ``n`` nodes as a (W, 2) intp array, ``(array, "", None)``; or ``(None, what is
     wrong, the index of the wall at fault or None)`` for another shape or type, an id outside 0..n-1, or a wall
     from a node to itself. Shared by :class:`Scene` and :class:`topochannel.mesh.Mesh`, each with its own error."""
@@ -438,7 +438,7 @@ class Ego:
         return f"Ego(position={self.position.tolist()}, speed={self.speed}, radius={self.radius})"
 
 
-def as_positive(value, field: str, strict: bool) -> float:
+def as_positive(value: float, field: str, strict: bool) -> float:
     """Return ``value`` as a finite float, > 0 where ``strict`` and >= 0 otherwise, or raise
     :class:`InvalidSceneError` naming ``field``."""
     try:
