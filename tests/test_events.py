@@ -405,6 +405,18 @@ def test_a_nearly_cocircular_quad_moving_in_flips_at_once_and_moving_out_never(o
         assert ev is None
 
 
+def _walk(mesh: Mesh, rng, steps: int) -> np.ndarray:
+    """A channel: a walk of up to ``steps`` steps through neighbouring triangles, from a random one."""
+    walk = [int(rng.integers(mesh.n_triangles))]
+    for _ in range(steps):
+        nb = mesh.neighbors[walk[-1]]
+        nb = nb[(nb >= 0) & ~np.isin(nb, walk)]
+        if not len(nb):
+            break
+        walk.append(int(rng.choice(nb)))
+    return np.array(walk)
+
+
 @settings(derandomize=True, max_examples=150, deadline=None)
 @given(st.integers(2, 12), st.floats(0.2, 2.0), st.floats(2.0, 20.0), st.floats(-1e3, 1e3),
        st.lists(st.integers(-3, 3), min_size=24, max_size=24), st.integers(0, 2**31 - 1))
@@ -420,16 +432,10 @@ def test_a_mesh_of_still_nodes_has_no_event_on_any_channel(n, spacing, width, of
     rng = np.random.default_rng(seed)
     inner = np.column_stack([rng.uniform(x[0], x[-1], 3), rng.uniform(0.5, width - 0.5, 3)])
     mesh = Mesh(np.vstack([rows, inner]), np.zeros(2 * n + 3))
-    walk = [int(rng.integers(mesh.n_triangles))]
-    for _ in range(12):  # a channel: a walk through neighbouring triangles
-        nb = mesh.neighbors[walk[-1]]
-        nb = nb[(nb >= 0) & ~np.isin(nb, walk)]
-        if not len(nb):
-            break
-        walk.append(int(rng.choice(nb)))
+    walk = _walk(mesh, rng, 12)
     vel = np.zeros_like(mesh.points)
     for mode in ("exact", "sampled"):
-        assert predict_event(mesh, np.array(walk), np.linspace(0.0, 8.0, len(walk)), vel, mode, 0.5) is None
+        assert predict_event(mesh, walk, np.linspace(0.0, 8.0, len(walk)), vel, mode, 0.5) is None
 
 
 # --- the all-nodes mode: every node against each channel triangle's circle -----------------------------------
@@ -477,17 +483,6 @@ def test_all_nodes_mode_tests_the_nodes_beside_the_opposite_vertices(etas, want)
     ev = predict_event(mesh, channel, etas, vel, "all-nodes")
     assert (ev.index, ev.vertex) == want[:2] and ev.time == pytest.approx(want[2], abs=1e-9)
     assert predict_event(mesh, channel[2:], np.arange(5) * 2.0, _strip(q2_speed=0.0)[2], "all-nodes") is None
-
-
-def _walk(mesh: Mesh, rng, steps: int) -> np.ndarray:
-    walk = [int(rng.integers(mesh.n_triangles))]
-    for _ in range(steps):
-        nb = mesh.neighbors[walk[-1]]
-        nb = nb[(nb >= 0) & ~np.isin(nb, walk)]
-        if not len(nb):
-            break
-        walk.append(int(rng.choice(nb)))
-    return np.array(walk)
 
 
 def _every_quad_event(mesh: Mesh, channel: np.ndarray, etas: np.ndarray, v: np.ndarray):
