@@ -552,8 +552,8 @@ def test_all_nodes_mode_of_one_triangle_and_the_modes_each_function_takes():
 @settings(derandomize=True, max_examples=80, deadline=None)
 @given(st.integers(3, 60), st.sampled_from([1e-3, 1.0, 1e3]), st.floats(-1e6, 1e6), st.floats(0.0, 1.0),
        st.integers(0, 2**31 - 1))
-def test_all_nodes_pruning_by_buckets_drops_no_node_that_enters(n, scale, offset, still_share, seed):
-    """The kernel looks only at the buckets of x that a node entering a triangle's circle can start in: at these
+def test_all_nodes_pruning_by_cells_drops_no_node_that_enters(n, scale, offset, still_share, seed):
+    """The kernel looks only at the grid cells that a node entering a triangle's circle can start in: at these
     scales and offsets, and whatever share of the nodes is still, it finds the event that testing every (triangle,
     node) quad finds, to the bit. (Far more ill-conditioned inputs, a node 280 km off at 3.5 km/s against a 1 m
     triangle, can give a quad whose float in-circle value is noise and comes out inside; the pruning then passes
@@ -570,16 +570,21 @@ def test_all_nodes_pruning_by_buckets_drops_no_node_that_enters(n, scale, offset
     assert _every_quad_event(mesh, channel, etas, v) == (None if ev is None else (ev.index, ev.vertex, ev.time))
 
 
-def test_all_nodes_buckets_allow_for_rounding_far_from_the_origin():
-    """A unit triangle near x = 2^30 slides left at 1 m/s onto a still node; the node's bucket lies one rounding
-    of the bound (1.2e-7 m there) beyond the triangle's reach. It is the triangle's opposite vertex, so the exact
-    mode sees the entry, and the all-nodes mode must too (it once passed the bucket by)."""
-    x = 1073741823.5652207
+@pytest.mark.parametrize("axis", [0, 1])
+def test_all_nodes_cells_allow_for_rounding_far_from_the_origin(axis):
+    """A unit triangle near x = 2^30 slides left at 1 m/s onto a still node; the bound of the x the node can start
+    at rounds up one unit in the last place (1.2e-7 m there) past it, and the four far still nodes put the still
+    nodes' cell boundary between the two. The node is the triangle's opposite vertex, so the exact mode sees the
+    entry, and the all-nodes mode must too (without the bounds' allowance for rounding it passes the cell by). The
+    same along y, with the nodes' coordinates swapped."""
+    lo, hi = 1073733823.6277206, 1073749823.6277208  # the boundary of the grid's two columns at (lo + hi) / 2
     pts = np.array([[1073741828.7055933, 0.0], [1073741827.7055922, 1.0000086203463197],
-                    [1073741827.705584, -0.9999953598760869], [1073741823.6277206, 6.630221923082811e-06]]
-                   + [[x + k * 0.0625 / 3, 3000.0 * (-1) ** (k + 1)] for k in range(7)])
+                    [1073741827.705584, -0.9999953598760869], [1073741823.6277206, 6.630221923082811e-06],
+                    [lo, 3000.0], [lo, -3000.0], [hi, 3000.0], [hi, -3000.0]])
     v = np.zeros_like(pts)
     v[:3, 0] = -1.0
+    if axis == 1:
+        pts, v = pts[:, ::-1].copy(), v[:, ::-1].copy()
     mesh = Mesh(pts, np.zeros(len(pts)))
     abc = mesh.find_triangle([0, 1, 2])
     channel = np.array([next(i for i in range(mesh.n_triangles) if i != abc), abc])

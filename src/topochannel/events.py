@@ -390,34 +390,73 @@ def _entry_time(p, v, a, b, c, d, t_end, reach, coef, ws):
 
 
 @jit
-def _x_buckets(p, v, moving):
-    """The nodes that move (``moving``) or stay in buckets of equal width by x at time 0: (start of each bucket's
-    run in ``ids`` (B + 1,), ``ids``, x of the first bucket's left side, bucket width), m."""
+def _grid_axis(lo, hi, n):
+    """Cells along one axis of a grid: (count, width), m; one cell of width 1 m where the nodes' span is 0 or
+    overflows."""
+    width = (hi - lo) / n
+    if not (np.isfinite(width) and width > 0):
+        return 1, 1.0
+    return n, width
+
+
+@jit
+def _cells_along(f, most):
+    """``f`` cells rounded down, within [1, most] (most for inf, 1 for NaN)."""
+    if not f >= 1.0:
+        return 1
+    return int(min(f, float(most)))
+
+
+@jit
+def _node_grids(p, v):
+    """The still nodes and the moving ones each in a grid of equal cells by position at time 0, about two nodes a
+    cell, in one array: ``(runs, ids, x0, y0, wx, wy, nx, first)``, where group g's (0 still, 1 moving) cell (i, j)
+    holds ``ids[runs[first[g] + j nx[g] + i]:runs[first[g] + j nx[g] + i + 1]]``, its grid's lower-left corner is
+    (x0[g], y0[g]) m and its cells wx[g] by wy[g] m."""
     n = p.shape[0]
-    lo, hi = np.inf, -np.inf
-    count = 0
+    group = np.empty(n, dtype=np.int64)
+    lo = np.full((2, 2), np.inf)
+    hi = np.full((2, 2), -np.inf)
+    count = np.zeros(2, dtype=np.int64)
     for d in range(n):
-        if (v[d, 0] != 0 or v[d, 1] != 0) == moving:
-            lo, hi = min(lo, p[d, 0]), max(hi, p[d, 0])
-            count += 1
-    nb = max(1, count // 4)
-    width = (hi - lo) / nb
-    if not (np.isfinite(width) and width > 0):  # one node, all at one x, or coordinates whose span overflows
-        nb, width = 1, 1.0
-    runs = np.zeros(nb + 1, dtype=np.int64)
+        g = 1 if (v[d, 0] != 0 or v[d, 1] != 0) else 0
+        group[d] = g
+        count[g] += 1
+        for k in range(2):
+            lo[g, k] = min(lo[g, k], p[d, k])
+            hi[g, k] = max(hi[g, k], p[d, k])
+    x0, y0 = lo[:, 0].copy(), lo[:, 1].copy()
+    wx, wy = np.ones(2), np.ones(2)
+    nx, ny = np.ones(2, dtype=np.int64), np.ones(2, dtype=np.int64)
+    first = np.zeros(3, dtype=np.int64)
+    for g in range(2):
+        cells = max(1, count[g] // 2)
+        sx, sy = hi[g, 0] - lo[g, 0], hi[g, 1] - lo[g, 1]
+        # Square cells where both spans are usable; a row or a column of cells where one is not.
+        if sx > 0 and sy > 0 and np.isfinite(sx) and np.isfinite(sy):
+            side = np.sqrt(sx / cells * sy)
+            cx, cy = _cells_along(sx / side, cells), _cells_along(sy / side, cells)
+        else:
+            cx, cy = cells, cells
+        nx[g], wx[g] = _grid_axis(lo[g, 0], hi[g, 0], cx)
+        ny[g], wy[g] = _grid_axis(lo[g, 1], hi[g, 1], cy)
+        first[g + 1] = first[g] + nx[g] * ny[g]
+    cell = np.empty(n, dtype=np.int64)
+    runs = np.zeros(first[2] + 1, dtype=np.int64)
     for d in range(n):
-        if (v[d, 0] != 0 or v[d, 1] != 0) == moving:
-            runs[_bucket_of((p[d, 0] - lo) / width, nb) + 1] += 1
-    for b in range(nb):
+        g = group[d]
+        i = _bucket_of((p[d, 0] - x0[g]) / wx[g], nx[g])
+        j = _bucket_of((p[d, 1] - y0[g]) / wy[g], ny[g])
+        cell[d] = first[g] + j * nx[g] + i
+        runs[cell[d] + 1] += 1
+    for b in range(first[2]):
         runs[b + 1] += runs[b]
-    ids = np.empty(count, dtype=np.int64)
+    ids = np.empty(n, dtype=np.int64)
     fill = runs[:-1].copy()
     for d in range(n):
-        if (v[d, 0] != 0 or v[d, 1] != 0) == moving:
-            b = _bucket_of((p[d, 0] - lo) / width, nb)
-            ids[fill[b]] = d
-            fill[b] += 1
-    return runs, ids, lo, width
+        ids[fill[cell[d]]] = d
+        fill[cell[d]] += 1
+    return runs, ids, x0, y0, wx, wy, nx, first
 
 
 @jit
@@ -447,18 +486,17 @@ def _first_channel_departure(p, v, tri, etas):
     triangle stops being Delaunay, whichever node it is (the lowest id of those entering first).
 
     A node that stays farther from the triangle's first vertex than twice the bound of :func:`_circle_reach` over
-    the window cannot enter the circle and is passed by. The still nodes and the moving ones are put in buckets by
-    their x at time 0 (:func:`_x_buckets`), and only the buckets within that reach of the vertex's x over the
-    window (for the moving ones, also within the fastest one's x speed times the window) are looked at. Returns
-    (m, node, time, whether every polynomial was finite); m = -1 for no event.
+    the window cannot enter the circle and is passed by. The still nodes and the moving ones are put in grids by
+    their position at time 0 (:func:`_node_grids`), and only the cells within that reach of the vertex's path over
+    the window (for the moving ones, also within the fastest one's speed along each axis times the window) are
+    looked at. Returns (m, node, time, whether every polynomial was finite); m = -1 for no event.
     """
     coef = np.empty(5)
     ws = workspace()
-    speed = 0.0
+    speed_x, speed_y = 0.0, 0.0
     for d in range(p.shape[0]):
-        speed = max(speed, abs(v[d, 0]))
-    s_runs, s_ids, s_x0, s_width = _x_buckets(p, v, False)
-    m_runs, m_ids, m_x0, m_width = _x_buckets(p, v, True)
+        speed_x, speed_y = max(speed_x, abs(v[d, 0])), max(speed_y, abs(v[d, 1]))
+    runs, ids, gx0, gy0, wx, wy, nx, first = _node_grids(p, v)
     for m in range(1, tri.shape[0]):
         t_end = etas[m]
         if not t_end >= 0:
@@ -467,24 +505,28 @@ def _first_channel_departure(p, v, tri, etas):
         reach = _circle_reach(p[a, 0], p[a, 1], v[a, 0], v[a, 1], p[b, 0], p[b, 1], v[b, 0], v[b, 1],
                               p[c, 0], p[c, 1], v[c, 0], v[c, 1], t_end)
         x0, x1 = p[a, 0], p[a, 0] + v[a, 0] * t_end
-        lo, hi = min(x0, x1) - reach, max(x0, x1) + reach
-        pad = 8.0 * _EPS * (abs(x0) + abs(x1) + reach + speed * t_end)  # the rounding of these bounds, and of x
+        y0, y1 = p[a, 1], p[a, 1] + v[a, 1] * t_end
+        # The rounding of these bounds, and of the nodes' positions.
+        pad_x = 8.0 * _EPS * (abs(x0) + abs(x1) + reach + speed_x * t_end)
+        pad_y = 8.0 * _EPS * (abs(y0) + abs(y1) + reach + speed_y * t_end)
         best, node = np.inf, -1
-        for group in range(2):
-            if group == 0:
-                runs, ids, first_x, width, slack = s_runs, s_ids, s_x0, s_width, 0.0
-            else:
-                runs, ids, first_x, width, slack = m_runs, m_ids, m_x0, m_width, speed * t_end
-            b0, b1 = _bucket_span(lo - slack - pad, hi + slack + pad, first_x, width, runs.shape[0] - 1)
-            for k in range(runs[b0], runs[b1]):
-                d = ids[k]
-                if d == a or d == b or d == c:
-                    continue
-                t = _entry_time(p, v, a, b, c, d, t_end, reach, coef, ws)
-                if np.isnan(t):
-                    return -1, -1, np.inf, False
-                if t < best or (t == best and d < node):
-                    best, node = t, d
+        for g in range(2):
+            slack_x, slack_y = (0.0, 0.0) if g == 0 else (speed_x * t_end, speed_y * t_end)
+            i0, i1 = _bucket_span(min(x0, x1) - reach - slack_x - pad_x, max(x0, x1) + reach + slack_x + pad_x,
+                                  gx0[g], wx[g], nx[g])
+            j0, j1 = _bucket_span(min(y0, y1) - reach - slack_y - pad_y, max(y0, y1) + reach + slack_y + pad_y,
+                                  gy0[g], wy[g], (first[g + 1] - first[g]) // nx[g])
+            for j in range(j0, j1):
+                row = first[g] + j * nx[g]
+                for k in range(runs[row + i0], runs[row + i1]):
+                    d = ids[k]
+                    if d == a or d == b or d == c:
+                        continue
+                    t = _entry_time(p, v, a, b, c, d, t_end, reach, coef, ws)
+                    if np.isnan(t):
+                        return -1, -1, np.inf, False
+                    if t < best or (t == best and d < node):
+                        best, node = t, d
         if node >= 0:
             return m, node, best, True
     return -1, -1, np.inf, True
