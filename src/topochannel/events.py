@@ -12,7 +12,7 @@ triangle's moving vertices. Three modes:
   whichever node comes in: one that lay beyond its neighbours at the mesh's time (a car crossing the channel from
   afar) included, which Algorithm 1 cannot see. Nodes that cannot come within twice a bound of the moving
   circle's radius of the triangle over its window are passed by without a polynomial (most of them without a
-  look: the nodes are kept in buckets by x).
+  look: the nodes are kept in grids of cells by position).
 
 A mesh is exactly Delaunay at its time, so a vertex opposite one of its triangles is never inside that triangle's
 circle at time 0. The float constant term of a nearly co-circular quad's polynomial can still come out above 0 (the
@@ -445,8 +445,8 @@ def _node_grids(p, v):
     runs = np.zeros(first[2] + 1, dtype=np.int64)
     for d in range(n):
         g = group[d]
-        i = _bucket_of((p[d, 0] - x0[g]) / wx[g], nx[g])
-        j = _bucket_of((p[d, 1] - y0[g]) / wy[g], ny[g])
+        i = _cell_of((p[d, 0] - x0[g]) / wx[g], nx[g])
+        j = _cell_of((p[d, 1] - y0[g]) / wy[g], ny[g])
         cell[d] = first[g] + j * nx[g] + i
         runs[cell[d] + 1] += 1
     for b in range(first[2]):
@@ -460,9 +460,9 @@ def _node_grids(p, v):
 
 
 @jit
-def _bucket_of(f, nb):
-    """The bucket of a node ``f`` bucket widths right of the first bucket's left side, of ``nb``: the whole part,
-    within [0, nb - 1] (0 for NaN, where coordinates this far apart overflow)."""
+def _cell_of(f, nb):
+    """The cell along one axis of a grid of ``nb`` cells of a node ``f`` cell widths past the grid's first side: the
+    whole part, within [0, nb - 1] (0 for NaN, where coordinates this far apart overflow)."""
     if not f > 0:
         return 0
     if not f < nb - 1:
@@ -471,12 +471,13 @@ def _bucket_of(f, nb):
 
 
 @jit
-def _bucket_span(lo, hi, x0, width, nb):
-    """The buckets (first, last + 1) that a node with x in [lo, hi] can be in: all of them where that is NaN."""
+def _cell_span(lo, hi, x0, width, nb):
+    """The cells along one axis (first, last + 1) that a node with a coordinate in [lo, hi] m can be in, of a grid
+    whose first side is at ``x0`` m with cells ``width`` m: all of them where that is NaN."""
     fl, fh = (lo - x0) / width, (hi - x0) / width
     if not fl <= fh:
         return 0, nb
-    return _bucket_of(fl, nb), _bucket_of(fh, nb) + 1
+    return _cell_of(fl, nb), _cell_of(fh, nb) + 1
 
 
 @jit
@@ -512,9 +513,9 @@ def _first_channel_departure(p, v, tri, etas):
         best, node = np.inf, -1
         for g in range(2):
             slack_x, slack_y = (0.0, 0.0) if g == 0 else (speed_x * t_end, speed_y * t_end)
-            i0, i1 = _bucket_span(min(x0, x1) - reach - slack_x - pad_x, max(x0, x1) + reach + slack_x + pad_x,
+            i0, i1 = _cell_span(min(x0, x1) - reach - slack_x - pad_x, max(x0, x1) + reach + slack_x + pad_x,
                                   gx0[g], wx[g], nx[g])
-            j0, j1 = _bucket_span(min(y0, y1) - reach - slack_y - pad_y, max(y0, y1) + reach + slack_y + pad_y,
+            j0, j1 = _cell_span(min(y0, y1) - reach - slack_y - pad_y, max(y0, y1) + reach + slack_y + pad_y,
                                   gy0[g], wy[g], (first[g + 1] - first[g]) // nx[g])
             for j in range(j0, j1):
                 row = first[g] + j * nx[g]
