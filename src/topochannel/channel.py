@@ -187,14 +187,43 @@ class SequenceResult:
 
 
 def cut_index(e: int, m: int) -> int:
-    """The k rule: the segment's last triangle is ``e`` if ``e < m``, else ``m - 1``."""
+    """The k rule: the segment's last triangle is ``e`` if ``e < m``, else ``m - 1``.
+
+    Parameters
+    ----------
+    e : int
+        Channel position of the triangle holding the ego's estimated position at the event time.
+    m : int
+        Channel position of the first triangle whose Delaunay condition breaks (the event's).
+
+    Returns
+    -------
+    int
+        Channel position ``k``; -1 where ``m`` is 0 and ``e >= 0``.
+    """
     return int(e) if e < m else int(m) - 1
 
 
 def arrival_times(waypoints: np.ndarray, speed: float, n_triangles: int) -> np.ndarray:
     """Ego arrival time at each channel triangle's dual node along the waypoint polyline, (K,) in s: 0 at the
     start's triangle, and at the goal's, the goal's. A channel of one triangle, whose waypoints are the start and
-    the goal, arrives at the goal: its one time is the straight walk's."""
+    the goal, arrives at the goal: its one time is the straight walk's.
+
+    Parameters
+    ----------
+    waypoints : (K, 2) array, m
+        The channel's waypoints (:attr:`topochannel.search.Channel.waypoints`); (2, 2) for a channel of one
+        triangle.
+    speed : float, m/s
+        The ego's, > 0; a speed so small that a time overflows gives ``inf`` there.
+    n_triangles : int
+        K, the channel's length.
+
+    Returns
+    -------
+    (K,) ndarray of float64, s
+        Non-decreasing, the first 0 (but for a channel of one triangle).
+    """
     with np.errstate(over="ignore"):  # a speed near the smallest float: inf, an arrival past every horizon
         cum = _cumulative_lengths(np.ascontiguousarray(waypoints, dtype=float)) / speed
     return cum[-1:] if n_triangles == 1 else cum
@@ -211,7 +240,23 @@ def _cumulative_lengths(w):
 
 
 def polyline_point(waypoints: np.ndarray, distance: float) -> tuple[np.ndarray, int]:
-    """The point ``distance`` m along a polyline, and the index of the leg it lies on (the end if past it)."""
+    """The point ``distance`` m along a polyline, and the index of the leg it lies on (the end if past it).
+
+    Parameters
+    ----------
+    waypoints : (n, 2) array, m
+        At least one point.
+    distance : float, m
+        Along the polyline from its first point, >= 0 (a negative one extrapolates back along the first leg).
+
+    Returns
+    -------
+    point : (2,) ndarray of float64, m
+        The last waypoint at or past the polyline's length.
+    leg : int
+        The leg ``j`` (from waypoint ``j`` to ``j + 1``) holding the point, the later one at a waypoint; ``n - 1``,
+        the last waypoint's index, at or past the length.
+    """
     w = np.ascontiguousarray(waypoints, dtype=float)
     x, y, leg = _polyline_point(w, float(distance))
     return np.array([x, y]), int(leg)
@@ -235,8 +280,23 @@ def ego_channel_index(tri_pts: np.ndarray, point: np.ndarray, leg: int) -> int:
     """``e``: the channel position of the triangle holding ``point``.
 
     ``tri_pts`` (K, 3, 2) are the channel triangles at the time of the estimate. The point lies on leg ``leg`` of
-    the dual-node polyline, between triangles ``leg`` and ``leg + 1``; of the triangles that hold it, the one
-    nearest that leg (the later on a tie) is taken, and ``leg`` itself where none does.
+    the dual-node polyline, between triangles ``leg`` and ``leg + 1``; of the triangles that hold it (within a
+    tolerance of 1e-9), the one nearest that leg (the later on a tie) is taken, and ``leg`` itself, at most
+    ``K - 1``, where none does.
+
+    Parameters
+    ----------
+    tri_pts : (K, 3, 2) array, m
+        The channel's triangles' vertices at the time of the estimate.
+    point : (2,) array, m
+        The ego's estimated position.
+    leg : int
+        Leg of the dual-node polyline the point lies on (:func:`polyline_point`).
+
+    Returns
+    -------
+    int
+        Channel position ``e``, in [0, K).
     """
     tri = np.ascontiguousarray(tri_pts, dtype=float).reshape(-1, 3, 2)
     return int(_ego_index(tri, float(point[0]), float(point[1]), int(leg)))
@@ -585,6 +645,18 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         neighbourhood where it still holds (:func:`topochannel.partial.reused`), and are carried so into this
         plan's (:meth:`topochannel.partial.PartialMesh.carried`). Not with ``mesh_updates="rebuild"``, whose
         predicted meshes are all triangulated anew.
+
+    Returns
+    -------
+    SequenceResult
+        The segments in time order, with the status and reason of how the sequence ended: planning failures and
+        partial results are statuses (:class:`PlanStatus`), not raised.
+
+    Raises
+    ------
+    MeshError
+        Where a mesh cannot be made: the present one (without ``mesh0``), or a predicted one, for two nodes on one
+        spot or positions past the floats at its time.
 
     Notes
     -----

@@ -48,7 +48,18 @@ def configuration(cls: type) -> type:
     ``Attributes`` section of its fields, each with its type, its default and what its docstring, or the comment
     beside it, says (its unit among it), so that ``help()`` shows them: written on the first read of ``__doc__``
     (reading the source costs some 5 ms a class); where the source cannot be read (a frozen install), the
-    docstring stays as it is."""
+    docstring stays as it is.
+
+    Parameters
+    ----------
+    cls : type
+        A dataclass (``@dataclass`` applied first).
+
+    Returns
+    -------
+    type
+        ``cls`` itself, its ``__init__`` and ``__doc__`` replaced.
+    """
     cls.__init__ = _checked_init(cls, cls.__init__)
     cls.__doc__ = _FieldDocs(cls.__doc__ or "")
     return cls
@@ -202,6 +213,18 @@ class PlannerConfig:
         """The default configuration with fields set from ``KEY=VALUE`` strings (numbers, or strings for the option
         fields), as command lines give them; ``flag`` names the option in error messages.
 
+        Parameters
+        ----------
+        items : iterable of str, or None
+            ``KEY=VALUE`` each, ``KEY`` a field name (``-`` read as ``_``), ``VALUE`` in the field's unit; None or
+            empty for the defaults. A later item for the same key wins.
+        flag : str
+            The command-line option the items came from.
+
+        Returns
+        -------
+        PlannerConfig
+
         Raises
         ------
         InvalidConfigError
@@ -232,7 +255,20 @@ class PlannerConfig:
     def max_due(self, n_nodes: int) -> int | None:
         """Certificates due in a kinetic update's window at most, for a mesh of ``n_nodes`` nodes, before the
         predicted mesh is triangulated anew instead (:meth:`topochannel.mesh.Mesh.moved`): with ``"auto"``
-        :data:`AUTO_REBUILD_DUE` of the backend per node, with ``"kinetic"`` None (no bound)."""
+        :data:`AUTO_REBUILD_DUE` of the backend per node, with ``"kinetic"`` (and ``"rebuild"``, which makes no
+        kinetic update) None (no bound).
+
+        Parameters
+        ----------
+        n_nodes : int
+            Nodes of the mesh to be moved.
+
+        Returns
+        -------
+        int or None
+            ``int(AUTO_REBUILD_DUE[mesh_backend] * n_nodes)``, rounded down; None where :attr:`mesh_updates` is not
+            ``"auto"``.
+        """
         if self.mesh_updates != "auto":
             return None
         return int(AUTO_REBUILD_DUE[self.mesh_backend] * n_nodes)
@@ -283,17 +319,54 @@ class PlannerConfig:
                 "or event_mode='exact'")
 
     def replace(self, **changes: Any) -> PlannerConfig:
-        """Return a copy with ``changes`` applied (validated again)."""
+        """Return a copy with ``changes`` applied (validated again).
+
+        Parameters
+        ----------
+        **changes
+            Field values by name, each in the field's unit.
+
+        Returns
+        -------
+        PlannerConfig
+
+        Raises
+        ------
+        InvalidConfigError
+            For a field the class does not have or a value the field refuses, as the constructor.
+        """
         return replace(self, **changes)
 
     def to_dict(self) -> dict:
-        """The configuration as a plain dictionary."""
+        """The configuration as a plain dictionary.
+
+        Returns
+        -------
+        dict of str
+            Every field by name, its value a Python ``float``, ``int`` or ``str`` in the field's unit.
+        """
         return asdict(self)
 
 
-def check_methods(methods) -> tuple[str, ...]:
+def check_methods(methods: str | Iterable[str]) -> tuple[str, ...]:
     """Methods from a sequence or a comma-separated string, each checked; raises :class:`InvalidConfigError` for an
-    unknown, a repeated or no method."""
+    unknown, a repeated or no method.
+
+    Parameters
+    ----------
+    methods : str or iterable of str
+        Names from :data:`METHODS`; in a string, separated by commas, blanks around each and empty parts dropped.
+
+    Returns
+    -------
+    tuple of str
+        In the order given.
+
+    Raises
+    ------
+    InvalidConfigError
+        For no method, one that is not in :data:`METHODS` (the message lists them), or one given twice.
+    """
     if isinstance(methods, str):
         methods = [m.strip() for m in methods.split(",") if m.strip()]
     methods = tuple(methods)
@@ -306,8 +379,18 @@ def check_methods(methods) -> tuple[str, ...]:
     return methods
 
 
-def is_finite_number(v) -> bool:
-    """Whether ``v`` is a real, finite number (numpy's too), not a bool; an integer too large for a float is not."""
+def is_finite_number(v: object) -> bool:
+    """Whether ``v`` is a real, finite number (numpy's too), not a bool; an integer too large for a float is not.
+
+    Parameters
+    ----------
+    v : object
+        Anything; a 0-d array is not a number here (:func:`topochannel.corridor.check_time` unwraps one).
+
+    Returns
+    -------
+    bool
+    """
     if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real):
         return False
     try:

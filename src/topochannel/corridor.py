@@ -40,9 +40,24 @@ MAX_QUAD_SEGS = 256  # segments per quarter circle of free_space's discs at most
 GEOMETRY_RANGE = 1e150  # m: coordinates past which polygon() and free_space() refuse (GEOS's products overflow)
 
 
-def check_time(t) -> float:
+def check_time(t: float | np.ndarray) -> float:
     """``t`` (s after the present; a 0-d array too) as a float, or :class:`QueryError` where it is not a
-    finite number."""
+    finite number.
+
+    Parameters
+    ----------
+    t : float or 0-d ndarray, s after the present
+        A real number, numpy's too; not a bool.
+
+    Returns
+    -------
+    float, s
+
+    Raises
+    ------
+    QueryError
+        For anything that is not a finite real number (NaN, inf, a bool, text, an array of another shape).
+    """
     if isinstance(t, np.ndarray) and t.shape == ():
         t = t[()]
     if not is_finite_number(t):
@@ -135,7 +150,13 @@ class Corridor:
 
     def portal_widths(self) -> np.ndarray:
         """Width of each portal at ``t``, (P,) in m: the distance between its nodes less their radii (a portal is
-        passable for an ego of width ``w`` with padding ``d`` where this is at least ``w + 2 d``)."""
+        passable for an ego of width ``w`` with padding ``d`` where this is at least ``w + 2 d``).
+
+        Returns
+        -------
+        (P,) ndarray of float64, m
+            Negative where the two discs overlap; empty for a corridor of one triangle.
+        """
         d = self.portal_points[:, 0] - self.portal_points[:, 1]
         return np.hypot(d[:, 0], d[:, 1]) - self.portal_radii.sum(axis=1)
 
@@ -147,7 +168,7 @@ class Corridor:
 
         Returns
         -------
-        A : (K, 3, 2) ndarray
+        A : (K, 3, 2) ndarray, dimensionless
             Outward unit normals of the triangles' edges (edge ``i`` runs from vertex ``i`` to vertex ``i + 1``).
         b : (K, 3) ndarray, m
         """
@@ -170,6 +191,12 @@ class Corridor:
         ----------
         points : (M, 2) or (2,) array_like, m
         tol : float, m
+            >= 0.
+
+        Returns
+        -------
+        (M,) ndarray of bool
+            One entry per point: (1,) for a single point (2,).
 
         Raises
         ------
@@ -195,6 +222,12 @@ class Corridor:
         """The union of the triangles as a shapely geometry (a Polygon where the triangles are upright, each
         sharing an edge with the next; flat ones, which hold no point, are left out, and where all are, it is
         empty).
+
+        Made on the first call, then kept (the same object each call).
+
+        Returns
+        -------
+        shapely.Geometry, m
 
         Raises
         ------
@@ -230,15 +263,16 @@ class Corridor:
         Returns
         -------
         ids : (D,) int ndarray
-            Node ids, increasing.
+            Node ids, increasing. A node whose grown radius is 0 (radius and clearance 0) reaches nowhere and is
+            left out, as is one predicted past the floats.
         centres : (D, 2) ndarray, m
         radii : (D,) ndarray, m
+            Each node's radius plus ``clearance``.
 
         Raises
         ------
         QueryError
             For a clearance that is not a finite number >= 0.
-            Each node's radius plus ``clearance``.
         """
         import shapely
 
@@ -374,7 +408,7 @@ def _segment_distance(x, y, ax, ay, bx, by):
 
 
 def segment_corridor(segment: Segment, index: int, points: np.ndarray, velocities: np.ndarray, radii: np.ndarray,
-                     t=None) -> Corridor:
+                     t: float | None = None) -> Corridor:
     """The corridor of ``segment`` at time ``t``, its nodes moved linearly from the present.
 
     Parameters
@@ -391,10 +425,16 @@ def segment_corridor(segment: Segment, index: int, points: np.ndarray, velocitie
         In the segment's window ``[t_start, t_end]``; default the time of the mesh the segment was found in (where
         that lies past a window cut short by the horizon, the window's end).
 
+    Returns
+    -------
+    Corridor
+        Of read-only copies of the arrays.
+
     Raises
     ------
     QueryError
-        If ``t`` is not a finite number in the window.
+        If ``t`` is not a finite number in the window, or a node of the segment's triangles is predicted past the
+        floats at ``t``.
     """
     t = check_time(min(max(segment.mesh_time, segment.t_start), segment.t_end) if t is None else t)
     if not segment.t_start <= t <= segment.t_end:
@@ -414,5 +454,16 @@ def segment_corridor(segment: Segment, index: int, points: np.ndarray, velocitie
 
 
 def segment_portals(seg: Segment) -> tuple[np.ndarray, np.ndarray]:
-    """Node ids (left, right) of the portals a segment crosses, in order, each (K - 1,)."""
+    """Node ids (left, right) of the portals a segment crosses, in order, each (K - 1,).
+
+    Parameters
+    ----------
+    seg : Segment
+
+    Returns
+    -------
+    left, right : (K - 1,) int64 ndarray
+        Node ids, left and right as seen leaving each triangle for the next (:meth:`topochannel.mesh.Mesh.portal_ends`),
+        at the time of the segment's mesh.
+    """
     return seg.mesh.portal_ends(seg.mesh_triangles[:-1], seg.exit_sides)

@@ -107,7 +107,27 @@ class SearchStopped(TopochannelError):
 
 
 def check_option(name: str, value: str, valid: Iterable[str]) -> str:
-    """Return ``value`` if it is one of ``valid``; otherwise raise an error listing the valid options."""
+    """Return ``value`` if it is one of ``valid``; otherwise raise an error listing the valid options.
+
+    Parameters
+    ----------
+    name : str
+        Name of the option, for the error.
+    value : str
+        The option given; anything that is not a ``str`` is refused.
+    valid : iterable of str
+        The options to choose from.
+
+    Returns
+    -------
+    str
+        ``value`` itself.
+
+    Raises
+    ------
+    InvalidConfigError
+        Where ``value`` is not a ``str`` among ``valid``.
+    """
     valid = tuple(valid)
     if not isinstance(value, str) or value not in valid:  # not in: an array would compare element-wise
         raise InvalidConfigError(

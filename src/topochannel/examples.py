@@ -45,6 +45,13 @@ def road_scene(seed: int, n_pedestrians: int | None = None, length: float = 30.0
         Pedestrians first (kind ``dynamic``), then the virtual nodes of the road's boundary.
     ego : Ego
     goal : (2,) ndarray, m
+
+    Raises
+    ------
+    InvalidConfigError
+        For a seed that is not a whole number >= 0.
+    InvalidSceneError
+        For a negative ``padding`` or a ``spacing`` that is not > 0.
     """
     cfg = replace(SyntheticConfig(), length=length, width=width, padding=padding)
     s = synthetic_scenario(seed, n_pedestrians, cfg)
@@ -63,12 +70,32 @@ def road_scene(seed: int, n_pedestrians: int | None = None, length: float = 30.0
 
 
 def district_scene(n_nodes: int, seed: int) -> tuple[Scene, Ego, np.ndarray]:
-    """A road 100 m long and 10 m wide, with 55 pedestrians and boundary nodes every 0.6 m on its two edges
-    (``road_scene(seed, 55, 100, 10, spacing=0.6)``, 437 nodes), among about ``n_nodes`` nodes in all: the rest
-    scattered beside the road at about 4 m^2 each (radius 0.3 m), 14% of them walking (0.5 m/s standard deviation
-    per axis), the others still. The ego's route is the same 98 m whatever ``n_nodes``: what grows is the mesh.
+    """A road 100 m long and 10 m wide, with 55 pedestrians and boundary nodes every 0.6 m on its closed boundary
+    (its two edges, and the ends that close them 2 m past the road's; ``road_scene(seed, 55, 100, 10,
+    spacing=0.6)``, 437 nodes), among ``n_nodes`` nodes in all: the rest scattered beside the road at about 4 m^2
+    each (radius 0.3 m), 14% of them walking (0.5 m/s standard deviation per axis), the others still. The ego's
+    route is the same 98 m whatever ``n_nodes``: what grows is the mesh.
 
-    Returns the scene (the road's nodes first), the ego and the goal (m), as :func:`road_scene`.
+    Parameters
+    ----------
+    n_nodes : int
+        Nodes in all: the scattered nodes make up the rest past the road's 437; for 437 or fewer the scene is the
+        road's alone.
+    seed : int
+        Seed of the road's pedestrians (as :func:`road_scene`) and, offset by 10 000, of the scattered nodes.
+
+    Returns
+    -------
+    scene : Scene
+        The road's nodes first (as :func:`road_scene`), then the scattered ones (kind ``dynamic``, moving or not);
+        its area grown to hold them.
+    ego : Ego
+    goal : (2,) ndarray, m
+
+    Raises
+    ------
+    InvalidConfigError
+        For a seed that is not a whole number >= 0.
     """
     scene, ego, goal = road_scene(seed, n_pedestrians=55, length=100.0, width=10.0, spacing=0.6)
     extra = n_nodes - scene.n

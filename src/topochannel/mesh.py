@@ -59,6 +59,19 @@ def corner_nodes(area: np.ndarray, margin: float) -> np.ndarray:
     They keep the long collinear rows of boundary nodes off the convex hull, where they are degenerate for Qhull,
     and make every point of the area lie inside the mesh. They stand ``max(margin, 25% of the area's larger side)``
     outside each side of the area.
+
+    Parameters
+    ----------
+    area : (4,) array_like, m
+        ``xmin, ymin, xmax, ymax``.
+    margin : float, m
+        Least distance of the corners outside the area.
+
+    Returns
+    -------
+    (4, 2) ndarray of float64, m
+        Counter-clockwise from the lower left corner. An area near the float range's end gives infinite corners
+        here, which :class:`Mesh` refuses.
     """
     xmin, ymin, xmax, ymax = (float(v) for v in area)  # Python floats: an area near 1e308 overflows to inf
     # quietly here, and the mesh refuses the corners by name
@@ -66,7 +79,7 @@ def corner_nodes(area: np.ndarray, margin: float) -> np.ndarray:
     return np.array([[xmin - m, ymin - m], [xmax + m, ymin - m], [xmax + m, ymax + m], [xmin - m, ymax + m]])
 
 
-def delaunay_contains(points: np.ndarray, nodes, velocities: np.ndarray | None = None,
+def delaunay_contains(points: np.ndarray, nodes: ArrayLike, velocities: np.ndarray | None = None,
                       t: float = 0.0, *, near: tuple[Mesh, int, float, float] | None = None) -> bool | None:
     """Whether the Delaunay triangulation of ``points`` has the triangle of node ids ``nodes``, without
     triangulating: the three points are not collinear and their circumcircle holds none of the others (exact signs).
@@ -410,7 +423,18 @@ class Mesh:
         t_from, t_to : float, s
         max_due : int, optional
             Certificates failing in the window at most, counted before the first flip (see
-            :func:`topochannel.kinetic.kinetic_update`): past it a new triangulation is the cheaper way.
+            :func:`topochannel.kinetic.kinetic_update`): past it a new triangulation is the cheaper way. Default no
+            bound.
+
+        Returns
+        -------
+        Mesh or None
+            The mesh at ``t_to`` (this mesh's walls and backend and radii), or None in the cases above.
+
+        Raises
+        ------
+        MeshError
+            Where ``base`` or ``velocities`` is not shaped like the mesh's points.
         """
         base = np.asarray(base, dtype=float)
         velocities = np.asarray(velocities, dtype=float)
@@ -475,7 +499,18 @@ class Mesh:
         ----------
         points : (M, 2) array, m
         radii : (M,) array, m, optional
-            The nodes' radii there (default: this mesh's).
+            The nodes' radii there (default: this mesh's). Not checked for sign or finiteness, as :class:`Mesh`
+            checks them.
+
+        Returns
+        -------
+        Mesh or None
+            Of this mesh's walls and backend; None in the cases above, and for ``points`` that are not all finite.
+
+        Raises
+        ------
+        MeshError
+            For ``radii`` that are not numbers or not one per point.
         """
         points = np.asarray(points, dtype=float)
         if points.shape != self.points.shape or not np.isfinite(points).all():
@@ -516,6 +551,21 @@ class Mesh:
 
         A point on an edge or vertex shared by several triangles gets the one of lowest node ids among them (its
         ``simplices`` row first in order), whatever the order of the rows.
+
+        Parameters
+        ----------
+        points : (..., 2) array_like, m
+            One point (2,), or any stack of them, such as (P, 2). A point with a NaN coordinate lies in none.
+
+        Returns
+        -------
+        (...) ndarray of intp
+            Triangle indices, the shape of ``points`` less its last axis: a 0-d array for one point.
+
+        Raises
+        ------
+        MeshError
+            For points that cannot be read as numbers or whose last axis is not of length 2.
         """
         pts = _floats(points, "points")
         if pts.ndim == 0 or pts.shape[-1] != 2:
@@ -526,12 +576,37 @@ class Mesh:
         return out.reshape(pts.shape[:-1])
 
     def find_triangle(self, nodes: ArrayLike) -> int:
-        """Index of the triangle whose vertices are the three node ids ``nodes`` (any order); -1 if none."""
+        """Index of the triangle whose vertices are the three node ids ``nodes`` (any order); -1 if none.
+
+        A scan of every row, O(T).
+
+        Parameters
+        ----------
+        nodes : array_like of int, 3 ids
+            Only the first three are read; fewer than three raise Python's ``ValueError``.
+
+        Returns
+        -------
+        int
+        """
         a, b, c = sorted(int(v) for v in np.asarray(nodes, dtype=np.intp).ravel()[:3])
         return int(_find_triangle(self.simplices.astype(np.int64, copy=False), a, b, c))
 
     def triangle_points(self, tris: ArrayLike | None = None, points: np.ndarray | None = None) -> np.ndarray:
-        """Vertex positions (T, 3, 2) of triangles ``tris`` (default all), at ``points`` (default the mesh's)."""
+        """Vertex positions (T, 3, 2) of triangles ``tris`` (default all), at ``points`` (default the mesh's).
+
+        Parameters
+        ----------
+        tris : (K,) int array_like, optional
+            Triangle indices; default every triangle.
+        points : (M, 2) array, m, optional
+            Node positions to read the vertices from (another time's); default the mesh's.
+
+        Returns
+        -------
+        (K, 3, 2) ndarray, m
+            A new array, the vertices in each row's counter-clockwise order (at the mesh's points).
+        """
         pts = self.points if points is None else points
         simp = self.simplices if tris is None else self.simplices[np.asarray(tris, dtype=np.intp)]
         return pts[simp]
@@ -554,7 +629,18 @@ class Mesh:
         return self._opposite_rows(np.arange(self.n_triangles))
 
     def opposite_of(self, tris: ArrayLike) -> np.ndarray:
-        """The rows of :attr:`opposite` for triangles ``tris`` only, (K, 3): work in K, not in the mesh's size."""
+        """The rows of :attr:`opposite` for triangles ``tris`` only, (K, 3): work in K, not in the mesh's size.
+
+        Parameters
+        ----------
+        tris : (K,) int array_like
+            Triangle indices.
+
+        Returns
+        -------
+        (K, 3) int64 ndarray
+            Node ids; -1 at the hull.
+        """
         tris = np.asarray(tris, dtype=np.intp)
         if "opposite" in self.__dict__:
             return self.opposite[tris]
@@ -572,7 +658,22 @@ class Mesh:
         return self.simplices[:, _PREV], self.simplices[:, _NEXT]
 
     def portal_ends(self, tris: ArrayLike, sides: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """Node indices (left, right) of the exit portal through edge ``sides`` of triangles ``tris``."""
+        """Node indices (left, right) of the exit portal through edge ``sides`` of triangles ``tris``.
+
+        Left and right are as seen by someone leaving the triangle through that edge (:attr:`portal_nodes`).
+
+        Parameters
+        ----------
+        tris : (K,) int array_like
+            Triangle indices.
+        sides : (K,) int array_like
+            The edge of each, 0-2 (edge ``i`` is opposite vertex ``i``).
+
+        Returns
+        -------
+        left, right : (K,) int64 ndarray
+            Node ids.
+        """
         tris = np.asarray(tris, dtype=np.intp)
         sides = np.asarray(sides, dtype=np.intp)
         return self.simplices[tris, _PREV[sides]], self.simplices[tris, _NEXT[sides]]
@@ -643,6 +744,11 @@ class Mesh:
         -------
         (K, 2) ndarray, m
             NaN rows where no clear point exists.
+
+        Raises
+        ------
+        ValueError
+            Where a vertex's clearance, ``radii[v] + clearance_extra``, is negative or NaN.
         """
         tris = np.asarray(tris, dtype=np.intp)
         clr = self.radii[self.simplices[tris]] + clearance_extra
@@ -654,6 +760,22 @@ class Mesh:
         Each triangle's dual node is its point nearest to ``goal`` (2,), m, that keeps ``radius + clearance_extra``
         (m) from every vertex (the goal itself when it lies inside and clear); the centroid where no such point
         exists.
+
+        Parameters
+        ----------
+        goal : (2,) array_like, m
+        clearance_extra : float, m
+            Clearance from each vertex beyond its radius (the ego's radius plus padding).
+
+        Returns
+        -------
+        (T, 2) ndarray, m
+            One row per triangle of the mesh.
+
+        Raises
+        ------
+        ValueError
+            Where a vertex's clearance, ``radius + clearance_extra``, is negative or NaN.
         """
         return dual_points(self.triangle_points(), self.radii[self.simplices] + clearance_extra, goal)
 

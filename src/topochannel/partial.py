@@ -59,12 +59,47 @@ class Neighbourhood:
     keep: np.ndarray
 
     def holds(self, t: float) -> bool:
-        """Whether ``t`` (s) lies in the span."""
+        """Whether ``t`` (s) lies in the span.
+
+        Parameters
+        ----------
+        t : float, s after the present
+
+        Returns
+        -------
+        bool
+            ``since <= t <= until``, both ends included.
+        """
         return self.since <= t <= self.until
 
     def mesh_at(self, base: np.ndarray, velocities: np.ndarray, radii: np.ndarray, walls: np.ndarray, t: float,
                 backend: str) -> PartialMesh:
-        """The partial mesh at ``t`` s, triangulated by ``backend``: of the nodes at ``base + velocities t``."""
+        """The partial mesh at ``t`` s, triangulated by ``backend``: of the nodes at ``base + velocities t``.
+
+        Parameters
+        ----------
+        base : (M, 2) array, m
+            Every scene node's position at time 0.
+        velocities : (M, 2) array, m/s
+        radii : (M,) array, m
+        walls : (W, 2) int array
+            The scene's walls, kept with the mesh unchecked (a whole mesh of the same nodes has checked them).
+        t : float, s
+        backend : str
+            One of :data:`topochannel.config.MESH_BACKENDS`.
+
+        Returns
+        -------
+        PartialMesh
+
+        Raises
+        ------
+        MeshError
+            Where the backend cannot triangulate the neighbourhood's nodes at ``t``: for two that coincide, the
+            message names them by their scene ids.
+        InvalidConfigError
+            For a backend that is none of :data:`topochannel.config.MESH_BACKENDS`.
+        """
         at = base + velocities * t
         try:
             local = Mesh(at[self.nodes], radii[self.nodes], backend=backend)
@@ -83,7 +118,28 @@ def reused(last: Neighbourhood, base: np.ndarray, velocities: np.ndarray, since:
     """``last`` (another cycle's neighbourhood of the same nodes) for the motion ``base`` (M, 2) in m at
     ``velocities`` (M, 2) in m/s over [``since``, ``until``] s, where it holds: every node whose path meets its box
     then is one of its nodes; else over the span up to just before the first other node's path comes into the box,
-    where that is more than half of it. None where neither holds."""
+    where that is at least half of it. None where neither holds.
+
+    Parameters
+    ----------
+    last : Neighbourhood
+    base : (M, 2) array, m
+        Node positions at time 0 of this cycle.
+    velocities : (M, 2) array, m/s
+    since, until : float, s
+        The span wanted; finite, ``since <= until``.
+
+    Returns
+    -------
+    Neighbourhood or None
+        ``last``'s nodes, box and kept nodes over [``since``, ``until``] or the shorter span; None also where the
+        scene's node count is not ``last``'s.
+
+    Raises
+    ------
+    ValueError
+        For a span that is not finite and forward.
+    """
     if len(base) != last.n_points:
         return None
     end = until
@@ -136,7 +192,32 @@ def neighbourhood(base: np.ndarray, velocities: np.ndarray, box: np.ndarray, sin
                   keep: np.ndarray, also: np.ndarray | None = None) -> Neighbourhood:
     """The nodes whose paths from ``base`` (M, 2) in m at ``velocities`` (M, 2) in m/s come within a rounding margin
     of ``box`` (4,) in m over [``since``, ``until``] s, with the node ids ``keep`` and ``also`` (kept for this
-    neighbourhood only)."""
+    neighbourhood only).
+
+    Parameters
+    ----------
+    base : (M, 2) array, m
+        Node positions at time 0.
+    velocities : (M, 2) array, m/s
+    box : (4,) array_like, m
+        ``xmin, ymin, xmax, ymax``.
+    since, until : float, s
+        Finite, ``since <= until``.
+    keep : (J,) int array_like
+        Nodes taken whatever their paths; kept as the neighbourhood's ``keep``.
+    also : (L,) int array_like, optional
+        Nodes taken for this neighbourhood only (not passed on in ``keep``).
+
+    Returns
+    -------
+    Neighbourhood
+        Its ``nodes`` increasing, its ``box`` a float copy.
+
+    Raises
+    ------
+    ValueError
+        For a span that is not finite and forward.
+    """
     box = np.asarray(box, dtype=float)
     keep = np.asarray(keep, dtype=np.intp)
     inside = np.isfinite(_entries(base, velocities, box, since, until))
@@ -173,7 +254,21 @@ class PartialMesh(Mesh):
               max_due: int | None = None) -> PartialMesh | None:
         """The partial mesh of the same neighbourhood at ``t_to``, by a kinetic update of its nodes from this one
         (at ``t_from``; see :meth:`Mesh.moved`, whose ``max_due`` counts this mesh's nodes); None where the update
-        does not apply (then :meth:`Neighbourhood.mesh_at` triangulates anew)."""
+        does not apply (then :meth:`Neighbourhood.mesh_at` triangulates anew).
+
+        Parameters
+        ----------
+        base : (M, 2) array, m
+            Every scene node's position at time 0; this mesh's points are ``base + velocities * t_from``.
+        velocities : (M, 2) array, m/s
+        t_from, t_to : float, s
+        max_due : int, optional
+            Certificates failing in the window at most, among the neighbourhood's nodes; default no bound.
+
+        Returns
+        -------
+        PartialMesh or None
+        """
         nodes = self.neighbourhood.nodes
         local = self._local.moved(base[nodes], velocities[nodes], t_from, t_to, max_due=max_due)
         if local is None:
@@ -183,14 +278,41 @@ class PartialMesh(Mesh):
 
     def carried_to(self, points: np.ndarray, radii: np.ndarray | None = None) -> None:
         """None: a partial mesh is not carried to other positions as it is (its neighbourhood holds for its nodes'
-        paths only); :meth:`carried` carries it into another neighbourhood of the same nodes."""
+        paths only); :meth:`carried` carries it into another neighbourhood of the same nodes.
+
+        Parameters
+        ----------
+        points : (M, 2) array, m
+            Not read.
+        radii : (M,) array, m, optional
+            Not read.
+
+        Returns
+        -------
+        None
+        """
         return None
 
     def carried(self, base: np.ndarray, velocities: np.ndarray, radii: np.ndarray, t: float,
                 neighbourhood: Neighbourhood) -> PartialMesh | None:
         """The partial mesh of ``neighbourhood`` (of this mesh's nodes, under another motion: the next cycle's) at
         ``t`` s, by flips from this one (:meth:`Mesh.carried_to` of its nodes to ``base + velocities t``); None where
-        the nodes are not this mesh's or the carry does not apply."""
+        the nodes are not this mesh's or the carry does not apply.
+
+        Parameters
+        ----------
+        base : (M, 2) array, m
+            Every scene node's position at time 0 of the other motion.
+        velocities : (M, 2) array, m/s
+        radii : (M,) array, m
+        t : float, s
+        neighbourhood : Neighbourhood
+            Of the same node ids as this mesh's neighbourhood (its box and span may differ).
+
+        Returns
+        -------
+        PartialMesh or None
+        """
         nodes = neighbourhood.nodes
         if not np.array_equal(nodes, self.neighbourhood.nodes) or len(base) != len(self.points):
             return None
@@ -201,6 +323,8 @@ class PartialMesh(Mesh):
         return PartialMesh(at, radii, self.walls, self.backend, neighbourhood, t, local)
 
     def end_chain(self) -> None:
+        """Drop what this mesh and its neighbourhood's own mesh keep for a next move of their chain
+        (:meth:`Mesh.end_chain`)."""
         self._local.end_chain()
         super().end_chain()
 
@@ -226,7 +350,17 @@ class PartialMesh(Mesh):
     def has_triangle(self, nodes: ArrayLike) -> bool | None:
         """Whether the whole mesh has the triangle of node ids ``nodes`` (any order), where this mesh can tell: it
         has it and vouches for it, or the triangle's circumcircle lies inside the box and this mesh has it not (nor
-        then has the whole mesh); None where it cannot tell."""
+        then has the whole mesh); None where it cannot tell.
+
+        Parameters
+        ----------
+        nodes : array_like of int, 3 scene node ids
+            Only the first three are read.
+
+        Returns
+        -------
+        bool or None
+        """
         i = self.find_triangle(nodes)
         if i >= 0:
             return True if self.certified[i] else None
@@ -237,7 +371,18 @@ class PartialMesh(Mesh):
         return False if self._vouched(np.array([[a, b, c]]))[0] else None
 
     def certifies(self, tris: ArrayLike) -> bool:
-        """Whether every triangle of ``tris`` (indices, -1 for none) is certified (none is -1)."""
+        """Whether every triangle of ``tris`` (indices, -1 for none) is certified (none is -1).
+
+        Parameters
+        ----------
+        tris : array_like of int, any shape
+            Triangle indices into this mesh, -1 for none.
+
+        Returns
+        -------
+        bool
+            True for an empty ``tris``.
+        """
         tris = np.asarray(tris, dtype=np.intp).ravel()
         return bool(((tris >= 0) & self.certified[np.maximum(tris, 0)]).all())
 
@@ -285,7 +430,19 @@ def _circles(points, rows, out):
 
 def circumcircles(points: np.ndarray, rows: np.ndarray) -> np.ndarray:
     """Centre (x, y) and radius of the circumcircle of each counter-clockwise row of node ids ``rows`` (K, 3) into
-    ``points`` (M, 2), (K, 3) in m; NaN for nearly flat or clockwise rows."""
+    ``points`` (M, 2), (K, 3) in m; NaN for nearly flat or clockwise rows.
+
+    Parameters
+    ----------
+    points : (M, 2) array, m
+    rows : (K, 3) int array
+        Node ids, counter-clockwise.
+
+    Returns
+    -------
+    (K, 3) ndarray of float64, m
+        ``x, y, radius`` per row.
+    """
     out = np.empty((len(rows), 3))
     _circles(np.ascontiguousarray(points, dtype=float), np.ascontiguousarray(rows, dtype=np.int64), out)
     return out

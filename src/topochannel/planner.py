@@ -98,6 +98,11 @@ class Plan:
     def raise_for_status(self) -> Plan:
         """Return the plan if it is usable (:attr:`ok`).
 
+        Returns
+        -------
+        Plan
+            This plan itself, so that ``plan(...).raise_for_status()`` chains.
+
         Raises
         ------
         PlanningError
@@ -110,6 +115,16 @@ class Plan:
     def positions_at(self, t: float) -> np.ndarray:
         """Node positions (M, 2) in m predicted for ``t`` s after the present.
 
+        Parameters
+        ----------
+        t : float, s after the present
+            Any finite time, also outside the segments' windows (and negative): ``points + velocities * t``.
+
+        Returns
+        -------
+        (M, 2) ndarray of float64, m
+            The scene's nodes, then the helper nodes; entries may be infinite for a time so far off.
+
         Raises
         ------
         QueryError
@@ -120,6 +135,15 @@ class Plan:
     def segment_at(self, t: float) -> int:
         """The index of the segment in force at ``t`` s after the present: the last whose window starts at or before
         ``t`` (at a cut, where one segment ends and the next begins, the next).
+
+        Parameters
+        ----------
+        t : float, s after the present
+
+        Returns
+        -------
+        int
+            Index into :attr:`segments`.
 
         Raises
         ------
@@ -216,7 +240,16 @@ class Plan:
                                 t)
 
     def summary(self) -> dict:
-        """A JSON-ready digest: status, segments with time windows and subgoals, path, timings."""
+        """A JSON-ready digest: status, segments with time windows and subgoals, path, timings.
+
+        Returns
+        -------
+        dict
+            ``method``, ``status`` (its value), ``reason``; ``segments``, a list of ``t_start`` and ``t_end`` (s,
+            rounded to 1e-6), ``triangles`` (count) and ``subgoal`` (m, rounded to 1e-4); ``path`` (a list of
+            points, m, rounded to 1e-4, or None) and ``path_length_m`` (m, or None); ``expansions``; and
+            ``timings_ms``, each stage's time in ms (rounded to 1e-3).
+        """
         return {
             "method": self.method,
             "status": self.status.value,
@@ -242,7 +275,18 @@ _DEFAULT_CONFIG = PlannerConfig()  # frozen: shared by every plan that passes no
 
 def plan_points(scene: Scene, config: PlannerConfig) -> np.ndarray:
     """The points a plan triangulates, (N + 4, 2) in m: the scene's nodes, then the four helper corner nodes
-    (:func:`topochannel.mesh.corner_nodes`) around the working area and every node."""
+    (:func:`topochannel.mesh.corner_nodes`) around the working area and every node.
+
+    Parameters
+    ----------
+    scene : Scene
+    config : PlannerConfig
+        Its ``corner_margin`` (m) sets the corners' least distance outside the box.
+
+    Returns
+    -------
+    (N + 4, 2) ndarray of float64, m
+    """
     # The corners enclose the nodes too: nodes outside the area (a boundary running past it) must not form long
     # collinear rows on the convex hull, which Qhull drops.
     # Column by column: numpy reduces an (N, 2) array along its long axis some 30 times slower (1 ms at 20 000
@@ -287,9 +331,14 @@ def plan(scene: Scene, ego: Ego, goal: ArrayLike, method: str = "channel-sequenc
     Raises
     ------
     InvalidSceneError
-        When the ego or the goal is invalid or outside the working area.
+        When the ego or the goal is invalid or outside the working area, or the scene has more than
+        ``config.max_nodes`` nodes.
     InvalidConfigError
-        For an unknown method or a config of the wrong type.
+        For an unknown method; a config, scene, ego or ``previous`` of the wrong type; or a scene whose motion model
+        has no linear velocities.
+    MeshError
+        Where a mesh cannot be made: two nodes on one spot at a predicted time (in a whole mesh, or in a partial
+        one among its nodes), positions past the floats, or the ``"triangle"`` backend without its package.
     """
     t_total = time.perf_counter()
     check_option("method", method, METHODS)

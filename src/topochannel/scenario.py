@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .boundary import MAX_BOUNDARY_NODES, boundary_nodes, boundary_spacing
 from .config import is_finite_number
@@ -133,6 +134,15 @@ class Track:
         """Whether the object is in the scene at ``t`` s (``present_from <= t <= present_until``), ``t`` read as
         :meth:`Scenario.present` reads it.
 
+        Parameters
+        ----------
+        t : float, s
+            A real number; a numpy float keeps its precision (a long double is not rounded to a double).
+
+        Returns
+        -------
+        bool
+
         Raises
         ------
         InvalidSceneError
@@ -142,7 +152,25 @@ class Track:
         return bool(self.present_from <= t <= self.present_until)
 
     def state(self, t: float) -> tuple[np.ndarray, np.ndarray, float]:
-        """Position (2,) m, velocity (2,) m/s and yaw (rad) at time ``t`` s."""
+        """Position (2,) m, velocity (2,) m/s and yaw (rad) at time ``t`` s.
+
+        Linear between samples and extrapolated past either end with the velocity of the nearest pair of samples;
+        a static object, or one of one sample, stands at its first sample with zero velocity. The yaw is
+        interpolated along the shorter turn between samples and held past either end; without yaws it is the
+        heading of the velocity (0 where the object stands still). Presence is not consulted.
+
+        Parameters
+        ----------
+        t : float, s
+            Not checked: a time past the floats' range gives infinite or NaN values.
+
+        Returns
+        -------
+        position : (2,) ndarray of float64, m
+            A new array.
+        velocity : (2,) ndarray of float64, m/s
+        yaw : float, rad
+        """
         ts, xy = self.t, self.xy
         if len(ts) == 1 or self.kind == "static":
             return xy[0].copy(), np.zeros(2), float(self.yaw[0]) if self.yaw is not None else 0.0
@@ -160,7 +188,22 @@ class Track:
         return pos, vel, yaw
 
     def footprint(self, pos: np.ndarray, yaw: float) -> np.ndarray:
-        """Corners (4, 2) of the box at ``pos`` and ``yaw``, counter-clockwise, m."""
+        """Corners (4, 2) of the box at ``pos`` and ``yaw``, counter-clockwise, m.
+
+        For a box only (:attr:`is_box`): a disc's length and width are None.
+
+        Parameters
+        ----------
+        pos : (2,) array, m
+            The box's centre.
+        yaw : float, rad
+            Its heading, counter-clockwise from +x.
+
+        Returns
+        -------
+        (4, 2) ndarray of float64, m
+            Front left, rear left, rear right, front right.
+        """
         c, s = np.cos(yaw), np.sin(yaw)
         hl, hw = self.length / 2, self.width / 2
         local = np.array([[hl, hw], [-hl, hw], [-hl, -hw], [hl, -hw]])
@@ -350,6 +393,19 @@ class Scenario:
         """Positions (O, 2) m, velocities (O, 2) m/s and yaws (O,) rad of all objects at ``t`` s: for each object
         what :meth:`Track.state` gives, computed for all at once.
 
+        Every object, present at ``t`` or not (:meth:`present`).
+
+        Parameters
+        ----------
+        t : float, s
+            A real number; a numpy float wider than a double is read by each track at its own precision.
+
+        Returns
+        -------
+        positions : (O, 2) ndarray of float64, m
+        velocities : (O, 2) ndarray of float64, m/s
+        yaws : (O,) ndarray of float64, rad
+
         Raises
         ------
         InvalidSceneError
@@ -369,6 +425,15 @@ class Scenario:
         """Which objects (O,) bool are in the scene at ``t`` s (:attr:`Track.present_from` to
         :attr:`Track.present_until`).
 
+        Parameters
+        ----------
+        t : float, s
+
+        Returns
+        -------
+        (O,) ndarray of bool
+            In the order of :attr:`objects`.
+
         Raises
         ------
         InvalidSceneError
@@ -376,18 +441,30 @@ class Scenario:
         """
         return self._tracks.present(_time(t))
 
-    def scene_at(self, t: float, ego_position=None) -> SceneView:
+    def scene_at(self, t: float, ego_position: ArrayLike | None = None) -> SceneView:
         """The scene the planner sees at ``t`` s: the present objects' nodes (discs at their centres, boxes on their
         footprints) with their present velocities, in the objects' order, then the virtual nodes, joined by walls.
 
         Nodes that would coincide exactly (objects at one spot) are moved apart in x, the k-th of them by k * 1e-6 m
         (more where the coordinates are too large for 1e-6 m to show), so the scene stays valid; nothing is dropped.
 
+        Parameters
+        ----------
+        t : float, s
+        ego_position : (2,) array_like, m, optional
+            Where the ego is; default the scenario's start. The ego's speed and radius are the scenario's.
+
+        Returns
+        -------
+        SceneView
+            The scene (its area the scenario's), the ego, ``t`` as a float, and each node's object.
+
         Raises
         ------
         InvalidSceneError
             For a time that is not a finite real number, or where no object is present and there are no
-            boundaries (a scene needs a node).
+            boundaries (a scene needs a node); for an ``ego_position`` that is not two finite numbers; for
+            positions or velocities that are not finite (a track extrapolated past the floats).
         """
         pos, vel, yaw = self.object_states(t)
         lay = self._layout_at(t)

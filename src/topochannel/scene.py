@@ -85,7 +85,24 @@ def _first_duplicate(pos: np.ndarray) -> tuple[int, int] | None:
 
 def as_floats(value: ArrayLike, field: str) -> np.ndarray:
     """Return ``value`` as a new float array, or raise :class:`InvalidSceneError` where it holds something that is
-    not a real number (text, a complex number, an integer too large for a float) or is ragged."""
+    not a real number (text, a complex number, an integer too large for a float) or is ragged.
+
+    Parameters
+    ----------
+    value : array_like, any shape, in the unit of the field
+    field : str
+        Name of the field, for the error.
+
+    Returns
+    -------
+    ndarray of float64, the shape of ``value``
+        A copy; NaN and infinite values are kept (the callers check them).
+
+    Raises
+    ------
+    InvalidSceneError
+        Naming ``field``, for a complex array or a value that cannot be read as real numbers.
+    """
     if getattr(getattr(value, "dtype", None), "kind", "") == "c":
         raise InvalidSceneError(field, f"must be real numbers, got a {value.dtype} array")
     try:
@@ -95,7 +112,27 @@ def as_floats(value: ArrayLike, field: str) -> np.ndarray:
 
 
 def as_points(value: ArrayLike, field: str, n: int | None = None) -> np.ndarray:
-    """Return ``value`` as a finite float array of shape (n, 2), a copy, or raise :class:`InvalidSceneError`."""
+    """Return ``value`` as a finite float array of shape (n, 2), a copy, or raise :class:`InvalidSceneError`.
+
+    Parameters
+    ----------
+    value : (N, 2) array_like, m (m/s for velocities)
+        An empty sequence is read as (0, 2) where ``n`` is None or 0.
+    field : str
+        Name of the field, for the error.
+    n : int, optional
+        Rows required; default any number.
+
+    Returns
+    -------
+    (N, 2) ndarray of float64, in the unit of ``value``
+
+    Raises
+    ------
+    InvalidSceneError
+        Naming ``field`` (and the row, for a value that is not finite): values that are not real numbers, another
+        shape, not ``n`` rows, or a NaN or infinite value.
+    """
     arr = as_floats(value, field)
     if arr.ndim == 1 and arr.size == 0 and n in (None, 0):
         arr = arr.reshape(0, 2)
@@ -108,7 +145,23 @@ def as_points(value: ArrayLike, field: str, n: int | None = None) -> np.ndarray:
 
 
 def as_point(value: ArrayLike, field: str) -> np.ndarray:
-    """Return ``value`` as a finite float array of shape (2,), a copy, or raise :class:`InvalidSceneError`."""
+    """Return ``value`` as a finite float array of shape (2,), a copy, or raise :class:`InvalidSceneError`.
+
+    Parameters
+    ----------
+    value : (2,) array_like, m
+    field : str
+        Name of the field, for the error.
+
+    Returns
+    -------
+    (2,) ndarray of float64, m
+
+    Raises
+    ------
+    InvalidSceneError
+        Naming ``field``: values that are not real numbers, another shape, or a NaN or infinite value.
+    """
     arr = as_floats(value, field)
     if arr.shape != (2,):
         raise InvalidSceneError(field, f"must be a point (x, y), got shape {arr.shape}")
@@ -124,8 +177,20 @@ def _check_finite(arr: np.ndarray, field: str) -> None:
         raise InvalidSceneError(field, f"must be finite, got {arr[row].tolist()}", index=row)
 
 
-def read_only_state(obj, state: dict) -> None:
-    """``__setstate__`` of an object whose arrays are read-only: a pickle or a deep copy brings them back writeable."""
+def read_only_state(obj: object, state: dict) -> None:
+    """``__setstate__`` of an object whose arrays are read-only: a pickle or a deep copy brings them back writeable.
+
+    Parameters
+    ----------
+    obj : object
+        The object being restored; ``state`` goes into its ``__dict__``.
+    state : dict
+        Its attributes by name; every ndarray among them is made read-only, in place.
+
+    Returns
+    -------
+    None
+    """
     for v in state.values():
         if isinstance(v, np.ndarray):
             v.flags.writeable = False
@@ -141,7 +206,16 @@ class MotionModel(ABC):
 
     @abstractmethod
     def positions_at(self, t: float) -> np.ndarray:
-        """Positions (N, 2) in m at time ``t`` in s after the present."""
+        """Positions (N, 2) in m at time ``t`` in s after the present.
+
+        Parameters
+        ----------
+        t : float, s after the present
+
+        Returns
+        -------
+        (N, 2) ndarray of float64, m
+        """
 
     @property
     def linear_velocities(self) -> np.ndarray | None:
@@ -163,17 +237,48 @@ class LinearMotion(MotionModel):
         self.velocities = np.asarray(velocities, dtype=float)
 
     def positions_at(self, t: float) -> np.ndarray:
+        """Positions ``p0 + v * t`` (N, 2) in m at time ``t`` in s after the present.
+
+        Parameters
+        ----------
+        t : float, s after the present
+            Negative times extrapolate back.
+
+        Returns
+        -------
+        (N, 2) ndarray of float64, m
+            A new array.
+        """
         return self.positions + self.velocities * float(t)
 
     @property
     def linear_velocities(self) -> np.ndarray:
+        """The constant velocities ``v``, (N, 2) in m/s (the array the model holds, not a copy)."""
         return self.velocities
 
 
 def wall_pairs(walls: ArrayLike | None, n: int) -> tuple[np.ndarray | None, str, int | None]:
     """Walls (node pairs) among ``n`` nodes as a (W, 2) intp array, ``(array, "", None)``; or ``(None, what is
     wrong, the index of the wall at fault or None)`` for another shape or type, an id outside 0..n-1, or a wall
-    from a node to itself. Shared by :class:`Scene` and :class:`topochannel.mesh.Mesh`, each with its own error."""
+    from a node to itself. Shared by :class:`Scene` and :class:`topochannel.mesh.Mesh`, each with its own error.
+
+    Parameters
+    ----------
+    walls : (W, 2) int array_like or None
+        Node index pairs; None or an empty array for no walls.
+    n : int
+        Number of nodes.
+
+    Returns
+    -------
+    array : (W, 2) intp ndarray or None
+        The walls ((0, 2) for none), the input itself where it is an intp array already; None where they are
+        refused.
+    why : str
+        What is wrong with them; ``""`` where nothing is.
+    index : int or None
+        The row of the wall at fault, where one is to blame.
+    """
     if walls is None:
         return np.empty((0, 2), dtype=np.intp), "", None
     try:
@@ -348,17 +453,48 @@ class Scene:
         return tuple(map(KINDS.__getitem__, self.kind_codes.tolist()))
 
     def positions_at(self, t: float) -> np.ndarray:
-        """Node positions (N, 2), m, at ``t`` s after the present, by the scene's motion model."""
+        """Node positions (N, 2), m, at ``t`` s after the present, by the scene's motion model.
+
+        Parameters
+        ----------
+        t : float, s after the present
+
+        Returns
+        -------
+        (N, 2) ndarray, m
+            What the motion model's ``positions_at`` returns (``t`` is not checked here).
+        """
         return self.motion.positions_at(t)
 
     def contains(self, point: ArrayLike) -> bool:
-        """Whether ``point`` (2,), m, lies in the working area (boundary included)."""
+        """Whether ``point`` (2,), m, lies in the working area (boundary included).
+
+        Parameters
+        ----------
+        point : (2,) array_like, m
+            Not checked: a NaN coordinate lies in no area.
+
+        Returns
+        -------
+        bool
+        """
         x, y = point
         a = self.area
         return bool(a[0] <= x <= a[2] and a[1] <= y <= a[3])
 
     def check_point(self, point: ArrayLike, field: str) -> np.ndarray:
         """Validate a start or goal point (2,), m: finite and inside the working area; returned as floats.
+
+        Parameters
+        ----------
+        point : (2,) array_like, m
+        field : str
+            Name of the point (``"ego.position"``, ``"goal"``), for the error.
+
+        Returns
+        -------
+        (2,) ndarray of float64, m
+            A copy.
 
         Raises
         ------
@@ -412,6 +548,7 @@ class Ego:
 
     @position.setter
     def position(self, value: ArrayLike) -> None:
+        """Set the position from a (2,) array_like in m, checked (:class:`InvalidSceneError`) and kept read-only."""
         p = as_point(value, "ego.position")
         p.flags.writeable = False
         self._position = p
@@ -423,6 +560,7 @@ class Ego:
 
     @speed.setter
     def speed(self, value: float) -> None:
+        """Set the speed in m/s, checked: a finite number > 0, else :class:`InvalidSceneError`."""
         self._speed = as_positive(value, "ego.speed", strict=True)
 
     @property
@@ -432,6 +570,7 @@ class Ego:
 
     @radius.setter
     def radius(self, value: float) -> None:
+        """Set the radius in m, checked: a finite number >= 0, else :class:`InvalidSceneError`."""
         self._radius = as_positive(value, "ego.radius", strict=False)
 
     def __repr__(self) -> str:
@@ -440,7 +579,26 @@ class Ego:
 
 def as_positive(value: float, field: str, strict: bool) -> float:
     """Return ``value`` as a finite float, > 0 where ``strict`` and >= 0 otherwise, or raise
-    :class:`InvalidSceneError` naming ``field``."""
+    :class:`InvalidSceneError` naming ``field``.
+
+    Parameters
+    ----------
+    value : float, in the unit of the field (m, m/s or s)
+        A real number; not a complex number, a bool is read as 0 or 1, an array (even of one element) is refused.
+    field : str
+        Name of the field, for the error.
+    strict : bool
+        Whether 0 is refused.
+
+    Returns
+    -------
+    float, in the unit of ``value``
+
+    Raises
+    ------
+    InvalidSceneError
+        Naming ``field``: a value that is not a real number, not finite, negative, or 0 where ``strict``.
+    """
     try:
         if isinstance(value, (complex, np.complexfloating)) or np.ndim(value) > 0:
             raise TypeError  # float() would drop an imaginary part, or read a one-element array as its element

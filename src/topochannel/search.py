@@ -13,6 +13,7 @@ import heapq
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._jit import jit
 from .errors import NoPathError, SearchLimitError, SearchStopped
@@ -98,8 +99,9 @@ def astar(
     neighbors : (N, D) int array
         Neighbour of each node through each of its D slots, -1 for none (a mesh's ``neighbors``).
     positions : (N, 2) array, m
-        Node positions; rows of NaN are computed on first use (see ``lazy``).
+        Node positions; rows of NaN are computed on first use (see ``lazy``). Copied: the input is not written.
     source, target : int
+        Node indices in [0, N).
     max_expansions : int
         Nodes expanded at most.
     allowed : (N, D) bool array, optional
@@ -115,6 +117,13 @@ def astar(
     stop : (N,) bool array, optional
         Nodes the search may not reach: it stops at the first it would (:class:`SearchStopped`).
 
+    Returns
+    -------
+    SearchResult
+        ``path`` (L,) int64 node indices from ``source`` to ``target`` (one node where they are the same),
+        ``costs`` (L,) float64 in m (s with ``speed``), ``arcs`` (L - 1,) int64 slots, ``expansions``, and
+        ``positions`` (N, 2) in m with the rows computed on demand filled in.
+
     Raises
     ------
     NoPathError
@@ -123,6 +132,10 @@ def astar(
         When ``max_expansions`` is reached first.
     SearchStopped
         When the search reaches a node of ``stop``.
+    ValueError
+        For ``neighbors`` and ``positions`` of mismatched shapes, ``source`` or ``target`` out of range, portals
+        that are not of a triangulation's dual graph (D not 3, ``triangles`` not N rows), moving portals without a
+        ``speed``, a ``stop`` that is not (N,), or NaN positions without ``portals`` and ``lazy`` to compute them.
     """
     nbrs = np.ascontiguousarray(neighbors, dtype=np.int64)
     pos = np.array(positions, dtype=float)
@@ -272,7 +285,7 @@ def _astar_kernel(nbrs, ok, pos, missing, simp, pts, radii, vel, mode, min_width
     return _NO_PATH, np.empty(0, dtype=np.int64), np.empty(0), np.empty(0, dtype=np.int64), expansions
 
 
-def portal_width_at(dp: np.ndarray, dv: np.ndarray, radii_sum: np.ndarray, t) -> np.ndarray:
+def portal_width_at(dp: np.ndarray, dv: np.ndarray, radii_sum: ArrayLike, t: ArrayLike) -> np.ndarray:
     """Width ``|dp + dv t| - radii_sum`` of portals whose end nodes move linearly, m.
 
     Parameters
@@ -281,26 +294,39 @@ def portal_width_at(dp: np.ndarray, dv: np.ndarray, radii_sum: np.ndarray, t) ->
         Position of one end minus the other at the reference time.
     dv : (..., 2) array, m/s
         Velocity of that end minus the other.
-    radii_sum : (...) array, m
-    t : float or (...) array, s after the reference time
+    radii_sum : (...) array_like, m
+    t : float or (...) array_like, s after the reference time
+
+    Returns
+    -------
+    (...) ndarray of float64, m
+        Negative where the discs overlap; the shapes broadcast.
     """
     d = dp + dv * np.asarray(t, dtype=float)[..., None]
     return np.hypot(d[..., 0], d[..., 1]) - radii_sum
 
 
-def passable_intervals(dp, dv, radii_sum: float, min_width: float, t0: float = 0.0,
+def passable_intervals(dp: ArrayLike, dv: ArrayLike, radii_sum: float, min_width: float, t0: float = 0.0,
                        t1: float = np.inf) -> list[tuple[float, float]]:
     """Exact set of times in [t0, t1] at which a linearly moving portal is at least ``min_width`` wide.
 
-    The width is ``|dp + dv t| - radii_sum``; its square plus the radii is a convex quadratic in t, so the set is at
-    most two intervals. Returns a list of (start, end) pairs in s, ``end`` possibly ``inf``.
+    The width is ``|dp + dv t| - radii_sum``; ``|dp + dv t|^2 - (min_width + radii_sum)^2`` is a convex quadratic
+    in t, so the set is at most two intervals.
 
     Parameters
     ----------
-    dp : (2,) array, m
-    dv : (2,) array, m/s
+    dp : (2,) array_like, m
+    dv : (2,) array_like, m/s
     radii_sum, min_width : float, m
     t0, t1 : float, s
+        ``t0 <= t1``; ``t1`` may be ``inf``.
+
+    Returns
+    -------
+    list of (float, float), s
+        (start, end) pairs, in time order, ``end`` possibly ``inf``; empty where the portal is never wide enough.
+        The whole ``[(t0, t1)]`` where ``min_width + radii_sum <= 0``, where the portal does not change (``dv``
+        zero) and is wide enough, or where it is never narrower than needed.
     """
     dp = np.asarray(dp, dtype=float)
     dv = np.asarray(dv, dtype=float)
@@ -337,7 +363,23 @@ class Strategy:
     min_width: float
 
     def search_args(self, mesh: Mesh) -> dict:
-        """Keyword arguments of :func:`astar` (``allowed``, ``speed``, ``portals``) for a search on ``mesh``."""
+        """Keyword arguments of :func:`astar` (``allowed``, ``speed``, ``portals``) for a search on ``mesh``.
+
+        Parameters
+        ----------
+        mesh : Mesh
+
+        Returns
+        -------
+        dict of str
+            Some of ``allowed`` ((T, 3) bool), ``speed`` (float, m/s) and ``portals`` (:class:`Portals`);
+            :func:`find_channel` refuses any other key.
+
+        Raises
+        ------
+        NotImplementedError
+            Always, on the base class.
+        """
         raise NotImplementedError
 
 
@@ -353,7 +395,20 @@ class DistanceStrategy(Strategy):
     def __init__(self, min_width: float):
         self.min_width = float(min_width)
 
-    def search_args(self, mesh):
+    def search_args(self, mesh: Mesh) -> dict:
+        """Keyword arguments of :func:`astar` for a search on ``mesh``: its open arcs, and its portals at its
+        positions, not moving.
+
+        Parameters
+        ----------
+        mesh : Mesh
+
+        Returns
+        -------
+        dict of str
+            ``allowed``: :attr:`Mesh.open_arcs` ((T, 3) bool); ``portals``: :class:`Portals` of the mesh's
+            positions, radii and :attr:`min_width`, without velocities (costs in m, no ``speed``).
+        """
         return {"allowed": mesh.open_arcs, "portals": Portals(mesh.simplices, mesh.points, mesh.radii, self.min_width)}
 
 
@@ -377,7 +432,22 @@ class TimedStrategy(Strategy):
         self.speed = float(speed)
         self.velocities = np.asarray(velocities, dtype=float)
 
-    def search_args(self, mesh):
+    def search_args(self, mesh: Mesh) -> dict:
+        """Keyword arguments of :func:`astar` for a search on ``mesh``: its open arcs, the speed, and its portals
+        moving with :attr:`velocities` from the mesh's positions.
+
+        Parameters
+        ----------
+        mesh : Mesh
+            Its points are the positions at the time the costs count from; :attr:`velocities` must have a row per
+            point.
+
+        Returns
+        -------
+        dict of str
+            ``allowed``: :attr:`Mesh.open_arcs` ((T, 3) bool); ``speed``: float, m/s; ``portals``: :class:`Portals`
+            with the velocities (m/s).
+        """
         return {"allowed": mesh.open_arcs, "speed": self.speed,
                 "portals": Portals(mesh.simplices, mesh.points, mesh.radii, self.min_width, self.velocities)}
 
@@ -395,7 +465,7 @@ class Channel:
     costs : (K,) ndarray
         Search cost from the start to each triangle's dual node (m for A*, s for Timed A*).
     waypoints : (K, 2) ndarray, m
-        The start, the dual nodes between, the goal.
+        The start, the dual nodes between, the goal; (2, 2), the start and the goal, for a channel of one triangle.
     expansions : int
     reached : (R,) int ndarray or None
         Triangles the search reached (their dual nodes computed, the start's and goal's with them), increasing.
@@ -409,7 +479,7 @@ class Channel:
     reached: np.ndarray | None = None
 
 
-def find_channel(mesh: Mesh, start, goal, start_tri: int, goal_tri: int, strategy: Strategy,
+def find_channel(mesh: Mesh, start: ArrayLike, goal: ArrayLike, start_tri: int, goal_tri: int, strategy: Strategy,
                  max_expansions: int, clearance_extra: float, stop: np.ndarray | None = None) -> Channel:
     """Search the dual graph of ``mesh`` for a channel from ``start`` to ``goal``.
 
@@ -423,15 +493,31 @@ def find_channel(mesh: Mesh, start, goal, start_tri: int, goal_tri: int, strateg
     start_tri, goal_tri : int
         Triangles holding start and goal.
     strategy : Strategy
+        Costs and portal tests (:meth:`Strategy.search_args`).
     max_expansions : int
+        Triangles expanded at most.
     clearance_extra : float, m
         Clearance of a dual node from a vertex beyond the vertex's radius (the ego's radius plus padding).
     stop : (T,) bool array, optional
         Triangles the search may not reach (it raises :class:`SearchStopped` at the first).
 
+    Returns
+    -------
+    Channel
+        Its ``reached`` every triangle whose dual node was computed (the start's and goal's among them).
+
     Raises
     ------
-    NoPathError, SearchLimitError, SearchStopped
+    NoPathError
+        When no channel of passable portals reaches the goal triangle.
+    SearchLimitError
+        When ``max_expansions`` is reached first.
+    SearchStopped
+        When the search reaches a triangle of ``stop``.
+    ValueError
+        For ``start_tri`` or ``goal_tri`` out of range.
+    TypeError
+        Where the strategy gives :func:`astar` arguments it does not take.
     """
     start = np.asarray(start, dtype=float)
     goal = np.asarray(goal, dtype=float)

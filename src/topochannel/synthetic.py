@@ -19,6 +19,7 @@ scenario's scene at t = 0 is the built-in scene :func:`topochannel.examples.road
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -83,6 +84,14 @@ def synthetic_scenario(seed: int, n_pedestrians: int | None = None,
     Scenario
         Named ``synthetic-{seed}``, pedestrians ``p0``, ``p1``, ... with straight tracks sampled at 0 and the time
         limit (extrapolated beyond).
+
+    Raises
+    ------
+    InvalidConfigError
+        For a seed that is not a whole number >= 0 (a bool neither).
+    InvalidSceneError
+        For a configuration whose scenario is invalid (a negative radius or padding, a time step or limit that is not
+        > 0, ...).
     """
     from .errors import InvalidConfigError
 
@@ -109,8 +118,27 @@ def synthetic_scenario(seed: int, n_pedestrians: int | None = None,
                     {"generator": "topochannel.synthetic", "seed": int(seed)})
 
 
-def synthetic_scenarios(seeds, config: SyntheticConfig | None = None) -> list[Scenario]:
-    """The synthetic scenarios of ``seeds`` (an iterable of ints), in order."""
+def synthetic_scenarios(seeds: Iterable[int], config: SyntheticConfig | None = None) -> list[Scenario]:
+    """The synthetic scenarios of ``seeds`` (an iterable of ints), in order.
+
+    Parameters
+    ----------
+    seeds : iterable of int
+        Each read with ``int()`` first, so that a float seed is truncated rather than refused.
+    config : SyntheticConfig, optional
+
+    Returns
+    -------
+    list of Scenario
+        ``synthetic_scenario(seed, config=config)`` of each seed, each with its drawn pedestrian count.
+
+    Raises
+    ------
+    InvalidConfigError
+        For a negative seed.
+    InvalidSceneError
+        For a configuration whose scenario is invalid, as :func:`synthetic_scenario`.
+    """
     return [synthetic_scenario(int(s), config=config) for s in seeds]
 
 
@@ -120,6 +148,16 @@ MAX_SEEDS = 1_000_000  # seeds of one list at most
 def parse_seeds(text: str) -> list[int]:
     """Seeds from ``"0-199"``, ``"3,5,10-12"`` or ``"7"``: ranges inclusive, order kept, duplicates refused, at
     most :data:`MAX_SEEDS`.
+
+    Parameters
+    ----------
+    text : str
+        Comma-separated seeds and ``LO-HI`` ranges (``LO <= HI``), blanks around each part allowed.
+
+    Returns
+    -------
+    list of int
+        Each seed >= 0, in the order given.
 
     Raises
     ------
