@@ -52,7 +52,14 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of the ``topochannel`` command."""
+    """The argument parser of the ``topochannel`` command.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        With the subcommands ``demo``, ``show``, ``animate``, ``scenarios`` and ``bench``; a usage error prints one
+        line on stderr and exits with status 2. Each subcommand sets ``func``, its handler.
+    """
     parser = _Parser(prog="topochannel", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="plan on the built-in synthetic road scene and print the result, with the "
@@ -76,7 +83,20 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
+    """Run the command line; returns the exit status.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after the program name; default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        The handler's status (0 on success); 2 for a usage error, or for one of the library's errors, an
+        :class:`OSError` or a :class:`ValueError`, each printed as one line on stderr; 130 on Ctrl-C; 0 after
+        ``--help``. Other exceptions propagate.
+    """
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

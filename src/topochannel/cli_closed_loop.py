@@ -71,8 +71,15 @@ def _bench_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
-def register(subparsers) -> None:
-    """Add the ``scenarios`` and ``bench`` commands to the ``topochannel`` parser."""
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``scenarios`` and ``bench`` commands to the ``topochannel`` parser.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``topochannel`` parser's subcommands; the data sets' ``scenarios DATASET`` and ``bench DATASET`` are
+        added too (:func:`topochannel.datasets.cli.register`).
+    """
     sc = subparsers.add_parser("scenarios", help="write scenario files")
     sc_sub = sc.add_subparsers(dest="scenarios_command", required=True)
     syn = sc_sub.add_parser("synthetic", help="the paper's synthetic road scenarios, one file per seed")

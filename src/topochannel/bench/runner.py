@@ -61,7 +61,7 @@ class BenchResult:
     logs : list of RunLog
         Every run, sorted by method and scenario (resumed ones included).
     summary : dict
-        The content of ``summary.json``.
+        The content of ``summary.json``, with NaN (and inf) where the file has null.
     out : Path
     ran, resumed : int
         Runs done by this call, and runs found already done.
@@ -119,7 +119,24 @@ def warm_up(method: str, config: PlannerConfig) -> None:
     cycle is timed, not in it; for a planner in a timed loop of one's own too. Warm-started, so that the cycles after
     the first load the kernels of a carried mesh, and on a scene whose cycles reach the exact rounds, which a scene's
     own first plans may not. Whatever goes wrong in its cycles is left to the runs themselves to meet and report;
-    a method or configuration that is none is refused (:class:`topochannel.InvalidConfigError`)."""
+    a method or configuration that is none is refused (:class:`topochannel.InvalidConfigError`).
+
+    Parameters
+    ----------
+    method : str
+        One of :data:`topochannel.config.METHODS`.
+    config : PlannerConfig
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    InvalidConfigError
+        For a method that is not one of :data:`~topochannel.config.METHODS`, or a ``config`` that is not a
+        :class:`~topochannel.PlannerConfig`.
+    """
     check_option("method", method, METHODS)
     if not isinstance(config, PlannerConfig):
         raise InvalidConfigError(f"config must be a PlannerConfig, got {type(config).__name__}")
@@ -192,7 +209,18 @@ def _check_settings(out: Path, settings: dict) -> None:
 
 
 def scenario_digest(scenario: Scenario) -> str:
-    """A digest (hex) of everything a scenario file holds of ``scenario``: the same for the same scenario."""
+    """A digest (hex) of everything a scenario file holds of ``scenario``: the same for the same scenario.
+
+    Parameters
+    ----------
+    scenario : Scenario
+
+    Returns
+    -------
+    str
+        32 hexadecimal digits: the first half of the SHA-256 of :func:`~topochannel.formats.scenario_to_dict`'s
+        JSON with sorted keys (meta values JSON cannot hold are taken as their ``str``).
+    """
     text = json.dumps(scenario_to_dict(scenario), sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 
@@ -269,11 +297,19 @@ def run_benchmark(scenarios: Sequence, methods: Sequence[str] = METHODS, config:
     Raises
     ------
     InvalidConfigError
-        For an unknown method, no scenarios, duplicate scenario names or a bad ``jobs``.
+        For an unknown method, no scenarios, duplicate scenario names or a bad ``jobs``; with ``scheduler``,
+        where ``dask.distributed`` is not installed or the scheduler cannot be reached.
     ScenarioFormatError
         For a malformed scenario file.
+    FileNotFoundError
+        For a scenario file that does not exist.
     BenchOutputError
-        When ``out`` holds runs made with another configuration, or of another scenario by one of these names.
+        When ``out`` holds runs made with another configuration, or of another scenario by one of these names;
+        or where its ``bench.json``, ``scenarios.json`` or a complete line of ``runs.jsonl`` is not what a
+        benchmark writes.
+    BenchRunError
+        For a run that raised one of the library's errors, naming its scenario and method (the runs finished
+        before it are kept in ``runs.jsonl``).
     """
     t_start = time.perf_counter()
     cfg = PlannerConfig() if config is None else config
@@ -363,9 +399,41 @@ def _run_dask(address: str, todo: list, cfg: PlannerConfig, sim: SimConfig, keep
             raise
 
 
-def write_outputs(logs: list, out: Path, cfg: PlannerConfig, sim: SimConfig, paper: dict | None = None,
+def write_outputs(logs: list, out: str | Path, cfg: PlannerConfig, sim: SimConfig, paper: dict | None = None,
                   paper_name: str = "paper", chart: bool = True, run_info: dict | None = None) -> dict:
-    """Write ``runs.csv``, ``summary.json``, ``results.md`` (and ``chart.png``) for ``logs``; returns the summary."""
+    """Write ``runs.csv``, ``summary.json``, ``results.md`` (and ``chart.png``) for ``logs``; returns the summary.
+
+    Parameters
+    ----------
+    logs : list of RunLog
+        The rows of ``runs.csv``, in this order.
+    out : path
+        An existing directory; the files in it are replaced.
+    cfg : PlannerConfig
+    sim : SimConfig
+        Recorded in the summary.
+    paper : dict, optional
+        ``{method: {metric: value}}`` of reference figures for the table, the chart and the summary.
+    paper_name : str
+        Label of the reference figures.
+    chart : bool
+        Write ``chart.png`` too.
+    run_info : dict, optional
+        Stored as the summary's ``run`` (for :func:`run_benchmark`: runs done, resumed, wall time in s, jobs,
+        scheduler).
+
+    Returns
+    -------
+    dict
+        ``methods`` (:func:`topochannel.sim.summarize` of ``logs``), ``scenarios`` (the number of scenario names),
+        ``config``, ``sim``, ``run`` and, with ``paper``, ``paper`` (``name`` and ``methods``). Its non-finite
+        floats are written to ``summary.json`` as null, but kept in the dict returned.
+
+    Raises
+    ------
+    OSError
+        Where a file cannot be written.
+    """
     out = Path(out)
     with open(out / "runs.csv", "w", newline="", encoding="utf-8") as fh:
         w = csv.DictWriter(fh, fieldnames=CSV_FIELDS)

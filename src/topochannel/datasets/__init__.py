@@ -42,6 +42,22 @@ def load_dataset(name: str, data_root: str | os.PathLike | None = None, **option
     -------
     ScenarioList
         A list of :class:`~topochannel.scenario.Scenario`; ``.skipped`` names scenes that gave none and why.
+
+    Raises
+    ------
+    InvalidConfigError
+        For a data set not in :data:`DATASETS`, an option that is not one of its config's fields, or a value out of
+        range.
+    DataNotFoundError
+        Where the data root, the data set's folder or a file it needs is missing.
+    UnknownSceneError
+        For a wanted scene the data set does not hold.
+    DatasetError
+        Where the files' content cannot be read as the data set (the message names the file, and the line where
+        there is one); for nuScenes also where the ``nuscenes-devkit`` is not installed.
+    InvalidSceneError
+        From :class:`~topochannel.scenario.Scenario`, where options leave a task that is not a valid scenario (for
+        example a time limit under one step).
     """
     check_option("dataset", name, DATASETS)
     if name == "nuscenes":

@@ -24,6 +24,7 @@ import csv
 import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -31,6 +32,9 @@ from ..config import configuration
 from ..scenario import Scenario, Track
 from .common import LoaderConfig, check_frames, check_sample, grow_box, not_text, path_length, safe_name
 from .root import DataNotFoundError, DatasetError, ScenarioList, dataset_dir, select_scenes
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable
 
 __all__ = ["CitrConfig", "clip_files", "read_tracks", "load_citr", "clip_scenarios"]
 
@@ -65,7 +69,25 @@ class CitrConfig(LoaderConfig):
 
 
 def clip_files(data_root: str | os.PathLike | None = None) -> dict[str, tuple[Path, Path | None]]:
-    """Clip name -> (pedestrian CSV, vehicle CSV or None), for every clip under ``<data root>/citr``."""
+    """Clip name -> (pedestrian CSV, vehicle CSV or None), for every clip under ``<data root>/citr``.
+
+    Parameters
+    ----------
+    data_root : path, optional
+        Data root holding ``citr/`` (see :func:`~topochannel.datasets.root.resolve_data_root`).
+
+    Returns
+    -------
+    dict of str to (Path, Path or None)
+        By clip name (folder below ``citr/`` and clip prefix, ``"vci_front/front_interaction_01"``), in order of the
+        pedestrian files' paths; None where the clip has no vehicle file.
+
+    Raises
+    ------
+    DataNotFoundError
+        Where the data root or its ``citr/`` folder is missing, a vehicle file has no pedestrian file beside it, or
+        the folder holds no pedestrian file.
+    """
     root = dataset_dir(data_root, FOLDER)
     clips = {}
     for ped in sorted(root.rglob("*" + PED_SUFFIX)):
@@ -86,12 +108,31 @@ def clip_files(data_root: str | os.PathLike | None = None) -> dict[str, tuple[Pa
 def read_tracks(path: str | os.PathLike, columns: tuple[str, ...], fps: float) -> dict[str, dict]:
     """Per object id: ``t`` (S,) s, ``xy`` (S, 2) m with y mirrored, and ``yaw`` (S,) rad (mirrored) if read.
 
+    Parameters
+    ----------
+    path : path
+        A ``*_traj_ped_filtered.csv`` or ``*_traj_veh_filtered.csv`` file (UTF-8 CSV with a header).
+    columns : tuple of str
+        The id column, then the frame, x (m) and y (m) columns, and optionally a heading column (rad):
+        :data:`PED_COLUMNS` or :data:`VEH_COLUMNS`. Other columns are not read.
+    fps : float, 1/s
+        Frame rate of the frame numbers: ``t = frame / fps``.
+
+    Returns
+    -------
+    dict of str to dict
+        By object id (the id column's text, stripped): ``t`` (S,) ndarray, s; ``xy`` (S, 2) ndarray, m, with y
+        negated; and, where ``columns`` has a heading, ``yaw`` (S,) ndarray, rad, unwrapped and negated. Samples
+        are sorted by frame.
+
     Raises
     ------
     DataNotFoundError
         If the file does not exist.
     DatasetError
-        Naming the file and the missing column, or the line of a value that is not a finite number.
+        Naming the file and the missing column, or the line of a value that is not a finite number, of a frame or
+        coordinate past what a recording holds (:func:`~.common.check_sample`) or of a row without an id; an
+        object seen twice in one frame; a file that is not UTF-8 text.
     """
     path = Path(path)
     if not path.is_file():
@@ -132,7 +173,31 @@ def _cart_centre(rec: dict) -> np.ndarray:
 
 
 def clip_scenarios(name: str, peds: dict, vehs: dict, config: CitrConfig) -> tuple[list[Scenario], dict]:
-    """Scenarios of one clip, one per vehicle, and ``{vehicle: reason}`` for vehicles that give none."""
+    """Scenarios of one clip, one per vehicle, and ``{vehicle: reason}`` for vehicles that give none.
+
+    Parameters
+    ----------
+    name : str
+        The clip's name (a key of :func:`clip_files`).
+    peds, vehs : dict
+        The clip's pedestrian and vehicle tracks, as :func:`read_tracks` gives them; every vehicle needs ``yaw``,
+        and the two together at least one track.
+    config : CitrConfig
+
+    Returns
+    -------
+    scenarios : list of Scenario
+        One per vehicle that travels at least ``config.min_travel`` m, in order of vehicle id (shorter ids first).
+    skipped : dict of str to str
+        ``"<clip>:veh<id>"`` -> why that vehicle gives no scenario.
+
+    Raises
+    ------
+    InvalidSceneError
+        From :class:`~topochannel.scenario.Scenario`, where the config leaves a task that is not a valid scenario:
+        a time limit under one step, a vehicle that does not move (so has no speed; only with ``min_travel=0``),
+        or one alone in a clip without pedestrians with ``area_boundary=False`` (no node).
+    """
     out, skipped = [], {}
     every = np.vstack([r["xy"] for r in (*peds.values(), *vehs.values())])
     area = grow_box(every, config.margin)
@@ -177,7 +242,8 @@ def clip_scenarios(name: str, peds: dict, vehs: dict, config: CitrConfig) -> tup
     return out, skipped
 
 
-def load_citr(data_root: str | os.PathLike | None = None, scenes=None, **options) -> ScenarioList:
+def load_citr(data_root: str | os.PathLike | None = None, scenes: str | Iterable[str] | None = None,
+              **options) -> ScenarioList:
     """One scenario per recorded vehicle of every CITR clip (or of the named ``scenes``, i.e. clips).
 
     Parameters
@@ -189,6 +255,25 @@ def load_citr(data_root: str | os.PathLike | None = None, scenes=None, **options
         ``.skipped``.
     **options
         Fields of :class:`CitrConfig`.
+
+    Returns
+    -------
+    ScenarioList
+        The scenarios, clip by clip; ``.skipped`` names the clips without a vehicle file or vehicle row, and the
+        vehicles (``"<clip>:veh<id>"``) that travel less than ``min_travel``, each with the reason.
+
+    Raises
+    ------
+    InvalidConfigError
+        For an option that is not a field of :class:`CitrConfig`, or a value out of range.
+    DataNotFoundError
+        As :func:`clip_files` and :func:`read_tracks`.
+    UnknownSceneError
+        For a wanted clip the data does not hold.
+    DatasetError
+        As :func:`read_tracks`, for a file whose content is not a CITR track file.
+    InvalidSceneError
+        As :func:`clip_scenarios`.
     """
     config = CitrConfig.from_options(**options)
     clips = clip_files(data_root)

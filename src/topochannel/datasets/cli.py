@@ -4,16 +4,32 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from tqdm import tqdm
 
 from . import DATASETS, load_dataset, node_counts
 
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
 __all__ = ["register", "dataset_options"]
 
 
 def dataset_options(args: argparse.Namespace) -> dict:
-    """The loader options given on the command line (only those the user set)."""
+    """The loader options given on the command line (only those the user set).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments of ``scenarios DATASET`` or ``bench DATASET``.
+
+    Returns
+    -------
+    dict
+        ``scenes`` (list of str, from ``--scene``), ``seed``, ``tasks``, ``fps`` (1/s) where given, and
+        ``recorded_only=False`` for ``--always-present``: keyword arguments of :func:`load_dataset`.
+    """
     opts = {}
     if args.scene:
         opts["scenes"] = args.scene
@@ -74,14 +90,20 @@ def _bench_dataset(args: argparse.Namespace) -> int:
     return args.run_bench(args, list(scenarios), "nuscenes" if args.dataset == "nuscenes" else "none")
 
 
-def register(scenarios_sub, bench_sub, bench_options, run_bench) -> None:
+def register(scenarios_sub: argparse._SubParsersAction, bench_sub: argparse._SubParsersAction,
+             bench_options: Callable[[argparse.ArgumentParser], None],
+             run_bench: Callable[[argparse.Namespace, list, str], int]) -> None:
     """Add ``scenarios DATASET`` and ``bench DATASET`` for every data set.
 
     Parameters
     ----------
-    scenarios_sub, bench_sub : argparse sub-parser actions of the ``scenarios`` and ``bench`` commands
-    bench_options : callable(parser) adding the benchmark options
-    run_bench : callable(args, scenarios, paper_set) -> int running the benchmark
+    scenarios_sub, bench_sub : argparse._SubParsersAction
+        The sub-parser actions of the ``scenarios`` and ``bench`` commands.
+    bench_options : callable(parser)
+        Adds the benchmark options to a parser.
+    run_bench : callable(args, scenarios, paper_set) -> int
+        Runs the benchmark on a list of scenarios and returns the exit status; ``paper_set`` is ``"nuscenes"`` for
+        nuScenes, else ``"none"``.
     """
     for name in DATASETS:
         p = scenarios_sub.add_parser(name, help=f"write the {name} scenarios as scenario files")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import re
 from dataclasses import fields, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -15,11 +16,34 @@ from ..scenario import Scenario
 from ..scene import DYNAMIC, STATIC, VIRTUAL
 from .root import DatasetError
 
+if TYPE_CHECKING:
+    import os
+    from collections.abc import Iterator
+    from typing import Self
+
 __all__ = ["path_length", "node_counts", "safe_name", "grow_box"]
 
 
 def grow_box(points: np.ndarray, margin: float) -> np.ndarray:
-    """The bounding box (xmin, ymin, xmax, ymax) of ``points`` (K, 2), grown by ``margin`` m on every side."""
+    """The bounding box (xmin, ymin, xmax, ymax) of ``points`` (K, 2), grown by ``margin`` m on every side.
+
+    Parameters
+    ----------
+    points : (K, 2) array_like, m
+        At least one point; any shape whose values read as (x, y) pairs is taken as (K, 2).
+    margin : float, m
+        Added on every side (a negative one shrinks the box).
+
+    Returns
+    -------
+    (4,) ndarray, m
+        ``xmin - margin, ymin - margin, xmax + margin, ymax + margin``.
+
+    Raises
+    ------
+    ValueError
+        For no points (numpy's: a minimum of nothing).
+    """
     p = np.asarray(points, dtype=float).reshape(-1, 2)
     return np.concatenate([p.min(axis=0) - margin, p.max(axis=0) + margin])
 
@@ -27,12 +51,19 @@ def grow_box(points: np.ndarray, margin: float) -> np.ndarray:
 def node_counts(scenario: Scenario, t: float = 0.0) -> dict:
     """How many nodes the planner sees in ``scenario`` at ``t`` s.
 
+    Parameters
+    ----------
+    scenario : Scenario
+    t : float, s
+        Scenario time of the scene counted.
+
     Returns
     -------
     dict
-        ``nodes`` (all scene nodes), ``objects`` (objects in the scenario), ``present`` (those in the scene at
-        ``t``: :meth:`Scenario.present`), ``object_nodes`` (nodes on the present objects: one per disc, the
-        footprint's nodes per box), ``static``, ``dynamic`` and ``virtual`` node counts.
+        ``scenario`` (its name), ``nodes`` (all scene nodes), ``objects`` (objects in the scenario), ``present``
+        (those in the scene at ``t``: :meth:`Scenario.present`), ``object_nodes`` (nodes on the present objects: one
+        per disc, the footprint's nodes per box), ``static``, ``dynamic`` and ``virtual`` node counts; all but the
+        name are int.
 
     Raises
     ------
@@ -54,7 +85,19 @@ def node_counts(scenario: Scenario, t: float = 0.0) -> dict:
 
 
 def safe_name(text: str) -> str:
-    """``text`` with every run of characters other than letters, digits, ``.``, ``_`` and ``-`` replaced by ``-``."""
+    """``text`` with every run of characters other than letters, digits, ``.``, ``_`` and ``-`` replaced by ``-``.
+
+    Parameters
+    ----------
+    text : str
+        A scene, clip or object name.
+
+    Returns
+    -------
+    str
+        The replaced text with leading and trailing ``-`` removed (ASCII letters and digits only; empty where
+        ``text`` has none of the kept characters).
+    """
     return re.sub(r"[^A-Za-z0-9._-]+", "-", text).strip("-")
 
 
@@ -62,23 +105,79 @@ MAX_COORD = 1e6  # m: a recorded position past it is no scene of people or a str
 MAX_FRAME = 1e9  # frame numbers at most (over a year at 25 fps)
 
 
-def check_sample(where: str, frame: float, x: float, y: float, text) -> None:
-    """Refuse a recorded sample (``where``: file and line) whose frame or position no recording has."""
+def check_sample(where: str, frame: float, x: float, y: float, text: object) -> None:
+    """Refuse a recorded sample (``where``: file and line) whose frame or position no recording has.
+
+    Parameters
+    ----------
+    where : str
+        File and line of the sample (``"path:12"``), the start of the message.
+    frame : float, dimensionless
+        Frame number; refused past :data:`MAX_FRAME` in size.
+    x, y : float, m
+        Recorded position; refused past :data:`MAX_COORD` in size.
+    text : object
+        The sample as read, shown in the message (formatted with ``str``).
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    DatasetError
+        For a frame or a coordinate past its bound, or one that is NaN.
+    """
     if not (abs(frame) <= MAX_FRAME and abs(x) <= MAX_COORD and abs(y) <= MAX_COORD):
         raise DatasetError(f"{where}: a frame past {MAX_FRAME:g} or a coordinate past {MAX_COORD:g} m is no "
                            f"recording of a street, got {text}")
 
 
-def check_frames(path, who: str, frames: np.ndarray) -> None:
-    """Refuse a track whose sorted ``frames`` hold one frame twice, naming the file, ``who`` and the frame."""
+def check_frames(path: str | os.PathLike, who: str, frames: np.ndarray) -> None:
+    """Refuse a track whose sorted ``frames`` hold one frame twice, naming the file, ``who`` and the frame.
+
+    Parameters
+    ----------
+    path : path
+        The file the track was read from (named in the message only).
+    who : str
+        The object, for the message (``"pedestrian 3"``).
+    frames : (S,) ndarray, dimensionless
+        The track's frame numbers, sorted.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    DatasetError
+        For two equal neighbours in ``frames``, naming the first such frame.
+    """
     twice = frames[1:] == frames[:-1]
     if twice.any():
         raise DatasetError(f"{path}: {who} appears twice in frame {frames[1:][twice][0]:g}")
 
 
 @contextlib.contextmanager
-def not_text(path):
-    """Turn a file's undecodable bytes into a :class:`DatasetError` naming it (Python's error names no file)."""
+def not_text(path: str | os.PathLike) -> Iterator[None]:
+    """Turn a file's undecodable bytes into a :class:`DatasetError` naming it (Python's error names no file).
+
+    Parameters
+    ----------
+    path : path
+        The file read in the ``with`` block (named in the message only).
+
+    Returns
+    -------
+    context manager
+        ``with not_text(path): ...`` runs the block; other exceptions pass unchanged.
+
+    Raises
+    ------
+    DatasetError
+        In place of a :class:`UnicodeDecodeError` raised in the block.
+    """
     try:
         yield
     except UnicodeDecodeError as exc:
@@ -124,8 +223,24 @@ class LoaderConfig:
                 raise InvalidConfigError(f"{self.NAME} option fps={v!r} must be at least 0.01 frames per second")
 
     @classmethod
-    def from_options(cls, **options):
-        """The default config with ``options`` applied; an unknown option raises an error listing the valid ones."""
+    def from_options(cls, **options) -> Self:
+        """The default config with ``options`` applied; an unknown option raises an error listing the valid ones.
+
+        Parameters
+        ----------
+        **options
+            Field values by field name, each in the field's unit.
+
+        Returns
+        -------
+        LoaderConfig
+            An instance of ``cls``.
+
+        Raises
+        ------
+        InvalidConfigError
+            For an option that is not a field (the message lists the valid ones), or a value the field refuses.
+        """
         valid = [f.name for f in fields(cls)]
         unknown = sorted(set(options) - set(valid))
         if unknown:

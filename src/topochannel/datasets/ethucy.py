@@ -35,6 +35,7 @@ import os
 import zlib
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -42,6 +43,9 @@ from ..config import configuration
 from ..scenario import Scenario, Track
 from .common import LoaderConfig, check_frames, check_sample, grow_box, not_text, safe_name
 from .root import DataNotFoundError, DatasetError, ScenarioList, dataset_dir, select_scenes
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable
 
 __all__ = ["EthUcyConfig", "scene_files", "read_recording", "load_ethucy", "recording_tasks"]
 
@@ -78,7 +82,24 @@ class EthUcyConfig(LoaderConfig):
 
 
 def scene_files(data_root: str | os.PathLike | None = None) -> dict[str, Path]:
-    """Scene name -> file, for every recording under ``<data root>/ethucy``, sorted by name."""
+    """Scene name -> file, for every recording under ``<data root>/ethucy``, sorted by name.
+
+    Parameters
+    ----------
+    data_root : path, optional
+        Data root holding ``ethucy/`` (see :func:`~topochannel.datasets.root.resolve_data_root`).
+
+    Returns
+    -------
+    dict of str to Path
+        By scene name (the path below ``ethucy/`` without ``.txt``, ``"eth/biwi_eth"``); ``LICENSE*`` and
+        ``README*`` files are left out.
+
+    Raises
+    ------
+    DataNotFoundError
+        Where the data root or its ``ethucy/`` folder is missing, or the folder holds no recording.
+    """
     root = dataset_dir(data_root, FOLDER)
     files = {}
     for p in sorted(root.rglob("*.txt")):
@@ -93,12 +114,27 @@ def scene_files(data_root: str | os.PathLike | None = None) -> dict[str, Path]:
 def read_recording(path: str | os.PathLike, fps: float = 25.0) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """Pedestrian id -> (times (S,) s, positions (S, 2) m) from one sgan-format file.
 
+    Parameters
+    ----------
+    path : path
+        A UTF-8 text file of ``frame ped_id x y`` lines (blank lines skipped).
+    fps : float, 1/s
+        Frame rate of the frame numbers: ``t = frame / fps``.
+
+    Returns
+    -------
+    dict of str to (ndarray, ndarray)
+        By pedestrian id (the number formatted with ``:g``, ``"3"``): times (S,), s, and positions (S, 2), m,
+        sorted by frame.
+
     Raises
     ------
     DataNotFoundError
         If the file does not exist.
     DatasetError
-        Naming the file and line of the first line that is not four numbers, or a pedestrian seen twice in a frame.
+        Naming the file and line of the first line that is not four numbers, or a pedestrian seen twice in a frame;
+        also for a value that is not finite, a frame or coordinate past what a recording holds
+        (:func:`~.common.check_sample`), a file without a trajectory line, or one that is not UTF-8 text.
     """
     path = Path(path)
     if not path.is_file():
@@ -144,7 +180,30 @@ def _crossing(area: np.ndarray, centre: np.ndarray, d: np.ndarray) -> tuple[np.n
 
 
 def recording_tasks(name: str, tracks: dict, config: EthUcyConfig) -> list[Scenario]:
-    """The ``config.tasks`` crowd-navigation tasks of one recording (see the module notes for the rule)."""
+    """The ``config.tasks`` crowd-navigation tasks of one recording (see the module notes for the rule).
+
+    Parameters
+    ----------
+    name : str
+        The scene's name (a key of :func:`scene_files`); it seeds the draws with ``config.seed``.
+    tracks : dict
+        The recording, as :func:`read_recording` gives it (at least one pedestrian).
+    config : EthUcyConfig
+
+    Returns
+    -------
+    list of Scenario
+        Tasks 0 to ``config.tasks - 1``, in order; each one's ``meta`` records the draw (start time, s; direction,
+        rad; start clearance, m).
+
+    Raises
+    ------
+    DatasetError
+        Where the scene's extent is too small to hold start and goal ``margin + inset`` m inside the working area.
+    InvalidSceneError
+        From :class:`~topochannel.scenario.Scenario`, where the config leaves a task that is not a valid scenario:
+        a time limit under one step, or a task without pedestrians with ``area_boundary=False`` (no node).
+    """
     all_t = np.concatenate([t for t, _ in tracks.values()])
     all_xy = np.vstack([xy for _, xy in tracks.values()])
     area = grow_box(all_xy, config.margin)
@@ -217,7 +276,8 @@ def recording_tasks(name: str, tracks: dict, config: EthUcyConfig) -> list[Scena
     return out
 
 
-def load_ethucy(data_root: str | os.PathLike | None = None, scenes=None, **options) -> ScenarioList:
+def load_ethucy(data_root: str | os.PathLike | None = None, scenes: str | Iterable[str] | None = None,
+                **options) -> ScenarioList:
     """Crowd-navigation tasks on every ETH/UCY recording (or the named ``scenes``).
 
     Parameters
@@ -228,6 +288,24 @@ def load_ethucy(data_root: str | os.PathLike | None = None, scenes=None, **optio
         Scene names (``"eth/biwi_eth"``); default all.
     **options
         Fields of :class:`EthUcyConfig`.
+
+    Returns
+    -------
+    ScenarioList
+        ``config.tasks`` scenarios per scene, scene by scene; ``.skipped`` is empty.
+
+    Raises
+    ------
+    InvalidConfigError
+        For an option that is not a field of :class:`EthUcyConfig`, or a value out of range.
+    DataNotFoundError
+        As :func:`scene_files` and :func:`read_recording`.
+    UnknownSceneError
+        For a wanted scene the data does not hold.
+    DatasetError
+        As :func:`read_recording` and :func:`recording_tasks`.
+    InvalidSceneError
+        As :func:`recording_tasks`.
     """
     config = EthUcyConfig.from_options(**options)
     files = scene_files(data_root)

@@ -24,6 +24,7 @@ from __future__ import annotations
 import json
 import os
 from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -31,6 +32,12 @@ from ..config import configuration
 from ..scenario import Scenario, Track
 from .common import LoaderConfig, grow_box, path_length
 from .root import DataNotFoundError, DatasetError, ScenarioList, dataset_dir, select_scenes
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable
+
+    import shapely
+    from nuscenes.nuscenes import NuScenes
 
 __all__ = ["NuScenesConfig", "open_nuscenes", "scene_names", "load_nuscenes", "drivable_area", "scene_scenario"]
 
@@ -59,13 +66,28 @@ class NuScenesConfig(LoaderConfig):
 
 
 
-def open_nuscenes(data_root: str | os.PathLike | None = None, version: str = "v1.0-mini"):
+def open_nuscenes(data_root: str | os.PathLike | None = None, version: str = "v1.0-mini") -> NuScenes:
     """The devkit's ``NuScenes`` over ``<data root>/nuscenes``.
+
+    Parameters
+    ----------
+    data_root : path, optional
+        Data root holding ``nuscenes/`` (see :func:`~topochannel.datasets.root.resolve_data_root`).
+    version : str
+        Table version: the folder under ``nuscenes/`` that holds the JSON tables.
+
+    Returns
+    -------
+    nuscenes.nuscenes.NuScenes
+        The loaded tables (quiet: ``verbose=False``).
 
     Raises
     ------
     DataNotFoundError
         If the folder, the version's table folder or one of its tables is missing.
+    DatasetError
+        Where the ``nuscenes-devkit`` is not installed, or a table is not UTF-8 text, not JSON, or not the records
+        the devkit reads.
     """
     root = dataset_dir(data_root, FOLDER)
     tables = root / version
@@ -95,8 +117,18 @@ def open_nuscenes(data_root: str | os.PathLike | None = None, version: str = "v1
         raise DatasetError(f"nuscenes-devkit cannot load {str(tables)!r}: {type(exc).__name__}: {exc}") from None
 
 
-def scene_names(nusc) -> list[str]:
-    """Names of the scenes in a loaded ``NuScenes``, in table order."""
+def scene_names(nusc: NuScenes) -> list[str]:
+    """Names of the scenes in a loaded ``NuScenes``, in table order.
+
+    Parameters
+    ----------
+    nusc : nuscenes.nuscenes.NuScenes
+
+    Returns
+    -------
+    list of str
+        ``"scene-0103"`` and so on.
+    """
     return [s["name"] for s in nusc.scene]
 
 
@@ -150,8 +182,38 @@ def _instances(nusc, scene: dict, t0_us: int) -> dict:
     return out
 
 
-def drivable_area(data_root, location: str, rect: np.ndarray, cache: dict | None = None):
-    """The map's drivable area inside ``rect`` (xmin, ymin, xmax, ymax) m, as a shapely geometry."""
+def drivable_area(data_root: str | os.PathLike | None, location: str, rect: np.ndarray,
+                  cache: dict | None = None) -> shapely.Geometry:
+    """The map's drivable area inside ``rect`` (xmin, ymin, xmax, ymax) m, as a shapely geometry.
+
+    Parameters
+    ----------
+    data_root : path or None
+        Data root holding ``nuscenes/maps/expansion/<location>.json``.
+    location : str
+        The map's name, a log's ``location`` (``"singapore-onenorth"``).
+    rect : (4,) ndarray, m
+        The window (xmin, ymin, xmax, ymax).
+    cache : dict, optional
+        Location -> the map's drivable-area polygons, filled on a location's first use; pass one dict to several
+        calls to read each map once. The map file is not read where ``location`` is in it.
+
+    Returns
+    -------
+    shapely.Geometry, m
+        The union of the drivable-area polygons that meet the window, clipped to it (a Polygon, a MultiPolygon, or
+        a collection that may hold lines and points where the area only touches the window); an empty polygon
+        where none meets it.
+
+    Raises
+    ------
+    DataNotFoundError
+        Where the data root, ``nuscenes/`` or the map file is missing.
+    DatasetError
+        Where the devkit cannot load the map (an old map version, a damaged file).
+    ImportError
+        Without the ``nuscenes-devkit``, for a location not yet in ``cache``.
+    """
     from shapely.geometry import box
     from shapely.ops import unary_union
 
@@ -175,10 +237,21 @@ def drivable_area(data_root, location: str, rect: np.ndarray, cache: dict | None
     return unary_union(parts).intersection(window) if parts else window.intersection(window.buffer(-1e9))
 
 
-def boundary_rings(geom) -> list[np.ndarray]:
+def boundary_rings(geom: shapely.Geometry) -> list[np.ndarray]:
     """Every ring (exterior and interiors) of the polygons in a shapely geometry, as closed (K, 2) arrays.
 
     Lines and points (where the area only touches the window's edge) carry no area and are left out.
+
+    Parameters
+    ----------
+    geom : shapely.Geometry, m
+        A polygon, or any (nested) collection of geometries, as :func:`drivable_area` gives.
+
+    Returns
+    -------
+    list of (K, 2) ndarray, m
+        Per polygon, in order of its bounds, its exterior then its interiors; each ring's first point repeated at
+        its end. Empty for a geometry without polygons.
     """
     polys = []
     stack = [geom]
@@ -197,9 +270,45 @@ def boundary_rings(geom) -> list[np.ndarray]:
     return rings
 
 
-def scene_scenario(nusc, name: str, config: NuScenesConfig, data_root=None,
+def scene_scenario(nusc: NuScenes, name: str, config: NuScenesConfig, data_root: str | os.PathLike | None = None,
                    map_cache: dict | None = None) -> tuple[Scenario | None, str]:
-    """One scene as a scenario: ``(scenario, "")``, or ``(None, reason)`` where it gives no task."""
+    """One scene as a scenario: ``(scenario, "")``, or ``(None, reason)`` where it gives no task.
+
+    Parameters
+    ----------
+    nusc : nuscenes.nuscenes.NuScenes
+        The loaded tables.
+    name : str
+        A scene of ``nusc`` (``"scene-0103"``).
+    config : NuScenesConfig
+    data_root : path, optional
+        Data root holding the maps (``nuscenes/maps/expansion``).
+    map_cache : dict, optional
+        As :func:`drivable_area`'s ``cache``.
+
+    Returns
+    -------
+    scenario : Scenario or None
+        None where the recording vehicle's pose at the goal time lies less than ``config.min_travel`` m (straight
+        line) from its pose at t = 0.
+    reason : str
+        Why there is no scenario; "" where there is one.
+
+    Raises
+    ------
+    DatasetError
+        For a scene without ego poses, or as :func:`drivable_area`.
+    DataNotFoundError
+        As :func:`drivable_area`.
+    StopIteration
+        For a ``name`` that is not a scene of ``nusc``.
+    KeyError, TypeError, IndexError
+        Where the tables do not join (a record names a token that is not there). :func:`load_nuscenes` turns these
+        and :class:`StopIteration` into a :class:`DatasetError` naming the scene.
+    InvalidSceneError
+        From :class:`~topochannel.scenario.Scenario`, where the config leaves a task that is not a valid scenario
+        (a time limit under one step).
+    """
     scene = next(s for s in nusc.scene if s["name"] == name)
     first = nusc.get("sample", scene["first_sample_token"])
     t0_us = first["timestamp"]
@@ -264,8 +373,8 @@ def scene_scenario(nusc, name: str, config: NuScenesConfig, data_root=None,
                     padding=config.padding, meta=meta), ""
 
 
-def load_nuscenes(data_root: str | os.PathLike | None = None, scenes=None, nusc=None,
-                  **options) -> ScenarioList:
+def load_nuscenes(data_root: str | os.PathLike | None = None, scenes: str | Iterable[str] | None = None,
+                  nusc: NuScenes | None = None, **options) -> ScenarioList:
     """Every nuScenes scene (or the named ``scenes``) as a scenario.
 
     Parameters
@@ -283,6 +392,19 @@ def load_nuscenes(data_root: str | os.PathLike | None = None, scenes=None, nusc=
     -------
     ScenarioList
         Scenarios in table order; scenes that give no task are in ``.skipped`` with the reason.
+
+    Raises
+    ------
+    InvalidConfigError
+        For an option that is not a field of :class:`NuScenesConfig`, or a value out of range.
+    DataNotFoundError
+        As :func:`open_nuscenes` (where ``nusc`` is not given) and :func:`drivable_area`.
+    UnknownSceneError
+        For a wanted scene the tables do not hold.
+    DatasetError
+        As :func:`open_nuscenes` and :func:`scene_scenario`, and for a scene whose tables do not join.
+    InvalidSceneError
+        As :func:`scene_scenario`.
     """
     config = NuScenesConfig.from_options(**options)
     if nusc is None:

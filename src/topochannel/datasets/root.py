@@ -50,7 +50,14 @@ class ScenarioList(list):
 
 
 def default_data_roots() -> list[Path]:
-    """The places searched when neither an argument nor ``TOPOCHANNEL_DATA_ROOT`` names a data root."""
+    """The places searched when neither an argument nor ``TOPOCHANNEL_DATA_ROOT`` names a data root.
+
+    Returns
+    -------
+    list of Path
+        ``../shared/data`` from the current directory, then from the repository checkout, resolved (absolute), in
+        that order, each once; whether they exist is not checked.
+    """
     repo = Path(__file__).resolve().parents[3]  # src/topochannel/datasets/root.py -> checkout
     places = [Path.cwd() / ".." / "shared" / "data", repo.parent / "shared" / "data"]
     out: list[Path] = []
@@ -67,7 +74,13 @@ def resolve_data_root(data_root: str | os.PathLike | None = None) -> Path:
     Parameters
     ----------
     data_root : path, optional
-        Explicit root; else ``$TOPOCHANNEL_DATA_ROOT``; else the first existing of :func:`default_data_roots`.
+        Explicit root; else ``$TOPOCHANNEL_DATA_ROOT``; else the first existing of :func:`default_data_roots`. An
+        empty string, or an empty environment variable, counts as not given.
+
+    Returns
+    -------
+    Path
+        The root folder: the named one as given (not resolved), or the default place found.
 
     Raises
     ------
@@ -93,7 +106,25 @@ def resolve_data_root(data_root: str | os.PathLike | None = None) -> Path:
 
 
 def dataset_dir(data_root: str | os.PathLike | None, name: str) -> Path:
-    """The folder ``name`` inside the data root; raises :class:`DataNotFoundError` naming it if it is absent."""
+    """The folder ``name`` inside the data root.
+
+    Parameters
+    ----------
+    data_root : path or None
+        As :func:`resolve_data_root` takes it.
+    name : str
+        The data set's folder (``"nuscenes"``, ``"ethucy"``, ``"citr"``).
+
+    Returns
+    -------
+    Path
+        ``<data root>/<name>``.
+
+    Raises
+    ------
+    DataNotFoundError
+        Naming the folder if it is absent, or as :func:`resolve_data_root` for the root.
+    """
     root = resolve_data_root(data_root)
     d = root / name
     if not d.is_dir():
@@ -102,7 +133,27 @@ def dataset_dir(data_root: str | os.PathLike | None, name: str) -> Path:
 
 
 def select_scenes(available: list[str], wanted: Iterable[str] | None, dataset: str) -> list[str]:
-    """The scenes to load: all of ``available`` (in order) or the ``wanted`` ones, each checked to exist."""
+    """The scenes to load: all of ``available`` (in order) or the ``wanted`` ones, each checked to exist.
+
+    Parameters
+    ----------
+    available : list of str
+        The data set's scene names.
+    wanted : str or iterable of str, optional
+        One name, or names; default (None) all.
+    dataset : str
+        The data set's name, for the message.
+
+    Returns
+    -------
+    list of str
+        A copy of ``available``, or the ``wanted`` names in their own order (a name given twice stays twice).
+
+    Raises
+    ------
+    UnknownSceneError
+        Naming the first wanted scene not in ``available``, and listing those that are.
+    """
     if wanted is None:
         return list(available)
     wanted = [wanted] if isinstance(wanted, str) else list(wanted)

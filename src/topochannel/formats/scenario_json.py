@@ -120,6 +120,18 @@ def _str(v, path: str) -> str:
 def scenario_from_dict(d: dict, source: str | None = None) -> Scenario:
     """Build a :class:`Scenario` from the parsed JSON of a scenario file.
 
+    Parameters
+    ----------
+    d : dict
+        The file's top-level JSON object (anything else is refused); lengths in m, times in s, speeds in m/s, as
+        ``docs/scenario-format.md`` gives them.
+    source : str, optional
+        The file's name, put before the JSON path in an error's message.
+
+    Returns
+    -------
+    Scenario
+
     Raises
     ------
     ScenarioFormatError
@@ -213,7 +225,20 @@ def _from_dict(d) -> Scenario:
 
 
 def scenario_to_dict(s: Scenario) -> dict:
-    """The JSON-ready dictionary of a scenario (the inverse of :func:`scenario_from_dict`)."""
+    """The JSON-ready dictionary of a scenario (the inverse of :func:`scenario_from_dict`).
+
+    Parameters
+    ----------
+    s : Scenario
+
+    Returns
+    -------
+    dict
+        ``format``, ``version``, ``name``, ``dt`` (s), ``time_limit`` (s), ``ego`` (``start``, ``goal`` in m,
+        ``speed`` in m/s, ``radius`` in m), ``area``, ``padding`` and ``boundaries`` (m), ``objects`` and ``meta``
+        (a shallow copy of the scenario's). Numbers are Python floats and lists; an object's ``present_from`` and
+        ``present_until`` are there only where finite, and ``length``, ``width``, ``yaw`` only where it has them.
+    """
     objects = []
     for o in s.objects:
         od = {"id": o.id, "kind": o.kind, "radius": float(o.radius), "t": o.t.tolist(),
@@ -249,12 +274,24 @@ def _json_int(text: str) -> int | float:
 def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario file.
 
+    Parameters
+    ----------
+    path : path
+        A UTF-8 JSON file in the format of ``docs/scenario-format.md``.
+
+    Returns
+    -------
+    Scenario
+
     Raises
     ------
     ScenarioFormatError
-        For invalid JSON or an invalid field (the message names the file and the JSON path).
+        For invalid JSON or an invalid field (the message names the file and the JSON path); also for a file that
+        is not UTF-8 text, a key given twice in one object, or nesting too deep to read.
     FileNotFoundError
         When the file does not exist.
+    OSError
+        When it cannot be read otherwise (a folder, no permission).
     """
     path = Path(path)
     try:
@@ -277,7 +314,29 @@ def load_scenario(path: str | Path) -> Scenario:
 
 
 def save_scenario(scenario: Scenario, path: str | Path) -> Path:
-    """Write a scenario file (UTF-8 JSON); returns the path."""
+    """Write a scenario file (UTF-8 JSON); returns the path.
+
+    The file's folder is created where it does not exist; a file there is replaced.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    path : path
+
+    Returns
+    -------
+    Path
+        ``path``, as a :class:`~pathlib.Path`.
+
+    Raises
+    ------
+    ValueError
+        For a non-finite float in ``scenario.meta`` (strict JSON has none).
+    TypeError
+        For a value in ``scenario.meta`` that JSON cannot hold (not a dict, list, tuple, str, number, bool or None).
+    OSError
+        When the folder or the file cannot be written.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(scenario_to_dict(scenario), indent=1, allow_nan=False) + "\n", encoding="utf-8")

@@ -4,12 +4,17 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..errors import TopochannelError
+
+if TYPE_CHECKING:
+    from matplotlib.patches import Circle
+    from numpy.typing import ArrayLike
 
 __all__ = ["PlotError", "METHOD_STYLES", "KIND_COLOURS", "new_figure", "save_figure", "check_output",
            "method_style", "FIGURE_FORMATS"]
@@ -34,14 +39,41 @@ MIN_DPI, MAX_DPI = 20, 2000  # dots per inch: below, fonts have no pixel; above,
 
 
 def method_style(method: str) -> dict:
-    """Line style (color, linestyle, label) of a method; an unknown method gets black solid under its own name."""
+    """Line style (color, linestyle, label) of a method; an unknown method gets black solid under its own name.
+
+    Parameters
+    ----------
+    method : str
+        A method name (``"channel-sequence"``, ``"timed-astar"``, ``"astar"``) or any other label.
+
+    Returns
+    -------
+    dict
+        ``color``, ``linestyle`` and ``label``: keyword arguments of a matplotlib line; a copy, free to change.
+    """
     return dict(METHOD_STYLES.get(method, {"color": "black", "linestyle": "-", "label": method}))
 
 
-def disc(center, radius: float, view, **style):
+def disc(center: ArrayLike, radius: float, view: ArrayLike, **style) -> Circle:
     """A matplotlib ``Circle`` patch of ``radius`` m at ``center``, its radius cut to what the ``view`` (xmin, ymin,
     xmax, ymax) can show: a disc that covers the whole view by far is drawn as one that covers it still (Agg's
-    renderer hangs on a circle of 1e15 m and more). The centre may move by up to the view's size and stay covered."""
+    renderer hangs on a circle of 1e15 m and more). The centre may move by up to the view's size and stay covered.
+
+    Parameters
+    ----------
+    center : (2,) array_like, m
+    radius : float, m
+    view : (4,) array_like, m
+        The part of the plane shown: (xmin, ymin, xmax, ymax).
+    **style
+        Keyword arguments of :class:`matplotlib.patches.Circle` (colours, zorder, gid, label, ...).
+
+    Returns
+    -------
+    matplotlib.patches.Circle
+        Not yet added to any axes; its radius is ``min(radius, distance from center to the view's centre + twice
+        the view's diagonal)``.
+    """
     from matplotlib.patches import Circle
 
     x0, y0, x1, y1 = (float(v) for v in view)
@@ -53,7 +85,25 @@ def disc(center, radius: float, view, **style):
 def new_figure(size_px: tuple[int, int] = (900, 500), dpi: float = 100.0) -> Figure:
     """A figure of ``size_px`` (width, height) pixels at ``dpi``, on an Agg canvas, with constrained layout.
 
-    The saved image has exactly that many pixels (no tight bounding box)."""
+    The saved image has exactly that many pixels (no tight bounding box).
+
+    Parameters
+    ----------
+    size_px : (int, int)
+        Width and height in pixels, each from 16 to 10 000 (taken as whole numbers).
+    dpi : float
+        Dots per inch, from :data:`MIN_DPI` to :data:`MAX_DPI`: it scales the fonts and lines, not the pixel size.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Without axes.
+
+    Raises
+    ------
+    PlotError
+        For a size or a dpi out of range.
+    """
     w, h = (int(v) for v in size_px)
     if w < 16 or h < 16 or w > 10_000 or h > 10_000:
         raise PlotError(f"size must be between 16x16 and 10000x10000 pixels, got {w}x{h}")
@@ -67,10 +117,22 @@ def new_figure(size_px: tuple[int, int] = (900, 500), dpi: float = 100.0) -> Fig
 def check_output(path: str | os.PathLike, formats: tuple[str, ...]) -> Path:
     """Check that ``path`` has one of ``formats`` as extension and lies in an existing, writable directory.
 
+    Parameters
+    ----------
+    path : path
+    formats : tuple of str
+        Extensions without the dot, lower case (``("png", "svg", "pdf")``); ``path``'s is compared in lower case.
+
+    Returns
+    -------
+    Path
+        ``path`` as a :class:`~pathlib.Path`; nothing is written.
+
     Raises
     ------
     PlotError
-        Naming the path and what is wrong with it.
+        Naming the path and what is wrong with it: another extension, a directory that does not exist or cannot
+        be written, or a path that is a directory.
     """
     path = Path(path)
     ext = path.suffix.lower().lstrip(".")
@@ -89,6 +151,17 @@ def check_output(path: str | os.PathLike, formats: tuple[str, ...]) -> Path:
 
 def save_figure(fig: Figure, path: str | os.PathLike) -> Path:
     """Write ``fig`` to ``path`` (.png, .svg or .pdf) at the figure's own size and dpi; returns the path.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    path : path
+        The format is the extension's.
+
+    Returns
+    -------
+    Path
+        ``path`` as a :class:`~pathlib.Path`.
 
     Raises
     ------

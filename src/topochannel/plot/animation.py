@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib import animation as mpl_animation
@@ -29,6 +30,9 @@ from ..scenario import Scenario
 from ..sim import SimConfig, footprint_gaps, simulate
 from ._common import PlotError, check_output, disc, method_style, new_figure
 from .plan_figure import draw_mesh, draw_path, draw_segments
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
 __all__ = ["Frame", "MethodState", "closed_loop_frames", "colliding_objects", "draw_frame", "render_animation",
            "check_animation_output", "ANIMATION_FORMATS", "MAX_STEPS"]
@@ -77,11 +81,32 @@ class Frame:
     methods: dict[str, MethodState] = field(default_factory=dict)
 
 
-def colliding_objects(scenario: Scenario, t: float, position, radius: float | None = None) -> tuple[int, ...]:
+def colliding_objects(scenario: Scenario, t: float, position: ArrayLike,
+                      radius: float | None = None) -> tuple[int, ...]:
     """Indices of the scenario's objects whose footprint (disc or box) the ego's disc overlaps at ``t`` s.
 
     Boundaries do not count. ``radius`` defaults to the scenario's ego radius (m). The same test as the
-    simulator's (:func:`topochannel.sim.footprint_gaps`)."""
+    simulator's (:func:`topochannel.sim.footprint_gaps`).
+
+    Parameters
+    ----------
+    scenario : Scenario
+    t : float, s
+    position : (2,) array_like, m
+        The ego's centre.
+    radius : float, m, optional
+
+    Returns
+    -------
+    tuple of int
+        Indices into ``scenario.objects``, increasing, of the objects present at ``t`` whose gap is negative.
+
+    Raises
+    ------
+    InvalidSceneError
+        As :func:`topochannel.sim.footprint_gaps`: for a time that is not a finite real number, where the scenario
+        has objects.
+    """
     r = scenario.radius if radius is None else float(radius)
     return tuple(int(i) for i in np.flatnonzero(footprint_gaps(scenario, t, np.asarray(position, float), r) < 0))
 
@@ -95,10 +120,33 @@ def closed_loop_frames(scenario: Scenario, methods: Sequence[str] | str = METHOD
     hands every cycle's plan to the frames. The run ends at ``duration`` s (default the scenario's time limit) or
     when every ego has arrived (within ``sim.goal_tolerance``).
 
+    Parameters
+    ----------
+    scenario : Scenario
+    methods : sequence of str, or str
+        Methods of :data:`topochannel.config.METHODS`, each once, or their names comma-separated; the frames hold
+        them in this order.
+    config : PlannerConfig, optional
+        The planners' configuration; default ``PlannerConfig()``.
+    duration : float, s, optional
+        Time simulated; default the scenario's time limit.
+    progress : bool
+        Show a progress bar over the methods on stderr.
+    sim : SimConfig, optional
+        The closed loop's configuration; its ``max_cycles`` is replaced by ``ceil(duration / dt)``.
+
     Returns
     -------
     list of Frame
-        Frames at t = 0, dt, 2 dt, ...; at most ``ceil(duration / dt) + 1``.
+        Frames at t = 0, dt, 2 dt, ...; at most ``ceil(duration / dt) + 1``. An ego that has arrived stays at its
+        last position, marked ``reached``, in the frames after.
+
+    Raises
+    ------
+    InvalidConfigError
+        For an unknown, repeated or no method, a duration that is not a finite number > 0 or of more than
+        :data:`MAX_STEPS` steps, and as :func:`topochannel.sim.simulate` for a ``config`` that is not a
+        :class:`~topochannel.PlannerConfig`.
     """
     methods = check_methods(methods)
     cfg = PlannerConfig() if config is None else config
@@ -158,12 +206,30 @@ def draw_frame(ax: Axes, scenario: Scenario, frame: Frame, selected: str | None 
     """Draw one frame into ``ax``: boundaries, objects (grey; red outline when an ego collides with them), each
     method's ego and current path in its style, the selected method's current channel segments, and a clock.
 
+    Parameters
+    ----------
+    ax : matplotlib Axes
+        Drawn into as it is (:func:`render_animation` clears it between frames); its view is set to the
+        scenario's area, m, without ticks.
+    scenario : Scenario
+        For the boundaries, the objects' states at ``frame.t``, the goal, the area and the ego radius.
+    frame : Frame
+    selected : str, optional
+        The method whose channel segments (and mesh) are drawn; default none.
+    show_mesh : bool
+        Draw the selected method's first-segment mesh as light lines.
+
     Returns
     -------
     dict
         ``objects`` (patches of the objects present, in scenario order; each patch's gid names its index),
         ``egos`` and ``paths`` (per method), ``segments`` (the selected method's PolyCollections) and ``clock``
         (the Text).
+
+    Raises
+    ------
+    PlotError
+        For a ``selected`` method that is not in the frame.
     """
     if selected is not None and selected not in frame.methods:
         raise PlotError(f"selected method {selected!r} is not in the frame (has {', '.join(frame.methods)})")
@@ -263,21 +329,32 @@ def _writer(path, fps: float):
     return mpl_animation.FFMpegWriter(fps=fps)
 
 
-def check_animation_output(path) -> Path:
+def check_animation_output(path: str | os.PathLike) -> Path:
     """Check an animation path before any work: format .gif or .mp4, writable directory, ffmpeg for .mp4.
+
+    Parameters
+    ----------
+    path : path
+
+    Returns
+    -------
+    Path
+        ``path`` as a :class:`~pathlib.Path`; nothing is written.
 
     Raises
     ------
     PlotError
+        For another extension, a directory that does not exist or cannot be written, a path that is a directory,
+        or .mp4 where ffmpeg is not installed.
     """
     path = check_output(path, ANIMATION_FORMATS)
     _writer(path, 10.0)
     return path
 
 
-def render_animation(scenario: Scenario, frames: Sequence[Frame], out, selected: str | None = None, *,
-                     every: int = 1, size_px: tuple[int, int] = (800, 400), dpi: float = 80.0,
-                     fps: float | None = None, show_mesh: bool = True, progress: bool = True) -> int:
+def render_animation(scenario: Scenario, frames: Sequence[Frame], out: str | os.PathLike,
+                     selected: str | None = None, *, every: int = 1, size_px: tuple[int, int] = (800, 400),
+                     dpi: float = 80.0, fps: float | None = None, show_mesh: bool = True, progress: bool = True) -> int:
     """Write frames as an animation (.gif, or .mp4 where ffmpeg is present).
 
     Parameters
@@ -286,14 +363,19 @@ def render_animation(scenario: Scenario, frames: Sequence[Frame], out, selected:
         For the objects' states, the boundaries, the area and the ego radius.
     frames : sequence of Frame
     out : path
+        The file to write: .gif, or .mp4 (needs ffmpeg).
     selected : str, optional
         The method whose channel segments are drawn; default ``channel-sequence`` if present, else the first.
     every : int
         Draw every ``every``-th frame (the first always).
     size_px : (int, int)
         Width and height of the animation in pixels.
+    dpi : float
+        Dots per inch: scales the fonts and lines, not the pixel size.
     fps : float, optional
         Frames per second of the file; default real time (``1 / (dt * every)``).
+    show_mesh : bool
+        Draw the selected method's mesh under its channel segments.
     progress : bool
         Show a progress bar on stderr while rendering.
 
@@ -305,7 +387,9 @@ def render_animation(scenario: Scenario, frames: Sequence[Frame], out, selected:
     Raises
     ------
     PlotError
-        For no frames, an unknown format, an unwritable path, or .mp4 without ffmpeg (checked before rendering).
+        For no frames, an unknown format, an unwritable path, or .mp4 without ffmpeg (checked before rendering);
+        also for ``every`` < 1, a ``selected`` method not in the frames, an fps outside :data:`MIN_FPS` to
+        :data:`MAX_FPS`, a size or dpi out of range, or a write that fails.
     """
     path = check_animation_output(out)
     if not frames:

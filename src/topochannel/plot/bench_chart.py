@@ -22,14 +22,22 @@ def bench_chart(methods: dict, path: str | Path, paper: dict | None = None, pape
     ----------
     methods : dict
         ``{method: {metric: value}}`` as :func:`topochannel.sim.summarize` gives; rates as fractions, times in s.
+        A metric that is missing or None is drawn as NaN (no bar).
     path : path
     paper : dict, optional
         Reference values in the same shape; drawn hatched beside ours.
     paper_name : str
+        Legend label of the reference values.
 
     Returns
     -------
     Path
+        ``path``, written at 110 dpi (matplotlib takes the format from the extension: PNG for ``.png``).
+
+    Raises
+    ------
+    OSError
+        Where the file cannot be written.
     """
     names = list(methods)
     fig, axes = plt.subplots(1, len(PANELS), figsize=(4 * len(PANELS), 3.6))

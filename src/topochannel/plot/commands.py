@@ -12,7 +12,24 @@ from ..config import EVENT_MODES
 __all__ = ["register", "parse_size"]
 
 def parse_size(text: str) -> tuple[int, int]:
-    """``"WIDTHxHEIGHT"`` in pixels, for example ``"900x500"``."""
+    """``"WIDTHxHEIGHT"`` in pixels, for example ``"900x500"``.
+
+    Parameters
+    ----------
+    text : str
+        Two whole numbers joined by ``x`` or ``X``.
+
+    Returns
+    -------
+    (int, int)
+        Width and height in pixels; their range is checked where the figure is made
+        (:func:`~._common.new_figure`).
+
+    Raises
+    ------
+    PlotError
+        For text that is not two whole numbers joined by ``x``.
+    """
     from ._common import PlotError
 
     try:
@@ -107,8 +124,14 @@ def _source(p: argparse.ArgumentParser) -> None:
     p.add_argument("--dpi", type=float, default=100.0, help="dots per inch (default 100)")
 
 
-def register(subparsers) -> None:
-    """Add the ``show`` and ``animate`` subcommands."""
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``show`` and ``animate`` subcommands.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``topochannel`` parser's subcommands.
+    """
     show = subparsers.add_parser("show", help="draw one plan (mesh, nodes, channel segments, anchors, path), or one "
                                               "segment's corridor")
     _source(show)

@@ -50,8 +50,14 @@ def plot_corridor(corridor: Corridor, clearance: float, ax: Axes | None = None, 
         The ego's radius plus its padding: the nodes' discs are grown by it, and the free space is what is left.
     ax : matplotlib Axes, optional
         Draw into these axes; default a new figure of ``size_px`` pixels at ``dpi``.
+    size_px : (int, int)
+        Width and height of a new figure in pixels (not used with ``ax``).
+    dpi : float
+        Dots per inch of a new figure (not used with ``ax``).
     margin : float, m
         Room around the corridor's triangles in the view.
+    legend : bool
+        Draw a legend to the right of the axes.
     title : str, optional
         Default the segment, its time and window; "" for none. A count of the triangles turned over is added.
 
@@ -61,7 +67,17 @@ def plot_corridor(corridor: Corridor, clearance: float, ax: Axes | None = None, 
         The free space is a :class:`~matplotlib.collections.PatchCollection` with gid ``free-space``, the triangles
         a :class:`~matplotlib.collections.PolyCollection` with gid ``corridor-triangles`` (those turned over or flat
         at ``t`` hatched in red too, gid ``turned-triangles``), the portals a
-        :class:`~matplotlib.collections.LineCollection` with gid ``portals``.
+        :class:`~matplotlib.collections.LineCollection` with gid ``portals``. ``ax``'s figure where ``ax`` is
+        given.
+
+    Raises
+    ------
+    PlotError
+        For a ``corridor`` that is not a :class:`~topochannel.corridor.Corridor`, a margin that is not a finite
+        number >= 0, or (for a new figure) a size or dpi out of range.
+    QueryError
+        As :meth:`Corridor.free_space <topochannel.corridor.Corridor.free_space>`: a clearance that is not a finite
+        number >= 0, or geometry past its range.
     """
     from matplotlib.collections import PatchCollection
 

@@ -23,18 +23,27 @@ def plot_latency(latencies: Mapping[str, np.ndarray], ax: Axes | None = None, *,
     latencies : mapping of method name to (C,) array_like, s
         Latency of each cycle, in seconds (drawn in ms). Cycles are numbered from 0 in the given order.
     ax : matplotlib Axes, optional
+        Draw into these axes; default a new figure of ``size_px`` pixels at ``dpi``.
+    size_px : (int, int)
+        Width and height of a new figure in pixels (not used with ``ax``).
+    dpi : float
+        Dots per inch of a new figure (not used with ``ax``).
     log : bool
-        Logarithmic latency axis.
+        Logarithmic latency axis (only where every latency is > 0).
+    title : str or None
+        None or "" for none.
 
     Returns
     -------
     Figure
-        One :class:`~matplotlib.lines.Line2D` per method, gid ``latency-METHOD``, y data in ms.
+        One :class:`~matplotlib.lines.Line2D` per method, gid ``latency-METHOD``, y data in ms. ``ax``'s figure
+        where ``ax`` is given.
 
     Raises
     ------
     PlotError
-        For no methods, an empty series, or a latency that is negative or not finite (naming method and cycle).
+        For no methods, an empty series, or a latency that is not a number, negative or not finite (naming method
+        and cycle); for a new figure, a size or dpi out of range.
     """
     if not latencies:
         raise PlotError("latencies: give at least one method")

@@ -3,6 +3,8 @@ and the path."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.collections import LineCollection, PolyCollection
@@ -12,6 +14,14 @@ from ..mesh import Mesh
 from ..planner import Plan
 from ..scene import KINDS, Ego, Scene
 from ._common import KIND_COLOURS, TRANSMITTED_COLOUR, PlotError, disc, method_style, new_figure
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from matplotlib.lines import Line2D
+    from numpy.typing import ArrayLike
+
+    from ..channel import Segment
 
 __all__ = ["plot_plan", "channel_collections", "draw_mesh", "draw_segments", "draw_nodes", "draw_path",
            "SEGMENT_GID", "ANCHOR_GID"]
@@ -29,21 +39,64 @@ def _segment_colours(n: int) -> list:
 
 
 def plan_mesh(plan: Plan) -> Mesh:
-    """The mesh of the plan's first segment, or (for a plan without segments) a triangulation of its points."""
+    """The mesh of the plan's first segment, or (for a plan without segments) a triangulation of its points.
+
+    Parameters
+    ----------
+    plan : Plan
+
+    Returns
+    -------
+    Mesh
+        The first segment's own mesh object; for a plan without segments a new mesh of ``plan.points`` (m) at
+        zero radii.
+
+    Raises
+    ------
+    MeshError
+        For a plan without segments, where the backend cannot triangulate its points.
+    """
     if plan.segments:
         return plan.segments[0].mesh
     return Mesh(plan.points, np.zeros(len(plan.points)))
 
 
 def draw_mesh(ax: Axes, mesh: Mesh, color: str = "0.75", linewidth: float = 0.5) -> LineCollection:
-    """Draw the mesh edges as light lines; returns the collection (gid ``mesh``)."""
+    """Draw the mesh edges as light lines; returns the collection (gid ``mesh``).
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    mesh : Mesh
+        Drawn at its points, m.
+    color : str
+        A matplotlib colour.
+    linewidth : float
+        Line width in points.
+
+    Returns
+    -------
+    LineCollection
+        One line per mesh edge, added to ``ax``.
+    """
     lines = LineCollection(mesh.points[mesh.edges], colors=color, linewidths=linewidth, zorder=1, gid="mesh")
     ax.add_collection(lines)
     return lines
 
 
-def draw_segments(ax: Axes, segments, colours=None, label: bool = True) -> tuple[list, list]:
+def draw_segments(ax: Axes, segments: Sequence[Segment], colours: Sequence | None = None,
+                  label: bool = True) -> tuple[list, list]:
     """Fill each segment's triangles (at its own mesh time) in its own colour and outline the anchor triangles.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    segments : sequence of Segment
+        A plan's channel segments (``plan.segments``), each drawn at its mesh's points, m.
+    colours : sequence of matplotlib colours, optional
+        One per segment; default the ``tab10`` colours in turn.
+    label : bool
+        Give each segment a legend label with its time window (s), and the first anchor triangle one.
 
     Returns
     -------
@@ -74,7 +127,25 @@ def draw_segments(ax: Axes, segments, colours=None, label: bool = True) -> tuple
 
 def draw_nodes(ax: Axes, plan: Plan, scene: Scene | None = None, arrow_scale: float = 1.0) -> None:
     """Nodes at their present positions coloured by kind, own velocities as dark arrows and transmitted velocities
-    (those the planner took from a neighbour) as light arrows. Helper corner nodes are not drawn."""
+    (those the planner took from a neighbour) as light arrows. Helper corner nodes are not drawn.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    plan : Plan
+        Its first ``n_scene_nodes`` points (m) and velocities (m/s) are drawn; nodes that received a velocity are
+        circled.
+    scene : Scene, optional
+        The scene planned on, of the plan's node count: colours the nodes by kind and gives their own velocities.
+        Without it all nodes share one grey and a node's own velocity is taken as the plan's, zero where it
+        received one.
+    arrow_scale : float, s
+        An arrow reaches where its node would be after this long.
+
+    Returns
+    -------
+    None
+    """
     n = plan.n_scene_nodes or len(plan.points)
     pts = plan.points[:n]
     received = (plan.transmission.received[:n] if plan.transmission is not None else np.zeros(n, dtype=bool))
@@ -102,8 +173,26 @@ def draw_nodes(ax: Axes, plan: Plan, scene: Scene | None = None, arrow_scale: fl
                   gid="transmitted")
 
 
-def draw_path(ax: Axes, path: np.ndarray | None, method: str, label: str | None = None, **kw):
-    """The funnel path in the method's style; returns the line or None."""
+def draw_path(ax: Axes, path: np.ndarray | None, method: str, label: str | None = None, **kw) -> Line2D | None:
+    """The funnel path in the method's style; returns the line or None.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    path : (K, 2) array_like or None, m
+        The path; None draws nothing.
+    method : str
+        Picks the style (:func:`~._common.method_style`) and the gid ``path-METHOD``.
+    label : str, optional
+        Legend label; default (None or "") the method's label.
+    **kw
+        Line properties that replace the style's (``color``, ``linestyle``, ...).
+
+    Returns
+    -------
+    matplotlib.lines.Line2D or None
+        None where ``path`` is None.
+    """
     if path is None:
         return None
     st = method_style(method)
@@ -131,8 +220,9 @@ def _view(ax: Axes, plan: Plan, scene: Scene | None) -> None:
 
 
 def plot_plan(plan: Plan, scene: Scene | None = None, ax: Axes | None = None, *, ego: Ego | None = None,
-              goal=None, size_px: tuple[int, int] = (900, 500), dpi: float = 100.0, show_mesh: bool = True,
-              legend: bool = True, title: str | None = None, arrow_scale: float = 1.0) -> Figure:
+              goal: ArrayLike | None = None, size_px: tuple[int, int] = (900, 500), dpi: float = 100.0,
+              show_mesh: bool = True, legend: bool = True, title: str | None = None,
+              arrow_scale: float = 1.0) -> Figure:
     """Draw one plan.
 
     Parameters
@@ -146,17 +236,33 @@ def plot_plan(plan: Plan, scene: Scene | None = None, ax: Axes | None = None, *,
     ego : Ego, optional
         Drawn as a disc of its radius at its position.
     goal : (2,) array_like, m, optional
+    size_px : (int, int)
+        Width and height of a new figure in pixels (not used with ``ax``).
+    dpi : float
+        Dots per inch of a new figure (not used with ``ax``).
     show_mesh : bool
         Draw the first segment's mesh (present positions) as light lines.
+    legend : bool
+        Draw a legend to the right of the axes.
+    title : str, optional
+        Default (None or "") the method, the plan's status and its number of segments.
     arrow_scale : float, s
         An arrow shows where a node would be after this long.
 
     Returns
     -------
     Figure
-        Channel segments are :class:`~matplotlib.collections.PolyCollection` artists with gid
-        ``channel-segment-J`` (see :func:`channel_collections`); nodes are at present positions, each segment's
-        triangles at its own mesh time (``segment.mesh.points``).
+        ``ax``'s figure where ``ax`` is given. Channel segments are :class:`~matplotlib.collections.PolyCollection`
+        artists with gid ``channel-segment-J`` (see :func:`channel_collections`); nodes are at present positions,
+        each segment's triangles at its own mesh time (``segment.mesh.points``).
+
+    Raises
+    ------
+    PlotError
+        For a ``plan`` that is not a :class:`~topochannel.Plan`, a ``scene`` whose node count is not the plan's, or
+        (for a new figure) a size or dpi out of range.
+    MeshError
+        As :func:`plan_mesh`, with ``show_mesh``.
     """
     if not isinstance(plan, Plan):
         raise PlotError(f"plan must be a topochannel Plan, got {type(plan).__name__}")
@@ -189,8 +295,20 @@ def plot_plan(plan: Plan, scene: Scene | None = None, ax: Axes | None = None, *,
     return fig
 
 
-def channel_collections(fig_or_ax) -> list[PolyCollection]:
-    """The channel-segment collections drawn by :func:`plot_plan` / :func:`draw_segments`, in segment order."""
+def channel_collections(fig_or_ax: Figure | Axes) -> list[PolyCollection]:
+    """The channel-segment collections drawn by :func:`plot_plan` / :func:`draw_segments`, in segment order.
+
+    Parameters
+    ----------
+    fig_or_ax : matplotlib Figure or Axes
+        A figure's axes are all searched.
+
+    Returns
+    -------
+    list of PolyCollection
+        Those whose gid is ``channel-segment-J``, sorted by J (one per J: where several axes hold the same J, the
+        last found).
+    """
     axes = fig_or_ax.axes if isinstance(fig_or_ax, Figure) else [fig_or_ax]
     found = {}
     prefix = SEGMENT_GID.format("")

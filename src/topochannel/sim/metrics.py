@@ -24,30 +24,88 @@ METRIC_KEYS = ("runs", *PAPER_KEYS, "cycles", "min_gap_m", "mean_min_gap_m", "me
 
 
 def completion_rate(logs: Sequence[RunLog]) -> float:
-    """Fraction of runs that reached the goal within the time limit (NaN for no runs)."""
+    """Fraction of runs that reached the goal within the time limit (NaN for no runs).
+
+    Parameters
+    ----------
+    logs : sequence of RunLog
+
+    Returns
+    -------
+    float, dimensionless
+        In [0, 1].
+    """
     return float(np.mean([g.completed for g in logs])) if len(logs) else math.nan
 
 
 def mean_time_to_complete(logs: Sequence[RunLog]) -> float:
-    """Mean time to reach the goal over the completed runs, s (NaN if none completed)."""
+    """Mean time to reach the goal over the completed runs, s (NaN if none completed).
+
+    Parameters
+    ----------
+    logs : sequence of RunLog
+
+    Returns
+    -------
+    float, s
+        The mean of the completed runs' ``time_to_complete``.
+    """
     done = [g.time_to_complete for g in logs if g.completed]
     return float(np.mean(done)) if done else math.nan
 
 
 def planning_success_rate(logs: Sequence[RunLog]) -> float:
-    """Fraction of all planning cycles, over all runs, whose plan gave a path to drive (NaN for no cycles)."""
+    """Fraction of all planning cycles, over all runs, whose plan gave a path to drive (NaN for no cycles).
+
+    Parameters
+    ----------
+    logs : sequence of RunLog
+
+    Returns
+    -------
+    float, dimensionless
+        In [0, 1]: cycles with ``cycle_ok`` over all cycles, so a run of many cycles weighs more than a short one.
+    """
     ok = sum(int(np.count_nonzero(g.cycle_ok)) for g in logs)
     n = sum(len(g.cycle_ok) for g in logs)
     return ok / n if n else math.nan
 
 
 def collision_rate(logs: Sequence[RunLog]) -> float:
-    """Fraction of runs with at least one collision (NaN for no runs)."""
+    """Fraction of runs with at least one collision (NaN for no runs).
+
+    Parameters
+    ----------
+    logs : sequence of RunLog
+
+    Returns
+    -------
+    float, dimensionless
+        In [0, 1].
+    """
     return float(np.mean([g.collision for g in logs])) if len(logs) else math.nan
 
 
-def latency_percentiles(logs: Sequence[RunLog], q=(50, 99)) -> tuple[float, ...]:
-    """Percentiles of the planning latency over all cycles of all runs, s (NaN for no timed cycles)."""
+def latency_percentiles(logs: Sequence[RunLog], q: Sequence[float] = (50, 99)) -> tuple[float, ...]:
+    """Percentiles of the planning latency over all cycles of all runs, s (NaN for no timed cycles).
+
+    Parameters
+    ----------
+    logs : sequence of RunLog
+    q : sequence of float, dimensionless
+        Percentiles, each in [0, 100].
+
+    Returns
+    -------
+    tuple of float, s
+        One per ``q``, over the cycles with a finite latency (those whose planner raised have none), as
+        :func:`numpy.percentile` gives them (linear interpolation).
+
+    Raises
+    ------
+    ValueError
+        For a percentile outside [0, 100] (numpy's), where there are timed cycles.
+    """
     lat = np.concatenate([g.latency for g in logs]) if len(logs) else np.empty(0)
     lat = lat[np.isfinite(lat)]
     return tuple(float(np.percentile(lat, v)) if len(lat) else math.nan for v in q)
@@ -57,10 +115,20 @@ def summarize(logs: Sequence[RunLog]) -> dict:
     """Per-method metrics: ``{method: {key: value}}`` with the keys of :data:`METRIC_KEYS`.
 
     ``min_gap_m`` is the smallest ego-to-footprint gap over all runs (negative: overlap), ``mean_min_gap_m`` the
-    mean of each run's smallest gap (runs without objects left out), ``mean_driven_length_m`` the mean distance
-    driven per run, ``mean_path_length_m`` the mean distance driven to the goal over the completed runs (the path
-    length of method.md's metrics, beside the time to complete; NaN if none completed),
-    ``mean_segments_per_plan`` the mean number of channel segments over successful cycles.
+    mean of each run's smallest gap (runs in which no object was ever present left out, for both),
+    ``mean_driven_length_m`` the mean distance driven per run, ``mean_path_length_m`` the mean distance driven to the
+    goal over the completed runs (the path length of method.md's metrics, beside the time to complete; NaN if none
+    completed), ``mean_segments_per_plan`` the mean number of channel segments over successful cycles.
+
+    Parameters
+    ----------
+    logs : sequence of RunLog
+
+    Returns
+    -------
+    dict of str to dict
+        By method, in name order: ``runs`` and ``cycles`` (int), rates as fractions in [0, 1], keys ending ``_s``
+        in s and ``_m`` in m; NaN where a value has nothing to be computed from.
     """
     out = {}
     for method in sorted({g.method for g in logs}):

@@ -160,7 +160,15 @@ class RunLog:
         return polyline_length(self.ego)
 
     def to_record(self) -> dict:
-        """A JSON-ready dictionary (floats kept exact; inf and NaN as strings)."""
+        """A JSON-ready dictionary (floats kept exact; inf and NaN as strings in ``time_to_complete``, ``gap`` and
+        ``plan_length``).
+
+        Returns
+        -------
+        dict
+            The fields by name, arrays as lists, in their units (s, m). ``latency`` keeps the NaN of a cycle whose
+            planner raised as a float, which :func:`json.dumps` writes as ``NaN`` (not strict JSON).
+        """
         d = asdict(self)
         for k, v in d.items():
             if isinstance(v, np.ndarray):
@@ -174,11 +182,24 @@ class RunLog:
     def from_record(cls, d: dict) -> RunLog:
         """The inverse of :meth:`to_record`.
 
+        Parameters
+        ----------
+        d : dict
+            A record as :meth:`to_record` gives it, or as JSON reads it back.
+
+        Returns
+        -------
+        RunLog
+
         Raises
         ------
         RecordError
             For a record that no run makes: an unknown method or status, or arrays of lengths that do not go
             together (a sample per cycle and one more for the start: times, ego, gap).
+        KeyError
+            For a field the record does not have.
+        ValueError, TypeError
+            For a value that does not read as its field's type (numbers, an (N, 2) array of positions).
         """
         log = cls(
             scenario=d["scenario"], method=d["method"], status=d["status"],
@@ -213,6 +234,19 @@ def footprint_gaps(scenario: Scenario, t: float, point: np.ndarray, radius: floa
     A disc object's footprint is its disc; a box's is its rectangle (length along its yaw, width across); the value
     is the signed distance from the footprint to the disc's centre minus ``radius``, so negative values mean
     overlap; inf for an object not present at ``t`` (:meth:`Scenario.present`). Virtual nodes are not objects.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    t : float, s
+    point : (2,) array_like, m
+        The disc's centre.
+    radius : float, m
+
+    Returns
+    -------
+    (O,) ndarray, m
+        One gap per object of ``scenario.objects``, in their order; empty for a scenario without objects.
 
     Raises
     ------
