@@ -6,7 +6,7 @@ import re
 import numpy as np
 import pytest
 
-from topochannel import InvalidConfigError
+from topochannel import InvalidConfigError, TopochannelError
 from topochannel.channel import polyline_point
 from topochannel.scenario import Scenario, Track
 from topochannel.sim import RunLog, SimConfig, footprint_gaps, simulate, summarize
@@ -169,6 +169,31 @@ def test_run_log_record_round_trip_is_exact():
             assert math.isnan(w)
         else:
             assert v == w, k
+
+
+def test_run_record_of_a_cycle_whose_planner_raised_is_strict_json():
+    """Such a cycle has a NaN latency and plan length, a timed-out run a NaN time to complete, a run without objects
+    infinite gaps: the record holds them as strings (it once wrote a bare NaN latency), and reads back to them."""
+    import json
+
+    log = hand_log("a", "astar", None, [True, False], gap=[1.0, 0.5, math.inf], latency=[0.01, math.nan])
+    log.plan_length[1] = math.nan
+    back = RunLog.from_record(json.loads(json.dumps(log.to_record(), allow_nan=False)))
+    assert back.latency[0] == 0.01 and math.isnan(back.latency[1]) and math.isnan(back.plan_length[1])
+    assert math.isnan(back.time_to_complete) and back.gap[2] == math.inf
+    # A record of the earlier form, with the bare NaN that Python's json reads, still reads.
+    old = {**log.to_record(), "latency": [0.01, math.nan]}
+    assert math.isnan(RunLog.from_record(json.loads(json.dumps(old))).latency[1])
+
+
+def test_a_record_no_run_makes_is_refused_with_the_librarys_error():
+    import json
+
+    rec = hand_log("a", "astar", None, [True], gap=[1.0, 1.0]).to_record()
+    with pytest.raises(TopochannelError, match="must be among"):
+        RunLog.from_record(json.loads(json.dumps({**rec, "method": "dijkstra"})))
+    with pytest.raises(TopochannelError, match="1 cycles, but gap of another length"):
+        RunLog.from_record({**rec, "gap": [1.0]})
 
 
 def test_simulate_refuses_a_bad_method_or_configuration_before_its_loop():

@@ -36,7 +36,7 @@ GOAL_SLACK = 1e-6
 __all__ = ["SimConfig", "RunLog", "RunStatus", "CycleStatus", "simulate", "footprint_gaps"]
 
 
-class RecordError(ValueError):
+class RecordError(TopochannelError, ValueError):
     """A run record (:meth:`RunLog.from_record`) that no run makes."""
 
 
@@ -160,14 +160,13 @@ class RunLog:
         return polyline_length(self.ego)
 
     def to_record(self) -> dict:
-        """A JSON-ready dictionary (floats kept exact; inf and NaN as strings in ``time_to_complete``, ``gap`` and
-        ``plan_length``).
+        """A JSON-ready dictionary (floats kept exact; inf and NaN as strings in ``time_to_complete``, ``gap``,
+        ``plan_length`` and ``latency``, so that the record is strict JSON).
 
         Returns
         -------
         dict
-            The fields by name, arrays as lists, in their units (s, m). ``latency`` keeps the NaN of a cycle whose
-            planner raised as a float, which :func:`json.dumps` writes as ``NaN`` (not strict JSON).
+            The fields by name, arrays as lists, in their units (s, m).
         """
         d = asdict(self)
         for k, v in d.items():
@@ -176,6 +175,7 @@ class RunLog:
         d["time_to_complete"] = _float_out(self.time_to_complete)
         d["gap"] = [_float_out(g) for g in self.gap.tolist()]
         d["plan_length"] = [_float_out(g) for g in self.plan_length.tolist()]
+        d["latency"] = [_float_out(g) for g in self.latency.tolist()]
         return d
 
     @classmethod
@@ -206,7 +206,7 @@ class RunLog:
             time_to_complete=float(d["time_to_complete"]), dt=float(d["dt"]),
             times=np.asarray(d["times"], dtype=float), ego=np.asarray(d["ego"], dtype=float).reshape(-1, 2),
             cycle_status=list(d["cycle_status"]), cycle_ok=np.asarray(d["cycle_ok"], dtype=bool),
-            latency=np.asarray(d["latency"], dtype=float), segments=np.asarray(d["segments"], dtype=np.int64),
+            latency=np.asarray([float(v) for v in d["latency"]], dtype=float), segments=np.asarray(d["segments"], dtype=np.int64),
             plan_length=np.asarray([float(v) for v in d["plan_length"]], dtype=float),
             gap=np.asarray([float(v) for v in d["gap"]], dtype=float),
             collided=list(d["collided"]), errors=list(d["errors"]),
