@@ -10,13 +10,15 @@ prediction of Algorithm 1 are built on these two kernels.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._jit import jit, jit_inline
 
 __all__ = ["incircle_polynomial", "first_inside_exact"]
 
 
-def incircle_polynomial(a, va, b, vb, c, vc, d, vd) -> np.ndarray:
+def incircle_polynomial(a: ArrayLike, va: ArrayLike, b: ArrayLike, vb: ArrayLike, c: ArrayLike, vc: ArrayLike,
+                        d: ArrayLike, vd: ArrayLike) -> np.ndarray:
     """Coefficients (K, 5), ascending powers of t, of the in-circle determinant of linearly moving points.
 
     ``D(t) = incircle(a + va t, b + vb t, c + vc t, d + vd t)``, positive when d is inside the circle through
@@ -25,7 +27,15 @@ def incircle_polynomial(a, va, b, vb, c, vc, d, vd) -> np.ndarray:
     Parameters
     ----------
     a, b, c, d : (K, 2) arrays, m
+        Positions at t = 0. Each argument is read as rows of two and broadcast to the longest (a (2,) array is one
+        row for every K).
     va, vb, vc, vd : (K, 2) arrays, m/s
+
+    Returns
+    -------
+    (K, 5) float64 ndarray
+        Coefficient j in m^4 / s^j, for t in s; computed in floating point from the differences to d (no exact
+        fallback), so overflow gives inf or NaN.
     """
     args = [np.ascontiguousarray(np.asarray(v, dtype=float).reshape(-1, 2)) for v in (a, va, b, vb, c, vc, d, vd)]
     k = max(len(v) for v in args)
@@ -192,7 +202,20 @@ def first_inside_exact(coef: np.ndarray, t_end: np.ndarray) -> np.ndarray:
     Parameters
     ----------
     coef : (K, n) array, ascending powers, n <= 5 (the in-circle polynomials are of degree 4 at most)
+        Coefficient j in (unit of the polynomial) / s^j, for t in s; finite (callers refuse others).
     t_end : (K,) array, s
+        Window ends, broadcast to (K,). A window end that is not > 0 (NaN included) leaves only the sign at 0.
+
+    Returns
+    -------
+    (K,) float64 ndarray, s
+        The first time, in [0, t_end]; 0 where the polynomial is positive at 0 (or 0 there and rising), inf where
+        it never turns positive in the window (a window end not > 0: 0 where ``coef[:, 0] > 0``, else inf).
+
+    Raises
+    ------
+    ValueError
+        Where ``coef`` is not 2-D with 1 to 5 columns.
     """
     coef = np.ascontiguousarray(coef, dtype=float)
     if coef.ndim != 2 or not 1 <= coef.shape[1] <= 5:
@@ -212,7 +235,13 @@ def _first_inside_many(coef, t_end):
 
 @jit
 def workspace():
-    """Scratch space of :func:`_first_inside` (rows 0-4: derivatives, 5 and 6: breakpoints), reused across calls."""
+    """Scratch space of :func:`_first_inside` (rows 0-4: derivatives, 5 and 6: breakpoints), reused across calls.
+
+    Returns
+    -------
+    (7, 6) float64 ndarray
+        Uninitialised; overwritten by each call that is given it.
+    """
     return np.empty((7, 6))
 
 

@@ -43,7 +43,18 @@ BRIO_FIRST = 256  # points in the first round, about: fewer than 2 * BRIO_FIRST 
 
 def hilbert_order(points: np.ndarray) -> np.ndarray:
     """Indices of ``points`` (N, 2) sorted along a Hilbert curve over their bounding box; points in one cell of
-    the curve's grid keep their order."""
+    the curve's grid keep their order.
+
+    Parameters
+    ----------
+    points : (N, 2) array, m
+        Finite. The curve's grid is :data:`HILBERT_LEVELS` bits per axis over the bounding box's longer side.
+
+    Returns
+    -------
+    (N,) intp ndarray
+        A permutation of 0..N-1; empty for N = 0.
+    """
     pts = np.ascontiguousarray(points, dtype=float)
     return np.argsort(_hilbert_keys(pts, HILBERT_LEVELS)) if len(pts) else np.empty(0, dtype=np.intp)
 
@@ -55,7 +66,18 @@ def insertion_order(points: np.ndarray) -> np.ndarray:
 
     In Hilbert order alone, points in convex position (on a parabola, a circle) make every cavity large: 0.70 s
     for 20 000 points on a parabola against 0.024 s with the rounds, which cost nothing measurable on scattered
-    points (the random rounds keep cavities small, the curve keeps walks short)."""
+    points (the random rounds keep cavities small, the curve keeps walks short).
+
+    Parameters
+    ----------
+    points : (N, 2) array, m
+        Finite. Fewer than ``2 * BRIO_FIRST`` points make one round: :func:`hilbert_order`.
+
+    Returns
+    -------
+    (N,) intp ndarray
+        A permutation of 0..N-1, the same for the same points (the rounds are drawn from :data:`BRIO_SEED`).
+    """
     pts = np.ascontiguousarray(points, dtype=float)
     n = len(pts)
     last = int(np.log2(max(n / BRIO_FIRST, 1.0)))  # rounds after the first
@@ -70,6 +92,11 @@ def insertion_order(points: np.ndarray) -> np.ndarray:
 
 def triangulate(points: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, tuple[int, int]]:
     """The Delaunay triangulation of ``points`` (N, 2) in m.
+
+    Parameters
+    ----------
+    points : (N, 2) array, m
+        Finite. Fewer than three points give :data:`COLLINEAR`.
 
     Returns
     -------

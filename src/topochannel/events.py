@@ -24,6 +24,7 @@ Times here are relative to the mesh's time.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -78,8 +79,8 @@ def _check_finite(values: np.ndarray) -> None:
                                               "large (or far apart) cannot be predicted")
 
 
-def first_inside_sampled(tri: np.ndarray, opp: np.ndarray, positions_at, t_end: np.ndarray,
-                         resolution: float) -> np.ndarray:
+def first_inside_sampled(tri: np.ndarray, opp: np.ndarray, positions_at: Callable[[float], np.ndarray],
+                         t_end: np.ndarray, resolution: float) -> np.ndarray:
     """First grid time ``j * resolution < t_end`` at which the opposite vertex is inside; inf where never.
 
     Parameters
@@ -91,12 +92,23 @@ def first_inside_sampled(tri: np.ndarray, opp: np.ndarray, positions_at, t_end: 
     positions_at : callable(t) -> (M, 2) array
         Node positions at time t (s after the mesh's time).
     t_end : (K,) array, s
+        Window ends; one that is not > 0 (NaN included) holds no grid time.
     resolution : float, s
+        The grid step, > 0.
+
+    Returns
+    -------
+    (K,) float64 ndarray, s
+        The first grid time ``j * resolution`` at which the in-circle sign is positive; inf where there is none.
 
     Raises
     ------
     InvalidConfigError
-        Where a window holds more than :data:`topochannel.config.MAX_EVENT_SAMPLES` grid times.
+        Where ``resolution`` is not > 0 (or NaN), or a window holds more than
+        :data:`topochannel.config.MAX_EVENT_SAMPLES` grid times.
+    InvalidSceneError
+        Where the positions at a grid time are too large or far apart for the in-circle determinant (it would
+        overflow), or not finite.
     """
     k = len(opp)
     out = np.full(k, np.inf)
@@ -125,15 +137,23 @@ def first_inside_sampled(tri: np.ndarray, opp: np.ndarray, positions_at, t_end: 
     return out
 
 
-def channel_quads(mesh: Mesh, triangles: np.ndarray):
+def channel_quads(mesh: Mesh, triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The (channel index, opposite vertex) pairs that Algorithm 1 tests, skipping the ego's own triangle.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The mesh the channel lives in.
+    triangles : (K,) int array
+        The channel (mesh triangle ids), from the ego's triangle.
 
     Returns
     -------
-    index : (Q,) int array
-        Position in the channel (>= 1).
-    vertex : (Q,) int array
-        A vertex opposite that triangle across one of its edges.
+    index : (Q,) intp array
+        Position in the channel (>= 1), in channel order, up to three pairs per triangle.
+    vertex : (Q,) intp array
+        A vertex opposite that triangle across one of its edges (hull edges, which have none, are left out).
+        Both are empty for a channel of fewer than two triangles.
     """
     triangles = np.asarray(triangles, dtype=np.intp)
     if len(triangles) < 2:
@@ -147,7 +167,7 @@ def channel_quads(mesh: Mesh, triangles: np.ndarray):
 
 def quad_event_times(mesh: Mesh, tri: np.ndarray, opp: np.ndarray, t_end: np.ndarray,
                      velocities: np.ndarray | None, mode: str = "exact", resolution: float = 0.1,
-                     positions_at=None, mesh_quads: bool = False) -> np.ndarray:
+                     positions_at: Callable[[float], np.ndarray] | None = None, mesh_quads: bool = False) -> np.ndarray:
     """First time in [0, t_end] at which each vertex ``opp`` enters the circumcircle of triangle ``tri``; inf if
     never.
 
@@ -158,24 +178,36 @@ def quad_event_times(mesh: Mesh, tri: np.ndarray, opp: np.ndarray, t_end: np.nda
     tri : (Q, 3) int array
         Counter-clockwise triangles (node ids).
     opp : (Q,) int array
+        The node tested against each triangle.
     t_end : (Q,) array, s
     velocities : (M, 2) array, m/s, or None
-        Linear velocities; required for the exact mode.
+        Linear velocities; required for the exact mode, and for the sampled mode without ``positions_at`` (there
+        None gives NaN positions, which are refused with the overflow's InvalidSceneError).
     mode : {"exact", "sampled"}
         The quads are given, so the ``"all-nodes"`` mode of :func:`predict_event` (which chooses them) is not one.
     resolution : float, s
+        Time step of the sampled mode (not read by the exact mode).
     positions_at : callable(t) -> (M, 2), optional
-        Positions (m) at ``t`` s for the sampled mode; default linear motion with ``velocities``.
+        Positions (m) at ``t`` s for the sampled mode; default linear motion with ``velocities``. Not read by the
+        exact mode.
     mesh_quads : bool
         Whether each ``opp`` is opposite its triangle across an edge of ``mesh`` (and ``tri`` are mesh triangles):
         the quads are then Delaunay at time 0, and in the exact mode a constant term rounded above 0 is taken as 0.
 
+    Returns
+    -------
+    (Q,) float64 ndarray, s
+        The exact mode's first root after which the determinant is positive (:func:`first_inside_exact`), or the
+        sampled mode's first grid time (:func:`first_inside_sampled`); inf where none.
+
     Raises
     ------
     InvalidConfigError
-        For a mode that is not one of these, or the exact mode without velocities.
+        For a mode that is not one of these, or the exact mode without velocities; in the sampled mode, as
+        :func:`first_inside_sampled` (a resolution not > 0, too many grid times).
     InvalidSceneError
-        Where the in-circle polynomials overflow.
+        Where the in-circle polynomials (or, in the sampled mode, the determinants) overflow; in the sampled mode
+        also where there are neither velocities nor ``positions_at``.
     """
     check_option("event_mode", mode, QUAD_MODES)
     if mode == "exact":
@@ -200,7 +232,37 @@ def quad_event_times(mesh: Mesh, tri: np.ndarray, opp: np.ndarray, t_end: np.nda
 def triangle_event_time(mesh: Mesh, triangle: int, t_end: float, velocities: np.ndarray | None,
                         mode: str = "exact", resolution: float = 0.1) -> float:
     """First event time of one mesh triangle in [0, t_end] over its opposite vertices (over every node in the
-    ``"all-nodes"`` mode), s; inf if none."""
+    ``"all-nodes"`` mode), s; inf if none.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        Its points are the positions at time 0.
+    triangle : int
+        A triangle of ``mesh``.
+    t_end : float, s
+        The window's end.
+    velocities : (M, 2) array, m/s, or None
+        Node velocities under linear motion (required for the exact and all-nodes modes, and for the sampled mode,
+        which moves the nodes by them).
+    mode : {"exact", "sampled", "all-nodes"}
+    resolution : float, s
+        Time step of the sampled mode.
+
+    Returns
+    -------
+    float, s
+        inf where no event comes in the window; outside the all-nodes mode also for a triangle with no opposite
+        vertex (every edge on the hull), at once, without a look at ``mode`` or ``velocities``.
+
+    Raises
+    ------
+    InvalidConfigError
+        For a mode that is none of the three, the exact or all-nodes mode without velocities, velocities not one
+        per mesh node (all-nodes mode), or in the sampled mode as :func:`first_inside_sampled`.
+    InvalidSceneError
+        Where the in-circle polynomials or determinants overflow (in the sampled mode also for velocities None).
+    """
     if mode == "all-nodes":
         ev = predict_event(mesh, np.array([triangle, triangle]), np.array([0.0, float(t_end)]), velocities, mode)
         return float("inf") if ev is None else ev.time
@@ -215,7 +277,8 @@ def triangle_event_time(mesh: Mesh, triangle: int, t_end: float, velocities: np.
 
 
 def predict_event(mesh: Mesh, triangles: np.ndarray, etas: np.ndarray, velocities: np.ndarray | None,
-                  mode: str = "exact", resolution: float = 0.1, positions_at=None) -> Event | None:
+                  mode: str = "exact", resolution: float = 0.1,
+                  positions_at: Callable[[float], np.ndarray] | None = None) -> Event | None:
     """The paper's Algorithm 1: the first channel triangle, in channel order, that sees an event before the ego
     arrives, and that event's time.
 
@@ -228,27 +291,32 @@ def predict_event(mesh: Mesh, triangles: np.ndarray, etas: np.ndarray, velocitie
     etas : (K,) array, s
         Ego arrival time at each triangle's dual node.
     velocities : (M, 2) array, m/s, or None
-        Node velocities under linear motion (required for the exact and all-nodes modes).
+        Node velocities under linear motion (required for the exact and all-nodes modes, and for the sampled mode
+        without ``positions_at``, where None is refused as :func:`quad_event_times` refuses it).
     mode : {"exact", "sampled", "all-nodes"}
         ``"all-nodes"`` tests every node against each channel triangle's circle, not only the vertices opposite
         it: its event is the first time the triangle stops being Delaunay (exact roots, as ``"exact"``).
     resolution : float, s
         Time step of the sampled mode.
     positions_at : callable(t) -> (M, 2), optional
-        Positions (m) at ``t`` s for the sampled mode; default linear motion with ``velocities``.
+        Positions (m) at ``t`` s for the sampled mode; default linear motion with ``velocities``. The exact mode
+        does not read it (its events come from ``velocities``); the all-nodes mode refuses it.
 
     Returns
     -------
-    Event or None when no channel triangle sees an event in its window.
+    Event or None when no channel triangle sees an event in its window (always None for a channel of fewer than
+    two triangles: the ego's own is not tested).
 
     Raises
     ------
     InvalidConfigError
         For a mode that is not one of :data:`topochannel.config.EVENT_MODES`, the exact or all-nodes mode without
-        velocities (or with ``positions_at``, which only the sampled mode reads), or arrays whose shapes do not
-        go with the channel and the mesh.
+        velocities, the all-nodes mode with ``positions_at``, arrays whose shapes do not go with the channel and
+        the mesh, or, in the sampled mode, a resolution not > 0 or a window of more than
+        :data:`topochannel.config.MAX_EVENT_SAMPLES` grid times.
     InvalidSceneError
-        Where the in-circle polynomials overflow.
+        Where the in-circle polynomials (or, in the sampled mode, the determinants) overflow; in the sampled mode
+        also where there are neither velocities nor ``positions_at``.
     """
     triangles = np.asarray(triangles, dtype=np.intp)
     check_option("event_mode", mode, EVENT_MODES)

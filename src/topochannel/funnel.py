@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._jit import jit
 from .errors import TopochannelError
@@ -35,7 +36,8 @@ class FunnelResult:
     narrow: int = -1
 
 
-def shrink_portals(left: np.ndarray, right: np.ndarray, clear_left: np.ndarray, clear_right: np.ndarray):
+def shrink_portals(left: np.ndarray, right: np.ndarray, clear_left: np.ndarray,
+                   clear_right: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Pull each portal's ends towards each other by their clearances.
 
     Parameters
@@ -47,6 +49,8 @@ def shrink_portals(left: np.ndarray, right: np.ndarray, clear_left: np.ndarray, 
     Returns
     -------
     left, right : (P, 2) ndarray, m
+        New arrays. Where the slack is negative the shrunk ends have passed each other; a portal of length 0
+        keeps its ends.
     slack : (P,) ndarray, m
         Portal length minus both clearances; negative where the portal is too narrow.
     """
@@ -81,7 +85,7 @@ def _shrink(left, right, cl, cr, k, sl, sr):
     return length - cl[k] - cr[k]
 
 
-def string_pull(start, goal, left: np.ndarray, right: np.ndarray) -> np.ndarray:
+def string_pull(start: ArrayLike, goal: ArrayLike, left: np.ndarray, right: np.ndarray) -> np.ndarray:
     """Shortest path from ``start`` to ``goal`` through portals ``left[i]``-``right[i]`` in order.
 
     Parameters
@@ -92,6 +96,13 @@ def string_pull(start, goal, left: np.ndarray, right: np.ndarray) -> np.ndarray:
     Returns
     -------
     (Q, 2) ndarray, m: start, the portal ends the path bends around, goal.
+        Consecutive equal points are kept once (one row where the start is the goal and nothing bends the path).
+
+    Raises
+    ------
+    TopochannelError
+        Where the string pulling passes its bound of ``4 n^2 + 16`` steps (n = P + 2; never reached: each restart
+        moves the apex forward).
     """
     start = np.asarray(start, dtype=float)
     goal = np.asarray(goal, dtype=float)
@@ -166,7 +177,7 @@ def _pull(lefts, rights):
     return path, kept
 
 
-def funnel_path(start, goal, left: np.ndarray, right: np.ndarray, clear_left: np.ndarray,
+def funnel_path(start: ArrayLike, goal: ArrayLike, left: np.ndarray, right: np.ndarray, clear_left: np.ndarray,
                 clear_right: np.ndarray) -> FunnelResult:
     """Shrink the portals by their clearances, then string-pull; fails at the first portal too narrow.
 
@@ -176,6 +187,18 @@ def funnel_path(start, goal, left: np.ndarray, right: np.ndarray, clear_left: np
     left, right : (P, 2) array, m
     clear_left, clear_right : (P,) array, m
         Node radius plus ego radius plus padding at each end.
+
+    Returns
+    -------
+    FunnelResult
+        ``ok`` and the :func:`string_pull` path through the shrunk portals; or, where a portal's slack (see
+        :func:`shrink_portals`) is negative, ``ok`` False, no path and ``narrow`` the first such portal. A slack of
+        0, or NaN, does not fail.
+
+    Raises
+    ------
+    TopochannelError
+        As :func:`string_pull`.
     """
     left, right, cl, cr = _portal_arrays(left, right, clear_left, clear_right)
     lefts, rights, narrow = _shrunk_ends(np.asarray(start, dtype=float), np.asarray(goal, dtype=float), left, right,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._jit import jit
 from .predicates import orient2d
@@ -11,8 +12,19 @@ __all__ = ["in_triangles", "nearest_clear_points", "dual_points", "segments_cros
            "polyline_length"]
 
 
-def polyline_length(xy) -> float:
-    """Length of the polyline through ``xy`` (K, 2), m; 0 for fewer than two points."""
+def polyline_length(xy: ArrayLike) -> float:
+    """Length of the polyline through ``xy`` (K, 2), m; 0 for fewer than two points.
+
+    Parameters
+    ----------
+    xy : (K, 2) array_like, m
+        The polyline's points in order.
+
+    Returns
+    -------
+    float, m
+        The sum of the segment lengths; 0.0 for K < 2, NaN where a coordinate is NaN.
+    """
     xy = np.asarray(xy, dtype=float)
     return float(np.hypot(*np.diff(xy, axis=0).T).sum()) if len(xy) > 1 else 0.0
 
@@ -26,6 +38,11 @@ def in_triangles(tri: np.ndarray, p: np.ndarray, tol: float = 1e-9) -> np.ndarra
     p : (T, 2) or (2,) array, m
     tol : float, m
         Signed distance outside an edge line still counted as inside.
+
+    Returns
+    -------
+    (T,) bool ndarray
+        False for a point with a NaN coordinate.
     """
     tri = np.ascontiguousarray(tri, dtype=float).reshape(-1, 3, 2)
     p = np.ascontiguousarray(np.broadcast_to(np.asarray(p, dtype=float), (tri.shape[0], 2)))
@@ -94,9 +111,27 @@ def _clearances(clearance, t: int) -> np.ndarray:
     return c
 
 
-def dual_points(tri: np.ndarray, clearance: np.ndarray, target) -> np.ndarray:
+def dual_points(tri: np.ndarray, clearance: np.ndarray, target: ArrayLike) -> np.ndarray:
     """Dual node of each triangle by the Target Attraction Principle: its nearest clear point to ``target`` (see
-    :func:`nearest_clear_points`), its centroid where it has none. (T, 3, 2), (T, 3) and (2,) arrays in m; (T, 2).
+    :func:`nearest_clear_points`), its centroid where it has none.
+
+    Parameters
+    ----------
+    tri : (T, 3, 2) array, m
+        Counter-clockwise triangles.
+    clearance : (T, 3) array, m
+        Required distance from each vertex, >= 0 (broadcast to (T, 3)).
+    target : (2,) array_like, m
+        One target for every triangle.
+
+    Returns
+    -------
+    (T, 2) float64 ndarray, m
+
+    Raises
+    ------
+    ValueError
+        For a negative or NaN clearance.
     """
     tri = np.ascontiguousarray(tri, dtype=float).reshape(-1, 3, 2)
     c = _clearances(clearance, tri.shape[0])
@@ -114,14 +149,44 @@ def _dual_points_many(tri, c, qx, qy):
 
 @jit
 def dual_point(tri, c, qx, qy):
-    """:func:`dual_points` for one triangle (3, 2) and clearances (3,), compiled; returns two floats."""
+    """:func:`dual_points` for one triangle (3, 2) and clearances (3,), compiled; returns two floats.
+
+    Parameters
+    ----------
+    tri : (3, 2) float64 ndarray, m
+        A counter-clockwise triangle.
+    c : (3,) float64 ndarray, m
+        Clearance of each vertex, >= 0 (not checked here).
+    qx, qy : float, m
+        The target.
+
+    Returns
+    -------
+    x, y : float, m
+        The nearest clear point to the target, or the centroid where the triangle has none.
+    """
     return dual_point_xy((tri[0, 0], tri[1, 0], tri[2, 0]), (tri[0, 1], tri[1, 1], tri[2, 1]), (c[0], c[1], c[2]),
                          qx, qy)
 
 
 @jit
 def dual_point_xy(xs, ys, c, qx, qy):
-    """:func:`dual_point` of vertex coordinates and clearances given as 3-tuples (see :func:`nearest_clear_xy`)."""
+    """:func:`dual_point` of vertex coordinates and clearances given as 3-tuples (see :func:`nearest_clear_xy`).
+
+    Parameters
+    ----------
+    xs, ys : 3-tuple of float, m
+        Vertex coordinates of a counter-clockwise triangle.
+    c : 3-tuple of float, m
+        Clearance of each vertex, >= 0 (not checked here).
+    qx, qy : float, m
+        The target.
+
+    Returns
+    -------
+    x, y : float, m
+        The nearest clear point to the target, or the centroid where the triangle has none.
+    """
     x, y = nearest_clear_xy(xs, ys, c, qx, qy)
     if not np.isfinite(x):
         x = (xs[0] + xs[1] + xs[2]) / 3
@@ -159,7 +224,19 @@ def _covering_radius(x, y):
 def nearest_clear_point(tri, c, qx, qy):
     """:func:`nearest_clear_points` for one triangle (3, 2), clearances (3,) and target ``(qx, qy)``, compiled.
 
-    Returns the point as two floats (NaN, NaN where the clear region is empty).
+    Parameters
+    ----------
+    tri : (3, 2) float64 ndarray, m
+        A counter-clockwise triangle.
+    c : (3,) float64 ndarray, m
+        Clearance of each vertex, >= 0 (not checked here).
+    qx, qy : float, m
+        The target.
+
+    Returns
+    -------
+    x, y : float, m
+        The point; NaN, NaN where the clear region is empty.
     """
     return nearest_clear_xy((tri[0, 0], tri[1, 0], tri[2, 0]), (tri[0, 1], tri[1, 1], tri[2, 1]),
                             (c[0], c[1], c[2]), qx, qy)
@@ -168,7 +245,22 @@ def nearest_clear_point(tri, c, qx, qy):
 @jit
 def nearest_clear_xy(xs, ys, c, qx, qy):
     """:func:`nearest_clear_point` of the triangle with vertex coordinates ``xs``, ``ys`` and clearances ``c`` (each
-    a 3-tuple), compiled: tuples live on the stack, so the search's inner loop allocates nothing."""
+    a 3-tuple), compiled: tuples live on the stack, so the search's inner loop allocates nothing.
+
+    Parameters
+    ----------
+    xs, ys : 3-tuple of float, m
+        Vertex coordinates of a counter-clockwise triangle.
+    c : 3-tuple of float, m
+        Clearance of each vertex, >= 0 (not checked here).
+    qx, qy : float, m
+        The target.
+
+    Returns
+    -------
+    x, y : float, m
+        The point; NaN, NaN where the clear region is empty.
+    """
     # Work relative to the first vertex: the tolerances below scale with the coordinates' size, which in a map
     # frame (UTM, 1e6 m and more) would otherwise be millimetres.
     ox, oy = xs[0], ys[0]
@@ -225,7 +317,20 @@ def _inside_line(o, dx, dy):
 @jit
 def hypot_at_least(gx, gy, r):
     """``np.hypot(gx, gy) >= r``, by the squares where they are more than rounding apart (and neither overflows
-    nor underflows), by ``np.hypot`` itself only near the circle."""
+    nor underflows), by ``np.hypot`` itself only near the circle.
+
+    Parameters
+    ----------
+    gx, gy : float, m
+        An offset.
+    r : float, m
+        The radius it is compared with.
+
+    Returns
+    -------
+    bool
+        False where ``r`` or ``np.hypot(gx, gy)`` is NaN.
+    """
     if 1e-140 <= r <= 1e140 and abs(gx) <= 1e150 and abs(gy) <= 1e150:
         d2 = gx * gx + gy * gy
         r2 = r * r
@@ -240,7 +345,22 @@ def hypot_at_least(gx, gy, r):
 def gap_at_least(dx, dy, ra, rb, w):
     """``np.hypot(dx, dy) - ra - rb >= w`` (the clear width between two discs against ``w``), by the square root
     where the two sides are more than rounding apart (and the squares neither overflow nor underflow, and the radii
-    and ``w`` are finite), by ``np.hypot`` itself otherwise."""
+    and ``w`` are finite), by ``np.hypot`` itself otherwise.
+
+    Parameters
+    ----------
+    dx, dy : float, m
+        Offset between the two discs' centres.
+    ra, rb : float, m
+        The discs' radii.
+    w : float, m
+        The width asked for.
+
+    Returns
+    -------
+    bool
+        False where ``w`` or the clear width is NaN.
+    """
     if 1e-140 <= abs(dx) + abs(dy) and abs(dx) <= 1e150 and abs(dy) <= 1e150 and abs(ra) + abs(rb) + abs(w) < 1e300:
         d = np.sqrt(dx * dx + dy * dy)
         e = d - ra - rb
@@ -397,15 +517,37 @@ def covering_radius(tri: np.ndarray) -> np.ndarray:
     """Largest distance from a point of each triangle (T, 3, 2) to its nearest vertex, (T,) in m.
 
     It is the circumradius for a triangle with no obtuse angle, else half its longest edge.
+
+    Parameters
+    ----------
+    tri : (T, 3, 2) array, m
+        Triangles, of either orientation.
+
+    Returns
+    -------
+    (T,) float64 ndarray, m
+        Half the longest edge also for a flat triangle (zero area).
     """
     tri = np.asarray(tri, dtype=float)
     return np.array([_covering_radius(t[:, 0].copy(), t[:, 1].copy()) for t in tri.reshape(-1, 3, 2)])
 
 
-def segments_cross(p1, p2, q1, q2) -> np.ndarray:
+def segments_cross(p1: ArrayLike, p2: ArrayLike, q1: ArrayLike, q2: ArrayLike) -> np.ndarray:
     """Whether closed segments p1-p2 and q1-q2 share a point (touching and collinear overlap included).
 
-    All arguments are (..., 2) arrays in m, broadcast together.
+    The orientation signs are exact (:func:`topochannel.predicates.orient2d`). Where q1 and q2 both lie on the line
+    of p1-p2 only the segments' bounding boxes are compared; that includes a degenerate p1 = p2, which therefore
+    counts as crossing q1-q2 wherever it lies in q1-q2's bounding box, on that segment or not.
+
+    Parameters
+    ----------
+    p1, p2, q1, q2 : (..., 2) array_like, m
+        Broadcast together; finite (as for :func:`topochannel.predicates.orient2d`).
+
+    Returns
+    -------
+    (...) bool ndarray
+        The broadcast shape without its last axis.
     """
     o1 = np.sign(orient2d(p1, p2, q1))
     o2 = np.sign(orient2d(p1, p2, q2))

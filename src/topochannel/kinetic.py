@@ -93,7 +93,7 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
         their ``delaunay_on`` positions in ``base`` to the bit, is not tested again at ``t_to``, and the neighbour
         entries are checked where flips were only. The result is the same; with rows that are not so (not checked),
         it may not be Delaunay, nor its entries in step (default None: every edge is tested).
-    sure_margin : float
+    sure_margin : float, dimensionless
         Of a quad's scale: after the flips, Lawson's pass goes by the edges whose certificate stayed this far below
         zero through the window, between rows no flip touched (the float filter surely finds them Delaunay; see
         :data:`SURE_MARGIN`, the default). ``np.inf`` visits every edge; the result is the same either way.
@@ -126,7 +126,8 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     hull's nodes move, a node would leave the hull, a triangle (of ``rows``) turns over at ``t_to`` (a certificate
     lost to rounding, or a held edge crossed), more certificates fall due than ``max_due``, the flips pass their
     bound (``max_flips``), the neighbour entries come out of step (a flip where two nodes met on one spot), or the
-    exact rounds (:data:`EXACT_ROUNDS`) run out.
+    exact rounds (:data:`EXACT_ROUNDS`) run out. The two are (T, 3) int64 arrays, copies: the inputs are not
+    written.
 
     Raises
     ------
@@ -224,7 +225,18 @@ class SureEdges:
 
     @classmethod
     def empty(cls, n_triangles: int) -> SureEdges:
-        """Room for an update's claims on ``n_triangles`` rows (nothing claimed)."""
+        """Room for an update's claims on ``n_triangles`` rows (nothing claimed).
+
+        Parameters
+        ----------
+        n_triangles : int
+            The triangle count T of the mesh the claims are to be on.
+
+        Returns
+        -------
+        SureEdges
+            ``times`` a (T, 3) float64 array of ``-inf``, s; ``rows`` a (T,) bool array of False.
+        """
         out = cls(np.empty((n_triangles, 3)), np.empty(n_triangles, dtype=np.bool_))
         out.clear()
         return out
@@ -499,7 +511,18 @@ def tie_flips(a: int, b: int, c: int, d: int) -> bool:
     Both diagonals are Delaunay there. This choice is the Delaunay triangulation of the nodes lifted onto the
     paraboloid and then each raised by an infinitesimal that grows with its id (a symbolic perturbation): one
     consistent rule, so that Lawson's flips under it reach one triangulation from any start, the highest-numbered
-    node of a co-circular polygon getting no diagonal. Compiled."""
+    node of a co-circular polygon getting no diagonal. Compiled.
+
+    Parameters
+    ----------
+    a, b, c, d : int
+        Node ids: triangle (a, b, c) and the node d across its edge b-c.
+
+    Returns
+    -------
+    bool
+        Whether ``max(b, c) > max(a, d)``.
+    """
     return max(b, c) > max(a, d)
 
 

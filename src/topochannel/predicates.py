@@ -12,6 +12,7 @@ finite double inputs.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._jit import jit, jit_inline, jit_typed
 
@@ -33,16 +34,21 @@ def _broadcast(*pts):
     return [a.reshape(-1, 2) for a in arrs], arrs[0].shape[:-1]
 
 
-def orient2d(a, b, c) -> np.ndarray:
+def orient2d(a: ArrayLike, b: ArrayLike, c: ArrayLike) -> np.ndarray:
     """Twice the signed area of triangle (a, b, c): > 0 counter-clockwise, < 0 clockwise, 0 collinear.
 
     Parameters
     ----------
     a, b, c : (..., 2) array_like, m
+        Broadcast together. Finite: a NaN or infinite coordinate leaves the sign to the integer path, where
+        Python's ``float.as_integer_ratio`` raises its ``ValueError`` (NaN) or ``OverflowError`` (inf).
 
     Returns
     -------
-    (...) ndarray, m^2. Its sign is exact (see module notes); its magnitude is the floating-point value.
+    (...) float64 ndarray, m^2
+        The broadcast shape without its last axis (0-d for three points). Its sign is exact (see module notes); its
+        magnitude is the floating-point value, raised to the smallest normal double (2.2e-308) where the exact path
+        gives a nonzero sign to a smaller one, and that smallest double where the float evaluation overflowed.
     """
     (a, b, c), shape = _broadcast(a, b, c)
     with np.errstate(over="ignore", invalid="ignore"):  # overflow goes to the exact path
@@ -101,7 +107,19 @@ def _mul_error(x, y, p):
 def ccw_sure(ax, ay, bx, by, cx, cy) -> bool:
     """Whether the float filter of :func:`orient_sign` finds a, b, c counter-clockwise (its first test, where it
     returns 1): branch-free, so that a loop of these compiles to vector instructions, and a caller asks
-    :func:`orient_sign` only where this says no. Compiled, inlined."""
+    :func:`orient_sign` only where this says no. Compiled, inlined.
+
+    Parameters
+    ----------
+    ax, ay, bx, by, cx, cy : float, m
+        The coordinates of a, b and c.
+
+    Returns
+    -------
+    bool
+        True where the filter is sure of counter-clockwise; False for clockwise, collinear, too close to tell, or
+        a NaN.
+    """
     acx, acy = ax - cx, ay - cy
     bcx, bcy = bx - cx, by - cy
     left, right = acx * bcy, acy * bcx
@@ -111,7 +129,20 @@ def ccw_sure(ax, ay, bx, by, cx, cy) -> bool:
 @jit
 def orient_sign(ax, ay, bx, by, cx, cy):
     """Sign of :func:`orient2d` as -1, 0 or 1, decided by the float filter or, where no step of the float
-    evaluation rounded, by the float result itself; 2 where neither decides (the integer path must). Compiled."""
+    evaluation rounded, by the float result itself; 2 where neither decides (then :func:`orient_exact` must, and
+    outside :data:`EXACT_RANGE` the integer path). Compiled.
+
+    Parameters
+    ----------
+    ax, ay, bx, by, cx, cy : float, m
+        The coordinates of a, b and c.
+
+    Returns
+    -------
+    int
+        -1, 0 or 1; :data:`UNDECIDED` (2) where neither test decides: a coordinate beyond 1e150 m, a nonzero
+        difference below 1e-145 m, a float step that rounded, or a NaN.
+    """
     acx, acy = ax - cx, ay - cy
     bcx, bcy = bx - cx, by - cy
     left, right = acx * bcy, acy * bcx
@@ -253,20 +284,51 @@ def _sign_of(w, row, n):
 
 @jit
 def scratch():
-    """Scratch expansions for :func:`incircle_exact` and :func:`orient_exact`, reused across calls."""
+    """Scratch expansions for :func:`incircle_exact` and :func:`orient_exact`, reused across calls.
+
+    Returns
+    -------
+    (24, 1600) float64 ndarray
+        Uninitialised; its rows are overwritten by each call that is given it.
+    """
     return np.empty((_EXP_ROWS, _EXP_LEN))
 
 
 @jit
 def orient_scratch():
-    """The smaller scratch that :func:`orient_exact` alone needs (9 expansions of at most 16 doubles)."""
+    """The smaller scratch that :func:`orient_exact` alone needs (9 expansions of at most 16 doubles).
+
+    Returns
+    -------
+    (9, 16) float64 ndarray
+        Uninitialised; overwritten by each call that is given it.
+    """
     return np.empty((9, 16))
 
 
 @jit
 def orient_exact(ax, ay, bx, by, cx, cy, w):
     """Exact sign (-1, 0, 1) of :func:`orient2d`, in expansions (``w`` from :func:`scratch`); 2 where an input lies
-    outside :data:`EXACT_RANGE` (then the integer path must decide). Compiled."""
+    outside :data:`EXACT_RANGE` (then the integer path must decide). Compiled.
+
+    Parameters
+    ----------
+    ax, ay, bx, by, cx, cy : float, m
+        The coordinates of a, b and c.
+    w : (R, C) float64 C-contiguous ndarray, R >= 9, C >= 16
+        Scratch from :func:`orient_scratch` or :func:`scratch`; overwritten.
+
+    Returns
+    -------
+    int
+        -1, 0 or 1; :data:`UNDECIDED` (2) where a nonzero coordinate's magnitude lies outside :data:`EXACT_RANGE`
+        or a coordinate is NaN.
+
+    Raises
+    ------
+    ValueError
+        Where ``w`` is smaller than 9 x 16.
+    """
     if w.shape[0] < 9 or w.shape[1] < 16:
         raise ValueError("orient_exact needs a scratch of at least 9 x 16 (orient_scratch or scratch)")
     if not _in_exact_range(ax, ay, bx, by, cx, cy):
@@ -281,7 +343,27 @@ def orient_exact(ax, ay, bx, by, cx, cy, w):
 def orient_sign_of(pts, a, b, c, w):
     """Exact orientation sign (-1, 0, 1) of the points ``pts[a]``, ``pts[b]``, ``pts[c]``: the float filter, then
     the expansions (``w`` from :func:`orient_scratch` or :func:`scratch`); :data:`UNDECIDED` only outside
-    :data:`EXACT_RANGE`. Compiled, and inlined into compiled callers (it is called in their inner loops)."""
+    :data:`EXACT_RANGE`. Compiled, and inlined into compiled callers (it is called in their inner loops).
+
+    Parameters
+    ----------
+    pts : (N, 2) float64 ndarray, m
+    a, b, c : int
+        Row indices into ``pts`` (not checked).
+    w : (R, C) float64 C-contiguous ndarray, R >= 9, C >= 16
+        Scratch from :func:`orient_scratch` or :func:`scratch`; read only where the filter does not decide.
+
+    Returns
+    -------
+    int
+        -1, 0 or 1; :data:`UNDECIDED` (2) where the filter does not decide and a coordinate lies outside
+        :data:`EXACT_RANGE` (or is NaN).
+
+    Raises
+    ------
+    ValueError
+        From :func:`orient_exact`, where the filter does not decide and ``w`` is smaller than 9 x 16.
+    """
     s = orient_sign(pts[a, 0], pts[a, 1], pts[b, 0], pts[b, 1], pts[c, 0], pts[c, 1])
     if s == UNDECIDED:
         s = orient_exact(pts[a, 0], pts[a, 1], pts[b, 0], pts[b, 1], pts[c, 0], pts[c, 1], w)
@@ -291,7 +373,26 @@ def orient_sign_of(pts, a, b, c, w):
 @jit
 def incircle_exact(ax, ay, bx, by, cx, cy, dx, dy, w):
     """Exact sign (-1, 0, 1) of :func:`incircle`, in expansions (``w`` from :func:`scratch`); 2 where an input lies
-    outside :data:`EXACT_RANGE` (then the integer path must decide). Compiled."""
+    outside :data:`EXACT_RANGE` (then the integer path must decide). Compiled.
+
+    Parameters
+    ----------
+    ax, ay, bx, by, cx, cy, dx, dy : float, m
+        The coordinates of a, b, c and d.
+    w : (R, C) float64 C-contiguous ndarray, R >= 24, C >= 1600
+        Scratch from :func:`scratch`; overwritten.
+
+    Returns
+    -------
+    int
+        -1, 0 or 1; :data:`UNDECIDED` (2) where a nonzero coordinate's magnitude lies outside :data:`EXACT_RANGE`
+        or a coordinate is NaN.
+
+    Raises
+    ------
+    ValueError
+        Where ``w`` is smaller than the scratch of :func:`scratch` (24 x 1600), checked before anything else.
+    """
     if w.shape[0] < _EXP_ROWS or w.shape[1] < _EXP_LEN:
         raise ValueError("incircle_exact needs the scratch of scratch()")
     if not _in_exact_range(ax, ay, bx, by, cx, cy, dx, dy):
@@ -329,13 +430,24 @@ def _orient_signs(a, b, c):
     return out
 
 
-def orient2d_float(a, b, c) -> np.ndarray:
-    """:func:`orient2d` in plain floating point, without the exact fallback: for tests with a tolerance."""
+def orient2d_float(a: ArrayLike, b: ArrayLike, c: ArrayLike) -> np.ndarray:
+    """:func:`orient2d` in plain floating point, without the exact fallback: for tests with a tolerance.
+
+    Parameters
+    ----------
+    a, b, c : (..., 2) array_like, m
+        Broadcast together.
+
+    Returns
+    -------
+    (...) float64 ndarray, m^2
+        The rounded determinant, its sign not guaranteed; NaN or inf where the inputs give them.
+    """
     a, b, c = (np.asarray(v, dtype=float) for v in (a, b, c))
     return (a[..., 0] - c[..., 0]) * (b[..., 1] - c[..., 1]) - (a[..., 1] - c[..., 1]) * (b[..., 0] - c[..., 0])
 
 
-def incircle(a, b, c, d) -> np.ndarray:
+def incircle(a: ArrayLike, b: ArrayLike, c: ArrayLike, d: ArrayLike) -> np.ndarray:
     """In-circle determinant: > 0 when d lies inside the circle through counter-clockwise a, b, c.
 
     For a clockwise (a, b, c) the sign is reversed; 0 means the four points are co-circular (or a, b, c collinear
@@ -344,10 +456,15 @@ def incircle(a, b, c, d) -> np.ndarray:
     Parameters
     ----------
     a, b, c, d : (..., 2) array_like, m
+        Broadcast together. Finite: a NaN or infinite coordinate leaves the sign to the integer path, where
+        Python's ``float.as_integer_ratio`` raises its ``ValueError`` (NaN) or ``OverflowError`` (inf).
 
     Returns
     -------
-    (...) ndarray, m^4, with an exact sign.
+    (...) float64 ndarray, m^4
+        The broadcast shape without its last axis, with an exact sign; the magnitude is the floating-point value,
+        raised to the smallest normal double (2.2e-308) where the exact path gives a nonzero sign to a smaller one,
+        and that smallest double where the float evaluation overflowed.
     """
     (a, b, c, d), shape = _broadcast(a, b, c, d)
     with np.errstate(over="ignore", invalid="ignore"):  # overflow goes to the exact path
@@ -369,9 +486,22 @@ def incircle(a, b, c, d) -> np.ndarray:
     return _with_exact_signs(det, unsure, _incircle_signs, _exact_incircle, (a, b, c, d)).reshape(shape)
 
 
-def incircle_of_circle(a, b, c, d: np.ndarray) -> np.ndarray:
+def incircle_of_circle(a: ArrayLike, b: ArrayLike, c: ArrayLike, d: np.ndarray) -> np.ndarray:
     """:func:`incircle` of many points ``d`` (N, 2) against one circle through ``a``, ``b``, ``c`` (each (2,)), with
-    exact signs; compiled, for the emptiness test of one circumcircle."""
+    exact signs; compiled, for the emptiness test of one circumcircle.
+
+    Parameters
+    ----------
+    a, b, c : (2,) array_like, m
+        The circle's points; finite (as for :func:`incircle`).
+    d : (N, 2) array_like, m
+        The points tested; finite (as for :func:`incircle`).
+
+    Returns
+    -------
+    (N,) float64 ndarray, m^4
+        As :func:`incircle` of each row of ``d``: exact signs, floating-point magnitudes.
+    """
     d = np.ascontiguousarray(d, dtype=float).reshape(-1, 2)
     a, b, c = (np.asarray(v, dtype=float) for v in (a, b, c))
     det, unsure = _incircle_one_circle(a[0], a[1], b[0], b[1], c[0], c[1], d)
@@ -433,25 +563,71 @@ def _incircle_signs(a, b, c, d):
 @jit
 def incircle_filter(ax, ay, bx, by, cx, cy, dx, dy):
     """Sign of :func:`incircle` of points a, b, c, d (given by their coordinates) as 1 or -1 where the float filter
-    decides it, else :data:`UNDECIDED`. Compiled; scalars only, so a loop over edges passes no array per call."""
+    decides it, else :data:`UNDECIDED`. Compiled; scalars only, so a loop over edges passes no array per call.
+
+    Parameters
+    ----------
+    ax, ay, bx, by, cx, cy, dx, dy : float, m
+        The coordinates of a, b, c and d.
+
+    Returns
+    -------
+    int
+        1 or -1; :data:`UNDECIDED` (2) where the determinant lies within the filter's error bound (an exact 0
+        included: this never returns 0) or the float evaluation overflows or meets a NaN.
+    """
     det, perm = _incircle_float(ax, ay, bx, by, cx, cy, dx, dy)
     bound = _ICC_BOUND * perm
     return 1 if det > bound else (-1 if det < -bound else UNDECIDED)
 
 
-def orient2d_sign(a, b, c) -> np.ndarray:
-    """Sign (-1, 0, 1) of :func:`orient2d`."""
+def orient2d_sign(a: ArrayLike, b: ArrayLike, c: ArrayLike) -> np.ndarray:
+    """Sign (-1, 0, 1) of :func:`orient2d`.
+
+    Parameters
+    ----------
+    a, b, c : (..., 2) array_like, m
+        Broadcast together; finite (as for :func:`orient2d`).
+
+    Returns
+    -------
+    (...) int8 ndarray
+        The exact sign, dimensionless.
+    """
     return np.sign(orient2d(a, b, c)).astype(np.int8)
 
 
-def incircle_sign(a, b, c, d) -> np.ndarray:
-    """Sign (-1, 0, 1) of :func:`incircle`."""
+def incircle_sign(a: ArrayLike, b: ArrayLike, c: ArrayLike, d: ArrayLike) -> np.ndarray:
+    """Sign (-1, 0, 1) of :func:`incircle`.
+
+    Parameters
+    ----------
+    a, b, c, d : (..., 2) array_like, m
+        Broadcast together; finite (as for :func:`incircle`).
+
+    Returns
+    -------
+    (...) int8 ndarray
+        The exact sign, dimensionless.
+    """
     return np.sign(incircle(a, b, c, d)).astype(np.int8)
 
 
-def orient2d_exact(a, b, c) -> int:
+def orient2d_exact(a: ArrayLike, b: ArrayLike, c: ArrayLike) -> int:
     """Exact sign (-1, 0, 1) of the orientation of three points given as pairs of floats; plain Python, for one
-    triple at a time."""
+    triple at a time.
+
+    Parameters
+    ----------
+    a, b, c : (2,) sequence of float, m
+        Finite: Python's ``float.as_integer_ratio`` raises its ``ValueError`` for a NaN and its ``OverflowError``
+        for an infinity.
+
+    Returns
+    -------
+    int
+        -1, 0 or 1, in integer arithmetic whatever the coordinates' size.
+    """
     v = _exact_orient(a, b, c)
     return (v > 0) - (v < 0)
 

@@ -69,8 +69,16 @@ def region_rows(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, 
     Returns
     -------
     rows : (T,) bool array
-        The region (as far as it grew where the status is not OK).
+        The region (as far as it grew where the status is not OK); a new array.
     status : RegionStatus
+
+    Raises
+    ------
+    ValueError
+        Where the arrays are not of the shapes above, ``t_from`` or ``t_to`` is not finite or ``t_to`` is before
+        ``t_from``, the positions at ``t_from`` or the velocities are not finite, ``known`` holds a time that is not
+        finite or (given) later than ``t_from``, a seed row is known only before ``t_from``, or the positions at
+        ``t_from`` span more than a double holds.
     """
     simp = np.ascontiguousarray(simplices, dtype=np.int64)
     nbr = np.ascontiguousarray(neighbors, dtype=np.int64)
@@ -101,7 +109,26 @@ def region_rows(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, 
 def stays_gabriel(p: np.ndarray, velocities: np.ndarray, b: int, c: int, span: float) -> bool:
     """Whether the diametral circle of nodes ``b``, ``c`` keeps every other node of ``p + velocities * s`` more
     than ``GABRIEL_MARGIN L^2`` outside for s in [0, ``span``], L the largest length the edge can reach in that time
-    (the test :func:`region_rows` makes, here against every node)."""
+    (the test :func:`region_rows` makes, here against every node).
+
+    "Outside" is ``(q - b) . (q - c) > GABRIEL_MARGIN L^2`` of each other node q, a quadratic in s whose least
+    value over the window is tested.
+
+    Parameters
+    ----------
+    p : (M, 2) array, m
+        Positions at s = 0.
+    velocities : (M, 2) array, m/s
+    b, c : int
+        The edge's nodes, rows of ``p``.
+    span : float, s
+        The window's length, >= 0 (not checked).
+
+    Returns
+    -------
+    bool
+        False where a node's test value is NaN.
+    """
     pos = np.ascontiguousarray(p, dtype=float)
     vel = np.ascontiguousarray(velocities, dtype=float)
     every = np.arange(len(pos), dtype=np.int64)

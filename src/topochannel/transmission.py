@@ -41,9 +41,16 @@ def projected_velocities(p_i: np.ndarray, p_j: np.ndarray, v_i: np.ndarray, alph
     Parameters
     ----------
     p_i, p_j : (K, 2) array, m
+        Each read as rows of two; the three arrays are broadcast together.
     v_i : (K, 2) array, m/s
     alpha : float, m
     beta : float, dimensionless
+
+    Returns
+    -------
+    (K, 2) float64 ndarray, m/s
+        Zero rows also where ``p_i`` equals ``p_j``, at theta = pi/2 exactly, and where the gain is not finite (a
+        zero ``|p_ij| + alpha``, or ``0 ** beta`` with ``beta < 0``).
     """
     p_i, p_j, v_i = np.broadcast_arrays(*(np.asarray(a, dtype=float).reshape(-1, 2) for a in (p_i, p_j, v_i)))
     k = len(p_i)
@@ -86,11 +93,17 @@ def transmit(points: np.ndarray, velocities: np.ndarray, edges: np.ndarray, alph
     can_receive : (M,) bool array, optional
         Nodes allowed to take a velocity (default all).
 
+    Returns
+    -------
+    Transmission
+        New arrays (``velocities`` is a copy, float64): the input velocities, unchanged, where there are no
+        edges or ``hops`` <= 0. The rounds stop early where one passes on nothing.
+
     Raises
     ------
     ValueError
-        Where ``points`` and ``velocities`` are not (M, 2) alike and finite, or ``edges`` is not an (E, 2) int
-        array of node ids.
+        Where ``points`` and ``velocities`` are not (M, 2) alike and finite, ``edges`` is not an (E, 2) int
+        array of node ids, or ``can_receive`` is not (M,) (checked only where there are edges and ``hops`` >= 1).
     """
     pts, vel = _checked_motion(points, velocities)
     m = len(pts)
@@ -110,17 +123,29 @@ def transmit_mesh(points: np.ndarray, velocities: np.ndarray, simplices: np.ndar
 
     Parameters
     ----------
-    points, velocities, alpha, beta, hops, can_receive
-        As for :func:`transmit`.
+    points : (M, 2) array, m
+    velocities : (M, 2) array, m/s
+        The nodes' own velocities, the sources of the first round.
     simplices, neighbors : (T, 3) int arrays
         The triangulation, as in :class:`topochannel.mesh.Mesh` (neighbour ``i`` across the edge opposite vertex
         ``i``, -1 on the hull).
+    alpha : float, m
+    beta : float, dimensionless
+    hops : int
+        Rounds, as for :func:`transmit`.
+    can_receive : (M,) bool array, optional
+        Nodes allowed to take a velocity (default all).
+
+    Returns
+    -------
+    Transmission
+        As :func:`transmit` (the input velocities, copied and unchanged, for T = 0 or ``hops`` <= 0).
 
     Raises
     ------
     ValueError
-        As :func:`transmit`, and where ``simplices`` and ``neighbors`` are not (T, 3) int arrays of node ids and of
-        triangle ids or -1.
+        As :func:`transmit` for ``points``, ``velocities`` and ``can_receive``, and where ``simplices`` and
+        ``neighbors`` are not (T, 3) int arrays of node ids and of triangle ids or -1.
     """
     pts, vel = _checked_motion(points, velocities)
     m = len(pts)

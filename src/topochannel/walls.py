@@ -24,7 +24,25 @@ MAX_WALL_PAIRS = 50_000_000  # (wall, edge) pairs examined, at most, for walls n
 
 def wall_keys(walls: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The walls (W, 2) among ``m`` nodes without repeats: as sorted keys ``lo * m + hi``, as node pairs (W', 2),
-    and where each node's run of keys starts (m + 1,), the three inputs :func:`wall_blocking` takes."""
+    and where each node's run of keys starts (m + 1,), the three inputs :func:`wall_blocking` takes.
+
+    Parameters
+    ----------
+    walls : (W, 2) int array
+        Node pairs, either way round, ids in 0..m-1 (not checked here). A wall given twice, or both ways, is kept
+        once.
+    m : int
+        The node count.
+
+    Returns
+    -------
+    keys : (W',) int64 ndarray
+        ``lo * m + hi`` of each distinct wall, ascending.
+    pairs : (W', 2) int64 ndarray
+        The same walls as (lo, hi) node pairs, in key order.
+    first : (m + 1,) int64 ndarray
+        The index in ``keys`` of the first key of node u's run (walls with ``lo = u``), for u in 0..m.
+    """
     w = np.asarray(walls).reshape(-1, 2).astype(np.int64, copy=False)
     # numpy's sort: walls along boundary rings come nearly sorted, on which numba's quicksort is slow.
     return _unique_keys(np.sort(np.minimum(w[:, 0], w[:, 1]) * m + np.maximum(w[:, 0], w[:, 1])), int(m))
@@ -71,9 +89,20 @@ def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarr
         A valid triangulation of the points, counter-clockwise, as :class:`topochannel.mesh.Mesh` holds (the
         walk along a wall relies on it; the sweep it falls back on where the walk cannot go on does not).
     walls : (W, 2) int array
-        Node pairs, ids in 0..M-1 (not checked here: :class:`topochannel.mesh.Mesh` checks them).
-    keys, pairs, first : the walls without repeats, from :func:`wall_keys` (``first`` is computed here if not
-        given)
+        Node pairs, ids in 0..M-1 (not checked here: :class:`topochannel.mesh.Mesh` checks them). Only its length
+        is read: none gives all False at once.
+    keys : (W',) int64 array
+    pairs : (W', 2) int64 array
+        The walls without repeats, from :func:`wall_keys` with ``m = M``.
+    first : (M + 1,) int64 array, optional
+        The third output of :func:`wall_keys`; computed here if not given.
+
+    Returns
+    -------
+    half : (T, 3) bool ndarray
+        Edge ``i`` of triangle ``t`` is a wall or crosses one (both halves of an interior edge are marked).
+    split : (T,) bool ndarray
+        The triangle is entered by a wall through a vertex lying on it and left through the opposite edge.
 
     Raises
     ------
