@@ -608,6 +608,20 @@ def test_circle_reach_bounds_a_slivers_circle_despite_the_cancelling_area():
     assert 1.5e8 < diameter <= reach < diameter * (1 + 1e-5)
 
 
+def test_an_event_mode_without_the_motion_it_needs_or_unknown_is_refused_by_name():
+    """The sampled mode without velocities or positions once sampled NaN positions and said the determinant
+    overflows; one triangle's event time once came out inf for a mode that is none, where the triangle has no
+    opposite vertex."""
+    mesh, channel, vel = _strip()
+    with pytest.raises(InvalidConfigError, match="sampled event mode needs linear velocities or positions_at"):
+        predict_event(mesh, channel, np.full(7, 3.0), None, "sampled")
+    one = Mesh(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]), np.zeros(3))
+    assert one.n_triangles == 1 and (one.opposite[0] < 0).all()  # no vertex opposite it
+    assert triangle_event_time(one, 0, 1.0, np.zeros_like(one.points), "exact") == np.inf
+    with pytest.raises(InvalidConfigError, match="'exact', 'sampled', 'all-nodes'"):
+        triangle_event_time(one, 0, 1.0, np.zeros_like(one.points), "kinetic")
+
+
 def test_event_arrays_of_the_wrong_shapes_are_refused():
     mesh, channel, vel = _strip()
     with pytest.raises(InvalidConfigError, match="velocities must be one per mesh node"):

@@ -181,8 +181,7 @@ def quad_event_times(mesh: Mesh, tri: np.ndarray, opp: np.ndarray, t_end: np.nda
         The node tested against each triangle.
     t_end : (Q,) array, s
     velocities : (M, 2) array, m/s, or None
-        Linear velocities; required for the exact mode, and for the sampled mode without ``positions_at`` (there
-        None gives NaN positions, which are refused with the overflow's InvalidSceneError).
+        Linear velocities; required for the exact mode, and for the sampled mode without ``positions_at``.
     mode : {"exact", "sampled"}
         The quads are given, so the ``"all-nodes"`` mode of :func:`predict_event` (which chooses them) is not one.
     resolution : float, s
@@ -203,8 +202,9 @@ def quad_event_times(mesh: Mesh, tri: np.ndarray, opp: np.ndarray, t_end: np.nda
     Raises
     ------
     InvalidConfigError
-        For a mode that is not one of these, or the exact mode without velocities; in the sampled mode, as
-        :func:`first_inside_sampled` (a resolution not > 0, too many grid times).
+        For a mode that is not one of these, the exact mode without velocities, or the sampled mode with neither
+        velocities nor ``positions_at``; in the sampled mode, as :func:`first_inside_sampled` (a resolution not >
+        0, too many grid times).
     InvalidSceneError
         Where the in-circle polynomials (or, in the sampled mode, the determinants) overflow; in the sampled mode
         also where there are neither velocities nor ``positions_at``.
@@ -222,6 +222,8 @@ def quad_event_times(mesh: Mesh, tri: np.ndarray, opp: np.ndarray, t_end: np.nda
             coef[:, 0] = np.minimum(coef[:, 0], 0.0)
         return first_inside_exact(coef, t_end)
     if positions_at is None:
+        if velocities is None:
+            raise InvalidConfigError("the sampled event mode needs linear velocities or positions_at")
         vel = np.asarray(velocities, dtype=float)
 
         def positions_at(t, _p=mesh.points, _v=vel):
@@ -253,16 +255,17 @@ def triangle_event_time(mesh: Mesh, triangle: int, t_end: float, velocities: np.
     -------
     float, s
         inf where no event comes in the window; outside the all-nodes mode also for a triangle with no opposite
-        vertex (every edge on the hull), at once, without a look at ``mode`` or ``velocities``.
+        vertex (every edge on the hull), at once, without a look at ``velocities``.
 
     Raises
     ------
     InvalidConfigError
         For a mode that is none of the three, the exact or all-nodes mode without velocities, velocities not one
-        per mesh node (all-nodes mode), or in the sampled mode as :func:`first_inside_sampled`.
+        per mesh node (all-nodes mode), or in the sampled mode as :func:`quad_event_times`.
     InvalidSceneError
-        Where the in-circle polynomials or determinants overflow (in the sampled mode also for velocities None).
+        Where the in-circle polynomials or determinants overflow.
     """
+    check_option("event_mode", mode, EVENT_MODES)
     if mode == "all-nodes":
         ev = predict_event(mesh, np.array([triangle, triangle]), np.array([0.0, float(t_end)]), velocities, mode)
         return float("inf") if ev is None else ev.time
@@ -311,12 +314,11 @@ def predict_event(mesh: Mesh, triangles: np.ndarray, etas: np.ndarray, velocitie
     ------
     InvalidConfigError
         For a mode that is not one of :data:`topochannel.config.EVENT_MODES`, the exact or all-nodes mode without
-        velocities, the all-nodes mode with ``positions_at``, arrays whose shapes do not go with the channel and
-        the mesh, or, in the sampled mode, a resolution not > 0 or a window of more than
-        :data:`topochannel.config.MAX_EVENT_SAMPLES` grid times.
+        velocities, the sampled mode with neither velocities nor ``positions_at``, the all-nodes mode with
+        ``positions_at``, arrays whose shapes do not go with the channel and the mesh, or, in the sampled mode, a
+        resolution not > 0 or a window of more than :data:`topochannel.config.MAX_EVENT_SAMPLES` grid times.
     InvalidSceneError
-        Where the in-circle polynomials (or, in the sampled mode, the determinants) overflow; in the sampled mode
-        also where there are neither velocities nor ``positions_at``.
+        Where the in-circle polynomials (or, in the sampled mode, the determinants) overflow.
     """
     triangles = np.asarray(triangles, dtype=np.intp)
     check_option("event_mode", mode, EVENT_MODES)
