@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 import topochannel as tc
 from topochannel import channel, partial
 from topochannel.examples import district_scene
-from topochannel.mesh import Mesh, corner_nodes, delaunay_contains
+from topochannel.mesh import Mesh, MeshError, corner_nodes, delaunay_contains
 from topochannel.partial import PartialMesh, neighbourhood
 
 SIDE = 30.0  # m: the nodes' square
@@ -87,6 +87,9 @@ def test_a_partial_mesh_moves_to_the_mesh_its_nodes_have_then(lattice):
             pm = anew
     assert moves >= 3
     assert pm.carried_to(pm.points) is None  # a partial mesh is its neighbourhood's only
+    assert pm.carried(base, vel, radii, 3.9, hood) is not None  # the same motion: the same mesh again
+    with pytest.raises(MeshError, match="radius 3 must be a finite number >= 0 m"):
+        pm.carried(base, vel, np.r_[radii[:3], -1.0, radii[4:]], 3.9, hood)
 
 
 def _certified_rows(mesh, other):

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 import topochannel as tc
 from topochannel import channel, planner
 from topochannel.examples import road_scene
-from topochannel.mesh import Mesh, corner_nodes
+from topochannel.mesh import Mesh, MeshError, corner_nodes
 from topochannel.predicates import orient2d
 from topochannel.sim import SimConfig, simulate
 from topochannel.synthetic import synthetic_scenario
@@ -61,6 +61,12 @@ def test_carried_to_refuses_what_it_cannot_carry():
     bad = moved.copy()
     bad[4, 0] = np.nan
     assert mesh.carried_to(bad) is None
+    # Radii it is given are checked as Mesh checks them (they were once taken as they came, NaN and all).
+    for radii, what in ((np.r_[0.1, 0.1, -0.2, 0.1, 0.1], "radius 2 must be a finite number >= 0 m, got -0.2"),
+                        (np.r_[0.1, np.nan, 0.1, 0.1, 0.1], "radius 1 must be a finite number >= 0 m, got nan"),
+                        (np.full(4, 0.1), r"radii must be an \(5,\) array, one per point, got shape \(4,\)")):
+        with pytest.raises(MeshError, match=what):
+            mesh.carried_to(moved, radii=radii)
 
 
 def test_a_node_past_an_edge_is_followed_by_flips():

@@ -305,6 +305,26 @@ def _floats(value, name: str) -> np.ndarray:
         raise MeshError(f"{name} cannot be read as numbers ({exc})") from None
 
 
+
+def _check_radii(radii: np.ndarray) -> None:
+    """Raise :class:`MeshError` naming the first radius that is not a finite number >= 0 m.
+
+    Parameters
+    ----------
+    radii : (M,) float array, m
+
+    Raises
+    ------
+    MeshError
+        Naming the radius's index and value.
+    """
+    good = np.isfinite(radii) & (radii >= 0)
+    if not good.all():
+        i = int(np.argmax(~good))
+        raise MeshError(f"radius {i} must be a finite number >= 0 m, got {radii[i]}: portal widths are measured "
+                        "between the discs")
+
+
 class Mesh:
     """A Delaunay triangulation with the portal data a channel search needs.
 
@@ -356,10 +376,8 @@ class Mesh:
             raise MeshError(f"radii must be an ({len(self.points)},) array, one per point, got shape "
                             f"{self.radii.shape}")
         self.walls = _checked_walls(walls, len(self.points)) if not _own else walls
-        if not _own and not (np.isfinite(self.radii) & (self.radii >= 0)).all():
-            i = int(np.argmax(~(np.isfinite(self.radii) & (self.radii >= 0))))
-            raise MeshError(f"radius {i} must be a finite number >= 0 m, got {self.radii[i]}: portal widths are "
-                            "measured between the discs")
+        if not _own:
+            _check_radii(self.radii)
         if not np.isfinite(self.points).all():
             i = int(np.argmax(~np.isfinite(self.points).all(axis=1)))
             raise MeshError(f"point {i} is not finite ({self.points[i].tolist()}): coordinates or predicted "
@@ -499,8 +517,7 @@ class Mesh:
         ----------
         points : (M, 2) array, m
         radii : (M,) array, m, optional
-            The nodes' radii there (default: this mesh's). Not checked for sign or finiteness, as :class:`Mesh`
-            checks them.
+            The nodes' radii there (default: this mesh's), finite and >= 0 as :class:`Mesh` takes them.
 
         Returns
         -------
@@ -510,8 +527,14 @@ class Mesh:
         Raises
         ------
         MeshError
-            For ``radii`` that are not numbers or not one per point.
+            For ``radii`` that are not numbers, not one per point, negative or not finite.
         """
+        if radii is not None:
+            radii = _floats(radii, "radii")
+            if radii.shape != self.radii.shape:
+                raise MeshError(f"radii must be an ({len(self.points)},) array, one per point, got shape "
+                                f"{radii.shape}")
+            _check_radii(radii)
         points = np.asarray(points, dtype=float)
         if points.shape != self.points.shape or not np.isfinite(points).all():
             return None
