@@ -1,11 +1,13 @@
 """The synthetic road scenarios: seeded, inside the documented spawn region, and the built-in scene at t = 0."""
 
+import re
+
 import numpy as np
 import pytest
 
 from topochannel import InvalidConfigError
 from topochannel.examples import road_scene
-from topochannel.synthetic import SyntheticConfig, parse_seeds, synthetic_scenario
+from topochannel.synthetic import SyntheticConfig, parse_seeds, synthetic_scenario, synthetic_scenarios
 
 
 def test_same_seed_same_scenario_other_seed_other_scenario():
@@ -67,3 +69,31 @@ def test_parse_seeds():
     for many in ("0-99999999999", "0-999998,5000000-5000001"):  # a list of 1e11 seeds ran out of memory
         with pytest.raises(InvalidConfigError, match=f"seeds: '{many}' names more than 1000000 seeds"):
             parse_seeds(many)
+
+
+@pytest.mark.parametrize("make, what", [
+    (lambda: SyntheticConfig(width=-1.0), "width=-1.0 must be > 0"),
+    (lambda: SyntheticConfig(length=0.0), "length=0.0 must be > 0"),
+    (lambda: SyntheticConfig(dt=float("nan")), "dt=nan must be a finite number"),
+    (lambda: SyntheticConfig(padding=-0.1), "padding=-0.1 must be >= 0"),
+    (lambda: SyntheticConfig(min_pedestrians=2.5), "min_pedestrians=2.5 must be a whole number"),
+    (lambda: SyntheticConfig(min_pedestrians=5, max_pedestrians=4), "max_pedestrians=4 must be at least min_pe"),
+    (lambda: SyntheticConfig(max_speed=0.1), "max_speed=0.1 must be at least min_speed=0.25"),
+    (lambda: SyntheticConfig(spawn_x_start=40.0), "spawn_x_start=40.0 must be at most length - spawn_x_end_"),
+    (lambda: road_scene(0, width=-1.0), "width=-1.0 must be > 0"),  # once a scenario of a road turned inside out
+    (lambda: road_scene(0, n_pedestrians=-2), "n_pedestrians must be a whole number >= 0, got -2"),  # numpy's
+    (lambda: synthetic_scenarios([1.7]), "seed must be a whole number >= 0, got 1.7"),  # once truncated to seed 1
+    (lambda: synthetic_scenario(1, config={"width": 3.0}), "config must be a SyntheticConfig, got dict"),
+])
+def test_a_synthetic_configuration_that_makes_no_road_is_refused_by_name(make, what):
+    with pytest.raises(InvalidConfigError, match=re.escape(what)):
+        make()
+
+
+def test_the_edges_of_a_synthetic_configuration_still_make_scenarios():
+    c = SyntheticConfig(min_pedestrians=0, max_pedestrians=0, min_speed=0.0, max_speed=0.0, spawn_y_margin=0.0,
+                        spawn_x_start=28.0)
+    s = synthetic_scenario(3, config=c)
+    assert len(s.objects) == 0 and s.name == "synthetic-3"
+    assert [len(x.objects) for x in synthetic_scenarios(np.arange(2))] == [len(synthetic_scenario(i).objects)
+                                                                           for i in range(2)]

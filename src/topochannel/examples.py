@@ -49,9 +49,10 @@ def road_scene(seed: int, n_pedestrians: int | None = None, length: float = 30.0
     Raises
     ------
     InvalidConfigError
-        For a seed that is not a whole number >= 0.
+        For a seed or ``n_pedestrians`` that is not a whole number >= 0, a ``length`` or ``width`` that is not > 0,
+        or a negative ``padding`` (:class:`topochannel.synthetic.SyntheticConfig`).
     InvalidSceneError
-        For a negative ``padding`` or a ``spacing`` that is not > 0.
+        For a ``spacing`` that is not > 0.
     """
     cfg = replace(SyntheticConfig(), length=length, width=width, padding=padding)
     s = synthetic_scenario(seed, n_pedestrians, cfg)

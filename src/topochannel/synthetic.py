@@ -20,11 +20,12 @@ scenario's scene at t = 0 is the built-in scene :func:`topochannel.examples.road
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
-from .config import configuration
+from .config import configuration, is_finite_number
+from .errors import InvalidConfigError
 from .scenario import Scenario, Track
 
 __all__ = ["SyntheticConfig", "synthetic_scenario", "synthetic_scenarios", "parse_seeds"]
@@ -33,7 +34,15 @@ __all__ = ["SyntheticConfig", "synthetic_scenario", "synthetic_scenarios", "pars
 @configuration
 @dataclass(frozen=True)
 class SyntheticConfig:
-    """Parameters of the synthetic road scenarios, with units."""
+    """Parameters of the synthetic road scenarios, with units.
+
+    Raises
+    ------
+    InvalidConfigError
+        Naming the field: a value that is not a finite number, a length, width, ego radius or speed, time step or
+        limit that is not > 0, a padding, pedestrian radius, count, speed or margin beside the road below 0, a
+        pedestrian count that is not whole, a most below its least, or a spawn region that ends before it starts.
+    """
 
     length: float = 30.0
     """Road length, m."""
@@ -66,6 +75,27 @@ class SyntheticConfig:
     time_limit: float = 25.0
     """Time limit of a run, s."""
 
+    def __post_init__(self) -> None:
+        positive = ("length", "width", "ego_radius", "ego_speed", "dt", "time_limit")
+        non_negative = ("padding", "pedestrian_radius", "min_pedestrians", "min_speed", "spawn_y_margin")
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if not is_finite_number(v):
+                raise InvalidConfigError(f"{f.name}={v!r} must be a finite number")
+            if f.name in ("min_pedestrians", "max_pedestrians") and int(v) != v:
+                raise InvalidConfigError(f"{f.name}={v!r} must be a whole number")
+            if f.name in positive and not v > 0:
+                raise InvalidConfigError(f"{f.name}={v!r} must be > 0")
+            if f.name in non_negative and not v >= 0:
+                raise InvalidConfigError(f"{f.name}={v!r} must be >= 0")
+        for most, least in (("max_pedestrians", "min_pedestrians"), ("max_speed", "min_speed")):
+            if getattr(self, most) < getattr(self, least):
+                raise InvalidConfigError(f"{most}={getattr(self, most)!r} must be at least "
+                                         f"{least}={getattr(self, least)!r}")
+        if not self.spawn_x_start <= self.length - self.spawn_x_end_margin:
+            raise InvalidConfigError(f"spawn_x_start={self.spawn_x_start!r} must be at most length - "
+                                     f"spawn_x_end_margin = {self.length - self.spawn_x_end_margin!r} m")
+
 
 def synthetic_scenario(seed: int, n_pedestrians: int | None = None,
                        config: SyntheticConfig | None = None) -> Scenario:
@@ -88,18 +118,21 @@ def synthetic_scenario(seed: int, n_pedestrians: int | None = None,
     Raises
     ------
     InvalidConfigError
-        For a seed that is not a whole number >= 0 (a bool neither).
+        For a seed or ``n_pedestrians`` that is not a whole number >= 0 (a bool neither), or a ``config`` that is
+        not a :class:`SyntheticConfig`.
     InvalidSceneError
-        For a configuration whose scenario is invalid (a negative radius or padding, a time step or limit that is not
-        > 0, ...).
+        Where :class:`Scenario` still refuses what the configuration gives (values so large that positions
+        overflow).
     """
-    from .errors import InvalidConfigError
-
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
+    if not _whole(seed):
         raise InvalidConfigError(f"synthetic seed must be a whole number >= 0, got {seed!r}")
+    if n_pedestrians is not None and not _whole(n_pedestrians):
+        raise InvalidConfigError(f"n_pedestrians must be a whole number >= 0, got {n_pedestrians!r}")
     c = SyntheticConfig() if config is None else config
+    if not isinstance(c, SyntheticConfig):
+        raise InvalidConfigError(f"config must be a SyntheticConfig, got {type(c).__name__}")
     rng = np.random.default_rng(seed)
-    n = int(rng.integers(c.min_pedestrians, c.max_pedestrians + 1))
+    n = int(rng.integers(int(c.min_pedestrians), int(c.max_pedestrians) + 1))
     if n_pedestrians is not None:
         n = int(n_pedestrians)
     x = rng.uniform(c.spawn_x_start, c.length - c.spawn_x_end_margin, n)
@@ -124,7 +157,7 @@ def synthetic_scenarios(seeds: Iterable[int], config: SyntheticConfig | None = N
     Parameters
     ----------
     seeds : iterable of int
-        Each read with ``int()`` first, so that a float seed is truncated rather than refused.
+        Each a whole number >= 0, as :func:`synthetic_scenario` takes it (a float is refused, not truncated).
     config : SyntheticConfig, optional
 
     Returns
@@ -135,11 +168,14 @@ def synthetic_scenarios(seeds: Iterable[int], config: SyntheticConfig | None = N
     Raises
     ------
     InvalidConfigError
-        For a negative seed.
-    InvalidSceneError
-        For a configuration whose scenario is invalid, as :func:`synthetic_scenario`.
+        For a seed that is not a whole number >= 0.
     """
-    return [synthetic_scenario(int(s), config=config) for s in seeds]
+    return [synthetic_scenario(s, config=config) for s in seeds]
+
+
+def _whole(v) -> bool:
+    """Whether ``v`` is a Python or numpy integer >= 0 (not a bool)."""
+    return not isinstance(v, (bool, np.bool_)) and isinstance(v, (int, np.integer)) and v >= 0
 
 
 MAX_SEEDS = 1_000_000  # seeds of one list at most
