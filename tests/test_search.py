@@ -130,6 +130,12 @@ def test_passable_intervals_by_hand():
     # Opening: 1 m apart, separating at 0.5 m/s, passable from t = 2 for min_width 2.
     got = passable_intervals([1.0, 0.0], [0.5, 0.0], 0.0, 2.0)
     assert len(got) == 1 and got[0][0] == pytest.approx(2.0) and got[0][1] == np.inf
+    # An empty window holds no interval, whichever branch answers (it once gave the inverted window back).
+    cases = (([2.0, 0.0], [0.0, 0.0], 1.0), ([4.0, 3.0], [-1.0, 0.0], 1.0), ([4.0, 0.0], [-1.0, 0.0], 1.0),
+             ([1.0, 0.0], [1.0, 0.0], -1.0))
+    for dp, dv, width in cases:
+        assert passable_intervals(dp, dv, 0.0, width, 5.0, 2.0) == []
+        assert passable_intervals(dp, dv, 0.0, width, np.nan, 2.0) == []
 
 
 coord = st.floats(-10, 10, allow_nan=False)

@@ -319,15 +319,18 @@ def passable_intervals(dp: ArrayLike, dv: ArrayLike, radii_sum: float, min_width
     dv : (2,) array_like, m/s
     radii_sum, min_width : float, m
     t0, t1 : float, s
-        ``t0 <= t1``; ``t1`` may be ``inf``.
+        The window; ``t1`` may be ``inf``.
 
     Returns
     -------
     list of (float, float), s
-        (start, end) pairs, in time order, ``end`` possibly ``inf``; empty where the portal is never wide enough.
-        The whole ``[(t0, t1)]`` where ``min_width + radii_sum <= 0``, where the portal does not change (``dv``
-        zero) and is wide enough, or where it is never narrower than needed.
+        (start, end) pairs, in time order, ``end`` possibly ``inf``; empty where the portal is never wide enough
+        in the window, or the window is empty (``t0 > t1``, or either NaN). The whole ``[(t0, t1)]`` where
+        ``min_width + radii_sum <= 0``, where the portal does not change (``dv`` zero) and is wide enough, or where
+        it is never narrower than needed.
     """
+    if not t0 <= t1:
+        return []
     dp = np.asarray(dp, dtype=float)
     dv = np.asarray(dv, dtype=float)
     need = float(min_width) + float(radii_sum)
