@@ -606,13 +606,22 @@ class Mesh:
         Parameters
         ----------
         nodes : array_like of int, 3 ids
-            Only the first three are read; fewer than three raise Python's ``ValueError``.
 
         Returns
         -------
         int
+
+        Raises
+        ------
+        MeshError
+            For ``nodes`` that are not three whole numbers.
         """
-        a, b, c = sorted(int(v) for v in np.asarray(nodes, dtype=np.intp).ravel()[:3])
+        ids = nodes if isinstance(nodes, np.ndarray) else np.asarray(nodes)
+        if ids.shape != (3,) or ids.dtype.kind not in "iu":
+            if not (ids.shape == (3,) and ids.dtype.kind == "f" and np.array_equal(ids, np.round(ids))):
+                raise MeshError(f"nodes must be three node ids, got {nodes!r}")
+            ids = ids.astype(np.int64)
+        a, b, c = sorted(ids.tolist())
         return int(_find_triangle(self.simplices.astype(np.int64, copy=False), a, b, c))
 
     def triangle_points(self, tris: ArrayLike | None = None, points: np.ndarray | None = None) -> np.ndarray:
