@@ -305,3 +305,26 @@ def test_malformed_nuscenes_tables_are_a_dataset_error(tmp_path, table, text, wo
     (tables / f"{table}.json").write_bytes(text.encode("utf-8", "surrogateescape"))
     with pytest.raises(DatasetError, match=words):
         load_dataset("nuscenes", tmp_path)
+
+
+def test_nuscenes_scene_of_no_name_is_refused_and_one_pose_gives_no_task(monkeypatch):
+    """A name that is no scene once escaped as a bare StopIteration; a recording of one pose with
+    ``min_travel=0`` once divided by its zero duration."""
+    from topochannel.datasets import nuscenes as nu
+
+    nusc = nu.open_nuscenes(FIX, "v1.0-mini")
+    with pytest.raises(UnknownSceneError, match="nuScenes has no scene .scene-zzz."):
+        nu.scene_scenario(nusc, "scene-zzz", nu.NuScenesConfig(), FIX)
+    monkeypatch.setattr(nu, "_ego_track", lambda nusc, scene, t0: (np.array([0.0]), np.zeros((1, 2))))
+    assert nu.scene_scenario(nusc, "scene-a", nu.NuScenesConfig(min_travel=0.0), FIX) == (
+        None, "the recording vehicle has no pose after t=0")
+
+
+def test_nuscenes_map_without_the_devkit_is_a_dataset_error(monkeypatch):
+    import sys
+
+    from topochannel.datasets.nuscenes import drivable_area
+
+    monkeypatch.setitem(sys.modules, "nuscenes.map_expansion.map_api", None)  # its import raises ImportError
+    with pytest.raises(DatasetError, match=r"needs the official nuscenes-devkit: pip install 'topochannel\[nuscenes"):
+        drivable_area(FIX, "boston-seaport", np.array([-10.0, -10.0, 40.0, 10.0]))

@@ -31,7 +31,7 @@ import numpy as np
 from ..config import configuration
 from ..scenario import Scenario, Track
 from .common import LoaderConfig, grow_box, path_length
-from .root import DataNotFoundError, DatasetError, ScenarioList, dataset_dir, select_scenes
+from .root import DataNotFoundError, DatasetError, ScenarioList, UnknownSceneError, dataset_dir, select_scenes
 
 if TYPE_CHECKING:
     from collections.abc import Iterable
@@ -42,6 +42,7 @@ if TYPE_CHECKING:
 __all__ = ["NuScenesConfig", "open_nuscenes", "scene_names", "load_nuscenes", "drivable_area", "scene_scenario"]
 
 FOLDER = "nuscenes"
+DEVKIT_MISSING = "reading nuScenes needs the official nuscenes-devkit: pip install 'topochannel[nuscenes]'"
 
 
 @configuration
@@ -97,8 +98,7 @@ def open_nuscenes(data_root: str | os.PathLike | None = None, version: str = "v1
     try:
         from nuscenes.nuscenes import NuScenes
     except ImportError:
-        raise DatasetError(
-            "reading nuScenes needs the official nuscenes-devkit: pip install 'topochannel[nuscenes]'") from None
+        raise DatasetError(DEVKIT_MISSING) from None
 
     for table in ("scene", "sample", "sample_annotation", "instance", "category", "log", "ego_pose",
                   "sample_data"):
@@ -210,9 +210,8 @@ def drivable_area(data_root: str | os.PathLike | None, location: str, rect: np.n
     DataNotFoundError
         Where the data root, ``nuscenes/`` or the map file is missing.
     DatasetError
-        Where the devkit cannot load the map (an old map version, a damaged file).
-    ImportError
-        Without the ``nuscenes-devkit``, for a location not yet in ``cache``.
+        Where the devkit cannot load the map (an old map version, a damaged file), or without the
+        ``nuscenes-devkit``, for a location not yet in ``cache``.
     """
     from shapely.geometry import box
     from shapely.ops import unary_union
@@ -223,8 +222,10 @@ def drivable_area(data_root: str | os.PathLike | None, location: str, rect: np.n
         path = root / "maps" / "expansion" / f"{location}.json"
         if not path.is_file():
             raise DataNotFoundError(f"nuScenes map {str(path)!r} for location {location!r} is missing")
-        from nuscenes.map_expansion.map_api import NuScenesMap
-
+        try:
+            from nuscenes.map_expansion.map_api import NuScenesMap
+        except ImportError:
+            raise DatasetError(DEVKIT_MISSING) from None
         try:
             nmap = NuScenesMap(dataroot=str(root), map_name=location)
         except Exception as exc:  # noqa: BLE001 - the devkit raises a bare Exception for an old map version
@@ -298,18 +299,21 @@ def scene_scenario(nusc: NuScenes, name: str, config: NuScenesConfig, data_root:
     ------
     DatasetError
         For a scene without ego poses, or as :func:`drivable_area`.
+    UnknownSceneError
+        For a ``name`` that is not a scene of ``nusc`` (a :class:`DatasetError`).
     DataNotFoundError
         As :func:`drivable_area`.
-    StopIteration
-        For a ``name`` that is not a scene of ``nusc``.
     KeyError, TypeError, IndexError
         Where the tables do not join (a record names a token that is not there). :func:`load_nuscenes` turns these
-        and :class:`StopIteration` into a :class:`DatasetError` naming the scene.
+        into a :class:`DatasetError` naming the scene.
     InvalidSceneError
         From :class:`~topochannel.scenario.Scenario`, where the config leaves a task that is not a valid scenario
-        (a time limit under one step).
+        (a time limit under one step, or with ``min_travel=0`` a recording vehicle that does not move, so has no
+        speed).
     """
-    scene = next(s for s in nusc.scene if s["name"] == name)
+    scene = next((s for s in nusc.scene if s["name"] == name), None)
+    if scene is None:
+        raise UnknownSceneError(f"nuScenes has no scene {name!r} (see scene_names)")
     first = nusc.get("sample", scene["first_sample_token"])
     t0_us = first["timestamp"]
     location = nusc.get("log", scene["log_token"])["location"]
@@ -321,6 +325,8 @@ def scene_scenario(nusc: NuScenes, name: str, config: NuScenesConfig, data_root:
     start = exy[0]
     goal = np.array([np.interp(t_goal, et, exy[:, 0]), np.interp(t_goal, et, exy[:, 1])])
     travel = float(np.hypot(*(goal - start)))
+    if not t_goal > 0:
+        return None, "the recording vehicle has no pose after t=0"
     if travel < config.min_travel:
         return None, (f"the recording vehicle moves {travel:.1f} m from t=0 to t={t_goal:g} s, less than "
                       f"min_travel={config.min_travel:g} m")
@@ -415,7 +421,7 @@ def load_nuscenes(data_root: str | os.PathLike | None = None, scenes: str | Iter
     for name in names:
         try:
             sc, why = scene_scenario(nusc, name, config, data_root, cache)
-        except (KeyError, TypeError, IndexError, StopIteration) as exc:
+        except (KeyError, TypeError, IndexError) as exc:
             # Tables the devkit loaded but whose records do not join (an ego pose or a sample a record names is
             # not there): the scene's data, not the code, is at fault.
             raise DatasetError(f"nuScenes scene {name!r}: its tables do not join ({type(exc).__name__}: "
