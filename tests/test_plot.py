@@ -387,3 +387,17 @@ def test_frame_draws_only_the_objects_present():
         state = MethodState(np.array([1.0, 2.0]), None, False, ())
         art = draw_frame(fig.add_subplot(), sc, Frame(t, {"astar": state}), "astar")
         assert [p.get_gid() for p in art["objects"]] == gids
+
+
+def test_the_benchmark_chart_leaves_the_process_matplotlib_backend_alone(tmp_path):
+    """It once set the Agg backend on import and drew with pyplot: a notebook or GUI user's plotting changed."""
+    code = ("import matplotlib; matplotlib.use('svg'); from topochannel.plot.bench_chart import bench_chart; "
+            "import matplotlib.pyplot as plt; "
+            f"p = bench_chart({{'astar': {{'completion_rate': 0.5, 'collision_rate': 0.1}}}}, r'{tmp_path}/c.png', "
+            "{'astar': {'completion_rate': 0.6}}); "
+            "print(matplotlib.get_backend(), len(plt.get_fignums()))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["svg", "0"]
+    with Image.open(tmp_path / "c.png") as im:
+        assert im.size == (1760, 396)  # 16 x 3.6 in at 110 dpi

@@ -4,10 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
 __all__ = ["bench_chart"]
 
@@ -40,7 +38,9 @@ def bench_chart(methods: dict, path: str | Path, paper: dict | None = None, pape
         Where the file cannot be written.
     """
     names = list(methods)
-    fig, axes = plt.subplots(1, len(PANELS), figsize=(4 * len(PANELS), 3.6))
+    fig = Figure(figsize=(4 * len(PANELS), 3.6))
+    FigureCanvasAgg(fig)  # no pyplot: the process's backend and figure list stay as they are
+    axes = fig.subplots(1, len(PANELS))
     width = 0.38
     for ax, (key, label, scale) in zip(axes, PANELS):
         xs = range(len(names))
@@ -60,7 +60,6 @@ def bench_chart(methods: dict, path: str | Path, paper: dict | None = None, pape
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
 
 
