@@ -535,9 +535,9 @@ def covering_radius(tri: np.ndarray) -> np.ndarray:
 def segments_cross(p1: ArrayLike, p2: ArrayLike, q1: ArrayLike, q2: ArrayLike) -> np.ndarray:
     """Whether closed segments p1-p2 and q1-q2 share a point (touching and collinear overlap included).
 
-    The orientation signs are exact (:func:`topochannel.predicates.orient2d`). Where q1 and q2 both lie on the line
-    of p1-p2 only the segments' bounding boxes are compared; that includes a degenerate p1 = p2, which therefore
-    counts as crossing q1-q2 wherever it lies in q1-q2's bounding box, on that segment or not.
+    The orientation signs are exact (:func:`topochannel.predicates.orient2d`). Where all four points lie on one
+    line only the segments' bounding boxes are compared; a degenerate segment (p1 = p2, a point) crosses the other
+    only where it lies on it.
 
     Parameters
     ----------
@@ -554,7 +554,7 @@ def segments_cross(p1: ArrayLike, p2: ArrayLike, q1: ArrayLike, q2: ArrayLike) -
     o3 = np.sign(orient2d(q1, q2, p1))
     o4 = np.sign(orient2d(q1, q2, p2))
     proper = (o1 * o2 <= 0) & (o3 * o4 <= 0)
-    collinear = (o1 == 0) & (o2 == 0)
+    collinear = (o1 == 0) & (o2 == 0) & (o3 == 0) & (o4 == 0)
     p1, p2, q1, q2 = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (p1, p2, q1, q2)))
     lo_p, hi_p = np.minimum(p1, p2), np.maximum(p1, p2)
     lo_q, hi_q = np.minimum(q1, q2), np.maximum(q1, q2)
