@@ -594,6 +594,20 @@ def test_all_nodes_cells_allow_for_rounding_far_from_the_origin(axis):
     assert predict_event(mesh, channel, etas, v, "all-nodes") == want
 
 
+def test_all_nodes_cells_of_spans_whose_product_underflows():
+    """Two moving nodes 0.4 m apart in x and 5e-324 m in y: their grid's cell side (the root of the spans' product)
+    rounds to 0, which once divided by zero; the cells then lie along the longer span, and the event is still
+    every quad's."""
+    pts = np.array([[0.0, -1.0], [4.0, -1.0], [4.0, 3.0], [0.0, 3.0], [1.0, 1.0], [3.0, 1.5], [2.0, 0.0],
+                    [2.4, 5e-324]])
+    mesh = Mesh(pts, np.zeros(len(pts)))
+    v = np.zeros_like(mesh.points)
+    v[6:8] = [1.0, 0.0]
+    channel, etas = np.array([0, 5]), np.array([0.0, 1.0])
+    ev = predict_event(mesh, channel, etas, v, "all-nodes")
+    assert _every_quad_event(mesh, channel, etas, v) == (None if ev is None else (ev.index, ev.vertex, ev.time))
+
+
 def test_circle_reach_bounds_a_slivers_circle_despite_the_cancelling_area():
     """A sliver (sides 0.2-0.8 m, circumradius 7.9e7 m) moving rigidly: its doubled area cancels to far below its
     terms, and the bound must still hold twice the circumradius, computed in rationals."""
@@ -613,8 +627,9 @@ def test_an_event_mode_without_the_motion_it_needs_or_unknown_is_refused_by_name
     overflows; one triangle's event time once came out inf for a mode that is none, where the triangle has no
     opposite vertex."""
     mesh, channel, vel = _strip()
-    with pytest.raises(InvalidConfigError, match="sampled event mode needs linear velocities or positions_at"):
-        predict_event(mesh, channel, np.full(7, 3.0), None, "sampled")
+    for k in (7, 1):  # a channel of one triangle too, whose event is None in every mode
+        with pytest.raises(InvalidConfigError, match="sampled event mode needs linear velocities or positions_at"):
+            predict_event(mesh, channel[:k], np.full(k, 3.0), None, "sampled")
     one = Mesh(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]), np.zeros(3))
     assert one.n_triangles == 1 and (one.opposite[0] < 0).all()  # no vertex opposite it
     assert triangle_event_time(one, 0, 1.0, np.zeros_like(one.points), "exact") == np.inf

@@ -206,8 +206,7 @@ def quad_event_times(mesh: Mesh, tri: np.ndarray, opp: np.ndarray, t_end: np.nda
         velocities nor ``positions_at``; in the sampled mode, as :func:`first_inside_sampled` (a resolution not >
         0, too many grid times).
     InvalidSceneError
-        Where the in-circle polynomials (or, in the sampled mode, the determinants) overflow; in the sampled mode
-        also where there are neither velocities nor ``positions_at``.
+        Where the in-circle polynomials (or, in the sampled mode, the determinants) overflow.
     """
     check_option("event_mode", mode, QUAD_MODES)
     if mode == "exact":
@@ -353,6 +352,8 @@ def predict_event(mesh: Mesh, triangles: np.ndarray, etas: np.ndarray, velocitie
         if m < 0:
             return None
         return Event(float(t), int(m), int(triangles[m]), int(opp[m, slot]))
+    if mode == "sampled" and velocities is None and positions_at is None:
+        raise InvalidConfigError("the sampled event mode needs linear velocities or positions_at")
     idx, opp = channel_quads(mesh, triangles)
     if len(idx) == 0:
         return None
@@ -503,11 +504,11 @@ def _node_grids(p, v):
         cells = max(1, count[g] // 2)
         sx, sy = hi[g, 0] - lo[g, 0], hi[g, 1] - lo[g, 1]
         # Square cells where both spans are usable; a row or a column of cells where one is not.
-        if sx > 0 and sy > 0 and np.isfinite(sx) and np.isfinite(sy):
-            side = np.sqrt(sx / cells * sy)
+        side = np.sqrt(sx / cells * sy) if sx > 0 and sy > 0 and np.isfinite(sx) and np.isfinite(sy) else 0.0
+        if side > 0:
             cx, cy = _cells_along(sx / side, cells), _cells_along(sy / side, cells)
-        else:
-            cx, cy = cells, cells
+        else:  # a span of 0, or so small or large that their product leaves the floats: cells along one axis
+            cx, cy = (cells, 1) if sx >= sy or not sy > 0 else (1, cells)
         nx[g], wx[g] = _grid_axis(lo[g, 0], hi[g, 0], cx)
         ny[g], wy[g] = _grid_axis(lo[g, 1], hi[g, 1], cy)
         first[g + 1] = first[g] + nx[g] * ny[g]
