@@ -80,7 +80,8 @@ def test_portal_widths_ends_and_locate_by_hand():
     assert mesh.find_triangle([2, 0, 1]) == 0 and mesh.find_triangle([0, 1, 1]) == -1
     assert mesh.find_triangle(np.array([2.0, 0.0, 1.0])) == 0
     # Not three ids: refused by name (two gave Python's unpacking error, four were read as their first three).
-    for bad in ([0, 1], [2, 0, 1, 3], [0.5, 1, 2], ["a", "b", "c"], None):
+    for bad in ([0, 1], [2, 0, 1, 3], [0.5, 1, 2], [np.inf, 1, 2], [1e20, 1, 2], [np.nan, 1, 2], ["a", "b", "c"],
+                None):
         with pytest.raises(MeshError, match="nodes must be three node ids"):
             mesh.find_triangle(bad)
 

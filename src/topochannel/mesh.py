@@ -618,7 +618,8 @@ class Mesh:
         """
         ids = nodes if isinstance(nodes, np.ndarray) else np.asarray(nodes)
         if ids.shape != (3,) or ids.dtype.kind not in "iu":
-            if not (ids.shape == (3,) and ids.dtype.kind == "f" and np.array_equal(ids, np.round(ids))):
+            if not (ids.shape == (3,) and ids.dtype.kind == "f" and (np.abs(ids) < 2.0 ** 62).all()
+                    and np.array_equal(ids, np.round(ids))):
                 raise MeshError(f"nodes must be three node ids, got {nodes!r}")
             ids = ids.astype(np.int64)
         a, b, c = sorted(ids.tolist())

@@ -364,16 +364,20 @@ class PartialMesh(Mesh):
         Parameters
         ----------
         nodes : array_like of int, 3 scene node ids
-            Only the first three are read.
 
         Returns
         -------
         bool or None
+
+        Raises
+        ------
+        MeshError
+            For ``nodes`` that are not three node ids (:meth:`Mesh.find_triangle`).
         """
         i = self.find_triangle(nodes)
         if i >= 0:
             return True if self.certified[i] else None
-        a, b, c = (int(v) for v in np.asarray(nodes).ravel()[:3])
+        a, b, c = (int(v) for v in np.asarray(nodes))
         p = self.points
         if (p[b, 0] - p[a, 0]) * (p[c, 1] - p[a, 1]) - (p[b, 1] - p[a, 1]) * (p[c, 0] - p[a, 0]) < 0:
             b, c = c, b
