@@ -212,3 +212,17 @@ def test_string_pull_is_the_shortest_path_through_a_planned_channels_portals(see
     ends = np.vstack([left, right])
     for bend in path[1:-1]:
         assert np.min(np.hypot(*(ends - bend).T)) == 0.0
+
+
+def test_a_funnel_of_points_or_clearances_that_are_not_numbers_is_refused():
+    """A NaN clearance once made NaN portal ends, and the string pulling ran to its step bound and said it did not
+    end; a NaN or infinite point likewise."""
+    left, right = np.array([[1.0, 1.0], [2.0, 1.0]]), np.array([[1.0, -1.0], [2.0, -1.0]])
+    ok = funnel_path([0.0, 0.0], [3.0, 0.0], left, right, np.full(2, 0.2), np.full(2, 0.2))
+    assert ok.ok and np.allclose(ok.path, [[0.0, 0.0], [3.0, 0.0]])
+    with pytest.raises(tc.QueryError, match="clearances must be numbers"):
+        funnel_path([0.0, 0.0], [3.0, 0.0], left, right, np.array([0.2, np.nan]), np.full(2, 0.2))
+    for start, goal, lf in (([np.nan, 0.0], [3.0, 0.0], left), ([0.0, 0.0], [np.inf, 0.0], left),
+                            ([0.0, 0.0], [3.0, 0.0], np.array([[1.0, 1.0], [np.nan, 1.0]]))):
+        with pytest.raises(tc.QueryError, match="must be finite"):
+            string_pull(start, goal, lf, right)

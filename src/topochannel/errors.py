@@ -69,7 +69,8 @@ class InvalidConfigError(TopochannelError, ValueError):
 class QueryError(TopochannelError, ValueError):
     """A question a result cannot answer: a plan's segment it does not have, a time outside its windows, points or
     a clearance that are not numbers of the right shape and range (:meth:`topochannel.Plan.corridor`,
-    :meth:`topochannel.Plan.segment_at`, :class:`topochannel.Corridor`'s methods)."""
+    :meth:`topochannel.Plan.segment_at`, :class:`topochannel.Corridor`'s methods, the funnel's
+    :func:`topochannel.funnel.funnel_path` and :func:`topochannel.funnel.string_pull`)."""
 
 
 class MeshError(TopochannelError):

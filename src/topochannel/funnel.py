@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ._jit import jit
-from .errors import TopochannelError
+from .errors import QueryError, TopochannelError
 from .geometry import _orient
 
 __all__ = ["FunnelResult", "shrink_portals", "string_pull", "funnel_path"]
@@ -100,9 +100,11 @@ def string_pull(start: ArrayLike, goal: ArrayLike, left: np.ndarray, right: np.n
 
     Raises
     ------
+    QueryError
+        For a start, goal or portal end that is not finite (the string pulling would not end).
     TopochannelError
-        Where the string pulling passes its bound of ``4 n^2 + 16`` steps (n = P + 2; never reached: each restart
-        moves the apex forward).
+        Where the string pulling passes its bound of ``4 n^2 + 16`` steps (n = P + 2; never reached on finite
+        points: each restart moves the apex forward).
     """
     start = np.asarray(start, dtype=float)
     goal = np.asarray(goal, dtype=float)
@@ -112,6 +114,8 @@ def string_pull(start: ArrayLike, goal: ArrayLike, left: np.ndarray, right: np.n
 
 
 def _pulled(lefts: np.ndarray, rights: np.ndarray) -> np.ndarray:
+    if not (np.isfinite(lefts).all() and np.isfinite(rights).all()):
+        raise QueryError("the funnel's start, goal and portal ends must be finite (m)")
     out, count = _pull(lefts, rights)
     if count < 0:
         n = len(lefts)
@@ -193,14 +197,18 @@ def funnel_path(start: ArrayLike, goal: ArrayLike, left: np.ndarray, right: np.n
     FunnelResult
         ``ok`` and the :func:`string_pull` path through the shrunk portals; or, where a portal's slack (see
         :func:`shrink_portals`) is negative, ``ok`` False, no path and ``narrow`` the first such portal. A slack of
-        0, or NaN, does not fail.
+        0 does not fail.
 
     Raises
     ------
+    QueryError
+        For a NaN clearance, or as :func:`string_pull`.
     TopochannelError
         As :func:`string_pull`.
     """
     left, right, cl, cr = _portal_arrays(left, right, clear_left, clear_right)
+    if np.isnan(cl).any() or np.isnan(cr).any():
+        raise QueryError("the funnel's clearances must be numbers (m), not NaN")
     lefts, rights, narrow = _shrunk_ends(np.asarray(start, dtype=float), np.asarray(goal, dtype=float), left, right,
                                          cl, cr)
     if narrow >= 0:
