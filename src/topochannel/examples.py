@@ -49,8 +49,9 @@ def road_scene(seed: int, n_pedestrians: int | None = None, length: float = 30.0
     Raises
     ------
     InvalidConfigError
-        For a seed or ``n_pedestrians`` that is not a whole number >= 0, a ``length`` or ``width`` that is not > 0,
-        or a negative ``padding`` (:class:`topochannel.synthetic.SyntheticConfig`).
+        For a seed or ``n_pedestrians`` that is not a whole number >= 0, a ``width`` that is not > 0, a ``length``
+        of 7 m or less (the pedestrians spawn from 5 m along the road to 2 m before its end), or a negative
+        ``padding`` (:class:`topochannel.synthetic.SyntheticConfig`).
     InvalidSceneError
         For a ``spacing`` that is not > 0.
     """

@@ -36,6 +36,8 @@ def bench_chart(methods: dict, path: str | Path, paper: dict | None = None, pape
     ------
     OSError
         Where the file cannot be written.
+    ValueError
+        From matplotlib, for an extension it has no format of.
     """
     names = list(methods)
     fig = Figure(figsize=(4 * len(PANELS), 3.6))
