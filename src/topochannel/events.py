@@ -42,6 +42,7 @@ from .config import EVENT_MODES, MAX_EVENT_SAMPLES
 from .errors import InvalidConfigError, InvalidSceneError, check_option
 from .mesh import Mesh
 from .predicates import incircle
+from .region import _cell, cell_order
 
 QUAD_MODES = ("exact", "sampled")  # the modes of given (triangle, vertex) quads
 _EPS = float(np.finfo(float).eps)  # a unit in the last place of 1.0, for the all-nodes mode's rounding bounds
@@ -513,42 +514,13 @@ def _node_grids(p, v):
         ny[g], wy[g] = _grid_axis(lo[g, 1], hi[g, 1], cy)
         first[g + 1] = first[g] + nx[g] * ny[g]
     cell = np.empty(n, dtype=np.int64)
-    runs = np.zeros(first[2] + 1, dtype=np.int64)
     for d in range(n):
         g = group[d]
-        i = _cell_of((p[d, 0] - x0[g]) / wx[g], nx[g])
-        j = _cell_of((p[d, 1] - y0[g]) / wy[g], ny[g])
+        i = _cell((p[d, 0] - x0[g]) / wx[g], nx[g], False)
+        j = _cell((p[d, 1] - y0[g]) / wy[g], ny[g], False)
         cell[d] = first[g] + j * nx[g] + i
-        runs[cell[d] + 1] += 1
-    for b in range(first[2]):
-        runs[b + 1] += runs[b]
-    ids = np.empty(n, dtype=np.int64)
-    fill = runs[:-1].copy()
-    for d in range(n):
-        ids[fill[cell[d]]] = d
-        fill[cell[d]] += 1
+    runs, ids = cell_order(cell, first[2])
     return runs, ids, x0, y0, wx, wy, nx, first
-
-
-@jit
-def _cell_of(f, nb):
-    """The cell along one axis of a grid of ``nb`` cells of a node ``f`` cell widths past the grid's first side: the
-    whole part, within [0, nb - 1] (0 for NaN, where coordinates this far apart overflow)."""
-    if not f > 0:
-        return 0
-    if not f < nb - 1:
-        return nb - 1
-    return int(f)
-
-
-@jit
-def _cell_span(lo, hi, x0, width, nb):
-    """The cells along one axis (first, last + 1) that a node with a coordinate in [lo, hi] m can be in, of a grid
-    whose first side is at ``x0`` m with cells ``width`` m: all of them where that is NaN."""
-    fl, fh = (lo - x0) / width, (hi - x0) / width
-    if not fl <= fh:
-        return 0, nb
-    return _cell_of(fl, nb), _cell_of(fh, nb) + 1
 
 
 @jit
@@ -584,10 +556,12 @@ def _first_channel_departure(p, v, tri, etas):
         best, node = np.inf, -1
         for g in range(2):
             slack_x, slack_y = (0.0, 0.0) if g == 0 else (speed_x * t_end, speed_y * t_end)
-            i0, i1 = _cell_span(min(x0, x1) - reach - slack_x - pad_x, max(x0, x1) + reach + slack_x + pad_x,
-                                  gx0[g], wx[g], nx[g])
-            j0, j1 = _cell_span(min(y0, y1) - reach - slack_y - pad_y, max(y0, y1) + reach + slack_y + pad_y,
-                                  gy0[g], wy[g], (first[g + 1] - first[g]) // nx[g])
+            ny = (first[g + 1] - first[g]) // nx[g]
+            # The cells a node with a coordinate within these bounds can be in (all of them for a NaN bound).
+            i0 = _cell((min(x0, x1) - reach - slack_x - pad_x - gx0[g]) / wx[g], nx[g], False)
+            i1 = _cell((max(x0, x1) + reach + slack_x + pad_x - gx0[g]) / wx[g], nx[g], True) + 1
+            j0 = _cell((min(y0, y1) - reach - slack_y - pad_y - gy0[g]) / wy[g], ny, False)
+            j1 = _cell((max(y0, y1) + reach + slack_y + pad_y - gy0[g]) / wy[g], ny, True) + 1
             for j in range(j0, j1):
                 row = first[g] + j * nx[g]
                 for k in range(runs[row + i0], runs[row + i1]):

@@ -175,6 +175,23 @@ def _cell(x, side, upper):
 
 
 @jit
+def cell_order(cell, n_cells):
+    """The items of each cell in order, by counting: ``(start (n_cells + 1,), order (N,))``, the items of cell ``k``
+    being ``order[start[k]:start[k + 1]]`` in increasing order, for ``cell`` (N,) ints in [0, n_cells)."""
+    start = np.zeros(n_cells + 1, dtype=np.int64)
+    for q in range(cell.shape[0]):
+        start[cell[q] + 1] += 1
+    for k in range(n_cells):
+        start[k + 1] += start[k]
+    order = np.empty(cell.shape[0], dtype=np.int64)
+    fill = start[:-1].copy()
+    for q in range(cell.shape[0]):
+        order[fill[cell[q]]] = q
+        fill[cell[q]] += 1
+    return start, order
+
+
+@jit
 def _grid(pos, vel, cell_nodes):
     """A uniform grid of the positions (M, 2): (lox, loy, cell size, cells per side, start (side^2 + 1,), order (M,),
     the largest speed); the nodes of cell ``i * side + j`` are ``order[start[k]:start[k + 1]]``."""
@@ -184,17 +201,9 @@ def _grid(pos, vel, cell_nodes):
     side = max(1, min(int(np.sqrt(n / cell_nodes)), 4096))
     size = width / side
     cell = np.empty(n, dtype=np.int64)
-    start = np.zeros(side * side + 1, dtype=np.int64)
     for q in range(n):
         cell[q] = _cell((pos[q, 0] - lox) / size, side, False) * side + _cell((pos[q, 1] - loy) / size, side, False)
-        start[cell[q] + 1] += 1
-    for k in range(side * side):
-        start[k + 1] += start[k]
-    order = np.empty(n, dtype=np.int64)
-    fill = start[:-1].copy()
-    for q in range(n):
-        order[fill[cell[q]]] = q
-        fill[cell[q]] += 1
+    start, order = cell_order(cell, side * side)
     vmax = 0.0
     for q in range(n):
         vmax = max(vmax, np.hypot(vel[q, 0], vel[q, 1]))
