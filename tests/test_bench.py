@@ -97,6 +97,7 @@ def test_interrupted_run_resumes_without_redoing_finished_pairs(tmp_path, scenar
     (lambda rec: json.dumps(dict(rec, method="foo")), r"line 2 is not a run record \(method 'foo'"),
     (lambda rec: json.dumps(dict(rec, times=[], ego=[], gap=[])),
      r"line 2 is not a run record \(\d+ cycles, but times, ego, gap of another length\)"),
+    (lambda rec: "[" * 100_000 + "]" * 100_000, r"line 2 is not a run record"),  # was Python's RecursionError
 ])
 def test_a_damaged_run_record_is_refused_by_its_line(tmp_path, scenarios, serial, damage, words):
     lines = (serial.out / "runs.jsonl").read_text().splitlines(keepends=True)
@@ -110,7 +111,8 @@ def test_a_damaged_run_record_is_refused_by_its_line(tmp_path, scenarios, serial
 
 
 @pytest.mark.parametrize("text, words", [("[1]", r"a JSON list"), ("{1", r"Expecting property name"),
-                                         ("\udcff", r"can't decode byte 0xff")])
+                                         ("\udcff", r"can't decode byte 0xff"),
+                                         ("[" * 100_000 + "]" * 100_000, r"maximum recursion depth")])
 def test_a_settings_file_that_is_not_one_is_refused_by_name(tmp_path, scenarios, text, words):
     (tmp_path / "bench.json").write_bytes(text.encode("utf-8", "surrogateescape"))
     with pytest.raises(BenchOutputError, match=rf"bench\.json: not a benchmark's settings .*{words}"):
@@ -154,9 +156,10 @@ def test_other_scenarios_by_the_same_names_are_refused(tmp_path, scenarios):
                           progress=False, chart=False)
     assert (again.resumed, again.ran) == (2, 1) and first.ran == 2
     assert set(json.loads((tmp_path / "scenarios.json").read_text())) == {*digests, "moved"}
-    (tmp_path / "scenarios.json").write_text("[1, 2]")
-    with pytest.raises(BenchOutputError, match="scenarios.json: not a benchmark's scenario digests"):
-        run_benchmark(scenarios, ["astar"], out=tmp_path, jobs=1, sim=SIM, progress=False)
+    for text in ("[1, 2]", "[" * 100_000 + "]" * 100_000):  # the second was Python's RecursionError
+        (tmp_path / "scenarios.json").write_text(text)
+        with pytest.raises(BenchOutputError, match="scenarios.json: not a benchmark's scenario digests"):
+            run_benchmark(scenarios, ["astar"], out=tmp_path, jobs=1, sim=SIM, progress=False)
 
 
 def test_a_folder_from_before_a_new_setting_resumes_at_its_default(tmp_path, scenarios, serial):

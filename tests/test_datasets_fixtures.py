@@ -298,6 +298,7 @@ def test_recordings_past_any_street_name_their_line(tmp_path):
     ("instance", "[1, 2]", "cannot load|tables do not join"),
     ("ego_pose", "[]", "cannot load|tables do not join"),
     ("category", "\udcff", "not UTF-8|not valid JSON"),
+    ("scene", "[" * 100_000 + "]" * 100_000, "a table is nested too deeply to read"),  # was a RecursionError
 ])
 def test_malformed_nuscenes_tables_are_a_dataset_error(tmp_path, table, text, words):
     pytest.importorskip("nuscenes", reason="the nuscenes-devkit is not installed (extra 'nuscenes')")

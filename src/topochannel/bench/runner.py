@@ -170,7 +170,8 @@ def _load_done(path: Path) -> dict:
         try:
             log = RunLog.from_record(json.loads(line))  # every field a run record has, or refused below
             done[(log.scenario, log.method)] = log
-        except (ValueError, KeyError, TypeError, AttributeError) as exc:  # ValueError: JSON's, or a decoding error
+        # ValueError: JSON's, or a decoding error; RecursionError: JSON nested too deeply to read
+        except (ValueError, KeyError, TypeError, AttributeError, RecursionError) as exc:
             if line.endswith(b"\n"):  # a complete line that is not a record: refuse rather than drop it
                 why = f" ({exc})" if isinstance(exc, RecordError) else ""
                 raise BenchOutputError(f"{path}: line {number} is not a run record{why}") from None
@@ -187,7 +188,7 @@ def _check_settings(out: Path, settings: dict) -> None:
     if f.exists():
         try:
             old = json.loads(f.read_bytes())
-        except ValueError as exc:  # JSON's, or a decoding error
+        except (ValueError, RecursionError) as exc:  # JSON's, a decoding error, or nested too deeply
             raise BenchOutputError(f"{f}: not a benchmark's settings ({exc}); use another --out or delete it") from None
         if not isinstance(old, dict):
             raise BenchOutputError(f"{f}: not a benchmark's settings (a JSON {type(old).__name__}); use another --out "
@@ -234,7 +235,7 @@ def _check_scenarios(out: Path, items: list) -> None:
     if f.exists():
         try:
             known = json.loads(f.read_bytes())
-        except ValueError as exc:
+        except (ValueError, RecursionError) as exc:
             raise BenchOutputError(f"{f}: not a benchmark's scenario digests ({exc}); use another --out or delete "
                                    "it") from None
         if not (isinstance(known, dict) and all(isinstance(v, str) for v in known.values())):

@@ -112,6 +112,8 @@ def open_nuscenes(data_root: str | os.PathLike | None = None, version: str = "v1
     except json.JSONDecodeError as exc:
         raise DatasetError(f"nuScenes tables {str(tables)!r}: a table is not valid JSON ({exc.msg} at line "
                            f"{exc.lineno} column {exc.colno})") from None
+    except RecursionError:
+        raise DatasetError(f"nuScenes tables {str(tables)!r}: a table is nested too deeply to read") from None
     except (AssertionError, FileNotFoundError, KeyError, TypeError, IndexError, ValueError) as exc:
         # A table that is JSON but not the devkit's records (a list of numbers, a record without its keys).
         raise DatasetError(f"nuscenes-devkit cannot load {str(tables)!r}: {type(exc).__name__}: {exc}") from None

@@ -22,6 +22,7 @@ FORMAT = "topochannel.scenario"
 VERSION = 1
 MAX_SAMPLES = 1_000_000  # per track; a larger file is refused rather than read into memory
 MAX_OBJECTS = 100_000
+MAX_BYTES = 1 << 30  # a file larger than 1 GiB is refused before it is read
 
 
 class ScenarioFormatError(TopochannelError, ValueError):
@@ -287,13 +288,19 @@ def load_scenario(path: str | Path) -> Scenario:
     ------
     ScenarioFormatError
         For invalid JSON or an invalid field (the message names the file and the JSON path); also for a file that
-        is not UTF-8 text, a key given twice in one object, or nesting too deep to read.
+        is not UTF-8 text, a key given twice in one object, nesting too deep to read, a path that is not a regular
+        file (a pipe or a device, which could block or never end) or a file over :data:`MAX_BYTES`.
     FileNotFoundError
         When the file does not exist.
     OSError
         When it cannot be read otherwise (a folder, no permission).
     """
     path = Path(path)
+    if path.exists() and not path.is_dir():
+        if not path.is_file():
+            raise ScenarioFormatError("$", "not a regular file (a pipe or a device)", str(path))
+        if path.stat().st_size > MAX_BYTES:
+            raise ScenarioFormatError("$", f"larger than {MAX_BYTES >> 20} MiB: not read", str(path))
     try:
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
