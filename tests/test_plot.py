@@ -196,6 +196,18 @@ def test_animation_has_expected_frames_and_size(tmp_path):
     assert not np.array_equal(pixels[0], pixels[1])  # the clock and the egos move
 
 
+def test_a_frame_of_an_area_past_the_floats_is_refused_by_name():
+    """An area of +-1e308 m is a valid scenario, but its sides are past what a float holds: the animation once drew
+    it to the end with eight lines of matplotlib's overflow warnings."""
+    tiny = tiny_scenario()
+    sc = Scenario("huge", 0.1, 10.0, tiny.start, tiny.goal, 2.0, 0.5, np.array([-1e308, -1e308, 1e308, 1e308]),
+                  [ROAD], tiny.objects)
+    ax = new_figure((300, 150), 50).add_subplot()
+    state = MethodState(np.array([5.0, 2.0]), None, True, ())
+    with pytest.raises(PlotError, match=r"the view \(-1e\+308, -1e\+308\) to \(1e\+308, 1e\+308\) m cannot be drawn"):
+        draw_frame(ax, sc, Frame(1.0, {"astar": state}), "astar")
+
+
 def test_frame_outlines_the_colliding_object_in_red():
     sc = tiny_scenario()
     fig = new_figure((300, 150), 50)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -13,10 +14,11 @@ from matplotlib.figure import Figure
 from ..errors import TopochannelError
 
 if TYPE_CHECKING:
+    from matplotlib.axes import Axes
     from matplotlib.patches import Circle
     from numpy.typing import ArrayLike
 
-__all__ = ["PlotError", "METHOD_STYLES", "KIND_COLOURS", "new_figure", "save_figure", "check_output",
+__all__ = ["PlotError", "METHOD_STYLES", "KIND_COLOURS", "new_figure", "save_figure", "check_output", "set_view",
            "method_style", "FIGURE_FORMATS"]
 
 FIGURE_FORMATS = ("png", "svg", "pdf")
@@ -80,6 +82,30 @@ def disc(center: ArrayLike, radius: float, view: ArrayLike, **style) -> Circle:
     size = float(np.hypot(x1 - x0, y1 - y0))
     off = float(np.hypot(center[0] - 0.5 * (x0 + x1), center[1] - 0.5 * (y0 + y1)))
     return Circle(center, min(float(radius), off + 2.0 * size), **style)
+
+
+def set_view(ax: Axes, x0: float, y0: float, x1: float, y1: float) -> None:
+    """Show the box (x0, y0)-(x1, y1) m on ``ax``, at equal scale on both axes.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    x0, y0, x1, y1 : float, m
+        The box's corners, ``x0 < x1`` and ``y0 < y1``.
+
+    Raises
+    ------
+    PlotError
+        For a box whose sides are not finite and > 0 (an area of +-1e308 m spans more than a float holds, and
+        matplotlib's own arithmetic on it overflows).
+    """
+    w, h = float(x1) - float(x0), float(y1) - float(y0)  # Python floats: inf past the largest, no warning
+    if not (math.isfinite(w) and math.isfinite(h) and w > 0 and h > 0 and math.isfinite(w / h)):
+        raise PlotError(f"the view ({x0:g}, {y0:g}) to ({x1:g}, {y1:g}) m cannot be drawn: its sides must be "
+                        "finite and > 0")
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal", adjustable="box")
 
 
 def new_figure(size_px: tuple[int, int] = (900, 500), dpi: float = 100.0) -> Figure:

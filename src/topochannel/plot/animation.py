@@ -28,7 +28,7 @@ from ..errors import InvalidConfigError
 from ..planner import Plan
 from ..scenario import Scenario
 from ..sim import SimConfig, footprint_gaps, simulate
-from ._common import PlotError, check_output, disc, method_style, new_figure
+from ._common import PlotError, check_output, disc, method_style, new_figure, set_view
 from .plan_figure import draw_mesh, draw_path, draw_segments
 
 if TYPE_CHECKING:
@@ -260,10 +260,7 @@ def draw_frame(ax: Axes, scenario: Scenario, frame: Frame, selected: str | None 
                     fontsize=10, family="monospace", zorder=10,
                     bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none"})
     ax.legend(handles=handles, loc="upper right", fontsize=7, framealpha=0.85)
-    x0, y0, x1, y1 = scenario.area
-    ax.set_xlim(x0, x1)
-    ax.set_ylim(y0, y1)
-    ax.set_aspect("equal", adjustable="box")
+    set_view(ax, *scenario.area)
     ax.set_xticks([])
     ax.set_yticks([])
     return {"objects": objects, "egos": egos, "paths": paths, "segments": segs, "clock": clock}

@@ -10,7 +10,7 @@ from matplotlib.figure import Figure
 
 from ..config import is_finite_number
 from ..corridor import Corridor
-from ._common import PlotError, disc, new_figure
+from ._common import PlotError, disc, new_figure, set_view
 
 __all__ = ["plot_corridor", "FREE_SPACE_GID", "TRIANGLES_GID", "TURNED_GID", "PORTALS_GID"]
 
@@ -118,9 +118,7 @@ def plot_corridor(corridor: Corridor, clearance: float, ax: Axes | None = None, 
     ax.scatter(*corridor.start, marker="o", s=50, color="black", zorder=7, label="start")
     ax.scatter(*corridor.subgoal, marker="*", s=110, color="gold", edgecolors="black", linewidths=0.6, zorder=7,
                label="subgoal")
-    ax.set_xlim(x0, x1)
-    ax.set_ylim(y0, y1)
-    ax.set_aspect("equal", adjustable="box")
+    set_view(ax, x0, y0, x1, y1)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     if title is None:

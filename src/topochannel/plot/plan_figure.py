@@ -13,7 +13,7 @@ from matplotlib.figure import Figure
 from ..mesh import Mesh
 from ..planner import Plan
 from ..scene import KINDS, Ego, Scene
-from ._common import KIND_COLOURS, TRANSMITTED_COLOUR, PlotError, disc, method_style, new_figure
+from ._common import KIND_COLOURS, TRANSMITTED_COLOUR, PlotError, disc, method_style, new_figure, set_view
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -211,10 +211,7 @@ def _view_box(plan: Plan, scene: Scene | None) -> tuple[float, float, float, flo
 
 
 def _view(ax: Axes, plan: Plan, scene: Scene | None) -> None:
-    x0, y0, x1, y1 = _view_box(plan, scene)
-    ax.set_xlim(x0, x1)
-    ax.set_ylim(y0, y1)
-    ax.set_aspect("equal", adjustable="box")
+    set_view(ax, *_view_box(plan, scene))
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
 
