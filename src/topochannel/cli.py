@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 
 from .config import EVENT_MODES, MESH_BACKENDS, METHODS, PlannerConfig
@@ -44,8 +45,19 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+_NEGATIVE_NUMBER = re.compile(r"^-(?:(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|inf|infinity|nan)$", re.IGNORECASE)
+
+
 class _Parser(argparse.ArgumentParser):
-    """An argument parser whose usage errors are one line on stderr (exit status 2); ``--help`` shows the usage."""
+    """An argument parser whose usage errors are one line on stderr (exit status 2); ``--help`` shows the usage.
+
+    A value that starts with ``-`` and reads as a number (``-1e6``, ``-inf``) is taken as the option's value, as
+    ``-1`` is: argparse's own test knows only digits and a point, and said ``--time -1e6`` "expected one argument".
+    """
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
 
     def error(self, message: str):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
