@@ -199,6 +199,9 @@ def test_missing_root_file_and_scene_give_clear_errors(tmp_path, monkeypatch):
         load_dataset("nuscenes", FIX, scenes=["scene-zzz"])
     with pytest.raises(UnknownSceneError, match="corridor/corridor"):
         load_dataset("ethucy", FIX, scenes="corridor")
+    # A scene given twice: its scenario files were written twice under one name, and counted as two.
+    with pytest.raises(InvalidConfigError, match="nuscenes scene 'scene-a' is given twice"):
+        load_dataset("nuscenes", FIX, scenes=["scene-a", "scene-a"])
     with pytest.raises(InvalidConfigError, match="'nuscenes', 'ethucy', 'citr'"):
         load_dataset("kitti", FIX)
     with pytest.raises(InvalidConfigError, match="valid: .*margin"):

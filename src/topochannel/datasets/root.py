@@ -12,7 +12,7 @@ import os
 from collections.abc import Iterable
 from pathlib import Path
 
-from ..errors import TopochannelError
+from ..errors import InvalidConfigError, TopochannelError
 
 __all__ = [
     "ENV_VAR",
@@ -147,12 +147,14 @@ def select_scenes(available: list[str], wanted: Iterable[str] | None, dataset: s
     Returns
     -------
     list of str
-        A copy of ``available``, or the ``wanted`` names in their own order (a name given twice stays twice).
+        A copy of ``available``, or the ``wanted`` names in their own order.
 
     Raises
     ------
     UnknownSceneError
-        Naming the first wanted scene not in ``available``, and listing those that are.
+        Naming the first wanted scene not in ``available``, and listing those that are (or saying there are none).
+    InvalidConfigError
+        For a scene wanted twice (its scenarios would be written, or run, twice under one name).
     """
     if wanted is None:
         return list(available)
@@ -160,6 +162,9 @@ def select_scenes(available: list[str], wanted: Iterable[str] | None, dataset: s
     missing = [w for w in wanted if w not in available]
     if missing:
         raise UnknownSceneError(
-            f"{dataset} has no scene {missing[0]!r}; its scenes are: {', '.join(available)}"
+            f"{dataset} has no scene {missing[0]!r}; its scenes are: {', '.join(available) or 'none'}"
         )
+    twice = next((w for k, w in enumerate(wanted) if w in wanted[:k]), None)
+    if twice is not None:
+        raise InvalidConfigError(f"{dataset} scene {twice!r} is given twice")
     return wanted
