@@ -89,3 +89,11 @@ def test_the_installed_command_prints_no_traceback(tmp_path):
     r = subprocess.run([sys.executable, "-m", "topochannel.cli", "demo", "--seed", "x"], capture_output=True,
                        text=True, cwd=tmp_path, timeout=120)
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "Traceback" not in r.stderr
+
+
+def test_a_scene_past_the_exact_range_names_qhull_without_its_options(capsys, tmp_path):
+    """Qhull's message advised "Use option 'Qz'", an option no one calling the command can give."""
+    assert main(["show", "--synthetic", "1", "--time=1e300", "--out", str(tmp_path / "x.png")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "triangulation of 59 points failed: QH6019" in err
+    assert "Use option" not in err and "Qhull is the last resort" in err

@@ -818,6 +818,7 @@ def _qhull_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarr
         tri = Delaunay(points)
     except (QhullError, ValueError) as exc:
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else "QhullError"
+        first = first.split(" Use option")[0].rstrip()  # Qhull's advice names options no caller can give here
         raise MeshError(f"triangulation of {len(points)} points failed: {first}") from None
     # ``coplanar``: (point, facet, nearest vertex) for each point Qhull left out, unable to tell it from another
     # within its rounding; a node would go missing.
