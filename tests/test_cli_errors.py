@@ -32,6 +32,10 @@ from topochannel.cli import main
     (["show", "--synthetic", "0", "--dpi", "-inf", "--out", "x.png"], "dpi must be between 20 and 2000, got -inf"),
     (["show", "--synthetic", "0", "--dpi", "-1e3", "--out", "x.png"], "dpi must be between 20 and 2000, got -1000"),
     (["show", "--synthetic", "0", "--time", "-NaN", "--out", "x.png"], "time: must be finite"),
+    # an option the subcommand does not take points to that subcommand's help (it pointed to the top level's)
+    (["bench", "nuscenes", "--fps", "3", "--out", "o"],
+     "unrecognized arguments: --fps 3 (see topochannel bench nuscenes --help)"),
+    (["demo", "--bogus"], "unrecognized arguments: --bogus (see topochannel demo --help)"),
     # a GIF holds a frame's time in centiseconds, to 655 s: PIL's OverflowError past it
     (["animate", "--synthetic", "0", "--duration", "0.2", "--fps", "0.001", "--no-progress", "--out", "x.gif"],
      "fps must be between 1/600 and 1000 frames per second, got 0.001"),
