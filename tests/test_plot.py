@@ -267,10 +267,13 @@ def test_cli_show_writes_requested_size(tmp_path, capsys):
     (["show", "--synthetic", "3", "--at", "1", "--out", "{tmp}/p.png"], "give --corridor"),
     (["animate", "--synthetic", "0", "--methods", "astar,rrt", "--out", "{tmp}/r.gif"], "'rrt' is not valid"),
     (["animate", "--synthetic", "0", "--out", "{tmp}/missing/r.gif"], "does not exist"),
+    # a folder that is a file (it said the folder does not exist)
+    (["show", "--synthetic", "0", "--out", "{tmp}/afile.txt/p.png"], r"afile\.txt is not a directory"),
     (["animate", "--synthetic", "0", "--methods", "astar", "--select", "timed-astar", "--out", "{tmp}/r.gif"],
      "not one of --methods"),
 ])
 def test_cli_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, match):
+    (tmp_path / "afile.txt").write_text("")
     rc, _, err = run_cli(capsys, *[a.format(tmp=tmp_path) for a in argv])
     assert rc == 2
     assert len(err.strip().splitlines()) == 1

@@ -157,8 +157,8 @@ def check_output(path: str | os.PathLike, formats: tuple[str, ...]) -> Path:
     Raises
     ------
     PlotError
-        Naming the path and what is wrong with it: another extension, a directory that does not exist or cannot
-        be written, or a path that is a directory.
+        Naming the path and what is wrong with it: another extension, a directory that does not exist, is a file or
+        cannot be written, or a path that is a directory.
     """
     path = Path(path)
     ext = path.suffix.lower().lstrip(".")
@@ -167,7 +167,8 @@ def check_output(path: str | os.PathLike, formats: tuple[str, ...]) -> Path:
                         + ", ".join("." + f for f in formats))
     parent = path.parent if str(path.parent) else Path(".")
     if not parent.is_dir():
-        raise PlotError(f"{path}: directory {parent} does not exist")
+        raise PlotError(f"{path}: {parent} is not a directory" if parent.exists() else
+                        f"{path}: directory {parent} does not exist")
     if not os.access(parent, os.W_OK | os.X_OK):
         raise PlotError(f"{path}: directory {parent} is not writable")
     if path.is_dir():
