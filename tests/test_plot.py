@@ -112,7 +112,7 @@ def test_save_rejects_bad_paths(tmp_path):
     with pytest.raises(PlotError, match="does not exist"):
         save_figure(fig, tmp_path / "missing" / "plan.png")
     (tmp_path / "file").write_text("x")
-    with pytest.raises(PlotError, match="does not exist"):
+    with pytest.raises(PlotError, match="file is not a directory"):
         save_figure(fig, tmp_path / "file" / "plan.png")
     with pytest.raises(PlotError, match=r"\.png, \.svg, \.pdf"):
         save_figure(fig, tmp_path / "plan.jpg")
