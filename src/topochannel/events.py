@@ -166,6 +166,17 @@ def channel_quads(mesh: Mesh, triangles: np.ndarray) -> tuple[np.ndarray, np.nda
     return idx[keep], v[keep]
 
 
+def _check_motion(mode: str, velocities, positions_at) -> None:
+    """Raise :class:`InvalidConfigError` where ``mode`` lacks the motion it reads: linear velocities for the exact
+    and all-nodes modes (the all-nodes mode refusing ``positions_at``), either for the sampled mode."""
+    if mode == "all-nodes" and (velocities is None or positions_at is not None):
+        raise InvalidConfigError("the all-nodes event mode needs linear velocities, not positions_at")
+    if mode == "exact" and velocities is None:
+        raise InvalidConfigError("the exact event mode needs linear velocities")
+    if mode == "sampled" and velocities is None and positions_at is None:
+        raise InvalidConfigError("the sampled event mode needs linear velocities or positions_at")
+
+
 def quad_event_times(mesh: Mesh, tri: np.ndarray, opp: np.ndarray, t_end: np.ndarray,
                      velocities: np.ndarray | None, mode: str = "exact", resolution: float = 0.1,
                      positions_at: Callable[[float], np.ndarray] | None = None, mesh_quads: bool = False) -> np.ndarray:
@@ -210,9 +221,8 @@ def quad_event_times(mesh: Mesh, tri: np.ndarray, opp: np.ndarray, t_end: np.nda
         Where the in-circle polynomials (or, in the sampled mode, the determinants) overflow.
     """
     check_option("event_mode", mode, QUAD_MODES)
+    _check_motion(mode, velocities, positions_at)
     if mode == "exact":
-        if velocities is None:
-            raise InvalidConfigError("the exact event mode needs linear velocities")
         p, v = mesh.points, np.asarray(velocities, dtype=float)
         with np.errstate(over="ignore", invalid="ignore"):
             coef = incircle_polynomial(p[tri[:, 0]], v[tri[:, 0]], p[tri[:, 1]], v[tri[:, 1]],
@@ -222,8 +232,6 @@ def quad_event_times(mesh: Mesh, tri: np.ndarray, opp: np.ndarray, t_end: np.nda
             coef[:, 0] = np.minimum(coef[:, 0], 0.0)
         return first_inside_exact(coef, t_end)
     if positions_at is None:
-        if velocities is None:
-            raise InvalidConfigError("the sampled event mode needs linear velocities or positions_at")
         vel = np.asarray(velocities, dtype=float)
 
         def positions_at(t, _p=mesh.points, _v=vel):
@@ -329,9 +337,8 @@ def predict_event(mesh: Mesh, triangles: np.ndarray, etas: np.ndarray, velocitie
     if velocities is not None and np.shape(velocities) != mesh.points.shape:
         raise InvalidConfigError(f"velocities must be one per mesh node, shape {mesh.points.shape}; got "
                                  f"{np.shape(velocities)}")
+    _check_motion(mode, velocities, positions_at)
     if mode == "all-nodes":
-        if velocities is None or positions_at is not None:
-            raise InvalidConfigError("the all-nodes event mode needs linear velocities, not positions_at")
         if len(triangles) < 2:
             return None
         m, node, t, finite = _first_channel_departure(mesh.points, np.ascontiguousarray(velocities, dtype=float),
@@ -340,8 +347,6 @@ def predict_event(mesh: Mesh, triangles: np.ndarray, etas: np.ndarray, velocitie
             _check_finite(np.array([np.nan]))
         return None if m < 0 else Event(float(t), int(m), int(triangles[m]), int(node))
     if mode == "exact" and positions_at is None:
-        if velocities is None:
-            raise InvalidConfigError("the exact event mode needs linear velocities")
         if len(triangles) < 2:
             return None
         tri = mesh.simplices[triangles]
@@ -353,8 +358,6 @@ def predict_event(mesh: Mesh, triangles: np.ndarray, etas: np.ndarray, velocitie
         if m < 0:
             return None
         return Event(float(t), int(m), int(triangles[m]), int(opp[m, slot]))
-    if mode == "sampled" and velocities is None and positions_at is None:
-        raise InvalidConfigError("the sampled event mode needs linear velocities or positions_at")
     idx, opp = channel_quads(mesh, triangles)
     if len(idx) == 0:
         return None

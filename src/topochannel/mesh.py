@@ -306,6 +306,16 @@ def _floats(value, name: str) -> np.ndarray:
 
 
 
+def _checked_radii(radii: ArrayLike, n: int) -> np.ndarray:
+    """``radii`` as (n,) floats, each finite and >= 0 m, or :class:`MeshError` naming what is not (the radii given
+    to a carried mesh, which :class:`Mesh` then takes unchecked)."""
+    radii = _floats(radii, "radii")
+    if radii.shape != (n,):
+        raise MeshError(f"radii must be an ({n},) array, one per point, got shape {radii.shape}")
+    _check_radii(radii)
+    return radii
+
+
 def _check_radii(radii: np.ndarray) -> None:
     """Raise :class:`MeshError` naming the first radius that is not a finite number >= 0 m.
 
@@ -530,11 +540,7 @@ class Mesh:
             For ``radii`` that are not numbers, not one per point, negative or not finite.
         """
         if radii is not None:
-            radii = _floats(radii, "radii")
-            if radii.shape != self.radii.shape:
-                raise MeshError(f"radii must be an ({len(self.points)},) array, one per point, got shape "
-                                f"{radii.shape}")
-            _check_radii(radii)
+            radii = _checked_radii(radii, len(self.points))
         points = np.asarray(points, dtype=float)
         if points.shape != self.points.shape or not np.isfinite(points).all():
             return None

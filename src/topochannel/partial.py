@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike
 
 from ._jit import jit, jit_inline
 from .errors import MeshError
-from .mesh import Mesh, _check_radii, _floats
+from .mesh import Mesh, _checked_radii
 from .scene import _first_duplicate
 
 __all__ = ["Neighbourhood", "PartialMesh", "circumcircles", "neighbourhood", "reused"]
@@ -321,10 +321,7 @@ class PartialMesh(Mesh):
         nodes = neighbourhood.nodes
         if not np.array_equal(nodes, self.neighbourhood.nodes) or len(base) != len(self.points):
             return None
-        radii = _floats(radii, "radii")
-        if radii.shape != (len(self.points),):
-            raise MeshError(f"radii must be an ({len(self.points)},) array, one per point, got shape {radii.shape}")
-        _check_radii(radii)
+        radii = _checked_radii(radii, len(self.points))
         at = base + velocities * t
         local = self._local.carried_to(at[nodes], radii[nodes])
         if local is None:
