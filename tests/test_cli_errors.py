@@ -64,17 +64,24 @@ def test_bad_scenario_files_give_one_line_naming_the_file(content, words, capsys
     assert err.count("\n") == 1 and "BADFILE.json" in err and words in err
 
 
-@pytest.mark.skipif(sys.platform == "win32", reason="named pipes and /dev/zero are POSIX")
-def test_a_scenario_path_that_is_a_pipe_or_a_device_is_refused_before_it_is_read(capsys, tmp_path):
-    """A named pipe once blocked `show` until killed, and /dev/zero read until memory ran out."""
+@pytest.mark.skipif(sys.platform == "win32", reason="named pipes, /dev/zero and rlimits are POSIX")
+def test_a_scenario_path_that_is_a_pipe_or_a_device_is_refused_before_it_is_read(tmp_path):
+    """A named pipe once blocked `show` until killed, and /dev/zero read until memory ran out: run in a process of
+    its own, with a time limit and 2 GiB of memory, so that either would fail the test rather than stop the run."""
     import os
+    import resource
+
+    def limit():
+        resource.setrlimit(resource.RLIMIT_AS, (2 << 30, 2 << 30))
 
     fifo = tmp_path / "PIPE.json"
     os.mkfifo(fifo)
     for path in (fifo, "/dev/zero"):
-        assert main(["show", str(path), "--out", str(tmp_path / "x.png")]) == 2
-        err = capsys.readouterr().err
-        assert err.count("\n") == 1 and str(path) in err and "not a regular file" in err
+        out = subprocess.run([sys.executable, "-m", "topochannel.cli", "show", str(path), "--out",
+                              str(tmp_path / "x.png")], capture_output=True, text=True, timeout=120,
+                             preexec_fn=limit)
+        assert out.returncode == 2, out.stderr
+        assert out.stderr.count("\n") == 1 and str(path) in out.stderr and "not a regular file" in out.stderr
 
 
 def test_nan_field_in_a_scenario_file_names_its_json_path(capsys, tmp_path):
