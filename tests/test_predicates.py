@@ -222,3 +222,26 @@ def test_exact_signs_refuse_a_scratch_too_small():
     with pytest.raises(ValueError, match="9 x 16"):
         orient_exact(0.0, 0.0, 1.0, 0.0, 0.0, 1.0, np.empty((4, 4)))
     assert orient_exact(0.0, 0.0, 1.0, 0.0, 0.0, 1.0, orient_scratch()) == 1
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite_coordinates_are_refused_by_name(bad):
+    """A NaN or an infinity has no orientation: each predicate refuses it with the library's error, where Python's
+    integer conversion once raised its bare ``ValueError`` or ``OverflowError``."""
+    from topochannel.errors import QueryError
+    from topochannel.geometry import segments_cross
+    from topochannel.predicates import incircle_of_circle, orient2d_exact
+
+    cases = [
+        lambda: orient2d([0, 0], [1, 0], [bad, 1]),
+        lambda: orient2d_sign(np.array([[0, 0], [0, 0]]), [1, 0], [[0.5, 1], [1, bad]]),
+        lambda: incircle([0, 0], [1, 0], [0, 1], [bad, 0.2]),
+        lambda: incircle_sign([bad, 0], [1, 0], [0, 1], [0.2, 0.2]),
+        lambda: incircle_of_circle([0, 0], [1, 0], [0, 1], np.array([[0.2, 0.2], [0.3, bad]])),
+        lambda: orient2d_exact((0.0, 0.0), (1.0, bad), (0.0, 1.0)),
+        lambda: segments_cross([0, 0], [1, 1], [bad, 1], [1, 0]),
+    ]
+    for case in cases:
+        with pytest.raises(QueryError, match=r"finite coordinates, got (nan|inf|-inf)"):
+            case()
+    assert issubclass(QueryError, ValueError)

@@ -70,7 +70,8 @@ class QueryError(TopochannelError, ValueError):
     """A question a result cannot answer: a plan's segment it does not have, a time outside its windows, points or
     a clearance that are not numbers of the right shape and range (:meth:`topochannel.Plan.corridor`,
     :meth:`topochannel.Plan.segment_at`, :class:`topochannel.Corridor`'s methods, the funnel's
-    :func:`topochannel.funnel.funnel_path` and :func:`topochannel.funnel.string_pull`)."""
+    :func:`topochannel.funnel.funnel_path` and :func:`topochannel.funnel.string_pull`); a NaN or infinite coordinate
+    given to the exact predicates (:mod:`topochannel.predicates`, :func:`topochannel.geometry.segments_cross`)."""
 
 
 class MeshError(TopochannelError):

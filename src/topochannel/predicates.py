@@ -11,10 +11,13 @@ finite double inputs.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike
 
 from ._jit import jit, jit_inline, jit_typed
+from .errors import QueryError
 
 __all__ = ["orient2d", "orient_sign", "orient_sign_of", "incircle", "incircle_of_circle", "orient2d_sign",
            "incircle_sign", "orient2d_float", "orient2d_exact", "orient_exact", "incircle_exact", "scratch",
@@ -40,8 +43,7 @@ def orient2d(a: ArrayLike, b: ArrayLike, c: ArrayLike) -> np.ndarray:
     Parameters
     ----------
     a, b, c : (..., 2) array_like, m
-        Broadcast together. Finite: a NaN or infinite coordinate leaves the sign to the integer path, where
-        Python's ``float.as_integer_ratio`` raises its ``ValueError`` (NaN) or ``OverflowError`` (inf).
+        Broadcast together. Finite: a NaN or infinite coordinate raises :class:`~topochannel.errors.QueryError`.
 
     Returns
     -------
@@ -49,6 +51,11 @@ def orient2d(a: ArrayLike, b: ArrayLike, c: ArrayLike) -> np.ndarray:
         The broadcast shape without its last axis (0-d for three points). Its sign is exact (see module notes); its
         magnitude is the floating-point value, raised to the smallest normal double (2.2e-308) where the exact path
         gives a nonzero sign to a smaller one, and that smallest double where the float evaluation overflowed.
+
+    Raises
+    ------
+    QueryError
+        For a NaN or infinite coordinate.
     """
     (a, b, c), shape = _broadcast(a, b, c)
     with np.errstate(over="ignore", invalid="ignore"):  # overflow goes to the exact path
@@ -456,8 +463,7 @@ def incircle(a: ArrayLike, b: ArrayLike, c: ArrayLike, d: ArrayLike) -> np.ndarr
     Parameters
     ----------
     a, b, c, d : (..., 2) array_like, m
-        Broadcast together. Finite: a NaN or infinite coordinate leaves the sign to the integer path, where
-        Python's ``float.as_integer_ratio`` raises its ``ValueError`` (NaN) or ``OverflowError`` (inf).
+        Broadcast together. Finite: a NaN or infinite coordinate raises :class:`~topochannel.errors.QueryError`.
 
     Returns
     -------
@@ -465,6 +471,11 @@ def incircle(a: ArrayLike, b: ArrayLike, c: ArrayLike, d: ArrayLike) -> np.ndarr
         The broadcast shape without its last axis, with an exact sign; the magnitude is the floating-point value,
         raised to the smallest normal double (2.2e-308) where the exact path gives a nonzero sign to a smaller one,
         and that smallest double where the float evaluation overflowed.
+
+    Raises
+    ------
+    QueryError
+        For a NaN or infinite coordinate.
     """
     (a, b, c, d), shape = _broadcast(a, b, c, d)
     with np.errstate(over="ignore", invalid="ignore"):  # overflow goes to the exact path
@@ -620,21 +631,30 @@ def orient2d_exact(a: ArrayLike, b: ArrayLike, c: ArrayLike) -> int:
     Parameters
     ----------
     a, b, c : (2,) sequence of float, m
-        Finite: Python's ``float.as_integer_ratio`` raises its ``ValueError`` for a NaN and its ``OverflowError``
-        for an infinity.
+        Finite: a NaN or infinite coordinate raises :class:`~topochannel.errors.QueryError`.
 
     Returns
     -------
     int
         -1, 0 or 1, in integer arithmetic whatever the coordinates' size.
+
+    Raises
+    ------
+    QueryError
+        For a NaN or infinite coordinate.
     """
     v = _exact_orient(a, b, c)
     return (v > 0) - (v < 0)
 
 
 def _ints(*values: float) -> list[int]:
-    """Exact integers proportional to the given doubles (one common power-of-two scale)."""
-    ratios = [float(v).as_integer_ratio() for v in values]
+    """Exact integers proportional to the given doubles (one common power-of-two scale); a :class:`QueryError` for
+    a NaN or an infinity, which has no sign to give (only the exact path meets them: the filters send them here)."""
+    values = [float(v) for v in values]
+    for v in values:
+        if not math.isfinite(v):
+            raise QueryError(f"the predicates take finite coordinates, got {v}")
+    ratios = [v.as_integer_ratio() for v in values]
     shift = max(d.bit_length() for _, d in ratios) - 1
     return [n << (shift - (d.bit_length() - 1)) for n, d in ratios]
 
