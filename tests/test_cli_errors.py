@@ -1,6 +1,7 @@
 """The command line: malformed input gives one line on stderr and exit status 2, never a traceback."""
 
 import json
+import os
 import subprocess
 import sys
 
@@ -39,8 +40,21 @@ from topochannel.cli import main
     # a GIF holds a frame's time in centiseconds, to 655 s: PIL's OverflowError past it
     (["animate", "--synthetic", "0", "--duration", "0.2", "--fps", "0.001", "--no-progress", "--out", "x.gif"],
      "fps must be between 1/600 and 1000 frames per second, got 0.001"),
-    (["animate", "--synthetic", "0", "--duration", "0.2", "--every", "7000", "--no-progress", "--out", "x.gif"],
-     "(real time: a frame every 7000 steps of 0.1 s)"),
+    # checked before the simulation, which ran first and then said fps
+    (["animate", "--synthetic", "0", "--every", "7000", "--no-progress", "--out", "x.gif"],
+     "every=7000 steps of 0.1 s is a frame every 700 s in real time"),
+    # the step count (a 300-digit number was printed), and a duration under a step (it said max_cycles=0)
+    (["animate", "--synthetic", "0", "--duration", "1e300", "--out", "x.gif"],
+     "duration 1e+300 s is 1e+301 steps of 0.1 s; at most 100000"),
+    (["animate", "--synthetic", "0", "--duration", "1e-320", "--out", "x.gif"],
+     "duration 9.99989e-321 s is shorter than one step of 0.1 s"),
+    # Python's int reads 1_0 as 10
+    (["bench", "synthetic", "--seeds", "1_0", "--out", "o"], "seeds: '1_0' is not a seed or a range"),
+    # an empty path wrote into the current folder, an empty address ran locally
+    (["bench", "synthetic", "--seeds", "0", "--out", ""], "argument --out: must not be empty"),
+    (["bench", "synthetic", "--seeds", "0", "--scheduler", "", "--out", "o"],
+     "argument --scheduler: must not be empty"),
+    (["show", "", "--out", "x.png"], "argument scenario: must not be empty"),
 ])
 def test_bad_arguments_give_one_line_and_status_2(argv, words, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
@@ -64,11 +78,19 @@ def test_bad_scenario_files_give_one_line_naming_the_file(content, words, capsys
     assert err.count("\n") == 1 and "BADFILE.json" in err and words in err
 
 
+@pytest.mark.skipif(not os.path.exists("/proc/self/mem"), reason="needs /proc/self/mem, whose read fails")
+def test_a_read_that_fails_after_the_open_names_the_file(capsys, tmp_path):
+    """/proc/self/mem opens, and its first read fails with EIO: Python's error then names no file, and the line
+    said only "[Errno 5] Input/output error"."""
+    assert main(["show", "/proc/self/mem", "--out", str(tmp_path / "x.png")]) == 2
+    err = capsys.readouterr().err
+    assert err == "topochannel: error: [Errno 5] Input/output error: '/proc/self/mem'\n"
+
+
 @pytest.mark.skipif(sys.platform == "win32", reason="named pipes, /dev/zero and rlimits are POSIX")
 def test_a_scenario_path_that_is_a_pipe_or_a_device_is_refused_before_it_is_read(tmp_path):
     """A named pipe once blocked `show` until killed, and /dev/zero read until memory ran out: run in a process of
     its own, with a time limit and 2 GiB of memory, so that either would fail the test rather than stop the run."""
-    import os
     import resource
 
     def limit():

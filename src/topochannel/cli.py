@@ -53,6 +53,7 @@ class _Parser(argparse.ArgumentParser):
 
     A value that starts with ``-`` and reads as a number (``-1e6``, ``-inf``) is taken as the option's value, as
     ``-1`` is: argparse's own test knows only digits and a point, and said ``--time -1e6`` "expected one argument".
+    No value may be empty: ``--out ""`` wrote into the current folder, and ``--scheduler ""`` ran locally.
     """
 
     def __init__(self, *args, **kwargs):
@@ -63,6 +64,11 @@ class _Parser(argparse.ArgumentParser):
         ns, extras = self.parse_known_args(args, namespace)
         if extras:  # named by the subcommand that was given them, whose --help lists what it takes
             self._chosen(ns).error(f"unrecognized arguments: {' '.join(extras)}")
+        chosen = self._chosen(ns)
+        for action in chosen._actions:  # an empty path meant the current folder, an empty address no cluster
+            if getattr(ns, action.dest, None) == "" and action.dest != argparse.SUPPRESS:
+                name = "/".join(action.option_strings) or action.metavar or action.dest
+                chosen.error(f"argument {name}: must not be empty")
         return ns
 
     def _chosen(self, ns: argparse.Namespace) -> argparse.ArgumentParser:

@@ -19,6 +19,7 @@ scenario's scene at t = 0 is the built-in scene :func:`topochannel.examples.road
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable
 from dataclasses import dataclass, fields
 
@@ -181,6 +182,15 @@ def _whole(v) -> bool:
 MAX_SEEDS = 1_000_000  # seeds of one list at most
 
 
+def _seed_int(text: str) -> int:
+    """A seed written in ASCII digits (a leading minus kept for the negative-seed message); else ValueError, where
+    Python's ``int`` also reads ``1_0`` as 10, ``+3`` and other scripts' digits."""
+    text = text.strip()
+    if not re.fullmatch(r"-?[0-9]+", text):
+        raise ValueError(text)
+    return int(text)
+
+
 def parse_seeds(text: str) -> list[int]:
     """Seeds from ``"0-199"``, ``"3,5,10-12"`` or ``"7"``: ranges inclusive, order kept, duplicates refused, at
     most :data:`MAX_SEEDS`.
@@ -208,11 +218,11 @@ def parse_seeds(text: str) -> list[int]:
         try:
             if "-" in part[1:]:
                 a, b = part.split("-", 1) if not part.startswith("-") else (part, "")
-                lo, hi = int(a), int(b)
+                lo, hi = _seed_int(a), _seed_int(b)
                 if hi < lo:
                     raise ValueError
             else:
-                lo = hi = int(part)
+                lo = hi = _seed_int(part)
         except ValueError:
             raise InvalidConfigError(f"seeds: {part!r} is not a seed or a range like 0-199") from None
         if len(out) + hi - lo + 1 > MAX_SEEDS:

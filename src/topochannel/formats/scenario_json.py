@@ -305,6 +305,10 @@ def load_scenario(path: str | Path) -> Scenario:
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
         raise ScenarioFormatError("$", f"not UTF-8 text (byte {exc.start}: {exc.reason})", str(path)) from None
+    except OSError as exc:
+        if exc.filename is None:  # a read that failed after the open ("[Errno 5]" of /proc/self/mem) names no file
+            raise type(exc)(exc.errno, exc.strerror, str(path)) from None
+        raise
     try:
         # NaN/Infinity stay strings and are refused by field; an integer of more digits than a float holds is read
         # as the float it rounds to (inf past 1e308), refused by field as well

@@ -35,7 +35,7 @@ if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
 __all__ = ["Frame", "MethodState", "closed_loop_frames", "colliding_objects", "draw_frame", "render_animation",
-           "check_animation_output", "ANIMATION_FORMATS", "MAX_STEPS"]
+           "frame_rate", "check_animation_output", "ANIMATION_FORMATS", "MAX_STEPS"]
 
 ANIMATION_FORMATS = ("gif", "mp4")
 MAX_STEPS = 100_000  # simulation steps of one run at most
@@ -144,8 +144,8 @@ def closed_loop_frames(scenario: Scenario, methods: Sequence[str] | str = METHOD
     Raises
     ------
     InvalidConfigError
-        For an unknown, repeated or no method, a duration that is not a finite number > 0 or of more than
-        :data:`MAX_STEPS` steps, and as :func:`topochannel.sim.simulate` for a ``config`` that is not a
+        For an unknown, repeated or no method, a duration that is not a finite number > 0, shorter than one step
+        or of more than :data:`MAX_STEPS` steps, and as :func:`topochannel.sim.simulate` for a ``config`` that is not a
         :class:`~topochannel.PlannerConfig`.
     """
     methods = check_methods(methods)
@@ -153,9 +153,13 @@ def closed_loop_frames(scenario: Scenario, methods: Sequence[str] | str = METHOD
     duration = scenario.time_limit if duration is None else float(duration)
     if not (np.isfinite(duration) and duration > 0):
         raise InvalidConfigError(f"duration must be a finite number > 0 s, got {duration}")
-    n_steps = int(math.ceil(duration / scenario.dt - 1e-9))
-    if n_steps > MAX_STEPS:
-        raise InvalidConfigError(f"duration {duration} s is {n_steps} steps of {scenario.dt} s; at most {MAX_STEPS}")
+    steps = duration / scenario.dt  # a float first: the count of 1e300 s is not worth printing in full
+    if steps > MAX_STEPS:
+        raise InvalidConfigError(f"duration {duration:g} s is {steps:.3g} steps of {scenario.dt:g} s; at most "
+                                 f"{MAX_STEPS}")
+    n_steps = int(math.ceil(steps - 1e-9))
+    if n_steps < 1:
+        raise InvalidConfigError(f"duration {duration:g} s is shorter than one step of {scenario.dt:g} s")
     sim = SimConfig(max_cycles=n_steps) if sim is None else replace(sim, max_cycles=n_steps)
     logs, plans = {}, {}
     for m in tqdm(methods, desc="simulating", unit="method", disable=not progress, leave=False):
@@ -349,6 +353,43 @@ def check_animation_output(path: str | os.PathLike) -> Path:
     return path
 
 
+def frame_rate(dt: float, every: int = 1, fps: float | None = None) -> float:
+    """The frame rate an animation of every ``every``-th step of ``dt`` s is written at; a check that can come
+    before the simulation.
+
+    Parameters
+    ----------
+    dt : float, s
+        The simulation step.
+    every : int
+        Every ``every``-th step is drawn, >= 1.
+    fps : float, optional
+        Frames per second; default real time, ``1 / (dt * every)``.
+
+    Returns
+    -------
+    float, frames per second
+
+    Raises
+    ------
+    PlotError
+        For ``every`` < 1, or an fps outside :data:`MIN_FPS` to :data:`MAX_FPS` (naming ``every`` where real time
+        gave it).
+    """
+    if int(every) < 1:
+        raise PlotError(f"every must be >= 1, got {every}")
+    if fps is None:
+        rate = 1.0 / (dt * int(every))
+        if not MIN_FPS <= rate <= MAX_FPS:
+            raise PlotError(f"every={every} steps of {dt:g} s is a frame every {dt * int(every):g} s in real time; "
+                            f"real time takes 1/{MAX_FPS:g} to {1 / MIN_FPS:g} s a frame (give an fps)")
+        return rate
+    rate = float(fps)
+    if not MIN_FPS <= rate <= MAX_FPS:
+        raise PlotError(f"fps must be between 1/{1 / MIN_FPS:g} and {MAX_FPS:g} frames per second, got {rate:g}")
+    return rate
+
+
 def render_animation(scenario: Scenario, frames: Sequence[Frame], out: str | os.PathLike,
                      selected: str | None = None, *, every: int = 1, size_px: tuple[int, int] = (800, 400),
                      dpi: float = 80.0, fps: float | None = None, show_mesh: bool = True, progress: bool = True) -> int:
@@ -391,19 +432,13 @@ def render_animation(scenario: Scenario, frames: Sequence[Frame], out: str | os.
     path = check_animation_output(out)
     if not frames:
         raise PlotError("no frames to render")
-    if int(every) < 1:
-        raise PlotError(f"every must be >= 1, got {every}")
+    fps = frame_rate(scenario.dt, every, fps)
     methods = list(frames[0].methods)
     if selected is None:
         selected = "channel-sequence" if "channel-sequence" in methods else (methods[0] if methods else None)
     elif selected not in methods:
         raise PlotError(f"selected method {selected!r} is not one of the frames' methods: {', '.join(methods)}")
     shown = list(frames[:: int(every)])
-    real_time = fps is None
-    fps = 1.0 / (scenario.dt * int(every)) if real_time else float(fps)
-    if not (MIN_FPS <= fps <= MAX_FPS):
-        raise PlotError(f"fps must be between 1/{1 / MIN_FPS:g} and {MAX_FPS:g} frames per second, got {fps:g}"
-                        + (f" (real time: a frame every {every} steps of {scenario.dt:g} s)" if real_time else ""))
     writer = _writer(path, fps)
     fig = new_figure(size_px, dpi)
     ax = fig.add_subplot()

@@ -93,7 +93,7 @@ def _show(args: argparse.Namespace) -> int:
 def _animate(args: argparse.Namespace) -> int:
     from ..config import PlannerConfig, check_methods
     from ._common import PlotError
-    from .animation import check_animation_output, closed_loop_frames, render_animation
+    from .animation import check_animation_output, closed_loop_frames, frame_rate, render_animation
 
     methods = check_methods(args.methods)
     if args.select is not None and args.select not in methods:
@@ -103,6 +103,7 @@ def _animate(args: argparse.Namespace) -> int:
     if args.every < 1:
         raise PlotError(f"--every must be >= 1, got {args.every}")
     scenario = _scenario(args)
+    frame_rate(scenario.dt, args.every, args.fps)  # before the simulation, which can take a while
     progress = not args.no_progress
     frames = closed_loop_frames(scenario, methods, PlannerConfig(event_mode=args.event_mode), args.duration,
                                 progress=progress)
