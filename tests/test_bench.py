@@ -226,6 +226,14 @@ def test_a_scheduler_address_that_is_none_is_refused_by_name(tmp_path, scenarios
         run_benchmark(scenarios, ["astar"], out=tmp_path, scheduler="bogus", progress=False, chart=False)
 
 
+@pytest.mark.parametrize("address", ["tcp://127.0.0.1:99999", "tcp://127.0.0.1:0", "127.0.0.1:70000/"])
+def test_a_scheduler_port_out_of_range_is_refused_before_connecting(tmp_path, scenarios, address):
+    """dask tried such an address until its 30 s timeout; the port is refused first, and nothing is written."""
+    with pytest.raises(InvalidConfigError, match=r"port \d+ is not in 1-65535"):
+        run_benchmark(scenarios, ["astar"], out=tmp_path / "o", scheduler=address, progress=False, chart=False)
+    assert not (tmp_path / "o").exists()
+
+
 def test_each_process_warms_up_once_per_method_before_its_first_timed_cycle(monkeypatch):
     from topochannel.bench import runner
 

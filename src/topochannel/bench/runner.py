@@ -19,6 +19,7 @@ import csv
 import hashlib
 import json
 import os
+import re
 import signal
 import threading
 import time
@@ -326,6 +327,9 @@ def run_benchmark(scenarios: Sequence, methods: Sequence[str] = METHODS, config:
     jobs = os.cpu_count() or 1 if jobs is None else int(jobs)
     if jobs < 1:
         raise InvalidConfigError(f"jobs={jobs} must be >= 1")
+    port = None if scheduler is None else re.search(r":(\d+)/?$", str(scheduler))
+    if port is not None and not 0 < int(port.group(1)) < 65536:  # dask tried it for its 30 s timeout
+        raise InvalidConfigError(f"scheduler {scheduler!r}: port {int(port.group(1))} is not in 1-65535")
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
