@@ -37,7 +37,7 @@ from .predicates import (
     orient_sign,
     scratch,
 )
-from .scene import wall_pairs
+from .scene import read_floats, wall_pairs
 from .walls import wall_blocking, wall_keys
 
 __all__ = ["Mesh", "MeshError", "corner_nodes", "delaunay_contains", "BACKENDS"]
@@ -297,13 +297,7 @@ def _circle_verdict(base, vel, moving, t, ax, ay, bx, by, cx, cy, i0, i1, i2, id
 
 def _floats(value, name: str) -> np.ndarray:
     """``value`` as a float array, or :class:`MeshError` naming ``name`` where it holds no numbers."""
-    if getattr(getattr(value, "dtype", None), "kind", "") == "c":
-        raise MeshError(f"{name} must be real numbers, got a {value.dtype} array")
-    try:
-        return np.asarray(value, dtype=float)
-    except (TypeError, ValueError, OverflowError) as exc:
-        raise MeshError(f"{name} cannot be read as numbers ({exc})") from None
-
+    return read_floats(value, lambda what: MeshError(f"{name} {what}"))
 
 
 def _checked_radii(radii: ArrayLike, n: int) -> np.ndarray:

@@ -7,7 +7,7 @@ stage reports; helper nodes that a stage adds (the mesh's corner nodes) are numb
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from functools import cached_property
 
 import numpy as np
@@ -103,12 +103,37 @@ def as_floats(value: ArrayLike, field: str) -> np.ndarray:
     InvalidSceneError
         Naming ``field``, for a complex array or a value that cannot be read as real numbers.
     """
+    return read_floats(value, lambda what: InvalidSceneError(field, what), copy=True)
+
+
+def read_floats(value: ArrayLike, error: Callable[[str], Exception], copy: bool = False) -> np.ndarray:
+    """:func:`as_floats` with an error of the caller's own kind (the mesh's :class:`~topochannel.errors.MeshError`).
+
+    Parameters
+    ----------
+    value : array_like, any shape
+    error : callable
+        ``error(what)`` builds the exception raised, ``what`` saying what is wrong (``"must be real numbers, got
+        a complex128 array"``, ``"cannot be read as numbers (...)"``).
+    copy : bool
+        Return a new array even where ``value`` is one of floats already.
+
+    Returns
+    -------
+    ndarray of float64, the shape of ``value``
+        NaN and infinite values kept.
+
+    Raises
+    ------
+    Exception
+        ``error(what)``, for a complex array or a value that cannot be read as real numbers.
+    """
     if getattr(getattr(value, "dtype", None), "kind", "") == "c":
-        raise InvalidSceneError(field, f"must be real numbers, got a {value.dtype} array")
+        raise error(f"must be real numbers, got a {value.dtype} array")
     try:
-        return np.array(value, dtype=float)
+        return np.array(value, dtype=float) if copy else np.asarray(value, dtype=float)
     except (TypeError, ValueError, OverflowError) as exc:
-        raise InvalidSceneError(field, f"cannot be read as numbers ({exc})") from None
+        raise error(f"cannot be read as numbers ({exc})") from None
 
 
 def as_points(value: ArrayLike, field: str, n: int | None = None) -> np.ndarray:
