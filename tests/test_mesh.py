@@ -245,15 +245,16 @@ def test_radii_and_motion_of_another_shape_are_a_mesh_error():
 def test_points_and_radii_that_are_not_numbers_are_a_mesh_error():
     # Each was numpy's ValueError, or (negative or NaN radii) accepted, with every portal width wrong.
     pts = np.array([[0.0, 0.0], [1.0, -0.5], [2.0, 0.0], [1.0, 0.5]])
-    for bad, match in ((("abc", np.zeros(4)), "points cannot be read as numbers"),
-                       ((pts, ["a", 0, 0, 0]), "radii cannot be read as numbers"),
+    for bad, match in ((("abc", np.zeros(4)), "points must be numbers, got text"),
+                       ((pts, ["a", 0, 0, 0]), "radii must be numbers, got text"),
+                       ((pts, ["0.1", "0", "0", "0"]), "radii must be numbers, got text"),  # numpy read "0.1"
                        ((pts + 1j, np.zeros(4)), "points must be real numbers"),
                        ((pts, np.array([0.0, -0.1, 0.0, 0.0])), "radius 1 must be a finite number >= 0 m, got -0.1"),
                        ((pts, np.array([0.0, 0.0, np.nan, 0.0])), "radius 2 must be a finite number >= 0 m, got nan")):
         with pytest.raises(MeshError, match=match):
             Mesh(*bad)
     mesh = Mesh(pts, np.zeros(4))
-    with pytest.raises(MeshError, match="points cannot be read as numbers"):
+    with pytest.raises(MeshError, match="points must be numbers, got text"):
         mesh.locate("ab")
     with pytest.raises(MeshError, match=r"points must be \(P, 2\) or \(2,\), got shape \(3,\)"):
         mesh.locate([1.0, 0.0, 0.0])

@@ -204,6 +204,11 @@ def _track(**over):
     ({"id": 5}, "objects[5]"),
     ({"kind": ["dynamic"]}, "objects['p0'].kind"),
     ({"kind": np.array("dynamic")}, "objects['p0'].kind"),  # compares equal to "dynamic", but is no str
+    # numbers written as text, which numpy and float() read as numbers
+    ({"t": ["0", "1"]}, "objects['p0'].t"),
+    ({"xy": [["0", "0"], ["1", "0"]]}, "objects['p0'].xy"),
+    ({"radius": "0.3"}, "objects['p0'].radius"),
+    ({"length": "2", "width": 1.0}, "objects['p0'].length"),
 ])
 def test_a_track_refuses_what_is_not_its_field_by_name(over, field):
     # Each once let Python's own ValueError or TypeError through, or (a complex time) dropped a part with a warning.
@@ -237,11 +242,22 @@ def _scenario(**over):
     ({"objects": None}, "objects"),
     ({"meta": [1]}, "meta"),
     ({"name": 5}, "name"),
+    ({"dt": "0.1"}, "dt"),
+    ({"speed": "2"}, "ego.speed"),  # the scenario kept it as the str, and the simulator's product failed
+    ({"radius": "0.3"}, "ego.radius"),
+    ({"area": ["0", "-5", "10", "5"]}, "area"),
 ])
 def test_a_scenario_refuses_what_is_not_its_field_by_name(over, field):
     with pytest.raises(InvalidSceneError) as info:
         _scenario(**over)
     assert info.value.field == field
+
+
+def test_a_scenario_keeps_its_speed_and_radius_as_floats():
+    """They were kept as given: ``speed=True`` stayed a bool, and numpy numbers stayed numpy's."""
+    sc = _scenario(speed=True, radius=np.float32(0.25))
+    assert type(sc.speed) is float and sc.speed == 1.0
+    assert type(sc.radius) is float and sc.radius == 0.25
 
 
 def test_a_scenario_takes_its_boundaries_as_an_array_too():

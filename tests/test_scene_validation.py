@@ -156,6 +156,10 @@ def test_of_duplicate_positions_the_first_in_x_y_order_is_named(cells):
     (dict(positions=np.array(POS) + 1j), "positions"),  # complex: its imaginary part would be dropped
     (dict(radii=np.array(RAD, dtype=complex)), "radii"),
     (dict(area=np.array([-1, -1, 2, 2], dtype=np.complex64)), "area"),
+    # numbers written as text: numpy read "0.5" as 0.5, and the scene took them
+    (dict(positions=[["0", "0"], ["1", "0"], ["0", "1"]]), "positions"),
+    (dict(radii=np.array(["0.1", "0.2", "0.3"])), "radii"),
+    (dict(velocities=[[0.0, 0.0], [b"0.5", 0.0], [0.0, 0.0]]), "velocities"),
 ])
 def test_bad_shape_or_value_names_field(over, field):
     with pytest.raises(tc.InvalidSceneError) as info:
@@ -177,6 +181,9 @@ def test_bad_shape_or_value_names_field(over, field):
     ((np.array([0.0, 0.0]) + 1j, 1.0, 0.5), "ego.position"),
     (([0.0, 0.0], np.complex128(1.0), 0.5), "ego.speed"),
     (([0.0, 0.0], np.array([1.0]), 0.5), "ego.speed"),
+    (([0.0, 0.0], "2.0", 0.5), "ego.speed"),  # float() read it as 2.0
+    (([0.0, 0.0], 1.0, np.str_("0.5")), "ego.radius"),
+    ((["0", "0"], 1.0, 0.5), "ego.position"),
 ])
 def test_bad_ego(args, field):
     with pytest.raises(tc.InvalidSceneError) as info:

@@ -288,7 +288,9 @@ class Scenario:
         if self.time_limit / self.dt > MAX_STEPS:
             raise InvalidSceneError("time_limit", f"{self.time_limit} s at dt={self.dt} s is more than {MAX_STEPS} "
                                                   "steps")
-        Ego(self.start, self.speed, self.radius)  # validates the ego fields
+        ego = Ego(self.start, self.speed, self.radius)  # validates the ego fields
+        object.__setattr__(self, "speed", ego.speed)  # as floats: a str or a bool was kept as given
+        object.__setattr__(self, "radius", ego.radius)
         object.__setattr__(self, "padding", as_positive(self.padding, "padding", strict=False))
         area = as_floats(self.area, "area")
         if area.shape != (4,) or not np.all(np.isfinite(area)) or not (area[0] < area[2] and area[1] < area[3]):

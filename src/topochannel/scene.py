@@ -128,8 +128,17 @@ def read_floats(value: ArrayLike, error: Callable[[str], Exception], copy: bool 
     Exception
         ``error(what)``, for a complex array or a value that cannot be read as real numbers.
     """
-    if getattr(getattr(value, "dtype", None), "kind", "") == "c":
-        raise error(f"must be real numbers, got a {value.dtype} array")
+    dtype = getattr(value, "dtype", None)
+    if dtype is None and not isinstance(value, (int, float)):  # a list: what would numpy make of it?
+        try:
+            dtype = np.asarray(value).dtype
+        except (TypeError, ValueError, OverflowError) as exc:
+            raise error(f"cannot be read as numbers ({exc})") from None
+    kind = getattr(dtype, "kind", "")
+    if kind == "c":
+        raise error(f"must be real numbers, got a {dtype} array")
+    if kind in ("U", "S"):  # numpy reads "0.5" as 0.5: a field of text is a mistake, not a number
+        raise error("must be numbers, got text")
     try:
         return np.array(value, dtype=float) if copy else np.asarray(value, dtype=float)
     except (TypeError, ValueError, OverflowError) as exc:
@@ -609,7 +618,8 @@ def as_positive(value: float, field: str, strict: bool) -> float:
     Parameters
     ----------
     value : float, in the unit of the field (m, m/s or s)
-        A real number; not a complex number, a bool is read as 0 or 1, an array (even of one element) is refused.
+        A real number; not a complex number or text, a bool is read as 0 or 1, an array (even of one element) is
+        refused.
     field : str
         Name of the field, for the error.
     strict : bool
@@ -625,8 +635,8 @@ def as_positive(value: float, field: str, strict: bool) -> float:
         Naming ``field``: a value that is not a real number, not finite, negative, or 0 where ``strict``.
     """
     try:
-        if isinstance(value, (complex, np.complexfloating)) or np.ndim(value) > 0:
-            raise TypeError  # float() would drop an imaginary part, or read a one-element array as its element
+        if isinstance(value, (complex, np.complexfloating, str, bytes, np.str_, np.bytes_)) or np.ndim(value) > 0:
+            raise TypeError  # float() would drop an imaginary part, read "2" as 2 or an array of one as its element
         v = float(value)
     except (TypeError, ValueError, OverflowError):
         raise InvalidSceneError(field, f"must be a finite number, got {value!r}") from None
