@@ -150,6 +150,24 @@ def test_metrics_on_hand_made_logs():
     assert s["mean_path_length_m"] == pytest.approx((4 * 0.5 + 2 * 2.0) / 2)  # the completed runs only
 
 
+def test_metrics_read_a_generator_once_and_refuse_what_is_no_run_log():
+    """A generator was used up by summarize's first pass over the methods: it reported 0 runs, every metric NaN."""
+    from topochannel.sim.simulator import RecordError
+
+    logs = [hand_log("a", "m", 10.0, [True, False]), hand_log("b", "m", None, [True]),
+            hand_log("a", "other", 5.0, [True])]
+    assert summarize(iter(logs)) == summarize(logs)
+    assert summarize(g for g in logs)["m"]["runs"] == 2 and summarize(iter(logs))["m"]["cycles"] == 3
+    assert completion_rate(g for g in logs) == pytest.approx(2 / 3)
+    assert planning_success_rate(iter(logs)) == pytest.approx(3 / 4)
+    assert latency_percentiles(iter(logs)) == latency_percentiles(logs)
+    for bad, words in ((logs[0], "sequence of RunLog, got RunLog"), (None, "got NoneType"), ({"a": 1}, "got dict"),
+                       ([logs[0], 1], "RunLog objects, got int"), ("ab", "got str")):
+        for f in (summarize, completion_rate, mean_time_to_complete, collision_rate, latency_percentiles):
+            with pytest.raises(RecordError, match=words):
+                f(bad)
+
+
 def test_metrics_of_no_runs_are_nan_and_nothing_completed():
     assert math.isnan(completion_rate([]))
     assert math.isnan(mean_time_to_complete([hand_log("a", "m", None, [False])]))

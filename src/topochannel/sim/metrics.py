@@ -7,11 +7,11 @@ name first so that the figures do not depend on the order in which runs finished
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 
-from .simulator import RunLog
+from .simulator import RecordError, RunLog
 
 __all__ = ["completion_rate", "mean_time_to_complete", "planning_success_rate", "collision_rate",
            "latency_percentiles", "summarize", "METRIC_KEYS", "PAPER_KEYS"]
@@ -23,75 +23,111 @@ METRIC_KEYS = ("runs", *PAPER_KEYS, "cycles", "min_gap_m", "mean_min_gap_m", "me
                "mean_path_length_m", "mean_segments_per_plan", "latency_p50_s", "latency_p99_s")
 
 
-def completion_rate(logs: Sequence[RunLog]) -> float:
+def _checked_logs(logs: Iterable[RunLog]) -> list[RunLog]:
+    """``logs`` as a list, read once (a generator was used up by :func:`summarize`'s first pass, and its runs went
+    uncounted), or :class:`RecordError` where it is not an iterable of :class:`RunLog` (one alone, a str, a dict)."""
+    if isinstance(logs, (RunLog, str, bytes, dict)) or not isinstance(logs, Iterable):
+        raise RecordError(f"logs must be a sequence of RunLog, got {type(logs).__name__}")
+    logs = list(logs)
+    bad = next((g for g in logs if not isinstance(g, RunLog)), None)
+    if bad is not None:
+        raise RecordError(f"logs must be RunLog objects, got {type(bad).__name__}")
+    return logs
+
+
+def completion_rate(logs: Iterable[RunLog]) -> float:
     """Fraction of runs that reached the goal within the time limit (NaN for no runs).
 
     Parameters
     ----------
-    logs : sequence of RunLog
+    logs : iterable of RunLog
 
     Returns
     -------
     float, dimensionless
         In [0, 1].
+
+    Raises
+    ------
+    RecordError
+        Where ``logs`` is not an iterable of :class:`RunLog`.
     """
+    logs = _checked_logs(logs)
     return float(np.mean([g.completed for g in logs])) if len(logs) else math.nan
 
 
-def mean_time_to_complete(logs: Sequence[RunLog]) -> float:
+def mean_time_to_complete(logs: Iterable[RunLog]) -> float:
     """Mean time to reach the goal over the completed runs, s (NaN if none completed).
 
     Parameters
     ----------
-    logs : sequence of RunLog
+    logs : iterable of RunLog
 
     Returns
     -------
     float, s
         The mean of the completed runs' ``time_to_complete``.
+
+    Raises
+    ------
+    RecordError
+        Where ``logs`` is not an iterable of :class:`RunLog`.
     """
+    logs = _checked_logs(logs)
     done = [g.time_to_complete for g in logs if g.completed]
     return float(np.mean(done)) if done else math.nan
 
 
-def planning_success_rate(logs: Sequence[RunLog]) -> float:
+def planning_success_rate(logs: Iterable[RunLog]) -> float:
     """Fraction of all planning cycles, over all runs, whose plan gave a path to drive (NaN for no cycles).
 
     Parameters
     ----------
-    logs : sequence of RunLog
+    logs : iterable of RunLog
 
     Returns
     -------
     float, dimensionless
         In [0, 1]: cycles with ``cycle_ok`` over all cycles, so a run of many cycles weighs more than a short one.
+
+    Raises
+    ------
+    RecordError
+        Where ``logs`` is not an iterable of :class:`RunLog`.
     """
+    logs = _checked_logs(logs)
     ok = sum(int(np.count_nonzero(g.cycle_ok)) for g in logs)
     n = sum(len(g.cycle_ok) for g in logs)
     return ok / n if n else math.nan
 
 
-def collision_rate(logs: Sequence[RunLog]) -> float:
+def collision_rate(logs: Iterable[RunLog]) -> float:
     """Fraction of runs with at least one collision (NaN for no runs).
 
     Parameters
     ----------
-    logs : sequence of RunLog
+    logs : iterable of RunLog
 
     Returns
     -------
     float, dimensionless
         In [0, 1].
+
+    Raises
+    ------
+    RecordError
+        Where ``logs`` is not an iterable of :class:`RunLog`.
     """
+    logs = _checked_logs(logs)
     return float(np.mean([g.collision for g in logs])) if len(logs) else math.nan
 
 
-def latency_percentiles(logs: Sequence[RunLog], q: Sequence[float] = (50, 99)) -> tuple[float, ...]:
+def latency_percentiles(logs: Iterable[RunLog], q: Sequence[float] = (50, 99)) -> tuple[float, ...]:
     """Percentiles of the planning latency over all cycles of all runs, s (NaN for no timed cycles).
 
     Parameters
     ----------
-    logs : sequence of RunLog
+    logs : iterable of RunLog
     q : sequence of float, dimensionless
         Percentiles, each in [0, 100].
 
@@ -105,13 +141,16 @@ def latency_percentiles(logs: Sequence[RunLog], q: Sequence[float] = (50, 99)) -
     ------
     ValueError
         For a percentile outside [0, 100] (numpy's), where there are timed cycles.
+    RecordError
+        Where ``logs`` is not an iterable of :class:`RunLog`.
     """
+    logs = _checked_logs(logs)
     lat = np.concatenate([g.latency for g in logs]) if len(logs) else np.empty(0)
     lat = lat[np.isfinite(lat)]
     return tuple(float(np.percentile(lat, v)) if len(lat) else math.nan for v in q)
 
 
-def summarize(logs: Sequence[RunLog]) -> dict:
+def summarize(logs: Iterable[RunLog]) -> dict:
     """Per-method metrics: ``{method: {key: value}}`` with the keys of :data:`METRIC_KEYS`.
 
     ``min_gap_m`` is the smallest ego-to-footprint gap over all runs (negative: overlap), ``mean_min_gap_m`` the
@@ -122,14 +161,20 @@ def summarize(logs: Sequence[RunLog]) -> dict:
 
     Parameters
     ----------
-    logs : sequence of RunLog
+    logs : iterable of RunLog
 
     Returns
     -------
     dict of str to dict
         By method, in name order: ``runs`` and ``cycles`` (int), rates as fractions in [0, 1], keys ending ``_s``
         in s and ``_m`` in m; NaN where a value has nothing to be computed from.
+
+    Raises
+    ------
+    RecordError
+        Where ``logs`` is not an iterable of :class:`RunLog` (one RunLog alone, None, a dict, other objects).
     """
+    logs = _checked_logs(logs)
     out = {}
     for method in sorted({g.method for g in logs}):
         runs = sorted((g for g in logs if g.method == method), key=lambda g: g.scenario)
