@@ -112,6 +112,11 @@ def test_sim_config_is_validated():
                 dict(max_cycles=math.nan), dict(max_cycles=2.5), dict(max_cycles=10**100)):
         with pytest.raises(InvalidConfigError, match="must be a"):  # was: accepted, or Python's ValueError
             SimConfig(**bad)
+    # a bound of its own: 2**62 cycles ran on past any scenario's time limit, with memory growing every cycle
+    for bad in (1_000_001, 2**62):
+        with pytest.raises(InvalidConfigError, match="max_cycles=.* must be a whole number from 1 to 1000000"):
+            SimConfig(max_cycles=bad)
+    assert SimConfig(max_cycles=1_000_000).max_cycles == 1_000_000
     assert SimConfig(goal_tolerance=np.float32(0.25), max_cycles=np.int64(3)).max_cycles == 3
     assert len(simulate(road([]), "astar", sim=SimConfig(max_cycles=3)).cycle_status) == 3
 

@@ -151,7 +151,10 @@ class PlannerConfig:
     """Heading exponent of motion transmission, dimensionless, at most 10: the factor ``(pi/2 - theta) ** beta`` of
     :attr:`alpha`'s formula, which narrows the cone of neighbours ahead that take a node's motion as it grows."""
     hops: int = 1
-    """Rounds of motion transmission along mesh edges; 0 disables it."""
+    """Rounds of motion transmission along mesh edges; 0 disables it. Each round may pass on up to
+    ``(pi/2) ** beta`` times its source's speed (1.57 at the default beta, 91 at beta = 10, on an edge much
+    shorter than :attr:`alpha`), so over several rounds with a large beta the predicted speeds grow geometrically:
+    ``beta=10, hops=3`` predicts 158 m/s on ``examples.road_scene(3)``, whose pedestrians walk under 1 m/s."""
     event_mode: str = "exact"
     """Topological event prediction: ``"exact"`` (first root of the in-circle polynomial of each vertex opposite a
     channel triangle, the paper's Algorithm 1), ``"sampled"`` (Algorithm 1 on a grid of :attr:`event_resolution`) or

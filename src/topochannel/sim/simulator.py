@@ -23,11 +23,11 @@ from enum import Enum
 import numpy as np
 
 from ..channel import polyline_point
-from ..config import MAX_COUNT, METHODS, PlannerConfig, configuration, is_finite_number
+from ..config import METHODS, PlannerConfig, configuration, is_finite_number
 from ..errors import InvalidConfigError, TopochannelError, check_option
 from ..geometry import polyline_length
 from ..planner import Plan, plan
-from ..scenario import Scenario
+from ..scenario import MAX_STEPS, Scenario
 
 GOAL_SLACK = 1e-6
 """m: a goal tolerance is met to within this, for the ego's position is a sum of steps, rounded at each (28 m in
@@ -70,8 +70,8 @@ class SimConfig:
     goal_tolerance: float = 0.5
     """The run is complete when the ego's centre is within this distance of the goal (to ``GOAL_SLACK``), m."""
     max_cycles: int | None = None
-    """Cycles at most; default ``floor(time_limit / dt)`` of the scenario, the cycles that end within its time limit
-    (the time limit decides)."""
+    """Cycles to run at most, 1 to :data:`~topochannel.scenario.MAX_STEPS`, in place of the time limit's; default
+    ``floor(time_limit / dt)`` of the scenario, the cycles that end within its time limit."""
     warm_start: bool = True
     """Each cycle's plan is given to the next (``plan(..., previous=...)``), whose present mesh is then carried on
     by flips instead of triangulated anew where the nodes allow (:attr:`Plan.carried`). The plans are the same
@@ -82,8 +82,9 @@ class SimConfig:
         if not (is_finite_number(self.goal_tolerance) and self.goal_tolerance >= 0):
             raise InvalidConfigError(f"goal_tolerance={self.goal_tolerance!r} must be a finite number >= 0")
         m = self.max_cycles
-        if m is not None and not (is_finite_number(m) and int(m) == m and 1 <= m <= MAX_COUNT):
-            raise InvalidConfigError(f"max_cycles={m!r} must be a whole number from 1 to 2**62")
+        if m is not None and not (is_finite_number(m) and int(m) == m and 1 <= m <= MAX_STEPS):
+            raise InvalidConfigError(f"max_cycles={m!r} must be a whole number from 1 to {MAX_STEPS} (a scenario's "
+                                     "most steps)")
         if not isinstance(self.warm_start, bool):
             raise InvalidConfigError(f"warm_start={self.warm_start!r} must be True or False")
 
