@@ -253,6 +253,20 @@ def test_a_scenario_refuses_what_is_not_its_field_by_name(over, field):
     assert info.value.field == field
 
 
+def test_a_track_or_a_scenario_past_the_format_s_sizes_is_refused_in_code_too():
+    """The file reader refused more than MAX_SAMPLES samples or MAX_OBJECTS objects, a Track and a Scenario built
+    in code took them."""
+    from topochannel.scenario import MAX_OBJECTS, MAX_SAMPLES
+
+    n = MAX_SAMPLES + 1
+    with pytest.raises(InvalidSceneError, match=f"{n} samples are more than {MAX_SAMPLES}"):
+        _track(t=np.arange(n, dtype=float), xy=np.zeros((n, 2)))
+    assert len(_track(t=np.arange(MAX_SAMPLES, dtype=float), xy=np.zeros((MAX_SAMPLES, 2))).t) == MAX_SAMPLES
+    one = _track()
+    with pytest.raises(InvalidSceneError, match=f"{MAX_OBJECTS + 1} objects are more than {MAX_OBJECTS}"):
+        _scenario(objects=[one] * (MAX_OBJECTS + 1))
+
+
 def test_a_scenario_keeps_its_speed_and_radius_as_floats():
     """They were kept as given: ``speed=True`` stayed a bool, and numpy numbers stayed numpy's."""
     sc = _scenario(speed=True, radius=np.float32(0.25))

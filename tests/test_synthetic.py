@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from topochannel import InvalidConfigError
-from topochannel.examples import road_scene
+from topochannel.examples import district_scene, road_scene
 from topochannel.synthetic import SyntheticConfig, parse_seeds, synthetic_scenario, synthetic_scenarios
 
 
@@ -81,7 +81,12 @@ def test_parse_seeds():
     (lambda: SyntheticConfig(max_speed=0.1), "max_speed=0.1 must be at least min_speed=0.25"),
     (lambda: SyntheticConfig(spawn_x_start=40.0), "spawn_x_start=40.0 must be at most length - spawn_x_end_"),
     (lambda: road_scene(0, width=-1.0), "width=-1.0 must be > 0"),  # once a scenario of a road turned inside out
-    (lambda: road_scene(0, n_pedestrians=-2), "n_pedestrians must be a whole number >= 0, got -2"),  # numpy's
+    (lambda: road_scene(0, n_pedestrians=-2), "n_pedestrians must be a whole number from 0 to 100000, got -2"),
+    # more objects than a scenario holds: 10**7 ran for minutes and ran out of memory
+    (lambda: synthetic_scenario(1, n_pedestrians=100_001), "n_pedestrians must be a whole number from 0 to 100000"),
+    (lambda: SyntheticConfig(max_pedestrians=10**6), "max_pedestrians=1000000 must be a whole number at most 1000"),
+    (lambda: district_scene(10**9, 1), "n_nodes must be a whole number from 0 to 200000, got 1000000000"),  # 30 GB
+    (lambda: district_scene(1000.5, 1), "n_nodes must be a whole number from 0 to 200000, got 1000.5"),
     (lambda: synthetic_scenarios([1.7]), "seed must be a whole number >= 0, got 1.7"),  # once truncated to seed 1
     (lambda: synthetic_scenario(1, config={"width": 3.0}), "config must be a SyntheticConfig, got dict"),
 ])

@@ -12,6 +12,8 @@ from dataclasses import replace
 import numpy as np
 
 from .boundary import boundary_nodes
+from .config import PlannerConfig
+from .errors import InvalidConfigError
 from .scene import Ego, Scene
 from .synthetic import SyntheticConfig, synthetic_scenario
 
@@ -97,8 +99,12 @@ def district_scene(n_nodes: int, seed: int) -> tuple[Scene, Ego, np.ndarray]:
     Raises
     ------
     InvalidConfigError
-        For a seed that is not a whole number >= 0.
+        For a seed that is not a whole number >= 0, or ``n_nodes`` that is not a whole number up to
+        :attr:`PlannerConfig.max_nodes`'s default (a scene no default plan takes).
     """
+    most = PlannerConfig().max_nodes
+    if not (isinstance(n_nodes, (int, np.integer)) and not isinstance(n_nodes, bool) and 0 <= n_nodes <= most):
+        raise InvalidConfigError(f"n_nodes must be a whole number from 0 to {most}, got {n_nodes!r}")
     scene, ego, goal = road_scene(seed, n_pedestrians=55, length=100.0, width=10.0, spacing=0.6)
     extra = n_nodes - scene.n
     if extra <= 0:

@@ -27,6 +27,8 @@ __all__ = ["Track", "Scenario", "SceneView", "FOOTPRINT_NODE_RADIUS"]
 FOOTPRINT_NODE_RADIUS = 0.1  # m, radius of each node on a box's footprint
 OBJECT_KINDS = ("static", "dynamic")
 MAX_STEPS = 1_000_000  # simulation steps of one scenario at most (time_limit / dt): some minutes of plans
+MAX_SAMPLES = 1_000_000  # samples of one track at most
+MAX_OBJECTS = 100_000  # objects of one scenario at most: its scenes would be far past PlannerConfig.max_nodes
 _DOUBLE_EPS = np.finfo(np.float64).eps
 _DERIVED = ("_virtual", "_footprint_offsets", "object_shapes", "_tracks", "_layout", "_layouts")  # cached properties
 _LAYOUTS = 1024  # node layouts of sets of present objects kept by a scenario
@@ -82,6 +84,8 @@ class Track:
         xy = as_floats(self.xy, f"{where}.xy")
         if t.ndim != 1 or len(t) == 0:
             raise InvalidSceneError(f"{where}.t", "needs at least one sample")
+        if len(t) > MAX_SAMPLES:
+            raise InvalidSceneError(f"{where}.t", f"{len(t)} samples are more than {MAX_SAMPLES}")
         if xy.shape != (len(t), 2):
             raise InvalidSceneError(f"{where}.xy", f"must have shape ({len(t)}, 2), got {xy.shape}")
         if not (np.all(np.isfinite(t)) and np.all(np.isfinite(xy))):
@@ -303,6 +307,8 @@ class Scenario:
         if self.objects is None or isinstance(self.objects, (str, bytes, dict)):
             raise InvalidSceneError("objects", f"must be a sequence of Track, got {type(self.objects).__name__}")
         object.__setattr__(self, "objects", tuple(self.objects))  # first: a generator is read once
+        if len(self.objects) > MAX_OBJECTS:
+            raise InvalidSceneError("objects", f"{len(self.objects)} objects are more than {MAX_OBJECTS}")
         bad = next((o for o in self.objects if not isinstance(o, Track)), None)
         if bad is not None:
             raise InvalidSceneError("objects", f"must be Track objects, got a {type(bad).__name__}")

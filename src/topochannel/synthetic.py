@@ -27,7 +27,7 @@ import numpy as np
 
 from .config import configuration, is_finite_number
 from .errors import InvalidConfigError
-from .scenario import Scenario, Track
+from .scenario import MAX_OBJECTS, Scenario, Track
 
 __all__ = ["SyntheticConfig", "synthetic_scenario", "synthetic_scenarios", "parse_seeds"]
 
@@ -83,8 +83,8 @@ class SyntheticConfig:
             v = getattr(self, f.name)
             if not is_finite_number(v):
                 raise InvalidConfigError(f"{f.name}={v!r} must be a finite number")
-            if f.name in ("min_pedestrians", "max_pedestrians") and int(v) != v:
-                raise InvalidConfigError(f"{f.name}={v!r} must be a whole number")
+            if f.name in ("min_pedestrians", "max_pedestrians") and not (int(v) == v and v <= MAX_OBJECTS):
+                raise InvalidConfigError(f"{f.name}={v!r} must be a whole number at most {MAX_OBJECTS}")
             if f.name in positive and not v > 0:
                 raise InvalidConfigError(f"{f.name}={v!r} must be > 0")
             if f.name in non_negative and not v >= 0:
@@ -127,8 +127,9 @@ def synthetic_scenario(seed: int, n_pedestrians: int | None = None,
     """
     if not _whole(seed):
         raise InvalidConfigError(f"synthetic seed must be a whole number >= 0, got {seed!r}")
-    if n_pedestrians is not None and not _whole(n_pedestrians):
-        raise InvalidConfigError(f"n_pedestrians must be a whole number >= 0, got {n_pedestrians!r}")
+    if n_pedestrians is not None and not (_whole(n_pedestrians) and n_pedestrians <= MAX_OBJECTS):
+        raise InvalidConfigError(f"n_pedestrians must be a whole number from 0 to {MAX_OBJECTS}, got "
+                                 f"{n_pedestrians!r}")
     c = SyntheticConfig() if config is None else config
     if not isinstance(c, SyntheticConfig):
         raise InvalidConfigError(f"config must be a SyntheticConfig, got {type(c).__name__}")

@@ -13,15 +13,13 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InvalidSceneError, TopochannelError
-from ..scenario import Scenario, Track
+from ..scenario import MAX_OBJECTS, MAX_SAMPLES, Scenario, Track
 
 __all__ = ["FORMAT", "VERSION", "ScenarioFormatError", "load_scenario", "save_scenario", "scenario_from_dict",
            "scenario_to_dict"]
 
 FORMAT = "topochannel.scenario"
 VERSION = 1
-MAX_SAMPLES = 1_000_000  # per track; a larger file is refused rather than read into memory
-MAX_OBJECTS = 100_000
 MAX_BYTES = 1 << 30  # a file larger than 1 GiB is refused before it is read
 
 
