@@ -216,6 +216,17 @@ def _road():
     return road_scene(1)
 
 
+def test_a_default_area_past_the_floats_is_refused_without_a_warning():
+    """Nodes at +-1e308 m grew a bounding box of inf m, taken as the area with numpy's overflow warning."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(tc.InvalidSceneError, match="area: the default, .* is past the floats"):
+            _scene(positions=[[1e308, 0.0], [1.0, 1.0], [-1e308, 0.0]], area=None)
+        assert _scene(positions=[[1e300, 0.0], [1.0, 1.0], [-1e300, 0.0]], area=None).area[2] == pytest.approx(1.1e300)
+
+
 @pytest.mark.parametrize("which", ["start", "goal"])
 def test_start_or_goal_outside_area(which):
     scene, ego, goal = _road()

@@ -458,8 +458,13 @@ class Scene:
     def _check_area(area, pos: np.ndarray) -> np.ndarray:
         if area is None:
             lo, hi = pos.min(axis=0), pos.max(axis=0)
-            grow = np.maximum(0.05 * (hi - lo), 1.0)
-            return np.concatenate([lo - grow, hi + grow])
+            with np.errstate(over="ignore", invalid="ignore"):  # nodes near +-1e308: refused below, not warned of
+                grow = np.maximum(0.05 * (hi - lo), 1.0)
+                box = np.concatenate([lo - grow, hi + grow])
+            if not np.all(np.isfinite(box)):
+                raise InvalidSceneError("area", "the default, the nodes' bounding box grown by 5%, is past the "
+                                                f"floats (nodes from {lo.tolist()} to {hi.tolist()} m): give an area")
+            return box
         arr = as_floats(area, "area")
         if arr.shape != (4,):
             raise InvalidSceneError("area", f"must be (xmin, ymin, xmax, ymax), got shape {arr.shape}")
