@@ -71,6 +71,27 @@ def test_malformed_file_names_the_field(tmp_path, edit, where):
     assert "bad.json" in str(exc.value)
 
 
+def test_a_dict_built_in_code_with_numpy_numbers_or_values_json_has_not():
+    """The error's own message was made with json.dumps, which raised Python's TypeError for a numpy number, a set
+    or bytes; numpy numbers are now read as the numbers they are, the others named with their type."""
+    d = good()
+    d.update(dt=np.float32(0.125), version=np.int64(1))
+    d["objects"][0].update(radius=np.int32(1))
+    sc = scenario_from_dict(d)
+    assert sc.dt == 0.125 and sc.objects[0].radius == 1.0
+    for edit, where in (
+            (lambda d: d.update(dt={1, 2}), r"dt: must be a finite number, got \{1, 2\}, of type set"),
+            (lambda d: d.update(dt=b"x"), r"dt: must be a finite number, got b'x', of type bytes"),
+            (lambda d: d.update(dt=np.bool_(True)), r"dt: must be a finite number, got .*True, of type bool"),
+            (lambda d: d["objects"][0].update(id=np.int64(5)), r"objects\[0\]\.id: must be a string, got 5, of type "
+                                                                r"int64"),
+            (lambda d: d.update(version=np.int64(2)), r"version: version 2, of type int64 is not supported")):
+        d = good()
+        edit(d)
+        with pytest.raises(ScenarioFormatError, match=where):
+            scenario_from_dict(d)
+
+
 def test_sample_times_at_the_ends_of_the_floats_are_read_without_a_warning(tmp_path):
     import warnings
 

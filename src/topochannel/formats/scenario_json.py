@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import reprlib
 from pathlib import Path
 
 import numpy as np
@@ -32,13 +33,22 @@ class ScenarioFormatError(TopochannelError, ValueError):
         super().__init__(f"{prefix}{path}: {message}")
 
 
+def _shown(v) -> str:
+    """``v`` as JSON for a message, or its type and repr where it is no JSON value (a numpy number, a set)."""
+    try:
+        return json.dumps(v)
+    except (TypeError, ValueError, RecursionError):
+        return f"{reprlib.repr(v)}, of type {type(v).__name__}"
+
+
 def _num(v, path: str, positive: bool = False, non_negative: bool = False) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise ScenarioFormatError(path, f"must be a finite number, got {json.dumps(v)}")
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+        raise ScenarioFormatError(path, f"must be a finite number, got {_shown(v)}")
     try:
         f = float(v)
     except OverflowError:
-        raise ScenarioFormatError(path, f"must be a finite number, got an integer of {v.bit_length()} bits") from None
+        raise ScenarioFormatError(path, f"must be a finite number, got an integer of {int(v).bit_length()} bits") \
+            from None
     if not math.isfinite(f):
         raise ScenarioFormatError(path, f"must be a finite number, got {v}")
     if positive and f <= 0:
@@ -112,7 +122,7 @@ class _TwiceError(ValueError):
 
 def _str(v, path: str) -> str:
     if not isinstance(v, str):
-        raise ScenarioFormatError(path, f"must be a string, got {json.dumps(v)}")
+        raise ScenarioFormatError(path, f"must be a string, got {_shown(v)}")
     return v
 
 
@@ -150,10 +160,10 @@ def _from_dict(d) -> Scenario:
     _known(d, "", "")
     fmt = _get(d, "format", "")
     if fmt != FORMAT:
-        raise ScenarioFormatError("format", f"must be {FORMAT!r}, got {json.dumps(fmt)}")
+        raise ScenarioFormatError("format", f"must be {FORMAT!r}, got {_shown(fmt)}")
     version = _get(d, "version", "")
-    if type(version) is not int or version != VERSION:
-        raise ScenarioFormatError("version", f"version {json.dumps(version)} is not supported (this reads {VERSION})")
+    if isinstance(version, (bool, np.bool_)) or not isinstance(version, (int, np.integer)) or version != VERSION:
+        raise ScenarioFormatError("version", f"version {_shown(version)} is not supported (this reads {VERSION})")
     name = _str(_get(d, "name", ""), "name")
     dt = _num(_get(d, "dt", ""), "dt", positive=True)
     limit = _num(_get(d, "time_limit", ""), "time_limit", positive=True)
@@ -312,7 +322,7 @@ def load_scenario(path: str | Path) -> Scenario:
         # as the float it rounds to (inf past 1e308), refused by field as well
         d = json.loads(text, parse_constant=lambda c: c, parse_int=_json_int, object_pairs_hook=_no_twice)
     except _TwiceError as exc:
-        raise ScenarioFormatError("$", f"key {json.dumps(exc.args[0])} appears twice in one object (JSON would keep "
+        raise ScenarioFormatError("$", f"key {_shown(exc.args[0])} appears twice in one object (JSON would keep "
                                        "the last)", str(path)) from None
     except json.JSONDecodeError as exc:
         raise ScenarioFormatError("$", f"not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})",
