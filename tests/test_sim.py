@@ -17,6 +17,7 @@ from topochannel.sim.metrics import (
     mean_time_to_complete,
     planning_success_rate,
 )
+from topochannel.sim.simulator import RecordError
 from topochannel.synthetic import synthetic_scenario
 
 ROAD = [np.array([[-2.0, 0], [32, 0], [32, 7], [-2, 7], [-2, 0]])]
@@ -157,7 +158,6 @@ def test_metrics_on_hand_made_logs():
 
 def test_metrics_read_a_generator_once_and_refuse_what_is_no_run_log():
     """A generator was used up by summarize's first pass over the methods: it reported 0 runs, every metric NaN."""
-    from topochannel.sim.simulator import RecordError
 
     logs = [hand_log("a", "m", 10.0, [True, False]), hand_log("b", "m", None, [True]),
             hand_log("a", "other", 5.0, [True])]
@@ -217,6 +217,17 @@ def test_a_record_no_run_makes_is_refused_with_the_librarys_error():
         RunLog.from_record(json.loads(json.dumps({**rec, "method": "dijkstra"})))
     with pytest.raises(TopochannelError, match="1 cycles, but gap of another length"):
         RunLog.from_record({**rec, "gap": [1.0]})
+    # each was Python's KeyError, TypeError or ValueError, or (the last two) taken
+    rest = {k: v for k, v in rec.items() if k != "method"}
+    for bad, words in ((rest, "needs the field 'method'"), ([rec], "must be a dict, got list"),
+                       ({**rec, "latency": ["abc"]}, "do not read as their types"),
+                       ({**rec, "times": None}, "times must be lists of numbers"),
+                       ({**rec, "ego": [0.0, 0.0, 1.0]}, "do not read as their types"),
+                       ({**rec, "cycle_status": ["sucess"]}, "cycle status 'sucess' is none a plan has"),
+                       ({**rec, "dt": -0.1}, "dt=-0.1 must be > 0 s")):
+        with pytest.raises(RecordError, match=words):
+            RunLog.from_record(bad)
+    assert RunLog.from_record({**rec, "cycle_status": ["error"]}).cycle_status == ["error"]
 
 
 def test_simulate_refuses_a_bad_method_or_configuration_before_its_loop():

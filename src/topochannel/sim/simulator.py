@@ -22,7 +22,7 @@ from enum import Enum
 
 import numpy as np
 
-from ..channel import polyline_point
+from ..channel import PlanStatus, polyline_point
 from ..config import METHODS, PlannerConfig, configuration, is_finite_number
 from ..errors import InvalidConfigError, TopochannelError, check_option
 from ..geometry import polyline_length
@@ -54,6 +54,9 @@ class CycleStatus(str, Enum):
 
     ERROR = "error"
     """The planner raised one of the library's errors for this cycle's scene; the ego stood still."""
+
+
+_CYCLE_STATUSES = {v.value for v in PlanStatus} | {v.value for v in CycleStatus}
 
 
 @configuration
@@ -195,14 +198,43 @@ class RunLog:
         Raises
         ------
         RecordError
-            For a record that no run makes: an unknown method or status, or arrays of lengths that do not go
-            together (a sample per cycle and one more for the start: times, ego, gap).
-        KeyError
-            For a field the record does not have.
-        ValueError, TypeError
-            For a value that does not read as its field's type (numbers, an (N, 2) array of positions).
+            For a record that no run makes: not a dict, a field missing, a value that does not read as its
+            field's type (numbers, an (N, 2) array of positions), an unknown method, status or cycle status, a
+            time step that is not > 0, or arrays of lengths that do not go together (a sample per cycle and one
+            more for the start: times, ego, gap).
         """
-        log = cls(
+        if not isinstance(d, dict):
+            raise RecordError(f"a run record must be a dict, got {type(d).__name__}")
+        try:
+            log = cls._read(d)
+        except KeyError as exc:
+            raise RecordError(f"a run record needs the field {exc.args[0]!r}") from None
+        except (TypeError, ValueError, OverflowError) as exc:
+            raise RecordError(f"a run record's fields do not read as their types ({exc})") from None
+        flat = [k for k in ("times", "cycle_ok", "latency", "segments", "plan_length", "gap")
+                if getattr(log, k).ndim != 1]
+        if flat:
+            raise RecordError(f"a run record's {', '.join(flat)} must be lists of numbers")
+        if log.method not in METHODS or log.status not in [v.value for v in RunStatus]:
+            raise RecordError(f"method {log.method!r} and status {log.status!r} must be among {METHODS} and "
+                              f"{[v.value for v in RunStatus]}")
+        unknown = sorted({str(c) for c in log.cycle_status} - _CYCLE_STATUSES)
+        if unknown:
+            raise RecordError(f"cycle status {unknown[0]!r} is none a plan has; valid: {sorted(_CYCLE_STATUSES)}")
+        if not log.dt > 0:
+            raise RecordError(f"dt={log.dt} must be > 0 s")
+        cycles = len(log.cycle_status)
+        lengths = {"times": len(log.times), "ego": len(log.ego), "gap": len(log.gap),
+                   "cycle_ok": len(log.cycle_ok) + 1, "latency": len(log.latency) + 1,
+                   "segments": len(log.segments) + 1, "plan_length": len(log.plan_length) + 1}
+        wrong = [k for k, n in lengths.items() if n != cycles + 1]
+        if wrong:
+            raise RecordError(f"{cycles} cycles, but {', '.join(wrong)} of another length")
+        return log
+
+    @classmethod
+    def _read(cls, d: dict) -> RunLog:
+        return cls(
             scenario=d["scenario"], method=d["method"], status=d["status"],
             time_to_complete=float(d["time_to_complete"]), dt=float(d["dt"]),
             times=np.asarray(d["times"], dtype=float), ego=np.asarray(d["ego"], dtype=float).reshape(-1, 2),
@@ -213,17 +245,6 @@ class RunLog:
             gap=np.asarray([float(v) for v in d["gap"]], dtype=float),
             collided=list(d["collided"]), errors=list(d["errors"]),
         )
-        if log.method not in METHODS or log.status not in [v.value for v in RunStatus]:
-            raise RecordError(f"method {log.method!r} and status {log.status!r} must be among {METHODS} and "
-                              f"{[v.value for v in RunStatus]}")
-        cycles = len(log.cycle_status)
-        lengths = {"times": len(log.times), "ego": len(log.ego), "gap": len(log.gap),
-                   "cycle_ok": len(log.cycle_ok) + 1, "latency": len(log.latency) + 1,
-                   "segments": len(log.segments) + 1, "plan_length": len(log.plan_length) + 1}
-        wrong = [k for k, n in lengths.items() if n != cycles + 1]
-        if wrong:
-            raise RecordError(f"{cycles} cycles, but {', '.join(wrong)} of another length")
-        return log
 
 
 def _float_out(v: float):
