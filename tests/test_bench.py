@@ -226,6 +226,28 @@ def test_a_scheduler_address_that_is_none_is_refused_by_name(tmp_path, scenarios
         run_benchmark(scenarios, ["astar"], out=tmp_path, scheduler="bogus", progress=False, chart=False)
 
 
+@pytest.mark.parametrize("over, words", [
+    ({"config": {}}, "config must be a PlannerConfig, got dict"),  # each was Python's error, the folder made
+    ({"sim": {}}, "sim must be a SimConfig, got dict"),
+    ({"scenarios": "x.json"}, "a sequence of Scenario objects or paths, got one str"),  # read as 'x', '.', ...
+    ({"scenarios": [5]}, "Scenario objects or paths, got int"),
+    ({"paper": {"astar": 5}}, r"paper\['astar'\] must be a dict of metric names to numbers, got 5"),  # after the runs
+    ({"paper": [1]}, "paper must be a dict of methods' figures, got list"),
+    ({"paper_name": 5}, "paper_name must be a str, got int"),
+    ({"jobs": "abc"}, "jobs='abc' must be a whole number >= 1"),
+    ({"jobs": 1.7}, "jobs=1.7 must be a whole number >= 1"),  # was truncated to 1
+    ({"jobs": 0}, "jobs=0 must be a whole number >= 1"),
+])
+def test_arguments_of_other_types_are_refused_before_anything_is_written(tmp_path, scenarios, over, words):
+    args = {"scenarios": scenarios[:1], "methods": ["astar"], "out": tmp_path / "o", "progress": False,
+            "chart": False, **over}
+    with pytest.raises(InvalidConfigError, match=words):
+        run_benchmark(**args)
+    assert not (tmp_path / "o").exists()
+    with pytest.raises(InvalidConfigError, match="got one Scenario"):
+        run_benchmark(scenarios[0], ["astar"], out=tmp_path / "o", progress=False, chart=False)
+
+
 @pytest.mark.parametrize("address", ["tcp://127.0.0.1:99999", "tcp://127.0.0.1:0", "127.0.0.1:70000/"])
 def test_a_scheduler_port_out_of_range_is_refused_before_connecting(tmp_path, scenarios, address):
     """dask tried such an address until its 30 s timeout; the port is refused first, and nothing is written."""

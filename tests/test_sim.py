@@ -236,7 +236,8 @@ def test_simulate_refuses_a_bad_method_or_configuration_before_its_loop():
     for kwargs, what in (({"method": "foo"}, "method='foo' is not valid"),
                          ({"method": np.array(["astar", "x"])}, "is not valid; choose one of"),
                          ({"config": {"alpha": 1}}, "config must be a PlannerConfig, got dict"),
-                         ({"sim": {}}, "sim must be a SimConfig, got dict")):
+                         ({"sim": {}}, "sim must be a SimConfig, got dict"),
+                         ({"observer": 5}, "observer must be callable, got int")):  # was TypeError, after a cycle
         with pytest.raises(InvalidConfigError, match=re.escape(what)):
             simulate(sc, **{"method": "astar", **kwargs})
     with pytest.raises(InvalidConfigError, match=r"unknown SimConfig field\(s\) \['foo'\]; valid: \['goal_tol"):

@@ -23,7 +23,7 @@ import re
 import signal
 import threading
 import time
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass
@@ -32,12 +32,12 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from ..config import METHODS, PlannerConfig, check_methods
+from ..config import METHODS, PlannerConfig, check_methods, is_finite_number
 from ..errors import InvalidConfigError, TopochannelError, check_option
 from ..formats import load_scenario, scenario_to_dict
 from ..scenario import Scenario
 from ..sim import RunLog, SimConfig, simulate, summarize
-from ..sim.simulator import RecordError
+from ..sim.simulator import RecordError, loop_configs
 from ..synthetic import synthetic_scenario
 from .report import CSV_FIELDS, csv_row, json_safe, markdown_table
 
@@ -314,19 +314,26 @@ def run_benchmark(scenarios: Sequence, methods: Sequence[str] = METHODS, config:
         before it are kept in ``runs.jsonl``).
     """
     t_start = time.perf_counter()
-    cfg = PlannerConfig() if config is None else config
-    sim = SimConfig() if sim is None else sim
+    cfg, sim = loop_configs(config, sim)
     methods = list(check_methods(methods))
-    items = [s if isinstance(s, Scenario) else load_scenario(s) for s in scenarios]
+    if isinstance(scenarios, (Scenario, str, bytes, os.PathLike)) or not isinstance(scenarios, Iterable):
+        raise InvalidConfigError(f"scenarios must be a sequence of Scenario objects or paths, got one "
+                                 f"{type(scenarios).__name__}")
+    items = []
+    for s in scenarios:
+        if not isinstance(s, (Scenario, str, os.PathLike)):
+            raise InvalidConfigError(f"scenarios must be Scenario objects or paths, got {type(s).__name__}")
+        items.append(s if isinstance(s, Scenario) else load_scenario(s))
     if not items:
         raise InvalidConfigError("scenarios: give at least one")
+    _check_paper(paper, paper_name)
     names = [s.name for s in items]
     if len(set(names)) != len(names):
         dup = next(n for n in names if names.count(n) > 1)
         raise InvalidConfigError(f"scenarios: the name {dup!r} is used twice; runs are keyed by scenario name")
+    if jobs is not None and not (is_finite_number(jobs) and int(jobs) == jobs and jobs >= 1):
+        raise InvalidConfigError(f"jobs={jobs!r} must be a whole number >= 1")
     jobs = os.cpu_count() or 1 if jobs is None else int(jobs)
-    if jobs < 1:
-        raise InvalidConfigError(f"jobs={jobs} must be >= 1")
     port = None if scheduler is None else re.search(r":(\d+)/?$", str(scheduler))
     if port is not None and not 0 < int(port.group(1)) < 65536:  # dask tried it for its 30 s timeout
         raise InvalidConfigError(f"scheduler {scheduler!r}: port {int(port.group(1))} is not in 1-65535")
@@ -382,6 +389,22 @@ def run_benchmark(scenarios: Sequence, methods: Sequence[str] = METHODS, config:
                             {"ran": ran, "resumed": resumed, "wall_time_s": wall, "jobs": jobs,
                              "scheduler": scheduler})
     return BenchResult(logs, summary, out, ran, resumed, wall)
+
+
+def _check_paper(paper, name) -> None:
+    """Refuse reference figures that are not ``{method: {metric: number}}``, or a label that is no str, before
+    any run (they are read when the outputs are written, after every run)."""
+    if not isinstance(name, str):
+        raise InvalidConfigError(f"paper_name must be a str, got {type(name).__name__}")
+    if paper is None:
+        return
+    if not isinstance(paper, dict):
+        raise InvalidConfigError(f"paper must be a dict of methods' figures, got {type(paper).__name__}")
+    for method, figures in paper.items():
+        if not isinstance(figures, dict) or not all(isinstance(k, str) and is_finite_number(v)
+                                                    for k, v in figures.items()):
+            raise InvalidConfigError(f"paper[{method!r}] must be a dict of metric names to numbers, got "
+                                     f"{figures!r}")
 
 
 def _run_dask(address: str, todo: list, cfg: PlannerConfig, sim: SimConfig, keep) -> None:

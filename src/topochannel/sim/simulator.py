@@ -295,6 +295,32 @@ def footprint_gaps(scenario: Scenario, t: float, point: np.ndarray, radius: floa
     return gap
 
 
+def loop_configs(config: PlannerConfig | None, sim: SimConfig | None) -> tuple[PlannerConfig, SimConfig]:
+    """The planner's and the loop's configurations, their defaults for None, checked for their types.
+
+    Parameters
+    ----------
+    config : PlannerConfig or None
+    sim : SimConfig or None
+
+    Returns
+    -------
+    (PlannerConfig, SimConfig)
+
+    Raises
+    ------
+    InvalidConfigError
+        For either of another type (a dict of fields, say), naming it.
+    """
+    cfg = PlannerConfig() if config is None else config
+    sim = SimConfig() if sim is None else sim
+    if not isinstance(cfg, PlannerConfig):
+        raise InvalidConfigError(f"config must be a PlannerConfig, got {type(cfg).__name__}")
+    if not isinstance(sim, SimConfig):
+        raise InvalidConfigError(f"sim must be a SimConfig, got {type(sim).__name__}")
+    return cfg, sim
+
+
 def simulate(scenario: Scenario, method: str = "channel-sequence", config: PlannerConfig | None = None,
              sim: SimConfig | None = None, observer: Callable[[int, float, np.ndarray, Plan | None], None] | None = None
              ) -> RunLog:
@@ -320,19 +346,17 @@ def simulate(scenario: Scenario, method: str = "channel-sequence", config: Plann
     ------
     InvalidConfigError
         Before the first cycle: a scenario that is not a Scenario, a method that is not one of
-        :data:`topochannel.config.METHODS`, or configurations of the wrong types. A library error that a cycle's
-        planner raises later is recorded in the log (status ``error``), not raised.
+        :data:`topochannel.config.METHODS`, configurations of the wrong types, or an observer that is not
+        callable. A library error that a cycle's planner raises later is recorded in the log (status ``error``),
+        not raised.
     """
-    cfg = PlannerConfig() if config is None else config
-    sim = SimConfig() if sim is None else sim
     if not isinstance(scenario, Scenario):
         raise InvalidConfigError(f"scenario must be a Scenario, got {type(scenario).__name__}")
     # Checked here, not in each cycle's plan: a bad one there would be every cycle's error, and the run a timeout.
     check_option("method", method, METHODS)
-    if not isinstance(cfg, PlannerConfig):
-        raise InvalidConfigError(f"config must be a PlannerConfig, got {type(cfg).__name__}")
-    if not isinstance(sim, SimConfig):
-        raise InvalidConfigError(f"sim must be a SimConfig, got {type(sim).__name__}")
+    cfg, sim = loop_configs(config, sim)
+    if observer is not None and not callable(observer):
+        raise InvalidConfigError(f"observer must be callable, got {type(observer).__name__}")
     dt = float(scenario.dt)
     n_cycles = int(math.floor(scenario.time_limit / dt + 1e-9)) if sim.max_cycles is None else int(sim.max_cycles)
     step = scenario.speed * dt
