@@ -314,6 +314,17 @@ def test_absurdly_long_boundary_is_refused_before_placing_nodes(monkeypatch):
     assert MAX_BOUNDARY_NODES == 1_000_000 and not placed
 
 
+def test_the_boundary_node_bound_counts_each_lines_first_node():
+    """The count left out each line's first node: 1 000 001 nodes were placed under a bound of 1 000 000."""
+    pos, walls = boundary_nodes([np.array([[0.0, 0.0], [999_999.0, 0.0]])], 1.0)
+    assert len(pos) == MAX_BOUNDARY_NODES and len(walls) == MAX_BOUNDARY_NODES - 1
+    with pytest.raises(tc.InvalidSceneError, match=r"needs 1000001 boundary nodes at 1 m spacing, more than the "
+                                                   r"1000000 allowed"):
+        boundary_nodes([np.array([[0.0, 0.0], [1_000_000.0, 0.0]])], 1.0)
+    with pytest.raises(tc.InvalidSceneError, match=r"needs 1000001 boundary nodes at 1e\+302 m"):
+        boundary_nodes([np.array([[0.0, 0.0], [1e308, 0.0]])], 1e302)
+
+
 # --- scenario files ---------------------------------------------------------------------------------------------
 
 def _base():

@@ -111,9 +111,10 @@ def boundary_nodes(lines: Sequence, spacing: float, closed: bool | Sequence[bool
             raise InvalidSceneError(f"lines[{li}]", "needs at least 2 distinct points")
         with np.errstate(over="ignore"):  # a piece past the floats (from -1e308 to 1e308) or a spacing of 5e-324
             lengths = np.hypot(*np.diff(pts, axis=0).T)
-            total = len(points) + np.ceil(lengths / spacing - 1e-9).sum()
+            total = len(points) + 1 + np.maximum(np.ceil(lengths / spacing - 1e-9), 1).sum()  # with the first
         if not total <= MAX_BOUNDARY_NODES:
-            raise InvalidSceneError(f"lines[{li}]", f"needs {total:.3g} boundary nodes at {spacing:.3g} m spacing, "
+            shown = f"{int(total)}" if total < 1e7 else f"{total:.3g}"  # exact near the bound
+            raise InvalidSceneError(f"lines[{li}]", f"needs {shown} boundary nodes at {spacing:.3g} m spacing, "
                                                     f"more than the {MAX_BOUNDARY_NODES} allowed")
         prev = node(pts[0])
         for a, b in zip(pts[:-1], pts[1:]):
