@@ -277,6 +277,15 @@ def test_bad_config_values(kwargs, word):
         tc.PlannerConfig(**kwargs)
 
 
+def test_max_due_takes_a_count_of_nodes():
+    """``max_due("a")`` was Python's TypeError, and ``max_due(-5)`` a bound of -2 certificates."""
+    cfg = tc.PlannerConfig(mesh_updates="auto")
+    assert cfg.max_due(1000) == int(cfg.max_due(1000)) and cfg.max_due(np.int64(0)) == 0
+    for bad in ("a", -5, 2.5, True, math.nan):
+        with pytest.raises(tc.InvalidConfigError, match=r"n_nodes=.* must be a whole number >= 0"):
+            cfg.max_due(bad)
+
+
 def test_numpy_numbers_are_config_values_and_become_python_numbers():
     cfg = tc.PlannerConfig(max_segments=np.int64(4), padding=np.float32(0.5), hops=2.0, horizon=20)
     assert (cfg.max_segments, cfg.padding, cfg.hops, cfg.horizon) == (4, 0.5, 2, 20.0)

@@ -271,7 +271,14 @@ class PlannerConfig:
         int or None
             ``int(AUTO_REBUILD_DUE[mesh_backend] * n_nodes)``, rounded down; None where :attr:`mesh_updates` is not
             ``"auto"``.
+
+        Raises
+        ------
+        InvalidConfigError
+            For ``n_nodes`` that is not a whole number >= 0.
         """
+        if not (is_finite_number(n_nodes) and int(n_nodes) == n_nodes and n_nodes >= 0):
+            raise InvalidConfigError(f"n_nodes={n_nodes!r} must be a whole number >= 0")
         if self.mesh_updates != "auto":
             return None
         return int(AUTO_REBUILD_DUE[self.mesh_backend] * n_nodes)
