@@ -83,6 +83,21 @@ def test_object_states_by_hand_and_a_bad_time():
     assert [a.shape for a in empty.object_states(1.0)] == [(0, 2), (0, 2), (0,)]
 
 
+def test_a_tracks_state_takes_a_finite_time_and_a_disc_has_no_box_footprint():
+    """``state(nan)`` gave NaN positions and ``state("x")`` numpy's UFuncTypeError; a disc's footprint was Python's
+    TypeError (its length is None)."""
+    from topochannel.errors import QueryError
+
+    walker = Track("w", "dynamic", 0.3, [0.0, 2.0], [[0.0, 0.0], [4.0, 0.0]])
+    for bad, words in ((math.nan, "time: must be finite, got nan"), (math.inf, "must be finite"),
+                       ("x", "time: must be a real number, got 'x'"), (None, "must be a real number")):
+        with pytest.raises(InvalidSceneError, match=words):
+            walker.state(bad)
+    assert walker.state(np.float32(1.0))[0].tolist() == [2.0, 0.0]
+    with pytest.raises(QueryError, match="object 'w' is a disc of radius 0.3 m: it has no box footprint"):
+        walker.footprint(np.zeros(2), 0.0)
+
+
 def test_scene_at_places_each_objects_nodes_in_its_rows():
     # A box between two discs: its nodes sit between theirs, and the second disc's row comes after them.
     first = Track("a", "dynamic", 0.3, [0.0, 1.0], [[2.0, 1.0], [3.0, 1.0]])

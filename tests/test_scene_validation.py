@@ -277,6 +277,17 @@ def test_bad_config_values(kwargs, word):
         tc.PlannerConfig(**kwargs)
 
 
+def test_contains_takes_two_real_numbers():
+    """Each was Python's ValueError or TypeError (numpy's UFuncTypeError for text); a complex point was compared by
+    its real part."""
+    scene = _scene(area=[0, 0, 2, 2])
+    assert scene.contains([1, 1]) and scene.contains(np.array([2.0, 0.0])) and not scene.contains([3, 1])
+    assert not scene.contains([math.nan, 1.0])  # a NaN coordinate lies in no area
+    for bad in ([1, 2, 3], "ab", None, ["1", "1"], [1 + 2j, 0.0], 5):
+        with pytest.raises(tc.InvalidSceneError, match="point: must be two real numbers"):
+            scene.contains(bad)
+
+
 def test_max_due_takes_a_count_of_nodes():
     """``max_due("a")`` was Python's TypeError, and ``max_due(-5)`` a bound of -2 certificates."""
     cfg = tc.PlannerConfig(mesh_updates="auto")

@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike
 
 from .boundary import MAX_BOUNDARY_NODES, boundary_nodes, boundary_spacing
 from .config import is_finite_number
-from .errors import InvalidSceneError
+from .errors import InvalidSceneError, QueryError
 from .scene import DYNAMIC, STATIC, VIRTUAL, Ego, Scene, as_floats, as_point, as_positive, read_only_state
 
 __all__ = ["Track", "Scenario", "SceneView", "FOOTPRINT_NODE_RADIUS"]
@@ -166,7 +166,8 @@ class Track:
         Parameters
         ----------
         t : float, s
-            Not checked: a time past the floats' range gives infinite or NaN values.
+            A finite real number, read as :meth:`present` reads it; a time far past the samples can still give
+            positions past the floats' range (infinite), which the scene then refuses.
 
         Returns
         -------
@@ -174,7 +175,13 @@ class Track:
             A new array.
         velocity : (2,) ndarray of float64, m/s
         yaw : float, rad
+
+        Raises
+        ------
+        InvalidSceneError
+            For a time that is not a finite real number (a NaN time gave NaN positions).
         """
+        t = _time(t)
         ts, xy = self.t, self.xy
         if len(ts) == 1 or self.kind == "static":
             return xy[0].copy(), np.zeros(2), float(self.yaw[0]) if self.yaw is not None else 0.0
@@ -207,7 +214,14 @@ class Track:
         -------
         (4, 2) ndarray of float64, m
             Front left, rear left, rear right, front right.
+
+        Raises
+        ------
+        QueryError
+            For a disc (it has no corners; was Python's TypeError).
         """
+        if not self.is_box:
+            raise QueryError(f"object {self.id!r} is a disc of radius {self.radius} m: it has no box footprint")
         c, s = np.cos(yaw), np.sin(yaw)
         hl, hw = self.length / 2, self.width / 2
         local = np.array([[hl, hw], [-hl, hw], [-hl, -hw], [hl, -hw]])

@@ -511,15 +511,25 @@ class Scene:
         Parameters
         ----------
         point : (2,) array_like, m
-            Not checked: a NaN coordinate lies in no area.
+            A NaN coordinate lies in no area.
 
         Returns
         -------
         bool
+
+        Raises
+        ------
+        InvalidSceneError
+            For a point that is not two real numbers (was Python's ValueError or TypeError).
         """
-        x, y = point
-        a = self.area
-        return bool(a[0] <= x <= a[2] and a[1] <= y <= a[3])
+        try:
+            x, y = point
+            if any(isinstance(v, (str, bytes, complex, np.complexfloating)) for v in (x, y)):
+                raise TypeError
+            a = self.area
+            return bool(a[0] <= x <= a[2] and a[1] <= y <= a[3])
+        except (TypeError, ValueError):
+            raise InvalidSceneError("point", f"must be two real numbers, got {point!r}") from None
 
     def check_point(self, point: ArrayLike, field: str) -> np.ndarray:
         """Validate a start or goal point (2,), m: finite and inside the working area; returned as floats.
