@@ -6,7 +6,7 @@ import re
 import numpy as np
 import pytest
 
-from topochannel import InvalidConfigError, TopochannelError
+from topochannel import InvalidConfigError, InvalidSceneError, TopochannelError
 from topochannel.channel import polyline_point
 from topochannel.scenario import Scenario, Track
 from topochannel.sim import RunLog, SimConfig, footprint_gaps, simulate, summarize
@@ -52,6 +52,13 @@ def test_footprint_gaps_disc_and_rotated_box():
     assert g[1] == pytest.approx(1.5 - 1.0)  # above the box's short side (y = 2)
     g = footprint_gaps(s, 0.0, np.array([0.5, 0.0]), 1.0)
     assert g[1] == pytest.approx(-0.5 - 1.0)  # centre inside the box, 0.5 m from its long side
+    # a point of three coordinates was numpy's broadcast error, a radius of text its UFuncTypeError, a negative
+    # radius was taken (the disc's gaps grown by it)
+    for point, radius, words in (([1.0, 2.0, 3.0], 1.0, "point: must be a point"), ([1.0, 2.0], "1", "radius: must"),
+                                 ([1.0, 2.0], -1.0, "radius: must be >= 0, got -1.0"),
+                                 ([np.nan, 2.0], 1.0, "point: must be finite")):
+        with pytest.raises(InvalidSceneError, match=words):
+            footprint_gaps(s, 0.0, point, radius)
 
 
 def test_empty_road_reaches_goal_at_the_known_time():

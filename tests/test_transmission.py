@@ -235,6 +235,11 @@ def test_bad_edges_or_receive_mask_are_refused():
         transmit(PTS, vel, np.array([[0.0, 1.0]]), 1.0, 1.0)
     with pytest.raises(ValueError, match="can_receive"):
         transmit(PTS, vel, EDGES, 1.0, 1.0, can_receive=np.ones(3, dtype=bool))
+    # a negative alpha passed on reversed velocities (the share alpha / (|p| + alpha) < 0), a NaN one nothing
+    for alpha, beta, hops in ((-0.3, 1.0, 1), (math.nan, 1.0, 1), (1.0, -1.0, 1), (1.0, math.inf, 1), (1.0, 1.0, 1.5),
+                              (1.0, 1.0, "1")):
+        with pytest.raises(ValueError, match="alpha and beta must be finite numbers >= 0|hops must be a whole"):
+            transmit(PTS, vel, EDGES, alpha, beta, hops=hops)
 
 
 @pytest.mark.parametrize("beta", [1.0, 2.0, 0.5, 0.0, -1.0])

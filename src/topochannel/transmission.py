@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._jit import jit
+from .config import is_finite_number
 
 __all__ = ["Transmission", "transmit", "transmit_mesh", "projected_velocities"]
 
@@ -103,7 +104,8 @@ def transmit(points: np.ndarray, velocities: np.ndarray, edges: np.ndarray, alph
     ------
     ValueError
         Where ``points`` and ``velocities`` are not (M, 2) alike and finite, ``edges`` is not an (E, 2) int
-        array of node ids, or ``can_receive`` is not (M,) (checked only where there are edges and ``hops`` >= 1).
+        array of node ids, ``alpha`` or ``beta`` is not a finite number >= 0, ``hops`` is not a whole number, or
+        ``can_receive`` is not (M,) (checked only where there are edges and ``hops`` >= 1).
     """
     pts, vel = _checked_motion(points, velocities)
     m = len(pts)
@@ -182,6 +184,11 @@ def _rounds(pts, vel, graph, alpha, beta, hops, can_receive) -> Transmission:
     """The rounds of :func:`transmit` from checked points and velocities (:func:`_checked_motion`, which copies
     the velocities) along the checked edges of ``graph``: (edges (E, 2), empty rows) or (no edges, simplices,
     neighbours (T, 3)), all int64 (:func:`_edge_pairs`)."""
+    if not (is_finite_number(alpha) and alpha >= 0 and is_finite_number(beta) and beta >= 0):
+        raise ValueError(f"alpha and beta must be finite numbers >= 0, got {alpha!r} and {beta!r} (a negative alpha "
+                         "passed on reversed velocities)")
+    if not (is_finite_number(hops) and int(hops) == hops):
+        raise ValueError(f"hops must be a whole number, got {hops!r}")
     m = len(pts)
     source = np.arange(m)
     if max(len(graph[0]), len(graph[1])) == 0 or hops <= 0:

@@ -28,6 +28,7 @@ from ..errors import InvalidConfigError, TopochannelError, check_option
 from ..geometry import polyline_length
 from ..planner import Plan, plan
 from ..scenario import MAX_STEPS, Scenario
+from ..scene import as_point, as_positive
 
 GOAL_SLACK = 1e-6
 """m: a goal tolerance is met to within this, for the ego's position is a sum of steps, rounded at each (28 m in
@@ -274,13 +275,15 @@ def footprint_gaps(scenario: Scenario, t: float, point: np.ndarray, radius: floa
     Raises
     ------
     InvalidSceneError
-        For a time that is not a finite real number, where the scenario has objects
-        (:meth:`Scenario.object_states`).
+        For a point that is not two finite numbers or a radius that is not a finite number >= 0, naming it; for a
+        time that is not a finite real number, where the scenario has objects (:meth:`Scenario.object_states`).
     """
+    point = as_point(point, "point")
+    radius = as_positive(radius, "radius", strict=False)
     if not scenario.objects:
         return np.empty(0)
     pos, _, yaw = scenario.object_states(t)
-    d = np.asarray(point, dtype=float) - pos
+    d = point - pos
     radii, half = scenario.object_shapes
     box = ~np.isnan(half[:, 0])
     gap = np.hypot(d[:, 0], d[:, 1]) - radii - radius
