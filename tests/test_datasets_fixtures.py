@@ -126,6 +126,8 @@ def test_ethucy_pedestrians_are_in_the_scene_while_recorded(tmp_path):
     c = node_counts(task, 10.0)
     assert (c["objects"], c["present"], c["object_nodes"], c["dynamic"]) == (2, 1, 1, 1)
     assert node_counts(task, 25.0)["present"] == 2
+    with pytest.raises(DatasetError, match="scenario must be a topochannel Scenario, got int"):  # AttributeError
+        node_counts(5)
     always = load_dataset("ethucy", tmp_path, tasks=1, time_factor=20.0, recorded_only=False)[0]
     assert always.present(10.0).all() and always.present(45.0).all()
     # Extrapolated back 10 s at its first 1 m/s westward.

@@ -416,3 +416,17 @@ def test_the_benchmark_chart_leaves_the_process_matplotlib_backend_alone(tmp_pat
     assert out.stdout.split() == ["svg", "0"]
     with Image.open(tmp_path / "c.png") as im:
         assert im.size == (1760, 396)  # 16 x 3.6 in at 110 dpi
+
+
+def test_arguments_of_other_types_are_a_plot_error(multi_segment, tmp_path):
+    """Each was Python's AttributeError or ValueError from inside matplotlib or the figure's code."""
+    scene, ego, goal, p = multi_segment
+    for call, words in ((lambda: plot_plan(p, scene, ego=5), "ego must be a topochannel Ego, got int"),
+                        (lambda: plot_plan(p, "x"), "scene must be a topochannel Scene, got str"),
+                        (lambda: plot_latency([1, 2]), "latencies must be a mapping of method names"),
+                        (lambda: save_figure(5, tmp_path / "x.png"), "fig must be a matplotlib Figure, got int"),
+                        (lambda: new_figure("ab"), r"size must be two whole numbers of pixels \(width, height\)"),
+                        (lambda: new_figure(dpi="x"), "dpi must be a number, got 'x'")):
+        with pytest.raises(PlotError, match=words):
+            call()
+    assert not (tmp_path / "x.png").exists()

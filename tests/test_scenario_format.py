@@ -71,6 +71,12 @@ def test_malformed_file_names_the_field(tmp_path, edit, where):
     assert "bad.json" in str(exc.value)
 
 
+def test_a_path_that_is_no_path_is_refused_by_name():
+    for bad in (None, 5, ["a.json"]):  # Python's TypeError from Path()
+        with pytest.raises(ScenarioFormatError, match="a scenario file's path must be a str or a path, got"):
+            load_scenario(bad)
+
+
 def test_a_dict_built_in_code_with_numpy_numbers_or_values_json_has_not():
     """The error's own message was made with json.dumps, which raised Python's TypeError for a numpy number, a set
     or bytes; numpy numbers are now read as the numbers they are, the others named with their type."""

@@ -69,7 +69,11 @@ def node_counts(scenario: Scenario, t: float = 0.0) -> dict:
     ------
     InvalidSceneError
         Where the scene at ``t`` has no node (no object present, no boundaries), as :meth:`Scenario.scene_at`.
+    DatasetError
+        For a ``scenario`` that is no Scenario.
     """
+    if not isinstance(scenario, Scenario):
+        raise DatasetError(f"scenario must be a topochannel Scenario, got {type(scenario).__name__}")
     view = scenario.scene_at(t)
     counts = np.bincount(view.scene.kind_codes, minlength=3)
     return {

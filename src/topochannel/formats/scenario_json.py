@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import reprlib
 from pathlib import Path
 
@@ -297,12 +298,15 @@ def load_scenario(path: str | Path) -> Scenario:
     ScenarioFormatError
         For invalid JSON or an invalid field (the message names the file and the JSON path); also for a file that
         is not UTF-8 text, a key given twice in one object, nesting too deep to read, a path that is not a regular
-        file (a pipe or a device, which could block or never end) or a file over :data:`MAX_BYTES`.
+        file (a pipe or a device, which could block or never end), a file over :data:`MAX_BYTES`, or a ``path``
+        that is not a str or a path (None, say).
     FileNotFoundError
         When the file does not exist.
     OSError
         When it cannot be read otherwise (a folder, no permission).
     """
+    if not isinstance(path, (str, os.PathLike)):
+        raise ScenarioFormatError("$", f"a scenario file's path must be a str or a path, got {type(path).__name__}")
     path = Path(path)
     if path.exists() and not path.is_dir():
         if not path.is_file():

@@ -11,6 +11,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ..config import is_finite_number
 from ..errors import TopochannelError
 
 if TYPE_CHECKING:
@@ -128,9 +129,14 @@ def new_figure(size_px: tuple[int, int] = (900, 500), dpi: float = 100.0) -> Fig
     Raises
     ------
     PlotError
-        For a size or a dpi out of range.
+        For a size or a dpi that is not numbers, or out of range.
     """
-    w, h = (int(v) for v in size_px)
+    try:
+        w, h = (int(v) for v in size_px)
+    except (TypeError, ValueError, OverflowError):
+        raise PlotError(f"size must be two whole numbers of pixels (width, height), got {size_px!r}") from None
+    if not is_finite_number(dpi):
+        raise PlotError(f"dpi must be a number, got {dpi!r}")
     if w < 16 or h < 16 or w > 10_000 or h > 10_000:
         raise PlotError(f"size must be between 16x16 and 10000x10000 pixels, got {w}x{h}")
     if not (MIN_DPI <= dpi <= MAX_DPI):
@@ -193,8 +199,10 @@ def save_figure(fig: Figure, path: str | os.PathLike) -> Path:
     Raises
     ------
     PlotError
-        For an unknown format or a path that cannot be written.
+        For a ``fig`` that is no Figure, an unknown format or a path that cannot be written.
     """
+    if not isinstance(fig, Figure):
+        raise PlotError(f"fig must be a matplotlib Figure, got {type(fig).__name__}")
     path = check_output(path, FIGURE_FORMATS)
     try:
         fig.savefig(path, dpi=fig.dpi)

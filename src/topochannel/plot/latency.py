@@ -42,9 +42,11 @@ def plot_latency(latencies: Mapping[str, np.ndarray], ax: Axes | None = None, *,
     Raises
     ------
     PlotError
-        For no methods, an empty series, or a latency that is not a number, negative or not finite (naming method
-        and cycle); for a new figure, a size or dpi out of range.
+        For ``latencies`` that is no mapping, no methods, an empty series, or a latency that is not a number,
+        negative or not finite (naming method and cycle); for a new figure, a size or dpi out of range.
     """
+    if not isinstance(latencies, Mapping):
+        raise PlotError(f"latencies must be a mapping of method names to latencies, got {type(latencies).__name__}")
     if not latencies:
         raise PlotError("latencies: give at least one method")
     series = {}

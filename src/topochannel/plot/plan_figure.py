@@ -256,13 +256,16 @@ def plot_plan(plan: Plan, scene: Scene | None = None, ax: Axes | None = None, *,
     Raises
     ------
     PlotError
-        For a ``plan`` that is not a :class:`~topochannel.Plan`, a ``scene`` whose node count is not the plan's, or
-        (for a new figure) a size or dpi out of range.
+        For a ``plan`` that is not a :class:`~topochannel.Plan`, a ``scene`` that is no Scene or whose node count is
+        not the plan's, an ``ego`` that is no Ego, or (for a new figure) a size or dpi out of range.
     MeshError
         As :func:`plan_mesh`, with ``show_mesh``.
     """
     if not isinstance(plan, Plan):
         raise PlotError(f"plan must be a topochannel Plan, got {type(plan).__name__}")
+    for name, value, kind in (("scene", scene, Scene), ("ego", ego, Ego)):
+        if value is not None and not isinstance(value, kind):
+            raise PlotError(f"{name} must be a topochannel {kind.__name__}, got {type(value).__name__}")
     if scene is not None and scene.n != (plan.n_scene_nodes or scene.n):
         raise PlotError(f"scene has {scene.n} nodes but the plan was made on {plan.n_scene_nodes}")
     if ax is None:
