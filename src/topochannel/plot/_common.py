@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 import os
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -11,7 +12,6 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ..config import is_finite_number
 from ..errors import TopochannelError
 
 if TYPE_CHECKING:
@@ -135,7 +135,7 @@ def new_figure(size_px: tuple[int, int] = (900, 500), dpi: float = 100.0) -> Fig
         w, h = (int(v) for v in size_px)
     except (TypeError, ValueError, OverflowError):
         raise PlotError(f"size must be two whole numbers of pixels (width, height), got {size_px!r}") from None
-    if not is_finite_number(dpi):
+    if isinstance(dpi, (bool, np.bool_)) or not isinstance(dpi, numbers.Real):  # inf and NaN: out of range below
         raise PlotError(f"dpi must be a number, got {dpi!r}")
     if w < 16 or h < 16 or w > 10_000 or h > 10_000:
         raise PlotError(f"size must be between 16x16 and 10000x10000 pixels, got {w}x{h}")
