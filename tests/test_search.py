@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import topochannel as tc
-from topochannel.errors import NoPathError, SearchLimitError
+from topochannel.errors import NoPathError, QueryError, SearchLimitError
 from topochannel.planner import segment_portals
 from topochannel.search import Portals, astar, passable_intervals, portal_width_at
 
@@ -260,3 +260,130 @@ def test_find_channel_refuses_bad_triangles_and_strategies_without_portals():
     # The open arcs are shared by every search on the mesh: read-only.
     with pytest.raises(ValueError):
         mesh.open_arcs[0, 0] = True
+
+
+# --- bad input: the library's QueryError (a ValueError) naming the argument -------------------------------------
+
+
+def _mesh5():
+    from topochannel.mesh import Mesh
+
+    pts = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0], [2.0, 1.0]])
+    return Mesh(pts, np.zeros(len(pts)))
+
+
+def test_astar_refuses_neighbour_ids_out_of_range():
+    # Was: read past the arrays' ends in the compiled loop (a segfault, or a node of whatever lay there).
+    pos = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]])
+    with pytest.raises(QueryError, match=r"neighbors must hold node ids in \[0, 3\) or -1 for none, got -1\.\.99"):
+        astar(np.array([[1, -1], [0, 99], [1, -1]]), pos, 0, 2, 100)
+    with pytest.raises(QueryError, match=r"neighbors must hold node ids in \[0, 3\) or -1 for none, got -5\.\.1"):
+        astar(np.array([[1, -1], [0, -5], [1, -1]]), pos, 0, 2, 100)
+    with pytest.raises(QueryError, match="neighbors must be an int array of ids, got dtype float64"):
+        astar(np.array([[1.5, -1], [0, 2], [1, -1]]), pos, 0, 2, 100)
+    with pytest.raises(QueryError, match="allowed must be a bool array of neighbors' shape"):
+        astar(_NBRS, _POS, _S, _G, 100, allowed=np.ones((6, 3), dtype=bool))
+
+
+def test_astar_refuses_portals_not_of_the_points():
+    m = _mesh5()
+    nan = np.full((m.n_triangles, 2), np.nan)
+    lazy = (np.array([2.0, 2.0]), 0.0)
+    far = np.where(m.simplices == 4, 99, m.simplices)  # was: read past the points (a path or NoPathError)
+    with pytest.raises(QueryError, match=r"portals.triangles must hold ids of the 5 points, in \[0, 5\), got 0\.\.99"):
+        astar(m.neighbors, nan, 0, 3, 100, portals=Portals(far, m.points, m.radii, 0.0), lazy=lazy)
+    # Was: a path, the radii of the other nodes read past the one given.
+    with pytest.raises(QueryError, match=r"portals.radii must be \(5,\), one finite radius >= 0 per point"):
+        astar(m.neighbors, nan, 0, 3, 100, portals=Portals(m.simplices, m.points, np.zeros(1), 0.0), lazy=lazy)
+    with pytest.raises(QueryError, match=r"portals.velocities must be finite \(5, 2\), one per point"):
+        astar(m.neighbors, nan, 0, 3, 100, speed=1.0, lazy=lazy,
+              portals=Portals(m.simplices, m.points, m.radii, 0.0, np.zeros((2, 2))))
+    with pytest.raises(QueryError, match="portals.min_width must be a finite number"):
+        astar(m.neighbors, nan, 0, 3, 100, portals=Portals(m.simplices, m.points, m.radii, np.nan), lazy=lazy)
+
+
+@pytest.mark.parametrize("speed", [0, -2.0, np.nan, np.inf, "2", True])
+def test_astar_refuses_a_speed_that_is_not_positive(speed):
+    # Was: 0, -2 and NaN switched silently to costs in m; "2" was taken.
+    with pytest.raises(QueryError, match="speed must be a finite number > 0 m/s"):
+        astar(_NBRS, _POS, _S, _G, 100, speed=speed)
+
+
+@pytest.mark.parametrize("source", [0.9, "0", None, True, np.float64(0.0)])
+def test_astar_refuses_a_source_that_is_not_an_integer(source):
+    # Was: 0.9 read as 0, "0" taken, None a TypeError.
+    with pytest.raises(QueryError, match="source must be an integer, got"):
+        astar(_NBRS, _POS, source, _G, 100)
+    with pytest.raises(QueryError, match="target must be an integer, got"):
+        astar(_NBRS, _POS, _S, source, 100)
+    assert astar(_NBRS, _POS, np.int64(_S), np.int32(_G), 100).path.tolist() == [_S, _C, _G]
+
+
+@pytest.mark.parametrize("limit", [2**70, np.nan, np.inf, -1, 10.0, "10", None])
+def test_astar_refuses_an_expansion_limit_that_is_not_a_count(limit):
+    # Was: numba's TypingError for 2**70, Python's ValueError / OverflowError for NaN and inf, 10.0 taken.
+    with pytest.raises(QueryError, match=r"max_expansions must be a whole number of expansions in \[0, 2\*\*63\)"):
+        astar(_NBRS, _POS, _S, _G, limit)
+    assert astar(_NBRS, _POS, _S, _G, np.int64(100)).path.tolist() == [_S, _C, _G]
+
+
+def test_astar_refuses_a_lazy_goal_that_is_not_a_point():
+    m = _mesh5()
+    nan = np.full((m.n_triangles, 2), np.nan)
+    portals = Portals(m.simplices, m.points, m.radii, 0.0)
+    # Was: an IndexError from deep inside for the one-element goal.
+    with pytest.raises(QueryError, match=r"lazy goal must be a finite \(2,\) point"):
+        astar(m.neighbors, nan, 0, 3, 100, portals=portals, lazy=(np.array([2.0]), 0.0))
+    with pytest.raises(QueryError, match=r"lazy goal must be a finite \(2,\) point"):
+        astar(m.neighbors, nan, 0, 3, 100, portals=portals, lazy=(np.array([2.0, np.nan]), 0.0))
+    with pytest.raises(QueryError, match="lazy clearance_extra must be a finite number >= 0"):
+        astar(m.neighbors, nan, 0, 3, 100, portals=portals, lazy=(np.array([2.0, 2.0]), -1.0))
+    with pytest.raises(QueryError, match="lazy must be a pair"):
+        astar(m.neighbors, nan, 0, 3, 100, portals=portals, lazy=np.array([2.0, 2.0, 0.0]))
+
+
+def test_find_channel_refuses_bad_arguments_by_name():
+    from topochannel.search import DistanceStrategy, Strategy, TimedStrategy, find_channel
+
+    m = _mesh5()
+    start, goal = np.array([0.5, 0.5]), np.array([3.5, 3.5])
+    s, g = (int(v) for v in m.locate(np.vstack([start, goal])))
+    strategy = DistanceStrategy(0.1)
+    with pytest.raises(QueryError, match="start_tri must be an integer, got 0.9"):  # was: read as triangle 0
+        find_channel(m, start, goal, s + 0.9, g, strategy, 100, 0.0)
+    with pytest.raises(QueryError, match=r"start_tri 0 and goal_tri 9 must be triangle indices in \[0, 4\)"):
+        find_channel(m, start, goal, 0, 9, strategy, 100, 0.0)
+    with pytest.raises(QueryError, match="max_expansions must be a whole number"):  # was: Python's ValueError
+        find_channel(m, start, goal, s, g, strategy, np.nan, 0.0)
+    with pytest.raises(QueryError, match="clearance_extra must be a finite number >= 0"):
+        find_channel(m, start, goal, s, g, strategy, 100, np.nan)
+    with pytest.raises(QueryError, match=r"goal must be a finite \(2,\) point"):  # was: a NaN cost
+        find_channel(m, start, np.array([np.nan, 1.0]), s, g, strategy, 100, 0.0)
+    # Strategies: a speed of 0 was read as costs in m, velocities of another shape past their end.
+    with pytest.raises(QueryError, match="speed must be a finite number > 0 m/s"):
+        TimedStrategy(0.1, 0.0, np.zeros((5, 2)))
+    with pytest.raises(QueryError, match=r"velocities must be a finite \(M, 2\) array"):
+        TimedStrategy(0.1, 1.0, np.full((5, 2), np.nan))
+    with pytest.raises(QueryError, match="min_width must be a finite number"):
+        DistanceStrategy(np.nan)
+    with pytest.raises(QueryError, match=r"portals.velocities must be \(5, 2\), one per mesh point"):
+        find_channel(m, start, goal, s, g, TimedStrategy(0.1, 1.0, np.zeros((2, 2))), 100, 0.0)
+
+    class OwnPortals(Strategy):
+        min_width = 0.1
+
+        def search_args(self, mesh):
+            return {"speed": -1.0, "portals": Portals(mesh.simplices.copy(), mesh.points, mesh.radii, 0.1)}
+
+    with pytest.raises(QueryError, match="speed must be a finite number > 0 m/s"):
+        find_channel(m, start, goal, s, g, OwnPortals(), 100, 0.0)
+
+    class FarPortals(Strategy):
+        min_width = 0.1
+
+        def search_args(self, mesh):
+            return {"portals": Portals(np.where(mesh.simplices == 4, 99, mesh.simplices), mesh.points, mesh.radii,
+                                       0.1)}
+
+    with pytest.raises(QueryError, match=r"portals.triangles must hold ids of the 5 points"):  # was: read past
+        find_channel(m, start, goal, s, g, FarPortals(), 100, 0.0)

@@ -10,15 +10,19 @@ a mesh's dual graph with a :class:`Strategy` that supplies the cost unit and the
 from __future__ import annotations
 
 import heapq
+import math
+import operator
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from ._jit import jit
-from .errors import NoPathError, SearchLimitError, SearchStopped
+from .config import is_finite_number
+from .errors import NoPathError, QueryError, SearchLimitError, SearchStopped
 from .geometry import dual_point_xy, gap_at_least, hypot_at_least
 from .mesh import Mesh
+from .scene import read_floats
 
 __all__ = [
     "astar",
@@ -132,27 +136,185 @@ def astar(
         When ``max_expansions`` is reached first.
     SearchStopped
         When the search reaches a node of ``stop``.
-    ValueError
-        For ``neighbors`` and ``positions`` of mismatched shapes, ``source`` or ``target`` out of range, portals
-        that are not of a triangulation's dual graph (D not 3, ``triangles`` not N rows), moving portals without a
-        ``speed``, a ``stop`` that is not (N,), or NaN positions without ``portals`` and ``lazy`` to compute them.
+    QueryError
+        A ``ValueError`` too. For ``neighbors`` that are not an (N, D) int array of node ids in [0, N) or -1,
+        ``positions`` not (N, 2) numbers, ``source`` or ``target`` not an integer node index in [0, N) (a
+        fraction, a string, None), ``max_expansions`` not a whole number in [0, 2**63), ``speed`` not a finite
+        number > 0, ``allowed`` not (N, D), portals that are not of a triangulation's dual graph (D not 3,
+        ``triangles`` not (N, 3) ids of ``points``, ``points`` not (M, 2) finite, ``radii`` not (M,) finite and
+        >= 0, ``velocities`` not (M, 2) finite, ``min_width`` not finite), moving portals without a ``speed``,
+        a ``lazy`` that is not a finite (2,) goal and a finite clearance >= 0, a ``stop`` that is not (N,), or
+        NaN positions without ``portals`` and ``lazy`` to compute them.
     """
-    nbrs = np.ascontiguousarray(neighbors, dtype=np.int64)
-    pos = np.array(positions, dtype=float)
-    n = len(nbrs)
+    nbrs = _int_array(neighbors, "neighbors")
+    pos = read_floats(positions, lambda what: QueryError(f"positions {what}"), copy=True)
+    n = len(nbrs) if nbrs.ndim else 0
     if nbrs.ndim != 2 or pos.shape != (n, 2):
-        raise ValueError(f"neighbors must be (N, D) and positions (N, 2); got {nbrs.shape} and {pos.shape}")
-    if not (0 <= int(source) < n and 0 <= int(target) < n):
-        raise ValueError(f"source {source} and target {target} must be node indices in [0, {n})")
+        raise QueryError(f"neighbors must be (N, D) and positions (N, 2); got {nbrs.shape} and {pos.shape}")
+    if nbrs.size and not (nbrs.min() >= -1 and nbrs.max() < n):
+        raise QueryError(f"neighbors must hold node ids in [0, {n}) or -1 for none, got {nbrs.min()}..{nbrs.max()}")
+    source, target = _ends(source, target, n, "node indices")
+    max_expansions = _expansions(max_expansions)
+    speed = _speed(speed)
     if portals is not None:
-        if nbrs.shape[1] != 3 or len(portals.triangles) != n:
-            raise ValueError("portals need a triangulation's dual graph: neighbors (N, 3) and triangles (N, 3)")
-        if portals.velocities is not None and speed is None:
-            raise ValueError("moving portals need a speed: the time a portal is reached is cost / speed")
-    ok = (nbrs >= 0) if allowed is None else np.ascontiguousarray(allowed, dtype=np.bool_) & (nbrs >= 0)
-    if stop is not None and np.shape(stop) != (n,):
-        raise ValueError(f"stop must be (N,) = ({n},), got {np.shape(stop)}")
+        if nbrs.shape[1] != 3:
+            raise QueryError(f"portals need a triangulation's dual graph: neighbors (N, 3), got {nbrs.shape}")
+        _check_portals(portals, n, speed)
+    if lazy is not None:
+        lazy = _lazy(lazy)
+    if allowed is None:
+        ok = nbrs >= 0
+    else:
+        allowed = np.asarray(allowed)
+        if allowed.shape != nbrs.shape or allowed.dtype.kind not in "biu":
+            raise QueryError(f"allowed must be a bool array of neighbors' shape {nbrs.shape}, got {allowed.dtype} "
+                             f"{allowed.shape}")
+        ok = np.ascontiguousarray(allowed, dtype=np.bool_) & (nbrs >= 0)
+    _bools(stop, n, "N")
     return _search(nbrs, ok, pos, np.isnan(pos[:, 0]), source, target, max_expansions, speed, portals, lazy, stop)
+
+
+_MAX_INT64 = 2**63 - 1
+
+
+def _finite(value) -> bool:
+    """:func:`topochannel.config.is_finite_number`, at once for a Python float or int (a search's checks are on the
+    planner's path: a few tenths of a microsecond each)."""
+    if type(value) is float:
+        return math.isfinite(value)
+    return is_finite_number(value)
+
+
+def _point(value, name: str) -> np.ndarray:
+    """``value`` as a finite (2,) float array, else :class:`QueryError` naming ``name``."""
+    if type(value) is np.ndarray and value.dtype == np.float64:
+        p = value
+    else:
+        p = read_floats(value, lambda what: QueryError(f"{name} {what}"))
+    if p.shape != (2,) or not (math.isfinite(p[0]) and math.isfinite(p[1])):
+        raise QueryError(f"{name} must be a finite (2,) point, got {value!r}")
+    return p
+
+
+def _bools(stop, n: int, what: str) -> None:
+    """Raise :class:`QueryError` where ``stop`` is not None nor an (n,) bool (or int) array."""
+    if stop is None or (type(stop) is np.ndarray and stop.dtype == np.bool_ and stop.shape == (n,)):
+        return
+    if np.shape(stop) != (n,) or np.asarray(stop).dtype.kind not in "biu":
+        raise QueryError(f"stop must be a bool array ({what},) = ({n},), got {np.shape(stop)}")
+
+
+def _int_array(value, name: str) -> np.ndarray:
+    """``value`` as a C-contiguous int64 array; :class:`QueryError` naming ``name`` where it is not of integers (an
+    empty array of any number type is taken)."""
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "iu" and not (arr.size == 0 and arr.dtype.kind in "biuf"):
+        raise QueryError(f"{name} must be an int array of ids, got dtype {arr.dtype}")
+    if arr.dtype.kind == "u" and arr.size and arr.max() > _MAX_INT64:
+        raise QueryError(f"{name} must hold ids below 2**63, got {arr.max()}")
+    return np.ascontiguousarray(arr, dtype=np.int64)
+
+
+def _index(value, name: str) -> int:
+    """``value`` as a Python int; :class:`QueryError` naming ``name`` where it is not an integer (a bool, a fraction
+    or a string is not)."""
+    if isinstance(value, (bool, np.bool_)):
+        raise QueryError(f"{name} must be an integer, got {value!r}")
+    try:
+        return operator.index(value)
+    except TypeError:
+        raise QueryError(f"{name} must be an integer, got {value!r} ({type(value).__name__})") from None
+
+
+def _ends(source, target, n: int, what: str, names: tuple[str, str] = ("source", "target")) -> tuple[int, int]:
+    """``source`` and ``target`` as ints in [0, n), else :class:`QueryError` naming them as ``names`` (``what``:
+    "node indices", "triangle indices")."""
+    s, t = _index(source, names[0]), _index(target, names[1])
+    if not (0 <= s < n and 0 <= t < n):
+        raise QueryError(f"{names[0]} {s} and {names[1]} {t} must be {what} in [0, {n})")
+    return s, t
+
+
+def _expansions(value) -> int:
+    """``max_expansions`` as an int in [0, 2**63), else :class:`QueryError` naming it."""
+    if isinstance(value, (bool, np.bool_)):
+        k = None
+    else:
+        try:
+            k = operator.index(value)
+        except TypeError:
+            k = None
+    if k is None or not 0 <= k <= _MAX_INT64:
+        raise QueryError(f"max_expansions must be a whole number of expansions in [0, 2**63), got {value!r}")
+    return k
+
+
+def _speed(value) -> float | None:
+    """``speed`` as a float > 0 and finite, or None; else :class:`QueryError` naming it."""
+    if value is None:
+        return None
+    if not (_finite(value) and value > 0):
+        raise QueryError(f"speed must be a finite number > 0 m/s (costs in s are distances over it) or None for "
+                         f"costs in m, got {value!r}")
+    return float(value)
+
+
+def _lazy(lazy) -> tuple[np.ndarray, float]:
+    """``lazy`` as (goal (2,) float array, clearance float), both finite and the clearance >= 0; else
+    :class:`QueryError` naming it."""
+    try:
+        goal, extra = lazy
+    except (TypeError, ValueError):
+        raise QueryError(f"lazy must be a pair (goal (2,), clearance_extra), got {lazy!r}") from None
+    goal = read_floats(goal, lambda what: QueryError(f"lazy goal {what}"))
+    if goal.shape != (2,) or not np.isfinite(goal).all():
+        raise QueryError(f"lazy goal must be a finite (2,) point, got {goal!r}")
+    if not (is_finite_number(extra) and extra >= 0):
+        raise QueryError(f"lazy clearance_extra must be a finite number >= 0 m, got {extra!r}")
+    return goal, float(extra)
+
+
+def _check_portals(portals: Portals, n: int, speed: float | None, mesh: Mesh | None = None) -> None:
+    """Raise :class:`QueryError` where ``portals`` are not of a triangulation's dual graph of ``n`` nodes: the
+    triangles (n, 3) ids of the points, points (M, 2) and velocities (M, 2) finite, radii (M,) finite and >= 0, a
+    finite ``min_width``; or moving without a ``speed``.
+
+    Portals of ``mesh``'s own triangles, points and radii (a :class:`Strategy`'s, each search of a plan), which the
+    mesh checked, have only their ``min_width`` and their velocities' shape checked: a few microseconds, where the
+    whole check reads every array (:class:`TimedStrategy` checks its velocities are finite once, when made)."""
+    if mesh is not None and portals.triangles is mesh.simplices and portals.points is mesh.points \
+            and portals.radii is mesh.radii:
+        vel = portals.velocities
+        if vel is not None:
+            if (vel.shape if type(vel) is np.ndarray else np.shape(vel)) != mesh.points.shape:
+                raise QueryError(f"portals.velocities must be {mesh.points.shape}, one per mesh point, got shape "
+                                 f"{np.shape(portals.velocities)}")
+            if speed is None:
+                raise QueryError("moving portals need a speed: the time a portal is reached is cost / speed")
+        if not _finite(portals.min_width):
+            raise QueryError(f"portals.min_width must be a finite number (m), got {portals.min_width!r}")
+        return
+    tri = _int_array(portals.triangles, "portals.triangles")
+    pts = read_floats(portals.points, lambda what: QueryError(f"portals.points {what}"))
+    m = len(pts)
+    if tri.shape != (n, 3):
+        raise QueryError(f"portals need a triangulation's dual graph: triangles (N, 3) = ({n}, 3), got {tri.shape}")
+    if pts.ndim != 2 or pts.shape[1:] != (2,) or not np.isfinite(pts).all():
+        raise QueryError(f"portals.points must be a finite (M, 2) array, got shape {pts.shape}")
+    if n and not (tri.min() >= 0 and tri.max() < m):
+        raise QueryError(f"portals.triangles must hold ids of the {m} points, in [0, {m}), got "
+                         f"{tri.min()}..{tri.max()}")
+    radii = read_floats(portals.radii, lambda what: QueryError(f"portals.radii {what}"))
+    if radii.shape != (m,) or not (radii >= 0).all() or not np.isfinite(radii).all():
+        raise QueryError(f"portals.radii must be ({m},), one finite radius >= 0 per point, got shape {radii.shape}")
+    if portals.velocities is not None:
+        vel = read_floats(portals.velocities, lambda what: QueryError(f"portals.velocities {what}"))
+        if vel.shape != (m, 2) or not np.isfinite(vel).all():
+            raise QueryError(f"portals.velocities must be finite ({m}, 2), one per point, got shape {vel.shape}")
+        if speed is None:
+            raise QueryError("moving portals need a speed: the time a portal is reached is cost / speed")
+    if not is_finite_number(portals.min_width):
+        raise QueryError(f"portals.min_width must be a finite number (m), got {portals.min_width!r}")
 
 
 def _search(nbrs, ok, pos, missing, source, target, max_expansions, speed, portals, lazy,
@@ -161,7 +323,7 @@ def _search(nbrs, ok, pos, missing, source, target, max_expansions, speed, porta
     ``missing`` (N,) bool marks the rows still to compute; ``ok`` (N, D) bool the arcs that may be taken; ``stop``
     (N,) bool or None the nodes at which it stops."""
     if (lazy is None or portals is None) and missing.any():
-        raise ValueError("positions has NaN rows but no portals and lazy goal to compute them from")
+        raise QueryError("positions has NaN rows but no portals and lazy goal to compute them from")
     if portals is None:
         mode, simp, pts, radii, vel, min_width = _OPEN, np.zeros((1, 3), np.int64), np.zeros((1, 2)), \
             np.zeros(1), np.zeros((1, 2)), 0.0
@@ -357,6 +519,13 @@ def passable_intervals(dp: ArrayLike, dv: ArrayLike, radii_sum: float, min_width
     return out
 
 
+def _width(value) -> float:
+    """A strategy's ``min_width`` as a float, else :class:`QueryError` where it is not a finite number."""
+    if not is_finite_number(value):
+        raise QueryError(f"min_width must be a finite number (m), got {value!r}")
+    return float(value)
+
+
 class Strategy:
     """Cost, heuristic and portal passability of a channel search, as the arrays :func:`astar` takes.
 
@@ -393,10 +562,15 @@ class DistanceStrategy(Strategy):
     ----------
     min_width : float, m
         Width a portal needs to be passable.
+
+    Raises
+    ------
+    QueryError
+        For a ``min_width`` that is not a finite number.
     """
 
     def __init__(self, min_width: float):
-        self.min_width = float(min_width)
+        self.min_width = _width(min_width)
 
     def search_args(self, mesh: Mesh) -> dict:
         """Keyword arguments of :func:`astar` for a search on ``mesh``: its open arcs, and its portals at its
@@ -428,12 +602,23 @@ class TimedStrategy(Strategy):
     speed : float, m/s
     velocities : (M, 2) array, m/s
         Node velocities under which portal widths evolve (linear motion from the mesh's positions).
+
+    Raises
+    ------
+    QueryError
+        For a ``min_width`` that is not a finite number, a ``speed`` that is not a finite number > 0, or
+        ``velocities`` that are not a finite (M, 2) array of numbers.
     """
 
     def __init__(self, min_width: float, speed: float, velocities: np.ndarray):
-        self.min_width = float(min_width)
-        self.speed = float(speed)
-        self.velocities = np.asarray(velocities, dtype=float)
+        self.min_width = _width(min_width)
+        speed = _speed(speed)
+        if speed is None:
+            raise QueryError("speed must be a finite number > 0 m/s, got None")
+        self.speed = speed
+        self.velocities = read_floats(velocities, lambda what: QueryError(f"velocities {what}"))
+        if self.velocities.ndim != 2 or self.velocities.shape[1] != 2 or not np.isfinite(self.velocities).all():
+            raise QueryError(f"velocities must be a finite (M, 2) array, got shape {self.velocities.shape}")
 
     def search_args(self, mesh: Mesh) -> dict:
         """Keyword arguments of :func:`astar` for a search on ``mesh``: its open arcs, the speed, and its portals
@@ -517,16 +702,23 @@ def find_channel(mesh: Mesh, start: ArrayLike, goal: ArrayLike, start_tri: int, 
         When ``max_expansions`` is reached first.
     SearchStopped
         When the search reaches a triangle of ``stop``.
-    ValueError
-        For ``start_tri`` or ``goal_tri`` out of range.
+    QueryError
+        A ``ValueError`` too. For ``start_tri`` or ``goal_tri`` not an integer triangle index in range, ``start``
+        or ``goal`` not a finite (2,) point, ``max_expansions`` not a whole number in [0, 2**63),
+        ``clearance_extra`` not a finite number >= 0, a ``stop`` that is not (T,) bool, or arguments of the
+        strategy that :func:`astar` refuses (a ``speed`` not finite and > 0, portals other than the mesh's that
+        are not of its dual graph, ``allowed`` not (T, 3)).
     TypeError
         Where the strategy gives :func:`astar` arguments it does not take.
     """
-    start = np.asarray(start, dtype=float)
-    goal = np.asarray(goal, dtype=float)
+    start = _point(start, "start")
+    goal = _point(goal, "goal")
     n = mesh.n_triangles
-    if not (0 <= int(start_tri) < n and 0 <= int(goal_tri) < n):
-        raise ValueError(f"start_tri {start_tri} and goal_tri {goal_tri} must be triangle indices in [0, {n})")
+    start_tri, goal_tri = _ends(start_tri, goal_tri, n, "triangle indices", ("start_tri", "goal_tri"))
+    max_expansions = _expansions(max_expansions)
+    if not (_finite(clearance_extra) and clearance_extra >= 0):
+        raise QueryError(f"clearance_extra must be a finite number >= 0 m, got {clearance_extra!r}")
+    _bools(stop, n, "T")
     pos = np.full((n, 2), np.nan)
     missing = np.ones(n, dtype=np.bool_)
     if goal_tri != start_tri:
@@ -541,10 +733,20 @@ def find_channel(mesh: Mesh, start: ArrayLike, goal: ArrayLike, start_tri: int, 
     allowed = args.get("allowed")
     if allowed is mesh.open_arcs:  # neighbours there already
         ok = allowed
+    elif allowed is None:
+        ok = nbrs >= 0
     else:
-        ok = nbrs >= 0 if allowed is None else np.asarray(allowed, dtype=np.bool_) & (nbrs >= 0)
-    res = _search(nbrs, ok, pos, missing, int(start_tri), int(goal_tri), int(max_expansions), args.get("speed"),
-                  args.get("portals"), (goal, clearance_extra), stop)
+        allowed = np.asarray(allowed)
+        if allowed.shape != nbrs.shape or allowed.dtype.kind not in "biu":
+            raise QueryError(f"the strategy's allowed must be a bool array of the mesh's neighbors' shape "
+                             f"{nbrs.shape}, got {allowed.dtype} {allowed.shape}")
+        ok = np.asarray(allowed, dtype=np.bool_) & (nbrs >= 0)
+    speed = _speed(args.get("speed"))
+    portals = args.get("portals")
+    if portals is not None:
+        _check_portals(portals, n, speed, mesh)
+    res = _search(nbrs, ok, pos, missing, start_tri, goal_tri, max_expansions, speed, portals,
+                  (goal, float(clearance_extra)), stop)
     tris = res.path.astype(np.intp)
     way = res.positions[tris]
     if len(tris) == 1:
