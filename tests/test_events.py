@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from topochannel.errors import InvalidConfigError
 from topochannel.events import (
     _circle_reach,
+    channel_quads,
     first_inside_exact,
     incircle_polynomial,
     predict_event,
@@ -643,3 +644,83 @@ def test_event_arrays_of_the_wrong_shapes_are_refused():
         predict_event(mesh, channel, np.full(7, 3.0), vel[:5], "all-nodes")  # was read past its end
     with pytest.raises(InvalidConfigError, match="etas must hold one time per channel triangle"):
         predict_event(mesh, channel, np.zeros(1), vel, "exact")
+
+
+def _small_mesh():
+    pts = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0], [2.0, 1.0]])
+    return Mesh(pts, np.zeros(len(pts)))
+
+
+def test_channel_quads_refuses_triangles_out_of_range():
+    # Was: a segfault (the compiled rows of the opposite vertices read past the mesh's triangles).
+    mesh = _small_mesh()
+    with pytest.raises(InvalidConfigError, match=r"triangles must be ids of the 4 mesh triangles, in \[0, 4\), got "
+                                                 r"0\.\.99"):
+        channel_quads(mesh, np.array([0, 99]))
+    with pytest.raises(InvalidConfigError, match="triangles must be integer ids of the 4 mesh triangles"):
+        channel_quads(mesh, np.array([0.0, 1.5]))
+    idx, vertex = channel_quads(mesh, [0, 1])
+    assert len(idx) == len(vertex) > 0
+
+
+@pytest.mark.parametrize("mode", ["exact", "sampled", "all-nodes"])
+def test_predict_event_refuses_triangles_out_of_range(mode):
+    # Was: an IndexError for 99, and for -1 (the last triangle read) None, or an event of another triangle.
+    mesh = _small_mesh()
+    vel = np.ones_like(mesh.points)
+    for bad, shown in ((99, "0..99"), (-1, "-1..0")):
+        with pytest.raises(InvalidConfigError, match=rf"triangles must be ids of the 4 mesh triangles, in \[0, 4\), "
+                                                     rf"got {shown}"):
+            predict_event(mesh, np.array([0, bad]), np.array([0.0, 1.0]), vel, mode)
+    with pytest.raises(InvalidConfigError, match=r"triangles must be a \(K,\) array"):
+        predict_event(mesh, np.array([[0, 1]]), np.array([[0.0, 1.0]]), vel, mode)
+
+
+@pytest.mark.parametrize("mode", ["exact", "sampled", "all-nodes"])
+def test_triangle_event_time_refuses_a_triangle_that_is_not_one(mode):
+    # Was: an IndexError for 99; for -1, the last triangle's time.
+    mesh = _small_mesh()
+    vel = np.ones_like(mesh.points)
+    for bad in (99, -1, 1.0, "1", True):
+        with pytest.raises(InvalidConfigError, match=r"triangle must be an integer id of the mesh's 4 triangles, "
+                                                     r"in \[0, 4\), got"):
+            triangle_event_time(mesh, bad, 1.0, vel, mode)
+    with pytest.raises(InvalidConfigError, match="t_end must be a number of s, got 'soon'"):
+        triangle_event_time(mesh, 0, "soon", vel, mode)
+    assert triangle_event_time(mesh, np.int64(0), 1.0, vel, mode) == triangle_event_time(mesh, 0, 1.0, vel, mode)
+
+
+def test_triangle_event_time_refuses_velocities_not_one_per_node():
+    mesh = _small_mesh()
+    inner = int(np.flatnonzero((mesh.opposite >= 0).any(axis=1))[0])
+    with pytest.raises(InvalidConfigError, match="velocities must be one per mesh node"):  # was: an IndexError
+        triangle_event_time(mesh, inner, 1.0, np.ones((2, 2)), "exact")
+
+
+@pytest.mark.parametrize("mode", ["exact", "sampled"])
+def test_quad_event_times_refuses_quads_of_other_shapes_or_nodes(mode):
+    # Was: an IndexError for a short opposite, or the times of numpy's broadcast of a one-element one; node 99 was
+    # read past the points.
+    mesh = _small_mesh()
+    vel = np.ones_like(mesh.points)
+    tri = mesh.simplices[:2]
+    with pytest.raises(InvalidConfigError, match=r"tri \(Q, 3\), opp \(Q,\) and t_end \(Q,\) must be of one length Q"):
+        quad_event_times(mesh, tri, np.array([4]), np.ones(2), vel, mode)
+    with pytest.raises(InvalidConfigError, match=r"tri \(Q, 3\), opp \(Q,\) and t_end \(Q,\) must be of one length Q"):
+        quad_event_times(mesh, tri, np.array([4, 4, 4]), np.ones(2), vel, mode)
+    with pytest.raises(InvalidConfigError, match=r"tri \(Q, 3\), opp \(Q,\) and t_end \(Q,\) must be of one length Q"):
+        quad_event_times(mesh, tri, np.array([4, 4]), np.ones(3), vel, mode)
+    with pytest.raises(InvalidConfigError, match=r"opp must be ids of the 5 mesh nodes, in \[0, 5\), got 4\.\.99"):
+        quad_event_times(mesh, tri, np.array([4, 99]), np.ones(2), vel, mode)
+    with pytest.raises(InvalidConfigError, match=r"tri must be ids of the 5 mesh nodes, in \[0, 5\), got -1\.\.2"):
+        quad_event_times(mesh, np.array([[0, 1, -1], [0, 1, 2]]), np.array([3, 4]), np.ones(2), vel, mode)
+    with pytest.raises(InvalidConfigError, match="velocities must be one per mesh node"):
+        quad_event_times(mesh, tri, np.array([3, 4]), np.ones(2), vel[:3], mode)
+
+
+def test_sampled_positions_of_another_shape_are_refused():
+    # Was: numpy's IndexError from deep inside the sampling loop.
+    mesh = _small_mesh()
+    with pytest.raises(InvalidConfigError, match=r"positions_at\(0.0\) must give an \(M, 2\) array of at least 5 rows"):
+        quad_event_times(mesh, mesh.simplices[:1], np.array([4]), np.ones(1), None, "sampled",
+                         positions_at=lambda t: mesh.points[:3])

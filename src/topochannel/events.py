@@ -24,6 +24,7 @@ Times here are relative to the mesh's time.
 
 from __future__ import annotations
 
+import operator
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -80,6 +81,60 @@ def _check_finite(values: np.ndarray) -> None:
                                               "large (or far apart) cannot be predicted")
 
 
+def _ids(value, name: str, n: int, what: str, shape: tuple | None = None) -> np.ndarray:
+    """``value`` as an intp array of ids in [0, n) (of ``shape``, where given, None in it for any length; else
+    1-D), else :class:`InvalidConfigError` naming ``name`` (``what`` names the ids: "mesh triangles", "mesh nodes").
+    An empty array of any number type is taken. One max, of the ids as unsigned (a negative one is then past any
+    n): a microsecond or two on a channel."""
+    arr = value if type(value) is np.ndarray else np.asarray(value)
+    want = (None,) if shape is None else shape
+    if (arr.ndim != 1) if shape is None else (arr.ndim != len(want) or any(
+            w is not None and w != k for w, k in zip(want, arr.shape))):
+        form = ", ".join("K" if w is None else str(w) for w in want)
+        raise InvalidConfigError(f"{name} must be a ({form}{',' if len(want) == 1 else ''}) array of ids of the "
+                                 f"{n} {what}, got shape {arr.shape}")
+    if arr.size == 0:
+        if arr.dtype.kind not in "biuf":
+            raise InvalidConfigError(f"{name} must be ids of the {n} {what}, got dtype {arr.dtype}")
+        return arr.astype(np.intp)
+    if arr.dtype == np.intp:  # the planner's channels
+        if arr.view(np.uintp).max() >= n:
+            raise InvalidConfigError(f"{name} must be ids of the {n} {what}, in [0, {n}), got "
+                                     f"{arr.min()}..{arr.max()}")
+        return arr
+    if arr.dtype.kind not in "iu":
+        raise InvalidConfigError(f"{name} must be integer ids of the {n} {what}, got dtype {arr.dtype}")
+    if arr.dtype != np.intp:
+        if arr.dtype.kind == "u" and arr.max() > np.iinfo(np.intp).max:
+            raise InvalidConfigError(f"{name} must be ids of the {n} {what}, in [0, {n}), got up to {arr.max()}")
+        arr = arr.astype(np.intp)
+    if arr.view(np.uintp).max() >= n:
+        raise InvalidConfigError(f"{name} must be ids of the {n} {what}, in [0, {n}), got {arr.min()}..{arr.max()}")
+    return arr
+
+
+def _seconds(value, name: str) -> float:
+    """``value`` as a float (NaN and inf kept), else :class:`InvalidConfigError` naming ``name``: a string or a bool
+    is not a time."""
+    if not isinstance(value, (str, bytes, bool, np.bool_)):
+        try:
+            return float(value)
+        except (TypeError, ValueError):
+            pass
+    raise InvalidConfigError(f"{name} must be a number of s, got {value!r}")
+
+
+def _quads(tri, opp, t_end, n: int, what: str) -> tuple[np.ndarray, np.ndarray]:
+    """``tri`` (Q, 3) and ``opp`` (Q,) as intp ids in [0, n), with ``t_end`` of shape (Q,); else
+    :class:`InvalidConfigError` naming which."""
+    tri = _ids(tri, "tri", n, what, (None, 3))
+    opp = _ids(opp, "opp", n, what)
+    if len(tri) != len(opp) or np.shape(t_end) != opp.shape:
+        raise InvalidConfigError(f"tri (Q, 3), opp (Q,) and t_end (Q,) must be of one length Q, one quad a row; got "
+                                 f"shapes {tri.shape}, {opp.shape} and {np.shape(t_end)}")
+    return tri, opp
+
+
 def first_inside_sampled(tri: np.ndarray, opp: np.ndarray, positions_at: Callable[[float], np.ndarray],
                          t_end: np.ndarray, resolution: float) -> np.ndarray:
     """First grid time ``j * resolution < t_end`` at which the opposite vertex is inside; inf where never.
@@ -106,15 +161,20 @@ def first_inside_sampled(tri: np.ndarray, opp: np.ndarray, positions_at: Callabl
     ------
     InvalidConfigError
         Where ``resolution`` is not > 0 (or NaN), or a window holds more than
-        :data:`topochannel.config.MAX_EVENT_SAMPLES` grid times.
+        :data:`topochannel.config.MAX_EVENT_SAMPLES` grid times; where ``tri`` is not (K, 3) and ``opp`` and
+        ``t_end`` not (K,), their ids are not integers >= 0, or ``positions_at`` gives an array that is not
+        (M, 2) with a row for each of those ids.
     InvalidSceneError
         Where the positions at a grid time are too large or far apart for the in-circle determinant (it would
         overflow), or not finite.
     """
+    big = np.iinfo(np.intp).max
+    tri, opp = _quads(tri, opp, t_end, big, "nodes")
     k = len(opp)
     out = np.full(k, np.inf)
     if k == 0:
         return out
+    need = max(int(tri.max()), int(opp.max())) + 1  # rows positions_at must give
     with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
         grid = np.ceil(np.asarray(t_end, dtype=float) / resolution - 1e-12)
     grid = np.where(grid > 0, grid, 0.0)  # NaN too: a window that is not there has no grid time
@@ -127,6 +187,9 @@ def first_inside_sampled(tri: np.ndarray, opp: np.ndarray, positions_at: Callabl
         if len(live) == 0:
             break
         p = positions_at(j * resolution)
+        if np.ndim(p) != 2 or np.shape(p)[1] != 2 or len(p) < need:
+            raise InvalidConfigError(f"positions_at({j * resolution!r}) must give an (M, 2) array of at least "
+                                     f"{need} rows (the ids of tri and opp), got shape {np.shape(p)}")
         t = tri[live]
         a, b, c, d = p[t[:, 0]], p[t[:, 1]], p[t[:, 2]], p[opp[live]]
         with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused by name just below
@@ -155,8 +218,18 @@ def channel_quads(mesh: Mesh, triangles: np.ndarray) -> tuple[np.ndarray, np.nda
     vertex : (Q,) intp array
         A vertex opposite that triangle across one of its edges (hull edges, which have none, are left out).
         Both are empty for a channel of fewer than two triangles.
+
+    Raises
+    ------
+    InvalidConfigError
+        Where ``triangles`` is not a 1-D array of integer ids of the mesh's triangles (in [0, T)).
     """
-    triangles = np.asarray(triangles, dtype=np.intp)
+    triangles = _ids(triangles, "triangles", mesh.n_triangles, "mesh triangles")
+    return _channel_quads(mesh, triangles)
+
+
+def _channel_quads(mesh: Mesh, triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`channel_quads` of checked ``triangles`` (intp ids of mesh triangles)."""
     if len(triangles) < 2:
         return np.empty(0, dtype=np.intp), np.empty(0, dtype=np.intp)
     opp = mesh.opposite_of(triangles[1:])  # (K-1, 3)
@@ -215,13 +288,26 @@ def quad_event_times(mesh: Mesh, tri: np.ndarray, opp: np.ndarray, t_end: np.nda
     ------
     InvalidConfigError
         For a mode that is not one of these, the exact mode without velocities, or the sampled mode with neither
-        velocities nor ``positions_at``; in the sampled mode, as :func:`first_inside_sampled` (a resolution not >
-        0, too many grid times).
+        velocities nor ``positions_at``; for ``tri`` not (Q, 3), ``opp`` or ``t_end`` not (Q,), ids that are not
+        integers of the mesh's nodes (in [0, M)), or velocities not one per mesh node; in the sampled mode, as
+        :func:`first_inside_sampled` (a resolution not > 0, too many grid times, positions of another shape).
     InvalidSceneError
         Where the in-circle polynomials (or, in the sampled mode, the determinants) overflow.
     """
     check_option("event_mode", mode, QUAD_MODES)
+    tri, opp = _quads(tri, opp, t_end, len(mesh.points), "mesh nodes")
+    if velocities is not None and np.shape(velocities) != mesh.points.shape:
+        raise InvalidConfigError(f"velocities must be one per mesh node, shape {mesh.points.shape}; got "
+                                 f"{np.shape(velocities)}")
     _check_motion(mode, velocities, positions_at)
+    return _quad_times(mesh, tri, opp, t_end, velocities, mode, resolution, positions_at, mesh_quads)
+
+
+def _quad_times(mesh: Mesh, tri: np.ndarray, opp: np.ndarray, t_end: np.ndarray, velocities: np.ndarray | None,
+                mode: str, resolution: float, positions_at: Callable[[float], np.ndarray] | None,
+                mesh_quads: bool) -> np.ndarray:
+    """:func:`quad_event_times` of checked arguments (the mode one of :data:`QUAD_MODES` with the motion it
+    reads, the ids the mesh's, the shapes as it says)."""
     if mode == "exact":
         p, v = mesh.points, np.asarray(velocities, dtype=float)
         with np.errstate(over="ignore", invalid="ignore"):
@@ -268,22 +354,36 @@ def triangle_event_time(mesh: Mesh, triangle: int, t_end: float, velocities: np.
     Raises
     ------
     InvalidConfigError
-        For a mode that is none of the three, the exact or all-nodes mode without velocities, velocities not one
-        per mesh node (all-nodes mode), or in the sampled mode as :func:`quad_event_times`.
+        For a mode that is none of the three, a ``triangle`` that is not an integer id of a mesh triangle (in
+        [0, T)), a ``t_end`` that is not a number, the exact or all-nodes mode without velocities, velocities not
+        one per mesh node, or in the sampled mode as :func:`quad_event_times`.
     InvalidSceneError
         Where the in-circle polynomials or determinants overflow.
     """
     check_option("event_mode", mode, EVENT_MODES)
+    n = mesh.n_triangles
+    try:
+        tid = -1 if isinstance(triangle, (bool, np.bool_)) else operator.index(triangle)
+    except TypeError:
+        tid = -1
+    if not 0 <= tid < n:
+        raise InvalidConfigError(f"triangle must be an integer id of the mesh's {n} triangles, in [0, {n}), got "
+                                 f"{triangle!r}")
+    triangle = tid
+    t_end = _seconds(t_end, "t_end")
     if mode == "all-nodes":
-        ev = predict_event(mesh, np.array([triangle, triangle]), np.array([0.0, float(t_end)]), velocities, mode)
+        ev = predict_event(mesh, np.array([triangle, triangle]), np.array([0.0, t_end]), velocities, mode)
         return float("inf") if ev is None else ev.time
-    opp = mesh.opposite[triangle]
+    opp = mesh.opposite_of([triangle])[0]
     opp = opp[opp >= 0]
     if len(opp) == 0:
         return float("inf")
+    if velocities is not None and np.shape(velocities) != mesh.points.shape:
+        raise InvalidConfigError(f"velocities must be one per mesh node, shape {mesh.points.shape}; got "
+                                 f"{np.shape(velocities)}")
+    _check_motion(mode, velocities, None)
     tri = np.repeat(mesh.simplices[triangle][None], len(opp), axis=0)
-    times = quad_event_times(mesh, tri, opp, np.full(len(opp), float(t_end)), velocities, mode, resolution,
-                             mesh_quads=True)
+    times = _quad_times(mesh, tri, opp, np.full(len(opp), t_end), velocities, mode, resolution, None, True)
     return float(times.min())
 
 
@@ -323,15 +423,18 @@ def predict_event(mesh: Mesh, triangles: np.ndarray, etas: np.ndarray, velocitie
     InvalidConfigError
         For a mode that is not one of :data:`topochannel.config.EVENT_MODES`, the exact or all-nodes mode without
         velocities, the sampled mode with neither velocities nor ``positions_at``, the all-nodes mode with
-        ``positions_at``, arrays whose shapes do not go with the channel and the mesh, or, in the sampled mode, a
-        resolution not > 0 or a window of more than :data:`topochannel.config.MAX_EVENT_SAMPLES` grid times.
+        ``positions_at``, ``triangles`` that are not a 1-D array of integer ids of the mesh's triangles (in
+        [0, T)), arrays whose shapes do not go with the channel and the mesh, or, in the sampled mode, a
+        resolution not > 0, a window of more than :data:`topochannel.config.MAX_EVENT_SAMPLES` grid times or
+        ``positions_at`` giving positions of another shape.
     InvalidSceneError
         Where the in-circle polynomials (or, in the sampled mode, the determinants) overflow.
     """
-    triangles = np.asarray(triangles, dtype=np.intp)
     check_option("event_mode", mode, EVENT_MODES)
-    # The compiled loops index these by node and by channel position: a short array would be read past its end.
-    if triangles.ndim != 1 or np.shape(etas) != triangles.shape:
+    # The compiled loops index these by triangle, node and channel position: an id out of range, or a short array,
+    # would be read past its end.
+    triangles = _ids(triangles, "triangles", mesh.n_triangles, "mesh triangles")
+    if np.shape(etas) != triangles.shape:
         raise InvalidConfigError(f"etas must hold one time per channel triangle, shape {triangles.shape}; got "
                                  f"{np.shape(etas)}")
     if velocities is not None and np.shape(velocities) != mesh.points.shape:
@@ -358,11 +461,11 @@ def predict_event(mesh: Mesh, triangles: np.ndarray, etas: np.ndarray, velocitie
         if m < 0:
             return None
         return Event(float(t), int(m), int(triangles[m]), int(opp[m, slot]))
-    idx, opp = channel_quads(mesh, triangles)
+    idx, opp = _channel_quads(mesh, triangles)
     if len(idx) == 0:
         return None
-    times = quad_event_times(mesh, mesh.simplices[triangles[idx]], opp, np.asarray(etas, dtype=float)[idx],
-                             velocities, mode, resolution, positions_at, mesh_quads=True)
+    times = _quad_times(mesh, mesh.simplices[triangles[idx]], opp, np.asarray(etas, dtype=float)[idx], velocities,
+                        mode, resolution, positions_at, True)
     hit = np.isfinite(times)
     if not hit.any():
         return None
