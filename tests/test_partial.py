@@ -408,3 +408,35 @@ def test_a_loop_takes_later_and_grown_neighbourhoods_from_the_last_cycle(monkeyp
                 assert any(c is hood for c in carried)
         last = p
     assert taken > 0
+
+
+def test_circumcircles_refuses_node_ids_past_the_points():
+    # Was: a circle made of whatever lay past the points' end (node 99 of 5 read silently).
+    pts = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0], [2.0, 1.0]])
+    assert partial.circumcircles(pts, [[0, 1, 2]])[0] == pytest.approx([2.0, 2.0, np.sqrt(8.0)])
+    with pytest.raises(MeshError, match=r"rows must be ids of the 5 nodes, in \[0, 5\), got 0\.\.99"):
+        partial.circumcircles(pts, [[0, 1, 99]])
+    with pytest.raises(MeshError, match=r"rows must be ids of the 5 nodes, in \[0, 5\), got -1\.\.1"):
+        partial.circumcircles(pts, [[0, 1, -1]])
+    with pytest.raises(MeshError, match=r"rows must be a \(K, 3\) array of node ids"):
+        partial.circumcircles(pts, [0, 1, 2])
+    with pytest.raises(MeshError, match="rows must be integer node ids"):
+        partial.circumcircles(pts, [[0, 1, 2.5]])
+    with pytest.raises(MeshError, match=r"points must be an \(M, 2\) array"):
+        partial.circumcircles(pts.ravel(), [[0, 1, 2]])
+
+
+def test_neighbourhood_refuses_motion_and_kept_nodes_that_do_not_fit():
+    base = np.array([[0.0, 0.0], [1.0, 0.5], [5.0, 5.0]])
+    box = np.array([-1.0, -1.0, 2.0, 2.0])
+    # Was: velocities shorter than the nodes read past their end by the compiled entry times.
+    with pytest.raises(MeshError, match=r"base and velocities must be \(M, 2\) arrays of one shape and box \(4,\)"):
+        neighbourhood(base, np.zeros((1, 2)), box, 0.0, 1.0, [])
+    with pytest.raises(MeshError, match=r"base and velocities must be \(M, 2\) arrays of one shape and box \(4,\)"):
+        neighbourhood(base, np.zeros((3, 2)), box[:2], 0.0, 1.0, [])
+    # Was: numpy's IndexError, and -1 kept the last node.
+    with pytest.raises(MeshError, match=r"keep must be ids of the 3 nodes, in \[0, 3\), got 0\.\.7"):
+        neighbourhood(base, np.zeros((3, 2)), box, 0.0, 1.0, [0, 7])
+    with pytest.raises(MeshError, match=r"also must be ids of the 3 nodes, in \[0, 3\), got -1\.\.-1"):
+        neighbourhood(base, np.zeros((3, 2)), box, 0.0, 1.0, [], also=[-1])
+    assert neighbourhood(base, np.zeros((3, 2)), box, 0.0, 1.0, [2]).nodes.tolist() == [0, 1, 2]

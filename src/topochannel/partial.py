@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike
 from ._jit import jit, jit_inline
 from .errors import MeshError
 from .mesh import Mesh, _checked_radii
-from .scene import _first_duplicate
+from .scene import _first_duplicate, read_floats
 
 __all__ = ["Neighbourhood", "PartialMesh", "circumcircles", "neighbourhood", "reused"]
 
@@ -139,6 +139,8 @@ def reused(last: Neighbourhood, base: np.ndarray, velocities: np.ndarray, since:
     ------
     ValueError
         For a span that is not finite and forward.
+    MeshError
+        For ``base`` and ``velocities`` that are not (M, 2) arrays of numbers of one shape (:func:`neighbourhood`).
     """
     if len(base) != last.n_points:
         return None
@@ -217,14 +219,42 @@ def neighbourhood(base: np.ndarray, velocities: np.ndarray, box: np.ndarray, sin
     ------
     ValueError
         For a span that is not finite and forward.
+    MeshError
+        For ``base`` and ``velocities`` that are not (M, 2) arrays of numbers of one shape, a ``box`` that is not
+        four numbers, or ``keep`` or ``also`` that are not integer node ids in [0, M).
     """
-    box = np.asarray(box, dtype=float)
-    keep = np.asarray(keep, dtype=np.intp)
+    base = read_floats(base, lambda what: MeshError(f"base {what}"))
+    velocities = read_floats(velocities, lambda what: MeshError(f"velocities {what}"))
+    box = read_floats(box, lambda what: MeshError(f"box {what}"))
+    if base.ndim != 2 or base.shape[1:] != (2,) or velocities.shape != base.shape or box.shape != (4,):
+        # The compiled entry times read velocities and the box by base's rows: shorter ones past their ends.
+        raise MeshError(f"base and velocities must be (M, 2) arrays of one shape and box (4,), got {base.shape}, "
+                        f"{velocities.shape} and {box.shape}")
+    keep = _node_ids(keep, "keep", len(base))
     inside = np.isfinite(_entries(base, velocities, box, since, until))
     inside[keep] = True
     if also is not None:
-        inside[np.asarray(also, dtype=np.intp)] = True
+        inside[_node_ids(also, "also", len(base))] = True
     return Neighbourhood(np.flatnonzero(inside), box.copy(), float(since), float(until), len(base), keep)
+
+
+def _node_ids(value, name: str, m: int, shape: tuple | None = None) -> np.ndarray:
+    """``value`` as an intp array of node ids in [0, m), 1-D or of ``shape`` (None in it for any length); else
+    :class:`MeshError` naming ``name``. An empty array of any number type is taken."""
+    arr = np.asarray(value)
+    want = (None,) if shape is None else shape
+    if arr.ndim != len(want) or any(w is not None and w != k for w, k in zip(want, arr.shape)):
+        form = ", ".join("K" if w is None else str(w) for w in want)
+        raise MeshError(f"{name} must be a ({form}{',' if len(want) == 1 else ''}) array of node ids, got shape "
+                        f"{arr.shape}")
+    if arr.size == 0 and arr.dtype.kind in "biuf":
+        return arr.astype(np.intp)
+    if arr.dtype.kind not in "iu":
+        raise MeshError(f"{name} must be integer node ids, got dtype {arr.dtype}")
+    lo, hi = arr.min(), arr.max()
+    if lo < 0 or hi >= m:
+        raise MeshError(f"{name} must be ids of the {m} nodes, in [0, {m}), got {lo}..{hi}")
+    return arr.astype(np.intp, copy=False)
 
 
 class PartialMesh(Mesh):
@@ -452,7 +482,17 @@ def circumcircles(points: np.ndarray, rows: np.ndarray) -> np.ndarray:
     -------
     (K, 3) ndarray of float64, m
         ``x, y, radius`` per row.
+
+    Raises
+    ------
+    MeshError
+        For ``points`` that are not an (M, 2) array of numbers, or ``rows`` not (K, 3) integer node ids in
+        [0, M) (the compiled loop would read past the points).
     """
+    pts = read_floats(points, lambda what: MeshError(f"points {what}"))
+    if pts.ndim != 2 or pts.shape[1:] != (2,):
+        raise MeshError(f"points must be an (M, 2) array, got shape {pts.shape}")
+    rows = _node_ids(rows, "rows", len(pts), (None, 3))
     out = np.empty((len(rows), 3))
-    _circles(np.ascontiguousarray(points, dtype=float), np.ascontiguousarray(rows, dtype=np.int64), out)
+    _circles(np.ascontiguousarray(pts), np.ascontiguousarray(rows, dtype=np.int64), out)
     return out
