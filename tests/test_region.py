@@ -6,6 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from topochannel.errors import QueryError
 from topochannel.kinetic import kinetic_update
 from topochannel.mesh import Mesh, _canonical
 from topochannel.region import GABRIEL_MARGIN, RegionStatus, region_rows, stays_gabriel
@@ -300,3 +301,34 @@ def test_chains_of_restricted_updates_from_random_regions_and_windows():
             assert np.array_equal(simp[rows], whole[0][rows]) and np.array_equal(nbr[inner], whole[1][inner])
             compared += 1
     assert compared >= 100 and adopted >= 10
+
+
+def test_stays_gabriel_refuses_nodes_past_the_points():
+    # Was: True for node 99 of 5, its position read past the points' end.
+    p = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0], [2.0, 1.0]])
+    v = np.zeros_like(p)
+    assert not stays_gabriel(p, v, 0, 1, 1.0)  # node 4 lies inside the diametral circle of 0-1
+    for bad in (99, -1, 1.5, "1", None):
+        with pytest.raises(QueryError, match=r"c must be an integer node id in \[0, 5\), got"):
+            stays_gabriel(p, v, 0, bad, 1.0)
+    with pytest.raises(QueryError, match="b and c must be two nodes"):
+        stays_gabriel(p, v, 2, 2, 1.0)
+    with pytest.raises(QueryError, match=r"p and velocities must be \(M, 2\) arrays of one shape"):
+        stays_gabriel(p, v[:2], 0, 1, 1.0)  # was: read past the velocities
+    for span in (-1.0, np.nan, np.inf, "1"):
+        with pytest.raises(QueryError, match="span must be a finite number >= 0 s"):
+            stays_gabriel(p, v, 0, 1, span)
+
+
+def test_region_rows_refuses_ids_past_the_arrays():
+    pts, vel, mesh = _moving_mesh(0, 30)
+    every = np.ones(len(mesh.simplices), bool)
+    far = mesh.simplices.copy()
+    far[0, 0] = len(pts) + 5
+    # Was: the compiled growth read past the positions and the rows.
+    with pytest.raises(QueryError, match=rf"simplices must hold node ids in \[0, {len(pts)}\)"):
+        region_rows(far, mesh.neighbors, pts, vel, 0.0, 1.0, every)
+    lost = mesh.neighbors.copy()
+    lost[0, 0] = -7
+    with pytest.raises(QueryError, match=rf"neighbors must hold triangle ids in \[0, {len(every)}\) or -1"):
+        region_rows(mesh.simplices, lost, pts, vel, 0.0, 1.0, every)

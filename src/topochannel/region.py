@@ -14,11 +14,14 @@ window, a bound on ``|b - c|``), for the nodes a uniform grid of the positions a
 
 from __future__ import annotations
 
+import operator
 from enum import IntEnum
 
 import numpy as np
 
 from ._jit import jit
+from .config import is_finite_number
+from .errors import QueryError
 
 __all__ = ["RegionStatus", "region_rows", "stays_gabriel", "GABRIEL_MARGIN"]
 
@@ -79,6 +82,9 @@ def region_rows(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, 
         ``t_from``, the positions at ``t_from`` or the velocities are not finite, ``known`` holds a time that is not
         finite or (given) later than ``t_from``, a seed row is known only before ``t_from``, or the positions at
         ``t_from`` span more than a double holds.
+    QueryError
+        A ``ValueError`` too: where ``simplices`` hold ids that are not of the M nodes or ``neighbors`` ids that
+        are not of the T triangles or -1 (the compiled growth would read past the arrays).
     """
     simp = np.ascontiguousarray(simplices, dtype=np.int64)
     nbr = np.ascontiguousarray(neighbors, dtype=np.int64)
@@ -99,6 +105,11 @@ def region_rows(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, 
         raise ValueError("known must hold finite times no later than t_from")
     if (rows & (when < t_from)).any():
         raise ValueError("seed rows must be known at t_from (known[seed] == t_from)")
+    m = len(pos)
+    if t and not (simp.min() >= 0 and simp.max() < m):
+        raise QueryError(f"simplices must hold node ids in [0, {m}), got {simp.min()}..{simp.max()}")
+    if t and not (nbr.min() >= -1 and nbr.max() < t):
+        raise QueryError(f"neighbors must hold triangle ids in [0, {t}) or -1, got {nbr.min()}..{nbr.max()}")
     status = _grow(simp, nbr, pos, vel, float(t_to) - float(t_from), rows, when, float(t_from),
                    t if max_rows is None else int(max_rows), GABRIEL_MARGIN, _CELL_NODES, WORK_PER_NODE * len(pos))
     if status == _TOO_WIDE:
@@ -120,19 +131,52 @@ def stays_gabriel(p: np.ndarray, velocities: np.ndarray, b: int, c: int, span: f
         Positions at s = 0.
     velocities : (M, 2) array, m/s
     b, c : int
-        The edge's nodes, rows of ``p``.
+        The edge's nodes, two different rows of ``p``.
     span : float, s
-        The window's length, >= 0 (not checked).
+        The window's length, >= 0.
 
     Returns
     -------
     bool
         False where a node's test value is NaN.
+
+    Raises
+    ------
+    QueryError
+        A ``ValueError`` too: for ``p`` not an (M, 2) array of numbers, ``velocities`` not of its shape, ``b`` or
+        ``c`` not integer node ids in [0, M) or the same node, or a ``span`` that is not a finite number >= 0.
     """
-    pos = np.ascontiguousarray(p, dtype=float)
-    vel = np.ascontiguousarray(velocities, dtype=float)
-    every = np.arange(len(pos), dtype=np.int64)
-    return bool(_stays(pos, vel, int(b), int(c), float(span), every, GABRIEL_MARGIN))
+    pos = _floats(p, "p")
+    vel = _floats(velocities, "velocities")
+    m = len(pos) if pos.ndim else 0
+    if pos.ndim != 2 or pos.shape[1:] != (2,) or vel.shape != pos.shape:
+        raise QueryError(f"p and velocities must be (M, 2) arrays of one shape, got {pos.shape} and {vel.shape}")
+    ids = []
+    for name, v in (("b", b), ("c", c)):
+        try:
+            i = -1 if isinstance(v, (bool, np.bool_)) else operator.index(v)
+        except TypeError:
+            i = -1
+        if not 0 <= i < m:
+            raise QueryError(f"{name} must be an integer node id in [0, {m}), got {v!r}")
+        ids.append(i)
+    if ids[0] == ids[1]:
+        raise QueryError(f"b and c must be two nodes, the edge's ends; got {ids[0]} twice")
+    if not (is_finite_number(span) and span >= 0):
+        raise QueryError(f"span must be a finite number >= 0 s, got {span!r}")
+    every = np.arange(m, dtype=np.int64)
+    return bool(_stays(pos, vel, ids[0], ids[1], float(span), every, GABRIEL_MARGIN))
+
+
+def _floats(value, name: str) -> np.ndarray:
+    """``value`` as a C-contiguous float64 array, else :class:`QueryError` naming ``name`` (strings, complex
+    numbers)."""
+    if getattr(getattr(value, "dtype", None), "kind", "") == "c":
+        raise QueryError(f"{name} must be real numbers, got a {value.dtype} array")
+    try:
+        return np.ascontiguousarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise QueryError(f"{name} cannot be read as numbers ({exc})") from None
 
 
 @jit
