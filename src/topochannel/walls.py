@@ -11,6 +11,8 @@ bounding boxes. Orientation signs come from the float filter or the expansions
 
 from __future__ import annotations
 
+import operator
+
 import numpy as np
 
 from ._jit import jit
@@ -20,6 +22,7 @@ from .predicates import UNDECIDED, orient2d, orient_scratch, orient_sign_of
 __all__ = ["wall_blocking", "wall_keys", "MAX_WALL_PAIRS"]
 
 MAX_WALL_PAIRS = 50_000_000  # (wall, edge) pairs examined, at most, for walls not mesh edges
+_MAX_NODES = 3_037_000_499  # nodes at most for the keys lo * m + hi of wall_keys: m * m below 2**63
 
 
 def wall_keys(walls: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -29,8 +32,7 @@ def wall_keys(walls: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray, np.nda
     Parameters
     ----------
     walls : (W, 2) int array
-        Node pairs, either way round, ids in 0..m-1 (not checked here). A wall given twice, or both ways, is kept
-        once.
+        Node pairs, either way round, ids in 0..m-1. A wall given twice, or both ways, is kept once.
     m : int
         The node count.
 
@@ -42,8 +44,28 @@ def wall_keys(walls: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray, np.nda
         The same walls as (lo, hi) node pairs, in key order.
     first : (m + 1,) int64 ndarray
         The index in ``keys`` of the first key of node u's run (walls with ``lo = u``), for u in 0..m.
+
+    Raises
+    ------
+    MeshError
+        For ``m`` that is not an integer in [0, 3037000499] (the keys are 64-bit), or ``walls`` that are not (W, 2)
+        integer node ids in [0, m) (an id past the nodes would make the key of another wall).
     """
-    w = np.asarray(walls).reshape(-1, 2).astype(np.int64, copy=False)
+    try:
+        count = -1 if isinstance(m, (bool, np.bool_)) else operator.index(m)
+    except TypeError:
+        count = -1
+    if not 0 <= count <= _MAX_NODES:
+        raise MeshError(f"m must be a node count, an integer in [0, {_MAX_NODES}], got {m!r}")
+    m = count
+    w = np.asarray(walls)
+    if w.size == 0 and w.dtype.kind in "biuf":
+        w = w.astype(np.int64).reshape(0, 2)
+    if w.ndim != 2 or w.shape[1] != 2 or w.dtype.kind not in "iu":
+        raise MeshError(f"walls must be a (W, 2) array of integer node ids, got a {w.dtype} array of shape {w.shape}")
+    if len(w) and not (w.min() >= 0 and w.max() < m):
+        raise MeshError(f"walls must hold ids of the {m} nodes, in [0, {m}), got {w.min()}..{w.max()}")
+    w = w.astype(np.int64, copy=False)
     # numpy's sort: walls along boundary rings come nearly sorted, on which numba's quicksort is slow.
     return _unique_keys(np.sort(np.minimum(w[:, 0], w[:, 1]) * m + np.maximum(w[:, 0], w[:, 1])), int(m))
 
