@@ -329,3 +329,15 @@ def test_overflowing_signs_are_exact_and_finite():
 def test_points_of_another_shape_are_a_mesh_error(shape):
     with pytest.raises(MeshError, match=r"points must be an \(M, 2\) array"):
         Mesh(np.zeros(shape), np.zeros(4), triangulation=(np.array([[0, 1, 2]]), np.array([[-1, -1, -1]])))
+
+
+def test_tie_rule_refuses_ids_that_are_not_node_ids():
+    # Was: numba's TypingError for a string; a fraction or a bool was compared as a number.
+    from topochannel.errors import QueryError
+
+    for bad in ("a", 1.5, None, True, -1):
+        with pytest.raises(QueryError, match=r"d must be a node id, an integer >= 0, got"):
+            tie_flips(1, 2, 3, bad)
+    with pytest.raises(QueryError, match=r"a must be a node id, an integer >= 0, got"):
+        tie_flips(np.float64(0.0), 2, 3, 1)
+    assert tie_flips(np.int64(0), np.int32(3), 1, 2) is True and tie_flips(0, 1, 2, 2**70) is False

@@ -20,6 +20,7 @@ triangulation to that form).
 from __future__ import annotations
 
 import heapq
+import operator
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,6 +36,7 @@ from .certificates import (
     _settles,
     workspace,
 )
+from .errors import QueryError
 from .predicates import UNDECIDED, _exact_incircle, ccw_sure, incircle_exact, incircle_filter, orient_sign, scratch
 
 __all__ = ["SureEdges", "kinetic_update", "settle", "tie_flips"]
@@ -503,7 +505,6 @@ def _lawson(simp, nbr, p, max_flips, unsure, valid, first):
             return -1
 
 
-@jit
 def tie_flips(a: int, b: int, c: int, d: int) -> bool:
     """Whether edge b-c, between triangles (a, b, c) and (d, c, b) whose four nodes are exactly co-circular, gives
     way to the diagonal a-d: where the highest node id of the four is b or c.
@@ -511,18 +512,40 @@ def tie_flips(a: int, b: int, c: int, d: int) -> bool:
     Both diagonals are Delaunay there. This choice is the Delaunay triangulation of the nodes lifted onto the
     paraboloid and then each raised by an infinitesimal that grows with its id (a symbolic perturbation): one
     consistent rule, so that Lawson's flips under it reach one triangulation from any start, the highest-numbered
-    node of a co-circular polygon getting no diagonal. Compiled.
+    node of a co-circular polygon getting no diagonal. The compiled code (the kinetic update, :func:`settle`, the
+    incremental backend) calls its compiled form, ``_tie_flips``, on ids it holds.
 
     Parameters
     ----------
     a, b, c, d : int
-        Node ids: triangle (a, b, c) and the node d across its edge b-c.
+        Node ids, integers >= 0 (numpy's too): triangle (a, b, c) and the node d across its edge b-c.
 
     Returns
     -------
     bool
         Whether ``max(b, c) > max(a, d)``.
+
+    Raises
+    ------
+    QueryError
+        A ``ValueError`` too: where an id is not an integer >= 0 (a bool, a fraction, a string).
     """
+    ids = []
+    for name, v in zip("abcd", (a, b, c, d)):
+        try:
+            i = -1 if isinstance(v, (bool, np.bool_)) else operator.index(v)
+        except TypeError:
+            i = -1
+        if i < 0:
+            raise QueryError(f"{name} must be a node id, an integer >= 0, got {v!r}")
+        ids.append(i)
+    a, b, c, d = ids
+    return max(b, c) > max(a, d)  # as _tie_flips, in Python's integers
+
+
+@jit
+def _tie_flips(a, b, c, d):
+    """:func:`tie_flips`, compiled, on ids the caller holds (not checked)."""
     return max(b, c) > max(a, d)
 
 
@@ -531,7 +554,7 @@ def _decided(sign, a, b, c, d):
     """The in-circle sign of d against triangle (a, b, c) with exact ties broken by :func:`tie_flips`: 1 (flip
     edge b-c) or -1 (keep it)."""
     if sign == 0:
-        return 1 if tie_flips(a, b, c, d) else -1
+        return 1 if _tie_flips(a, b, c, d) else -1
     return 1 if sign > 0 else -1
 
 
