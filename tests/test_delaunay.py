@@ -264,3 +264,18 @@ def test_plans_with_the_incremental_backend_are_valid_and_qhulls():
             check_valid_mesh(seg.mesh)
         assert ours.status == qhull.status and len(ours.segments) == len(qhull.segments)
         assert np.array_equal(ours.path, qhull.path) if ours.path is not None else qhull.path is None
+
+
+@pytest.mark.parametrize("call", [delaunay.triangulate, delaunay.insertion_order, delaunay.hilbert_order])
+def test_points_that_are_not_an_n_by_2_array_are_refused(call):
+    # Was: numba's TypingError for a 1-D array; an (N, 3) array read as its first two columns, row by row (a
+    # duplicate of points 0 and 1 for four rows of zeros).
+    with pytest.raises(MeshError, match=r"points must be an \(N, 2\) array, got shape \(3,\)"):
+        call(np.array([0.0, 1.0, 2.0]))
+    with pytest.raises(MeshError, match=r"points must be an \(N, 2\) array, got shape \(4, 3\)"):
+        call(np.zeros((4, 3)))
+    with pytest.raises(MeshError, match="points cannot be read as numbers"):
+        call([["a", "b"]] * 3)
+    with pytest.raises(MeshError, match="points must be real numbers, got a complex128 array"):
+        call(np.zeros((3, 2), dtype=complex))
+    assert len(call([])) in (0, 4)  # no points: no order, or the COLLINEAR status and its empty arrays

@@ -24,8 +24,10 @@ from __future__ import annotations
 import numpy as np
 
 from ._jit import jit, jit_inline
-from .kinetic import tie_flips
+from .errors import MeshError
+from .kinetic import _tie_flips
 from .predicates import UNDECIDED, incircle_exact, incircle_filter, orient_sign_of, scratch
+from .scene import read_floats
 
 __all__ = ["triangulate", "insertion_order", "hilbert_order", "OK", "COLLINEAR", "DUPLICATE", "UNDECIDABLE", "LIMIT"]
 
@@ -41,6 +43,17 @@ BRIO_SEED = 7_340_993  # of the random rounds of the insertion order: fixed, so 
 BRIO_FIRST = 256  # points in the first round, about: fewer than 2 * BRIO_FIRST points make one round
 
 
+def _points(points) -> np.ndarray:
+    """``points`` as a C-contiguous (N, 2) float64 array, else :class:`MeshError` naming what is wrong (one check
+    of the shape and the type: the compiled kernels index by two columns)."""
+    pts = read_floats(points, lambda what: MeshError(f"points {what}"))
+    if pts.size == 0:  # no points, as [] reads
+        pts = pts.reshape(0, 2)
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise MeshError(f"points must be an (N, 2) array, got shape {pts.shape}")
+    return np.ascontiguousarray(pts)
+
+
 def hilbert_order(points: np.ndarray) -> np.ndarray:
     """Indices of ``points`` (N, 2) sorted along a Hilbert curve over their bounding box; points in one cell of
     the curve's grid keep their order.
@@ -54,8 +67,18 @@ def hilbert_order(points: np.ndarray) -> np.ndarray:
     -------
     (N,) intp ndarray
         A permutation of 0..N-1; empty for N = 0.
+
+    Raises
+    ------
+    MeshError
+        For ``points`` that are not an (N, 2) array of real numbers.
     """
-    pts = np.ascontiguousarray(points, dtype=float)
+    pts = _points(points)
+    return _hilbert_order(pts)
+
+
+def _hilbert_order(pts: np.ndarray) -> np.ndarray:
+    """:func:`hilbert_order` of checked points (a C-contiguous (N, 2) float64 array)."""
     return np.argsort(_hilbert_keys(pts, HILBERT_LEVELS)) if len(pts) else np.empty(0, dtype=np.intp)
 
 
@@ -77,12 +100,21 @@ def insertion_order(points: np.ndarray) -> np.ndarray:
     -------
     (N,) intp ndarray
         A permutation of 0..N-1, the same for the same points (the rounds are drawn from :data:`BRIO_SEED`).
+
+    Raises
+    ------
+    MeshError
+        For ``points`` that are not an (N, 2) array of real numbers.
     """
-    pts = np.ascontiguousarray(points, dtype=float)
+    return _insertion_order(_points(points))
+
+
+def _insertion_order(pts: np.ndarray) -> np.ndarray:
+    """:func:`insertion_order` of checked points (a C-contiguous (N, 2) float64 array)."""
     n = len(pts)
     last = int(np.log2(max(n / BRIO_FIRST, 1.0)))  # rounds after the first
     if last == 0:
-        return hilbert_order(pts)
+        return _hilbert_order(pts)
     keys = _hilbert_keys(pts, HILBERT_LEVELS)  # unique, below 4**HILBERT_LEVELS * n
     u = np.random.default_rng(BRIO_SEED).random(n)
     from_last = np.minimum(np.floor(-np.log2(np.maximum(u, 1e-300))), last).astype(np.int64)
@@ -107,11 +139,16 @@ def triangulate(points: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, tuple[
         unless the status is OK.
     info : (int, int)
         For :data:`DUPLICATE`, the two coinciding points; else (-1, -1).
+
+    Raises
+    ------
+    MeshError
+        For ``points`` that are not an (N, 2) array of real numbers.
     """
-    pts = np.ascontiguousarray(points, dtype=float)
+    pts = _points(points)
     if len(pts) < 3:
         return COLLINEAR, np.empty((0, 3), np.int64), np.empty((0, 3), np.int64), (-1, -1)
-    status, simp, nbr, i, j = _bowyer_watson(pts, insertion_order(pts).astype(np.int64))
+    status, simp, nbr, i, j = _bowyer_watson(pts, _insertion_order(pts).astype(np.int64))
     return int(status), simp, nbr, (int(i), int(j))
 
 
@@ -201,13 +238,13 @@ def _tie_inside(p, a, b, c, q, w):
     if s == UNDECIDED:
         return UNDECIDED
     if s < 0:
-        return 1 if tie_flips(a, b, c, q) else 0
+        return 1 if _tie_flips(a, b, c, q) else 0
     s = orient_sign_of(p, c, a, q, w)
     if s == UNDECIDED:
         return UNDECIDED
     if s < 0:
-        return 1 if tie_flips(b, c, a, q) else 0
-    return 1 if tie_flips(c, a, b, q) else 0
+        return 1 if _tie_flips(b, c, a, q) else 0
+    return 1 if _tie_flips(c, a, b, q) else 0
 
 
 @jit_inline
