@@ -274,7 +274,7 @@ def test_points_that_are_not_an_n_by_2_array_are_refused(call):
         call(np.array([0.0, 1.0, 2.0]))
     with pytest.raises(MeshError, match=r"points must be an \(N, 2\) array, got shape \(4, 3\)"):
         call(np.zeros((4, 3)))
-    with pytest.raises(MeshError, match="points cannot be read as numbers"):
+    with pytest.raises(MeshError, match="points must be numbers, got text"):
         call([["a", "b"]] * 3)
     with pytest.raises(MeshError, match="points must be real numbers, got a complex128 array"):
         call(np.zeros((3, 2), dtype=complex))
