@@ -226,3 +226,46 @@ def test_a_funnel_of_points_or_clearances_that_are_not_numbers_is_refused():
                             ([0.0, 0.0], [3.0, 0.0], np.array([[1.0, 1.0], [np.nan, 1.0]]))):
         with pytest.raises(tc.QueryError, match="must be finite"):
             string_pull(start, goal, lf, right)
+
+
+def test_portals_and_clearances_of_shapes_that_do_not_go_together_are_refused():
+    """The compiled kernels read the right ends and the clearances row for row with the left ends: a shorter array
+    was read (and, in shrink_portals, written) past its end: a heap corruption abort, garbage slack, a path bent
+    round a portal end that was not there, ok=True paths from garbage; a (2, 3) array was read as 3 portals and a
+    start of one coordinate past its end."""
+    left, right = np.array([[1.0, 1.0], [2.0, 1.0], [3.0, 1.0]]), np.array([[1.0, -1.0], [2.0, -1.0], [3.0, -1.0]])
+    c = np.full(3, 0.2)
+    ends = r"left and right must be \(P, 2\) arrays of one shape, one row per portal end, got "
+    clear = r"clear_left and clear_right must be \(3,\) arrays, one clearance per portal \(or scalars\), got shapes "
+    with pytest.raises(tc.QueryError, match=ends + r"\(3, 2\) and \(1, 2\)"):
+        shrink_portals(left, right[:1], c, c)
+    with pytest.raises(tc.QueryError, match=clear + r"\(1,\) and \(3,\)"):
+        shrink_portals(left, right, c[:1], c)
+    with pytest.raises(tc.QueryError, match=ends + r"\(3, 2\) and \(1, 2\)"):
+        string_pull([0.0, 0.0], [4.0, 0.0], left, right[:1])
+    with pytest.raises(tc.QueryError, match=ends + r"\(3, 2\) and \(2, 2\)"):
+        funnel_path([0.0, 0.0], [4.0, 0.0], left, right[:2], c, c)
+    with pytest.raises(tc.QueryError, match=clear + r"\(3,\) and \(1,\)"):
+        funnel_path([0.0, 0.0], [4.0, 0.0], left, right, c, c[:1])
+    with pytest.raises(tc.QueryError, match=clear + r"\(3, 1\) and \(3,\)"):
+        funnel_path([0.0, 0.0], [4.0, 0.0], left, right, c[:, None], c)
+    with pytest.raises(tc.QueryError, match=ends + r"\(2, 3\) and \(3, 2\)"):
+        funnel_path([0.0, 0.0], [4.0, 0.0], np.ones((2, 3)), right, c, c)
+    with pytest.raises(tc.QueryError, match=ends + r"\(6,\) and \(3, 2\)"):
+        string_pull([0.0, 0.0], [4.0, 0.0], left.ravel(), right)
+    for start, goal, name, shape in (([0.0], [4.0, 0.0], "start", r"\(1,\)"),
+                                     ([0.0, 0.0], [4.0, 0.0, 1.0], "goal", r"\(3,\)"),
+                                     (0.0, [4.0, 0.0], "start", r"\(\)")):
+        for f in (lambda: funnel_path(start, goal, left, right, c, c), lambda: string_pull(start, goal, left, right)):
+            with pytest.raises(tc.QueryError, match=rf"{name} must be one point, a \(2,\) array in m, got shape "
+                                                    rf"{shape}"):
+                f()
+    with pytest.raises(tc.QueryError, match="clear_left cannot be read as numbers"):
+        funnel_path([0.0, 0.0], [4.0, 0.0], left, right, ["a", 0.2, 0.2], c)
+    with pytest.raises(tc.QueryError, match="right must be real numbers"):
+        string_pull([0.0, 0.0], [4.0, 0.0], left, right + 1j)
+    # What goes together still answers: a scalar clearance for every portal, no portal as an empty sequence.
+    sl, sr, slack = shrink_portals(left, right, 0.2, c)
+    assert np.allclose(slack, 1.6) and np.allclose(sl[:, 1], 0.8) and np.allclose(sr[:, 1], -0.8)
+    assert np.array_equal(funnel_path([0.0, 0.0], [4.0, 0.0], left, right, 0.2, 0.2).path, [[0.0, 0.0], [4.0, 0.0]])
+    assert np.array_equal(string_pull([0.0, 0.0], [4.0, 0.5], [], []), [[0.0, 0.0], [4.0, 0.5]])

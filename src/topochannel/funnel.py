@@ -15,6 +15,7 @@ from numpy.typing import ArrayLike
 from ._jit import jit
 from .errors import QueryError, TopochannelError
 from .geometry import _orient
+from .scene import read_floats
 
 __all__ = ["FunnelResult", "shrink_portals", "string_pull", "funnel_path"]
 
@@ -45,6 +46,7 @@ def shrink_portals(left: np.ndarray, right: np.ndarray, clear_left: np.ndarray,
     left, right : (P, 2) array, m
         Portal ends, left and right as seen moving through the channel.
     clear_left, clear_right : (P,) array, m
+        One per portal; a scalar is taken for every portal.
 
     Returns
     -------
@@ -53,6 +55,12 @@ def shrink_portals(left: np.ndarray, right: np.ndarray, clear_left: np.ndarray,
         keeps its ends.
     slack : (P,) ndarray, m
         Portal length minus both clearances; negative where the portal is too narrow.
+
+    Raises
+    ------
+    QueryError
+        For portal ends that are not two (P, 2) arrays of one shape, clearances that are not one per portal, or
+        values that cannot be read as real numbers.
     """
     left, right, cl, cr = _portal_arrays(left, right, clear_left, clear_right)
     sl, sr, slack = np.empty_like(left), np.empty_like(right), np.empty(len(left))
@@ -60,12 +68,41 @@ def shrink_portals(left: np.ndarray, right: np.ndarray, clear_left: np.ndarray,
     return sl, sr, slack
 
 
+def _floats(value, name: str) -> np.ndarray:
+    """``value`` as a float array, or :class:`QueryError` naming ``name`` where it holds no real numbers."""
+    return read_floats(value, lambda what: QueryError(f"{name} {what}"))
+
+
+def _point(value, name: str) -> np.ndarray:
+    """``value`` as a (2,) float array (NaN kept), or :class:`QueryError` naming ``name``."""
+    p = _floats(value, name)
+    if p.shape != (2,):
+        raise QueryError(f"{name} must be one point, a (2,) array in m, got shape {p.shape}")
+    return p
+
+
+def _ends(left, right) -> tuple[np.ndarray, np.ndarray]:
+    """Portal ends as two contiguous (P, 2) float arrays, or :class:`QueryError` naming their shapes (an empty
+    sequence is no portal). The compiled kernels read ``right`` and the clearances row for row with ``left``."""
+    lf, rt = _floats(left, "left"), _floats(right, "right")
+    lf, rt = (a.reshape(0, 2) if a.shape == (0,) else a for a in (lf, rt))
+    if lf.ndim != 2 or lf.shape[1] != 2 or rt.shape != lf.shape:
+        raise QueryError(f"left and right must be (P, 2) arrays of one shape, one row per portal end, got "
+                         f"{lf.shape} and {rt.shape}")
+    return np.ascontiguousarray(lf), np.ascontiguousarray(rt)
+
+
 def _portal_arrays(left, right, clear_left, clear_right):
-    """Portal ends (P, 2) and clearances (P,) as contiguous float arrays, the compiled kernels' input."""
-    return (np.ascontiguousarray(left, dtype=float).reshape(-1, 2),
-            np.ascontiguousarray(right, dtype=float).reshape(-1, 2),
-            np.ascontiguousarray(clear_left, dtype=float).reshape(-1),
-            np.ascontiguousarray(clear_right, dtype=float).reshape(-1))
+    """Portal ends (P, 2) and clearances (P,) as contiguous float arrays, the compiled kernels' input; a
+    :class:`QueryError` naming the shapes where they do not go together."""
+    lf, rt = _ends(left, right)
+    p = lf.shape[0]
+    cl, cr = _floats(clear_left, "clear_left"), _floats(clear_right, "clear_right")
+    if cl.shape not in ((), (p,)) or cr.shape not in ((), (p,)):
+        raise QueryError(f"clear_left and clear_right must be ({p},) arrays, one clearance per portal (or "
+                         f"scalars), got shapes {cl.shape} and {cr.shape}")
+    return (lf, rt, np.ascontiguousarray(np.broadcast_to(cl, (p,))),
+            np.ascontiguousarray(np.broadcast_to(cr, (p,))))
 
 
 @jit
@@ -101,15 +138,17 @@ def string_pull(start: ArrayLike, goal: ArrayLike, left: np.ndarray, right: np.n
     Raises
     ------
     QueryError
-        For a start, goal or portal end that is not finite (the string pulling would not end).
+        For a start, goal or portal end that is not finite (the string pulling would not end); for a start or goal
+        that is not one point (2,), portal ends that are not two (P, 2) arrays of one shape, or values that are
+        not real numbers.
     TopochannelError
         Where the string pulling passes its bound of ``4 n^2 + 16`` steps (n = P + 2; never reached on finite
         points: each restart moves the apex forward).
     """
-    start = np.asarray(start, dtype=float)
-    goal = np.asarray(goal, dtype=float)
-    lefts = np.vstack([start, np.asarray(left, dtype=float).reshape(-1, 2), goal])
-    rights = np.vstack([start, np.asarray(right, dtype=float).reshape(-1, 2), goal])
+    start, goal = _point(start, "start"), _point(goal, "goal")
+    left, right = _ends(left, right)
+    lefts = np.vstack([start, left, goal])
+    rights = np.vstack([start, right, goal])
     return _pulled(lefts, rights)
 
 
@@ -190,7 +229,7 @@ def funnel_path(start: ArrayLike, goal: ArrayLike, left: np.ndarray, right: np.n
     start, goal : (2,) array, m
     left, right : (P, 2) array, m
     clear_left, clear_right : (P,) array, m
-        Node radius plus ego radius plus padding at each end.
+        Node radius plus ego radius plus padding at each end; a scalar is taken for every portal.
 
     Returns
     -------
@@ -202,15 +241,16 @@ def funnel_path(start: ArrayLike, goal: ArrayLike, left: np.ndarray, right: np.n
     Raises
     ------
     QueryError
-        For a NaN clearance, or as :func:`string_pull`.
+        For a NaN clearance, clearances that are not one per portal, or as :func:`string_pull` (shapes, values
+        that are not finite real numbers).
     TopochannelError
         As :func:`string_pull`.
     """
+    start, goal = _point(start, "start"), _point(goal, "goal")
     left, right, cl, cr = _portal_arrays(left, right, clear_left, clear_right)
     if np.isnan(cl).any() or np.isnan(cr).any():
         raise QueryError("the funnel's clearances must be numbers (m), not NaN")
-    lefts, rights, narrow = _shrunk_ends(np.asarray(start, dtype=float), np.asarray(goal, dtype=float), left, right,
-                                         cl, cr)
+    lefts, rights, narrow = _shrunk_ends(start, goal, left, right, cl, cr)
     if narrow >= 0:
         return FunnelResult(False, None, int(narrow))
     return FunnelResult(True, _pulled(lefts, rights))
