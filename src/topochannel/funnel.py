@@ -68,9 +68,16 @@ def shrink_portals(left: np.ndarray, right: np.ndarray, clear_left: np.ndarray,
     return sl, sr, slack
 
 
+_FLOAT = np.dtype(np.float64)
+
+
 def _floats(value, name: str) -> np.ndarray:
-    """``value`` as a float array, or :class:`QueryError` naming ``name`` where it holds no real numbers."""
-    return read_floats(value, lambda what: QueryError(f"{name} {what}"))
+    """``value`` as a contiguous float array, or :class:`QueryError` naming ``name`` where it holds no real
+    numbers. A contiguous float64 array (the planner's) is taken as it is."""
+    if type(value) is np.ndarray and value.dtype is _FLOAT and value.flags.c_contiguous:
+        return value
+    a = read_floats(value, lambda what: QueryError(f"{name} {what}"))
+    return a if a.flags.c_contiguous else np.ascontiguousarray(a)  # (which makes a scalar 1-d)
 
 
 def _point(value, name: str) -> np.ndarray:
@@ -85,11 +92,14 @@ def _ends(left, right) -> tuple[np.ndarray, np.ndarray]:
     """Portal ends as two contiguous (P, 2) float arrays, or :class:`QueryError` naming their shapes (an empty
     sequence is no portal). The compiled kernels read ``right`` and the clearances row for row with ``left``."""
     lf, rt = _floats(left, "left"), _floats(right, "right")
-    lf, rt = (a.reshape(0, 2) if a.shape == (0,) else a for a in (lf, rt))
+    if lf.shape == (0,):
+        lf = lf.reshape(0, 2)
+    if rt.shape == (0,):
+        rt = rt.reshape(0, 2)
     if lf.ndim != 2 or lf.shape[1] != 2 or rt.shape != lf.shape:
         raise QueryError(f"left and right must be (P, 2) arrays of one shape, one row per portal end, got "
                          f"{lf.shape} and {rt.shape}")
-    return np.ascontiguousarray(lf), np.ascontiguousarray(rt)
+    return lf, rt
 
 
 def _portal_arrays(left, right, clear_left, clear_right):
@@ -98,11 +108,12 @@ def _portal_arrays(left, right, clear_left, clear_right):
     lf, rt = _ends(left, right)
     p = lf.shape[0]
     cl, cr = _floats(clear_left, "clear_left"), _floats(clear_right, "clear_right")
-    if cl.shape not in ((), (p,)) or cr.shape not in ((), (p,)):
-        raise QueryError(f"clear_left and clear_right must be ({p},) arrays, one clearance per portal (or "
-                         f"scalars), got shapes {cl.shape} and {cr.shape}")
-    return (lf, rt, np.ascontiguousarray(np.broadcast_to(cl, (p,))),
-            np.ascontiguousarray(np.broadcast_to(cr, (p,))))
+    if cl.shape != (p,) or cr.shape != (p,):
+        if cl.shape not in ((), (p,)) or cr.shape not in ((), (p,)):
+            raise QueryError(f"clear_left and clear_right must be ({p},) arrays, one clearance per portal (or "
+                             f"scalars), got shapes {cl.shape} and {cr.shape}")
+        cl, cr = (np.full(p, c) if c.shape == () else c for c in (cl, cr))
+    return lf, rt, cl, cr
 
 
 @jit
