@@ -686,3 +686,73 @@ def test_points_beyond_what_the_exact_backend_decides_name_their_size_when_qhull
     with pytest.raises(MeshError, match=r"QH\d+ .*\(coordinates reach 1e\+300 m, where the exact backend cannot "
                                         r"decide and Qhull is the last resort\)"):
         Mesh(pts, np.zeros(len(pts)))
+
+
+def _five_point_mesh():
+    # Four triangles round an inner node.
+    return Mesh(np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0], [2.0, 1.0]]), np.zeros(5))
+
+
+def test_triangle_ids_outside_the_mesh_or_not_whole_are_a_mesh_error():
+    """opposite_of([4]) (and 99, 10**6) read past the rows in compiled code: a segfault; [-5] gave [[-1, -1, -1]];
+    [-1] wrapped to the last triangle and [0.9] was truncated to 0, here and in triangle_points, portal_ends and
+    clear_points; 99 was numpy's IndexError, "a" its ValueError."""
+    mesh = _five_point_mesh()
+    assert mesh.n_triangles == 4
+    ids = r"tris must be triangle ids in \[0, 4\), got "
+    whole = r"tris must be triangle ids, integers in \[0, 4\), got "
+    calls = (mesh.opposite_of, mesh.triangle_points, lambda t: mesh.portal_ends(t, np.zeros(len(t), dtype=int)),
+             lambda t: mesh.clear_points(t, [1.0, 1.0], 0.1))
+    for opposite_cached in (False, True):
+        if opposite_cached:
+            assert mesh.opposite.shape == (4, 3)  # opposite_of reads the cached rows from now on
+        for f in calls:
+            for bad, match in (([4], ids + "4"), ([99], ids + "99"), ([10**6], ids + "1000000"),
+                               (np.array([1, 2**63], dtype=np.uint64), ids + "9223372036854775808"),
+                               ([-1], ids + r"-1 \(a negative id does not count from the end\)"), ([-5], ids + "-5"),
+                               (np.array([0, -1], dtype=np.int32), ids + "-1"), ([0.9], whole + r"\[0.9\]"),
+                               ([1.7], whole + r"\[1.7\]"), ([np.nan], whole + r"\[nan\]"), (["a"], whole + r"\['a'\]"),
+                               ([True], whole + r"\[True\]"), ([[1], [2, 3]], whole + r"\[\[1\], \[2, 3\]\]")):
+                with pytest.raises(MeshError, match=match):
+                    f(bad)
+    # Ids in range still answer, whole floats and the empty sequence among them.
+    assert mesh.opposite_of([]).shape == (0, 3) and mesh.triangle_points([]).shape == (0, 3, 2)
+    assert np.array_equal(mesh.opposite_of([3.0, 0]), mesh.opposite[[3, 0]])
+    assert np.array_equal(mesh.triangle_points(np.array([2], dtype=np.uint8)), mesh.points[mesh.simplices[[2]]])
+    fresh = _five_point_mesh()
+    assert np.array_equal(fresh.opposite_of(np.array([[0, 1], [2, 3]])), fresh.opposite.reshape(2, 2, 3))
+
+
+def test_portal_sides_outside_0_2_or_not_one_per_triangle_are_a_mesh_error():
+    """portal_ends([0], [-1]) wrapped to edge 2; [3] was numpy's IndexError; a side per triangle was broadcast."""
+    mesh = _five_point_mesh()
+    for bad, match in (([-1], r"-1 \(a negative id does not count from the end\)"), ([3], "3"), ([0.5], r"\[0.5\]")):
+        with pytest.raises(MeshError, match=r"sides must be edge numbers(, integers)? in \[0, 3\), got " + match):
+            mesh.portal_ends([0], bad)
+    with pytest.raises(MeshError, match=r"tris and sides must be of one shape, a side per triangle, got \(2,\) and "
+                                        r"\(1,\)"):
+        mesh.portal_ends([0, 1], [2])
+    left, right = mesh.portal_ends([0, 1, 2], [0, 1, 2])
+    assert left.tolist() == [mesh.portal_nodes[0][t, t] for t in range(3)]
+    assert right.tolist() == [mesh.portal_nodes[1][t, t] for t in range(3)]
+
+
+def test_positions_of_another_shape_for_a_mesh_are_a_mesh_error():
+    # triangle_points and clear_points read the vertices from ``points``: a shorter array was read as far as it went.
+    mesh = _five_point_mesh()
+    for f in (lambda p: mesh.triangle_points([0], p), lambda p: mesh.clear_points([0], [1.0, 1.0], 0.1, p)):
+        with pytest.raises(MeshError, match=r"points must be a \(5, 2\) array like the mesh's points, got shape "
+                                            r"\(3, 2\)"):
+            f(mesh.points[:3])
+        with pytest.raises(MeshError, match="points cannot be read as numbers"):
+            f("abc")
+    assert np.array_equal(mesh.triangle_points([1], mesh.points + 1.0), mesh.triangle_points([1]) + 1.0)
+
+
+def test_find_triangle_of_ids_past_int64_is_a_mesh_error():
+    # An unsigned id past int64's range: Python's OverflowError from the compiled scan.
+    mesh = _five_point_mesh()
+    with pytest.raises(MeshError, match=r"nodes must be three node ids, got \[0, 1, 18446744073709551615\]"):
+        mesh.find_triangle(np.array([0, 1, 2**64 - 1], dtype=np.uint64))
+    t = mesh.find_triangle(np.array([0, 1, 4], dtype=np.uint64))
+    assert t >= 0 and sorted(mesh.simplices[t].tolist()) == [0, 1, 4]

@@ -295,9 +295,60 @@ def _circle_verdict(base, vel, moving, t, ax, ay, bx, by, cx, cy, i0, i1, i2, id
     return -1 if on else 1
 
 
+_INTP = np.dtype(np.intp)
+_FLOAT = np.dtype(np.float64)
+_UINTP = np.dtype(np.uintp)
+
+
 def _floats(value, name: str) -> np.ndarray:
     """``value`` as a float array, or :class:`MeshError` naming ``name`` where it holds no numbers."""
     return read_floats(value, lambda what: MeshError(f"{name} {what}"))
+
+
+def _ids(value: ArrayLike, n: int, name: str, what: str = "triangle ids") -> np.ndarray:
+    """``value`` as an intp array of its own shape, every entry a whole number in [0, n), or :class:`MeshError`
+    naming ``name`` (numpy's indexing would wrap a negative id round to the end, truncate a fraction, and the
+    compiled kernels read past the arrays). Whole floats are taken, as :meth:`Mesh.find_triangle` takes them; an
+    empty sequence is no id. One pass over the array (about half a microsecond) where ``value`` is an intp array
+    already, as the planner's own are."""
+    if type(value) is np.ndarray and value.dtype is _INTP and value.ndim == 1:
+        # As unsigned, a negative id is larger than any in range: one pass finds both ends (argmax and item, a
+        # third of max's time on a channel's few ids, and no numpy scalar compared).
+        if len(value):
+            unsigned = value.view(_UINTP)
+            if unsigned.item(unsigned.argmax()) >= n:
+                _out_of_range(value, n, name, what)
+        return value
+    ids = value if isinstance(value, np.ndarray) else None
+    if ids is None:
+        try:
+            ids = np.asarray(value)
+        except (TypeError, ValueError):
+            raise MeshError(f"{name} must be {what}, integers in [0, {n}), got {_short(value)}") from None
+    kind = ids.dtype.kind
+    if kind == "f" and (ids.size == 0 or (np.isfinite(ids).all() and (ids == np.floor(ids)).all())):
+        ids = ids.astype(np.int64) if np.abs(ids).max(initial=0.0) < 2.0 ** 62 else ids.astype(np.float64)
+        kind = ids.dtype.kind
+    if kind not in "iu":
+        shown = ids.tolist() if ids.size <= 8 else f"a {ids.dtype} array"
+        raise MeshError(f"{name} must be {what}, integers in [0, {n}), got {shown}")
+    if ids.size and (ids.min() < 0 or ids.max() >= n):
+        _out_of_range(ids, n, name, what)
+    return ids.astype(np.intp, copy=False)
+
+
+def _out_of_range(ids: np.ndarray, n: int, name: str, what: str) -> None:
+    """Raise :class:`MeshError` naming the first of ``ids`` outside [0, n)."""
+    flat = ids.reshape(-1)
+    bad = flat[(flat < 0) | (flat >= n)][0]
+    raise MeshError(f"{name} must be {what} in [0, {n}), got {int(bad)}" + (
+        " (a negative id does not count from the end)" if bad < 0 else ""))
+
+
+def _short(value, limit: int = 80) -> str:
+    """``repr(value)``, cut to ``limit`` characters, for an error message."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _checked_radii(radii: ArrayLike, n: int) -> np.ndarray:
@@ -614,7 +665,7 @@ class Mesh:
         Raises
         ------
         MeshError
-            For ``nodes`` that are not three whole numbers.
+            For ``nodes`` that are not three whole numbers of int64's range.
         """
         ids = nodes if isinstance(nodes, np.ndarray) else np.asarray(nodes)
         if ids.shape != (3,) or ids.dtype.kind not in "iu":
@@ -622,6 +673,8 @@ class Mesh:
                     and np.array_equal(ids, np.round(ids))):
                 raise MeshError(f"nodes must be three node ids, got {nodes!r}")
             ids = ids.astype(np.int64)
+        elif ids.dtype.kind == "u" and ids.max() >= 2 ** 63:  # no node's, and past the compiled scan's int64
+            raise MeshError(f"nodes must be three node ids, got {ids.tolist()}")
         a, b, c = sorted(ids.tolist())
         return int(_find_triangle(self.simplices.astype(np.int64, copy=False), a, b, c))
 
@@ -639,10 +692,25 @@ class Mesh:
         -------
         (K, 3, 2) ndarray, m
             A new array, the vertices in each row's counter-clockwise order (at the mesh's points).
+
+        Raises
+        ------
+        MeshError
+            For ``tris`` that are not whole numbers in [0, T) (a negative one is not counted from the end), or
+            ``points`` that are not numbers of the mesh's points' shape.
         """
-        pts = self.points if points is None else points
-        simp = self.simplices if tris is None else self.simplices[np.asarray(tris, dtype=np.intp)]
+        pts = self.points if points is None else self._points_like(points)
+        simp = self.simplices if tris is None else self.simplices[_ids(tris, self.n_triangles, "tris")]
         return pts[simp]
+
+    def _points_like(self, points: ArrayLike) -> np.ndarray:
+        """``points`` as floats of this mesh's points' shape (another time's positions of its nodes), or
+        :class:`MeshError` naming the shapes."""
+        pts = _floats(points, "points")
+        if pts.shape != self.points.shape:
+            raise MeshError(f"points must be a {self.points.shape} array like the mesh's points, got shape "
+                            f"{pts.shape}")
+        return pts
 
     @cached_property
     def edges(self) -> np.ndarray:
@@ -673,10 +741,17 @@ class Mesh:
         -------
         (K, 3) int64 ndarray
             Node ids; -1 at the hull.
+
+        Raises
+        ------
+        MeshError
+            For ``tris`` that are not whole numbers in [0, T) (a negative one is not counted from the end).
         """
-        tris = np.asarray(tris, dtype=np.intp)
+        tris = _ids(tris, self.n_triangles, "tris")
         if "opposite" in self.__dict__:
             return self.opposite[tris]
+        if tris.ndim != 1:
+            return self._opposite_rows(tris.reshape(-1)).reshape(*tris.shape, 3)
         return self._opposite_rows(tris)
 
     def _opposite_rows(self, tris: np.ndarray) -> np.ndarray:
@@ -706,9 +781,18 @@ class Mesh:
         -------
         left, right : (K,) int64 ndarray
             Node ids.
+
+        Raises
+        ------
+        MeshError
+            For ``tris`` that are not whole numbers in [0, T), ``sides`` that are not 0, 1 or 2 (a negative one is
+            not counted from the end), or the two of different shapes.
         """
-        tris = np.asarray(tris, dtype=np.intp)
-        sides = np.asarray(sides, dtype=np.intp)
+        tris = _ids(tris, self.n_triangles, "tris")
+        sides = _ids(sides, 3, "sides", "edge numbers")
+        if tris.shape != sides.shape:
+            raise MeshError(f"tris and sides must be of one shape, a side per triangle, got {tris.shape} and "
+                            f"{sides.shape}")
         return self.simplices[tris, _PREV[sides]], self.simplices[tris, _NEXT[sides]]
 
     @cached_property
@@ -780,10 +864,13 @@ class Mesh:
 
         Raises
         ------
+        MeshError
+            For ``tris`` that are not whole numbers in [0, T) (a negative one is not counted from the end), or
+            ``points`` that are not numbers of the mesh's points' shape.
         ValueError
             Where a vertex's clearance, ``radii[v] + clearance_extra``, is negative or NaN.
         """
-        tris = np.asarray(tris, dtype=np.intp)
+        tris = _ids(tris, self.n_triangles, "tris")
         clr = self.radii[self.simplices[tris]] + clearance_extra
         return nearest_clear_points(self.triangle_points(tris, points), clr, target)
 
