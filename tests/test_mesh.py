@@ -756,3 +756,29 @@ def test_find_triangle_of_ids_past_int64_is_a_mesh_error():
         mesh.find_triangle(np.array([0, 1, 2**64 - 1], dtype=np.uint64))
     t = mesh.find_triangle(np.array([0, 1, 4], dtype=np.uint64))
     assert t >= 0 and sorted(mesh.simplices[t].tolist()) == [0, 1, 4]
+
+
+def test_kinetic_moves_given_times_or_bounds_that_are_not_numbers_are_refused():
+    """moved(..., t_to=nan) gave None silently and t_to="1" numpy's UFuncTypeError; max_due="x" Python's
+    ValueError and -1 a ValueError outside the library's errors; carried_to("abc") numpy's ValueError."""
+    from topochannel.errors import InvalidConfigError
+
+    mesh = _five_point_mesh()
+    still = np.zeros((5, 2))
+    for name, t_from, t_to in (("t_to", 0.0, np.nan), ("t_to", 0.0, "1"), ("t_from", np.inf, 1.0),
+                               ("t_from", None, 1.0), ("t_to", 0.0, [1.0])):
+        with pytest.raises(MeshError, match=rf"{name} must be a finite number \(s\)"):
+            mesh.moved(mesh.points, still, t_from, t_to)
+    with pytest.raises(InvalidConfigError, match="max_due must be >= 0, got -1"):
+        mesh.moved(mesh.points, still, 0.0, 1.0, max_due=-1)
+    assert issubclass(InvalidConfigError, ValueError)
+    for bad in ("x", 2.5, True):
+        with pytest.raises(InvalidConfigError, match="max_due must be None or a whole number >= 0"):
+            mesh.moved(mesh.points, still, 0.0, 1.0, max_due=bad)
+    with pytest.raises(MeshError, match="base cannot be read as numbers"):
+        mesh.moved("abc", still, 0.0, 1.0)
+    with pytest.raises(MeshError, match="points cannot be read as numbers"):
+        mesh.carried_to("abc")
+    moved = mesh.moved(mesh.points, still, np.float32(0.0), 1, max_due=np.int64(3))
+    assert moved is not None and np.array_equal(moved.simplices, mesh.simplices)
+    assert mesh.carried_to(mesh.points[:3]) is None  # of another shape: None, as documented

@@ -14,6 +14,7 @@ with the triangle on its left.
 
 from __future__ import annotations
 
+import math
 from functools import cached_property
 
 import numpy as np
@@ -23,7 +24,7 @@ from scipy.spatial import Delaunay, QhullError
 from . import delaunay
 from ._jit import jit
 from .config import DEFAULT_MESH_BACKEND, MESH_BACKENDS
-from .errors import MeshError, check_option
+from .errors import InvalidConfigError, MeshError, check_option
 from .geometry import _orient, dual_points, nearest_clear_points
 from .kinetic import SureEdges, _consistent, _opposite_one, kinetic_update, settle
 from .predicates import (
@@ -302,6 +303,8 @@ _UINTP = np.dtype(np.uintp)
 
 def _floats(value, name: str) -> np.ndarray:
     """``value`` as a float array, or :class:`MeshError` naming ``name`` where it holds no numbers."""
+    if type(value) is np.ndarray and value.dtype is _FLOAT:  # the planner's own arrays, as np.asarray gives them
+        return value
     return read_floats(value, lambda what: MeshError(f"{name} {what}"))
 
 
@@ -349,6 +352,28 @@ def _short(value, limit: int = 80) -> str:
     """``repr(value)``, cut to ``limit`` characters, for an error message."""
     text = repr(value)
     return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _real(value) -> float | None:
+    """``value`` as a float where it is one real number (NaN and infinities kept), else None (text, arrays,
+    complex numbers, bools, None, integers past a float's range)."""
+    if isinstance(value, (float, int, np.floating, np.integer)) and not isinstance(value, bool):
+        try:
+            return float(value)
+        except OverflowError:
+            return None
+    if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
+        return float(value)
+    return None
+
+
+def _time(value, name: str) -> float:
+    """``value`` as a finite float (a time, s), or :class:`MeshError` naming ``name`` (a NaN time made no update,
+    silently; text, numpy's ``UFuncTypeError``)."""
+    t = value if type(value) is float else _real(value)
+    if t is None or not math.isfinite(t):
+        raise MeshError(f"{name} must be a finite number (s), got {_short(value)}")
+    return t
 
 
 def _checked_radii(radii: ArrayLike, n: int) -> np.ndarray:
@@ -507,13 +532,22 @@ class Mesh:
         Raises
         ------
         MeshError
-            Where ``base`` or ``velocities`` is not shaped like the mesh's points.
+            Where ``base`` or ``velocities`` is not numbers shaped like the mesh's points, or ``t_from`` or ``t_to``
+            is not a finite number.
+        InvalidConfigError
+            Where ``max_due`` is neither None nor a whole number >= 0 (a ``ValueError`` too).
         """
-        base = np.asarray(base, dtype=float)
-        velocities = np.asarray(velocities, dtype=float)
+        base = _floats(base, "base")
+        velocities = _floats(velocities, "velocities")
         if base.shape != self.points.shape or velocities.shape != self.points.shape:
             raise MeshError(f"base and velocities must be {self.points.shape} arrays like the mesh's points, got "
                             f"{base.shape} and {velocities.shape}")
+        t_from, t_to = _time(t_from, "t_from"), _time(t_to, "t_to")
+        if max_due is not None:
+            if isinstance(max_due, bool) or not isinstance(max_due, (int, np.integer)):
+                raise InvalidConfigError(f"max_due must be None or a whole number >= 0, got {_short(max_due)}")
+            if max_due < 0:
+                raise InvalidConfigError(f"max_due must be >= 0, got {max_due}")
         carry = len(self.points) >= SURE_CARRY_MIN_NODES and t_to >= t_from  # none back in time
         motion, sure_in = self._sure_ahead(base, velocities, t_from) if carry else (None, None)
         sure_out = SureEdges.empty(len(self.simplices)) if carry else None
@@ -582,11 +616,12 @@ class Mesh:
         Raises
         ------
         MeshError
-            For ``radii`` that are not numbers, not one per point, negative or not finite.
+            For ``points`` that cannot be read as real numbers; ``radii`` that are not numbers, not one per point,
+            negative or not finite.
         """
         if radii is not None:
             radii = _checked_radii(radii, len(self.points))
-        points = np.asarray(points, dtype=float)
+        points = _floats(points, "points")
         if points.shape != self.points.shape or not np.isfinite(points).all():
             return None
         still = np.zeros_like(points)
