@@ -758,6 +758,35 @@ def test_find_triangle_of_ids_past_int64_is_a_mesh_error():
     assert t >= 0 and sorted(mesh.simplices[t].tolist()) == [0, 1, 4]
 
 
+def test_delaunay_contains_given_points_or_velocities_of_another_shape_is_a_mesh_error():
+    """velocities=np.ones((1, 2)) for 5 points was read past its end (and the answer True); 1-D points or velocities
+    were a numba TypingError; a NaN time or text numpy's errors; a fraction of a node id was truncated."""
+    from topochannel.mesh import delaunay_contains
+
+    pts = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0], [2.0, 1.0]])
+    still = np.zeros((5, 2))
+    with pytest.raises(MeshError, match=r"velocities must be a \(5, 2\) array like the points, got shape \(1, 2\)"):
+        delaunay_contains(pts, [0, 1, 4], velocities=np.ones((1, 2)), t=1.0)
+    with pytest.raises(MeshError, match=r"velocities must be a \(5, 2\) array like the points, got shape \(10,\)"):
+        delaunay_contains(pts, [0, 1, 4], velocities=np.ones(10), t=1.0)
+    with pytest.raises(MeshError, match=r"points must be an \(M, 2\) array, got shape \(10,\)"):
+        delaunay_contains(pts.ravel(), [0, 1, 4])
+    with pytest.raises(MeshError, match="point 2 is not finite"):
+        delaunay_contains(np.where(np.arange(5)[:, None] == 2, np.nan, pts), [0, 1, 4])
+    with pytest.raises(MeshError, match="velocity 3 is not finite"):
+        delaunay_contains(pts, [0, 1, 4], velocities=np.where(np.arange(5)[:, None] == 3, np.inf, still), t=1.0)
+    with pytest.raises(MeshError, match="velocities cannot be read as numbers"):
+        delaunay_contains(pts, [0, 1, 4], velocities="abc", t=1.0)
+    for t in (np.nan, "1", None):
+        with pytest.raises(MeshError, match=r"t must be a finite number \(s\)"):
+            delaunay_contains(pts, [0, 1, 4], velocities=np.zeros((5, 2)), t=t)
+    for nodes in ([0.9, 1, 4], [0, 1, 5], "abc", [[0], [1], [4]], [[0], [1, 2], 3]):
+        with pytest.raises(IndexError, match="nodes must be 3 ids of the 5 points"):
+            delaunay_contains(pts, nodes)
+    assert delaunay_contains(pts, [0.0, 1, -1]) is True  # whole floats, an id from the end
+    assert delaunay_contains(pts, [0, 1, 4], velocities=np.zeros((5, 2)), t=np.float32(2.0)) is True
+
+
 def test_kinetic_moves_given_times_or_bounds_that_are_not_numbers_are_refused():
     """moved(..., t_to=nan) gave None silently and t_to="1" numpy's UFuncTypeError; max_due="x" Python's
     ValueError and -1 a ValueError outside the library's errors; carried_to("abc") numpy's ValueError."""

@@ -115,23 +115,55 @@ def delaunay_contains(points: np.ndarray, nodes: ArrayLike, velocities: np.ndarr
     Raises
     ------
     IndexError
-        Where ``nodes`` is not 3 ids of the points.
+        Where ``nodes`` is not 3 whole numbers that are ids of the points.
+    MeshError
+        Where ``points`` is not an (M, 2) array of finite numbers, ``velocities`` not one of the same shape, or
+        ``t`` not a finite number.
     ValueError
         Where ``near``'s mesh is not of the same nodes or its triangle is not ``nodes``.
     """
-    base = np.ascontiguousarray(points, dtype=float)
+    base = np.ascontiguousarray(_floats(points, "points"))
+    if base.ndim != 2 or base.shape[1] != 2:
+        raise MeshError(f"points must be an (M, 2) array, got shape {base.shape}")
+    if not np.isfinite(base).all():
+        raise MeshError(f"point {int(np.argmax(~np.isfinite(base).all(axis=1)))} is not finite")
     n = len(base)
-    given = np.asarray(nodes, dtype=np.intp).tolist()
-    if not isinstance(given, list) or len(given) != 3 or not all(-n <= v < n for v in given):
-        raise IndexError(f"nodes must be 3 ids of the {n} points, got {given}")
-    ids = [v % n for v in given]  # negative ids count from the end
-    vel = None if velocities is None else np.ascontiguousarray(velocities, dtype=float)
+    ids = _node_ids(nodes, n)
+    if ids is None:
+        raise IndexError(f"nodes must be 3 ids of the {n} points, got {_short(nodes)}")
+    vel = None
+    if velocities is not None:
+        vel = np.ascontiguousarray(_floats(velocities, "velocities"))
+        if vel.shape != base.shape:
+            raise MeshError(f"velocities must be a {base.shape} array like the points, got shape {vel.shape}")
+        if not np.isfinite(vel).all():
+            raise MeshError(f"velocity {int(np.argmax(~np.isfinite(vel).all(axis=1)))} is not finite")
+        t = _time(t, "t")
     if near is not None:
         mesh, tri = near[0], int(near[1])
         if mesh.points.shape != base.shape or not 0 <= tri < mesh.n_triangles or \
                 sorted(mesh.simplices[tri].tolist()) != sorted(ids):
             raise ValueError(f"near: the mesh's triangle {tri} is not nodes {ids} of the same {n} points")
     return _contains(base, vel, float(t) if vel is not None else 0.0, ids[0], ids[1], ids[2], near)
+
+
+def _node_ids(nodes: ArrayLike, n: int) -> list[int] | None:
+    """Three node ids in [0, n) from ``nodes`` (whole numbers in [-n, n), negative ones counting from the end),
+    or None where they are not that (a fraction was truncated, text raised numpy's ValueError)."""
+    try:
+        given = np.asarray(nodes)
+    except (TypeError, ValueError):
+        return None
+    if given.shape != (3,) or given.dtype.kind not in "iuf":
+        return None
+    if given.dtype.kind == "f":
+        if not (np.isfinite(given).all() and (given == np.round(given)).all()):
+            return None
+        given = given.astype(np.int64) if (np.abs(given) < 2.0 ** 62).all() else given
+    vals = given.tolist()
+    if not all(isinstance(v, int) and -n <= v < n for v in vals):
+        return None
+    return [v % n for v in vals]
 
 
 def _contains(base: np.ndarray, vel: np.ndarray | None, t: float, i0: int, i1: int, i2: int,
