@@ -758,6 +758,46 @@ def test_find_triangle_of_ids_past_int64_is_a_mesh_error():
     assert t >= 0 and sorted(mesh.simplices[t].tolist()) == [0, 1, 4]
 
 
+def test_a_goal_or_target_that_is_not_one_finite_point_is_refused():
+    """dual_positions([1, 2, 3]) dropped the third coordinate; a NaN or infinite goal gave every triangle its
+    centroid (dual_points too); clear_points' 3-coordinate target was numpy's broadcast ValueError, a text
+    clearance its UFuncTypeError."""
+    from topochannel.errors import QueryError
+    from topochannel.geometry import dual_points, nearest_clear_points
+
+    mesh = _five_point_mesh()
+    tri, clr = mesh.triangle_points(), np.full((4, 3), 0.1)
+    for goal, match in (([1.0, 2.0, 3.0], r"must be one point \(2,\), m, got shape \(3,\)"),
+                        ([[1.0, 2.0]], r"must be one point \(2,\), m, got shape \(1, 2\)"),
+                        ([np.nan, 2.0], r"must be finite, got \[nan, 2.0\]"),
+                        ([1.0, np.inf], r"must be finite, got \[1.0, inf\]"), ("ab", "cannot be read as numbers"),
+                        (np.array([1.0, 2.0]) + 1j, "must be real numbers, got a complex128 array")):
+        with pytest.raises(QueryError, match="goal " + match):
+            mesh.dual_positions(goal, 0.1)
+        with pytest.raises(QueryError, match="target " + match):
+            dual_points(tri, clr, goal)
+    for target, match in (([1.0, 1.0, 1.0], r"must be one point \(2,\) or one per triangle \(1, 2\), m, got shape "
+                                            r"\(3,\)"),
+                          ([[1.0, 1.0], [2.0, 2.0]], r"must be .* one per triangle \(1, 2\), m, got shape \(2, 2\)"),
+                          ([np.nan, 1.0], r"must be finite, got \[nan, 1.0\]")):
+        with pytest.raises(QueryError, match="target " + match):
+            mesh.clear_points([0], target, 0.1)
+    with pytest.raises(QueryError, match=r"target must be one point \(2,\) or one per triangle \(4, 2\), m, got "
+                                         r"shape \(2, 1\)"):
+        nearest_clear_points(tri, clr, [[1.0], [2.0]])
+    for extra in ("a", None, [0.1], 1j, 10**400):
+        for f in (lambda: mesh.clear_points([0], [1.0, 1.0], extra), lambda: mesh.dual_positions([1.0, 1.0], extra)):
+            with pytest.raises(QueryError, match="clearance_extra must be a real number"):
+                f()
+    # A negative or NaN clearance is refused as before, a ValueError still.
+    with pytest.raises(ValueError, match="clearances must be >= 0"):
+        mesh.clear_points([0], [1.0, 1.0], np.nan)
+    # What is one point still answers: a target per triangle, numpy numbers.
+    assert np.array_equal(mesh.clear_points([0, 1], [[1.0, 1.0], [3.0, 1.0]], np.float32(0.1)),
+                          nearest_clear_points(tri[:2], clr[:2], [[1.0, 1.0], [3.0, 1.0]]))
+    assert np.array_equal(mesh.dual_positions(np.array([1.0, 1.0]), 0), dual_points(tri, 0.0, [1.0, 1.0]))
+
+
 def test_delaunay_contains_given_points_or_velocities_of_another_shape_is_a_mesh_error():
     """velocities=np.ones((1, 2)) for 5 points was read past its end (and the answer True); 1-D points or velocities
     were a numba TypingError; a NaN time or text numpy's errors; a fraction of a node id was truncated."""

@@ -6,6 +6,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ._jit import jit
+from .errors import QueryError
 from .predicates import orient2d
 
 __all__ = ["in_triangles", "nearest_clear_points", "dual_points", "segments_cross", "covering_radius",
@@ -84,6 +85,7 @@ def nearest_clear_points(tri: np.ndarray, clearance: np.ndarray, target: np.ndar
     clearance : (T, 3) array, m
         Required distance from each vertex, >= 0.
     target : (T, 2) or (2,) array, m
+        Finite.
 
     Returns
     -------
@@ -91,23 +93,42 @@ def nearest_clear_points(tri: np.ndarray, clearance: np.ndarray, target: np.ndar
 
     Raises
     ------
-    ValueError
-        For a negative or NaN clearance.
+    QueryError
+        For a negative or NaN clearance (a ``ValueError`` too), or a target that is not one point (2,) or one per
+        triangle (T, 2), or not finite.
     """
     tri = np.ascontiguousarray(tri, dtype=float).reshape(-1, 3, 2)
     t = tri.shape[0]
     c = _clearances(clearance, t)
-    q = np.ascontiguousarray(np.broadcast_to(np.asarray(target, dtype=float), (t, 2)))
-    return _nearest_clear_many(tri, c, q)
+    q = _target(target, t)
+    return _nearest_clear_many(tri, c, np.ascontiguousarray(np.broadcast_to(q, (t, 2))))
+
+
+def _target(target, t: int | None, name: str = "target") -> np.ndarray:
+    """``target`` as finite floats, (2,) or, where ``t`` is given, (T, 2) too (a (1, 2) row stands for every
+    triangle); else :class:`QueryError` naming ``name``: a NaN target made every dual node a centroid, a third
+    coordinate was dropped."""
+    if getattr(getattr(target, "dtype", None), "kind", "") == "c":
+        raise QueryError(f"{name} must be real numbers, got a {target.dtype} array")
+    try:
+        q = np.asarray(target, dtype=float)
+    except (TypeError, ValueError):
+        raise QueryError(f"{name} cannot be read as numbers") from None
+    if not (q.shape == (2,) or (t is not None and q.ndim == 2 and q.shape[1] == 2 and q.shape[0] in (1, t))):
+        want = "one point (2,)" if t is None else f"one point (2,) or one per triangle ({t}, 2)"
+        raise QueryError(f"{name} must be {want}, m, got shape {q.shape}")
+    if not np.isfinite(q).all():
+        raise QueryError(f"{name} must be finite, got {q.tolist() if q.size <= 8 else 'a non-finite entry'}")
+    return q
 
 
 def _clearances(clearance, t: int) -> np.ndarray:
-    """``clearance`` as a (T, 3) float array, every entry at least 0; else ValueError (a distance to keep cannot be
-    negative, and the compiled search takes none)."""
+    """``clearance`` as a (T, 3) float array, every entry at least 0; else :class:`QueryError`, a ValueError (a
+    distance to keep cannot be negative, and the compiled search takes none)."""
     c = np.ascontiguousarray(np.broadcast_to(np.asarray(clearance, dtype=float), (t, 3)))
     if not (c >= 0).all():
         bad = c[~(c >= 0)][0]
-        raise ValueError(f"clearances must be >= 0 (and not NaN), got {bad}")
+        raise QueryError(f"clearances must be >= 0 (and not NaN), got {bad}")
     return c
 
 
@@ -122,7 +143,7 @@ def dual_points(tri: np.ndarray, clearance: np.ndarray, target: ArrayLike) -> np
     clearance : (T, 3) array, m
         Required distance from each vertex, >= 0 (broadcast to (T, 3)).
     target : (2,) array_like, m
-        One target for every triangle.
+        One target for every triangle, finite.
 
     Returns
     -------
@@ -130,12 +151,12 @@ def dual_points(tri: np.ndarray, clearance: np.ndarray, target: ArrayLike) -> np
 
     Raises
     ------
-    ValueError
-        For a negative or NaN clearance.
+    QueryError
+        For a negative or NaN clearance (a ``ValueError`` too), or a target that is not one finite point (2,).
     """
     tri = np.ascontiguousarray(tri, dtype=float).reshape(-1, 3, 2)
     c = _clearances(clearance, tri.shape[0])
-    q = np.asarray(target, dtype=float)
+    q = _target(target, None)
     return _dual_points_many(tri, c, float(q[0]), float(q[1]))
 
 

@@ -24,8 +24,8 @@ from scipy.spatial import Delaunay, QhullError
 from . import delaunay
 from ._jit import jit
 from .config import DEFAULT_MESH_BACKEND, MESH_BACKENDS
-from .errors import InvalidConfigError, MeshError, check_option
-from .geometry import _orient, dual_points, nearest_clear_points
+from .errors import InvalidConfigError, MeshError, QueryError, check_option
+from .geometry import _orient, _target, dual_points, nearest_clear_points
 from .kinetic import SureEdges, _consistent, _opposite_one, kinetic_update, settle
 from .predicates import (
     _ICC_BOUND,
@@ -397,6 +397,15 @@ def _real(value) -> float | None:
     if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
         return float(value)
     return None
+
+
+def _clearance_extra(value) -> float:
+    """``value`` as a float, or :class:`QueryError` where it is not one real number (its sign and NaN are left to
+    :func:`topochannel.geometry.nearest_clear_points`' check of every clearance)."""
+    extra = _real(value)
+    if extra is None:
+        raise QueryError(f"clearance_extra must be a real number (m), got {_short(value)}")
+    return extra
 
 
 def _time(value, name: str) -> float:
@@ -934,11 +943,14 @@ class Mesh:
         MeshError
             For ``tris`` that are not whole numbers in [0, T) (a negative one is not counted from the end), or
             ``points`` that are not numbers of the mesh's points' shape.
-        ValueError
-            Where a vertex's clearance, ``radii[v] + clearance_extra``, is negative or NaN.
+        QueryError
+            Where ``clearance_extra`` is not a real number, a vertex's clearance, ``radii[v] + clearance_extra``,
+            is negative or NaN (a ``ValueError`` too, as before), or ``target`` is not one finite point or one
+            per triangle (as :func:`topochannel.geometry.nearest_clear_points`).
         """
         tris = _ids(tris, self.n_triangles, "tris")
-        clr = self.radii[self.simplices[tris]] + clearance_extra
+        extra = _clearance_extra(clearance_extra)
+        clr = self.radii[self.simplices[tris]] + extra
         return nearest_clear_points(self.triangle_points(tris, points), clr, target)
 
     def dual_positions(self, goal: ArrayLike, clearance_extra: float) -> np.ndarray:
@@ -961,10 +973,14 @@ class Mesh:
 
         Raises
         ------
-        ValueError
-            Where a vertex's clearance, ``radius + clearance_extra``, is negative or NaN.
+        QueryError
+            Where ``clearance_extra`` is not a real number, a vertex's clearance, ``radius + clearance_extra``, is
+            negative or NaN (a ``ValueError`` too, as before), or ``goal`` is not one finite point (2,) (as
+            :func:`topochannel.geometry.dual_points`).
         """
-        return dual_points(self.triangle_points(), self.radii[self.simplices] + clearance_extra, goal)
+        goal = _target(goal, None, "goal")
+        extra = _clearance_extra(clearance_extra)
+        return dual_points(self.triangle_points(), self.radii[self.simplices] + extra, goal)
 
 
 def _qhull_backend(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
