@@ -206,3 +206,44 @@ def test_polyline_length_by_hand():
     # The plan summary and the simulator's metrics measure paths with it.
     p = next(q for q in (tc.plan(*road_scene(seed)) for seed in range(8)) if q.path is not None and len(q.path) > 2)
     assert p.summary()["path_length_m"] == round(float(np.hypot(*np.diff(p.path, axis=0).T).sum()), 4)
+
+
+def test_polylines_arrival_times_and_ego_indices_of_bad_input_are_a_query_error():
+    """polyline_point(np.zeros((0, 2)), 1) returned uninitialised memory and arrival_times of no waypoints wrote
+    past its array; 1-D waypoints were a numba TypingError; text Python's ValueError; a NaN distance a NaN point;
+    ego_channel_index of no triangle gave -1, and of a one-coordinate point Python's IndexError."""
+    way = np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 4.0]])
+    shape = r"waypoints must be an \(n, 2\) array of at least one point, m, got shape "
+    for bad, match in ((np.zeros((0, 2)), shape + r"\(0, 2\)"), (np.zeros(4), shape + r"\(4,\)"),
+                       (0.0, shape + r"\(\)"), ("ab", "waypoints cannot be read as numbers")):
+        with pytest.raises(tc.QueryError, match=match):
+            polyline_point(bad, 1.0)
+        with pytest.raises(tc.QueryError, match=match):
+            arrival_times(bad, 1.0, 2)
+    for d, match in ((np.nan, r"distance must be a number \(m\), not NaN"),
+                     ("x", r"distance must be a real number \(m\), got 'x'"), ([1.0], "distance must be a real")):
+        with pytest.raises(tc.QueryError, match=match):
+            polyline_point(way, d)
+    for n, match in ((0, "n_triangles must be a whole number >= 1, got 0"), (2.0, "n_triangles must be a whole"),
+                     (2, r"waypoints must be a \(2, 2\) array for a channel of 2 triangle\(s\), got shape \(3, 2\)"),
+                     (1, r"waypoints must be a \(2, 2\) array for a channel of 1 triangle\(s\)")):
+        with pytest.raises(tc.QueryError, match=match):
+            arrival_times(way, 1.0, n)
+    for speed, match in ((0.0, "speed must be > 0 m/s, got 0.0"), (np.nan, "speed must be > 0 m/s, got nan"),
+                         ("a", r"speed must be a real number \(m/s\), got 'a'")):
+        with pytest.raises(tc.QueryError, match=match):
+            arrival_times(way, speed, 3)
+    tri = np.array([[[0.0, 0.0], [2.0, 0.0], [0.0, 2.0]], [[2.0, 0.0], [2.0, 2.0], [0.0, 2.0]]])
+    for args, match in (((np.zeros((0, 3, 2)), [0.5, 0.5], 0), r"tri_pts must be a \(K, 3, 2\) array of at least "
+                                                               r"one triangle, m, got shape \(0, 3, 2\)"),
+                        ((tri.reshape(2, 6), [0.5, 0.5], 0), r"got shape \(2, 6\)"),
+                        ((tri, [0.5], 0), r"point must be one point, a \(2,\) array in m, got shape \(1,\)"),
+                        ((tri, [0.5, 0.5], -1), "leg must be a whole number >= 0, got -1"),
+                        ((tri, [0.5, 0.5], "x"), "leg must be a whole number >= 0, got 'x'")):
+        with pytest.raises(tc.QueryError, match=match):
+            ego_channel_index(*args)
+    # Good input answers as before: one waypoint, numpy numbers, a distance past the end.
+    assert polyline_point([[1.0, 2.0]], 5.0)[1] == 0 and np.array_equal(polyline_point([[1.0, 2.0]], 5.0)[0], [1, 2])
+    assert np.allclose(polyline_point(way, np.float32(1.5))[0], [1.5, 0.0])
+    assert np.allclose(arrival_times(way.tolist(), np.float64(2.0), np.int64(3)), [0.0, 1.5, 3.5])
+    assert ego_channel_index(tri, np.array([1.5, 1.5]), np.int64(0)) == 1

@@ -17,10 +17,10 @@ import numpy as np
 
 from ._jit import jit
 from .config import PlannerConfig
-from .errors import NoPathError, SearchLimitError, SearchStopped
+from .errors import NoPathError, QueryError, SearchLimitError, SearchStopped
 from .events import Event, predict_event
 from .geometry import _in_triangle, nearest_clear_xy
-from .mesh import Mesh, _contains, _inside_by
+from .mesh import Mesh, _contains, _inside_by, _real, _short
 from .partial import (
     MARGIN,
     MAX_SHARE,
@@ -32,6 +32,7 @@ from .partial import (
     neighbourhood,
     reused,
 )
+from .scene import read_floats
 from .search import _NO_STOP, Channel, Strategy, TimedStrategy, find_channel
 
 __all__ = [
@@ -52,6 +53,7 @@ WALK_MIN_NODES = 1500  # nodes: from here the anchor checks test the nodes in re
 WARM_GAP = 0.5  # s: a warm mesh (the last cycle's) is carried to a predicted mesh at most this far from its time
 MAX_GROWTHS = 2  # times a plan's neighbourhood grows around a search that left it, at most, before a whole mesh
 REUSE_SLACK = 1.0  # m: the last cycle's neighbourhood is kept where this one's box passes its box by at most this
+_FLOAT = np.dtype(np.float64)
 
 
 class PlanStatus(str, Enum):
@@ -223,10 +225,51 @@ def arrival_times(waypoints: np.ndarray, speed: float, n_triangles: int) -> np.n
     -------
     (K,) ndarray of float64, s
         Non-decreasing, the first 0 (but for a channel of one triangle).
+
+    Raises
+    ------
+    QueryError
+        For ``n_triangles`` that is not a whole number >= 1, ``waypoints`` that are not a (K, 2) array of numbers
+        (a (2, 2) one for K = 1), or a ``speed`` that is not a number > 0.
     """
+    if isinstance(n_triangles, bool) or not isinstance(n_triangles, (int, np.integer)) or n_triangles < 1:
+        raise QueryError(f"n_triangles must be a whole number >= 1, got {_short(n_triangles)}")
+    w = _waypoints(waypoints, "waypoints")
+    rows = 2 if n_triangles == 1 else int(n_triangles)
+    if len(w) != rows:
+        raise QueryError(f"waypoints must be a ({rows}, 2) array for a channel of {n_triangles} triangle(s), got "
+                         f"shape {w.shape}")
+    speed = _number(speed, "speed", "m/s")
+    if not speed > 0:
+        raise QueryError(f"speed must be > 0 m/s, got {speed}")
+    return _arrival_times(w, speed, int(n_triangles))
+
+
+def _arrival_times(waypoints: np.ndarray, speed: float, n_triangles: int) -> np.ndarray:
+    """:func:`arrival_times` of checked input: a channel's own waypoints (float64, (K, 2) or (2, 2) for one
+    triangle), a speed > 0."""
     with np.errstate(over="ignore"):  # a speed near the smallest float: inf, an arrival past every horizon
         cum = _cumulative_lengths(np.ascontiguousarray(waypoints, dtype=float)) / speed
     return cum[-1:] if n_triangles == 1 else cum
+
+
+def _waypoints(value, name: str) -> np.ndarray:
+    """``value`` as a contiguous (n, 2) float array of at least one row, or :class:`QueryError` naming ``name``
+    (the compiled walk along it reads row 0 and writes a length per row: an empty array was written past its
+    end)."""
+    w = value if type(value) is np.ndarray and value.dtype is _FLOAT else read_floats(
+        value, lambda what: QueryError(f"{name} {what}"))
+    if w.ndim != 2 or w.shape[1] != 2 or len(w) == 0:
+        raise QueryError(f"{name} must be an (n, 2) array of at least one point, m, got shape {w.shape}")
+    return np.ascontiguousarray(w)
+
+
+def _number(value, name: str, unit: str) -> float:
+    """``value`` as a float, or :class:`QueryError` naming ``name`` where it is not one real number (NaN kept)."""
+    x = _real(value)
+    if x is None:
+        raise QueryError(f"{name} must be a real number ({unit}), got {_short(value)}")
+    return x
 
 
 @jit
@@ -256,9 +299,18 @@ def polyline_point(waypoints: np.ndarray, distance: float) -> tuple[np.ndarray, 
     leg : int
         The leg ``j`` (from waypoint ``j`` to ``j + 1``) holding the point, the later one at a waypoint; ``n - 1``,
         the last waypoint's index, at or past the length.
+
+    Raises
+    ------
+    QueryError
+        For ``waypoints`` that are not an (n, 2) array of numbers with n >= 1, or a ``distance`` that is not a
+        number (NaN included).
     """
-    w = np.ascontiguousarray(waypoints, dtype=float)
-    x, y, leg = _polyline_point(w, float(distance))
+    w = _waypoints(waypoints, "waypoints")
+    d = _number(distance, "distance", "m")
+    if np.isnan(d):
+        raise QueryError("distance must be a number (m), not NaN")
+    x, y, leg = _polyline_point(w, d)
     return np.array([x, y]), int(leg)
 
 
@@ -297,9 +349,25 @@ def ego_channel_index(tri_pts: np.ndarray, point: np.ndarray, leg: int) -> int:
     -------
     int
         Channel position ``e``, in [0, K).
+
+    Raises
+    ------
+    QueryError
+        For ``tri_pts`` that are not a (K, 3, 2) array of numbers with K >= 1, a ``point`` that is not one point
+        (2,), or a ``leg`` that is not a whole number >= 0.
     """
-    tri = np.ascontiguousarray(tri_pts, dtype=float).reshape(-1, 3, 2)
-    return int(_ego_index(tri, float(point[0]), float(point[1]), int(leg)))
+    try:
+        tri = np.ascontiguousarray(tri_pts, dtype=float)
+        p = np.asarray(point, dtype=float)
+    except (TypeError, ValueError):
+        raise QueryError("tri_pts and point must be numbers") from None
+    if tri.ndim != 3 or tri.shape[1:] != (3, 2) or len(tri) == 0:
+        raise QueryError(f"tri_pts must be a (K, 3, 2) array of at least one triangle, m, got shape {tri.shape}")
+    if p.shape != (2,):
+        raise QueryError(f"point must be one point, a (2,) array in m, got shape {p.shape}")
+    if isinstance(leg, bool) or not isinstance(leg, (int, np.integer)) or leg < 0:
+        raise QueryError(f"leg must be a whole number >= 0, got {_short(leg)}")
+    return int(_ego_index(tri, float(p[0]), float(p[1]), int(leg)))
 
 
 @jit
@@ -811,7 +879,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
             t0 = time.perf_counter()
             hood = _neighbourhood(mesh, ch, start, goal, points, velocities, cfg, warm_partial)
             clock.add("prediction", t0)
-        etas = arrival_times(ch.waypoints, speed, len(ch.triangles))
+        etas = _arrival_times(ch.waypoints, speed, len(ch.triangles))
         # Events are predicted up to the horizon only: this bounds the sampled mode's work whatever the ego's speed.
         window = max(cfg.horizon - mesh_time, 0.0)
         t0 = time.perf_counter()
