@@ -215,7 +215,7 @@ def test_polylines_arrival_times_and_ego_indices_of_bad_input_are_a_query_error(
     way = np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 4.0]])
     shape = r"waypoints must be an \(n, 2\) array of at least one point, m, got shape "
     for bad, match in ((np.zeros((0, 2)), shape + r"\(0, 2\)"), (np.zeros(4), shape + r"\(4,\)"),
-                       (0.0, shape + r"\(\)"), ("ab", "waypoints cannot be read as numbers")):
+                       (0.0, shape + r"\(\)"), ("ab", "waypoints must be numbers, got text")):
         with pytest.raises(tc.QueryError, match=match):
             polyline_point(bad, 1.0)
         with pytest.raises(tc.QueryError, match=match):

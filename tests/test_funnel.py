@@ -260,7 +260,7 @@ def test_portals_and_clearances_of_shapes_that_do_not_go_together_are_refused():
             with pytest.raises(tc.QueryError, match=rf"{name} must be one point, a \(2,\) array in m, got shape "
                                                     rf"{shape}"):
                 f()
-    with pytest.raises(tc.QueryError, match="clear_left cannot be read as numbers"):
+    with pytest.raises(tc.QueryError, match="clear_left must be numbers, got text"):
         funnel_path([0.0, 0.0], [4.0, 0.0], left, right, ["a", 0.2, 0.2], c)
     with pytest.raises(tc.QueryError, match="right must be real numbers"):
         string_pull([0.0, 0.0], [4.0, 0.0], left, right + 1j)

@@ -744,7 +744,7 @@ def test_positions_of_another_shape_for_a_mesh_are_a_mesh_error():
         with pytest.raises(MeshError, match=r"points must be a \(5, 2\) array like the mesh's points, got shape "
                                             r"\(3, 2\)"):
             f(mesh.points[:3])
-        with pytest.raises(MeshError, match="points cannot be read as numbers"):
+        with pytest.raises(MeshError, match="points must be numbers, got text"):
             f("abc")
     assert np.array_equal(mesh.triangle_points([1], mesh.points + 1.0), mesh.triangle_points([1]) + 1.0)
 
@@ -770,7 +770,7 @@ def test_a_goal_or_target_that_is_not_one_finite_point_is_refused():
     for goal, match in (([1.0, 2.0, 3.0], r"must be one point \(2,\), m, got shape \(3,\)"),
                         ([[1.0, 2.0]], r"must be one point \(2,\), m, got shape \(1, 2\)"),
                         ([np.nan, 2.0], r"must be finite, got \[nan, 2.0\]"),
-                        ([1.0, np.inf], r"must be finite, got \[1.0, inf\]"), ("ab", "cannot be read as numbers"),
+                        ([1.0, np.inf], r"must be finite, got \[1.0, inf\]"), ("ab", "must be numbers, got text"),
                         (np.array([1.0, 2.0]) + 1j, "must be real numbers, got a complex128 array")):
         with pytest.raises(QueryError, match="goal " + match):
             mesh.dual_positions(goal, 0.1)
@@ -815,7 +815,7 @@ def test_delaunay_contains_given_points_or_velocities_of_another_shape_is_a_mesh
         delaunay_contains(np.where(np.arange(5)[:, None] == 2, np.nan, pts), [0, 1, 4])
     with pytest.raises(MeshError, match="velocity 3 is not finite"):
         delaunay_contains(pts, [0, 1, 4], velocities=np.where(np.arange(5)[:, None] == 3, np.inf, still), t=1.0)
-    with pytest.raises(MeshError, match="velocities cannot be read as numbers"):
+    with pytest.raises(MeshError, match="velocities must be numbers, got text"):
         delaunay_contains(pts, [0, 1, 4], velocities="abc", t=1.0)
     for t in (np.nan, "1", None):
         with pytest.raises(MeshError, match=r"t must be a finite number \(s\)"):
@@ -844,9 +844,9 @@ def test_kinetic_moves_given_times_or_bounds_that_are_not_numbers_are_refused():
     for bad in ("x", 2.5, True):
         with pytest.raises(InvalidConfigError, match="max_due must be None or a whole number >= 0"):
             mesh.moved(mesh.points, still, 0.0, 1.0, max_due=bad)
-    with pytest.raises(MeshError, match="base cannot be read as numbers"):
+    with pytest.raises(MeshError, match="base must be numbers, got text"):
         mesh.moved("abc", still, 0.0, 1.0)
-    with pytest.raises(MeshError, match="points cannot be read as numbers"):
+    with pytest.raises(MeshError, match="points must be numbers, got text"):
         mesh.carried_to("abc")
     moved = mesh.moved(mesh.points, still, np.float32(0.0), 1, max_due=np.int64(3))
     assert moved is not None and np.array_equal(moved.simplices, mesh.simplices)

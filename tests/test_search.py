@@ -281,7 +281,7 @@ def test_astar_refuses_neighbour_ids_out_of_range():
         astar(np.array([[1, -1], [0, -5], [1, -1]]), pos, 0, 2, 100)
     with pytest.raises(QueryError, match="neighbors must be an int array of ids, got dtype float64"):
         astar(np.array([[1.5, -1], [0, 2], [1, -1]]), pos, 0, 2, 100)
-    with pytest.raises(QueryError, match="allowed must be a bool array of neighbors' shape"):
+    with pytest.raises(QueryError, match="allowed must be a bool array of the neighbors' shape"):
         astar(_NBRS, _POS, _S, _G, 100, allowed=np.ones((6, 3), dtype=bool))
 
 

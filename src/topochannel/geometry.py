@@ -8,6 +8,7 @@ from numpy.typing import ArrayLike
 from ._jit import jit
 from .errors import QueryError
 from .predicates import orient2d
+from .scene import read_floats
 
 __all__ = ["in_triangles", "nearest_clear_points", "dual_points", "segments_cross", "covering_radius",
            "polyline_length"]
@@ -108,12 +109,7 @@ def _target(target, t: int | None, name: str = "target") -> np.ndarray:
     """``target`` as finite floats, (2,) or, where ``t`` is given, (T, 2) too (a (1, 2) row stands for every
     triangle); else :class:`QueryError` naming ``name``: a NaN target made every dual node a centroid, a third
     coordinate was dropped."""
-    if getattr(getattr(target, "dtype", None), "kind", "") == "c":
-        raise QueryError(f"{name} must be real numbers, got a {target.dtype} array")
-    try:
-        q = np.asarray(target, dtype=float)
-    except (TypeError, ValueError):
-        raise QueryError(f"{name} cannot be read as numbers") from None
+    q = read_floats(target, lambda what: QueryError(f"{name} {what}"))
     if not (q.shape == (2,) or (t is not None and q.ndim == 2 and q.shape[1] == 2 and q.shape[0] in (1, t))):
         want = "one point (2,)" if t is None else f"one point (2,) or one per triangle ({t}, 2)"
         raise QueryError(f"{name} must be {want}, m, got shape {q.shape}")

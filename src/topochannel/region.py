@@ -22,6 +22,7 @@ import numpy as np
 from ._jit import jit
 from .config import is_finite_number
 from .errors import QueryError
+from .scene import read_floats
 
 __all__ = ["RegionStatus", "region_rows", "stays_gabriel", "GABRIEL_MARGIN"]
 
@@ -171,12 +172,7 @@ def stays_gabriel(p: np.ndarray, velocities: np.ndarray, b: int, c: int, span: f
 def _floats(value, name: str) -> np.ndarray:
     """``value`` as a C-contiguous float64 array, else :class:`QueryError` naming ``name`` (strings, complex
     numbers)."""
-    if getattr(getattr(value, "dtype", None), "kind", "") == "c":
-        raise QueryError(f"{name} must be real numbers, got a {value.dtype} array")
-    try:
-        return np.ascontiguousarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise QueryError(f"{name} cannot be read as numbers ({exc})") from None
+    return np.ascontiguousarray(read_floats(value, lambda what: QueryError(f"{name} {what}")))
 
 
 @jit

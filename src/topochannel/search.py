@@ -162,19 +162,24 @@ def astar(
         _check_portals(portals, n, speed)
     if lazy is not None:
         lazy = _lazy(lazy)
-    if allowed is None:
-        ok = nbrs >= 0
-    else:
-        allowed = np.asarray(allowed)
-        if allowed.shape != nbrs.shape or allowed.dtype.kind not in "biu":
-            raise QueryError(f"allowed must be a bool array of neighbors' shape {nbrs.shape}, got {allowed.dtype} "
-                             f"{allowed.shape}")
-        ok = np.ascontiguousarray(allowed, dtype=np.bool_) & (nbrs >= 0)
+    ok = _open_arcs(allowed, nbrs, "allowed")
     _bools(stop, n, "N")
     return _search(nbrs, ok, pos, np.isnan(pos[:, 0]), source, target, max_expansions, speed, portals, lazy, stop)
 
 
 _MAX_INT64 = 2**63 - 1
+
+
+def _open_arcs(allowed, nbrs: np.ndarray, name: str) -> np.ndarray:
+    """The arcs (N, D) bool a search may take: ``allowed`` (default all) where there is a neighbour; else
+    :class:`QueryError` naming ``name`` where ``allowed`` is not a bool array of ``nbrs``' shape."""
+    if allowed is None:
+        return nbrs >= 0
+    allowed = np.asarray(allowed)
+    if allowed.shape != nbrs.shape or allowed.dtype.kind not in "biu":
+        raise QueryError(f"{name} must be a bool array of the neighbors' shape {nbrs.shape}, got {allowed.dtype} "
+                         f"{allowed.shape}")
+    return np.ascontiguousarray(allowed, dtype=np.bool_) & (nbrs >= 0)
 
 
 def _finite(value) -> bool:
@@ -731,16 +736,8 @@ def find_channel(mesh: Mesh, start: ArrayLike, goal: ArrayLike, start_tri: int, 
         raise TypeError(f"search_args gave arguments astar does not take: {sorted(unknown)}")
     nbrs = np.asarray(mesh.neighbors, dtype=np.int64)
     allowed = args.get("allowed")
-    if allowed is mesh.open_arcs:  # neighbours there already
-        ok = allowed
-    elif allowed is None:
-        ok = nbrs >= 0
-    else:
-        allowed = np.asarray(allowed)
-        if allowed.shape != nbrs.shape or allowed.dtype.kind not in "biu":
-            raise QueryError(f"the strategy's allowed must be a bool array of the mesh's neighbors' shape "
-                             f"{nbrs.shape}, got {allowed.dtype} {allowed.shape}")
-        ok = np.asarray(allowed, dtype=np.bool_) & (nbrs >= 0)
+    # the mesh's open arcs have their neighbours there already
+    ok = allowed if allowed is mesh.open_arcs else _open_arcs(allowed, nbrs, "the strategy's allowed")
     speed = _speed(args.get("speed"))
     portals = args.get("portals")
     if portals is not None:
