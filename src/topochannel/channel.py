@@ -18,7 +18,7 @@ import numpy as np
 from ._jit import jit
 from .config import PlannerConfig
 from .errors import NoPathError, QueryError, SearchLimitError, SearchStopped
-from .events import Event, predict_event
+from .events import Event, _predict_event
 from .geometry import _in_triangle, nearest_clear_xy
 from .mesh import Mesh, _contains, _inside_by, _real, _short
 from .partial import (
@@ -33,7 +33,7 @@ from .partial import (
     reused,
 )
 from .scene import read_floats
-from .search import _NO_STOP, Channel, Strategy, TimedStrategy, find_channel
+from .search import _NO_STOP, Channel, Strategy, TimedStrategy, _find_channel
 
 __all__ = [
     "PlanStatus",
@@ -597,8 +597,8 @@ def _search(mesh, start, goal, start_tri, goal_tri, strategy, cfg, extra, clock)
     try:
         if partial and not mesh.certifies([start_tri, goal_tri]):
             raise SearchStopped(start_tri if not mesh.certifies([start_tri]) else goal_tri, 0)
-        ch = find_channel(mesh, start, goal, start_tri, goal_tri, strategy, cfg.max_expansions, extra,
-                          ~mesh.certified if partial else None)
+        ch = _find_channel(mesh, start, goal, start_tri, goal_tri, strategy, cfg.max_expansions, extra,
+                           ~mesh.certified if partial else None)
     except SearchStopped as exc:  # a partial mesh's search that would read past what the mesh vouches for
         clock.add("search", t0)
         return None, PlanStatus.NO_CHANNEL, "", exc.expansions, int(exc.node)
@@ -883,8 +883,8 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         # Events are predicted up to the horizon only: this bounds the sampled mode's work whatever the ego's speed.
         window = max(cfg.horizon - mesh_time, 0.0)
         t0 = time.perf_counter()
-        ev = predict_event(mesh, ch.triangles, np.minimum(etas, window), velocities, cfg.event_mode,
-                           cfg.event_resolution)
+        ev = _predict_event(mesh, ch.triangles, np.minimum(etas, window), velocities, cfg.event_mode,
+                            cfg.event_resolution)
         clock.add("events", t0)
         ids = mesh.simplices[ch.triangles]
 

@@ -441,6 +441,14 @@ def predict_event(mesh: Mesh, triangles: np.ndarray, etas: np.ndarray, velocitie
         raise InvalidConfigError(f"velocities must be one per mesh node, shape {mesh.points.shape}; got "
                                  f"{np.shape(velocities)}")
     _check_motion(mode, velocities, positions_at)
+    return _predict_event(mesh, triangles, etas, velocities, mode, resolution, positions_at)
+
+
+def _predict_event(mesh: Mesh, triangles: np.ndarray, etas: np.ndarray, velocities: np.ndarray | None,
+                   mode: str = "exact", resolution: float = 0.1,
+                   positions_at: Callable[[float], np.ndarray] | None = None) -> Event | None:
+    """:func:`predict_event` of checked arguments: the planner's own channel (intp ids of ``mesh``), its arrival
+    times and the mesh's velocities, whose checks cost a plan of eight segments some tens of microseconds."""
     if mode == "all-nodes":
         if len(triangles) < 2:
             return None
@@ -453,7 +461,7 @@ def predict_event(mesh: Mesh, triangles: np.ndarray, etas: np.ndarray, velocitie
         if len(triangles) < 2:
             return None
         tri = mesh.simplices[triangles]
-        opp = mesh.opposite_of(triangles)
+        opp = mesh._opposite_of(triangles)
         v = np.ascontiguousarray(velocities, dtype=float)
         m, slot, t, finite = _first_channel_event(mesh.points, v, tri, opp, np.asarray(etas, dtype=float))
         if not finite:

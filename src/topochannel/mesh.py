@@ -824,6 +824,10 @@ class Mesh:
             For ``tris`` that are not whole numbers in [0, T) (a negative one is not counted from the end).
         """
         tris = _ids(tris, self.n_triangles, "tris")
+        return self._opposite_of(tris)
+
+    def _opposite_of(self, tris: np.ndarray) -> np.ndarray:
+        """:meth:`opposite_of` of checked ids, an intp array (the planner's channels)."""
         if "opposite" in self.__dict__:
             return self.opposite[tris]
         if tris.ndim != 1:

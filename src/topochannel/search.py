@@ -724,12 +724,6 @@ def find_channel(mesh: Mesh, start: ArrayLike, goal: ArrayLike, start_tri: int, 
     if not (_finite(clearance_extra) and clearance_extra >= 0):
         raise QueryError(f"clearance_extra must be a finite number >= 0 m, got {clearance_extra!r}")
     _bools(stop, n, "T")
-    pos = np.full((n, 2), np.nan)
-    missing = np.ones(n, dtype=np.bool_)
-    if goal_tri != start_tri:
-        pos[goal_tri] = goal
-    pos[start_tri] = start
-    missing[start_tri] = missing[goal_tri] = False
     args = strategy.search_args(mesh)
     unknown = set(args) - {"allowed", "speed", "portals"}
     if unknown:
@@ -742,8 +736,36 @@ def find_channel(mesh: Mesh, start: ArrayLike, goal: ArrayLike, start_tri: int, 
     portals = args.get("portals")
     if portals is not None:
         _check_portals(portals, n, speed, mesh)
-    res = _search(nbrs, ok, pos, missing, start_tri, goal_tri, max_expansions, speed, portals,
-                  (goal, float(clearance_extra)), stop)
+    return _channel(mesh, nbrs, ok, speed, portals, start, goal, start_tri, goal_tri, max_expansions,
+                    float(clearance_extra), stop)
+
+
+def _find_channel(mesh: Mesh, start: np.ndarray, goal: np.ndarray, start_tri: int, goal_tri: int,
+                  strategy: Strategy, max_expansions: int, clearance_extra: float,
+                  stop: np.ndarray | None = None) -> Channel:
+    """:func:`find_channel` of the planner's own arguments (float64 points, ids of ``mesh``, a built-in strategy
+    on that mesh), without the checks that cost each of a plan's searches some microseconds."""
+    args = strategy.search_args(mesh)
+    nbrs = mesh.neighbors
+    allowed = args.get("allowed")
+    ok = allowed if allowed is mesh.open_arcs else _open_arcs(allowed, nbrs, "the strategy's allowed")
+    speed = args.get("speed")
+    return _channel(mesh, nbrs, ok, None if speed is None else float(speed), args.get("portals"), start, goal,
+                    int(start_tri), int(goal_tri), int(max_expansions), float(clearance_extra), stop)
+
+
+def _channel(mesh, nbrs, ok, speed, portals, start, goal, start_tri, goal_tri, max_expansions, clearance_extra,
+             stop) -> Channel:
+    """The search of :func:`find_channel` on checked arguments, and its channel."""
+    n = len(nbrs)
+    pos = np.full((n, 2), np.nan)
+    missing = np.ones(n, dtype=np.bool_)
+    if goal_tri != start_tri:
+        pos[goal_tri] = goal
+    pos[start_tri] = start
+    missing[start_tri] = missing[goal_tri] = False
+    res = _search(np.asarray(nbrs, dtype=np.int64), ok, pos, missing, start_tri, goal_tri, max_expansions, speed,
+                  portals, (goal, clearance_extra), stop)
     tris = res.path.astype(np.intp)
     way = res.positions[tris]
     if len(tris) == 1:
