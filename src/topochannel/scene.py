@@ -334,6 +334,8 @@ def wall_pairs(walls: ArrayLike | None, n: int) -> tuple[np.ndarray | None, str,
     return arr.astype(np.intp, copy=False), "", None
 
 
+_NOT_REAL = (str, bytes, complex, np.complexfloating)  # what compares as a coordinate, or reads as one, but is none
+
 class Scene:
     """The nodes of an environment at the present time.
 
@@ -524,7 +526,7 @@ class Scene:
         """
         try:
             x, y = point
-            if any(isinstance(v, (str, bytes, complex, np.complexfloating)) for v in (x, y)):
+            if isinstance(x, _NOT_REAL) or isinstance(y, _NOT_REAL):
                 raise TypeError
             a = self.area
             return bool(a[0] <= x <= a[2] and a[1] <= y <= a[3])

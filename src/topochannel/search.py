@@ -526,7 +526,7 @@ def passable_intervals(dp: ArrayLike, dv: ArrayLike, radii_sum: float, min_width
 
 def _width(value) -> float:
     """A strategy's ``min_width`` as a float, else :class:`QueryError` where it is not a finite number."""
-    if not is_finite_number(value):
+    if not _finite(value):
         raise QueryError(f"min_width must be a finite number (m), got {value!r}")
     return float(value)
 

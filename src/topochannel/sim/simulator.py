@@ -278,8 +278,11 @@ def footprint_gaps(scenario: Scenario, t: float, point: np.ndarray, radius: floa
         For a point that is not two finite numbers or a radius that is not a finite number >= 0, naming it; for a
         time that is not a finite real number, where the scenario has objects (:meth:`Scenario.object_states`).
     """
-    point = as_point(point, "point")
-    radius = as_positive(radius, "radius", strict=False)
+    return _footprint_gaps(scenario, t, as_point(point, "point"), as_positive(radius, "radius", strict=False))
+
+
+def _footprint_gaps(scenario: Scenario, t: float, point: np.ndarray, radius: float) -> np.ndarray:
+    """:func:`footprint_gaps` of a checked point (float64 (2,)) and radius: the loop's own ego, every cycle."""
     if not scenario.objects:
         return np.empty(0)
     pos, _, yaw = scenario.object_states(t)
@@ -370,7 +373,7 @@ def simulate(scenario: Scenario, method: str = "channel-sequence", config: Plann
     statuses, oks, lat, segs, lengths, collided, errors = [], [], [], [], [], [], []
 
     def check(t: float, p: np.ndarray) -> None:
-        g = footprint_gaps(scenario, t, p, scenario.radius)
+        g = _footprint_gaps(scenario, t, p, scenario.radius)
         gaps.append(float(g.min()) if len(g) else math.inf)
         for j in np.flatnonzero(g < 0):
             if ids[j] not in collided:
