@@ -184,7 +184,8 @@ def test_ego_channel_index_takes_the_holder_nearest_the_leg(seed, k):
 
     rng = np.random.default_rng(seed)
     tri = rng.uniform(0, 3, (k, 3, 2))
-    ccw = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]) > 0
+    u, w = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    ccw = u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0] > 0  # the 2-D cross product (numpy 2 deprecates np.cross of 2-D)
     tri[~ccw] = tri[~ccw][:, [0, 2, 1]]
     point = rng.uniform(0, 3, 2)
     leg = int(rng.integers(0, k + 2))

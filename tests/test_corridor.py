@@ -236,7 +236,8 @@ def test_corridors_of_planned_segments(seed, t, at):
             assert c.upright.all()
             # Disjoint triangles, each sharing its portal with the next: one polygon of their summed area.
             v = c.vertices
-            areas = 0.5 * np.abs(np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0]))
+            u, w = v[:, 1] - v[:, 0], v[:, 2] - v[:, 0]
+            areas = 0.5 * np.abs(u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0])  # the 2-D cross product
             poly = c.polygon()
             assert poly.geom_type == "Polygon" and poly.area == pytest.approx(areas.sum(), rel=1e-9)
             for q, (left, right) in enumerate(c.portals):

@@ -201,7 +201,10 @@ def _reversed_neighbours(nbr: np.ndarray) -> np.ndarray:
 
 
 def _holds(tri: np.ndarray, q: np.ndarray) -> bool:
-    return all(np.cross(tri[(i + 1) % 3] - tri[i], q - tri[i]) >= 0 for i in range(3))
+    def cross(u, w):  # of 2-D vectors (numpy 2 deprecates np.cross of them)
+        return u[0] * w[1] - u[1] * w[0]
+
+    return all(cross(tri[(i + 1) % 3] - tri[i], q - tri[i]) >= 0 for i in range(3))
 
 
 def test_settle_refuses_neighbours_out_of_step():
