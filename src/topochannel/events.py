@@ -41,7 +41,7 @@ from .certificates import (
 )
 from .config import EVENT_MODES, MAX_EVENT_SAMPLES
 from .errors import InvalidConfigError, InvalidSceneError, check_option
-from .mesh import Mesh
+from .mesh import Mesh, _real, _short
 from .predicates import incircle
 from .region import _cell, cell_order
 
@@ -114,14 +114,12 @@ def _ids(value, name: str, n: int, what: str, shape: tuple | None = None) -> np.
 
 
 def _seconds(value, name: str) -> float:
-    """``value`` as a float (NaN and inf kept), else :class:`InvalidConfigError` naming ``name``: a string or a bool
-    is not a time."""
-    if not isinstance(value, (str, bytes, bool, np.bool_)):
-        try:
-            return float(value)
-        except (TypeError, ValueError):
-            pass
-    raise InvalidConfigError(f"{name} must be a number of s, got {value!r}")
+    """``value`` as a float (NaN and inf kept; :func:`topochannel.mesh._real`), else :class:`InvalidConfigError`
+    naming ``name``: a string, a bool or an integer past a float's range is not a time."""
+    t = _real(value)
+    if t is None:
+        raise InvalidConfigError(f"{name} must be a number of s, got {_short(value)}")
+    return t
 
 
 def _quads(tri, opp, t_end, n: int, what: str) -> tuple[np.ndarray, np.ndarray]:
