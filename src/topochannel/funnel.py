@@ -76,8 +76,7 @@ def _floats(value, name: str) -> np.ndarray:
     numbers. A contiguous float64 array (the planner's) is taken as it is."""
     if type(value) is np.ndarray and value.dtype is _FLOAT and value.flags.c_contiguous:
         return value
-    a = read_floats(value, lambda what: QueryError(f"{name} {what}"))
-    return a if a.flags.c_contiguous else np.ascontiguousarray(a)  # (which makes a scalar 1-d)
+    return read_floats(value, lambda what: QueryError(f"{name} {what}"))
 
 
 def _point(value, name: str) -> np.ndarray:

@@ -172,7 +172,7 @@ def stays_gabriel(p: np.ndarray, velocities: np.ndarray, b: int, c: int, span: f
 def _floats(value, name: str) -> np.ndarray:
     """``value`` as a C-contiguous float64 array, else :class:`QueryError` naming ``name`` (strings, complex
     numbers)."""
-    return np.ascontiguousarray(read_floats(value, lambda what: QueryError(f"{name} {what}")))
+    return read_floats(value, lambda what: QueryError(f"{name} {what}"))
 
 
 @jit

@@ -121,7 +121,7 @@ def read_floats(value: ArrayLike, error: Callable[[str], Exception], copy: bool 
     Returns
     -------
     ndarray of float64, the shape of ``value``
-        NaN and infinite values kept.
+        C-contiguous (a copy where ``value`` is not); NaN and infinite values kept.
 
     Raises
     ------
@@ -140,7 +140,8 @@ def read_floats(value: ArrayLike, error: Callable[[str], Exception], copy: bool 
     if kind in ("U", "S"):  # numpy reads "0.5" as 0.5: a field of text is a mistake, not a number
         raise error("must be numbers, got text")
     try:
-        return np.array(value, dtype=float) if copy else np.asarray(value, dtype=float)
+        out = np.array(value, dtype=float) if copy else np.asarray(value, dtype=float)
+        return out if out.flags.c_contiguous else out.copy()  # the compiled kernels read it row by row
     except (TypeError, ValueError, OverflowError) as exc:
         raise error(f"cannot be read as numbers ({exc})") from None
 
