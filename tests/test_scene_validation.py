@@ -291,7 +291,7 @@ def test_contains_takes_two_real_numbers():
 def test_max_due_takes_a_count_of_nodes():
     """``max_due("a")`` was Python's TypeError, and ``max_due(-5)`` a bound of -2 certificates."""
     cfg = tc.PlannerConfig(mesh_updates="auto")
-    assert cfg.max_due(1000) == int(cfg.max_due(1000)) and cfg.max_due(np.int64(0)) == 0
+    assert cfg.max_due(1001) == 500 and cfg.max_due(np.int64(0)) == 0  # 0.5 a node for the default backend, down
     for bad in ("a", -5, 2.5, True, math.nan):
         with pytest.raises(tc.InvalidConfigError, match=r"n_nodes=.* must be a whole number >= 0"):
             cfg.max_due(bad)
