@@ -724,3 +724,30 @@ def test_sampled_positions_of_another_shape_are_refused():
     with pytest.raises(InvalidConfigError, match=r"positions_at\(0.0\) must give an \(M, 2\) array of at least 5 rows"):
         quad_event_times(mesh, mesh.simplices[:1], np.array([4]), np.ones(1), None, "sampled",
                          positions_at=lambda t: mesh.points[:3])
+
+
+def test_the_certificate_functions_refuse_arrays_they_cannot_read():
+    # Was: numpy's reshape and broadcast errors, and text read as numbers.
+    from topochannel.certificates import first_inside_exact, incircle_polynomial
+    from topochannel.errors import QueryError
+
+    one = np.zeros(2)
+    with pytest.raises(QueryError, match=r"a must be a \(2,\) or \(K, 2\) array, got shape \(3,\)"):
+        incircle_polynomial(np.zeros(3), *[one] * 7)
+    with pytest.raises(QueryError, match="vd must be numbers, got text"):
+        incircle_polynomial(*[one] * 7, ["0", "1"])
+    with pytest.raises(QueryError, match="must each be one row or K rows, got 3, 2, 1, 1, 1, 1, 1, 1"):
+        incircle_polynomial(np.zeros((3, 2)), np.zeros((2, 2)), *[one] * 6)
+    with pytest.raises(QueryError, match=r"coef must be \(K, n\) with n <= 5"):
+        first_inside_exact(np.zeros((2, 7)), 1.0)
+    with pytest.raises(QueryError, match="coef must be numbers, got text"):
+        first_inside_exact([["1", "2"]], 1.0)
+    with pytest.raises(QueryError, match=r"t_end must be one time or one per row \(2,\), got shape \(5,\)"):
+        first_inside_exact(np.zeros((2, 3)), np.ones(5))
+    # One row broadcast to every K, one end time or one per row: as before.
+    polys = incircle_polynomial([[0.0, 0.0], [0.0, 0.0]], one, [4.0, 0.0], one, [0.0, 4.0], one, [8.0, 8.0],
+                                [-1.0, -1.0])
+    assert polys.shape == (2, 5)
+    times = first_inside_exact(polys, [10.0])
+    assert np.array_equal(times, first_inside_exact(polys, np.array([10.0, 10.0])))
+    assert times[0] == pytest.approx(4.0)  # (8, 8) - t (1, 1) meets the circle through (0, 0), (4, 0), (0, 4) at (4, 4)

@@ -14,6 +14,7 @@ from topochannel.certificates import (
     first_inside_exact,
     incircle_polynomial,
 )
+from topochannel.errors import MeshError, QueryError
 from topochannel.examples import road_scene
 from topochannel.kinetic import kinetic_update
 from topochannel.mesh import Mesh, corner_nodes, delaunay_contains
@@ -383,7 +384,17 @@ def test_delaunay_contains_near_a_mesh_by_hand():
     for t, want in ((3.0, True), (3.5, None), (4.0, False)):
         assert delaunay_contains(pts, [0, 1, 2], vel, t) is want
         assert delaunay_contains(pts, [0, 1, 2], vel, t, near=(mesh, k, 0.0, 10.0)) is want
-    assert delaunay_contains(pts, [0, 1, 2], vel, 4.0, near=(mesh, k, 0.0, 0.0)) is True
+    # A bound below node 3's 10 m/s would leave it out of the walk (the answer was True here): refused.
+    for top in (0.0, 9.99, np.nan, "10"):
+        with pytest.raises(MeshError, match="near's top_speed must be a finite number no less than the fastest "
+                                            "node's 10 m/s"):
+            delaunay_contains(pts, [0, 1, 2], vel, 4.0, near=(mesh, k, 0.0, top))
+    for near, word in (((mesh, k), "near must be .mesh, triangle, t0, top_speed."),
+                       ((None, k, 0.0, 10.0), "near's mesh must be a Mesh, got NoneType"),
+                       ((mesh, 1.0, 0.0, 10.0), "near's triangle must be a triangle id"),
+                       ((mesh, k, np.inf, 10.0), "near's t0 must be a finite number")):
+        with pytest.raises(MeshError, match=word):
+            delaunay_contains(pts, [0, 1, 2], vel, 4.0, near=near)
 
 
 @pytest.mark.parametrize("backend", ["scipy", "incremental"])
@@ -409,7 +420,7 @@ def test_delaunay_contains_near_a_mesh_refuses_another_triangle():
     k = mesh.find_triangle([0, 1, 2])
     other = (k + 1) % mesh.n_triangles
     for near in ((mesh, other, 0.0, 1.0), (mesh, -1, 0.0, 1.0), (Mesh(pts[1:], np.zeros(6)), 0, 0.0, 1.0)):
-        with pytest.raises(ValueError, match="near: the mesh's triangle"):
+        with pytest.raises(MeshError, match="near: the mesh's triangle"):
             delaunay_contains(pts, [0, 1, 2], np.zeros_like(pts), 1.0, near=near)
 
 
@@ -480,7 +491,7 @@ def test_delaunay_contains_with_a_node_on_a_vertex():
     assert delaunay_contains(pts, [0, 1, 2]) is None
     assert delaunay_contains(pts, [-4, -3, -2]) is None
     for bad in ([0, 1, 4], [0, -5, 1], [0, 1]):
-        with pytest.raises(IndexError, match="3 ids of the 4 points"):
+        with pytest.raises(MeshError, match="3 ids of the 4 points"):
             delaunay_contains(pts, bad)
 
 
@@ -1270,14 +1281,14 @@ def test_a_plan_is_the_same_with_and_without_chain_claims():
                    walls=scene.walls)
     assert big.n >= mesh_module.SURE_CARRY_MIN_NODES
     in_force = []  # per move, the claims it was given that reach its end (so the plan below does read some)
-    update = mesh_module.kinetic_update
+    update = mesh_module._update
 
     def counted(*args, **kw):
         sure = kw.get("sure_in")
         in_force.append(0 if sure is None else int(((sure.times >= args[5]) & sure.rows[:, None]).sum()))
         return update(*args, **kw)
 
-    with mock.patch.object(mesh_module, "kinetic_update", counted):
+    with mock.patch.object(mesh_module, "_update", counted):
         with_claims = tc.plan(big, ego, goal)
     assert max(in_force) > 0
     with mock.patch.object(mesh_module, "SURE_CARRY_MIN_NODES", 10**9):
@@ -1469,3 +1480,54 @@ def test_the_coordinate_bound_is_numpys(rows):
     a = np.array(rows, dtype=float)
     want, got = np.abs(a).max(), _abs_max(a)
     assert want == got or (np.isnan(want) and np.isnan(got))
+
+
+def test_kinetic_update_and_settle_refuse_rows_and_points_they_cannot_read():
+    # Was: ids past the arrays read by the compiled flips (garbage, or a crash), (T, 2) rows taken, text read as
+    # numbers, fractions truncated, NaN times making no update, and numba's own errors for settle's dtypes.
+    pts = np.array([[0.0, 0.0], [4.0, 0.0], [0.0, 4.0], [4.0, 4.0], [2.0, 2.1]])
+    mesh = Mesh(pts, np.zeros(len(pts)))
+    simp, nbr, still = mesh.simplices, mesh.neighbors, np.zeros_like(pts)
+    t = len(simp)
+    far, lost = simp.copy(), nbr.copy()
+    far[0, 0], lost[0, 0] = 5, t
+    cases = [
+        ((far, nbr, pts, still), {}, r"simplices must be ids of the 5 nodes, in \[0, 5\), got 0..5"),
+        ((simp, lost, pts, still), {}, rf"neighbors must be ids of the {t} triangles or -1, in \[-1, {t}\)"),
+        ((simp[:, :2], nbr, pts, still), {}, r"simplices must be a \(K, 3\) array"),
+        ((simp, nbr[:1], pts, still), {}, rf"neighbors must be a \({t}, 3\) array"),
+        ((simp + 0.5, nbr, pts, still), {}, "simplices must be integer ids"),
+        ((simp, nbr, pts.astype(str), still), {}, "base must be numbers, got text"),
+        ((simp, nbr, pts * np.nan, still), {}, "base must be finite"),
+        ((simp, nbr, pts, still[:2]), {}, r"velocities must be a \(5, 2\) array"),
+        ((simp, nbr, pts, still), {"delaunay_on": pts[:3]}, r"delaunay_on must be a \(5, 2\) array"),
+        ((simp, nbr, pts, still), {"max_flips": "9"}, "max_flips must be None or a whole number >= 0"),
+        ((simp, nbr, pts, still), {"max_due": -1}, "max_due must be None or a whole number >= 0, got -1"),
+    ]
+    for args, kw, word in cases:
+        with pytest.raises(QueryError, match=word):
+            kinetic_update(*args, 0.0, 1.0, **kw)
+    for t_to in (np.nan, "1", None):
+        with pytest.raises(QueryError, match="t_to must be a finite number"):
+            kinetic_update(simp, nbr, pts, still, 0.0, t_to)
+    from topochannel.kinetic import SureEdges, settle
+
+    with pytest.raises(QueryError, match="n_triangles must be a whole number >= 0, got -1"):
+        SureEdges.empty(-1)
+    fixed = simp.copy()
+    fixed.flags.writeable = False
+    for rows, word in ((simp.astype(float), "got a float64 array"), (fixed, "got a read-only int64 array"),
+                       (simp.tolist(), "got list")):
+        with pytest.raises(QueryError, match="simplices must be a writable C-contiguous int64 array .* " + word):
+            settle(rows, nbr.copy(), pts)
+    for rows, links, points, word in ((far, nbr.copy(), pts, "simplices must be ids of the 5 nodes"),
+                                      (simp.copy(), lost, pts, "neighbors must be ids of"),
+                                      (simp.copy(), nbr.copy(), pts[:3], "simplices must be ids of the 3 nodes"),
+                                      (simp.copy(), nbr.copy(), pts * np.nan, "points must be finite")):
+        with pytest.raises(QueryError, match=word):
+            settle(rows, links, points)
+    # What they take, they do as before: the mesh's own rows settle with no flip and update to themselves.
+    rows, links = simp.copy(), nbr.copy()
+    assert settle(rows, links, pts) == 0 and np.array_equal(rows, simp)
+    same = kinetic_update(simp.tolist(), nbr.astype(np.int32), pts.tolist(), still, 0.0, 1.0)
+    assert same is not None and np.array_equal(same[0], simp) and np.array_equal(same[1], nbr)

@@ -821,7 +821,7 @@ def test_delaunay_contains_given_points_or_velocities_of_another_shape_is_a_mesh
         with pytest.raises(MeshError, match=r"t must be a finite number \(s\)"):
             delaunay_contains(pts, [0, 1, 4], velocities=np.zeros((5, 2)), t=t)
     for nodes in ([0.9, 1, 4], [0, 1, 5], "abc", [[0], [1], [4]], [[0], [1, 2], 3]):
-        with pytest.raises(IndexError, match="nodes must be 3 ids of the 5 points"):
+        with pytest.raises(MeshError, match="nodes must be 3 ids of the 5 points"):
             delaunay_contains(pts, nodes)
     assert delaunay_contains(pts, [0.0, 1, -1]) is True  # whole floats, an id from the end
     assert delaunay_contains(pts, [0, 1, 4], velocities=np.zeros((5, 2)), t=np.float32(2.0)) is True

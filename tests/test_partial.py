@@ -220,8 +220,11 @@ def test_entry_times_by_hand():
     assert t[:4] == pytest.approx([5.0, 0.0, np.inf, 2.0]) and t[4] == pytest.approx(3.0) and t[5] == np.inf
     assert partial._entries(base[:1], vel[:1], box, 0.0, 4.0)[0] == np.inf  # not by then
     assert partial._entries(base[1:2], vel[1:2], box, 0.5, 1.0)[0] == 0.5
-    with pytest.raises(ValueError, match="finite"):
+    with pytest.raises(MeshError, match="finite"):
         partial._entries(base, vel, box, 0.0, np.inf)
+    for since, until in ((1.0, 0.0), (0.0, np.nan), ("0", 1.0)):  # a ValueError, or numpy's TypeError for text
+        with pytest.raises(MeshError, match="a neighbourhood's span must be finite and forward"):
+            neighbourhood(base, vel, box, since, until, np.empty(0, dtype=np.intp))
     hood = neighbourhood(base, vel, box, 0.0, 10.0, np.empty(0, dtype=np.intp))
     assert hood.nodes.tolist() == [0, 1, 3, 4]
 
@@ -418,9 +421,9 @@ def test_circumcircles_refuses_node_ids_past_the_points():
         partial.circumcircles(pts, [[0, 1, 99]])
     with pytest.raises(MeshError, match=r"rows must be ids of the 5 nodes, in \[0, 5\), got -1\.\.1"):
         partial.circumcircles(pts, [[0, 1, -1]])
-    with pytest.raises(MeshError, match=r"rows must be a \(K, 3\) array of node ids"):
+    with pytest.raises(MeshError, match=r"rows must be a \(K, 3\) array of ids of the 5 nodes"):
         partial.circumcircles(pts, [0, 1, 2])
-    with pytest.raises(MeshError, match="rows must be integer node ids"):
+    with pytest.raises(MeshError, match="rows must be integer ids of the . nodes"):
         partial.circumcircles(pts, [[0, 1, 2.5]])
     with pytest.raises(MeshError, match=r"points must be an \(M, 2\) array"):
         partial.circumcircles(pts.ravel(), [[0, 1, 2]])

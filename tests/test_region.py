@@ -122,11 +122,11 @@ def test_growth_stops_at_rows_it_may_not_take_and_at_its_size_bound():
 
 def test_bad_region_inputs_are_refused():
     pts, vel, mesh = _moving_mesh(0, 30)
-    with pytest.raises(ValueError, match="seed, known"):
+    with pytest.raises(QueryError, match=r"seed must be a \(\d+,\) bool mask of the rows"):
         region_rows(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, np.ones(3, dtype=bool))
     every = np.ones(len(mesh.simplices), bool)
     for t0, t1 in ((1.0, 0.0), (0.0, np.inf), (np.nan, 1.0)):
-        with pytest.raises(ValueError, match="must be finite, t_to"):
+        with pytest.raises(QueryError, match="t_from and t_to must be finite numbers .s., t_to not before t_from"):
             region_rows(mesh.simplices, mesh.neighbors, pts, vel, t0, t1, every)
     bad = vel.copy()
     bad[3] = np.nan
@@ -326,9 +326,19 @@ def test_region_rows_refuses_ids_past_the_arrays():
     far = mesh.simplices.copy()
     far[0, 0] = len(pts) + 5
     # Was: the compiled growth read past the positions and the rows.
-    with pytest.raises(QueryError, match=rf"simplices must hold node ids in \[0, {len(pts)}\)"):
+    with pytest.raises(QueryError, match=rf"simplices must be ids of the {len(pts)} nodes, in \[0, {len(pts)}\)"):
         region_rows(far, mesh.neighbors, pts, vel, 0.0, 1.0, every)
     lost = mesh.neighbors.copy()
     lost[0, 0] = -7
-    with pytest.raises(QueryError, match=rf"neighbors must hold triangle ids in \[0, {len(every)}\) or -1"):
+    t = len(every)
+    with pytest.raises(QueryError, match=rf"neighbors must be ids of the {t} triangles or -1, in \[-1, {t}\), got -7"):
         region_rows(mesh.simplices, lost, pts, vel, 0.0, 1.0, every)
+    # Was: cast to whole numbers, text read as numbers, a float mask taken as bools.
+    with pytest.raises(QueryError, match="simplices must be integer ids"):
+        region_rows(mesh.simplices + 0.5, mesh.neighbors, pts, vel, 0.0, 1.0, every)
+    with pytest.raises(QueryError, match="base must be numbers, got text"):
+        region_rows(mesh.simplices, mesh.neighbors, pts.astype(str), vel, 0.0, 1.0, every)
+    with pytest.raises(QueryError, match="bool mask of the rows"):
+        region_rows(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, every * 0.5)
+    with pytest.raises(QueryError, match="max_rows must be None or a whole number >= 0"):
+        region_rows(mesh.simplices, mesh.neighbors, pts, vel, 0.0, 1.0, every, max_rows="9")

@@ -7,6 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from topochannel.errors import InvalidConfigError, QueryError
 from topochannel.transmission import projected_velocities, transmit, transmit_mesh
 
 
@@ -189,17 +190,19 @@ def test_bad_rows_or_motion_are_refused():
     # finite (an id past the velocities would read beyond them).
     pts, vel = np.zeros((3, 2)), np.zeros((3, 2))
     tri, hull = np.array([[0, 1, 2]]), np.array([[-1, -1, -1]])
-    for simp, nbr, word in ((tri, np.array([[-1, -1]]), "alike"), (np.array([[0, 1, 3]]), hull, "node ids"),
-                            (tri, np.array([[-1, 1, -1]]), "triangle ids"),
-                            (tri, np.array([[-2, -1, -1]]), "triangle ids"),
-                            (tri + 0.5, hull, "int"), (tri, hull * 1.0, "int")):
-        with pytest.raises(ValueError, match=word):
+    for simp, nbr, word in ((tri, np.array([[-1, -1]]), r"neighbors must be a \(1, 3\) array"),
+                            (np.array([[0, 1, 3]]), hull, r"simplices must be ids of the 3 nodes, in \[0, 3\)"),
+                            (tri, np.array([[-1, 1, -1]]), r"ids of the 1 triangles or -1, in \[-1, 1\)"),
+                            (tri, np.array([[-2, -1, -1]]), r"ids of the 1 triangles or -1, in \[-1, 1\)"),
+                            (tri + 0.5, hull, "simplices must be integer ids"),
+                            (tri, hull * 1.0, "neighbors must be integer ids")):
+        with pytest.raises(QueryError, match=word):
             transmit_mesh(pts, vel, simp, nbr, 1.0, 1.0)
     for p, v in ((pts, vel[:2]), (pts, np.zeros((3, 3))), (pts, np.array([[np.nan, 0.0], [0, 0], [0, 0]])),
                  (np.array([[0.0, np.inf], [1, 0], [0, 1]]), vel)):
-        with pytest.raises(ValueError, match="points and velocities"):
+        with pytest.raises(QueryError, match="points and velocities"):
             transmit_mesh(p, v, tri, hull, 1.0, 1.0)
-        with pytest.raises(ValueError, match="points and velocities"):
+        with pytest.raises(QueryError, match="points and velocities"):
             transmit(p, v, np.array([[0, 1], [1, 2]]), 1.0, 1.0)
 
 
@@ -227,18 +230,35 @@ def test_one_sender_broadcasts_to_many_targets():
     assert got[0] == pytest.approx([math.pi / 4, 0]) and np.all(got[2] == 0)
 
 
+def test_projected_velocities_refuse_rows_that_are_not_pairs():
+    one = np.zeros(2)
+    with pytest.raises(QueryError, match=r"p_i must be a \(2,\) or \(K, 2\) array, got shape \(3,\)"):
+        projected_velocities(np.zeros(3), one, one, 1.0, 1.0)
+    with pytest.raises(QueryError, match="v_i must be numbers, got text"):
+        projected_velocities(one, one, ["1", "0"], 1.0, 1.0)
+    with pytest.raises(QueryError, match="must broadcast together, got .3, 2., .2, 2. and .1, 2. rows"):
+        projected_velocities(np.zeros((3, 2)), np.ones((2, 2)), one, 1.0, 1.0)
+
+
 def test_bad_edges_or_receive_mask_are_refused():
     vel = np.array([[1.0, 0.0], [0, 0], [0, 0], [0, 0], [-2.0, 0.0]])
-    with pytest.raises(ValueError, match="outside"):
+    with pytest.raises(QueryError, match=r"edges must be ids of the 5 nodes, in \[0, 5\), got 0..5"):
         transmit(PTS, vel, np.array([[0, 5]]), 1.0, 1.0)
-    with pytest.raises(ValueError, match="int array"):
+    with pytest.raises(QueryError, match="edges must be integer ids of the 5 nodes, got dtype float64"):
         transmit(PTS, vel, np.array([[0.0, 1.0]]), 1.0, 1.0)
-    with pytest.raises(ValueError, match="can_receive"):
+    with pytest.raises(QueryError, match=r"edges must be a \(K, 2\) array"):
+        transmit(PTS, vel, np.array([0, 1]), 1.0, 1.0)
+    with pytest.raises(QueryError, match="points must be numbers, got text"):
+        transmit(PTS.astype(str), vel, EDGES, 1.0, 1.0)
+    with pytest.raises(QueryError, match="points cannot be read as numbers"):
+        transmit([[0.0, 1.0], [2.0]], vel, EDGES, 1.0, 1.0)
+    assert np.array_equal(transmit(PTS, vel, [], 1.0, 1.0).velocities, vel)  # no edge, nothing passed on
+    with pytest.raises(QueryError, match="can_receive"):
         transmit(PTS, vel, EDGES, 1.0, 1.0, can_receive=np.ones(3, dtype=bool))
     # a negative alpha passed on reversed velocities (the share alpha / (|p| + alpha) < 0), a NaN one nothing
     for alpha, beta, hops in ((-0.3, 1.0, 1), (math.nan, 1.0, 1), (1.0, -1.0, 1), (1.0, math.inf, 1), (1.0, 1.0, 1.5),
                               (1.0, 1.0, "1")):
-        with pytest.raises(ValueError, match="alpha and beta must be finite numbers >= 0|hops must be a whole"):
+        with pytest.raises(InvalidConfigError, match="alpha and beta must be finite numbers >= 0|hops must be a whole"):
             transmit(PTS, vel, EDGES, alpha, beta, hops=hops)
 
 

@@ -13,6 +13,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ._jit import jit, jit_inline
+from .errors import QueryError
+from .scene import read_floats, read_pairs
 
 __all__ = ["incircle_polynomial", "first_inside_exact"]
 
@@ -36,8 +38,25 @@ def incircle_polynomial(a: ArrayLike, va: ArrayLike, b: ArrayLike, vb: ArrayLike
     (K, 5) float64 ndarray
         Coefficient j in m^4 / s^j, for t in s; computed in floating point from the differences to d (no exact
         fallback), so overflow gives inf or NaN.
+
+    Raises
+    ------
+    QueryError
+        A ``ValueError`` too: where an argument is not of numbers, not (2,) or (K, 2), or the rows do not broadcast
+        to one K.
     """
-    args = [np.ascontiguousarray(np.asarray(v, dtype=float).reshape(-1, 2)) for v in (a, va, b, vb, c, vc, d, vd)]
+    names = ("a", "va", "b", "vb", "c", "vc", "d", "vd")
+    args = [read_pairs(v, lambda what, name=name: QueryError(f"{name} {what}")) for v, name in
+            zip((a, va, b, vb, c, vc, d, vd), names)]
+    k = max(len(v) for v in args)
+    if any(len(v) not in (1, k) for v in args):
+        raise QueryError(f"a, va, b, vb, c, vc, d and vd must each be one row or K rows, got "
+                         f"{', '.join(str(len(v)) for v in args)}")
+    return _incircle_polynomials(*args)
+
+
+def _incircle_polynomials(*args: np.ndarray) -> np.ndarray:
+    """:func:`incircle_polynomial` of float (K, 2) or (1, 2) arrays (the events' own), broadcast to the longest."""
     k = max(len(v) for v in args)
     return _incircle_polys(*(np.ascontiguousarray(np.broadcast_to(v, (k, 2))) for v in args))
 
@@ -214,14 +233,23 @@ def first_inside_exact(coef: np.ndarray, t_end: np.ndarray) -> np.ndarray:
 
     Raises
     ------
-    ValueError
-        Where ``coef`` is not 2-D with 1 to 5 columns.
+    QueryError
+        A ``ValueError`` too: where ``coef`` is not 2-D with 1 to 5 columns of numbers, or ``t_end`` not numbers,
+        one or one per row.
     """
-    coef = np.ascontiguousarray(coef, dtype=float)
+    coef = read_floats(coef, lambda what: QueryError(f"coef {what}"))
     if coef.ndim != 2 or not 1 <= coef.shape[1] <= 5:
-        raise ValueError(f"coef must be (K, n) with n <= 5 coefficients (degree 4 at most), got {coef.shape}")
+        raise QueryError(f"coef must be (K, n) with n <= 5 coefficients (degree 4 at most), got {coef.shape}")
+    ends = read_floats(t_end, lambda what: QueryError(f"t_end {what}"))
+    if ends.shape not in ((), (1,), coef.shape[:1]):
+        raise QueryError(f"t_end must be one time or one per row ({len(coef)},), got shape {ends.shape}")
+    return _first_inside_rows(coef, ends)
+
+
+def _first_inside_rows(coef: np.ndarray, t_end: np.ndarray) -> np.ndarray:
+    """:func:`first_inside_exact` of a (K, n) float array and one end time or K (the events' own)."""
     t_end = np.ascontiguousarray(np.broadcast_to(np.asarray(t_end, dtype=float), coef.shape[:1]))
-    return _first_inside_many(coef, t_end)
+    return _first_inside_many(np.ascontiguousarray(coef, dtype=float), t_end)
 
 
 @jit
@@ -384,3 +412,4 @@ def _root(ws, r, deg, lo, hi, flo):
             return nx
         x = nx
     return x
+

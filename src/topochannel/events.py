@@ -34,7 +34,9 @@ from ._jit import jit
 from .certificates import (
     _first_inside,
     _first_inside_of,
+    _first_inside_rows,
     _incircle_poly,
+    _incircle_polynomials,
     first_inside_exact,
     incircle_polynomial,
     workspace,
@@ -44,6 +46,7 @@ from .errors import InvalidConfigError, InvalidSceneError, check_option
 from .mesh import Mesh, _real, _short
 from .predicates import incircle
 from .region import _cell, cell_order
+from .scene import read_ids
 
 QUAD_MODES = ("exact", "sampled")  # the modes of given (triangle, vertex) quads
 _EPS = float(np.finfo(float).eps)  # a unit in the last place of 1.0, for the all-nodes mode's rounding bounds
@@ -83,34 +86,9 @@ def _check_finite(values: np.ndarray) -> None:
 
 def _ids(value, name: str, n: int, what: str, shape: tuple | None = None) -> np.ndarray:
     """``value`` as an intp array of ids in [0, n) (of ``shape``, where given, None in it for any length; else
-    1-D), else :class:`InvalidConfigError` naming ``name`` (``what`` names the ids: "mesh triangles", "mesh nodes").
-    An empty array of any number type is taken. One max, of the ids as unsigned (a negative one is then past any
-    n): a microsecond or two on a channel."""
-    arr = value if type(value) is np.ndarray else np.asarray(value)
-    want = (None,) if shape is None else shape
-    if (arr.ndim != 1) if shape is None else (arr.ndim != len(want) or any(
-            w is not None and w != k for w, k in zip(want, arr.shape))):
-        form = ", ".join("K" if w is None else str(w) for w in want)
-        raise InvalidConfigError(f"{name} must be a ({form}{',' if len(want) == 1 else ''}) array of ids of the "
-                                 f"{n} {what}, got shape {arr.shape}")
-    if arr.size == 0:
-        if arr.dtype.kind not in "biuf":
-            raise InvalidConfigError(f"{name} must be ids of the {n} {what}, got dtype {arr.dtype}")
-        return arr.astype(np.intp)
-    if arr.dtype == np.intp:  # the planner's channels
-        if arr.view(np.uintp).max() >= n:
-            raise InvalidConfigError(f"{name} must be ids of the {n} {what}, in [0, {n}), got "
-                                     f"{arr.min()}..{arr.max()}")
-        return arr
-    if arr.dtype.kind not in "iu":
-        raise InvalidConfigError(f"{name} must be integer ids of the {n} {what}, got dtype {arr.dtype}")
-    if arr.dtype != np.intp:
-        if arr.dtype.kind == "u" and arr.max() > np.iinfo(np.intp).max:
-            raise InvalidConfigError(f"{name} must be ids of the {n} {what}, in [0, {n}), got up to {arr.max()}")
-        arr = arr.astype(np.intp)
-    if arr.view(np.uintp).max() >= n:
-        raise InvalidConfigError(f"{name} must be ids of the {n} {what}, in [0, {n}), got {arr.min()}..{arr.max()}")
-    return arr
+    1-D), else :class:`InvalidConfigError` naming ``name`` (``what`` names the ids: "mesh triangles", "mesh nodes"):
+    :func:`topochannel.scene.read_ids`."""
+    return read_ids(value, n, InvalidConfigError, name, what, shape)
 
 
 def _seconds(value, name: str) -> float:
@@ -309,12 +287,12 @@ def _quad_times(mesh: Mesh, tri: np.ndarray, opp: np.ndarray, t_end: np.ndarray,
     if mode == "exact":
         p, v = mesh.points, np.asarray(velocities, dtype=float)
         with np.errstate(over="ignore", invalid="ignore"):
-            coef = incircle_polynomial(p[tri[:, 0]], v[tri[:, 0]], p[tri[:, 1]], v[tri[:, 1]],
-                                       p[tri[:, 2]], v[tri[:, 2]], p[opp], v[opp])
+            coef = _incircle_polynomials(p[tri[:, 0]], v[tri[:, 0]], p[tri[:, 1]], v[tri[:, 1]],
+                                         p[tri[:, 2]], v[tri[:, 2]], p[opp], v[opp])
         _check_finite(coef)
         if mesh_quads:
             coef[:, 0] = np.minimum(coef[:, 0], 0.0)
-        return first_inside_exact(coef, t_end)
+        return _first_inside_rows(coef, t_end)
     if positions_at is None:
         vel = np.asarray(velocities, dtype=float)
 

@@ -36,8 +36,10 @@ from .certificates import (
     _settles,
     workspace,
 )
+from .config import is_finite_number
 from .errors import QueryError
 from .predicates import UNDECIDED, _exact_incircle, ccw_sure, incircle_exact, incircle_filter, orient_sign, scratch
+from .scene import read_floats, read_ids
 
 __all__ = ["SureEdges", "kinetic_update", "settle", "tie_flips"]
 
@@ -133,23 +135,77 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
 
     Raises
     ------
-    ValueError
-        Where ``rows`` is not a (T,) mask, ``delaunay_on`` is not of ``base``'s shape, ``sure_in`` or ``sure_out``
-        is not of the rows' shape or the two share memory, ``max_due`` is negative, ``collapse_from`` is not an
-        integer from -1 up or ``sure_margin`` is below :data:`SURE_MARGIN` (or NaN).
+    QueryError
+        A ``ValueError`` too: where ``simplices`` is not a (T, 3) array of integer ids of the M nodes,
+        ``neighbors`` not one of the T triangles or -1, ``base``, ``velocities`` or ``delaunay_on`` not an (M, 2)
+        array of finite numbers, ``t_from`` or ``t_to`` not a finite number, ``max_flips`` or ``max_due`` not a
+        whole number >= 0, ``rows`` not a (T,) mask, ``sure_in`` or ``sure_out`` not of the rows' shape or the two
+        sharing memory, ``collapse_from`` not an integer from -1 up or ``sure_margin`` below :data:`SURE_MARGIN`
+        (or NaN).
     """
+    base = _points(base, "base")
+    vel = _points(velocities, "velocities", base.shape)
+    simp, nbr = _rows(simplices, neighbors, len(base))
+    if delaunay_on is not None:
+        delaunay_on = _points(delaunay_on, "delaunay_on", base.shape)
+    return _update(simp, nbr, base, vel, _seconds(t_from, "t_from"), _seconds(t_to, "t_to"), rows,
+                   _count(max_flips, "max_flips"), _count(max_due, "max_due"), delaunay_on, sure_margin, sure_in,
+                   sure_out, collapse_from)
+
+
+def _points(value, name: str, shape: tuple | None = None) -> np.ndarray:
+    """``value`` as a C-contiguous (M, 2) float array of finite numbers (of ``shape``, where given); else
+    :class:`QueryError` naming ``name``."""
+    pts = read_floats(value, lambda what: QueryError(f"{name} {what}"))
+    if (pts.ndim != 2 or pts.shape[1] != 2) if shape is None else pts.shape != shape:
+        want = "an (M, 2) array" if shape is None else f"a {shape} array"
+        raise QueryError(f"{name} must be {want}, got shape {pts.shape}")
+    if not np.isfinite(pts).all():
+        raise QueryError(f"{name} must be finite, got a NaN or infinite coordinate in row "
+                         f"{int(np.argmax(~np.isfinite(pts).all(axis=1)))}")
+    return pts
+
+
+def _rows(simplices, neighbors, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """``simplices`` (T, 3) ids of the ``m`` nodes and ``neighbors`` (T, 3) ids of the T triangles or -1, as intp
+    arrays; else :class:`QueryError` (the compiled flips would read past the arrays)."""
+    simp = read_ids(simplices, m, QueryError, "simplices", "nodes", (None, 3))
+    return simp, read_ids(neighbors, len(simp), QueryError, "neighbors", "triangles or -1", (len(simp), 3), low=-1)
+
+
+def _seconds(value, name: str) -> float:
+    """``value`` as a finite float (a time, s); else :class:`QueryError` naming ``name``."""
+    if not is_finite_number(value):
+        raise QueryError(f"{name} must be a finite number (s), got {value!r:.60}")
+    return float(value)
+
+
+def _count(value, name: str) -> int | None:
+    """``value`` as an int >= 0, or None for None; else :class:`QueryError` naming ``name``."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+        raise QueryError(f"{name} must be None or a whole number >= 0, got {value!r:.60}")
+    return int(value)
+
+
+def _update(simplices, neighbors, base, vel, t_from, t_to, rows=None, max_flips=None, max_due=None, delaunay_on=None,
+            sure_margin=SURE_MARGIN, sure_in=None, sure_out=None, collapse_from=None
+            ) -> tuple[np.ndarray, np.ndarray] | None:
+    """:func:`kinetic_update` on checked arrays (float64 positions and velocities, integer rows of ids in range,
+    finite times): the mesh's own, which it checked when it took them."""
     base = np.ascontiguousarray(base, dtype=float)
-    vel = np.ascontiguousarray(velocities, dtype=float)
+    vel = np.ascontiguousarray(vel, dtype=float)
     simp = np.array(simplices, dtype=np.int64)
     nbr = np.array(neighbors, dtype=np.int64)
     max_flips = 20 * len(simp) + 100 if max_flips is None else int(max_flips)
     max_due = 3 * len(simp) if max_due is None else int(max_due)  # an edge is due once in the first pass at most
     if max_due < 0:
-        raise ValueError(f"max_due must be >= 0, got {max_due}")
+        raise QueryError(f"max_due must be >= 0, got {max_due}")
     if collapse_from is None:
         collapse_from = int(COLLAPSE_FROM * len(simp))
     elif not isinstance(collapse_from, (int, np.integer)) or isinstance(collapse_from, bool) or collapse_from < -1:
-        raise ValueError(f"collapse_from must be an integer >= -1 (-1: never), got {collapse_from!r}")
+        raise QueryError(f"collapse_from must be an integer >= -1 (-1: never), got {collapse_from!r}")
     collapse_from = int(collapse_from)
     if rows is not None:
         collapse_from = -1
@@ -159,23 +215,23 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     else:
         valid = np.asarray(rows, dtype=np.bool_)
         if valid.shape != (len(simp),):
-            raise ValueError(f"rows must be a ({len(simp)},) bool mask of the triangles, got shape {valid.shape}")
+            raise QueryError(f"rows must be a ({len(simp)},) bool mask of the triangles, got shape {valid.shape}")
     if delaunay_on is None:
         trusted = np.empty((0, 2))
     else:
         trusted = np.ascontiguousarray(delaunay_on, dtype=float)
         if trusted.shape != base.shape:
-            raise ValueError(f"delaunay_on must be of base's shape {base.shape}, got {trusted.shape}")
+            raise QueryError(f"delaunay_on must be of base's shape {base.shape}, got {trusted.shape}")
     sure_margin = float(sure_margin)
     if not sure_margin >= SURE_MARGIN:
-        raise ValueError(f"sure_margin must be >= SURE_MARGIN = {SURE_MARGIN} (rounding needs it), got {sure_margin}")
+        raise QueryError(f"sure_margin must be >= SURE_MARGIN = {SURE_MARGIN} (rounding needs it), got {sure_margin}")
     before = np.ascontiguousarray(simplices, dtype=np.int64)  # not written: ``simp`` is a copy
     no_times, no_rows = np.empty((0, 3)), np.empty(0, dtype=np.bool_)
     t_in, r_in = (no_times, no_rows) if sure_in is None else sure_in._checked(simp.shape, "sure_in")
     t_out, r_out = (no_times, no_rows) if sure_out is None else sure_out._checked(simp.shape, "sure_out")
     if sure_in is not None and sure_out is not None and (np.may_share_memory(t_in, t_out)
                                                          or np.may_share_memory(r_in, r_out)):
-        raise ValueError("sure_in and sure_out must not share memory: the update reads the one as it writes the other")
+        raise QueryError("sure_in and sure_out must not share memory: the update reads the one as it writes the other")
     if rows is not None or not float(t_to) >= float(t_from):
         # A restricted update, or one back in time (a claim holds from its update's start on), takes and claims
         # nothing ahead.
@@ -239,6 +295,8 @@ class SureEdges:
         SureEdges
             ``times`` a (T, 3) float64 array of ``-inf``, s; ``rows`` a (T,) bool array of False.
         """
+        if isinstance(n_triangles, bool) or not isinstance(n_triangles, (int, np.integer)) or n_triangles < 0:
+            raise QueryError(f"n_triangles must be a whole number >= 0, got {n_triangles!r:.60}")
         out = cls(np.empty((n_triangles, 3)), np.empty(n_triangles, dtype=np.bool_))
         out.clear()
         return out
@@ -253,7 +311,7 @@ class SureEdges:
               and self.times.flags.c_contiguous and isinstance(self.rows, np.ndarray)
               and self.rows.dtype == np.bool_ and self.rows.shape == shape[:1])
         if not ok:
-            raise ValueError(f"{name} must hold a C-contiguous float64 {shape} array of times and a bool "
+            raise QueryError(f"{name} must hold a C-contiguous float64 {shape} array of times and a bool "
                              f"({shape[0]},) array of rows (SureEdges.empty({shape[0]}))")
         return self.times, self.rows
 
@@ -575,8 +633,28 @@ def settle(simplices: np.ndarray, neighbors: np.ndarray, points: np.ndarray, max
     -------
     int
         The number of flips, or -1 where the neighbour entries are out of step or the flips pass their bound.
+
+    Raises
+    ------
+    QueryError
+        A ``ValueError`` too: where ``simplices`` and ``neighbors`` are not writable C-contiguous (T, 3) int64
+        arrays (the flips are written to them) of ids of the M nodes and of the T triangles or -1, ``points`` not an
+        (M, 2) array of finite numbers, or ``max_flips`` not a whole number >= 0.
     """
-    p = np.ascontiguousarray(points, dtype=float)
+    p = _points(points, "points")
+    for name, rows in (("simplices", simplices), ("neighbors", neighbors)):
+        if not (isinstance(rows, np.ndarray) and rows.dtype == np.int64 and rows.flags.c_contiguous
+                and rows.flags.writeable):
+            kind = type(rows).__name__
+            if isinstance(rows, np.ndarray):
+                kind = f"a {'' if rows.flags.writeable else 'read-only '}{rows.dtype} array"
+            raise QueryError(f"{name} must be a writable C-contiguous int64 array (settle flips in place), got {kind}")
+    _rows(simplices, neighbors, len(p))
+    return _settled_flips(simplices, neighbors, p, _count(max_flips, "max_flips"))
+
+
+def _settled_flips(simplices: np.ndarray, neighbors: np.ndarray, p: np.ndarray, max_flips: int | None) -> int:
+    """:func:`settle` on checked arrays: the mesh's own."""
     max_flips = 20 * len(simplices) + 100 if max_flips is None else int(max_flips)
     flips = _settle(simplices, neighbors, p, max_flips, scratch())
     if flips == -2:  # a sign outside EXACT_RANGE: the same flips with integer signs, in Python

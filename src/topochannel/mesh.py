@@ -26,7 +26,7 @@ from ._jit import jit
 from .config import DEFAULT_MESH_BACKEND, MESH_BACKENDS
 from .errors import InvalidConfigError, MeshError, QueryError, check_option
 from .geometry import _orient, _target, dual_points, nearest_clear_points
-from .kinetic import SureEdges, _consistent, _opposite_one, kinetic_update, settle
+from .kinetic import SureEdges, _consistent, _opposite_one, _settled_flips, _update
 from .predicates import (
     _ICC_BOUND,
     UNDECIDED,
@@ -114,13 +114,10 @@ def delaunay_contains(points: np.ndarray, nodes: ArrayLike, velocities: np.ndarr
 
     Raises
     ------
-    IndexError
-        Where ``nodes`` is not 3 whole numbers that are ids of the points.
     MeshError
-        Where ``points`` is not an (M, 2) array of finite numbers, ``velocities`` not one of the same shape, or
-        ``t`` not a finite number.
-    ValueError
-        Where ``near``'s mesh is not of the same nodes or its triangle is not ``nodes``.
+        Where ``points`` is not an (M, 2) array of finite numbers, ``nodes`` not 3 whole numbers that are ids of
+        the points (an ``IndexError`` before), ``velocities`` not an array of the points' shape, ``t`` not a finite
+        number, or ``near``'s mesh not of the same nodes or its triangle not ``nodes`` (a ``ValueError`` before).
     """
     base = np.ascontiguousarray(_floats(points, "points"))
     if base.ndim != 2 or base.shape[1] != 2:
@@ -130,7 +127,7 @@ def delaunay_contains(points: np.ndarray, nodes: ArrayLike, velocities: np.ndarr
     n = len(base)
     ids = _node_ids(nodes, n)
     if ids is None:
-        raise IndexError(f"nodes must be 3 ids of the {n} points, got {_short(nodes)}")
+        raise MeshError(f"nodes must be 3 ids of the {n} points, got {_short(nodes)}")
     vel = None
     if velocities is not None:
         vel = np.ascontiguousarray(_floats(velocities, "velocities"))
@@ -140,11 +137,32 @@ def delaunay_contains(points: np.ndarray, nodes: ArrayLike, velocities: np.ndarr
             raise MeshError(f"velocity {int(np.argmax(~np.isfinite(vel).all(axis=1)))} is not finite")
         t = _time(t, "t")
     if near is not None:
-        mesh, tri = near[0], int(near[1])
+        mesh, tri = _near(near, vel)
         if mesh.points.shape != base.shape or not 0 <= tri < mesh.n_triangles or \
                 sorted(mesh.simplices[tri].tolist()) != sorted(ids):
-            raise ValueError(f"near: the mesh's triangle {tri} is not nodes {ids} of the same {n} points")
+            raise MeshError(f"near: the mesh's triangle {tri} is not nodes {ids} of the same {n} points")
     return _contains(base, vel, float(t) if vel is not None else 0.0, ids[0], ids[1], ids[2], near)
+
+
+def _near(near, vel: np.ndarray | None) -> tuple[Mesh, int]:
+    """The mesh and triangle of :func:`delaunay_contains`'s ``near``, its times and speed checked; else
+    :class:`MeshError` (a top speed below a node's would leave that node out of the walk, and the answer wrong)."""
+    try:
+        mesh, tri, t0, top_speed = near
+    except (TypeError, ValueError):
+        raise MeshError(f"near must be (mesh, triangle, t0, top_speed), got {_short(near)}") from None
+    if not isinstance(mesh, Mesh):
+        raise MeshError(f"near's mesh must be a Mesh, got {type(mesh).__name__}")
+    if isinstance(tri, (bool, np.bool_)) or not isinstance(tri, (int, np.integer)):
+        raise MeshError(f"near's triangle must be a triangle id, an integer, got {_short(tri)}")
+    _time(t0, "near's t0")
+    speed = _real(top_speed)
+    fastest = 0.0 if vel is None or not len(vel) else float(np.hypot(vel[:, 0], vel[:, 1]).max())
+    # Rounding of the speed taken another way (a few ulps) is well inside the walk's own margin.
+    if speed is None or not (math.isfinite(speed) and speed >= fastest * (1.0 - 1e-12)):
+        raise MeshError(f"near's top_speed must be a finite number no less than the fastest node's "
+                        f"{fastest:.6g} m/s, got {_short(top_speed)}")
+    return mesh, int(tri)
 
 
 def _node_ids(nodes: ArrayLike, n: int) -> list[int] | None:
@@ -524,7 +542,7 @@ class Mesh:
     def _settle(self) -> None:
         """Make the triangulation exactly Delaunay with co-circular ties broken by
         :func:`topochannel.kinetic.tie_flips`, whichever backend made it (:func:`topochannel.kinetic.settle`)."""
-        flips = settle(self.simplices, self.neighbors, self.points)
+        flips = _settled_flips(self.simplices, self.neighbors, self.points, None)
         if flips < 0:
             raise MeshError(f"the triangulation of {len(self.points)} points is not a valid one (its neighbour "
                             "entries are out of step, or it is far from Delaunay)")
@@ -592,8 +610,8 @@ class Mesh:
         carry = len(self.points) >= SURE_CARRY_MIN_NODES and t_to >= t_from  # none back in time
         motion, sure_in = self._sure_ahead(base, velocities, t_from) if carry else (None, None)
         sure_out = SureEdges.empty(len(self.simplices)) if carry else None
-        result = kinetic_update(self.simplices, self.neighbors, base, velocities, t_from, t_to, max_due=max_due,
-                                delaunay_on=self.points, sure_in=sure_in, sure_out=sure_out)
+        result = _update(self.simplices, self.neighbors, base, velocities, t_from, t_to, max_due=max_due,
+                         delaunay_on=self.points, sure_in=sure_in, sure_out=sure_out)
         if result is None:
             return None
         mesh = self._same_nodes(base + velocities * t_to, self.radii, result)
@@ -667,7 +685,7 @@ class Mesh:
             return None
         still = np.zeros_like(points)
         # An update over no time at ``points``: its upright and hull checks, then Lawson's flips.
-        result = kinetic_update(self.simplices, self.neighbors, points, still, 0.0, 0.0, delaunay_on=self.points)
+        result = _update(self.simplices, self.neighbors, points, still, 0.0, 0.0, delaunay_on=self.points)
         if result is None:
             t, i = np.nonzero(self.neighbors < 0)  # the hull's edges: edge i of triangle t, opposite its vertex i
             hull = np.concatenate([self.simplices[t, (i + 1) % 3], self.simplices[t, (i + 2) % 3]])
@@ -675,13 +693,13 @@ class Mesh:
             mid[hull] = points[hull]
             result = (self.simplices, self.neighbors)
             if not np.array_equal(mid, self.points):
-                result = kinetic_update(*result, mid, still, 0.0, 0.0, delaunay_on=self.points)
+                result = _update(*result, mid, still, 0.0, 0.0, delaunay_on=self.points)
             if result is not None:
                 # From t = -1 (about ``mid``) to t = 0, where the positions are ``points`` bit for bit; the hull
                 # nodes' velocities are 0 exactly.
                 # At most a flip per triangle: past that a new triangulation is the cheaper way.
-                result = kinetic_update(*result, points, points - mid, -1.0, 0.0, max_flips=len(self.simplices),
-                                        delaunay_on=mid)
+                result = _update(*result, points, points - mid, -1.0, 0.0, max_flips=len(self.simplices),
+                                 delaunay_on=mid)
         if result is None:
             return None
         return self._same_nodes(points, self.radii if radii is None else radii, result)

@@ -20,9 +20,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ._jit import jit, jit_inline
+from .config import is_finite_number
 from .errors import MeshError
 from .mesh import Mesh, _checked_radii
-from .scene import _first_duplicate, read_floats
+from .scene import _first_duplicate, read_floats, read_ids
 
 __all__ = ["Neighbourhood", "PartialMesh", "circumcircles", "neighbourhood", "reused"]
 
@@ -162,7 +163,7 @@ def _entries(base: np.ndarray, velocities: np.ndarray, box: np.ndarray, since: f
     """The first time (s) in [``since``, ``until``] at which each path ``base + velocities t`` (K, 2) comes within a
     rounding margin of ``box`` (inf where it does not), (K,): slab by slab."""
     if not (np.isfinite(since) and np.isfinite(until) and since <= until):
-        raise ValueError(f"a neighbourhood's span must be finite and forward, got [{since}, {until}] s")
+        raise MeshError(f"a neighbourhood's span must be finite and forward, got [{since}, {until}] s")
     out = np.empty(len(base))
     _entry_times(np.ascontiguousarray(base, dtype=float), np.ascontiguousarray(velocities, dtype=float),
                  np.asarray(box, dtype=float), float(since), float(until), out)
@@ -217,12 +218,13 @@ def neighbourhood(base: np.ndarray, velocities: np.ndarray, box: np.ndarray, sin
 
     Raises
     ------
-    ValueError
-        For a span that is not finite and forward.
     MeshError
-        For ``base`` and ``velocities`` that are not (M, 2) arrays of numbers of one shape, a ``box`` that is not
-        four numbers, or ``keep`` or ``also`` that are not integer node ids in [0, M).
+        For a span that is not finite and forward (a ``ValueError`` before), ``base`` and ``velocities`` that are
+        not (M, 2) arrays of numbers of one shape, a ``box`` that is not four numbers, or ``keep`` or ``also`` that
+        are not integer node ids in [0, M).
     """
+    if not (is_finite_number(since) and is_finite_number(until) and since <= until):
+        raise MeshError(f"a neighbourhood's span must be finite and forward, got [{since!r:.30}, {until!r:.30}] s")
     base = read_floats(base, lambda what: MeshError(f"base {what}"))
     velocities = read_floats(velocities, lambda what: MeshError(f"velocities {what}"))
     box = read_floats(box, lambda what: MeshError(f"box {what}"))
@@ -240,21 +242,8 @@ def neighbourhood(base: np.ndarray, velocities: np.ndarray, box: np.ndarray, sin
 
 def _node_ids(value, name: str, m: int, shape: tuple | None = None) -> np.ndarray:
     """``value`` as an intp array of node ids in [0, m), 1-D or of ``shape`` (None in it for any length); else
-    :class:`MeshError` naming ``name``. An empty array of any number type is taken."""
-    arr = np.asarray(value)
-    want = (None,) if shape is None else shape
-    if arr.ndim != len(want) or any(w is not None and w != k for w, k in zip(want, arr.shape)):
-        form = ", ".join("K" if w is None else str(w) for w in want)
-        raise MeshError(f"{name} must be a ({form}{',' if len(want) == 1 else ''}) array of node ids, got shape "
-                        f"{arr.shape}")
-    if arr.size == 0 and arr.dtype.kind in "biuf":
-        return arr.astype(np.intp)
-    if arr.dtype.kind not in "iu":
-        raise MeshError(f"{name} must be integer node ids, got dtype {arr.dtype}")
-    lo, hi = arr.min(), arr.max()
-    if lo < 0 or hi >= m:
-        raise MeshError(f"{name} must be ids of the {m} nodes, in [0, {m}), got {lo}..{hi}")
-    return arr.astype(np.intp, copy=False)
+    :class:`MeshError` naming ``name`` (:func:`topochannel.scene.read_ids`)."""
+    return read_ids(value, m, MeshError, name, "nodes", shape)
 
 
 class PartialMesh(Mesh):

@@ -22,7 +22,7 @@ import numpy as np
 from ._jit import jit
 from .config import is_finite_number
 from .errors import QueryError
-from .scene import read_floats
+from .scene import read_floats, read_ids
 
 __all__ = ["RegionStatus", "region_rows", "stays_gabriel", "GABRIEL_MARGIN"]
 
@@ -78,43 +78,44 @@ def region_rows(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, 
 
     Raises
     ------
-    ValueError
-        Where the arrays are not of the shapes above, ``t_from`` or ``t_to`` is not finite or ``t_to`` is before
-        ``t_from``, the positions at ``t_from`` or the velocities are not finite, ``known`` holds a time that is not
-        finite or (given) later than ``t_from``, a seed row is known only before ``t_from``, or the positions at
-        ``t_from`` span more than a double holds.
     QueryError
-        A ``ValueError`` too: where ``simplices`` hold ids that are not of the M nodes or ``neighbors`` ids that
-        are not of the T triangles or -1 (the compiled growth would read past the arrays).
+        A ``ValueError`` too: where ``simplices`` is not a (T, 3) array of integer ids of the M nodes, ``neighbors``
+        not one of the T triangles or -1, ``seed`` or ``known`` not (T,), ``base`` and ``velocities`` not (M, 2)
+        arrays of finite numbers, ``t_from`` or ``t_to`` not a finite number or ``t_to`` before ``t_from``, ``known``
+        holds a time that is not finite or (given) later than ``t_from``, a seed row is known only before
+        ``t_from``, ``max_rows`` is not a whole number >= 0, or the positions at ``t_from`` span more than a double
+        holds.
     """
-    simp = np.ascontiguousarray(simplices, dtype=np.int64)
-    nbr = np.ascontiguousarray(neighbors, dtype=np.int64)
-    t = len(simp)
-    rows = np.array(seed, dtype=np.bool_)
-    when = np.full(t, float(t_from)) if known is None else np.array(known, dtype=float)
-    if rows.shape != (t,) or when.shape != (t,) or nbr.shape != simp.shape or simp.ndim != 2 or simp.shape[1] != 3:
-        raise ValueError(f"simplices and neighbors must be (T, 3) and seed, known (T,); got {simp.shape}, "
-                         f"{nbr.shape}, {rows.shape} and {when.shape}")
-    if not (np.isfinite(t_from) and np.isfinite(t_to) and t_to >= t_from):
-        raise ValueError(f"t_from and t_to must be finite, t_to ({t_to}) not before t_from ({t_from})")
-    vel = np.ascontiguousarray(velocities, dtype=float)
-    pos = np.ascontiguousarray(base, dtype=float) + vel * float(t_from)
-    if pos.ndim != 2 or pos.shape[1] != 2 or vel.shape != pos.shape or not np.isfinite(pos).all() \
-            or not np.isfinite(vel).all():
-        raise ValueError(f"base and velocities must be finite (M, 2) arrays, got {np.shape(base)} and {vel.shape}")
-    if (known is not None and not (when <= t_from).all()) or not np.isfinite(when).all():
-        raise ValueError("known must hold finite times no later than t_from")
-    if (rows & (when < t_from)).any():
-        raise ValueError("seed rows must be known at t_from (known[seed] == t_from)")
+    if not (is_finite_number(t_from) and is_finite_number(t_to) and t_to >= t_from):
+        raise QueryError(f"t_from and t_to must be finite numbers (s), t_to not before t_from; got {t_from!r:.40} "
+                         f"and {t_to!r:.40}")
+    vel = _floats(velocities, "velocities")
+    pos = _floats(base, "base")
+    if pos.ndim != 2 or pos.shape[1] != 2 or vel.shape != pos.shape:
+        raise QueryError(f"base and velocities must be finite (M, 2) arrays, got {pos.shape} and {vel.shape}")
+    pos = pos + vel * float(t_from)
+    if not (np.isfinite(pos).all() and np.isfinite(vel).all()):
+        raise QueryError("base and velocities must be finite (M, 2) arrays, and so the positions at t_from")
     m = len(pos)
-    if t and not (simp.min() >= 0 and simp.max() < m):
-        raise QueryError(f"simplices must hold node ids in [0, {m}), got {simp.min()}..{simp.max()}")
-    if t and not (nbr.min() >= -1 and nbr.max() < t):
-        raise QueryError(f"neighbors must hold triangle ids in [0, {t}) or -1, got {nbr.min()}..{nbr.max()}")
+    simp = read_ids(simplices, m, QueryError, "simplices", "nodes", (None, 3))
+    t = len(simp)
+    nbr = read_ids(neighbors, t, QueryError, "neighbors", "triangles or -1", (t, 3), low=-1)
+    rows = np.array(seed) if type(seed) is not np.ndarray or seed.dtype != np.bool_ else seed.copy()
+    when = np.full(t, float(t_from)) if known is None else _floats(known, "known").copy()
+    if rows.shape != (t,) or rows.dtype != np.bool_ or when.shape != (t,):
+        raise QueryError(f"seed must be a ({t},) bool mask of the rows and known ({t},) times, got {rows.shape} of "
+                         f"{rows.dtype} and {when.shape}")
+    if (known is not None and not (when <= t_from).all()) or not np.isfinite(when).all():
+        raise QueryError("known must hold finite times no later than t_from")
+    if (rows & (when < t_from)).any():
+        raise QueryError("seed rows must be known at t_from (known[seed] == t_from)")
+    if max_rows is not None and (isinstance(max_rows, bool) or not isinstance(max_rows, (int, np.integer))
+                                 or max_rows < 0):
+        raise QueryError(f"max_rows must be None or a whole number >= 0, got {max_rows!r:.40}")
     status = _grow(simp, nbr, pos, vel, float(t_to) - float(t_from), rows, when, float(t_from),
                    t if max_rows is None else int(max_rows), GABRIEL_MARGIN, _CELL_NODES, WORK_PER_NODE * len(pos))
     if status == _TOO_WIDE:
-        raise ValueError("the positions at t_from span more than a double can hold: no grid can be laid over them")
+        raise QueryError("the positions at t_from span more than a double can hold: no grid can be laid over them")
     return rows, RegionStatus(status)
 
 

@@ -146,6 +146,84 @@ def read_floats(value: ArrayLike, error: Callable[[str], Exception], copy: bool 
         raise error(f"cannot be read as numbers ({exc})") from None
 
 
+def read_pairs(value: ArrayLike, error: Callable[[str], Exception]) -> np.ndarray:
+    """:func:`read_floats` of rows of two: a (2,) array as one row.
+
+    Returns
+    -------
+    (K, 2) float64 ndarray
+        C-contiguous.
+
+    Raises
+    ------
+    Exception
+        ``error(what)``, as :func:`read_floats` does, and for a value that is not (2,) or (K, 2).
+    """
+    arr = read_floats(value, error)
+    if not (arr.ndim in (1, 2) and arr.shape[-1] == 2):
+        raise error(f"must be a (2,) or (K, 2) array, got shape {arr.shape}")
+    return arr.reshape(-1, 2)
+
+
+def read_ids(value: ArrayLike, n: int, error: Callable[[str], Exception], name: str, what: str,
+             shape: tuple | None = None, low: int = 0) -> np.ndarray:
+    """``value`` as an intp array of ids in [``low``, ``n``), the compiled kernels' index arrays; else ``error``.
+
+    Parameters
+    ----------
+    value : array_like of int
+    n : int
+        Ids are below this.
+    error : callable
+        ``error(message)`` builds the exception raised; the message names ``name`` and says what is wrong.
+    name, what : str
+        The argument's name, and what its ids are of (``"mesh triangles"``, ``"nodes"``), for the message.
+    shape : tuple of (int or None), optional
+        The shape asked for, None for any length (default ``(None,)``: 1-D).
+    low : int
+        The lowest id taken (-1 for neighbour entries, where -1 is the hull).
+
+    Returns
+    -------
+    (shape) intp ndarray
+        ``value`` itself where it is a C-contiguous intp array already (one pass over it, of the ids as unsigned:
+        about a microsecond on a channel's ids), else a new array. An empty array of any number type is taken.
+
+    Raises
+    ------
+    Exception
+        ``error(message)``, for a value of another shape, of numbers that are not integers (floats, bools or text:
+        numpy would truncate a fraction), or holding an id out of range (numpy's indexing would wrap a negative
+        one round to the end, and the kernels read past their arrays).
+    """
+    arr = value if type(value) is np.ndarray else None
+    if arr is None:
+        try:
+            arr = np.asarray(value)
+        except (TypeError, ValueError) as exc:
+            raise error(f"{name} cannot be read as ids of the {n} {what} ({exc})") from None
+    want = (None,) if shape is None else shape
+    if arr.ndim != len(want) or any(w is not None and w != k for w, k in zip(want, arr.shape)):
+        form = ", ".join("K" if w is None else str(w) for w in want)
+        raise error(f"{name} must be a ({form}{',' if len(want) == 1 else ''}) array of ids of the {n} {what}, got "
+                    f"shape {arr.shape}")
+    span = f"in [{low}, {n})"
+    if arr.size == 0:
+        if arr.dtype.kind not in "biuf":
+            raise error(f"{name} must be integer ids of the {n} {what}, got dtype {arr.dtype}")
+        return np.empty(arr.shape, dtype=np.intp)
+    if arr.dtype == np.intp and arr.flags.c_contiguous:
+        if (arr.view(np.uintp).max() >= n) if low == 0 else not (low <= arr.min() and arr.max() < n):
+            raise error(f"{name} must be ids of the {n} {what}, {span}, got {arr.min()}..{arr.max()}")
+        return arr
+    if arr.dtype.kind not in "iu":
+        raise error(f"{name} must be integer ids of the {n} {what}, got dtype {arr.dtype}")
+    lo, hi = arr.min(), arr.max()
+    if lo < low or hi >= n:
+        raise error(f"{name} must be ids of the {n} {what}, {span}, got {lo}..{hi}")
+    return np.ascontiguousarray(arr, dtype=np.intp)
+
+
 def as_points(value: ArrayLike, field: str, n: int | None = None) -> np.ndarray:
     """Return ``value`` as a finite float array of shape (n, 2), a copy, or raise :class:`InvalidSceneError`.
 

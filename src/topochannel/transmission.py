@@ -8,6 +8,8 @@ import numpy as np
 
 from ._jit import jit
 from .config import is_finite_number
+from .errors import InvalidConfigError, QueryError
+from .scene import read_floats, read_ids, read_pairs
 
 __all__ = ["Transmission", "transmit", "transmit_mesh", "projected_velocities"]
 
@@ -52,8 +54,20 @@ def projected_velocities(p_i: np.ndarray, p_j: np.ndarray, v_i: np.ndarray, alph
     (K, 2) float64 ndarray, m/s
         Zero rows also where ``p_i`` equals ``p_j``, at theta = pi/2 exactly, and where the gain is not finite (a
         zero ``|p_ij| + alpha``, or ``0 ** beta`` with ``beta < 0``).
+
+    Raises
+    ------
+    QueryError
+        A ``ValueError`` too: where an array is not of numbers, not (2,) or (K, 2), or the three do not broadcast
+        together.
     """
-    p_i, p_j, v_i = np.broadcast_arrays(*(np.asarray(a, dtype=float).reshape(-1, 2) for a in (p_i, p_j, v_i)))
+    rows = [read_pairs(a, lambda what, name=name: QueryError(f"{name} {what}"))
+            for a, name in ((p_i, "p_i"), (p_j, "p_j"), (v_i, "v_i"))]
+    try:
+        p_i, p_j, v_i = np.broadcast_arrays(*rows)
+    except ValueError:
+        raise QueryError(f"p_i, p_j and v_i must broadcast together, got {rows[0].shape}, {rows[1].shape} and "
+                         f"{rows[2].shape} rows") from None
     k = len(p_i)
     pts = np.vstack([p_i, p_j])
     vel = np.vstack([v_i, np.zeros((k, 2))])
@@ -102,20 +116,20 @@ def transmit(points: np.ndarray, velocities: np.ndarray, edges: np.ndarray, alph
 
     Raises
     ------
-    ValueError
-        Where ``points`` and ``velocities`` are not (M, 2) alike and finite, ``edges`` is not an (E, 2) int
-        array of node ids, ``alpha`` or ``beta`` is not a finite number >= 0, ``hops`` is not a whole number, or
-        ``can_receive`` is not (M,) (checked only where there are edges and ``hops`` >= 1).
+    QueryError
+        A ``ValueError`` too: where ``points`` and ``velocities`` are not (M, 2) arrays alike of finite numbers,
+        ``edges`` is not an (E, 2) array of integer node ids, or ``can_receive`` is not (M,) (checked only where
+        there are edges and ``hops`` >= 1).
+    InvalidConfigError
+        A ``ValueError`` too: where ``alpha`` or ``beta`` is not a finite number >= 0 or ``hops`` not a whole
+        number.
     """
     pts, vel = _checked_motion(points, velocities)
     m = len(pts)
-    edges = np.asarray(edges)
-    if len(edges) and (edges.ndim != 2 or edges.shape[1] != 2 or not np.issubdtype(edges.dtype, np.integer)):
-        raise ValueError(f"edges must be an (E, 2) int array, got shape {edges.shape} of {edges.dtype}")
-    if len(edges) and (edges.min() < 0 or edges.max() >= m):
-        raise ValueError(f"edges hold node ids outside [0, {m})")
-    return _rounds(pts, vel, (edges.reshape(-1, 2).astype(np.int64, copy=False), _NO_ROWS, _NO_ROWS), alpha, beta,
-                   hops, can_receive)
+    shape = (None, 2) if np.ndim(edges) != 1 or len(edges) else (0,)  # [] is no edge
+    edges = read_ids(edges, m, QueryError, "edges", "nodes", shape).reshape(-1, 2)
+    return _rounds(pts, vel, (edges.astype(np.int64, copy=False), _NO_ROWS, _NO_ROWS), alpha, beta, hops,
+                   can_receive)
 
 
 def transmit_mesh(points: np.ndarray, velocities: np.ndarray, simplices: np.ndarray, neighbors: np.ndarray,
@@ -145,23 +159,16 @@ def transmit_mesh(points: np.ndarray, velocities: np.ndarray, simplices: np.ndar
 
     Raises
     ------
-    ValueError
-        As :func:`transmit` for ``points``, ``velocities`` and ``can_receive``, and where ``simplices`` and
-        ``neighbors`` are not (T, 3) int arrays of node ids and of triangle ids or -1.
+    QueryError, InvalidConfigError
+        As :func:`transmit` for ``points``, ``velocities``, ``can_receive``, ``alpha``, ``beta`` and ``hops``; a
+        QueryError too where ``simplices`` is not a (T, 3) array of integer ids of the M nodes or ``neighbors`` not
+        one of the T triangles or -1.
     """
     pts, vel = _checked_motion(points, velocities)
     m = len(pts)
-    simp, nbr = np.asarray(simplices), np.asarray(neighbors)
-    if simp.ndim != 2 or simp.shape[1] != 3 or nbr.shape != simp.shape:
-        raise ValueError(f"simplices and neighbors must be (T, 3) arrays alike, got {simp.shape} and {nbr.shape}")
-    if len(simp) and not (np.issubdtype(simp.dtype, np.integer) and np.issubdtype(nbr.dtype, np.integer)):
-        raise ValueError(f"simplices and neighbors must be int arrays, got {simp.dtype} and {nbr.dtype}")
-    if len(simp) and (simp.min() < 0 or simp.max() >= m):
-        raise ValueError(f"simplices hold node ids outside [0, {m})")
-    if len(simp) and (nbr.min() < -1 or nbr.max() >= len(simp)):
-        raise ValueError(f"neighbors hold triangle ids outside [-1, {len(simp)})")
-    simp = np.ascontiguousarray(simp, dtype=np.int64)
-    nbr = np.ascontiguousarray(nbr, dtype=np.int64)
+    simp = read_ids(simplices, m, QueryError, "simplices", "nodes", (None, 3)).astype(np.int64, copy=False)
+    nbr = read_ids(neighbors, len(simp), QueryError, "neighbors", "triangles or -1", (len(simp), 3), low=-1)
+    nbr = nbr.astype(np.int64, copy=False)
     return _rounds(pts, vel, (_NO_EDGES, simp, nbr), alpha, beta, hops, can_receive)
 
 
@@ -170,13 +177,13 @@ _NO_ROWS = np.empty((0, 3), dtype=np.int64)
 
 
 def _checked_motion(points, velocities) -> tuple[np.ndarray, np.ndarray]:
-    """``points`` and a copy of ``velocities``, both (M, 2) finite float arrays; else ValueError."""
-    pts = np.ascontiguousarray(points, dtype=float)
-    vel = np.array(velocities, dtype=float, copy=True)
+    """``points`` and a copy of ``velocities``, both (M, 2) finite float arrays; else :class:`QueryError`."""
+    pts = read_floats(points, lambda what: QueryError(f"points {what}"))
+    vel = read_floats(velocities, lambda what: QueryError(f"velocities {what}"), copy=True)
     if pts.ndim != 2 or pts.shape[1] != 2 or vel.shape != pts.shape:
-        raise ValueError(f"points and velocities must be (M, 2) arrays alike, got {pts.shape} and {vel.shape}")
+        raise QueryError(f"points and velocities must be (M, 2) arrays alike, got {pts.shape} and {vel.shape}")
     if not (np.isfinite(pts).all() and np.isfinite(vel).all()):
-        raise ValueError("points and velocities must be finite")
+        raise QueryError("points and velocities must be finite")
     return pts, vel
 
 
@@ -185,17 +192,17 @@ def _rounds(pts, vel, graph, alpha, beta, hops, can_receive) -> Transmission:
     the velocities) along the checked edges of ``graph``: (edges (E, 2), empty rows) or (no edges, simplices,
     neighbours (T, 3)), all int64 (:func:`_edge_pairs`)."""
     if not (is_finite_number(alpha) and alpha >= 0 and is_finite_number(beta) and beta >= 0):
-        raise ValueError(f"alpha and beta must be finite numbers >= 0, got {alpha!r} and {beta!r} (a negative alpha "
-                         "passed on reversed velocities)")
+        raise InvalidConfigError(f"alpha and beta must be finite numbers >= 0, got {alpha!r} and {beta!r} (a "
+                                 "negative alpha passed on reversed velocities)")
     if not (is_finite_number(hops) and int(hops) == hops):
-        raise ValueError(f"hops must be a whole number, got {hops!r}")
+        raise InvalidConfigError(f"hops must be a whole number, got {hops!r}")
     m = len(pts)
     source = np.arange(m)
     if max(len(graph[0]), len(graph[1])) == 0 or hops <= 0:
         return Transmission(vel, source)
     receive = np.ones(m, dtype=np.bool_) if can_receive is None else np.asarray(can_receive, dtype=np.bool_)
     if receive.shape != (m,):
-        raise ValueError(f"can_receive must be ({m},), got {receive.shape}")
+        raise QueryError(f"can_receive must be ({m},), got {receive.shape}")
     for _ in range(int(hops)):
         s, r, dist, cos = _edge_pairs(pts, vel, *graph, receive)
         if len(s) == 0:
