@@ -846,6 +846,16 @@ def test_kinetic_moves_given_times_or_bounds_that_are_not_numbers_are_refused():
             mesh.moved(mesh.points, still, 0.0, 1.0, max_due=bad)
     with pytest.raises(MeshError, match="base must be numbers, got text"):
         mesh.moved("abc", still, 0.0, 1.0)
+    # Was: None, as for a mesh the flips cannot carry, where the fault was the motion's.
+    for row in (0, 4):
+        nan = still.copy()
+        nan[row, 1] = np.nan
+        with pytest.raises(MeshError, match=f"must be finite, got a NaN or infinite one in row {row}$"):
+            mesh.moved(mesh.points, nan, 0.0, 1.0)
+    far = mesh.points.copy()
+    far[2, 0] = np.inf
+    with pytest.raises(MeshError, match="must be finite, got a NaN or infinite one in row 2"):
+        mesh.moved(far, still, 0.0, 1.0)
     with pytest.raises(MeshError, match="points must be numbers, got text"):
         mesh.carried_to("abc")
     moved = mesh.moved(mesh.points, still, np.float32(0.0), 1, max_due=np.int64(3))

@@ -24,3 +24,29 @@ def test_wall_keys_refuses_node_ids_past_the_count():
     assert len(keys) == len(pairs) == 0 and first.tolist() == [0] * 6
     keys, pairs, first = wall_keys([[1, 0], [0, 1], [3, 4]], np.int64(5))
     assert keys.tolist() == [1, 19] and pairs.tolist() == [[0, 1], [3, 4]] and first.tolist() == [0, 1, 1, 1, 2, 2]
+
+
+def test_wall_blocking_marks_the_diagonal_a_wall_crosses_and_refuses_rows_past_the_arrays():
+    # Was: rows, keys and runs read unchecked by the compiled walk (ids past the points read whatever lay there).
+    from topochannel.mesh import Mesh
+    from topochannel.walls import wall_blocking
+
+    pts = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 4.1], [0.0, 4.0]])
+    mesh = Mesh(pts, np.zeros(4))
+    simp, nbr = mesh.simplices, mesh.neighbors
+    for wall in ([[1, 3]], [[0, 2]]):  # across the mesh's diagonal, or along it: that edge blocked, on both sides
+        half, split = wall_blocking(pts, simp, nbr, np.array(wall), *wall_keys(wall, 4))
+        assert np.array_equal(half, nbr >= 0) and not split.any()
+    keys, pairs, first = wall_keys([[1, 3]], 4)
+    far, lost = simp.copy(), nbr.copy()
+    far[0, 0], lost[0, 0] = 4, 2
+    for args, word in (((far, nbr, keys, pairs, first), r"simplices must be ids of the 4 nodes, in \[0, 4\)"),
+                       ((simp, lost, keys, pairs, first), r"neighbors must be ids of the 2 triangles or -1"),
+                       ((simp, nbr, keys + 1, pairs, first), "keys and pairs must be the walls without repeats"),
+                       ((simp, nbr, keys, pairs[:, ::-1], first), "keys and pairs must be the walls"),
+                       ((simp, nbr, keys, pairs + 5, first), r"pairs must be ids of the 4 nodes"),
+                       ((simp, nbr, keys, pairs, first[:-1]), r"first must be the runs of the keys")):
+        with pytest.raises(MeshError, match=word):
+            wall_blocking(pts, *args[:2], np.array([[1, 3]]), *args[2:])
+    with pytest.raises(MeshError, match=r"points must be an \(M, 2\) array of finite numbers"):
+        wall_blocking(pts * np.nan, simp, nbr, np.array([[1, 3]]), keys, pairs, first)

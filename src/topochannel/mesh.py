@@ -39,7 +39,7 @@ from .predicates import (
     scratch,
 )
 from .scene import read_floats, wall_pairs
-from .walls import wall_blocking, wall_keys
+from .walls import _wall_blocking, wall_keys
 
 __all__ = ["Mesh", "MeshError", "corner_nodes", "delaunay_contains", "BACKENDS"]
 
@@ -591,8 +591,8 @@ class Mesh:
         Raises
         ------
         MeshError
-            Where ``base`` or ``velocities`` is not numbers shaped like the mesh's points, or ``t_from`` or ``t_to``
-            is not a finite number.
+            Where ``base`` or ``velocities`` is not finite numbers shaped like the mesh's points, or ``t_from`` or
+            ``t_to`` is not a finite number.
         InvalidConfigError
             Where ``max_due`` is neither None nor a whole number >= 0 (a ``ValueError`` too).
         """
@@ -601,6 +601,9 @@ class Mesh:
         if base.shape != self.points.shape or velocities.shape != self.points.shape:
             raise MeshError(f"base and velocities must be {self.points.shape} arrays like the mesh's points, got "
                             f"{base.shape} and {velocities.shape}")
+        if not (np.isfinite(base).all() and np.isfinite(velocities).all()):  # a NaN velocity made None, silently
+            row = int(np.argmax(~(np.isfinite(base).all(axis=1) & np.isfinite(velocities).all(axis=1))))
+            raise MeshError(f"base and velocities must be finite, got a NaN or infinite one in row {row}")
         t_from, t_to = _time(t_from, "t_from"), _time(t_to, "t_to")
         if max_due is not None:
             if isinstance(max_due, bool) or not isinstance(max_due, (int, np.integer)):
@@ -910,7 +913,7 @@ class Mesh:
     def _wall_data(self) -> tuple[np.ndarray, np.ndarray]:
         """Edge ``i`` of each triangle that is a wall or crosses one (T, 3), and each triangle split by a wall that
         runs through one of its vertices and out through the opposite edge (T,)."""
-        return wall_blocking(self.points, self.simplices, self.neighbors, self.walls, *self._wall_keys)
+        return _wall_blocking(self.points, self.simplices, self.neighbors, self.walls, *self._wall_keys)
 
     @property
     def blocked_edges(self) -> np.ndarray:

@@ -18,6 +18,7 @@ import numpy as np
 from ._jit import jit
 from .errors import MeshError
 from .predicates import UNDECIDED, orient2d, orient_scratch, orient_sign_of
+from .scene import read_floats, read_ids
 
 __all__ = ["wall_blocking", "wall_keys", "MAX_WALL_PAIRS"]
 
@@ -130,8 +131,37 @@ def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarr
     ------
     MeshError
         When more than :data:`MAX_WALL_PAIRS` (wall, edge) pairs are to be examined: by the walk along the walls
-        that are not mesh edges, or by the sweep where the walk cannot go on (each has that budget).
+        that are not mesh edges, or by the sweep where the walk cannot go on (each has that budget); where
+        ``points`` is not an (M, 2) array of finite numbers, ``simplices`` not (T, 3) ids of the M nodes,
+        ``neighbors`` not (T, 3) ids of the T triangles or -1, ``keys`` and ``pairs`` not what :func:`wall_keys`
+        gives for M nodes (ascending keys ``lo * M + hi`` of pairs ``lo < hi``), or ``first`` not its runs (the
+        compiled walk would read past the arrays).
     """
+    pts = read_floats(points, lambda what: MeshError(f"points {what}"))
+    if pts.ndim != 2 or pts.shape[1] != 2 or not np.isfinite(pts).all():
+        raise MeshError(f"points must be an (M, 2) array of finite numbers, got shape {pts.shape}")
+    m = len(pts)
+    simp = read_ids(simplices, m, MeshError, "simplices", "nodes", (None, 3))
+    nbr = read_ids(neighbors, len(simp), MeshError, "neighbors", "triangles or -1", (len(simp), 3), low=-1)
+    if len(walls) == 0:
+        return np.zeros((len(simp), 3), dtype=bool), np.zeros(len(simp), dtype=bool)
+    pairs = read_ids(pairs, m, MeshError, "pairs", "nodes", (None, 2)).astype(np.int64, copy=False)
+    keys = read_ids(keys, 2**63 - 1, MeshError, "keys", "walls' keys", (len(pairs),)).astype(np.int64, copy=False)
+    if not (np.array_equal(keys, pairs[:, 0] * m + pairs[:, 1]) and (pairs[:, 0] < pairs[:, 1]).all()
+            and (np.diff(keys) > 0).all()):
+        raise MeshError(f"keys and pairs must be the walls without repeats that wall_keys(walls, {m}) gives: "
+                        "ascending keys lo * M + hi of pairs lo < hi")
+    runs = _key_runs(keys, m)
+    if first is not None and not np.array_equal(np.asarray(first), runs):
+        raise MeshError(f"first must be the runs of the keys that wall_keys(walls, {m}) gives, ({m + 1},)")
+    return _wall_blocking(pts, simp.astype(np.int64, copy=False), nbr.astype(np.int64, copy=False), walls, keys,
+                          pairs, runs)
+
+
+def _wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarray, walls: np.ndarray,
+                   keys: np.ndarray, pairs: np.ndarray, first: np.ndarray | None = None
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`wall_blocking` of checked arrays (the mesh's own, and :func:`wall_keys` of its walls)."""
     if len(walls) == 0:
         return np.zeros((len(simplices), 3), dtype=bool), np.zeros(len(simplices), dtype=bool)
     simp = np.asarray(simplices, dtype=np.int64)
