@@ -7,6 +7,7 @@ from hypothesis import strategies as st
 
 import topochannel as tc
 from topochannel.channel import arrival_times, cut_index, ego_channel_index, polyline_point
+from topochannel.errors import QueryError
 from topochannel.examples import road_scene
 
 
@@ -48,6 +49,13 @@ def test_ego_channel_index_by_hand():
     assert ego_channel_index(tri, np.array([2.5, 1.0]), leg=1) == 2
     # Outside every triangle: the leg.
     assert ego_channel_index(tri, np.array([9.0, 9.0]), leg=1) == 1
+    # Was: a NaN point in no triangle, so the leg; complex numbers cut to their real parts, text read as numbers.
+    for point, word in (([np.nan, 0.5], "must be finite"), ([1.0 + 0j, 0.5], "point must be real numbers"),
+                        (["1", "0.5"], "point must be numbers, got text")):
+        with pytest.raises(QueryError, match=word):
+            ego_channel_index(tri, point, leg=1)
+    with pytest.raises(QueryError, match="tri_pts must be real numbers"):
+        ego_channel_index(tri + 0j, [1.0, 0.5], leg=0)
 
 
 def _event_plan(seed=3, **cfg):

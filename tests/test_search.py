@@ -366,8 +366,24 @@ def test_find_channel_refuses_bad_arguments_by_name():
         TimedStrategy(0.1, 1.0, np.full((5, 2), np.nan))
     with pytest.raises(QueryError, match="min_width must be a finite number"):
         DistanceStrategy(np.nan)
-    with pytest.raises(QueryError, match=r"portals.velocities must be \(5, 2\), one per mesh point"):
+    with pytest.raises(QueryError, match=r"portals.velocities must be finite \(5, 2\), one per mesh point"):
         find_channel(m, start, goal, s, g, TimedStrategy(0.1, 1.0, np.zeros((2, 2))), 100, 0.0)
+
+    class NanMotion(Strategy):  # the mesh's own arrays, velocities of its own: was a NaN one closing every portal
+        min_width = 0.1
+
+        def __init__(self, vel):
+            self.vel = vel
+
+        def search_args(self, mesh):
+            return {"speed": 1.0, "portals": Portals(mesh.simplices, mesh.points, mesh.radii, 0.1, self.vel)}
+
+    vel = np.zeros((5, 2))
+    vel[2, 0] = np.nan
+    for bad, word in ((vel, "must be finite"), (np.zeros((5, 2)).astype(str), "velocities must be numbers, got text")):
+        with pytest.raises(QueryError, match=word):
+            find_channel(m, start, goal, s, g, NanMotion(bad), 100, 0.0)
+    assert find_channel(m, start, goal, s, g, NanMotion(np.zeros((5, 2))), 100, 0.0).triangles[-1] == g
 
     class OwnPortals(Strategy):
         min_width = 0.1

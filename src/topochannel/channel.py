@@ -353,18 +353,17 @@ def ego_channel_index(tri_pts: np.ndarray, point: np.ndarray, leg: int) -> int:
     Raises
     ------
     QueryError
-        For ``tri_pts`` that are not a (K, 3, 2) array of numbers with K >= 1, a ``point`` that is not one point
-        (2,), or a ``leg`` that is not a whole number >= 0.
+        For ``tri_pts`` that are not a (K, 3, 2) array of finite numbers with K >= 1, a ``point`` that is not one
+        finite point (2,), or a ``leg`` that is not a whole number >= 0.
     """
-    try:
-        tri = np.ascontiguousarray(tri_pts, dtype=float)
-        p = np.asarray(point, dtype=float)
-    except (TypeError, ValueError):
-        raise QueryError("tri_pts and point must be numbers") from None
+    tri = read_floats(tri_pts, lambda what: QueryError(f"tri_pts {what}"))
+    p = read_floats(point, lambda what: QueryError(f"point {what}"))
     if tri.ndim != 3 or tri.shape[1:] != (3, 2) or len(tri) == 0:
         raise QueryError(f"tri_pts must be a (K, 3, 2) array of at least one triangle, m, got shape {tri.shape}")
     if p.shape != (2,):
         raise QueryError(f"point must be one point, a (2,) array in m, got shape {p.shape}")
+    if not (np.isfinite(tri).all() and np.isfinite(p).all()):  # a NaN point lay in no triangle: the leg, silently
+        raise QueryError("tri_pts and point must be finite")
     if isinstance(leg, bool) or not isinstance(leg, (int, np.integer)) or leg < 0:
         raise QueryError(f"leg must be a whole number >= 0, got {_short(leg)}")
     return int(_ego_index(tri, float(p[0]), float(p[1]), int(leg)))

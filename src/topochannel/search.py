@@ -284,16 +284,16 @@ def _check_portals(portals: Portals, n: int, speed: float | None, mesh: Mesh | N
     triangles (n, 3) ids of the points, points (M, 2) and velocities (M, 2) finite, radii (M,) finite and >= 0, a
     finite ``min_width``; or moving without a ``speed``.
 
-    Portals of ``mesh``'s own triangles, points and radii (a :class:`Strategy`'s, each search of a plan), which the
-    mesh checked, have only their ``min_width`` and their velocities' shape checked: a few microseconds, where the
-    whole check reads every array (:class:`TimedStrategy` checks its velocities are finite once, when made)."""
+    Portals of ``mesh``'s own triangles, points and radii (a :class:`Strategy`'s), which the mesh checked, have
+    only their ``min_width`` and their velocities checked; the plans' own searches skip this check."""
     if mesh is not None and portals.triangles is mesh.simplices and portals.points is mesh.points \
             and portals.radii is mesh.radii:
-        vel = portals.velocities
-        if vel is not None:
-            if (vel.shape if type(vel) is np.ndarray else np.shape(vel)) != mesh.points.shape:
-                raise QueryError(f"portals.velocities must be {mesh.points.shape}, one per mesh point, got shape "
-                                 f"{np.shape(portals.velocities)}")
+        if portals.velocities is not None:
+            vel = read_floats(portals.velocities, lambda what: QueryError(f"portals.velocities {what}"))
+            if vel.shape != mesh.points.shape or not np.isfinite(vel).all():
+                # A NaN velocity made every portal of its node closed, silently (a custom strategy's).
+                raise QueryError(f"portals.velocities must be finite {mesh.points.shape}, one per mesh point, got "
+                                 f"shape {vel.shape}")
             if speed is None:
                 raise QueryError("moving portals need a speed: the time a portal is reached is cost / speed")
         if not _finite(portals.min_width):
