@@ -45,7 +45,7 @@ def recorded_updates(name: str, seeds: list[int]) -> list[tuple]:
     seeds make; for a data set (``nuscenes``, ``ethucy``, ``citr``, found as ``topochannel bench`` finds it), those
     of the first :data:`CYCLES` closed-loop cycles of each scenario."""
     out = []
-    update = mesh_module.kinetic_update
+    update = mesh_module._update
 
     def record(simp, nbr, base, velocities, t_from, t_to, **kw):
         if "sure_out" in kw:  # Mesh.moved's call (a warm start's carried_to makes others)
@@ -55,7 +55,7 @@ def recorded_updates(name: str, seeds: list[int]) -> list[tuple]:
                         t_from, t_to, kw.get("max_due"), claims, kw["sure_out"] is not None))
         return update(simp, nbr, base, velocities, t_from, t_to, **kw)
 
-    mesh_module.kinetic_update = record
+    mesh_module._update = record
     try:
         if name in DATASETS:
             from topochannel.datasets import load_dataset
@@ -68,7 +68,7 @@ def recorded_updates(name: str, seeds: list[int]) -> list[tuple]:
                 scene, ego, goal = make(name, seed)
                 tc.plan(scene, ego, goal)
     finally:
-        mesh_module.kinetic_update = update
+        mesh_module._update = update
     return out
 
 

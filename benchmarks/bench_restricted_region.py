@@ -59,7 +59,7 @@ def main() -> None:
     ap.add_argument("--rings", type=int, default=4, help="rings of neighbours added around the searched triangles")
     args = ap.parse_args()
     updates, searches = [], []
-    kinetic, kernel = mesh_module.kinetic_update, search_module._astar_kernel
+    kinetic, kernel = mesh_module._update, search_module._astar_kernel
 
     def record_update(simp, nbr, base, vel, t0, t1, **bounds):
         out = kinetic(simp, nbr, base, vel, t0, t1, **bounds)
@@ -72,7 +72,7 @@ def main() -> None:
         searches.append((np.sort(simp, axis=1), ~missing))  # rows whose dual node the search computed
         return out
 
-    mesh_module.kinetic_update, search_module._astar_kernel = record_update, record_search
+    mesh_module._update, search_module._astar_kernel = record_update, record_search
     print(f"{'scene':<15} {'seed':>4} {'window s':>13} {'share':>6} {'region ms':>9} {'restricted':>10} "
           f"{'whole ms':>8}  inside  chain")
     try:
@@ -154,7 +154,7 @@ def main() -> None:
                       f"{s['whole_ok'] * 1e3:.1f} ms whole "
                       f"({s['whole'] * 1e3:.1f} ms for all); {s['chain']} of {s['updates']} restricted in a chain")
     finally:
-        mesh_module.kinetic_update, search_module._astar_kernel = kinetic, kernel
+        mesh_module._update, search_module._astar_kernel = kinetic, kernel
 
 
 if __name__ == "__main__":
