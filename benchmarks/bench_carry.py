@@ -28,6 +28,7 @@ from topochannel.planner import plan_points
 from topochannel.predicates import orient2d
 from topochannel.synthetic import parse_seeds
 
+from _args import positive_int, positive_seconds, run
 from _timing import advanced, row_triangles, run_times
 from scenes import make
 
@@ -36,9 +37,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenes", default="road,district-1000,district-5000,district-20000")
     ap.add_argument("--seeds", default="0-4")
-    ap.add_argument("--cycles", type=int, default=5, help="carries per seed")
-    ap.add_argument("--period", type=float, default=0.1, help="s between cycles (0.1: a 10 Hz loop)")
-    ap.add_argument("--repeat", type=int, default=5, help="runs of each carry and each new mesh (the fastest counts)")
+    ap.add_argument("--cycles", type=positive_int, default=5, help="carries per seed")
+    ap.add_argument("--period", type=positive_seconds, default=0.1, help="s between cycles (0.1: a 10 Hz loop)")
+    ap.add_argument("--repeat", type=positive_int, default=5,
+                    help="runs of each carry and each new mesh (the fastest counts)")
     args = ap.parse_args()
     cfg = tc.PlannerConfig()
     print(f"{'scene':<15} {'carries':>7} {'triangles':>9} {'followed':>8} {'carry ms':>8} {'max ms':>7} "
@@ -70,4 +72,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run(main, "bench_carry.py")

@@ -23,6 +23,7 @@ import numpy as np
 import topochannel as tc
 from topochannel.synthetic import parse_seeds
 
+from _args import positive_int, run
 from _timing import fastest
 from scenes import make
 
@@ -31,8 +32,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenes", default="synthetic,road,district-5000,district-20000")
     ap.add_argument("--seeds", default="0-4")
-    ap.add_argument("--steps", type=int, default=20, help="times per plan, spread over its windows")
-    ap.add_argument("--repeat", type=int, default=5, help="calls of each (the fastest counts)")
+    ap.add_argument("--steps", type=positive_int, default=20, help="times per plan, spread over its windows")
+    ap.add_argument("--repeat", type=positive_int, default=5, help="calls of each (the fastest counts)")
     ap.add_argument("--method", default="channel-sequence", choices=tc.config.METHODS,
                     help="the planner (astar: one segment along the whole route, the longest corridors)")
     args = ap.parse_args()
@@ -74,4 +75,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run(main, "bench_corridor.py")

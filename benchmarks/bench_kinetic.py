@@ -35,6 +35,7 @@ from topochannel.datasets import DATASETS
 from topochannel.kinetic import SureEdges, kinetic_update
 from topochannel.synthetic import parse_seeds
 
+from _args import positive_int, run
 from _timing import fastest, row_triangles
 from scenes import make
 
@@ -86,8 +87,8 @@ def main() -> None:
     ap.add_argument("--scenes", default="road,district-1000,district-5000,nuscenes",
                     help="benchmark scenes (benchmarks/scenes.py) or data sets: nuscenes, ethucy, citr")
     ap.add_argument("--seeds", default="0-4")
-    ap.add_argument("--repeat", type=int, default=7, help="runs of each update each way (the fastest counts)")
-    ap.add_argument("--updates", type=int, default=60, help="updates timed per scene at most")
+    ap.add_argument("--repeat", type=positive_int, default=7, help="runs of each update each way (the fastest counts)")
+    ap.add_argument("--updates", type=positive_int, default=60, help="updates timed per scene at most")
     args = ap.parse_args()
     print(f"{'scene':<15} {'updates':>7} {'triangles':>9} {'moving':>6} {'every edge ms':>13} "
           f"{'from a mesh ms':>14} {'less':>5} {'chained ms':>10} {'claims':>6} {'certificate way ms':>18} "
@@ -137,4 +138,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run(main, "bench_kinetic.py")

@@ -34,6 +34,7 @@ import numpy as np
 import topochannel as tc
 from topochannel.synthetic import parse_seeds
 
+from _args import positive_int, positive_seconds, run
 from _timing import floor_time, stage_text, time_plans
 from scenes import make
 
@@ -42,14 +43,14 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenes", default="synthetic,road,district-1000,district-5000,district-20000")
     ap.add_argument("--seeds", default="0-4")
-    ap.add_argument("--repeat", type=int, default=5, help="plans per scene and method")
+    ap.add_argument("--repeat", type=positive_int, default=5, help="plans per scene and method")
     ap.add_argument("--event-mode", default="exact", choices=tc.config.EVENT_MODES)
     ap.add_argument("--backend", default=tc.PlannerConfig().mesh_backend, choices=tc.config.MESH_BACKENDS,
                     help="triangulation backend of every method and of the floor (default incremental, the built-in "
                          "Bowyer-Watson; scipy: Qhull; triangle: optional package)")
     ap.add_argument("--planner", action="append", metavar="KEY=VALUE",
                     help="another PlannerConfig field, e.g. --planner max_segments=4 (repeatable)")
-    ap.add_argument("--loop", type=float, metavar="PERIOD", default=None,
+    ap.add_argument("--loop", type=positive_seconds, metavar="PERIOD", default=None,
                     help="plan as a loop at this period (s): each plan on the scene advanced by one more period, "
                          "e.g. 0.1 for 10 Hz")
     ap.add_argument("--warm-start", action="store_true",
@@ -98,7 +99,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    try:
-        main()
-    except tc.TopochannelError as exc:
-        raise SystemExit(f"bench_plan.py: {exc}") from None
+    run(main, "bench_plan.py")

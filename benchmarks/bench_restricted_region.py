@@ -34,6 +34,7 @@ from topochannel.mesh import _canonical
 from topochannel.region import RegionStatus, region_rows
 from topochannel.synthetic import parse_seeds
 
+from _args import non_negative_int, run
 from _timing import run_times
 from scenes import make
 
@@ -56,7 +57,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenes", default="district-5000,district-20000")
     ap.add_argument("--seeds", default="0-4")
-    ap.add_argument("--rings", type=int, default=4, help="rings of neighbours added around the searched triangles")
+    ap.add_argument("--rings", type=non_negative_int, default=4,
+                    help="rings of neighbours added around the searched triangles")
     args = ap.parse_args()
     updates, searches = [], []
     kinetic, kernel = mesh_module._update, search_module._astar_kernel
@@ -158,4 +160,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run(main, "bench_restricted_region.py")

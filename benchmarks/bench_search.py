@@ -22,6 +22,7 @@ import topochannel as tc
 from topochannel.search import TimedStrategy, find_channel
 from topochannel.synthetic import parse_seeds
 
+from _args import positive_int, run
 from _timing import run_times
 from scenes import make
 
@@ -30,7 +31,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenes", default="synthetic,road,district-5000")
     ap.add_argument("--seeds", default="0-4")
-    ap.add_argument("--repeat", type=int, default=15, help="runs of each search, and of each mesh's dual nodes")
+    ap.add_argument("--repeat", type=positive_int, default=15,
+                    help="runs of each search, and of each mesh's dual nodes")
     args = ap.parse_args()
     cfg = tc.PlannerConfig()
     print(f"{'scene':<16} {'plans':>5} {'searches':>8} {'expansions':>10} {'search ms/plan':>14} "
@@ -68,4 +70,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run(main, "bench_search.py")

@@ -26,6 +26,7 @@ from topochannel.datasets import DATASETS, DatasetError, load_dataset
 from topochannel.sim import footprint_gaps
 from topochannel.synthetic import parse_seeds, synthetic_scenarios
 
+from _args import positive_int, run
 from _timing import fastest
 
 
@@ -58,9 +59,9 @@ def measure(scenarios, cycles: int, repeat: int) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", default="0-19", help="synthetic scenarios")
-    ap.add_argument("--cycles", type=int, default=40, help="cycle times per scenario, from the first")
+    ap.add_argument("--cycles", type=positive_int, default=40, help="cycle times per scenario, from the first")
     ap.add_argument("--data-root", help="folder with nuscenes/, ethucy/, citr/ (default: as the CLI finds it)")
-    ap.add_argument("--repeat", type=int, default=5, help="calls of each, the fastest kept")
+    ap.add_argument("--repeat", type=positive_int, default=5, help="calls of each, the fastest kept")
     args = ap.parse_args()
     sources = [("synthetic", synthetic_scenarios(parse_seeds(args.seeds)))]
     for name in DATASETS:
@@ -80,4 +81,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run(main, "bench_sim.py")

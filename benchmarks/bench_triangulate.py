@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import re
 
 import numpy as np
 
@@ -27,18 +28,21 @@ from topochannel.mesh import _backend_mesh
 from topochannel.planner import plan_points
 from topochannel.synthetic import parse_seeds
 
+from _args import positive_int, run
 from _timing import row_triangles, run_times, triangulator
 from scenes import make
 
 
 def points_of(name: str, seed: int, cfg: tc.PlannerConfig) -> np.ndarray:
-    if name.startswith("random-"):
+    if re.fullmatch(r"random-[0-9]+", name):
         n = int(name.split("-", 1)[1])
         side = float(np.sqrt(4.0 * n))
         return np.random.default_rng(seed).uniform(0.0, side, (n, 2))
-    if name.startswith("parabola-"):
+    if re.fullmatch(r"parabola-[0-9]+", name):
         x = np.random.default_rng(seed).uniform(-100.0, 100.0, int(name.split("-", 1)[1]))
         return np.column_stack([x, x * x / 100.0])
+    if name.startswith(("random-", "parabola-")):
+        raise tc.InvalidConfigError(f"unknown scene {name!r}: random-N and parabola-N take N, a whole number")
     return plan_points(make(name, seed)[0], cfg)
 
 
@@ -52,7 +56,7 @@ def main() -> None:
     ap.add_argument("--scenes", default="synthetic,road,district-1000,district-5000,district-20000,random-100000,"
                                         "parabola-20000")
     ap.add_argument("--seeds", default="0-2")
-    ap.add_argument("--repeat", type=int, default=7, help="triangulations per scene, seed and backend")
+    ap.add_argument("--repeat", type=positive_int, default=7, help="triangulations per scene, seed and backend")
     args = ap.parse_args()
     cfg = tc.PlannerConfig()
     backends = [b for b in tc.config.MESH_BACKENDS if b != "triangle" or importlib.util.find_spec("triangle")]
@@ -74,4 +78,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run(main, "bench_triangulate.py")

@@ -23,6 +23,7 @@ import topochannel as tc
 from topochannel.geometry import polyline_length
 from topochannel.synthetic import parse_seeds
 
+from _args import positive_int, run
 from scenes import make
 
 
@@ -30,7 +31,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenes", default="synthetic,road")
     ap.add_argument("--seeds", default="0-39")
-    ap.add_argument("--samples", type=int, default=60, help="times per plan")
+    ap.add_argument("--samples", type=positive_int, default=60, help="times per plan")
     args = ap.parse_args()
     print(f"{'scene':<15} {'plans':>5} {'samples':>7} {'reference out':>13} {'worst m':>8} {'path at speed out':>17} "
           f"{'piece speed / ego speed (median, max)':>38}")
@@ -63,4 +64,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run(main, "check_reference.py")

@@ -46,6 +46,8 @@ from topochannel.scene import VIRTUAL
 from topochannel.sim import simulate
 from topochannel.synthetic import parse_seeds, synthetic_scenarios
 
+from _args import positive_int, run
+
 
 def walls_meeting(points: np.ndarray, walls: np.ndarray) -> int:
     """How many pairs of ``walls`` (W, 2) not sharing a node share a point, with nodes at ``points`` (M, 2)."""
@@ -136,7 +138,7 @@ def main() -> None:
     ap.add_argument("--methods", default=",".join(METHODS))
     ap.add_argument("--data-root", help="folder with nuscenes/, ethucy/, citr/ (default: as the CLI finds it)")
     ap.add_argument("--sets", default="synthetic," + ",".join(DATASETS))
-    ap.add_argument("--samples", type=int, default=9, help="reference times per segment window")
+    ap.add_argument("--samples", type=positive_int, default=9, help="reference times per segment window")
     ap.add_argument("--planner", action="append", metavar="KEY=VALUE",
                     help="a PlannerConfig field, e.g. --planner event_mode=all-nodes (repeatable)")
     args = ap.parse_args()
@@ -166,4 +168,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run(main, "check_walls.py")

@@ -17,12 +17,14 @@ import numpy as np
 import topochannel as tc
 from topochannel.examples import road_scene
 
+from _args import non_negative_int, positive_int, run
+
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("n", type=int, nargs="?", default=100_000, help="number of nodes (default 100000)")
-    ap.add_argument("--max-expansions", type=int, default=tc.PlannerConfig().max_expansions)
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("n", type=positive_int, nargs="?", default=100_000, help="number of nodes (default 100000)")
+    ap.add_argument("--max-expansions", type=non_negative_int, default=tc.PlannerConfig().max_expansions)
+    ap.add_argument("--seed", type=non_negative_int, default=0)
     ap.add_argument("--backend", default=tc.PlannerConfig().mesh_backend, choices=tc.config.MESH_BACKENDS,
                     help="triangulation backend")
     args = ap.parse_args()
@@ -46,4 +48,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run(main, "large_scene.py")

@@ -10,15 +10,18 @@
 
 from __future__ import annotations
 
+import re
+
+from topochannel.errors import InvalidConfigError
 from topochannel.examples import district_scene, road_scene
 
 
 def make(name: str, seed: int):
-    """(scene, ego, goal) of the named scene for one seed."""
+    """(scene, ego, goal) of the named scene for one seed; :class:`InvalidConfigError` for a name of none."""
     if name == "synthetic":
         return road_scene(seed)
     if name == "road":
         return road_scene(seed, n_pedestrians=55, length=100.0, width=10.0, spacing=0.6)
-    if name.startswith("district-"):
+    if re.fullmatch(r"district-[0-9]+", name):
         return district_scene(int(name.split("-", 1)[1]), seed)
-    raise ValueError(f"unknown scene {name!r}: use synthetic, road or district-N")
+    raise InvalidConfigError(f"unknown scene {name!r}: use synthetic, road or district-N (N nodes, a whole number)")
