@@ -160,6 +160,10 @@ def test_of_duplicate_positions_the_first_in_x_y_order_is_named(cells):
     (dict(positions=[["0", "0"], ["1", "0"], ["0", "1"]]), "positions"),
     (dict(radii=np.array(["0.1", "0.2", "0.3"])), "radii"),
     (dict(velocities=[[0.0, 0.0], [b"0.5", 0.0], [0.0, 0.0]]), "velocities"),
+    # text in an object array: numpy read it as numbers too
+    (dict(positions=np.array([["0", "0"], ["1", "0"], ["0", "1"]], dtype=object)), "positions"),
+    (dict(radii=np.array([0.1, "0.2", 0.3], dtype=object)), "radii"),
+    (dict(area=np.array([-1, -1, b"2", 2], dtype=object)), "area"),
 ])
 def test_bad_shape_or_value_names_field(over, field):
     with pytest.raises(tc.InvalidSceneError) as info:

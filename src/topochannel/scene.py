@@ -139,6 +139,8 @@ def read_floats(value: ArrayLike, error: Callable[[str], Exception], copy: bool 
         raise error(f"must be real numbers, got a {dtype} array")
     if kind in ("U", "S"):  # numpy reads "0.5" as 0.5: a field of text is a mistake, not a number
         raise error("must be numbers, got text")
+    if kind == "O" and any(isinstance(v, (str, bytes)) for v in np.asarray(value, dtype=object).flat):
+        raise error("must be numbers, got text")  # an object array's strings too: numpy would read them
     try:
         out = np.array(value, dtype=float) if copy else np.asarray(value, dtype=float)
         return out if out.flags.c_contiguous else out.copy()  # the compiled kernels read it row by row
