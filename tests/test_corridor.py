@@ -66,7 +66,9 @@ def test_contains_the_rectangle_and_nothing_outside():
     assert c.contains(inside).all() and not c.contains(outside).any()
     assert c.contains([2.0, -1e-10]).all()  # each half-plane loosened by the default 1e-9 m
     assert c.contains([2.0, -0.05], tol=0.1).all() and not c.contains([2.0, -1e-10], tol=0.0).any()
-    for bad, what in [(np.zeros((3, 3)), "points must be"), ("ab", "points must be"), ([np.nan, 1.0], "finite")]:
+    for bad, what in [(np.zeros((3, 3)), "points must be"), ("ab", "points must be"), ([np.nan, 1.0], "finite"),
+                      (["2", "1"], "points must be numbers, got text"), ([1 + 1j, 1.0], "points must be real"),
+                      ([[2.0, 1.0], [1.0]], "points cannot be read as numbers")]:
         with pytest.raises(tc.QueryError, match=what):
             c.contains(bad)
     for tol in (-1.0, math.nan, "a"):

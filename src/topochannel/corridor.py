@@ -29,7 +29,7 @@ from .channel import Segment
 from .config import is_finite_number
 from .errors import QueryError
 from .predicates import orient2d
-from .scene import read_only_state
+from .scene import read_floats, read_only_state
 
 if TYPE_CHECKING:  # imported where used: shapely costs an import a planner need not pay
     import shapely
@@ -201,12 +201,9 @@ class Corridor:
         Raises
         ------
         QueryError
-            For points that are not (M, 2) finite numbers, or a tolerance that is not a finite number >= 0.
+            For points that are not (M, 2) finite numbers (text, such as ``["1", "2"]``, is not), or a tolerance that is not a finite number >= 0.
         """
-        try:
-            p = np.atleast_2d(np.asarray(points, dtype=float))
-        except (TypeError, ValueError):
-            raise QueryError(f"points must be (M, 2) numbers in m, got {points!r:.60}") from None
+        p = np.atleast_2d(read_floats(points, lambda what: QueryError(f"points {what}, (M, 2) in m")))
         if p.ndim != 2 or p.shape[1] != 2:
             raise QueryError(f"points must be (M, 2), got shape {np.shape(points)}")
         if not np.isfinite(p).all():
