@@ -231,7 +231,12 @@ def test_a_record_no_run_makes_is_refused_with_the_librarys_error():
                        ({**rec, "times": None}, "times must be lists of numbers"),
                        ({**rec, "ego": [0.0, 0.0, 1.0]}, "do not read as their types"),
                        ({**rec, "cycle_status": ["sucess"]}, "cycle status 'sucess' is none a plan has"),
-                       ({**rec, "dt": -0.1}, "dt=-0.1 must be > 0 s")):
+                       ({**rec, "dt": -0.1}, "dt=-0.1 must be > 0 s"),
+                       # these three were taken: text read as numbers, a NaN position, a number as the name
+                       ({**rec, "ego": [[str(v) for v in p] for p in rec["ego"]]}, "ego must be numbers, got text"),
+                       ({**rec, "times": [str(v) for v in rec["times"]]}, "times must be numbers, got text"),
+                       ({**rec, "ego": [[math.nan, 0.0]] * len(rec["ego"])}, "ego positions must be finite"),
+                       ({**rec, "scenario": 5}, "scenario must be a name")):
         with pytest.raises(RecordError, match=words):
             RunLog.from_record(bad)
     assert RunLog.from_record({**rec, "cycle_status": ["error"]}).cycle_status == ["error"]

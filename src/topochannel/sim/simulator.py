@@ -28,7 +28,7 @@ from ..errors import InvalidConfigError, TopochannelError, check_option
 from ..geometry import polyline_length
 from ..planner import Plan, plan
 from ..scenario import MAX_STEPS, Scenario
-from ..scene import as_point, as_positive
+from ..scene import as_point, as_positive, read_floats
 
 GOAL_SLACK = 1e-6
 """m: a goal tolerance is met to within this, for the ego's position is a sum of steps, rounded at each (28 m in
@@ -200,8 +200,8 @@ class RunLog:
         ------
         RecordError
             For a record that no run makes: not a dict, a field missing, a value that does not read as its
-            field's type (numbers, an (N, 2) array of positions), an unknown method, status or cycle status, a
-            time step that is not > 0, or arrays of lengths that do not go together (a sample per cycle and one
+            field's type (numbers, not text; an (N, 2) array of finite positions; finite times; a scenario's name
+            as a str), an unknown method, status or cycle status, a time step that is not > 0, or arrays of lengths that do not go together (a sample per cycle and one
             more for the start: times, ego, gap).
         """
         if not isinstance(d, dict):
@@ -224,6 +224,10 @@ class RunLog:
             raise RecordError(f"cycle status {unknown[0]!r} is none a plan has; valid: {sorted(_CYCLE_STATUSES)}")
         if not log.dt > 0:
             raise RecordError(f"dt={log.dt} must be > 0 s")
+        if not isinstance(log.scenario, str):
+            raise RecordError(f"scenario must be a name (a str), got {type(log.scenario).__name__}")
+        if not (np.isfinite(log.times).all() and np.isfinite(log.ego).all()):
+            raise RecordError("a run record's times and ego positions must be finite numbers")
         cycles = len(log.cycle_status)
         lengths = {"times": len(log.times), "ego": len(log.ego), "gap": len(log.gap),
                    "cycle_ok": len(log.cycle_ok) + 1, "latency": len(log.latency) + 1,
@@ -238,7 +242,8 @@ class RunLog:
         return cls(
             scenario=d["scenario"], method=d["method"], status=d["status"],
             time_to_complete=float(d["time_to_complete"]), dt=float(d["dt"]),
-            times=np.asarray(d["times"], dtype=float), ego=np.asarray(d["ego"], dtype=float).reshape(-1, 2),
+            times=read_floats(d["times"], lambda what: RecordError(f"times {what}")),
+            ego=read_floats(d["ego"], lambda what: RecordError(f"ego {what}")).reshape(-1, 2),
             cycle_status=list(d["cycle_status"]), cycle_ok=np.asarray(d["cycle_ok"], dtype=bool),
             latency=np.asarray([float(v) for v in d["latency"]], dtype=float),
             segments=np.asarray(d["segments"], dtype=np.int64),
