@@ -180,6 +180,16 @@ def test_metrics_read_a_generator_once_and_refuse_what_is_no_run_log():
                 f(bad)
 
 
+def test_latency_percentiles_refuse_what_is_no_sequence_of_percentiles():
+    """Each was numpy's ValueError or TypeError, or Python's, and only where there were timed cycles."""
+    logs = [hand_log("a", "m", 10.0, [True, False])]
+    assert latency_percentiles(logs, q=np.array([50.0])) == latency_percentiles(logs, q=[50])
+    for runs in (logs, []):
+        for q in ((200,), (math.nan,), ("50",), "50", None, 50, (True,)):
+            with pytest.raises(InvalidConfigError, match="must be a sequence of percentiles, numbers from 0 to 100"):
+                latency_percentiles(runs, q=q)
+
+
 def test_metrics_of_no_runs_are_nan_and_nothing_completed():
     assert math.isnan(completion_rate([]))
     assert math.isnan(mean_time_to_complete([hand_log("a", "m", None, [False])]))

@@ -11,6 +11,8 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
+from ..config import is_finite_number
+from ..errors import InvalidConfigError
 from .simulator import RecordError, RunLog
 
 __all__ = ["completion_rate", "mean_time_to_complete", "planning_success_rate", "collision_rate",
@@ -139,11 +141,15 @@ def latency_percentiles(logs: Iterable[RunLog], q: Sequence[float] = (50, 99)) -
 
     Raises
     ------
-    ValueError
-        For a percentile outside [0, 100] (numpy's), where there are timed cycles.
+    InvalidConfigError
+        For ``q`` that is not a sequence of numbers each in [0, 100] (a ``ValueError`` too, as numpy's was; it
+        was raised only where there were timed cycles, and text, ``None`` or a bare number were Python's errors).
     RecordError
         Where ``logs`` is not an iterable of :class:`RunLog`.
     """
+    if isinstance(q, (str, bytes)) or not isinstance(q, (Sequence, np.ndarray)) \
+            or not all(is_finite_number(v) and 0 <= v <= 100 for v in q):
+        raise InvalidConfigError(f"q={q!r:.60} must be a sequence of percentiles, numbers from 0 to 100")
     logs = _checked_logs(logs)
     lat = np.concatenate([g.latency for g in logs]) if len(logs) else np.empty(0)
     lat = lat[np.isfinite(lat)]
