@@ -222,6 +222,15 @@ def test_a_funnel_of_points_or_clearances_that_are_not_numbers_is_refused():
     assert ok.ok and np.allclose(ok.path, [[0.0, 0.0], [3.0, 0.0]])
     with pytest.raises(tc.QueryError, match="clearances must be numbers"):
         funnel_path([0.0, 0.0], [3.0, 0.0], left, right, np.array([0.2, np.nan]), np.full(2, 0.2))
+    # A negative clearance widened the portals past their nodes, and the funnel said ok; shrink_portals gave NaN
+    # ends for a NaN or infinite one without a word.
+    with pytest.raises(tc.QueryError, match="clearances must be numbers >= 0 .m., not NaN or negative, got -1.0"):
+        funnel_path([0.0, 0.0], [3.0, 0.0], left, right, np.full(2, 0.2), np.array([0.2, -1.0]))
+    with pytest.raises(tc.QueryError, match="got -0.5"):
+        shrink_portals(left, right, -0.5, 0.2)
+    for cl, lf in ((np.nan, left), (np.inf, left), (0.2, np.array([[1.0, 1.0], [np.nan, 1.0]]))):
+        with pytest.raises(tc.QueryError, match="must be finite"):
+            shrink_portals(lf, right, cl, 0.2)
     for start, goal, lf in (([np.nan, 0.0], [3.0, 0.0], left), ([0.0, 0.0], [np.inf, 0.0], left),
                             ([0.0, 0.0], [3.0, 0.0], np.array([[1.0, 1.0], [np.nan, 1.0]]))):
         with pytest.raises(tc.QueryError, match="must be finite"):

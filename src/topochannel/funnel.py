@@ -59,10 +59,13 @@ def shrink_portals(left: np.ndarray, right: np.ndarray, clear_left: np.ndarray,
     Raises
     ------
     QueryError
-        For portal ends that are not two (P, 2) arrays of one shape, clearances that are not one per portal, or
-        values that cannot be read as real numbers.
+        For portal ends that are not two (P, 2) arrays of one shape, clearances that are not one per portal or are
+        negative, values that are not finite (each gave NaN ends), or values that cannot be read as real numbers.
     """
     left, right, cl, cr = _portal_arrays(left, right, clear_left, clear_right)
+    if not all(np.isfinite(a).all() for a in (left, right, cl, cr)):
+        raise QueryError("the portal ends and clearances must be finite (m)")
+    _check_clearances(cl, cr)
     sl, sr, slack = np.empty_like(left), np.empty_like(right), np.empty(len(left))
     _shrink_all(left, right, cl, cr, sl, sr, slack)
     return sl, sr, slack
@@ -113,6 +116,14 @@ def _portal_arrays(left, right, clear_left, clear_right):
                              f"scalars), got shapes {cl.shape} and {cr.shape}")
         cl, cr = (np.full(p, c) if c.shape == () else c for c in (cl, cr))
     return lf, rt, cl, cr
+
+
+def _check_clearances(cl: np.ndarray, cr: np.ndarray) -> None:
+    """:class:`QueryError` for a NaN or negative clearance: NaN made NaN portal ends, a negative one widened the
+    portal past its nodes."""
+    if not ((cl >= 0).all() and (cr >= 0).all()):
+        bad = np.concatenate([cl[~(cl >= 0)], cr[~(cr >= 0)]])[0]
+        raise QueryError(f"the funnel's clearances must be numbers >= 0 (m), not NaN or negative, got {bad}")
 
 
 @jit
@@ -251,15 +262,14 @@ def funnel_path(start: ArrayLike, goal: ArrayLike, left: np.ndarray, right: np.n
     Raises
     ------
     QueryError
-        For a NaN clearance, clearances that are not one per portal, or as :func:`string_pull` (shapes, values
+        For a NaN or negative clearance, clearances that are not one per portal, or as :func:`string_pull` (shapes, values
         that are not finite real numbers).
     TopochannelError
         As :func:`string_pull`.
     """
     start, goal = _point(start, "start"), _point(goal, "goal")
     left, right, cl, cr = _portal_arrays(left, right, clear_left, clear_right)
-    if np.isnan(cl).any() or np.isnan(cr).any():
-        raise QueryError("the funnel's clearances must be numbers (m), not NaN")
+    _check_clearances(cl, cr)
     lefts, rights, narrow = _shrunk_ends(start, goal, left, right, cl, cr)
     if narrow >= 0:
         return FunnelResult(False, None, int(narrow))
