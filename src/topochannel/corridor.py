@@ -201,7 +201,8 @@ class Corridor:
         Raises
         ------
         QueryError
-            For points that are not (M, 2) finite numbers (text, such as ``["1", "2"]``, is not), or a tolerance that is not a finite number >= 0.
+            For points that are not (M, 2) finite numbers (text, such as ``["1", "2"]``, is not), or a tolerance
+            that is not a finite number >= 0.
         """
         p = np.atleast_2d(read_floats(points, lambda what: QueryError(f"points {what}, (M, 2) in m")))
         if p.ndim != 2 or p.shape[1] != 2:

@@ -262,8 +262,8 @@ def funnel_path(start: ArrayLike, goal: ArrayLike, left: np.ndarray, right: np.n
     Raises
     ------
     QueryError
-        For a NaN or negative clearance, clearances that are not one per portal, or as :func:`string_pull` (shapes, values
-        that are not finite real numbers).
+        For a NaN or negative clearance, clearances that are not one per portal, or as :func:`string_pull`
+        (shapes, values that are not finite real numbers).
     TopochannelError
         As :func:`string_pull`.
     """
