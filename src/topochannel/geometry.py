@@ -6,6 +6,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ._jit import jit
+from .config import is_finite_number
 from .errors import QueryError
 from .predicates import orient2d
 from .scene import read_floats
@@ -26,9 +27,31 @@ def polyline_length(xy: ArrayLike) -> float:
     -------
     float, m
         The sum of the segment lengths; 0.0 for K < 2, NaN where a coordinate is NaN.
+
+    Raises
+    ------
+    QueryError
+        For ``xy`` that is not (K, 2) real numbers (text, a third column, a flat list: each was read, or was
+        Python's error).
     """
-    xy = np.asarray(xy, dtype=float)
+    xy = read_floats(xy, lambda what: QueryError(f"xy {what}"))
+    if not (xy.ndim == 2 and xy.shape[1] == 2 or xy.shape == (0,)):
+        raise QueryError(f"xy must be the (K, 2) points of a polyline, m, got shape {xy.shape}")
+    return _polyline_length(xy)
+
+
+def _polyline_length(xy: np.ndarray) -> float:
+    """:func:`polyline_length` of a (K, 2) float array, unchecked."""
     return float(np.hypot(*np.diff(xy, axis=0).T).sum()) if len(xy) > 1 else 0.0
+
+
+def _triangles(tri) -> np.ndarray:
+    """``tri`` as a contiguous (T, 3, 2) float array (one triangle (3, 2) as T = 1), else :class:`QueryError`:
+    any array of a multiple of 6 numbers was reshaped into triangles, and text was read as numbers."""
+    t = read_floats(tri, lambda what: QueryError(f"tri {what}"))
+    if not (t.ndim in (2, 3) and t.shape[-2:] == (3, 2)):
+        raise QueryError(f"tri must be (T, 3, 2) triangles' vertices, m, got shape {t.shape}")
+    return t.reshape(-1, 3, 2)
 
 
 def in_triangles(tri: np.ndarray, p: np.ndarray, tol: float = 1e-9) -> np.ndarray:
@@ -45,10 +68,20 @@ def in_triangles(tri: np.ndarray, p: np.ndarray, tol: float = 1e-9) -> np.ndarra
     -------
     (T,) bool ndarray
         False for a point with a NaN coordinate.
+
+    Raises
+    ------
+    QueryError
+        For triangles that are not (T, 3, 2) real numbers, points that are not (2,) or (T, 2), or a tolerance that
+        is not a finite number (each was numpy's error, or text read as numbers).
     """
-    tri = np.ascontiguousarray(tri, dtype=float).reshape(-1, 3, 2)
-    p = np.ascontiguousarray(np.broadcast_to(np.asarray(p, dtype=float), (tri.shape[0], 2)))
-    return _in_triangles(tri, p, float(tol))
+    tri = _triangles(tri)
+    q = read_floats(p, lambda what: QueryError(f"p {what}"))
+    if q.shape not in ((2,), (1, 2), (tri.shape[0], 2)):
+        raise QueryError(f"p must be one point (2,) or one per triangle ({tri.shape[0]}, 2), m, got shape {q.shape}")
+    if not is_finite_number(tol):
+        raise QueryError(f"tol={tol!r} must be a finite number (m)")
+    return _in_triangles(tri, np.ascontiguousarray(np.broadcast_to(q, (tri.shape[0], 2))), float(tol))
 
 
 @jit
@@ -98,7 +131,7 @@ def nearest_clear_points(tri: np.ndarray, clearance: np.ndarray, target: np.ndar
         For a negative or NaN clearance (a ``ValueError`` too), or a target that is not one point (2,) or one per
         triangle (T, 2), or not finite.
     """
-    tri = np.ascontiguousarray(tri, dtype=float).reshape(-1, 3, 2)
+    tri = _triangles(tri)
     t = tri.shape[0]
     c = _clearances(clearance, t)
     q = _target(target, t)
@@ -121,7 +154,12 @@ def _target(target, t: int | None, name: str = "target") -> np.ndarray:
 def _clearances(clearance, t: int) -> np.ndarray:
     """``clearance`` as a (T, 3) float array, every entry at least 0; else :class:`QueryError`, a ValueError (a
     distance to keep cannot be negative, and the compiled search takes none)."""
-    c = np.ascontiguousarray(np.broadcast_to(np.asarray(clearance, dtype=float), (t, 3)))
+    c = read_floats(clearance, lambda what: QueryError(f"clearances {what}"))
+    try:
+        c = np.ascontiguousarray(np.broadcast_to(c, (t, 3)))
+    except ValueError:
+        raise QueryError(f"clearances must be ({t}, 3), one per triangle's vertex (or broadcast to it), got shape "
+                         f"{c.shape}") from None
     if not (c >= 0).all():
         bad = c[~(c >= 0)][0]
         raise QueryError(f"clearances must be >= 0 (and not NaN), got {bad}")
@@ -150,7 +188,7 @@ def dual_points(tri: np.ndarray, clearance: np.ndarray, target: ArrayLike) -> np
     QueryError
         For a negative or NaN clearance (a ``ValueError`` too), or a target that is not one finite point (2,).
     """
-    tri = np.ascontiguousarray(tri, dtype=float).reshape(-1, 3, 2)
+    tri = _triangles(tri)
     c = _clearances(clearance, tri.shape[0])
     q = _target(target, None)
     return _dual_points_many(tri, c, float(q[0]), float(q[1]))
@@ -544,9 +582,13 @@ def covering_radius(tri: np.ndarray) -> np.ndarray:
     -------
     (T,) float64 ndarray, m
         Half the longest edge also for a flat triangle (zero area).
+
+    Raises
+    ------
+    QueryError
+        For triangles that are not (T, 3, 2) real numbers.
     """
-    tri = np.asarray(tri, dtype=float)
-    return np.array([_covering_radius(t[:, 0].copy(), t[:, 1].copy()) for t in tri.reshape(-1, 3, 2)])
+    return np.array([_covering_radius(t[:, 0].copy(), t[:, 1].copy()) for t in _triangles(tri)])
 
 
 def segments_cross(p1: ArrayLike, p2: ArrayLike, q1: ArrayLike, q2: ArrayLike) -> np.ndarray:
@@ -565,14 +607,27 @@ def segments_cross(p1: ArrayLike, p2: ArrayLike, q1: ArrayLike, q2: ArrayLike) -
     -------
     (...) bool ndarray
         The broadcast shape without its last axis.
+
+    Raises
+    ------
+    QueryError
+        For points that are not real numbers with a last axis of 2, that do not broadcast together, or are not
+        finite (text was read as numbers, the rest were numpy's errors).
     """
+    pts = [read_floats(v, lambda what, k=k: QueryError(f"{k} {what}")) for k, v in zip(("p1", "p2", "q1", "q2"),
+                                                                                       (p1, p2, q1, q2))]
+    if any(a.ndim == 0 or a.shape[-1] != 2 for a in pts):
+        raise QueryError(f"p1, p2, q1, q2 must be points (..., 2), m, got shapes {[a.shape for a in pts]}")
+    try:
+        p1, p2, q1, q2 = np.broadcast_arrays(*pts)
+    except ValueError:
+        raise QueryError(f"p1, p2, q1, q2 must broadcast together, got shapes {[a.shape for a in pts]}") from None
     o1 = np.sign(orient2d(p1, p2, q1))
     o2 = np.sign(orient2d(p1, p2, q2))
     o3 = np.sign(orient2d(q1, q2, p1))
     o4 = np.sign(orient2d(q1, q2, p2))
     proper = (o1 * o2 <= 0) & (o3 * o4 <= 0)
     collinear = (o1 == 0) & (o2 == 0) & (o3 == 0) & (o4 == 0)
-    p1, p2, q1, q2 = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (p1, p2, q1, q2)))
     lo_p, hi_p = np.minimum(p1, p2), np.maximum(p1, p2)
     lo_q, hi_q = np.minimum(q1, q2), np.maximum(q1, q2)
     overlap = np.all((lo_p <= hi_q) & (lo_q <= hi_p), axis=-1)

@@ -13,7 +13,7 @@ from .config import METHODS, PlannerConfig
 from .corridor import Corridor, check_time, segment_corridor, segment_portals
 from .errors import InvalidConfigError, InvalidSceneError, PlanningError, QueryError, check_option
 from .funnel import funnel_path
-from .geometry import polyline_length
+from .geometry import _polyline_length
 from .mesh import Mesh, corner_nodes
 from .scene import Ego, Scene
 from .search import DistanceStrategy, TimedStrategy
@@ -206,7 +206,7 @@ class Plan:
             seg, piece = self.segments[j], self.segment_paths[j]
             span = seg.t_end - seg.t_start
             share = 1.0 if not span > 0 else min(max((ti - seg.t_start) / span, 0.0), 1.0)
-            out[i] = piece[-1] if share == 1.0 else polyline_point(piece, share * polyline_length(piece))[0]
+            out[i] = piece[-1] if share == 1.0 else polyline_point(piece, share * _polyline_length(piece))[0]
         return out.reshape(times.shape + (2,))
 
     def corridor(self, segment: int, t: float | None = None) -> Corridor:
@@ -264,7 +264,7 @@ class Plan:
                 for s in self.segments
             ],
             "path": None if self.path is None else np.round(self.path, 4).tolist(),
-            "path_length_m": None if self.path is None else round(polyline_length(self.path), 4),
+            "path_length_m": None if self.path is None else round(_polyline_length(self.path), 4),
             "expansions": self.expansions,
             "timings_ms": {k: round(v * 1e3, 3) for k, v in self.timings.items()},
         }

@@ -25,7 +25,7 @@ import numpy as np
 from ..channel import PlanStatus, polyline_point
 from ..config import METHODS, PlannerConfig, configuration, is_finite_number
 from ..errors import InvalidConfigError, TopochannelError, check_option
-from ..geometry import polyline_length
+from ..geometry import _polyline_length
 from ..planner import Plan, plan
 from ..scenario import MAX_STEPS, Scenario
 from ..scene import as_point, as_positive, read_floats
@@ -162,7 +162,7 @@ class RunLog:
     @property
     def driven_length(self) -> float:
         """Distance the ego drove, m."""
-        return polyline_length(self.ego)
+        return _polyline_length(self.ego)
 
     def to_record(self) -> dict:
         """A JSON-ready dictionary (floats kept exact; inf and NaN as strings in ``time_to_complete``, ``gap``,
@@ -201,8 +201,8 @@ class RunLog:
         RecordError
             For a record that no run makes: not a dict, a field missing, a value that does not read as its
             field's type (numbers, not text; an (N, 2) array of finite positions; finite times; a scenario's name
-            as a str), an unknown method, status or cycle status, a time step that is not > 0, or arrays of lengths that do not go together (a sample per cycle and one
-            more for the start: times, ego, gap).
+            as a str), an unknown method, status or cycle status, a time step that is not > 0, or arrays of
+            lengths that do not go together (a sample per cycle and one more for the start: times, ego, gap).
         """
         if not isinstance(d, dict):
             raise RecordError(f"a run record must be a dict, got {type(d).__name__}")
@@ -410,7 +410,7 @@ def simulate(scenario: Scenario, method: str = "channel-sequence", config: Plann
             oks.append(bool(p.ok))
             lat.append(float(p.timings.get("total", math.nan)))
             segs.append(len(p.segments) if p.ok else 0)
-            lengths.append(polyline_length(p.path) if p.ok else math.nan)
+            lengths.append(_polyline_length(p.path) if p.ok else math.nan)
         if observer is not None:
             observer(k, t, ego.copy(), p)
         if sim.warm_start:
