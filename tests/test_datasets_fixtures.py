@@ -277,6 +277,10 @@ def test_unreadable_recordings_name_their_file(tmp_path):
     citr.write_text("\n".join([header + ",id"] + rest) + "\n")  # the rows one field short: id None
     with pytest.raises(DatasetError, match=r"clip_01_traj_ped_filtered.csv:2: no id"):
         load_dataset("citr", tmp_path)
+    # an empty id was taken, the rows of every object without one read as one object ''
+    citr.write_text("\n".join([header] + [" ," + r.split(",", 1)[1] for r in rest]) + "\n")
+    with pytest.raises(DatasetError, match=r"clip_01_traj_ped_filtered.csv:2: no id"):
+        load_dataset("citr", tmp_path)
     citr.write_bytes(b"\xff\xfe" + citr.read_bytes())
     with pytest.raises(DatasetError, match=r"clip_01_traj_ped_filtered.csv: not UTF-8 text"):
         load_dataset("citr", tmp_path)

@@ -152,7 +152,7 @@ def read_tracks(path: str | os.PathLike, columns: tuple[str, ...], fps: float) -
             if not all(np.isfinite(vals)):
                 raise DatasetError(f"{path}:{lineno}: values must be finite, got {vals}")
             check_sample(f"{path}:{lineno}", vals[0], vals[1], vals[2], vals)
-            if not isinstance(row["id"], str):  # a header with a column twice leaves a row's id None
+            if not isinstance(row["id"], str) or not row["id"].strip():  # None: a header with a column twice
                 raise DatasetError(f"{path}:{lineno}: no id (header {reader.fieldnames})")
             rows.setdefault(row["id"].strip(), []).append(vals)
     out = {}
