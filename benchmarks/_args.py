@@ -11,26 +11,23 @@ from collections.abc import Callable
 import topochannel as tc
 
 
-def positive_int(text: str) -> int:
-    """A whole number >= 1 (plans per seed, cycles, samples...), for ``argparse``'s ``type``."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} must be at least 1")
-    return value
+def whole_number(low: int) -> Callable[[str], int]:
+    """An ``argparse`` ``type`` reading a whole number >= ``low``."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"{text!r} must be at least {low}")
+        return value
+
+    return parse
 
 
-def non_negative_int(text: str) -> int:
-    """A whole number >= 0 (a seed, rings of neighbours), for ``argparse``'s ``type``."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"{text!r} must be at least 0")
-    return value
+positive_int = whole_number(1)  # plans per seed, cycles, samples...
+non_negative_int = whole_number(0)  # a seed, rings of neighbours
 
 
 def positive_seconds(text: str) -> float:
