@@ -96,13 +96,13 @@ def test_missing_package_and_unknown_backend_are_named(monkeypatch):
 ])
 def test_mesh_updates_choose_how_predicted_meshes_are_made(monkeypatch, backend, updates, kinetic):
     calls = []
-    moved = Mesh.moved
+    moved = Mesh._moved  # what the planner calls
 
     def counting(self, *args, **kwargs):
         calls.append(args)
         return moved(self, *args, **kwargs)
 
-    monkeypatch.setattr(Mesh, "moved", counting)
+    monkeypatch.setattr(Mesh, "_moved", counting)
     cfg = tc.PlannerConfig(mesh_backend=backend, mesh_updates=updates)
     assert cfg.kinetic_updates == kinetic
     scene, ego, goal = road_scene(2)

@@ -110,14 +110,15 @@ def test_auto_triangulates_anew_where_many_certificates_fall_due(monkeypatch):
     # Whichever way each predicted mesh is made, it is the same mesh, and the plans are the same; "auto" takes a new
     # triangulation where more than half a certificate per node falls due (the synthetic road's long windows).
     calls = []
-    moved = Mesh.moved
+    moved = Mesh._moved  # what the planner calls, on its own checked motion
 
-    def recording(self, *args, **kwargs):
-        out = moved(self, *args, **kwargs)
-        calls.append((len(self.points), kwargs.get("max_due"), out is None, moved(self, *args) is None))
+    def recording(self, base, velocities, t_from, t_to, max_due):
+        out = moved(self, base, velocities, t_from, t_to, max_due)
+        unbounded = moved(self, base, velocities, t_from, t_to, None)
+        calls.append((len(self.points), max_due, out is None, unbounded is None))
         return out
 
-    monkeypatch.setattr(Mesh, "moved", recording)
+    monkeypatch.setattr(Mesh, "_moved", recording)
     plans = {}
     for updates in ("auto", "kinetic", "rebuild"):
         calls.clear()

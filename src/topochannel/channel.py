@@ -750,7 +750,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         t0 = time.perf_counter()
         m = None
         if cfg.kinetic_updates and whole is not None and t >= whole_time:
-            m = whole.moved(points, velocities, whole_time, t, max_due=cfg.max_due(len(points)))
+            m = whole._moved(points, velocities, whole_time, t, cfg.max_due(len(points)))
         if m is None and whole is None:
             m = Mesh(points + velocities * t, radii, walls, backend=cfg.mesh_backend)
         elif m is None:  # the same nodes and walls: from the last cycle's mesh nearest in time, else anew
@@ -778,7 +778,7 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
         t0 = time.perf_counter()
         m = None
         if cfg.kinetic_updates and isinstance(mesh, PartialMesh) and mesh.neighbourhood is hood and t >= mesh_time:
-            m = mesh.moved(points, velocities, mesh_time, t, max_due=cfg.max_due(len(hood.nodes)))
+            m = mesh._moved(points, velocities, mesh_time, t, cfg.max_due(len(hood.nodes)))
         if m is None and warm_partial and cfg.kinetic_updates:
             m = _warm_partial(warm_partial, hood, t, points, velocities, radii)
         if m is None:

@@ -610,6 +610,12 @@ class Mesh:
                 raise InvalidConfigError(f"max_due must be None or a whole number >= 0, got {_short(max_due)}")
             if max_due < 0:
                 raise InvalidConfigError(f"max_due must be >= 0, got {max_due}")
+        return self._moved(base, velocities, t_from, t_to, max_due)
+
+    def _moved(self, base: np.ndarray, velocities: np.ndarray, t_from: float, t_to: float,
+               max_due: int | None) -> Mesh | None:
+        """:meth:`moved` of checked motion (the planner's own arrays, finite float64 of the points' shape, finite
+        times, ``max_due`` None or a whole number >= 0)."""
         carry = len(self.points) >= SURE_CARRY_MIN_NODES and t_to >= t_from  # none back in time
         motion, sure_in = self._sure_ahead(base, velocities, t_from) if carry else (None, None)
         sure_out = SureEdges.empty(len(self.simplices)) if carry else None

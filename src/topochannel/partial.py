@@ -287,9 +287,19 @@ class PartialMesh(Mesh):
         Returns
         -------
         PartialMesh or None
+
+        Raises
+        ------
+        MeshError, InvalidConfigError
+            As :meth:`topochannel.mesh.Mesh.moved`.
         """
+        return super().moved(base, velocities, t_from, t_to, max_due=max_due)
+
+    def _moved(self, base: np.ndarray, velocities: np.ndarray, t_from: float, t_to: float,
+               max_due: int | None) -> PartialMesh | None:
+        """:meth:`moved` of checked motion, as :meth:`topochannel.mesh.Mesh._moved`."""
         nodes = self.neighbourhood.nodes
-        local = self._local.moved(base[nodes], velocities[nodes], t_from, t_to, max_due=max_due)
+        local = self._local._moved(base[nodes], velocities[nodes], t_from, t_to, max_due)
         if local is None:
             return None
         return PartialMesh(base + velocities * t_to, self.radii, self.walls, self.backend, self.neighbourhood, t_to,
