@@ -43,6 +43,8 @@ def test_wall_blocking_marks_the_diagonal_a_wall_crosses_and_refuses_rows_past_t
     for args, word in (((far, nbr, keys, pairs, first), r"simplices must be ids of the 4 nodes, in \[0, 4\)"),
                        ((simp, lost, keys, pairs, first), r"neighbors must be ids of the 2 triangles or -1"),
                        ((simp, nbr, keys + 1, pairs, first), "keys and pairs must be the walls without repeats"),
+                       ((simp, nbr, keys * 1.0, pairs, first), "keys and pairs must be the walls without repeats"),
+                       ((simp, nbr, keys[:0], pairs, first), "keys and pairs must be the walls without repeats"),
                        ((simp, nbr, keys, pairs[:, ::-1], first), "keys and pairs must be the walls"),
                        ((simp, nbr, keys, pairs + 5, first), r"pairs must be ids of the 4 nodes"),
                        ((simp, nbr, keys, pairs, first[:-1]), r"first must be the runs of the keys")):

@@ -146,11 +146,13 @@ def wall_blocking(points: np.ndarray, simplices: np.ndarray, neighbors: np.ndarr
     if len(walls) == 0:
         return np.zeros((len(simp), 3), dtype=bool), np.zeros(len(simp), dtype=bool)
     pairs = read_ids(pairs, m, MeshError, "pairs", "nodes", (None, 2)).astype(np.int64, copy=False)
-    keys = read_ids(keys, 2**63 - 1, MeshError, "keys", "walls' keys", (len(pairs),)).astype(np.int64, copy=False)
-    if not (np.array_equal(keys, pairs[:, 0] * m + pairs[:, 1]) and (pairs[:, 0] < pairs[:, 1]).all()
+    keys = np.asarray(keys)
+    if not (keys.shape == (len(pairs),) and keys.dtype.kind in "iu"
+            and np.array_equal(keys, pairs[:, 0] * m + pairs[:, 1]) and (pairs[:, 0] < pairs[:, 1]).all()
             and (np.diff(keys) > 0).all()):
         raise MeshError(f"keys and pairs must be the walls without repeats that wall_keys(walls, {m}) gives: "
                         "ascending keys lo * M + hi of pairs lo < hi")
+    keys = keys.astype(np.int64, copy=False)
     runs = _key_runs(keys, m)
     if first is not None and not np.array_equal(np.asarray(first), runs):
         raise MeshError(f"first must be the runs of the keys that wall_keys(walls, {m}) gives, ({m + 1},)")
