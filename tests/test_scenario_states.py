@@ -2,6 +2,7 @@
 
 import math
 import pickle
+import re
 from fractions import Fraction
 
 import numpy as np
@@ -300,3 +301,42 @@ def test_a_scenario_takes_its_boundaries_as_an_array_too():
     sc = _scenario(boundaries=ring)  # numpy's truth value of the array once raised
     assert len(sc.boundaries) == 1 and np.array_equal(sc.boundaries[0], ring[0])
     assert _scenario().time_limit == 10.0 and _scenario(time_limit=0.1).time_limit == 0.1  # one step is a run
+
+
+def test_a_box_footprint_takes_one_finite_point_and_one_finite_yaw():
+    """A position of text or of three numbers, and a yaw of text, were numpy's errors; a NaN gave NaN corners, and
+    an array of yaws a stack of footprints."""
+    from topochannel.errors import QueryError
+
+    box = _track(length=2.0, width=1.0)
+    assert np.allclose(box.footprint([1.0, 1.0], 0.0), [[2, 1.5], [0, 1.5], [0, 0.5], [2, 0.5]])
+    for pos, words in (("ab", "pos must be numbers, got text"), ([1, 2, 3], r"pos must be a finite point \(x, y\)"),
+                       ([math.nan, 2.0], r"pos must be a finite point \(x, y\), m, got \[nan, 2.0\]")):
+        with pytest.raises(QueryError, match=f"footprint of 'p0': {words}"):
+            box.footprint(pos, 0.0)
+    for yaw in ("x", math.nan, math.inf, True, np.array([0.0, 1.0]), None):
+        with pytest.raises(QueryError, match="footprint of 'p0': yaw must be a finite number of radians"):
+            box.footprint([1.0, 1.0], yaw)
+
+
+def test_a_scenario_refuses_boundaries_and_objects_that_are_not_sequences():
+    """``boundaries=5`` and ``objects=<one Track>`` were Python's TypeError from ``tuple``."""
+    with pytest.raises(InvalidSceneError, match="boundaries: must be a sequence of polylines, got int"):
+        _scenario(boundaries=5)
+    with pytest.raises(InvalidSceneError, match=r"objects: must be a sequence of Track, got one Track \(put it in"):
+        _scenario(objects=_track())
+    with pytest.raises(InvalidSceneError, match="objects: must be a sequence of Track, got float"):
+        _scenario(objects=1.5)
+
+
+def test_a_scenario_time_is_not_a_bool_or_an_array():
+    """``scene_at(True)`` was the scene at 1 s, and ``scene_at(np.array([0.]))`` only numpy's deprecation warning;
+    a 0-d array is its value."""
+    sc = _scenario()
+    for bad, got in ((True, "True, a bool"), (np.bool_(False), "False, a bool"), (np.array(True), "True, a bool"),
+                     (np.array([0.0]), "an array of shape (1,)")):
+        for ask in (sc.scene_at, sc.present, sc.object_states, sc.objects[0].state):
+            with pytest.raises(InvalidSceneError, match=f"time: must be a real number, got {re.escape(got)}"):
+                ask(bad)
+    assert sc.scene_at(np.array(0.5)).scene.positions.tolist() == sc.scene_at(0.5).scene.positions.tolist()
+    assert sc.scene_at(1).time == 1.0

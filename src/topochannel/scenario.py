@@ -20,7 +20,7 @@ from numpy.typing import ArrayLike
 from .boundary import MAX_BOUNDARY_NODES, boundary_nodes, boundary_spacing
 from .config import is_finite_number
 from .errors import InvalidSceneError, QueryError
-from .scene import DYNAMIC, STATIC, VIRTUAL, Ego, Scene, as_floats, as_point, as_positive, read_only_state
+from .scene import DYNAMIC, STATIC, VIRTUAL, Ego, Scene, as_floats, as_point, as_positive, read_floats, read_only_state
 
 __all__ = ["Track", "Scenario", "SceneView", "FOOTPRINT_NODE_RADIUS"]
 
@@ -218,10 +218,18 @@ class Track:
         Raises
         ------
         QueryError
-            For a disc (it has no corners; was Python's TypeError).
+            For a disc (it has no corners; was Python's TypeError); for a ``pos`` that is not two finite numbers or
+            a ``yaw`` that is not one finite real number (a bool is not one), naming it (were numpy's errors, and
+            NaN corners for a NaN).
         """
         if not self.is_box:
             raise QueryError(f"object {self.id!r} is a disc of radius {self.radius} m: it has no box footprint")
+        pos = read_floats(pos, lambda what: QueryError(f"footprint of {self.id!r}: pos {what}"))
+        if pos.shape != (2,) or not np.all(np.isfinite(pos)):
+            raise QueryError(f"footprint of {self.id!r}: pos must be a finite point (x, y), m, got "
+                             f"{pos.tolist() if pos.size <= 4 else f'shape {pos.shape}'}")
+        if not is_finite_number(yaw):
+            raise QueryError(f"footprint of {self.id!r}: yaw must be a finite number of radians, got {yaw!r}")
         c, s = np.cos(yaw), np.sin(yaw)
         hl, hw = self.length / 2, self.width / 2
         local = np.array([[hl, hw], [-hl, hw], [-hl, -hw], [hl, -hw]])
@@ -278,8 +286,9 @@ class Scenario:
     InvalidSceneError
         Naming the field: a time step or limit that is not a positive finite number (or a limit under one step or
         past :data:`MAX_STEPS` steps), a start or goal that is not two finite numbers or lies outside the area,
-        an area that is not (xmin, ymin, xmax, ymax) with min < max, boundaries that are not polylines, objects that
-        are not Tracks, two objects with one id, or neither an object nor a boundary.
+        an area that is not (xmin, ymin, xmax, ymax) with min < max, boundaries that are not a sequence of
+        polylines (a number), objects that are not a sequence of Tracks (one Track alone), two objects with one id,
+        or neither an object nor a boundary.
     """
 
     name: str
@@ -318,9 +327,7 @@ class Scenario:
         object.__setattr__(self, "goal", as_point(self.goal, "ego.goal"))
         if not isinstance(self.meta, dict):
             raise InvalidSceneError("meta", f"must be a dict, got {type(self.meta).__name__}")
-        if self.objects is None or isinstance(self.objects, (str, bytes, dict)):
-            raise InvalidSceneError("objects", f"must be a sequence of Track, got {type(self.objects).__name__}")
-        object.__setattr__(self, "objects", tuple(self.objects))  # first: a generator is read once
+        object.__setattr__(self, "objects", _sequence(self.objects, "objects", "Track"))  # a generator read once
         if len(self.objects) > MAX_OBJECTS:
             raise InvalidSceneError("objects", f"{len(self.objects)} objects are more than {MAX_OBJECTS}")
         bad = next((o for o in self.objects if not isinstance(o, Track)), None)
@@ -329,7 +336,8 @@ class Scenario:
         for field_name, p in (("start", self.start), ("goal", self.goal)):
             if not (area[0] <= p[0] <= area[2] and area[1] <= p[1] <= area[3]):
                 raise InvalidSceneError(f"ego.{field_name}", f"{p.tolist()} lies outside the area {area.tolist()}")
-        object.__setattr__(self, "boundaries", () if self.boundaries is None else tuple(self.boundaries))
+        object.__setattr__(self, "boundaries", () if self.boundaries is None else
+                           _sequence(self.boundaries, "boundaries", "polylines"))
         ids = [o.id for o in self.objects]
         if len(set(ids)) != len(ids):
             dup = next(i for i in ids if ids.count(i) > 1)
@@ -484,8 +492,9 @@ class Scenario:
         Raises
         ------
         InvalidSceneError
-            For a time that is not a finite real number, or where no object is present and there are no
-            boundaries (a scene needs a node); for an ``ego_position`` that is not two finite numbers; for
+            For a time that is not a finite real number (a bool, or an array of one element or more, is not one:
+            ``True`` was taken as 1 s), or where no object is present and there are no boundaries (a scene needs a
+            node); for an ``ego_position`` that is not two finite numbers; for
             positions or velocities that are not finite (a track extrapolated past the floats).
         """
         pos, vel, yaw = self.object_states(t)
@@ -646,16 +655,37 @@ class _NodeLayout:
                    np.concatenate(node_obj).astype(np.intp))
 
 
+def _sequence(value, field: str, what: str) -> tuple:
+    """``value``, a sequence (or an iterable, read once), as a tuple; InvalidSceneError naming ``field`` for one
+    ``Track``, text, a dict, None or what cannot be iterated (was Python's TypeError from ``tuple``)."""
+    if value is None or isinstance(value, (str, bytes, dict, Track)):
+        got = "one Track (put it in a list)" if isinstance(value, Track) else type(value).__name__
+        raise InvalidSceneError(field, f"must be a sequence of {what}, got {got}")
+    try:
+        return tuple(value)
+    except TypeError:
+        raise InvalidSceneError(field, f"must be a sequence of {what}, got {type(value).__name__}") from None
+
+
 def _time(t) -> float:
-    """``t`` as a time: numpy floats as they are (a long double keeps its precision), other reals as a float;
-    InvalidSceneError unless finite."""
+    """``t`` as a time: numpy floats as they are (a long double keeps its precision), a 0-d array as its value,
+    other reals as a float; InvalidSceneError unless finite, and for a bool or an array of one element or more
+    (was: True taken as 1 s, ``np.array([0.])`` read with numpy's deprecation warning)."""
+    if type(t) is float:  # the closed loop's own times: the finiteness test alone
+        if math.isfinite(t):
+            return t
+        raise InvalidSceneError("time", f"must be finite, got {t}")
+    if isinstance(t, np.ndarray) and t.shape == ():
+        t = t[()]
     if not isinstance(t, np.floating):
         try:
-            if isinstance(t, (str, bytes)):
+            if isinstance(t, (str, bytes, bool, np.bool_, np.ndarray)):
                 raise TypeError
             t = float(t)
         except (TypeError, ValueError, OverflowError):
-            raise InvalidSceneError("time", f"must be a real number, got {t!r}") from None
+            got = (f"an array of shape {t.shape}" if isinstance(t, np.ndarray) else
+                   f"{t!r}, a bool" if isinstance(t, (bool, np.bool_)) else repr(t))
+            raise InvalidSceneError("time", f"must be a real number, got {got}") from None
     if not np.isfinite(t):
         raise InvalidSceneError("time", f"must be finite, got {t}")
     return t
