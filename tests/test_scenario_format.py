@@ -77,6 +77,21 @@ def test_a_path_that_is_no_path_is_refused_by_name():
             load_scenario(bad)
 
 
+def test_writing_what_is_no_scenario_or_to_what_is_no_path_is_refused_before_a_write(tmp_path):
+    """``scenario_to_dict`` and ``save_scenario`` of a dict were Python's AttributeError; a path of None or an int
+    its TypeError."""
+    sc = mixed_scenario()
+    for bad in (scenario_to_dict(sc), None, "s.json"):
+        with pytest.raises(ScenarioFormatError, match=f"scenario_to_dict takes a Scenario, got {type(bad).__name__}"):
+            scenario_to_dict(bad)
+        with pytest.raises(ScenarioFormatError, match=f"save_scenario takes a Scenario, got {type(bad).__name__}"):
+            save_scenario(bad, tmp_path / "new" / "s.json")
+    for bad in (None, 5):
+        with pytest.raises(ScenarioFormatError, match=f"path must be a str or a path, got {type(bad).__name__}"):
+            save_scenario(sc, bad)
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_a_dict_built_in_code_with_numpy_numbers_or_values_json_has_not():
     """The error's own message was made with json.dumps, which raised Python's TypeError for a numpy number, a set
     or bytes; numpy numbers are now read as the numbers they are, the others named with their type."""

@@ -248,7 +248,15 @@ def scenario_to_dict(s: Scenario) -> dict:
         ``speed`` in m/s, ``radius`` in m), ``area``, ``padding`` and ``boundaries`` (m), ``objects`` and ``meta``
         (a shallow copy of the scenario's). Numbers are Python floats and lists; an object's ``present_from`` and
         ``present_until`` are there only where finite, and ``length``, ``width``, ``yaw`` only where it has them.
+
+    Raises
+    ------
+    ScenarioFormatError
+        For an ``s`` that is not a :class:`~topochannel.scenario.Scenario` (a dict of the file's form, say; was
+        Python's AttributeError).
     """
+    if not isinstance(s, Scenario):
+        raise ScenarioFormatError("$", f"scenario_to_dict takes a Scenario, got {type(s).__name__}")
     objects = []
     for o in s.objects:
         od = {"id": o.id, "kind": o.kind, "radius": float(o.radius), "t": o.t.tolist(),
@@ -353,6 +361,9 @@ def save_scenario(scenario: Scenario, path: str | Path) -> Path:
 
     Raises
     ------
+    ScenarioFormatError
+        For a ``scenario`` that is not a :class:`~topochannel.scenario.Scenario`, or a ``path`` that is not a str
+        or a path (None, an int), before anything is written (were Python's AttributeError and TypeError).
     ValueError
         For a non-finite float in ``scenario.meta`` (strict JSON has none).
     TypeError
@@ -360,7 +371,12 @@ def save_scenario(scenario: Scenario, path: str | Path) -> Path:
     OSError
         When the folder or the file cannot be written.
     """
+    if not isinstance(scenario, Scenario):
+        raise ScenarioFormatError("$", f"save_scenario takes a Scenario, got {type(scenario).__name__}")
+    if not isinstance(path, (str, os.PathLike)):
+        raise ScenarioFormatError("$", f"a scenario file's path must be a str or a path, got {type(path).__name__}")
     path = Path(path)
+    text = json.dumps(scenario_to_dict(scenario), indent=1, allow_nan=False) + "\n"  # meta's errors before a write
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(scenario_to_dict(scenario), indent=1, allow_nan=False) + "\n", encoding="utf-8")
+    path.write_text(text, encoding="utf-8")
     return path
