@@ -373,6 +373,25 @@ def test_config_replace_validates_and_rejects_unknown_fields():
         cfg.replace(padding=-1.0)
 
 
+def test_config_replace_takes_fields_by_name_only():
+    """A dict passed by position was Python's TypeError (replace takes keywords)."""
+    with pytest.raises(tc.InvalidConfigError, match=r"replace takes fields by name .* got \{'hops': 2\} by position"):
+        tc.PlannerConfig().replace({"hops": 2})
+    assert tc.PlannerConfig().replace(**{"hops": 2}).hops == 2
+
+
+def test_check_methods_refuses_what_is_no_str_or_sequence_of_them():
+    """None and a number were Python's TypeError; bytes were read as the numbers of their characters."""
+    from topochannel.config import check_methods
+
+    for bad in (None, 5, b"astar", {"astar": 1}):
+        with pytest.raises(tc.InvalidConfigError, match=f"methods must be a str or a sequence of str .*, got "
+                                                        f"{type(bad).__name__}"):
+            check_methods(bad)
+    assert check_methods(iter(["astar", "timed-astar"])) == ("astar", "timed-astar")
+    assert check_methods(" astar, ") == ("astar",)
+
+
 def test_config_from_key_value_strings():
     cfg = tc.PlannerConfig.from_strings(["max_segments=4", "alpha=0.5", "mesh-backend=incremental",
                                          "time_budget=0.05"])

@@ -7,6 +7,7 @@ import functools
 import inspect
 import math
 import numbers
+import reprlib
 import textwrap
 from collections.abc import Iterable
 from dataclasses import MISSING, asdict, dataclass, fields, replace
@@ -328,13 +329,13 @@ class PlannerConfig:
                 f"{MAX_EVENT_SAMPLES} sample times per event test; take a coarser resolution, a shorter horizon "
                 "or event_mode='exact'")
 
-    def replace(self, **changes: Any) -> PlannerConfig:
+    def replace(self, *args: Any, **changes: Any) -> PlannerConfig:
         """Return a copy with ``changes`` applied (validated again).
 
         Parameters
         ----------
         **changes
-            Field values by name, each in the field's unit.
+            Field values by name, each in the field's unit; a dict of them goes as ``replace(**changes)``.
 
         Returns
         -------
@@ -343,8 +344,13 @@ class PlannerConfig:
         Raises
         ------
         InvalidConfigError
-            For a field the class does not have or a value the field refuses, as the constructor.
+            For a field the class does not have or a value the field refuses, as the constructor; for a value given
+            by position (a dict of changes not unpacked; was Python's TypeError).
         """
+        if args:
+            shown = reprlib.repr(args[0]) if len(args) == 1 else f"{len(args)} values"
+            raise InvalidConfigError(f"replace takes fields by name (replace(horizon=10.0), or replace(**changes) "
+                                     f"for a dict), got {shown} by position")
         return replace(self, **changes)
 
     def to_dict(self) -> dict:
@@ -375,8 +381,13 @@ def check_methods(methods: str | Iterable[str]) -> tuple[str, ...]:
     Raises
     ------
     InvalidConfigError
-        For no method, one that is not in :data:`METHODS` (the message lists them), or one given twice.
+        For no method, one that is not in :data:`METHODS` (the message lists them), or one given twice; for
+        ``methods`` that are neither a str nor an iterable of them (None, a number, bytes, a dict; were Python's
+        TypeError, or bytes read as the numbers of their characters).
     """
+    if methods is None or isinstance(methods, (bytes, dict)) or not isinstance(methods, (str, Iterable)):
+        raise InvalidConfigError(f"methods must be a str or a sequence of str (names from {', '.join(METHODS)}), "
+                                 f"got {type(methods).__name__}")
     if isinstance(methods, str):
         methods = [m.strip() for m in methods.split(",") if m.strip()]
     methods = tuple(methods)
