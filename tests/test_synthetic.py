@@ -88,6 +88,12 @@ def test_parse_seeds():
     (lambda: district_scene(10**9, 1), "n_nodes must be a whole number from 0 to 200000, got 1000000000"),  # 30 GB
     (lambda: district_scene(1000.5, 1), "n_nodes must be a whole number from 0 to 200000, got 1000.5"),
     (lambda: synthetic_scenarios([1.7]), "seed must be a whole number >= 0, got 1.7"),  # once truncated to seed 1
+    # Python's TypeError; text was read seed by character
+    (lambda: synthetic_scenarios(None), "seeds must be an iterable of seeds, whole numbers >= 0, got NoneType"),
+    (lambda: synthetic_scenarios(5), "seeds must be an iterable of seeds, whole numbers >= 0, got int"),
+    (lambda: synthetic_scenarios("0-3"), "got str: parse_seeds reads text like '0-199'"),
+    (lambda: parse_seeds(5), "seeds: parse_seeds reads text like '0-199' or '3,5', got int"),  # once read as "5"
+    (lambda: parse_seeds(None), "seeds: parse_seeds reads text like '0-199' or '3,5', got NoneType"),
     (lambda: synthetic_scenario(1, config={"width": 3.0}), "config must be a SyntheticConfig, got dict"),
 ])
 def test_a_synthetic_configuration_that_makes_no_road_is_refused_by_name(make, what):

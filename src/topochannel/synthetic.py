@@ -170,8 +170,13 @@ def synthetic_scenarios(seeds: Iterable[int], config: SyntheticConfig | None = N
     Raises
     ------
     InvalidConfigError
-        For a seed that is not a whole number >= 0.
+        For a seed that is not a whole number >= 0; for ``seeds`` that are not an iterable of seeds (None, one
+        number, text, which :func:`parse_seeds` reads; were Python's TypeError).
     """
+    if seeds is None or isinstance(seeds, (str, bytes, dict)) or not isinstance(seeds, Iterable):
+        hint = ": parse_seeds reads text like '0-199'" if isinstance(seeds, (str, bytes)) else ""
+        raise InvalidConfigError(f"seeds must be an iterable of seeds, whole numbers >= 0, got "
+                                 f"{type(seeds).__name__}{hint}")
     return [synthetic_scenario(s, config=config) for s in seeds]
 
 
@@ -209,12 +214,13 @@ def parse_seeds(text: str) -> list[int]:
     Raises
     ------
     InvalidConfigError
-        For anything else, naming the bad part.
+        For anything else, naming the bad part; for a ``text`` that is not a str (``parse_seeds(5)`` was read as
+        ``"5"``).
     """
-    from .errors import InvalidConfigError
-
+    if not isinstance(text, str):
+        raise InvalidConfigError(f"seeds: parse_seeds reads text like '0-199' or '3,5', got {type(text).__name__}")
     out: list[int] = []
-    for part in str(text).split(","):
+    for part in text.split(","):
         part = part.strip()
         try:
             if "-" in part[1:]:
