@@ -476,3 +476,38 @@ def test_a_plan_is_read_only_where_its_corridors_read_it():
         assert not copy.deepcopy(again.corridor(0)).node_points.flags.writeable
     assert not pickle.loads(pickle.dumps(scene)).positions.flags.writeable
     assert not copy.deepcopy(ego).position.flags.writeable and copy.deepcopy(ego).speed == ego.speed
+
+
+def test_segment_corridor_and_portals_refuse_arguments_they_cannot_read():
+    """A segment that is no Segment was Python's AttributeError; short points or velocities numpy's broadcast error,
+    text its type error; radii of another length or negative were taken."""
+    from topochannel.corridor import segment_corridor, segment_portals
+
+    sc = synthetic_scenario(1)
+    p = tc.plan(sc.scene_at(0.0).scene, tc.Ego(sc.start, sc.speed, sc.radius), sc.goal)
+    seg, P, V, R = p.segments[0], p.points, p.velocities, p.mesh.radii
+    ref = p.corridor(0)
+    same = segment_corridor(seg, 0, P.tolist(), V.tolist(), R.tolist())  # lists are read as arrays
+    assert np.array_equal(same.node_points, ref.node_points) and np.array_equal(same.portals, ref.portals)
+    for bad in ("x", None, p):
+        with pytest.raises(tc.QueryError, match=f"seg must be a Segment .*, got {type(bad).__name__}"):
+            segment_portals(bad)
+        with pytest.raises(tc.QueryError, match=f"segment must be a Segment .*, got {type(bad).__name__}"):
+            segment_corridor(bad, 0, P, V, R)
+    m = len(P)
+    for args, words in (
+            ((seg, "0", P, V, R), "index must be the segment's index in its plan, an integer >= 0, got '0'"),
+            ((seg, True, P, V, R), "index must be .*, got True"),
+            ((seg, -1, P, V, R), "index must be .*, got -1"),
+            ((seg, 0, "abc", V, R), "points must be numbers, got text"),
+            ((seg, 0, P[:3], V[:3], R[:3]), f"points must hold every node of the segment's triangles, node "
+                                            f"{seg.triangles.max()} among them, got 3 points"),
+            ((seg, 0, P[:, :1], V, R), r"points must be a finite \(M, 2\) array, .* got shape"),
+            ((seg, 0, np.full_like(P, np.nan), V, R), r"points must be a finite \(M, 2\) array, .* got NaN or inf"),
+            ((seg, 0, P, V[:3], R), rf"velocities must be a finite \({m}, 2\) array like the points, m/s, got shape"),
+            ((seg, 0, P, np.ones((m, 3)), R), r"velocities .* got shape \(\d+, 3\)"),
+            ((seg, 0, P, V * np.nan, R), "velocities .* got NaN or inf"),
+            ((seg, 0, P, V, R[:3]), rf"radii must be \({m},\) finite numbers >= 0, one per point, m, got shape \(3,\)"),
+            ((seg, 0, P, V, -R - 1), "radii .* got a negative or NaN")):
+        with pytest.raises(tc.QueryError, match=words):
+            segment_corridor(*args)

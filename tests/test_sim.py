@@ -264,3 +264,10 @@ def test_simulate_refuses_a_bad_method_or_configuration_before_its_loop():
             simulate(sc, **{"method": "astar", **kwargs})
     with pytest.raises(InvalidConfigError, match=r"unknown SimConfig field\(s\) \['foo'\]; valid: \['goal_tol"):
         SimConfig(foo=1)
+
+
+def test_footprint_gaps_refuses_what_is_no_scenario():
+    """``footprint_gaps('x', ...)`` was Python's AttributeError."""
+    for bad in ("x", None, synthetic_scenario(0).scene_at(0.0)):
+        with pytest.raises(InvalidSceneError, match=f"scenario: must be a Scenario, got {type(bad).__name__}"):
+            footprint_gaps(bad, 0.0, [0.0, 0.0], 1.0)

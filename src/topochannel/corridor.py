@@ -432,8 +432,38 @@ def segment_corridor(segment: Segment, index: int, points: np.ndarray, velocitie
     ------
     QueryError
         If ``t`` is not a finite number in the window, or a node of the segment's triangles is predicted past the
-        floats at ``t``.
+        floats at ``t``; for a ``segment`` that is not a :class:`~topochannel.channel.Segment`, an ``index`` that is
+        not an integer >= 0, ``points`` that are not finite (M, 2) numbers holding the segment's nodes,
+        ``velocities`` not finite and shaped like them or ``radii`` not finite numbers >= 0, one per point, naming
+        the argument (were Python's AttributeError, numpy's broadcast and type errors, short radii taken).
     """
+    if not isinstance(segment, Segment):
+        raise QueryError(f"segment must be a Segment (one of a plan's segments), got {type(segment).__name__}")
+    if isinstance(index, (bool, np.bool_)) or not isinstance(index, (int, np.integer)) or index < 0:
+        raise QueryError(f"index must be the segment's index in its plan, an integer >= 0, got {index!r}")
+    points = read_floats(points, lambda what: QueryError(f"points {what}"))
+    flat = points.ndim != 2 or points.shape[1] != 2
+    if flat or not np.isfinite(points).all():
+        raise QueryError(f"points must be a finite (M, 2) array, every node's present position in m, got "
+                         f"{'shape ' + str(points.shape) if flat else 'NaN or inf'}")
+    top = int(segment.triangles.max()) if segment.triangles.size else -1
+    if top >= len(points):
+        raise QueryError(f"points must hold every node of the segment's triangles, node {top} among them, got "
+                         f"{len(points)} points")
+    velocities = read_floats(velocities, lambda what: QueryError(f"velocities {what}"))
+    if velocities.shape != points.shape or not np.isfinite(velocities).all():
+        raise QueryError(f"velocities must be a finite {points.shape} array like the points, m/s, got "
+                         f"{'shape ' + str(velocities.shape) if velocities.shape != points.shape else 'NaN or inf'}")
+    radii = read_floats(radii, lambda what: QueryError(f"radii {what}"))
+    if radii.shape != (len(points),) or not (radii >= 0).all() or not np.isfinite(radii).all():
+        raise QueryError(f"radii must be ({len(points)},) finite numbers >= 0, one per point, m, got "
+                         f"{'shape ' + str(radii.shape) if radii.shape != (len(points),) else 'a negative or NaN'}")
+    return _segment_corridor(segment, int(index), points, velocities, radii, t)
+
+
+def _segment_corridor(segment: Segment, index: int, points: np.ndarray, velocities: np.ndarray, radii: np.ndarray,
+                      t: float | None = None) -> Corridor:
+    """:func:`segment_corridor` of a plan's own arrays, unchecked but for the time (:meth:`Plan.corridor`)."""
     t = check_time(min(max(segment.mesh_time, segment.t_start), segment.t_end) if t is None else t)
     if not segment.t_start <= t <= segment.t_end:
         raise QueryError(f"t={t!r} must be a time in segment {index}'s window [{segment.t_start!r}, "
@@ -447,7 +477,7 @@ def segment_corridor(segment: Segment, index: int, points: np.ndarray, velocitie
         raise QueryError(f"t={t!r}: node {k} of segment {index}'s corridor is predicted past the floats "
                                  f"then (velocity {velocities[k].tolist()} m/s)")
     return Corridor(index, t, segment.t_start, segment.t_end, _frozen(nodes),
-                    _frozen(np.stack(segment_portals(segment), axis=1)), _frozen(at), _frozen(radii),
+                    _frozen(np.stack(_segment_portals(segment), axis=1)), _frozen(at), _frozen(radii),
                     _frozen(segment.start), _frozen(segment.subgoal))
 
 
@@ -463,5 +493,17 @@ def segment_portals(seg: Segment) -> tuple[np.ndarray, np.ndarray]:
     left, right : (K - 1,) int64 ndarray
         Node ids, left and right as seen leaving each triangle for the next (:meth:`topochannel.mesh.Mesh.portal_ends`),
         at the time of the segment's mesh.
+
+    Raises
+    ------
+    QueryError
+        For a ``seg`` that is not a :class:`~topochannel.channel.Segment` (was Python's AttributeError).
     """
+    if not isinstance(seg, Segment):
+        raise QueryError(f"seg must be a Segment (one of a plan's segments), got {type(seg).__name__}")
+    return _segment_portals(seg)
+
+
+def _segment_portals(seg: Segment) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`segment_portals` of a plan's own segment, unchecked (each plan's funnel, a corridor)."""
     return seg.mesh.portal_ends(seg.mesh_triangles[:-1], seg.exit_sides)

@@ -10,7 +10,7 @@ from numpy.typing import ArrayLike
 
 from .channel import PlanStatus, Segment, SequenceResult, channel_sequence, polyline_point, single_channel
 from .config import METHODS, PlannerConfig
-from .corridor import Corridor, check_time, segment_corridor, segment_portals
+from .corridor import Corridor, _segment_corridor, _segment_portals, check_time, segment_portals
 from .errors import InvalidConfigError, InvalidSceneError, PlanningError, QueryError, check_option
 from .funnel import funnel_path
 from .geometry import _polyline_length
@@ -236,8 +236,8 @@ class Plan:
             raise QueryError(f"segment={segment!r} must be an index from 0 to {n - 1} (the plan has {n} "
                                      f"segment(s))" if n else f"segment={segment!r}: the plan has no segment "
                                                              f"({self.status.value})")
-        return segment_corridor(self.segments[segment], int(segment), self.points, self.velocities, self.mesh.radii,
-                                t)
+        return _segment_corridor(self.segments[segment], int(segment), self.points, self.velocities,
+                                 self.mesh.radii, t)
 
     def summary(self) -> dict:
         """A JSON-ready digest: status, segments with time windows and subgoals, path, timings.
@@ -423,7 +423,7 @@ def _funnel(res: SequenceResult, ego_radius: float, padding: float):
         return None, res.status, res.reason, ()
     pieces = []
     for j, seg in enumerate(res.segments):
-        left, right = segment_portals(seg)
+        left, right = _segment_portals(seg)
         pts, rad = seg.mesh.points, seg.mesh.radii
         extra = ego_radius + padding
         fr = funnel_path(seg.start, seg.subgoal, pts[left], pts[right], rad[left] + extra, rad[right] + extra)

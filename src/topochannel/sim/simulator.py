@@ -24,7 +24,7 @@ import numpy as np
 
 from ..channel import PlanStatus, polyline_point
 from ..config import METHODS, PlannerConfig, configuration, is_finite_number
-from ..errors import InvalidConfigError, TopochannelError, check_option
+from ..errors import InvalidConfigError, InvalidSceneError, TopochannelError, check_option
 from ..geometry import _polyline_length
 from ..planner import Plan, plan
 from ..scenario import MAX_STEPS, Scenario
@@ -281,8 +281,11 @@ def footprint_gaps(scenario: Scenario, t: float, point: np.ndarray, radius: floa
     ------
     InvalidSceneError
         For a point that is not two finite numbers or a radius that is not a finite number >= 0, naming it; for a
-        time that is not a finite real number, where the scenario has objects (:meth:`Scenario.object_states`).
+        time that is not a finite real number, where the scenario has objects (:meth:`Scenario.object_states`); for
+        a ``scenario`` that is not a :class:`~topochannel.scenario.Scenario` (was Python's AttributeError).
     """
+    if not isinstance(scenario, Scenario):
+        raise InvalidSceneError("scenario", f"must be a Scenario, got {type(scenario).__name__}")
     return _footprint_gaps(scenario, t, as_point(point, "point"), as_positive(radius, "radius", strict=False))
 
 
