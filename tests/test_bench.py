@@ -237,6 +237,13 @@ def test_a_scheduler_address_that_is_none_is_refused_by_name(tmp_path, scenarios
     ({"jobs": "abc"}, "jobs='abc' must be a whole number >= 1"),
     ({"jobs": 1.7}, "jobs=1.7 must be a whole number >= 1"),  # was truncated to 1
     ({"jobs": 0}, "jobs=0 must be a whole number >= 1"),
+    ({"methods": None}, "methods must be a str or a sequence of str"),  # Python's TypeError
+    ({"out": None}, "out must be a folder's path, a str or a path, got None"),  # Python's TypeError
+    ({"out": 5}, "out must be a folder's path, a str or a path, got 5"),
+    ({"scheduler": 5}, r"scheduler must be a Dask scheduler's address \(tcp://HOST:PORT\) or None, got 5"),  # dask's
+    ({"scheduler": " "}, "scheduler must be a Dask scheduler's address"),  # ran locally
+    ({"progress": "no"}, "progress must be True or False, got 'no'"),  # taken as a flag, True
+    ({"chart": 0}, "chart must be True or False, got 0"),
 ])
 def test_arguments_of_other_types_are_refused_before_anything_is_written(tmp_path, scenarios, over, words):
     args = {"scenarios": scenarios[:1], "methods": ["astar"], "out": tmp_path / "o", "progress": False,
@@ -246,6 +253,15 @@ def test_arguments_of_other_types_are_refused_before_anything_is_written(tmp_pat
     assert not (tmp_path / "o").exists()
     with pytest.raises(InvalidConfigError, match="got one Scenario"):
         run_benchmark(scenarios[0], ["astar"], out=tmp_path / "o", progress=False, chart=False)
+
+
+def test_an_output_folder_that_is_a_file_is_refused_before_anything_is_written(tmp_path, scenarios):
+    """An ``out`` that is a file was Python's FileExistsError (one under a file its NotADirectoryError)."""
+    (tmp_path / "f").write_text("kept\n")
+    for out in (tmp_path / "f", tmp_path / "f" / "o"):
+        with pytest.raises(InvalidConfigError, match=f"out='{out}': '{tmp_path / 'f'}' is a file, not a folder"):
+            run_benchmark(scenarios[:1], ["astar"], out=out, progress=False, chart=False)
+    assert [p.name for p in tmp_path.iterdir()] == ["f"] and (tmp_path / "f").read_text() == "kept\n"
 
 
 @pytest.mark.parametrize("address", ["tcp://127.0.0.1:99999", "tcp://127.0.0.1:0", "127.0.0.1:70000/"])

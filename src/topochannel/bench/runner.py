@@ -30,6 +30,7 @@ from dataclasses import asdict, dataclass
 from multiprocessing import get_context
 from pathlib import Path
 
+import numpy as np
 from tqdm import tqdm
 
 from ..config import METHODS, PlannerConfig, check_methods, is_finite_number
@@ -300,7 +301,11 @@ def run_benchmark(scenarios: Sequence, methods: Sequence[str] = METHODS, config:
     ------
     InvalidConfigError
         For an unknown method, no scenarios, duplicate scenario names or a bad ``jobs``; with ``scheduler``,
-        where ``dask.distributed`` is not installed or the scheduler cannot be reached.
+        where ``dask.distributed`` is not installed or the scheduler cannot be reached. Before anything is
+        written: for ``methods`` that are not a str or a sequence of them (None), an ``out`` that is not a str or
+        a path (None, an int) or is a file (or lies under one), a ``scheduler`` that is not a non-empty str, or a
+        ``progress`` or ``chart`` that is not a bool (were Python's TypeError and FileExistsError, dask's error,
+        and any value taken as a flag).
     ScenarioFormatError
         For a malformed scenario file.
     FileNotFoundError
@@ -334,7 +339,18 @@ def run_benchmark(scenarios: Sequence, methods: Sequence[str] = METHODS, config:
     if jobs is not None and not (is_finite_number(jobs) and int(jobs) == jobs and jobs >= 1):
         raise InvalidConfigError(f"jobs={jobs!r} must be a whole number >= 1")
     jobs = os.cpu_count() or 1 if jobs is None else int(jobs)
-    port = None if scheduler is None else re.search(r":(\d+)/?$", str(scheduler))
+    if scheduler is not None and not (isinstance(scheduler, str) and scheduler.strip()):
+        raise InvalidConfigError(f"scheduler must be a Dask scheduler's address (tcp://HOST:PORT) or None, got "
+                                 f"{scheduler!r}")
+    for name, flag in (("progress", progress), ("chart", chart)):
+        if not isinstance(flag, (bool, np.bool_)):
+            raise InvalidConfigError(f"{name} must be True or False, got {flag!r}")
+    if not isinstance(out, (str, os.PathLike)) or not str(out).strip():
+        raise InvalidConfigError(f"out must be a folder's path, a str or a path, got {out!r}")
+    there = next((p for p in (Path(out), *Path(out).parents) if p.exists()), None)
+    if there is not None and not there.is_dir():
+        raise InvalidConfigError(f"out={str(out)!r}: {str(there)!r} is a file, not a folder")
+    port = None if scheduler is None else re.search(r":(\d+)/?$", scheduler)
     if port is not None and not 0 < int(port.group(1)) < 65536:  # dask tried it for its 30 s timeout
         raise InvalidConfigError(f"scheduler {scheduler!r}: port {int(port.group(1))} is not in 1-65535")
 
