@@ -338,3 +338,25 @@ def test_nuscenes_map_without_the_devkit_is_a_dataset_error(monkeypatch):
     monkeypatch.setitem(sys.modules, "nuscenes.map_expansion.map_api", None)  # its import raises ImportError
     with pytest.raises(DatasetError, match=r"needs the official nuscenes-devkit: pip install 'topochannel\[nuscenes"):
         drivable_area(FIX, "boston-seaport", np.array([-10.0, -10.0, 40.0, 10.0]))
+
+
+def test_a_nuscenes_scene_record_without_a_name_is_refused_by_its_place(tmp_path):
+    """A scene record without ``name`` was Python's KeyError, from loading and from asking for a scene."""
+    pytest.importorskip("nuscenes", reason="the nuscenes-devkit is not installed (extra 'nuscenes')")
+    import json
+
+    from topochannel.datasets import nuscenes as nu
+
+    tables = _copy(tmp_path, "nuscenes") / "v1.0-mini"
+    records = json.loads((tables / "scene.json").read_text())
+    token = records[1].pop("name") and records[1]["token"]
+    (tables / "scene.json").write_text(json.dumps(records))
+    words = rf"scene.json: scene record 1 \(token '{token}'\) has no name"
+    with pytest.raises(DatasetError, match=words):
+        load_dataset("nuscenes", tmp_path)
+    with pytest.raises(DatasetError, match=words):
+        nu.scene_scenario(nu.open_nuscenes(tmp_path, "v1.0-mini"), "scene-a", nu.NuScenesConfig(), tmp_path)
+    records[1]["name"] = 7
+    (tables / "scene.json").write_text(json.dumps(records))
+    with pytest.raises(DatasetError, match="has the name 7, not a str"):
+        load_dataset("nuscenes", tmp_path)

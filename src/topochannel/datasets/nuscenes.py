@@ -130,8 +130,22 @@ def scene_names(nusc: NuScenes) -> list[str]:
     -------
     list of str
         ``"scene-0103"`` and so on.
+
+    Raises
+    ------
+    DatasetError
+        For a record of the scene table without a ``name``, or whose name is not a str, naming its place and token
+        (was Python's KeyError).
     """
-    return [s["name"] for s in nusc.scene]
+    names = []
+    for i, s in enumerate(nusc.scene):
+        name = s.get("name") if isinstance(s, dict) else None
+        if not isinstance(name, str):
+            token = s.get("token") if isinstance(s, dict) else None
+            raise DatasetError(f"nuScenes table scene.json: scene record {i} (token {token!r}) has "
+                               f"{'no name' if name is None else f'the name {name!r}, not a str'}")
+        names.append(name)
+    return names
 
 
 def _yaw(q: np.ndarray) -> np.ndarray:
@@ -300,7 +314,8 @@ def scene_scenario(nusc: NuScenes, name: str, config: NuScenesConfig, data_root:
     Raises
     ------
     DatasetError
-        For a scene without ego poses, or as :func:`drivable_area`.
+        For a scene without ego poses, as :func:`scene_names` for a scene record without a name, or as
+        :func:`drivable_area`.
     UnknownSceneError
         For a ``name`` that is not a scene of ``nusc`` (a :class:`DatasetError`).
     DataNotFoundError
@@ -313,7 +328,7 @@ def scene_scenario(nusc: NuScenes, name: str, config: NuScenesConfig, data_root:
         (a time limit under one step, or with ``min_travel=0`` a recording vehicle that does not move, so has no
         speed).
     """
-    scene = next((s for s in nusc.scene if s["name"] == name), None)
+    scene = next((s for s, n in zip(nusc.scene, scene_names(nusc)) if n == name), None)
     if scene is None:
         raise UnknownSceneError(f"nuScenes has no scene {name!r} (see scene_names)")
     first = nusc.get("sample", scene["first_sample_token"])
