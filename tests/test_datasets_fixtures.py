@@ -1,6 +1,7 @@
 """Each loader on its hand-made fixture (tests/fixtures/make_fixtures.py documents the made-up worlds)."""
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -360,3 +361,79 @@ def test_a_nuscenes_scene_record_without_a_name_is_refused_by_its_place(tmp_path
     (tables / "scene.json").write_text(json.dumps(records))
     with pytest.raises(DatasetError, match="has the name 7, not a str"):
         load_dataset("nuscenes", tmp_path)
+
+
+@pytest.mark.parametrize("fps", [0, -25.0, math.nan, math.inf, "25", True, None])
+def test_the_readers_refuse_a_frame_rate_that_gives_no_times(fps):
+    """An fps of 0, negative or NaN made the times inf, negative or NaN; text was Python's TypeError."""
+    from topochannel.datasets.citr import PED_COLUMNS, read_tracks
+    from topochannel.datasets.ethucy import read_recording
+
+    words = f"fps={re.escape(repr(fps))} must be a number of frames per second from 0.01 to 10000"
+    with pytest.raises(InvalidConfigError, match=words):
+        read_recording(FIX / "ethucy" / "corridor" / "corridor.txt", fps)
+    with pytest.raises(InvalidConfigError, match=words):
+        read_tracks(FIX / "citr" / "vci_test" / "clip_01_traj_ped_filtered.csv", PED_COLUMNS, fps)
+
+
+def test_recorded_numbers_are_ascii_decimals_and_frames_are_not_negative(tmp_path):
+    """Python's float read ``1_0`` as 10 (and other scripts' digits); a negative frame was taken, a time before the
+    recording's start."""
+    (tmp_path / "ethucy").mkdir()
+    for line, words in (("1_0\t1\t1.0\t0.0", r"far.txt:2: expected 'frame ped_id x y' as 4 numbers, got '1_0"),
+                        ("10\t1\t1_0.5\t0.0", "'1_0.5' is not a decimal number"),
+                        ("10\t1\t\u0661\t0.0", "is not a decimal number"),  # an Arabic-Indic 1
+                        ("-10\t1\t1.0\t0.0", r"far.txt:2: a frame number must be >= 0, got '-10")):
+        (tmp_path / "ethucy" / "far.txt").write_text(f"0\t1\t0.0\t0.0\n{line}\n", encoding="utf-8")
+        with pytest.raises(DatasetError, match=words):
+            load_dataset("ethucy", tmp_path)
+    citr = _copy(tmp_path, "citr") / "vci_test" / "clip_01_traj_ped_filtered.csv"
+    lines = citr.read_text().splitlines()
+    for row, words in (("1,1_0,ped,3.0,2.000,0.0,1.0", r"frame, x_est, y_est must be numbers, got \['1_0'"),
+                       ("1,-3,ped,3.0,2.000,0.0,1.0", "clip_01_traj_ped_filtered.csv:2: a frame number must be >= 0")):
+        citr.write_text("\n".join([lines[0], row] + lines[2:]) + "\n")
+        with pytest.raises(DatasetError, match=words):
+            load_dataset("citr", tmp_path)
+
+
+def test_a_citr_file_of_its_header_alone_is_refused_or_its_clip_skipped(tmp_path):
+    """``read_tracks`` of a file of its header alone gave ``{}`` silently, and a clip's tasks went without its
+    pedestrians; a vehicle file of its header alone lists the clip as skipped, as the loader says."""
+    from topochannel.datasets.citr import PED_COLUMNS, read_tracks
+
+    clip = _copy(tmp_path, "citr") / "vci_test"
+    ped, veh = clip / "clip_01_traj_ped_filtered.csv", clip / "clip_01_traj_veh_filtered.csv"
+    ped.write_text(ped.read_text().splitlines()[0] + "\n")
+    with pytest.raises(DatasetError, match="clip_01_traj_ped_filtered.csv: holds no row after its header"):
+        read_tracks(ped, PED_COLUMNS, 29.97)
+    with pytest.raises(DatasetError, match="clip_01_traj_ped_filtered.csv: holds no row after its header"):
+        load_dataset("citr", tmp_path)
+    _copy(tmp_path / "again", "citr")
+    veh = tmp_path / "again" / "citr" / "vci_test" / "clip_01_traj_veh_filtered.csv"
+    veh.write_text(veh.read_text().splitlines()[0] + "\n")
+    got = load_dataset("citr", tmp_path / "again")
+    assert len(got) == 0 and got.skipped["vci_test/clip_01"] == "clip_01_traj_veh_filtered.csv holds no vehicle row"
+
+
+def test_the_ethucy_loader_refuses_arguments_of_other_types():
+    """``recording_tasks({})`` was numpy's ValueError and a dict config Python's AttributeError;
+    ``load_ethucy(5)`` and ``scenes=5`` Python's TypeError."""
+    from topochannel.datasets.ethucy import EthUcyConfig, load_ethucy, read_recording, recording_tasks
+
+    tracks = read_recording(FIX / "ethucy" / "corridor" / "corridor.txt")
+    assert recording_tasks("corridor/corridor", tracks, EthUcyConfig())
+    with pytest.raises(InvalidConfigError, match="tracks must be a recording as read_recording gives it, a dict of at "
+                                                 "least one pedestrian, got {}"):
+        recording_tasks("corridor/corridor", {}, EthUcyConfig())
+    with pytest.raises(InvalidConfigError, match="tracks must be .*, got list"):
+        recording_tasks("corridor/corridor", [], EthUcyConfig())
+    with pytest.raises(InvalidConfigError, match=r"config must be an EthUcyConfig \(EthUcyConfig.from_options"):
+        recording_tasks("corridor/corridor", tracks, {"tasks": 2})
+    with pytest.raises(InvalidConfigError, match="name must be the scene's name, a str, got int"):
+        recording_tasks(5, tracks, EthUcyConfig())
+    with pytest.raises(DatasetError, match="data_root must be a folder's path, a str or a path, got int"):
+        load_ethucy(5)
+    for bad in (5, b"corridor/corridor"):
+        with pytest.raises(InvalidConfigError, match=f"ethucy scenes must be a scene's name or a sequence of names, "
+                                                     f"got {type(bad).__name__}"):
+            load_ethucy(FIX, scenes=bad)

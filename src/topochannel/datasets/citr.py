@@ -30,7 +30,17 @@ import numpy as np
 
 from ..config import configuration
 from ..scenario import Scenario, Track
-from .common import LoaderConfig, check_frames, check_sample, grow_box, not_text, path_length, safe_name
+from .common import (
+    LoaderConfig,
+    check_fps,
+    check_frames,
+    check_sample,
+    grow_box,
+    not_text,
+    path_length,
+    read_number,
+    safe_name,
+)
 from .root import DataNotFoundError, DatasetError, ScenarioList, dataset_dir, select_scenes
 
 if TYPE_CHECKING:
@@ -130,10 +140,24 @@ def read_tracks(path: str | os.PathLike, columns: tuple[str, ...], fps: float) -
     DataNotFoundError
         If the file does not exist.
     DatasetError
-        Naming the file and the missing column, or the line of a value that is not a finite number, of a frame or
-        coordinate past what a recording holds (:func:`~.common.check_sample`) or of a row without an id; an
-        object seen twice in one frame; a file that is not UTF-8 text.
+        Naming the file and the missing column, or the line of a value that is not a finite number in ASCII decimal
+        (``1_0``, which Python's ``float`` reads as 10, is not one), of a negative frame, of a frame or coordinate
+        past what a recording holds (:func:`~.common.check_sample`) or of a row without an id; an object seen
+        twice in one frame; a file of its header alone, no row (was an empty dict, silently); a file that is not
+        UTF-8 text.
+    InvalidConfigError
+        For an ``fps`` that is not a number from 0.01 to 10 000 (0, negative or NaN made the times inf or NaN;
+        text was Python's TypeError).
     """
+    out = _read_tracks(path, columns, check_fps(fps))
+    if not out:
+        raise DatasetError(f"{path}: holds no row after its header")
+    return out
+
+
+def _read_tracks(path: str | os.PathLike, columns: tuple[str, ...], fps: float) -> dict[str, dict]:
+    """:func:`read_tracks` of a checked ``fps``, an empty dict for a file of its header alone (a vehicle file
+    without a vehicle row: :func:`load_citr` lists its clip as skipped)."""
     path = Path(path)
     if not path.is_file():
         raise DataNotFoundError(f"CITR file {str(path)!r} does not exist")
@@ -145,8 +169,8 @@ def read_tracks(path: str | os.PathLike, columns: tuple[str, ...], fps: float) -
             raise DatasetError(f"{path}: missing column(s) {missing}; header is {reader.fieldnames}")
         for lineno, row in enumerate(reader, 2):
             try:
-                vals = [float(row[c]) for c in columns[1:]]
-            except (TypeError, ValueError):
+                vals = [read_number(row[c]) for c in columns[1:]]
+            except ValueError:
                 raise DatasetError(f"{path}:{lineno}: {', '.join(columns[1:])} must be numbers, got "
                                    f"{[row[c] for c in columns[1:]]}") from None
             if not all(np.isfinite(vals)):
@@ -271,7 +295,8 @@ def load_citr(data_root: str | os.PathLike | None = None, scenes: str | Iterable
     UnknownSceneError
         For a wanted clip the data does not hold.
     DatasetError
-        As :func:`read_tracks`, for a file whose content is not a CITR track file.
+        As :func:`read_tracks`, for a file whose content is not a CITR track file (a pedestrian file of its header
+        alone among them; a vehicle file of its header alone lists its clip in ``.skipped``).
     InvalidSceneError
         As :func:`clip_scenarios`.
     """
@@ -284,7 +309,7 @@ def load_citr(data_root: str | os.PathLike | None = None, scenes: str | Iterable
             out.skipped[name] = "no vehicle file (pedestrians only)"
             continue
         peds = read_tracks(ped_file, PED_COLUMNS, config.fps)
-        vehs = read_tracks(veh_file, VEH_COLUMNS, config.fps)
+        vehs = _read_tracks(veh_file, VEH_COLUMNS, config.fps)
         if not vehs:
             out.skipped[name] = f"{veh_file.name} holds no vehicle row"
             continue

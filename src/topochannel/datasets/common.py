@@ -109,6 +109,57 @@ MAX_COORD = 1e6  # m: a recorded position past it is no scene of people or a str
 MAX_FRAME = 1e9  # frame numbers at most (over a year at 25 fps)
 
 
+MIN_FPS, MAX_FPS = 0.01, 10_000.0  # 1/s: the frame rates LoaderConfig takes
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|[+-]?(?:nan|inf|infinity)", re.I)
+
+
+def read_number(text: object) -> float:
+    """A recorded value written in ASCII decimal (``-1.5``, ``2e3``; ``nan`` and ``inf`` too, which the readers
+    then refuse as not finite), as a float.
+
+    Parameters
+    ----------
+    text : str
+        One field of a recording, blanks around it allowed.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        For anything else: Python's ``float`` also reads ``1_0`` as 10 and other scripts' digits, which no
+        recording writes; None (a CSV row short of the field) too.
+    """
+    if not isinstance(text, str) or not _NUMBER.fullmatch(text.strip()):
+        raise ValueError(f"{text!r} is not a decimal number")
+    return float(text)
+
+
+def check_fps(fps: object) -> float:
+    """``fps`` (frames per second of a recording's frame numbers) as a float, or :class:`InvalidConfigError`.
+
+    Parameters
+    ----------
+    fps : float, 1/s
+        A real number from :data:`MIN_FPS` to :data:`MAX_FPS`, as the loaders' options take it.
+
+    Returns
+    -------
+    float, 1/s
+
+    Raises
+    ------
+    InvalidConfigError
+        For text, a bool, NaN, 0, a negative rate or one out of that range (times would be inf, NaN or negative).
+    """
+    if not (is_finite_number(fps) and MIN_FPS <= fps <= MAX_FPS):
+        raise InvalidConfigError(f"fps={fps!r} must be a number of frames per second from {MIN_FPS:g} to "
+                                 f"{MAX_FPS:g}")
+    return float(fps)
+
+
 def check_sample(where: str, frame: float, x: float, y: float, text: object) -> None:
     """Refuse a recorded sample (``where``: file and line) whose frame or position no recording has.
 
@@ -117,7 +168,8 @@ def check_sample(where: str, frame: float, x: float, y: float, text: object) -> 
     where : str
         File and line of the sample (``"path:12"``), the start of the message.
     frame : float, dimensionless
-        Frame number; refused past :data:`MAX_FRAME` in size.
+        Frame number; refused below 0 (``t = frame / fps`` counts from the recording's start) or past
+        :data:`MAX_FRAME`.
     x, y : float, m
         Recorded position; refused past :data:`MAX_COORD` in size.
     text : object
@@ -130,8 +182,10 @@ def check_sample(where: str, frame: float, x: float, y: float, text: object) -> 
     Raises
     ------
     DatasetError
-        For a frame or a coordinate past its bound, or one that is NaN.
+        For a frame or a coordinate past its bound, or one that is NaN; for a negative frame (was taken).
     """
+    if frame < 0:
+        raise DatasetError(f"{where}: a frame number must be >= 0, got {text}")
     if not (abs(frame) <= MAX_FRAME and abs(x) <= MAX_COORD and abs(y) <= MAX_COORD):
         raise DatasetError(f"{where}: a frame past {MAX_FRAME:g} or a coordinate past {MAX_COORD:g} m is no "
                            f"recording of a street, got {text}")
@@ -200,7 +254,7 @@ class LoaderConfig:
     NAME = ""
     POSITIVE: tuple = ()
     WHOLE: tuple = ()
-    AT_MOST: dict = {"fps": 10_000.0}  # 1/s: past it, frame numbers read as times of nothing a recording holds
+    AT_MOST: dict = {"fps": MAX_FPS}  # 1/s: past it, frame numbers read as times of nothing a recording holds
 
     def __post_init__(self):
         for f in fields(self):
@@ -223,7 +277,7 @@ class LoaderConfig:
                 raise InvalidConfigError(f"{self.NAME} option {f.name}={v!r} must be at most 2**62")
             if f.name in self.AT_MOST and v > self.AT_MOST[f.name]:
                 raise InvalidConfigError(f"{self.NAME} option {f.name}={v!r} must be at most {self.AT_MOST[f.name]:g}")
-            if f.name == "fps" and v < 0.01:
+            if f.name == "fps" and v < MIN_FPS:
                 raise InvalidConfigError(f"{self.NAME} option fps={v!r} must be at least 0.01 frames per second")
 
     @classmethod

@@ -40,8 +40,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..config import configuration
+from ..errors import InvalidConfigError
 from ..scenario import Scenario, Track
-from .common import LoaderConfig, check_frames, check_sample, grow_box, not_text, safe_name
+from .common import LoaderConfig, check_fps, check_frames, check_sample, grow_box, not_text, read_number, safe_name
 from .root import DataNotFoundError, DatasetError, ScenarioList, dataset_dir, select_scenes
 
 if TYPE_CHECKING:
@@ -132,10 +133,15 @@ def read_recording(path: str | os.PathLike, fps: float = 25.0) -> dict[str, tupl
     DataNotFoundError
         If the file does not exist.
     DatasetError
-        Naming the file and line of the first line that is not four numbers, or a pedestrian seen twice in a frame;
-        also for a value that is not finite, a frame or coordinate past what a recording holds
+        Naming the file and line of the first line that is not four numbers in ASCII decimal (``1_0``, which
+        Python's ``float`` reads as 10, is not one), or a pedestrian seen twice in a frame; also for a value that
+        is not finite, a negative frame, a frame or coordinate past what a recording holds
         (:func:`~.common.check_sample`), a file without a trajectory line, or one that is not UTF-8 text.
+    InvalidConfigError
+        For an ``fps`` that is not a number from 0.01 to 10 000 (0, negative or NaN made the times inf or NaN;
+        text was Python's TypeError).
     """
+    fps = check_fps(fps)
     path = Path(path)
     if not path.is_file():
         raise DataNotFoundError(f"ETH/UCY file {str(path)!r} does not exist")
@@ -148,7 +154,7 @@ def read_recording(path: str | os.PathLike, fps: float = 25.0) -> dict[str, tupl
             try:
                 if len(parts) != 4:
                     raise ValueError(f"{len(parts)} fields")
-                vals = [float(v) for v in parts]
+                vals = [read_number(v) for v in parts]
             except ValueError as exc:
                 raise DatasetError(f"{path}:{lineno}: expected 'frame ped_id x y' as 4 numbers, got "
                                    f"{line.strip()[:60]!r} ({exc})") from None
@@ -203,7 +209,18 @@ def recording_tasks(name: str, tracks: dict, config: EthUcyConfig) -> list[Scena
     InvalidSceneError
         From :class:`~topochannel.scenario.Scenario`, where the config leaves a task that is not a valid scenario:
         a time limit under one step, or a task without pedestrians with ``area_boundary=False`` (no node).
+    InvalidConfigError
+        For a ``name`` that is not a str, ``tracks`` that are not a dict holding a pedestrian (``{}`` was numpy's
+        ValueError), or a ``config`` that is not an :class:`EthUcyConfig` (a dict was Python's AttributeError).
     """
+    if not isinstance(name, str):
+        raise InvalidConfigError(f"name must be the scene's name, a str, got {type(name).__name__}")
+    if not isinstance(config, EthUcyConfig):
+        raise InvalidConfigError(f"config must be an EthUcyConfig (EthUcyConfig.from_options(**options)), got "
+                                 f"{type(config).__name__}")
+    if not isinstance(tracks, dict) or not tracks:
+        raise InvalidConfigError(f"tracks must be a recording as read_recording gives it, a dict of at least one "
+                                 f"pedestrian, got {'{}' if isinstance(tracks, dict) else type(tracks).__name__}")
     all_t = np.concatenate([t for t, _ in tracks.values()])
     all_xy = np.vstack([xy for _, xy in tracks.values()])
     area = grow_box(all_xy, config.margin)

@@ -86,7 +86,11 @@ def resolve_data_root(data_root: str | os.PathLike | None = None) -> Path:
     ------
     DataNotFoundError
         If the named root is not a folder, or no default exists (the message lists the places tried).
+    DatasetError
+        For a ``data_root`` that is not None, a str or a path (a number was Python's TypeError).
     """
+    if data_root is not None and not isinstance(data_root, (str, os.PathLike)):
+        raise DatasetError(f"data_root must be a folder's path, a str or a path, got {type(data_root).__name__}")
     if data_root is not None and str(data_root) != "":
         root, origin = Path(data_root), "--data-root"
     elif os.environ.get(ENV_VAR):
@@ -154,10 +158,14 @@ def select_scenes(available: list[str], wanted: Iterable[str] | None, dataset: s
     UnknownSceneError
         Naming the first wanted scene not in ``available``, and listing those that are (or saying there are none).
     InvalidConfigError
-        For a scene wanted twice (its scenarios would be written, or run, twice under one name).
+        For a scene wanted twice (its scenarios would be written, or run, twice under one name); for ``wanted``
+        that is not a str or an iterable of them (a number was Python's TypeError, bytes read as numbers).
     """
     if wanted is None:
         return list(available)
+    if isinstance(wanted, (bytes, dict)) or not isinstance(wanted, (str, Iterable)):
+        raise InvalidConfigError(f"{dataset} scenes must be a scene's name or a sequence of names, got "
+                                 f"{type(wanted).__name__}")
     wanted = [wanted] if isinstance(wanted, str) else list(wanted)
     missing = [w for w in wanted if w not in available]
     if missing:
