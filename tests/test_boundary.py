@@ -95,7 +95,8 @@ def test_bad_lines():
         with pytest.raises(tc.InvalidSceneError) as info:
             boundary_nodes(*args)
         assert info.value.field == field, args
-    assert np.array_equal(boundary_nodes([line], 0.5, closed=np.True_)[1], boundary_nodes([line], 0.5, True)[1])
+    ring = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])  # closed=True needs three points
+    assert np.array_equal(boundary_nodes([ring], 0.5, closed=np.True_)[1], boundary_nodes([ring], 0.5, True)[1])
 
 
 def test_lines_past_the_floats_are_refused_without_a_warning():
@@ -146,3 +147,15 @@ def test_add_boundaries_appends_virtual_nodes_and_offset_walls():
     assert np.allclose(out.radii[2:], 0.1)
     assert out.walls.tolist() == [[2, 3], [3, 4], [4, 5], [5, 6]]
     assert np.array_equal(out.area, scene.area)
+
+
+def test_a_ring_that_closed_marks_needs_three_distinct_points():
+    """``closed=True`` on two points gave a wall list run there and back (0-1 ... 1-0) as if it were a ring."""
+    for line in ([[0.0, 0.0], [5.0, 0.0]], [[0.0, 0.0], [5.0, 0.0], [0.0, 0.0]], [[0.0, 0.0], [0.0, 0.0], [5.0, 0.0]]):
+        with pytest.raises(tc.InvalidSceneError, match=r"lines\[1\]: closed=True needs at least 3 distinct points "
+                                                       "for a ring, got 2"):
+            boundary_nodes([[[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]], line], 1.0, closed=[True, True])
+    pos, walls = boundary_nodes([[[0.0, 0.0], [5.0, 0.0], [5.0, 5.0]]], 10.0, closed=True)  # three make a ring
+    assert len(pos) == 3 and len(walls) == 3
+    pos, walls = boundary_nodes([[[0.0, 0.0], [5.0, 0.0]]], 5.0, closed=False)  # a line of two stays one
+    assert len(pos) == 2 and walls.tolist() == [[0, 1]]

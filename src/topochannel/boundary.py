@@ -74,8 +74,8 @@ def boundary_nodes(lines: Sequence, spacing: float, closed: bool | Sequence[bool
     ------
     InvalidSceneError
         Naming the argument: a spacing that is not a positive finite number, lines that are not a sequence of
-        polylines of finite points, ``closed`` not one bool per line, or more than :data:`MAX_BOUNDARY_NODES`
-        nodes.
+        polylines of finite points, ``closed`` not one bool per line, a line ``closed`` marks with fewer than 3
+        distinct points (was a wall list run there and back), or more than :data:`MAX_BOUNDARY_NODES` nodes.
     """
     spacing = as_positive(spacing, "spacing", strict=True)
     if isinstance(lines, (str, bytes)) or not isinstance(lines, (Sequence, np.ndarray)):
@@ -109,6 +109,9 @@ def boundary_nodes(lines: Sequence, spacing: float, closed: bool | Sequence[bool
         pts = pts[keep]
         if len(pts) < 2:
             raise InvalidSceneError(f"lines[{li}]", "needs at least 2 distinct points")
+        if ring and closed[li] is not None and len(pts) < 4:  # the ring's first point repeated at its end
+            raise InvalidSceneError(f"lines[{li}]", f"closed=True needs at least 3 distinct points for a ring, got "
+                                                    f"{len(pts) - 1}: a ring of 2 would run there and back")
         with np.errstate(over="ignore"):  # a piece past the floats (from -1e308 to 1e308) or a spacing of 5e-324
             lengths = np.hypot(*np.diff(pts, axis=0).T)
             total = len(points) + 1 + np.maximum(np.ceil(lengths / spacing - 1e-9), 1).sum()  # with the first
