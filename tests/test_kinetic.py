@@ -1504,6 +1504,8 @@ def test_kinetic_update_and_settle_refuse_rows_and_points_they_cannot_read():
         ((simp, nbr, pts, still), {"delaunay_on": pts[:3]}, r"delaunay_on must be a \(5, 2\) array"),
         ((simp, nbr, pts, still), {"max_flips": "9"}, "max_flips must be None or a whole number >= 0"),
         ((simp, nbr, pts, still), {"max_due": -1}, "max_due must be None or a whole number >= 0, got -1"),
+        ((simp, nbr, pts, still), {"rows": np.full(t, 0.5)}, rf"rows must be a \({t},\) bool mask of the triangles, "
+                                                               "got float64"),
     ]
     for args, kw, word in cases:
         with pytest.raises(QueryError, match=word):

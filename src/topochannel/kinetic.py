@@ -148,6 +148,8 @@ def kinetic_update(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarra
     simp, nbr = _rows(simplices, neighbors, len(base))
     if delaunay_on is not None:
         delaunay_on = _points(delaunay_on, "delaunay_on", base.shape)
+    if rows is not None and np.asarray(rows).dtype != np.bool_:  # 0.5 was read as True
+        raise QueryError(f"rows must be a ({len(simp)},) bool mask of the triangles, got {np.asarray(rows).dtype}")
     return _update(simp, nbr, base, vel, _seconds(t_from, "t_from"), _seconds(t_to, "t_to"), rows,
                    _count(max_flips, "max_flips"), _count(max_due, "max_due"), delaunay_on, sure_margin, sure_in,
                    sure_out, collapse_from)
