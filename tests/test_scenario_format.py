@@ -169,3 +169,21 @@ def test_a_file_that_is_not_utf8_is_refused(tmp_path):
 def test_not_json_is_refused(tmp_path):
     with pytest.raises(ScenarioFormatError, match=r"\$: not valid JSON"):
         load_scenario(write(tmp_path, "{"))
+
+
+def test_save_scenario_refuses_meta_that_strict_json_cannot_hold_before_it_writes(tmp_path):
+    # Was: Python's ValueError (NaN), TypeError (a set) and RecursionError (deep nesting), from json.
+    from dataclasses import replace
+
+    deep: list = []
+    for _ in range(100_000):
+        deep = [deep]
+    base = synthetic_scenario(0)
+    for meta, word in (({"gain": float("nan")}, "Out of range float"), ({"ids": {1, 2}}, "set is not JSON"),
+                       ({"deep": deep}, "RecursionError|recursion")):
+        out = tmp_path / "sub" / "s.json"
+        with pytest.raises(ScenarioFormatError, match=rf"s\.json: meta: cannot be written as strict JSON .*({word})"):
+            save_scenario(replace(base, meta=meta), out)
+        assert not out.parent.exists()  # nothing written, not even the folder
+    fine = save_scenario(replace(base, meta={"note": [1, {"k": "v"}]}), tmp_path / "ok.json")
+    assert load_scenario(fine).meta == {"note": [1, {"k": "v"}]}

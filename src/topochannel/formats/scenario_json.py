@@ -364,10 +364,9 @@ def save_scenario(scenario: Scenario, path: str | Path) -> Path:
     ScenarioFormatError
         For a ``scenario`` that is not a :class:`~topochannel.scenario.Scenario`, or a ``path`` that is not a str
         or a path (None, an int), before anything is written (were Python's AttributeError and TypeError).
-    ValueError
-        For a non-finite float in ``scenario.meta`` (strict JSON has none).
-    TypeError
-        For a value in ``scenario.meta`` that JSON cannot hold (not a dict, list, tuple, str, number, bool or None).
+        For a ``scenario.meta`` that strict JSON cannot hold: a non-finite float, a value that is not a dict, list,
+        tuple, str, number, bool or None, or one nested past Python's recursion limit (were Python's
+        ``ValueError``, ``TypeError`` and ``RecursionError``), before anything is written.
     OSError
         When the folder or the file cannot be written.
     """
@@ -376,7 +375,11 @@ def save_scenario(scenario: Scenario, path: str | Path) -> Path:
     if not isinstance(path, (str, os.PathLike)):
         raise ScenarioFormatError("$", f"a scenario file's path must be a str or a path, got {type(path).__name__}")
     path = Path(path)
-    text = json.dumps(scenario_to_dict(scenario), indent=1, allow_nan=False) + "\n"  # meta's errors before a write
+    try:
+        text = json.dumps(scenario_to_dict(scenario), indent=1, allow_nan=False) + "\n"
+    except (TypeError, ValueError, RecursionError) as exc:  # the rest of the dict is checked numbers and text
+        raise ScenarioFormatError("meta", f"cannot be written as strict JSON ({str(exc)[:120] or type(exc).__name__})",
+                                  str(path)) from None
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(text, encoding="utf-8")
     return path
