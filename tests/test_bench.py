@@ -332,3 +332,21 @@ def test_the_warm_up_scenario_reaches_the_kinetic_update_its_exact_rounds_and_a_
     monkeypatch.setattr(runner, "_WARM", set())
     runner.warm_up("channel-sequence", PlannerConfig())
     assert calls["_kinetic_update"] > 0 and calls["_exact_rounds"] > 0 and calls["carried"] > 0
+
+
+def test_a_scenario_whose_meta_cannot_be_digested_is_refused_by_name(tmp_path):
+    # Was: Python's TypeError (keys of text beside numbers cannot be sorted) and RecursionError, from json.
+    from dataclasses import replace
+
+    deep: list = []
+    for _ in range(100_000):
+        deep = [deep]
+    base = synthetic_scenarios([0])[0]
+    assert len(runner.scenario_digest(base)) == 32
+    assert runner.scenario_digest(replace(base, meta={"ids": {1, 2}})) != runner.scenario_digest(base)  # as str
+    for meta in ({1: "a", "b": 2}, {"deep": deep}):
+        with pytest.raises(InvalidConfigError, match=rf"scenario {base.name!r}: its meta cannot be read for its "):
+            runner.scenario_digest(replace(base, meta=meta))
+        with pytest.raises(InvalidConfigError, match="its meta cannot be read"):
+            run_benchmark([replace(base, meta=meta)], ["astar"], out=tmp_path / "out", jobs=1)
+        assert not (tmp_path / "out").exists()

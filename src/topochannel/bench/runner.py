@@ -223,15 +223,25 @@ def scenario_digest(scenario: Scenario) -> str:
     str
         32 hexadecimal digits: the first half of the SHA-256 of :func:`~topochannel.formats.scenario_to_dict`'s
         JSON with sorted keys (meta values JSON cannot hold are taken as their ``str``).
+
+    Raises
+    ------
+    InvalidConfigError
+        For a ``meta`` whose keys cannot be sorted (text beside numbers) or that is nested past Python's recursion
+        limit (were Python's ``TypeError`` and ``RecursionError``).
     """
-    text = json.dumps(scenario_to_dict(scenario), sort_keys=True, default=str)
+    try:
+        text = json.dumps(scenario_to_dict(scenario), sort_keys=True, default=str)
+    except (TypeError, ValueError, RecursionError) as exc:  # the rest of the dict is checked numbers and text
+        raise InvalidConfigError(f"scenario {scenario.name!r}: its meta cannot be read for its digest "
+                                 f"({str(exc)[:120] or type(exc).__name__})") from None
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 
 
-def _check_scenarios(out: Path, items: list) -> None:
-    """Refuse scenarios whose name the folder's runs have for another scenario (other tracks, task or loader
-    options under one name), and note the new ones in ``scenarios.json``. A folder whose runs predate the file
-    takes its scenarios as they are now."""
+def _check_scenarios(out: Path, new: dict[str, str]) -> None:
+    """Refuse scenarios (``new``: their digests by name) whose name the folder's runs have for another scenario
+    (other tracks, task or loader options under one name), and note the new ones in ``scenarios.json``. A folder
+    whose runs predate the file takes its scenarios as they are now."""
     f = out / "scenarios.json"
     known = {}
     if f.exists():
@@ -242,7 +252,6 @@ def _check_scenarios(out: Path, items: list) -> None:
                                    "it") from None
         if not (isinstance(known, dict) and all(isinstance(v, str) for v in known.values())):
             raise BenchOutputError(f"{f}: not a benchmark's scenario digests; use another --out or delete it")
-    new = {s.name: scenario_digest(s) for s in items}
     other = sorted(n for n, d in new.items() if known.get(n, d) != d)
     if other:
         more = f" and {len(other) - 3} more" if len(other) > 3 else ""
@@ -354,10 +363,12 @@ def run_benchmark(scenarios: Sequence, methods: Sequence[str] = METHODS, config:
     if port is not None and not 0 < int(port.group(1)) < 65536:  # dask tried it for its 30 s timeout
         raise InvalidConfigError(f"scheduler {scheduler!r}: port {int(port.group(1))} is not in 1-65535")
 
+    digests = {s.name: scenario_digest(s) for s in items}  # a meta it cannot read, refused before a write
+
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     _check_settings(out, {"config": cfg.to_dict(), "sim": asdict(sim)})
-    _check_scenarios(out, items)
+    _check_scenarios(out, digests)
     runs_path = out / "runs.jsonl"
     done = _load_done(runs_path)
     wanted = {(s.name, m) for s in items for m in methods}
