@@ -16,7 +16,7 @@ from enum import Enum
 import numpy as np
 
 from ._jit import jit
-from .config import PlannerConfig
+from .config import PlannerConfig, is_whole_number
 from .errors import NoPathError, QueryError, SearchLimitError, SearchStopped
 from .events import Event, _predict_event
 from .geometry import _in_triangle, nearest_clear_xy
@@ -232,7 +232,7 @@ def arrival_times(waypoints: np.ndarray, speed: float, n_triangles: int) -> np.n
         For ``n_triangles`` that is not a whole number >= 1, ``waypoints`` that are not a (K, 2) array of numbers
         (a (2, 2) one for K = 1), or a ``speed`` that is not a number > 0.
     """
-    if isinstance(n_triangles, bool) or not isinstance(n_triangles, (int, np.integer)) or n_triangles < 1:
+    if not is_whole_number(n_triangles) or n_triangles < 1:
         raise QueryError(f"n_triangles must be a whole number >= 1, got {_short(n_triangles)}")
     w = _waypoints(waypoints, "waypoints")
     rows = 2 if n_triangles == 1 else int(n_triangles)
@@ -364,7 +364,7 @@ def ego_channel_index(tri_pts: np.ndarray, point: np.ndarray, leg: int) -> int:
         raise QueryError(f"point must be one point, a (2,) array in m, got shape {p.shape}")
     if not (np.isfinite(tri).all() and np.isfinite(p).all()):  # a NaN point lay in no triangle: the leg, silently
         raise QueryError("tri_pts and point must be finite")
-    if isinstance(leg, bool) or not isinstance(leg, (int, np.integer)) or leg < 0:
+    if not is_whole_number(leg) or leg < 0:
         raise QueryError(f"leg must be a whole number >= 0, got {_short(leg)}")
     return int(_ego_index(tri, float(p[0]), float(p[1]), int(leg)))
 

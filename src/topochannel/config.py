@@ -17,8 +17,8 @@ import numpy as np
 
 from .errors import InvalidConfigError, check_option
 
-__all__ = ["PlannerConfig", "check_methods", "configuration", "is_finite_number", "EVENT_MODES", "MESH_BACKENDS",
-           "MESH_UPDATES", "METHODS", "PREDICTED_MESHES"]
+__all__ = ["PlannerConfig", "check_methods", "configuration", "is_finite_number", "is_whole_number", "EVENT_MODES",
+           "MESH_BACKENDS", "MESH_UPDATES", "METHODS", "PREDICTED_MESHES"]
 
 EVENT_MODES = ("exact", "sampled", "all-nodes")
 MESH_UPDATES = ("auto", "kinetic", "rebuild")
@@ -398,6 +398,20 @@ def check_methods(methods: str | Iterable[str]) -> tuple[str, ...]:
     if len(set(methods)) != len(methods):
         raise InvalidConfigError(f"methods: each method once, got {', '.join(methods)}")
     return methods
+
+
+def is_whole_number(v: object) -> bool:
+    """Whether ``v`` is an integer (Python's or numpy's), not a bool; a whole float is not.
+
+    Parameters
+    ----------
+    v : object
+
+    Returns
+    -------
+    bool
+    """
+    return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
 
 
 def is_finite_number(v: object) -> bool:

@@ -26,7 +26,7 @@ from numpy.typing import ArrayLike
 
 from ._jit import jit
 from .channel import Segment
-from .config import is_finite_number
+from .config import is_finite_number, is_whole_number
 from .errors import QueryError
 from .predicates import orient2d
 from .scene import read_floats, read_only_state
@@ -327,8 +327,7 @@ class Corridor:
         """
         import shapely
 
-        if isinstance(quad_segs, (bool, np.bool_)) or not isinstance(quad_segs, (int, np.integer)) \
-                or not 1 <= quad_segs <= MAX_QUAD_SEGS:
+        if not is_whole_number(quad_segs) or not 1 <= quad_segs <= MAX_QUAD_SEGS:
             raise QueryError(f"quad_segs={quad_segs!r} must be a whole number from 1 to {MAX_QUAD_SEGS}")
         _, c, grown = self.discs(clearance)
         # A disc beyond twice the distance to the box's farthest corner covers the box, as one of that size does
@@ -439,7 +438,7 @@ def segment_corridor(segment: Segment, index: int, points: np.ndarray, velocitie
     """
     if not isinstance(segment, Segment):
         raise QueryError(f"segment must be a Segment (one of a plan's segments), got {type(segment).__name__}")
-    if isinstance(index, (bool, np.bool_)) or not isinstance(index, (int, np.integer)) or index < 0:
+    if not is_whole_number(index) or index < 0:
         raise QueryError(f"index must be the segment's index in its plan, an integer >= 0, got {index!r}")
     points = read_floats(points, lambda what: QueryError(f"points {what}"))
     flat = points.ndim != 2 or points.shape[1] != 2

@@ -36,7 +36,7 @@ from .certificates import (
     _settles,
     workspace,
 )
-from .config import is_finite_number
+from .config import is_finite_number, is_whole_number
 from .errors import QueryError
 from .predicates import UNDECIDED, _exact_incircle, ccw_sure, incircle_exact, incircle_filter, orient_sign, scratch
 from .scene import read_floats, read_ids
@@ -186,7 +186,7 @@ def _count(value, name: str) -> int | None:
     """``value`` as an int >= 0, or None for None; else :class:`QueryError` naming ``name``."""
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+    if not is_whole_number(value) or value < 0:
         raise QueryError(f"{name} must be None or a whole number >= 0, got {value!r:.60}")
     return int(value)
 
@@ -206,7 +206,7 @@ def _update(simplices, neighbors, base, vel, t_from, t_to, rows=None, max_flips=
         raise QueryError(f"max_due must be >= 0, got {max_due}")
     if collapse_from is None:
         collapse_from = int(COLLAPSE_FROM * len(simp))
-    elif not isinstance(collapse_from, (int, np.integer)) or isinstance(collapse_from, bool) or collapse_from < -1:
+    elif not is_whole_number(collapse_from) or collapse_from < -1:
         raise QueryError(f"collapse_from must be an integer >= -1 (-1: never), got {collapse_from!r}")
     collapse_from = int(collapse_from)
     if rows is not None:
@@ -297,7 +297,7 @@ class SureEdges:
         SureEdges
             ``times`` a (T, 3) float64 array of ``-inf``, s; ``rows`` a (T,) bool array of False.
         """
-        if isinstance(n_triangles, bool) or not isinstance(n_triangles, (int, np.integer)) or n_triangles < 0:
+        if not is_whole_number(n_triangles) or n_triangles < 0:
             raise QueryError(f"n_triangles must be a whole number >= 0, got {n_triangles!r:.60}")
         out = cls(np.empty((n_triangles, 3)), np.empty(n_triangles, dtype=np.bool_))
         out.clear()

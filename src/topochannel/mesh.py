@@ -23,7 +23,7 @@ from scipy.spatial import Delaunay, QhullError
 
 from . import delaunay
 from ._jit import jit
-from .config import DEFAULT_MESH_BACKEND, MESH_BACKENDS
+from .config import DEFAULT_MESH_BACKEND, MESH_BACKENDS, is_whole_number
 from .errors import InvalidConfigError, MeshError, QueryError, check_option
 from .geometry import _orient, _target, dual_points, nearest_clear_points
 from .kinetic import SureEdges, _consistent, _opposite_one, _settled_flips, _update
@@ -153,7 +153,7 @@ def _near(near, vel: np.ndarray | None) -> tuple[Mesh, int]:
         raise MeshError(f"near must be (mesh, triangle, t0, top_speed), got {_short(near)}") from None
     if not isinstance(mesh, Mesh):
         raise MeshError(f"near's mesh must be a Mesh, got {type(mesh).__name__}")
-    if isinstance(tri, (bool, np.bool_)) or not isinstance(tri, (int, np.integer)):
+    if not is_whole_number(tri):
         raise MeshError(f"near's triangle must be a triangle id, an integer, got {_short(tri)}")
     _time(t0, "near's t0")
     speed = _real(top_speed)
@@ -606,7 +606,7 @@ class Mesh:
             raise MeshError(f"base and velocities must be finite, got a NaN or infinite one in row {row}")
         t_from, t_to = _time(t_from, "t_from"), _time(t_to, "t_to")
         if max_due is not None:
-            if isinstance(max_due, bool) or not isinstance(max_due, (int, np.integer)):
+            if not is_whole_number(max_due):
                 raise InvalidConfigError(f"max_due must be None or a whole number >= 0, got {_short(max_due)}")
             if max_due < 0:
                 raise InvalidConfigError(f"max_due must be >= 0, got {max_due}")

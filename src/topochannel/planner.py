@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .channel import PlanStatus, Segment, SequenceResult, channel_sequence, polyline_point, single_channel
-from .config import METHODS, PlannerConfig
+from .config import METHODS, PlannerConfig, is_whole_number
 from .corridor import Corridor, _segment_corridor, _segment_portals, check_time, segment_portals
 from .errors import InvalidConfigError, InvalidSceneError, PlanningError, QueryError, check_option
 from .funnel import funnel_path
@@ -232,7 +232,7 @@ class Plan:
             past the floats at that time.
         """
         n = len(self.segments)
-        if isinstance(segment, (bool, np.bool_)) or not isinstance(segment, (int, np.integer)) or not 0 <= segment < n:
+        if not is_whole_number(segment) or not 0 <= segment < n:
             raise QueryError(f"segment={segment!r} must be an index from 0 to {n - 1} (the plan has {n} "
                                      f"segment(s))" if n else f"segment={segment!r}: the plan has no segment "
                                                              f"({self.status.value})")

@@ -20,7 +20,7 @@ from enum import IntEnum
 import numpy as np
 
 from ._jit import jit
-from .config import is_finite_number
+from .config import is_finite_number, is_whole_number
 from .errors import QueryError
 from .scene import read_floats, read_ids
 
@@ -109,8 +109,7 @@ def region_rows(simplices: np.ndarray, neighbors: np.ndarray, base: np.ndarray, 
         raise QueryError("known must hold finite times no later than t_from")
     if (rows & (when < t_from)).any():
         raise QueryError("seed rows must be known at t_from (known[seed] == t_from)")
-    if max_rows is not None and (isinstance(max_rows, bool) or not isinstance(max_rows, (int, np.integer))
-                                 or max_rows < 0):
+    if max_rows is not None and (not is_whole_number(max_rows) or max_rows < 0):
         raise QueryError(f"max_rows must be None or a whole number >= 0, got {max_rows!r:.40}")
     status = _grow(simp, nbr, pos, vel, float(t_to) - float(t_from), rows, when, float(t_from),
                    t if max_rows is None else int(max_rows), GABRIEL_MARGIN, _CELL_NODES, WORK_PER_NODE * len(pos))

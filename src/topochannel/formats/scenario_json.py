@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..config import is_whole_number
 from ..errors import InvalidSceneError, TopochannelError
 from ..scenario import MAX_OBJECTS, MAX_SAMPLES, Scenario, Track
 
@@ -163,7 +164,7 @@ def _from_dict(d) -> Scenario:
     if fmt != FORMAT:
         raise ScenarioFormatError("format", f"must be {FORMAT!r}, got {_shown(fmt)}")
     version = _get(d, "version", "")
-    if isinstance(version, (bool, np.bool_)) or not isinstance(version, (int, np.integer)) or version != VERSION:
+    if not is_whole_number(version) or version != VERSION:
         raise ScenarioFormatError("version", f"version {_shown(version)} is not supported (this reads {VERSION})")
     name = _str(_get(d, "name", ""), "name")
     dt = _num(_get(d, "dt", ""), "dt", positive=True)
