@@ -3,6 +3,8 @@
 import csv
 import json
 import pickle
+import re
+import socket
 from dataclasses import replace
 
 import numpy as np
@@ -270,6 +272,39 @@ def test_a_scheduler_port_out_of_range_is_refused_before_connecting(tmp_path, sc
     with pytest.raises(InvalidConfigError, match=r"port \d+ is not in 1-65535"):
         run_benchmark(scenarios, ["astar"], out=tmp_path / "o", scheduler=address, progress=False, chart=False)
     assert not (tmp_path / "o").exists()
+
+
+def _closed_port() -> int:
+    """A local TCP port that nothing listens at: bound by the OS, then released."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.mark.parametrize("form", ["tcp://127.0.0.1:{}", "127.0.0.1:{}", "tcp://localhost:{}/"])
+def test_a_scheduler_address_nothing_listens_at_is_refused_before_anything_is_written(tmp_path, scenarios, form):
+    """A refused connection was retried by dask for its whole 30 s timeout, after the output folder was made."""
+    address = form.format(_closed_port())
+    with pytest.raises(InvalidConfigError, match=rf"scheduler '{re.escape(address)}': cannot connect to "
+                                                 r"(127\.0\.0\.1|localhost):\d+ \(Connection refused\)"):
+        run_benchmark(scenarios, ["astar"], out=tmp_path / "o", scheduler=address, progress=False, chart=False)
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_scheduler_address_of_another_scheme_is_left_to_dask(monkeypatch):
+    """Only TCP addresses are probed: tls:// and inproc:// need dask's own handshake."""
+    tried = []
+
+    class Connection:
+        def close(self):
+            tried.append("closed")
+
+    monkeypatch.setattr(runner.socket, "create_connection", lambda *a, **k: tried.append(a) or Connection())
+    for address in ("tls://127.0.0.1:8786", "inproc://10.0.0.1/1234/1", "bogus"):
+        runner._probe_scheduler(address)
+    assert tried == []
+    runner._probe_scheduler("tcp://10.0.0.1:8786")
+    assert tried == [(("10.0.0.1", 8786),), "closed"]
 
 
 def test_each_process_warms_up_once_per_method_before_its_first_timed_cycle(monkeypatch):

@@ -21,6 +21,7 @@ import json
 import os
 import re
 import signal
+import socket
 import threading
 import time
 from collections.abc import Iterable, Sequence
@@ -362,6 +363,8 @@ def run_benchmark(scenarios: Sequence, methods: Sequence[str] = METHODS, config:
     port = None if scheduler is None else re.search(r":(\d+)/?$", scheduler)
     if port is not None and not 0 < int(port.group(1)) < 65536:  # dask tried it for its 30 s timeout
         raise InvalidConfigError(f"scheduler {scheduler!r}: port {int(port.group(1))} is not in 1-65535")
+    if scheduler is not None:
+        _probe_scheduler(scheduler)
 
     digests = {s.name: scenario_digest(s) for s in items}  # a meta it cannot read, refused before a write
 
@@ -432,6 +435,25 @@ def _check_paper(paper, name) -> None:
                                                     for k, v in figures.items()):
             raise InvalidConfigError(f"paper[{method!r}] must be a dict of metric names to numbers, got "
                                      f"{figures!r}")
+
+
+SCHEDULER_PROBE_TIMEOUT = 5.0  # s: the TCP connect that must succeed before dask's own 30 s of retries
+
+
+def _probe_scheduler(address: str, timeout: float = SCHEDULER_PROBE_TIMEOUT) -> None:
+    """Raise :class:`InvalidConfigError` at once when nothing listens at a TCP ``address`` (``tcp://HOST:PORT`` or
+    ``HOST:PORT``), where dask retried a refused connection for its whole 30 s timeout; other schemes (``tls://``,
+    ``inproc://``, ...) and addresses without a port are left to dask."""
+    match = re.fullmatch(r"(?:tcp://)?\[?([^/\[\]]*?)\]?:(\d+)/?", address.strip())
+    if match is None:
+        return
+    host = match.group(1) or "127.0.0.1"
+    try:
+        socket.create_connection((host, int(match.group(2))), timeout=timeout).close()
+    except OSError as exc:  # refused, an unknown host, no route, or no answer within the timeout
+        reason = exc.strerror or str(exc) or type(exc).__name__
+        raise InvalidConfigError(f"scheduler {address!r}: cannot connect to {host}:{match.group(2)} ({reason})") \
+            from None
 
 
 def _run_dask(address: str, todo: list, cfg: PlannerConfig, sim: SimConfig, keep) -> None:
