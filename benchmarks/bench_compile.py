@@ -12,6 +12,7 @@ import included, and their difference: the one-off compile cost a fresh install 
 
 from __future__ import annotations
 
+import argparse
 import os
 import subprocess
 import sys
@@ -35,6 +36,7 @@ def run(cache: str) -> float:
 
 
 def main() -> None:
+    argparse.ArgumentParser(description=__doc__.splitlines()[0]).parse_args()  # no options; --help says so
     with tempfile.TemporaryDirectory() as cache:
         cold = run(cache)
         warm = run(cache)

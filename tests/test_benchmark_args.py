@@ -62,3 +62,13 @@ def test_a_benchmark_script_refuses_bad_arguments_without_a_traceback(argv, stat
                           text=True, timeout=300)
     assert done.returncode == status
     assert "Traceback" not in done.stderr and done.stderr.strip().splitlines()[-1].startswith(line)
+
+
+def test_bench_compile_answers_help_without_compiling():
+    # It takes no options; --help once ran the whole measurement (over a minute of compiling) instead.
+    done = subprocess.run([sys.executable, str(BENCHMARKS / "bench_compile.py"), "--help"], capture_output=True,
+                          text=True, timeout=60)
+    assert done.returncode == 0 and done.stdout.startswith("usage: bench_compile.py")
+    done = subprocess.run([sys.executable, str(BENCHMARKS / "bench_compile.py"), "--repeat", "2"],
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2 and "unrecognized arguments: --repeat 2" in done.stderr
