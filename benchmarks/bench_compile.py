@@ -22,7 +22,7 @@ import time
 SNIPPET = """
 import topochannel as tc
 from topochannel.examples import road_scene
-scene, ego, goal = road_scene(1)  # seed 0 plans no channel: its plans would skip most kernels
+scene, ego, goal = road_scene(1)  # on seed 0 two methods find no channel: their plans would skip most kernels
 for method in tc.config.METHODS:
     tc.plan(scene, ego, goal, method=method)
 """

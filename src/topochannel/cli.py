@@ -98,7 +98,8 @@ def build_parser() -> argparse.ArgumentParser:
     demo = sub.add_parser("demo", help="plan on the built-in synthetic road scene and print the result, with the "
                           "time of a warm plan (each method plans twice: a process's first plan loads the kernels)")
     demo.add_argument("--seed", type=int, default=1,
-                      help="scene seed (default 1, whose plans reach every stage; on seed 0 no channel is found)")
+                      help="scene seed (default 1, whose plans reach every stage; on seed 0 channel-sequence and "
+                      "Timed A* find no channel)")
     demo.add_argument("--method", choices=(*METHODS, "all"), default="all")
     demo.add_argument("--event-mode", choices=EVENT_MODES, default="exact")
     demo.add_argument("--backend", choices=MESH_BACKENDS, default=PlannerConfig().mesh_backend,
