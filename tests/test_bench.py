@@ -223,9 +223,10 @@ def test_dask_local_cluster_gives_the_same_figures(tmp_path, scenarios, serial):
 
 
 def test_a_scheduler_address_that_is_none_is_refused_by_name(tmp_path, scenarios):
-    pytest.importorskip("distributed", reason="dask.distributed is not installed (extra 'dask')")
-    with pytest.raises(InvalidConfigError, match="scheduler 'bogus': cannot connect"):  # was dask's ValueError
-        run_benchmark(scenarios, ["astar"], out=tmp_path, scheduler="bogus", progress=False, chart=False)
+    for address in ("bogus", "tcp://bogus", "tcp://127.0.0.1/"):  # was dask's ValueError, after the folder was made
+        with pytest.raises(InvalidConfigError, match=rf"scheduler '{re.escape(address)}': cannot connect \(no port"):
+            run_benchmark(scenarios, ["astar"], out=tmp_path / "o", scheduler=address, progress=False, chart=False)
+    assert not (tmp_path / "o").exists()
 
 
 @pytest.mark.parametrize("over, words", [
@@ -300,7 +301,7 @@ def test_a_scheduler_address_of_another_scheme_is_left_to_dask(monkeypatch):
             tried.append("closed")
 
     monkeypatch.setattr(runner.socket, "create_connection", lambda *a, **k: tried.append(a) or Connection())
-    for address in ("tls://127.0.0.1:8786", "inproc://10.0.0.1/1234/1", "bogus"):
+    for address in ("tls://127.0.0.1:8786", "inproc://10.0.0.1/1234/1", "ucx://10.0.0.1:8786"):
         runner._probe_scheduler(address)
     assert tried == []
     runner._probe_scheduler("tcp://10.0.0.1:8786")

@@ -441,12 +441,15 @@ SCHEDULER_PROBE_TIMEOUT = 5.0  # s: the TCP connect that must succeed before das
 
 
 def _probe_scheduler(address: str, timeout: float = SCHEDULER_PROBE_TIMEOUT) -> None:
-    """Raise :class:`InvalidConfigError` at once when nothing listens at a TCP ``address`` (``tcp://HOST:PORT`` or
-    ``HOST:PORT``), where dask retried a refused connection for its whole 30 s timeout; other schemes (``tls://``,
-    ``inproc://``, ...) and addresses without a port are left to dask."""
-    match = re.fullmatch(r"(?:tcp://)?\[?([^/\[\]]*?)\]?:(\d+)/?", address.strip())
-    if match is None:
+    """Raise :class:`InvalidConfigError` at once for a TCP ``address`` (``tcp://HOST:PORT`` or ``HOST:PORT``) without
+    a port or where nothing listens, where dask failed after the output folder was made (and retried a refused
+    connection for its whole 30 s timeout); other schemes (``tls://``, ``inproc://``, ...) are left to dask."""
+    scheme, _, rest = address.strip().rpartition("://")
+    if scheme not in ("", "tcp"):
         return
+    match = re.fullmatch(r"\[?([^/\[\]]*?)\]?:(\d+)/?", rest)
+    if match is None:
+        raise InvalidConfigError(f"scheduler {address!r}: cannot connect (no port: give tcp://HOST:PORT)")
     host = match.group(1) or "127.0.0.1"
     try:
         socket.create_connection((host, int(match.group(2))), timeout=timeout).close()
