@@ -130,3 +130,14 @@ def test_a_scene_past_the_exact_range_names_qhull_without_its_options(capsys, tm
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "triangulation of 59 points failed: QH6019" in err
     assert "Use option" not in err and "Qhull is the last resort" in err
+
+
+def test_a_reader_that_closes_stdout_gets_no_error_line(tmp_path):
+    """``topochannel ... | head``: the closed pipe was printed as ``topochannel: error: [Errno 32] Broken pipe``."""
+    proc = subprocess.Popen([sys.executable, "-m", "topochannel.cli", "scenarios", "synthetic", "--seeds", "0",
+                             "--out", str(tmp_path / "s")], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()  # before the first line: the child's write finds no reader
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 141
+    assert err == ""
+    assert (tmp_path / "s").is_dir()  # the command ran; only its printing had nowhere to go

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import sys
 
@@ -128,8 +129,9 @@ def main(argv: list[str] | None = None) -> int:
     -------
     int
         The handler's status (0 on success); 2 for a usage error, or for one of the library's errors, an
-        :class:`OSError` or a :class:`ValueError`, each printed as one line on stderr; 130 on Ctrl-C; 0 after
-        ``--help``. Other exceptions propagate.
+        :class:`OSError` or a :class:`ValueError`, each printed as one line on stderr; 130 on Ctrl-C; 141 (a
+        shell's status for SIGPIPE) when the reader of stdout has closed it, printing nothing; 0 after ``--help``.
+        Other exceptions propagate.
     """
     parser = build_parser()
     try:
@@ -137,10 +139,15 @@ def main(argv: list[str] | None = None) -> int:
     except SystemExit as exc:  # argparse already printed its one-line usage error
         return int(exc.code or 0)
     try:
-        return int(args.func(args) or 0)
+        status = int(args.func(args) or 0)
+        sys.stdout.flush()  # here, not at exit, where a reader gone away is Python's "Exception ignored"
+        return status
     except TopochannelError as exc:
         print(f"topochannel: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the reader left (``| head``): no error to print, and none at exit's flush
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     except (OSError, ValueError) as exc:
         print(f"topochannel: error: {exc}", file=sys.stderr)
         return 2
