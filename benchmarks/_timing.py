@@ -85,8 +85,11 @@ def fastest(fn, repeat: int) -> float:
 
 def floor_time(scene: tc.Scene, cfg: tc.PlannerConfig, repeat: int) -> float:
     """Median time (s) of one triangulation, by the configured backend (``cfg.mesh_backend``), of the points a plan
-    triangulates (scene and helper corners)."""
-    return float(np.median(run_times(triangulator(plan_points(scene, cfg), cfg.mesh_backend), repeat)))
+    triangulates (scene and helper corners), after one call untimed: the first loads the compiled kernels (or
+    warms the caches), which at ``repeat`` 2 was half the median."""
+    run = triangulator(plan_points(scene, cfg), cfg.mesh_backend)
+    run()
+    return float(np.median(run_times(run, repeat)))
 
 
 def row_triangles(simplices: np.ndarray) -> set:
