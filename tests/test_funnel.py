@@ -8,8 +8,9 @@ from hypothesis import strategies as st
 
 import topochannel as tc
 from topochannel.errors import TopochannelError
+from topochannel.examples import road_scene
 from topochannel.funnel import funnel_path, shrink_portals, string_pull
-from topochannel.geometry import segments_cross
+from topochannel.geometry import in_triangles, segments_cross
 
 from helpers import gate_scene
 
@@ -278,3 +279,44 @@ def test_portals_and_clearances_of_shapes_that_do_not_go_together_are_refused():
     assert np.allclose(slack, 1.6) and np.allclose(sl[:, 1], 0.8) and np.allclose(sr[:, 1], -0.8)
     assert np.array_equal(funnel_path([0.0, 0.0], [4.0, 0.0], left, right, 0.2, 0.2).path, [[0.0, 0.0], [4.0, 0.0]])
     assert np.array_equal(string_pull([0.0, 0.0], [4.0, 0.5], [], []), [[0.0, 0.0], [4.0, 0.5]])
+
+
+def _length(path):
+    return float(np.sum(np.hypot(*np.diff(path, axis=0).T)))
+
+
+@pytest.mark.parametrize("seed, mode", [(403, "exact"), (110, "sampled"), (46, "exact"), (205, "sampled"),
+                                        (68, "exact"), (282, "sampled")])
+def test_a_plans_pieces_are_the_shortest_paths_in_the_triangles_between_start_and_subgoal(seed, mode):
+    # A cut segment's subgoal is placed where the nodes are at its window's end; at its mesh's time it can lie in an
+    # earlier triangle of the segment. The piece was pulled through every portal of the segment, so it crossed the
+    # later portals and came back (the simple funnel's corner tests assume a goal past the last portal): on the
+    # road of seed 403, segment 6 went 3.58 m round the far end of its portal to a subgoal 4.8 cm from its start;
+    # on seed 110 (sampled) the first segment, the path the ego drives, bent round a pedestrian's portal end, 1.4 m
+    # longer than the straight line to its subgoal. Each piece is now the shortest path, through the shrunk
+    # portals, in the triangles (at the mesh's time) from the start's to the subgoal's.
+    scene, ego, goal = road_scene(seed)
+    cfg = tc.PlannerConfig(event_mode=mode)
+    p = tc.plan(scene, ego, goal, config=cfg)
+    extra = ego.radius + cfg.padding
+    before = 0
+    for seg, piece in zip(p.segments, p.segment_paths):
+        pts, rad = seg.mesh.points, seg.mesh.radii
+        tri = pts[seg.triangles]
+        held = [np.flatnonzero([in_triangles(tri[i:i + 1], q, tol=0.0)[0] for i in range(len(tri))])
+                for q in (seg.start, seg.subgoal)]
+        if not (len(held[0]) and len(held[1])):
+            continue
+        a, b = min(((i, j) for i in held[0] for j in held[1]), key=lambda ij: (abs(ij[1] - ij[0]), ij))
+        before += b < len(tri) - 1
+        li, ri = tc.planner.segment_portals(seg)
+        li, ri = (li[a:b], ri[a:b]) if a <= b else (ri[b:a][::-1], li[b:a][::-1])
+        left, right, _ = shrink_portals(pts[li], pts[ri], rad[li] + extra, rad[ri] + extra)
+        assert _length(piece) == pytest.approx(_shortest_through(seg.start, seg.subgoal, left, right), rel=1e-9,
+                                               abs=1e-9)
+    assert before  # each of these plans has a piece whose subgoal lies before its segment's last triangle
+    if seed == 403:
+        seg = p.segments[6]
+        assert _length(p.segment_paths[6]) < np.hypot(*(seg.subgoal - seg.start)) + 1e-4  # was 3.58 m
+    if seed == 110:
+        assert np.array_equal(p.segment_paths[0], [ego.position, p.segments[0].subgoal])

@@ -146,6 +146,10 @@ def _shrink(left, right, cl, cr, k, sl, sr):
 def string_pull(start: ArrayLike, goal: ArrayLike, left: np.ndarray, right: np.ndarray) -> np.ndarray:
     """Shortest path from ``start`` to ``goal`` through portals ``left[i]``-``right[i]`` in order.
 
+    The portals are the shared edges of a sleeve of triangles, the start in its first triangle and the goal in its
+    last (the planner pulls each piece so, :func:`topochannel.planner.plan`). A goal behind the last portal (or a
+    start past the first) gives a path that need not cross every portal nor be the shortest that does.
+
     Parameters
     ----------
     start, goal : (2,) array, m

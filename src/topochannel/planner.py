@@ -15,6 +15,7 @@ from .errors import InvalidConfigError, InvalidSceneError, PlanningError, QueryE
 from .funnel import funnel_path
 from .geometry import _polyline_length
 from .mesh import Mesh, corner_nodes
+from .predicates import orient2d
 from .scene import Ego, Scene
 from .search import DistanceStrategy, TimedStrategy
 from .transmission import Transmission, transmit_mesh
@@ -427,6 +428,15 @@ def _funnel(res: SequenceResult, ego_radius: float, padding: float):
         pts, rad = seg.mesh.points, seg.mesh.radii
         extra = ego_radius + padding
         fr = funnel_path(seg.start, seg.subgoal, pts[left], pts[right], rad[left] + extra, rad[right] + extra)
+        if fr.ok:
+            first, last = _sleeve(seg)
+            if (first, last) != (0, len(left)):
+                # The start or the subgoal lies in another of the segment's triangles at the mesh's time: pull the
+                # string through the portals between those two only (backwards where the subgoal's comes first).
+                ends = (left[first:last], right[first:last]) if first <= last else \
+                    (right[last:first][::-1], left[last:first][::-1])
+                fr = funnel_path(seg.start, seg.subgoal, pts[ends[0]], pts[ends[1]], rad[ends[0]] + extra,
+                                 rad[ends[1]] + extra)
         if not fr.ok:
             where = (f"portal {fr.narrow} of segment {j} (nodes {int(left[fr.narrow])}-{int(right[fr.narrow])}) "
                      f"is too narrow for the ego at t={seg.mesh_time:.3f} s")
@@ -438,6 +448,33 @@ def _funnel(res: SequenceResult, ego_radius: float, padding: float):
         fr.path.flags.writeable = False
         pieces.append(fr.path)
     return _joined(pieces), res.status, res.reason, tuple(pieces)
+
+
+def _sleeve(seg: Segment) -> tuple[int, int]:
+    """The triangles of ``seg`` (channel indices) that hold its start and its subgoal at its mesh's positions, the
+    pair nearest each other along the channel; 0 for a start in none of them, the last for a subgoal in none.
+
+    The funnel is the shortest path in the sleeve of triangles from the one that holds the start to the one that
+    holds the goal (Hershberger and Snoeyink): string pulling through portals past the goal's triangle (a cut
+    segment's subgoal is placed at its window's end, where the nodes have moved, so at the mesh's time it can lie
+    in an earlier triangle of the segment) makes the path cross them and come back, a detour that the simple
+    funnel's corner tests do not even keep shortest.
+    """
+    tri = seg.mesh.points[np.asarray(seg.triangles)]  # (K, 3, 2), counter-clockwise at the mesh's time
+    k = len(tri)
+
+    def holding(q: np.ndarray) -> np.ndarray:
+        inside = np.ones(k, dtype=bool)
+        for i in range(3):
+            inside &= orient2d(tri[:, i], tri[:, (i + 1) % 3], np.broadcast_to(q, (k, 2))) >= 0
+        return np.flatnonzero(inside)
+
+    starts, goals = holding(seg.start), holding(seg.subgoal)
+    starts = starts if len(starts) else np.array([0])
+    goals = goals if len(goals) else np.array([k - 1])
+    gap = np.abs(goals[None, :] - starts[:, None])
+    i, j = np.unravel_index(int(np.argmin(gap)), gap.shape)
+    return int(starts[i]), int(goals[j])
 
 
 def _joined(pieces: list) -> np.ndarray:
