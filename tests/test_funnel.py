@@ -320,3 +320,27 @@ def test_a_plans_pieces_are_the_shortest_paths_in_the_triangles_between_start_an
         assert _length(p.segment_paths[6]) < np.hypot(*(seg.subgoal - seg.start)) + 1e-4  # was 3.58 m
     if seed == 110:
         assert np.array_equal(p.segment_paths[0], [ego.position, p.segments[0].subgoal])
+
+
+@settings(derandomize=True, max_examples=300, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 12), st.sampled_from([1.0, 1e-30, 1e45]))
+def test_the_sleeve_ends_are_the_triangles_holding_start_and_goal_nearest_each_other(seed, k, scale):
+    """The compiled sleeve ends (float filter, then exact signs; past the exact range the integer path) against a
+    plain scan with exact orientations: points on edges and at vertices (held by two or three triangles) included."""
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform(-1, 1, (k + 2, 2)).round(2) * scale  # a strip: triangle i has nodes i, i + 1, i + 2
+    tris = np.array([[i, i + 1, i + 2] for i in range(k)])
+    ccw = tc.predicates.orient2d(pts[tris[:, 0]], pts[tris[:, 1]], pts[tris[:, 2]])
+    tris[ccw < 0] = tris[ccw < 0][:, ::-1]
+    tris = tris[ccw != 0]
+    if not len(tris):
+        return
+    picks = [pts[rng.integers(len(pts))], 0.5 * (pts[tris[0, 0]] + pts[tris[-1, 1]]), pts[tris[-1]].mean(0),
+             rng.uniform(-1, 1, 2).round(2) * scale]
+    start, goal = picks[rng.integers(4)], picks[rng.integers(4)]
+    tri = pts[tris]
+    held = [np.flatnonzero(np.all([tc.predicates.orient2d(tri[:, i], tri[:, (i + 1) % 3], q) >= 0
+                                   for i in range(3)], axis=0)) for q in (start, goal)]
+    held = [held[0] if len(held[0]) else [0], held[1] if len(held[1]) else [len(tris) - 1]]
+    want = min(((i, j) for i in held[0] for j in held[1]), key=lambda ij: (abs(ij[1] - ij[0]), ij))
+    assert tc.funnel._sleeve_ends(pts, tris, start, goal) == want

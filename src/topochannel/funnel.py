@@ -15,6 +15,7 @@ from numpy.typing import ArrayLike
 from ._jit import jit
 from .errors import QueryError, TopochannelError
 from .geometry import _orient
+from .predicates import UNDECIDED, orient2d, orient_exact, orient_scratch, orient_sign
 from .scene import read_floats
 
 __all__ = ["FunnelResult", "shrink_portals", "string_pull", "funnel_path"]
@@ -295,3 +296,50 @@ def _shrunk_ends(start, goal, left, right, cl, cr):
         if _shrink(left, right, cl, cr, k, sl, sr) < 0:
             return lefts, rights, k
     return lefts, rights, -1
+
+
+def _sleeve_ends(points: np.ndarray, triangles: np.ndarray, start: np.ndarray, goal: np.ndarray) -> tuple[int, int]:
+    """The indices in ``triangles`` (K, 3) node ids, counter-clockwise in ``points`` (N, 2), of a triangle that
+    holds ``start`` and one that holds ``goal`` (edges included), the pair nearest each other in the sequence; 0
+    for a start in none, K - 1 for a goal in none. Unchecked: the planner's arrays."""
+    tris = np.ascontiguousarray(triangles, dtype=np.int64)
+    pts = np.ascontiguousarray(points, dtype=float)
+    k = len(tris)
+    held = []
+    for q, none in ((start, 0), (goal, k - 1)):
+        inside = np.empty(k, dtype=np.bool_)
+        if not _holding(pts, tris, float(q[0]), float(q[1]), inside, orient_scratch()):
+            inside = _holding_exact(pts[tris], np.asarray(q, dtype=float))  # a coordinate past the exact range
+        rows = np.flatnonzero(inside)
+        held.append(rows if len(rows) else np.array([none]))
+    gap = np.abs(held[1][None, :] - held[0][:, None])
+    i, j = np.unravel_index(int(np.argmin(gap)), gap.shape)
+    return int(held[0][i]), int(held[1][j])
+
+
+@jit
+def _holding(pts, tris, qx, qy, inside, w):
+    """``inside[i]``: whether triangle ``tris[i]`` holds (qx, qy), edges included, by exact orientations; False
+    where a sign is undecided (a coordinate outside the expansions' range), for :func:`_holding_exact`."""
+    for i in range(tris.shape[0]):
+        inside[i] = True
+        for e in range(3):
+            a, b = tris[i, e], tris[i, (e + 1) % 3]
+            s = orient_sign(pts[a, 0], pts[a, 1], pts[b, 0], pts[b, 1], qx, qy)
+            if s == UNDECIDED:
+                s = orient_exact(pts[a, 0], pts[a, 1], pts[b, 0], pts[b, 1], qx, qy, w)
+                if s == UNDECIDED:
+                    return False
+            if s < 0:
+                inside[i] = False
+                break
+    return True
+
+
+def _holding_exact(tri: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """:func:`_holding` for (K, 3, 2) triangles by :func:`~topochannel.predicates.orient2d`, whose integer path
+    decides every sign."""
+    inside = np.ones(len(tri), dtype=bool)
+    for i in range(3):
+        inside &= orient2d(tri[:, i], tri[:, (i + 1) % 3], np.broadcast_to(q, (len(tri), 2))) >= 0
+    return inside

@@ -12,10 +12,9 @@ from .channel import PlanStatus, Segment, SequenceResult, channel_sequence, poly
 from .config import METHODS, PlannerConfig, is_whole_number
 from .corridor import Corridor, _segment_corridor, _segment_portals, check_time, segment_portals
 from .errors import InvalidConfigError, InvalidSceneError, PlanningError, QueryError, check_option
-from .funnel import funnel_path
+from .funnel import _sleeve_ends, funnel_path
 from .geometry import _polyline_length
 from .mesh import Mesh, corner_nodes
-from .predicates import orient2d
 from .scene import Ego, Scene
 from .search import DistanceStrategy, TimedStrategy
 from .transmission import Transmission, transmit_mesh
@@ -460,21 +459,7 @@ def _sleeve(seg: Segment) -> tuple[int, int]:
     in an earlier triangle of the segment) makes the path cross them and come back, a detour that the simple
     funnel's corner tests do not even keep shortest.
     """
-    tri = seg.mesh.points[np.asarray(seg.triangles)]  # (K, 3, 2), counter-clockwise at the mesh's time
-    k = len(tri)
-
-    def holding(q: np.ndarray) -> np.ndarray:
-        inside = np.ones(k, dtype=bool)
-        for i in range(3):
-            inside &= orient2d(tri[:, i], tri[:, (i + 1) % 3], np.broadcast_to(q, (k, 2))) >= 0
-        return np.flatnonzero(inside)
-
-    starts, goals = holding(seg.start), holding(seg.subgoal)
-    starts = starts if len(starts) else np.array([0])
-    goals = goals if len(goals) else np.array([k - 1])
-    gap = np.abs(goals[None, :] - starts[:, None])
-    i, j = np.unravel_index(int(np.argmin(gap)), gap.shape)
-    return int(starts[i]), int(goals[j])
+    return _sleeve_ends(seg.mesh.points, seg.triangles, seg.start, seg.subgoal)
 
 
 def _joined(pieces: list) -> np.ndarray:
