@@ -14,7 +14,7 @@ import topochannel as tc
 from topochannel.examples import road_scene
 
 PATH = Path(__file__).parent / "data" / "regression_plans.json"
-SEEDS = (0, 1, 2, 3, 4, 5, 6, 7)
+SEEDS = (0, 1, 2, 3, 4, 5, 6, 7, 110, 403)  # 110 and 403: a subgoal in an earlier triangle of its segment
 CONFIGS = {"exact": {}, "sampled": {"event_mode": "sampled"}}
 
 
