@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.spatial import Delaunay, QhullError
 
 import topochannel as tc
 from topochannel.errors import TopochannelError
@@ -326,19 +327,27 @@ def test_a_plans_pieces_are_the_shortest_paths_in_the_triangles_between_start_an
 @given(st.integers(0, 2**32 - 1), st.integers(1, 12), st.sampled_from([1.0, 1e-30, 1e45]))
 def test_the_sleeve_ends_are_the_triangles_holding_start_and_goal_nearest_each_other(seed, k, scale):
     """The compiled sleeve ends (float filter, then exact signs; past the exact range the integer path) against a
-    plain scan with exact orientations: points on edges and at vertices (held by two or three triangles) included."""
+    plain scan with exact orientations, on a walk of adjacent triangles of a Delaunay mesh on a coarse grid (so
+    points fall on edges and at vertices, held by two triangles or more)."""
     rng = np.random.default_rng(seed)
-    pts = rng.uniform(-1, 1, (k + 2, 2)).round(2) * scale  # a strip: triangle i has nodes i, i + 1, i + 2
-    tris = np.array([[i, i + 1, i + 2] for i in range(k)])
+    pts = np.unique(rng.integers(-5, 6, (14, 2)), axis=0) * 0.2 * scale
+    try:
+        mesh = Delaunay(pts)
+    except QhullError:  # fewer than three points, or all on one line
+        return
+    walk = [int(rng.integers(len(mesh.simplices)))]
+    while len(walk) < k:
+        nxt = [int(t) for t in mesh.neighbors[walk[-1]] if t >= 0 and t not in walk]
+        if not nxt:
+            break
+        walk.append(nxt[int(rng.integers(len(nxt)))])
+    tris = mesh.simplices[walk]
     ccw = tc.predicates.orient2d(pts[tris[:, 0]], pts[tris[:, 1]], pts[tris[:, 2]])
     tris[ccw < 0] = tris[ccw < 0][:, ::-1]
-    tris = tris[ccw != 0]
-    if not len(tris):
-        return
-    picks = [pts[rng.integers(len(pts))], 0.5 * (pts[tris[0, 0]] + pts[tris[-1, 1]]), pts[tris[-1]].mean(0),
-             rng.uniform(-1, 1, 2).round(2) * scale]
-    start, goal = picks[rng.integers(4)], picks[rng.integers(4)]
     tri = pts[tris]
+    picks = [pts[rng.integers(len(pts))], 0.5 * (tri[0, 0] + tri[0, 1]), 0.5 * (tri[-1, 1] + tri[-1, 2]),
+             tri[0].mean(0), tri[-1].mean(0), rng.integers(-5, 6, 2) * 0.2 * scale]
+    start, goal = picks[rng.integers(len(picks))], picks[rng.integers(len(picks))]
     held = [np.flatnonzero(np.all([tc.predicates.orient2d(tri[:, i], tri[:, (i + 1) % 3], q) >= 0
                                    for i in range(3)], axis=0)) for q in (start, goal)]
     held = [held[0] if len(held[0]) else [0], held[1] if len(held[1]) else [len(tris) - 1]]

@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike
 from ._jit import jit
 from .errors import QueryError, TopochannelError
 from .geometry import _orient
-from .predicates import UNDECIDED, orient2d, orient_exact, orient_scratch, orient_sign
+from .predicates import UNDECIDED, ccw_sure, orient2d, orient_exact, orient_sign
 from .scene import read_floats
 
 __all__ = ["FunnelResult", "shrink_portals", "string_pull", "funnel_path"]
@@ -300,17 +300,17 @@ def _shrunk_ends(start, goal, left, right, cl, cr):
 
 def _sleeve_ends(points: np.ndarray, triangles: np.ndarray, start: np.ndarray, goal: np.ndarray) -> tuple[int, int]:
     """The indices in ``triangles`` (K, 3) node ids, counter-clockwise in ``points`` (N, 2), of a triangle that
-    holds ``start`` and one that holds ``goal`` (edges included), the pair nearest each other in the sequence; 0
-    for a start in none, K - 1 for a goal in none. Unchecked: the planner's arrays."""
+    holds ``start`` and one that holds ``goal`` (edges included), the pair nearest each other in the sequence (of
+    equals, the first start, then the first goal); 0 for a start in none, K - 1 for a goal in none. Unchecked:
+    the planner's arrays."""
     tris = np.ascontiguousarray(triangles, dtype=np.int64)
-    pts = np.ascontiguousarray(points, dtype=float)
-    k = len(tris)
+    first, last = _sleeve_kernel(points, tris, float(start[0]), float(start[1]), float(goal[0]), float(goal[1]))
+    if first >= 0:
+        return int(first), int(last)
+    tri = np.asarray(points, dtype=float)[tris]  # a coordinate past the exact range: the integer path decides
     held = []
-    for q, none in ((start, 0), (goal, k - 1)):
-        inside = np.empty(k, dtype=np.bool_)
-        if not _holding(pts, tris, float(q[0]), float(q[1]), inside, orient_scratch()):
-            inside = _holding_exact(pts[tris], np.asarray(q, dtype=float))  # a coordinate past the exact range
-        rows = np.flatnonzero(inside)
+    for q, none in ((start, 0), (goal, len(tris) - 1)):
+        rows = np.flatnonzero(_holding_exact(tri, np.asarray(q, dtype=float)))
         held.append(rows if len(rows) else np.array([none]))
     gap = np.abs(held[1][None, :] - held[0][:, None])
     i, j = np.unravel_index(int(np.argmin(gap)), gap.shape)
@@ -318,27 +318,64 @@ def _sleeve_ends(points: np.ndarray, triangles: np.ndarray, start: np.ndarray, g
 
 
 @jit
-def _holding(pts, tris, qx, qy, inside, w):
-    """``inside[i]``: whether triangle ``tris[i]`` holds (qx, qy), edges included, by exact orientations; False
-    where a sign is undecided (a coordinate outside the expansions' range), for :func:`_holding_exact`."""
-    for i in range(tris.shape[0]):
-        inside[i] = True
-        for e in range(3):
-            a, b = tris[i, e], tris[i, (e + 1) % 3]
-            s = orient_sign(pts[a, 0], pts[a, 1], pts[b, 0], pts[b, 1], qx, qy)
+def _holds(pts, tris, i, qx, qy, w):
+    """1 where triangle ``tris[i]`` holds (qx, qy), edges included, by exact orientations; 0 where not; -1 where a
+    sign is undecided (a coordinate outside the expansions' range)."""
+    for e in range(3):
+        a, b = tris[i, e], tris[i, (e + 1) % 3]
+        s = orient_sign(pts[a, 0], pts[a, 1], pts[b, 0], pts[b, 1], qx, qy)
+        if s == UNDECIDED:
+            s = orient_exact(pts[a, 0], pts[a, 1], pts[b, 0], pts[b, 1], qx, qy, w)
             if s == UNDECIDED:
-                s = orient_exact(pts[a, 0], pts[a, 1], pts[b, 0], pts[b, 1], qx, qy, w)
-                if s == UNDECIDED:
-                    return False
-            if s < 0:
-                inside[i] = False
-                break
-    return True
+                return -1
+        if s < 0:
+            return 0
+    return 1
+
+
+@jit
+def _sleeve_kernel(pts, tris, sx, sy, gx, gy):
+    """:func:`_sleeve_ends` in one pass; (-1, -1) where a sign is undecided. The common case, the start in the
+    first triangle's interior and the goal in the last's, which no other triangle of a valid mesh overlaps, is
+    settled by the float filter alone."""
+    k = tris.shape[0]
+    a, b, c = tris[0, 0], tris[0, 1], tris[0, 2]
+    if ccw_sure(pts[a, 0], pts[a, 1], pts[b, 0], pts[b, 1], sx, sy) and \
+            ccw_sure(pts[b, 0], pts[b, 1], pts[c, 0], pts[c, 1], sx, sy) and \
+            ccw_sure(pts[c, 0], pts[c, 1], pts[a, 0], pts[a, 1], sx, sy):
+        a, b, c = tris[k - 1, 0], tris[k - 1, 1], tris[k - 1, 2]
+        if ccw_sure(pts[a, 0], pts[a, 1], pts[b, 0], pts[b, 1], gx, gy) and \
+                ccw_sure(pts[b, 0], pts[b, 1], pts[c, 0], pts[c, 1], gx, gy) and \
+                ccw_sure(pts[c, 0], pts[c, 1], pts[a, 0], pts[a, 1], gx, gy):
+            return 0, k - 1
+    w = np.empty((9, 16))
+    starts, goals = np.empty(k, dtype=np.int64), np.empty(k, dtype=np.int64)
+    ns = ng = 0
+    for i in range(k):
+        hs, hg = _holds(pts, tris, i, sx, sy, w), _holds(pts, tris, i, gx, gy, w)
+        if hs < 0 or hg < 0:
+            return -1, -1
+        if hs == 1:
+            starts[ns] = i
+            ns += 1
+        if hg == 1:
+            goals[ng] = i
+            ng += 1
+    if ns == 0:
+        starts[0], ns = 0, 1
+    if ng == 0:
+        goals[0], ng = k - 1, 1
+    best, first, last = k + 1, 0, k - 1
+    for i in range(ns):
+        for j in range(ng):
+            if abs(goals[j] - starts[i]) < best:
+                best, first, last = abs(goals[j] - starts[i]), starts[i], goals[j]
+    return first, last
 
 
 def _holding_exact(tri: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """:func:`_holding` for (K, 3, 2) triangles by :func:`~topochannel.predicates.orient2d`, whose integer path
-    decides every sign."""
+    """Whether each of the (K, 3, 2) counter-clockwise triangles holds ``q`` (2,), edges included, by
+    :func:`~topochannel.predicates.orient2d`, whose integer path decides every sign."""
     inside = np.ones(len(tri), dtype=bool)
     for i in range(3):
         inside &= orient2d(tri[:, i], tri[:, (i + 1) % 3], np.broadcast_to(q, (len(tri), 2))) >= 0

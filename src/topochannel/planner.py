@@ -12,7 +12,7 @@ from .channel import PlanStatus, Segment, SequenceResult, channel_sequence, poly
 from .config import METHODS, PlannerConfig, is_whole_number
 from .corridor import Corridor, _segment_corridor, _segment_portals, check_time, segment_portals
 from .errors import InvalidConfigError, InvalidSceneError, PlanningError, QueryError, check_option
-from .funnel import _sleeve_ends, funnel_path
+from .funnel import _pulled, _shrunk_ends, _sleeve_ends
 from .geometry import _polyline_length
 from .mesh import Mesh, corner_nodes
 from .scene import Ego, Scene
@@ -426,26 +426,26 @@ def _funnel(res: SequenceResult, ego_radius: float, padding: float):
         left, right = _segment_portals(seg)
         pts, rad = seg.mesh.points, seg.mesh.radii
         extra = ego_radius + padding
-        fr = funnel_path(seg.start, seg.subgoal, pts[left], pts[right], rad[left] + extra, rad[right] + extra)
-        if fr.ok:
-            first, last = _sleeve(seg)
-            if (first, last) != (0, len(left)):
-                # The start or the subgoal lies in another of the segment's triangles at the mesh's time: pull the
-                # string through the portals between those two only (backwards where the subgoal's comes first).
-                ends = (left[first:last], right[first:last]) if first <= last else \
-                    (right[last:first][::-1], left[last:first][::-1])
-                fr = funnel_path(seg.start, seg.subgoal, pts[ends[0]], pts[ends[1]], rad[ends[0]] + extra,
-                                 rad[ends[1]] + extra)
-        if not fr.ok:
-            where = (f"portal {fr.narrow} of segment {j} (nodes {int(left[fr.narrow])}-{int(right[fr.narrow])}) "
+        lefts, rights, narrow = _shrunk_ends(seg.start, seg.subgoal, pts[left], pts[right], rad[left] + extra,
+                                             rad[right] + extra)  # every portal checked for width
+        if narrow >= 0:
+            where = (f"portal {narrow} of segment {j} (nodes {int(left[narrow])}-{int(right[narrow])}) "
                      f"is too narrow for the ego at t={seg.mesh_time:.3f} s")
             if j == 0:
                 return None, PlanStatus.FUNNEL_FAILED, where, ()
             # The channel sequence's own ending (stalled, horizon, ...) stays in the reason.
             return (_joined(pieces), PlanStatus.FUNNEL_PARTIAL, f"{where}; the segments ended {res.status.value}: "
                     f"{res.reason}", tuple(pieces))
-        fr.path.flags.writeable = False
-        pieces.append(fr.path)
+        first, last = _sleeve(seg)
+        if (first, last) != (0, len(left)):
+            # The start or the subgoal lies in another of the segment's triangles at the mesh's time: pull the
+            # string through the portals between those two only (backwards where the subgoal's comes first).
+            mid = (lefts[1 + first:1 + last], rights[1 + first:1 + last]) if first <= last else \
+                (rights[1 + last:1 + first][::-1], lefts[1 + last:1 + first][::-1])
+            lefts, rights = (np.concatenate([ends[:1], m, ends[-1:]]) for ends, m in zip((lefts, rights), mid))
+        path = _pulled(lefts, rights)
+        path.flags.writeable = False
+        pieces.append(path)
     return _joined(pieces), res.status, res.reason, tuple(pieces)
 
 
