@@ -360,9 +360,6 @@ def run_benchmark(scenarios: Sequence, methods: Sequence[str] = METHODS, config:
     there = next((p for p in (Path(out), *Path(out).parents) if p.exists()), None)
     if there is not None and not there.is_dir():
         raise InvalidConfigError(f"out={str(out)!r}: {str(there)!r} is a file, not a folder")
-    port = None if scheduler is None else re.search(r":(\d+)/?$", scheduler)
-    if port is not None and not 0 < int(port.group(1)) < 65536:  # dask tried it for its 30 s timeout
-        raise InvalidConfigError(f"scheduler {scheduler!r}: port {int(port.group(1))} is not in 1-65535")
     if scheduler is not None:
         _probe_scheduler(scheduler)
 
@@ -441,13 +438,16 @@ SCHEDULER_PROBE_TIMEOUT = 5.0  # s: the TCP connect that must succeed before das
 
 
 def _probe_scheduler(address: str, timeout: float = SCHEDULER_PROBE_TIMEOUT) -> None:
-    """Raise :class:`InvalidConfigError` at once for a TCP ``address`` (``tcp://HOST:PORT`` or ``HOST:PORT``) without
-    a port or where nothing listens, where dask failed after the output folder was made (and retried a refused
-    connection for its whole 30 s timeout); other schemes (``tls://``, ``inproc://``, ...) are left to dask."""
+    """Raise :class:`InvalidConfigError` at once for an ``address`` whose port is outside 1-65535, and for a TCP one
+    (``tcp://HOST:PORT`` or ``HOST:PORT``) without a port or where nothing listens: dask tried each until its 30 s
+    timeout, or failed after the output folder was made. Other schemes (``tls://``, ``inproc://``, ...) are
+    otherwise left to dask."""
     scheme, _, rest = address.strip().rpartition("://")
+    match = re.fullmatch(r"\[?([^/\[\]]*?)\]?:(\d+)/?", rest)
+    if match is not None and not 0 < int(match.group(2)) < 65536:
+        raise InvalidConfigError(f"scheduler {address!r}: port {int(match.group(2))} is not in 1-65535")
     if scheme not in ("", "tcp"):
         return
-    match = re.fullmatch(r"\[?([^/\[\]]*?)\]?:(\d+)/?", rest)
     if match is None:
         raise InvalidConfigError(f"scheduler {address!r}: cannot connect (no port: give tcp://HOST:PORT)")
     host = match.group(1) or "127.0.0.1"
