@@ -308,13 +308,9 @@ def _sleeve_ends(points: np.ndarray, triangles: np.ndarray, start: np.ndarray, g
     if first >= 0:
         return int(first), int(last)
     tri = np.asarray(points, dtype=float)[tris]  # a coordinate past the exact range: the integer path decides
-    held = []
-    for q, none in ((start, 0), (goal, len(tris) - 1)):
-        rows = np.flatnonzero(_holding_exact(tri, np.asarray(q, dtype=float)))
-        held.append(rows if len(rows) else np.array([none]))
-    gap = np.abs(held[1][None, :] - held[0][:, None])
-    i, j = np.unravel_index(int(np.argmin(gap)), gap.shape)
-    return int(held[0][i]), int(held[1][j])
+    first, last = _nearest_pair(_holding_exact(tri, np.asarray(start, dtype=float)),
+                                _holding_exact(tri, np.asarray(goal, dtype=float)))
+    return int(first), int(last)
 
 
 @jit
@@ -349,27 +345,28 @@ def _sleeve_kernel(pts, tris, sx, sy, gx, gy):
                 ccw_sure(pts[c, 0], pts[c, 1], pts[a, 0], pts[a, 1], gx, gy):
             return 0, k - 1
     w = np.empty((9, 16))
-    starts, goals = np.empty(k, dtype=np.int64), np.empty(k, dtype=np.int64)
-    ns = ng = 0
+    in_start, in_goal = np.empty(k, dtype=np.bool_), np.empty(k, dtype=np.bool_)
     for i in range(k):
         hs, hg = _holds(pts, tris, i, sx, sy, w), _holds(pts, tris, i, gx, gy, w)
         if hs < 0 or hg < 0:
             return -1, -1
-        if hs == 1:
-            starts[ns] = i
-            ns += 1
-        if hg == 1:
-            goals[ng] = i
-            ng += 1
-    if ns == 0:
-        starts[0], ns = 0, 1
-    if ng == 0:
-        goals[0], ng = k - 1, 1
+        in_start[i], in_goal[i] = hs == 1, hg == 1
+    return _nearest_pair(in_start, in_goal)
+
+
+@jit
+def _nearest_pair(in_start, in_goal):
+    """The (i, j) with ``in_start[i]`` and ``in_goal[j]`` nearest each other (of equals, the lowest i, then the
+    lowest j); i = 0 where no ``in_start`` is set, j = K - 1 where no ``in_goal`` is."""
+    k = in_start.shape[0]
+    no_start, no_goal = not in_start.any(), not in_goal.any()
     best, first, last = k + 1, 0, k - 1
-    for i in range(ns):
-        for j in range(ng):
-            if abs(goals[j] - starts[i]) < best:
-                best, first, last = abs(goals[j] - starts[i]), starts[i], goals[j]
+    for i in range(k):
+        if not (in_start[i] or (no_start and i == 0)):
+            continue
+        for j in range(k):
+            if (in_goal[j] or (no_goal and j == k - 1)) and abs(j - i) < best:
+                best, first, last = abs(j - i), i, j
     return first, last
 
 
