@@ -9,6 +9,7 @@ import topochannel as tc
 from topochannel.channel import arrival_times, cut_index, ego_channel_index, polyline_point
 from topochannel.errors import QueryError
 from topochannel.examples import road_scene
+from topochannel.synthetic import synthetic_scenario
 
 
 @pytest.mark.parametrize("e, m, k", [
@@ -106,6 +107,46 @@ def test_segments_carry_their_cut():
         # At the event, or earlier where the anchor flips first.
         assert seg.t_end <= seg.mesh_time + seg.event.time + 1e-9
 
+
+
+def _loop_state_plan(seed: int, t: float, ego: tuple[float, float], mode: str) -> tc.Plan:
+    """A fresh plan in the synthetic scenario of ``seed`` at ``t`` s, the ego where a closed loop had driven it."""
+    sc = synthetic_scenario(seed)
+    view = sc.scene_at(t, np.array(ego))
+    return tc.plan(view.scene, view.ego, sc.goal, config=tc.PlannerConfig(event_mode=mode))
+
+
+@pytest.mark.parametrize("seed, t, ego", [
+    (79, 2.8, (5.401279163004959, 3.0587401187297054)),  # the anchor lost 0.52 s on, the goal 23 m away
+    (94, 5.1, (8.20261928967236, 3.266711143171981)),  # 0.03 s on
+])
+def test_a_first_segment_that_loses_its_anchor_ends_where_the_ego_is_then(seed, t, ego):
+    p = _loop_state_plan(seed, t, ego, "exact")
+    assert p.status is tc.PlanStatus.ANCHOR_LOST and "segment 0 " in p.reason  # precondition
+    (seg,) = p.segments
+    e, m, k = seg.cut
+    assert len(seg.triangles) == k + 1 and k <= cut_index(e, m)
+    assert 0.0 < seg.t_end <= seg.mesh_time + seg.event.time + 1e-9
+    assert np.array_equal(p.path[-1], seg.subgoal)
+    # The window and the piece agree: the reference moves at about the ego's speed, not the whole way to the goal
+    # in the window (45 and 760 m/s).
+    speed = 2.0  # m/s, the synthetic ego's
+    piece = p.segment_paths[0]
+    assert np.hypot(*np.diff(piece, axis=0).T).sum() <= 1.5 * speed * seg.t_end
+    ref = p.reference_at(np.linspace(0.0, seg.t_end, 11))
+    assert np.hypot(*np.diff(ref, axis=0).T).max() <= 1.5 * speed * seg.t_end / 10
+    assert np.hypot(*(p.path[-1] - p.path[0])) < np.hypot(*(p.path[0] - synthetic_scenario(seed).goal)) / 10
+
+
+def test_a_first_segment_without_room_at_the_lost_anchors_time_keeps_its_channel():
+    # Sampled mode: the only kept triangle, the ego's, is too small for it at that time: the segment keeps the
+    # whole channel, and the plan a path to drive.
+    p = _loop_state_plan(5, 14.9, (16.212283643449723, 6.267320351303034), "sampled")
+    assert p.status is tc.PlanStatus.ANCHOR_LOST and "segment 0 " in p.reason
+    (seg,) = p.segments
+    assert p.ok and p.path is not None
+    assert seg.cut is None and len(seg.triangles) == len(seg.channel.triangles)
+    assert np.allclose(p.path[-1], seg.channel.waypoints[-1])
 
 def test_baselines_give_one_segment_over_the_whole_channel():
     scene, ego, goal = road_scene(1, n_pedestrians=0)

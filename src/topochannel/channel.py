@@ -73,7 +73,9 @@ class PlanStatus(str, Enum):
     """Partial: an event did not move time forward (co-circular nodes); the last channel is kept whole, to the goal
     or, where the goal lies past the horizon, to the ego's estimated position then (as for ``horizon``)."""
     ANCHOR_LOST = "anchor_lost"
-    """Partial: no triangle of the cut channel survives into the predicted mesh."""
+    """Partial: no triangle of the cut channel survives into the predicted mesh; the path ends at the last subgoal, or
+    where the first segment's channel is cut, at the clear point nearest the ego's estimated position at the time its
+    anchor is lost (as for ``max_segments``)."""
     SEGMENT_FAILED = "segment_failed"
     """Partial: no channel from a later subgoal on its predicted mesh."""
     FUNNEL_PARTIAL = "funnel_partial"
@@ -963,7 +965,13 @@ def channel_sequence(points: np.ndarray, velocities: np.ndarray, radii: np.ndarr
             res.status = PlanStatus.ANCHOR_LOST
             res.reason = f"no triangle of segment {len(res.segments)} survives into the mesh at t={tau:.3f} s"
             if not res.segments:
-                emit(len(ids) - 1, tau, ch.waypoints[-1], ev)
+                # The plan's only segment ends where the ego is at tau, as the last of max_segments does: its window
+                # ends there, and a piece to the goal would be spread over it at many times the ego's speed.
+                e, k, _, subgoal = _cut(ch, ids, ev, tau, mesh_time, points, velocities, radii, extra, speed, None)
+                if k >= 0:
+                    emit(k, tau, subgoal, ev, (e, ev.index, k))
+                else:  # no room for the ego in the kept triangles at tau: the channel whole, as before the cut
+                    emit(len(ids) - 1, tau, ch.waypoints[-1], ev)
             return res
         emit(k, tau, subgoal, ev, (e, ev.index, k))
         if last:
