@@ -141,3 +141,14 @@ def test_a_reader_that_closes_stdout_gets_no_error_line(tmp_path):
     assert proc.wait(timeout=120) == 141
     assert err == ""
     assert (tmp_path / "s").is_dir()  # the command ran; only its printing had nowhere to go
+
+
+def test_a_command_started_with_stdout_closed_runs_without_a_traceback(tmp_path):
+    """``topochannel ... >&-``: Python sets ``sys.stdout`` to None, and the final flush was an AttributeError
+    traceback with exit status 1 after the command had done its work."""
+    proc = subprocess.run([sys.executable, "-m", "topochannel.cli", "scenarios", "synthetic", "--seeds", "0",
+                           "--out", str(tmp_path / "s")], stderr=subprocess.PIPE, timeout=120,
+                          preexec_fn=lambda: os.close(1))  # the child starts without a stdout
+    assert proc.returncode == 0, proc.stderr.decode()
+    assert proc.stderr == b""
+    assert (tmp_path / "s" / "synthetic-0000.json").is_file()

@@ -140,7 +140,8 @@ def main(argv: list[str] | None = None) -> int:
         return int(exc.code or 0)
     try:
         status = int(args.func(args) or 0)
-        sys.stdout.flush()  # here, not at exit, where a reader gone away is Python's "Exception ignored"
+        if sys.stdout is not None:  # None where the command was started with stdout closed (``>&-``)
+            sys.stdout.flush()  # here, not at exit, where a reader gone away is Python's "Exception ignored"
         return status
     except TopochannelError as exc:
         print(f"topochannel: error: {exc}", file=sys.stderr)
