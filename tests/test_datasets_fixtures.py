@@ -437,3 +437,26 @@ def test_the_ethucy_loader_refuses_arguments_of_other_types():
         with pytest.raises(InvalidConfigError, match=f"ethucy scenes must be a scene's name or a sequence of names, "
                                                      f"got {type(bad).__name__}"):
             load_ethucy(FIX, scenes=bad)
+
+
+@pytest.mark.parametrize("table, field, value, words", [
+    # a NaN pose made a NaN area, and shapely's GEOSException was a traceback from the CLI
+    ("ego_pose", "translation", [math.nan, 0.0, 0.0], r"scene 'scene-a': an ego pose's translation is not finite"),
+    # an instance all of whose translations were NaN was left out as outside the area, silently
+    ("sample_annotation", "translation", [math.nan, 0.0, 0.0], r"an annotation of instance .* is not finite"),
+    # Python's ValueError from the yaw's unpacking and from float('a'), and an AttributeError (a traceback)
+    ("sample_annotation", "rotation", [1], r"scene 'scene-a': its tables do not join \(ValueError"),
+    ("ego_pose", "translation", ["a", "b", "c"], r"scene 'scene-a': its tables do not join \(ValueError"),
+    ("category", "name", 5, r"scene 'scene-a': its tables do not join \(AttributeError"),
+])
+def test_nuscenes_records_of_other_values_are_a_dataset_error(tmp_path, table, field, value, words):
+    pytest.importorskip("nuscenes", reason="the nuscenes-devkit is not installed (extra 'nuscenes')")
+    import json
+
+    tables = _copy(tmp_path, "nuscenes") / "v1.0-mini"
+    records = json.loads((tables / f"{table}.json").read_text())
+    for r in records:
+        r[field] = value
+    (tables / f"{table}.json").write_text(json.dumps(records))
+    with pytest.raises(DatasetError, match=words):
+        load_dataset("nuscenes", tmp_path)

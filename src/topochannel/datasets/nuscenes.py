@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..config import configuration
+from ..errors import TopochannelError
 from ..scenario import Scenario, Track
 from .common import LoaderConfig, grow_box, path_length
 from .root import DataNotFoundError, DatasetError, ScenarioList, UnknownSceneError, dataset_dir, select_scenes
@@ -314,15 +315,16 @@ def scene_scenario(nusc: NuScenes, name: str, config: NuScenesConfig, data_root:
     Raises
     ------
     DatasetError
-        For a scene without ego poses, as :func:`scene_names` for a scene record without a name, or as
-        :func:`drivable_area`.
+        For a scene without ego poses, an ego pose or an annotation whose translation is not finite (NaN), as
+        :func:`scene_names` for a scene record without a name, or as :func:`drivable_area`.
     UnknownSceneError
         For a ``name`` that is not a scene of ``nusc`` (a :class:`DatasetError`).
     DataNotFoundError
         As :func:`drivable_area`.
-    KeyError, TypeError, IndexError
-        Where the tables do not join (a record names a token that is not there). :func:`load_nuscenes` turns these
-        into a :class:`DatasetError` naming the scene.
+    KeyError, TypeError, IndexError, ValueError, AttributeError
+        Where the tables do not join (a record names a token that is not there) or hold values of other types (a
+        rotation that is not 4 numbers, a translation of text, a category name that is no str).
+        :func:`load_nuscenes` turns these into a :class:`DatasetError` naming the scene.
     InvalidSceneError
         From :class:`~topochannel.scenario.Scenario`, where the config leaves a task that is not a valid scenario
         (a time limit under one step, or with ``min_travel=0`` a recording vehicle that does not move, so has no
@@ -337,6 +339,9 @@ def scene_scenario(nusc: NuScenes, name: str, config: NuScenesConfig, data_root:
     et, exy = _ego_track(nusc, scene, t0_us)
     if len(et) == 0:
         raise DatasetError(f"nuScenes scene {name!r} has no ego poses")
+    if not np.isfinite(exy).all():  # NaN went on to a NaN area: shapely's GEOSException, a traceback from the CLI
+        raise DatasetError(f"nuScenes scene {name!r}: an ego pose's translation is not finite, got "
+                           f"{exy[~np.isfinite(exy).all(axis=1)][0].tolist()}")
     t_goal = min(config.goal_time, float(et[-1]))
     upto = et <= t_goal + 1e-9
     start = exy[0]
@@ -359,6 +364,9 @@ def scene_scenario(nusc: NuScenes, name: str, config: NuScenesConfig, data_root:
         t = np.array(rec["t"])
         order = np.argsort(t, kind="stable")
         t, xy = t[order], np.array(rec["xy"])[order]
+        if not np.isfinite(xy).all():  # was left out as lying outside the area, silently
+            raise DatasetError(f"nuScenes scene {name!r}: an annotation of instance {inst!r} has a translation "
+                               f"that is not finite, got {xy[~np.isfinite(xy).all(axis=1)][0].tolist()}")
         inside = ((xy[:, 0] >= rect[0]) & (xy[:, 0] <= rect[2]) & (xy[:, 1] >= rect[1]) & (xy[:, 1] <= rect[3]))
         if not inside.any():
             continue
@@ -438,9 +446,12 @@ def load_nuscenes(data_root: str | os.PathLike | None = None, scenes: str | Iter
     for name in names:
         try:
             sc, why = scene_scenario(nusc, name, config, data_root, cache)
-        except (KeyError, TypeError, IndexError) as exc:
+        except TopochannelError:  # InvalidSceneError is a ValueError too, and names its field itself
+            raise
+        except (KeyError, TypeError, IndexError, ValueError, AttributeError) as exc:
             # Tables the devkit loaded but whose records do not join (an ego pose or a sample a record names is
-            # not there): the scene's data, not the code, is at fault.
+            # not there) or hold values of other types (a rotation of one number, a translation of text, a
+            # category's name that is no str): the scene's data, not the code, is at fault.
             raise DatasetError(f"nuScenes scene {name!r}: its tables do not join ({type(exc).__name__}: "
                                f"{exc})") from None
         if sc is None:
