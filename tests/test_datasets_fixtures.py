@@ -460,3 +460,17 @@ def test_nuscenes_records_of_other_values_are_a_dataset_error(tmp_path, table, f
     (tables / f"{table}.json").write_text(json.dumps(records))
     with pytest.raises(DatasetError, match=words):
         load_dataset("nuscenes", tmp_path)
+
+
+def test_ethucy_pedestrians_whose_ids_differ_past_six_digits_stay_apart(tmp_path):
+    """Ids were keyed by ``:g``, which writes 1234567 and 1234568 alike as ``1.23457e+06``: the second pedestrian's
+    track replaced the first's, silently."""
+    from topochannel.datasets.ethucy import read_recording
+
+    path = tmp_path / "big_ids.txt"
+    path.write_text("0\t1234567\t1.0\t2.0\n10\t1234567\t1.5\t2.0\n0\t1234568\t5.0\t6.0\n10\t1234568\t5.5\t6.0\n"
+                    "0\t3\t9.0\t9.0\n0\t1.5\t8.0\t8.0\n")
+    tracks = read_recording(path)
+    assert sorted(tracks) == ["1.5", "1234567", "1234568", "3"]  # short ids keep their names
+    assert np.allclose(tracks["1234567"][1], [[1.0, 2.0], [1.5, 2.0]])
+    assert np.allclose(tracks["1234568"][1], [[5.0, 6.0], [5.5, 6.0]])

@@ -125,8 +125,8 @@ def read_recording(path: str | os.PathLike, fps: float = 25.0) -> dict[str, tupl
     Returns
     -------
     dict of str to (ndarray, ndarray)
-        By pedestrian id (the number formatted with ``:g``, ``"3"``): times (S,), s, and positions (S, 2), m,
-        sorted by frame.
+        By pedestrian id (the number formatted with ``:g``, ``"3"``, or in full where ``:g`` would round it,
+        ``"1234567"``): times (S,), s, and positions (S, 2), m, sorted by frame.
 
     Raises
     ------
@@ -170,9 +170,20 @@ def read_recording(path: str | os.PathLike, fps: float = 25.0) -> dict[str, tupl
     for pid in np.unique(ids):
         r = a[ids == pid]
         r = r[np.argsort(r[:, 0], kind="stable")]
-        check_frames(path, f"pedestrian {pid:g}", r[:, 0])
-        out[f"{pid:g}"] = (r[:, 0] / fps, r[:, 2:4].copy())
+        name = _id_text(pid)
+        check_frames(path, f"pedestrian {name}", r[:, 0])
+        out[name] = (r[:, 0] / fps, r[:, 2:4].copy())
     return out
+
+
+def _id_text(pid: float) -> str:
+    """A pedestrian id as its key: ``:g`` where that reads back as the id (``3``, ``1.5``), else the id in full
+    (``1234567``: ``:g`` wrote ``1.23457e+06`` for it and for 1234568 alike, and one pedestrian's track replaced
+    the other's, silently)."""
+    text = f"{pid:g}"
+    if float(text) == pid:
+        return text
+    return str(int(pid)) if pid.is_integer() else repr(float(pid))
 
 
 def _crossing(area: np.ndarray, centre: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
