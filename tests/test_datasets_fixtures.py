@@ -474,3 +474,17 @@ def test_ethucy_pedestrians_whose_ids_differ_past_six_digits_stay_apart(tmp_path
     assert sorted(tracks) == ["1.5", "1234567", "1234568", "3"]  # short ids keep their names
     assert np.allclose(tracks["1234567"][1], [[1.0, 2.0], [1.5, 2.0]])
     assert np.allclose(tracks["1234568"][1], [[5.0, 6.0], [5.5, 6.0]])
+
+
+def test_scenarios_of_one_name_are_refused_before_any_file_is_written(tmp_path, capsys):
+    """CITR vehicles ``a b`` and ``a-b`` make one scenario name: the second file replaced the first, and the
+    command said "wrote 2 scenario file(s)"."""
+    clip = _copy(tmp_path, "citr") / "vci_test" / "clip_01_traj_veh_filtered.csv"
+    lines = clip.read_text().splitlines()
+    lines = [lines[0]] + [("a b" if ln.startswith("1,") else "a-b") + ln[ln.index(","):] for ln in lines[1:]]
+    clip.write_text("\n".join(lines) + "\n")
+    out = tmp_path / "out"
+    assert main(["scenarios", "citr", "--data-root", str(tmp_path), "--fps", "10", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "citr: 2 scenarios are named 'citr-vci_test-clip_01-veha-b'" in err
+    assert not out.exists()
