@@ -152,3 +152,19 @@ def test_a_command_started_with_stdout_closed_runs_without_a_traceback(tmp_path)
     assert proc.returncode == 0, proc.stderr.decode()
     assert proc.stderr == b""
     assert (tmp_path / "s" / "synthetic-0000.json").is_file()
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["demo", "--seed", "1_0"], "argument --seed: invalid int value: '1_0'"),
+    (["show", "--synthetic", "\u0663", "--out", "x.png"], "argument --synthetic: invalid int value: '\u0663'"),
+    (["show", "--synthetic", "0", "--dpi", "1_00", "--out", "x.png"], "argument --dpi: invalid float value: '1_00'"),
+    (["bench", "synthetic", "--seeds", "0", "--max-cycles", "1_0", "--out", "o"],
+     "argument --max-cycles: invalid int value: '1_0'"),
+    (["scenarios", "ethucy", "--tasks", "\uff13", "--out", "o"], "argument --tasks: invalid int value"),
+])
+def test_numbers_on_the_command_line_are_ascii_decimal(argv, words, capsys):
+    """Python's int and float read ``1_0`` as 10 and other scripts' digits as numbers: ``--max-cycles 1_0`` ran
+    10 cycles, ``--synthetic \u0663`` drew seed 3 (``--seeds`` alone refused them)."""
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and words in err

@@ -47,6 +47,25 @@ def _demo(args: argparse.Namespace) -> int:
 
 
 _NEGATIVE_NUMBER = re.compile(r"^-(?:(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|inf|infinity|nan)$", re.IGNORECASE)
+_ASCII_INT = re.compile(r"[+-]?[0-9]+")
+_ASCII_FLOAT = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|[+-]?(?:nan|inf|infinity)",
+                          re.IGNORECASE)
+
+
+def _ascii_int(text: str) -> int:
+    """``int`` of an option's value written in ASCII digits: Python's ``int`` also reads ``1_0`` as 10 and other
+    scripts' digits (``٣`` as 3), which no one means on a command line (``--seeds`` refused them already)."""
+    if not _ASCII_INT.fullmatch(text.strip()):
+        raise ValueError(text)
+    return int(text)
+
+
+def _ascii_float(text: str) -> float:
+    """``float`` of an option's value written in ASCII decimal (``-1.5``, ``2e3``, ``nan``, ``inf``), as
+    :func:`_ascii_int` for ``int``."""
+    if not _ASCII_FLOAT.fullmatch(text.strip()):
+        raise ValueError(text)
+    return float(text)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -54,12 +73,17 @@ class _Parser(argparse.ArgumentParser):
 
     A value that starts with ``-`` and reads as a number (``-1e6``, ``-inf``) is taken as the option's value, as
     ``-1`` is: argparse's own test knows only digits and a point, and said ``--time -1e6`` "expected one argument".
-    No value may be empty: ``--out ""`` wrote into the current folder, and ``--scheduler ""`` ran locally.
+    No value may be empty: ``--out ""`` wrote into the current folder, and ``--scheduler ""`` ran locally. Whole
+    and decimal numbers are read in ASCII digits only (``--max-cycles 1_0`` was 10, ``--synthetic ٣`` seed 3).
     """
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NEGATIVE_NUMBER
+        # ``type=int`` and ``type=float`` of every option (subcommands' parsers are of this class too) read ASCII
+        # decimal only; a value that is not one is argparse's usage error, "invalid int value: '1_0'"
+        self.register("type", int, _ascii_int)
+        self.register("type", float, _ascii_float)
 
     def parse_args(self, args=None, namespace=None):
         ns, extras = self.parse_known_args(args, namespace)
