@@ -284,10 +284,12 @@ def test_a_track_or_a_scenario_past_the_format_s_sizes_is_refused_in_code_too():
 
 
 def test_a_scenario_keeps_its_speed_and_radius_as_floats():
-    """They were kept as given: ``speed=True`` stayed a bool, and numpy numbers stayed numpy's."""
-    sc = _scenario(speed=True, radius=np.float32(0.25))
+    """They were kept as given: numpy numbers stayed numpy's (and ``speed=True`` a bool, now refused)."""
+    sc = _scenario(speed=np.int64(1), radius=np.float32(0.25))
     assert type(sc.speed) is float and sc.speed == 1.0
     assert type(sc.radius) is float and sc.radius == 0.25
+    with pytest.raises(InvalidSceneError, match=r"ego.speed: must be a finite number, got True, a bool"):
+        _scenario(speed=True)
 
 
 def test_a_scenario_takes_its_boundaries_as_an_array_too():

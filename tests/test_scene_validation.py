@@ -164,6 +164,12 @@ def test_of_duplicate_positions_the_first_in_x_y_order_is_named(cells):
     (dict(positions=np.array([["0", "0"], ["1", "0"], ["0", "1"]], dtype=object)), "positions"),
     (dict(radii=np.array([0.1, "0.2", 0.3], dtype=object)), "radii"),
     (dict(area=np.array([-1, -1, b"2", 2], dtype=object)), "area"),
+    # bools: numpy read True as 1.0, also mixed into a list of floats, which numpy makes a float array
+    (dict(radii=[True, True, True]), "radii"),
+    (dict(radii=np.ones(3, dtype=bool)), "radii"),
+    (dict(area=[False, False, True, True]), "area"),
+    (dict(positions=[[0.0, 0.0], [True, 0.0], [0.0, 1.0]]), "positions"),
+    (dict(velocities=np.array([[0.0, 0.0], [np.True_, 0.0], [0.0, 0.0]], dtype=object)), "velocities"),
 ])
 def test_bad_shape_or_value_names_field(over, field):
     with pytest.raises(tc.InvalidSceneError) as info:
@@ -188,6 +194,9 @@ def test_bad_shape_or_value_names_field(over, field):
     (([0.0, 0.0], "2.0", 0.5), "ego.speed"),  # float() read it as 2.0
     (([0.0, 0.0], 1.0, np.str_("0.5")), "ego.radius"),
     ((["0", "0"], 1.0, 0.5), "ego.position"),
+    (([0.0, 0.0], True, 0.5), "ego.speed"),  # read as 1 m/s
+    (([0.0, 0.0], 1.0, np.False_), "ego.radius"),
+    (([True, 2], 1.0, 0.5), "ego.position"),
 ])
 def test_bad_ego(args, field):
     with pytest.raises(tc.InvalidSceneError) as info:

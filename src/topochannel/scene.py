@@ -128,8 +128,11 @@ def read_floats(value: ArrayLike, error: Callable[[str], Exception], copy: bool 
     Exception
         ``error(what)``, for a complex array or a value that cannot be read as real numbers.
     """
+    if isinstance(value, (bool, np.bool_)):  # numpy reads True as 1.0: a flag where a number goes is a mistake
+        raise error(f"must be numbers, got {value!r}, a bool")
     dtype = getattr(value, "dtype", None)
-    if dtype is None and not isinstance(value, (int, float)):  # a list: what would numpy make of it?
+    listed = dtype is None and not isinstance(value, (int, float))  # ``[True, 1.0]`` is a float array to numpy
+    if listed:  # a list: what would numpy make of it?
         try:
             dtype = np.asarray(value).dtype
         except (TypeError, ValueError, OverflowError) as exc:
@@ -139,8 +142,14 @@ def read_floats(value: ArrayLike, error: Callable[[str], Exception], copy: bool 
         raise error(f"must be real numbers, got a {dtype} array")
     if kind in ("U", "S"):  # numpy reads "0.5" as 0.5: a field of text is a mistake, not a number
         raise error("must be numbers, got text")
-    if kind == "O" and any(isinstance(v, (str, bytes)) for v in np.asarray(value, dtype=object).flat):
-        raise error("must be numbers, got text")  # an object array's strings too: numpy would read them
+    if kind == "b":
+        raise error("must be numbers, got booleans")
+    if kind == "O" or (listed and kind in "fiu"):  # an object array's or a list's strings and bools: numpy reads them
+        flat = np.asarray(value, dtype=object).ravel().tolist()
+        if any(isinstance(v, (str, bytes)) for v in flat):
+            raise error("must be numbers, got text")
+        if any(isinstance(v, (bool, np.bool_)) for v in flat):
+            raise error("must be numbers, got booleans")
     try:
         out = np.array(value, dtype=float) if copy else np.asarray(value, dtype=float)
         return out if out.flags.c_contiguous else out.copy()  # the compiled kernels read it row by row
@@ -716,8 +725,7 @@ def as_positive(value: float, field: str, strict: bool) -> float:
     Parameters
     ----------
     value : float, in the unit of the field (m, m/s or s)
-        A real number; not a complex number or text, a bool is read as 0 or 1, an array (even of one element) is
-        refused.
+        A real number; a complex number, text, a bool or an array (even of one element) is refused.
     field : str
         Name of the field, for the error.
     strict : bool
@@ -733,11 +741,14 @@ def as_positive(value: float, field: str, strict: bool) -> float:
         Naming ``field``: a value that is not a real number, not finite, negative, or 0 where ``strict``.
     """
     try:
-        if isinstance(value, (complex, np.complexfloating, str, bytes, np.str_, np.bytes_)) or np.ndim(value) > 0:
-            raise TypeError  # float() would drop an imaginary part, read "2" as 2 or an array of one as its element
+        if (isinstance(value, (complex, np.complexfloating, str, bytes, np.str_, np.bytes_, bool, np.bool_))
+                or np.ndim(value) > 0):
+            raise TypeError  # float() would drop an imaginary part, read "2" as 2, True as 1 or an array of one as
+            # its element
         v = float(value)
     except (TypeError, ValueError, OverflowError):
-        raise InvalidSceneError(field, f"must be a finite number, got {value!r}") from None
+        flag = ", a bool" if isinstance(value, (bool, np.bool_)) else ""
+        raise InvalidSceneError(field, f"must be a finite number, got {value!r}{flag}") from None
     if not np.isfinite(v):
         raise InvalidSceneError(field, f"must be finite, got {v}")
     if (strict and v <= 0) or v < 0:
