@@ -507,3 +507,13 @@ def test_every_library_error_pickles_with_its_message_and_attributes():
     for err in made:
         back = pickle.loads(pickle.dumps(err))
         assert type(back) is type(err) and str(back) == str(err) and vars(back) == vars(err)
+
+
+@pytest.mark.parametrize("t", ["1", math.nan, math.inf, True, np.array([1.0, 2.0]), None])
+def test_scene_positions_at_takes_a_finite_time(t):
+    # Text was read as 1 s, NaN gave NaN positions, an array numpy's TypeError.
+    scene = _scene()
+    with pytest.raises(tc.QueryError, match="must be a finite number of seconds"):
+        scene.positions_at(t)
+    assert np.allclose(scene.positions_at(np.array(2.0)), np.array(POS) + 2.0 * np.array(VEL))
+    assert np.allclose(scene.positions_at(-1), np.array(POS) - np.array(VEL))

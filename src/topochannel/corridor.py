@@ -29,7 +29,7 @@ from .channel import Segment
 from .config import is_finite_number, is_whole_number
 from .errors import QueryError
 from .predicates import orient2d
-from .scene import read_floats, read_only_state
+from .scene import check_time, read_floats, read_only_state
 
 if TYPE_CHECKING:  # imported where used: shapely costs an import a planner need not pay
     import shapely
@@ -38,31 +38,6 @@ __all__ = ["Corridor", "segment_corridor", "segment_portals", "check_time", "MAX
 
 MAX_QUAD_SEGS = 256  # segments per quarter circle of free_space's discs at most (10**7 took 45 s)
 GEOMETRY_RANGE = 1e150  # m: coordinates past which polygon() and free_space() refuse (GEOS's products overflow)
-
-
-def check_time(t: float | np.ndarray) -> float:
-    """``t`` (s after the present; a 0-d array too) as a float, or :class:`QueryError` where it is not a
-    finite number.
-
-    Parameters
-    ----------
-    t : float or 0-d ndarray, s after the present
-        A real number, numpy's too; not a bool.
-
-    Returns
-    -------
-    float, s
-
-    Raises
-    ------
-    QueryError
-        For anything that is not a finite real number (NaN, inf, a bool, text, an array of another shape).
-    """
-    if isinstance(t, np.ndarray) and t.shape == ():
-        t = t[()]
-    if not is_finite_number(t):
-        raise QueryError(f"t={t!r} must be a finite number of seconds after the present")
-    return float(t)
 
 
 def _frozen(a) -> np.ndarray:

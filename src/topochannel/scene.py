@@ -13,7 +13,8 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .errors import InvalidSceneError
+from .config import is_finite_number
+from .errors import InvalidSceneError, QueryError
 
 __all__ = [
     "KINDS",
@@ -81,6 +82,31 @@ def _first_duplicate(pos: np.ndarray) -> tuple[int, int] | None:
     j = int(np.argmax(same))
     a, b = sorted((int(order[j]), int(order[j + 1])))
     return a, b
+
+
+def check_time(t: float | np.ndarray) -> float:
+    """``t`` (s after the present; a 0-d array too) as a float, or :class:`QueryError` where it is not a
+    finite number.
+
+    Parameters
+    ----------
+    t : float or 0-d ndarray, s after the present
+        A real number, numpy's too; not a bool.
+
+    Returns
+    -------
+    float, s
+
+    Raises
+    ------
+    QueryError
+        For anything that is not a finite real number (NaN, inf, a bool, text, an array of another shape).
+    """
+    if isinstance(t, np.ndarray) and t.shape == ():
+        t = t[()]
+    if not is_finite_number(t):
+        raise QueryError(f"t={t!r} must be a finite number of seconds after the present")
+    return float(t)
 
 
 def as_floats(value: ArrayLike, field: str) -> np.ndarray:
@@ -593,9 +619,14 @@ class Scene:
         Returns
         -------
         (N, 2) ndarray, m
-            What the motion model's ``positions_at`` returns (``t`` is not checked here).
+            What the motion model's ``positions_at`` returns.
+
+        Raises
+        ------
+        QueryError
+            For a ``t`` that is not a finite number (NaN, a bool, text, an array).
         """
-        return self.motion.positions_at(t)
+        return self.motion.positions_at(check_time(t))
 
     def contains(self, point: ArrayLike) -> bool:
         """Whether ``point`` (2,), m, lies in the working area (boundary included).
