@@ -30,6 +30,18 @@ def test_bench_synthetic_with_planner_option(tmp_path):
     assert json.loads((out / "summary.json").read_text())["config"]["alpha"] == 0.5
 
 
+def test_bench_warns_on_one_line_where_every_cycle_of_a_run_raised(tmp_path, capsys):
+    out = tmp_path / "b"
+    argv = ["bench", "synthetic", "--seeds", "10006", "--methods", "astar", "--jobs", "1", "--max-cycles", "3",
+            "--no-progress"]
+    assert main([*argv, "--out", str(out), "--planner", "max_nodes=10"]) == 0  # the outputs are written
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "warning: every cycle of 1 of 1 run(s) raised an error" in err
+    assert "synthetic-10006 (astar) at t=0.000 s" in err and "more than PlannerConfig.max_nodes = 10" in err
+    assert main([*argv, "--out", str(tmp_path / "c")]) == 0
+    assert capsys.readouterr().err == ""
+
+
 @pytest.mark.parametrize("flag, warm", [([], True), (["--warm-start"], True), (["--no-warm-start"], False)])
 def test_bench_warm_starts_by_default(tmp_path, flag, warm):
     out = tmp_path / "b"

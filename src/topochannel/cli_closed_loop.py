@@ -4,6 +4,7 @@ synthetic scenarios, scenario files and the data sets."""
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from .config import METHODS, PlannerConfig, check_methods
@@ -42,6 +43,10 @@ def _bench(args, scenarios, paper_set: str) -> int:
                         paper_name=f"paper ({paper_set})", progress=not args.no_progress)
     print((Path(args.out) / "results.md").read_text(encoding="utf-8"), end="")
     print(f"{res.ran} run(s) done, {res.resumed} found done, in {res.wall_time_s:.1f} s; outputs in {res.out}")
+    failed = [log for log in res.logs if log.errors and len(log.errors) == len(log.cycle_status)]
+    if failed:  # a setting or a scenario every cycle refuses: the table alone shows only 0% planning success
+        print(f"topochannel: warning: every cycle of {len(failed)} of {len(res.logs)} run(s) raised an error, the "
+              f"first in {failed[0].scenario} ({failed[0].method}) at {failed[0].errors[0]}", file=sys.stderr)
     return 0
 
 
