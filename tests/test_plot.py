@@ -233,6 +233,17 @@ def test_animation_rejects_bad_input(tmp_path):
         render_animation(sc, [], tmp_path / "run.gif", progress=False)
     with pytest.raises(PlotError, match="'channel-sequence' is not one of"):
         render_animation(sc, frames, tmp_path / "run.gif", "channel-sequence", progress=False)
+    # Each was Python's AttributeError or TypeError, or a value cut to a whole one
+    with pytest.raises(PlotError, match="frames must be a sequence of Frame, got int at index 1"):
+        render_animation(sc, [frames[0], 2], tmp_path / "run.gif", progress=False)
+    with pytest.raises(PlotError, match="frames must be a sequence of Frame, got int$"):
+        render_animation(sc, 3, tmp_path / "run.gif", progress=False)
+    with pytest.raises(PlotError, match="every must be a whole number >= 1, got 2.5"):
+        render_animation(sc, frames, tmp_path / "run.gif", every=2.5, progress=False)
+    with pytest.raises(tc.InvalidConfigError, match="duration must be a finite number > 0 s, got '1'"):
+        closed_loop_frames(sc, "astar", duration="1")
+    assert not (tmp_path / "run.gif").exists()
+    assert render_animation(sc, (f for f in frames), tmp_path / "run.gif", progress=False) == 1  # a generator
     with pytest.raises(tc.InvalidConfigError, match="'dijkstra' is not valid"):
         closed_loop_frames(sc, "astar,dijkstra", duration=0.1)
     with pytest.raises(tc.InvalidConfigError, match="each method once"):
@@ -426,7 +437,16 @@ def test_arguments_of_other_types_are_a_plot_error(multi_segment, tmp_path):
                         (lambda: plot_latency([1, 2]), "latencies must be a mapping of method names"),
                         (lambda: save_figure(5, tmp_path / "x.png"), "fig must be a matplotlib Figure, got int"),
                         (lambda: new_figure("ab"), r"size must be two whole numbers of pixels \(width, height\)"),
-                        (lambda: new_figure(dpi="x"), "dpi must be a number, got 'x'")):
+                        (lambda: new_figure(dpi="x"), "dpi must be a number, got 'x'"),
+                        # a fraction of a pixel was cut off, a bool read as 1; matplotlib's TypeError for 3 numbers
+                        (lambda: new_figure((100.5, 60)), r"two whole numbers of pixels .*, got \(100.5, 60\)"),
+                        (lambda: new_figure((True, 60)), "two whole numbers of pixels"),
+                        (lambda: plot_plan(p, scene, goal=[1, 2, 3]), r"goal must be a point \(x, y\) in m, got shape"),
+                        (lambda: plot_plan(p, scene, goal=["1", "2"]), "goal must be numbers, got text"),
+                        # pathlib's TypeError; a trailing slash was dropped and the file written
+                        (lambda: save_figure(new_figure(), None), "the output must be a path .*, got NoneType"),
+                        (lambda: save_figure(new_figure(), f"{tmp_path}/x.png/"), "names a directory")):
         with pytest.raises(PlotError, match=words):
             call()
     assert not (tmp_path / "x.png").exists()
+    assert new_figure((np.int64(100), 60)).get_size_inches() * 100 == pytest.approx([100, 60])

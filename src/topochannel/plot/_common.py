@@ -12,6 +12,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ..config import is_whole_number
 from ..errors import TopochannelError
 
 if TYPE_CHECKING:
@@ -117,7 +118,7 @@ def new_figure(size_px: tuple[int, int] = (900, 500), dpi: float = 100.0) -> Fig
     Parameters
     ----------
     size_px : (int, int)
-        Width and height in pixels, each from 16 to 10 000 (taken as whole numbers).
+        Width and height in pixels, whole numbers (numpy's too), each from 16 to 10 000.
     dpi : float
         Dots per inch, from :data:`MIN_DPI` to :data:`MAX_DPI`: it scales the fonts and lines, not the pixel size.
 
@@ -132,9 +133,12 @@ def new_figure(size_px: tuple[int, int] = (900, 500), dpi: float = 100.0) -> Fig
         For a size or a dpi that is not numbers, or out of range.
     """
     try:
-        w, h = (int(v) for v in size_px)
-    except (TypeError, ValueError, OverflowError):
-        raise PlotError(f"size must be two whole numbers of pixels (width, height), got {size_px!r}") from None
+        w, h = size_px
+    except (TypeError, ValueError):
+        w = h = None
+    if not (is_whole_number(w) and is_whole_number(h)):  # 100.5 was cut to 100, True read as 1
+        raise PlotError(f"size must be two whole numbers of pixels (width, height), got {size_px!r}")
+    w, h = int(w), int(h)
     if isinstance(dpi, (bool, np.bool_)) or not isinstance(dpi, numbers.Real):  # inf and NaN: out of range below
         raise PlotError(f"dpi must be a number, got {dpi!r}")
     if w < 16 or h < 16 or w > 10_000 or h > 10_000:
@@ -166,6 +170,10 @@ def check_output(path: str | os.PathLike, formats: tuple[str, ...]) -> Path:
         Naming the path and what is wrong with it: another extension, a directory that does not exist, is a file or
         cannot be written, or a path that is a directory.
     """
+    if not isinstance(path, (str, os.PathLike)):
+        raise PlotError(f"the output must be a path (str or os.PathLike), got {type(path).__name__}")
+    if str(path).endswith(("/", os.sep)):  # Path() drops the slash: "x.png/" would be written as x.png
+        raise PlotError(f"{path}: names a directory (ends with a slash), not a file")
     path = Path(path)
     ext = path.suffix.lower().lstrip(".")
     if ext not in formats:

@@ -23,7 +23,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Polygon
 from tqdm.auto import tqdm
 
-from ..config import METHODS, PlannerConfig, check_methods
+from ..config import METHODS, PlannerConfig, check_methods, is_finite_number, is_whole_number
 from ..errors import InvalidConfigError
 from ..planner import Plan
 from ..scenario import Scenario
@@ -150,8 +150,10 @@ def closed_loop_frames(scenario: Scenario, methods: Sequence[str] | str = METHOD
     """
     methods = check_methods(methods)
     cfg = PlannerConfig() if config is None else config
+    if duration is not None and not is_finite_number(duration):  # text was read as seconds
+        raise InvalidConfigError(f"duration must be a finite number > 0 s, got {duration!r}")
     duration = scenario.time_limit if duration is None else float(duration)
-    if not (np.isfinite(duration) and duration > 0):
+    if not duration > 0:
         raise InvalidConfigError(f"duration must be a finite number > 0 s, got {duration}")
     steps = duration / scenario.dt  # a float first: the count of 1e300 s is not worth printing in full
     if steps > MAX_STEPS:
@@ -373,11 +375,11 @@ def frame_rate(dt: float, every: int = 1, fps: float | None = None) -> float:
     Raises
     ------
     PlotError
-        For ``every`` < 1, or an fps outside :data:`MIN_FPS` to :data:`MAX_FPS` (naming ``every`` where real time
-        gave it).
+        For ``every`` not a whole number >= 1, or an fps outside :data:`MIN_FPS` to :data:`MAX_FPS` (naming
+        ``every`` where real time gave it).
     """
-    if int(every) < 1:
-        raise PlotError(f"every must be >= 1, got {every}")
+    if not is_whole_number(every) or every < 1:  # 2.5 was cut to 2
+        raise PlotError(f"every must be a whole number >= 1, got {every!r}")
     if fps is None:
         rate = 1.0 / (dt * int(every))
         if not MIN_FPS <= rate <= MAX_FPS:
@@ -425,13 +427,20 @@ def render_animation(scenario: Scenario, frames: Sequence[Frame], out: str | os.
     Raises
     ------
     PlotError
-        For no frames, an unknown format, an unwritable path, or .mp4 without ffmpeg (checked before rendering);
+        For no frames or frames that are not :class:`Frame`, an output that is not a path, an unknown format, an
+        unwritable path, or .mp4 without ffmpeg (checked before rendering);
         also for ``every`` < 1, a ``selected`` method not in the frames, an fps outside :data:`MIN_FPS` to
         :data:`MAX_FPS`, a size or dpi out of range, or a write that fails.
     """
     path = check_animation_output(out)
+    if isinstance(frames, (str, bytes)) or not hasattr(frames, "__iter__"):
+        raise PlotError(f"frames must be a sequence of Frame, got {type(frames).__name__}")
+    frames = list(frames)  # a generator too
     if not frames:
         raise PlotError("no frames to render")
+    wrong = next((i for i, fr in enumerate(frames) if not isinstance(fr, Frame)), None)
+    if wrong is not None:
+        raise PlotError(f"frames must be a sequence of Frame, got {type(frames[wrong]).__name__} at index {wrong}")
     fps = frame_rate(scenario.dt, every, fps)
     methods = list(frames[0].methods)
     if selected is None:

@@ -12,7 +12,7 @@ from matplotlib.figure import Figure
 
 from ..mesh import Mesh
 from ..planner import Plan
-from ..scene import KINDS, Ego, Scene
+from ..scene import KINDS, Ego, Scene, read_floats
 from ._common import KIND_COLOURS, TRANSMITTED_COLOUR, PlotError, disc, method_style, new_figure, set_view
 
 if TYPE_CHECKING:
@@ -257,7 +257,8 @@ def plot_plan(plan: Plan, scene: Scene | None = None, ax: Axes | None = None, *,
     ------
     PlotError
         For a ``plan`` that is not a :class:`~topochannel.Plan`, a ``scene`` that is no Scene or whose node count is
-        not the plan's, an ``ego`` that is no Ego, or (for a new figure) a size or dpi out of range.
+        not the plan's, an ``ego`` that is no Ego, a ``goal`` that is not two numbers, or (for a new figure) a size
+        or dpi out of range.
     MeshError
         As :func:`plan_mesh`, with ``show_mesh``.
     """
@@ -268,6 +269,10 @@ def plot_plan(plan: Plan, scene: Scene | None = None, ax: Axes | None = None, *,
             raise PlotError(f"{name} must be a topochannel {kind.__name__}, got {type(value).__name__}")
     if scene is not None and scene.n != (plan.n_scene_nodes or scene.n):
         raise PlotError(f"scene has {scene.n} nodes but the plan was made on {plan.n_scene_nodes}")
+    if goal is not None:
+        goal = read_floats(goal, lambda what: PlotError(f"goal {what}, a point (x, y) in m"))
+        if goal.shape != (2,):
+            raise PlotError(f"goal must be a point (x, y) in m, got shape {goal.shape}")
     if ax is None:
         fig = new_figure(size_px, dpi)
         ax = fig.add_subplot()
@@ -286,7 +291,7 @@ def plot_plan(plan: Plan, scene: Scene | None = None, ax: Axes | None = None, *,
         ax.add_patch(disc(ego.position, ego.radius, _view_box(plan, scene), facecolor="none", edgecolor="black",
                           linewidth=1.5, zorder=9, label="ego", gid="ego"))
     if goal is not None:
-        ax.scatter(*np.asarray(goal, dtype=float), marker="X", s=80, color="black", zorder=9, label="goal",
+        ax.scatter(*goal, marker="X", s=80, color="black", zorder=9, label="goal",
                    gid="goal")
     _view(ax, plan, scene)
     ax.set_title(title or f"{plan.method}: {plan.status.value}, {len(plan.segments)} segment(s)", fontsize=10)
