@@ -409,7 +409,9 @@ def test_config_from_key_value_strings():
     assert tc.PlannerConfig.from_strings(None) == tc.PlannerConfig()
     for items, words in [(["alpha"], "write KEY=VALUE"),
                          (["gamma=1"], "'gamma' is not a planner field; valid: padding"),
-                         (["max_segments=2.5"], "max_segments='2.5': must be a int"),
+                         (["max_segments=2.5"], r"max_segments='2.5': must be a whole number \(ASCII digits\)"),
+                         (["hops=1_0"], "hops='1_0': must be a whole number"),  # Python's int read 10
+                         (["alpha=٣"], "alpha='٣': must be a number"),  # and float 3.0
                          (["alpha=-1"], "must be >= 0"),
                          (["mesh_backend=cgal"], "'scipy', 'incremental', 'triangle'")]:
         with pytest.raises(tc.InvalidConfigError, match=words):

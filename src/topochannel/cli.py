@@ -11,7 +11,7 @@ import os
 import re
 import sys
 
-from .config import EVENT_MODES, MESH_BACKENDS, METHODS, PlannerConfig
+from .config import EVENT_MODES, MESH_BACKENDS, METHODS, PlannerConfig, ascii_float, ascii_int
 from .errors import InvalidConfigError, TopochannelError
 from .plot.commands import register as register_pictures
 
@@ -47,27 +47,6 @@ def _demo(args: argparse.Namespace) -> int:
 
 
 _NEGATIVE_NUMBER = re.compile(r"^-(?:(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|inf|infinity|nan)$", re.IGNORECASE)
-_ASCII_INT = re.compile(r"[+-]?[0-9]+")
-_ASCII_FLOAT = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|[+-]?(?:nan|inf|infinity)",
-                          re.IGNORECASE)
-
-
-def _ascii_int(text: str) -> int:
-    """``int`` of an option's value written in ASCII digits: Python's ``int`` also reads ``1_0`` as 10 and other
-    scripts' digits (``٣`` as 3), which no one means on a command line (``--seeds`` refused them already)."""
-    if not _ASCII_INT.fullmatch(text.strip()):
-        raise ValueError(text)
-    return int(text)
-
-
-def _ascii_float(text: str) -> float:
-    """``float`` of an option's value written in ASCII decimal (``-1.5``, ``2e3``, ``nan``, ``inf``), as
-    :func:`_ascii_int` for ``int``."""
-    if not _ASCII_FLOAT.fullmatch(text.strip()):
-        raise ValueError(text)
-    return float(text)
-
-
 class _Parser(argparse.ArgumentParser):
     """An argument parser whose usage errors are one line on stderr (exit status 2); ``--help`` shows the usage.
 
@@ -82,8 +61,8 @@ class _Parser(argparse.ArgumentParser):
         self._negative_number_matcher = _NEGATIVE_NUMBER
         # ``type=int`` and ``type=float`` of every option (subcommands' parsers are of this class too) read ASCII
         # decimal only; a value that is not one is argparse's usage error, "invalid int value: '1_0'"
-        self.register("type", int, _ascii_int)
-        self.register("type", float, _ascii_float)
+        self.register("type", int, ascii_int)
+        self.register("type", float, ascii_float)
 
     def parse_args(self, args=None, namespace=None):
         ns, extras = self.parse_known_args(args, namespace)

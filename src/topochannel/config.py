@@ -7,6 +7,7 @@ import functools
 import inspect
 import math
 import numbers
+import re
 import reprlib
 import textwrap
 from collections.abc import Iterable
@@ -246,9 +247,10 @@ class PlannerConfig:
                 raise InvalidConfigError(f"{flag} {key!r} is not a planner field; valid: {', '.join(types)}")
             kind = types[key] if isinstance(types[key], str) else types[key].__name__
             try:
-                changes[key] = value if kind == "str" else (int(value) if kind == "int" else float(value))
+                changes[key] = value if kind == "str" else (ascii_int(value) if kind == "int" else ascii_float(value))
             except ValueError:
-                raise InvalidConfigError(f"{flag} {key}={value!r}: must be a {kind}") from None
+                what = "a whole number" if kind == "int" else "a number"
+                raise InvalidConfigError(f"{flag} {key}={value!r}: must be {what} (ASCII digits)") from None
         return cls().replace(**changes)
 
     @property
@@ -398,6 +400,54 @@ def check_methods(methods: str | Iterable[str]) -> tuple[str, ...]:
     if len(set(methods)) != len(methods):
         raise InvalidConfigError(f"methods: each method once, got {', '.join(methods)}")
     return methods
+
+
+_ASCII_INT = re.compile(r"[+-]?[0-9]+")
+_ASCII_FLOAT = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|[+-]?(?:nan|inf|infinity)",
+                          re.IGNORECASE)
+
+
+def ascii_int(text: str) -> int:
+    """``int`` of a value written in ASCII digits, as a command line gives it: Python's ``int`` also reads ``1_0``
+    as 10 and other scripts' digits (``٣`` as 3), which no one means there.
+
+    Parameters
+    ----------
+    text : str
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ValueError
+        For anything else (argparse turns it into its usage error).
+    """
+    if not _ASCII_INT.fullmatch(text.strip()):
+        raise ValueError(text)
+    return int(text)
+
+
+def ascii_float(text: str) -> float:
+    """``float`` of a value written in ASCII decimal (``-1.5``, ``2e3``, ``nan``, ``inf``), as :func:`ascii_int`.
+
+    Parameters
+    ----------
+    text : str
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        For anything else.
+    """
+    if not _ASCII_FLOAT.fullmatch(text.strip()):
+        raise ValueError(text)
+    return float(text)
 
 
 def is_whole_number(v: object) -> bool:
