@@ -488,3 +488,21 @@ def test_scenarios_of_one_name_are_refused_before_any_file_is_written(tmp_path, 
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "citr: 2 scenarios are named 'citr-vci_test-clip_01-veha-b'" in err
     assert not out.exists()
+
+
+def test_a_byte_order_mark_at_a_files_start_is_read_past(tmp_path):
+    """A CITR file saved with one said "missing column(s) ['id']", its first header being '\ufeffid'; an ETH/UCY
+    file's first frame was no number."""
+    from topochannel.datasets.citr import PED_COLUMNS, read_tracks
+    from topochannel.datasets.ethucy import read_recording
+
+    ped = FIX / "citr" / "vci_test" / "clip_01_traj_ped_filtered.csv"
+    marked = tmp_path / ped.name
+    marked.write_bytes(b"\xef\xbb\xbf" + ped.read_bytes())
+    plain, read = read_tracks(ped, PED_COLUMNS, 29.97), read_tracks(marked, PED_COLUMNS, 29.97)
+    assert plain.keys() == read.keys() and all(np.array_equal(plain[k]["xy"], read[k]["xy"]) for k in plain)
+    eth = FIX / "ethucy" / "corridor" / "corridor.txt"
+    marked = tmp_path / eth.name
+    marked.write_bytes(b"\xef\xbb\xbf" + eth.read_bytes())
+    plain, read = read_recording(eth), read_recording(marked)
+    assert plain.keys() == read.keys() and all(np.array_equal(plain[k][0], read[k][0]) for k in plain)

@@ -162,7 +162,7 @@ def _read_tracks(path: str | os.PathLike, columns: tuple[str, ...], fps: float) 
     if not path.is_file():
         raise DataNotFoundError(f"CITR file {str(path)!r} does not exist")
     rows: dict[str, list] = {}
-    with path.open(newline="", encoding="utf-8") as fh, not_text(path):
+    with path.open(newline="", encoding="utf-8-sig") as fh, not_text(path):  # a byte-order mark is no header text
         reader = csv.DictReader(fh)
         missing = [c for c in columns if c not in (reader.fieldnames or [])]
         if missing:

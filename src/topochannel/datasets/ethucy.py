@@ -146,7 +146,7 @@ def read_recording(path: str | os.PathLike, fps: float = 25.0) -> dict[str, tupl
     if not path.is_file():
         raise DataNotFoundError(f"ETH/UCY file {str(path)!r} does not exist")
     rows = []
-    with path.open(encoding="utf-8") as fh, not_text(path):
+    with path.open(encoding="utf-8-sig") as fh, not_text(path):  # a byte-order mark is not a number
         for lineno, line in enumerate(fh, 1):
             parts = line.split()
             if not parts:
