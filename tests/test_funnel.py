@@ -350,6 +350,54 @@ def test_the_sleeve_ends_are_the_triangles_holding_start_and_goal_nearest_each_o
     start, goal = picks[rng.integers(len(picks))], picks[rng.integers(len(picks))]
     held = [np.flatnonzero(np.all([tc.predicates.orient2d(tri[:, i], tri[:, (i + 1) % 3], q) >= 0
                                    for i in range(3)], axis=0)) for q in (start, goal)]
-    held = [held[0] if len(held[0]) else [0], held[1] if len(held[1]) else [len(tris) - 1]]
+    held = [h if len(h) else [_nearest_triangle_index(tri, q, latest)]
+            for h, q, latest in zip(held, (start, goal), (False, True))]
     want = min(((i, j) for i in held[0] for j in held[1]), key=lambda ij: (abs(ij[1] - ij[0]), ij))
     assert tc.funnel._sleeve_ends(pts, tris, start, goal) == want
+
+
+def _nearest_triangle_index(tri, q, latest):
+    """Of the (K, 3, 2) triangles, the one nearest the point q (which none holds), by distance to their edges and
+    vertices; of equals (to a relative 1e-9) the first, or the last where ``latest``."""
+    a, b = tri, np.roll(tri, -1, axis=1)
+    d = b - a
+    ll = (d ** 2).sum(-1)
+    u = np.where(ll > 0, ((q - a) * d).sum(-1) / np.where(ll > 0, ll, 1.0), 0.0)
+    e = np.where((u <= 0)[..., None], q - a, np.where((u >= 1)[..., None], q - b, q - a - u[..., None] * d))
+    dist = (e[..., 0] * e[..., 0] + e[..., 1] * e[..., 1]).min(axis=1)
+    near = np.flatnonzero(dist <= dist.min() * (1 + 1e-9))
+    return int(near[-1] if latest else near[0])
+
+
+def test_a_subgoal_in_no_triangle_of_its_segment_ends_the_sleeve_at_the_nearest_one():
+    # Closed loop, synthetic seed 42 at t = 3.7 s (exact events): segment 3's subgoal, placed where the nodes are at
+    # its window's end, lies in none of its six triangles at its mesh's time, 0.56 m from the fourth. The sleeve
+    # took the last triangle, so the piece was pulled through portals 3-4 and came back across portal 3 to the
+    # subgoal, 0.34 m from a pedestrian's centre there (1.16 m inside the clearance the funnel keeps at a portal
+    # end). It now ends at the triangle nearest the subgoal: the piece crosses each portal once, clear of its ends.
+    from topochannel.synthetic import synthetic_scenario
+    sc = synthetic_scenario(42)
+    view = sc.scene_at(3.7, np.array([6.436450035281377, 1.7589908415997406]))
+    cfg = tc.PlannerConfig()
+    p = tc.plan(view.scene, view.ego, sc.goal, config=cfg)
+    assert p.ok and len(p.segment_paths) > 3
+    seg, piece = p.segments[3], p.segment_paths[3]
+    pts, rad = seg.mesh.points, seg.mesh.radii
+    assert not any(in_triangles(pts[seg.triangles][i:i + 1], seg.subgoal, tol=0.0)[0]
+                   for i in range(len(seg.triangles)))
+    extra = view.ego.radius + cfg.padding
+    for left, right in zip(*tc.planner.segment_portals(seg)):
+        a, b = pts[left], pts[right]
+        hits = []
+        for p0, p1 in zip(piece[:-1], piece[1:]):
+            den = (p1[0] - p0[0]) * (b[1] - a[1]) - (p1[1] - p0[1]) * (b[0] - a[0])
+            if den == 0:
+                continue
+            s_ = ((a[0] - p0[0]) * (b[1] - a[1]) - (a[1] - p0[1]) * (b[0] - a[0])) / den
+            u = ((a[0] - p0[0]) * (p1[1] - p0[1]) - (a[1] - p0[1]) * (p1[0] - p0[0])) / den
+            if 0 <= s_ <= 1 and 0 <= u <= 1:
+                hits.append(p0 + s_ * (p1 - p0))
+        assert len(hits) <= 1
+        for q in hits:
+            assert np.hypot(*(q - a)) >= rad[left] + extra - 1e-9
+            assert np.hypot(*(q - b)) >= rad[right] + extra - 1e-9

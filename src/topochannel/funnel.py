@@ -301,15 +301,20 @@ def _shrunk_ends(start, goal, left, right, cl, cr):
 def _sleeve_ends(points: np.ndarray, triangles: np.ndarray, start: np.ndarray, goal: np.ndarray) -> tuple[int, int]:
     """The indices in ``triangles`` (K, 3) node ids, counter-clockwise in ``points`` (N, 2), of a triangle that
     holds ``start`` and one that holds ``goal`` (edges included), the pair nearest each other in the sequence (of
-    equals, the first start, then the first goal); 0 for a start in none, K - 1 for a goal in none. Unchecked:
-    the planner's arrays."""
+    equals, the first start, then the first goal); for a point in none, the triangle nearest it (of equals the
+    first for the start, the last for the goal). Unchecked: the planner's arrays."""
     tris = np.ascontiguousarray(triangles, dtype=np.int64)
     first, last = _sleeve_kernel(points, tris, float(start[0]), float(start[1]), float(goal[0]), float(goal[1]))
     if first >= 0:
         return int(first), int(last)
     tri = np.asarray(points, dtype=float)[tris]  # a coordinate past the exact range: the integer path decides
-    first, last = _nearest_pair(_holding_exact(tri, np.asarray(start, dtype=float)),
-                                _holding_exact(tri, np.asarray(goal, dtype=float)))
+    held, held_goal = [], np.asarray(goal, dtype=float)
+    for q in (np.asarray(start, dtype=float), held_goal):
+        h = _holding_exact(tri, q)
+        if not h.any():
+            h[_nearest_triangle(np.asarray(points, dtype=float), tris, float(q[0]), float(q[1]), q is held_goal)] = True
+        held.append(h)
+    first, last = _nearest_pair(held[0], held[1])
     return int(first), int(last)
 
 
@@ -351,7 +356,46 @@ def _sleeve_kernel(pts, tris, sx, sy, gx, gy):
         if hs < 0 or hg < 0:
             return -1, -1
         in_start[i], in_goal[i] = hs == 1, hg == 1
+    if not in_start.any():
+        in_start[_nearest_triangle(pts, tris, sx, sy, False)] = True
+    if not in_goal.any():
+        in_goal[_nearest_triangle(pts, tris, gx, gy, True)] = True
     return _nearest_pair(in_start, in_goal)
+
+
+@jit
+def _nearest_triangle(pts, tris, qx, qy, latest):
+    """The index of the triangle of ``tris`` nearest (qx, qy), which none holds; of equals (a point nearest a
+    vertex that several share, to a relative 1e-9 of the squared distance) the first, or the last where
+    ``latest``: a cut segment's subgoal placed where the nodes are at its window's end can lie outside every
+    triangle at the mesh's time, and the last triangle, far along the channel, made the piece cross later portals
+    and come back; a subgoal nearest a portal's end is reached through that portal, whose end the funnel keeps
+    clear of, rather than across it."""
+    k = tris.shape[0]
+    d = np.empty(k)
+    for i in range(k):
+        best = np.inf
+        for e in range(3):
+            a, b = tris[i, e], tris[i, (e + 1) % 3]
+            ax, ay, dx, dy = pts[a, 0], pts[a, 1], pts[b, 0] - pts[a, 0], pts[b, 1] - pts[a, 1]
+            ll = dx * dx + dy * dy
+            u = 0.0 if not ll > 0 else ((qx - ax) * dx + (qy - ay) * dy) / ll
+            if u <= 0.0:
+                ex, ey = qx - ax, qy - ay
+            elif u >= 1.0:
+                ex, ey = qx - pts[b, 0], qy - pts[b, 1]
+            else:
+                ex, ey = qx - ax - u * dx, qy - ay - u * dy
+            best = min(best, ex * ex + ey * ey)
+        d[i] = best
+    lo = d.min()
+    at = 0
+    for i in range(k):
+        if d[i] <= lo * (1.0 + 1e-9):
+            at = i
+            if not latest:
+                break
+    return at
 
 
 @jit

@@ -451,7 +451,7 @@ def _funnel(res: SequenceResult, ego_radius: float, padding: float):
 
 def _sleeve(seg: Segment) -> tuple[int, int]:
     """The triangles of ``seg`` (channel indices) that hold its start and its subgoal at its mesh's positions, the
-    pair nearest each other along the channel; 0 for a start in none of them, the last for a subgoal in none.
+    pair nearest each other along the channel; for a start or a subgoal in none of them, the one nearest it.
 
     The funnel is the shortest path in the sleeve of triangles from the one that holds the start to the one that
     holds the goal (Hershberger and Snoeyink): string pulling through portals past the goal's triangle (a cut
