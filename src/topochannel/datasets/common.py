@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..config import MAX_COUNT, is_finite_number
+from ..config import MAX_COUNT, ascii_float, is_finite_number
 from ..errors import InvalidConfigError
 from ..geometry import polyline_length as path_length
 from ..scenario import Scenario
@@ -110,7 +110,6 @@ MAX_FRAME = 1e9  # frame numbers at most (over a year at 25 fps)
 
 
 MIN_FPS, MAX_FPS = 0.01, 10_000.0  # 1/s: the frame rates LoaderConfig takes
-_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|[+-]?(?:nan|inf|infinity)", re.I)
 
 
 def read_number(text: object) -> float:
@@ -132,9 +131,12 @@ def read_number(text: object) -> float:
         For anything else: Python's ``float`` also reads ``1_0`` as 10 and other scripts' digits, which no
         recording writes; None (a CSV row short of the field) too.
     """
-    if not isinstance(text, str) or not _NUMBER.fullmatch(text.strip()):
-        raise ValueError(f"{text!r} is not a decimal number")
-    return float(text)
+    try:
+        if isinstance(text, str):
+            return ascii_float(text)
+    except ValueError:
+        pass
+    raise ValueError(f"{text!r} is not a decimal number")
 
 
 def check_fps(fps: object) -> float:
