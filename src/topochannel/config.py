@@ -470,7 +470,7 @@ def is_finite_number(v: object) -> bool:
     Parameters
     ----------
     v : object
-        Anything; a 0-d array is not a number here (:func:`topochannel.corridor.check_time` unwraps one).
+        Anything; a 0-d array is not a number here (:func:`topochannel.scene.check_time` unwraps one).
 
     Returns
     -------
