@@ -307,12 +307,13 @@ def _sleeve_ends(points: np.ndarray, triangles: np.ndarray, start: np.ndarray, g
     first, last = _sleeve_kernel(points, tris, float(start[0]), float(start[1]), float(goal[0]), float(goal[1]))
     if first >= 0:
         return int(first), int(last)
-    tri = np.asarray(points, dtype=float)[tris]  # a coordinate past the exact range: the integer path decides
-    held, held_goal = [], np.asarray(goal, dtype=float)
-    for q in (np.asarray(start, dtype=float), held_goal):
+    pts = np.asarray(points, dtype=float)
+    tri = pts[tris]  # a coordinate past the exact range: the integer path decides
+    held = []
+    for q, latest in ((np.asarray(start, dtype=float), False), (np.asarray(goal, dtype=float), True)):
         h = _holding_exact(tri, q)
         if not h.any():
-            h[_nearest_triangle(np.asarray(points, dtype=float), tris, float(q[0]), float(q[1]), q is held_goal)] = True
+            h[_nearest_triangle(pts, tris, float(q[0]), float(q[1]), latest)] = True
         held.append(h)
     first, last = _nearest_pair(held[0], held[1])
     return int(first), int(last)
