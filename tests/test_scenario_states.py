@@ -237,6 +237,16 @@ def test_a_track_refuses_what_is_not_its_field_by_name(over, field):
     assert info.value.field == field
 
 
+@pytest.mark.parametrize("t, shape", [([[0.0, 1.0]], r"\(1, 2\)"), (0.0, r"\(\)")])
+def test_a_tracks_times_of_another_rank_are_named_by_their_shape(t, shape):
+    # Both said "needs at least one sample", though they hold two and one.
+    with pytest.raises(InvalidSceneError, match=r"objects\['p0'\]\.t: must be a 1-d array of sample times, s, got "
+                       rf"shape {shape}"):
+        _track(t=t)
+    with pytest.raises(InvalidSceneError, match="needs at least one sample"):
+        _track(t=[], xy=np.empty((0, 2)))
+
+
 def _scenario(**over):
     args = {"name": "s", "dt": 0.1, "time_limit": 10.0, "start": np.array([1.0, 1.0]), "goal": np.array([9.0, 1.0]),
             "speed": 1.0, "radius": 0.3, "area": np.array([0.0, -5.0, 10.0, 5.0]), "boundaries": [],

@@ -82,7 +82,9 @@ class Track:
             raise InvalidSceneError(f"{where}.kind", f"{self.kind!r} is not one of {', '.join(OBJECT_KINDS)}")
         t = as_floats(self.t, f"{where}.t")
         xy = as_floats(self.xy, f"{where}.xy")
-        if t.ndim != 1 or len(t) == 0:
+        if t.ndim != 1:  # a scalar or a nested list was "needs at least one sample"
+            raise InvalidSceneError(f"{where}.t", f"must be a 1-d array of sample times, s, got shape {t.shape}")
+        if len(t) == 0:
             raise InvalidSceneError(f"{where}.t", "needs at least one sample")
         if len(t) > MAX_SAMPLES:
             raise InvalidSceneError(f"{where}.t", f"{len(t)} samples are more than {MAX_SAMPLES}")
