@@ -11,6 +11,7 @@ is a disc of ``radius`` represented by one node at its centre.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -22,7 +23,7 @@ from .config import is_finite_number
 from .errors import InvalidSceneError, QueryError
 from .scene import DYNAMIC, STATIC, VIRTUAL, Ego, Scene, as_floats, as_point, as_positive, read_floats, read_only_state
 
-__all__ = ["Track", "Scenario", "SceneView", "FOOTPRINT_NODE_RADIUS"]
+__all__ = ["Track", "Scenario", "SceneView", "FOOTPRINT_NODE_RADIUS", "repeated_name"]
 
 FOOTPRINT_NODE_RADIUS = 0.1  # m, radius of each node on a box's footprint
 OBJECT_KINDS = ("static", "dynamic")
@@ -32,6 +33,29 @@ MAX_OBJECTS = 100_000  # objects of one scenario at most: its scenes would be fa
 _DOUBLE_EPS = np.finfo(np.float64).eps
 _DERIVED = ("_virtual", "_footprint_offsets", "object_shapes", "_tracks", "_layout", "_layouts")  # cached properties
 _LAYOUTS = 1024  # node layouts of sets of present objects kept by a scenario
+
+
+def repeated_name(scenarios: Sequence[Scenario]) -> tuple[str, int] | None:
+    """The first scenario name that ``scenarios`` hold more than once, with its count; None where each is once.
+
+    Runs, their outputs and scenario files are keyed by scenario name, so a name held twice would make one replace
+    the other.
+
+    Parameters
+    ----------
+    scenarios : sequence of Scenario
+
+    Returns
+    -------
+    (str, int) or None
+    """
+    names = [sc.name for sc in scenarios]
+    seen = set()
+    for n in names:
+        if n in seen:
+            return n, names.count(n)
+        seen.add(n)
+    return None
 
 
 @dataclass(frozen=True)

@@ -37,7 +37,7 @@ from tqdm import tqdm
 from ..config import METHODS, PlannerConfig, check_methods, is_finite_number
 from ..errors import InvalidConfigError, TopochannelError, check_option
 from ..formats import load_scenario, scenario_to_dict
-from ..scenario import Scenario
+from ..scenario import Scenario, repeated_name
 from ..sim import RunLog, SimConfig, simulate, summarize
 from ..sim.simulator import RecordError, loop_configs
 from ..synthetic import synthetic_scenario
@@ -342,10 +342,9 @@ def run_benchmark(scenarios: Sequence, methods: Sequence[str] = METHODS, config:
     if not items:
         raise InvalidConfigError("scenarios: give at least one")
     _check_paper(paper, paper_name)
-    names = [s.name for s in items]
-    if len(set(names)) != len(names):
-        dup = next(n for n in names if names.count(n) > 1)
-        raise InvalidConfigError(f"scenarios: the name {dup!r} is used twice; runs are keyed by scenario name")
+    twice = repeated_name(items)
+    if twice is not None:
+        raise InvalidConfigError(f"scenarios: the name {twice[0]!r} is used twice; runs are keyed by scenario name")
     if jobs is not None and not (is_finite_number(jobs) and int(jobs) == jobs and jobs >= 1):
         raise InvalidConfigError(f"jobs={jobs!r} must be a whole number >= 1")
     jobs = os.cpu_count() or 1 if jobs is None else int(jobs)

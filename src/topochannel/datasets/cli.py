@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 
 from tqdm import tqdm
 
+from ..scenario import repeated_name
 from . import DATASETS, load_dataset, node_counts
 from .root import DatasetError
 
@@ -48,10 +49,9 @@ def _scenarios(args: argparse.Namespace) -> int:
 
     opts = dataset_options(args)
     scenarios = load_dataset(args.dataset, args.data_root, **opts)
-    names = [sc.name for sc in scenarios]
-    twice = next((n for i, n in enumerate(names) if n in names[:i]), None)
+    twice = repeated_name(scenarios)
     if twice is not None:  # the second file replaced the first, and the count said both were written
-        raise DatasetError(f"{args.dataset}: {names.count(twice)} scenarios are named {twice!r}, so their files "
+        raise DatasetError(f"{args.dataset}: {twice[1]} scenarios are named {twice[0]!r}, so their files "
                            "would replace one another; none written (scenes or objects of one name, or of names that "
                            "differ only in characters other than letters, digits, '.', '_' and '-')")
     out = Path(args.out)
